@@ -1,0 +1,16 @@
+//! poromix: a poroelastic mixture model of engineered cartilage growth in a bioreactor
+//! (Lelli, Sacco, Causin, Raimondi, Part II), solved in 1D as specified in MODEL.md.
+//!
+//! - [`model`]: parameters (CGS) and constitutive laws;
+//! - [`numerics`]: mesh, Bernoulli/Scharfetter–Gummel, linear solvers;
+//! - [`sim`]: the fixed-point stepper and snapshots.
+//!
+//! The core knows nothing of terminals or threads and is deterministic.
+
+pub mod model;
+pub mod numerics;
+pub mod presets;
+pub mod sim;
+
+pub use model::Params;
+pub use sim::{Simulation, Snapshot, SolverError, StepReport};

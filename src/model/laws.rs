@@ -1,0 +1,193 @@
+//! Constitutive laws of MODEL.md §2, one named function per equation.
+//!
+//! Species are ordered (n, v, q, ECM) everywhere: proliferating, synthesising and
+//! quiescent cells, then extracellular matrix.
+
+use super::params::{Cells, GrowthLawKind, Mechanics, Oxygen, Params};
+use nalgebra::{Matrix4, Vector4};
+
+/// Index of proliferating cells φ_n.
+pub const N: usize = 0;
+/// Index of synthesising cells φ_v.
+pub const V: usize = 1;
+/// Index of quiescent cells φ_q.
+pub const Q: usize = 2;
+/// Index of extracellular matrix φ_ECM.
+pub const ECM: usize = 3;
+/// Short names of the four solid phases, in index order.
+pub const SPECIES: [&str; 4] = ["phi_n", "phi_v", "phi_q", "phi_ecm"];
+
+/// Growth-strain law g_η(φ) (MODEL.md §2, **[choice]**).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GrowthLaw {
+    /// g_n = g_v = g_q = g_ECM = g* (dimensionless), the default with g* = 4e-4.
+    Constant { g_star: f64 },
+    /// No growth strain.
+    None,
+}
+
+impl GrowthLaw {
+    /// The law selected by `mechanics.growth_law` / `mechanics.g_star`.
+    pub fn from_mechanics(m: &Mechanics) -> Self {
+        match m.growth_law {
+            GrowthLawKind::Constant => GrowthLaw::Constant { g_star: m.g_star },
+            GrowthLawKind::None => GrowthLaw::None,
+        }
+    }
+
+    /// Growth strains (g_n, g_v, g_q, g_ECM) at volume fractions φ.
+    pub fn strains(&self, _phi: &Vector4<f64>) -> Vector4<f64> {
+        match *self {
+            GrowthLaw::Constant { g_star } => Vector4::repeat(g_star),
+            GrowthLaw::None => Vector4::zeros(),
+        }
+    }
+}
+
+/// H_A = λ + 2μ, the P-wave (oedometric) modulus, dyne/cm².
+pub fn oedometric_modulus(m: &Mechanics) -> f64 {
+    m.lambda + 2.0 * m.mu
+}
+
+/// H_B = 3λ + 2μ, the growth-stress modulus, dyne/cm².
+pub fn growth_modulus(m: &Mechanics) -> f64 {
+    3.0 * m.lambda + 2.0 * m.mu
+}
+
+/// φ_s = φ_n + φ_v + φ_q + φ_ECM, solid fraction (MODEL.md §1, **[choice]**).
+pub fn solid_fraction(phi: &Vector4<f64>) -> f64 {
+    phi.sum()
+}
+
+/// Ψ(φ_fl) = φ_fl² / (1 − φ_fl), the permeability shape (MODEL.md §2).
+pub fn permeability_shape(phi_fl: f64) -> f64 {
+    phi_fl * phi_fl / (1.0 - phi_fl)
+}
+
+/// K(φ_fl) = K_ref Ψ(φ_fl), permeability in cm³ s/g (MODEL.md §2).
+pub fn permeability(k_ref: f64, phi_fl: f64) -> f64 {
+    k_ref * permeability_shape(phi_fl)
+}
+
+/// G = H_A φ_n g_n + H_B (φ_v g_v + φ_q g_q + φ_ECM g_ECM), growth stress, dyne/cm² (MODEL.md §2).
+pub fn growth_stress(h_a: f64, h_b: f64, phi: &Vector4<f64>, g: &Vector4<f64>) -> f64 {
+    h_a * phi[N] * g[N] + h_b * (phi[V] * g[V] + phi[Q] * g[Q] + phi[ECM] * g[ECM])
+}
+
+/// D_c(φ_fl) = D_c,fl (3k − 2φ_fl(k − 1)) / (3 + φ_fl(k − 1)), k = K_eq D_c,s/D_c,fl:
+/// effective O₂ diffusivity, cm²/s (MODEL.md §2).
+pub fn oxygen_diffusivity(o: &Oxygen, phi_fl: f64) -> f64 {
+    let k = o.k_eq * o.d_solid / o.d_fluid;
+    o.d_fluid * (3.0 * k - 2.0 * phi_fl * (k - 1.0)) / (3.0 + phi_fl * (k - 1.0))
+}
+
+/// r = |φ_s ∂u/∂x − g_n φ_n|, the isotropy indicator, dimensionless (paper Sect. 3).
+pub fn isotropy_indicator(phi_s: f64, du_dx: f64, g_n: f64, phi_n: f64) -> f64 {
+    (phi_s * du_dx - g_n * phi_n).abs()
+}
+
+/// H_r = 1 if r > r̄ (anisotropic) else 0; ξ = 1 − H_r (paper Sect. 3).
+pub fn anisotropy_switch(r: f64, r_bar: f64) -> bool {
+    r > r_bar
+}
+
+/// H_c = 1 if c > c_thr else 0 (MODEL.md §2, **[choice]**: quiescence losses act only below c_thr).
+pub fn oxygen_switch(c: f64, c_thr: f64) -> bool {
+    c > c_thr
+}
+
+/// (R_n φ_n + R_v φ_v + R_q φ_q) / (c + K_1/2): Michaelis–Menten O₂ uptake per unit c, 1/s
+/// (MODEL.md §2, the σ of §6 step 2).
+pub fn oxygen_uptake_rate(o: &Oxygen, phi: &Vector4<f64>, c: f64) -> f64 {
+    (o.r_n * phi[N] + o.r_v * phi[V] + o.r_q * phi[Q]) / (c + o.k_half)
+}
+
+/// The production matrix P (1/s) of MODEL.md §2, rows and columns ordered (n, v, q, ECM).
+pub fn production_matrix(
+    k: &Cells,
+    phi: &Vector4<f64>,
+    phi_fl: f64,
+    c: f64,
+    anisotropic: bool,
+) -> Matrix4<f64> {
+    let h_r = if anisotropic { 1.0 } else { 0.0 };
+    let growth = phi_fl * c / (k.k_sat + c) * k.k_g;
+    let ecm = c * k.e * k.k_gag / k.v_cell * (1.0 - phi[ECM] / k.phi_ecm_max).max(0.0);
+    let mut p = Matrix4::zeros();
+    p[(N, N)] = growth;
+    p[(N, Q)] = k.beta * h_r;
+    p[(V, Q)] = k.beta * (1.0 - h_r);
+    p[(Q, N)] = 1.0 / k.tau_m;
+    p[(Q, V)] = k.beta * h_r;
+    p[(ECM, V)] = ecm;
+    p
+}
+
+/// The diagonal consumption matrix C (1/s) of MODEL.md §2, as the vector of its diagonal.
+pub fn consumption_diagonal(k: &Cells, anisotropic: bool, oxygenated: bool) -> Vector4<f64> {
+    let h_r = if anisotropic { 1.0 } else { 0.0 };
+    let hypoxia = k.k_qui * if oxygenated { 0.0 } else { 1.0 };
+    Vector4::new(
+        1.0 / k.tau_m + hypoxia,
+        k.beta * h_r + hypoxia + k.k_apo,
+        k.beta * h_r + k.beta * (1.0 - h_r) + hypoxia + k.k_apo,
+        k.k_deg,
+    )
+}
+
+/// Initial volume fractions at x: φ_η = A_η e^{−x/L_d}, L_d = `decay_length_fraction` · L (MODEL.md §3).
+pub fn initial_fractions(p: &Params, x: f64) -> Vector4<f64> {
+    let i = &p.initial;
+    let ld = i.decay_length_fraction * p.domain.length_cm;
+    Vector4::new(i.a_n, i.a_v, i.a_q, i.a_ecm) * (-x / ld).exp()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permeability_grows_with_porosity() {
+        let k = 1.67e-5;
+        assert!(permeability(k, 0.9) > permeability(k, 0.5));
+        assert!((permeability(k, 0.5) - k * 0.5).abs() < 1e-20);
+    }
+
+    #[test]
+    fn oxygen_diffusivity_limits() {
+        let o = Oxygen::default();
+        // Pure fluid: D_c,fl. Pure solid: K_eq D_c,s.
+        assert!((oxygen_diffusivity(&o, 1.0) - o.d_fluid).abs() < 1e-18);
+        assert!((oxygen_diffusivity(&o, 0.0) - o.k_eq * o.d_solid).abs() < 1e-18);
+    }
+
+    #[test]
+    fn transitions_conserve_cells_except_births_deaths_and_matrix() {
+        // With no growth, no apoptosis, no hypoxia and no mitosis, the cell transitions
+        // only move volume between species: columns of P − C sum to zero over cells.
+        let k = Cells {
+            k_g: 0.0,
+            k_apo: 0.0,
+            k_qui: 0.0,
+            tau_m: f64::INFINITY,
+            e: 0.0,
+            ..Cells::default()
+        };
+        let phi = Vector4::new(0.1, 0.1, 0.1, 0.01);
+        for aniso in [false, true] {
+            let p = production_matrix(&k, &phi, 0.7, 5e-6, aniso);
+            let c = consumption_diagonal(&k, aniso, true);
+            let rate = p * phi - c.component_mul(&phi);
+            let cells = rate[N] + rate[V] + rate[Q];
+            assert!(cells.abs() < 1e-18, "{aniso}: {cells}");
+        }
+    }
+
+    #[test]
+    fn switches() {
+        assert!(anisotropy_switch(2.0, 1.0));
+        assert!(!anisotropy_switch(1.0, 1.0));
+        assert!(!oxygen_switch(1e-6, 1.6e-6));
+        assert!(isotropy_indicator(0.01, 0.0, 4e-4, 0.005) > 0.0);
+    }
+}

@@ -1,0 +1,7 @@
+//! The physics: parameters (MODEL.md §4) and constitutive laws (MODEL.md §2).
+
+pub mod laws;
+pub mod params;
+
+pub use laws::GrowthLaw;
+pub use params::Params;

@@ -1,0 +1,540 @@
+//! Every parameter of MODEL.md §4, grouped in the sections of the preset schema.
+//!
+//! The paper's values are the `Default`s. All quantities are CGS (cm, g, s, dyne);
+//! the few user-facing exceptions (`time.dt_hours`, `time.end_days`) say their unit in
+//! their name. The struct deserialises from TOML with `serde` (every section and key is
+//! optional and falls back to its default; unknown keys are rejected), and
+//! [`Params::validate`] rejects impossible values with the dotted key and the allowed range.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Seconds per hour.
+pub const SECONDS_PER_HOUR: f64 = 3600.0;
+/// Seconds per day.
+pub const SECONDS_PER_DAY: f64 = 86_400.0;
+
+/// All model, scenario and solver parameters.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    pub domain: Domain,
+    pub time: Time,
+    pub culture: Culture,
+    pub initial: Initial,
+    pub oxygen: Oxygen,
+    pub cells: Cells,
+    pub mechanics: Mechanics,
+    pub solver: Solver,
+}
+
+/// `[domain]`: the 1D construct Ω = (0, L) and its uniform mesh.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Domain {
+    /// L, construct thickness, cm. **[choice]** the paper gives none; 0.1 cm.
+    pub length_cm: f64,
+    /// Number of uniform elements N (nodes 0..=N). **[choice]** 100.
+    pub elements: usize,
+}
+
+impl Default for Domain {
+    fn default() -> Self {
+        Self {
+            length_cm: 0.1,
+            elements: 100,
+        }
+    }
+}
+
+/// `[time]`: backward-Euler step and final time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Time {
+    /// Δt, hours. **[choice]** 1 h.
+    pub dt_hours: f64,
+    /// T_end, days. **[choice]** 30 days.
+    pub end_days: f64,
+}
+
+impl Default for Time {
+    fn default() -> Self {
+        Self {
+            dt_hours: 1.0,
+            end_days: 30.0,
+        }
+    }
+}
+
+/// Sign convention of the boundary fluid flux V_b at x = L (MODEL.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InflowConvention {
+    /// **[choice, default]** V(L) = −V_b: V_b is an inflow speed into the construct.
+    Inflow,
+    /// V(L) = +V_b: fluid leaves through x = L.
+    Outflow,
+}
+
+/// `[culture]`: the bioreactor: loading and nutrient supply at x = L.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Culture {
+    /// T_b, fluid traction on the construct at x = L, dyne/cm² (1.0 = 100 mPa).
+    pub traction: f64,
+    /// V_b, perfusion speed at x = L, cm/s (5e-3 = 50 µm/s).
+    pub inflow_velocity: f64,
+    /// Sign of V_b, see [`InflowConvention`].
+    pub inflow_convention: InflowConvention,
+    /// c_ext, O₂ concentration held at x = L, g/cm³ (default c_sat).
+    pub c_ext: f64,
+}
+
+impl Default for Culture {
+    fn default() -> Self {
+        Self {
+            traction: 1.0,
+            inflow_velocity: 5e-3,
+            inflow_convention: InflowConvention::Inflow,
+            c_ext: 6.4e-6,
+        }
+    }
+}
+
+/// `[initial]`: initial profiles φ_η = A_η e^{−x/L_d}, c = c₀ (MODEL.md §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Initial {
+    /// A_n, proliferating cells at x = 0 (IC1: 0.005, IC2: 0.05).
+    pub a_n: f64,
+    /// A_v, synthesising cells at x = 0 (IC1: 0.001, IC2: 0.01).
+    pub a_v: f64,
+    /// A_q, quiescent cells at x = 0 (IC1: 0.001, IC2: 0.01).
+    pub a_q: f64,
+    /// A_ECM, matrix at x = 0 (IC1: 0.001, IC2: 0.01).
+    pub a_ecm: f64,
+    /// L_d / L, decay length of the initial profiles as a fraction of L (MODEL.md: 1/5).
+    pub decay_length_fraction: f64,
+    /// c₀, initial O₂ concentration inside the construct, g/cm³.
+    pub c0: f64,
+}
+
+impl Default for Initial {
+    fn default() -> Self {
+        Self {
+            a_n: 0.005,
+            a_v: 0.001,
+            a_q: 0.001,
+            a_ecm: 0.001,
+            decay_length_fraction: 0.2,
+            c0: 5e-6,
+        }
+    }
+}
+
+/// What the O₂ flux is at the scaffold wall x = 0 (MODEL.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OxygenWallFlux {
+    /// **[choice, default]** zero *diffusive* flux: J_c = v_fl c, O₂ leaves with the fluid.
+    Advective,
+    /// zero *total* flux J_c = 0 (piles O₂ up when fluid leaves through x = 0).
+    Closed,
+}
+
+/// `[oxygen]`: dissolved O₂ transport and consumption.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Oxygen {
+    /// c_sat, saturation concentration, g/cm³.
+    pub c_sat: f64,
+    /// c_thr, threshold below which cells turn quiescent-prone (H_c = 0), g/cm³.
+    pub c_thr: f64,
+    /// c_apo, apoptosis concentration, g/cm³ (in the paper's table; unused by the 1D equations).
+    pub c_apo: f64,
+    /// K_eq, O₂ partition coefficient solid/fluid, –.
+    pub k_eq: f64,
+    /// D_c,s, O₂ diffusivity in the solid, cm²/s.
+    pub d_solid: f64,
+    /// D_c,fl, O₂ diffusivity in the fluid, cm²/s.
+    pub d_fluid: f64,
+    /// R_n, O₂ uptake of proliferating cells, g/(cm³ s).
+    pub r_n: f64,
+    /// R_v, O₂ uptake of synthesising cells, g/(cm³ s).
+    pub r_v: f64,
+    /// R_q, O₂ uptake of quiescent cells, g/(cm³ s).
+    pub r_q: f64,
+    /// K_1/2, Michaelis–Menten half-saturation constant, g/cm³.
+    pub k_half: f64,
+    /// Flux condition at x = 0, see [`OxygenWallFlux`].
+    pub wall_flux: OxygenWallFlux,
+}
+
+impl Default for Oxygen {
+    fn default() -> Self {
+        Self {
+            c_sat: 6.4e-6,
+            c_thr: 1.6e-6,
+            c_apo: 3.2e-7,
+            k_eq: 0.1,
+            d_solid: 0.75e-5,
+            d_fluid: 1e-5,
+            r_n: 3.9e-8,
+            r_v: 3.9e-8,
+            r_q: 1e-8,
+            k_half: 3.2e-6,
+            wall_flux: OxygenWallFlux::Advective,
+        }
+    }
+}
+
+/// `[cells]`: population kinetics (MODEL.md §2, matrices P and C).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Cells {
+    /// k_g, proliferation rate, 1/s (k_g1 "low" = 1e-7, k_g2 "high" = 1e-5). Default k_g1.
+    pub k_g: f64,
+    /// k_g0, the paper's reference proliferation rate, 1/s (informative; not used).
+    pub k_g0: f64,
+    /// β, every transition rate β_{A→B}, 1/s.
+    pub beta: f64,
+    /// τ_m, mitosis time, s.
+    pub tau_m: f64,
+    /// k_apo, apoptosis rate, 1/s.
+    pub k_apo: f64,
+    /// k_qui, quiescence (hypoxia) loss rate, 1/s.
+    pub k_qui: f64,
+    /// k_deg, ECM degradation rate, 1/s.
+    pub k_deg: f64,
+    /// E, ECM production constant, –.
+    pub e: f64,
+    /// k_GAG, GAG synthesis rate, cm⁶/(cell s g).
+    pub k_gag: f64,
+    /// K_sat, proliferation half-saturation concentration, g/cm³.
+    pub k_sat: f64,
+    /// V_cell, volume of one cell, cm³.
+    pub v_cell: f64,
+    /// φ_ECM,max, ECM fraction at which synthesis stops, –.
+    pub phi_ecm_max: f64,
+    /// D_η, diffusivity of every solid phase, cm²/s.
+    pub diffusivity: f64,
+}
+
+impl Default for Cells {
+    fn default() -> Self {
+        Self {
+            k_g: 1e-7,
+            k_g0: 5.8e-6,
+            beta: 1e-5,
+            tau_m: 172_800.0,
+            k_apo: 3.858e-7,
+            k_qui: 3.858e-7,
+            k_deg: 7.7e-7,
+            e: 20.0,
+            k_gag: 8.61e-11,
+            k_sat: 1.927e-6,
+            v_cell: 5.236e-10,
+            phi_ecm_max: 0.1,
+            diffusivity: 1e-9,
+        }
+    }
+}
+
+/// Growth-strain law g_η (MODEL.md §2, **[choice]**), as named in presets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GrowthLawKind {
+    /// g_n = g_v = g_q = g_ECM = `g_star` (default).
+    Constant,
+    /// No growth strain: g_η = 0.
+    None,
+}
+
+/// `[mechanics]`: solid and fluid mechanics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Mechanics {
+    /// λ, Lamé's first parameter, dyne/cm².
+    pub lambda: f64,
+    /// μ, shear modulus, dyne/cm².
+    pub mu: f64,
+    /// K_ref, reference permeability, cm³ s/g.
+    pub k_ref: f64,
+    /// μ_fl, fluid viscosity, g/(cm s) (informative; K_ref already includes it).
+    pub mu_fluid: f64,
+    /// Growth-strain law, see [`GrowthLawKind`].
+    pub growth_law: GrowthLawKind,
+    /// g*, growth strain per unit volume fraction for `growth_law = "constant"`, –.
+    pub g_star: f64,
+    /// r̄ μ, the stress threshold of the isotropy switch, dyne/cm² (10 mPa = 0.1): r̄ = this / μ.
+    pub isotropy_threshold: f64,
+}
+
+impl Default for Mechanics {
+    fn default() -> Self {
+        Self {
+            lambda: 5.1937e3,
+            mu: 1.8248e3,
+            k_ref: 1.67e-5,
+            mu_fluid: 1.002e-2,
+            growth_law: GrowthLawKind::Constant,
+            g_star: 4e-4,
+            isotropy_threshold: 0.1,
+        }
+    }
+}
+
+/// Which linear solver handles the (u, p) saddle-point system.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinearSolver {
+    /// Block-tridiagonal (2×2 blocks) elimination; O(N), no allocation (default).
+    BlockTridiagonal,
+    /// faer's general sparse LU, symbolic factorisation reused across steps.
+    SparseLu,
+}
+
+/// `[solver]`: the fixed-point iteration of MODEL.md §6 and its safeguards.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Solver {
+    /// Relative increment below which the fixed point has converged. **[choice]** 1e-8.
+    pub tol: f64,
+    /// Most fixed-point iterations per step. **[choice]** 100.
+    pub max_iter: usize,
+    /// Iterations after which the switches H_r, H_c are frozen for the step. **[choice]** 10.
+    pub freeze_after: usize,
+    /// How many times a failing step may be retried with Δt halved.
+    pub max_halvings: u32,
+    /// Linear solver of the (u, p) system, see [`LinearSolver`].
+    pub linear: LinearSolver,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self {
+            tol: 1e-8,
+            max_iter: 100,
+            freeze_after: 10,
+            max_halvings: 6,
+            linear: LinearSolver::BlockTridiagonal,
+        }
+    }
+}
+
+/// A parameter outside its allowed range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamError {
+    /// Dotted key as written in a preset, e.g. `time.dt_hours`.
+    pub key: String,
+    /// The offending value, as text.
+    pub value: String,
+    /// The allowed range, e.g. `> 0`.
+    pub allowed: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "`{}` = {} is out of range (allowed: {})",
+            self.key, self.value, self.allowed
+        )
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError {
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ParamError> {
+    check(key, v, v > 0.0, "> 0")
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ParamError> {
+    check(key, v, v >= 0.0, ">= 0")
+}
+
+impl Params {
+    /// Rejects impossible values: the first offending key, its value and its allowed range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let d = &self.domain;
+        positive("domain.length_cm", d.length_cm)?;
+        check(
+            "domain.elements",
+            d.elements as f64,
+            (2..=1_000_000).contains(&d.elements),
+            "2..=1000000",
+        )?;
+        positive("time.dt_hours", self.time.dt_hours)?;
+        positive("time.end_days", self.time.end_days)?;
+        check(
+            "time.end_days",
+            self.time.end_days,
+            self.time.end_days * 24.0 / self.time.dt_hours <= 1e7,
+            "at most 1e7 steps of time.dt_hours",
+        )?;
+        let c = &self.culture;
+        non_negative("culture.traction", c.traction)?;
+        non_negative("culture.inflow_velocity", c.inflow_velocity)?;
+        non_negative("culture.c_ext", c.c_ext)?;
+        let i = &self.initial;
+        for (k, v) in [
+            ("initial.a_n", i.a_n),
+            ("initial.a_v", i.a_v),
+            ("initial.a_q", i.a_q),
+            ("initial.a_ecm", i.a_ecm),
+        ] {
+            check(k, v, (0.0..1.0).contains(&v), "0 <= value < 1")?;
+        }
+        let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
+        check(
+            "initial.a_n",
+            sum,
+            sum > 0.0 && sum < 1.0,
+            "a_n + a_v + a_q + a_ecm in (0, 1)",
+        )
+        .map_err(|e| ParamError {
+            key: "initial.a_n + a_v + a_q + a_ecm".into(),
+            ..e
+        })?;
+        positive("initial.decay_length_fraction", i.decay_length_fraction)?;
+        non_negative("initial.c0", i.c0)?;
+        let o = &self.oxygen;
+        non_negative("oxygen.c_sat", o.c_sat)?;
+        non_negative("oxygen.c_thr", o.c_thr)?;
+        non_negative("oxygen.c_apo", o.c_apo)?;
+        positive("oxygen.k_eq", o.k_eq)?;
+        positive("oxygen.d_solid", o.d_solid)?;
+        positive("oxygen.d_fluid", o.d_fluid)?;
+        non_negative("oxygen.r_n", o.r_n)?;
+        non_negative("oxygen.r_v", o.r_v)?;
+        non_negative("oxygen.r_q", o.r_q)?;
+        positive("oxygen.k_half", o.k_half)?;
+        let k = &self.cells;
+        non_negative("cells.k_g", k.k_g)?;
+        non_negative("cells.k_g0", k.k_g0)?;
+        non_negative("cells.beta", k.beta)?;
+        positive("cells.tau_m", k.tau_m)?;
+        non_negative("cells.k_apo", k.k_apo)?;
+        non_negative("cells.k_qui", k.k_qui)?;
+        non_negative("cells.k_deg", k.k_deg)?;
+        non_negative("cells.e", k.e)?;
+        non_negative("cells.k_gag", k.k_gag)?;
+        non_negative("cells.k_sat", k.k_sat)?;
+        positive("cells.v_cell", k.v_cell)?;
+        positive("cells.phi_ecm_max", k.phi_ecm_max)?;
+        positive("cells.diffusivity", k.diffusivity)?;
+        let m = &self.mechanics;
+        non_negative("mechanics.lambda", m.lambda)?;
+        positive("mechanics.mu", m.mu)?;
+        positive("mechanics.k_ref", m.k_ref)?;
+        non_negative("mechanics.mu_fluid", m.mu_fluid)?;
+        check(
+            "mechanics.g_star",
+            m.g_star,
+            m.g_star.abs() < 1.0,
+            "-1 < value < 1",
+        )?;
+        non_negative("mechanics.isotropy_threshold", m.isotropy_threshold)?;
+        let s = &self.solver;
+        check("solver.tol", s.tol, s.tol > 0.0 && s.tol < 1.0, "0 < value < 1")?;
+        check(
+            "solver.max_iter",
+            s.max_iter as f64,
+            (1..=100_000).contains(&s.max_iter),
+            "1..=100000",
+        )?;
+        check(
+            "solver.freeze_after",
+            s.freeze_after as f64,
+            s.freeze_after >= 1,
+            ">= 1",
+        )?;
+        check(
+            "solver.max_halvings",
+            s.max_halvings as f64,
+            s.max_halvings <= 30,
+            "0..=30",
+        )?;
+        Ok(())
+    }
+
+    /// Δt in seconds.
+    pub fn dt_seconds(&self) -> f64 {
+        self.time.dt_hours * SECONDS_PER_HOUR
+    }
+
+    /// T_end in seconds.
+    pub fn end_seconds(&self) -> f64 {
+        self.time.end_days * SECONDS_PER_DAY
+    }
+
+    /// V(L), the Darcy flux at x = L in cm/s, with the sign of [`InflowConvention`].
+    pub fn darcy_flux_at_interface(&self) -> f64 {
+        match self.culture.inflow_convention {
+            InflowConvention::Inflow => -self.culture.inflow_velocity,
+            InflowConvention::Outflow => self.culture.inflow_velocity,
+        }
+    }
+
+    /// r̄ = (isotropy threshold)/μ, the dimensionless threshold of the isotropy switch.
+    pub fn isotropy_threshold_strain(&self) -> f64 {
+        self.mechanics.isotropy_threshold / self.mechanics.mu
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_match_the_paper_table() {
+        let p = Params::default();
+        p.validate().unwrap();
+        assert_eq!(p.cells.beta, 1e-5);
+        assert_eq!(p.mechanics.lambda, 5.1937e3);
+        assert!((p.isotropy_threshold_strain() - 0.1 / 1.8248e3).abs() < 1e-18);
+    }
+
+    #[test]
+    fn impossible_values_name_key_and_range() {
+        let mut p = Params::default();
+        p.time.dt_hours = 0.0;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.key, "time.dt_hours");
+        assert_eq!(e.allowed, "> 0");
+
+        let mut p = Params::default();
+        p.domain.elements = 1;
+        assert_eq!(p.validate().unwrap_err().key, "domain.elements");
+
+        let mut p = Params::default();
+        p.cells.k_apo = -1.0;
+        assert_eq!(p.validate().unwrap_err().key, "cells.k_apo");
+
+        let mut p = Params::default();
+        p.initial.a_n = 0.5;
+        p.initial.a_v = 0.5;
+        let e = p.validate().unwrap_err();
+        assert!(e.key.contains("a_v"), "{e}");
+
+        let mut p = Params::default();
+        p.initial.c0 = -1e-6;
+        assert_eq!(p.validate().unwrap_err().key, "initial.c0");
+
+        let mut p = Params::default();
+        p.mechanics.mu = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().key, "mechanics.mu");
+    }
+}

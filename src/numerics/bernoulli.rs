@@ -1,0 +1,61 @@
+//! The Bernoulli function of the Scharfetter–Gummel flux.
+
+/// B(z) = z / (eᶻ − 1), with B(0) = 1, accurate for every finite z (MODEL.md §6).
+///
+/// `exp_m1` keeps full relative accuracy for tiny |z|; the series 1 − z/2 + z²/12 is used
+/// only where z/expm1(z) would be 0/0. For z → +∞ the quotient underflows to 0 (the true
+/// value z e^{−z} is below the smallest normal double there); for z → −∞ it tends to −z.
+/// Never NaN for finite input. B(−z) = B(z) + z.
+pub fn bernoulli(z: f64) -> f64 {
+    if z.abs() < 1e-6 {
+        1.0 - z * (0.5 - z / 12.0)
+    } else if z > 745.0 {
+        0.0
+    } else {
+        z / z.exp_m1()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bernoulli;
+
+    #[test]
+    fn values_across_the_range() {
+        assert_eq!(bernoulli(0.0), 1.0);
+        // Reference values from the definition evaluated where it is well conditioned.
+        for z in [1e-12f64, -1e-12, 1e-7, -1e-7, 1e-3, -1e-3, 0.5, -0.5, 3.0, -3.0, 30.0] {
+            let exact = if z.abs() < 1e-4 {
+                // series to O(z⁴): 1 − z/2 + z²/12 − z⁴/720
+                1.0 - z / 2.0 + z * z / 12.0 - z.powi(4) / 720.0
+            } else {
+                z / (z.exp() - 1.0)
+            };
+            let rel = (bernoulli(z) - exact).abs() / exact;
+            assert!(rel < 1e-12, "z = {z}: {} vs {exact}", bernoulli(z));
+        }
+        // Large positive: z e^{−z}.
+        let z = 600.0f64;
+        assert!((bernoulli(z) - z * (-z).exp()).abs() / (z * (-z).exp()) < 1e-12);
+        assert_eq!(bernoulli(1e6), 0.0);
+        // Large negative: −z (1 + e^{z}) ≈ −z.
+        assert_eq!(bernoulli(-800.0), 800.0);
+        assert_eq!(bernoulli(-1e300), 1e300);
+    }
+
+    #[test]
+    fn reflection_identity() {
+        for z in [-50.0, -2.0, -1e-5, 1e-8, 0.3, 7.0, 40.0] {
+            let lhs = bernoulli(-z);
+            let rhs = bernoulli(z) + z;
+            assert!((lhs - rhs).abs() <= 1e-13 * lhs.abs().max(1.0), "{z}");
+        }
+    }
+
+    #[test]
+    fn continuous_at_the_series_switch() {
+        let a = bernoulli(0.999_999e-6);
+        let b = bernoulli(1.000_001e-6);
+        assert!((a - b).abs() < 1e-11);
+    }
+}

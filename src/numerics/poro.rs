@@ -1,0 +1,390 @@
+//! The P1–P1 Galerkin (u, p) system of MODEL.md §6 step 1:
+//!
+//! ∫ H_A φ_s u' w' − ∫ p w' = ∫ G w' + T_b w(L)
+//! −∫ u' q − Δt ∫ K p' q' = −∫ (uⁿ)' q + Δt V(L) q(L)      (V(L) = −V_b by default)
+//!
+//! for all P1 w, q vanishing at x = 0 (u(0) = 0, p(0) = 0). Interleaving (u_i, p_i),
+//! i = 1..=N, gives a symmetric block-tridiagonal matrix with 2×2 blocks. Its blocks are
+//! quasi-definite ([[a, b], [b, −c]] with a, c > 0), so block elimination in this order
+//! needs no pivoting. [`SparseLu`] solves the same system with faer's general sparse LU
+//! and is the oracle of [`BlockTridiagonal`].
+
+use super::mesh::Mesh;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{Argsort, Pair, SparseColMat, SymbolicSparseColMat};
+use faer::{Mat, MatMut};
+use nalgebra::{Matrix2, Vector2};
+use std::fmt;
+
+/// Element-wise coefficients of the (u, p) system, each from the element means of φ.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PoroCoefficients {
+    /// H_A φ_s,e, dyne/cm².
+    pub stiffness: Vec<f64>,
+    /// K_e = K(φ_fl,e), cm³ s/g.
+    pub permeability: Vec<f64>,
+    /// G_e, growth stress, dyne/cm².
+    pub growth_stress: Vec<f64>,
+}
+
+impl PoroCoefficients {
+    /// Storage for `elements` elements.
+    pub fn zeros(elements: usize) -> Self {
+        Self {
+            stiffness: vec![0.0; elements],
+            permeability: vec![0.0; elements],
+            growth_stress: vec![0.0; elements],
+        }
+    }
+}
+
+/// Loads and the previous displacement: everything of the (u, p) system besides the coefficients.
+#[derive(Debug, Clone, Copy)]
+pub struct PoroLoads<'a> {
+    /// Δt, s.
+    pub dt: f64,
+    /// T_b, traction at x = L, dyne/cm².
+    pub traction: f64,
+    /// V(L), Darcy flux at x = L, cm/s.
+    pub darcy_flux_at_l: f64,
+    /// uⁿ at every node, cm.
+    pub u_old: &'a [f64],
+}
+
+/// The assembled system: block row j couples (u_{j+1}, p_{j+1}) to its neighbours.
+/// The lower blocks are the transposes of `upper`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BlockSystem {
+    pub diag: Vec<Matrix2<f64>>,
+    /// `upper[j]` couples block row j to block column j + 1.
+    pub upper: Vec<Matrix2<f64>>,
+    pub rhs: Vec<Vector2<f64>>,
+}
+
+impl BlockSystem {
+    /// Storage for a mesh of `elements` elements (N unknown nodes).
+    pub fn zeros(elements: usize) -> Self {
+        Self {
+            diag: vec![Matrix2::zeros(); elements],
+            upper: vec![Matrix2::zeros(); elements],
+            rhs: vec![Vector2::zeros(); elements],
+        }
+    }
+
+    /// Assembles the system of MODEL.md §6 step 1 (see the module documentation).
+    pub fn assemble(&mut self, mesh: &Mesh, coef: &PoroCoefficients, loads: &PoroLoads<'_>) {
+        let n = mesh.elements;
+        let h = mesh.h;
+        for j in 0..n {
+            self.diag[j] = Matrix2::zeros();
+            self.upper[j] = Matrix2::zeros();
+            self.rhs[j] = Vector2::zeros();
+        }
+        for e in 0..n {
+            let a = coef.stiffness[e] / h;
+            let k = loads.dt * coef.permeability[e] / h;
+            let g = coef.growth_stress[e];
+            let du_old = loads.u_old[e + 1] - loads.u_old[e];
+            // Element e joins node e (block e−1, absent for e = 0) and node e+1 (block e).
+            // Local matrix on (u_e, p_e, u_{e+1}, p_{e+1}):
+            //   [ a,  1/2, −a, 1/2 ; 1/2, −k, −1/2, k ; −a, −1/2, a, −1/2 ; 1/2, k, −1/2, −k ]
+            let right = e;
+            self.diag[right] += Matrix2::new(a, -0.5, -0.5, -k);
+            self.rhs[right] += Vector2::new(g, -0.5 * du_old);
+            if e > 0 {
+                let left = e - 1;
+                self.diag[left] += Matrix2::new(a, 0.5, 0.5, -k);
+                self.upper[left] = Matrix2::new(-a, 0.5, -0.5, k);
+                self.rhs[left] += Vector2::new(-g, -0.5 * du_old);
+            }
+        }
+        self.rhs[n - 1] += Vector2::new(loads.traction, loads.dt * loads.darcy_flux_at_l);
+    }
+
+    /// y = A x on interleaved block vectors, for residual checks.
+    pub fn apply(&self, x: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+        let n = self.diag.len();
+        (0..n)
+            .map(|j| {
+                let mut y = self.diag[j] * x[j];
+                if j + 1 < n {
+                    y += self.upper[j] * x[j + 1];
+                }
+                if j > 0 {
+                    y += self.upper[j - 1].transpose() * x[j - 1];
+                }
+                y
+            })
+            .collect()
+    }
+}
+
+/// A (u, p) solve failed: the system is singular (a zero or non-finite pivot).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SingularSystem {
+    /// Node index (1..=N) where elimination broke down, if known.
+    pub node: Option<usize>,
+    pub detail: String,
+}
+
+impl fmt::Display for SingularSystem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.node {
+            Some(i) => write!(f, "singular (u, p) system at node {i}: {}", self.detail),
+            None => write!(f, "singular (u, p) system: {}", self.detail),
+        }
+    }
+}
+
+/// Block-tridiagonal elimination (block Thomas algorithm), O(N) with no allocation after setup.
+#[derive(Debug, Clone, Default)]
+pub struct BlockTridiagonal {
+    inv_pivot: Vec<Matrix2<f64>>,
+    y: Vec<Vector2<f64>>,
+}
+
+impl BlockTridiagonal {
+    /// Workspace for `elements` unknown nodes.
+    pub fn new(elements: usize) -> Self {
+        Self {
+            inv_pivot: vec![Matrix2::zeros(); elements],
+            y: vec![Vector2::zeros(); elements],
+        }
+    }
+
+    /// Solves `sys`, writing nodal u and p (length N + 1, with u_0 = p_0 = 0).
+    pub fn solve(
+        &mut self,
+        sys: &BlockSystem,
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
+        let n = sys.diag.len();
+        let mut pivot = sys.diag[0];
+        let mut y = sys.rhs[0];
+        for j in 0..n {
+            if j > 0 {
+                let lower = sys.upper[j - 1].transpose();
+                let w = lower * self.inv_pivot[j - 1];
+                pivot = sys.diag[j] - w * sys.upper[j - 1];
+                y = sys.rhs[j] - w * self.y[j - 1];
+            }
+            let inv = pivot.try_inverse().ok_or_else(|| SingularSystem {
+                node: Some(j + 1),
+                detail: format!("pivot block {pivot:?}"),
+            })?;
+            self.inv_pivot[j] = inv;
+            self.y[j] = y;
+        }
+        let mut x = self.inv_pivot[n - 1] * self.y[n - 1];
+        u[n] = x[0];
+        p[n] = x[1];
+        for j in (0..n - 1).rev() {
+            x = self.inv_pivot[j] * (self.y[j] - sys.upper[j] * x);
+            u[j + 1] = x[0];
+            p[j + 1] = x[1];
+        }
+        u[0] = 0.0;
+        p[0] = 0.0;
+        Ok(())
+    }
+}
+
+/// faer's sparse LU on the same system, with the symbolic factorisation (pattern and
+/// ordering) computed once and reused for every numeric factorisation.
+#[derive(Debug)]
+pub struct SparseLu {
+    pattern: SymbolicSparseColMat<usize>,
+    argsort: Argsort<usize>,
+    symbolic: SymbolicLu<usize>,
+    values: Vec<f64>,
+    rhs: Mat<f64>,
+}
+
+impl SparseLu {
+    /// The pattern of the block-tridiagonal matrix for `elements` unknown nodes, in the
+    /// order [`Self::fill_values`] writes the values.
+    fn indices(elements: usize) -> Vec<Pair<usize, usize>> {
+        let mut idx = Vec::with_capacity(12 * elements);
+        for j in 0..elements {
+            let mut block = |bi: usize, bj: usize| {
+                for r in 0..2 {
+                    for c in 0..2 {
+                        idx.push(Pair {
+                            row: 2 * bi + r,
+                            col: 2 * bj + c,
+                        });
+                    }
+                }
+            };
+            block(j, j);
+            if j + 1 < elements {
+                block(j, j + 1);
+                block(j + 1, j);
+            }
+        }
+        idx
+    }
+
+    /// Symbolic analysis for `elements` unknown nodes.
+    pub fn new(elements: usize) -> Result<Self, SingularSystem> {
+        let dim = 2 * elements;
+        let fail = |e: &dyn fmt::Debug| SingularSystem {
+            node: None,
+            detail: format!("symbolic analysis failed: {e:?}"),
+        };
+        let idx = Self::indices(elements);
+        let (pattern, argsort) =
+            SymbolicSparseColMat::try_new_from_indices(dim, dim, &idx).map_err(|e| fail(&e))?;
+        let symbolic = SymbolicLu::try_new(pattern.as_ref()).map_err(|e| fail(&e))?;
+        Ok(Self {
+            pattern,
+            argsort,
+            symbolic,
+            values: vec![0.0; idx.len()],
+            rhs: Mat::zeros(dim, 1),
+        })
+    }
+
+    fn fill_values(&mut self, sys: &BlockSystem) {
+        let n = sys.diag.len();
+        let mut k = 0;
+        let mut push = |m: &Matrix2<f64>, values: &mut Vec<f64>| {
+            for r in 0..2 {
+                for c in 0..2 {
+                    values[k] = m[(r, c)];
+                    k += 1;
+                }
+            }
+        };
+        for j in 0..n {
+            push(&sys.diag[j], &mut self.values);
+            if j + 1 < n {
+                push(&sys.upper[j], &mut self.values);
+                push(&sys.upper[j].transpose(), &mut self.values);
+            }
+        }
+    }
+
+    /// Numeric factorisation and solve; same output convention as [`BlockTridiagonal::solve`].
+    pub fn solve(
+        &mut self,
+        sys: &BlockSystem,
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
+        let n = sys.diag.len();
+        self.fill_values(sys);
+        let fail = |e: &dyn fmt::Debug| SingularSystem {
+            node: None,
+            detail: format!("sparse LU failed: {e:?}"),
+        };
+        let mat = SparseColMat::new_from_argsort(self.pattern.clone(), &self.argsort, &self.values)
+            .map_err(|e| fail(&e))?;
+        let lu = Lu::try_new_with_symbolic(self.symbolic.clone(), mat.as_ref())
+            .map_err(|e| fail(&e))?;
+        for j in 0..n {
+            self.rhs[(2 * j, 0)] = sys.rhs[j][0];
+            self.rhs[(2 * j + 1, 0)] = sys.rhs[j][1];
+        }
+        let rhs: MatMut<'_, f64> = self.rhs.as_mut();
+        lu.solve_in_place(rhs);
+        u[0] = 0.0;
+        p[0] = 0.0;
+        for j in 0..n {
+            u[j + 1] = self.rhs[(2 * j, 0)];
+            p[j + 1] = self.rhs[(2 * j + 1, 0)];
+        }
+        if u.iter().chain(p.iter()).all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(fail(&"non-finite solution"))
+        }
+    }
+}
+
+/// The linear solver of the (u, p) system chosen by `solver.linear`.
+#[derive(Debug)]
+pub enum PoroSolver {
+    BlockTridiagonal(BlockTridiagonal),
+    SparseLu(Box<SparseLu>),
+}
+
+impl PoroSolver {
+    /// Solves `sys` into nodal u, p (length N + 1).
+    pub fn solve(
+        &mut self,
+        sys: &BlockSystem,
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
+        match self {
+            PoroSolver::BlockTridiagonal(s) => s.solve(sys, u, p),
+            PoroSolver::SparseLu(s) => s.solve(sys, u, p),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_system(n: usize) -> (Mesh, BlockSystem) {
+        let mesh = Mesh::uniform(0.1, n);
+        let mut coef = PoroCoefficients::zeros(n);
+        for e in 0..n {
+            let x = (e as f64 + 0.5) / n as f64;
+            coef.stiffness[e] = 7e3 * 0.01 * (-5.0 * x).exp();
+            coef.permeability[e] = 1.67e-5 * (1.0 + 1e3 * x * x);
+            coef.growth_stress[e] = 1e-3 * (3.0 * x).cos();
+        }
+        let u_old: Vec<f64> = (0..=n).map(|i| 1e-4 * (i as f64 / n as f64).powi(2)).collect();
+        let loads = PoroLoads {
+            dt: 3600.0,
+            traction: 1.0,
+            darcy_flux_at_l: -5e-3,
+            u_old: &u_old,
+        };
+        let mut sys = BlockSystem::zeros(n);
+        sys.assemble(&mesh, &coef, &loads);
+        (mesh, sys)
+    }
+
+    #[test]
+    fn block_thomas_agrees_with_faer_sparse_lu() {
+        for n in [2, 3, 10, 100, 1000] {
+            let (_, sys) = sample_system(n);
+            let (mut u1, mut p1) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+            let (mut u2, mut p2) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+            BlockTridiagonal::new(n).solve(&sys, &mut u1, &mut p1).unwrap();
+            SparseLu::new(n).unwrap().solve(&sys, &mut u2, &mut p2).unwrap();
+            // Both satisfy the system to rounding, relative to the size of its terms.
+            let scale = sys.rhs.iter().map(|b| b.amax()).fold(0.0, f64::max);
+            for (u, p) in [(&u1, &p1), (&u2, &p2)] {
+                let x: Vec<Vector2<f64>> = (1..=n).map(|i| Vector2::new(u[i], p[i])).collect();
+                let r = sys.apply(&x);
+                for j in 0..n {
+                    assert!((r[j] - sys.rhs[j]).amax() <= 1e-10 * scale, "n={n} row {j}");
+                }
+            }
+            // And they agree with each other (the matrix's condition number grows like N²).
+            let umax = u2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let pmax = p2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let tol = 1e-13 * (n * n) as f64;
+            for i in 0..=n {
+                assert!((u1[i] - u2[i]).abs() <= tol * umax, "n={n} u[{i}]");
+                assert!((p1[i] - p2[i]).abs() <= tol * pmax, "n={n} p[{i}]");
+            }
+        }
+    }
+
+    #[test]
+    fn assembled_matrix_is_symmetric_quasi_definite() {
+        let (_, sys) = sample_system(5);
+        for d in &sys.diag {
+            assert!(d[(0, 0)] > 0.0 && d[(1, 1)] < 0.0);
+            assert_eq!(d[(0, 1)], d[(1, 0)]);
+        }
+    }
+}

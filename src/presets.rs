@@ -1,0 +1,269 @@
+//! Presets: TOML files that state what differs from the paper defaults, embedded in the
+//! binary so poromix works from any directory; a path to any other TOML file works too.
+
+use crate::model::params::{
+    Cells, Culture, Domain, Initial, Mechanics, Oxygen, ParamError, Params, Solver, Time,
+};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+
+/// The preset the explorer opens by default (the paper's transition to anisotropy).
+pub const DEFAULT_PRESET: &str = "static-ic1-kg2-csat";
+
+/// Every embedded preset: (name, TOML text), in display order.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("default", include_str!("../presets/default.toml")),
+    ("static-ic1-kg1-csat", include_str!("../presets/static-ic1-kg1-csat.toml")),
+    ("static-ic1-kg1-cthr", include_str!("../presets/static-ic1-kg1-cthr.toml")),
+    ("static-ic1-kg2-csat", include_str!("../presets/static-ic1-kg2-csat.toml")),
+    ("static-ic1-kg2-cthr", include_str!("../presets/static-ic1-kg2-cthr.toml")),
+    ("static-ic2-kg1-csat", include_str!("../presets/static-ic2-kg1-csat.toml")),
+    ("static-ic2-kg1-cthr", include_str!("../presets/static-ic2-kg1-cthr.toml")),
+    ("static-ic2-kg2-csat", include_str!("../presets/static-ic2-kg2-csat.toml")),
+    ("static-ic2-kg2-cthr", include_str!("../presets/static-ic2-kg2-cthr.toml")),
+    ("perfused-ic1-kg1-csat", include_str!("../presets/perfused-ic1-kg1-csat.toml")),
+    ("perfused-ic1-kg1-cthr", include_str!("../presets/perfused-ic1-kg1-cthr.toml")),
+    ("perfused-ic1-kg2-csat", include_str!("../presets/perfused-ic1-kg2-csat.toml")),
+    ("perfused-ic1-kg2-cthr", include_str!("../presets/perfused-ic1-kg2-cthr.toml")),
+    ("perfused-ic2-kg1-csat", include_str!("../presets/perfused-ic2-kg1-csat.toml")),
+    ("perfused-ic2-kg1-cthr", include_str!("../presets/perfused-ic2-kg1-cthr.toml")),
+    ("perfused-ic2-kg2-csat", include_str!("../presets/perfused-ic2-kg2-csat.toml")),
+    ("perfused-ic2-kg2-cthr", include_str!("../presets/perfused-ic2-kg2-cthr.toml")),
+];
+
+/// The 16 scenarios of MODEL.md §5 (every builtin but `default`).
+pub fn scenario_names() -> impl Iterator<Item = &'static str> {
+    BUILTIN.iter().map(|(n, _)| *n).filter(|n| *n != "default")
+}
+
+/// A named parameter set with its description and the paper figures it corresponds to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    pub name: String,
+    pub description: String,
+    pub figures: Vec<String>,
+    pub params: Params,
+}
+
+/// The on-disk form: metadata plus the sections of [`Params`].
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PresetFile {
+    name: String,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    figures: Vec<String>,
+    #[serde(default)]
+    domain: Domain,
+    #[serde(default)]
+    time: Time,
+    #[serde(default)]
+    culture: Culture,
+    #[serde(default)]
+    initial: Initial,
+    #[serde(default)]
+    oxygen: Oxygen,
+    #[serde(default)]
+    cells: Cells,
+    #[serde(default)]
+    mechanics: Mechanics,
+    #[serde(default)]
+    solver: Solver,
+}
+
+/// A preset that could not be read, parsed or validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PresetError {
+    /// The file (or `builtin:NAME`) the error is in.
+    pub source: String,
+    /// 1-based line and column, when known.
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+    /// The dotted key at fault, when known.
+    pub key: Option<String>,
+    pub message: String,
+}
+
+impl fmt::Display for PresetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.source)?;
+        if let (Some(l), Some(c)) = (self.line, self.column) {
+            write!(f, ":{l}:{c}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for PresetError {}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(before.len(), |p| before.len() - p - 1) + 1;
+    (line, col)
+}
+
+/// Byte offset of `section.key` in `text`: the `key` line inside `[section]`, or a dotted
+/// `section.key =` at top level, or the section header; `None` when the key is absent.
+fn find_key(text: &str, dotted: &str) -> Option<usize> {
+    let (section, key) = dotted.split_once('.')?;
+    let key = key.split_whitespace().next().unwrap_or(key);
+    let mut offset = 0;
+    let mut current = String::new();
+    let mut header = None;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        let indent = line.len() - t.len();
+        if let Some(rest) = t.strip_prefix('[') {
+            current = rest.split(']').next().unwrap_or("").trim().to_string();
+            if current == section {
+                header = Some(offset + indent);
+            }
+        } else if let Some((lhs, _)) = t.split_once('=') {
+            let lhs = lhs.trim();
+            if (current == section && lhs == key)
+                || (current.is_empty() && lhs == format!("{section}.{key}"))
+            {
+                return Some(offset + indent);
+            }
+        }
+        offset += line.len();
+    }
+    header
+}
+
+/// Parses and validates preset text; `source` names it in errors.
+pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
+    let file: PresetFile = toml::from_str(text).map_err(|e| {
+        let (line, column) = match e.span() {
+            Some(s) => {
+                let (l, c) = line_column(text, s.start);
+                (Some(l), Some(c))
+            }
+            None => (None, None),
+        };
+        PresetError {
+            source: source.to_string(),
+            line,
+            column,
+            key: None,
+            message: e.message().trim().to_string(),
+        }
+    })?;
+    let params = Params {
+        domain: file.domain,
+        time: file.time,
+        culture: file.culture,
+        initial: file.initial,
+        oxygen: file.oxygen,
+        cells: file.cells,
+        mechanics: file.mechanics,
+        solver: file.solver,
+    };
+    params
+        .validate()
+        .map_err(|e| validation_error(text, source, &e))?;
+    Ok(Preset {
+        name: file.name,
+        description: file.description,
+        figures: file.figures,
+        params,
+    })
+}
+
+/// A [`ParamError`] located in the preset text.
+pub fn validation_error(text: &str, source: &str, e: &ParamError) -> PresetError {
+    let pos = e
+        .key
+        .split(" + ")
+        .next()
+        .and_then(|k| find_key(text, k))
+        .map(|o| line_column(text, o));
+    PresetError {
+        source: source.to_string(),
+        line: pos.map(|p| p.0),
+        column: pos.map(|p| p.1),
+        key: Some(e.key.clone()),
+        message: e.to_string(),
+    }
+}
+
+/// The embedded preset called `name`.
+pub fn builtin(name: &str) -> Option<Preset> {
+    BUILTIN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| parse(text, &format!("builtin:{n}")).expect("embedded presets are valid"))
+}
+
+/// A builtin preset by name, or else a TOML file by path.
+pub fn load(name_or_path: &str) -> Result<Preset, PresetError> {
+    if let Some(p) = builtin(name_or_path) {
+        return Ok(p);
+    }
+    let path = Path::new(name_or_path);
+    let looks_like_path = name_or_path.ends_with(".toml") || name_or_path.contains('/');
+    match std::fs::read_to_string(path) {
+        Ok(text) => parse(&text, name_or_path),
+        Err(e) => Err(PresetError {
+            source: name_or_path.to_string(),
+            line: None,
+            column: None,
+            key: None,
+            message: if looks_like_path {
+                format!("cannot read the file: {e}")
+            } else {
+                format!(
+                    "no such preset or file (presets: {})",
+                    BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                )
+            },
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_parses_and_is_named_after_its_file() {
+        for (name, _) in BUILTIN {
+            let p = builtin(name).unwrap();
+            assert_eq!(p.name, *name);
+            assert!(!p.figures.is_empty());
+        }
+        assert_eq!(scenario_names().count(), 16);
+    }
+
+    #[test]
+    fn scenarios_differ_from_defaults_as_named() {
+        let p = builtin("perfused-ic2-kg2-cthr").unwrap().params;
+        assert_eq!(p.culture.traction, 1.0);
+        assert_eq!(p.initial.a_n, 0.05);
+        assert_eq!(p.cells.k_g, 1e-5);
+        assert_eq!(p.culture.c_ext, p.oxygen.c_thr);
+        let s = builtin("static-ic1-kg1-csat").unwrap().params;
+        assert_eq!(s.culture.inflow_velocity, 0.0);
+        assert_eq!(s.culture.c_ext, s.oxygen.c_sat);
+        assert_eq!(builtin("default").unwrap().params, builtin(DEFAULT_PRESET).unwrap().params);
+    }
+
+    #[test]
+    fn errors_have_line_column_and_key() {
+        let e = parse("name = \"x\"\n[time]\ndt_hour = 1\n", "f.toml").unwrap_err();
+        assert_eq!((e.line, e.column), (Some(3), Some(1)), "{e}");
+        assert!(e.message.contains("dt_hour"), "{e}");
+
+        let e = parse("name = \"x\"\n[time]\n  dt_hours = -1.0\n", "f.toml").unwrap_err();
+        assert_eq!((e.line, e.column), (Some(3), Some(3)), "{e}");
+        assert_eq!(e.key.as_deref(), Some("time.dt_hours"));
+        assert!(e.to_string().starts_with("f.toml:3:3: "), "{e}");
+
+        let e = parse("name = \"x\"\n[domain]\nelements = \"many\"\n", "f.toml").unwrap_err();
+        assert_eq!(e.line, Some(3), "{e}");
+    }
+}

@@ -1,0 +1,423 @@
+//! One backward-Euler step by the fixed-point map of MODEL.md §6.
+
+use super::error::Cause;
+use crate::model::laws::{self, GrowthLaw};
+use crate::model::params::{LinearSolver, OxygenWallFlux, Params};
+use crate::numerics::Mesh;
+use crate::numerics::poro::{
+    BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
+};
+use crate::numerics::sg::{self, Boundary, ElementFluxes};
+use crate::numerics::tridiag::Tridiagonal;
+use nalgebra::Vector4;
+
+/// The unknowns at one time level, with the derived indicator and switches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Displacement u, cm.
+    pub u: Vec<f64>,
+    /// Pressure p, dyne/cm².
+    pub p: Vec<f64>,
+    /// O₂ concentration c, g/cm³.
+    pub c: Vec<f64>,
+    /// Volume fractions (φ_n, φ_v, φ_q, φ_ECM), one vector per species.
+    pub phi: [Vec<f64>; 4],
+    /// Nodal isotropy indicator r.
+    pub r: Vec<f64>,
+    /// H_r per node (true: anisotropic).
+    pub anisotropic: Vec<bool>,
+    /// H_c per node (true: c > c_thr).
+    pub oxygenated: Vec<bool>,
+}
+
+impl State {
+    /// The initial state of MODEL.md §3, with r and the switches of the initial fields.
+    pub fn initial(params: &Params, mesh: &Mesh) -> Self {
+        let n = mesh.nodes();
+        let mut phi: [Vec<f64>; 4] = Default::default();
+        for (i, x) in (0..n).map(|i| (i, mesh.x(i))) {
+            let f = laws::initial_fractions(params, x);
+            for (k, species) in phi.iter_mut().enumerate() {
+                if i == 0 {
+                    species.resize(n, 0.0);
+                }
+                species[i] = f[k];
+            }
+        }
+        let mut c = vec![params.initial.c0; n];
+        c[n - 1] = params.culture.c_ext;
+        let oxygenated = c
+            .iter()
+            .map(|&ci| laws::oxygen_switch(ci, params.oxygen.c_thr))
+            .collect();
+        Self {
+            u: vec![0.0; n],
+            p: vec![0.0; n],
+            c,
+            phi,
+            r: vec![0.0; n],
+            anisotropic: vec![false; n],
+            oxygenated,
+        }
+    }
+
+    /// φ = (φ_n, φ_v, φ_q, φ_ECM) at node i.
+    #[inline]
+    pub fn phi_at(&self, i: usize) -> Vector4<f64> {
+        Vector4::new(self.phi[0][i], self.phi[1][i], self.phi[2][i], self.phi[3][i])
+    }
+
+    /// φ_fl = 1 − φ_s at node i.
+    #[inline]
+    pub fn fluid_fraction(&self, i: usize) -> f64 {
+        1.0 - laws::solid_fraction(&self.phi_at(i))
+    }
+}
+
+/// The outcome of one converged fixed point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Converged {
+    pub iterations: usize,
+    pub increment: f64,
+}
+
+/// A failed attempt at one step: what went wrong and at which node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    pub iterations: usize,
+    pub node: usize,
+    pub cause: Cause,
+}
+
+/// Everything the fixed point needs besides the states, allocated once.
+#[derive(Debug)]
+pub struct Stepper {
+    mesh: Mesh,
+    params: Params,
+    growth: GrowthLaw,
+    h_a: f64,
+    h_b: f64,
+    r_bar: f64,
+    darcy_flux_at_l: f64,
+    wall: Boundary,
+    // Element quantities (length N).
+    phi_e: [Vec<f64>; 4],
+    phi_fl_e: Vec<f64>,
+    coef: PoroCoefficients,
+    darcy_e: Vec<f64>,
+    r_e: Vec<f64>,
+    // Nodal work arrays (length N + 1).
+    v_s: Vec<f64>,
+    sigma: Vec<f64>,
+    sigma_phi: [Vec<f64>; 4],
+    source_phi: [Vec<f64>; 4],
+    scratch: Vec<f64>,
+    // Linear systems.
+    poro: BlockSystem,
+    poro_solver: PoroSolver,
+    tri: Tridiagonal,
+    flux_c: ElementFluxes,
+    flux_phi: ElementFluxes,
+    /// The iterate U⁽ᵐ⁾ and the next one U⁽ᵐ⁺¹⁾.
+    iterate: State,
+    next: State,
+}
+
+fn rel_increment(new: &[f64], old: &[f64]) -> (f64, f64, usize) {
+    let mut dmax = 0.0f64;
+    let mut xmax = 0.0f64;
+    let mut at = 0;
+    for (i, (a, b)) in new.iter().zip(old).enumerate() {
+        let d = (a - b).abs();
+        if d > dmax {
+            dmax = d;
+            at = i;
+        }
+        xmax = xmax.max(a.abs());
+    }
+    (dmax, xmax, at)
+}
+
+impl Stepper {
+    /// Allocates every work array for `params` (assumed valid) on `mesh`.
+    pub fn new(params: &Params, mesh: &Mesh, initial: &State) -> Result<Self, Cause> {
+        let ne = mesh.elements;
+        let nn = mesh.nodes();
+        let m = &params.mechanics;
+        let poro_solver = match params.solver.linear {
+            LinearSolver::BlockTridiagonal => PoroSolver::BlockTridiagonal(BlockTridiagonal::new(ne)),
+            LinearSolver::SparseLu => PoroSolver::SparseLu(Box::new(
+                SparseLu::new(ne).map_err(|e| Cause::Singular { detail: e.to_string() })?,
+            )),
+        };
+        Ok(Self {
+            mesh: mesh.clone(),
+            params: params.clone(),
+            growth: GrowthLaw::from_mechanics(m),
+            h_a: laws::oedometric_modulus(m),
+            h_b: laws::growth_modulus(m),
+            r_bar: params.isotropy_threshold_strain(),
+            darcy_flux_at_l: params.darcy_flux_at_interface(),
+            wall: match params.oxygen.wall_flux {
+                OxygenWallFlux::Advective => Boundary::Advective,
+                OxygenWallFlux::Closed => Boundary::Closed,
+            },
+            phi_e: std::array::from_fn(|_| vec![0.0; ne]),
+            phi_fl_e: vec![0.0; ne],
+            coef: PoroCoefficients::zeros(ne),
+            darcy_e: vec![0.0; ne],
+            r_e: vec![0.0; ne],
+            v_s: vec![0.0; nn],
+            sigma: vec![0.0; nn],
+            sigma_phi: std::array::from_fn(|_| vec![0.0; nn]),
+            source_phi: std::array::from_fn(|_| vec![0.0; nn]),
+            scratch: vec![0.0; nn],
+            poro: BlockSystem::zeros(ne),
+            poro_solver,
+            tri: Tridiagonal::zeros(nn),
+            flux_c: ElementFluxes::zeros(ne),
+            flux_phi: ElementFluxes::zeros(ne),
+            iterate: initial.clone(),
+            next: initial.clone(),
+        })
+    }
+
+    /// The last converged (or last attempted) iterate.
+    pub fn result(&self) -> &State {
+        &self.iterate
+    }
+
+    /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`.
+    /// On success the new state is [`Self::result`].
+    pub fn solve_step(&mut self, old: &State, dt: f64) -> Result<Converged, Failure> {
+        self.iterate.clone_from(old);
+        let s = self.params.solver.clone();
+        let mut last = f64::INFINITY;
+        let mut worst_node = 0;
+        for m in 0..s.max_iter {
+            let frozen = m >= s.freeze_after;
+            self.iterate_once(old, dt, frozen)
+                .map_err(|(node, cause)| Failure {
+                    iterations: m + 1,
+                    node,
+                    cause,
+                })?;
+            let (inc, node) = self.increment();
+            std::mem::swap(&mut self.iterate, &mut self.next);
+            last = inc;
+            worst_node = node;
+            if inc < s.tol {
+                self.check_admissible().map_err(|(node, cause)| Failure {
+                    iterations: m + 1,
+                    node,
+                    cause,
+                })?;
+                return Ok(Converged {
+                    iterations: m + 1,
+                    increment: inc,
+                });
+            }
+        }
+        Err(Failure {
+            iterations: s.max_iter,
+            node: worst_node,
+            cause: Cause::NotConverged {
+                iterations: s.max_iter,
+                increment: last,
+                dt_s: dt,
+            },
+        })
+    }
+
+    /// max(‖Δc‖∞/‖c‖∞, ‖Δφ‖∞/‖φ‖∞, ‖Δu‖∞/‖u‖∞) between `next` and `iterate`, skipping a
+    /// zero norm (MODEL.md §6 step 4); φ is the one vector of all four species. Also the
+    /// node of the largest contribution.
+    fn increment(&self) -> (f64, usize) {
+        let (new, old) = (&self.next, &self.iterate);
+        let mut phi = (0.0f64, 0.0f64, 0usize);
+        for k in 0..4 {
+            let (d, x, at) = rel_increment(&new.phi[k], &old.phi[k]);
+            if d > phi.0 {
+                phi.0 = d;
+                phi.2 = at;
+            }
+            phi.1 = phi.1.max(x);
+        }
+        let parts = [
+            rel_increment(&new.c, &old.c),
+            rel_increment(&new.u, &old.u),
+            phi,
+        ];
+        let mut worst = (0.0, 0);
+        for (d, x, at) in parts {
+            if x > 0.0 {
+                let r = d / x;
+                if r > worst.0 || r.is_nan() {
+                    worst = (r, at);
+                }
+            }
+        }
+        worst
+    }
+
+    /// c ≥ 0, φ ≥ 0, φ_fl > 0, everything finite.
+    fn check_admissible(&self) -> Result<(), (usize, Cause)> {
+        let st = &self.iterate;
+        let fields: [(&'static str, &[f64]); 7] = [
+            ("u", &st.u),
+            ("p", &st.p),
+            ("c", &st.c),
+            ("phi_n", &st.phi[0]),
+            ("phi_v", &st.phi[1]),
+            ("phi_q", &st.phi[2]),
+            ("phi_ecm", &st.phi[3]),
+        ];
+        for (name, v) in fields {
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err((i, Cause::NonFinite { field: name }));
+            }
+            if name != "u" && name != "p" {
+                if let Some(i) = v.iter().position(|&x| x < 0.0) {
+                    return Err((i, Cause::Negative { field: name, value: v[i] }));
+                }
+            }
+        }
+        for i in 0..self.mesh.nodes() {
+            let f = st.fluid_fraction(i);
+            if f <= 0.0 {
+                return Err((i, Cause::PoresClosed { phi_fl: f }));
+            }
+        }
+        Ok(())
+    }
+
+    /// One application of the fixed-point map: `iterate` (U⁽ᵐ⁾) → `next` (U⁽ᵐ⁺¹⁾).
+    fn iterate_once(&mut self, old: &State, dt: f64, frozen: bool) -> Result<(), (usize, Cause)> {
+        let mesh = &self.mesh;
+        let ne = mesh.elements;
+        let nn = mesh.nodes();
+        let h = mesh.h;
+        let it = &self.iterate;
+        let nx = &mut self.next;
+        let prm = &self.params;
+
+        // 1. (u, p) with element means of φ⁽ᵐ⁾.
+        for e in 0..ne {
+            let phi = Vector4::new(
+                0.5 * (it.phi[0][e] + it.phi[0][e + 1]),
+                0.5 * (it.phi[1][e] + it.phi[1][e + 1]),
+                0.5 * (it.phi[2][e] + it.phi[2][e + 1]),
+                0.5 * (it.phi[3][e] + it.phi[3][e + 1]),
+            );
+            for k in 0..4 {
+                self.phi_e[k][e] = phi[k];
+            }
+            let phi_s = laws::solid_fraction(&phi);
+            let phi_fl = 1.0 - phi_s;
+            if phi_fl <= 0.0 {
+                return Err((e, Cause::PoresClosed { phi_fl }));
+            }
+            self.phi_fl_e[e] = phi_fl;
+            self.coef.stiffness[e] = self.h_a * phi_s;
+            self.coef.permeability[e] = laws::permeability(prm.mechanics.k_ref, phi_fl);
+            let g = self.growth.strains(&phi);
+            self.coef.growth_stress[e] = laws::growth_stress(self.h_a, self.h_b, &phi, &g);
+        }
+        let loads = PoroLoads {
+            dt,
+            traction: prm.culture.traction,
+            darcy_flux_at_l: self.darcy_flux_at_l,
+            u_old: &old.u,
+        };
+        self.poro.assemble(mesh, &self.coef, &loads);
+        self.poro_solver
+            .solve(&self.poro, &mut nx.u, &mut nx.p)
+            .map_err(|e| (e.node.unwrap_or(0), Cause::Singular { detail: e.to_string() }))?;
+        for e in 0..ne {
+            let du_dx = (nx.u[e + 1] - nx.u[e]) / h;
+            self.darcy_e[e] = -self.coef.permeability[e] * (nx.p[e + 1] - nx.p[e]) / h;
+            let phi = Vector4::new(
+                self.phi_e[0][e],
+                self.phi_e[1][e],
+                self.phi_e[2][e],
+                self.phi_e[3][e],
+            );
+            let g_n = self.growth.strains(&phi)[laws::N];
+            self.r_e[e] =
+                laws::isotropy_indicator(laws::solid_fraction(&phi), du_dx, g_n, phi[laws::N]);
+        }
+        nx.r[0] = self.r_e[0];
+        nx.r[ne] = self.r_e[ne - 1];
+        for i in 1..ne {
+            nx.r[i] = 0.5 * (self.r_e[i - 1] + self.r_e[i]);
+        }
+        for i in 0..nn {
+            nx.anisotropic[i] = if frozen {
+                it.anisotropic[i]
+            } else {
+                laws::anisotropy_switch(nx.r[i], self.r_bar)
+            };
+        }
+
+        // 2. O₂ with σ from φ⁽ᵐ⁾, c⁽ᵐ⁾.
+        let inv_dt = 1.0 / dt;
+        for i in 0..nn {
+            self.v_s[i] = (nx.u[i] - old.u[i]) * inv_dt;
+            self.sigma[i] = laws::oxygen_uptake_rate(&prm.oxygen, &it.phi_at(i), it.c[i]);
+        }
+        for e in 0..ne {
+            let v_solid = 0.5 * (self.v_s[e] + self.v_s[e + 1]);
+            let v = self.darcy_e[e] / self.phi_fl_e[e] + v_solid;
+            let d = laws::oxygen_diffusivity(&prm.oxygen, self.phi_fl_e[e]);
+            self.flux_c.set(e, v, d, h);
+            self.flux_phi.set(e, v_solid, prm.cells.diffusivity, h);
+        }
+        sg::assemble(
+            &mut self.tri,
+            mesh,
+            &self.flux_c,
+            inv_dt,
+            &old.c,
+            &self.sigma,
+            None,
+            self.wall,
+            Boundary::Dirichlet(prm.culture.c_ext),
+        );
+        self.tri.solve_into(&mut nx.c, &mut self.scratch);
+        for i in 0..nn {
+            nx.oxygenated[i] = if frozen {
+                it.oxygenated[i]
+            } else {
+                laws::oxygen_switch(nx.c[i], prm.oxygen.c_thr)
+            };
+        }
+
+        // 3. φ: C at c⁽ᵐ⁺¹⁾ and the switches, source (P φ⁽ᵐ⁾) with φ_fl from φ⁽ᵐ⁾.
+        for i in 0..nn {
+            let phi = it.phi_at(i);
+            let phi_fl = 1.0 - laws::solid_fraction(&phi);
+            let p = laws::production_matrix(&prm.cells, &phi, phi_fl, nx.c[i], nx.anisotropic[i]);
+            let f = p * phi;
+            let cons = laws::consumption_diagonal(&prm.cells, nx.anisotropic[i], nx.oxygenated[i]);
+            for k in 0..4 {
+                self.sigma_phi[k][i] = cons[k];
+                self.source_phi[k][i] = f[k];
+            }
+        }
+        for k in 0..4 {
+            sg::assemble(
+                &mut self.tri,
+                mesh,
+                &self.flux_phi,
+                inv_dt,
+                &old.phi[k],
+                &self.sigma_phi[k],
+                Some(&self.source_phi[k]),
+                Boundary::Advective,
+                Boundary::Advective,
+            );
+            self.tri.solve_into(&mut nx.phi[k], &mut self.scratch);
+        }
+        Ok(())
+    }
+}
