@@ -1,8 +1,15 @@
-use poromix::{Params, Simulation};
+use poromix::Simulation;
+use poromix::presets::{self, DEFAULT_PRESET};
 
 fn main() {
-    let params = Params::default();
-    let mut sim = match Simulation::new(params) {
+    let preset = match presets::load(DEFAULT_PRESET) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("poromix: {e}");
+            std::process::exit(2);
+        }
+    };
+    let mut sim = match Simulation::new(preset.params) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("poromix: {e}");
@@ -13,6 +20,10 @@ fn main() {
         eprintln!("poromix: {e}");
         std::process::exit(1);
     }
-    let p = sim.probe();
-    println!("t = {:.2} d, probe {:?}", sim.time_days(), p);
+    println!(
+        "{}: t = {:.2} days, probe {:?}",
+        preset.name,
+        sim.time_days(),
+        sim.probe()
+    );
 }

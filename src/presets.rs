@@ -14,22 +14,70 @@ pub const DEFAULT_PRESET: &str = "static-ic1-kg2-csat";
 /// Every embedded preset: (name, TOML text), in display order.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("default", include_str!("../presets/default.toml")),
-    ("static-ic1-kg1-csat", include_str!("../presets/static-ic1-kg1-csat.toml")),
-    ("static-ic1-kg1-cthr", include_str!("../presets/static-ic1-kg1-cthr.toml")),
-    ("static-ic1-kg2-csat", include_str!("../presets/static-ic1-kg2-csat.toml")),
-    ("static-ic1-kg2-cthr", include_str!("../presets/static-ic1-kg2-cthr.toml")),
-    ("static-ic2-kg1-csat", include_str!("../presets/static-ic2-kg1-csat.toml")),
-    ("static-ic2-kg1-cthr", include_str!("../presets/static-ic2-kg1-cthr.toml")),
-    ("static-ic2-kg2-csat", include_str!("../presets/static-ic2-kg2-csat.toml")),
-    ("static-ic2-kg2-cthr", include_str!("../presets/static-ic2-kg2-cthr.toml")),
-    ("perfused-ic1-kg1-csat", include_str!("../presets/perfused-ic1-kg1-csat.toml")),
-    ("perfused-ic1-kg1-cthr", include_str!("../presets/perfused-ic1-kg1-cthr.toml")),
-    ("perfused-ic1-kg2-csat", include_str!("../presets/perfused-ic1-kg2-csat.toml")),
-    ("perfused-ic1-kg2-cthr", include_str!("../presets/perfused-ic1-kg2-cthr.toml")),
-    ("perfused-ic2-kg1-csat", include_str!("../presets/perfused-ic2-kg1-csat.toml")),
-    ("perfused-ic2-kg1-cthr", include_str!("../presets/perfused-ic2-kg1-cthr.toml")),
-    ("perfused-ic2-kg2-csat", include_str!("../presets/perfused-ic2-kg2-csat.toml")),
-    ("perfused-ic2-kg2-cthr", include_str!("../presets/perfused-ic2-kg2-cthr.toml")),
+    (
+        "static-ic1-kg1-csat",
+        include_str!("../presets/static-ic1-kg1-csat.toml"),
+    ),
+    (
+        "static-ic1-kg1-cthr",
+        include_str!("../presets/static-ic1-kg1-cthr.toml"),
+    ),
+    (
+        "static-ic1-kg2-csat",
+        include_str!("../presets/static-ic1-kg2-csat.toml"),
+    ),
+    (
+        "static-ic1-kg2-cthr",
+        include_str!("../presets/static-ic1-kg2-cthr.toml"),
+    ),
+    (
+        "static-ic2-kg1-csat",
+        include_str!("../presets/static-ic2-kg1-csat.toml"),
+    ),
+    (
+        "static-ic2-kg1-cthr",
+        include_str!("../presets/static-ic2-kg1-cthr.toml"),
+    ),
+    (
+        "static-ic2-kg2-csat",
+        include_str!("../presets/static-ic2-kg2-csat.toml"),
+    ),
+    (
+        "static-ic2-kg2-cthr",
+        include_str!("../presets/static-ic2-kg2-cthr.toml"),
+    ),
+    (
+        "perfused-ic1-kg1-csat",
+        include_str!("../presets/perfused-ic1-kg1-csat.toml"),
+    ),
+    (
+        "perfused-ic1-kg1-cthr",
+        include_str!("../presets/perfused-ic1-kg1-cthr.toml"),
+    ),
+    (
+        "perfused-ic1-kg2-csat",
+        include_str!("../presets/perfused-ic1-kg2-csat.toml"),
+    ),
+    (
+        "perfused-ic1-kg2-cthr",
+        include_str!("../presets/perfused-ic1-kg2-cthr.toml"),
+    ),
+    (
+        "perfused-ic2-kg1-csat",
+        include_str!("../presets/perfused-ic2-kg1-csat.toml"),
+    ),
+    (
+        "perfused-ic2-kg1-cthr",
+        include_str!("../presets/perfused-ic2-kg1-cthr.toml"),
+    ),
+    (
+        "perfused-ic2-kg2-csat",
+        include_str!("../presets/perfused-ic2-kg2-csat.toml"),
+    ),
+    (
+        "perfused-ic2-kg2-cthr",
+        include_str!("../presets/perfused-ic2-kg2-cthr.toml"),
+    ),
 ];
 
 /// The 16 scenarios of MODEL.md §5 (every builtin but `default`).
@@ -102,7 +150,10 @@ impl std::error::Error for PresetError {}
 pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.len(), |p| before.len() - p - 1) + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |p| before.len() - p - 1)
+        + 1;
     (line, col)
 }
 
@@ -218,7 +269,11 @@ pub fn load(name_or_path: &str) -> Result<Preset, PresetError> {
             } else {
                 format!(
                     "no such preset or file (presets: {})",
-                    BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                    BUILTIN
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )
             },
         }),
@@ -249,7 +304,10 @@ mod tests {
         let s = builtin("static-ic1-kg1-csat").unwrap().params;
         assert_eq!(s.culture.inflow_velocity, 0.0);
         assert_eq!(s.culture.c_ext, s.oxygen.c_sat);
-        assert_eq!(builtin("default").unwrap().params, builtin(DEFAULT_PRESET).unwrap().params);
+        assert_eq!(
+            builtin("default").unwrap().params,
+            builtin(DEFAULT_PRESET).unwrap().params
+        );
     }
 
     #[test]

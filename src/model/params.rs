@@ -448,7 +448,12 @@ impl Params {
         )?;
         non_negative("mechanics.isotropy_threshold", m.isotropy_threshold)?;
         let s = &self.solver;
-        check("solver.tol", s.tol, s.tol > 0.0 && s.tol < 1.0, "0 < value < 1")?;
+        check(
+            "solver.tol",
+            s.tol,
+            s.tol > 0.0 && s.tol < 1.0,
+            "0 < value < 1",
+        )?;
         check(
             "solver.max_iter",
             s.max_iter as f64,

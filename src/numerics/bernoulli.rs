@@ -24,7 +24,9 @@ mod tests {
     fn values_across_the_range() {
         assert_eq!(bernoulli(0.0), 1.0);
         // Reference values from the definition evaluated where it is well conditioned.
-        for z in [1e-12f64, -1e-12, 1e-7, -1e-7, 1e-3, -1e-3, 0.5, -0.5, 3.0, -3.0, 30.0] {
+        for z in [
+            1e-12f64, -1e-12, 1e-7, -1e-7, 1e-3, -1e-3, 0.5, -0.5, 3.0, -3.0, 30.0,
+        ] {
             let exact = if z.abs() < 1e-4 {
                 // series to O(z⁴): 1 − z/2 + z²/12 − z⁴/720
                 1.0 - z / 2.0 + z * z / 12.0 - z.powi(4) / 720.0

@@ -282,8 +282,8 @@ impl SparseLu {
         };
         let mat = SparseColMat::new_from_argsort(self.pattern.clone(), &self.argsort, &self.values)
             .map_err(|e| fail(&e))?;
-        let lu = Lu::try_new_with_symbolic(self.symbolic.clone(), mat.as_ref())
-            .map_err(|e| fail(&e))?;
+        let lu =
+            Lu::try_new_with_symbolic(self.symbolic.clone(), mat.as_ref()).map_err(|e| fail(&e))?;
         for j in 0..n {
             self.rhs[(2 * j, 0)] = sys.rhs[j][0];
             self.rhs[(2 * j + 1, 0)] = sys.rhs[j][1];
@@ -339,7 +339,9 @@ mod tests {
             coef.permeability[e] = 1.67e-5 * (1.0 + 1e3 * x * x);
             coef.growth_stress[e] = 1e-3 * (3.0 * x).cos();
         }
-        let u_old: Vec<f64> = (0..=n).map(|i| 1e-4 * (i as f64 / n as f64).powi(2)).collect();
+        let u_old: Vec<f64> = (0..=n)
+            .map(|i| 1e-4 * (i as f64 / n as f64).powi(2))
+            .collect();
         let loads = PoroLoads {
             dt: 3600.0,
             traction: 1.0,
@@ -357,8 +359,13 @@ mod tests {
             let (_, sys) = sample_system(n);
             let (mut u1, mut p1) = (vec![0.0; n + 1], vec![0.0; n + 1]);
             let (mut u2, mut p2) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-            BlockTridiagonal::new(n).solve(&sys, &mut u1, &mut p1).unwrap();
-            SparseLu::new(n).unwrap().solve(&sys, &mut u2, &mut p2).unwrap();
+            BlockTridiagonal::new(n)
+                .solve(&sys, &mut u1, &mut p1)
+                .unwrap();
+            SparseLu::new(n)
+                .unwrap()
+                .solve(&sys, &mut u2, &mut p2)
+                .unwrap();
             // Both satisfy the system to rounding, relative to the size of its terms.
             let scale = sys.rhs.iter().map(|b| b.amax()).fold(0.0, f64::max);
             for (u, p) in [(&u1, &p1), (&u2, &p2)] {

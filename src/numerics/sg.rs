@@ -253,7 +253,10 @@ mod tests {
             );
             let total: f64 = sys.apply(&w).iter().sum();
             let expected = v * (w[n] - w[0]);
-            assert!((total - expected).abs() < 1e-12, "{v}: {total} vs {expected}");
+            assert!(
+                (total - expected).abs() < 1e-12,
+                "{v}: {total} vs {expected}"
+            );
         }
     }
 }

@@ -64,7 +64,12 @@ impl State {
     /// φ = (φ_n, φ_v, φ_q, φ_ECM) at node i.
     #[inline]
     pub fn phi_at(&self, i: usize) -> Vector4<f64> {
-        Vector4::new(self.phi[0][i], self.phi[1][i], self.phi[2][i], self.phi[3][i])
+        Vector4::new(
+            self.phi[0][i],
+            self.phi[1][i],
+            self.phi[2][i],
+            self.phi[3][i],
+        )
     }
 
     /// φ_fl = 1 − φ_s at node i.
@@ -145,10 +150,16 @@ impl Stepper {
         let nn = mesh.nodes();
         let m = &params.mechanics;
         let poro_solver = match params.solver.linear {
-            LinearSolver::BlockTridiagonal => PoroSolver::BlockTridiagonal(BlockTridiagonal::new(ne)),
-            LinearSolver::SparseLu => PoroSolver::SparseLu(Box::new(
-                SparseLu::new(ne).map_err(|e| Cause::Singular { detail: e.to_string() })?,
-            )),
+            LinearSolver::BlockTridiagonal => {
+                PoroSolver::BlockTridiagonal(BlockTridiagonal::new(ne))
+            }
+            LinearSolver::SparseLu => {
+                PoroSolver::SparseLu(Box::new(SparseLu::new(ne).map_err(|e| {
+                    Cause::Singular {
+                        detail: e.to_string(),
+                    }
+                })?))
+            }
         };
         Ok(Self {
             mesh: mesh.clone(),
@@ -278,7 +289,13 @@ impl Stepper {
             }
             if name != "u" && name != "p" {
                 if let Some(i) = v.iter().position(|&x| x < 0.0) {
-                    return Err((i, Cause::Negative { field: name, value: v[i] }));
+                    return Err((
+                        i,
+                        Cause::Negative {
+                            field: name,
+                            value: v[i],
+                        },
+                    ));
                 }
             }
         }
@@ -332,7 +349,14 @@ impl Stepper {
         self.poro.assemble(mesh, &self.coef, &loads);
         self.poro_solver
             .solve(&self.poro, &mut nx.u, &mut nx.p)
-            .map_err(|e| (e.node.unwrap_or(0), Cause::Singular { detail: e.to_string() }))?;
+            .map_err(|e| {
+                (
+                    e.node.unwrap_or(0),
+                    Cause::Singular {
+                        detail: e.to_string(),
+                    },
+                )
+            })?;
         for e in 0..ne {
             let du_dx = (nx.u[e + 1] - nx.u[e]) / h;
             self.darcy_e[e] = -self.coef.permeability[e] * (nx.p[e + 1] - nx.p[e]) / h;
