@@ -9,6 +9,7 @@
 
 pub mod model;
 pub mod numerics;
+pub mod output;
 pub mod presets;
 pub mod sim;
 

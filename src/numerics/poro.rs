@@ -371,8 +371,8 @@ mod tests {
             for (u, p) in [(&u1, &p1), (&u2, &p2)] {
                 let x: Vec<Vector2<f64>> = (1..=n).map(|i| Vector2::new(u[i], p[i])).collect();
                 let r = sys.apply(&x);
-                for j in 0..n {
-                    assert!((r[j] - sys.rhs[j]).amax() <= 1e-10 * scale, "n={n} row {j}");
+                for (j, (rj, bj)) in r.iter().zip(&sys.rhs).enumerate() {
+                    assert!((rj - bj).amax() <= 1e-10 * scale, "n={n} row {j}");
                 }
             }
             // And they agree with each other (the matrix's condition number grows like N²).

@@ -1,0 +1,150 @@
+//! The CSV files of a run (`probe.csv`, `fields.csv`), accumulated snapshot by snapshot
+//! and written atomically: each file goes to a temporary name beside its target and is
+//! renamed over it only once complete, so an interrupted run never leaves a truncated
+//! file that looks complete.
+
+use crate::sim::Snapshot;
+use std::fmt::Write as _;
+use std::io::{self, Write as _};
+use std::path::Path;
+
+/// Header of `probe.csv`: one row per step at the node nearest x = L/2.
+pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,xi";
+/// Header of `fields.csv`: every node at t = 0 and every `field_every_hours`.
+pub const FIELDS_HEADER: &str = "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi";
+
+/// Accumulates the rows of `probe.csv` and `fields.csv`.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    field_every_hours: f64,
+    probe: String,
+    fields: String,
+    probe_rows: usize,
+    field_times: usize,
+}
+
+impl Recorder {
+    /// A recorder that keeps full fields every `field_every_hours` hours (> 0).
+    pub fn new(field_every_hours: f64) -> Self {
+        let mut probe = String::with_capacity(1 << 16);
+        probe.push_str(PROBE_HEADER);
+        probe.push('\n');
+        let mut fields = String::with_capacity(1 << 16);
+        fields.push_str(FIELDS_HEADER);
+        fields.push('\n');
+        Self {
+            field_every_hours,
+            probe,
+            fields,
+            probe_rows: 0,
+            field_times: 0,
+        }
+    }
+
+    /// Rows of `probe.csv` so far (without the header).
+    pub fn probe_rows(&self) -> usize {
+        self.probe_rows
+    }
+
+    /// Times at which `fields.csv` holds every node, so far.
+    pub fn field_times(&self) -> usize {
+        self.field_times
+    }
+
+    /// True when `t_days` lies on the field output grid (t = 0 included).
+    fn on_field_grid(&self, t_days: f64) -> bool {
+        let k = t_days * 24.0 / self.field_every_hours;
+        (k - k.round()).abs() < 1e-6
+    }
+
+    /// Appends the probe row of `s`, and every node of `s` when on the field grid.
+    pub fn record(&mut self, s: &Snapshot) {
+        let p = &s.probe;
+        let _ = writeln!(
+            self.probe,
+            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+            s.t_days, p.phi[0], p.phi[1], p.phi[2], p.phi[3], p.phi_fl, p.c, p.p, p.u, p.r, p.xi
+        );
+        self.probe_rows += 1;
+        if self.on_field_grid(s.t_days) {
+            for i in 0..s.x.len() {
+                let _ = writeln!(
+                    self.fields,
+                    "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+                    s.t_days,
+                    s.x[i],
+                    s.u[i],
+                    s.p[i],
+                    s.c[i],
+                    s.phi[0][i],
+                    s.phi[1][i],
+                    s.phi[2][i],
+                    s.phi[3][i],
+                    s.phi_fl[i],
+                    s.r[i],
+                    s.xi[i]
+                );
+            }
+            self.field_times += 1;
+        }
+    }
+
+    /// Writes `dir/probe.csv` and `dir/fields.csv` atomically, creating `dir` if needed.
+    pub fn write_csvs(&self, dir: &Path) -> io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        write_atomic(&dir.join("probe.csv"), self.probe.as_bytes())?;
+        write_atomic(&dir.join("fields.csv"), self.fields.as_bytes())
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Simulation;
+    use crate::presets;
+
+    #[test]
+    fn rows_per_step_and_fields_on_the_grid() {
+        let mut p = presets::builtin("static-ic1-kg1-csat").unwrap().params;
+        p.domain.elements = 10;
+        p.time.end_days = 0.5;
+        let mut sim = Simulation::new(p).unwrap();
+        let mut rec = Recorder::new(6.0);
+        rec.record(&sim.snapshot());
+        while !sim.is_finished() {
+            sim.step().unwrap();
+            rec.record(&sim.snapshot());
+        }
+        assert_eq!(rec.probe_rows(), 13);
+        assert_eq!(rec.field_times(), 3); // t = 0, 6 h, 12 h
+        let dir = tempfile::tempdir().unwrap();
+        rec.write_csvs(dir.path()).unwrap();
+        let probe = std::fs::read_to_string(dir.path().join("probe.csv")).unwrap();
+        assert_eq!(probe.lines().next(), Some(PROBE_HEADER));
+        assert_eq!(probe.lines().count(), 14);
+        let fields = std::fs::read_to_string(dir.path().join("fields.csv")).unwrap();
+        assert_eq!(fields.lines().count(), 1 + 3 * 11);
+        // No temporary files left behind.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+}
