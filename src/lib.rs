@@ -7,6 +7,9 @@
 //!
 //! The core knows nothing of terminals or threads and is deterministic.
 
+// Stencil loops read several arrays at i, i − 1 and i + 1; index loops say that best.
+#![allow(clippy::needless_range_loop)]
+
 pub mod model;
 pub mod numerics;
 pub mod output;

@@ -294,6 +294,17 @@ pub enum LinearSolver {
     SparseLu,
 }
 
+/// How successive fixed-point iterates are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Acceleration {
+    /// The plain map of MODEL.md §6: U⁽ᵐ⁺¹⁾ = G(U⁽ᵐ⁾).
+    None,
+    /// Anderson mixing of (c, φ) over the last `solver.anderson_depth` iterates (default).
+    /// Converges to the same fixed point, in far fewer iterations on the perfused presets.
+    Anderson,
+}
+
 /// `[solver]`: the fixed-point iteration of MODEL.md §6 and its safeguards.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -308,6 +319,10 @@ pub struct Solver {
     pub max_halvings: u32,
     /// Linear solver of the (u, p) system, see [`LinearSolver`].
     pub linear: LinearSolver,
+    /// Fixed-point acceleration, see [`Acceleration`].
+    pub acceleration: Acceleration,
+    /// Number of past iterates Anderson mixing uses.
+    pub anderson_depth: usize,
 }
 
 impl Default for Solver {
@@ -318,6 +333,8 @@ impl Default for Solver {
             freeze_after: 10,
             max_halvings: 6,
             linear: LinearSolver::BlockTridiagonal,
+            acceleration: Acceleration::Anderson,
+            anderson_depth: 5,
         }
     }
 }
@@ -465,6 +482,12 @@ impl Params {
             s.freeze_after as f64,
             s.freeze_after >= 1,
             ">= 1",
+        )?;
+        check(
+            "solver.anderson_depth",
+            s.anderson_depth as f64,
+            (1..=50).contains(&s.anderson_depth),
+            "1..=50",
         )?;
         check(
             "solver.max_halvings",

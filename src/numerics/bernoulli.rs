@@ -2,13 +2,15 @@
 
 /// B(z) = z / (eᶻ − 1), with B(0) = 1, accurate for every finite z (MODEL.md §6).
 ///
-/// `exp_m1` keeps full relative accuracy for tiny |z|; the series 1 − z/2 + z²/12 is used
-/// only where z/expm1(z) would be 0/0. For z → +∞ the quotient underflows to 0 (the true
-/// value z e^{−z} is below the smallest normal double there); for z → −∞ it tends to −z.
-/// Never NaN for finite input. B(−z) = B(z) + z.
+/// For |z| < 1e-2 the Taylor series 1 − z/2 + z²/12 − z⁴/720 + z⁶/30240 (truncation error
+/// below 1e-17 there, and no transcendental call: the common case of weak advection);
+/// elsewhere z/expm1(z), which keeps full relative accuracy. For z → +∞ the quotient
+/// underflows to 0 (the true value z e^{−z} is below the smallest normal double there);
+/// for z → −∞ it tends to −z. Never NaN for finite input. B(−z) = B(z) + z.
 pub fn bernoulli(z: f64) -> f64 {
-    if z.abs() < 1e-6 {
-        1.0 - z * (0.5 - z / 12.0)
+    if z.abs() < 1e-2 {
+        let z2 = z * z;
+        1.0 - 0.5 * z + z2 * (1.0 / 12.0 - z2 * (1.0 / 720.0 - z2 / 30240.0))
     } else if z > 745.0 {
         0.0
     } else {
@@ -56,8 +58,12 @@ mod tests {
 
     #[test]
     fn continuous_at_the_series_switch() {
-        let a = bernoulli(0.999_999e-6);
-        let b = bernoulli(1.000_001e-6);
-        assert!((a - b).abs() < 1e-11);
+        for z0 in [1e-2, -1e-2] {
+            let a = bernoulli(z0 * (1.0 - 1e-12));
+            let b = bernoulli(z0 * (1.0 + 1e-12));
+            // B' ≈ −1/2 there, so the values differ by ≈ 1e-14 over this 2e-14 step.
+            let slope = (a - b) / (z0 * -2e-12);
+            assert!((slope + 0.5).abs() < 0.01, "{z0}: {a} vs {b}");
+        }
     }
 }

@@ -1,6 +1,7 @@
 //! Numerics of MODEL.md §6: the uniform mesh, the Bernoulli function and the
 //! Scharfetter–Gummel finite volumes, tridiagonal solves and the P1–P1 (u, p) system.
 
+pub mod anderson;
 pub mod bernoulli;
 pub mod mesh;
 pub mod poro;

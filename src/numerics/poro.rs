@@ -73,33 +73,45 @@ impl BlockSystem {
     }
 
     /// Assembles the system of MODEL.md §6 step 1 (see the module documentation).
+    ///
+    /// Element e joins nodes e and e+1 (block rows e−1 and e) with the local matrix on
+    /// (u_e, p_e, u_{e+1}, p_{e+1})
+    /// `[a, 1/2, −a, 1/2; 1/2, −k, −1/2, k; −a, −1/2, a, −1/2; 1/2, k, −1/2, −k]`,
+    /// a = H_A φ_s,e / h, k = Δt K_e / h, and load vector (−G_e, −Δuⁿ_e/2, G_e, −Δuⁿ_e/2).
     pub fn assemble(&mut self, mesh: &Mesh, coef: &PoroCoefficients, loads: &PoroLoads<'_>) {
         let n = mesh.elements;
-        let h = mesh.h;
+        let inv_h = 1.0 / mesh.h;
+        let (stiff, perm, growth) = (
+            &coef.stiffness[..n],
+            &coef.permeability[..n],
+            &coef.growth_stress[..n],
+        );
+        let u_old = &loads.u_old[..=n];
+        let (diag, upper, rhs) = (
+            &mut self.diag[..n],
+            &mut self.upper[..n],
+            &mut self.rhs[..n],
+        );
+        // Block row j is node j+1: elements j (on its left) and j+1 (on its right).
         for j in 0..n {
-            self.diag[j] = Matrix2::zeros();
-            self.upper[j] = Matrix2::zeros();
-            self.rhs[j] = Vector2::zeros();
-        }
-        for e in 0..n {
-            let a = coef.stiffness[e] / h;
-            let k = loads.dt * coef.permeability[e] / h;
-            let g = coef.growth_stress[e];
-            let du_old = loads.u_old[e + 1] - loads.u_old[e];
-            // Element e joins node e (block e−1, absent for e = 0) and node e+1 (block e).
-            // Local matrix on (u_e, p_e, u_{e+1}, p_{e+1}):
-            //   [ a,  1/2, −a, 1/2 ; 1/2, −k, −1/2, k ; −a, −1/2, a, −1/2 ; 1/2, k, −1/2, −k ]
-            let right = e;
-            self.diag[right] += Matrix2::new(a, -0.5, -0.5, -k);
-            self.rhs[right] += Vector2::new(g, -0.5 * du_old);
-            if e > 0 {
-                let left = e - 1;
-                self.diag[left] += Matrix2::new(a, 0.5, 0.5, -k);
-                self.upper[left] = Matrix2::new(-a, 0.5, -0.5, k);
-                self.rhs[left] += Vector2::new(-g, -0.5 * du_old);
+            let (a_l, k_l) = (stiff[j] * inv_h, loads.dt * perm[j] * inv_h);
+            let du_l = u_old[j + 1] - u_old[j];
+            let mut d = Matrix2::new(a_l, -0.5, -0.5, -k_l);
+            let mut b = Vector2::new(growth[j], -0.5 * du_l);
+            if j + 1 < n {
+                let e = j + 1;
+                let (a_r, k_r) = (stiff[e] * inv_h, loads.dt * perm[e] * inv_h);
+                let du_r = u_old[e + 1] - u_old[e];
+                d += Matrix2::new(a_r, 0.5, 0.5, -k_r);
+                b += Vector2::new(-growth[e], -0.5 * du_r);
+                upper[j] = Matrix2::new(-a_r, 0.5, -0.5, k_r);
+            } else {
+                upper[j] = Matrix2::zeros();
+                b += Vector2::new(loads.traction, loads.dt * loads.darcy_flux_at_l);
             }
+            diag[j] = d;
+            rhs[j] = b;
         }
-        self.rhs[n - 1] += Vector2::new(loads.traction, loads.dt * loads.darcy_flux_at_l);
     }
 
     /// y = A x on interleaved block vectors, for residual checks.
@@ -140,7 +152,7 @@ impl fmt::Display for SingularSystem {
 /// Block-tridiagonal elimination (block Thomas algorithm), O(N) with no allocation after setup.
 #[derive(Debug, Clone, Default)]
 pub struct BlockTridiagonal {
-    inv_pivot: Vec<Matrix2<f64>>,
+    factor: Vec<Matrix2<f64>>,
     y: Vec<Vector2<f64>>,
 }
 
@@ -148,12 +160,15 @@ impl BlockTridiagonal {
     /// Workspace for `elements` unknown nodes.
     pub fn new(elements: usize) -> Self {
         Self {
-            inv_pivot: vec![Matrix2::zeros(); elements],
+            factor: vec![Matrix2::zeros(); elements],
             y: vec![Vector2::zeros(); elements],
         }
     }
 
     /// Solves `sys`, writing nodal u and p (length N + 1, with u_0 = p_0 = 0).
+    ///
+    /// Forward: D'_j = D_j − U_{j−1}ᵀ F_{j−1}, F_j = D'_j⁻¹ U_j, y_j = D'_j⁻¹ (b_j − U_{j−1}ᵀ y_{j−1});
+    /// back: x_j = y_j − F_j x_{j+1}.
     pub fn solve(
         &mut self,
         sys: &BlockSystem,
@@ -161,27 +176,28 @@ impl BlockTridiagonal {
         p: &mut [f64],
     ) -> Result<(), SingularSystem> {
         let n = sys.diag.len();
-        let mut pivot = sys.diag[0];
-        let mut y = sys.rhs[0];
+        let (diag, upper, rhs) = (&sys.diag[..n], &sys.upper[..n], &sys.rhs[..n]);
+        let (factor, y) = (&mut self.factor[..n], &mut self.y[..n]);
+        let mut prev_factor = Matrix2::zeros();
+        let mut prev_y = Vector2::zeros();
+        let mut prev_upper_t = Matrix2::zeros();
         for j in 0..n {
-            if j > 0 {
-                let lower = sys.upper[j - 1].transpose();
-                let w = lower * self.inv_pivot[j - 1];
-                pivot = sys.diag[j] - w * sys.upper[j - 1];
-                y = sys.rhs[j] - w * self.y[j - 1];
-            }
-            let inv = pivot.try_inverse().ok_or_else(|| SingularSystem {
+            let pivot = diag[j] - prev_upper_t * prev_factor;
+            let inv = inverse_2x2(&pivot).ok_or_else(|| SingularSystem {
                 node: Some(j + 1),
                 detail: format!("pivot block {pivot:?}"),
             })?;
-            self.inv_pivot[j] = inv;
-            self.y[j] = y;
+            prev_y = inv * (rhs[j] - prev_upper_t * prev_y);
+            prev_factor = inv * upper[j];
+            prev_upper_t = upper[j].transpose();
+            factor[j] = prev_factor;
+            y[j] = prev_y;
         }
-        let mut x = self.inv_pivot[n - 1] * self.y[n - 1];
+        let mut x = y[n - 1];
         u[n] = x[0];
         p[n] = x[1];
         for j in (0..n - 1).rev() {
-            x = self.inv_pivot[j] * (self.y[j] - sys.upper[j] * x);
+            x = y[j] - factor[j] * x;
             u[j + 1] = x[0];
             p[j + 1] = x[1];
         }
@@ -189,6 +205,22 @@ impl BlockTridiagonal {
         p[0] = 0.0;
         Ok(())
     }
+}
+
+/// The inverse of a 2×2 matrix by its adjugate; `None` when the determinant is 0 or not finite.
+#[inline]
+fn inverse_2x2(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let r = 1.0 / det;
+    Some(Matrix2::new(
+        m[(1, 1)] * r,
+        -m[(0, 1)] * r,
+        -m[(1, 0)] * r,
+        m[(0, 0)] * r,
+    ))
 }
 
 /// faer's sparse LU on the same system, with the symbolic factorisation (pattern and

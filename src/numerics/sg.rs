@@ -61,68 +61,190 @@ pub enum Boundary {
     Closed,
 }
 
-/// Assembles the backward-Euler Scharfetter–Gummel system with lumped mass and reaction:
+/// The transport part of a Scharfetter–Gummel system — the flux coefficients with the
+/// boundary conditions folded in — shared by every species that moves with the same
+/// velocity and diffusivity. [`Transport::solve`] adds lumped mass and reaction and solves
+/// the backward-Euler system
 ///
 /// |M_i| [ (w_i − w_iⁿ) Δt⁻¹ + σ_i w_i − f_i ] + J_{e right of i} − J_{e left of i} = 0
 ///
-/// with |M_i| = h (h/2 at the ends). `inv_dt` = 0 gives the stationary problem.
-/// `source` = `None` means f = 0.
-#[allow(clippy::too_many_arguments)]
-pub fn assemble(
-    sys: &mut Tridiagonal,
-    mesh: &Mesh,
-    fluxes: &ElementFluxes,
-    inv_dt: f64,
-    old: &[f64],
-    sigma: &[f64],
-    source: Option<&[f64]>,
-    left: Boundary,
-    right: Boundary,
-) {
-    let n = mesh.elements;
-    for i in 0..=n {
-        let m = mesh.control_volume(i);
-        let f = source.map_or(0.0, |s| s[i]);
-        sys.diag[i] = m * (inv_dt + sigma[i]);
-        sys.rhs[i] = m * (inv_dt * old[i] + f);
-        sys.lower[i] = 0.0;
-        sys.upper[i] = 0.0;
-        if i < n {
-            // + J_e, e = i (right of node i); at i = 0 together with − J(0) below.
-            sys.upper[i] = -fluxes.right[i];
-            if i > 0 {
-                sys.diag[i] += fluxes.left[i];
-            }
-        }
-        if i > 0 {
-            // − J_e, e = i − 1 (left of node i); at i = N together with + J(L) below.
-            sys.lower[i] = -fluxes.left[i - 1];
-            if i < n {
-                sys.diag[i] += fluxes.right[i - 1];
-            }
-        }
-    }
-    // Node 0: + J_0 − J(0). J_0 contributes left[0] on w_0.
-    match left {
-        Boundary::Dirichlet(value) => dirichlet(sys, 0, value),
-        // J(0) = v_0 w_0: (D/h)B(−Pe) − v = (D/h)B(Pe), taken exactly.
-        Boundary::Advective => sys.diag[0] += fluxes.right[0],
-        Boundary::Closed => sys.diag[0] += fluxes.left[0],
-    }
-    // Node N: + J(L) − J_{N−1}. J_{N−1} contributes right[N−1] on w_N.
-    match right {
-        Boundary::Dirichlet(value) => dirichlet(sys, n, value),
-        // J(L) = v w_N: v + (D/h)B(Pe) = (D/h)B(−Pe), taken exactly.
-        Boundary::Advective => sys.diag[n] += fluxes.left[n - 1],
-        Boundary::Closed => sys.diag[n] += fluxes.right[n - 1],
-    }
+/// with |M_i| = h (h/2 at the ends) (MODEL.md §6, steps 2 and 3). `inv_dt` = 0 gives the
+/// stationary problem; `source` = `None` means f = 0.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Transport {
+    diag: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    left: Option<f64>,
+    right: Option<f64>,
 }
 
-fn dirichlet(sys: &mut Tridiagonal, i: usize, value: f64) {
-    sys.diag[i] = 1.0;
-    sys.lower[i] = 0.0;
-    sys.upper[i] = 0.0;
-    sys.rhs[i] = value;
+impl Transport {
+    /// Storage for `nodes` nodes.
+    pub fn zeros(nodes: usize) -> Self {
+        Self {
+            diag: vec![0.0; nodes],
+            lower: vec![0.0; nodes],
+            upper: vec![0.0; nodes],
+            left: None,
+            right: None,
+        }
+    }
+
+    /// Folds the element fluxes and the boundary conditions into the operator.
+    pub fn set(&mut self, fluxes: &ElementFluxes, left: Boundary, right: Boundary) {
+        let n = self.diag.len() - 1;
+        let (fl, fr) = (&fluxes.left[..n], &fluxes.right[..n]);
+        for i in 1..n {
+            // + J_i − J_{i−1}.
+            self.diag[i] = fl[i] + fr[i - 1];
+            self.lower[i] = -fl[i - 1];
+            self.upper[i] = -fr[i];
+        }
+        // Node 0: + J_0 − J(0).
+        self.lower[0] = 0.0;
+        self.upper[0] = -fr[0];
+        self.diag[0] = match left {
+            // J(0) = v_0 w_0: (D/h)B(−Pe) − v = (D/h)B(Pe), taken exactly.
+            Boundary::Advective => fr[0],
+            Boundary::Closed | Boundary::Dirichlet(_) => fl[0],
+        };
+        // Node N: + J(L) − J_{N−1}.
+        self.upper[n] = 0.0;
+        self.lower[n] = -fl[n - 1];
+        self.diag[n] = match right {
+            // J(L) = v w_N: v + (D/h)B(Pe) = (D/h)B(−Pe), taken exactly.
+            Boundary::Advective => fl[n - 1],
+            Boundary::Closed | Boundary::Dirichlet(_) => fr[n - 1],
+        };
+        let value = |b: Boundary| match b {
+            Boundary::Dirichlet(v) => Some(v),
+            _ => None,
+        };
+        self.left = value(left);
+        self.right = value(right);
+    }
+
+    /// Row i of the system: (lower, diag, upper, rhs).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn row(
+        &self,
+        i: usize,
+        mass: f64,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+    ) -> (f64, f64, f64, f64) {
+        let n = self.diag.len() - 1;
+        let dirichlet = if i == 0 {
+            self.left
+        } else if i == n {
+            self.right
+        } else {
+            None
+        };
+        if let Some(v) = dirichlet {
+            return (0.0, 1.0, 0.0, v);
+        }
+        let f = source.map_or(0.0, |s| s[i]);
+        (
+            self.lower[i],
+            mass * (inv_dt + sigma[i]) + self.diag[i],
+            self.upper[i],
+            mass * (inv_dt * old[i] + f),
+        )
+    }
+
+    /// The assembled system, for inspection and tests ([`Self::solve`] never forms it).
+    pub fn system(
+        &self,
+        mesh: &Mesh,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+    ) -> Tridiagonal {
+        let nn = self.diag.len();
+        let mut t = Tridiagonal::zeros(nn);
+        for i in 0..nn {
+            let (l, d, u, b) = self.row(i, mesh.control_volume(i), inv_dt, old, sigma, source);
+            t.lower[i] = l;
+            t.diag[i] = d;
+            t.upper[i] = u;
+            t.rhs[i] = b;
+        }
+        t
+    }
+
+    /// Assembles and solves in one sweep (the Thomas algorithm on the fly) for `K` species
+    /// that share this operator but have their own old values, reaction σ and source f
+    /// (a Dirichlet value applies to all of them). The species are eliminated side by side
+    /// so that their divisions overlap instead of forming one long dependency chain.
+    /// `scratch` has one entry per node. Non-negative `old`, `source` and boundary values
+    /// give a non-negative `w`: the matrix is an M-matrix for every Péclet number.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve<const K: usize>(
+        &self,
+        mesh: &Mesh,
+        inv_dt: f64,
+        old: [&[f64]; K],
+        sigma: [&[f64]; K],
+        source: [&[f64]; K],
+        w: [&mut [f64]; K],
+        scratch: &mut [[f64; K]],
+    ) {
+        let nn = self.diag.len();
+        let n = nn - 1;
+        let h = mesh.h;
+        let old = old.map(|v| &v[..nn]);
+        let sigma = sigma.map(|v| &v[..nn]);
+        let source = source.map(|v| &v[..nn]);
+        let scratch = &mut scratch[..nn];
+        let mut x = [[0.0; K]; 2];
+        // Row 0.
+        for k in 0..K {
+            let (_, d, u, b) = self.row(0, 0.5 * h, inv_dt, old[k], sigma[k], Some(source[k]));
+            let inv = 1.0 / d;
+            scratch[0][k] = u * inv;
+            x[0][k] = b * inv;
+        }
+        let w = w.map(|v| &mut v[..nn]);
+        for k in 0..K {
+            w[k][0] = x[0][k];
+        }
+        // Interior rows: no branches.
+        let (lower, diag, upper) = (&self.lower[..nn], &self.diag[..nn], &self.upper[..nn]);
+        for i in 1..n {
+            let (l, u) = (lower[i], upper[i]);
+            let prev = scratch[i - 1];
+            let mut s = [0.0; K];
+            for k in 0..K {
+                let d = h * (inv_dt + sigma[k][i]) + diag[i];
+                let b = h * (inv_dt * old[k][i] + source[k][i]);
+                let inv = 1.0 / (d - l * prev[k]);
+                s[k] = u * inv;
+                x[1][k] = (b - l * x[0][k]) * inv;
+            }
+            scratch[i] = s;
+            for k in 0..K {
+                w[k][i] = x[1][k];
+            }
+            x[0] = x[1];
+        }
+        // Row N, then back substitution.
+        for k in 0..K {
+            let (l, d, _, b) = self.row(n, 0.5 * h, inv_dt, old[k], sigma[k], Some(source[k]));
+            let inv = 1.0 / (d - l * scratch[n - 1][k]);
+            w[k][n] = (b - l * w[k][n - 1]) * inv;
+        }
+        for i in (0..n).rev() {
+            for k in 0..K {
+                w[k][i] -= scratch[i][k] * w[k][i + 1];
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -138,21 +260,27 @@ mod tests {
             fl.set(e, v, d, mesh.h);
         }
         let zeros = vec![0.0; n + 1];
-        let mut sys = Tridiagonal::zeros(n + 1);
-        assemble(
-            &mut sys,
-            &mesh,
-            &fl,
-            0.0,
-            &zeros,
-            &zeros,
-            None,
-            Boundary::Dirichlet(0.0),
-            Boundary::Dirichlet(1.0),
-        );
+        let mut op = Transport::zeros(n + 1);
+        op.set(&fl, Boundary::Dirichlet(0.0), Boundary::Dirichlet(1.0));
         let mut w = vec![0.0; n + 1];
         let mut s = vec![0.0; n + 1];
-        sys.solve_into(&mut w, &mut s);
+        let mut scratch = vec![[0.0]; n + 1];
+        op.solve(
+            &mesh,
+            0.0,
+            [&zeros],
+            [&zeros],
+            [&zeros],
+            [&mut w],
+            &mut scratch,
+        );
+        // The fused solve agrees with the assembled system.
+        let sys = op.system(&mesh, 0.0, &zeros, &zeros, None);
+        let mut w2 = vec![0.0; n + 1];
+        sys.solve_into(&mut w2, &mut s);
+        for (a, b) in w.iter().zip(&w2) {
+            assert!((a - b).abs() <= 1e-15 * a.abs().max(1e-300), "{a} vs {b}");
+        }
         // Exact: (e^{Pe x/L} − 1)/(e^{Pe} − 1), written stably as e^{Pe(x/L−1)}·(1−e^{−Pe x/L})/(1−e^{−Pe}).
         let exact = (0..=n)
             .map(|i| {
@@ -201,24 +329,22 @@ mod tests {
         }
         let mut w: Vec<f64> = (0..=n).map(|i| if i == 5 { 1.0 } else { 0.0 }).collect();
         let zeros = vec![0.0; n + 1];
-        let mut sys = Tridiagonal::zeros(n + 1);
+        let mut op = Transport::zeros(n + 1);
+        op.set(&fl, Boundary::Closed, Boundary::Closed);
         let mut next = vec![0.0; n + 1];
-        let mut s = vec![0.0; n + 1];
+        let mut s = vec![[0.0]; n + 1];
         let dt = 0.5 * mesh.h / v;
         let mass0: f64 = (0..=n).map(|i| mesh.control_volume(i) * w[i]).sum();
         for _ in 0..40 {
-            assemble(
-                &mut sys,
+            op.solve(
                 &mesh,
-                &fl,
                 1.0 / dt,
-                &w,
-                &zeros,
-                None,
-                Boundary::Closed,
-                Boundary::Closed,
+                [&w],
+                [&zeros],
+                [&zeros],
+                [&mut next],
+                &mut s,
             );
-            sys.solve_into(&mut next, &mut s);
             std::mem::swap(&mut w, &mut next);
             assert!(w.iter().all(|&x| x >= 0.0), "{w:?}");
         }
@@ -239,24 +365,64 @@ mod tests {
             }
             let w: Vec<f64> = (0..=n).map(|i| 1.0 + (i as f64 * 0.7).sin()).collect();
             let zeros = vec![0.0; n + 1];
-            let mut sys = Tridiagonal::zeros(n + 1);
-            assemble(
-                &mut sys,
-                &mesh,
-                &fl,
-                0.0,
-                &zeros,
-                &zeros,
-                None,
-                Boundary::Advective,
-                Boundary::Advective,
-            );
+            let mut op = Transport::zeros(n + 1);
+            op.set(&fl, Boundary::Advective, Boundary::Advective);
+            let sys = op.system(&mesh, 0.0, &zeros, &zeros, None);
             let total: f64 = sys.apply(&w).iter().sum();
             let expected = v * (w[n] - w[0]);
             assert!(
                 (total - expected).abs() < 1e-12,
                 "{v}: {total} vs {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn batched_species_match_one_at_a_time_and_the_assembled_system() {
+        let n = 30;
+        let mesh = Mesh::uniform(0.1, n);
+        let mut fl = ElementFluxes::zeros(n);
+        for e in 0..n {
+            fl.set(
+                e,
+                1e-6 * ((e as f64) - 12.0),
+                1e-9 * (1.0 + e as f64),
+                mesh.h,
+            );
+        }
+        let mut op = Transport::zeros(n + 1);
+        op.set(&fl, Boundary::Advective, Boundary::Advective);
+        let old: [Vec<f64>; 3] = std::array::from_fn(|k| {
+            (0..=n)
+                .map(|i| (k + 1) as f64 * 1e-3 * (1.0 + (i as f64).cos()))
+                .collect()
+        });
+        let sigma: [Vec<f64>; 3] = std::array::from_fn(|k| vec![1e-6 * k as f64; n + 1]);
+        let source: [Vec<f64>; 3] = std::array::from_fn(|k| vec![1e-9 * (2 - k) as f64; n + 1]);
+        let mut batch: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; n + 1]);
+        let mut scratch = vec![[0.0; 3]; n + 1];
+        let [b0, b1, b2] = &mut batch;
+        op.solve(
+            &mesh,
+            1.0 / 3600.0,
+            [&old[0], &old[1], &old[2]],
+            [&sigma[0], &sigma[1], &sigma[2]],
+            [&source[0], &source[1], &source[2]],
+            [b0, b1, b2],
+            &mut scratch,
+        );
+        for k in 0..3 {
+            let sys = op.system(&mesh, 1.0 / 3600.0, &old[k], &sigma[k], Some(&source[k]));
+            let mut single = vec![0.0; n + 1];
+            let mut s = vec![0.0; n + 1];
+            sys.solve_into(&mut single, &mut s);
+            for i in 0..=n {
+                assert!(
+                    (batch[k][i] - single[i]).abs() <= 1e-14 * single[i].abs(),
+                    "{k} {i}"
+                );
+                assert!(batch[k][i] > 0.0);
+            }
         }
     }
 }

@@ -40,13 +40,13 @@ impl Tridiagonal {
         if n == 0 {
             return;
         }
-        let mut denom = self.diag[0];
-        scratch[0] = self.upper[0] / denom;
-        x[0] = self.rhs[0] / denom;
+        let inv = 1.0 / self.diag[0];
+        scratch[0] = self.upper[0] * inv;
+        x[0] = self.rhs[0] * inv;
         for i in 1..n {
-            denom = self.diag[i] - self.lower[i] * scratch[i - 1];
-            scratch[i] = self.upper[i] / denom;
-            x[i] = (self.rhs[i] - self.lower[i] * x[i - 1]) / denom;
+            let inv = 1.0 / (self.diag[i] - self.lower[i] * scratch[i - 1]);
+            scratch[i] = self.upper[i] * inv;
+            x[i] = (self.rhs[i] - self.lower[i] * x[i - 1]) * inv;
         }
         for i in (0..n - 1).rev() {
             x[i] -= scratch[i] * x[i + 1];

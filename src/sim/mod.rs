@@ -155,6 +155,14 @@ impl Simulation {
         self.run_until(self.params.time.end_days, |_, _| {})
     }
 
+    /// Runs to `time.end_days`, calling `on_step` with the simulation after each step.
+    pub fn run_to_end_with(
+        &mut self,
+        mut on_step: impl FnMut(&Simulation),
+    ) -> Result<(), SolverError> {
+        self.run_until(self.params.time.end_days, |s, _| on_step(s))
+    }
+
     /// The probe values at the node nearest x = L/2.
     pub fn probe(&self) -> Probe {
         let i = self.mesh.probe_node();

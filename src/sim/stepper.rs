@@ -2,17 +2,22 @@
 
 use super::error::Cause;
 use crate::model::laws::{self, GrowthLaw};
-use crate::model::params::{LinearSolver, OxygenWallFlux, Params};
+use crate::model::params::{Acceleration, LinearSolver, OxygenWallFlux, Params};
 use crate::numerics::Mesh;
+use crate::numerics::anderson::Anderson;
 use crate::numerics::poro::{
     BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
-use crate::numerics::sg::{self, Boundary, ElementFluxes};
-use crate::numerics::tridiag::Tridiagonal;
+use crate::numerics::sg::{Boundary, ElementFluxes, Transport};
 use nalgebra::Vector4;
 
+/// Anderson mixing starts within a step once the plain map contracts the increment by
+/// less than this factor in one iteration (fast steps stay plain: mixing costs more than
+/// it saves there).
+pub const ANDERSON_ENGAGE_RATIO: f64 = 0.3;
+
 /// The unknowns at one time level, with the derived indicator and switches.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct State {
     /// Displacement u, cm.
     pub u: Vec<f64>,
@@ -106,7 +111,8 @@ pub struct Stepper {
     darcy_flux_at_l: f64,
     wall: Boundary,
     // Element quantities (length N).
-    phi_e: [Vec<f64>; 4],
+    phi_e: Vec<Vector4<f64>>,
+    g_n_e: Vec<f64>,
     phi_fl_e: Vec<f64>,
     coef: PoroCoefficients,
     darcy_e: Vec<f64>,
@@ -116,16 +122,25 @@ pub struct Stepper {
     sigma: Vec<f64>,
     sigma_phi: [Vec<f64>; 4],
     source_phi: [Vec<f64>; 4],
-    scratch: Vec<f64>,
+    no_source: Vec<f64>,
+    scratch_c: Vec<[f64; 1]>,
+    scratch_phi: Vec<[f64; 4]>,
     // Linear systems.
     poro: BlockSystem,
     poro_solver: PoroSolver,
-    tri: Tridiagonal,
+    transport_c: Transport,
+    transport_phi: Transport,
     flux_c: ElementFluxes,
     flux_phi: ElementFluxes,
     /// The iterate U⁽ᵐ⁾ and the next one U⁽ᵐ⁺¹⁾.
     iterate: State,
     next: State,
+    /// Anderson mixing of the map's inputs (c, φ), packed as [c, φ_n, φ_v, φ_q, φ_ECM].
+    anderson: Option<Anderson>,
+    packed_x: Vec<f64>,
+    packed_gx: Vec<f64>,
+    packed_out: Vec<f64>,
+    weights: Vec<f64>,
 }
 
 fn rel_increment(new: &[f64], old: &[f64]) -> (f64, f64, usize) {
@@ -173,7 +188,8 @@ impl Stepper {
                 OxygenWallFlux::Advective => Boundary::Advective,
                 OxygenWallFlux::Closed => Boundary::Closed,
             },
-            phi_e: std::array::from_fn(|_| vec![0.0; ne]),
+            phi_e: vec![Vector4::zeros(); ne],
+            g_n_e: vec![0.0; ne],
             phi_fl_e: vec![0.0; ne],
             coef: PoroCoefficients::zeros(ne),
             darcy_e: vec![0.0; ne],
@@ -182,15 +198,77 @@ impl Stepper {
             sigma: vec![0.0; nn],
             sigma_phi: std::array::from_fn(|_| vec![0.0; nn]),
             source_phi: std::array::from_fn(|_| vec![0.0; nn]),
-            scratch: vec![0.0; nn],
+            no_source: vec![0.0; nn],
+            scratch_c: vec![[0.0]; nn],
+            scratch_phi: vec![[0.0; 4]; nn],
             poro: BlockSystem::zeros(ne),
             poro_solver,
-            tri: Tridiagonal::zeros(nn),
+            transport_c: Transport::zeros(nn),
+            transport_phi: Transport::zeros(nn),
             flux_c: ElementFluxes::zeros(ne),
             flux_phi: ElementFluxes::zeros(ne),
             iterate: initial.clone(),
             next: initial.clone(),
+            anderson: match params.solver.acceleration {
+                Acceleration::None => None,
+                Acceleration::Anderson => Some(Anderson::new(params.solver.anderson_depth, 5 * nn)),
+            },
+            packed_x: vec![0.0; 5 * nn],
+            packed_gx: vec![0.0; 5 * nn],
+            packed_out: vec![0.0; 5 * nn],
+            weights: vec![0.0; 5 * nn],
         })
+    }
+
+    /// Residual weights 1/‖cⁿ‖∞ on c and 1/‖φⁿ‖∞ on φ: the scales of the convergence norm.
+    fn set_weights(&mut self, old: &State) {
+        let nn = self.mesh.nodes();
+        let inf = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let wc = 1.0 / inf(&old.c).max(f64::MIN_POSITIVE);
+        let wp = 1.0
+            / old
+                .phi
+                .iter()
+                .map(|v| inf(v))
+                .fold(0.0, f64::max)
+                .max(f64::MIN_POSITIVE);
+        self.weights[..nn].fill(wc);
+        self.weights[nn..].fill(wp);
+    }
+
+    /// Replaces the inputs (c, φ) of `next` = G(`iterate`) by the Anderson-mixed iterate,
+    /// each component kept within [g/2, 2g] of its plain image g = G(x)_i ≥ 0: c and φ stay
+    /// positive and no element's solid fraction collapses (which would send K(φ_fl) to ∞).
+    /// Near convergence the corrections are small and the bounds inactive.
+    fn accelerate(&mut self) {
+        let Some(aa) = self.anderson.as_mut() else {
+            return;
+        };
+        let nn = self.mesh.nodes();
+        let pack = |st: &State, out: &mut [f64]| {
+            out[..nn].copy_from_slice(&st.c);
+            for k in 0..4 {
+                out[(k + 1) * nn..(k + 2) * nn].copy_from_slice(&st.phi[k]);
+            }
+        };
+        pack(&self.iterate, &mut self.packed_x);
+        pack(&self.next, &mut self.packed_gx);
+        aa.mix(
+            &self.packed_x,
+            &self.packed_gx,
+            &self.weights,
+            &mut self.packed_out,
+        );
+        let out = &self.packed_out;
+        let bounded = |mixed: f64, plain: f64| mixed.clamp(0.5 * plain, 2.0 * plain);
+        for i in 0..nn {
+            self.next.c[i] = bounded(out[i], self.next.c[i]);
+        }
+        for k in 0..4 {
+            for i in 0..nn {
+                self.next.phi[k][i] = bounded(out[(k + 1) * nn + i], self.next.phi[k][i]);
+            }
+        }
     }
 
     /// The last converged (or last attempted) iterate.
@@ -202,6 +280,10 @@ impl Stepper {
     /// On success the new state is [`Self::result`].
     pub fn solve_step(&mut self, old: &State, dt: f64) -> Result<Converged, Failure> {
         self.iterate.clone_from(old);
+        if let Some(aa) = self.anderson.as_mut() {
+            aa.reset();
+        }
+        let mut mixing = false;
         let s = self.params.solver.clone();
         let mut last = f64::INFINITY;
         let mut worst_node = 0;
@@ -214,9 +296,25 @@ impl Stepper {
                     cause,
                 })?;
             let (inc, node) = self.increment();
-            std::mem::swap(&mut self.iterate, &mut self.next);
+            if !mixing && self.anderson.is_some() && inc > ANDERSON_ENGAGE_RATIO * last {
+                mixing = true;
+                self.set_weights(old);
+            }
+            let grew = inc > last;
             last = inc;
             worst_node = node;
+            if mixing && inc >= s.tol {
+                if grew {
+                    // Safeguard: the mixed iterate made things worse; restart from the
+                    // plain image with a fresh history.
+                    if let Some(aa) = self.anderson.as_mut() {
+                        aa.reset();
+                    }
+                } else {
+                    self.accelerate();
+                }
+            }
+            std::mem::swap(&mut self.iterate, &mut self.next);
             if inc < s.tol {
                 self.check_admissible().map_err(|(node, cause)| Failure {
                     iterations: m + 1,
@@ -310,15 +408,32 @@ impl Stepper {
 
     /// One application of the fixed-point map: `iterate` (U⁽ᵐ⁾) → `next` (U⁽ᵐ⁺¹⁾).
     fn iterate_once(&mut self, old: &State, dt: f64, frozen: bool) -> Result<(), (usize, Cause)> {
+        let mut nx = std::mem::take(&mut self.next);
+        let result = self.mechanics(old, dt, frozen, &mut nx);
+        if result.is_ok() {
+            self.oxygen(old, dt, frozen, &mut nx);
+            self.populations(old, dt, &mut nx);
+        }
+        self.next = nx;
+        result
+    }
+
+    /// Step 1: (u, p) from φ⁽ᵐ⁾, then r and H_r (unless frozen).
+    #[inline(never)]
+    fn mechanics(
+        &mut self,
+        old: &State,
+        dt: f64,
+        frozen: bool,
+        nx: &mut State,
+    ) -> Result<(), (usize, Cause)> {
         let mesh = &self.mesh;
         let ne = mesh.elements;
         let nn = mesh.nodes();
         let h = mesh.h;
         let it = &self.iterate;
-        let nx = &mut self.next;
         let prm = &self.params;
-
-        // 1. (u, p) with element means of φ⁽ᵐ⁾.
+        // (u, p) with element means of φ⁽ᵐ⁾.
         for e in 0..ne {
             let phi = Vector4::new(
                 0.5 * (it.phi[0][e] + it.phi[0][e + 1]),
@@ -326,9 +441,7 @@ impl Stepper {
                 0.5 * (it.phi[2][e] + it.phi[2][e + 1]),
                 0.5 * (it.phi[3][e] + it.phi[3][e + 1]),
             );
-            for k in 0..4 {
-                self.phi_e[k][e] = phi[k];
-            }
+            self.phi_e[e] = phi;
             let phi_s = laws::solid_fraction(&phi);
             let phi_fl = 1.0 - phi_s;
             if phi_fl <= 0.0 {
@@ -338,6 +451,7 @@ impl Stepper {
             self.coef.stiffness[e] = self.h_a * phi_s;
             self.coef.permeability[e] = laws::permeability(prm.mechanics.k_ref, phi_fl);
             let g = self.growth.strains(&phi);
+            self.g_n_e[e] = g[laws::N];
             self.coef.growth_stress[e] = laws::growth_stress(self.h_a, self.h_b, &phi, &g);
         }
         let loads = PoroLoads {
@@ -360,15 +474,9 @@ impl Stepper {
         for e in 0..ne {
             let du_dx = (nx.u[e + 1] - nx.u[e]) / h;
             self.darcy_e[e] = -self.coef.permeability[e] * (nx.p[e + 1] - nx.p[e]) / h;
-            let phi = Vector4::new(
-                self.phi_e[0][e],
-                self.phi_e[1][e],
-                self.phi_e[2][e],
-                self.phi_e[3][e],
-            );
-            let g_n = self.growth.strains(&phi)[laws::N];
+            let phi_s = 1.0 - self.phi_fl_e[e];
             self.r_e[e] =
-                laws::isotropy_indicator(laws::solid_fraction(&phi), du_dx, g_n, phi[laws::N]);
+                laws::isotropy_indicator(phi_s, du_dx, self.g_n_e[e], self.phi_e[e][laws::N]);
         }
         nx.r[0] = self.r_e[0];
         nx.r[ne] = self.r_e[ne - 1];
@@ -383,6 +491,18 @@ impl Stepper {
             };
         }
 
+        Ok(())
+    }
+
+    /// Step 2: O₂ with σ from φ⁽ᵐ⁾ and c⁽ᵐ⁾, the velocities of step 1; then H_c (unless frozen).
+    #[inline(never)]
+    fn oxygen(&mut self, old: &State, dt: f64, frozen: bool, nx: &mut State) {
+        let mesh = &self.mesh;
+        let ne = mesh.elements;
+        let nn = mesh.nodes();
+        let h = mesh.h;
+        let it = &self.iterate;
+        let prm = &self.params;
         // 2. O₂ with σ from φ⁽ᵐ⁾, c⁽ᵐ⁾.
         let inv_dt = 1.0 / dt;
         for i in 0..nn {
@@ -396,18 +516,20 @@ impl Stepper {
             self.flux_c.set(e, v, d, h);
             self.flux_phi.set(e, v_solid, prm.cells.diffusivity, h);
         }
-        sg::assemble(
-            &mut self.tri,
-            mesh,
+        self.transport_c.set(
             &self.flux_c,
-            inv_dt,
-            &old.c,
-            &self.sigma,
-            None,
             self.wall,
             Boundary::Dirichlet(prm.culture.c_ext),
         );
-        self.tri.solve_into(&mut nx.c, &mut self.scratch);
+        self.transport_c.solve(
+            mesh,
+            inv_dt,
+            [&old.c],
+            [&self.sigma],
+            [&self.no_source],
+            [&mut nx.c],
+            &mut self.scratch_c,
+        );
         for i in 0..nn {
             nx.oxygenated[i] = if frozen {
                 it.oxygenated[i]
@@ -415,7 +537,16 @@ impl Stepper {
                 laws::oxygen_switch(nx.c[i], prm.oxygen.c_thr)
             };
         }
+    }
 
+    /// Step 3: φ with C from c⁽ᵐ⁺¹⁾ and the switches, source P φ⁽ᵐ⁾ (φ_fl from φ⁽ᵐ⁾).
+    #[inline(never)]
+    fn populations(&mut self, old: &State, dt: f64, nx: &mut State) {
+        let mesh = &self.mesh;
+        let nn = mesh.nodes();
+        let it = &self.iterate;
+        let prm = &self.params;
+        let inv_dt = 1.0 / dt;
         // 3. φ: C at c⁽ᵐ⁺¹⁾ and the switches, source (P φ⁽ᵐ⁾) with φ_fl from φ⁽ᵐ⁾.
         for i in 0..nn {
             let phi = it.phi_at(i);
@@ -428,20 +559,27 @@ impl Stepper {
                 self.source_phi[k][i] = f[k];
             }
         }
-        for k in 0..4 {
-            sg::assemble(
-                &mut self.tri,
-                mesh,
-                &self.flux_phi,
-                inv_dt,
-                &old.phi[k],
-                &self.sigma_phi[k],
-                Some(&self.source_phi[k]),
-                Boundary::Advective,
-                Boundary::Advective,
-            );
-            self.tri.solve_into(&mut nx.phi[k], &mut self.scratch);
-        }
-        Ok(())
+        self.transport_phi
+            .set(&self.flux_phi, Boundary::Advective, Boundary::Advective);
+        let [p0, p1, p2, p3] = &mut nx.phi;
+        self.transport_phi.solve(
+            mesh,
+            inv_dt,
+            [&old.phi[0], &old.phi[1], &old.phi[2], &old.phi[3]],
+            [
+                &self.sigma_phi[0],
+                &self.sigma_phi[1],
+                &self.sigma_phi[2],
+                &self.sigma_phi[3],
+            ],
+            [
+                &self.source_phi[0],
+                &self.source_phi[1],
+                &self.source_phi[2],
+                &self.source_phi[3],
+            ],
+            [p0, p1, p2, p3],
+            &mut self.scratch_phi,
+        );
     }
 }

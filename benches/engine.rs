@@ -1,0 +1,92 @@
+//! Engine speed: the full 30-day default scenario, one step at three mesh sizes, and the
+//! (u, p) linear solve by block elimination against faer's sparse LU.
+//!
+//! Run with `cargo bench --bench engine`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use poromix::numerics::Mesh;
+use poromix::numerics::poro::{
+    BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads, SparseLu,
+};
+use poromix::presets;
+use poromix::{Params, Simulation};
+use std::hint::black_box;
+
+fn scenario(name: &str) -> Params {
+    presets::builtin(name).expect("builtin preset").params
+}
+
+fn full_runs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("run_30_days");
+    g.sample_size(20);
+    g.bench_function("static-ic1-kg1-csat/N=100", |b| {
+        b.iter(|| {
+            let mut sim = Simulation::new(scenario("static-ic1-kg1-csat")).unwrap();
+            sim.run_to_end().unwrap();
+            black_box(sim.probe())
+        })
+    });
+    g.sample_size(10);
+    g.bench_function("static-ic1-kg1-csat/N=10000", |b| {
+        b.iter(|| {
+            let mut p = scenario("static-ic1-kg1-csat");
+            p.domain.elements = 10_000;
+            let mut sim = Simulation::new(p).unwrap();
+            sim.run_to_end().unwrap();
+            black_box(sim.probe())
+        })
+    });
+    g.finish();
+}
+
+fn one_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("one_step");
+    for n in [100usize, 1_000, 10_000] {
+        let mut p = scenario("static-ic1-kg1-csat");
+        p.domain.elements = n;
+        p.time.end_days = 1e5;
+        let mut sim = Simulation::new(p).unwrap();
+        // Warm up past the first day so the step is a typical one.
+        sim.run_until(1.0, |_, _| {}).unwrap();
+        g.bench_with_input(BenchmarkId::new("static-ic1-kg1-csat", n), &n, |b, _| {
+            b.iter(|| black_box(sim.step().unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn poro_solvers(c: &mut Criterion) {
+    let mut g = c.benchmark_group("poro_solve");
+    for n in [100usize, 1_000, 10_000] {
+        let mesh = Mesh::uniform(0.1, n);
+        let mut coef = PoroCoefficients::zeros(n);
+        for e in 0..n {
+            let x = (e as f64 + 0.5) / n as f64;
+            coef.stiffness[e] = 7e3 * 0.01 * (-5.0 * x).exp();
+            coef.permeability[e] = 1.67e-5 * 2e4;
+            coef.growth_stress[e] = 1e-3 * (-5.0 * x).exp();
+        }
+        let u_old = vec![0.0; n + 1];
+        let loads = PoroLoads {
+            dt: 3600.0,
+            traction: 1.0,
+            darcy_flux_at_l: -5e-3,
+            u_old: &u_old,
+        };
+        let mut sys = BlockSystem::zeros(n);
+        sys.assemble(&mesh, &coef, &loads);
+        let (mut u, mut pr) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+        let mut block = BlockTridiagonal::new(n);
+        g.bench_with_input(BenchmarkId::new("block-tridiagonal", n), &n, |b, _| {
+            b.iter(|| block.solve(black_box(&sys), &mut u, &mut pr).unwrap())
+        });
+        let mut lu = SparseLu::new(n).unwrap();
+        g.bench_with_input(BenchmarkId::new("faer-sparse-lu", n), &n, |b, _| {
+            b.iter(|| lu.solve(black_box(&sys), &mut u, &mut pr).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, full_runs, one_step, poro_solvers);
+criterion_main!(benches);

@@ -1,0 +1,257 @@
+//! Verification of the engine against analytic solutions, an accurate ODE integration,
+//! positivity, determinism and failure reporting.
+
+#![allow(clippy::needless_range_loop)]
+
+use poromix::model::laws;
+use poromix::model::params::{Acceleration, GrowthLawKind};
+use poromix::numerics::Mesh;
+use poromix::numerics::poro::{BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads};
+use poromix::presets;
+use poromix::sim::Cause;
+use poromix::{Params, Simulation};
+
+fn scenario(name: &str) -> Params {
+    presets::builtin(name).unwrap().params
+}
+
+/// Steady consolidation with V(L) = −V_b, constant K, stiffness a(x) = a₀ e^{x/ℓ}, no growth:
+/// V ≡ −V_b, so p = V_b x / K and u' = (T_b + p)/a(x), which integrates in closed form.
+/// The discrete steady state is a fixed point of the time step (uⁿ = u), reached by
+/// stepping; its nodal error must fall like h².
+#[test]
+fn poroelastic_steady_state_converges_at_second_order_in_h() {
+    let (len, a0, ell, k, tb, vb) = (0.1, 50.0, 0.04, 1e-3, 1.0, 5e-3);
+    let exact_u = |x: f64| {
+        // ∫₀ˣ (T_b + V_b s/K) e^{−s/ℓ} / a₀ ds
+        let e = (-x / ell).exp();
+        (tb * ell * (1.0 - e) + vb / k * (ell * ell - ell * (x + ell) * e)) / a0
+    };
+    let mut errors = Vec::new();
+    for n in [10usize, 20, 40, 80] {
+        let mesh = Mesh::uniform(len, n);
+        let mut coef = PoroCoefficients::zeros(n);
+        for e in 0..n {
+            let xm = (e as f64 + 0.5) * mesh.h;
+            coef.stiffness[e] = a0 * (xm / ell).exp();
+            coef.permeability[e] = k;
+        }
+        let mut u = vec![0.0; n + 1];
+        let mut p = vec![0.0; n + 1];
+        let mut sys = BlockSystem::zeros(n);
+        let mut solver = BlockTridiagonal::new(n);
+        for _ in 0..200 {
+            let u_old = u.clone();
+            let loads = PoroLoads {
+                dt: 1e4,
+                traction: tb,
+                darcy_flux_at_l: -vb,
+                u_old: &u_old,
+            };
+            sys.assemble(&mesh, &coef, &loads);
+            solver.solve(&sys, &mut u, &mut p).unwrap();
+        }
+        // Pressure is linear: exact at the nodes.
+        for i in 0..=n {
+            let x = mesh.x(i);
+            assert!(
+                (p[i] - vb * x / k).abs() < 1e-9 * (vb * len / k),
+                "n={n} p[{i}]"
+            );
+        }
+        let err = (0..=n)
+            .map(|i| (u[i] - exact_u(mesh.x(i))).abs())
+            .fold(0.0, f64::max);
+        errors.push(err);
+    }
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!((order - 2.0).abs() < 0.1, "orders from errors {errors:?}");
+    }
+}
+
+/// Uniform fields, no transport, switches that cannot flip: each node obeys the ODE
+/// dφ/dt = P(φ, c) φ − C φ of MODEL.md §2. Compare with RK4 at a tiny step and observe
+/// first order in Δt.
+#[test]
+fn populations_follow_the_ode_at_first_order_in_dt() {
+    let base = || {
+        let mut p = scenario("static-ic2-kg2-csat");
+        p.domain.elements = 4;
+        p.initial.decay_length_fraction = 1e12; // uniform φ
+        p.mechanics.growth_law = GrowthLawKind::None; // u = p = 0: no solid motion
+        p.oxygen.r_n = 0.0; // no uptake: c = c_ext everywhere
+        p.oxygen.r_v = 0.0;
+        p.oxygen.r_q = 0.0;
+        p.initial.c0 = p.culture.c_ext;
+        p.time.end_days = 4.0;
+        p
+    };
+    let prm = base();
+    let c = prm.culture.c_ext;
+    let rhs = |phi: &nalgebra::Vector4<f64>| {
+        let phi_fl = 1.0 - laws::solid_fraction(phi);
+        let pm = laws::production_matrix(&prm.cells, phi, phi_fl, c, false);
+        let cons =
+            laws::consumption_diagonal(&prm.cells, false, laws::oxygen_switch(c, prm.oxygen.c_thr));
+        pm * phi - cons.component_mul(phi)
+    };
+    let mut exact = laws::initial_fractions(&prm, 0.0);
+    let t_end = prm.end_seconds();
+    let steps = 20_000;
+    let h = t_end / steps as f64;
+    for _ in 0..steps {
+        let k1 = rhs(&exact);
+        let k2 = rhs(&(exact + k1 * (h / 2.0)));
+        let k3 = rhs(&(exact + k2 * (h / 2.0)));
+        let k4 = rhs(&(exact + k3 * h));
+        exact += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    }
+    let mut errors = Vec::new();
+    for dt_hours in [4.0, 2.0, 1.0] {
+        let mut p = base();
+        p.time.dt_hours = dt_hours;
+        p.solver.tol = 1e-12;
+        let mut sim = Simulation::new(p).unwrap();
+        sim.run_to_end().unwrap();
+        let st = sim.state();
+        let mut err = 0.0f64;
+        for i in 0..=4 {
+            assert!(!st.anisotropic[i] && st.u[i] == 0.0 && (st.c[i] - c).abs() < 1e-18);
+            for k in 0..4 {
+                err = err.max((st.phi[k][i] - exact[k]).abs() / exact.amax());
+            }
+        }
+        errors.push(err);
+    }
+    for w in errors.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!((order - 1.0).abs() < 0.1, "orders from errors {errors:?}");
+    }
+    assert!(errors[2] < 1e-2, "{errors:?}");
+}
+
+/// c ≥ 0 and φ ≥ 0 at every node and step through the first days of all 16 scenarios.
+#[test]
+fn every_scenario_stays_positive_through_the_first_days() {
+    for name in presets::scenario_names() {
+        let mut sim = Simulation::new(scenario(name)).unwrap();
+        let mut checked = 0;
+        sim.run_until(3.0, |s, _| {
+            let st = s.state();
+            assert!(st.c.iter().all(|&c| c >= 0.0 && c.is_finite()), "{name}: c");
+            for phi in &st.phi {
+                assert!(
+                    phi.iter().all(|&f| f >= 0.0 && f.is_finite()),
+                    "{name}: phi"
+                );
+            }
+            checked += 1;
+        })
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(checked, 72, "{name}");
+    }
+}
+
+/// Anderson mixing changes the path, not the answer: where the plain map converges the
+/// two agree to the tolerance. The switches are frozen after the first iteration in both,
+/// so both iterate the same continuous map (with floating switches a discontinuous map
+/// may have several fixed points, one per switch pattern).
+#[test]
+fn anderson_mixing_reaches_the_plain_fixed_point() {
+    for name in [
+        "static-ic1-kg2-csat",
+        "static-ic2-kg1-csat",
+        "perfused-ic1-kg1-csat",
+    ] {
+        let run = |acc: Acceleration| {
+            let mut p = scenario(name);
+            p.solver.acceleration = acc;
+            p.solver.max_iter = 2000;
+            p.solver.freeze_after = 1;
+            p.solver.tol = 1e-11;
+            p.solver.max_halvings = 0; // the same Δt for both, or an error
+            p.time.end_days = 1.0;
+            let mut sim = Simulation::new(p).unwrap();
+            let mut iterations = 0;
+            sim.run_until(1.0, |_, r| iterations += r.total_iterations)
+                .unwrap_or_else(|e| panic!("{name} {acc:?}: {e}"));
+            (sim.snapshot(), iterations)
+        };
+        let (plain, it_plain) = run(Acceleration::None);
+        let (mixed, it_mixed) = run(Acceleration::Anderson);
+        let close = |a: &[f64], b: &[f64]| {
+            let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let worst = a
+                .iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs() / scale)
+                .fold(0.0, f64::max);
+            worst <= 1e-7
+        };
+        assert!(close(&plain.c, &mixed.c), "{name}: c");
+        assert!(close(&plain.u, &mixed.u), "{name}: u");
+        for k in 0..4 {
+            assert!(close(&plain.phi[k], &mixed.phi[k]), "{name}: phi {k}");
+        }
+        assert_eq!(plain.xi, mixed.xi, "{name}");
+        assert!(it_mixed <= it_plain, "{name}: {it_mixed} vs {it_plain}");
+        eprintln!("{name}: plain {it_plain} iterations, Anderson {it_mixed}");
+    }
+}
+
+#[test]
+fn same_parameters_same_bits() {
+    let run = || {
+        let mut sim = Simulation::new(scenario("perfused-ic2-kg2-csat")).unwrap();
+        sim.run_until(2.0, |_, _| {}).unwrap();
+        sim.snapshot()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn a_step_that_cannot_converge_stops_with_time_place_and_cause() {
+    let mut p = scenario("static-ic1-kg2-csat");
+    p.solver.max_iter = 1;
+    p.solver.max_halvings = 2;
+    let mut sim = Simulation::new(p).unwrap();
+    let e = sim.step().unwrap_err();
+    assert_eq!(e.t_days, 0.0);
+    assert!(
+        matches!(e.cause, Cause::NotConverged { iterations: 1, .. }),
+        "{e}"
+    );
+    assert!(e.node <= 100);
+    let text = e.to_string();
+    assert!(
+        text.contains("t = 0.0000 days") && text.contains("did not converge"),
+        "{text}"
+    );
+    // The state is left at the last accepted time.
+    assert_eq!(sim.steps(), 0);
+}
+
+#[test]
+fn step_halving_rescues_steps_and_keeps_the_output_grid() {
+    // Five iterations are too few for a full hour of this scenario but enough for halves.
+    let mut p = scenario("static-ic1-kg2-csat");
+    p.solver.max_iter = 5;
+    let mut sim = Simulation::new(p).unwrap();
+    let mut halved = 0;
+    let mut times = Vec::new();
+    sim.run_until(1.0, |s, r| {
+        assert!(r.converged && r.iterations <= 5);
+        assert_eq!(r.substeps > 1, r.halvings > 0);
+        if r.halvings > 0 {
+            halved += 1;
+            assert!(r.min_dt_s < 3600.0);
+        }
+        times.push(s.time_days());
+    })
+    .unwrap();
+    assert!(halved > 0);
+    for (k, t) in times.iter().enumerate() {
+        assert!((t - (k + 1) as f64 / 24.0).abs() < 1e-12);
+    }
+}
