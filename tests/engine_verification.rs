@@ -234,24 +234,47 @@ fn a_step_that_cannot_converge_stops_with_time_place_and_cause() {
 
 #[test]
 fn step_halving_rescues_steps_and_keeps_the_output_grid() {
-    // Five iterations are too few for a full hour of this scenario but enough for halves.
+    // Around the onset of anisotropy (day 11–15) twelve iterations are too few for some
+    // full hours of this scenario but enough for their halves.
     let mut p = scenario("static-ic1-kg2-csat");
-    p.solver.max_iter = 5;
+    p.solver.max_iter = 12;
     let mut sim = Simulation::new(p).unwrap();
     let mut halved = 0;
+    let mut grew_back = false;
     let mut times = Vec::new();
-    sim.run_until(1.0, |s, r| {
-        assert!(r.converged && r.iterations <= 5);
-        assert_eq!(r.substeps > 1, r.halvings > 0);
+    sim.run_until(16.0, |s, r| {
+        assert!(r.converged && r.iterations <= 12);
+        if r.halvings > 0 {
+            assert!(r.substeps > 1);
+        }
+        assert_eq!(r.substeps > 1, r.min_dt_s < 3600.0);
         if r.halvings > 0 {
             halved += 1;
-            assert!(r.min_dt_s < 3600.0);
+        } else if halved > 0 && r.substeps == 1 {
+            grew_back = true;
         }
         times.push(s.time_days());
     })
     .unwrap();
     assert!(halved > 0);
+    assert!(grew_back, "the substep never grew back to Δt");
     for (k, t) in times.iter().enumerate() {
         assert!((t - (k + 1) as f64 / 24.0).abs() < 1e-12);
     }
+}
+
+#[test]
+fn perfused_strains_beyond_small_strain_are_reported() {
+    let mut sim = Simulation::new(scenario("perfused-ic1-kg1-csat")).unwrap();
+    assert!(sim.snapshot().strain_warning().is_none());
+    sim.step().unwrap();
+    let s = sim.snapshot();
+    // T_b/(H_A φ_s) with φ_s ≈ 5e-5 near x = L: order-one strain there (MODEL.md §8).
+    assert!(s.max_strain > 1.0, "{}", s.max_strain);
+    assert!(s.max_strain_x_cm > 0.05);
+    let w = s.strain_warning().unwrap();
+    assert!(w.contains("beyond the small-strain model"), "{w}");
+    let mut st = Simulation::new(scenario("static-ic1-kg1-csat")).unwrap();
+    st.step().unwrap();
+    assert!(st.snapshot().strain_warning().is_none());
 }

@@ -315,7 +315,8 @@ pub struct Solver {
     pub max_iter: usize,
     /// Iterations after which the switches H_r, H_c are frozen for the step. **[choice]** 10.
     pub freeze_after: usize,
-    /// How many times a failing step may be retried with Δt halved.
+    /// How many times the adaptive substep may be halved: the smallest substep is
+    /// Δt / 2^max_halvings (1 h / 64 ≈ 56 s by default).
     pub max_halvings: u32,
     /// Linear solver of the (u, p) system, see [`LinearSolver`].
     pub linear: LinearSolver,

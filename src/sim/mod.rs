@@ -7,7 +7,7 @@ pub mod snapshot;
 pub mod stepper;
 
 pub use error::{Cause, SolverError};
-pub use snapshot::{Probe, Snapshot, StepReport};
+pub use snapshot::{Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
 pub use stepper::State;
 
 use crate::model::params::{ParamError, Params, SECONDS_PER_DAY};
@@ -23,7 +23,14 @@ pub struct Simulation {
     stepper: Stepper,
     steps: u64,
     last_report: Option<StepReport>,
+    /// Current adaptive substep, s (Δt unless recent steps needed less).
+    substep_s: f64,
+    /// Easy substeps in a row since the substep last changed.
+    easy_substeps: u32,
 }
+
+/// Easy substeps in a row after which the adaptive substep doubles (up to Δt).
+pub const GROW_AFTER_EASY_SUBSTEPS: u32 = 2;
 
 impl Simulation {
     /// Validates `params` and sets up the initial state of MODEL.md §3.
@@ -43,6 +50,8 @@ impl Simulation {
             stepper,
             steps: 0,
             last_report: None,
+            substep_s: f64::INFINITY,
+            easy_substeps: 0,
         })
     }
 
@@ -86,16 +95,27 @@ impl Simulation {
         self.time_s() >= self.params.end_seconds() * (1.0 - 1e-12)
     }
 
-    /// Advances by one step Δt. A step whose fixed point fails is retried as two steps of
-    /// Δt/2 (then four of Δt/4, …) up to `solver.max_halvings` times; after that the
-    /// simulation stops with a [`SolverError`] and its state stays at the last accepted
-    /// time. A step is never accepted unconverged, non-finite or negative.
+    /// The smallest substep the adaptive stepping may take: Δt / 2^`solver.max_halvings`, s.
+    pub fn min_substep_s(&self) -> f64 {
+        self.params.dt_seconds() / f64::from(1u32 << self.params.solver.max_halvings)
+    }
+
+    /// Advances by one output step Δt (`time.dt_hours`), in adaptive substeps.
+    ///
+    /// A substep whose fixed point fails (no convergence, a non-finite or negative field,
+    /// closed pores) is rejected and retried at half the size; after
+    /// [`GROW_AFTER_EASY_SUBSTEPS`] easy substeps in a row (converged before the switches
+    /// had to be frozen) the substep doubles again, up to Δt. The substep size carries over
+    /// from one output step to the next, and substeps never straddle an output time, so the
+    /// outputs stay on the preset's grid. Below [`Self::min_substep_s`] the simulation stops
+    /// with a [`SolverError`] and its state stays at the last output time.
     pub fn step(&mut self) -> Result<StepReport, SolverError> {
         let dt = self.params.dt_seconds();
-        let max_halvings = self.params.solver.max_halvings;
+        let min_dt = self.min_substep_s();
+        let freeze_after = self.params.solver.freeze_after;
         let mut start = self.state.clone();
         let mut done = 0.0;
-        let mut sub = dt;
+        let mut sub = self.substep_s.min(dt);
         let mut report = StepReport {
             substeps: 0,
             min_dt_s: dt,
@@ -112,10 +132,21 @@ impl Simulation {
                     report.min_dt_s = report.min_dt_s.min(this);
                     start.clone_from(self.stepper.result());
                     done += this;
+                    if conv.iterations <= freeze_after {
+                        self.easy_substeps += 1;
+                        if self.easy_substeps >= GROW_AFTER_EASY_SUBSTEPS && sub < dt {
+                            sub = (2.0 * sub).min(dt);
+                            self.easy_substeps = 0;
+                        }
+                    } else {
+                        self.easy_substeps = 0;
+                    }
                 }
                 Err(fail) => {
                     report.total_iterations += fail.iterations;
-                    if report.halvings >= max_halvings {
+                    self.easy_substeps = 0;
+                    if this <= min_dt * (1.0 + 1e-9) {
+                        self.substep_s = dt;
                         return Err(SolverError {
                             t_days: self.time_days(),
                             node: fail.node,
@@ -124,11 +155,12 @@ impl Simulation {
                         });
                     }
                     report.halvings += 1;
-                    sub *= 0.5;
+                    sub = 0.5 * this;
                 }
             }
         }
         report.converged = true;
+        self.substep_s = sub;
         self.state = start;
         self.steps += 1;
         self.last_report = Some(report);
@@ -184,6 +216,10 @@ impl Simulation {
     pub fn snapshot(&self) -> Snapshot {
         let st = &self.state;
         let nodes = self.mesh.nodes();
+        let h = self.mesh.h;
+        let (max_strain, e_max) = (0..self.mesh.elements)
+            .map(|e| ((st.u[e + 1] - st.u[e]).abs() / h, e))
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
         Snapshot {
             t_days: self.time_days(),
             step: self.steps,
@@ -196,6 +232,8 @@ impl Simulation {
             r: st.r.clone(),
             xi: st.anisotropic.iter().map(|&a| u8::from(!a)).collect(),
             probe: self.probe(),
+            max_strain,
+            max_strain_x_cm: (e_max as f64 + 0.5) * h,
             report: self.last_report,
         }
     }

@@ -40,6 +40,21 @@ pub struct Probe {
     pub xi: u8,
 }
 
+/// Strains above this are beyond the small-strain model and reported as warnings.
+pub const SMALL_STRAIN_LIMIT: f64 = 1.0;
+
+impl Snapshot {
+    /// A warning when the strain exceeds [`SMALL_STRAIN_LIMIT`], naming time and place.
+    pub fn strain_warning(&self) -> Option<String> {
+        (self.max_strain > SMALL_STRAIN_LIMIT).then(|| {
+            format!(
+                "strain |du/dx| = {:.2} > {SMALL_STRAIN_LIMIT} at x = {:.4} cm, t = {:.2} days: beyond the small-strain model",
+                self.max_strain, self.max_strain_x_cm, self.t_days
+            )
+        })
+    }
+}
+
 /// Every nodal field at one time, with the probe values and the last step report.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Snapshot {
@@ -64,6 +79,10 @@ pub struct Snapshot {
     /// ξ per node: 1 isotropic, 0 anisotropic.
     pub xi: Vec<u8>,
     pub probe: Probe,
+    /// Largest |∂u/∂x| over the elements and the midpoint (cm) of that element. Above 1 the
+    /// small-strain model is out of its range (MODEL.md §8): a warning, not an error.
+    pub max_strain: f64,
+    pub max_strain_x_cm: f64,
     /// Report of the step that produced this state (`None` at t = 0).
     pub report: Option<StepReport>,
 }
