@@ -237,7 +237,8 @@ impl Stepper {
     }
 
     /// Replaces the inputs (c, φ) of `next` = G(`iterate`) by the Anderson-mixed iterate,
-    /// each component kept within [g/2, 2g] of its plain image g = G(x)_i ≥ 0: c and φ stay
+    /// each component kept within [g/2, 2g] of its plain image g = G(x)_i > 0 (and g itself
+    /// where g ≤ 0, which the admissibility check then rejects): c and φ stay
     /// positive and no element's solid fraction collapses (which would send K(φ_fl) to ∞).
     /// Near convergence the corrections are small and the bounds inactive.
     fn accelerate(&mut self) {
@@ -260,7 +261,13 @@ impl Stepper {
             &mut self.packed_out,
         );
         let out = &self.packed_out;
-        let bounded = |mixed: f64, plain: f64| mixed.clamp(0.5 * plain, 2.0 * plain);
+        let bounded = |mixed: f64, plain: f64| {
+            if plain > 0.0 {
+                mixed.clamp(0.5 * plain, 2.0 * plain)
+            } else {
+                plain
+            }
+        };
         for i in 0..nn {
             self.next.c[i] = bounded(out[i], self.next.c[i]);
         }
