@@ -27,20 +27,21 @@ impl ElementFluxes {
         }
     }
 
-    /// Sets element `e` from its velocity v (cm/s) and diffusivity D (cm²/s) on a mesh of size h.
-    /// One exponential per element: B(−Pe) = B(Pe) + Pe.
+    /// Sets element `e` from its velocity v (cm/s) and diffusivity D (cm²/s) on a mesh of
+    /// size h, given as 1/h. One division and at most one exponential per element:
+    /// B(−Pe) = B(Pe) + Pe.
     #[inline]
-    pub fn set(&mut self, e: usize, v: f64, d: f64, h: f64) {
-        let d_over_h = d / h;
-        let pe = v * h / d;
-        let b = bernoulli(pe);
-        self.right[e] = d_over_h * b;
-        // B(−Pe) = B(Pe) + Pe, so (D/h) B(−Pe) = (D/h) B(Pe) + v.
-        self.left[e] = self.right[e] + v;
-        if pe < -1.0 {
-            // For strong negative Pe, B(Pe) + Pe loses digits; evaluate directly.
-            self.left[e] = d_over_h * bernoulli(-pe);
-        }
+    pub fn set(&mut self, e: usize, v: f64, d: f64, inv_h: f64) {
+        let d_over_h = d * inv_h;
+        let pe = v / d_over_h;
+        self.right[e] = d_over_h * bernoulli(pe);
+        // (D/h) B(−Pe) = (D/h) B(Pe) + v; for strong negative Pe that sum cancels, so
+        // evaluate it directly there.
+        self.left[e] = if pe < -1.0 {
+            d_over_h * bernoulli(-pe)
+        } else {
+            self.right[e] + v
+        };
     }
 
     /// The flux J_e (per unit area, units of w · cm/s) for nodal values `w`.
@@ -257,7 +258,7 @@ mod tests {
         let v = pe_global * d / mesh.length;
         let mut fl = ElementFluxes::zeros(n);
         for e in 0..n {
-            fl.set(e, v, d, mesh.h);
+            fl.set(e, v, d, 1.0 / mesh.h);
         }
         let zeros = vec![0.0; n + 1];
         let mut op = Transport::zeros(n + 1);
@@ -325,7 +326,7 @@ mod tests {
         let v = 1e3 * d / mesh.h;
         let mut fl = ElementFluxes::zeros(n);
         for e in 0..n {
-            fl.set(e, v, d, mesh.h);
+            fl.set(e, v, d, 1.0 / mesh.h);
         }
         let mut w: Vec<f64> = (0..=n).map(|i| if i == 5 { 1.0 } else { 0.0 }).collect();
         let zeros = vec![0.0; n + 1];
@@ -361,7 +362,7 @@ mod tests {
         for (v, d) in [(-0.3, 0.05), (0.3, 0.05), (-30.0, 1e-4), (30.0, 1e-4)] {
             let mut fl = ElementFluxes::zeros(n);
             for e in 0..n {
-                fl.set(e, v, d, mesh.h);
+                fl.set(e, v, d, 1.0 / mesh.h);
             }
             let w: Vec<f64> = (0..=n).map(|i| 1.0 + (i as f64 * 0.7).sin()).collect();
             let zeros = vec![0.0; n + 1];

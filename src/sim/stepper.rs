@@ -143,19 +143,39 @@ pub struct Stepper {
     weights: Vec<f64>,
 }
 
-fn rel_increment(new: &[f64], old: &[f64]) -> (f64, f64, usize) {
-    let mut dmax = 0.0f64;
-    let mut xmax = 0.0f64;
-    let mut at = 0;
-    for (i, (a, b)) in new.iter().zip(old).enumerate() {
-        let d = (a - b).abs();
-        if d > dmax {
-            dmax = d;
-            at = i;
+/// (‖new − old‖∞, ‖new‖∞), in four independent lanes so the loop vectorises.
+fn inf_norms(new: &[f64], old: &[f64]) -> (f64, f64) {
+    let mut d = [0.0f64; 4];
+    let mut x = [0.0f64; 4];
+    let (a4, a_rest) = new.as_chunks::<4>();
+    let (b4, b_rest) = old[..new.len()].as_chunks::<4>();
+    for (a, b) in a4.iter().zip(b4) {
+        for l in 0..4 {
+            d[l] = d[l].max((a[l] - b[l]).abs());
+            x[l] = x[l].max(a[l].abs());
         }
-        xmax = xmax.max(a.abs());
     }
-    (dmax, xmax, at)
+    for (a, b) in a_rest.iter().zip(b_rest) {
+        d[0] = d[0].max((a - b).abs());
+        x[0] = x[0].max(a.abs());
+    }
+    (
+        d[0].max(d[1]).max(d[2].max(d[3])),
+        x[0].max(x[1]).max(x[2].max(x[3])),
+    )
+}
+
+/// Index of the largest |new − old|.
+fn argmax_change(new: &[f64], old: &[f64]) -> usize {
+    new.iter()
+        .zip(old)
+        .map(|(a, b)| (a - b).abs())
+        .enumerate()
+        .fold(
+            (0, -1.0),
+            |best, (i, d)| if d > best.1 { (i, d) } else { best },
+        )
+        .0
 }
 
 impl Stepper {
@@ -302,14 +322,16 @@ impl Stepper {
                     node,
                     cause,
                 })?;
-            let (inc, node) = self.increment();
+            let inc = self.increment();
+            if m + 1 == s.max_iter {
+                worst_node = self.increment_node();
+            }
             if !mixing && self.anderson.is_some() && inc > ANDERSON_ENGAGE_RATIO * last {
                 mixing = true;
                 self.set_weights(old);
             }
             let grew = inc > last;
             last = inc;
-            worst_node = node;
             if mixing && inc >= s.tol {
                 if grew {
                     // Safeguard: the mixed iterate made things worse; restart from the
@@ -346,34 +368,45 @@ impl Stepper {
     }
 
     /// max(‖Δc‖∞/‖c‖∞, ‖Δφ‖∞/‖φ‖∞, ‖Δu‖∞/‖u‖∞) between `next` and `iterate`, skipping a
-    /// zero norm (MODEL.md §6 step 4); φ is the one vector of all four species. Also the
-    /// node of the largest contribution.
-    fn increment(&self) -> (f64, usize) {
+    /// zero norm (MODEL.md §6 step 4); φ is the one vector of all four species.
+    fn increment(&self) -> f64 {
         let (new, old) = (&self.next, &self.iterate);
-        let mut phi = (0.0f64, 0.0f64, 0usize);
+        let mut phi = (0.0f64, 0.0f64);
         for k in 0..4 {
-            let (d, x, at) = rel_increment(&new.phi[k], &old.phi[k]);
-            if d > phi.0 {
-                phi.0 = d;
-                phi.2 = at;
-            }
-            phi.1 = phi.1.max(x);
+            let (d, x) = inf_norms(&new.phi[k], &old.phi[k]);
+            phi = (phi.0.max(d), phi.1.max(x));
         }
-        let parts = [
-            rel_increment(&new.c, &old.c),
-            rel_increment(&new.u, &old.u),
-            phi,
-        ];
-        let mut worst = (0.0, 0);
-        for (d, x, at) in parts {
-            if x > 0.0 {
-                let r = d / x;
-                if r > worst.0 || r.is_nan() {
-                    worst = (r, at);
-                }
+        let parts = [inf_norms(&new.c, &old.c), inf_norms(&new.u, &old.u), phi];
+        parts
+            .iter()
+            .filter(|(_, x)| *x > 0.0)
+            .map(|(d, x)| d / x)
+            .fold(0.0, f64::max)
+    }
+
+    /// The node where the relative increment of [`Self::increment`] is largest.
+    fn increment_node(&self) -> usize {
+        let (new, old) = (&self.next, &self.iterate);
+        let rel = |a: &[f64], b: &[f64]| {
+            let (d, x) = inf_norms(a, b);
+            if x > 0.0 { d / x } else { 0.0 }
+        };
+        let mut best = (rel(&new.c, &old.c), argmax_change(&new.c, &old.c));
+        let ru = rel(&new.u, &old.u);
+        if ru > best.0 {
+            best = (ru, argmax_change(&new.u, &old.u));
+        }
+        let phi_scale = (0..4)
+            .map(|k| inf_norms(&new.phi[k], &old.phi[k]).1)
+            .fold(0.0, f64::max);
+        for k in 0..4 {
+            let (d, _) = inf_norms(&new.phi[k], &old.phi[k]);
+            let rk = if phi_scale > 0.0 { d / phi_scale } else { 0.0 };
+            if rk > best.0 {
+                best = (rk, argmax_change(&new.phi[k], &old.phi[k]));
             }
         }
-        worst
+        best.1
     }
 
     /// c ≥ 0, φ ≥ 0, φ_fl > 0, everything finite.
@@ -392,16 +425,15 @@ impl Stepper {
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
                 return Err((i, Cause::NonFinite { field: name }));
             }
-            if name != "u" && name != "p" {
-                if let Some(i) = v.iter().position(|&x| x < 0.0) {
-                    return Err((
-                        i,
-                        Cause::Negative {
-                            field: name,
-                            value: v[i],
-                        },
-                    ));
-                }
+            let signed = name == "u" || name == "p";
+            if let Some(i) = v.iter().position(|&x| x < 0.0).filter(|_| !signed) {
+                return Err((
+                    i,
+                    Cause::Negative {
+                        field: name,
+                        value: v[i],
+                    },
+                ));
             }
         }
         for i in 0..self.mesh.nodes() {
@@ -478,9 +510,10 @@ impl Stepper {
                     },
                 )
             })?;
+        let inv_h = 1.0 / h;
         for e in 0..ne {
-            let du_dx = (nx.u[e + 1] - nx.u[e]) / h;
-            self.darcy_e[e] = -self.coef.permeability[e] * (nx.p[e + 1] - nx.p[e]) / h;
+            let du_dx = (nx.u[e + 1] - nx.u[e]) * inv_h;
+            self.darcy_e[e] = -self.coef.permeability[e] * (nx.p[e + 1] - nx.p[e]) * inv_h;
             let phi_s = 1.0 - self.phi_fl_e[e];
             self.r_e[e] =
                 laws::isotropy_indicator(phi_s, du_dx, self.g_n_e[e], self.phi_e[e][laws::N]);
@@ -507,7 +540,7 @@ impl Stepper {
         let mesh = &self.mesh;
         let ne = mesh.elements;
         let nn = mesh.nodes();
-        let h = mesh.h;
+        let inv_h = 1.0 / mesh.h;
         let it = &self.iterate;
         let prm = &self.params;
         // 2. O₂ with σ from φ⁽ᵐ⁾, c⁽ᵐ⁾.
@@ -520,8 +553,8 @@ impl Stepper {
             let v_solid = 0.5 * (self.v_s[e] + self.v_s[e + 1]);
             let v = self.darcy_e[e] / self.phi_fl_e[e] + v_solid;
             let d = laws::oxygen_diffusivity(&prm.oxygen, self.phi_fl_e[e]);
-            self.flux_c.set(e, v, d, h);
-            self.flux_phi.set(e, v_solid, prm.cells.diffusivity, h);
+            self.flux_c.set(e, v, d, inv_h);
+            self.flux_phi.set(e, v_solid, prm.cells.diffusivity, inv_h);
         }
         self.transport_c.set(
             &self.flux_c,
