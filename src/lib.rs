@@ -3,10 +3,12 @@
 //!
 //! - [`model`]: parameters (CGS) and constitutive laws;
 //! - [`numerics`]: mesh, Bernoulli/Scharfetter–Gummel, linear solvers;
-//! - [`sim`]: the fixed-point stepper and snapshots.
+//! - [`sim`]: the fixed-point stepper and snapshots;
+//! - [`explorer`]: the live terminal UI over a running simulation.
 //!
 //! The core knows nothing of terminals or threads and is deterministic.
 
+pub mod explorer;
 pub mod model;
 pub mod numerics;
 pub mod output;

@@ -1,0 +1,576 @@
+//! The explorer's state and its pure update function (The Elm Architecture): an
+//! [`Event`] comes in, the state changes, [`Command`]s go out. No I/O, no clocks.
+
+use super::event::{Command, Event, SimCommand, SimEvent, Speed};
+use super::history::{Curves, Field, History};
+use super::knobs::KNOBS;
+use super::theme::ColorMode;
+use crate::model::params::{ParamError, Params};
+use crate::output::Recorder;
+use crate::presets::{self, Preset};
+use crate::sim::{Snapshot, SolverError};
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Hours between the full-field rows `s` saves (as `poromix run` does by default).
+pub const FIELD_EVERY_HOURS: f64 = 6.0;
+
+/// Where the run is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunState {
+    /// Running or paused (see [`App::paused`]).
+    Active,
+    /// Reached `time.end_days`.
+    Finished,
+    /// The solver gave up.
+    Stopped(SolverError),
+}
+
+/// What is drawn over the main view.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Overlay {
+    None,
+    /// `?`: scrolled by this many lines.
+    Help(u16),
+    /// `e`: the parameter panel.
+    Params(Box<Editor>),
+    /// `p`: the preset picker, with the highlighted preset.
+    Picker(usize),
+}
+
+/// The parameter panel: edited values not yet applied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Editor {
+    pub params: Params,
+    /// Highlighted row of [`KNOBS`].
+    pub selected: usize,
+    /// Why the edited values cannot run, if they cannot.
+    pub error: Option<ParamError>,
+}
+
+impl Editor {
+    fn new(params: Params) -> Self {
+        let error = params.validate().err();
+        Self {
+            params,
+            selected: 0,
+            error,
+        }
+    }
+}
+
+/// A line for the user in the header.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Message {
+    pub text: String,
+    pub error: bool,
+}
+
+/// Start-up options of the app (the worker must be started with the same `paused` and speed).
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub colors: ColorMode,
+    /// Where `w` and `s` write.
+    pub out_dir: PathBuf,
+    pub paused: bool,
+    /// Index into [`Speed::LADDER`].
+    pub speed_index: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            colors: ColorMode::TrueColor,
+            out_dir: PathBuf::from("poromix-explorer"),
+            paused: false,
+            speed_index: Speed::DEFAULT_INDEX,
+        }
+    }
+}
+
+/// A finished or abandoned run kept for comparison (`b`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Baseline {
+    pub label: String,
+    pub curves: Curves,
+}
+
+/// The whole state of the explorer.
+#[derive(Debug, Clone)]
+pub struct App {
+    pub presets: Vec<Preset>,
+    pub preset_index: usize,
+    /// The preset as loaded.
+    pub preset: Preset,
+    /// The parameters running now (differ from `preset.params` in a what-if run).
+    pub params: Params,
+    pub epoch: u64,
+    pub paused: bool,
+    pub run: RunState,
+    pub speed_index: usize,
+    pub latest: Option<Snapshot>,
+    pub history: History,
+    pub baseline: Option<Baseline>,
+    pub field: Field,
+    pub overlay: Overlay,
+    pub message: Option<Message>,
+    pub recorder: Recorder,
+    pub colors: ColorMode,
+    pub out_dir: PathBuf,
+    dirty: bool,
+    quit: bool,
+    worker_gone: bool,
+}
+
+/// The TOML form of a preset written by `w` (read back by [`presets::load`]).
+#[derive(Serialize)]
+struct PresetOut<'a> {
+    name: &'a str,
+    description: &'a str,
+    figures: &'a [String],
+    domain: &'a crate::model::params::Domain,
+    time: &'a crate::model::params::Time,
+    culture: &'a crate::model::params::Culture,
+    initial: &'a crate::model::params::Initial,
+    oxygen: &'a crate::model::params::Oxygen,
+    cells: &'a crate::model::params::Cells,
+    mechanics: &'a crate::model::params::Mechanics,
+    solver: &'a crate::model::params::Solver,
+}
+
+/// The TOML text of a preset file with these metadata and parameters.
+pub fn preset_toml(
+    name: &str,
+    description: &str,
+    figures: &[String],
+    p: &Params,
+) -> Result<String, String> {
+    toml::to_string(&PresetOut {
+        name,
+        description,
+        figures,
+        domain: &p.domain,
+        time: &p.time,
+        culture: &p.culture,
+        initial: &p.initial,
+        oxygen: &p.oxygen,
+        cells: &p.cells,
+        mechanics: &p.mechanics,
+        solver: &p.solver,
+    })
+    .map_err(|e| e.to_string())
+}
+
+impl App {
+    /// The app for `preset`, with every builtin preset to switch to.
+    pub fn new(preset: Preset, options: Options) -> Self {
+        let mut list: Vec<Preset> = presets::BUILTIN
+            .iter()
+            .filter_map(|(n, _)| presets::builtin(n))
+            .collect();
+        let preset_index = match list
+            .iter()
+            .position(|p| p.name == preset.name && p.params == preset.params)
+        {
+            Some(i) => i,
+            None => {
+                list.push(preset.clone());
+                list.len() - 1
+            }
+        };
+        Self {
+            presets: list,
+            preset_index,
+            params: preset.params.clone(),
+            preset,
+            epoch: 0,
+            paused: options.paused,
+            run: RunState::Active,
+            speed_index: options.speed_index.min(Speed::LADDER.len() - 1),
+            latest: None,
+            history: History::default(),
+            baseline: None,
+            field: Field::Xi,
+            overlay: Overlay::None,
+            message: None,
+            recorder: Recorder::new(FIELD_EVERY_HOURS),
+            colors: options.colors,
+            out_dir: options.out_dir,
+            dirty: true,
+            quit: false,
+            worker_gone: false,
+        }
+    }
+
+    /// Replaces the presets `[`, `]` and `p` choose from (the current preset is added to
+    /// them when it is not one of them).
+    pub fn with_presets(mut self, mut list: Vec<Preset>) -> Self {
+        self.preset_index = match list.iter().position(|p| *p == self.preset) {
+            Some(i) => i,
+            None => {
+                list.push(self.preset.clone());
+                list.len() - 1
+            }
+        };
+        self.presets = list;
+        self
+    }
+
+    /// The speed the worker runs at.
+    pub fn speed(&self) -> Speed {
+        Speed::LADDER[self.speed_index.min(Speed::LADDER.len() - 1)]
+    }
+
+    /// True when the running parameters differ from the preset's.
+    pub fn is_what_if(&self) -> bool {
+        self.params != self.preset.params
+    }
+
+    /// Name of the run: the preset's, with `-whatif` for edited parameters.
+    pub fn run_name(&self) -> String {
+        if self.is_what_if() {
+            format!("{}-whatif", self.preset.name)
+        } else {
+            self.preset.name.clone()
+        }
+    }
+
+    /// True once the user asked to quit (or the worker is gone).
+    pub fn should_quit(&self) -> bool {
+        self.quit
+    }
+
+    /// True when the worker thread ended without being asked to.
+    pub fn worker_gone(&self) -> bool {
+        self.worker_gone
+    }
+
+    /// True (once) when something changed since the last call: the view must be redrawn.
+    pub fn take_dirty(&mut self) -> bool {
+        std::mem::replace(&mut self.dirty, false)
+    }
+
+    /// "running", "paused", "finished" or "stopped by solver".
+    pub fn state_label(&self) -> &'static str {
+        match (&self.run, self.paused) {
+            (RunState::Active, false) => "running",
+            (RunState::Active, true) => "paused",
+            (RunState::Finished, _) => "finished",
+            (RunState::Stopped(_), _) => "stopped by solver",
+        }
+    }
+
+    fn say(&mut self, text: impl Into<String>, error: bool) {
+        self.message = Some(Message {
+            text: text.into(),
+            error,
+        });
+    }
+
+    /// The heart of the explorer: one event in, the commands it calls for out.
+    pub fn update(&mut self, event: Event) -> Vec<Command> {
+        self.dirty = true;
+        match event {
+            Event::Key(key) => self.key(key),
+            Event::Resize(..) => Vec::new(),
+            Event::Sim(ev) => {
+                self.sim(ev);
+                Vec::new()
+            }
+            Event::Done(Ok(text)) => {
+                self.say(text, false);
+                Vec::new()
+            }
+            Event::Done(Err(text)) => {
+                self.say(text, true);
+                Vec::new()
+            }
+        }
+    }
+
+    fn sim(&mut self, ev: SimEvent) {
+        match ev {
+            SimEvent::Update { epoch, snapshots } if epoch == self.epoch => {
+                for s in &snapshots {
+                    self.recorder.record(s);
+                    self.history.push(s);
+                }
+                if let Some(last) = snapshots.into_iter().last() {
+                    self.latest = Some(last);
+                }
+            }
+            SimEvent::Finished { epoch } if epoch == self.epoch => self.run = RunState::Finished,
+            SimEvent::Stopped { epoch, error } if epoch == self.epoch => {
+                self.run = RunState::Stopped(error);
+            }
+            SimEvent::Invalid {
+                epoch,
+                error,
+                running,
+            } if epoch == self.epoch => {
+                self.params = *running;
+                self.say(format!("parameters refused: {error}"), true);
+            }
+            SimEvent::Gone => {
+                if !self.quit {
+                    self.worker_gone = true;
+                }
+                self.quit = true;
+            }
+            _ => {} // news of a replaced run
+        }
+    }
+
+    /// Starts a new epoch: forget the old run (but keep the baseline).
+    fn restart(&mut self, cmd: SimCommand) -> Vec<Command> {
+        self.epoch += 1;
+        self.history = History::default();
+        self.recorder = Recorder::new(FIELD_EVERY_HOURS);
+        self.latest = None;
+        self.run = RunState::Active;
+        vec![Command::Sim(cmd)]
+    }
+
+    fn load(&mut self, index: usize) -> Vec<Command> {
+        let Some(p) = self.presets.get(index).cloned() else {
+            return Vec::new();
+        };
+        self.preset_index = index;
+        self.params = p.params.clone();
+        self.preset = p.clone();
+        self.say(format!("loaded preset {}", p.name), false);
+        self.restart(SimCommand::Load(Box::new(p)))
+    }
+
+    fn quit_commands(&mut self) -> Vec<Command> {
+        self.quit = true;
+        vec![Command::Sim(SimCommand::Quit), Command::Quit]
+    }
+
+    fn key(&mut self, key: KeyEvent) -> Vec<Command> {
+        if key.kind == KeyEventKind::Release {
+            return Vec::new();
+        }
+        if key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL) {
+            return self.quit_commands();
+        }
+        match std::mem::replace(&mut self.overlay, Overlay::None) {
+            Overlay::None => self.key_main(key),
+            Overlay::Help(scroll) => {
+                self.overlay = match key.code {
+                    KeyCode::Down | KeyCode::Char('j') => Overlay::Help(scroll.saturating_add(1)),
+                    KeyCode::Up | KeyCode::Char('k') => Overlay::Help(scroll.saturating_sub(1)),
+                    KeyCode::PageDown => Overlay::Help(scroll.saturating_add(10)),
+                    KeyCode::PageUp => Overlay::Help(scroll.saturating_sub(10)),
+                    KeyCode::Char('q') => return self.quit_commands(),
+                    _ => Overlay::None,
+                };
+                Vec::new()
+            }
+            Overlay::Picker(sel) => self.key_picker(key, sel),
+            Overlay::Params(ed) => self.key_params(key, ed),
+        }
+    }
+
+    fn key_main(&mut self, key: KeyEvent) -> Vec<Command> {
+        match key.code {
+            KeyCode::Char('q') | KeyCode::Esc => self.quit_commands(),
+            KeyCode::Char(' ') => {
+                if self.run != RunState::Active {
+                    self.say(
+                        format!("the run is {}: r restarts it", self.state_label()),
+                        false,
+                    );
+                    return Vec::new();
+                }
+                self.paused = !self.paused;
+                vec![Command::Sim(if self.paused {
+                    SimCommand::Pause
+                } else {
+                    SimCommand::Resume
+                })]
+            }
+            KeyCode::Char('n') => {
+                if self.run != RunState::Active {
+                    self.say(
+                        format!("the run is {}: r restarts it", self.state_label()),
+                        false,
+                    );
+                    return Vec::new();
+                }
+                let mut cmds = Vec::new();
+                if !self.paused {
+                    self.paused = true;
+                    cmds.push(Command::Sim(SimCommand::Pause));
+                }
+                cmds.push(Command::Sim(SimCommand::Step(1)));
+                cmds
+            }
+            KeyCode::Char('r') => {
+                self.say("restarted from t = 0", false);
+                self.restart(SimCommand::Reset)
+            }
+            KeyCode::Char('[') => {
+                let n = self.presets.len();
+                self.load((self.preset_index + n - 1) % n.max(1))
+            }
+            KeyCode::Char(']') => {
+                let n = self.presets.len();
+                self.load((self.preset_index + 1) % n.max(1))
+            }
+            KeyCode::Char('p') => {
+                self.overlay = Overlay::Picker(self.preset_index);
+                Vec::new()
+            }
+            KeyCode::Char('+') | KeyCode::Char('=') => self.change_speed(true),
+            KeyCode::Char('-') | KeyCode::Char('_') => self.change_speed(false),
+            KeyCode::Char('h') => {
+                self.field = self.field.cycle(true);
+                Vec::new()
+            }
+            KeyCode::Char('H') => {
+                self.field = self.field.cycle(false);
+                Vec::new()
+            }
+            KeyCode::Char('e') => {
+                self.overlay = Overlay::Params(Box::new(Editor::new(self.params.clone())));
+                Vec::new()
+            }
+            KeyCode::Char('b') => {
+                if self.history.curves.is_empty() {
+                    self.say("nothing to keep yet", false);
+                } else {
+                    let t = self.latest.as_ref().map_or(0.0, |s| s.t_days);
+                    let label = format!("{} to day {t:.1}", self.run_name());
+                    self.say(format!("baseline: {label}"), false);
+                    self.baseline = Some(Baseline {
+                        label,
+                        curves: self.history.curves.clone(),
+                    });
+                }
+                Vec::new()
+            }
+            KeyCode::Char('B') => {
+                self.baseline = None;
+                self.say("baseline cleared", false);
+                Vec::new()
+            }
+            KeyCode::Char('w') => self.write_preset(),
+            KeyCode::Char('s') => {
+                let step = self.latest.as_ref().map_or(0, |s| s.step);
+                let dir = self.out_dir.join(format!("{}-step{step}", self.run_name()));
+                vec![Command::SaveRun { dir }]
+            }
+            KeyCode::Char('?') | KeyCode::F(1) => {
+                self.overlay = Overlay::Help(0);
+                Vec::new()
+            }
+            _ => {
+                self.dirty = false;
+                Vec::new()
+            }
+        }
+    }
+
+    fn change_speed(&mut self, up: bool) -> Vec<Command> {
+        let max = Speed::LADDER.len() - 1;
+        self.speed_index = if up {
+            (self.speed_index + 1).min(max)
+        } else {
+            self.speed_index.saturating_sub(1)
+        };
+        vec![Command::Sim(SimCommand::SetSpeed(self.speed()))]
+    }
+
+    fn write_preset(&mut self) -> Vec<Command> {
+        let name = self.run_name();
+        let description = if self.is_what_if() {
+            format!(
+                "What-if run from the explorer, based on {}: {}",
+                self.preset.name, self.preset.description
+            )
+        } else {
+            self.preset.description.clone()
+        };
+        match preset_toml(&name, &description, &self.preset.figures, &self.params) {
+            Ok(text) => vec![Command::WriteFile {
+                path: self.out_dir.join(format!("{name}.toml")),
+                text,
+            }],
+            Err(e) => {
+                self.say(format!("cannot write the preset: {e}"), true);
+                Vec::new()
+            }
+        }
+    }
+
+    fn key_picker(&mut self, key: KeyEvent, sel: usize) -> Vec<Command> {
+        let n = self.presets.len().max(1);
+        match key.code {
+            KeyCode::Esc | KeyCode::Char('p') => Vec::new(),
+            KeyCode::Char('q') => self.quit_commands(),
+            KeyCode::Enter => self.load(sel),
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.overlay = Overlay::Picker((sel + n - 1) % n);
+                Vec::new()
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.overlay = Overlay::Picker((sel + 1) % n);
+                Vec::new()
+            }
+            KeyCode::Home => {
+                self.overlay = Overlay::Picker(0);
+                Vec::new()
+            }
+            KeyCode::End => {
+                self.overlay = Overlay::Picker(n - 1);
+                Vec::new()
+            }
+            _ => {
+                self.overlay = Overlay::Picker(sel);
+                Vec::new()
+            }
+        }
+    }
+
+    fn key_params(&mut self, key: KeyEvent, mut ed: Box<Editor>) -> Vec<Command> {
+        let n = KNOBS.len();
+        match key.code {
+            KeyCode::Esc | KeyCode::Char('e') => return Vec::new(),
+            KeyCode::Char('q') => return self.quit_commands(),
+            KeyCode::Up | KeyCode::Char('k') => ed.selected = (ed.selected + n - 1) % n,
+            KeyCode::Down | KeyCode::Char('j') => ed.selected = (ed.selected + 1) % n,
+            KeyCode::Left | KeyCode::Char('h') | KeyCode::Right | KeyCode::Char('l') => {
+                let up = matches!(key.code, KeyCode::Right | KeyCode::Char('l'));
+                if let Some(k) = KNOBS.get(ed.selected) {
+                    k.nudge(&mut ed.params, up);
+                }
+                ed.error = ed.params.validate().err();
+            }
+            KeyCode::Char('d') => {
+                ed.params = self.preset.params.clone();
+                ed.error = None;
+            }
+            KeyCode::Enter => {
+                if let Some(e) = &ed.error {
+                    self.say(format!("cannot run these values: {e}"), true);
+                } else {
+                    self.params = ed.params.clone();
+                    self.say(
+                        if self.is_what_if() {
+                            "what-if run started with the edited parameters"
+                        } else {
+                            "restarted with the preset's parameters"
+                        },
+                        false,
+                    );
+                    return self.restart(SimCommand::SetParams(Box::new(ed.params.clone())));
+                }
+            }
+            _ => {}
+        }
+        self.overlay = Overlay::Params(ed);
+        Vec::new()
+    }
+}

@@ -1,0 +1,116 @@
+//! The messages of the explorer: [`Event`]s flow into the app (keys, resizes, news from
+//! the simulation), [`Command`]s flow out of it (to the worker, or I/O for the loop).
+
+use crate::model::params::{ParamError, Params};
+use crate::presets::Preset;
+use crate::sim::{Snapshot, SolverError};
+use crossterm::event::KeyEvent;
+use std::path::PathBuf;
+
+/// Everything the app reacts to.
+#[derive(Debug, Clone)]
+pub enum Event {
+    /// A key press.
+    Key(KeyEvent),
+    /// The terminal changed size (columns, rows).
+    Resize(u16, u16),
+    /// News from the simulation worker.
+    Sim(SimEvent),
+    /// The result of an I/O command the loop carried out (a line to show the user).
+    Done(Result<String, String>),
+}
+
+/// What the worker reports. Every event carries the epoch of the run it belongs to: the
+/// epoch grows by one on every restart (reset, load, new parameters), so the app can drop
+/// news of a run it has already replaced.
+#[derive(Debug, Clone)]
+pub enum SimEvent {
+    /// New states, oldest first: every accepted step since the last update (batched so
+    /// that at most ~30 updates a second reach the UI). A restart sends the t = 0 state.
+    Update {
+        epoch: u64,
+        snapshots: Vec<Snapshot>,
+    },
+    /// The run reached `time.end_days`.
+    Finished { epoch: u64 },
+    /// The solver gave up; the state stays at the last accepted step.
+    Stopped { epoch: u64, error: SolverError },
+    /// The parameters of a restart were refused; the worker restarted `running` instead.
+    Invalid {
+        epoch: u64,
+        error: ParamError,
+        running: Box<Params>,
+    },
+    /// The worker thread ended (normally only after [`SimCommand::Quit`]).
+    Gone,
+}
+
+/// How fast the worker advances while running.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Speed {
+    /// At most this many steps per (wall-clock) second.
+    StepsPerSecond(f64),
+    /// As fast as the solver goes (the UI still gets at most ~30 updates a second).
+    Max,
+}
+
+impl Speed {
+    /// The speeds `+` and `-` move along.
+    pub const LADDER: [Speed; 10] = [
+        Speed::StepsPerSecond(1.0),
+        Speed::StepsPerSecond(3.0),
+        Speed::StepsPerSecond(6.0),
+        Speed::StepsPerSecond(12.0),
+        Speed::StepsPerSecond(24.0),
+        Speed::StepsPerSecond(48.0),
+        Speed::StepsPerSecond(96.0),
+        Speed::StepsPerSecond(240.0),
+        Speed::StepsPerSecond(600.0),
+        Speed::Max,
+    ];
+    /// Index of the default speed in [`Speed::LADDER`] (24 steps/s: one day a second at Δt = 1 h).
+    pub const DEFAULT_INDEX: usize = 4;
+
+    /// "24 steps/s" or "max".
+    pub fn label(&self) -> String {
+        match self {
+            Speed::StepsPerSecond(s) => format!("{s} steps/s"),
+            Speed::Max => "max speed".to_string(),
+        }
+    }
+}
+
+/// Commands to the simulation worker.
+#[derive(Debug, Clone)]
+pub enum SimCommand {
+    /// Stop advancing (the worker then sleeps on its command channel).
+    Pause,
+    /// Advance again at the current speed.
+    Resume,
+    /// Take this many steps now (used while paused).
+    Step(u32),
+    /// Restart the current parameters from t = 0.
+    Reset,
+    /// Restart from t = 0 with a preset.
+    Load(Box<Preset>),
+    /// Restart from t = 0 with these parameters (a what-if run).
+    SetParams(Box<Params>),
+    /// Change the speed.
+    SetSpeed(Speed),
+    /// End the worker.
+    Quit,
+}
+
+/// What the app asks for in response to an event. `update` does no I/O itself: the loop
+/// carries these out and reports I/O results back as [`Event::Done`].
+#[derive(Debug, Clone)]
+pub enum Command {
+    /// Send to the worker.
+    Sim(SimCommand),
+    /// Write `text` to `path` atomically (a preset TOML file).
+    WriteFile { path: PathBuf, text: String },
+    /// Write the recorded run (probe.csv, fields.csv) into `dir`.
+    SaveRun { dir: PathBuf },
+    /// Leave the explorer.
+    Quit,
+}

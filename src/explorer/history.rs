@@ -1,0 +1,240 @@
+//! What the explorer remembers of a run: the probe series for the curves and the nodal
+//! rows for the heatmap, thinned by two whenever they grow past [`CAP`] so memory stays
+//! bounded however long the run.
+
+use crate::sim::Snapshot;
+
+/// Most rows kept before thinning.
+pub const CAP: usize = 4096;
+
+/// The probe quantities drawn as curves, in display order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Series {
+    PhiN,
+    PhiV,
+    PhiQ,
+    PhiEcm,
+    C,
+    P,
+}
+
+impl Series {
+    pub const ALL: [Series; 6] = [
+        Series::PhiN,
+        Series::PhiV,
+        Series::PhiQ,
+        Series::PhiEcm,
+        Series::C,
+        Series::P,
+    ];
+
+    /// Short name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Series::PhiN => "φ_n",
+            Series::PhiV => "φ_v",
+            Series::PhiQ => "φ_q",
+            Series::PhiEcm => "φ_ECM",
+            Series::C => "c",
+            Series::P => "p",
+        }
+    }
+
+    /// The value at the probe of `s`.
+    pub fn probe(self, s: &Snapshot) -> f64 {
+        let p = &s.probe;
+        match self {
+            Series::PhiN => p.phi[0],
+            Series::PhiV => p.phi[1],
+            Series::PhiQ => p.phi[2],
+            Series::PhiEcm => p.phi[3],
+            Series::C => p.c,
+            Series::P => p.p,
+        }
+    }
+}
+
+/// The fields the heatmap can show; `h` cycles through them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Field {
+    Xi,
+    P,
+    C,
+    PhiN,
+    PhiV,
+    PhiQ,
+    PhiEcm,
+}
+
+impl Field {
+    pub const ALL: [Field; 7] = [
+        Field::Xi,
+        Field::P,
+        Field::C,
+        Field::PhiN,
+        Field::PhiV,
+        Field::PhiQ,
+        Field::PhiEcm,
+    ];
+
+    /// Position in [`Field::ALL`].
+    pub fn index(self) -> usize {
+        Field::ALL.iter().position(|f| *f == self).unwrap_or(0)
+    }
+
+    /// The next field (`forward`) or the previous one.
+    pub fn cycle(self, forward: bool) -> Field {
+        let n = Field::ALL.len();
+        let i = self.index();
+        Field::ALL[if forward {
+            (i + 1) % n
+        } else {
+            (i + n - 1) % n
+        }]
+    }
+
+    /// Short name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Field::Xi => "ξ",
+            Field::P => "p",
+            Field::C => "c",
+            Field::PhiN => "φ_n",
+            Field::PhiV => "φ_v",
+            Field::PhiQ => "φ_q",
+            Field::PhiEcm => "φ_ECM",
+        }
+    }
+
+    /// Unit, for the legend.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Field::Xi | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => "",
+            Field::P => "dyne/cm²",
+            Field::C => "g/cm³",
+        }
+    }
+
+    fn values(self, s: &Snapshot) -> Vec<f32> {
+        let f = |v: &Vec<f64>| v.iter().map(|&x| x as f32).collect();
+        match self {
+            Field::Xi => s.xi.iter().map(|&x| f32::from(x)).collect(),
+            Field::P => f(&s.p),
+            Field::C => f(&s.c),
+            Field::PhiN => f(&s.phi[0]),
+            Field::PhiV => f(&s.phi[1]),
+            Field::PhiQ => f(&s.phi[2]),
+            Field::PhiEcm => f(&s.phi[3]),
+        }
+    }
+}
+
+/// One remembered time: every heatmap field at every node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub t_days: f64,
+    pub fields: [Vec<f32>; 7],
+}
+
+/// Probe series over time (also what a baseline keeps).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Curves {
+    pub t_days: Vec<f64>,
+    pub values: [Vec<f64>; 6],
+}
+
+impl Curves {
+    /// (t, value) points of `series`.
+    pub fn points(&self, series: Series) -> Vec<(f64, f64)> {
+        let i = Series::ALL.iter().position(|s| *s == series).unwrap_or(0);
+        self.t_days
+            .iter()
+            .zip(&self.values[i])
+            .map(|(&t, &v)| (t, v))
+            .collect()
+    }
+
+    /// Number of times.
+    pub fn len(&self) -> usize {
+        self.t_days.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.t_days.is_empty()
+    }
+
+    fn thin(&mut self) {
+        thin(&mut self.t_days);
+        for v in &mut self.values {
+            thin(v);
+        }
+    }
+}
+
+fn thin<T>(v: &mut Vec<T>) {
+    let mut i = 0;
+    v.retain(|_| {
+        i += 1;
+        i % 2 == 1
+    });
+}
+
+/// The remembered run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct History {
+    /// Only steps that are multiples of this are kept (doubles on each thinning).
+    pub stride: u64,
+    pub curves: Curves,
+    pub rows: Vec<Row>,
+    /// (min, max) of every field over the kept rows.
+    pub ranges: [(f32, f32); 7],
+}
+
+impl Default for History {
+    fn default() -> Self {
+        Self {
+            stride: 1,
+            curves: Curves::default(),
+            rows: Vec::new(),
+            ranges: [(f32::INFINITY, f32::NEG_INFINITY); 7],
+        }
+    }
+}
+
+impl History {
+    /// Remembers `s` if its step is on the current stride.
+    pub fn push(&mut self, s: &Snapshot) {
+        if s.step % self.stride != 0 {
+            return;
+        }
+        self.curves.t_days.push(s.t_days);
+        for (i, series) in Series::ALL.iter().enumerate() {
+            self.curves.values[i].push(series.probe(s));
+        }
+        let fields = Field::ALL.map(|f| f.values(s));
+        for (range, vals) in self.ranges.iter_mut().zip(&fields) {
+            for &v in vals {
+                if v.is_finite() {
+                    range.0 = range.0.min(v);
+                    range.1 = range.1.max(v);
+                }
+            }
+        }
+        self.rows.push(Row {
+            t_days: s.t_days,
+            fields,
+        });
+        if self.rows.len() > CAP {
+            self.curves.thin();
+            thin(&mut self.rows);
+            self.stride *= 2;
+        }
+    }
+
+    /// The range of `field` over the run so far (`None` before any data).
+    pub fn range(&self, field: Field) -> Option<(f32, f32)> {
+        let r = self.ranges[field.index()];
+        (r.0 <= r.1).then_some(r)
+    }
+}

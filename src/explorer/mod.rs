@@ -1,0 +1,314 @@
+//! The explorer: a live terminal UI over the running simulation.
+//!
+//! Event-driven, in the style of ratatui's templates: a background [`worker`] owns the
+//! [`Simulation`](crate::Simulation) and sends owned snapshots; an input thread forwards
+//! key presses and resizes; both feed one channel the main loop sleeps on. The state and
+//! its pure update function are in [`app`] (events in, commands out), the view in [`ui`].
+//! The loop ([`Session`]) is generic over ratatui's `Backend` and over a [`Driver`] (where
+//! events come from), so whole sessions run headless against `TestBackend` with a
+//! synchronous, in-thread worker ([`SyncDriver`]) that the test steps explicitly.
+
+pub mod app;
+pub mod event;
+pub mod history;
+pub mod knobs;
+pub mod theme;
+pub mod ui;
+pub mod worker;
+
+pub use app::{App, Options};
+pub use event::{Command, Event, SimCommand, SimEvent, Speed};
+pub use theme::ColorMode;
+pub use worker::Worker;
+
+use crate::output;
+use crate::presets::Preset;
+use crossterm::event::{self as ct, KeyEventKind};
+use crossterm::{ExecutableCommand, cursor, terminal};
+use ratatui::Terminal;
+use ratatui::backend::{Backend, CrosstermBackend};
+use std::collections::VecDeque;
+use std::error::Error;
+use std::io;
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::thread::JoinHandle;
+
+/// Where the loop's events come from and where simulation commands go.
+pub trait Driver {
+    /// Hands a command to the worker.
+    fn send(&mut self, cmd: SimCommand);
+    /// The next event, waiting for it; `None` when there will be no more.
+    fn next(&mut self) -> Option<Event>;
+    /// The next event if one is ready now.
+    fn try_next(&mut self) -> Option<Event>;
+}
+
+/// The worker in the calling thread: commands take effect at once, steps happen only in
+/// [`SyncDriver::advance`]. No clocks, no threads: sessions are deterministic.
+#[derive(Debug)]
+pub struct SyncDriver {
+    pub worker: Worker,
+    queue: VecDeque<Event>,
+}
+
+impl SyncDriver {
+    pub fn new(worker: Worker) -> Self {
+        let mut d = Self {
+            worker,
+            queue: VecDeque::new(),
+        };
+        d.collect();
+        d
+    }
+
+    fn collect(&mut self) {
+        self.queue
+            .extend(self.worker.take_events().into_iter().map(Event::Sim));
+    }
+
+    /// Lets a running worker take up to `steps` steps (none while paused, finished or stopped).
+    pub fn advance(&mut self, steps: usize) {
+        for _ in 0..steps {
+            if !self.worker.is_active() {
+                break;
+            }
+            self.worker.advance();
+        }
+        self.collect();
+    }
+
+    /// Queues an event (a key, a resize) as if it came from the terminal.
+    pub fn push(&mut self, ev: Event) {
+        self.queue.push_back(ev);
+    }
+}
+
+impl Driver for SyncDriver {
+    fn send(&mut self, cmd: SimCommand) {
+        if !self.worker.handle(cmd) {
+            self.queue.push_back(Event::Sim(SimEvent::Gone));
+        }
+        self.collect();
+    }
+
+    fn next(&mut self) -> Option<Event> {
+        self.queue.pop_front()
+    }
+
+    fn try_next(&mut self) -> Option<Event> {
+        self.queue.pop_front()
+    }
+}
+
+/// The worker on its own thread, keys from an input thread, one channel to sleep on.
+pub struct ThreadedDriver {
+    commands: Sender<SimCommand>,
+    events: Receiver<Event>,
+    worker: Option<JoinHandle<()>>,
+}
+
+impl ThreadedDriver {
+    /// Starts the worker thread and the terminal input thread.
+    pub fn spawn(worker: Worker) -> io::Result<Self> {
+        let (cmd_tx, cmd_rx) = mpsc::channel();
+        let (ev_tx, ev_rx) = mpsc::channel();
+        let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
+        std::thread::Builder::new()
+            .name("poromix-input".into())
+            .spawn(move || input_loop(&ev_tx))?;
+        Ok(Self {
+            commands: cmd_tx,
+            events: ev_rx,
+            worker: Some(handle),
+        })
+    }
+}
+
+/// Forwards terminal events; blocks in `read` (no polling), ends when the loop is gone.
+fn input_loop(tx: &Sender<Event>) {
+    while let Ok(ev) = ct::read() {
+        let ev = match ev {
+            ct::Event::Key(k) if k.kind != KeyEventKind::Release => Event::Key(k),
+            ct::Event::Resize(w, h) => Event::Resize(w, h),
+            _ => continue,
+        };
+        if tx.send(ev).is_err() {
+            return;
+        }
+    }
+}
+
+impl Driver for ThreadedDriver {
+    fn send(&mut self, cmd: SimCommand) {
+        // A failed send means the worker is gone; its farewell event says so.
+        let _ = self.commands.send(cmd);
+    }
+
+    fn next(&mut self) -> Option<Event> {
+        self.events.recv().ok()
+    }
+
+    fn try_next(&mut self) -> Option<Event> {
+        self.events.try_recv().ok()
+    }
+}
+
+impl Drop for ThreadedDriver {
+    fn drop(&mut self) {
+        let _ = self.commands.send(SimCommand::Quit);
+        if let Some(h) = self.worker.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+/// The loop: events into the app, its commands out to the driver or to the file system,
+/// and a redraw whenever something changed (only from the newest snapshot).
+pub struct Session<B: Backend, D: Driver> {
+    pub terminal: Terminal<B>,
+    pub app: App,
+    pub driver: D,
+    /// Frames drawn so far.
+    pub frames: u64,
+}
+
+impl<B: Backend, D: Driver> Session<B, D>
+where
+    B::Error: Send + Sync + 'static,
+{
+    pub fn new(terminal: Terminal<B>, app: App, driver: D) -> Self {
+        Self {
+            terminal,
+            app,
+            driver,
+            frames: 0,
+        }
+    }
+
+    /// Feeds one event, then everything already waiting, and redraws if needed.
+    pub fn handle(&mut self, ev: Event) -> Result<(), B::Error> {
+        self.feed(ev);
+        while !self.app.should_quit() {
+            match self.driver.try_next() {
+                Some(ev) => self.feed(ev),
+                None => break,
+            }
+        }
+        self.draw_if_dirty()
+    }
+
+    fn feed(&mut self, ev: Event) {
+        for cmd in self.app.update(ev) {
+            match cmd {
+                Command::Sim(c) => self.driver.send(c),
+                Command::WriteFile { path, text } => {
+                    let res = path
+                        .parent()
+                        .map_or(Ok(()), std::fs::create_dir_all)
+                        .and_then(|()| output::write_atomic(&path, text.as_bytes()))
+                        .map(|()| format!("wrote preset {}", path.display()))
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                    self.app.update(Event::Done(res));
+                }
+                Command::SaveRun { dir } => {
+                    let rows = self.app.recorder.probe_rows();
+                    let res = self
+                        .app
+                        .recorder
+                        .write_csvs(&dir)
+                        .map(|()| {
+                            format!(
+                                "saved probe.csv ({rows} rows) and fields.csv in {}",
+                                dir.display()
+                            )
+                        })
+                        .map_err(|e| format!("cannot save into {}: {e}", dir.display()));
+                    self.app.update(Event::Done(res));
+                }
+                Command::Quit => {}
+            }
+        }
+    }
+
+    /// Redraws if the app changed since the last frame.
+    pub fn draw_if_dirty(&mut self) -> Result<(), B::Error> {
+        if self.app.take_dirty() {
+            self.draw()?;
+        }
+        Ok(())
+    }
+
+    /// Redraws now.
+    pub fn draw(&mut self) -> Result<(), B::Error> {
+        let app = &self.app;
+        self.terminal.draw(|f| ui::render(app, f))?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Runs until the user quits or the events end.
+    pub fn run(&mut self) -> Result<(), Box<dyn Error>> {
+        self.draw()?;
+        while !self.app.should_quit() {
+            let Some(ev) = self.driver.next() else { break };
+            self.handle(ev)?;
+        }
+        if self.app.worker_gone() {
+            return Err("the simulation worker ended unexpectedly".into());
+        }
+        Ok(())
+    }
+}
+
+/// Raw mode and the alternate screen, undone on drop (every exit path) and on panic.
+struct TerminalGuard;
+
+fn restore_terminal() {
+    let _ = terminal::disable_raw_mode();
+    let mut out = io::stdout();
+    let _ = out.execute(terminal::LeaveAlternateScreen);
+    let _ = out.execute(cursor::Show);
+}
+
+impl TerminalGuard {
+    fn enter() -> io::Result<Self> {
+        let hook = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            restore_terminal();
+            hook(info);
+        }));
+        terminal::enable_raw_mode()?;
+        let guard = TerminalGuard;
+        io::stdout().execute(terminal::EnterAlternateScreen)?;
+        io::stdout().execute(cursor::Hide)?;
+        Ok(guard)
+    }
+}
+
+impl Drop for TerminalGuard {
+    fn drop(&mut self) {
+        restore_terminal();
+    }
+}
+
+/// Opens the explorer on `preset` in this terminal and runs until the user quits.
+pub fn run(preset: Preset) -> Result<(), Box<dyn Error>> {
+    let options = Options {
+        colors: ColorMode::detect(),
+        ..Options::default()
+    };
+    let worker = Worker::new(
+        preset.params.clone(),
+        options.paused,
+        Speed::LADDER[options.speed_index],
+    )?;
+    let app = App::new(preset, options);
+    let guard = TerminalGuard::enter()?;
+    let terminal = Terminal::new(CrosstermBackend::new(io::stdout()))?;
+    let driver = ThreadedDriver::spawn(worker)?;
+    let mut session = Session::new(terminal, app, driver);
+    let result = session.run();
+    drop(session);
+    drop(guard);
+    result
+}

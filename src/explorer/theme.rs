@@ -1,0 +1,234 @@
+//! Colours for truecolour, 256-colour and `NO_COLOR` terminals.
+
+use ratatui::style::{Color, Modifier, Style};
+
+/// What the terminal can show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColorMode {
+    /// 24-bit RGB.
+    TrueColor,
+    /// The xterm 256-colour palette.
+    Ansi256,
+    /// No colours at all (`NO_COLOR`): glyphs and bold/reverse only.
+    NoColor,
+}
+
+impl ColorMode {
+    /// From the environment: `NO_COLOR` (any non-empty value) wins, then
+    /// `COLORTERM=truecolor|24bit`, else 256 colours.
+    pub fn detect() -> Self {
+        Self::from_env(
+            std::env::var("NO_COLOR").ok().as_deref(),
+            std::env::var("COLORTERM").ok().as_deref(),
+        )
+    }
+
+    /// [`ColorMode::detect`] on given values.
+    pub fn from_env(no_color: Option<&str>, colorterm: Option<&str>) -> Self {
+        if no_color.is_some_and(|v| !v.is_empty()) {
+            ColorMode::NoColor
+        } else if colorterm.is_some_and(|v| {
+            let v = v.to_ascii_lowercase();
+            v == "truecolor" || v == "24bit"
+        }) {
+            ColorMode::TrueColor
+        } else {
+            ColorMode::Ansi256
+        }
+    }
+
+    /// True when colours may be used.
+    pub fn has_color(self) -> bool {
+        self != ColorMode::NoColor
+    }
+
+    /// An RGB colour in this mode (`Color::Reset` without colours).
+    pub fn rgb(self, (r, g, b): (u8, u8, u8)) -> Color {
+        match self {
+            ColorMode::TrueColor => Color::Rgb(r, g, b),
+            ColorMode::Ansi256 => Color::Indexed(xterm256(r, g, b)),
+            ColorMode::NoColor => Color::Reset,
+        }
+    }
+
+    /// A foreground style, plain without colours.
+    pub fn fg(self, rgb: (u8, u8, u8)) -> Style {
+        if self.has_color() {
+            Style::new().fg(self.rgb(rgb))
+        } else {
+            Style::new()
+        }
+    }
+
+    /// Style of secondary text.
+    pub fn dim(self) -> Style {
+        if self.has_color() {
+            Style::new().fg(self.rgb((130, 130, 130)))
+        } else {
+            Style::new().add_modifier(Modifier::DIM)
+        }
+    }
+
+    /// Style of errors.
+    pub fn error(self) -> Style {
+        if self.has_color() {
+            Style::new()
+                .fg(self.rgb((255, 95, 95)))
+                .add_modifier(Modifier::BOLD)
+        } else {
+            Style::new().add_modifier(Modifier::BOLD)
+        }
+    }
+
+    /// Style of key names in hints.
+    pub fn key(self) -> Style {
+        if self.has_color() {
+            Style::new()
+                .fg(self.rgb((255, 215, 95)))
+                .add_modifier(Modifier::BOLD)
+        } else {
+            Style::new().add_modifier(Modifier::BOLD)
+        }
+    }
+
+    /// Style of a highlighted list row.
+    pub fn selected(self) -> Style {
+        if self.has_color() {
+            Style::new()
+                .bg(self.rgb((60, 60, 100)))
+                .add_modifier(Modifier::BOLD)
+        } else {
+            Style::new().add_modifier(Modifier::REVERSED)
+        }
+    }
+
+    /// Style of panel borders.
+    pub fn border(self) -> Style {
+        if self.has_color() {
+            Style::new().fg(self.rgb((100, 100, 120)))
+        } else {
+            Style::new()
+        }
+    }
+}
+
+/// The nearest xterm-256 colour (6×6×6 cube or grey ramp).
+pub fn xterm256(r: u8, g: u8, b: u8) -> u8 {
+    const LEVELS: [u8; 6] = [0, 95, 135, 175, 215, 255];
+    let cube = |v: u8| -> u8 {
+        let mut best = 0;
+        for (i, l) in LEVELS.iter().enumerate() {
+            if (i32::from(*l) - i32::from(v)).abs() < (i32::from(LEVELS[best]) - i32::from(v)).abs()
+            {
+                best = i;
+            }
+        }
+        best as u8
+    };
+    let (ci, cj, ck) = (cube(r), cube(g), cube(b));
+    let cube_rgb = (
+        LEVELS[ci as usize],
+        LEVELS[cj as usize],
+        LEVELS[ck as usize],
+    );
+    let dist = |a: (u8, u8, u8)| {
+        let d = |x: u8, y: u8| (i32::from(x) - i32::from(y)).pow(2);
+        d(a.0, r) + d(a.1, g) + d(a.2, b)
+    };
+    let avg = (u32::from(r) + u32::from(g) + u32::from(b)) / 3;
+    let grey_i = (avg.saturating_sub(3) / 10).min(23) as u8;
+    let grey_v = 8 + 10 * grey_i;
+    if dist((grey_v, grey_v, grey_v)) < dist(cube_rgb) {
+        232 + grey_i
+    } else {
+        16 + 36 * ci + 6 * cj + ck
+    }
+}
+
+/// Colours of the probe curves (φ_n, φ_v, φ_q, φ_ECM, c, p).
+pub const SERIES_RGB: [(u8, u8, u8); 6] = [
+    (255, 110, 110),
+    (120, 220, 120),
+    (240, 200, 80),
+    (200, 130, 255),
+    (90, 200, 240),
+    (120, 150, 255),
+];
+
+/// ξ = 1 (isotropic) and ξ = 0 (anisotropic).
+pub const ISOTROPIC_RGB: (u8, u8, u8) = (60, 120, 200);
+pub const ANISOTROPIC_RGB: (u8, u8, u8) = (240, 140, 40);
+
+/// Viridis, sampled at 9 points.
+const VIRIDIS: [(u8, u8, u8); 9] = [
+    (68, 1, 84),
+    (71, 44, 122),
+    (59, 81, 139),
+    (44, 113, 142),
+    (33, 144, 141),
+    (39, 173, 129),
+    (92, 200, 99),
+    (170, 220, 50),
+    (253, 231, 37),
+];
+
+/// The colour map at `t` in [0, 1].
+pub fn viridis(t: f32) -> (u8, u8, u8) {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (VIRIDIS.len() - 1) as f32;
+    let i = (x.floor() as usize).min(VIRIDIS.len() - 2);
+    let f = x - i as f32;
+    let lerp = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * f).round() as u8;
+    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+/// The glyph ramp for colourless heatmaps, lowest first.
+pub const RAMP: [&str; 5] = [" ", "░", "▒", "▓", "█"];
+
+/// The ramp glyph at `t` in [0, 1].
+pub fn ramp(t: f32) -> &'static str {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    RAMP[((t * RAMP.len() as f32) as usize).min(RAMP.len() - 1)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn env_detection() {
+        assert_eq!(
+            ColorMode::from_env(Some("1"), Some("truecolor")),
+            ColorMode::NoColor
+        );
+        assert_eq!(
+            ColorMode::from_env(Some(""), Some("truecolor")),
+            ColorMode::TrueColor
+        );
+        assert_eq!(
+            ColorMode::from_env(None, Some("24bit")),
+            ColorMode::TrueColor
+        );
+        assert_eq!(ColorMode::from_env(None, None), ColorMode::Ansi256);
+    }
+
+    #[test]
+    fn palette_ends() {
+        assert_eq!(xterm256(0, 0, 0), 16);
+        assert_eq!(xterm256(255, 255, 255), 231);
+        assert_eq!(xterm256(255, 0, 0), 196);
+        assert_eq!(viridis(0.0), (68, 1, 84));
+        assert_eq!(viridis(1.0), (253, 231, 37));
+        assert_eq!(ramp(0.0), " ");
+        assert_eq!(ramp(1.0), "█");
+    }
+}

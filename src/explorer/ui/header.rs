@@ -1,0 +1,90 @@
+//! Header: preset, simulated time, step, iterations, run state, speed; then the solver's
+//! reason for stopping, the last message or the preset's description.
+
+use super::super::app::{App, RunState};
+use super::num;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Wrap};
+
+/// The third line(s): (text, is_error).
+fn detail(app: &App) -> (String, bool) {
+    if let RunState::Stopped(e) = &app.run {
+        return (
+            format!("{e} — r restarts, [ ] or p picks another preset"),
+            true,
+        );
+    }
+    if let Some(m) = &app.message {
+        return (m.text.clone(), m.error);
+    }
+    (app.preset.description.clone(), false)
+}
+
+/// Rows the header needs at `width`: two lines plus the detail, wrapped to at most 3.
+pub fn height(app: &App, width: u16) -> u16 {
+    let (text, _) = detail(app);
+    let w = usize::from(width.max(1));
+    let lines = text.chars().count().div_ceil(w).clamp(1, 3);
+    2 + lines as u16
+}
+
+pub fn render(app: &App, frame: &mut Frame, area: Rect) {
+    let c = app.colors;
+    let bold = Style::new().add_modifier(Modifier::BOLD);
+    let dim = c.dim();
+    let sep = Span::styled(" │ ", dim);
+    let (t, step, iters) = match &app.latest {
+        Some(s) => (
+            s.t_days,
+            s.step,
+            s.report
+                .map_or("–".to_string(), |r| r.total_iterations.to_string()),
+        ),
+        None => (0.0, 0, "–".to_string()),
+    };
+    let mut name = vec![Span::styled(app.preset.name.clone(), bold)];
+    if app.is_what_if() {
+        name.push(Span::styled(" (what-if)", c.key()));
+    }
+    let mut l1 = vec![Span::styled("poromix", c.key()), sep.clone()];
+    l1.extend(name);
+    l1.extend([
+        sep.clone(),
+        Span::raw("t = "),
+        Span::styled(format!("{t:.2}"), bold),
+        Span::raw(format!(" / {} days", num(app.params.time.end_days))),
+        sep.clone(),
+        Span::raw("step "),
+        Span::styled(step.to_string(), bold),
+        sep.clone(),
+        Span::raw("iterations "),
+        Span::styled(iters, bold),
+    ]);
+    let (mark, rgb) = match (&app.run, app.paused) {
+        (RunState::Active, false) => ("▶", (120, 220, 120)),
+        (RunState::Active, true) => ("‖", (240, 200, 80)),
+        (RunState::Finished, _) => ("■", (90, 200, 240)),
+        (RunState::Stopped(_), _) => ("✖", (255, 95, 95)),
+    };
+    let mut l2 = vec![
+        Span::styled(
+            format!("{mark} {}", app.state_label()),
+            c.fg(rgb).add_modifier(Modifier::BOLD),
+        ),
+        sep.clone(),
+        Span::raw(app.speed().label()),
+        sep.clone(),
+        Span::raw(format!("heatmap {}", app.field.label())),
+    ];
+    if let Some(b) = &app.baseline {
+        l2.push(sep.clone());
+        l2.push(Span::styled(format!("baseline: {}", b.label), dim));
+    }
+    let (text, is_error) = detail(app);
+    let l3 = Span::styled(text, if is_error { c.error() } else { dim });
+    let lines = vec![Line::from(l1), Line::from(l2), Line::from(l3)];
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), area);
+}

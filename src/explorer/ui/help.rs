@@ -1,0 +1,119 @@
+//! `?`: what the variables are, what the isotropy switch does, which paper figures the
+//! preset reproduces, and every key.
+
+use super::super::app::App;
+use super::centered;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::{Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+
+/// Every key with its meaning (also in the README).
+pub const KEY_HELP: &[(&str, &str)] = &[
+    ("space", "pause / resume"),
+    ("n", "one step (pauses first)"),
+    ("r", "restart the run from t = 0"),
+    ("[  ]", "previous / next preset"),
+    ("p", "preset picker (↑/↓, Enter)"),
+    (
+        "+  -",
+        "faster / slower (steps per second; the last is as fast as possible)",
+    ),
+    (
+        "h  H",
+        "next / previous heatmap field: ξ, p, c, φ_n, φ_v, φ_q, φ_ECM",
+    ),
+    (
+        "e",
+        "parameter panel: ↑/↓ choose, ←/→ change, d preset values, Enter what-if run",
+    ),
+    ("b  B", "keep the run so far as a dim baseline / drop it"),
+    ("w", "write the parameters as a preset TOML file"),
+    ("s", "save the run so far as probe.csv and fields.csv"),
+    ("?", "this help (↑/↓ scroll)"),
+    ("q  Esc  Ctrl-C", "quit"),
+];
+
+pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
+    let c = app.colors;
+    let bold = Style::new().add_modifier(Modifier::BOLD);
+    let h = |s: &'static str| Line::styled(s, c.key());
+    let mut lines = vec![
+        Line::from(vec![
+            Span::styled("Preset ", bold),
+            Span::raw(app.preset.name.clone()),
+            Span::raw(if app.is_what_if() { " (what-if)" } else { "" }),
+        ]),
+        Line::from(app.preset.description.clone()),
+        Line::from(vec![
+            Span::styled("Paper figures: ", bold),
+            Span::raw(if app.preset.figures.is_empty() {
+                "none given".to_string()
+            } else {
+                app.preset.figures.join(", ")
+            }),
+            Span::raw(" (Lelli, Sacco, Causin, Raimondi, Part II)"),
+        ]),
+        Line::from(""),
+        h("Variables"),
+        Line::from(
+            "φ_n, φ_v, φ_q: volume fractions of proliferating, synthesising and quiescent cells",
+        ),
+        Line::from(
+            "φ_ECM: extracellular matrix; φ_fl = 1 − (φ_n + φ_v + φ_q + φ_ECM) is the fluid",
+        ),
+        Line::from("c: dissolved O₂, g/cm³ (c_sat = 6.4e-6, threshold c_thr = 1.6e-6)"),
+        Line::from("p: fluid pressure, dyne/cm² (1 Pa = 10 dyne/cm²); u: solid displacement, cm"),
+        Line::from("x = 0 is the scaffold wall, x = L the interface with the culture fluid;"),
+        Line::from("the curves follow the probe node nearest x = L/2."),
+        Line::from(""),
+        h("The isotropy switch ξ"),
+        Line::from("r = |φ_s ∂u/∂x − g_n φ_n| compares the solid strain with the growth strain."),
+        Line::from("ξ = 1 (isotropic) while r ≤ r̄ = (10 mPa)/μ; ξ = 0 (anisotropic) above it."),
+        Line::from("Anisotropic: quiescent cells return to proliferation (q→n) and synthesising"),
+        Line::from("cells become quiescent (v→q). Isotropic: quiescent cells synthesise (q→v)."),
+        Line::from(
+            "Perfusion loads the construct, so perfused runs are anisotropic from the start.",
+        ),
+        Line::from(""),
+        h("Heatmap"),
+        Line::from(
+            "time grows to the right over [0, T_end], x = 0 at the bottom, x = L at the top;",
+        ),
+        Line::from("the legend gives the colours and the range of the field over the run so far."),
+        Line::from(""),
+        h("Keys"),
+    ];
+    for (k, d) in KEY_HELP {
+        lines.push(Line::from(vec![
+            Span::styled(format!("{k:<15}"), c.key()),
+            Span::raw(*d),
+        ]));
+    }
+    lines.push(Line::from(""));
+    lines.push(Line::styled(
+        format!(
+            "w and s write into {}/ (shown when done).",
+            app.out_dir.display()
+        ),
+        c.dim(),
+    ));
+    let popup = centered(
+        area,
+        area.width.saturating_sub(4).min(92),
+        area.height.saturating_sub(2),
+    );
+    let block = Block::new()
+        .borders(Borders::ALL)
+        .border_style(c.border())
+        .title(" help · ↑/↓ scroll · any other key closes ");
+    frame.render_widget(Clear, popup);
+    frame.render_widget(
+        Paragraph::new(lines)
+            .block(block)
+            .wrap(Wrap { trim: false })
+            .scroll((scroll, 0)),
+        popup,
+    );
+}

@@ -1,0 +1,108 @@
+//! The view: a pure function of the [`App`], one module per panel.
+
+mod charts;
+mod footer;
+mod header;
+mod heatmap;
+mod help;
+mod params;
+mod picker;
+
+use super::app::{App, Overlay};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::text::Line;
+use ratatui::widgets::{Paragraph, Wrap};
+
+/// Smallest usable terminal.
+pub const MIN_WIDTH: u16 = 60;
+pub const MIN_HEIGHT: u16 = 16;
+
+/// Draws the whole explorer.
+pub fn render(app: &App, frame: &mut Frame) {
+    let area = frame.area();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(frame, area);
+        return;
+    }
+    let header_h = header::height(app, area.width);
+    let footer_h = footer::height(area.width);
+    let [top, body, bottom] = Layout::vertical([
+        Constraint::Length(header_h),
+        Constraint::Min(0),
+        Constraint::Length(footer_h),
+    ])
+    .areas(area);
+    header::render(app, frame, top);
+    let charts_w = if area.width >= 140 {
+        area.width * 2 / 5
+    } else {
+        area.width / 2
+    };
+    let [left, right] =
+        Layout::horizontal([Constraint::Length(charts_w), Constraint::Min(0)]).areas(body);
+    charts::render(app, frame, left);
+    heatmap::render(app, frame, right);
+    footer::render(app, frame, bottom);
+    match &app.overlay {
+        Overlay::None => {}
+        Overlay::Help(scroll) => help::render(app, *scroll, frame, area),
+        Overlay::Params(ed) => params::render(app, ed, frame, area),
+        Overlay::Picker(sel) => picker::render(app, *sel, frame, area),
+    }
+}
+
+fn too_small(frame: &mut Frame, area: Rect) {
+    let text = vec![
+        Line::from("poromix explorer"),
+        Line::from(format!(
+            "terminal too small: {}×{}, need at least {MIN_WIDTH}×{MIN_HEIGHT}",
+            area.width, area.height
+        )),
+        Line::from("enlarge it, or press q to quit"),
+    ];
+    frame.render_widget(Paragraph::new(text).wrap(Wrap { trim: true }), area);
+}
+
+/// A rectangle of at most `w`×`h` centred in `area`.
+pub(crate) fn centered(area: Rect, w: u16, h: u16) -> Rect {
+    let w = w.min(area.width);
+    let h = h.min(area.height);
+    Rect {
+        x: area.x + (area.width - w) / 2,
+        y: area.y + (area.height - h) / 2,
+        width: w,
+        height: h,
+    }
+}
+
+/// A number in few characters: plain when moderate, else scientific.
+pub fn num(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if (1e-2..1e4).contains(&a) {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// `s` cut to at most `n` characters (with an ellipsis when cut).
+pub(crate) fn fit(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else if n == 0 {
+        String::new()
+    } else {
+        let mut t: String = s.chars().take(n - 1).collect();
+        t.push('…');
+        t
+    }
+}

@@ -1,0 +1,257 @@
+//! The simulation worker: owns the [`Simulation`], obeys [`SimCommand`]s and reports
+//! owned [`Snapshot`]s. The core ([`Worker`]) is synchronous and knows no clocks, so tests
+//! drive it step by step; [`spawn`] runs it on a background thread at a given speed.
+
+use super::event::{Event, SimCommand, SimEvent, Speed};
+use crate::model::params::{ParamError, Params};
+use crate::sim::{Simulation, Snapshot};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// The UI gets at most one update per this interval (~30 a second).
+pub const FRAME: Duration = Duration::from_millis(33);
+
+/// A simulation with its run state, and the events not yet handed out.
+#[derive(Debug)]
+pub struct Worker {
+    params: Params,
+    sim: Simulation,
+    epoch: u64,
+    paused: bool,
+    /// Finished or stopped by the solver: nothing more to advance until a restart.
+    done: bool,
+    speed: Speed,
+    batch: Vec<Snapshot>,
+    out: Vec<SimEvent>,
+}
+
+impl Worker {
+    /// A worker at t = 0 of `params` (epoch 0); the t = 0 state is its first update.
+    pub fn new(params: Params, paused: bool, speed: Speed) -> Result<Self, ParamError> {
+        let sim = Simulation::new(params.clone())?;
+        let first = sim.snapshot();
+        Ok(Self {
+            params,
+            sim,
+            epoch: 0,
+            paused,
+            done: false,
+            speed,
+            batch: vec![first],
+            out: Vec::new(),
+        })
+    }
+
+    /// True while it should advance on its own (running, not finished, not stopped).
+    pub fn is_active(&self) -> bool {
+        !self.paused && !self.done
+    }
+
+    /// The current speed.
+    pub fn speed(&self) -> Speed {
+        self.speed
+    }
+
+    /// The current epoch (restarts so far).
+    pub fn epoch(&self) -> u64 {
+        self.epoch
+    }
+
+    /// True when there are events to hand out.
+    pub fn has_output(&self) -> bool {
+        !self.batch.is_empty() || !self.out.is_empty()
+    }
+
+    /// Obeys one command; false on [`SimCommand::Quit`].
+    pub fn handle(&mut self, cmd: SimCommand) -> bool {
+        match cmd {
+            SimCommand::Pause => self.paused = true,
+            SimCommand::Resume => self.paused = false,
+            SimCommand::Step(n) => {
+                for _ in 0..n {
+                    self.advance();
+                }
+            }
+            SimCommand::Reset => self.restart(self.params.clone()),
+            SimCommand::Load(preset) => self.restart(preset.params),
+            SimCommand::SetParams(params) => self.restart(*params),
+            SimCommand::SetSpeed(s) => self.speed = s,
+            SimCommand::Quit => return false,
+        }
+        true
+    }
+
+    /// Starts `params` from t = 0 in a new epoch; refused parameters restart the old ones.
+    fn restart(&mut self, params: Params) {
+        self.epoch += 1;
+        self.batch.clear();
+        self.done = false;
+        match Simulation::new(params.clone()) {
+            Ok(sim) => {
+                self.sim = sim;
+                self.params = params;
+            }
+            Err(error) => {
+                self.out.push(SimEvent::Invalid {
+                    epoch: self.epoch,
+                    error,
+                    running: Box::new(self.params.clone()),
+                });
+                // The old parameters were accepted once, so they are accepted again.
+                if let Ok(sim) = Simulation::new(self.params.clone()) {
+                    self.sim = sim;
+                }
+            }
+        }
+        self.batch.push(self.sim.snapshot());
+    }
+
+    /// Pushes a status event after the snapshots that precede it.
+    fn emit(&mut self, ev: SimEvent) {
+        self.flush_batch();
+        self.out.push(ev);
+    }
+
+    fn flush_batch(&mut self) {
+        if !self.batch.is_empty() {
+            let snapshots = std::mem::take(&mut self.batch);
+            self.out.push(SimEvent::Update {
+                epoch: self.epoch,
+                snapshots,
+            });
+        }
+    }
+
+    /// Takes one step (if not finished or stopped), keeping its snapshot for the next update.
+    pub fn advance(&mut self) {
+        if self.done {
+            return;
+        }
+        if self.sim.is_finished() {
+            self.done = true;
+            self.emit(SimEvent::Finished { epoch: self.epoch });
+            return;
+        }
+        match self.sim.step() {
+            Ok(_) => {
+                self.batch.push(self.sim.snapshot());
+                if self.sim.is_finished() {
+                    self.done = true;
+                    self.emit(SimEvent::Finished { epoch: self.epoch });
+                }
+            }
+            Err(error) => {
+                self.done = true;
+                self.emit(SimEvent::Stopped {
+                    epoch: self.epoch,
+                    error,
+                });
+            }
+        }
+    }
+
+    /// Hands out every pending event, oldest first.
+    pub fn take_events(&mut self) -> Vec<SimEvent> {
+        self.flush_batch();
+        std::mem::take(&mut self.out)
+    }
+}
+
+/// Sends `SimEvent::Gone` when the worker thread ends, however it ends.
+struct Farewell(Sender<Event>);
+
+impl Drop for Farewell {
+    fn drop(&mut self) {
+        let _ = self.0.send(Event::Sim(SimEvent::Gone));
+    }
+}
+
+/// Runs `worker` on a thread: commands come in on `commands`, events go out on `events`.
+/// While paused, finished or stopped the thread sleeps on the command channel.
+pub fn spawn(
+    worker: Worker,
+    commands: Receiver<SimCommand>,
+    events: Sender<Event>,
+) -> std::io::Result<JoinHandle<()>> {
+    std::thread::Builder::new()
+        .name("poromix-worker".into())
+        .spawn(move || run(worker, &commands, &events))
+}
+
+fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &Sender<Event>) {
+    let _farewell = Farewell(events.clone());
+    let mut last_send: Option<Instant> = None;
+    let mut next_step = Instant::now();
+    loop {
+        let due = last_send.is_none_or(|t| t.elapsed() >= FRAME);
+        if w.has_output() && (due || !w.is_active()) {
+            for ev in w.take_events() {
+                if events.send(Event::Sim(ev)).is_err() {
+                    return;
+                }
+            }
+            last_send = Some(Instant::now());
+        }
+        if !w.is_active() {
+            match commands.recv() {
+                Ok(cmd) => {
+                    if !w.handle(cmd) {
+                        return;
+                    }
+                }
+                Err(_) => return,
+            }
+            next_step = Instant::now();
+            continue;
+        }
+        let speed = w.speed();
+        loop {
+            match commands.try_recv() {
+                Ok(cmd) => {
+                    if !w.handle(cmd) {
+                        return;
+                    }
+                }
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => return,
+            }
+        }
+        if w.speed() != speed {
+            next_step = Instant::now();
+        }
+        if !w.is_active() {
+            continue;
+        }
+        match w.speed() {
+            Speed::Max => w.advance(),
+            Speed::StepsPerSecond(sps) => {
+                let now = Instant::now();
+                if now < next_step {
+                    let mut until = next_step;
+                    if w.has_output() {
+                        if let Some(t) = last_send {
+                            until = until.min(t + FRAME);
+                        }
+                    }
+                    match commands.recv_timeout(until.saturating_duration_since(now)) {
+                        Ok(cmd) => {
+                            if !w.handle(cmd) {
+                                return;
+                            }
+                        }
+                        Err(RecvTimeoutError::Timeout) => {}
+                        Err(RecvTimeoutError::Disconnected) => return,
+                    }
+                    continue;
+                }
+                w.advance();
+                let interval = Duration::from_secs_f64(1.0 / sps.max(1e-3));
+                next_step += interval;
+                if next_step < now {
+                    next_step = now + interval;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,613 @@
+//! Scripted explorer sessions against ratatui's `TestBackend`, with the worker stepped in
+//! the test thread: deterministic, no clocks. Text and colours are both snapshotted.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use poromix::explorer::app::RunState;
+use poromix::explorer::{
+    App, ColorMode, Driver, Event, Options, Session, Speed, SyncDriver, Worker,
+};
+use poromix::presets::{self, Preset};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
+use ratatui::style::Color;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+type S = Session<TestBackend, SyncDriver>;
+
+/// A builtin preset on a small mesh, so that tests are quick.
+fn small(name: &str) -> Preset {
+    let mut p = presets::builtin(name).expect("builtin preset");
+    p.params.domain.elements = 20;
+    p
+}
+
+fn small_presets() -> Vec<Preset> {
+    presets::BUILTIN.iter().map(|(n, _)| small(n)).collect()
+}
+
+fn session_with(preset: Preset, w: u16, h: u16, colors: ColorMode, out_dir: PathBuf) -> S {
+    let worker = Worker::new(
+        preset.params.clone(),
+        false,
+        Speed::LADDER[Speed::DEFAULT_INDEX],
+    )
+    .expect("valid parameters");
+    let app = App::new(
+        preset,
+        Options {
+            colors,
+            out_dir,
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(w, h)).expect("test terminal"),
+        app,
+        SyncDriver::new(worker),
+    );
+    s.run().expect("session");
+    s
+}
+
+fn session(w: u16, h: u16, colors: ColorMode) -> S {
+    session_with(
+        small(presets::DEFAULT_PRESET),
+        w,
+        h,
+        colors,
+        PathBuf::from("out"),
+    )
+}
+
+fn press(s: &mut S, code: KeyCode) {
+    s.handle(Event::Key(KeyEvent::new(code, KeyModifiers::NONE)))
+        .expect("draw");
+}
+
+fn key(s: &mut S, c: char) {
+    press(s, KeyCode::Char(c));
+}
+
+/// Lets the worker take `n` steps and the app see them.
+fn advance(s: &mut S, n: usize) {
+    s.driver.advance(n);
+    while let Some(ev) = s.driver.next() {
+        s.handle(ev).expect("draw");
+    }
+}
+
+fn resize(s: &mut S, w: u16, h: u16) {
+    s.terminal.backend_mut().resize(w, h);
+    s.handle(Event::Resize(w, h)).expect("draw");
+}
+
+fn buffer(s: &S) -> &Buffer {
+    s.terminal.backend().buffer()
+}
+
+/// The characters of the screen, one line per row.
+fn text(buf: &Buffer) -> String {
+    let a = buf.area;
+    let mut out = String::new();
+    for y in a.y..a.y + a.height {
+        let mut line = String::new();
+        for x in a.x..a.x + a.width {
+            line.push_str(buf[(x, y)].symbol());
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+fn color(c: Color) -> String {
+    match c {
+        Color::Reset => "-".into(),
+        Color::Rgb(r, g, b) => format!("#{r:02x}{g:02x}{b:02x}"),
+        Color::Indexed(i) => format!("@{i}"),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The colours of the rectangle (x0, y0, w, h): a letter per distinct (fg, bg, modifier)
+/// and the legend of the letters ('.' is the default style).
+fn styles(buf: &Buffer, x0: u16, y0: u16, w: u16, h: u16) -> String {
+    let mut keys: BTreeMap<String, char> = BTreeMap::new();
+    let mut grid = String::new();
+    let letters: Vec<char> = ('a'..='z')
+        .chain('A'..='Z')
+        .chain('0'..='9')
+        .chain('Ā'..='ſ')
+        .chain('Ɓ'..='ɏ')
+        .collect();
+    for y in y0..(y0 + h).min(buf.area.height) {
+        for x in x0..(x0 + w).min(buf.area.width) {
+            let c = &buf[(x, y)];
+            let k = format!("fg {} bg {} {:?}", color(c.fg), color(c.bg), c.modifier);
+            let ch = if k == "fg - bg - Modifier(0x0)" {
+                '.'
+            } else {
+                let n = keys.len();
+                *keys
+                    .entry(k)
+                    .or_insert_with(|| letters.get(n).copied().unwrap_or('?'))
+            };
+            grid.push(ch);
+        }
+        grid.push('\n');
+    }
+    let mut legend: Vec<(char, String)> = keys.into_iter().map(|(k, c)| (c, k)).collect();
+    legend.sort();
+    let mut out = grid;
+    for (c, k) in legend {
+        let _ = writeln!(out, "{c}: {k}");
+    }
+    out
+}
+
+/// Text and colours of the whole screen.
+fn screen(s: &S) -> String {
+    let b = buffer(s);
+    format!(
+        "{}\n{}",
+        text(b),
+        styles(b, 0, 0, b.area.width, b.area.height)
+    )
+}
+
+/// The row and column of the first occurrence of `needle` on screen.
+fn find(buf: &Buffer, needle: &str) -> Option<(u16, u16)> {
+    text(buf).lines().enumerate().find_map(|(y, l)| {
+        l.find(needle)
+            .map(|i| (l[..i].chars().count() as u16, y as u16))
+    })
+}
+
+fn step(s: &S) -> u64 {
+    s.app.latest.as_ref().map_or(0, |x| x.step)
+}
+
+#[test]
+fn start_80x24() {
+    let s = session(80, 24, ColorMode::TrueColor);
+    assert_eq!(step(&s), 0);
+    assert_eq!(s.app.state_label(), "running");
+    insta::assert_snapshot!(text(buffer(&s)));
+}
+
+#[test]
+fn run_pause_step() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 36);
+    assert_eq!(step(&s), 36);
+    insta::assert_snapshot!("running_36_steps", screen(&s));
+    key(&mut s, ' ');
+    assert_eq!(s.app.state_label(), "paused");
+    advance(&mut s, 10);
+    assert_eq!(step(&s), 36, "a paused worker does not advance");
+    key(&mut s, 'n');
+    assert_eq!(step(&s), 37);
+    insta::assert_snapshot!("paused_after_one_step", text(buffer(&s)));
+    key(&mut s, ' ');
+    advance(&mut s, 3);
+    assert_eq!(step(&s), 40);
+    // `n` while running pauses first.
+    key(&mut s, 'n');
+    assert_eq!(step(&s), 41);
+    assert!(s.app.paused);
+}
+
+#[test]
+fn redraws_only_when_something_changed() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    let frames = s.frames;
+    key(&mut s, 'z'); // no such key
+    assert_eq!(s.frames, frames);
+    advance(&mut s, 5);
+    assert_eq!(s.frames, frames + 1, "one batch of steps, one frame");
+}
+
+#[test]
+fn reset_and_speed() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 12);
+    key(&mut s, '+');
+    key(&mut s, '+');
+    assert_eq!(s.app.speed(), Speed::LADDER[Speed::DEFAULT_INDEX + 2]);
+    assert_eq!(s.driver.worker.speed(), s.app.speed());
+    for _ in 0..20 {
+        key(&mut s, '+');
+    }
+    assert_eq!(s.app.speed(), Speed::Max);
+    key(&mut s, '-');
+    key(&mut s, 'r');
+    assert_eq!(step(&s), 0);
+    assert_eq!(s.app.history.rows.len(), 1);
+    assert_eq!(s.app.recorder.probe_rows(), 1);
+    insta::assert_snapshot!(text(buffer(&s)));
+}
+
+#[test]
+fn switch_preset() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 10);
+    key(&mut s, ']');
+    assert_eq!(s.app.preset.name, "static-ic1-kg2-cthr");
+    assert_eq!(step(&s), 0);
+    advance(&mut s, 5);
+    insta::assert_snapshot!("next_preset", text(buffer(&s)));
+    key(&mut s, '[');
+    key(&mut s, '[');
+    assert_eq!(s.app.preset.name, "static-ic1-kg1-cthr");
+    key(&mut s, 'p');
+    for _ in 0..3 {
+        press(&mut s, KeyCode::Down);
+    }
+    insta::assert_snapshot!("picker", text(buffer(&s)));
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.preset.name, "static-ic2-kg1-csat");
+    assert_eq!(s.driver.worker.epoch(), s.app.epoch);
+    // Esc closes the picker without loading.
+    key(&mut s, 'p');
+    press(&mut s, KeyCode::Down);
+    press(&mut s, KeyCode::Esc);
+    assert_eq!(s.app.preset.name, "static-ic2-kg1-csat");
+    assert!(!s.app.should_quit());
+}
+
+#[test]
+fn cycle_heatmap_fields() {
+    let mut s = session(100, 30, ColorMode::TrueColor);
+    advance(&mut s, 480); // 20 days: the anisotropic region of Fig. 3 right appears
+    let b = buffer(&s);
+    let (x, y) = find(b, "ξ(x, t)").expect("heatmap title");
+    // The map region: below the title, right of the axis labels.
+    let region = |s: &S| {
+        let b = buffer(s);
+        styles(b, x + 6, y + 1, b.area.width - x - 7, 22)
+    };
+    insta::assert_snapshot!("heatmap_xi", region(&s));
+    let names = [
+        "p(x, t)",
+        "c(x, t)",
+        "φ_n(x, t)",
+        "φ_v(x, t)",
+        "φ_q(x, t)",
+        "φ_ECM(x, t)",
+    ];
+    for name in names {
+        key(&mut s, 'h');
+        assert!(find(buffer(&s), name).is_some(), "{name}");
+    }
+    key(&mut s, 'h');
+    assert!(find(buffer(&s), "ξ(x, t)").is_some());
+    for _ in 0..3 {
+        key(&mut s, 'h');
+    }
+    insta::assert_snapshot!(
+        "heatmap_phi_n",
+        format!("{}\n{}", text(buffer(&s)), region(&s))
+    );
+    key(&mut s, 'H');
+    assert!(find(buffer(&s), "c(x, t)").is_some());
+}
+
+#[test]
+fn resize_anytime() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 24);
+    resize(&mut s, 140, 40);
+    insta::assert_snapshot!("large_140x40", text(buffer(&s)));
+    resize(&mut s, 40, 10);
+    insta::assert_snapshot!("too_small", text(buffer(&s)));
+    for (w, h) in [(1, 1), (0, 0), (60, 16), (59, 40), (300, 16), (61, 17)] {
+        resize(&mut s, w, h);
+        advance(&mut s, 1);
+        key(&mut s, 'e');
+        key(&mut s, '?');
+        press(&mut s, KeyCode::Esc);
+        key(&mut s, 'p');
+        press(&mut s, KeyCode::Esc);
+    }
+    resize(&mut s, 80, 24);
+    assert!(find(buffer(&s), "poromix").is_some());
+}
+
+#[test]
+fn no_color_uses_glyphs_only() {
+    let mut s = session(80, 24, ColorMode::NoColor);
+    advance(&mut s, 48);
+    key(&mut s, 'h'); // p: a continuous field drawn with the glyph ramp
+    let b = buffer(&s);
+    for c in b.content() {
+        assert_eq!((c.fg, c.bg), (Color::Reset, Color::Reset), "{c:?}");
+    }
+    let t = text(b);
+    assert!(t.contains('▓') || t.contains('▒') || t.contains('░'), "{t}");
+    insta::assert_snapshot!(t);
+}
+
+#[test]
+fn ansi256_uses_the_palette() {
+    let mut s = session(80, 24, ColorMode::Ansi256);
+    advance(&mut s, 12);
+    let b = buffer(&s);
+    assert!(
+        b.content()
+            .iter()
+            .any(|c| matches!(c.bg, Color::Indexed(_)))
+    );
+    assert!(
+        !b.content()
+            .iter()
+            .any(|c| matches!(c.fg, Color::Rgb(..)) || matches!(c.bg, Color::Rgb(..)))
+    );
+}
+
+#[test]
+fn help_names_variables_and_figures() {
+    let mut s = session(100, 40, ColorMode::TrueColor);
+    key(&mut s, '?');
+    let t = text(buffer(&s));
+    assert!(t.contains("Fig. 2 bottom"), "{t}");
+    assert!(t.contains("isotropy switch"), "{t}");
+    insta::assert_snapshot!(t);
+    press(&mut s, KeyCode::Down);
+    press(&mut s, KeyCode::Esc);
+    assert!(!text(buffer(&s)).contains("isotropy switch"));
+}
+
+#[test]
+fn parameter_panel_what_if_and_invalid_values() {
+    let mut s = session(90, 30, ColorMode::TrueColor);
+    advance(&mut s, 6);
+    key(&mut s, 'e');
+    // end_days 30 → 25 by one ←, then to 0: invalid.
+    for _ in 0..6 {
+        press(&mut s, KeyCode::Left);
+    }
+    let t = text(buffer(&s));
+    assert!(t.contains("invalid: `time.end_days` = 0"), "{t}");
+    insta::assert_snapshot!("panel_invalid", t);
+    press(&mut s, KeyCode::Enter);
+    assert!(matches!(
+        s.app.overlay,
+        poromix::explorer::app::Overlay::Params(_)
+    ));
+    assert_eq!(step(&s), 6, "invalid values do not restart");
+    press(&mut s, KeyCode::Right); // 5 days
+    // cells.k_g is row 11: ×10.
+    for _ in 0..11 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.params.time.end_days, 5.0);
+    assert_eq!(s.app.params.cells.k_g, 1e-6);
+    assert!(s.app.is_what_if());
+    assert_eq!(step(&s), 0);
+    advance(&mut s, 200);
+    assert_eq!(s.app.run, RunState::Finished);
+    assert_eq!(step(&s), 120);
+    insta::assert_snapshot!("what_if_finished", text(buffer(&s)));
+    key(&mut s, ' ');
+    assert!(text(buffer(&s)).contains("r restarts"));
+}
+
+#[test]
+fn baseline_is_a_dim_ghost() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 72);
+    key(&mut s, 'b');
+    assert!(s.app.baseline.is_some());
+    key(&mut s, 'e');
+    for _ in 0..11 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    press(&mut s, KeyCode::Enter);
+    advance(&mut s, 24);
+    let b = buffer(&s);
+    let ghost = Color::Rgb(130, 130, 130);
+    let (_, y) = find(b, "φ_n").expect("chart");
+    let ghost_cells = (15..40)
+        .filter(|&x| {
+            b[(x, y)].fg == ghost || b[(x, y + 1)].fg == ghost || b[(x, y + 2)].fg == ghost
+        })
+        .count();
+    assert!(ghost_cells > 0, "{}", screen(&s));
+    insta::assert_snapshot!(screen(&s));
+}
+
+#[test]
+fn write_preset_round_trips() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session_with(
+        small(presets::DEFAULT_PRESET),
+        80,
+        24,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    key(&mut s, 'w');
+    let path = dir.path().join("static-ic1-kg2-csat.toml");
+    let back = presets::load(path.to_str().unwrap()).expect("the written preset loads");
+    assert_eq!(back, s.app.preset);
+    assert!(text(buffer(&s)).contains("wrote preset"));
+    // A what-if run is written under its own name with its parameters.
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'w');
+    let path = dir.path().join("static-ic1-kg2-csat-whatif.toml");
+    let back = presets::load(path.to_str().unwrap()).expect("the what-if preset loads");
+    assert_eq!(back.params, s.app.params);
+    assert_eq!(back.params.time.end_days, 35.0);
+    assert_eq!(back.figures, s.app.preset.figures);
+}
+
+#[test]
+fn save_run_writes_the_csvs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session_with(
+        small(presets::DEFAULT_PRESET),
+        80,
+        24,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    advance(&mut s, 13);
+    key(&mut s, 's');
+    let out = dir.path().join("static-ic1-kg2-csat-step13");
+    let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
+    assert_eq!(probe.lines().count(), 1 + 14);
+    let fields = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    assert_eq!(fields.lines().count(), 1 + 3 * 21); // t = 0, 6 h, 12 h
+    assert!(text(buffer(&s)).contains("saved probe.csv"));
+    // An unwritable place is reported, not fatal.
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, "x").unwrap();
+    s.app.out_dir = blocker;
+    key(&mut s, 's');
+    assert!(s.app.message.as_ref().is_some_and(|m| m.error));
+    assert!(!s.app.should_quit());
+}
+
+#[test]
+fn solver_stop_is_shown_and_leaves_the_ui_usable() {
+    let mut p = small(presets::DEFAULT_PRESET);
+    p.name = "impossible".into();
+    p.params.solver.max_iter = 1;
+    p.params.solver.max_halvings = 0;
+    let mut s = session_with(p, 80, 24, ColorMode::TrueColor, PathBuf::from("out"));
+    advance(&mut s, 5);
+    assert!(matches!(s.app.run, RunState::Stopped(_)), "{:?}", s.app.run);
+    let t = text(buffer(&s));
+    assert!(t.contains("stopped by solver"), "{t}");
+    insta::assert_snapshot!(t);
+    key(&mut s, ' ');
+    key(&mut s, 'n');
+    key(&mut s, 'r');
+    advance(&mut s, 1);
+    assert!(matches!(s.app.run, RunState::Stopped(_)));
+    key(&mut s, ']'); // wraps around to the first builtin
+    advance(&mut s, 3);
+    assert_eq!(s.app.run, RunState::Active);
+    assert_eq!(step(&s), 3);
+}
+
+#[test]
+fn quit_keys() {
+    for code in [KeyCode::Char('q'), KeyCode::Esc] {
+        let mut s = session(80, 24, ColorMode::TrueColor);
+        press(&mut s, code);
+        assert!(s.app.should_quit());
+        assert!(!s.app.worker_gone());
+    }
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    key(&mut s, '?');
+    s.handle(Event::Key(KeyEvent::new(
+        KeyCode::Char('c'),
+        KeyModifiers::CONTROL,
+    )))
+    .unwrap();
+    assert!(s.app.should_quit());
+}
+
+/// Renders the README picture: `cargo test --test explorer -- --ignored readme_picture`.
+#[test]
+#[ignore]
+fn readme_picture() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    for _ in 0..3 {
+        advance(&mut s, 100);
+    }
+    key(&mut s, 'b');
+    key(&mut s, 'e');
+    for _ in 0..11 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    press(&mut s, KeyCode::Enter);
+    advance(&mut s, 400);
+    key(&mut s, ' ');
+    let svg = svg(buffer(&s));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/explorer.svg");
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(&path, svg).unwrap();
+}
+
+fn rgb(c: Color, default: &str) -> String {
+    match c {
+        Color::Rgb(r, g, b) => format!("#{r:02x}{g:02x}{b:02x}"),
+        _ => default.to_string(),
+    }
+}
+
+/// The buffer as an SVG: a rectangle per background, text per symbol, half blocks as
+/// two rectangles.
+fn svg(buf: &Buffer) -> String {
+    const CW: f64 = 8.4;
+    const CH: f64 = 17.0;
+    const BG: &str = "#1c1c24";
+    const FG: &str = "#d0d0d0";
+    let a = buf.area;
+    let (w, h) = (f64::from(a.width) * CW, f64::from(a.height) * CH);
+    let mut out = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"{BG}\"/>\n"
+    );
+    for y in 0..a.height {
+        for x in 0..a.width {
+            let c = &buf[(x, y)];
+            let (px, py) = (f64::from(x) * CW, f64::from(y) * CH);
+            let (mut fg, mut bg) = (rgb(c.fg, FG), rgb(c.bg, BG));
+            if c.modifier.contains(ratatui::style::Modifier::REVERSED) {
+                std::mem::swap(&mut fg, &mut bg);
+            }
+            if bg != BG {
+                let _ = writeln!(
+                    out,
+                    "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{CW}\" height=\"{CH}\" fill=\"{bg}\"/>"
+                );
+            }
+            match c.symbol() {
+                " " | "" => {}
+                "▀" => {
+                    let _ = writeln!(
+                        out,
+                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{CW}\" height=\"{:.1}\" fill=\"{fg}\"/>",
+                        CH / 2.0
+                    );
+                }
+                "█" => {
+                    let _ = writeln!(
+                        out,
+                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{CW}\" height=\"{CH}\" fill=\"{fg}\"/>"
+                    );
+                }
+                sym => {
+                    let esc = sym
+                        .replace('&', "&amp;")
+                        .replace('<', "&lt;")
+                        .replace('>', "&gt;");
+                    let bold = if c.modifier.contains(ratatui::style::Modifier::BOLD) {
+                        " font-weight=\"bold\""
+                    } else {
+                        ""
+                    };
+                    let _ = writeln!(
+                        out,
+                        "<text x=\"{px:.1}\" y=\"{:.1}\" fill=\"{fg}\"{bold}>{esc}</text>",
+                        py + CH * 0.75
+                    );
+                }
+            }
+        }
+    }
+    out.push_str("</svg>\n");
+    out
+}
