@@ -522,19 +522,23 @@ fn quit_keys() {
 #[test]
 #[ignore]
 fn readme_picture() {
-    let mut s = session(120, 36, ColorMode::TrueColor);
-    for _ in 0..3 {
-        advance(&mut s, 100);
-    }
-    key(&mut s, 'b');
+    let mut preset = presets::builtin(presets::DEFAULT_PRESET).expect("builtin");
+    preset.params.domain.elements = 60;
+    let mut s = session_with(preset, 120, 36, ColorMode::TrueColor, PathBuf::from("out"));
+    // A what-if run with k_g ÷ 10, kept as the baseline …
     key(&mut s, 'e');
     for _ in 0..11 {
         press(&mut s, KeyCode::Down);
     }
     press(&mut s, KeyCode::Left);
     press(&mut s, KeyCode::Enter);
-    advance(&mut s, 400);
-    key(&mut s, ' ');
+    advance(&mut s, 720);
+    key(&mut s, 'b');
+    // … then the preset itself, to the end.
+    key(&mut s, 'e');
+    key(&mut s, 'd');
+    press(&mut s, KeyCode::Enter);
+    advance(&mut s, 720);
     let svg = svg(buffer(&s));
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/explorer.svg");
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
@@ -558,7 +562,7 @@ fn svg(buf: &Buffer) -> String {
     let a = buf.area;
     let (w, h) = (f64::from(a.width) * CW, f64::from(a.height) * CH);
     let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"{BG}\"/>\n"
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\" shape-rendering=\"crispEdges\">\n<rect width=\"100%\" height=\"100%\" fill=\"{BG}\"/>\n"
     );
     for y in 0..a.height {
         for x in 0..a.width {
