@@ -255,3 +255,87 @@ fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &Sender<Event>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets;
+    use std::sync::mpsc;
+
+    fn params(end_days: f64) -> Params {
+        let mut p = presets::builtin("static-ic1-kg1-csat").unwrap().params;
+        p.domain.elements = 10;
+        p.time.end_days = end_days;
+        p
+    }
+
+    fn snapshots(ev: &Event) -> Option<&[Snapshot]> {
+        match ev {
+            Event::Sim(SimEvent::Update { snapshots, .. }) => Some(snapshots),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn threaded_worker_obeys_while_paused_and_says_goodbye() {
+        let (cmd_tx, cmd_rx) = mpsc::channel();
+        let (ev_tx, ev_rx) = mpsc::channel();
+        let w = Worker::new(params(1.0), true, Speed::Max).unwrap();
+        let h = spawn(w, cmd_rx, ev_tx).unwrap();
+        let first = ev_rx.recv().unwrap();
+        assert_eq!(snapshots(&first).map(|s| s[0].step), Some(0));
+        cmd_tx.send(SimCommand::Step(3)).unwrap();
+        let ev = ev_rx.recv().unwrap();
+        let steps: Vec<u64> = snapshots(&ev).unwrap().iter().map(|s| s.step).collect();
+        assert_eq!(steps, [1, 2, 3]);
+        cmd_tx.send(SimCommand::Reset).unwrap();
+        match ev_rx.recv().unwrap() {
+            Event::Sim(SimEvent::Update { epoch, snapshots }) => {
+                assert_eq!((epoch, snapshots.len(), snapshots[0].step), (1, 1, 0));
+            }
+            other => panic!("{other:?}"),
+        }
+        cmd_tx.send(SimCommand::Quit).unwrap();
+        assert!(matches!(ev_rx.recv().unwrap(), Event::Sim(SimEvent::Gone)));
+        h.join().unwrap();
+    }
+
+    #[test]
+    fn threaded_worker_at_max_speed_sends_every_step_then_finishes() {
+        let (cmd_tx, cmd_rx) = mpsc::channel();
+        let (ev_tx, ev_rx) = mpsc::channel();
+        let w = Worker::new(params(0.5), false, Speed::Max).unwrap();
+        let h = spawn(w, cmd_rx, ev_tx).unwrap();
+        let mut steps = Vec::new();
+        loop {
+            let ev = ev_rx.recv().unwrap();
+            if let Some(s) = snapshots(&ev) {
+                steps.extend(s.iter().map(|s| s.step));
+            } else {
+                assert!(
+                    matches!(ev, Event::Sim(SimEvent::Finished { epoch: 0 })),
+                    "{ev:?}"
+                );
+                break;
+            }
+        }
+        assert_eq!(steps, (0..=12).collect::<Vec<_>>());
+        drop(cmd_tx);
+        assert!(matches!(ev_rx.recv().unwrap(), Event::Sim(SimEvent::Gone)));
+        h.join().unwrap();
+    }
+
+    #[test]
+    fn refused_parameters_restart_the_old_ones() {
+        let mut w = Worker::new(params(1.0), true, Speed::Max).unwrap();
+        w.take_events();
+        let mut bad = params(1.0);
+        bad.time.dt_hours = -1.0;
+        w.handle(SimCommand::SetParams(Box::new(bad)));
+        let evs = w.take_events();
+        assert!(
+            matches!(&evs[0], SimEvent::Invalid { epoch: 1, error, .. } if error.key == "time.dt_hours")
+        );
+        assert!(matches!(&evs[1], SimEvent::Update { epoch: 1, .. }));
+    }
+}
