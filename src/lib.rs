@@ -3,13 +3,15 @@
 //!
 //! - [`model`]: parameters (CGS) and constitutive laws;
 //! - [`numerics`]: mesh, Bernoulli/Scharfetter–Gummel, linear solvers;
-//! - [`sim`]: the fixed-point stepper and snapshots.
+//! - [`sim`]: the fixed-point stepper and snapshots;
+//! - [`explorer`]: the live terminal UI over a running simulation.
 //!
 //! The core knows nothing of terminals or threads and is deterministic.
 
 // Stencil loops read several arrays at i, i − 1 and i + 1; index loops say that best.
 #![allow(clippy::needless_range_loop)]
 
+pub mod explorer;
 pub mod model;
 pub mod numerics;
 pub mod output;
