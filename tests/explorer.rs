@@ -615,3 +615,21 @@ fn svg(buf: &Buffer) -> String {
     out.push_str("</svg>\n");
     out
 }
+
+#[test]
+fn perfused_strain_beyond_small_strain_is_a_warning() {
+    let mut s = session_with(
+        small("perfused-ic1-kg1-csat"),
+        120,
+        30,
+        ColorMode::NoColor,
+        PathBuf::from("out"),
+    );
+    advance(&mut s, 3);
+    assert!(matches!(s.app.run, RunState::Active), "{}", screen(&s));
+    let t = text(buffer(&s));
+    assert!(t.contains("⚠ strain"), "{t}");
+    let mut st = session(120, 30, ColorMode::NoColor);
+    advance(&mut st, 3);
+    assert!(!text(buffer(&st)).contains("⚠ strain"));
+}

@@ -83,6 +83,19 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         l2.push(sep.clone());
         l2.push(Span::styled(format!("baseline: {}", b.label), dim));
     }
+    // Beyond the small-strain model (MODEL.md §8): a warning, the run goes on.
+    if let Some(s) = app.latest.as_ref().filter(|s| s.strain_warning().is_some()) {
+        l2.push(sep.clone());
+        l2.push(Span::styled(
+            format!(
+                "⚠ strain {:.2} > {} at x = {:.4} cm",
+                s.max_strain,
+                crate::sim::SMALL_STRAIN_LIMIT,
+                s.max_strain_x_cm
+            ),
+            c.fg((240, 200, 80)).add_modifier(Modifier::BOLD),
+        ));
+    }
     let (text, is_error) = detail(app);
     let l3 = Span::styled(text, if is_error { c.error() } else { dim });
     let lines = vec![Line::from(l1), Line::from(l2), Line::from(l3)];
