@@ -11,6 +11,7 @@ pub mod model;
 pub mod numerics;
 pub mod output;
 pub mod presets;
+pub mod schema;
 pub mod sim;
 
 pub use model::Params;

@@ -6,6 +6,7 @@ use crate::model::params::{
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::ops::Range;
 use std::path::Path;
 
 /// The preset the explorer opens by default (the paper's transition to anisotropy).
@@ -98,6 +99,8 @@ pub struct Preset {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PresetFile {
+    /// Defaults to the file stem of the source when absent.
+    #[serde(default)]
     name: String,
     #[serde(default)]
     description: String,
@@ -186,6 +189,51 @@ fn find_key(text: &str, dotted: &str) -> Option<usize> {
     header
 }
 
+/// (key span, value span) of the dotted key `section.key` in `text`, from the TOML
+/// parser itself, so `[section]` tables, inline tables and dotted keys all work.
+fn key_spans(text: &str, dotted: &str) -> Option<(Range<usize>, Range<usize>)> {
+    let (section, key) = dotted.split_once('.')?;
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    let (_, sec) = doc.get_ref().get_key_value(section)?;
+    let toml::de::DeValue::Table(table) = sec.get_ref() else {
+        return None;
+    };
+    let (k, v) = table.get_key_value(key)?;
+    Some((k.span(), v.span()))
+}
+
+/// The dotted `section.key` whose key or value holds byte `offset`, if any.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    for (sk, sv) in doc.get_ref().iter() {
+        if let toml::de::DeValue::Table(table) = sv.get_ref() {
+            for (k, v) in table.iter() {
+                if k.span().contains(&offset) || v.span().contains(&offset) {
+                    return Some(format!("{}.{}", sk.get_ref(), k.get_ref()));
+                }
+            }
+        } else if sk.span().contains(&offset) || sv.span().contains(&offset) {
+            return Some(sk.get_ref().to_string());
+        }
+    }
+    None
+}
+
+/// Byte offset at which to report a problem with dotted key `dotted` (which may be a
+/// sum like `initial.a_n + a_v + a_q + a_ecm`: the first term present in the text).
+fn locate(text: &str, dotted: &str) -> Option<usize> {
+    let mut terms = dotted.split(" + ");
+    let first = terms.next()?;
+    let section = first.split_once('.').map(|(s, _)| s)?;
+    let candidates: Vec<String> = std::iter::once(first.to_string())
+        .chain(terms.map(|t| format!("{section}.{}", t.trim())))
+        .collect();
+    candidates
+        .iter()
+        .find_map(|k| key_spans(text, k).map(|(k, _)| k.start))
+        .or_else(|| find_key(text, first))
+}
+
 /// Parses and validates preset text; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
     let file: PresetFile = toml::from_str(text).map_err(|e| {
@@ -196,12 +244,17 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
             }
             None => (None, None),
         };
+        let key = e.span().and_then(|s| key_at(text, s.start));
+        let mut message = e.message().trim().replace('\n', " ");
+        if let Some(doc) = key.as_deref().and_then(crate::schema::doc) {
+            message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed);
+        }
         PresetError {
             source: source.to_string(),
             line,
             column,
-            key: None,
-            message: e.message().trim().to_string(),
+            key,
+            message,
         }
     })?;
     let params = Params {
@@ -217,8 +270,16 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
     params
         .validate()
         .map_err(|e| validation_error(text, source, &e))?;
+    let name = if file.name.is_empty() {
+        let stem = Path::new(source)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned());
+        stem.unwrap_or_else(|| "preset".into())
+    } else {
+        file.name
+    };
     Ok(Preset {
-        name: file.name,
+        name,
         description: file.description,
         figures: file.figures,
         params,
@@ -227,12 +288,7 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
 
 /// A [`ParamError`] located in the preset text.
 pub fn validation_error(text: &str, source: &str, e: &ParamError) -> PresetError {
-    let pos = e
-        .key
-        .split(" + ")
-        .next()
-        .and_then(|k| find_key(text, k))
-        .map(|o| line_column(text, o));
+    let pos = locate(text, &e.key).map(|o| line_column(text, o));
     PresetError {
         source: source.to_string(),
         line: pos.map(|p| p.0),
@@ -248,6 +304,16 @@ pub fn builtin(name: &str) -> Option<Preset> {
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(n, text)| parse(text, &format!("builtin:{n}")).expect("embedded presets are valid"))
+}
+
+/// The builtin name closest to `name`, when one is close.
+pub fn suggest_preset(name: &str) -> Option<&'static str> {
+    BUILTIN
+        .iter()
+        .map(|(n, _)| (strsim::jaro_winkler(name, n), *n))
+        .filter(|(s, _)| *s > 0.75)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, n)| n)
 }
 
 /// A builtin preset by name, or else a TOML file by path.
@@ -267,14 +333,12 @@ pub fn load(name_or_path: &str) -> Result<Preset, PresetError> {
             message: if looks_like_path {
                 format!("cannot read the file: {e}")
             } else {
-                format!(
-                    "no such preset or file (presets: {})",
-                    BUILTIN
-                        .iter()
-                        .map(|(n, _)| *n)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
+                match suggest_preset(name_or_path) {
+                    Some(best) => format!(
+                        "no such preset or file; did you mean `{best}`? (`poromix list` shows them all)"
+                    ),
+                    None => "no such preset or file (`poromix list` shows the presets)".into(),
+                }
             },
         }),
     }
@@ -323,5 +387,36 @@ mod tests {
 
         let e = parse("name = \"x\"\n[domain]\nelements = \"many\"\n", "f.toml").unwrap_err();
         assert_eq!(e.line, Some(3), "{e}");
+        assert_eq!(e.key.as_deref(), Some("domain.elements"));
+        assert!(e.message.contains("2..=1000000"), "{e}");
+    }
+
+    #[test]
+    fn range_errors_are_located_in_every_toml_form() {
+        // Inline table.
+        let e = parse(
+            "name = \"x\"\ntime = { end_days = 3, dt_hours = 0 }\n",
+            "f.toml",
+        )
+        .unwrap_err();
+        assert_eq!((e.line, e.column), (Some(2), Some(24)), "{e}");
+        // Dotted key at top level.
+        let e = parse("time.dt_hours = -2\n", "f.toml").unwrap_err();
+        assert_eq!(e.line, Some(1), "{e}");
+        assert!(e.message.contains("> 0"), "{e}");
+        // A sum: the first of its terms present in the file.
+        let e = parse("[initial]\n# note\na_v = 0.6\na_q = 0.6\n", "f.toml").unwrap_err();
+        assert_eq!((e.line, e.column), (Some(3), Some(1)), "{e}");
+        // A comment that mentions the key does not fool the locator.
+        let e = parse("[cells]\n# k_apo = 1\n\nk_apo = -1.0\n", "f.toml").unwrap_err();
+        assert_eq!(e.line, Some(4), "{e}");
+    }
+
+    #[test]
+    fn names_default_to_the_file_stem_and_unknown_presets_get_a_suggestion() {
+        let p = parse("[time]\nend_days = 1\n", "dir/my-run.toml").unwrap();
+        assert_eq!(p.name, "my-run");
+        let e = load("static-ic1-kg1-cstat").unwrap_err();
+        assert!(e.message.contains("static-ic1-kg1-csat"), "{e}");
     }
 }
