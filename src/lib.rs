@@ -7,11 +7,14 @@
 //!
 //! The core knows nothing of terminals or threads and is deterministic.
 
+pub mod claims;
 pub mod model;
 pub mod numerics;
 pub mod output;
 pub mod presets;
+pub mod report;
 pub mod schema;
+pub mod series;
 pub mod sim;
 
 pub use model::Params;

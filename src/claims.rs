@@ -1,0 +1,936 @@
+//! The checkable claims of MODEL.md §7, evaluated from recorded runs.
+//!
+//! Every claim is a pure function of [`Series`] (the probe at x = L/2 and ξ(x, t)); the
+//! thresholds that turn the paper's words into numbers are the named constants below,
+//! fixed from the wording ("more than 10×", "about two orders of magnitude", "~0"), not
+//! from the results. A claim whose presets did not run to `time.end_days` fails with
+//! the reason the solver gave.
+
+use crate::series::Series;
+use std::collections::BTreeMap;
+
+/// Recorded runs by preset name.
+pub type Runs = BTreeMap<String, Series>;
+
+/// "decays to ~0" / "vanishes": the final value is below this fraction of the run's maximum.
+pub const NEAR_ZERO: f64 = 0.05;
+/// "rises by more than 10×".
+pub const RISE_FACTOR: f64 = 10.0;
+/// "levels off": relative change over the last [`LEVEL_WINDOW_DAYS`] below this.
+pub const LEVEL_TOL: f64 = 0.10;
+/// Window of the "levels off" / "plateau" / "finally" tests, days.
+pub const LEVEL_WINDOW_DAYS: f64 = 5.0;
+/// "ECM stays small relative to φ_n": final φ_ECM / φ_n below this.
+pub const SMALL_RATIO: f64 = 0.25;
+/// "much larger": ratio above this.
+pub const MUCH_LARGER: f64 = 10.0;
+/// "nearly uniform" O₂: (max c − min c)/c_ext over the domain stays below this (after day 1).
+pub const UNIFORM_TOL: f64 = 0.05;
+/// "visibly depleted" O₂: (max c − min c)/c_ext exceeds this at some time (after day 1).
+pub const DEPLETED: f64 = 0.20;
+/// Time after which O₂ and pressure are judged, days: the initial state is not in
+/// equilibrium (c₀ ≠ c_ext at x = L, u = 0 while the growth strain G ≠ 0), and its first
+/// step carries a transient that is the same for every k_g (it relaxes within hours).
+pub const SETTLE_DAYS: f64 = 1.0;
+/// "clearly lower": below this fraction of the reference.
+pub const CLEARLY_LOWER: f64 = 0.8;
+/// A population "decays" when it falls below this fraction of its peak, after the peak.
+pub const DECAYED: f64 = 0.5;
+/// "about the φ_n peak": the ratio of the peaks within [1/ABOUT, ABOUT].
+pub const ABOUT: f64 = 2.0;
+/// Relative dip/rise that separates two peaks of a series.
+pub const PEAK_PROMINENCE: f64 = 0.05;
+/// "dies out quickly": below [`DIES_OUT`] × its initial value before this day.
+pub const QUICKLY_DAYS: f64 = 10.0;
+/// "dies out" / "nearly vanish": below this fraction of the initial (or peak) value.
+pub const DIES_OUT: f64 = 0.10;
+/// "survives": final cell fraction at least this fraction of the initial one.
+pub const SURVIVES: f64 = 0.10;
+/// "after ~20 days".
+pub const VANISH_DAY: f64 = 20.0;
+/// "about two orders of magnitude": log10 of the ratio within 2 ± this.
+pub const ORDERS_TOL: f64 = 1.0;
+
+/// The verdict of one claim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClaimResult {
+    pub id: u8,
+    pub figure: &'static str,
+    pub statement: &'static str,
+    pub pass: bool,
+    /// The numbers behind the verdict, or why it could not be evaluated.
+    pub measured: String,
+}
+
+/// A claim: what it says, which figure, and its evaluation.
+pub struct Claim {
+    pub id: u8,
+    pub figure: &'static str,
+    pub statement: &'static str,
+    /// `Ok((pass, measured))`, or `Err(reason)` when a needed run is missing or stopped.
+    pub eval: fn(&Runs) -> Result<(bool, String), String>,
+}
+
+const PERFUSED: [&str; 8] = [
+    "perfused-ic1-kg1-csat",
+    "perfused-ic1-kg1-cthr",
+    "perfused-ic1-kg2-csat",
+    "perfused-ic1-kg2-cthr",
+    "perfused-ic2-kg1-csat",
+    "perfused-ic2-kg1-cthr",
+    "perfused-ic2-kg2-csat",
+    "perfused-ic2-kg2-cthr",
+];
+
+/// Every claim of MODEL.md §7, in order.
+pub const CLAIMS: &[Claim] = &[
+    Claim {
+        id: 1,
+        figure: "Figs. 2 top, 3 left",
+        statement: "static-ic1-kg1-csat: ξ = 1 everywhere at all times; φ_n decays to ~0; φ_v peaks between day 5 and 15",
+        eval: claim1,
+    },
+    Claim {
+        id: 2,
+        figure: "Figs. 2 bottom, 3 right",
+        statement: "static-ic1-kg2-csat: anisotropy appears between day 5 and 20, then φ_n rises > 10× and levels off by day 30; ECM small relative to φ_n",
+        eval: claim2,
+    },
+    Claim {
+        id: 3,
+        figure: "Figs. 4, 5",
+        statement: "static-ic1-csat: pressure drop much larger with k_g2 than k_g1; O₂ nearly uniform with k_g1, visibly depleted with k_g2",
+        eval: claim3,
+    },
+    Claim {
+        id: 4,
+        figure: "Fig. 6 left",
+        statement: "static-ic1-kg1-cthr: ECM clearly lower than with c_sat",
+        eval: claim4,
+    },
+    Claim {
+        id: 5,
+        figure: "Fig. 6 right",
+        statement: "static-ic1-kg2-cthr: φ_n decays later than with k_g1; φ_v rises to about the φ_n peak",
+        eval: claim5,
+    },
+    Claim {
+        id: 6,
+        figure: "Figs. 7-9",
+        statement: "static-ic2-kg1-csat: ξ switches on and off; φ_n shows a second peak; populations finally decrease",
+        eval: claim6,
+    },
+    Claim {
+        id: 7,
+        figure: "Fig. 8 right",
+        statement: "static-ic2-kg2-csat: anisotropy starts earlier than in static-ic1-kg2-csat",
+        eval: claim7,
+    },
+    Claim {
+        id: 8,
+        figure: "Fig. 11 left",
+        statement: "static-ic2-kg1-cthr: ξ = 1 throughout and φ_n dies out quickly",
+        eval: claim8,
+    },
+    Claim {
+        id: 9,
+        figure: "Fig. 11 right",
+        statement: "static-ic2-kg2-cthr: anisotropy and φ_n growth like c_sat, with a smaller final φ_n",
+        eval: claim9,
+    },
+    Claim {
+        id: 10,
+        figure: "Fig. 15",
+        statement: "perfused, every preset: ξ = 0 everywhere from the first step",
+        eval: claim10,
+    },
+    Claim {
+        id: 11,
+        figure: "Fig. 12 left",
+        statement: "perfused-ic1-kg1-csat: φ_n forms a plateau instead of dying out; φ_v vanishes",
+        eval: claim11,
+    },
+    Claim {
+        id: 12,
+        figure: "Fig. 16 left",
+        statement: "perfused-ic1-kg1-cthr: all populations decline and nearly vanish after ~20 days",
+        eval: claim12,
+    },
+    Claim {
+        id: 13,
+        figure: "Fig. 18",
+        statement: "perfused-ic2-kg1-cthr: the biomass survives to day 30",
+        eval: claim13,
+    },
+    Claim {
+        id: 14,
+        figure: "Fig. 13",
+        statement: "perfused, k_g2: pressure at x = L ends about two orders of magnitude above the k_g1 maximum",
+        eval: claim14,
+    },
+];
+
+/// Evaluates every claim on `runs`.
+pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
+    CLAIMS
+        .iter()
+        .map(|c| {
+            let (pass, measured) = match (c.eval)(runs) {
+                Ok(v) => v,
+                Err(reason) => (false, reason),
+            };
+            ClaimResult {
+                id: c.id,
+                figure: c.figure,
+                statement: c.statement,
+                pass,
+                measured,
+            }
+        })
+        .collect()
+}
+
+/// Preset names every claim needs.
+pub fn needed_presets() -> Vec<&'static str> {
+    crate::presets::scenario_names().collect()
+}
+
+// ---------------------------------------------------------------- helpers
+
+/// The run `name`, if it was recorded and reached its end time.
+fn need<'a>(runs: &'a Runs, name: &str) -> Result<&'a Series, String> {
+    let s = runs
+        .get(name)
+        .ok_or_else(|| format!("{name} was not run"))?;
+    if let Some(stop) = &s.stop {
+        return Err(format!(
+            "{name} stopped at day {:.2} (x = {:.4} cm): {}",
+            stop.t_days, stop.x_cm, stop.cause
+        ));
+    }
+    if !s.completed() {
+        return Err(format!(
+            "{name} ended at day {:.2}, before day {:.2}",
+            s.last_t(),
+            s.end_days
+        ));
+    }
+    if s.t.len() < 2 {
+        return Err(format!("{name} has no steps"));
+    }
+    Ok(s)
+}
+
+/// (index, value) of the maximum of `v` (first one on ties); (0, NaN) when empty.
+pub fn argmax(v: &[f64]) -> (usize, f64) {
+    v.iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::NAN), |(bi, bv), (i, x)| {
+            if bv.is_nan() || x > bv {
+                (i, x)
+            } else {
+                (bi, bv)
+            }
+        })
+}
+
+fn last(v: &[f64]) -> f64 {
+    v.last().copied().unwrap_or(f64::NAN)
+}
+
+/// First time after the maximum of `v` at which it falls below `frac` × max.
+pub fn decay_time(t: &[f64], v: &[f64], frac: f64) -> Option<f64> {
+    let (i, m) = argmax(v);
+    (i..v.len()).find(|&j| v[j] < frac * m).map(|j| t[j])
+}
+
+/// Relative change of `v` over the last `window_days`: |v(end) − v(end − w)| / |v(end)|.
+pub fn relative_change_over(s: &Series, v: &[f64], window_days: f64) -> f64 {
+    let j = s.index_at(s.last_t() - window_days);
+    let end = last(v);
+    ((end - v[j]) / end).abs()
+}
+
+/// Number of changes of a boolean series.
+pub fn switches(v: &[bool]) -> usize {
+    v.windows(2).filter(|w| w[0] != w[1]).count()
+}
+
+/// Peaks of `v`: maxima (t = 0 included) followed by a relative fall of at least
+/// `prominence`, with a relative rise of at least `prominence` between two of them.
+pub fn peaks(v: &[f64], prominence: f64) -> usize {
+    let Some(&first) = v.first() else { return 0 };
+    let (mut count, mut hi, mut lo, mut rising) = (0, first, first, true);
+    for &x in &v[1..] {
+        if rising {
+            if x > hi {
+                hi = x;
+            } else if x < hi * (1.0 - prominence) {
+                count += 1;
+                lo = x;
+                rising = false;
+            }
+        } else if x < lo {
+            lo = x;
+        } else if x > lo * (1.0 + prominence) {
+            hi = x;
+            rising = true;
+        }
+    }
+    count
+}
+
+/// Largest |p| anywhere after day `from`.
+pub fn peak_pressure(s: &Series, from: f64) -> f64 {
+    s.t.iter()
+        .zip(&s.p_peak)
+        .filter(|(t, _)| **t >= from)
+        .map(|(_, p)| *p)
+        .fold(0.0, f64::max)
+}
+
+/// Largest relative spread of O₂ over the domain, (max c − min c)/c_ext, after day `from`.
+pub fn o2_spread(s: &Series, from: f64) -> f64 {
+    s.t.iter()
+        .zip(s.c_max.iter().zip(&s.c_min))
+        .filter(|(t, _)| **t >= from)
+        .map(|(_, (hi, lo))| (hi - lo) / s.c_ext)
+        .fold(0.0, f64::max)
+}
+
+fn days(t: Option<f64>) -> String {
+    t.map_or("never".into(), |t| format!("day {t:.2}"))
+}
+
+fn ok(b: bool) -> &'static str {
+    if b { "ok" } else { "NO" }
+}
+
+// ---------------------------------------------------------------- the claims
+
+fn claim1(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "static-ic1-kg1-csat")?;
+    let aniso = s.aniso_nodes.iter().copied().max().unwrap_or(0);
+    let n = s.fraction(0);
+    let (_, n_max) = argmax(&n);
+    let n_ratio = last(&n) / n_max;
+    let (iv, _) = argmax(&s.fraction(1));
+    let tv = s.t[iv];
+    let a = aniso == 0;
+    let b = n_ratio < NEAR_ZERO;
+    let c = (5.0..=15.0).contains(&tv);
+    Ok((
+        a && b && c,
+        format!(
+            "max anisotropic nodes {aniso} [{}]; final/peak φ_n {n_ratio:.3} (< {NEAR_ZERO}) [{}]; φ_v peaks day {tv:.2} [{}]",
+            ok(a),
+            ok(b),
+            ok(c)
+        ),
+    ))
+}
+
+fn claim2(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "static-ic1-kg2-csat")?;
+    let onset = s.anisotropy_onset();
+    let a = onset.is_some_and(|t| (5.0..=20.0).contains(&t));
+    let n = s.fraction(0);
+    let at_onset = onset.map_or(f64::NAN, |t| n[s.index_at(t)]);
+    let rise = last(&n) / at_onset;
+    let b = rise > RISE_FACTOR;
+    let level = relative_change_over(s, &n, LEVEL_WINDOW_DAYS);
+    let c = level < LEVEL_TOL;
+    let ecm = last(&s.fraction(3)) / last(&n);
+    let d = ecm < SMALL_RATIO;
+    Ok((
+        a && b && c && d,
+        format!(
+            "anisotropy from {} [{}]; φ_n end/onset {rise:.1}× (> {RISE_FACTOR}) [{}]; last {LEVEL_WINDOW_DAYS} d change {:.1}% [{}]; φ_ECM/φ_n {ecm:.3} [{}]",
+            days(onset),
+            ok(a),
+            ok(b),
+            100.0 * level,
+            ok(c),
+            ok(d)
+        ),
+    ))
+}
+
+fn claim3(runs: &Runs) -> Result<(bool, String), String> {
+    let k1 = need(runs, "static-ic1-kg1-csat")?;
+    let k2 = need(runs, "static-ic1-kg2-csat")?;
+    let p1 = peak_pressure(k1, SETTLE_DAYS);
+    let p2 = peak_pressure(k2, SETTLE_DAYS);
+    let ratio = p2 / p1;
+    let a = ratio > MUCH_LARGER || (p1 == 0.0 && p2 > 0.0);
+    let s1 = o2_spread(k1, SETTLE_DAYS);
+    let s2 = o2_spread(k2, SETTLE_DAYS);
+    let b = s1 < UNIFORM_TOL;
+    let c = s2 > DEPLETED;
+    Ok((
+        a && b && c,
+        format!(
+            "peak |p| after day {SETTLE_DAYS} k_g2/k_g1 = {p2:.3e}/{p1:.3e} = {ratio:.3e} (> {MUCH_LARGER}) [{}]; O₂ spread k_g1 {:.1}% (< {}%) [{}], k_g2 {:.1}% (> {}%) [{}]",
+            ok(a),
+            100.0 * s1,
+            100.0 * UNIFORM_TOL,
+            ok(b),
+            100.0 * s2,
+            100.0 * DEPLETED,
+            ok(c)
+        ),
+    ))
+}
+
+fn claim4(runs: &Runs) -> Result<(bool, String), String> {
+    let thr = need(runs, "static-ic1-kg1-cthr")?;
+    let sat = need(runs, "static-ic1-kg1-csat")?;
+    let e_thr = last(&thr.fraction(3));
+    let e_sat = last(&sat.fraction(3));
+    let r = e_thr / e_sat;
+    Ok((
+        r < CLEARLY_LOWER,
+        format!("final φ_ECM c_thr/c_sat = {e_thr:.3e}/{e_sat:.3e} = {r:.3} (< {CLEARLY_LOWER})"),
+    ))
+}
+
+fn claim5(runs: &Runs) -> Result<(bool, String), String> {
+    let k2 = need(runs, "static-ic1-kg2-cthr")?;
+    let k1 = need(runs, "static-ic1-kg1-cthr")?;
+    let d2 = decay_time(&k2.t, &k2.fraction(0), DECAYED);
+    let d1 = decay_time(&k1.t, &k1.fraction(0), DECAYED);
+    let a = match (d1, d2) {
+        (Some(a), Some(b)) => b > a,
+        (Some(_), None) => true,
+        _ => false,
+    };
+    let (_, n_peak) = argmax(&k2.fraction(0));
+    let (_, v_peak) = argmax(&k2.fraction(1));
+    let r = v_peak / n_peak;
+    let b = (1.0 / ABOUT..=ABOUT).contains(&r);
+    Ok((
+        a && b,
+        format!(
+            "φ_n below {DECAYED}× peak: k_g2 {} vs k_g1 {} [{}]; peak φ_v/φ_n {r:.2} (in [{:.1}, {ABOUT}]) [{}]",
+            days(d2),
+            days(d1),
+            ok(a),
+            1.0 / ABOUT,
+            ok(b)
+        ),
+    ))
+}
+
+fn claim6(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "static-ic2-kg1-csat")?;
+    let aniso: Vec<bool> = s.aniso_nodes.iter().map(|&n| n > 0).collect();
+    let sw = switches(&aniso);
+    let a = sw >= 2;
+    let pk = peaks(&s.fraction(0), PEAK_PROMINENCE);
+    let b = pk >= 2;
+    let cells = s.cells();
+    let change = {
+        let j = s.index_at(s.last_t() - LEVEL_WINDOW_DAYS);
+        (last(&cells) - cells[j]) / cells[j]
+    };
+    let c = change < 0.0;
+    Ok((
+        a && b && c,
+        format!(
+            "anisotropy switches {sw} times (>= 2) [{}]; φ_n peaks {pk} (>= 2) [{}]; cells over last {LEVEL_WINDOW_DAYS} d {:+.1}% [{}]",
+            ok(a),
+            ok(b),
+            100.0 * change,
+            ok(c)
+        ),
+    ))
+}
+
+fn claim7(runs: &Runs) -> Result<(bool, String), String> {
+    let ic2 = need(runs, "static-ic2-kg2-csat")?.anisotropy_onset();
+    let ic1 = need(runs, "static-ic1-kg2-csat")?.anisotropy_onset();
+    let pass =
+        matches!((ic2, ic1), (Some(a), Some(b)) if a < b) || (ic2.is_some() && ic1.is_none());
+    Ok((
+        pass,
+        format!("anisotropy onset IC2 {} vs IC1 {}", days(ic2), days(ic1)),
+    ))
+}
+
+fn claim8(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "static-ic2-kg1-cthr")?;
+    let aniso = s.aniso_nodes.iter().copied().max().unwrap_or(0);
+    let a = aniso == 0;
+    let n = s.fraction(0);
+    let t_die = (0..n.len())
+        .find(|&i| n[i] < DIES_OUT * n[0])
+        .map(|i| s.t[i]);
+    let b = t_die.is_some_and(|t| t < QUICKLY_DAYS);
+    Ok((
+        a && b,
+        format!(
+            "max anisotropic nodes {aniso} [{}]; φ_n below {DIES_OUT}× initial at {} (< day {QUICKLY_DAYS}) [{}]",
+            ok(a),
+            days(t_die),
+            ok(b)
+        ),
+    ))
+}
+
+fn claim9(runs: &Runs) -> Result<(bool, String), String> {
+    let thr = need(runs, "static-ic2-kg2-cthr")?;
+    let sat = need(runs, "static-ic2-kg2-csat")?;
+    let onset = thr.anisotropy_onset();
+    let a = onset.is_some();
+    let n = thr.fraction(0);
+    let (_, n_max) = argmax(&n);
+    let growth = n_max / n[0];
+    let b = growth > 1.0;
+    let n_sat = last(&sat.fraction(0));
+    let c = last(&n) < n_sat;
+    Ok((
+        a && b && c,
+        format!(
+            "anisotropy from {} [{}]; peak/initial φ_n {growth:.2} (> 1) [{}]; final φ_n c_thr {:.3e} vs c_sat {n_sat:.3e} [{}]",
+            days(onset),
+            ok(a),
+            ok(b),
+            last(&n),
+            ok(c)
+        ),
+    ))
+}
+
+fn claim10(runs: &Runs) -> Result<(bool, String), String> {
+    let mut worst = (usize::MAX, "");
+    let mut failing = Vec::new();
+    for name in PERFUSED {
+        let s = need(runs, name)?;
+        let min = s.aniso_nodes[1..].iter().copied().min().unwrap_or(0);
+        if min < s.nodes {
+            failing.push(name);
+        }
+        if min < worst.0 {
+            worst = (min, name);
+        }
+    }
+    let nodes = runs.get(PERFUSED[0]).map_or(0, |s| s.nodes);
+    Ok((
+        failing.is_empty(),
+        format!(
+            "fewest anisotropic nodes after step 0: {} of {nodes} ({}); presets not fully anisotropic: {}",
+            worst.0,
+            worst.1,
+            if failing.is_empty() {
+                "none".to_string()
+            } else {
+                failing.join(", ")
+            }
+        ),
+    ))
+}
+
+fn claim11(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "perfused-ic1-kg1-csat")?;
+    let n = s.fraction(0);
+    let (_, n_max) = argmax(&n);
+    let alive = last(&n) / n_max;
+    let level = relative_change_over(s, &n, LEVEL_WINDOW_DAYS);
+    let a = alive >= NEAR_ZERO && level < LEVEL_TOL;
+    let v = s.fraction(1);
+    let (_, v_max) = argmax(&v);
+    let v_ratio = last(&v) / v_max;
+    let b = v_ratio < NEAR_ZERO;
+    Ok((
+        a && b,
+        format!(
+            "final/peak φ_n {alive:.3} (>= {NEAR_ZERO}), last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%) [{}]; final/peak φ_v {v_ratio:.3} (< {NEAR_ZERO}) [{}]",
+            100.0 * level,
+            100.0 * LEVEL_TOL,
+            ok(a),
+            ok(b)
+        ),
+    ))
+}
+
+fn claim12(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "perfused-ic1-kg1-cthr")?;
+    let i = s.index_at(VANISH_DAY);
+    let mut worst = 0.0_f64;
+    let mut parts = Vec::new();
+    for (eta, label) in [(0, "φ_n"), (1, "φ_v"), (2, "φ_q")] {
+        let v = s.fraction(eta);
+        let (_, m) = argmax(&v);
+        let r = if m > 0.0 { v[i] / m } else { 0.0 };
+        worst = worst.max(r);
+        parts.push(format!("{label} {r:.3}"));
+    }
+    Ok((
+        worst < DIES_OUT,
+        format!(
+            "at day {:.1}, value/peak: {} (all < {DIES_OUT})",
+            s.t[i],
+            parts.join(", ")
+        ),
+    ))
+}
+
+fn claim13(runs: &Runs) -> Result<(bool, String), String> {
+    let s = need(runs, "perfused-ic2-kg1-cthr")?;
+    let cells = s.cells();
+    let r = last(&cells) / cells[0];
+    Ok((
+        r >= SURVIVES,
+        format!(
+            "cells at day {:.1} / initial = {r:.3} (>= {SURVIVES})",
+            s.last_t()
+        ),
+    ))
+}
+
+fn claim14(runs: &Runs) -> Result<(bool, String), String> {
+    let mut pass = true;
+    let mut parts = Vec::new();
+    for (ic, c) in [
+        ("ic1", "csat"),
+        ("ic1", "cthr"),
+        ("ic2", "csat"),
+        ("ic2", "cthr"),
+    ] {
+        let k1 = need(runs, &format!("perfused-{ic}-kg1-{c}"))?;
+        let k2 = need(runs, &format!("perfused-{ic}-kg2-{c}"))?;
+        let orders = (last(&k2.p_l).abs() / peak_pressure(k1, SETTLE_DAYS)).log10();
+        let good = (orders - 2.0).abs() <= ORDERS_TOL;
+        pass &= good;
+        parts.push(format!("{ic}-{c} {orders:.2} [{}]", ok(good)));
+    }
+    Ok((
+        pass,
+        format!(
+            "log10 of final p(L) with k_g2 over peak |p| with k_g1 (after day {SETTLE_DAYS}), 2 ± {ORDERS_TOL}: {}",
+            parts.join(", ")
+        ),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::series::Stop;
+
+    const NODES: usize = 11;
+
+    /// A synthetic run to day 30 with steps of 0.25 days. `f(t)` gives the probe
+    /// fractions, the anisotropic node count, p(L) and (c_min, c_max) relative to c_ext = 1.
+    fn synth(name: &str, f: impl Fn(f64) -> ([f64; 4], usize, f64, (f64, f64))) -> Series {
+        let mut s = Series::new(name, 30.0, 1.0, 6.0);
+        s.nodes = NODES;
+        for i in 0..=120 {
+            let t = i as f64 * 0.25;
+            let (phi, aniso, p, (cmin, cmax)) = f(t);
+            s.t.push(t);
+            s.phi.push(phi);
+            s.c.push(cmin);
+            s.p.push(p / 2.0);
+            s.xi.push(u8::from(aniso == 0));
+            s.aniso_nodes.push(aniso);
+            s.p_l.push(p);
+            s.p_peak.push(p.abs());
+            s.c_min.push(cmin);
+            s.c_max.push(cmax);
+            s.strain_max.push(0.0);
+        }
+        s
+    }
+
+    fn runs(list: Vec<Series>) -> Runs {
+        list.into_iter().map(|s| (s.name.clone(), s)).collect()
+    }
+
+    fn eval(id: u8, r: &Runs) -> ClaimResult {
+        evaluate(r).into_iter().find(|c| c.id == id).unwrap()
+    }
+
+    fn bump(t: f64, at: f64, width: f64) -> f64 {
+        (-((t - at) / width).powi(2)).exp()
+    }
+
+    /// Decaying φ_n, φ_v bump at `v_at`, isotropic.
+    fn quiet(name: &str, v_at: f64, ecm: f64) -> Series {
+        synth(name, move |t| {
+            (
+                [
+                    0.005 * (-t / 3.0).exp(),
+                    0.001 + 0.002 * bump(t, v_at, 3.0),
+                    0.001,
+                    ecm,
+                ],
+                0,
+                1e-6,
+                (0.99, 1.0),
+            )
+        })
+    }
+
+    /// φ_n growing 20× after anisotropy at day `onset`, leveling off.
+    fn growing(name: &str, onset: f64, final_n: f64) -> Series {
+        synth(name, move |t| {
+            let n = if t < onset {
+                0.005
+            } else {
+                0.005 + (final_n - 0.005) * (1.0 - (-(t - onset) / 2.0).exp())
+            };
+            (
+                [n, 0.001, 0.001, 0.01 * n],
+                if t >= onset { 5 } else { 0 },
+                1e-3,
+                (0.5, 1.0),
+            )
+        })
+    }
+
+    #[test]
+    fn claim1_passes_and_fails() {
+        let good = runs(vec![quiet("static-ic1-kg1-csat", 10.0, 0.001)]);
+        assert!(eval(1, &good).pass, "{}", eval(1, &good).measured);
+        let bad = runs(vec![quiet("static-ic1-kg1-csat", 20.0, 0.001)]);
+        let r = eval(1, &bad);
+        assert!(!r.pass);
+        assert!(r.measured.contains("day 20.00"), "{}", r.measured);
+    }
+
+    #[test]
+    fn claim2_passes_and_fails() {
+        let good = runs(vec![growing("static-ic1-kg2-csat", 10.0, 0.1)]);
+        assert!(eval(2, &good).pass, "{}", eval(2, &good).measured);
+        let bad = runs(vec![growing("static-ic1-kg2-csat", 10.0, 0.03)]);
+        assert!(!eval(2, &bad).pass);
+    }
+
+    #[test]
+    fn claim3_passes_and_fails() {
+        let k1 = quiet("static-ic1-kg1-csat", 10.0, 0.001);
+        let good = runs(vec![k1.clone(), growing("static-ic1-kg2-csat", 10.0, 0.1)]);
+        assert!(eval(3, &good).pass, "{}", eval(3, &good).measured);
+        let mut k2 = growing("static-ic1-kg2-csat", 10.0, 0.1);
+        k2.p_peak.iter_mut().for_each(|p| *p = 2e-6);
+        assert!(!eval(3, &runs(vec![k1, k2])).pass);
+    }
+
+    #[test]
+    fn claim4_passes_and_fails() {
+        let sat = quiet("static-ic1-kg1-csat", 10.0, 0.01);
+        let good = runs(vec![sat.clone(), quiet("static-ic1-kg1-cthr", 10.0, 0.005)]);
+        assert!(eval(4, &good).pass);
+        let bad = runs(vec![sat, quiet("static-ic1-kg1-cthr", 10.0, 0.009)]);
+        assert!(!eval(4, &bad).pass);
+    }
+
+    #[test]
+    fn claim5_passes_and_fails() {
+        let k1 = quiet("static-ic1-kg1-cthr", 10.0, 0.001);
+        let k2 = |v_peak: f64| {
+            synth("static-ic1-kg2-cthr", move |t| {
+                (
+                    [
+                        0.005 * bump(t, 8.0, 4.0),
+                        v_peak * bump(t, 12.0, 4.0),
+                        0.0,
+                        0.0,
+                    ],
+                    0,
+                    0.0,
+                    (1.0, 1.0),
+                )
+            })
+        };
+        assert!(eval(5, &runs(vec![k1.clone(), k2(0.004)])).pass);
+        assert!(!eval(5, &runs(vec![k1, k2(0.0005)])).pass);
+    }
+
+    #[test]
+    fn claim6_passes_and_fails() {
+        let s = |second: bool| {
+            synth("static-ic2-kg1-csat", move |t| {
+                let n = 0.05 * bump(t, 0.0, 5.0)
+                    + if second {
+                        0.03 * bump(t, 15.0, 3.0)
+                    } else {
+                        0.0
+                    };
+                let aniso = if second && (8.0..12.0).contains(&t) {
+                    3
+                } else {
+                    0
+                };
+                ([n, 0.01, 0.01, 0.01], aniso, 0.0, (1.0, 1.0))
+            })
+        };
+        assert!(
+            eval(6, &runs(vec![s(true)])).pass,
+            "{}",
+            eval(6, &runs(vec![s(true)])).measured
+        );
+        assert!(!eval(6, &runs(vec![s(false)])).pass);
+    }
+
+    #[test]
+    fn claim7_passes_and_fails() {
+        let ic1 = growing("static-ic1-kg2-csat", 10.0, 0.1);
+        assert!(
+            eval(
+                7,
+                &runs(vec![ic1.clone(), growing("static-ic2-kg2-csat", 4.0, 0.1)])
+            )
+            .pass
+        );
+        assert!(
+            !eval(
+                7,
+                &runs(vec![ic1, growing("static-ic2-kg2-csat", 12.0, 0.1)])
+            )
+            .pass
+        );
+    }
+
+    #[test]
+    fn claim8_passes_and_fails() {
+        let good = runs(vec![quiet("static-ic2-kg1-cthr", 10.0, 0.001)]);
+        assert!(eval(8, &good).pass, "{}", eval(8, &good).measured);
+        let bad = runs(vec![growing("static-ic2-kg1-cthr", 10.0, 0.1)]);
+        assert!(!eval(8, &bad).pass);
+    }
+
+    #[test]
+    fn claim9_passes_and_fails() {
+        let sat = growing("static-ic2-kg2-csat", 5.0, 0.2);
+        assert!(
+            eval(
+                9,
+                &runs(vec![sat.clone(), growing("static-ic2-kg2-cthr", 6.0, 0.1)])
+            )
+            .pass
+        );
+        assert!(
+            !eval(
+                9,
+                &runs(vec![sat, growing("static-ic2-kg2-cthr", 6.0, 0.3)])
+            )
+            .pass
+        );
+    }
+
+    fn perfused(all: bool) -> Vec<Series> {
+        PERFUSED
+            .iter()
+            .map(|name| {
+                let kg2 = name.contains("kg2");
+                synth(name, move |t| {
+                    let aniso = if all || t < 10.0 { NODES } else { NODES - 1 };
+                    let p = if kg2 { 100.0 } else { 1.0 };
+                    ([0.005, 0.0, 0.001, 0.001], aniso, p, (1.0, 1.0))
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn claim10_passes_and_fails() {
+        assert!(eval(10, &runs(perfused(true))).pass);
+        let r = eval(10, &runs(perfused(false)));
+        assert!(!r.pass);
+        assert!(r.measured.contains("10 of 11"), "{}", r.measured);
+    }
+
+    #[test]
+    fn claim11_passes_and_fails() {
+        let s = |plateau: f64| {
+            synth("perfused-ic1-kg1-csat", move |t| {
+                let n = plateau + (0.005 - plateau) * (-t / 3.0).exp();
+                (
+                    [n, 0.001 * (-t).exp(), 0.001, 0.001],
+                    NODES,
+                    1.0,
+                    (1.0, 1.0),
+                )
+            })
+        };
+        assert!(eval(11, &runs(vec![s(0.002)])).pass);
+        assert!(!eval(11, &runs(vec![s(0.0)])).pass);
+    }
+
+    #[test]
+    fn claim12_passes_and_fails() {
+        let s = |tau: f64| {
+            synth("perfused-ic1-kg1-cthr", move |t| {
+                let d = (-t / tau).exp();
+                (
+                    [0.005 * d, 0.001 * d, 0.001 * d, 0.001],
+                    NODES,
+                    1.0,
+                    (1.0, 1.0),
+                )
+            })
+        };
+        assert!(eval(12, &runs(vec![s(5.0)])).pass);
+        assert!(!eval(12, &runs(vec![s(24.0)])).pass);
+    }
+
+    #[test]
+    fn claim13_passes_and_fails() {
+        let s = |tau: f64| {
+            synth("perfused-ic2-kg1-cthr", move |t| {
+                let d = (-t / tau).exp();
+                ([0.05 * d, 0.01 * d, 0.01 * d, 0.01], NODES, 1.0, (1.0, 1.0))
+            })
+        };
+        assert!(eval(13, &runs(vec![s(24.0)])).pass);
+        assert!(!eval(13, &runs(vec![s(3.0)])).pass);
+    }
+
+    #[test]
+    fn claim14_passes_and_fails() {
+        assert!(eval(14, &runs(perfused(true))).pass);
+        let mut flat = perfused(true);
+        for s in &mut flat {
+            s.p_l.iter_mut().for_each(|p| *p = 1.0);
+        }
+        assert!(!eval(14, &runs(flat)).pass);
+    }
+
+    #[test]
+    fn a_stopped_run_fails_its_claims_with_the_reason() {
+        let mut s = quiet("static-ic1-kg1-csat", 10.0, 0.001);
+        s.t.truncate(50);
+        s.stop = Some(Stop {
+            t_days: 12.25,
+            x_cm: 0.1,
+            node: 10,
+            cause: "fixed point did not converge".into(),
+        });
+        let r = eval(1, &runs(vec![s]));
+        assert!(!r.pass);
+        assert!(
+            r.measured.contains("stopped at day 12.25"),
+            "{}",
+            r.measured
+        );
+        let r = eval(13, &Runs::new());
+        assert!(r.measured.contains("was not run"), "{}", r.measured);
+        assert_eq!(evaluate(&Runs::new()).len(), 14);
+    }
+
+    #[test]
+    fn helpers() {
+        assert_eq!(peaks(&[1.0, 0.5, 1.0, 0.5], 0.05), 2);
+        assert_eq!(peaks(&[1.0, 0.9, 0.8], 0.05), 1);
+        assert_eq!(peaks(&[0.1, 0.2, 0.3], 0.05), 0);
+        assert_eq!(switches(&[false, true, true, false]), 2);
+        assert_eq!(argmax(&[1.0, 3.0, 2.0]), (1, 3.0));
+        assert_eq!(
+            decay_time(&[0.0, 1.0, 2.0], &[1.0, 0.6, 0.4], 0.5),
+            Some(2.0)
+        );
+    }
+}

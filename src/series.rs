@@ -1,0 +1,166 @@
+//! The recorded history of one run, as the claims and the report need it: the probe
+//! and a few domain-wide numbers at every step, plus full ξ, p and c profiles on a
+//! coarser time grid (for kymographs). Plain data: built from snapshots, or by hand
+//! in tests.
+
+use crate::sim::{Snapshot, SolverError};
+
+/// Where and why a run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stop {
+    /// Last accepted time, days.
+    pub t_days: f64,
+    pub x_cm: f64,
+    pub node: usize,
+    pub cause: String,
+}
+
+impl From<&SolverError> for Stop {
+    fn from(e: &SolverError) -> Self {
+        Self {
+            t_days: e.t_days,
+            x_cm: e.x_cm,
+            node: e.node,
+            cause: e.cause.to_string(),
+        }
+    }
+}
+
+/// Full profiles of ξ, p and c at the times of the coarse grid.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Frames {
+    pub t: Vec<f64>,
+    pub x: Vec<f64>,
+    pub xi: Vec<Vec<u8>>,
+    pub p: Vec<Vec<f64>>,
+    pub c: Vec<Vec<f64>>,
+}
+
+/// One run's history.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// Preset name.
+    pub name: String,
+    /// `time.end_days` the run aimed for.
+    pub end_days: f64,
+    /// c_ext of the run (for O₂ relative to the supply).
+    pub c_ext: f64,
+    /// Number of nodes.
+    pub nodes: usize,
+    /// Time of each row, days (row 0 is t = 0).
+    pub t: Vec<f64>,
+    /// Probe (φ_n, φ_v, φ_q, φ_ECM).
+    pub phi: Vec<[f64; 4]>,
+    /// Probe O₂.
+    pub c: Vec<f64>,
+    /// Probe pressure.
+    pub p: Vec<f64>,
+    /// Probe ξ (1 isotropic).
+    pub xi: Vec<u8>,
+    /// Nodes with ξ = 0 (anisotropic).
+    pub aniso_nodes: Vec<usize>,
+    /// Pressure at x = L.
+    pub p_l: Vec<f64>,
+    /// max |p| over the domain.
+    pub p_peak: Vec<f64>,
+    /// min and max of c over the domain.
+    pub c_min: Vec<f64>,
+    pub c_max: Vec<f64>,
+    /// Largest |∂u/∂x| over the domain.
+    pub strain_max: Vec<f64>,
+    /// Profiles every `frame_every_hours`.
+    pub frames: Frames,
+    /// Spacing of `frames`, hours.
+    pub frame_every_hours: f64,
+    /// Set when the solver stopped before `end_days`.
+    pub stop: Option<Stop>,
+}
+
+impl Series {
+    /// An empty history for a run of `name` to `end_days`, framing every `frame_every_hours`.
+    pub fn new(name: &str, end_days: f64, c_ext: f64, frame_every_hours: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            end_days,
+            c_ext,
+            frame_every_hours,
+            ..Self::default()
+        }
+    }
+
+    /// Appends one snapshot.
+    pub fn record(&mut self, s: &Snapshot) {
+        self.nodes = s.x.len();
+        self.t.push(s.t_days);
+        self.phi.push(s.probe.phi);
+        self.c.push(s.probe.c);
+        self.p.push(s.probe.p);
+        self.xi.push(s.probe.xi);
+        self.aniso_nodes
+            .push(s.xi.iter().filter(|&&v| v == 0).count());
+        self.p_l.push(s.p.last().copied().unwrap_or(0.0));
+        self.p_peak
+            .push(s.p.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+        self.c_min
+            .push(s.c.iter().copied().fold(f64::INFINITY, f64::min));
+        self.c_max
+            .push(s.c.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        let strain =
+            s.x.windows(2)
+                .zip(s.u.windows(2))
+                .map(|(x, u)| ((u[1] - u[0]) / (x[1] - x[0])).abs())
+                .fold(0.0_f64, f64::max);
+        self.strain_max.push(strain);
+        let k = s.t_days * 24.0 / self.frame_every_hours;
+        if self.frame_every_hours > 0.0 && (k - k.round()).abs() < 1e-6 {
+            if self.frames.x.is_empty() {
+                self.frames.x.clone_from(&s.x);
+            }
+            self.frames.t.push(s.t_days);
+            self.frames.xi.push(s.xi.clone());
+            self.frames.p.push(s.p.clone());
+            self.frames.c.push(s.c.clone());
+        }
+    }
+
+    /// Last recorded time, days.
+    pub fn last_t(&self) -> f64 {
+        self.t.last().copied().unwrap_or(0.0)
+    }
+
+    /// True when the run reached `end_days` without stopping.
+    pub fn completed(&self) -> bool {
+        self.stop.is_none() && self.last_t() >= self.end_days * (1.0 - 1e-9)
+    }
+
+    /// Index of the last row with t ≤ `t_days` (0 if none).
+    pub fn index_at(&self, t_days: f64) -> usize {
+        self.t
+            .iter()
+            .rposition(|&t| t <= t_days + 1e-9)
+            .unwrap_or(0)
+    }
+
+    /// First time with an anisotropic node anywhere, days.
+    pub fn anisotropy_onset(&self) -> Option<f64> {
+        self.aniso_nodes
+            .iter()
+            .position(|&n| n > 0)
+            .map(|i| self.t[i])
+    }
+
+    /// First time the probe is anisotropic (ξ = 0), days.
+    pub fn probe_anisotropy_onset(&self) -> Option<f64> {
+        self.xi.iter().position(|&x| x == 0).map(|i| self.t[i])
+    }
+
+    /// Probe φ_η series (0 n, 1 v, 2 q, 3 ECM).
+    pub fn fraction(&self, eta: usize) -> Vec<f64> {
+        self.phi.iter().map(|p| p[eta]).collect()
+    }
+
+    /// Probe cell fraction φ_n + φ_v + φ_q.
+    pub fn cells(&self) -> Vec<f64> {
+        self.phi.iter().map(|p| p[0] + p[1] + p[2]).collect()
+    }
+}
