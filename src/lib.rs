@@ -8,6 +8,7 @@
 //! The core knows nothing of terminals or threads and is deterministic.
 
 pub mod claims;
+pub mod cli;
 pub mod model;
 pub mod numerics;
 pub mod output;

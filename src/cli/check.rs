@@ -1,0 +1,33 @@
+//! `poromix check FILE|PRESET [--explain]`: validate and print the resolved parameters.
+
+use super::overrides;
+use super::{CheckArgs, CliError, EXIT_OK, load_target};
+use crate::schema;
+
+/// Validates `args.target` (with any `--set`) and prints the resolved TOML.
+pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
+    let preset = load_target(&args.target)?;
+    let sets = overrides::parse_sets(&args.set)?;
+    let params = overrides::apply(&preset.params, &sets)?;
+    let body = toml::to_string(&params)
+        .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
+    println!("# {}: valid", args.target);
+    let mut meta = toml::Table::new();
+    meta.insert("name".into(), preset.name.clone().into());
+    meta.insert("description".into(), preset.description.clone().into());
+    meta.insert(
+        "figures".into(),
+        toml::Value::Array(preset.figures.iter().map(|f| f.clone().into()).collect()),
+    );
+    let meta = toml::to_string(&meta)
+        .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
+    println!("{meta}");
+    print!("{body}");
+    if args.explain {
+        println!();
+        for line in schema::explain().lines() {
+            println!("# {line}");
+        }
+    }
+    Ok(EXIT_OK)
+}

@@ -1,0 +1,40 @@
+//! `poromix list`: the embedded presets with their descriptions.
+
+use super::{CliError, EXIT_OK};
+use crate::presets;
+
+/// The listing text.
+pub fn text() -> String {
+    let mut out = String::new();
+    let width = presets::BUILTIN
+        .iter()
+        .map(|(n, _)| n.len())
+        .max()
+        .unwrap_or(0);
+    for (name, _) in presets::BUILTIN {
+        if let Some(p) = presets::builtin(name) {
+            out.push_str(&format!(
+                "{name:<width$}  {} [{}]\n",
+                p.description,
+                p.figures.join(", ")
+            ));
+        }
+    }
+    out
+}
+
+/// Prints the listing.
+pub fn run() -> Result<u8, CliError> {
+    print!("{}", text());
+    Ok(EXIT_OK)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn lists_every_builtin() {
+        let t = super::text();
+        assert_eq!(t.lines().count(), crate::presets::BUILTIN.len());
+        assert!(t.contains("perfused-ic2-kg2-cthr"));
+    }
+}

@@ -1,0 +1,294 @@
+//! The headless command line: `list`, `check`, `run`, `reproduce`, `sweep`, `converge`.
+//! `main.rs` parses [`Cli`] and hands every command but `explore` to [`dispatch`].
+//!
+//! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message).
+
+pub mod check;
+pub mod converge;
+pub mod list;
+pub mod overrides;
+pub mod progress;
+pub mod reproduce;
+pub mod run;
+pub mod runner;
+pub mod sweep;
+
+use crate::presets::{self, Preset};
+use clap::{Args, Parser, Subcommand};
+use std::fmt;
+use std::process::ExitCode;
+
+/// Exit code: success.
+pub const EXIT_OK: u8 = 0;
+/// Exit code: the solver stopped before the end time.
+pub const EXIT_SOLVER: u8 = 1;
+/// Exit code: bad input (parameters, files, arguments).
+pub const EXIT_INPUT: u8 = 2;
+
+/// poromix: poroelastic mixture model of engineered cartilage growth.
+#[derive(Debug, Parser)]
+#[command(name = "poromix", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the embedded presets with their descriptions.
+    List,
+    /// Validate a preset or file and print its resolved parameters (TOML).
+    Check(CheckArgs),
+    /// Run a preset or file headless; write probe.csv, fields.csv and summary.json.
+    Run(RunArgs),
+    /// Run the 16 scenario presets and check the paper's claims (MODEL.md §7).
+    Reproduce(ReproduceArgs),
+    /// Run the Cartesian product of parameter values.
+    Sweep(SweepArgs),
+    /// Observed orders of convergence in h and Δt on the probe series.
+    Converge(ConvergeArgs),
+    /// Open the interactive explorer (the default when no command is given).
+    Explore(ExploreArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Preset name or TOML file.
+    pub target: String,
+    /// Print every key of the schema: units, meaning, default, allowed range.
+    #[arg(long)]
+    pub explain: bool,
+    /// Override a parameter, e.g. `time.dt_hours=0.5` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Preset name or TOML file.
+    pub target: String,
+    /// Output directory [default: out/<preset-name>].
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Override a parameter, e.g. `time.dt_hours=0.5`, `mechanics.growth_law=none` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Hours between full-field rows of fields.csv.
+    #[arg(
+        long,
+        default_value_t = 6.0,
+        value_name = "H",
+        allow_negative_numbers = true
+    )]
+    pub field_every_hours: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory for REPORT.md and figures/.
+    #[arg(long, default_value = "out/reproduce")]
+    pub out: std::path::PathBuf,
+    /// Override a parameter in every scenario (e.g. to shorten: `time.end_days=2`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Worker threads [default: available cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Exit 1 when any claim fails.
+    #[arg(long)]
+    pub strict: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Preset name or TOML file.
+    pub target: String,
+    /// A key and its values, e.g. `cells.k_g=1e-7,1e-6,1e-5` (repeatable: Cartesian product).
+    #[arg(long = "vary", value_name = "KEY=V1,V2,...", required = true)]
+    pub vary: Vec<String>,
+    /// Output directory: one folder per combination plus index.csv.
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+    /// Fixed overrides applied to every combination (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Print one `poromix run ...` command per combination instead of running.
+    #[arg(long)]
+    pub emit_jobs: bool,
+    /// Worker threads [default: available cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Hours between full-field rows of each fields.csv.
+    #[arg(
+        long,
+        default_value_t = 6.0,
+        value_name = "H",
+        allow_negative_numbers = true
+    )]
+    pub field_every_hours: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct ConvergeArgs {
+    /// Preset name or TOML file.
+    pub target: String,
+    /// Simulated days of each run.
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    pub days: f64,
+    /// Override a parameter before refining (repeatable), e.g. `domain.elements=20`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct ExploreArgs {
+    /// Preset name or TOML file [default: the default preset].
+    pub target: Option<String>,
+}
+
+/// A failed command: what to print and which exit code.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CliError {
+    pub code: u8,
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad input: exit 2.
+    pub fn input(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_INPUT,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for CliError {}
+
+impl From<presets::PresetError> for CliError {
+    fn from(e: presets::PresetError) -> Self {
+        Self::input(e.to_string())
+    }
+}
+
+/// Loads a builtin preset or a file, as a bad-input error on failure.
+pub fn load_target(target: &str) -> Result<Preset, CliError> {
+    Ok(presets::load(target)?)
+}
+
+/// Prints `e` as one line on stderr and returns its exit code.
+pub fn fail(e: &CliError) -> ExitCode {
+    let one_line = e.message.replace('\n', " ");
+    eprintln!("poromix: error: {one_line}");
+    ExitCode::from(e.code)
+}
+
+/// Runs every command except `explore`.
+pub fn dispatch(command: Command) -> ExitCode {
+    let result = match command {
+        Command::List => list::run(),
+        Command::Check(a) => check::run(&a),
+        Command::Run(a) => run::run(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
+        Command::Converge(a) => converge::run(&a),
+        Command::Explore(_) => Err(CliError::input("explore is handled by the binary")),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => fail(&e),
+    }
+}
+
+/// Worker threads: `jobs` or the available cores (at least 1).
+pub fn workers(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
+        .max(1)
+}
+
+/// Runs `f` on every item with `threads` workers; results in input order.
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.min(items.len()).max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= items.len() {
+                        break;
+                    }
+                    let r = f(&items[i]);
+                    if let Ok(mut guard) = results.lock() {
+                        guard[i] = Some(r);
+                    }
+                }
+            });
+        }
+    });
+    results
+        .into_inner()
+        .unwrap_or_default()
+        .into_iter()
+        .flatten()
+        .collect()
+}
+
+/// A file-system-safe version of `name`.
+pub fn safe_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.=+".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() || s.starts_with('.') {
+        format!("run{s}")
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_map_keeps_order() {
+        let v: Vec<usize> = (0..20).collect();
+        assert_eq!(
+            parallel_map(&v, 3, |x| x * 2),
+            (0..20).map(|x| x * 2).collect::<Vec<_>>()
+        );
+        assert!(parallel_map(&Vec::<usize>::new(), 2, |x| *x).is_empty());
+    }
+
+    #[test]
+    fn safe_names() {
+        assert_eq!(safe_name("a/b c"), "a_b_c");
+        assert_eq!(safe_name(".."), "run..");
+        assert_eq!(safe_name("cells.k_g=1e-5"), "cells.k_g=1e-5");
+    }
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,177 @@
+//! `--set section.key=value`: the value is TOML value syntax (a bare word is taken as
+//! a string, so `mechanics.growth_law=none` works unquoted), converted to the key's type
+//! by serialising the parameters to a TOML table, replacing the value at the dotted path
+//! and deserialising back; the result is then validated.
+
+use super::CliError;
+use crate::model::Params;
+use crate::schema;
+
+/// A parsed `--set`: dotted key and raw value text.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Set {
+    pub key: String,
+    pub value: String,
+}
+
+impl Set {
+    /// The `key=value` form, as given.
+    pub fn text(&self) -> String {
+        format!("{}={}", self.key, self.value)
+    }
+}
+
+/// Splits `key=value` (at the first `=`).
+pub fn parse_set(raw: &str) -> Result<Set, CliError> {
+    let Some((key, value)) = raw.split_once('=') else {
+        return Err(CliError::input(format!(
+            "--set `{raw}`: expected KEY=VALUE, e.g. time.dt_hours=0.5"
+        )));
+    };
+    let (key, value) = (key.trim(), value.trim());
+    if key.is_empty() || value.is_empty() {
+        return Err(CliError::input(format!(
+            "--set `{raw}`: expected KEY=VALUE with a non-empty key and value"
+        )));
+    }
+    Ok(Set {
+        key: key.to_string(),
+        value: value.to_string(),
+    })
+}
+
+/// Parses every `--set`.
+pub fn parse_sets(raw: &[String]) -> Result<Vec<Set>, CliError> {
+    raw.iter().map(|r| parse_set(r)).collect()
+}
+
+fn unknown_key(key: &str) -> CliError {
+    let near = schema::suggest(key);
+    let hint = if near.is_empty() {
+        "see `poromix check default --explain` for every key".to_string()
+    } else {
+        format!(
+            "did you mean {}?",
+            near.iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        )
+    };
+    CliError::input(format!("--set {key}: unknown key; {hint}"))
+}
+
+/// The TOML value of `text`: a TOML literal, else a bare word as a string.
+pub fn toml_value(text: &str) -> Option<toml::Value> {
+    if let Ok(mut t) = toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        return t.remove("v");
+    }
+    let bare = text
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    bare.then(|| toml::Value::String(text.to_string()))
+}
+
+/// `params` with every `set` applied, validated.
+pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
+    if sets.is_empty() {
+        return Ok(params.clone());
+    }
+    let mut table = toml::Table::try_from(params)
+        .map_err(|e| CliError::input(format!("cannot serialise the parameters: {e}")))?;
+    let mut current = params.clone();
+    for s in sets {
+        let Some(doc) = schema::doc(&s.key) else {
+            return Err(unknown_key(&s.key));
+        };
+        let (section, name) = s.key.split_once('.').ok_or_else(|| unknown_key(&s.key))?;
+        let value = toml_value(&s.value).ok_or_else(|| {
+            CliError::input(format!(
+                "--set {}: `{}` is not a TOML value (allowed: {})",
+                s.key, s.value, doc.allowed
+            ))
+        })?;
+        let sec = table
+            .get_mut(section)
+            .and_then(|v| v.as_table_mut())
+            .ok_or_else(|| unknown_key(&s.key))?;
+        if !sec.contains_key(name) {
+            return Err(unknown_key(&s.key));
+        }
+        sec.insert(name.to_string(), value);
+        current = table.clone().try_into().map_err(|e: toml::de::Error| {
+            CliError::input(format!(
+                "--set {}: wrong type: {} (allowed: {})",
+                s.text(),
+                e.message().trim().replace('\n', " "),
+                doc.allowed
+            ))
+        })?;
+    }
+    current.validate().map_err(|e| {
+        let culprit = sets
+            .iter()
+            .rev()
+            .find(|s| e.key == s.key || e.key.starts_with(&format!("{} +", s.key)))
+            .or_else(|| {
+                let sec = e.key.split('.').next().unwrap_or("");
+                sets.iter()
+                    .rev()
+                    .find(|s| s.key.starts_with(&format!("{sec}.")))
+            });
+        match culprit {
+            Some(s) => CliError::input(format!("--set {}: {e}", s.text())),
+            None => CliError::input(format!("after --set: {e}")),
+        }
+    })?;
+    Ok(current)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::GrowthLawKind;
+
+    fn sets(v: &[&str]) -> Vec<Set> {
+        v.iter().map(|s| parse_set(s).unwrap()).collect()
+    }
+
+    #[test]
+    fn values_take_the_key_type() {
+        let p = apply(
+            &Params::default(),
+            &sets(&[
+                "time.dt_hours=0.5",
+                "domain.elements=20",
+                "mechanics.growth_law=none",
+                "culture.inflow_convention=\"outflow\"",
+                "time.end_days=2",
+            ]),
+        )
+        .unwrap();
+        assert_eq!(p.time.dt_hours, 0.5);
+        assert_eq!(p.time.end_days, 2.0);
+        assert_eq!(p.domain.elements, 20);
+        assert_eq!(p.mechanics.growth_law, GrowthLawKind::None);
+    }
+
+    #[test]
+    fn errors_are_one_line_and_helpful() {
+        let d = Params::default();
+        let e = apply(&d, &sets(&["time.dt_hour=1"])).unwrap_err();
+        assert!(e.message.contains("`time.dt_hours`"), "{e}");
+        let e = apply(&d, &sets(&["domain.elements=many"])).unwrap_err();
+        assert!(e.message.contains("wrong type"), "{e}");
+        let e = apply(&d, &sets(&["domain.elements=1"])).unwrap_err();
+        assert!(e.message.contains("2..=1000000"), "{e}");
+        let e = apply(&d, &sets(&["initial.a_n=0.5", "initial.a_v=0.5"])).unwrap_err();
+        assert!(e.message.contains("a_n + a_v + a_q + a_ecm"), "{e}");
+        let e = apply(&d, &sets(&["mechanics.growth_law=linear"])).unwrap_err();
+        assert!(e.message.contains("\"constant\" | \"none\""), "{e}");
+        assert!(parse_set("time.dt_hours").is_err());
+        assert!(parse_set("=1").is_err());
+        let e = apply(&d, &sets(&["time=1"])).unwrap_err();
+        assert!(e.message.contains("unknown key"), "{e}");
+        assert!(!e.message.contains('\n'));
+    }
+}

@@ -1,0 +1,73 @@
+//! A one-line progress bar on stderr, drawn only when stderr is a terminal.
+
+use std::io::{IsTerminal, Write};
+use std::time::{Duration, Instant};
+
+/// Redraws at most every 100 ms; silent when stderr is not a terminal.
+#[derive(Debug)]
+pub struct Progress {
+    label: String,
+    total: f64,
+    enabled: bool,
+    last: Option<Instant>,
+}
+
+impl Progress {
+    /// A bar for `label` going to `total` (days).
+    pub fn new(label: &str, total: f64) -> Self {
+        Self {
+            label: label.to_string(),
+            total,
+            enabled: std::io::stderr().is_terminal(),
+            last: None,
+        }
+    }
+
+    /// A bar that never draws.
+    pub fn hidden() -> Self {
+        Self {
+            label: String::new(),
+            total: 1.0,
+            enabled: false,
+            last: None,
+        }
+    }
+
+    /// Shows progress at `done` days.
+    pub fn update(&mut self, done: f64) {
+        if !self.enabled {
+            return;
+        }
+        let now = Instant::now();
+        if self
+            .last
+            .is_some_and(|t| now.duration_since(t) < Duration::from_millis(100))
+        {
+            return;
+        }
+        self.last = Some(now);
+        let frac = (done / self.total).clamp(0.0, 1.0);
+        let width = 30;
+        let filled = (frac * width as f64).round() as usize;
+        let mut err = std::io::stderr().lock();
+        let _ = write!(
+            err,
+            "\r{} [{}{}] {:.1}/{:.1} days",
+            self.label,
+            "#".repeat(filled),
+            ".".repeat(width - filled),
+            done,
+            self.total
+        );
+        let _ = err.flush();
+    }
+
+    /// Clears the line.
+    pub fn finish(&mut self) {
+        if self.enabled && self.last.is_some() {
+            let mut err = std::io::stderr().lock();
+            let _ = write!(err, "\r\x1b[2K");
+            let _ = err.flush();
+        }
+    }
+}

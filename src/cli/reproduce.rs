@@ -1,0 +1,130 @@
+//! `poromix reproduce [--out DIR]`: the 16 scenario presets in parallel, every claim of
+//! MODEL.md §7 evaluated from the runs, and DIR/REPORT.md with SVG figures.
+
+use super::runner::{self, RunOptions, RunOutcome};
+use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, overrides, parallel_map, workers};
+use crate::claims::{self, Runs};
+use crate::output::write_atomic;
+use crate::presets;
+use crate::report::{self, Field, RunInfo};
+use std::path::Path;
+use std::time::Instant;
+
+/// Hours between the profiles of the kymographs.
+pub const FRAME_HOURS: f64 = 6.0;
+
+/// Runs the scenarios, prints one line per claim, writes the report.
+pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
+    let start = Instant::now();
+    let sets = overrides::parse_sets(&args.set)?;
+    let mut jobs = Vec::new();
+    for name in presets::scenario_names() {
+        let preset = presets::load(name)?;
+        let params = overrides::apply(&preset.params, &sets)?;
+        jobs.push((preset, params));
+    }
+    let opts = RunOptions {
+        field_every_hours: FRAME_HOURS,
+        csv: false,
+        progress: false,
+    };
+    let threads = workers(args.jobs);
+    let outcomes: Vec<Result<RunOutcome, CliError>> =
+        parallel_map(&jobs, threads, |(p, params)| {
+            runner::execute(&p.name, params.clone(), &opts)
+        });
+    let mut done = Vec::new();
+    for r in outcomes {
+        done.push(r?);
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let stopped = done.iter().filter(|o| !o.completed()).count();
+    println!(
+        "ran {} presets on {threads} threads in {wall:.2} s: {} completed, {stopped} stopped",
+        done.len(),
+        done.len() - stopped
+    );
+    for o in &done {
+        match &o.error {
+            None => println!(
+                "  {:<24} completed day {:.2}, {} steps, {:.2} s",
+                o.preset,
+                o.series.last_t(),
+                o.steps,
+                o.wall_s
+            ),
+            Some(e) => println!("  {:<24} {e}", o.preset),
+        }
+    }
+    let runs: Runs = done
+        .iter()
+        .map(|o| (o.preset.clone(), o.series.clone()))
+        .collect();
+    let results = claims::evaluate(&runs);
+    for c in &results {
+        println!(
+            "{} claim {:>2} [{}] {}",
+            if c.pass { "PASS" } else { "FAIL" },
+            c.id,
+            c.figure,
+            c.measured
+        );
+    }
+    let passed = results.iter().filter(|c| c.pass).count();
+    println!("{passed}/{} claims pass", results.len());
+
+    write_report(&args.out, &jobs, &done, &results, &args.set, wall)?;
+    println!("wrote {}", args.out.join("REPORT.md").display());
+    if args.strict && passed < results.len() {
+        return Ok(EXIT_SOLVER);
+    }
+    Ok(EXIT_OK)
+}
+
+fn write_report(
+    dir: &Path,
+    jobs: &[(presets::Preset, crate::Params)],
+    done: &[RunOutcome],
+    results: &[claims::ClaimResult],
+    sets: &[String],
+    wall: f64,
+) -> Result<(), CliError> {
+    let io = |e: std::io::Error| CliError::input(format!("cannot write to {}: {e}", dir.display()));
+    let figs = dir.join("figures");
+    std::fs::create_dir_all(&figs).map_err(io)?;
+    let mut infos = Vec::new();
+    for ((preset, _), o) in jobs.iter().zip(done) {
+        let s = &o.series;
+        let name = super::safe_name(&o.preset);
+        write_atomic(
+            &figs.join(format!("{name}-probe.svg")),
+            report::probe_svg(s).as_bytes(),
+        )
+        .map_err(io)?;
+        for (field, tag) in [
+            (Field::Xi, "xi"),
+            (Field::Pressure, "p"),
+            (Field::Oxygen, "c"),
+        ] {
+            let svg = report::kymograph_svg(&o.preset, &s.frames, field, s.end_days);
+            write_atomic(&figs.join(format!("{name}-{tag}.svg")), svg.as_bytes()).map_err(io)?;
+        }
+        let run_dir = dir.join("runs").join(&name);
+        o.write(&run_dir, &o.preset, sets)?;
+        infos.push(RunInfo {
+            name: o.preset.clone(),
+            description: preset.description.clone(),
+            figures: preset.figures.clone(),
+            steps: o.steps,
+            wall_s: o.wall_s,
+            warnings: o.warnings(),
+        });
+    }
+    let mut command = String::from("poromix reproduce");
+    for s in sets {
+        command.push_str(&format!(" --set {s}"));
+    }
+    let pairs: Vec<_> = done.iter().map(|o| &o.series).zip(infos.iter()).collect();
+    let md = report::markdown(results, &pairs, &command, wall);
+    write_atomic(&dir.join("REPORT.md"), md.as_bytes()).map_err(io)
+}

@@ -1,0 +1,57 @@
+//! `poromix run PRESET|FILE [--out DIR] [--set key=value]... [--field-every-hours H]`.
+
+use super::runner::{self, RunOptions};
+use super::{CliError, RunArgs, load_target, overrides, safe_name};
+use std::path::PathBuf;
+
+/// Runs headless and writes DIR/probe.csv, DIR/fields.csv and DIR/summary.json.
+/// Exit 0 when complete, 1 when the solver stopped (files up to the stop are written).
+pub fn run(args: &RunArgs) -> Result<u8, CliError> {
+    runner::check_field_every(args.field_every_hours)?;
+    let preset = load_target(&args.target)?;
+    let sets = overrides::parse_sets(&args.set)?;
+    let params = overrides::apply(&preset.params, &sets)?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(safe_name(&preset.name)));
+    let opts = RunOptions {
+        field_every_hours: args.field_every_hours,
+        csv: true,
+        progress: true,
+    };
+    let outcome = runner::execute(&preset.name, params, &opts)?;
+    outcome.write(&dir, &args.target, &args.set)?;
+    let (mean, max) = outcome.iteration_stats();
+    let s = &outcome.series;
+    let phi = s.phi.last().copied().unwrap_or_default();
+    let status = match &outcome.error {
+        None => "completed".to_string(),
+        Some(e) => format!("STOPPED: {e}"),
+    };
+    println!(
+        "{}: {status}; {} steps to day {:.2} in {:.2} s (iterations mean {mean:.1}, max {max}; {} retried)",
+        preset.name,
+        outcome.steps,
+        s.last_t(),
+        outcome.wall_s,
+        outcome.retried
+    );
+    println!(
+        "probe x = L/2: φ_n {:.4e}  φ_v {:.4e}  φ_q {:.4e}  φ_ECM {:.4e}  c {:.4e}  p {:.4e}",
+        phi[0],
+        phi[1],
+        phi[2],
+        phi[3],
+        s.c.last().copied().unwrap_or(0.0),
+        s.p.last().copied().unwrap_or(0.0)
+    );
+    for w in outcome.warnings() {
+        eprintln!("poromix: warning: {w}");
+    }
+    println!(
+        "wrote {}/{{probe.csv, fields.csv, summary.json}}",
+        dir.display()
+    );
+    Ok(outcome.exit_code())
+}

@@ -1,0 +1,246 @@
+//! One headless run, shared by `run`, `sweep`, `reproduce` and `converge`: steps the
+//! simulation to its end (or to the solver's stop), recording the CSV rows and the
+//! [`Series`], and builds `summary.json`.
+
+use super::CliError;
+use super::progress::Progress;
+use crate::model::Params;
+use crate::output::{self, Recorder};
+use crate::series::{Series, Stop};
+use crate::sim::{Simulation, SolverError};
+use serde_json::json;
+use std::path::Path;
+use std::time::Instant;
+
+/// Strain |∂u/∂x| beyond which small-strain elasticity is stretched (MODEL.md §8).
+pub const SMALL_STRAIN: f64 = 0.1;
+
+/// What to record.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Hours between full-field rows (fields.csv and the series' frames).
+    pub field_every_hours: f64,
+    /// Keep the CSV rows (for `write`).
+    pub csv: bool,
+    /// Draw a progress bar on stderr (only if it is a terminal).
+    pub progress: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            field_every_hours: 6.0,
+            csv: true,
+            progress: false,
+        }
+    }
+}
+
+/// The result of one run, complete or stopped.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    pub preset: String,
+    pub params: Params,
+    pub series: Series,
+    pub recorder: Option<Recorder>,
+    pub steps: u64,
+    /// Fixed-point iterations of each step, failed attempts included.
+    pub iterations: Vec<usize>,
+    /// Steps that needed Δt halving.
+    pub retried: u64,
+    /// Smallest substep used, s.
+    pub min_dt_s: f64,
+    pub wall_s: f64,
+    pub error: Option<SolverError>,
+}
+
+/// Checks an hours-between-fields value.
+pub fn check_field_every(h: f64) -> Result<(), CliError> {
+    if h.is_finite() && h > 0.0 {
+        Ok(())
+    } else {
+        Err(CliError::input(format!(
+            "--field-every-hours {h}: out of range (allowed: > 0)"
+        )))
+    }
+}
+
+/// Runs `params` (named `preset`) to its end time or the solver's stop.
+pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOutcome, CliError> {
+    check_field_every(opts.field_every_hours)?;
+    let start = Instant::now();
+    let mut sim = Simulation::new(params.clone()).map_err(|e| CliError::input(e.to_string()))?;
+    let mut series = Series::new(
+        preset,
+        params.time.end_days,
+        params.culture.c_ext,
+        opts.field_every_hours,
+    );
+    let mut recorder = opts.csv.then(|| Recorder::new(opts.field_every_hours));
+    let first = sim.snapshot();
+    series.record(&first);
+    if let Some(r) = recorder.as_mut() {
+        r.record(&first);
+    }
+    let mut progress = if opts.progress {
+        Progress::new(preset, params.time.end_days)
+    } else {
+        Progress::hidden()
+    };
+    let mut iterations = Vec::new();
+    let mut retried = 0;
+    let mut min_dt_s = params.dt_seconds();
+    let mut error = None;
+    while !sim.is_finished() {
+        match sim.step() {
+            Ok(report) => {
+                iterations.push(report.total_iterations);
+                if report.halvings > 0 {
+                    retried += 1;
+                }
+                min_dt_s = min_dt_s.min(report.min_dt_s);
+                let snap = sim.snapshot();
+                series.record(&snap);
+                if let Some(r) = recorder.as_mut() {
+                    r.record(&snap);
+                }
+                progress.update(snap.t_days);
+            }
+            Err(e) => {
+                series.stop = Some(Stop::from(&e));
+                error = Some(e);
+                break;
+            }
+        }
+    }
+    progress.finish();
+    Ok(RunOutcome {
+        preset: preset.to_string(),
+        params,
+        series,
+        recorder,
+        steps: sim.steps(),
+        iterations,
+        retried,
+        min_dt_s,
+        wall_s: start.elapsed().as_secs_f64(),
+        error,
+    })
+}
+
+impl RunOutcome {
+    /// True when the run reached `time.end_days`.
+    pub fn completed(&self) -> bool {
+        self.error.is_none()
+    }
+
+    /// Exit code of this run: 0 complete, 1 stopped.
+    pub fn exit_code(&self) -> u8 {
+        if self.completed() {
+            super::EXIT_OK
+        } else {
+            super::EXIT_SOLVER
+        }
+    }
+
+    /// (mean, max) fixed-point iterations per step.
+    pub fn iteration_stats(&self) -> (f64, usize) {
+        let n = self.iterations.len();
+        let sum: usize = self.iterations.iter().sum();
+        let mean = if n == 0 { 0.0 } else { sum as f64 / n as f64 };
+        (mean, self.iterations.iter().copied().max().unwrap_or(0))
+    }
+
+    /// Things the user should know about the run.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        if let Some(e) = &self.error {
+            w.push(e.to_string());
+        }
+        if self.retried > 0 {
+            w.push(format!(
+                "{} of {} steps were retried with Δt halved (smallest substep {:.4} h)",
+                self.retried,
+                self.steps,
+                self.min_dt_s / 3600.0
+            ));
+        }
+        let s = &self.series;
+        if let Some((i, &m)) = s
+            .strain_max
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .filter(|(_, m)| **m > SMALL_STRAIN)
+        {
+            w.push(format!(
+                "the strain |∂u/∂x| reached {m:.3} (day {:.2}), beyond small strain (> {SMALL_STRAIN}): the linear elastic model is stretched there (MODEL.md §8)",
+                s.t[i]
+            ));
+        }
+        w
+    }
+
+    /// The final probe values as JSON.
+    fn final_probe(&self) -> serde_json::Value {
+        let s = &self.series;
+        let i = s.t.len().saturating_sub(1);
+        match s.phi.get(i) {
+            Some(phi) => json!({
+                "t_days": s.t[i],
+                "phi_n": phi[0], "phi_v": phi[1], "phi_q": phi[2], "phi_ecm": phi[3],
+                "c": s.c[i], "p": s.p[i], "xi": s.xi[i],
+            }),
+            None => serde_json::Value::Null,
+        }
+    }
+
+    /// `summary.json`.
+    pub fn summary(&self, source: &str, overrides: &[String]) -> serde_json::Value {
+        let (mean, max) = self.iteration_stats();
+        let stop = self.error.as_ref().map(|e| {
+            json!({
+                "t_days": e.t_days,
+                "x_cm": e.x_cm,
+                "node": e.node,
+                "cause": e.cause.to_string(),
+                "message": e.to_string(),
+            })
+        });
+        json!({
+            "preset": self.preset,
+            "source": source,
+            "overrides": overrides,
+            "parameters": serde_json::to_value(&self.params).unwrap_or(serde_json::Value::Null),
+            "steps": self.steps,
+            "t_days": self.series.last_t(),
+            "iterations": { "mean": mean, "max": max },
+            "retried_steps": self.retried,
+            "wall_seconds": self.wall_s,
+            "completed": self.completed(),
+            "stop": stop,
+            "final_probe": self.final_probe(),
+            "anisotropy_onset_probe_days": self.series.probe_anisotropy_onset(),
+            "peak_pressure": self.peak_pressure(),
+            "warnings": self.warnings(),
+        })
+    }
+
+    /// Largest |p| anywhere at any time.
+    pub fn peak_pressure(&self) -> f64 {
+        self.series.p_peak.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Writes probe.csv, fields.csv (if recorded) and summary.json into `dir`.
+    pub fn write(&self, dir: &Path, source: &str, overrides: &[String]) -> Result<(), CliError> {
+        let io =
+            |e: std::io::Error| CliError::input(format!("cannot write to {}: {e}", dir.display()));
+        std::fs::create_dir_all(dir).map_err(io)?;
+        if let Some(r) = &self.recorder {
+            r.write_csvs(dir).map_err(io)?;
+        }
+        let text = serde_json::to_string_pretty(&self.summary(source, overrides))
+            .map_err(|e| CliError::input(format!("cannot encode summary.json: {e}")))?;
+        output::write_atomic(&dir.join("summary.json"), text.as_bytes()).map_err(io)
+    }
+}

@@ -1,0 +1,217 @@
+//! `poromix sweep PRESET --vary key=v1,v2,... [--vary ...] --out DIR [--emit-jobs]`:
+//! the Cartesian product of the values, run in parallel, one folder per combination
+//! and DIR/index.csv of headline results.
+
+use super::overrides::{self, Set};
+use super::runner::{self, RunOptions};
+use super::{
+    CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, safe_name, workers,
+};
+use crate::output::write_atomic;
+use crate::schema;
+use std::fmt::Write as _;
+
+/// One `--vary`: a key and its values.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Vary {
+    pub key: String,
+    pub values: Vec<String>,
+}
+
+/// Parses `key=v1,v2,...`.
+pub fn parse_vary(raw: &str) -> Result<Vary, CliError> {
+    let Some((key, values)) = raw.split_once('=') else {
+        return Err(CliError::input(format!(
+            "--vary `{raw}`: expected KEY=V1,V2,..., e.g. cells.k_g=1e-7,1e-5"
+        )));
+    };
+    let key = key.trim();
+    if schema::doc(key).is_none() {
+        // Let the --set machinery word the unknown-key error.
+        overrides::apply(
+            &crate::Params::default(),
+            &[Set {
+                key: key.to_string(),
+                value: "0".into(),
+            }],
+        )?;
+    }
+    let values: Vec<String> = values
+        .split(',')
+        .map(|v| v.trim().to_string())
+        .filter(|v| !v.is_empty())
+        .collect();
+    if values.is_empty() {
+        return Err(CliError::input(format!("--vary `{raw}`: no values")));
+    }
+    Ok(Vary {
+        key: key.to_string(),
+        values,
+    })
+}
+
+/// Every combination, as lists of sets (first `--vary` slowest).
+pub fn combinations(varies: &[Vary]) -> Vec<Vec<Set>> {
+    let mut out: Vec<Vec<Set>> = vec![Vec::new()];
+    for v in varies {
+        out = out
+            .into_iter()
+            .flat_map(|combo| {
+                v.values.iter().map(move |value| {
+                    let mut c = combo.clone();
+                    c.push(Set {
+                        key: v.key.clone(),
+                        value: value.clone(),
+                    });
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Folder name of combination `i`.
+pub fn folder(i: usize, combo: &[Set]) -> String {
+    let parts: Vec<String> = combo.iter().map(Set::text).collect();
+    safe_name(&format!("{i:03}_{}", parts.join("_")))
+}
+
+/// Quotes `s` for a POSIX shell when needed.
+pub fn shell_quote(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.=/+:,@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// Runs (or prints) the sweep.
+pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
+    runner::check_field_every(args.field_every_hours)?;
+    let preset = load_target(&args.target)?;
+    let base = overrides::parse_sets(&args.set)?;
+    let varies = args
+        .vary
+        .iter()
+        .map(|v| parse_vary(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let combos = combinations(&varies);
+    // Validate every combination before running any.
+    let mut jobs = Vec::new();
+    for (i, combo) in combos.iter().enumerate() {
+        let all: Vec<Set> = base.iter().chain(combo.iter()).cloned().collect();
+        let params = overrides::apply(&preset.params, &all)?;
+        jobs.push((folder(i, combo), combo.clone(), all, params));
+    }
+    if args.emit_jobs {
+        for (name, _, all, _) in &jobs {
+            let mut line = format!(
+                "poromix run {} --out {} --field-every-hours {}",
+                shell_quote(&args.target),
+                shell_quote(&args.out.join(name).to_string_lossy()),
+                args.field_every_hours
+            );
+            for s in all {
+                let _ = write!(line, " --set {}", shell_quote(&s.text()));
+            }
+            println!("{line}");
+        }
+        return Ok(EXIT_OK);
+    }
+    let opts = RunOptions {
+        field_every_hours: args.field_every_hours,
+        csv: true,
+        progress: false,
+    };
+    let results = parallel_map(&jobs, workers(args.jobs), |(name, _, all, params)| {
+        let outcome = runner::execute(&preset.name, params.clone(), &opts)?;
+        let texts: Vec<String> = all.iter().map(Set::text).collect();
+        outcome.write(&args.out.join(name), &args.target, &texts)?;
+        Ok::<_, CliError>(outcome)
+    });
+    let mut index = String::from("folder");
+    for v in &varies {
+        let _ = write!(index, ",{}", v.key);
+    }
+    index.push_str(
+        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop\n",
+    );
+    let mut all_completed = true;
+    for ((name, combo, _, _), r) in jobs.iter().zip(results) {
+        let o = r?;
+        all_completed &= o.completed();
+        let s = &o.series;
+        let phi = s.phi.last().copied().unwrap_or_default();
+        let _ = write!(index, "{name}");
+        for set in combo {
+            let _ = write!(index, ",{}", csv_field(&set.value));
+        }
+        let _ = writeln!(
+            index,
+            ",{},{},{:e},{:e},{:e},{:e},{},{:e},{}",
+            o.completed(),
+            s.last_t(),
+            phi[0],
+            phi[1],
+            phi[2],
+            phi[3],
+            s.probe_anisotropy_onset()
+                .map_or(String::new(), |t| t.to_string()),
+            o.peak_pressure(),
+            csv_field(&o.error.as_ref().map_or(String::new(), |e| e.to_string()))
+        );
+        println!(
+            "{name}: {}",
+            match &o.error {
+                None => format!("completed, φ_n {:.4e}", phi[0]),
+                Some(e) => format!("STOPPED: {e}"),
+            }
+        );
+    }
+    std::fs::create_dir_all(&args.out)
+        .and_then(|()| write_atomic(&args.out.join("index.csv"), index.as_bytes()))
+        .map_err(|e| CliError::input(format!("cannot write {}: {e}", args.out.display())))?;
+    println!("wrote {}", args.out.join("index.csv").display());
+    Ok(if all_completed { EXIT_OK } else { EXIT_SOLVER })
+}
+
+/// A CSV field, quoted when it holds a comma or a quote.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn product_and_names() {
+        let v = vec![
+            parse_vary("cells.k_g=1e-7,1e-5").unwrap(),
+            parse_vary("time.dt_hours=1, 0.5 ,0.25").unwrap(),
+        ];
+        let c = combinations(&v);
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[1][1].value, "0.5");
+        assert_eq!(folder(1, &c[1]), "001_cells.k_g=1e-7_time.dt_hours=0.5");
+        assert!(
+            parse_vary("cells.k_gg=1")
+                .unwrap_err()
+                .message
+                .contains("cells.k_g")
+        );
+        assert!(parse_vary("cells.k_g=").is_err());
+        assert!(parse_vary("cells.k_g").is_err());
+        assert_eq!(shell_quote("a b"), "'a b'");
+        assert_eq!(shell_quote("x=\"y\""), "'x=\"y\"'");
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+    }
+}

@@ -1,0 +1,421 @@
+//! The command line, end to end: every command on tiny runs, and every kind of bad
+//! input giving one line on stderr and exit code 2.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::path::Path;
+
+fn poromix() -> Command {
+    Command::cargo_bin("poromix").expect("binary builds")
+}
+
+/// Shortens any run to a quarter day on 10 elements.
+const FAST: [&str; 4] = ["--set", "time.end_days=0.25", "--set", "domain.elements=10"];
+
+/// Runs `args`, expects exit 2 and one error line on stderr containing every `needle`.
+fn bad_input(args: &[&str], needles: &[&str]) {
+    let out = poromix().args(args).output().expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: not one line: {stderr}");
+    assert!(lines[0].starts_with("poromix: error: "), "{stderr}");
+    for n in needles {
+        assert!(lines[0].contains(n), "{args:?}: {n:?} missing in {stderr}");
+    }
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn list_shows_every_preset_with_its_description() {
+    poromix()
+        .arg("list")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("perfused-ic2-kg2-cthr"))
+        .stdout(predicate::str::contains(
+            "Static culture, initial condition IC1",
+        ));
+}
+
+#[test]
+fn check_prints_resolved_toml_that_parses_back() {
+    let out = poromix()
+        .args(["check", "static-ic1-kg2-csat", "--set", "time.dt_hours=0.5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let v: toml::Table = toml::from_str(&text).expect("check prints TOML");
+    assert_eq!(v["time"]["dt_hours"].as_float(), Some(0.5));
+    assert_eq!(v["cells"]["k_g"].as_float(), Some(1e-5));
+    assert_eq!(v["name"].as_str(), Some("static-ic1-kg2-csat"));
+}
+
+#[test]
+fn check_explain_documents_every_key() {
+    let out = poromix()
+        .args(["check", "default", "--explain"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for d in poromix::schema::KEYS {
+        assert!(text.contains(d.key), "{} missing", d.key);
+        assert!(text.contains(d.allowed), "{} range missing", d.key);
+    }
+    assert!(text.contains("dyne/cm²"));
+}
+
+#[test]
+fn run_writes_csvs_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    poromix()
+        .args(["run", "static-ic1-kg1-csat", "--out"])
+        .arg(&out)
+        .args(FAST)
+        .args([
+            "--set",
+            "mechanics.growth_law=none",
+            "--field-every-hours",
+            "3",
+        ])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("completed"));
+    let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
+    assert_eq!(probe.lines().count(), 1 + 7);
+    let fields = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    assert_eq!(fields.lines().count(), 1 + 3 * 11);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["preset"], "static-ic1-kg1-csat");
+    assert_eq!(s["completed"], true);
+    assert_eq!(s["steps"], 6);
+    assert_eq!(s["parameters"]["mechanics"]["growth_law"], "none");
+    assert!(s["iterations"]["mean"].as_f64().unwrap() >= 1.0);
+    assert!(s["iterations"]["max"].as_u64().unwrap() >= 1);
+    assert_eq!(s["retried_steps"], 0);
+    assert!(s["wall_seconds"].as_f64().unwrap() >= 0.0);
+    assert!(s["stop"].is_null());
+    assert!(s["warnings"].is_array());
+    // No temporary files left behind.
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 3);
+}
+
+#[test]
+fn run_default_out_dir_is_out_preset_name() {
+    let dir = tempfile::tempdir().unwrap();
+    poromix()
+        .current_dir(dir.path())
+        .args(["run", "static-ic1-kg1-csat"])
+        .args(FAST)
+        .assert()
+        .success();
+    assert!(
+        dir.path()
+            .join("out/static-ic1-kg1-csat/summary.json")
+            .is_file()
+    );
+}
+
+#[test]
+fn a_solver_stop_exits_1_and_still_writes_where_and_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stop");
+    poromix()
+        .args(["run", "static-ic1-kg2-csat", "--out"])
+        .arg(&out)
+        .args(FAST)
+        .args([
+            "--set",
+            "solver.max_iter=1",
+            "--set",
+            "solver.max_halvings=0",
+        ])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("STOPPED"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], false);
+    assert!(s["stop"]["t_days"].is_number());
+    assert!(s["stop"]["x_cm"].is_number());
+    assert!(s["stop"]["cause"].as_str().unwrap().contains("converge"));
+    assert!(!s["warnings"].as_array().unwrap().is_empty());
+    let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
+    assert_eq!(probe.lines().count(), 2, "header and t = 0");
+}
+
+#[test]
+fn sweep_runs_the_product_and_indexes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sw");
+    poromix()
+        .args([
+            "sweep",
+            "static-ic1-kg1-csat",
+            "--vary",
+            "cells.k_g=1e-7,1e-5",
+        ])
+        .args(["--vary", "mechanics.growth_law=constant,none", "--out"])
+        .arg(&out)
+        .args(FAST)
+        .assert()
+        .success();
+    let index = std::fs::read_to_string(out.join("index.csv")).unwrap();
+    let lines: Vec<&str> = index.lines().collect();
+    assert_eq!(lines.len(), 5, "{index}");
+    assert!(lines[0].starts_with("folder,cells.k_g,mechanics.growth_law,completed,"));
+    assert!(lines[0].contains("anisotropy_onset_probe_days,peak_pressure"));
+    let folder = lines[1].split(',').next().unwrap();
+    assert!(out.join(folder).join("summary.json").is_file());
+    assert!(out.join(folder).join("probe.csv").is_file());
+}
+
+#[test]
+fn sweep_emit_jobs_prints_run_commands() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = poromix()
+        .args([
+            "sweep",
+            "default",
+            "--vary",
+            "time.dt_hours=1,0.5,0.25",
+            "--emit-jobs",
+            "--out",
+        ])
+        .arg(dir.path().join("jobs"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 3);
+    assert!(
+        text.lines()
+            .all(|l| l.starts_with("poromix run default --out "))
+    );
+    assert!(text.contains("--set time.dt_hours=0.25"));
+    assert!(!dir.path().join("jobs").exists(), "emit-jobs runs nothing");
+}
+
+#[test]
+fn reproduce_shortened_prints_every_claim_and_writes_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    let o = poromix()
+        .args(["reproduce", "--out"])
+        .arg(&out)
+        .args(FAST)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = String::from_utf8(o.stdout).unwrap();
+    let claims: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("PASS claim") || l.starts_with("FAIL claim"))
+        .collect();
+    assert_eq!(claims.len(), 14, "{text}");
+    assert!(claims.iter().all(|l| l.contains("[Fig")), "{text}");
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(report.contains("| 14 |"));
+    assert!(report.contains("figures/static-ic1-kg1-csat-probe.svg"));
+    let svgs = std::fs::read_dir(out.join("figures")).unwrap().count();
+    assert_eq!(svgs, 16 * 4);
+    let svg = std::fs::read_to_string(out.join("figures/perfused-ic1-kg1-csat-xi.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+}
+
+#[test]
+fn converge_prints_observed_orders() {
+    poromix()
+        .args(["converge", "static-ic1-kg1-csat", "--days", "0.125"])
+        .args(["--set", "domain.elements=8"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("space: N = 8, 16, 32"))
+        .stdout(predicate::str::contains("observed order").count(4));
+}
+
+#[test]
+fn explore_is_routed_to_the_placeholder() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "short.toml",
+        "[time]\nend_days = 0.125\n[domain]\nelements = 8\n",
+    );
+    poromix()
+        .args(["explore", &f])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("explorer not built yet"))
+        .stdout(predicate::str::contains("short"));
+    bad_input(&["explore", "no-such-preset"], &["no such preset"]);
+}
+
+// ------------------------------------------------------------------ bad input
+
+#[test]
+fn unknown_key_suggests_close_matches() {
+    bad_input(
+        &["run", "default", "--set", "time.dt_hour=1"],
+        &["time.dt_hour", "unknown key", "`time.dt_hours`"],
+    );
+}
+
+#[test]
+fn wrong_type_is_rejected() {
+    bad_input(
+        &["run", "default", "--set", "domain.elements=many"],
+        &["domain.elements", "wrong type", "2..=1000000"],
+    );
+}
+
+#[test]
+fn negative_rate_is_rejected() {
+    bad_input(
+        &["run", "default", "--set", "cells.k_apo=-1e-7"],
+        &["cells.k_apo", ">= 0"],
+    );
+}
+
+#[test]
+fn non_positive_dt_is_rejected() {
+    bad_input(
+        &["run", "default", "--set", "time.dt_hours=0"],
+        &["time.dt_hours", "> 0"],
+    );
+    bad_input(
+        &["check", "default", "--set", "time.dt_hours=-0.5"],
+        &["time.dt_hours", "> 0"],
+    );
+}
+
+#[test]
+fn too_few_elements_are_rejected() {
+    bad_input(
+        &["run", "default", "--set", "domain.elements=1"],
+        &["domain.elements", "2..=1000000"],
+    );
+}
+
+#[test]
+fn initial_fractions_summing_to_one_are_rejected() {
+    bad_input(
+        &[
+            "run",
+            "default",
+            "--set",
+            "initial.a_n=0.5",
+            "--set",
+            "initial.a_v=0.5",
+        ],
+        &["a_n + a_v + a_q + a_ecm", "(0, 1)"],
+    );
+}
+
+#[test]
+fn negative_concentration_is_rejected() {
+    bad_input(
+        &["run", "default", "--set", "initial.c0=-1e-6"],
+        &["initial.c0", ">= 0"],
+    );
+}
+
+#[test]
+fn non_positive_end_time_is_rejected() {
+    bad_input(
+        &["run", "default", "--set", "time.end_days=0"],
+        &["time.end_days", "> 0"],
+    );
+}
+
+#[test]
+fn missing_file_is_rejected() {
+    bad_input(
+        &["check", "/nonexistent/preset.toml"],
+        &["/nonexistent/preset.toml", "cannot read"],
+    );
+}
+
+#[test]
+fn a_file_that_is_not_toml_is_rejected_with_its_position() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(dir.path(), "junk.toml", "[time]\nthis is not toml\n");
+    bad_input(&["check", &f], &[&format!("{f}:2:")]);
+}
+
+#[test]
+fn unknown_preset_gets_a_suggestion() {
+    bad_input(
+        &["run", "static-ic1-kg1-cstat"],
+        &["no such preset", "static-ic1-kg1-csat"],
+    );
+}
+
+#[test]
+fn set_without_equals_is_rejected() {
+    bad_input(
+        &["run", "default", "--set", "time.dt_hours"],
+        &["KEY=VALUE"],
+    );
+}
+
+#[test]
+fn file_errors_show_file_line_column_key_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "bad.toml",
+        "name = \"bad\"\n\n[time]\n# dt_hours = 1\n  dt_hours = -1.0\n",
+    );
+    bad_input(
+        &["check", &f],
+        &[&format!("{f}:5:3:"), "`time.dt_hours`", "> 0"],
+    );
+    let g = write(dir.path(), "type.toml", "[domain]\nelements = 2.5\n");
+    bad_input(
+        &["run", &g],
+        &[&format!("{g}:2:"), "`domain.elements`", "2..=1000000"],
+    );
+    let h = write(dir.path(), "sum.toml", "[initial]\na_n = 0.5\na_q = 0.6\n");
+    bad_input(
+        &["run", &h],
+        &[&format!("{h}:2:1:"), "a_n + a_v + a_q + a_ecm"],
+    );
+    let k = write(dir.path(), "key.toml", "[cells]\nk_apoo = 1.0\n");
+    bad_input(&["check", &k], &[&format!("{k}:2:1:"), "k_apoo"]);
+}
+
+#[test]
+fn bad_command_line_values_are_rejected() {
+    bad_input(
+        &["run", "default", "--field-every-hours", "0"],
+        &["--field-every-hours", "> 0"],
+    );
+    bad_input(&["converge", "default", "--days", "-1"], &["--days", "> 0"]);
+    bad_input(
+        &[
+            "sweep",
+            "default",
+            "--vary",
+            "cells.kg=1",
+            "--out",
+            "/tmp/x",
+        ],
+        &["unknown key", "cells.k_g"],
+    );
+}
