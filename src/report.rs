@@ -132,6 +132,11 @@ pub fn probe_svg(s: &Series) -> String {
         "volume fraction",
     );
     let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let mut legend = format!(
+        "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"88\" height=\"66\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999\"/>\n",
+        W - RIGHT - 100.0,
+        TOP + 4.0
+    );
     // At most ~600 points per curve.
     let stride = (s.t.len() / 600).max(1);
     for (eta, dash) in DASHES.iter().enumerate() {
@@ -159,7 +164,7 @@ pub fn probe_svg(s: &Series) -> String {
         let ly = TOP + 14.0 + 16.0 * eta as f64;
         let lx = W - RIGHT - 95.0;
         let _ = writeln!(
-            out,
+            legend,
             "<line x1=\"{lx}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"black\" stroke-width=\"1.5\"{dasharray}/><text x=\"{}\" y=\"{}\">{}</text>",
             lx + 30.0,
             lx + 36.0,
@@ -167,6 +172,7 @@ pub fn probe_svg(s: &Series) -> String {
             LABELS[eta]
         );
     }
+    out.push_str(&legend);
     if let Some(stop) = &s.stop {
         let px = LEFT + stop.t_days / t_end * pw;
         let _ = writeln!(
@@ -223,6 +229,7 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
         Field::Oxygen => ("O₂ concentration c", "g/cm³"),
     };
     header(&mut out, &format!("{name}: {title}"));
+    out.push_str("<g shape-rendering=\"crispEdges\">\n");
     let nt = frames.t.len();
     let nx = frames.x.len();
     let l = frames.x.last().copied().unwrap_or(1.0);
@@ -302,6 +309,7 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
             }
         }
     }
+    out.push_str("</g>\n");
     let pw_full = W - LEFT - RIGHT - 60.0;
     let _ = writeln!(
         out,
