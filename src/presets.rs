@@ -248,6 +248,15 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
         let mut message = e.message().trim().replace('\n', " ");
         if let Some(doc) = key.as_deref().and_then(crate::schema::doc) {
             message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed);
+        } else if let Some(k) = key
+            .as_deref()
+            .filter(|_| message.starts_with("unknown field"))
+        {
+            let near = crate::schema::suggest(k);
+            message = match near.first() {
+                Some(best) => format!("unknown key `{k}`; did you mean `{best}`?"),
+                None => format!("unknown key `{k}` ({message})"),
+            };
         }
         PresetError {
             source: source.to_string(),
@@ -379,6 +388,7 @@ mod tests {
         let e = parse("name = \"x\"\n[time]\ndt_hour = 1\n", "f.toml").unwrap_err();
         assert_eq!((e.line, e.column), (Some(3), Some(1)), "{e}");
         assert!(e.message.contains("dt_hour"), "{e}");
+        assert!(e.message.contains("did you mean `time.dt_hours`"), "{e}");
 
         let e = parse("name = \"x\"\n[time]\n  dt_hours = -1.0\n", "f.toml").unwrap_err();
         assert_eq!((e.line, e.column), (Some(3), Some(3)), "{e}");

@@ -397,7 +397,14 @@ fn file_errors_show_file_line_column_key_and_range() {
         &[&format!("{h}:2:1:"), "a_n + a_v + a_q + a_ecm"],
     );
     let k = write(dir.path(), "key.toml", "[cells]\nk_apoo = 1.0\n");
-    bad_input(&["check", &k], &[&format!("{k}:2:1:"), "k_apoo"]);
+    bad_input(
+        &["check", &k],
+        &[
+            &format!("{k}:2:1:"),
+            "cells.k_apoo",
+            "did you mean `cells.k_apo`",
+        ],
+    );
 }
 
 #[test]
