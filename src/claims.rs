@@ -190,11 +190,6 @@ pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
         .collect()
 }
 
-/// Preset names every claim needs.
-pub fn needed_presets() -> Vec<&'static str> {
-    crate::presets::scenario_names().collect()
-}
-
 // ---------------------------------------------------------------- helpers
 
 /// The run `name`, if it was recorded and reached its end time.

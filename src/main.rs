@@ -29,13 +29,13 @@ fn explore(preset: Preset) -> ExitCode {
         Err(e) => return cli::fail(&CliError::input(e.to_string())),
     };
     let result = sim.run_to_end();
-    println!(
+    poromix::say!(
         "{}: t = {:.2} days, probe {:?}",
         preset.name,
         sim.time_days(),
         sim.probe()
     );
-    println!("explorer not built yet (use `poromix run` / `poromix --help`)");
+    poromix::say!("explorer not built yet (use `poromix run` / `poromix --help`)");
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => cli::fail(&CliError {

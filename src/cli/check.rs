@@ -11,7 +11,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     let params = overrides::apply(&preset.params, &sets)?;
     let body = toml::to_string(&params)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
-    println!("# {}: valid", args.target);
+    crate::say!("# {}: valid", args.target);
     let mut meta = toml::Table::new();
     meta.insert("name".into(), preset.name.clone().into());
     meta.insert("description".into(), preset.description.clone().into());
@@ -21,12 +21,12 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     );
     let meta = toml::to_string(&meta)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
-    println!("{meta}");
-    print!("{body}");
+    crate::say!("{meta}");
+    crate::say_raw!("{body}");
     if args.explain {
-        println!();
+        crate::say!();
         for line in schema::explain().lines() {
-            println!("# {line}");
+            crate::say!("# {line}");
         }
     }
     Ok(EXIT_OK)

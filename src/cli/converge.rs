@@ -100,32 +100,34 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     for r in out {
         runs.push(r?);
     }
-    println!(
+    crate::say!(
         "converge {} over {} days (probe node at x = L/2, max norm over the Δt = {dt} h grid)",
-        preset.name, args.days
+        preset.name,
+        args.days
     );
     if n % 2 == 1 {
-        println!("  note: N = {n} is odd, so the probe node moves between refinements");
+        crate::say!("  note: N = {n} is odd, so the probe node moves between refinements");
     }
     let mut stopped = false;
     for r in &runs {
         if let Some(e) = &r.error {
             stopped = true;
-            println!(
+            crate::say!(
                 "  run N = {}, Δt = {} h: {e}",
-                r.params.domain.elements, r.params.time.dt_hours
+                r.params.domain.elements,
+                r.params.time.dt_hours
             );
         }
     }
     let s: Vec<&Series> = runs.iter().map(|r| &r.series).collect();
-    println!("space: N = {n}, {}, {} (Δt = {dt} h)", 2 * n, 4 * n);
-    println!("{}", line("φ_n", [s[0], s[1], s[2]], [1, 1, 1], phi_n));
-    println!("{}", line("c", [s[0], s[1], s[2]], [1, 1, 1], oxygen));
-    println!("time: Δt = {dt}, {}, {} h (N = {n})", dt / 2.0, dt / 4.0);
-    println!("{}", line("φ_n", [s[0], s[3], s[4]], [1, 2, 4], phi_n));
-    println!("{}", line("c", [s[0], s[3], s[4]], [1, 2, 4], oxygen));
+    crate::say!("space: N = {n}, {}, {} (Δt = {dt} h)", 2 * n, 4 * n);
+    crate::say!("{}", line("φ_n", [s[0], s[1], s[2]], [1, 1, 1], phi_n));
+    crate::say!("{}", line("c", [s[0], s[1], s[2]], [1, 1, 1], oxygen));
+    crate::say!("time: Δt = {dt}, {}, {} h (N = {n})", dt / 2.0, dt / 4.0);
+    crate::say!("{}", line("φ_n", [s[0], s[3], s[4]], [1, 2, 4], phi_n));
+    crate::say!("{}", line("c", [s[0], s[3], s[4]], [1, 2, 4], oxygen));
     let wall: f64 = runs.iter().map(|r| r.wall_s).sum();
-    println!("({} runs, {wall:.2} s of compute)", runs.len());
+    crate::say!("({} runs, {wall:.2} s of compute)", runs.len());
     Ok(if stopped { EXIT_SOLVER } else { EXIT_OK })
 }
 

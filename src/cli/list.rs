@@ -25,7 +25,7 @@ pub fn text() -> String {
 
 /// Prints the listing.
 pub fn run() -> Result<u8, CliError> {
-    print!("{}", text());
+    crate::say_raw!("{}", text());
     Ok(EXIT_OK)
 }
 

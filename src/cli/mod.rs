@@ -3,6 +3,29 @@
 //!
 //! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message).
 
+/// `println!` that ignores a closed stdout (e.g. `poromix reproduce | head`) instead of
+/// panicking; the command goes on and still writes its files.
+#[macro_export]
+macro_rules! say {
+    () => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout());
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `print!` that ignores a closed stdout.
+#[macro_export]
+macro_rules! say_raw {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 pub mod check;
 pub mod converge;
 pub mod list;
@@ -16,6 +39,7 @@ pub mod sweep;
 use crate::presets::{self, Preset};
 use clap::{Args, Parser, Subcommand};
 use std::fmt;
+use std::io::Write as _;
 use std::process::ExitCode;
 
 /// Exit code: success.
@@ -185,7 +209,7 @@ pub fn load_target(target: &str) -> Result<Preset, CliError> {
 /// Prints `e` as one line on stderr and returns its exit code.
 pub fn fail(e: &CliError) -> ExitCode {
     let one_line = e.message.replace('\n', " ");
-    eprintln!("poromix: error: {one_line}");
+    let _ = writeln!(std::io::stderr(), "poromix: error: {one_line}");
     ExitCode::from(e.code)
 }
 

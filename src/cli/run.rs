@@ -2,6 +2,7 @@
 
 use super::runner::{self, RunOptions};
 use super::{CliError, RunArgs, load_target, overrides, safe_name};
+use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Runs headless and writes DIR/probe.csv, DIR/fields.csv and DIR/summary.json.
@@ -29,7 +30,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         None => "completed".to_string(),
         Some(e) => format!("STOPPED: {e}"),
     };
-    println!(
+    crate::say!(
         "{}: {status}; {} steps to day {:.2} in {:.2} s (iterations mean {mean:.1}, max {max}; {} retried)",
         preset.name,
         outcome.steps,
@@ -37,7 +38,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         outcome.wall_s,
         outcome.retried
     );
-    println!(
+    crate::say!(
         "probe x = L/2: φ_n {:.4e}  φ_v {:.4e}  φ_q {:.4e}  φ_ECM {:.4e}  c {:.4e}  p {:.4e}",
         phi[0],
         phi[1],
@@ -47,9 +48,9 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         s.p.last().copied().unwrap_or(0.0)
     );
     for w in outcome.warnings() {
-        eprintln!("poromix: warning: {w}");
+        let _ = writeln!(std::io::stderr(), "poromix: warning: {w}");
     }
-    println!(
+    crate::say!(
         "wrote {}/{{probe.csv, fields.csv, summary.json}}",
         dir.display()
     );

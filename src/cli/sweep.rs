@@ -118,7 +118,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             for s in all {
                 let _ = write!(line, " --set {}", shell_quote(&s.text()));
             }
-            println!("{line}");
+            crate::say!("{line}");
         }
         return Ok(EXIT_OK);
     }
@@ -164,7 +164,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             o.peak_pressure(),
             csv_field(&o.error.as_ref().map_or(String::new(), |e| e.to_string()))
         );
-        println!(
+        crate::say!(
             "{name}: {}",
             match &o.error {
                 None => format!("completed, φ_n {:.4e}", phi[0]),
@@ -175,7 +175,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     std::fs::create_dir_all(&args.out)
         .and_then(|()| write_atomic(&args.out.join("index.csv"), index.as_bytes()))
         .map_err(|e| CliError::input(format!("cannot write {}: {e}", args.out.display())))?;
-    println!("wrote {}", args.out.join("index.csv").display());
+    crate::say!("wrote {}", args.out.join("index.csv").display());
     Ok(if all_completed { EXIT_OK } else { EXIT_SOLVER })
 }
 
