@@ -11,11 +11,16 @@
 // Stencil loops read several arrays at i, i − 1 and i + 1; index loops say that best.
 #![allow(clippy::needless_range_loop)]
 
+pub mod claims;
+pub mod cli;
 pub mod explorer;
 pub mod model;
 pub mod numerics;
 pub mod output;
 pub mod presets;
+pub mod report;
+pub mod schema;
+pub mod series;
 pub mod sim;
 
 pub use model::Params;

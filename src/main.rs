@@ -1,18 +1,39 @@
-use poromix::presets::{self, DEFAULT_PRESET};
+use clap::Parser;
+use poromix::cli::{self, Cli, CliError, Command};
+use poromix::presets::{self, Preset};
+use std::io::{self, IsTerminal};
+use std::process::ExitCode;
 
-/// Opens the explorer on the preset named by the first argument (a builtin name or a
-/// TOML path), or on the default preset.
-fn main() {
-    let name = std::env::args().nth(1);
-    let preset = match presets::load(name.as_deref().unwrap_or(DEFAULT_PRESET)) {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!("poromix: {e}");
-            std::process::exit(2);
-        }
-    };
-    if let Err(e) = poromix::explorer::run(preset) {
-        eprintln!("poromix: {e}");
-        std::process::exit(1);
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        None => explore_target(None),
+        Some(Command::Explore(a)) => explore_target(a.target.as_deref()),
+        Some(command) => cli::dispatch(command),
+    }
+}
+
+/// Loads the explorer's preset (the default one when none is given) and opens it.
+fn explore_target(target: Option<&str>) -> ExitCode {
+    match cli::load_target(target.unwrap_or(presets::DEFAULT_PRESET)) {
+        Ok(preset) => explore(preset),
+        Err(e) => cli::fail(&e),
+    }
+}
+
+/// The interactive explorer over a running simulation of `preset`.
+fn explore(preset: Preset) -> ExitCode {
+    if !(io::stdin().is_terminal() && io::stdout().is_terminal()) {
+        return cli::fail(&CliError::input(format!(
+            "the explorer needs an interactive terminal; for a headless run use `poromix run {}`",
+            preset.name
+        )));
+    }
+    match poromix::explorer::run(preset) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => cli::fail(&CliError {
+            code: cli::EXIT_SOLVER,
+            message: e.to_string(),
+        }),
     }
 }
