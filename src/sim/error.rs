@@ -16,8 +16,12 @@ pub enum Cause {
     NonFinite { field: &'static str },
     /// A concentration or volume fraction became negative.
     Negative { field: &'static str, value: f64 },
-    /// The solid fills the pore space: φ_s ≥ 1, so φ_fl ≤ 0 and K(φ_fl) is meaningless.
+    /// A converged state whose solid fills the pore space: φ_s ≥ 1, so φ_fl ≤ 0 and
+    /// K(φ_fl) is meaningless.
     PoresClosed { phi_fl: f64 },
+    /// An iterate of the fixed point (not a converged state) left the admissible set:
+    /// φ_fl ≤ 0 in an element, so the iteration diverged.
+    IterateLeftPores { phi_fl: f64 },
     /// The (u, p) linear system is singular.
     Singular { detail: String },
 }
@@ -40,9 +44,24 @@ impl fmt::Display for Cause {
                 f,
                 "the pores closed: fluid fraction φ_fl = {phi_fl:.3e} ≤ 0 (solid fills the construct)"
             ),
+            Cause::IterateLeftPores { phi_fl } => write!(
+                f,
+                "the fixed point diverged: an iterate reached φ_fl = {phi_fl:.3e} ≤ 0"
+            ),
             Cause::Singular { detail } => write!(f, "{detail}"),
         }
     }
+}
+
+/// The physical state the solver stopped in: the smallest fluid fraction of the last
+/// accepted state and what it does to the permeability (MODEL.md §8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoreState {
+    /// min φ_fl over the nodes, and where (cm).
+    pub min_phi_fl: f64,
+    pub x_cm: f64,
+    /// K(min φ_fl) / K(initial φ_fl there): how far the permeability has collapsed.
+    pub permeability_ratio: f64,
 }
 
 /// The solver stopped: when (simulated time at the start of the failed step), where and why.
@@ -55,6 +74,8 @@ pub struct SolverError {
     /// Its position, cm.
     pub x_cm: f64,
     pub cause: Cause,
+    /// The pores of the last accepted state.
+    pub pores: PoreState,
 }
 
 impl fmt::Display for SolverError {
@@ -63,8 +84,49 @@ impl fmt::Display for SolverError {
             f,
             "solver stopped at t = {:.4} days, x = {:.4} cm (node {}): {}",
             self.t_days, self.x_cm, self.node, self.cause
-        )
+        )?;
+        let p = &self.pores;
+        if p.min_phi_fl < 0.2 {
+            write!(
+                f,
+                "; the pores are nearly closed: φ_fl = {:.3} at x = {:.4} cm, permeability down to {:.1e} of its initial value there (MODEL.md §8)",
+                p.min_phi_fl, p.x_cm, p.permeability_ratio
+            )?;
+        }
+        Ok(())
     }
 }
 
 impl std::error::Error for SolverError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_message_names_time_place_cause_and_the_pores() {
+        let mut e = SolverError {
+            t_days: 28.3,
+            node: 43,
+            x_cm: 0.043,
+            cause: Cause::IterateLeftPores { phi_fl: -2e-3 },
+            pores: PoreState {
+                min_phi_fl: 0.06,
+                x_cm: 0.0,
+                permeability_ratio: 3e-5,
+            },
+        };
+        let text = e.to_string();
+        for needle in [
+            "t = 28.3000 days",
+            "x = 0.0430 cm",
+            "diverged",
+            "nearly closed",
+            "3.0e-5",
+        ] {
+            assert!(text.contains(needle), "{needle}: {text}");
+        }
+        e.pores.min_phi_fl = 0.9;
+        assert!(!e.to_string().contains("nearly closed"));
+    }
+}

@@ -6,10 +6,11 @@ pub mod error;
 pub mod snapshot;
 pub mod stepper;
 
-pub use error::{Cause, SolverError};
+pub use error::{Cause, PoreState, SolverError};
 pub use snapshot::{Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
 pub use stepper::State;
 
+use crate::model::laws;
 use crate::model::params::{ParamError, Params, SECONDS_PER_DAY};
 use crate::numerics::Mesh;
 use stepper::Stepper;
@@ -152,6 +153,7 @@ impl Simulation {
                             node: fail.node,
                             x_cm: self.mesh.x(fail.node.min(self.mesh.elements)),
                             cause: fail.cause,
+                            pores: self.pore_state(),
                         });
                     }
                     report.halvings += 1;
@@ -165,6 +167,23 @@ impl Simulation {
         self.steps += 1;
         self.last_report = Some(report);
         Ok(report)
+    }
+
+    /// The smallest fluid fraction of the current state and its permeability collapse.
+    pub fn pore_state(&self) -> PoreState {
+        let st = &self.state;
+        let (i, min_phi_fl) = (0..self.mesh.nodes())
+            .map(|i| (i, st.fluid_fraction(i)))
+            .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        let x = self.mesh.x(i);
+        let initial = 1.0 - laws::solid_fraction(&laws::initial_fractions(&self.params, x));
+        let k_ref = self.params.mechanics.k_ref;
+        PoreState {
+            min_phi_fl,
+            x_cm: x,
+            permeability_ratio: laws::permeability(k_ref, min_phi_fl)
+                / laws::permeability(k_ref, initial),
+        }
     }
 
     /// Steps until `t_days` (or `time.end_days`, whichever is first), calling `on_step`

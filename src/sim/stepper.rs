@@ -484,7 +484,7 @@ impl Stepper {
             let phi_s = laws::solid_fraction(&phi);
             let phi_fl = 1.0 - phi_s;
             if phi_fl <= 0.0 {
-                return Err((e, Cause::PoresClosed { phi_fl }));
+                return Err((e, Cause::IterateLeftPores { phi_fl }));
             }
             self.phi_fl_e[e] = phi_fl;
             self.coef.stiffness[e] = self.h_a * phi_s;
