@@ -95,6 +95,27 @@ pub struct Preset {
     pub params: Params,
 }
 
+impl Preset {
+    /// The preset as a TOML file that [`parse`] reads back to the same preset.
+    pub fn to_toml(&self) -> Result<String, String> {
+        let p = self.params.clone();
+        toml::to_string(&PresetFile {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            figures: self.figures.clone(),
+            domain: p.domain,
+            time: p.time,
+            culture: p.culture,
+            initial: p.initial,
+            oxygen: p.oxygen,
+            cells: p.cells,
+            mechanics: p.mechanics,
+            solver: p.solver,
+        })
+        .map_err(|e| e.to_string())
+    }
+}
+
 /// The on-disk form: metadata plus the sections of [`Params`].
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -356,6 +377,15 @@ pub fn load(name_or_path: &str) -> Result<Preset, PresetError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn to_toml_round_trips_every_builtin() {
+        for (name, _) in BUILTIN {
+            let p = builtin(name).unwrap();
+            let text = p.to_toml().unwrap();
+            assert_eq!(parse(&text, "round-trip.toml").unwrap(), p, "{name}");
+        }
+    }
 
     #[test]
     fn every_builtin_parses_and_is_named_after_its_file() {

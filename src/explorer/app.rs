@@ -10,7 +10,6 @@ use crate::output::Recorder;
 use crate::presets::{self, Preset};
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
-use serde::Serialize;
 use std::path::PathBuf;
 
 /// Hours between the full-field rows `s` saves (as `poromix run` does by default).
@@ -121,45 +120,6 @@ pub struct App {
     dirty: bool,
     quit: bool,
     worker_gone: bool,
-}
-
-/// The TOML form of a preset written by `w` (read back by [`presets::load`]).
-#[derive(Serialize)]
-struct PresetOut<'a> {
-    name: &'a str,
-    description: &'a str,
-    figures: &'a [String],
-    domain: &'a crate::model::params::Domain,
-    time: &'a crate::model::params::Time,
-    culture: &'a crate::model::params::Culture,
-    initial: &'a crate::model::params::Initial,
-    oxygen: &'a crate::model::params::Oxygen,
-    cells: &'a crate::model::params::Cells,
-    mechanics: &'a crate::model::params::Mechanics,
-    solver: &'a crate::model::params::Solver,
-}
-
-/// The TOML text of a preset file with these metadata and parameters.
-pub fn preset_toml(
-    name: &str,
-    description: &str,
-    figures: &[String],
-    p: &Params,
-) -> Result<String, String> {
-    toml::to_string(&PresetOut {
-        name,
-        description,
-        figures,
-        domain: &p.domain,
-        time: &p.time,
-        culture: &p.culture,
-        initial: &p.initial,
-        oxygen: &p.oxygen,
-        cells: &p.cells,
-        mechanics: &p.mechanics,
-        solver: &p.solver,
-    })
-    .map_err(|e| e.to_string())
 }
 
 impl App {
@@ -493,7 +453,13 @@ impl App {
         } else {
             self.preset.description.clone()
         };
-        match preset_toml(&name, &description, &self.preset.figures, &self.params) {
+        let preset = Preset {
+            name: name.clone(),
+            description,
+            figures: self.preset.figures.clone(),
+            params: self.params.clone(),
+        };
+        match preset.to_toml() {
             Ok(text) => vec![Command::WriteFile {
                 path: self.out_dir.join(format!("{name}.toml")),
                 text,
