@@ -39,17 +39,23 @@ fn full_runs(c: &mut Criterion) {
     g.finish();
 }
 
+/// One step, averaged over the steps of the 30-day run (a finished run starts again).
 fn one_step(c: &mut Criterion) {
     let mut g = c.benchmark_group("one_step");
     for n in [100usize, 1_000, 10_000] {
-        let mut p = scenario("static-ic1-kg1-csat");
-        p.domain.elements = n;
-        p.time.end_days = 1e5;
-        let mut sim = Simulation::new(p).unwrap();
-        // Warm up past the first day so the step is a typical one.
-        sim.run_until(1.0, |_, _| {}).unwrap();
+        let fresh = || {
+            let mut p = scenario("static-ic1-kg1-csat");
+            p.domain.elements = n;
+            Simulation::new(p).unwrap()
+        };
+        let mut sim = fresh();
         g.bench_with_input(BenchmarkId::new("static-ic1-kg1-csat", n), &n, |b, _| {
-            b.iter(|| black_box(sim.step().unwrap()))
+            b.iter(|| {
+                if sim.is_finished() {
+                    sim = fresh();
+                }
+                black_box(sim.step().unwrap())
+            })
         });
     }
     g.finish();

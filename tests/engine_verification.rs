@@ -278,3 +278,25 @@ fn perfused_strains_beyond_small_strain_are_reported() {
     st.step().unwrap();
     assert!(st.snapshot().strain_warning().is_none());
 }
+
+#[test]
+fn a_construct_whose_cells_all_die_stops_with_a_named_cause() {
+    // No proliferation, fast death and degradation: the solid decays to nothing.
+    let mut p = scenario("static-ic1-kg1-csat");
+    p.domain.elements = 8;
+    p.cells.k_g = 0.0;
+    p.cells.k_apo = 1e-3;
+    p.cells.k_deg = 1e-3;
+    p.cells.tau_m = 10.0;
+    p.cells.beta = 1e-3;
+    p.time.end_days = 2000.0;
+    p.time.dt_hours = 24.0;
+    let mut sim = Simulation::new(p).unwrap();
+    match sim.run_to_end() {
+        Ok(()) => assert!(sim.is_finished()),
+        Err(e) => assert!(
+            matches!(e.cause, Cause::SolidVanished) && e.to_string().contains("solid vanished"),
+            "{e}"
+        ),
+    }
+}

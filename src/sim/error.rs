@@ -22,6 +22,9 @@ pub enum Cause {
     /// An iterate of the fixed point (not a converged state) left the admissible set:
     /// φ_fl ≤ 0 in an element, so the iteration diverged.
     IterateLeftPores { phi_fl: f64 },
+    /// No solid is left in an element (φ_s below 1e-12: every cell died and the matrix
+    /// degraded), so K(φ_fl → 1) diverges and the mechanics are undefined.
+    SolidVanished,
     /// The (u, p) linear system is singular.
     Singular { detail: String },
 }
@@ -47,6 +50,10 @@ impl fmt::Display for Cause {
             Cause::IterateLeftPores { phi_fl } => write!(
                 f,
                 "the fixed point diverged: an iterate reached φ_fl = {phi_fl:.3e} ≤ 0"
+            ),
+            Cause::SolidVanished => write!(
+                f,
+                "the solid vanished: no cells or matrix are left (φ_s < 1e-12), so the permeability diverges"
             ),
             Cause::Singular { detail } => write!(f, "{detail}"),
         }

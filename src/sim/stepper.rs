@@ -16,6 +16,11 @@ use nalgebra::Vector4;
 /// it saves there).
 pub const ANDERSON_ENGAGE_RATIO: f64 = 0.3;
 
+/// Below this element solid fraction the construct is taken to be empty: K ∝ 1/φ_s and
+/// the stiffness H_A φ_s leave the range where the (u, p) system can be solved in double
+/// precision.
+pub const SOLID_FRACTION_FLOOR: f64 = 1e-12;
+
 /// The unknowns at one time level, with the derived indicator and switches.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct State {
@@ -485,6 +490,9 @@ impl Stepper {
             let phi_fl = 1.0 - phi_s;
             if phi_fl <= 0.0 {
                 return Err((e, Cause::IterateLeftPores { phi_fl }));
+            }
+            if phi_s < SOLID_FRACTION_FLOOR {
+                return Err((e, Cause::SolidVanished));
             }
             self.phi_fl_e[e] = phi_fl;
             self.coef.stiffness[e] = self.h_a * phi_s;
