@@ -300,3 +300,17 @@ fn a_construct_whose_cells_all_die_stops_with_a_named_cause() {
         ),
     }
 }
+
+/// Every scenario of MODEL.md §5 runs to day 30 (the perfused k_g2 c_sat ones through the
+/// permeability collapse of MODEL.md §8, thanks to mixing and adaptive substeps).
+#[test]
+fn every_scenario_reaches_day_30() {
+    for name in presets::scenario_names() {
+        let mut sim = Simulation::new(scenario(name)).unwrap();
+        sim.run_to_end().unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            sim.is_finished() && (sim.time_days() - 30.0).abs() < 1e-9,
+            "{name}"
+        );
+    }
+}

@@ -35,6 +35,17 @@ impl Anderson {
         }
     }
 
+    /// Changes how many differences are kept (from the next [`Self::mix`] on).
+    pub fn set_depth(&mut self, depth: usize) {
+        self.depth = depth.max(1);
+        while self.d_f.len() > self.depth {
+            if let (Some(a), Some(b)) = (self.d_f.pop_front(), self.d_g.pop_front()) {
+                self.spare.push(a);
+                self.spare.push(b);
+            }
+        }
+    }
+
     /// Forgets the history (at the start of every time step, or after a restart).
     pub fn reset(&mut self) {
         while let Some(v) = self.d_f.pop_front() {

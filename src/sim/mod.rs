@@ -11,9 +11,10 @@ pub use snapshot::{Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
 pub use stepper::State;
 
 use crate::model::laws;
+use crate::model::params::Acceleration;
 use crate::model::params::{ParamError, Params, SECONDS_PER_DAY};
 use crate::numerics::Mesh;
-use stepper::Stepper;
+use stepper::{Mixing, Stepper};
 
 /// A running simulation of one parameter set.
 #[derive(Debug)]
@@ -122,10 +123,13 @@ impl Simulation {
             min_dt_s: dt,
             ..StepReport::default()
         };
+        let cautious = Mixing::cautious(self.params.solver.anderson_depth);
+        let mut mixing = cautious;
         while dt - done > 1e-9 * dt {
             let this = sub.min(dt - done);
-            match self.stepper.solve_step(&start, this) {
+            match self.stepper.solve_step(&start, this, mixing) {
                 Ok(conv) => {
+                    mixing = cautious;
                     report.iterations = conv.iterations;
                     report.total_iterations += conv.iterations;
                     report.increment = conv.increment;
@@ -146,6 +150,14 @@ impl Simulation {
                 Err(fail) => {
                     report.total_iterations += fail.iterations;
                     self.easy_substeps = 0;
+                    // First retry the same substep with persistent mixing, then halve it.
+                    if self.params.solver.acceleration == Acceleration::Anderson
+                        && mixing == cautious
+                    {
+                        mixing = Mixing::PERSISTENT;
+                        continue;
+                    }
+                    mixing = cautious;
                     if this <= min_dt * (1.0 + 1e-9) {
                         self.substep_s = dt;
                         return Err(SolverError {

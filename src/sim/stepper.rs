@@ -21,6 +21,34 @@ pub const ANDERSON_ENGAGE_RATIO: f64 = 0.3;
 /// precision.
 pub const SOLID_FRACTION_FLOOR: f64 = 1e-12;
 
+/// How Anderson mixing is run for one attempt at a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mixing {
+    /// Past differences kept.
+    pub depth: usize,
+    /// The history is dropped when the increment grows by more than this factor in one
+    /// iteration.
+    pub restart_growth: f64,
+}
+
+impl Mixing {
+    /// The persistent variant a failed step is retried with before Δt is halved: a deeper
+    /// history that survives moderate growth of the increment. It rescues some steps near
+    /// the collapse of the permeability (MODEL.md §8) that the cautious default gives up on.
+    pub const PERSISTENT: Mixing = Mixing {
+        depth: 12,
+        restart_growth: 10.0,
+    };
+
+    /// The default: `solver.anderson_depth`, restart as soon as the increment grows.
+    pub fn cautious(depth: usize) -> Self {
+        Mixing {
+            depth,
+            restart_growth: 1.0,
+        }
+    }
+}
+
 /// The unknowns at one time level, with the derived indicator and switches.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct State {
@@ -308,12 +336,19 @@ impl Stepper {
         &self.iterate
     }
 
-    /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`.
+    /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`, with
+    /// Anderson mixing (if enabled) run as `mixing_mode` says.
     /// On success the new state is [`Self::result`].
-    pub fn solve_step(&mut self, old: &State, dt: f64) -> Result<Converged, Failure> {
+    pub fn solve_step(
+        &mut self,
+        old: &State,
+        dt: f64,
+        mixing_mode: Mixing,
+    ) -> Result<Converged, Failure> {
         self.iterate.clone_from(old);
         if let Some(aa) = self.anderson.as_mut() {
             aa.reset();
+            aa.set_depth(mixing_mode.depth);
         }
         let mut mixing = false;
         let s = self.params.solver.clone();
@@ -335,7 +370,7 @@ impl Stepper {
                 mixing = true;
                 self.set_weights(old);
             }
-            let grew = inc > last;
+            let grew = inc > mixing_mode.restart_growth * last;
             last = inc;
             if mixing && inc >= s.tol {
                 if grew {
