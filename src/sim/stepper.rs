@@ -513,14 +513,26 @@ impl Stepper {
         let it = &self.iterate;
         let prm = &self.params;
         // (u, p) with element means of φ⁽ᵐ⁾.
+        let [p0, p1, p2, p3] = [
+            &it.phi[0][..nn],
+            &it.phi[1][..nn],
+            &it.phi[2][..nn],
+            &it.phi[3][..nn],
+        ];
+        let phi_e = &mut self.phi_e[..ne];
+        let phi_fl_e = &mut self.phi_fl_e[..ne];
+        let g_n_e = &mut self.g_n_e[..ne];
+        let stiffness = &mut self.coef.stiffness[..ne];
+        let permeability = &mut self.coef.permeability[..ne];
+        let growth_stress = &mut self.coef.growth_stress[..ne];
         for e in 0..ne {
             let phi = Vector4::new(
-                0.5 * (it.phi[0][e] + it.phi[0][e + 1]),
-                0.5 * (it.phi[1][e] + it.phi[1][e + 1]),
-                0.5 * (it.phi[2][e] + it.phi[2][e + 1]),
-                0.5 * (it.phi[3][e] + it.phi[3][e + 1]),
+                0.5 * (p0[e] + p0[e + 1]),
+                0.5 * (p1[e] + p1[e + 1]),
+                0.5 * (p2[e] + p2[e + 1]),
+                0.5 * (p3[e] + p3[e + 1]),
             );
-            self.phi_e[e] = phi;
+            phi_e[e] = phi;
             let phi_s = laws::solid_fraction(&phi);
             let phi_fl = 1.0 - phi_s;
             if phi_fl <= 0.0 {
@@ -529,12 +541,12 @@ impl Stepper {
             if phi_s < SOLID_FRACTION_FLOOR {
                 return Err((e, Cause::SolidVanished));
             }
-            self.phi_fl_e[e] = phi_fl;
-            self.coef.stiffness[e] = self.h_a * phi_s;
-            self.coef.permeability[e] = laws::permeability(prm.mechanics.k_ref, phi_fl);
+            phi_fl_e[e] = phi_fl;
+            stiffness[e] = self.h_a * phi_s;
+            permeability[e] = laws::permeability(prm.mechanics.k_ref, phi_fl);
             let g = self.growth.strains(&phi);
-            self.g_n_e[e] = g[laws::N];
-            self.coef.growth_stress[e] = laws::growth_stress(self.h_a, self.h_b, &phi, &g);
+            g_n_e[e] = g[laws::N];
+            growth_stress[e] = laws::growth_stress(self.h_a, self.h_b, &phi, &g);
         }
         let loads = PoroLoads {
             dt,
