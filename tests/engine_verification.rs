@@ -247,6 +247,8 @@ fn step_halving_rescues_steps_and_keeps_the_output_grid() {
         if r.halvings > 0 {
             assert!(r.substeps > 1);
         }
+        // Each halving follows a failed cautious and a failed persistent attempt.
+        assert!(r.failed_attempts >= 2 * r.halvings);
         assert_eq!(r.substeps > 1, r.min_dt_s < 3600.0);
         if r.halvings > 0 {
             halved += 1;

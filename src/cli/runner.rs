@@ -43,7 +43,7 @@ pub struct RunOutcome {
     pub steps: u64,
     /// Fixed-point iterations of each step, failed attempts included.
     pub iterations: Vec<usize>,
-    /// Steps that needed Δt halving.
+    /// Steps with a failed attempt that was retried (persistent mixing or Δt halving).
     pub retried: u64,
     /// Smallest substep used, s.
     pub min_dt_s: f64,
@@ -92,7 +92,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
         match sim.step() {
             Ok(report) => {
                 iterations.push(report.total_iterations);
-                if report.halvings > 0 {
+                if report.failed_attempts > 0 {
                     retried += 1;
                 }
                 min_dt_s = min_dt_s.min(report.min_dt_s);
@@ -156,7 +156,7 @@ impl RunOutcome {
         }
         if self.retried > 0 {
             w.push(format!(
-                "{} of {} steps were retried with Δt halved (smallest substep {:.4} h)",
+                "{} of {} steps were retried after a failed attempt (smallest substep {:.4} h)",
                 self.retried,
                 self.steps,
                 self.min_dt_s / 3600.0

@@ -149,6 +149,7 @@ impl Simulation {
                 }
                 Err(fail) => {
                     report.total_iterations += fail.iterations;
+                    report.failed_attempts += 1;
                     self.easy_substeps = 0;
                     // First retry the same substep with persistent mixing, then halve it.
                     if self.params.solver.acceleration == Acceleration::Anderson

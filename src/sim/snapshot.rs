@@ -15,6 +15,9 @@ pub struct StepReport {
     pub substeps: usize,
     /// Times Δt was halved within the step.
     pub halvings: u32,
+    /// Attempts at a substep that failed and were retried (with persistent mixing or a
+    /// halved substep).
+    pub failed_attempts: u32,
     /// Smallest substep used, s.
     pub min_dt_s: f64,
 }
