@@ -62,6 +62,63 @@ pub struct BlockSystem {
     pub rhs: Vec<Vector2<f64>>,
 }
 
+/// The block rows of the (u, p) system, computed one at a time from the element
+/// coefficients: the single definition behind [`BlockSystem::assemble`] and
+/// [`BlockTridiagonal::assemble_and_solve`].
+struct Rows<'a> {
+    n: usize,
+    inv_h: f64,
+    stiff: &'a [f64],
+    perm: &'a [f64],
+    growth: &'a [f64],
+    u_old: &'a [f64],
+    dt: f64,
+    traction: f64,
+    darcy_flux_at_l: f64,
+}
+
+impl<'a> Rows<'a> {
+    fn new(mesh: &Mesh, coef: &'a PoroCoefficients, loads: &PoroLoads<'a>) -> Self {
+        let n = mesh.elements;
+        Self {
+            n,
+            inv_h: 1.0 / mesh.h,
+            stiff: &coef.stiffness[..n],
+            perm: &coef.permeability[..n],
+            growth: &coef.growth_stress[..n],
+            u_old: &loads.u_old[..=n],
+            dt: loads.dt,
+            traction: loads.traction,
+            darcy_flux_at_l: loads.darcy_flux_at_l,
+        }
+    }
+
+    /// (diagonal block, upper block, right-hand side) of block row j (node j+1).
+    #[inline(always)]
+    fn row(&self, j: usize) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>) {
+        let (stiff, perm, growth, u_old, inv_h) =
+            (self.stiff, self.perm, self.growth, self.u_old, self.inv_h);
+        // Block row j is node j+1: elements j (on its left) and j+1 (on its right).
+        let (a_l, k_l) = (stiff[j] * inv_h, self.dt * perm[j] * inv_h);
+        let du_l = u_old[j + 1] - u_old[j];
+        let mut d = Matrix2::new(a_l, -0.5, -0.5, -k_l);
+        let mut b = Vector2::new(growth[j], -0.5 * du_l);
+        let upper;
+        if j + 1 < self.n {
+            let e = j + 1;
+            let (a_r, k_r) = (stiff[e] * inv_h, self.dt * perm[e] * inv_h);
+            let du_r = u_old[e + 1] - u_old[e];
+            d += Matrix2::new(a_r, 0.5, 0.5, -k_r);
+            b += Vector2::new(-growth[e], -0.5 * du_r);
+            upper = Matrix2::new(-a_r, 0.5, -0.5, k_r);
+        } else {
+            upper = Matrix2::zeros();
+            b += Vector2::new(self.traction, self.dt * self.darcy_flux_at_l);
+        }
+        (d, upper, b)
+    }
+}
+
 impl BlockSystem {
     /// Storage for a mesh of `elements` elements (N unknown nodes).
     pub fn zeros(elements: usize) -> Self {
@@ -80,37 +137,14 @@ impl BlockSystem {
     /// a = H_A φ_s,e / h, k = Δt K_e / h, and load vector (−G_e, −Δuⁿ_e/2, G_e, −Δuⁿ_e/2).
     pub fn assemble(&mut self, mesh: &Mesh, coef: &PoroCoefficients, loads: &PoroLoads<'_>) {
         let n = mesh.elements;
-        let inv_h = 1.0 / mesh.h;
-        let (stiff, perm, growth) = (
-            &coef.stiffness[..n],
-            &coef.permeability[..n],
-            &coef.growth_stress[..n],
-        );
-        let u_old = &loads.u_old[..=n];
         let (diag, upper, rhs) = (
             &mut self.diag[..n],
             &mut self.upper[..n],
             &mut self.rhs[..n],
         );
-        // Block row j is node j+1: elements j (on its left) and j+1 (on its right).
+        let rows = Rows::new(mesh, coef, loads);
         for j in 0..n {
-            let (a_l, k_l) = (stiff[j] * inv_h, loads.dt * perm[j] * inv_h);
-            let du_l = u_old[j + 1] - u_old[j];
-            let mut d = Matrix2::new(a_l, -0.5, -0.5, -k_l);
-            let mut b = Vector2::new(growth[j], -0.5 * du_l);
-            if j + 1 < n {
-                let e = j + 1;
-                let (a_r, k_r) = (stiff[e] * inv_h, loads.dt * perm[e] * inv_h);
-                let du_r = u_old[e + 1] - u_old[e];
-                d += Matrix2::new(a_r, 0.5, 0.5, -k_r);
-                b += Vector2::new(-growth[e], -0.5 * du_r);
-                upper[j] = Matrix2::new(-a_r, 0.5, -0.5, k_r);
-            } else {
-                upper[j] = Matrix2::zeros();
-                b += Vector2::new(loads.traction, loads.dt * loads.darcy_flux_at_l);
-            }
-            diag[j] = d;
-            rhs[j] = b;
+            (diag[j], upper[j], rhs[j]) = rows.row(j);
         }
     }
 
@@ -177,50 +211,89 @@ impl BlockTridiagonal {
     ) -> Result<(), SingularSystem> {
         let n = sys.diag.len();
         let (diag, upper, rhs) = (&sys.diag[..n], &sys.upper[..n], &sys.rhs[..n]);
+        self.eliminate(n, |j| (diag[j], upper[j], rhs[j]), u, p)
+    }
+
+    /// Assembles the system of [`BlockSystem::assemble`] row by row inside the forward
+    /// sweep of [`Self::solve`] (same operations, same result) without storing it, so
+    /// that the assembly overlaps the elimination's dependency chain.
+    pub fn assemble_and_solve(
+        &mut self,
+        mesh: &Mesh,
+        coef: &PoroCoefficients,
+        loads: &PoroLoads<'_>,
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
+        let rows = Rows::new(mesh, coef, loads);
+        self.eliminate(mesh.elements, |j| rows.row(j), u, p)
+    }
+
+    /// The block Thomas algorithm on the `n` block rows given by `row(j)`.
+    #[inline(always)]
+    fn eliminate(
+        &mut self,
+        n: usize,
+        row: impl Fn(usize) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>),
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
         let (factor, y) = (&mut self.factor[..n], &mut self.y[..n]);
-        let mut prev_factor = Matrix2::zeros();
-        let mut prev_y = Vector2::zeros();
-        let mut prev_upper_t = Matrix2::zeros();
+        let (u, p) = (&mut u[..=n], &mut p[..=n]);
+        // The 2×2 products written out entry by entry, in the order nalgebra's
+        // matrix products sum them (column 0 term first): the same rounding, no
+        // generic-product overhead on the elimination's dependency chain.
+        // F_{j−1} as (f00, f01, f10, f11), U_{j−1}ᵀ as (t00, t01, t10, t11), y_{j−1}.
+        let (mut f00, mut f01, mut f10, mut f11) = (0.0, 0.0, 0.0, 0.0);
+        let (mut t00, mut t01, mut t10, mut t11) = (0.0, 0.0, 0.0, 0.0);
+        let (mut y0, mut y1) = (0.0, 0.0);
         for j in 0..n {
-            let pivot = diag[j] - prev_upper_t * prev_factor;
-            let inv = inverse_2x2(&pivot).ok_or_else(|| SingularSystem {
-                node: Some(j + 1),
-                detail: format!("pivot block {pivot:?}"),
-            })?;
-            prev_y = inv * (rhs[j] - prev_upper_t * prev_y);
-            prev_factor = inv * upper[j];
-            prev_upper_t = upper[j].transpose();
-            factor[j] = prev_factor;
-            y[j] = prev_y;
+            let (d, up, b) = row(j);
+            // D'_j = D_j − U_{j−1}ᵀ F_{j−1}.
+            let p00 = d[(0, 0)] - (t00 * f00 + t01 * f10);
+            let p01 = d[(0, 1)] - (t00 * f01 + t01 * f11);
+            let p10 = d[(1, 0)] - (t10 * f00 + t11 * f10);
+            let p11 = d[(1, 1)] - (t10 * f01 + t11 * f11);
+            let det = p00 * p11 - p01 * p10;
+            if det == 0.0 || !det.is_finite() {
+                let pivot = Matrix2::new(p00, p01, p10, p11);
+                return Err(SingularSystem {
+                    node: Some(j + 1),
+                    detail: format!("pivot block {pivot:?}"),
+                });
+            }
+            let r = 1.0 / det;
+            let (i00, i01, i10, i11) = (p11 * r, -p01 * r, -p10 * r, p00 * r);
+            // y_j = D'_j⁻¹ (b_j − U_{j−1}ᵀ y_{j−1}).
+            let b0 = b[0] - (t00 * y0 + t01 * y1);
+            let b1 = b[1] - (t10 * y0 + t11 * y1);
+            (y0, y1) = (i00 * b0 + i01 * b1, i10 * b0 + i11 * b1);
+            // F_j = D'_j⁻¹ U_j.
+            let (u00, u01, u10, u11) = (up[(0, 0)], up[(0, 1)], up[(1, 0)], up[(1, 1)]);
+            f00 = i00 * u00 + i01 * u10;
+            f01 = i00 * u01 + i01 * u11;
+            f10 = i10 * u00 + i11 * u10;
+            f11 = i10 * u01 + i11 * u11;
+            (t00, t01, t10, t11) = (u00, u10, u01, u11);
+            factor[j] = Matrix2::new(f00, f01, f10, f11);
+            y[j] = Vector2::new(y0, y1);
         }
-        let mut x = y[n - 1];
-        u[n] = x[0];
-        p[n] = x[1];
+        let (mut x0, mut x1) = (y[n - 1][0], y[n - 1][1]);
+        u[n] = x0;
+        p[n] = x1;
         for j in (0..n - 1).rev() {
-            x = y[j] - factor[j] * x;
-            u[j + 1] = x[0];
-            p[j + 1] = x[1];
+            let f = &factor[j];
+            (x0, x1) = (
+                y[j][0] - (f[(0, 0)] * x0 + f[(0, 1)] * x1),
+                y[j][1] - (f[(1, 0)] * x0 + f[(1, 1)] * x1),
+            );
+            u[j + 1] = x0;
+            p[j + 1] = x1;
         }
         u[0] = 0.0;
         p[0] = 0.0;
         Ok(())
     }
-}
-
-/// The inverse of a 2×2 matrix by its adjugate; `None` when the determinant is 0 or not finite.
-#[inline]
-fn inverse_2x2(m: &Matrix2<f64>) -> Option<Matrix2<f64>> {
-    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let r = 1.0 / det;
-    Some(Matrix2::new(
-        m[(1, 1)] * r,
-        -m[(0, 1)] * r,
-        -m[(1, 0)] * r,
-        m[(0, 0)] * r,
-    ))
 }
 
 /// faer's sparse LU on the same system, with the symbolic factorisation (pattern and
@@ -356,6 +429,27 @@ impl PoroSolver {
             PoroSolver::SparseLu(s) => s.solve(sys, u, p),
         }
     }
+
+    /// Assembles into `sys` (only where the solver needs the stored system) and solves
+    /// into nodal u, p (length N + 1): the result of [`BlockSystem::assemble`] then
+    /// [`Self::solve`].
+    pub fn assemble_and_solve(
+        &mut self,
+        sys: &mut BlockSystem,
+        mesh: &Mesh,
+        coef: &PoroCoefficients,
+        loads: &PoroLoads<'_>,
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
+        match self {
+            PoroSolver::BlockTridiagonal(s) => s.assemble_and_solve(mesh, coef, loads, u, p),
+            PoroSolver::SparseLu(s) => {
+                sys.assemble(mesh, coef, loads);
+                s.solve(sys, u, p)
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -416,6 +510,36 @@ mod tests {
                 assert!((p1[i] - p2[i]).abs() <= tol * pmax, "n={n} p[{i}]");
             }
         }
+    }
+
+    #[test]
+    fn fused_assembly_matches_assemble_then_solve_exactly() {
+        let n = 50;
+        let mesh = Mesh::uniform(0.1, n);
+        let mut coef = PoroCoefficients::zeros(n);
+        for e in 0..n {
+            let x = (e as f64 + 0.5) / n as f64;
+            coef.stiffness[e] = 7e3 * 0.01 * (-5.0 * x).exp();
+            coef.permeability[e] = 1.67e-5 * (1.0 + 1e3 * x * x);
+            coef.growth_stress[e] = 1e-3 * (3.0 * x).cos();
+        }
+        let u_old: Vec<f64> = (0..=n).map(|i| 1e-4 * (i as f64).sin()).collect();
+        let loads = PoroLoads {
+            dt: 3600.0,
+            traction: 1.0,
+            darcy_flux_at_l: -5e-3,
+            u_old: &u_old,
+        };
+        let mut sys = BlockSystem::zeros(n);
+        sys.assemble(&mesh, &coef, &loads);
+        let (mut u1, mut p1) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+        let (mut u2, mut p2) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+        let mut solver = BlockTridiagonal::new(n);
+        solver.solve(&sys, &mut u1, &mut p1).unwrap();
+        solver
+            .assemble_and_solve(&mesh, &coef, &loads, &mut u2, &mut p2)
+            .unwrap();
+        assert_eq!((u1, p1), (u2, p2));
     }
 
     #[test]

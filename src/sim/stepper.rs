@@ -176,6 +176,14 @@ pub struct Stepper {
     weights: Vec<f64>,
 }
 
+/// max(m, v) as a compare-and-select, which maps onto one `maxpd`: for an accumulator m
+/// that is never NaN it equals `m.max(v)` (a NaN v is skipped by both), so the loops below
+/// vectorise with results identical to `f64::max`.
+#[inline(always)]
+fn max_acc(m: f64, v: f64) -> f64 {
+    if v > m { v } else { m }
+}
+
 /// (‖new − old‖∞, ‖new‖∞), in four independent lanes so the loop vectorises.
 fn inf_norms(new: &[f64], old: &[f64]) -> (f64, f64) {
     let mut d = [0.0f64; 4];
@@ -184,13 +192,13 @@ fn inf_norms(new: &[f64], old: &[f64]) -> (f64, f64) {
     let (b4, b_rest) = old[..new.len()].as_chunks::<4>();
     for (a, b) in a4.iter().zip(b4) {
         for l in 0..4 {
-            d[l] = d[l].max((a[l] - b[l]).abs());
-            x[l] = x[l].max(a[l].abs());
+            d[l] = max_acc(d[l], (a[l] - b[l]).abs());
+            x[l] = max_acc(x[l], a[l].abs());
         }
     }
     for (a, b) in a_rest.iter().zip(b_rest) {
-        d[0] = d[0].max((a - b).abs());
-        x[0] = x[0].max(a.abs());
+        d[0] = max_acc(d[0], (a - b).abs());
+        x[0] = max_acc(x[0], a.abs());
     }
     (
         d[0].max(d[1]).max(d[2].max(d[3])),
@@ -554,9 +562,15 @@ impl Stepper {
             darcy_flux_at_l: self.darcy_flux_at_l,
             u_old: &old.u,
         };
-        self.poro.assemble(mesh, &self.coef, &loads);
         self.poro_solver
-            .solve(&self.poro, &mut nx.u, &mut nx.p)
+            .assemble_and_solve(
+                &mut self.poro,
+                mesh,
+                &self.coef,
+                &loads,
+                &mut nx.u,
+                &mut nx.p,
+            )
             .map_err(|e| {
                 (
                     e.node.unwrap_or(0),
@@ -566,24 +580,33 @@ impl Stepper {
                 )
             })?;
         let inv_h = 1.0 / h;
+        let (u, p) = (&nx.u[..nn], &nx.p[..nn]);
+        let (perm, phi_fl_e, g_n_e, phi_e) = (
+            &self.coef.permeability[..ne],
+            &self.phi_fl_e[..ne],
+            &self.g_n_e[..ne],
+            &self.phi_e[..ne],
+        );
+        let (darcy_e, r_e) = (&mut self.darcy_e[..ne], &mut self.r_e[..ne]);
         for e in 0..ne {
-            let du_dx = (nx.u[e + 1] - nx.u[e]) * inv_h;
-            self.darcy_e[e] = -self.coef.permeability[e] * (nx.p[e + 1] - nx.p[e]) * inv_h;
-            let phi_s = 1.0 - self.phi_fl_e[e];
-            self.r_e[e] =
-                laws::isotropy_indicator(phi_s, du_dx, self.g_n_e[e], self.phi_e[e][laws::N]);
+            let du_dx = (u[e + 1] - u[e]) * inv_h;
+            darcy_e[e] = -perm[e] * (p[e + 1] - p[e]) * inv_h;
+            let phi_s = 1.0 - phi_fl_e[e];
+            r_e[e] = laws::isotropy_indicator(phi_s, du_dx, g_n_e[e], phi_e[e][laws::N]);
         }
-        nx.r[0] = self.r_e[0];
-        nx.r[ne] = self.r_e[ne - 1];
+        let r = &mut nx.r[..nn];
+        r[0] = r_e[0];
+        r[ne] = r_e[ne - 1];
         for i in 1..ne {
-            nx.r[i] = 0.5 * (self.r_e[i - 1] + self.r_e[i]);
+            r[i] = 0.5 * (r_e[i - 1] + r_e[i]);
         }
-        for i in 0..nn {
-            nx.anisotropic[i] = if frozen {
-                it.anisotropic[i]
-            } else {
-                laws::anisotropy_switch(nx.r[i], self.r_bar)
-            };
+        let aniso = &mut nx.anisotropic[..nn];
+        if frozen {
+            aniso.copy_from_slice(&it.anisotropic[..nn]);
+        } else {
+            for (a, &ri) in aniso.iter_mut().zip(&*r) {
+                *a = laws::anisotropy_switch(ri, self.r_bar);
+            }
         }
 
         Ok(())
@@ -600,16 +623,30 @@ impl Stepper {
         let prm = &self.params;
         // 2. O₂ with σ from φ⁽ᵐ⁾, c⁽ᵐ⁾.
         let inv_dt = 1.0 / dt;
+        let [q0, q1, q2, q3] = [
+            &it.phi[0][..nn],
+            &it.phi[1][..nn],
+            &it.phi[2][..nn],
+            &it.phi[3][..nn],
+        ];
+        let (u, u_old, c) = (&nx.u[..nn], &old.u[..nn], &it.c[..nn]);
+        let (v_s, sigma) = (&mut self.v_s[..nn], &mut self.sigma[..nn]);
         for i in 0..nn {
-            self.v_s[i] = (nx.u[i] - old.u[i]) * inv_dt;
-            self.sigma[i] = laws::oxygen_uptake_rate(&prm.oxygen, &it.phi_at(i), it.c[i]);
+            v_s[i] = (u[i] - u_old[i]) * inv_dt;
+            let phi = Vector4::new(q0[i], q1[i], q2[i], q3[i]);
+            sigma[i] = laws::oxygen_uptake_rate(&prm.oxygen, &phi, c[i]);
         }
+        let (darcy_e, phi_fl_e) = (&self.darcy_e[..ne], &self.phi_fl_e[..ne]);
+        let v_s = &v_s[..=ne];
+        // Local copies: the per-step constants inside the laws are then hoisted out of
+        // the loop (they cannot alias the flux arrays written in it).
+        let (oxygen, d_cells) = (prm.oxygen.clone(), prm.cells.diffusivity);
         for e in 0..ne {
-            let v_solid = 0.5 * (self.v_s[e] + self.v_s[e + 1]);
-            let v = self.darcy_e[e] / self.phi_fl_e[e] + v_solid;
-            let d = laws::oxygen_diffusivity(&prm.oxygen, self.phi_fl_e[e]);
+            let v_solid = 0.5 * (v_s[e] + v_s[e + 1]);
+            let v = darcy_e[e] / phi_fl_e[e] + v_solid;
+            let d = laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]);
             self.flux_c.set(e, v, d, inv_h);
-            self.flux_phi.set(e, v_solid, prm.cells.diffusivity, inv_h);
+            self.flux_phi.set(e, v_solid, d_cells, inv_h);
         }
         self.transport_c.set(
             &self.flux_c,
@@ -625,12 +662,13 @@ impl Stepper {
             [&mut nx.c],
             &mut self.scratch_c,
         );
-        for i in 0..nn {
-            nx.oxygenated[i] = if frozen {
-                it.oxygenated[i]
-            } else {
-                laws::oxygen_switch(nx.c[i], prm.oxygen.c_thr)
-            };
+        let oxy = &mut nx.oxygenated[..nn];
+        if frozen {
+            oxy.copy_from_slice(&it.oxygenated[..nn]);
+        } else {
+            for (o, &ci) in oxy.iter_mut().zip(&nx.c[..nn]) {
+                *o = laws::oxygen_switch(ci, prm.oxygen.c_thr);
+            }
         }
     }
 
@@ -643,16 +681,25 @@ impl Stepper {
         let prm = &self.params;
         let inv_dt = 1.0 / dt;
         // 3. φ: C at c⁽ᵐ⁺¹⁾ and the switches, source (P φ⁽ᵐ⁾) with φ_fl from φ⁽ᵐ⁾.
+        let [q0, q1, q2, q3] = [
+            &it.phi[0][..nn],
+            &it.phi[1][..nn],
+            &it.phi[2][..nn],
+            &it.phi[3][..nn],
+        ];
+        let (c, aniso, oxy) = (&nx.c[..nn], &nx.anisotropic[..nn], &nx.oxygenated[..nn]);
+        let [s0, s1, s2, s3] = self.sigma_phi.each_mut().map(|v| &mut v[..nn]);
+        let [f0, f1, f2, f3] = self.source_phi.each_mut().map(|v| &mut v[..nn]);
+        // A local copy: the per-step constants inside the laws are hoisted out of the loop.
+        let cells = prm.cells.clone();
         for i in 0..nn {
-            let phi = it.phi_at(i);
+            let phi = Vector4::new(q0[i], q1[i], q2[i], q3[i]);
             let phi_fl = 1.0 - laws::solid_fraction(&phi);
-            let p = laws::production_matrix(&prm.cells, &phi, phi_fl, nx.c[i], nx.anisotropic[i]);
+            let p = laws::production_matrix(&cells, &phi, phi_fl, c[i], aniso[i]);
             let f = p * phi;
-            let cons = laws::consumption_diagonal(&prm.cells, nx.anisotropic[i], nx.oxygenated[i]);
-            for k in 0..4 {
-                self.sigma_phi[k][i] = cons[k];
-                self.source_phi[k][i] = f[k];
-            }
+            let cons = laws::consumption_diagonal(&cells, aniso[i], oxy[i]);
+            (s0[i], s1[i], s2[i], s3[i]) = (cons[0], cons[1], cons[2], cons[3]);
+            (f0[i], f1[i], f2[i], f3[i]) = (f[0], f[1], f[2], f[3]);
         }
         self.transport_phi
             .set(&self.flux_phi, Boundary::Advective, Boundary::Advective);
