@@ -217,9 +217,11 @@ impl Transport {
         }
         // Interior rows: no branches.
         let (lower, diag, upper) = (&self.lower[..nn], &self.diag[..nn], &self.upper[..nn]);
+        // The modified upper diagonal of the previous row is carried in registers (not
+        // reloaded from `scratch`), keeping a store-to-load round trip off the chain.
+        let mut prev = scratch[0];
         for i in 1..n {
             let (l, u) = (lower[i], upper[i]);
-            let prev = scratch[i - 1];
             let mut s = [0.0; K];
             for k in 0..K {
                 let d = h * (inv_dt + sigma[k][i]) + diag[i];
@@ -229,20 +231,24 @@ impl Transport {
                 x[1][k] = (b - l * x[0][k]) * inv;
             }
             scratch[i] = s;
+            prev = s;
             for k in 0..K {
                 w[k][i] = x[1][k];
             }
             x[0] = x[1];
         }
-        // Row N, then back substitution.
+        // Row N, then back substitution (the running value again in registers).
+        let mut next = [0.0; K];
         for k in 0..K {
             let (l, d, _, b) = self.row(n, 0.5 * h, inv_dt, old[k], sigma[k], Some(source[k]));
             let inv = 1.0 / (d - l * scratch[n - 1][k]);
-            w[k][n] = (b - l * w[k][n - 1]) * inv;
+            next[k] = (b - l * w[k][n - 1]) * inv;
+            w[k][n] = next[k];
         }
         for i in (0..n).rev() {
             for k in 0..K {
-                w[k][i] -= scratch[i][k] * w[k][i + 1];
+                next[k] = w[k][i] - scratch[i][k] * next[k];
+                w[k][i] = next[k];
             }
         }
     }
