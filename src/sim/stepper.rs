@@ -470,10 +470,16 @@ impl Stepper {
             ("phi_ecm", &st.phi[3]),
         ];
         for (name, v) in fields {
+            let signed = name == "u" || name == "p";
+            // Branch-free scans (they vectorise) first; the exact search only on failure.
+            // (The sign scan runs on finite values only, where x >= 0 is !(x < 0).)
+            let finite = v.iter().fold(true, |ok, x| ok & (x.abs() < f64::INFINITY));
+            if finite && (signed || v.iter().fold(true, |ok, &x| ok & (x >= 0.0))) {
+                continue;
+            }
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
                 return Err((i, Cause::NonFinite { field: name }));
             }
-            let signed = name == "u" || name == "p";
             if let Some(i) = v.iter().position(|&x| x < 0.0).filter(|_| !signed) {
                 return Err((
                     i,
