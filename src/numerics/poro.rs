@@ -456,7 +456,8 @@ impl PoroSolver {
 mod tests {
     use super::*;
 
-    fn sample_system(n: usize) -> (Mesh, BlockSystem) {
+    /// Varying coefficients on `n` elements and a previous displacement.
+    fn sample_problem(n: usize) -> (Mesh, PoroCoefficients, Vec<f64>) {
         let mesh = Mesh::uniform(0.1, n);
         let mut coef = PoroCoefficients::zeros(n);
         for e in 0..n {
@@ -465,17 +466,23 @@ mod tests {
             coef.permeability[e] = 1.67e-5 * (1.0 + 1e3 * x * x);
             coef.growth_stress[e] = 1e-3 * (3.0 * x).cos();
         }
-        let u_old: Vec<f64> = (0..=n)
-            .map(|i| 1e-4 * (i as f64 / n as f64).powi(2))
-            .collect();
-        let loads = PoroLoads {
+        let u_old = (0..=n).map(|i| 1e-4 * (i as f64).sin()).collect();
+        (mesh, coef, u_old)
+    }
+
+    fn loads(u_old: &[f64]) -> PoroLoads<'_> {
+        PoroLoads {
             dt: 3600.0,
             traction: 1.0,
             darcy_flux_at_l: -5e-3,
-            u_old: &u_old,
-        };
+            u_old,
+        }
+    }
+
+    fn sample_system(n: usize) -> (Mesh, BlockSystem) {
+        let (mesh, coef, u_old) = sample_problem(n);
         let mut sys = BlockSystem::zeros(n);
-        sys.assemble(&mesh, &coef, &loads);
+        sys.assemble(&mesh, &coef, &loads(&u_old));
         (mesh, sys)
     }
 
@@ -515,21 +522,8 @@ mod tests {
     #[test]
     fn fused_assembly_matches_assemble_then_solve_exactly() {
         let n = 50;
-        let mesh = Mesh::uniform(0.1, n);
-        let mut coef = PoroCoefficients::zeros(n);
-        for e in 0..n {
-            let x = (e as f64 + 0.5) / n as f64;
-            coef.stiffness[e] = 7e3 * 0.01 * (-5.0 * x).exp();
-            coef.permeability[e] = 1.67e-5 * (1.0 + 1e3 * x * x);
-            coef.growth_stress[e] = 1e-3 * (3.0 * x).cos();
-        }
-        let u_old: Vec<f64> = (0..=n).map(|i| 1e-4 * (i as f64).sin()).collect();
-        let loads = PoroLoads {
-            dt: 3600.0,
-            traction: 1.0,
-            darcy_flux_at_l: -5e-3,
-            u_old: &u_old,
-        };
+        let (mesh, coef, u_old) = sample_problem(n);
+        let loads = loads(&u_old);
         let mut sys = BlockSystem::zeros(n);
         sys.assemble(&mesh, &coef, &loads);
         let (mut u1, mut p1) = (vec![0.0; n + 1], vec![0.0; n + 1]);

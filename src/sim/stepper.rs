@@ -527,12 +527,7 @@ impl Stepper {
         let it = &self.iterate;
         let prm = &self.params;
         // (u, p) with element means of φ⁽ᵐ⁾.
-        let [p0, p1, p2, p3] = [
-            &it.phi[0][..nn],
-            &it.phi[1][..nn],
-            &it.phi[2][..nn],
-            &it.phi[3][..nn],
-        ];
+        let [p0, p1, p2, p3] = it.phi.each_ref().map(|v| &v[..nn]);
         let phi_e = &mut self.phi_e[..ne];
         let phi_fl_e = &mut self.phi_fl_e[..ne];
         let g_n_e = &mut self.g_n_e[..ne];
@@ -629,12 +624,7 @@ impl Stepper {
         let prm = &self.params;
         // 2. O₂ with σ from φ⁽ᵐ⁾, c⁽ᵐ⁾.
         let inv_dt = 1.0 / dt;
-        let [q0, q1, q2, q3] = [
-            &it.phi[0][..nn],
-            &it.phi[1][..nn],
-            &it.phi[2][..nn],
-            &it.phi[3][..nn],
-        ];
+        let [q0, q1, q2, q3] = it.phi.each_ref().map(|v| &v[..nn]);
         let (u, u_old, c) = (&nx.u[..nn], &old.u[..nn], &it.c[..nn]);
         let (v_s, sigma) = (&mut self.v_s[..nn], &mut self.sigma[..nn]);
         for i in 0..nn {
@@ -687,12 +677,7 @@ impl Stepper {
         let prm = &self.params;
         let inv_dt = 1.0 / dt;
         // 3. φ: C at c⁽ᵐ⁺¹⁾ and the switches, source (P φ⁽ᵐ⁾) with φ_fl from φ⁽ᵐ⁾.
-        let [q0, q1, q2, q3] = [
-            &it.phi[0][..nn],
-            &it.phi[1][..nn],
-            &it.phi[2][..nn],
-            &it.phi[3][..nn],
-        ];
+        let [q0, q1, q2, q3] = it.phi.each_ref().map(|v| &v[..nn]);
         let (c, aniso, oxy) = (&nx.c[..nn], &nx.anisotropic[..nn], &nx.oxygenated[..nn]);
         let [s0, s1, s2, s3] = self.sigma_phi.each_mut().map(|v| &mut v[..nn]);
         let [f0, f1, f2, f3] = self.source_phi.each_mut().map(|v| &mut v[..nn]);
