@@ -74,7 +74,10 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         if lo > hi {
             continue;
         }
-        let pad = ((hi - lo) * 0.05)
+        // A 4 % margin: ratatui rounds a point to the nearest dot row, and with this margin
+        // the extremes are never exactly half-way between two rows (at 5 % they are for
+        // 12 dot rows), so rounding-level changes of the data cannot move them.
+        let pad = ((hi - lo) * 0.04)
             .max(hi.abs().max(lo.abs()) * 1e-9)
             .max(1e-300);
         let mut sets = Vec::new();
