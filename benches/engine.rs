@@ -1,13 +1,11 @@
 //! Engine speed: the full 30-day default scenario, one step at three mesh sizes, and the
-//! (u, p) linear solve by block elimination against faer's sparse LU.
+//! (u, p) linear solve, condensed against faer's sparse LU.
 //!
 //! Run with `cargo bench --bench engine`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use poromix::numerics::Mesh;
-use poromix::numerics::poro::{
-    BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads, SparseLu,
-};
+use poromix::numerics::poro::{BlockSystem, Condensed, PoroCoefficients, PoroLoads, SparseLu};
 use poromix::presets;
 use poromix::{Params, Simulation};
 use std::hint::black_box;
@@ -79,16 +77,23 @@ fn poro_solvers(c: &mut Criterion) {
             darcy_flux_at_l: -5e-3,
             u_old: &u_old,
         };
-        let mut sys = BlockSystem::zeros(n);
-        sys.assemble(&mesh, &coef, &loads);
+        // Every solver starts from the element coefficients: assembly is part of the cost.
         let (mut u, mut pr) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-        let mut block = BlockTridiagonal::new(n);
-        g.bench_with_input(BenchmarkId::new("block-tridiagonal", n), &n, |b, _| {
-            b.iter(|| block.solve(black_box(&sys), &mut u, &mut pr).unwrap())
+        let mut condensed = Condensed::new(n);
+        g.bench_with_input(BenchmarkId::new("condensed", n), &n, |b, _| {
+            b.iter(|| {
+                condensed
+                    .solve(&mesh, black_box(&coef), &loads, &mut u, &mut pr)
+                    .unwrap()
+            })
         });
+        let mut sys = BlockSystem::zeros(n);
         let mut lu = SparseLu::new(n).unwrap();
         g.bench_with_input(BenchmarkId::new("faer-sparse-lu", n), &n, |b, _| {
-            b.iter(|| lu.solve(black_box(&sys), &mut u, &mut pr).unwrap())
+            b.iter(|| {
+                sys.assemble(&mesh, black_box(&coef), &loads);
+                lu.solve(&sys, &mut u, &mut pr).unwrap()
+            })
         });
     }
     g.finish();

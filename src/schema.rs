@@ -293,7 +293,7 @@ pub const KEYS: &[KeyDoc] = &[
         "solver.linear",
         "choice",
         "linear solver of the (u, p) system",
-        "\"block-tridiagonal\" | \"sparse-lu\"",
+        "\"condensed\" | \"sparse-lu\"",
     ),
     k(
         "solver.acceleration",

@@ -6,7 +6,9 @@
 use poromix::model::laws;
 use poromix::model::params::{Acceleration, GrowthLawKind};
 use poromix::numerics::Mesh;
-use poromix::numerics::poro::{BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads};
+use poromix::numerics::poro::{
+    BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
+};
 use poromix::presets;
 use poromix::sim::Cause;
 use poromix::{Params, Simulation};
@@ -27,46 +29,55 @@ fn poroelastic_steady_state_converges_at_second_order_in_h() {
         let e = (-x / ell).exp();
         (tb * ell * (1.0 - e) + vb / k * (ell * ell - ell * (x + ell) * e)) / a0
     };
-    let mut errors = Vec::new();
-    for n in [10usize, 20, 40, 80] {
-        let mesh = Mesh::uniform(len, n);
-        let mut coef = PoroCoefficients::zeros(n);
-        for e in 0..n {
-            let xm = (e as f64 + 0.5) * mesh.h;
-            coef.stiffness[e] = a0 * (xm / ell).exp();
-            coef.permeability[e] = k;
-        }
-        let mut u = vec![0.0; n + 1];
-        let mut p = vec![0.0; n + 1];
-        let mut sys = BlockSystem::zeros(n);
-        let mut solver = BlockTridiagonal::new(n);
-        for _ in 0..200 {
-            let u_old = u.clone();
-            let loads = PoroLoads {
-                dt: 1e4,
-                traction: tb,
-                darcy_flux_at_l: -vb,
-                u_old: &u_old,
+    for name in ["condensed", "sparse-lu"] {
+        let mut errors = Vec::new();
+        for n in [10usize, 20, 40, 80] {
+            let mesh = Mesh::uniform(len, n);
+            let mut coef = PoroCoefficients::zeros(n);
+            for e in 0..n {
+                let xm = (e as f64 + 0.5) * mesh.h;
+                coef.stiffness[e] = a0 * (xm / ell).exp();
+                coef.permeability[e] = k;
+            }
+            let mut u = vec![0.0; n + 1];
+            let mut p = vec![0.0; n + 1];
+            let mut sys = BlockSystem::zeros(n);
+            let mut solver = match name {
+                "condensed" => PoroSolver::Condensed(Condensed::new(n)),
+                _ => PoroSolver::SparseLu(Box::new(SparseLu::new(n).unwrap())),
             };
-            sys.assemble(&mesh, &coef, &loads);
-            solver.solve(&sys, &mut u, &mut p).unwrap();
+            for _ in 0..200 {
+                let u_old = u.clone();
+                let loads = PoroLoads {
+                    dt: 1e4,
+                    traction: tb,
+                    darcy_flux_at_l: -vb,
+                    u_old: &u_old,
+                };
+                solver
+                    .solve(&mut sys, &mesh, &coef, &loads, &mut u, &mut p)
+                    .unwrap();
+            }
+            // Pressure is linear: exact at the nodes.
+            for i in 0..=n {
+                let x = mesh.x(i);
+                assert!(
+                    (p[i] - vb * x / k).abs() < 1e-9 * (vb * len / k),
+                    "{name}: n={n} p[{i}]"
+                );
+            }
+            let err = (0..=n)
+                .map(|i| (u[i] - exact_u(mesh.x(i))).abs())
+                .fold(0.0, f64::max);
+            errors.push(err);
         }
-        // Pressure is linear: exact at the nodes.
-        for i in 0..=n {
-            let x = mesh.x(i);
+        for w in errors.windows(2) {
+            let order = (w[0] / w[1]).log2();
             assert!(
-                (p[i] - vb * x / k).abs() < 1e-9 * (vb * len / k),
-                "n={n} p[{i}]"
+                (order - 2.0).abs() < 0.1,
+                "{name}: orders from errors {errors:?}"
             );
         }
-        let err = (0..=n)
-            .map(|i| (u[i] - exact_u(mesh.x(i))).abs())
-            .fold(0.0, f64::max);
-        errors.push(err);
-    }
-    for w in errors.windows(2) {
-        let order = (w[0] / w[1]).log2();
-        assert!((order - 2.0).abs() < 0.1, "orders from errors {errors:?}");
     }
 }
 
@@ -197,6 +208,39 @@ fn anderson_mixing_reaches_the_plain_fixed_point() {
         assert_eq!(plain.xi, mixed.xi, "{name}");
         assert!(it_mixed <= it_plain, "{name}: {it_mixed} vs {it_plain}");
         eprintln!("{name}: plain {it_plain} iterations, Anderson {it_mixed}");
+    }
+}
+
+/// The condensed (u, p) solver and faer's sparse LU of the full block system drive the
+/// whole simulation to the same states: their differences stay at rounding level over
+/// days of coupled fixed points, switches included.
+#[test]
+fn both_linear_solvers_give_the_same_run() {
+    use poromix::model::params::LinearSolver;
+    for name in ["static-ic1-kg2-csat", "perfused-ic2-kg2-csat"] {
+        let run = |linear: LinearSolver| {
+            let mut p = scenario(name);
+            p.solver.linear = linear;
+            let mut sim = Simulation::new(p).unwrap();
+            sim.run_until(5.0, |_, _| {})
+                .unwrap_or_else(|e| panic!("{name} {linear:?}: {e}"));
+            sim.snapshot()
+        };
+        let (a, b) = (run(LinearSolver::Condensed), run(LinearSolver::SparseLu));
+        let worst = |x: &[f64], y: &[f64]| {
+            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            x.iter()
+                .zip(y)
+                .map(|(v, w)| (v - w).abs() / scale)
+                .fold(0.0, f64::max)
+        };
+        for (field, x, y) in [("u", &a.u, &b.u), ("p", &a.p, &b.p), ("c", &a.c, &b.c)] {
+            assert!(worst(x, y) <= 1e-9, "{name} {field}: {}", worst(x, y));
+        }
+        for k in 0..4 {
+            assert!(worst(&a.phi[k], &b.phi[k]) <= 1e-9, "{name} phi {k}");
+        }
+        assert_eq!(a.xi, b.xi, "{name}");
     }
 }
 

@@ -288,8 +288,9 @@ impl Default for Mechanics {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LinearSolver {
-    /// Block-tridiagonal (2×2 blocks) elimination; O(N), no allocation (default).
-    BlockTridiagonal,
+    /// u eliminated exactly element by element, then a twisted elimination of the
+    /// positive definite tridiagonal system left for p; O(N), no allocation (default).
+    Condensed,
     /// faer's general sparse LU, symbolic factorisation reused across steps.
     SparseLu,
 }
@@ -333,7 +334,7 @@ impl Default for Solver {
             max_iter: 100,
             freeze_after: 10,
             max_halvings: 6,
-            linear: LinearSolver::BlockTridiagonal,
+            linear: LinearSolver::Condensed,
             acceleration: Acceleration::Anderson,
             anderson_depth: 5,
         }

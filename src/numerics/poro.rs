@@ -4,10 +4,11 @@
 //! −∫ u' q − Δt ∫ K p' q' = −∫ (uⁿ)' q + Δt V(L) q(L)      (V(L) = −V_b by default)
 //!
 //! for all P1 w, q vanishing at x = 0 (u(0) = 0, p(0) = 0). Interleaving (u_i, p_i),
-//! i = 1..=N, gives a symmetric block-tridiagonal matrix with 2×2 blocks. Its blocks are
-//! quasi-definite ([[a, b], [b, −c]] with a, c > 0), so block elimination in this order
-//! needs no pivoting. [`SparseLu`] solves the same system with faer's general sparse LU
-//! and is the oracle of [`BlockTridiagonal`].
+//! i = 1..=N, gives a symmetric block-tridiagonal matrix with 2×2 quasi-definite blocks
+//! ([[a, b], [b, −c]] with a, c > 0), [`BlockSystem`]. [`SparseLu`] solves it with faer's
+//! general sparse LU. [`Condensed`] (the default) eliminates u exactly, element by
+//! element, and solves the remaining positive definite tridiagonal system for p; the
+//! sparse LU is its oracle.
 
 use super::mesh::Mesh;
 use faer::linalg::solvers::Solve;
@@ -64,7 +65,7 @@ pub struct BlockSystem {
 
 /// The block rows of the (u, p) system, computed one at a time from the element
 /// coefficients: the single definition behind [`BlockSystem::assemble`] and
-/// [`BlockTridiagonal::assemble_and_solve`].
+/// the element terms of [`Condensed`].
 struct Rows<'a> {
     n: usize,
     inv_h: f64,
@@ -183,41 +184,97 @@ impl fmt::Display for SingularSystem {
     }
 }
 
-/// Block-tridiagonal elimination (block Thomas algorithm), O(N) with no allocation after setup.
+/// The (u, p) system condensed onto p alone and solved by a twisted elimination.
+///
+/// The u rows of the Galerkin system say that the element stress is the same in every
+/// element, H_A φ_s,e u'_e − p̄_e − G_e = T_b (p̄_e the element mean of p), so
+/// δu_e = u_{e+1} − u_e = m_e (β_e + p̄_e) with m_e = h / (H_A φ_s,e), β_e = T_b + G_e.
+/// Putting this into the p rows leaves a symmetric positive definite tridiagonal system
+/// for p_1..p_N, the sum of the element matrices `[α_e, γ_e; γ_e, α_e]`,
+/// α_e = k_e + m_e/4, γ_e = m_e/4 − k_e, k_e = Δt K_e / h (eigenvalues 2 k_e and m_e/2),
+/// with the element load c_e = (δuⁿ_e − m_e β_e)/2 on both nodes and −Δt V(L) on node N.
+/// It is the block system of [`BlockSystem::assemble`] with u eliminated exactly, so
+/// [`SparseLu`] on that system is its oracle.
+///
+/// The elimination runs from both ends at once and meets in the middle (a twisted
+/// factorisation): two independent dependency chains of N/2 rows instead of one of N.
+/// The carried pivots use α_e² − γ_e² = k_e m_e, so that no pivot is formed as a
+/// difference of nearly equal numbers. Then u follows from the strains by a running sum
+/// from u_0 = 0.
 #[derive(Debug, Clone, Default)]
-pub struct BlockTridiagonal {
-    factor: Vec<Matrix2<f64>>,
-    y: Vec<Vector2<f64>>,
+pub struct Condensed {
+    /// Back substitution p_i = `offset[i]` − `coupling[i]` p_j, with j = i + 1 above the
+    /// meeting node and j = i − 1 below it.
+    offset: Vec<f64>,
+    coupling: Vec<f64>,
+    /// m_e = h / (H_A φ_s,e) per element, cm³/dyne.
+    compliance: Vec<f64>,
 }
 
-impl BlockTridiagonal {
-    /// Workspace for `elements` unknown nodes.
+/// Element e of the condensed system.
+#[derive(Debug, Clone, Copy)]
+struct CondensedElement {
+    /// α_e = k_e + m_e/4.
+    alpha: f64,
+    /// γ_e = m_e/4 − k_e.
+    gamma: f64,
+    /// k_e m_e = α_e² − γ_e².
+    km: f64,
+    /// c_e = (δuⁿ_e − m_e β_e)/2.
+    load: f64,
+    /// m_e.
+    compliance: f64,
+}
+
+impl CondensedElement {
+    /// Eliminates a node whose other elements are condensed into `carry` = (pivot part,
+    /// right-hand side part), with this element joining it to the next node: returns its
+    /// back-substitution row (offset, coupling) and updates `carry` for the next node.
+    /// `pivots` turns false on a pivot that is not positive and finite.
+    #[inline(always)]
+    fn eliminate(&self, carry: &mut (f64, f64), pivots: &mut bool) -> (f64, f64) {
+        let d = carry.0 + self.alpha;
+        *pivots &= d > 0.0 && d < f64::INFINITY;
+        let inv = 1.0 / d;
+        let offset = (carry.1 + self.load) * inv;
+        *carry = (
+            (self.alpha * carry.0 + self.km) * inv,
+            self.load - self.gamma * offset,
+        );
+        (offset, self.gamma * inv)
+    }
+}
+
+impl Rows<'_> {
+    /// Element e of [`Condensed`], from the same coefficients as the block rows.
+    #[inline(always)]
+    fn condensed(&self, h: f64, e: usize) -> CondensedElement {
+        let m = h / self.stiff[e];
+        let k = self.dt * self.perm[e] * self.inv_h;
+        let beta = self.traction + self.growth[e];
+        CondensedElement {
+            alpha: k + 0.25 * m,
+            gamma: 0.25 * m - k,
+            km: k * m,
+            load: 0.5 * ((self.u_old[e + 1] - self.u_old[e]) - m * beta),
+            compliance: m,
+        }
+    }
+}
+
+impl Condensed {
+    /// Workspace for `elements` elements.
     pub fn new(elements: usize) -> Self {
         Self {
-            factor: vec![Matrix2::zeros(); elements],
-            y: vec![Vector2::zeros(); elements],
+            offset: vec![0.0; elements + 1],
+            coupling: vec![0.0; elements + 1],
+            compliance: vec![0.0; elements],
         }
     }
 
-    /// Solves `sys`, writing nodal u and p (length N + 1, with u_0 = p_0 = 0).
-    ///
-    /// Forward: D'_j = D_j − U_{j−1}ᵀ F_{j−1}, F_j = D'_j⁻¹ U_j, y_j = D'_j⁻¹ (b_j − U_{j−1}ᵀ y_{j−1});
-    /// back: x_j = y_j − F_j x_{j+1}.
+    /// Solves the system of MODEL.md §6 step 1 (see [`Condensed`]) for nodal u and p
+    /// (length N + 1, with u_0 = p_0 = 0).
     pub fn solve(
-        &mut self,
-        sys: &BlockSystem,
-        u: &mut [f64],
-        p: &mut [f64],
-    ) -> Result<(), SingularSystem> {
-        let n = sys.diag.len();
-        let (diag, upper, rhs) = (&sys.diag[..n], &sys.upper[..n], &sys.rhs[..n]);
-        self.eliminate(n, |j| (diag[j], upper[j], rhs[j]), u, p)
-    }
-
-    /// Assembles the system of [`BlockSystem::assemble`] row by row inside the forward
-    /// sweep of [`Self::solve`] (same operations, same result) without storing it, so
-    /// that the assembly overlaps the elimination's dependency chain.
-    pub fn assemble_and_solve(
         &mut self,
         mesh: &Mesh,
         coef: &PoroCoefficients,
@@ -226,72 +283,72 @@ impl BlockTridiagonal {
         p: &mut [f64],
     ) -> Result<(), SingularSystem> {
         let rows = Rows::new(mesh, coef, loads);
-        self.eliminate(mesh.elements, |j| rows.row(j), u, p)
-    }
-
-    /// The block Thomas algorithm on the `n` block rows given by `row(j)`.
-    #[inline(always)]
-    fn eliminate(
-        &mut self,
-        n: usize,
-        row: impl Fn(usize) -> (Matrix2<f64>, Matrix2<f64>, Vector2<f64>),
-        u: &mut [f64],
-        p: &mut [f64],
-    ) -> Result<(), SingularSystem> {
-        let (factor, y) = (&mut self.factor[..n], &mut self.y[..n]);
+        let n = rows.n;
+        let h = mesh.h;
+        let (offset, coupling) = (&mut self.offset[..=n], &mut self.coupling[..=n]);
+        let compliance = &mut self.compliance[..n];
         let (u, p) = (&mut u[..=n], &mut p[..=n]);
-        // The 2×2 products written out entry by entry, in the order nalgebra's
-        // matrix products sum them (column 0 term first): the same rounding, no
-        // generic-product overhead on the elimination's dependency chain.
-        // F_{j−1} as (f00, f01, f10, f11), U_{j−1}ᵀ as (t00, t01, t10, t11), y_{j−1}.
-        let (mut f00, mut f01, mut f10, mut f11) = (0.0, 0.0, 0.0, 0.0);
-        let (mut t00, mut t01, mut t10, mut t11) = (0.0, 0.0, 0.0, 0.0);
-        let (mut y0, mut y1) = (0.0, 0.0);
-        for j in 0..n {
-            let (d, up, b) = row(j);
-            // D'_j = D_j − U_{j−1}ᵀ F_{j−1}.
-            let p00 = d[(0, 0)] - (t00 * f00 + t01 * f10);
-            let p01 = d[(0, 1)] - (t00 * f01 + t01 * f11);
-            let p10 = d[(1, 0)] - (t10 * f00 + t11 * f10);
-            let p11 = d[(1, 1)] - (t10 * f01 + t11 * f11);
-            let det = p00 * p11 - p01 * p10;
-            if det == 0.0 || !det.is_finite() {
-                let pivot = Matrix2::new(p00, p01, p10, p11);
-                return Err(SingularSystem {
-                    node: Some(j + 1),
-                    detail: format!("pivot block {pivot:?}"),
-                });
-            }
-            let r = 1.0 / det;
-            let (i00, i01, i10, i11) = (p11 * r, -p01 * r, -p10 * r, p00 * r);
-            // y_j = D'_j⁻¹ (b_j − U_{j−1}ᵀ y_{j−1}).
-            let b0 = b[0] - (t00 * y0 + t01 * y1);
-            let b1 = b[1] - (t10 * y0 + t11 * y1);
-            (y0, y1) = (i00 * b0 + i01 * b1, i10 * b0 + i11 * b1);
-            // F_j = D'_j⁻¹ U_j.
-            let (u00, u01, u10, u11) = (up[(0, 0)], up[(0, 1)], up[(1, 0)], up[(1, 1)]);
-            f00 = i00 * u00 + i01 * u10;
-            f01 = i00 * u01 + i01 * u11;
-            f10 = i10 * u00 + i11 * u10;
-            f11 = i10 * u01 + i11 * u11;
-            (t00, t01, t10, t11) = (u00, u10, u01, u11);
-            factor[j] = Matrix2::new(f00, f01, f10, f11);
-            y[j] = Vector2::new(y0, y1);
+        // Nodes 1, 2, …, meet − 1 are eliminated from the top and N, N − 1, …, meet + 1
+        // from the bottom, side by side; node `meet` is solved last.
+        let top_steps = (n - 1) / 2;
+        let meet = top_steps + 1;
+        // (s, y): elements 0..i−1 with nodes 1..i−1 eliminated, as seen by node i (p_0 = 0).
+        let first = rows.condensed(h, 0);
+        compliance[0] = first.compliance;
+        let mut top = (first.alpha, first.load);
+        // (t, z): elements i..N−1 with nodes i+1..N eliminated, as seen by node i.
+        let mut bottom = (0.0, -rows.dt * rows.darcy_flux_at_l);
+        let bottom_steps = n - 1 - top_steps;
+        let mut pivots = true;
+        // Node i, whose other elements are condensed into `carry`, with element `e`: its
+        // back-substitution row, then the carry for the next node.
+        for j in 0..top_steps {
+            let (i, e) = (j + 1, j + 1);
+            let el = rows.condensed(h, e);
+            compliance[e] = el.compliance;
+            (offset[i], coupling[i]) = el.eliminate(&mut top, &mut pivots);
+            let (i, e) = (n - j, n - j - 1);
+            let el = rows.condensed(h, e);
+            compliance[e] = el.compliance;
+            (offset[i], coupling[i]) = el.eliminate(&mut bottom, &mut pivots);
         }
-        let (mut x0, mut x1) = (y[n - 1][0], y[n - 1][1]);
-        u[n] = x0;
-        p[n] = x1;
-        for j in (0..n - 1).rev() {
-            let f = &factor[j];
-            (x0, x1) = (
-                y[j][0] - (f[(0, 0)] * x0 + f[(0, 1)] * x1),
-                y[j][1] - (f[(1, 0)] * x0 + f[(1, 1)] * x1),
-            );
-            u[j + 1] = x0;
-            p[j + 1] = x1;
+        if bottom_steps > top_steps {
+            let el = rows.condensed(h, meet);
+            compliance[meet] = el.compliance;
+            (offset[meet + 1], coupling[meet + 1]) = el.eliminate(&mut bottom, &mut pivots);
         }
-        u[0] = 0.0;
+        let ((s, y), (t, z)) = (top, bottom);
+        let d = s + t;
+        pivots &= d > 0.0 && d < f64::INFINITY;
+        if !pivots {
+            return Err(SingularSystem {
+                node: None,
+                detail: "a condensed pivot is not positive and finite".into(),
+            });
+        }
         p[0] = 0.0;
+        p[meet] = (y + z) / d;
+        // Back substitution, both halves side by side.
+        let (mut above, mut below) = (p[meet], p[meet]);
+        for j in 1..=(n - meet).max(meet - 1) {
+            if j < meet {
+                let i = meet - j;
+                above = offset[i] - coupling[i] * above;
+                p[i] = above;
+            }
+            if meet + j <= n {
+                let i = meet + j;
+                below = offset[i] - coupling[i] * below;
+                p[i] = below;
+            }
+        }
+        // u from the strains: δu_e = m_e (T_b + G_e + p̄_e).
+        u[0] = 0.0;
+        let mut ue = 0.0;
+        for e in 0..n {
+            ue += compliance[e] * (rows.traction + rows.growth[e] + 0.5 * (p[e] + p[e + 1]));
+            u[e + 1] = ue;
+        }
         Ok(())
     }
 }
@@ -372,7 +429,7 @@ impl SparseLu {
         }
     }
 
-    /// Numeric factorisation and solve; same output convention as [`BlockTridiagonal::solve`].
+    /// Numeric factorisation and solve into nodal u, p (length N + 1, u_0 = p_0 = 0).
     pub fn solve(
         &mut self,
         sys: &BlockSystem,
@@ -412,28 +469,14 @@ impl SparseLu {
 /// The linear solver of the (u, p) system chosen by `solver.linear`.
 #[derive(Debug)]
 pub enum PoroSolver {
-    BlockTridiagonal(BlockTridiagonal),
+    Condensed(Condensed),
     SparseLu(Box<SparseLu>),
 }
 
 impl PoroSolver {
-    /// Solves `sys` into nodal u, p (length N + 1).
+    /// Solves the system of MODEL.md §6 step 1 for nodal u, p (length N + 1). `sys` is
+    /// the storage of the assembled block system, used only by the sparse LU.
     pub fn solve(
-        &mut self,
-        sys: &BlockSystem,
-        u: &mut [f64],
-        p: &mut [f64],
-    ) -> Result<(), SingularSystem> {
-        match self {
-            PoroSolver::BlockTridiagonal(s) => s.solve(sys, u, p),
-            PoroSolver::SparseLu(s) => s.solve(sys, u, p),
-        }
-    }
-
-    /// Assembles into `sys` (only where the solver needs the stored system) and solves
-    /// into nodal u, p (length N + 1): the result of [`BlockSystem::assemble`] then
-    /// [`Self::solve`].
-    pub fn assemble_and_solve(
         &mut self,
         sys: &mut BlockSystem,
         mesh: &Mesh,
@@ -443,7 +486,7 @@ impl PoroSolver {
         p: &mut [f64],
     ) -> Result<(), SingularSystem> {
         match self {
-            PoroSolver::BlockTridiagonal(s) => s.assemble_and_solve(mesh, coef, loads, u, p),
+            PoroSolver::Condensed(s) => s.solve(mesh, coef, loads, u, p),
             PoroSolver::SparseLu(s) => {
                 sys.assemble(mesh, coef, loads);
                 s.solve(sys, u, p)
@@ -487,53 +530,56 @@ mod tests {
     }
 
     #[test]
-    fn block_thomas_agrees_with_faer_sparse_lu() {
-        for n in [2, 3, 10, 100, 1000] {
-            let (_, sys) = sample_system(n);
+    fn condensed_agrees_with_faer_sparse_lu() {
+        for n in [1, 2, 3, 4, 10, 101, 1000] {
+            let (mesh, coef, u_old) = sample_problem(n);
+            let loads = loads(&u_old);
+            let mut sys = BlockSystem::zeros(n);
+            sys.assemble(&mesh, &coef, &loads);
             let (mut u1, mut p1) = (vec![0.0; n + 1], vec![0.0; n + 1]);
             let (mut u2, mut p2) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-            BlockTridiagonal::new(n)
-                .solve(&sys, &mut u1, &mut p1)
+            Condensed::new(n)
+                .solve(&mesh, &coef, &loads, &mut u1, &mut p1)
                 .unwrap();
             SparseLu::new(n)
                 .unwrap()
                 .solve(&sys, &mut u2, &mut p2)
                 .unwrap();
-            // Both satisfy the system to rounding, relative to the size of its terms.
+            // The condensed solution satisfies the full block system to rounding.
             let scale = sys.rhs.iter().map(|b| b.amax()).fold(0.0, f64::max);
-            for (u, p) in [(&u1, &p1), (&u2, &p2)] {
-                let x: Vec<Vector2<f64>> = (1..=n).map(|i| Vector2::new(u[i], p[i])).collect();
-                let r = sys.apply(&x);
-                for (j, (rj, bj)) in r.iter().zip(&sys.rhs).enumerate() {
-                    assert!((rj - bj).amax() <= 1e-10 * scale, "n={n} row {j}");
-                }
+            let x: Vec<Vector2<f64>> = (1..=n).map(|i| Vector2::new(u1[i], p1[i])).collect();
+            for (j, (rj, bj)) in sys.apply(&x).iter().zip(&sys.rhs).enumerate() {
+                assert!((rj - bj).amax() <= 1e-10 * scale, "n={n} row {j}");
             }
-            // And they agree with each other (the matrix's condition number grows like N²).
             let umax = u2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let pmax = p2.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let tol = 1e-13 * (n * n) as f64;
+            let tol = 1e-13 * (n * n).max(10) as f64;
             for i in 0..=n {
-                assert!((u1[i] - u2[i]).abs() <= tol * umax, "n={n} u[{i}]");
-                assert!((p1[i] - p2[i]).abs() <= tol * pmax, "n={n} p[{i}]");
+                assert!(
+                    (u1[i] - u2[i]).abs() <= tol * umax,
+                    "n={n} u[{i}]: {} vs {}",
+                    u1[i],
+                    u2[i]
+                );
+                assert!(
+                    (p1[i] - p2[i]).abs() <= tol * pmax,
+                    "n={n} p[{i}]: {} vs {}",
+                    p1[i],
+                    p2[i]
+                );
             }
         }
     }
 
     #[test]
-    fn fused_assembly_matches_assemble_then_solve_exactly() {
-        let n = 50;
-        let (mesh, coef, u_old) = sample_problem(n);
-        let loads = loads(&u_old);
-        let mut sys = BlockSystem::zeros(n);
-        sys.assemble(&mesh, &coef, &loads);
-        let (mut u1, mut p1) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-        let (mut u2, mut p2) = (vec![0.0; n + 1], vec![0.0; n + 1]);
-        let mut solver = BlockTridiagonal::new(n);
-        solver.solve(&sys, &mut u1, &mut p1).unwrap();
-        solver
-            .assemble_and_solve(&mesh, &coef, &loads, &mut u2, &mut p2)
-            .unwrap();
-        assert_eq!((u1, p1), (u2, p2));
+    fn condensed_reports_a_singular_system() {
+        let (mesh, mut coef, u_old) = sample_problem(10);
+        coef.stiffness[4] = 0.0;
+        let (mut u, mut p) = (vec![0.0; 11], vec![0.0; 11]);
+        let err = Condensed::new(10)
+            .solve(&mesh, &coef, &loads(&u_old), &mut u, &mut p)
+            .unwrap_err();
+        assert!(err.to_string().contains("pivot"), "{err}");
     }
 
     #[test]

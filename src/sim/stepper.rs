@@ -6,7 +6,7 @@ use crate::model::params::{Acceleration, LinearSolver, OxygenWallFlux, Params};
 use crate::numerics::Mesh;
 use crate::numerics::anderson::Anderson;
 use crate::numerics::poro::{
-    BlockSystem, BlockTridiagonal, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
+    BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
 use crate::numerics::sg::{Boundary, ElementFluxes, Transport};
 use nalgebra::Vector4;
@@ -226,9 +226,7 @@ impl Stepper {
         let nn = mesh.nodes();
         let m = &params.mechanics;
         let poro_solver = match params.solver.linear {
-            LinearSolver::BlockTridiagonal => {
-                PoroSolver::BlockTridiagonal(BlockTridiagonal::new(ne))
-            }
+            LinearSolver::Condensed => PoroSolver::Condensed(Condensed::new(ne)),
             LinearSolver::SparseLu => {
                 PoroSolver::SparseLu(Box::new(SparseLu::new(ne).map_err(|e| {
                     Cause::Singular {
@@ -564,7 +562,7 @@ impl Stepper {
             u_old: &old.u,
         };
         self.poro_solver
-            .assemble_and_solve(
+            .solve(
                 &mut self.poro,
                 mesh,
                 &self.coef,
