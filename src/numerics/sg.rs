@@ -158,6 +158,48 @@ impl Transport {
         )
     }
 
+    /// Diagonal and right-hand side of interior row i for each species (no branches).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn interior_row<const K: usize>(
+        h: f64,
+        inv_dt: f64,
+        transport_diag: f64,
+        i: usize,
+        old: [&[f64]; K],
+        sigma: [&[f64]; K],
+        source: [&[f64]; K],
+    ) -> ([f64; K], [f64; K]) {
+        let mut d = [0.0; K];
+        let mut b = [0.0; K];
+        for k in 0..K {
+            d[k] = h * (inv_dt + sigma[k][i]) + transport_diag;
+            b[k] = h * (inv_dt * old[k][i] + source[k][i]);
+        }
+        (d, b)
+    }
+
+    /// End row i (0 or N) for each species: (diagonals, right-hand sides, lower, upper).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn end_row<const K: usize>(
+        &self,
+        h: f64,
+        inv_dt: f64,
+        i: usize,
+        old: [&[f64]; K],
+        sigma: [&[f64]; K],
+        source: [&[f64]; K],
+    ) -> ([f64; K], [f64; K], f64, f64) {
+        let mut d = [0.0; K];
+        let mut b = [0.0; K];
+        let (mut l, mut u) = (0.0, 0.0);
+        for k in 0..K {
+            (l, d[k], u, b[k]) = self.row(i, 0.5 * h, inv_dt, old[k], sigma[k], Some(source[k]));
+        }
+        (d, b, l, u)
+    }
+
     /// The assembled system, for inspection and tests ([`Self::solve`] never forms it).
     pub fn system(
         &self,
@@ -179,12 +221,16 @@ impl Transport {
         t
     }
 
-    /// Assembles and solves in one sweep (the Thomas algorithm on the fly) for `K` species
-    /// that share this operator but have their own old values, reaction σ and source f
-    /// (a Dirichlet value applies to all of them). The species are eliminated side by side
-    /// so that their divisions overlap instead of forming one long dependency chain.
-    /// `scratch` has one entry per node. Non-negative `old`, `source` and boundary values
-    /// give a non-negative `w`: the matrix is an M-matrix for every Péclet number.
+    /// Assembles and solves in one pass for `K` species that share this operator but
+    /// have their own old values, reaction σ and source f (a Dirichlet value applies to
+    /// all of them). The elimination is twisted: rows 0, 1, … are eliminated downwards and
+    /// rows N, N − 1, … upwards, side by side, until they meet at row N/2, which is solved
+    /// first; the two back substitutions then run outwards side by side. The species are
+    /// eliminated side by side too, so 2K dependency chains of N/2 rows overlap instead of
+    /// forming one chain of N rows per species. `scratch` has one entry per node (the
+    /// eliminated off-diagonal). Non-negative `old`, `source` and boundary values give a
+    /// non-negative `w`: the matrix is an M-matrix for every Péclet number, so every
+    /// pivot is positive and every term of the elimination has one sign.
     #[allow(clippy::too_many_arguments)]
     pub fn solve<const K: usize>(
         &self,
@@ -198,57 +244,87 @@ impl Transport {
     ) {
         let nn = self.diag.len();
         let n = nn - 1;
+        assert!(n >= 2, "the twisted elimination needs at least 2 elements");
         let h = mesh.h;
         let old = old.map(|v| &v[..nn]);
         let sigma = sigma.map(|v| &v[..nn]);
         let source = source.map(|v| &v[..nn]);
         let scratch = &mut scratch[..nn];
-        let mut x = [[0.0; K]; 2];
-        // Row 0.
-        for k in 0..K {
-            let (_, d, u, b) = self.row(0, 0.5 * h, inv_dt, old[k], sigma[k], Some(source[k]));
-            let inv = 1.0 / d;
-            scratch[0][k] = u * inv;
-            x[0][k] = b * inv;
-        }
         let w = w.map(|v| &mut v[..nn]);
-        for k in 0..K {
-            w[k][0] = x[0][k];
-        }
-        // Interior rows: no branches.
         let (lower, diag, upper) = (&self.lower[..nn], &self.diag[..nn], &self.upper[..nn]);
-        // The modified upper diagonal of the previous row is carried in registers (not
-        // reloaded from `scratch`), keeping a store-to-load round trip off the chain.
-        let mut prev = scratch[0];
-        for i in 1..n {
-            let (l, u) = (lower[i], upper[i]);
-            let mut s = [0.0; K];
-            for k in 0..K {
-                let d = h * (inv_dt + sigma[k][i]) + diag[i];
-                let b = h * (inv_dt * old[k][i] + source[k][i]);
-                let inv = 1.0 / (d - l * prev[k]);
-                s[k] = u * inv;
-                x[1][k] = (b - l * x[0][k]) * inv;
-            }
-            scratch[i] = s;
-            prev = s;
-            for k in 0..K {
-                w[k][i] = x[1][k];
-            }
-            x[0] = x[1];
-        }
-        // Row N, then back substitution (the running value again in registers).
-        let mut next = [0.0; K];
+        let interior = |i: usize| Self::interior_row(h, inv_dt, diag[i], i, old, sigma, source);
+        let end_row = |i: usize| self.end_row(h, inv_dt, i, old, sigma, source);
+        let meet = n / 2;
+        // Downwards: scratch[i] = upper_i / pivot_i, w[i] = the eliminated right-hand side.
+        // Upwards: scratch[i] = lower_i / pivot_i, w[i] likewise. The carried values stay
+        // in registers, off a store-to-load round trip.
+        let (d0, b0, _, u0) = end_row(0);
+        let (dn, bn, ln, _) = end_row(n);
+        let (mut down_s, mut down_y) = ([0.0; K], [0.0; K]);
+        let (mut up_s, mut up_y) = ([0.0; K], [0.0; K]);
         for k in 0..K {
-            let (l, d, _, b) = self.row(n, 0.5 * h, inv_dt, old[k], sigma[k], Some(source[k]));
-            let inv = 1.0 / (d - l * scratch[n - 1][k]);
-            next[k] = (b - l * w[k][n - 1]) * inv;
-            w[k][n] = next[k];
+            let inv = 1.0 / d0[k];
+            (down_s[k], down_y[k]) = (u0 * inv, b0[k] * inv);
+            let inv = 1.0 / dn[k];
+            (up_s[k], up_y[k]) = (ln * inv, bn[k] * inv);
         }
-        for i in (0..n).rev() {
+        scratch[0] = down_s;
+        scratch[n] = up_s;
+        for k in 0..K {
+            w[k][0] = down_y[k];
+            w[k][n] = up_y[k];
+        }
+        let top_steps = meet - 1;
+        let bottom_steps = n - 1 - meet;
+        for j in 0..bottom_steps {
+            if j < top_steps {
+                let i = j + 1;
+                let (d, b) = interior(i);
+                let (l, u) = (lower[i], upper[i]);
+                for k in 0..K {
+                    let inv = 1.0 / (d[k] - l * down_s[k]);
+                    down_s[k] = u * inv;
+                    down_y[k] = (b[k] - l * down_y[k]) * inv;
+                    w[k][i] = down_y[k];
+                }
+                scratch[i] = down_s;
+            }
+            let i = n - 1 - j;
+            let (d, b) = interior(i);
+            let (l, u) = (lower[i], upper[i]);
             for k in 0..K {
-                next[k] = w[k][i] - scratch[i][k] * next[k];
-                w[k][i] = next[k];
+                let inv = 1.0 / (d[k] - u * up_s[k]);
+                up_s[k] = l * inv;
+                up_y[k] = (b[k] - u * up_y[k]) * inv;
+                w[k][i] = up_y[k];
+            }
+            scratch[i] = up_s;
+        }
+        // The meeting row, then both back substitutions outwards.
+        let (d, b) = interior(meet);
+        let (l, u) = (lower[meet], upper[meet]);
+        let mut above = [0.0; K];
+        for k in 0..K {
+            above[k] = (b[k] - l * down_y[k] - u * up_y[k]) / (d[k] - l * down_s[k] - u * up_s[k]);
+            w[k][meet] = above[k];
+        }
+        let mut below = above;
+        for j in 1..=meet.max(n - meet) {
+            if j <= meet {
+                let i = meet - j;
+                let s = scratch[i];
+                for k in 0..K {
+                    above[k] = w[k][i] - s[k] * above[k];
+                    w[k][i] = above[k];
+                }
+            }
+            if meet + j <= n {
+                let i = meet + j;
+                let s = scratch[i];
+                for k in 0..K {
+                    below[k] = w[k][i] - s[k] * below[k];
+                    w[k][i] = below[k];
+                }
             }
         }
     }
@@ -281,12 +357,14 @@ mod tests {
             [&mut w],
             &mut scratch,
         );
-        // The fused solve agrees with the assembled system.
+        // The fused twisted solve agrees with plain elimination of the assembled system to
+        // rounding (an M-matrix: no cancellation, componentwise errors of order N ε).
         let sys = op.system(&mesh, 0.0, &zeros, &zeros, None);
         let mut w2 = vec![0.0; n + 1];
         sys.solve_into(&mut w2, &mut s);
+        let tol = 4.0 * n as f64 * f64::EPSILON;
         for (a, b) in w.iter().zip(&w2) {
-            assert!((a - b).abs() <= 1e-15 * a.abs().max(1e-300), "{a} vs {b}");
+            assert!((a - b).abs() <= tol * a.abs().max(1e-300), "{a} vs {b}");
         }
         // Exact: (e^{Pe x/L} − 1)/(e^{Pe} − 1), written stably as e^{Pe(x/L−1)}·(1−e^{−Pe x/L})/(1−e^{−Pe}).
         let exact = (0..=n)
