@@ -102,6 +102,20 @@ pub fn oxygen_uptake_rate(o: &Oxygen, phi: &Vector4<f64>, c: f64) -> f64 {
     (o.r_n * phi[N] + o.r_v * phi[V] + o.r_q * phi[Q]) / (c + o.k_half)
 }
 
+/// P_nn = φ_fl c/(K_sat + c) k_g: proliferation of φ_n, 1/s (MODEL.md §2, row n of P).
+#[inline]
+pub fn mitotic_rate(k: &Cells, phi_fl: f64, c: f64) -> f64 {
+    phi_fl * c / (k.k_sat + c) * k.k_g
+}
+
+/// P_ECM,v = (c E k_GAG / V_cell) max(0, 1 − φ_ECM/φ_ECM,max): matrix secreted per unit
+/// φ_v, 1/s (MODEL.md §2, row ECM of P).
+#[inline]
+pub fn matrix_synthesis_rate(k: &Cells, phi_ecm: f64, c: f64) -> f64 {
+    // The per-step constants grouped so that a loop computes them once, not per node.
+    c * (k.e * k.k_gag / k.v_cell) * (1.0 - phi_ecm * (1.0 / k.phi_ecm_max)).max(0.0)
+}
+
 /// The production matrix P (1/s) of MODEL.md §2, rows and columns ordered (n, v, q, ECM).
 pub fn production_matrix(
     k: &Cells,
@@ -111,8 +125,8 @@ pub fn production_matrix(
     anisotropic: bool,
 ) -> Matrix4<f64> {
     let h_r = if anisotropic { 1.0 } else { 0.0 };
-    let growth = phi_fl * c / (k.k_sat + c) * k.k_g;
-    let ecm = c * k.e * k.k_gag / k.v_cell * (1.0 - phi[ECM] / k.phi_ecm_max).max(0.0);
+    let growth = mitotic_rate(k, phi_fl, c);
+    let ecm = matrix_synthesis_rate(k, phi[ECM], c);
     let mut p = Matrix4::zeros();
     p[(N, N)] = growth;
     p[(N, Q)] = k.beta * h_r;
@@ -121,6 +135,26 @@ pub fn production_matrix(
     p[(Q, V)] = k.beta * h_r;
     p[(ECM, V)] = ecm;
     p
+}
+
+/// P φ, the production rates (1/s) of MODEL.md §2: the product of [`production_matrix`]
+/// with φ, its zero entries skipped (the same sums in the same order, so the same bits).
+pub fn production_rates(
+    k: &Cells,
+    phi: &Vector4<f64>,
+    phi_fl: f64,
+    c: f64,
+    anisotropic: bool,
+) -> Vector4<f64> {
+    let h_r = if anisotropic { 1.0 } else { 0.0 };
+    let growth = mitotic_rate(k, phi_fl, c);
+    let ecm = matrix_synthesis_rate(k, phi[ECM], c);
+    Vector4::new(
+        growth * phi[N] + k.beta * h_r * phi[Q],
+        k.beta * (1.0 - h_r) * phi[Q],
+        1.0 / k.tau_m * phi[N] + k.beta * h_r * phi[V],
+        ecm * phi[V],
+    )
 }
 
 /// The diagonal consumption matrix C (1/s) of MODEL.md §2, as the vector of its diagonal.
@@ -180,6 +214,21 @@ mod tests {
             let rate = p * phi - c.component_mul(&phi);
             let cells = rate[N] + rate[V] + rate[Q];
             assert!(cells.abs() < 1e-18, "{aniso}: {cells}");
+        }
+    }
+
+    #[test]
+    fn production_rates_are_the_matrix_product_bit_for_bit() {
+        let k = Cells::default();
+        for (i, aniso) in [(0, false), (1, true), (2, false), (3, true)] {
+            let s = 1.0 + i as f64;
+            let phi = Vector4::new(0.013 * s, 0.0071 / s, 0.0029 * s, 0.093 / s);
+            let (phi_fl, c) = (1.0 - phi.sum(), 1.7e-6 * s);
+            assert_eq!(
+                production_rates(&k, &phi, phi_fl, c, aniso),
+                production_matrix(&k, &phi, phi_fl, c, aniso) * phi,
+                "{i}"
+            );
         }
     }
 

@@ -8,14 +8,24 @@
 /// underflows to 0 (the true value z e^{−z} is below the smallest normal double there);
 /// for z → −∞ it tends to −z. Never NaN for finite input. B(−z) = B(z) + z.
 pub fn bernoulli(z: f64) -> f64 {
-    if z.abs() < 1e-2 {
-        let z2 = z * z;
-        1.0 - 0.5 * z + z2 * (1.0 / 12.0 - z2 * (1.0 / 720.0 - z2 / 30240.0))
+    if z.abs() < SERIES_LIMIT {
+        bernoulli_series(z)
     } else if z > 745.0 {
         0.0
     } else {
         z / z.exp_m1()
     }
+}
+
+/// Below this |z| [`bernoulli`] is its Taylor series, [`bernoulli_series`].
+pub const SERIES_LIMIT: f64 = 1e-2;
+
+/// The Taylor series of B(z) to z⁶, the value of [`bernoulli`] for |z| < [`SERIES_LIMIT`]:
+/// no branch, no division, so loops over it vectorise.
+#[inline(always)]
+pub fn bernoulli_series(z: f64) -> f64 {
+    let z2 = z * z;
+    1.0 - 0.5 * z + z2 * (1.0 / 12.0 - z2 * (1.0 / 720.0 - z2 * (1.0 / 30240.0)))
 }
 
 #[cfg(test)]

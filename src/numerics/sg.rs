@@ -1,7 +1,7 @@
 //! Exponentially fitted (Scharfetter–Gummel) finite volumes for
 //! ∂w/∂t + ∂J/∂x + σ w = f, J = v w − D ∂w/∂x (MODEL.md §6, steps 2 and 3).
 
-use super::bernoulli::bernoulli;
+use super::bernoulli::{SERIES_LIMIT, bernoulli, bernoulli_series};
 use super::mesh::Mesh;
 use super::tridiag::Tridiagonal;
 
@@ -28,12 +28,12 @@ impl ElementFluxes {
     }
 
     /// Sets element `e` from its velocity v (cm/s) and diffusivity D (cm²/s) on a mesh of
-    /// size h, given as 1/h. One division and at most one exponential per element:
-    /// B(−Pe) = B(Pe) + Pe.
+    /// size h, given as 1/h. One division (none in a loop where D is constant: it is then
+    /// hoisted) and at most one exponential per element: B(−Pe) = B(Pe) + Pe.
     #[inline]
     pub fn set(&mut self, e: usize, v: f64, d: f64, inv_h: f64) {
         let d_over_h = d * inv_h;
-        let pe = v / d_over_h;
+        let pe = v * (1.0 / d_over_h);
         self.right[e] = d_over_h * bernoulli(pe);
         // (D/h) B(−Pe) = (D/h) B(Pe) + v; for strong negative Pe that sum cancels, so
         // evaluate it directly there.
@@ -42,6 +42,32 @@ impl ElementFluxes {
         } else {
             self.right[e] + v
         };
+    }
+
+    /// Sets every element from `velocity_and_diffusivity(e)` = (v_e, D_e), with the
+    /// result of [`Self::set`]. The common case of weak advection everywhere
+    /// (|Pe| < [`SERIES_LIMIT`]) takes one branch-free pass that vectorises; otherwise
+    /// every element is set again by [`Self::set`].
+    #[inline]
+    pub fn set_all(&mut self, inv_h: f64, velocity_and_diffusivity: impl Fn(usize) -> (f64, f64)) {
+        let n = self.left.len();
+        let (left, right) = (&mut self.left[..n], &mut self.right[..n]);
+        let mut weak = true;
+        for e in 0..n {
+            let (v, d) = velocity_and_diffusivity(e);
+            let d_over_h = d * inv_h;
+            let pe = v * (1.0 / d_over_h);
+            weak &= pe.abs() < SERIES_LIMIT;
+            // As in `set` for |Pe| < 1: B(−Pe) = B(Pe) + Pe.
+            right[e] = d_over_h * bernoulli_series(pe);
+            left[e] = right[e] + v;
+        }
+        if !weak {
+            for e in 0..n {
+                let (v, d) = velocity_and_diffusivity(e);
+                self.set(e, v, d, inv_h);
+            }
+        }
     }
 
     /// The flux J_e (per unit area, units of w · cm/s) for nodal values `w`.
@@ -459,6 +485,43 @@ mod tests {
                 (total - expected).abs() < 1e-12,
                 "{v}: {total} vs {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn set_all_is_set_per_element_bit_for_bit() {
+        let n = 40;
+        let inv_h = 1.0 / 2.5e-3;
+        // Weak advection everywhere (the vectorised pass alone), then one element with a
+        // strong Péclet number (the exact pass), then a NaN velocity.
+        for (v_strong, at) in [(0.0, 0), (3e-5, 17), (f64::NAN, 3)] {
+            let vd = |e: usize| {
+                let v = if e == at && v_strong != 0.0 {
+                    v_strong
+                } else {
+                    1e-9 * (e as f64 - 20.0)
+                };
+                (v, 1e-8 * (1.0 + 0.1 * e as f64))
+            };
+            let mut all = ElementFluxes::zeros(n);
+            all.set_all(inv_h, vd);
+            let mut one = ElementFluxes::zeros(n);
+            for e in 0..n {
+                let (v, d) = vd(e);
+                one.set(e, v, d, inv_h);
+            }
+            for e in 0..n {
+                assert_eq!(
+                    all.left[e].to_bits(),
+                    one.left[e].to_bits(),
+                    "{v_strong} {e}"
+                );
+                assert_eq!(
+                    all.right[e].to_bits(),
+                    one.right[e].to_bits(),
+                    "{v_strong} {e}"
+                );
+            }
         }
     }
 

@@ -532,6 +532,9 @@ impl Stepper {
         let stiffness = &mut self.coef.stiffness[..ne];
         let permeability = &mut self.coef.permeability[..ne];
         let growth_stress = &mut self.coef.growth_stress[..ne];
+        // Branch-free, so that it vectorises; an inadmissible element is searched for
+        // only when one exists.
+        let mut admissible = true;
         for e in 0..ne {
             let phi = Vector4::new(
                 0.5 * (p0[e] + p0[e + 1]),
@@ -542,18 +545,29 @@ impl Stepper {
             phi_e[e] = phi;
             let phi_s = laws::solid_fraction(&phi);
             let phi_fl = 1.0 - phi_s;
-            if phi_fl <= 0.0 {
-                return Err((e, Cause::IterateLeftPores { phi_fl }));
-            }
-            if phi_s < SOLID_FRACTION_FLOOR {
-                return Err((e, Cause::SolidVanished));
-            }
+            admissible &= phi_fl > 0.0 && phi_s >= SOLID_FRACTION_FLOOR;
             phi_fl_e[e] = phi_fl;
             stiffness[e] = self.h_a * phi_s;
             permeability[e] = laws::permeability(prm.mechanics.k_ref, phi_fl);
             let g = self.growth.strains(&phi);
             g_n_e[e] = g[laws::N];
             growth_stress[e] = laws::growth_stress(self.h_a, self.h_b, &phi, &g);
+        }
+        if !admissible {
+            // The same tests on the same stored values, one element at a time (φ_s is
+            // NaN exactly when φ_fl = 1 − φ_s is).
+            for (e, (phi, &phi_fl)) in phi_e.iter().zip(&*phi_fl_e).enumerate() {
+                let phi_s = laws::solid_fraction(phi);
+                if phi_fl.is_nan() {
+                    return Err((e, Cause::NonFinite { field: "phi_fl" }));
+                }
+                if phi_fl <= 0.0 {
+                    return Err((e, Cause::IterateLeftPores { phi_fl }));
+                }
+                if phi_s < SOLID_FRACTION_FLOOR {
+                    return Err((e, Cause::SolidVanished));
+                }
+            }
         }
         let loads = PoroLoads {
             dt,
@@ -635,13 +649,12 @@ impl Stepper {
         // Local copies: the per-step constants inside the laws are then hoisted out of
         // the loop (they cannot alias the flux arrays written in it).
         let (oxygen, d_cells) = (prm.oxygen.clone(), prm.cells.diffusivity);
-        for e in 0..ne {
-            let v_solid = 0.5 * (v_s[e] + v_s[e + 1]);
-            let v = darcy_e[e] / phi_fl_e[e] + v_solid;
-            let d = laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]);
-            self.flux_c.set(e, v, d, inv_h);
-            self.flux_phi.set(e, v_solid, d_cells, inv_h);
-        }
+        let v_solid = |e: usize| 0.5 * (v_s[e] + v_s[e + 1]);
+        self.flux_c.set_all(inv_h, |e| {
+            let v = darcy_e[e] / phi_fl_e[e] + v_solid(e);
+            (v, laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]))
+        });
+        self.flux_phi.set_all(inv_h, |e| (v_solid(e), d_cells));
         self.transport_c.set(
             &self.flux_c,
             self.wall,
@@ -684,8 +697,7 @@ impl Stepper {
         for i in 0..nn {
             let phi = Vector4::new(q0[i], q1[i], q2[i], q3[i]);
             let phi_fl = 1.0 - laws::solid_fraction(&phi);
-            let p = laws::production_matrix(&cells, &phi, phi_fl, c[i], aniso[i]);
-            let f = p * phi;
+            let f = laws::production_rates(&cells, &phi, phi_fl, c[i], aniso[i]);
             let cons = laws::consumption_diagonal(&cells, aniso[i], oxy[i]);
             (s0[i], s1[i], s2[i], s3[i]) = (cons[0], cons[1], cons[2], cons[3]);
             (f0[i], f1[i], f2[i], f3[i]) = (f[0], f[1], f[2], f[3]);
