@@ -22,6 +22,8 @@ pub struct Simulation {
     params: Params,
     mesh: Mesh,
     state: State,
+    /// The start of the current substep within [`Self::step`] (kept to reuse its storage).
+    substep_start: State,
     stepper: Stepper,
     steps: u64,
     last_report: Option<StepReport>,
@@ -48,6 +50,7 @@ impl Simulation {
         Ok(Self {
             params,
             mesh,
+            substep_start: state.clone(),
             state,
             stepper,
             steps: 0,
@@ -115,7 +118,8 @@ impl Simulation {
         let dt = self.params.dt_seconds();
         let min_dt = self.min_substep_s();
         let freeze_after = self.params.solver.freeze_after;
-        let mut start = self.state.clone();
+        let mut start = std::mem::take(&mut self.substep_start);
+        start.clone_from(&self.state);
         let mut done = 0.0;
         let mut sub = self.substep_s.min(dt);
         let mut report = StepReport {
@@ -161,6 +165,7 @@ impl Simulation {
                     mixing = cautious;
                     if this <= min_dt * (1.0 + 1e-9) {
                         self.substep_s = dt;
+                        self.substep_start = start;
                         return Err(SolverError {
                             t_days: self.time_days(),
                             node: fail.node,
@@ -176,7 +181,7 @@ impl Simulation {
         }
         report.converged = true;
         self.substep_s = sub;
-        self.state = start;
+        self.substep_start = std::mem::replace(&mut self.state, start);
         self.steps += 1;
         self.last_report = Some(report);
         Ok(report)

@@ -50,7 +50,7 @@ impl Mixing {
 }
 
 /// The unknowns at one time level, with the derived indicator and switches.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, PartialEq, Default)]
 pub struct State {
     /// Displacement u, cm.
     pub u: Vec<f64>,
@@ -66,6 +66,37 @@ pub struct State {
     pub anisotropic: Vec<bool>,
     /// H_c per node (true: c > c_thr).
     pub oxygenated: Vec<bool>,
+}
+
+impl Clone for State {
+    fn clone(&self) -> Self {
+        let mut copy = Self::default();
+        copy.clone_from(self);
+        copy
+    }
+
+    /// Field by field, reusing the storage (a derived `clone_from` would allocate). The
+    /// exhaustive destructuring makes a new field a compile error here.
+    fn clone_from(&mut self, source: &Self) {
+        let Self {
+            u,
+            p,
+            c,
+            phi,
+            r,
+            anisotropic,
+            oxygenated,
+        } = source;
+        self.u.clone_from(u);
+        self.p.clone_from(p);
+        self.c.clone_from(c);
+        for (mine, theirs) in self.phi.iter_mut().zip(phi) {
+            mine.clone_from(theirs);
+        }
+        self.r.clone_from(r);
+        self.anisotropic.clone_from(anisotropic);
+        self.oxygenated.clone_from(oxygenated);
+    }
 }
 
 impl State {
