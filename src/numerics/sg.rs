@@ -256,7 +256,8 @@ impl Transport {
     /// forming one chain of N rows per species. `scratch` has one entry per node (the
     /// eliminated off-diagonal). Non-negative `old`, `source` and boundary values give a
     /// non-negative `w`: the matrix is an M-matrix for every Péclet number, so every
-    /// pivot is positive and every term of the elimination has one sign.
+    /// pivot is positive and every term of the elimination has one sign. Needs at least
+    /// 2 elements (it panics otherwise; valid parameters always have them).
     #[allow(clippy::too_many_arguments)]
     pub fn solve<const K: usize>(
         &self,
@@ -485,6 +486,48 @@ mod tests {
                 (total - expected).abs() < 1e-12,
                 "{v}: {total} vs {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn twisted_elimination_on_small_and_odd_meshes() {
+        // The meeting row and the uneven halves: N = 2 (no interior sweep), 3, 4, 5, 7.
+        for n in [2, 3, 4, 5, 7] {
+            let mesh = Mesh::uniform(0.1, n);
+            let mut fl = ElementFluxes::zeros(n);
+            for e in 0..n {
+                fl.set(e, 2e-3 * (e as f64 - 1.5), 1e-4, 1.0 / mesh.h);
+            }
+            let old: Vec<f64> = (0..=n).map(|i| 1.0 + 0.3 * (i as f64).sin()).collect();
+            let sigma: Vec<f64> = (0..=n).map(|i| 1e-3 * i as f64).collect();
+            let source = vec![1e-4; n + 1];
+            for (left, right) in [
+                (Boundary::Advective, Boundary::Dirichlet(2.0)),
+                (Boundary::Closed, Boundary::Advective),
+            ] {
+                let mut op = Transport::zeros(n + 1);
+                op.set(&fl, left, right);
+                let mut w = vec![0.0; n + 1];
+                let mut scratch = vec![[0.0]; n + 1];
+                op.solve(
+                    &mesh,
+                    0.1,
+                    [&old],
+                    [&sigma],
+                    [&source],
+                    [&mut w],
+                    &mut scratch,
+                );
+                let sys = op.system(&mesh, 0.1, &old, &sigma, Some(&source));
+                let (mut plain, mut s) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+                sys.solve_into(&mut plain, &mut s);
+                for i in 0..=n {
+                    assert!(
+                        (w[i] - plain[i]).abs() <= 1e-14 * plain[i].abs(),
+                        "n={n} {i}"
+                    );
+                }
+            }
         }
     }
 
