@@ -88,68 +88,63 @@ pub enum Boundary {
     Closed,
 }
 
-/// The transport part of a Scharfetter–Gummel system — the flux coefficients with the
-/// boundary conditions folded in — shared by every species that moves with the same
-/// velocity and diffusivity. [`Transport::solve`] adds lumped mass and reaction and solves
+/// The transport part of a Scharfetter–Gummel system — the element fluxes (borrowed, not
+/// copied) with the boundary conditions — shared by every species that moves with the
+/// same velocity and diffusivity. [`Transport::solve`] adds lumped mass and reaction and solves
 /// the backward-Euler system
 ///
 /// |M_i| [ (w_i − w_iⁿ) Δt⁻¹ + σ_i w_i − f_i ] + J_{e right of i} − J_{e left of i} = 0
 ///
 /// with |M_i| = h (h/2 at the ends) (MODEL.md §6, steps 2 and 3). `inv_dt` = 0 gives the
 /// stationary problem; `source` = `None` means f = 0.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Transport {
-    diag: Vec<f64>,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
-    left: Option<f64>,
-    right: Option<f64>,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transport<'a> {
+    fluxes: &'a ElementFluxes,
+    left: Boundary,
+    right: Boundary,
 }
 
-impl Transport {
-    /// Storage for `nodes` nodes.
-    pub fn zeros(nodes: usize) -> Self {
+impl<'a> Transport<'a> {
+    /// The operator of `fluxes` (one per element) with these boundary conditions.
+    pub fn new(fluxes: &'a ElementFluxes, left: Boundary, right: Boundary) -> Self {
         Self {
-            diag: vec![0.0; nodes],
-            lower: vec![0.0; nodes],
-            upper: vec![0.0; nodes],
-            left: None,
-            right: None,
+            fluxes,
+            left,
+            right,
         }
     }
 
-    /// Folds the element fluxes and the boundary conditions into the operator.
-    pub fn set(&mut self, fluxes: &ElementFluxes, left: Boundary, right: Boundary) {
-        let n = self.diag.len() - 1;
-        let (fl, fr) = (&fluxes.left[..n], &fluxes.right[..n]);
-        for i in 1..n {
+    /// Number of nodes.
+    fn nodes(&self) -> usize {
+        self.fluxes.left.len() + 1
+    }
+
+    /// The transport part of row i, + J_{e right of i} − J_{e left of i}:
+    /// (lower, diag, upper), boundary fluxes included.
+    #[inline(always)]
+    fn coefficients(&self, i: usize) -> (f64, f64, f64) {
+        let (fl, fr) = (&self.fluxes.left, &self.fluxes.right);
+        let n = fl.len();
+        if i == 0 {
+            // + J_0 − J(0).
+            let diag = match self.left {
+                // J(0) = v_0 w_0: (D/h)B(−Pe) − v = (D/h)B(Pe), taken exactly.
+                Boundary::Advective => fr[0],
+                Boundary::Closed | Boundary::Dirichlet(_) => fl[0],
+            };
+            (0.0, diag, -fr[0])
+        } else if i == n {
+            // + J(L) − J_{N−1}.
+            let diag = match self.right {
+                // J(L) = v w_N: v + (D/h)B(Pe) = (D/h)B(−Pe), taken exactly.
+                Boundary::Advective => fl[n - 1],
+                Boundary::Closed | Boundary::Dirichlet(_) => fr[n - 1],
+            };
+            (-fl[n - 1], diag, 0.0)
+        } else {
             // + J_i − J_{i−1}.
-            self.diag[i] = fl[i] + fr[i - 1];
-            self.lower[i] = -fl[i - 1];
-            self.upper[i] = -fr[i];
+            (-fl[i - 1], fl[i] + fr[i - 1], -fr[i])
         }
-        // Node 0: + J_0 − J(0).
-        self.lower[0] = 0.0;
-        self.upper[0] = -fr[0];
-        self.diag[0] = match left {
-            // J(0) = v_0 w_0: (D/h)B(−Pe) − v = (D/h)B(Pe), taken exactly.
-            Boundary::Advective => fr[0],
-            Boundary::Closed | Boundary::Dirichlet(_) => fl[0],
-        };
-        // Node N: + J(L) − J_{N−1}.
-        self.upper[n] = 0.0;
-        self.lower[n] = -fl[n - 1];
-        self.diag[n] = match right {
-            // J(L) = v w_N: v + (D/h)B(Pe) = (D/h)B(−Pe), taken exactly.
-            Boundary::Advective => fl[n - 1],
-            Boundary::Closed | Boundary::Dirichlet(_) => fr[n - 1],
-        };
-        let value = |b: Boundary| match b {
-            Boundary::Dirichlet(v) => Some(v),
-            _ => None,
-        };
-        self.left = value(left);
-        self.right = value(right);
     }
 
     /// Row i of the system: (lower, diag, upper, rhs).
@@ -164,22 +159,23 @@ impl Transport {
         sigma: &[f64],
         source: Option<&[f64]>,
     ) -> (f64, f64, f64, f64) {
-        let n = self.diag.len() - 1;
-        let dirichlet = if i == 0 {
-            self.left
+        let n = self.nodes() - 1;
+        let end = if i == 0 {
+            Some(self.left)
         } else if i == n {
-            self.right
+            Some(self.right)
         } else {
             None
         };
-        if let Some(v) = dirichlet {
+        if let Some(Boundary::Dirichlet(v)) = end {
             return (0.0, 1.0, 0.0, v);
         }
         let f = source.map_or(0.0, |s| s[i]);
+        let (lower, diag, upper) = self.coefficients(i);
         (
-            self.lower[i],
-            mass * (inv_dt + sigma[i]) + self.diag[i],
-            self.upper[i],
+            lower,
+            mass * (inv_dt + sigma[i]) + diag,
+            upper,
             mass * (inv_dt * old[i] + f),
         )
     }
@@ -235,7 +231,7 @@ impl Transport {
         sigma: &[f64],
         source: Option<&[f64]>,
     ) -> Tridiagonal {
-        let nn = self.diag.len();
+        let nn = self.nodes();
         let mut t = Tridiagonal::zeros(nn);
         for i in 0..nn {
             let (l, d, u, b) = self.row(i, mesh.control_volume(i), inv_dt, old, sigma, source);
@@ -269,7 +265,7 @@ impl Transport {
         w: [&mut [f64]; K],
         scratch: &mut [[f64; K]],
     ) {
-        let nn = self.diag.len();
+        let nn = self.nodes();
         let n = nn - 1;
         assert!(n >= 2, "the twisted elimination needs at least 2 elements");
         let h = mesh.h;
@@ -278,15 +274,21 @@ impl Transport {
         let source = source.map(|v| &v[..nn]);
         let scratch = &mut scratch[..nn];
         let w = w.map(|v| &mut v[..nn]);
-        let (lower, diag, upper) = (&self.lower[..nn], &self.diag[..nn], &self.upper[..nn]);
-        let interior = |i: usize| Self::interior_row(h, inv_dt, diag[i], i, old, sigma, source);
-        let end_row = |i: usize| self.end_row(h, inv_dt, i, old, sigma, source);
+        let (fl, fr) = (&self.fluxes.left[..n], &self.fluxes.right[..n]);
+        // Interior row i (helpers, not closures: closures called from several places
+        // are not always inlined). Its transport part is
+        // (lower, diagonal, upper) = (−fl[i−1], fl[i] + fr[i−1], −fr[i]).
+        macro_rules! interior {
+            ($i:expr) => {
+                Self::interior_row(h, inv_dt, fl[$i] + fr[$i - 1], $i, old, sigma, source)
+            };
+        }
         let meet = n / 2;
         // Downwards: scratch[i] = upper_i / pivot_i, w[i] = the eliminated right-hand side.
         // Upwards: scratch[i] = lower_i / pivot_i, w[i] likewise. The carried values stay
         // in registers, off a store-to-load round trip.
-        let (d0, b0, _, u0) = end_row(0);
-        let (dn, bn, ln, _) = end_row(n);
+        let (d0, b0, _, u0) = self.end_row(h, inv_dt, 0, old, sigma, source);
+        let (dn, bn, ln, _) = self.end_row(h, inv_dt, n, old, sigma, source);
         let (mut down_s, mut down_y) = ([0.0; K], [0.0; K]);
         let (mut up_s, mut up_y) = ([0.0; K], [0.0; K]);
         for k in 0..K {
@@ -306,8 +308,8 @@ impl Transport {
         for j in 0..bottom_steps {
             if j < top_steps {
                 let i = j + 1;
-                let (d, b) = interior(i);
-                let (l, u) = (lower[i], upper[i]);
+                let (d, b) = interior!(i);
+                let (l, u) = (-fl[i - 1], -fr[i]);
                 for k in 0..K {
                     let inv = 1.0 / (d[k] - l * down_s[k]);
                     down_s[k] = u * inv;
@@ -317,8 +319,8 @@ impl Transport {
                 scratch[i] = down_s;
             }
             let i = n - 1 - j;
-            let (d, b) = interior(i);
-            let (l, u) = (lower[i], upper[i]);
+            let (d, b) = interior!(i);
+            let (l, u) = (-fl[i - 1], -fr[i]);
             for k in 0..K {
                 let inv = 1.0 / (d[k] - u * up_s[k]);
                 up_s[k] = l * inv;
@@ -328,8 +330,8 @@ impl Transport {
             scratch[i] = up_s;
         }
         // The meeting row, then both back substitutions outwards.
-        let (d, b) = interior(meet);
-        let (l, u) = (lower[meet], upper[meet]);
+        let (d, b) = interior!(meet);
+        let (l, u) = (-fl[meet - 1], -fr[meet]);
         let mut above = [0.0; K];
         for k in 0..K {
             above[k] = (b[k] - l * down_y[k] - u * up_y[k]) / (d[k] - l * down_s[k] - u * up_s[k]);
@@ -370,8 +372,7 @@ mod tests {
             fl.set(e, v, d, 1.0 / mesh.h);
         }
         let zeros = vec![0.0; n + 1];
-        let mut op = Transport::zeros(n + 1);
-        op.set(&fl, Boundary::Dirichlet(0.0), Boundary::Dirichlet(1.0));
+        let op = Transport::new(&fl, Boundary::Dirichlet(0.0), Boundary::Dirichlet(1.0));
         let mut w = vec![0.0; n + 1];
         let mut s = vec![0.0; n + 1];
         let mut scratch = vec![[0.0]; n + 1];
@@ -441,8 +442,7 @@ mod tests {
         }
         let mut w: Vec<f64> = (0..=n).map(|i| if i == 5 { 1.0 } else { 0.0 }).collect();
         let zeros = vec![0.0; n + 1];
-        let mut op = Transport::zeros(n + 1);
-        op.set(&fl, Boundary::Closed, Boundary::Closed);
+        let op = Transport::new(&fl, Boundary::Closed, Boundary::Closed);
         let mut next = vec![0.0; n + 1];
         let mut s = vec![[0.0]; n + 1];
         let dt = 0.5 * mesh.h / v;
@@ -477,8 +477,7 @@ mod tests {
             }
             let w: Vec<f64> = (0..=n).map(|i| 1.0 + (i as f64 * 0.7).sin()).collect();
             let zeros = vec![0.0; n + 1];
-            let mut op = Transport::zeros(n + 1);
-            op.set(&fl, Boundary::Advective, Boundary::Advective);
+            let op = Transport::new(&fl, Boundary::Advective, Boundary::Advective);
             let sys = op.system(&mesh, 0.0, &zeros, &zeros, None);
             let total: f64 = sys.apply(&w).iter().sum();
             let expected = v * (w[n] - w[0]);
@@ -505,8 +504,7 @@ mod tests {
                 (Boundary::Advective, Boundary::Dirichlet(2.0)),
                 (Boundary::Closed, Boundary::Advective),
             ] {
-                let mut op = Transport::zeros(n + 1);
-                op.set(&fl, left, right);
+                let op = Transport::new(&fl, left, right);
                 let mut w = vec![0.0; n + 1];
                 let mut scratch = vec![[0.0]; n + 1];
                 op.solve(
@@ -581,8 +579,7 @@ mod tests {
                 mesh.h,
             );
         }
-        let mut op = Transport::zeros(n + 1);
-        op.set(&fl, Boundary::Advective, Boundary::Advective);
+        let op = Transport::new(&fl, Boundary::Advective, Boundary::Advective);
         let old: [Vec<f64>; 3] = std::array::from_fn(|k| {
             (0..=n)
                 .map(|i| (k + 1) as f64 * 1e-3 * (1.0 + (i as f64).cos()))

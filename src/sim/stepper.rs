@@ -192,8 +192,6 @@ pub struct Stepper {
     // Linear systems.
     poro: BlockSystem,
     poro_solver: PoroSolver,
-    transport_c: Transport,
-    transport_phi: Transport,
     flux_c: ElementFluxes,
     flux_phi: ElementFluxes,
     /// The iterate U⁽ᵐ⁾ and the next one U⁽ᵐ⁺¹⁾.
@@ -293,8 +291,6 @@ impl Stepper {
             scratch_phi: vec![[0.0; 4]; nn],
             poro: BlockSystem::zeros(ne),
             poro_solver,
-            transport_c: Transport::zeros(nn),
-            transport_phi: Transport::zeros(nn),
             flux_c: ElementFluxes::zeros(ne),
             flux_phi: ElementFluxes::zeros(ne),
             iterate: initial.clone(),
@@ -686,12 +682,12 @@ impl Stepper {
             (v, laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]))
         });
         self.flux_phi.set_all(inv_h, |e| (v_solid(e), d_cells));
-        self.transport_c.set(
+        Transport::new(
             &self.flux_c,
             self.wall,
             Boundary::Dirichlet(prm.culture.c_ext),
-        );
-        self.transport_c.solve(
+        )
+        .solve(
             mesh,
             inv_dt,
             [&old.c],
@@ -733,10 +729,8 @@ impl Stepper {
             (s0[i], s1[i], s2[i], s3[i]) = (cons[0], cons[1], cons[2], cons[3]);
             (f0[i], f1[i], f2[i], f3[i]) = (f[0], f[1], f[2], f[3]);
         }
-        self.transport_phi
-            .set(&self.flux_phi, Boundary::Advective, Boundary::Advective);
         let [p0, p1, p2, p3] = &mut nx.phi;
-        self.transport_phi.solve(
+        Transport::new(&self.flux_phi, Boundary::Advective, Boundary::Advective).solve(
             mesh,
             inv_dt,
             [&old.phi[0], &old.phi[1], &old.phi[2], &old.phi[3]],
