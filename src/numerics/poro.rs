@@ -292,16 +292,18 @@ impl Condensed {
         // from the bottom, side by side; node `meet` is solved last.
         let top_steps = (n - 1) / 2;
         let meet = top_steps + 1;
-        // (s, y): elements 0..i−1 with nodes 1..i−1 eliminated, as seen by node i (p_0 = 0).
+        // The top carry: elements 0..i−1 with nodes 1..i−1 eliminated, as seen by node i
+        // (p_0 = 0), starting at node 1.
         let first = rows.condensed(h, 0);
         compliance[0] = first.compliance;
         let mut top = (first.alpha, first.load);
-        // (t, z): elements i..N−1 with nodes i+1..N eliminated, as seen by node i.
+        // The bottom carry: elements i..N−1 with nodes i+1..N eliminated, as seen by node
+        // i, starting at node N (no element, the Darcy flux at x = L).
         let mut bottom = (0.0, -rows.dt * rows.darcy_flux_at_l);
         let bottom_steps = n - 1 - top_steps;
         let mut pivots = true;
-        // Node i, whose other elements are condensed into `carry`, with element `e`: its
-        // back-substitution row, then the carry for the next node.
+        // Step j eliminates node j + 1 with element j + 1 from the top and node N − j with
+        // element N − j − 1 from the bottom.
         for j in 0..top_steps {
             let (i, e) = (j + 1, j + 1);
             let el = rows.condensed(h, e);
@@ -321,9 +323,20 @@ impl Condensed {
         let d = s + t;
         pivots &= d > 0.0 && d < f64::INFINITY;
         if !pivots {
+            // Name the first element whose coefficients cannot give a positive pivot.
+            let bad = (0..n).find(|&e| {
+                let (a, k) = (rows.stiff[e], rows.perm[e]);
+                !(a > 0.0 && a.is_finite() && k >= 0.0 && k.is_finite())
+            });
             return Err(SingularSystem {
-                node: None,
-                detail: "a condensed pivot is not positive and finite".into(),
+                node: bad.map(|e| e + 1),
+                detail: match bad {
+                    Some(e) => format!(
+                        "a condensed pivot is not positive and finite (element {e}: stiffness {:e}, permeability {:e})",
+                        rows.stiff[e], rows.perm[e]
+                    ),
+                    None => "a condensed pivot is not positive and finite".into(),
+                },
             });
         }
         p[0] = 0.0;
@@ -579,7 +592,11 @@ mod tests {
         let err = Condensed::new(10)
             .solve(&mesh, &coef, &loads(&u_old), &mut u, &mut p)
             .unwrap_err();
-        assert!(err.to_string().contains("pivot"), "{err}");
+        assert_eq!(err.node, Some(5), "{err}");
+        assert!(
+            err.to_string().contains("element 4: stiffness 0e0"),
+            "{err}"
+        );
     }
 
     #[test]
