@@ -307,27 +307,23 @@ impl<'a> Transport<'a> {
         let bottom_steps = n - 1 - meet;
         for j in 0..bottom_steps {
             if j < top_steps {
+                // Row i = j + 1: lower couples it to the eliminated row above.
                 let i = j + 1;
                 let (d, b) = interior!(i);
-                let (l, u) = (-fl[i - 1], -fr[i]);
+                eliminate_row(d, b, -fl[i - 1], -fr[i], &mut down_s, &mut down_y);
+                scratch[i] = down_s;
                 for k in 0..K {
-                    let inv = 1.0 / (d[k] - l * down_s[k]);
-                    down_s[k] = u * inv;
-                    down_y[k] = (b[k] - l * down_y[k]) * inv;
                     w[k][i] = down_y[k];
                 }
-                scratch[i] = down_s;
             }
+            // Row i = N − 1 − j: upper couples it to the eliminated row below.
             let i = n - 1 - j;
             let (d, b) = interior!(i);
-            let (l, u) = (-fl[i - 1], -fr[i]);
+            eliminate_row(d, b, -fr[i], -fl[i - 1], &mut up_s, &mut up_y);
+            scratch[i] = up_s;
             for k in 0..K {
-                let inv = 1.0 / (d[k] - u * up_s[k]);
-                up_s[k] = l * inv;
-                up_y[k] = (b[k] - u * up_y[k]) * inv;
                 w[k][i] = up_y[k];
             }
-            scratch[i] = up_s;
         }
         // The meeting row, then both back substitutions outwards.
         let (d, b) = interior!(meet);
@@ -338,24 +334,40 @@ impl<'a> Transport<'a> {
             w[k][meet] = above[k];
         }
         let mut below = above;
+        let mut substitute = |i: usize, x: &mut [f64; K]| {
+            for k in 0..K {
+                x[k] = w[k][i] - scratch[i][k] * x[k];
+                w[k][i] = x[k];
+            }
+        };
         for j in 1..=meet.max(n - meet) {
             if j <= meet {
-                let i = meet - j;
-                let s = scratch[i];
-                for k in 0..K {
-                    above[k] = w[k][i] - s[k] * above[k];
-                    w[k][i] = above[k];
-                }
+                substitute(meet - j, &mut above);
             }
             if meet + j <= n {
-                let i = meet + j;
-                let s = scratch[i];
-                for k in 0..K {
-                    below[k] = w[k][i] - s[k] * below[k];
-                    w[k][i] = below[k];
-                }
+                substitute(meet + j, &mut below);
             }
         }
+    }
+}
+
+/// One row of an elimination for each species: the row's diagonal `d` and right-hand
+/// side `b`, its coupling `towards` the row eliminated before it and `onwards` to the next
+/// one; (`s`, `y`) = (onwards coupling, right-hand side) of the previous row over its pivot
+/// on entry, of this row on return.
+#[inline(always)]
+fn eliminate_row<const K: usize>(
+    d: [f64; K],
+    b: [f64; K],
+    towards: f64,
+    onwards: f64,
+    s: &mut [f64; K],
+    y: &mut [f64; K],
+) {
+    for k in 0..K {
+        let inv = 1.0 / (d[k] - towards * s[k]);
+        s[k] = onwards * inv;
+        y[k] = (b[k] - towards * y[k]) * inv;
     }
 }
 
