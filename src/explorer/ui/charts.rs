@@ -10,7 +10,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis, Block, Borders, Chart, Dataset, GraphType, Paragraph};
+use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
 
 /// Width of the label column.
 const LABEL_W: u16 = 17;
@@ -21,10 +21,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         Some(s) => format!(" probe x = {:.4} cm ", s.probe.x_cm),
         None => " probe x = L/2 ".to_string(),
     };
-    let block = Block::new()
-        .borders(Borders::ALL)
-        .border_style(c.border())
-        .title(title);
+    let block = super::panel(c, title);
     let inner = block.inner(area);
     frame.render_widget(block, area);
     if inner.height == 0 || inner.width <= LABEL_W {

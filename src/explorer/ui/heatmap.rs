@@ -12,7 +12,7 @@ use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Paragraph};
+use ratatui::widgets::Paragraph;
 
 /// Width of the x-axis labels on the left.
 const AXIS_W: u16 = 6;
@@ -28,10 +28,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             format!(" [{}]", app.field.unit())
         }
     );
-    let block = Block::new()
-        .borders(Borders::ALL)
-        .border_style(c.border())
-        .title(title);
+    let block = super::panel(c, title);
     let inner = block.inner(area);
     frame.render_widget(block, area);
     if inner.height < 4 || inner.width < AXIS_W + 8 {

@@ -7,7 +7,7 @@ use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 /// Every key with its meaning (also in the README).
 pub const KEY_HELP: &[(&str, &str)] = &[
@@ -104,10 +104,7 @@ pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
         area.width.saturating_sub(4).min(92),
         area.height.saturating_sub(2),
     );
-    let block = Block::new()
-        .borders(Borders::ALL)
-        .border_style(c.border())
-        .title(" help · ↑/↓ scroll · any other key closes ");
+    let block = super::panel(c, " help · ↑/↓ scroll · any other key closes ");
     frame.render_widget(Clear, popup);
     frame.render_widget(
         Paragraph::new(lines)

@@ -9,10 +9,11 @@ mod params;
 mod picker;
 
 use super::app::{App, Overlay};
+use super::theme::ColorMode;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
-use ratatui::widgets::{Paragraph, Wrap};
+use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 
 /// Smallest usable terminal.
 pub const MIN_WIDTH: u16 = 60;
@@ -65,6 +66,14 @@ fn too_small(frame: &mut Frame, area: Rect) {
 }
 
 /// A rectangle of at most `w`×`h` centred in `area`.
+/// The bordered, titled frame every panel and popup is drawn in.
+pub(crate) fn panel<'a>(c: ColorMode, title: impl Into<Line<'a>>) -> Block<'a> {
+    Block::new()
+        .borders(Borders::ALL)
+        .border_style(c.border())
+        .title(title)
+}
+
 pub(crate) fn centered(area: Rect, w: u16, h: u16) -> Rect {
     let w = w.min(area.width);
     let h = h.min(area.height);

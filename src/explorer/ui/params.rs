@@ -6,7 +6,7 @@ use super::{centered, fit, num};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     let c = app.colors;
@@ -15,10 +15,10 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
         area.width.saturating_sub(4).min(84),
         area.height.saturating_sub(2),
     );
-    let block = Block::new()
-        .borders(Borders::ALL)
-        .border_style(c.border())
-        .title(" parameters · ↑/↓ choose · ←/→ change · d preset values · Enter run · Esc cancel ");
+    let block = super::panel(
+        c,
+        " parameters · ↑/↓ choose · ←/→ change · d preset values · Enter run · Esc cancel ",
+    );
     let inner = block.inner(popup);
     frame.render_widget(Clear, popup);
     frame.render_widget(block, popup);

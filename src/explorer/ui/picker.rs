@@ -6,7 +6,7 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
 use ratatui::text::Line;
-use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 pub fn render(app: &App, sel: usize, frame: &mut Frame, area: Rect) {
     let c = app.colors;
@@ -16,10 +16,7 @@ pub fn render(app: &App, sel: usize, frame: &mut Frame, area: Rect) {
         area.width.saturating_sub(4).min(80),
         (n as u16 + 6).min(area.height.saturating_sub(2)),
     );
-    let block = Block::new()
-        .borders(Borders::ALL)
-        .border_style(c.border())
-        .title(" presets · ↑/↓ choose · Enter load · Esc cancel ");
+    let block = super::panel(c, " presets · ↑/↓ choose · Enter load · Esc cancel ");
     let inner = block.inner(popup);
     frame.render_widget(Clear, popup);
     frame.render_widget(block, popup);
