@@ -97,6 +97,36 @@ impl Recorder {
     }
 }
 
+/// The longest file or folder name [`safe_name`] returns, in bytes (well under the 255 of
+/// common file systems, with room for suffixes such as `-whatif-step720.toml`).
+pub const MAX_NAME_BYTES: usize = 100;
+
+/// A name that is safe as one path component inside an output folder, for a preset name
+/// or any other text a user controls: ASCII letters, digits and `-_.=+` are kept, every
+/// other character (`/`, `\`, control characters, non-ASCII) becomes `_`, a leading `.`
+/// (`..`, hidden files) gets the prefix `run`, and the result is cut to
+/// [`MAX_NAME_BYTES`]. So `dir.join(safe_name(name))` always stays inside `dir`.
+pub fn safe_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.=+".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let mut s = if s.is_empty() || s.starts_with('.') {
+        format!("run{s}")
+    } else {
+        s
+    };
+    // Only ASCII is left, so every byte is a character boundary.
+    s.truncate(MAX_NAME_BYTES);
+    s
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let name = path
@@ -122,6 +152,26 @@ mod tests {
     use super::*;
     use crate::Simulation;
     use crate::presets;
+
+    #[test]
+    fn safe_names_stay_inside_their_folder() {
+        assert_eq!(safe_name("a/b c"), "a_b_c");
+        assert_eq!(safe_name(".."), "run..");
+        assert_eq!(safe_name("../Cargo"), "run.._Cargo");
+        assert_eq!(safe_name("/etc/passwd"), "_etc_passwd");
+        assert_eq!(safe_name("cells.k_g=1e-5"), "cells.k_g=1e-5");
+        assert_eq!(safe_name("a\u{1b}]2;x\u{7}\n\0b"), "a__2_x___b");
+        assert_eq!(safe_name("é"), "_");
+        assert_eq!(safe_name(""), "run");
+        let long = safe_name(&"x".repeat(300));
+        assert_eq!(long.len(), MAX_NAME_BYTES);
+        let dir = Path::new("out");
+        for evil in ["../Cargo", "/abs/path", "..", "a/../../b", "\u{0}", &"y".repeat(300)] {
+            let joined = dir.join(safe_name(evil));
+            assert_eq!(joined.parent(), Some(dir), "{evil:?} escapes: {joined:?}");
+            assert_eq!(joined.components().count(), 2, "{evil:?}: {joined:?}");
+        }
+    }
 
     #[test]
     fn rows_per_step_and_fields_on_the_grid() {

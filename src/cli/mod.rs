@@ -270,25 +270,6 @@ pub fn parallel_map<T: Sync, R: Send>(
         .collect()
 }
 
-/// A file-system-safe version of `name`.
-pub fn safe_name(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "-_.=+".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() || s.starts_with('.') {
-        format!("run{s}")
-    } else {
-        s
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,13 +282,6 @@ mod tests {
             (0..20).map(|x| x * 2).collect::<Vec<_>>()
         );
         assert!(parallel_map(&Vec::<usize>::new(), 2, |x| *x).is_empty());
-    }
-
-    #[test]
-    fn safe_names() {
-        assert_eq!(safe_name("a/b c"), "a_b_c");
-        assert_eq!(safe_name(".."), "run..");
-        assert_eq!(safe_name("cells.k_g=1e-5"), "cells.k_g=1e-5");
     }
 
     #[test]

@@ -95,7 +95,7 @@ fn write_report(
     let mut infos = Vec::new();
     for ((preset, _), o) in jobs.iter().zip(done) {
         let s = &o.series;
-        let name = super::safe_name(&o.preset);
+        let name = crate::output::safe_name(&o.preset);
         write_atomic(
             &figs.join(format!("{name}-probe.svg")),
             report::probe_svg(s).as_bytes(),

@@ -1,7 +1,8 @@
 //! `poromix run PRESET|FILE [--out DIR] [--set key=value]... [--field-every-hours H]`.
 
 use super::runner::{self, RunOptions};
-use super::{CliError, RunArgs, load_target, overrides, safe_name};
+use super::{CliError, RunArgs, load_target, overrides};
+use crate::output::safe_name;
 use std::io::Write as _;
 use std::path::PathBuf;
 

@@ -6,7 +6,7 @@ use super::history::{Curves, Field, History};
 use super::knobs::KNOBS;
 use super::theme::ColorMode;
 use crate::model::params::{ParamError, Params};
-use crate::output::Recorder;
+use crate::output::{self, Recorder};
 use crate::presets::{self, Preset};
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
@@ -194,6 +194,13 @@ impl App {
         } else {
             self.preset.name.clone()
         }
+    }
+
+    /// The run's name as a file or folder name inside [`Self::out_dir`]: [`Self::run_name`]
+    /// made safe by [`output::safe_name`], so that a preset named `../Cargo` or `/etc/x`
+    /// cannot make `w` or `s` write outside the folder.
+    pub fn file_stem(&self) -> String {
+        output::safe_name(&self.run_name())
     }
 
     /// True once the user asked to quit (or the worker is gone).
@@ -419,7 +426,7 @@ impl App {
             KeyCode::Char('w') => self.write_preset(),
             KeyCode::Char('s') => {
                 let step = self.latest.as_ref().map_or(0, |s| s.step);
-                let dir = self.out_dir.join(format!("{}-step{step}", self.run_name()));
+                let dir = self.out_dir.join(format!("{}-step{step}", self.file_stem()));
                 vec![Command::SaveRun { dir }]
             }
             KeyCode::Char('?') | KeyCode::F(1) => {
@@ -461,7 +468,7 @@ impl App {
         };
         match preset.to_toml() {
             Ok(text) => vec![Command::WriteFile {
-                path: self.out_dir.join(format!("{name}.toml")),
+                path: self.out_dir.join(format!("{}.toml", self.file_stem())),
                 text,
             }],
             Err(e) => {
