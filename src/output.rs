@@ -10,8 +10,10 @@ use std::path::Path;
 
 /// Header of `probe.csv`: one row per step at the node nearest x = L/2.
 pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,xi";
-/// Header of `fields.csv`: every node at t = 0 and every `field_every_hours`.
-pub const FIELDS_HEADER: &str = "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi";
+/// Header of `fields.csv`: every node at t = 0 and every `field_every_hours`. `x_cm` is the
+/// node's current position, `X_cm` its material coordinate (MODEL.md §9; for small strain
+/// x − u), last so that the earlier columns keep their places.
+pub const FIELDS_HEADER: &str = "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi,X_cm";
 
 /// Accumulates the rows of `probe.csv` and `fields.csv`.
 #[derive(Debug, Clone)]
@@ -70,7 +72,7 @@ impl Recorder {
             for i in 0..s.x.len() {
                 let _ = writeln!(
                     self.fields,
-                    "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
+                    "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e}",
                     s.t_days,
                     s.x[i],
                     s.u[i],
@@ -82,7 +84,8 @@ impl Recorder {
                     s.phi[3][i],
                     s.phi_fl[i],
                     s.r[i],
-                    s.xi[i]
+                    s.xi[i],
+                    s.x_material[i]
                 );
             }
             self.field_times += 1;
@@ -166,7 +169,14 @@ mod tests {
         let long = safe_name(&"x".repeat(300));
         assert_eq!(long.len(), MAX_NAME_BYTES);
         let dir = Path::new("out");
-        for evil in ["../Cargo", "/abs/path", "..", "a/../../b", "\u{0}", &"y".repeat(300)] {
+        for evil in [
+            "../Cargo",
+            "/abs/path",
+            "..",
+            "a/../../b",
+            "\u{0}",
+            &"y".repeat(300),
+        ] {
             let joined = dir.join(safe_name(evil));
             assert_eq!(joined.parent(), Some(dir), "{evil:?} escapes: {joined:?}");
             assert_eq!(joined.components().count(), 2, "{evil:?}: {joined:?}");

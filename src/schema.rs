@@ -266,6 +266,12 @@ pub const KEYS: &[KeyDoc] = &[
         ">= 0",
     ),
     k(
+        "mechanics.kinematics",
+        "choice",
+        "small strain (the paper, MODEL.md §2) or the finite-strain material form of MODEL.md §9",
+        "\"small\" | \"finite\"",
+    ),
+    k(
         "solver.tol",
         "–",
         "relative increment at which the fixed point has converged",

@@ -3,7 +3,7 @@
 //! coarser time grid (for kymographs). Plain data: built from snapshots, or by hand
 //! in tests.
 
-use crate::sim::{Snapshot, SolverError};
+use crate::sim::{OutsideModel, Snapshot, SolverError};
 
 /// Where and why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,7 +26,8 @@ impl From<&SolverError> for Stop {
     }
 }
 
-/// Full profiles of ξ, p and c at the times of the coarse grid.
+/// Full profiles of ξ, p, c and φ_n at the times of the coarse grid, on the nodes of the
+/// mesh (`x`: their positions at t = 0, the material coordinates).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Frames {
     pub t: Vec<f64>,
@@ -34,6 +35,7 @@ pub struct Frames {
     pub xi: Vec<Vec<u8>>,
     pub p: Vec<Vec<f64>>,
     pub c: Vec<Vec<f64>>,
+    pub phi_n: Vec<Vec<f64>>,
 }
 
 /// One run's history.
@@ -75,6 +77,8 @@ pub struct Series {
     pub frame_every_hours: f64,
     /// Set when the solver stopped before `end_days`.
     pub stop: Option<Stop>,
+    /// Set once a small-strain run left its model (MODEL.md §8).
+    pub outside_model: Option<OutsideModel>,
 }
 
 impl Series {
@@ -106,6 +110,7 @@ impl Series {
             .push(s.c.iter().copied().fold(f64::INFINITY, f64::min));
         self.c_max
             .push(s.c.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        self.outside_model = self.outside_model.or(s.outside_model);
         self.strain_max.push(s.max_strain);
         self.strain_x.push(s.max_strain_x_cm);
         let k = s.t_days * 24.0 / self.frame_every_hours;
@@ -117,6 +122,7 @@ impl Series {
             self.frames.xi.push(s.xi.clone());
             self.frames.p.push(s.p.clone());
             self.frames.c.push(s.c.clone());
+            self.frames.phi_n.push(s.phi[0].clone());
         }
     }
 

@@ -246,7 +246,79 @@ fn converge_prints_observed_orders() {
         .assert()
         .success()
         .stdout(predicate::str::contains("space: N = 8, 16, 32"))
-        .stdout(predicate::str::contains("observed order").count(4));
+        .stdout(predicate::str::contains(" probe ‖").count(4))
+        .stdout(predicate::str::contains(" field ‖").count(4))
+        .stdout(predicate::str::contains("observed order").count(8));
+}
+
+/// The observed orders `converge` prints, in order (space φ_n probe, c probe, φ_n field,
+/// c field, then the same in time).
+fn observed_orders(text: &str) -> Vec<f64> {
+    text.lines()
+        .filter_map(|l| l.split("observed order ").nth(1))
+        .map(|v| v.trim().parse().unwrap())
+        .collect()
+}
+
+/// MODEL.md §9 on the perfused IC1 presets that small strain cannot run: every refinement
+/// reaches day 30 and the fields converge at order ≥ 1.8 in h and ≥ 0.9 in Δt (N = 100,
+/// 200, 400; Δt = 1, 1/2, 1/4 h; and N = 200, 400, 800 on the first).
+#[test]
+fn finite_strain_perfused_runs_converge_under_refinement() {
+    for (preset, elements) in [
+        ("perfused-ic1-kg1-csat", 100),
+        ("perfused-ic1-kg1-csat", 200),
+        ("perfused-ic1-kg1-cthr", 100),
+        ("perfused-ic1-kg2-cthr", 100),
+    ] {
+        let out = poromix()
+            .args(["converge", preset, "--days", "30"])
+            .args(["--set", "mechanics.kinematics=finite"])
+            .args(["--set", &format!("domain.elements={elements}")])
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let text = String::from_utf8(out).unwrap();
+        let orders = observed_orders(&text);
+        assert_eq!(orders.len(), 8, "{text}");
+        // Fields (the probe lines of c in Δt are dominated by the first hour's transient).
+        let (h, dt) = ([orders[2], orders[3]], [orders[6], orders[7]]);
+        assert!(
+            h.iter().all(|&o| o >= 1.8),
+            "{preset} N = {elements}: h {h:?}\n{text}"
+        );
+        assert!(
+            dt.iter().all(|&o| o >= 0.9),
+            "{preset} N = {elements}: Δt {dt:?}\n{text}"
+        );
+    }
+}
+
+#[test]
+fn converge_prints_no_order_for_a_sequence_with_a_stopped_run() {
+    // Small strain on perfused IC1 stops within hours (MODEL.md §8): no order may be
+    // printed from the part of the runs before the stop, and the exit code says so.
+    let out = poromix()
+        .args(["converge", "perfused-ic1-kg1-csat", "--days", "0.5"])
+        .args(["--set", "mechanics.kinematics=small"])
+        .assert()
+        .code(1)
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(!text.contains("observed order"), "{text}");
+    assert_eq!(
+        text.matches("no order: a run of this sequence").count(),
+        2,
+        "{text}"
+    );
+    assert!(
+        text.contains("run N = 100, Δt = 1 h stopped: solver stopped at t = "),
+        "{text}"
+    );
 }
 
 #[test]

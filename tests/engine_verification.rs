@@ -4,7 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use poromix::model::laws;
-use poromix::model::params::{Acceleration, GrowthLawKind};
+use poromix::model::params::{Acceleration, GrowthLawKind, Kinematics};
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
@@ -15,6 +15,20 @@ use poromix::{Params, Simulation};
 
 fn scenario(name: &str) -> Params {
     presets::builtin(name).unwrap().params
+}
+
+/// The four scenarios the small-strain model cannot carry past their first hours (MODEL.md §8).
+fn beyond_small_strain(name: &str) -> bool {
+    name.starts_with("perfused-ic1")
+}
+
+/// A scenario with the kinematics that runs it: finite strain for perfused IC1.
+fn runnable(name: &str) -> Params {
+    let mut p = scenario(name);
+    if beyond_small_strain(name) {
+        p.mechanics.kinematics = Kinematics::Finite;
+    }
+    p
 }
 
 /// Steady consolidation with V(L) = −V_b, constant K, stiffness a(x) = a₀ e^{x/ℓ}, no growth:
@@ -146,7 +160,7 @@ fn populations_follow_the_ode_at_first_order_in_dt() {
 #[test]
 fn every_scenario_stays_positive_through_the_first_days() {
     for name in presets::scenario_names() {
-        let mut sim = Simulation::new(scenario(name)).unwrap();
+        let mut sim = Simulation::new(runnable(name)).unwrap();
         let mut checked = 0;
         sim.run_until(3.0, |s, _| {
             let st = s.state();
@@ -176,7 +190,7 @@ fn anderson_mixing_reaches_the_plain_fixed_point() {
         "perfused-ic1-kg1-csat",
     ] {
         let run = |acc: Acceleration| {
-            let mut p = scenario(name);
+            let mut p = runnable(name);
             p.solver.acceleration = acc;
             p.solver.max_iter = 2000;
             p.solver.freeze_after = 1;
@@ -310,19 +324,35 @@ fn step_halving_rescues_steps_and_keeps_the_output_grid() {
 }
 
 #[test]
-fn perfused_strains_beyond_small_strain_are_reported() {
-    let mut sim = Simulation::new(scenario("perfused-ic1-kg1-csat")).unwrap();
-    assert!(sim.snapshot().strain_warning().is_none());
+fn small_strain_runs_outside_their_model_carry_a_verdict_that_stays() {
+    let mut p = scenario("perfused-ic1-kg1-csat");
+    p.mechanics.kinematics = Kinematics::Small;
+    let mut sim = Simulation::new(p.clone()).unwrap();
+    assert!(sim.snapshot().outside_model.is_none());
     sim.step().unwrap();
     let s = sim.snapshot();
     // T_b/(H_A φ_s) with φ_s ≈ 5e-5 near x = L: order-one strain there (MODEL.md §8).
     assert!(s.max_strain > 1.0, "{}", s.max_strain);
-    assert!(s.max_strain_x_cm > 0.05);
-    let w = s.strain_warning().unwrap();
-    assert!(w.contains("beyond the small-strain model"), "{w}");
+    let verdict = s.outside_model.expect("a verdict");
+    assert!(verdict.x_cm > 0.05 && verdict.strain >= 1.0, "{verdict:?}");
+    assert!((verdict.t_days - 1.0 / 24.0).abs() < 1e-12);
+    assert!(verdict.message().contains("outside the small-strain model"));
+    // It stays, with its first time and place, whatever the strain does later (the run
+    // itself stops within hours: MODEL.md §8).
+    for _ in 0..3 {
+        sim.step().unwrap();
+        assert_eq!(sim.snapshot().outside_model, Some(verdict));
+    }
+    // The finite form is never outside its model; static runs never leave small strain.
+    p.mechanics.kinematics = Kinematics::Finite;
+    let mut fin = Simulation::new(p).unwrap();
+    fin.step().unwrap();
+    assert!(fin.snapshot().outside_model.is_none());
     let mut st = Simulation::new(scenario("static-ic1-kg1-csat")).unwrap();
-    st.step().unwrap();
-    assert!(st.snapshot().strain_warning().is_none());
+    for _ in 0..48 {
+        st.step().unwrap();
+    }
+    assert!(st.snapshot().outside_model.is_none());
 }
 
 #[test]
@@ -348,15 +378,23 @@ fn a_construct_whose_cells_all_die_stops_with_a_named_cause() {
 }
 
 /// Every scenario of MODEL.md §5 runs to day 30 (the perfused k_g2 c_sat ones through the
-/// permeability collapse of MODEL.md §8, thanks to mixing and adaptive substeps).
+/// permeability collapse of MODEL.md §8, thanks to mixing and adaptive substeps), the
+/// perfused IC1 ones with finite strain; with small strain those four stop within a day,
+/// with a named cause, after being marked outside the model.
 #[test]
 fn every_scenario_reaches_day_30() {
     for name in presets::scenario_names() {
-        let mut sim = Simulation::new(scenario(name)).unwrap();
+        let mut sim = Simulation::new(runnable(name)).unwrap();
         sim.run_to_end().unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(
             sim.is_finished() && (sim.time_days() - 30.0).abs() < 1e-9,
             "{name}"
         );
+        if beyond_small_strain(name) {
+            let mut small = Simulation::new(scenario(name)).unwrap();
+            let e = small.run_to_end().expect_err(name);
+            assert!(e.t_days < 1.0, "{name}: {e}");
+            assert!(small.outside_model().is_some(), "{name}");
+        }
     }
 }

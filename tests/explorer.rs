@@ -6,6 +6,7 @@ use poromix::explorer::app::RunState;
 use poromix::explorer::{
     App, ColorMode, Driver, Event, Options, Session, Speed, SyncDriver, Worker,
 };
+use poromix::model::params::Kinematics;
 use poromix::presets::{self, Preset};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -451,6 +452,55 @@ fn write_preset_round_trips() {
 }
 
 #[test]
+fn preset_names_cannot_write_outside_the_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("explorer");
+    for evil in [
+        "../Cargo",
+        "/tmp/poromix-evil",
+        "a/../../b",
+        "\u{1b}]2;x\u{7}",
+    ] {
+        let mut preset = small(presets::DEFAULT_PRESET);
+        preset.name = evil.to_string();
+        let mut s = session_with(preset, 80, 24, ColorMode::TrueColor, dir.clone());
+        advance(&mut s, 2);
+        key(&mut s, 'w');
+        key(&mut s, 's');
+        assert!(
+            !s.app.message.as_ref().is_some_and(|m| m.error),
+            "{evil:?}: {:?}",
+            s.app.message
+        );
+    }
+    // Everything landed inside `dir`, one level down, and nothing beside it.
+    let outside: Vec<_> = std::fs::read_dir(root.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(outside, vec![std::ffi::OsString::from("explorer")]);
+    assert!(!std::path::Path::new("/tmp/poromix-evil.toml").exists());
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "__2_x_-step2",
+            "__2_x_.toml",
+            "_tmp_poromix-evil-step2",
+            "_tmp_poromix-evil.toml",
+            "a_.._.._b-step2",
+            "a_.._.._b.toml",
+            "run.._Cargo-step2",
+            "run.._Cargo.toml",
+        ]
+    );
+}
+
+#[test]
 fn save_run_writes_the_csvs() {
     let dir = tempfile::tempdir().unwrap();
     let mut s = session_with(
@@ -617,19 +667,38 @@ fn svg(buf: &Buffer) -> String {
 }
 
 #[test]
-fn perfused_strain_beyond_small_strain_is_a_warning() {
-    let mut s = session_with(
-        small("perfused-ic1-kg1-csat"),
-        120,
-        30,
-        ColorMode::NoColor,
-        PathBuf::from("out"),
-    );
-    advance(&mut s, 3);
-    assert!(matches!(s.app.run, RunState::Active), "{}", screen(&s));
+fn a_small_strain_run_outside_its_model_says_so_while_it_runs() {
+    let mut preset = small("perfused-ic1-kg1-csat");
+    preset.params.mechanics.kinematics = Kinematics::Small;
+    let mut s = session_with(preset, 120, 30, ColorMode::NoColor, PathBuf::from("out"));
+    advance(&mut s, 1);
     let t = text(buffer(&s));
-    assert!(t.contains("⚠ strain"), "{t}");
+    assert!(t.contains("⚠ outside small strain since day 0.0"), "{t}");
+    // The verdict stays on later steps, not only on the step where it happened.
+    advance(&mut s, 2);
+    assert!(
+        text(buffer(&s)).contains("⚠ outside small strain"),
+        "{}",
+        screen(&s)
+    );
+    // Finite strain on the same preset, and a static run, carry none; the finite run's
+    // heatmap rows are material points X and its header shows the current length.
+    let mut preset = small("perfused-ic1-kg1-csat");
+    preset.params.mechanics.kinematics = Kinematics::Finite;
+    let mut f = session_with(preset, 120, 30, ColorMode::NoColor, PathBuf::from("out"));
+    advance(&mut f, 3);
+    let t = text(buffer(&f));
+    assert!(!t.contains("⚠ outside"), "{t}");
+    assert!(t.contains("X, cm") && t.contains("X=0.1"), "{t}");
+    let length = f
+        .app
+        .latest
+        .as_ref()
+        .and_then(|s| s.x.last().copied())
+        .unwrap();
+    assert!(length > 0.1, "{length}");
+    assert!(t.contains(&format!("length {length:.4} cm")), "{t}");
     let mut st = session(120, 30, ColorMode::NoColor);
     advance(&mut st, 3);
-    assert!(!text(buffer(&st)).contains("⚠ strain"));
+    assert!(!text(buffer(&st)).contains("⚠ outside"));
 }

@@ -1,6 +1,7 @@
-//! `poromix converge PRESET [--days D]`: runs at N, 2N, 4N elements and at Δt, Δt/2, Δt/4
-//! and prints the observed orders log2(‖s_1 − s_2‖ / ‖s_2 − s_4‖) of the probe φ_n and c
-//! series (max norm over the coarse time grid).
+//! `poromix converge PRESET [--days D] [--set k=v]...`: runs at N, 2N, 4N elements and at
+//! Δt, Δt/2, Δt/4 and prints the observed orders log2(‖s_1 − s_2‖ / ‖s_2 − s_4‖) of φ_n and
+//! c, at the probe (max norm over the coarse time grid) and as fields (max over the coarse
+//! nodes at daily output times). A sequence with a run that stopped gets no order.
 
 use super::runner::{self, RunOptions, RunOutcome};
 use super::{
@@ -30,23 +31,69 @@ fn common_rows(s: &[Vec<f64>], strides: [usize; 3]) -> usize {
         .unwrap_or(0)
 }
 
-fn line(
+/// One refinement sequence: three runs (indices into the five), the stride between
+/// their probe rows at the common times and between their nodes at the common nodes.
+struct Sequence {
+    label: String,
+    runs: [usize; 3],
+    time_strides: [usize; 3],
+    node_strides: [usize; 3],
+}
+
+/// The probe line of `f` over three runs.
+fn probe_line(
     label: &str,
-    runs: [&Series; 3],
+    s: [&Series; 3],
     strides: [usize; 3],
     f: fn(&Series) -> Vec<f64>,
 ) -> String {
-    let s: Vec<Vec<f64>> = runs.iter().map(|r| f(r)).collect();
-    let n = common_rows(&s, strides);
+    let v: Vec<Vec<f64>> = s.iter().map(|r| f(r)).collect();
+    let n = common_rows(&v, strides);
     if n < 2 {
-        return format!("  {label:<4} (series too short to compare)");
+        return format!("  {label:<4} probe (series too short to compare)");
     }
-    let e1 = diff_coarse(&s[0], &s[1], strides[0], strides[1], n);
-    let e2 = diff_coarse(&s[1], &s[2], strides[1], strides[2], n);
-    format!(
-        "  {label:<4} ‖s1 − s2‖ = {e1:.3e}   ‖s2 − s4‖ = {e2:.3e}   observed order {:.2}",
-        order(e1, e2)
-    )
+    let e1 = diff_coarse(&v[0], &v[1], strides[0], strides[1], n);
+    let e2 = diff_coarse(&v[1], &v[2], strides[1], strides[2], n);
+    orders_line(label, "probe", e1, e2)
+}
+
+/// Max over the common frames and the common nodes of |a − b| (nodes i·sa of `a` and
+/// i·sb of `b`, i = 0..=`coarse`).
+fn diff_fields(a: &[Vec<f64>], b: &[Vec<f64>], sa: usize, sb: usize, coarse: usize) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(fa, fb)| {
+            (0..=coarse).filter_map(move |i| Some((fa.get(i * sa)? - fb.get(i * sb)?).abs()))
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The field line of `f` over three runs: max over the nodes of the coarsest mesh at the
+/// common frame times (MODEL.md's field error).
+fn field_line(
+    label: &str,
+    s: [&Series; 3],
+    nodes: [usize; 3],
+    f: fn(&Series) -> &Vec<Vec<f64>>,
+) -> String {
+    let frames = s.iter().map(|r| f(r).len()).min().unwrap_or(0);
+    if frames < 2 {
+        return format!("  {label:<4} field (too few common output times to compare)");
+    }
+    let coarse = (s[0].nodes.max(1) - 1) / nodes[0];
+    let (a, b, c) = (&f(s[0])[..frames], &f(s[1])[..frames], &f(s[2])[..frames]);
+    let e1 = diff_fields(a, b, nodes[0], nodes[1], coarse);
+    let e2 = diff_fields(b, c, nodes[1], nodes[2], coarse);
+    orders_line(label, "field", e1, e2)
+}
+
+fn orders_line(label: &str, kind: &str, e1: f64, e2: f64) -> String {
+    let order = if e1 > 0.0 && e2 > 0.0 {
+        format!("observed order {:.2}", order(e1, e2))
+    } else {
+        "no order (a difference is exactly 0)".to_string()
+    };
+    format!("  {label:<4} {kind:<5} ‖s1 − s2‖ = {e1:.3e}   ‖s2 − s4‖ = {e2:.3e}   {order}")
 }
 
 fn phi_n(s: &Series) -> Vec<f64> {
@@ -57,7 +104,21 @@ fn oxygen(s: &Series) -> Vec<f64> {
     s.c.clone()
 }
 
-/// Runs the five refinements and prints the orders.
+fn phi_n_frames(s: &Series) -> &Vec<Vec<f64>> {
+    &s.frames.phi_n
+}
+
+fn oxygen_frames(s: &Series) -> &Vec<Vec<f64>> {
+    &s.frames.c
+}
+
+/// Hours between the compared field profiles: daily, or the whole run when shorter.
+fn frame_hours(days: f64) -> f64 {
+    (24.0 * days).min(24.0)
+}
+
+/// Runs the five refinements and prints the orders. A sequence with a run that stopped
+/// prints which run stopped, when and why, and no order; the exit code is then 1.
 pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     if !(args.days.is_finite() && args.days > 0.0) {
         return Err(CliError::input(format!(
@@ -89,7 +150,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         variant(n, dt / 4.0)?,
     ];
     let opts = RunOptions {
-        field_every_hours: 24.0 * args.days,
+        field_every_hours: frame_hours(args.days),
         csv: false,
         progress: false,
     };
@@ -100,32 +161,68 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     for r in out {
         runs.push(r?);
     }
+    let kinematics = match base.mechanics.kinematics {
+        crate::model::params::Kinematics::Small => "small strain, probe node at x = L/2",
+        crate::model::params::Kinematics::Finite => "finite strain, probe at X = L/2",
+    };
     crate::say!(
-        "converge {} over {} days (probe node at x = L/2, max norm over the Δt = {dt} h grid)",
+        "converge {} over {} days ({kinematics}; probe: max over the Δt = {dt} h grid; field: max over the N = {n} nodes every {} h)",
         preset.name,
-        args.days
+        args.days,
+        frame_hours(args.days)
     );
     if n % 2 == 1 {
         crate::say!("  note: N = {n} is odd, so the probe node moves between refinements");
     }
+    let sequences = [
+        Sequence {
+            label: format!("space: N = {n}, {}, {} (Δt = {dt} h)", 2 * n, 4 * n),
+            runs: [0, 1, 2],
+            time_strides: [1, 1, 1],
+            node_strides: [1, 2, 4],
+        },
+        Sequence {
+            label: format!("time: Δt = {dt}, {}, {} h (N = {n})", dt / 2.0, dt / 4.0),
+            runs: [0, 3, 4],
+            time_strides: [1, 2, 4],
+            node_strides: [1, 1, 1],
+        },
+    ];
     let mut stopped = false;
-    for r in &runs {
-        if let Some(e) = &r.error {
+    for seq in &sequences {
+        crate::say!("{}", seq.label);
+        let failed: Vec<&RunOutcome> = seq
+            .runs
+            .iter()
+            .map(|&i| &runs[i])
+            .filter(|r| r.error.is_some())
+            .collect();
+        if !failed.is_empty() {
             stopped = true;
+            for r in failed {
+                let e = r
+                    .error
+                    .as_ref()
+                    .map(ToString::to_string)
+                    .unwrap_or_default();
+                crate::say!(
+                    "  run N = {}, Δt = {} h stopped: {e}",
+                    r.params.domain.elements,
+                    r.params.time.dt_hours
+                );
+            }
             crate::say!(
-                "  run N = {}, Δt = {} h: {e}",
-                r.params.domain.elements,
-                r.params.time.dt_hours
+                "  no order: a run of this sequence did not reach day {}",
+                args.days
             );
+            continue;
         }
+        let s = seq.runs.map(|i| &runs[i].series);
+        crate::say!("{}", probe_line("φ_n", s, seq.time_strides, phi_n));
+        crate::say!("{}", probe_line("c", s, seq.time_strides, oxygen));
+        crate::say!("{}", field_line("φ_n", s, seq.node_strides, phi_n_frames));
+        crate::say!("{}", field_line("c", s, seq.node_strides, oxygen_frames));
     }
-    let s: Vec<&Series> = runs.iter().map(|r| &r.series).collect();
-    crate::say!("space: N = {n}, {}, {} (Δt = {dt} h)", 2 * n, 4 * n);
-    crate::say!("{}", line("φ_n", [s[0], s[1], s[2]], [1, 1, 1], phi_n));
-    crate::say!("{}", line("c", [s[0], s[1], s[2]], [1, 1, 1], oxygen));
-    crate::say!("time: Δt = {dt}, {}, {} h (N = {n})", dt / 2.0, dt / 4.0);
-    crate::say!("{}", line("φ_n", [s[0], s[3], s[4]], [1, 2, 4], phi_n));
-    crate::say!("{}", line("c", [s[0], s[3], s[4]], [1, 2, 4], oxygen));
     let wall: f64 = runs.iter().map(|r| r.wall_s).sum();
     crate::say!("({} runs, {wall:.2} s of compute)", runs.len());
     Ok(if stopped { EXIT_SOLVER } else { EXIT_OK })
@@ -151,5 +248,24 @@ mod tests {
         let e2 = diff_coarse(&b, &c, 2, 4, n);
         assert!((order(e1, e2) - 2.0).abs() < 1e-12);
         assert_eq!(common_rows(&[a, vec![0.0], c], [1, 2, 4]), 1);
+    }
+
+    #[test]
+    fn field_differences_compare_the_coarse_nodes() {
+        // Profiles x² + C h² on N = 2, 4, 8: node i of the coarse mesh is node 2i, 4i.
+        let prof = |n: usize, c: f64| -> Vec<Vec<f64>> {
+            (0..3)
+                .map(|k| {
+                    (0..=n)
+                        .map(|i| (i as f64 / n as f64).powi(2) + k as f64 + c / (n * n) as f64)
+                        .collect()
+                })
+                .collect()
+        };
+        let (a, b, c) = (prof(2, 1.0), prof(4, 1.0), prof(8, 1.0));
+        let e1 = diff_fields(&a, &b, 1, 2, 2);
+        let e2 = diff_fields(&b, &c, 2, 4, 2);
+        assert!((order(e1, e2) - 2.0).abs() < 1e-12, "{e1} {e2}");
+        assert!(orders_line("c", "field", 0.0, 1.0).contains("no order"));
     }
 }

@@ -7,7 +7,7 @@ use super::progress::Progress;
 use crate::model::Params;
 use crate::output::{self, Recorder};
 use crate::series::{Series, Stop};
-use crate::sim::{SMALL_STRAIN_LIMIT, Simulation, SolverError};
+use crate::sim::{Simulation, SolverError};
 use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
@@ -162,18 +162,8 @@ impl RunOutcome {
                 self.min_dt_s / 3600.0
             ));
         }
-        let s = &self.series;
-        if let Some((i, &m)) = s
-            .strain_max
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .filter(|(_, m)| **m > SMALL_STRAIN_LIMIT)
-        {
-            w.push(format!(
-                "the strain |∂u/∂x| reached {m:.3} at x = {:.4} cm (day {:.2}), beyond the small-strain model (> {SMALL_STRAIN_LIMIT}, MODEL.md §8)",
-                s.strain_x[i], s.t[i]
-            ));
+        if let Some(o) = &self.series.outside_model {
+            w.push(o.message());
         }
         w
     }
@@ -216,11 +206,27 @@ impl RunOutcome {
             "wall_seconds": self.wall_s,
             "completed": self.completed(),
             "stop": stop,
+            "validity": self.validity(),
             "final_probe": self.final_probe(),
             "anisotropy_onset_probe_days": self.series.probe_anisotropy_onset(),
             "peak_pressure": self.peak_pressure(),
             "warnings": self.warnings(),
         })
+    }
+
+    /// `summary.json`'s verdict on the model: `{"valid": true}`, or for a small-strain run
+    /// that left its model the time, place and reason (MODEL.md §8).
+    fn validity(&self) -> serde_json::Value {
+        match &self.series.outside_model {
+            None => json!({ "valid": true }),
+            Some(o) => json!({
+                "valid": false,
+                "t_days": o.t_days,
+                "x_cm": o.x_cm,
+                "strain": o.strain,
+                "reason": o.message(),
+            }),
+        }
     }
 
     /// Largest |p| anywhere at any time.

@@ -4,9 +4,7 @@
 
 use super::overrides::{self, Set};
 use super::runner::{self, RunOptions};
-use super::{
-    CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, workers,
-};
+use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, workers};
 use crate::output::{safe_name, write_atomic};
 use crate::schema;
 use std::fmt::Write as _;

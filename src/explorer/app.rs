@@ -426,7 +426,9 @@ impl App {
             KeyCode::Char('w') => self.write_preset(),
             KeyCode::Char('s') => {
                 let step = self.latest.as_ref().map_or(0, |s| s.step);
-                let dir = self.out_dir.join(format!("{}-step{step}", self.file_stem()));
+                let dir = self
+                    .out_dir
+                    .join(format!("{}-step{step}", self.file_stem()));
                 vec![Command::SaveRun { dir }]
             }
             KeyCode::Char('?') | KeyCode::F(1) => {

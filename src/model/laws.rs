@@ -81,9 +81,35 @@ pub fn oxygen_diffusivity(o: &Oxygen, phi_fl: f64) -> f64 {
     o.d_fluid * (3.0 * k - 2.0 * phi_fl * (k - 1.0)) / (3.0 + phi_fl * (k - 1.0))
 }
 
-/// r = |φ_s ∂u/∂x − g_n φ_n|, the isotropy indicator, dimensionless (paper Sect. 3).
+/// r = |φ_s ∂u/∂x − g_n φ_n|, the isotropy indicator, dimensionless (paper Sect. 3); with
+/// finite strain (MODEL.md §9) `du_dx` is the Green–Lagrange strain E of [`green_strain`].
 pub fn isotropy_indicator(phi_s: f64, du_dx: f64, g_n: f64, phi_n: f64) -> f64 {
     (phi_s * du_dx - g_n * phi_n).abs()
+}
+
+/// J = s + √(s² + 1), s = `load`/`stiffness`: the one stretch J > 0 of an element whose
+/// stress (H_A ψ_s/2)(J − 1/J) carries `load` = T_b + p̄_e + G_e (dyne/cm²), with
+/// `stiffness` = H_A ψ_s (dyne/cm²) (MODEL.md §9, the (u, p) step). Evaluated without
+/// cancellation for either sign of s (for s < 0, J = 1/(√(s² + 1) − s)).
+#[inline]
+pub fn finite_stretch(load: f64, stiffness: f64) -> f64 {
+    let s = load / stiffness;
+    let root = s.mul_add(s, 1.0).sqrt();
+    if s >= 0.0 { s + root } else { 1.0 / (root - s) }
+}
+
+/// dJ/d(load) of [`finite_stretch`] at stretch `j`: J/(H_A ψ_s √(s² + 1)) =
+/// 2J²/(H_A ψ_s (J² + 1)), cm²/dyne; the element compliance of the Newton-linearised
+/// p system of MODEL.md §9.
+#[inline]
+pub fn finite_stretch_compliance(j: f64, stiffness: f64) -> f64 {
+    2.0 * j * j / (stiffness * j.mul_add(j, 1.0))
+}
+
+/// E = (J² − 1)/2, the Green–Lagrange strain of a stretch J (MODEL.md §9); ∂u/∂x to first order.
+#[inline]
+pub fn green_strain(j: f64) -> f64 {
+    0.5 * (j - 1.0) * (j + 1.0)
 }
 
 /// H_r = 1 if r > r̄ (anisotropic) else 0; ξ = 1 − H_r (paper Sect. 3).
@@ -238,5 +264,39 @@ mod tests {
         assert!(!anisotropy_switch(1.0, 1.0));
         assert!(!oxygen_switch(1e-6, 1.6e-6));
         assert!(isotropy_indicator(0.01, 0.0, 4e-4, 0.005) > 0.0);
+    }
+
+    #[test]
+    fn finite_stretch_carries_its_load_and_its_compliance_is_the_derivative() {
+        for stiffness in [1e-3, 0.37, 88.0] {
+            for load in [
+                -1e6, -30.0, -1.0, -1e-3, -1e-12, 0.0, 1e-12, 1e-3, 1.0, 30.0, 1e6,
+            ] {
+                let j = finite_stretch(load, stiffness);
+                assert!(j > 0.0 && j.is_finite(), "{load} {stiffness}: {j}");
+                // The stress (H_A ψ_s/2)(J − 1/J) equals the load to rounding.
+                let stress = 0.5 * stiffness * (j - 1.0 / j);
+                assert!(
+                    (stress - load).abs() <= 1e-12 * load.abs().max(stiffness),
+                    "{load} {stiffness}: {stress}"
+                );
+                // Central difference of J against the closed-form compliance.
+                let dl = 1e-6 * load.abs().max(stiffness);
+                let fd = (finite_stretch(load + dl, stiffness)
+                    - finite_stretch(load - dl, stiffness))
+                    / (2.0 * dl);
+                let exact = finite_stretch_compliance(j, stiffness);
+                assert!(
+                    (fd - exact).abs() <= 1e-6 * exact,
+                    "{load} {stiffness}: {fd} vs {exact}"
+                );
+            }
+        }
+        // Small loads: J − 1 = s + s²/2 + O(s⁴), s = load/stiffness: to first order the
+        // small-strain law H_A φ_s ∂u/∂x = load.
+        let j = finite_stretch(1e-6, 2.0);
+        assert!(((j - 1.0) - (5e-7 + 1.25e-13)).abs() < 1e-15);
+        assert_eq!(green_strain(1.0), 0.0);
+        assert!((green_strain(3.0) - 4.0).abs() < 1e-15);
     }
 }

@@ -250,6 +250,23 @@ pub enum GrowthLawKind {
     None,
 }
 
+/// Which form of the mechanics is solved (MODEL.md §2 and §9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kinematics {
+    /// The paper's small-strain model (MODEL.md §2, §6) on the fixed mesh x; the default.
+    /// Singular where the load exceeds what the thinning solid can carry (MODEL.md §8):
+    /// the perfused IC1 scenarios leave it in their first hour and then stop.
+    Small,
+    /// **[choice: beyond the paper]** the Lagrangian, finite-strain form of MODEL.md §9 on
+    /// the material mesh X, with the stress law σ = H_A φ_s (J² − 1)/2, which has exactly
+    /// one equilibrium stretch J > 0 for every load. Not the default: on the static
+    /// presets whose isotropy switch oscillates it differs from `small` by more than the
+    /// 1e-3 asked for, and on the perfused k_g2 c_sat presets its observed order in h is
+    /// below 1.8 (README, "Finite strain").
+    Finite,
+}
+
 /// `[mechanics]`: solid and fluid mechanics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -268,6 +285,8 @@ pub struct Mechanics {
     pub g_star: f64,
     /// r̄ μ, the stress threshold of the isotropy switch, dyne/cm² (10 mPa = 0.1): r̄ = this / μ.
     pub isotropy_threshold: f64,
+    /// Small or finite strain, see [`Kinematics`].
+    pub kinematics: Kinematics,
 }
 
 impl Default for Mechanics {
@@ -280,6 +299,7 @@ impl Default for Mechanics {
             growth_law: GrowthLawKind::Constant,
             g_star: 4e-4,
             isotropy_threshold: 0.1,
+            kinematics: Kinematics::Small,
         }
     }
 }

@@ -1,5 +1,7 @@
 //! Exponentially fitted (Scharfetter–Gummel) finite volumes for
-//! ∂w/∂t + ∂J/∂x + σ w = f, J = v w − D ∂w/∂x (MODEL.md §6, steps 2 and 3).
+//! ∂w/∂t + ∂J/∂x + σ w = f, J = v w − D ∂w/∂x (MODEL.md §6, steps 2 and 3), and for the
+//! material form ∂(M w)/∂t + ∂J/∂X + σ M w = M f of MODEL.md §9, whose lumped mass M_i(J)
+//! changes in time ([`LumpedMass`]).
 
 use super::bernoulli::{SERIES_LIMIT, bernoulli, bernoulli_series};
 use super::mesh::Mesh;
@@ -86,6 +88,46 @@ pub enum Boundary {
     Advective,
     /// Zero total flux, J = 0.
     Closed,
+    /// J = v w with the given *nodal* speed v (cm/s, positive towards +x): the continuum
+    /// flux φ v_s of a boundary that moves with the solid (MODEL.md §6.3, φ at x = L).
+    Moving(f64),
+}
+
+/// The lumped mass of a mesh whose control volumes change in time (MODEL.md §9):
+/// `now[i]` = M_i(J) at the new time level, `old_over_now[i]` = M_i(Jⁿ)/M_i(J), so that the
+/// mass term M_i(J) w_i − M_i(Jⁿ) w_iⁿ is M_i(J) (w_i − ρ_i w_iⁿ). Without one, the mass is
+/// the fixed |M_i| = h (h/2 at the ends) and ρ_i = 1.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LumpedMass {
+    /// M_i(J) at the new time, cm.
+    pub now: Vec<f64>,
+    /// M_i(Jⁿ)/M_i(J), –.
+    pub old_over_now: Vec<f64>,
+}
+
+impl LumpedMass {
+    /// Storage for `nodes` nodes.
+    pub fn zeros(nodes: usize) -> Self {
+        Self {
+            now: vec![0.0; nodes],
+            old_over_now: vec![0.0; nodes],
+        }
+    }
+
+    /// M_i = Σ_{e ∋ i} (h/2) J_e from element stretches `j` (new) and `j_old` (previous
+    /// time level): MODEL.md §9, "lumped current mass".
+    pub fn set_from_stretches(&mut self, h: f64, j: &[f64], j_old: &[f64]) {
+        let n = j.len();
+        let (now, ratio) = (&mut self.now[..=n], &mut self.old_over_now[..=n]);
+        let half = 0.5 * h;
+        for i in 0..=n {
+            let (left, right) = (i.checked_sub(1), (i < n).then_some(i));
+            let m = left.map_or(0.0, |e| j[e]) + right.map_or(0.0, |e| j[e]);
+            let m_old = left.map_or(0.0, |e| j_old[e]) + right.map_or(0.0, |e| j_old[e]);
+            now[i] = half * m;
+            ratio[i] = m_old / m;
+        }
+    }
 }
 
 /// The transport part of a Scharfetter–Gummel system — the element fluxes (borrowed, not
@@ -102,6 +144,7 @@ pub struct Transport<'a> {
     fluxes: &'a ElementFluxes,
     left: Boundary,
     right: Boundary,
+    mass: Option<&'a LumpedMass>,
 }
 
 impl<'a> Transport<'a> {
@@ -111,6 +154,24 @@ impl<'a> Transport<'a> {
             fluxes,
             left,
             right,
+            mass: None,
+        }
+    }
+
+    /// The same operator with a time-dependent lumped mass in place of |M_i|.
+    pub fn with_mass(self, mass: &'a LumpedMass) -> Self {
+        Self {
+            mass: Some(mass),
+            ..self
+        }
+    }
+
+    /// (mass, old/new mass ratio) of node i, given its fixed control volume.
+    #[inline(always)]
+    fn mass(&self, i: usize, control_volume: f64) -> (f64, f64) {
+        match self.mass {
+            Some(m) => (m.now[i], m.old_over_now[i]),
+            None => (control_volume, 1.0),
         }
     }
 
@@ -131,6 +192,7 @@ impl<'a> Transport<'a> {
                 // J(0) = v_0 w_0: (D/h)B(−Pe) − v = (D/h)B(Pe), taken exactly.
                 Boundary::Advective => fr[0],
                 Boundary::Closed | Boundary::Dirichlet(_) => fl[0],
+                Boundary::Moving(v) => fl[0] - v,
             };
             (0.0, diag, -fr[0])
         } else if i == n {
@@ -139,6 +201,7 @@ impl<'a> Transport<'a> {
                 // J(L) = v w_N: v + (D/h)B(Pe) = (D/h)B(−Pe), taken exactly.
                 Boundary::Advective => fl[n - 1],
                 Boundary::Closed | Boundary::Dirichlet(_) => fr[n - 1],
+                Boundary::Moving(v) => fr[n - 1] + v,
             };
             (-fl[n - 1], diag, 0.0)
         } else {
@@ -172,11 +235,12 @@ impl<'a> Transport<'a> {
         }
         let f = source.map_or(0.0, |s| s[i]);
         let (lower, diag, upper) = self.coefficients(i);
+        let (mass, rho) = self.mass(i, mass);
         (
             lower,
             mass * (inv_dt + sigma[i]) + diag,
             upper,
-            mass * (inv_dt * old[i] + f),
+            mass * (inv_dt * (rho * old[i]) + f),
         )
     }
 
@@ -184,6 +248,7 @@ impl<'a> Transport<'a> {
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn interior_row<const K: usize>(
+        &self,
         h: f64,
         inv_dt: f64,
         transport_diag: f64,
@@ -194,9 +259,10 @@ impl<'a> Transport<'a> {
     ) -> ([f64; K], [f64; K]) {
         let mut d = [0.0; K];
         let mut b = [0.0; K];
+        let (m, rho) = self.mass(i, h);
         for k in 0..K {
-            d[k] = h * (inv_dt + sigma[k][i]) + transport_diag;
-            b[k] = h * (inv_dt * old[k][i] + source[k][i]);
+            d[k] = m * (inv_dt + sigma[k][i]) + transport_diag;
+            b[k] = m * (inv_dt * (rho * old[k][i]) + source[k][i]);
         }
         (d, b)
     }
@@ -280,7 +346,7 @@ impl<'a> Transport<'a> {
         // (lower, diagonal, upper) = (−fl[i−1], fl[i] + fr[i−1], −fr[i]).
         macro_rules! interior {
             ($i:expr) => {
-                Self::interior_row(h, inv_dt, fl[$i] + fr[$i - 1], $i, old, sigma, source)
+                self.interior_row(h, inv_dt, fl[$i] + fr[$i - 1], $i, old, sigma, source)
             };
         }
         let meet = n / 2;

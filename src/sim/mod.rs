@@ -7,11 +7,11 @@ pub mod snapshot;
 pub mod stepper;
 
 pub use error::{Cause, PoreState, SolverError};
-pub use snapshot::{Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
+pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
 pub use stepper::State;
 
 use crate::model::laws;
-use crate::model::params::Acceleration;
+use crate::model::params::{Acceleration, Kinematics};
 use crate::model::params::{ParamError, Params, SECONDS_PER_DAY};
 use crate::numerics::Mesh;
 use stepper::{Mixing, Stepper};
@@ -31,6 +31,8 @@ pub struct Simulation {
     substep_s: f64,
     /// Easy substeps in a row since the substep last changed.
     easy_substeps: u32,
+    /// Set once a small-strain run leaves its model (kept from then on).
+    outside_model: Option<OutsideModel>,
 }
 
 /// Easy substeps in a row after which the adaptive substep doubles (up to Δt).
@@ -57,6 +59,7 @@ impl Simulation {
             last_report: None,
             substep_s: f64::INFINITY,
             easy_substeps: 0,
+            outside_model: None,
         })
     }
 
@@ -184,7 +187,46 @@ impl Simulation {
         self.substep_start = std::mem::replace(&mut self.state, start);
         self.steps += 1;
         self.last_report = Some(report);
+        if self.outside_model.is_none() && !self.is_finite_strain() {
+            let (strain, x_cm) = self.max_strain();
+            if strain >= SMALL_STRAIN_LIMIT {
+                self.outside_model = Some(OutsideModel {
+                    t_days: self.time_days(),
+                    x_cm,
+                    strain,
+                });
+            }
+        }
         Ok(report)
+    }
+
+    /// True for `mechanics.kinematics = "finite"` (MODEL.md §9).
+    pub fn is_finite_strain(&self) -> bool {
+        self.params.mechanics.kinematics == Kinematics::Finite
+    }
+
+    /// The verdict that this small-strain run has left its model, once it has (then kept).
+    pub fn outside_model(&self) -> Option<OutsideModel> {
+        self.outside_model
+    }
+
+    /// The largest |u_{e+1} − u_e|/h over the elements and the midpoint of that element, cm.
+    fn max_strain(&self) -> (f64, f64) {
+        let (u, h) = (&self.state.u, self.mesh.h);
+        let (strain, e) = (0..self.mesh.elements)
+            .map(|e| ((u[e + 1] - u[e]).abs() / h, e))
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        (strain, (e as f64 + 0.5) * h)
+    }
+
+    /// Current position x and material coordinate X of node i, cm.
+    fn positions(&self, i: usize) -> (f64, f64) {
+        let (mesh_x, u) = (self.mesh.x(i), self.state.u[i]);
+        if self.is_finite_strain() {
+            (mesh_x + u, mesh_x)
+        } else {
+            (mesh_x, mesh_x - u)
+        }
     }
 
     /// The smallest fluid fraction of the current state and its permeability collapse.
@@ -232,13 +274,13 @@ impl Simulation {
         self.run_until(self.params.time.end_days, |s, _| on_step(s))
     }
 
-    /// The probe values at the node nearest x = L/2.
+    /// The probe values at the node nearest x = L/2 (finite strain: X = L/2).
     pub fn probe(&self) -> Probe {
         let i = self.mesh.probe_node();
         let st = &self.state;
         Probe {
             node: i,
-            x_cm: self.mesh.x(i),
+            x_cm: self.positions(i).0,
             phi: [st.phi[0][i], st.phi[1][i], st.phi[2][i], st.phi[3][i]],
             phi_fl: st.fluid_fraction(i),
             c: st.c[i],
@@ -253,14 +295,14 @@ impl Simulation {
     pub fn snapshot(&self) -> Snapshot {
         let st = &self.state;
         let nodes = self.mesh.nodes();
-        let h = self.mesh.h;
-        let (max_strain, e_max) = (0..self.mesh.elements)
-            .map(|e| ((st.u[e + 1] - st.u[e]).abs() / h, e))
-            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        let (max_strain, max_strain_x_cm) = self.max_strain();
+        let (x, x_material) = (0..nodes).map(|i| self.positions(i)).unzip();
         Snapshot {
             t_days: self.time_days(),
             step: self.steps,
-            x: (0..nodes).map(|i| self.mesh.x(i)).collect(),
+            finite: self.is_finite_strain(),
+            x,
+            x_material,
             u: st.u.clone(),
             p: st.p.clone(),
             c: st.c.clone(),
@@ -270,7 +312,8 @@ impl Simulation {
             xi: st.anisotropic.iter().map(|&a| u8::from(!a)).collect(),
             probe: self.probe(),
             max_strain,
-            max_strain_x_cm: (e_max as f64 + 0.5) * h,
+            max_strain_x_cm,
+            outside_model: self.outside_model,
             report: self.last_report,
         }
     }

@@ -22,7 +22,8 @@ pub struct StepReport {
     pub min_dt_s: f64,
 }
 
-/// Fields at the probe node nearest x = L/2 (MODEL.md §6).
+/// Fields at the probe node nearest x = L/2 (MODEL.md §6); with finite strain the material
+/// point X = L/2 (MODEL.md §9), `x_cm` its current position.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Probe {
     /// Node index and position (cm) of the probe.
@@ -43,18 +44,31 @@ pub struct Probe {
     pub xi: u8,
 }
 
-/// Strains above this are beyond the small-strain model and reported as warnings.
+/// The small-strain model's limit on |∂u/∂x| (MODEL.md §8): at ∂u/∂x = 1 the map
+/// X = x − u from the mesh to the material folds (∂X/∂x = 1 − ∂u/∂x = 0), so a run whose
+/// strain reaches it is outside its model from then on.
 pub const SMALL_STRAIN_LIMIT: f64 = 1.0;
 
-impl Snapshot {
-    /// A warning when the strain exceeds [`SMALL_STRAIN_LIMIT`], naming time and place.
-    pub fn strain_warning(&self) -> Option<String> {
-        (self.max_strain > SMALL_STRAIN_LIMIT).then(|| {
-            format!(
-                "strain |du/dx| = {:.2} > {SMALL_STRAIN_LIMIT} at x = {:.4} cm, t = {:.2} days: beyond the small-strain model",
-                self.max_strain, self.max_strain_x_cm, self.t_days
-            )
-        })
+/// The verdict that a small-strain run left its model: the first step at which the
+/// largest strain |∂u/∂x| reached [`SMALL_STRAIN_LIMIT`]. Once set it stays for the rest
+/// of the run (the results after it are not converged results, MODEL.md §8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutsideModel {
+    /// Simulated time of the first such step, days.
+    pub t_days: f64,
+    /// Midpoint of the element, cm.
+    pub x_cm: f64,
+    /// Its strain |∂u/∂x|.
+    pub strain: f64,
+}
+
+impl OutsideModel {
+    /// One sentence for people: what, where, when, and the remedy.
+    pub fn message(&self) -> String {
+        format!(
+            "outside the small-strain model since day {:.2}: strain |du/dx| = {:.2} >= {SMALL_STRAIN_LIMIT} at x = {:.4} cm (MODEL.md §8); mechanics.kinematics = \"finite\" is valid there",
+            self.t_days, self.strain, self.x_cm
+        )
     }
 }
 
@@ -65,8 +79,13 @@ pub struct Snapshot {
     pub t_days: f64,
     /// Accepted steps so far.
     pub step: u64,
-    /// Node positions, cm.
+    /// Whether the run is finite-strain (MODEL.md §9): its mesh is then material.
+    pub finite: bool,
+    /// Current node positions x, cm: the mesh for small strain, X + u for finite strain.
     pub x: Vec<f64>,
+    /// Material coordinates X of the nodes, cm: x − u for small strain, the mesh for
+    /// finite strain.
+    pub x_material: Vec<f64>,
     /// Displacement, cm.
     pub u: Vec<f64>,
     /// Pressure, dyne/cm².
@@ -82,10 +101,12 @@ pub struct Snapshot {
     /// ξ per node: 1 isotropic, 0 anisotropic.
     pub xi: Vec<u8>,
     pub probe: Probe,
-    /// Largest |∂u/∂x| over the elements and the midpoint (cm) of that element. Above 1 the
-    /// small-strain model is out of its range (MODEL.md §8): a warning, not an error.
+    /// Largest |∂u/∂x| (finite strain: |∂u/∂X| = |J − 1|) over the elements and the
+    /// midpoint (cm, mesh coordinate) of that element.
     pub max_strain: f64,
     pub max_strain_x_cm: f64,
+    /// Set, and kept, once a small-strain run has left its model (never for finite strain).
+    pub outside_model: Option<OutsideModel>,
     /// Report of the step that produced this state (`None` at t = 0).
     pub report: Option<StepReport>,
 }

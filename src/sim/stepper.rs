@@ -1,14 +1,19 @@
-//! One backward-Euler step by the fixed-point map of MODEL.md §6.
+//! One backward-Euler step by the fixed-point map of MODEL.md §6, for either kinematics:
+//! the small-strain model on the fixed mesh x (§2, §6) or its finite-strain material form
+//! on the mesh X (§9). Both share the map's structure, the condensed (u, p) solver and the
+//! Scharfetter–Gummel transport; the finite form changes the element coefficients of
+//! (u, p) (a Newton linearisation of each element's stretch) and gives the transport a
+//! lumped mass that moves with the solid.
 
 use super::error::Cause;
 use crate::model::laws::{self, GrowthLaw};
-use crate::model::params::{Acceleration, LinearSolver, OxygenWallFlux, Params};
+use crate::model::params::{Acceleration, Kinematics, LinearSolver, OxygenWallFlux, Params};
 use crate::numerics::Mesh;
 use crate::numerics::anderson::Anderson;
 use crate::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
-use crate::numerics::sg::{Boundary, ElementFluxes, Transport};
+use crate::numerics::sg::{Boundary, ElementFluxes, LumpedMass, Transport};
 use nalgebra::Vector4;
 
 /// Anderson mixing starts within a step once the plain map contracts the increment by
@@ -174,6 +179,8 @@ pub struct Stepper {
     r_bar: f64,
     darcy_flux_at_l: f64,
     wall: Boundary,
+    /// `mechanics.kinematics = "finite"` (MODEL.md §9).
+    finite: bool,
     // Element quantities (length N).
     phi_e: Vec<Vector4<f64>>,
     g_n_e: Vec<f64>,
@@ -181,6 +188,14 @@ pub struct Stepper {
     coef: PoroCoefficients,
     darcy_e: Vec<f64>,
     r_e: Vec<f64>,
+    // Finite strain only (MODEL.md §9): the stretch J_e of the previous time level and of
+    // the new iterate, H_A ψ_s,e, and G_e (the coefficients' growth stress is replaced by
+    // the linearisation's).
+    stretch_old: Vec<f64>,
+    stretch: Vec<f64>,
+    solid_stiffness: Vec<f64>,
+    growth_e: Vec<f64>,
+    mass: LumpedMass,
     // Nodal work arrays (length N + 1).
     v_s: Vec<f64>,
     sigma: Vec<f64>,
@@ -197,7 +212,9 @@ pub struct Stepper {
     /// The iterate U⁽ᵐ⁾ and the next one U⁽ᵐ⁺¹⁾.
     iterate: State,
     next: State,
-    /// Anderson mixing of the map's inputs (c, φ), packed as [c, φ_n, φ_v, φ_q, φ_ECM].
+    /// Anderson mixing of the map's inputs (c, φ), packed as [c, φ_n, φ_v, φ_q, φ_ECM],
+    /// and with finite strain the element stretches J after them (ψ_s = J φ_s couples J
+    /// and φ, so mixing one without the other breaks the coupling).
     anderson: Option<Anderson>,
     packed_x: Vec<f64>,
     packed_gx: Vec<f64>,
@@ -248,12 +265,33 @@ fn argmax_change(new: &[f64], old: &[f64]) -> usize {
         .0
 }
 
+/// J_e = 1 + (u_{e+1} − u_e)/h per element (MODEL.md §9).
+pub fn stretches(u: &[f64], h: f64, out: &mut [f64]) {
+    let inv_h = 1.0 / h;
+    for (j, w) in out.iter_mut().zip(u.windows(2)) {
+        *j = 1.0 + (w[1] - w[0]) * inv_h;
+    }
+}
+
+/// ‖ΔJ‖∞/‖J‖∞ between two displacements (MODEL.md §9: the convergence norm with ΔJ).
+fn stretch_increment(new: &[f64], old: &[f64], h: f64) -> f64 {
+    let inv_h = 1.0 / h;
+    let (mut d, mut x) = (0.0f64, 0.0f64);
+    for (a, b) in new.windows(2).zip(old.windows(2)) {
+        d = max_acc(d, ((a[1] - b[1]) - (a[0] - b[0])).abs() * inv_h);
+        x = max_acc(x, (1.0 + (a[1] - a[0]) * inv_h).abs());
+    }
+    if x > 0.0 { d / x } else { 0.0 }
+}
+
 impl Stepper {
     /// Allocates every work array for `params` (assumed valid) on `mesh`.
     pub fn new(params: &Params, mesh: &Mesh, initial: &State) -> Result<Self, Cause> {
         let ne = mesh.elements;
         let nn = mesh.nodes();
         let m = &params.mechanics;
+        let finite = m.kinematics == Kinematics::Finite;
+        let packed = 5 * nn + if finite { ne } else { 0 };
         let poro_solver = match params.solver.linear {
             LinearSolver::Condensed => PoroSolver::Condensed(Condensed::new(ne)),
             LinearSolver::SparseLu => {
@@ -276,12 +314,18 @@ impl Stepper {
                 OxygenWallFlux::Advective => Boundary::Advective,
                 OxygenWallFlux::Closed => Boundary::Closed,
             },
+            finite,
             phi_e: vec![Vector4::zeros(); ne],
             g_n_e: vec![0.0; ne],
             phi_fl_e: vec![0.0; ne],
             coef: PoroCoefficients::zeros(ne),
             darcy_e: vec![0.0; ne],
             r_e: vec![0.0; ne],
+            stretch_old: vec![1.0; ne],
+            stretch: vec![1.0; ne],
+            solid_stiffness: vec![0.0; ne],
+            growth_e: vec![0.0; ne],
+            mass: LumpedMass::zeros(nn),
             v_s: vec![0.0; nn],
             sigma: vec![0.0; nn],
             sigma_phi: std::array::from_fn(|_| vec![0.0; nn]),
@@ -297,12 +341,12 @@ impl Stepper {
             next: initial.clone(),
             anderson: match params.solver.acceleration {
                 Acceleration::None => None,
-                Acceleration::Anderson => Some(Anderson::new(params.solver.anderson_depth, 5 * nn)),
+                Acceleration::Anderson => Some(Anderson::new(params.solver.anderson_depth, packed)),
             },
-            packed_x: vec![0.0; 5 * nn],
-            packed_gx: vec![0.0; 5 * nn],
-            packed_out: vec![0.0; 5 * nn],
-            weights: vec![0.0; 5 * nn],
+            packed_x: vec![0.0; packed],
+            packed_gx: vec![0.0; packed],
+            packed_out: vec![0.0; packed],
+            weights: vec![0.0; packed],
         })
     }
 
@@ -319,7 +363,12 @@ impl Stepper {
                 .fold(0.0, f64::max)
                 .max(f64::MIN_POSITIVE);
         self.weights[..nn].fill(wc);
-        self.weights[nn..].fill(wp);
+        self.weights[nn..5 * nn].fill(wp);
+        if self.finite {
+            let ne = self.mesh.elements;
+            let wj = 1.0 / self.stretch_old[..ne].iter().fold(0.0f64, |m, &j| m.max(j));
+            self.weights[5 * nn..].fill(wj);
+        }
     }
 
     /// Replaces the inputs (c, φ) of `next` = G(`iterate`) by the Anderson-mixed iterate,
@@ -332,10 +381,14 @@ impl Stepper {
             return;
         };
         let nn = self.mesh.nodes();
+        let (finite, h) = (self.finite, self.mesh.h);
         let pack = |st: &State, out: &mut [f64]| {
             out[..nn].copy_from_slice(&st.c);
             for k in 0..4 {
                 out[(k + 1) * nn..(k + 2) * nn].copy_from_slice(&st.phi[k]);
+            }
+            if finite {
+                stretches(&st.u, h, &mut out[5 * nn..]);
             }
         };
         pack(&self.iterate, &mut self.packed_x);
@@ -362,6 +415,16 @@ impl Stepper {
                 self.next.phi[k][i] = bounded(out[(k + 1) * nn + i], self.next.phi[k][i]);
             }
         }
+        if finite {
+            // The mixed stretches, each within [J/2, 2J] of the plain one (so J > 0), and
+            // the displacement they integrate to.
+            let (plain, mixed) = (&self.packed_gx[5 * nn..], &out[5 * nn..]);
+            let u = &mut self.next.u;
+            u[0] = 0.0;
+            for (e, (&m, &g)) in mixed.iter().zip(plain).enumerate() {
+                u[e + 1] = u[e] + h * (bounded(m, g) - 1.0);
+            }
+        }
     }
 
     /// The last converged (or last attempted) iterate.
@@ -379,6 +442,9 @@ impl Stepper {
         mixing_mode: Mixing,
     ) -> Result<Converged, Failure> {
         self.iterate.clone_from(old);
+        if self.finite {
+            stretches(&old.u, self.mesh.h, &mut self.stretch_old);
+        }
         if let Some(aa) = self.anderson.as_mut() {
             aa.reset();
             aa.set_depth(mixing_mode.depth);
@@ -450,11 +516,16 @@ impl Stepper {
             phi = (phi.0.max(d), phi.1.max(x));
         }
         let parts = [inf_norms(&new.c, &old.c), inf_norms(&new.u, &old.u), phi];
-        parts
+        let inc = parts
             .iter()
             .filter(|(_, x)| *x > 0.0)
             .map(|(d, x)| d / x)
-            .fold(0.0, f64::max)
+            .fold(0.0, f64::max);
+        if self.finite {
+            inc.max(stretch_increment(&new.u, &old.u, self.mesh.h))
+        } else {
+            inc
+        }
     }
 
     /// The node where the relative increment of [`Self::increment`] is largest.
@@ -596,6 +667,10 @@ impl Stepper {
                 }
             }
         }
+        if self.finite {
+            self.linearise_finite_stretch();
+        }
+        let (mesh, prm) = (&self.mesh, &self.params);
         let loads = PoroLoads {
             dt,
             traction: prm.culture.traction,
@@ -619,6 +694,10 @@ impl Stepper {
                     },
                 )
             })?;
+        if self.finite {
+            self.finite_displacement(nx);
+        }
+        let it = &self.iterate;
         let inv_h = 1.0 / h;
         let (u, p) = (&nx.u[..nn], &nx.p[..nn]);
         let (perm, phi_fl_e, g_n_e, phi_e) = (
@@ -628,11 +707,17 @@ impl Stepper {
             &self.phi_e[..ne],
         );
         let (darcy_e, r_e) = (&mut self.darcy_e[..ne], &mut self.r_e[..ne]);
+        let stretch = &self.stretch[..ne];
         for e in 0..ne {
-            let du_dx = (u[e + 1] - u[e]) * inv_h;
+            // Small strain: ∂u/∂x; finite strain: E = (J² − 1)/2 (MODEL.md §9).
+            let strain = if self.finite {
+                laws::green_strain(stretch[e])
+            } else {
+                (u[e + 1] - u[e]) * inv_h
+            };
             darcy_e[e] = -perm[e] * (p[e + 1] - p[e]) * inv_h;
             let phi_s = 1.0 - phi_fl_e[e];
-            r_e[e] = laws::isotropy_indicator(phi_s, du_dx, g_n_e[e], phi_e[e][laws::N]);
+            r_e[e] = laws::isotropy_indicator(phi_s, strain, g_n_e[e], phi_e[e][laws::N]);
         }
         let r = &mut nx.r[..nn];
         r[0] = r_e[0];
@@ -650,6 +735,56 @@ impl Stepper {
         }
 
         Ok(())
+    }
+
+    /// Finite strain (MODEL.md §9): turns the small-strain element coefficients (from the
+    /// element means of φ⁽ᵐ⁾) into those of the Newton-linearised volume balance, so that
+    /// either (u, p) solver applies unchanged. With J_e⁽ᵐ⁾ the iterate's stretch,
+    /// a_e = H_A ψ_s,e = H_A φ_s,e J_e⁽ᵐ⁾, the stretch J_e(p̄) of [`laws::finite_stretch`] is
+    /// linearised about the iterate's p̄*: J_e ≈ J* + m_e (p̄ − p̄*), m_e its compliance.
+    /// That is the small-strain element law with stiffness 1/m_e and growth stress
+    /// (J* − 1)/m_e − p̄* − T_b; the permeability becomes K_e/J_e⁽ᵐ⁾.
+    fn linearise_finite_stretch(&mut self) {
+        let ne = self.mesh.elements;
+        let inv_h = 1.0 / self.mesh.h;
+        let traction = self.params.culture.traction;
+        let (u, p) = (&self.iterate.u[..=ne], &self.iterate.p[..=ne]);
+        let coef = &mut self.coef;
+        let (stiffness, permeability, growth) = (
+            &mut coef.stiffness[..ne],
+            &mut coef.permeability[..ne],
+            &mut coef.growth_stress[..ne],
+        );
+        let (solid, growth_e) = (&mut self.solid_stiffness[..ne], &mut self.growth_e[..ne]);
+        for e in 0..ne {
+            let j_it = 1.0 + (u[e + 1] - u[e]) * inv_h;
+            let a = stiffness[e] * j_it;
+            let p_bar = 0.5 * (p[e] + p[e + 1]);
+            let g = growth[e];
+            let j = laws::finite_stretch(traction + p_bar + g, a);
+            let m = laws::finite_stretch_compliance(j, a);
+            (solid[e], growth_e[e]) = (a, g);
+            stiffness[e] = 1.0 / m;
+            growth[e] = (j - 1.0) / m - p_bar - traction;
+            permeability[e] /= j_it;
+        }
+    }
+
+    /// Finite strain (MODEL.md §9): the exact stretch J_e(p̄_e) of every element for the
+    /// new pressure (always > 0), and u_{i+1} = u_i + h (J_e − 1) from u_0 = 0.
+    fn finite_displacement(&mut self, nx: &mut State) {
+        let ne = self.mesh.elements;
+        let h = self.mesh.h;
+        let traction = self.params.culture.traction;
+        let (u, p) = (&mut nx.u[..=ne], &nx.p[..=ne]);
+        let (solid, growth_e) = (&self.solid_stiffness[..ne], &self.growth_e[..ne]);
+        let stretch = &mut self.stretch[..ne];
+        u[0] = 0.0;
+        for e in 0..ne {
+            let p_bar = 0.5 * (p[e] + p[e + 1]);
+            stretch[e] = laws::finite_stretch(traction + p_bar + growth_e[e], solid[e]);
+            u[e + 1] = u[e] + h * (stretch[e] - 1.0);
+        }
     }
 
     /// Step 2: O₂ with σ from φ⁽ᵐ⁾ and c⁽ᵐ⁾, the velocities of step 1; then H_c (unless frozen).
@@ -676,18 +811,38 @@ impl Stepper {
         // Local copies: the per-step constants inside the laws are then hoisted out of
         // the loop (they cannot alias the flux arrays written in it).
         let (oxygen, d_cells) = (prm.oxygen.clone(), prm.cells.diffusivity);
-        let v_solid = |e: usize| 0.5 * (v_s[e] + v_s[e + 1]);
-        self.flux_c.set_all(inv_h, |e| {
-            let v = darcy_e[e] / phi_fl_e[e] + v_solid(e);
-            (v, laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]))
-        });
-        self.flux_phi.set_all(inv_h, |e| (v_solid(e), d_cells));
-        Transport::new(
-            &self.flux_c,
-            self.wall,
-            Boundary::Dirichlet(prm.culture.c_ext),
-        )
-        .solve(
+        let transport = if self.finite {
+            // In X the solid does not move: O₂ is carried by the relative flux W/φ_fl and
+            // diffuses with D/J; the solid phases only diffuse, with D_η/J (MODEL.md §9).
+            let stretch = &self.stretch[..ne];
+            self.flux_c.set_all(inv_h, |e| {
+                let d = laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]);
+                (darcy_e[e] / phi_fl_e[e], d / stretch[e])
+            });
+            self.flux_phi
+                .set_all(inv_h, |e| (0.0, d_cells * (1.0 / stretch[e])));
+            self.mass
+                .set_from_stretches(mesh.h, stretch, &self.stretch_old[..ne]);
+            Transport::new(
+                &self.flux_c,
+                self.wall,
+                Boundary::Dirichlet(prm.culture.c_ext),
+            )
+            .with_mass(&self.mass)
+        } else {
+            let v_solid = |e: usize| 0.5 * (v_s[e] + v_s[e + 1]);
+            self.flux_c.set_all(inv_h, |e| {
+                let v = darcy_e[e] / phi_fl_e[e] + v_solid(e);
+                (v, laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]))
+            });
+            self.flux_phi.set_all(inv_h, |e| (v_solid(e), d_cells));
+            Transport::new(
+                &self.flux_c,
+                self.wall,
+                Boundary::Dirichlet(prm.culture.c_ext),
+            )
+        };
+        transport.solve(
             mesh,
             inv_dt,
             [&old.c],
@@ -730,7 +885,20 @@ impl Stepper {
             (f0[i], f1[i], f2[i], f3[i]) = (f[0], f[1], f[2], f[3]);
         }
         let [p0, p1, p2, p3] = &mut nx.phi;
-        Transport::new(&self.flux_phi, Boundary::Advective, Boundary::Advective).solve(
+        let transport = if self.finite {
+            // The ends of the solid are material: nothing crosses them (MODEL.md §9).
+            Transport::new(&self.flux_phi, Boundary::Closed, Boundary::Closed).with_mass(&self.mass)
+        } else {
+            // The continuum fluxes of §6.3: the wall holds the solid (v_s(0) = 0), and
+            // x = L moves with the solid's nodal speed.
+            let n = mesh.elements;
+            Transport::new(
+                &self.flux_phi,
+                Boundary::Closed,
+                Boundary::Moving(self.v_s[n]),
+            )
+        };
+        transport.solve(
             mesh,
             inv_dt,
             [&old.phi[0], &old.phi[1], &old.phi[2], &old.phi[3]],

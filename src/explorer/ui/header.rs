@@ -63,6 +63,20 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         Span::raw("iterations "),
         Span::styled(iters, bold),
     ]);
+    // Finite strain: the construct's current length x(L) = L + u(L) (MODEL.md §9).
+    if let Some(x_l) = app
+        .latest
+        .as_ref()
+        .filter(|s| s.finite)
+        .and_then(|s| s.x.last())
+    {
+        l1.extend([
+            sep.clone(),
+            Span::raw("length "),
+            Span::styled(format!("{x_l:.4}"), bold),
+            Span::raw(" cm"),
+        ]);
+    }
     let (mark, rgb) = match (&app.run, app.paused) {
         (RunState::Active, false) => ("▶", (120, 220, 120)),
         (RunState::Active, true) => ("‖", (240, 200, 80)),
@@ -83,15 +97,13 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         l2.push(sep.clone());
         l2.push(Span::styled(format!("baseline: {}", b.label), dim));
     }
-    // Beyond the small-strain model (MODEL.md §8): a warning, the run goes on.
-    if let Some(s) = app.latest.as_ref().filter(|s| s.strain_warning().is_some()) {
+    // Outside the small-strain model (MODEL.md §8): a verdict that stays, the run goes on.
+    if let Some(o) = app.latest.as_ref().and_then(|s| s.outside_model) {
         l2.push(sep.clone());
         l2.push(Span::styled(
             format!(
-                "⚠ strain {:.2} > {} at x = {:.4} cm",
-                s.max_strain,
-                crate::sim::SMALL_STRAIN_LIMIT,
-                s.max_strain_x_cm
+                "⚠ outside small strain since day {:.1} (x = {:.4} cm)",
+                o.t_days, o.x_cm
             ),
             c.fg((240, 200, 80)).add_modifier(Modifier::BOLD),
         ));

@@ -7,6 +7,7 @@ use super::super::app::App;
 use super::super::history::{Field, History};
 use super::super::theme::{ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, ramp, viridis};
 use super::num;
+use crate::model::params::Kinematics;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -43,13 +44,19 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let [labels, map] =
         Layout::horizontal([Constraint::Length(AXIS_W), Constraint::Min(0)]).areas(plot);
     let length = app.params.domain.length_cm;
-    let mut ylabels = vec![Line::from(format!("x={}", num(length)))];
+    // Finite strain (MODEL.md §9): the rows are material points X, not places x.
+    let coord = if app.params.mechanics.kinematics == Kinematics::Finite {
+        "X"
+    } else {
+        "x"
+    };
+    let mut ylabels = vec![Line::from(format!("{coord}={}", num(length)))];
     let mid = labels.height.saturating_sub(2) / 2;
     for r in 1..labels.height {
         ylabels.push(if r == mid.max(1) && labels.height >= 3 {
-            Line::from("x, cm")
+            Line::from(format!("{coord}, cm"))
         } else if r + 1 == labels.height {
-            Line::from("x=0")
+            Line::from(format!("{coord}=0"))
         } else {
             Line::from("")
         });
