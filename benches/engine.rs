@@ -1,9 +1,11 @@
-//! Engine speed: the full 30-day default scenario, one step at three mesh sizes, and the
-//! (u, p) linear solve, condensed against faer's sparse LU.
+//! Engine speed: the full 30-day default scenario (with small and with finite strain),
+//! one step at three mesh sizes, and the (u, p) linear solve, condensed against faer's
+//! sparse LU.
 //!
 //! Run with `cargo bench --bench engine`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use poromix::model::params::Kinematics;
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{BlockSystem, Condensed, PoroCoefficients, PoroLoads, SparseLu};
 use poromix::presets;
@@ -20,6 +22,16 @@ fn full_runs(c: &mut Criterion) {
     g.bench_function("static-ic1-kg1-csat/N=100", |b| {
         b.iter(|| {
             let mut sim = Simulation::new(scenario("static-ic1-kg1-csat")).unwrap();
+            sim.run_to_end().unwrap();
+            black_box(sim.probe())
+        })
+    });
+    // MODEL.md §9 on the same static run: the cost of finite strain over small.
+    g.bench_function("static-ic1-kg1-csat/N=100/finite", |b| {
+        b.iter(|| {
+            let mut p = scenario("static-ic1-kg1-csat");
+            p.mechanics.kinematics = Kinematics::Finite;
+            let mut sim = Simulation::new(p).unwrap();
             sim.run_to_end().unwrap();
             black_box(sim.probe())
         })

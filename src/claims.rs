@@ -60,6 +60,24 @@ pub struct ClaimResult {
     pub pass: bool,
     /// The numbers behind the verdict, or why it could not be evaluated.
     pub measured: String,
+    /// The runs the claim rests on that left their model (small strain past its limit,
+    /// MODEL.md §8): its verdict is not about converged results.
+    pub outside_model: Vec<String>,
+}
+
+impl ClaimResult {
+    /// [`Self::measured`], with the runs outside their model named after it.
+    pub fn measured_with_validity(&self) -> String {
+        if self.outside_model.is_empty() {
+            self.measured.clone()
+        } else {
+            format!(
+                "{} [rests on runs outside the small-strain model: {}]",
+                self.measured,
+                self.outside_model.join(", ")
+            )
+        }
+    }
 }
 
 /// A claim: what it says, which figure, and its evaluation.
@@ -170,9 +188,11 @@ pub const CLAIMS: &[Claim] = &[
     },
 ];
 
-/// Evaluates every claim on `runs`.
+/// Evaluates every claim on `runs`. A claim rests on a run when it cannot be evaluated
+/// without it; every run outside its model that a claim rests on is named in
+/// [`ClaimResult::outside_model`].
 pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
-    CLAIMS
+    let mut results: Vec<ClaimResult> = CLAIMS
         .iter()
         .map(|c| {
             let (pass, measured) = match (c.eval)(runs) {
@@ -185,9 +205,21 @@ pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
                 statement: c.statement,
                 pass,
                 measured,
+                outside_model: Vec::new(),
             }
         })
-        .collect()
+        .collect();
+    for (name, _) in runs.iter().filter(|(_, s)| s.outside_model.is_some()) {
+        let mut without = runs.clone();
+        without.remove(name);
+        let missing = format!("{name} was not run");
+        for (c, r) in CLAIMS.iter().zip(&mut results) {
+            if (c.eval)(&without).is_err_and(|e| e.contains(&missing)) {
+                r.outside_model.push(name.clone());
+            }
+        }
+    }
+    results
 }
 
 // ---------------------------------------------------------------- helpers
@@ -914,6 +946,34 @@ mod tests {
         let r = eval(13, &Runs::new());
         assert!(r.measured.contains("was not run"), "{}", r.measured);
         assert_eq!(evaluate(&Runs::new()).len(), 14);
+    }
+
+    #[test]
+    fn claims_resting_on_runs_outside_the_model_name_them() {
+        let mut s = quiet("static-ic1-kg1-csat", 10.0, 0.001);
+        let r = eval(1, &runs(vec![s.clone()]));
+        assert!(r.outside_model.is_empty());
+        assert_eq!(r.measured_with_validity(), r.measured);
+        s.outside_model = Some(crate::sim::OutsideModel {
+            t_days: 0.04,
+            x_cm: 0.0995,
+            strain: 2.1,
+        });
+        let all = evaluate(&runs(vec![s]));
+        assert_eq!(all[0].outside_model, ["static-ic1-kg1-csat"]);
+        assert!(
+            all[0]
+                .measured_with_validity()
+                .ends_with("[rests on runs outside the small-strain model: static-ic1-kg1-csat]")
+        );
+        // Claims that do not use the run are not marked.
+        assert!(
+            all.iter()
+                .find(|c| c.id == 13)
+                .unwrap()
+                .outside_model
+                .is_empty()
+        );
     }
 
     #[test]

@@ -414,7 +414,7 @@ pub fn markdown(
             if c.pass { "PASS" } else { "**FAIL**" },
             c.figure,
             c.statement.replace('|', "\\|"),
-            c.measured.replace('|', "\\|")
+            c.measured_with_validity().replace('|', "\\|")
         );
     }
     md.push_str(

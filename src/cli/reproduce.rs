@@ -67,7 +67,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
             if c.pass { "PASS" } else { "FAIL" },
             c.id,
             c.figure,
-            c.measured
+            c.measured_with_validity()
         );
     }
     let passed = results.iter().filter(|c| c.pass).count();

@@ -130,6 +130,31 @@ impl LumpedMass {
     }
 }
 
+/// Where the mass of node i comes from: (mass, old/new mass ratio) given its fixed control
+/// volume. Monomorphised, so that the fixed mass of the small-strain scheme costs nothing
+/// in the elimination's inner loop.
+trait NodeMass: Copy {
+    fn at(self, i: usize, control_volume: f64) -> (f64, f64);
+}
+
+/// The fixed |M_i| = h (h/2 at the ends), ρ_i = 1.
+#[derive(Clone, Copy)]
+struct FixedMass;
+
+impl NodeMass for FixedMass {
+    #[inline(always)]
+    fn at(self, _: usize, control_volume: f64) -> (f64, f64) {
+        (control_volume, 1.0)
+    }
+}
+
+impl NodeMass for &LumpedMass {
+    #[inline(always)]
+    fn at(self, i: usize, _: f64) -> (f64, f64) {
+        (self.now[i], self.old_over_now[i])
+    }
+}
+
 /// The transport part of a Scharfetter–Gummel system — the element fluxes (borrowed, not
 /// copied) with the boundary conditions — shared by every species that moves with the
 /// same velocity and diffusivity. [`Transport::solve`] adds lumped mass and reaction and solves
@@ -170,8 +195,8 @@ impl<'a> Transport<'a> {
     #[inline(always)]
     fn mass(&self, i: usize, control_volume: f64) -> (f64, f64) {
         match self.mass {
-            Some(m) => (m.now[i], m.old_over_now[i]),
-            None => (control_volume, 1.0),
+            Some(m) => m.at(i, control_volume),
+            None => FixedMass.at(i, control_volume),
         }
     }
 
@@ -247,8 +272,8 @@ impl<'a> Transport<'a> {
     /// Diagonal and right-hand side of interior row i for each species (no branches).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn interior_row<const K: usize>(
-        &self,
+    fn interior_row<const K: usize, M: NodeMass>(
+        masses: M,
         h: f64,
         inv_dt: f64,
         transport_diag: f64,
@@ -259,7 +284,7 @@ impl<'a> Transport<'a> {
     ) -> ([f64; K], [f64; K]) {
         let mut d = [0.0; K];
         let mut b = [0.0; K];
-        let (m, rho) = self.mass(i, h);
+        let (m, rho) = masses.at(i, h);
         for k in 0..K {
             d[k] = m * (inv_dt + sigma[k][i]) + transport_diag;
             b[k] = m * (inv_dt * (rho * old[k][i]) + source[k][i]);
@@ -331,6 +356,26 @@ impl<'a> Transport<'a> {
         w: [&mut [f64]; K],
         scratch: &mut [[f64; K]],
     ) {
+        match self.mass {
+            None => self.solve_with(FixedMass, mesh, inv_dt, old, sigma, source, w, scratch),
+            Some(m) => self.solve_with(m, mesh, inv_dt, old, sigma, source, w, scratch),
+        }
+    }
+
+    /// [`Self::solve`] for one kind of node mass.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn solve_with<const K: usize, M: NodeMass>(
+        &self,
+        masses: M,
+        mesh: &Mesh,
+        inv_dt: f64,
+        old: [&[f64]; K],
+        sigma: [&[f64]; K],
+        source: [&[f64]; K],
+        w: [&mut [f64]; K],
+        scratch: &mut [[f64; K]],
+    ) {
         let nn = self.nodes();
         let n = nn - 1;
         assert!(n >= 2, "the twisted elimination needs at least 2 elements");
@@ -346,7 +391,16 @@ impl<'a> Transport<'a> {
         // (lower, diagonal, upper) = (−fl[i−1], fl[i] + fr[i−1], −fr[i]).
         macro_rules! interior {
             ($i:expr) => {
-                self.interior_row(h, inv_dt, fl[$i] + fr[$i - 1], $i, old, sigma, source)
+                Self::interior_row(
+                    masses,
+                    h,
+                    inv_dt,
+                    fl[$i] + fr[$i - 1],
+                    $i,
+                    old,
+                    sigma,
+                    source,
+                )
             };
         }
         let meet = n / 2;
