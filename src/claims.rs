@@ -651,7 +651,7 @@ mod tests {
     /// A synthetic run to day 30 with steps of 0.25 days. `f(t)` gives the probe
     /// fractions, the anisotropic node count, p(L) and (c_min, c_max) relative to c_ext = 1.
     fn synth(name: &str, f: impl Fn(f64) -> ([f64; 4], usize, f64, (f64, f64))) -> Series {
-        let mut s = Series::new(name, 30.0, 1.0, 6.0);
+        let mut s = Series::new(name, 30.0, 1.0, crate::output::FieldGrid::new(6.0, 1.0));
         s.nodes = NODES;
         for i in 0..=120 {
             let t = i as f64 * 0.25;

@@ -15,10 +15,48 @@ pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,
 /// x − u), last so that the earlier columns keep their places.
 pub const FIELDS_HEADER: &str = "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi,X_cm";
 
+/// The steps at which full fields are kept: every `stride` steps from t = 0, with
+/// stride = round(H/Δt) ≥ 1 for fields every H hours. The grid lives on step indices, so
+/// every field time is a step time and none goes missing to rounding; when H is not a
+/// multiple of Δt the spacing is the nearest multiple ([`FieldGrid::spacing_hours`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FieldGrid {
+    /// Steps between two field times, ≥ 1.
+    pub stride: u64,
+}
+
+impl FieldGrid {
+    /// Fields every `every_hours` on a run of steps of `dt_hours` (both > 0).
+    pub fn new(every_hours: f64, dt_hours: f64) -> Self {
+        let ratio = (every_hours / dt_hours).round();
+        Self {
+            // NaN and values below 1 give 1; a ratio beyond u64 saturates.
+            stride: if ratio >= 1.0 { ratio as u64 } else { 1 },
+        }
+    }
+
+    /// True when step `step` (0 = t = 0) is a field time.
+    pub fn contains(&self, step: u64) -> bool {
+        step.is_multiple_of(self.stride)
+    }
+
+    /// The spacing of the field times, hours, for steps of `dt_hours`.
+    pub fn spacing_hours(&self, dt_hours: f64) -> f64 {
+        self.stride as f64 * dt_hours
+    }
+}
+
+impl Default for FieldGrid {
+    /// Every step.
+    fn default() -> Self {
+        Self { stride: 1 }
+    }
+}
+
 /// Accumulates the rows of `probe.csv` and `fields.csv`.
 #[derive(Debug, Clone)]
 pub struct Recorder {
-    field_every_hours: f64,
+    grid: FieldGrid,
     probe: String,
     fields: String,
     probe_rows: usize,
@@ -26,8 +64,8 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder that keeps full fields every `field_every_hours` hours (> 0).
-    pub fn new(field_every_hours: f64) -> Self {
+    /// A recorder that keeps full fields on `grid`.
+    pub fn new(grid: FieldGrid) -> Self {
         let mut probe = String::with_capacity(1 << 16);
         probe.push_str(PROBE_HEADER);
         probe.push('\n');
@@ -35,7 +73,7 @@ impl Recorder {
         fields.push_str(FIELDS_HEADER);
         fields.push('\n');
         Self {
-            field_every_hours,
+            grid,
             probe,
             fields,
             probe_rows: 0,
@@ -53,12 +91,6 @@ impl Recorder {
         self.field_times
     }
 
-    /// True when `t_days` lies on the field output grid (t = 0 included).
-    fn on_field_grid(&self, t_days: f64) -> bool {
-        let k = t_days * 24.0 / self.field_every_hours;
-        (k - k.round()).abs() < 1e-6
-    }
-
     /// Appends the probe row of `s`, and every node of `s` when on the field grid.
     pub fn record(&mut self, s: &Snapshot) {
         let p = &s.probe;
@@ -68,7 +100,7 @@ impl Recorder {
             s.t_days, p.phi[0], p.phi[1], p.phi[2], p.phi[3], p.phi_fl, p.c, p.p, p.u, p.r, p.xi
         );
         self.probe_rows += 1;
-        if self.on_field_grid(s.t_days) {
+        if self.grid.contains(s.step) {
             for i in 0..s.x.len() {
                 let _ = writeln!(
                     self.fields,
@@ -157,6 +189,21 @@ mod tests {
     use crate::presets;
 
     #[test]
+    fn field_grid_is_on_step_indices() {
+        // Δt = 0.37 h: fields every 16 steps (5.92 h), every one of them kept.
+        let g = FieldGrid::new(6.0, 0.37);
+        assert_eq!(g.stride, 16);
+        assert_eq!((0..1946).filter(|&k| g.contains(k)).count(), 122);
+        assert!((g.spacing_hours(0.37) - 5.92).abs() < 1e-12);
+        assert_eq!(FieldGrid::new(6.0000001, 1.0).stride, 6);
+        assert_eq!(FieldGrid::new(6.0, 0.7).stride, 9);
+        // A spacing below Δt gives every step; one beyond any run gives t = 0 only.
+        assert_eq!(FieldGrid::new(0.1, 1.0).stride, 1);
+        assert_eq!(FieldGrid::new(1e300, 1.0).stride, u64::MAX);
+        assert!(FieldGrid::new(1e300, 1.0).contains(0));
+    }
+
+    #[test]
     fn safe_names_stay_inside_their_folder() {
         assert_eq!(safe_name("a/b c"), "a_b_c");
         assert_eq!(safe_name(".."), "run..");
@@ -189,7 +236,7 @@ mod tests {
         p.domain.elements = 10;
         p.time.end_days = 0.5;
         let mut sim = Simulation::new(p).unwrap();
-        let mut rec = Recorder::new(6.0);
+        let mut rec = Recorder::new(FieldGrid::new(6.0, 1.0));
         rec.record(&sim.snapshot());
         while !sim.is_finished() {
             sim.step().unwrap();

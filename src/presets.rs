@@ -443,7 +443,7 @@ mod tests {
         // Dotted key at top level.
         let e = parse("time.dt_hours = -2\n", "f.toml").unwrap_err();
         assert_eq!(e.line, Some(1), "{e}");
-        assert!(e.message.contains("> 0"), "{e}");
+        assert!(e.message.contains("0 < value <= 1e6"), "{e}");
         // A sum: the first of its terms present in the file.
         let e = parse("[initial]\n# note\na_v = 0.6\na_q = 0.6\n", "f.toml").unwrap_err();
         assert_eq!((e.line, e.column), (Some(3), Some(1)), "{e}");

@@ -459,7 +459,7 @@ mod tests {
     use crate::series::Stop;
 
     fn series() -> Series {
-        let mut s = Series::new("demo", 2.0, 1.0, 6.0);
+        let mut s = Series::new("demo", 2.0, 1.0, crate::output::FieldGrid::new(6.0, 1.0));
         s.nodes = 3;
         s.frames.x = vec![0.0, 0.05, 0.1];
         for i in 0..=8 {

@@ -42,12 +42,17 @@ pub const KEYS: &[KeyDoc] = &[
         "N, number of uniform elements (nodes 0..=N)",
         "2..=1000000",
     ),
-    k("time.dt_hours", "h", "Δt, backward-Euler time step", "> 0"),
+    k(
+        "time.dt_hours",
+        "h",
+        "Δt, backward-Euler time step (the last step is shortened to land on end_days)",
+        "0 < value <= 1e6",
+    ),
     k(
         "time.end_days",
         "days",
         "T_end, final time",
-        "> 0, at most 1e7 steps of time.dt_hours",
+        "0 < value <= 1e8, at most 1e7 steps of time.dt_hours",
     ),
     k(
         "culture.traction",
@@ -421,6 +426,8 @@ mod tests {
         for d in KEYS {
             let bad: &[&str] = match d.allowed.split(',').next().unwrap().trim() {
                 "> 0" => &["0.0", "-1.0"],
+                "0 < value <= 1e6" => &["0.0", "1.000001e6"],
+                "0 < value <= 1e8" => &["0.0", "1.000001e8"],
                 ">= 0" => &["-1e-30"],
                 "0 < value < 1" => &["0.0", "1.0"],
                 "-1 < value < 1" => &["1.0", "-1.0"],

@@ -3,6 +3,7 @@
 //! coarser time grid (for kymographs). Plain data: built from snapshots, or by hand
 //! in tests.
 
+use crate::output::FieldGrid;
 use crate::sim::{OutsideModel, Snapshot, SolverError};
 
 /// Where and why a run stopped early.
@@ -71,10 +72,10 @@ pub struct Series {
     /// Largest |∂u/∂x| over the domain, and where (cm).
     pub strain_max: Vec<f64>,
     pub strain_x: Vec<f64>,
-    /// Profiles every `frame_every_hours`.
+    /// Profiles on `frame_grid`.
     pub frames: Frames,
-    /// Spacing of `frames`, hours.
-    pub frame_every_hours: f64,
+    /// The steps at which `frames` are kept.
+    pub frame_grid: FieldGrid,
     /// Set when the solver stopped before `end_days`.
     pub stop: Option<Stop>,
     /// Set once a small-strain run left its model (MODEL.md §8).
@@ -82,13 +83,13 @@ pub struct Series {
 }
 
 impl Series {
-    /// An empty history for a run of `name` to `end_days`, framing every `frame_every_hours`.
-    pub fn new(name: &str, end_days: f64, c_ext: f64, frame_every_hours: f64) -> Self {
+    /// An empty history for a run of `name` to `end_days`, framing on `frame_grid`.
+    pub fn new(name: &str, end_days: f64, c_ext: f64, frame_grid: FieldGrid) -> Self {
         Self {
             name: name.to_string(),
             end_days,
             c_ext,
-            frame_every_hours,
+            frame_grid,
             ..Self::default()
         }
     }
@@ -113,8 +114,7 @@ impl Series {
         self.outside_model = self.outside_model.or(s.outside_model);
         self.strain_max.push(s.max_strain);
         self.strain_x.push(s.max_strain_x_cm);
-        let k = s.t_days * 24.0 / self.frame_every_hours;
-        if self.frame_every_hours > 0.0 && (k - k.round()).abs() < 1e-6 {
+        if self.frame_grid.contains(s.step) {
             if self.frames.x.is_empty() {
                 self.frames.x.clone_from(&s.x);
             }

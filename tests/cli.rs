@@ -111,6 +111,40 @@ fn run_writes_csvs_and_summary() {
 }
 
 #[test]
+fn fields_lie_on_step_indices_and_the_last_step_lands_on_the_end() {
+    // Δt = 0.37 h for 1 day: 65 steps, the last one shortened; fields every
+    // round(6/0.37) = 16 steps (5.92 h), every one of them written, and a warning says so.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    poromix()
+        .args(["run", "static-ic1-kg1-csat", "--out"])
+        .arg(&out)
+        .args(["--set", "domain.elements=8", "--set", "time.end_days=1"])
+        .args(["--set", "time.dt_hours=0.37"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("65 steps to day 1.00"));
+    let fields = std::fs::read_to_string(out.join("fields.csv")).unwrap();
+    let times: std::collections::BTreeSet<String> = fields
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().to_string())
+        .collect();
+    assert_eq!(times.len(), 5, "{times:?}"); // steps 0, 16, 32, 48, 64
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["t_days"], 1.0);
+    assert_eq!(s["completed"], true);
+    let warnings = s["warnings"].to_string();
+    assert!(
+        warnings.contains("fields every 16 steps (5.92 h)"),
+        "{warnings}"
+    );
+    let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
+    assert!(probe.lines().last().unwrap().starts_with("1,"), "{probe}");
+}
+
+#[test]
 fn run_default_out_dir_is_out_preset_name() {
     let dir = tempfile::tempdir().unwrap();
     poromix()
@@ -371,11 +405,11 @@ fn negative_rate_is_rejected() {
 fn non_positive_dt_is_rejected() {
     bad_input(
         &["run", "default", "--set", "time.dt_hours=0"],
-        &["time.dt_hours", "> 0"],
+        &["time.dt_hours", "0 < value <= 1e6"],
     );
     bad_input(
         &["check", "default", "--set", "time.dt_hours=-0.5"],
-        &["time.dt_hours", "> 0"],
+        &["time.dt_hours", "0 < value <= 1e6"],
     );
 }
 
@@ -414,7 +448,7 @@ fn negative_concentration_is_rejected() {
 fn non_positive_end_time_is_rejected() {
     bad_input(
         &["run", "default", "--set", "time.end_days=0"],
-        &["time.end_days", "> 0"],
+        &["time.end_days", "0 < value <= 1e8"],
     );
 }
 
@@ -459,7 +493,7 @@ fn file_errors_show_file_line_column_key_and_range() {
     );
     bad_input(
         &["check", &f],
-        &[&format!("{f}:5:3:"), "`time.dt_hours`", "> 0"],
+        &[&format!("{f}:5:3:"), "`time.dt_hours`", "0 < value <= 1e6"],
     );
     let g = write(dir.path(), "type.toml", "[domain]\nelements = 2.5\n");
     bad_input(

@@ -398,3 +398,30 @@ fn every_scenario_reaches_day_30() {
         }
     }
 }
+
+/// The last step is shortened to land on `time.end_days`: a run never overshoots its end
+/// and still says it completed (Δt = 1000 h for 1 day; 1.01 days of 1 h; 32 h steps).
+#[test]
+fn the_last_step_lands_on_the_end_time() {
+    for (dt_hours, end_days, steps) in [
+        (1000.0, 1.0, 1),
+        (1.0, 1.01, 25),
+        (32.0, 3.0, 3),
+        (1.0, 1.0, 24),
+    ] {
+        let mut p = scenario("static-ic1-kg1-csat");
+        p.domain.elements = 10;
+        (p.time.dt_hours, p.time.end_days) = (dt_hours, end_days);
+        let mut sim = Simulation::new(p).unwrap();
+        let mut times = Vec::new();
+        sim.run_until(f64::INFINITY, |s, _| times.push(s.time_days()))
+            .unwrap();
+        assert!(sim.is_finished());
+        assert_eq!(sim.steps(), steps, "Δt {dt_hours} h, {end_days} d");
+        assert_eq!(sim.time_days(), end_days, "Δt {dt_hours} h");
+        assert!(times.windows(2).all(|w| w[1] > w[0]));
+        // Stepping a finished run does nothing.
+        sim.run_to_end().unwrap();
+        assert_eq!(sim.steps(), steps);
+    }
+}

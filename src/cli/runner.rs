@@ -5,7 +5,7 @@
 use super::CliError;
 use super::progress::Progress;
 use crate::model::Params;
-use crate::output::{self, Recorder};
+use crate::output::{self, FieldGrid, Recorder};
 use crate::series::{Series, Stop};
 use crate::sim::{Simulation, SolverError};
 use serde_json::json;
@@ -49,6 +49,8 @@ pub struct RunOutcome {
     pub min_dt_s: f64,
     pub wall_s: f64,
     pub error: Option<SolverError>,
+    /// The field spacing asked for, hours.
+    pub field_every_hours: f64,
 }
 
 /// Checks an hours-between-fields value.
@@ -67,13 +69,9 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
     check_field_every(opts.field_every_hours)?;
     let start = Instant::now();
     let mut sim = Simulation::new(params.clone()).map_err(|e| CliError::input(e.to_string()))?;
-    let mut series = Series::new(
-        preset,
-        params.time.end_days,
-        params.culture.c_ext,
-        opts.field_every_hours,
-    );
-    let mut recorder = opts.csv.then(|| Recorder::new(opts.field_every_hours));
+    let grid = FieldGrid::new(opts.field_every_hours, params.time.dt_hours);
+    let mut series = Series::new(preset, params.time.end_days, params.culture.c_ext, grid);
+    let mut recorder = opts.csv.then(|| Recorder::new(grid));
     let first = sim.snapshot();
     series.record(&first);
     if let Some(r) = recorder.as_mut() {
@@ -122,6 +120,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
         min_dt_s,
         wall_s: start.elapsed().as_secs_f64(),
         error,
+        field_every_hours: opts.field_every_hours,
     })
 }
 
@@ -164,6 +163,14 @@ impl RunOutcome {
         }
         if let Some(o) = &self.series.outside_model {
             w.push(o.message());
+        }
+        let dt_hours = self.params.time.dt_hours;
+        let spacing = self.series.frame_grid.spacing_hours(dt_hours);
+        if (spacing - self.field_every_hours).abs() > 1e-9 * self.field_every_hours {
+            w.push(format!(
+                "fields every {} steps ({spacing} h): {} h is not a multiple of time.dt_hours = {dt_hours} h",
+                self.series.frame_grid.stride, self.field_every_hours
+            ));
         }
         w
     }

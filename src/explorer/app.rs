@@ -6,7 +6,7 @@ use super::history::{Curves, Field, History};
 use super::knobs::KNOBS;
 use super::theme::ColorMode;
 use crate::model::params::{ParamError, Params};
-use crate::output::{self, Recorder};
+use crate::output::{self, FieldGrid, Recorder};
 use crate::presets::{self, Preset};
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
@@ -139,6 +139,7 @@ impl App {
                 list.len() - 1
             }
         };
+        let grid = FieldGrid::new(FIELD_EVERY_HOURS, preset.params.time.dt_hours);
         Self {
             presets: list,
             preset_index,
@@ -154,7 +155,7 @@ impl App {
             field: Field::Xi,
             overlay: Overlay::None,
             message: None,
-            recorder: Recorder::new(FIELD_EVERY_HOURS),
+            recorder: Recorder::new(grid),
             colors: options.colors,
             out_dir: options.out_dir,
             dirty: true,
@@ -293,7 +294,7 @@ impl App {
     fn restart(&mut self, cmd: SimCommand) -> Vec<Command> {
         self.epoch += 1;
         self.history = History::default();
-        self.recorder = Recorder::new(FIELD_EVERY_HOURS);
+        self.recorder = Recorder::new(FieldGrid::new(FIELD_EVERY_HOURS, self.params.time.dt_hours));
         self.latest = None;
         self.run = RunState::Active;
         vec![Command::Sim(cmd)]

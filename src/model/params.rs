@@ -14,6 +14,12 @@ pub const SECONDS_PER_HOUR: f64 = 3600.0;
 /// Seconds per day.
 pub const SECONDS_PER_DAY: f64 = 86_400.0;
 
+/// The largest `time.dt_hours` (about 114 years): keeps Δt in seconds and every time
+/// derived from it finite.
+pub const MAX_DT_HOURS: f64 = 1e6;
+/// The largest `time.end_days`.
+pub const MAX_END_DAYS: f64 = 1e8;
+
 /// All model, scenario and solver parameters.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -390,9 +396,20 @@ fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamErro
     } else {
         Err(ParamError {
             key: key.to_string(),
-            value: value.to_string(),
+            value: short_number(value),
             allowed: allowed.to_string(),
         })
+    }
+}
+
+/// `value` as a person would write it: plain for ordinary magnitudes, with an exponent for
+/// very large or very small ones (`1e306`, not 307 digits).
+fn short_number(value: f64) -> String {
+    let a = value.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e15).contains(&a) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
     }
 }
 
@@ -415,8 +432,19 @@ impl Params {
             (2..=1_000_000).contains(&d.elements),
             "2..=1000000",
         )?;
-        positive("time.dt_hours", self.time.dt_hours)?;
-        positive("time.end_days", self.time.end_days)?;
+        let t = &self.time;
+        check(
+            "time.dt_hours",
+            t.dt_hours,
+            t.dt_hours > 0.0 && t.dt_hours <= MAX_DT_HOURS,
+            "0 < value <= 1e6",
+        )?;
+        check(
+            "time.end_days",
+            t.end_days,
+            t.end_days > 0.0 && t.end_days <= MAX_END_DAYS,
+            "0 < value <= 1e8",
+        )?;
         check(
             "time.end_days",
             self.time.end_days,
@@ -563,7 +591,7 @@ mod tests {
         p.time.dt_hours = 0.0;
         let e = p.validate().unwrap_err();
         assert_eq!(e.key, "time.dt_hours");
-        assert_eq!(e.allowed, "> 0");
+        assert_eq!(e.allowed, "0 < value <= 1e6");
 
         let mut p = Params::default();
         p.domain.elements = 1;
@@ -586,5 +614,18 @@ mod tests {
         let mut p = Params::default();
         p.mechanics.mu = f64::NAN;
         assert_eq!(p.validate().unwrap_err().key, "mechanics.mu");
+
+        // Huge steps and ends are refused with a readable value, so that Δt in seconds and
+        // every time derived from it stay finite.
+        let mut p = Params::default();
+        p.time.dt_hours = 1e306;
+        let e = p.validate().unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("time.dt_hours", "1e306")
+        );
+        let mut p = Params::default();
+        p.time.end_days = 1e9;
+        assert_eq!(p.validate().unwrap_err().key, "time.end_days");
     }
 }

@@ -33,6 +33,22 @@ pub struct Simulation {
     easy_substeps: u32,
     /// Set once a small-strain run leaves its model (kept from then on).
     outside_model: Option<OutsideModel>,
+    /// Steps to `time.end_days`: ⌈T_end/Δt⌉, the last one shortened to land on T_end.
+    total_steps: u64,
+}
+
+/// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
+/// that 30 days of 1 h is 720 steps whatever the rounding of the product).
+pub fn step_count(end_s: f64, dt_s: f64) -> u64 {
+    let ratio = end_s / dt_s;
+    let nearest = ratio.round();
+    let steps = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
+        nearest
+    } else {
+        ratio.ceil()
+    };
+    // Valid parameters keep this within 1..=1e7 (`Params::validate`).
+    steps.max(1.0) as u64
 }
 
 /// Easy substeps in a row after which the adaptive substep doubles (up to Δt).
@@ -44,6 +60,7 @@ impl Simulation {
         params.validate()?;
         let mesh = Mesh::uniform(params.domain.length_cm, params.domain.elements);
         let state = State::initial(&params, &mesh);
+        let total_steps = step_count(params.end_seconds(), params.dt_seconds());
         let stepper = Stepper::new(&params, &mesh, &state).map_err(|cause| ParamError {
             key: "solver.linear".into(),
             value: format!("{:?}", params.solver.linear),
@@ -60,6 +77,7 @@ impl Simulation {
             substep_s: f64::INFINITY,
             easy_substeps: 0,
             outside_model: None,
+            total_steps,
         })
     }
 
@@ -83,9 +101,25 @@ impl Simulation {
         self.steps
     }
 
-    /// Simulated time, s (steps × Δt, so it never drifts).
+    /// Simulated time after `steps` steps, s: steps × Δt (so it never drifts), and exactly
+    /// T_end after the last step, which is shortened to land there.
+    pub fn time_after_s(&self, steps: u64) -> f64 {
+        if steps >= self.total_steps {
+            self.params.end_seconds()
+        } else {
+            steps as f64 * self.params.dt_seconds()
+        }
+    }
+
+    /// Simulated time, s.
     pub fn time_s(&self) -> f64 {
-        self.steps as f64 * self.params.dt_seconds()
+        self.time_after_s(self.steps)
+    }
+
+    /// Steps of the whole run: ⌈T_end/Δt⌉ (a T_end/Δt within 1e-9 of a whole number k
+    /// counts as k).
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
     }
 
     /// Simulated time, days.
@@ -100,7 +134,7 @@ impl Simulation {
 
     /// True once `time.end_days` is reached.
     pub fn is_finished(&self) -> bool {
-        self.time_s() >= self.params.end_seconds() * (1.0 - 1e-12)
+        self.steps >= self.total_steps
     }
 
     /// The smallest substep the adaptive stepping may take: Δt / 2^`solver.max_halvings`, s.
@@ -118,7 +152,8 @@ impl Simulation {
     /// outputs stay on the preset's grid. Below [`Self::min_substep_s`] the simulation stops
     /// with a [`SolverError`] and its state stays at the last output time.
     pub fn step(&mut self) -> Result<StepReport, SolverError> {
-        let dt = self.params.dt_seconds();
+        // Δt, or the shorter last step that lands on T_end.
+        let dt = self.time_after_s(self.steps + 1) - self.time_s();
         let min_dt = self.min_substep_s();
         let freeze_after = self.params.solver.freeze_after;
         let mut start = std::mem::take(&mut self.substep_start);
@@ -247,7 +282,7 @@ impl Simulation {
     }
 
     /// Steps until `t_days` (or `time.end_days`, whichever is first), calling `on_step`
-    /// after each accepted step.
+    /// after each accepted step. Stepping past the end does nothing.
     pub fn run_until(
         &mut self,
         t_days: f64,
