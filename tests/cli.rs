@@ -145,6 +145,69 @@ fn fields_lie_on_step_indices_and_the_last_step_lands_on_the_end() {
 }
 
 #[test]
+fn control_characters_never_reach_the_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "evil.toml",
+        "name = \"x\\u001b]2;owned\\u0007\\u001b[2J\"\n[time]\nend_days = 0.125\n[domain]\nelements = 8\n",
+    );
+    let out = poromix()
+        .args(["run", &f, "--out"])
+        .arg(dir.path().join("r"))
+        .assert()
+        .success()
+        .get_output()
+        .clone();
+    for stream in [&out.stdout, &out.stderr] {
+        let text = String::from_utf8(stream.clone()).unwrap();
+        assert!(
+            !text.contains('\u{1b}') && !text.contains('\u{7}'),
+            "{text:?}"
+        );
+    }
+    assert!(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .contains("x\\u{1b}]2;owned")
+    );
+    // --set and --vary take exactly one TOML value; a job never spans two lines.
+    bad_input(
+        &["run", "default", "--set", "domain.elements=5\n[x]"],
+        &["is not a TOML value"],
+    );
+    bad_input(
+        &["run", "default", "--set", "cells.k_g=1e-7 # c"],
+        &["is not a TOML value"],
+    );
+    bad_input(
+        &[
+            "sweep",
+            "default",
+            "--vary",
+            "cells.k_g=1e-7,1e-6\n[x]",
+            "--out",
+            "x",
+            "--emit-jobs",
+        ],
+        &["--vary cells.k_g", "is not a TOML value"],
+    );
+    bad_input(
+        &[
+            "sweep",
+            "default",
+            "--vary",
+            "cells.k_g=1e-7",
+            "--vary",
+            "cells.k_g=1e-6",
+            "--out",
+            "x",
+        ],
+        &["varied twice"],
+    );
+}
+
+#[test]
 fn run_default_out_dir_is_out_preset_name() {
     let dir = tempfile::tempdir().unwrap();
     poromix()

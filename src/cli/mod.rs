@@ -4,7 +4,9 @@
 //! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message).
 
 /// `println!` that ignores a closed stdout (e.g. `poromix reproduce | head`) instead of
-/// panicking; the command goes on and still writes its files.
+/// panicking; the command goes on and still writes its files. Control characters other
+/// than newline and tab are escaped ([`escape_lines`]), so no text from a file or an
+/// argument reaches the terminal as an escape sequence.
 #[macro_export]
 macro_rules! say {
     () => {{
@@ -13,16 +15,16 @@ macro_rules! say {
     }};
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
+        let _ = writeln!(std::io::stdout(), "{}", $crate::cli::escape_lines(&format!($($arg)*)));
     }};
 }
 
-/// `print!` that ignores a closed stdout.
+/// `print!` that ignores a closed stdout, with [`escape_lines`].
 #[macro_export]
 macro_rules! say_raw {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = write!(std::io::stdout(), $($arg)*);
+        let _ = write!(std::io::stdout(), "{}", $crate::cli::escape_lines(&format!($($arg)*)));
     }};
 }
 
@@ -208,7 +210,7 @@ pub fn load_target(target: &str) -> Result<Preset, CliError> {
 
 /// Prints `e` as one line on stderr and returns its exit code.
 pub fn fail(e: &CliError) -> ExitCode {
-    let one_line = e.message.replace('\n', " ");
+    let one_line = escape(&e.message.replace('\n', " "));
     let _ = writeln!(std::io::stderr(), "poromix: error: {one_line}");
     ExitCode::from(e.code)
 }
@@ -230,10 +232,39 @@ pub fn dispatch(command: Command) -> ExitCode {
     }
 }
 
-/// Worker threads: `jobs` or the available cores (at least 1).
+/// The most worker threads `--jobs` may ask for.
+pub const MAX_JOBS: usize = 256;
+
+/// Worker threads: `jobs` or the available cores, in 1..=[`MAX_JOBS`].
 pub fn workers(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
-        .max(1)
+        .clamp(1, MAX_JOBS)
+}
+
+/// `text` with every control character escaped (`\n`, `\u{1b}`, …), safe to print to
+/// a terminal on one line: a preset name or value can neither retitle nor clear it.
+pub fn escape(text: &str) -> String {
+    escape_except(text, &[])
+}
+
+/// [`escape`], keeping newlines and tabs (for multi-line output such as `check`'s TOML).
+pub fn escape_lines(text: &str) -> String {
+    escape_except(text, &['\n', '\t'])
+}
+
+fn escape_except(text: &str, keep: &[char]) -> String {
+    if !text.chars().any(|c| c.is_control() && !keep.contains(&c)) {
+        return text.to_string();
+    }
+    text.chars()
+        .map(|c| {
+            if c.is_control() && !keep.contains(&c) {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// Runs `f` on every item with `threads` workers; results in input order.
@@ -247,8 +278,10 @@ pub fn parallel_map<T: Sync, R: Send>(
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
-        for _ in 0..threads.min(items.len()).max(1) {
-            scope.spawn(|| {
+        for k in 0..threads.min(items.len()).max(1) {
+            // A thread that cannot be started leaves its share to the others (the first
+            // one runs on this thread's scope if none can be started at all).
+            let worker = || {
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     if i >= items.len() {
@@ -259,7 +292,14 @@ pub fn parallel_map<T: Sync, R: Send>(
                         guard[i] = Some(r);
                     }
                 }
-            });
+            };
+            if std::thread::Builder::new()
+                .spawn_scoped(scope, worker)
+                .is_err()
+                && k == 0
+            {
+                worker();
+            }
         }
     });
     results
@@ -282,6 +322,18 @@ mod tests {
             (0..20).map(|x| x * 2).collect::<Vec<_>>()
         );
         assert!(parallel_map(&Vec::<usize>::new(), 2, |x| *x).is_empty());
+    }
+
+    #[test]
+    fn workers_are_capped_and_names_escaped() {
+        assert_eq!(workers(Some(100_000)), MAX_JOBS);
+        assert_eq!(workers(Some(0)), 1);
+        assert_eq!(
+            escape("a\u{1b}]2;x\u{7}\n\0b"),
+            "a\\u{1b}]2;x\\u{7}\\n\\u{0}b"
+        );
+        assert_eq!(escape("static-ic1 φ"), "static-ic1 φ");
+        assert_eq!(escape_lines("a\n\tb\u{1b}[2J"), "a\n\tb\\u{1b}[2J");
     }
 
     #[test]

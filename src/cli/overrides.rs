@@ -61,14 +61,21 @@ fn unknown_key(key: &str) -> CliError {
     CliError::input(format!("--set {key}: unknown key; {hint}"))
 }
 
-/// The TOML value of `text`: a TOML literal, else a bare word as a string.
+/// The TOML value of `text`: exactly one TOML value (no comment, no second line, no
+/// table after it), else a bare word (letters, digits, `-`, `_`, starting with a letter)
+/// as a string. Anything with a control character is refused.
 pub fn toml_value(text: &str) -> Option<toml::Value> {
-    if let Ok(mut t) = toml::from_str::<toml::Table>(&format!("v = {text}")) {
-        return t.remove("v");
+    if text.chars().any(char::is_control) {
+        return None;
     }
-    let bare = text
-        .chars()
-        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if let Ok(v) = text.parse::<toml::Value>() {
+        return Some(v);
+    }
+    // A word that starts like a number (`1e400`) is a number TOML cannot hold, not a string.
+    let bare = text.starts_with(|c: char| c.is_ascii_alphabetic())
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
     bare.then(|| toml::Value::String(text.to_string()))
 }
 
@@ -173,5 +180,26 @@ mod tests {
         let e = apply(&d, &sets(&["time=1"])).unwrap_err();
         assert!(e.message.contains("unknown key"), "{e}");
         assert!(!e.message.contains('\n'));
+    }
+
+    #[test]
+    fn a_value_is_exactly_one_toml_value() {
+        let d = Params::default();
+        for bad in [
+            "domain.elements=5\n[x]",
+            "cells.k_g=1e-7 # c",
+            "time.dt_hours=1e400",
+            "time.dt_hours=1 2",
+            "mechanics.growth_law=none\u{1b}[2J",
+        ] {
+            let e = apply(&d, &sets(&[bad])).unwrap_err();
+            assert!(e.message.contains("is not a TOML value"), "{bad:?}: {e}");
+        }
+        assert_eq!(toml_value("1e-7"), Some(toml::Value::Float(1e-7)));
+        assert_eq!(
+            toml_value("\"a # b\""),
+            Some(toml::Value::String("a # b".into()))
+        );
+        assert_eq!(toml_value("none"), Some(toml::Value::String("none".into())));
     }
 }

@@ -16,7 +16,7 @@ impl Progress {
     /// A bar for `label` going to `total` (days).
     pub fn new(label: &str, total: f64) -> Self {
         Self {
-            label: label.to_string(),
+            label: super::escape(label),
             total,
             enabled: std::io::stderr().is_terminal(),
             last: None,

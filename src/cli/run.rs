@@ -33,7 +33,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
     };
     crate::say!(
         "{}: {status}; {} steps to day {:.2} in {:.2} s (iterations mean {mean:.1}, max {max}; {} retried)",
-        preset.name,
+        super::escape(&preset.name),
         outcome.steps,
         s.last_t(),
         outcome.wall_s,
@@ -49,7 +49,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         s.p.last().copied().unwrap_or(0.0)
     );
     for w in outcome.warnings() {
-        let _ = writeln!(std::io::stderr(), "poromix: warning: {w}");
+        let _ = writeln!(std::io::stderr(), "poromix: warning: {}", super::escape(&w));
     }
     crate::say!(
         "wrote {}/{{probe.csv, fields.csv, summary.json}}",

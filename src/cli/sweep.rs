@@ -42,6 +42,15 @@ pub fn parse_vary(raw: &str) -> Result<Vary, CliError> {
     if values.is_empty() {
         return Err(CliError::input(format!("--vary `{raw}`: no values")));
     }
+    // Each value is one TOML value (no newline, comment or control character), so that
+    // `--emit-jobs` can never print a job over two lines.
+    if let Some(bad) = values.iter().find(|v| overrides::toml_value(v).is_none()) {
+        let allowed = schema::doc(key).map_or("", |d| d.allowed);
+        return Err(CliError::input(format!(
+            "--vary {key}: {} is not a TOML value (allowed: {allowed})",
+            super::escape(bad)
+        )));
+    }
     Ok(Vary {
         key: key.to_string(),
         values,
@@ -97,6 +106,14 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         .iter()
         .map(|v| parse_vary(v))
         .collect::<Result<Vec<_>, _>>()?;
+    for (i, v) in varies.iter().enumerate() {
+        if varies[..i].iter().any(|w| w.key == v.key) {
+            return Err(CliError::input(format!(
+                "--vary {}: the key is varied twice (give all its values in one --vary)",
+                v.key
+            )));
+        }
+    }
     let combos = combinations(&varies);
     // Validate every combination before running any.
     let mut jobs = Vec::new();
@@ -207,6 +224,13 @@ mod tests {
                 .contains("cells.k_g")
         );
         assert!(parse_vary("cells.k_g=").is_err());
+        let e = parse_vary("cells.k_g=1e-7,1e-5\n[x]").unwrap_err();
+        assert!(e.message.starts_with("--vary cells.k_g: "), "{e:?}");
+        assert!(
+            e.message.contains("\\n[x]") && !e.message.contains('\n'),
+            "{e:?}"
+        );
+        assert!(parse_vary("cells.k_g=1e-7 # c").is_err());
         assert!(parse_vary("cells.k_g").is_err());
         assert_eq!(shell_quote("a b"), "'a b'");
         assert_eq!(shell_quote("x=\"y\""), "'x=\"y\"'");
