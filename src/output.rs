@@ -1,12 +1,15 @@
 //! The CSV files of a run (`probe.csv`, `fields.csv`), accumulated snapshot by snapshot
 //! and written atomically: each file goes to a temporary name beside its target and is
 //! renamed over it only once complete, so an interrupted run never leaves a truncated
-//! file that looks complete.
+//! file that looks complete. [`RunFiles`] is a whole run's output set, streamed to
+//! exclusive temporary files as the run goes and committed all at once.
 
 use crate::sim::Snapshot;
 use std::fmt::Write as _;
-use std::io::{self, Write as _};
-use std::path::Path;
+use std::fs::File;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use tempfile::NamedTempFile;
 
 /// Header of `probe.csv`: one row per step at the node nearest x = L/2.
 pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,xi";
@@ -124,6 +127,25 @@ impl Recorder {
         }
     }
 
+    /// Bytes of CSV text held (the rows not yet drained).
+    pub fn buffered_bytes(&self) -> usize {
+        self.probe.len() + self.fields.len()
+    }
+
+    /// Writes the rows held so far (the headers first, on the first call) to `probe` and
+    /// `fields` and forgets them, keeping the buffers' capacity.
+    pub fn drain_into(
+        &mut self,
+        probe: &mut impl Write,
+        fields: &mut impl Write,
+    ) -> io::Result<()> {
+        probe.write_all(self.probe.as_bytes())?;
+        fields.write_all(self.fields.as_bytes())?;
+        self.probe.clear();
+        self.fields.clear();
+        Ok(())
+    }
+
     /// Writes `dir/probe.csv` and `dir/fields.csv` atomically, creating `dir` if needed.
     pub fn write_csvs(&self, dir: &Path) -> io::Result<()> {
         std::fs::create_dir_all(dir)?;
@@ -162,24 +184,114 @@ pub fn safe_name(name: &str) -> String {
     s
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+/// An exclusive temporary file beside `path` (an unpredictable name, created with
+/// O_EXCL, so a planted file or link there is never followed), removed when dropped
+/// unless persisted.
+fn temp_beside(path: &Path) -> io::Result<NamedTempFile> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
     let name = path
         .file_name()
         .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    tempfile::Builder::new()
+        .prefix(&format!(".{}.", name.to_string_lossy()))
+        .suffix(".tmp")
+        .tempfile_in(dir)
+}
+
+/// Writes `bytes` to `path` through an exclusive temporary file in the same directory and
+/// a rename; the temporary file is removed on every error.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let mut tmp = temp_beside(path)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map(drop).map_err(|e| e.error)
+}
+
+/// The lock file of an output folder: held (an advisory lock, released when the process
+/// ends however it ends) by the run writing there.
+pub const LOCK_FILE: &str = ".poromix.lock";
+
+/// A run's output set in `dir`, all or nothing. Created before the run computes (so an
+/// unwritable folder fails at once), it holds the folder's lock, streams `probe.csv` and
+/// `fields.csv` into exclusive temporary files, and [`RunFiles::commit`] renames them
+/// into place and writes `summary.json` last: a folder whose `summary.json` is there
+/// holds one run's complete set. Dropped without a commit (an error, a panic), it leaves
+/// the folder as it found it.
+#[derive(Debug)]
+pub struct RunFiles {
+    dir: PathBuf,
+    _lock: File,
+    probe: BufWriter<NamedTempFile>,
+    fields: BufWriter<NamedTempFile>,
+}
+
+impl RunFiles {
+    /// Creates `dir` if needed, takes its lock (refusing a folder another run is writing
+    /// into) and opens the temporary files.
+    pub fn create(dir: &Path) -> io::Result<Self> {
+        std::fs::create_dir_all(dir)?;
+        let lock = File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(dir.join(LOCK_FILE))?;
+        lock.try_lock().map_err(|e| match e {
+            std::fs::TryLockError::WouldBlock => io::Error::new(
+                io::ErrorKind::ResourceBusy,
+                "another poromix run is writing into this folder",
+            ),
+            std::fs::TryLockError::Error(e) => e,
+        })?;
+        Ok(Self {
+            probe: BufWriter::new(temp_beside(&dir.join("probe.csv"))?),
+            fields: BufWriter::new(temp_beside(&dir.join("fields.csv"))?),
+            dir: dir.to_path_buf(),
+            _lock: lock,
+        })
     }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Writes the rows `recorder` holds into the temporary files and forgets them there.
+    pub fn drain(&mut self, recorder: &mut Recorder) -> io::Result<()> {
+        recorder.drain_into(&mut self.probe, &mut self.fields)
+    }
+
+    /// Puts the set in place: the previous `summary.json` goes first (so that a folder
+    /// caught between renames says it is incomplete), then `probe.csv`, `fields.csv`, and
+    /// `summary` as `summary.json` last.
+    pub fn commit(self, summary: &[u8]) -> io::Result<()> {
+        let finish = |w: BufWriter<NamedTempFile>| -> io::Result<NamedTempFile> {
+            let f = w.into_inner().map_err(io::IntoInnerError::into_error)?;
+            f.as_file().sync_all()?;
+            Ok(f)
+        };
+        let (probe, fields) = (finish(self.probe)?, finish(self.fields)?);
+        let summary_path = self.dir.join("summary.json");
+        let mut summary_tmp = temp_beside(&summary_path)?;
+        summary_tmp.write_all(summary)?;
+        summary_tmp.as_file().sync_all()?;
+        match std::fs::remove_file(&summary_path) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
+        probe
+            .persist(self.dir.join("probe.csv"))
+            .map_err(|e| e.error)?;
+        fields
+            .persist(self.dir.join("fields.csv"))
+            .map_err(|e| e.error)?;
+        summary_tmp
+            .persist(&summary_path)
+            .map(drop)
+            .map_err(|e| e.error)
+    }
 }
 
 #[cfg(test)]
@@ -187,6 +299,53 @@ mod tests {
     use super::*;
     use crate::Simulation;
     use crate::presets;
+
+    #[test]
+    fn run_files_are_all_or_nothing_and_locked() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("run");
+        let listing = |d: &Path| {
+            let mut v: Vec<String> = std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().into_string().unwrap())
+                .collect();
+            v.sort();
+            v
+        };
+        let mut rec = Recorder::new(FieldGrid::new(6.0, 1.0));
+        rec.record(&Snapshot::default());
+        let mut files = RunFiles::create(&out).unwrap();
+        // A second run into the same folder is refused while the first holds it.
+        let e = RunFiles::create(&out).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::ResourceBusy, "{e}");
+        files.drain(&mut rec).unwrap();
+        assert_eq!(rec.buffered_bytes(), 0);
+        // Dropped without a commit: nothing but the lock file is left.
+        drop(files);
+        assert_eq!(listing(&out), [LOCK_FILE]);
+        let mut files = RunFiles::create(&out).unwrap();
+        let mut rec = Recorder::new(FieldGrid::new(6.0, 1.0));
+        rec.record(&Snapshot::default());
+        files.drain(&mut rec).unwrap();
+        rec.record(&Snapshot::default());
+        files.drain(&mut rec).unwrap();
+        files.commit(b"{}").unwrap();
+        assert_eq!(
+            listing(&out),
+            [LOCK_FILE, "fields.csv", "probe.csv", "summary.json"]
+        );
+        let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
+        assert_eq!(probe.lines().next(), Some(PROBE_HEADER));
+        assert_eq!(probe.lines().count(), 3);
+        // A link planted where a temporary file might go is never followed: the names
+        // are unpredictable and created exclusively; the target stays untouched.
+        let target = dir.path().join("precious");
+        std::fs::write(&target, "keep").unwrap();
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&target, out.join(".summary.json.tmp-1")).unwrap();
+        write_atomic(&out.join("summary.json"), b"{\"a\": 1}").unwrap();
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
+    }
 
     #[test]
     fn field_grid_is_on_step_indices() {

@@ -106,8 +106,37 @@ fn run_writes_csvs_and_summary() {
     assert!(s["wall_seconds"].as_f64().unwrap() >= 0.0);
     assert!(s["stop"].is_null());
     assert!(s["warnings"].is_array());
-    // No temporary files left behind.
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 3);
+    // No temporary files left behind: the set and the folder's lock file.
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, [".poromix.lock", "fields.csv", "probe.csv", "summary.json"]);
+}
+
+#[test]
+fn output_folders_are_checked_before_computing_and_io_failures_exit_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("afile");
+    std::fs::write(&file, "x").unwrap();
+    // A month of computing is not started for a folder that cannot exist.
+    let started = std::time::Instant::now();
+    poromix()
+        .args(["run", "static-ic1-kg1-csat", "--out"])
+        .arg(file.join("results"))
+        .args(["--set", "time.end_days=3000"])
+        .assert()
+        .code(3)
+        .stderr(predicate::str::contains("cannot write to"));
+    assert!(started.elapsed().as_secs_f64() < 20.0);
+    poromix()
+        .args(["run", "static-ic1-kg1-csat", "--out"])
+        .arg(dir.path().join("n".repeat(300)))
+        .assert()
+        .code(3);
+    // Nothing was written beside the file.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
 #[test]

@@ -151,7 +151,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     ];
     let opts = RunOptions {
         field_every_hours: frame_hours(args.days),
-        csv: false,
+        files: None,
         progress: false,
     };
     let out: Vec<Result<RunOutcome, CliError>> = parallel_map(&jobs, workers(None), |p| {

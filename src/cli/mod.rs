@@ -1,7 +1,8 @@
 //! The headless command line: `list`, `check`, `run`, `reproduce`, `sweep`, `converge`.
 //! `main.rs` parses [`Cli`] and hands every command but `explore` to [`dispatch`].
 //!
-//! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message).
+//! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message),
+//! 3 an output could not be written.
 
 /// `println!` that ignores a closed stdout (e.g. `poromix reproduce | head`) instead of
 /// panicking; the command goes on and still writes its files. Control characters other
@@ -50,6 +51,9 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_SOLVER: u8 = 1;
 /// Exit code: bad input (parameters, files, arguments).
 pub const EXIT_INPUT: u8 = 2;
+/// Exit code: an output could not be written (a folder that is a file, a full disk, a
+/// name too long, another run writing into the same folder).
+pub const EXIT_IO: u8 = 3;
 
 /// poromix: poroelastic mixture model of engineered cartilage growth.
 #[derive(Debug, Parser)]
@@ -185,6 +189,14 @@ impl CliError {
         Self {
             code: EXIT_INPUT,
             message: message.into(),
+        }
+    }
+
+    /// An output folder or file that cannot be written: exit 3.
+    pub fn io(path: &std::path::Path, e: &std::io::Error) -> Self {
+        Self {
+            code: EXIT_IO,
+            message: format!("cannot write to {}: {e}", path.display()),
         }
     }
 }

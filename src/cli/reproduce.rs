@@ -25,7 +25,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     }
     let opts = RunOptions {
         field_every_hours: FRAME_HOURS,
-        csv: false,
+        files: None,
         progress: false,
     };
     let threads = workers(args.jobs);
@@ -73,7 +73,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let passed = results.iter().filter(|c| c.pass).count();
     crate::say!("{passed}/{} claims pass", results.len());
 
-    write_report(&args.out, &jobs, &done, &results, &args.set, wall)?;
+    write_report(&args.out, &jobs, &mut done, &results, &args.set, wall)?;
     crate::say!("wrote {}", args.out.join("REPORT.md").display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);
@@ -84,7 +84,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
 fn write_report(
     dir: &Path,
     jobs: &[(presets::Preset, crate::Params)],
-    done: &[RunOutcome],
+    done: &mut [RunOutcome],
     results: &[claims::ClaimResult],
     sets: &[String],
     wall: f64,
@@ -93,7 +93,7 @@ fn write_report(
     let figs = dir.join("figures");
     std::fs::create_dir_all(&figs).map_err(io)?;
     let mut infos = Vec::new();
-    for ((preset, _), o) in jobs.iter().zip(done) {
+    for ((preset, _), o) in jobs.iter().zip(done.iter_mut()) {
         let s = &o.series;
         let name = crate::output::safe_name(&o.preset);
         write_atomic(
@@ -110,7 +110,8 @@ fn write_report(
             write_atomic(&figs.join(format!("{name}-{tag}.svg")), svg.as_bytes()).map_err(io)?;
         }
         let run_dir = dir.join("runs").join(&name);
-        o.write(&run_dir, &o.preset, sets)?;
+        let name = o.preset.clone();
+        o.write(&run_dir, &name, sets)?;
         infos.push(RunInfo {
             name: o.preset.clone(),
             description: preset.description.clone(),

@@ -19,10 +19,10 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         .unwrap_or_else(|| PathBuf::from("out").join(safe_name(&preset.name)));
     let opts = RunOptions {
         field_every_hours: args.field_every_hours,
-        csv: true,
+        files: Some(dir.clone()),
         progress: true,
     };
-    let outcome = runner::execute(&preset.name, params, &opts)?;
+    let mut outcome = runner::execute(&preset.name, params, &opts)?;
     outcome.write(&dir, &args.target, &args.set)?;
     let (mean, max) = outcome.iteration_stats();
     let s = &outcome.series;

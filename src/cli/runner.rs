@@ -5,11 +5,11 @@
 use super::CliError;
 use super::progress::Progress;
 use crate::model::Params;
-use crate::output::{self, FieldGrid, Recorder};
+use crate::output::{self, FieldGrid, Recorder, RunFiles};
 use crate::series::{Series, Stop};
 use crate::sim::{Simulation, SolverError};
 use serde_json::json;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// What to record.
@@ -17,8 +17,9 @@ use std::time::Instant;
 pub struct RunOptions {
     /// Hours between full-field rows (fields.csv and the series' frames).
     pub field_every_hours: f64,
-    /// Keep the CSV rows (for `write`).
-    pub csv: bool,
+    /// Stream `probe.csv` and `fields.csv` into this folder ([`RunFiles`], opened before
+    /// the run computes; committed with `summary.json` by [`RunOutcome::write`]).
+    pub files: Option<PathBuf>,
     /// Draw a progress bar on stderr (only if it is a terminal).
     pub progress: bool,
 }
@@ -27,19 +28,23 @@ impl Default for RunOptions {
     fn default() -> Self {
         Self {
             field_every_hours: 6.0,
-            csv: true,
+            files: None,
             progress: false,
         }
     }
 }
 
+/// CSV text held in memory before it is drained to the run's files, bytes.
+const CSV_BUFFER_BYTES: usize = 1 << 20;
+
 /// The result of one run, complete or stopped.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RunOutcome {
     pub preset: String,
     pub params: Params,
     pub series: Series,
-    pub recorder: Option<Recorder>,
+    /// The run's output set, streamed and not yet committed.
+    pub files: Option<RunFiles>,
     pub steps: u64,
     /// Fixed-point iterations of each step, failed attempts included.
     pub iterations: Vec<usize>,
@@ -71,11 +76,15 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
     let mut sim = Simulation::new(params.clone()).map_err(|e| CliError::input(e.to_string()))?;
     let grid = FieldGrid::new(opts.field_every_hours, params.time.dt_hours);
     let mut series = Series::new(preset, params.time.end_days, params.culture.c_ext, grid);
-    let mut recorder = opts.csv.then(|| Recorder::new(grid));
+    let mut files = match &opts.files {
+        Some(dir) => Some(RunFiles::create(dir).map_err(|e| CliError::io(dir, &e))?),
+        None => None,
+    };
+    let mut recorder = Recorder::new(grid);
     let first = sim.snapshot();
     series.record(&first);
-    if let Some(r) = recorder.as_mut() {
-        r.record(&first);
+    if files.is_some() {
+        recorder.record(&first);
     }
     let mut progress = if opts.progress {
         Progress::new(preset, params.time.end_days)
@@ -96,8 +105,12 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
                 min_dt_s = min_dt_s.min(report.min_dt_s);
                 let snap = sim.snapshot();
                 series.record(&snap);
-                if let Some(r) = recorder.as_mut() {
-                    r.record(&snap);
+                if let Some(f) = files.as_mut() {
+                    recorder.record(&snap);
+                    if recorder.buffered_bytes() > CSV_BUFFER_BYTES {
+                        f.drain(&mut recorder)
+                            .map_err(|e| CliError::io(f.dir(), &e))?;
+                    }
                 }
                 progress.update(snap.t_days);
             }
@@ -109,11 +122,15 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
         }
     }
     progress.finish();
+    if let Some(f) = files.as_mut() {
+        f.drain(&mut recorder)
+            .map_err(|e| CliError::io(f.dir(), &e))?;
+    }
     Ok(RunOutcome {
         preset: preset.to_string(),
         params,
         series,
-        recorder,
+        files,
         steps: sim.steps(),
         iterations,
         retried,
@@ -241,16 +258,23 @@ impl RunOutcome {
         self.series.p_peak.iter().copied().fold(0.0, f64::max)
     }
 
-    /// Writes probe.csv, fields.csv (if recorded) and summary.json into `dir`.
-    pub fn write(&self, dir: &Path, source: &str, overrides: &[String]) -> Result<(), CliError> {
-        let io =
-            |e: std::io::Error| CliError::input(format!("cannot write to {}: {e}", dir.display()));
-        std::fs::create_dir_all(dir).map_err(io)?;
-        if let Some(r) = &self.recorder {
-            r.write_csvs(dir).map_err(io)?;
-        }
+    /// Writes `summary.json`: with the run's streamed files ([`RunOptions::files`]) as the
+    /// last part of their all-or-nothing commit, otherwise alone into `dir`.
+    pub fn write(
+        &mut self,
+        dir: &Path,
+        source: &str,
+        overrides: &[String],
+    ) -> Result<(), CliError> {
         let text = serde_json::to_string_pretty(&self.summary(source, overrides))
             .map_err(|e| CliError::input(format!("cannot encode summary.json: {e}")))?;
-        output::write_atomic(&dir.join("summary.json"), text.as_bytes()).map_err(io)
+        let io = |e: std::io::Error| CliError::io(dir, &e);
+        match self.files.take() {
+            Some(files) => files.commit(text.as_bytes()).map_err(io),
+            None => {
+                std::fs::create_dir_all(dir).map_err(io)?;
+                output::write_atomic(&dir.join("summary.json"), text.as_bytes()).map_err(io)
+            }
+        }
     }
 }

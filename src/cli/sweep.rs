@@ -137,13 +137,14 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         }
         return Ok(EXIT_OK);
     }
-    let opts = RunOptions {
-        field_every_hours: args.field_every_hours,
-        csv: true,
-        progress: false,
-    };
+
     let results = parallel_map(&jobs, workers(args.jobs), |(name, _, all, params)| {
-        let outcome = runner::execute(&preset.name, params.clone(), &opts)?;
+        let opts = RunOptions {
+            field_every_hours: args.field_every_hours,
+            files: Some(args.out.join(name)),
+            progress: false,
+        };
+        let mut outcome = runner::execute(&preset.name, params.clone(), &opts)?;
         let texts: Vec<String> = all.iter().map(Set::text).collect();
         outcome.write(&args.out.join(name), &args.target, &texts)?;
         Ok::<_, CliError>(outcome)
