@@ -80,6 +80,12 @@ pub struct Series {
     pub stop: Option<Stop>,
     /// Set once a small-strain run left its model (MODEL.md §8).
     pub outside_model: Option<OutsideModel>,
+    /// Keep only the latest row and no frames ([`Series::bounded`]): memory independent
+    /// of the run's length, for runs whose history nobody reads.
+    pub bounded: bool,
+    /// First time the probe was anisotropic, and the largest |p| so far, kept as they go.
+    probe_onset: Option<f64>,
+    peak_abs_pressure: f64,
 }
 
 impl Series {
@@ -94,8 +100,26 @@ impl Series {
         }
     }
 
-    /// Appends one snapshot.
+    /// The same history with bounded memory: only the latest row is kept (and t = 0's
+    /// frame, none after it); the probe's anisotropy onset, the peak pressure, the stop
+    /// and the validity verdict are still tracked over the whole run.
+    pub fn bounded(self) -> Self {
+        Self {
+            bounded: true,
+            ..self
+        }
+    }
+
+    /// Appends one snapshot (replaces the latest row when [`Self::bounded`]).
     pub fn record(&mut self, s: &Snapshot) {
+        if self.probe_onset.is_none() && s.probe.xi == 0 {
+            self.probe_onset = Some(s.t_days);
+        }
+        let peak = s.p.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        self.peak_abs_pressure = self.peak_abs_pressure.max(peak);
+        if self.bounded && !self.t.is_empty() {
+            self.clear_rows();
+        }
         self.nodes = s.x.len();
         self.t.push(s.t_days);
         self.phi.push(s.probe.phi);
@@ -114,7 +138,7 @@ impl Series {
         self.outside_model = self.outside_model.or(s.outside_model);
         self.strain_max.push(s.max_strain);
         self.strain_x.push(s.max_strain_x_cm);
-        if self.frame_grid.contains(s.step) {
+        if self.frame_grid.contains(s.step) && !(self.bounded && s.step > 0) {
             if self.frames.x.is_empty() {
                 self.frames.x.clone_from(&s.x);
             }
@@ -123,6 +147,31 @@ impl Series {
             self.frames.p.push(s.p.clone());
             self.frames.c.push(s.c.clone());
             self.frames.phi_n.push(s.phi[0].clone());
+        }
+    }
+
+    /// Empties every per-step vector, keeping its capacity.
+    fn clear_rows(&mut self) {
+        self.t.clear();
+        self.phi.clear();
+        self.c.clear();
+        self.p.clear();
+        self.xi.clear();
+        self.aniso_nodes.clear();
+        self.p_l.clear();
+        self.p_peak.clear();
+        self.c_min.clear();
+        self.c_max.clear();
+        self.strain_max.clear();
+        self.strain_x.clear();
+    }
+
+    /// The largest |p| anywhere over every recorded step.
+    pub fn peak_pressure(&self) -> f64 {
+        if self.bounded {
+            self.peak_abs_pressure
+        } else {
+            self.p_peak.iter().copied().fold(0.0, f64::max)
         }
     }
 
@@ -154,7 +203,11 @@ impl Series {
 
     /// First time the probe is anisotropic (ξ = 0), days.
     pub fn probe_anisotropy_onset(&self) -> Option<f64> {
-        self.xi.iter().position(|&x| x == 0).map(|i| self.t[i])
+        if self.bounded {
+            self.probe_onset
+        } else {
+            self.xi.iter().position(|&x| x == 0).map(|i| self.t[i])
+        }
     }
 
     /// Probe φ_η series (0 n, 1 v, 2 q, 3 ECM).
@@ -165,5 +218,46 @@ impl Series {
     /// Probe cell fraction φ_n + φ_v + φ_q.
     pub fn cells(&self) -> Vec<f64> {
         self.phi.iter().map(|p| p[0] + p[1] + p[2]).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Simulation;
+    use crate::presets;
+
+    #[test]
+    fn a_bounded_series_keeps_one_row_and_the_whole_run_aggregates() {
+        let mut p = presets::builtin("static-ic2-kg2-csat").unwrap().params;
+        p.domain.elements = 10;
+        p.time.end_days = 12.0;
+        let grid = FieldGrid::new(6.0, 1.0);
+        let mut full = Series::new("x", 12.0, 6.4e-6, grid);
+        let mut bounded = Series::new("x", 12.0, 6.4e-6, grid).bounded();
+        let mut sim = Simulation::new(p).unwrap();
+        let first = sim.snapshot();
+        full.record(&first);
+        bounded.record(&first);
+        sim.run_to_end_with(|s| {
+            let snap = s.snapshot();
+            full.record(&snap);
+            bounded.record(&snap);
+        })
+        .unwrap();
+        assert_eq!(full.t.len(), 289);
+        assert_eq!(
+            (bounded.t.len(), bounded.phi.len(), bounded.frames.t.len()),
+            (1, 1, 1)
+        );
+        assert_eq!(bounded.last_t(), full.last_t());
+        assert_eq!(bounded.phi.last(), full.phi.last());
+        assert!(full.probe_anisotropy_onset().is_some());
+        assert_eq!(
+            bounded.probe_anisotropy_onset(),
+            full.probe_anisotropy_onset()
+        );
+        assert_eq!(bounded.peak_pressure(), full.peak_pressure());
+        assert!(bounded.completed());
     }
 }

@@ -112,7 +112,10 @@ fn run_writes_csvs_and_summary() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(names, [".poromix.lock", "fields.csv", "probe.csv", "summary.json"]);
+    assert_eq!(
+        names,
+        [".poromix.lock", "fields.csv", "probe.csv", "summary.json"]
+    );
 }
 
 #[test]

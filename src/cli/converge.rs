@@ -153,6 +153,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         field_every_hours: frame_hours(args.days),
         files: None,
         progress: false,
+        history: true,
     };
     let out: Vec<Result<RunOutcome, CliError>> = parallel_map(&jobs, workers(None), |p| {
         runner::execute(&preset.name, p.clone(), &opts)

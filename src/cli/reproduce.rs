@@ -27,6 +27,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         field_every_hours: FRAME_HOURS,
         files: None,
         progress: false,
+        history: true,
     };
     let threads = workers(args.jobs);
     let outcomes: Vec<Result<RunOutcome, CliError>> =

@@ -21,6 +21,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         field_every_hours: args.field_every_hours,
         files: Some(dir.clone()),
         progress: true,
+        history: false,
     };
     let mut outcome = runner::execute(&preset.name, params, &opts)?;
     outcome.write(&dir, &args.target, &args.set)?;

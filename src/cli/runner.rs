@@ -22,6 +22,9 @@ pub struct RunOptions {
     pub files: Option<PathBuf>,
     /// Draw a progress bar on stderr (only if it is a terminal).
     pub progress: bool,
+    /// Keep the whole probe history and the field frames in the [`Series`] (for claims,
+    /// figures and convergence orders); without it memory does not grow with the run.
+    pub history: bool,
 }
 
 impl Default for RunOptions {
@@ -30,6 +33,7 @@ impl Default for RunOptions {
             field_every_hours: 6.0,
             files: None,
             progress: false,
+            history: true,
         }
     }
 }
@@ -76,6 +80,9 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
     let mut sim = Simulation::new(params.clone()).map_err(|e| CliError::input(e.to_string()))?;
     let grid = FieldGrid::new(opts.field_every_hours, params.time.dt_hours);
     let mut series = Series::new(preset, params.time.end_days, params.culture.c_ext, grid);
+    if !opts.history {
+        series = series.bounded();
+    }
     let mut files = match &opts.files {
         Some(dir) => Some(RunFiles::create(dir).map_err(|e| CliError::io(dir, &e))?),
         None => None,
@@ -255,7 +262,7 @@ impl RunOutcome {
 
     /// Largest |p| anywhere at any time.
     pub fn peak_pressure(&self) -> f64 {
-        self.series.p_peak.iter().copied().fold(0.0, f64::max)
+        self.series.peak_pressure()
     }
 
     /// Writes `summary.json`: with the run's streamed files ([`RunOptions::files`]) as the

@@ -143,6 +143,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             field_every_hours: args.field_every_hours,
             files: Some(args.out.join(name)),
             progress: false,
+            history: false,
         };
         let mut outcome = runner::execute(&preset.name, params.clone(), &opts)?;
         let texts: Vec<String> = all.iter().map(Set::text).collect();
