@@ -233,7 +233,12 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
                     return Some(format!("{}.{}", sk.get_ref(), k.get_ref()));
                 }
             }
-        } else if sk.span().contains(&offset) || sv.span().contains(&offset) {
+        } else if sk.span().contains(&offset)
+            || sv.span().contains(&offset)
+            || line_column(text, sk.span().start).0 == line_column(text, offset).0
+        {
+            // A section written as something else (`[[time]]`, `time = 1`): the error
+            // may point at its header rather than at the key itself.
             return Some(sk.get_ref().to_string());
         }
     }
@@ -255,6 +260,18 @@ fn locate(text: &str, dotted: &str) -> Option<usize> {
         .or_else(|| find_key(text, first))
 }
 
+/// The sections of a preset file.
+const SECTIONS: [&str; 8] = [
+    "domain",
+    "time",
+    "culture",
+    "initial",
+    "oxygen",
+    "cells",
+    "mechanics",
+    "solver",
+];
+
 /// Parses and validates preset text; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
     let file: PresetFile = toml::from_str(text).map_err(|e| {
@@ -269,6 +286,10 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
         let mut message = e.message().trim().replace('\n', " ");
         if let Some(doc) = key.as_deref().and_then(crate::schema::doc) {
             message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed);
+        } else if let Some(section) = key.as_deref().filter(|k| SECTIONS.contains(k)) {
+            message = format!(
+                "`{section}`: {message}: [{section}] is a table of keys (write `[{section}]`, not `[[{section}]]` or a value)"
+            );
         } else if let Some(k) = key
             .as_deref()
             .filter(|_| message.starts_with("unknown field"))
@@ -346,6 +367,44 @@ pub fn suggest_preset(name: &str) -> Option<&'static str> {
         .map(|(_, n)| n)
 }
 
+/// The largest preset file read, bytes (a preset is a few hundred bytes; this refuses
+/// `/dev/zero`-like inputs before they fill the memory).
+pub const MAX_PRESET_BYTES: u64 = 1 << 20;
+
+/// The text of a preset file: a regular file (not a FIFO, a device or a folder, which
+/// could block or never end) of at most [`MAX_PRESET_BYTES`], in UTF-8.
+fn read_preset_file(path: &Path) -> std::io::Result<String> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "not a regular file (a preset must be a TOML file)",
+        ));
+    }
+    if meta.len() > MAX_PRESET_BYTES {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!(
+                "{} bytes, more than the {MAX_PRESET_BYTES} a preset may have",
+                meta.len()
+            ),
+        ));
+    }
+    let mut text = String::new();
+    // The file may grow between the check and the read: read one byte more than allowed.
+    std::fs::File::open(path)?
+        .take(MAX_PRESET_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_PRESET_BYTES {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            "the file grew past the size limit",
+        ));
+    }
+    Ok(text)
+}
+
 /// A builtin preset by name, or else a TOML file by path.
 pub fn load(name_or_path: &str) -> Result<Preset, PresetError> {
     if let Some(p) = builtin(name_or_path) {
@@ -353,7 +412,7 @@ pub fn load(name_or_path: &str) -> Result<Preset, PresetError> {
     }
     let path = Path::new(name_or_path);
     let looks_like_path = name_or_path.ends_with(".toml") || name_or_path.contains('/');
-    match std::fs::read_to_string(path) {
+    match read_preset_file(path) {
         Ok(text) => parse(&text, name_or_path),
         Err(e) => Err(PresetError {
             source: name_or_path.to_string(),
@@ -440,6 +499,12 @@ mod tests {
         )
         .unwrap_err();
         assert_eq!((e.line, e.column), (Some(2), Some(24)), "{e}");
+        // A section written as an array of tables or as a value names the section.
+        for text in ["[[time]]\n", "time = 3\n"] {
+            let e = parse(text, "f.toml").unwrap_err();
+            assert_eq!(e.key.as_deref(), Some("time"), "{e}");
+            assert!(e.message.contains("[time] is a table of keys"), "{e}");
+        }
         // Dotted key at top level.
         let e = parse("time.dt_hours = -2\n", "f.toml").unwrap_err();
         assert_eq!(e.line, Some(1), "{e}");

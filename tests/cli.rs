@@ -240,6 +240,38 @@ fn control_characters_never_reach_the_terminal() {
 }
 
 #[test]
+fn preset_files_must_be_small_regular_files() {
+    bad_input(&["check", "/dev/zero"], &["not a regular file"]);
+    let dir = tempfile::tempdir().unwrap();
+    bad_input(
+        &["check", dir.path().to_str().unwrap()],
+        &["not a regular file"],
+    );
+    let big = write(
+        dir.path(),
+        "big.toml",
+        &format!("# {}\n", "x".repeat(2 << 20)),
+    );
+    bad_input(
+        &["check", &big],
+        &["more than the 1048576 a preset may have"],
+    );
+    #[cfg(unix)]
+    {
+        // A FIFO would block the read forever: it is refused without opening it.
+        let fifo = dir.path().join("pipe.toml");
+        assert!(
+            std::process::Command::new("mkfifo")
+                .arg(&fifo)
+                .status()
+                .unwrap()
+                .success()
+        );
+        bad_input(&["check", fifo.to_str().unwrap()], &["not a regular file"]);
+    }
+}
+
+#[test]
 fn run_default_out_dir_is_out_preset_name() {
     let dir = tempfile::tempdir().unwrap();
     poromix()
