@@ -56,10 +56,25 @@ impl Default for FieldGrid {
     }
 }
 
+/// Rows of CSV text kept in memory before a spilling recorder moves them to its
+/// temporary files, bytes.
+pub const SPILL_BYTES: usize = 1 << 20;
+
+/// Anonymous temporary files (deleted by the system however the program ends) that hold
+/// the rows a [`Recorder::spilling`] recorder no longer keeps in memory.
+#[derive(Debug)]
+struct Spill {
+    probe: BufWriter<File>,
+    fields: BufWriter<File>,
+}
+
 /// Accumulates the rows of `probe.csv` and `fields.csv`.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Recorder {
     grid: FieldGrid,
+    spill: Option<Spill>,
+    /// Set when spilled rows could not all be written (they cannot be saved any more).
+    lost_rows: bool,
     probe: String,
     fields: String,
     probe_rows: usize,
@@ -77,10 +92,28 @@ impl Recorder {
         fields.push('\n');
         Self {
             grid,
+            spill: None,
+            lost_rows: false,
             probe,
             fields,
             probe_rows: 0,
             field_times: 0,
+        }
+    }
+
+    /// A recorder whose memory stays bounded however long the run: past [`SPILL_BYTES`]
+    /// of text its rows move to anonymous temporary files, and [`Self::write_csvs`] copies
+    /// them back out. (Without temporary files it keeps everything in memory.)
+    pub fn spilling(grid: FieldGrid) -> Self {
+        let spill = tempfile::tempfile().and_then(|p| {
+            Ok(Spill {
+                probe: BufWriter::new(p),
+                fields: BufWriter::new(tempfile::tempfile()?),
+            })
+        });
+        Self {
+            spill: spill.ok(),
+            ..Self::new(grid)
         }
     }
 
@@ -125,6 +158,27 @@ impl Recorder {
             }
             self.field_times += 1;
         }
+        if self.buffered_bytes() > SPILL_BYTES
+            && let Some(spill) = self.spill.as_mut()
+        {
+            let (probe, fields) = (&mut spill.probe, &mut spill.fields);
+            let moved = probe
+                .write_all(self.probe.as_bytes())
+                .and_then(|()| fields.write_all(self.fields.as_bytes()));
+            match moved {
+                Ok(()) => {
+                    self.probe.clear();
+                    self.fields.clear();
+                }
+                // A temporary file that cannot take more (a full disk): its rows are
+                // incomplete, so the recorder says so at write time instead of writing
+                // files with rows missing.
+                Err(_) => {
+                    self.spill = None;
+                    self.lost_rows = true;
+                }
+            }
+        }
     }
 
     /// Bytes of CSV text held (the rows not yet drained).
@@ -147,10 +201,19 @@ impl Recorder {
     }
 
     /// Writes `dir/probe.csv` and `dir/fields.csv` atomically, creating `dir` if needed.
-    pub fn write_csvs(&self, dir: &Path) -> io::Result<()> {
+    pub fn write_csvs(&mut self, dir: &Path) -> io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        write_atomic(&dir.join("probe.csv"), self.probe.as_bytes())?;
-        write_atomic(&dir.join("fields.csv"), self.fields.as_bytes())
+        if self.lost_rows {
+            return Err(io::Error::other(
+                "the run's temporary files could not take every row (is the disk full?)",
+            ));
+        }
+        let (probe, fields) = match self.spill.as_mut() {
+            Some(s) => (Some(&mut s.probe), Some(&mut s.fields)),
+            None => (None, None),
+        };
+        copy_atomic(&dir.join("probe.csv"), probe, self.probe.as_bytes())?;
+        copy_atomic(&dir.join("fields.csv"), fields, self.fields.as_bytes())
     }
 }
 
@@ -209,6 +272,23 @@ fn temp_beside(path: &Path) -> io::Result<NamedTempFile> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let mut tmp = temp_beside(path)?;
     tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    tmp.persist(path).map(drop).map_err(|e| e.error)
+}
+
+/// Writes the rows spilled to `spilled` (if any) and then `tail` to `path` atomically.
+fn copy_atomic(path: &Path, spilled: Option<&mut BufWriter<File>>, tail: &[u8]) -> io::Result<()> {
+    use std::io::{Seek, SeekFrom};
+    let mut tmp = temp_beside(path)?;
+    if let Some(w) = spilled {
+        w.flush()?;
+        let f = w.get_mut();
+        let end = f.stream_position()?;
+        f.seek(SeekFrom::Start(0))?;
+        io::copy(&mut io::Read::take(&mut *f, end), &mut tmp)?;
+        f.seek(SeekFrom::Start(end))?;
+    }
+    tmp.write_all(tail)?;
     tmp.as_file().sync_all()?;
     tmp.persist(path).map(drop).map_err(|e| e.error)
 }
@@ -348,6 +428,51 @@ mod tests {
         std::os::unix::fs::symlink(&target, out.join(".summary.json.tmp-1")).unwrap();
         write_atomic(&out.join("summary.json"), b"{\"a\": 1}").unwrap();
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
+    }
+
+    #[test]
+    fn a_spilling_recorder_keeps_little_in_memory_and_writes_every_row() {
+        let snap = Snapshot {
+            x: vec![0.0; 2001],
+            u: vec![1.0; 2001],
+            p: vec![2.0; 2001],
+            c: vec![3.0; 2001],
+            phi: std::array::from_fn(|_| vec![0.25; 2001]),
+            phi_fl: vec![0.5; 2001],
+            r: vec![0.0; 2001],
+            xi: vec![1; 2001],
+            x_material: vec![0.0; 2001],
+            ..Snapshot::default()
+        };
+        let grid = FieldGrid::new(1.0, 1.0);
+        let (mut spilling, mut plain) = (Recorder::spilling(grid), Recorder::new(grid));
+        for step in 0..40 {
+            let s = Snapshot {
+                step,
+                ..snap.clone()
+            };
+            spilling.record(&s);
+            plain.record(&s);
+            assert!(spilling.buffered_bytes() <= SPILL_BYTES + 400_000, "{step}");
+        }
+        assert!(plain.buffered_bytes() > 4 * SPILL_BYTES);
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        spilling.write_csvs(&a).unwrap();
+        plain.write_csvs(&b).unwrap();
+        for f in ["probe.csv", "fields.csv"] {
+            assert_eq!(
+                std::fs::read(a.join(f)).unwrap(),
+                std::fs::read(b.join(f)).unwrap(),
+                "{f}"
+            );
+        }
+        // Saving twice gives the same files (the spilled rows stay readable).
+        spilling.write_csvs(&b).unwrap();
+        assert_eq!(
+            std::fs::read(a.join("fields.csv")).unwrap(),
+            std::fs::read(b.join("fields.csv")).unwrap()
+        );
     }
 
     #[test]

@@ -96,7 +96,7 @@ pub struct Baseline {
 }
 
 /// The whole state of the explorer.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct App {
     pub presets: Vec<Preset>,
     pub preset_index: usize,
@@ -155,7 +155,7 @@ impl App {
             field: Field::Xi,
             overlay: Overlay::None,
             message: None,
-            recorder: Recorder::new(grid),
+            recorder: Recorder::spilling(grid),
             colors: options.colors,
             out_dir: options.out_dir,
             dirty: true,
@@ -294,7 +294,8 @@ impl App {
     fn restart(&mut self, cmd: SimCommand) -> Vec<Command> {
         self.epoch += 1;
         self.history = History::default();
-        self.recorder = Recorder::new(FieldGrid::new(FIELD_EVERY_HOURS, self.params.time.dt_hours));
+        self.recorder =
+            Recorder::spilling(FieldGrid::new(FIELD_EVERY_HOURS, self.params.time.dt_hours));
         self.latest = None;
         self.run = RunState::Active;
         vec![Command::Sim(cmd)]

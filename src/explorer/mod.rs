@@ -30,7 +30,7 @@ use ratatui::backend::{Backend, CrosstermBackend};
 use std::collections::VecDeque;
 use std::error::Error;
 use std::io;
-use std::sync::mpsc::{self, Receiver, Sender};
+use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
 use std::thread::JoinHandle;
 
 /// Where the loop's events come from and where simulation commands go.
@@ -100,6 +100,11 @@ impl Driver for SyncDriver {
     }
 }
 
+/// Events the channel to the main loop holds (worker updates and keys): bounded, so that
+/// a worker faster than the screen waits instead of piling up snapshots, and a key is
+/// never more than this many events behind.
+pub const EVENT_QUEUE: usize = 4;
+
 /// The worker on its own thread, keys from an input thread, one channel to sleep on.
 pub struct ThreadedDriver {
     commands: Sender<SimCommand>,
@@ -111,7 +116,7 @@ impl ThreadedDriver {
     /// Starts the worker thread and the terminal input thread.
     pub fn spawn(worker: Worker) -> io::Result<Self> {
         let (cmd_tx, cmd_rx) = mpsc::channel();
-        let (ev_tx, ev_rx) = mpsc::channel();
+        let (ev_tx, ev_rx) = mpsc::sync_channel(EVENT_QUEUE);
         let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
         std::thread::Builder::new()
             .name("poromix-input".into())
@@ -125,7 +130,7 @@ impl ThreadedDriver {
 }
 
 /// Forwards terminal events; blocks in `read` (no polling), ends when the loop is gone.
-fn input_loop(tx: &Sender<Event>) {
+fn input_loop(tx: &SyncSender<Event>) {
     while let Ok(ev) = ct::read() {
         let ev = match ev {
             ct::Event::Key(k) if k.kind != KeyEventKind::Release => Event::Key(k),
@@ -156,6 +161,9 @@ impl Driver for ThreadedDriver {
 impl Drop for ThreadedDriver {
     fn drop(&mut self) {
         let _ = self.commands.send(SimCommand::Quit);
+        // Close the event channel first: a worker blocked on a full queue then gets an
+        // error instead of waiting for a loop that no longer reads.
+        drop(std::mem::replace(&mut self.events, mpsc::sync_channel(0).1));
         if let Some(h) = self.worker.take() {
             let _ = h.join();
         }

@@ -5,7 +5,7 @@
 use super::event::{Event, SimCommand, SimEvent, Speed};
 use crate::model::params::{ParamError, Params};
 use crate::sim::{Simulation, Snapshot};
-use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender, TryRecvError};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -159,7 +159,7 @@ impl Worker {
 }
 
 /// Sends `SimEvent::Gone` when the worker thread ends, however it ends.
-struct Farewell(Sender<Event>);
+struct Farewell(SyncSender<Event>);
 
 impl Drop for Farewell {
     fn drop(&mut self) {
@@ -168,18 +168,20 @@ impl Drop for Farewell {
 }
 
 /// Runs `worker` on a thread: commands come in on `commands`, events go out on `events`.
-/// While paused, finished or stopped the thread sleeps on the command channel.
+/// While paused, finished or stopped the thread sleeps on the command channel. `events`
+/// is bounded: when the UI falls behind, the worker waits for it (the simulation never
+/// runs ahead of what can be shown, so no backlog builds up).
 pub fn spawn(
     worker: Worker,
     commands: Receiver<SimCommand>,
-    events: Sender<Event>,
+    events: SyncSender<Event>,
 ) -> std::io::Result<JoinHandle<()>> {
     std::thread::Builder::new()
         .name("poromix-worker".into())
         .spawn(move || run(worker, &commands, &events))
 }
 
-fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &Sender<Event>) {
+fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event>) {
     let _farewell = Farewell(events.clone());
     let mut last_send: Option<Instant> = None;
     let mut next_step = Instant::now();
@@ -277,7 +279,7 @@ mod tests {
     #[test]
     fn threaded_worker_obeys_while_paused_and_says_goodbye() {
         let (cmd_tx, cmd_rx) = mpsc::channel();
-        let (ev_tx, ev_rx) = mpsc::channel();
+        let (ev_tx, ev_rx) = mpsc::sync_channel(super::super::EVENT_QUEUE);
         let w = Worker::new(params(1.0), true, Speed::Max).unwrap();
         let h = spawn(w, cmd_rx, ev_tx).unwrap();
         let first = ev_rx.recv().unwrap();
@@ -301,7 +303,7 @@ mod tests {
     #[test]
     fn threaded_worker_at_max_speed_sends_every_step_then_finishes() {
         let (cmd_tx, cmd_rx) = mpsc::channel();
-        let (ev_tx, ev_rx) = mpsc::channel();
+        let (ev_tx, ev_rx) = mpsc::sync_channel(super::super::EVENT_QUEUE);
         let w = Worker::new(params(0.5), false, Speed::Max).unwrap();
         let h = spawn(w, cmd_rx, ev_tx).unwrap();
         let mut steps = Vec::new();
