@@ -4,7 +4,7 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use poromix::explorer::app::RunState;
 use poromix::explorer::{
-    App, ColorMode, Driver, Event, Options, Session, Speed, SyncDriver, Worker,
+    App, ColorMode, Command, Driver, Event, Options, Session, Speed, SyncDriver, Worker,
 };
 use poromix::model::params::Kinematics;
 use poromix::presets::{self, Preset};
@@ -566,6 +566,20 @@ fn quit_keys() {
     )))
     .unwrap();
     assert!(s.app.should_quit());
+    // A terminating signal (or the terminal's input ending) quits through the same path.
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    s.handle(Event::Terminate).unwrap();
+    assert!(s.app.should_quit());
+}
+
+#[test]
+fn ctrl_z_and_sigtstp_suspend_without_quitting() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    let ctrl_z = Event::Key(KeyEvent::new(KeyCode::Char('z'), KeyModifiers::CONTROL));
+    for ev in [ctrl_z, Event::Suspend] {
+        assert!(matches!(s.app.update(ev).as_slice(), [Command::Suspend]));
+        assert!(!s.app.should_quit());
+    }
 }
 
 /// Renders the README picture: `cargo test --test explorer -- --ignored readme_picture`.

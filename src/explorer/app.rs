@@ -254,6 +254,8 @@ impl App {
                 self.say(text, true);
                 Vec::new()
             }
+            Event::Terminate => self.quit_commands(),
+            Event::Suspend => vec![Command::Suspend],
         }
     }
 
@@ -323,6 +325,9 @@ impl App {
         }
         if key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL) {
             return self.quit_commands();
+        }
+        if key.code == KeyCode::Char('z') && key.modifiers.contains(KeyModifiers::CONTROL) {
+            return vec![Command::Suspend];
         }
         match std::mem::replace(&mut self.overlay, Overlay::None) {
             Overlay::None => self.key_main(key),

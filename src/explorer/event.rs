@@ -18,6 +18,11 @@ pub enum Event {
     Sim(SimEvent),
     /// The result of an I/O command the loop carried out (a line to show the user).
     Done(Result<String, String>),
+    /// A signal that ends the program (SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGUSR1), or the
+    /// terminal's input ending: quit, restoring the terminal.
+    Terminate,
+    /// Ctrl-Z or SIGTSTP: give the terminal back and stop until `fg`.
+    Suspend,
 }
 
 /// What the worker reports. Every event carries the epoch of the run it belongs to: the
@@ -111,6 +116,9 @@ pub enum Command {
     WriteFile { path: PathBuf, text: String },
     /// Write the recorded run (probe.csv, fields.csv) into `dir`.
     SaveRun { dir: PathBuf },
+    /// Suspend like any full-screen program: the loop restores the terminal, stops, and
+    /// takes the terminal again on `fg`.
+    Suspend,
     /// Leave the explorer.
     Quit,
 }

@@ -118,6 +118,7 @@ impl ThreadedDriver {
         let (cmd_tx, cmd_rx) = mpsc::channel();
         let (ev_tx, ev_rx) = mpsc::sync_channel(EVENT_QUEUE);
         let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
+        signal_loop(ev_tx.clone())?;
         std::thread::Builder::new()
             .name("poromix-input".into())
             .spawn(move || input_loop(&ev_tx))?;
@@ -130,6 +131,7 @@ impl ThreadedDriver {
 }
 
 /// Forwards terminal events; blocks in `read` (no polling), ends when the loop is gone.
+/// When the terminal's input fails (it was closed), the program quits instead of waiting.
 fn input_loop(tx: &SyncSender<Event>) {
     while let Ok(ev) = ct::read() {
         let ev = match ev {
@@ -141,6 +143,7 @@ fn input_loop(tx: &SyncSender<Event>) {
             return;
         }
     }
+    let _ = tx.send(Event::Terminate);
 }
 
 impl Driver for ThreadedDriver {
@@ -178,6 +181,9 @@ pub struct Session<B: Backend, D: Driver> {
     pub driver: D,
     /// Frames drawn so far.
     pub frames: u64,
+    /// What Ctrl-Z / SIGTSTP does with the terminal (nothing for a test backend).
+    pub on_suspend: fn(&mut Terminal<B>) -> io::Result<()>,
+    suspend_requested: bool,
 }
 
 impl<B: Backend, D: Driver> Session<B, D>
@@ -190,6 +196,8 @@ where
             app,
             driver,
             frames: 0,
+            on_suspend: |_| Ok(()),
+            suspend_requested: false,
         }
     }
 
@@ -233,6 +241,7 @@ where
                         .map_err(|e| format!("cannot save into {}: {e}", dir.display()));
                     self.app.update(Event::Done(res));
                 }
+                Command::Suspend => self.suspend_requested = true,
                 Command::Quit => {}
             }
         }
@@ -260,12 +269,61 @@ where
         while !self.app.should_quit() {
             let Some(ev) = self.driver.next() else { break };
             self.handle(ev)?;
+            if std::mem::take(&mut self.suspend_requested) {
+                (self.on_suspend)(&mut self.terminal)?;
+                // Everything again (`clear` would ask the terminal for the cursor, whose
+                // answer the input thread reads first).
+                let size = self.terminal.size()?;
+                self.terminal
+                    .resize(ratatui::layout::Rect::new(0, 0, size.width, size.height))?;
+                self.draw()?;
+            }
         }
         if self.app.worker_gone() {
             return Err("the simulation worker ended unexpectedly".into());
         }
         Ok(())
     }
+}
+
+/// Gives the terminal back, stops the process (SIGSTOP, as the shell's job control
+/// expects after Ctrl-Z), and on `fg` takes the terminal again.
+fn suspend_crossterm(_: &mut Terminal<CrosstermBackend<io::Stdout>>) -> io::Result<()> {
+    restore_terminal();
+    signal_hook::low_level::raise(signal_hook::consts::SIGSTOP)?;
+    // Resumed by SIGCONT.
+    take_terminal()
+}
+
+/// Forwards the signals that end a program (and SIGTSTP) as events, so that the loop
+/// quits (or suspends) through its normal path and the terminal is restored.
+fn signal_loop(tx: SyncSender<Event>) -> io::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGTSTP, SIGUSR1};
+    let mut signals =
+        signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGUSR1, SIGTSTP])?;
+    std::thread::Builder::new()
+        .name("poromix-signals".into())
+        .spawn(move || {
+            for sig in signals.forever() {
+                let ev = if sig == SIGTSTP {
+                    Event::Suspend
+                } else {
+                    Event::Terminate
+                };
+                if tx.send(ev).is_err() {
+                    return;
+                }
+            }
+        })?;
+    Ok(())
+}
+
+/// Raw mode, the alternate screen and a hidden cursor.
+fn take_terminal() -> io::Result<()> {
+    terminal::enable_raw_mode()?;
+    io::stdout().execute(terminal::EnterAlternateScreen)?;
+    io::stdout().execute(cursor::Hide)?;
+    Ok(())
 }
 
 /// Raw mode and the alternate screen, undone on drop (every exit path) and on panic.
@@ -285,10 +343,8 @@ impl TerminalGuard {
             restore_terminal();
             hook(info);
         }));
-        terminal::enable_raw_mode()?;
         let guard = TerminalGuard;
-        io::stdout().execute(terminal::EnterAlternateScreen)?;
-        io::stdout().execute(cursor::Hide)?;
+        take_terminal()?;
         Ok(guard)
     }
 }
@@ -315,6 +371,7 @@ pub fn run(preset: Preset) -> Result<(), Box<dyn Error>> {
     let terminal = Terminal::new(CrosstermBackend::new(io::stdout()))?;
     let driver = ThreadedDriver::spawn(worker)?;
     let mut session = Session::new(terminal, app, driver);
+    session.on_suspend = suspend_crossterm;
     let result = session.run();
     drop(session);
     drop(guard);

@@ -33,6 +33,7 @@ pub const KEY_HELP: &[(&str, &str)] = &[
     ("s", "save the run so far as probe.csv and fields.csv"),
     ("?", "this help (↑/↓ scroll)"),
     ("q  Esc  Ctrl-C", "quit"),
+    ("Ctrl-Z", "suspend (fg resumes)"),
 ];
 
 pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
