@@ -152,8 +152,12 @@ impl Simulation {
     /// outputs stay on the preset's grid. Below [`Self::min_substep_s`] the simulation stops
     /// with a [`SolverError`] and its state stays at the last output time.
     pub fn step(&mut self) -> Result<StepReport, SolverError> {
-        // Δt, or the shorter last step that lands on T_end.
-        let dt = self.time_after_s(self.steps + 1) - self.time_s();
+        // Δt (exactly), or the shorter last step that lands on T_end.
+        let dt = if self.steps + 1 >= self.total_steps {
+            self.params.end_seconds() - self.time_s()
+        } else {
+            self.params.dt_seconds()
+        };
         let min_dt = self.min_substep_s();
         let freeze_after = self.params.solver.freeze_after;
         let mut start = std::mem::take(&mut self.substep_start);
