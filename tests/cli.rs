@@ -339,6 +339,52 @@ fn sweep_runs_the_product_and_indexes_it() {
     let folder = lines[1].split(',').next().unwrap();
     assert!(out.join(folder).join("summary.json").is_file());
     assert!(out.join(folder).join("probe.csv").is_file());
+    // A killed sweep (here: its last row never written) resumes where it stopped, and
+    // index.csv ends with every combination once.
+    let kept: Vec<&str> = lines[..4].to_vec();
+    std::fs::write(out.join("index.csv"), kept.join("\n") + "\n").unwrap();
+    let again = poromix()
+        .args([
+            "sweep",
+            "static-ic1-kg1-csat",
+            "--vary",
+            "cells.k_g=1e-7,1e-5",
+        ])
+        .args(["--vary", "mechanics.growth_law=constant,none", "--out"])
+        .arg(&out)
+        .args(FAST)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(again).unwrap();
+    assert!(
+        text.contains("3 of 4 combinations already in index.csv"),
+        "{text}"
+    );
+    let mut rows: Vec<String> = std::fs::read_to_string(out.join("index.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().to_string())
+        .collect();
+    rows.sort();
+    assert_eq!(rows.len(), 4);
+    rows.dedup();
+    assert_eq!(rows.len(), 4);
+    // Another sweep's index in the same folder is refused.
+    bad_input(
+        &[
+            "sweep",
+            "static-ic1-kg1-csat",
+            "--vary",
+            "cells.k_g=1e-7",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["belongs to another sweep"],
+    );
 }
 
 #[test]

@@ -8,6 +8,7 @@ use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map
 use crate::output::{safe_name, write_atomic};
 use crate::schema;
 use std::fmt::Write as _;
+use std::io::Write as _;
 
 /// One `--vary`: a key and its values.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -138,7 +139,64 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         return Ok(EXIT_OK);
     }
 
-    let results = parallel_map(&jobs, workers(args.jobs), |(name, _, all, params)| {
+    let mut header = String::from("folder");
+    for v in &varies {
+        let _ = write!(header, ",{}", v.key);
+    }
+    header.push_str(
+        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop",
+    );
+    let index_path = args.out.join("index.csv");
+    let io = |e: std::io::Error| CliError::io(&index_path, &e);
+    std::fs::create_dir_all(&args.out).map_err(io)?;
+    // Resume: a row is appended only once its run's files are committed, so the folders
+    // listed are done; the others (a killed sweep's) run again.
+    let (done, mut previous_ok) = match std::fs::read_to_string(&index_path) {
+        Ok(text) => {
+            if text.lines().next() != Some(header.as_str()) {
+                return Err(CliError::input(format!(
+                    "{} belongs to another sweep (its header is not `{header}`); choose another --out",
+                    index_path.display()
+                )));
+            }
+            let rows: Vec<(String, bool)> = text
+                .lines()
+                .skip(1)
+                .filter_map(|l| {
+                    let mut f = l.split(',');
+                    let name = f.next()?.to_string();
+                    let completed = f.nth(varies.len())? == "true";
+                    Some((name, completed))
+                })
+                .collect();
+            let ok = rows.iter().all(|(_, c)| *c);
+            (rows.into_iter().map(|(n, _)| n).collect::<Vec<_>>(), ok)
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            write_atomic(&index_path, format!("{header}\n").as_bytes()).map_err(io)?;
+            (Vec::new(), true)
+        }
+        Err(e) => return Err(io(e)),
+    };
+    let todo: Vec<_> = jobs
+        .iter()
+        .filter(|(name, ..)| !done.contains(name))
+        .collect();
+    if !done.is_empty() {
+        crate::say!(
+            "resuming {}: {} of {} combinations already in index.csv",
+            args.out.display(),
+            jobs.len() - todo.len(),
+            jobs.len()
+        );
+    }
+    let index = std::sync::Mutex::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&index_path)
+            .map_err(io)?,
+    );
+    let results = parallel_map(&todo, workers(args.jobs), |(name, combo, all, params)| {
         let opts = RunOptions {
             field_every_hours: args.field_every_hours,
             files: Some(args.out.join(name)),
@@ -148,52 +206,53 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         let mut outcome = runner::execute(&preset.name, params.clone(), &opts)?;
         let texts: Vec<String> = all.iter().map(Set::text).collect();
         outcome.write(&args.out.join(name), &args.target, &texts)?;
-        Ok::<_, CliError>(outcome)
-    });
-    let mut index = String::from("folder");
-    for v in &varies {
-        let _ = write!(index, ",{}", v.key);
-    }
-    index.push_str(
-        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop\n",
-    );
-    let mut all_completed = true;
-    for ((name, combo, _, _), r) in jobs.iter().zip(results) {
-        let o = r?;
-        all_completed &= o.completed();
-        let s = &o.series;
-        let phi = s.phi.last().copied().unwrap_or_default();
-        let _ = write!(index, "{name}");
-        for set in combo {
-            let _ = write!(index, ",{}", csv_field(&set.value));
-        }
-        let _ = writeln!(
-            index,
-            ",{},{},{:e},{:e},{:e},{:e},{},{:e},{}",
-            o.completed(),
-            s.last_t(),
-            phi[0],
-            phi[1],
-            phi[2],
-            phi[3],
-            s.probe_anisotropy_onset()
-                .map_or(String::new(), |t| t.to_string()),
-            o.peak_pressure(),
-            csv_field(&o.error.as_ref().map_or(String::new(), |e| e.to_string()))
-        );
+        let row = index_row(name, combo, &outcome);
+        let mut file = index
+            .lock()
+            .map_err(|_| CliError::input("index.csv lock poisoned"))?;
+        file.write_all(row.as_bytes()).map_err(io)?;
         crate::say!(
             "{name}: {}",
-            match &o.error {
-                None => format!("completed, φ_n {:.4e}", phi[0]),
+            match &outcome.error {
+                None => format!(
+                    "completed, φ_n {:.4e}",
+                    outcome.series.phi.last().map_or(0.0, |p| p[0])
+                ),
                 Some(e) => format!("STOPPED: {e}"),
             }
         );
+        Ok::<_, CliError>(outcome.completed())
+    });
+    for r in results {
+        previous_ok &= r?;
     }
-    std::fs::create_dir_all(&args.out)
-        .and_then(|()| write_atomic(&args.out.join("index.csv"), index.as_bytes()))
-        .map_err(|e| CliError::input(format!("cannot write {}: {e}", args.out.display())))?;
-    crate::say!("wrote {}", args.out.join("index.csv").display());
-    Ok(if all_completed { EXIT_OK } else { EXIT_SOLVER })
+    crate::say!("wrote {}", index_path.display());
+    Ok(if previous_ok { EXIT_OK } else { EXIT_SOLVER })
+}
+
+/// The `index.csv` row of a finished run (with its newline).
+fn index_row(name: &str, combo: &[Set], o: &runner::RunOutcome) -> String {
+    let s = &o.series;
+    let phi = s.phi.last().copied().unwrap_or_default();
+    let mut row = name.to_string();
+    for set in combo {
+        let _ = write!(row, ",{}", csv_field(&set.value));
+    }
+    let _ = writeln!(
+        row,
+        ",{},{},{:e},{:e},{:e},{:e},{},{:e},{}",
+        o.completed(),
+        s.last_t(),
+        phi[0],
+        phi[1],
+        phi[2],
+        phi[3],
+        s.probe_anisotropy_onset()
+            .map_or(String::new(), |t| t.to_string()),
+        o.peak_pressure(),
+        csv_field(&o.error.as_ref().map_or(String::new(), |e| e.to_string()))
+    );
+    row
 }
 
 /// A CSV field, quoted when it holds a comma or a quote.
