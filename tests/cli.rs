@@ -458,6 +458,38 @@ fn converge_prints_observed_orders() {
         .stdout(predicate::str::contains("observed order").count(8));
 }
 
+/// `converge` gives each space refinement's largest O₂ cell Péclet number, and says what a
+/// value above 1 does to the order of c (the fitted flux tends to upwinding).
+#[test]
+fn converge_prints_the_oxygen_cell_peclet_number_and_what_it_means() {
+    let text = |preset: &str| {
+        let out = poromix()
+            .args(["converge", preset, "--days", "0.25"])
+            .args(["--set", "domain.elements=20"])
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        String::from_utf8(out).unwrap()
+    };
+    let numbers = |t: &str| -> Vec<f64> {
+        let line = t.lines().find(|l| l.contains("cell Péclet")).unwrap();
+        let list = line.split(": ").nth(1).unwrap();
+        list.split(", ").map(|v| v.parse().unwrap()).collect()
+    };
+    let still = text("static-ic1-kg1-csat");
+    assert_eq!(still.matches("cell Péclet").count(), 1, "{still}");
+    assert!(numbers(&still).iter().all(|&p| p < 1e-3), "{still}");
+    assert!(!still.contains("upwinding"), "{still}");
+    // Perfused at N = 20: |v| h/D ≈ V_b (L/20)/D_c,fl ≈ 2.5, halving with h.
+    let flow = text("perfused-ic2-kg1-csat");
+    let pe = numbers(&flow);
+    assert!(pe[0] > 2.0 && pe[0] < 3.0, "{flow}");
+    assert!((pe[0] / pe[1] - 2.0).abs() < 0.05 && (pe[1] / pe[2] - 2.0).abs() < 0.05);
+    assert!(flow.contains("upwinding: c is first order in h"), "{flow}");
+}
+
 /// The observed orders `converge` prints, in order (space φ_n probe, c probe, φ_n field,
 /// c field, then the same in time).
 fn observed_orders(text: &str) -> Vec<f64> {

@@ -22,6 +22,22 @@ pub fn diff_coarse(b: &[f64], c: &[f64], sb: usize, sc: usize, n: usize) -> f64 
         .fold(0.0, f64::max)
 }
 
+/// The largest O₂ cell Péclet number of each run of a sequence and, where it is above 1,
+/// what that does to the order of c: MODEL.md §6.2's exponentially fitted flux tends to the
+/// upwind one there, so c (and what it drives) converges at first order in h until
+/// refinement brings Pe_h below ~1 (a property of the scheme, shown in `numerics::sg`'s
+/// tests), not a failure of the run.
+fn peclet_line(pe: [f64; 3]) -> String {
+    let [a, b, c] = pe.map(|p| format!("{p:.3e}"));
+    let mut line = format!("  O₂ cell Péclet number |v| h/D, largest over the run: {a}, {b}, {c}");
+    if pe.iter().any(|&p| p > 1.0) {
+        line.push_str(
+            "\n    (above 1 the exponentially fitted flux tends to upwinding: c is first order in h there until Pe_h < 1)",
+        );
+    }
+    line
+}
+
 /// Coarse times present in all three series.
 fn common_rows(s: &[Vec<f64>], strides: [usize; 3]) -> usize {
     s.iter()
@@ -38,6 +54,8 @@ struct Sequence {
     runs: [usize; 3],
     time_strides: [usize; 3],
     node_strides: [usize; 3],
+    /// A refinement in h (the one the O₂ cell Péclet number speaks to).
+    in_space: bool,
 }
 
 /// The probe line of `f` over three runs.
@@ -181,12 +199,14 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
             runs: [0, 1, 2],
             time_strides: [1, 1, 1],
             node_strides: [1, 2, 4],
+            in_space: true,
         },
         Sequence {
             label: format!("time: Δt = {dt}, {}, {} h (N = {n})", dt / 2.0, dt / 4.0),
             runs: [0, 3, 4],
             time_strides: [1, 2, 4],
             node_strides: [1, 1, 1],
+            in_space: false,
         },
     ];
     let mut stopped = false;
@@ -223,6 +243,10 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         crate::say!("{}", probe_line("c", s, seq.time_strides, oxygen));
         crate::say!("{}", field_line("φ_n", s, seq.node_strides, phi_n_frames));
         crate::say!("{}", field_line("c", s, seq.node_strides, oxygen_frames));
+        if seq.in_space {
+            let pe = seq.runs.map(|i| runs[i].max_oxygen_peclet);
+            crate::say!("{}", peclet_line(pe));
+        }
     }
     let wall: f64 = runs.iter().map(|r| r.wall_s).sum();
     crate::say!("({} runs, {wall:.2} s of compute)", runs.len());

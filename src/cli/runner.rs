@@ -60,6 +60,8 @@ pub struct RunOutcome {
     pub error: Option<SolverError>,
     /// The field spacing asked for, hours.
     pub field_every_hours: f64,
+    /// The largest O₂ cell Péclet number of the run ([`crate::Simulation::max_oxygen_peclet`]).
+    pub max_oxygen_peclet: f64,
 }
 
 /// Checks an hours-between-fields value.
@@ -145,6 +147,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
         wall_s: start.elapsed().as_secs_f64(),
         error,
         field_every_hours: opts.field_every_hours,
+        max_oxygen_peclet: sim.max_oxygen_peclet(),
     })
 }
 

@@ -561,6 +561,56 @@ mod tests {
         }
     }
 
+    /// Largest nodal error of the stationary advection–diffusion–uptake problem
+    /// (v c − D c')' + σ c = 0 on [0, 1] with the smooth exact solution c = e^{λx},
+    /// D λ² − v λ − σ = 0 (the root without a layer), Dirichlet data from it at both ends.
+    fn uptake_error(v: f64, d: f64, sigma: f64, n: usize) -> f64 {
+        let lambda = (v + (v * v + 4.0 * d * sigma).sqrt()) / (2.0 * d);
+        let mesh = Mesh::uniform(1.0, n);
+        let mut fl = ElementFluxes::zeros(n);
+        fl.set_all(1.0 / mesh.h, |_| (v, d));
+        let op = Transport::new(
+            &fl,
+            Boundary::Dirichlet(1.0),
+            Boundary::Dirichlet(lambda.exp()),
+        );
+        let (zeros, uptake) = (vec![0.0; n + 1], vec![sigma; n + 1]);
+        let mut w = vec![0.0; n + 1];
+        let mut scratch = vec![[0.0]; n + 1];
+        op.solve(
+            &mesh,
+            0.0,
+            [&zeros],
+            [&uptake],
+            [&zeros],
+            [&mut w],
+            &mut scratch,
+        );
+        (0..=n).fold(0.0f64, |m, i| {
+            m.max((w[i] - (lambda * mesh.x(i)).exp()).abs())
+        })
+    }
+
+    /// With uptake the exponential fitting is second order in h only while the cell Péclet
+    /// number |v| h/D is small; where it is large the flux is the upwind one and the scheme
+    /// is first order (uniformly in Pe, never worse). This is why O₂ converges at first order
+    /// in h on the perfused k_g2 c_sat presets, whose closed pores give Pe_h ≈ 90 at N = 100.
+    #[test]
+    fn with_uptake_second_order_at_small_peclet_and_first_order_at_large() {
+        let order = |v: f64, d: f64, n: usize| {
+            (uptake_error(v, d, 1.0, n) / uptake_error(v, d, 1.0, 2 * n)).log2()
+        };
+        // Pe_h = 0.02 … 0.005.
+        let low = order(-2.0, 1.0, 100);
+        assert!((low - 2.0).abs() < 0.02, "{low}");
+        // Pe_h = 200 … 50 (flow towards x = 0, as in the perfused cultures).
+        let high = order(-2.0, 1e-4, 100);
+        assert!((high - 1.0).abs() < 0.05, "{high}");
+        // Second order again once the mesh resolves the diffusion: Pe_h = 0.78 … 0.39.
+        let resolved = order(-2.0, 1e-4, 25_600);
+        assert!((resolved - 2.0).abs() < 0.05, "{resolved}");
+    }
+
     #[test]
     fn strong_advection_stays_positive_and_conservative() {
         // Transient pulse advected towards a closed-advective outflow boundary at Pe_h = 1e3.

@@ -33,6 +33,8 @@ pub struct Simulation {
     easy_substeps: u32,
     /// Set once a small-strain run leaves its model (kept from then on).
     outside_model: Option<OutsideModel>,
+    /// The largest O₂ cell Péclet number of the accepted substeps so far.
+    max_oxygen_peclet: f64,
     /// Steps to `time.end_days`: ⌈T_end/Δt⌉, the last one shortened to land on T_end.
     total_steps: u64,
 }
@@ -77,6 +79,7 @@ impl Simulation {
             substep_s: f64::INFINITY,
             easy_substeps: 0,
             outside_model: None,
+            max_oxygen_peclet: 0.0,
             total_steps,
         })
     }
@@ -182,6 +185,9 @@ impl Simulation {
                     report.substeps += 1;
                     report.min_dt_s = report.min_dt_s.min(this);
                     start.clone_from(self.stepper.result());
+                    self.max_oxygen_peclet = self
+                        .max_oxygen_peclet
+                        .max(self.stepper.oxygen_cell_peclet());
                     done += this;
                     if conv.iterations <= freeze_after {
                         self.easy_substeps += 1;
@@ -242,6 +248,13 @@ impl Simulation {
     /// True for `mechanics.kinematics = "finite"` (MODEL.md §9).
     pub fn is_finite_strain(&self) -> bool {
         self.params.mechanics.kinematics == Kinematics::Finite
+    }
+
+    /// The largest O₂ cell Péclet number |v| h/D of the run so far (see
+    /// [`stepper::Stepper::oxygen_cell_peclet`]): where it is above ~1, c converges at first
+    /// order in h (MODEL.md §6.2's exponential fitting turns into upwinding).
+    pub fn max_oxygen_peclet(&self) -> f64 {
+        self.max_oxygen_peclet
     }
 
     /// The verdict that this small-strain run has left its model, once it has (then kept).

@@ -7,7 +7,9 @@
 
 use super::error::Cause;
 use crate::model::laws::{self, GrowthLaw};
-use crate::model::params::{Acceleration, Kinematics, LinearSolver, OxygenWallFlux, Params};
+use crate::model::params::{
+    Acceleration, Kinematics, LinearSolver, Oxygen, OxygenWallFlux, Params,
+};
 use crate::numerics::Mesh;
 use crate::numerics::anderson::Anderson;
 use crate::numerics::poro::{
@@ -432,6 +434,27 @@ impl Stepper {
         &self.iterate
     }
 
+    /// The largest O₂ cell Péclet number |v_e| h / D_e of the last O₂ solve (in X with D/J
+    /// under finite strain). Above ~1 the exponentially fitted flux of MODEL.md §6.2 tends to
+    /// the upwind one, and c converges at first order in h until refinement brings it below.
+    pub fn oxygen_cell_peclet(&self) -> f64 {
+        let ne = self.mesh.elements;
+        let v_s = &self.v_s[..=ne];
+        (0..ne)
+            .map(|e| {
+                let (v, d) = oxygen_coefficients(
+                    &self.params.oxygen,
+                    self.finite,
+                    self.darcy_e[e],
+                    self.phi_fl_e[e],
+                    self.stretch[e],
+                    0.5 * (v_s[e] + v_s[e + 1]),
+                );
+                v.abs() * self.mesh.h / d
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`, with
     /// Anderson mixing (if enabled) run as `mixing_mode` says.
     /// On success the new state is [`Self::result`].
@@ -816,8 +839,7 @@ impl Stepper {
             // diffuses with D/J; the solid phases only diffuse, with D_η/J (MODEL.md §9).
             let stretch = &self.stretch[..ne];
             self.flux_c.set_all(inv_h, |e| {
-                let d = laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]);
-                (darcy_e[e] / phi_fl_e[e], d / stretch[e])
+                oxygen_coefficients(&oxygen, true, darcy_e[e], phi_fl_e[e], stretch[e], 0.0)
             });
             self.flux_phi
                 .set_all(inv_h, |e| (0.0, d_cells * (1.0 / stretch[e])));
@@ -832,8 +854,7 @@ impl Stepper {
         } else {
             let v_solid = |e: usize| 0.5 * (v_s[e] + v_s[e + 1]);
             self.flux_c.set_all(inv_h, |e| {
-                let v = darcy_e[e] / phi_fl_e[e] + v_solid(e);
-                (v, laws::oxygen_diffusivity(&oxygen, phi_fl_e[e]))
+                oxygen_coefficients(&oxygen, false, darcy_e[e], phi_fl_e[e], 1.0, v_solid(e))
             });
             self.flux_phi.set_all(inv_h, |e| (v_solid(e), d_cells));
             Transport::new(
@@ -917,5 +938,25 @@ impl Stepper {
             [p0, p1, p2, p3],
             &mut self.scratch_phi,
         );
+    }
+}
+
+/// O₂ velocity (cm/s) and diffusivity (cm²/s) of one element (MODEL.md §6.2): with small
+/// strain v_e = V_e/φ_fl,e + v_s,e and D_c(φ_fl,e); with finite strain (§9, in X) the
+/// relative flux W_e/φ_fl,e and D_c(φ_fl,e)/J_e, the solid not moving in X.
+#[inline(always)]
+fn oxygen_coefficients(
+    oxygen: &Oxygen,
+    finite: bool,
+    darcy: f64,
+    phi_fl: f64,
+    stretch: f64,
+    v_solid: f64,
+) -> (f64, f64) {
+    let d = laws::oxygen_diffusivity(oxygen, phi_fl);
+    if finite {
+        (darcy / phi_fl, d / stretch)
+    } else {
+        (darcy / phi_fl + v_solid, d)
     }
 }
