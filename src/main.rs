@@ -23,6 +23,9 @@ fn explore_target(target: Option<&str>) -> ExitCode {
 
 /// The interactive explorer over a running simulation of `preset`.
 fn explore(preset: Preset) -> ExitCode {
+    if let Some(refused) = poromix::explorer::app::refusal(&preset.params) {
+        return cli::fail(&CliError::input(format!("{}: {refused}", preset.name)));
+    }
     if !(io::stdin().is_terminal() && io::stdout().is_terminal()) {
         return cli::fail(&CliError::input(format!(
             "the explorer needs an interactive terminal; for a headless run use `poromix run {}`",

@@ -58,6 +58,38 @@ fn check_prints_resolved_toml_that_parses_back() {
     assert_eq!(v["name"].as_str(), Some("static-ic1-kg2-csat"));
 }
 
+/// `check` says what a run will cost and refuses what is over the limits of `sim::cost`
+/// (memory 1 GiB, compute 24 h), naming the estimate, the limit and what to lower.
+#[test]
+fn check_estimates_the_cost_and_refuses_what_is_over_the_limits() {
+    poromix()
+        .args(["check", "default"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "# cost: 101 nodes × 720 steps: about 0.151 MB of memory",
+        ));
+    bad_input(
+        &["check", "default", "--set", "domain.elements=1000000"],
+        &[
+            "refused",
+            "1.500 GB of memory (limit 1.074 GB)",
+            "domain.elements",
+        ],
+    );
+    bad_input(
+        &[
+            "check",
+            "default",
+            "--set",
+            "domain.elements=1000",
+            "--set",
+            "time.end_days=400000",
+        ],
+        &["refused", "h of compute (limit 24.0 h)", "time.end_days"],
+    );
+}
+
 #[test]
 fn check_explain_documents_every_key() {
     let out = poromix()

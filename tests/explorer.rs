@@ -399,6 +399,35 @@ fn parameter_panel_what_if_and_invalid_values() {
     assert!(text(buffer(&s)).contains("r restarts"));
 }
 
+/// A mesh whose steps would take too long (or too much memory) for the explorer is refused
+/// in the panel, with the estimate and the limit, and Enter does not start it.
+#[test]
+fn parameter_panel_refuses_what_is_too_costly() {
+    let mut s = session(100, 30, ColorMode::TrueColor);
+    advance(&mut s, 3);
+    key(&mut s, 'e');
+    // domain.elements is row 2: 20 × 2¹² = 81 920 elements.
+    press(&mut s, KeyCode::Down);
+    press(&mut s, KeyCode::Down);
+    for _ in 0..12 {
+        press(&mut s, KeyCode::Right);
+    }
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("too costly: each step needs up to 1.311 s (limit 1.000 s"),
+        "{t}"
+    );
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(step(&s), 3, "refused values do not restart");
+    assert_eq!(s.app.params.domain.elements, 20);
+    // Half as many fit: 40 960 elements start.
+    press(&mut s, KeyCode::Left);
+    assert!(!text(buffer(&s)).contains("too costly"));
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.params.domain.elements, 40_960);
+    assert_eq!(step(&s), 0);
+}
+
 #[test]
 fn baseline_is_a_dim_ghost() {
     let mut s = session(80, 24, ColorMode::TrueColor);

@@ -1,17 +1,24 @@
-//! `poromix check FILE|PRESET [--explain]`: validate and print the resolved parameters.
+//! `poromix check FILE|PRESET [--explain]`: validate, estimate the cost against the limits of
+//! [`crate::sim::cost`], and print the resolved parameters.
 
 use super::overrides;
 use super::{CheckArgs, CliError, EXIT_OK, load_target};
 use crate::schema;
+use crate::sim::cost;
 
 /// Validates `args.target` (with any `--set`) and prints the resolved TOML.
 pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     let preset = load_target(&args.target)?;
     let sets = overrides::parse_sets(&args.set)?;
     let params = overrides::apply(&preset.params, &sets)?;
+    let estimate = cost::estimate(&params);
+    estimate.check_run().map_err(|over| {
+        CliError::input(format!("{}: refused: {over} ({estimate})", args.target))
+    })?;
     let body = toml::to_string(&params)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
     crate::say!("# {}: valid", args.target);
+    crate::say!("# cost: {estimate}");
     let mut meta = toml::Table::new();
     meta.insert("name".into(), preset.name.clone().into());
     meta.insert("description".into(), preset.description.clone().into());

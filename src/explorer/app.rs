@@ -2,12 +2,13 @@
 //! [`Event`] comes in, the state changes, [`Command`]s go out. No I/O, no clocks.
 
 use super::event::{Command, Event, SimCommand, SimEvent, Speed};
-use super::history::{Curves, Field, History};
+use super::history::{self, Curves, Field, History};
 use super::knobs::KNOBS;
 use super::theme::ColorMode;
 use crate::model::params::{ParamError, Params};
 use crate::output::{self, FieldGrid, Recorder};
 use crate::presets::{self, Preset};
+use crate::sim::cost::{self, OverLimit};
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::path::PathBuf;
@@ -38,6 +39,39 @@ pub enum Overlay {
     Picker(usize),
 }
 
+/// Why the explorer will not run some parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Refusal {
+    /// Out of range ([`Params::validate`]).
+    Invalid(ParamError),
+    /// Valid, but over the explorer's memory or per-step limits ([`cost`]).
+    TooCostly(OverLimit),
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Refusal::Invalid(e) => write!(f, "invalid: {e}"),
+            Refusal::TooCostly(o) => write!(f, "too costly: {o}"),
+        }
+    }
+}
+
+impl std::error::Error for Refusal {}
+
+/// Whether the explorer runs `params`: valid, and within [`cost`]'s limits with what the
+/// explorer keeps beside the solver ([`history::explorer_bytes`]).
+pub fn refusal(params: &Params) -> Option<Refusal> {
+    if let Err(e) = params.validate() {
+        return Some(Refusal::Invalid(e));
+    }
+    let extra = history::explorer_bytes(params.domain.elements + 1);
+    cost::estimate(params)
+        .check_interactive(extra)
+        .err()
+        .map(Refusal::TooCostly)
+}
+
 /// The parameter panel: edited values not yet applied.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Editor {
@@ -45,12 +79,12 @@ pub struct Editor {
     /// Highlighted row of [`KNOBS`].
     pub selected: usize,
     /// Why the edited values cannot run, if they cannot.
-    pub error: Option<ParamError>,
+    pub error: Option<Refusal>,
 }
 
 impl Editor {
     fn new(params: Params) -> Self {
-        let error = params.validate().err();
+        let error = refusal(&params);
         Self {
             params,
             selected: 0,
@@ -528,7 +562,7 @@ impl App {
                 if let Some(k) = KNOBS.get(ed.selected) {
                     k.nudge(&mut ed.params, up);
                 }
-                ed.error = ed.params.validate().err();
+                ed.error = refusal(&ed.params);
             }
             KeyCode::Char('d') => {
                 ed.params = self.preset.params.clone();

@@ -7,6 +7,35 @@ use crate::sim::Snapshot;
 /// Most rows kept before thinning.
 pub const CAP: usize = 4096;
 
+/// Most nodes a heatmap row keeps: a finer mesh's row keeps nodes evenly spread over it,
+/// both ends included, so the history's memory does not grow with N (a terminal shows at
+/// most a few hundred pixel rows).
+pub const ROW_NODES: usize = 513;
+
+/// Bytes of snapshot data per node (11 `f64` fields and ξ).
+const SNAPSHOT_BYTES_PER_NODE: f64 = 11.0 * 8.0 + 1.0;
+
+/// Snapshots alive at once: the bounded channel's 4, the one being sent, the app's latest.
+const SNAPSHOTS_IN_FLIGHT: f64 = 6.0;
+
+/// What the explorer keeps beside the solver for a mesh of `nodes` nodes, bytes at most:
+/// the snapshots in flight and a full history (rows of [`ROW_NODES`] at most, probe curves).
+pub fn explorer_bytes(nodes: usize) -> f64 {
+    let rows = (CAP + 1) as f64;
+    let heatmap = rows * Field::ALL.len() as f64 * nodes.min(ROW_NODES) as f64 * 4.0;
+    let curves = rows * (Series::ALL.len() + 1) as f64 * 8.0;
+    SNAPSHOTS_IN_FLIGHT * SNAPSHOT_BYTES_PER_NODE * nodes as f64 + heatmap + curves
+}
+
+/// `v` with at most [`ROW_NODES`] entries: node round(j N/(R − 1)) for j = 0..R.
+fn spread_nodes(v: Vec<f32>) -> Vec<f32> {
+    if v.len() <= ROW_NODES {
+        return v;
+    }
+    let (n, r) = (v.len() - 1, ROW_NODES - 1);
+    (0..=r).map(|j| v[(j * n + r / 2) / r]).collect()
+}
+
 /// The probe quantities drawn as curves, in display order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Series {
@@ -129,7 +158,7 @@ impl Field {
     }
 }
 
-/// One remembered time: every heatmap field at every node.
+/// One remembered time: every heatmap field at every node (at most [`ROW_NODES`] of them).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     pub t_days: f64,
@@ -223,7 +252,7 @@ impl History {
         }
         self.rows.push(Row {
             t_days: s.t_days,
-            fields,
+            fields: fields.map(spread_nodes),
         });
         if self.rows.len() > CAP {
             self.curves.thin();
@@ -236,5 +265,44 @@ impl History {
     pub fn range(&self, field: Field) -> Option<(f32, f32)> {
         let r = self.ranges[field.index()];
         (r.0 <= r.1).then_some(r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Params, Simulation};
+
+    #[test]
+    fn rows_of_fine_meshes_keep_evenly_spread_nodes_with_both_ends() {
+        let v: Vec<f32> = (0..=2000).map(|i| i as f32).collect();
+        let kept = spread_nodes(v.clone());
+        assert_eq!(kept.len(), ROW_NODES);
+        assert_eq!((kept[0], kept[ROW_NODES - 1]), (0.0, 2000.0));
+        // Spacing 2000/512 = 3.9: gaps of 3 and 4 nodes only.
+        assert!(
+            kept.windows(2)
+                .all(|w| w[1] - w[0] == 3.0 || w[1] - w[0] == 4.0)
+        );
+        // Coarse meshes are kept whole.
+        assert_eq!(spread_nodes(v[..=100].to_vec()), v[..=100].to_vec());
+    }
+
+    #[test]
+    fn the_history_of_a_fine_mesh_is_bounded_and_its_ranges_see_every_node() {
+        let mut p = Params::default();
+        p.domain.elements = 4000;
+        let mut snap = Simulation::new(p).unwrap().snapshot();
+        // A peak at a node the rows do not keep still sets the colour range.
+        snap.c[4001 - 2] = 7.0;
+        let mut h = History::default();
+        h.push(&snap);
+        let row = &h.rows[0];
+        assert!(row.fields.iter().all(|f| f.len() == ROW_NODES));
+        assert_eq!(h.range(Field::C).unwrap().1, 7.0);
+        // At most 4097 rows of 513 nodes: ~59 MB beside 6 snapshots, whatever N.
+        let full = explorer_bytes(4001);
+        assert!(full < 62e6, "{full}");
+        assert!(explorer_bytes(1_000_001) - explorer_bytes(1_000_000) < 6.0 * 89.0 + 1e-6);
     }
 }

@@ -357,6 +357,9 @@ impl Drop for TerminalGuard {
 
 /// Opens the explorer on `preset` in this terminal and runs until the user quits.
 pub fn run(preset: Preset) -> Result<(), Box<dyn Error>> {
+    if let Some(refused) = app::refusal(&preset.params) {
+        return Err(format!("{}: {refused}", preset.name).into());
+    }
     let options = Options {
         colors: ColorMode::detect(),
         ..Options::default()

@@ -2,6 +2,7 @@
 //! halving on failure, and owned snapshots. Deterministic: the same parameters give
 //! the same bits.
 
+pub mod cost;
 pub mod error;
 pub mod snapshot;
 pub mod stepper;

@@ -54,7 +54,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     }
     frame.render_widget(Paragraph::new(lines), list);
     let status_line = match &ed.error {
-        Some(e) => Line::styled(format!("invalid: {e}"), c.error()),
+        Some(e) => Line::styled(e.to_string(), c.error()),
         None if ed.params == app.params => {
             Line::styled("the running values; change some, then Enter", c.dim())
         }

@@ -1,0 +1,226 @@
+//! What a run will cost before it starts: memory and compute estimates, and the limits
+//! above which `poromix check` and the explorer refuse a parameter set (README, "Limits").
+//!
+//! The estimates are upper-end figures measured on the reference machine (2 cores), not
+//! promises: a static preset runs about ten times faster than [`SECONDS_PER_NODE_STEP`].
+
+use super::step_count;
+use crate::Params;
+use std::fmt;
+
+/// Resident memory of the solver per node, bytes: `poromix run static-ic1-kg1-csat --set
+/// domain.elements=1000000` peaks at 1.45 GB (state, work arrays, output buffers).
+pub const SOLVER_BYTES_PER_NODE: f64 = 1500.0;
+
+/// Compute per node and step, seconds: the worst measured, N = 10⁶ (16 s for its first
+/// step; 5 µs per node-step for `converge perfused-ic2-kg2-csat` with finite strain at
+/// N ≤ 400, 0.3 µs for a static preset at N = 100).
+pub const SECONDS_PER_NODE_STEP: f64 = 16e-6;
+
+/// The memory above which `check` and the explorer refuse a parameter set, bytes (1 GiB).
+pub const MEMORY_LIMIT_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
+
+/// The estimated compute above which `check` refuses a run, seconds (24 h).
+pub const RUN_TIME_LIMIT_S: f64 = 24.0 * 3600.0;
+
+/// The estimated time of one step above which the explorer refuses a parameter set,
+/// seconds: its keys act between steps, so a step must stay short.
+pub const STEP_TIME_LIMIT_S: f64 = 1.0;
+
+/// The estimated cost of a run of some parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CostEstimate {
+    /// Mesh nodes, N + 1.
+    pub nodes: usize,
+    /// Output steps to `time.end_days`.
+    pub steps: u64,
+    /// Solver memory, bytes.
+    pub memory_bytes: f64,
+    /// One step, seconds.
+    pub step_seconds: f64,
+    /// The whole run, seconds.
+    pub run_seconds: f64,
+}
+
+/// What exceeds a limit, with the estimate and the limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OverLimit {
+    /// Memory, bytes: (estimate, limit).
+    Memory(f64, f64),
+    /// The whole run, seconds: (estimate, limit).
+    RunTime(f64, f64),
+    /// One step, seconds: (estimate, limit).
+    StepTime(f64, f64),
+}
+
+impl fmt::Display for OverLimit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            OverLimit::Memory(e, l) => write!(
+                f,
+                "needs about {} of memory (limit {}); lower domain.elements",
+                bytes(e),
+                bytes(l)
+            ),
+            OverLimit::RunTime(e, l) => write!(
+                f,
+                "needs up to {} of compute (limit {}); lower domain.elements or time.end_days, or raise time.dt_hours",
+                duration(e),
+                duration(l)
+            ),
+            OverLimit::StepTime(e, l) => write!(
+                f,
+                "each step needs up to {} (limit {} for the explorer); lower domain.elements",
+                duration(e),
+                duration(l)
+            ),
+        }
+    }
+}
+
+impl std::error::Error for OverLimit {}
+
+/// The estimate for valid `p`.
+pub fn estimate(p: &Params) -> CostEstimate {
+    let nodes = p.domain.elements + 1;
+    let steps = step_count(p.end_seconds(), p.dt_seconds());
+    let step_seconds = nodes as f64 * SECONDS_PER_NODE_STEP;
+    CostEstimate {
+        nodes,
+        steps,
+        memory_bytes: nodes as f64 * SOLVER_BYTES_PER_NODE,
+        step_seconds,
+        run_seconds: step_seconds * steps as f64,
+    }
+}
+
+impl CostEstimate {
+    /// `check`'s verdict: memory and the whole run's compute within their limits.
+    pub fn check_run(&self) -> Result<(), OverLimit> {
+        if self.memory_bytes > MEMORY_LIMIT_BYTES {
+            return Err(OverLimit::Memory(self.memory_bytes, MEMORY_LIMIT_BYTES));
+        }
+        if self.run_seconds > RUN_TIME_LIMIT_S {
+            return Err(OverLimit::RunTime(self.run_seconds, RUN_TIME_LIMIT_S));
+        }
+        Ok(())
+    }
+
+    /// The explorer's verdict, given what it keeps beside the solver (bytes): memory and
+    /// one step's compute within their limits (its runs go step by step and can be left
+    /// at any time, so their length is not limited).
+    pub fn check_interactive(&self, extra_bytes: f64) -> Result<(), OverLimit> {
+        let memory = self.memory_bytes + extra_bytes;
+        if memory > MEMORY_LIMIT_BYTES {
+            return Err(OverLimit::Memory(memory, MEMORY_LIMIT_BYTES));
+        }
+        if self.step_seconds > STEP_TIME_LIMIT_S {
+            return Err(OverLimit::StepTime(self.step_seconds, STEP_TIME_LIMIT_S));
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for CostEstimate {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} nodes × {} steps: about {} of memory, up to {} of compute ({} per step)",
+            self.nodes,
+            self.steps,
+            bytes(self.memory_bytes),
+            duration(self.run_seconds),
+            duration(self.step_seconds)
+        )
+    }
+}
+
+/// Bytes in MB or GB, three significant digits.
+fn bytes(b: f64) -> String {
+    if b >= 1e9 {
+        format!("{:.3} GB", b / 1e9)
+    } else {
+        format!("{:.3} MB", b / 1e6)
+    }
+}
+
+/// Seconds as ms, s, min, h or days.
+fn duration(s: f64) -> String {
+    if s < 1.0 {
+        format!("{:.3} ms", s * 1e3)
+    } else if s < 120.0 {
+        format!("{s:.3} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else if s < 172_800.0 {
+        format!("{:.1} h", s / 3600.0)
+    } else {
+        format!("{:.1} days", s / 86_400.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with(elements: usize, end_days: f64) -> Params {
+        let mut p = Params::default();
+        p.domain.elements = elements;
+        p.time.end_days = end_days;
+        p.validate().unwrap();
+        p
+    }
+
+    #[test]
+    fn the_scenarios_are_within_every_limit() {
+        let e = estimate(&with(100, 30.0));
+        assert_eq!((e.nodes, e.steps), (101, 720));
+        assert!(e.check_run().is_ok() && e.check_interactive(0.0).is_ok());
+    }
+
+    #[test]
+    fn a_large_mesh_is_refused_for_memory_and_its_steps() {
+        let e = estimate(&with(1_000_000, 1.0));
+        assert!(matches!(e.check_run(), Err(OverLimit::Memory(..))));
+        // The 819 200 elements: 1.2 GB.
+        let e = estimate(&with(819_200, 1.0));
+        let refused = e.check_interactive(0.0).unwrap_err();
+        assert!(matches!(refused, OverLimit::Memory(..)), "{refused}");
+        assert!(refused.to_string().contains("1.229 GB"), "{refused}");
+        // 100 000 fit in memory but a step would take up to 1.6 s; 50 000 are accepted.
+        let e = estimate(&with(100_000, 1.0));
+        assert!(e.check_run().is_ok());
+        assert!(matches!(
+            e.check_interactive(0.0),
+            Err(OverLimit::StepTime(..))
+        ));
+        assert!(estimate(&with(50_000, 1.0)).check_interactive(0.0).is_ok());
+        // What the explorer keeps beside the solver counts.
+        let e = estimate(&with(1000, 1.0));
+        assert!(e.check_interactive(0.0).is_ok());
+        assert!(e.check_interactive(MEMORY_LIMIT_BYTES).is_err());
+    }
+
+    #[test]
+    fn long_runs_are_refused_by_check_only() {
+        // 10⁷ steps (the most `validate` allows) at N = 1000: 1.6e5 s, 44.5 h > 24 h.
+        let e = estimate(&with(1000, 10_000_000.0 / 24.0));
+        assert_eq!(e.steps, 10_000_000);
+        assert!(matches!(e.check_run(), Err(OverLimit::RunTime(..))));
+        assert!(e.check_interactive(0.0).is_ok());
+        let text = e.check_run().unwrap_err().to_string();
+        assert!(
+            text.contains("44.5 h") && text.contains("limit 24.0 h"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn estimates_read_in_units() {
+        let e = estimate(&with(100, 30.0));
+        assert_eq!(
+            e.to_string(),
+            "101 nodes × 720 steps: about 0.151 MB of memory, up to 1.164 s of compute (1.616 ms per step)"
+        );
+    }
+}
