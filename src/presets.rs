@@ -1,5 +1,6 @@
-//! Presets: TOML files that state what differs from the paper defaults, embedded in the
-//! binary so poromix works from any directory; a path to any other TOML file works too.
+//! Presets: TOML files that state what differs from [`Params::default`] (the paper's table
+//! in the default scenario), embedded in the binary so poromix works from any directory; a
+//! path to any other TOML file works too.
 
 use crate::model::params::{
     Cells, Culture, Domain, Initial, Mechanics, Oxygen, ParamError, Params, Solver, Time,
@@ -9,12 +10,15 @@ use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
-/// The preset the explorer opens by default (the paper's transition to anisotropy).
+/// The preset the explorer opens by default (the paper's transition to anisotropy): the
+/// one whose file is empty, [`Params::default`] itself.
 pub const DEFAULT_PRESET: &str = "static-ic1-kg2-csat";
+
+/// Another name for [`DEFAULT_PRESET`]: `poromix run default` runs it (under its own name).
+pub const DEFAULT_ALIAS: &str = "default";
 
 /// Every embedded preset: (name, TOML text), in display order.
 pub const BUILTIN: &[(&str, &str)] = &[
-    ("default", include_str!("../presets/default.toml")),
     (
         "static-ic1-kg1-csat",
         include_str!("../presets/static-ic1-kg1-csat.toml"),
@@ -81,9 +85,9 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
 ];
 
-/// The 16 scenarios of MODEL.md §5 (every builtin but `default`).
+/// The 16 scenarios of MODEL.md §5 (every builtin).
 pub fn scenario_names() -> impl Iterator<Item = &'static str> {
-    BUILTIN.iter().map(|(n, _)| *n).filter(|n| *n != "default")
+    BUILTIN.iter().map(|(n, _)| *n)
 }
 
 /// A named parameter set with its description and the paper figures it corresponds to.
@@ -349,8 +353,13 @@ pub fn validation_error(text: &str, source: &str, e: &ParamError) -> PresetError
     }
 }
 
-/// The embedded preset called `name`.
+/// The embedded preset called `name` ([`DEFAULT_ALIAS`] gives [`DEFAULT_PRESET`]).
 pub fn builtin(name: &str) -> Option<Preset> {
+    let name = if name == DEFAULT_ALIAS {
+        DEFAULT_PRESET
+    } else {
+        name
+    };
     BUILTIN
         .iter()
         .find(|(n, _)| *n == name)
@@ -466,10 +475,9 @@ mod tests {
         let s = builtin("static-ic1-kg1-csat").unwrap().params;
         assert_eq!(s.culture.inflow_velocity, 0.0);
         assert_eq!(s.culture.c_ext, s.oxygen.c_sat);
-        assert_eq!(
-            builtin("default").unwrap().params,
-            builtin(DEFAULT_PRESET).unwrap().params
-        );
+        // `default` is an alias, and the default preset is the default parameters.
+        assert_eq!(builtin("default"), builtin(DEFAULT_PRESET));
+        assert_eq!(builtin(DEFAULT_PRESET).unwrap().params, Params::default());
     }
 
     #[test]

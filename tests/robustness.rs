@@ -95,7 +95,7 @@ proptest! {
 
     #[test]
     fn mutated_presets_parse_or_fail_with_a_location(
-        base in 0usize..17,
+        base in 0usize..presets::BUILTIN.len(),
         at in 0usize..400,
         insert in prop_oneof![
             Just("\n[time]\ndt_hours = -1\n".to_string()),

@@ -1,4 +1,4 @@
-//! `poromix list`: the embedded presets with their descriptions.
+//! `poromix list`: the embedded presets with their descriptions, and the `default` alias.
 
 use super::{CliError, EXIT_OK};
 use crate::presets;
@@ -20,6 +20,11 @@ pub fn text() -> String {
             ));
         }
     }
+    out.push_str(&format!(
+        "{:<width$}  = {} (what the explorer opens; every preset states what differs from it)\n",
+        presets::DEFAULT_ALIAS,
+        presets::DEFAULT_PRESET
+    ));
     out
 }
 
@@ -34,7 +39,11 @@ mod tests {
     #[test]
     fn lists_every_builtin() {
         let t = super::text();
-        assert_eq!(t.lines().count(), crate::presets::BUILTIN.len());
+        assert_eq!(t.lines().count(), crate::presets::BUILTIN.len() + 1);
         assert!(t.contains("perfused-ic2-kg2-cthr"));
+        assert!(
+            t.contains("default                = static-ic1-kg2-csat"),
+            "{t}"
+        );
     }
 }

@@ -176,6 +176,7 @@ mod tests {
     #[test]
     fn nudges_undo_and_fractions_step() {
         let mut p = Params::default();
+        p.cells.k_g = 1e-7;
         let kg = KNOBS.iter().find(|k| k.key == "cells.k_g").unwrap();
         kg.nudge(&mut p, true);
         kg.nudge(&mut p, true);

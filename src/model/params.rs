@@ -20,7 +20,9 @@ pub const MAX_DT_HOURS: f64 = 1e6;
 /// The largest `time.end_days`.
 pub const MAX_END_DAYS: f64 = 1e8;
 
-/// All model, scenario and solver parameters.
+/// All model, scenario and solver parameters. The default is the paper's table (MODEL.md §4)
+/// in the explorer's default scenario, `static-ic1-kg2-csat` (static culture, IC1, high
+/// proliferation, c_ext = c_sat): a preset states only what differs from it.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Params {
@@ -86,9 +88,11 @@ pub enum InflowConvention {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Culture {
-    /// T_b, fluid traction on the construct at x = L, dyne/cm² (1.0 = 100 mPa).
+    /// T_b, fluid traction on the construct at x = L, dyne/cm²: the paper's perfused
+    /// culture 1.0 (100 mPa); default 0, the static culture of the default scenario.
     pub traction: f64,
-    /// V_b, perfusion speed at x = L, cm/s (5e-3 = 50 µm/s).
+    /// V_b, perfusion speed at x = L, cm/s: the paper's perfused culture 5e-3 (50 µm/s);
+    /// default 0, the static culture of the default scenario.
     pub inflow_velocity: f64,
     /// Sign of V_b, see [`InflowConvention`].
     pub inflow_convention: InflowConvention,
@@ -99,8 +103,8 @@ pub struct Culture {
 impl Default for Culture {
     fn default() -> Self {
         Self {
-            traction: 1.0,
-            inflow_velocity: 5e-3,
+            traction: 0.0,
+            inflow_velocity: 0.0,
             inflow_convention: InflowConvention::Inflow,
             c_ext: 6.4e-6,
         }
@@ -198,7 +202,8 @@ impl Default for Oxygen {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Cells {
-    /// k_g, proliferation rate, 1/s (k_g1 "low" = 1e-7, k_g2 "high" = 1e-5). Default k_g1.
+    /// k_g, proliferation rate, 1/s (k_g1 "low" = 1e-7, k_g2 "high" = 1e-5). Default k_g2,
+    /// the default scenario's.
     pub k_g: f64,
     /// k_g0, the paper's reference proliferation rate, 1/s (informative; not used).
     pub k_g0: f64,
@@ -229,7 +234,7 @@ pub struct Cells {
 impl Default for Cells {
     fn default() -> Self {
         Self {
-            k_g: 1e-7,
+            k_g: 1e-5,
             k_g0: 5.8e-6,
             beta: 1e-5,
             tau_m: 172_800.0,
@@ -581,6 +586,11 @@ mod tests {
         let p = Params::default();
         p.validate().unwrap();
         assert_eq!(p.cells.beta, 1e-5);
+        // The default scenario: static, IC1, k_g2, c_sat.
+        assert_eq!((p.culture.traction, p.culture.inflow_velocity), (0.0, 0.0));
+        assert_eq!((p.initial.a_n, p.initial.a_v), (0.005, 0.001));
+        assert_eq!(p.cells.k_g, 1e-5);
+        assert_eq!(p.culture.c_ext, p.oxygen.c_sat);
         assert_eq!(p.mechanics.lambda, 5.1937e3);
         assert!((p.isotropy_threshold_strain() - 0.1 / 1.8248e3).abs() < 1e-18);
     }
