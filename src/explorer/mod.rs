@@ -119,6 +119,7 @@ impl ThreadedDriver {
         let (ev_tx, ev_rx) = mpsc::sync_channel(EVENT_QUEUE);
         let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
         signal_loop(ev_tx.clone())?;
+        hangup_watch(ev_tx.clone())?;
         std::thread::Builder::new()
             .name("poromix-input".into())
             .spawn(move || input_loop(&ev_tx))?;
@@ -131,7 +132,8 @@ impl ThreadedDriver {
 }
 
 /// Forwards terminal events; blocks in `read` (no polling), ends when the loop is gone.
-/// When the terminal's input fails (it was closed), the program quits instead of waiting.
+/// When the terminal's input fails, the program quits instead of waiting (a hang-up is
+/// seen by [`hangup_watch`]).
 fn input_loop(tx: &SyncSender<Event>) {
     while let Ok(ev) = ct::read() {
         let ev = match ev {
@@ -318,6 +320,39 @@ fn signal_loop(tx: SyncSender<Event>) -> io::Result<()> {
     Ok(())
 }
 
+/// Quits the program when the terminal hangs up (its other end closed: an SSH session or a
+/// terminal window gone). The thread sleeps in poll(2) on standard input, which the explorer
+/// requires to be the terminal, asking for no event, so only a hang-up or an error wakes it.
+/// crossterm cannot say so itself: its reader retries a hung-up terminal's EIO forever.
+fn hangup_watch(tx: SyncSender<Event>) -> io::Result<()> {
+    use std::os::fd::AsRawFd;
+    let fd = io::stdin().as_raw_fd();
+    std::thread::Builder::new()
+        .name("poromix-hangup".into())
+        .spawn(move || {
+            loop {
+                let mut p = libc::pollfd {
+                    fd,
+                    events: 0,
+                    revents: 0,
+                };
+                // SAFETY: one valid pollfd for the duration of the call.
+                let rc = unsafe { libc::poll(&mut p, 1, -1) };
+                if rc < 0 {
+                    if io::Error::last_os_error().kind() == io::ErrorKind::Interrupted {
+                        continue;
+                    }
+                    return;
+                }
+                if p.revents & (libc::POLLHUP | libc::POLLERR | libc::POLLNVAL) != 0 {
+                    let _ = tx.send(Event::Terminate);
+                    return;
+                }
+            }
+        })?;
+    Ok(())
+}
+
 /// Raw mode, the alternate screen and a hidden cursor.
 fn take_terminal() -> io::Result<()> {
     terminal::enable_raw_mode()?;
@@ -376,7 +411,18 @@ pub fn run(preset: Preset) -> Result<(), Box<dyn Error>> {
     let mut session = Session::new(terminal, app, driver);
     session.on_suspend = suspend_crossterm;
     let result = session.run();
-    drop(session);
+    let Session {
+        mut terminal,
+        driver,
+        ..
+    } = session;
+    drop(driver);
+    // ratatui's `Terminal` shows the cursor when dropped and, when it cannot (the terminal
+    // hung up), prints that with `eprintln!`, which panics on the same dead terminal. Show
+    // it here; a terminal that is gone has nothing to give back.
+    if terminal.show_cursor().is_err() {
+        std::mem::forget(terminal);
+    }
     drop(guard);
     result
 }

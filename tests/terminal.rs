@@ -1,0 +1,213 @@
+//! The explorer on a real pseudo-terminal (no tmux): the terminal is given back on every
+//! signal that ends it, and a terminal that vanishes ends it instead of leaving it spinning.
+#![cfg(unix)]
+
+use std::fs::File;
+use std::io::{Read, Write};
+use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread;
+use std::time::{Duration, Instant};
+
+/// A pseudo-terminal pair of 80×24: (master, slave).
+fn open_pty() -> (OwnedFd, OwnedFd) {
+    let (mut master, mut slave) = (-1, -1);
+    let size = libc::winsize {
+        ws_row: 24,
+        ws_col: 80,
+        ws_xpixel: 0,
+        ws_ypixel: 0,
+    };
+    // SAFETY: openpty writes two descriptors that we then own; the name and termios
+    // pointers may be null, the window size outlives the call.
+    let rc = unsafe {
+        libc::openpty(
+            &mut master,
+            &mut slave,
+            std::ptr::null_mut(),
+            std::ptr::null(),
+            &size,
+        )
+    };
+    assert_eq!(rc, 0, "openpty: {}", std::io::Error::last_os_error());
+    // Not inherited by the explorer (it gets its own copies of the slave), so that closing
+    // ours closes the terminal.
+    for fd in [master, slave] {
+        // SAFETY: fcntl on descriptors we own.
+        assert_eq!(
+            unsafe { libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC) },
+            0
+        );
+    }
+    // SAFETY: both descriptors were just opened for us and are closed only by OwnedFd.
+    unsafe { (OwnedFd::from_raw_fd(master), OwnedFd::from_raw_fd(slave)) }
+}
+
+/// The explorer on `slave` (its stdin, stdout and stderr), with everything it writes to the
+/// terminal collected from `master` by a thread, which also holds the only reading end.
+struct Explorer {
+    child: Child,
+    /// A second descriptor of the master, for typing.
+    keyboard: Option<File>,
+    screen: Arc<Mutex<Vec<u8>>>,
+    /// Set to make the reader close the master: the terminal vanishes.
+    hang_up: Arc<AtomicBool>,
+}
+
+impl Explorer {
+    fn start(slave: &OwnedFd, master: OwnedFd) -> Self {
+        let io = || Stdio::from(slave.try_clone().unwrap());
+        let child = Command::new(env!("CARGO_BIN_EXE_poromix"))
+            .args(["explore", "default"])
+            .env("TERM", "xterm-256color")
+            .env_remove("NO_COLOR")
+            .stdin(io())
+            .stdout(io())
+            .stderr(io())
+            .spawn()
+            .expect("poromix starts");
+        let mut reader = File::from(master);
+        let keyboard = reader.try_clone().unwrap();
+        let screen = Arc::new(Mutex::new(Vec::new()));
+        let hang_up = Arc::new(AtomicBool::new(false));
+        let (sink, stop) = (Arc::clone(&screen), Arc::clone(&hang_up));
+        thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            while !stop.load(Ordering::SeqCst) {
+                let mut fd = libc::pollfd {
+                    fd: reader.as_raw_fd(),
+                    events: libc::POLLIN,
+                    revents: 0,
+                };
+                // SAFETY: one valid pollfd for the duration of the call.
+                if unsafe { libc::poll(&mut fd, 1, 20) } <= 0 {
+                    continue;
+                }
+                // Ends with EIO once every slave descriptor is closed.
+                match reader.read(&mut buf) {
+                    Ok(n) if n > 0 => sink.lock().unwrap().extend_from_slice(&buf[..n]),
+                    _ => break,
+                }
+            }
+            // Dropping `reader` closes the master's last descriptor.
+        });
+        let e = Self {
+            child,
+            keyboard: Some(keyboard),
+            screen,
+            hang_up,
+        };
+        e.wait_for_output(b"\x1b[?1049h");
+        e
+    }
+
+    fn output(&self) -> Vec<u8> {
+        self.screen.lock().unwrap().clone()
+    }
+
+    /// Waits until the terminal has received `needle` (the explorer is drawing).
+    fn wait_for_output(&self, needle: &[u8]) {
+        let start = Instant::now();
+        while !contains(&self.output(), needle) {
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "no {needle:?} from the explorer"
+            );
+            thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn type_keys(&mut self, keys: &[u8]) {
+        let m = self.keyboard.as_mut().unwrap();
+        m.write_all(keys).unwrap();
+        m.flush().unwrap();
+    }
+
+    /// The exit status within `limit`, or a failed test (the child is killed).
+    fn wait_exit(&mut self, limit: Duration) -> std::process::ExitStatus {
+        let start = Instant::now();
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                return status;
+            }
+            if start.elapsed() > limit {
+                self.child.kill().ok();
+                panic!("the explorer did not exit within {limit:?}");
+            }
+            thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+fn contains(hay: &[u8], needle: &[u8]) -> bool {
+    hay.windows(needle.len()).any(|w| w == needle)
+}
+
+/// Canonical mode and echo: the terminal is cooked again.
+fn is_cooked(slave: &OwnedFd) -> bool {
+    // SAFETY: termios is plain data; tcgetattr fills it for a valid descriptor.
+    let mut t: libc::termios = unsafe { std::mem::zeroed() };
+    assert_eq!(unsafe { libc::tcgetattr(slave.as_raw_fd(), &mut t) }, 0);
+    t.c_lflag & libc::ICANON != 0 && t.c_lflag & libc::ECHO != 0
+}
+
+/// The bytes that give a terminal back: leave the alternate screen, show the cursor.
+fn restored_after_entering(out: &[u8]) -> bool {
+    let enter = out.windows(8).position(|w| w == b"\x1b[?1049h");
+    let leave = out.windows(8).rposition(|w| w == b"\x1b[?1049l");
+    let cursor = out.windows(6).rposition(|w| w == b"\x1b[?25h");
+    matches!((enter, leave, cursor), (Some(e), Some(l), Some(c)) if l > e && c > e)
+}
+
+#[test]
+fn every_ending_signal_gives_the_terminal_back() {
+    for signal in [
+        libc::SIGTERM,
+        libc::SIGHUP,
+        libc::SIGINT,
+        libc::SIGQUIT,
+        libc::SIGUSR1,
+    ] {
+        let (master, slave) = open_pty();
+        let mut e = Explorer::start(&slave, master);
+        assert!(!is_cooked(&slave), "raw mode while running");
+        // SAFETY: kill with a valid pid and signal number.
+        assert_eq!(unsafe { libc::kill(e.child.id() as i32, signal) }, 0);
+        let status = e.wait_exit(Duration::from_secs(10));
+        assert!(status.success(), "signal {signal}: {status:?}");
+        assert!(
+            restored_after_entering(&e.output()),
+            "signal {signal}: alternate screen or cursor left on"
+        );
+        assert!(is_cooked(&slave), "signal {signal}: raw mode left on");
+    }
+}
+
+#[test]
+fn a_paused_explorer_whose_terminal_vanishes_exits() {
+    let (master, slave) = open_pty();
+    let mut e = Explorer::start(&slave, master);
+    e.type_keys(b" ");
+    // The header's pause mark.
+    e.wait_for_output("‖".as_bytes());
+    // The terminal goes away: the master closes and the explorer holds the last slave.
+    drop(slave);
+    e.keyboard = None;
+    e.hang_up.store(true, Ordering::SeqCst);
+    let status = e.wait_exit(Duration::from_secs(10));
+    // 0, or 1 when a last frame could not be drawn; not a panic (101) or a signal.
+    assert!(matches!(status.code(), Some(0 | 1)), "{status:?}");
+}
+
+#[test]
+fn q_quits_and_gives_the_terminal_back() {
+    let (master, slave) = open_pty();
+    let mut e = Explorer::start(&slave, master);
+    e.type_keys(b"q");
+    let status = e.wait_exit(Duration::from_secs(10));
+    assert!(status.success(), "{status:?}");
+    assert!(restored_after_entering(&e.output()));
+    assert!(is_cooked(&slave));
+}
