@@ -330,8 +330,30 @@ fn days(t: Option<f64>) -> String {
     t.map_or("never".into(), |t| format!("day {t:.2}"))
 }
 
-fn ok(b: bool) -> &'static str {
-    if b { "ok" } else { "NO" }
+/// The checks of one claim, each with the numbers behind it. The claim passes when every
+/// check passes, by construction: the verdict and its text come from the same list.
+#[derive(Debug, Default)]
+struct Verdict {
+    checks: Vec<(bool, String)>,
+}
+
+impl Verdict {
+    /// Adds a check: whether it holds, and what was measured (with the bound it is held to).
+    fn check(mut self, holds: bool, measured: String) -> Self {
+        self.checks.push((holds, measured));
+        self
+    }
+
+    /// `(every check holds, the measurements each marked [ok] or [NO])`.
+    fn done(self) -> Result<(bool, String), String> {
+        let pass = !self.checks.is_empty() && self.checks.iter().all(|(h, _)| *h);
+        let text: Vec<String> = self
+            .checks
+            .into_iter()
+            .map(|(h, m)| format!("{m} [{}]", if h { "ok" } else { "NO" }))
+            .collect();
+        Ok((pass, text.join("; ")))
+    }
 }
 
 // ---------------------------------------------------------------- the claims
@@ -344,44 +366,49 @@ fn claim1(runs: &Runs) -> Result<(bool, String), String> {
     let n_ratio = last(&n) / n_max;
     let (iv, _) = argmax(&s.fraction(1));
     let tv = s.t[iv];
-    let a = aniso == 0;
-    let b = n_ratio < NEAR_ZERO;
-    let c = (5.0..=15.0).contains(&tv);
-    Ok((
-        a && b && c,
-        format!(
-            "max anisotropic nodes {aniso} [{}]; final/peak φ_n {n_ratio:.3} (< {NEAR_ZERO}) [{}]; φ_v peaks day {tv:.2} [{}]",
-            ok(a),
-            ok(b),
-            ok(c)
-        ),
-    ))
+    Verdict::default()
+        .check(aniso == 0, format!("max anisotropic nodes {aniso}"))
+        .check(
+            n_ratio < NEAR_ZERO,
+            format!("final/peak φ_n {n_ratio:.3} (< {NEAR_ZERO})"),
+        )
+        .check(
+            (5.0..=15.0).contains(&tv),
+            format!("φ_v peaks day {tv:.2} (in [5, 15])"),
+        )
+        .done()
 }
 
 fn claim2(runs: &Runs) -> Result<(bool, String), String> {
     let s = need(runs, "static-ic1-kg2-csat")?;
     let onset = s.anisotropy_onset();
-    let a = onset.is_some_and(|t| (5.0..=20.0).contains(&t));
     let n = s.fraction(0);
     let at_onset = onset.map_or(f64::NAN, |t| n[s.index_at(t)]);
     let rise = last(&n) / at_onset;
-    let b = rise > RISE_FACTOR;
     let level = relative_change_over(s, &n, LEVEL_WINDOW_DAYS);
-    let c = level < LEVEL_TOL;
     let ecm = last(&s.fraction(3)) / last(&n);
-    let d = ecm < SMALL_RATIO;
-    Ok((
-        a && b && c && d,
-        format!(
-            "anisotropy from {} [{}]; φ_n end/onset {rise:.1}× (> {RISE_FACTOR}) [{}]; last {LEVEL_WINDOW_DAYS} d change {:.1}% [{}]; φ_ECM/φ_n {ecm:.3} [{}]",
-            days(onset),
-            ok(a),
-            ok(b),
-            100.0 * level,
-            ok(c),
-            ok(d)
-        ),
-    ))
+    Verdict::default()
+        .check(
+            onset.is_some_and(|t| (5.0..=20.0).contains(&t)),
+            format!("anisotropy from {} (in [5, 20])", days(onset)),
+        )
+        .check(
+            rise > RISE_FACTOR,
+            format!("φ_n end/onset {rise:.1}× (> {RISE_FACTOR})"),
+        )
+        .check(
+            level < LEVEL_TOL,
+            format!(
+                "last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%)",
+                100.0 * level,
+                100.0 * LEVEL_TOL
+            ),
+        )
+        .check(
+            ecm < SMALL_RATIO,
+            format!("φ_ECM/φ_n {ecm:.3} (< {SMALL_RATIO})"),
+        )
+        .done()
 }
 
 fn claim3(runs: &Runs) -> Result<(bool, String), String> {
@@ -390,24 +417,28 @@ fn claim3(runs: &Runs) -> Result<(bool, String), String> {
     let p1 = peak_pressure(k1, SETTLE_DAYS);
     let p2 = peak_pressure(k2, SETTLE_DAYS);
     let ratio = p2 / p1;
-    let a = ratio > MUCH_LARGER || (p1 == 0.0 && p2 > 0.0);
     let s1 = o2_spread(k1, SETTLE_DAYS);
     let s2 = o2_spread(k2, SETTLE_DAYS);
-    let b = s1 < UNIFORM_TOL;
-    let c = s2 > DEPLETED;
-    Ok((
-        a && b && c,
-        format!(
-            "peak |p| after day {SETTLE_DAYS} k_g2/k_g1 = {p2:.3e}/{p1:.3e} = {ratio:.3e} (> {MUCH_LARGER}) [{}]; O₂ spread k_g1 {:.1}% (< {}%) [{}], k_g2 {:.1}% (> {}%) [{}]",
-            ok(a),
-            100.0 * s1,
-            100.0 * UNIFORM_TOL,
-            ok(b),
-            100.0 * s2,
-            100.0 * DEPLETED,
-            ok(c)
-        ),
-    ))
+    Verdict::default()
+        .check(
+            ratio > MUCH_LARGER || (p1 == 0.0 && p2 > 0.0),
+            format!(
+                "peak |p| after day {SETTLE_DAYS} k_g2/k_g1 = {p2:.3e}/{p1:.3e} = {ratio:.3e} (> {MUCH_LARGER})"
+            ),
+        )
+        .check(
+            s1 < UNIFORM_TOL,
+            format!(
+                "O₂ spread k_g1 {:.1}% (< {}%)",
+                100.0 * s1,
+                100.0 * UNIFORM_TOL
+            ),
+        )
+        .check(
+            s2 > DEPLETED,
+            format!("k_g2 {:.1}% (> {}%)", 100.0 * s2, 100.0 * DEPLETED),
+        )
+        .done()
 }
 
 fn claim4(runs: &Runs) -> Result<(bool, String), String> {
@@ -416,10 +447,14 @@ fn claim4(runs: &Runs) -> Result<(bool, String), String> {
     let e_thr = last(&thr.fraction(3));
     let e_sat = last(&sat.fraction(3));
     let r = e_thr / e_sat;
-    Ok((
-        r < CLEARLY_LOWER,
-        format!("final φ_ECM c_thr/c_sat = {e_thr:.3e}/{e_sat:.3e} = {r:.3} (< {CLEARLY_LOWER})"),
-    ))
+    Verdict::default()
+        .check(
+            r < CLEARLY_LOWER,
+            format!(
+                "final φ_ECM c_thr/c_sat = {e_thr:.3e}/{e_sat:.3e} = {r:.3} (< {CLEARLY_LOWER})"
+            ),
+        )
+        .done()
 }
 
 fn claim5(runs: &Runs) -> Result<(bool, String), String> {
@@ -427,7 +462,7 @@ fn claim5(runs: &Runs) -> Result<(bool, String), String> {
     let k1 = need(runs, "static-ic1-kg1-cthr")?;
     let d2 = decay_time(&k2.t, &k2.fraction(0), DECAYED);
     let d1 = decay_time(&k1.t, &k1.fraction(0), DECAYED);
-    let a = match (d1, d2) {
+    let later = match (d1, d2) {
         (Some(a), Some(b)) => b > a,
         (Some(_), None) => true,
         _ => false,
@@ -435,127 +470,110 @@ fn claim5(runs: &Runs) -> Result<(bool, String), String> {
     let (_, n_peak) = argmax(&k2.fraction(0));
     let (_, v_peak) = argmax(&k2.fraction(1));
     let r = v_peak / n_peak;
-    let b = (1.0 / ABOUT..=ABOUT).contains(&r);
-    Ok((
-        a && b,
-        format!(
-            "φ_n below {DECAYED}× peak: k_g2 {} vs k_g1 {} [{}]; peak φ_v/φ_n {r:.2} (in [{:.1}, {ABOUT}]) [{}]",
-            days(d2),
-            days(d1),
-            ok(a),
-            1.0 / ABOUT,
-            ok(b)
-        ),
-    ))
+    Verdict::default()
+        .check(
+            later,
+            format!(
+                "φ_n below {DECAYED}× peak: k_g2 {} vs k_g1 {}",
+                days(d2),
+                days(d1)
+            ),
+        )
+        .check(
+            (1.0 / ABOUT..=ABOUT).contains(&r),
+            format!("peak φ_v/φ_n {r:.2} (in [{:.1}, {ABOUT}])", 1.0 / ABOUT),
+        )
+        .done()
 }
 
 fn claim6(runs: &Runs) -> Result<(bool, String), String> {
     let s = need(runs, "static-ic2-kg1-csat")?;
     let aniso: Vec<bool> = s.aniso_nodes.iter().map(|&n| n > 0).collect();
     let sw = switches(&aniso);
-    let a = sw >= 2;
     let pk = peaks(&s.fraction(0), PEAK_PROMINENCE);
-    let b = pk >= 2;
     let cells = s.cells();
     let change = {
         let j = s.index_at(s.last_t() - LEVEL_WINDOW_DAYS);
         (last(&cells) - cells[j]) / cells[j]
     };
-    let c = change < 0.0;
-    Ok((
-        a && b && c,
-        format!(
-            "anisotropy switches {sw} times (>= 2) [{}]; φ_n peaks {pk} (>= 2) [{}]; cells over last {LEVEL_WINDOW_DAYS} d {:+.1}% [{}]",
-            ok(a),
-            ok(b),
-            100.0 * change,
-            ok(c)
-        ),
-    ))
+    Verdict::default()
+        .check(sw >= 2, format!("anisotropy switches {sw} times (>= 2)"))
+        .check(pk >= 2, format!("φ_n peaks {pk} (>= 2)"))
+        .check(
+            change < 0.0,
+            format!(
+                "cells over last {LEVEL_WINDOW_DAYS} d {:+.1}% (< 0)",
+                100.0 * change
+            ),
+        )
+        .done()
 }
 
 fn claim7(runs: &Runs) -> Result<(bool, String), String> {
     let ic2 = need(runs, "static-ic2-kg2-csat")?.anisotropy_onset();
     let ic1 = need(runs, "static-ic1-kg2-csat")?.anisotropy_onset();
-    let pass =
-        matches!((ic2, ic1), (Some(a), Some(b)) if a < b) || (ic2.is_some() && ic1.is_none());
-    Ok((
-        pass,
-        format!("anisotropy onset IC2 {} vs IC1 {}", days(ic2), days(ic1)),
-    ))
+    Verdict::default()
+        .check(
+            matches!((ic2, ic1), (Some(a), Some(b)) if a < b) || (ic2.is_some() && ic1.is_none()),
+            format!("anisotropy onset IC2 {} vs IC1 {}", days(ic2), days(ic1)),
+        )
+        .done()
 }
 
 fn claim8(runs: &Runs) -> Result<(bool, String), String> {
     let s = need(runs, "static-ic2-kg1-cthr")?;
     let aniso = s.aniso_nodes.iter().copied().max().unwrap_or(0);
-    let a = aniso == 0;
     let n = s.fraction(0);
     let t_die = (0..n.len())
         .find(|&i| n[i] < DIES_OUT * n[0])
         .map(|i| s.t[i]);
-    let b = t_die.is_some_and(|t| t < QUICKLY_DAYS);
-    Ok((
-        a && b,
-        format!(
-            "max anisotropic nodes {aniso} [{}]; φ_n below {DIES_OUT}× initial at {} (< day {QUICKLY_DAYS}) [{}]",
-            ok(a),
-            days(t_die),
-            ok(b)
-        ),
-    ))
+    Verdict::default()
+        .check(aniso == 0, format!("max anisotropic nodes {aniso}"))
+        .check(
+            t_die.is_some_and(|t| t < QUICKLY_DAYS),
+            format!(
+                "φ_n below {DIES_OUT}× initial at {} (< day {QUICKLY_DAYS})",
+                days(t_die)
+            ),
+        )
+        .done()
 }
 
 fn claim9(runs: &Runs) -> Result<(bool, String), String> {
     let thr = need(runs, "static-ic2-kg2-cthr")?;
     let sat = need(runs, "static-ic2-kg2-csat")?;
     let onset = thr.anisotropy_onset();
-    let a = onset.is_some();
     let n = thr.fraction(0);
     let (_, n_max) = argmax(&n);
     let growth = n_max / n[0];
-    let b = growth > 1.0;
     let n_sat = last(&sat.fraction(0));
-    let c = last(&n) < n_sat;
-    Ok((
-        a && b && c,
-        format!(
-            "anisotropy from {} [{}]; peak/initial φ_n {growth:.2} (> 1) [{}]; final φ_n c_thr {:.3e} vs c_sat {n_sat:.3e} [{}]",
-            days(onset),
-            ok(a),
-            ok(b),
-            last(&n),
-            ok(c)
-        ),
-    ))
+    Verdict::default()
+        .check(onset.is_some(), format!("anisotropy from {}", days(onset)))
+        .check(growth > 1.0, format!("peak/initial φ_n {growth:.2} (> 1)"))
+        .check(
+            last(&n) < n_sat,
+            format!(
+                "final φ_n c_thr {:.3e} vs c_sat {n_sat:.3e} (smaller)",
+                last(&n)
+            ),
+        )
+        .done()
 }
 
 fn claim10(runs: &Runs) -> Result<(bool, String), String> {
-    let mut worst = (usize::MAX, "");
-    let mut failing = Vec::new();
+    let mut verdict = Verdict::default();
     for name in PERFUSED {
         let s = need(runs, name)?;
         let min = s.aniso_nodes[1..].iter().copied().min().unwrap_or(0);
-        if min < s.nodes {
-            failing.push(name);
-        }
-        if min < worst.0 {
-            worst = (min, name);
-        }
+        verdict = verdict.check(
+            min >= s.nodes,
+            format!(
+                "{name}: fewest anisotropic nodes after step 0 {min} of {}",
+                s.nodes
+            ),
+        );
     }
-    let nodes = runs.get(PERFUSED[0]).map_or(0, |s| s.nodes);
-    Ok((
-        failing.is_empty(),
-        format!(
-            "fewest anisotropic nodes after step 0: {} of {nodes} ({}); presets not fully anisotropic: {}",
-            worst.0,
-            worst.1,
-            if failing.is_empty() {
-                "none".to_string()
-            } else {
-                failing.join(", ")
-            }
-        ),
-    ))
+    verdict.done()
 }
 
 fn claim11(runs: &Runs) -> Result<(bool, String), String> {
@@ -564,61 +582,62 @@ fn claim11(runs: &Runs) -> Result<(bool, String), String> {
     let (_, n_max) = argmax(&n);
     let alive = last(&n) / n_max;
     let level = relative_change_over(s, &n, LEVEL_WINDOW_DAYS);
-    let a = alive >= NEAR_ZERO && level < LEVEL_TOL;
     let v = s.fraction(1);
     let (_, v_max) = argmax(&v);
     let v_ratio = last(&v) / v_max;
-    let b = v_ratio < NEAR_ZERO;
-    Ok((
-        a && b,
-        format!(
-            "final/peak φ_n {alive:.3} (>= {NEAR_ZERO}), last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%) [{}]; final/peak φ_v {v_ratio:.3} (< {NEAR_ZERO}) [{}]",
-            100.0 * level,
-            100.0 * LEVEL_TOL,
-            ok(a),
-            ok(b)
-        ),
-    ))
+    Verdict::default()
+        .check(
+            alive >= NEAR_ZERO,
+            format!("final/peak φ_n {alive:.3} (>= {NEAR_ZERO})"),
+        )
+        .check(
+            level < LEVEL_TOL,
+            format!(
+                "last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%)",
+                100.0 * level,
+                100.0 * LEVEL_TOL
+            ),
+        )
+        .check(
+            v_ratio < NEAR_ZERO,
+            format!("final/peak φ_v {v_ratio:.3} (< {NEAR_ZERO})"),
+        )
+        .done()
 }
 
 fn claim12(runs: &Runs) -> Result<(bool, String), String> {
     let s = need(runs, "perfused-ic1-kg1-cthr")?;
     let i = s.index_at(VANISH_DAY);
-    let mut worst = 0.0_f64;
-    let mut parts = Vec::new();
+    let mut verdict = Verdict::default();
     for (eta, label) in [(0, "φ_n"), (1, "φ_v"), (2, "φ_q")] {
         let v = s.fraction(eta);
         let (_, m) = argmax(&v);
         let r = if m > 0.0 { v[i] / m } else { 0.0 };
-        worst = worst.max(r);
-        parts.push(format!("{label} {r:.3}"));
+        verdict = verdict.check(
+            r < DIES_OUT,
+            format!("{label} at day {:.1} / peak {r:.3} (< {DIES_OUT})", s.t[i]),
+        );
     }
-    Ok((
-        worst < DIES_OUT,
-        format!(
-            "at day {:.1}, value/peak: {} (all < {DIES_OUT})",
-            s.t[i],
-            parts.join(", ")
-        ),
-    ))
+    verdict.done()
 }
 
 fn claim13(runs: &Runs) -> Result<(bool, String), String> {
     let s = need(runs, "perfused-ic2-kg1-cthr")?;
     let cells = s.cells();
     let r = last(&cells) / cells[0];
-    Ok((
-        r >= SURVIVES,
-        format!(
-            "cells at day {:.1} / initial = {r:.3} (>= {SURVIVES})",
-            s.last_t()
-        ),
-    ))
+    Verdict::default()
+        .check(
+            r >= SURVIVES,
+            format!(
+                "cells at day {:.1} / initial = {r:.3} (>= {SURVIVES})",
+                s.last_t()
+            ),
+        )
+        .done()
 }
 
 fn claim14(runs: &Runs) -> Result<(bool, String), String> {
-    let mut pass = true;
-    let mut parts = Vec::new();
+    let mut verdict = Verdict::default();
     for (ic, c) in [
         ("ic1", "csat"),
         ("ic1", "cthr"),
@@ -628,17 +647,14 @@ fn claim14(runs: &Runs) -> Result<(bool, String), String> {
         let k1 = need(runs, &format!("perfused-{ic}-kg1-{c}"))?;
         let k2 = need(runs, &format!("perfused-{ic}-kg2-{c}"))?;
         let orders = (last(&k2.p_l).abs() / peak_pressure(k1, SETTLE_DAYS)).log10();
-        let good = (orders - 2.0).abs() <= ORDERS_TOL;
-        pass &= good;
-        parts.push(format!("{ic}-{c} {orders:.2} [{}]", ok(good)));
+        verdict = verdict.check(
+            (orders - 2.0).abs() <= ORDERS_TOL,
+            format!(
+                "{ic}-{c}: log10 of final p(L) with k_g2 over peak |p| with k_g1 after day {SETTLE_DAYS} {orders:.2} (2 ± {ORDERS_TOL})"
+            ),
+        );
     }
-    Ok((
-        pass,
-        format!(
-            "log10 of final p(L) with k_g2 over peak |p| with k_g1 (after day {SETTLE_DAYS}), 2 ± {ORDERS_TOL}: {}",
-            parts.join(", ")
-        ),
-    ))
+    verdict.done()
 }
 
 #[cfg(test)]
@@ -715,6 +731,23 @@ mod tests {
                 (0.5, 1.0),
             )
         })
+    }
+
+    #[test]
+    fn a_verdict_passes_exactly_when_every_check_does() {
+        let v = |checks: &[bool]| {
+            checks
+                .iter()
+                .enumerate()
+                .fold(Verdict::default(), |v, (i, &h)| v.check(h, format!("c{i}")))
+                .done()
+                .unwrap()
+        };
+        assert_eq!(v(&[true, true]), (true, "c0 [ok]; c1 [ok]".to_string()));
+        assert_eq!(v(&[true, false]), (false, "c0 [ok]; c1 [NO]".to_string()));
+        assert!(!v(&[false, true]).0);
+        // No check is no verdict.
+        assert!(!v(&[]).0);
     }
 
     #[test]
