@@ -3,6 +3,7 @@
 
 use super::event::{Command, Event, SimCommand, SimEvent, Speed};
 use super::history::{self, Curves, Field, History};
+use super::keymap::{self, Action};
 use super::knobs::KNOBS;
 use super::theme::ColorMode;
 use crate::model::params::{ParamError, Params};
@@ -10,7 +11,7 @@ use crate::output::{self, FieldGrid, Recorder};
 use crate::presets::{self, Preset};
 use crate::sim::cost::{self, OverLimit};
 use crate::sim::{Snapshot, SolverError};
-use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::path::PathBuf;
 
 /// Hours between the full-field rows `s` saves (as `poromix run` does by default).
@@ -357,14 +358,18 @@ impl App {
         if key.kind == KeyEventKind::Release {
             return Vec::new();
         }
-        if key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL) {
-            return self.quit_commands();
-        }
-        if key.code == KeyCode::Char('z') && key.modifiers.contains(KeyModifiers::CONTROL) {
-            return vec![Command::Suspend];
+        // Ctrl keys act everywhere, overlays included.
+        if let Some(action) = keymap::ctrl_action(&key) {
+            return self.act(action);
         }
         match std::mem::replace(&mut self.overlay, Overlay::None) {
-            Overlay::None => self.key_main(key),
+            Overlay::None => match keymap::action(&key) {
+                Some(action) => self.act(action),
+                None => {
+                    self.dirty = false;
+                    Vec::new()
+                }
+            },
             Overlay::Help(scroll) => {
                 self.overlay = match key.code {
                     KeyCode::Down | KeyCode::Char('j') => Overlay::Help(scroll.saturating_add(1)),
@@ -381,10 +386,12 @@ impl App {
         }
     }
 
-    fn key_main(&mut self, key: KeyEvent) -> Vec<Command> {
-        match key.code {
-            KeyCode::Char('q') | KeyCode::Esc => self.quit_commands(),
-            KeyCode::Char(' ') => {
+    /// Does what a key of [`keymap::KEYMAP`] stands for.
+    fn act(&mut self, action: Action) -> Vec<Command> {
+        match action {
+            Action::Quit => self.quit_commands(),
+            Action::Suspend => vec![Command::Suspend],
+            Action::TogglePause => {
                 if self.run != RunState::Active {
                     self.say(
                         format!("the run is {}: r restarts it", self.state_label()),
@@ -399,7 +406,7 @@ impl App {
                     SimCommand::Resume
                 })]
             }
-            KeyCode::Char('n') => {
+            Action::Step => {
                 if self.run != RunState::Active {
                     self.say(
                         format!("the run is {}: r restarts it", self.state_label()),
@@ -415,37 +422,37 @@ impl App {
                 cmds.push(Command::Sim(SimCommand::Step(1)));
                 cmds
             }
-            KeyCode::Char('r') => {
+            Action::Restart => {
                 self.say("restarted from t = 0", false);
                 self.restart(SimCommand::Reset)
             }
-            KeyCode::Char('[') => {
+            Action::PreviousPreset => {
                 let n = self.presets.len();
                 self.load((self.preset_index + n - 1) % n.max(1))
             }
-            KeyCode::Char(']') => {
+            Action::NextPreset => {
                 let n = self.presets.len();
                 self.load((self.preset_index + 1) % n.max(1))
             }
-            KeyCode::Char('p') => {
+            Action::PickPreset => {
                 self.overlay = Overlay::Picker(self.preset_index);
                 Vec::new()
             }
-            KeyCode::Char('+') | KeyCode::Char('=') => self.change_speed(true),
-            KeyCode::Char('-') | KeyCode::Char('_') => self.change_speed(false),
-            KeyCode::Char('h') => {
+            Action::Faster => self.change_speed(true),
+            Action::Slower => self.change_speed(false),
+            Action::NextField => {
                 self.field = self.field.cycle(true);
                 Vec::new()
             }
-            KeyCode::Char('H') => {
+            Action::PreviousField => {
                 self.field = self.field.cycle(false);
                 Vec::new()
             }
-            KeyCode::Char('e') => {
+            Action::EditParameters => {
                 self.overlay = Overlay::Params(Box::new(Editor::new(self.params.clone())));
                 Vec::new()
             }
-            KeyCode::Char('b') => {
+            Action::KeepBaseline => {
                 if self.history.curves.is_empty() {
                     self.say("nothing to keep yet", false);
                 } else {
@@ -459,25 +466,21 @@ impl App {
                 }
                 Vec::new()
             }
-            KeyCode::Char('B') => {
+            Action::DropBaseline => {
                 self.baseline = None;
                 self.say("baseline cleared", false);
                 Vec::new()
             }
-            KeyCode::Char('w') => self.write_preset(),
-            KeyCode::Char('s') => {
+            Action::WritePreset => self.write_preset(),
+            Action::SaveRun => {
                 let step = self.latest.as_ref().map_or(0, |s| s.step);
                 let dir = self
                     .out_dir
                     .join(format!("{}-step{step}", self.file_stem()));
                 vec![Command::SaveRun { dir }]
             }
-            KeyCode::Char('?') | KeyCode::F(1) => {
+            Action::Help => {
                 self.overlay = Overlay::Help(0);
-                Vec::new()
-            }
-            _ => {
-                self.dirty = false;
                 Vec::new()
             }
         }

@@ -11,6 +11,7 @@
 pub mod app;
 pub mod event;
 pub mod history;
+pub mod keymap;
 pub mod knobs;
 pub mod theme;
 pub mod ui;

@@ -1,30 +1,19 @@
 //! Footer: the keys.
 
 use super::super::app::App;
+use super::super::keymap::KEYMAP;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 
-/// (key, what it does).
-pub const KEYS: &[(&str, &str)] = &[
-    ("space", "pause"),
-    ("n", "step"),
-    ("r", "reset"),
-    ("[ ]", "preset"),
-    ("p", "pick"),
-    ("+ -", "speed"),
-    ("h", "field"),
-    ("e", "params"),
-    ("b", "baseline"),
-    ("w", "write preset"),
-    ("s", "save csv"),
-    ("?", "help"),
-    ("q", "quit"),
-];
+/// The footer's (keys, label) pairs, from [`KEYMAP`].
+fn entries() -> impl Iterator<Item = (&'static str, &'static str)> {
+    KEYMAP.iter().filter_map(|b| b.footer)
+}
 
 fn text_len() -> usize {
-    KEYS.iter()
+    entries()
         .map(|(k, d)| k.chars().count() + d.len() + 3)
         .sum()
 }
@@ -38,8 +27,8 @@ pub fn height(width: u16) -> u16 {
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let mut spans = Vec::new();
-    for (k, d) in KEYS {
-        spans.push(Span::styled(*k, c.key()));
+    for (k, d) in entries() {
+        spans.push(Span::styled(k, c.key()));
         spans.push(Span::styled(format!(" {d}  "), c.dim()));
     }
     frame.render_widget(

@@ -2,39 +2,13 @@
 //! preset reproduces, and every key.
 
 use super::super::app::App;
+use super::super::keymap::KEYMAP;
 use super::centered;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Wrap};
-
-/// Every key with its meaning (also in the README).
-pub const KEY_HELP: &[(&str, &str)] = &[
-    ("space", "pause / resume"),
-    ("n", "one step (pauses first)"),
-    ("r", "restart the run from t = 0"),
-    ("[  ]", "previous / next preset"),
-    ("p", "preset picker (↑/↓, Enter)"),
-    (
-        "+  -",
-        "faster / slower (steps per second; the last is as fast as possible)",
-    ),
-    (
-        "h  H",
-        "next / previous heatmap field: ξ, p, c, φ_n, φ_v, φ_q, φ_ECM",
-    ),
-    (
-        "e",
-        "parameter panel: ↑/↓ choose, ←/→ change, d preset values, Enter what-if run",
-    ),
-    ("b  B", "keep the run so far as a dim baseline / drop it"),
-    ("w", "write the parameters as a preset TOML file"),
-    ("s", "save the run so far as probe.csv and fields.csv"),
-    ("?", "this help (↑/↓ scroll)"),
-    ("q  Esc  Ctrl-C", "quit"),
-    ("Ctrl-Z", "suspend (fg resumes)"),
-];
 
 pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
     let c = app.colors;
@@ -86,10 +60,10 @@ pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
         Line::from(""),
         h("Keys"),
     ];
-    for (k, d) in KEY_HELP {
+    for b in KEYMAP {
         lines.push(Line::from(vec![
-            Span::styled(format!("{k:<15}"), c.key()),
-            Span::raw(*d),
+            Span::styled(format!("{:<15}", b.shown), c.key()),
+            Span::raw(b.help),
         ]));
     }
     lines.push(Line::from(""));

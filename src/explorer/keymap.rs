@@ -1,0 +1,238 @@
+//! The explorer's keys on its main screen: one table that the handler looks up and that the
+//! footer, the help screen and a test of the README's table read. (Inside an overlay, the
+//! overlay's own keys apply: ↑/↓, ←/→, Enter, Esc; see [`super::app`].)
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+/// What a key does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    TogglePause,
+    Step,
+    Restart,
+    PreviousPreset,
+    NextPreset,
+    PickPreset,
+    Faster,
+    Slower,
+    NextField,
+    PreviousField,
+    EditParameters,
+    KeepBaseline,
+    DropBaseline,
+    WritePreset,
+    SaveRun,
+    Help,
+    Quit,
+    Suspend,
+}
+
+/// A key: its code, and whether it needs Ctrl (a Ctrl key acts in every overlay too).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Key {
+    pub code: KeyCode,
+    pub ctrl: bool,
+}
+
+const fn key(c: char) -> Key {
+    Key {
+        code: KeyCode::Char(c),
+        ctrl: false,
+    }
+}
+
+const fn ctrl(c: char) -> Key {
+    Key {
+        code: KeyCode::Char(c),
+        ctrl: true,
+    }
+}
+
+const fn special(code: KeyCode) -> Key {
+    Key { code, ctrl: false }
+}
+
+/// Some keys, what they do, and how the footer and the help screen name them.
+#[derive(Debug)]
+pub struct Binding {
+    /// The keys as the help screen (and the README's table) shows them, separated by two
+    /// spaces.
+    pub shown: &'static str,
+    /// Each key with its action.
+    pub keys: &'static [(Key, Action)],
+    /// (keys, label) in the footer; `None` leaves the binding out of it.
+    pub footer: Option<(&'static str, &'static str)>,
+    /// The help screen's line.
+    pub help: &'static str,
+}
+
+/// Every key of the main screen, in the order the footer and the help show them.
+pub const KEYMAP: &[Binding] = &[
+    Binding {
+        shown: "space",
+        keys: &[(key(' '), Action::TogglePause)],
+        footer: Some(("space", "pause")),
+        help: "pause / resume",
+    },
+    Binding {
+        shown: "n",
+        keys: &[(key('n'), Action::Step)],
+        footer: Some(("n", "step")),
+        help: "one step (pauses first)",
+    },
+    Binding {
+        shown: "r",
+        keys: &[(key('r'), Action::Restart)],
+        footer: Some(("r", "reset")),
+        help: "restart the run from t = 0",
+    },
+    Binding {
+        shown: "[  ]",
+        keys: &[
+            (key('['), Action::PreviousPreset),
+            (key(']'), Action::NextPreset),
+        ],
+        footer: Some(("[ ]", "preset")),
+        help: "previous / next preset",
+    },
+    Binding {
+        shown: "p",
+        keys: &[(key('p'), Action::PickPreset)],
+        footer: Some(("p", "pick")),
+        help: "preset picker (↑/↓, Enter)",
+    },
+    Binding {
+        shown: "+  -",
+        keys: &[
+            (key('+'), Action::Faster),
+            (key('='), Action::Faster),
+            (key('-'), Action::Slower),
+            (key('_'), Action::Slower),
+        ],
+        footer: Some(("+ -", "speed")),
+        help: "faster / slower (steps per second; the last is as fast as possible)",
+    },
+    Binding {
+        shown: "h  H",
+        keys: &[
+            (key('h'), Action::NextField),
+            (key('H'), Action::PreviousField),
+        ],
+        footer: Some(("h", "field")),
+        help: "next / previous heatmap field: ξ, p, c, φ_n, φ_v, φ_q, φ_ECM",
+    },
+    Binding {
+        shown: "e",
+        keys: &[(key('e'), Action::EditParameters)],
+        footer: Some(("e", "params")),
+        help: "parameter panel: ↑/↓ choose, ←/→ change, d preset values, Enter what-if run",
+    },
+    Binding {
+        shown: "b  B",
+        keys: &[
+            (key('b'), Action::KeepBaseline),
+            (key('B'), Action::DropBaseline),
+        ],
+        footer: Some(("b", "baseline")),
+        help: "keep the run so far as a dim baseline / drop it",
+    },
+    Binding {
+        shown: "w",
+        keys: &[(key('w'), Action::WritePreset)],
+        footer: Some(("w", "write preset")),
+        help: "write the parameters as a preset TOML file",
+    },
+    Binding {
+        shown: "s",
+        keys: &[(key('s'), Action::SaveRun)],
+        footer: Some(("s", "save csv")),
+        help: "save the run so far as probe.csv and fields.csv",
+    },
+    Binding {
+        shown: "?",
+        keys: &[
+            (key('?'), Action::Help),
+            (special(KeyCode::F(1)), Action::Help),
+        ],
+        footer: Some(("?", "help")),
+        help: "this help (↑/↓ scroll)",
+    },
+    Binding {
+        shown: "q  Esc  Ctrl-C",
+        keys: &[
+            (key('q'), Action::Quit),
+            (special(KeyCode::Esc), Action::Quit),
+            (ctrl('c'), Action::Quit),
+        ],
+        footer: Some(("q", "quit")),
+        help: "quit",
+    },
+    Binding {
+        shown: "Ctrl-Z",
+        keys: &[(ctrl('z'), Action::Suspend)],
+        footer: None,
+        help: "suspend (fg resumes)",
+    },
+];
+
+fn bound() -> impl Iterator<Item = &'static (Key, Action)> {
+    KEYMAP.iter().flat_map(|b| b.keys.iter())
+}
+
+/// The action of a Ctrl key (these act everywhere, overlays included).
+pub fn ctrl_action(ev: &KeyEvent) -> Option<Action> {
+    if !ev.modifiers.contains(KeyModifiers::CONTROL) {
+        return None;
+    }
+    bound()
+        .find(|(k, _)| k.ctrl && k.code == ev.code)
+        .map(|(_, a)| *a)
+}
+
+/// The action of `ev` on the main screen: a Ctrl binding, or else the key's own binding
+/// whatever the modifiers (Shift gives `H` and `B`).
+pub fn action(ev: &KeyEvent) -> Option<Action> {
+    ctrl_action(ev).or_else(|| {
+        bound()
+            .find(|(k, _)| !k.ctrl && k.code == ev.code)
+            .map(|(_, a)| *a)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_key_is_bound_once() {
+        let keys: Vec<Key> = bound().map(|(k, _)| *k).collect();
+        for (i, k) in keys.iter().enumerate() {
+            assert!(!keys[i + 1..].contains(k), "{k:?} bound twice");
+        }
+    }
+
+    #[test]
+    fn keys_find_their_actions() {
+        let ev = |code, modifiers| KeyEvent::new(code, modifiers);
+        let none = KeyModifiers::NONE;
+        assert_eq!(
+            action(&ev(KeyCode::Char(' '), none)),
+            Some(Action::TogglePause)
+        );
+        assert_eq!(
+            action(&ev(KeyCode::Char('H'), KeyModifiers::SHIFT)),
+            Some(Action::PreviousField)
+        );
+        assert_eq!(
+            action(&ev(KeyCode::Char('c'), KeyModifiers::CONTROL)),
+            Some(Action::Quit)
+        );
+        assert_eq!(
+            ctrl_action(&ev(KeyCode::Char('z'), KeyModifiers::CONTROL)),
+            Some(Action::Suspend)
+        );
+        assert_eq!(ctrl_action(&ev(KeyCode::Char('z'), none)), None);
+        assert_eq!(action(&ev(KeyCode::Char('c'), none)), None);
+        assert_eq!(action(&ev(KeyCode::F(1), none)), Some(Action::Help));
+    }
+}
