@@ -97,7 +97,7 @@ pub struct CheckArgs {
 pub struct RunArgs {
     /// Preset name or TOML file.
     pub target: String,
-    /// Output directory [default: out/<preset-name>].
+    /// Output directory [default: out/NAME, the preset's name made safe].
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
     /// Override a parameter, e.g. `time.dt_hours=0.5`, `mechanics.growth_law=none` (repeatable).

@@ -17,7 +17,7 @@ pub const ECM: usize = 3;
 /// Short names of the four solid phases, in index order.
 pub const SPECIES: [&str; 4] = ["phi_n", "phi_v", "phi_q", "phi_ecm"];
 
-/// Growth-strain law g_η(φ) (MODEL.md §2, **[choice]**).
+/// Growth-strain law g_η(φ) (MODEL.md §2, **\[choice\]**).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum GrowthLaw {
     /// g_n = g_v = g_q = g_ECM = g* (dimensionless), the default with g* = 4e-4.
@@ -54,7 +54,7 @@ pub fn growth_modulus(m: &Mechanics) -> f64 {
     3.0 * m.lambda + 2.0 * m.mu
 }
 
-/// φ_s = φ_n + φ_v + φ_q + φ_ECM, solid fraction (MODEL.md §1, **[choice]**).
+/// φ_s = φ_n + φ_v + φ_q + φ_ECM, solid fraction (MODEL.md §1, **\[choice\]**).
 pub fn solid_fraction(phi: &Vector4<f64>) -> f64 {
     phi.sum()
 }
@@ -117,7 +117,7 @@ pub fn anisotropy_switch(r: f64, r_bar: f64) -> bool {
     r > r_bar
 }
 
-/// H_c = 1 if c > c_thr else 0 (MODEL.md §2, **[choice]**: quiescence losses act only below c_thr).
+/// H_c = 1 if c > c_thr else 0 (MODEL.md §2, **\[choice\]**: quiescence losses act only below c_thr).
 pub fn oxygen_switch(c: f64, c_thr: f64) -> bool {
     c > c_thr
 }

@@ -40,9 +40,9 @@ pub struct Params {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Domain {
-    /// L, construct thickness, cm. **[choice]** the paper gives none; 0.1 cm.
+    /// L, construct thickness, cm. **\[choice\]** the paper gives none; 0.1 cm.
     pub length_cm: f64,
-    /// Number of uniform elements N (nodes 0..=N). **[choice]** 100.
+    /// Number of uniform elements N (nodes 0..=N). **\[choice\]** 100.
     pub elements: usize,
 }
 
@@ -59,9 +59,9 @@ impl Default for Domain {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Δt, hours. **[choice]** 1 h.
+    /// Δt, hours. **\[choice\]** 1 h.
     pub dt_hours: f64,
-    /// T_end, days. **[choice]** 30 days.
+    /// T_end, days. **\[choice\]** 30 days.
     pub end_days: f64,
 }
 
@@ -78,7 +78,7 @@ impl Default for Time {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum InflowConvention {
-    /// **[choice, default]** V(L) = −V_b: V_b is an inflow speed into the construct.
+    /// **\[choice, default\]** V(L) = −V_b: V_b is an inflow speed into the construct.
     Inflow,
     /// V(L) = +V_b: fluid leaves through x = L.
     Outflow,
@@ -146,7 +146,7 @@ impl Default for Initial {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OxygenWallFlux {
-    /// **[choice, default]** zero *diffusive* flux: J_c = v_fl c, O₂ leaves with the fluid.
+    /// **\[choice, default\]** zero *diffusive* flux: J_c = v_fl c, O₂ leaves with the fluid.
     Advective,
     /// zero *total* flux J_c = 0 (piles O₂ up when fluid leaves through x = 0).
     Closed,
@@ -251,7 +251,7 @@ impl Default for Cells {
     }
 }
 
-/// Growth-strain law g_η (MODEL.md §2, **[choice]**), as named in presets.
+/// Growth-strain law g_η (MODEL.md §2, **\[choice\]**), as named in presets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum GrowthLawKind {
@@ -341,11 +341,11 @@ pub enum Acceleration {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Solver {
-    /// Relative increment below which the fixed point has converged. **[choice]** 1e-8.
+    /// Relative increment below which the fixed point has converged. **\[choice\]** 1e-8.
     pub tol: f64,
-    /// Most fixed-point iterations per step. **[choice]** 100.
+    /// Most fixed-point iterations per step. **\[choice\]** 100.
     pub max_iter: usize,
-    /// Iterations after which the switches H_r, H_c are frozen for the step. **[choice]** 10.
+    /// Iterations after which the switches H_r, H_c are frozen for the step. **\[choice\]** 10.
     pub freeze_after: usize,
     /// How many times the adaptive substep may be halved: the smallest substep is
     /// Δt / 2^max_halvings (1 h / 64 ≈ 56 s by default).
