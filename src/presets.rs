@@ -289,7 +289,7 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
         let key = e.span().and_then(|s| key_at(text, s.start));
         let mut message = e.message().trim().replace('\n', " ");
         if let Some(doc) = key.as_deref().and_then(crate::schema::doc) {
-            message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed);
+            message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed());
         } else if let Some(section) = key.as_deref().filter(|k| SECTIONS.contains(k)) {
             message = format!(
                 "`{section}`: {message}: [{section}] is a table of keys (write `[{section}]`, not `[[{section}]]` or a value)"

@@ -1,13 +1,108 @@
-//! The preset schema in one table: every dotted key of [`Params`] with its units,
-//! meaning and allowed range. `poromix check --explain` prints it; `--set` suggests
-//! keys from it; the tests below keep it in step with `Params` (every key of the
-//! serialised defaults is in the table and vice versa, and the ranges agree with
-//! [`Params::validate`]).
+//! Every parameter declared once: its dotted key, units, meaning, typed range and where it
+//! lives in [`Params`]. [`Params::validate`] checks the ranges from it, `poromix check
+//! --explain` prints it, `--set` and `--vary` suggest keys and quote ranges from it, and the
+//! explorer's parameter panel reads and writes through it. The tests below keep it in step
+//! with `Params` (every key of the serialised defaults is declared and vice versa).
 
 use crate::model::Params;
 
-/// Documentation of one parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How a key's value is read and written, as a number (choices go through serde).
+#[derive(Debug, Clone, Copy)]
+pub enum Access {
+    /// A number field (counts are rounded when set).
+    Number {
+        get: fn(&Params) -> f64,
+        set: fn(&mut Params, f64),
+    },
+    /// A named option, checked when the preset is read.
+    Choice,
+}
+
+/// The values a key allows: what [`Params::validate`] checks and `--explain` prints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Range {
+    /// value > 0.
+    Positive,
+    /// value >= 0.
+    NonNegative,
+    /// 0 <= value < 1.
+    Fraction,
+    /// lo < value < hi.
+    Open(f64, f64),
+    /// lo < value <= hi.
+    UpTo(f64, f64),
+    /// A whole number in lo..=hi.
+    Counts(u64, u64),
+    /// A whole number >= lo.
+    AtLeast(u64),
+    /// One of the quoted names, `"a" | "b"`.
+    Choices(&'static str),
+}
+
+/// A bound as a person writes it: `1e6`, not `1000000`, for large reals.
+fn bound(v: f64) -> String {
+    if v.abs() >= 1e4 {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+impl Range {
+    /// Whether the finite number `v` is allowed.
+    pub fn holds(&self, v: f64) -> bool {
+        let whole = v.fract() == 0.0;
+        match *self {
+            Range::Positive => v > 0.0,
+            Range::NonNegative => v >= 0.0,
+            Range::Fraction => (0.0..1.0).contains(&v),
+            Range::Open(lo, hi) => lo < v && v < hi,
+            Range::UpTo(lo, hi) => lo < v && v <= hi,
+            Range::Counts(lo, hi) => whole && lo as f64 <= v && v <= hi as f64,
+            Range::AtLeast(lo) => whole && v >= lo as f64,
+            Range::Choices(_) => true,
+        }
+    }
+
+    /// The allowed values in words.
+    pub fn text(&self) -> String {
+        match *self {
+            Range::Positive => "> 0".into(),
+            Range::NonNegative => ">= 0".into(),
+            Range::Fraction => "0 <= value < 1".into(),
+            Range::Open(lo, hi) => format!("{} < value < {}", bound(lo), bound(hi)),
+            Range::UpTo(lo, hi) => format!("{} < value <= {}", bound(lo), bound(hi)),
+            Range::Counts(lo, hi) => format!("{lo}..={hi}"),
+            Range::AtLeast(lo) => format!(">= {lo}"),
+            Range::Choices(names) => names.into(),
+        }
+    }
+
+    /// Values just outside the range (for tests of whoever checks it).
+    pub fn outside(&self) -> Vec<f64> {
+        match *self {
+            Range::Positive => vec![0.0, -1.0],
+            Range::NonNegative => vec![-1e-30],
+            Range::Fraction => vec![-0.1, 1.0],
+            Range::Open(lo, hi) => vec![lo, hi],
+            Range::UpTo(lo, hi) => vec![lo, hi * (1.0 + 1e-6)],
+            Range::Counts(lo, hi) => {
+                let mut v = vec![hi as f64 + 1.0];
+                if lo > 0 {
+                    v.push(lo as f64 - 1.0);
+                }
+                v
+            }
+            Range::AtLeast(lo) => vec![lo as f64 - 1.0],
+            Range::Choices(_) => Vec::new(),
+        }
+    }
+}
+
+/// One parameter: its key, units, meaning, allowed values and where it lives in [`Params`].
+/// Everything that names a parameter outside its struct field (validation, `--explain`,
+/// `--set`, the explorer's panel) reads it from [`KEYS`].
+#[derive(Debug, Clone, Copy)]
 pub struct KeyDoc {
     /// Dotted key, `section.name`.
     pub key: &'static str,
@@ -15,309 +110,352 @@ pub struct KeyDoc {
     pub units: &'static str,
     /// What it is.
     pub meaning: &'static str,
-    /// Allowed values, in the words of [`Params::validate`].
-    pub allowed: &'static str,
+    /// Allowed values of the key alone.
+    pub range: Range,
+    /// A constraint it shares with other keys, checked by [`Params::validate`] after the
+    /// single-key ranges.
+    pub also: Option<&'static str>,
+    pub access: Access,
 }
 
-const fn k(
-    key: &'static str,
-    units: &'static str,
-    meaning: &'static str,
-    allowed: &'static str,
-) -> KeyDoc {
-    KeyDoc {
-        key,
-        units,
-        meaning,
-        allowed,
+impl KeyDoc {
+    /// The allowed values in words, shared constraints included.
+    pub fn allowed(&self) -> String {
+        match self.also {
+            Some(a) => format!("{}; {a}", self.range.text()),
+            None => self.range.text(),
+        }
     }
+
+    /// The value in `p`, for a number key.
+    pub fn get(&self, p: &Params) -> Option<f64> {
+        match self.access {
+            Access::Number { get, .. } => Some(get(p)),
+            Access::Choice => None,
+        }
+    }
+
+    /// Sets a number key in `p` (counts rounded); choices are left alone.
+    pub fn set(&self, p: &mut Params, v: f64) {
+        if let Access::Number { set, .. } = self.access {
+            set(p, v);
+        }
+    }
+}
+
+macro_rules! real {
+    ($sec:ident . $name:ident, $units:expr, $range:expr, $meaning:expr $(, also $also:expr)?) => {
+        KeyDoc {
+            key: concat!(stringify!($sec), ".", stringify!($name)),
+            units: $units,
+            meaning: $meaning,
+            range: $range,
+            also: also!($($also)?),
+            access: Access::Number {
+                get: |p: &Params| p.$sec.$name,
+                set: |p: &mut Params, v: f64| p.$sec.$name = v,
+            },
+        }
+    };
+}
+
+macro_rules! count {
+    ($sec:ident . $name:ident : $ty:ty, $units:expr, $range:expr, $meaning:expr) => {
+        KeyDoc {
+            key: concat!(stringify!($sec), ".", stringify!($name)),
+            units: $units,
+            meaning: $meaning,
+            range: $range,
+            also: None,
+            access: Access::Number {
+                get: |p: &Params| p.$sec.$name as f64,
+                set: |p: &mut Params, v: f64| p.$sec.$name = v.round().clamp(0.0, 1e9) as $ty,
+            },
+        }
+    };
+}
+
+macro_rules! choice {
+    ($sec:ident . $name:ident, $meaning:expr, $names:expr) => {
+        KeyDoc {
+            key: concat!(stringify!($sec), ".", stringify!($name)),
+            units: "choice",
+            meaning: $meaning,
+            range: Range::Choices($names),
+            also: None,
+            access: Access::Choice,
+        }
+    };
+}
+
+macro_rules! also {
+    () => {
+        None
+    };
+    ($also:expr) => {
+        Some($also)
+    };
 }
 
 /// Every key of the schema, in file order.
 pub const KEYS: &[KeyDoc] = &[
-    k("domain.length_cm", "cm", "L, construct thickness", "> 0"),
-    k(
-        "domain.elements",
-        "–",
-        "N, number of uniform elements (nodes 0..=N)",
-        "2..=1000000",
+    real!(
+        domain.length_cm,
+        "cm",
+        Range::Positive,
+        "L, construct thickness"
     ),
-    k(
-        "time.dt_hours",
+    count!(domain.elements: usize, "–", Range::Counts(2, 1_000_000), "N, number of uniform elements (nodes 0..=N)"),
+    real!(
+        time.dt_hours,
         "h",
-        "Δt, backward-Euler time step (the last step is shortened to land on end_days)",
-        "0 < value <= 1e6",
+        Range::UpTo(0.0, 1e6),
+        "Δt, backward-Euler time step (the last step is shortened to land on end_days)"
     ),
-    k(
-        "time.end_days",
-        "days",
-        "T_end, final time",
-        "0 < value <= 1e8, at most 1e7 steps of time.dt_hours",
-    ),
-    k(
-        "culture.traction",
+    real!(time.end_days, "days", Range::UpTo(0.0, 1e8), "T_end, final time", also "at most 1e7 steps of time.dt_hours"),
+    real!(
+        culture.traction,
         "dyne/cm²",
-        "T_b, fluid traction on the construct at x = L (1.0 = 100 mPa)",
-        ">= 0",
+        Range::NonNegative,
+        "T_b, fluid traction on the construct at x = L (1.0 = 100 mPa)"
     ),
-    k(
-        "culture.inflow_velocity",
+    real!(
+        culture.inflow_velocity,
         "cm/s",
-        "V_b, perfusion speed at x = L (5e-3 = 50 µm/s)",
-        ">= 0",
+        Range::NonNegative,
+        "V_b, perfusion speed at x = L (5e-3 = 50 µm/s)"
     ),
-    k(
-        "culture.inflow_convention",
-        "choice",
+    choice!(
+        culture.inflow_convention,
         "sign of V_b: inflow gives V(L) = −V_b, outflow V(L) = +V_b",
-        "\"inflow\" | \"outflow\"",
+        "\"inflow\" | \"outflow\""
     ),
-    k(
-        "culture.c_ext",
+    real!(
+        culture.c_ext,
         "g/cm³",
-        "c_ext, O₂ concentration held at x = L",
-        ">= 0",
+        Range::NonNegative,
+        "c_ext, O₂ concentration held at x = L"
     ),
-    k(
-        "initial.a_n",
+    real!(initial.a_n, "–", Range::Fraction, "A_n, proliferating cells at x = 0", also "a_n + a_v + a_q + a_ecm in (0, 1)"),
+    real!(initial.a_v, "–", Range::Fraction, "A_v, synthesising cells at x = 0", also "a_n + a_v + a_q + a_ecm in (0, 1)"),
+    real!(initial.a_q, "–", Range::Fraction, "A_q, quiescent cells at x = 0", also "a_n + a_v + a_q + a_ecm in (0, 1)"),
+    real!(initial.a_ecm, "–", Range::Fraction, "A_ECM, matrix at x = 0", also "a_n + a_v + a_q + a_ecm in (0, 1)"),
+    real!(
+        initial.decay_length_fraction,
         "–",
-        "A_n, proliferating cells at x = 0",
-        "0 <= value < 1; a_n + a_v + a_q + a_ecm in (0, 1)",
+        Range::Positive,
+        "L_d / L, decay length of the initial profiles A e^{−x/L_d}"
     ),
-    k(
-        "initial.a_v",
-        "–",
-        "A_v, synthesising cells at x = 0",
-        "0 <= value < 1; a_n + a_v + a_q + a_ecm in (0, 1)",
-    ),
-    k(
-        "initial.a_q",
-        "–",
-        "A_q, quiescent cells at x = 0",
-        "0 <= value < 1; a_n + a_v + a_q + a_ecm in (0, 1)",
-    ),
-    k(
-        "initial.a_ecm",
-        "–",
-        "A_ECM, matrix at x = 0",
-        "0 <= value < 1; a_n + a_v + a_q + a_ecm in (0, 1)",
-    ),
-    k(
-        "initial.decay_length_fraction",
-        "–",
-        "L_d / L, decay length of the initial profiles A e^{−x/L_d}",
-        "> 0",
-    ),
-    k(
-        "initial.c0",
+    real!(
+        initial.c0,
         "g/cm³",
-        "c₀, initial O₂ concentration inside the construct",
-        ">= 0",
+        Range::NonNegative,
+        "c₀, initial O₂ concentration inside the construct"
     ),
-    k(
-        "oxygen.c_sat",
+    real!(
+        oxygen.c_sat,
         "g/cm³",
-        "c_sat, saturation concentration",
-        ">= 0",
+        Range::NonNegative,
+        "c_sat, saturation concentration"
     ),
-    k(
-        "oxygen.c_thr",
+    real!(
+        oxygen.c_thr,
         "g/cm³",
-        "c_thr, hypoxia threshold (H_c = 0 below it)",
-        ">= 0",
+        Range::NonNegative,
+        "c_thr, hypoxia threshold (H_c = 0 below it)"
     ),
-    k(
-        "oxygen.c_apo",
+    real!(
+        oxygen.c_apo,
         "g/cm³",
-        "c_apo, apoptosis concentration (unused by the 1D equations)",
-        ">= 0",
+        Range::NonNegative,
+        "c_apo, apoptosis concentration (unused by the 1D equations)"
     ),
-    k(
-        "oxygen.k_eq",
+    real!(
+        oxygen.k_eq,
         "–",
-        "K_eq, O₂ partition coefficient solid/fluid",
-        "> 0",
+        Range::Positive,
+        "K_eq, O₂ partition coefficient solid/fluid"
     ),
-    k(
-        "oxygen.d_solid",
+    real!(
+        oxygen.d_solid,
         "cm²/s",
-        "D_c,s, O₂ diffusivity in the solid",
-        "> 0",
+        Range::Positive,
+        "D_c,s, O₂ diffusivity in the solid"
     ),
-    k(
-        "oxygen.d_fluid",
+    real!(
+        oxygen.d_fluid,
         "cm²/s",
-        "D_c,fl, O₂ diffusivity in the fluid",
-        "> 0",
+        Range::Positive,
+        "D_c,fl, O₂ diffusivity in the fluid"
     ),
-    k(
-        "oxygen.r_n",
+    real!(
+        oxygen.r_n,
         "g/(cm³ s)",
-        "R_n, O₂ uptake of proliferating cells",
-        ">= 0",
+        Range::NonNegative,
+        "R_n, O₂ uptake of proliferating cells"
     ),
-    k(
-        "oxygen.r_v",
+    real!(
+        oxygen.r_v,
         "g/(cm³ s)",
-        "R_v, O₂ uptake of synthesising cells",
-        ">= 0",
+        Range::NonNegative,
+        "R_v, O₂ uptake of synthesising cells"
     ),
-    k(
-        "oxygen.r_q",
+    real!(
+        oxygen.r_q,
         "g/(cm³ s)",
-        "R_q, O₂ uptake of quiescent cells",
-        ">= 0",
+        Range::NonNegative,
+        "R_q, O₂ uptake of quiescent cells"
     ),
-    k(
-        "oxygen.k_half",
+    real!(
+        oxygen.k_half,
         "g/cm³",
-        "K_1/2, Michaelis–Menten half-saturation constant",
-        "> 0",
+        Range::Positive,
+        "K_1/2, Michaelis–Menten half-saturation constant"
     ),
-    k(
-        "oxygen.wall_flux",
-        "choice",
+    choice!(
+        oxygen.wall_flux,
         "O₂ flux at x = 0: advective (zero diffusive flux) or closed (zero total flux)",
-        "\"advective\" | \"closed\"",
+        "\"advective\" | \"closed\""
     ),
-    k(
-        "cells.k_g",
+    real!(
+        cells.k_g,
         "1/s",
-        "k_g, proliferation rate (k_g1 = 1e-7, k_g2 = 1e-5)",
-        ">= 0",
+        Range::NonNegative,
+        "k_g, proliferation rate (k_g1 = 1e-7, k_g2 = 1e-5)"
     ),
-    k(
-        "cells.k_g0",
+    real!(
+        cells.k_g0,
         "1/s",
-        "k_g0, reference proliferation rate (informative, unused)",
-        ">= 0",
+        Range::NonNegative,
+        "k_g0, reference proliferation rate (informative, unused)"
     ),
-    k(
-        "cells.beta",
+    real!(
+        cells.beta,
         "1/s",
-        "β, every transition rate β_{A→B}",
-        ">= 0",
+        Range::NonNegative,
+        "β, every transition rate β_{A→B}"
     ),
-    k("cells.tau_m", "s", "τ_m, mitosis time", "> 0"),
-    k("cells.k_apo", "1/s", "k_apo, apoptosis rate", ">= 0"),
-    k(
-        "cells.k_qui",
+    real!(cells.tau_m, "s", Range::Positive, "τ_m, mitosis time"),
+    real!(
+        cells.k_apo,
         "1/s",
-        "k_qui, quiescence (hypoxia) loss rate",
-        ">= 0",
+        Range::NonNegative,
+        "k_apo, apoptosis rate"
     ),
-    k("cells.k_deg", "1/s", "k_deg, ECM degradation rate", ">= 0"),
-    k("cells.e", "–", "E, ECM production constant", ">= 0"),
-    k(
-        "cells.k_gag",
+    real!(
+        cells.k_qui,
+        "1/s",
+        Range::NonNegative,
+        "k_qui, quiescence (hypoxia) loss rate"
+    ),
+    real!(
+        cells.k_deg,
+        "1/s",
+        Range::NonNegative,
+        "k_deg, ECM degradation rate"
+    ),
+    real!(
+        cells.e,
+        "–",
+        Range::NonNegative,
+        "E, ECM production constant"
+    ),
+    real!(
+        cells.k_gag,
         "cm⁶/(cell s g)",
-        "k_GAG, GAG synthesis rate",
-        ">= 0",
+        Range::NonNegative,
+        "k_GAG, GAG synthesis rate"
     ),
-    k(
-        "cells.k_sat",
+    real!(
+        cells.k_sat,
         "g/cm³",
-        "K_sat, proliferation half-saturation concentration",
-        ">= 0",
+        Range::NonNegative,
+        "K_sat, proliferation half-saturation concentration"
     ),
-    k("cells.v_cell", "cm³", "V_cell, volume of one cell", "> 0"),
-    k(
-        "cells.phi_ecm_max",
+    real!(
+        cells.v_cell,
+        "cm³",
+        Range::Positive,
+        "V_cell, volume of one cell"
+    ),
+    real!(
+        cells.phi_ecm_max,
         "–",
-        "φ_ECM,max, ECM fraction at which synthesis stops",
-        "> 0",
+        Range::Positive,
+        "φ_ECM,max, ECM fraction at which synthesis stops"
     ),
-    k(
-        "cells.diffusivity",
+    real!(
+        cells.diffusivity,
         "cm²/s",
-        "D_η, diffusivity of every solid phase",
-        "> 0",
+        Range::Positive,
+        "D_η, diffusivity of every solid phase"
     ),
-    k(
-        "mechanics.lambda",
+    real!(
+        mechanics.lambda,
         "dyne/cm²",
-        "λ, Lamé's first parameter",
-        ">= 0",
+        Range::NonNegative,
+        "λ, Lamé's first parameter"
     ),
-    k("mechanics.mu", "dyne/cm²", "μ, shear modulus", "> 0"),
-    k(
-        "mechanics.k_ref",
+    real!(
+        mechanics.mu,
+        "dyne/cm²",
+        Range::Positive,
+        "μ, shear modulus"
+    ),
+    real!(
+        mechanics.k_ref,
         "cm³ s/g",
-        "K_ref, reference permeability",
-        "> 0",
+        Range::Positive,
+        "K_ref, reference permeability"
     ),
-    k(
-        "mechanics.mu_fluid",
+    real!(
+        mechanics.mu_fluid,
         "g/(cm s)",
-        "μ_fl, fluid viscosity (informative; K_ref includes it)",
-        ">= 0",
+        Range::NonNegative,
+        "μ_fl, fluid viscosity (informative; K_ref includes it)"
     ),
-    k(
-        "mechanics.growth_law",
-        "choice",
+    choice!(
+        mechanics.growth_law,
         "growth-strain law g_η: constant (g_η = g_star) or none (g_η = 0)",
-        "\"constant\" | \"none\"",
+        "\"constant\" | \"none\""
     ),
-    k(
-        "mechanics.g_star",
+    real!(
+        mechanics.g_star,
         "–",
-        "g*, growth strain per unit volume fraction (growth_law = \"constant\")",
-        "-1 < value < 1",
+        Range::Open(-1.0, 1.0),
+        "g*, growth strain per unit volume fraction (growth_law = \"constant\")"
     ),
-    k(
-        "mechanics.isotropy_threshold",
+    real!(
+        mechanics.isotropy_threshold,
         "dyne/cm²",
-        "r̄ μ, stress threshold of the isotropy switch (0.1 = 10 mPa)",
-        ">= 0",
+        Range::NonNegative,
+        "r̄ μ, stress threshold of the isotropy switch (0.1 = 10 mPa)"
     ),
-    k(
-        "mechanics.kinematics",
-        "choice",
+    choice!(
+        mechanics.kinematics,
         "small strain (the paper, MODEL.md §2) or the finite-strain material form of MODEL.md §9",
-        "\"small\" | \"finite\"",
+        "\"small\" | \"finite\""
     ),
-    k(
-        "solver.tol",
+    real!(
+        solver.tol,
         "–",
-        "relative increment at which the fixed point has converged",
-        "0 < value < 1",
+        Range::Open(0.0, 1.0),
+        "relative increment at which the fixed point has converged"
     ),
-    k(
-        "solver.max_iter",
-        "–",
-        "most fixed-point iterations per step",
-        "1..=100000",
-    ),
-    k(
-        "solver.freeze_after",
-        "–",
-        "iterations after which the switches H_r, H_c are frozen for the step",
-        ">= 1",
-    ),
-    k(
-        "solver.max_halvings",
-        "–",
-        "how often the adaptive substep may be halved: the smallest substep is dt / 2^max_halvings",
-        "0..=30",
-    ),
-    k(
-        "solver.linear",
-        "choice",
+    count!(solver.max_iter: usize, "–", Range::Counts(1, 100_000), "most fixed-point iterations per step"),
+    count!(solver.freeze_after: usize, "–", Range::AtLeast(1), "iterations after which the switches H_r, H_c are frozen for the step"),
+    count!(solver.max_halvings: u32, "–", Range::Counts(0, 30), "how often the adaptive substep may be halved: the smallest substep is dt / 2^max_halvings"),
+    choice!(
+        solver.linear,
         "linear solver of the (u, p) system",
-        "\"condensed\" | \"sparse-lu\"",
+        "\"condensed\" | \"sparse-lu\""
     ),
-    k(
-        "solver.acceleration",
-        "choice",
+    choice!(
+        solver.acceleration,
         "fixed-point acceleration: Anderson mixing of (c, phi), or the plain map of MODEL.md §6",
-        "\"anderson\" | \"none\"",
+        "\"anderson\" | \"none\""
     ),
-    k(
-        "solver.anderson_depth",
-        "–",
-        "past iterates Anderson mixing uses",
-        "1..=50",
-    ),
+    count!(solver.anderson_depth: usize, "–", Range::Counts(1, 50), "past iterates Anderson mixing uses"),
 ];
 
 /// The documentation of `key`, if it is in the schema.
@@ -366,7 +504,8 @@ pub fn explain() -> String {
     let defaults = defaults();
     let mut s = String::from(
         "Every key of a preset (TOML, [section] then name = value; all optional, the default\n\
-         is the paper's value). Units are CGS unless the name says otherwise.\n\n",
+         is the paper's value in the default scenario, static-ic1-kg2-csat). Units are CGS\n\
+         unless the name says otherwise.\n\n",
     );
     let mut section = "";
     for d in KEYS {
@@ -381,7 +520,11 @@ pub fn explain() -> String {
             .map_or("?", |(_, v)| v.as_str());
         s.push_str(&format!(
             "  {}  [{}]  default {}  allowed {}\n      {}\n",
-            d.key, d.units, default, d.allowed, d.meaning
+            d.key,
+            d.units,
+            default,
+            d.allowed(),
+            d.meaning
         ));
     }
     s
@@ -421,36 +564,51 @@ mod tests {
         t.try_into().unwrap()
     }
 
+    /// Every declared range is what `validate` enforces: values just outside it are refused
+    /// with the key and the range's words; every listed choice reads and validates.
     #[test]
-    fn ranges_agree_with_validate() {
+    fn ranges_are_what_validate_enforces() {
         for d in KEYS {
-            let bad: &[&str] = match d.allowed.split(',').next().unwrap().trim() {
-                "> 0" => &["0.0", "-1.0"],
-                "0 < value <= 1e6" => &["0.0", "1.000001e6"],
-                "0 < value <= 1e8" => &["0.0", "1.000001e8"],
-                ">= 0" => &["-1e-30"],
-                "0 < value < 1" => &["0.0", "1.0"],
-                "-1 < value < 1" => &["1.0", "-1.0"],
-                "2..=1000000" => &["1", "1000001"],
-                "1..=100000" => &["0", "100001"],
-                ">= 1" => &["0"],
-                "0..=30" => &["31"],
-                "1..=50" => &["0", "51"],
-                s if s.starts_with("0 <= value < 1") => &["1.0", "-0.1"],
-                s if s.starts_with('"') => {
-                    // Every listed choice deserialises and validates.
-                    for choice in d.allowed.split(" | ") {
-                        with(d.key, choice).validate().unwrap();
-                    }
-                    &[]
+            if let Range::Choices(names) = d.range {
+                for choice in names.split(" | ") {
+                    with(d.key, choice).validate().unwrap();
                 }
-                other => panic!("{}: no check for allowed range {other:?}", d.key),
-            };
-            for v in bad {
-                let e = with(d.key, v).validate().expect_err(d.key);
-                assert!(e.key.starts_with(d.key), "{}: {v} gave {e}", d.key);
+                continue;
+            }
+            let good = Params::default();
+            assert!(d.range.holds(d.get(&good).unwrap()), "{}: default", d.key);
+            for v in d.range.outside() {
+                let mut p = good.clone();
+                d.set(&mut p, v);
+                let e = p.validate().expect_err(d.key);
+                assert_eq!(e.key, d.key, "{}: {v} gave {e}", d.key);
+                assert_eq!(e.allowed, d.range.text());
+            }
+            // Whatever the number, validate never passes a non-finite one.
+            let mut p = good.clone();
+            d.set(&mut p, f64::NAN);
+            if d.get(&p).unwrap().is_nan() {
+                assert_eq!(p.validate().unwrap_err().key, d.key);
             }
         }
+    }
+
+    #[test]
+    fn ranges_read_as_before() {
+        let text = |key: &str| doc(key).unwrap().allowed();
+        assert_eq!(text("time.dt_hours"), "0 < value <= 1e6");
+        assert_eq!(
+            text("time.end_days"),
+            "0 < value <= 1e8; at most 1e7 steps of time.dt_hours"
+        );
+        assert_eq!(
+            text("initial.a_n"),
+            "0 <= value < 1; a_n + a_v + a_q + a_ecm in (0, 1)"
+        );
+        assert_eq!(text("mechanics.g_star"), "-1 < value < 1");
+        assert_eq!(text("domain.elements"), "2..=1000000");
+        assert_eq!(text("solver.freeze_after"), ">= 1");
+        assert_eq!(text("mechanics.kinematics"), "\"small\" | \"finite\"");
     }
 
     #[test]

@@ -100,7 +100,7 @@ fn check_explain_documents_every_key() {
     let text = String::from_utf8(out.stdout).unwrap();
     for d in poromix::schema::KEYS {
         assert!(text.contains(d.key), "{} missing", d.key);
-        assert!(text.contains(d.allowed), "{} range missing", d.key);
+        assert!(text.contains(&d.allowed()), "{} range missing", d.key);
     }
     assert!(text.contains("dyne/cm²"));
 }

@@ -95,7 +95,9 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
         let value = toml_value(&s.value).ok_or_else(|| {
             CliError::input(format!(
                 "--set {}: `{}` is not a TOML value (allowed: {})",
-                s.key, s.value, doc.allowed
+                s.key,
+                s.value,
+                doc.allowed()
             ))
         })?;
         let sec = table
@@ -111,7 +113,7 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
                 "--set {}: wrong type: {} (allowed: {})",
                 s.text(),
                 e.message().trim().replace('\n', " "),
-                doc.allowed
+                doc.allowed()
             ))
         })?;
     }

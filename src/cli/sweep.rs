@@ -46,7 +46,7 @@ pub fn parse_vary(raw: &str) -> Result<Vary, CliError> {
     // Each value is one TOML value (no newline, comment or control character), so that
     // `--emit-jobs` can never print a job over two lines.
     if let Some(bad) = values.iter().find(|v| overrides::toml_value(v).is_none()) {
-        let allowed = schema::doc(key).map_or("", |d| d.allowed);
+        let allowed = schema::doc(key).map_or(String::new(), |d| d.allowed());
         return Err(CliError::input(format!(
             "--vary {key}: {} is not a TOML value (allowed: {allowed})",
             super::escape(bad)

@@ -1,6 +1,7 @@
 //! The parameters the `e` panel can change, and how a key press changes each one.
 
 use crate::model::params::Params;
+use crate::schema;
 
 /// How `←`/`→` change a value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,99 +13,61 @@ pub enum Nudge {
     Step { step: f64, min: f64 },
 }
 
-/// One editable parameter.
+/// One editable parameter: a key of [`schema::KEYS`] (where its units, range and field
+/// are) and how the panel changes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Knob {
     /// The dotted key, as in a preset file.
     pub key: &'static str,
-    /// Unit, for display.
-    pub unit: &'static str,
     pub nudge: Nudge,
 }
 
-const fn factor(key: &'static str, unit: &'static str, factor: f64, seed: f64) -> Knob {
+const fn factor(key: &'static str, factor: f64, seed: f64) -> Knob {
     Knob {
         key,
-        unit,
         nudge: Nudge::Factor { factor, seed },
     }
 }
 
-const fn step(key: &'static str, unit: &'static str, step: f64, min: f64) -> Knob {
+const fn step(key: &'static str, step: f64, min: f64) -> Knob {
     Knob {
         key,
-        unit,
         nudge: Nudge::Step { step, min },
     }
 }
 
 /// Every editable parameter, in panel order.
 pub const KNOBS: &[Knob] = &[
-    step("time.end_days", "days", 5.0, 0.0),
-    factor("time.dt_hours", "h", 2.0, 1.0),
-    factor("domain.elements", "", 2.0, 100.0),
-    factor("culture.traction", "dyne/cm²", 1.5, 1.0),
-    factor("culture.inflow_velocity", "cm/s", 1.5, 5e-3),
-    factor("culture.c_ext", "g/cm³", 2.0, 6.4e-6),
-    step("initial.a_n", "–", 0.005, 0.0),
-    step("initial.a_v", "–", 0.001, 0.0),
-    step("initial.a_q", "–", 0.001, 0.0),
-    step("initial.a_ecm", "–", 0.001, 0.0),
-    factor("initial.c0", "g/cm³", 2.0, 5e-6),
-    factor("cells.k_g", "1/s", 10.0, 1e-7),
-    factor("cells.beta", "1/s", 1.5, 1e-5),
-    factor("cells.k_apo", "1/s", 1.5, 3.858e-7),
-    factor("cells.k_qui", "1/s", 1.5, 3.858e-7),
-    factor("cells.k_deg", "1/s", 1.5, 7.7e-7),
-    factor("cells.e", "–", 1.5, 20.0),
-    factor("cells.k_gag", "cm⁶/(cell s g)", 1.5, 8.61e-11),
-    step("cells.phi_ecm_max", "–", 0.01, 0.0),
-    factor("oxygen.r_n", "g/(cm³ s)", 1.5, 3.9e-8),
-    factor("oxygen.r_v", "g/(cm³ s)", 1.5, 3.9e-8),
-    factor("oxygen.r_q", "g/(cm³ s)", 1.5, 1e-8),
-    factor("oxygen.k_half", "g/cm³", 1.5, 3.2e-6),
-    factor("oxygen.c_thr", "g/cm³", 1.5, 1.6e-6),
-    step("mechanics.g_star", "–", 1e-4, -0.9),
-    factor("mechanics.isotropy_threshold", "dyne/cm²", 1.5, 0.1),
-    factor("mechanics.k_ref", "cm³ s/g", 1.5, 1.67e-5),
-    factor("mechanics.mu", "dyne/cm²", 1.5, 1.8248e3),
-    factor("mechanics.lambda", "dyne/cm²", 1.5, 5.1937e3),
+    step("time.end_days", 5.0, 0.0),
+    factor("time.dt_hours", 2.0, 1.0),
+    factor("domain.elements", 2.0, 100.0),
+    factor("culture.traction", 1.5, 1.0),
+    factor("culture.inflow_velocity", 1.5, 5e-3),
+    factor("culture.c_ext", 2.0, 6.4e-6),
+    step("initial.a_n", 0.005, 0.0),
+    step("initial.a_v", 0.001, 0.0),
+    step("initial.a_q", 0.001, 0.0),
+    step("initial.a_ecm", 0.001, 0.0),
+    factor("initial.c0", 2.0, 5e-6),
+    factor("cells.k_g", 10.0, 1e-7),
+    factor("cells.beta", 1.5, 1e-5),
+    factor("cells.k_apo", 1.5, 3.858e-7),
+    factor("cells.k_qui", 1.5, 3.858e-7),
+    factor("cells.k_deg", 1.5, 7.7e-7),
+    factor("cells.e", 1.5, 20.0),
+    factor("cells.k_gag", 1.5, 8.61e-11),
+    step("cells.phi_ecm_max", 0.01, 0.0),
+    factor("oxygen.r_n", 1.5, 3.9e-8),
+    factor("oxygen.r_v", 1.5, 3.9e-8),
+    factor("oxygen.r_q", 1.5, 1e-8),
+    factor("oxygen.k_half", 1.5, 3.2e-6),
+    factor("oxygen.c_thr", 1.5, 1.6e-6),
+    step("mechanics.g_star", 1e-4, -0.9),
+    factor("mechanics.isotropy_threshold", 1.5, 0.1),
+    factor("mechanics.k_ref", 1.5, 1.67e-5),
+    factor("mechanics.mu", 1.5, 1.8248e3),
+    factor("mechanics.lambda", 1.5, 5.1937e3),
 ];
-
-/// A mutable view of the f64 parameter called `key`.
-fn slot<'a>(p: &'a mut Params, key: &str) -> Option<&'a mut f64> {
-    Some(match key {
-        "time.end_days" => &mut p.time.end_days,
-        "time.dt_hours" => &mut p.time.dt_hours,
-        "culture.traction" => &mut p.culture.traction,
-        "culture.inflow_velocity" => &mut p.culture.inflow_velocity,
-        "culture.c_ext" => &mut p.culture.c_ext,
-        "initial.a_n" => &mut p.initial.a_n,
-        "initial.a_v" => &mut p.initial.a_v,
-        "initial.a_q" => &mut p.initial.a_q,
-        "initial.a_ecm" => &mut p.initial.a_ecm,
-        "initial.c0" => &mut p.initial.c0,
-        "cells.k_g" => &mut p.cells.k_g,
-        "cells.beta" => &mut p.cells.beta,
-        "cells.k_apo" => &mut p.cells.k_apo,
-        "cells.k_qui" => &mut p.cells.k_qui,
-        "cells.k_deg" => &mut p.cells.k_deg,
-        "cells.e" => &mut p.cells.e,
-        "cells.k_gag" => &mut p.cells.k_gag,
-        "cells.phi_ecm_max" => &mut p.cells.phi_ecm_max,
-        "oxygen.r_n" => &mut p.oxygen.r_n,
-        "oxygen.r_v" => &mut p.oxygen.r_v,
-        "oxygen.r_q" => &mut p.oxygen.r_q,
-        "oxygen.k_half" => &mut p.oxygen.k_half,
-        "oxygen.c_thr" => &mut p.oxygen.c_thr,
-        "mechanics.g_star" => &mut p.mechanics.g_star,
-        "mechanics.isotropy_threshold" => &mut p.mechanics.isotropy_threshold,
-        "mechanics.k_ref" => &mut p.mechanics.k_ref,
-        "mechanics.mu" => &mut p.mechanics.mu,
-        "mechanics.lambda" => &mut p.mechanics.lambda,
-        _ => return None,
-    })
-}
 
 /// `v` rounded to 6 significant digits, so that ×10 then ÷10 lands where it started.
 fn round_sig(v: f64) -> f64 {
@@ -115,22 +78,24 @@ fn round_sig(v: f64) -> f64 {
 }
 
 impl Knob {
-    /// The current value in `p`.
-    pub fn get(&self, p: &Params) -> f64 {
-        if self.key == "domain.elements" {
-            return p.domain.elements as f64;
-        }
-        let mut q = p.clone();
-        slot(&mut q, self.key).map_or(f64::NAN, |v| *v)
+    /// The declaration of the knob's key (every knob names a number key: tested).
+    fn doc(&self) -> &'static schema::KeyDoc {
+        schema::doc(self.key).expect("knobs name declared keys")
     }
 
-    /// Sets the value in `p` (rounded for integer parameters).
+    /// Units, for display.
+    pub fn unit(&self) -> &'static str {
+        self.doc().units
+    }
+
+    /// The current value in `p`.
+    pub fn get(&self, p: &Params) -> f64 {
+        self.doc().get(p).unwrap_or(f64::NAN)
+    }
+
+    /// Sets the value in `p` (rounded for whole-number parameters).
     pub fn set(&self, p: &mut Params, v: f64) {
-        if self.key == "domain.elements" {
-            p.domain.elements = v.round().clamp(0.0, 1e9) as usize;
-        } else if let Some(s) = slot(p, self.key) {
-            *s = v;
-        }
+        self.doc().set(p, v);
     }
 
     /// One `→` (`up`) or `←` press.
@@ -160,6 +125,23 @@ impl Knob {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_knob_names_a_declared_number_key_once() {
+        for (i, k) in KNOBS.iter().enumerate() {
+            let d = schema::doc(k.key).unwrap_or_else(|| panic!("{} is not declared", k.key));
+            assert!(
+                matches!(d.access, schema::Access::Number { .. }),
+                "{}",
+                k.key
+            );
+            assert!(
+                KNOBS[i + 1..].iter().all(|o| o.key != k.key),
+                "{} twice",
+                k.key
+            );
+        }
+    }
 
     #[test]
     fn every_knob_reads_and_writes_its_parameter() {

@@ -418,57 +418,23 @@ fn short_number(value: f64) -> String {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), ParamError> {
-    check(key, v, v > 0.0, "> 0")
-}
-
-fn non_negative(key: &str, v: f64) -> Result<(), ParamError> {
-    check(key, v, v >= 0.0, ">= 0")
-}
-
 impl Params {
     /// Rejects impossible values: the first offending key, its value and its allowed range.
+    /// Each key's own range comes from its declaration in [`crate::schema::KEYS`]; the
+    /// constraints that join keys follow.
     pub fn validate(&self) -> Result<(), ParamError> {
-        let d = &self.domain;
-        positive("domain.length_cm", d.length_cm)?;
-        check(
-            "domain.elements",
-            d.elements as f64,
-            (2..=1_000_000).contains(&d.elements),
-            "2..=1000000",
-        )?;
-        let t = &self.time;
-        check(
-            "time.dt_hours",
-            t.dt_hours,
-            t.dt_hours > 0.0 && t.dt_hours <= MAX_DT_HOURS,
-            "0 < value <= 1e6",
-        )?;
-        check(
-            "time.end_days",
-            t.end_days,
-            t.end_days > 0.0 && t.end_days <= MAX_END_DAYS,
-            "0 < value <= 1e8",
-        )?;
+        for d in crate::schema::KEYS {
+            if let Some(v) = d.get(self) {
+                check(d.key, v, d.range.holds(v), &d.range.text())?;
+            }
+        }
         check(
             "time.end_days",
             self.time.end_days,
             self.time.end_days * 24.0 / self.time.dt_hours <= 1e7,
             "at most 1e7 steps of time.dt_hours",
         )?;
-        let c = &self.culture;
-        non_negative("culture.traction", c.traction)?;
-        non_negative("culture.inflow_velocity", c.inflow_velocity)?;
-        non_negative("culture.c_ext", c.c_ext)?;
         let i = &self.initial;
-        for (k, v) in [
-            ("initial.a_n", i.a_n),
-            ("initial.a_v", i.a_v),
-            ("initial.a_q", i.a_q),
-            ("initial.a_ecm", i.a_ecm),
-        ] {
-            check(k, v, (0.0..1.0).contains(&v), "0 <= value < 1")?;
-        }
         let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
         check(
             "initial.a_n",
@@ -480,76 +446,6 @@ impl Params {
             key: "initial.a_n + a_v + a_q + a_ecm".into(),
             ..e
         })?;
-        positive("initial.decay_length_fraction", i.decay_length_fraction)?;
-        non_negative("initial.c0", i.c0)?;
-        let o = &self.oxygen;
-        non_negative("oxygen.c_sat", o.c_sat)?;
-        non_negative("oxygen.c_thr", o.c_thr)?;
-        non_negative("oxygen.c_apo", o.c_apo)?;
-        positive("oxygen.k_eq", o.k_eq)?;
-        positive("oxygen.d_solid", o.d_solid)?;
-        positive("oxygen.d_fluid", o.d_fluid)?;
-        non_negative("oxygen.r_n", o.r_n)?;
-        non_negative("oxygen.r_v", o.r_v)?;
-        non_negative("oxygen.r_q", o.r_q)?;
-        positive("oxygen.k_half", o.k_half)?;
-        let k = &self.cells;
-        non_negative("cells.k_g", k.k_g)?;
-        non_negative("cells.k_g0", k.k_g0)?;
-        non_negative("cells.beta", k.beta)?;
-        positive("cells.tau_m", k.tau_m)?;
-        non_negative("cells.k_apo", k.k_apo)?;
-        non_negative("cells.k_qui", k.k_qui)?;
-        non_negative("cells.k_deg", k.k_deg)?;
-        non_negative("cells.e", k.e)?;
-        non_negative("cells.k_gag", k.k_gag)?;
-        non_negative("cells.k_sat", k.k_sat)?;
-        positive("cells.v_cell", k.v_cell)?;
-        positive("cells.phi_ecm_max", k.phi_ecm_max)?;
-        positive("cells.diffusivity", k.diffusivity)?;
-        let m = &self.mechanics;
-        non_negative("mechanics.lambda", m.lambda)?;
-        positive("mechanics.mu", m.mu)?;
-        positive("mechanics.k_ref", m.k_ref)?;
-        non_negative("mechanics.mu_fluid", m.mu_fluid)?;
-        check(
-            "mechanics.g_star",
-            m.g_star,
-            m.g_star.abs() < 1.0,
-            "-1 < value < 1",
-        )?;
-        non_negative("mechanics.isotropy_threshold", m.isotropy_threshold)?;
-        let s = &self.solver;
-        check(
-            "solver.tol",
-            s.tol,
-            s.tol > 0.0 && s.tol < 1.0,
-            "0 < value < 1",
-        )?;
-        check(
-            "solver.max_iter",
-            s.max_iter as f64,
-            (1..=100_000).contains(&s.max_iter),
-            "1..=100000",
-        )?;
-        check(
-            "solver.freeze_after",
-            s.freeze_after as f64,
-            s.freeze_after >= 1,
-            ">= 1",
-        )?;
-        check(
-            "solver.anderson_depth",
-            s.anderson_depth as f64,
-            (1..=50).contains(&s.anderson_depth),
-            "1..=50",
-        )?;
-        check(
-            "solver.max_halvings",
-            s.max_halvings as f64,
-            s.max_halvings <= 30,
-            "0..=30",
-        )?;
         Ok(())
     }
 

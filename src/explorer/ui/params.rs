@@ -38,7 +38,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
         let base = k.get(&app.preset.params);
         let changed = v != base;
         let mark = if changed { "*" } else { " " };
-        let mut text = format!("{mark} {:<30} {:>11} {:<15}", k.key, num(v), k.unit);
+        let mut text = format!("{mark} {:<30} {:>11} {:<15}", k.key, num(v), k.unit());
         if changed {
             text.push_str(&format!(" preset {}", num(base)));
         }
