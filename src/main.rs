@@ -34,9 +34,6 @@ fn explore(preset: Preset) -> ExitCode {
     }
     match poromix::explorer::run(preset) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => cli::fail(&CliError {
-            code: cli::EXIT_SOLVER,
-            message: e.to_string(),
-        }),
+        Err(e) => cli::fail(&CliError::Explorer(e.to_string())),
     }
 }

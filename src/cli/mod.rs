@@ -41,7 +41,6 @@ pub mod sweep;
 
 use crate::presets::{self, Preset};
 use clap::{Args, Parser, Subcommand};
-use std::fmt;
 use std::io::Write as _;
 use std::process::ExitCode;
 
@@ -176,42 +175,55 @@ pub struct ExploreArgs {
     pub target: Option<String>,
 }
 
-/// A failed command: what to print and which exit code.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CliError {
-    pub code: u8,
-    pub message: String,
+/// A failed command: what to print ([`std::fmt::Display`]) and which exit code
+/// ([`CliError::exit_code`]).
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: a flag, a value, a key (exit 2).
+    #[error("{0}")]
+    Input(String),
+    /// A preset that cannot be read (exit 2).
+    #[error(transparent)]
+    Preset(#[from] presets::PresetError),
+    /// A simulation that cannot start: out-of-range parameters (exit 2) or a linear
+    /// solver that cannot be set up (exit 1).
+    #[error(transparent)]
+    Setup(#[from] crate::sim::SetupError),
+    /// An output folder or file that cannot be written (exit 3).
+    #[error("cannot write to {}: {source}", path.display())]
+    Io {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    /// The explorer failed while it ran (exit 1).
+    #[error("{0}")]
+    Explorer(String),
 }
 
 impl CliError {
     /// Bad input: exit 2.
     pub fn input(message: impl Into<String>) -> Self {
-        Self {
-            code: EXIT_INPUT,
-            message: message.into(),
-        }
+        Self::Input(message.into())
     }
 
     /// An output folder or file that cannot be written: exit 3.
-    pub fn io(path: &std::path::Path, e: &std::io::Error) -> Self {
-        Self {
-            code: EXIT_IO,
-            message: format!("cannot write to {}: {e}", path.display()),
+    pub fn io(path: &std::path::Path, e: std::io::Error) -> Self {
+        Self::Io {
+            path: path.to_path_buf(),
+            source: e,
         }
     }
-}
 
-impl fmt::Display for CliError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for CliError {}
-
-impl From<presets::PresetError> for CliError {
-    fn from(e: presets::PresetError) -> Self {
-        Self::input(e.to_string())
+    /// The process exit code: 2 bad input, 1 the solver, 3 an output.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Input(_) | Self::Preset(_) => EXIT_INPUT,
+            Self::Setup(crate::sim::SetupError::Invalid(_)) => EXIT_INPUT,
+            Self::Setup(crate::sim::SetupError::LinearSolver { .. }) | Self::Explorer(_) => {
+                EXIT_SOLVER
+            }
+            Self::Io { .. } => EXIT_IO,
+        }
     }
 }
 
@@ -222,9 +234,9 @@ pub fn load_target(target: &str) -> Result<Preset, CliError> {
 
 /// Prints `e` as one line on stderr and returns its exit code.
 pub fn fail(e: &CliError) -> ExitCode {
-    let one_line = escape(&e.message.replace('\n', " "));
+    let one_line = escape(&e.to_string().replace('\n', " "));
     let _ = writeln!(std::io::stderr(), "poromix: error: {one_line}");
-    ExitCode::from(e.code)
+    ExitCode::from(e.exit_code())
 }
 
 /// Runs every command except `explore`.
@@ -352,5 +364,50 @@ mod tests {
     fn cli_definition_is_consistent() {
         use clap::CommandFactory;
         Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn every_error_has_its_exit_code() {
+        use crate::model::params::{LinearSolver, ParamError};
+        use crate::sim::{Cause, SetupError};
+        let invalid = ParamError {
+            key: "time.dt_hours".into(),
+            value: "0".into(),
+            allowed: "> 0".into(),
+        };
+        let cases = [
+            (CliError::input("bad flag"), EXIT_INPUT),
+            (
+                presets::load("no-such-preset").unwrap_err().into(),
+                EXIT_INPUT,
+            ),
+            (SetupError::Invalid(invalid).into(), EXIT_INPUT),
+            (
+                SetupError::LinearSolver {
+                    solver: LinearSolver::SparseLu,
+                    cause: Cause::Singular {
+                        detail: "zero pivot".into(),
+                    },
+                }
+                .into(),
+                EXIT_SOLVER,
+            ),
+            (
+                CliError::io(
+                    std::path::Path::new("out/x"),
+                    std::io::Error::other("disk full"),
+                ),
+                EXIT_IO,
+            ),
+            (CliError::Explorer("terminal gone".into()), EXIT_SOLVER),
+        ];
+        for (e, code) in cases {
+            assert_eq!(e.exit_code(), code, "{e}");
+        }
+        let e = CliError::io(
+            std::path::Path::new("out/x"),
+            std::io::Error::other("disk full"),
+        );
+        assert_eq!(e.to_string(), "cannot write to out/x: disk full");
     }
 }

@@ -168,20 +168,20 @@ mod tests {
     fn errors_are_one_line_and_helpful() {
         let d = Params::default();
         let e = apply(&d, &sets(&["time.dt_hour=1"])).unwrap_err();
-        assert!(e.message.contains("`time.dt_hours`"), "{e}");
+        assert!(e.to_string().contains("`time.dt_hours`"), "{e}");
         let e = apply(&d, &sets(&["domain.elements=many"])).unwrap_err();
-        assert!(e.message.contains("wrong type"), "{e}");
+        assert!(e.to_string().contains("wrong type"), "{e}");
         let e = apply(&d, &sets(&["domain.elements=1"])).unwrap_err();
-        assert!(e.message.contains("2..=1000000"), "{e}");
+        assert!(e.to_string().contains("2..=1000000"), "{e}");
         let e = apply(&d, &sets(&["initial.a_n=0.5", "initial.a_v=0.5"])).unwrap_err();
-        assert!(e.message.contains("a_n + a_v + a_q + a_ecm"), "{e}");
+        assert!(e.to_string().contains("a_n + a_v + a_q + a_ecm"), "{e}");
         let e = apply(&d, &sets(&["mechanics.growth_law=linear"])).unwrap_err();
-        assert!(e.message.contains("\"constant\" | \"none\""), "{e}");
+        assert!(e.to_string().contains("\"constant\" | \"none\""), "{e}");
         assert!(parse_set("time.dt_hours").is_err());
         assert!(parse_set("=1").is_err());
         let e = apply(&d, &sets(&["time=1"])).unwrap_err();
-        assert!(e.message.contains("unknown key"), "{e}");
-        assert!(!e.message.contains('\n'));
+        assert!(e.to_string().contains("unknown key"), "{e}");
+        assert!(!e.to_string().contains('\n'));
     }
 
     #[test]
@@ -195,7 +195,10 @@ mod tests {
             "mechanics.growth_law=none\u{1b}[2J",
         ] {
             let e = apply(&d, &sets(&[bad])).unwrap_err();
-            assert!(e.message.contains("is not a TOML value"), "{bad:?}: {e}");
+            assert!(
+                e.to_string().contains("is not a TOML value"),
+                "{bad:?}: {e}"
+            );
         }
         assert_eq!(toml_value("1e-7"), Some(toml::Value::Float(1e-7)));
         assert_eq!(

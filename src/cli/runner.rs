@@ -79,14 +79,14 @@ pub fn check_field_every(h: f64) -> Result<(), CliError> {
 pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOutcome, CliError> {
     check_field_every(opts.field_every_hours)?;
     let start = Instant::now();
-    let mut sim = Simulation::new(params.clone()).map_err(|e| CliError::input(e.to_string()))?;
+    let mut sim = Simulation::new(params.clone())?;
     let grid = FieldGrid::new(opts.field_every_hours, params.time.dt_hours);
     let mut series = Series::new(preset, params.time.end_days, params.culture.c_ext, grid);
     if !opts.history {
         series = series.bounded();
     }
     let mut files = match &opts.files {
-        Some(dir) => Some(RunFiles::create(dir).map_err(|e| CliError::io(dir, &e))?),
+        Some(dir) => Some(RunFiles::create(dir).map_err(|e| CliError::io(dir, e))?),
         None => None,
     };
     let mut recorder = Recorder::new(grid);
@@ -118,7 +118,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
                     recorder.record(&snap);
                     if recorder.buffered_bytes() > CSV_BUFFER_BYTES {
                         f.drain(&mut recorder)
-                            .map_err(|e| CliError::io(f.dir(), &e))?;
+                            .map_err(|e| CliError::io(f.dir(), e))?;
                     }
                 }
                 progress.update(snap.t_days);
@@ -133,7 +133,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
     progress.finish();
     if let Some(f) = files.as_mut() {
         f.drain(&mut recorder)
-            .map_err(|e| CliError::io(f.dir(), &e))?;
+            .map_err(|e| CliError::io(f.dir(), e))?;
     }
     Ok(RunOutcome {
         preset: preset.to_string(),
@@ -278,7 +278,7 @@ impl RunOutcome {
     ) -> Result<(), CliError> {
         let text = serde_json::to_string_pretty(&self.summary(source, overrides))
             .map_err(|e| CliError::input(format!("cannot encode summary.json: {e}")))?;
-        let io = |e: std::io::Error| CliError::io(dir, &e);
+        let io = |e: std::io::Error| CliError::io(dir, e);
         match self.files.take() {
             Some(files) => files.commit(text.as_bytes()).map_err(io),
             None => {

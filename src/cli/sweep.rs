@@ -147,7 +147,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop",
     );
     let index_path = args.out.join("index.csv");
-    let io = |e: std::io::Error| CliError::io(&index_path, &e);
+    let io = |e: std::io::Error| CliError::io(&index_path, e);
     std::fs::create_dir_all(&args.out).map_err(io)?;
     // Resume: a row is appended only once its run's files are committed, so the folders
     // listed are done; the others (a killed sweep's) run again.
@@ -281,16 +281,14 @@ mod tests {
         assert!(
             parse_vary("cells.k_gg=1")
                 .unwrap_err()
-                .message
+                .to_string()
                 .contains("cells.k_g")
         );
         assert!(parse_vary("cells.k_g=").is_err());
         let e = parse_vary("cells.k_g=1e-7,1e-5\n[x]").unwrap_err();
-        assert!(e.message.starts_with("--vary cells.k_g: "), "{e:?}");
-        assert!(
-            e.message.contains("\\n[x]") && !e.message.contains('\n'),
-            "{e:?}"
-        );
+        let text = e.to_string();
+        assert!(text.starts_with("--vary cells.k_g: "), "{e:?}");
+        assert!(text.contains("\\n[x]") && !text.contains('\n'), "{e:?}");
         assert!(parse_vary("cells.k_g=1e-7 # c").is_err());
         assert!(parse_vary("cells.k_g").is_err());
         assert_eq!(shell_quote("a b"), "'a b'");

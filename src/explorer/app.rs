@@ -41,24 +41,15 @@ pub enum Overlay {
 }
 
 /// Why the explorer will not run some parameters.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Refusal {
     /// Out of range ([`Params::validate`]).
+    #[error("invalid: {0}")]
     Invalid(ParamError),
     /// Valid, but over the explorer's memory or per-step limits ([`cost`]).
+    #[error("too costly: {0}")]
     TooCostly(OverLimit),
 }
-
-impl std::fmt::Display for Refusal {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Refusal::Invalid(e) => write!(f, "invalid: {e}"),
-            Refusal::TooCostly(o) => write!(f, "too costly: {o}"),
-        }
-    }
-}
-
-impl std::error::Error for Refusal {}
 
 /// Whether the explorer runs `params`: valid, and within [`cost`]'s limits with what the
 /// explorer keeps beside the solver ([`history::explorer_bytes`]).

@@ -1,8 +1,9 @@
 //! The messages of the explorer: [`Event`]s flow into the app (keys, resizes, news from
 //! the simulation), [`Command`]s flow out of it (to the worker, or I/O for the loop).
 
-use crate::model::params::{ParamError, Params};
+use crate::model::params::Params;
 use crate::presets::Preset;
+use crate::sim::SetupError;
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::KeyEvent;
 use std::path::PathBuf;
@@ -43,7 +44,7 @@ pub enum SimEvent {
     /// The parameters of a restart were refused; the worker restarted `running` instead.
     Invalid {
         epoch: u64,
-        error: ParamError,
+        error: SetupError,
         running: Box<Params>,
     },
     /// The worker thread ended (normally only after [`SimCommand::Quit`]).

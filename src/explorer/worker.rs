@@ -3,7 +3,8 @@
 //! drive it step by step; [`spawn`] runs it on a background thread at a given speed.
 
 use super::event::{Event, SimCommand, SimEvent, Speed};
-use crate::model::params::{ParamError, Params};
+use crate::model::params::Params;
+use crate::sim::SetupError;
 use crate::sim::{Simulation, Snapshot};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
@@ -28,7 +29,7 @@ pub struct Worker {
 
 impl Worker {
     /// A worker at t = 0 of `params` (epoch 0); the t = 0 state is its first update.
-    pub fn new(params: Params, paused: bool, speed: Speed) -> Result<Self, ParamError> {
+    pub fn new(params: Params, paused: bool, speed: Speed) -> Result<Self, SetupError> {
         let sim = Simulation::new(params.clone())?;
         let first = sim.snapshot();
         Ok(Self {
@@ -334,7 +335,7 @@ mod tests {
         w.handle(SimCommand::SetParams(Box::new(bad)));
         let evs = w.take_events();
         assert!(
-            matches!(&evs[0], SimEvent::Invalid { epoch: 1, error, .. } if error.key == "time.dt_hours")
+            matches!(&evs[0], SimEvent::Invalid { epoch: 1, error: SetupError::Invalid(e), .. } if e.key == "time.dt_hours")
         );
         assert!(matches!(&evs[1], SimEvent::Update { epoch: 1, .. }));
     }

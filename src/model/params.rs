@@ -7,7 +7,6 @@
 //! [`Params::validate`] rejects impossible values with the dotted key and the allowed range.
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 /// Seconds per hour.
 pub const SECONDS_PER_HOUR: f64 = 3600.0;
@@ -373,7 +372,8 @@ impl Default for Solver {
 }
 
 /// A parameter outside its allowed range.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("`{key}` = {value} is out of range (allowed: {allowed})")]
 pub struct ParamError {
     /// Dotted key as written in a preset, e.g. `time.dt_hours`.
     pub key: String,
@@ -382,18 +382,6 @@ pub struct ParamError {
     /// The allowed range, e.g. `> 0`.
     pub allowed: String,
 }
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "`{}` = {} is out of range (allowed: {})",
-            self.key, self.value, self.allowed
-        )
-    }
-}
-
-impl std::error::Error for ParamError {}
 
 fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamError> {
     if ok && value.is_finite() {

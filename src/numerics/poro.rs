@@ -168,20 +168,12 @@ impl BlockSystem {
 }
 
 /// A (u, p) solve failed: the system is singular (a zero or non-finite pivot).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("singular (u, p) system{}: {detail}", node.map_or(String::new(), |i| format!(" at node {i}")))]
 pub struct SingularSystem {
     /// Node index (1..=N) where elimination broke down, if known.
     pub node: Option<usize>,
     pub detail: String,
-}
-
-impl fmt::Display for SingularSystem {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.node {
-            Some(i) => write!(f, "singular (u, p) system at node {i}: {}", self.detail),
-            None => write!(f, "singular (u, p) system: {}", self.detail),
-        }
-    }
 }
 
 /// The (u, p) system condensed onto p alone and solved by a twisted elimination.

@@ -43,42 +43,26 @@ pub struct CostEstimate {
 }
 
 /// What exceeds a limit, with the estimate and the limit.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum OverLimit {
     /// Memory, bytes: (estimate, limit).
+    #[error("needs about {} of memory (limit {}); lower domain.elements", bytes(*.0), bytes(*.1))]
     Memory(f64, f64),
     /// The whole run, seconds: (estimate, limit).
+    #[error(
+        "needs up to {} of compute (limit {}); lower domain.elements or time.end_days, or raise time.dt_hours",
+        duration(*.0),
+        duration(*.1)
+    )]
     RunTime(f64, f64),
     /// One step, seconds: (estimate, limit).
+    #[error(
+        "each step needs up to {} (limit {} for the explorer); lower domain.elements",
+        duration(*.0),
+        duration(*.1)
+    )]
     StepTime(f64, f64),
 }
-
-impl fmt::Display for OverLimit {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            OverLimit::Memory(e, l) => write!(
-                f,
-                "needs about {} of memory (limit {}); lower domain.elements",
-                bytes(e),
-                bytes(l)
-            ),
-            OverLimit::RunTime(e, l) => write!(
-                f,
-                "needs up to {} of compute (limit {}); lower domain.elements or time.end_days, or raise time.dt_hours",
-                duration(e),
-                duration(l)
-            ),
-            OverLimit::StepTime(e, l) => write!(
-                f,
-                "each step needs up to {} (limit {} for the explorer); lower domain.elements",
-                duration(e),
-                duration(l)
-            ),
-        }
-    }
-}
-
-impl std::error::Error for OverLimit {}
 
 /// The estimate for valid `p`.
 pub fn estimate(p: &Params) -> CostEstimate {

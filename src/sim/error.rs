@@ -1,6 +1,19 @@
-//! Why the solver stopped: a typed error naming the time, the place and the cause.
+//! Why a simulation could not start ([`SetupError`]) or stopped ([`SolverError`]: a typed
+//! error naming the time, the place and the cause).
 
+use crate::model::params::{LinearSolver, ParamError};
 use std::fmt;
+
+/// Why [`crate::Simulation::new`] refused to start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// A parameter is out of range.
+    #[error(transparent)]
+    Invalid(#[from] ParamError),
+    /// The chosen (u, p) solver cannot factor the initial system.
+    #[error("the {solver:?} (u, p) solver cannot be set up: {cause}")]
+    LinearSolver { solver: LinearSolver, cause: Cause },
+}
 
 /// The physical or numerical cause of a stop.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,13 +7,13 @@ pub mod error;
 pub mod snapshot;
 pub mod stepper;
 
-pub use error::{Cause, PoreState, SolverError};
+pub use error::{Cause, PoreState, SetupError, SolverError};
 pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
 pub use stepper::State;
 
 use crate::model::laws;
 use crate::model::params::{Acceleration, Kinematics};
-use crate::model::params::{ParamError, Params, SECONDS_PER_DAY};
+use crate::model::params::{Params, SECONDS_PER_DAY};
 use crate::numerics::Mesh;
 use stepper::{Mixing, Stepper};
 
@@ -59,16 +59,16 @@ pub const GROW_AFTER_EASY_SUBSTEPS: u32 = 2;
 
 impl Simulation {
     /// Validates `params` and sets up the initial state of MODEL.md §3.
-    pub fn new(params: Params) -> Result<Self, ParamError> {
+    pub fn new(params: Params) -> Result<Self, SetupError> {
         params.validate()?;
         let mesh = Mesh::uniform(params.domain.length_cm, params.domain.elements);
         let state = State::initial(&params, &mesh);
         let total_steps = step_count(params.end_seconds(), params.dt_seconds());
-        let stepper = Stepper::new(&params, &mesh, &state).map_err(|cause| ParamError {
-            key: "solver.linear".into(),
-            value: format!("{:?}", params.solver.linear),
-            allowed: format!("a solver that can be set up ({cause})"),
-        })?;
+        let stepper =
+            Stepper::new(&params, &mesh, &state).map_err(|cause| SetupError::LinearSolver {
+                solver: params.solver.linear,
+                cause,
+            })?;
         Ok(Self {
             params,
             mesh,
