@@ -17,8 +17,8 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     })?;
     let body = toml::to_string(&params)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
-    crate::say!("# {}: valid", args.target);
-    crate::say!("# cost: {estimate}");
+    crate::cli::say!("# {}: valid", args.target);
+    crate::cli::say!("# cost: {estimate}");
     let mut meta = toml::Table::new();
     meta.insert("name".into(), preset.name.clone().into());
     meta.insert("description".into(), preset.description.clone().into());
@@ -28,12 +28,12 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     );
     let meta = toml::to_string(&meta)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
-    crate::say!("{meta}");
-    crate::say_raw!("{body}");
+    crate::cli::say!("{meta}");
+    crate::cli::say_raw!("{body}");
     if args.explain {
-        crate::say!();
+        crate::cli::say!();
         for line in schema::explain().lines() {
-            crate::say!("# {line}");
+            crate::cli::say!("# {line}");
         }
     }
     Ok(EXIT_OK)

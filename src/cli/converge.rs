@@ -184,14 +184,14 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         crate::model::params::Kinematics::Small => "small strain, probe node at x = L/2",
         crate::model::params::Kinematics::Finite => "finite strain, probe at X = L/2",
     };
-    crate::say!(
+    crate::cli::say!(
         "converge {} over {} days ({kinematics}; probe: max over the Δt = {dt} h grid; field: max over the N = {n} nodes every {} h)",
         preset.name,
         args.days,
         frame_hours(args.days)
     );
     if n % 2 == 1 {
-        crate::say!("  note: N = {n} is odd, so the probe node moves between refinements");
+        crate::cli::say!("  note: N = {n} is odd, so the probe node moves between refinements");
     }
     let sequences = [
         Sequence {
@@ -211,7 +211,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     ];
     let mut stopped = false;
     for seq in &sequences {
-        crate::say!("{}", seq.label);
+        crate::cli::say!("{}", seq.label);
         let failed: Vec<&RunOutcome> = seq
             .runs
             .iter()
@@ -226,30 +226,30 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
                     .as_ref()
                     .map(ToString::to_string)
                     .unwrap_or_default();
-                crate::say!(
+                crate::cli::say!(
                     "  run N = {}, Δt = {} h stopped: {e}",
                     r.params.domain.elements,
                     r.params.time.dt_hours
                 );
             }
-            crate::say!(
+            crate::cli::say!(
                 "  no order: a run of this sequence did not reach day {}",
                 args.days
             );
             continue;
         }
         let s = seq.runs.map(|i| &runs[i].series);
-        crate::say!("{}", probe_line("φ_n", s, seq.time_strides, phi_n));
-        crate::say!("{}", probe_line("c", s, seq.time_strides, oxygen));
-        crate::say!("{}", field_line("φ_n", s, seq.node_strides, phi_n_frames));
-        crate::say!("{}", field_line("c", s, seq.node_strides, oxygen_frames));
+        crate::cli::say!("{}", probe_line("φ_n", s, seq.time_strides, phi_n));
+        crate::cli::say!("{}", probe_line("c", s, seq.time_strides, oxygen));
+        crate::cli::say!("{}", field_line("φ_n", s, seq.node_strides, phi_n_frames));
+        crate::cli::say!("{}", field_line("c", s, seq.node_strides, oxygen_frames));
         if seq.in_space {
             let pe = seq.runs.map(|i| runs[i].max_oxygen_peclet);
-            crate::say!("{}", peclet_line(pe));
+            crate::cli::say!("{}", peclet_line(pe));
         }
     }
     let wall: f64 = runs.iter().map(|r| r.wall_s).sum();
-    crate::say!("({} runs, {wall:.2} s of compute)", runs.len());
+    crate::cli::say!("({} runs, {wall:.2} s of compute)", runs.len());
     Ok(if stopped { EXIT_SOLVER } else { EXIT_OK })
 }
 

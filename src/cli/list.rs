@@ -30,7 +30,7 @@ pub fn text() -> String {
 
 /// Prints the listing.
 pub fn run() -> Result<u8, CliError> {
-    crate::say_raw!("{}", text());
+    crate::cli::say_raw!("{}", text());
     Ok(EXIT_OK)
 }
 

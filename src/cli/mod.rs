@@ -8,7 +8,6 @@
 /// panicking; the command goes on and still writes its files. Control characters other
 /// than newline and tab are escaped ([`escape_lines`]), so no text from a file or an
 /// argument reaches the terminal as an escape sequence.
-#[macro_export]
 macro_rules! say {
     () => {{
         use std::io::Write as _;
@@ -21,13 +20,14 @@ macro_rules! say {
 }
 
 /// `print!` that ignores a closed stdout, with [`escape_lines`].
-#[macro_export]
 macro_rules! say_raw {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
         let _ = write!(std::io::stdout(), "{}", $crate::cli::escape_lines(&format!($($arg)*)));
     }};
 }
+
+pub(crate) use {say, say_raw};
 
 pub mod check;
 pub mod converge;

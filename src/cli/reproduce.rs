@@ -40,21 +40,21 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     }
     let wall = start.elapsed().as_secs_f64();
     let stopped = done.iter().filter(|o| !o.completed()).count();
-    crate::say!(
+    crate::cli::say!(
         "ran {} presets on {threads} threads in {wall:.2} s: {} completed, {stopped} stopped",
         done.len(),
         done.len() - stopped
     );
     for o in &done {
         match &o.error {
-            None => crate::say!(
+            None => crate::cli::say!(
                 "  {:<24} completed day {:.2}, {} steps, {:.2} s",
                 o.preset,
                 o.series.last_t(),
                 o.steps,
                 o.wall_s
             ),
-            Some(e) => crate::say!("  {:<24} {e}", o.preset),
+            Some(e) => crate::cli::say!("  {:<24} {e}", o.preset),
         }
     }
     let runs: Runs = done
@@ -63,7 +63,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         .collect();
     let results = claims::evaluate(&runs);
     for c in &results {
-        crate::say!(
+        crate::cli::say!(
             "{} claim {:>2} [{}] {}",
             if c.pass { "PASS" } else { "FAIL" },
             c.id,
@@ -72,10 +72,10 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         );
     }
     let passed = results.iter().filter(|c| c.pass).count();
-    crate::say!("{passed}/{} claims pass", results.len());
+    crate::cli::say!("{passed}/{} claims pass", results.len());
 
     write_report(&args.out, &jobs, &mut done, &results, &args.set, wall)?;
-    crate::say!("wrote {}", args.out.join("REPORT.md").display());
+    crate::cli::say!("wrote {}", args.out.join("REPORT.md").display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);
     }

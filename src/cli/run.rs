@@ -32,7 +32,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         None => "completed".to_string(),
         Some(e) => format!("STOPPED: {e}"),
     };
-    crate::say!(
+    crate::cli::say!(
         "{}: {status}; {} steps to day {:.2} in {:.2} s (iterations mean {mean:.1}, max {max}; {} retried)",
         super::escape(&preset.name),
         outcome.steps,
@@ -40,7 +40,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         outcome.wall_s,
         outcome.retried
     );
-    crate::say!(
+    crate::cli::say!(
         "probe x = L/2: φ_n {:.4e}  φ_v {:.4e}  φ_q {:.4e}  φ_ECM {:.4e}  c {:.4e}  p {:.4e}",
         phi[0],
         phi[1],
@@ -52,7 +52,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
     for w in outcome.warnings() {
         let _ = writeln!(std::io::stderr(), "poromix: warning: {}", super::escape(&w));
     }
-    crate::say!(
+    crate::cli::say!(
         "wrote {}/{{probe.csv, fields.csv, summary.json}}",
         dir.display()
     );

@@ -134,7 +134,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             for s in all {
                 let _ = write!(line, " --set {}", shell_quote(&s.text()));
             }
-            crate::say!("{line}");
+            crate::cli::say!("{line}");
         }
         return Ok(EXIT_OK);
     }
@@ -183,7 +183,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         .filter(|(name, ..)| !done.contains(name))
         .collect();
     if !done.is_empty() {
-        crate::say!(
+        crate::cli::say!(
             "resuming {}: {} of {} combinations already in index.csv",
             args.out.display(),
             jobs.len() - todo.len(),
@@ -211,7 +211,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             .lock()
             .map_err(|_| CliError::input("index.csv lock poisoned"))?;
         file.write_all(row.as_bytes()).map_err(io)?;
-        crate::say!(
+        crate::cli::say!(
             "{name}: {}",
             match &outcome.error {
                 None => format!(
@@ -226,7 +226,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     for r in results {
         previous_ok &= r?;
     }
-    crate::say!("wrote {}", index_path.display());
+    crate::cli::say!("wrote {}", index_path.display());
     Ok(if previous_ok { EXIT_OK } else { EXIT_SOLVER })
 }
 
