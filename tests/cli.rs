@@ -136,6 +136,8 @@ fn run_writes_csvs_and_summary() {
     assert!(s["iterations"]["max"].as_u64().unwrap() >= 1);
     assert_eq!(s["retried_steps"], 0);
     assert!(s["wall_seconds"].as_f64().unwrap() >= 0.0);
+    let solver = s["solver_seconds"].as_f64().unwrap();
+    assert!(solver > 0.0 && solver <= s["wall_seconds"].as_f64().unwrap());
     assert!(s["stop"].is_null());
     assert!(s["warnings"].is_array());
     // No temporary files left behind: the set and the folder's lock file.

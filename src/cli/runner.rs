@@ -57,6 +57,8 @@ pub struct RunOutcome {
     /// Smallest substep used, s.
     pub min_dt_s: f64,
     pub wall_s: f64,
+    /// Of which inside [`Simulation::step`] (the rest: snapshots, recording, output), s.
+    pub solver_s: f64,
     pub error: Option<SolverError>,
     /// The field spacing asked for, hours.
     pub field_every_hours: f64,
@@ -104,8 +106,12 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
     let mut retried = 0;
     let mut min_dt_s = params.dt_seconds();
     let mut error = None;
+    let mut solver_s = 0.0;
     while !sim.is_finished() {
-        match sim.step() {
+        let step_start = Instant::now();
+        let stepped = sim.step();
+        solver_s += step_start.elapsed().as_secs_f64();
+        match stepped {
             Ok(report) => {
                 iterations.push(report.total_iterations);
                 if report.failed_attempts > 0 {
@@ -145,6 +151,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
         retried,
         min_dt_s,
         wall_s: start.elapsed().as_secs_f64(),
+        solver_s,
         error,
         field_every_hours: opts.field_every_hours,
         max_oxygen_peclet: sim.max_oxygen_peclet(),
@@ -238,6 +245,7 @@ impl RunOutcome {
             "iterations": { "mean": mean, "max": max },
             "retried_steps": self.retried,
             "wall_seconds": self.wall_s,
+            "solver_seconds": self.solver_s,
             "completed": self.completed(),
             "stop": stop,
             "validity": self.validity(),
