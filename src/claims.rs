@@ -344,6 +344,19 @@ impl Verdict {
         self
     }
 
+    /// "levels off": `level`, the relative change over the last [`LEVEL_WINDOW_DAYS`],
+    /// below [`LEVEL_TOL`].
+    fn levels_off(self, level: f64) -> Self {
+        self.check(
+            level < LEVEL_TOL,
+            format!(
+                "last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%)",
+                100.0 * level,
+                100.0 * LEVEL_TOL
+            ),
+        )
+    }
+
     /// `(every check holds, the measurements each marked [ok] or [NO])`.
     fn done(self) -> Result<(bool, String), String> {
         let pass = !self.checks.is_empty() && self.checks.iter().all(|(h, _)| *h);
@@ -396,14 +409,7 @@ fn claim2(runs: &Runs) -> Result<(bool, String), String> {
             rise > RISE_FACTOR,
             format!("φ_n end/onset {rise:.1}× (> {RISE_FACTOR})"),
         )
-        .check(
-            level < LEVEL_TOL,
-            format!(
-                "last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%)",
-                100.0 * level,
-                100.0 * LEVEL_TOL
-            ),
-        )
+        .levels_off(level)
         .check(
             ecm < SMALL_RATIO,
             format!("φ_ECM/φ_n {ecm:.3} (< {SMALL_RATIO})"),
@@ -590,14 +596,7 @@ fn claim11(runs: &Runs) -> Result<(bool, String), String> {
             alive >= NEAR_ZERO,
             format!("final/peak φ_n {alive:.3} (>= {NEAR_ZERO})"),
         )
-        .check(
-            level < LEVEL_TOL,
-            format!(
-                "last {LEVEL_WINDOW_DAYS} d change {:.1}% (< {}%)",
-                100.0 * level,
-                100.0 * LEVEL_TOL
-            ),
-        )
+        .levels_off(level)
         .check(
             v_ratio < NEAR_ZERO,
             format!("final/peak φ_v {v_ratio:.3} (< {NEAR_ZERO})"),
