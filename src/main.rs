@@ -15,21 +15,22 @@ fn main() -> ExitCode {
 
 /// Loads the explorer's preset (the default one when none is given) and opens it.
 fn explore_target(target: Option<&str>) -> ExitCode {
-    match cli::load_target(target.unwrap_or(presets::DEFAULT_PRESET)) {
-        Ok(preset) => explore(preset),
+    let target = target.unwrap_or(presets::DEFAULT_PRESET);
+    match cli::load_target(target) {
+        Ok(preset) => explore(preset, target),
         Err(e) => cli::fail(&e),
     }
 }
 
-/// The interactive explorer over a running simulation of `preset`.
-fn explore(preset: Preset) -> ExitCode {
+/// The interactive explorer over a running simulation of `preset` (loaded from `target`,
+/// a builtin name or a path).
+fn explore(preset: Preset, target: &str) -> ExitCode {
     if let Some(refused) = poromix::explorer::app::refusal(&preset.params) {
         return cli::fail(&CliError::input(format!("{}: {refused}", preset.name)));
     }
     if !(io::stdin().is_terminal() && io::stdout().is_terminal()) {
         return cli::fail(&CliError::input(format!(
-            "the explorer needs an interactive terminal; for a headless run use `poromix run {}`",
-            preset.name
+            "the explorer needs an interactive terminal; for a headless run use `poromix run {target}`"
         )));
     }
     match poromix::explorer::run(preset) {

@@ -276,6 +276,37 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     tmp.persist(path).map(drop).map_err(|e| e.error)
 }
 
+/// Writes `bytes` atomically to `path`, or, when something is there already, to the first
+/// free `STEM-2.EXT`, `STEM-3.EXT`, … beside it: nothing is ever overwritten. Returns the
+/// path written.
+pub fn write_atomic_new(path: &Path, bytes: &[u8]) -> io::Result<PathBuf> {
+    let stem = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let ext = path
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    for n in 1..=999 {
+        let candidate = if n == 1 {
+            path.to_path_buf()
+        } else {
+            path.with_file_name(format!("{stem}-{n}{ext}"))
+        };
+        let mut tmp = temp_beside(&candidate)?;
+        tmp.write_all(bytes)?;
+        tmp.as_file().sync_all()?;
+        match tmp.persist_noclobber(&candidate) {
+            Ok(_) => return Ok(candidate),
+            Err(e) if e.error.kind() == io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e.error),
+        }
+    }
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        "999 files of that name are there already",
+    ))
+}
+
 /// Writes the rows spilled to `spilled` (if any) and then `tail` to `path` atomically.
 fn copy_atomic(path: &Path, spilled: Option<&mut BufWriter<File>>, tail: &[u8]) -> io::Result<()> {
     use std::io::{Seek, SeekFrom};

@@ -603,9 +603,13 @@ fn explore_without_a_terminal_says_how_to_run_headless() {
         "[time]\nend_days = 0.125\n[domain]\nelements = 8\n",
     );
     // Under the test harness stdin and stdout are pipes, not a terminal.
+    // The hint names what was given, here the file's path (`poromix run short` would fail).
     bad_input(
         &["explore", &f],
-        &["needs an interactive terminal", "poromix run short"],
+        &[
+            "needs an interactive terminal",
+            &format!("poromix run {f}`"),
+        ],
     );
     bad_input(
         &[],

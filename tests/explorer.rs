@@ -478,6 +478,26 @@ fn write_preset_round_trips() {
     assert_eq!(back.params, s.app.params);
     assert_eq!(back.params.time.end_days, 35.0);
     assert_eq!(back.figures, s.app.preset.figures);
+    // Its description says what changed, not the preset's values.
+    assert_eq!(
+        back.description,
+        "What-if run from the explorer, based on static-ic1-kg2-csat with time.end_days 30.0 → 35.0"
+    );
+    // A second write never overwrites the first.
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'w');
+    let said = &s.app.message.as_ref().unwrap().text;
+    assert!(
+        said.ends_with("static-ic1-kg2-csat-whatif-2.toml"),
+        "{said}"
+    );
+    let first = presets::load(path.to_str().unwrap()).unwrap();
+    assert_eq!(first.params.time.end_days, 35.0);
+    let second = dir.path().join("static-ic1-kg2-csat-whatif-2.toml");
+    let second = presets::load(second.to_str().unwrap()).unwrap();
+    assert_eq!(second.params.time.end_days, 40.0);
 }
 
 #[test]
@@ -598,6 +618,74 @@ fn quit_keys() {
     // A terminating signal (or the terminal's input ending) quits through the same path.
     let mut s = session(80, 24, ColorMode::TrueColor);
     s.handle(Event::Terminate).unwrap();
+    assert!(s.app.should_quit());
+}
+
+/// q and Esc close every overlay (help, picker, parameter panel) without quitting.
+#[test]
+fn overlays_close_on_q_and_esc_without_quitting() {
+    for open in ['?', 'p', 'e'] {
+        for close in [KeyCode::Char('q'), KeyCode::Esc] {
+            let mut s = session(80, 24, ColorMode::TrueColor);
+            key(&mut s, open);
+            assert_ne!(s.app.overlay, poromix::explorer::app::Overlay::None);
+            press(&mut s, close);
+            assert_eq!(s.app.overlay, poromix::explorer::app::Overlay::None);
+            assert!(!s.app.should_quit(), "{open} then {close:?} quit");
+        }
+    }
+}
+
+/// With a what-if or a baseline that quitting would lose, the first q says so and the
+/// second quits; another key in between disarms it. A written what-if quits at once.
+#[test]
+fn quitting_with_unsaved_work_asks_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session_with(
+        small(presets::DEFAULT_PRESET),
+        100,
+        24,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    assert!(s.app.is_what_if());
+    key(&mut s, 'q');
+    assert!(!s.app.should_quit());
+    assert!(
+        text(buffer(&s)).contains("quitting loses a what-if run: q again quits"),
+        "{}",
+        text(buffer(&s))
+    );
+    key(&mut s, 'h');
+    key(&mut s, 'q');
+    assert!(!s.app.should_quit(), "another key disarms");
+    key(&mut s, 'q');
+    assert!(s.app.should_quit());
+    // Written, the what-if is not lost: q quits at once.
+    let mut s = session_with(
+        small(presets::DEFAULT_PRESET),
+        100,
+        24,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'w');
+    key(&mut s, 'q');
+    assert!(s.app.should_quit());
+    // A baseline asks too.
+    let mut s = session(100, 24, ColorMode::TrueColor);
+    advance(&mut s, 3);
+    key(&mut s, 'b');
+    press(&mut s, KeyCode::Esc);
+    assert!(!s.app.should_quit());
+    assert!(text(buffer(&s)).contains("quitting loses a baseline"));
+    press(&mut s, KeyCode::Esc);
     assert!(s.app.should_quit());
 }
 

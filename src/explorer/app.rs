@@ -145,6 +145,10 @@ pub struct App {
     pub out_dir: PathBuf,
     dirty: bool,
     quit: bool,
+    /// `q` was pressed once with something unsaved: the next `q` quits.
+    quit_armed: bool,
+    /// The parameters last written with `w`.
+    written: Option<Params>,
     worker_gone: bool,
 }
 
@@ -186,6 +190,8 @@ impl App {
             out_dir: options.out_dir,
             dirty: true,
             quit: false,
+            quit_armed: false,
+            written: None,
             worker_gone: false,
         }
     }
@@ -349,25 +355,42 @@ impl App {
         if key.kind == KeyEventKind::Release {
             return Vec::new();
         }
-        // Ctrl keys act everywhere, overlays included.
-        if let Some(action) = keymap::ctrl_action(&key) {
-            return self.act(action);
+        // A first `q` with something unsaved only warns; any other key disarms it.
+        let armed = std::mem::take(&mut self.quit_armed);
+        // Ctrl keys act everywhere, overlays included; Ctrl-C quits at once.
+        match keymap::ctrl_action(&key) {
+            Some(Action::Quit) => return self.quit_commands(),
+            Some(action) => return self.act(action),
+            None => {}
         }
         match std::mem::replace(&mut self.overlay, Overlay::None) {
             Overlay::None => match keymap::action(&key) {
+                Some(Action::Quit) => match self.unsaved() {
+                    Some(what) if !armed => {
+                        self.quit_armed = true;
+                        let hint = if self.baseline.is_some() && !what.contains("what-if") {
+                            ""
+                        } else {
+                            " (w writes the what-if as a preset)"
+                        };
+                        self.say(format!("quitting loses {what}: q again quits{hint}"), false);
+                        Vec::new()
+                    }
+                    _ => self.quit_commands(),
+                },
                 Some(action) => self.act(action),
                 None => {
                     self.dirty = false;
                     Vec::new()
                 }
             },
+            // Every overlay closes on q and Esc, without quitting.
             Overlay::Help(scroll) => {
                 self.overlay = match key.code {
                     KeyCode::Down | KeyCode::Char('j') => Overlay::Help(scroll.saturating_add(1)),
                     KeyCode::Up | KeyCode::Char('k') => Overlay::Help(scroll.saturating_sub(1)),
                     KeyCode::PageDown => Overlay::Help(scroll.saturating_add(10)),
                     KeyCode::PageUp => Overlay::Help(scroll.saturating_sub(10)),
-                    KeyCode::Char('q') => return self.quit_commands(),
                     _ => Overlay::None,
                 };
                 Vec::new()
@@ -491,8 +514,9 @@ impl App {
         let name = self.run_name();
         let description = if self.is_what_if() {
             format!(
-                "What-if run from the explorer, based on {}: {}",
-                self.preset.name, self.preset.description
+                "What-if run from the explorer, based on {} with {}",
+                self.preset.name,
+                self.changes().join(", ")
             )
         } else {
             self.preset.description.clone()
@@ -507,6 +531,7 @@ impl App {
             Ok(text) => vec![Command::WriteFile {
                 path: self.out_dir.join(format!("{}.toml", self.file_stem())),
                 text,
+                params: Box::new(self.params.clone()),
             }],
             Err(e) => {
                 self.say(format!("cannot write the preset: {e}"), true);
@@ -515,11 +540,37 @@ impl App {
         }
     }
 
+    /// What the running parameters change from the preset's, `key old → new` per key.
+    pub fn changes(&self) -> Vec<String> {
+        let before = crate::schema::flatten(&self.preset.params);
+        crate::schema::flatten(&self.params)
+            .into_iter()
+            .zip(before)
+            .filter(|((_, now), (_, was))| now != was)
+            .map(|((key, now), (_, was))| format!("{key} {was} → {now}"))
+            .collect()
+    }
+
+    /// Records that `params` were written as a preset (they are no longer unsaved).
+    pub fn written(&mut self, params: &Params) {
+        self.written = Some(params.clone());
+    }
+
+    /// What quitting now would lose: an unwritten what-if, a baseline.
+    fn unsaved(&self) -> Option<&'static str> {
+        let what_if = self.is_what_if() && self.written.as_ref() != Some(&self.params);
+        match (what_if, self.baseline.is_some()) {
+            (true, true) => Some("a what-if run and a baseline"),
+            (true, false) => Some("a what-if run"),
+            (false, true) => Some("a baseline"),
+            (false, false) => None,
+        }
+    }
+
     fn key_picker(&mut self, key: KeyEvent, sel: usize) -> Vec<Command> {
         let n = self.presets.len().max(1);
         match key.code {
-            KeyCode::Esc | KeyCode::Char('p') => Vec::new(),
-            KeyCode::Char('q') => self.quit_commands(),
+            KeyCode::Esc | KeyCode::Char('p') | KeyCode::Char('q') => Vec::new(),
             KeyCode::Enter => self.load(sel),
             KeyCode::Up | KeyCode::Char('k') => {
                 self.overlay = Overlay::Picker((sel + n - 1) % n);
@@ -547,8 +598,7 @@ impl App {
     fn key_params(&mut self, key: KeyEvent, mut ed: Box<Editor>) -> Vec<Command> {
         let n = KNOBS.len();
         match key.code {
-            KeyCode::Esc | KeyCode::Char('e') => return Vec::new(),
-            KeyCode::Char('q') => return self.quit_commands(),
+            KeyCode::Esc | KeyCode::Char('e') | KeyCode::Char('q') => return Vec::new(),
             KeyCode::Up | KeyCode::Char('k') => ed.selected = (ed.selected + n - 1) % n,
             KeyCode::Down | KeyCode::Char('j') => ed.selected = (ed.selected + 1) % n,
             KeyCode::Left | KeyCode::Char('h') | KeyCode::Right | KeyCode::Char('l') => {

@@ -113,8 +113,13 @@ pub enum SimCommand {
 pub enum Command {
     /// Send to the worker.
     Sim(SimCommand),
-    /// Write `text` to `path` atomically (a preset TOML file).
-    WriteFile { path: PathBuf, text: String },
+    /// Write `text` (the preset TOML file of `params`) atomically to `path`, or beside it
+    /// under a free name when `path` is taken: nothing is overwritten.
+    WriteFile {
+        path: PathBuf,
+        text: String,
+        params: Box<Params>,
+    },
     /// Write the recorded run (probe.csv, fields.csv) into `dir`.
     SaveRun { dir: PathBuf },
     /// Suspend like any full-screen program: the loop restores the terminal, stops, and

@@ -220,12 +220,15 @@ where
         for cmd in self.app.update(ev) {
             match cmd {
                 Command::Sim(c) => self.driver.send(c),
-                Command::WriteFile { path, text } => {
+                Command::WriteFile { path, text, params } => {
                     let res = path
                         .parent()
                         .map_or(Ok(()), std::fs::create_dir_all)
-                        .and_then(|()| output::write_atomic(&path, text.as_bytes()))
-                        .map(|()| format!("wrote preset {}", path.display()))
+                        .and_then(|()| output::write_atomic_new(&path, text.as_bytes()))
+                        .map(|written| {
+                            self.app.written(&params);
+                            format!("wrote preset {}", written.display())
+                        })
                         .map_err(|e| format!("cannot write {}: {e}", path.display()));
                     self.app.update(Event::Done(res));
                 }

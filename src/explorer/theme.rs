@@ -18,14 +18,15 @@ impl ColorMode {
     /// `COLORTERM=truecolor|24bit`, else 256 colours.
     pub fn detect() -> Self {
         Self::from_env(
+            std::env::var("TERM").ok().as_deref(),
             std::env::var("NO_COLOR").ok().as_deref(),
             std::env::var("COLORTERM").ok().as_deref(),
         )
     }
 
     /// [`ColorMode::detect`] on given values.
-    pub fn from_env(no_color: Option<&str>, colorterm: Option<&str>) -> Self {
-        if no_color.is_some_and(|v| !v.is_empty()) {
+    pub fn from_env(term: Option<&str>, no_color: Option<&str>, colorterm: Option<&str>) -> Self {
+        if term == Some("dumb") || no_color.is_some_and(|v| !v.is_empty()) {
             ColorMode::NoColor
         } else if colorterm.is_some_and(|v| {
             let v = v.to_ascii_lowercase();
@@ -207,18 +208,23 @@ mod tests {
     #[test]
     fn env_detection() {
         assert_eq!(
-            ColorMode::from_env(Some("1"), Some("truecolor")),
+            ColorMode::from_env(None, Some("1"), Some("truecolor")),
             ColorMode::NoColor
         );
         assert_eq!(
-            ColorMode::from_env(Some(""), Some("truecolor")),
+            ColorMode::from_env(None, Some(""), Some("truecolor")),
             ColorMode::TrueColor
         );
         assert_eq!(
-            ColorMode::from_env(None, Some("24bit")),
+            ColorMode::from_env(None, None, Some("24bit")),
             ColorMode::TrueColor
         );
-        assert_eq!(ColorMode::from_env(None, None), ColorMode::Ansi256);
+        assert_eq!(ColorMode::from_env(None, None, None), ColorMode::Ansi256);
+        // A dumb terminal gets no colour escapes, whatever else says.
+        assert_eq!(
+            ColorMode::from_env(Some("dumb"), None, Some("truecolor")),
+            ColorMode::NoColor
+        );
     }
 
     #[test]
