@@ -621,6 +621,27 @@ fn quit_keys() {
     assert!(s.app.should_quit());
 }
 
+/// Help and the parameter panel pause a running run while open and resume it on close; a
+/// run paused before stays paused.
+#[test]
+fn help_and_panel_pause_while_open() {
+    for open in ['?', 'e'] {
+        let mut s = session(80, 24, ColorMode::TrueColor);
+        assert!(!s.app.paused);
+        key(&mut s, open);
+        assert!(s.app.paused, "{open} pauses");
+        assert!(!s.driver.worker.is_active());
+        press(&mut s, KeyCode::Esc);
+        assert!(!s.app.paused, "closing {open} resumes");
+        assert!(s.driver.worker.is_active());
+        // Paused before: stays paused.
+        key(&mut s, ' ');
+        key(&mut s, open);
+        press(&mut s, KeyCode::Esc);
+        assert!(s.app.paused);
+    }
+}
+
 /// q and Esc close every overlay (help, picker, parameter panel) without quitting.
 #[test]
 fn overlays_close_on_q_and_esc_without_quitting() {

@@ -147,6 +147,8 @@ pub struct App {
     quit: bool,
     /// `q` was pressed once with something unsaved: the next `q` quits.
     quit_armed: bool,
+    /// Opening help or the panel paused a running run: closing it resumes.
+    resume_on_close: bool,
     /// The parameters last written with `w`.
     written: Option<Params>,
     worker_gone: bool,
@@ -191,6 +193,7 @@ impl App {
             dirty: true,
             quit: false,
             quit_armed: false,
+            resume_on_close: false,
             written: None,
             worker_gone: false,
         }
@@ -363,6 +366,33 @@ impl App {
             Some(action) => return self.act(action),
             None => {}
         }
+        let pausing_overlay = matches!(self.overlay, Overlay::Help(_) | Overlay::Params(_));
+        let mut cmds = self.key_in_overlay(key, armed);
+        // Closing help or the panel resumes the run they paused.
+        if pausing_overlay
+            && self.overlay == Overlay::None
+            && std::mem::take(&mut self.resume_on_close)
+            && !self.quit
+            && self.run == RunState::Active
+        {
+            self.paused = false;
+            cmds.push(Command::Sim(SimCommand::Resume));
+        }
+        cmds
+    }
+
+    /// Pauses a running run while help or the panel is open (see `resume_on_close`).
+    fn pause_for_overlay(&mut self) -> Vec<Command> {
+        if self.paused || self.run != RunState::Active {
+            return Vec::new();
+        }
+        self.paused = true;
+        self.resume_on_close = true;
+        vec![Command::Sim(SimCommand::Pause)]
+    }
+
+    /// A key on the main screen or in the open overlay.
+    fn key_in_overlay(&mut self, key: KeyEvent, armed: bool) -> Vec<Command> {
         match std::mem::replace(&mut self.overlay, Overlay::None) {
             Overlay::None => match keymap::action(&key) {
                 Some(Action::Quit) => match self.unsaved() {
@@ -464,7 +494,7 @@ impl App {
             }
             Action::EditParameters => {
                 self.overlay = Overlay::Params(Box::new(Editor::new(self.params.clone())));
-                Vec::new()
+                self.pause_for_overlay()
             }
             Action::KeepBaseline => {
                 if self.history.curves.is_empty() {
@@ -495,7 +525,7 @@ impl App {
             }
             Action::Help => {
                 self.overlay = Overlay::Help(0);
-                Vec::new()
+                self.pause_for_overlay()
             }
         }
     }

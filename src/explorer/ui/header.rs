@@ -12,10 +12,13 @@ use ratatui::widgets::{Paragraph, Wrap};
 /// The third line(s): (text, is_error).
 fn detail(app: &App) -> (String, bool) {
     if let RunState::Stopped(e) = &app.run {
-        return (
-            format!("{e} — r restarts, [ ] or p picks another preset"),
-            true,
-        );
+        // Rerunning a what-if that stopped stops again: point to the values instead.
+        let hint = if app.is_what_if() {
+            "e changes the values (d in the panel: the preset's), [ ] or p picks another preset"
+        } else {
+            "r restarts, e changes the parameters, [ ] or p picks another preset"
+        };
+        return (format!("{e} — {hint}"), true);
     }
     if let Some(m) = &app.message {
         return (m.text.clone(), m.error);
