@@ -3,14 +3,15 @@
 //!
 //! - [`model`]: parameters (CGS) and constitutive laws;
 //! - [`numerics`]: mesh, Bernoulli/Scharfetter–Gummel, linear solvers;
-//! - [`sim`]: the fixed-point stepper and snapshots;
+//! - [`sim`]: the fixed-point stepper, snapshots, and the run driver with its observers;
+//! - [`study`]: whole runs headless: the recorders, the series, the paper's claims, reports;
+//! - [`presets`] and [`schema`]: the embedded scenarios and every parameter's declaration;
 //! - [`explorer`]: the live terminal UI over a running simulation (feature `tui`);
-//! - [`cli`]: the command line and its run driver (feature `cli`).
+//! - [`cli`]: the command line (feature `cli`).
 //!
 //! The core knows nothing of terminals or threads and is deterministic. Both features are
 //! on by default; `poromix = { version = "0.1", default-features = false }` gives the model,
-//! the numerics, the simulation, presets, claims and reports without clap, ratatui or
-//! crossterm:
+//! the numerics, the simulation and the study layer without clap, ratatui or crossterm:
 //!
 //! ```no_run
 //! use poromix::{presets, Simulation};
@@ -25,19 +26,16 @@
 // Stencil loops read several arrays at i, i − 1 and i + 1; index loops say that best.
 #![allow(clippy::needless_range_loop)]
 
-pub mod claims;
 #[cfg(feature = "cli")]
 pub mod cli;
 #[cfg(feature = "tui")]
 pub mod explorer;
 pub mod model;
 pub mod numerics;
-pub mod output;
 pub mod presets;
-pub mod report;
 pub mod schema;
-pub mod series;
 pub mod sim;
+pub mod study;
 
 pub use model::Params;
 pub use sim::{Simulation, Snapshot, SolverError, StepReport};

@@ -228,7 +228,7 @@ fn reset_and_speed() {
     key(&mut s, 'r');
     assert_eq!(step(&s), 0);
     assert_eq!(s.app.history.rows.len(), 1);
-    assert_eq!(s.app.recorder.probe_rows(), 1);
+    assert_eq!(s.driver.worker.recorder().probe_rows(), 1);
     insta::assert_snapshot!(text(buffer(&s)));
 }
 

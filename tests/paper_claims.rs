@@ -1,16 +1,15 @@
 //! The paper's first two claims (MODEL.md §7), checked on full 30-day runs by the one claim
-//! evaluator, `poromix::claims` (the same that `poromix reproduce` reports).
+//! evaluator, `poromix::study::claims` (the same that `poromix reproduce` reports).
 
-use poromix::claims::{self, Runs};
-use poromix::cli::runner::{self, RunOptions};
 use poromix::presets;
+use poromix::study::claims::{self, Runs};
+use poromix::study::runner::{self, RunOptions};
 
 /// The runs `names` recorded as `reproduce` records them.
 fn runs(names: &[&str]) -> Runs {
     let opts = RunOptions {
         field_every_hours: 6.0,
         files: None,
-        progress: false,
         history: true,
     };
     names

@@ -3,12 +3,12 @@
 //! c, at the probe (max norm over the coarse time grid) and as fields (max over the coarse
 //! nodes at daily output times). A sequence with a run that stopped gets no order.
 
-use super::runner::{self, RunOptions, RunOutcome};
 use super::{
     CliError, ConvergeArgs, EXIT_OK, EXIT_SOLVER, load_target, overrides, parallel_map, workers,
 };
 use crate::Params;
-use crate::series::Series;
+use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
+use crate::study::series::Series;
 
 /// log2(e1/e2), the observed order of a refinement by 2.
 pub fn order(e1: f64, e2: f64) -> f64 {
@@ -170,10 +170,9 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     let opts = RunOptions {
         field_every_hours: frame_hours(args.days),
         files: None,
-        progress: false,
         history: true,
     };
-    let out: Vec<Result<RunOutcome, CliError>> = parallel_map(&jobs, workers(None), |p| {
+    let out: Vec<Result<RunOutcome, StudyError>> = parallel_map(&jobs, workers(None), |p| {
         runner::execute(&preset.name, p.clone(), &opts)
     });
     let mut runs = Vec::new();

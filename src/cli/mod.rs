@@ -36,7 +36,6 @@ pub mod overrides;
 pub mod progress;
 pub mod reproduce;
 pub mod run;
-pub mod runner;
 pub mod sweep;
 
 use crate::presets::{self, Preset};
@@ -198,6 +197,18 @@ pub enum CliError {
     /// The explorer failed while it ran (exit 1).
     #[error("{0}")]
     Explorer(String),
+}
+
+/// A study's errors keep their meaning: a bad option is bad input, an output is an output.
+impl From<crate::study::runner::StudyError> for CliError {
+    fn from(e: crate::study::runner::StudyError) -> Self {
+        use crate::study::runner::StudyError;
+        match e {
+            StudyError::Option(m) => Self::Input(m),
+            StudyError::Setup(e) => Self::Setup(e),
+            StudyError::Io { path, source } => Self::Io { path, source },
+        }
+    }
 }
 
 impl CliError {

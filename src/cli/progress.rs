@@ -71,3 +71,16 @@ impl Progress {
         }
     }
 }
+
+/// The bar follows the simulated time of every step and clears its line at the end.
+impl crate::sim::Observer for Progress {
+    fn observe(&mut self, s: &crate::sim::Snapshot) -> std::io::Result<()> {
+        self.update(s.t_days);
+        Ok(())
+    }
+
+    fn finish(&mut self, _: &crate::sim::RunEnd) -> std::io::Result<()> {
+        Progress::finish(self);
+        Ok(())
+    }
+}

@@ -1,12 +1,12 @@
 //! `poromix reproduce [--out DIR]`: the 16 scenario presets in parallel, every claim of
 //! MODEL.md §7 evaluated from the runs, and DIR/REPORT.md with SVG figures.
 
-use super::runner::{self, RunOptions, RunOutcome};
 use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, overrides, parallel_map, workers};
-use crate::claims::{self, Runs};
-use crate::output::write_atomic;
 use crate::presets;
-use crate::report::{self, Field, RunInfo};
+use crate::study::claims::{self, Runs};
+use crate::study::output::write_atomic;
+use crate::study::report::{self, Field, RunInfo};
+use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use std::path::Path;
 use std::time::Instant;
 
@@ -26,11 +26,10 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let opts = RunOptions {
         field_every_hours: FRAME_HOURS,
         files: None,
-        progress: false,
         history: true,
     };
     let threads = workers(args.jobs);
-    let outcomes: Vec<Result<RunOutcome, CliError>> =
+    let outcomes: Vec<Result<RunOutcome, StudyError>> =
         parallel_map(&jobs, threads, |(p, params)| {
             runner::execute(&p.name, params.clone(), &opts)
         });
@@ -96,7 +95,7 @@ fn write_report(
     let mut infos = Vec::new();
     for ((preset, _), o) in jobs.iter().zip(done.iter_mut()) {
         let s = &o.series;
-        let name = crate::output::safe_name(&o.preset);
+        let name = crate::study::output::safe_name(&o.preset);
         write_atomic(
             &figs.join(format!("{name}-probe.svg")),
             report::probe_svg(s).as_bytes(),

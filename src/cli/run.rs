@@ -1,8 +1,9 @@
 //! `poromix run PRESET|FILE [--out DIR] [--set key=value]... [--field-every-hours H]`.
 
-use super::runner::{self, RunOptions};
+use super::progress::Progress;
 use super::{CliError, RunArgs, load_target, overrides};
-use crate::output::safe_name;
+use crate::study::output::safe_name;
+use crate::study::runner::{self, RunOptions};
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -20,12 +21,13 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
     let opts = RunOptions {
         field_every_hours: args.field_every_hours,
         files: Some(dir.clone()),
-        progress: true,
         history: false,
     };
-    let mut outcome = runner::execute(&preset.name, params, &opts)?;
+    let days = params.time.end_days;
+    let mut progress = Progress::new(&preset.name, days);
+    let mut outcome = runner::execute_with(&preset.name, params, &opts, &mut [&mut progress])?;
     outcome.write(&dir, &args.target, &args.set)?;
-    let (mean, max) = outcome.iteration_stats();
+    let (mean, max) = outcome.stats.iteration_stats();
     let s = &outcome.series;
     let phi = s.phi.last().copied().unwrap_or_default();
     let status = match &outcome.error {
@@ -38,7 +40,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         outcome.steps,
         s.last_t(),
         outcome.wall_s,
-        outcome.retried
+        outcome.stats.retried
     );
     crate::cli::say!(
         "probe x = L/2: φ_n {:.4e}  φ_v {:.4e}  φ_q {:.4e}  φ_ECM {:.4e}  c {:.4e}  p {:.4e}",
@@ -56,5 +58,9 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         "wrote {}/{{probe.csv, fields.csv, summary.json}}",
         dir.display()
     );
-    Ok(outcome.exit_code())
+    Ok(if outcome.completed() {
+        super::EXIT_OK
+    } else {
+        super::EXIT_SOLVER
+    })
 }

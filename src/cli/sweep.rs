@@ -3,10 +3,10 @@
 //! and DIR/index.csv of headline results.
 
 use super::overrides::{self, Set};
-use super::runner::{self, RunOptions};
 use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, workers};
-use crate::output::{safe_name, write_atomic};
 use crate::schema;
+use crate::study::output::{safe_name, write_atomic};
+use crate::study::runner::{self, RunOptions};
 use std::fmt::Write as _;
 use std::io::Write as _;
 
@@ -200,7 +200,6 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         let opts = RunOptions {
             field_every_hours: args.field_every_hours,
             files: Some(args.out.join(name)),
-            progress: false,
             history: false,
         };
         let mut outcome = runner::execute(&preset.name, params.clone(), &opts)?;

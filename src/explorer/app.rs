@@ -7,15 +7,12 @@ use super::keymap::{self, Action};
 use super::knobs::KNOBS;
 use super::theme::ColorMode;
 use crate::model::params::{ParamError, Params};
-use crate::output::{self, FieldGrid, Recorder};
 use crate::presets::{self, Preset};
 use crate::sim::cost::{self, OverLimit};
 use crate::sim::{Snapshot, SolverError};
+use crate::study::output;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
 use std::path::PathBuf;
-
-/// Hours between the full-field rows `s` saves (as `poromix run` does by default).
-pub const FIELD_EVERY_HOURS: f64 = 6.0;
 
 /// Where the run is.
 #[derive(Debug, Clone, PartialEq)]
@@ -140,7 +137,6 @@ pub struct App {
     pub field: Field,
     pub overlay: Overlay,
     pub message: Option<Message>,
-    pub recorder: Recorder,
     pub colors: ColorMode,
     pub out_dir: PathBuf,
     dirty: bool,
@@ -171,7 +167,6 @@ impl App {
                 list.len() - 1
             }
         };
-        let grid = FieldGrid::new(FIELD_EVERY_HOURS, preset.params.time.dt_hours);
         Self {
             presets: list,
             preset_index,
@@ -187,7 +182,6 @@ impl App {
             field: Field::Xi,
             overlay: Overlay::None,
             message: None,
-            recorder: Recorder::spilling(grid),
             colors: options.colors,
             out_dir: options.out_dir,
             dirty: true,
@@ -298,7 +292,6 @@ impl App {
         match ev {
             SimEvent::Update { epoch, snapshots } if epoch == self.epoch => {
                 for s in &snapshots {
-                    self.recorder.record(s);
                     self.history.push(s);
                 }
                 if let Some(last) = snapshots.into_iter().last() {
@@ -317,6 +310,8 @@ impl App {
                 self.params = *running;
                 self.say(format!("parameters refused: {error}"), true);
             }
+            SimEvent::Saved(Ok(text)) => self.say(text, false),
+            SimEvent::Saved(Err(text)) => self.say(text, true),
             SimEvent::Gone => {
                 if !self.quit {
                     self.worker_gone = true;
@@ -331,8 +326,6 @@ impl App {
     fn restart(&mut self, cmd: SimCommand) -> Vec<Command> {
         self.epoch += 1;
         self.history = History::default();
-        self.recorder =
-            Recorder::spilling(FieldGrid::new(FIELD_EVERY_HOURS, self.params.time.dt_hours));
         self.latest = None;
         self.run = RunState::Active;
         vec![Command::Sim(cmd)]
@@ -516,13 +509,10 @@ impl App {
                 Vec::new()
             }
             Action::WritePreset => self.write_preset(),
-            Action::SaveRun => {
-                let step = self.latest.as_ref().map_or(0, |s| s.step);
-                let dir = self
-                    .out_dir
-                    .join(format!("{}-step{step}", self.file_stem()));
-                vec![Command::SaveRun { dir }]
-            }
+            Action::SaveRun => vec![Command::Sim(SimCommand::SaveRun {
+                out_dir: self.out_dir.clone(),
+                stem: self.file_stem(),
+            })],
             Action::Help => {
                 self.overlay = Overlay::Help(0);
                 self.pause_for_overlay()

@@ -47,6 +47,9 @@ pub enum SimEvent {
         error: SetupError,
         running: Box<Params>,
     },
+    /// The result of a [`SimCommand::SaveRun`]: a line to show the user. Not tied to an
+    /// epoch: the files were written (or not) whatever ran since.
+    Saved(Result<String, String>),
     /// The worker thread ended (normally only after [`SimCommand::Quit`]).
     Gone,
 }
@@ -103,6 +106,9 @@ pub enum SimCommand {
     SetParams(Box<Params>),
     /// Change the speed.
     SetSpeed(Speed),
+    /// Write the run recorded so far (probe.csv, fields.csv) into `out_dir/STEM-stepN`,
+    /// N the worker's last step; the answer is [`SimEvent::Saved`].
+    SaveRun { out_dir: PathBuf, stem: String },
     /// End the worker.
     Quit,
 }
@@ -120,8 +126,6 @@ pub enum Command {
         text: String,
         params: Box<Params>,
     },
-    /// Write the recorded run (probe.csv, fields.csv) into `dir`.
-    SaveRun { dir: PathBuf },
     /// Suspend like any full-screen program: the loop restores the terminal, stops, and
     /// takes the terminal again on `fg`.
     Suspend,

@@ -22,8 +22,8 @@ pub use event::{Command, Event, SimCommand, SimEvent, Speed};
 pub use theme::ColorMode;
 pub use worker::Worker;
 
-use crate::output;
 use crate::presets::Preset;
+use crate::study::output;
 use crossterm::event::{self as ct, KeyEventKind};
 use crossterm::{ExecutableCommand, cursor, terminal};
 use ratatui::Terminal;
@@ -230,21 +230,6 @@ where
                             format!("wrote preset {}", written.display())
                         })
                         .map_err(|e| format!("cannot write {}: {e}", path.display()));
-                    self.app.update(Event::Done(res));
-                }
-                Command::SaveRun { dir } => {
-                    let rows = self.app.recorder.probe_rows();
-                    let res = self
-                        .app
-                        .recorder
-                        .write_csvs(&dir)
-                        .map(|()| {
-                            format!(
-                                "saved probe.csv ({rows} rows) and fields.csv in {}",
-                                dir.display()
-                            )
-                        })
-                        .map_err(|e| format!("cannot save into {}: {e}", dir.display()));
                     self.app.update(Event::Done(res));
                 }
                 Command::Suspend => self.suspend_requested = true,

@@ -1,14 +1,18 @@
-//! The simulation worker: owns the [`Simulation`], obeys [`SimCommand`]s and reports
-//! owned [`Snapshot`]s. The core ([`Worker`]) is synchronous and knows no clocks, so tests
+//! The simulation worker: owns the [`Simulation`] and the run's CSV [`Recorder`], obeys
+//! [`SimCommand`]s and reports owned [`Snapshot`]s. The core ([`Worker`]) is synchronous and knows no clocks, so tests
 //! drive it step by step; [`spawn`] runs it on a background thread at a given speed.
 
 use super::event::{Event, SimCommand, SimEvent, Speed};
 use crate::model::params::Params;
 use crate::sim::SetupError;
-use crate::sim::{Simulation, Snapshot};
+use crate::sim::{Observer, Simulation, Snapshot};
+use crate::study::output::{FieldGrid, Recorder};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+
+/// Hours between the full-field rows `s` saves (as `poromix run` does by default).
+pub const FIELD_EVERY_HOURS: f64 = 6.0;
 
 /// The UI gets at most one update per this interval (~30 a second).
 pub const FRAME: Duration = Duration::from_millis(33);
@@ -23,6 +27,9 @@ pub struct Worker {
     /// Finished or stopped by the solver: nothing more to advance until a restart.
     done: bool,
     speed: Speed,
+    /// Every state of the current run, as `probe.csv` and `fields.csv` rows (bounded in
+    /// memory: it spills to temporary files).
+    recorder: Recorder,
     batch: Vec<Snapshot>,
     out: Vec<SimEvent>,
 }
@@ -31,17 +38,48 @@ impl Worker {
     /// A worker at t = 0 of `params` (epoch 0); the t = 0 state is its first update.
     pub fn new(params: Params, paused: bool, speed: Speed) -> Result<Self, SetupError> {
         let sim = Simulation::new(params.clone())?;
-        let first = sim.snapshot();
-        Ok(Self {
+        let mut w = Self {
+            recorder: recorder_for(&params),
             params,
             sim,
             epoch: 0,
             paused,
             done: false,
             speed,
-            batch: vec![first],
+            batch: Vec::new(),
             out: Vec::new(),
-        })
+        };
+        w.keep_snapshot();
+        Ok(w)
+    }
+
+    /// The current run's recorded rows.
+    pub fn recorder(&self) -> &Recorder {
+        &self.recorder
+    }
+
+    /// Records the current state and keeps it for the next update.
+    fn keep_snapshot(&mut self) {
+        let s = self.sim.snapshot();
+        // In memory, or spilled to temporary files; a spill that fails is reported when
+        // the run is saved (`Recorder::write_csvs`).
+        let _ = self.recorder.observe(&s);
+        self.batch.push(s);
+    }
+
+    /// Writes the recorded run into `out_dir/STEM-stepN`.
+    fn save_run(&mut self, out_dir: &std::path::Path, stem: &str) -> Result<String, String> {
+        let dir = out_dir.join(format!("{stem}-step{}", self.sim.steps()));
+        let rows = self.recorder.probe_rows();
+        self.recorder
+            .write_csvs(&dir)
+            .map(|()| {
+                format!(
+                    "saved probe.csv ({rows} rows) and fields.csv in {}",
+                    dir.display()
+                )
+            })
+            .map_err(|e| format!("cannot save into {}: {e}", dir.display()))
     }
 
     /// True while it should advance on its own (running, not finished, not stopped).
@@ -78,6 +116,10 @@ impl Worker {
             SimCommand::Load(preset) => self.restart(preset.params),
             SimCommand::SetParams(params) => self.restart(*params),
             SimCommand::SetSpeed(s) => self.speed = s,
+            SimCommand::SaveRun { out_dir, stem } => {
+                let result = self.save_run(&out_dir, &stem);
+                self.emit(SimEvent::Saved(result));
+            }
             SimCommand::Quit => return false,
         }
         true
@@ -105,7 +147,8 @@ impl Worker {
                 }
             }
         }
-        self.batch.push(self.sim.snapshot());
+        self.recorder = recorder_for(&self.params);
+        self.keep_snapshot();
     }
 
     /// Pushes a status event after the snapshots that precede it.
@@ -136,7 +179,7 @@ impl Worker {
         }
         match self.sim.step() {
             Ok(_) => {
-                self.batch.push(self.sim.snapshot());
+                self.keep_snapshot();
                 if self.sim.is_finished() {
                     self.done = true;
                     self.emit(SimEvent::Finished { epoch: self.epoch });
@@ -157,6 +200,11 @@ impl Worker {
         self.flush_batch();
         std::mem::take(&mut self.out)
     }
+}
+
+/// An empty recorder for a run of `params`, full fields every [`FIELD_EVERY_HOURS`].
+fn recorder_for(params: &Params) -> Recorder {
+    Recorder::spilling(FieldGrid::new(FIELD_EVERY_HOURS, params.time.dt_hours))
 }
 
 /// Sends `SimEvent::Gone` when the worker thread ends, however it ends.

@@ -4,10 +4,12 @@
 
 pub mod cost;
 pub mod error;
+pub mod observe;
 pub mod snapshot;
 pub mod stepper;
 
 pub use error::{Cause, PoreState, SetupError, SolverError};
+pub use observe::{Observer, RunEnd, StepStats};
 pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
 pub use stepper::State;
 

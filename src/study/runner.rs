@@ -1,13 +1,13 @@
-//! One headless run, shared by `run`, `sweep`, `reproduce` and `converge`: steps the
-//! simulation to its end (or to the solver's stop), recording the CSV rows and the
-//! [`Series`], and builds `summary.json`.
+//! One headless run, shared by `run`, `sweep`, `reproduce` and `converge`: drives the
+//! simulation with [`crate::sim::observe::run`] to its end (or to the solver's stop),
+//! with the [`Series`], the step statistics and the CSV stream as observers, and builds
+//! `summary.json`.
 
-use super::CliError;
-use super::progress::Progress;
 use crate::model::Params;
-use crate::output::{self, FieldGrid, Recorder, RunFiles};
-use crate::series::{Series, Stop};
-use crate::sim::{Simulation, SolverError};
+use crate::sim::observe::{self, Observer, StepStats};
+use crate::sim::{SetupError, Simulation, SolverError};
+use crate::study::output::{self, CsvStream, FieldGrid, RunFiles};
+use crate::study::series::Series;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -20,8 +20,6 @@ pub struct RunOptions {
     /// Stream `probe.csv` and `fields.csv` into this folder ([`RunFiles`], opened before
     /// the run computes; committed with `summary.json` by [`RunOutcome::write`]).
     pub files: Option<PathBuf>,
-    /// Draw a progress bar on stderr (only if it is a terminal).
-    pub progress: bool,
     /// Keep the whole probe history and the field frames in the [`Series`] (for claims,
     /// figures and convergence orders); without it memory does not grow with the run.
     pub history: bool,
@@ -32,33 +30,61 @@ impl Default for RunOptions {
         Self {
             field_every_hours: 6.0,
             files: None,
-            progress: false,
             history: true,
         }
     }
 }
 
-/// CSV text held in memory before it is drained to the run's files, bytes.
-const CSV_BUFFER_BYTES: usize = 1 << 20;
+/// Why a run could not be carried out (a solver stop is not an error: it is an outcome,
+/// [`RunOutcome::error`]).
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A run option out of range (bad input).
+    #[error("{0}")]
+    Option(String),
+    /// The simulation cannot start ([`SetupError`]).
+    #[error(transparent)]
+    Setup(#[from] SetupError),
+    /// The run's output folder or files cannot be written.
+    #[error("cannot write to {}: {source}", path.display())]
+    Io {
+        /// The folder or file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+}
+
+impl StudyError {
+    /// An output that cannot be written.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
 
 /// The result of one run, complete or stopped.
 #[derive(Debug)]
 pub struct RunOutcome {
+    /// The preset's (or file's) name.
     pub preset: String,
+    /// The parameters run.
     pub params: Params,
+    /// The recorded history.
     pub series: Series,
     /// The run's output set, streamed and not yet committed.
     pub files: Option<RunFiles>,
+    /// Accepted steps.
     pub steps: u64,
-    /// Fixed-point iterations of each step, failed attempts included.
-    pub iterations: Vec<usize>,
-    /// Steps with a failed attempt that was retried (persistent mixing or Δt halving).
-    pub retried: u64,
-    /// Smallest substep used, s.
-    pub min_dt_s: f64,
+    /// The fixed-point statistics.
+    pub stats: StepStats,
+    /// Wall time of the whole run, s.
     pub wall_s: f64,
     /// Of which inside [`Simulation::step`] (the rest: snapshots, recording, output), s.
     pub solver_s: f64,
+    /// The solver's stop, if the run did not reach its end.
     pub error: Option<SolverError>,
     /// The field spacing asked for, hours.
     pub field_every_hours: f64,
@@ -67,18 +93,28 @@ pub struct RunOutcome {
 }
 
 /// Checks an hours-between-fields value.
-pub fn check_field_every(h: f64) -> Result<(), CliError> {
+pub fn check_field_every(h: f64) -> Result<(), StudyError> {
     if h.is_finite() && h > 0.0 {
         Ok(())
     } else {
-        Err(CliError::input(format!(
+        Err(StudyError::Option(format!(
             "--field-every-hours {h}: out of range (allowed: > 0)"
         )))
     }
 }
 
 /// Runs `params` (named `preset`) to its end time or the solver's stop.
-pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOutcome, CliError> {
+pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOutcome, StudyError> {
+    execute_with(preset, params, opts, &mut [])
+}
+
+/// [`execute`] with more observers watching (a progress bar, say).
+pub fn execute_with(
+    preset: &str,
+    params: Params,
+    opts: &RunOptions,
+    extra: &mut [&mut dyn Observer],
+) -> Result<RunOutcome, StudyError> {
     check_field_every(opts.field_every_hours)?;
     let start = Instant::now();
     let mut sim = Simulation::new(params.clone())?;
@@ -87,72 +123,39 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
     if !opts.history {
         series = series.bounded();
     }
-    let mut files = match &opts.files {
-        Some(dir) => Some(RunFiles::create(dir).map_err(|e| CliError::io(dir, e))?),
+    let mut stats = StepStats::new();
+    let mut stream = match &opts.files {
+        Some(dir) => Some(CsvStream::new(
+            RunFiles::create(dir).map_err(|e| StudyError::io(dir, e))?,
+            grid,
+        )),
         None => None,
     };
-    let mut recorder = Recorder::new(grid);
-    let first = sim.snapshot();
-    series.record(&first);
-    if files.is_some() {
-        recorder.record(&first);
-    }
-    let mut progress = if opts.progress {
-        Progress::new(preset, params.time.end_days)
-    } else {
-        Progress::hidden()
-    };
-    let mut iterations = Vec::new();
-    let mut retried = 0;
-    let mut min_dt_s = params.dt_seconds();
-    let mut error = None;
-    let mut solver_s = 0.0;
-    while !sim.is_finished() {
-        let step_start = Instant::now();
-        let stepped = sim.step();
-        solver_s += step_start.elapsed().as_secs_f64();
-        match stepped {
-            Ok(report) => {
-                iterations.push(report.total_iterations);
-                if report.failed_attempts > 0 {
-                    retried += 1;
-                }
-                min_dt_s = min_dt_s.min(report.min_dt_s);
-                let snap = sim.snapshot();
-                series.record(&snap);
-                if let Some(f) = files.as_mut() {
-                    recorder.record(&snap);
-                    if recorder.buffered_bytes() > CSV_BUFFER_BYTES {
-                        f.drain(&mut recorder)
-                            .map_err(|e| CliError::io(f.dir(), e))?;
-                    }
-                }
-                progress.update(snap.t_days);
-            }
-            Err(e) => {
-                series.stop = Some(Stop::from(&e));
-                error = Some(e);
-                break;
-            }
+    let end = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut series, &mut stats];
+        if let Some(s) = stream.as_mut() {
+            observers.push(s);
         }
-    }
-    progress.finish();
-    if let Some(f) = files.as_mut() {
-        f.drain(&mut recorder)
-            .map_err(|e| CliError::io(f.dir(), e))?;
-    }
+        observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
+        observe::run(&mut sim, &mut observers)
+    };
+    let out_dir = || opts.files.clone().unwrap_or_default();
+    let end = end.map_err(|e| StudyError::io(&out_dir(), e))?;
+    let files = match stream {
+        Some(s) => Some(s.into_files().map_err(|e| StudyError::io(&out_dir(), e))?),
+        None => None,
+    };
+    stats.min_dt_s = stats.min_dt_s.min(params.dt_seconds());
     Ok(RunOutcome {
         preset: preset.to_string(),
         params,
         series,
         files,
-        steps: sim.steps(),
-        iterations,
-        retried,
-        min_dt_s,
+        steps: end.steps,
+        stats,
         wall_s: start.elapsed().as_secs_f64(),
-        solver_s,
-        error,
+        solver_s: end.solver_seconds,
+        error: end.stop,
         field_every_hours: opts.field_every_hours,
         max_oxygen_peclet: sim.max_oxygen_peclet(),
     })
@@ -164,35 +167,18 @@ impl RunOutcome {
         self.error.is_none()
     }
 
-    /// Exit code of this run: 0 complete, 1 stopped.
-    pub fn exit_code(&self) -> u8 {
-        if self.completed() {
-            super::EXIT_OK
-        } else {
-            super::EXIT_SOLVER
-        }
-    }
-
-    /// (mean, max) fixed-point iterations per step.
-    pub fn iteration_stats(&self) -> (f64, usize) {
-        let n = self.iterations.len();
-        let sum: usize = self.iterations.iter().sum();
-        let mean = if n == 0 { 0.0 } else { sum as f64 / n as f64 };
-        (mean, self.iterations.iter().copied().max().unwrap_or(0))
-    }
-
     /// Things the user should know about the run.
     pub fn warnings(&self) -> Vec<String> {
         let mut w = Vec::new();
         if let Some(e) = &self.error {
             w.push(e.to_string());
         }
-        if self.retried > 0 {
+        if self.stats.retried > 0 {
             w.push(format!(
                 "{} of {} steps were retried after a failed attempt (smallest substep {:.4} h)",
-                self.retried,
+                self.stats.retried,
                 self.steps,
-                self.min_dt_s / 3600.0
+                self.stats.min_dt_s / 3600.0
             ));
         }
         if let Some(o) = &self.series.outside_model {
@@ -225,7 +211,7 @@ impl RunOutcome {
 
     /// `summary.json`.
     pub fn summary(&self, source: &str, overrides: &[String]) -> serde_json::Value {
-        let (mean, max) = self.iteration_stats();
+        let (mean, max) = self.stats.iteration_stats();
         let stop = self.error.as_ref().map(|e| {
             json!({
                 "t_days": e.t_days,
@@ -243,7 +229,7 @@ impl RunOutcome {
             "steps": self.steps,
             "t_days": self.series.last_t(),
             "iterations": { "mean": mean, "max": max },
-            "retried_steps": self.retried,
+            "retried_steps": self.stats.retried,
             "wall_seconds": self.wall_s,
             "solver_seconds": self.solver_s,
             "completed": self.completed(),
@@ -283,10 +269,10 @@ impl RunOutcome {
         dir: &Path,
         source: &str,
         overrides: &[String],
-    ) -> Result<(), CliError> {
+    ) -> Result<(), StudyError> {
         let text = serde_json::to_string_pretty(&self.summary(source, overrides))
-            .map_err(|e| CliError::input(format!("cannot encode summary.json: {e}")))?;
-        let io = |e: std::io::Error| CliError::io(dir, e);
+            .map_err(|e| StudyError::io(dir, std::io::Error::other(e)))?;
+        let io = |e: std::io::Error| StudyError::io(dir, e);
         match self.files.take() {
             Some(files) => files.commit(text.as_bytes()).map_err(io),
             None => {

@@ -3,8 +3,8 @@
 //! coarser time grid (for kymographs). Plain data: built from snapshots, or by hand
 //! in tests.
 
-use crate::output::FieldGrid;
-use crate::sim::{OutsideModel, Snapshot, SolverError};
+use crate::sim::{Observer, OutsideModel, RunEnd, Snapshot, SolverError};
+use crate::study::output::FieldGrid;
 
 /// Where and why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,6 +86,19 @@ pub struct Series {
     /// First time the probe was anisotropic, and the largest |p| so far, kept as they go.
     probe_onset: Option<f64>,
     peak_abs_pressure: f64,
+}
+
+/// A series records every step it is shown, and the solver's stop at the end.
+impl Observer for Series {
+    fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        self.record(s);
+        Ok(())
+    }
+
+    fn finish(&mut self, end: &RunEnd) -> std::io::Result<()> {
+        self.stop = end.stop.as_ref().map(Stop::from);
+        Ok(())
+    }
 }
 
 impl Series {

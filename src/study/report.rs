@@ -5,8 +5,8 @@
 //!   dash-dot φ_ECM;
 //! - kymographs (t horizontal, x vertical) of ξ, p and c.
 
-use crate::claims::ClaimResult;
-use crate::series::{Frames, Series};
+use crate::study::claims::ClaimResult;
+use crate::study::series::{Frames, Series};
 use std::fmt::Write as _;
 
 const W: f64 = 520.0;
@@ -456,10 +456,15 @@ pub fn markdown(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::series::Stop;
+    use crate::study::series::Stop;
 
     fn series() -> Series {
-        let mut s = Series::new("demo", 2.0, 1.0, crate::output::FieldGrid::new(6.0, 1.0));
+        let mut s = Series::new(
+            "demo",
+            2.0,
+            1.0,
+            crate::study::output::FieldGrid::new(6.0, 1.0),
+        );
         s.nodes = 3;
         s.frames.x = vec![0.0, 0.05, 0.1];
         for i in 0..=8 {

@@ -6,7 +6,7 @@
 //! from the results. A claim whose presets did not run to `time.end_days` fails with
 //! the reason the solver gave.
 
-use crate::series::Series;
+use crate::study::series::Series;
 use std::collections::BTreeMap;
 
 /// Recorded runs by preset name.
@@ -659,14 +659,19 @@ fn claim14(runs: &Runs) -> Result<(bool, String), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::series::Stop;
+    use crate::study::series::Stop;
 
     const NODES: usize = 11;
 
     /// A synthetic run to day 30 with steps of 0.25 days. `f(t)` gives the probe
     /// fractions, the anisotropic node count, p(L) and (c_min, c_max) relative to c_ext = 1.
     fn synth(name: &str, f: impl Fn(f64) -> ([f64; 4], usize, f64, (f64, f64))) -> Series {
-        let mut s = Series::new(name, 30.0, 1.0, crate::output::FieldGrid::new(6.0, 1.0));
+        let mut s = Series::new(
+            name,
+            30.0,
+            1.0,
+            crate::study::output::FieldGrid::new(6.0, 1.0),
+        );
         s.nodes = NODES;
         for i in 0..=120 {
             let t = i as f64 * 0.25;

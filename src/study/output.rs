@@ -4,7 +4,7 @@
 //! file that looks complete. [`RunFiles`] is a whole run's output set, streamed to
 //! exclusive temporary files as the run goes and committed all at once.
 
-use crate::sim::Snapshot;
+use crate::sim::{Observer, Snapshot};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -214,6 +214,56 @@ impl Recorder {
         };
         copy_atomic(&dir.join("probe.csv"), probe, self.probe.as_bytes())?;
         copy_atomic(&dir.join("fields.csv"), fields, self.fields.as_bytes())
+    }
+}
+
+impl Observer for Recorder {
+    fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
+        self.record(s);
+        Ok(())
+    }
+}
+
+/// CSV text a [`CsvStream`] holds in memory before it drains it to its files, bytes.
+pub const CSV_BUFFER_BYTES: usize = 1 << 20;
+
+/// The observer that streams a run into its [`RunFiles`]: rows are recorded on the
+/// [`FieldGrid`] and drained to the temporary files every [`CSV_BUFFER_BYTES`] and at the
+/// end, so memory stays bounded however long the run.
+#[derive(Debug)]
+pub struct CsvStream {
+    files: RunFiles,
+    recorder: Recorder,
+}
+
+impl CsvStream {
+    /// Streams into `files`, full fields on `grid`.
+    pub fn new(files: RunFiles, grid: FieldGrid) -> Self {
+        Self {
+            files,
+            recorder: Recorder::new(grid),
+        }
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        self.files.dir()
+    }
+
+    /// The files, every row drained, for [`RunFiles::commit`].
+    pub fn into_files(mut self) -> io::Result<RunFiles> {
+        self.files.drain(&mut self.recorder)?;
+        Ok(self.files)
+    }
+}
+
+impl Observer for CsvStream {
+    fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
+        self.recorder.record(s);
+        if self.recorder.buffered_bytes() > CSV_BUFFER_BYTES {
+            self.files.drain(&mut self.recorder)?;
+        }
+        Ok(())
     }
 }
 
