@@ -342,38 +342,27 @@ fn hangup_watch(tx: SyncSender<Event>) -> io::Result<()> {
     Ok(())
 }
 
-/// Raw mode, the alternate screen and a hidden cursor.
+/// Takes the terminal back after a suspension: raw mode and the alternate screen, as
+/// `ratatui::try_init` set them (the cursor is hidden again by the next draw).
 fn take_terminal() -> io::Result<()> {
     terminal::enable_raw_mode()?;
     io::stdout().execute(terminal::EnterAlternateScreen)?;
-    io::stdout().execute(cursor::Hide)?;
     Ok(())
 }
 
-/// Raw mode and the alternate screen, undone on drop (every exit path) and on panic.
-struct TerminalGuard;
-
+/// Gives the terminal back: ratatui's restore (raw mode off, the main screen) and the
+/// cursor. Errors are ignored: a terminal that is gone has nothing to give back, and
+/// saying so on it would fail too.
 fn restore_terminal() {
-    let _ = terminal::disable_raw_mode();
-    let mut out = io::stdout();
-    let _ = out.execute(terminal::LeaveAlternateScreen);
-    let _ = out.execute(cursor::Show);
+    let _ = ratatui::try_restore();
+    let _ = io::stdout().execute(cursor::Show);
 }
 
-impl TerminalGuard {
-    fn enter() -> io::Result<Self> {
-        let hook = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            restore_terminal();
-            hook(info);
-        }));
-        let guard = TerminalGuard;
-        take_terminal()?;
-        Ok(guard)
-    }
-}
+/// Restores the terminal when dropped: every exit path of [`run`] after
+/// `ratatui::try_init` (whose panic hook covers a panic).
+struct Restore;
 
-impl Drop for TerminalGuard {
+impl Drop for Restore {
     fn drop(&mut self) {
         restore_terminal();
     }
@@ -394,8 +383,8 @@ pub fn run(preset: Preset) -> Result<(), Box<dyn Error>> {
         Speed::LADDER[options.speed_index],
     )?;
     let app = App::new(preset, options);
-    let guard = TerminalGuard::enter()?;
-    let terminal = Terminal::new(CrosstermBackend::new(io::stdout()))?;
+    let guard = Restore;
+    let terminal = ratatui::try_init()?;
     let driver = ThreadedDriver::spawn(worker)?;
     let mut session = Session::new(terminal, app, driver);
     session.on_suspend = suspend_crossterm;
