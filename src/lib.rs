@@ -23,9 +23,6 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-// Stencil loops read several arrays at i, i − 1 and i + 1; index loops say that best.
-#![allow(clippy::needless_range_loop)]
-
 #[cfg(feature = "cli")]
 pub mod cli;
 #[cfg(feature = "tui")]

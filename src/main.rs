@@ -1,3 +1,5 @@
+//! The `poromix` program: the command line, and the explorer when no command is given.
+
 use clap::Parser;
 use poromix::cli::{self, Cli, CliError, Command};
 use poromix::presets::{self, Preset};

@@ -93,9 +93,13 @@ pub fn scenario_names() -> impl Iterator<Item = &'static str> {
 /// A named parameter set with its description and the paper figures it corresponds to.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Preset {
+    /// Name (a builtin preset's name, or the file stem).
     pub name: String,
+    /// One line saying what the scenario is.
     pub description: String,
+    /// The paper's figures it corresponds to.
     pub figures: Vec<String>,
+    /// The parameters.
     pub params: Params,
 }
 
@@ -154,11 +158,13 @@ struct PresetFile {
 pub struct PresetError {
     /// The file (or `builtin:NAME`) the error is in.
     pub source: String,
-    /// 1-based line and column, when known.
+    /// 1-based line, when known.
     pub line: Option<usize>,
+    /// 1-based column, when known.
     pub column: Option<usize>,
     /// The dotted key at fault, when known.
     pub key: Option<String>,
+    /// What is wrong, with the allowed range where there is one.
     pub message: String,
 }
 

@@ -58,10 +58,12 @@ pub const EXIT_IO: u8 = 3;
 #[command(name = "poromix", version, about, long_about = None)]
 pub struct Cli {
     #[command(subcommand)]
+    /// The command; none opens the explorer on the default preset.
     pub command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
+/// The commands.
 pub enum Command {
     /// List the embedded presets with their descriptions.
     List,
@@ -80,6 +82,7 @@ pub enum Command {
 }
 
 #[derive(Debug, Args)]
+/// Arguments of `check`.
 pub struct CheckArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -92,6 +95,7 @@ pub struct CheckArgs {
 }
 
 #[derive(Debug, Args)]
+/// Arguments of `run`.
 pub struct RunArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -112,6 +116,7 @@ pub struct RunArgs {
 }
 
 #[derive(Debug, Args)]
+/// Arguments of `reproduce`.
 pub struct ReproduceArgs {
     /// Output directory for REPORT.md and figures/.
     #[arg(long, default_value = "out/reproduce")]
@@ -128,6 +133,7 @@ pub struct ReproduceArgs {
 }
 
 #[derive(Debug, Args)]
+/// Arguments of `sweep`.
 pub struct SweepArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -157,6 +163,7 @@ pub struct SweepArgs {
 }
 
 #[derive(Debug, Args)]
+/// Arguments of `converge`.
 pub struct ConvergeArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -169,6 +176,7 @@ pub struct ConvergeArgs {
 }
 
 #[derive(Debug, Args)]
+/// Arguments of `explore`.
 pub struct ExploreArgs {
     /// Preset name or TOML file [default: the default preset].
     pub target: Option<String>,
@@ -191,7 +199,9 @@ pub enum CliError {
     /// An output folder or file that cannot be written (exit 3).
     #[error("cannot write to {}: {source}", path.display())]
     Io {
+        /// The folder or file.
         path: std::path::PathBuf,
+        /// What the system said.
         source: std::io::Error,
     },
     /// The explorer failed while it ran (exit 1).

@@ -10,7 +10,9 @@ use crate::schema;
 /// A parsed `--set`: dotted key and raw value text.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Set {
+    /// Dotted key, e.g. `time.dt_hours`.
     pub key: String,
+    /// The value as typed.
     pub value: String,
 }
 

@@ -13,7 +13,9 @@ use std::io::Write as _;
 /// One `--vary`: a key and its values.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Vary {
+    /// Dotted key.
     pub key: String,
+    /// The values as typed, in order.
     pub values: Vec<String>,
 }
 

@@ -28,6 +28,7 @@ pub enum RunState {
 /// What is drawn over the main view.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Overlay {
+    /// Nothing: the main view alone.
     None,
     /// `?`: scrolled by this many lines.
     Help(u16),
@@ -64,6 +65,7 @@ pub fn refusal(params: &Params) -> Option<Refusal> {
 /// The parameter panel: edited values not yet applied.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Editor {
+    /// The edited parameters.
     pub params: Params,
     /// Highlighted row of [`KNOBS`].
     pub selected: usize,
@@ -85,16 +87,20 @@ impl Editor {
 /// A line for the user in the header.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Message {
+    /// The line shown.
     pub text: String,
+    /// True for an error (shown in the error style).
     pub error: bool,
 }
 
 /// Start-up options of the app (the worker must be started with the same `paused` and speed).
 #[derive(Debug, Clone)]
 pub struct Options {
+    /// What the terminal can show.
     pub colors: ColorMode,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
+    /// Start paused.
     pub paused: bool,
     /// Index into [`Speed::LADDER`].
     pub speed_index: usize,
@@ -114,30 +120,46 @@ impl Default for Options {
 /// A finished or abandoned run kept for comparison (`b`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Baseline {
+    /// The run's name and the day it was kept at, for the header.
     pub label: String,
+    /// The run's probe series up to then.
     pub curves: Curves,
 }
 
 /// The whole state of the explorer.
 #[derive(Debug)]
 pub struct App {
+    /// The presets `[`, `]` and `p` choose from.
     pub presets: Vec<Preset>,
+    /// Index in [`Self::presets`] of the preset loaded.
     pub preset_index: usize,
     /// The preset as loaded.
     pub preset: Preset,
     /// The parameters running now (differ from `preset.params` in a what-if run).
     pub params: Params,
+    /// The current run's epoch: one more on every restart; news of older epochs is dropped.
     pub epoch: u64,
+    /// True while the run is paused.
     pub paused: bool,
+    /// Where the run is.
     pub run: RunState,
+    /// Index into [`Speed::LADDER`].
     pub speed_index: usize,
+    /// The newest state of the current run (`None` until the worker sends one).
     pub latest: Option<Snapshot>,
+    /// What is remembered of the current run.
     pub history: History,
+    /// The run kept for comparison with `b`, if any.
     pub baseline: Option<Baseline>,
+    /// The field the heatmap shows.
     pub field: Field,
+    /// What is drawn over the main view.
     pub overlay: Overlay,
+    /// The line shown in the header, if any.
     pub message: Option<Message>,
+    /// What the terminal can show.
     pub colors: ColorMode,
+    /// Where `w` and `s` write.
     pub out_dir: PathBuf,
     dirty: bool,
     quit: bool,

@@ -34,17 +34,30 @@ pub enum SimEvent {
     /// New states, oldest first: every accepted step since the last update (batched so
     /// that at most ~30 updates a second reach the UI). A restart sends the t = 0 state.
     Update {
+        /// The run's epoch.
         epoch: u64,
+        /// The states, oldest first.
         snapshots: Vec<Snapshot>,
     },
     /// The run reached `time.end_days`.
-    Finished { epoch: u64 },
+    Finished {
+        /// The run's epoch.
+        epoch: u64,
+    },
     /// The solver gave up; the state stays at the last accepted step.
-    Stopped { epoch: u64, error: SolverError },
+    Stopped {
+        /// The run's epoch.
+        epoch: u64,
+        /// Why the solver gave up.
+        error: SolverError,
+    },
     /// The parameters of a restart were refused; the worker restarted `running` instead.
     Invalid {
+        /// The epoch of the restart.
         epoch: u64,
+        /// Why the parameters were refused.
         error: SetupError,
+        /// The parameters running instead (those of the run before).
         running: Box<Params>,
     },
     /// The result of a [`SimCommand::SaveRun`]: a line to show the user. Not tied to an
@@ -108,7 +121,12 @@ pub enum SimCommand {
     SetSpeed(Speed),
     /// Write the run recorded so far (probe.csv, fields.csv) into `out_dir/STEM-stepN`,
     /// N the worker's last step; the answer is [`SimEvent::Saved`].
-    SaveRun { out_dir: PathBuf, stem: String },
+    SaveRun {
+        /// The folder to write into.
+        out_dir: PathBuf,
+        /// The start of the new folder's name (the run's file stem).
+        stem: String,
+    },
     /// End the worker.
     Quit,
 }
@@ -122,8 +140,11 @@ pub enum Command {
     /// Write `text` (the preset TOML file of `params`) atomically to `path`, or beside it
     /// under a free name when `path` is taken: nothing is overwritten.
     WriteFile {
+        /// Where to write.
         path: PathBuf,
+        /// The preset TOML text.
         text: String,
+        /// The parameters the preset holds (recorded as written once it is).
         params: Box<Params>,
     },
     /// Suspend like any full-screen program: the loop restores the terminal, stops, and

@@ -39,15 +39,22 @@ fn spread_nodes(v: Vec<f32>) -> Vec<f32> {
 /// The probe quantities drawn as curves, in display order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Series {
+    /// Proliferating cells φ_n.
     PhiN,
+    /// Synthesising cells φ_v.
     PhiV,
+    /// Quiescent cells φ_q.
     PhiQ,
+    /// Extracellular matrix φ_ECM.
     PhiEcm,
+    /// O₂ concentration c, g/cm³.
     C,
+    /// Pressure p, dyne/cm².
     P,
 }
 
 impl Series {
+    /// Every series, in display order.
     pub const ALL: [Series; 6] = [
         Series::PhiN,
         Series::PhiV,
@@ -86,16 +93,24 @@ impl Series {
 /// The fields the heatmap can show; `h` cycles through them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Field {
+    /// Isotropy ξ: 1 isotropic, 0 anisotropic.
     Xi,
+    /// Pressure p, dyne/cm².
     P,
+    /// O₂ concentration c, g/cm³.
     C,
+    /// Proliferating cells φ_n.
     PhiN,
+    /// Synthesising cells φ_v.
     PhiV,
+    /// Quiescent cells φ_q.
     PhiQ,
+    /// Extracellular matrix φ_ECM.
     PhiEcm,
 }
 
 impl Field {
+    /// Every field, in the order `h` cycles through them.
     pub const ALL: [Field; 7] = [
         Field::Xi,
         Field::P,
@@ -161,14 +176,18 @@ impl Field {
 /// One remembered time: every heatmap field at every node (at most [`ROW_NODES`] of them).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// Simulated time, days.
     pub t_days: f64,
+    /// Each field's nodal values, in [`Field::ALL`] order.
     pub fields: [Vec<f32>; 7],
 }
 
 /// Probe series over time (also what a baseline keeps).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Curves {
+    /// Simulated times, days.
     pub t_days: Vec<f64>,
+    /// Each series' probe values at those times, in [`Series::ALL`] order.
     pub values: [Vec<f64>; 6],
 }
 
@@ -214,7 +233,9 @@ fn thin<T>(v: &mut Vec<T>) {
 pub struct History {
     /// Only steps that are multiples of this are kept (doubles on each thinning).
     pub stride: u64,
+    /// The probe series.
     pub curves: Curves,
+    /// The heatmap rows, oldest first.
     pub rows: Vec<Row>,
     /// (min, max) of every field over the kept rows.
     pub ranges: [(f32, f32); 7],

@@ -7,30 +7,50 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 /// What a key does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Action {
+    /// Pause or resume the run.
     TogglePause,
+    /// Take one step, pausing first.
     Step,
+    /// Restart the run from t = 0.
     Restart,
+    /// Load the previous preset.
     PreviousPreset,
+    /// Load the next preset.
     NextPreset,
+    /// Open the preset picker.
     PickPreset,
+    /// One speed up [`Speed::LADDER`](super::event::Speed::LADDER).
     Faster,
+    /// One speed down [`Speed::LADDER`](super::event::Speed::LADDER).
     Slower,
+    /// Show the next heatmap field.
     NextField,
+    /// Show the previous heatmap field.
     PreviousField,
+    /// Open the parameter panel.
     EditParameters,
+    /// Keep the run so far as the baseline.
     KeepBaseline,
+    /// Drop the baseline.
     DropBaseline,
+    /// Write the running parameters as a preset TOML file.
     WritePreset,
+    /// Save the run so far as probe.csv and fields.csv.
     SaveRun,
+    /// Open the help screen.
     Help,
+    /// Quit (with something unsaved, a first `q` or Esc only warns).
     Quit,
+    /// Suspend until `fg`.
     Suspend,
 }
 
 /// A key: its code, and whether it needs Ctrl (a Ctrl key acts in every overlay too).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Key {
+    /// The key's code.
     pub code: KeyCode,
+    /// True when the key needs Ctrl.
     pub ctrl: bool,
 }
 

@@ -8,9 +8,19 @@ use crate::schema;
 pub enum Nudge {
     /// Divide / multiply by this factor (rates, coefficients). From 0, `→` goes to `seed`;
     /// `←` below `seed`/100 goes to 0.
-    Factor { factor: f64, seed: f64 },
+    Factor {
+        /// The factor, > 1.
+        factor: f64,
+        /// Where `→` goes from 0.
+        seed: f64,
+    },
     /// Subtract / add this step (fractions); never below `min`.
-    Step { step: f64, min: f64 },
+    Step {
+        /// The step, in the parameter's units.
+        step: f64,
+        /// The lowest value.
+        min: f64,
+    },
 }
 
 /// One editable parameter: a key of [`schema::KEYS`] (where its units, range and field
@@ -19,6 +29,7 @@ pub enum Nudge {
 pub struct Knob {
     /// The dotted key, as in a preset file.
     pub key: &'static str,
+    /// How `←`/`→` change it.
     pub nudge: Nudge,
 }
 

@@ -48,11 +48,13 @@ pub trait Driver {
 /// [`SyncDriver::advance`]. No clocks, no threads: sessions are deterministic.
 #[derive(Debug)]
 pub struct SyncDriver {
+    /// The worker, for a test to look at.
     pub worker: Worker,
     queue: VecDeque<Event>,
 }
 
 impl SyncDriver {
+    /// A driver over `worker`, with the worker's first events queued.
     pub fn new(worker: Worker) -> Self {
         let mut d = Self {
             worker,
@@ -179,8 +181,11 @@ impl Drop for ThreadedDriver {
 /// The loop: events into the app, its commands out to the driver or to the file system,
 /// and a redraw whenever something changed (only from the newest snapshot).
 pub struct Session<B: Backend, D: Driver> {
+    /// The terminal drawn on.
     pub terminal: Terminal<B>,
+    /// The explorer's state.
     pub app: App,
+    /// Where events come from and simulation commands go.
     pub driver: D,
     /// Frames drawn so far.
     pub frames: u64,
@@ -193,6 +198,7 @@ impl<B: Backend, D: Driver> Session<B, D>
 where
     B::Error: Send + Sync + 'static,
 {
+    /// A session with no frame drawn yet and a suspension that does nothing.
     pub fn new(terminal: Terminal<B>, app: App, driver: D) -> Self {
         Self {
             terminal,

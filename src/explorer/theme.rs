@@ -156,8 +156,9 @@ pub const SERIES_RGB: [(u8, u8, u8); 6] = [
     (120, 150, 255),
 ];
 
-/// ξ = 1 (isotropic) and ξ = 0 (anisotropic).
+/// ξ = 1 (isotropic).
 pub const ISOTROPIC_RGB: (u8, u8, u8) = (60, 120, 200);
+/// ξ = 0 (anisotropic).
 pub const ANISOTROPIC_RGB: (u8, u8, u8) = (240, 140, 40);
 
 /// Viridis, sampled at 9 points.

@@ -57,9 +57,11 @@ pub struct PoroLoads<'a> {
 /// The lower blocks are the transposes of `upper`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BlockSystem {
+    /// `diag[j]` couples block row j to itself.
     pub diag: Vec<Matrix2<f64>>,
     /// `upper[j]` couples block row j to block column j + 1.
     pub upper: Vec<Matrix2<f64>>,
+    /// Right-hand side of each block row (u row, p row).
     pub rhs: Vec<Vector2<f64>>,
 }
 
@@ -173,6 +175,7 @@ impl BlockSystem {
 pub struct SingularSystem {
     /// Node index (1..=N) where elimination broke down, if known.
     pub node: Option<usize>,
+    /// What broke down.
     pub detail: String,
 }
 
@@ -474,7 +477,9 @@ impl SparseLu {
 /// The linear solver of the (u, p) system chosen by `solver.linear`.
 #[derive(Debug)]
 pub enum PoroSolver {
+    /// u eliminated exactly, a tridiagonal system for p (the default).
     Condensed(Condensed),
+    /// faer's sparse LU of the whole block system (the oracle).
     SparseLu(Box<SparseLu>),
 }
 

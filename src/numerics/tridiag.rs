@@ -4,9 +4,13 @@
 /// (`lower[0]` and `upper[n−1]` are ignored).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Tridiagonal {
+    /// Sub-diagonal: `lower[i]` multiplies x[i − 1].
     pub lower: Vec<f64>,
+    /// Diagonal.
     pub diag: Vec<f64>,
+    /// Super-diagonal: `upper[i]` multiplies x[i + 1].
     pub upper: Vec<f64>,
+    /// Right-hand side.
     pub rhs: Vec<f64>,
 }
 

@@ -12,7 +12,12 @@ pub enum SetupError {
     Invalid(#[from] ParamError),
     /// The chosen (u, p) solver cannot factor the initial system.
     #[error("the {solver:?} (u, p) solver cannot be set up: {cause}")]
-    LinearSolver { solver: LinearSolver, cause: Cause },
+    LinearSolver {
+        /// The solver chosen.
+        solver: LinearSolver,
+        /// Why it failed.
+        cause: Cause,
+    },
 }
 
 /// The physical or numerical cause of a stop.
@@ -21,25 +26,45 @@ pub enum Cause {
     /// The fixed point did not reach `solver.tol` within `solver.max_iter` iterations,
     /// even with Δt halved `solver.max_halvings` times.
     NotConverged {
+        /// Iterations of the last attempt.
         iterations: usize,
+        /// Relative increment of its last iteration.
         increment: f64,
+        /// The substep it ended with, s.
         dt_s: f64,
     },
     /// A field became NaN or infinite.
-    NonFinite { field: &'static str },
+    NonFinite {
+        /// Which field.
+        field: &'static str,
+    },
     /// A concentration or volume fraction became negative.
-    Negative { field: &'static str, value: f64 },
+    Negative {
+        /// Which field.
+        field: &'static str,
+        /// Its most negative value.
+        value: f64,
+    },
     /// A converged state whose solid fills the pore space: φ_s ≥ 1, so φ_fl ≤ 0 and
     /// K(φ_fl) is meaningless.
-    PoresClosed { phi_fl: f64 },
+    PoresClosed {
+        /// The fluid fraction there.
+        phi_fl: f64,
+    },
     /// An iterate of the fixed point (not a converged state) left the admissible set:
     /// φ_fl ≤ 0 in an element, so the iteration diverged.
-    IterateLeftPores { phi_fl: f64 },
+    IterateLeftPores {
+        /// The fluid fraction of the iterate there.
+        phi_fl: f64,
+    },
     /// No solid is left in an element (φ_s below 1e-12: every cell died and the matrix
     /// degraded), so K(φ_fl → 1) diverges and the mechanics are undefined.
     SolidVanished,
     /// The (u, p) linear system is singular.
-    Singular { detail: String },
+    Singular {
+        /// What broke down, and where.
+        detail: String,
+    },
 }
 
 impl fmt::Display for Cause {
@@ -77,8 +102,9 @@ impl fmt::Display for Cause {
 /// accepted state and what it does to the permeability (MODEL.md §8).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoreState {
-    /// min φ_fl over the nodes, and where (cm).
+    /// min φ_fl over the nodes.
     pub min_phi_fl: f64,
+    /// Where that minimum is, cm.
     pub x_cm: f64,
     /// K(min φ_fl) / K(initial φ_fl there): how far the permeability has collapsed.
     pub permeability_ratio: f64,
@@ -93,6 +119,7 @@ pub struct SolverError {
     pub node: usize,
     /// Its position, cm.
     pub x_cm: f64,
+    /// Why.
     pub cause: Cause,
     /// The pores of the last accepted state.
     pub pores: PoreState,

@@ -26,11 +26,13 @@ pub struct StepReport {
 /// point X = L/2 (MODEL.md §9), `x_cm` its current position.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Probe {
-    /// Node index and position (cm) of the probe.
+    /// Node index of the probe.
     pub node: usize,
+    /// Its position, cm (finite strain: the current position of X = L/2).
     pub x_cm: f64,
     /// (φ_n, φ_v, φ_q, φ_ECM).
     pub phi: [f64; 4],
+    /// Fluid fraction φ_fl = 1 − φ_s.
     pub phi_fl: f64,
     /// O₂, g/cm³.
     pub c: f64,
@@ -100,10 +102,12 @@ pub struct Snapshot {
     pub r: Vec<f64>,
     /// ξ per node: 1 isotropic, 0 anisotropic.
     pub xi: Vec<u8>,
+    /// The probe values.
     pub probe: Probe,
     /// Largest |∂u/∂x| (finite strain: |∂u/∂X| = |J − 1|) over the elements and the
     /// midpoint (cm, mesh coordinate) of that element.
     pub max_strain: f64,
+    /// Where the largest strain is, cm.
     pub max_strain_x_cm: f64,
     /// Set, and kept, once a small-strain run has left its model (never for finite strain).
     pub outside_model: Option<OutsideModel>,

@@ -54,9 +54,13 @@ pub const ORDERS_TOL: f64 = 1.0;
 /// The verdict of one claim.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClaimResult {
+    /// Number of the claim in MODEL.md §7.
     pub id: u8,
+    /// The paper's figure it is about.
     pub figure: &'static str,
+    /// What the paper says.
     pub statement: &'static str,
+    /// Every check passed.
     pub pass: bool,
     /// The numbers behind the verdict, or why it could not be evaluated.
     pub measured: String,
@@ -82,8 +86,11 @@ impl ClaimResult {
 
 /// A claim: what it says, which figure, and its evaluation.
 pub struct Claim {
+    /// Number of the claim in MODEL.md §7.
     pub id: u8,
+    /// The paper's figure it is about.
     pub figure: &'static str,
+    /// What the paper says.
     pub statement: &'static str,
     /// `Ok((pass, measured))`, or `Err(reason)` when a needed run is missing or stopped.
     pub eval: fn(&Runs) -> Result<(bool, String), String>,

@@ -190,8 +190,11 @@ pub fn probe_svg(s: &Series) -> String {
 /// Which field a kymograph shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Field {
+    /// The isotropy indicator ξ (1 isotropic, 0 anisotropic).
     Xi,
+    /// The pressure p, dyne/cm².
     Pressure,
+    /// The O₂ concentration c, g/cm³.
     Oxygen,
 }
 
@@ -380,11 +383,17 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
 /// One preset's line in the report.
 #[derive(Debug, Clone)]
 pub struct RunInfo {
+    /// Preset name.
     pub name: String,
+    /// Its description.
     pub description: String,
+    /// The paper's figures it corresponds to.
     pub figures: Vec<String>,
+    /// Accepted steps.
     pub steps: u64,
+    /// Wall time of the run, s.
     pub wall_s: f64,
+    /// What the user should know about the run.
     pub warnings: Vec<String>,
 }
 

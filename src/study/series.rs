@@ -11,8 +11,11 @@ use crate::study::output::FieldGrid;
 pub struct Stop {
     /// Last accepted time, days.
     pub t_days: f64,
+    /// Where, cm.
     pub x_cm: f64,
+    /// Node index.
     pub node: usize,
+    /// Why (the solver's message).
     pub cause: String,
 }
 
@@ -31,11 +34,17 @@ impl From<&SolverError> for Stop {
 /// mesh (`x`: their positions at t = 0, the material coordinates).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Frames {
+    /// Times of the frames, days.
     pub t: Vec<f64>,
+    /// Node positions at t = 0, cm.
     pub x: Vec<f64>,
+    /// ξ per frame and node.
     pub xi: Vec<Vec<u8>>,
+    /// p per frame and node, dyne/cm².
     pub p: Vec<Vec<f64>>,
+    /// c per frame and node, g/cm³.
     pub c: Vec<Vec<f64>>,
+    /// φ_n per frame and node.
     pub phi_n: Vec<Vec<f64>>,
 }
 
@@ -68,9 +77,11 @@ pub struct Series {
     pub p_peak: Vec<f64>,
     /// min and max of c over the domain.
     pub c_min: Vec<f64>,
+    /// See [`Self::c_min`].
     pub c_max: Vec<f64>,
     /// Largest |∂u/∂x| over the domain, and where (cm).
     pub strain_max: Vec<f64>,
+    /// See [`Self::strain_max`].
     pub strain_x: Vec<f64>,
     /// Profiles on `frame_grid`.
     pub frames: Frames,

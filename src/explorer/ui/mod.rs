@@ -15,8 +15,9 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 
-/// Smallest usable terminal.
+/// Smallest usable terminal width, columns.
 pub const MIN_WIDTH: u16 = 60;
+/// Smallest usable terminal height, rows.
 pub const MIN_HEIGHT: u16 = 16;
 
 /// Draws the whole explorer.
