@@ -11,7 +11,9 @@ use crate::model::Params;
 pub enum Access {
     /// A number field (counts are rounded when set).
     Number {
+        /// Reads the value.
         get: fn(&Params) -> f64,
+        /// Writes the value.
         set: fn(&mut Params, f64),
     },
     /// A named option, checked when the preset is read.
@@ -115,6 +117,7 @@ pub struct KeyDoc {
     /// A constraint it shares with other keys, checked by [`Params::validate`] after the
     /// single-key ranges.
     pub also: Option<&'static str>,
+    /// How to read and write it in [`Params`].
     pub access: Access,
 }
 
@@ -430,6 +433,12 @@ pub const KEYS: &[KeyDoc] = &[
         "dyne/cm²",
         Range::NonNegative,
         "r̄ μ, stress threshold of the isotropy switch (0.1 = 10 mPa)"
+    ),
+    real!(
+        mechanics.viscosity,
+        "dyne s/cm²",
+        Range::NonNegative,
+        "η, Kelvin–Voigt viscosity of the solid stress, T = H_A φ_s ε + η ∂ε/∂t − p − G (0 = the paper's elastic solid)"
     ),
     choice!(
         mechanics.kinematics,

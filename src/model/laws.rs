@@ -21,7 +21,10 @@ pub const SPECIES: [&str; 4] = ["phi_n", "phi_v", "phi_q", "phi_ecm"];
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum GrowthLaw {
     /// g_n = g_v = g_q = g_ECM = g* (dimensionless), the default with g* = 4e-4.
-    Constant { g_star: f64 },
+    Constant {
+        /// g*, dimensionless.
+        g_star: f64,
+    },
     /// No growth strain.
     None,
 }
@@ -104,6 +107,59 @@ pub fn finite_stretch(load: f64, stiffness: f64) -> f64 {
 #[inline]
 pub fn finite_stretch_compliance(j: f64, stiffness: f64) -> f64 {
     2.0 * j * j / (stiffness * j.mul_add(j, 1.0))
+}
+
+/// The stretch J > 0 of a visco-elastic element (MODEL.md §9 with the Kelvin–Voigt term of
+/// `mechanics.viscosity`, backward Euler in time): the root of
+/// (a/2)(J − 1/J) + (b/2)(J² − 1) = `load`, a = `stiffness` = H_A ψ_s and
+/// b = `viscous` = η/Δt (dyne/cm²), where `load` = T_b + p̄_e + G_e + b Eⁿ already holds the old strain's share.
+/// The left side grows strictly with J from −∞ to +∞, so the root is unique; it lies
+/// between 1 and the elastic stretch [`finite_stretch`]`(load, a)`, where Newton's method
+/// is safeguarded by bisection. With `viscous` = 0 it is [`finite_stretch`] exactly.
+pub fn viscous_stretch(load: f64, stiffness: f64, viscous: f64) -> f64 {
+    let elastic = finite_stretch(load, stiffness);
+    if viscous == 0.0 || load == 0.0 {
+        return elastic;
+    }
+    let residual = |j: f64| 0.5 * stiffness * (j - 1.0 / j) + 0.5 * viscous * (j * j - 1.0) - load;
+    let (mut lo, mut hi) = if elastic > 1.0 {
+        (1.0, elastic)
+    } else {
+        (elastic, 1.0)
+    };
+    let mut j = 0.5 * (lo + hi);
+    for _ in 0..100 {
+        let f = residual(j);
+        if f == 0.0 {
+            return j;
+        }
+        if f > 0.0 {
+            hi = j;
+        } else {
+            lo = j;
+        }
+        let newton = j - f * viscous_stretch_compliance(j, stiffness, viscous);
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - j).abs() <= 4.0 * f64::EPSILON * j {
+            return next;
+        }
+        j = next;
+    }
+    j
+}
+
+/// dJ/d(load) of [`viscous_stretch`] at stretch `j`: 1/((a/2)(1 + 1/J²) + b J), cm²/dyne.
+/// With `viscous` = 0 it is [`finite_stretch_compliance`].
+#[inline]
+pub fn viscous_stretch_compliance(j: f64, stiffness: f64, viscous: f64) -> f64 {
+    if viscous == 0.0 {
+        return finite_stretch_compliance(j, stiffness);
+    }
+    1.0 / (0.5 * stiffness * (1.0 + 1.0 / (j * j)) + viscous * j)
 }
 
 /// E = (J² − 1)/2, the Green–Lagrange strain of a stretch J (MODEL.md §9); ∂u/∂x to first order.
@@ -264,6 +320,37 @@ mod tests {
         assert!(!anisotropy_switch(1.0, 1.0));
         assert!(!oxygen_switch(1e-6, 1.6e-6));
         assert!(isotropy_indicator(0.01, 0.0, 4e-4, 0.005) > 0.0);
+    }
+
+    #[test]
+    fn viscous_stretch_solves_its_equation_and_its_compliance_is_the_derivative() {
+        for &(a, b) in &[(1.0, 0.5), (88.0, 1e3), (88.0, 1e-3), (2.0, 50.0)] {
+            for &load in &[-50.0, -0.3, 1e-7, 0.4, 30.0, 3e3] {
+                let j = viscous_stretch(load, a, b);
+                let lhs = 0.5 * a * (j - 1.0 / j) + 0.5 * b * (j * j - 1.0);
+                assert!(
+                    j > 0.0 && (lhs - load).abs() < 1e-12 * load.abs().max(a),
+                    "{a} {b} {load}: {j}"
+                );
+                let dl = 1e-6 * load.abs().max(a);
+                let fd = (viscous_stretch(load + dl, a, b) - viscous_stretch(load - dl, a, b))
+                    / (2.0 * dl);
+                let exact = viscous_stretch_compliance(j, a, b);
+                assert!(
+                    (fd - exact).abs() < 1e-6 * exact,
+                    "{a} {b} {load}: {fd} vs {exact}"
+                );
+            }
+        }
+        // Without viscosity it is the elastic stretch, to the bit.
+        for &load in &[-3.0, 0.0, 0.7, 40.0] {
+            assert_eq!(viscous_stretch(load, 2.0, 0.0), finite_stretch(load, 2.0));
+            let j = finite_stretch(load, 2.0);
+            assert_eq!(
+                viscous_stretch_compliance(j, 2.0, 0.0),
+                finite_stretch_compliance(j, 2.0)
+            );
+        }
     }
 
     #[test]

@@ -25,13 +25,21 @@ pub const MAX_END_DAYS: f64 = 1e8;
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Params {
+    /// Geometry and mesh (`[domain]`).
     pub domain: Domain,
+    /// Time step and end time (`[time]`).
     pub time: Time,
+    /// The bioreactor: static or perfused (`[culture]`).
     pub culture: Culture,
+    /// Initial cell and matrix fractions (`[initial]`).
     pub initial: Initial,
+    /// Oxygen transport and uptake (`[oxygen]`).
     pub oxygen: Oxygen,
+    /// Population kinetics (`[cells]`).
     pub cells: Cells,
+    /// Stress, permeability and growth (`[mechanics]`).
     pub mechanics: Mechanics,
+    /// The fixed point and the linear solver (`[solver]`).
     pub solver: Solver,
 }
 
@@ -297,6 +305,12 @@ pub struct Mechanics {
     pub isotropy_threshold: f64,
     /// Small or finite strain, see [`Kinematics`].
     pub kinematics: Kinematics,
+    /// η, viscosity of a Kelvin–Voigt term in the solid stress, dyne·s/cm²
+    /// (**\[choice: beyond the paper\]**, its "future perspectives"):
+    /// T = H_A φ_s ∂u/∂x + η ∂/∂t(∂u/∂x) − p − G, with finite strain
+    /// σ = H_A φ_s E + η ∂E/∂t − p − G. 0 (the
+    /// default) is the paper's elastic solid. See [`super::laws::viscous_stretch`].
+    pub viscosity: f64,
 }
 
 impl Default for Mechanics {
@@ -310,6 +324,7 @@ impl Default for Mechanics {
             g_star: 4e-4,
             isotropy_threshold: 0.1,
             kinematics: Kinematics::Small,
+            viscosity: 0.0,
         }
     }
 }

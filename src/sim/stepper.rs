@@ -158,15 +158,20 @@ impl State {
 /// The outcome of one converged fixed point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Converged {
+    /// Iterations it took.
     pub iterations: usize,
+    /// Relative increment of the last iteration.
     pub increment: f64,
 }
 
 /// A failed attempt at one step: what went wrong and at which node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Failure {
+    /// Iterations before it failed.
     pub iterations: usize,
+    /// Node where the problem is largest.
     pub node: usize,
+    /// Why it failed.
     pub cause: Cause,
 }
 
@@ -690,8 +695,12 @@ impl Stepper {
                 }
             }
         }
+        // Kelvin–Voigt (`mechanics.viscosity`): b = η/Δt, backward Euler on the strain rate.
+        let viscous = prm.mechanics.viscosity / dt;
         if self.finite {
-            self.linearise_finite_stretch();
+            self.linearise_finite_stretch(old, viscous);
+        } else if viscous > 0.0 {
+            self.add_viscous_stress(old, viscous);
         }
         let (mesh, prm) = (&self.mesh, &self.params);
         let loads = PoroLoads {
@@ -718,7 +727,7 @@ impl Stepper {
                 )
             })?;
         if self.finite {
-            self.finite_displacement(nx);
+            self.finite_displacement(nx, viscous);
         }
         let it = &self.iterate;
         let inv_h = 1.0 / h;
@@ -760,15 +769,34 @@ impl Stepper {
         Ok(())
     }
 
+    /// Small strain with `mechanics.viscosity` η: the element stress H_A φ_s ε + η (ε − εⁿ)/Δt
+    /// is the elastic law with stiffness H_A φ_s + b and growth stress G + b εⁿ, b = η/Δt
+    /// (`viscous`), ε = ∂u/∂x. Only the element coefficients change, so either (u, p)
+    /// solver applies unchanged.
+    fn add_viscous_stress(&mut self, old: &State, viscous: f64) {
+        let ne = self.mesh.elements;
+        let inv_h = 1.0 / self.mesh.h;
+        let u_old = &old.u[..=ne];
+        let coef = &mut self.coef;
+        let (stiffness, growth) = (&mut coef.stiffness[..ne], &mut coef.growth_stress[..ne]);
+        for e in 0..ne {
+            stiffness[e] += viscous;
+            growth[e] += viscous * (u_old[e + 1] - u_old[e]) * inv_h;
+        }
+    }
+
     /// Finite strain (MODEL.md §9): turns the small-strain element coefficients (from the
     /// element means of φ⁽ᵐ⁾) into those of the Newton-linearised volume balance, so that
     /// either (u, p) solver applies unchanged. With J_e⁽ᵐ⁾ the iterate's stretch,
     /// a_e = H_A ψ_s,e = H_A φ_s,e J_e⁽ᵐ⁾, the stretch J_e(p̄) of [`laws::finite_stretch`] is
     /// linearised about the iterate's p̄*: J_e ≈ J* + m_e (p̄ − p̄*), m_e its compliance.
     /// That is the small-strain element law with stiffness 1/m_e and growth stress
-    /// (J* − 1)/m_e − p̄* − T_b; the permeability becomes K_e/J_e⁽ᵐ⁾.
-    fn linearise_finite_stretch(&mut self) {
+    /// (J* − 1)/m_e − p̄* − T_b; the permeability becomes K_e/J_e⁽ᵐ⁾. With viscosity,
+    /// b = η/Δt = `viscous` > 0, the stretch is [`laws::viscous_stretch`] with the old
+    /// strain's share b Eⁿ added to the load.
+    fn linearise_finite_stretch(&mut self, old: &State, viscous: f64) {
         let ne = self.mesh.elements;
+        let u_old = &old.u[..=ne];
         let inv_h = 1.0 / self.mesh.h;
         let traction = self.params.culture.traction;
         let (u, p) = (&self.iterate.u[..=ne], &self.iterate.p[..=ne]);
@@ -783,9 +811,12 @@ impl Stepper {
             let j_it = 1.0 + (u[e + 1] - u[e]) * inv_h;
             let a = stiffness[e] * j_it;
             let p_bar = 0.5 * (p[e] + p[e + 1]);
-            let g = growth[e];
-            let j = laws::finite_stretch(traction + p_bar + g, a);
-            let m = laws::finite_stretch_compliance(j, a);
+            let mut g = growth[e];
+            if viscous > 0.0 {
+                g += viscous * laws::green_strain(1.0 + (u_old[e + 1] - u_old[e]) * inv_h);
+            }
+            let j = laws::viscous_stretch(traction + p_bar + g, a, viscous);
+            let m = laws::viscous_stretch_compliance(j, a, viscous);
             (solid[e], growth_e[e]) = (a, g);
             stiffness[e] = 1.0 / m;
             growth[e] = (j - 1.0) / m - p_bar - traction;
@@ -795,7 +826,7 @@ impl Stepper {
 
     /// Finite strain (MODEL.md §9): the exact stretch J_e(p̄_e) of every element for the
     /// new pressure (always > 0), and u_{i+1} = u_i + h (J_e − 1) from u_0 = 0.
-    fn finite_displacement(&mut self, nx: &mut State) {
+    fn finite_displacement(&mut self, nx: &mut State, viscous: f64) {
         let ne = self.mesh.elements;
         let h = self.mesh.h;
         let traction = self.params.culture.traction;
@@ -805,7 +836,7 @@ impl Stepper {
         u[0] = 0.0;
         for e in 0..ne {
             let p_bar = 0.5 * (p[e] + p[e + 1]);
-            stretch[e] = laws::finite_stretch(traction + p_bar + growth_e[e], solid[e]);
+            stretch[e] = laws::viscous_stretch(traction + p_bar + growth_e[e], solid[e], viscous);
             u[e + 1] = u[e] + h * (stretch[e] - 1.0);
         }
     }
