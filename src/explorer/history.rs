@@ -2,7 +2,7 @@
 //! rows for the heatmap, thinned by two whenever they grow past [`CAP`] so memory stays
 //! bounded however long the run.
 
-use crate::sim::Snapshot;
+use crate::sim::{Observer, Snapshot};
 
 /// Most rows kept before thinning.
 pub const CAP: usize = 4096;
@@ -252,6 +252,18 @@ impl Default for History {
     }
 }
 
+/// The history watches a run at its own interval: the steps on its current stride.
+impl Observer for History {
+    fn wants(&self, step: u64) -> bool {
+        step.is_multiple_of(self.stride)
+    }
+
+    fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        self.push(s);
+        Ok(())
+    }
+}
+
 impl History {
     /// Remembers `s` if its step is on the current stride.
     pub fn push(&mut self, s: &Snapshot) {
@@ -293,6 +305,27 @@ impl History {
 mod tests {
     use super::*;
     use crate::{Params, Simulation};
+
+    #[test]
+    fn driven_by_the_run_driver_it_keeps_what_it_keeps_when_fed_by_hand() {
+        let mut p = crate::presets::builtin("static-ic1-kg1-csat")
+            .unwrap()
+            .params;
+        (p.domain.elements, p.time.end_days, p.time.dt_hours) = (10, 20.0, 0.1);
+        let mut by_hand = History::default();
+        let mut sim = Simulation::new(p.clone()).unwrap();
+        by_hand.push(&sim.snapshot());
+        sim.run_to_end_with(|s| by_hand.push(&s.snapshot()))
+            .unwrap();
+        let mut driven = History::default();
+        crate::sim::observe::run(&mut Simulation::new(p).unwrap(), &mut [&mut driven]).unwrap();
+        assert!(
+            driven.stride > 1,
+            "the test should thin: stride {}",
+            driven.stride
+        );
+        assert_eq!(driven, by_hand);
+    }
 
     #[test]
     fn rows_of_fine_meshes_keep_evenly_spread_nodes_with_both_ends() {
