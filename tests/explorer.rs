@@ -880,3 +880,92 @@ fn readme_key_table_matches_the_keymap() {
         .collect();
     assert_eq!(rows, keymap);
 }
+
+#[test]
+fn time_cursor_moves_marks_every_view_and_end_returns_to_live() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 240); // day 10
+    key(&mut s, ' ');
+    assert_eq!(s.app.cursor, None);
+    // From live, ← goes 1/60 of the run (half a day) back from the newest state.
+    press(&mut s, KeyCode::Left);
+    assert_eq!(s.app.cursor, Some(9.5));
+    for _ in 0..9 {
+        press(&mut s, KeyCode::Left);
+    }
+    assert_eq!(s.app.cursor, Some(5.0));
+    let screen_text = text(buffer(&s));
+    assert!(screen_text.contains("cursor t = 5.00 d"), "{screen_text}");
+    // The strips' values are the probe's at day 5 (the row nearest before it).
+    let curves = &s.app.history.curves;
+    let i = curves
+        .t_days
+        .iter()
+        .rposition(|&t| t <= 5.0 + 1e-9)
+        .unwrap();
+    assert!((curves.t_days[i] - 5.0).abs() < 1e-9);
+    assert_eq!(
+        curves.value_at(poromix::explorer::history::Series::PhiN, 5.0),
+        Some(curves.values[0][i])
+    );
+    // A mark under the heatmap's column of day 5.
+    assert!(find(buffer(&s), "▲").is_some(), "{screen_text}");
+    insta::assert_snapshot!("cursor_at_day_5", screen(&s));
+    // Home goes to t = 0, → past the newest state is live again, End is live at once.
+    press(&mut s, KeyCode::Home);
+    assert_eq!(s.app.cursor, Some(0.0));
+    press(&mut s, KeyCode::End);
+    assert_eq!(s.app.cursor, None);
+    assert!(!text(buffer(&s)).contains("cursor t ="));
+    press(&mut s, KeyCode::Left);
+    press(&mut s, KeyCode::Right);
+    assert_eq!(s.app.cursor, None);
+    // The cursor stays put while the run goes on, and a restart forgets it.
+    press(&mut s, KeyCode::Left);
+    key(&mut s, ' ');
+    advance(&mut s, 24);
+    assert_eq!(s.app.cursor, Some(9.5));
+    key(&mut s, 'r');
+    assert_eq!(s.app.cursor, None);
+}
+
+#[test]
+fn profiles_show_the_fields_over_x_at_the_cursor_with_the_baseline_as_a_ghost() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 120);
+    key(&mut s, 'b');
+    key(&mut s, ']'); // another preset, the baseline kept
+    advance(&mut s, 240);
+    key(&mut s, ' ');
+    key(&mut s, 'v');
+    assert_eq!(s.app.view, poromix::explorer::app::View::Profiles);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("profiles at t = 10.00 d · x: wall 0 → fluid L"),
+        "{t}"
+    );
+    assert!(!t.contains("probe x ="), "{t}");
+    // The probe values of the profiles are the middle node's (x = L/2, N = 20).
+    let row = s.app.view_row().unwrap();
+    let phi_n_mid = row.fields[poromix::explorer::history::Field::PhiN.index()][10];
+    let probe = s.app.latest.as_ref().unwrap().probe.phi[0];
+    assert!((f64::from(phi_n_mid) - probe).abs() <= 1e-6 * probe);
+    insta::assert_snapshot!("profiles_day_10_with_baseline", screen(&s));
+    // With the cursor, the profiles follow it.
+    press(&mut s, KeyCode::Home);
+    assert!(text(buffer(&s)).contains("profiles at t = 0.00 d"));
+    key(&mut s, 'v');
+    assert!(text(buffer(&s)).contains("probe x ="));
+}
+
+#[test]
+fn wide_screens_show_probe_profiles_and_heatmap_side_by_side() {
+    let mut s = session(200, 50, ColorMode::TrueColor);
+    advance(&mut s, 120);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("probe x =") && t.contains("profiles at t = 5.00 d") && t.contains("ξ(x, t)"),
+        "{t}"
+    );
+    insta::assert_snapshot!("wide_200x50", t);
+}

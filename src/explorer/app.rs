@@ -2,7 +2,7 @@
 //! [`Event`] comes in, the state changes, [`Command`]s go out. No I/O, no clocks.
 
 use super::event::{Command, Event, SimCommand, SimEvent, Speed};
-use super::history::{self, Curves, Field, History};
+use super::history::{self, Curves, Field, History, Row};
 use super::keymap::{self, Action};
 use super::knobs::KNOBS;
 use super::theme::ColorMode;
@@ -124,7 +124,28 @@ pub struct Baseline {
     pub label: String,
     /// The run's probe series up to then.
     pub curves: Curves,
+    /// Some of its heatmap rows (at most [`BASELINE_ROWS`]), for ghost profiles.
+    pub rows: Vec<Row>,
 }
+
+impl Baseline {
+    /// The kept row nearest before `t_days` (the first one before it begins).
+    pub fn row_at(&self, t_days: f64) -> Option<&Row> {
+        history::row_at(&self.rows, t_days)
+    }
+}
+
+/// What the left panel shows (on wide screens both show, beside the heatmap).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// The probe at x = L/2 over time.
+    Probe,
+    /// Profiles over x at the cursor's time.
+    Profiles,
+}
+
+/// Rows of the run a baseline keeps for its ghost profiles (evenly spread over its history).
+pub const BASELINE_ROWS: usize = 256;
 
 /// The whole state of the explorer.
 #[derive(Debug)]
@@ -153,6 +174,10 @@ pub struct App {
     pub baseline: Option<Baseline>,
     /// The field the heatmap shows.
     pub field: Field,
+    /// The time cursor, days; `None` is live (the newest state).
+    pub cursor: Option<f64>,
+    /// What the left panel shows.
+    pub view: View,
     /// What is drawn over the main view.
     pub overlay: Overlay,
     /// The line shown in the header, if any.
@@ -202,6 +227,8 @@ impl App {
             history: History::default(),
             baseline: None,
             field: Field::Xi,
+            cursor: None,
+            view: View::Probe,
             overlay: Overlay::None,
             message: None,
             colors: options.colors,
@@ -344,9 +371,31 @@ impl App {
         }
     }
 
+    /// The newest state's time, days (0 before any).
+    pub fn latest_t(&self) -> f64 {
+        self.latest.as_ref().map_or(0.0, |s| s.t_days)
+    }
+
+    /// How far ←/→ move the cursor: 1/60 of the run, days (half a day for 30 days: 60
+    /// presses cross an 80-column screen's heatmap once).
+    pub fn cursor_step(&self) -> f64 {
+        self.params.time.end_days / 60.0
+    }
+
+    /// The time the views show: the cursor's, or the newest state's when live.
+    pub fn view_t(&self) -> f64 {
+        self.cursor.unwrap_or_else(|| self.latest_t())
+    }
+
+    /// The remembered row the views show (the nearest before the cursor), if any.
+    pub fn view_row(&self) -> Option<&Row> {
+        history::row_at(&self.history.rows, self.view_t())
+    }
+
     /// Starts a new epoch: forget the old run (but keep the baseline).
     fn restart(&mut self, cmd: SimCommand) -> Vec<Command> {
         self.epoch += 1;
+        self.cursor = None;
         self.history = History::default();
         self.latest = None;
         self.run = RunState::Active;
@@ -507,6 +556,34 @@ impl App {
                 self.field = self.field.cycle(false);
                 Vec::new()
             }
+            Action::CursorBack => {
+                let step = self.cursor_step();
+                let t = self.cursor.unwrap_or_else(|| self.latest_t());
+                self.cursor = Some((t - step).max(0.0));
+                Vec::new()
+            }
+            Action::CursorForward => {
+                if let Some(t) = self.cursor {
+                    let next = t + self.cursor_step();
+                    self.cursor = (next < self.latest_t() - 1e-9).then_some(next);
+                }
+                Vec::new()
+            }
+            Action::CursorStart => {
+                self.cursor = Some(0.0);
+                Vec::new()
+            }
+            Action::CursorLive => {
+                self.cursor = None;
+                Vec::new()
+            }
+            Action::ToggleView => {
+                self.view = match self.view {
+                    View::Probe => View::Profiles,
+                    View::Profiles => View::Probe,
+                };
+                Vec::new()
+            }
             Action::EditParameters => {
                 self.overlay = Overlay::Params(Box::new(Editor::new(self.params.clone())));
                 self.pause_for_overlay()
@@ -518,9 +595,18 @@ impl App {
                     let t = self.latest.as_ref().map_or(0.0, |s| s.t_days);
                     let label = format!("{} to day {t:.1}", self.run_name());
                     self.say(format!("baseline: {label}"), false);
+                    let rows = &self.history.rows;
+                    let every = rows.len().div_ceil(BASELINE_ROWS).max(1);
+                    let mut kept: Vec<Row> = rows.iter().step_by(every).cloned().collect();
+                    if let Some(last) = rows.last()
+                        && kept.last() != Some(last)
+                    {
+                        kept.push(last.clone());
+                    }
                     self.baseline = Some(Baseline {
                         label,
                         curves: self.history.curves.clone(),
+                        rows: kept,
                     });
                 }
                 Vec::new()

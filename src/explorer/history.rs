@@ -76,6 +76,18 @@ impl Series {
         }
     }
 
+    /// The heatmap field of the same quantity (its nodal values in a [`Row`]).
+    pub fn field(self) -> Field {
+        match self {
+            Series::PhiN => Field::PhiN,
+            Series::PhiV => Field::PhiV,
+            Series::PhiQ => Field::PhiQ,
+            Series::PhiEcm => Field::PhiEcm,
+            Series::C => Field::C,
+            Series::P => Field::P,
+        }
+    }
+
     /// The value at the probe of `s`.
     pub fn probe(self, s: &Snapshot) -> f64 {
         let p = &s.probe;
@@ -182,6 +194,12 @@ pub struct Row {
     pub fields: [Vec<f32>; 7],
 }
 
+/// The row of `rows` (oldest first) nearest before `t_days`, or the first.
+pub fn row_at(rows: &[Row], t_days: f64) -> Option<&Row> {
+    let n = rows.partition_point(|r| r.t_days <= t_days + 1e-9);
+    rows.get(n.saturating_sub(1))
+}
+
 /// Probe series over time (also what a baseline keeps).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Curves {
@@ -200,6 +218,14 @@ impl Curves {
             .zip(&self.values[i])
             .map(|(&t, &v)| (t, v))
             .collect()
+    }
+
+    /// The value of `series` at the time nearest before `t_days` (the first one before
+    /// they begin), if any.
+    pub fn value_at(&self, series: Series, t_days: f64) -> Option<f64> {
+        let i = Series::ALL.iter().position(|s| *s == series).unwrap_or(0);
+        let n = self.t_days.partition_point(|&t| t <= t_days + 1e-9);
+        self.values[i].get(n.saturating_sub(1)).copied()
     }
 
     /// Number of times.

@@ -27,6 +27,16 @@ pub enum Action {
     NextField,
     /// Show the previous heatmap field.
     PreviousField,
+    /// Move the time cursor back (from live: to just before the newest state).
+    CursorBack,
+    /// Move the time cursor forward (past the newest state: live again).
+    CursorForward,
+    /// Put the time cursor at t = 0.
+    CursorStart,
+    /// Back to live: the views follow the newest state.
+    CursorLive,
+    /// Switch the left panel between the probe over time and the profiles over x.
+    ToggleView,
     /// Open the parameter panel.
     EditParameters,
     /// Keep the run so far as the baseline.
@@ -140,6 +150,23 @@ pub const KEYMAP: &[Binding] = &[
         ],
         footer: Some(("h", "field")),
         help: "next / previous heatmap field: ξ, p, c, φ_n, φ_v, φ_q, φ_ECM",
+    },
+    Binding {
+        shown: "←  →  Home  End",
+        keys: &[
+            (special(KeyCode::Left), Action::CursorBack),
+            (special(KeyCode::Right), Action::CursorForward),
+            (special(KeyCode::Home), Action::CursorStart),
+            (special(KeyCode::End), Action::CursorLive),
+        ],
+        footer: Some(("← →", "time")),
+        help: "time cursor: back / forward 1/60 of the run, to t = 0, End back to live",
+    },
+    Binding {
+        shown: "v",
+        keys: &[(key('v'), Action::ToggleView)],
+        footer: Some(("v", "profiles")),
+        help: "left panel: the probe over time / profiles over x at the cursor",
     },
     Binding {
         shown: "e",

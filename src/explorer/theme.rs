@@ -70,6 +70,15 @@ impl ColorMode {
         }
     }
 
+    /// Style of the time cursor: a line on the charts, a mark on the heatmap's axis.
+    pub fn cursor(self) -> Style {
+        if self.has_color() {
+            Style::new().fg(self.rgb((230, 230, 230)))
+        } else {
+            Style::new().add_modifier(Modifier::BOLD)
+        }
+    }
+
     /// Style of errors.
     pub fn error(self) -> Style {
         if self.has_color() {

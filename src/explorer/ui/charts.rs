@@ -1,9 +1,11 @@
 //! Small charts of the probe at x = L/2 over time: φ_n, φ_v, φ_q, φ_ECM, c, p, each with
-//! its current value and range; a baseline run is drawn as a dim ghost under the live curve.
+//! its current value (at the time cursor, when there is one) and range; a baseline run is
+//! drawn as a dim ghost under the live curve, and the cursor as a vertical line. The
+//! strip drawing is shared with the profiles ([`super::profiles`]).
 
 use super::super::app::App;
 use super::super::history::Series;
-use super::super::theme::SERIES_RGB;
+use super::super::theme::{ColorMode, SERIES_RGB};
 use super::{fit, num};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -12,9 +14,124 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
 
-/// Width of the label column.
-const LABEL_W: u16 = 17;
+/// (x, y) points of a curve.
+pub(super) type Points = Vec<(f64, f64)>;
 
+/// Width of the label column.
+pub(super) const LABEL_W: u16 = 17;
+
+/// One strip: a curve (and its baseline ghost) with a label column.
+pub(super) struct Strip<'a> {
+    /// Which quantity (its name and colour).
+    pub series: Series,
+    /// The value named in the label column.
+    pub value: Option<f64>,
+    /// The live points.
+    pub live: &'a [(f64, f64)],
+    /// The baseline's points (empty without a baseline).
+    pub ghost: &'a [(f64, f64)],
+    /// The horizontal axis' bounds.
+    pub x_bounds: [f64; 2],
+    /// A vertical line at this abscissa (the time cursor).
+    pub marker: Option<f64>,
+}
+
+/// Draws the six strips of `strips` stacked in `inner`.
+pub(super) fn render_strips(c: ColorMode, strips: &[Strip<'_>], frame: &mut Frame, inner: Rect) {
+    if inner.height == 0 || inner.width <= LABEL_W {
+        return;
+    }
+    let rows = Layout::vertical(vec![Constraint::Fill(1); strips.len()]).split(inner);
+    for (strip, &row) in strips.iter().zip(rows.iter()) {
+        if row.height > 0 {
+            render_strip(c, strip, frame, row);
+        }
+    }
+}
+
+fn render_strip(c: ColorMode, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
+    let [label, plot] =
+        Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(_, v) in strip.live.iter().chain(strip.ghost) {
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    let k = Series::ALL
+        .iter()
+        .position(|s| *s == strip.series)
+        .unwrap_or(0);
+    let style = c.fg(SERIES_RGB[k]);
+    let mut text = vec![Line::from(vec![
+        Span::styled(
+            format!("{:<6}", strip.series.label()),
+            style.add_modifier(Modifier::BOLD),
+        ),
+        Span::raw(fit(&strip.value.map_or("–".into(), num), 10)),
+    ])];
+    if lo <= hi {
+        text.push(Line::styled(fit(&format!("max {}", num(hi)), 16), c.dim()));
+        text.push(Line::styled(fit(&format!("min {}", num(lo)), 16), c.dim()));
+    }
+    frame.render_widget(Paragraph::new(text), label);
+    if lo > hi {
+        return;
+    }
+    // A 4 % margin: ratatui rounds a point to the nearest dot row, and with this margin
+    // the extremes are never exactly half-way between two rows (at 5 % they are for
+    // 12 dot rows), so rounding-level changes of the data cannot move them.
+    let pad = ((hi - lo) * 0.04)
+        .max(hi.abs().max(lo.abs()) * 1e-9)
+        .max(1e-300);
+    let mut sets = Vec::new();
+    if !strip.ghost.is_empty() {
+        let ghost_style = if c.has_color() {
+            c.dim()
+        } else {
+            Style::new().add_modifier(Modifier::DIM)
+        };
+        sets.push(
+            Dataset::default()
+                .marker(if c.has_color() {
+                    Marker::Braille
+                } else {
+                    Marker::Dot
+                })
+                .graph_type(GraphType::Line)
+                .style(ghost_style)
+                .data(strip.ghost),
+        );
+    }
+    sets.push(
+        Dataset::default()
+            .marker(Marker::Braille)
+            .graph_type(GraphType::Line)
+            .style(style)
+            .data(strip.live),
+    );
+    let marker_line = strip
+        .marker
+        .map(|t| [(t, lo - pad), (t, hi + pad)])
+        .unwrap_or_default();
+    if strip.marker.is_some() {
+        sets.push(
+            Dataset::default()
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(c.cursor())
+                .data(&marker_line),
+        );
+    }
+    let [x0, x1] = strip.x_bounds;
+    let chart = Chart::new(sets)
+        .x_axis(Axis::default().bounds([x0, x1.max(x0 + 1e-9)]))
+        .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
+    frame.render_widget(chart, plot);
+}
+
+/// The probe panel.
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let title = match &app.latest {
@@ -24,88 +141,37 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = super::panel(c, title);
     let inner = block.inner(area);
     frame.render_widget(block, area);
-    if inner.height == 0 || inner.width <= LABEL_W {
-        return;
-    }
-    let rows = Layout::vertical([Constraint::Fill(1); 6]).split(inner);
     let end = app.params.time.end_days.max(
         app.baseline
             .as_ref()
             .and_then(|b| b.curves.t_days.last().copied())
             .unwrap_or(0.0),
     );
-    for (k, series) in Series::ALL.iter().enumerate() {
-        let row = rows[k];
-        if row.height == 0 {
-            continue;
-        }
-        let [label, plot] =
-            Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
-        let live = app.history.curves.points(*series);
-        let ghost = app
-            .baseline
-            .as_ref()
-            .map(|b| b.curves.points(*series))
-            .unwrap_or_default();
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for &(_, v) in live.iter().chain(&ghost) {
-            if v.is_finite() {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        }
-        let current = app.latest.as_ref().map(|s| series.probe(s));
-        let style = c.fg(SERIES_RGB[k]);
-        let mut text = vec![Line::from(vec![
-            Span::styled(
-                format!("{:<6}", series.label()),
-                style.add_modifier(Modifier::BOLD),
-            ),
-            Span::raw(fit(&current.map_or("–".into(), num), 10)),
-        ])];
-        if lo <= hi {
-            text.push(Line::styled(fit(&format!("max {}", num(hi)), 16), c.dim()));
-            text.push(Line::styled(fit(&format!("min {}", num(lo)), 16), c.dim()));
-        }
-        frame.render_widget(Paragraph::new(text), label);
-        if lo > hi {
-            continue;
-        }
-        // A 4 % margin: ratatui rounds a point to the nearest dot row, and with this margin
-        // the extremes are never exactly half-way between two rows (at 5 % they are for
-        // 12 dot rows), so rounding-level changes of the data cannot move them.
-        let pad = ((hi - lo) * 0.04)
-            .max(hi.abs().max(lo.abs()) * 1e-9)
-            .max(1e-300);
-        let mut sets = Vec::new();
-        if !ghost.is_empty() {
-            let ghost_style = if c.has_color() {
-                c.dim()
-            } else {
-                Style::new().add_modifier(Modifier::DIM)
-            };
-            sets.push(
-                Dataset::default()
-                    .marker(if c.has_color() {
-                        Marker::Braille
-                    } else {
-                        Marker::Dot
-                    })
-                    .graph_type(GraphType::Line)
-                    .style(ghost_style)
-                    .data(&ghost),
-            );
-        }
-        sets.push(
-            Dataset::default()
-                .marker(Marker::Braille)
-                .graph_type(GraphType::Line)
-                .style(style)
-                .data(&live),
-        );
-        let chart = Chart::new(sets)
-            .x_axis(Axis::default().bounds([0.0, end.max(1e-9)]))
-            .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
-        frame.render_widget(chart, plot);
-    }
+    let data: Vec<(Points, Points)> = Series::ALL
+        .iter()
+        .map(|s| {
+            let ghost = app
+                .baseline
+                .as_ref()
+                .map(|b| b.curves.points(*s))
+                .unwrap_or_default();
+            (app.history.curves.points(*s), ghost)
+        })
+        .collect();
+    let strips: Vec<Strip<'_>> = Series::ALL
+        .iter()
+        .zip(&data)
+        .map(|(&series, (live, ghost))| Strip {
+            series,
+            value: match app.cursor {
+                Some(t) => app.history.curves.value_at(series, t),
+                None => app.latest.as_ref().map(|s| series.probe(s)),
+            },
+            live,
+            ghost,
+            x_bounds: [0.0, end],
+            marker: app.cursor,
+        })
+        .collect();
+    render_strips(c, &strips, frame, inner);
 }

@@ -1,38 +1,58 @@
-//! Footer: the keys.
+//! Footer: the keys, laid out in whole entries (an entry never breaks across lines).
 
 use super::super::app::App;
 use super::super::keymap::KEYMAP;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Paragraph, Wrap};
+use ratatui::widgets::Paragraph;
 
 /// The footer's (keys, label) pairs, from [`KEYMAP`].
 fn entries() -> impl Iterator<Item = (&'static str, &'static str)> {
     KEYMAP.iter().filter_map(|b| b.footer)
 }
 
-fn text_len() -> usize {
-    entries()
-        .map(|(k, d)| k.chars().count() + d.len() + 3)
-        .sum()
+/// The entries of each line at `width`: as many whole entries per line as fit.
+fn layout(width: u16) -> Vec<Vec<(&'static str, &'static str)>> {
+    let width = usize::from(width.max(1));
+    let mut lines: Vec<Vec<(&str, &str)>> = vec![Vec::new()];
+    let mut used = 0;
+    for (k, d) in entries() {
+        // "k d" plus two spaces before the next entry.
+        let len = k.chars().count() + 1 + d.chars().count();
+        let sep = if used == 0 { 0 } else { 2 };
+        if used > 0 && used + sep + len > width {
+            lines.push(Vec::new());
+            used = 0;
+        }
+        used += if used == 0 { len } else { 2 + len };
+        if let Some(l) = lines.last_mut() {
+            l.push((k, d));
+        }
+    }
+    lines
 }
 
-/// Rows the footer needs at `width`.
+/// Rows the footer needs at `width` (at most 3; what does not fit is in the help).
 pub fn height(width: u16) -> u16 {
-    let usable = usize::from(width.saturating_sub(8)).max(1);
-    text_len().div_ceil(usable).clamp(1, 3) as u16
+    layout(width).len().clamp(1, 3) as u16
 }
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
-    let mut spans = Vec::new();
-    for (k, d) in entries() {
-        spans.push(Span::styled(k, c.key()));
-        spans.push(Span::styled(format!(" {d}  "), c.dim()));
-    }
-    frame.render_widget(
-        Paragraph::new(Line::from(spans)).wrap(Wrap { trim: true }),
-        area,
-    );
+    let lines: Vec<Line> = layout(area.width)
+        .into_iter()
+        .map(|entries| {
+            let mut spans = Vec::new();
+            for (i, (k, d)) in entries.into_iter().enumerate() {
+                if i > 0 {
+                    spans.push(Span::raw("  "));
+                }
+                spans.push(Span::styled(k, c.key()));
+                spans.push(Span::styled(format!(" {d}"), c.dim()));
+            }
+            Line::from(spans)
+        })
+        .collect();
+    frame.render_widget(Paragraph::new(lines), area);
 }

@@ -76,6 +76,24 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     );
     frame.render_widget(Paragraph::new(axis_text).style(c.dim()), axis);
     draw_map(&app.history, app.field, end, c, frame.buffer_mut(), map);
+    let buf = frame.buffer_mut();
+    // The time cursor: a mark on the time axis under its column.
+    if let Some(t) = app.cursor
+        && map.width > 0
+    {
+        let col = ((t / end.max(1e-12)) * f64::from(map.width)).floor();
+        let col = (col.max(0.0) as u16).min(map.width - 1);
+        if let Some(cell) = buf.cell_mut((map.x + col, axis.y)) {
+            cell.set_symbol("▲").set_style(c.cursor());
+        }
+    }
+    // The probe's place: a mark beside the map at x = L/2 (X = L/2 with finite strain).
+    if map.height > 0 && labels.width > 0 {
+        let row = map.y + (map.height - 1) / 2;
+        if let Some(cell) = buf.cell_mut((labels.x + labels.width - 1, row)) {
+            cell.set_symbol("▸").set_style(c.cursor());
+        }
+    }
     frame.render_widget(Paragraph::new(legend_line(app, legend.width)), legend);
 }
 

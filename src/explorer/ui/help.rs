@@ -62,7 +62,7 @@ pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
     ];
     for b in KEYMAP {
         lines.push(Line::from(vec![
-            Span::styled(format!("{:<15}", b.shown), c.key()),
+            Span::styled(format!("{:<17}", b.shown), c.key()),
             Span::raw(b.help),
         ]));
     }

@@ -7,13 +7,17 @@ mod heatmap;
 mod help;
 mod params;
 mod picker;
+mod profiles;
 
-use super::app::{App, Overlay};
+use super::app::{App, Overlay, View};
 use super::theme::ColorMode;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
+
+/// From this width on (columns) the probe, the profiles and the heatmap show side by side.
+pub const WIDE: u16 = 180;
 
 /// Smallest usable terminal width, columns.
 pub const MIN_WIDTH: u16 = 60;
@@ -36,15 +40,26 @@ pub fn render(app: &App, frame: &mut Frame) {
     ])
     .areas(area);
     header::render(app, frame, top);
-    let charts_w = if area.width >= 140 {
-        area.width * 2 / 5
+    if area.width >= WIDE {
+        // Room for all three: the probe over time, the profiles over x, the heatmap.
+        let [probe, profile, map] = Layout::horizontal([Constraint::Fill(1); 3]).areas(body);
+        charts::render(app, frame, probe);
+        profiles::render(app, frame, profile);
+        heatmap::render(app, frame, map);
     } else {
-        area.width / 2
-    };
-    let [left, right] =
-        Layout::horizontal([Constraint::Length(charts_w), Constraint::Min(0)]).areas(body);
-    charts::render(app, frame, left);
-    heatmap::render(app, frame, right);
+        let charts_w = if area.width >= 140 {
+            area.width * 2 / 5
+        } else {
+            area.width / 2
+        };
+        let [left, right] =
+            Layout::horizontal([Constraint::Length(charts_w), Constraint::Min(0)]).areas(body);
+        match app.view {
+            View::Probe => charts::render(app, frame, left),
+            View::Profiles => profiles::render(app, frame, left),
+        }
+        heatmap::render(app, frame, right);
+    }
     footer::render(app, frame, bottom);
     match &app.overlay {
         Overlay::None => {}
