@@ -778,3 +778,109 @@ fn bad_command_line_values_are_rejected() {
         &["unknown key", "cells.k_g"],
     );
 }
+
+#[test]
+fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let txt = dir.path().join("day12.txt");
+    poromix()
+        .args([
+            "snapshot",
+            "static-ic1-kg2-csat",
+            "--day",
+            "12",
+            "--size",
+            "100x30",
+        ])
+        .arg("--out")
+        .arg(&txt)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("at day 12.00"));
+    let screen = std::fs::read_to_string(&txt).unwrap();
+    assert_eq!(screen.lines().count(), 30);
+    assert!(screen.lines().all(|l| l.chars().count() <= 100));
+    assert!(
+        screen.contains("t = 12.00 / 30 days") && screen.contains("‖ paused"),
+        "{screen}"
+    );
+    // No colours in text: the heatmap is drawn with glyphs.
+    assert!(
+        screen.contains("ξ=0 anisotropic") && screen.contains('░'),
+        "{screen}"
+    );
+    // The same run in the explorer's profile view, as SVG, with another field.
+    let svg = dir.path().join("pics/p.svg");
+    poromix()
+        .args([
+            "snapshot",
+            "static-ic1-kg2-csat",
+            "--day",
+            "3",
+            "--field",
+            "c",
+            "--profiles",
+        ])
+        .arg("--out")
+        .arg(&svg)
+        .assert()
+        .success();
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg_text.starts_with("<svg ") && svg_text.ends_with("</svg>\n"));
+    assert!(svg_text.contains(">φ</text>") && svg_text.contains("fill=\"#"));
+    let same = dir.path().join("p.txt");
+    poromix()
+        .args([
+            "snapshot",
+            "static-ic1-kg2-csat",
+            "--day",
+            "3",
+            "--field",
+            "c",
+            "--profiles",
+        ])
+        .arg("--out")
+        .arg(&same)
+        .assert()
+        .success();
+    let screen = std::fs::read_to_string(&same).unwrap();
+    assert!(
+        screen.contains("profiles at t = 3.00 d") && screen.contains("c(x, t)"),
+        "{screen}"
+    );
+    // A run that stops: the picture shows the stop, the exit code says it.
+    let stop = dir.path().join("stop.txt");
+    poromix()
+        .args([
+            "snapshot",
+            "perfused-ic1-kg1-csat",
+            "--set",
+            "mechanics.kinematics=small",
+        ])
+        .arg("--out")
+        .arg(&stop)
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("the solver stopped before day 30"));
+    assert!(
+        std::fs::read_to_string(&stop)
+            .unwrap()
+            .contains("✖ stopped")
+    );
+    bad_input(
+        &["snapshot", "default", "--out", "x.png"],
+        &["--out x.png", ".svg or .txt"],
+    );
+    bad_input(
+        &["snapshot", "default", "--size", "40x10", "--out", "x.svg"],
+        &["--size 40x10", "from 60x16"],
+    );
+    bad_input(
+        &["snapshot", "default", "--day", "31", "--out", "x.svg"],
+        &["--day 31", "time.end_days = 30"],
+    );
+    bad_input(
+        &["snapshot", "default", "--field", "q", "--out", "x.svg"],
+        &["--field q", "phi_ecm"],
+    );
+}

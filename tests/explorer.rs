@@ -92,17 +92,7 @@ fn buffer(s: &S) -> &Buffer {
 
 /// The characters of the screen, one line per row.
 fn text(buf: &Buffer) -> String {
-    let a = buf.area;
-    let mut out = String::new();
-    for y in a.y..a.y + a.height {
-        let mut line = String::new();
-        for x in a.x..a.x + a.width {
-            line.push_str(buf[(x, y)].symbol());
-        }
-        out.push_str(line.trim_end());
-        out.push('\n');
-    }
-    out
+    poromix::explorer::picture::to_text(buf)
 }
 
 fn color(c: Color) -> String {
@@ -741,81 +731,10 @@ fn readme_picture() {
     key(&mut s, 'd');
     press(&mut s, KeyCode::Enter);
     advance(&mut s, 720);
-    let svg = svg(buffer(&s));
+    let svg = poromix::explorer::picture::to_svg(buffer(&s));
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/explorer.svg");
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     std::fs::write(&path, svg).unwrap();
-}
-
-fn rgb(c: Color, default: &str) -> String {
-    match c {
-        Color::Rgb(r, g, b) => format!("#{r:02x}{g:02x}{b:02x}"),
-        _ => default.to_string(),
-    }
-}
-
-/// The buffer as an SVG: a rectangle per background, text per symbol, half blocks as
-/// two rectangles.
-fn svg(buf: &Buffer) -> String {
-    const CW: f64 = 8.4;
-    const CH: f64 = 17.0;
-    const BG: &str = "#1c1c24";
-    const FG: &str = "#d0d0d0";
-    let a = buf.area;
-    let (w, h) = (f64::from(a.width) * CW, f64::from(a.height) * CH);
-    let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\" shape-rendering=\"crispEdges\">\n<rect width=\"100%\" height=\"100%\" fill=\"{BG}\"/>\n"
-    );
-    for y in 0..a.height {
-        for x in 0..a.width {
-            let c = &buf[(x, y)];
-            let (px, py) = (f64::from(x) * CW, f64::from(y) * CH);
-            let (mut fg, mut bg) = (rgb(c.fg, FG), rgb(c.bg, BG));
-            if c.modifier.contains(ratatui::style::Modifier::REVERSED) {
-                std::mem::swap(&mut fg, &mut bg);
-            }
-            if bg != BG {
-                let _ = writeln!(
-                    out,
-                    "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{CW}\" height=\"{CH}\" fill=\"{bg}\"/>"
-                );
-            }
-            match c.symbol() {
-                " " | "" => {}
-                "▀" => {
-                    let _ = writeln!(
-                        out,
-                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{CW}\" height=\"{:.1}\" fill=\"{fg}\"/>",
-                        CH / 2.0
-                    );
-                }
-                "█" => {
-                    let _ = writeln!(
-                        out,
-                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{CW}\" height=\"{CH}\" fill=\"{fg}\"/>"
-                    );
-                }
-                sym => {
-                    let esc = sym
-                        .replace('&', "&amp;")
-                        .replace('<', "&lt;")
-                        .replace('>', "&gt;");
-                    let bold = if c.modifier.contains(ratatui::style::Modifier::BOLD) {
-                        " font-weight=\"bold\""
-                    } else {
-                        ""
-                    };
-                    let _ = writeln!(
-                        out,
-                        "<text x=\"{px:.1}\" y=\"{:.1}\" fill=\"{fg}\"{bold}>{esc}</text>",
-                        py + CH * 0.75
-                    );
-                }
-            }
-        }
-    }
-    out.push_str("</svg>\n");
-    out
 }
 
 #[test]
@@ -968,4 +887,34 @@ fn wide_screens_show_probe_profiles_and_heatmap_side_by_side() {
         "{t}"
     );
     insta::assert_snapshot!("wide_200x50", t);
+}
+
+#[test]
+fn x_writes_the_screen_as_svg_without_overwriting() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session_with(
+        small(presets::DEFAULT_PRESET),
+        100,
+        30,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    advance(&mut s, 48);
+    key(&mut s, 'x');
+    let first = dir.path().join("static-ic1-kg2-csat-day2.0.svg");
+    let svg = std::fs::read_to_string(&first).unwrap();
+    assert!(svg.starts_with("<svg ") && svg.ends_with("</svg>\n"));
+    // The picture is the screen: its text, with the heatmap's colours.
+    assert!(
+        svg.contains(">φ</text>") && svg.contains("fill=\"#3c78c8\""),
+        "{svg}"
+    );
+    assert!(
+        text(buffer(&s)).contains("wrote picture"),
+        "{}",
+        text(buffer(&s))
+    );
+    key(&mut s, 'x');
+    assert!(dir.path().join("static-ic1-kg2-csat-day2.0-2.svg").exists());
+    assert_eq!(std::fs::read_to_string(&first).unwrap(), svg);
 }

@@ -36,6 +36,7 @@ pub mod overrides;
 pub mod progress;
 pub mod reproduce;
 pub mod run;
+pub mod snapshot;
 pub mod sweep;
 
 use crate::presets::{self, Preset};
@@ -79,6 +80,8 @@ pub enum Command {
     Converge(ConvergeArgs),
     /// Open the interactive explorer (the default when no command is given).
     Explore(ExploreArgs),
+    /// Draw the explorer's screen at a given day without a terminal, as SVG or text.
+    Snapshot(SnapshotArgs),
 }
 
 #[derive(Debug, Args)]
@@ -175,8 +178,33 @@ pub struct ConvergeArgs {
     pub set: Vec<String>,
 }
 
+/// Arguments of `snapshot`.
 #[derive(Debug, Args)]
+pub struct SnapshotArgs {
+    /// Preset name or TOML file.
+    pub target: String,
+    /// The day to draw [default: the end time].
+    #[arg(long, allow_negative_numbers = true)]
+    pub day: Option<f64>,
+    /// Screen size in cells, WIDTHxHEIGHT.
+    #[arg(long, default_value = "120x36", value_name = "WxH")]
+    pub size: String,
+    /// The heatmap's field: xi, p, c, phi_n, phi_v, phi_q, phi_ecm.
+    #[arg(long, default_value = "xi")]
+    pub field: String,
+    /// Show the profiles over x instead of the probe over time (below 180 columns).
+    #[arg(long)]
+    pub profiles: bool,
+    /// Override a parameter (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// The picture: FILE.svg (colours) or FILE.txt (characters, no colours).
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+}
+
 /// Arguments of `explore`.
+#[derive(Debug, Args)]
 pub struct ExploreArgs {
     /// Preset name or TOML file [default: the default preset].
     pub target: Option<String>,
@@ -269,6 +297,7 @@ pub fn dispatch(command: Command) -> ExitCode {
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Sweep(a) => sweep::run(&a),
         Command::Converge(a) => converge::run(&a),
+        Command::Snapshot(a) => snapshot::run(&a),
         Command::Explore(_) => Err(CliError::input("explore is handled by the binary")),
     };
     match result {

@@ -617,6 +617,12 @@ impl App {
                 Vec::new()
             }
             Action::WritePreset => self.write_preset(),
+            Action::Picture => {
+                let name = format!("{}-day{:.1}.svg", self.file_stem(), self.view_t());
+                vec![Command::Picture {
+                    path: self.out_dir.join(name),
+                }]
+            }
             Action::SaveRun => vec![Command::Sim(SimCommand::SaveRun {
                 out_dir: self.out_dir.clone(),
                 stem: self.file_stem(),

@@ -147,6 +147,12 @@ pub enum Command {
         /// The parameters the preset holds (recorded as written once it is).
         params: Box<Params>,
     },
+    /// Write the screen as it is now, as an SVG picture, to `path` (or beside it under a
+    /// free name: nothing is overwritten).
+    Picture {
+        /// Where.
+        path: PathBuf,
+    },
     /// Suspend like any full-screen program: the loop restores the terminal, stops, and
     /// takes the terminal again on `fg`.
     Suspend,

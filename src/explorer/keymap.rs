@@ -47,6 +47,8 @@ pub enum Action {
     WritePreset,
     /// Save the run so far as probe.csv and fields.csv.
     SaveRun,
+    /// Write the screen as an SVG picture (colours included).
+    Picture,
     /// Open the help screen.
     Help,
     /// Quit (with something unsaved, a first `q` or Esc only warns).
@@ -186,14 +188,20 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         shown: "w",
         keys: &[(key('w'), Action::WritePreset)],
-        footer: Some(("w", "write preset")),
+        footer: Some(("w", "preset")),
         help: "write the parameters as a preset TOML file",
     },
     Binding {
         shown: "s",
         keys: &[(key('s'), Action::SaveRun)],
-        footer: Some(("s", "save csv")),
+        footer: Some(("s", "csv")),
         help: "save the run so far as probe.csv and fields.csv",
+    },
+    Binding {
+        shown: "x",
+        keys: &[(key('x'), Action::Picture)],
+        footer: Some(("x", "svg")),
+        help: "write the screen as an SVG picture (for slides)",
     },
     Binding {
         shown: "?",

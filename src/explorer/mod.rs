@@ -13,6 +13,7 @@ pub mod event;
 pub mod history;
 pub mod keymap;
 pub mod knobs;
+pub mod picture;
 pub mod theme;
 pub mod ui;
 pub mod worker;
@@ -235,6 +236,26 @@ where
                             self.app.written(&params);
                             format!("wrote preset {}", written.display())
                         })
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                    self.app.update(Event::Done(res));
+                }
+                Command::Picture { path } => {
+                    let res = self
+                        .terminal
+                        .size()
+                        .map_err(|e| std::io::Error::other(e.to_string()))
+                        .and_then(|size| {
+                            let buf = picture::render(&self.app, size.width, size.height);
+                            path.parent()
+                                .map_or(Ok(()), std::fs::create_dir_all)
+                                .and_then(|()| {
+                                    output::write_atomic_new(
+                                        &path,
+                                        picture::to_svg(&buf).as_bytes(),
+                                    )
+                                })
+                        })
+                        .map(|written| format!("wrote picture {}", written.display()))
                         .map_err(|e| format!("cannot write {}: {e}", path.display()));
                     self.app.update(Event::Done(res));
                 }

@@ -1,0 +1,119 @@
+//! `poromix snapshot PRESET|FILE [--day D] [--size WxH] [--field F] [--profiles]
+//! [--set k=v]... --out FILE.svg|FILE.txt`: the explorer's screen at day D, drawn by the
+//! same renderer without a terminal (so a user's CI can snapshot it too).
+
+use super::{CliError, SnapshotArgs};
+
+/// Exit 0 with the picture written; 1 when the run stopped before day D (the picture
+/// shows the stop); 2 for bad input; 3 when the file cannot be written.
+#[cfg(feature = "tui")]
+pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
+    use super::{load_target, overrides};
+    use crate::explorer::app::{RunState, View};
+    use crate::explorer::history::Field;
+    use crate::explorer::{ColorMode, picture};
+    use crate::study::output;
+
+    let text = match args.out.extension().and_then(|e| e.to_str()) {
+        Some("svg") => false,
+        Some("txt") => true,
+        _ => {
+            return Err(CliError::input(format!(
+                "--out {}: the picture's name must end in .svg or .txt",
+                args.out.display()
+            )));
+        }
+    };
+    let (width, height) = parse_size(
+        &args.size,
+        crate::explorer::ui::MIN_WIDTH,
+        crate::explorer::ui::MIN_HEIGHT,
+    )?;
+    let field = match args.field.to_ascii_lowercase().as_str() {
+        "xi" | "ξ" => Field::Xi,
+        "p" => Field::P,
+        "c" => Field::C,
+        "phi_n" => Field::PhiN,
+        "phi_v" => Field::PhiV,
+        "phi_q" => Field::PhiQ,
+        "phi_ecm" => Field::PhiEcm,
+        other => {
+            return Err(CliError::input(format!(
+                "--field {other}: unknown (allowed: xi, p, c, phi_n, phi_v, phi_q, phi_ecm)"
+            )));
+        }
+    };
+    let mut preset = load_target(&args.target)?;
+    let sets = overrides::parse_sets(&args.set)?;
+    preset.params = overrides::apply(&preset.params, &sets)?;
+    let end = preset.params.time.end_days;
+    let day = args.day.unwrap_or(end);
+    if !(day.is_finite() && (0.0..=end).contains(&day)) {
+        return Err(CliError::input(format!(
+            "--day {day}: out of range (allowed: 0 ..= time.end_days = {end})"
+        )));
+    }
+    if let Some(refused) = crate::explorer::app::refusal(&preset.params) {
+        return Err(CliError::input(format!("{}: {refused}", preset.name)));
+    }
+    let colors = if text {
+        ColorMode::NoColor
+    } else {
+        ColorMode::TrueColor
+    };
+    let mut app = picture::headless(preset, day, field, colors)?;
+    if args.profiles {
+        app.view = View::Profiles;
+    }
+    let buf = picture::render(&app, width, height);
+    let bytes = if text {
+        picture::to_text(&buf)
+    } else {
+        picture::to_svg(&buf)
+    };
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))?;
+    }
+    output::write_atomic(&args.out, bytes.as_bytes()).map_err(|e| CliError::io(&args.out, e))?;
+    match &app.run {
+        RunState::Stopped(e) => {
+            crate::cli::say!(
+                "wrote {} at day {:.2}: the solver stopped before day {day}: {e}",
+                args.out.display(),
+                app.latest_t()
+            );
+            Ok(super::EXIT_SOLVER)
+        }
+        _ => {
+            crate::cli::say!("wrote {} at day {:.2}", args.out.display(), app.latest_t());
+            Ok(super::EXIT_OK)
+        }
+    }
+}
+
+/// Without the explorer there is nothing to draw.
+#[cfg(not(feature = "tui"))]
+pub fn run(_: &SnapshotArgs) -> Result<u8, CliError> {
+    Err(CliError::input(
+        "snapshot needs the explorer: build poromix with the feature `tui`",
+    ))
+}
+
+/// `WIDTHxHEIGHT`, from `min_w`×`min_h` (the explorer's smallest screen) to 1000×1000.
+#[cfg(feature = "tui")]
+fn parse_size(text: &str, min_w: u16, min_h: u16) -> Result<(u16, u16), CliError> {
+    let bad = || {
+        CliError::input(format!(
+            "--size {text}: expected WIDTHxHEIGHT, e.g. 120x36 (from {min_w}x{min_h} to 1000x1000)"
+        ))
+    };
+    let (w, h) = text.split_once(['x', 'X', '×']).ok_or_else(bad)?;
+    let (w, h): (u16, u16) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
+    if !(min_w..=1000).contains(&w) || !(min_h..=1000).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
