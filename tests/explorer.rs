@@ -918,3 +918,34 @@ fn x_writes_the_screen_as_svg_without_overwriting() {
     assert!(dir.path().join("static-ic1-kg2-csat-day2.0-2.svg").exists());
     assert_eq!(std::fs::read_to_string(&first).unwrap(), svg);
 }
+
+#[test]
+fn heatmap_scales_say_what_they_are() {
+    let mut preset = small(presets::DEFAULT_PRESET);
+    preset.params.time.end_days = 2.0;
+    let mut s = session_with(preset, 120, 36, ColorMode::TrueColor, PathBuf::from("out"));
+    key(&mut s, 'h'); // p
+    advance(&mut s, 24);
+    let t = text(buffer(&s));
+    // A static culture's pressure is rounding: 0 everywhere, said so.
+    assert!(
+        t.contains("p(x, t) [Pa]") && t.contains("0 everywhere (|p| < "),
+        "{t}"
+    );
+    key(&mut s, 'h'); // c
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("78.1 % sat ▕") && t.contains("▏ 100 % sat so far"),
+        "{t}"
+    );
+    key(&mut s, 'l');
+    assert!(text(buffer(&s)).contains("log, so far"));
+    // To the end, then a rerun: coloured with the finished run's range from its start.
+    advance(&mut s, 30);
+    assert_eq!(s.app.run, RunState::Finished);
+    key(&mut s, 'r');
+    advance(&mut s, 1);
+    let t = text(buffer(&s));
+    assert!(t.contains("log, whole run"), "{t}");
+    insta::assert_snapshot!("heatmap_c_log_whole_run", screen(&s));
+}

@@ -144,6 +144,9 @@ pub enum View {
     Profiles,
 }
 
+/// Finished runs whose ranges are remembered ([`App::known_ranges`]).
+pub const KNOWN_RANGES: usize = 32;
+
 /// Rows of the run a baseline keeps for its ghost profiles (evenly spread over its history).
 pub const BASELINE_ROWS: usize = 256;
 
@@ -174,6 +177,12 @@ pub struct App {
     pub baseline: Option<Baseline>,
     /// The field the heatmap shows.
     pub field: Field,
+    /// The heatmap's colours on a log scale (fields whose values are all positive).
+    pub log_scale: bool,
+    /// The range of every field over each finished run (its parameters and the ranges),
+    /// newest last: a rerun of the same parameters colours with the whole run's range
+    /// from its start.
+    pub known_ranges: Vec<(Params, [(f32, f32); 7])>,
     /// The time cursor, days; `None` is live (the newest state).
     pub cursor: Option<f64>,
     /// What the left panel shows.
@@ -229,6 +238,8 @@ impl App {
             field: Field::Xi,
             cursor: None,
             view: View::Probe,
+            log_scale: false,
+            known_ranges: Vec::new(),
             overlay: Overlay::None,
             message: None,
             colors: options.colors,
@@ -347,7 +358,15 @@ impl App {
                     self.latest = Some(last);
                 }
             }
-            SimEvent::Finished { epoch } if epoch == self.epoch => self.run = RunState::Finished,
+            SimEvent::Finished { epoch } if epoch == self.epoch => {
+                self.run = RunState::Finished;
+                self.known_ranges.retain(|(p, _)| *p != self.params);
+                self.known_ranges
+                    .push((self.params.clone(), self.history.ranges));
+                if self.known_ranges.len() > KNOWN_RANGES {
+                    self.known_ranges.remove(0);
+                }
+            }
             SimEvent::Stopped { epoch, error } if epoch == self.epoch => {
                 self.run = RunState::Stopped(error);
             }
@@ -369,6 +388,16 @@ impl App {
             }
             _ => {} // news of a replaced run
         }
+    }
+
+    /// The range of `field` over a finished run of the running parameters, if one is known.
+    pub fn known_range(&self, field: Field) -> Option<(f32, f32)> {
+        self.known_ranges
+            .iter()
+            .rev()
+            .find(|(p, _)| *p == self.params)
+            .map(|(_, r)| r[field.index()])
+            .filter(|r| r.0 <= r.1)
     }
 
     /// The newest state's time, days (0 before any).
@@ -424,6 +453,10 @@ impl App {
         }
         // A first `q` with something unsaved only warns; any other key disarms it.
         let armed = std::mem::take(&mut self.quit_armed);
+        // A message stays until the next key on the main screen (which may say another).
+        if self.overlay == Overlay::None {
+            self.message = None;
+        }
         // Ctrl keys act everywhere, overlays included; Ctrl-C quits at once.
         match keymap::ctrl_action(&key) {
             Some(Action::Quit) => return self.quit_commands(),
@@ -575,6 +608,16 @@ impl App {
             }
             Action::CursorLive => {
                 self.cursor = None;
+                Vec::new()
+            }
+            Action::ToggleLog => {
+                self.log_scale = !self.log_scale;
+                let what = if self.log_scale {
+                    "heatmap colours on a log scale (fields whose values are all positive: c, φ)"
+                } else {
+                    "heatmap colours on a linear scale"
+                };
+                self.say(what, false);
                 Vec::new()
             }
             Action::ToggleView => {

@@ -27,6 +27,8 @@ pub enum Action {
     NextField,
     /// Show the previous heatmap field.
     PreviousField,
+    /// Switch the heatmap between a linear and a log colour scale.
+    ToggleLog,
     /// Move the time cursor back (from live: to just before the newest state).
     CursorBack,
     /// Move the time cursor forward (past the newest state: live again).
@@ -152,6 +154,12 @@ pub const KEYMAP: &[Binding] = &[
         ],
         footer: Some(("h", "field")),
         help: "next / previous heatmap field: ξ, p, c, φ_n, φ_v, φ_q, φ_ECM",
+    },
+    Binding {
+        shown: "l",
+        keys: &[(key('l'), Action::ToggleLog)],
+        footer: None,
+        help: "heatmap colours: linear / log (fields with positive values; p of both signs is blue–white–red, 0 white)",
     },
     Binding {
         shown: "←  →  Home  End",

@@ -198,6 +198,24 @@ pub fn viridis(t: f32) -> (u8, u8, u8) {
     (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
 }
 
+/// A diverging map for signed values (Moreland's cool–warm): blue at 0, a light grey at
+/// ½ (the value 0), red at 1.
+pub fn diverging(t: f32) -> (u8, u8, u8) {
+    const ENDS: [(u8, u8, u8); 3] = [(59, 76, 192), (221, 221, 221), (180, 4, 38)];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let (a, b, f) = if t < 0.5 {
+        (ENDS[0], ENDS[1], t * 2.0)
+    } else {
+        (ENDS[1], ENDS[2], t * 2.0 - 1.0)
+    };
+    let lerp = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * f).round() as u8;
+    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
 /// The glyph ramp for colourless heatmaps, lowest first.
 pub const RAMP: [&str; 5] = [" ", "░", "▒", "▓", "█"];
 

@@ -6,7 +6,8 @@
 use super::super::app::App;
 use super::super::history::Series;
 use super::super::theme::{ColorMode, SERIES_RGB};
-use super::{fit, num};
+use super::{fit, units};
+use crate::model::params::Params;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};
@@ -34,26 +35,42 @@ pub(super) struct Strip<'a> {
     pub x_bounds: [f64; 2],
     /// A vertical line at this abscissa (the time cursor).
     pub marker: Option<f64>,
+    /// A dim horizontal line at this value when the data reach it (c_thr on the c strip).
+    pub level: Option<f64>,
 }
 
 /// Draws the six strips of `strips` stacked in `inner`.
-pub(super) fn render_strips(c: ColorMode, strips: &[Strip<'_>], frame: &mut Frame, inner: Rect) {
+pub(super) fn render_strips(
+    c: ColorMode,
+    params: &Params,
+    strips: &[Strip<'_>],
+    frame: &mut Frame,
+    inner: Rect,
+) {
     if inner.height == 0 || inner.width <= LABEL_W {
         return;
     }
     let rows = Layout::vertical(vec![Constraint::Fill(1); strips.len()]).split(inner);
     for (strip, &row) in strips.iter().zip(rows.iter()) {
         if row.height > 0 {
-            render_strip(c, strip, frame, row);
+            render_strip(c, params, strip, frame, row);
         }
     }
 }
 
-fn render_strip(c: ColorMode, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
+fn render_strip(c: ColorMode, params: &Params, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
     let [label, plot] =
         Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
+    let field = strip.series.field();
+    // Noise below the floor is drawn (and said) as 0.
+    let floor = |pts: &[(f64, f64)]| -> Points {
+        pts.iter()
+            .map(|&(x, v)| (x, units::floored(field, params, v)))
+            .collect()
+    };
+    let (live, ghost) = (floor(strip.live), floor(strip.ghost));
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &(_, v) in strip.live.iter().chain(strip.ghost) {
+    for &(_, v) in live.iter().chain(&ghost) {
         if v.is_finite() {
             lo = lo.min(v);
             hi = hi.max(v);
@@ -69,11 +86,17 @@ fn render_strip(c: ColorMode, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
             format!("{:<6}", strip.series.label()),
             style.add_modifier(Modifier::BOLD),
         ),
-        Span::raw(fit(&strip.value.map_or("–".into(), num), 10)),
+        Span::raw(fit(
+            &strip
+                .value
+                .map_or("–".into(), |v| units::show(field, params, v)),
+            11,
+        )),
     ])];
     if lo <= hi {
-        text.push(Line::styled(fit(&format!("max {}", num(hi)), 16), c.dim()));
-        text.push(Line::styled(fit(&format!("min {}", num(lo)), 16), c.dim()));
+        let show = |v| units::show(field, params, v);
+        text.push(Line::styled(fit(&format!("max {}", show(hi)), 16), c.dim()));
+        text.push(Line::styled(fit(&format!("min {}", show(lo)), 16), c.dim()));
     }
     frame.render_widget(Paragraph::new(text), label);
     if lo > hi {
@@ -86,7 +109,21 @@ fn render_strip(c: ColorMode, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
         .max(hi.abs().max(lo.abs()) * 1e-9)
         .max(1e-300);
     let mut sets = Vec::new();
-    if !strip.ghost.is_empty() {
+    let level_line = strip
+        .level
+        .filter(|&l| lo <= l && l <= hi)
+        .map(|l| [(strip.x_bounds[0], l), (strip.x_bounds[1], l)])
+        .unwrap_or_default();
+    if !level_line.is_empty() {
+        sets.push(
+            Dataset::default()
+                .marker(Marker::Dot)
+                .graph_type(GraphType::Line)
+                .style(c.dim())
+                .data(&level_line),
+        );
+    }
+    if !ghost.is_empty() {
         let ghost_style = if c.has_color() {
             c.dim()
         } else {
@@ -101,7 +138,7 @@ fn render_strip(c: ColorMode, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
                 })
                 .graph_type(GraphType::Line)
                 .style(ghost_style)
-                .data(strip.ghost),
+                .data(&ghost),
         );
     }
     sets.push(
@@ -109,7 +146,7 @@ fn render_strip(c: ColorMode, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
             .marker(Marker::Braille)
             .graph_type(GraphType::Line)
             .style(style)
-            .data(strip.live),
+            .data(&live),
     );
     let marker_line = strip
         .marker
@@ -171,7 +208,8 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             ghost,
             x_bounds: [0.0, end],
             marker: app.cursor,
+            level: (series == Series::C).then_some(app.params.oxygen.c_thr),
         })
         .collect();
-    render_strips(c, &strips, frame, inner);
+    render_strips(c, &app.params, &strips, frame, inner);
 }

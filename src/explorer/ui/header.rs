@@ -4,13 +4,25 @@
 use super::super::app::{App, RunState};
 use super::num;
 use ratatui::Frame;
-use ratatui::layout::Rect;
+use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 
-/// The third line(s): (text, is_error).
-fn detail(app: &App) -> (String, bool) {
+/// The lines under the first two: the preset's description (for a what-if, what it
+/// changed first), then the solver's stop or the last message; (text, is_error).
+fn details(app: &App) -> Vec<(String, bool)> {
+    let mut out = Vec::new();
+    let description = if app.is_what_if() {
+        format!(
+            "what-if: {} · {}",
+            app.changes().join(", "),
+            app.preset.description
+        )
+    } else {
+        app.preset.description.clone()
+    };
+    out.push((description, false));
     if let RunState::Stopped(e) = &app.run {
         // Rerunning a what-if that stopped stops again: point to the values instead.
         let hint = if app.is_what_if() {
@@ -18,20 +30,30 @@ fn detail(app: &App) -> (String, bool) {
         } else {
             "r restarts, e changes the parameters, [ ] or p picks another preset"
         };
-        return (format!("{e} — {hint}"), true);
+        out.push((format!("{e} — {hint}"), true));
+    } else if let Some(m) = &app.message {
+        out.push((m.text.clone(), m.error));
     }
-    if let Some(m) = &app.message {
-        return (m.text.clone(), m.error);
-    }
-    (app.preset.description.clone(), false)
+    out
 }
 
-/// Rows the header needs at `width`: two lines plus the detail, wrapped to at most 3.
+/// Rows `text` takes at `width` (at least one), at most `cap`.
+fn rows(text: &str, width: u16, cap: usize) -> usize {
+    text.chars()
+        .count()
+        .div_ceil(usize::from(width.max(1)))
+        .clamp(1, cap)
+}
+
+/// Rows the header needs at `width`: two lines, the description (at most 2 rows) and the
+/// stop or message (at most 3).
 pub fn height(app: &App, width: u16) -> u16 {
-    let (text, _) = detail(app);
-    let w = usize::from(width.max(1));
-    let lines = text.chars().count().div_ceil(w).clamp(1, 3);
-    2 + lines as u16
+    let d = details(app);
+    let mut n = 2;
+    for (i, (text, _)) in d.iter().enumerate() {
+        n += rows(text, width, if i == 0 { 2 } else { 3 });
+    }
+    n as u16
 }
 
 /// A part of a header line, and how much it matters (0 most: always shown).
@@ -172,12 +194,26 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             )],
         ));
     }
-    let (text, is_error) = detail(app);
-    let l3 = Span::styled(text, if is_error { c.error() } else { dim });
+    let [first, rest] = Layout::vertical([Constraint::Length(2), Constraint::Min(0)]).areas(area);
     let lines = vec![
         fit_parts(l1, &sep, area.width),
         fit_parts(l2, &sep, area.width),
-        Line::from(l3),
     ];
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), area);
+    frame.render_widget(Paragraph::new(lines), first);
+    let d = details(app);
+    let heights: Vec<Constraint> = d
+        .iter()
+        .enumerate()
+        .map(|(i, (t, _))| {
+            Constraint::Length(rows(t, area.width, if i == 0 { 2 } else { 3 }) as u16)
+        })
+        .collect();
+    let areas = Layout::vertical(heights).split(rest);
+    for ((text, is_error), a) in d.into_iter().zip(areas.iter()) {
+        let style = if is_error { c.error() } else { dim };
+        frame.render_widget(
+            Paragraph::new(Line::styled(text, style)).wrap(Wrap { trim: false }),
+            *a,
+        );
+    }
 }

@@ -5,8 +5,8 @@
 
 use super::super::app::App;
 use super::super::history::{Field, History};
-use super::super::theme::{ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, ramp, viridis};
-use super::num;
+use super::super::theme::{ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, diverging, ramp, viridis};
+use super::{num, units};
 use crate::model::params::Kinematics;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
@@ -20,13 +20,14 @@ const AXIS_W: u16 = 6;
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
+    let (_, unit) = units::scale(app.field, &app.params);
     let title = format!(
         " {}(x, t){} · h: next field ",
         app.field.label(),
-        if app.field.unit().is_empty() {
+        if unit.is_empty() {
             String::new()
         } else {
-            format!(" [{}]", app.field.unit())
+            format!(" [{unit}]")
         }
     );
     let block = super::panel(c, title);
@@ -52,11 +53,16 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     };
     let mut ylabels = vec![Line::from(format!("{coord}={}", num(length)))];
     let mid = labels.height.saturating_sub(2) / 2;
+    let named = labels.height >= 7;
     for r in 1..labels.height {
         ylabels.push(if r == mid.max(1) && labels.height >= 3 {
             Line::from(format!("{coord}, cm"))
         } else if r + 1 == labels.height {
             Line::from(format!("{coord}=0"))
+        } else if named && r == 1 {
+            Line::from("fluid")
+        } else if named && r + 2 == labels.height {
+            Line::from("wall")
         } else {
             Line::from("")
         });
@@ -75,7 +81,16 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         " ".repeat(gap - gap / 2)
     );
     frame.render_widget(Paragraph::new(axis_text).style(c.dim()), axis);
-    draw_map(&app.history, app.field, end, c, frame.buffer_mut(), map);
+    let scale = ColourScale::of(app);
+    draw_map(
+        &app.history,
+        app.field,
+        &scale,
+        end,
+        c,
+        frame.buffer_mut(),
+        map,
+    );
     let buf = frame.buffer_mut();
     // The time cursor: a mark on the time axis under its column.
     if let Some(t) = app.cursor
@@ -97,31 +112,131 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(legend_line(app, legend.width)), legend);
 }
 
-/// Colour or glyph of a value (already normalised to [0, 1], or ξ itself).
-fn pixel_rgb(field: Field, t: f32) -> (u8, u8, u8) {
-    if field == Field::Xi {
-        if t >= 0.5 {
-            ISOTROPIC_RGB
-        } else {
-            ANISOTROPIC_RGB
+/// How a field's values become colours: its range, and how it is mapped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColourScale {
+    /// The field.
+    pub field: Field,
+    /// The mapping.
+    pub map: Mapping,
+    /// The range is the whole run's (a finished run of the same parameters), fixed from
+    /// the start; otherwise it is the range so far and grows as the run goes.
+    pub whole_run: bool,
+    /// Values below this magnitude are 0 ([`units::noise_floor`]).
+    pub floor: f64,
+}
+
+/// The mapping of a [`ColourScale`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mapping {
+    /// ξ: two colours.
+    Switch,
+    /// Viridis from `lo` to `hi`.
+    Linear { lo: f64, hi: f64 },
+    /// Viridis on ln v from `lo` to `hi` (both > 0).
+    Log { lo: f64, hi: f64 },
+    /// Blue – white – red from −`m` to `m`, white at 0 (p of both signs).
+    Diverging { m: f64 },
+    /// Nothing recorded yet, or every value below the noise floor.
+    Flat,
+}
+
+impl ColourScale {
+    /// The scale of the app's heatmap field: the whole run's range when a finished run of
+    /// the same parameters is known, else the range so far; log when asked for and the
+    /// values are positive; diverging for a pressure of both signs.
+    pub fn of(app: &App) -> Self {
+        let field = app.field;
+        let floor = units::noise_floor(field, &app.params);
+        let (range, whole_run) = match app.known_range(field) {
+            Some(r) => (Some(r), true),
+            None => (app.history.range(field), false),
+        };
+        let map = match (field, range) {
+            (Field::Xi, _) => Mapping::Switch,
+            (_, None) => Mapping::Flat,
+            (_, Some((lo, hi))) => {
+                let (lo, hi) = (f64::from(lo), f64::from(hi));
+                let (lo, hi) = (
+                    if lo.abs() < floor { 0.0 } else { lo },
+                    if hi.abs() < floor { 0.0 } else { hi },
+                );
+                if lo == 0.0 && hi == 0.0 {
+                    Mapping::Flat
+                } else if field == Field::P && lo < 0.0 && hi > 0.0 {
+                    Mapping::Diverging {
+                        m: lo.abs().max(hi),
+                    }
+                } else if app.log_scale && lo > 0.0 && hi > lo {
+                    Mapping::Log { lo, hi }
+                } else {
+                    Mapping::Linear { lo, hi }
+                }
+            }
+        };
+        Self {
+            field,
+            map,
+            whole_run,
+            floor,
         }
-    } else {
-        viridis(t)
+    }
+
+    /// `v` in [0, 1] along the colour map.
+    pub fn norm(&self, v: f32) -> f32 {
+        let v = f64::from(v);
+        let v = if v.abs() < self.floor { 0.0 } else { v };
+        let t = match self.map {
+            Mapping::Switch => v,
+            Mapping::Flat => 0.5,
+            Mapping::Linear { lo, hi } => {
+                if hi > lo {
+                    (v - lo) / (hi - lo)
+                } else {
+                    0.5
+                }
+            }
+            Mapping::Log { lo, hi } => (v.max(lo).ln() - lo.ln()) / (hi.ln() - lo.ln()),
+            Mapping::Diverging { m } => 0.5 + 0.5 * v / m,
+        };
+        t.clamp(0.0, 1.0) as f32
+    }
+
+    /// The colour at `t` in [0, 1].
+    pub fn rgb(&self, t: f32) -> (u8, u8, u8) {
+        match self.map {
+            Mapping::Switch => {
+                if t >= 0.5 {
+                    ISOTROPIC_RGB
+                } else {
+                    ANISOTROPIC_RGB
+                }
+            }
+            Mapping::Diverging { .. } => diverging(t),
+            _ => viridis(t),
+        }
+    }
+
+    /// The colourless glyph at `t`.
+    pub fn glyph(&self, t: f32) -> &'static str {
+        match self.map {
+            Mapping::Switch => {
+                if t >= 0.5 {
+                    "█"
+                } else {
+                    "░"
+                }
+            }
+            _ => ramp(t),
+        }
     }
 }
 
-fn pixel_glyph(field: Field, t: f32) -> &'static str {
-    if field == Field::Xi {
-        if t >= 0.5 { "█" } else { "░" }
-    } else {
-        ramp(t)
-    }
-}
-
-/// Paints the (x, t) map of `field` into `area` of `buf`.
+/// Paints the (x, t) map of `field` into `area` of `buf`, coloured by `scale`.
 pub fn draw_map(
     history: &History,
     field: Field,
+    scale: &ColourScale,
     end_days: f64,
     colors: ColorMode,
     buf: &mut Buffer,
@@ -133,20 +248,6 @@ pub fn draw_map(
     if area.width == 0 || area.height == 0 {
         return;
     }
-    let (lo, hi) = if field == Field::Xi {
-        (0.0, 1.0)
-    } else {
-        history.range(field).unwrap_or((0.0, 1.0))
-    };
-    let norm = |v: f32| -> f32 {
-        if field == Field::Xi {
-            v
-        } else if hi > lo {
-            (v - lo) / (hi - lo)
-        } else {
-            0.5
-        }
-    };
     let fi = field.index();
     let per_cell: u16 = if colors.has_color() { 2 } else { 1 };
     let pixels = usize::from(area.height * per_cell);
@@ -168,7 +269,7 @@ pub fn draw_map(
         let sample = |j: usize| -> f32 {
             let frac = (j as f64 + 0.5) / pixels as f64;
             let i = ((frac * (nodes - 1) as f64).round() as usize).min(nodes - 1);
-            norm(values[i])
+            scale.norm(values[i])
         };
         for r in 0..area.height {
             // Pixel indices counted from the bottom (x = 0).
@@ -177,11 +278,11 @@ pub fn draw_map(
                 continue;
             };
             if colors.has_color() {
-                let upper = colors.rgb(pixel_rgb(field, sample(from_bottom + 1)));
-                let lower = colors.rgb(pixel_rgb(field, sample(from_bottom)));
+                let upper = colors.rgb(scale.rgb(sample(from_bottom + 1)));
+                let lower = colors.rgb(scale.rgb(sample(from_bottom)));
                 cell.set_symbol("▀").set_fg(upper).set_bg(lower);
             } else {
-                cell.set_symbol(pixel_glyph(field, sample(from_bottom)));
+                cell.set_symbol(scale.glyph(sample(from_bottom)));
             }
         }
     }
@@ -217,18 +318,37 @@ fn legend_line(app: &App, width: u16) -> Line<'static> {
         ]);
         return Line::from(spans);
     }
-    let Some((lo, hi)) = app.history.range(field) else {
-        spans.push(Span::styled("no data yet", c.dim()));
-        return Line::from(spans);
+    let scale = ColourScale::of(app);
+    let params = &app.params;
+    let show = |v: f64| units::show(field, params, v);
+    let (lo_s, hi_s) = match scale.map {
+        // ξ has its own legend, above.
+        Mapping::Switch => return Line::from(spans),
+        Mapping::Flat => {
+            let text = if app.history.rows.is_empty() {
+                "no data yet".to_string()
+            } else {
+                format!(
+                    "0 everywhere (|{}| < {} is rounding)",
+                    field.label(),
+                    show(scale.floor.max(f64::MIN_POSITIVE) * 1.0001)
+                )
+            };
+            spans.push(Span::styled(text, c.dim()));
+            return Line::from(spans);
+        }
+        Mapping::Linear { lo, hi } | Mapping::Log { lo, hi } => (show(lo), show(hi)),
+        Mapping::Diverging { m } => (show(-m), show(m)),
     };
-    let lo_s = num(f64::from(lo));
-    let hi_s = num(f64::from(hi));
-    let unit = if field.unit().is_empty() {
-        String::new()
-    } else {
-        format!(" {}", field.unit())
+    let how = match (scale.map, scale.whole_run) {
+        (Mapping::Log { .. }, true) => " log, whole run",
+        (Mapping::Log { .. }, false) => " log, so far",
+        (Mapping::Diverging { .. }, true) => " 0 white, whole run",
+        (Mapping::Diverging { .. }, false) => " 0 white, so far",
+        (_, true) => " whole run",
+        (_, false) => " so far",
     };
-    let fixed = usize::from(AXIS_W) + lo_s.len() + hi_s.len() + unit.chars().count() + 4;
+    let fixed = usize::from(AXIS_W) + lo_s.chars().count() + hi_s.chars().count() + how.len() + 4;
     let n = usize::from(width).saturating_sub(fixed).clamp(5, 24);
     spans.push(Span::raw(format!("{lo_s} ▕")));
     for k in 0..n {
@@ -236,13 +356,92 @@ fn legend_line(app: &App, width: u16) -> Line<'static> {
         if c.has_color() {
             spans.push(Span::styled(
                 " ",
-                Style::new().bg(c.rgb(viridis(t))).fg(Color::Reset),
+                Style::new().bg(c.rgb(scale.rgb(t))).fg(Color::Reset),
             ));
         } else {
             spans.push(Span::raw(ramp(t)));
         }
     }
     spans.push(Span::raw(format!("▏ {hi_s}")));
-    spans.push(Span::styled(unit, Style::new().add_modifier(Modifier::DIM)));
+    spans.push(Span::styled(how, Style::new().add_modifier(Modifier::DIM)));
     Line::from(spans)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::explorer::Options;
+    use crate::presets;
+
+    fn app(field: Field, range: (f32, f32)) -> App {
+        let mut a = App::new(
+            presets::builtin("static-ic1-kg2-csat").unwrap(),
+            Options::default(),
+        );
+        a.field = field;
+        a.history.ranges[field.index()] = range;
+        a
+    }
+
+    #[test]
+    fn pressure_of_both_signs_is_diverging_with_zero_in_the_middle() {
+        let s = ColourScale::of(&app(Field::P, (-2.0, 1.0)));
+        assert_eq!(s.map, Mapping::Diverging { m: 2.0 });
+        assert_eq!(s.norm(0.0), 0.5);
+        assert_eq!(s.norm(-2.0), 0.0);
+        assert_eq!(s.norm(1.0), 0.75);
+        assert_eq!(s.rgb(0.5), (221, 221, 221));
+        assert_eq!(s.rgb(0.0), (59, 76, 192));
+        // One sign only: viridis over the range.
+        let s = ColourScale::of(&app(Field::P, (0.5, 3.0)));
+        assert_eq!(s.map, Mapping::Linear { lo: 0.5, hi: 3.0 });
+    }
+
+    #[test]
+    fn rounding_level_pressure_is_zero_everywhere() {
+        // A static culture's p: ±1e-7 dyne/cm², under the floor tol × H_A ≈ 9e-5.
+        let s = ColourScale::of(&app(Field::P, (-1.2e-7, 4e-9)));
+        assert_eq!(s.map, Mapping::Flat);
+        assert_eq!(s.norm(1e-7), 0.5);
+        // Just above the floor it is a pressure.
+        let s = ColourScale::of(&app(Field::P, (-1e-3, 2e-3)));
+        assert!(matches!(s.map, Mapping::Diverging { .. }));
+    }
+
+    #[test]
+    fn log_scale_spreads_decades_and_needs_positive_values() {
+        let mut a = app(Field::C, (1e-8, 1e-5));
+        a.log_scale = true;
+        let s = ColourScale::of(&a);
+        assert!(matches!(s.map, Mapping::Log { .. }));
+        assert!(s.norm(1e-8).abs() < 1e-6);
+        assert!((s.norm(1e-5) - 1.0).abs() < 1e-6);
+        // A decade per third of the map.
+        assert!((s.norm(1e-7) - 1.0 / 3.0).abs() < 1e-3, "{}", s.norm(1e-7));
+        // With a zero in the range it stays linear.
+        let mut a = app(Field::PhiN, (0.0, 0.3));
+        a.log_scale = true;
+        assert!(matches!(ColourScale::of(&a).map, Mapping::Linear { .. }));
+    }
+
+    #[test]
+    fn a_finished_run_fixes_the_range_of_its_reruns() {
+        let mut a = app(Field::C, (1.0e-6, 2.0e-6));
+        assert!(!ColourScale::of(&a).whole_run);
+        let mut whole = a.history.ranges;
+        whole[Field::C.index()] = (5e-7, 6.4e-6);
+        a.known_ranges.push((a.params.clone(), whole));
+        let s = ColourScale::of(&a);
+        assert!(s.whole_run);
+        assert_eq!(
+            s.map,
+            Mapping::Linear {
+                lo: f64::from(5e-7_f32),
+                hi: f64::from(6.4e-6_f32)
+            }
+        );
+        // Other parameters: the range so far again.
+        a.params.cells.k_g *= 2.0;
+        assert!(!ColourScale::of(&a).whole_run);
+    }
 }

@@ -8,6 +8,7 @@ mod help;
 mod params;
 mod picker;
 mod profiles;
+pub mod units;
 
 use super::app::{App, Overlay, View};
 use super::theme::ColorMode;

@@ -71,7 +71,8 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             ghost,
             x_bounds: [0.0, length],
             marker: None,
+            level: (series == Series::C).then_some(app.params.oxygen.c_thr),
         })
         .collect();
-    render_strips(c, &strips, frame, inner);
+    render_strips(c, &app.params, &strips, frame, inner);
 }
