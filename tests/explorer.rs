@@ -949,3 +949,26 @@ fn heatmap_scales_say_what_they_are() {
     assert!(t.contains("log, whole run"), "{t}");
     insta::assert_snapshot!("heatmap_c_log_whole_run", screen(&s));
 }
+
+#[test]
+fn help_stops_at_its_last_line() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    key(&mut s, '?');
+    for _ in 0..200 {
+        press(&mut s, KeyCode::Down);
+    }
+    let end = match s.app.overlay {
+        poromix::explorer::app::Overlay::Help(n) => n,
+        ref other => panic!("{other:?}"),
+    };
+    assert!(end > 10 && end < 100, "{end}");
+    let t = text(buffer(&s));
+    assert!(t.contains("w, s and x write into out/"), "{t}");
+    // One step up moves at once (no presses were stored past the end).
+    press(&mut s, KeyCode::Up);
+    assert!(matches!(s.app.overlay, poromix::explorer::app::Overlay::Help(n) if n == end - 1));
+    press(&mut s, KeyCode::Home);
+    assert!(text(buffer(&s)).contains("Preset static-ic1-kg2-csat"));
+    press(&mut s, KeyCode::End);
+    assert!(text(buffer(&s)).contains("w, s and x write into out/"));
+}

@@ -177,6 +177,8 @@ pub struct App {
     pub baseline: Option<Baseline>,
     /// The field the heatmap shows.
     pub field: Field,
+    /// The screen's size, columns × rows (from the last resize, or the start).
+    pub size: (u16, u16),
     /// The heatmap's colours on a log scale (fields whose values are all positive).
     pub log_scale: bool,
     /// The range of every field over each finished run (its parameters and the ranges),
@@ -238,6 +240,7 @@ impl App {
             field: Field::Xi,
             cursor: None,
             view: View::Probe,
+            size: (80, 24),
             log_scale: false,
             known_ranges: Vec::new(),
             overlay: Overlay::None,
@@ -330,7 +333,10 @@ impl App {
         self.dirty = true;
         match event {
             Event::Key(key) => self.key(key),
-            Event::Resize(..) => Vec::new(),
+            Event::Resize(w, h) => {
+                self.size = (w, h);
+                Vec::new()
+            }
             Event::Sim(ev) => {
                 self.sim(ev);
                 Vec::new()
@@ -513,11 +519,18 @@ impl App {
             },
             // Every overlay closes on q and Esc, without quitting.
             Overlay::Help(scroll) => {
+                // It stops at its last line (on the screen's size of the last frame).
+                let (w, h) = self.size;
+                let end = super::ui::help::max_scroll(self, ratatui::layout::Rect::new(0, 0, w, h));
                 self.overlay = match key.code {
-                    KeyCode::Down | KeyCode::Char('j') => Overlay::Help(scroll.saturating_add(1)),
+                    KeyCode::Down | KeyCode::Char('j') => {
+                        Overlay::Help(scroll.saturating_add(1).min(end))
+                    }
                     KeyCode::Up | KeyCode::Char('k') => Overlay::Help(scroll.saturating_sub(1)),
-                    KeyCode::PageDown => Overlay::Help(scroll.saturating_add(10)),
+                    KeyCode::PageDown => Overlay::Help(scroll.saturating_add(10).min(end)),
                     KeyCode::PageUp => Overlay::Help(scroll.saturating_sub(10)),
+                    KeyCode::End => Overlay::Help(end),
+                    KeyCode::Home => Overlay::Help(0),
                     _ => Overlay::None,
                 };
                 Vec::new()

@@ -200,7 +200,10 @@ where
     B::Error: Send + Sync + 'static,
 {
     /// A session with no frame drawn yet and a suspension that does nothing.
-    pub fn new(terminal: Terminal<B>, app: App, driver: D) -> Self {
+    pub fn new(terminal: Terminal<B>, mut app: App, driver: D) -> Self {
+        if let Ok(size) = terminal.size() {
+            app.size = (size.width, size.height);
+        }
         Self {
             terminal,
             app,

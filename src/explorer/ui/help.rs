@@ -10,7 +10,8 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Wrap};
 
-pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
+/// The help's lines.
+fn lines(app: &App) -> Vec<Line<'static>> {
     let c = app.colors;
     let bold = Style::new().add_modifier(Modifier::BOLD);
     let h = |s: &'static str| Line::styled(s, c.key());
@@ -69,23 +70,45 @@ pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
     lines.push(Line::from(""));
     lines.push(Line::styled(
         format!(
-            "w and s write into {}/ (shown when done).",
+            "w, s and x write into {}/ (shown when done).",
             app.out_dir.display()
         ),
         c.dim(),
     ));
-    let popup = centered(
+    lines
+}
+
+/// Where the help is drawn in a screen of `area`.
+fn popup(area: Rect) -> Rect {
+    centered(
         area,
         area.width.saturating_sub(4).min(92),
         area.height.saturating_sub(2),
-    );
+    )
+}
+
+/// The largest useful scroll at a screen of `area`: the last line at the bottom.
+pub fn max_scroll(app: &App, area: Rect) -> u16 {
+    let p = popup(area);
+    let (w, h) = (p.width.saturating_sub(2), p.height.saturating_sub(2));
+    let rows = Paragraph::new(lines(app))
+        .wrap(Wrap { trim: false })
+        .line_count(w);
+    u16::try_from(rows.saturating_sub(usize::from(h))).unwrap_or(u16::MAX)
+}
+
+/// Draws the help scrolled by `scroll` lines (never past its last line).
+pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
+    let c = app.colors;
+    let at = popup(area);
+    let scroll = scroll.min(max_scroll(app, area));
     let block = super::panel(c, " help · ↑/↓ scroll · any other key closes ");
-    frame.render_widget(Clear, popup);
+    frame.render_widget(Clear, at);
     frame.render_widget(
-        Paragraph::new(lines)
+        Paragraph::new(lines(app))
             .block(block)
             .wrap(Wrap { trim: false })
             .scroll((scroll, 0)),
-        popup,
+        at,
     );
 }

@@ -4,7 +4,7 @@ mod charts;
 mod footer;
 mod header;
 mod heatmap;
-mod help;
+pub mod help;
 mod params;
 mod picker;
 mod profiles;
