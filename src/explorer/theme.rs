@@ -198,6 +198,22 @@ pub fn viridis(t: f32) -> (u8, u8, u8) {
     (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
 }
 
+/// Viridis in the xterm 256-colour cube: the nearest cube colour of each of 12 samples,
+/// chosen so that the luminance only grows (the plain nearest colours fall from 98 to 78
+/// between t ≈ 0.33 and 0.38, a contour the data do not have).
+const VIRIDIS_256: [u8; 12] = [53, 54, 60, 61, 30, 31, 36, 72, 77, 113, 184, 220];
+
+/// The 256-colour palette index of viridis at `t` in [0, 1] (see [`VIRIDIS_256`]).
+pub fn viridis_256(t: f32) -> u8 {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let n = VIRIDIS_256.len();
+    VIRIDIS_256[((t * n as f32) as usize).min(n - 1)]
+}
+
 /// A diverging map for signed values (Moreland's cool–warm): blue at 0, a light grey at
 /// ½ (the value 0), red at 1.
 pub fn diverging(t: f32) -> (u8, u8, u8) {
@@ -264,5 +280,27 @@ mod tests {
         assert_eq!(viridis(1.0), (253, 231, 37));
         assert_eq!(ramp(0.0), " ");
         assert_eq!(ramp(1.0), "█");
+    }
+
+    #[test]
+    fn the_256_colour_viridis_only_grows_in_luminance() {
+        let lum = |i: u8| {
+            let (r, g, b) = crate::explorer::picture::xterm_rgb(i);
+            0.2126 * f64::from(r) + 0.7152 * f64::from(g) + 0.0722 * f64::from(b)
+        };
+        let mut last = -1.0;
+        for k in 0..=200 {
+            let l = lum(viridis_256(k as f32 / 200.0));
+            assert!(l >= last, "t = {}: {l} after {last}", k as f32 / 200.0);
+            last = l;
+        }
+        // The nearest-colour conversion of the same map does not (the band it fixes).
+        let nearest: Vec<f64> = (0..=24)
+            .map(|k| {
+                let (r, g, b) = viridis(k as f32 / 24.0);
+                lum(xterm256(r, g, b))
+            })
+            .collect();
+        assert!(nearest.windows(2).any(|w| w[1] < w[0]));
     }
 }

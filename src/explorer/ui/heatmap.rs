@@ -5,7 +5,9 @@
 
 use super::super::app::App;
 use super::super::history::{Field, History};
-use super::super::theme::{ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, diverging, ramp, viridis};
+use super::super::theme::{
+    ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, diverging, ramp, viridis, viridis_256,
+};
 use super::{num, units};
 use crate::model::params::Kinematics;
 use ratatui::Frame;
@@ -217,6 +219,17 @@ impl ColourScale {
         }
     }
 
+    /// The terminal colour at `t` in `mode`: viridis in 256 colours from its own
+    /// monotone table ([`viridis_256`]), everything else by the nearest colour.
+    pub fn color(&self, mode: ColorMode, t: f32) -> Color {
+        match (mode, self.map) {
+            (ColorMode::Ansi256, Mapping::Linear { .. } | Mapping::Log { .. } | Mapping::Flat) => {
+                Color::Indexed(viridis_256(t))
+            }
+            _ => mode.rgb(self.rgb(t)),
+        }
+    }
+
     /// The colourless glyph at `t`.
     pub fn glyph(&self, t: f32) -> &'static str {
         match self.map {
@@ -278,8 +291,8 @@ pub fn draw_map(
                 continue;
             };
             if colors.has_color() {
-                let upper = colors.rgb(scale.rgb(sample(from_bottom + 1)));
-                let lower = colors.rgb(scale.rgb(sample(from_bottom)));
+                let upper = scale.color(colors, sample(from_bottom + 1));
+                let lower = scale.color(colors, sample(from_bottom));
                 cell.set_symbol("▀").set_fg(upper).set_bg(lower);
             } else {
                 cell.set_symbol(scale.glyph(sample(from_bottom)));
@@ -356,7 +369,7 @@ fn legend_line(app: &App, width: u16) -> Line<'static> {
         if c.has_color() {
             spans.push(Span::styled(
                 " ",
-                Style::new().bg(c.rgb(scale.rgb(t))).fg(Color::Reset),
+                Style::new().bg(scale.color(c, t)).fg(Color::Reset),
             ));
         } else {
             spans.push(Span::raw(ramp(t)));
