@@ -731,7 +731,7 @@ fn readme_picture() {
     key(&mut s, 'd');
     press(&mut s, KeyCode::Enter);
     advance(&mut s, 720);
-    let svg = poromix::explorer::picture::to_svg(buffer(&s));
+    let svg = poromix::explorer::picture::to_svg(buffer(&s), poromix::explorer::Theme::Dark);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/explorer.svg");
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
     std::fs::write(&path, svg).unwrap();
@@ -971,4 +971,25 @@ fn help_stops_at_its_last_line() {
     assert!(text(buffer(&s)).contains("Preset static-ic1-kg2-csat"));
     press(&mut s, KeyCode::End);
     assert!(text(buffer(&s)).contains("w, s and x write into out/"));
+}
+
+#[test]
+fn light_theme_and_ascii_curves() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 48);
+    key(&mut s, ' ');
+    key(&mut s, 't');
+    assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Light);
+    insta::assert_snapshot!("light_theme_80x24", screen(&s));
+    key(&mut s, 't');
+    assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Dark);
+    // --ascii: no braille anywhere, the curves in `*`.
+    s.app.ascii = true;
+    key(&mut s, 'h');
+    let t = text(buffer(&s));
+    assert!(
+        !t.chars().any(|c| ('\u{2800}'..='\u{28ff}').contains(&c)),
+        "{t}"
+    );
+    assert!(t.contains('*'), "{t}");
 }

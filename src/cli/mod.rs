@@ -195,6 +195,9 @@ pub struct SnapshotArgs {
     /// Show the profiles over x instead of the probe over time (below 180 columns).
     #[arg(long)]
     pub profiles: bool,
+    /// The picture's background [default: dark].
+    #[arg(long, value_enum, default_value = "dark")]
+    pub theme: ThemeArg,
     /// Override a parameter (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -208,6 +211,21 @@ pub struct SnapshotArgs {
 pub struct ExploreArgs {
     /// Preset name or TOML file [default: the default preset].
     pub target: Option<String>,
+    /// The terminal's background [default: from COLORFGBG, else dark].
+    #[arg(long, value_enum)]
+    pub theme: Option<ThemeArg>,
+    /// Draw curves with ASCII `*` instead of braille (for fonts without braille).
+    #[arg(long)]
+    pub ascii: bool,
+}
+
+/// `--theme`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ThemeArg {
+    /// Light text on a dark background.
+    Dark,
+    /// Dark text on a light background.
+    Light,
 }
 
 /// A failed command: what to print ([`std::fmt::Display`]) and which exit code

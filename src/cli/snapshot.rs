@@ -61,7 +61,11 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     } else {
         ColorMode::TrueColor
     };
-    let mut app = picture::headless(preset, day, field, colors)?;
+    let theme = match args.theme {
+        super::ThemeArg::Dark => crate::explorer::Theme::Dark,
+        super::ThemeArg::Light => crate::explorer::Theme::Light,
+    };
+    let mut app = picture::headless(preset, day, field, colors, theme)?;
     if args.profiles {
         app.view = View::Profiles;
     }
@@ -69,7 +73,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     let bytes = if text {
         picture::to_text(&buf)
     } else {
-        picture::to_svg(&buf)
+        picture::to_svg(&buf, theme)
     };
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))?;

@@ -5,7 +5,7 @@ use super::event::{Command, Event, SimCommand, SimEvent, Speed};
 use super::history::{self, Curves, Field, History, Row};
 use super::keymap::{self, Action};
 use super::knobs::KNOBS;
-use super::theme::ColorMode;
+use super::theme::{ColorMode, Palette, Theme};
 use crate::model::params::{ParamError, Params};
 use crate::presets::{self, Preset};
 use crate::sim::cost::{self, OverLimit};
@@ -98,6 +98,10 @@ pub struct Message {
 pub struct Options {
     /// What the terminal can show.
     pub colors: ColorMode,
+    /// Dark or light background.
+    pub theme: Theme,
+    /// Draw curves with ASCII `*` instead of braille dots (fonts without braille).
+    pub ascii: bool,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
     /// Start paused.
@@ -110,6 +114,8 @@ impl Default for Options {
     fn default() -> Self {
         Self {
             colors: ColorMode::TrueColor,
+            theme: Theme::Dark,
+            ascii: false,
             out_dir: PathBuf::from("poromix-explorer"),
             paused: false,
             speed_index: Speed::DEFAULT_INDEX,
@@ -193,8 +199,10 @@ pub struct App {
     pub overlay: Overlay,
     /// The line shown in the header, if any.
     pub message: Option<Message>,
-    /// What the terminal can show.
-    pub colors: ColorMode,
+    /// What the terminal can show, on which background.
+    pub colors: Palette,
+    /// Curves with ASCII marks instead of braille.
+    pub ascii: bool,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
     dirty: bool,
@@ -245,7 +253,8 @@ impl App {
             known_ranges: Vec::new(),
             overlay: Overlay::None,
             message: None,
-            colors: options.colors,
+            colors: Palette::new(options.colors, options.theme),
+            ascii: options.ascii,
             out_dir: options.out_dir,
             dirty: true,
             quit: false,
@@ -631,6 +640,10 @@ impl App {
                     "heatmap colours on a linear scale"
                 };
                 self.say(what, false);
+                Vec::new()
+            }
+            Action::ToggleTheme => {
+                self.colors.theme = self.colors.theme.toggled();
                 Vec::new()
             }
             Action::ToggleView => {

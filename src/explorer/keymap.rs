@@ -37,6 +37,8 @@ pub enum Action {
     CursorStart,
     /// Back to live: the views follow the newest state.
     CursorLive,
+    /// Switch between the dark and the light theme.
+    ToggleTheme,
     /// Switch the left panel between the probe over time and the profiles over x.
     ToggleView,
     /// Open the parameter panel.
@@ -177,6 +179,12 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(key('v'), Action::ToggleView)],
         footer: Some(("v", "profiles")),
         help: "left panel: the probe over time / profiles over x at the cursor",
+    },
+    Binding {
+        shown: "t",
+        keys: &[(key('t'), Action::ToggleTheme)],
+        footer: None,
+        help: "dark / light theme (for a light terminal; --theme light, or COLORFGBG, at start)",
     },
     Binding {
         shown: "e",

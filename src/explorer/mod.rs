@@ -20,7 +20,7 @@ pub mod worker;
 
 pub use app::{App, Options};
 pub use event::{Command, Event, SimCommand, SimEvent, Speed};
-pub use theme::ColorMode;
+pub use theme::{ColorMode, Palette, Theme};
 pub use worker::Worker;
 
 use crate::presets::Preset;
@@ -254,7 +254,7 @@ where
                                 .and_then(|()| {
                                     output::write_atomic_new(
                                         &path,
-                                        picture::to_svg(&buf).as_bytes(),
+                                        picture::to_svg(&buf, self.app.colors.theme).as_bytes(),
                                     )
                                 })
                         })
@@ -398,13 +398,17 @@ impl Drop for Restore {
     }
 }
 
-/// Opens the explorer on `preset` in this terminal and runs until the user quits.
-pub fn run(preset: Preset) -> Result<(), Box<dyn Error>> {
+/// Opens the explorer on `preset` in this terminal and runs until the user quits: colours
+/// from the environment ([`ColorMode::detect`]), the theme given or else from `COLORFGBG`
+/// ([`Theme::detect`]), curves in ASCII when `ascii`.
+pub fn run(preset: Preset, theme: Option<Theme>, ascii: bool) -> Result<(), Box<dyn Error>> {
     if let Some(refused) = app::refusal(&preset.params) {
         return Err(format!("{}: {refused}", preset.name).into());
     }
     let options = Options {
         colors: ColorMode::detect(),
+        theme: theme.unwrap_or_else(Theme::detect),
+        ascii,
         ..Options::default()
     };
     let worker = Worker::new(

@@ -5,7 +5,7 @@
 use super::app::{App, Options, RunState};
 use super::event::{Event, Speed};
 use super::history::Field;
-use super::theme::ColorMode;
+use super::theme::{ColorMode, Theme};
 use super::ui;
 use super::worker::Worker;
 use crate::presets::Preset;
@@ -16,10 +16,11 @@ use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
 use std::fmt::Write as _;
 
-/// Background of a picture where the screen has the terminal's default background.
-pub const SVG_BACKGROUND: &str = "#1c1c24";
-/// Foreground where the screen has the terminal's default foreground.
-pub const SVG_FOREGROUND: &str = "#d0d0d0";
+/// Background and foreground of a picture where the screen has the terminal's defaults,
+/// on a dark theme.
+pub const SVG_DARK: (&str, &str) = ("#1c1c24", "#d0d0d0");
+/// The same on a light theme.
+pub const SVG_LIGHT: (&str, &str) = ("#fbfbf8", "#202020");
 /// A cell's width and height in the SVG, px (a 14 px monospace font).
 const CELL: (f64, f64) = (8.4, 17.0);
 
@@ -42,12 +43,14 @@ pub fn headless(
     day: f64,
     field: Field,
     colors: ColorMode,
+    theme: Theme,
 ) -> Result<App, SetupError> {
     let mut worker = Worker::new(preset.params.clone(), false, Speed::Max)?;
     let mut app = App::new(
         preset,
         Options {
             colors,
+            theme,
             ..Options::default()
         },
     );
@@ -146,26 +149,28 @@ pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
 
 /// `buf` as an SVG: a rectangle per coloured background, a text element per symbol, the
 /// half block `▀` (the heatmap's two pixels per cell) and the full block as rectangles.
-/// Bold text is bold, dim text is drawn at 60 % opacity, reversed cells swap colours.
-pub fn to_svg(buf: &Buffer) -> String {
+/// Bold text is bold, dim text is drawn at 60 % opacity, reversed cells swap colours. The
+/// terminal's own colours are those of `theme` ([`SVG_DARK`], [`SVG_LIGHT`]).
+pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
+    let (background, foreground) = match theme {
+        Theme::Dark => SVG_DARK,
+        Theme::Light => SVG_LIGHT,
+    };
     let (cw, ch) = CELL;
     let a = buf.area;
     let (w, h) = (f64::from(a.width) * cw, f64::from(a.height) * ch);
     let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\" shape-rendering=\"crispEdges\">\n<rect width=\"100%\" height=\"100%\" fill=\"{SVG_BACKGROUND}\"/>\n"
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\" shape-rendering=\"crispEdges\">\n<rect width=\"100%\" height=\"100%\" fill=\"{background}\"/>\n"
     );
     for y in 0..a.height {
         for x in 0..a.width {
             let c = &buf[(a.x + x, a.y + y)];
             let (px, py) = (f64::from(x) * cw, f64::from(y) * ch);
-            let (mut fg, mut bg) = (
-                css_color(c.fg, SVG_FOREGROUND),
-                css_color(c.bg, SVG_BACKGROUND),
-            );
+            let (mut fg, mut bg) = (css_color(c.fg, foreground), css_color(c.bg, background));
             if c.modifier.contains(Modifier::REVERSED) {
                 std::mem::swap(&mut fg, &mut bg);
             }
-            if bg != SVG_BACKGROUND {
+            if bg != background {
                 let _ = writeln!(
                     out,
                     "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{ch}\" fill=\"{bg}\"/>"
@@ -245,7 +250,7 @@ mod tests {
         buf[(2, 0)]
             .set_symbol("a")
             .set_style(Style::new().add_modifier(Modifier::BOLD | Modifier::DIM));
-        let svg = to_svg(&buf);
+        let svg = to_svg(&buf, Theme::Dark);
         assert!(svg.contains("fill=\"#ff0000\"/>"), "{svg}");
         assert!(svg.contains("height=\"8.5\" fill=\"#010203\""), "{svg}");
         assert!(svg.contains(">&lt;</text>"), "{svg}");

@@ -51,11 +51,85 @@ impl ColorMode {
             ColorMode::NoColor => Color::Reset,
         }
     }
+}
+
+/// The terminal's background: the colours of text are chosen to read on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Theme {
+    /// Light text on a dark background (the default).
+    Dark,
+    /// Dark text on a light background: every text colour is darkened to read on white.
+    Light,
+}
+
+impl Theme {
+    /// From `COLORFGBG` ("fg;bg", as rxvt, Konsole and others set it): a light background
+    /// (7 or 9..=15) gives [`Theme::Light`]; otherwise, or unset, [`Theme::Dark`].
+    pub fn detect() -> Self {
+        Self::from_colorfgbg(std::env::var("COLORFGBG").ok().as_deref())
+    }
+
+    /// [`Theme::detect`] on a given value.
+    pub fn from_colorfgbg(value: Option<&str>) -> Self {
+        match value
+            .and_then(|v| v.rsplit(';').next())
+            .and_then(|bg| bg.trim().parse::<u8>().ok())
+        {
+            Some(7 | 9..=15) => Theme::Light,
+            _ => Theme::Dark,
+        }
+    }
+
+    /// The other one.
+    pub fn toggled(self) -> Self {
+        match self {
+            Theme::Dark => Theme::Light,
+            Theme::Light => Theme::Dark,
+        }
+    }
+}
+
+/// What the explorer draws with: the terminal's colour depth and its theme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Palette {
+    /// The colour depth.
+    pub mode: ColorMode,
+    /// Dark or light background.
+    pub theme: Theme,
+}
+
+impl Palette {
+    /// A palette of `mode` on `theme`.
+    pub fn new(mode: ColorMode, theme: Theme) -> Self {
+        Self { mode, theme }
+    }
+
+    /// True when colours may be used.
+    pub fn has_color(self) -> bool {
+        self.mode.has_color()
+    }
+
+    /// An RGB fill colour (the heatmap's pixels, swatches): the same on either theme.
+    pub fn rgb(self, rgb: (u8, u8, u8)) -> Color {
+        self.mode.rgb(rgb)
+    }
+
+    /// A text colour: `rgb` on a dark background; on a light one, darkened until its
+    /// luminance is at most 110 of 255 (yellow hints and curves stay readable on white).
+    pub fn text_rgb(self, (r, g, b): (u8, u8, u8)) -> (u8, u8, u8) {
+        if self.theme == Theme::Dark {
+            return (r, g, b);
+        }
+        let lum = 0.2126 * f64::from(r) + 0.7152 * f64::from(g) + 0.0722 * f64::from(b);
+        let k = if lum > 110.0 { 110.0 / lum } else { 1.0 };
+        let d = |v: u8| (f64::from(v) * k).round() as u8;
+        (d(r), d(g), d(b))
+    }
 
     /// A foreground style, plain without colours.
     pub fn fg(self, rgb: (u8, u8, u8)) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb(rgb))
+            Style::new().fg(self.rgb(self.text_rgb(rgb)))
         } else {
             Style::new()
         }
@@ -64,7 +138,10 @@ impl ColorMode {
     /// Style of secondary text.
     pub fn dim(self) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb((130, 130, 130)))
+            self.fg(match self.theme {
+                Theme::Dark => (130, 130, 130),
+                Theme::Light => (105, 105, 105),
+            })
         } else {
             Style::new().add_modifier(Modifier::DIM)
         }
@@ -73,7 +150,10 @@ impl ColorMode {
     /// Style of the time cursor: a line on the charts, a mark on the heatmap's axis.
     pub fn cursor(self) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb((230, 230, 230)))
+            self.fg(match self.theme {
+                Theme::Dark => (230, 230, 230),
+                Theme::Light => (30, 30, 30),
+            })
         } else {
             Style::new().add_modifier(Modifier::BOLD)
         }
@@ -82,9 +162,7 @@ impl ColorMode {
     /// Style of errors.
     pub fn error(self) -> Style {
         if self.has_color() {
-            Style::new()
-                .fg(self.rgb((255, 95, 95)))
-                .add_modifier(Modifier::BOLD)
+            self.fg((255, 95, 95)).add_modifier(Modifier::BOLD)
         } else {
             Style::new().add_modifier(Modifier::BOLD)
         }
@@ -93,9 +171,7 @@ impl ColorMode {
     /// Style of key names in hints.
     pub fn key(self) -> Style {
         if self.has_color() {
-            Style::new()
-                .fg(self.rgb((255, 215, 95)))
-                .add_modifier(Modifier::BOLD)
+            self.fg((255, 215, 95)).add_modifier(Modifier::BOLD)
         } else {
             Style::new().add_modifier(Modifier::BOLD)
         }
@@ -105,7 +181,10 @@ impl ColorMode {
     pub fn selected(self) -> Style {
         if self.has_color() {
             Style::new()
-                .bg(self.rgb((60, 60, 100)))
+                .bg(self.rgb(match self.theme {
+                    Theme::Dark => (60, 60, 100),
+                    Theme::Light => (200, 200, 235),
+                }))
                 .add_modifier(Modifier::BOLD)
         } else {
             Style::new().add_modifier(Modifier::REVERSED)
@@ -115,7 +194,10 @@ impl ColorMode {
     /// Style of panel borders.
     pub fn border(self) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb((100, 100, 120)))
+            Style::new().fg(self.rgb(match self.theme {
+                Theme::Dark => (100, 100, 120),
+                Theme::Light => (150, 150, 170),
+            }))
         } else {
             Style::new()
         }
@@ -280,6 +362,28 @@ mod tests {
         assert_eq!(viridis(1.0), (253, 231, 37));
         assert_eq!(ramp(0.0), " ");
         assert_eq!(ramp(1.0), "█");
+    }
+
+    #[test]
+    fn colorfgbg_names_the_background_and_light_text_is_darkened() {
+        assert_eq!(Theme::from_colorfgbg(None), Theme::Dark);
+        assert_eq!(Theme::from_colorfgbg(Some("15;0")), Theme::Dark);
+        assert_eq!(Theme::from_colorfgbg(Some("0;15")), Theme::Light);
+        assert_eq!(Theme::from_colorfgbg(Some("0;default;7")), Theme::Light);
+        assert_eq!(Theme::from_colorfgbg(Some("garbage")), Theme::Dark);
+        let light = Palette::new(ColorMode::TrueColor, Theme::Light);
+        let lum = |(r, g, b): (u8, u8, u8)| {
+            0.2126 * f64::from(r) + 0.7152 * f64::from(g) + 0.0722 * f64::from(b)
+        };
+        // The key hints' yellow and every curve colour read on white.
+        for rgb in SERIES_RGB.iter().chain(&[(255, 215, 95)]) {
+            let t = light.text_rgb(*rgb);
+            assert!(lum(t) <= 110.5, "{rgb:?} → {t:?}");
+        }
+        // Dark text is left alone, and the dark theme changes nothing.
+        assert_eq!(light.text_rgb((60, 60, 60)), (60, 60, 60));
+        let dark = Palette::new(ColorMode::TrueColor, Theme::Dark);
+        assert_eq!(dark.text_rgb((255, 215, 95)), (255, 215, 95));
     }
 
     #[test]

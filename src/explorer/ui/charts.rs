@@ -5,7 +5,7 @@
 
 use super::super::app::App;
 use super::super::history::Series;
-use super::super::theme::{ColorMode, SERIES_RGB};
+use super::super::theme::{Palette, SERIES_RGB};
 use super::{fit, units};
 use crate::model::params::Params;
 use ratatui::Frame;
@@ -41,7 +41,7 @@ pub(super) struct Strip<'a> {
 
 /// Draws the six strips of `strips` stacked in `inner`.
 pub(super) fn render_strips(
-    c: ColorMode,
+    c: Palette,
     params: &Params,
     strips: &[Strip<'_>],
     frame: &mut Frame,
@@ -58,7 +58,7 @@ pub(super) fn render_strips(
     }
 }
 
-fn render_strip(c: ColorMode, params: &Params, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
+fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
     let [label, plot] =
         Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
     let field = strip.series.field();

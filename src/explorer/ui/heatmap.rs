@@ -6,7 +6,7 @@
 use super::super::app::App;
 use super::super::history::{Field, History};
 use super::super::theme::{
-    ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, diverging, ramp, viridis, viridis_256,
+    ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, Palette, diverging, ramp, viridis, viridis_256,
 };
 use super::{num, units};
 use crate::model::params::Kinematics;
@@ -221,12 +221,12 @@ impl ColourScale {
 
     /// The terminal colour at `t` in `mode`: viridis in 256 colours from its own
     /// monotone table ([`viridis_256`]), everything else by the nearest colour.
-    pub fn color(&self, mode: ColorMode, t: f32) -> Color {
-        match (mode, self.map) {
+    pub fn color(&self, palette: Palette, t: f32) -> Color {
+        match (palette.mode, self.map) {
             (ColorMode::Ansi256, Mapping::Linear { .. } | Mapping::Log { .. } | Mapping::Flat) => {
                 Color::Indexed(viridis_256(t))
             }
-            _ => mode.rgb(self.rgb(t)),
+            _ => palette.rgb(self.rgb(t)),
         }
     }
 
@@ -251,7 +251,7 @@ pub fn draw_map(
     field: Field,
     scale: &ColourScale,
     end_days: f64,
-    colors: ColorMode,
+    colors: Palette,
     buf: &mut Buffer,
     area: Rect,
 ) {

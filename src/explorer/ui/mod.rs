@@ -11,7 +11,7 @@ mod profiles;
 pub mod units;
 
 use super::app::{App, Overlay, View};
-use super::theme::ColorMode;
+use super::theme::Palette;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
@@ -62,11 +62,34 @@ pub fn render(app: &App, frame: &mut Frame) {
         heatmap::render(app, frame, right);
     }
     footer::render(app, frame, bottom);
+    if app.ascii {
+        asciify_braille(frame.buffer_mut(), area);
+    }
     match &app.overlay {
         Overlay::None => {}
         Overlay::Help(scroll) => help::render(app, *scroll, frame, area),
         Overlay::Params(ed) => params::render(app, ed, frame, area),
         Overlay::Picker(sel) => picker::render(app, *sel, frame, area),
+    }
+}
+
+/// `--ascii`: every braille cell of the curves becomes `*` (or a space when blank), for
+/// fonts without braille.
+fn asciify_braille(buf: &mut ratatui::buffer::Buffer, area: Rect) {
+    for y in area.top()..area.bottom() {
+        for x in area.left()..area.right() {
+            let Some(cell) = buf.cell_mut((x, y)) else {
+                continue;
+            };
+            let braille = cell
+                .symbol()
+                .chars()
+                .next()
+                .filter(|ch| ('\u{2800}'..='\u{28ff}').contains(ch));
+            if let Some(ch) = braille {
+                cell.set_symbol(if ch == '\u{2800}' { " " } else { "*" });
+            }
+        }
     }
 }
 
@@ -84,7 +107,7 @@ fn too_small(frame: &mut Frame, area: Rect) {
 
 /// A rectangle of at most `w`×`h` centred in `area`.
 /// The bordered, titled frame every panel and popup is drawn in.
-pub(crate) fn panel<'a>(c: ColorMode, title: impl Into<Line<'a>>) -> Block<'a> {
+pub(crate) fn panel<'a>(c: Palette, title: impl Into<Line<'a>>) -> Block<'a> {
     Block::new()
         .borders(Borders::ALL)
         .border_style(c.border())
