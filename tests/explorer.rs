@@ -993,3 +993,78 @@ fn light_theme_and_ascii_curves() {
     );
     assert!(t.contains('*'), "{t}");
 }
+
+fn click(s: &mut S, kind: crossterm::event::MouseEventKind, column: u16, row: u16) {
+    let ev = crossterm::event::MouseEvent {
+        kind,
+        column,
+        row,
+        modifiers: KeyModifiers::NONE,
+    };
+    s.handle(Event::Mouse(ev)).expect("draw");
+}
+
+#[test]
+fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor() {
+    use crossterm::event::{MouseButton, MouseEventKind};
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 240);
+    key(&mut s, ' ');
+    // N = 20: 21 row nodes, ↑ moves one node (L/20) towards the fluid.
+    press(&mut s, KeyCode::Up);
+    assert_eq!(s.app.probe_row, Some(11));
+    let t = text(buffer(&s));
+    assert!(t.contains("probe x = 0.0550 cm · ↑/↓ moves"), "{t}");
+    // The strip's value is that node's in the newest row.
+    let row = s.app.history.rows.last().unwrap();
+    let v = f64::from(row.fields[poromix::explorer::history::Field::PhiN.index()][11]);
+    assert!(
+        t.contains(&format!(
+            "φ_n   {}",
+            poromix::explorer::ui::units::show(
+                poromix::explorer::history::Field::PhiN,
+                &s.app.params,
+                v
+            )
+        )),
+        "{t}"
+    );
+    for _ in 0..30 {
+        press(&mut s, KeyCode::Down);
+    }
+    assert_eq!(s.app.probe_row, Some(0));
+    // A click on the heatmap: its place and time.
+    let screen = ratatui::layout::Rect::new(0, 0, 120, 36);
+    let map = poromix::explorer::ui::heatmap_map(&s.app, screen).unwrap();
+    click(
+        &mut s,
+        MouseEventKind::Down(MouseButton::Left),
+        map.x + map.width / 6,
+        map.y,
+    );
+    assert_eq!(s.app.probe_row, Some(20)); // the top row: x = L
+    let t_click = s.app.cursor.expect("a time before the newest state");
+    assert!((t_click - 5.0).abs() < 0.5, "{t_click}");
+    // The wheel moves the cursor; a click outside the map does nothing.
+    click(&mut s, MouseEventKind::ScrollDown, 0, 0);
+    assert!((s.app.cursor.unwrap() - (t_click - 0.5)).abs() < 1e-9);
+    click(&mut s, MouseEventKind::Down(MouseButton::Left), 1, 1);
+    assert_eq!(s.app.probe_row, Some(20));
+    insta::assert_snapshot!("probe_at_the_fluid_cursor_by_click", text(buffer(&s)));
+}
+
+/// A regression: a strip without a level line drew a stray dot at (0, 0).
+#[test]
+fn profiles_between_rows_draw_only_their_curves() {
+    let p = presets::builtin(presets::DEFAULT_PRESET).unwrap();
+    let mut s = session_with(p, 120, 36, ColorMode::Ansi256, PathBuf::from("out"));
+    advance(&mut s, 99);
+    key(&mut s, ' ');
+    s.app.cursor = Some(2.04);
+    key(&mut s, 'v');
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("profiles at t = 2.00 d") && !t.contains('•'),
+        "{t}"
+    );
+}

@@ -217,6 +217,10 @@ pub struct ExploreArgs {
     /// Draw curves with ASCII `*` instead of braille (for fonts without braille).
     #[arg(long)]
     pub ascii: bool,
+    /// Leave the mouse to the terminal (no click on the heatmap, no wheel; the terminal's
+    /// own selection works).
+    #[arg(long)]
+    pub no_mouse: bool,
 }
 
 /// `--theme`.

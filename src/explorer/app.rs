@@ -11,7 +11,7 @@ use crate::presets::{self, Preset};
 use crate::sim::cost::{self, OverLimit};
 use crate::sim::{Snapshot, SolverError};
 use crate::study::output;
-use crossterm::event::{KeyCode, KeyEvent, KeyEventKind};
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, MouseEvent};
 use std::path::PathBuf;
 
 /// Where the run is.
@@ -191,6 +191,9 @@ pub struct App {
     /// newest last: a rerun of the same parameters colours with the whole run's range
     /// from its start.
     pub known_ranges: Vec<(Params, [(f32, f32); 7])>,
+    /// The probe the strips show, as a node of the remembered rows (`None`: the solver's
+    /// probe at x = L/2, recorded every step); ↑/↓ and a click on the heatmap move it.
+    pub probe_row: Option<usize>,
     /// The time cursor, days; `None` is live (the newest state).
     pub cursor: Option<f64>,
     /// What the left panel shows.
@@ -247,6 +250,7 @@ impl App {
             baseline: None,
             field: Field::Xi,
             cursor: None,
+            probe_row: None,
             view: View::Probe,
             size: (80, 24),
             log_scale: false,
@@ -342,6 +346,7 @@ impl App {
         self.dirty = true;
         match event {
             Event::Key(key) => self.key(key),
+            Event::Mouse(m) => self.mouse(m),
             Event::Resize(w, h) => {
                 self.size = (w, h);
                 Vec::new()
@@ -413,6 +418,64 @@ impl App {
             .find(|(p, _)| *p == self.params)
             .map(|(_, r)| r[field.index()])
             .filter(|r| r.0 <= r.1)
+    }
+
+    /// Nodes of the remembered rows (0 before any).
+    pub fn row_nodes(&self) -> usize {
+        self.history.rows.last().map_or(0, |r| r.fields[0].len())
+    }
+
+    /// Where the strips' probe is, as a fraction of L (½ for the solver's probe).
+    pub fn probe_fraction(&self) -> f64 {
+        match self.probe_row {
+            Some(j) => j as f64 / self.row_nodes().saturating_sub(1).max(1) as f64,
+            None => 0.5,
+        }
+    }
+
+    /// Moves the strips' probe by `steps` twentieths of L (up: towards the fluid).
+    fn move_probe(&mut self, steps: i64) {
+        let n = self.row_nodes();
+        if n < 2 {
+            return;
+        }
+        let last = (n - 1) as i64;
+        let from = self.probe_row.map_or(last / 2, |j| j as i64);
+        let step = (last / 20).max(1);
+        self.probe_row = Some((from + steps * step).clamp(0, last) as usize);
+    }
+
+    /// A mouse event on the main screen: a click (or drag) on the heatmap moves the probe to
+    /// that place and the cursor to that time; the wheel moves the cursor.
+    fn mouse(&mut self, ev: MouseEvent) -> Vec<Command> {
+        use crossterm::event::{MouseButton, MouseEventKind};
+        if self.overlay != Overlay::None {
+            return Vec::new();
+        }
+        match ev.kind {
+            MouseEventKind::ScrollUp => self.act(Action::CursorForward),
+            MouseEventKind::ScrollDown => self.act(Action::CursorBack),
+            MouseEventKind::Down(MouseButton::Left) | MouseEventKind::Drag(MouseButton::Left) => {
+                let (w, h) = self.size;
+                let screen = ratatui::layout::Rect::new(0, 0, w, h);
+                let Some(map) = super::ui::heatmap_map(self, screen) else {
+                    return Vec::new();
+                };
+                let inside = (map.left()..map.right()).contains(&ev.column)
+                    && (map.top()..map.bottom()).contains(&ev.row);
+                if !inside || self.history.rows.is_empty() {
+                    return Vec::new();
+                }
+                let n = self.row_nodes();
+                let frac_x = 1.0 - (f64::from(ev.row - map.y) + 0.5) / f64::from(map.height);
+                self.probe_row = Some(((frac_x * (n - 1) as f64).round() as usize).min(n - 1));
+                let t = (f64::from(ev.column - map.x) + 0.5) / f64::from(map.width)
+                    * self.params.time.end_days;
+                self.cursor = (t < self.latest_t()).then_some(t);
+                Vec::new()
+            }
+            _ => Vec::new(),
+        }
     }
 
     /// The newest state's time, days (0 before any).
@@ -622,6 +685,14 @@ impl App {
                     let next = t + self.cursor_step();
                     self.cursor = (next < self.latest_t() - 1e-9).then_some(next);
                 }
+                Vec::new()
+            }
+            Action::ProbeUp => {
+                self.move_probe(1);
+                Vec::new()
+            }
+            Action::ProbeDown => {
+                self.move_probe(-1);
                 Vec::new()
             }
             Action::CursorStart => {

@@ -5,7 +5,7 @@ use crate::model::params::Params;
 use crate::presets::Preset;
 use crate::sim::SetupError;
 use crate::sim::{Snapshot, SolverError};
-use crossterm::event::KeyEvent;
+use crossterm::event::{KeyEvent, MouseEvent};
 use std::path::PathBuf;
 
 /// Everything the app reacts to.
@@ -13,6 +13,8 @@ use std::path::PathBuf;
 pub enum Event {
     /// A key press.
     Key(KeyEvent),
+    /// A mouse click, drag or wheel (with mouse capture on).
+    Mouse(MouseEvent),
     /// The terminal changed size (columns, rows).
     Resize(u16, u16),
     /// News from the simulation worker.

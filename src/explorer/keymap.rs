@@ -33,6 +33,10 @@ pub enum Action {
     CursorBack,
     /// Move the time cursor forward (past the newest state: live again).
     CursorForward,
+    /// Move the strips' probe towards the fluid (x = L).
+    ProbeUp,
+    /// Move the strips' probe towards the wall (x = 0).
+    ProbeDown,
     /// Put the time cursor at t = 0.
     CursorStart,
     /// Back to live: the views follow the newest state.
@@ -173,6 +177,15 @@ pub const KEYMAP: &[Binding] = &[
         ],
         footer: Some(("← →", "time")),
         help: "time cursor: back / forward 1/60 of the run, to t = 0, End back to live",
+    },
+    Binding {
+        shown: "↑  ↓",
+        keys: &[
+            (special(KeyCode::Up), Action::ProbeUp),
+            (special(KeyCode::Down), Action::ProbeDown),
+        ],
+        footer: None,
+        help: "move the probe of the strips by L/20 towards the fluid / the wall (a click on the heatmap too)",
     },
     Binding {
         shown: "v",

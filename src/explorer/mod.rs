@@ -143,6 +143,7 @@ fn input_loop(tx: &SyncSender<Event>) {
         let ev = match ev {
             ct::Event::Key(k) if k.kind != KeyEventKind::Release => Event::Key(k),
             ct::Event::Resize(w, h) => Event::Resize(w, h),
+            ct::Event::Mouse(m) => Event::Mouse(m),
             _ => continue,
         };
         if tx.send(ev).is_err() {
@@ -377,13 +378,22 @@ fn hangup_watch(tx: SyncSender<Event>) -> io::Result<()> {
 fn take_terminal() -> io::Result<()> {
     terminal::enable_raw_mode()?;
     io::stdout().execute(terminal::EnterAlternateScreen)?;
+    if MOUSE.load(std::sync::atomic::Ordering::Relaxed) {
+        io::stdout().execute(ct::EnableMouseCapture)?;
+    }
     Ok(())
 }
+
+/// Whether this process's explorer captures the mouse (set once by [`run`], read when
+/// the terminal is taken back after a suspension).
+static MOUSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Gives the terminal back: ratatui's restore (raw mode off, the main screen) and the
 /// cursor. Errors are ignored: a terminal that is gone has nothing to give back, and
 /// saying so on it would fail too.
 fn restore_terminal() {
+    // Mouse capture off whether or not it was on (harmless when it was not).
+    let _ = io::stdout().execute(ct::DisableMouseCapture);
     let _ = ratatui::try_restore();
     let _ = io::stdout().execute(cursor::Show);
 }
@@ -400,8 +410,13 @@ impl Drop for Restore {
 
 /// Opens the explorer on `preset` in this terminal and runs until the user quits: colours
 /// from the environment ([`ColorMode::detect`]), the theme given or else from `COLORFGBG`
-/// ([`Theme::detect`]), curves in ASCII when `ascii`.
-pub fn run(preset: Preset, theme: Option<Theme>, ascii: bool) -> Result<(), Box<dyn Error>> {
+/// ([`Theme::detect`]), curves in ASCII when `ascii`, the mouse captured when `mouse`.
+pub fn run(
+    preset: Preset,
+    theme: Option<Theme>,
+    ascii: bool,
+    mouse: bool,
+) -> Result<(), Box<dyn Error>> {
     if let Some(refused) = app::refusal(&preset.params) {
         return Err(format!("{}: {refused}", preset.name).into());
     }
@@ -419,6 +434,10 @@ pub fn run(preset: Preset, theme: Option<Theme>, ascii: bool) -> Result<(), Box<
     let app = App::new(preset, options);
     let guard = Restore;
     let terminal = ratatui::try_init()?;
+    MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);
+    if mouse {
+        io::stdout().execute(ct::EnableMouseCapture)?;
+    }
     let driver = ThreadedDriver::spawn(worker)?;
     let mut session = Session::new(terminal, app, driver);
     session.on_suspend = suspend_crossterm;

@@ -4,7 +4,7 @@
 //! strip drawing is shared with the profiles ([`super::profiles`]).
 
 use super::super::app::App;
-use super::super::history::Series;
+use super::super::history::{Row, Series};
 use super::super::theme::{Palette, SERIES_RGB};
 use super::{fit, units};
 use crate::model::params::Params;
@@ -109,10 +109,10 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
         .max(hi.abs().max(lo.abs()) * 1e-9)
         .max(1e-300);
     let mut sets = Vec::new();
-    let level_line = strip
+    let level_line: Vec<(f64, f64)> = strip
         .level
         .filter(|&l| lo <= l && l <= hi)
-        .map(|l| [(strip.x_bounds[0], l), (strip.x_bounds[1], l)])
+        .map(|l| vec![(strip.x_bounds[0], l), (strip.x_bounds[1], l)])
         .unwrap_or_default();
     if !level_line.is_empty() {
         sets.push(
@@ -171,9 +171,13 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
 /// The probe panel.
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
-    let title = match &app.latest {
-        Some(s) => format!(" probe x = {:.4} cm ", s.probe.x_cm),
-        None => " probe x = L/2 ".to_string(),
+    let title = match (app.probe_row, &app.latest) {
+        (Some(_), _) => format!(
+            " probe x = {:.4} cm · ↑/↓ moves ",
+            app.probe_fraction() * app.params.domain.length_cm
+        ),
+        (None, Some(s)) => format!(" probe x = {:.4} cm ", s.probe.x_cm),
+        (None, None) => " probe x = L/2 ".to_string(),
     };
     let block = super::panel(c, title);
     let inner = block.inner(area);
@@ -184,15 +188,31 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             .and_then(|b| b.curves.t_days.last().copied())
             .unwrap_or(0.0),
     );
+    // The solver's probe is recorded at every step; a moved one is read from the
+    // remembered rows (the heatmap's), at the same node of the baseline's rows.
+    let at_node = |rows: &[Row], s: Series, j: usize| -> Points {
+        let f = s.field().index();
+        rows.iter()
+            .filter_map(|r| r.fields[f].get(j).map(|&v| (r.t_days, f64::from(v))))
+            .collect()
+    };
     let data: Vec<(Points, Points)> = Series::ALL
         .iter()
-        .map(|s| {
-            let ghost = app
-                .baseline
-                .as_ref()
-                .map(|b| b.curves.points(*s))
-                .unwrap_or_default();
-            (app.history.curves.points(*s), ghost)
+        .map(|&s| match app.probe_row {
+            None => (
+                app.history.curves.points(s),
+                app.baseline
+                    .as_ref()
+                    .map(|b| b.curves.points(s))
+                    .unwrap_or_default(),
+            ),
+            Some(j) => (
+                at_node(&app.history.rows, s, j),
+                app.baseline
+                    .as_ref()
+                    .map(|b| at_node(&b.rows, s, j))
+                    .unwrap_or_default(),
+            ),
         })
         .collect();
     let strips: Vec<Strip<'_>> = Series::ALL
@@ -200,9 +220,13 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         .zip(&data)
         .map(|(&series, (live, ghost))| Strip {
             series,
-            value: match app.cursor {
-                Some(t) => app.history.curves.value_at(series, t),
-                None => app.latest.as_ref().map(|s| series.probe(s)),
+            value: match (app.probe_row, app.cursor) {
+                (Some(j), _) => app
+                    .view_row()
+                    .and_then(|r| r.fields[series.field().index()].get(j))
+                    .map(|&v| f64::from(v)),
+                (None, Some(t)) => app.history.curves.value_at(series, t),
+                (None, None) => app.latest.as_ref().map(|s| series.probe(s)),
             },
             live,
             ghost,

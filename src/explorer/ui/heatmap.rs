@@ -20,6 +20,28 @@ use ratatui::widgets::Paragraph;
 /// Width of the x-axis labels on the left.
 const AXIS_W: u16 = 6;
 
+/// The heatmap panel's parts in `area`: the x labels, the map, the time axis, the legend.
+fn parts(area: Rect) -> Option<(Rect, Rect, Rect, Rect)> {
+    let inner = ratatui::widgets::Block::bordered().inner(area);
+    if inner.height < 4 || inner.width < AXIS_W + 8 {
+        return None;
+    }
+    let [plot, axis, legend] = Layout::vertical([
+        Constraint::Min(1),
+        Constraint::Length(1),
+        Constraint::Length(1),
+    ])
+    .areas(inner);
+    let [labels, map] =
+        Layout::horizontal([Constraint::Length(AXIS_W), Constraint::Min(0)]).areas(plot);
+    Some((labels, map, axis, legend))
+}
+
+/// The map's cells in the heatmap panel `area`.
+pub fn map_area(area: Rect) -> Option<Rect> {
+    parts(area).map(|(_, map, _, _)| map)
+}
+
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let (_, unit) = units::scale(app.field, &app.params);
@@ -33,19 +55,10 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         }
     );
     let block = super::panel(c, title);
-    let inner = block.inner(area);
     frame.render_widget(block, area);
-    if inner.height < 4 || inner.width < AXIS_W + 8 {
+    let Some((labels, map, axis, legend)) = parts(area) else {
         return;
-    }
-    let [plot, axis, legend] = Layout::vertical([
-        Constraint::Min(1),
-        Constraint::Length(1),
-        Constraint::Length(1),
-    ])
-    .areas(inner);
-    let [labels, map] =
-        Layout::horizontal([Constraint::Length(AXIS_W), Constraint::Min(0)]).areas(plot);
+    };
     let length = app.params.domain.length_cm;
     // Finite strain (MODEL.md §9): the rows are material points X, not places x.
     let coord = if app.params.mechanics.kinematics == Kinematics::Finite {
@@ -104,9 +117,10 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             cell.set_symbol("▲").set_style(c.cursor());
         }
     }
-    // The probe's place: a mark beside the map at x = L/2 (X = L/2 with finite strain).
+    // The probe's place: a mark beside the map (x = L/2 unless moved with ↑/↓).
     if map.height > 0 && labels.width > 0 {
-        let row = map.y + (map.height - 1) / 2;
+        let frac = app.probe_fraction();
+        let row = map.y + ((1.0 - frac) * f64::from(map.height - 1)).round() as u16;
         if let Some(cell) = buf.cell_mut((labels.x + labels.width - 1, row)) {
             cell.set_symbol("▸").set_style(c.cursor());
         }

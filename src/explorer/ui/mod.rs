@@ -32,36 +32,16 @@ pub fn render(app: &App, frame: &mut Frame) {
         too_small(frame, area);
         return;
     }
-    let header_h = header::height(app, area.width);
-    let footer_h = footer::height(area.width);
-    let [top, body, bottom] = Layout::vertical([
-        Constraint::Length(header_h),
-        Constraint::Min(0),
-        Constraint::Length(footer_h),
-    ])
-    .areas(area);
-    header::render(app, frame, top);
-    if area.width >= WIDE {
-        // Room for all three: the probe over time, the profiles over x, the heatmap.
-        let [probe, profile, map] = Layout::horizontal([Constraint::Fill(1); 3]).areas(body);
+    let a = areas(app, area);
+    header::render(app, frame, a.header);
+    if let Some(probe) = a.probe {
         charts::render(app, frame, probe);
-        profiles::render(app, frame, profile);
-        heatmap::render(app, frame, map);
-    } else {
-        let charts_w = if area.width >= 140 {
-            area.width * 2 / 5
-        } else {
-            area.width / 2
-        };
-        let [left, right] =
-            Layout::horizontal([Constraint::Length(charts_w), Constraint::Min(0)]).areas(body);
-        match app.view {
-            View::Probe => charts::render(app, frame, left),
-            View::Profiles => profiles::render(app, frame, left),
-        }
-        heatmap::render(app, frame, right);
     }
-    footer::render(app, frame, bottom);
+    if let Some(profile) = a.profiles {
+        profiles::render(app, frame, profile);
+    }
+    heatmap::render(app, frame, a.heatmap);
+    footer::render(app, frame, a.footer);
     if app.ascii {
         asciify_braille(frame.buffer_mut(), area);
     }
@@ -71,6 +51,66 @@ pub fn render(app: &App, frame: &mut Frame) {
         Overlay::Params(ed) => params::render(app, ed, frame, area),
         Overlay::Picker(sel) => picker::render(app, *sel, frame, area),
     }
+}
+
+/// Where the panels go on a screen of `area` (the one layout that drawing and the mouse
+/// both use).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Areas {
+    /// The header.
+    pub header: Rect,
+    /// The probe strips, when shown.
+    pub probe: Option<Rect>,
+    /// The profiles, when shown.
+    pub profiles: Option<Rect>,
+    /// The heatmap panel.
+    pub heatmap: Rect,
+    /// The footer.
+    pub footer: Rect,
+}
+
+/// The layout of [`render`].
+pub fn areas(app: &App, area: Rect) -> Areas {
+    let header_h = header::height(app, area.width);
+    let footer_h = footer::height(area.width);
+    let [top, body, bottom] = Layout::vertical([
+        Constraint::Length(header_h),
+        Constraint::Min(0),
+        Constraint::Length(footer_h),
+    ])
+    .areas(area);
+    let (probe, profiles, heatmap) = if area.width >= WIDE {
+        // Room for all three: the probe over time, the profiles over x, the heatmap.
+        let [probe, profile, map] = Layout::horizontal([Constraint::Fill(1); 3]).areas(body);
+        (Some(probe), Some(profile), map)
+    } else {
+        let charts_w = if area.width >= 140 {
+            area.width * 2 / 5
+        } else {
+            area.width / 2
+        };
+        let [left, right] =
+            Layout::horizontal([Constraint::Length(charts_w), Constraint::Min(0)]).areas(body);
+        match app.view {
+            View::Probe => (Some(left), None, right),
+            View::Profiles => (None, Some(left), right),
+        }
+    };
+    Areas {
+        header: top,
+        probe,
+        profiles,
+        heatmap,
+        footer: bottom,
+    }
+}
+
+/// The cells of the heatmap's (x, t) map on a screen of `area`, if it is drawn.
+pub fn heatmap_map(app: &App, area: Rect) -> Option<Rect> {
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT || app.overlay != Overlay::None {
+        return None;
+    }
+    heatmap::map_area(areas(app, area).heatmap)
 }
 
 /// `--ascii`: every braille cell of the curves becomes `*` (or a space when blank), for
