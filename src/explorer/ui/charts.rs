@@ -235,5 +235,17 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             level: (series == Series::C).then_some(app.params.oxygen.c_thr),
         })
         .collect();
-    render_strips(c, &app.params, &strips, frame, inner);
+    // The time axis under the strips, the same ticks as the heatmap's.
+    let [strips_area, axis] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
+    render_strips(c, &app.params, &strips, frame, strips_area);
+    if axis.width > LABEL_W {
+        let text = format!(
+            "{:<w$}{}",
+            "t, days",
+            super::time_axis(end, axis.width - LABEL_W),
+            w = usize::from(LABEL_W)
+        );
+        frame.render_widget(Paragraph::new(text).style(c.dim()), axis);
+    }
 }

@@ -84,16 +84,11 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     }
     frame.render_widget(Paragraph::new(ylabels).style(c.dim()), labels);
     let end = app.params.time.end_days;
-    let left = "0".to_string();
-    let right = format!("{} d", num(end));
-    let middle = "t, days";
-    let gap = usize::from(axis.width.saturating_sub(AXIS_W))
-        .saturating_sub(left.len() + right.chars().count() + middle.len());
     let axis_text = format!(
-        "{}{left}{}{middle}{}{right}",
-        " ".repeat(usize::from(AXIS_W)),
-        " ".repeat(gap / 2),
-        " ".repeat(gap - gap / 2)
+        "{:<w$}{}",
+        "t, d",
+        super::time_axis(end, axis.width.saturating_sub(AXIS_W)),
+        w = usize::from(AXIS_W)
     );
     frame.render_widget(Paragraph::new(axis_text).style(c.dim()), axis);
     let scale = ColourScale::of(app);

@@ -165,6 +165,58 @@ pub(crate) fn centered(area: Rect, w: u16, h: u16) -> Rect {
     }
 }
 
+/// A time axis `width` cells wide over [0, `end_days`]: tick labels at a round step (1, 2,
+/// 5, 10, … days, as many as fit with room between them), each centred on its column,
+/// the last one with its unit (`30 d`). The probe strips and the heatmap use the same one.
+pub fn time_axis(end_days: f64, width: u16) -> String {
+    let w = usize::from(width);
+    let mut cells = vec![' '; w];
+    if w < 4 || end_days.is_nan() || end_days <= 0.0 {
+        return cells.into_iter().collect();
+    }
+    let steps = [
+        0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0,
+    ];
+    let label_w = num(end_days).chars().count() + 4;
+    let fits = |step: f64| (end_days / step).floor() * label_w as f64 <= w as f64;
+    let step = steps.iter().copied().find(|&s| fits(s)).unwrap_or(end_days);
+    let col = |t: f64| ((t / end_days) * (w - 1) as f64).round() as usize;
+    let mut k = 0.0;
+    while k * step <= end_days * (1.0 + 1e-9) {
+        let t = k * step;
+        let last = t + step > end_days * (1.0 + 1e-9);
+        let label = if last && (end_days - t).abs() < 1e-9 {
+            format!("{} d", num(t))
+        } else {
+            num(t)
+        };
+        let n = label.chars().count();
+        let start = col(t).saturating_sub(n / 2).min(w.saturating_sub(n));
+        if cells[start..start + n].iter().all(|&c| c == ' ')
+            && (start == 0 || cells[start - 1] == ' ')
+            && (start + n >= w || cells[start + n] == ' ')
+        {
+            for (i, ch) in label.chars().enumerate() {
+                cells[start + i] = ch;
+            }
+        }
+        k += 1.0;
+    }
+    // The end, with its unit, when the step does not land on it.
+    let end_label = format!("{} d", num(end_days));
+    let n = end_label.chars().count();
+    if !cells.iter().collect::<String>().contains(" d") && w > n {
+        let start = w - n;
+        for c in cells[start.saturating_sub(1)..].iter_mut() {
+            *c = ' ';
+        }
+        for (i, ch) in end_label.chars().enumerate() {
+            cells[start + i] = ch;
+        }
+    }
+    cells.into_iter().collect()
+}
+
 /// A number in few characters: plain when moderate, else scientific.
 pub fn num(v: f64) -> String {
     if v == 0.0 {
@@ -193,5 +245,31 @@ pub(crate) fn fit(s: &str, n: usize) -> String {
         let mut t: String = s.chars().take(n - 1).collect();
         t.push('…');
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_axes_put_round_ticks_where_they_belong() {
+        let a = time_axis(30.0, 61);
+        assert_eq!(a.chars().count(), 61);
+        assert!(a.starts_with("0 "), "{a:?}");
+        assert!(a.trim_end().ends_with("30 d"), "{a:?}");
+        // 5-day ticks on 61 columns: day 15 is at column 30.
+        let col = a.find("15").unwrap();
+        assert!((29..=30).contains(&col), "{a:?}");
+        // Narrow: fewer ticks, never overlapping.
+        let n = time_axis(30.0, 20);
+        assert_eq!(n.chars().count(), 20);
+        assert!(
+            n.trim_end().ends_with("30 d") && n.starts_with('0'),
+            "{n:?}"
+        );
+        // A run that does not end on a tick still shows its end.
+        let odd = time_axis(7.5, 40);
+        assert!(odd.trim_end().ends_with("7.5 d"), "{odd:?}");
     }
 }
