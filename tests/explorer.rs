@@ -731,6 +731,10 @@ fn readme_picture() {
     key(&mut s, 'd');
     press(&mut s, KeyCode::Enter);
     advance(&mut s, 720);
+    // The time cursor at day 12.
+    for _ in 0..36 {
+        press(&mut s, KeyCode::Left);
+    }
     let svg = poromix::explorer::picture::to_svg(buffer(&s), poromix::explorer::Theme::Dark);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/explorer.svg");
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
