@@ -1072,3 +1072,30 @@ fn profiles_between_rows_draw_only_their_curves() {
         "{t}"
     );
 }
+
+#[test]
+fn the_four_fractions_on_one_axis_like_fig_2() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 120);
+    key(&mut s, 'b');
+    advance(&mut s, 120);
+    key(&mut s, ' ');
+    key(&mut s, 'a');
+    assert!(s.app.shared_axis);
+    let t = text(buffer(&s));
+    for legend in ["─ φ_n", "─ φ_v", "─ φ_q", "─ φ_ECM", "dim: baseline"] {
+        assert!(t.contains(legend), "{legend}: {t}");
+    }
+    insta::assert_snapshot!("shared_axis_with_baseline", screen(&s));
+    // Without colours each fraction has its own marker, named in the legend.
+    let mut n = session(120, 36, ColorMode::NoColor);
+    advance(&mut n, 120);
+    key(&mut n, 'a');
+    let t = text(buffer(&n));
+    assert!(
+        t.contains("• φ_v") && t.contains("█ φ_q") && t.contains("▄ φ_ECM"),
+        "{t}"
+    );
+    key(&mut n, 'a');
+    assert!(!n.app.shared_axis && text(buffer(&n)).contains("max "));
+}

@@ -185,6 +185,8 @@ pub struct App {
     pub field: Field,
     /// The screen's size, columns × rows (from the last resize, or the start).
     pub size: (u16, u16),
+    /// The four fractions on one axis (the paper's Fig. 2) instead of a strip each.
+    pub shared_axis: bool,
     /// The heatmap's colours on a log scale (fields whose values are all positive).
     pub log_scale: bool,
     /// The range of every field over each finished run (its parameters and the ranges),
@@ -253,6 +255,7 @@ impl App {
             probe_row: None,
             view: View::Probe,
             size: (80, 24),
+            shared_axis: false,
             log_scale: false,
             known_ranges: Vec::new(),
             overlay: Overlay::None,
@@ -711,6 +714,10 @@ impl App {
                     "heatmap colours on a linear scale"
                 };
                 self.say(what, false);
+                Vec::new()
+            }
+            Action::ToggleSharedAxis => {
+                self.shared_axis = !self.shared_axis;
                 Vec::new()
             }
             Action::ToggleTheme => {

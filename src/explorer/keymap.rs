@@ -41,6 +41,8 @@ pub enum Action {
     CursorStart,
     /// Back to live: the views follow the newest state.
     CursorLive,
+    /// The four fractions on one axis / a strip each.
+    ToggleSharedAxis,
     /// Switch between the dark and the light theme.
     ToggleTheme,
     /// Switch the left panel between the probe over time and the profiles over x.
@@ -192,6 +194,12 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(key('v'), Action::ToggleView)],
         footer: Some(("v", "profiles")),
         help: "left panel: the probe over time / profiles over x at the cursor",
+    },
+    Binding {
+        shown: "a",
+        keys: &[(key('a'), Action::ToggleSharedAxis)],
+        footer: None,
+        help: "the four fractions on one axis with a legend (the paper's Fig. 2) / a strip each",
     },
     Binding {
         shown: "t",

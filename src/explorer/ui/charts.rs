@@ -39,6 +39,136 @@ pub(super) struct Strip<'a> {
     pub level: Option<f64>,
 }
 
+/// The four fractions on one axis (the paper's Fig. 2): one chart, each fraction in its
+/// colour (and, without colours, its own marker), the label column a legend with each
+/// value, and a line for the dim ghosts when there is a `baseline`.
+fn render_shared(
+    c: Palette,
+    params: &Params,
+    strips: &[Strip<'_>],
+    baseline: bool,
+    frame: &mut Frame,
+    row: Rect,
+) {
+    let [label, plot] =
+        Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
+    const MARKERS: [Marker; 4] = [Marker::Braille, Marker::Dot, Marker::Block, Marker::Bar];
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in strips {
+        for &(_, v) in s.live.iter().chain(s.ghost) {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    let mut text = Vec::new();
+    for (k, s) in strips.iter().enumerate() {
+        let field = s.series.field();
+        let value = s
+            .value
+            .map_or("–".into(), |v| units::show(field, params, v));
+        let mark = if c.has_color() {
+            "─".to_string()
+        } else {
+            ["⠒", "•", "█", "▄"][k].to_string()
+        };
+        text.push(Line::from(vec![
+            Span::styled(format!("{mark} "), c.fg(SERIES_RGB[k])),
+            Span::styled(
+                format!("{:<6}", s.series.label()),
+                c.fg(SERIES_RGB[k]).add_modifier(Modifier::BOLD),
+            ),
+            Span::raw(fit(&value, 9)),
+        ]));
+    }
+    if lo <= hi {
+        let show = |v| units::show(strips[0].series.field(), params, v);
+        text.push(Line::styled(fit(&format!("max {}", show(hi)), 16), c.dim()));
+        text.push(Line::styled(fit(&format!("min {}", show(lo)), 16), c.dim()));
+    }
+    if baseline {
+        text.push(Line::styled("dim: baseline", c.dim()));
+    }
+    frame.render_widget(Paragraph::new(text), label);
+    if lo > hi {
+        return;
+    }
+    let pad = ((hi - lo) * 0.04)
+        .max(hi.abs().max(lo.abs()) * 1e-9)
+        .max(1e-300);
+    let mut sets = Vec::new();
+    for s in strips {
+        if !s.ghost.is_empty() {
+            sets.push(
+                Dataset::default()
+                    .marker(Marker::Braille)
+                    .graph_type(GraphType::Line)
+                    .style(c.dim())
+                    .data(s.ghost),
+            );
+        }
+    }
+    for (k, s) in strips.iter().enumerate() {
+        sets.push(
+            Dataset::default()
+                .marker(if c.has_color() {
+                    Marker::Braille
+                } else {
+                    MARKERS[k]
+                })
+                .graph_type(GraphType::Line)
+                .style(c.fg(SERIES_RGB[k]))
+                .data(s.live),
+        );
+    }
+    let marker_line: Vec<(f64, f64)> = strips[0]
+        .marker
+        .map(|t| vec![(t, lo - pad), (t, hi + pad)])
+        .unwrap_or_default();
+    if !marker_line.is_empty() {
+        sets.push(
+            Dataset::default()
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(c.cursor())
+                .data(&marker_line),
+        );
+    }
+    let [x0, x1] = strips[0].x_bounds;
+    let chart = Chart::new(sets)
+        .x_axis(Axis::default().bounds([x0, x1.max(x0 + 1e-9)]))
+        .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
+    frame.render_widget(chart, plot);
+}
+
+/// Draws the six strips of `strips` stacked in `inner`; with `shared`, the four fractions
+/// on one axis ([`render_shared`]) above c and p.
+pub(super) fn render_strips_shared(
+    c: Palette,
+    params: &Params,
+    strips: &[Strip<'_>],
+    baseline: bool,
+    frame: &mut Frame,
+    inner: Rect,
+) {
+    if inner.height == 0 || inner.width <= LABEL_W || strips.len() != 6 {
+        return;
+    }
+    let rows = Layout::vertical([
+        Constraint::Fill(4),
+        Constraint::Fill(1),
+        Constraint::Fill(1),
+    ])
+    .split(inner);
+    render_shared(c, params, &strips[..4], baseline, frame, rows[0]);
+    for (strip, &row) in strips[4..].iter().zip(rows[1..].iter()) {
+        if row.height > 0 {
+            render_strip(c, params, strip, frame, row);
+        }
+    }
+}
+
 /// Draws the six strips of `strips` stacked in `inner`.
 pub(super) fn render_strips(
     c: Palette,
@@ -238,7 +368,12 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     // The time axis under the strips, the same ticks as the heatmap's.
     let [strips_area, axis] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
-    render_strips(c, &app.params, &strips, frame, strips_area);
+    if app.shared_axis {
+        let baseline = app.baseline.is_some();
+        render_strips_shared(c, &app.params, &strips, baseline, frame, strips_area);
+    } else {
+        render_strips(c, &app.params, &strips, frame, strips_area);
+    }
     if axis.width > LABEL_W {
         let text = format!(
             "{:<w$}{}",
