@@ -285,7 +285,8 @@ pub fn viridis(t: f32) -> (u8, u8, u8) {
 /// between t ≈ 0.33 and 0.38, a contour the data do not have).
 const VIRIDIS_256: [u8; 12] = [53, 54, 60, 61, 30, 31, 36, 72, 77, 113, 184, 220];
 
-/// The 256-colour palette index of viridis at `t` in [0, 1] (see [`VIRIDIS_256`]).
+/// The 256-colour palette index of viridis at `t` in [0, 1]: 12 cube colours whose
+/// luminance only grows.
 pub fn viridis_256(t: f32) -> u8 {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
