@@ -346,6 +346,11 @@ impl App {
 
     /// The heart of the explorer: one event in, the commands it calls for out.
     pub fn update(&mut self, event: Event) -> Vec<Command> {
+        if let Event::Mouse(m) = &event
+            && m.kind == crossterm::event::MouseEventKind::Moved
+        {
+            return Vec::new();
+        }
         self.dirty = true;
         match event {
             Event::Key(key) => self.key(key),

@@ -143,7 +143,9 @@ fn input_loop(tx: &SyncSender<Event>) {
         let ev = match ev {
             ct::Event::Key(k) if k.kind != KeyEventKind::Release => Event::Key(k),
             ct::Event::Resize(w, h) => Event::Resize(w, h),
-            ct::Event::Mouse(m) => Event::Mouse(m),
+            // Bare motion (the terminal reports every move) is not forwarded: it would
+            // wake the loop for nothing.
+            ct::Event::Mouse(m) if m.kind != ct::MouseEventKind::Moved => Event::Mouse(m),
             _ => continue,
         };
         if tx.send(ev).is_err() {
