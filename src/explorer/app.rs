@@ -428,6 +428,20 @@ impl App {
             .filter(|r| r.0 <= r.1)
     }
 
+    /// The value of `series` that the strips show: at the solver's probe (recorded every
+    /// step) at the cursor's time or live, or at a moved probe's node in the remembered
+    /// row of the views' time.
+    pub fn probe_value(&self, series: history::Series) -> Option<f64> {
+        match (self.probe_row, self.cursor) {
+            (Some(j), _) => self
+                .view_row()
+                .and_then(|r| r.fields[series.field().index()].get(j))
+                .map(|&v| f64::from(v)),
+            (None, Some(t)) => self.history.curves.value_at(series, t),
+            (None, None) => self.latest.as_ref().map(|s| series.probe(s)),
+        }
+    }
+
     /// Nodes of the remembered rows (0 before any).
     pub fn row_nodes(&self) -> usize {
         self.history.rows.last().map_or(0, |r| r.fields[0].len())

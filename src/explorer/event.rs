@@ -98,6 +98,7 @@ impl Speed {
     /// "24 steps/s" or "max".
     pub fn label(&self) -> String {
         match self {
+            Speed::StepsPerSecond(s) if *s == 1.0 => "1 step/s".to_string(),
             Speed::StepsPerSecond(s) => format!("{s} steps/s"),
             Speed::Max => "max speed".to_string(),
         }

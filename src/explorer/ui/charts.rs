@@ -350,14 +350,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         .zip(&data)
         .map(|(&series, (live, ghost))| Strip {
             series,
-            value: match (app.probe_row, app.cursor) {
-                (Some(j), _) => app
-                    .view_row()
-                    .and_then(|r| r.fields[series.field().index()].get(j))
-                    .map(|&v| f64::from(v)),
-                (None, Some(t)) => app.history.curves.value_at(series, t),
-                (None, None) => app.latest.as_ref().map(|s| series.probe(s)),
-            },
+            value: app.probe_value(series),
             live,
             ghost,
             x_bounds: [0.0, end],

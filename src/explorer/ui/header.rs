@@ -2,7 +2,8 @@
 //! reason for stopping, the last message or the preset's description.
 
 use super::super::app::{App, RunState};
-use super::num;
+use super::super::history::Series;
+use super::{num, units};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};
@@ -173,6 +174,24 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
                 Span::styled(format!("cursor t = {t:.2} d"), c.cursor()),
                 Span::styled(" (End: live)", dim),
             ],
+        ));
+        // The probe's values there (the strips show them too); dropped first when narrow.
+        let show = |s: Series| {
+            app.probe_value(s).map_or("–".to_string(), |v| {
+                units::show(s.field(), &app.params, v)
+            })
+        };
+        l2.push(part(
+            6,
+            vec![Span::styled(
+                format!(
+                    "φ_n {} · c {} · p {}",
+                    show(Series::PhiN),
+                    show(Series::C),
+                    show(Series::P)
+                ),
+                c.cursor(),
+            )],
         ));
     }
     if let Some(b) = &app.baseline {

@@ -323,20 +323,20 @@ fn legend_line(app: &App, width: u16) -> Line<'static> {
     };
     let mut spans = vec![Span::raw(" ".repeat(usize::from(AXIS_W)))];
     if field == Field::Xi {
-        let long = usize::from(width) >= usize::from(AXIS_W) + 36;
+        // The longest wording that fits: 36, 24 or 15 columns after the axis.
+        let room = usize::from(width).saturating_sub(usize::from(AXIS_W));
+        let (iso, aniso) = if room >= 36 {
+            (" ξ=1 isotropic  ", " ξ=0 anisotropic")
+        } else if room >= 24 {
+            (" ξ=1 iso  ", " ξ=0 aniso")
+        } else {
+            (" iso ", " aniso")
+        };
         spans.extend([
             swatch(ISOTROPIC_RGB, "█"),
-            Span::raw(if long {
-                " ξ=1 isotropic  "
-            } else {
-                " ξ=1 iso  "
-            }),
+            Span::raw(iso),
             swatch(ANISOTROPIC_RGB, "░"),
-            Span::raw(if long {
-                " ξ=0 anisotropic"
-            } else {
-                " ξ=0 aniso"
-            }),
+            Span::raw(aniso),
         ]);
         return Line::from(spans);
     }
