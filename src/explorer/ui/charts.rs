@@ -39,6 +39,65 @@ pub(super) struct Strip<'a> {
     pub level: Option<f64>,
 }
 
+/// The y margin around [lo, hi]: 4 %. ratatui rounds a point to the nearest dot row, and
+/// with this margin the extremes are never exactly half-way between two rows (at 5 % they
+/// are for 12 dot rows), so rounding-level changes of the data cannot move them.
+fn margin(lo: f64, hi: f64) -> f64 {
+    ((hi - lo) * 0.04)
+        .max(hi.abs().max(lo.abs()) * 1e-9)
+        .max(1e-300)
+}
+
+/// The label column's `max` and `min` lines.
+fn range_lines(c: Palette, show: impl Fn(f64) -> String, lo: f64, hi: f64) -> [Line<'static>; 2] {
+    [
+        Line::styled(fit(&format!("max {}", show(hi)), 16), c.dim()),
+        Line::styled(fit(&format!("min {}", show(lo)), 16), c.dim()),
+    ]
+}
+
+/// The vertical cursor line at abscissa `t` over [lo, hi] padded by `pad`.
+fn cursor_line(t: Option<f64>, lo: f64, hi: f64, pad: f64) -> Points {
+    t.map(|t| vec![(t, lo - pad), (t, hi + pad)])
+        .unwrap_or_default()
+}
+
+/// Draws `sets` into `plot` with the given bounds, and the cursor line when it has points.
+fn draw_chart<'a>(
+    c: Palette,
+    mut sets: Vec<Dataset<'a>>,
+    cursor: &'a [(f64, f64)],
+    [x0, x1]: [f64; 2],
+    (lo, hi, pad): (f64, f64, f64),
+    frame: &mut Frame,
+    plot: Rect,
+) {
+    if !cursor.is_empty() {
+        sets.push(
+            Dataset::default()
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(c.cursor())
+                .data(cursor),
+        );
+    }
+    let chart = Chart::new(sets)
+        .x_axis(Axis::default().bounds([x0, x1.max(x0 + 1e-9)]))
+        .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
+    frame.render_widget(chart, plot);
+}
+
+/// Draws the six strips of a panel: the four fractions on one axis when the app asks for
+/// it ([`render_strips_shared`]), else a strip each ([`render_strips`]).
+pub(super) fn draw_strips(app: &App, strips: &[Strip<'_>], frame: &mut Frame, area: Rect) {
+    if app.shared_axis {
+        let baseline = app.baseline.is_some();
+        render_strips_shared(app.colors, &app.params, strips, baseline, frame, area);
+    } else {
+        render_strips(app.colors, &app.params, strips, frame, area);
+    }
+}
+
 /// The four fractions on one axis (the paper's Fig. 2): one chart, each fraction in its
 /// colour (and, without colours, its own marker), the label column a legend with each
 /// value, and a line for the dim ghosts when there is a `baseline`.
@@ -84,8 +143,7 @@ fn render_shared(
     }
     if lo <= hi {
         let show = |v| units::show(strips[0].series.field(), params, v);
-        text.push(Line::styled(fit(&format!("max {}", show(hi)), 16), c.dim()));
-        text.push(Line::styled(fit(&format!("min {}", show(lo)), 16), c.dim()));
+        text.extend(range_lines(c, show, lo, hi));
     }
     if baseline {
         text.push(Line::styled("dim: baseline", c.dim()));
@@ -94,9 +152,7 @@ fn render_shared(
     if lo > hi {
         return;
     }
-    let pad = ((hi - lo) * 0.04)
-        .max(hi.abs().max(lo.abs()) * 1e-9)
-        .max(1e-300);
+    let pad = margin(lo, hi);
     let mut sets = Vec::new();
     for s in strips {
         if !s.ghost.is_empty() {
@@ -122,29 +178,21 @@ fn render_shared(
                 .data(s.live),
         );
     }
-    let marker_line: Vec<(f64, f64)> = strips[0]
-        .marker
-        .map(|t| vec![(t, lo - pad), (t, hi + pad)])
-        .unwrap_or_default();
-    if !marker_line.is_empty() {
-        sets.push(
-            Dataset::default()
-                .marker(Marker::Braille)
-                .graph_type(GraphType::Line)
-                .style(c.cursor())
-                .data(&marker_line),
-        );
-    }
-    let [x0, x1] = strips[0].x_bounds;
-    let chart = Chart::new(sets)
-        .x_axis(Axis::default().bounds([x0, x1.max(x0 + 1e-9)]))
-        .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
-    frame.render_widget(chart, plot);
+    let cursor = cursor_line(strips[0].marker, lo, hi, pad);
+    draw_chart(
+        c,
+        sets,
+        &cursor,
+        strips[0].x_bounds,
+        (lo, hi, pad),
+        frame,
+        plot,
+    );
 }
 
 /// Draws the six strips of `strips` stacked in `inner`; with `shared`, the four fractions
 /// on one axis ([`render_shared`]) above c and p.
-pub(super) fn render_strips_shared(
+fn render_strips_shared(
     c: Palette,
     params: &Params,
     strips: &[Strip<'_>],
@@ -170,7 +218,7 @@ pub(super) fn render_strips_shared(
 }
 
 /// Draws the six strips of `strips` stacked in `inner`.
-pub(super) fn render_strips(
+fn render_strips(
     c: Palette,
     params: &Params,
     strips: &[Strip<'_>],
@@ -225,19 +273,13 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
     ])];
     if lo <= hi {
         let show = |v| units::show(field, params, v);
-        text.push(Line::styled(fit(&format!("max {}", show(hi)), 16), c.dim()));
-        text.push(Line::styled(fit(&format!("min {}", show(lo)), 16), c.dim()));
+        text.extend(range_lines(c, show, lo, hi));
     }
     frame.render_widget(Paragraph::new(text), label);
     if lo > hi {
         return;
     }
-    // A 4 % margin: ratatui rounds a point to the nearest dot row, and with this margin
-    // the extremes are never exactly half-way between two rows (at 5 % they are for
-    // 12 dot rows), so rounding-level changes of the data cannot move them.
-    let pad = ((hi - lo) * 0.04)
-        .max(hi.abs().max(lo.abs()) * 1e-9)
-        .max(1e-300);
+    let pad = margin(lo, hi);
     let mut sets = Vec::new();
     let level_line: Vec<(f64, f64)> = strip
         .level
@@ -278,24 +320,8 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
             .style(style)
             .data(&live),
     );
-    let marker_line = strip
-        .marker
-        .map(|t| [(t, lo - pad), (t, hi + pad)])
-        .unwrap_or_default();
-    if strip.marker.is_some() {
-        sets.push(
-            Dataset::default()
-                .marker(Marker::Braille)
-                .graph_type(GraphType::Line)
-                .style(c.cursor())
-                .data(&marker_line),
-        );
-    }
-    let [x0, x1] = strip.x_bounds;
-    let chart = Chart::new(sets)
-        .x_axis(Axis::default().bounds([x0, x1.max(x0 + 1e-9)]))
-        .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
-    frame.render_widget(chart, plot);
+    let cursor = cursor_line(strip.marker, lo, hi, pad);
+    draw_chart(c, sets, &cursor, strip.x_bounds, (lo, hi, pad), frame, plot);
 }
 
 /// The probe panel.
@@ -361,12 +387,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     // The time axis under the strips, the same ticks as the heatmap's.
     let [strips_area, axis] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
-    if app.shared_axis {
-        let baseline = app.baseline.is_some();
-        render_strips_shared(c, &app.params, &strips, baseline, frame, strips_area);
-    } else {
-        render_strips(c, &app.params, &strips, frame, strips_area);
-    }
+    draw_strips(app, &strips, frame, strips_area);
     if axis.width > LABEL_W {
         let text = format!(
             "{:<w$}{}",

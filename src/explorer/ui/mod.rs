@@ -217,13 +217,22 @@ pub fn time_axis(end_days: f64, width: u16) -> String {
     cells.into_iter().collect()
 }
 
+/// "0" for zero and Rust's own text for NaN and ±∞, the cases every number format here
+/// shares; `None` for any other value.
+pub(crate) fn special(v: f64) -> Option<String> {
+    if v == 0.0 {
+        Some("0".into())
+    } else if !v.is_finite() {
+        Some(format!("{v}"))
+    } else {
+        None
+    }
+}
+
 /// A number in few characters: plain when moderate, else scientific.
 pub fn num(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return format!("{v}");
+    if let Some(s) = special(v) {
+        return s;
     }
     let a = v.abs();
     if (1e-2..1e4).contains(&a) {

@@ -4,7 +4,7 @@
 
 use super::super::app::App;
 use super::super::history::{Row, Series};
-use super::charts::{Points, Strip, render_strips, render_strips_shared};
+use super::charts::{Points, Strip, draw_strips};
 use crate::model::params::Kinematics;
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -74,10 +74,5 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             level: (series == Series::C).then_some(app.params.oxygen.c_thr),
         })
         .collect();
-    if app.shared_axis {
-        let baseline = app.baseline.is_some();
-        render_strips_shared(c, &app.params, &strips, baseline, frame, inner);
-    } else {
-        render_strips(c, &app.params, &strips, frame, inner);
-    }
+    draw_strips(app, &strips, frame, inner);
 }

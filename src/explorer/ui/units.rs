@@ -39,11 +39,8 @@ pub fn floored(field: Field, params: &Params, v: f64) -> f64 {
 
 /// Three significant digits: plain between 0.01 and 10⁴, else scientific.
 pub fn sig3(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return format!("{v}");
+    if let Some(s) = super::special(v) {
+        return s;
     }
     let a = v.abs();
     if (1e-2..1e4).contains(&a) {
