@@ -245,11 +245,6 @@ impl CsvStream {
         }
     }
 
-    /// The folder.
-    pub fn dir(&self) -> &Path {
-        self.files.dir()
-    }
-
     /// The files, every row drained, for [`RunFiles::commit`].
     pub fn into_files(mut self) -> io::Result<RunFiles> {
         self.files.drain(&mut self.recorder)?;

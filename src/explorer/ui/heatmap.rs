@@ -120,7 +120,10 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             cell.set_symbol("▸").set_style(c.cursor());
         }
     }
-    frame.render_widget(Paragraph::new(legend_line(app, legend.width)), legend);
+    frame.render_widget(
+        Paragraph::new(legend_line(app, &scale, legend.width)),
+        legend,
+    );
 }
 
 /// How a field's values become colours: its range, and how it is mapped.
@@ -311,7 +314,7 @@ pub fn draw_map(
 }
 
 /// The colour legend with the field's range.
-fn legend_line(app: &App, width: u16) -> Line<'static> {
+fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
     let c = app.colors;
     let field = app.field;
     let swatch = |rgb: (u8, u8, u8), glyph: &'static str| -> Span<'static> {
@@ -340,7 +343,6 @@ fn legend_line(app: &App, width: u16) -> Line<'static> {
         ]);
         return Line::from(spans);
     }
-    let scale = ColourScale::of(app);
     let params = &app.params;
     let show = |v: f64| units::show(field, params, v);
     let (lo_s, hi_s) = match scale.map {
