@@ -1,0 +1,225 @@
+//! `poromix steady PRESET|FILE [--set k=v]... [--continue KEY=LO:HI[:log]] [--out DIR]`:
+//! the homogeneous steady states of the well-mixed ODEs in each switch regime, their
+//! eigenvalues, stability and self-consistency ([`crate::study::steady`]); with
+//! `--continue`, their branches over one parameter, `branches.csv` and `bifurcation.svg`.
+
+use super::{CliError, EXIT_OK, load_target, overrides};
+use crate::schema::{self, Access, Range};
+use crate::study::output::{safe_name, write_atomic};
+use crate::study::steady::{self, Continuation, Scale, Tracing};
+use clap::Args;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `steady`.
+#[derive(Debug, Args)]
+pub struct SteadyArgs {
+    /// Preset name or TOML file.
+    pub target: String,
+    /// Override a parameter, e.g. `cells.k_g=1e-6` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Trace the branches over one parameter, e.g. `cells.k_g=1e-8:1e-4:log` (`:lin`, the
+    /// default, for a linear range); writes branches.csv and bifurcation.svg.
+    #[arg(long = "continue", value_name = "KEY=LO:HI[:log]")]
+    pub continuation: Option<String>,
+    /// Output directory [default: out/steady/NAME, the preset's name made safe].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// The example of the flag's syntax, quoted in its error messages.
+const EXAMPLE: &str = "e.g. cells.k_g=1e-8:1e-4:log";
+
+fn bad(raw: &str, why: &str) -> CliError {
+    CliError::input(format!("--continue `{}`: {why}", super::escape(raw.trim())))
+}
+
+/// Parses `KEY=LO:HI[:log|:lin]` and checks it against `params` (the key a number key of
+/// the schema, LO < HI, both allowed for the key, LO > 0 for `:log`).
+pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
+    let Some((key, range)) = raw.split_once('=') else {
+        return Err(bad(raw, &format!("expected KEY=LO:HI[:log], {EXAMPLE}")));
+    };
+    let key = key.trim();
+    let Some(doc) = schema::doc(key) else {
+        let near = schema::suggest(key);
+        let hint = if near.is_empty() {
+            "see `poromix check default --explain` for every key".to_string()
+        } else {
+            format!(
+                "did you mean {}?",
+                near.iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(" or ")
+            )
+        };
+        return Err(bad(raw, &format!("unknown key; {hint}")));
+    };
+    if matches!(doc.access, Access::Choice) {
+        return Err(bad(
+            raw,
+            &format!("`{key}` is a named option, not a number"),
+        ));
+    }
+    if matches!(doc.range, Range::Counts(..) | Range::AtLeast(_)) {
+        return Err(bad(
+            raw,
+            &format!("`{key}` is a whole number and cannot be continued"),
+        ));
+    }
+    let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+    let scale = match parts.as_slice() {
+        [_, _] => Scale::Linear,
+        [_, _, "lin"] => Scale::Linear,
+        [_, _, "log"] => Scale::Log,
+        [_, _, other] => {
+            return Err(bad(
+                raw,
+                &format!("unknown spacing `{other}` (allowed: log, lin)"),
+            ));
+        }
+        _ => return Err(bad(raw, &format!("expected KEY=LO:HI[:log], {EXAMPLE}"))),
+    };
+    let number = |text: &str, what: &str| -> Result<f64, CliError> {
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(raw, &format!("{what} `{text}` is not a finite number")))
+    };
+    let (lo, hi) = (number(parts[0], "LO")?, number(parts[1], "HI")?);
+    if lo >= hi {
+        return Err(bad(raw, "LO must be below HI"));
+    }
+    if scale == Scale::Log && lo <= 0.0 {
+        return Err(bad(raw, "a :log range needs LO > 0"));
+    }
+    for v in [lo, hi] {
+        let mut p = params.clone();
+        doc.set(&mut p, v);
+        p.validate().map_err(|e| bad(raw, &e.to_string()))?;
+    }
+    Ok(Continuation {
+        key: key.to_string(),
+        lo,
+        hi,
+        scale,
+    })
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
+    let path = dir.join(name);
+    write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))?;
+    Ok(path)
+}
+
+/// Prints the steady states of every regime and the self-consistent set, writes
+/// DIR/states.csv, and with `--continue` traces the branches and writes DIR/branches.csv and
+/// DIR/bifurcation.svg.
+pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
+    let preset = load_target(&args.target)?;
+    let sets = overrides::parse_sets(&args.set)?;
+    let params = overrides::apply(&preset.params, &sets)?;
+    let spec = args
+        .continuation
+        .as_deref()
+        .map(|raw| parse_continue(raw, &params))
+        .transpose()?;
+    let dir = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("out")
+            .join("steady")
+            .join(safe_name(&preset.name))
+    });
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::io(&dir, e))?;
+    let name = super::escape(&preset.name);
+    let analysis = steady::analyse(&params);
+    crate::cli::say_raw!("{}", steady::table(&name, &analysis));
+    let mut written = vec![write(&dir, "states.csv", &steady::states_csv(&analysis))?];
+    if let Some(spec) = spec {
+        let lo_sys = spec.system(&params, 0.0);
+        let hi_sys = spec.system(&params, 1.0);
+        crate::cli::say!();
+        crate::cli::say!(
+            "continuation in {} from {} to {} ({}), pseudo-arclength, every regime",
+            spec.key,
+            steady::short(spec.lo),
+            steady::short(spec.hi),
+            match spec.scale {
+                Scale::Log => "log",
+                Scale::Linear => "linear",
+            }
+        );
+        if lo_sys == hi_sys {
+            crate::cli::say!(
+                "  note: {} does not enter the well-mixed ODEs: every branch is flat",
+                spec.key
+            );
+        }
+        let branches = steady::continue_branches(&params, &spec, &Tracing::default());
+        crate::cli::say_raw!("{}", steady::events_text(&spec, &branches));
+        for b in &branches {
+            for (p, _) in b.events().filter(|(_, e)| *e == steady::Event::Stuck) {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "poromix: warning: branch {} ({}) could not be continued past {} = {} (a degenerate state, or the step budget ran out)",
+                    b.id,
+                    b.regime.label(),
+                    spec.key,
+                    steady::short(p.value)
+                );
+            }
+        }
+        let own = schema::doc(&spec.key).and_then(|d| d.get(&params));
+        written.push(write(
+            &dir,
+            "branches.csv",
+            &steady::branches_csv(&spec, &branches),
+        )?);
+        written.push(write(
+            &dir,
+            "bifurcation.svg",
+            &steady::bifurcation_svg(&name, &spec, &branches, own),
+        )?);
+    }
+    for p in written {
+        crate::cli::say!("wrote {}", p.display());
+    }
+    Ok(EXIT_OK)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Params;
+
+    #[test]
+    fn continue_parses_and_names_the_flag_when_wrong() {
+        let p = Params::default();
+        let c = parse_continue("cells.k_g=1e-8:1e-4:log", &p).unwrap();
+        assert_eq!((c.key.as_str(), c.lo, c.hi), ("cells.k_g", 1e-8, 1e-4));
+        assert_eq!(c.scale, Scale::Log);
+        assert_eq!(
+            parse_continue("culture.c_ext=1e-6:6e-6", &p).unwrap().scale,
+            Scale::Linear
+        );
+        for (bad, needle) in [
+            ("cells.k_g", "expected KEY=LO:HI"),
+            ("cells.kg=1:2", "did you mean `cells.k_g`"),
+            ("cells.k_g=1e-4:1e-8", "LO must be below HI"),
+            ("cells.k_g=0:1e-4:log", "LO > 0"),
+            ("cells.k_g=1e-8:x", "HI `x` is not a finite number"),
+            ("cells.k_g=1e-8:1e-4:exp", "unknown spacing"),
+            ("cells.k_g=1e-8:1e-4:log:2", "expected KEY=LO:HI"),
+            ("cells.k_g=-1:1e-4", "out of range"),
+            ("domain.elements=10:20", "whole number"),
+            ("mechanics.growth_law=1:2", "named option"),
+        ] {
+            let e = parse_continue(bad, &p).unwrap_err();
+            let text = e.to_string();
+            assert!(text.starts_with("--continue"), "{bad}: {text}");
+            assert!(text.contains(needle), "{bad}: {text}");
+            assert_eq!(e.exit_code(), super::super::EXIT_INPUT);
+        }
+    }
+}
