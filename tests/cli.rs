@@ -444,7 +444,12 @@ fn sweep_emit_jobs_prints_run_commands() {
             .all(|l| l.starts_with("poromix run default --out "))
     );
     assert!(text.contains("--set time.dt_hours=0.25"));
-    assert!(!dir.path().join("jobs").exists(), "emit-jobs runs nothing");
+    // Nothing runs: the folder holds only the plan `poromix collect` reads.
+    let files: Vec<_> = std::fs::read_dir(dir.path().join("jobs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(files, ["sweep.json"], "emit-jobs runs nothing");
 }
 
 #[test]
@@ -474,7 +479,9 @@ fn reproduce_shortened_prints_every_claim_and_writes_the_report() {
     assert!(report.contains("| 14 |"));
     assert!(report.contains("figures/static-ic1-kg1-csat-probe.svg"));
     let svgs = std::fs::read_dir(out.join("figures")).unwrap().count();
-    assert_eq!(svgs, 16 * 4);
+    assert_eq!(svgs, 16 * 4 + 2, "the scenarios' figures and the two viscosity figures");
+    assert!(report.contains("## Visco-elastic stress and the anisotropy/isotropy waves"));
+    assert!(text.contains("viscosity    1.0e8: "), "{text}");
     let svg = std::fs::read_to_string(out.join("figures/perfused-ic1-kg1-csat-xi.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
 }

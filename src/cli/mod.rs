@@ -1,4 +1,5 @@
-//! The headless command line: `list`, `check`, `run`, `reproduce`, `sweep`, `converge`.
+//! The headless command line: `list`, `check`, `run`, `reproduce`, `sweep`, `converge`,
+//! `snapshot`, `steady`, `sensitivity`, `collect`.
 //! `main.rs` parses [`Cli`] and hands every command but `explore` to [`dispatch`].
 //!
 //! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message),
@@ -30,16 +31,20 @@ macro_rules! say_raw {
 pub(crate) use {say, say_raw};
 
 pub mod check;
+pub mod collect;
 pub mod converge;
 pub mod list;
 pub mod overrides;
 pub mod progress;
 pub mod reproduce;
 pub mod run;
+pub mod sensitivity;
 pub mod snapshot;
+pub mod steady;
 pub mod sweep;
 
 use crate::presets::{self, Preset};
+pub use crate::study::parallel_map;
 use clap::{Args, Parser, Subcommand};
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -82,6 +87,12 @@ pub enum Command {
     Explore(ExploreArgs),
     /// Draw the explorer's screen at a given day without a terminal, as SVG or text.
     Snapshot(SnapshotArgs),
+    /// Homogeneous steady states of the well-mixed ODEs, their stability and branches.
+    Steady(steady::SteadyArgs),
+    /// Global sensitivity of the outcomes to parameters (Morris or Sobol indices).
+    Sensitivity(sensitivity::SensitivityArgs),
+    /// Merge the jobs of `sensitivity --emit-jobs` or `sweep --emit-jobs` run elsewhere.
+    Collect(collect::CollectArgs),
 }
 
 #[derive(Debug, Args)]
@@ -320,6 +331,9 @@ pub fn dispatch(command: Command) -> ExitCode {
         Command::Sweep(a) => sweep::run(&a),
         Command::Converge(a) => converge::run(&a),
         Command::Snapshot(a) => snapshot::run(&a),
+        Command::Steady(a) => steady::run(&a),
+        Command::Sensitivity(a) => sensitivity::run(&a),
+        Command::Collect(a) => collect::run(&a),
         Command::Explore(_) => Err(CliError::input("explore is handled by the binary")),
     };
     match result {
@@ -360,49 +374,6 @@ fn escape_except(text: &str, keep: &[char]) -> String {
                 c.to_string()
             }
         })
-        .collect()
-}
-
-/// Runs `f` on every item with `threads` workers; results in input order.
-pub fn parallel_map<T: Sync, R: Send>(
-    items: &[T],
-    threads: usize,
-    f: impl Fn(&T) -> R + Sync,
-) -> Vec<R> {
-    use std::sync::Mutex;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for k in 0..threads.min(items.len()).max(1) {
-            // A thread that cannot be started leaves its share to the others (the first
-            // one runs on this thread's scope if none can be started at all).
-            let worker = || {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= items.len() {
-                        break;
-                    }
-                    let r = f(&items[i]);
-                    if let Ok(mut guard) = results.lock() {
-                        guard[i] = Some(r);
-                    }
-                }
-            };
-            if std::thread::Builder::new()
-                .spawn_scoped(scope, worker)
-                .is_err()
-                && k == 0
-            {
-                worker();
-            }
-        }
-    });
-    results
-        .into_inner()
-        .unwrap_or_default()
-        .into_iter()
-        .flatten()
         .collect()
 }
 

@@ -10,6 +10,8 @@ pub struct Progress {
     total: f64,
     enabled: bool,
     last: Option<Instant>,
+    /// Counting runs (with the time left) since this instant, instead of days.
+    runs_since: Option<Instant>,
 }
 
 impl Progress {
@@ -20,6 +22,15 @@ impl Progress {
             total,
             enabled: std::io::stderr().is_terminal(),
             last: None,
+            runs_since: None,
+        }
+    }
+
+    /// A bar for `label` counting `total` runs, with the time left from the pace so far.
+    pub fn runs(label: &str, total: usize) -> Self {
+        Self {
+            runs_since: Some(Instant::now()),
+            ..Self::new(label, total as f64)
         }
     }
 
@@ -30,6 +41,7 @@ impl Progress {
             total: 1.0,
             enabled: false,
             last: None,
+            runs_since: None,
         }
     }
 
@@ -49,15 +61,25 @@ impl Progress {
         let frac = (done / self.total).clamp(0.0, 1.0);
         let width = 30;
         let filled = (frac * width as f64).round() as usize;
+        let count = match self.runs_since {
+            None => format!("{done:.1}/{:.1} days", self.total),
+            Some(since) => {
+                let elapsed = now.duration_since(since).as_secs_f64();
+                let left = if done > 0.0 {
+                    format!(", {:.0} s left", elapsed / done * (self.total - done))
+                } else {
+                    String::new()
+                };
+                format!("{done:.0}/{:.0} runs{left}", self.total)
+            }
+        };
         let mut err = std::io::stderr().lock();
         let _ = write!(
             err,
-            "\r{} [{}{}] {:.1}/{:.1} days",
+            "\r{} [{}{}] {count}\x1b[K",
             self.label,
             "#".repeat(filled),
             ".".repeat(width - filled),
-            done,
-            self.total
         );
         let _ = err.flush();
     }

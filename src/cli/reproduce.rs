@@ -1,12 +1,15 @@
 //! `poromix reproduce [--out DIR]`: the 16 scenario presets in parallel, every claim of
-//! MODEL.md §7 evaluated from the runs, and DIR/REPORT.md with SVG figures.
+//! MODEL.md §7 evaluated from the runs, the visco-elastic comparison
+//! ([`crate::study::viscosity`]), and DIR/REPORT.md with SVG figures.
 
 use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, overrides, parallel_map, workers};
 use crate::presets;
 use crate::study::claims::{self, Runs};
+use crate::study::outcomes::XI_SWITCHES;
 use crate::study::output::write_atomic;
 use crate::study::report::{self, Field, RunInfo};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
+use crate::study::viscosity;
 use std::path::Path;
 use std::time::Instant;
 
@@ -73,7 +76,30 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let passed = results.iter().filter(|c| c.pass).count();
     crate::cli::say!("{passed}/{} claims pass", results.len());
 
-    write_report(&args.out, &jobs, &mut done, &results, &args.set, wall)?;
+    // The visco-elastic comparison (issue: the paper's next steps) on the same overrides.
+    let base = overrides::apply(&presets::load(viscosity::VISCOSITY_PRESET)?.params, &sets)?;
+    let visco = viscosity::compare(&base, threads)?;
+    for r in &visco {
+        let o = r.outcomes.outcomes();
+        crate::cli::say!(
+            "viscosity {:>8.1e}: {}",
+            r.eta,
+            match &r.run.error {
+                None => format!(
+                    "{} ξ switches at the probe ({} with Δt/2), {} φ_n peaks, final φ_n {:.3e}",
+                    o.values[XI_SWITCHES],
+                    r.half_step.outcomes().values[XI_SWITCHES],
+                    r.outcomes.probe_phi_n_peaks(),
+                    o.values[0]
+                ),
+                Some(e) => format!("STOPPED: {e}"),
+            }
+        );
+    }
+    let wall = start.elapsed().as_secs_f64();
+    write_report(
+        &args.out, &jobs, &mut done, &results, &args.set, wall, &visco,
+    )?;
     crate::cli::say!("wrote {}", args.out.join("REPORT.md").display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);
@@ -88,6 +114,7 @@ fn write_report(
     results: &[claims::ClaimResult],
     sets: &[String],
     wall: f64,
+    visco: &[viscosity::ViscosityRun],
 ) -> Result<(), CliError> {
     let io = |e: std::io::Error| CliError::input(format!("cannot write to {}: {e}", dir.display()));
     let figs = dir.join("figures");
@@ -126,6 +153,18 @@ fn write_report(
         command.push_str(&format!(" --set {s}"));
     }
     let pairs: Vec<_> = done.iter().map(|o| &o.series).zip(infos.iter()).collect();
-    let md = report::markdown(results, &pairs, &command, wall);
+    let mut md = report::markdown(results, &pairs, &command, wall);
+    md.push('\n');
+    md.push_str(&viscosity::markdown(visco, &command));
+    write_atomic(
+        &figs.join("viscosity-switches.svg"),
+        viscosity::switches_svg(visco).as_bytes(),
+    )
+    .map_err(io)?;
+    write_atomic(
+        &figs.join("viscosity-probe.svg"),
+        viscosity::probe_svg(visco).as_bytes(),
+    )
+    .map_err(io)?;
     write_atomic(&dir.join("REPORT.md"), md.as_bytes()).map_err(io)
 }

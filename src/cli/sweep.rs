@@ -5,7 +5,7 @@
 use super::overrides::{self, Set};
 use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, workers};
 use crate::schema;
-use crate::study::output::{safe_name, write_atomic};
+use crate::study::output::{csv_field, safe_name, write_atomic};
 use crate::study::runner::{self, RunOptions};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -125,7 +125,25 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         let params = overrides::apply(&preset.params, &all)?;
         jobs.push((folder(i, combo), combo.clone(), all, params));
     }
+    let header = index_header(&varies);
     if args.emit_jobs {
+        // What `poromix collect DIR` needs to build index.csv from the folders.
+        let plan = SweepPlan {
+            version: 1,
+            header: header.clone(),
+            folders: jobs
+                .iter()
+                .map(|(name, combo, ..)| PlannedRun {
+                    folder: name.clone(),
+                    values: combo.iter().map(|s| s.value.clone()).collect(),
+                })
+                .collect(),
+        };
+        let path = args.out.join("sweep.json");
+        std::fs::create_dir_all(&args.out).map_err(|e| CliError::io(&args.out, e))?;
+        let text = serde_json::to_string_pretty(&plan)
+            .map_err(|e| CliError::io(&path, std::io::Error::other(e)))?;
+        write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))?;
         for (name, _, all, _) in &jobs {
             let mut line = format!(
                 "poromix run {} --out {} --field-every-hours {}",
@@ -141,13 +159,6 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         return Ok(EXIT_OK);
     }
 
-    let mut header = String::from("folder");
-    for v in &varies {
-        let _ = write!(header, ",{}", v.key);
-    }
-    header.push_str(
-        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop",
-    );
     let index_path = args.out.join("index.csv");
     let io = |e: std::io::Error| CliError::io(&index_path, e);
     std::fs::create_dir_all(&args.out).map_err(io)?;
@@ -207,7 +218,8 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         let mut outcome = runner::execute(&preset.name, params.clone(), &opts)?;
         let texts: Vec<String> = all.iter().map(Set::text).collect();
         outcome.write(&args.out.join(name), &args.target, &texts)?;
-        let row = index_row(name, combo, &outcome);
+        let values: Vec<String> = combo.iter().map(|s| s.value.clone()).collect();
+        let row = Headline::of(&outcome).row(name, &values);
         let mut file = index
             .lock()
             .map_err(|_| CliError::input("index.csv lock poisoned"))?;
@@ -231,37 +243,109 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     Ok(if previous_ok { EXIT_OK } else { EXIT_SOLVER })
 }
 
-/// The `index.csv` row of a finished run (with its newline).
-fn index_row(name: &str, combo: &[Set], o: &runner::RunOutcome) -> String {
-    let s = &o.series;
-    let phi = s.phi.last().copied().unwrap_or_default();
-    let mut row = name.to_string();
-    for set in combo {
-        let _ = write!(row, ",{}", csv_field(&set.value));
+/// The header of a sweep's `index.csv`.
+fn index_header(varies: &[Vary]) -> String {
+    let mut header = String::from("folder");
+    for v in varies {
+        let _ = write!(header, ",{}", v.key);
     }
-    let _ = writeln!(
-        row,
-        ",{},{},{:e},{:e},{:e},{:e},{},{:e},{}",
-        o.completed(),
-        s.last_t(),
-        phi[0],
-        phi[1],
-        phi[2],
-        phi[3],
-        s.probe_anisotropy_onset()
-            .map_or(String::new(), |t| t.to_string()),
-        o.peak_pressure(),
-        csv_field(&o.error.as_ref().map_or(String::new(), |e| e.to_string()))
+    header.push_str(
+        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop",
     );
-    row
+    header
 }
 
-/// A CSV field, quoted when it holds a comma or a quote.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
+/// What `sweep --emit-jobs` saves as `DIR/sweep.json` for `poromix collect`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepPlan {
+    /// Format version.
+    pub version: u32,
+    /// The header of `index.csv`.
+    pub header: String,
+    /// Every run's folder (under DIR) and its varied values.
+    pub folders: Vec<PlannedRun>,
+}
+
+/// One run of a [`SweepPlan`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlannedRun {
+    /// Its folder under DIR.
+    pub folder: String,
+    /// The values of the varied keys, as typed.
+    pub values: Vec<String>,
+}
+
+/// A run's headline results: one `index.csv` row, from the run itself or from the
+/// `summary.json` it wrote (a run made elsewhere).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Headline {
+    /// Reached time.end_days.
+    pub completed: bool,
+    /// Time reached, days.
+    pub t_days: f64,
+    /// Final probe fractions.
+    pub phi: [f64; 4],
+    /// First time the probe is anisotropic, days.
+    pub onset: Option<f64>,
+    /// Largest |p|, dyne/cm².
+    pub peak_pressure: f64,
+    /// The solver's stop, in words ("" when completed).
+    pub stop: String,
+}
+
+impl Headline {
+    /// From a run just made.
+    pub fn of(o: &runner::RunOutcome) -> Self {
+        let s = &o.series;
+        Self {
+            completed: o.completed(),
+            t_days: s.last_t(),
+            phi: s.phi.last().copied().unwrap_or_default(),
+            onset: s.probe_anisotropy_onset(),
+            peak_pressure: o.peak_pressure(),
+            stop: o.error.as_ref().map_or(String::new(), |e| e.to_string()),
+        }
+    }
+
+    /// From a run's `summary.json` ([`runner::RunOutcome::summary`]).
+    pub fn from_summary(v: &serde_json::Value) -> Option<Self> {
+        let fin = &v["final_probe"];
+        let num = |x: &serde_json::Value| x.as_f64();
+        Some(Self {
+            completed: v["completed"].as_bool()?,
+            t_days: num(&v["t_days"])?,
+            phi: [
+                num(&fin["phi_n"])?,
+                num(&fin["phi_v"])?,
+                num(&fin["phi_q"])?,
+                num(&fin["phi_ecm"])?,
+            ],
+            onset: num(&v["anisotropy_onset_probe_days"]),
+            peak_pressure: num(&v["peak_pressure"])?,
+            stop: v["stop"]["message"].as_str().unwrap_or("").to_string(),
+        })
+    }
+
+    /// The `index.csv` row (with its newline).
+    pub fn row(&self, name: &str, values: &[String]) -> String {
+        let mut row = name.to_string();
+        for v in values {
+            let _ = write!(row, ",{}", csv_field(v));
+        }
+        let _ = writeln!(
+            row,
+            ",{},{},{:e},{:e},{:e},{:e},{},{:e},{}",
+            self.completed,
+            self.t_days,
+            self.phi[0],
+            self.phi[1],
+            self.phi[2],
+            self.phi[3],
+            self.onset.map_or(String::new(), |t| t.to_string()),
+            self.peak_pressure,
+            csv_field(&self.stop)
+        );
+        row
     }
 }
 

@@ -4,7 +4,55 @@
 //! files, written atomically ([`output`]). Needs no terminal and no command line.
 
 pub mod claims;
+pub mod gsa;
+pub mod outcomes;
 pub mod output;
 pub mod report;
 pub mod runner;
+pub mod sensitivity;
 pub mod series;
+pub mod steady;
+pub mod viscosity;
+
+/// Runs `f` on every item with `threads` workers; results in input order.
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for k in 0..threads.min(items.len()).max(1) {
+            // A thread that cannot be started leaves its share to the others (the first
+            // one runs on this thread's scope if none can be started at all).
+            let worker = || {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= items.len() {
+                        break;
+                    }
+                    let r = f(&items[i]);
+                    if let Ok(mut guard) = results.lock() {
+                        guard[i] = Some(r);
+                    }
+                }
+            };
+            if std::thread::Builder::new()
+                .spawn_scoped(scope, worker)
+                .is_err()
+                && k == 0
+            {
+                worker();
+            }
+        }
+    });
+    results
+        .into_inner()
+        .unwrap_or_default()
+        .into_iter()
+        .flatten()
+        .collect()
+}

@@ -312,6 +312,15 @@ fn temp_beside(path: &Path) -> io::Result<NamedTempFile> {
     builder.tempfile_in(dir)
 }
 
+/// A CSV field, quoted when it holds a comma, a quote or a newline.
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 /// Writes `bytes` to `path` through an exclusive temporary file in the same directory and
 /// a rename; the temporary file is removed on every error.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {

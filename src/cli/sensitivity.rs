@@ -1,0 +1,485 @@
+//! `poromix sensitivity`: global sensitivity of a run's outcomes to its parameters
+//! ([`crate::study::sensitivity`]), on this machine or, with `--emit-jobs K`, as K slices
+//! for other machines that `poromix collect` merges.
+
+use super::progress::Progress;
+use super::sweep::shell_quote;
+use super::{CliError, EXIT_OK, load_target, overrides, parallel_map, workers};
+use crate::study::outcomes::{self, Outcomes};
+use crate::study::output::write_atomic;
+use crate::study::runner::{self, RunOptions};
+use crate::study::sensitivity::{self as sa, DESIGN_VERSION, Design, Method, Samples, Timing};
+use clap::Args;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Arguments of `sensitivity`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix sensitivity static-ic1-kg2-csat --vary cells.k_g=1e-7:1e-5:log \\
+      --vary cells.beta=5e-6:2e-5 --method sobol --samples 256 --out out/sa
+  poromix sensitivity static-ic1-kg2-csat --vary cells.k_g=1e-7:1e-5:log --vary cells.beta=5e-6:2e-5 \\
+      --out out/sa --emit-jobs 8 | parallel -j 8 && poromix collect out/sa")]
+pub struct SensitivityArgs {
+    /// Preset name or TOML file (not with --design).
+    #[arg(required_unless_present = "design")]
+    pub target: Option<String>,
+    /// A varied parameter and its range, uniform (`KEY=LO:HI`) or log-uniform
+    /// (`KEY=LO:HI:log`), e.g. `cells.k_g=1e-7:1e-5:log` (repeatable).
+    #[arg(long = "vary", value_name = "KEY=LO:HI[:log]")]
+    pub vary: Vec<String>,
+    /// Morris elementary effects (screening, few runs) or Sobol indices.
+    #[arg(long, value_enum, default_value = "sobol")]
+    pub method: MethodArg,
+    /// Sobol: base samples N, N(d + 2) runs; Morris: trajectories r, r(d + 1) runs.
+    #[arg(long, default_value_t = 256)]
+    pub samples: usize,
+    /// Seed of the sample points and of the bootstrap.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Fixed overrides of every run (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Output directory: design.json, samples.csv, indices.csv, charts/, SENSITIVITY.md.
+    #[arg(long, required_unless_present = "design")]
+    pub out: Option<PathBuf>,
+    /// Worker threads [default: available cores].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Also write each run's probe.csv, fields.csv and summary.json to DIR/runs/NNNNN.
+    #[arg(long)]
+    pub keep_runs: bool,
+    /// Write the design and print K commands, each running one slice of the runs
+    /// (for GNU parallel or a Slurm array); then `poromix collect DIR`.
+    #[arg(long, value_name = "K", conflicts_with = "design")]
+    pub emit_jobs: Option<usize>,
+    /// Run one slice of a saved design: `--design DIR/design.json --slice I/K`.
+    #[arg(long, value_name = "FILE", requires = "slice", conflicts_with_all = ["target", "vary", "out"])]
+    pub design: Option<PathBuf>,
+    /// The slice to run, I of K (1 <= I <= K), with --design.
+    #[arg(long, value_name = "I/K", requires = "design")]
+    pub slice: Option<String>,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// Morris elementary effects.
+    Morris,
+    /// Sobol indices (Saltelli sampling, Jansen estimators).
+    Sobol,
+}
+
+/// The most runs a study may ask for.
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// Runs the study, a slice of it, or prints its slices.
+pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
+    if let Some(path) = &args.design {
+        return run_slice(args, path);
+    }
+    let (Some(target), Some(out)) = (&args.target, &args.out) else {
+        return Err(CliError::input("sensitivity: give PRESET and --out DIR"));
+    };
+    let design = make_design(args, target)?;
+    if let Some(k) = args.emit_jobs
+        && (k == 0 || k > design.samples)
+    {
+        return Err(CliError::input(format!(
+            "--emit-jobs {k}: out of range (allowed: 1..={}, the number of {})",
+            design.samples,
+            match design.method {
+                Method::Sobol => "base samples",
+                Method::Morris => "trajectories",
+            }
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
+    save_design(out, &design)?;
+    if let Some(k) = args.emit_jobs {
+        let file = out.join("design.json");
+        for i in 1..=k {
+            let mut line = format!(
+                "poromix sensitivity --design {} --slice {i}/{k} --jobs 1",
+                shell_quote(&file.to_string_lossy())
+            );
+            if args.keep_runs {
+                line.push_str(" --keep-runs");
+            }
+            super::say!("{line}");
+        }
+        return Ok(EXIT_OK);
+    }
+    let path = out.join("samples.csv");
+    let (samples, timing) = run_rows(&design, 0..design.rows(), &path, args)?;
+    // Every run is in: the file in run order.
+    write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
+    let command = command_line(args, target);
+    finish(out, &design, &samples, &command, Some(timing))
+}
+
+fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError> {
+    if args.vary.is_empty() {
+        return Err(CliError::input(
+            "sensitivity: give at least one --vary KEY=LO:HI[:log]",
+        ));
+    }
+    let preset = load_target(target)?;
+    let sets = overrides::parse_sets(&args.set)?;
+    let base = overrides::apply(&preset.params, &sets)?;
+    let mut factors = Vec::new();
+    for raw in &args.vary {
+        let f = sa::parse_factor(raw).map_err(|e| CliError::input(e.0))?;
+        if factors.iter().any(|g: &sa::Factor| g.key == f.key) {
+            return Err(CliError::input(format!(
+                "--vary {}: the key is varied twice",
+                f.key
+            )));
+        }
+        if sets.iter().any(|s| s.key == f.key) {
+            return Err(CliError::input(format!(
+                "--vary {}: the key is also fixed by --set",
+                f.key
+            )));
+        }
+        factors.push(f);
+    }
+    let method = match args.method {
+        MethodArg::Morris => Method::Morris,
+        MethodArg::Sobol => Method::Sobol,
+    };
+    let min = match method {
+        Method::Sobol => 2,
+        Method::Morris => 1,
+    };
+    let design = Design {
+        version: DESIGN_VERSION,
+        target: target.to_string(),
+        preset: preset.name,
+        sets: args.set.clone(),
+        base,
+        factors,
+        method,
+        samples: args.samples,
+        seed: args.seed,
+    };
+    if args.samples < min || design.rows() > MAX_RUNS {
+        return Err(CliError::input(format!(
+            "--samples {}: out of range (allowed: {min}..; at most {MAX_RUNS} runs in all)",
+            args.samples
+        )));
+    }
+    Ok(design)
+}
+
+/// Writes `DIR/design.json`, or checks that the one there is this study (a resume).
+fn save_design(dir: &Path, design: &Design) -> Result<(), CliError> {
+    let path = dir.join("design.json");
+    let text = serde_json::to_string_pretty(design)
+        .map_err(|e| CliError::io(&path, std::io::Error::other(e)))?;
+    match std::fs::read_to_string(&path) {
+        Ok(old) => {
+            let same = serde_json::from_str::<Design>(&old).is_ok_and(|d| d == *design);
+            if !same {
+                return Err(CliError::input(format!(
+                    "{} holds another study (its design.json differs from this one's); choose another --out",
+                    dir.display()
+                )));
+            }
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))
+        }
+        Err(e) => Err(CliError::io(&path, e)),
+    }
+}
+
+/// Reads a saved design.
+pub fn load_design(path: &Path) -> Result<Design, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
+    let d: Design = serde_json::from_str(&text)
+        .map_err(|e| CliError::input(format!("{}: not a poromix design: {e}", path.display())))?;
+    if d.version != DESIGN_VERSION {
+        return Err(CliError::input(format!(
+            "{}: design version {} (this poromix reads {DESIGN_VERSION})",
+            path.display(),
+            d.version
+        )));
+    }
+    d.base
+        .validate()
+        .map_err(|e| CliError::input(format!("{}: base parameters: {e}", path.display())))?;
+    Ok(d)
+}
+
+fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
+    let design = load_design(path)?;
+    let raw = args.slice.as_deref().unwrap_or("");
+    let parsed = raw
+        .split_once('/')
+        .and_then(|(i, k)| {
+            Some((
+                i.trim().parse::<usize>().ok()?,
+                k.trim().parse::<usize>().ok()?,
+            ))
+        })
+        .filter(|&(i, k)| 1 <= i && i <= k && k <= design.samples);
+    let Some((i, k)) = parsed else {
+        return Err(CliError::input(format!(
+            "--slice {raw}: expected I/K with 1 <= I <= K <= {}",
+            design.samples
+        )));
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let slices = dir.join("slices");
+    std::fs::create_dir_all(&slices).map_err(|e| CliError::io(&slices, e))?;
+    let file = slices.join(slice_name(i, k));
+    let (samples, timing) = run_rows(&design, design.slice_rows(i, k), &file, args)?;
+    let want = design.slice_rows(i, k).len();
+    let have = design
+        .slice_rows(i, k)
+        .filter(|r| samples.rows.contains_key(r))
+        .count();
+    super::say!(
+        "slice {i}/{k}: {have} of {want} runs in {} ({} this time, {:.2} s); `poromix collect {}` when every slice is done",
+        file.display(),
+        timing.runs,
+        timing.wall_s,
+        shell_quote(&dir.to_string_lossy())
+    );
+    Ok(EXIT_OK)
+}
+
+/// The file of slice `i` of `k`.
+pub fn slice_name(i: usize, k: usize) -> String {
+    format!("slice-{i:04}-of-{k:04}.csv")
+}
+
+/// Runs the rows of `range` not yet in `file` (appending each as it finishes) and returns
+/// every complete row of the file.
+fn run_rows(
+    design: &Design,
+    range: std::ops::Range<usize>,
+    file: &Path,
+    args: &SensitivityArgs,
+) -> Result<(Samples, Timing), CliError> {
+    let start = Instant::now();
+    let io = |e: std::io::Error| CliError::io(file, e);
+    let mut done = match std::fs::read_to_string(file) {
+        Ok(text) => {
+            let s = Samples::read(design, &text).map_err(|e| {
+                CliError::input(format!("{}: {e}; choose another --out", file.display()))
+            })?;
+            // Drop a killed study's partial last line before appending.
+            write_atomic(file, s.to_csv(design).as_bytes()).map_err(io)?;
+            s
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            write_atomic(file, format!("{}\n", design.header()).as_bytes()).map_err(io)?;
+            Samples::default()
+        }
+        Err(e) => return Err(io(e)),
+    };
+    let points = design.points();
+    let todo: Vec<usize> = range.filter(|r| !done.rows.contains_key(r)).collect();
+    let already = done.rows.len();
+    if already > 0 {
+        super::say!(
+            "resuming {}: {already} runs already done, {} to go",
+            file.display(),
+            todo.len()
+        );
+    }
+    let threads = workers(args.jobs);
+    let sink = Mutex::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(file)
+            .map_err(io)?,
+    );
+    let progress = Mutex::new(Progress::runs("sensitivity", todo.len()));
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let keep = args
+        .keep_runs
+        .then(|| file.parent().unwrap_or(Path::new(".")).join("runs"));
+    let results = parallel_map(&todo, threads, |&r| {
+        let t0 = Instant::now();
+        let point = &points[r];
+        let values = design.values(point);
+        let (outcome, stop) = match design.params(point) {
+            Err(e) => (
+                Outcomes::not_run(),
+                Some(format!("invalid parameters: {e}")),
+            ),
+            Ok(params) => match &keep {
+                None => {
+                    let (obs, stop) = outcomes::run(params);
+                    (obs.outcomes(), stop)
+                }
+                Some(dir) => kept_run(design, r, params, dir)?,
+            },
+        };
+        let line = design.row(r, &values, &outcome, stop.as_deref());
+        sink.lock()
+            .map_err(|_| CliError::input("samples file lock poisoned"))?
+            .write_all(line.as_bytes())
+            .map_err(io)?;
+        let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if let Ok(mut p) = progress.lock() {
+            p.update(n as f64);
+        }
+        Ok::<_, CliError>((r, outcome, line, t0.elapsed().as_secs_f64()))
+    });
+    if let Ok(mut p) = progress.lock() {
+        p.finish();
+    }
+    let mut runs_s = 0.0;
+    let ran = results.len();
+    for res in results {
+        let (r, o, line, secs) = res?;
+        runs_s += secs;
+        done.rows.insert(r, o);
+        done.lines.insert(r, line);
+    }
+    Ok((
+        done,
+        Timing {
+            wall_s: start.elapsed().as_secs_f64(),
+            runs_s,
+            runs: ran,
+            threads,
+        },
+    ))
+}
+
+/// One run with its files kept in `dir/NNNNN`, outcomes from the same run.
+fn kept_run(
+    design: &Design,
+    r: usize,
+    params: crate::Params,
+    dir: &Path,
+) -> Result<(Outcomes, Option<String>), CliError> {
+    let run_dir = dir.join(format!("{r:05}"));
+    let opts = RunOptions {
+        field_every_hours: 6.0,
+        files: Some(run_dir.clone()),
+        history: false,
+    };
+    let mut obs = outcomes::OutcomeObserver::new(params.time.end_days);
+    let mut o = runner::execute_with(&design.preset, params, &opts, &mut [&mut obs])?;
+    let sets: Vec<String> = design
+        .sets
+        .iter()
+        .cloned()
+        .chain(
+            design
+                .factors
+                .iter()
+                .zip(design.values(&design.points()[r]))
+                .map(|(f, v)| format!("{}={v:e}", f.key)),
+        )
+        .collect();
+    o.write(&run_dir, &design.target, &sets)?;
+    Ok((obs.outcomes(), o.error.map(|e| e.to_string())))
+}
+
+/// The command that reproduces the study, for the report.
+fn command_line(args: &SensitivityArgs, target: &str) -> String {
+    let mut c = format!("poromix sensitivity {}", shell_quote(target));
+    for v in &args.vary {
+        c.push_str(&format!(" --vary {}", shell_quote(v)));
+    }
+    c.push_str(&format!(
+        " --method {} --samples {} --seed {}",
+        match args.method {
+            MethodArg::Morris => "morris",
+            MethodArg::Sobol => "sobol",
+        },
+        args.samples,
+        args.seed
+    ));
+    for s in &args.set {
+        c.push_str(&format!(" --set {}", shell_quote(s)));
+    }
+    if let Some(out) = &args.out {
+        c.push_str(&format!(" --out {}", shell_quote(&out.to_string_lossy())));
+    }
+    c
+}
+
+/// With every row done: indices.csv, charts/, SENSITIVITY.md, and a summary on stdout.
+pub fn finish(
+    dir: &Path,
+    design: &Design,
+    samples: &Samples,
+    command: &str,
+    timing: Option<Timing>,
+) -> Result<u8, CliError> {
+    let missing = samples.missing(design);
+    if !missing.is_empty() {
+        return Err(CliError::input(format!(
+            "{}: {} of {} runs are missing (first: {}); run the study again to resume",
+            dir.display(),
+            missing.len(),
+            design.rows(),
+            missing[0]
+        )));
+    }
+    let all = sa::indices(design, samples);
+    let io = |p: &Path, e: std::io::Error| CliError::io(p, e);
+    let csv = dir.join("indices.csv");
+    write_atomic(&csv, sa::indices_csv(design, &all).as_bytes()).map_err(|e| io(&csv, e))?;
+    let charts = dir.join("charts");
+    std::fs::create_dir_all(&charts).map_err(|e| io(&charts, e))?;
+    for o in &all {
+        let path = charts.join(format!("{}.svg", o.outcome));
+        write_atomic(&path, sa::chart_svg(design, o).as_bytes()).map_err(|e| io(&path, e))?;
+    }
+    let md = sa::markdown(design, samples, &all, command, timing);
+    let report = dir.join("SENSITIVITY.md");
+    write_atomic(&report, md.as_bytes()).map_err(|e| io(&report, e))?;
+    let stopped = samples.rows.values().filter(|o| !o.completed()).count();
+    if let Some(t) = timing {
+        super::say!(
+            "{} runs ({} this time) in {:.2} s on {} threads: {} completed, {stopped} stopped",
+            design.rows(),
+            t.runs,
+            t.wall_s,
+            t.threads,
+            design.rows() - stopped
+        );
+    }
+    for o in &all {
+        let (strong, weak) = o.ranking(design);
+        let verdict = if o.factors.is_empty() {
+            "undefined in too many runs".to_string()
+        } else if o.variance == 0.0 {
+            "constant over the runs".to_string()
+        } else if strong.is_empty() && weak.is_empty() {
+            "no parameter matters on its own".to_string()
+        } else {
+            let names = |v: &[String]| {
+                v.iter()
+                    .map(|s| s.split(' ').next().unwrap_or("").to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let mut t = names(&strong);
+            if !weak.is_empty() {
+                t.push_str(&format!(
+                    "{}may matter: {}",
+                    if strong.is_empty() { "" } else { "; " },
+                    names(&weak)
+                ));
+            }
+            t
+        };
+        super::say!("  {:<22} {verdict}", o.outcome);
+    }
+    super::say!("wrote {}", report.display());
+    Ok(EXIT_OK)
+}

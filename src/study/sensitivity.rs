@@ -1,0 +1,1065 @@
+//! Global sensitivity of a run's [outcomes](crate::study::outcomes) to its parameters
+//! (the paper's "Future perspectives": which parameters decide the culture's fate).
+//!
+//! A [`Design`] is the whole study: the base parameters, the varied [`Factor`]s with
+//! their ranges, the method ([`Method::Sobol`]: Saltelli sampling and Jansen estimators;
+//! [`Method::Morris`]: elementary effects), the sample count and the seed. Its points
+//! ([`Design::points`], from [`crate::study::gsa`]) are deterministic, so a design saved
+//! as `design.json` is the same study on any machine: slices of its rows can run
+//! elsewhere and be merged ([`Samples`]).
+//!
+//! `samples.csv` has one row per run (its row number, the parameter values, the
+//! [outcomes](crate::study::outcomes::OUTCOMES), the time reached and the stop), appended
+//! as runs finish; [`Samples::read`] keeps the complete rows of a killed study. From the
+//! rows, [`indices`] computes every outcome's indices, [`indices_csv`], [`chart_svg`] and
+//! [`markdown`] write them.
+
+use crate::model::Params;
+use crate::schema;
+use crate::study::gsa;
+use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
+use crate::study::output::csv_field;
+use crate::study::report::esc;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// The study's method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Morris elementary effects: μ*, μ, σ over `samples` trajectories of d + 1 runs.
+    Morris,
+    /// Sobol first-order and total indices: `samples` base samples of d + 2 runs.
+    Sobol,
+}
+
+impl Method {
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Morris => "morris",
+            Self::Sobol => "sobol",
+        }
+    }
+}
+
+/// One varied parameter: a number key of the schema and its range, uniform in the value
+/// or (`log`) in its logarithm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Factor {
+    /// Dotted key.
+    pub key: String,
+    /// Lower end of the range.
+    pub lo: f64,
+    /// Upper end of the range.
+    pub hi: f64,
+    /// Uniform in log(value) (both ends > 0).
+    pub log: bool,
+}
+
+impl Factor {
+    /// The value at u ∈ [0, 1] of the unit interval.
+    pub fn value(&self, u: f64) -> f64 {
+        // The ends exactly (the Morris grid reaches them).
+        if u <= 0.0 {
+            self.lo
+        } else if u >= 1.0 {
+            self.hi
+        } else if self.log {
+            (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + u * (self.hi - self.lo)
+        }
+    }
+
+    /// `KEY=LO:HI` or `KEY=LO:HI:log`, as typed.
+    pub fn text(&self) -> String {
+        format!(
+            "{}={}:{}{}",
+            self.key,
+            self.lo,
+            self.hi,
+            if self.log { ":log" } else { "" }
+        )
+    }
+}
+
+/// Why a factor or a design is not usable.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct DesignError(pub String);
+
+/// Parses `KEY=LO:HI[:log]` and checks it against the schema: a number key, LO < HI,
+/// both ends allowed for the key, both > 0 for `log`.
+pub fn parse_factor(raw: &str) -> Result<Factor, DesignError> {
+    let err = |m: String| DesignError(format!("--vary {raw}: {m}"));
+    let Some((key, range)) = raw.split_once('=') else {
+        return Err(err(
+            "expected KEY=LO:HI or KEY=LO:HI:log, e.g. cells.k_g=1e-7:1e-5:log".into(),
+        ));
+    };
+    let key = key.trim();
+    let Some(doc) = schema::doc(key) else {
+        let near = schema::suggest(key);
+        let hint = if near.is_empty() {
+            String::from("`poromix check default --explain` lists the keys")
+        } else {
+            format!("did you mean {}?", near.join(", "))
+        };
+        return Err(err(format!("unknown key ({hint})")));
+    };
+    if doc.get(&Params::default()).is_none() {
+        return Err(err(format!(
+            "{key} is a choice ({}), not a number: run one study per choice",
+            doc.allowed()
+        )));
+    }
+    let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+    let log = match parts.get(2) {
+        None => false,
+        Some(&"log") => true,
+        Some(other) => {
+            return Err(err(format!("`{other}`: the third part can only be `log`")));
+        }
+    };
+    if parts.len() < 2 || parts.len() > 3 {
+        return Err(err("expected LO:HI or LO:HI:log".into()));
+    }
+    let number = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| err(format!("`{s}` is not a number")))
+    };
+    let (lo, hi) = (number(parts[0])?, number(parts[1])?);
+    if lo >= hi {
+        return Err(err(format!("LO = {lo} must be below HI = {hi}")));
+    }
+    if log && lo <= 0.0 {
+        return Err(err(format!("a log range needs LO > 0 (LO = {lo})")));
+    }
+    for v in [lo, hi] {
+        if !doc.range.holds(v) {
+            return Err(err(format!(
+                "{v} is out of range for {key} (allowed: {})",
+                doc.allowed()
+            )));
+        }
+    }
+    Ok(Factor {
+        key: key.to_string(),
+        lo,
+        hi,
+        log,
+    })
+}
+
+/// Bootstrap resamples of every interval.
+pub const BOOTSTRAP_RESAMPLES: usize = 1000;
+/// Confidence of every interval.
+pub const CONFIDENCE: f64 = 0.95;
+/// Levels of the Morris grid.
+pub const MORRIS_LEVELS: usize = 4;
+/// A Sobol total index whose interval lies above this "matters"; one whose estimate is
+/// above it but whose interval reaches below "may matter".
+pub const SOBOL_MATTERS: f64 = 0.05;
+/// A Morris μ* at least this share of the largest μ* "matters".
+pub const MORRIS_MATTERS: f64 = 0.1;
+/// σ/μ* above this: the effect is non-linear or interacts with other parameters.
+pub const MORRIS_NONLINEAR: f64 = 0.5;
+/// Version of `design.json`.
+pub const DESIGN_VERSION: u32 = 1;
+
+/// The whole study, as saved in `design.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Design {
+    /// Format version ([`DESIGN_VERSION`]).
+    pub version: u32,
+    /// The preset or file the study was made from (informative: [`Design::base`] holds
+    /// its parameters, so a slice runs without it).
+    pub target: String,
+    /// The preset's name.
+    pub preset: String,
+    /// The `--set` overrides applied to the preset, as typed.
+    pub sets: Vec<String>,
+    /// The parameters every run starts from.
+    pub base: Params,
+    /// The varied parameters.
+    pub factors: Vec<Factor>,
+    /// Morris or Sobol.
+    pub method: Method,
+    /// Sobol: base samples N (N(d + 2) runs); Morris: trajectories r (r(d + 1) runs).
+    pub samples: usize,
+    /// The seed of the points and of the bootstrap.
+    pub seed: u64,
+}
+
+impl Design {
+    /// Runs per block: d + 2 (Sobol: A, B and the d mixed rows), d + 1 (a Morris trajectory).
+    pub fn block(&self) -> usize {
+        let d = self.factors.len();
+        match self.method {
+            Method::Sobol => d + 2,
+            Method::Morris => d + 1,
+        }
+    }
+
+    /// Number of runs.
+    pub fn rows(&self) -> usize {
+        self.samples * self.block()
+    }
+
+    /// The points in the unit cube, one per run, in row order.
+    pub fn points(&self) -> Vec<Vec<f64>> {
+        let d = self.factors.len();
+        match self.method {
+            Method::Sobol => gsa::saltelli_design(d, self.samples, self.seed),
+            Method::Morris => gsa::morris_design(d, self.samples, MORRIS_LEVELS, self.seed),
+        }
+    }
+
+    /// The parameters of a point, validated (a joint constraint can fail inside the box).
+    pub fn params(&self, point: &[f64]) -> Result<Params, crate::model::params::ParamError> {
+        let mut p = self.base.clone();
+        for (f, &u) in self.factors.iter().zip(point) {
+            if let Some(doc) = schema::doc(&f.key) {
+                doc.set(&mut p, f.value(u));
+            }
+        }
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The factors' values in `params`, as run (counts rounded).
+    pub fn values(&self, point: &[f64]) -> Vec<f64> {
+        let mut p = self.base.clone();
+        self.factors
+            .iter()
+            .zip(point)
+            .map(|(f, &u)| match schema::doc(&f.key) {
+                Some(doc) => {
+                    doc.set(&mut p, f.value(u));
+                    doc.get(&p).unwrap_or(f64::NAN)
+                }
+                None => f64::NAN,
+            })
+            .collect()
+    }
+
+    /// The rows of slice `i` of `k` (1-based): whole blocks, the slices together covering
+    /// every row once.
+    pub fn slice_rows(&self, i: usize, k: usize) -> std::ops::Range<usize> {
+        let blocks = self.samples;
+        let first = (i - 1) * blocks / k;
+        let last = i * blocks / k;
+        first * self.block()..last * self.block()
+    }
+
+    /// The header of `samples.csv`.
+    pub fn header(&self) -> String {
+        let mut h = String::from("run");
+        for f in &self.factors {
+            let _ = write!(h, ",{}", f.key);
+        }
+        for o in &OUTCOMES {
+            let _ = write!(h, ",{}", o.name);
+        }
+        h.push_str(",t_days,stop");
+        h
+    }
+
+    /// The `samples.csv` row of run `run` (with its newline): undefined outcomes are
+    /// empty fields.
+    pub fn row(&self, run: usize, values: &[f64], o: &Outcomes, stop: Option<&str>) -> String {
+        let mut r = run.to_string();
+        for v in values {
+            let _ = write!(r, ",{v:e}");
+        }
+        for v in &o.values {
+            if v.is_finite() {
+                let _ = write!(r, ",{v:e}");
+            } else {
+                r.push(',');
+            }
+        }
+        let stop = stop.unwrap_or("").replace(['\n', '\r'], " ");
+        let _ = writeln!(r, ",{:e},{}", o.t_days, csv_field(&stop));
+        r
+    }
+}
+
+/// The complete rows of a study, by run number.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Samples {
+    /// Outcomes of each run done.
+    pub rows: BTreeMap<usize, Outcomes>,
+    /// The text of the complete rows (each with its newline), by run number.
+    pub lines: BTreeMap<usize, String>,
+}
+
+impl Samples {
+    /// The complete rows of `text` (a `samples.csv` or a slice of one) for `design`:
+    /// `Err` when its header is another study's. A partial last line (a killed study)
+    /// and rows outside the design are left out.
+    pub fn read(design: &Design, text: &str) -> Result<Self, DesignError> {
+        let mut lines = text.split_inclusive('\n');
+        let header = design.header();
+        match lines.next() {
+            None => return Ok(Self::default()),
+            Some(h) if h.trim_end() == header => {}
+            Some(h) => {
+                return Err(DesignError(format!(
+                    "its header `{}` is another study's (expected `{header}`)",
+                    h.trim_end()
+                )));
+            }
+        }
+        let mut out = Self::default();
+        let d = design.factors.len();
+        for line in lines {
+            let Some(body) = line.strip_suffix('\n') else {
+                continue;
+            };
+            let fields = split_csv(body);
+            if fields.len() != 1 + d + OUTCOMES.len() + 2 {
+                continue;
+            }
+            let Ok(run) = fields[0].parse::<usize>() else {
+                continue;
+            };
+            if run >= design.rows() {
+                continue;
+            }
+            let mut values = [f64::NAN; OUTCOMES.len()];
+            let mut ok = true;
+            for (k, f) in fields[1 + d..1 + d + OUTCOMES.len()].iter().enumerate() {
+                if f.is_empty() {
+                    continue;
+                }
+                match f.parse::<f64>() {
+                    Ok(v) => values[k] = v,
+                    Err(_) => ok = false,
+                }
+            }
+            let t_days = fields[1 + d + OUTCOMES.len()].parse::<f64>();
+            if !ok || values[COMPLETED].is_nan() || t_days.is_err() {
+                continue;
+            }
+            out.rows.insert(
+                run,
+                Outcomes {
+                    values,
+                    t_days: t_days.unwrap_or(0.0),
+                },
+            );
+            out.lines.insert(run, line.to_string());
+        }
+        Ok(out)
+    }
+
+    /// The rows as a whole `samples.csv`, sorted by run.
+    pub fn to_csv(&self, design: &Design) -> String {
+        let mut s = design.header();
+        s.push('\n');
+        for l in self.lines.values() {
+            s.push_str(l);
+        }
+        s
+    }
+
+    /// Adds `other`'s rows (a slice's); a run in both must have the same row.
+    pub fn merge(&mut self, other: Self) -> Result<(), DesignError> {
+        for (run, line) in other.lines {
+            if let Some(mine) = self.lines.get(&run)
+                && *mine != line
+            {
+                return Err(DesignError(format!(
+                    "run {run} has two different rows (`{}` and `{}`)",
+                    mine.trim_end(),
+                    line.trim_end()
+                )));
+            }
+            if let Some(o) = other.rows.get(&run) {
+                self.rows.insert(run, *o);
+            }
+            self.lines.insert(run, line);
+        }
+        Ok(())
+    }
+
+    /// The runs of `design` not done yet.
+    pub fn missing(&self, design: &Design) -> Vec<usize> {
+        (0..design.rows())
+            .filter(|r| !self.rows.contains_key(r))
+            .collect()
+    }
+}
+
+/// Splits one CSV line (fields quoted with `"` may hold commas and doubled quotes).
+fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(ch) = chars.next() {
+        match (ch, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            _ => field.push(ch),
+        }
+    }
+    out.push(field);
+    out
+}
+
+/// One factor's indices for one outcome.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FactorIndex {
+    /// Sobol first-order and total indices with intervals.
+    Sobol(gsa::SobolIndex),
+    /// Morris μ*, μ, σ.
+    Morris(gsa::MorrisIndex),
+}
+
+/// One outcome's indices over every factor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutcomeIndices {
+    /// The outcome's name ([`OUTCOMES`]).
+    pub outcome: &'static str,
+    /// One per factor, in factor order; empty when the outcome is undefined in too many runs.
+    pub factors: Vec<FactorIndex>,
+    /// Runs in which the outcome is defined.
+    pub defined_runs: usize,
+    /// Blocks (Sobol) or effects (Morris, the fewest of any factor) the estimate used.
+    pub used: usize,
+    /// The outcome's variance over the runs (0: constant, no parameter changes it).
+    pub variance: f64,
+}
+
+impl OutcomeIndices {
+    /// The factors that matter, most first, with the reason in words ("S_T 0.81
+    /// [0.77, 0.85]"); the second list holds those that may matter (Sobol only).
+    pub fn ranking(&self, design: &Design) -> (Vec<String>, Vec<String>) {
+        let mut strong: Vec<(f64, String)> = Vec::new();
+        let mut weak: Vec<(f64, String)> = Vec::new();
+        let max_mu_star = self
+            .factors
+            .iter()
+            .filter_map(|f| match f {
+                FactorIndex::Morris(m) => Some(m.mu_star),
+                FactorIndex::Sobol(_) => None,
+            })
+            .fold(0.0_f64, f64::max);
+        for (f, ix) in design.factors.iter().zip(&self.factors) {
+            match ix {
+                FactorIndex::Sobol(s) => {
+                    let text = format!(
+                        "{} (S_T {:.2} [{:.2}, {:.2}], S_1 {:.2})",
+                        f.key, s.total, s.total_lo, s.total_hi, s.first
+                    );
+                    if s.total_lo > SOBOL_MATTERS {
+                        strong.push((s.total, text));
+                    } else if s.total > SOBOL_MATTERS {
+                        weak.push((s.total, text));
+                    }
+                }
+                FactorIndex::Morris(m) => {
+                    if max_mu_star > 0.0 && m.mu_star >= MORRIS_MATTERS * max_mu_star {
+                        let shape = if m.sigma > MORRIS_NONLINEAR * m.mu_star {
+                            ", non-linear or interacting"
+                        } else {
+                            ""
+                        };
+                        strong.push((
+                            m.mu_star,
+                            format!(
+                                "{} (μ* {:.3e}, μ {:.3e}, σ {:.3e}{shape})",
+                                f.key, m.mu_star, m.mu, m.sigma
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        let sort = |v: &mut Vec<(f64, String)>| {
+            v.sort_by(|a, b| b.0.total_cmp(&a.0));
+            v.drain(..).map(|(_, s)| s).collect::<Vec<_>>()
+        };
+        (sort(&mut strong), sort(&mut weak))
+    }
+}
+
+/// Every outcome's indices from the study's rows (all of them: the caller checks that
+/// none is missing). An outcome undefined in a run (a stopped run) drops that run's block
+/// (Sobol) or effects (Morris).
+pub fn indices(design: &Design, samples: &Samples) -> Vec<OutcomeIndices> {
+    let d = design.factors.len();
+    let points = design.points();
+    (0..OUTCOMES.len())
+        .map(|k| {
+            let y: Vec<f64> = (0..design.rows())
+                .map(|r| samples.rows.get(&r).map_or(f64::NAN, |o| o.values[k]))
+                .collect();
+            let defined: Vec<f64> = y.iter().copied().filter(|v| v.is_finite()).collect();
+            let variance = sample_variance(&defined);
+            let mut out = OutcomeIndices {
+                outcome: OUTCOMES[k].name,
+                factors: Vec::new(),
+                defined_runs: defined.len(),
+                used: 0,
+                variance,
+            };
+            let seed = design.seed ^ (k as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            match design.method {
+                Method::Sobol => {
+                    if let Some(r) = gsa::sobol_indices(
+                        &y,
+                        d,
+                        design.samples,
+                        BOOTSTRAP_RESAMPLES,
+                        CONFIDENCE,
+                        seed,
+                    ) {
+                        out.used = r.blocks_used;
+                        out.factors = r.indices.into_iter().map(FactorIndex::Sobol).collect();
+                    }
+                }
+                Method::Morris => {
+                    let m =
+                        gsa::morris_indices(&points, &y, d, BOOTSTRAP_RESAMPLES, CONFIDENCE, seed);
+                    out.used = m.iter().map(|m| m.effects).min().unwrap_or(0);
+                    if out.used > 0 {
+                        out.factors = m.into_iter().map(FactorIndex::Morris).collect();
+                    }
+                }
+            }
+            out
+        })
+        .collect()
+}
+
+fn sample_variance(v: &[f64]) -> f64 {
+    if v.len() < 2 {
+        return 0.0;
+    }
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64
+}
+
+/// `indices.csv`: one row per outcome and factor.
+pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
+    let mut s = String::from(match design.method {
+        Method::Sobol => {
+            "outcome,key,first,first_lo,first_hi,total,total_lo,total_hi,blocks_used,variance\n"
+        }
+        Method::Morris => "outcome,key,mu_star,mu_star_lo,mu_star_hi,mu,sigma,effects,variance\n",
+    });
+    for o in all {
+        for (f, ix) in design.factors.iter().zip(&o.factors) {
+            let _ = match ix {
+                FactorIndex::Sobol(i) => writeln!(
+                    s,
+                    "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e}",
+                    o.outcome,
+                    f.key,
+                    i.first,
+                    i.first_lo,
+                    i.first_hi,
+                    i.total,
+                    i.total_lo,
+                    i.total_hi,
+                    o.used,
+                    o.variance
+                ),
+                FactorIndex::Morris(m) => writeln!(
+                    s,
+                    "{},{},{:e},{:e},{:e},{:e},{:e},{},{:e}",
+                    o.outcome,
+                    f.key,
+                    m.mu_star,
+                    m.mu_star_lo,
+                    m.mu_star_hi,
+                    m.mu,
+                    m.sigma,
+                    m.effects,
+                    o.variance
+                ),
+            };
+        }
+    }
+    s
+}
+
+/// One outcome's indices as an SVG bar chart: per factor, Sobol S_1 (filled) and S_T
+/// (outlined) with their intervals as whiskers, or Morris μ* with its interval and σ as a
+/// diamond.
+pub fn chart_svg(design: &Design, o: &OutcomeIndices) -> String {
+    let (w, h) = (560.0, 340.0);
+    let (left, right, top, bottom) = (70.0, 20.0, 36.0, 90.0);
+    let (pw, ph) = (w - left - right, h - top - bottom);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"serif\" font-size=\"12\">\n\
+         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
+    );
+    let title = format!(
+        "{}: {} indices ({} runs)",
+        o.outcome,
+        design.method.name(),
+        design.rows()
+    );
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
+        w / 2.0,
+        esc(&title)
+    );
+    if o.factors.is_empty() || o.variance == 0.0 {
+        let why = if o.factors.is_empty() {
+            "undefined in too many runs (stopped)"
+        } else {
+            "constant over the runs: no parameter changes it"
+        };
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n</svg>",
+            w / 2.0,
+            h / 2.0,
+            esc(why)
+        );
+        return s;
+    }
+    let bars: Vec<[f64; 3]> = o
+        .factors
+        .iter()
+        .map(|ix| match ix {
+            FactorIndex::Sobol(i) => [i.total_hi, i.first_hi, 0.0],
+            FactorIndex::Morris(m) => [m.mu_star_hi, m.sigma, 0.0],
+        })
+        .collect();
+    let (ymin, ymax) = match design.method {
+        Method::Sobol => (
+            0.0_f64.min(
+                o.factors
+                    .iter()
+                    .map(|ix| match ix {
+                        FactorIndex::Sobol(i) => i.first_lo.min(i.total_lo),
+                        FactorIndex::Morris(_) => 0.0,
+                    })
+                    .fold(0.0, f64::min),
+            ),
+            bars.iter().map(|b| b[0].max(b[1])).fold(1.0_f64, f64::max),
+        ),
+        Method::Morris => (
+            0.0,
+            bars.iter()
+                .map(|b| b[0].max(b[1]))
+                .fold(0.0_f64, f64::max)
+                .max(f64::MIN_POSITIVE)
+                * 1.05,
+        ),
+    };
+    let ymin = ymin.max(-0.5);
+    let py = |v: f64| top + ph - (v.clamp(ymin, ymax) - ymin) / (ymax - ymin) * ph;
+    let _ = writeln!(
+        s,
+        "<rect x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
+    );
+    for t in crate::study::report::ticks(ymin, ymax, 5) {
+        let y = py(t);
+        let label = if design.method == Method::Morris {
+            format!("{t:.2e}")
+        } else {
+            format!("{t:.2}")
+        };
+        let _ = writeln!(
+            s,
+            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ccc\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{label}</text>",
+            left + pw,
+            left - 4.0,
+            y + 4.0
+        );
+    }
+    if ymin < 0.0 {
+        let _ = writeln!(
+            s,
+            "<line x1=\"{left}\" y1=\"{0:.1}\" x2=\"{1:.1}\" y2=\"{0:.1}\" stroke=\"black\"/>",
+            py(0.0),
+            left + pw
+        );
+    }
+    let slot = pw / o.factors.len() as f64;
+    let bw = slot * 0.3;
+    let whisker = |s: &mut String, x: f64, lo: f64, hi: f64| {
+        let _ = writeln!(
+            s,
+            "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"black\"/>\
+             <line x1=\"{:.1}\" y1=\"{1:.1}\" x2=\"{:.1}\" y2=\"{1:.1}\" stroke=\"black\"/>\
+             <line x1=\"{2:.1}\" y1=\"{0:.1}\" x2=\"{3:.1}\" y2=\"{0:.1}\" stroke=\"black\"/>",
+            py(lo),
+            py(hi),
+            x - 4.0,
+            x + 4.0
+        );
+    };
+    for (j, (f, ix)) in design.factors.iter().zip(&o.factors).enumerate() {
+        let x0 = left + j as f64 * slot + slot / 2.0;
+        match ix {
+            FactorIndex::Sobol(i) => {
+                let (xa, xb) = (x0 - bw - 1.0, x0 + 1.0);
+                let (y0, y1) = (py(0.0), py(i.first));
+                let _ = writeln!(
+                    s,
+                    "<rect x=\"{xa:.1}\" y=\"{:.1}\" width=\"{bw:.1}\" height=\"{:.1}\" fill=\"#4a7ab7\"/>",
+                    y0.min(y1),
+                    (y0 - y1).abs()
+                );
+                whisker(&mut s, xa + bw / 2.0, i.first_lo, i.first_hi);
+                let y1 = py(i.total);
+                let _ = writeln!(
+                    s,
+                    "<rect x=\"{xb:.1}\" y=\"{:.1}\" width=\"{bw:.1}\" height=\"{:.1}\" fill=\"white\" stroke=\"#b8433a\" stroke-width=\"2\"/>",
+                    y0.min(y1),
+                    (y0 - y1).abs()
+                );
+                whisker(&mut s, xb + bw / 2.0, i.total_lo, i.total_hi);
+            }
+            FactorIndex::Morris(m) => {
+                let xa = x0 - bw / 2.0;
+                let (y0, y1) = (py(0.0), py(m.mu_star));
+                let _ = writeln!(
+                    s,
+                    "<rect x=\"{xa:.1}\" y=\"{:.1}\" width=\"{bw:.1}\" height=\"{:.1}\" fill=\"#4a7ab7\"/>",
+                    y1,
+                    (y0 - y1).abs()
+                );
+                whisker(&mut s, x0, m.mu_star_lo, m.mu_star_hi);
+                let ys = py(m.sigma);
+                let _ = writeln!(
+                    s,
+                    "<path d=\"M {:.1} {ys:.1} l 5 -5 l 5 5 l -5 5 z\" fill=\"#b8433a\"/>",
+                    x0 + bw / 2.0 + 4.0
+                );
+            }
+        }
+        let label = f.key.rsplit('.').next().unwrap_or(&f.key);
+        let ly = top + ph + 14.0;
+        let _ = writeln!(
+            s,
+            "<text x=\"{x0:.1}\" y=\"{ly:.1}\" text-anchor=\"end\" transform=\"rotate(-35 {x0:.1} {ly:.1})\">{}</text>",
+            esc(label)
+        );
+    }
+    let legend = match design.method {
+        Method::Sobol => {
+            "filled: first-order S_1 · outlined: total S_T · whiskers: 95 % bootstrap interval"
+        }
+        Method::Morris => "bars: μ* with its 95 % bootstrap interval · diamonds: σ",
+    };
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>\n</svg>",
+        w / 2.0,
+        h - 8.0,
+        esc(legend)
+    );
+    s
+}
+
+/// What a finished study took.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Timing {
+    /// Wall time of the study (this invocation), s.
+    pub wall_s: f64,
+    /// Sum of its runs' own wall times, s.
+    pub runs_s: f64,
+    /// Runs it carried out (the others were already in `samples.csv`).
+    pub runs: usize,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// `SENSITIVITY.md`: the design, then for each outcome the parameters that matter, its
+/// chart and its table.
+pub fn markdown(
+    design: &Design,
+    samples: &Samples,
+    all: &[OutcomeIndices],
+    command: &str,
+    timing: Option<Timing>,
+) -> String {
+    let mut s = String::from("# Sensitivity of the culture's outcomes\n\n");
+    let completed = samples.rows.values().filter(|o| o.completed()).count();
+    let _ = writeln!(
+        s,
+        "`{command}`\n\n\
+         Preset `{}`{}; method **{}** ({}), {} samples, seed {}: **{} runs**, {completed} completed, {} stopped.\n",
+        design.preset,
+        if design.sets.is_empty() {
+            String::new()
+        } else {
+            format!(" with {}", design.sets.join(", "))
+        },
+        design.method.name(),
+        match design.method {
+            Method::Sobol => "Saltelli sampling, Jansen estimators",
+            Method::Morris => "elementary effects on a 4-level grid",
+        },
+        design.samples,
+        design.seed,
+        design.rows(),
+        design.rows() - completed
+    );
+    if let Some(t) = timing {
+        let _ = writeln!(
+            s,
+            "This invocation ran {} runs in {:.2} s on {} threads; the runs themselves took {:.2} s \
+             of thread time, so the study cost {:.2}× its runs' time per thread.\n",
+            t.runs,
+            t.wall_s,
+            t.threads,
+            t.runs_s,
+            if t.runs_s > 0.0 {
+                t.wall_s * t.threads as f64 / t.runs_s
+            } else {
+                0.0
+            }
+        );
+    }
+    s.push_str("| parameter | range | sampled |\n|---|---|---|\n");
+    for f in &design.factors {
+        let unit = schema::doc(&f.key).map_or("", |d| d.units);
+        let _ = writeln!(
+            s,
+            "| `{}` | {:e} … {:e} {unit} | {} |",
+            f.key,
+            f.lo,
+            f.hi,
+            if f.log { "uniform in log" } else { "uniform" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nIntervals are {:.0} % bootstrap percentiles ({BOOTSTRAP_RESAMPLES} resamples). {}\n",
+        CONFIDENCE * 100.0,
+        match design.method {
+            Method::Sobol => format!(
+                "A parameter **matters** when its total index S_T has its whole interval above \
+                 {SOBOL_MATTERS}; it **may matter** when S_T is above {SOBOL_MATTERS} but its \
+                 interval reaches below. S_T − S_1 is the share it has through interactions."
+            ),
+            Method::Morris => format!(
+                "A parameter **matters** when its μ* is at least {MORRIS_MATTERS} of the largest \
+                 μ* (effects are per unit of the sampled range); σ above {MORRIS_NONLINEAR} μ* \
+                 marks a non-linear or interacting effect."
+            ),
+        }
+    );
+    for (o, doc) in all.iter().zip(OUTCOMES.iter()) {
+        let _ = writeln!(s, "## {} — {}\n", doc.name, doc.meaning);
+        if o.factors.is_empty() {
+            let _ = writeln!(
+                s,
+                "Undefined in too many runs ({} of {} define it): no indices.\n",
+                o.defined_runs,
+                design.rows()
+            );
+            continue;
+        }
+        if o.variance == 0.0 {
+            let _ = writeln!(
+                s,
+                "Constant over the runs: no parameter in these ranges changes it.\n"
+            );
+            continue;
+        }
+        let (strong, weak) = o.ranking(design);
+        if strong.is_empty() {
+            s.push_str("No parameter matters on its own.");
+        } else {
+            let _ = write!(s, "Matters: {}.", strong.join("; "));
+        }
+        if !weak.is_empty() {
+            let _ = write!(s, " May matter: {}.", weak.join("; "));
+        }
+        if o.defined_runs < design.rows() {
+            let _ = write!(
+                s,
+                " ({} of {} runs define it; the estimate used {} {}.)",
+                o.defined_runs,
+                design.rows(),
+                o.used,
+                match design.method {
+                    Method::Sobol => "complete blocks",
+                    Method::Morris => "effects per parameter at least",
+                }
+            );
+        }
+        let _ = writeln!(s, "\n\n![{}](charts/{}.svg)\n", doc.name, doc.name);
+        match design.method {
+            Method::Sobol => {
+                s.push_str("| parameter | S_1 | S_1 interval | S_T | S_T interval |\n|---|---|---|---|---|\n");
+            }
+            Method::Morris => {
+                s.push_str("| parameter | μ* | μ* interval | μ | σ |\n|---|---|---|---|---|\n");
+            }
+        }
+        for (f, ix) in design.factors.iter().zip(&o.factors) {
+            let _ = match ix {
+                FactorIndex::Sobol(i) => writeln!(
+                    s,
+                    "| `{}` | {:.3} | [{:.3}, {:.3}] | {:.3} | [{:.3}, {:.3}] |",
+                    f.key, i.first, i.first_lo, i.first_hi, i.total, i.total_lo, i.total_hi
+                ),
+                FactorIndex::Morris(m) => writeln!(
+                    s,
+                    "| `{}` | {:.3e} | [{:.3e}, {:.3e}] | {:.3e} | {:.3e} |",
+                    f.key, m.mu_star, m.mu_star_lo, m.mu_star_hi, m.mu, m.sigma
+                ),
+            };
+        }
+        s.push('\n');
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn design(method: Method, samples: usize) -> Design {
+        Design {
+            version: DESIGN_VERSION,
+            target: "static-ic1-kg1-csat".into(),
+            preset: "static-ic1-kg1-csat".into(),
+            sets: vec![],
+            base: Params::default(),
+            factors: vec![
+                parse_factor("cells.k_g=1e-7:1e-5:log").unwrap(),
+                parse_factor("cells.beta=5e-6:2e-5").unwrap(),
+            ],
+            method,
+            samples,
+            seed: 7,
+        }
+    }
+
+    #[test]
+    fn factors_are_checked_against_the_schema() {
+        let f = parse_factor("cells.k_g=1e-7:1e-5:log").unwrap();
+        assert!((f.value(0.5) - 1e-6).abs() < 1e-18);
+        assert_eq!(f.value(0.0), 1e-7);
+        let lin = parse_factor("cells.beta = 1:3").unwrap();
+        assert_eq!(lin.value(0.25), 1.5);
+        for (bad, says) in [
+            ("cells.k_gg=1:2", "did you mean cells.k_g"),
+            ("cells.k_g=2:1", "must be below"),
+            ("cells.k_g=0:1:log", "LO > 0"),
+            ("cells.k_g=1:2:lin", "only be `log`"),
+            ("cells.k_g=x:2", "not a number"),
+            ("cells.k_g", "expected KEY=LO:HI"),
+            ("initial.a_n=0.5:1.5", "out of range"),
+            ("mechanics.growth_law=1:2", "is a choice"),
+        ] {
+            let e = parse_factor(bad).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+            assert!(e.starts_with(&format!("--vary {bad}")), "{e}");
+        }
+    }
+
+    #[test]
+    fn design_rows_slices_and_values() {
+        let d = design(Method::Sobol, 10);
+        assert_eq!(d.rows(), 40);
+        let points = d.points();
+        assert_eq!(points.len(), 40);
+        let mut covered = Vec::new();
+        for i in 1..=3 {
+            let r = d.slice_rows(i, 3);
+            assert_eq!(r.start % d.block(), 0);
+            covered.extend(r);
+        }
+        assert_eq!(covered, (0..40).collect::<Vec<_>>());
+        let v = d.values(&points[0]);
+        let p = d.params(&points[0]).unwrap();
+        assert_eq!(v, vec![p.cells.k_g, p.cells.beta]);
+        assert!((1e-7..=1e-5).contains(&v[0]) && (5e-6..=2e-5).contains(&v[1]));
+        let m = design(Method::Morris, 4);
+        assert_eq!(m.rows(), 12);
+        assert_eq!(m.points().len(), 12);
+        // design.json keeps every bit.
+        let json = serde_json::to_string(&d).unwrap();
+        let back: Design = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, d);
+        assert_eq!(back.points(), points);
+    }
+
+    #[test]
+    fn samples_survive_a_killed_write_and_merge() {
+        let d = design(Method::Sobol, 2);
+        let mut o = Outcomes::not_run();
+        o.values = [0.5; OUTCOMES.len()];
+        o.values[COMPLETED] = 1.0;
+        o.values[5] = f64::NAN;
+        o.t_days = 30.0;
+        let mut text = format!("{}\n", d.header());
+        text.push_str(&d.row(0, &[1e-6, 1e-5], &o, None));
+        text.push_str(&d.row(
+            3,
+            &[1e-6, 1e-5],
+            &Outcomes::not_run(),
+            Some("solver stopped, at x"),
+        ));
+        let cut = d.row(5, &[1e-6, 1e-5], &o, None);
+        text.push_str(&cut[..cut.len() / 2]);
+        let s = Samples::read(&d, &text).unwrap();
+        assert_eq!(s.rows.keys().copied().collect::<Vec<_>>(), vec![0, 3]);
+        assert!(s.rows[&0].values[5].is_nan());
+        assert_eq!(s.rows[&0].values[0], 0.5);
+        assert!(!s.rows[&3].completed());
+        assert_eq!(s.missing(&d).len(), 6);
+        // (NaN ≠ NaN: compare the rows' text.)
+        assert_eq!(Samples::read(&d, &s.to_csv(&d)).unwrap().lines, s.lines);
+        let mut other = Samples::read(
+            &d,
+            &format!("{}\n{}", d.header(), d.row(1, &[1e-6, 1e-5], &o, None)),
+        )
+        .unwrap();
+        let mut merged = s.clone();
+        merged.merge(other.clone()).unwrap();
+        assert_eq!(merged.rows.len(), 3);
+        other.lines.insert(0, "0,changed\n".into());
+        assert!(merged.merge(other).is_err());
+        assert!(Samples::read(&d, "run,other\n").is_err());
+    }
+
+    #[test]
+    fn indices_of_a_study_rank_its_parameters() {
+        // Outcomes made up from the points: phi_n depends on k_g only.
+        let d = design(Method::Sobol, 256);
+        let mut s = Samples::default();
+        for (r, p) in d.points().iter().enumerate() {
+            let mut o = Outcomes::not_run();
+            o.values = [1.0; OUTCOMES.len()];
+            o.values[0] = (3.0 * p[0]).sin();
+            o.t_days = 30.0;
+            s.rows.insert(r, o);
+        }
+        let all = indices(&d, &s);
+        let (strong, weak) = all[0].ranking(&d);
+        assert_eq!(strong.len(), 1, "{strong:?} {weak:?}");
+        assert!(strong[0].starts_with("cells.k_g"));
+        assert_eq!(all[1].variance, 0.0);
+        let md = markdown(&d, &s, &all, "poromix sensitivity …", None);
+        assert!(md.contains("Matters: cells.k_g"));
+        assert!(md.contains("Constant over the runs"));
+        let svg = chart_svg(&d, &all[0]);
+        assert!(svg.contains("<rect") && svg.ends_with("</svg>\n"));
+        let csv = indices_csv(&d, &all);
+        assert_eq!(csv.lines().count(), 1 + OUTCOMES.len() * 2);
+    }
+}

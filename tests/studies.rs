@@ -1,0 +1,398 @@
+//! `poromix sensitivity` and `poromix collect`, end to end on tiny runs: a study's files,
+//! a killed study resumed, the same study run as slices elsewhere and collected, a sweep's
+//! jobs collected, and bad input.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn poromix() -> Command {
+    Command::cargo_bin("poromix").expect("binary builds")
+}
+
+/// A quarter day on 10 elements: tiny runs whose outcomes still vary.
+const FAST: [&str; 4] = ["--set", "time.end_days=0.5", "--set", "domain.elements=10"];
+
+fn study(out: &Path, method: &str, samples: &str) -> Vec<String> {
+    let mut a: Vec<String> = [
+        "sensitivity",
+        "static-ic2-kg2-csat",
+        "--vary",
+        "cells.k_g=1e-7:1e-5:log",
+        "--vary",
+        "cells.beta=5e-6:2e-5",
+        "--vary",
+        "mechanics.g_star=2e-4:8e-4",
+        "--method",
+        method,
+        "--samples",
+        samples,
+        "--seed",
+        "3",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    a.push(out.to_string_lossy().into_owned());
+    a.extend(FAST.iter().map(|s| s.to_string()));
+    a
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn bad_input(args: &[&str], needles: &[&str]) {
+    let out = poromix().args(args).output().expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{args:?}: not one line: {stderr}");
+    for n in needles {
+        assert!(lines[0].contains(n), "{args:?}: {n:?} missing in {stderr}");
+    }
+}
+
+#[test]
+fn a_sobol_study_writes_its_samples_indices_charts_and_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sa");
+    let o = poromix().args(study(&out, "sobol", "8")).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("40 runs"), "{stdout}");
+    let samples = read(&out.join("samples.csv"));
+    assert_eq!(samples.lines().count(), 41);
+    assert!(
+        samples
+            .starts_with("run,cells.k_g,cells.beta,mechanics.g_star,phi_n,phi_v,phi_q,phi_ecm,c,")
+    );
+    let indices = read(&out.join("indices.csv"));
+    assert!(indices.starts_with("outcome,key,first,first_lo,first_hi,total,"));
+    assert_eq!(indices.lines().count(), 1 + 11 * 3);
+    for chart in ["phi_n", "xi_switches", "completed"] {
+        let svg = read(&out.join("charts").join(format!("{chart}.svg")));
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    }
+    let md = read(&out.join("SENSITIVITY.md"));
+    assert!(md.contains("## phi_n — final φ_n at the probe"), "{md}");
+    assert!(md.contains("40 runs"), "{md}");
+    assert!(
+        md.contains("poromix sensitivity static-ic2-kg2-csat"),
+        "{md}"
+    );
+    // Same command, same bits: the rerun finds every run done and changes nothing.
+    let again = poromix().args(study(&out, "sobol", "8")).output().unwrap();
+    assert!(again.status.success());
+    assert!(String::from_utf8_lossy(&again.stdout).contains("40 runs already done"));
+    assert_eq!(read(&out.join("indices.csv")), indices);
+}
+
+#[test]
+fn a_killed_study_resumes_where_it_stopped_with_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    assert!(
+        poromix()
+            .args(study(&whole, "morris", "3"))
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    let reference = read(&whole.join("indices.csv"));
+    assert!(reference.starts_with("outcome,key,mu_star,"));
+    // Kill it: keep the design and the first rows, cut the next one in half.
+    let killed = tmp.path().join("killed");
+    std::fs::create_dir_all(&killed).unwrap();
+    std::fs::copy(whole.join("design.json"), killed.join("design.json")).unwrap();
+    let samples = read(&whole.join("samples.csv"));
+    let lines: Vec<&str> = samples.split_inclusive('\n').collect();
+    let mut partial: String = lines[..5].concat();
+    partial.push_str(&lines[5][..lines[5].len() / 2]);
+    std::fs::write(killed.join("samples.csv"), partial).unwrap();
+    let o = poromix()
+        .args(study(&killed, "morris", "3"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}");
+    assert!(stdout.contains("4 runs already done, 8 to go"), "{stdout}");
+    assert_eq!(read(&killed.join("indices.csv")), reference);
+    assert_eq!(read(&killed.join("samples.csv")).lines().count(), 13);
+    // A different study in the same folder is refused.
+    let out = poromix()
+        .args(study(&killed, "morris", "4"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("holds another study"));
+}
+
+#[test]
+fn emitted_slices_run_elsewhere_and_collect_to_the_same_study() {
+    let tmp = tempfile::tempdir().unwrap();
+    let local = tmp.path().join("local");
+    assert!(
+        poromix()
+            .args(study(&local, "sobol", "6"))
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    let farm = tmp.path().join("farm");
+    let mut emit = study(&farm, "sobol", "6");
+    emit.extend(["--emit-jobs".to_string(), "4".to_string()]);
+    let o = poromix().args(&emit).output().unwrap();
+    assert!(o.status.success());
+    let jobs: Vec<String> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(jobs.len(), 4);
+    assert!(
+        jobs[2].starts_with("poromix sensitivity --design "),
+        "{}",
+        jobs[2]
+    );
+    assert!(jobs[2].contains("--slice 3/4"));
+    // Nothing yet: collect says which slices are short.
+    let early = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(early.status.code(), Some(2));
+    // Run three of the four jobs as printed (as a shell would split them).
+    for job in &jobs[..3] {
+        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
+        let o = poromix().args(&words).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{job}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let short = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&short.stderr);
+    assert_eq!(short.status.code(), Some(2), "{err}");
+    assert!(err.contains("slices 4/4 short"), "{err}");
+    let words: Vec<&str> = jobs[3].split_whitespace().skip(1).collect();
+    assert!(poromix().args(&words).output().unwrap().status.success());
+    let done = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    assert_eq!(
+        read(&farm.join("samples.csv")),
+        read(&local.join("samples.csv"))
+    );
+    assert_eq!(
+        read(&farm.join("indices.csv")),
+        read(&local.join("indices.csv"))
+    );
+}
+
+#[test]
+fn a_swept_jobs_index_is_collected_from_their_summaries() {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = |out: &Path| -> Vec<String> {
+        let mut a: Vec<String> = [
+            "sweep",
+            "static-ic1-kg2-csat",
+            "--vary",
+            "cells.k_g=1e-7,1e-5",
+            "--set",
+            "time.end_days=0.25",
+            "--set",
+            "domain.elements=10",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.push(out.to_string_lossy().into_owned());
+        a
+    };
+    let local = tmp.path().join("local");
+    assert!(
+        poromix()
+            .args(args(&local))
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
+    let farm = tmp.path().join("farm");
+    let mut emit = args(&farm);
+    emit.push("--emit-jobs".into());
+    let o = poromix().args(&emit).output().unwrap();
+    let jobs: Vec<String> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(jobs.len(), 2);
+    let run = |job: &str| {
+        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
+        assert!(
+            poromix().args(&words).output().unwrap().status.success(),
+            "{job}"
+        );
+    };
+    run(&jobs[0]);
+    let half = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(half.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&half.stdout).contains("not done yet (1): 001_cells.k_g=1e-5"));
+    run(&jobs[1]);
+    let o = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let sorted = |t: String| {
+        let mut l: Vec<String> = t.lines().map(str::to_string).collect();
+        l[1..].sort();
+        l
+    };
+    assert_eq!(
+        sorted(read(&farm.join("index.csv"))),
+        sorted(read(&local.join("index.csv")))
+    );
+}
+
+#[test]
+fn bad_study_input_is_one_line_and_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("x");
+    let o = out.to_str().unwrap();
+    let base = ["sensitivity", "static-ic1-kg2-csat", "--out", o];
+    let with = |extra: &[&'static str]| -> Vec<&str> {
+        base.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    bad_input(&with(&[]), &["at least one --vary"]);
+    bad_input(
+        &with(&["--vary", "cells.k_gg=1:2"]),
+        &["--vary cells.k_gg=1:2", "cells.k_g"],
+    );
+    bad_input(
+        &with(&["--vary", "cells.k_g=2e-5:1e-5"]),
+        &["must be below"],
+    );
+    bad_input(
+        &with(&[
+            "--vary",
+            "cells.k_g=1e-7:1e-5",
+            "--vary",
+            "cells.k_g=1e-7:1e-6",
+        ]),
+        &["varied twice"],
+    );
+    bad_input(
+        &with(&["--vary", "cells.k_g=1e-7:1e-5", "--set", "cells.k_g=1e-6"]),
+        &["also fixed by --set"],
+    );
+    bad_input(
+        &with(&["--vary", "cells.k_g=1e-7:1e-5", "--samples", "1"]),
+        &["--samples 1", "allowed"],
+    );
+    bad_input(
+        &with(&[
+            "--vary",
+            "cells.k_g=1e-7:1e-5",
+            "--samples",
+            "4",
+            "--emit-jobs",
+            "9",
+        ]),
+        &["--emit-jobs 9", "1..=4"],
+    );
+    bad_input(&["collect", o], &["neither design.json"]);
+    bad_input(
+        &[
+            "sensitivity",
+            "--design",
+            "/nonexistent/design.json",
+            "--slice",
+            "1/2",
+        ],
+        &["cannot read /nonexistent/design.json"],
+    );
+    let ok = poromix()
+        .args(with(&[
+            "--vary",
+            "cells.k_g=1e-7:1e-5",
+            "--samples",
+            "4",
+            "--emit-jobs",
+            "2",
+        ]))
+        .output()
+        .unwrap();
+    assert!(ok.status.success());
+    let design = out.join("design.json");
+    bad_input(
+        &[
+            "sensitivity",
+            "--design",
+            design.to_str().unwrap(),
+            "--slice",
+            "3/2",
+        ],
+        &["--slice 3/2", "1 <= I <= K"],
+    );
+    let help = poromix().args(["sensitivity", "--help"]).output().unwrap();
+    let text = String::from_utf8_lossy(&help.stdout);
+    assert!(help.status.success() && text.contains("--emit-jobs") && text.contains("Examples"));
+}
+
+#[test]
+fn the_readme_viscosity_table_and_figures_are_what_reproduce_makes() {
+    use poromix::study::viscosity;
+    let base = poromix::presets::load(viscosity::VISCOSITY_PRESET)
+        .unwrap()
+        .params;
+    let runs = viscosity::compare(&base, 2).unwrap();
+    assert!(runs.iter().all(|r| r.run.completed()));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (file, svg) in [
+        ("viscosity-switches.svg", viscosity::switches_svg(&runs)),
+        ("viscosity-probe.svg", viscosity::probe_svg(&runs)),
+    ] {
+        assert_eq!(
+            read(&root.join("assets").join(file)),
+            svg,
+            "assets/{file} is stale: `poromix reproduce --out DIR` and copy DIR/figures/{file}"
+        );
+    }
+    let readme = read(&root.join("README.md"));
+    let table = viscosity::markdown(&runs, "poromix reproduce");
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
+    assert_eq!(rows.len(), 1 + viscosity::VISCOSITIES.len());
+    for row in rows {
+        assert!(readme.contains(row), "README lacks the row `{row}`");
+    }
+    // What the paper hoped for, measured: enough viscosity stops the switching, and at
+    // η = 0 halving Δt doubles the switches (they are step-scale, not a resolved wave).
+    let switches = |r: &viscosity::ViscosityRun, half: bool| {
+        let o = if half { &r.half_step } else { &r.outcomes };
+        o.outcomes().values[poromix::study::outcomes::XI_SWITCHES]
+    };
+    assert!(switches(&runs[0], false) > 100.0);
+    assert!(switches(&runs[0], true) > 1.8 * switches(&runs[0], false));
+    assert_eq!(switches(runs.last().unwrap(), false), 0.0);
+}
