@@ -488,6 +488,23 @@ pub fn suggest(key: &str) -> Vec<&'static str> {
     scored.into_iter().take(3).map(|(_, k)| k).collect()
 }
 
+/// What to tell someone who typed the unknown key `key`: the closest keys, or where the
+/// list of keys is.
+pub fn unknown_key_hint(key: &str) -> String {
+    let near = suggest(key);
+    if near.is_empty() {
+        "see `poromix check default --explain` for every key".to_string()
+    } else {
+        format!(
+            "did you mean {}?",
+            near.iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        )
+    }
+}
+
 /// The default of every key as TOML value text, from `Params::default()`.
 pub fn defaults() -> Vec<(String, String)> {
     flatten(&Params::default())

@@ -479,7 +479,11 @@ fn reproduce_shortened_prints_every_claim_and_writes_the_report() {
     assert!(report.contains("| 14 |"));
     assert!(report.contains("figures/static-ic1-kg1-csat-probe.svg"));
     let svgs = std::fs::read_dir(out.join("figures")).unwrap().count();
-    assert_eq!(svgs, 16 * 4 + 2, "the scenarios' figures and the two viscosity figures");
+    assert_eq!(
+        svgs,
+        16 * 4 + 2,
+        "the scenarios' figures and the two viscosity figures"
+    );
     assert!(report.contains("## Visco-elastic stress and the anisotropy/isotropy waves"));
     assert!(text.contains("viscosity    1.0e8: "), "{text}");
     let svg = std::fs::read_to_string(out.join("figures/perfused-ic1-kg1-csat-xi.svg")).unwrap();

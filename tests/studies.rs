@@ -396,3 +396,19 @@ fn the_readme_viscosity_table_and_figures_are_what_reproduce_makes() {
     assert!(switches(&runs[0], true) > 1.8 * switches(&runs[0], false));
     assert_eq!(switches(runs.last().unwrap(), false), 0.0);
 }
+
+#[test]
+fn the_readme_names_every_outcome() {
+    let readme = read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"));
+    let start = readme
+        .find("| outcome | what it is |")
+        .expect("outcome table");
+    let table = &readme[start..start + readme[start..].find("\n\n").unwrap()];
+    for o in poromix::study::outcomes::OUTCOMES {
+        assert!(
+            table.contains(&format!("`{}`", o.name)),
+            "README lacks {}",
+            o.name
+        );
+    }
+}

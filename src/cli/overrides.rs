@@ -48,19 +48,10 @@ pub fn parse_sets(raw: &[String]) -> Result<Vec<Set>, CliError> {
 }
 
 fn unknown_key(key: &str) -> CliError {
-    let near = schema::suggest(key);
-    let hint = if near.is_empty() {
-        "see `poromix check default --explain` for every key".to_string()
-    } else {
-        format!(
-            "did you mean {}?",
-            near.iter()
-                .map(|k| format!("`{k}`"))
-                .collect::<Vec<_>>()
-                .join(" or ")
-        )
-    };
-    CliError::input(format!("--set {key}: unknown key; {hint}"))
+    CliError::input(format!(
+        "--set {key}: unknown key; {}",
+        schema::unknown_key_hint(key)
+    ))
 }
 
 /// The TOML value of `text`: exactly one TOML value (no comment, no second line, no

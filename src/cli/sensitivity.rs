@@ -476,6 +476,9 @@ pub fn finish(
                     names(&weak)
                 ));
             }
+            if let Some(w) = o.too_wide() {
+                t.push_str(&format!(" (not converged: an S_T interval {w:.2} wide)"));
+            }
             t
         };
         super::say!("  {:<22} {verdict}", o.outcome);

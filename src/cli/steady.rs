@@ -43,18 +43,7 @@ pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation,
     };
     let key = key.trim();
     let Some(doc) = schema::doc(key) else {
-        let near = schema::suggest(key);
-        let hint = if near.is_empty() {
-            "see `poromix check default --explain` for every key".to_string()
-        } else {
-            format!(
-                "did you mean {}?",
-                near.iter()
-                    .map(|k| format!("`{k}`"))
-                    .collect::<Vec<_>>()
-                    .join(" or ")
-            )
-        };
+        let hint = schema::unknown_key_hint(key);
         return Err(bad(raw, &format!("unknown key; {hint}")));
     };
     if matches!(doc.access, Access::Choice) {

@@ -46,14 +46,24 @@ pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     (first..=last).map(|k| k as f64 * step).collect()
 }
 
-fn fmt_tick(v: f64) -> String {
+/// A tick's label: plain for 0.01 … 10⁴, else `2.5e-7` (`1e-8`, not `1.0e-8`).
+pub(crate) fn fmt_tick(v: f64) -> String {
     if v == 0.0 {
         "0".into()
     } else if (1e-2..1e4).contains(&v.abs()) {
         let s = format!("{v:.3}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
-        format!("{v:.1e}")
+        format!("{v:.1e}").replace(".0e", "e")
+    }
+}
+
+/// The SVG attribute of a dash pattern of [`DASHES`] ("" for a solid line).
+pub(crate) fn dasharray(dash: &str) -> String {
+    if dash.is_empty() {
+        String::new()
+    } else {
+        format!(" stroke-dasharray=\"{dash}\"")
     }
 }
 
@@ -153,11 +163,7 @@ pub fn probe_svg(s: &Series) -> String {
                 let _ = write!(pts, "{px:.1},{py:.1} ");
             }
         }
-        let dasharray = if dash.is_empty() {
-            String::new()
-        } else {
-            format!(" stroke-dasharray=\"{dash}\"")
-        };
+        let dasharray = dasharray(dash);
         let _ = writeln!(
             out,
             "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"{dasharray} points=\"{}\"/>",

@@ -101,13 +101,10 @@ pub fn parse_factor(raw: &str) -> Result<Factor, DesignError> {
     };
     let key = key.trim();
     let Some(doc) = schema::doc(key) else {
-        let near = schema::suggest(key);
-        let hint = if near.is_empty() {
-            String::from("`poromix check default --explain` lists the keys")
-        } else {
-            format!("did you mean {}?", near.join(", "))
-        };
-        return Err(err(format!("unknown key ({hint})")));
+        return Err(err(format!(
+            "unknown key; {}",
+            schema::unknown_key_hint(key)
+        )));
     };
     if doc.get(&Params::default()).is_none() {
         return Err(err(format!(
@@ -164,6 +161,9 @@ pub const MORRIS_LEVELS: usize = 4;
 /// A Sobol total index whose interval lies above this "matters"; one whose estimate is
 /// above it but whose interval reaches below "may matter".
 pub const SOBOL_MATTERS: f64 = 0.05;
+/// A Sobol study whose widest S_T interval is wider than this is not converged: its
+/// ranking is a guess (heavy-tailed or switching outcomes need more samples).
+pub const SOBOL_WIDE: f64 = 0.5;
 /// A Morris μ* at least this share of the largest μ* "matters".
 pub const MORRIS_MATTERS: f64 = 0.1;
 /// σ/μ* above this: the effect is non-linear or interacts with other parameters.
@@ -442,6 +442,20 @@ pub struct OutcomeIndices {
 }
 
 impl OutcomeIndices {
+    /// The widest S_T interval when it is wider than [`SOBOL_WIDE`] (Sobol only): the
+    /// estimates have not converged at this sample count.
+    pub fn too_wide(&self) -> Option<f64> {
+        let widest = self
+            .factors
+            .iter()
+            .filter_map(|f| match f {
+                FactorIndex::Sobol(i) => Some(i.total_hi - i.total_lo),
+                FactorIndex::Morris(_) => None,
+            })
+            .fold(0.0_f64, f64::max);
+        (widest > SOBOL_WIDE).then_some(widest)
+    }
+
     /// The factors that matter, most first, with the reason in words ("S_T 0.81
     /// [0.77, 0.85]"); the second list holds those that may matter (Sobol only).
     pub fn ranking(&self, design: &Design) -> (Vec<String>, Vec<String>) {
@@ -543,12 +557,14 @@ pub fn indices(design: &Design, samples: &Samples) -> Vec<OutcomeIndices> {
         .collect()
 }
 
+/// The sample variance, from deviations about the first value (exactly 0 for a constant).
 fn sample_variance(v: &[f64]) -> f64 {
     if v.len() < 2 {
         return 0.0;
     }
-    let mean = v.iter().sum::<f64>() / v.len() as f64;
-    v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64
+    let shifted: Vec<f64> = v.iter().map(|x| x - v[0]).collect();
+    let mean = shifted.iter().sum::<f64>() / v.len() as f64;
+    shifted.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64
 }
 
 /// `indices.csv`: one row per outcome and factor.
@@ -886,6 +902,14 @@ pub fn markdown(
         if !weak.is_empty() {
             let _ = write!(s, " May matter: {}.", weak.join("; "));
         }
+        if let Some(w) = o.too_wide() {
+            let _ = write!(
+                s,
+                " **Not converged:** an S_T interval is {w:.2} wide (wider than {SOBOL_WIDE}; \
+                 S_T lies in [0, 1] in theory): the ranking is tentative. The intervals narrow as \
+                 1/√N: run again with more `--samples`."
+            );
+        }
         if o.defined_runs < design.rows() {
             let _ = write!(
                 s,
@@ -956,7 +980,7 @@ mod tests {
         let lin = parse_factor("cells.beta = 1:3").unwrap();
         assert_eq!(lin.value(0.25), 1.5);
         for (bad, says) in [
-            ("cells.k_gg=1:2", "did you mean cells.k_g"),
+            ("cells.k_gg=1:2", "`cells.k_g`"),
             ("cells.k_g=2:1", "must be below"),
             ("cells.k_g=0:1:log", "LO > 0"),
             ("cells.k_g=1:2:lin", "only be `log`"),
@@ -1054,6 +1078,8 @@ mod tests {
         assert_eq!(strong.len(), 1, "{strong:?} {weak:?}");
         assert!(strong[0].starts_with("cells.k_g"));
         assert_eq!(all[1].variance, 0.0);
+        assert_eq!(sample_variance(&[1.0 / 24.0; 5]), 0.0);
+        assert!((sample_variance(&[1.0, 2.0, 3.0]) - 1.0).abs() < 1e-15);
         let md = markdown(&d, &s, &all, "poromix sensitivity …", None);
         assert!(md.contains("Matters: cells.k_g"));
         assert!(md.contains("Constant over the runs"));
@@ -1061,5 +1087,18 @@ mod tests {
         assert!(svg.contains("<rect") && svg.ends_with("</svg>\n"));
         let csv = indices_csv(&d, &all);
         assert_eq!(csv.lines().count(), 1 + OUTCOMES.len() * 2);
+        assert_eq!(all[0].too_wide(), None);
+        // A heavy-tailed outcome on few samples: said to be unconverged.
+        let d = design(Method::Sobol, 16);
+        let mut s = Samples::default();
+        for (r, p) in d.points().iter().enumerate() {
+            let mut o = Outcomes::not_run();
+            o.values = [1.0; OUTCOMES.len()];
+            o.values[0] = (25.0 * p[0] * p[1]).exp();
+            s.rows.insert(r, o);
+        }
+        let all = indices(&d, &s);
+        assert!(all[0].too_wide().is_some(), "{:?}", all[0]);
+        assert!(markdown(&d, &s, &all, "c", None).contains("**Not converged:**"));
     }
 }

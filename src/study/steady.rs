@@ -1585,18 +1585,6 @@ fn colour(r: Regime) -> &'static str {
     COLOURS[i]
 }
 
-fn tick_label(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-2..1e4).contains(&v.abs()) {
-        let s = format!("{v:.3}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        let s = format!("{v:.1e}");
-        s.replace(".0e", "e")
-    }
-}
-
 /// The bifurcation diagram: steady φ_n against the parameter (log axis for a log range),
 /// stable solid, unstable dashed, marginal dotted; one colour per regime; thick where the
 /// state is self-consistent, thin and pale where it is not; folds ○, Hopf ◇, branch points
@@ -1673,7 +1661,7 @@ pub fn bifurcation_svg(
             TOP + ph,
             TOP + ph - 5.0,
             TOP + ph + 15.0,
-            tick_label(v)
+            crate::study::report::fmt_tick(v)
         );
     }
     for v in crate::study::report::ticks(0.0, y_max, 5) {
@@ -1684,7 +1672,7 @@ pub fn bifurcation_svg(
             LEFT + 5.0,
             LEFT - 4.0,
             y + 4.0,
-            tick_label(v)
+            crate::study::report::fmt_tick(v)
         );
     }
     let scale_word = match spec.scale {

@@ -298,12 +298,7 @@ pub fn probe_svg(runs: &[ViscosityRun]) -> String {
                 )
             })
             .collect();
-        let dash = DASHES[k % DASHES.len()];
-        let dasharray = if dash.is_empty() {
-            String::new()
-        } else {
-            format!(" stroke-dasharray=\"{dash}\"")
-        };
+        let dasharray = report::dasharray(DASHES[k % DASHES.len()]);
         let _ = writeln!(
             out,
             "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.2\"{dasharray} points=\"{}\"/>",
