@@ -113,7 +113,7 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
         return Ok(EXIT_OK);
     }
     let path = out.join("samples.csv");
-    let (samples, timing) = run_rows(&design, 0..design.rows(), &path, args)?;
+    let (samples, timing) = run_rows(&design, 0..design.rows(), &path, out, args)?;
     // Every run is in: the file in run order.
     write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
     let command = command_line(args, target);
@@ -238,7 +238,7 @@ fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
     let slices = dir.join("slices");
     std::fs::create_dir_all(&slices).map_err(|e| CliError::io(&slices, e))?;
     let file = slices.join(slice_name(i, k));
-    let (samples, timing) = run_rows(&design, design.slice_rows(i, k), &file, args)?;
+    let (samples, timing) = run_rows(&design, design.slice_rows(i, k), &file, dir, args)?;
     let want = design.slice_rows(i, k).len();
     let have = design
         .slice_rows(i, k)
@@ -260,11 +260,12 @@ pub fn slice_name(i: usize, k: usize) -> String {
 }
 
 /// Runs the rows of `range` not yet in `file` (appending each as it finishes) and returns
-/// every complete row of the file.
+/// every complete row of the file; `--keep-runs` keeps each run in `study/runs/NNNNN`.
 fn run_rows(
     design: &Design,
     range: std::ops::Range<usize>,
     file: &Path,
+    study: &Path,
     args: &SensitivityArgs,
 ) -> Result<(Samples, Timing), CliError> {
     let start = Instant::now();
@@ -303,9 +304,7 @@ fn run_rows(
     );
     let progress = Mutex::new(Progress::runs("sensitivity", todo.len()));
     let finished = std::sync::atomic::AtomicUsize::new(0);
-    let keep = args
-        .keep_runs
-        .then(|| file.parent().unwrap_or(Path::new(".")).join("runs"));
+    let keep = args.keep_runs.then(|| study.join("runs"));
     let results = parallel_map(&todo, threads, |&r| {
         let t0 = Instant::now();
         let point = &points[r];
