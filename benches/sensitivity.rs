@@ -61,16 +61,17 @@ fn main() {
     assert_eq!(code, 0);
 
     // The same runs, bare.
+    let base = poromix::presets::load(&preset).expect("preset").params;
     let design = Design {
         version: poromix::study::sensitivity::DESIGN_VERSION,
         target: preset.clone(),
         preset: preset.clone(),
         sets: Vec::new(),
-        base: poromix::presets::load(&preset).expect("preset").params,
         factors: VARY
             .iter()
-            .map(|v| parse_factor(v).expect("factor"))
+            .map(|v| parse_factor(v, &base).expect("factor"))
             .collect(),
+        base,
         method: Method::Sobol,
         samples: 256,
         seed: 1,

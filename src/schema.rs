@@ -505,6 +505,78 @@ pub fn unknown_key_hint(key: &str) -> String {
     }
 }
 
+/// A range of one number key, typed `KEY=LO:HI`, `KEY=LO:HI:log` or `KEY=LO:HI:lin` on the
+/// command line (`sensitivity --vary`, `steady --continue`).
+#[derive(Debug, Clone)]
+pub struct KeyRange {
+    /// The key's documentation.
+    pub doc: &'static KeyDoc,
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+    /// Spaced in log(value) (`:log`; both ends > 0).
+    pub log: bool,
+}
+
+/// Parses `KEY=LO:HI[:log|:lin]` (`LO:HI[:log|:lin]` alone means `default_key`) and checks
+/// it: a number key of the schema, finite LO < HI, LO > 0 for `:log`, and each end allowed,
+/// for the key alone and with the rest of `base`. The error says why, without the flag.
+pub fn parse_key_range(
+    raw: &str,
+    base: &Params,
+    default_key: Option<&str>,
+) -> Result<KeyRange, String> {
+    const SYNTAX: &str = "expected KEY=LO:HI[:log|:lin], e.g. cells.k_g=1e-7:1e-5:log";
+    let (key, range) = match (raw.split_once('='), default_key) {
+        (Some((k, r)), _) => (k.trim(), r),
+        (None, Some(k)) if raw.contains(':') => (k, raw),
+        (None, _) => return Err(SYNTAX.into()),
+    };
+    let Some(doc) = doc(key) else {
+        return Err(format!("unknown key; {}", unknown_key_hint(key)));
+    };
+    if matches!(doc.access, Access::Choice) {
+        return Err(format!(
+            "`{key}` is a named option ({}), not a number",
+            doc.allowed()
+        ));
+    }
+    let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+    let log = match parts.as_slice() {
+        [_, _] | [_, _, "lin"] => false,
+        [_, _, "log"] => true,
+        [_, _, other] => return Err(format!("unknown spacing `{other}` (allowed: log, lin)")),
+        _ => return Err(SYNTAX.into()),
+    };
+    let number = |text: &str, what: &str| {
+        text.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{what} `{text}` is not a finite number"))
+    };
+    let (lo, hi) = (number(parts[0], "LO")?, number(parts[1], "HI")?);
+    if lo >= hi {
+        return Err(format!("LO must be below HI (LO = {lo}, HI = {hi})"));
+    }
+    if log && lo <= 0.0 {
+        return Err(format!("a :log range needs LO > 0 (LO = {lo})"));
+    }
+    for v in [lo, hi] {
+        if !doc.range.holds(v) {
+            return Err(format!(
+                "{v} is out of range for {key} (allowed: {})",
+                doc.allowed()
+            ));
+        }
+        let mut p = base.clone();
+        doc.set(&mut p, v);
+        p.validate()
+            .map_err(|e| format!("{key} = {v} with the other parameters: {e}"))?;
+    }
+    Ok(KeyRange { doc, lo, hi, log })
+}
+
 /// The default of every key as TOML value text, from `Params::default()`.
 pub fn defaults() -> Vec<(String, String)> {
     flatten(&Params::default())

@@ -417,14 +417,24 @@ fn the_readme_names_every_outcome() {
 fn kept_runs_are_the_same_runs_with_their_files() {
     let tmp = tempfile::tempdir().unwrap();
     let plain = tmp.path().join("plain");
-    assert!(poromix().args(study(&plain, "morris", "1")).output().unwrap().status.success());
+    assert!(
+        poromix()
+            .args(study(&plain, "morris", "1"))
+            .output()
+            .unwrap()
+            .status
+            .success()
+    );
     let kept = tmp.path().join("kept");
     let mut args = study(&kept, "morris", "1");
     args.push("--keep-runs".into());
     let o = poromix().args(&args).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The outcomes do not depend on whether the files are kept.
-    assert_eq!(read(&kept.join("samples.csv")), read(&plain.join("samples.csv")));
+    assert_eq!(
+        read(&kept.join("samples.csv")),
+        read(&plain.join("samples.csv"))
+    );
     for run in 0..4 {
         let dir = kept.join("runs").join(format!("{run:05}"));
         let summary = read(&dir.join("summary.json"));
@@ -441,5 +451,10 @@ fn kept_runs_are_the_same_runs_with_their_files() {
     assert!(job.ends_with("--keep-runs"), "{job}");
     let words: Vec<&str> = job.split_whitespace().skip(1).collect();
     assert!(poromix().args(&words).output().unwrap().status.success());
-    assert!(farm.join("runs").join("00003").join("summary.json").is_file());
+    assert!(
+        farm.join("runs")
+            .join("00003")
+            .join("summary.json")
+            .is_file()
+    );
 }

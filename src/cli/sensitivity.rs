@@ -26,7 +26,7 @@ pub struct SensitivityArgs {
     /// Preset name or TOML file (not with --design).
     #[arg(required_unless_present = "design")]
     pub target: Option<String>,
-    /// A varied parameter and its range, uniform (`KEY=LO:HI`) or log-uniform
+    /// A varied parameter and its range, uniform (`KEY=LO:HI`, or `:lin`) or log-uniform
     /// (`KEY=LO:HI:log`), e.g. `cells.k_g=1e-7:1e-5:log` (repeatable).
     #[arg(long = "vary", value_name = "KEY=LO:HI[:log]")]
     pub vary: Vec<String>,
@@ -131,7 +131,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
     let base = overrides::apply(&preset.params, &sets)?;
     let mut factors = Vec::new();
     for raw in &args.vary {
-        let f = sa::parse_factor(raw).map_err(|e| CliError::input(e.0))?;
+        let f = sa::parse_factor(raw, &base).map_err(|e| CliError::input(e.0))?;
         if factors.iter().any(|g: &sa::Factor| g.key == f.key) {
             return Err(CliError::input(format!(
                 "--vary {}: the key is varied twice",

@@ -4,7 +4,7 @@
 //! `--continue`, their branches over one parameter, `branches.csv` and `bifurcation.svg`.
 
 use super::{CliError, EXIT_OK, load_target, overrides};
-use crate::schema::{self, Access, Range};
+use crate::schema::{self, Range};
 use crate::study::output::{safe_name, write_atomic};
 use crate::study::steady::{self, Continuation, Scale, Tracing};
 use clap::Args;
@@ -19,8 +19,9 @@ pub struct SteadyArgs {
     /// Override a parameter, e.g. `cells.k_g=1e-6` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Trace the branches over one parameter, e.g. `cells.k_g=1e-8:1e-4:log` (`:lin`, the
-    /// default, for a linear range); writes branches.csv and bifurcation.svg.
+    /// Trace the branches over one parameter, e.g. `cells.k_g=1e-8:1e-4:log`, or `LO:HI[:log]`
+    /// for k_g (`:lin`, the default, for a linear range); writes branches.csv and
+    /// bifurcation.svg.
     #[arg(long = "continue", value_name = "KEY=LO:HI[:log]")]
     pub continuation: Option<String>,
     /// Output directory [default: out/steady/NAME, the preset's name made safe].
@@ -28,72 +29,30 @@ pub struct SteadyArgs {
     pub out: Option<PathBuf>,
 }
 
-/// The example of the flag's syntax, quoted in its error messages.
-const EXAMPLE: &str = "e.g. cells.k_g=1e-8:1e-4:log";
-
 fn bad(raw: &str, why: &str) -> CliError {
     CliError::input(format!("--continue `{}`: {why}", super::escape(raw.trim())))
 }
 
-/// Parses `KEY=LO:HI[:log|:lin]` and checks it against `params` (the key a number key of
-/// the schema, LO < HI, both allowed for the key, LO > 0 for `:log`).
+/// The key `--continue LO:HI[:log]` traces when it names none.
+pub const DEFAULT_KEY: &str = "cells.k_g";
+
+/// Parses `KEY=LO:HI[:log|:lin]`, or `LO:HI[:log|:lin]` for [`DEFAULT_KEY`]
+/// ([`schema::parse_key_range`]); a whole-number key cannot be continued.
 pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
-    let Some((key, range)) = raw.split_once('=') else {
-        return Err(bad(raw, &format!("expected KEY=LO:HI[:log], {EXAMPLE}")));
-    };
-    let key = key.trim();
-    let Some(doc) = schema::doc(key) else {
-        let hint = schema::unknown_key_hint(key);
-        return Err(bad(raw, &format!("unknown key; {hint}")));
-    };
-    if matches!(doc.access, Access::Choice) {
-        return Err(bad(
-            raw,
-            &format!("`{key}` is a named option, not a number"),
-        ));
-    }
-    if matches!(doc.range, Range::Counts(..) | Range::AtLeast(_)) {
+    let r =
+        schema::parse_key_range(raw, params, Some(DEFAULT_KEY)).map_err(|why| bad(raw, &why))?;
+    let key = r.doc.key;
+    if matches!(r.doc.range, Range::Counts(..) | Range::AtLeast(_)) {
         return Err(bad(
             raw,
             &format!("`{key}` is a whole number and cannot be continued"),
         ));
     }
-    let parts: Vec<&str> = range.split(':').map(str::trim).collect();
-    let scale = match parts.as_slice() {
-        [_, _] => Scale::Linear,
-        [_, _, "lin"] => Scale::Linear,
-        [_, _, "log"] => Scale::Log,
-        [_, _, other] => {
-            return Err(bad(
-                raw,
-                &format!("unknown spacing `{other}` (allowed: log, lin)"),
-            ));
-        }
-        _ => return Err(bad(raw, &format!("expected KEY=LO:HI[:log], {EXAMPLE}"))),
-    };
-    let number = |text: &str, what: &str| -> Result<f64, CliError> {
-        text.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| bad(raw, &format!("{what} `{text}` is not a finite number")))
-    };
-    let (lo, hi) = (number(parts[0], "LO")?, number(parts[1], "HI")?);
-    if lo >= hi {
-        return Err(bad(raw, "LO must be below HI"));
-    }
-    if scale == Scale::Log && lo <= 0.0 {
-        return Err(bad(raw, "a :log range needs LO > 0"));
-    }
-    for v in [lo, hi] {
-        let mut p = params.clone();
-        doc.set(&mut p, v);
-        p.validate().map_err(|e| bad(raw, &e.to_string()))?;
-    }
     Ok(Continuation {
         key: key.to_string(),
-        lo,
-        hi,
-        scale,
+        lo: r.lo,
+        hi: r.hi,
+        scale: if r.log { Scale::Log } else { Scale::Linear },
     })
 }
 
@@ -191,6 +150,11 @@ mod tests {
         assert_eq!(
             parse_continue("culture.c_ext=1e-6:6e-6", &p).unwrap().scale,
             Scale::Linear
+        );
+        let default = parse_continue("1e-8:1e-4:log", &p).unwrap();
+        assert_eq!(
+            (default.key.as_str(), default.scale),
+            (DEFAULT_KEY, Scale::Log)
         );
         for (bad, needle) in [
             ("cells.k_g", "expected KEY=LO:HI"),

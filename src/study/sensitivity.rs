@@ -90,65 +90,16 @@ impl Factor {
 #[error("{0}")]
 pub struct DesignError(pub String);
 
-/// Parses `KEY=LO:HI[:log]` and checks it against the schema: a number key, LO < HI,
-/// both ends allowed for the key, both > 0 for `log`.
-pub fn parse_factor(raw: &str) -> Result<Factor, DesignError> {
-    let err = |m: String| DesignError(format!("--vary {raw}: {m}"));
-    let Some((key, range)) = raw.split_once('=') else {
-        return Err(err(
-            "expected KEY=LO:HI or KEY=LO:HI:log, e.g. cells.k_g=1e-7:1e-5:log".into(),
-        ));
-    };
-    let key = key.trim();
-    let Some(doc) = schema::doc(key) else {
-        return Err(err(format!(
-            "unknown key; {}",
-            schema::unknown_key_hint(key)
-        )));
-    };
-    if doc.get(&Params::default()).is_none() {
-        return Err(err(format!(
-            "{key} is a choice ({}), not a number: run one study per choice",
-            doc.allowed()
-        )));
-    }
-    let parts: Vec<&str> = range.split(':').map(str::trim).collect();
-    let log = match parts.get(2) {
-        None => false,
-        Some(&"log") => true,
-        Some(other) => {
-            return Err(err(format!("`{other}`: the third part can only be `log`")));
-        }
-    };
-    if parts.len() < 2 || parts.len() > 3 {
-        return Err(err("expected LO:HI or LO:HI:log".into()));
-    }
-    let number = |s: &str| {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| err(format!("`{s}` is not a number")))
-    };
-    let (lo, hi) = (number(parts[0])?, number(parts[1])?);
-    if lo >= hi {
-        return Err(err(format!("LO = {lo} must be below HI = {hi}")));
-    }
-    if log && lo <= 0.0 {
-        return Err(err(format!("a log range needs LO > 0 (LO = {lo})")));
-    }
-    for v in [lo, hi] {
-        if !doc.range.holds(v) {
-            return Err(err(format!(
-                "{v} is out of range for {key} (allowed: {})",
-                doc.allowed()
-            )));
-        }
-    }
+/// Parses `KEY=LO:HI[:log|:lin]` ([`schema::parse_key_range`]: a number key, LO < HI, both
+/// ends allowed with the rest of `base`).
+pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
+    let r = schema::parse_key_range(raw, base, None)
+        .map_err(|why| DesignError(format!("--vary {raw}: {why}")))?;
     Ok(Factor {
-        key: key.to_string(),
-        lo,
-        hi,
-        log,
+        key: r.doc.key.to_string(),
+        lo: r.lo,
+        hi: r.hi,
+        log: r.log,
     })
 }
 
@@ -963,8 +914,8 @@ mod tests {
             sets: vec![],
             base: Params::default(),
             factors: vec![
-                parse_factor("cells.k_g=1e-7:1e-5:log").unwrap(),
-                parse_factor("cells.beta=5e-6:2e-5").unwrap(),
+                parse_factor("cells.k_g=1e-7:1e-5:log", &Params::default()).unwrap(),
+                parse_factor("cells.beta=5e-6:2e-5", &Params::default()).unwrap(),
             ],
             method,
             samples,
@@ -974,22 +925,24 @@ mod tests {
 
     #[test]
     fn factors_are_checked_against_the_schema() {
-        let f = parse_factor("cells.k_g=1e-7:1e-5:log").unwrap();
+        let p = Params::default();
+        let f = parse_factor("cells.k_g=1e-7:1e-5:log", &p).unwrap();
         assert!((f.value(0.5) - 1e-6).abs() < 1e-18);
         assert_eq!(f.value(0.0), 1e-7);
-        let lin = parse_factor("cells.beta = 1:3").unwrap();
+        let lin = parse_factor("cells.beta = 1:3:lin", &p).unwrap();
         assert_eq!(lin.value(0.25), 1.5);
         for (bad, says) in [
             ("cells.k_gg=1:2", "`cells.k_g`"),
             ("cells.k_g=2:1", "must be below"),
             ("cells.k_g=0:1:log", "LO > 0"),
-            ("cells.k_g=1:2:lin", "only be `log`"),
-            ("cells.k_g=x:2", "not a number"),
+            ("cells.k_g=1:2:exp", "unknown spacing"),
+            ("cells.k_g=x:2", "not a finite number"),
             ("cells.k_g", "expected KEY=LO:HI"),
             ("initial.a_n=0.5:1.5", "out of range"),
-            ("mechanics.growth_law=1:2", "is a choice"),
+            ("mechanics.growth_law=1:2", "named option"),
+            ("initial.a_n=0.1:0.999", "with the other parameters"),
         ] {
-            let e = parse_factor(bad).unwrap_err().to_string();
+            let e = parse_factor(bad, &p).unwrap_err().to_string();
             assert!(e.contains(says), "{bad}: {e}");
             assert!(e.starts_with(&format!("--vary {bad}")), "{e}");
         }
