@@ -315,6 +315,15 @@ fn bad_study_input_is_one_line_and_exit_2() {
             "--vary",
             "cells.k_g=1e-7:1e-5",
             "--samples",
+            "18446744073709551615",
+        ]),
+        &["--samples 18446744073709551615", "at most 1000000 runs"],
+    );
+    bad_input(
+        &with(&[
+            "--vary",
+            "cells.k_g=1e-7:1e-5",
+            "--samples",
             "4",
             "--emit-jobs",
             "9",

@@ -72,8 +72,9 @@ pub enum MethodArg {
     Sobol,
 }
 
-/// The most runs a study may ask for.
-pub const MAX_RUNS: usize = 10_000_000;
+/// The most runs a study may ask for (its points and rows are held in memory: a few hundred
+/// bytes a run).
+pub const MAX_RUNS: usize = 1_000_000;
 
 /// Runs the study, a slice of it, or prints its slices.
 pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
@@ -165,7 +166,8 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         samples: args.samples,
         seed: args.seed,
     };
-    if args.samples < min || design.rows() > MAX_RUNS {
+    let rows = args.samples.checked_mul(design.block());
+    if args.samples < min || rows.is_none_or(|r| r > MAX_RUNS) {
         return Err(CliError::input(format!(
             "--samples {}: out of range (allowed: {min}..; at most {MAX_RUNS} runs in all)",
             args.samples
