@@ -131,6 +131,14 @@ fn a_killed_study_resumes_where_it_stopped_with_the_same_result() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("holds another study"));
+    // Rows whose design.json is gone are not taken for this study's.
+    std::fs::remove_file(killed.join("design.json")).unwrap();
+    let out = poromix()
+        .args(study(&killed, "morris", "3"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("without its design.json"));
 }
 
 #[test]

@@ -193,6 +193,16 @@ fn save_design(dir: &Path, design: &Design) -> Result<(), CliError> {
             Ok(())
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            // Rows without their design could be another study's (another seed).
+            if let Some(orphan) = [dir.join("samples.csv"), dir.join("slices")]
+                .into_iter()
+                .find(|p| p.exists())
+            {
+                return Err(CliError::input(format!(
+                    "{} is there without its design.json: it may belong to another study; choose another --out",
+                    orphan.display()
+                )));
+            }
             write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))
         }
         Err(e) => Err(CliError::io(&path, e)),
