@@ -57,6 +57,7 @@ use crate::model::Params;
 use crate::model::laws::{self, ECM, GrowthLaw, N, Q, V};
 use crate::model::params::{Cells, Kinematics};
 use crate::schema;
+use crate::study::report::esc;
 use nalgebra::{Complex, Matrix4, SMatrix, SVector, Schur, Vector4};
 use std::fmt::Write as _;
 
@@ -1568,13 +1569,6 @@ pub fn events_text(spec: &Continuation, branches: &[Branch]) -> String {
         }
     }
     out
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// Colours of the regimes, in the order of [`Regime::ALL`].
