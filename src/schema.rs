@@ -465,6 +465,11 @@ pub const KEYS: &[KeyDoc] = &[
         "\"anderson\" | \"none\""
     ),
     count!(solver.anderson_depth: usize, "–", Range::Counts(1, 50), "past iterates Anderson mixing uses"),
+    choice!(
+        solver.initial_iterate,
+        "where a step's iteration starts: extrapolated from the last two states, or the last state (MODEL.md §6)",
+        "\"extrapolated\" | \"previous\""
+    ),
 ];
 
 /// The documentation of `key`, if it is in the schema.

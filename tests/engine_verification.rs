@@ -4,7 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use poromix::model::laws;
-use poromix::model::params::{Acceleration, GrowthLawKind, Kinematics};
+use poromix::model::params::{Acceleration, GrowthLawKind, InitialIterate, Kinematics};
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
@@ -223,6 +223,84 @@ fn anderson_mixing_reaches_the_plain_fixed_point() {
         assert!(it_mixed <= it_plain, "{name}: {it_mixed} vs {it_plain}");
         eprintln!("{name}: plain {it_plain} iterations, Anderson {it_mixed}");
     }
+}
+
+/// The extrapolated start (`solver.initial_iterate`, the default) changes where each
+/// step's iteration begins, not where it ends: with the switches frozen after the first
+/// iteration (as in the Anderson test above) both starts reach the same states to the
+/// tolerance over days of steps, switches included.
+#[test]
+fn extrapolated_start_reaches_the_same_fixed_point() {
+    for name in [
+        "static-ic1-kg2-csat",
+        "static-ic2-kg1-csat",
+        "perfused-ic2-kg1-csat",
+        "perfused-ic1-kg1-csat",
+    ] {
+        let run = |start: InitialIterate| {
+            let mut p = runnable(name);
+            p.solver.initial_iterate = start;
+            p.solver.freeze_after = 1;
+            p.solver.tol = 1e-11;
+            p.solver.max_halvings = 0; // the same Δt for both, or an error
+            p.time.end_days = 2.0;
+            let mut sim = Simulation::new(p).unwrap();
+            sim.run_until(2.0, |_, _| {})
+                .unwrap_or_else(|e| panic!("{name} {start:?}: {e}"));
+            sim.snapshot()
+        };
+        let plain = run(InitialIterate::Previous);
+        let extrapolated = run(InitialIterate::Extrapolated);
+        let worst = |a: &[f64], b: &[f64]| {
+            let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs() / scale)
+                .fold(0.0, f64::max)
+        };
+        let mut fields = vec![
+            ("c", worst(&plain.c, &extrapolated.c)),
+            ("u", worst(&plain.u, &extrapolated.u)),
+        ];
+        for k in 0..4 {
+            fields.push(("phi", worst(&plain.phi[k], &extrapolated.phi[k])));
+        }
+        for (field, rel) in fields {
+            assert!(rel <= 1e-7, "{name}: {field} differs by {rel:.1e}");
+        }
+        assert_eq!(plain.xi, extrapolated.xi, "{name}");
+    }
+}
+
+/// What the extrapolated start is for: with the default solver settings, 30 days of three
+/// presets take at least 10 % fewer fixed-point iterations than from U⁽⁰⁾ = Uⁿ (measured:
+/// 9 617 against 11 361).
+#[test]
+fn extrapolated_start_saves_iterations() {
+    let total = |start: InitialIterate| {
+        let mut iterations = 0;
+        for name in [
+            "static-ic1-kg1-csat",
+            "static-ic1-kg2-csat",
+            "perfused-ic2-kg1-csat",
+        ] {
+            let mut p = scenario(name);
+            p.solver.initial_iterate = start;
+            let mut sim = Simulation::new(p).unwrap();
+            sim.run_until(30.0, |_, r| iterations += r.total_iterations)
+                .unwrap_or_else(|e| panic!("{name} {start:?}: {e}"));
+        }
+        iterations
+    };
+    let (plain, extrapolated) = (
+        total(InitialIterate::Previous),
+        total(InitialIterate::Extrapolated),
+    );
+    eprintln!("U(0) = U^n: {plain} iterations, extrapolated: {extrapolated}");
+    assert!(
+        10 * extrapolated <= 9 * plain,
+        "{extrapolated} vs {plain} iterations"
+    );
 }
 
 /// The condensed (u, p) solver and faer's sparse LU of the full block system drive the

@@ -4,7 +4,7 @@
 //! refinement on the perfused presets.
 
 use poromix::model::laws;
-use poromix::model::params::{GrowthLawKind, Kinematics};
+use poromix::model::params::{GrowthLawKind, InitialIterate, Kinematics};
 use poromix::presets;
 use poromix::{Params, Simulation, Snapshot};
 
@@ -311,6 +311,10 @@ fn at_position(x: &[f64], v: &[f64], at: f64) -> f64 {
 fn series_at_half(name: &str, kin: Kinematics, dt_hours: f64) -> Vec<[f64; 5]> {
     let mut p = scenario(name);
     p.mechanics.kinematics = kin;
+    // The start of MODEL.md §6 in both runs: the extrapolated default can settle a switch
+    // at its threshold a step apart in the two, which is the start's doing, not the
+    // kinematics' (the README gives both comparisons).
+    p.solver.initial_iterate = InitialIterate::Previous;
     p.time.dt_hours = dt_hours;
     let half = 0.5 * p.domain.length_cm;
     let mut sim = Simulation::new(p).unwrap();
@@ -362,16 +366,21 @@ fn largest_relative_difference(
 /// rates; halving Δt changes small strain itself by 6.8e-2 there).
 #[test]
 fn static_presets_agree_with_small_strain_at_the_same_place() {
+    let mut too_far = Vec::new();
     for name in presets::scenario_names().filter(|n| n.starts_with("static")) {
         let small = series_at_half(name, Kinematics::Small, 1.0);
         let finite = series_at_half(name, Kinematics::Finite, 1.0);
         assert_eq!((small.len(), finite.len()), (720, 720));
         let (rel, label) = largest_relative_difference(&small, &finite, 1);
+        eprintln!("{name}: {rel:.2e} ({label})");
         let bound = match name {
             "static-ic2-kg1-csat" | "static-ic2-kg2-cthr" => 0.1,
             "static-ic1-kg2-csat" | "static-ic2-kg2-csat" => 2e-3,
             _ => 1e-3,
         };
-        assert!(rel <= bound, "{name}: {rel:.2e} ({label}) > {bound:e}");
+        if rel > bound {
+            too_far.push(format!("{name}: {rel:.2e} ({label}) > {bound:e}"));
+        }
     }
+    assert!(too_far.is_empty(), "{}", too_far.join("; "));
 }

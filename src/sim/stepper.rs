@@ -8,7 +8,7 @@
 use super::error::Cause;
 use crate::model::laws::{self, GrowthLaw};
 use crate::model::params::{
-    Acceleration, Kinematics, LinearSolver, Oxygen, OxygenWallFlux, Params,
+    Acceleration, InitialIterate, Kinematics, LinearSolver, Oxygen, OxygenWallFlux, Params,
 };
 use crate::numerics::Mesh;
 use crate::numerics::anderson::Anderson;
@@ -227,6 +227,11 @@ pub struct Stepper {
     packed_gx: Vec<f64>,
     packed_out: Vec<f64>,
     weights: Vec<f64>,
+    /// Uⁿ⁻¹, the start of the last accepted substep (for `solver.initial_iterate`).
+    previous: State,
+    /// Δtⁿ⁻¹, s: the length of the last accepted substep; 0 when there is none to
+    /// extrapolate from (the first step, or after a failed attempt).
+    previous_dt: f64,
 }
 
 /// max(m, v) as a compare-and-select, which maps onto one `maxpd`: for an accumulator m
@@ -354,6 +359,8 @@ impl Stepper {
             packed_gx: vec![0.0; packed],
             packed_out: vec![0.0; packed],
             weights: vec![0.0; packed],
+            previous: initial.clone(),
+            previous_dt: 0.0,
         })
     }
 
@@ -469,7 +476,7 @@ impl Stepper {
         dt: f64,
         mixing_mode: Mixing,
     ) -> Result<Converged, Failure> {
-        self.iterate.clone_from(old);
+        self.start_iterate(old, dt);
         if self.finite {
             stretches(&old.u, self.mesh.h, &mut self.stretch_old);
         }
@@ -483,12 +490,14 @@ impl Stepper {
         let mut worst_node = 0;
         for m in 0..s.max_iter {
             let frozen = m >= s.freeze_after;
-            self.iterate_once(old, dt, frozen)
-                .map_err(|(node, cause)| Failure {
+            if let Err((node, cause)) = self.iterate_once(old, dt, frozen) {
+                self.previous_dt = 0.0;
+                return Err(Failure {
                     iterations: m + 1,
                     node,
                     cause,
-                })?;
+                });
+            }
             let inc = self.increment();
             if m + 1 == s.max_iter {
                 worst_node = self.increment_node();
@@ -512,17 +521,23 @@ impl Stepper {
             }
             std::mem::swap(&mut self.iterate, &mut self.next);
             if inc < s.tol {
-                self.check_admissible().map_err(|(node, cause)| Failure {
-                    iterations: m + 1,
-                    node,
-                    cause,
-                })?;
+                if let Err((node, cause)) = self.check_admissible() {
+                    self.previous_dt = 0.0;
+                    return Err(Failure {
+                        iterations: m + 1,
+                        node,
+                        cause,
+                    });
+                }
+                self.previous.clone_from(old);
+                self.previous_dt = dt;
                 return Ok(Converged {
                     iterations: m + 1,
                     increment: inc,
                 });
             }
         }
+        self.previous_dt = 0.0;
         Err(Failure {
             iterations: s.max_iter,
             node: worst_node,
@@ -532,6 +547,46 @@ impl Stepper {
                 dt_s: dt,
             },
         })
+    }
+
+    /// U⁽⁰⁾ into `iterate` (`solver.initial_iterate`): Uⁿ = `old`, or with
+    /// [`InitialIterate::Extrapolated`] and a previous accepted substep (of which `old` is
+    /// the result: [`crate::Simulation::step`] calls in that order, and a failure forgets
+    /// it) Uⁿ + θ (Uⁿ − Uⁿ⁻¹), θ = Δt/Δtⁿ⁻¹, on u, p, c and φ; c and φ kept within
+    /// [½, 2] of Uⁿ (so they stay positive, and 0 where Uⁿ is 0). The switches are Uⁿ's.
+    fn start_iterate(&mut self, old: &State, dt: f64) {
+        self.iterate.clone_from(old);
+        if self.params.solver.initial_iterate != InitialIterate::Extrapolated
+            || self.previous_dt <= 0.0
+        {
+            return;
+        }
+        let theta = dt / self.previous_dt;
+        let linear = |out: &mut [f64], now: &[f64], before: &[f64]| {
+            for ((o, &a), &b) in out.iter_mut().zip(now).zip(before) {
+                *o = a + theta * (a - b);
+            }
+        };
+        let bounded = |out: &mut [f64], now: &[f64], before: &[f64]| {
+            for ((o, &a), &b) in out.iter_mut().zip(now).zip(before) {
+                let x = a + theta * (a - b);
+                let (lo, hi) = (0.5 * a, 2.0 * a);
+                *o = if x < lo {
+                    lo
+                } else if x > hi {
+                    hi
+                } else {
+                    x
+                };
+            }
+        };
+        let (it, before) = (&mut self.iterate, &self.previous);
+        linear(&mut it.u, &old.u, &before.u);
+        linear(&mut it.p, &old.p, &before.p);
+        bounded(&mut it.c, &old.c, &before.c);
+        for k in 0..4 {
+            bounded(&mut it.phi[k], &old.phi[k], &before.phi[k]);
+        }
     }
 
     /// max(‖Δc‖∞/‖c‖∞, ‖Δφ‖∞/‖φ‖∞, ‖Δu‖∞/‖u‖∞) between `next` and `iterate`, skipping a
