@@ -10,7 +10,7 @@ use poromix::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
 use poromix::presets;
-use poromix::sim::Cause;
+use poromix::sim::{Cause, Snapshot};
 use poromix::{Params, Simulation};
 
 fn scenario(name: &str) -> Params {
@@ -178,10 +178,48 @@ fn every_scenario_stays_positive_through_the_first_days() {
     }
 }
 
+/// `days` of `name` (made runnable) with the switches frozen after the first iteration,
+/// tolerance 1e-11 and no halving (the same Δt in every variant, or an error), after
+/// `vary`: the states and the fixed-point iterations. Frozen switches make every variant
+/// iterate the same continuous map (with floating switches a discontinuous map may have
+/// several fixed points, one per switch pattern).
+fn frozen_switch_run(name: &str, days: f64, vary: impl Fn(&mut Params)) -> (Snapshot, usize) {
+    let mut p = runnable(name);
+    vary(&mut p);
+    p.solver.max_iter = 2000;
+    p.solver.freeze_after = 1;
+    p.solver.tol = 1e-11;
+    p.solver.max_halvings = 0;
+    p.time.end_days = days;
+    let mut sim = Simulation::new(p).unwrap();
+    let mut iterations = 0;
+    sim.run_until(days, |_, r| iterations += r.total_iterations)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    (sim.snapshot(), iterations)
+}
+
+/// Asserts that two runs reached the same states: c, u and each φ within 1e-7 of the
+/// first run's maximum, and the same switches.
+fn assert_same_states(name: &str, a: &Snapshot, b: &Snapshot) {
+    let worst = |x: &[f64], y: &[f64]| {
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs() / scale)
+            .fold(0.0, f64::max)
+    };
+    let mut fields = vec![("c", worst(&a.c, &b.c)), ("u", worst(&a.u, &b.u))];
+    for k in 0..4 {
+        fields.push(("phi", worst(&a.phi[k], &b.phi[k])));
+    }
+    for (field, rel) in fields {
+        assert!(rel <= 1e-7, "{name}: {field} differs by {rel:.1e}");
+    }
+    assert_eq!(a.xi, b.xi, "{name}");
+}
+
 /// Anderson mixing changes the path, not the answer: where the plain map converges the
-/// two agree to the tolerance. The switches are frozen after the first iteration in both,
-/// so both iterate the same continuous map (with floating switches a discontinuous map
-/// may have several fixed points, one per switch pattern).
+/// two agree to the tolerance, in no more iterations.
 #[test]
 fn anderson_mixing_reaches_the_plain_fixed_point() {
     for name in [
@@ -189,45 +227,17 @@ fn anderson_mixing_reaches_the_plain_fixed_point() {
         "static-ic2-kg1-csat",
         "perfused-ic1-kg1-csat",
     ] {
-        let run = |acc: Acceleration| {
-            let mut p = runnable(name);
-            p.solver.acceleration = acc;
-            p.solver.max_iter = 2000;
-            p.solver.freeze_after = 1;
-            p.solver.tol = 1e-11;
-            p.solver.max_halvings = 0; // the same Δt for both, or an error
-            p.time.end_days = 1.0;
-            let mut sim = Simulation::new(p).unwrap();
-            let mut iterations = 0;
-            sim.run_until(1.0, |_, r| iterations += r.total_iterations)
-                .unwrap_or_else(|e| panic!("{name} {acc:?}: {e}"));
-            (sim.snapshot(), iterations)
-        };
+        let run = |acc: Acceleration| frozen_switch_run(name, 1.0, |p| p.solver.acceleration = acc);
         let (plain, it_plain) = run(Acceleration::None);
         let (mixed, it_mixed) = run(Acceleration::Anderson);
-        let close = |a: &[f64], b: &[f64]| {
-            let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            let worst = a
-                .iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).abs() / scale)
-                .fold(0.0, f64::max);
-            worst <= 1e-7
-        };
-        assert!(close(&plain.c, &mixed.c), "{name}: c");
-        assert!(close(&plain.u, &mixed.u), "{name}: u");
-        for k in 0..4 {
-            assert!(close(&plain.phi[k], &mixed.phi[k]), "{name}: phi {k}");
-        }
-        assert_eq!(plain.xi, mixed.xi, "{name}");
+        assert_same_states(name, &plain, &mixed);
         assert!(it_mixed <= it_plain, "{name}: {it_mixed} vs {it_plain}");
         eprintln!("{name}: plain {it_plain} iterations, Anderson {it_mixed}");
     }
 }
 
 /// The extrapolated start (`solver.initial_iterate`, the default) changes where each
-/// step's iteration begins, not where it ends: with the switches frozen after the first
-/// iteration (as in the Anderson test above) both starts reach the same states to the
+/// step's iteration begins, not where it ends: both starts reach the same states to the
 /// tolerance over days of steps, switches included.
 #[test]
 fn extrapolated_start_reaches_the_same_fixed_point() {
@@ -238,37 +248,11 @@ fn extrapolated_start_reaches_the_same_fixed_point() {
         "perfused-ic1-kg1-csat",
     ] {
         let run = |start: InitialIterate| {
-            let mut p = runnable(name);
-            p.solver.initial_iterate = start;
-            p.solver.freeze_after = 1;
-            p.solver.tol = 1e-11;
-            p.solver.max_halvings = 0; // the same Δt for both, or an error
-            p.time.end_days = 2.0;
-            let mut sim = Simulation::new(p).unwrap();
-            sim.run_until(2.0, |_, _| {})
-                .unwrap_or_else(|e| panic!("{name} {start:?}: {e}"));
-            sim.snapshot()
+            frozen_switch_run(name, 2.0, |p| p.solver.initial_iterate = start).0
         };
         let plain = run(InitialIterate::Previous);
         let extrapolated = run(InitialIterate::Extrapolated);
-        let worst = |a: &[f64], b: &[f64]| {
-            let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).abs() / scale)
-                .fold(0.0, f64::max)
-        };
-        let mut fields = vec![
-            ("c", worst(&plain.c, &extrapolated.c)),
-            ("u", worst(&plain.u, &extrapolated.u)),
-        ];
-        for k in 0..4 {
-            fields.push(("phi", worst(&plain.phi[k], &extrapolated.phi[k])));
-        }
-        for (field, rel) in fields {
-            assert!(rel <= 1e-7, "{name}: {field} differs by {rel:.1e}");
-        }
-        assert_eq!(plain.xi, extrapolated.xi, "{name}");
+        assert_same_states(name, &plain, &extrapolated);
     }
 }
 
