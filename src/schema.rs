@@ -442,8 +442,8 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     choice!(
         mechanics.kinematics,
-        "small strain (the paper, MODEL.md §2) or the finite-strain material form of MODEL.md §9",
-        "\"small\" | \"finite\""
+        "finite-strain material form of MODEL.md §9 (default: every scenario reaches day 30) or small strain (the paper's model, MODEL.md §2)",
+        "\"finite\" | \"small\""
     ),
     real!(
         solver.tol,
@@ -469,6 +469,11 @@ pub const KEYS: &[KeyDoc] = &[
         solver.initial_iterate,
         "where a step's iteration starts: extrapolated from the last two states, or the last state (MODEL.md §6)",
         "\"extrapolated\" | \"previous\""
+    ),
+    choice!(
+        solver.switch_timing,
+        "when the switches H_r, H_c are evaluated: once per step from its start (lagged), or at every iterate (implicit, MODEL.md §6 item 4); MODEL.md §6.5",
+        "\"lagged\" | \"implicit\""
     ),
 ];
 
@@ -606,9 +611,12 @@ pub fn flatten(params: &Params) -> Vec<(String, String)> {
 pub fn explain() -> String {
     let defaults = defaults();
     let mut s = String::from(
-        "Every key of a preset (TOML, [section] then name = value; all optional, the default\n\
-         is the paper's value in the default scenario, static-ic1-kg2-csat). Units are CGS\n\
-         unless the name says otherwise.\n\n",
+        "Every key of a preset (TOML, [section] then name = value; all optional). The default\n\
+         is the paper's value in the default scenario, static-ic1-kg2-csat, except where the\n\
+         paper leaves a gap (MODEL.md's [choice]s) and for two keys beyond the paper:\n\
+         mechanics.kinematics = \"finite\" (the paper's model is \"small\", MODEL.md §9) and\n\
+         solver.switch_timing = \"lagged\" (the paper's iteration is \"implicit\", MODEL.md §6.5).\n\
+         Units are CGS unless the name says otherwise.\n\n",
     );
     let mut section = "";
     for d in KEYS {
@@ -711,7 +719,7 @@ mod tests {
         assert_eq!(text("mechanics.g_star"), "-1 < value < 1");
         assert_eq!(text("domain.elements"), "2..=1000000");
         assert_eq!(text("solver.freeze_after"), ">= 1");
-        assert_eq!(text("mechanics.kinematics"), "\"small\" | \"finite\"");
+        assert_eq!(text("mechanics.kinematics"), "\"finite\" | \"small\"");
     }
 
     #[test]

@@ -4,12 +4,15 @@
 #![allow(clippy::needless_range_loop)]
 
 use poromix::model::laws;
-use poromix::model::params::{Acceleration, GrowthLawKind, InitialIterate, Kinematics};
+use poromix::model::params::{
+    Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, SwitchTiming,
+};
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
 use poromix::presets;
+use poromix::sim::error::HINT_FINITE_STRAIN;
 use poromix::sim::{Cause, Snapshot};
 use poromix::{Params, Simulation};
 
@@ -20,15 +23,6 @@ fn scenario(name: &str) -> Params {
 /// The four scenarios the small-strain model cannot carry past their first hours (MODEL.md §8).
 fn beyond_small_strain(name: &str) -> bool {
     name.starts_with("perfused-ic1")
-}
-
-/// A scenario with the kinematics that runs it: finite strain for perfused IC1.
-fn runnable(name: &str) -> Params {
-    let mut p = scenario(name);
-    if beyond_small_strain(name) {
-        p.mechanics.kinematics = Kinematics::Finite;
-    }
-    p
 }
 
 /// Steady consolidation with V(L) = −V_b, constant K, stiffness a(x) = a₀ e^{x/ℓ}, no growth:
@@ -160,7 +154,7 @@ fn populations_follow_the_ode_at_first_order_in_dt() {
 #[test]
 fn every_scenario_stays_positive_through_the_first_days() {
     for name in presets::scenario_names() {
-        let mut sim = Simulation::new(runnable(name)).unwrap();
+        let mut sim = Simulation::new(scenario(name)).unwrap();
         let mut checked = 0;
         sim.run_until(3.0, |s, _| {
             let st = s.state();
@@ -184,7 +178,7 @@ fn every_scenario_stays_positive_through_the_first_days() {
 /// iterate the same continuous map (with floating switches a discontinuous map may have
 /// several fixed points, one per switch pattern).
 fn frozen_switch_run(name: &str, days: f64, vary: impl Fn(&mut Params)) -> (Snapshot, usize) {
-    let mut p = runnable(name);
+    let mut p = scenario(name);
     vary(&mut p);
     p.solver.max_iter = 2000;
     p.solver.freeze_after = 1;
@@ -292,7 +286,6 @@ fn extrapolated_start_saves_iterations() {
 /// days of coupled fixed points, switches included.
 #[test]
 fn both_linear_solvers_give_the_same_run() {
-    use poromix::model::params::LinearSolver;
     for name in ["static-ic1-kg2-csat", "perfused-ic2-kg2-csat"] {
         let run = |linear: LinearSolver| {
             let mut p = scenario(name);
@@ -354,16 +347,16 @@ fn a_step_that_cannot_converge_stops_with_time_place_and_cause() {
 
 #[test]
 fn step_halving_rescues_steps_and_keeps_the_output_grid() {
-    // Around the onset of anisotropy (day 11–15) twelve iterations are too few for some
-    // full hours of this scenario but enough for their halves.
+    // With lagged switches no step of this scenario takes more than 6 iterations; five
+    // are too few for some full hours but enough for their halves.
     let mut p = scenario("static-ic1-kg2-csat");
-    p.solver.max_iter = 12;
+    p.solver.max_iter = 5;
     let mut sim = Simulation::new(p).unwrap();
     let mut halved = 0;
     let mut grew_back = false;
     let mut times = Vec::new();
     sim.run_until(16.0, |s, r| {
-        assert!(r.converged && r.iterations <= 12);
+        assert!(r.converged && r.iterations <= 5);
         if r.halvings > 0 {
             assert!(r.substeps > 1);
         }
@@ -439,24 +432,35 @@ fn a_construct_whose_cells_all_die_stops_with_a_named_cause() {
     }
 }
 
-/// Every scenario of MODEL.md §5 runs to day 30 (the perfused k_g2 c_sat ones through the
-/// permeability collapse of MODEL.md §8, thanks to mixing and adaptive substeps), the
-/// perfused IC1 ones with finite strain; with small strain those four stop within a day,
-/// with a named cause, after being marked outside the model.
+/// Every scenario of MODEL.md §5 runs to day 30 with the defaults (finite strain, lagged
+/// switches; the perfused k_g2 c_sat ones through the permeability collapse of MODEL.md
+/// §8, thanks to mixing and adaptive substeps); with small strain the four perfused IC1
+/// ones stop within a day, with a named cause, after being marked outside the model, and
+/// their message says which setting is valid there.
 #[test]
 fn every_scenario_reaches_day_30() {
     for name in presets::scenario_names() {
-        let mut sim = Simulation::new(runnable(name)).unwrap();
+        let params = scenario(name);
+        assert_eq!(params.mechanics.kinematics, Kinematics::Finite, "{name}");
+        assert_eq!(params.solver.switch_timing, SwitchTiming::Lagged, "{name}");
+        let mut sim = Simulation::new(params).unwrap();
         sim.run_to_end().unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(
             sim.is_finished() && (sim.time_days() - 30.0).abs() < 1e-9,
             "{name}"
         );
         if beyond_small_strain(name) {
-            let mut small = Simulation::new(scenario(name)).unwrap();
+            let mut p = scenario(name);
+            p.mechanics.kinematics = Kinematics::Small;
+            let mut small = Simulation::new(p).unwrap();
             let e = small.run_to_end().expect_err(name);
             assert!(e.t_days < 1.0, "{name}: {e}");
             assert!(small.outside_model().is_some(), "{name}");
+            assert_eq!(e.hint, Some(HINT_FINITE_STRAIN), "{name}: {e}");
+            assert!(
+                e.to_string().contains("--set mechanics.kinematics=finite"),
+                "{e}"
+            );
         }
     }
 }
@@ -485,5 +489,241 @@ fn the_last_step_lands_on_the_end_time() {
         // Stepping a finished run does nothing.
         sim.run_to_end().unwrap();
         assert_eq!(sim.steps(), steps);
+    }
+}
+
+/// The probe series of one 30-day run: (φ_n, φ_v, φ_q, φ_ECM, c, p, u) at every step, the
+/// probe's anisotropic time share over the run, and the fixed-point iterations.
+fn probe_series(p: Params) -> ([Vec<f64>; 7], f64, usize) {
+    let mut series: [Vec<f64>; 7] = Default::default();
+    let mut iterations = 0;
+    let mut sim = Simulation::new(p).unwrap();
+    sim.run_to_end_with(|s| {
+        let q = s.probe();
+        for (v, x) in series
+            .iter_mut()
+            .zip([q.phi[0], q.phi[1], q.phi[2], q.phi[3], q.c, q.p, q.u])
+        {
+            v.push(x);
+        }
+        iterations += s.last_report().map_or(0, |r| r.total_iterations);
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    let probe = sim.probe();
+    (series, probe.anisotropic_days / sim.time_days(), iterations)
+}
+
+const PROBE_NAMES: [&str; 7] = ["phi_n", "phi_v", "phi_q", "phi_ecm", "c", "p", "u"];
+
+/// max_t |a − b| / max_t |a| of each probe series (on the same step grid).
+fn series_differences(a: &[Vec<f64>; 7], b: &[Vec<f64>; 7]) -> [f64; 7] {
+    std::array::from_fn(|k| {
+        assert_eq!(a[k].len(), b[k].len());
+        let scale = a[k].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        a[k].iter()
+            .zip(&b[k])
+            .map(|(x, y)| (x - y).abs() / scale)
+            .fold(0.0, f64::max)
+    })
+}
+
+/// MODEL.md §6.5: with lagged switches each step is one continuous fixed point, so the
+/// tissue does not depend on how the solver reaches it. At tol 1e-11 the default run
+/// (Anderson mixing, extrapolated start), the plain map from U⁽⁰⁾ = Uⁿ and the sparse-LU
+/// (u, p) solver give probe series within 1e-6 of each series' maximum, on the three
+/// presets whose switch sits at its threshold, with either kinematics. With implicit
+/// switches the same change of settings moves the flickering presets by more than 1e-3
+/// (the README gives every number; this test prints them).
+#[test]
+fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
+    let cases: Vec<(&str, Kinematics)> = [
+        "static-ic2-kg1-csat",
+        "static-ic1-kg2-csat",
+        "static-ic2-kg2-cthr",
+    ]
+    .into_iter()
+    .flat_map(|n| [(n, Kinematics::Finite), (n, Kinematics::Small)])
+    .collect();
+    let results = std::thread::scope(|scope| {
+        let handles: Vec<_> = cases
+            .chunks(cases.len().div_ceil(2))
+            .map(|chunk| {
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|&(name, kin)| {
+                            let base = |timing: SwitchTiming| {
+                                let mut p = scenario(name);
+                                p.mechanics.kinematics = kin;
+                                p.solver.switch_timing = timing;
+                                p.solver.tol = 1e-11;
+                                p.solver.max_iter = 2000;
+                                p
+                            };
+                            let plain = |timing| {
+                                let mut p = base(timing);
+                                p.solver.initial_iterate = InitialIterate::Previous;
+                                p.solver.acceleration = Acceleration::None;
+                                p
+                            };
+                            let sparse = {
+                                let mut p = base(SwitchTiming::Lagged);
+                                p.solver.linear = LinearSolver::SparseLu;
+                                p
+                            };
+                            let (d, _, _) = probe_series(base(SwitchTiming::Lagged));
+                            let (q, _, _) = probe_series(plain(SwitchTiming::Lagged));
+                            let (l, _, _) = probe_series(sparse);
+                            let (di, _, _) = probe_series(base(SwitchTiming::Implicit));
+                            let (qi, _, _) = probe_series(plain(SwitchTiming::Implicit));
+                            (
+                                name,
+                                kin,
+                                series_differences(&d, &q),
+                                series_differences(&d, &l),
+                                series_differences(&di, &qi),
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect::<Vec<_>>()
+    });
+    let mut failures = Vec::new();
+    let mut implicit_worst: f64 = 0.0;
+    for (name, kin, plain, sparse, implicit) in &results {
+        let fmt = |d: &[f64; 7]| {
+            PROBE_NAMES
+                .iter()
+                .zip(d)
+                .map(|(n, v)| format!("{n} {v:.1e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        eprintln!(
+            "{name} {kin:?}\n  lagged, plain map from U^n: {}\n  lagged, sparse LU: {}\n  implicit, plain map from U^n: {}",
+            fmt(plain),
+            fmt(sparse),
+            fmt(implicit)
+        );
+        for (what, d) in [("plain map", plain), ("sparse LU", sparse)] {
+            for (n, v) in PROBE_NAMES.iter().zip(d) {
+                if *v > 1e-6 {
+                    failures.push(format!("{name} {kin:?} {what}: {n} differs by {v:.1e}"));
+                }
+            }
+        }
+        if name.starts_with("static-ic2") {
+            implicit_worst = implicit_worst.max(implicit[..5].iter().copied().fold(0.0, f64::max));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // The same comparison is able to see a difference: implicit switches move the tissue.
+    assert!(implicit_worst > 1e-3, "implicit: {implicit_worst:.1e}");
+}
+
+/// Lagged switches are held over a whole step, all its substeps included: where a step is
+/// halved, each node's anisotropic time still grows by Δt times the ξ written at the
+/// step's start (the first step, which is implicit, excepted).
+#[test]
+fn a_halved_step_holds_the_switches_of_its_start() {
+    let mut p = scenario("static-ic2-kg1-csat");
+    // Too few iterations for some full steps (they take up to 6), enough for halves.
+    p.solver.max_iter = 5;
+    p.time.end_days = 12.0;
+    let mut sim = Simulation::new(p).unwrap();
+    let mut before = sim.snapshot();
+    let (mut halved, mut mismatches) = (0, 0);
+    sim.run_to_end_with(|s| {
+        let now = s.snapshot();
+        let report = now.report.unwrap();
+        if now.step > 1 {
+            halved += usize::from(report.substeps > 1);
+            let dt = now.t_days - before.t_days;
+            for i in 0..now.xi.len() {
+                let grew = now.anisotropic_days[i] - before.anisotropic_days[i];
+                let held = if before.xi[i] == 0 { dt } else { 0.0 };
+                if (grew - held).abs() > 1e-12 {
+                    mismatches += 1;
+                }
+            }
+        }
+        before = now;
+    })
+    .unwrap();
+    assert!(halved > 0, "no step was halved: the test tests nothing");
+    assert_eq!(mismatches, 0);
+}
+
+/// Δt convergence on the two presets whose probe slides along the threshold
+/// (MODEL.md §6.5): with lagged switches the switching is a first-order sampling of the
+/// sliding motion, so the probe differences between Δt = ½, ¼ and ⅛ h fall at order
+/// ≥ 0.8 for φ_n and φ_q, and the probe's 30-day anisotropic share moves by less than 0.01.
+/// (From Δt = 1 h the finite-strain default is not yet asymptotic on both: the share of
+/// static-ic2-kg1-csat is 0.178 at 1 h against 0.166–0.168 below, and static-ic2-kg2-cthr's
+/// differences 1 → ½ h are smaller than ½ → ¼ h; the README gives the numbers.)
+#[test]
+fn flickering_presets_converge_in_dt_with_lagged_switches() {
+    let jobs: Vec<(&str, f64)> = ["static-ic2-kg1-csat", "static-ic2-kg2-cthr"]
+        .into_iter()
+        .flat_map(|n| [(n, 0.5), (n, 0.25), (n, 0.125)])
+        .collect();
+    let runs = std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .chunks(3)
+            .map(|chunk| {
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|&(name, dt)| {
+                            let mut p = scenario(name);
+                            p.time.dt_hours = dt;
+                            probe_series(p)
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect::<Vec<_>>()
+    });
+    for (k, name) in ["static-ic2-kg1-csat", "static-ic2-kg2-cthr"]
+        .iter()
+        .enumerate()
+    {
+        let [coarse, mid, fine] = [&runs[3 * k], &runs[3 * k + 1], &runs[3 * k + 2]];
+        // Every series on the hourly grid.
+        let hourly = |s: &[Vec<f64>; 7], per_hour: usize| -> [Vec<f64>; 7] {
+            std::array::from_fn(|j| {
+                s[j].iter()
+                    .skip(per_hour - 1)
+                    .step_by(per_hour)
+                    .copied()
+                    .collect()
+            })
+        };
+        let (a, b, c) = (hourly(&coarse.0, 2), hourly(&mid.0, 4), hourly(&fine.0, 8));
+        let (d1, d2) = (series_differences(&a, &b), series_differences(&b, &c));
+        for j in [0, 2] {
+            let order = (d1[j] / d2[j]).log2();
+            eprintln!(
+                "{name} {}: differences {:.2e}, {:.2e}, order {order:.2}",
+                PROBE_NAMES[j], d1[j], d2[j]
+            );
+            assert!(order >= 0.8, "{name} {}: order {order:.2}", PROBE_NAMES[j]);
+        }
+        let shares = [coarse.1, mid.1, fine.1];
+        eprintln!("{name}: 30-day probe anisotropic share {shares:?}");
+        for x in shares {
+            for y in shares {
+                assert!((x - y).abs() < 0.01, "{name}: shares {shares:?}");
+            }
+        }
     }
 }

@@ -359,11 +359,14 @@ fn largest_relative_difference(
 
 /// The two kinematics agree on the static presets at the same current position x = L/2
 /// (their material probes differ by the ~1e-4 cm the probe moves, MODEL.md §9). Measured
-/// (largest difference over φ_η and c relative to each series' maximum): ≤ 6.1e-4 on the
-/// four presets without an anisotropic region, 1.2e-3 and 1.7e-3 (φ_v) on the two k_g2
-/// c_sat ones, 5.2e-2 and 8.8e-2 on static-ic2-kg2-cthr and static-ic2-kg1-csat, whose
-/// isotropy switch flips back and forth (a switch that moves by one step changes the
-/// rates; halving Δt changes small strain itself by 6.8e-2 there).
+/// with the default lagged switches (largest difference over φ_η and c relative to each
+/// series' maximum): ≤ 6.1e-4 on the four presets without an anisotropic region, 1.6e-3
+/// and 5.8e-3 (φ_v) on static-ic2-kg2-csat and static-ic1-kg2-csat, 3.9e-2 and 4.7e-2 on
+/// static-ic2-kg2-cthr and static-ic2-kg1-csat, whose probe slides along the threshold.
+/// Where an anisotropy front crosses the probe, lagged switches sample it once per step,
+/// so a difference of 6e-4 in r that moves a node's switch by one step changes the tissue
+/// by the order of Δt: on static-ic1-kg2-csat still below the time error of either model
+/// (Δt = 1 h against ½ h: φ_v 4.9e-3 small, 8.4e-3 finite; c 1.4e-2 both).
 #[test]
 fn static_presets_agree_with_small_strain_at_the_same_place() {
     let mut too_far = Vec::new();
@@ -374,8 +377,8 @@ fn static_presets_agree_with_small_strain_at_the_same_place() {
         let (rel, label) = largest_relative_difference(&small, &finite, 1);
         eprintln!("{name}: {rel:.2e} ({label})");
         let bound = match name {
-            "static-ic2-kg1-csat" | "static-ic2-kg2-cthr" => 0.1,
-            "static-ic1-kg2-csat" | "static-ic2-kg2-csat" => 2e-3,
+            "static-ic2-kg1-csat" | "static-ic2-kg2-cthr" => 0.06,
+            "static-ic1-kg2-csat" | "static-ic2-kg2-csat" => 7e-3,
             _ => 1e-3,
         };
         if rel > bound {

@@ -74,7 +74,7 @@ fn a_sobol_study_writes_its_samples_indices_charts_and_report() {
     let indices = read(&out.join("indices.csv"));
     assert!(indices.starts_with("outcome,key,first,first_lo,first_hi,total,"));
     assert_eq!(indices.lines().count(), 1 + 11 * 3);
-    for chart in ["phi_n", "xi_switches", "completed"] {
+    for chart in ["phi_n", "aniso_share", "completed"] {
         let svg = read(&out.join("charts").join(format!("{chart}.svg")));
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     }
@@ -372,6 +372,28 @@ fn bad_study_input_is_one_line_and_exit_2() {
         ],
         &["--slice 3/2", "1 <= I <= K"],
     );
+    // A design written before `xi_switches` became `aniso_share` (version 1) is refused by
+    // a slice, by collect and by a resume, with the reason.
+    let current = read(&design);
+    let old = current.replacen("\"version\": 2", "\"version\": 1", 1);
+    assert_ne!(old, current, "the design names its version");
+    std::fs::write(&design, old).unwrap();
+    let refused = ["design version 1 (this poromix reads 2)", "xi_switches"];
+    bad_input(
+        &[
+            "sensitivity",
+            "--design",
+            design.to_str().unwrap(),
+            "--slice",
+            "1/2",
+        ],
+        &refused,
+    );
+    bad_input(&["collect", out.to_str().unwrap()], &refused);
+    bad_input(
+        &with(&["--vary", "cells.k_g=1e-7:1e-5", "--samples", "4"]),
+        &refused,
+    );
     let help = poromix().args(["sensitivity", "--help"]).output().unwrap();
     let text = String::from_utf8_lossy(&help.stdout);
     assert!(help.status.success() && text.contains("--emit-jobs") && text.contains("Examples"));
@@ -403,15 +425,20 @@ fn the_readme_viscosity_table_and_figures_are_what_reproduce_makes() {
     for row in rows {
         assert!(readme.contains(row), "README lacks the row `{row}`");
     }
-    // What the paper hoped for, measured: enough viscosity stops the switching, and at
-    // η = 0 halving Δt doubles the switches (they are step-scale, not a resolved wave).
-    let switches = |r: &viscosity::ViscosityRun, half: bool| {
+    // What the paper hoped for, measured: enough viscosity stops the switching. The
+    // switching episodes (crossings of ½ by the probe's daily anisotropic share) are a
+    // property of the tissue: the same at Δt and Δt/2, where per-step switches double.
+    let episodes = |r: &viscosity::ViscosityRun, half: bool| {
         let o = if half { &r.half_step } else { &r.outcomes };
-        o.outcomes().values[poromix::study::outcomes::XI_SWITCHES]
+        o.probe_switching_episodes()
     };
-    assert!(switches(&runs[0], false) > 100.0);
-    assert!(switches(&runs[0], true) > 1.8 * switches(&runs[0], false));
-    assert_eq!(switches(runs.last().unwrap(), false), 0.0);
+    assert!(episodes(&runs[0], false) >= 2);
+    assert_eq!(episodes(&runs[0], true), episodes(&runs[0], false));
+    assert_eq!(episodes(runs.last().unwrap(), false), 0);
+    let share = |r: &viscosity::ViscosityRun| {
+        r.outcomes.outcomes().values[poromix::study::outcomes::ANISO_SHARE]
+    };
+    assert!(share(&runs[0]) > 0.05 && share(runs.last().unwrap()) == 0.0);
 }
 
 #[test]

@@ -183,8 +183,12 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         crate::model::params::Kinematics::Small => "small strain, probe node at x = L/2",
         crate::model::params::Kinematics::Finite => "finite strain, probe at X = L/2",
     };
+    let timing = match base.solver.switch_timing {
+        crate::model::params::SwitchTiming::Lagged => "lagged switches",
+        crate::model::params::SwitchTiming::Implicit => "implicit switches",
+    };
     crate::cli::say!(
-        "converge {} over {} days ({kinematics}; probe: max over the Δt = {dt} h grid; field: max over the N = {n} nodes every {} h)",
+        "converge {} over {} days ({kinematics}, {timing}; probe: max over the Δt = {dt} h grid; field: max over the N = {n} nodes every {} h)",
         preset.name,
         args.days,
         frame_hours(args.days)

@@ -5,7 +5,7 @@
 use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, overrides, parallel_map, workers};
 use crate::presets;
 use crate::study::claims::{self, Runs};
-use crate::study::outcomes::XI_SWITCHES;
+use crate::study::outcomes::ANISO_SHARE;
 use crate::study::output::write_atomic;
 use crate::study::report::{self, Field, RunInfo};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
@@ -74,7 +74,12 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         );
     }
     let passed = results.iter().filter(|c| c.pass).count();
-    crate::cli::say!("{passed}/{} claims pass", results.len());
+    crate::cli::say!(
+        "{passed}/{} claims pass ({})",
+        results.len(),
+        jobs.first()
+            .map_or_else(String::new, |(_, p)| p.model_summary())
+    );
 
     // The visco-elastic comparison (issue: the paper's next steps) on the same overrides.
     let base = overrides::apply(&presets::load(viscosity::VISCOSITY_PRESET)?.params, &sets)?;
@@ -86,9 +91,10 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
             r.eta,
             match &r.run.error {
                 None => format!(
-                    "{} ξ switches at the probe ({} with Δt/2), {} φ_n peaks, final φ_n {:.3e}",
-                    o.values[XI_SWITCHES],
-                    r.half_step.outcomes().values[XI_SWITCHES],
+                    "{} switching episodes at the probe ({} with Δt/2), anisotropic share {:.3}, {} φ_n peaks, final φ_n {:.3e}",
+                    r.outcomes.probe_switching_episodes(),
+                    r.half_step.probe_switching_episodes(),
+                    o.values[ANISO_SHARE],
                     r.outcomes.probe_phi_n_peaks(),
                     o.values[0]
                 ),
@@ -153,7 +159,11 @@ fn write_report(
         command.push_str(&format!(" --set {s}"));
     }
     let pairs: Vec<_> = done.iter().map(|o| &o.series).zip(infos.iter()).collect();
-    let mut md = report::markdown(results, &pairs, &command, wall);
+    // Every scenario runs with the same overrides, so with the same model choices.
+    let model = jobs
+        .first()
+        .map_or_else(String::new, |(_, p)| p.model_summary());
+    let mut md = report::markdown(results, &pairs, &command, &model, wall);
     md.push('\n');
     md.push_str(&viscosity::markdown(visco, &command));
     write_atomic(

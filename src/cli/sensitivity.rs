@@ -183,6 +183,10 @@ fn save_design(dir: &Path, design: &Design) -> Result<(), CliError> {
         .map_err(|e| CliError::io(&path, std::io::Error::other(e)))?;
     match std::fs::read_to_string(&path) {
         Ok(old) => {
+            // A study of an older format is refused with the reason, whatever it holds.
+            if serde_json::from_str::<Design>(&old).is_ok_and(|d| d.version != DESIGN_VERSION) {
+                load_design(&path)?;
+            }
             let same = serde_json::from_str::<Design>(&old).is_ok_and(|d| d == *design);
             if !same {
                 return Err(CliError::input(format!(
@@ -216,8 +220,15 @@ pub fn load_design(path: &Path) -> Result<Design, CliError> {
     let d: Design = serde_json::from_str(&text)
         .map_err(|e| CliError::input(format!("{}: not a poromix design: {e}", path.display())))?;
     if d.version != DESIGN_VERSION {
+        let why = if d.version < DESIGN_VERSION {
+            "; it was written before the outcome `xi_switches` became `aniso_share` and the \
+             defaults became finite strain with lagged switches, so its rows cannot be resumed \
+             or merged with new ones: start the study again in a new folder"
+        } else {
+            ""
+        };
         return Err(CliError::input(format!(
-            "{}: design version {} (this poromix reads {DESIGN_VERSION})",
+            "{}: design version {} (this poromix reads {DESIGN_VERSION}){why}",
             path.display(),
             d.version
         )));

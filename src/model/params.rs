@@ -272,16 +272,16 @@ pub enum GrowthLawKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Kinematics {
-    /// The paper's small-strain model (MODEL.md §2, §6) on the fixed mesh x; the default.
-    /// Singular where the load exceeds what the thinning solid can carry (MODEL.md §8):
-    /// the perfused IC1 scenarios leave it in their first hour and then stop.
+    /// The paper's small-strain model (MODEL.md §2, §6) on the fixed mesh x, one key away
+    /// (`--set mechanics.kinematics=small`). Singular where the load exceeds what the
+    /// thinning solid can carry (MODEL.md §8): the perfused IC1 scenarios leave it in their
+    /// first hour and then stop.
     Small,
     /// **[choice: beyond the paper]** the Lagrangian, finite-strain form of MODEL.md §9 on
     /// the material mesh X, with the stress law σ = H_A φ_s (J² − 1)/2, which has exactly
-    /// one equilibrium stretch J > 0 for every load. Not the default: on the static
-    /// presets whose isotropy switch oscillates it differs from `small` by more than the
-    /// 1e-3 asked for, and on the perfused k_g2 c_sat presets its observed order in h is
-    /// below 1.8 (README, "Finite strain").
+    /// one equilibrium stretch J > 0 for every load; the default (MODEL.md §9): every one
+    /// of the 16 scenarios reaches day 30 with it, and on the static presets it equals
+    /// `small` to first order in the strain (≤ 1e-3).
     Finite,
 }
 
@@ -323,7 +323,7 @@ impl Default for Mechanics {
             growth_law: GrowthLawKind::Constant,
             g_star: 4e-4,
             isotropy_threshold: 0.1,
-            kinematics: Kinematics::Small,
+            kinematics: Kinematics::Finite,
             viscosity: 0.0,
         }
     }
@@ -364,6 +364,25 @@ pub enum InitialIterate {
     Extrapolated,
 }
 
+/// When the Heaviside switches H_r (isotropy) and H_c (O₂) are evaluated within a step
+/// (MODEL.md §6.5, **\[choice\]**).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SwitchTiming {
+    /// H_r and H_c for step n → n+1 computed once from the last accepted state (rⁿ, cⁿ)
+    /// and held for the whole step, all its substeps included (default). Each step is then
+    /// a continuous fixed point with one solution, so the result does not depend on the
+    /// solver's settings (start, mixing, `freeze_after`, halving). The first step of a run
+    /// (all its substeps) stays implicit: the initial state has no strain, and a construct
+    /// loaded at t = 0 is not isotropic for its first Δt.
+    Lagged,
+    /// The switches re-evaluated at every iterate and frozen after `solver.freeze_after`
+    /// iterations (MODEL.md §6 item 4, the paper's Sect. 4.1 iteration as written): where
+    /// r sits at r̄ a step may have several fixed points, and which one it lands on depends
+    /// on the solver's settings. Kept for comparison with earlier results.
+    Implicit,
+}
+
 /// `[solver]`: the fixed-point iteration of MODEL.md §6 and its safeguards.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -373,6 +392,8 @@ pub struct Solver {
     /// Most fixed-point iterations per step. **\[choice\]** 100.
     pub max_iter: usize,
     /// Iterations after which the switches H_r, H_c are frozen for the step. **\[choice\]** 10.
+    /// With `switch_timing = "lagged"` (the default) it acts in the first step of a run
+    /// only: every later step holds the switches of its start.
     pub freeze_after: usize,
     /// How many times the adaptive substep may be halved: the smallest substep is
     /// Δt / 2^max_halvings (1 h / 64 ≈ 56 s by default).
@@ -385,6 +406,8 @@ pub struct Solver {
     pub anderson_depth: usize,
     /// Where each step's iteration starts, see [`InitialIterate`].
     pub initial_iterate: InitialIterate,
+    /// When the switches H_r, H_c are evaluated, see [`SwitchTiming`].
+    pub switch_timing: SwitchTiming,
 }
 
 impl Default for Solver {
@@ -398,6 +421,7 @@ impl Default for Solver {
             acceleration: Acceleration::Anderson,
             anderson_depth: 5,
             initial_iterate: InitialIterate::Extrapolated,
+            switch_timing: SwitchTiming::Lagged,
         }
     }
 }
@@ -484,6 +508,21 @@ impl Params {
             InflowConvention::Inflow => -self.culture.inflow_velocity,
             InflowConvention::Outflow => self.culture.inflow_velocity,
         }
+    }
+
+    /// The model choices a result depends on, for reports and headers: the kinematics
+    /// (MODEL.md §2/§9) and the switch timing (§6.5), e.g.
+    /// `finite strain (mechanics.kinematics = "finite"), lagged switches (solver.switch_timing = "lagged")`.
+    pub fn model_summary(&self) -> String {
+        let kinematics = match self.mechanics.kinematics {
+            Kinematics::Finite => "finite strain (mechanics.kinematics = \"finite\")",
+            Kinematics::Small => "small strain (mechanics.kinematics = \"small\")",
+        };
+        let timing = match self.solver.switch_timing {
+            SwitchTiming::Lagged => "lagged switches (solver.switch_timing = \"lagged\")",
+            SwitchTiming::Implicit => "implicit switches (solver.switch_timing = \"implicit\")",
+        };
+        format!("{kinematics}, {timing}")
     }
 
     /// r̄ = (isotropy threshold)/μ, the dimensionless threshold of the isotropy switch.

@@ -123,7 +123,17 @@ pub struct SolverError {
     pub cause: Cause,
     /// The pores of the last accepted state.
     pub pores: PoreState,
+    /// The setting that would help, when one is known: what to change, as a sentence
+    /// that names the key and its value.
+    pub hint: Option<&'static str>,
 }
+
+/// A small-strain run that stopped after reaching strains of order 1 (MODEL.md §8).
+pub const HINT_FINITE_STRAIN: &str = "the small-strain model has no equilibrium at strains of order 1 (MODEL.md §8); mechanics.kinematics = \"finite\" (`--set mechanics.kinematics=finite`) is valid there";
+/// A fixed point with implicit switches that did not converge (MODEL.md §6.5).
+pub const HINT_LAGGED_SWITCHES: &str = "with solver.switch_timing = \"implicit\" a step may have no or several fixed points where the isotropy switch sits at its threshold; solver.switch_timing = \"lagged\" (`--set solver.switch_timing=lagged`) gives every step one (MODEL.md §6.5)";
+/// The plain fixed point that did not converge.
+pub const HINT_ANDERSON: &str = "the plain fixed point converges slowly where the permeability collapses (MODEL.md §8); solver.acceleration = \"anderson\" (`--set solver.acceleration=anderson`) often carries it";
 
 impl fmt::Display for SolverError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -139,6 +149,9 @@ impl fmt::Display for SolverError {
                 "; the pores are nearly closed: φ_fl = {:.3} at x = {:.4} cm, permeability down to {:.1e} of its initial value there (MODEL.md §8)",
                 p.min_phi_fl, p.x_cm, p.permeability_ratio
             )?;
+        }
+        if let Some(hint) = self.hint {
+            write!(f, "; what may help: {hint}")?;
         }
         Ok(())
     }
@@ -162,6 +175,7 @@ mod tests {
                 x_cm: 0.0,
                 permeability_ratio: 3e-5,
             },
+            hint: None,
         };
         let text = e.to_string();
         for needle in [
@@ -175,5 +189,11 @@ mod tests {
         }
         e.pores.min_phi_fl = 0.9;
         assert!(!e.to_string().contains("nearly closed"));
+        assert!(!e.to_string().contains("what may help"));
+        e.hint = Some(HINT_FINITE_STRAIN);
+        assert!(
+            e.to_string()
+                .ends_with("what may help: the small-strain model has no equilibrium at strains of order 1 (MODEL.md §8); mechanics.kinematics = \"finite\" (`--set mechanics.kinematics=finite`) is valid there")
+        );
     }
 }

@@ -10,11 +10,11 @@ pub mod stepper;
 
 pub use error::{Cause, PoreState, SetupError, SolverError};
 pub use observe::{Observer, RunEnd, StepStats};
-pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport};
+pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share};
 pub use stepper::State;
 
 use crate::model::laws;
-use crate::model::params::{Acceleration, Kinematics};
+use crate::model::params::{Acceleration, Kinematics, SwitchTiming};
 use crate::model::params::{Params, SECONDS_PER_DAY};
 use crate::numerics::Mesh;
 use stepper::{Mixing, Stepper};
@@ -40,6 +40,9 @@ pub struct Simulation {
     max_oxygen_peclet: f64,
     /// Steps to `time.end_days`: ⌈T_end/Δt⌉, the last one shortened to land on T_end.
     total_steps: u64,
+    /// Per node, the time spent anisotropic since t = 0, s: the sum over the accepted
+    /// substeps of their length times the H_r in force during them (MODEL.md §6.5).
+    anisotropic_s: Vec<f64>,
 }
 
 /// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
@@ -66,6 +69,7 @@ impl Simulation {
         let mesh = Mesh::uniform(params.domain.length_cm, params.domain.elements);
         let state = State::initial(&params, &mesh);
         let total_steps = step_count(params.end_seconds(), params.dt_seconds());
+        let mesh_nodes = mesh.nodes();
         let stepper =
             Stepper::new(&params, &mesh, &state).map_err(|cause| SetupError::LinearSolver {
                 solver: params.solver.linear,
@@ -84,6 +88,7 @@ impl Simulation {
             outside_model: None,
             max_oxygen_peclet: 0.0,
             total_steps,
+            anisotropic_s: vec![0.0; mesh_nodes],
         })
     }
 
@@ -177,9 +182,14 @@ impl Simulation {
         };
         let cautious = Mixing::cautious(self.params.solver.anderson_depth);
         let mut mixing = cautious;
+        // Lagged timing (MODEL.md §6.5): every substep holds the switches of the step's
+        // start, which `start` carries through the step (a substep's result keeps the
+        // switches it used); the first step of a run is implicit.
+        let lagged = self.params.solver.switch_timing == SwitchTiming::Lagged;
+        let hold = lagged && self.steps > 0;
         while dt - done > 1e-9 * dt {
             let this = sub.min(dt - done);
-            match self.stepper.solve_step(&start, this, mixing) {
+            match self.stepper.solve_step(&start, this, mixing, hold) {
                 Ok(conv) => {
                     mixing = cautious;
                     report.iterations = conv.iterations;
@@ -188,6 +198,11 @@ impl Simulation {
                     report.substeps += 1;
                     report.min_dt_s = report.min_dt_s.min(this);
                     start.clone_from(self.stepper.result());
+                    for (t, &a) in self.anisotropic_s.iter_mut().zip(&start.anisotropic) {
+                        if a {
+                            *t += this;
+                        }
+                    }
                     self.max_oxygen_peclet = self
                         .max_oxygen_peclet
                         .max(self.stepper.oxygen_cell_peclet());
@@ -221,6 +236,7 @@ impl Simulation {
                             t_days: self.time_days(),
                             node: fail.node,
                             x_cm: self.mesh.x(fail.node.min(self.mesh.elements)),
+                            hint: self.stop_hint(&fail.cause),
                             cause: fail.cause,
                             pores: self.pore_state(),
                         });
@@ -231,6 +247,20 @@ impl Simulation {
             }
         }
         report.converged = true;
+        if lagged {
+            // ξⁿ⁺¹ and H_c are those of the new state's own r and c: the switches that
+            // drive the next step.
+            let (r_bar, c_thr) = (
+                self.params.isotropy_threshold_strain(),
+                self.params.oxygen.c_thr,
+            );
+            for (a, &r) in start.anisotropic.iter_mut().zip(&start.r) {
+                *a = laws::anisotropy_switch(r, r_bar);
+            }
+            for (o, &c) in start.oxygenated.iter_mut().zip(&start.c) {
+                *o = laws::oxygen_switch(c, c_thr);
+            }
+        }
         self.substep_s = sub;
         self.substep_start = std::mem::replace(&mut self.state, start);
         self.steps += 1;
@@ -246,6 +276,27 @@ impl Simulation {
             }
         }
         Ok(report)
+    }
+
+    /// The setting that would help a run stopping with `cause` now, when one is known:
+    /// finite strain for a small-strain run at strains of order 1 (MODEL.md §8), lagged
+    /// switches for an implicit fixed point that did not converge (§6.5), Anderson mixing
+    /// for a plain one.
+    fn stop_hint(&self, cause: &Cause) -> Option<&'static str> {
+        let s = &self.params.solver;
+        if !self.is_finite_strain()
+            && (self.outside_model.is_some() || self.max_strain().0 >= 0.5 * SMALL_STRAIN_LIMIT)
+        {
+            Some(error::HINT_FINITE_STRAIN)
+        } else if !matches!(cause, Cause::NotConverged { .. }) {
+            None
+        } else if s.switch_timing == SwitchTiming::Implicit {
+            Some(error::HINT_LAGGED_SWITCHES)
+        } else if s.acceleration == Acceleration::None {
+            Some(error::HINT_ANDERSON)
+        } else {
+            None
+        }
     }
 
     /// True for `mechanics.kinematics = "finite"` (MODEL.md §9).
@@ -343,6 +394,7 @@ impl Simulation {
             u: st.u[i],
             r: st.r[i],
             xi: u8::from(!st.anisotropic[i]),
+            anisotropic_days: self.anisotropic_s[i] / SECONDS_PER_DAY,
         }
     }
 
@@ -365,6 +417,11 @@ impl Simulation {
             phi_fl: (0..nodes).map(|i| st.fluid_fraction(i)).collect(),
             r: st.r.clone(),
             xi: st.anisotropic.iter().map(|&a| u8::from(!a)).collect(),
+            anisotropic_days: self
+                .anisotropic_s
+                .iter()
+                .map(|&t| t / SECONDS_PER_DAY)
+                .collect(),
             probe: self.probe(),
             max_strain,
             max_strain_x_cm,

@@ -44,6 +44,8 @@ pub struct Probe {
     pub r: f64,
     /// ξ: 1 isotropic, 0 anisotropic.
     pub xi: u8,
+    /// Time spent anisotropic since t = 0, days (see [`Snapshot::anisotropic_days`]).
+    pub anisotropic_days: f64,
 }
 
 /// The small-strain model's limit on |∂u/∂x| (MODEL.md §8): at ∂u/∂x = 1 the map
@@ -74,6 +76,19 @@ impl OutsideModel {
     }
 }
 
+/// The anisotropic time share of the interval from an earlier time (`t0_days`, with the
+/// cumulative anisotropic time `a0_days` then) to a later one (`t1_days`, `a1_days`): the
+/// mean of 1 − ξ over it (MODEL.md §6.5), in [0, 1]. An empty interval (t1 ≤ t0, e.g. the
+/// row at t = 0) has no share: it is `fallback`, the instantaneous 1 − ξ.
+pub fn aniso_share(t0_days: f64, a0_days: f64, t1_days: f64, a1_days: f64, fallback: f64) -> f64 {
+    let span = t1_days - t0_days;
+    if span > 0.0 {
+        ((a1_days - a0_days) / span).clamp(0.0, 1.0)
+    } else {
+        fallback
+    }
+}
+
 /// Every nodal field at one time, with the probe values and the last step report.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Snapshot {
@@ -100,8 +115,15 @@ pub struct Snapshot {
     pub phi_fl: Vec<f64>,
     /// Isotropy indicator r per node.
     pub r: Vec<f64>,
-    /// ξ per node: 1 isotropic, 0 anisotropic.
+    /// ξ per node: 1 isotropic, 0 anisotropic. It is the indicator of this state's own r,
+    /// ξ = 1 − H(r − r̄): with lagged timing (MODEL.md §6.5) the switch that drives the
+    /// next step; with implicit timing the one the last step converged with.
     pub xi: Vec<u8>,
+    /// Per node, the time spent anisotropic since t = 0, days: every accepted (sub)step
+    /// adds its length where the H_r in force during it was 1. The difference of two
+    /// snapshots over their time difference is the anisotropic time share of that
+    /// interval ([`aniso_share`]), time-weighted by construction.
+    pub anisotropic_days: Vec<f64>,
     /// The probe values.
     pub probe: Probe,
     /// Largest |∂u/∂x| (finite strain: |∂u/∂X| = |J − 1|) over the elements and the

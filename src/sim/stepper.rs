@@ -155,6 +155,17 @@ impl State {
     }
 }
 
+/// Where an iterate's switches H_r, H_c come from (MODEL.md §6 item 4 and §6.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Switches {
+    /// Evaluated from this iterate's r and c (implicit timing, before the freeze).
+    Evaluated,
+    /// The previous iterate's, after `solver.freeze_after` iterations (implicit timing).
+    Frozen,
+    /// The step start's, for every iterate (lagged timing).
+    Held,
+}
+
 /// The outcome of one converged fixed point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Converged {
@@ -468,13 +479,19 @@ impl Stepper {
     }
 
     /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`, with
-    /// Anderson mixing (if enabled) run as `mixing_mode` says.
+    /// Anderson mixing (if enabled) run as `mixing_mode` says. With `hold_switches` (the
+    /// lagged timing of MODEL.md §6.5) every iterate uses the switches of `old` (its
+    /// `anisotropic` and `oxygenated`, which the caller sets to those of the step's start);
+    /// otherwise they are evaluated at every iterate and frozen after
+    /// `solver.freeze_after` iterations (§6 item 4). Either way the result's switches are
+    /// the ones its last iterate used.
     /// On success the new state is [`Self::result`].
     pub fn solve_step(
         &mut self,
         old: &State,
         dt: f64,
         mixing_mode: Mixing,
+        hold_switches: bool,
     ) -> Result<Converged, Failure> {
         self.start_iterate(old, dt);
         if self.finite {
@@ -489,8 +506,14 @@ impl Stepper {
         let mut last = f64::INFINITY;
         let mut worst_node = 0;
         for m in 0..s.max_iter {
-            let frozen = m >= s.freeze_after;
-            if let Err((node, cause)) = self.iterate_once(old, dt, frozen) {
+            let switches = if hold_switches {
+                Switches::Held
+            } else if m >= s.freeze_after {
+                Switches::Frozen
+            } else {
+                Switches::Evaluated
+            };
+            if let Err((node, cause)) = self.iterate_once(old, dt, switches) {
                 self.previous_dt = 0.0;
                 return Err(Failure {
                     iterations: m + 1,
@@ -679,24 +702,29 @@ impl Stepper {
     }
 
     /// One application of the fixed-point map: `iterate` (U⁽ᵐ⁾) → `next` (U⁽ᵐ⁺¹⁾).
-    fn iterate_once(&mut self, old: &State, dt: f64, frozen: bool) -> Result<(), (usize, Cause)> {
+    fn iterate_once(
+        &mut self,
+        old: &State,
+        dt: f64,
+        switches: Switches,
+    ) -> Result<(), (usize, Cause)> {
         let mut nx = std::mem::take(&mut self.next);
-        let result = self.mechanics(old, dt, frozen, &mut nx);
+        let result = self.mechanics(old, dt, switches, &mut nx);
         if result.is_ok() {
-            self.oxygen(old, dt, frozen, &mut nx);
+            self.oxygen(old, dt, switches, &mut nx);
             self.populations(old, dt, &mut nx);
         }
         self.next = nx;
         result
     }
 
-    /// Step 1: (u, p) from φ⁽ᵐ⁾, then r and H_r (unless frozen).
+    /// Step 1: (u, p) from φ⁽ᵐ⁾, then r and H_r (as `switches` says).
     #[inline(never)]
     fn mechanics(
         &mut self,
         old: &State,
         dt: f64,
-        frozen: bool,
+        switches: Switches,
         nx: &mut State,
     ) -> Result<(), (usize, Cause)> {
         let mesh = &self.mesh;
@@ -813,11 +841,13 @@ impl Stepper {
             r[i] = 0.5 * (r_e[i - 1] + r_e[i]);
         }
         let aniso = &mut nx.anisotropic[..nn];
-        if frozen {
-            aniso.copy_from_slice(&it.anisotropic[..nn]);
-        } else {
-            for (a, &ri) in aniso.iter_mut().zip(&*r) {
-                *a = laws::anisotropy_switch(ri, self.r_bar);
+        match switches {
+            Switches::Held => aniso.copy_from_slice(&old.anisotropic[..nn]),
+            Switches::Frozen => aniso.copy_from_slice(&it.anisotropic[..nn]),
+            Switches::Evaluated => {
+                for (a, &ri) in aniso.iter_mut().zip(&*r) {
+                    *a = laws::anisotropy_switch(ri, self.r_bar);
+                }
             }
         }
 
@@ -896,9 +926,10 @@ impl Stepper {
         }
     }
 
-    /// Step 2: O₂ with σ from φ⁽ᵐ⁾ and c⁽ᵐ⁾, the velocities of step 1; then H_c (unless frozen).
+    /// Step 2: O₂ with σ from φ⁽ᵐ⁾ and c⁽ᵐ⁾, the velocities of step 1; then H_c (as
+    /// `switches` says).
     #[inline(never)]
-    fn oxygen(&mut self, old: &State, dt: f64, frozen: bool, nx: &mut State) {
+    fn oxygen(&mut self, old: &State, dt: f64, switches: Switches, nx: &mut State) {
         let mesh = &self.mesh;
         let ne = mesh.elements;
         let nn = mesh.nodes();
@@ -959,11 +990,13 @@ impl Stepper {
             &mut self.scratch_c,
         );
         let oxy = &mut nx.oxygenated[..nn];
-        if frozen {
-            oxy.copy_from_slice(&it.oxygenated[..nn]);
-        } else {
-            for (o, &ci) in oxy.iter_mut().zip(&nx.c[..nn]) {
-                *o = laws::oxygen_switch(ci, prm.oxygen.c_thr);
+        match switches {
+            Switches::Held => oxy.copy_from_slice(&old.oxygenated[..nn]),
+            Switches::Frozen => oxy.copy_from_slice(&it.oxygenated[..nn]),
+            Switches::Evaluated => {
+                for (o, &ci) in oxy.iter_mut().zip(&nx.c[..nn]) {
+                    *o = laws::oxygen_switch(ci, prm.oxygen.c_thr);
+                }
             }
         }
     }

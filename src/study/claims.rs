@@ -6,7 +6,7 @@
 //! from the results. A claim whose presets did not run to `time.end_days` fails with
 //! the reason the solver gave.
 
-use crate::study::series::Series;
+use crate::study::series::{Series, half_crossings};
 use std::collections::BTreeMap;
 
 /// Recorded runs by preset name.
@@ -286,11 +286,6 @@ pub fn relative_change_over(s: &Series, v: &[f64], window_days: f64) -> f64 {
     ((end - v[j]) / end).abs()
 }
 
-/// Number of changes of a boolean series.
-pub fn switches(v: &[bool]) -> usize {
-    v.windows(2).filter(|w| w[0] != w[1]).count()
-}
-
 /// Peaks of `v`: maxima (t = 0 included) followed by a relative fall of at least
 /// `prominence`, with a relative rise of at least `prominence` between two of them.
 pub fn peaks(v: &[f64], prominence: f64) -> usize {
@@ -501,8 +496,12 @@ fn claim5(runs: &Runs) -> Result<(bool, String), String> {
 
 fn claim6(runs: &Runs) -> Result<(bool, String), String> {
     let s = need(runs, "static-ic2-kg1-csat")?;
-    let aniso: Vec<bool> = s.aniso_nodes.iter().map(|&n| n > 0).collect();
-    let sw = switches(&aniso);
+    // Switching episodes of the probe's daily anisotropic share, not per-step switches:
+    // in a sliding region those count the time step (MODEL.md §6.5).
+    let daily = s.probe_daily_shares();
+    let episodes = half_crossings(&daily);
+    let peak_day = daily.iter().copied().fold(0.0, f64::max);
+    let partly = daily.iter().filter(|&&x| x > 0.0 && x < 1.0).count();
     let pk = peaks(&s.fraction(0), PEAK_PROMINENCE);
     let cells = s.cells();
     let change = {
@@ -510,7 +509,13 @@ fn claim6(runs: &Runs) -> Result<(bool, String), String> {
         (last(&cells) - cells[j]) / cells[j]
     };
     Verdict::default()
-        .check(sw >= 2, format!("anisotropy switches {sw} times (>= 2)"))
+        .check(
+            episodes >= 2,
+            format!(
+                "probe's daily anisotropic share crosses 1/2 {episodes} times (>= 2; highest day {peak_day:.2}, {partly} days partly anisotropic, share over the run {:.3})",
+                s.probe_aniso_share()
+            ),
+        )
         .check(pk >= 2, format!("φ_n peaks {pk} (>= 2)"))
         .check(
             change < 0.0,
@@ -687,6 +692,11 @@ mod tests {
             s.phi.push(phi);
             s.c.push(cmin);
             s.p.push(p / 2.0);
+            // Lagged timing: the switch in force over a step is the one at its start.
+            let before = s.probe_aniso_days.last().copied().unwrap_or(0.0);
+            let held = s.aniso_nodes.last().is_some_and(|&n| n > 0);
+            s.probe_aniso_days
+                .push(before + if held { 0.25 } else { 0.0 });
             s.xi.push(u8::from(aniso == 0));
             s.aniso_nodes.push(aniso);
             s.p_l.push(p);
@@ -1025,7 +1035,6 @@ mod tests {
         assert_eq!(peaks(&[1.0, 0.5, 1.0, 0.5], 0.05), 2);
         assert_eq!(peaks(&[1.0, 0.9, 0.8], 0.05), 1);
         assert_eq!(peaks(&[0.1, 0.2, 0.3], 0.05), 0);
-        assert_eq!(switches(&[false, true, true, false]), 2);
         assert_eq!(argmax(&[1.0, 3.0, 2.0]), (1, 3.0));
         assert_eq!(
             decay_time(&[0.0, 1.0, 2.0], &[1.0, 0.6, 0.4], 0.5),

@@ -1,7 +1,7 @@
 //! A run's headline outcomes, computed in memory while it runs ([`OutcomeObserver`]), for
 //! the sensitivity study and the visco-elastic comparison: what a bio-scientist asks of a
 //! culture (how many cells of each kind at the end, when the construct turns anisotropic,
-//! how much of it, how often the switch flips, the pressure it bears, how dense it gets)
+//! how much of it, for what share of the time, the pressure it bears, how dense it gets)
 //! and whether the run completed at all.
 //!
 //! One table, [`OUTCOMES`], names them: the columns of `samples.csv`, the rows of
@@ -55,12 +55,12 @@ pub const OUTCOMES: [OutcomeDoc; 11] = [
     OutcomeDoc {
         name: "anisotropic_fraction",
         units: "–",
-        meaning: "fraction of (x, t) that is anisotropic: the mean over the steps of the share of nodes with ξ = 0",
+        meaning: "fraction of (x, t) that is anisotropic: the anisotropic time share over the run, averaged over the nodes (MODEL.md §6.5)",
     },
     OutcomeDoc {
-        name: "xi_switches",
+        name: "aniso_share",
         units: "–",
-        meaning: "number of times ξ at the probe changes from one step to the next",
+        meaning: "anisotropic time share at the probe over the run: the time-weighted mean of 1 − ξ (MODEL.md §6.5)",
     },
     OutcomeDoc {
         name: "peak_pressure",
@@ -79,8 +79,8 @@ pub const OUTCOMES: [OutcomeDoc; 11] = [
     },
 ];
 
-/// Index of `xi_switches` in [`OUTCOMES`].
-pub const XI_SWITCHES: usize = 7;
+/// Index of `aniso_share` in [`OUTCOMES`].
+pub const ANISO_SHARE: usize = 7;
 /// Index of `completed` in [`OUTCOMES`].
 pub const COMPLETED: usize = OUTCOMES.len() - 1;
 
@@ -126,11 +126,16 @@ impl Outcomes {
 pub struct OutcomeObserver {
     end_days: f64,
     last_probe: Option<([f64; 4], f64)>,
-    last_probe_xi: Option<u8>,
+    /// The probe's cumulative anisotropic time at the last step, days.
+    probe_aniso_days: f64,
+    /// The start of the current whole day (time, cumulative anisotropic time at the probe).
+    day_start: (f64, f64),
+    /// Whether the last whole day's probe share was above ½, once there is one.
+    last_day_above_half: Option<bool>,
+    half_crossings: u64,
     onset: Option<f64>,
-    aniso_share_sum: f64,
-    observed_steps: u64,
-    switches: u64,
+    /// The node mean of the cumulative anisotropic time at the last step, days.
+    mean_aniso_days: f64,
     peak_p: f64,
     min_phi_fl: f64,
     t_days: f64,
@@ -147,11 +152,12 @@ impl OutcomeObserver {
         Self {
             end_days,
             last_probe: None,
-            last_probe_xi: None,
+            probe_aniso_days: 0.0,
+            day_start: (0.0, 0.0),
+            last_day_above_half: None,
+            half_crossings: 0,
             onset: None,
-            aniso_share_sum: 0.0,
-            observed_steps: 0,
-            switches: 0,
+            mean_aniso_days: 0.0,
             peak_p: 0.0,
             min_phi_fl: f64::INFINITY,
             t_days: 0.0,
@@ -169,7 +175,13 @@ impl OutcomeObserver {
             o.t_days = self.t_days;
             return o;
         };
-        let steps = self.observed_steps.max(1) as f64;
+        let share = |days: f64| {
+            if self.t_days > 0.0 {
+                (days / self.t_days).clamp(0.0, 1.0)
+            } else {
+                f64::NAN
+            }
+        };
         Outcomes {
             values: [
                 phi[0],
@@ -178,14 +190,22 @@ impl OutcomeObserver {
                 phi[3],
                 c,
                 self.onset.unwrap_or(self.end_days),
-                self.aniso_share_sum / steps,
-                self.switches as f64,
+                share(self.mean_aniso_days),
+                share(self.probe_aniso_days),
                 self.peak_p,
                 self.min_phi_fl,
                 1.0,
             ],
             t_days: self.t_days,
         }
+    }
+
+    /// Switching episodes at the probe: how often its anisotropic share of a whole day
+    /// crossed ½ from one day to the next (MODEL.md §6.5: a per-step switch count would
+    /// measure the time step in a sliding region). Days end at the first step at or after
+    /// each whole day.
+    pub fn probe_switching_episodes(&self) -> u64 {
+        self.half_crossings
     }
 
     /// How many local maxima φ_n at the probe had over time (its peaks).
@@ -199,26 +219,30 @@ impl OutcomeObserver {
     }
 }
 
-/// Every step: the probe's last values, ξ's switches and onset, the anisotropic share,
+/// Every step: the probe's last values and anisotropic time, ξ's onset, the anisotropic
+/// share of (x, t), the probe's daily shares,
 /// the extremes of |p| and φ_fl.
 impl Observer for OutcomeObserver {
     fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
         self.t_days = s.t_days;
         self.last_probe = Some((s.probe.phi, s.probe.c));
-        if let Some(prev) = self.last_probe_xi
-            && prev != s.probe.xi
-        {
-            self.switches += 1;
+        self.probe_aniso_days = s.probe.anisotropic_days;
+        let (t0, a0) = self.day_start;
+        if s.t_days >= t0 + 1.0 - 1e-9 {
+            let share = crate::sim::aniso_share(t0, a0, s.t_days, s.probe.anisotropic_days, 0.0);
+            let above = share > 0.5;
+            if self.last_day_above_half.is_some_and(|was| was != above) {
+                self.half_crossings += 1;
+            }
+            self.last_day_above_half = Some(above);
+            self.day_start = (s.t_days, s.probe.anisotropic_days);
         }
-        self.last_probe_xi = Some(s.probe.xi);
         let aniso = s.xi.iter().filter(|&&v| v == 0).count();
         if aniso > 0 && self.onset.is_none() {
             self.onset = Some(s.t_days);
         }
-        if s.step > 0 {
-            self.aniso_share_sum += aniso as f64 / s.xi.len().max(1) as f64;
-            self.observed_steps += 1;
-        }
+        self.mean_aniso_days =
+            s.anisotropic_days.iter().sum::<f64>() / s.anisotropic_days.len().max(1) as f64;
         self.peak_p = s.p.iter().fold(self.peak_p, |m, v| m.max(v.abs()));
         self.min_phi_fl = s.phi_fl.iter().fold(self.min_phi_fl, |m, &v| m.min(v));
         let phi_n = s.probe.phi[0];
@@ -264,7 +288,7 @@ mod tests {
 
     #[test]
     fn named_indices_name_their_outcomes() {
-        assert_eq!(OUTCOMES[XI_SWITCHES].name, "xi_switches");
+        assert_eq!(OUTCOMES[ANISO_SHARE].name, "aniso_share");
         assert_eq!(OUTCOMES[COMPLETED].name, "completed");
     }
 
@@ -275,7 +299,7 @@ mod tests {
         let (obs, why) = run(p.clone());
         assert!(why.is_none());
         let o = obs.outcomes();
-        let full = crate::study::runner::execute("x", p, &Default::default()).unwrap();
+        let full = crate::study::runner::execute("x", p.clone(), &Default::default()).unwrap();
         let s = &full.series;
         let last = *s.phi.last().unwrap();
         for k in 0..4 {
@@ -283,18 +307,31 @@ mod tests {
         }
         assert_eq!(o.get("c"), s.c.last().copied());
         assert_eq!(o.get("peak_pressure"), Some(full.peak_pressure()));
-        let switches = s.xi.windows(2).filter(|w| w[0] != w[1]).count() as f64;
-        assert_eq!(o.get("xi_switches"), Some(switches));
+        let probe_share = o.get("aniso_share").unwrap();
+        assert_eq!(probe_share, s.probe_aniso_share());
         assert!(
-            switches > 0.0,
-            "this preset's probe switches within 16 days"
+            probe_share > 0.0 && probe_share < 1.0,
+            "this preset's probe is anisotropic part of the time within 16 days: {probe_share}"
         );
-        let share: f64 = s.aniso_nodes[1..]
-            .iter()
-            .map(|&a| a as f64 / s.nodes as f64)
-            .sum::<f64>()
-            / (s.t.len() - 1) as f64;
-        assert!((o.get("anisotropic_fraction").unwrap() - share).abs() < 1e-12);
+        // The share of (x, t): the in-force switches of every step, weighted by its length.
+        // With lagged timing the switch over a step is the ξ written at its start.
+        let mut sim = crate::Simulation::new(p).unwrap();
+        let (mut aniso_node_days, mut before) = (0.0, sim.snapshot());
+        sim.run_to_end_with(|sim| {
+            let now = sim.snapshot();
+            let dt = now.t_days - before.t_days;
+            let held = if before.step == 0 {
+                &now.xi
+            } else {
+                &before.xi
+            };
+            aniso_node_days += dt * held.iter().filter(|&&x| x == 0).count() as f64;
+            before = now;
+        })
+        .unwrap();
+        let share = aniso_node_days / (s.nodes as f64 * 16.0);
+        let fraction = o.get("anisotropic_fraction").unwrap();
+        assert!((fraction - share).abs() < 1e-12, "{fraction} vs {share}");
         assert_eq!(
             o.get("anisotropy_onset_days"),
             Some(s.anisotropy_onset().unwrap_or(16.0))
@@ -328,6 +365,7 @@ mod tests {
         let mut p = crate::presets::load("perfused-ic1-kg2-csat")
             .unwrap()
             .params;
+        p.mechanics.kinematics = crate::model::params::Kinematics::Small;
         p.time.end_days = 2.0;
         let (obs, why) = run(p);
         assert!(why.is_some());

@@ -4,7 +4,7 @@
 //! file that looks complete. [`RunFiles`] is a whole run's output set, streamed to
 //! exclusive temporary files as the run goes and committed all at once.
 
-use crate::sim::{Observer, Snapshot};
+use crate::sim::{Observer, Snapshot, aniso_share};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -15,8 +15,11 @@ use tempfile::NamedTempFile;
 pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,xi";
 /// Header of `fields.csv`: every node at t = 0 and every `field_every_hours`. `x_cm` is the
 /// node's current position, `X_cm` its material coordinate (MODEL.md §9; for small strain
-/// x − u), last so that the earlier columns keep their places.
-pub const FIELDS_HEADER: &str = "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi,X_cm";
+/// x − u), after the columns of small strain so that they keep their places; then
+/// `aniso_share`, the node's anisotropic time share over the interval since the previous
+/// field row (MODEL.md §6.5; at t = 0, 1 − ξ).
+pub const FIELDS_HEADER: &str =
+    "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi,X_cm,aniso_share";
 
 /// The steps at which full fields are kept: every `stride` steps from t = 0, with
 /// stride = round(H/Δt) ≥ 1 for fields every H hours. The grid lives on step indices, so
@@ -79,6 +82,8 @@ pub struct Recorder {
     fields: String,
     probe_rows: usize,
     field_times: usize,
+    /// The time of the last field row, days, and each node's anisotropic time then.
+    last_field: Option<(f64, Vec<f64>)>,
 }
 
 impl Recorder {
@@ -98,6 +103,7 @@ impl Recorder {
             fields,
             probe_rows: 0,
             field_times: 0,
+            last_field: None,
         }
     }
 
@@ -137,10 +143,21 @@ impl Recorder {
         );
         self.probe_rows += 1;
         if self.grid.contains(s.step) {
+            let (t0, a0) = self
+                .last_field
+                .take()
+                .unwrap_or_else(|| (s.t_days, s.anisotropic_days.clone()));
             for i in 0..s.x.len() {
+                let share = aniso_share(
+                    t0,
+                    a0[i],
+                    s.t_days,
+                    s.anisotropic_days[i],
+                    f64::from(1 - s.xi[i]),
+                );
                 let _ = writeln!(
                     self.fields,
-                    "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e}",
+                    "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{}",
                     s.t_days,
                     s.x[i],
                     s.u[i],
@@ -153,9 +170,13 @@ impl Recorder {
                     s.phi_fl[i],
                     s.r[i],
                     s.xi[i],
-                    s.x_material[i]
+                    s.x_material[i],
+                    share
                 );
             }
+            let mut a = a0;
+            a.clone_from(&s.anisotropic_days);
+            self.last_field = Some((s.t_days, a));
             self.field_times += 1;
         }
         if self.buffered_bytes() > SPILL_BYTES
@@ -527,6 +548,7 @@ mod tests {
             r: vec![0.0; 2001],
             xi: vec![1; 2001],
             x_material: vec![0.0; 2001],
+            anisotropic_days: vec![0.0; 2001],
             ..Snapshot::default()
         };
         let grid = FieldGrid::new(1.0, 1.0);

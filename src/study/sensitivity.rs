@@ -119,8 +119,10 @@ pub const SOBOL_WIDE: f64 = 0.5;
 pub const MORRIS_MATTERS: f64 = 0.1;
 /// σ/μ* above this: the effect is non-linear or interacts with other parameters.
 pub const MORRIS_NONLINEAR: f64 = 0.5;
-/// Version of `design.json`.
-pub const DESIGN_VERSION: u32 = 1;
+/// Version of `design.json`. 2: the outcome `xi_switches` became `aniso_share` and the
+/// defaults became finite strain with lagged switches (MODEL.md §6.5, §9), so the rows of
+/// a version-1 study are not comparable with new ones.
+pub const DESIGN_VERSION: u32 = 2;
 
 /// The whole study, as saved in `design.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -71,6 +71,9 @@ pub struct Series {
     pub xi: Vec<u8>,
     /// Nodes with ξ = 0 (anisotropic).
     pub aniso_nodes: Vec<usize>,
+    /// Time the probe has spent anisotropic since t = 0, days (differences over a window
+    /// give its anisotropic time share, MODEL.md §6.5).
+    pub probe_aniso_days: Vec<f64>,
     /// Pressure at x = L.
     pub p_l: Vec<f64>,
     /// max |p| over the domain.
@@ -152,6 +155,7 @@ impl Series {
         self.xi.push(s.probe.xi);
         self.aniso_nodes
             .push(s.xi.iter().filter(|&&v| v == 0).count());
+        self.probe_aniso_days.push(s.probe.anisotropic_days);
         self.p_l.push(s.p.last().copied().unwrap_or(0.0));
         self.p_peak
             .push(s.p.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
@@ -182,6 +186,7 @@ impl Series {
         self.p.clear();
         self.xi.clear();
         self.aniso_nodes.clear();
+        self.probe_aniso_days.clear();
         self.p_l.clear();
         self.p_peak.clear();
         self.c_min.clear();
@@ -234,6 +239,20 @@ impl Series {
         }
     }
 
+    /// The probe's anisotropic time share of each whole day of the run (day k: the mean
+    /// of 1 − ξ over [k, k + 1]), from the rows that fall on whole days (MODEL.md §6.5).
+    pub fn probe_daily_shares(&self) -> Vec<f64> {
+        window_shares(&self.t, &self.probe_aniso_days, 1.0)
+    }
+
+    /// The probe's anisotropic time share over the whole run so far.
+    pub fn probe_aniso_share(&self) -> f64 {
+        match (self.t.last(), self.probe_aniso_days.last()) {
+            (Some(&t), Some(&a)) if t > 0.0 => (a / t).clamp(0.0, 1.0),
+            _ => f64::NAN,
+        }
+    }
+
     /// Probe φ_η series (0 n, 1 v, 2 q, 3 ECM).
     pub fn fraction(&self, eta: usize) -> Vec<f64> {
         self.phi.iter().map(|p| p[eta]).collect()
@@ -243,6 +262,39 @@ impl Series {
     pub fn cells(&self) -> Vec<f64> {
         self.phi.iter().map(|p| p[0] + p[1] + p[2]).collect()
     }
+}
+
+/// The anisotropic time shares of consecutive windows of `window_days` from t = 0, from
+/// rows at times `t` (days, increasing from 0) with cumulative anisotropic times
+/// `aniso_days`: window k is [k w, (k + 1) w], read at the last rows at or before its
+/// ends (so on a step grid that lands on the window ends, exactly its share). A trailing
+/// part window is left out.
+pub fn window_shares(t: &[f64], aniso_days: &[f64], window_days: f64) -> Vec<f64> {
+    let Some(&end) = t.last() else {
+        return Vec::new();
+    };
+    let at = |time: f64| {
+        let i = t.partition_point(|&x| x <= time + 1e-9).saturating_sub(1);
+        (t[i], aniso_days[i])
+    };
+    let windows = ((end + 1e-9) / window_days).floor() as usize;
+    (0..windows)
+        .map(|k| {
+            let (t0, a0) = at(k as f64 * window_days);
+            let (t1, a1) = at((k + 1) as f64 * window_days);
+            crate::sim::aniso_share(t0, a0, t1, a1, f64::NAN)
+        })
+        .collect()
+}
+
+/// Switching episodes of a share series: the number of times it crosses ½ (either way),
+/// i.e. changes between mostly isotropic and mostly anisotropic windows. Unlike a count of
+/// per-step switches it does not grow as 1/Δt in a sliding region (MODEL.md §6.5).
+pub fn half_crossings(shares: &[f64]) -> usize {
+    shares
+        .windows(2)
+        .filter(|w| (w[0] > 0.5) != (w[1] > 0.5))
+        .count()
 }
 
 #[cfg(test)]
@@ -283,5 +335,15 @@ mod tests {
         );
         assert_eq!(bounded.peak_pressure(), full.peak_pressure());
         assert!(bounded.completed());
+    }
+
+    #[test]
+    fn window_shares_are_the_time_weighted_means_of_each_window() {
+        // Anisotropic for the first half of day 0, all of day 1, none of day 2; half-day rows.
+        let t = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.2];
+        let a = [0.0, 0.5, 0.5, 1.0, 1.5, 1.5, 1.5, 1.6];
+        assert_eq!(window_shares(&t, &a, 1.0), vec![0.5, 1.0, 0.0]);
+        assert_eq!(half_crossings(&[0.5, 1.0, 0.0, 0.2, 0.9]), 3);
+        assert!(window_shares(&[], &[], 1.0).is_empty());
     }
 }

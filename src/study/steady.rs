@@ -1978,6 +1978,7 @@ mod tests {
     #[test]
     fn isotropy_indicator_is_the_closed_form_and_the_same_for_both_kinematics() {
         let mut p = Params::default();
+        p.mechanics.kinematics = Kinematics::Small;
         let small = WellMixed::new(&p);
         p.mechanics.kinematics = Kinematics::Finite;
         let finite = WellMixed::new(&p);
