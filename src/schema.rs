@@ -452,7 +452,7 @@ pub const KEYS: &[KeyDoc] = &[
         "relative increment at which the fixed point has converged"
     ),
     count!(solver.max_iter: usize, "–", Range::Counts(1, 100_000), "most fixed-point iterations per step"),
-    count!(solver.freeze_after: usize, "–", Range::AtLeast(1), "iterations after which the switches H_r, H_c are frozen for the step"),
+    count!(solver.freeze_after: usize, "–", Range::AtLeast(1), "iterations after which the switches H_r, H_c are frozen for the step (with solver.switch_timing = \"lagged\", the default, in the first step only: later steps hold the switches of their start)"),
     count!(solver.max_halvings: u32, "–", Range::Counts(0, 30), "how often the adaptive substep may be halved: the smallest substep is dt / 2^max_halvings"),
     choice!(
         solver.linear,

@@ -527,10 +527,11 @@ fn converge_prints_the_oxygen_cell_peclet_number_and_what_it_means() {
     assert_eq!(still.matches("cell Péclet").count(), 1, "{still}");
     assert!(numbers(&still).iter().all(|&p| p < 1e-3), "{still}");
     assert!(!still.contains("upwinding"), "{still}");
-    // Perfused at N = 20: |v| h/D ≈ V_b (L/20)/D_c,fl ≈ 2.5, halving with h.
+    // Perfused at N = 20: |v| h/D ≈ V_b (L/20)/D_c,fl ≈ 2.5 (with the finite-strain
+    // default 3.3: in X the O₂ diffuses with D/J, and J > 1 near x = L), halving with h.
     let flow = text("perfused-ic2-kg1-csat");
     let pe = numbers(&flow);
-    assert!(pe[0] > 2.0 && pe[0] < 3.0, "{flow}");
+    assert!(pe[0] > 2.0 && pe[0] < 3.5, "{flow}");
     assert!((pe[0] / pe[1] - 2.0).abs() < 0.05 && (pe[1] / pe[2] - 2.0).abs() < 0.05);
     assert!(flow.contains("upwinding: c is first order in h"), "{flow}");
 }
@@ -815,9 +816,10 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
         screen.contains("t = 12.00 / 30 days") && screen.contains("‖ paused"),
         "{screen}"
     );
-    // No colours in text: the heatmap is drawn with glyphs.
+    // No colours in text: the heatmap of the anisotropic share is drawn with glyphs, the
+    // graded middle included, and its legend says what it is.
     assert!(
-        screen.contains("ξ=0 anisotropic") && screen.contains('░'),
+        screen.contains("share anisotropic") && screen.contains('░') && screen.contains('▓'),
         "{screen}"
     );
     // The same run in the explorer's profile view, as SVG, with another field.
