@@ -3,11 +3,14 @@
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use poromix::explorer::app::RunState;
+use poromix::explorer::history::{Field, History};
+use poromix::explorer::theme::{ANISOTROPIC_RGB, HALF_SHARE_RGB, ISOTROPIC_RGB, share_rgb};
 use poromix::explorer::{
-    App, ColorMode, Command, Driver, Event, Options, Session, Speed, SyncDriver, Worker,
+    App, ColorMode, Command, Driver, Event, Options, Session, SimEvent, Speed, SyncDriver, Worker,
 };
-use poromix::model::params::Kinematics;
+use poromix::model::params::{Kinematics, SwitchTiming};
 use poromix::presets::{self, Preset};
+use poromix::sim::{Probe, Snapshot};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
@@ -863,8 +866,9 @@ fn profiles_show_the_fields_over_x_at_the_cursor_with_the_baseline_as_a_ghost() 
     key(&mut s, 'v');
     assert_eq!(s.app.view, poromix::explorer::app::View::Profiles);
     let t = text(buffer(&s));
+    // Finite strain (the default): the profiles are over the material points X.
     assert!(
-        t.contains("profiles at t = 10.00 d · x: wall 0 → fluid L"),
+        t.contains("profiles at t = 10.00 d · X: wall 0 → fluid L"),
         "{t}"
     );
     assert!(!t.contains("probe x ="), "{t}");
@@ -1098,4 +1102,366 @@ fn the_four_fractions_on_one_axis_like_fig_2() {
     );
     key(&mut n, 'a');
     assert!(!n.app.shared_axis && text(buffer(&n)).contains("max "));
+}
+
+fn rgb((r, g, b): (u8, u8, u8)) -> Color {
+    Color::Rgb(r, g, b)
+}
+
+/// Replaces the session's run by a synthetic one over `end_days` on 21 nodes, intervals of
+/// 1 h and 3 h in turn: nodes 0–6 always isotropic, 14–20 always anisotropic, 7–13 (the
+/// probe's, 10, among them) anisotropic in the short intervals only, a time share of 1/4
+/// over each 4 h (an unweighted mean of the rows would say 1/2).
+fn synthetic_run(s: &mut S, end_days: f64) {
+    for p in [&mut s.app.params, &mut s.app.preset.params] {
+        p.time.end_days = end_days;
+    }
+    s.app.history = History::default();
+    let share = |node: usize, short: bool| match node {
+        0..7 => 0.0,
+        7..14 => f64::from(u8::from(short)),
+        _ => 1.0,
+    };
+    let (mut t, mut a) = (0.0, [0.0; 21]);
+    let mut snapshots = Vec::new();
+    let mut k = 0;
+    while t <= end_days + 1e-9 {
+        let short = k % 2 == 1;
+        let xi: Vec<u8> = (0..21).map(|i| u8::from(share(i, short) == 0.0)).collect();
+        snapshots.push(Snapshot {
+            t_days: t,
+            step: k,
+            xi: xi.clone(),
+            anisotropic_days: a.to_vec(),
+            probe: Probe {
+                node: 10,
+                xi: xi[10],
+                anisotropic_days: a[10],
+                ..Default::default()
+            },
+            ..Default::default()
+        });
+        k += 1;
+        let dt = if k % 2 == 1 { 1.0 } else { 3.0 } / 24.0;
+        for (i, v) in a.iter_mut().enumerate() {
+            *v += share(i, k % 2 == 1) * dt;
+        }
+        t += dt;
+    }
+    let epoch = s.app.epoch;
+    s.handle(Event::Sim(SimEvent::Update { epoch, snapshots }))
+        .expect("draw");
+}
+
+/// The (fg, bg) colours and symbols of the cells of `area`.
+fn cells(buf: &Buffer, area: ratatui::layout::Rect) -> Vec<(Color, Color, String)> {
+    let mut out = Vec::new();
+    for y in area.top()..area.bottom() {
+        for x in area.left()..area.right() {
+            let c = &buf[(x, y)];
+            out.push((c.fg, c.bg, c.symbol().to_string()));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
+    let mut s = session(100, 30, ColorMode::TrueColor);
+    let whole = ratatui::layout::Rect::new(0, 0, 100, 30);
+    let map = poromix::explorer::ui::heatmap_map(&s.app, whole).unwrap();
+    // 12 h per column: three pairs of intervals, a share of exactly 1/4 at nodes 7–13.
+    synthetic_run(&mut s, f64::from(map.width) * 0.5);
+    let b = buffer(&s);
+    let mut seen: Vec<Color> = cells(b, map)
+        .into_iter()
+        .flat_map(|(fg, bg, _)| [fg, bg])
+        .collect();
+    seen.sort_by_key(|c| format!("{c:?}"));
+    seen.dedup();
+    let mut want = vec![
+        rgb(ISOTROPIC_RGB),
+        rgb(share_rgb(0.25)),
+        rgb(ANISOTROPIC_RGB),
+    ];
+    want.sort_by_key(|c| format!("{c:?}"));
+    assert_eq!(seen, want, "{}", screen(&s));
+    // The graded middle is neither end, nor the plain mean's ½.
+    assert_eq!(share_rgb(0.5), HALF_SHARE_RGB);
+    assert_ne!(share_rgb(0.25), share_rgb(0.5));
+    // The legend: the share, a gradient from the isotropic colour to the anisotropic one.
+    let t = text(b);
+    assert!(t.contains("share anisotropic 0▕      ▏1"), "{t}");
+    let (x, y) = find(b, "share anisotropic 0▕").unwrap();
+    let x = x + "share anisotropic 0▕".chars().count() as u16;
+    assert_eq!(b[(x, y)].bg, rgb(ISOTROPIC_RGB));
+    assert_eq!(b[(x + 5, y)].bg, rgb(ANISOTROPIC_RGB));
+    // The probe's band: its share in every column, between isotropic and ½.
+    let (bx, by) = find(b, "aniso ").expect("the probe's share band");
+    let band = ratatui::layout::Rect::new(bx + 17, by, 30, 1);
+    for (_, bg, _) in cells(b, band) {
+        let Color::Rgb(r, ..) = bg else {
+            panic!("{bg:?}: {}", screen(&s));
+        };
+        assert!(
+            ISOTROPIC_RGB.0 < r && r < HALF_SHARE_RGB.0,
+            "{bg:?}: {}",
+            screen(&s)
+        );
+    }
+    insta::assert_snapshot!("xi_share_synthetic", screen(&s));
+    // Without colours: a glyph per share (isotropic █, below ½ ▓, anisotropic ░).
+    let mut n = session(100, 30, ColorMode::NoColor);
+    synthetic_run(&mut n, f64::from(map.width) * 0.5);
+    let b = buffer(&n);
+    let mut glyphs: Vec<String> = cells(b, map).into_iter().map(|(.., g)| g).collect();
+    glyphs.sort();
+    glyphs.dedup();
+    assert_eq!(glyphs, ["█", "░", "▓"]);
+    assert!(
+        text(b).contains("share anisotropic 0▕█▓▓▒▒░▏1"),
+        "{}",
+        text(b)
+    );
+}
+
+#[test]
+fn the_xi_legend_says_the_most_that_fits() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    advance(&mut s, 2);
+    let t = text(buffer(&s));
+    assert!(t.contains("share anisotropic 0▕"), "{t}");
+    let meaning = "ξ=0 anisotropic: cells proliferate; ξ=1 isotropic: cells make matrix";
+    for (w, h, words) in [
+        (
+            400,
+            50,
+            format!("share of the interval anisotropic 0▕        ▏1 · {meaning}"),
+        ),
+        (179, 40, format!("share anisotropic 0▕      ▏1 · {meaning}")),
+        (
+            160,
+            40,
+            "share of the interval anisotropic 0▕      ▏1 · ξ=0: cells proliferate, ξ=1: make matrix"
+                .into(),
+        ),
+        (
+            140,
+            40,
+            "share anisotropic 0▕      ▏1 · ξ=0: cells proliferate, ξ=1: make matrix".into(),
+        ),
+        (120, 36, "share of the interval anisotropic 0▕      ▏1".into()),
+        (60, 16, "aniso share 0▕     ▏1".into()),
+    ] {
+        resize(&mut s, w, h);
+        let t = text(buffer(&s));
+        assert!(t.contains(&words), "{w}×{h}: {t}");
+    }
+}
+
+#[test]
+fn the_probe_has_a_band_of_its_anisotropic_share() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 480); // day 20: nodes go anisotropic
+    key(&mut s, ' ');
+    let b = buffer(&s);
+    let (x, y) = find(b, "aniso ").expect("the probe's share band");
+    let shown = |s: &S, v: f64| poromix::explorer::ui::units::show(Field::Xi, &s.app.params, v);
+    // Live: the share of the newest interval at the solver's probe.
+    let last = *s.app.history.curves.share.last().unwrap();
+    let line: String = text(b).lines().nth(usize::from(y)).unwrap().to_string();
+    assert!(
+        line.contains(&format!("aniso {}", shown(&s, last))),
+        "{line}"
+    );
+    let band = ratatui::layout::Rect::new(x + 17, y, 20, 1);
+    assert!(
+        cells(b, band)
+            .iter()
+            .all(|(_, bg, _)| matches!(bg, Color::Rgb(..))),
+        "{}",
+        screen(&s)
+    );
+    // At the cursor the band, the strips and the header read the same time.
+    press(&mut s, KeyCode::Left);
+    let t = s.app.cursor.unwrap();
+    let at = s.app.history.curves.share_at(t).unwrap();
+    assert_eq!(s.app.probe_share(), Some(at));
+    let screen_text = text(buffer(&s));
+    assert!(
+        screen_text.contains(&format!("aniso {}", shown(&s, at))),
+        "{screen_text}"
+    );
+    // A moved probe reads its node's rows.
+    press(&mut s, KeyCode::Up);
+    let row = s.app.view_row().unwrap();
+    let v = f64::from(row.fields[Field::Xi.index()][11]);
+    assert_eq!(s.app.probe_share(), Some(v));
+    insta::assert_snapshot!("probe_share_band", screen(&s));
+}
+
+#[test]
+fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
+    let mut s = session(100, 40, ColorMode::TrueColor);
+    advance(&mut s, 6);
+    key(&mut s, 'e');
+    // The last two rows: ↑ from the first wraps to them.
+    press(&mut s, KeyCode::Up);
+    press(&mut s, KeyCode::Up);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("mechanics.kinematics                finite finite | small"),
+        "{t}"
+    );
+    press(&mut s, KeyCode::Right);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("* mechanics.kinematics                 small finite | small  preset finite"),
+        "{t}"
+    );
+    press(&mut s, KeyCode::Down);
+    press(&mut s, KeyCode::Left);
+    insta::assert_snapshot!("panel_choices", text(buffer(&s)));
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Small);
+    assert_eq!(s.app.params.solver.switch_timing, SwitchTiming::Implicit);
+    assert_eq!(step(&s), 0, "a choice restarts the run");
+    advance(&mut s, 2);
+    assert!(
+        !s.app.latest.as_ref().unwrap().finite,
+        "the worker runs small strain"
+    );
+    let t = text(buffer(&s));
+    assert!(
+        t.contains(r#"what-if: mechanics.kinematics "finite" → "small", solver.switch_timing "lagged" → "implicit""#),
+        "{t}"
+    );
+    // Cycling on comes back round.
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Up);
+    press(&mut s, KeyCode::Up);
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Finite);
+}
+
+fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::ExploreArgs {
+    poromix::cli::ExploreArgs {
+        target: Some(target.to_string()),
+        set: sets.iter().map(|s| s.to_string()).collect(),
+        ..Default::default()
+    }
+}
+
+/// `explore --set`: the session as `poromix explore TARGET --set ...` opens it.
+fn explore_session(target: &str, sets: &[&str]) -> S {
+    let (mut preset, sets) =
+        poromix::cli::explore_preset(&explore_args(target, sets)).expect("valid --set");
+    preset.params.domain.elements = 20;
+    let app = App::new(
+        preset,
+        Options {
+            sets,
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let worker = Worker::new(
+        app.params.clone(),
+        false,
+        Speed::LADDER[Speed::DEFAULT_INDEX],
+    )
+    .expect("valid parameters");
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(120, 30)).expect("test terminal"),
+        app,
+        SyncDriver::new(worker),
+    );
+    s.run().expect("session");
+    s
+}
+
+#[test]
+fn explore_set_applies_to_every_preset_of_the_session() {
+    let mut s = explore_session("static-ic2-kg1-csat", &["mechanics.kinematics=small"]);
+    let finite = |s: &S| s.app.latest.as_ref().unwrap().finite;
+    assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Small);
+    assert!(s.app.is_what_if());
+    advance(&mut s, 1);
+    assert!(!finite(&s));
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("static-ic2-kg1-csat (what-if)")
+            && t.contains(r#"what-if: mechanics.kinematics "finite" → "small""#),
+        "{t}"
+    );
+    // The next preset, and one from the picker, run with it too.
+    key(&mut s, ']');
+    assert_eq!(s.app.preset.name, "static-ic2-kg1-cthr");
+    assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Small);
+    advance(&mut s, 1);
+    assert!(!finite(&s));
+    key(&mut s, 'p');
+    press(&mut s, KeyCode::Home);
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.preset.name, presets::BUILTIN[0].0);
+    advance(&mut s, 1);
+    assert!(!finite(&s));
+    insta::assert_snapshot!("explore_set_switched_preset", text(buffer(&s)));
+    // Quitting does not warn about the command line's own changes.
+    key(&mut s, 'q');
+    assert!(s.app.should_quit());
+    // Changes that do not apply to a preset: said, and the preset runs without them.
+    let mut s = explore_session(presets::DEFAULT_PRESET, &["initial.a_ecm=0.96"]);
+    assert_eq!(s.app.params.initial.a_ecm, 0.96);
+    key(&mut s, 'p');
+    let ic2 = s
+        .app
+        .presets
+        .iter()
+        .position(|p| p.name == "static-ic2-kg1-csat")
+        .unwrap();
+    press(&mut s, KeyCode::Home);
+    for _ in 0..ic2 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.preset.name, "static-ic2-kg1-csat");
+    assert!(!s.app.is_what_if());
+    let m = s.app.message.clone().unwrap();
+    assert!(m.error, "{m:?}");
+    assert!(
+        m.text.starts_with("--set initial.a_ecm=0.96: ")
+            && m.text
+                .ends_with("loaded preset static-ic2-kg1-csat without the --set changes"),
+        "{m:?}"
+    );
+}
+
+#[test]
+fn explore_set_errors_are_those_of_run_set() {
+    use poromix::cli::overrides;
+    let preset = presets::builtin(presets::DEFAULT_PRESET).unwrap();
+    for bad in [
+        &["mechanics.kinematics=big"][..],
+        &["mechanics.kinematic=small"],
+        &["time.dt_hours"],
+        &["domain.elements=1"],
+    ] {
+        let e =
+            poromix::cli::explore_preset(&explore_args(presets::DEFAULT_PRESET, bad)).unwrap_err();
+        let raw: Vec<String> = bad.iter().map(|s| s.to_string()).collect();
+        let run = overrides::parse_sets(&raw)
+            .and_then(|sets| overrides::apply(&preset.params, &sets))
+            .unwrap_err();
+        assert_eq!(e.to_string(), run.to_string());
+        assert_eq!(e.exit_code(), poromix::cli::EXIT_INPUT);
+    }
+    // Values that run but not in the explorer are refused there too.
+    let e = poromix::cli::explore_preset(&explore_args(
+        presets::DEFAULT_PRESET,
+        &["domain.elements=1000000"],
+    ))
+    .unwrap_err();
+    assert!(e.to_string().contains("too costly"), "{e}");
 }

@@ -58,9 +58,16 @@ struct Explorer {
 
 impl Explorer {
     fn start(slave: &OwnedFd, master: OwnedFd) -> Self {
+        let e = Self::spawn(slave, master, &["explore", "default"]);
+        e.wait_for_output(b"\x1b[?1049h");
+        e
+    }
+
+    /// `poromix ARGS` on the terminal, without waiting for it to draw.
+    fn spawn(slave: &OwnedFd, master: OwnedFd, args: &[&str]) -> Self {
         let io = || Stdio::from(slave.try_clone().unwrap());
         let child = Command::new(env!("CARGO_BIN_EXE_poromix"))
-            .args(["explore", "default"])
+            .args(args)
             .env("TERM", "xterm-256color")
             .env_remove("NO_COLOR")
             .stdin(io())
@@ -93,14 +100,12 @@ impl Explorer {
             }
             // Dropping `reader` closes the master's last descriptor.
         });
-        let e = Self {
+        Self {
             child,
             keyboard: Some(keyboard),
             screen,
             hang_up,
-        };
-        e.wait_for_output(b"\x1b[?1049h");
-        e
+        }
     }
 
     fn output(&self) -> Vec<u8> {
@@ -210,4 +215,54 @@ fn q_quits_and_gives_the_terminal_back() {
     assert!(status.success(), "{status:?}");
     assert!(restored_after_entering(&e.output()));
     assert!(is_cooked(&slave));
+}
+
+#[test]
+fn explore_set_errors_like_run_set_before_the_terminal_is_touched() {
+    let bad = "mechanics.kinematics=big";
+    let (master, slave) = open_pty();
+    let mut e = Explorer::spawn(&slave, master, &["explore", "default", "--set", bad]);
+    let status = e.wait_exit(Duration::from_secs(10));
+    assert_eq!(status.code(), Some(2), "{status:?}");
+    // The same line as `run --set` says.
+    let run = Command::new(env!("CARGO_BIN_EXE_poromix"))
+        .args(["run", "default", "--set", bad, "--out"])
+        .arg(std::env::temp_dir().join("poromix-explore-set-never-written"))
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let said = String::from_utf8(run.stderr).unwrap();
+    assert!(said.starts_with("poromix: error: --set "), "{said}");
+    // Give the reader a moment to collect what the explorer wrote.
+    thread::sleep(Duration::from_millis(100));
+    let out = e.output();
+    let shown = String::from_utf8_lossy(&out);
+    assert!(shown.contains(said.trim_end()), "{shown:?} vs {said:?}");
+    assert!(
+        !contains(&out, b"\x1b[?1049h"),
+        "the alternate screen was entered"
+    );
+    assert!(is_cooked(&slave));
+}
+
+#[test]
+fn explore_set_runs_every_preset_as_a_what_if() {
+    let (master, slave) = open_pty();
+    let mut e = Explorer::spawn(
+        &slave,
+        master,
+        &[
+            "explore",
+            "static-ic2-kg1-csat",
+            "--set",
+            "mechanics.kinematics=small",
+        ],
+    );
+    e.wait_for_output("(what-if)".as_bytes());
+    e.wait_for_output("what-if: mechanics.kinematics \"finite\" → \"small\"".as_bytes());
+    // The command line's own changes are not work a first `q` warns about.
+    e.type_keys(b"q");
+    let status = e.wait_exit(Duration::from_secs(10));
+    assert!(status.success(), "{status:?}");
+    assert!(restored_after_entering(&e.output()));
 }

@@ -217,8 +217,8 @@ pub struct SnapshotArgs {
     pub out: std::path::PathBuf,
 }
 
-/// Arguments of `explore`.
-#[derive(Debug, Args)]
+/// Arguments of `explore` (the default: no target, no flags, when no command is given).
+#[derive(Debug, Default, Args)]
 pub struct ExploreArgs {
     /// Preset name or TOML file [default: the default preset].
     pub target: Option<String>,
@@ -232,6 +232,10 @@ pub struct ExploreArgs {
     /// own selection works).
     #[arg(long)]
     pub no_mouse: bool,
+    /// Override a parameter in every preset the session loads, e.g.
+    /// `mechanics.kinematics=small` (repeatable): each runs as a what-if.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// `--theme`.
@@ -334,11 +338,48 @@ pub fn dispatch(command: Command) -> ExitCode {
         Command::Steady(a) => steady::run(&a),
         Command::Sensitivity(a) => sensitivity::run(&a),
         Command::Collect(a) => collect::run(&a),
-        Command::Explore(_) => Err(CliError::input("explore is handled by the binary")),
+        Command::Explore(a) => return explore(&a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => fail(&e),
+    }
+}
+
+/// The preset `explore` opens (the default one when none is given) and its `--set`
+/// changes, checked as `run` checks them (same messages, exit 2) and against the
+/// explorer's limits ([`crate::explorer::app::refusal`]), before the terminal is touched.
+pub fn explore_preset(args: &ExploreArgs) -> Result<(Preset, Vec<overrides::Set>), CliError> {
+    let preset = load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?;
+    let sets = overrides::parse_sets(&args.set)?;
+    let params = overrides::apply(&preset.params, &sets)?;
+    if let Some(refused) = crate::explorer::app::refusal(&params) {
+        return Err(CliError::input(format!("{}: {refused}", preset.name)));
+    }
+    Ok((preset, sets))
+}
+
+/// `explore` (and no command): the interactive explorer over a running simulation of the
+/// preset of [`explore_preset`], its `--set` changes applied to every preset it loads.
+pub fn explore(args: &ExploreArgs) -> ExitCode {
+    use std::io::IsTerminal as _;
+    let (preset, sets) = match explore_preset(args) {
+        Ok(found) => found,
+        Err(e) => return fail(&e),
+    };
+    if !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal()) {
+        let target = args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET);
+        return fail(&CliError::input(format!(
+            "the explorer needs an interactive terminal; for a headless run use `poromix run {target}`"
+        )));
+    }
+    let theme = args.theme.map(|t| match t {
+        ThemeArg::Dark => crate::explorer::Theme::Dark,
+        ThemeArg::Light => crate::explorer::Theme::Light,
+    });
+    match crate::explorer::run_with_sets(preset, sets, theme, args.ascii, !args.no_mouse) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => fail(&CliError::Explorer(e.to_string())),
     }
 }
 

@@ -6,6 +6,7 @@ use super::history::{self, Curves, Field, History, Row};
 use super::keymap::{self, Action};
 use super::knobs::KNOBS;
 use super::theme::{ColorMode, Palette, Theme};
+use crate::cli::overrides::{self, Set};
 use crate::model::params::{ParamError, Params};
 use crate::presets::{self, Preset};
 use crate::sim::cost::{self, OverLimit};
@@ -108,6 +109,9 @@ pub struct Options {
     pub paused: bool,
     /// Index into [`Speed::LADDER`].
     pub speed_index: usize,
+    /// Changes applied to every preset the session loads (`explore --set`), which makes
+    /// each of them a what-if run.
+    pub sets: Vec<Set>,
 }
 
 impl Default for Options {
@@ -119,6 +123,7 @@ impl Default for Options {
             out_dir: PathBuf::from("poromix-explorer"),
             paused: false,
             speed_index: Speed::DEFAULT_INDEX,
+            sets: Vec::new(),
         }
     }
 }
@@ -167,6 +172,8 @@ pub struct App {
     pub preset: Preset,
     /// The parameters running now (differ from `preset.params` in a what-if run).
     pub params: Params,
+    /// The session's `--set` changes, applied to every preset it loads ([`Options::sets`]).
+    pub sets: Vec<Set>,
     /// The current run's epoch: one more on every restart; news of older epochs is dropped.
     pub epoch: u64,
     /// True while the run is paused.
@@ -238,10 +245,21 @@ impl App {
                 list.len() - 1
             }
         };
+        let (params, message) = match overrides::apply(&preset.params, &options.sets) {
+            Ok(p) => (p, None),
+            Err(e) => (
+                preset.params.clone(),
+                Some(Message {
+                    text: format!("{e}; {} runs without the --set changes", preset.name),
+                    error: true,
+                }),
+            ),
+        };
         Self {
             presets: list,
             preset_index,
-            params: preset.params.clone(),
+            params,
+            sets: options.sets,
             preset,
             epoch: 0,
             paused: options.paused,
@@ -259,7 +277,7 @@ impl App {
             log_scale: false,
             known_ranges: Vec::new(),
             overlay: Overlay::None,
-            message: None,
+            message,
             colors: Palette::new(options.colors, options.theme),
             ascii: options.ascii,
             out_dir: options.out_dir,
@@ -442,6 +460,20 @@ impl App {
         }
     }
 
+    /// The probe's anisotropic time share that the strips show (in [0, 1], 1 anisotropic):
+    /// that of the kept interval ending at the views' time (live: the newest), at the
+    /// solver's probe or at a moved probe's node.
+    pub fn probe_share(&self) -> Option<f64> {
+        match (self.probe_row, self.cursor) {
+            (Some(j), _) => self
+                .view_row()
+                .and_then(|r| r.fields[Field::Xi.index()].get(j))
+                .map(|&v| f64::from(v)),
+            (None, Some(t)) => self.history.curves.share_at(t),
+            (None, None) => self.history.curves.share.last().copied(),
+        }
+    }
+
     /// Nodes of the remembered rows (0 before any).
     pub fn row_nodes(&self) -> usize {
         self.history.rows.last().map_or(0, |r| r.fields[0].len())
@@ -531,15 +563,39 @@ impl App {
         vec![Command::Sim(cmd)]
     }
 
+    /// Loads preset `index` with the session's `--set` changes (without them, said as an
+    /// error, when they do not apply to it).
     fn load(&mut self, index: usize) -> Vec<Command> {
         let Some(p) = self.presets.get(index).cloned() else {
             return Vec::new();
         };
         self.preset_index = index;
-        self.params = p.params.clone();
         self.preset = p.clone();
-        self.say(format!("loaded preset {}", p.name), false);
-        self.restart(SimCommand::Load(Box::new(p)))
+        match overrides::apply(&p.params, &self.sets) {
+            Ok(params) => {
+                self.params = params;
+                self.say(format!("loaded preset {}", p.name), false);
+            }
+            Err(e) => {
+                self.params = p.params.clone();
+                self.say(
+                    format!("{e}; loaded preset {} without the --set changes", p.name),
+                    true,
+                );
+            }
+        }
+        let running = Preset {
+            params: self.params.clone(),
+            ..p
+        };
+        self.restart(SimCommand::Load(Box::new(running)))
+    }
+
+    /// The parameters the session starts a preset with: the preset's with the `--set`
+    /// changes (the preset's alone when they do not apply).
+    pub fn session_params(&self) -> Params {
+        overrides::apply(&self.preset.params, &self.sets)
+            .unwrap_or_else(|_| self.preset.params.clone())
     }
 
     fn quit_commands(&mut self) -> Vec<Command> {
@@ -856,9 +912,11 @@ impl App {
         self.written = Some(params.clone());
     }
 
-    /// What quitting now would lose: an unwritten what-if, a baseline.
+    /// What quitting now would lose: an unwritten what-if (beyond the command line's
+    /// `--set`, which the same command starts again), a baseline.
     fn unsaved(&self) -> Option<&'static str> {
-        let what_if = self.is_what_if() && self.written.as_ref() != Some(&self.params);
+        let what_if =
+            self.params != self.session_params() && self.written.as_ref() != Some(&self.params);
         match (what_if, self.baseline.is_some()) {
             (true, true) => Some("a what-if run and a baseline"),
             (true, false) => Some("a what-if run"),

@@ -1,8 +1,14 @@
 //! What the explorer remembers of a run: the probe series for the curves and the nodal
 //! rows for the heatmap, thinned by two whenever they grow past [`CAP`] so memory stays
 //! bounded however long the run.
+//!
+//! ξ is remembered as the anisotropic time share of each kept interval (the mean of
+//! 1 − ξ since the previous kept time, from the snapshots' cumulative anisotropic time),
+//! so that a node whose switch flips from step to step shows as the share it is, and no
+//! step between two kept ones is lost; thinning merges the shares weighted by time.
 
-use crate::sim::{Observer, Snapshot};
+use crate::sim::{Observer, Snapshot, aniso_share};
+use std::ops::Range;
 
 /// Most rows kept before thinning.
 pub const CAP: usize = 4096;
@@ -12,23 +18,25 @@ pub const CAP: usize = 4096;
 /// most a few hundred pixel rows).
 pub const ROW_NODES: usize = 513;
 
-/// Bytes of snapshot data per node (11 `f64` fields and ξ).
-const SNAPSHOT_BYTES_PER_NODE: f64 = 11.0 * 8.0 + 1.0;
+/// Bytes of snapshot data per node (12 `f64` fields and ξ).
+const SNAPSHOT_BYTES_PER_NODE: f64 = 12.0 * 8.0 + 1.0;
 
 /// Snapshots alive at once: the bounded channel's 4, the one being sent, the app's latest.
 const SNAPSHOTS_IN_FLIGHT: f64 = 6.0;
 
 /// What the explorer keeps beside the solver for a mesh of `nodes` nodes, bytes at most:
-/// the snapshots in flight and a full history (rows of [`ROW_NODES`] at most, probe curves).
+/// the snapshots in flight and a full history (rows of [`ROW_NODES`] at most, probe curves
+/// with the probe's share, the last kept cumulative anisotropic times).
 pub fn explorer_bytes(nodes: usize) -> f64 {
     let rows = (CAP + 1) as f64;
     let heatmap = rows * Field::ALL.len() as f64 * nodes.min(ROW_NODES) as f64 * 4.0;
-    let curves = rows * (Series::ALL.len() + 1) as f64 * 8.0;
-    SNAPSHOTS_IN_FLIGHT * SNAPSHOT_BYTES_PER_NODE * nodes as f64 + heatmap + curves
+    let curves = rows * (Series::ALL.len() + 2) as f64 * 8.0;
+    let cumulative = nodes.min(ROW_NODES) as f64 * 8.0;
+    SNAPSHOTS_IN_FLIGHT * SNAPSHOT_BYTES_PER_NODE * nodes as f64 + heatmap + curves + cumulative
 }
 
 /// `v` with at most [`ROW_NODES`] entries: node round(j N/(R − 1)) for j = 0..R.
-fn spread_nodes(v: Vec<f32>) -> Vec<f32> {
+fn spread_nodes<T: Copy>(v: Vec<T>) -> Vec<T> {
     if v.len() <= ROW_NODES {
         return v;
     }
@@ -105,7 +113,8 @@ impl Series {
 /// The fields the heatmap can show; `h` cycles through them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Field {
-    /// Isotropy ξ: 1 isotropic, 0 anisotropic.
+    /// The isotropy switch ξ (1 isotropic, 0 anisotropic), remembered as the anisotropic
+    /// time share of each kept interval: 0 isotropic throughout, 1 anisotropic throughout.
     Xi,
     /// Pressure p, dyne/cm².
     P,
@@ -171,10 +180,12 @@ impl Field {
         }
     }
 
+    /// The nodal values of `s`; for ξ the instantaneous 1 − ξ (the share of an empty
+    /// interval: [`History::push`] replaces it by the share since the last kept time).
     fn values(self, s: &Snapshot) -> Vec<f32> {
         let f = |v: &Vec<f64>| v.iter().map(|&x| x as f32).collect();
         match self {
-            Field::Xi => s.xi.iter().map(|&x| f32::from(x)).collect(),
+            Field::Xi => s.xi.iter().map(|&x| 1.0 - f32::from(x)).collect(),
             Field::P => f(&s.p),
             Field::C => f(&s.c),
             Field::PhiN => f(&s.phi[0]),
@@ -200,6 +211,74 @@ pub fn row_at(rows: &[Row], t_days: f64) -> Option<&Row> {
     rows.get(n.saturating_sub(1))
 }
 
+/// The mean of two consecutive intervals' shares weighted by their lengths `w0`, `w1`
+/// (days): the share of the two together. Two empty intervals: the later share.
+pub fn merge_shares(s0: f64, w0: f64, s1: f64, w1: f64) -> f64 {
+    if w0 + w1 > 0.0 {
+        (s0 * w0 + s1 * w1) / (w0 + w1)
+    } else {
+        s1
+    }
+}
+
+/// The kept times (of `times`, ascending) whose intervals make up the span (`t_lo`,
+/// `t_hi`] of a column: those inside it (the one at 0 too when `t_lo` ≤ 0), or, when none
+/// is, the first one after it, whose interval covers the span (the last one past the end).
+pub fn times_in(times: &[f64], t_lo: f64, t_hi: f64) -> Range<usize> {
+    let end = times.partition_point(|&t| t <= t_hi + 1e-9);
+    let start = if t_lo <= 0.0 {
+        0
+    } else {
+        times.partition_point(|&t| t <= t_lo + 1e-9)
+    };
+    if start < end {
+        start..end
+    } else if end < times.len() {
+        end..end + 1
+    } else {
+        end.saturating_sub(1)..end
+    }
+}
+
+/// The time-weighted mean of the shares `share(i)` of the kept times `span` of `times`:
+/// each weighs its interval's length t_i − t_{i−1} (the one at t = 0 nothing). All of zero
+/// length (the t = 0 row alone): their plain mean. `None` for an empty span.
+pub fn mean_share(times: &[f64], span: Range<usize>, share: impl Fn(usize) -> f64) -> Option<f64> {
+    if span.is_empty() {
+        return None;
+    }
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for i in span.clone() {
+        let w = if i == 0 {
+            0.0
+        } else {
+            (times[i] - times[i - 1]).max(0.0)
+        };
+        sum += w * share(i);
+        weight += w;
+    }
+    Some(if weight > 0.0 {
+        sum / weight
+    } else {
+        let n = span.len() as f64;
+        span.map(share).sum::<f64>() / n
+    })
+}
+
+/// Merges the shares of every odd entry into the next one before [`thin`] drops the odd
+/// entries: the kept entry's interval then spans both ([`merge_shares`]). `shares[i]` are
+/// the nodal shares at `times[i]`.
+fn merge_dropped(times: &[f64], shares: &mut [Vec<f32>]) {
+    let n = times.len().min(shares.len());
+    for j in (1..n.saturating_sub(1)).step_by(2) {
+        let (w0, w1) = (times[j] - times[j - 1], times[j + 1] - times[j]);
+        let (head, tail) = shares.split_at_mut(j + 1);
+        for (kept, &d) in tail[0].iter_mut().zip(&head[j]) {
+            *kept = merge_shares(f64::from(d), w0, f64::from(*kept), w1) as f32;
+        }
+    }
+}
+
 /// Probe series over time (also what a baseline keeps).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Curves {
@@ -207,6 +286,9 @@ pub struct Curves {
     pub t_days: Vec<f64>,
     /// Each series' probe values at those times, in [`Series::ALL`] order.
     pub values: [Vec<f64>; 6],
+    /// The probe's anisotropic time share of the interval ending at each time (since the
+    /// time before it; at t = 0 the instantaneous 1 − ξ).
+    pub share: Vec<f64>,
 }
 
 impl Curves {
@@ -228,6 +310,20 @@ impl Curves {
         self.values[i].get(n.saturating_sub(1)).copied()
     }
 
+    /// The probe's anisotropic share of the interval ending at the time nearest before
+    /// `t_days` (the first one before they begin), if any.
+    pub fn share_at(&self, t_days: f64) -> Option<f64> {
+        let n = self.t_days.partition_point(|&t| t <= t_days + 1e-9);
+        self.share.get(n.saturating_sub(1)).copied()
+    }
+
+    /// The probe's time-weighted anisotropic share over (`t_lo`, `t_hi`] ([`times_in`],
+    /// [`mean_share`]), if anything is kept.
+    pub fn share_over(&self, t_lo: f64, t_hi: f64) -> Option<f64> {
+        let span = times_in(&self.t_days, t_lo, t_hi);
+        mean_share(&self.t_days, span, |i| self.share[i])
+    }
+
     /// Number of times.
     pub fn len(&self) -> usize {
         self.t_days.len()
@@ -239,7 +335,16 @@ impl Curves {
     }
 
     fn thin(&mut self) {
+        let n = self.t_days.len().min(self.share.len());
+        for j in (1..n.saturating_sub(1)).step_by(2) {
+            let (w0, w1) = (
+                self.t_days[j] - self.t_days[j - 1],
+                self.t_days[j + 1] - self.t_days[j],
+            );
+            self.share[j + 1] = merge_shares(self.share[j], w0, self.share[j + 1], w1);
+        }
         thin(&mut self.t_days);
+        thin(&mut self.share);
         for v in &mut self.values {
             thin(v);
         }
@@ -265,6 +370,19 @@ pub struct History {
     pub rows: Vec<Row>,
     /// (min, max) of every field over the kept rows.
     pub ranges: [(f32, f32); 7],
+    /// The last kept time's cumulative anisotropic times, where the next share starts.
+    last: Option<Cumulative>,
+}
+
+/// The cumulative anisotropic times of a kept time ([`Snapshot::anisotropic_days`]).
+#[derive(Debug, Clone, PartialEq)]
+struct Cumulative {
+    /// The time, days.
+    t_days: f64,
+    /// At the probe, days.
+    probe: f64,
+    /// At the row's nodes ([`ROW_NODES`] at most), days.
+    nodes: Vec<f64>,
 }
 
 impl Default for History {
@@ -274,6 +392,7 @@ impl Default for History {
             curves: Curves::default(),
             rows: Vec::new(),
             ranges: [(f32::INFINITY, f32::NEG_INFINITY); 7],
+            last: None,
         }
     }
 }
@@ -291,16 +410,36 @@ impl Observer for History {
 }
 
 impl History {
-    /// Remembers `s` if its step is on the current stride.
+    /// Remembers `s` if its step is on the current stride: the probe values, every field
+    /// at the row's nodes, and for ξ the anisotropic share of the interval since the last
+    /// kept time (from the cumulative times, so the steps between count exactly).
     pub fn push(&mut self, s: &Snapshot) {
         if !s.step.is_multiple_of(self.stride) {
             return;
         }
+        let now = Cumulative {
+            t_days: s.t_days,
+            probe: s.probe.anisotropic_days,
+            nodes: spread_nodes(s.anisotropic_days.clone()),
+        };
+        let mut fields = Field::ALL.map(|f| f.values(s));
+        let xi = Field::Xi.index();
+        fields[xi] = spread_nodes(std::mem::take(&mut fields[xi]));
+        let mut probe_share = 1.0 - f64::from(s.probe.xi);
+        if let Some(last) = &self.last {
+            probe_share = aniso_share(last.t_days, last.probe, now.t_days, now.probe, probe_share);
+            let nodes = last.nodes.iter().zip(&now.nodes);
+            for (v, (&a0, &a1)) in fields[xi].iter_mut().zip(nodes) {
+                let fallback = f64::from(*v);
+                *v = aniso_share(last.t_days, a0, now.t_days, a1, fallback) as f32;
+            }
+        }
+        self.last = Some(now);
         self.curves.t_days.push(s.t_days);
         for (i, series) in Series::ALL.iter().enumerate() {
             self.curves.values[i].push(series.probe(s));
         }
-        let fields = Field::ALL.map(|f| f.values(s));
+        self.curves.share.push(probe_share);
         for (range, vals) in self.ranges.iter_mut().zip(&fields) {
             for &v in vals {
                 if v.is_finite() {
@@ -314,10 +453,28 @@ impl History {
             fields: fields.map(spread_nodes),
         });
         if self.rows.len() > CAP {
-            self.curves.thin();
-            thin(&mut self.rows);
-            self.stride *= 2;
+            self.thin();
         }
+    }
+
+    /// Keeps every other time (the first and, with an odd count as at [`CAP`] + 1, the
+    /// last included), each dropped interval's shares merged into the next kept one, and
+    /// doubles the stride.
+    fn thin(&mut self) {
+        self.curves.thin();
+        let times: Vec<f64> = self.rows.iter().map(|r| r.t_days).collect();
+        let xi = Field::Xi.index();
+        let mut shares: Vec<Vec<f32>> = self
+            .rows
+            .iter_mut()
+            .map(|r| std::mem::take(&mut r.fields[xi]))
+            .collect();
+        merge_dropped(&times, &mut shares);
+        for (r, v) in self.rows.iter_mut().zip(shares) {
+            r.fields[xi] = v;
+        }
+        thin(&mut self.rows);
+        self.stride *= 2;
     }
 
     /// The range of `field` over the run so far (`None` before any data).
@@ -353,6 +510,117 @@ mod tests {
         assert_eq!(driven, by_hand);
     }
 
+    /// A snapshot at `step`, `t_days` with cumulative anisotropic times `a` (node 1 is the
+    /// probe) and no other fields.
+    fn synthetic(step: u64, t_days: f64, a: &[f64]) -> Snapshot {
+        Snapshot {
+            t_days,
+            step,
+            xi: vec![1; a.len()],
+            anisotropic_days: a.to_vec(),
+            probe: crate::sim::Probe {
+                anisotropic_days: a[1],
+                xi: 1,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn thinned_shares_are_those_of_the_kept_intervals_weighted_by_time() {
+        // Intervals of 1 h and 3 h in turn; node 0 anisotropic in the short ones only,
+        // node 1 in the long ones only, node 2 a third of every interval. A merged pair
+        // then has share 1/4, 3/4 and 1/3 (an unweighted mean would say 1/2, 1/2, 1/3).
+        let steps = 2 * CAP as u64 + 1;
+        let (mut t, mut a) = (vec![0.0], vec![[0.0; 3]]);
+        for k in 1..=steps {
+            let dt = if k % 2 == 1 { 1.0 } else { 3.0 } / 24.0;
+            let last = a[a.len() - 1];
+            let short = f64::from(u8::from(k % 2 == 1));
+            t.push(t[t.len() - 1] + dt);
+            a.push([
+                last[0] + short * dt,
+                last[1] + (1.0 - short) * dt,
+                last[2] + dt / 3.0,
+            ]);
+        }
+        let mut h = History::default();
+        for k in 0..=steps {
+            h.push(&synthetic(k, t[k as usize], &a[k as usize]));
+        }
+        // Two thinnings: every fourth step is kept, each row's interval is four steps.
+        assert_eq!(h.stride, 4);
+        assert_eq!(h.rows.len(), CAP / 2 + 1);
+        let xi = Field::Xi.index();
+        let at = |t_days: f64| t.iter().position(|&x| x == t_days).unwrap();
+        for (j, w) in h.rows.windows(2).enumerate() {
+            let (k0, k1) = (at(w[0].t_days), at(w[1].t_days));
+            assert_eq!(k1 - k0, 4);
+            for node in 0..3 {
+                let direct = aniso_share(t[k0], a[k0][node], t[k1], a[k1][node], f64::NAN);
+                let kept = f64::from(w[1].fields[xi][node]);
+                assert!(
+                    (kept - direct).abs() < 1e-5,
+                    "row {j} node {node}: {kept} vs {direct}"
+                );
+            }
+            assert!((f64::from(w[1].fields[xi][0]) - 0.25).abs() < 1e-5);
+            assert!((f64::from(w[1].fields[xi][1]) - 0.75).abs() < 1e-5);
+            let direct = aniso_share(t[k0], a[k0][1], t[k1], a[k1][1], f64::NAN);
+            assert!((h.curves.share[j + 1] - direct).abs() < 1e-9);
+        }
+        // The t = 0 row is the instantaneous 1 − ξ (isotropic: 0).
+        assert_eq!(h.rows[0].fields[xi], vec![0.0; 3]);
+        assert_eq!(h.curves.share[0], 0.0);
+        // A column over several rows is their time-weighted mean: two rows of one and
+        // three hours with shares 1 and 0 are 1/4, not 1/2.
+        let times = [0.0, 1.0, 4.0];
+        let shares = [0.5, 1.0, 0.0];
+        assert_eq!(mean_share(&times, 1..3, |i| shares[i]), Some(0.25));
+        assert_eq!(mean_share(&times, 0..1, |i| shares[i]), Some(0.5));
+        assert_eq!(times_in(&times, 0.0, 2.0), 0..2);
+        // Between kept times: the interval that covers the span, the one ending after it.
+        assert_eq!(times_in(&times, 2.0, 3.0), 2..3);
+        assert_eq!(times_in(&times, 4.0, 5.0), 2..3);
+    }
+
+    #[test]
+    fn a_run_s_shares_are_those_of_its_cumulative_anisotropic_times() {
+        // The default preset to day 20 on a coarse mesh: nodes go anisotropic, and the
+        // history thins once, so its rows are two steps apart.
+        let mut p = crate::presets::builtin(crate::presets::DEFAULT_PRESET)
+            .unwrap()
+            .params;
+        (p.domain.elements, p.time.end_days, p.time.dt_hours) = (10, 20.0, 0.1);
+        let mut sim = Simulation::new(p).unwrap();
+        let mut h = History::default();
+        let mut all = vec![(0.0, sim.snapshot().anisotropic_days)];
+        h.push(&sim.snapshot());
+        sim.run_to_end_with(|s| {
+            let snap = s.snapshot();
+            all.push((snap.t_days, snap.anisotropic_days.clone()));
+            h.push(&snap);
+        })
+        .unwrap();
+        assert!(h.stride > 1);
+        let xi = Field::Xi.index();
+        let at = |t: f64| all.iter().find(|(x, _)| *x == t).unwrap();
+        let mut mixed = 0;
+        for w in h.rows.windows(2) {
+            let ((t0, a0), (t1, a1)) = (at(w[0].t_days), at(w[1].t_days));
+            for (node, &kept) in w[1].fields[xi].iter().enumerate() {
+                let direct = aniso_share(*t0, a0[node], *t1, a1[node], f64::NAN);
+                assert!(
+                    (f64::from(kept) - direct).abs() < 1e-5,
+                    "{kept} vs {direct}"
+                );
+                mixed += usize::from(kept > 0.0);
+            }
+        }
+        assert!(mixed > 0, "the run should go anisotropic somewhere");
+    }
+
     #[test]
     fn rows_of_fine_meshes_keep_evenly_spread_nodes_with_both_ends() {
         let v: Vec<f32> = (0..=2000).map(|i| i as f32).collect();
@@ -383,6 +651,6 @@ mod tests {
         // At most 4097 rows of 513 nodes: ~59 MB beside 6 snapshots, whatever N.
         let full = explorer_bytes(4001);
         assert!(full < 62e6, "{full}");
-        assert!(explorer_bytes(1_000_001) - explorer_bytes(1_000_000) < 6.0 * 89.0 + 1e-6);
+        assert!(explorer_bytes(1_000_001) - explorer_bytes(1_000_000) < 6.0 * 97.0 + 1e-6);
     }
 }

@@ -21,6 +21,9 @@ pub enum Nudge {
         /// The lowest value.
         min: f64,
     },
+    /// A named option: `→` the next of its names ([`schema::Range::Choices`]), `←` the
+    /// previous one, round and round.
+    Choice,
 }
 
 /// One editable parameter: a key of [`schema::KEYS`] (where its units, range and field
@@ -44,6 +47,13 @@ const fn step(key: &'static str, step: f64, min: f64) -> Knob {
     Knob {
         key,
         nudge: Nudge::Step { step, min },
+    }
+}
+
+const fn choice(key: &'static str) -> Knob {
+    Knob {
+        key,
+        nudge: Nudge::Choice,
     }
 }
 
@@ -78,6 +88,8 @@ pub const KNOBS: &[Knob] = &[
     factor("mechanics.k_ref", 1.5, 1.67e-5),
     factor("mechanics.mu", 1.5, 1.8248e3),
     factor("mechanics.lambda", 1.5, 5.1937e3),
+    choice("mechanics.kinematics"),
+    choice("solver.switch_timing"),
 ];
 
 /// `v` rounded to 6 significant digits, so that ×10 then ÷10 lands where it started.
@@ -89,19 +101,49 @@ fn round_sig(v: f64) -> f64 {
 }
 
 impl Knob {
-    /// The declaration of the knob's key (every knob names a number key: tested).
+    /// The declaration of the knob's key (every knob names a declared key: tested).
     fn doc(&self) -> &'static schema::KeyDoc {
         schema::doc(self.key).expect("knobs name declared keys")
     }
 
-    /// Units, for display.
-    pub fn unit(&self) -> &'static str {
-        self.doc().units
+    /// Units, for display; a named option's names, `finite | small`.
+    pub fn unit(&self) -> String {
+        match self.nudge {
+            Nudge::Choice => self.names().join(" | "),
+            _ => self.doc().units.to_string(),
+        }
     }
 
-    /// The current value in `p`.
+    /// The names of a named option, in the schema's order (none for a number).
+    pub fn names(&self) -> Vec<&'static str> {
+        match self.doc().range {
+            schema::Range::Choices(names) => names
+                .split('|')
+                .map(|n| n.trim().trim_matches('"'))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The current value in `p` (NaN for a named option: see [`Self::text`]).
     pub fn get(&self, p: &Params) -> f64 {
         self.doc().get(p).unwrap_or(f64::NAN)
+    }
+
+    /// The value in `p` as shown: a number, or a named option's name.
+    pub fn text(&self, p: &Params) -> String {
+        match self.nudge {
+            Nudge::Choice => choice_name(p, self.key).unwrap_or_default(),
+            _ => crate::explorer::ui::num(self.get(p)),
+        }
+    }
+
+    /// True when the value differs between `p` and `q`.
+    pub fn differs(&self, p: &Params, q: &Params) -> bool {
+        match self.nudge {
+            Nudge::Choice => self.text(p) != self.text(q),
+            _ => self.get(p) != self.get(q),
+        }
     }
 
     /// Sets the value in `p` (rounded for whole-number parameters).
@@ -128,8 +170,49 @@ impl Knob {
                 let n = ((v / step).round() + if up { 1.0 } else { -1.0 }) * step;
                 n.max(min)
             }
+            Nudge::Choice => {
+                let names = self.names();
+                let now = choice_name(p, self.key);
+                let i = names.iter().position(|n| Some(*n) == now.as_deref());
+                let n = names.len().max(1);
+                let next = match (i, up) {
+                    (Some(i), true) => (i + 1) % n,
+                    (Some(i), false) => (i + n - 1) % n,
+                    (None, _) => 0,
+                };
+                if let Some(name) = names.get(next) {
+                    set_choice(p, self.key, name);
+                }
+                return;
+            }
         };
         self.set(p, round_sig(new));
+    }
+}
+
+/// The name a named option `key` has in `p` (through serde, as a preset file says it).
+fn choice_name(p: &Params, key: &str) -> Option<String> {
+    let (section, name) = key.split_once('.')?;
+    let table = toml::Table::try_from(p).ok()?;
+    let value = table.get(section)?.as_table()?.get(name)?;
+    value.as_str().map(str::to_string)
+}
+
+/// Sets the named option `key` of `p` to `name` (through serde); `p` is left as it is when
+/// the name is not one of the option's.
+fn set_choice(p: &mut Params, key: &str, name: &str) {
+    let Some((section, field)) = key.split_once('.') else {
+        return;
+    };
+    let Ok(mut table) = toml::Table::try_from(&*p) else {
+        return;
+    };
+    let Some(sec) = table.get_mut(section).and_then(|v| v.as_table_mut()) else {
+        return;
+    };
+    sec.insert(field.to_string(), toml::Value::String(name.to_string()));
+    if let Ok(q) = table.try_into() {
+        *p = q;
     }
 }
 
@@ -138,11 +221,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_knob_names_a_declared_number_key_once() {
+    fn every_knob_names_a_declared_key_of_its_kind_once() {
         for (i, k) in KNOBS.iter().enumerate() {
             let d = schema::doc(k.key).unwrap_or_else(|| panic!("{} is not declared", k.key));
-            assert!(
-                matches!(d.access, schema::Access::Number { .. }),
+            let choice = k.nudge == Nudge::Choice;
+            assert_eq!(
+                matches!(d.access, schema::Access::Choice),
+                choice,
                 "{}",
                 k.key
             );
@@ -158,6 +243,13 @@ mod tests {
     fn every_knob_reads_and_writes_its_parameter() {
         let p = Params::default();
         for k in KNOBS {
+            if k.nudge == Nudge::Choice {
+                let mut q = p.clone();
+                k.nudge(&mut q, true);
+                assert_ne!(q, p, "{}", k.key);
+                assert_ne!(k.text(&q), k.text(&p), "{}", k.key);
+                continue;
+            }
             let v = k.get(&p);
             assert!(v.is_finite(), "{}", k.key);
             let mut q = p.clone();
@@ -188,5 +280,37 @@ mod tests {
         p.culture.traction = 0.0;
         tb.nudge(&mut p, true);
         assert_eq!(p.culture.traction, 1.0);
+    }
+
+    #[test]
+    fn choices_cycle_through_their_names() {
+        use crate::model::params::{Kinematics, SwitchTiming};
+        let mut p = Params::default();
+        let kin = KNOBS
+            .iter()
+            .find(|k| k.key == "mechanics.kinematics")
+            .unwrap();
+        assert_eq!(kin.names(), ["finite", "small"]);
+        assert_eq!(kin.unit(), "finite | small");
+        assert_eq!(kin.text(&p), "finite");
+        kin.nudge(&mut p, true);
+        assert_eq!(p.mechanics.kinematics, Kinematics::Small);
+        assert_eq!(kin.text(&p), "small");
+        kin.nudge(&mut p, true);
+        assert_eq!(p.mechanics.kinematics, Kinematics::Finite);
+        kin.nudge(&mut p, false);
+        assert_eq!(p.mechanics.kinematics, Kinematics::Small);
+        let timing = KNOBS
+            .iter()
+            .find(|k| k.key == "solver.switch_timing")
+            .unwrap();
+        assert_eq!(timing.text(&p), "lagged");
+        timing.nudge(&mut p, false);
+        assert_eq!(p.solver.switch_timing, SwitchTiming::Implicit);
+        // Everything else is left as it was.
+        let mut back = p.clone();
+        back.mechanics.kinematics = Kinematics::Finite;
+        back.solver.switch_timing = SwitchTiming::Lagged;
+        assert_eq!(back, Params::default());
     }
 }

@@ -23,6 +23,7 @@ pub use event::{Command, Event, SimCommand, SimEvent, Speed};
 pub use theme::{ColorMode, Palette, Theme};
 pub use worker::Worker;
 
+use crate::cli::overrides::{self, Set};
 use crate::presets::Preset;
 use crate::study::output;
 use crossterm::event::{self as ct, KeyEventKind};
@@ -419,20 +420,31 @@ pub fn run(
     ascii: bool,
     mouse: bool,
 ) -> Result<(), Box<dyn Error>> {
-    if let Some(refused) = app::refusal(&preset.params) {
+    run_with_sets(preset, Vec::new(), theme, ascii, mouse)
+}
+
+/// [`run`] with `sets` applied to every preset the session loads (`explore --set`): each
+/// is a what-if run. Changes that do not apply to `preset` are an error before the
+/// terminal is touched.
+pub fn run_with_sets(
+    preset: Preset,
+    sets: Vec<Set>,
+    theme: Option<Theme>,
+    ascii: bool,
+    mouse: bool,
+) -> Result<(), Box<dyn Error>> {
+    let params = overrides::apply(&preset.params, &sets)?;
+    if let Some(refused) = app::refusal(&params) {
         return Err(format!("{}: {refused}", preset.name).into());
     }
     let options = Options {
         colors: ColorMode::detect(),
         theme: theme.unwrap_or_else(Theme::detect),
         ascii,
+        sets,
         ..Options::default()
     };
-    let worker = Worker::new(
-        preset.params.clone(),
-        options.paused,
-        Speed::LADDER[options.speed_index],
-    )?;
+    let worker = Worker::new(params, options.paused, Speed::LADDER[options.speed_index])?;
     let app = App::new(preset, options);
     let guard = Restore;
     let terminal = ratatui::try_init()?;

@@ -247,10 +247,49 @@ pub const SERIES_RGB: [(u8, u8, u8); 6] = [
     (120, 150, 255),
 ];
 
-/// ξ = 1 (isotropic).
+/// ξ = 1 (isotropic): an anisotropic share of 0.
 pub const ISOTROPIC_RGB: (u8, u8, u8) = (60, 120, 200);
-/// ξ = 0 (anisotropic).
+/// ξ = 0 (anisotropic): an anisotropic share of 1.
 pub const ANISOTROPIC_RGB: (u8, u8, u8) = (240, 140, 40);
+/// An anisotropic share of ½: a light grey between the two, so that a node whose switch
+/// flips back and forth stands apart from both.
+pub const HALF_SHARE_RGB: (u8, u8, u8) = (205, 200, 190);
+
+/// The colour of an anisotropic time share `t` in [0, 1]: [`ISOTROPIC_RGB`] at 0,
+/// [`HALF_SHARE_RGB`] at ½, [`ANISOTROPIC_RGB`] at 1, linear between.
+pub fn share_rgb(t: f32) -> (u8, u8, u8) {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (a, b, f) = if t < 0.5 {
+        (ISOTROPIC_RGB, HALF_SHARE_RGB, t * 2.0)
+    } else {
+        (HALF_SHARE_RGB, ANISOTROPIC_RGB, t * 2.0 - 1.0)
+    };
+    let lerp = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * f).round() as u8;
+    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+/// The glyphs of anisotropic shares without colours: isotropic throughout, mostly
+/// isotropic (share below ½), mostly anisotropic, anisotropic throughout.
+pub const SHARE_RAMP: [&str; 4] = ["█", "▓", "▒", "░"];
+
+/// The glyph of an anisotropic share `t` in [0, 1] ([`SHARE_RAMP`]; within 10⁻³ of 0 or 1
+/// counts as throughout).
+pub fn share_glyph(t: f32) -> &'static str {
+    let t = if t.is_finite() { t } else { 0.0 };
+    if t <= 1e-3 {
+        SHARE_RAMP[0]
+    } else if t >= 1.0 - 1e-3 {
+        SHARE_RAMP[3]
+    } else if t < 0.5 {
+        SHARE_RAMP[1]
+    } else {
+        SHARE_RAMP[2]
+    }
+}
 
 /// Viridis, sampled at 9 points.
 const VIRIDIS: [(u8, u8, u8); 9] = [

@@ -1,11 +1,12 @@
 //! Small charts of the probe at x = L/2 over time: φ_n, φ_v, φ_q, φ_ECM, c, p, each with
 //! its current value (at the time cursor, when there is one) and range; a baseline run is
-//! drawn as a dim ghost under the live curve, and the cursor as a vertical line. The
+//! drawn as a dim ghost under the live curve, and the cursor as a vertical line. Under
+//! them a band of the probe's anisotropic time share, coloured as the ξ heatmap. The
 //! strip drawing is shared with the profiles ([`super::profiles`]).
 
 use super::super::app::App;
-use super::super::history::{Row, Series};
-use super::super::theme::{Palette, SERIES_RGB};
+use super::super::history::{self, Field, Row, Series};
+use super::super::theme::{ANISOTROPIC_RGB, Palette, SERIES_RGB, share_glyph, share_rgb};
 use super::{fit, units};
 use crate::model::params::Params;
 use ratatui::Frame;
@@ -384,10 +385,15 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             level: (series == Series::C).then_some(app.params.oxygen.c_thr),
         })
         .collect();
-    // The time axis under the strips, the same ticks as the heatmap's.
-    let [strips_area, axis] =
-        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
+    // The share band and the time axis under the strips, the same ticks as the heatmap's.
+    let [strips_area, band, axis] = Layout::vertical([
+        Constraint::Min(0),
+        Constraint::Length(1),
+        Constraint::Length(1),
+    ])
+    .areas(inner);
     draw_strips(app, &strips, frame, strips_area);
+    share_band(app, end, frame, band);
     if axis.width > LABEL_W {
         let text = format!(
             "{:<w$}{}",
@@ -396,5 +402,79 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             w = usize::from(LABEL_W)
         );
         frame.render_widget(Paragraph::new(text).style(c.dim()), axis);
+    }
+}
+
+/// The probe's anisotropic time share over time, one cell per column: the label column
+/// with the share the strips' values are read at ([`App::probe_share`]), then each
+/// column's time-weighted share ([`history::mean_share`]) in the ξ heatmap's colours (its
+/// glyphs without colours); the cursor's column is marked.
+fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
+    let c = app.colors;
+    if area.width <= LABEL_W || area.height == 0 {
+        return;
+    }
+    let [label, band] =
+        Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(area);
+    let value = app
+        .probe_share()
+        .map_or("–".into(), |v| units::show(Field::Xi, &app.params, v));
+    let text = Line::from(vec![
+        Span::styled(
+            format!("{:<6}", "aniso"),
+            c.fg(ANISOTROPIC_RGB).add_modifier(Modifier::BOLD),
+        ),
+        Span::raw(fit(&value, 11)),
+    ]);
+    frame.render_widget(Paragraph::new(text), label);
+    // The solver's probe has its own series; a moved one is read from the rows.
+    let (times, shares): (Vec<f64>, Vec<f64>) = match app.probe_row {
+        None => (
+            app.history.curves.t_days.clone(),
+            app.history.curves.share.clone(),
+        ),
+        Some(j) => app
+            .history
+            .rows
+            .iter()
+            .filter_map(|r| {
+                let v = r.fields[Field::Xi.index()].get(j)?;
+                Some((r.t_days, f64::from(*v)))
+            })
+            .unzip(),
+    };
+    let Some(&last) = times.last() else {
+        return;
+    };
+    let width = f64::from(band.width);
+    let end = end.max(1e-12);
+    let cursor_col = app
+        .cursor
+        .map(|t| ((t / end * width).floor().max(0.0) as u16).min(band.width - 1));
+    let buf = frame.buffer_mut();
+    for col in 0..band.width {
+        let (t_lo, t_hi) = (
+            f64::from(col) * end / width,
+            f64::from(col + 1) * end / width,
+        );
+        if t_lo > last + 1e-9 {
+            break;
+        }
+        let span = history::times_in(&times, t_lo, t_hi);
+        let Some(share) = history::mean_share(&times, span, |i| shares[i]) else {
+            continue;
+        };
+        let Some(cell) = buf.cell_mut((band.x + col, band.y)) else {
+            continue;
+        };
+        let t = share as f32;
+        if c.has_color() {
+            cell.set_symbol(" ").set_bg(c.rgb(share_rgb(t)));
+        } else {
+            cell.set_symbol(share_glyph(t));
+        }
+        if cursor_col == Some(col) {
+            cell.set_symbol("│").set_style(c.cursor());
+        }
     }
 }

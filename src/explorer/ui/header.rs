@@ -2,7 +2,7 @@
 //! reason for stopping, the last message or the preset's description.
 
 use super::super::app::{App, RunState};
-use super::super::history::Series;
+use super::super::history::{Field, Series};
 use super::{num, units};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -181,11 +181,14 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
                 units::show(s.field(), &app.params, v)
             })
         };
+        let aniso = app.probe_share().map_or("–".to_string(), |v| {
+            units::show(Field::Xi, &app.params, v)
+        });
         l2.push(part(
             6,
             vec![Span::styled(
                 format!(
-                    "φ_n {} · c {} · p {}",
+                    "φ_n {} · c {} · p {} · aniso {aniso}",
                     show(Series::PhiN),
                     show(Series::C),
                     show(Series::P)

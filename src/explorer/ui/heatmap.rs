@@ -1,12 +1,14 @@
 //! Heatmap of one field over (x, t): time grows to the right over [0, T_end], x = 0 (the
 //! scaffold wall) at the bottom, x = L (the fluid interface) at the top. With colours each
 //! cell holds two pixels (`▀`, upper in the foreground, lower in the background); without
-//! colours one pixel per cell drawn with the ramp ` ░▒▓█`.
+//! colours one pixel per cell drawn with the ramp ` ░▒▓█`. ξ is drawn as the anisotropic
+//! time share of each column's interval, from the isotropic colour through a light middle
+//! to the anisotropic one (without colours `█▓▒░`).
 
 use super::super::app::App;
-use super::super::history::{Field, History};
+use super::super::history::{self, Field, History};
 use super::super::theme::{
-    ANISOTROPIC_RGB, ColorMode, ISOTROPIC_RGB, Palette, diverging, ramp, viridis, viridis_256,
+    ColorMode, Palette, diverging, ramp, share_glyph, share_rgb, viridis, viridis_256,
 };
 use super::{num, units};
 use crate::model::params::Kinematics;
@@ -45,10 +47,11 @@ pub fn map_area(area: Rect) -> Option<Rect> {
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let (_, unit) = units::scale(app.field, &app.params);
+    // ξ's share is said in the legend.
     let title = format!(
         " {}(x, t){} · h: next field ",
         app.field.label(),
-        if unit.is_empty() {
+        if unit.is_empty() || app.field == Field::Xi {
             String::new()
         } else {
             format!(" [{unit}]")
@@ -143,8 +146,9 @@ pub struct ColourScale {
 /// The mapping of a [`ColourScale`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Mapping {
-    /// ξ: two colours.
-    Switch,
+    /// ξ as the anisotropic time share in [0, 1]: isotropic colour at 0, anisotropic at
+    /// 1, a light middle between ([`share_rgb`]).
+    Share,
     /// Viridis from `lo` to `hi`.
     Linear { lo: f64, hi: f64 },
     /// Viridis on ln v from `lo` to `hi` (both > 0).
@@ -167,7 +171,7 @@ impl ColourScale {
             None => (app.history.range(field), false),
         };
         let map = match (field, range) {
-            (Field::Xi, _) => Mapping::Switch,
+            (Field::Xi, _) => Mapping::Share,
             (_, None) => Mapping::Flat,
             (_, Some((lo, hi))) => {
                 let (lo, hi) = (f64::from(lo), f64::from(hi));
@@ -201,7 +205,7 @@ impl ColourScale {
         let v = f64::from(v);
         let v = if v.abs() < self.floor { 0.0 } else { v };
         let t = match self.map {
-            Mapping::Switch => v,
+            Mapping::Share => v,
             Mapping::Flat => 0.5,
             Mapping::Linear { lo, hi } => {
                 if hi > lo {
@@ -219,13 +223,7 @@ impl ColourScale {
     /// The colour at `t` in [0, 1].
     pub fn rgb(&self, t: f32) -> (u8, u8, u8) {
         match self.map {
-            Mapping::Switch => {
-                if t >= 0.5 {
-                    ISOTROPIC_RGB
-                } else {
-                    ANISOTROPIC_RGB
-                }
-            }
+            Mapping::Share => share_rgb(t),
             Mapping::Diverging { .. } => diverging(t),
             _ => viridis(t),
         }
@@ -245,19 +243,15 @@ impl ColourScale {
     /// The colourless glyph at `t`.
     pub fn glyph(&self, t: f32) -> &'static str {
         match self.map {
-            Mapping::Switch => {
-                if t >= 0.5 {
-                    "█"
-                } else {
-                    "░"
-                }
-            }
+            Mapping::Share => share_glyph(t),
             _ => ramp(t),
         }
     }
 }
 
-/// Paints the (x, t) map of `field` into `area` of `buf`, coloured by `scale`.
+/// Paints the (x, t) map of `field` into `area` of `buf`, coloured by `scale`: each column
+/// shows the newest row of its span, or for ξ the time-weighted mean share of the rows
+/// whose intervals make it up ([`history::times_in`], [`history::mean_share`]).
 pub fn draw_map(
     history: &History,
     field: Field,
@@ -278,15 +272,28 @@ pub fn draw_map(
     let pixels = usize::from(area.height * per_cell);
     let width = f64::from(area.width);
     let end = end_days.max(1e-12);
+    let times: Vec<f64> = history.rows.iter().map(|r| r.t_days).collect();
+    let mut shares: Vec<f32> = Vec::new();
     for col in 0..area.width {
         let t_lo = f64::from(col) * end / width;
         let t_hi = f64::from(col + 1) * end / width;
         if t_lo > last.t_days + 1e-9 {
             break;
         }
-        let n_le = history.rows.partition_point(|r| r.t_days <= t_hi + 1e-9);
-        let row = &history.rows[n_le.saturating_sub(1)];
-        let values = &row.fields[fi];
+        let values = if field == Field::Xi {
+            let span = history::times_in(&times, t_lo, t_hi);
+            let rows = &history.rows;
+            let n = rows[span.start].fields[fi].len();
+            shares.clear();
+            shares.extend((0..n).map(|i| {
+                let at = |j: usize| rows[j].fields[fi].get(i).map_or(0.0, |&v| f64::from(v));
+                history::mean_share(&times, span.clone(), at).unwrap_or(0.0) as f32
+            }));
+            &shares
+        } else {
+            let n_le = times.partition_point(|&t| t <= t_hi + 1e-9);
+            &history.rows[n_le.saturating_sub(1)].fields[fi]
+        };
         let nodes = values.len();
         if nodes == 0 {
             continue;
@@ -317,37 +324,19 @@ pub fn draw_map(
 fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
     let c = app.colors;
     let field = app.field;
-    let swatch = |rgb: (u8, u8, u8), glyph: &'static str| -> Span<'static> {
-        if c.has_color() {
-            Span::styled("██", Style::new().fg(c.rgb(rgb)))
-        } else {
-            Span::raw(glyph.repeat(2))
-        }
-    };
     let mut spans = vec![Span::raw(" ".repeat(usize::from(AXIS_W)))];
     if field == Field::Xi {
-        // The longest wording that fits: 36, 24 or 15 columns after the axis.
-        let room = usize::from(width).saturating_sub(usize::from(AXIS_W));
-        let (iso, aniso) = if room >= 36 {
-            (" ξ=1 isotropic  ", " ξ=0 anisotropic")
-        } else if room >= 24 {
-            (" ξ=1 iso  ", " ξ=0 aniso")
-        } else {
-            (" iso ", " aniso")
-        };
-        spans.extend([
-            swatch(ISOTROPIC_RGB, "█"),
-            Span::raw(iso),
-            swatch(ANISOTROPIC_RGB, "░"),
-            Span::raw(aniso),
-        ]);
+        spans.extend(share_legend(
+            c,
+            usize::from(width).saturating_sub(usize::from(AXIS_W)),
+        ));
         return Line::from(spans);
     }
     let params = &app.params;
     let show = |v: f64| units::show(field, params, v);
     let (lo_s, hi_s) = match scale.map {
         // ξ has its own legend, above.
-        Mapping::Switch => return Line::from(spans),
+        Mapping::Share => return Line::from(spans),
         Mapping::Flat => {
             let text = if app.history.rows.is_empty() {
                 "no data yet".to_string()
@@ -389,6 +378,58 @@ fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
     spans.push(Span::raw(format!("▏ {hi_s}")));
     spans.push(Span::styled(how, Style::new().add_modifier(Modifier::DIM)));
     Line::from(spans)
+}
+
+/// The wordings of the ξ legend, longest first: what the colours are, how many gradient
+/// cells, and what ξ means.
+const SHARE_WORDINGS: [(&str, usize, &str); 8] = [
+    ("share of the interval anisotropic", 8, MEANING),
+    ("share anisotropic", 6, MEANING),
+    (
+        "share of the interval anisotropic",
+        6,
+        " · ξ=0: cells proliferate, ξ=1: make matrix",
+    ),
+    (
+        "share anisotropic",
+        6,
+        " · ξ=0: cells proliferate, ξ=1: make matrix",
+    ),
+    ("share of the interval anisotropic", 6, ""),
+    ("share anisotropic", 6, ""),
+    ("aniso share", 5, ""),
+    ("aniso", 4, ""),
+];
+
+/// What ξ means, in full (MODEL.md: H_r = 1 turns quiescent cells proliferating, H_r = 0
+/// synthesising).
+const MEANING: &str = " · ξ=0 anisotropic: cells proliferate; ξ=1 isotropic: cells make matrix";
+
+/// The ξ legend in the longest wording of [`SHARE_WORDINGS`] that fits in `room` columns:
+/// `share of the interval anisotropic 0▕gradient▏1 · what ξ means`.
+fn share_legend(c: Palette, room: usize) -> Vec<Span<'static>> {
+    let fits = |(lead, n, words): &(&str, usize, &str)| {
+        lead.chars().count() + n + words.chars().count() + 5 <= room
+    };
+    let (lead, n, words) = SHARE_WORDINGS
+        .iter()
+        .copied()
+        .find(|w| fits(w))
+        .unwrap_or(SHARE_WORDINGS[SHARE_WORDINGS.len() - 1]);
+    let mut spans = vec![Span::raw(format!("{lead} 0▕"))];
+    for k in 0..n {
+        let t = k as f32 / (n - 1) as f32;
+        spans.push(if c.has_color() {
+            Span::styled(" ", Style::new().bg(c.rgb(share_rgb(t))).fg(Color::Reset))
+        } else {
+            Span::raw(share_glyph(t))
+        });
+    }
+    spans.push(Span::raw("▏1"));
+    if !words.is_empty() {
+        spans.push(Span::styled(words, c.dim()));
+    }
+    spans
 }
 
 #[cfg(test)]

@@ -52,6 +52,9 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from(
             "Perfusion loads the construct, so perfused runs are anisotropic from the start.",
         ),
+        Line::from("The ξ heatmap shows the share of each interval spent anisotropic: isotropic"),
+        Line::from("colour at 0, anisotropic at 1, light between (a switch flipping back and"),
+        Line::from("forth); the probe's share is the aniso band under its curves."),
         Line::from(""),
         h("Heatmap"),
         Line::from(

@@ -2,7 +2,7 @@
 
 use super::super::app::{App, Editor};
 use super::super::knobs::KNOBS;
-use super::{centered, fit, num};
+use super::{centered, fit};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
@@ -34,13 +34,12 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     let width = usize::from(list.width);
     let mut lines = Vec::new();
     for (i, k) in KNOBS.iter().enumerate().skip(first).take(visible) {
-        let v = k.get(&ed.params);
-        let base = k.get(&app.preset.params);
-        let changed = v != base;
+        let (v, base) = (k.text(&ed.params), k.text(&app.preset.params));
+        let changed = k.differs(&ed.params, &app.preset.params);
         let mark = if changed { "*" } else { " " };
-        let mut text = format!("{mark} {:<30} {:>11} {:<15}", k.key, num(v), k.unit());
+        let mut text = format!("{mark} {:<30} {v:>11} {:<15}", k.key, k.unit());
         if changed {
-            text.push_str(&format!(" preset {}", num(base)));
+            text.push_str(&format!(" preset {base}"));
         }
         let text = format!("{:<width$}", fit(&text, width));
         let style = if i == ed.selected {

@@ -1,6 +1,6 @@
 //! How numbers are shown: each quantity in the unit a student reads (fractions in %, O₂
-//! as a percentage of saturation, pressure in Pa), three significant digits, and values
-//! below the solver's noise floor shown as 0.
+//! as a percentage of saturation, pressure in Pa, ξ's anisotropic time share in %), three
+//! significant digits, and values below the solver's noise floor shown as 0.
 
 use super::super::history::Field;
 use crate::model::laws;
@@ -9,8 +9,8 @@ use crate::model::params::Params;
 /// The factor from the model's value (CGS) to the shown one, and the shown unit.
 pub fn scale(field: Field, params: &Params) -> (f64, &'static str) {
     match field {
-        Field::Xi => (1.0, ""),
-        Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => (100.0, "%"),
+        // The anisotropic time share (history::Field::Xi).
+        Field::Xi | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => (100.0, "%"),
         Field::C => (100.0 / params.oxygen.c_sat, "% sat"),
         // 1 Pa = 10 dyne/cm².
         Field::P => (0.1, "Pa"),
@@ -79,6 +79,7 @@ mod tests {
         assert_eq!(show(Field::P, &p, -2.769e-16), "0 Pa");
         assert_eq!(show(Field::P, &p, 1.24e-7), "0 Pa");
         assert_eq!(show(Field::P, &p, 0.5), "0.0500 Pa");
+        assert_eq!(show(Field::Xi, &p, 0.25), "25.0 %");
         assert_eq!(sig3(123456.0), "1.23e5");
         assert_eq!(sig3(-0.01234), "-0.0123");
     }
