@@ -345,6 +345,32 @@ fn a_step_that_cannot_converge_stops_with_time_place_and_cause() {
     assert_eq!(sim.steps(), 0);
 }
 
+/// A run that stops keeps the anisotropic time of its last accepted state: the substeps of
+/// the failed step that were accepted before it failed are not counted (the state is left
+/// at the last output time). Perfused IC1 under small strain is anisotropic everywhere from
+/// the first step and stops within hours (at 4 h with Δt = 1 h): with Δt = 3 h its second
+/// step accepts substeps past 3 h before it fails.
+#[test]
+fn a_stopped_run_counts_the_anisotropic_time_of_its_accepted_steps_only() {
+    let mut p = scenario("perfused-ic1-kg1-csat");
+    p.mechanics.kinematics = Kinematics::Small;
+    p.time.dt_hours = 3.0;
+    let mut sim = Simulation::new(p).unwrap();
+    let e = sim
+        .run_to_end()
+        .expect_err("small strain stops on perfused IC1");
+    let s = sim.snapshot();
+    assert_eq!(s.t_days, e.t_days);
+    assert!(s.t_days > 0.0);
+    for (i, &a) in s.anisotropic_days.iter().enumerate() {
+        assert!(
+            (a - s.t_days).abs() <= 1e-12,
+            "node {i}: anisotropic for {a} days of {}",
+            s.t_days
+        );
+    }
+}
+
 #[test]
 fn step_halving_rescues_steps_and_keeps_the_output_grid() {
     // With lagged switches no step of this scenario takes more than 6 iterations; five

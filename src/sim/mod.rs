@@ -43,6 +43,9 @@ pub struct Simulation {
     /// Per node, the time spent anisotropic since t = 0, s: the sum over the accepted
     /// substeps of their length times the H_r in force during them (MODEL.md §6.5).
     anisotropic_s: Vec<f64>,
+    /// The same over the substeps of the step under way, added to `anisotropic_s` once the
+    /// whole step is accepted (a step that fails leaves the state, and this, as they were).
+    step_anisotropic_s: Vec<f64>,
 }
 
 /// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
@@ -89,6 +92,7 @@ impl Simulation {
             max_oxygen_peclet: 0.0,
             total_steps,
             anisotropic_s: vec![0.0; mesh_nodes],
+            step_anisotropic_s: vec![0.0; mesh_nodes],
         })
     }
 
@@ -187,6 +191,7 @@ impl Simulation {
         // switches it used); the first step of a run is implicit.
         let lagged = self.params.solver.switch_timing == SwitchTiming::Lagged;
         let hold = lagged && self.steps > 0;
+        self.step_anisotropic_s.fill(0.0);
         while dt - done > 1e-9 * dt {
             let this = sub.min(dt - done);
             match self.stepper.solve_step(&start, this, mixing, hold) {
@@ -198,7 +203,7 @@ impl Simulation {
                     report.substeps += 1;
                     report.min_dt_s = report.min_dt_s.min(this);
                     start.clone_from(self.stepper.result());
-                    for (t, &a) in self.anisotropic_s.iter_mut().zip(&start.anisotropic) {
+                    for (t, &a) in self.step_anisotropic_s.iter_mut().zip(&start.anisotropic) {
                         if a {
                             *t += this;
                         }
@@ -247,6 +252,9 @@ impl Simulation {
             }
         }
         report.converged = true;
+        for (t, &d) in self.anisotropic_s.iter_mut().zip(&self.step_anisotropic_s) {
+            *t += d;
+        }
         if lagged {
             // ξⁿ⁺¹ and H_c are those of the new state's own r and c: the switches that
             // drive the next step.
