@@ -1,11 +1,11 @@
 //! Engine speed: the full 30-day default scenario (with small and with finite strain),
-//! one step at three mesh sizes, and the (u, p) linear solve, condensed against faer's
-//! sparse LU.
+//! the flickering scenario with either switch timing (MODEL.md §6.5), one step at three
+//! mesh sizes, and the (u, p) linear solve, condensed against faer's sparse LU.
 //!
 //! Run with `cargo bench --bench engine`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use poromix::model::params::Kinematics;
+use poromix::model::params::{Kinematics, SwitchTiming};
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{BlockSystem, Condensed, PoroCoefficients, PoroLoads, SparseLu};
 use poromix::presets;
@@ -19,23 +19,19 @@ fn scenario(name: &str) -> Params {
 fn full_runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("run_30_days");
     g.sample_size(20);
-    g.bench_function("static-ic1-kg1-csat/N=100", |b| {
-        b.iter(|| {
-            let mut sim = Simulation::new(scenario("static-ic1-kg1-csat")).unwrap();
-            sim.run_to_end().unwrap();
-            black_box(sim.probe())
-        })
-    });
-    // MODEL.md §9 on the same static run: the cost of finite strain over small.
-    g.bench_function("static-ic1-kg1-csat/N=100/finite", |b| {
-        b.iter(|| {
-            let mut p = scenario("static-ic1-kg1-csat");
-            p.mechanics.kinematics = Kinematics::Finite;
-            let mut sim = Simulation::new(p).unwrap();
-            sim.run_to_end().unwrap();
-            black_box(sim.probe())
-        })
-    });
+    // The default (finite strain, MODEL.md §9) and the paper's small strain on the same
+    // static run: the cost of finite strain over small.
+    for (kin, label) in [(Kinematics::Finite, "finite"), (Kinematics::Small, "small")] {
+        g.bench_function(format!("static-ic1-kg1-csat/N=100/{label}"), |b| {
+            b.iter(|| {
+                let mut p = scenario("static-ic1-kg1-csat");
+                p.mechanics.kinematics = kin;
+                let mut sim = Simulation::new(p).unwrap();
+                sim.run_to_end().unwrap();
+                black_box(sim.probe())
+            })
+        });
+    }
     g.sample_size(10);
     g.bench_function("static-ic1-kg1-csat/N=10000", |b| {
         b.iter(|| {
@@ -46,6 +42,31 @@ fn full_runs(c: &mut Criterion) {
             black_box(sim.probe())
         })
     });
+    g.finish();
+}
+
+/// The scenario whose probe slides along the isotropy threshold, 30 days, with the switches
+/// lagged (the default) or implicit (MODEL.md §6.5), with either kinematics: what holding
+/// the switches over a step saves in iterations and time.
+fn switch_timing(c: &mut Criterion) {
+    let mut g = c.benchmark_group("switch_timing");
+    g.sample_size(20);
+    for (kin, k) in [(Kinematics::Finite, "finite"), (Kinematics::Small, "small")] {
+        for (timing, t) in [
+            (SwitchTiming::Lagged, "lagged"),
+            (SwitchTiming::Implicit, "implicit"),
+        ] {
+            g.bench_function(format!("static-ic2-kg1-csat/{k}/{t}"), |b| {
+                b.iter(|| {
+                    let mut p = scenario("static-ic2-kg1-csat");
+                    (p.mechanics.kinematics, p.solver.switch_timing) = (kin, timing);
+                    let mut sim = Simulation::new(p).unwrap();
+                    sim.run_to_end().unwrap();
+                    black_box(sim.probe())
+                })
+            });
+        }
+    }
     g.finish();
 }
 
@@ -111,5 +132,5 @@ fn poro_solvers(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, full_runs, one_step, poro_solvers);
+criterion_group!(benches, full_runs, switch_timing, one_step, poro_solvers);
 criterion_main!(benches);

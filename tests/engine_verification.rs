@@ -690,8 +690,10 @@ fn a_halved_step_holds_the_switches_of_its_start() {
 /// sliding motion, so the probe differences between Δt = ½, ¼ and ⅛ h fall at order
 /// ≥ 0.8 for φ_n and φ_q, and the probe's 30-day anisotropic share moves by less than 0.01.
 /// (From Δt = 1 h the finite-strain default is not yet asymptotic on both: the share of
-/// static-ic2-kg1-csat is 0.178 at 1 h against 0.166–0.168 below, and static-ic2-kg2-cthr's
-/// differences 1 → ½ h are smaller than ½ → ¼ h; the README gives the numbers.)
+/// static-ic2-kg1-csat is 0.178 at 1 h against 0.166–0.168 below, the sliding motion
+/// sampled coarsely, and static-ic2-kg2-cthr's differences 1 → ½ h are smaller than
+/// ½ → ¼ h, its probe's anisotropy onset rounded to the step grid with a sign that changes
+/// with Δt; the README gives the numbers.)
 #[test]
 fn flickering_presets_converge_in_dt_with_lagged_switches() {
     let jobs: Vec<(&str, f64)> = ["static-ic2-kg1-csat", "static-ic2-kg2-cthr"]
