@@ -652,6 +652,25 @@ fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
     assert!(implicit_worst > 1e-3, "implicit: {implicit_worst:.1e}");
 }
 
+/// The first step of a run is implicit even with lagged switches (MODEL.md §6.5): a
+/// perfused construct is anisotropic during its first hour, though its initial state has
+/// no strain (r⁰ = 0, ξ⁰ = 1). Lagging the first step would leave it isotropic for that hour.
+#[test]
+fn the_first_step_is_implicit_under_lagged_switches() {
+    let p = scenario("perfused-ic2-kg1-cthr");
+    assert_eq!(p.solver.switch_timing, SwitchTiming::Lagged);
+    let mut sim = Simulation::new(p).unwrap();
+    assert!(sim.snapshot().xi.iter().all(|&x| x == 1));
+    sim.step().unwrap();
+    let s = sim.snapshot();
+    for (i, &a) in s.anisotropic_days.iter().enumerate() {
+        assert!(
+            (a - 1.0 / 24.0).abs() < 1e-15,
+            "node {i}: {a} days anisotropic"
+        );
+    }
+}
+
 /// Lagged switches are held over a whole step, all its substeps included: where a step is
 /// halved, each node's anisotropic time still grows by Δt times the ξ written at the
 /// step's start (the first step, which is implicit, excepted).

@@ -624,6 +624,67 @@ mod tests {
         }
     }
 
+    /// `fields.csv`'s `aniso_share`: 1 − ξ at t = 0, then each node's share of the interval
+    /// since the previous field row, the time-weighted mean of the switch in force during
+    /// each step (with lagged timing the ξ written at the step's start; the first step is
+    /// implicit, so its own).
+    #[test]
+    fn fields_rows_carry_the_anisotropic_share_of_their_interval() {
+        let mut p = presets::builtin("static-ic2-kg1-csat").unwrap().params;
+        p.domain.elements = 20;
+        p.time.end_days = 20.0;
+        let mut sim = Simulation::new(p).unwrap();
+        let mut rec = Recorder::new(FieldGrid::new(6.0, 1.0));
+        let first = sim.snapshot();
+        rec.record(&first);
+        // By hand: anisotropic hours per node since the last field row.
+        let nodes = first.xi.len();
+        let (mut hours, mut expected) = (
+            vec![0.0; nodes],
+            vec![
+                first
+                    .xi
+                    .iter()
+                    .map(|&x| f64::from(1 - x))
+                    .collect::<Vec<_>>(),
+            ],
+        );
+        let mut before = first;
+        while !sim.is_finished() {
+            sim.step().unwrap();
+            let now = sim.snapshot();
+            let held = if before.step == 0 {
+                &now.xi
+            } else {
+                &before.xi
+            };
+            for (h, &x) in hours.iter_mut().zip(held) {
+                *h += f64::from(1 - x);
+            }
+            if now.step % 6 == 0 {
+                expected.push(hours.iter().map(|h| h / 6.0).collect());
+                hours.fill(0.0);
+            }
+            rec.record(&now);
+            before = now;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        rec.write_csvs(dir.path()).unwrap();
+        let fields = std::fs::read_to_string(dir.path().join("fields.csv")).unwrap();
+        let mut lines = fields.lines();
+        assert_eq!(lines.next(), Some(FIELDS_HEADER));
+        let shares: Vec<f64> = lines
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect();
+        let flat: Vec<f64> = expected.concat();
+        assert_eq!(shares.len(), flat.len());
+        for (k, (got, want)) in shares.iter().zip(&flat).enumerate() {
+            assert!((got - want).abs() < 1e-12, "row {k}: {got} vs {want}");
+        }
+        // The sliding probe region gives shares strictly between 0 and 1.
+        assert!(shares.iter().any(|&x| x > 0.0 && x < 1.0));
+    }
+
     #[test]
     fn rows_per_step_and_fields_on_the_grid() {
         let mut p = presets::builtin("static-ic1-kg1-csat").unwrap().params;
