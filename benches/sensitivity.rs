@@ -73,6 +73,7 @@ fn main() {
             .collect(),
         base,
         method: Method::Sobol,
+        second_order: false,
         samples: 256,
         seed: 1,
     };

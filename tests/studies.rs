@@ -214,6 +214,67 @@ fn emitted_slices_run_elsewhere_and_collect_to_the_same_study() {
 }
 
 #[test]
+fn a_second_order_study_runs_locally_or_in_slices_with_the_same_indices() {
+    let tmp = tempfile::tempdir().unwrap();
+    let local = tmp.path().join("local");
+    let mut args = study(&local, "sobol", "4");
+    args.push("--second-order".into());
+    let o = poromix().args(&args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // N(2d + 2) = 4 · 8 runs.
+    assert!(stdout.contains("32 runs"), "{stdout}");
+    let pairs = read(&local.join("indices2.csv"));
+    assert!(pairs.starts_with("outcome,key_i,key_j,second,second_lo,second_hi,"));
+    assert_eq!(pairs.lines().count(), 1 + 11 * 3);
+    assert!(pairs.contains("phi_n,cells.k_g,cells.beta,"), "{pairs}");
+    let svg = read(&local.join("charts").join("phi_n-pairs.svg"));
+    assert!(svg.starts_with("<svg") && svg.contains("k_g × beta"));
+    let md = read(&local.join("SENSITIVITY.md"));
+    assert!(md.contains("| pair | S_ij | S_ij interval |"), "{md}");
+    assert!(md.contains("--second-order"), "{md}");
+    // A resume finds every run done.
+    let again = poromix().args(&args).output().unwrap();
+    assert!(String::from_utf8_lossy(&again.stdout).contains("32 runs already done"));
+    assert_eq!(read(&local.join("indices2.csv")), pairs);
+    // The same design in two slices with their runs kept, collected.
+    let farm = tmp.path().join("farm");
+    let mut emit = study(&farm, "sobol", "4");
+    emit.extend(["--second-order", "--keep-runs", "--emit-jobs", "2"].map(String::from));
+    let o = poromix().args(&emit).output().unwrap();
+    assert!(o.status.success());
+    for job in String::from_utf8_lossy(&o.stdout).lines() {
+        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
+        let o = poromix().args(&words).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{job}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let done = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    assert_eq!(read(&farm.join("indices2.csv")), pairs);
+    assert_eq!(
+        read(&farm.join("indices.csv")),
+        read(&local.join("indices.csv"))
+    );
+    assert!(
+        farm.join("runs")
+            .join("00031")
+            .join("summary.json")
+            .is_file()
+    );
+}
+
+#[test]
 fn a_swept_jobs_index_is_collected_from_their_summaries() {
     let tmp = tempfile::tempdir().unwrap();
     let args = |out: &Path| -> Vec<String> {
@@ -340,6 +401,16 @@ fn bad_study_input_is_one_line_and_exit_2() {
     );
     bad_input(&["collect", o], &["neither design.json"]);
     bad_input(
+        &with(&[
+            "--vary",
+            "cells.k_g=1e-7:1e-5",
+            "--method",
+            "morris",
+            "--second-order",
+        ]),
+        &["--second-order", "only with --method sobol"],
+    );
+    bad_input(
         &[
             "sensitivity",
             "--design",
@@ -372,13 +443,27 @@ fn bad_study_input_is_one_line_and_exit_2() {
         ],
         &["--slice 3/2", "1 <= I <= K"],
     );
+    // A version-2 design (before --second-order) is still read: collect gets as far as the
+    // missing runs.
+    let current = read(&design);
+    let v2 = current
+        .replacen("\"version\": 3", "\"version\": 2", 1)
+        .replacen("\n  \"second_order\": false,", "", 1);
+    assert!(
+        !v2.contains("second_order") && v2.contains("\"version\": 2"),
+        "{v2}"
+    );
+    std::fs::write(&design, &v2).unwrap();
+    bad_input(&["collect", out.to_str().unwrap()], &["not done yet"]);
     // A design written before `xi_switches` became `aniso_share` (version 1) is refused by
     // a slice, by collect and by a resume, with the reason.
-    let current = read(&design);
-    let old = current.replacen("\"version\": 2", "\"version\": 1", 1);
-    assert_ne!(old, current, "the design names its version");
+    let old = v2.replacen("\"version\": 2", "\"version\": 1", 1);
     std::fs::write(&design, old).unwrap();
-    let refused = ["design version 1 (this poromix reads 2)", "xi_switches"];
+    let refused = [
+        "design version 1 (this poromix reads 3)",
+        "xi_switches",
+        "version 2 designs",
+    ];
     bad_input(
         &[
             "sensitivity",

@@ -33,9 +33,14 @@ pub struct SensitivityArgs {
     /// Morris elementary effects (screening, few runs) or Sobol indices.
     #[arg(long, value_enum, default_value = "sobol")]
     pub method: MethodArg,
-    /// Sobol: base samples N, N(d + 2) runs; Morris: trajectories r, r(d + 1) runs.
+    /// Sobol: base samples N, N(d + 2) runs (N(2d + 2) with --second-order); Morris:
+    /// trajectories r, r(d + 1) runs.
     #[arg(long, default_value_t = 256)]
     pub samples: usize,
+    /// Sobol: also the second-order indices S_ij of every pair (the design adds the BA rows:
+    /// N(2d + 2) runs), written to indices2.csv.
+    #[arg(long)]
+    pub second_order: bool,
     /// Seed of the sample points and of the bootstrap.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -56,7 +61,7 @@ pub struct SensitivityArgs {
     #[arg(long, value_name = "K", conflicts_with = "design")]
     pub emit_jobs: Option<usize>,
     /// Run one slice of a saved design: `--design DIR/design.json --slice I/K`.
-    #[arg(long, value_name = "FILE", requires = "slice", conflicts_with_all = ["target", "vary", "out"])]
+    #[arg(long, value_name = "FILE", requires = "slice", conflicts_with_all = ["target", "vary", "out", "second_order"])]
     pub design: Option<PathBuf>,
     /// The slice to run, I of K (1 <= I <= K), with --design.
     #[arg(long, value_name = "I/K", requires = "design")]
@@ -68,7 +73,7 @@ pub struct SensitivityArgs {
 pub enum MethodArg {
     /// Morris elementary effects.
     Morris,
-    /// Sobol indices (Saltelli sampling, Jansen estimators).
+    /// Sobol indices (Saltelli sampling; Saltelli's first-order and Jansen's total estimators).
     Sobol,
 }
 
@@ -151,6 +156,11 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         MethodArg::Morris => Method::Morris,
         MethodArg::Sobol => Method::Sobol,
     };
+    if args.second_order && method == Method::Morris {
+        return Err(CliError::input(
+            "--second-order: only with --method sobol (Morris screens main effects only)",
+        ));
+    }
     let min = match method {
         Method::Sobol => 2,
         Method::Morris => 1,
@@ -163,6 +173,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         base,
         factors,
         method,
+        second_order: args.second_order,
         samples: args.samples,
         seed: args.seed,
     };
@@ -183,11 +194,13 @@ fn save_design(dir: &Path, design: &Design) -> Result<(), CliError> {
         .map_err(|e| CliError::io(&path, std::io::Error::other(e)))?;
     match std::fs::read_to_string(&path) {
         Ok(old) => {
-            // A study of an older format is refused with the reason, whatever it holds.
-            if serde_json::from_str::<Design>(&old).is_ok_and(|d| d.version != DESIGN_VERSION) {
-                load_design(&path)?;
-            }
-            let same = serde_json::from_str::<Design>(&old).is_ok_and(|d| d == *design);
+            // A study of an older format is refused with the reason, whatever it holds; one
+            // that is still read is compared as read.
+            let same = match serde_json::from_str::<Design>(&old) {
+                Ok(d) if d.version != DESIGN_VERSION => load_design(&path)? == *design,
+                Ok(d) => d == *design,
+                Err(_) => false,
+            };
             if !same {
                 return Err(CliError::input(format!(
                     "{} holds another study (its design.json differs from this one's); choose another --out",
@@ -217,13 +230,18 @@ fn save_design(dir: &Path, design: &Design) -> Result<(), CliError> {
 pub fn load_design(path: &Path) -> Result<Design, CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
-    let d: Design = serde_json::from_str(&text)
+    let mut d: Design = serde_json::from_str(&text)
         .map_err(|e| CliError::input(format!("{}: not a poromix design: {e}", path.display())))?;
+    // Version 2 lacks only `second_order` (read as false): the same study.
+    if d.version == 2 {
+        d.version = DESIGN_VERSION;
+    }
     if d.version != DESIGN_VERSION {
-        let why = if d.version < DESIGN_VERSION {
-            "; it was written before the outcome `xi_switches` became `aniso_share` and the \
-             defaults became finite strain with lagged switches, so its rows cannot be resumed \
-             or merged with new ones: start the study again in a new folder"
+        let why = if d.version < 2 {
+            "; version 1 lacks the outcome `aniso_share` (it has `xi_switches`) and was run \
+             with the small-strain, unlagged defaults, so its rows cannot be resumed or merged \
+             with new ones: start the study again in a new folder (version 2 designs, which \
+             lack only --second-order, are still read)"
         } else {
             ""
         };
@@ -424,6 +442,9 @@ fn command_line(args: &SensitivityArgs, target: &str) -> String {
         args.samples,
         args.seed
     ));
+    if args.second_order {
+        c.push_str(" --second-order");
+    }
     for s in &args.set {
         c.push_str(&format!(" --set {}", shell_quote(s)));
     }
@@ -460,6 +481,14 @@ pub fn finish(
     for o in &all {
         let path = charts.join(format!("{}.svg", o.outcome));
         write_atomic(&path, sa::chart_svg(design, o).as_bytes()).map_err(|e| io(&path, e))?;
+        if let Some(svg) = sa::chart2_svg(design, o) {
+            let path = charts.join(format!("{}-pairs.svg", o.outcome));
+            write_atomic(&path, svg.as_bytes()).map_err(|e| io(&path, e))?;
+        }
+    }
+    if design.second_order {
+        let csv2 = dir.join("indices2.csv");
+        write_atomic(&csv2, sa::indices2_csv(design, &all).as_bytes()).map_err(|e| io(&csv2, e))?;
     }
     let md = sa::markdown(design, samples, &all, command, timing);
     let report = dir.join("SENSITIVITY.md");
@@ -500,6 +529,19 @@ pub fn finish(
             }
             if let Some(w) = o.too_wide() {
                 t.push_str(&format!(" (not converged: an S_T interval {w:.2} wide)"));
+            }
+            let (pairs, _) = o.interactions(design);
+            if !pairs.is_empty() {
+                let names: Vec<String> = pairs
+                    .iter()
+                    .map(|p| p.split(" (").next().unwrap_or("").to_string())
+                    .collect();
+                t.push_str(&format!("; interacting: {}", names.join(", ")));
+            }
+            if let Some(w) = o.too_wide_second() {
+                t.push_str(&format!(
+                    " (second order not converged: an S_ij interval {w:.2} wide)"
+                ));
             }
             t
         };

@@ -661,7 +661,7 @@ mod tests {
             for (h, &x) in hours.iter_mut().zip(held) {
                 *h += f64::from(1 - x);
             }
-            if now.step % 6 == 0 {
+            if now.step.is_multiple_of(6) {
                 expected.push(hours.iter().map(|h| h / 6.0).collect());
                 hours.fill(0.0);
             }

@@ -2,8 +2,9 @@
 //! (the paper's "Future perspectives": which parameters decide the culture's fate).
 //!
 //! A [`Design`] is the whole study: the base parameters, the varied [`Factor`]s with
-//! their ranges, the method ([`Method::Sobol`]: Saltelli sampling and Jansen estimators;
-//! [`Method::Morris`]: elementary effects), the sample count and the seed. Its points
+//! their ranges, the method ([`Method::Sobol`]: Saltelli sampling, Saltelli's first-order
+//! and Jansen's total estimators, optionally the second-order indices; [`Method::Morris`]:
+//! elementary effects), the sample count and the seed. Its points
 //! ([`Design::points`], from [`crate::study::gsa`]) are deterministic, so a design saved
 //! as `design.json` is the same study on any machine: slices of its rows can run
 //! elsewhere and be merged ([`Samples`]).
@@ -121,8 +122,9 @@ pub const MORRIS_MATTERS: f64 = 0.1;
 pub const MORRIS_NONLINEAR: f64 = 0.5;
 /// Version of `design.json`. 2: the outcome `xi_switches` became `aniso_share` and the
 /// defaults became finite strain with lagged switches (MODEL.md §6.5, §9), so the rows of
-/// a version-1 study are not comparable with new ones.
-pub const DESIGN_VERSION: u32 = 2;
+/// a version-1 study are not comparable with new ones. 3: [`Design::second_order`] (a
+/// version-2 design is a version-3 one without it, and is read as such).
+pub const DESIGN_VERSION: u32 = 3;
 
 /// The whole study, as saved in `design.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -142,6 +144,10 @@ pub struct Design {
     pub factors: Vec<Factor>,
     /// Morris or Sobol.
     pub method: Method,
+    /// Sobol only: the design has the `BA^(i)` rows too (N(2d + 2) runs) and the study
+    /// estimates the second-order indices `S_ij`.
+    #[serde(default)]
+    pub second_order: bool,
     /// Sobol: base samples N (N(d + 2) runs); Morris: trajectories r (r(d + 1) runs).
     pub samples: usize,
     /// The seed of the points and of the bootstrap.
@@ -149,11 +155,12 @@ pub struct Design {
 }
 
 impl Design {
-    /// Runs per block: d + 2 (Sobol: A, B and the d mixed rows), d + 1 (a Morris trajectory).
+    /// Runs per block: d + 2 (Sobol: A, B and the d mixed rows; 2d + 2 with the second
+    /// order's d more), d + 1 (a Morris trajectory).
     pub fn block(&self) -> usize {
         let d = self.factors.len();
         match self.method {
-            Method::Sobol => d + 2,
+            Method::Sobol => gsa::saltelli_block(d, self.second_order),
             Method::Morris => d + 1,
         }
     }
@@ -167,7 +174,7 @@ impl Design {
     pub fn points(&self) -> Vec<Vec<f64>> {
         let d = self.factors.len();
         match self.method {
-            Method::Sobol => gsa::saltelli_design(d, self.samples, self.seed),
+            Method::Sobol => gsa::saltelli_design(d, self.samples, self.second_order, self.seed),
             Method::Morris => gsa::morris_design(d, self.samples, MORRIS_LEVELS, self.seed),
         }
     }
@@ -386,6 +393,9 @@ pub struct OutcomeIndices {
     pub outcome: &'static str,
     /// One per factor, in factor order; empty when the outcome is undefined in too many runs.
     pub factors: Vec<FactorIndex>,
+    /// The second-order indices of every pair of factors (Sobol with
+    /// [`Design::second_order`]; empty otherwise).
+    pub second: Vec<gsa::SecondOrderIndex>,
     /// Runs in which the outcome is defined.
     pub defined_runs: usize,
     /// Blocks (Sobol) or effects (Morris, the fewest of any factor) the estimate used.
@@ -407,6 +417,41 @@ impl OutcomeIndices {
             })
             .fold(0.0_f64, f64::max);
         (widest > SOBOL_WIDE).then_some(widest)
+    }
+
+    /// The widest S_ij interval when it is wider than [`SOBOL_WIDE`]: the second-order
+    /// estimates have not converged at this sample count.
+    pub fn too_wide_second(&self) -> Option<f64> {
+        let widest = self
+            .second
+            .iter()
+            .map(|p| p.hi - p.lo)
+            .fold(0.0_f64, f64::max);
+        (widest > SOBOL_WIDE).then_some(widest)
+    }
+
+    /// The pairs that interact, most first ("cells.k_g × cells.tau_m (S_ij 0.12 [0.07,
+    /// 0.18])"): the whole S_ij interval above [`SOBOL_MATTERS`]; the second list holds the
+    /// pairs whose S_ij is above it but whose interval reaches below.
+    pub fn interactions(&self, design: &Design) -> (Vec<String>, Vec<String>) {
+        let mut strong: Vec<(f64, String)> = Vec::new();
+        let mut weak: Vec<(f64, String)> = Vec::new();
+        for p in &self.second {
+            let text = format!(
+                "{} × {} (S_ij {:.2} [{:.2}, {:.2}])",
+                design.factors[p.i].key, design.factors[p.j].key, p.value, p.lo, p.hi
+            );
+            if p.lo > SOBOL_MATTERS {
+                strong.push((p.value, text));
+            } else if p.value > SOBOL_MATTERS {
+                weak.push((p.value, text));
+            }
+        }
+        let sort = |v: &mut Vec<(f64, String)>| {
+            v.sort_by(|a, b| b.0.total_cmp(&a.0));
+            v.drain(..).map(|(_, s)| s).collect::<Vec<_>>()
+        };
+        (sort(&mut strong), sort(&mut weak))
     }
 
     /// The factors that matter, most first, with the reason in words ("S_T 0.81
@@ -477,6 +522,7 @@ pub fn indices(design: &Design, samples: &Samples) -> Vec<OutcomeIndices> {
             let mut out = OutcomeIndices {
                 outcome: OUTCOMES[k].name,
                 factors: Vec::new(),
+                second: Vec::new(),
                 defined_runs: defined.len(),
                 used: 0,
                 variance,
@@ -488,12 +534,14 @@ pub fn indices(design: &Design, samples: &Samples) -> Vec<OutcomeIndices> {
                         &y,
                         d,
                         design.samples,
+                        design.second_order,
                         BOOTSTRAP_RESAMPLES,
                         CONFIDENCE,
                         seed,
                     ) {
                         out.used = r.blocks_used;
                         out.factors = r.indices.into_iter().map(FactorIndex::Sobol).collect();
+                        out.second = r.second;
                     }
                 }
                 Method::Morris => {
@@ -562,6 +610,132 @@ pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
         }
     }
     s
+}
+
+/// `indices2.csv` (Sobol with [`Design::second_order`]): one row per outcome and pair of
+/// factors, `S_ij` with its interval.
+pub fn indices2_csv(design: &Design, all: &[OutcomeIndices]) -> String {
+    let mut s = String::from("outcome,key_i,key_j,second,second_lo,second_hi,blocks_used\n");
+    for o in all {
+        for p in &o.second {
+            let _ = writeln!(
+                s,
+                "{},{},{},{:e},{:e},{:e},{}",
+                o.outcome,
+                design.factors[p.i].key,
+                design.factors[p.j].key,
+                p.value,
+                p.lo,
+                p.hi,
+                o.used
+            );
+        }
+    }
+    s
+}
+
+/// One outcome's second-order indices as an SVG bar chart: per pair of factors, `S_ij`
+/// with its interval as a whisker; `None` without second-order indices.
+pub fn chart2_svg(design: &Design, o: &OutcomeIndices) -> Option<String> {
+    if o.second.is_empty() {
+        return None;
+    }
+    let pairs = o.second.len();
+    let (left, right, top, bottom) = (70.0, 20.0, 36.0, 120.0);
+    let w = (left + right + 26.0 * pairs as f64).max(560.0);
+    let h = 360.0;
+    let (pw, ph) = (w - left - right, h - top - bottom);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"serif\" font-size=\"12\">\n\
+         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
+    );
+    let title = format!(
+        "{}: second-order Sobol indices ({} runs)",
+        o.outcome,
+        design.rows()
+    );
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
+        w / 2.0,
+        esc(&title)
+    );
+    let ymin = o.second.iter().map(|p| p.lo).fold(0.0, f64::min).max(-0.5);
+    let ymax = o
+        .second
+        .iter()
+        .map(|p| p.hi)
+        .fold(0.1_f64, f64::max)
+        .min(1.0);
+    let py = |v: f64| top + ph - (v.clamp(ymin, ymax) - ymin) / (ymax - ymin) * ph;
+    let _ = writeln!(
+        s,
+        "<rect x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
+    );
+    for t in crate::study::report::ticks(ymin, ymax, 5) {
+        let y = py(t);
+        let _ = writeln!(
+            s,
+            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ccc\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{t:.2}</text>",
+            left + pw,
+            left - 4.0,
+            y + 4.0
+        );
+    }
+    let y0 = py(0.0);
+    let _ = writeln!(
+        s,
+        "<line x1=\"{left}\" y1=\"{y0:.1}\" x2=\"{:.1}\" y2=\"{y0:.1}\" stroke=\"black\"/>",
+        left + pw
+    );
+    let slot = pw / pairs as f64;
+    let bw = slot * 0.5;
+    let short = |k: usize| {
+        let key = &design.factors[k].key;
+        key.rsplit('.').next().unwrap_or(key).to_string()
+    };
+    for (n, p) in o.second.iter().enumerate() {
+        let x0 = left + n as f64 * slot + slot / 2.0;
+        let y1 = py(p.value);
+        let fill = if p.lo > SOBOL_MATTERS {
+            "#b8433a"
+        } else {
+            "#4a7ab7"
+        };
+        let _ = writeln!(
+            s,
+            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{bw:.1}\" height=\"{:.1}\" fill=\"{fill}\"/>",
+            x0 - bw / 2.0,
+            y0.min(y1),
+            (y0 - y1).abs()
+        );
+        let (lo, hi) = (py(p.lo), py(p.hi));
+        let _ = writeln!(
+            s,
+            "<line x1=\"{x0:.1}\" y1=\"{lo:.1}\" x2=\"{x0:.1}\" y2=\"{hi:.1}\" stroke=\"black\"/>\
+             <line x1=\"{:.1}\" y1=\"{lo:.1}\" x2=\"{:.1}\" y2=\"{lo:.1}\" stroke=\"black\"/>\
+             <line x1=\"{0:.1}\" y1=\"{hi:.1}\" x2=\"{1:.1}\" y2=\"{hi:.1}\" stroke=\"black\"/>",
+            x0 - 4.0,
+            x0 + 4.0
+        );
+        let ly = top + ph + 14.0;
+        let _ = writeln!(
+            s,
+            "<text x=\"{x0:.1}\" y=\"{ly:.1}\" text-anchor=\"end\" transform=\"rotate(-50 {x0:.1} {ly:.1})\">{} × {}</text>",
+            esc(&short(p.i)),
+            esc(&short(p.j))
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>\n</svg>",
+        w / 2.0,
+        h - 8.0,
+        esc(&format!(
+            "bars: S_ij (red: the whole interval above {SOBOL_MATTERS}) · whiskers: 95 % bootstrap interval"
+        ))
+    );
+    Some(s)
 }
 
 /// One outcome's indices as an SVG bar chart: per factor, Sobol S_1 (filled) and S_T
@@ -775,7 +949,14 @@ pub fn markdown(
         },
         design.method.name(),
         match design.method {
-            Method::Sobol => "Saltelli sampling, Jansen estimators",
+            Method::Sobol if design.second_order => {
+                "Saltelli sampling with the BA rows; first-order indices by Saltelli et al. (2010), \
+                 totals by Jansen (1999), second-order indices by Saltelli (2002), as SALib"
+            }
+            Method::Sobol => {
+                "Saltelli sampling; first-order indices by Saltelli et al. (2010), totals by \
+                 Jansen (1999), as SALib"
+            }
             Method::Morris => "elementary effects on a 4-level grid",
         },
         design.samples,
@@ -819,7 +1000,16 @@ pub fn markdown(
             Method::Sobol => format!(
                 "A parameter **matters** when its total index S_T has its whole interval above \
                  {SOBOL_MATTERS}; it **may matter** when S_T is above {SOBOL_MATTERS} but its \
-                 interval reaches below. S_T − S_1 is the share it has through interactions."
+                 interval reaches below. S_T − S_1 is the share it has through interactions.{}",
+                if design.second_order {
+                    format!(
+                        " A pair **interacts** when its second-order index S_ij has its whole \
+                         interval above {SOBOL_MATTERS}; an S_ij interval wider than {SOBOL_WIDE} \
+                         marks the second order **not converged**."
+                    )
+                } else {
+                    String::new()
+                }
             ),
             Method::Morris => format!(
                 "A parameter **matters** when its μ* is at least {MORRIS_MATTERS} of the largest \
@@ -863,6 +1053,24 @@ pub fn markdown(
                  1/√N: run again with more `--samples`."
             );
         }
+        if design.second_order {
+            let (pairs, maybe) = o.interactions(design);
+            if pairs.is_empty() {
+                s.push_str(" No pair interacts on its own.");
+            } else {
+                let _ = write!(s, " Interacts: {}.", pairs.join("; "));
+            }
+            if !maybe.is_empty() {
+                let _ = write!(s, " May interact: {}.", maybe.join("; "));
+            }
+            if let Some(w) = o.too_wide_second() {
+                let _ = write!(
+                    s,
+                    " **Second order not converged:** an S_ij interval is {w:.2} wide (wider \
+                     than {SOBOL_WIDE}): the interactions are tentative."
+                );
+            }
+        }
         if o.defined_runs < design.rows() {
             let _ = write!(
                 s,
@@ -899,6 +1107,20 @@ pub fn markdown(
                 ),
             };
         }
+        if !o.second.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n![{0} pairs](charts/{0}-pairs.svg)\n\n| pair | S_ij | S_ij interval |\n|---|---|---|",
+                doc.name
+            );
+            for p in &o.second {
+                let _ = writeln!(
+                    s,
+                    "| `{}` × `{}` | {:.3} | [{:.3}, {:.3}] |",
+                    design.factors[p.i].key, design.factors[p.j].key, p.value, p.lo, p.hi
+                );
+            }
+        }
         s.push('\n');
     }
     s
@@ -920,6 +1142,7 @@ mod tests {
                 parse_factor("cells.beta=5e-6:2e-5", &Params::default()).unwrap(),
             ],
             method,
+            second_order: false,
             samples,
             seed: 7,
         }
@@ -1055,5 +1278,47 @@ mod tests {
         let all = indices(&d, &s);
         assert!(all[0].too_wide().is_some(), "{:?}", all[0]);
         assert!(markdown(&d, &s, &all, "c", None).contains("**Not converged:**"));
+        assert!(indices2_csv(&d, &all).lines().count() == 1 && chart2_svg(&d, &all[0]).is_none());
+    }
+
+    #[test]
+    fn a_second_order_study_names_its_interacting_pairs() {
+        // phi_n = k_g-coordinate × beta-coordinate (S_12 = 1/7 of the variance, S_1 = S_2 =
+        // 3/7); phi_v = the k_g coordinate alone (no interaction).
+        // (The second-order estimator is the noisiest: at N = 512 its interval is 0.28 wide.)
+        let mut d = design(Method::Sobol, 4096);
+        d.second_order = true;
+        assert_eq!(d.block(), 6);
+        assert_eq!(d.rows(), 4096 * 6);
+        let mut s = Samples::default();
+        for (r, p) in d.points().iter().enumerate() {
+            let mut o = Outcomes::not_run();
+            o.values = [1.0; OUTCOMES.len()];
+            o.values[0] = p[0] * p[1];
+            o.values[1] = p[0];
+            s.rows.insert(r, o);
+        }
+        let all = indices(&d, &s);
+        assert_eq!(all[0].second.len(), 1);
+        let p = all[0].second[0];
+        assert!((p.value - 1.0 / 7.0).abs() < 0.05, "{p:?}");
+        let (pairs, _) = all[0].interactions(&d);
+        assert_eq!(pairs.len(), 1, "{pairs:?} {:?}", all[0].second);
+        assert!(pairs[0].starts_with("cells.k_g × cells.beta"), "{pairs:?}");
+        assert!(all[1].interactions(&d).0.is_empty());
+        assert_eq!(all[0].too_wide_second(), None);
+        let csv = indices2_csv(&d, &all);
+        assert!(csv.starts_with("outcome,key_i,key_j,second,"));
+        assert_eq!(csv.lines().count(), 1 + OUTCOMES.len());
+        let svg = chart2_svg(&d, &all[0]).expect("a chart");
+        assert!(svg.contains("k_g × beta") && svg.ends_with("</svg>\n"));
+        let md = markdown(&d, &s, &all, "c", None);
+        assert!(md.contains("Interacts: cells.k_g × cells.beta"), "{md}");
+        assert!(md.contains("charts/phi_n-pairs.svg"));
+        // The design round-trips, and a version-2 file (no second_order) reads as first order.
+        let text = serde_json::to_string(&d).unwrap();
+        assert_eq!(serde_json::from_str::<Design>(&text).unwrap(), d);
+        let old = text.replace(",\"second_order\":true", "");
+        assert!(!serde_json::from_str::<Design>(&old).unwrap().second_order);
     }
 }
