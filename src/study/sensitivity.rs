@@ -572,7 +572,7 @@ fn sample_variance(v: &[f64]) -> f64 {
 pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
     let mut s = String::from(match design.method {
         Method::Sobol => {
-            "outcome,key,first,first_lo,first_hi,total,total_lo,total_hi,blocks_used,variance\n"
+            "outcome,key,first,first_lo,first_hi,total,total_lo,total_hi,blocks_used,variance,first_sd,total_sd\n"
         }
         Method::Morris => "outcome,key,mu_star,mu_star_lo,mu_star_hi,mu,sigma,effects,variance\n",
     });
@@ -581,7 +581,7 @@ pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
             let _ = match ix {
                 FactorIndex::Sobol(i) => writeln!(
                     s,
-                    "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e}",
+                    "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e}",
                     o.outcome,
                     f.key,
                     i.first,
@@ -591,7 +591,9 @@ pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
                     i.total_lo,
                     i.total_hi,
                     o.used,
-                    o.variance
+                    o.variance,
+                    i.first_sd,
+                    i.total_sd
                 ),
                 FactorIndex::Morris(m) => writeln!(
                     s,

@@ -64,6 +64,21 @@ pub struct SobolIndex {
     pub total_lo: f64,
     /// Upper end of the bootstrap percentile interval of `total`.
     pub total_hi: f64,
+    /// Standard deviation of `first` over the bootstrap replicates (SALib's `S1_conf` is
+    /// 1.96 of it at 95 %).
+    pub first_sd: f64,
+    /// Standard deviation of `total` over the bootstrap replicates (SALib's `ST_conf`).
+    pub total_sd: f64,
+}
+
+/// The standard deviation of `values` (divisor n, as numpy's default), 0 when empty.
+fn standard_deviation(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
 }
 
 impl SobolIndex {
@@ -75,6 +90,8 @@ impl SobolIndex {
         total: 0.0,
         total_lo: 0.0,
         total_hi: 0.0,
+        first_sd: 0.0,
+        total_sd: 0.0,
     };
 }
 
@@ -276,6 +293,10 @@ pub fn sobol_indices(
 
     let indices = (0..d)
         .map(|i| {
+            let (first_sd, total_sd) = (
+                standard_deviation(&first_reps[i]),
+                standard_deviation(&total_reps[i]),
+            );
             let (first_lo, first_hi) =
                 percentile_interval(&mut first_reps[i], confidence, first[i]);
             let (total_lo, total_hi) =
@@ -287,6 +308,8 @@ pub fn sobol_indices(
                 total: total[i],
                 total_lo,
                 total_hi,
+                first_sd,
+                total_sd,
             }
         })
         .collect();
@@ -702,18 +725,23 @@ mod tests {
             for (i, ix) in res.indices.iter().enumerate() {
                 worst[0] = worst[0].max((ix.first - s1[i]).abs());
                 worst[1] = worst[1].max((ix.total - st[i]).abs());
-                // SALib's conf is 1.96 bootstrap standard deviations; a percentile interval
-                // of the same resampling is about as wide (other draws: a few per cent).
-                for (width, conf) in [
-                    (ix.first_hi - ix.first_lo, s1c[i]),
-                    (ix.total_hi - ix.total_lo, stc[i]),
+                // SALib's conf is 1.96 bootstrap standard deviations: ours, of the same
+                // resampling with other draws, within 10 %; the percentile interval of the
+                // same replicates is about as wide.
+                for (width, sd, conf) in [
+                    (ix.first_hi - ix.first_lo, ix.first_sd, s1c[i]),
+                    (ix.total_hi - ix.total_lo, ix.total_sd, stc[i]),
                 ] {
                     if conf == 0.0 {
-                        assert_eq!(width, 0.0, "{key} x{}: {ix:?}", i + 1);
+                        assert_eq!((width, sd), (0.0, 0.0), "{key} x{}: {ix:?}", i + 1);
                     } else {
-                        let ratio = width / 2.0 / conf;
-                        eprintln!("{key} x{}: half-width / SALib conf {ratio:.3}", i + 1);
-                        assert!((0.75..1.33).contains(&ratio), "{key} x{}: {ratio}", i + 1);
+                        let (ratio, half) = (1.96 * sd / conf, width / 2.0 / conf);
+                        eprintln!(
+                            "{key} x{}: 1.96 sd / SALib conf {ratio:.3}, half-width / conf {half:.3}",
+                            i + 1
+                        );
+                        assert!((0.9..=1.1).contains(&ratio), "{key} x{}: {ratio}", i + 1);
+                        assert!((0.75..1.33).contains(&half), "{key} x{}: {half}", i + 1);
                     }
                 }
             }
