@@ -570,54 +570,38 @@ fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
     .into_iter()
     .flat_map(|n| [(n, Kinematics::Finite), (n, Kinematics::Small)])
     .collect();
-    let results = std::thread::scope(|scope| {
-        let handles: Vec<_> = cases
-            .chunks(cases.len().div_ceil(2))
-            .map(|chunk| {
-                scope.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|&(name, kin)| {
-                            let base = |timing: SwitchTiming| {
-                                let mut p = scenario(name);
-                                p.mechanics.kinematics = kin;
-                                p.solver.switch_timing = timing;
-                                p.solver.tol = 1e-11;
-                                p.solver.max_iter = 2000;
-                                p
-                            };
-                            let plain = |timing| {
-                                let mut p = base(timing);
-                                p.solver.initial_iterate = InitialIterate::Previous;
-                                p.solver.acceleration = Acceleration::None;
-                                p
-                            };
-                            let sparse = {
-                                let mut p = base(SwitchTiming::Lagged);
-                                p.solver.linear = LinearSolver::SparseLu;
-                                p
-                            };
-                            let (d, _, _) = probe_series(base(SwitchTiming::Lagged));
-                            let (q, _, _) = probe_series(plain(SwitchTiming::Lagged));
-                            let (l, _, _) = probe_series(sparse);
-                            let (di, _, _) = probe_series(base(SwitchTiming::Implicit));
-                            let (qi, _, _) = probe_series(plain(SwitchTiming::Implicit));
-                            (
-                                name,
-                                kin,
-                                series_differences(&d, &q),
-                                series_differences(&d, &l),
-                                series_differences(&di, &qi),
-                            )
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect::<Vec<_>>()
+    let results = poromix::study::parallel_map(&cases, 2, |&(name, kin)| {
+        let base = |timing: SwitchTiming| {
+            let mut p = scenario(name);
+            p.mechanics.kinematics = kin;
+            p.solver.switch_timing = timing;
+            p.solver.tol = 1e-11;
+            p.solver.max_iter = 2000;
+            p
+        };
+        let plain = |timing| {
+            let mut p = base(timing);
+            p.solver.initial_iterate = InitialIterate::Previous;
+            p.solver.acceleration = Acceleration::None;
+            p
+        };
+        let sparse = {
+            let mut p = base(SwitchTiming::Lagged);
+            p.solver.linear = LinearSolver::SparseLu;
+            p
+        };
+        let (d, _, _) = probe_series(base(SwitchTiming::Lagged));
+        let (q, _, _) = probe_series(plain(SwitchTiming::Lagged));
+        let (l, _, _) = probe_series(sparse);
+        let (di, _, _) = probe_series(base(SwitchTiming::Implicit));
+        let (qi, _, _) = probe_series(plain(SwitchTiming::Implicit));
+        (
+            name,
+            kin,
+            series_differences(&d, &q),
+            series_differences(&d, &l),
+            series_differences(&di, &qi),
+        )
     });
     let mut failures = Vec::new();
     let mut implicit_worst: f64 = 0.0;
@@ -719,26 +703,10 @@ fn flickering_presets_converge_in_dt_with_lagged_switches() {
         .into_iter()
         .flat_map(|n| [(n, 0.5), (n, 0.25), (n, 0.125)])
         .collect();
-    let runs = std::thread::scope(|scope| {
-        let handles: Vec<_> = jobs
-            .chunks(3)
-            .map(|chunk| {
-                scope.spawn(move || {
-                    chunk
-                        .iter()
-                        .map(|&(name, dt)| {
-                            let mut p = scenario(name);
-                            p.time.dt_hours = dt;
-                            probe_series(p)
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap())
-            .collect::<Vec<_>>()
+    let runs = poromix::study::parallel_map(&jobs, 2, |&(name, dt)| {
+        let mut p = scenario(name);
+        p.time.dt_hours = dt;
+        probe_series(p)
     });
     for (k, name) in ["static-ic2-kg1-csat", "static-ic2-kg2-cthr"]
         .iter()

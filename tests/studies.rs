@@ -42,6 +42,21 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
+/// Runs job lines as `--emit-jobs` prints them (`poromix ARGS…`, split as a shell would),
+/// each of which must succeed.
+fn run_jobs(jobs: &[impl AsRef<str>]) {
+    for job in jobs {
+        let job = job.as_ref();
+        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
+        let o = poromix().args(&words).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{job}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
+
 fn bad_input(args: &[&str], needles: &[&str]) {
     let out = poromix().args(args).output().expect("runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -176,15 +191,7 @@ fn emitted_slices_run_elsewhere_and_collect_to_the_same_study() {
         .unwrap();
     assert_eq!(early.status.code(), Some(2));
     // Run three of the four jobs as printed (as a shell would split them).
-    for job in &jobs[..3] {
-        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
-        let o = poromix().args(&words).output().unwrap();
-        assert!(
-            o.status.success(),
-            "{job}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    }
+    run_jobs(&jobs[..3]);
     let short = poromix()
         .args(["collect", farm.to_str().unwrap()])
         .output()
@@ -243,15 +250,11 @@ fn a_second_order_study_runs_locally_or_in_slices_with_the_same_indices() {
     emit.extend(["--second-order", "--keep-runs", "--emit-jobs", "2"].map(String::from));
     let o = poromix().args(&emit).output().unwrap();
     assert!(o.status.success());
-    for job in String::from_utf8_lossy(&o.stdout).lines() {
-        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
-        let o = poromix().args(&words).output().unwrap();
-        assert!(
-            o.status.success(),
-            "{job}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    }
+    let printed: Vec<String> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(String::from)
+        .collect();
+    run_jobs(&printed);
     let done = poromix()
         .args(["collect", farm.to_str().unwrap()])
         .output()
