@@ -57,6 +57,15 @@ fn run_jobs(jobs: &[impl AsRef<str>]) {
     }
 }
 
+/// `poromix collect DIR`, which must succeed.
+fn collect_ok(dir: &Path) {
+    let o = poromix()
+        .args(["collect", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 fn bad_input(args: &[&str], needles: &[&str]) {
     let out = poromix().args(args).output().expect("runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -199,17 +208,8 @@ fn emitted_slices_run_elsewhere_and_collect_to_the_same_study() {
     let err = String::from_utf8_lossy(&short.stderr);
     assert_eq!(short.status.code(), Some(2), "{err}");
     assert!(err.contains("slices 4/4 short"), "{err}");
-    let words: Vec<&str> = jobs[3].split_whitespace().skip(1).collect();
-    assert!(poromix().args(&words).output().unwrap().status.success());
-    let done = poromix()
-        .args(["collect", farm.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    run_jobs(&jobs[3..]);
+    collect_ok(&farm);
     assert_eq!(
         read(&farm.join("samples.csv")),
         read(&local.join("samples.csv"))
@@ -255,15 +255,7 @@ fn a_second_order_study_runs_locally_or_in_slices_with_the_same_indices() {
         .map(String::from)
         .collect();
     run_jobs(&printed);
-    let done = poromix()
-        .args(["collect", farm.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        done.status.success(),
-        "{}",
-        String::from_utf8_lossy(&done.stderr)
-    );
+    collect_ok(&farm);
     assert_eq!(read(&farm.join("indices2.csv")), pairs);
     assert_eq!(
         read(&farm.join("indices.csv")),
