@@ -1,10 +1,11 @@
 //! Engine speed: the full 30-day default scenario (with small and with finite strain),
-//! the flickering scenario with either switch timing (MODEL.md §6.5), one step at three
-//! mesh sizes, and the (u, p) linear solve, condensed against faer's sparse LU.
+//! the flickering scenario with either switch timing (MODEL.md §6.5), the cost per node and
+//! fixed-point iteration at three mesh sizes, one step at three mesh sizes, and the (u, p)
+//! linear solve, condensed against faer's sparse LU.
 //!
 //! Run with `cargo bench --bench engine`.
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use poromix::model::params::{Kinematics, SwitchTiming};
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{BlockSystem, Condensed, PoroCoefficients, PoroLoads, SparseLu};
@@ -66,6 +67,38 @@ fn switch_timing(c: &mut Criterion) {
                 })
             });
         }
+    }
+    g.finish();
+}
+
+/// The cost per node and fixed-point iteration of the default run (finite strain, lagged
+/// switches) at N = 10², 10³, 10⁴: a 30-day run of `static-ic1-kg1-csat`, with the
+/// throughput counted in node-iterations (Σ over the steps of their iterations, failed
+/// attempts included, times N + 1), so that criterion's "thrpt" is node-iterations per
+/// second; its inverse is the time per node and iteration. The counts are deterministic
+/// (taken once, before timing).
+fn per_node_iteration(c: &mut Criterion) {
+    let mut g = c.benchmark_group("per_node_iteration");
+    g.sample_size(10);
+    for n in [100usize, 1_000, 10_000] {
+        let params = || {
+            let mut p = scenario("static-ic1-kg1-csat");
+            p.domain.elements = n;
+            p
+        };
+        let mut sim = Simulation::new(params()).unwrap();
+        let mut iterations = 0u64;
+        while !sim.is_finished() {
+            iterations += sim.step().unwrap().total_iterations as u64;
+        }
+        g.throughput(Throughput::Elements(iterations * (n as u64 + 1)));
+        g.bench_with_input(BenchmarkId::new("static-ic1-kg1-csat", n), &n, |b, _| {
+            b.iter(|| {
+                let mut sim = Simulation::new(params()).unwrap();
+                sim.run_to_end().unwrap();
+                black_box(sim.probe())
+            })
+        });
     }
     g.finish();
 }
@@ -132,5 +165,12 @@ fn poro_solvers(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, full_runs, switch_timing, one_step, poro_solvers);
+criterion_group!(
+    benches,
+    full_runs,
+    switch_timing,
+    per_node_iteration,
+    one_step,
+    poro_solvers
+);
 criterion_main!(benches);

@@ -93,20 +93,22 @@ pub fn isotropy_indicator(phi_s: f64, du_dx: f64, g_n: f64, phi_n: f64) -> f64 {
 /// J = s + √(s² + 1), s = `load`/`stiffness`: the one stretch J > 0 of an element whose
 /// stress (H_A ψ_s/2)(J − 1/J) carries `load` = T_b + p̄_e + G_e (dyne/cm²), with
 /// `stiffness` = H_A ψ_s (dyne/cm²) (MODEL.md §9, the (u, p) step). Evaluated without
-/// cancellation for either sign of s (for s < 0, J = 1/(√(s² + 1) − s)).
-#[inline]
+/// cancellation for either sign of s: with t = √(s² + 1) + |s|, J = t for s ≥ 0 and
+/// J = 1/t for s < 0. Branch-free (a select), so that loops over it vectorise.
+#[inline(always)]
 pub fn finite_stretch(load: f64, stiffness: f64) -> f64 {
     let s = load / stiffness;
-    let root = s.mul_add(s, 1.0).sqrt();
-    if s >= 0.0 { s + root } else { 1.0 / (root - s) }
+    let t = (s * s + 1.0).sqrt() + s.abs();
+    let inv = 1.0 / t;
+    if s >= 0.0 { t } else { inv }
 }
 
 /// dJ/d(load) of [`finite_stretch`] at stretch `j`: J/(H_A ψ_s √(s² + 1)) =
 /// 2J²/(H_A ψ_s (J² + 1)), cm²/dyne; the element compliance of the Newton-linearised
 /// p system of MODEL.md §9.
-#[inline]
+#[inline(always)]
 pub fn finite_stretch_compliance(j: f64, stiffness: f64) -> f64 {
-    2.0 * j * j / (stiffness * j.mul_add(j, 1.0))
+    2.0 * j * j / (stiffness * (j * j + 1.0))
 }
 
 /// The stretch J > 0 of a visco-elastic element (MODEL.md §9 with the Kelvin–Voigt term of

@@ -406,6 +406,9 @@ pub struct Solver {
     pub anderson_depth: usize,
     /// Where each step's iteration starts, see [`InitialIterate`].
     pub initial_iterate: InitialIterate,
+    /// The order of the polynomial through the last accepted states that
+    /// [`InitialIterate::Extrapolated`] starts from (1 = linear, 2, 3).
+    pub extrapolation_order: usize,
     /// When the switches H_r, H_c are evaluated, see [`SwitchTiming`].
     pub switch_timing: SwitchTiming,
 }
@@ -421,6 +424,7 @@ impl Default for Solver {
             acceleration: Acceleration::Anderson,
             anderson_depth: 5,
             initial_iterate: InitialIterate::Extrapolated,
+            extrapolation_order: 3,
             switch_timing: SwitchTiming::Lagged,
         }
     }

@@ -202,6 +202,12 @@ pub struct Condensed {
     /// meeting node and j = i − 1 below it.
     offset: Vec<f64>,
     coupling: Vec<f64>,
+    /// The elements' terms, one array each (a structure of arrays: computed in one pass
+    /// that vectorises, before the eliminations read them).
+    alpha: Vec<f64>,
+    gamma: Vec<f64>,
+    km: Vec<f64>,
+    load: Vec<f64>,
     /// m_e = h / (H_A φ_s,e) per element, cm³/dyne.
     compliance: Vec<f64>,
 }
@@ -217,8 +223,6 @@ struct CondensedElement {
     km: f64,
     /// c_e = (δuⁿ_e − m_e β_e)/2.
     load: f64,
-    /// m_e.
-    compliance: f64,
 }
 
 impl CondensedElement {
@@ -241,19 +245,20 @@ impl CondensedElement {
 }
 
 impl Rows<'_> {
-    /// Element e of [`Condensed`], from the same coefficients as the block rows.
+    /// Element e of [`Condensed`], from the same coefficients as the block rows, with its
+    /// compliance m_e.
     #[inline(always)]
-    fn condensed(&self, h: f64, e: usize) -> CondensedElement {
+    fn condensed(&self, h: f64, e: usize) -> (CondensedElement, f64) {
         let m = h / self.stiff[e];
         let k = self.dt * self.perm[e] * self.inv_h;
         let beta = self.traction + self.growth[e];
-        CondensedElement {
+        let element = CondensedElement {
             alpha: k + 0.25 * m,
             gamma: 0.25 * m - k,
             km: k * m,
             load: 0.5 * ((self.u_old[e + 1] - self.u_old[e]) - m * beta),
-            compliance: m,
-        }
+        };
+        (element, m)
     }
 }
 
@@ -263,6 +268,10 @@ impl Condensed {
         Self {
             offset: vec![0.0; elements + 1],
             coupling: vec![0.0; elements + 1],
+            alpha: vec![0.0; elements],
+            gamma: vec![0.0; elements],
+            km: vec![0.0; elements],
+            load: vec![0.0; elements],
             compliance: vec![0.0; elements],
         }
     }
@@ -281,7 +290,25 @@ impl Condensed {
         let n = rows.n;
         let h = mesh.h;
         let (offset, coupling) = (&mut self.offset[..=n], &mut self.coupling[..=n]);
-        let compliance = &mut self.compliance[..n];
+        let (alpha, gamma, km, load, compliance) = (
+            &mut self.alpha[..n],
+            &mut self.gamma[..n],
+            &mut self.km[..n],
+            &mut self.load[..n],
+            &mut self.compliance[..n],
+        );
+        for e in 0..n {
+            let (el, m) = rows.condensed(h, e);
+            (alpha[e], gamma[e], km[e], load[e], compliance[e]) =
+                (el.alpha, el.gamma, el.km, el.load, m);
+        }
+        let compliance = &*compliance;
+        let element = |e: usize| CondensedElement {
+            alpha: alpha[e],
+            gamma: gamma[e],
+            km: km[e],
+            load: load[e],
+        };
         let (u, p) = (&mut u[..=n], &mut p[..=n]);
         // Nodes 1, 2, …, meet − 1 are eliminated from the top and N, N − 1, …, meet + 1
         // from the bottom, side by side; node `meet` is solved last.
@@ -289,9 +316,7 @@ impl Condensed {
         let meet = top_steps + 1;
         // The top carry: elements 0..i−1 with nodes 1..i−1 eliminated, as seen by node i
         // (p_0 = 0), starting at node 1.
-        let first = rows.condensed(h, 0);
-        compliance[0] = first.compliance;
-        let mut top = (first.alpha, first.load);
+        let mut top = (alpha[0], load[0]);
         // The bottom carry: elements i..N−1 with nodes i+1..N eliminated, as seen by node
         // i, starting at node N (no element, the Darcy flux at x = L).
         let mut bottom = (0.0, -rows.dt * rows.darcy_flux_at_l);
@@ -300,19 +325,14 @@ impl Condensed {
         // Step j eliminates node j + 1 with element j + 1 from the top and node N − j with
         // element N − j − 1 from the bottom.
         for j in 0..top_steps {
-            let (i, e) = (j + 1, j + 1);
-            let el = rows.condensed(h, e);
-            compliance[e] = el.compliance;
-            (offset[i], coupling[i]) = el.eliminate(&mut top, &mut pivots);
-            let (i, e) = (n - j, n - j - 1);
-            let el = rows.condensed(h, e);
-            compliance[e] = el.compliance;
-            (offset[i], coupling[i]) = el.eliminate(&mut bottom, &mut pivots);
+            let i = j + 1;
+            (offset[i], coupling[i]) = element(i).eliminate(&mut top, &mut pivots);
+            let i = n - j;
+            (offset[i], coupling[i]) = element(i - 1).eliminate(&mut bottom, &mut pivots);
         }
         if bottom_steps > top_steps {
-            let el = rows.condensed(h, meet);
-            compliance[meet] = el.compliance;
-            (offset[meet + 1], coupling[meet + 1]) = el.eliminate(&mut bottom, &mut pivots);
+            (offset[meet + 1], coupling[meet + 1]) =
+                element(meet).eliminate(&mut bottom, &mut pivots);
         }
         let ((s, y), (t, z)) = (top, bottom);
         let d = s + t;

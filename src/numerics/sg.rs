@@ -18,6 +18,8 @@ pub struct ElementFluxes {
     pub left: Vec<f64>,
     /// (D_e/h) B(Pe_e), multiplies the right node's value.
     pub right: Vec<f64>,
+    /// Pe_e = v_e h / D_e, –.
+    pub peclet: Vec<f64>,
 }
 
 impl ElementFluxes {
@@ -26,6 +28,7 @@ impl ElementFluxes {
         Self {
             left: vec![0.0; elements],
             right: vec![0.0; elements],
+            peclet: vec![0.0; elements],
         }
     }
 
@@ -36,6 +39,7 @@ impl ElementFluxes {
     pub fn set(&mut self, e: usize, v: f64, d: f64, inv_h: f64) {
         let d_over_h = d * inv_h;
         let pe = v * (1.0 / d_over_h);
+        self.peclet[e] = pe;
         self.right[e] = d_over_h * bernoulli(pe);
         // (D/h) B(−Pe) = (D/h) B(Pe) + v; for strong negative Pe that sum cancels, so
         // evaluate it directly there.
@@ -54,12 +58,14 @@ impl ElementFluxes {
     pub fn set_all(&mut self, inv_h: f64, velocity_and_diffusivity: impl Fn(usize) -> (f64, f64)) {
         let n = self.left.len();
         let (left, right) = (&mut self.left[..n], &mut self.right[..n]);
+        let peclet = &mut self.peclet[..n];
         let mut weak = true;
         for e in 0..n {
             let (v, d) = velocity_and_diffusivity(e);
             let d_over_h = d * inv_h;
             let pe = v * (1.0 / d_over_h);
             weak &= pe.abs() < SERIES_LIMIT;
+            peclet[e] = pe;
             // As in `set` for |Pe| < 1: B(−Pe) = B(Pe) + Pe.
             right[e] = d_over_h * bernoulli_series(pe);
             left[e] = right[e] + v;
@@ -70,6 +76,18 @@ impl ElementFluxes {
                 self.set(e, v, d, inv_h);
             }
         }
+    }
+
+    /// The largest cell Péclet number |Pe_e| = |v_e| h/D_e of the last [`Self::set`] or
+    /// [`Self::set_all`] (NaN if one is).
+    pub fn largest_peclet(&self) -> f64 {
+        self.peclet.iter().fold(0.0, |m: f64, &pe| {
+            if pe.abs() > m || pe.is_nan() {
+                pe.abs()
+            } else {
+                m
+            }
+        })
     }
 
     /// The flux J_e (per unit area, units of w · cm/s) for nodal values `w`.
@@ -119,14 +137,18 @@ impl LumpedMass {
     pub fn set_from_stretches(&mut self, h: f64, j: &[f64], j_old: &[f64]) {
         let n = j.len();
         let (now, ratio) = (&mut self.now[..=n], &mut self.old_over_now[..=n]);
+        let (j, j_old) = (&j[..n], &j_old[..n]);
         let half = 0.5 * h;
-        for i in 0..=n {
-            let (left, right) = (i.checked_sub(1), (i < n).then_some(i));
-            let m = left.map_or(0.0, |e| j[e]) + right.map_or(0.0, |e| j[e]);
-            let m_old = left.map_or(0.0, |e| j_old[e]) + right.map_or(0.0, |e| j_old[e]);
+        // The ends have one element, the interior nodes two (a loop without branches).
+        let mut node = |i: usize, m: f64, m_old: f64| {
             now[i] = half * m;
             ratio[i] = m_old / m;
+        };
+        node(0, j[0], j_old[0]);
+        for i in 1..n {
+            node(i, j[i - 1] + j[i], j_old[i - 1] + j_old[i]);
         }
+        node(n, j[n - 1], j_old[n - 1]);
     }
 }
 

@@ -202,7 +202,7 @@ impl Simulation {
                     report.increment = conv.increment;
                     report.substeps += 1;
                     report.min_dt_s = report.min_dt_s.min(this);
-                    start.clone_from(self.stepper.result());
+                    self.stepper.accept(&mut start, this);
                     for (t, &a) in self.step_anisotropic_s.iter_mut().zip(&start.anisotropic) {
                         if a {
                             *t += this;
@@ -408,33 +408,62 @@ impl Simulation {
 
     /// An owned copy of every field, the probe and the last report.
     pub fn snapshot(&self) -> Snapshot {
+        let mut snapshot = Snapshot::default();
+        self.snapshot_into(&mut snapshot);
+        snapshot
+    }
+
+    /// [`Self::snapshot`] into `out`, reusing its storage (an observer loop then allocates
+    /// nothing per step).
+    pub fn snapshot_into(&self, out: &mut Snapshot) {
         let st = &self.state;
         let nodes = self.mesh.nodes();
         let (max_strain, max_strain_x_cm) = self.max_strain();
-        let (x, x_material) = (0..nodes).map(|i| self.positions(i)).unzip();
-        Snapshot {
-            t_days: self.time_days(),
-            step: self.steps,
-            finite: self.is_finite_strain(),
+        let Snapshot {
+            t_days,
+            step,
+            finite,
             x,
             x_material,
-            u: st.u.clone(),
-            p: st.p.clone(),
-            c: st.c.clone(),
-            phi: st.phi.clone(),
-            phi_fl: (0..nodes).map(|i| st.fluid_fraction(i)).collect(),
-            r: st.r.clone(),
-            xi: st.anisotropic.iter().map(|&a| u8::from(!a)).collect(),
-            anisotropic_days: self
-                .anisotropic_s
-                .iter()
-                .map(|&t| t / SECONDS_PER_DAY)
-                .collect(),
-            probe: self.probe(),
-            max_strain,
-            max_strain_x_cm,
-            outside_model: self.outside_model,
-            report: self.last_report,
+            u,
+            p,
+            c,
+            phi,
+            phi_fl,
+            r,
+            xi,
+            anisotropic_days,
+            probe,
+            max_strain: strain,
+            max_strain_x_cm: strain_x_cm,
+            outside_model,
+            report,
+        } = out;
+        *t_days = self.time_days();
+        *step = self.steps;
+        *finite = self.is_finite_strain();
+        x.clear();
+        x_material.clear();
+        for (now, material) in (0..nodes).map(|i| self.positions(i)) {
+            x.push(now);
+            x_material.push(material);
         }
+        u.clone_from(&st.u);
+        p.clone_from(&st.p);
+        c.clone_from(&st.c);
+        for (mine, theirs) in phi.iter_mut().zip(&st.phi) {
+            mine.clone_from(theirs);
+        }
+        phi_fl.clear();
+        phi_fl.extend((0..nodes).map(|i| st.fluid_fraction(i)));
+        r.clone_from(&st.r);
+        xi.clear();
+        xi.extend(st.anisotropic.iter().map(|&a| u8::from(!a)));
+        anisotropic_days.clear();
+        anisotropic_days.extend(self.anisotropic_s.iter().map(|&t| t / SECONDS_PER_DAY));
+        *probe = self.probe();
+        (*strain, *strain_x_cm) = (max_strain, max_strain_x_cm);
+        *outside_model = self.outside_model;
+        *report = self.last_report;
     }
 }

@@ -56,7 +56,8 @@ impl RunEnd {
 /// before the solver's stop); then [`Observer::finish`].
 /// A solver stop is an outcome ([`RunEnd::stop`]); only an observer's error is an `Err`.
 pub fn run(sim: &mut Simulation, observers: &mut [&mut dyn Observer]) -> std::io::Result<RunEnd> {
-    notify(sim, observers, true)?;
+    let mut snapshot = Snapshot::default();
+    notify(sim, observers, true, &mut snapshot)?;
     let mut solver_seconds = 0.0;
     let mut stop = None;
     while !sim.is_finished() {
@@ -64,12 +65,12 @@ pub fn run(sim: &mut Simulation, observers: &mut [&mut dyn Observer]) -> std::io
         let stepped = sim.step();
         solver_seconds += start.elapsed().as_secs_f64();
         match stepped {
-            Ok(_) => notify(sim, observers, sim.is_finished())?,
+            Ok(_) => notify(sim, observers, sim.is_finished(), &mut snapshot)?,
             Err(e) => {
                 // The last accepted state, for those that did not want it.
                 let step = sim.steps();
                 if observers.iter().any(|o| !o.wants(step)) {
-                    let snapshot = sim.snapshot();
+                    sim.snapshot_into(&mut snapshot);
                     for o in observers.iter_mut().filter(|o| !o.wants(step)) {
                         o.observe(&snapshot)?;
                     }
@@ -91,16 +92,22 @@ pub fn run(sim: &mut Simulation, observers: &mut [&mut dyn Observer]) -> std::io
     Ok(end)
 }
 
-/// Lends one snapshot of `sim` to every observer that wants it (to all when `all`).
-fn notify(sim: &Simulation, observers: &mut [&mut dyn Observer], all: bool) -> std::io::Result<()> {
+/// Lends one snapshot of `sim` to every observer that wants it (to all when `all`), taken
+/// into `snapshot` (its storage reused from step to step).
+fn notify(
+    sim: &Simulation,
+    observers: &mut [&mut dyn Observer],
+    all: bool,
+    snapshot: &mut Snapshot,
+) -> std::io::Result<()> {
     let step = sim.steps();
     if !all && !observers.iter().any(|o| o.wants(step)) {
         return Ok(());
     }
-    let snapshot = sim.snapshot();
+    sim.snapshot_into(snapshot);
     for o in observers.iter_mut() {
         if all || o.wants(step) {
-            o.observe(&snapshot)?;
+            o.observe(snapshot)?;
         }
     }
     Ok(())

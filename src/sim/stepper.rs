@@ -238,11 +238,36 @@ pub struct Stepper {
     packed_gx: Vec<f64>,
     packed_out: Vec<f64>,
     weights: Vec<f64>,
-    /// Uⁿ⁻¹, the start of the last accepted substep (for `solver.initial_iterate`).
-    previous: State,
-    /// Δtⁿ⁻¹, s: the length of the last accepted substep; 0 when there is none to
-    /// extrapolate from (the first step, or after a failed attempt).
-    previous_dt: f64,
+    /// The starts of the last accepted substeps, most recent first: Uⁿ⁻¹, Uⁿ⁻², …, at most
+    /// `solver.extrapolation_order` of them (for `solver.initial_iterate`).
+    history: Vec<State>,
+    /// Their lengths, s: `history_dt[j]` = tⁿ⁻ʲ − tⁿ⁻ʲ⁻¹.
+    history_dt: Vec<f64>,
+    /// How many of `history` are usable: 0 on the first step and after a failed attempt
+    /// (a retry starts at Uⁿ), then one more per accepted substep.
+    history_len: usize,
+}
+
+/// The Lagrange weights ℓ₀ … ℓₖ that extrapolate values at tⁿ, tⁿ⁻¹, …, tⁿ⁻ᵏ to tⁿ + `dt`,
+/// the past times given by the substep lengths `past_dt` (most recent first, k of them,
+/// k ≤ 3): ℓⱼ = Πᵢ≠ⱼ (τ − τᵢ)/(τⱼ − τᵢ) with τ₀ = 0, τⱼ = −(Δtⁿ⁻¹ + … + Δtⁿ⁻ʲ), τ = `dt`.
+/// Equal steps give (2, −1), (3, −3, 1) and (4, −6, 4, −1).
+pub fn extrapolation_weights(dt: f64, past_dt: &[f64]) -> [f64; 4] {
+    let k = past_dt.len();
+    assert!(k <= 3, "at most third-order extrapolation");
+    let mut tau = [0.0f64; 4];
+    for j in 0..k {
+        tau[j + 1] = tau[j] - past_dt[j];
+    }
+    let mut w = [0.0f64; 4];
+    for j in 0..=k {
+        let mut l = 1.0;
+        for i in (0..=k).filter(|&i| i != j) {
+            l *= (dt - tau[i]) / (tau[j] - tau[i]);
+        }
+        w[j] = l;
+    }
+    w
 }
 
 /// max(m, v) as a compare-and-select, which maps onto one `maxpd`: for an accumulator m
@@ -299,11 +324,33 @@ pub fn stretches(u: &[f64], h: f64, out: &mut [f64]) {
 /// ‖ΔJ‖∞/‖J‖∞ between two displacements (MODEL.md §9: the convergence norm with ΔJ).
 fn stretch_increment(new: &[f64], old: &[f64], h: f64) -> f64 {
     let inv_h = 1.0 / h;
-    let (mut d, mut x) = (0.0f64, 0.0f64);
-    for (a, b) in new.windows(2).zip(old.windows(2)) {
-        d = max_acc(d, ((a[1] - b[1]) - (a[0] - b[0])).abs() * inv_h);
-        x = max_acc(x, (1.0 + (a[1] - a[0]) * inv_h).abs());
+    let ne = new.len() - 1;
+    let (new, old) = (&new[..=ne], &old[..=ne]);
+    // Four independent lanes, as in `inf_norms`, so that the loop vectorises.
+    let (mut d, mut x) = ([0.0f64; 4], [0.0f64; 4]);
+    let mut e = 0;
+    while e + 4 <= ne {
+        for l in 0..4 {
+            let i = e + l;
+            d[l] = max_acc(
+                d[l],
+                ((new[i + 1] - old[i + 1]) - (new[i] - old[i])).abs() * inv_h,
+            );
+            x[l] = max_acc(x[l], (1.0 + (new[i + 1] - new[i]) * inv_h).abs());
+        }
+        e += 4;
     }
+    for i in e..ne {
+        d[0] = max_acc(
+            d[0],
+            ((new[i + 1] - old[i + 1]) - (new[i] - old[i])).abs() * inv_h,
+        );
+        x[0] = max_acc(x[0], (1.0 + (new[i + 1] - new[i]) * inv_h).abs());
+    }
+    let (d, x) = (
+        d[0].max(d[1]).max(d[2].max(d[3])),
+        x[0].max(x[1]).max(x[2].max(x[3])),
+    );
     if x > 0.0 { d / x } else { 0.0 }
 }
 
@@ -315,6 +362,10 @@ impl Stepper {
         let m = &params.mechanics;
         let finite = m.kinematics == Kinematics::Finite;
         let packed = 5 * nn + if finite { ne } else { 0 };
+        let history = match params.solver.initial_iterate {
+            InitialIterate::Previous => 0,
+            InitialIterate::Extrapolated => params.solver.extrapolation_order,
+        };
         let poro_solver = match params.solver.linear {
             LinearSolver::Condensed => PoroSolver::Condensed(Condensed::new(ne)),
             LinearSolver::SparseLu => {
@@ -370,8 +421,9 @@ impl Stepper {
             packed_gx: vec![0.0; packed],
             packed_out: vec![0.0; packed],
             weights: vec![0.0; packed],
-            previous: initial.clone(),
-            previous_dt: 0.0,
+            history: vec![initial.clone(); history],
+            history_dt: vec![0.0; history],
+            history_len: 0,
         })
     }
 
@@ -452,30 +504,11 @@ impl Stepper {
         }
     }
 
-    /// The last converged (or last attempted) iterate.
-    pub fn result(&self) -> &State {
-        &self.iterate
-    }
-
     /// The largest O₂ cell Péclet number |v_e| h / D_e of the last O₂ solve (in X with D/J
     /// under finite strain). Above ~1 the exponentially fitted flux of MODEL.md §6.2 tends to
     /// the upwind one, and c converges at first order in h until refinement brings it below.
     pub fn oxygen_cell_peclet(&self) -> f64 {
-        let ne = self.mesh.elements;
-        let v_s = &self.v_s[..=ne];
-        (0..ne)
-            .map(|e| {
-                let (v, d) = oxygen_coefficients(
-                    &self.params.oxygen,
-                    self.finite,
-                    self.darcy_e[e],
-                    self.phi_fl_e[e],
-                    self.stretch[e],
-                    0.5 * (v_s[e] + v_s[e + 1]),
-                );
-                v.abs() * self.mesh.h / d
-            })
-            .fold(0.0, f64::max)
+        self.flux_c.largest_peclet()
     }
 
     /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`, with
@@ -485,7 +518,7 @@ impl Stepper {
     /// otherwise they are evaluated at every iterate and frozen after
     /// `solver.freeze_after` iterations (§6 item 4). Either way the result's switches are
     /// the ones its last iterate used.
-    /// On success the new state is [`Self::result`].
+    /// On success [`Self::accept`] takes the new state.
     pub fn solve_step(
         &mut self,
         old: &State,
@@ -514,7 +547,7 @@ impl Stepper {
                 Switches::Evaluated
             };
             if let Err((node, cause)) = self.iterate_once(old, dt, switches) {
-                self.previous_dt = 0.0;
+                self.history_len = 0;
                 return Err(Failure {
                     iterations: m + 1,
                     node,
@@ -545,22 +578,20 @@ impl Stepper {
             std::mem::swap(&mut self.iterate, &mut self.next);
             if inc < s.tol {
                 if let Err((node, cause)) = self.check_admissible() {
-                    self.previous_dt = 0.0;
+                    self.history_len = 0;
                     return Err(Failure {
                         iterations: m + 1,
                         node,
                         cause,
                     });
                 }
-                self.previous.clone_from(old);
-                self.previous_dt = dt;
                 return Ok(Converged {
                     iterations: m + 1,
                     increment: inc,
                 });
             }
         }
-        self.previous_dt = 0.0;
+        self.history_len = 0;
         Err(Failure {
             iterations: s.max_iter,
             node: worst_node,
@@ -572,44 +603,81 @@ impl Stepper {
         })
     }
 
+    /// Accepts the step of `dt` s from `start` that [`Self::solve_step`] has just solved:
+    /// `start` becomes its result, and the old `start` is kept as Uⁿ⁻¹ for the next
+    /// start, the older ones moved down. Storage is exchanged, not copied.
+    pub fn accept(&mut self, start: &mut State, dt: f64) {
+        let kept = self.history.len();
+        if kept > 0 {
+            self.history.rotate_right(1);
+            self.history_dt.rotate_right(1);
+            std::mem::swap(&mut self.history[0], start);
+            self.history_dt[0] = dt;
+            self.history_len = (self.history_len + 1).min(kept);
+        }
+        // `iterate` takes the storage of the dropped history entry (or of the old start):
+        // the next `start_iterate` overwrites all of it.
+        std::mem::swap(start, &mut self.iterate);
+    }
+
     /// U⁽⁰⁾ into `iterate` (`solver.initial_iterate`): Uⁿ = `old`, or with
-    /// [`InitialIterate::Extrapolated`] and a previous accepted substep (of which `old` is
-    /// the result: [`crate::Simulation::step`] calls in that order, and a failure forgets
-    /// it) Uⁿ + θ (Uⁿ − Uⁿ⁻¹), θ = Δt/Δtⁿ⁻¹, on u, p, c and φ; c and φ kept within
+    /// [`InitialIterate::Extrapolated`] the polynomial through Uⁿ and the k last accepted
+    /// substep starts Uⁿ⁻¹ … Uⁿ⁻ᵏ (of which `old` is the result: [`crate::Simulation::step`]
+    /// calls in that order, and a failure forgets them), evaluated at tⁿ + Δt:
+    /// U⁽⁰⁾ = Σⱼ ℓⱼ(tⁿ + Δt) Uⁿ⁻ʲ with the Lagrange weights ℓⱼ of the (uneven) times, on u,
+    /// p, c and φ; k = `solver.extrapolation_order`, or fewer while fewer substeps have been
+    /// accepted. k = 1 is Uⁿ + θ (Uⁿ − Uⁿ⁻¹), θ = Δt/Δtⁿ⁻¹. c and φ are kept within
     /// [½, 2] of Uⁿ (so they stay positive, and 0 where Uⁿ is 0). The switches are Uⁿ's.
     fn start_iterate(&mut self, old: &State, dt: f64) {
-        self.iterate.clone_from(old);
-        if self.params.solver.initial_iterate != InitialIterate::Extrapolated
-            || self.previous_dt <= 0.0
-        {
+        let k = self.history_len;
+        if k == 0 {
+            self.iterate.clone_from(old);
             return;
         }
-        let theta = dt / self.previous_dt;
-        let linear = |out: &mut [f64], now: &[f64], before: &[f64]| {
-            for ((o, &a), &b) in out.iter_mut().zip(now).zip(before) {
-                *o = a + theta * (a - b);
-            }
-        };
-        let bounded = |out: &mut [f64], now: &[f64], before: &[f64]| {
-            for ((o, &a), &b) in out.iter_mut().zip(now).zip(before) {
-                let x = a + theta * (a - b);
-                let (lo, hi) = (0.5 * a, 2.0 * a);
-                *o = if x < lo {
-                    lo
-                } else if x > hi {
-                    hi
-                } else {
-                    x
-                };
-            }
-        };
-        let (it, before) = (&mut self.iterate, &self.previous);
-        linear(&mut it.u, &old.u, &before.u);
-        linear(&mut it.p, &old.p, &before.p);
-        bounded(&mut it.c, &old.c, &before.c);
-        for k in 0..4 {
-            bounded(&mut it.phi[k], &old.phi[k], &before.phi[k]);
-        }
+        // u, p, c and φ are all written below; the rest is Uⁿ's.
+        let it = &mut self.iterate;
+        it.r.clone_from(&old.r);
+        it.anisotropic.clone_from(&old.anisotropic);
+        it.oxygenated.clone_from(&old.oxygenated);
+        let weights = extrapolation_weights(dt, &self.history_dt[..k]);
+        let history = &self.history[..k];
+        // One pass per field over Uⁿ and its k predecessors, in a fixed order (so the same
+        // bits whatever the field), then the bounds.
+        let combine =
+            |out: &mut Vec<f64>, now: &[f64], field: fn(&State) -> &[f64], bounded: bool| {
+                let n = now.len();
+                out.resize(n, 0.0);
+                let out = &mut out[..n];
+                let past: [&[f64]; 3] = std::array::from_fn(|j| match history.get(j) {
+                    Some(state) => &field(state)[..n],
+                    None => now,
+                });
+                let [w0, w1, w2, w3] = weights;
+                let ([b1, b2, b3], out) = (past, out);
+                for i in 0..n {
+                    out[i] = w0 * now[i] + w1 * b1[i] + w2 * b2[i] + w3 * b3[i];
+                }
+                if bounded {
+                    for (o, &a) in out.iter_mut().zip(now) {
+                        let (lo, hi) = (0.5 * a, 2.0 * a);
+                        *o = if *o < lo {
+                            lo
+                        } else if *o > hi {
+                            hi
+                        } else {
+                            *o
+                        };
+                    }
+                }
+            };
+        let it = &mut self.iterate;
+        combine(&mut it.u, &old.u, |s| &s.u, false);
+        combine(&mut it.p, &old.p, |s| &s.p, false);
+        combine(&mut it.c, &old.c, |s| &s.c, true);
+        combine(&mut it.phi[0], &old.phi[0], |s| &s.phi[0], true);
+        combine(&mut it.phi[1], &old.phi[1], |s| &s.phi[1], true);
+        combine(&mut it.phi[2], &old.phi[2], |s| &s.phi[2], true);
+        combine(&mut it.phi[3], &old.phi[3], |s| &s.phi[3], true);
     }
 
     /// max(‖Δc‖∞/‖c‖∞, ‖Δφ‖∞/‖φ‖∞, ‖Δu‖∞/‖u‖∞) between `next` and `iterate`, skipping a
@@ -692,10 +760,18 @@ impl Stepper {
                 ));
             }
         }
-        for i in 0..self.mesh.nodes() {
-            let f = st.fluid_fraction(i);
-            if f <= 0.0 {
-                return Err((i, Cause::PoresClosed { phi_fl: f }));
+        // φ_fl > 0 everywhere, by a branch-free scan first (the exact search on failure).
+        let nn = self.mesh.nodes();
+        let [p0, p1, p2, p3] = st.phi.each_ref().map(|v| &v[..nn]);
+        let open = (0..nn).fold(true, |ok, i| {
+            ok & (1.0 - laws::solid_fraction(&Vector4::new(p0[i], p1[i], p2[i], p3[i])) > 0.0)
+        });
+        if !open {
+            for i in 0..nn {
+                let f = st.fluid_fraction(i);
+                if f <= 0.0 {
+                    return Err((i, Cause::PoresClosed { phi_fl: f }));
+                }
             }
         }
         Ok(())
@@ -892,14 +968,29 @@ impl Stepper {
             &mut coef.growth_stress[..ne],
         );
         let (solid, growth_e) = (&mut self.solid_stiffness[..ne], &mut self.growth_e[..ne]);
+        if viscous == 0.0 {
+            // The elastic solid, branch-free so that it vectorises: the same laws with
+            // b = 0 (`viscous_stretch` is `finite_stretch` then).
+            for e in 0..ne {
+                let j_it = 1.0 + (u[e + 1] - u[e]) * inv_h;
+                let a = stiffness[e] * j_it;
+                let p_bar = 0.5 * (p[e] + p[e + 1]);
+                let g = growth[e];
+                let j = laws::finite_stretch(traction + p_bar + g, a);
+                let inv_m = 1.0 / laws::finite_stretch_compliance(j, a);
+                (solid[e], growth_e[e]) = (a, g);
+                stiffness[e] = inv_m;
+                growth[e] = (j - 1.0) * inv_m - p_bar - traction;
+                permeability[e] /= j_it;
+            }
+            return;
+        }
         for e in 0..ne {
             let j_it = 1.0 + (u[e + 1] - u[e]) * inv_h;
             let a = stiffness[e] * j_it;
             let p_bar = 0.5 * (p[e] + p[e + 1]);
-            let mut g = growth[e];
-            if viscous > 0.0 {
-                g += viscous * laws::green_strain(1.0 + (u_old[e + 1] - u_old[e]) * inv_h);
-            }
+            let g =
+                growth[e] + viscous * laws::green_strain(1.0 + (u_old[e + 1] - u_old[e]) * inv_h);
             let j = laws::viscous_stretch(traction + p_bar + g, a, viscous);
             let m = laws::viscous_stretch_compliance(j, a, viscous);
             (solid[e], growth_e[e]) = (a, g);
@@ -918,10 +1009,21 @@ impl Stepper {
         let (u, p) = (&mut nx.u[..=ne], &nx.p[..=ne]);
         let (solid, growth_e) = (&self.solid_stiffness[..ne], &self.growth_e[..ne]);
         let stretch = &mut self.stretch[..ne];
+        if viscous == 0.0 {
+            // Branch-free (it vectorises), as in `linearise_finite_stretch`.
+            for e in 0..ne {
+                let p_bar = 0.5 * (p[e] + p[e + 1]);
+                stretch[e] = laws::finite_stretch(traction + p_bar + growth_e[e], solid[e]);
+            }
+        } else {
+            for e in 0..ne {
+                let p_bar = 0.5 * (p[e] + p[e + 1]);
+                stretch[e] =
+                    laws::viscous_stretch(traction + p_bar + growth_e[e], solid[e], viscous);
+            }
+        }
         u[0] = 0.0;
         for e in 0..ne {
-            let p_bar = 0.5 * (p[e] + p[e + 1]);
-            stretch[e] = laws::viscous_stretch(traction + p_bar + growth_e[e], solid[e], viscous);
             u[e + 1] = u[e] + h * (stretch[e] - 1.0);
         }
     }
