@@ -251,11 +251,12 @@ fn extrapolated_start_reaches_the_same_fixed_point() {
 }
 
 /// What the extrapolated start is for: with the default solver settings, 30 days of three
-/// presets take at least 10 % fewer fixed-point iterations than from U⁽⁰⁾ = Uⁿ (measured:
-/// 9 617 against 11 361).
+/// presets take fewer fixed-point iterations the higher the order of the start, and the
+/// default (cubic) start at most half as many as U⁽⁰⁾ = Uⁿ (measured: 11 076 from Uⁿ,
+/// 9 188 linear, 6 523 quadratic, 4 470 cubic).
 #[test]
 fn extrapolated_start_saves_iterations() {
-    let total = |start: InitialIterate| {
+    let total = |start: InitialIterate, order: usize| {
         let mut iterations = 0;
         for name in [
             "static-ic1-kg1-csat",
@@ -264,21 +265,39 @@ fn extrapolated_start_saves_iterations() {
         ] {
             let mut p = scenario(name);
             p.solver.initial_iterate = start;
+            p.solver.extrapolation_order = order;
             let mut sim = Simulation::new(p).unwrap();
             sim.run_until(30.0, |_, r| iterations += r.total_iterations)
-                .unwrap_or_else(|e| panic!("{name} {start:?}: {e}"));
+                .unwrap_or_else(|e| panic!("{name} {start:?} {order}: {e}"));
         }
         iterations
     };
-    let (plain, extrapolated) = (
-        total(InitialIterate::Previous),
-        total(InitialIterate::Extrapolated),
-    );
-    eprintln!("U(0) = U^n: {plain} iterations, extrapolated: {extrapolated}");
-    assert!(
-        10 * extrapolated <= 9 * plain,
-        "{extrapolated} vs {plain} iterations"
-    );
+    let plain = total(InitialIterate::Previous, 1);
+    let orders: Vec<usize> = (1..=3)
+        .map(|k| total(InitialIterate::Extrapolated, k))
+        .collect();
+    eprintln!("U(0) = U^n: {plain} iterations, extrapolated of order 1, 2, 3: {orders:?}");
+    assert!(10 * orders[0] <= 9 * plain, "{orders:?} vs {plain}");
+    assert!(orders[1] < orders[0] && orders[2] < orders[1], "{orders:?}");
+    assert_eq!(Params::default().solver.extrapolation_order, 3);
+    assert!(2 * orders[2] <= plain, "{orders:?} vs {plain}");
+}
+
+/// Once a substep has needed the persistent mixing, the next ones start with it: where the
+/// pores close on `perfused-ic2-kg2-csat` (after day 20), a stretch of hard steps pays for
+/// one failed attempt, not one per step (measured: 1 step retried; 195 when every substep
+/// started with the cautious mixing), and each halving still follows a failed attempt with
+/// each mixing.
+#[test]
+fn a_run_that_needed_the_persistent_mixing_starts_with_it() {
+    let mut sim = Simulation::new(scenario("perfused-ic2-kg2-csat")).unwrap();
+    let mut retried = 0;
+    sim.run_until(30.0, |_, r| {
+        retried += u32::from(r.failed_attempts > 0);
+        assert!(r.failed_attempts >= 2 * r.halvings);
+    })
+    .unwrap();
+    assert!(retried <= 5, "{retried} steps retried");
 }
 
 /// The condensed (u, p) solver and faer's sparse LU of the full block system drive the

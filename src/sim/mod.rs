@@ -46,6 +46,9 @@ pub struct Simulation {
     /// The same over the substeps of the step under way, added to `anisotropic_s` once the
     /// whole step is accepted (a step that fails leaves the state, and this, as they were).
     step_anisotropic_s: Vec<f64>,
+    /// The mixing the next substep starts with when not the cautious default: the
+    /// persistent one once a substep needed it to converge.
+    start_mixing: Option<Mixing>,
 }
 
 /// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
@@ -93,6 +96,7 @@ impl Simulation {
             total_steps,
             anisotropic_s: vec![0.0; mesh_nodes],
             step_anisotropic_s: vec![0.0; mesh_nodes],
+            start_mixing: None,
         })
     }
 
@@ -160,7 +164,8 @@ impl Simulation {
     /// Advances by one output step Δt (`time.dt_hours`), in adaptive substeps.
     ///
     /// A substep whose fixed point fails (no convergence, a non-finite or negative field,
-    /// closed pores) is rejected and retried at half the size; after
+    /// closed pores) is rejected, retried with the other Anderson mixing (cautious or
+    /// persistent; the one that last converged goes first) and then at half the size; after
     /// [`GROW_AFTER_EASY_SUBSTEPS`] easy substeps in a row (converged before the switches
     /// had to be frozen) the substep doubles again, up to Δt. The substep size carries over
     /// from one output step to the next, and substeps never straddle an output time, so the
@@ -184,8 +189,12 @@ impl Simulation {
             min_dt_s: dt,
             ..StepReport::default()
         };
+        // Each substep starts with the mixing the last accepted one converged with (the
+        // cautious default, or the persistent variant once a substep needed it) and on
+        // failure is retried once with the other before it is halved.
         let cautious = Mixing::cautious(self.params.solver.anderson_depth);
-        let mut mixing = cautious;
+        let mut first = self.start_mixing.unwrap_or(cautious);
+        let mut mixing = first;
         // Lagged timing (MODEL.md §6.5): every substep holds the switches of the step's
         // start, which `start` carries through the step (a substep's result keeps the
         // switches it used); the first step of a run is implicit.
@@ -196,7 +205,8 @@ impl Simulation {
             let this = sub.min(dt - done);
             match self.stepper.solve_step(&start, this, mixing, hold) {
                 Ok(conv) => {
-                    mixing = cautious;
+                    self.start_mixing = (mixing != cautious).then_some(mixing);
+                    (first, mixing) = (mixing, mixing);
                     report.iterations = conv.iterations;
                     report.total_iterations += conv.iterations;
                     report.increment = conv.increment;
@@ -226,14 +236,17 @@ impl Simulation {
                     report.total_iterations += fail.iterations;
                     report.failed_attempts += 1;
                     self.easy_substeps = 0;
-                    // First retry the same substep with persistent mixing, then halve it.
-                    if self.params.solver.acceleration == Acceleration::Anderson
-                        && mixing == cautious
+                    // First retry the same substep with the other mixing, then halve it.
+                    if self.params.solver.acceleration == Acceleration::Anderson && mixing == first
                     {
-                        mixing = Mixing::PERSISTENT;
+                        mixing = if first == cautious {
+                            Mixing::PERSISTENT
+                        } else {
+                            cautious
+                        };
                         continue;
                     }
-                    mixing = cautious;
+                    mixing = first;
                     if this <= min_dt * (1.0 + 1e-9) {
                         self.substep_s = dt;
                         self.substep_start = start;

@@ -1181,3 +1181,55 @@ fn oxygen_coefficients(
         (darcy / phi_fl + v_solid, d)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::extrapolation_weights;
+
+    #[test]
+    fn extrapolation_weights_of_equal_steps_are_the_binomial_differences() {
+        assert_eq!(extrapolation_weights(1.0, &[1.0]), [2.0, -1.0, 0.0, 0.0]);
+        assert_eq!(
+            extrapolation_weights(1.0, &[1.0, 1.0]),
+            [3.0, -3.0, 1.0, 0.0]
+        );
+        assert_eq!(
+            extrapolation_weights(1.0, &[1.0, 1.0, 1.0]),
+            [4.0, -6.0, 4.0, -1.0]
+        );
+        assert_eq!(extrapolation_weights(2.0, &[]), [1.0, 0.0, 0.0, 0.0]);
+    }
+
+    /// Uneven substeps (a halving, then growth back): the weights reproduce every
+    /// polynomial of the order exactly, and sum to 1.
+    #[test]
+    fn extrapolation_weights_are_exact_for_polynomials_of_their_order() {
+        let past = [1800.0, 900.0, 3600.0];
+        let dt = 3600.0;
+        for k in 0..=3 {
+            let w = extrapolation_weights(dt, &past[..k]);
+            let mut t = 0.0;
+            let mut times = vec![0.0];
+            for &h in &past[..k] {
+                t -= h;
+                times.push(t);
+            }
+            // A polynomial of degree k through the k + 1 points: the cubic's Taylor
+            // truncation at degree k.
+            let truncated = |t: f64| {
+                let c = [2.0, -3e-4, 5e-8, -7e-12];
+                (0..=k).map(|d| c[d] * t.powi(d as i32)).sum::<f64>()
+            };
+            let predicted: f64 = times.iter().zip(&w).map(|(&t, &w)| w * truncated(t)).sum();
+            let exact = truncated(dt);
+            assert!(
+                (predicted - exact).abs() <= 1e-12 * exact.abs().max(1.0),
+                "order {k}: {predicted} vs {exact}"
+            );
+            assert!(
+                (w.iter().sum::<f64>() - 1.0).abs() < 1e-12,
+                "order {k}: {w:?}"
+            );
+        }
+    }
+}
