@@ -761,3 +761,63 @@ fn flickering_presets_converge_in_dt_with_lagged_switches() {
         }
     }
 }
+
+/// Speed work changes the solve, not the model: at `solver.tol = 1e-11` the daily probe
+/// series (φ, c, p, u) of all 16 presets agree with those of the engine as issue 20 left it
+/// (commit de93bdd, `tests/fixtures/engine-de93bdd`) to 1e-6 of each series' maximum
+/// (measured: at most 1.2e-10, p of `static-ic1-kg2-csat`).
+#[test]
+fn the_faster_engine_solves_the_same_model() {
+    let dir =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/engine-de93bdd");
+    let names: Vec<&str> = presets::scenario_names().collect();
+    assert_eq!(names.len(), 16);
+    for name in names {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.csv"))).unwrap();
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 31, "{name}");
+        let mut p = scenario(name);
+        p.solver.tol = 1e-11;
+        let mut sim = Simulation::new(p).unwrap();
+        let mut ours = vec![probe_row(&sim)];
+        sim.run_until(30.0, |s, _| {
+            let t = s.time_days();
+            if (t - t.round()).abs() < 1e-9 {
+                ours.push(probe_row(s));
+            }
+        })
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(ours.len(), 31, "{name}");
+        for col in 1..8 {
+            let scale = rows.iter().map(|r| r[col].abs()).fold(0.0, f64::max);
+            let worst = rows
+                .iter()
+                .zip(&ours)
+                .map(|(a, b)| (a[col] - b[col]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= 1e-6 * scale,
+                "{name}, column {col}: {worst:e} against a maximum of {scale:e}"
+            );
+        }
+    }
+}
+
+/// t_days, φ_n, φ_v, φ_q, φ_ECM, c, p, u at the probe, as `probe.csv` writes them.
+fn probe_row(s: &Simulation) -> Vec<f64> {
+    let p = s.probe();
+    vec![
+        s.time_days(),
+        p.phi[0],
+        p.phi[1],
+        p.phi[2],
+        p.phi[3],
+        p.c,
+        p.p,
+        p.u,
+    ]
+}
