@@ -2,11 +2,14 @@
 //! parameters with 256 base samples (2 560 runs of 30 days) on a static preset, timed
 //! end to end through `poromix sensitivity` (its samples.csv, indices, charts and
 //! report included), then the same 2 560 parameter sets run bare (`Simulation::run_to_end`,
-//! no observer, no file) on the same threads. The goal: the study under 30 s on 2 cores,
-//! and a study/bare ratio near 1.
+//! no observer, no file) on the same threads. The goal: the study in half the time of the
+//! engine issue 20 left (about 23 s on the development machine's good days), and a
+//! study/bare ratio of at most 1.05.
 //!
-//! A timed benchmark (one study takes tens of seconds, too long for criterion's samples):
-//! `cargo bench --bench sensitivity` prints both times and the ratio.
+//! A timed benchmark (one study takes seconds, too long for criterion's samples):
+//! `cargo bench --bench sensitivity` runs study and bare in turn, `POROMIX_BENCH_ROUNDS`
+//! times (default 3; the machine's speed drifts, so each ratio is of a pair run back to
+//! back), and prints every pair, the median times and the median ratio.
 //! `POROMIX_BENCH_PRESET` picks another preset (default `static-ic1-kg1-csat`).
 
 use clap::Parser;
@@ -55,12 +58,11 @@ fn main() {
     else {
         panic!("bad benchmark arguments");
     };
-    let start = Instant::now();
-    let code = poromix::cli::sensitivity::run(&args).expect("the study runs");
-    let study_s = start.elapsed().as_secs_f64();
-    assert_eq!(code, 0);
-
-    // The same runs, bare.
+    let rounds: usize = std::env::var("POROMIX_BENCH_ROUNDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(3);
     let base = poromix::presets::load(&preset).expect("preset").params;
     let design = Design {
         version: poromix::study::sensitivity::DESIGN_VERSION,
@@ -78,18 +80,43 @@ fn main() {
         seed: 1,
     };
     let points = design.points();
-    let start = Instant::now();
-    let runs = poromix::study::parallel_map(&points, threads, |p| {
-        let params = design.params(p).expect("valid");
-        let mut sim = poromix::Simulation::new(params).expect("starts");
-        sim.run_to_end().is_ok()
-    });
-    let bare_s = start.elapsed().as_secs_f64();
-    let completed = runs.iter().filter(|&&ok| ok).count();
+    let (mut studies, mut bares, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for round in 1..=rounds {
+        // A fresh folder each round: a study into its own earlier folder would resume.
+        let _ = std::fs::remove_dir_all(&dir);
+        let start = Instant::now();
+        let code = poromix::cli::sensitivity::run(&args).expect("the study runs");
+        let study_s = start.elapsed().as_secs_f64();
+        assert_eq!(code, 0);
+        // The same runs, bare.
+        let start = Instant::now();
+        let runs = poromix::study::parallel_map(&points, threads, |p| {
+            let params = design.params(p).expect("valid");
+            let mut sim = poromix::Simulation::new(params).expect("starts");
+            sim.run_to_end().is_ok()
+        });
+        let bare_s = start.elapsed().as_secs_f64();
+        let completed = runs.iter().filter(|&&ok| ok).count();
+        println!(
+            "round {round}: study {study_s:.2} s, the same {} runs bare {bare_s:.2} s ({completed} completed): study/bare = {:.3}",
+            points.len(),
+            study_s / bare_s
+        );
+        studies.push(study_s);
+        bares.push(bare_s);
+        ratios.push(study_s / bare_s);
+    }
     println!(
-        "sensitivity/sobol-8x256/{preset}: study {study_s:.2} s, the same {} runs bare {bare_s:.2} s \
-         ({completed} completed) on {threads} threads: study/bare = {:.3}",
+        "sensitivity/sobol-8x256/{preset}: study {:.2} s, the same {} runs bare {:.2} s on {threads} threads (medians of {rounds} rounds): study/bare = {:.3}",
+        median(&mut studies),
         points.len(),
-        study_s / bare_s
+        median(&mut bares),
+        median(&mut ratios)
     );
+}
+
+/// The median (the upper one of an even count).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }

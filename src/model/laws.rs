@@ -97,10 +97,21 @@ pub fn isotropy_indicator(phi_s: f64, du_dx: f64, g_n: f64, phi_n: f64) -> f64 {
 /// J = 1/t for s < 0. Branch-free (a select), so that loops over it vectorise.
 #[inline(always)]
 pub fn finite_stretch(load: f64, stiffness: f64) -> f64 {
+    finite_stretch_and_stiffness(load, stiffness).0
+}
+
+/// ([`finite_stretch`], 1/[`finite_stretch_compliance`]) from one root: J and the element's
+/// tangent stiffness d(load)/dJ = H_A ψ_s √(s² + 1)/J (dyne/cm²), the Newton-linearised
+/// p system's element law of MODEL.md §9. With t = √(s² + 1) + |s|, J is t or 1/t and
+/// 1/J the other, so the pair costs two divisions and one square root.
+#[inline(always)]
+pub fn finite_stretch_and_stiffness(load: f64, stiffness: f64) -> (f64, f64) {
     let s = load / stiffness;
-    let t = (s * s + 1.0).sqrt() + s.abs();
+    let root = (s * s + 1.0).sqrt();
+    let t = root + s.abs();
     let inv = 1.0 / t;
-    if s >= 0.0 { t } else { inv }
+    let (j, inv_j) = if s >= 0.0 { (t, inv) } else { (inv, t) };
+    (j, stiffness * root * inv_j)
 }
 
 /// dJ/d(load) of [`finite_stretch`] at stretch `j`: J/(H_A ψ_s √(s² + 1)) =
@@ -378,6 +389,13 @@ mod tests {
                 assert!(
                     (fd - exact).abs() <= 1e-6 * exact,
                     "{load} {stiffness}: {fd} vs {exact}"
+                );
+                // The pair from one root: the same J, the inverse of the compliance.
+                let (j2, tangent) = finite_stretch_and_stiffness(load, stiffness);
+                assert_eq!(j2, j);
+                assert!(
+                    (tangent * exact - 1.0).abs() <= 1e-14,
+                    "{load} {stiffness}: {tangent} vs 1/{exact}"
                 );
             }
         }

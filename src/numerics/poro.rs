@@ -286,6 +286,29 @@ impl Condensed {
         u: &mut [f64],
         p: &mut [f64],
     ) -> Result<(), SingularSystem> {
+        self.solve_pressure(mesh, coef, loads, p)?;
+        // u from the strains: δu_e = m_e (T_b + G_e + p̄_e).
+        let n = mesh.elements;
+        let (u, p) = (&mut u[..=n], &p[..=n]);
+        let (compliance, growth) = (&self.compliance[..n], &coef.growth_stress[..n]);
+        u[0] = 0.0;
+        let mut ue = 0.0;
+        for e in 0..n {
+            ue += compliance[e] * (loads.traction + growth[e] + 0.5 * (p[e] + p[e + 1]));
+            u[e + 1] = ue;
+        }
+        Ok(())
+    }
+
+    /// [`Self::solve`]'s p alone, for a caller that finds u by other means (the exact
+    /// stretches of finite strain, MODEL.md §9).
+    pub fn solve_pressure(
+        &mut self,
+        mesh: &Mesh,
+        coef: &PoroCoefficients,
+        loads: &PoroLoads<'_>,
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
         let rows = Rows::new(mesh, coef, loads);
         let n = rows.n;
         let h = mesh.h;
@@ -302,14 +325,13 @@ impl Condensed {
             (alpha[e], gamma[e], km[e], load[e], compliance[e]) =
                 (el.alpha, el.gamma, el.km, el.load, m);
         }
-        let compliance = &*compliance;
         let element = |e: usize| CondensedElement {
             alpha: alpha[e],
             gamma: gamma[e],
             km: km[e],
             load: load[e],
         };
-        let (u, p) = (&mut u[..=n], &mut p[..=n]);
+        let p = &mut p[..=n];
         // Nodes 1, 2, …, meet − 1 are eliminated from the top and N, N − 1, …, meet + 1
         // from the bottom, side by side; node `meet` is solved last.
         let top_steps = (n - 1) / 2;
@@ -369,13 +391,6 @@ impl Condensed {
                 below = offset[i] - coupling[i] * below;
                 p[i] = below;
             }
-        }
-        // u from the strains: δu_e = m_e (T_b + G_e + p̄_e).
-        u[0] = 0.0;
-        let mut ue = 0.0;
-        for e in 0..n {
-            ue += compliance[e] * (rows.traction + rows.growth[e] + 0.5 * (p[e] + p[e + 1]));
-            u[e + 1] = ue;
         }
         Ok(())
     }
@@ -521,6 +536,24 @@ impl PoroSolver {
                 sys.assemble(mesh, coef, loads);
                 s.solve(sys, u, p)
             }
+        }
+    }
+
+    /// [`Self::solve`] for a caller that finds u by other means (the exact stretches of
+    /// finite strain, MODEL.md §9): p always, u only where the solver yields it anyway
+    /// (the sparse LU); the condensed solver leaves u as it was.
+    pub fn solve_pressure(
+        &mut self,
+        sys: &mut BlockSystem,
+        mesh: &Mesh,
+        coef: &PoroCoefficients,
+        loads: &PoroLoads<'_>,
+        u: &mut [f64],
+        p: &mut [f64],
+    ) -> Result<(), SingularSystem> {
+        match self {
+            PoroSolver::Condensed(s) => s.solve_pressure(mesh, coef, loads, p),
+            PoroSolver::SparseLu(_) => self.solve(sys, mesh, coef, loads, u, p),
         }
     }
 }

@@ -81,13 +81,25 @@ impl ElementFluxes {
     /// The largest cell Péclet number |Pe_e| = |v_e| h/D_e of the last [`Self::set`] or
     /// [`Self::set_all`] (NaN if one is).
     pub fn largest_peclet(&self) -> f64 {
-        self.peclet.iter().fold(0.0, |m: f64, &pe| {
-            if pe.abs() > m || pe.is_nan() {
-                pe.abs()
-            } else {
-                m
+        // Four lanes so that the loop vectorises; a NaN is carried by `nan`.
+        let (mut lanes, mut nan) = ([0.0f64; 4], false);
+        let (chunks, rest) = self.peclet.as_chunks::<4>();
+        for c in chunks {
+            for l in 0..4 {
+                let a = c[l].abs();
+                nan |= a.is_nan();
+                lanes[l] = if a > lanes[l] { a } else { lanes[l] };
             }
-        })
+        }
+        for &pe in rest {
+            nan |= pe.is_nan();
+            lanes[0] = lanes[0].max(pe.abs());
+        }
+        if nan {
+            f64::NAN
+        } else {
+            lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]))
+        }
     }
 
     /// The flux J_e (per unit area, units of w · cm/s) for nodal values `w`.

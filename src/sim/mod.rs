@@ -214,9 +214,7 @@ impl Simulation {
                     report.min_dt_s = report.min_dt_s.min(this);
                     self.stepper.accept(&mut start, this);
                     for (t, &a) in self.step_anisotropic_s.iter_mut().zip(&start.anisotropic) {
-                        if a {
-                            *t += this;
-                        }
+                        *t += if a { this } else { 0.0 };
                     }
                     self.max_oxygen_peclet = self
                         .max_oxygen_peclet
@@ -455,11 +453,28 @@ impl Simulation {
         *t_days = self.time_days();
         *step = self.steps;
         *finite = self.is_finite_strain();
-        x.clear();
-        x_material.clear();
-        for (now, material) in (0..nodes).map(|i| self.positions(i)) {
-            x.push(now);
-            x_material.push(material);
+        // Sized first, then filled by loops without pushes (they vectorise).
+        for v in [
+            &mut *x,
+            &mut *x_material,
+            &mut *phi_fl,
+            &mut *anisotropic_days,
+        ] {
+            v.resize(nodes, 0.0);
+        }
+        xi.resize(nodes, 0);
+        let mesh_x = |i: usize| self.mesh.x(i);
+        for (i, ((now, material), &ui)) in x
+            .iter_mut()
+            .zip(x_material.iter_mut())
+            .zip(&st.u)
+            .enumerate()
+        {
+            (*now, *material) = if *finite {
+                (mesh_x(i) + ui, mesh_x(i))
+            } else {
+                (mesh_x(i), mesh_x(i) - ui)
+            };
         }
         u.clone_from(&st.u);
         p.clone_from(&st.p);
@@ -467,13 +482,16 @@ impl Simulation {
         for (mine, theirs) in phi.iter_mut().zip(&st.phi) {
             mine.clone_from(theirs);
         }
-        phi_fl.clear();
-        phi_fl.extend((0..nodes).map(|i| st.fluid_fraction(i)));
+        for (i, f) in phi_fl.iter_mut().enumerate() {
+            *f = st.fluid_fraction(i);
+        }
         r.clone_from(&st.r);
-        xi.clear();
-        xi.extend(st.anisotropic.iter().map(|&a| u8::from(!a)));
-        anisotropic_days.clear();
-        anisotropic_days.extend(self.anisotropic_s.iter().map(|&t| t / SECONDS_PER_DAY));
+        for (v, &a) in xi.iter_mut().zip(&st.anisotropic) {
+            *v = u8::from(!a);
+        }
+        for (d, &t) in anisotropic_days.iter_mut().zip(&self.anisotropic_s) {
+            *d = t / SECONDS_PER_DAY;
+        }
         *probe = self.probe();
         (*strain, *strain_x_cm) = (max_strain, max_strain_x_cm);
         *outside_model = self.outside_model;

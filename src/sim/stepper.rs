@@ -653,20 +653,22 @@ impl Stepper {
                     None => now,
                 });
                 let [w0, w1, w2, w3] = weights;
-                let ([b1, b2, b3], out) = (past, out);
-                for i in 0..n {
-                    out[i] = w0 * now[i] + w1 * b1[i] + w2 * b2[i] + w3 * b3[i];
-                }
+                let [b1, b2, b3] = past;
+                let extrapolated = |i: usize| w0 * now[i] + w1 * b1[i] + w2 * b2[i] + w3 * b3[i];
                 if bounded {
-                    for (o, &a) in out.iter_mut().zip(now) {
-                        let (lo, hi) = (0.5 * a, 2.0 * a);
-                        *o = if *o < lo {
+                    for i in 0..n {
+                        let (x, lo, hi) = (extrapolated(i), 0.5 * now[i], 2.0 * now[i]);
+                        out[i] = if x < lo {
                             lo
-                        } else if *o > hi {
+                        } else if x > hi {
                             hi
                         } else {
-                            *o
+                            x
                         };
+                    }
+                } else {
+                    for i in 0..n {
+                        out[i] = extrapolated(i);
                     }
                 }
             };
@@ -741,10 +743,15 @@ impl Stepper {
         ];
         for (name, v) in fields {
             let signed = name == "u" || name == "p";
-            // Branch-free scans (they vectorise) first; the exact search only on failure.
-            // (The sign scan runs on finite values only, where x >= 0 is !(x < 0).)
-            let finite = v.iter().fold(true, |ok, x| ok & (x.abs() < f64::INFINITY));
-            if finite && (signed || v.iter().fold(true, |ok, &x| ok & (x >= 0.0))) {
+            // One branch-free scan (it vectorises) first; the exact search only on failure.
+            // (0 ≤ x < ∞ is false for a NaN as for a negative or infinite x.)
+            let fine = if signed {
+                v.iter().fold(true, |ok, x| ok & (x.abs() < f64::INFINITY))
+            } else {
+                v.iter()
+                    .fold(true, |ok, x| ok & (0.0..f64::INFINITY).contains(x))
+            };
+            if fine {
                 continue;
             }
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
@@ -868,23 +875,22 @@ impl Stepper {
             darcy_flux_at_l: self.darcy_flux_at_l,
             u_old: &old.u,
         };
-        self.poro_solver
-            .solve(
-                &mut self.poro,
-                mesh,
-                &self.coef,
-                &loads,
-                &mut nx.u,
-                &mut nx.p,
+        let poro = &mut self.poro;
+        let (coef, u, p) = (&self.coef, &mut nx.u, &mut nx.p);
+        if self.finite {
+            self.poro_solver
+                .solve_pressure(poro, mesh, coef, &loads, u, p)
+        } else {
+            self.poro_solver.solve(poro, mesh, coef, &loads, u, p)
+        }
+        .map_err(|e| {
+            (
+                e.node.unwrap_or(0),
+                Cause::Singular {
+                    detail: e.to_string(),
+                },
             )
-            .map_err(|e| {
-                (
-                    e.node.unwrap_or(0),
-                    Cause::Singular {
-                        detail: e.to_string(),
-                    },
-                )
-            })?;
+        })?;
         if self.finite {
             self.finite_displacement(nx, viscous);
         }
@@ -976,8 +982,7 @@ impl Stepper {
                 let a = stiffness[e] * j_it;
                 let p_bar = 0.5 * (p[e] + p[e + 1]);
                 let g = growth[e];
-                let j = laws::finite_stretch(traction + p_bar + g, a);
-                let inv_m = 1.0 / laws::finite_stretch_compliance(j, a);
+                let (j, inv_m) = laws::finite_stretch_and_stiffness(traction + p_bar + g, a);
                 (solid[e], growth_e[e]) = (a, g);
                 stiffness[e] = inv_m;
                 growth[e] = (j - 1.0) * inv_m - p_bar - traction;

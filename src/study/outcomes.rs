@@ -134,8 +134,9 @@ pub struct OutcomeObserver {
     last_day_above_half: Option<bool>,
     half_crossings: u64,
     onset: Option<f64>,
-    /// The node mean of the cumulative anisotropic time at the last step, days.
-    mean_aniso_days: f64,
+    /// The cumulative anisotropic time of every node at the last step, days (its node
+    /// mean is an outcome: kept, not summed at every step).
+    aniso_days: Vec<f64>,
     peak_p: f64,
     min_phi_fl: f64,
     t_days: f64,
@@ -157,7 +158,7 @@ impl OutcomeObserver {
             last_day_above_half: None,
             half_crossings: 0,
             onset: None,
-            mean_aniso_days: 0.0,
+            aniso_days: Vec::new(),
             peak_p: 0.0,
             min_phi_fl: f64::INFINITY,
             t_days: 0.0,
@@ -190,7 +191,7 @@ impl OutcomeObserver {
                 phi[3],
                 c,
                 self.onset.unwrap_or(self.end_days),
-                share(self.mean_aniso_days),
+                share(self.aniso_days.iter().sum::<f64>() / self.aniso_days.len().max(1) as f64),
                 share(self.probe_aniso_days),
                 self.peak_p,
                 self.min_phi_fl,
@@ -219,6 +220,23 @@ impl OutcomeObserver {
     }
 }
 
+/// `values` folded by `keep` (a maximum or minimum that skips NaN, as `f64::max` does)
+/// from `start`, in four independent lanes so that the loop vectorises: an extreme does
+/// not depend on the order, so the result is that of one sequential fold.
+fn extreme(values: &[f64], start: f64, keep: impl Fn(f64, f64) -> f64) -> f64 {
+    let mut lanes = [start; 4];
+    let (chunks, rest) = values.as_chunks::<4>();
+    for c in chunks {
+        for l in 0..4 {
+            lanes[l] = keep(lanes[l], c[l]);
+        }
+    }
+    for &v in rest {
+        lanes[0] = keep(lanes[0], v);
+    }
+    lanes.into_iter().fold(start, &keep)
+}
+
 /// Every step: the probe's last values and anisotropic time, ξ's onset, the anisotropic
 /// share of (x, t), the probe's daily shares,
 /// the extremes of |p| and φ_fl.
@@ -237,14 +255,16 @@ impl Observer for OutcomeObserver {
             self.last_day_above_half = Some(above);
             self.day_start = (s.t_days, s.probe.anisotropic_days);
         }
-        let aniso = s.xi.iter().filter(|&&v| v == 0).count();
-        if aniso > 0 && self.onset.is_none() {
+        if self.onset.is_none() && s.xi.contains(&0) {
             self.onset = Some(s.t_days);
         }
-        self.mean_aniso_days =
-            s.anisotropic_days.iter().sum::<f64>() / s.anisotropic_days.len().max(1) as f64;
-        self.peak_p = s.p.iter().fold(self.peak_p, |m, v| m.max(v.abs()));
-        self.min_phi_fl = s.phi_fl.iter().fold(self.min_phi_fl, |m, &v| m.min(v));
+        self.aniso_days.clone_from(&s.anisotropic_days);
+        self.peak_p = extreme(
+            &s.p,
+            self.peak_p,
+            |m, v| if v.abs() > m { v.abs() } else { m },
+        );
+        self.min_phi_fl = extreme(&s.phi_fl, self.min_phi_fl, |m, v| if v < m { v } else { m });
         let phi_n = s.probe.phi[0];
         let [before, mid] = self.probe_phi_n;
         if mid > before && mid > phi_n {
