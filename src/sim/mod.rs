@@ -338,10 +338,12 @@ impl Simulation {
     /// The largest |u_{e+1} − u_e|/h over the elements and the midpoint of that element, cm.
     fn max_strain(&self) -> (f64, f64) {
         let (u, h) = (&self.state.u, self.mesh.h);
-        let (strain, e) = (0..self.mesh.elements)
-            .map(|e| ((u[e + 1] - u[e]).abs() / h, e))
+        // The largest |Δu| first, divided once: x ↦ x/h keeps the order (h > 0), and a
+        // correctly rounded division of the largest is the largest of the divisions.
+        let (jump, e) = (0..self.mesh.elements)
+            .map(|e| ((u[e + 1] - u[e]).abs(), e))
             .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
-        (strain, (e as f64 + 0.5) * h)
+        (jump / h, (e as f64 + 0.5) * h)
     }
 
     /// Current position x and material coordinate X of node i, cm.
@@ -463,18 +465,19 @@ impl Simulation {
             v.resize(nodes, 0.0);
         }
         xi.resize(nodes, 0);
-        let mesh_x = |i: usize| self.mesh.x(i);
-        for (i, ((now, material), &ui)) in x
-            .iter_mut()
-            .zip(x_material.iter_mut())
-            .zip(&st.u)
-            .enumerate()
-        {
-            (*now, *material) = if *finite {
-                (mesh_x(i) + ui, mesh_x(i))
-            } else {
-                (mesh_x(i), mesh_x(i) - ui)
-            };
+        // The mesh's node positions, then the displacement added (finite strain: x = X + u)
+        // or subtracted (small strain: X = x − u).
+        let (mesh, moved) = if *finite {
+            (&mut *x_material, &mut *x)
+        } else {
+            (&mut *x, &mut *x_material)
+        };
+        for (i, m) in mesh.iter_mut().enumerate() {
+            *m = self.mesh.x(i);
+        }
+        let sign = if *finite { 1.0 } else { -1.0 };
+        for ((o, &m), &ui) in moved.iter_mut().zip(&*mesh).zip(&st.u) {
+            *o = m + sign * ui;
         }
         u.clone_from(&st.u);
         p.clone_from(&st.p);
