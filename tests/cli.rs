@@ -67,13 +67,13 @@ fn check_estimates_the_cost_and_refuses_what_is_over_the_limits() {
         .assert()
         .success()
         .stdout(predicate::str::contains(
-            "# cost: 101 nodes × 720 steps: about 0.151 MB of memory",
+            "# cost: 101 nodes × 720 steps: about 0.273 MB of memory",
         ));
     bad_input(
         &["check", "default", "--set", "domain.elements=1000000"],
         &[
             "refused",
-            "1.500 GB of memory (limit 1.074 GB)",
+            "2.700 GB of memory (limit 1.074 GB)",
             "domain.elements",
         ],
     );
@@ -86,7 +86,7 @@ fn check_estimates_the_cost_and_refuses_what_is_over_the_limits() {
             "--set",
             "time.end_days=400000",
         ],
-        &["refused", "h of compute (limit 24.0 h)", "time.end_days"],
+        &["refused", "of compute (limit 24.0 h)", "time.end_days"],
     );
 }
 

@@ -407,7 +407,7 @@ fn parameter_panel_refuses_what_is_too_costly() {
     }
     let t = text(buffer(&s));
     assert!(
-        t.contains("too costly: each step needs up to 1.311 s (limit 1.000 s"),
+        t.contains("too costly: each step needs up to 1.475 s (limit 1.000 s"),
         "{t}"
     );
     press(&mut s, KeyCode::Enter);

@@ -2,20 +2,27 @@
 //! above which `poromix check` and the explorer refuse a parameter set (README, "Limits").
 //!
 //! The estimates are upper-end figures measured on the reference machine (2 cores), not
-//! promises: a static preset runs about ten times faster than [`SECONDS_PER_NODE_STEP`].
+//! promises: a static preset at N = 100 runs some 200 times faster than
+//! [`SECONDS_PER_NODE_STEP`].
 
 use super::step_count;
 use crate::Params;
 use std::fmt;
 
 /// Resident memory of the solver per node, bytes: `poromix run static-ic1-kg1-csat --set
-/// domain.elements=1000000` peaks at 1.45 GB (state, work arrays, output buffers).
-pub const SOLVER_BYTES_PER_NODE: f64 = 1500.0;
+/// domain.elements=1000000 --set time.end_days=0.125` peaks at 2.57–2.70 GB (state, the
+/// last three accepted states of the cubic start, work arrays, output buffers, and the
+/// deeper Anderson history of the persistent mixing its third step needs; 1.58 GB for
+/// the engine of issue 20, which did not need it there), measured on 2026-12-17.
+pub const SOLVER_BYTES_PER_NODE: f64 = 2700.0;
 
-/// Compute per node and step, seconds: the worst measured, N = 10⁶ (16 s for its first
-/// step; 5 µs per node-step for `converge perfused-ic2-kg2-csat` with finite strain at
-/// N ≤ 400, 0.3 µs for a static preset at N = 100).
-pub const SECONDS_PER_NODE_STEP: f64 = 16e-6;
+/// Compute per node and step, seconds: the slowest measured, rounded up. Measured on
+/// 2026-12-17 (release build, the 2-core development machine): the second and third steps
+/// at N = 10⁶ take 16.4 µs per node-step (up to 134 iterations, one step retried with the
+/// persistent mixing; 9.7 µs with the engine of issue 20), its first step 2.8 µs;
+/// `perfused-ic2-kg2-csat` at N = 100–400 0.8–0.9 µs, `static-ic1-kg1-csat` at N = 100
+/// 0.08 µs.
+pub const SECONDS_PER_NODE_STEP: f64 = 18e-6;
 
 /// The memory above which `check` and the explorer refuse a parameter set, bytes (1 GiB).
 pub const MEMORY_LIMIT_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
@@ -166,12 +173,12 @@ mod tests {
     fn a_large_mesh_is_refused_for_memory_and_its_steps() {
         let e = estimate(&with(1_000_000, 1.0));
         assert!(matches!(e.check_run(), Err(OverLimit::Memory(..))));
-        // The issue's 819 200 elements: 1.2 GB.
+        // The issue's 819 200 elements: 2.2 GB.
         let e = estimate(&with(819_200, 1.0));
         let refused = e.check_interactive(0.0).unwrap_err();
         assert!(matches!(refused, OverLimit::Memory(..)), "{refused}");
-        assert!(refused.to_string().contains("1.229 GB"), "{refused}");
-        // 100 000 fit in memory but a step would take up to 1.6 s; 50 000 are accepted.
+        assert!(refused.to_string().contains("2.212 GB"), "{refused}");
+        // 100 000 fit in memory but a step would take up to 1.8 s; 50 000 are accepted.
         let e = estimate(&with(100_000, 1.0));
         assert!(e.check_run().is_ok());
         assert!(matches!(
@@ -187,14 +194,14 @@ mod tests {
 
     #[test]
     fn long_runs_are_refused_by_check_only() {
-        // 10⁷ steps (the most `validate` allows) at N = 1000: 1.6e5 s, 44.5 h > 24 h.
+        // 10⁷ steps (the most `validate` allows) at N = 1000: 1.8e5 s, 2.1 days > 24 h.
         let e = estimate(&with(1000, 10_000_000.0 / 24.0));
         assert_eq!(e.steps, 10_000_000);
         assert!(matches!(e.check_run(), Err(OverLimit::RunTime(..))));
         assert!(e.check_interactive(0.0).is_ok());
         let text = e.check_run().unwrap_err().to_string();
         assert!(
-            text.contains("44.5 h") && text.contains("limit 24.0 h"),
+            text.contains("2.1 days") && text.contains("limit 24.0 h"),
             "{text}"
         );
     }
@@ -204,7 +211,7 @@ mod tests {
         let e = estimate(&with(100, 30.0));
         assert_eq!(
             e.to_string(),
-            "101 nodes × 720 steps: about 0.151 MB of memory, up to 1.164 s of compute (1.616 ms per step)"
+            "101 nodes × 720 steps: about 0.273 MB of memory, up to 1.309 s of compute (1.818 ms per step)"
         );
     }
 }
