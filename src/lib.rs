@@ -4,6 +4,8 @@
 //! - [`model`]: parameters (CGS) and constitutive laws;
 //! - [`numerics`]: mesh, Bernoulli/Scharfetter–Gummel, linear solvers;
 //! - [`sim`]: the fixed-point stepper, snapshots, and the run driver with its observers;
+//! - [`artifacts`]: every file poromix reads or writes: names, the typed summary, the
+//!   atomic commit of a set, the folder locks;
 //! - [`study`]: whole runs headless: the recorders, the series, the paper's claims, reports;
 //! - [`presets`] and [`schema`]: the embedded scenarios and every parameter's declaration;
 //! - [`explorer`]: the live terminal UI over a running simulation (feature `tui`);
@@ -23,6 +25,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod artifacts;
 #[cfg(feature = "cli")]
 pub mod cli;
 #[cfg(feature = "tui")]

@@ -140,16 +140,19 @@ fn run_writes_csvs_and_summary() {
     assert!(solver > 0.0 && solver <= s["wall_seconds"].as_f64().unwrap());
     assert!(s["stop"].is_null());
     assert!(s["warnings"].is_array());
-    // No temporary files left behind: the set and the folder's lock file.
-    let mut names: Vec<String> = std::fs::read_dir(&out)
+    // No temporary files left behind: the set in the folder, its lock beside it.
+    assert_eq!(names(&out), ["fields.csv", "probe.csv", "summary.json"]);
+    assert!(names(dir.path()).contains(&".r.poromix-lock".to_string()));
+}
+
+/// The entries of `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     names.sort();
-    assert_eq!(
-        names,
-        [".poromix.lock", "fields.csv", "probe.csv", "summary.json"]
-    );
+    names
 }
 
 #[test]
@@ -407,7 +410,7 @@ fn sweep_runs_the_product_and_indexes_it() {
     assert_eq!(rows.len(), 4);
     rows.dedup();
     assert_eq!(rows.len(), 4);
-    // Another sweep's index in the same folder is refused.
+    // Another sweep in the same folder is refused, with what differs.
     bad_input(
         &[
             "sweep",
@@ -417,7 +420,30 @@ fn sweep_runs_the_product_and_indexes_it() {
             "--out",
             out.to_str().unwrap(),
         ],
-        &["belongs to another sweep"],
+        &["holds another sweep", "header"],
+    );
+    // So is a sweep of another preset with the same keys and values, and the rows of
+    // another sweep in its index.
+    let sweep = |preset: &'static str| {
+        let mut a = vec!["sweep", preset, "--vary", "cells.k_g=1e-7,1e-5"];
+        a.extend(["--vary", "mechanics.growth_law=constant,none", "--out"]);
+        a.push(out.to_str().unwrap());
+        a.extend(FAST);
+        a
+    };
+    bad_input(
+        &sweep("static-ic2-kg1-csat"),
+        &[
+            "holds another sweep",
+            "preset: \"static-ic1-kg1-csat\" ≠ \"static-ic2-kg1-csat\"",
+        ],
+    );
+    let index = std::fs::read_to_string(out.join("index.csv")).unwrap();
+    let forged = index.replacen(lines[1].rsplit(',').next().unwrap(), "0123456789abcdef", 1);
+    std::fs::write(out.join("index.csv"), forged).unwrap();
+    bad_input(
+        &sweep("static-ic1-kg1-csat"),
+        &["is of sweep 0123456789abcdef, not of this sweep"],
     );
 }
 
@@ -444,12 +470,12 @@ fn sweep_emit_jobs_prints_run_commands() {
             .all(|l| l.starts_with("poromix run default --out "))
     );
     assert!(text.contains("--set time.dt_hours=0.25"));
-    // Nothing runs: the folder holds only the plan `poromix collect` reads.
-    let files: Vec<_> = std::fs::read_dir(dir.path().join("jobs"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(files, ["sweep.json"], "emit-jobs runs nothing");
+    // Nothing runs: the folder holds only the plan `poromix collect` reads (and its lock).
+    assert_eq!(
+        names(&dir.path().join("jobs")),
+        [".poromix.lock", "sweep.json"],
+        "emit-jobs runs nothing"
+    );
 }
 
 #[test]
@@ -895,5 +921,275 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
     bad_input(
         &["snapshot", "default", "--field", "q", "--out", "x.svg"],
         &["--field q", "phi_ecm"],
+    );
+}
+
+/// A quarter-day preset on 8 elements in `dir/file`, named `name` (TOML string text).
+fn short_preset(dir: &Path, file: &str, name: &str) -> String {
+    let text = format!("name = \"{name}\"\n[time]\nend_days = 0.25\n[domain]\nelements = 8\n");
+    write(dir, file, &text)
+}
+
+/// `poromix run static-ic1-kg1-csat --out OUT`, shortened, which must succeed.
+fn run_fast(out: &Path) {
+    poromix()
+        .args(["run", "static-ic1-kg1-csat", "--out"])
+        .arg(out)
+        .args(FAST)
+        .assert()
+        .success();
+}
+
+/// The path of the poromix binary, for commands run by hand (a shell, a signal).
+const BIN: &str = env!("CARGO_BIN_EXE_poromix");
+
+/// SIGTERM, SIGINT or SIGHUP on a long run removes its staged set (nothing temporary is
+/// left beside the folder); after SIGKILL, which no handler sees, the next command into the
+/// folder removes the stale stage.
+#[cfg(unix)]
+#[test]
+fn a_signal_removes_the_commands_temporaries_and_the_next_command_the_stale_ones() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let stage = dir.path().join(".poromix-tmp-run");
+    let start = || {
+        let child = std::process::Command::new(BIN)
+            .args(["run", "static-ic1-kg1-csat", "--out"])
+            .arg(&out)
+            .args(["--set", "time.end_days=3000"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        while !stage.join("probe.csv").exists() {
+            assert!(t0.elapsed().as_secs() < 60, "no stage appeared");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        child
+    };
+    let temporaries = || -> Vec<String> {
+        names(dir.path())
+            .into_iter()
+            .filter(|n| n.starts_with(".poromix-tmp") || n.starts_with(".poromix-old"))
+            .collect()
+    };
+    for (sig, number) in [("TERM", 15), ("INT", 2), ("HUP", 1)] {
+        let mut child = start();
+        let kill = std::process::Command::new("kill")
+            .args([format!("-{sig}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(number), "SIG{sig}: {status:?}");
+        assert_eq!(temporaries(), Vec::<String>::new(), "SIG{sig}");
+        assert!(!out.exists(), "SIG{sig}");
+    }
+    let mut child = start();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(temporaries(), [".poromix-tmp-run"]);
+    run_fast(&out);
+    assert_eq!(temporaries(), Vec::<String>::new());
+    assert_eq!(names(&out), ["fields.csv", "probe.csv", "summary.json"]);
+}
+
+/// A run, a sweep or a study into a folder another command holds exits 3 and says so; a
+/// lock planted as a link is not followed.
+#[test]
+fn a_command_into_a_locked_folder_exits_3() {
+    use poromix::artifacts::lock::Lock;
+    let refused = |args: &[&str], out: &Path, needle: &str| {
+        poromix()
+            .args(args)
+            .arg("--out")
+            .arg(out)
+            .args(FAST)
+            .assert()
+            .code(3)
+            .stderr(predicate::str::contains(needle));
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let held = Lock::beside(&out).unwrap();
+    let busy = "another poromix command is writing into";
+    let run = ["run", "static-ic1-kg1-csat"];
+    refused(&run, &out, busy);
+    drop(held);
+    let sweep = dir.path().join("sweep");
+    let _held = Lock::inside(&sweep).unwrap();
+    refused(
+        &["sweep", "static-ic1-kg1-csat", "--vary", "cells.k_g=1e-7"],
+        &sweep,
+        busy,
+    );
+    let study = [
+        "sensitivity",
+        "static-ic1-kg1-csat",
+        "--vary",
+        "cells.k_g=1e-7:1e-5",
+    ];
+    refused(&[&study[..], &["--samples", "2"]].concat(), &sweep, busy);
+    #[cfg(unix)]
+    {
+        let precious = dir.path().join("precious");
+        std::fs::write(&precious, "keep").unwrap();
+        std::os::unix::fs::symlink(&precious, dir.path().join(".planted.poromix-lock")).unwrap();
+        refused(&run, &dir.path().join("planted"), "symbolic link");
+        assert_eq!(std::fs::read_to_string(&precious).unwrap(), "keep");
+    }
+}
+
+/// An `--out` that is a link to a folder is the user's choice and is followed; a run over
+/// an old folder keeps the user's other files in it.
+#[cfg(unix)]
+#[test]
+fn an_out_that_is_a_link_is_followed_and_other_files_are_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let real = dir.path().join("real");
+    std::fs::create_dir(&real).unwrap();
+    std::fs::write(real.join("notes.txt"), "mine").unwrap();
+    let link = dir.path().join("link");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    run_fast(&link);
+    run_fast(&link);
+    assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
+    assert_eq!(
+        names(&real),
+        ["fields.csv", "notes.txt", "probe.csv", "summary.json"]
+    );
+    assert_eq!(
+        std::fs::read_to_string(real.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+/// A job line of `--emit-jobs` is one line whatever the paths hold (a newline in `--out`
+/// or in the preset's path), and a shell runs it as printed.
+#[test]
+fn emit_jobs_lines_are_one_shell_line_whatever_the_paths_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = short_preset(dir.path(), "p\nq.toml", "evil");
+    let out = dir.path().join("a\nb");
+    let o = poromix()
+        .args([
+            "sweep",
+            &preset,
+            "--vary",
+            "cells.k_g=1e-7,1e-5",
+            "--emit-jobs",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    let job = lines[0].strip_prefix("poromix ").unwrap();
+    let ran = std::process::Command::new("bash")
+        .args(["-c", &format!("'{BIN}' {job}")])
+        .output()
+        .unwrap();
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    assert!(
+        out.join("000_cells.k_g=1e-7")
+            .join("summary.json")
+            .is_file()
+    );
+    let o = poromix()
+        .args([
+            "sensitivity",
+            &preset,
+            "--vary",
+            "cells.k_g=1e-7:1e-5",
+            "--samples",
+            "2",
+        ])
+        .args(["--emit-jobs", "2", "--out"])
+        .arg(dir.path().join("s\nt"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8(o.stdout).unwrap().lines().count(), 2);
+}
+
+/// `converge` prints a preset name's newline and tab escaped, not raw.
+#[test]
+fn converge_prints_no_raw_control_characters_of_a_preset_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = short_preset(dir.path(), "p.toml", "a\\nb\\tc");
+    let o = poromix()
+        .args(["converge", &preset, "--days", "0.125"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(o.stdout).unwrap();
+    let first = text.lines().next().unwrap();
+    assert!(first.starts_with("converge a\\nb\\tc over"), "{text}");
+    assert!(!text.contains('\t'), "{text}");
+}
+
+/// `reproduce` exits 3, as every command does, on an output it cannot write.
+#[test]
+fn reproduce_exits_3_on_an_output_it_cannot_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("afile");
+    std::fs::write(&file, "x").unwrap();
+    poromix()
+        .args(["reproduce", "--out"])
+        .arg(file.join("rep"))
+        .args(["--set", "time.end_days=0.25", "--set", "domain.elements=8"])
+        .assert()
+        .code(3)
+        .stderr(predicate::str::contains("cannot write to"));
+}
+
+/// The explorer's `s` never overwrites an earlier save of the same name and step, and a
+/// save into a folder another explorer is saving into is refused with a message.
+#[test]
+fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
+    use poromix::explorer::event::{SimCommand, SimEvent};
+    use poromix::explorer::worker::Worker;
+    let dir = tempfile::tempdir().unwrap();
+    let mut p = poromix::presets::builtin("static-ic1-kg1-csat")
+        .unwrap()
+        .params;
+    p.domain.elements = 8;
+    let mut w = Worker::new(p, true, poromix::explorer::event::Speed::Max).unwrap();
+    let save = |w: &mut Worker| -> Result<String, String> {
+        w.handle(SimCommand::SaveRun {
+            out_dir: dir.path().to_path_buf(),
+            stem: "x".into(),
+        });
+        w.take_events()
+            .into_iter()
+            .find_map(|e| match e {
+                SimEvent::Saved(r) => Some(r),
+                _ => None,
+            })
+            .unwrap()
+    };
+    let first = save(&mut w).unwrap();
+    assert!(first.ends_with("x-step0"), "{first}");
+    let second = save(&mut w).unwrap();
+    assert!(second.ends_with("x-step0-2"), "{second}");
+    let _busy = poromix::artifacts::lock::Lock::beside(&dir.path().join("x-step0-3")).unwrap();
+    let refused = save(&mut w).unwrap_err();
+    assert!(
+        refused.contains("another poromix command is writing into"),
+        "{refused}"
+    );
+    assert_eq!(
+        names(&dir.path().join("x-step0")),
+        ["fields.csv", "probe.csv"]
     );
 }

@@ -522,9 +522,11 @@ fn preset_names_cannot_write_outside_the_folder() {
         .collect();
     assert_eq!(outside, vec![std::ffi::OsString::from("explorer")]);
     assert!(!std::path::Path::new("/tmp/poromix-evil.toml").exists());
+    // (Each saved run's lock is beside its folder.)
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| !n.ends_with(".poromix-lock"))
         .collect();
     names.sort();
     assert_eq!(

@@ -337,6 +337,21 @@ fn a_swept_jobs_index_is_collected_from_their_summaries() {
         sorted(read(&farm.join("index.csv"))),
         sorted(read(&local.join("index.csv")))
     );
+    // A folder holding another run's summary.json is refused, saying whose it is.
+    let folder = |i: usize| farm.join(jobs[i].split_whitespace().nth(4).unwrap());
+    std::fs::copy(
+        folder(0).join("summary.json"),
+        folder(1).join("summary.json"),
+    )
+    .unwrap();
+    bad_input(
+        &["collect", farm.to_str().unwrap()],
+        &[
+            "summary.json is another run's",
+            "cells.k_g=1e-7",
+            "cells.k_g=1e-5",
+        ],
+    );
 }
 
 #[test]
@@ -581,4 +596,139 @@ fn kept_runs_are_the_same_runs_with_their_files() {
             .join("summary.json")
             .is_file()
     );
+}
+
+/// `args` with its `--seed` value replaced.
+fn with_seed(mut args: Vec<String>, seed: &str) -> Vec<String> {
+    let i = args.iter().position(|a| a == "--seed").unwrap();
+    args[i + 1] = seed.to_string();
+    args
+}
+
+/// Emits a study's jobs (`--emit-jobs k`) and returns them.
+fn emit(args: Vec<String>, k: usize) -> Vec<String> {
+    let mut args = args;
+    args.extend(["--emit-jobs".to_string(), k.to_string()]);
+    let o = poromix().args(&args).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+/// Another study's rows are refused with exit 2, saying so: a slice of another study (of
+/// another seed) among the slices, the slices of a design.json whose seed was edited since,
+/// and a study into a folder of another design says what differs.
+#[test]
+fn collect_and_a_resume_refuse_another_studys_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    run_jobs(&emit(study(&a, "morris", "2"), 2));
+    collect_ok(&a);
+    let b = tmp.path().join("b");
+    run_jobs(&emit(with_seed(study(&b, "morris", "2"), "4"), 2)[1..]);
+    let slice = "slices/slice-0001-of-0002.csv";
+    std::fs::copy(a.join(slice), b.join(slice)).unwrap();
+    bad_input(
+        &["collect", b.to_str().unwrap()],
+        &[
+            "slice-0001-of-0002.csv",
+            "row is of study",
+            "belongs to another study",
+        ],
+    );
+    let design = a.join("design.json");
+    std::fs::write(
+        &design,
+        read(&design).replacen("\"seed\": 3", "\"seed\": 5", 1),
+    )
+    .unwrap();
+    bad_input(
+        &["collect", a.to_str().unwrap()],
+        &["row is of study", "the design was edited"],
+    );
+    let args = study(&a, "morris", "2");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    bad_input(&args, &["holds another study", "seed: 5 ≠ 3"]);
+}
+
+/// A tampered design.json is refused with one line and exit 2, before anything is
+/// allocated for it: `samples` = 1e18 or 1e9, an unknown factor, an inverted range.
+#[test]
+fn a_tampered_design_is_refused_before_anything_is_allocated() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("t");
+    emit(study(&out, "morris", "2"), 1);
+    let design = out.join("design.json");
+    let good: serde_json::Value = serde_json::from_str(&read(&design)).unwrap();
+    let tamper = |edit: &dyn Fn(&mut serde_json::Value), needles: &[&str]| {
+        let mut d = good.clone();
+        edit(&mut d);
+        std::fs::write(&design, serde_json::to_string_pretty(&d).unwrap()).unwrap();
+        let path = design.to_str().unwrap();
+        bad_input(
+            &["sensitivity", "--design", path, "--slice", "1/1"],
+            needles,
+        );
+        bad_input(&["collect", out.to_str().unwrap()], needles);
+    };
+    tamper(
+        &|d| d["samples"] = serde_json::json!(1_000_000_000_000_000_000u64),
+        &[
+            "samples 1000000000000000000: out of range",
+            "at most 1000000 runs",
+        ],
+    );
+    tamper(
+        &|d| d["samples"] = serde_json::json!(1_000_000_000u64),
+        &["samples 1000000000: out of range"],
+    );
+    tamper(
+        &|d| d["factors"][0]["key"] = "cells.k_gg".into(),
+        &["cells.k_gg"],
+    );
+    tamper(
+        &|d| {
+            let f = &mut d["factors"][1];
+            let (lo, hi) = (f["lo"].clone(), f["hi"].clone());
+            (f["lo"], f["hi"]) = (hi, lo);
+        },
+        &["cells.beta", "must be below"],
+    );
+}
+
+/// A samples.csv cut inside a multi-byte character resumes (its damaged tail dropped); one
+/// that is /dev/zero is refused after one row's bytes instead of being read without end.
+#[test]
+fn a_damaged_samples_file_resumes_and_a_device_is_not_read_to_its_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("d");
+    let args = study(&out, "morris", "2");
+    assert!(poromix().args(&args).output().unwrap().status.success());
+    let samples = out.join("samples.csv");
+    let whole = read(&samples);
+    let lines: Vec<&str> = whole.split_inclusive('\n').collect();
+    let mut cut = lines[..4].concat().into_bytes();
+    // A row of a killed study cut inside the two bytes of an "é".
+    cut.extend_from_slice(&"5,é".as_bytes()[..3]);
+    std::fs::write(&samples, cut).unwrap();
+    let o = poromix().args(&args).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("3 runs already done, 5 to go"), "{stdout}");
+    assert_eq!(read(&samples), whole);
+    #[cfg(unix)]
+    {
+        std::fs::remove_file(&samples).unwrap();
+        std::os::unix::fs::symlink("/dev/zero", &samples).unwrap();
+        let o = poromix()
+            .args(&args)
+            .timeout(std::time::Duration::from_secs(120))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("not a samples file"), "{stderr}");
+    }
 }

@@ -7,10 +7,14 @@
 //! - a sweep (`DIR/sweep.json`): builds `DIR/index.csv` from each folder's `summary.json`,
 //!   listing the folders not done.
 
-use super::sensitivity::{self, load_design, slice_name};
+use super::sensitivity::{self, load_design};
 use super::sweep::{Headline, SweepPlan};
 use super::{CliError, EXIT_OK, EXIT_SOLVER};
-use crate::study::output::write_atomic;
+use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::names::{
+    DESIGN_JSON, INDEX_CSV, SAMPLES_CSV, SLICES_DIR, SUMMARY_JSON, SWEEP_JSON, parse_slice_name,
+};
+use crate::artifacts::summary::Summary;
 use crate::study::sensitivity::{Design, Samples};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -22,12 +26,20 @@ pub struct CollectArgs {
     pub dir: PathBuf,
 }
 
-/// Collects a study or a sweep.
+/// Collects a study or a sweep, holding the folder's lock (a study or a sweep writing
+/// there, or another collect, is refused).
 pub fn run(args: &CollectArgs) -> Result<u8, CliError> {
-    let dir = &args.dir;
-    if dir.join("design.json").is_file() {
+    let dir = &crate::artifacts::follow_out(&args.dir);
+    let found = |name: &str| dir.join(name).is_file();
+    let (study, sweep) = (found(DESIGN_JSON), found(SWEEP_JSON));
+    let _lock = if study || sweep {
+        Some(super::lock_folder(dir)?)
+    } else {
+        None
+    };
+    if study {
         collect_study(dir)
-    } else if dir.join("sweep.json").is_file() {
+    } else if sweep {
         collect_sweep(dir)
     } else {
         Err(CliError::input(format!(
@@ -37,20 +49,15 @@ pub fn run(args: &CollectArgs) -> Result<u8, CliError> {
     }
 }
 
-fn read(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))
-}
-
 fn collect_study(dir: &Path) -> Result<u8, CliError> {
-    let design = load_design(&dir.join("design.json"))?;
+    let design = load_design(&dir.join(DESIGN_JSON))?;
     let mut samples = Samples::default();
     let mut files = Vec::new();
-    let main = dir.join("samples.csv");
+    let main = dir.join(SAMPLES_CSV);
     if main.is_file() {
         files.push(main.clone());
     }
-    let slices = dir.join("slices");
+    let slices = dir.join(SLICES_DIR);
     if slices.is_dir() {
         let mut found: Vec<PathBuf> = std::fs::read_dir(&slices)
             .map_err(|e| CliError::input(format!("cannot read {}: {e}", slices.display())))?
@@ -61,7 +68,9 @@ fn collect_study(dir: &Path) -> Result<u8, CliError> {
         files.extend(found);
     }
     for f in &files {
-        let part = Samples::read(&design, &read(f)?)
+        let file = std::fs::File::open(f)
+            .map_err(|e| CliError::input(format!("cannot read {}: {e}", f.display())))?;
+        let part = Samples::read(&design, file)
             .map_err(|e| CliError::input(format!("{}: {e}", f.display())))?;
         samples
             .merge(part)
@@ -102,13 +111,8 @@ fn short_slices(
     let mut ks: Vec<usize> = files
         .iter()
         .filter_map(|f| {
-            let name = f.file_name()?.to_str()?;
-            let (i, k) = name
-                .strip_prefix("slice-")?
-                .strip_suffix(".csv")?
-                .split_once("-of-")?;
-            let (i, k) = (i.parse::<usize>().ok()?, k.parse::<usize>().ok()?);
-            (slice_name(i, k) == name && 1 <= i && i <= k && k <= design.samples).then_some(k)
+            let (i, k) = parse_slice_name(f.file_name()?.to_str()?)?;
+            (1 <= i && i <= k && k <= design.samples).then_some(k)
         })
         .collect();
     ks.sort_unstable();
@@ -139,28 +143,32 @@ fn short_slices(
 }
 
 fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
-    let path = dir.join("sweep.json");
-    let plan: SweepPlan = serde_json::from_str(&read(&path)?).map_err(|e| {
-        CliError::input(format!("{}: not a poromix sweep plan: {e}", path.display()))
-    })?;
+    let plan = SweepPlan::load(&dir.join(SWEEP_JSON))?;
     let mut index = format!("{}\n", plan.header);
     let mut missing = Vec::new();
     let mut all_completed = true;
     for run in &plan.folders {
-        let summary = dir.join(&run.folder).join("summary.json");
-        let headline = std::fs::read_to_string(&summary)
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .and_then(|v| Headline::from_summary(&v));
-        match headline {
-            Some(h) => {
-                all_completed &= h.completed;
-                index.push_str(&h.row(&run.folder, &run.values));
-            }
-            None => missing.push(run.folder.as_str()),
+        let path = dir.join(&run.folder).join(SUMMARY_JSON);
+        if !path.exists() {
+            missing.push(run.folder.as_str());
+            continue;
         }
+        let summary = Summary::read(&path).map_err(CliError::input)?;
+        if summary.preset != plan.preset || summary.overrides != run.overrides {
+            return Err(CliError::input(format!(
+                "{} is another run's (preset {}, overrides {:?}; this sweep's run there: preset {}, overrides {:?}); remove the folder and run its job again",
+                path.display(),
+                summary.preset,
+                summary.overrides,
+                plan.preset,
+                run.overrides
+            )));
+        }
+        let h = Headline::from_summary(&summary);
+        all_completed &= h.completed;
+        index.push_str(&h.row(&run.folder, &run.values, &plan.study));
     }
-    let out = dir.join("index.csv");
+    let out = dir.join(INDEX_CSV);
     write_atomic(&out, index.as_bytes()).map_err(|e| CliError::io(&out, e))?;
     super::say!(
         "wrote {}: {} of {} runs",

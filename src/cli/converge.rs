@@ -189,7 +189,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     };
     crate::cli::say!(
         "converge {} over {} days ({kinematics}, {timing}; probe: max over the Δt = {dt} h grid; field: max over the N = {n} nodes every {} h)",
-        preset.name,
+        super::escape(&preset.name),
         args.days,
         frame_hours(args.days)
     );

@@ -313,6 +313,54 @@ impl CliError {
     }
 }
 
+/// Takes the lock of a folder a command writes file by file (a sweep's, a study's) and
+/// removes the stale temporaries a killed command left there.
+pub(crate) fn lock_folder(dir: &std::path::Path) -> Result<crate::artifacts::lock::Lock, CliError> {
+    let lock = crate::artifacts::lock::Lock::inside(dir).map_err(|e| CliError::io(dir, e))?;
+    crate::artifacts::atomic::remove_stale_files(dir, &lock).map_err(|e| CliError::io(dir, e))?;
+    Ok(lock)
+}
+
+/// Writes `value` as `path`, the JSON file that says which study a folder holds (a
+/// sensitivity design, a sweep plan), or, when one is there already (read by `load`), checks
+/// that it is this study's (a resume). A folder of another study, or one where any of
+/// `orphans` is there without the file, is refused with what differs (exit 2).
+pub(crate) fn save_or_check<T: serde::Serialize + PartialEq>(
+    path: &std::path::Path,
+    value: &T,
+    what: &str,
+    load: impl Fn(&std::path::Path) -> Result<T, CliError>,
+    orphans: &[std::path::PathBuf],
+) -> Result<(), CliError> {
+    let file = path.file_name().unwrap_or_default().to_string_lossy();
+    match std::fs::symlink_metadata(path) {
+        Ok(_) => {
+            let old = load(path)?;
+            if old != *value {
+                return Err(CliError::input(format!(
+                    "{} holds another {what} (its {file} differs from this one's: {}); choose another --out",
+                    path.parent().unwrap_or(path).display(),
+                    crate::artifacts::differences(&old, value, 5)
+                )));
+            }
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if let Some(orphan) = orphans.iter().find(|p| p.exists()) {
+                return Err(CliError::input(format!(
+                    "{} is there without its {file}: it may belong to another {what}; choose another --out",
+                    orphan.display()
+                )));
+            }
+            let text = serde_json::to_string_pretty(value)
+                .map_err(|e| CliError::io(path, std::io::Error::other(e)))?;
+            crate::artifacts::atomic::write_atomic(path, text.as_bytes())
+                .map_err(|e| CliError::io(path, e))
+        }
+        Err(e) => Err(CliError::io(path, e)),
+    }
+}
+
 /// Loads a builtin preset or a file, as a bad-input error on failure.
 pub fn load_target(target: &str) -> Result<Preset, CliError> {
     Ok(presets::load(target)?)
@@ -325,8 +373,12 @@ pub fn fail(e: &CliError) -> ExitCode {
     ExitCode::from(e.exit_code())
 }
 
-/// Runs every command except `explore`.
+/// Runs every command except `explore` (which handles its signals itself), removing the
+/// command's temporaries on SIGINT, SIGTERM or SIGHUP.
 pub fn dispatch(command: Command) -> ExitCode {
+    if !matches!(command, Command::Explore(_)) {
+        clean_up_on_signals();
+    }
     let result = match command {
         Command::List => list::run(),
         Command::Check(a) => check::run(&a),
@@ -344,6 +396,25 @@ pub fn dispatch(command: Command) -> ExitCode {
         Ok(code) => ExitCode::from(code),
         Err(e) => fail(&e),
     }
+}
+
+/// On SIGINT, SIGTERM or SIGHUP, removes every temporary of the running command
+/// ([`crate::artifacts::atomic::remove_temporaries`]: a run's staged set, a half-written
+/// file) and then dies of the signal as it would have. Without a handler thread (none can be
+/// started) the signals keep their default action.
+fn clean_up_on_signals() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    let _ = std::thread::Builder::new()
+        .name("poromix-cleanup".into())
+        .spawn(move || {
+            if let Some(sig) = signals.forever().next() {
+                crate::artifacts::atomic::remove_temporaries();
+                let _ = signal_hook::low_level::emulate_default_handler(sig);
+            }
+        });
 }
 
 /// The preset `explore` opens (the default one when none is given) and its `--set`

@@ -3,10 +3,13 @@
 //! ([`crate::study::viscosity`]), and DIR/REPORT.md with SVG figures.
 
 use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, overrides, parallel_map, workers};
+use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::names::{
+    FIGURES_DIR, REPORT_MD, RUNS_DIR, VISCOSITY_PROBE_SVG, VISCOSITY_SWITCHES_SVG, safe_name,
+};
 use crate::presets;
 use crate::study::claims::{self, Runs};
 use crate::study::outcomes::ANISO_SHARE;
-use crate::study::output::write_atomic;
 use crate::study::report::{self, Field, RunInfo};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use crate::study::viscosity;
@@ -104,9 +107,15 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     }
     let wall = start.elapsed().as_secs_f64();
     write_report(
-        &args.out, &jobs, &mut done, &results, &args.set, wall, &visco,
+        &crate::artifacts::follow_out(&args.out),
+        &jobs,
+        &mut done,
+        &results,
+        &args.set,
+        wall,
+        &visco,
     )?;
-    crate::cli::say!("wrote {}", args.out.join("REPORT.md").display());
+    crate::cli::say!("wrote {}", args.out.join(REPORT_MD).display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);
     }
@@ -122,13 +131,13 @@ fn write_report(
     wall: f64,
     visco: &[viscosity::ViscosityRun],
 ) -> Result<(), CliError> {
-    let io = |e: std::io::Error| CliError::input(format!("cannot write to {}: {e}", dir.display()));
-    let figs = dir.join("figures");
+    let io = |e: std::io::Error| CliError::io(dir, e);
+    let figs = dir.join(FIGURES_DIR);
     std::fs::create_dir_all(&figs).map_err(io)?;
     let mut infos = Vec::new();
     for ((preset, _), o) in jobs.iter().zip(done.iter_mut()) {
         let s = &o.series;
-        let name = crate::study::output::safe_name(&o.preset);
+        let name = safe_name(&o.preset);
         write_atomic(
             &figs.join(format!("{name}-probe.svg")),
             report::probe_svg(s).as_bytes(),
@@ -142,7 +151,7 @@ fn write_report(
             let svg = report::kymograph_svg(&o.preset, &s.frames, field, s.end_days);
             write_atomic(&figs.join(format!("{name}-{tag}.svg")), svg.as_bytes()).map_err(io)?;
         }
-        let run_dir = dir.join("runs").join(&name);
+        let run_dir = dir.join(RUNS_DIR).join(&name);
         let name = o.preset.clone();
         o.write(&run_dir, &name, sets)?;
         infos.push(RunInfo {
@@ -167,14 +176,14 @@ fn write_report(
     md.push('\n');
     md.push_str(&viscosity::markdown(visco, &command));
     write_atomic(
-        &figs.join("viscosity-switches.svg"),
+        &figs.join(VISCOSITY_SWITCHES_SVG),
         viscosity::switches_svg(visco).as_bytes(),
     )
     .map_err(io)?;
     write_atomic(
-        &figs.join("viscosity-probe.svg"),
+        &figs.join(VISCOSITY_PROBE_SVG),
         viscosity::probe_svg(visco).as_bytes(),
     )
     .map_err(io)?;
-    write_atomic(&dir.join("REPORT.md"), md.as_bytes()).map_err(io)
+    write_atomic(&dir.join(REPORT_MD), md.as_bytes()).map_err(io)
 }

@@ -2,7 +2,7 @@
 
 use super::progress::Progress;
 use super::{CliError, RunArgs, load_target, overrides};
-use crate::study::output::safe_name;
+use crate::artifacts::{self, names::safe_name};
 use crate::study::runner::{self, RunOptions};
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -18,15 +18,17 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(safe_name(&preset.name)));
+    // An --out that is a link to a folder is followed.
+    let files = artifacts::follow_out(&dir);
     let opts = RunOptions {
         field_every_hours: args.field_every_hours,
-        files: Some(dir.clone()),
+        files: Some(files.clone()),
         history: false,
     };
     let days = params.time.end_days;
     let mut progress = Progress::new(&preset.name, days);
     let mut outcome = runner::execute_with(&preset.name, params, &opts, &mut [&mut progress])?;
-    outcome.write(&dir, &args.target, &args.set)?;
+    outcome.write(&files, &args.target, &args.set)?;
     let (mean, max) = outcome.stats.iteration_stats();
     let s = &outcome.series;
     let phi = s.phi.last().copied().unwrap_or_default();

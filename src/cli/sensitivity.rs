@@ -5,8 +5,14 @@
 use super::progress::Progress;
 use super::sweep::shell_quote;
 use super::{CliError, EXIT_OK, load_target, overrides, parallel_map, workers};
+use crate::artifacts;
+use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::lock::Lock;
+use crate::artifacts::names::{
+    CHARTS_DIR, DESIGN_JSON, INDICES_CSV, INDICES2_CSV, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD,
+    SLICES_DIR, slice_name,
+};
 use crate::study::outcomes::{self, Outcomes};
-use crate::study::output::write_atomic;
 use crate::study::runner::{self, RunOptions};
 use crate::study::sensitivity::{self as sa, DESIGN_VERSION, Design, Method, Samples, Timing};
 use clap::Args;
@@ -77,9 +83,8 @@ pub enum MethodArg {
     Sobol,
 }
 
-/// The most runs a study may ask for (its points and rows are held in memory: a few hundred
-/// bytes a run).
-pub const MAX_RUNS: usize = 1_000_000;
+/// The largest `design.json` read (the base parameters and the factors: a few kilobytes).
+pub const MAX_DESIGN_BYTES: u64 = 1 << 20;
 
 /// Runs the study, a slice of it, or prints its slices.
 pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
@@ -90,6 +95,7 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
         return Err(CliError::input("sensitivity: give PRESET and --out DIR"));
     };
     let design = make_design(args, target)?;
+    let out = &artifacts::follow_out(out);
     if let Some(k) = args.emit_jobs
         && (k == 0 || k > design.samples)
     {
@@ -102,10 +108,18 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
             }
         )));
     }
-    std::fs::create_dir_all(out).map_err(|e| CliError::io(out, e))?;
-    save_design(out, &design)?;
+    let _lock = super::lock_folder(out)?;
+    // A study of an older format is refused with the reason, whatever it holds; one that is
+    // still read is compared as read. Rows without their design could be another study's.
+    super::save_or_check(
+        &out.join(DESIGN_JSON),
+        &design,
+        "study",
+        load_design,
+        &[out.join(SAMPLES_CSV), out.join(SLICES_DIR)],
+    )?;
     if let Some(k) = args.emit_jobs {
-        let file = out.join("design.json");
+        let file = out.join(DESIGN_JSON);
         for i in 1..=k {
             let mut line = format!(
                 "poromix sensitivity --design {} --slice {i}/{k} --jobs 1",
@@ -118,7 +132,7 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
         }
         return Ok(EXIT_OK);
     }
-    let path = out.join("samples.csv");
+    let path = out.join(SAMPLES_CSV);
     let (samples, timing) = run_rows(&design, 0..design.rows(), &path, out, args)?;
     // Every run is in: the file in run order.
     write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
@@ -161,10 +175,6 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
             "--second-order: only with --method sobol (Morris screens main effects only)",
         ));
     }
-    let min = match method {
-        Method::Sobol => 2,
-        Method::Morris => 1,
-    };
     let design = Design {
         version: DESIGN_VERSION,
         target: target.to_string(),
@@ -177,58 +187,16 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         samples: args.samples,
         seed: args.seed,
     };
-    let rows = args.samples.checked_mul(design.block());
-    if args.samples < min || rows.is_none_or(|r| r > MAX_RUNS) {
-        return Err(CliError::input(format!(
-            "--samples {}: out of range (allowed: {min}..; at most {MAX_RUNS} runs in all)",
-            args.samples
-        )));
-    }
+    // The factors and the method are checked above: what is left is `samples`.
+    design
+        .validate()
+        .map_err(|e| CliError::input(format!("--{e}")))?;
     Ok(design)
 }
 
-/// Writes `DIR/design.json`, or checks that the one there is this study (a resume).
-fn save_design(dir: &Path, design: &Design) -> Result<(), CliError> {
-    let path = dir.join("design.json");
-    let text = serde_json::to_string_pretty(design)
-        .map_err(|e| CliError::io(&path, std::io::Error::other(e)))?;
-    match std::fs::read_to_string(&path) {
-        Ok(old) => {
-            // A study of an older format is refused with the reason, whatever it holds; one
-            // that is still read is compared as read.
-            let same = match serde_json::from_str::<Design>(&old) {
-                Ok(d) if d.version != DESIGN_VERSION => load_design(&path)? == *design,
-                Ok(d) => d == *design,
-                Err(_) => false,
-            };
-            if !same {
-                return Err(CliError::input(format!(
-                    "{} holds another study (its design.json differs from this one's); choose another --out",
-                    dir.display()
-                )));
-            }
-            Ok(())
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            // Rows without their design could be another study's (another seed).
-            if let Some(orphan) = [dir.join("samples.csv"), dir.join("slices")]
-                .into_iter()
-                .find(|p| p.exists())
-            {
-                return Err(CliError::input(format!(
-                    "{} is there without its design.json: it may belong to another study; choose another --out",
-                    orphan.display()
-                )));
-            }
-            write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))
-        }
-        Err(e) => Err(CliError::io(&path, e)),
-    }
-}
-
-/// Reads a saved design.
+/// Reads a saved design (at most [`MAX_DESIGN_BYTES`]) and checks it ([`Design::validate`]).
 pub fn load_design(path: &Path) -> Result<Design, CliError> {
-    let text = std::fs::read_to_string(path)
+    let text = artifacts::read_text_bounded(path, MAX_DESIGN_BYTES)
         .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
     let mut d: Design = serde_json::from_str(&text)
         .map_err(|e| CliError::input(format!("{}: not a poromix design: {e}", path.display())))?;
@@ -254,6 +222,8 @@ pub fn load_design(path: &Path) -> Result<Design, CliError> {
     d.base
         .validate()
         .map_err(|e| CliError::input(format!("{}: base parameters: {e}", path.display())))?;
+    d.validate()
+        .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
     Ok(d)
 }
 
@@ -276,9 +246,9 @@ fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
         )));
     };
     let dir = path.parent().unwrap_or(Path::new("."));
-    let slices = dir.join("slices");
-    std::fs::create_dir_all(&slices).map_err(|e| CliError::io(&slices, e))?;
+    let slices = dir.join(SLICES_DIR);
     let file = slices.join(slice_name(i, k));
+    let _lock = Lock::beside(&file).map_err(|e| CliError::io(&file, e))?;
     let (samples, timing) = run_rows(&design, design.slice_rows(i, k), &file, dir, args)?;
     let want = design.slice_rows(i, k).len();
     let have = design
@@ -295,11 +265,6 @@ fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
     Ok(EXIT_OK)
 }
 
-/// The file of slice `i` of `k`.
-pub fn slice_name(i: usize, k: usize) -> String {
-    format!("slice-{i:04}-of-{k:04}.csv")
-}
-
 /// Runs the rows of `range` not yet in `file` (appending each as it finishes) and returns
 /// every complete row of the file; `--keep-runs` keeps each run in `study/runs/NNNNN`.
 fn run_rows(
@@ -311,9 +276,10 @@ fn run_rows(
 ) -> Result<(Samples, Timing), CliError> {
     let start = Instant::now();
     let io = |e: std::io::Error| CliError::io(file, e);
-    let mut done = match std::fs::read_to_string(file) {
+    let study_id = design.identity();
+    let mut done = match std::fs::File::open(file) {
         Ok(text) => {
-            let s = Samples::read(design, &text).map_err(|e| {
+            let s = Samples::read(design, text).map_err(|e| {
                 CliError::input(format!("{}: {e}; choose another --out", file.display()))
             })?;
             // Drop a killed study's partial last line before appending.
@@ -345,7 +311,7 @@ fn run_rows(
     );
     let progress = Mutex::new(Progress::runs("sensitivity", todo.len()));
     let finished = std::sync::atomic::AtomicUsize::new(0);
-    let keep = args.keep_runs.then(|| study.join("runs"));
+    let keep = args.keep_runs.then(|| study.join(RUNS_DIR));
     let results = parallel_map(&todo, threads, |&r| {
         let t0 = Instant::now();
         let point = &points[r];
@@ -360,10 +326,10 @@ fn run_rows(
                     let (obs, stop) = outcomes::run(params);
                     (obs.outcomes(), stop)
                 }
-                Some(dir) => kept_run(design, r, params, dir)?,
+                Some(dir) => kept_run(design, r, point, params, dir)?,
             },
         };
-        let line = design.row(r, &values, &outcome, stop.as_deref());
+        let line = design.row(r, &values, &outcome, stop.as_deref(), &study_id);
         sink.lock()
             .map_err(|_| CliError::input("samples file lock poisoned"))?
             .write_all(line.as_bytes())
@@ -396,10 +362,12 @@ fn run_rows(
     ))
 }
 
-/// One run with its files kept in `dir/NNNNN`, outcomes from the same run.
+/// One run (row `r`, at `point`) with its files kept in `dir/NNNNN`, outcomes from the
+/// same run.
 fn kept_run(
     design: &Design,
     r: usize,
+    point: &[f64],
     params: crate::Params,
     dir: &Path,
 ) -> Result<(Outcomes, Option<String>), CliError> {
@@ -419,7 +387,7 @@ fn kept_run(
             design
                 .factors
                 .iter()
-                .zip(design.values(&design.points()[r]))
+                .zip(design.values(point))
                 .map(|(f, v)| format!("{}={v:e}", f.key)),
         )
         .collect();
@@ -474,9 +442,9 @@ pub fn finish(
     }
     let all = sa::indices(design, samples);
     let io = |p: &Path, e: std::io::Error| CliError::io(p, e);
-    let csv = dir.join("indices.csv");
+    let csv = dir.join(INDICES_CSV);
     write_atomic(&csv, sa::indices_csv(design, &all).as_bytes()).map_err(|e| io(&csv, e))?;
-    let charts = dir.join("charts");
+    let charts = dir.join(CHARTS_DIR);
     std::fs::create_dir_all(&charts).map_err(|e| io(&charts, e))?;
     for o in &all {
         let path = charts.join(format!("{}.svg", o.outcome));
@@ -487,11 +455,11 @@ pub fn finish(
         }
     }
     if design.second_order {
-        let csv2 = dir.join("indices2.csv");
+        let csv2 = dir.join(INDICES2_CSV);
         write_atomic(&csv2, sa::indices2_csv(design, &all).as_bytes()).map_err(|e| io(&csv2, e))?;
     }
     let md = sa::markdown(design, samples, &all, command, timing);
-    let report = dir.join("SENSITIVITY.md");
+    let report = dir.join(SENSITIVITY_MD);
     write_atomic(&report, md.as_bytes()).map_err(|e| io(&report, e))?;
     let stopped = samples.rows.values().filter(|o| !o.completed()).count();
     if let Some(t) = timing {

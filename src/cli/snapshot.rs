@@ -9,10 +9,10 @@ use super::{CliError, SnapshotArgs};
 #[cfg(feature = "tui")]
 pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     use super::{load_target, overrides};
+    use crate::artifacts::atomic::write_atomic;
     use crate::explorer::app::{RunState, View};
     use crate::explorer::history::Field;
     use crate::explorer::{ColorMode, picture};
-    use crate::study::output;
 
     let text = match args.out.extension().and_then(|e| e.to_str()) {
         Some("svg") => false,
@@ -78,7 +78,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))?;
     }
-    output::write_atomic(&args.out, bytes.as_bytes()).map_err(|e| CliError::io(&args.out, e))?;
+    write_atomic(&args.out, bytes.as_bytes()).map_err(|e| CliError::io(&args.out, e))?;
     match &app.run {
         RunState::Stopped(e) => {
             crate::cli::say!(

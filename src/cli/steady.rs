@@ -4,8 +4,9 @@
 //! `--continue`, their branches over one parameter, `branches.csv` and `bifurcation.svg`.
 
 use super::{CliError, EXIT_OK, load_target, overrides};
+use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
 use crate::schema::{self, Range};
-use crate::study::output::{safe_name, write_atomic};
 use crate::study::steady::{self, Continuation, Scale, Tracing};
 use clap::Args;
 use std::io::Write as _;
@@ -83,7 +84,7 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
     let name = super::escape(&preset.name);
     let analysis = steady::analyse(&params);
     crate::cli::say_raw!("{}", steady::table(&name, &analysis));
-    let mut written = vec![write(&dir, "states.csv", &steady::states_csv(&analysis))?];
+    let mut written = vec![write(&dir, STATES_CSV, &steady::states_csv(&analysis))?];
     if let Some(spec) = spec {
         let lo_sys = spec.system(&params, 0.0);
         let hi_sys = spec.system(&params, 1.0);
@@ -121,12 +122,12 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         let own = schema::doc(&spec.key).and_then(|d| d.get(&params));
         written.push(write(
             &dir,
-            "branches.csv",
+            BRANCHES_CSV,
             &steady::branches_csv(&spec, &branches),
         )?);
         written.push(write(
             &dir,
-            "bifurcation.svg",
+            BIFURCATION_SVG,
             &steady::bifurcation_svg(&name, &spec, &branches, own),
         )?);
     }

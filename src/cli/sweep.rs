@@ -4,11 +4,16 @@
 
 use super::overrides::{self, Set};
 use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, workers};
+use crate::artifacts;
+use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::names::{INDEX_CSV, SWEEP_JSON, safe_name};
+use crate::artifacts::summary::Summary;
 use crate::schema;
-use crate::study::output::{csv_field, safe_name, write_atomic};
+use crate::study::output::csv_field;
 use crate::study::runner::{self, RunOptions};
 use std::fmt::Write as _;
 use std::io::Write as _;
+use std::path::Path;
 
 /// One `--vary`: a key and its values.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -87,13 +92,32 @@ pub fn folder(i: usize, combo: &[Set]) -> String {
     safe_name(&format!("{i:03}_{}", parts.join("_")))
 }
 
-/// Quotes `s` for a POSIX shell when needed.
+/// Quotes `s` for a shell when needed, always on one line: text with a control character
+/// (a newline in a path) is ANSI-C quoted (`$'…\x0a…'`, read by bash, zsh, ksh, busybox
+/// and dash 0.5.12, and in POSIX.1-2024), so a job of `--emit-jobs` is never split.
 pub fn shell_quote(s: &str) -> String {
     if !s.is_empty()
         && s.chars()
             .all(|c| c.is_ascii_alphanumeric() || "-_.=/+:,@%".contains(c))
     {
         s.to_string()
+    } else if s.chars().any(char::is_control) {
+        let mut q = String::from("$'");
+        for c in s.chars() {
+            match c {
+                '\\' => q.push_str("\\\\"),
+                '\'' => q.push_str("\\'"),
+                c if c.is_control() => {
+                    let mut buf = [0; 4];
+                    for b in c.encode_utf8(&mut buf).bytes() {
+                        let _ = write!(q, "\\x{b:02x}");
+                    }
+                }
+                c => q.push(c),
+            }
+        }
+        q.push('\'');
+        q
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
     }
@@ -126,24 +150,32 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         jobs.push((folder(i, combo), combo.clone(), all, params));
     }
     let header = index_header(&varies);
+    let base_params = overrides::apply(&preset.params, &base)?;
+    let plan = SweepPlan::new(
+        &preset.name,
+        &base_params,
+        args.field_every_hours,
+        header.clone(),
+        jobs.iter()
+            .map(|(name, combo, all, _)| PlannedRun {
+                folder: name.clone(),
+                values: combo.iter().map(|s| s.value.clone()).collect(),
+                overrides: all.iter().map(Set::text).collect(),
+            })
+            .collect(),
+    );
+    // An --out that is a link to a folder is followed.
+    let out = &artifacts::follow_out(&args.out);
+    let _lock = super::lock_folder(out)?;
+    // A folder of another sweep, or an index without its plan, is refused.
+    super::save_or_check(
+        &out.join(SWEEP_JSON),
+        &plan,
+        "sweep",
+        SweepPlan::load,
+        &[out.join(INDEX_CSV)],
+    )?;
     if args.emit_jobs {
-        // What `poromix collect DIR` needs to build index.csv from the folders.
-        let plan = SweepPlan {
-            version: 1,
-            header: header.clone(),
-            folders: jobs
-                .iter()
-                .map(|(name, combo, ..)| PlannedRun {
-                    folder: name.clone(),
-                    values: combo.iter().map(|s| s.value.clone()).collect(),
-                })
-                .collect(),
-        };
-        let path = args.out.join("sweep.json");
-        std::fs::create_dir_all(&args.out).map_err(|e| CliError::io(&args.out, e))?;
-        let text = serde_json::to_string_pretty(&plan)
-            .map_err(|e| CliError::io(&path, std::io::Error::other(e)))?;
-        write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))?;
         for (name, _, all, _) in &jobs {
             let mut line = format!(
                 "poromix run {} --out {} --field-every-hours {}",
@@ -159,29 +191,20 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         return Ok(EXIT_OK);
     }
 
-    let index_path = args.out.join("index.csv");
+    let index_path = out.join(INDEX_CSV);
     let io = |e: std::io::Error| CliError::io(&index_path, e);
-    std::fs::create_dir_all(&args.out).map_err(io)?;
     // Resume: a row is appended only once its run's files are committed, so the folders
     // listed are done; the others (a killed sweep's) run again.
-    let (done, mut previous_ok) = match std::fs::read_to_string(&index_path) {
-        Ok(text) => {
-            if text.lines().next() != Some(header.as_str()) {
-                return Err(CliError::input(format!(
-                    "{} belongs to another sweep (its header is not `{header}`); choose another --out",
+    let (done, mut previous_ok) = match std::fs::symlink_metadata(&index_path) {
+        Ok(_) => {
+            let text = artifacts::read_text_bounded(&index_path, plan.max_index_bytes())
+                .map_err(|e| CliError::input(format!("{}: {e}", index_path.display())))?;
+            let rows = plan.read_index(&text).map_err(|e| {
+                CliError::input(format!(
+                    "{}: {e}; choose another --out",
                     index_path.display()
-                )));
-            }
-            let rows: Vec<(String, bool)> = text
-                .lines()
-                .skip(1)
-                .filter_map(|l| {
-                    let mut f = l.split(',');
-                    let name = f.next()?.to_string();
-                    let completed = f.nth(varies.len())? == "true";
-                    Some((name, completed))
-                })
-                .collect();
+                ))
+            })?;
             let ok = rows.iter().all(|(_, c)| *c);
             (rows.into_iter().map(|(n, _)| n).collect::<Vec<_>>(), ok)
         }
@@ -197,7 +220,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         .collect();
     if !done.is_empty() {
         crate::cli::say!(
-            "resuming {}: {} of {} combinations already in index.csv",
+            "resuming {}: {} of {} combinations already in {INDEX_CSV}",
             args.out.display(),
             jobs.len() - todo.len(),
             jobs.len()
@@ -212,17 +235,17 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     let results = parallel_map(&todo, workers(args.jobs), |(name, combo, all, params)| {
         let opts = RunOptions {
             field_every_hours: args.field_every_hours,
-            files: Some(args.out.join(name)),
+            files: Some(out.join(name)),
             history: false,
         };
         let mut outcome = runner::execute(&preset.name, params.clone(), &opts)?;
         let texts: Vec<String> = all.iter().map(Set::text).collect();
-        outcome.write(&args.out.join(name), &args.target, &texts)?;
+        outcome.write(&out.join(name), &args.target, &texts)?;
         let values: Vec<String> = combo.iter().map(|s| s.value.clone()).collect();
-        let row = Headline::of(&outcome).row(name, &values);
+        let row = Headline::of(&outcome).row(name, &values, &plan.study);
         let mut file = index
             .lock()
-            .map_err(|_| CliError::input("index.csv lock poisoned"))?;
+            .map_err(|_| CliError::input("the index file's lock is poisoned"))?;
         file.write_all(row.as_bytes()).map_err(io)?;
         crate::cli::say!(
             "{name}: {}",
@@ -250,19 +273,37 @@ fn index_header(varies: &[Vary]) -> String {
         let _ = write!(header, ",{}", v.key);
     }
     header.push_str(
-        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop",
+        ",completed,t_days,phi_n,phi_v,phi_q,phi_ecm,anisotropy_onset_probe_days,peak_pressure,stop,sweep",
     );
     header
 }
 
-/// What `sweep --emit-jobs` saves as `DIR/sweep.json` for `poromix collect`.
+/// Version of `sweep.json`. 2: the plan's identity, the preset, the base parameters'
+/// identity, the field spacing and each run's overrides (what a resume and `collect` check).
+pub const PLAN_VERSION: u32 = 2;
+
+/// The largest `sweep.json` read.
+pub const MAX_PLAN_BYTES: u64 = 64 << 20;
+
+/// What every sweep saves as `DIR/sweep.json`: what `poromix collect DIR` needs to build
+/// `index.csv` from the folders, and what a resume or a sweep into an old folder compares.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweepPlan {
-    /// Format version.
+    /// Format version ([`PLAN_VERSION`]).
     pub version: u32,
+    /// The plan's identity ([`SweepPlan::identity`]), the last field of every `index.csv`
+    /// row.
+    pub study: String,
+    /// The preset's name.
+    pub preset: String,
+    /// The identity of the parameters every combination starts from (the preset with the
+    /// `--set` overrides).
+    pub base: String,
+    /// Hours between full-field rows.
+    pub field_every_hours: f64,
     /// The header of `index.csv`.
     pub header: String,
-    /// Every run's folder (under DIR) and its varied values.
+    /// Every run's folder (under DIR), its varied values and all its overrides.
     pub folders: Vec<PlannedRun>,
 }
 
@@ -273,6 +314,105 @@ pub struct PlannedRun {
     pub folder: String,
     /// The values of the varied keys, as typed.
     pub values: Vec<String>,
+    /// Every `--set` of the run (the fixed ones, then the varied), as its `summary.json`
+    /// lists them.
+    pub overrides: Vec<String>,
+}
+
+impl SweepPlan {
+    /// The plan of a sweep of `preset` from `base`, its identity filled in.
+    pub fn new(
+        preset: &str,
+        base: &crate::Params,
+        field_every_hours: f64,
+        header: String,
+        folders: Vec<PlannedRun>,
+    ) -> Self {
+        let mut plan = Self {
+            version: PLAN_VERSION,
+            study: String::new(),
+            preset: preset.to_string(),
+            base: artifacts::identity(serde_json::to_string(base).unwrap_or_default().as_bytes()),
+            field_every_hours,
+            header,
+            folders,
+        };
+        plan.study = plan.identity();
+        plan
+    }
+
+    /// The identity of everything but [`SweepPlan::study`].
+    pub fn identity(&self) -> String {
+        let bare = Self {
+            study: String::new(),
+            ..self.clone()
+        };
+        artifacts::identity(serde_json::to_string(&bare).unwrap_or_default().as_bytes())
+    }
+
+    /// Reads `path`, refusing another version and an edited plan.
+    pub fn load(path: &Path) -> Result<Self, CliError> {
+        let text = artifacts::read_text_bounded(path, MAX_PLAN_BYTES)
+            .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
+        let version = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v["version"].as_u64());
+        if version.is_some_and(|v| v != u64::from(PLAN_VERSION)) {
+            return Err(CliError::input(format!(
+                "{}: sweep plan version {} (this poromix reads {PLAN_VERSION}, whose plans carry the identity that keeps other sweeps' results out): run the sweep again in a new folder",
+                path.display(),
+                version.unwrap_or_default()
+            )));
+        }
+        let plan: Self = serde_json::from_str(&text).map_err(|e| {
+            CliError::input(format!("{}: not a poromix sweep plan: {e}", path.display()))
+        })?;
+        if plan.identity() != plan.study {
+            return Err(CliError::input(format!(
+                "{}: the plan was edited (its identity {} is not that of what it holds)",
+                path.display(),
+                plan.study
+            )));
+        }
+        Ok(plan)
+    }
+
+    /// The largest `index.csv` of this plan read (64 KiB a row).
+    pub fn max_index_bytes(&self) -> u64 {
+        (self.folders.len() as u64 + 1) * (64 << 10)
+    }
+
+    /// The folders listed in an `index.csv` of this plan and whether each completed;
+    /// `Err` when its header or a row is another sweep's. A partial last line (a killed
+    /// sweep) is left out.
+    pub fn read_index(&self, text: &str) -> Result<Vec<(String, bool)>, String> {
+        if text.lines().next() != Some(self.header.as_str()) {
+            return Err(format!(
+                "it belongs to another sweep (its header is not `{}`)",
+                self.header
+            ));
+        }
+        let keys = self.header.split(',').count() - 11;
+        let mut rows = Vec::new();
+        for l in text.split_inclusive('\n').skip(1) {
+            let Some(l) = l.strip_suffix('\n') else {
+                continue;
+            };
+            let mut f = l.split(',');
+            let (Some(name), Some(completed)) = (f.next(), f.nth(keys)) else {
+                continue;
+            };
+            let study = l.rsplit(',').next().unwrap_or("");
+            if study != self.study {
+                return Err(format!(
+                    "the row of {name} is of sweep {study}, not of this sweep {}",
+                    self.study
+                ));
+            }
+            rows.push((name.to_string(), completed == "true"));
+        }
+        Ok(rows)
+    }
 }
 
 /// A run's headline results: one `index.csv` row, from the run itself or from the
@@ -308,33 +448,29 @@ impl Headline {
     }
 
     /// From a run's `summary.json` ([`runner::RunOutcome::summary`]).
-    pub fn from_summary(v: &serde_json::Value) -> Option<Self> {
-        let fin = &v["final_probe"];
-        let num = |x: &serde_json::Value| x.as_f64();
-        Some(Self {
-            completed: v["completed"].as_bool()?,
-            t_days: num(&v["t_days"])?,
-            phi: [
-                num(&fin["phi_n"])?,
-                num(&fin["phi_v"])?,
-                num(&fin["phi_q"])?,
-                num(&fin["phi_ecm"])?,
-            ],
-            onset: num(&v["anisotropy_onset_probe_days"]),
-            peak_pressure: num(&v["peak_pressure"])?,
-            stop: v["stop"]["message"].as_str().unwrap_or("").to_string(),
-        })
+    pub fn from_summary(s: &Summary) -> Self {
+        let phi = s
+            .final_probe
+            .map_or([f64::NAN; 4], |f| [f.phi_n, f.phi_v, f.phi_q, f.phi_ecm]);
+        Self {
+            completed: s.completed,
+            t_days: s.t_days,
+            phi,
+            onset: s.anisotropy_onset_probe_days,
+            peak_pressure: s.peak_pressure,
+            stop: s.stop.as_ref().map_or(String::new(), |e| e.message.clone()),
+        }
     }
 
-    /// The `index.csv` row (with its newline).
-    pub fn row(&self, name: &str, values: &[String]) -> String {
+    /// The `index.csv` row (with its newline), the sweep's identity `study` last.
+    pub fn row(&self, name: &str, values: &[String], study: &str) -> String {
         let mut row = name.to_string();
         for v in values {
             let _ = write!(row, ",{}", csv_field(v));
         }
         let _ = writeln!(
             row,
-            ",{},{},{:e},{:e},{:e},{:e},{},{:e},{}",
+            ",{},{},{:e},{:e},{:e},{:e},{},{:e},{},{}",
             self.completed,
             self.t_days,
             self.phi[0],
@@ -343,7 +479,8 @@ impl Headline {
             self.phi[3],
             self.onset.map_or(String::new(), |t| t.to_string()),
             self.peak_pressure,
-            csv_field(&self.stop)
+            csv_field(&self.stop),
+            study
         );
         row
     }

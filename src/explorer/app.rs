@@ -11,7 +11,6 @@ use crate::model::params::{ParamError, Params};
 use crate::presets::{self, Preset};
 use crate::sim::cost::{self, OverLimit};
 use crate::sim::{Snapshot, SolverError};
-use crate::study::output;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, MouseEvent};
 use std::path::PathBuf;
 
@@ -324,10 +323,10 @@ impl App {
     }
 
     /// The run's name as a file or folder name inside [`Self::out_dir`]: [`Self::run_name`]
-    /// made safe by [`output::safe_name`], so that a preset named `../Cargo` or `/etc/x`
+    /// made safe by [`crate::artifacts::names::safe_name`], so that a preset named `../Cargo` or `/etc/x`
     /// cannot make `w` or `s` write outside the folder.
     pub fn file_stem(&self) -> String {
-        output::safe_name(&self.run_name())
+        crate::artifacts::names::safe_name(&self.run_name())
     }
 
     /// True once the user asked to quit (or the worker is gone).

@@ -25,7 +25,6 @@ pub use worker::Worker;
 
 use crate::cli::overrides::{self, Set};
 use crate::presets::Preset;
-use crate::study::output;
 use crossterm::event::{self as ct, KeyEventKind};
 use crossterm::{ExecutableCommand, cursor, terminal};
 use ratatui::Terminal;
@@ -238,7 +237,9 @@ where
                     let res = path
                         .parent()
                         .map_or(Ok(()), std::fs::create_dir_all)
-                        .and_then(|()| output::write_atomic_new(&path, text.as_bytes()))
+                        .and_then(|()| {
+                            crate::artifacts::atomic::write_atomic_new(&path, text.as_bytes())
+                        })
                         .map(|written| {
                             self.app.written(&params);
                             format!("wrote preset {}", written.display())
@@ -256,7 +257,7 @@ where
                             path.parent()
                                 .map_or(Ok(()), std::fs::create_dir_all)
                                 .and_then(|()| {
-                                    output::write_atomic_new(
+                                    crate::artifacts::atomic::write_atomic_new(
                                         &path,
                                         picture::to_svg(&buf, self.app.colors.theme).as_bytes(),
                                     )

@@ -67,12 +67,18 @@ impl Worker {
         self.batch.push(s);
     }
 
-    /// Writes the recorded run into `out_dir/STEM-stepN`.
+    /// Writes the recorded run into a new folder `out_dir/STEM-stepN` (or `-2`, `-3`, …
+    /// when that is taken: an earlier save is never overwritten), locked and committed as
+    /// a set, so two explorers saving at once never mix their files.
     fn save_run(&mut self, out_dir: &std::path::Path, stem: &str) -> Result<String, String> {
-        let dir = out_dir.join(format!("{stem}-step{}", self.sim.steps()));
+        let base = format!("{stem}-step{}", self.sim.steps());
         let rows = self.recorder.probe_rows();
+        let (_lock, staged) = crate::artifacts::atomic::new_folder(out_dir, &base)
+            .map_err(|e| format!("cannot save into {}: {e}", out_dir.join(&base).display()))?;
+        let dir = staged.target().to_path_buf();
         self.recorder
-            .write_csvs(&dir)
+            .write_csvs(&staged)
+            .and_then(|()| staged.commit())
             .map(|()| {
                 format!(
                     "saved probe.csv ({rows} rows) and fields.csv in {}",

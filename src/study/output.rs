@@ -1,15 +1,16 @@
-//! The CSV files of a run (`probe.csv`, `fields.csv`), accumulated snapshot by snapshot
-//! and written atomically: each file goes to a temporary name beside its target and is
-//! renamed over it only once complete, so an interrupted run never leaves a truncated
-//! file that looks complete. [`RunFiles`] is a whole run's output set, streamed to
-//! exclusive temporary files as the run goes and committed all at once.
+//! The CSV files of a run (`probe.csv`, `fields.csv`), accumulated snapshot by snapshot.
+//! [`RunFiles`] is a whole run's output set, streamed into a staged set
+//! ([`crate::artifacts::atomic::Staged`]) as the run goes and committed all at once, so an
+//! interrupted run never leaves a truncated or mixed set.
 
+use crate::artifacts::atomic::Staged;
+use crate::artifacts::lock::Lock;
+use crate::artifacts::names::{FIELDS_CSV, PROBE_CSV, SUMMARY_JSON};
 use crate::sim::{Observer, Snapshot, aniso_share};
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
-use tempfile::NamedTempFile;
+use std::path::Path;
 
 /// Header of `probe.csv`: one row per step at the node nearest x = L/2.
 pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,xi";
@@ -221,9 +222,8 @@ impl Recorder {
         Ok(())
     }
 
-    /// Writes `dir/probe.csv` and `dir/fields.csv` atomically, creating `dir` if needed.
-    pub fn write_csvs(&mut self, dir: &Path) -> io::Result<()> {
-        std::fs::create_dir_all(dir)?;
+    /// Writes `probe.csv` and `fields.csv` into the set `staged`.
+    pub fn write_csvs(&mut self, staged: &Staged) -> io::Result<()> {
         if self.lost_rows {
             return Err(io::Error::other(
                 "the run's temporary files could not take every row (is the disk full?)",
@@ -233,9 +233,23 @@ impl Recorder {
             Some(s) => (Some(&mut s.probe), Some(&mut s.fields)),
             None => (None, None),
         };
-        copy_atomic(&dir.join("probe.csv"), probe, self.probe.as_bytes())?;
-        copy_atomic(&dir.join("fields.csv"), fields, self.fields.as_bytes())
+        copy_rows(staged.file(PROBE_CSV)?, probe, self.probe.as_bytes())?;
+        copy_rows(staged.file(FIELDS_CSV)?, fields, self.fields.as_bytes())
     }
+}
+
+/// Writes the rows spilled to `spilled` (if any) and then `tail` to `to`.
+fn copy_rows(mut to: File, spilled: Option<&mut BufWriter<File>>, tail: &[u8]) -> io::Result<()> {
+    use std::io::{Seek, SeekFrom};
+    if let Some(w) = spilled {
+        w.flush()?;
+        let f = w.get_mut();
+        let end = f.stream_position()?;
+        f.seek(SeekFrom::Start(0))?;
+        io::copy(&mut io::Read::take(&mut *f, end), &mut to)?;
+        f.seek(SeekFrom::Start(end))?;
+    }
+    to.write_all(tail)
 }
 
 impl Observer for Recorder {
@@ -283,56 +297,6 @@ impl Observer for CsvStream {
     }
 }
 
-/// The longest file or folder name [`safe_name`] returns, in bytes (well under the 255 of
-/// common file systems, with room for suffixes such as `-whatif-step720.toml`).
-pub const MAX_NAME_BYTES: usize = 100;
-
-/// A name that is safe as one path component inside an output folder, for a preset name
-/// or any other text a user controls: ASCII letters, digits and `-_.=+` are kept, every
-/// other character (`/`, `\`, control characters, non-ASCII) becomes `_`, a leading `.`
-/// (`..`, hidden files) gets the prefix `run`, and the result is cut to
-/// [`MAX_NAME_BYTES`]. So `dir.join(safe_name(name))` always stays inside `dir`.
-pub fn safe_name(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "-_.=+".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    let mut s = if s.is_empty() || s.starts_with('.') {
-        format!("run{s}")
-    } else {
-        s
-    };
-    // Only ASCII is left, so every byte is a character boundary.
-    s.truncate(MAX_NAME_BYTES);
-    s
-}
-
-/// An exclusive temporary file beside `path` (an unpredictable name, created with
-/// O_EXCL, so a planted file or link there is never followed), removed when dropped
-/// unless persisted.
-fn temp_beside(path: &Path) -> io::Result<NamedTempFile> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
-    let prefix = format!(".{}.", name.to_string_lossy());
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    // The mode an ordinary file gets (0666 less the umask), not tempfile's private 0600.
-    #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-    builder.tempfile_in(dir)
-}
-
 /// A CSV field, quoted when it holds a comma, a quote or a newline.
 pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
@@ -342,144 +306,51 @@ pub fn csv_field(s: &str) -> String {
     }
 }
 
-/// Writes `bytes` to `path` through an exclusive temporary file in the same directory and
-/// a rename; the temporary file is removed on every error.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let mut tmp = temp_beside(path)?;
-    tmp.write_all(bytes)?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map(drop).map_err(|e| e.error)
-}
-
-/// Writes `bytes` atomically to `path`, or, when something is there already, to the first
-/// free `STEM-2.EXT`, `STEM-3.EXT`, … beside it: nothing is ever overwritten. Returns the
-/// path written.
-pub fn write_atomic_new(path: &Path, bytes: &[u8]) -> io::Result<PathBuf> {
-    let stem = path
-        .file_stem()
-        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-    let ext = path
-        .extension()
-        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
-    for n in 1..=999 {
-        let candidate = if n == 1 {
-            path.to_path_buf()
-        } else {
-            path.with_file_name(format!("{stem}-{n}{ext}"))
-        };
-        let mut tmp = temp_beside(&candidate)?;
-        tmp.write_all(bytes)?;
-        tmp.as_file().sync_all()?;
-        match tmp.persist_noclobber(&candidate) {
-            Ok(_) => return Ok(candidate),
-            Err(e) if e.error.kind() == io::ErrorKind::AlreadyExists => continue,
-            Err(e) => return Err(e.error),
-        }
-    }
-    Err(io::Error::new(
-        io::ErrorKind::AlreadyExists,
-        "999 files of that name are there already",
-    ))
-}
-
-/// Writes the rows spilled to `spilled` (if any) and then `tail` to `path` atomically.
-fn copy_atomic(path: &Path, spilled: Option<&mut BufWriter<File>>, tail: &[u8]) -> io::Result<()> {
-    use std::io::{Seek, SeekFrom};
-    let mut tmp = temp_beside(path)?;
-    if let Some(w) = spilled {
-        w.flush()?;
-        let f = w.get_mut();
-        let end = f.stream_position()?;
-        f.seek(SeekFrom::Start(0))?;
-        io::copy(&mut io::Read::take(&mut *f, end), &mut tmp)?;
-        f.seek(SeekFrom::Start(end))?;
-    }
-    tmp.write_all(tail)?;
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map(drop).map_err(|e| e.error)
-}
-
-/// The lock file of an output folder: held (an advisory lock, released when the process
-/// ends however it ends) by the run writing there.
-pub const LOCK_FILE: &str = ".poromix.lock";
-
 /// A run's output set in `dir`, all or nothing. Created before the run computes (so an
-/// unwritable folder fails at once), it holds the folder's lock, streams `probe.csv` and
-/// `fields.csv` into exclusive temporary files, and [`RunFiles::commit`] renames them
-/// into place and writes `summary.json` last: a folder whose `summary.json` is there
-/// holds one run's complete set. Dropped without a commit (an error, a panic), it leaves
-/// the folder as it found it.
+/// unwritable or locked folder fails at once), it holds the folder's lock (beside it,
+/// [`Lock::beside`]), streams `probe.csv` and `fields.csv` into the set's fresh sibling
+/// folder ([`Staged`]), and [`RunFiles::commit`] adds `summary.json` and swaps the whole
+/// set into place: a reader sees the previous complete set or this one. Dropped without a
+/// commit (an error, a panic), it leaves the folder as it found it.
 #[derive(Debug)]
 pub struct RunFiles {
-    dir: PathBuf,
-    _lock: File,
-    probe: BufWriter<NamedTempFile>,
-    fields: BufWriter<NamedTempFile>,
+    staged: Staged,
+    probe: BufWriter<File>,
+    fields: BufWriter<File>,
+    _lock: Lock,
 }
 
 impl RunFiles {
-    /// Creates `dir` if needed, takes its lock (refusing a folder another run is writing
-    /// into) and opens the temporary files.
+    /// Takes the lock of `dir` (refusing a folder another command is writing into) and
+    /// opens the set's files.
     pub fn create(dir: &Path) -> io::Result<Self> {
-        std::fs::create_dir_all(dir)?;
-        let lock = File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(dir.join(LOCK_FILE))?;
-        lock.try_lock().map_err(|e| match e {
-            std::fs::TryLockError::WouldBlock => io::Error::new(
-                io::ErrorKind::ResourceBusy,
-                "another poromix run is writing into this folder",
-            ),
-            std::fs::TryLockError::Error(e) => e,
-        })?;
+        let lock = Lock::beside(dir)?;
+        let staged = Staged::create(dir, &lock)?;
         Ok(Self {
-            probe: BufWriter::new(temp_beside(&dir.join("probe.csv"))?),
-            fields: BufWriter::new(temp_beside(&dir.join("fields.csv"))?),
-            dir: dir.to_path_buf(),
+            probe: BufWriter::new(staged.file(PROBE_CSV)?),
+            fields: BufWriter::new(staged.file(FIELDS_CSV)?),
+            staged,
             _lock: lock,
         })
     }
 
     /// The folder.
     pub fn dir(&self) -> &Path {
-        &self.dir
+        self.staged.target()
     }
 
-    /// Writes the rows `recorder` holds into the temporary files and forgets them there.
+    /// Writes the rows `recorder` holds into the set's files and forgets them there.
     pub fn drain(&mut self, recorder: &mut Recorder) -> io::Result<()> {
         recorder.drain_into(&mut self.probe, &mut self.fields)
     }
 
-    /// Puts the set in place: the previous `summary.json` goes first (so that a folder
-    /// caught between renames says it is incomplete), then `probe.csv`, `fields.csv`, and
-    /// `summary` as `summary.json` last.
+    /// Adds `summary` as `summary.json` and commits the set.
     pub fn commit(self, summary: &[u8]) -> io::Result<()> {
-        let finish = |w: BufWriter<NamedTempFile>| -> io::Result<NamedTempFile> {
-            let f = w.into_inner().map_err(io::IntoInnerError::into_error)?;
-            f.as_file().sync_all()?;
-            Ok(f)
-        };
-        let (probe, fields) = (finish(self.probe)?, finish(self.fields)?);
-        let summary_path = self.dir.join("summary.json");
-        let mut summary_tmp = temp_beside(&summary_path)?;
-        summary_tmp.write_all(summary)?;
-        summary_tmp.as_file().sync_all()?;
-        match std::fs::remove_file(&summary_path) {
-            Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
-            _ => {}
+        for w in [self.probe, self.fields] {
+            w.into_inner().map_err(io::IntoInnerError::into_error)?;
         }
-        probe
-            .persist(self.dir.join("probe.csv"))
-            .map_err(|e| e.error)?;
-        fields
-            .persist(self.dir.join("fields.csv"))
-            .map_err(|e| e.error)?;
-        summary_tmp
-            .persist(&summary_path)
-            .map(drop)
-            .map_err(|e| e.error)
+        self.staged.write(SUMMARY_JSON, summary)?;
+        self.staged.commit()
     }
 }
 
@@ -488,6 +359,14 @@ mod tests {
     use super::*;
     use crate::Simulation;
     use crate::presets;
+
+    /// Saves `rec` into `dir` as a set.
+    fn save(rec: &mut Recorder, dir: &Path) {
+        let lock = Lock::beside(dir).unwrap();
+        let staged = Staged::create(dir, &lock).unwrap();
+        rec.write_csvs(&staged).unwrap();
+        staged.commit().unwrap();
+    }
 
     #[test]
     fn run_files_are_all_or_nothing_and_locked() {
@@ -509,9 +388,9 @@ mod tests {
         assert_eq!(e.kind(), io::ErrorKind::ResourceBusy, "{e}");
         files.drain(&mut rec).unwrap();
         assert_eq!(rec.buffered_bytes(), 0);
-        // Dropped without a commit: nothing but the lock file is left.
+        // Dropped without a commit: nothing but the lock beside the folder is left.
         drop(files);
-        assert_eq!(listing(&out), [LOCK_FILE]);
+        assert_eq!(listing(dir.path()), [".run.poromix-lock"]);
         let mut files = RunFiles::create(&out).unwrap();
         let mut rec = Recorder::new(FieldGrid::new(6.0, 1.0));
         rec.record(&Snapshot::default());
@@ -519,21 +398,11 @@ mod tests {
         rec.record(&Snapshot::default());
         files.drain(&mut rec).unwrap();
         files.commit(b"{}").unwrap();
-        assert_eq!(
-            listing(&out),
-            [LOCK_FILE, "fields.csv", "probe.csv", "summary.json"]
-        );
+        assert_eq!(listing(&out), ["fields.csv", "probe.csv", "summary.json"]);
+        assert_eq!(listing(dir.path()), [".run.poromix-lock", "run"]);
         let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
         assert_eq!(probe.lines().next(), Some(PROBE_HEADER));
         assert_eq!(probe.lines().count(), 3);
-        // A link planted where a temporary file might go is never followed: the names
-        // are unpredictable and created exclusively; the target stays untouched.
-        let target = dir.path().join("precious");
-        std::fs::write(&target, "keep").unwrap();
-        #[cfg(unix)]
-        std::os::unix::fs::symlink(&target, out.join(".summary.json.tmp-1")).unwrap();
-        write_atomic(&out.join("summary.json"), b"{\"a\": 1}").unwrap();
-        assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
     }
 
     #[test]
@@ -565,8 +434,8 @@ mod tests {
         assert!(plain.buffered_bytes() > 4 * SPILL_BYTES);
         let dir = tempfile::tempdir().unwrap();
         let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-        spilling.write_csvs(&a).unwrap();
-        plain.write_csvs(&b).unwrap();
+        save(&mut spilling, &a);
+        save(&mut plain, &b);
         for f in ["probe.csv", "fields.csv"] {
             assert_eq!(
                 std::fs::read(a.join(f)).unwrap(),
@@ -575,7 +444,7 @@ mod tests {
             );
         }
         // Saving twice gives the same files (the spilled rows stay readable).
-        spilling.write_csvs(&b).unwrap();
+        save(&mut spilling, &b);
         assert_eq!(
             std::fs::read(a.join("fields.csv")).unwrap(),
             std::fs::read(b.join("fields.csv")).unwrap()
@@ -595,33 +464,6 @@ mod tests {
         assert_eq!(FieldGrid::new(0.1, 1.0).stride, 1);
         assert_eq!(FieldGrid::new(1e300, 1.0).stride, u64::MAX);
         assert!(FieldGrid::new(1e300, 1.0).contains(0));
-    }
-
-    #[test]
-    fn safe_names_stay_inside_their_folder() {
-        assert_eq!(safe_name("a/b c"), "a_b_c");
-        assert_eq!(safe_name(".."), "run..");
-        assert_eq!(safe_name("../Cargo"), "run.._Cargo");
-        assert_eq!(safe_name("/etc/passwd"), "_etc_passwd");
-        assert_eq!(safe_name("cells.k_g=1e-5"), "cells.k_g=1e-5");
-        assert_eq!(safe_name("a\u{1b}]2;x\u{7}\n\0b"), "a__2_x___b");
-        assert_eq!(safe_name("é"), "_");
-        assert_eq!(safe_name(""), "run");
-        let long = safe_name(&"x".repeat(300));
-        assert_eq!(long.len(), MAX_NAME_BYTES);
-        let dir = Path::new("out");
-        for evil in [
-            "../Cargo",
-            "/abs/path",
-            "..",
-            "a/../../b",
-            "\u{0}",
-            &"y".repeat(300),
-        ] {
-            let joined = dir.join(safe_name(evil));
-            assert_eq!(joined.parent(), Some(dir), "{evil:?} escapes: {joined:?}");
-            assert_eq!(joined.components().count(), 2, "{evil:?}: {joined:?}");
-        }
     }
 
     /// `fields.csv`'s `aniso_share`: 1 − ξ at t = 0, then each node's share of the interval
@@ -668,9 +510,10 @@ mod tests {
             rec.record(&now);
             before = now;
         }
-        let dir = tempfile::tempdir().unwrap();
-        rec.write_csvs(dir.path()).unwrap();
-        let fields = std::fs::read_to_string(dir.path().join("fields.csv")).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("run");
+        save(&mut rec, &dir);
+        let fields = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
         let mut lines = fields.lines();
         assert_eq!(lines.next(), Some(FIELDS_HEADER));
         let shares: Vec<f64> = lines
@@ -699,14 +542,15 @@ mod tests {
         }
         assert_eq!(rec.probe_rows(), 13);
         assert_eq!(rec.field_times(), 3); // t = 0, 6 h, 12 h
-        let dir = tempfile::tempdir().unwrap();
-        rec.write_csvs(dir.path()).unwrap();
-        let probe = std::fs::read_to_string(dir.path().join("probe.csv")).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("run");
+        save(&mut rec, &dir);
+        let probe = std::fs::read_to_string(dir.join("probe.csv")).unwrap();
         assert_eq!(probe.lines().next(), Some(PROBE_HEADER));
         assert_eq!(probe.lines().count(), 14);
-        let fields = std::fs::read_to_string(dir.path().join("fields.csv")).unwrap();
+        let fields = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
         assert_eq!(fields.lines().count(), 1 + 3 * 11);
         // No temporary files left behind.
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
     }
 }

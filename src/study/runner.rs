@@ -1,14 +1,17 @@
 //! One headless run, shared by `run`, `sweep`, `reproduce` and `converge`: drives the
 //! simulation with [`crate::sim::observe::run`] to its end (or to the solver's stop),
 //! with the [`Series`], the step statistics and the CSV stream as observers, and builds
-//! `summary.json`.
+//! `summary.json` ([`Summary`]).
 
+use crate::artifacts::atomic::Staged;
+use crate::artifacts::lock::Lock;
+use crate::artifacts::names::SUMMARY_JSON;
+use crate::artifacts::summary::{FinalProbe, Iterations, Stop, Summary, Validity};
 use crate::model::Params;
 use crate::sim::observe::{self, Observer, StepStats};
 use crate::sim::{SetupError, Simulation, SolverError};
-use crate::study::output::{self, CsvStream, FieldGrid, RunFiles};
+use crate::study::output::{CsvStream, FieldGrid, RunFiles};
 use crate::study::series::Series;
-use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -195,65 +198,64 @@ impl RunOutcome {
         w
     }
 
-    /// The final probe values as JSON.
-    fn final_probe(&self) -> serde_json::Value {
+    /// The final probe values.
+    fn final_probe(&self) -> Option<FinalProbe> {
         let s = &self.series;
-        let i = s.t.len().saturating_sub(1);
-        match s.phi.get(i) {
-            Some(phi) => json!({
-                "t_days": s.t[i],
-                "phi_n": phi[0], "phi_v": phi[1], "phi_q": phi[2], "phi_ecm": phi[3],
-                "c": s.c[i], "p": s.p[i], "xi": s.xi[i],
-            }),
-            None => serde_json::Value::Null,
-        }
-    }
-
-    /// `summary.json`.
-    pub fn summary(&self, source: &str, overrides: &[String]) -> serde_json::Value {
-        let (mean, max) = self.stats.iteration_stats();
-        let stop = self.error.as_ref().map(|e| {
-            json!({
-                "t_days": e.t_days,
-                "x_cm": e.x_cm,
-                "node": e.node,
-                "cause": e.cause.to_string(),
-                "message": e.to_string(),
-            })
-        });
-        json!({
-            "preset": self.preset,
-            "source": source,
-            "overrides": overrides,
-            "parameters": serde_json::to_value(&self.params).unwrap_or(serde_json::Value::Null),
-            "steps": self.steps,
-            "t_days": self.series.last_t(),
-            "iterations": { "mean": mean, "max": max },
-            "retried_steps": self.stats.retried,
-            "wall_seconds": self.wall_s,
-            "solver_seconds": self.solver_s,
-            "completed": self.completed(),
-            "stop": stop,
-            "validity": self.validity(),
-            "final_probe": self.final_probe(),
-            "anisotropy_onset_probe_days": self.series.probe_anisotropy_onset(),
-            "peak_pressure": self.peak_pressure(),
-            "warnings": self.warnings(),
+        let i = s.t.len().checked_sub(1)?;
+        let phi = s.phi.get(i)?;
+        Some(FinalProbe {
+            c: s.c[i],
+            p: s.p[i],
+            phi_ecm: phi[3],
+            phi_n: phi[0],
+            phi_q: phi[2],
+            phi_v: phi[1],
+            t_days: s.t[i],
+            xi: s.xi[i],
         })
     }
 
-    /// `summary.json`'s verdict on the model: `{"valid": true}`, or for a small-strain run
-    /// that left its model the time, place and reason (MODEL.md §8).
-    fn validity(&self) -> serde_json::Value {
-        match &self.series.outside_model {
-            None => json!({ "valid": true }),
-            Some(o) => json!({
-                "valid": false,
-                "t_days": o.t_days,
-                "x_cm": o.x_cm,
-                "strain": o.strain,
-                "reason": o.message(),
-            }),
+    /// `summary.json`.
+    pub fn summary(&self, source: &str, overrides: &[String]) -> Summary {
+        let (mean, max) = self.stats.iteration_stats();
+        let stop = self.error.as_ref().map(|e| Stop {
+            cause: e.cause.to_string(),
+            message: e.to_string(),
+            node: e.node,
+            t_days: e.t_days,
+            x_cm: e.x_cm,
+        });
+        Summary {
+            anisotropy_onset_probe_days: self.series.probe_anisotropy_onset(),
+            completed: self.completed(),
+            final_probe: self.final_probe(),
+            iterations: Iterations { max, mean },
+            overrides: overrides.to_vec(),
+            parameters: self.params.clone(),
+            peak_pressure: self.peak_pressure(),
+            preset: self.preset.clone(),
+            retried_steps: self.stats.retried,
+            solver_seconds: self.solver_s,
+            source: source.to_string(),
+            steps: self.steps,
+            stop,
+            t_days: self.series.last_t(),
+            validity: self.validity(),
+            wall_seconds: self.wall_s,
+            warnings: self.warnings(),
+        }
+    }
+
+    /// `summary.json`'s verdict on the model: valid, or for a small-strain run that left
+    /// its model the time, place and reason (MODEL.md §8).
+    fn validity(&self) -> Validity {
+        let o = self.series.outside_model.as_ref();
+        Validity {
+            reason: o.map(|o| o.message()),
+            strain: o.map(|o| o.strain),
+            t_days: o.map(|o| o.t_days),
+            valid: o.is_none(),
+            x_cm: o.map(|o| o.x_cm),
         }
     }
 
@@ -263,21 +265,26 @@ impl RunOutcome {
     }
 
     /// Writes `summary.json`: with the run's streamed files ([`RunOptions::files`]) as the
-    /// last part of their all-or-nothing commit, otherwise alone into `dir`.
+    /// last part of their all-or-nothing commit, otherwise alone into `dir` (committed as
+    /// a set of one, under the folder's lock, its other files kept).
     pub fn write(
         &mut self,
         dir: &Path,
         source: &str,
         overrides: &[String],
     ) -> Result<(), StudyError> {
-        let text = serde_json::to_string_pretty(&self.summary(source, overrides))
+        let text = self
+            .summary(source, overrides)
+            .to_json()
             .map_err(|e| StudyError::io(dir, std::io::Error::other(e)))?;
         let io = |e: std::io::Error| StudyError::io(dir, e);
         match self.files.take() {
             Some(files) => files.commit(text.as_bytes()).map_err(io),
             None => {
-                std::fs::create_dir_all(dir).map_err(io)?;
-                output::write_atomic(&dir.join("summary.json"), text.as_bytes()).map_err(io)
+                let lock = Lock::beside(dir).map_err(io)?;
+                let staged = Staged::create(dir, &lock).map_err(io)?;
+                staged.write(SUMMARY_JSON, text.as_bytes()).map_err(io)?;
+                staged.commit().map_err(io)
             }
         }
     }

@@ -24,6 +24,7 @@ use crate::study::report::esc;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::io::{BufRead, Read};
 
 /// The study's method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -120,6 +121,13 @@ pub const SOBOL_WIDE: f64 = 0.5;
 pub const MORRIS_MATTERS: f64 = 0.1;
 /// σ/μ* above this: the effect is non-linear or interacts with other parameters.
 pub const MORRIS_NONLINEAR: f64 = 0.5;
+/// The most runs a study may ask for (its points and rows are held in memory: a few hundred
+/// bytes a run).
+pub const MAX_RUNS: usize = 1_000_000;
+/// The longest row of `samples.csv` read, bytes (a row is a few hundred; the stop message
+/// is the longest part).
+pub const MAX_ROW_BYTES: usize = 64 * 1024;
+
 /// Version of `design.json`. 2: the outcome `xi_switches` became `aniso_share` and the
 /// defaults became finite strain with lagged switches (MODEL.md §6.5, §9), so the rows of
 /// a version-1 study are not comparable with new ones. 3: [`Design::second_order`] (a
@@ -155,6 +163,47 @@ pub struct Design {
 }
 
 impl Design {
+    /// Checks a design as a preset is checked, before anything is allocated for it: every
+    /// factor a number key of the schema with a range allowed with the base parameters
+    /// (LO < HI), no key twice, `samples` at least 2 (Sobol) or 1 (Morris) and at most
+    /// [`MAX_RUNS`] runs in all, the second order only with Sobol.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        if self.factors.is_empty() {
+            return Err(DesignError("no factor is varied".into()));
+        }
+        for (i, f) in self.factors.iter().enumerate() {
+            parse_factor(&f.text(), &self.base)?;
+            if self.factors[..i].iter().any(|g| g.key == f.key) {
+                return Err(DesignError(format!("{}: the key is varied twice", f.key)));
+            }
+        }
+        if self.second_order && self.method == Method::Morris {
+            return Err(DesignError(
+                "second_order: only with the method sobol".into(),
+            ));
+        }
+        let min = match self.method {
+            Method::Sobol => 2,
+            Method::Morris => 1,
+        };
+        // The factors are distinct keys of the schema, so the block is small.
+        let rows = self.samples.checked_mul(self.block());
+        if self.samples < min || rows.is_none_or(|r| r > MAX_RUNS) {
+            return Err(DesignError(format!(
+                "samples {}: out of range (allowed: {min}..; at most {MAX_RUNS} runs in all)",
+                self.samples
+            )));
+        }
+        Ok(())
+    }
+
+    /// The study's identity ([`crate::artifacts::identity`] of the design's JSON): every
+    /// row of `samples.csv` and of a slice carries it, so that rows of another study, or
+    /// of this one before its design was edited, are refused.
+    pub fn identity(&self) -> String {
+        crate::artifacts::identity(serde_json::to_string(self).unwrap_or_default().as_bytes())
+    }
+
     /// Runs per block: d + 2 (Sobol: A, B and the d mixed rows; 2d + 2 with the second
     /// order's d more), d + 1 (a Morris trajectory).
     pub fn block(&self) -> usize {
@@ -225,13 +274,20 @@ impl Design {
         for o in &OUTCOMES {
             let _ = write!(h, ",{}", o.name);
         }
-        h.push_str(",t_days,stop");
+        h.push_str(",t_days,stop,study");
         h
     }
 
     /// The `samples.csv` row of run `run` (with its newline): undefined outcomes are
-    /// empty fields.
-    pub fn row(&self, run: usize, values: &[f64], o: &Outcomes, stop: Option<&str>) -> String {
+    /// empty fields; the last is the study's identity `study` ([`Design::identity`]).
+    pub fn row(
+        &self,
+        run: usize,
+        values: &[f64],
+        o: &Outcomes,
+        stop: Option<&str>,
+        study: &str,
+    ) -> String {
         let mut r = run.to_string();
         for v in values {
             let _ = write!(r, ",{v:e}");
@@ -244,7 +300,7 @@ impl Design {
             }
         }
         let stop = stop.unwrap_or("").replace(['\n', '\r'], " ");
-        let _ = writeln!(r, ",{:e},{}", o.t_days, csv_field(&stop));
+        let _ = writeln!(r, ",{:e},{},{study}", o.t_days, csv_field(&stop));
         r
     }
 }
@@ -259,35 +315,66 @@ pub struct Samples {
 }
 
 impl Samples {
-    /// The complete rows of `text` (a `samples.csv` or a slice of one) for `design`:
-    /// `Err` when its header is another study's. A partial last line (a killed study)
-    /// and rows outside the design are left out.
-    pub fn read(design: &Design, text: &str) -> Result<Self, DesignError> {
-        let mut lines = text.split_inclusive('\n');
+    /// The complete rows of `src` (a `samples.csv` or a slice of one) for `design`:
+    /// `Err` when its header or a row is another study's (the row's `study` is not
+    /// [`Design::identity`]), or when it is not a samples file at all (a line longer than
+    /// [`MAX_ROW_BYTES`], more lines than the design has runs: it is not read further). A
+    /// partial last line (a killed study, even cut inside a character), a row that is not
+    /// text, and rows outside the design are left out.
+    pub fn read(design: &Design, src: impl Read) -> Result<Self, DesignError> {
+        let mut src = std::io::BufReader::new(src);
         let header = design.header();
-        match lines.next() {
-            None => return Ok(Self::default()),
-            Some(h) if h.trim_end() == header => {}
-            Some(h) => {
+        let study = design.identity();
+        let d = design.factors.len();
+        let mut out = Self::default();
+        let mut line = Vec::new();
+        for n in 0.. {
+            line.clear();
+            (&mut src)
+                .take(MAX_ROW_BYTES as u64 + 1)
+                .read_until(b'\n', &mut line)
+                .map_err(|e| DesignError(e.to_string()))?;
+            if line.len() > MAX_ROW_BYTES {
                 return Err(DesignError(format!(
-                    "its header `{}` is another study's (expected `{header}`)",
-                    h.trim_end()
+                    "line {} is longer than {MAX_ROW_BYTES} bytes: not a samples file",
+                    n + 1
                 )));
             }
-        }
-        let mut out = Self::default();
-        let d = design.factors.len();
-        for line in lines {
-            let Some(body) = line.strip_suffix('\n') else {
+            // The end, or a partial last line.
+            let Some(body) = line.strip_suffix(b"\n") else {
+                break;
+            };
+            if n > design.rows().saturating_mul(2) {
+                return Err(DesignError(format!(
+                    "more than {n} lines for a study of {} runs: not this study's samples file",
+                    design.rows()
+                )));
+            }
+            let Ok(body) = std::str::from_utf8(body) else {
                 continue;
             };
+            if n == 0 {
+                if body.trim_end() != header {
+                    return Err(DesignError(format!(
+                        "its header `{}` is another study's (expected `{header}`)",
+                        body.trim_end()
+                    )));
+                }
+                continue;
+            }
             let fields = split_csv(body);
-            if fields.len() != 1 + d + OUTCOMES.len() + 2 {
+            if fields.len() != 1 + d + OUTCOMES.len() + 3 {
                 continue;
             }
             let Ok(run) = fields[0].parse::<usize>() else {
                 continue;
             };
+            if fields[fields.len() - 1] != study {
+                return Err(DesignError(format!(
+                    "run {run}'s row is of study {}, and the design is study {study}: the design was edited since the row was written, or the row belongs to another study",
+                    fields[fields.len() - 1]
+                )));
+            }
             if run >= design.rows() {
                 continue;
             }
@@ -313,7 +400,7 @@ impl Samples {
                     t_days: t_days.unwrap_or(0.0),
                 },
             );
-            out.lines.insert(run, line.to_string());
+            out.lines.insert(run, format!("{body}\n"));
         }
         Ok(out)
     }
@@ -1205,40 +1292,114 @@ mod tests {
     #[test]
     fn samples_survive_a_killed_write_and_merge() {
         let d = design(Method::Sobol, 2);
+        let id = d.identity();
         let mut o = Outcomes::not_run();
         o.values = [0.5; OUTCOMES.len()];
         o.values[COMPLETED] = 1.0;
         o.values[5] = f64::NAN;
         o.t_days = 30.0;
         let mut text = format!("{}\n", d.header());
-        text.push_str(&d.row(0, &[1e-6, 1e-5], &o, None));
+        text.push_str(&d.row(0, &[1e-6, 1e-5], &o, None, &id));
         text.push_str(&d.row(
             3,
             &[1e-6, 1e-5],
             &Outcomes::not_run(),
             Some("solver stopped, at x"),
+            &id,
         ));
-        let cut = d.row(5, &[1e-6, 1e-5], &o, None);
+        let cut = d.row(5, &[1e-6, 1e-5], &o, None, &id);
         text.push_str(&cut[..cut.len() / 2]);
-        let s = Samples::read(&d, &text).unwrap();
+        let s = Samples::read(&d, text.as_bytes()).unwrap();
         assert_eq!(s.rows.keys().copied().collect::<Vec<_>>(), vec![0, 3]);
         assert!(s.rows[&0].values[5].is_nan());
         assert_eq!(s.rows[&0].values[0], 0.5);
         assert!(!s.rows[&3].completed());
         assert_eq!(s.missing(&d).len(), 6);
         // (NaN ≠ NaN: compare the rows' text.)
-        assert_eq!(Samples::read(&d, &s.to_csv(&d)).unwrap().lines, s.lines);
-        let mut other = Samples::read(
-            &d,
-            &format!("{}\n{}", d.header(), d.row(1, &[1e-6, 1e-5], &o, None)),
-        )
-        .unwrap();
+        assert_eq!(
+            Samples::read(&d, s.to_csv(&d).as_bytes()).unwrap().lines,
+            s.lines
+        );
+        let one = format!("{}\n{}", d.header(), d.row(1, &[1e-6, 1e-5], &o, None, &id));
+        let mut other = Samples::read(&d, one.as_bytes()).unwrap();
         let mut merged = s.clone();
         merged.merge(other.clone()).unwrap();
         assert_eq!(merged.rows.len(), 3);
         other.lines.insert(0, "0,changed\n".into());
         assert!(merged.merge(other).is_err());
-        assert!(Samples::read(&d, "run,other\n").is_err());
+        assert!(Samples::read(&d, "run,other\n".as_bytes()).is_err());
+    }
+
+    /// A file cut inside a multi-byte character keeps its complete rows; a row of another
+    /// study (another seed) is refused, saying so; a file that is no samples file (one
+    /// endless line, as /dev/zero) is refused after one row's bytes.
+    #[test]
+    fn samples_of_another_study_or_no_study_are_refused() {
+        let d = design(Method::Sobol, 2);
+        let id = d.identity();
+        let o = Outcomes::not_run();
+        let mut text = format!("{}\n", d.header());
+        text.push_str(&d.row(0, &[1e-6, 1e-5], &o, Some("stopped at φ"), &id));
+        let cut = d.row(1, &[1e-6, 1e-5], &o, Some("stopped at φ"), &id);
+        text.push_str(&cut);
+        let bytes = text.as_bytes();
+        // Cut inside the two bytes of the last φ.
+        let cut_at = bytes.len() - cut.len() + cut.find('φ').unwrap() + 1;
+        let s = Samples::read(&d, &bytes[..cut_at]).unwrap();
+        assert_eq!(s.rows.keys().copied().collect::<Vec<_>>(), vec![0]);
+        let mut other = d.clone();
+        other.seed += 1;
+        assert_ne!(other.identity(), id);
+        let e = Samples::read(&other, bytes).unwrap_err();
+        assert!(e.0.contains(&format!("is of study {id}")), "{e}");
+        let zeros = std::io::repeat(0).take(1 << 40);
+        let e = Samples::read(&d, zeros).unwrap_err();
+        assert!(e.0.contains("not a samples file"), "{e}");
+        #[cfg(unix)]
+        {
+            let zero = std::fs::File::open("/dev/zero").unwrap();
+            assert!(Samples::read(&d, zero).is_err());
+        }
+    }
+
+    /// A tampered design.json is refused before anything is allocated: a huge or too small
+    /// `samples`, an unknown or inverted factor, a key twice.
+    #[test]
+    fn tampered_designs_are_refused() {
+        let d = design(Method::Sobol, 2);
+        d.validate().unwrap();
+        for (samples, ok) in [
+            (1, false),
+            (1_000_000_000, false),
+            (usize::MAX, false),
+            (4, true),
+        ] {
+            let t = Design {
+                samples,
+                ..d.clone()
+            };
+            assert_eq!(t.validate().is_ok(), ok, "{samples}");
+        }
+        let mut t = d.clone();
+        t.factors[0].key = "cells.k_gg".into();
+        assert!(t.validate().unwrap_err().0.contains("cells.k_gg"));
+        let mut t = d.clone();
+        (t.factors[0].lo, t.factors[0].hi) = (t.factors[0].hi, t.factors[0].lo);
+        assert!(t.validate().is_err());
+        let mut t = d.clone();
+        t.factors[1] = t.factors[0].clone();
+        assert!(t.validate().unwrap_err().0.contains("twice"));
+        let t = Design {
+            second_order: true,
+            method: Method::Morris,
+            ..d.clone()
+        };
+        assert!(t.validate().is_err());
+        let t = Design {
+            factors: Vec::new(),
+            ..d
+        };
+        assert!(t.validate().is_err());
     }
 
     #[test]

@@ -1,0 +1,151 @@
+//! `summary.json`, typed: written by a run ([`crate::study::runner::RunOutcome::summary`])
+//! and read back by `collect` through the same struct. Its fields are declared in
+//! alphabetical order, the order `serde_json` gave the untyped object it replaces, so the
+//! file is unchanged.
+
+use crate::model::Params;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::path::Path;
+
+/// The largest `summary.json` read (the parameters, the warnings: a few kilobytes).
+pub const MAX_SUMMARY_BYTES: u64 = 1 << 20;
+
+/// A run's `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// First time the probe is anisotropic, days.
+    pub anisotropy_onset_probe_days: Option<f64>,
+    /// The run reached `time.end_days`.
+    pub completed: bool,
+    /// The probe's values at the last time (none before any step).
+    pub final_probe: Option<FinalProbe>,
+    /// The fixed-point iterations per step.
+    pub iterations: Iterations,
+    /// The `--set` overrides, as typed.
+    pub overrides: Vec<String>,
+    /// The parameters run (written with their keys sorted, as before).
+    #[serde(serialize_with = "sorted")]
+    pub parameters: Params,
+    /// Largest |p| anywhere at any time, dyne/cm².
+    #[serde(deserialize_with = "number")]
+    pub peak_pressure: f64,
+    /// The preset's (or file's) name.
+    pub preset: String,
+    /// Steps retried after a failed attempt.
+    pub retried_steps: u64,
+    /// Of the wall time, inside the solver's steps, s.
+    #[serde(deserialize_with = "number")]
+    pub solver_seconds: f64,
+    /// The preset or file as given.
+    pub source: String,
+    /// Accepted steps.
+    pub steps: u64,
+    /// The solver's stop, if the run did not reach its end.
+    pub stop: Option<Stop>,
+    /// Time reached, days.
+    #[serde(deserialize_with = "number")]
+    pub t_days: f64,
+    /// The verdict on the model.
+    pub validity: Validity,
+    /// Wall time of the run, s.
+    #[serde(deserialize_with = "number")]
+    pub wall_seconds: f64,
+    /// Things the user should know.
+    pub warnings: Vec<String>,
+}
+
+impl Summary {
+    /// Reads `path` (at most [`MAX_SUMMARY_BYTES`]).
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let text = super::read_text_bounded(path, MAX_SUMMARY_BYTES)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a poromix summary: {e}", path.display()))
+    }
+
+    /// The text of `summary.json` (pretty, as before).
+    pub fn to_json(&self) -> serde_json::Result<String> {
+        serde_json::to_string_pretty(self)
+    }
+}
+
+/// The final probe values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct FinalProbe {
+    #[serde(deserialize_with = "number")]
+    pub c: f64,
+    #[serde(deserialize_with = "number")]
+    pub p: f64,
+    #[serde(deserialize_with = "number")]
+    pub phi_ecm: f64,
+    #[serde(deserialize_with = "number")]
+    pub phi_n: f64,
+    #[serde(deserialize_with = "number")]
+    pub phi_q: f64,
+    #[serde(deserialize_with = "number")]
+    pub phi_v: f64,
+    #[serde(deserialize_with = "number")]
+    pub t_days: f64,
+    /// The probe's switch (0 anisotropic, 1 isotropic).
+    pub xi: u8,
+}
+
+/// Fixed-point iterations per step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Iterations {
+    /// The most.
+    pub max: usize,
+    /// The mean.
+    #[serde(deserialize_with = "number")]
+    pub mean: f64,
+}
+
+/// Where and why the solver stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stop {
+    /// The cause, in words.
+    pub cause: String,
+    /// The whole message.
+    pub message: String,
+    /// The node where the problem is largest.
+    pub node: usize,
+    /// Time of the last accepted state, days.
+    #[serde(deserialize_with = "number")]
+    pub t_days: f64,
+    /// The node's position, cm.
+    #[serde(deserialize_with = "number")]
+    pub x_cm: f64,
+}
+
+/// `{"valid": true}`, or for a small-strain run that left its model the time, place and
+/// reason (MODEL.md §8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Validity {
+    /// Why not valid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The strain |∂u/∂x| there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strain: Option<f64>,
+    /// Since when, days.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t_days: Option<f64>,
+    /// Inside the model all along.
+    pub valid: bool,
+    /// Where, cm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x_cm: Option<f64>,
+}
+
+/// The parameters with their keys sorted at every level, as the untyped summary had them.
+fn sorted<S: Serializer>(p: &Params, s: S) -> Result<S::Ok, S::Error> {
+    serde_json::to_value(p)
+        .map_err(serde::ser::Error::custom)?
+        .serialize(s)
+}
+
+/// A number, or `null` (what `serde_json` writes for a non-finite one) as NaN.
+fn number<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
