@@ -2,8 +2,8 @@
 //!
 //! A lock is an advisory exclusive lock (`flock(2)`) on a small hidden file, taken without
 //! waiting and released when the process ends however it ends (even SIGKILL). A folder that
-//! is written file by file and never swapped (a sweep's, a study's) is locked inside, by
-//! [`super::names::LOCK_FILE`]; a run folder, which a commit swaps as a whole
+//! is written file by file and never swapped (a sweep's, a study's, `reproduce`'s,
+//! `steady`'s) is locked inside, by [`super::names::LOCK_FILE`]; a run folder, which a commit swaps as a whole
 //! ([`super::atomic`]), and a slice file are locked beside, in their parent, by
 //! `.NAME.poromix-lock` ([`super::names::lock_beside`]), since a lock inside a folder that
 //! is swapped away would lock nothing. Lock files are left in place (empty): removing one

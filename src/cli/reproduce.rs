@@ -23,6 +23,9 @@ pub const FRAME_HOURS: f64 = 6.0;
 pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let start = Instant::now();
     let sets = overrides::parse_sets(&args.set)?;
+    // The folder is locked (and an unwritable one refused) before anything computes.
+    let out = crate::artifacts::follow_out(&args.out);
+    let _lock = super::lock_folder(&out)?;
     let mut jobs = Vec::new();
     for name in presets::scenario_names() {
         let preset = presets::load(name)?;
@@ -106,15 +109,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         );
     }
     let wall = start.elapsed().as_secs_f64();
-    write_report(
-        &crate::artifacts::follow_out(&args.out),
-        &jobs,
-        &mut done,
-        &results,
-        &args.set,
-        wall,
-        &visco,
-    )?;
+    write_report(&out, &jobs, &mut done, &results, &args.set, wall, &visco)?;
     crate::cli::say!("wrote {}", args.out.join(REPORT_MD).display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);

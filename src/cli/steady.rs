@@ -80,7 +80,8 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
             .join("steady")
             .join(safe_name(&preset.name))
     });
-    std::fs::create_dir_all(&dir).map_err(|e| CliError::io(&dir, e))?;
+    let dir = crate::artifacts::follow_out(&dir);
+    let _lock = super::lock_folder(&dir)?;
     let name = super::escape(&preset.name);
     let analysis = steady::analyse(&params);
     crate::cli::say_raw!("{}", steady::table(&name, &analysis));
