@@ -26,7 +26,7 @@
 //! goes is replaced, not written through, and an old set is removed without following its
 //! links. Only the `--out` the user gave is followed when it is a link ([`super::follow_out`]).
 
-use super::names::{FIELDS_CSV, LOCK_FILE, OLD_PREFIX, PROBE_CSV, SUMMARY_JSON, TEMP_PREFIX};
+use super::names::{LOCK_FILE, OLD_PREFIX, RUN_SET, TEMP_PREFIX};
 use super::{lock::Lock, split};
 use std::fs::File;
 use std::io::{self, Write};
@@ -373,7 +373,7 @@ impl Staged {
 /// temporaries earlier versions kept inside it (`.probe.csv.XXXXXX.tmp`).
 fn is_leftover(name: &str) -> bool {
     name == LOCK_FILE
-        || [PROBE_CSV, FIELDS_CSV, SUMMARY_JSON]
+        || RUN_SET
             .iter()
             .any(|f| name.starts_with(&format!(".{f}.")) && name.ends_with(".tmp"))
 }
@@ -456,6 +456,7 @@ pub fn new_folder(dir: &Path, base: &str) -> io::Result<(Lock, Staged)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::artifacts::names::{PROBE_CSV, SUMMARY_JSON};
     use std::collections::BTreeMap;
 
     /// The regular files of `dir` and what they hold (nothing when it is not there).
@@ -486,7 +487,7 @@ mod tests {
     #[test]
     fn a_commit_killed_at_any_step_leaves_the_old_or_the_new_set() {
         let files = |tag: &str| -> BTreeMap<String, String> {
-            [PROBE_CSV, FIELDS_CSV, SUMMARY_JSON]
+            RUN_SET
                 .iter()
                 .map(|f| (f.to_string(), format!("{tag} {f}")))
                 .chain([("notes.txt".to_string(), "mine".to_string())])
@@ -504,7 +505,7 @@ mod tests {
                 }
                 let lock = Lock::beside(&target).unwrap();
                 let staged = Staged::create(&target, &lock).unwrap();
-                for f in [PROBE_CSV, FIELDS_CSV, SUMMARY_JSON] {
+                for f in RUN_SET {
                     staged.write(f, new[f].as_bytes()).unwrap();
                 }
                 let mut steps = 0;

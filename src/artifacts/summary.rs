@@ -71,20 +71,26 @@ impl Summary {
 
 /// The final probe values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[allow(missing_docs)]
 pub struct FinalProbe {
+    /// O₂ concentration, g/cm³.
     #[serde(deserialize_with = "number")]
     pub c: f64,
+    /// Pressure, dyne/cm².
     #[serde(deserialize_with = "number")]
     pub p: f64,
+    /// φ_ECM.
     #[serde(deserialize_with = "number")]
     pub phi_ecm: f64,
+    /// φ_n.
     #[serde(deserialize_with = "number")]
     pub phi_n: f64,
+    /// φ_q.
     #[serde(deserialize_with = "number")]
     pub phi_q: f64,
+    /// φ_v.
     #[serde(deserialize_with = "number")]
     pub phi_v: f64,
+    /// The time, days.
     #[serde(deserialize_with = "number")]
     pub t_days: f64,
     /// The probe's switch (0 anisotropic, 1 isotropic).
@@ -148,4 +154,46 @@ fn sorted<S: Serializer>(p: &Params, s: S) -> Result<S::Ok, S::Error> {
 /// A number, or `null` (what `serde_json` writes for a non-finite one) as NaN.
 fn number<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::runner::{self, RunOptions};
+
+    /// What a run writes is what `collect` reads back, and its keys are sorted at every
+    /// level (as the untyped summary had them).
+    #[test]
+    fn a_runs_summary_reads_back_as_written() {
+        let mut p = crate::presets::builtin("static-ic1-kg1-csat")
+            .unwrap()
+            .params;
+        p.domain.elements = 8;
+        p.time.end_days = 0.25;
+        let o = runner::execute("x", p, &RunOptions::default()).unwrap();
+        let s = o.summary("x.toml", &["cells.k_g=1e-6".into()]);
+        let text = s.to_json().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(crate::artifacts::names::SUMMARY_JSON);
+        std::fs::write(&path, &text).unwrap();
+        assert_eq!(Summary::read(&path).unwrap(), s);
+        let keys: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("  \"") && !l.starts_with("   "))
+            .map(|l| l.trim().split('"').nth(1).unwrap())
+            .collect();
+        let mut sorted = keys.clone();
+        sorted.sort_unstable();
+        assert_eq!(keys, sorted);
+        assert!(
+            text.contains("\"validity\": {\n    \"valid\": true\n  }"),
+            "{text}"
+        );
+        std::fs::write(&path, "{}").unwrap();
+        assert!(
+            Summary::read(&path)
+                .unwrap_err()
+                .contains("not a poromix summary")
+        );
+    }
 }
