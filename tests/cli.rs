@@ -1193,3 +1193,46 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
         ["fields.csv", "probe.csv"]
     );
 }
+
+/// A run's set is committed by exchanging its folder, so `--out .` (the folder the command
+/// runs in) is refused with exit 3 and what to give instead, and nothing in it is touched;
+/// a subfolder works.
+#[test]
+fn a_run_into_the_folder_it_runs_in_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    poromix()
+        .current_dir(dir.path())
+        .args([
+            "run",
+            "static-ic1-kg1-csat",
+            "--set",
+            "time.end_days=0.25",
+            "--out",
+            ".",
+        ])
+        .assert()
+        .code(3)
+        .stderr(predicate::str::contains(
+            "is the folder this command runs in",
+        ))
+        .stderr(predicate::str::contains("give --out a folder of its own"));
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(names, ["notes.txt"]);
+    poromix()
+        .current_dir(dir.path())
+        .args([
+            "run",
+            "static-ic1-kg1-csat",
+            "--set",
+            "time.end_days=0.25",
+            "--out",
+            "run",
+        ])
+        .assert()
+        .success();
+    assert!(dir.path().join("run/summary.json").is_file());
+}

@@ -226,12 +226,34 @@ pub struct Staged {
     stage: Temp,
 }
 
+/// A set is committed by exchanging whole folders, so a target that is this process's
+/// working folder (`--out .`) or holds it would leave the shell that started the command
+/// in the old, removed folder (an empty `ls` until `cd .`): refused, with what to give
+/// instead.
+fn refuse_the_working_folder(target: &Path) -> io::Result<()> {
+    let (Ok(here), Ok(there)) = (std::env::current_dir(), std::fs::canonicalize(target)) else {
+        return Ok(()); // a target that does not exist yet holds nothing
+    };
+    if here.starts_with(&there) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{} is the folder this command runs in (or holds it), and a run's files are committed by replacing their folder: give --out a folder of its own, e.g. --out {}",
+                there.display(),
+                target.join("run").display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl Staged {
     /// An empty set for `target`, whose lock ([`Lock::beside`]) the caller holds. A killed
     /// command's leftovers are dealt with first: its stage is removed and, when it died
     /// between the renames of a commit, the old set put back.
     pub fn create(target: &Path, _lock: &Lock) -> io::Result<Self> {
         let (parent, name) = split(target)?;
+        refuse_the_working_folder(&parent.join(&name))?;
         std::fs::create_dir_all(&parent)?;
         recover(&parent, &name)?;
         let stage = Temp::register(parent.join(temp_stem(TEMP_PREFIX, &name)));
