@@ -7,7 +7,7 @@
 //! - [`artifacts`]: every file poromix reads or writes: names, the typed summary, the
 //!   atomic commit of a set, the folder locks;
 //! - [`study`]: whole runs headless: the recorders, the series, the paper's claims, reports;
-//! - [`presets`] and [`schema`]: the embedded scenarios and every parameter's declaration;
+//! - [`presets`] and [`model::schema`]: the embedded scenarios and every parameter's declaration;
 //! - [`explorer`]: the live terminal UI over a running simulation (feature `tui`);
 //! - [`cli`]: the command line (feature `cli`).
 //!
@@ -33,7 +33,6 @@ pub mod explorer;
 pub mod model;
 pub mod numerics;
 pub mod presets;
-pub mod schema;
 pub mod sim;
 pub mod study;
 

@@ -294,7 +294,7 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
         };
         let key = e.span().and_then(|s| key_at(text, s.start));
         let mut message = e.message().trim().replace('\n', " ");
-        if let Some(doc) = key.as_deref().and_then(crate::schema::doc) {
+        if let Some(doc) = key.as_deref().and_then(crate::model::schema::doc) {
             message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed());
         } else if let Some(section) = key.as_deref().filter(|k| SECTIONS.contains(k)) {
             message = format!(
@@ -304,7 +304,7 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
             .as_deref()
             .filter(|_| message.starts_with("unknown field"))
         {
-            let near = crate::schema::suggest(k);
+            let near = crate::model::schema::suggest(k);
             message = match near.first() {
                 Some(best) => format!("unknown key `{k}`; did you mean `{best}`?"),
                 None => format!("unknown key `{k}` ({message})"),

@@ -98,7 +98,7 @@ fn check_explain_documents_every_key() {
         .unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for d in poromix::schema::KEYS {
+    for d in poromix::model::schema::KEYS {
         assert!(text.contains(d.key), "{} missing", d.key);
         assert!(text.contains(&d.allowed()), "{} range missing", d.key);
     }

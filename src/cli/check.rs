@@ -3,7 +3,7 @@
 
 use super::overrides;
 use super::{CheckArgs, CliError, EXIT_OK, load_target};
-use crate::schema;
+use crate::model::schema;
 use crate::sim::cost;
 
 /// Validates `args.target` (with any `--set`) and prints the resolved TOML.

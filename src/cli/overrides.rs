@@ -5,7 +5,7 @@
 
 use super::CliError;
 use crate::model::Params;
-use crate::schema;
+use crate::model::schema;
 
 /// A parsed `--set`: dotted key and raw value text.
 #[derive(Debug, Clone, PartialEq, Eq)]

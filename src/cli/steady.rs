@@ -6,7 +6,7 @@
 use super::{CliError, EXIT_OK, load_target, overrides};
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
-use crate::schema::{self, Range};
+use crate::model::schema::{self, Range};
 use crate::study::steady::{self, Continuation, Scale, Tracing};
 use clap::Args;
 use std::io::Write as _;

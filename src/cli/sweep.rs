@@ -8,7 +8,7 @@ use crate::artifacts;
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{INDEX_CSV, SWEEP_JSON, safe_name};
 use crate::artifacts::summary::Summary;
-use crate::schema;
+use crate::model::schema;
 use crate::study::output::csv_field;
 use crate::study::runner::{self, RunOptions};
 use std::fmt::Write as _;

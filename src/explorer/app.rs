@@ -897,8 +897,8 @@ impl App {
 
     /// What the running parameters change from the preset's, `key old → new` per key.
     pub fn changes(&self) -> Vec<String> {
-        let before = crate::schema::flatten(&self.preset.params);
-        crate::schema::flatten(&self.params)
+        let before = crate::model::schema::flatten(&self.preset.params);
+        crate::model::schema::flatten(&self.params)
             .into_iter()
             .zip(before)
             .filter(|((_, now), (_, was))| now != was)

@@ -1,7 +1,7 @@
 //! The parameters the `e` panel can change, and how a key press changes each one.
 
 use crate::model::params::Params;
-use crate::schema;
+use crate::model::schema;
 
 /// How `←`/`→` change a value.
 #[derive(Debug, Clone, Copy, PartialEq)]

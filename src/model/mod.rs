@@ -2,6 +2,7 @@
 
 pub mod laws;
 pub mod params;
+pub mod schema;
 
 pub use laws::GrowthLaw;
 pub use params::Params;

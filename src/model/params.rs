@@ -467,10 +467,10 @@ fn short_number(value: f64) -> String {
 
 impl Params {
     /// Rejects impossible values: the first offending key, its value and its allowed range.
-    /// Each key's own range comes from its declaration in [`crate::schema::KEYS`]; the
+    /// Each key's own range comes from its declaration in [`crate::model::schema::KEYS`]; the
     /// constraints that join keys follow.
     pub fn validate(&self) -> Result<(), ParamError> {
-        for d in crate::schema::KEYS {
+        for d in crate::model::schema::KEYS {
             if let Some(v) = d.get(self) {
                 check(d.key, v, d.range.holds(v), &d.range.text())?;
             }

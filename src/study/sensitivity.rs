@@ -16,7 +16,7 @@
 //! [`markdown`] write them.
 
 use crate::model::Params;
-use crate::schema;
+use crate::model::schema;
 use crate::study::gsa;
 use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
 use crate::study::output::csv_field;

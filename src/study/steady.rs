@@ -56,7 +56,7 @@
 use crate::model::Params;
 use crate::model::laws::{self, ECM, GrowthLaw, N, Q, V};
 use crate::model::params::{Cells, Kinematics};
-use crate::schema;
+use crate::model::schema;
 use crate::study::report::esc;
 use nalgebra::{Complex, Matrix4, SMatrix, SVector, Schur, Vector4};
 use std::fmt::Write as _;
