@@ -3,8 +3,9 @@
 //! path to any other TOML file works too.
 
 use crate::model::params::{
-    Cells, Culture, Domain, Initial, Mechanics, Oxygen, ParamError, Params, Solver, Time,
+    Cells, Culture, Domain, Initial, Mechanics, Oxygen, Params, Solver, Time,
 };
+use crate::model::schema::ParamError;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::ops::Range;
@@ -349,12 +350,12 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
 
 /// A [`ParamError`] located in the preset text.
 pub fn validation_error(text: &str, source: &str, e: &ParamError) -> PresetError {
-    let pos = locate(text, &e.key).map(|o| line_column(text, o));
+    let pos = locate(text, &e.keys_text()).map(|o| line_column(text, o));
     PresetError {
         source: source.to_string(),
         line: pos.map(|p| p.0),
         column: pos.map(|p| p.1),
-        key: Some(e.key.clone()),
+        key: Some(e.keys_text()),
         message: e.to_string(),
     }
 }

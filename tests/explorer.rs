@@ -1442,7 +1442,7 @@ fn explore_set_applies_to_every_preset_of_the_session() {
 
 #[test]
 fn explore_set_errors_are_those_of_run_set() {
-    use poromix::cli::overrides;
+    use poromix::model::overrides;
     let preset = presets::builtin(presets::DEFAULT_PRESET).unwrap();
     for bad in [
         &["mechanics.kinematics=big"][..],

@@ -1,8 +1,8 @@
 //! `poromix check FILE|PRESET [--explain]`: validate, estimate the cost against the limits of
 //! [`crate::sim::cost`], and print the resolved parameters.
 
-use super::overrides;
 use super::{CheckArgs, CliError, EXIT_OK, load_target};
+use crate::model::overrides;
 use crate::model::schema;
 use crate::sim::cost;
 

@@ -3,10 +3,9 @@
 //! c, at the probe (max norm over the coarse time grid) and as fields (max over the coarse
 //! nodes at daily output times). A sequence with a run that stopped gets no order.
 
-use super::{
-    CliError, ConvergeArgs, EXIT_OK, EXIT_SOLVER, load_target, overrides, parallel_map, workers,
-};
+use super::{CliError, ConvergeArgs, EXIT_OK, EXIT_SOLVER, load_target, parallel_map, workers};
 use crate::Params;
+use crate::model::overrides;
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use crate::study::series::Series;
 

@@ -34,7 +34,6 @@ pub mod check;
 pub mod collect;
 pub mod converge;
 pub mod list;
-pub mod overrides;
 pub mod progress;
 pub mod reproduce;
 pub mod run;
@@ -275,6 +274,12 @@ pub enum CliError {
 }
 
 /// A study's errors keep their meaning: a bad option is bad input, an output is an output.
+impl From<crate::model::overrides::SetError> for CliError {
+    fn from(e: crate::model::overrides::SetError) -> Self {
+        Self::Input(e.0)
+    }
+}
+
 impl From<crate::study::runner::StudyError> for CliError {
     fn from(e: crate::study::runner::StudyError) -> Self {
         use crate::study::runner::StudyError;
@@ -420,8 +425,11 @@ fn clean_up_on_signals() {
 /// The preset `explore` opens (the default one when none is given) and its `--set`
 /// changes, checked as `run` checks them (same messages, exit 2) and against the
 /// explorer's limits ([`crate::explorer::app::refusal`]), before the terminal is touched.
-pub fn explore_preset(args: &ExploreArgs) -> Result<(Preset, Vec<overrides::Set>), CliError> {
+pub fn explore_preset(
+    args: &ExploreArgs,
+) -> Result<(Preset, Vec<crate::model::overrides::Set>), CliError> {
     let preset = load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?;
+    use crate::model::overrides;
     let sets = overrides::parse_sets(&args.set)?;
     let params = overrides::apply(&preset.params, &sets)?;
     if let Some(refused) = crate::explorer::app::refusal(&params) {
@@ -523,10 +531,11 @@ mod tests {
 
     #[test]
     fn every_error_has_its_exit_code() {
-        use crate::model::params::{LinearSolver, ParamError};
+        use crate::model::params::LinearSolver;
+        use crate::model::schema::ParamError;
         use crate::sim::{Cause, SetupError};
         let invalid = ParamError {
-            key: "time.dt_hours".into(),
+            keys: vec!["time.dt_hours".into()],
             value: "0".into(),
             allowed: "> 0".into(),
         };

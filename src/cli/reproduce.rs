@@ -2,11 +2,12 @@
 //! MODEL.md §7 evaluated from the runs, the visco-elastic comparison
 //! ([`crate::study::viscosity`]), and DIR/REPORT.md with SVG figures.
 
-use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, overrides, parallel_map, workers};
+use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, parallel_map, workers};
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{
     FIGURES_DIR, REPORT_MD, RUNS_DIR, VISCOSITY_PROBE_SVG, VISCOSITY_SWITCHES_SVG, safe_name,
 };
+use crate::model::overrides;
 use crate::presets;
 use crate::study::claims::{self, Runs};
 use crate::study::outcomes::ANISO_SHARE;

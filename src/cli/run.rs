@@ -1,8 +1,9 @@
 //! `poromix run PRESET|FILE [--out DIR] [--set key=value]... [--field-every-hours H]`.
 
 use super::progress::Progress;
-use super::{CliError, RunArgs, load_target, overrides};
+use super::{CliError, RunArgs, load_target};
 use crate::artifacts::{self, names::safe_name};
+use crate::model::overrides;
 use crate::study::runner::{self, RunOptions};
 use std::io::Write as _;
 use std::path::PathBuf;

@@ -4,7 +4,7 @@
 
 use super::progress::Progress;
 use super::sweep::shell_quote;
-use super::{CliError, EXIT_OK, load_target, overrides, parallel_map, workers};
+use super::{CliError, EXIT_OK, load_target, parallel_map, workers};
 use crate::artifacts;
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::lock::Lock;
@@ -12,6 +12,7 @@ use crate::artifacts::names::{
     CHARTS_DIR, DESIGN_JSON, INDICES_CSV, INDICES2_CSV, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD,
     SLICES_DIR, slice_name,
 };
+use crate::model::overrides;
 use crate::study::outcomes::{self, Outcomes};
 use crate::study::runner::{self, RunOptions};
 use crate::study::sensitivity::{self as sa, DESIGN_VERSION, Design, Method, Samples, Timing};

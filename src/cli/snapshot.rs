@@ -8,11 +8,12 @@ use super::{CliError, SnapshotArgs};
 /// shows the stop); 2 for bad input; 3 when the file cannot be written.
 #[cfg(feature = "tui")]
 pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
-    use super::{load_target, overrides};
+    use super::load_target;
     use crate::artifacts::atomic::write_atomic;
     use crate::explorer::app::{RunState, View};
     use crate::explorer::history::Field;
     use crate::explorer::{ColorMode, picture};
+    use crate::model::overrides;
 
     let text = match args.out.extension().and_then(|e| e.to_str()) {
         Some("svg") => false,

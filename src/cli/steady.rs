@@ -3,9 +3,10 @@
 //! eigenvalues, stability and self-consistency ([`crate::study::steady`]); with
 //! `--continue`, their branches over one parameter, `branches.csv` and `bifurcation.svg`.
 
-use super::{CliError, EXIT_OK, load_target, overrides};
+use super::{CliError, EXIT_OK, load_target};
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
+use crate::model::overrides;
 use crate::model::schema::{self, Range};
 use crate::study::steady::{self, Continuation, Scale, Tracing};
 use clap::Args;

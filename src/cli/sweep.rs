@@ -2,12 +2,12 @@
 //! the Cartesian product of the values, run in parallel, one folder per combination
 //! and DIR/index.csv of headline results.
 
-use super::overrides::{self, Set};
 use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, parallel_map, workers};
 use crate::artifacts;
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{INDEX_CSV, SWEEP_JSON, safe_name};
 use crate::artifacts::summary::Summary;
+use crate::model::overrides::{self, Set};
 use crate::model::schema;
 use crate::study::output::csv_field;
 use crate::study::runner::{self, RunOptions};

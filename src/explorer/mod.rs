@@ -23,7 +23,7 @@ pub use event::{Command, Event, SimCommand, SimEvent, Speed};
 pub use theme::{ColorMode, Palette, Theme};
 pub use worker::Worker;
 
-use crate::cli::overrides::{self, Set};
+use crate::model::overrides::{self, Set};
 use crate::presets::Preset;
 use crossterm::event::{self as ct, KeyEventKind};
 use crossterm::{ExecutableCommand, cursor, terminal};

@@ -389,7 +389,7 @@ mod tests {
         w.handle(SimCommand::SetParams(Box::new(bad)));
         let evs = w.take_events();
         assert!(
-            matches!(&evs[0], SimEvent::Invalid { epoch: 1, error: SetupError::Invalid(e), .. } if e.key == "time.dt_hours")
+            matches!(&evs[0], SimEvent::Invalid { epoch: 1, error: SetupError::Invalid(e), .. } if e.key() == "time.dt_hours")
         );
         assert!(matches!(&evs[1], SimEvent::Update { epoch: 1, .. }));
     }

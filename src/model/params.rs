@@ -430,72 +430,7 @@ impl Default for Solver {
     }
 }
 
-/// A parameter outside its allowed range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("`{key}` = {value} is out of range (allowed: {allowed})")]
-pub struct ParamError {
-    /// Dotted key as written in a preset, e.g. `time.dt_hours`.
-    pub key: String,
-    /// The offending value, as text.
-    pub value: String,
-    /// The allowed range, e.g. `> 0`.
-    pub allowed: String,
-}
-
-fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamError> {
-    if ok && value.is_finite() {
-        Ok(())
-    } else {
-        Err(ParamError {
-            key: key.to_string(),
-            value: short_number(value),
-            allowed: allowed.to_string(),
-        })
-    }
-}
-
-/// `value` as a person would write it: plain for ordinary magnitudes, with an exponent for
-/// very large or very small ones (`1e306`, not 307 digits).
-fn short_number(value: f64) -> String {
-    let a = value.abs();
-    if a != 0.0 && a.is_finite() && !(1e-4..1e15).contains(&a) {
-        format!("{value:e}")
-    } else {
-        value.to_string()
-    }
-}
-
 impl Params {
-    /// Rejects impossible values: the first offending key, its value and its allowed range.
-    /// Each key's own range comes from its declaration in [`crate::model::schema::KEYS`]; the
-    /// constraints that join keys follow.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        for d in crate::model::schema::KEYS {
-            if let Some(v) = d.get(self) {
-                check(d.key, v, d.range.holds(v), &d.range.text())?;
-            }
-        }
-        check(
-            "time.end_days",
-            self.time.end_days,
-            self.time.end_days * 24.0 / self.time.dt_hours <= 1e7,
-            "at most 1e7 steps of time.dt_hours",
-        )?;
-        let i = &self.initial;
-        let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
-        check(
-            "initial.a_n",
-            sum,
-            sum > 0.0 && sum < 1.0,
-            "a_n + a_v + a_q + a_ecm in (0, 1)",
-        )
-        .map_err(|e| ParamError {
-            key: "initial.a_n + a_v + a_q + a_ecm".into(),
-            ..e
-        })?;
-        Ok(())
-    }
-
     /// Δt in seconds.
     pub fn dt_seconds(&self) -> f64 {
         self.time.dt_hours * SECONDS_PER_HOUR
@@ -551,49 +486,5 @@ mod tests {
         assert_eq!(p.culture.c_ext, p.oxygen.c_sat);
         assert_eq!(p.mechanics.lambda, 5.1937e3);
         assert!((p.isotropy_threshold_strain() - 0.1 / 1.8248e3).abs() < 1e-18);
-    }
-
-    #[test]
-    fn impossible_values_name_key_and_range() {
-        let mut p = Params::default();
-        p.time.dt_hours = 0.0;
-        let e = p.validate().unwrap_err();
-        assert_eq!(e.key, "time.dt_hours");
-        assert_eq!(e.allowed, "0 < value <= 1e6");
-
-        let mut p = Params::default();
-        p.domain.elements = 1;
-        assert_eq!(p.validate().unwrap_err().key, "domain.elements");
-
-        let mut p = Params::default();
-        p.cells.k_apo = -1.0;
-        assert_eq!(p.validate().unwrap_err().key, "cells.k_apo");
-
-        let mut p = Params::default();
-        p.initial.a_n = 0.5;
-        p.initial.a_v = 0.5;
-        let e = p.validate().unwrap_err();
-        assert!(e.key.contains("a_v"), "{e}");
-
-        let mut p = Params::default();
-        p.initial.c0 = -1e-6;
-        assert_eq!(p.validate().unwrap_err().key, "initial.c0");
-
-        let mut p = Params::default();
-        p.mechanics.mu = f64::NAN;
-        assert_eq!(p.validate().unwrap_err().key, "mechanics.mu");
-
-        // Huge steps and ends are refused with a readable value, so that Δt in seconds and
-        // every time derived from it stay finite.
-        let mut p = Params::default();
-        p.time.dt_hours = 1e306;
-        let e = p.validate().unwrap_err();
-        assert_eq!(
-            (e.key.as_str(), e.value.as_str()),
-            ("time.dt_hours", "1e306")
-        );
-        let mut p = Params::default();
-        p.time.end_days = 1e9;
-        assert_eq!(p.validate().unwrap_err().key, "time.end_days");
     }
 }

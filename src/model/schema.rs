@@ -642,6 +642,102 @@ pub fn explain() -> String {
     s
 }
 
+/// A parameter outside its allowed range.
+///
+/// A constraint that joins keys (the initial fractions' sum) names all of them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("`{}` = {value} is out of range (allowed: {allowed})", self.keys_text())]
+pub struct ParamError {
+    /// The dotted keys as written in a preset, e.g. `["time.dt_hours"]`; more than one when
+    /// the constraint joins keys.
+    pub keys: Vec<String>,
+    /// The offending value, as text.
+    pub value: String,
+    /// The allowed range, e.g. `> 0`.
+    pub allowed: String,
+}
+
+fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError {
+            keys: vec![key.to_string()],
+            value: short_number(value),
+            allowed: allowed.to_string(),
+        })
+    }
+}
+
+/// `value` as a person would write it: plain for ordinary magnitudes, with an exponent for
+/// very large or very small ones (`1e306`, not 307 digits).
+fn short_number(value: f64) -> String {
+    let a = value.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e15).contains(&a) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}
+
+impl Params {
+    /// Rejects impossible values: the first offending key, its value and its allowed range.
+    /// Each key's own range comes from its declaration in [`KEYS`]; the
+    /// constraints that join keys follow.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for d in KEYS {
+            if let Some(v) = d.get(self) {
+                check(d.key, v, d.range.holds(v), &d.range.text())?;
+            }
+        }
+        check(
+            "time.end_days",
+            self.time.end_days,
+            self.time.end_days * 24.0 / self.time.dt_hours <= 1e7,
+            "at most 1e7 steps of time.dt_hours",
+        )?;
+        let i = &self.initial;
+        let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
+        check(
+            "initial.a_n",
+            sum,
+            sum > 0.0 && sum < 1.0,
+            "a_n + a_v + a_q + a_ecm in (0, 1)",
+        )
+        .map_err(|e| ParamError {
+            keys: ["a_n", "a_v", "a_q", "a_ecm"]
+                .map(|k| format!("initial.{k}"))
+                .to_vec(),
+            ..e
+        })?;
+        Ok(())
+    }
+}
+
+impl ParamError {
+    /// The first key, where a preset's error is located.
+    pub fn key(&self) -> &str {
+        self.keys.first().map_or("", String::as_str)
+    }
+
+    /// The keys as one text: `time.dt_hours`, or `initial.a_n + a_v + a_q + a_ecm` for keys
+    /// of one section.
+    pub fn keys_text(&self) -> String {
+        let section = |k: &str| k.split_once('.').map_or("", |(s, _)| s).to_string();
+        let first = self.key();
+        let mut text = first.to_string();
+        for k in self.keys.iter().skip(1) {
+            let shown = match k.split_once('.') {
+                Some((s, name)) if s == section(first) => name,
+                _ => k.as_str(),
+            };
+            text.push_str(" + ");
+            text.push_str(shown);
+        }
+        text
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -693,14 +789,14 @@ mod tests {
                 let mut p = good.clone();
                 d.set(&mut p, v);
                 let e = p.validate().expect_err(d.key);
-                assert_eq!(e.key, d.key, "{}: {v} gave {e}", d.key);
+                assert_eq!(e.key(), d.key, "{}: {v} gave {e}", d.key);
                 assert_eq!(e.allowed, d.range.text());
             }
             // Whatever the number, validate never passes a non-finite one.
             let mut p = good.clone();
             d.set(&mut p, f64::NAN);
             if d.get(&p).unwrap().is_nan() {
-                assert_eq!(p.validate().unwrap_err().key, d.key);
+                assert_eq!(p.validate().unwrap_err().key(), d.key);
             }
         }
     }
@@ -729,5 +825,63 @@ mod tests {
         assert_eq!(suggest("dt_hours").first(), Some(&"time.dt_hours"));
         assert!(suggest("zzzzzz").is_empty());
         assert!(explain().contains("mechanics.growth_law"));
+    }
+
+    #[test]
+    fn impossible_values_name_key_and_range() {
+        let mut p = Params::default();
+        p.time.dt_hours = 0.0;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.key(), "time.dt_hours");
+        assert_eq!(e.allowed, "0 < value <= 1e6");
+
+        let mut p = Params::default();
+        p.domain.elements = 1;
+        assert_eq!(p.validate().unwrap_err().key(), "domain.elements");
+
+        let mut p = Params::default();
+        p.cells.k_apo = -1.0;
+        assert_eq!(p.validate().unwrap_err().key(), "cells.k_apo");
+
+        let mut p = Params::default();
+        p.initial.a_n = 0.5;
+        p.initial.a_v = 0.5;
+        let e = p.validate().unwrap_err();
+        assert!(e.keys.iter().any(|k| k == "initial.a_v"), "{e}");
+
+        let mut p = Params::default();
+        p.initial.c0 = -1e-6;
+        assert_eq!(p.validate().unwrap_err().key(), "initial.c0");
+
+        let mut p = Params::default();
+        p.mechanics.mu = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().key(), "mechanics.mu");
+
+        // Huge steps and ends are refused with a readable value, so that Δt in seconds and
+        // every time derived from it stay finite.
+        let mut p = Params::default();
+        p.time.dt_hours = 1e306;
+        let e = p.validate().unwrap_err();
+        assert_eq!((e.key(), e.value.as_str()), ("time.dt_hours", "1e306"));
+        let mut p = Params::default();
+        p.time.end_days = 1e9;
+        assert_eq!(p.validate().unwrap_err().key(), "time.end_days");
+    }
+
+    #[test]
+    fn a_joint_constraint_names_every_key() {
+        let mut p = Params::default();
+        p.initial.a_n = 0.5;
+        p.initial.a_v = 0.5;
+        let e = p.validate().unwrap_err();
+        assert_eq!(
+            e.keys,
+            ["initial.a_n", "initial.a_v", "initial.a_q", "initial.a_ecm"]
+        );
+        assert!(
+            e.to_string()
+                .starts_with("`initial.a_n + a_v + a_q + a_ecm` = "),
+            "{e}"
+        );
     }
 }

@@ -1,7 +1,8 @@
 //! Why a simulation could not start ([`SetupError`]) or stopped ([`SolverError`]: a typed
 //! error naming the time, the place and the cause).
 
-use crate::model::params::{LinearSolver, ParamError};
+use crate::model::params::LinearSolver;
+use crate::model::schema::ParamError;
 use std::fmt;
 
 /// Why [`crate::Simulation::new`] refused to start.

@@ -229,7 +229,7 @@ impl Design {
     }
 
     /// The parameters of a point, validated (a joint constraint can fail inside the box).
-    pub fn params(&self, point: &[f64]) -> Result<Params, crate::model::params::ParamError> {
+    pub fn params(&self, point: &[f64]) -> Result<Params, crate::model::schema::ParamError> {
         let mut p = self.base.clone();
         for (f, &u) in self.factors.iter().zip(point) {
             if let Some(doc) = schema::doc(&f.key) {

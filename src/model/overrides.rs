@@ -3,9 +3,19 @@
 //! by serialising the parameters to a TOML table, replacing the value at the dotted path
 //! and deserialising back; the result is then validated.
 
-use super::CliError;
 use crate::model::Params;
 use crate::model::schema;
+
+/// A `--set` that cannot be applied: its text says which and why, in one line.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct SetError(pub String);
+
+impl SetError {
+    fn new(message: impl Into<String>) -> Self {
+        Self(message.into())
+    }
+}
 
 /// A parsed `--set`: dotted key and raw value text.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -24,15 +34,15 @@ impl Set {
 }
 
 /// Splits `key=value` (at the first `=`).
-pub fn parse_set(raw: &str) -> Result<Set, CliError> {
+pub fn parse_set(raw: &str) -> Result<Set, SetError> {
     let Some((key, value)) = raw.split_once('=') else {
-        return Err(CliError::input(format!(
+        return Err(SetError::new(format!(
             "--set `{raw}`: expected KEY=VALUE, e.g. time.dt_hours=0.5"
         )));
     };
     let (key, value) = (key.trim(), value.trim());
     if key.is_empty() || value.is_empty() {
-        return Err(CliError::input(format!(
+        return Err(SetError::new(format!(
             "--set `{raw}`: expected KEY=VALUE with a non-empty key and value"
         )));
     }
@@ -43,12 +53,12 @@ pub fn parse_set(raw: &str) -> Result<Set, CliError> {
 }
 
 /// Parses every `--set`.
-pub fn parse_sets(raw: &[String]) -> Result<Vec<Set>, CliError> {
+pub fn parse_sets(raw: &[String]) -> Result<Vec<Set>, SetError> {
     raw.iter().map(|r| parse_set(r)).collect()
 }
 
-fn unknown_key(key: &str) -> CliError {
-    CliError::input(format!(
+fn unknown_key(key: &str) -> SetError {
+    SetError::new(format!(
         "--set {key}: unknown key; {}",
         schema::unknown_key_hint(key)
     ))
@@ -73,12 +83,12 @@ pub fn toml_value(text: &str) -> Option<toml::Value> {
 }
 
 /// `params` with every `set` applied, validated.
-pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
+pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
     if sets.is_empty() {
         return Ok(params.clone());
     }
     let mut table = toml::Table::try_from(params)
-        .map_err(|e| CliError::input(format!("cannot serialise the parameters: {e}")))?;
+        .map_err(|e| SetError::new(format!("cannot serialise the parameters: {e}")))?;
     let mut current = params.clone();
     for s in sets {
         let Some(doc) = schema::doc(&s.key) else {
@@ -86,7 +96,7 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
         };
         let (section, name) = s.key.split_once('.').ok_or_else(|| unknown_key(&s.key))?;
         let value = toml_value(&s.value).ok_or_else(|| {
-            CliError::input(format!(
+            SetError::new(format!(
                 "--set {}: `{}` is not a TOML value (allowed: {})",
                 s.key,
                 s.value,
@@ -102,7 +112,7 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
         }
         sec.insert(name.to_string(), value);
         current = table.clone().try_into().map_err(|e: toml::de::Error| {
-            CliError::input(format!(
+            SetError::new(format!(
                 "--set {}: wrong type: {} (allowed: {})",
                 s.text(),
                 e.message().trim().replace('\n', " "),
@@ -114,16 +124,16 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, CliError> {
         let culprit = sets
             .iter()
             .rev()
-            .find(|s| e.key == s.key || e.key.starts_with(&format!("{} +", s.key)))
+            .find(|s| e.keys.contains(&s.key))
             .or_else(|| {
-                let sec = e.key.split('.').next().unwrap_or("");
+                let sec = e.key().split('.').next().unwrap_or("");
                 sets.iter()
                     .rev()
                     .find(|s| s.key.starts_with(&format!("{sec}.")))
             });
         match culprit {
-            Some(s) => CliError::input(format!("--set {}: {e}", s.text())),
-            None => CliError::input(format!("after --set: {e}")),
+            Some(s) => SetError::new(format!("--set {}: {e}", s.text())),
+            None => SetError::new(format!("after --set: {e}")),
         }
     })?;
     Ok(current)
