@@ -1044,8 +1044,7 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     }
     assert_eq!(s.app.probe_row, Some(0));
     // A click on the heatmap: its place and time.
-    let screen = ratatui::layout::Rect::new(0, 0, 120, 36);
-    let map = poromix::explorer::ui::heatmap_map(&s.app, screen).unwrap();
+    let map = s.app.drawn.heatmap_map.unwrap();
     click(
         &mut s,
         MouseEventKind::Down(MouseButton::Left),
@@ -1170,8 +1169,7 @@ fn cells(buf: &Buffer, area: ratatui::layout::Rect) -> Vec<(Color, Color, String
 #[test]
 fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
     let mut s = session(100, 30, ColorMode::TrueColor);
-    let whole = ratatui::layout::Rect::new(0, 0, 100, 30);
-    let map = poromix::explorer::ui::heatmap_map(&s.app, whole).unwrap();
+    let map = s.app.drawn.heatmap_map.unwrap();
     // 12 h per column: three pairs of intervals, a share of exactly 1/4 at nodes 7–13.
     synthetic_run(&mut s, f64::from(map.width) * 0.5);
     let b = buffer(&s);

@@ -155,6 +155,17 @@ pub enum View {
     Profiles,
 }
 
+/// What a frame drew that input handling needs: the renderer returns it and the session
+/// stores it in [`App::drawn`], so the app reads the last frame's layout instead of
+/// computing it (as bottom does).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Drawn {
+    /// The heatmap's (x, t) cells, when the main screen showed it (no overlay).
+    pub heatmap_map: Option<ratatui::layout::Rect>,
+    /// The help's largest useful scroll (its last line at the bottom), when it was shown.
+    pub help_end: u16,
+}
+
 /// Finished runs whose ranges are remembered ([`App::known_ranges`]).
 pub const KNOWN_RANGES: usize = 32;
 
@@ -192,6 +203,9 @@ pub struct App {
     pub field: Field,
     /// The screen's size, columns × rows (from the last resize, or the start).
     pub size: (u16, u16),
+    /// What the last frame drew, reported back by the renderer (the app itself never
+    /// lays out the screen).
+    pub drawn: Drawn,
     /// The four fractions on one axis (the paper's Fig. 2) instead of a strip each.
     pub shared_axis: bool,
     /// The heatmap's colours on a log scale (fields whose values are all positive).
@@ -273,6 +287,7 @@ impl App {
             probe_row: None,
             view: View::Probe,
             size: (80, 24),
+            drawn: Drawn::default(),
             shared_axis: false,
             log_scale: false,
             known_ranges: Vec::new(),
@@ -510,9 +525,7 @@ impl App {
             MouseEventKind::ScrollUp => self.act(Action::CursorForward),
             MouseEventKind::ScrollDown => self.act(Action::CursorBack),
             MouseEventKind::Down(MouseButton::Left) | MouseEventKind::Drag(MouseButton::Left) => {
-                let (w, h) = self.size;
-                let screen = ratatui::layout::Rect::new(0, 0, w, h);
-                let Some(map) = super::ui::heatmap_map(self, screen) else {
+                let Some(map) = self.drawn.heatmap_map else {
                     return Vec::new();
                 };
                 let inside = (map.left()..map.right()).contains(&ev.column)
@@ -669,9 +682,8 @@ impl App {
             },
             // Every overlay closes on q and Esc, without quitting.
             Overlay::Help(scroll) => {
-                // It stops at its last line (on the screen's size of the last frame).
-                let (w, h) = self.size;
-                let end = super::ui::help::max_scroll(self, ratatui::layout::Rect::new(0, 0, w, h));
+                // It stops at its last line (as the last frame drew it).
+                let end = self.drawn.help_end;
                 self.overlay = match key.code {
                     KeyCode::Down | KeyCode::Char('j') => {
                         Overlay::Help(scroll.saturating_add(1).min(end))

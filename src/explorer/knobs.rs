@@ -134,7 +134,7 @@ impl Knob {
     pub fn text(&self, p: &Params) -> String {
         match self.nudge {
             Nudge::Choice => choice_name(p, self.key).unwrap_or_default(),
-            _ => crate::explorer::ui::num(self.get(p)),
+            _ => crate::explorer::numbers::num(self.get(p)),
         }
     }
 

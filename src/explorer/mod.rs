@@ -13,6 +13,7 @@ pub mod event;
 pub mod history;
 pub mod keymap;
 pub mod knobs;
+pub mod numbers;
 pub mod picture;
 pub mod theme;
 pub mod ui;
@@ -284,7 +285,9 @@ where
     /// Redraws now.
     pub fn draw(&mut self) -> Result<(), B::Error> {
         let app = &self.app;
-        self.terminal.draw(|f| ui::render(app, f))?;
+        let mut drawn = app.drawn;
+        self.terminal.draw(|f| drawn = ui::render(app, f))?;
+        self.app.drawn = drawn;
         self.frames += 1;
         Ok(())
     }

@@ -31,7 +31,9 @@ pub fn render(app: &App, width: u16, height: u16) -> Buffer {
         // A test backend cannot fail to start; an empty picture if it ever does.
         Err(_) => return Buffer::empty(ratatui::layout::Rect::new(0, 0, width, height)),
     };
-    let _ = terminal.draw(|f| ui::render(app, f));
+    let _ = terminal.draw(|f| {
+        ui::render(app, f);
+    });
     terminal.backend().buffer().clone()
 }
 

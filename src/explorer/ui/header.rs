@@ -3,7 +3,8 @@
 
 use super::super::app::{App, RunState};
 use super::super::history::{Field, Series};
-use super::{num, units};
+use super::units;
+use crate::explorer::numbers::num;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};

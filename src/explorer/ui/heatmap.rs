@@ -10,7 +10,8 @@ use super::super::history::{self, Field, History};
 use super::super::theme::{
     ColorMode, Palette, diverging, ramp, share_glyph, share_rgb, viridis, viridis_256,
 };
-use super::{num, units};
+use super::units;
+use crate::explorer::numbers::num;
 use crate::model::params::Kinematics;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;

@@ -91,7 +91,7 @@ fn popup(area: Rect) -> Rect {
 }
 
 /// The largest useful scroll at a screen of `area`: the last line at the bottom.
-pub fn max_scroll(app: &App, area: Rect) -> u16 {
+fn max_scroll(app: &App, area: Rect) -> u16 {
     let p = popup(area);
     let (w, h) = (p.width.saturating_sub(2), p.height.saturating_sub(2));
     let rows = Paragraph::new(lines(app))
@@ -100,11 +100,13 @@ pub fn max_scroll(app: &App, area: Rect) -> u16 {
     u16::try_from(rows.saturating_sub(usize::from(h))).unwrap_or(u16::MAX)
 }
 
-/// Draws the help scrolled by `scroll` lines (never past its last line).
-pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
+/// Draws the help scrolled by `scroll` lines (never past its last line); returns the
+/// largest useful scroll.
+pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) -> u16 {
     let c = app.colors;
     let at = popup(area);
-    let scroll = scroll.min(max_scroll(app, area));
+    let end = max_scroll(app, area);
+    let scroll = scroll.min(end);
     let block = super::panel(c, " help · ↑/↓ scroll · any other key closes ");
     frame.render_widget(Clear, at);
     frame.render_widget(
@@ -114,4 +116,5 @@ pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) {
             .scroll((scroll, 0)),
         at,
     );
+    end
 }

@@ -10,7 +10,8 @@ mod picker;
 mod profiles;
 pub mod units;
 
-use super::app::{App, Overlay, View};
+use super::app::{App, Drawn, Overlay, View};
+use super::numbers::num;
 use super::theme::Palette;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -25,12 +26,13 @@ pub const MIN_WIDTH: u16 = 60;
 /// Smallest usable terminal height, rows.
 pub const MIN_HEIGHT: u16 = 16;
 
-/// Draws the whole explorer.
-pub fn render(app: &App, frame: &mut Frame) {
+/// Draws the whole explorer and says what it drew.
+pub fn render(app: &App, frame: &mut Frame) -> Drawn {
     let area = frame.area();
+    let mut drawn = Drawn::default();
     if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
         too_small(frame, area);
-        return;
+        return drawn;
     }
     let a = areas(app, area);
     header::render(app, frame, a.header);
@@ -46,11 +48,12 @@ pub fn render(app: &App, frame: &mut Frame) {
         asciify_braille(frame.buffer_mut(), area);
     }
     match &app.overlay {
-        Overlay::None => {}
-        Overlay::Help(scroll) => help::render(app, *scroll, frame, area),
+        Overlay::None => drawn.heatmap_map = heatmap::map_area(a.heatmap),
+        Overlay::Help(scroll) => drawn.help_end = help::render(app, *scroll, frame, area),
         Overlay::Params(ed) => params::render(app, ed, frame, area),
         Overlay::Picker(sel) => picker::render(app, *sel, frame, area),
     }
+    drawn
 }
 
 /// Where the panels go on a screen of `area` (the one layout that drawing and the mouse
@@ -103,14 +106,6 @@ pub fn areas(app: &App, area: Rect) -> Areas {
         heatmap,
         footer: bottom,
     }
-}
-
-/// The cells of the heatmap's (x, t) map on a screen of `area`, if it is drawn.
-pub fn heatmap_map(app: &App, area: Rect) -> Option<Rect> {
-    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT || app.overlay != Overlay::None {
-        return None;
-    }
-    heatmap::map_area(areas(app, area).heatmap)
 }
 
 /// `--ascii`: every braille cell of the curves becomes `*` (or a space when blank), for
@@ -215,33 +210,6 @@ pub fn time_axis(end_days: f64, width: u16) -> String {
         }
     }
     cells.into_iter().collect()
-}
-
-/// "0" for zero and Rust's own text for NaN and ±∞, the cases every number format here
-/// shares; `None` for any other value.
-pub(crate) fn special(v: f64) -> Option<String> {
-    if v == 0.0 {
-        Some("0".into())
-    } else if !v.is_finite() {
-        Some(format!("{v}"))
-    } else {
-        None
-    }
-}
-
-/// A number in few characters: plain when moderate, else scientific.
-pub fn num(v: f64) -> String {
-    if let Some(s) = special(v) {
-        return s;
-    }
-    let a = v.abs();
-    if (1e-2..1e4).contains(&a) {
-        let s = format!("{v:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
-    } else {
-        format!("{v:.3e}")
-    }
 }
 
 /// `s` cut to at most `n` characters (with an ellipsis when cut).

@@ -39,7 +39,7 @@ pub fn floored(field: Field, params: &Params, v: f64) -> f64 {
 
 /// Three significant digits: plain between 0.01 and 10⁴, else scientific.
 pub fn sig3(v: f64) -> String {
-    if let Some(s) = super::special(v) {
+    if let Some(s) = crate::explorer::numbers::special(v) {
         return s;
     }
     let a = v.abs();
