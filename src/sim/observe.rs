@@ -113,11 +113,16 @@ fn notify(
     Ok(())
 }
 
-/// The fixed-point statistics of a run, from each step's [`super::StepReport`].
+/// The fixed-point statistics of a run, from each step's [`super::StepReport`], kept as
+/// running figures so that a run's memory does not grow with its length.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StepStats {
-    /// Fixed-point iterations of each step, failed attempts included.
-    pub iterations: Vec<usize>,
+    /// Steps observed.
+    pub steps: u64,
+    /// Fixed-point iterations of all steps, failed attempts included.
+    pub total_iterations: u64,
+    /// The most fixed-point iterations of one step, failed attempts included.
+    pub max_iterations: usize,
     /// Steps with a failed attempt that was retried (persistent mixing or Δt halving).
     pub retried: u64,
     /// Smallest substep used, s (infinite before the first step).
@@ -135,17 +140,22 @@ impl StepStats {
 
     /// (mean, max) fixed-point iterations per step.
     pub fn iteration_stats(&self) -> (f64, usize) {
-        let n = self.iterations.len();
-        let sum: usize = self.iterations.iter().sum();
-        let mean = if n == 0 { 0.0 } else { sum as f64 / n as f64 };
-        (mean, self.iterations.iter().copied().max().unwrap_or(0))
+        let n = self.steps;
+        let mean = if n == 0 {
+            0.0
+        } else {
+            self.total_iterations as f64 / n as f64
+        };
+        (mean, self.max_iterations)
     }
 }
 
 impl Observer for StepStats {
     fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
         if let (Some(r), true) = (&s.report, s.step > 0) {
-            self.iterations.push(r.total_iterations);
+            self.steps += 1;
+            self.total_iterations += r.total_iterations as u64;
+            self.max_iterations = self.max_iterations.max(r.total_iterations);
             if r.failed_attempts > 0 {
                 self.retried += 1;
             }
@@ -198,7 +208,7 @@ mod tests {
         assert_eq!((end.steps, end.completed()), (12, true));
         assert_eq!(every, (0..=12).collect::<Vec<_>>());
         assert_eq!(fifth.0, [0, 5, 10, 12]);
-        assert_eq!(stats.iterations.len(), 12);
+        assert_eq!(stats.steps, 12);
         assert!(stats.min_dt_s <= 3600.0 && end.solver_seconds > 0.0);
     }
 
