@@ -4,14 +4,16 @@
 
 pub mod cost;
 pub mod error;
+pub mod extrapolation;
 pub mod observe;
 pub mod snapshot;
+pub mod state;
 pub mod stepper;
 
 pub use error::{Cause, PoreState, SetupError, SolverError};
 pub use observe::{Observer, RunEnd, StepStats};
 pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share};
-pub use stepper::State;
+pub use state::State;
 
 use crate::model::laws;
 use crate::model::params::{Acceleration, Kinematics, SwitchTiming};

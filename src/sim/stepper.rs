@@ -6,6 +6,8 @@
 //! lumped mass that moves with the solid.
 
 use super::error::Cause;
+use super::extrapolation::extrapolation_weights;
+use super::state::State;
 use crate::model::laws::{self, GrowthLaw};
 use crate::model::params::{
     Acceleration, InitialIterate, Kinematics, LinearSolver, Oxygen, OxygenWallFlux, Params,
@@ -53,105 +55,6 @@ impl Mixing {
             depth,
             restart_growth: 1.0,
         }
-    }
-}
-
-/// The unknowns at one time level, with the derived indicator and switches.
-#[derive(Debug, PartialEq, Default)]
-pub struct State {
-    /// Displacement u, cm.
-    pub u: Vec<f64>,
-    /// Pressure p, dyne/cm².
-    pub p: Vec<f64>,
-    /// O₂ concentration c, g/cm³.
-    pub c: Vec<f64>,
-    /// Volume fractions (φ_n, φ_v, φ_q, φ_ECM), one vector per species.
-    pub phi: [Vec<f64>; 4],
-    /// Nodal isotropy indicator r.
-    pub r: Vec<f64>,
-    /// H_r per node (true: anisotropic).
-    pub anisotropic: Vec<bool>,
-    /// H_c per node (true: c > c_thr).
-    pub oxygenated: Vec<bool>,
-}
-
-impl Clone for State {
-    fn clone(&self) -> Self {
-        let mut copy = Self::default();
-        copy.clone_from(self);
-        copy
-    }
-
-    /// Field by field, reusing the storage (a derived `clone_from` would allocate). The
-    /// exhaustive destructuring makes a new field a compile error here.
-    fn clone_from(&mut self, source: &Self) {
-        let Self {
-            u,
-            p,
-            c,
-            phi,
-            r,
-            anisotropic,
-            oxygenated,
-        } = source;
-        self.u.clone_from(u);
-        self.p.clone_from(p);
-        self.c.clone_from(c);
-        for (mine, theirs) in self.phi.iter_mut().zip(phi) {
-            mine.clone_from(theirs);
-        }
-        self.r.clone_from(r);
-        self.anisotropic.clone_from(anisotropic);
-        self.oxygenated.clone_from(oxygenated);
-    }
-}
-
-impl State {
-    /// The initial state of MODEL.md §3, with r and the switches of the initial fields.
-    pub fn initial(params: &Params, mesh: &Mesh) -> Self {
-        let n = mesh.nodes();
-        let mut phi: [Vec<f64>; 4] = Default::default();
-        for (i, x) in (0..n).map(|i| (i, mesh.x(i))) {
-            let f = laws::initial_fractions(params, x);
-            for (k, species) in phi.iter_mut().enumerate() {
-                if i == 0 {
-                    species.resize(n, 0.0);
-                }
-                species[i] = f[k];
-            }
-        }
-        let mut c = vec![params.initial.c0; n];
-        c[n - 1] = params.culture.c_ext;
-        let oxygenated = c
-            .iter()
-            .map(|&ci| laws::oxygen_switch(ci, params.oxygen.c_thr))
-            .collect();
-        Self {
-            u: vec![0.0; n],
-            p: vec![0.0; n],
-            c,
-            phi,
-            r: vec![0.0; n],
-            anisotropic: vec![false; n],
-            oxygenated,
-        }
-    }
-
-    /// φ = (φ_n, φ_v, φ_q, φ_ECM) at node i.
-    #[inline]
-    pub fn phi_at(&self, i: usize) -> Vector4<f64> {
-        Vector4::new(
-            self.phi[0][i],
-            self.phi[1][i],
-            self.phi[2][i],
-            self.phi[3][i],
-        )
-    }
-
-    /// φ_fl = 1 − φ_s at node i.
-    #[inline]
-    pub fn fluid_fraction(&self, i: usize) -> f64 {
-        1.0 - laws::solid_fraction(&self.phi_at(i))
     }
 }
 
@@ -246,28 +149,6 @@ pub struct Stepper {
     /// How many of `history` are usable: 0 on the first step and after a failed attempt
     /// (a retry starts at Uⁿ), then one more per accepted substep.
     history_len: usize,
-}
-
-/// The Lagrange weights ℓ₀ … ℓₖ that extrapolate values at tⁿ, tⁿ⁻¹, …, tⁿ⁻ᵏ to tⁿ + `dt`,
-/// the past times given by the substep lengths `past_dt` (most recent first, k of them,
-/// k ≤ 3): ℓⱼ = Πᵢ≠ⱼ (τ − τᵢ)/(τⱼ − τᵢ) with τ₀ = 0, τⱼ = −(Δtⁿ⁻¹ + … + Δtⁿ⁻ʲ), τ = `dt`.
-/// Equal steps give (2, −1), (3, −3, 1) and (4, −6, 4, −1).
-pub fn extrapolation_weights(dt: f64, past_dt: &[f64]) -> [f64; 4] {
-    let k = past_dt.len();
-    assert!(k <= 3, "at most third-order extrapolation");
-    let mut tau = [0.0f64; 4];
-    for j in 0..k {
-        tau[j + 1] = tau[j] - past_dt[j];
-    }
-    let mut w = [0.0f64; 4];
-    for j in 0..=k {
-        let mut l = 1.0;
-        for i in (0..=k).filter(|&i| i != j) {
-            l *= (dt - tau[i]) / (tau[j] - tau[i]);
-        }
-        w[j] = l;
-    }
-    w
 }
 
 /// max(m, v) as a compare-and-select, which maps onto one `maxpd`: for an accumulator m
@@ -1184,57 +1065,5 @@ fn oxygen_coefficients(
         (darcy / phi_fl, d / stretch)
     } else {
         (darcy / phi_fl + v_solid, d)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::extrapolation_weights;
-
-    #[test]
-    fn extrapolation_weights_of_equal_steps_are_the_binomial_differences() {
-        assert_eq!(extrapolation_weights(1.0, &[1.0]), [2.0, -1.0, 0.0, 0.0]);
-        assert_eq!(
-            extrapolation_weights(1.0, &[1.0, 1.0]),
-            [3.0, -3.0, 1.0, 0.0]
-        );
-        assert_eq!(
-            extrapolation_weights(1.0, &[1.0, 1.0, 1.0]),
-            [4.0, -6.0, 4.0, -1.0]
-        );
-        assert_eq!(extrapolation_weights(2.0, &[]), [1.0, 0.0, 0.0, 0.0]);
-    }
-
-    /// Uneven substeps (a halving, then growth back): the weights reproduce every
-    /// polynomial of the order exactly, and sum to 1.
-    #[test]
-    fn extrapolation_weights_are_exact_for_polynomials_of_their_order() {
-        let past = [1800.0, 900.0, 3600.0];
-        let dt = 3600.0;
-        for k in 0..=3 {
-            let w = extrapolation_weights(dt, &past[..k]);
-            let mut t = 0.0;
-            let mut times = vec![0.0];
-            for &h in &past[..k] {
-                t -= h;
-                times.push(t);
-            }
-            // A polynomial of degree k through the k + 1 points: the cubic's Taylor
-            // truncation at degree k.
-            let truncated = |t: f64| {
-                let c = [2.0, -3e-4, 5e-8, -7e-12];
-                (0..=k).map(|d| c[d] * t.powi(d as i32)).sum::<f64>()
-            };
-            let predicted: f64 = times.iter().zip(&w).map(|(&t, &w)| w * truncated(t)).sum();
-            let exact = truncated(dt);
-            assert!(
-                (predicted - exact).abs() <= 1e-12 * exact.abs().max(1.0),
-                "order {k}: {predicted} vs {exact}"
-            );
-            assert!(
-                (w.iter().sum::<f64>() - 1.0).abs() < 1e-12,
-                "order {k}: {w:?}"
-            );
-        }
     }
 }
