@@ -77,10 +77,8 @@ fn imports(me: &str, code: &str, mods: &BTreeMap<String, String>) -> BTreeSet<St
                 if let Some(code) = mods.get(&m) {
                     // An item a folder's mod.rs re-exports (`pub use params::Params;`)
                     // comes from that submodule.
-                    if let Some(item) = base.get(k) {
-                        if let Some(sub) = reexported_from(code, item) {
-                            m = format!("{m}::{sub}");
-                        }
+                    if let Some(sub) = base.get(k).and_then(|item| reexported_from(code, item)) {
+                        m = format!("{m}::{sub}");
                     }
                     if m != me {
                         out.insert(m);
