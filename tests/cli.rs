@@ -918,10 +918,15 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
         &["snapshot", "default", "--day", "31", "--out", "x.svg"],
         &["--day 31", "time.end_days = 30"],
     );
-    bad_input(
-        &["snapshot", "default", "--field", "q", "--out", "x.svg"],
-        &["--field q", "phi_ecm"],
-    );
+    // The field is clap's value enum: its error lists the possible values.
+    poromix()
+        .args(["snapshot", "default", "--field", "q", "--out", "x.svg"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "invalid value 'q' for '--field <FIELD>'",
+        ))
+        .stderr(predicate::str::contains("phi_ecm"));
 }
 
 /// A quarter-day preset on 8 elements in `dir/file`, named `name` (TOML string text).

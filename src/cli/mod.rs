@@ -199,15 +199,15 @@ pub struct SnapshotArgs {
     /// Screen size in cells, WIDTHxHEIGHT.
     #[arg(long, default_value = "120x36", value_name = "WxH")]
     pub size: String,
-    /// The heatmap's field: xi, p, c, phi_n, phi_v, phi_q, phi_ecm.
-    #[arg(long, default_value = "xi")]
-    pub field: String,
+    /// The heatmap's field.
+    #[arg(long, value_enum, default_value = "xi", ignore_case = true)]
+    pub field: crate::explorer::history::Field,
     /// Show the profiles over x instead of the probe over time (below 180 columns).
     #[arg(long)]
     pub profiles: bool,
     /// The picture's background [default: dark].
     #[arg(long, value_enum, default_value = "dark")]
-    pub theme: ThemeArg,
+    pub theme: crate::explorer::Theme,
     /// Override a parameter (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -223,7 +223,7 @@ pub struct ExploreArgs {
     pub target: Option<String>,
     /// The terminal's background [default: from COLORFGBG, else dark].
     #[arg(long, value_enum)]
-    pub theme: Option<ThemeArg>,
+    pub theme: Option<crate::explorer::Theme>,
     /// Draw curves with ASCII `*` instead of braille (for fonts without braille).
     #[arg(long)]
     pub ascii: bool,
@@ -235,15 +235,6 @@ pub struct ExploreArgs {
     /// `mechanics.kinematics=small` (repeatable): each runs as a what-if.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-}
-
-/// `--theme`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum ThemeArg {
-    /// Light text on a dark background.
-    Dark,
-    /// Dark text on a light background.
-    Light,
 }
 
 /// A failed command: what to print ([`std::fmt::Display`]) and which exit code
@@ -452,11 +443,7 @@ pub fn explore(args: &ExploreArgs) -> ExitCode {
             "the explorer needs an interactive terminal; for a headless run use `poromix run {target}`"
         )));
     }
-    let theme = args.theme.map(|t| match t {
-        ThemeArg::Dark => crate::explorer::Theme::Dark,
-        ThemeArg::Light => crate::explorer::Theme::Light,
-    });
-    match crate::explorer::run_with_sets(preset, sets, theme, args.ascii, !args.no_mouse) {
+    match crate::explorer::run_with_sets(preset, sets, args.theme, args.ascii, !args.no_mouse) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&CliError::Explorer(e.to_string())),
     }

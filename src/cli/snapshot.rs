@@ -11,7 +11,6 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     use super::load_target;
     use crate::artifacts::atomic::write_atomic;
     use crate::explorer::app::{RunState, View};
-    use crate::explorer::history::Field;
     use crate::explorer::{ColorMode, picture};
     use crate::model::overrides;
 
@@ -30,20 +29,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         crate::explorer::ui::MIN_WIDTH,
         crate::explorer::ui::MIN_HEIGHT,
     )?;
-    let field = match args.field.to_ascii_lowercase().as_str() {
-        "xi" | "ξ" => Field::Xi,
-        "p" => Field::P,
-        "c" => Field::C,
-        "phi_n" => Field::PhiN,
-        "phi_v" => Field::PhiV,
-        "phi_q" => Field::PhiQ,
-        "phi_ecm" => Field::PhiEcm,
-        other => {
-            return Err(CliError::input(format!(
-                "--field {other}: unknown (allowed: xi, p, c, phi_n, phi_v, phi_q, phi_ecm)"
-            )));
-        }
-    };
+    let field = args.field;
     let mut preset = load_target(&args.target)?;
     let sets = overrides::parse_sets(&args.set)?;
     preset.params = overrides::apply(&preset.params, &sets)?;
@@ -62,10 +48,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     } else {
         ColorMode::TrueColor
     };
-    let theme = match args.theme {
-        super::ThemeArg::Dark => crate::explorer::Theme::Dark,
-        super::ThemeArg::Light => crate::explorer::Theme::Light,
-    };
+    let theme = args.theme;
     let mut app = picture::headless(preset, day, field, colors, theme)?;
     if args.profiles {
         app.view = View::Profiles;

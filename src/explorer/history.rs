@@ -110,23 +110,30 @@ impl Series {
     }
 }
 
-/// The fields the heatmap can show; `h` cycles through them.
+/// The fields the heatmap can show; `h` cycles through them (`--field`, by the names of
+/// the CSV columns).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Field {
     /// The isotropy switch ξ (1 isotropic, 0 anisotropic), remembered as the anisotropic
     /// time share of each kept interval: 0 isotropic throughout, 1 anisotropic throughout.
+    #[cfg_attr(feature = "cli", value(alias = "ξ"))]
     Xi,
     /// Pressure p, dyne/cm².
     P,
     /// O₂ concentration c, g/cm³.
     C,
     /// Proliferating cells φ_n.
+    #[cfg_attr(feature = "cli", value(name = "phi_n"))]
     PhiN,
     /// Synthesising cells φ_v.
+    #[cfg_attr(feature = "cli", value(name = "phi_v"))]
     PhiV,
     /// Quiescent cells φ_q.
+    #[cfg_attr(feature = "cli", value(name = "phi_q"))]
     PhiQ,
     /// Extracellular matrix φ_ECM.
+    #[cfg_attr(feature = "cli", value(name = "phi_ecm"))]
     PhiEcm,
 }
 

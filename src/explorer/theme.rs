@@ -53,8 +53,9 @@ impl ColorMode {
     }
 }
 
-/// The terminal's background: the colours of text are chosen to read on it.
+/// The terminal's background: the colours of text are chosen to read on it (`--theme`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Theme {
     /// Light text on a dark background (the default).
     Dark,
