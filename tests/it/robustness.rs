@@ -5,6 +5,7 @@ use poromix::model::params::{Acceleration, GrowthLawKind};
 use poromix::presets;
 use poromix::{Params, Simulation};
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 
 /// A log-uniform factor in [1/span, span].
 fn factor(span: f64) -> impl Strategy<Value = f64> {
@@ -65,7 +66,15 @@ prop_compose! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+    // The failures found before are kept beside this file (robustness.proptest-regressions):
+    // the default would look in tests/proptest-regressions/ now that tests/it has a main.rs.
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource(
+            "proptest-regressions"
+        ))),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn the_solver_completes_or_stops_with_a_typed_error(p in valid_params()) {

@@ -715,7 +715,7 @@ fn ctrl_z_and_sigtstp_suspend_without_quitting() {
     }
 }
 
-/// Renders the README picture: `cargo test --test explorer -- --ignored readme_picture`.
+/// Renders the README picture: `cargo test --test it -- --ignored explorer::readme_picture`.
 #[test]
 #[ignore]
 fn readme_picture() {
@@ -786,7 +786,7 @@ fn a_small_strain_run_outside_its_model_says_so_while_it_runs() {
 /// The README's table of keys names exactly the bindings of the keymap, in its order.
 #[test]
 fn readme_key_table_matches_the_keymap() {
-    let readme = include_str!("../README.md");
+    let readme = include_str!("../../README.md");
     let table = readme
         .split("| key | what it does |\n|---|---|\n")
         .nth(1)

@@ -1,0 +1,15 @@
+//! The integration tests, as one binary: each module is one former `tests/*.rs` file, so
+//! the crate is linked into a test executable once instead of once per file. The explorer on
+//! a pseudo-terminal stays apart (`tests/terminal.rs`): its descriptors must not leak into the
+//! commands the other tests spawn in parallel.
+
+mod cli;
+mod engine_verification;
+mod explorer;
+mod finite_strain;
+mod golden;
+mod paper_claims;
+mod robustness;
+mod steady;
+mod studies;
+mod viscoelastic;
