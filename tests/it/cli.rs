@@ -1,13 +1,9 @@
 //! The command line, end to end: every command on tiny runs, and every kind of bad
 //! input giving one line on stderr and exit code 2.
 
-use assert_cmd::Command;
+use super::common::poromix;
 use predicates::prelude::*;
 use std::path::Path;
-
-fn poromix() -> Command {
-    Command::cargo_bin("poromix").expect("binary builds")
-}
 
 /// Shortens any run to a quarter day on 10 elements.
 const FAST: [&str; 4] = ["--set", "time.end_days=0.25", "--set", "domain.elements=10"];

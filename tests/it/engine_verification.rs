@@ -3,6 +3,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use super::common::scenario;
 use poromix::model::laws;
 use poromix::model::params::{
     Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, SwitchTiming,
@@ -15,10 +16,6 @@ use poromix::presets;
 use poromix::sim::error::HINT_FINITE_STRAIN;
 use poromix::sim::{Cause, Snapshot};
 use poromix::{Params, Simulation};
-
-fn scenario(name: &str) -> Params {
-    presets::builtin(name).unwrap().params
-}
 
 /// The four scenarios the small-strain model cannot carry past their first hours (MODEL.md §8).
 fn beyond_small_strain(name: &str) -> bool {

@@ -3,14 +3,11 @@
 //! balances, agreement with small strain on the static presets, and convergence under
 //! refinement on the perfused presets.
 
+use super::common::scenario;
 use poromix::model::laws;
 use poromix::model::params::{GrowthLawKind, InitialIterate, Kinematics};
 use poromix::presets;
 use poromix::{Params, Simulation, Snapshot};
-
-fn scenario(name: &str) -> Params {
-    presets::builtin(name).unwrap().params
-}
 
 /// A solid that neither grows nor dies nor switches: every rate 0, no growth strain, no
 /// O₂ uptake, the isotropy switch out of reach.

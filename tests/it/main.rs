@@ -4,6 +4,7 @@
 //! commands the other tests spawn in parallel.
 
 mod cli;
+mod common;
 mod engine_verification;
 mod explorer;
 mod finite_strain;

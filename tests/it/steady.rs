@@ -2,7 +2,7 @@
 //! the same ODEs ends, and the command line reads its flags, refuses bad ones and writes
 //! its files.
 
-use assert_cmd::Command;
+use super::common::poromix;
 use nalgebra::Vector4;
 use poromix::Params;
 use poromix::model::laws;
@@ -172,10 +172,6 @@ fn perfusion_load_makes_every_state_anisotropic() {
         a.self_consistent()
             .all(|s| s.regime == Regime::ALL[1] || s.regime == Regime::ALL[3])
     );
-}
-
-fn poromix() -> Command {
-    Command::cargo_bin("poromix").expect("binary builds")
 }
 
 #[test]

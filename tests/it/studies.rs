@@ -2,12 +2,8 @@
 //! a killed study resumed, the same study run as slices elsewhere and collected, a sweep's
 //! jobs collected, and bad input.
 
-use assert_cmd::Command;
+use super::common::poromix;
 use std::path::Path;
-
-fn poromix() -> Command {
-    Command::cargo_bin("poromix").expect("binary builds")
-}
 
 /// A quarter day on 10 elements: tiny runs whose outcomes still vary.
 const FAST: [&str; 4] = ["--set", "time.end_days=0.5", "--set", "domain.elements=10"];
