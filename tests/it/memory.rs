@@ -1,5 +1,7 @@
 //! A run's memory is flat in its length: the peak of the bytes it holds, counted by an
-//! allocator that keeps a tally per thread, is the same for 100 days and for 400.
+//! allocator that keeps a tally per thread, is the same for 100 days and for 400. The
+//! allocator is this test binary's global one; its tallies are per thread, so the other
+//! tests running meanwhile do not count.
 
 use poromix::study::runner::{self, RunOptions};
 use std::alloc::{GlobalAlloc, Layout, System};
