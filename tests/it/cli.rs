@@ -1237,3 +1237,54 @@ fn a_run_into_the_folder_it_runs_in_is_refused() {
         .success();
     assert!(dir.path().join("run/summary.json").is_file());
 }
+
+/// Every command that writes exits 3 when its output cannot be written (here: a folder
+/// below a plain file), with the path in its one line of error.
+#[test]
+fn every_command_exits_3_on_an_output_it_cannot_write() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("plain-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let under = file.join("out");
+    let under = under.to_str().unwrap();
+    let fast = ["--set", "time.end_days=0.25", "--set", "domain.elements=10"];
+    let commands: [Vec<&str>; 6] = [
+        vec!["run", "static-ic1-kg1-csat", "--out", under],
+        vec![
+            "sweep",
+            "static-ic1-kg1-csat",
+            "--vary",
+            "cells.k_g=1e-7",
+            "--out",
+            under,
+        ],
+        vec![
+            "sensitivity",
+            "static-ic1-kg1-csat",
+            "--vary",
+            "cells.k_g=1e-7:1e-6:log",
+            "--method",
+            "morris",
+            "--samples",
+            "2",
+            "--out",
+            under,
+        ],
+        vec!["reproduce", "--out", under],
+        vec!["steady", "static-ic1-kg1-csat", "--out", under],
+        vec!["snapshot", "static-ic1-kg1-csat", "--day", "0", "--out"],
+    ];
+    let svg = format!("{under}.svg");
+    for mut args in commands {
+        if args[0] == "snapshot" {
+            args.push(&svg);
+        } else if args[0] != "steady" {
+            args.extend(fast);
+        }
+        let out = poromix().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{args:?}: {stderr}");
+        assert!(stderr.contains("plain-file"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
