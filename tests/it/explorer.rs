@@ -21,6 +21,48 @@ use std::path::PathBuf;
 
 type S = Session<TestBackend, SyncDriver>;
 
+/// A number as the explorer prints it: `12`, `0.188`, `8.21e-3`, or cut by an overlay (`99.`).
+macro_rules! num {
+    () => {
+        r"\d+(?:\.\d*)?(?:e-?\d+)?"
+    };
+}
+
+/// The numbers the solver computes, as the screen shows them, each with its mask:
+/// iteration counts, the grown length, the probe's values and ranges and the cursor's
+/// readout, the heatmap scale's ends, a stop's last increment. An engine change that moves
+/// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
+/// probe's place and the parameters' values stay, and the curves and colours are drawn
+/// from the solver's fields as before.
+const SOLVER_NUMBERS: [(&str, &str); 7] = [
+    (r"iterations \d+", "iterations [n]"),
+    (r"\(\d+ iterations", "([n] iterations"),
+    (r"length \d+\.\d+ cm", "length [num] cm"),
+    (
+        concat!(r"\b(φ_n|φ_v|φ_q|φ_ECM|c|p|aniso|max|min)( +)", num!()),
+        "${1}${2}[num]",
+    ),
+    (concat!(num!(), r"( ?(?:% sat|%|Pa) ?▕)"), "[num]${1}"),
+    (
+        concat!(r"(▏ ?)", num!(), r"( ?(?:% sat|%|Pa))"),
+        "${1}[num]${2}",
+    ),
+    (
+        concat!(r"last relative increment ", num!()),
+        "last relative increment [num]",
+    ),
+];
+
+/// `insta::assert_snapshot!` of a screen drawn from a real run, with [`SOLVER_NUMBERS`]
+/// masked.
+macro_rules! assert_ui_snapshot {
+    ($($snapshot:tt)*) => {
+        insta::with_settings!({ filters => SOLVER_NUMBERS.to_vec() }, {
+            insta::assert_snapshot!($($snapshot)*);
+        })
+    };
+}
+
 /// A builtin preset on a small mesh, so that tests are quick.
 fn small(name: &str) -> Preset {
     let mut p = presets::builtin(name).expect("builtin preset");
@@ -170,7 +212,7 @@ fn start_80x24() {
     let s = session(80, 24, ColorMode::TrueColor);
     assert_eq!(step(&s), 0);
     assert_eq!(s.app.state_label(), "running");
-    insta::assert_snapshot!(text(buffer(&s)));
+    assert_ui_snapshot!(text(buffer(&s)));
 }
 
 #[test]
@@ -178,14 +220,14 @@ fn run_pause_step() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 36);
     assert_eq!(step(&s), 36);
-    insta::assert_snapshot!("running_36_steps", screen(&s));
+    assert_ui_snapshot!("running_36_steps", screen(&s));
     key(&mut s, ' ');
     assert_eq!(s.app.state_label(), "paused");
     advance(&mut s, 10);
     assert_eq!(step(&s), 36, "a paused worker does not advance");
     key(&mut s, 'n');
     assert_eq!(step(&s), 37);
-    insta::assert_snapshot!("paused_after_one_step", text(buffer(&s)));
+    assert_ui_snapshot!("paused_after_one_step", text(buffer(&s)));
     key(&mut s, ' ');
     advance(&mut s, 3);
     assert_eq!(step(&s), 40);
@@ -222,7 +264,7 @@ fn reset_and_speed() {
     assert_eq!(step(&s), 0);
     assert_eq!(s.app.history.rows.len(), 1);
     assert_eq!(s.driver.worker.recorder().probe_rows(), 1);
-    insta::assert_snapshot!(text(buffer(&s)));
+    assert_ui_snapshot!(text(buffer(&s)));
 }
 
 #[test]
@@ -233,7 +275,7 @@ fn switch_preset() {
     assert_eq!(s.app.preset.name, "static-ic1-kg2-cthr");
     assert_eq!(step(&s), 0);
     advance(&mut s, 5);
-    insta::assert_snapshot!("next_preset", text(buffer(&s)));
+    assert_ui_snapshot!("next_preset", text(buffer(&s)));
     key(&mut s, '[');
     key(&mut s, '[');
     assert_eq!(s.app.preset.name, "static-ic1-kg1-cthr");
@@ -241,7 +283,7 @@ fn switch_preset() {
     for _ in 0..3 {
         press(&mut s, KeyCode::Down);
     }
-    insta::assert_snapshot!("picker", text(buffer(&s)));
+    assert_ui_snapshot!("picker", text(buffer(&s)));
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.preset.name, "static-ic2-kg1-csat");
     assert_eq!(s.driver.worker.epoch(), s.app.epoch);
@@ -264,7 +306,7 @@ fn cycle_heatmap_fields() {
         let b = buffer(s);
         styles(b, x + 6, y + 1, b.area.width - x - 7, 22)
     };
-    insta::assert_snapshot!("heatmap_xi", region(&s));
+    assert_ui_snapshot!("heatmap_xi", region(&s));
     let names = [
         "p(x, t)",
         "c(x, t)",
@@ -282,7 +324,7 @@ fn cycle_heatmap_fields() {
     for _ in 0..3 {
         key(&mut s, 'h');
     }
-    insta::assert_snapshot!(
+    assert_ui_snapshot!(
         "heatmap_phi_n",
         format!("{}\n{}", text(buffer(&s)), region(&s))
     );
@@ -295,9 +337,9 @@ fn resize_anytime() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 24);
     resize(&mut s, 140, 40);
-    insta::assert_snapshot!("large_140x40", text(buffer(&s)));
+    assert_ui_snapshot!("large_140x40", text(buffer(&s)));
     resize(&mut s, 40, 10);
-    insta::assert_snapshot!("too_small", text(buffer(&s)));
+    assert_ui_snapshot!("too_small", text(buffer(&s)));
     for (w, h) in [(1, 1), (0, 0), (60, 16), (59, 40), (300, 16), (61, 17)] {
         resize(&mut s, w, h);
         advance(&mut s, 1);
@@ -322,7 +364,7 @@ fn no_color_uses_glyphs_only() {
     }
     let t = text(b);
     assert!(t.contains('▓') || t.contains('▒') || t.contains('░'), "{t}");
-    insta::assert_snapshot!(t);
+    assert_ui_snapshot!(t);
 }
 
 #[test]
@@ -349,7 +391,7 @@ fn help_names_variables_and_figures() {
     let t = text(buffer(&s));
     assert!(t.contains("Fig. 2 bottom"), "{t}");
     assert!(t.contains("isotropy switch"), "{t}");
-    insta::assert_snapshot!(t);
+    assert_ui_snapshot!(t);
     press(&mut s, KeyCode::Down);
     press(&mut s, KeyCode::Esc);
     assert!(!text(buffer(&s)).contains("isotropy switch"));
@@ -366,7 +408,7 @@ fn parameter_panel_what_if_and_invalid_values() {
     }
     let t = text(buffer(&s));
     assert!(t.contains("invalid: `time.end_days` = 0"), "{t}");
-    insta::assert_snapshot!("panel_invalid", t);
+    assert_ui_snapshot!("panel_invalid", t);
     press(&mut s, KeyCode::Enter);
     assert!(matches!(
         s.app.overlay,
@@ -387,7 +429,7 @@ fn parameter_panel_what_if_and_invalid_values() {
     advance(&mut s, 200);
     assert_eq!(s.app.run, RunState::Finished);
     assert_eq!(step(&s), 120);
-    insta::assert_snapshot!("what_if_finished", text(buffer(&s)));
+    assert_ui_snapshot!("what_if_finished", text(buffer(&s)));
     key(&mut s, ' ');
     assert!(text(buffer(&s)).contains("r restarts"));
 }
@@ -443,7 +485,7 @@ fn baseline_is_a_dim_ghost() {
         })
         .count();
     assert!(ghost_cells > 0, "{}", screen(&s));
-    insta::assert_snapshot!(screen(&s));
+    assert_ui_snapshot!(screen(&s));
 }
 
 #[test]
@@ -582,7 +624,7 @@ fn solver_stop_is_shown_and_leaves_the_ui_usable() {
     assert!(matches!(s.app.run, RunState::Stopped(_)), "{:?}", s.app.run);
     let t = text(buffer(&s));
     assert!(t.contains("stopped by solver"), "{t}");
-    insta::assert_snapshot!(t);
+    assert_ui_snapshot!(t);
     key(&mut s, ' ');
     key(&mut s, 'n');
     key(&mut s, 'r');
@@ -838,7 +880,7 @@ fn time_cursor_moves_marks_every_view_and_end_returns_to_live() {
     );
     // A mark under the heatmap's column of day 5.
     assert!(find(buffer(&s), "▲").is_some(), "{screen_text}");
-    insta::assert_snapshot!("cursor_at_day_5", screen(&s));
+    assert_ui_snapshot!("cursor_at_day_5", screen(&s));
     // Home goes to t = 0, → past the newest state is live again, End is live at once.
     press(&mut s, KeyCode::Home);
     assert_eq!(s.app.cursor, Some(0.0));
@@ -879,7 +921,7 @@ fn profiles_show_the_fields_over_x_at_the_cursor_with_the_baseline_as_a_ghost() 
     let phi_n_mid = row.fields[poromix::explorer::history::Field::PhiN.index()][10];
     let probe = s.app.latest.as_ref().unwrap().probe.phi[0];
     assert!((f64::from(phi_n_mid) - probe).abs() <= 1e-6 * probe);
-    insta::assert_snapshot!("profiles_day_10_with_baseline", screen(&s));
+    assert_ui_snapshot!("profiles_day_10_with_baseline", screen(&s));
     // With the cursor, the profiles follow it.
     press(&mut s, KeyCode::Home);
     assert!(text(buffer(&s)).contains("profiles at t = 0.00 d"));
@@ -896,7 +938,7 @@ fn wide_screens_show_probe_profiles_and_heatmap_side_by_side() {
         t.contains("probe x =") && t.contains("profiles at t = 5.00 d") && t.contains("ξ(x, t)"),
         "{t}"
     );
-    insta::assert_snapshot!("wide_200x50", t);
+    assert_ui_snapshot!("wide_200x50", t);
 }
 
 #[test]
@@ -957,7 +999,7 @@ fn heatmap_scales_say_what_they_are() {
     advance(&mut s, 1);
     let t = text(buffer(&s));
     assert!(t.contains("log, whole run"), "{t}");
-    insta::assert_snapshot!("heatmap_c_log_whole_run", screen(&s));
+    assert_ui_snapshot!("heatmap_c_log_whole_run", screen(&s));
 }
 
 #[test]
@@ -990,7 +1032,7 @@ fn light_theme_and_ascii_curves() {
     key(&mut s, ' ');
     key(&mut s, 't');
     assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Light);
-    insta::assert_snapshot!("light_theme_80x24", screen(&s));
+    assert_ui_snapshot!("light_theme_80x24", screen(&s));
     key(&mut s, 't');
     assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Dark);
     // --ascii: no braille anywhere, the curves in `*`.
@@ -1060,7 +1102,7 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     assert!((s.app.cursor.unwrap() - (t_click - 0.5)).abs() < 1e-9);
     click(&mut s, MouseEventKind::Down(MouseButton::Left), 1, 1);
     assert_eq!(s.app.probe_row, Some(20));
-    insta::assert_snapshot!("probe_at_the_fluid_cursor_by_click", text(buffer(&s)));
+    assert_ui_snapshot!("probe_at_the_fluid_cursor_by_click", text(buffer(&s)));
 }
 
 /// A regression: a strip without a level line drew a stray dot at (0, 0).
@@ -1092,7 +1134,7 @@ fn the_four_fractions_on_one_axis_like_fig_2() {
     for legend in ["─ φ_n", "─ φ_v", "─ φ_q", "─ φ_ECM", "dim: baseline"] {
         assert!(t.contains(legend), "{legend}: {t}");
     }
-    insta::assert_snapshot!("shared_axis_with_baseline", screen(&s));
+    assert_ui_snapshot!("shared_axis_with_baseline", screen(&s));
     // Without colours each fraction has its own marker, named in the legend.
     let mut n = session(120, 36, ColorMode::NoColor);
     advance(&mut n, 120);
@@ -1299,7 +1341,7 @@ fn the_probe_has_a_band_of_its_anisotropic_share() {
     let row = s.app.view_row().unwrap();
     let v = f64::from(row.fields[Field::Xi.index()][11]);
     assert_eq!(s.app.probe_share(), Some(v));
-    insta::assert_snapshot!("probe_share_band", screen(&s));
+    assert_ui_snapshot!("probe_share_band", screen(&s));
 }
 
 #[test]
@@ -1323,7 +1365,7 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     );
     press(&mut s, KeyCode::Down);
     press(&mut s, KeyCode::Left);
-    insta::assert_snapshot!("panel_choices", text(buffer(&s)));
+    assert_ui_snapshot!("panel_choices", text(buffer(&s)));
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Small);
     assert_eq!(s.app.params.solver.switch_timing, SwitchTiming::Implicit);
@@ -1409,7 +1451,7 @@ fn explore_set_applies_to_every_preset_of_the_session() {
     assert_eq!(s.app.preset.name, presets::BUILTIN[0].0);
     advance(&mut s, 1);
     assert!(!finite(&s));
-    insta::assert_snapshot!("explore_set_switched_preset", text(buffer(&s)));
+    assert_ui_snapshot!("explore_set_switched_preset", text(buffer(&s)));
     // Quitting does not warn about the command line's own changes.
     key(&mut s, 'q');
     assert!(s.app.should_quit());
