@@ -34,7 +34,7 @@ macro_rules! num {
 /// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
 /// probe's place and the parameters' values stay, and the curves and colours are drawn
 /// from the solver's fields as before.
-const SOLVER_NUMBERS: [(&str, &str); 7] = [
+const SOLVER_NUMBERS: [(&str, &str); 8] = [
     (r"iterations \d+", "iterations [n]"),
     (r"\(\d+ iterations", "([n] iterations"),
     (r"length \d+\.\d+ cm", "length [num] cm"),
@@ -51,6 +51,7 @@ const SOLVER_NUMBERS: [(&str, &str); 7] = [
         concat!(r"last relative increment ", num!()),
         "last relative increment [num]",
     ),
+    (concat!(r"\(\|p\| < ", num!()), "(|p| < [num]"),
 ];
 
 /// `insta::assert_snapshot!` of a screen drawn from a real run, with [`SOLVER_NUMBERS`]
