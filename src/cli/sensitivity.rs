@@ -14,7 +14,9 @@ use crate::artifacts::names::{
 };
 use crate::study::outcomes::{self, Outcomes};
 use crate::study::runner::{self, RunOptions};
-use crate::study::sensitivity::{self as sa, DESIGN_VERSION, Design, Method, Samples, Timing};
+use crate::study::sensitivity::indices::{indices, indices_csv, indices2_csv};
+use crate::study::sensitivity::report::{self, Timing};
+use crate::study::sensitivity::{DESIGN_VERSION, Design, Factor, Method, Samples, parse_factor};
 use clap::Args;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -151,8 +153,8 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
     let base = overrides::apply(&preset.params, &sets)?;
     let mut factors = Vec::new();
     for raw in &args.vary {
-        let f = sa::parse_factor(raw, &base).map_err(|e| CliError::input(e.0))?;
-        if factors.iter().any(|g: &sa::Factor| g.key == f.key) {
+        let f = parse_factor(raw, &base).map_err(|e| CliError::input(e.0))?;
+        if factors.iter().any(|g: &Factor| g.key == f.key) {
             return Err(CliError::input(format!(
                 "--vary {}: the key is varied twice",
                 f.key
@@ -440,25 +442,25 @@ pub fn finish(
             missing[0]
         )));
     }
-    let all = sa::indices(design, samples);
+    let all = indices(design, samples);
     let io = |p: &Path, e: std::io::Error| CliError::io(p, e);
     let csv = dir.join(INDICES_CSV);
-    write_atomic(&csv, sa::indices_csv(design, &all).as_bytes()).map_err(|e| io(&csv, e))?;
+    write_atomic(&csv, indices_csv(design, &all).as_bytes()).map_err(|e| io(&csv, e))?;
     let charts = dir.join(CHARTS_DIR);
     std::fs::create_dir_all(&charts).map_err(|e| io(&charts, e))?;
     for o in &all {
         let path = charts.join(format!("{}.svg", o.outcome));
-        write_atomic(&path, sa::chart_svg(design, o).as_bytes()).map_err(|e| io(&path, e))?;
-        if let Some(svg) = sa::chart2_svg(design, o) {
+        write_atomic(&path, report::chart_svg(design, o).as_bytes()).map_err(|e| io(&path, e))?;
+        if let Some(svg) = report::chart2_svg(design, o) {
             let path = charts.join(format!("{}-pairs.svg", o.outcome));
             write_atomic(&path, svg.as_bytes()).map_err(|e| io(&path, e))?;
         }
     }
     if design.second_order {
         let csv2 = dir.join(INDICES2_CSV);
-        write_atomic(&csv2, sa::indices2_csv(design, &all).as_bytes()).map_err(|e| io(&csv2, e))?;
+        write_atomic(&csv2, indices2_csv(design, &all).as_bytes()).map_err(|e| io(&csv2, e))?;
     }
-    let md = sa::markdown(design, samples, &all, command, timing);
+    let md = report::markdown(design, samples, &all, command, timing);
     let report = dir.join(SENSITIVITY_MD);
     write_atomic(&report, md.as_bytes()).map_err(|e| io(&report, e))?;
     let stopped = samples.rows.values().filter(|o| !o.completed()).count();

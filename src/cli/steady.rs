@@ -7,7 +7,9 @@ use super::{CliError, EXIT_OK, load_target, overrides};
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
 use crate::model::schema::{self, Range};
-use crate::study::steady::{self, Continuation, Scale, Tracing};
+use crate::study::steady;
+use crate::study::steady::continuation::{self, Continuation, Event, Scale, Tracing};
+use crate::study::steady::report::{self, short};
 use clap::Args;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -49,12 +51,13 @@ pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation,
             &format!("`{key}` is a whole number and cannot be continued"),
         ));
     }
-    Ok(Continuation {
+    let spec = Continuation {
         key: key.to_string(),
         lo: r.lo,
         hi: r.hi,
         scale: if r.log { Scale::Log } else { Scale::Linear },
-    })
+    };
+    Ok(spec)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
@@ -84,8 +87,8 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
     let _lock = super::lock_folder(&dir)?;
     let name = super::escape(&preset.name);
     let analysis = steady::analyse(&params);
-    crate::cli::say_raw!("{}", steady::table(&name, &analysis));
-    let mut written = vec![write(&dir, STATES_CSV, &steady::states_csv(&analysis))?];
+    crate::cli::say_raw!("{}", report::table(&name, &analysis));
+    let mut written = vec![write(&dir, STATES_CSV, &report::states_csv(&analysis))?];
     if let Some(spec) = spec {
         let lo_sys = spec.system(&params, 0.0);
         let hi_sys = spec.system(&params, 1.0);
@@ -93,8 +96,8 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         crate::cli::say!(
             "continuation in {} from {} to {} ({}), pseudo-arclength, every regime",
             spec.key,
-            steady::short(spec.lo),
-            steady::short(spec.hi),
+            short(spec.lo),
+            short(spec.hi),
             match spec.scale {
                 Scale::Log => "log",
                 Scale::Linear => "linear",
@@ -106,17 +109,17 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
                 spec.key
             );
         }
-        let branches = steady::continue_branches(&params, &spec, &Tracing::default());
-        crate::cli::say_raw!("{}", steady::events_text(&spec, &branches));
+        let branches = continuation::continue_branches(&params, &spec, &Tracing::default());
+        crate::cli::say_raw!("{}", report::events_text(&spec, &branches));
         for b in &branches {
-            for (p, _) in b.events().filter(|(_, e)| *e == steady::Event::Stuck) {
+            for (p, _) in b.events().filter(|(_, e)| *e == Event::Stuck) {
                 let _ = writeln!(
                     std::io::stderr(),
                     "poromix: warning: branch {} ({}) could not be continued past {} = {} (a degenerate state, or the step budget ran out)",
                     b.id,
                     b.regime.label(),
                     spec.key,
-                    steady::short(p.value)
+                    short(p.value)
                 );
             }
         }
@@ -124,12 +127,12 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         written.push(write(
             &dir,
             BRANCHES_CSV,
-            &steady::branches_csv(&spec, &branches),
+            &report::branches_csv(&spec, &branches),
         )?);
         written.push(write(
             &dir,
             BIFURCATION_SVG,
-            &steady::bifurcation_svg(&name, &spec, &branches, own),
+            &report::bifurcation_svg(&name, &spec, &branches, own),
         )?);
     }
     for p in written {

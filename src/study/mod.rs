@@ -4,7 +4,6 @@
 //! files, written atomically ([`output`]). Needs no terminal and no command line.
 
 pub mod claims;
-pub mod gsa;
 pub mod outcomes;
 pub mod output;
 pub mod report;

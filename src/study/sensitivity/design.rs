@@ -1,0 +1,289 @@
+//! The study's design: the varied [`Factor`]s, the [`Method`], the sample count and the
+//! seed, saved as `design.json`, and its deterministic points.
+
+use crate::model::Params;
+use crate::model::schema;
+use crate::study::outcomes::{OUTCOMES, Outcomes};
+use crate::study::output::csv_field;
+use crate::study::sensitivity::gsa;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// The study's method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Morris elementary effects: μ*, μ, σ over `samples` trajectories of d + 1 runs.
+    Morris,
+    /// Sobol first-order and total indices: `samples` base samples of d + 2 runs.
+    Sobol,
+}
+
+impl Method {
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Morris => "morris",
+            Self::Sobol => "sobol",
+        }
+    }
+}
+
+/// One varied parameter: a number key of the schema and its range, uniform in the value
+/// or (`log`) in its logarithm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Factor {
+    /// Dotted key.
+    pub key: String,
+    /// Lower end of the range.
+    pub lo: f64,
+    /// Upper end of the range.
+    pub hi: f64,
+    /// Uniform in log(value) (both ends > 0).
+    pub log: bool,
+}
+
+impl Factor {
+    /// The value at u ∈ [0, 1] of the unit interval.
+    pub fn value(&self, u: f64) -> f64 {
+        // The ends exactly (the Morris grid reaches them).
+        if u <= 0.0 {
+            self.lo
+        } else if u >= 1.0 {
+            self.hi
+        } else if self.log {
+            (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + u * (self.hi - self.lo)
+        }
+    }
+
+    /// `KEY=LO:HI` or `KEY=LO:HI:log`, as typed.
+    pub fn text(&self) -> String {
+        format!(
+            "{}={}:{}{}",
+            self.key,
+            self.lo,
+            self.hi,
+            if self.log { ":log" } else { "" }
+        )
+    }
+}
+
+/// Why a factor or a design is not usable.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct DesignError(pub String);
+
+/// Parses `KEY=LO:HI[:log|:lin]` ([`schema::parse_key_range`]: a number key, LO < HI, both
+/// ends allowed with the rest of `base`).
+pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
+    let r = schema::parse_key_range(raw, base, None)
+        .map_err(|why| DesignError(format!("--vary {raw}: {why}")))?;
+    Ok(Factor {
+        key: r.doc.key.to_string(),
+        lo: r.lo,
+        hi: r.hi,
+        log: r.log,
+    })
+}
+
+/// Bootstrap resamples of every interval.
+pub const BOOTSTRAP_RESAMPLES: usize = 1000;
+/// Confidence of every interval.
+pub const CONFIDENCE: f64 = 0.95;
+/// Levels of the Morris grid.
+pub const MORRIS_LEVELS: usize = 4;
+/// A Sobol total index whose interval lies above this "matters"; one whose estimate is
+/// above it but whose interval reaches below "may matter".
+pub const SOBOL_MATTERS: f64 = 0.05;
+/// A Sobol study whose widest S_T interval is wider than this is not converged: its
+/// ranking is a guess (heavy-tailed or switching outcomes need more samples).
+pub const SOBOL_WIDE: f64 = 0.5;
+/// A Morris μ* at least this share of the largest μ* "matters".
+pub const MORRIS_MATTERS: f64 = 0.1;
+/// σ/μ* above this: the effect is non-linear or interacts with other parameters.
+pub const MORRIS_NONLINEAR: f64 = 0.5;
+/// The most runs a study may ask for (its points and rows are held in memory: a few hundred
+/// bytes a run).
+pub const MAX_RUNS: usize = 1_000_000;
+/// The longest row of `samples.csv` read, bytes (a row is a few hundred; the stop message
+/// is the longest part).
+pub const MAX_ROW_BYTES: usize = 64 * 1024;
+
+/// Version of `design.json`. 2: the outcome `xi_switches` became `aniso_share` and the
+/// defaults became finite strain with lagged switches (MODEL.md §6.5, §9), so the rows of
+/// a version-1 study are not comparable with new ones. 3: [`Design::second_order`] (a
+/// version-2 design is a version-3 one without it, and is read as such).
+pub const DESIGN_VERSION: u32 = 3;
+
+/// The whole study, as saved in `design.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Design {
+    /// Format version ([`DESIGN_VERSION`]).
+    pub version: u32,
+    /// The preset or file the study was made from (informative: [`Design::base`] holds
+    /// its parameters, so a slice runs without it).
+    pub target: String,
+    /// The preset's name.
+    pub preset: String,
+    /// The `--set` overrides applied to the preset, as typed.
+    pub sets: Vec<String>,
+    /// The parameters every run starts from.
+    pub base: Params,
+    /// The varied parameters.
+    pub factors: Vec<Factor>,
+    /// Morris or Sobol.
+    pub method: Method,
+    /// Sobol only: the design has the `BA^(i)` rows too (N(2d + 2) runs) and the study
+    /// estimates the second-order indices `S_ij`.
+    #[serde(default)]
+    pub second_order: bool,
+    /// Sobol: base samples N (N(d + 2) runs); Morris: trajectories r (r(d + 1) runs).
+    pub samples: usize,
+    /// The seed of the points and of the bootstrap.
+    pub seed: u64,
+}
+
+impl Design {
+    /// Checks a design as a preset is checked, before anything is allocated for it: every
+    /// factor a number key of the schema with a range allowed with the base parameters
+    /// (LO < HI), no key twice, `samples` at least 2 (Sobol) or 1 (Morris) and at most
+    /// [`MAX_RUNS`] runs in all, the second order only with Sobol.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        if self.factors.is_empty() {
+            return Err(DesignError("no factor is varied".into()));
+        }
+        for (i, f) in self.factors.iter().enumerate() {
+            parse_factor(&f.text(), &self.base)?;
+            if self.factors[..i].iter().any(|g| g.key == f.key) {
+                return Err(DesignError(format!("{}: the key is varied twice", f.key)));
+            }
+        }
+        if self.second_order && self.method == Method::Morris {
+            return Err(DesignError(
+                "second_order: only with the method sobol".into(),
+            ));
+        }
+        let min = match self.method {
+            Method::Sobol => 2,
+            Method::Morris => 1,
+        };
+        // The factors are distinct keys of the schema, so the block is small.
+        let rows = self.samples.checked_mul(self.block());
+        if self.samples < min || rows.is_none_or(|r| r > MAX_RUNS) {
+            return Err(DesignError(format!(
+                "samples {}: out of range (allowed: {min}..; at most {MAX_RUNS} runs in all)",
+                self.samples
+            )));
+        }
+        Ok(())
+    }
+
+    /// The study's identity ([`crate::artifacts::identity`] of the design's JSON): every
+    /// row of `samples.csv` and of a slice carries it, so that rows of another study, or
+    /// of this one before its design was edited, are refused.
+    pub fn identity(&self) -> String {
+        crate::artifacts::identity(serde_json::to_string(self).unwrap_or_default().as_bytes())
+    }
+
+    /// Runs per block: d + 2 (Sobol: A, B and the d mixed rows; 2d + 2 with the second
+    /// order's d more), d + 1 (a Morris trajectory).
+    pub fn block(&self) -> usize {
+        let d = self.factors.len();
+        match self.method {
+            Method::Sobol => gsa::saltelli_block(d, self.second_order),
+            Method::Morris => d + 1,
+        }
+    }
+
+    /// Number of runs.
+    pub fn rows(&self) -> usize {
+        self.samples * self.block()
+    }
+
+    /// The points in the unit cube, one per run, in row order.
+    pub fn points(&self) -> Vec<Vec<f64>> {
+        let d = self.factors.len();
+        match self.method {
+            Method::Sobol => gsa::saltelli_design(d, self.samples, self.second_order, self.seed),
+            Method::Morris => gsa::morris_design(d, self.samples, MORRIS_LEVELS, self.seed),
+        }
+    }
+
+    /// The parameters of a point, validated (a joint constraint can fail inside the box).
+    pub fn params(&self, point: &[f64]) -> Result<Params, crate::model::params::ParamError> {
+        let mut p = self.base.clone();
+        for (f, &u) in self.factors.iter().zip(point) {
+            if let Some(doc) = schema::doc(&f.key) {
+                doc.set(&mut p, f.value(u));
+            }
+        }
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The factors' values in `params`, as run (counts rounded).
+    pub fn values(&self, point: &[f64]) -> Vec<f64> {
+        let mut p = self.base.clone();
+        self.factors
+            .iter()
+            .zip(point)
+            .map(|(f, &u)| match schema::doc(&f.key) {
+                Some(doc) => {
+                    doc.set(&mut p, f.value(u));
+                    doc.get(&p).unwrap_or(f64::NAN)
+                }
+                None => f64::NAN,
+            })
+            .collect()
+    }
+
+    /// The rows of slice `i` of `k` (1-based): whole blocks, the slices together covering
+    /// every row once.
+    pub fn slice_rows(&self, i: usize, k: usize) -> std::ops::Range<usize> {
+        let blocks = self.samples;
+        let first = (i - 1) * blocks / k;
+        let last = i * blocks / k;
+        first * self.block()..last * self.block()
+    }
+
+    /// The header of `samples.csv`.
+    pub fn header(&self) -> String {
+        let mut h = String::from("run");
+        for f in &self.factors {
+            let _ = write!(h, ",{}", f.key);
+        }
+        for o in &OUTCOMES {
+            let _ = write!(h, ",{}", o.name);
+        }
+        h.push_str(",t_days,stop,study");
+        h
+    }
+
+    /// The `samples.csv` row of run `run` (with its newline): undefined outcomes are
+    /// empty fields; the last is the study's identity `study` ([`Design::identity`]).
+    pub fn row(
+        &self,
+        run: usize,
+        values: &[f64],
+        o: &Outcomes,
+        stop: Option<&str>,
+        study: &str,
+    ) -> String {
+        let mut r = run.to_string();
+        for v in values {
+            let _ = write!(r, ",{v:e}");
+        }
+        for v in &o.values {
+            if v.is_finite() {
+                let _ = write!(r, ",{v:e}");
+            } else {
+                r.push(',');
+            }
+        }
+        let stop = stop.unwrap_or("").replace(['\n', '\r'], " ");
+        let _ = writeln!(r, ",{:e},{},{study}", o.t_days, csv_field(&stop));
+        r
+    }
+}
