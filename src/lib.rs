@@ -6,6 +6,7 @@
 //! - [`sim`]: the fixed-point stepper, snapshots, and the run driver with its observers;
 //! - [`artifacts`]: every file poromix reads or writes: names, the typed summary, the
 //!   atomic commit of a set, the folder locks;
+//! - [`plot`]: the SVG figures' toolkit: frame, axes and ticks, colour map, number formats;
 //! - [`study`]: whole runs headless: the recorders, the series, the paper's claims, reports;
 //! - [`presets`] and [`model::schema`]: the embedded scenarios and every parameter's declaration;
 //! - [`explorer`]: the live terminal UI over a running simulation (feature `tui`);
@@ -32,6 +33,7 @@ pub mod cli;
 pub mod explorer;
 pub mod model;
 pub mod numerics;
+pub mod plot;
 pub mod presets;
 pub mod sim;
 pub mod study;

@@ -1,133 +1,37 @@
-//! The `reproduce` report: SVG figures in the paper's style, written by hand, and a
-//! Markdown page with the claim verdicts.
+//! The `reproduce` report: SVG figures in the paper's style (drawn through
+//! [`crate::plot`]), and a Markdown page with the claim verdicts.
 //!
 //! - probe curves of the four fractions over time: solid φ_n, dashed φ_v, dotted φ_q,
 //!   dash-dot φ_ECM;
 //! - kymographs (t horizontal, x vertical) of ξ, p and c.
 
+use crate::plot::axes::{self, Axis, TickStyle};
+use crate::plot::colour::{rgb, viridis};
+use crate::plot::format;
+use crate::plot::svg::{self, Frame, dasharray, esc};
 use crate::study::claims::ClaimResult;
 use crate::study::series::{Frames, Series};
 use std::fmt::Write as _;
 
-pub(crate) const W: f64 = 520.0;
-pub(crate) const H: f64 = 320.0;
-pub(crate) const LEFT: f64 = 70.0;
-pub(crate) const RIGHT: f64 = 20.0;
-pub(crate) const TOP: f64 = 30.0;
-pub(crate) const BOTTOM: f64 = 45.0;
+/// The frame of the report's figures: 520 × 320 px.
+pub(crate) const FRAME: Frame = Frame {
+    width: 520.0,
+    height: 320.0,
+    left: 70.0,
+    right: 20.0,
+    top: 30.0,
+    bottom: 45.0,
+};
 
 /// Dash patterns of φ_n, φ_v, φ_q, φ_ECM (solid, dashed, dotted, dash-dot).
 pub const DASHES: [&str; 4] = ["", "7,4", "1.5,3", "9,3,1.5,3"];
 /// Legend labels of the fractions.
 pub const LABELS: [&str; 4] = ["φ_n", "φ_v", "φ_q", "φ_ECM"];
 
-/// `s` escaped for SVG text.
-pub(crate) fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// "Nice" tick values covering [lo, hi].
-pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
-    if hi <= lo || !lo.is_finite() || !hi.is_finite() {
-        return vec![lo];
-    }
-    let raw = (hi - lo) / target.max(1) as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
-    let first = (lo / step - 1e-9).ceil() as i64;
-    let last = (hi / step + 1e-9).floor() as i64;
-    (first..=last).map(|k| k as f64 * step).collect()
-}
-
-/// A tick's label: plain for 0.01 … 10⁴, else `2.5e-7` (`1e-8`, not `1.0e-8`).
-pub(crate) fn fmt_tick(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else if (1e-2..1e4).contains(&v.abs()) {
-        let s = format!("{v:.3}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        format!("{v:.1e}").replace(".0e", "e")
-    }
-}
-
-/// The SVG attribute of a dash pattern of [`DASHES`] ("" for a solid line).
-pub(crate) fn dasharray(dash: &str) -> String {
-    if dash.is_empty() {
-        String::new()
-    } else {
-        format!(" stroke-dasharray=\"{dash}\"")
-    }
-}
-
-/// The figure's frame and title (W × H pixels, white background).
-pub(crate) fn header(out: &mut String, title: &str) {
-    let _ = write!(
-        out,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" viewBox=\"0 0 {W} {H}\" font-family=\"serif\" font-size=\"12\">\n\
-         <rect width=\"{W}\" height=\"{H}\" fill=\"white\"/>\n\
-         <text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n",
-        W / 2.0,
-        esc(title)
-    );
-}
-
-/// Axes box with ticks over the data ranges `x` and `y`, and the axis labels.
-pub(crate) fn axes(out: &mut String, x: (f64, f64), y: (f64, f64), xlabel: &str, ylabel: &str) {
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
-    let _ = writeln!(
-        out,
-        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
-    );
-    for t in ticks(x.0, x.1, 6) {
-        let px = LEFT + (t - x.0) / (x.1 - x.0) * pw;
-        let _ = writeln!(
-            out,
-            "<line x1=\"{px:.1}\" y1=\"{:.1}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"black\"/><text x=\"{px:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-            TOP + ph,
-            TOP + ph - 5.0,
-            TOP + ph + 15.0,
-            fmt_tick(t)
-        );
-    }
-    for t in ticks(y.0, y.1, 5) {
-        let py = TOP + ph - (t - y.0) / (y.1 - y.0) * ph;
-        let _ = writeln!(
-            out,
-            "<line x1=\"{LEFT}\" y1=\"{py:.1}\" x2=\"{:.1}\" y2=\"{py:.1}\" stroke=\"black\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
-            LEFT + 5.0,
-            LEFT - 4.0,
-            py + 4.0,
-            fmt_tick(t)
-        );
-    }
-    let _ = writeln!(
-        out,
-        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n\
-         <text x=\"14\" y=\"{:.1}\" text-anchor=\"middle\" transform=\"rotate(-90 14 {:.1})\">{}</text>",
-        LEFT + pw / 2.0,
-        H - 8.0,
-        esc(xlabel),
-        TOP + ph / 2.0,
-        TOP + ph / 2.0,
-        esc(ylabel)
-    );
-}
-
 /// Probe fractions over time, one line style per fraction.
 pub fn probe_svg(s: &Series) -> String {
-    let mut out = String::new();
-    header(
-        &mut out,
-        &format!("{}: volume fractions at x = L/2", s.name),
-    );
+    let f = FRAME;
+    let mut out = f.begin(&format!("{}: volume fractions at x = L/2", s.name));
     let t_end = s.end_days.max(s.last_t()).max(1e-9);
     let y_max = s
         .phi
@@ -136,41 +40,36 @@ pub fn probe_svg(s: &Series) -> String {
         .filter(|v| v.is_finite())
         .fold(0.0_f64, f64::max);
     let y_max = if y_max > 0.0 { y_max * 1.05 } else { 1.0 };
-    axes(
+    axes::draw(
         &mut out,
-        (0.0, t_end),
-        (0.0, y_max),
+        &f,
+        &Axis::linear(0.0, t_end),
+        &Axis::linear(0.0, y_max),
         "t (days)",
         "volume fraction",
     );
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let (right, top) = (f.width - f.right, f.top);
     let mut legend = format!(
         "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"88\" height=\"66\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999\"/>\n",
-        W - RIGHT - 100.0,
-        TOP + 4.0
+        right - 100.0,
+        top + 4.0
     );
     // At most ~600 points per curve.
     let stride = (s.t.len() / 600).max(1);
     for (eta, dash) in DASHES.iter().enumerate() {
-        let mut pts = String::new();
-        for i in (0..s.t.len())
-            .step_by(stride)
-            .chain(s.t.len().checked_sub(1))
-        {
-            let px = LEFT + s.t[i] / t_end * pw;
-            let py = TOP + ph - s.phi[i][eta] / y_max * ph;
-            if px.is_finite() && py.is_finite() {
-                let _ = write!(pts, "{px:.1},{py:.1} ");
-            }
-        }
+        let pts = svg::points(
+            (0..s.t.len())
+                .step_by(stride)
+                .chain(s.t.len().checked_sub(1))
+                .map(|i| (f.x(s.t[i] / t_end), f.y(s.phi[i][eta] / y_max))),
+        );
         let dasharray = dasharray(dash);
         let _ = writeln!(
             out,
-            "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"{dasharray} points=\"{}\"/>",
-            pts.trim_end()
+            "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"{dasharray} points=\"{pts}\"/>"
         );
-        let ly = TOP + 14.0 + 16.0 * eta as f64;
-        let lx = W - RIGHT - 95.0;
+        let ly = top + 14.0 + 16.0 * eta as f64;
+        let lx = right - 95.0;
         let _ = writeln!(
             legend,
             "<line x1=\"{lx}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"black\" stroke-width=\"1.5\"{dasharray}/><text x=\"{}\" y=\"{}\">{}</text>",
@@ -182,16 +81,18 @@ pub fn probe_svg(s: &Series) -> String {
     }
     out.push_str(&legend);
     if let Some(stop) = &s.stop {
-        let px = LEFT + stop.t_days / t_end * pw;
-        let _ = writeln!(
-            out,
-            "<line x1=\"{px:.1}\" y1=\"{TOP}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"red\" stroke-dasharray=\"2,2\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"red\">solver stopped</text>",
-            TOP + ph,
-            px + 3.0,
-            TOP + 12.0
-        );
+        let px = f.x(stop.t_days / t_end);
+        if px.is_finite() {
+            let _ = writeln!(
+                out,
+                "<line x1=\"{px:.1}\" y1=\"{top}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"red\" stroke-dasharray=\"2,2\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"red\">solver stopped</text>",
+                top + f.plot_height(),
+                px + 3.0,
+                top + 12.0
+            );
+        }
     }
-    out.push_str("</svg>\n");
+    f.end(&mut out);
     out
 }
 
@@ -206,40 +107,22 @@ pub enum Field {
     Oxygen,
 }
 
-/// Colour of `v` in [0, 1] on a viridis-like ramp.
-fn ramp(v: f64) -> (u8, u8, u8) {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let v = if v.is_finite() {
-        v.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let x = v * 4.0;
-    let i = (x.floor() as usize).min(3);
-    let f = x - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    let mix = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
-    (mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
 /// Levels of the colour scale (runs of equal level are merged into one rectangle).
 const LEVELS: f64 = 24.0;
 
 /// A kymograph of `field`: time horizontal, x vertical (x = 0, the wall, at the bottom).
 pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -> String {
-    let mut out = String::new();
     let (title, unit) = match field {
         Field::Xi => ("ξ (white: isotropic ξ = 1, black: anisotropic ξ = 0)", ""),
         Field::Pressure => ("pressure p", "dyne/cm²"),
         Field::Oxygen => ("O₂ concentration c", "g/cm³"),
     };
-    header(&mut out, &format!("{name}: {title}"));
+    // The plot area leaves 60 px on the right for the colour bar.
+    let f = Frame {
+        right: FRAME.right + 60.0,
+        ..FRAME
+    };
+    let mut out = f.begin(&format!("{name}: {title}"));
     out.push_str("<g shape-rendering=\"crispEdges\">\n");
     let nt = frames.t.len();
     let nx = frames.x.len();
@@ -267,22 +150,22 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
     } else {
         (lo.min(0.0), lo.max(0.0) + 1e-30)
     };
-    let (pw, ph) = (W - LEFT - RIGHT - 60.0, H - TOP - BOTTOM);
+    let (time, space) = (Axis::linear(0.0, t_end), Axis::linear(0.0, l));
     // Cell edges in time: frame k covers [t_k, t_{k+1}).
-    let tx = |t: f64| LEFT + t / t_end * pw;
-    let xy = |x: f64| TOP + ph - x / l * ph;
-    let color = |v: f64| -> (u8, u8, u8) {
-        if field == Field::Xi {
-            if v >= 0.5 { (255, 255, 255) } else { (0, 0, 0) }
-        } else {
-            ramp(((v - lo) / (hi - lo) * LEVELS).floor() / (LEVELS - 1.0))
-        }
-    };
+    let tx = |t: f64| f.x(time.fraction(t));
+    let xy = |x: f64| f.y(space.fraction(x));
     let level = |v: f64| -> i64 {
         if field == Field::Xi {
             i64::from(v >= 0.5)
         } else {
             ((v - lo) / (hi - lo) * LEVELS).floor() as i64
+        }
+    };
+    let color = |v: f64| -> (u8, u8, u8) {
+        if field == Field::Xi {
+            if v >= 0.5 { (255, 255, 255) } else { (0, 0, 0) }
+        } else {
+            level_colour(level(v) as f64)
         }
     };
     // At most ~60 rows: every `stride`-th node.
@@ -307,85 +190,58 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
                 } else {
                     t_end
                 };
-                let (r, g, b) = color(values[k][i]);
-                let _ = writeln!(
-                    out,
-                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"rgb({r},{g},{b})\"/>",
-                    tx(t0),
-                    xy(x1),
-                    (tx(t1.min(t_end)) - tx(t0)).max(0.1),
-                    (xy(x0) - xy(x1)).max(0.1)
-                );
+                let (x, y) = (tx(t0), xy(x1));
+                let (w, h) = ((tx(t1.min(t_end)) - x).max(0.1), (xy(x0) - y).max(0.1));
+                if [x, y, w, h].iter().all(|v| v.is_finite()) {
+                    let _ = writeln!(
+                        out,
+                        "<rect x=\"{x:.2}\" y=\"{y:.2}\" width=\"{w:.2}\" height=\"{h:.2}\" fill=\"{}\"/>",
+                        rgb(color(values[k][i]))
+                    );
+                }
                 k = j;
             }
         }
     }
     out.push_str("</g>\n");
-    let pw_full = W - LEFT - RIGHT - 60.0;
-    let _ = writeln!(
-        out,
-        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{pw_full}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
-    );
-    for t in ticks(0.0, t_end, 6) {
-        let px = tx(t);
-        let _ = writeln!(
-            out,
-            "<line x1=\"{px:.1}\" y1=\"{:.1}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"black\"/><text x=\"{px:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-            TOP + ph,
-            TOP + ph + 4.0,
-            TOP + ph + 16.0,
-            fmt_tick(t)
-        );
-    }
-    for x in ticks(0.0, l, 4) {
-        let py = xy(x);
-        let _ = writeln!(
-            out,
-            "<line x1=\"{:.1}\" y1=\"{py:.1}\" x2=\"{LEFT}\" y2=\"{py:.1}\" stroke=\"black\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
-            LEFT - 4.0,
-            LEFT - 6.0,
-            py + 4.0,
-            fmt_tick(x)
-        );
-    }
-    let _ = writeln!(
-        out,
-        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">t (days)</text>\n\
-         <text x=\"14\" y=\"{:.1}\" text-anchor=\"middle\" transform=\"rotate(-90 14 {:.1})\">x (cm)</text>",
-        LEFT + pw / 2.0,
-        H - 8.0,
-        TOP + ph / 2.0,
-        TOP + ph / 2.0
-    );
+    f.outline(&mut out);
+    axes::x_ticks(&mut out, &f, &time, 6, TickStyle::Outward, format::tick);
+    axes::y_ticks(&mut out, &f, &space, 4, TickStyle::Outward, format::tick);
+    axes::labels(&mut out, &f, "t (days)", "x (cm)");
     if field != Field::Xi {
         // Colour bar.
-        let bx = LEFT + pw_full + 15.0;
-        let n = LEVELS as usize;
-        for q in 0..n {
-            let (r, g, b) = ramp(q as f64 / (LEVELS - 1.0));
-            let y = TOP + ph - (q + 1) as f64 * ph / LEVELS;
+        let (top, ph) = (f.top, f.plot_height());
+        let bx = f.x(1.0) + 15.0;
+        for q in 0..LEVELS as usize {
+            let y = top + ph - (q + 1) as f64 * ph / LEVELS;
             let _ = writeln!(
                 out,
-                "<rect x=\"{bx:.1}\" y=\"{y:.2}\" width=\"12\" height=\"{:.2}\" fill=\"rgb({r},{g},{b})\"/>",
-                ph / LEVELS + 0.3
+                "<rect x=\"{bx:.1}\" y=\"{y:.2}\" width=\"12\" height=\"{:.2}\" fill=\"{}\"/>",
+                ph / LEVELS + 0.3,
+                rgb(level_colour(q as f64))
             );
         }
         let _ = writeln!(
             out,
             "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>",
             bx - 6.0,
-            TOP - 4.0,
+            top - 4.0,
             esc(&format!("{hi:.2e}")),
             bx - 6.0,
-            TOP + ph + 12.0,
+            top + ph + 12.0,
             esc(&format!("{lo:.2e}")),
             bx - 6.0,
-            TOP + ph + 24.0,
+            top + ph + 24.0,
             esc(unit)
         );
     }
-    out.push_str("</svg>\n");
+    f.end(&mut out);
     out
+}
+
+/// The colour of level `q` of [`LEVELS`] (0 lowest): viridis at q/(LEVELS − 1).
+fn level_colour(q: f64) -> (u8, u8, u8) {
+    viridis((q / (LEVELS - 1.0)) as f32)
 }
 
 /// One preset's line in the report.
@@ -529,17 +385,5 @@ mod tests {
         assert!(p.contains("dyne/cm²"));
         let empty = kymograph_svg("demo", &Frames::default(), Field::Pressure, 2.0);
         assert!(empty.ends_with("</svg>\n"));
-    }
-
-    #[test]
-    fn ticks_are_round() {
-        assert_eq!(
-            ticks(0.0, 30.0, 6),
-            vec![0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0]
-        );
-        let t = ticks(0.0, 0.1, 4);
-        assert_eq!(t.len(), 5);
-        assert!((t[3] - 0.075).abs() < 1e-12);
-        assert_eq!(fmt_tick(2.5e-6), "2.5e-6");
     }
 }

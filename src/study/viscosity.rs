@@ -8,8 +8,10 @@
 
 use crate::model::Params;
 use crate::model::laws;
+use crate::plot::axes::{self, Axis};
+use crate::plot::svg::{self, dasharray, esc};
 use crate::study::outcomes::{ANISO_SHARE, OutcomeObserver};
-use crate::study::report::{self, BOTTOM, DASHES, H, LEFT, RIGHT, TOP, W};
+use crate::study::report::{DASHES, FRAME};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use std::fmt::Write as _;
 
@@ -154,11 +156,10 @@ pub fn markdown(runs: &[ViscosityRun], command: &str) -> String {
 
 /// Switching episodes at the probe against η (log axis; η = 0 as a dashed reference line).
 pub fn switches_svg(runs: &[ViscosityRun]) -> String {
-    let mut out = String::new();
-    report::header(
-        &mut out,
-        &format!("{VISCOSITY_PRESET}: switching episodes at x = L/2 against η"),
-    );
+    let f = FRAME;
+    let mut out = f.begin(&format!(
+        "{VISCOSITY_PRESET}: switching episodes at x = L/2 against η"
+    ));
     let series = |half: bool| -> Vec<(f64, f64)> {
         runs.iter()
             .filter(|r| r.eta > 0.0)
@@ -190,27 +191,29 @@ pub fn switches_svg(runs: &[ViscosityRun]) -> String {
         .chain(elastic)
         .fold(1.0_f64, f64::max)
         * 1.1;
-    report::axes(
+    let (xs, ys) = (Axis::linear(x0, x1), Axis::linear(0.0, y1));
+    axes::draw(
         &mut out,
-        (x0, x1),
-        (0.0, y1),
+        &f,
+        &xs,
+        &ys,
         "log₁₀ η (dyne·s/cm²)",
         &format!(
             "episodes (daily share crosses ½) in {} days",
             runs.first().map_or(0.0, |r| r.run.params.time.end_days)
         ),
     );
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
-    let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * pw;
-    let py = |y: f64| TOP + ph - y / y1 * ph;
-    if let Some(e) = elastic {
+    let px = |x: f64| f.x(xs.fraction(x));
+    let py = |y: f64| f.y(ys.fraction(y));
+    let (left, right, top) = (f.left, f.x(1.0), f.top);
+    if let Some(e) = elastic.filter(|&e| py(e).is_finite()) {
         let _ = writeln!(
             out,
-            "<line x1=\"{LEFT}\" y1=\"{0:.1}\" x2=\"{1:.1}\" y2=\"{0:.1}\" stroke=\"#777\" stroke-dasharray=\"6,4\"/>\
+            "<line x1=\"{left}\" y1=\"{0:.1}\" x2=\"{1:.1}\" y2=\"{0:.1}\" stroke=\"#777\" stroke-dasharray=\"6,4\"/>\
              <text x=\"{2:.1}\" y=\"{3:.1}\" fill=\"#555\" text-anchor=\"end\">η = 0 (the paper): {e}</text>",
             py(e),
-            LEFT + pw,
-            LEFT + pw - 4.0,
+            right,
+            right - 4.0,
             py(e) - 5.0
         );
     }
@@ -224,24 +227,19 @@ pub fn switches_svg(runs: &[ViscosityRun]) -> String {
             1.0,
         ),
     ] {
-        let line: Vec<String> = points
-            .iter()
-            .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
-            .collect();
+        let at: Vec<(f64, f64)> = points.iter().map(|&(x, y)| (px(x), py(y))).collect();
         let _ = writeln!(
             out,
             "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"{dash} points=\"{}\"/>",
-            line.join(" ")
+            svg::points(at.iter().copied())
         );
-        for &(x, y) in points {
+        for &(x, y) in at.iter().filter(|&&p| svg::finite(p)) {
             let _ = writeln!(
                 out,
-                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3.5\" fill=\"{fill}\" stroke=\"black\"/>",
-                px(x),
-                py(y)
+                "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"3.5\" fill=\"{fill}\" stroke=\"black\"/>"
             );
         }
-        let (lx, ly) = (LEFT + pw - 120.0, TOP + 40.0 + 16.0 * k);
+        let (lx, ly) = (right - 120.0, top + 40.0 + 16.0 * k);
         let _ = writeln!(
             out,
             "<line x1=\"{lx}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"black\" stroke-width=\"1.5\"{dash}/>\
@@ -251,20 +249,17 @@ pub fn switches_svg(runs: &[ViscosityRun]) -> String {
             lx + 15.0,
             lx + 36.0,
             ly + 4.0,
-            report::esc(&label)
+            esc(&label)
         );
     }
-    out.push_str("</svg>\n");
+    f.end(&mut out);
     out
 }
 
 /// φ_n at the probe over time for the [`DRAWN`] viscosities (log axis).
 pub fn probe_svg(runs: &[ViscosityRun]) -> String {
-    let mut out = String::new();
-    report::header(
-        &mut out,
-        &format!("{VISCOSITY_PRESET}: φ_n at x = L/2 for several η"),
-    );
+    let f = FRAME;
+    let mut out = f.begin(&format!("{VISCOSITY_PRESET}: φ_n at x = L/2 for several η"));
     let drawn: Vec<&ViscosityRun> = runs.iter().filter(|r| DRAWN.contains(&r.eta)).collect();
     let logs = |r: &ViscosityRun| -> Vec<(f64, f64)> {
         let s = &r.run.series;
@@ -289,34 +284,22 @@ pub fn probe_svg(runs: &[ViscosityRun]) -> String {
         .iter()
         .map(|r| r.run.series.end_days)
         .fold(1e-9, f64::max);
-    report::axes(
-        &mut out,
-        (0.0, t_end),
-        (lo, hi),
-        "t (days)",
-        "log₁₀ φ_n at x = L/2",
-    );
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let (ts, ys) = (Axis::linear(0.0, t_end), Axis::linear(lo, hi));
+    axes::draw(&mut out, &f, &ts, &ys, "t (days)", "log₁₀ φ_n at x = L/2");
     for (k, r) in drawn.iter().enumerate() {
-        let pts: Vec<String> = logs(r)
-            .iter()
-            .map(|&(t, y)| {
-                format!(
-                    "{:.1},{:.1}",
-                    LEFT + t / t_end * pw,
-                    TOP + ph - (y - lo) / (hi - lo) * ph
-                )
-            })
-            .collect();
-        let dasharray = report::dasharray(DASHES[k % DASHES.len()]);
+        let pts = svg::points(
+            logs(r)
+                .iter()
+                .map(|&(t, y)| (f.x(ts.fraction(t)), f.y(ys.fraction(y)))),
+        );
+        let dasharray = dasharray(DASHES[k % DASHES.len()]);
         let _ = writeln!(
             out,
-            "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.2\"{dasharray} points=\"{}\"/>",
-            pts.join(" ")
+            "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.2\"{dasharray} points=\"{pts}\"/>"
         );
         let (lx, ly) = (
-            LEFT + 10.0,
-            H - BOTTOM - 10.0 - 16.0 * (drawn.len() - 1 - k) as f64,
+            f.left + 10.0,
+            f.height - f.bottom - 10.0 - 16.0 * (drawn.len() - 1 - k) as f64,
         );
         let _ = writeln!(
             out,
@@ -327,6 +310,6 @@ pub fn probe_svg(runs: &[ViscosityRun]) -> String {
             eta_text(r.eta)
         );
     }
-    out.push_str("</svg>\n");
+    f.end(&mut out);
     out
 }

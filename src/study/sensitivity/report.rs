@@ -8,8 +8,9 @@ use super::design::{
 use super::indices::{FactorIndex, OutcomeIndices};
 use super::samples::Samples;
 use crate::model::schema;
+use crate::plot::axes::{self, Axis, TickStyle};
+use crate::plot::svg::{Frame, esc};
 use crate::study::outcomes::OUTCOMES;
-use crate::study::report::esc;
 use std::fmt::Write as _;
 
 /// One outcome's second-order indices as an SVG bar chart: per pair of factors, `S_ij`
@@ -19,25 +20,21 @@ pub fn chart2_svg(design: &Design, o: &OutcomeIndices) -> Option<String> {
         return None;
     }
     let pairs = o.second.len();
-    let (left, right, top, bottom) = (70.0, 20.0, 36.0, 120.0);
-    let w = (left + right + 26.0 * pairs as f64).max(560.0);
-    let h = 360.0;
-    let (pw, ph) = (w - left - right, h - top - bottom);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"serif\" font-size=\"12\">\n\
-         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
-    );
-    let title = format!(
+    let f = Frame {
+        width: (70.0 + 20.0 + 26.0 * pairs as f64).max(560.0),
+        height: 360.0,
+        left: 70.0,
+        right: 20.0,
+        top: 36.0,
+        bottom: 120.0,
+    };
+    let (w, h, left, top) = (f.width, f.height, f.left, f.top);
+    let (pw, ph) = (f.plot_width(), f.plot_height());
+    let mut s = f.begin(&format!(
         "{}: second-order Sobol indices ({} runs)",
         o.outcome,
         design.rows()
-    );
-    let _ = writeln!(
-        s,
-        "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
-        w / 2.0,
-        esc(&title)
-    );
+    ));
     let ymin = o.second.iter().map(|p| p.lo).fold(0.0, f64::min).max(-0.5);
     let ymax = o
         .second
@@ -45,21 +42,12 @@ pub fn chart2_svg(design: &Design, o: &OutcomeIndices) -> Option<String> {
         .map(|p| p.hi)
         .fold(0.1_f64, f64::max)
         .min(1.0);
-    let py = |v: f64| top + ph - (v.clamp(ymin, ymax) - ymin) / (ymax - ymin) * ph;
-    let _ = writeln!(
-        s,
-        "<rect x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
-    );
-    for t in crate::study::report::ticks(ymin, ymax, 5) {
-        let y = py(t);
-        let _ = writeln!(
-            s,
-            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ccc\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{t:.2}</text>",
-            left + pw,
-            left - 4.0,
-            y + 4.0
-        );
-    }
+    let y_axis = Axis::linear(ymin, ymax);
+    let py = |v: f64| f.y(y_axis.fraction(v.clamp(ymin, ymax)));
+    f.outline(&mut s);
+    axes::y_ticks(&mut s, &f, &y_axis, 5, TickStyle::Grid, |t| {
+        format!("{t:.2}")
+    });
     let y0 = py(0.0);
     let _ = writeln!(
         s,
@@ -120,25 +108,22 @@ pub fn chart2_svg(design: &Design, o: &OutcomeIndices) -> Option<String> {
 /// (outlined) with their intervals as whiskers, or Morris μ* with its interval and σ as a
 /// diamond.
 pub fn chart_svg(design: &Design, o: &OutcomeIndices) -> String {
-    let (w, h) = (560.0, 340.0);
-    let (left, right, top, bottom) = (70.0, 20.0, 36.0, 90.0);
-    let (pw, ph) = (w - left - right, h - top - bottom);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"serif\" font-size=\"12\">\n\
-         <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
-    );
-    let title = format!(
+    let f = Frame {
+        width: 560.0,
+        height: 340.0,
+        left: 70.0,
+        right: 20.0,
+        top: 36.0,
+        bottom: 90.0,
+    };
+    let (w, h, left, top) = (f.width, f.height, f.left, f.top);
+    let (pw, ph) = (f.plot_width(), f.plot_height());
+    let mut s = f.begin(&format!(
         "{}: {} indices ({} runs)",
         o.outcome,
         design.method.name(),
         design.rows()
-    );
-    let _ = writeln!(
-        s,
-        "<text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
-        w / 2.0,
-        esc(&title)
-    );
+    ));
     if o.factors.is_empty() || o.variance == 0.0 {
         let why = if o.factors.is_empty() {
             "undefined in too many runs (stopped)"
@@ -185,26 +170,17 @@ pub fn chart_svg(design: &Design, o: &OutcomeIndices) -> String {
         ),
     };
     let ymin = ymin.max(-0.5);
-    let py = |v: f64| top + ph - (v.clamp(ymin, ymax) - ymin) / (ymax - ymin) * ph;
-    let _ = writeln!(
-        s,
-        "<rect x=\"{left}\" y=\"{top}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
-    );
-    for t in crate::study::report::ticks(ymin, ymax, 5) {
-        let y = py(t);
-        let label = if design.method == Method::Morris {
+    let y_axis = Axis::linear(ymin, ymax);
+    let py = |v: f64| f.y(y_axis.fraction(v.clamp(ymin, ymax)));
+    f.outline(&mut s);
+    let label = |t: f64| {
+        if design.method == Method::Morris {
             format!("{t:.2e}")
         } else {
             format!("{t:.2}")
-        };
-        let _ = writeln!(
-            s,
-            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ccc\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{label}</text>",
-            left + pw,
-            left - 4.0,
-            y + 4.0
-        );
-    }
+        }
+    };
+    axes::y_ticks(&mut s, &f, &y_axis, 5, TickStyle::Grid, label);
     if ymin < 0.0 {
         let _ = writeln!(
             s,

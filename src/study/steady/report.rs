@@ -7,18 +7,11 @@ use super::states::{
 };
 use crate::model::laws::N;
 use crate::model::params::Kinematics;
-use crate::study::report::esc;
+use crate::plot::axes::{self, Axis, TickStyle};
+use crate::plot::format::{self, short};
+use crate::plot::svg::{self, Frame, esc};
 use nalgebra::Complex;
 use std::fmt::Write as _;
-
-/// A number for a CSV file: `0` for zero, else Rust's shortest round-trip `{:e}` form.
-fn num(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{v:e}")
-    }
-}
 
 /// `branches.csv`: one row per branch point, header
 /// `branch,regime,KEY,phi_n,phi_v,phi_q,phi_ecm,max_re_lambda,max_re_lambda_im,stable,self_consistent,event`.
@@ -34,13 +27,13 @@ pub fn branches_csv(spec: &Continuation, branches: &[Branch]) -> String {
                 "{},{},{},{},{},{},{},{},{},{},{},{}",
                 b.id,
                 b.regime.tag(),
-                num(p.value),
-                num(p.phi[0]),
-                num(p.phi[1]),
-                num(p.phi[2]),
-                num(p.phi[3]),
-                num(p.leading.re),
-                num(p.leading.im),
+                format::csv(p.value),
+                format::csv(p.phi[0]),
+                format::csv(p.phi[1]),
+                format::csv(p.phi[2]),
+                format::csv(p.phi[3]),
+                format::csv(p.leading.re),
+                format::csv(p.leading.im),
                 p.stability.word(),
                 if p.self_consistent { "yes" } else { "no" },
                 p.event.map(|e| e.tag()).unwrap_or_default()
@@ -64,16 +57,16 @@ pub fn states_csv(a: &Analysis) -> String {
                 out,
                 "{},{},{},{},{},{},{},{}",
                 regime.tag(),
-                num(s.phi[0]),
-                num(s.phi[1]),
-                num(s.phi[2]),
-                num(s.phi[3]),
-                num(s.phi_fl()),
-                num(s.r),
-                num(a.system.r_bar)
+                format::csv(s.phi[0]),
+                format::csv(s.phi[1]),
+                format::csv(s.phi[2]),
+                format::csv(s.phi[3]),
+                format::csv(s.phi_fl()),
+                format::csv(s.r),
+                format::csv(a.system.r_bar)
             );
             for l in &s.eigenvalues {
-                let _ = write!(out, ",{},{}", num(l.re), num(l.im));
+                let _ = write!(out, ",{},{}", format::csv(l.re), format::csv(l.im));
             }
             let _ = writeln!(
                 out,
@@ -84,15 +77,6 @@ pub fn states_csv(a: &Analysis) -> String {
         }
     }
     out
-}
-
-/// A number for the table: `0` for zero, else 4 significant digits with an exponent.
-pub fn short(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{v:.4e}")
-    }
 }
 
 /// The eigenvalues as text: real ones as numbers, a complex pair once as `a±bi`.
@@ -280,13 +264,14 @@ pub fn bifurcation_svg(
     branches: &[Branch],
     preset_value: Option<f64>,
 ) -> String {
-    const W: f64 = 720.0;
-    const H: f64 = 420.0;
-    const LEFT: f64 = 70.0;
-    const RIGHT: f64 = 190.0;
-    const TOP: f64 = 34.0;
-    const BOTTOM: f64 = 48.0;
-    let (pw, ph) = (W - LEFT - RIGHT, H - TOP - BOTTOM);
+    let f = Frame {
+        width: 720.0,
+        height: 420.0,
+        left: 70.0,
+        right: 190.0,
+        top: 34.0,
+        bottom: 48.0,
+    };
     let shown: Vec<&Branch> = if branches.iter().any(Branch::ever_self_consistent) {
         branches
             .iter()
@@ -303,84 +288,57 @@ pub fn bifurcation_svg(
     let y_max = if y_max > 0.0 { y_max * 1.08 } else { 1.0 };
     // A little room below 0, so that the trivial branch stands clear of the frame.
     let y_min = -0.03 * y_max;
-    let px = |s: f64| LEFT + s.clamp(0.0, 1.0) * pw;
-    let py = |v: f64| TOP + ph - ((v - y_min) / (y_max - y_min)).clamp(0.0, 1.0) * ph;
-    let mut out = String::new();
-    let _ = write!(
-        out,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W}\" height=\"{H}\" viewBox=\"0 0 {W} {H}\" font-family=\"serif\" font-size=\"12\">\n\
-         <rect width=\"{W}\" height=\"{H}\" fill=\"white\"/>\n\
-         <text x=\"{:.1}\" y=\"20\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n",
-        LEFT + pw / 2.0,
-        esc(&format!(
-            "{name}: steady φ_n against {} (well-mixed limit)",
-            spec.key
-        ))
-    );
-    let _ = writeln!(
-        out,
-        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"black\"/>"
-    );
-    // x ticks.
-    let xt: Vec<f64> = match spec.scale {
-        Scale::Log if spec.hi / spec.lo >= 10.0 => {
-            let (a, b) = (
-                spec.lo.log10().ceil() as i32,
-                spec.hi.log10().floor() as i32,
-            );
-            let every = ((b - a) / 8 + 1).max(1);
-            (a..=b)
-                .filter(|d| (d - a) % every == 0)
-                .map(|d| 10f64.powi(d))
-                .collect()
-        }
-        _ => crate::study::report::ticks(spec.lo, spec.hi, 6),
+    let x_axis = Axis {
+        lo: spec.lo,
+        hi: spec.hi,
+        scale: match spec.scale {
+            Scale::Linear => axes::Scale::Linear,
+            Scale::Log => axes::Scale::Log,
+        },
     };
-    for v in xt {
-        let x = px(spec.coordinate(v));
-        let _ = writeln!(
-            out,
-            "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"black\"/><text x=\"{x:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-            TOP + ph,
-            TOP + ph - 5.0,
-            TOP + ph + 15.0,
-            crate::study::report::fmt_tick(v)
-        );
-    }
-    for v in crate::study::report::ticks(0.0, y_max, 5) {
-        let y = py(v);
-        let _ = writeln!(
-            out,
-            "<line x1=\"{LEFT}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"black\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
-            LEFT + 5.0,
-            LEFT - 4.0,
-            y + 4.0,
-            crate::study::report::fmt_tick(v)
-        );
-    }
+    let y_axis = Axis::linear(y_min, y_max);
+    let px = |s: f64| f.x(s.clamp(0.0, 1.0));
+    let py = |v: f64| f.y(y_axis.fraction(v).clamp(0.0, 1.0));
+    let mut out = f.begin(&format!(
+        "{name}: steady φ_n against {} (well-mixed limit)",
+        spec.key
+    ));
+    f.outline(&mut out);
+    // Decades (about 8 intervals) on a log axis, about 6 round steps on a linear one.
+    let x_target = match spec.scale {
+        Scale::Log => 8,
+        Scale::Linear => 6,
+    };
+    axes::x_ticks(
+        &mut out,
+        &f,
+        &x_axis,
+        x_target,
+        TickStyle::Inward,
+        format::tick,
+    );
+    axes::y_ticks(&mut out, &f, &y_axis, 5, TickStyle::Inward, format::tick);
     let scale_word = match spec.scale {
         Scale::Log => " (log scale)",
         Scale::Linear => "",
     };
-    let _ = writeln!(
-        out,
-        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n\
-         <text x=\"16\" y=\"{:.1}\" text-anchor=\"middle\" transform=\"rotate(-90 16 {:.1})\">steady φ_n</text>",
-        LEFT + pw / 2.0,
-        H - 10.0,
-        esc(&format!("{}{scale_word}", spec.key)),
-        TOP + ph / 2.0,
-        TOP + ph / 2.0
+    axes::labels(
+        &mut out,
+        &f,
+        &format!("{}{scale_word}", spec.key),
+        "steady φ_n",
     );
+    let (top, bottom) = (f.top, f.top + f.plot_height());
     if let Some(v) = preset_value.filter(|v| (spec.lo..=spec.hi).contains(v)) {
         let x = px(spec.coordinate(v));
-        let _ = writeln!(
-            out,
-            "<line x1=\"{x:.1}\" y1=\"{TOP}\" x2=\"{x:.1}\" y2=\"{:.1}\" stroke=\"#999\" stroke-dasharray=\"2,3\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"#777\" font-size=\"10\">preset</text>",
-            TOP + ph,
-            x + 3.0,
-            TOP + 11.0
-        );
+        if x.is_finite() {
+            let _ = writeln!(
+                out,
+                "<line x1=\"{x:.1}\" y1=\"{top}\" x2=\"{x:.1}\" y2=\"{bottom:.1}\" stroke=\"#999\" stroke-dasharray=\"2,3\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"#777\" font-size=\"10\">preset</text>",
+                x + 3.0,
+                top + 11.0
+            );
+        }
     }
     // Curves: runs of segments of equal style.
     let style = |p: &BranchPoint| (p.stability, p.self_consistent);
@@ -401,10 +359,7 @@ pub fn bifurcation_svg(
             while j + 1 < pts.len() && seg(j) == st {
                 j += 1;
             }
-            let line: Vec<String> = pts[i..=j]
-                .iter()
-                .map(|p| format!("{:.1},{:.1}", px(p.s), py(p.phi[N])))
-                .collect();
+            let line = svg::points(pts[i..=j].iter().map(|p| (px(p.s), py(p.phi[N]))));
             let dash = match st.0 {
                 Stability::Stable => "",
                 Stability::Unstable => " stroke-dasharray=\"7,4\"",
@@ -413,14 +368,16 @@ pub fn bifurcation_svg(
             let (width, opacity) = if st.1 { (2.2, 1.0) } else { (1.0, 0.4) };
             let _ = writeln!(
                 out,
-                "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"{width}\" stroke-opacity=\"{opacity}\"{dash} points=\"{}\"/>",
+                "<polyline fill=\"none\" stroke=\"{}\" stroke-width=\"{width}\" stroke-opacity=\"{opacity}\"{dash} points=\"{line}\"/>",
                 colour(b.regime),
-                line.join(" ")
             );
             i = j;
         }
         for (p, e) in b.events() {
             let (x, y) = (px(p.s), py(p.phi[N]));
+            if !svg::finite((x, y)) {
+                continue;
+            }
             let c = colour(b.regime);
             let mark = match e {
                 Event::Fold => format!(
@@ -454,7 +411,7 @@ pub fn bifurcation_svg(
         }
     }
     // Legend: one row per regime shown, then the line styles and the markers.
-    let lx = W - RIGHT + 14.0;
+    let lx = f.width - f.right + 14.0;
     let cx = lx + 13.0;
     let mut rows: Vec<(String, String)> = Vec::new();
     let mut regimes: Vec<Regime> = Vec::new();
@@ -506,7 +463,7 @@ pub fn bifurcation_svg(
         "switch: r = r̄, c = c_thr".into(),
     ));
     for (k, (svg, text)) in rows.iter().enumerate() {
-        let y = TOP + 8.0 + 17.0 * k as f64;
+        let y = top + 8.0 + 17.0 * k as f64;
         let _ = writeln!(
             out,
             "<g transform=\"translate(0 {y:.1})\">{svg}<text x=\"{:.1}\" y=\"4\" font-size=\"11\">{}</text></g>",
@@ -514,6 +471,48 @@ pub fn bifurcation_svg(
             esc(text)
         );
     }
-    out.push_str("</svg>\n");
+    f.end(&mut out);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector4;
+
+    #[test]
+    fn the_diagram_leaves_out_points_that_are_not_finite() {
+        let spec = Continuation {
+            key: "cells.k_g".into(),
+            lo: 1e-8,
+            hi: 1e-4,
+            scale: Scale::Log,
+        };
+        let point = |s: f64, phi_n: f64, event: Option<Event>| BranchPoint {
+            value: spec.value(s),
+            s,
+            phi: Vector4::new(phi_n, 0.0, 0.0, 0.0),
+            leading: Complex::new(-1.0, 0.0),
+            stability: Stability::Stable,
+            self_consistent: true,
+            r_margin: 1.0,
+            event,
+        };
+        let branch = Branch {
+            id: 1,
+            regime: Regime::ALL[0],
+            trivial: false,
+            points: vec![
+                point(0.0, 0.1, None),
+                point(f64::NAN, f64::NAN, Some(Event::Fold)),
+                point(0.5, f64::INFINITY, Some(Event::Hopf)),
+                point(1.0, 0.2, None),
+            ],
+        };
+        let svg = bifurcation_svg("toy", &spec, &[branch], Some(1e-6));
+        assert!(!svg.contains("NaN") && !svg.contains("inf"), "{svg}");
+        assert!(svg.contains("points=\"70.0,"));
+        // No fold marker (its point is NaN); the Hopf point is clamped to the frame.
+        assert!(!svg.contains("r=\"4.5\" fill=\"white\" stroke=\"#1f6fb4\""));
+    }
 }

@@ -1,0 +1,146 @@
+//! An SVG figure: its frame (size, margins, background and title), text escaping, dash
+//! patterns and point lists. Points with a coordinate that is not finite are never
+//! written: [`points`] leaves them out and [`finite`] tells a caller drawing a marker.
+
+use std::fmt::Write as _;
+
+/// `s` escaped for SVG text and attributes.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The SVG attribute of a dash pattern such as `7,4` (nothing for "", a solid line).
+pub fn dasharray(dash: &str) -> String {
+    if dash.is_empty() {
+        String::new()
+    } else {
+        format!(" stroke-dasharray=\"{dash}\"")
+    }
+}
+
+/// Whether both coordinates of a point are finite (only such points are drawn).
+pub fn finite((x, y): (f64, f64)) -> bool {
+    x.is_finite() && y.is_finite()
+}
+
+/// The `points` attribute of a polyline, `x,y x,y …` with one decimal; the points with a
+/// coordinate that is not finite are left out.
+pub fn points(pts: impl IntoIterator<Item = (f64, f64)>) -> String {
+    let mut out = String::new();
+    for (x, y) in pts.into_iter().filter(|&p| finite(p)) {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        let _ = write!(out, "{x:.1},{y:.1}");
+    }
+    out
+}
+
+/// A figure of `width` × `height` pixels whose plot area lies inside the margins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Width, px.
+    pub width: f64,
+    /// Height, px.
+    pub height: f64,
+    /// Margin left of the plot area, px.
+    pub left: f64,
+    /// Margin right of it, px.
+    pub right: f64,
+    /// Margin above it, px.
+    pub top: f64,
+    /// Margin below it, px.
+    pub bottom: f64,
+}
+
+impl Frame {
+    /// The plot area's width, px.
+    pub fn plot_width(&self) -> f64 {
+        self.width - self.left - self.right
+    }
+
+    /// The plot area's height, px.
+    pub fn plot_height(&self) -> f64 {
+        self.height - self.top - self.bottom
+    }
+
+    /// The abscissa, px, of the fraction `f` of the plot area's width (0 at its left side).
+    pub fn x(&self, f: f64) -> f64 {
+        self.left + f * self.plot_width()
+    }
+
+    /// The ordinate, px, of the fraction `f` of the plot area's height (0 at its bottom).
+    pub fn y(&self, f: f64) -> f64 {
+        self.top + self.plot_height() - f * self.plot_height()
+    }
+
+    /// Opens the figure: the `svg` element, a white background and `title` centred on top.
+    pub fn begin(&self, title: &str) -> String {
+        let (w, h) = (self.width, self.height);
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"serif\" font-size=\"12\">\n\
+             <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
+             <text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n",
+            w / 2.0,
+            esc(title)
+        )
+    }
+
+    /// The plot area's outline.
+    pub fn outline(&self, out: &mut String) {
+        let _ = writeln!(
+            out,
+            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",
+            self.left,
+            self.top,
+            self.plot_width(),
+            self.plot_height()
+        );
+    }
+
+    /// Closes the figure.
+    pub fn end(&self, out: &mut String) {
+        out.push_str("</svg>\n");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_leave_out_what_is_not_finite() {
+        let p = points([
+            (1.0, 2.0),
+            (f64::NAN, 1.0),
+            (3.0, f64::INFINITY),
+            (4.04, 5.06),
+        ]);
+        assert_eq!(p, "1.0,2.0 4.0,5.1");
+        assert_eq!(points([(f64::NAN, 0.0)]), "");
+        assert_eq!(esc("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
+        assert_eq!(dasharray(""), "");
+        assert_eq!(dasharray("7,4"), " stroke-dasharray=\"7,4\"");
+    }
+
+    #[test]
+    fn a_frame_maps_fractions_to_its_plot_area() {
+        let f = Frame {
+            width: 520.0,
+            height: 320.0,
+            left: 70.0,
+            right: 20.0,
+            top: 30.0,
+            bottom: 45.0,
+        };
+        assert_eq!((f.x(0.0), f.x(1.0)), (70.0, 500.0));
+        assert_eq!((f.y(0.0), f.y(1.0)), (275.0, 30.0));
+        let mut s = f.begin("a & b");
+        f.outline(&mut s);
+        f.end(&mut s);
+        assert!(s.starts_with("<svg") && s.contains("a &amp; b") && s.ends_with("</svg>\n"));
+    }
+}
