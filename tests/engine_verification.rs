@@ -8,6 +8,7 @@ use poromix::model::params::{
     Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, SwitchTiming,
 };
 use poromix::numerics::Mesh;
+use poromix::numerics::ode::rk4;
 use poromix::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
@@ -115,17 +116,12 @@ fn populations_follow_the_ode_at_first_order_in_dt() {
             laws::consumption_diagonal(&prm.cells, false, laws::oxygen_switch(c, prm.oxygen.c_thr));
         pm * phi - cons.component_mul(phi)
     };
-    let mut exact = laws::initial_fractions(&prm, 0.0);
-    let t_end = prm.end_seconds();
-    let steps = 20_000;
-    let h = t_end / steps as f64;
-    for _ in 0..steps {
-        let k1 = rhs(&exact);
-        let k2 = rhs(&(exact + k1 * (h / 2.0)));
-        let k3 = rhs(&(exact + k2 * (h / 2.0)));
-        let k4 = rhs(&(exact + k3 * h));
-        exact += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-    }
+    let exact = rk4(
+        |phi| rhs(&phi),
+        laws::initial_fractions(&prm, 0.0),
+        prm.end_seconds(),
+        20_000,
+    );
     let mut errors = Vec::new();
     for dt_hours in [4.0, 2.0, 1.0] {
         let mut p = base();

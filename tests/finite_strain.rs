@@ -5,6 +5,7 @@
 
 use poromix::model::laws;
 use poromix::model::params::{GrowthLawKind, InitialIterate, Kinematics};
+use poromix::numerics::ode::rk4;
 use poromix::presets;
 use poromix::{Params, Simulation, Snapshot};
 
@@ -122,14 +123,7 @@ fn steady_pressure(p: &Params, psi_s: f64, x: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0];
     let (mut pr, sub) = (0.0, 2000);
     for w in x.windows(2) {
-        let dx = (w[1] - w[0]) / sub as f64;
-        for _ in 0..sub {
-            let k1 = rhs(pr);
-            let k2 = rhs(pr + 0.5 * dx * k1);
-            let k3 = rhs(pr + 0.5 * dx * k2);
-            let k4 = rhs(pr + dx * k3);
-            pr += dx / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
+        pr = rk4(&rhs, pr, w[1] - w[0], sub);
         out.push(pr);
     }
     out

@@ -3,6 +3,7 @@
 
 use poromix::model::laws;
 use poromix::model::params::{GrowthLawKind, Kinematics};
+use poromix::numerics::ode::rk4;
 use poromix::presets;
 use poromix::{Params, Simulation};
 
@@ -114,18 +115,7 @@ fn finite_strain_creep_converges_to_the_ode_of_its_green_strain() {
         let j = (2.0 * e + 1.0).sqrt();
         (traction - 0.5 * a * (j - 1.0 / j)) / eta
     };
-    let reference = |t_end: f64| {
-        let (mut e, steps) = (0.0, 20_000);
-        let dt = t_end / steps as f64;
-        for _ in 0..steps {
-            let k1 = rate(e);
-            let k2 = rate(e + 0.5 * dt * k1);
-            let k3 = rate(e + 0.5 * dt * k2);
-            let k4 = rate(e + dt * k3);
-            e += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
-        e
-    };
+    let reference = |t_end: f64| rk4(&rate, 0.0, t_end, 20_000);
     let mut errors = Vec::new();
     for dt_hours in [1.0, 0.5, 0.25] {
         let p = creeping_solid(Kinematics::Finite, traction, eta, dt_hours);

@@ -5,6 +5,7 @@
 use crate::model::Params;
 use crate::model::laws::{self, ECM, GrowthLaw, N, Q, V};
 use crate::model::params::{Cells, Kinematics};
+use crate::numerics::ode;
 use nalgebra::{Complex, Matrix4, Schur, Vector4};
 
 /// Relative size, against [`WellMixed::rate_scale`], below which a real part counts as
@@ -510,7 +511,7 @@ pub enum Flow {
 }
 
 /// Integrates dφ/dt = f(φ) from `phi0` over `t_end` seconds with the classical fourth-order
-/// Runge–Kutta method and steps of at most `dt` seconds; returns φ(t_end).
+/// Runge–Kutta method ([`ode::rk4`]) and steps of at most `dt` seconds; returns φ(t_end).
 pub fn integrate(
     sys: &WellMixed,
     flow: Flow,
@@ -523,16 +524,7 @@ pub fn integrate(
         Flow::Switched => sys.switched_rhs(phi),
     };
     let steps = (t_end / dt).ceil().max(1.0) as u64;
-    let h = t_end / steps as f64;
-    let mut phi = phi0;
-    for _ in 0..steps {
-        let k1 = f(&phi);
-        let k2 = f(&(phi + k1 * (0.5 * h)));
-        let k3 = f(&(phi + k2 * (0.5 * h)));
-        let k4 = f(&(phi + k3 * h));
-        phi += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-    }
-    phi
+    ode::rk4(|phi| f(&phi), phi0, t_end, steps)
 }
 
 /// Damped Newton iteration on `f` = 0 with Jacobian `jac` from `start`, residuals measured
