@@ -40,7 +40,8 @@ fn bad(raw: &str, why: &str) -> CliError {
 pub const DEFAULT_KEY: &str = "cells.k_g";
 
 /// Parses `KEY=LO:HI[:log|:lin]`, or `LO:HI[:log|:lin]` for [`DEFAULT_KEY`]
-/// ([`schema::parse_key_range`]); a whole-number key cannot be continued.
+/// ([`schema::parse_key_range`]); a whole-number key cannot be continued, nor a range
+/// the model cannot follow ([`Continuation::check`]).
 pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
     let r =
         schema::parse_key_range(raw, params, Some(DEFAULT_KEY)).map_err(|why| bad(raw, &why))?;
@@ -57,6 +58,7 @@ pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation,
         hi: r.hi,
         scale: if r.log { Scale::Log } else { Scale::Linear },
     };
+    spec.check(params).map_err(|why| bad(raw, &why))?;
     Ok(spec)
 }
 
@@ -179,5 +181,31 @@ mod tests {
             assert!(text.contains(needle), "{bad}: {text}");
             assert_eq!(e.exit_code(), super::super::EXIT_INPUT);
         }
+    }
+
+    #[test]
+    fn a_range_the_model_cannot_follow_is_refused_with_what_is_usable() {
+        // At k_g = 1e300 the trivial state's eigenvalues overflow (and HI/LO = 1e600 is
+        // not a number either): before, this traced 400 rows of NaN.
+        let p = Params::default();
+        let e = parse_continue("cells.k_g=1e-300:1e300:log", &p).unwrap_err();
+        let text = e.to_string();
+        assert_eq!(e.exit_code(), super::super::EXIT_INPUT);
+        assert!(text.starts_with("--continue"), "{text}");
+        assert!(text.contains("at cells.k_g = 1e300"), "{text}");
+        let usable: f64 = text
+            .rsplit("usable up to about ")
+            .next()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("{text}"));
+        assert!((1e150..1e300).contains(&usable), "{text}");
+        // Both ends usable, but the log range's HI/LO overflows.
+        let e = parse_continue("cells.k_g=1e-300:1e100:log", &p).unwrap_err();
+        assert!(
+            e.to_string().contains("HI/LO overflows for cells.k_g"),
+            "{e}"
+        );
+        // What the message offers is accepted.
+        assert!(parse_continue(&format!("cells.k_g=1e-8:{}:log", usable / 2.0), &p).is_ok());
     }
 }

@@ -3,11 +3,12 @@
 
 use super::states::{
     Regime, Stability, WellMixed, ZERO_EIGENVALUE_TOL, admissible, classify, eigenvalues,
-    newton_with, steady_states,
+    newton_starts, newton_with, steady_states,
 };
 use crate::model::Params;
 use crate::model::laws::{self, N};
 use crate::model::schema;
+use crate::plot::format::short;
 use nalgebra::{Complex, Matrix4, SMatrix, SVector, Vector4};
 
 /// The unknowns of the continuation: (φ_n, φ_v, φ_q, φ_ECM, s), s the scaled parameter.
@@ -65,6 +66,94 @@ impl Continuation {
     pub fn system(&self, base: &Params, s: f64) -> WellMixed {
         WellMixed::new(&self.params(base, s))
     }
+
+    /// Whether the range can be traced: the well-mixed model must be finite
+    /// ([`finite_at`]) at both ends, and the scaled coordinate must span finite numbers
+    /// (HI − LO, or HI/LO on a log scale, finite). The error names the key, the end that
+    /// fails and, when the value in `base` is usable, about how far the key can go.
+    pub fn check(&self, base: &Params) -> Result<(), String> {
+        let key = &self.key;
+        let own = schema::doc(key)
+            .and_then(|d| d.get(base))
+            .filter(|&v| finite_at(base, key, v));
+        for (end, word) in [(self.lo, "down to"), (self.hi, "up to")] {
+            if !finite_at(base, key, end) {
+                let usable = own.map_or(String::new(), |v| {
+                    format!(
+                        "; from its value here ({}) it is usable {word} about {}",
+                        short(v),
+                        short(usable_end(base, key, v, end))
+                    )
+                });
+                return Err(format!(
+                    "at {key} = {end:e} the well-mixed model overflows (its rates or \
+                     eigenvalues are not finite){usable}"
+                ));
+            }
+        }
+        let span = match self.scale {
+            Scale::Linear => self.hi - self.lo,
+            Scale::Log => self.hi / self.lo,
+        };
+        if !span.is_finite() {
+            let what = match self.scale {
+                Scale::Linear => "HI − LO",
+                Scale::Log => "HI/LO",
+            };
+            return Err(format!(
+                "{what} overflows for {key} over [{:e}, {:e}]: a range needs {what} below {:e}",
+                self.lo,
+                self.hi,
+                f64::MAX
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Whether the well-mixed model of `base` with `key` = `v` is finite: its rate scale and,
+/// in every regime, the trivial state's eigenvalues and the right side and Jacobian at
+/// every Newton start ([`newton_starts`]).
+pub fn finite_at(base: &Params, key: &str, v: f64) -> bool {
+    let Some(doc) = schema::doc(key) else {
+        return false;
+    };
+    let mut p = base.clone();
+    doc.set(&mut p, v);
+    let sys = WellMixed::new(&p);
+    let starts = newton_starts();
+    v.is_finite()
+        && sys.rate_scale().is_finite()
+        && Regime::ALL.iter().all(|&r| {
+            sys.trivial_eigenvalues(r)
+                .iter()
+                .all(|z| z.re.is_finite() && z.im.is_finite())
+                && starts.iter().all(|phi| {
+                    sys.rhs(phi, r).iter().all(|x| x.is_finite())
+                        && sys.jacobian(phi, r).iter().all(|x| x.is_finite())
+                })
+        })
+}
+
+/// The last value from `good` towards `bad` at which the model is still finite
+/// ([`finite_at`]), by bisection (on log |v| when both have the same sign).
+fn usable_end(base: &Params, key: &str, good: f64, bad: f64) -> f64 {
+    let log = good * bad > 0.0;
+    let (mut a, mut b) = if log {
+        (good.abs().ln(), bad.abs().ln())
+    } else {
+        (good, bad)
+    };
+    let value = |x: f64| if log { good.signum() * x.exp() } else { x };
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if finite_at(base, key, value(m)) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    value(a)
 }
 
 /// Why a point of a branch is marked.
