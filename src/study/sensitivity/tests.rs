@@ -6,6 +6,7 @@ use super::report::{chart_svg, chart2_svg, markdown};
 use super::samples::Samples;
 use crate::model::Params;
 use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
+use std::io::Read as _;
 
 fn design(method: Method, samples: usize) -> Design {
     Design {

@@ -727,7 +727,8 @@ impl<F: Family> Tracer<F> {
 /// steady states are seeded at `tracing.seeds` parameter values, and each seed not on a
 /// branch already traced is followed in both directions until the range ends or the
 /// branch leaves the admissible set. The trivial branch φ = 0 is known and sampled
-/// instead; states with a zero eigenvalue ([`SteadyState::degenerate`](super::states::SteadyState::degenerate)) are not continued.
+/// instead; states with a zero eigenvalue
+/// ([`SteadyState::degenerate`](super::states::SteadyState::degenerate)) are not continued.
 /// Branches are ordered by regime ([`Regime::ALL`]), the trivial one first.
 pub fn continue_branches(base: &Params, spec: &Continuation, tracing: &Tracing) -> Vec<Branch> {
     let scale = WellMixed::new(base).rate_scale();

@@ -43,7 +43,7 @@ pub fn branches_csv(spec: &Continuation, branches: &[Branch]) -> String {
     out
 }
 
-/// `states.csv`: one row per steady state of [`analyse`], header
+/// `states.csv`: one row per steady state of [`analyse`](super::states::analyse), header
 /// `regime,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,r_bar,lambda1_re,lambda1_im,…,lambda4_im,stable,self_consistent`.
 pub fn states_csv(a: &Analysis) -> String {
     let mut out = String::from("regime,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,r_bar");
@@ -102,7 +102,7 @@ pub fn eigenvalues_text(l: &[Complex<f64>; 4]) -> String {
     parts.join(", ")
 }
 
-/// The printed table of [`analyse`]'s result: every regime's states with their fractions,
+/// The printed table of [`analyse`](super::states::analyse)'s result: every regime's states with their fractions,
 /// eigenvalues, stability and self-consistency, then the self-consistent set.
 pub fn table(name: &str, a: &Analysis) -> String {
     let sys = &a.system;
