@@ -8,7 +8,9 @@ use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
 use crate::model::overrides;
 use crate::model::schema::{self, Range};
-use crate::study::steady::{self, Continuation, Scale, Tracing};
+use crate::plot::format::short;
+use crate::study::steady::continuation::{self, Continuation, Event, Scale, Tracing};
+use crate::study::steady::{self, report};
 use clap::Args;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,7 +41,8 @@ fn bad(raw: &str, why: &str) -> CliError {
 pub const DEFAULT_KEY: &str = "cells.k_g";
 
 /// Parses `KEY=LO:HI[:log|:lin]`, or `LO:HI[:log|:lin]` for [`DEFAULT_KEY`]
-/// ([`schema::parse_key_range`]); a whole-number key cannot be continued.
+/// ([`schema::parse_key_range`]); a whole-number key cannot be continued, nor a range
+/// the model cannot follow ([`Continuation::check`]).
 pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
     let r =
         schema::parse_key_range(raw, params, Some(DEFAULT_KEY)).map_err(|why| bad(raw, &why))?;
@@ -50,12 +53,14 @@ pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation,
             &format!("`{key}` is a whole number and cannot be continued"),
         ));
     }
-    Ok(Continuation {
+    let spec = Continuation {
         key: key.to_string(),
         lo: r.lo,
         hi: r.hi,
         scale: if r.log { Scale::Log } else { Scale::Linear },
-    })
+    };
+    spec.check(params).map_err(|why| bad(raw, &why))?;
+    Ok(spec)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
@@ -85,8 +90,8 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
     let _lock = super::lock_folder(&dir)?;
     let name = super::escape(&preset.name);
     let analysis = steady::analyse(&params);
-    crate::cli::say_raw!("{}", steady::table(&name, &analysis));
-    let mut written = vec![write(&dir, STATES_CSV, &steady::states_csv(&analysis))?];
+    crate::cli::say_raw!("{}", report::table(&name, &analysis));
+    let mut written = vec![write(&dir, STATES_CSV, &report::states_csv(&analysis))?];
     if let Some(spec) = spec {
         let lo_sys = spec.system(&params, 0.0);
         let hi_sys = spec.system(&params, 1.0);
@@ -94,8 +99,8 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         crate::cli::say!(
             "continuation in {} from {} to {} ({}), pseudo-arclength, every regime",
             spec.key,
-            steady::short(spec.lo),
-            steady::short(spec.hi),
+            short(spec.lo),
+            short(spec.hi),
             match spec.scale {
                 Scale::Log => "log",
                 Scale::Linear => "linear",
@@ -107,17 +112,17 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
                 spec.key
             );
         }
-        let branches = steady::continue_branches(&params, &spec, &Tracing::default());
-        crate::cli::say_raw!("{}", steady::events_text(&spec, &branches));
+        let branches = continuation::continue_branches(&params, &spec, &Tracing::default());
+        crate::cli::say_raw!("{}", report::events_text(&spec, &branches));
         for b in &branches {
-            for (p, _) in b.events().filter(|(_, e)| *e == steady::Event::Stuck) {
+            for (p, _) in b.events().filter(|(_, e)| *e == Event::Stuck) {
                 let _ = writeln!(
                     std::io::stderr(),
                     "poromix: warning: branch {} ({}) could not be continued past {} = {} (a degenerate state, or the step budget ran out)",
                     b.id,
                     b.regime.label(),
                     spec.key,
-                    steady::short(p.value)
+                    short(p.value)
                 );
             }
         }
@@ -125,12 +130,12 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         written.push(write(
             &dir,
             BRANCHES_CSV,
-            &steady::branches_csv(&spec, &branches),
+            &report::branches_csv(&spec, &branches),
         )?);
         written.push(write(
             &dir,
             BIFURCATION_SVG,
-            &steady::bifurcation_svg(&name, &spec, &branches, own),
+            &report::bifurcation_svg(&name, &spec, &branches, own),
         )?);
     }
     for p in written {
@@ -177,5 +182,31 @@ mod tests {
             assert!(text.contains(needle), "{bad}: {text}");
             assert_eq!(e.exit_code(), super::super::EXIT_INPUT);
         }
+    }
+
+    #[test]
+    fn a_range_the_model_cannot_follow_is_refused_with_what_is_usable() {
+        // At k_g = 1e300 the trivial state's eigenvalues overflow (and HI/LO = 1e600 is
+        // not a number either): before, this traced 400 rows of NaN.
+        let p = Params::default();
+        let e = parse_continue("cells.k_g=1e-300:1e300:log", &p).unwrap_err();
+        let text = e.to_string();
+        assert_eq!(e.exit_code(), super::super::EXIT_INPUT);
+        assert!(text.starts_with("--continue"), "{text}");
+        assert!(text.contains("at cells.k_g = 1e300"), "{text}");
+        let usable: f64 = text
+            .rsplit("usable up to about ")
+            .next()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("{text}"));
+        assert!((1e150..1e300).contains(&usable), "{text}");
+        // Both ends usable, but the log range's HI/LO overflows.
+        let e = parse_continue("cells.k_g=1e-300:1e100:log", &p).unwrap_err();
+        assert!(
+            e.to_string().contains("HI/LO overflows for cells.k_g"),
+            "{e}"
+        );
+        // What the message offers is accepted.
+        assert!(parse_continue(&format!("cells.k_g=1e-8:{}:log", usable / 2.0), &p).is_ok());
     }
 }
