@@ -1,6 +1,6 @@
 //! The one SVG toolkit of the figures: the figure's frame and its elements ([`svg`]), the
 //! axes with their ticks ([`axes`]), the colour map ([`colour`], which the explorer's
-//! heatmaps read too) and the numbers' formats ([`format`]). The `reproduce` report, the
+//! heatmaps read too) and the numbers' formats ([`format`](mod@format)). The `reproduce` report, the
 //! steady states' bifurcation diagram, the sensitivity charts and the viscosity figures
 //! draw through it.
 
