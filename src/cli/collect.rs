@@ -8,7 +8,6 @@
 //!   listing the folders not done.
 
 use super::sensitivity::{self, load_design};
-use super::sweep::{Headline, SweepPlan};
 use super::{CliError, EXIT_OK, EXIT_SOLVER};
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::names::{
@@ -16,6 +15,7 @@ use crate::artifacts::names::{
 };
 use crate::artifacts::summary::Summary;
 use crate::study::sensitivity::{Design, Samples};
+use crate::study::sweep::{Headline, SweepPlan};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -143,8 +143,8 @@ fn short_slices(
 }
 
 fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
-    let plan = SweepPlan::load(&dir.join(SWEEP_JSON))?;
-    let mut index = format!("{}\n", plan.header);
+    let plan = SweepPlan::load(&dir.join(SWEEP_JSON)).map_err(CliError::input)?;
+    let mut rows = Vec::new();
     let mut missing = Vec::new();
     let mut all_completed = true;
     for run in &plan.folders {
@@ -166,10 +166,11 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
         }
         let h = Headline::from_summary(&summary);
         all_completed &= h.completed;
-        index.push_str(&h.row(&run.folder, &run.values, &plan.study));
+        rows.push((run, h));
     }
     let out = dir.join(INDEX_CSV);
-    write_atomic(&out, index.as_bytes()).map_err(|e| CliError::io(&out, e))?;
+    let index = plan.index_text(&rows).map_err(|e| CliError::io(&out, e))?;
+    write_atomic(&out, &index).map_err(|e| CliError::io(&out, e))?;
     super::say!(
         "wrote {}: {} of {} runs",
         out.display(),

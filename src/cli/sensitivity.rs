@@ -7,6 +7,7 @@ use super::sweep::shell_quote;
 use super::{CliError, EXIT_OK, load_target, overrides, parallel_map, workers};
 use crate::artifacts;
 use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::journal::{Journal, JournalError};
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
     CHARTS_DIR, DESIGN_JSON, INDICES_CSV, INDICES2_CSV, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD,
@@ -16,7 +17,6 @@ use crate::study::outcomes::{self, Outcomes};
 use crate::study::runner::{self, RunOptions};
 use crate::study::sensitivity::{self as sa, DESIGN_VERSION, Design, Method, Samples, Timing};
 use clap::Args;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -277,21 +277,15 @@ fn run_rows(
     let start = Instant::now();
     let io = |e: std::io::Error| CliError::io(file, e);
     let study_id = design.identity();
-    let mut done = match std::fs::File::open(file) {
-        Ok(text) => {
-            let s = Samples::read(design, text).map_err(|e| {
-                CliError::input(format!("{}: {e}; choose another --out", file.display()))
-            })?;
-            // Drop a killed study's partial last line before appending.
-            write_atomic(file, s.to_csv(design).as_bytes()).map_err(io)?;
-            s
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            write_atomic(file, format!("{}\n", design.header()).as_bytes()).map_err(io)?;
-            Samples::default()
-        }
-        Err(e) => return Err(io(e)),
-    };
+    let (journal, records) = Journal::open(file, &design.journal()).map_err(|e| match e {
+        JournalError::Read { path, source } => CliError::input(format!(
+            "{}: {}; choose another --out",
+            path.display(),
+            Samples::refusal(design, source)
+        )),
+        JournalError::Write { path, source } => CliError::io(&path, source),
+    })?;
+    let mut done = Samples::from_records(design, &records);
     let points = design.points();
     let todo: Vec<usize> = range.filter(|r| !done.rows.contains_key(r)).collect();
     let already = done.rows.len();
@@ -303,12 +297,6 @@ fn run_rows(
         );
     }
     let threads = workers(args.jobs);
-    let sink = Mutex::new(
-        std::fs::OpenOptions::new()
-            .append(true)
-            .open(file)
-            .map_err(io)?,
-    );
     let progress = Mutex::new(Progress::runs("sensitivity", todo.len()));
     let finished = std::sync::atomic::AtomicUsize::new(0);
     let keep = args.keep_runs.then(|| study.join(RUNS_DIR));
@@ -330,10 +318,7 @@ fn run_rows(
             },
         };
         let line = design.row(r, &values, &outcome, stop.as_deref(), &study_id);
-        sink.lock()
-            .map_err(|_| CliError::input("samples file lock poisoned"))?
-            .write_all(line.as_bytes())
-            .map_err(io)?;
+        journal.append(line.as_bytes()).map_err(io)?;
         let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         if let Ok(mut p) = progress.lock() {
             p.update(n as f64);

@@ -1,9 +1,11 @@
 //! Studies of whole runs, headless: the run driver with its recorders ([`runner`]), the
 //! probe series and field frames of a run ([`series`]), the paper's claims checked on the
-//! sixteen scenarios ([`claims`]), the report and its figures ([`report`]), and the run's
-//! files, written atomically ([`output`]). Needs no terminal and no command line.
+//! sixteen scenarios ([`claims`]), the report and its figures ([`report`]), the run's
+//! files, written atomically ([`output`]), sweeps over a few keys' values ([`sweep`]) and
+//! observed orders of convergence ([`converge`]). Needs no terminal and no command line.
 
 pub mod claims;
+pub mod converge;
 pub mod gsa;
 pub mod outcomes;
 pub mod output;
@@ -12,6 +14,7 @@ pub mod runner;
 pub mod sensitivity;
 pub mod series;
 pub mod steady;
+pub mod sweep;
 pub mod viscosity;
 
 /// Runs `f` on every item with `threads` workers; results in input order.

@@ -1,4 +1,5 @@
-//! The CSV files of a run (`probe.csv`, `fields.csv`), accumulated snapshot by snapshot.
+//! The CSV files of a run (`probe.csv`, `fields.csv`, rows [`ProbeRow`] and [`FieldsRow`]),
+//! accumulated snapshot by snapshot.
 //! [`RunFiles`] is a whole run's output set, streamed into a staged set
 //! ([`crate::artifacts::atomic::Staged`]) as the run goes and committed all at once, so an
 //! interrupted run never leaves a truncated or mixed set.
@@ -6,21 +7,11 @@
 use crate::artifacts::atomic::Staged;
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{FIELDS_CSV, PROBE_CSV, SUMMARY_JSON};
+use crate::artifacts::rows::{FieldsRow, ProbeRow, TextRows};
 use crate::sim::{Observer, Snapshot, aniso_share};
-use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
-
-/// Header of `probe.csv`: one row per step at the node nearest x = L/2.
-pub const PROBE_HEADER: &str = "t_days,phi_n,phi_v,phi_q,phi_ecm,phi_fl,c,p,u,r,xi";
-/// Header of `fields.csv`: every node at t = 0 and every `field_every_hours`. `x_cm` is the
-/// node's current position, `X_cm` its material coordinate (MODEL.md §9; for small strain
-/// x − u), after the columns of small strain so that they keep their places; then
-/// `aniso_share`, the node's anisotropic time share over the interval since the previous
-/// field row (MODEL.md §6.5; at t = 0, 1 − ξ).
-pub const FIELDS_HEADER: &str =
-    "t_days,x_cm,u,p,c,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,xi,X_cm,aniso_share";
 
 /// The steps at which full fields are kept: every `stride` steps from t = 0, with
 /// stride = round(H/Δt) ≥ 1 for fields every H hours. The grid lives on step indices, so
@@ -79,8 +70,8 @@ pub struct Recorder {
     spill: Option<Spill>,
     /// Set when spilled rows could not all be written (they cannot be saved any more).
     lost_rows: bool,
-    probe: String,
-    fields: String,
+    probe: TextRows,
+    fields: TextRows,
     probe_rows: usize,
     field_times: usize,
     /// The time of the last field row, days, and each node's anisotropic time then.
@@ -90,18 +81,12 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder that keeps full fields on `grid`.
     pub fn new(grid: FieldGrid) -> Self {
-        let mut probe = String::with_capacity(1 << 16);
-        probe.push_str(PROBE_HEADER);
-        probe.push('\n');
-        let mut fields = String::with_capacity(1 << 16);
-        fields.push_str(FIELDS_HEADER);
-        fields.push('\n');
         Self {
             grid,
             spill: None,
             lost_rows: false,
-            probe,
-            fields,
+            probe: TextRows::new::<ProbeRow>(),
+            fields: TextRows::new::<FieldsRow>(),
             probe_rows: 0,
             field_times: 0,
             last_field: None,
@@ -137,11 +122,19 @@ impl Recorder {
     /// Appends the probe row of `s`, and every node of `s` when on the field grid.
     pub fn record(&mut self, s: &Snapshot) {
         let p = &s.probe;
-        let _ = writeln!(
-            self.probe,
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{}",
-            s.t_days, p.phi[0], p.phi[1], p.phi[2], p.phi[3], p.phi_fl, p.c, p.p, p.u, p.r, p.xi
-        );
+        self.probe.push(ProbeRow {
+            t_days: s.t_days,
+            phi_n: p.phi[0],
+            phi_v: p.phi[1],
+            phi_q: p.phi[2],
+            phi_ecm: p.phi[3],
+            phi_fl: p.phi_fl,
+            c: p.c,
+            p: p.p,
+            u: p.u,
+            r: p.r,
+            xi: p.xi,
+        });
         self.probe_rows += 1;
         if self.grid.contains(s.step) {
             let (t0, a0) = self
@@ -156,24 +149,22 @@ impl Recorder {
                     s.anisotropic_days[i],
                     f64::from(1 - s.xi[i]),
                 );
-                let _ = writeln!(
-                    self.fields,
-                    "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{}",
-                    s.t_days,
-                    s.x[i],
-                    s.u[i],
-                    s.p[i],
-                    s.c[i],
-                    s.phi[0][i],
-                    s.phi[1][i],
-                    s.phi[2][i],
-                    s.phi[3][i],
-                    s.phi_fl[i],
-                    s.r[i],
-                    s.xi[i],
-                    s.x_material[i],
-                    share
-                );
+                self.fields.push(FieldsRow {
+                    t_days: s.t_days,
+                    x_cm: s.x[i],
+                    u: s.u[i],
+                    p: s.p[i],
+                    c: s.c[i],
+                    phi_n: s.phi[0][i],
+                    phi_v: s.phi[1][i],
+                    phi_q: s.phi[2][i],
+                    phi_ecm: s.phi[3][i],
+                    phi_fl: s.phi_fl[i],
+                    r: s.r[i],
+                    xi: s.xi[i],
+                    x_material_cm: s.x_material[i],
+                    aniso_share: share,
+                });
             }
             let mut a = a0;
             a.clone_from(&s.anisotropic_days);
@@ -185,8 +176,8 @@ impl Recorder {
         {
             let (probe, fields) = (&mut spill.probe, &mut spill.fields);
             let moved = probe
-                .write_all(self.probe.as_bytes())
-                .and_then(|()| fields.write_all(self.fields.as_bytes()));
+                .write_all(self.probe.bytes())
+                .and_then(|()| fields.write_all(self.fields.bytes()));
             match moved {
                 Ok(()) => {
                     self.probe.clear();
@@ -205,7 +196,7 @@ impl Recorder {
 
     /// Bytes of CSV text held (the rows not yet drained).
     pub fn buffered_bytes(&self) -> usize {
-        self.probe.len() + self.fields.len()
+        self.probe.bytes().len() + self.fields.bytes().len()
     }
 
     /// Writes the rows held so far (the headers first, on the first call) to `probe` and
@@ -215,8 +206,8 @@ impl Recorder {
         probe: &mut impl Write,
         fields: &mut impl Write,
     ) -> io::Result<()> {
-        probe.write_all(self.probe.as_bytes())?;
-        fields.write_all(self.fields.as_bytes())?;
+        probe.write_all(self.probe.bytes())?;
+        fields.write_all(self.fields.bytes())?;
         self.probe.clear();
         self.fields.clear();
         Ok(())
@@ -233,8 +224,8 @@ impl Recorder {
             Some(s) => (Some(&mut s.probe), Some(&mut s.fields)),
             None => (None, None),
         };
-        copy_rows(staged.file(PROBE_CSV)?, probe, self.probe.as_bytes())?;
-        copy_rows(staged.file(FIELDS_CSV)?, fields, self.fields.as_bytes())
+        copy_rows(staged.file(PROBE_CSV)?, probe, self.probe.bytes())?;
+        copy_rows(staged.file(FIELDS_CSV)?, fields, self.fields.bytes())
     }
 }
 
@@ -297,15 +288,6 @@ impl Observer for CsvStream {
     }
 }
 
-/// A CSV field, quoted when it holds a comma, a quote or a newline.
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 /// A run's output set in `dir`, all or nothing. Created before the run computes (so an
 /// unwritable or locked folder fails at once), it holds the folder's lock (beside it,
 /// [`Lock::beside`]), streams `probe.csv` and `fields.csv` into the set's fresh sibling
@@ -358,7 +340,13 @@ impl RunFiles {
 mod tests {
     use super::*;
     use crate::Simulation;
+    use crate::artifacts::rows::{Bound, columns, read_table};
     use crate::presets;
+
+    /// The header of a table of rows `T`.
+    fn header<T: serde::de::DeserializeOwned>() -> String {
+        columns::<T>().join(",")
+    }
 
     /// Saves `rec` into `dir` as a set.
     fn save(rec: &mut Recorder, dir: &Path) {
@@ -401,7 +389,7 @@ mod tests {
         assert_eq!(listing(&out), ["fields.csv", "probe.csv", "summary.json"]);
         assert_eq!(listing(dir.path()), [".run.poromix-lock", "run"]);
         let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
-        assert_eq!(probe.lines().next(), Some(PROBE_HEADER));
+        assert_eq!(probe.lines().next(), Some(&*header::<ProbeRow>()));
         assert_eq!(probe.lines().count(), 3);
     }
 
@@ -513,11 +501,15 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("run");
         save(&mut rec, &dir);
-        let fields = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
-        let mut lines = fields.lines();
-        assert_eq!(lines.next(), Some(FIELDS_HEADER));
-        let shares: Vec<f64> = lines
-            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        let fields = std::fs::File::open(dir.join("fields.csv")).unwrap();
+        let bound = Bound {
+            row_bytes: 1000,
+            lines: 10_000,
+        };
+        let shares: Vec<f64> = read_table::<FieldsRow>(fields, bound)
+            .unwrap()
+            .iter()
+            .map(|r| r.aniso_share)
             .collect();
         let flat: Vec<f64> = expected.concat();
         assert_eq!(shares.len(), flat.len());
@@ -546,7 +538,7 @@ mod tests {
         let dir = tmp.path().join("run");
         save(&mut rec, &dir);
         let probe = std::fs::read_to_string(dir.join("probe.csv")).unwrap();
-        assert_eq!(probe.lines().next(), Some(PROBE_HEADER));
+        assert_eq!(probe.lines().next(), Some(&*header::<ProbeRow>()));
         assert_eq!(probe.lines().count(), 14);
         let fields = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
         assert_eq!(fields.lines().count(), 1 + 3 * 11);

@@ -15,16 +15,16 @@
 //! rows, [`indices`] computes every outcome's indices, [`indices_csv`], [`chart_svg`] and
 //! [`markdown`] write them.
 
+use crate::artifacts::{journal, rows};
 use crate::model::Params;
 use crate::model::schema;
 use crate::study::gsa;
 use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
-use crate::study::output::csv_field;
 use crate::study::report::esc;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::{BufRead, Read};
+use std::io::Read;
 
 /// The study's method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -265,21 +265,34 @@ impl Design {
         first * self.block()..last * self.block()
     }
 
+    /// The columns of `samples.csv` ([`rows::sample_columns`]).
+    pub fn columns(&self) -> Vec<String> {
+        let keys: Vec<&str> = self.factors.iter().map(|f| f.key.as_str()).collect();
+        let names: Vec<&str> = OUTCOMES.iter().map(|o| o.name).collect();
+        rows::sample_columns(&keys, &names)
+    }
+
     /// The header of `samples.csv`.
     pub fn header(&self) -> String {
-        let mut h = String::from("run");
-        for f in &self.factors {
-            let _ = write!(h, ",{}", f.key);
+        self.columns().join(",")
+    }
+
+    /// What `samples.csv` (or a slice) holds, as a [`journal`]: its columns, this study's
+    /// identity, and at most twice the design's rows of at most [`MAX_ROW_BYTES`].
+    pub fn journal(&self) -> journal::Layout {
+        journal::Layout {
+            columns: self.columns(),
+            identity: self.identity(),
+            bound: rows::Bound {
+                row_bytes: MAX_ROW_BYTES,
+                lines: self.rows().saturating_mul(2).saturating_add(1),
+            },
         }
-        for o in &OUTCOMES {
-            let _ = write!(h, ",{}", o.name);
-        }
-        h.push_str(",t_days,stop,study");
-        h
     }
 
     /// The `samples.csv` row of run `run` (with its newline): undefined outcomes are
-    /// empty fields; the last is the study's identity `study` ([`Design::identity`]).
+    /// empty fields, the stop is on one line; the last is the study's identity `study`
+    /// ([`Design::identity`]).
     pub fn row(
         &self,
         run: usize,
@@ -288,20 +301,13 @@ impl Design {
         stop: Option<&str>,
         study: &str,
     ) -> String {
-        let mut r = run.to_string();
-        for v in values {
-            let _ = write!(r, ",{v:e}");
-        }
-        for v in &o.values {
-            if v.is_finite() {
-                let _ = write!(r, ",{v:e}");
-            } else {
-                r.push(',');
-            }
-        }
-        let stop = stop.unwrap_or("").replace(['\n', '\r'], " ");
-        let _ = writeln!(r, ",{:e},{},{study}", o.t_days, csv_field(&stop));
-        r
+        let tail = rows::SampleTail {
+            t_days: o.t_days,
+            stop: stop.unwrap_or("").replace(['\n', '\r'], " "),
+            study: study.to_string(),
+        };
+        let line = rows::sample_line(run, values, &o.values, &tail).unwrap_or_default();
+        String::from_utf8(line).unwrap_or_default()
     }
 }
 
@@ -322,60 +328,22 @@ impl Samples {
     /// partial last line (a killed study, even cut inside a character), a row that is not
     /// text, and rows outside the design are left out.
     pub fn read(design: &Design, src: impl Read) -> Result<Self, DesignError> {
-        let mut src = std::io::BufReader::new(src);
-        let header = design.header();
-        let study = design.identity();
+        let layout = design.journal();
+        let (records, _) = journal::read(src, &layout).map_err(|e| Self::refusal(design, e))?;
+        Ok(Self::from_records(design, &records))
+    }
+
+    /// The rows of `records` (a journal's, [`Design::journal`]) that are rows of `design`:
+    /// a run number within the design, numbers that parse, the completion defined.
+    pub fn from_records(design: &Design, records: &[csv::ByteRecord]) -> Self {
         let d = design.factors.len();
         let mut out = Self::default();
-        let mut line = Vec::new();
-        for n in 0.. {
-            line.clear();
-            (&mut src)
-                .take(MAX_ROW_BYTES as u64 + 1)
-                .read_until(b'\n', &mut line)
-                .map_err(|e| DesignError(e.to_string()))?;
-            if line.len() > MAX_ROW_BYTES {
-                return Err(DesignError(format!(
-                    "line {} is longer than {MAX_ROW_BYTES} bytes: not a samples file",
-                    n + 1
-                )));
-            }
-            // The end, or a partial last line.
-            let Some(body) = line.strip_suffix(b"\n") else {
-                break;
-            };
-            if n > design.rows().saturating_mul(2) {
-                return Err(DesignError(format!(
-                    "more than {n} lines for a study of {} runs: not this study's samples file",
-                    design.rows()
-                )));
-            }
-            let Ok(body) = std::str::from_utf8(body) else {
-                continue;
-            };
-            if n == 0 {
-                if body.trim_end() != header {
-                    return Err(DesignError(format!(
-                        "its header `{}` is another study's (expected `{header}`)",
-                        body.trim_end()
-                    )));
-                }
-                continue;
-            }
-            let fields = split_csv(body);
-            if fields.len() != 1 + d + OUTCOMES.len() + 3 {
-                continue;
-            }
+        for rec in records {
+            let fields = rows::texts(rec);
             let Ok(run) = fields[0].parse::<usize>() else {
                 continue;
             };
-            if fields[fields.len() - 1] != study {
-                return Err(DesignError(format!(
-                    "run {run}'s row is of study {}, and the design is study {study}: the design was edited since the row was written, or the row belongs to another study",
-                    fields[fields.len() - 1]
-                )));
-            }
-            if run >= design.rows() {
+            if run >= design.rows() || std::str::from_utf8(rec.as_slice()).is_err() {
                 continue;
             }
             let mut values = [f64::NAN; OUTCOMES.len()];
@@ -389,26 +357,53 @@ impl Samples {
                     Err(_) => ok = false,
                 }
             }
-            let t_days = fields[1 + d + OUTCOMES.len()].parse::<f64>();
-            if !ok || values[COMPLETED].is_nan() || t_days.is_err() {
+            let tail = rows::tail::<rows::SampleTail>(rec, 1 + d + OUTCOMES.len());
+            let (Ok(tail), Ok(line)) = (tail, rows::record_line(rec)) else {
+                continue;
+            };
+            if !ok || values[COMPLETED].is_nan() {
                 continue;
             }
             out.rows.insert(
                 run,
                 Outcomes {
                     values,
-                    t_days: t_days.unwrap_or(0.0),
+                    t_days: tail.t_days,
                 },
             );
-            out.lines.insert(run, format!("{body}\n"));
+            out.lines
+                .insert(run, String::from_utf8_lossy(&line).into_owned());
         }
-        Ok(out)
+        out
+    }
+
+    /// A samples file of `design` refused, in words.
+    pub fn refusal(design: &Design, e: rows::TableError) -> DesignError {
+        use rows::TableError;
+        DesignError(match e {
+            TableError::LongLine { .. } => format!("{e}: not a samples file"),
+            TableError::TooManyLines { max } => format!(
+                "more than {max} lines for a study of {} runs: not this study's samples file",
+                design.rows()
+            ),
+            TableError::Header { found, expected } => {
+                format!("its header `{found}` is another study's (expected `{expected}`)")
+            }
+            TableError::Foreign {
+                row,
+                found,
+                expected,
+            } => format!(
+                "run {row}'s row is of study {found}, and the design is study {expected}: the design was edited since the row was written, or the row belongs to another study"
+            ),
+            e => e.to_string(),
+        })
     }
 
     /// The rows as a whole `samples.csv`, sorted by run.
     pub fn to_csv(&self, design: &Design) -> String {
-        let mut s = design.header();
-        s.push('\n');
+        let header = rows::header_line(&design.columns()).unwrap_or_default();
+        let mut s = String::from_utf8_lossy(&header).into_owned();
         for l in self.lines.values() {
             s.push_str(l);
         }
@@ -441,27 +436,6 @@ impl Samples {
             .filter(|r| !self.rows.contains_key(r))
             .collect()
     }
-}
-
-/// Splits one CSV line (fields quoted with `"` may hold commas and doubled quotes).
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(ch) = chars.next() {
-        match (ch, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            _ => field.push(ch),
-        }
-    }
-    out.push(field);
-    out
 }
 
 /// One factor's indices for one outcome.
@@ -655,72 +629,66 @@ fn sample_variance(v: &[f64]) -> f64 {
     shifted.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64
 }
 
-/// `indices.csv`: one row per outcome and factor.
+/// `indices.csv`: one row per outcome and factor ([`rows::SobolRow`] or
+/// [`rows::MorrisRow`], by the design's method).
 pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
-    let mut s = String::from(match design.method {
-        Method::Sobol => {
-            "outcome,key,first,first_lo,first_hi,total,total_lo,total_hi,blocks_used,variance,first_sd,total_sd\n"
-        }
-        Method::Morris => "outcome,key,mu_star,mu_star_lo,mu_star_hi,mu,sigma,effects,variance\n",
-    });
+    let (mut sobol, mut morris) = (Vec::new(), Vec::new());
     for o in all {
         for (f, ix) in design.factors.iter().zip(&o.factors) {
-            let _ = match ix {
-                FactorIndex::Sobol(i) => writeln!(
-                    s,
-                    "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e}",
-                    o.outcome,
-                    f.key,
-                    i.first,
-                    i.first_lo,
-                    i.first_hi,
-                    i.total,
-                    i.total_lo,
-                    i.total_hi,
-                    o.used,
-                    o.variance,
-                    i.first_sd,
-                    i.total_sd
-                ),
-                FactorIndex::Morris(m) => writeln!(
-                    s,
-                    "{},{},{:e},{:e},{:e},{:e},{:e},{},{:e}",
-                    o.outcome,
-                    f.key,
-                    m.mu_star,
-                    m.mu_star_lo,
-                    m.mu_star_hi,
-                    m.mu,
-                    m.sigma,
-                    m.effects,
-                    o.variance
-                ),
-            };
+            let (outcome, key) = (o.outcome.to_string(), f.key.clone());
+            match ix {
+                FactorIndex::Sobol(i) => sobol.push(rows::SobolRow {
+                    outcome,
+                    key,
+                    first: i.first,
+                    first_lo: i.first_lo,
+                    first_hi: i.first_hi,
+                    total: i.total,
+                    total_lo: i.total_lo,
+                    total_hi: i.total_hi,
+                    blocks_used: o.used,
+                    variance: o.variance,
+                    first_sd: i.first_sd,
+                    total_sd: i.total_sd,
+                }),
+                FactorIndex::Morris(m) => morris.push(rows::MorrisRow {
+                    outcome,
+                    key,
+                    mu_star: m.mu_star,
+                    mu_star_lo: m.mu_star_lo,
+                    mu_star_hi: m.mu_star_hi,
+                    mu: m.mu,
+                    sigma: m.sigma,
+                    effects: m.effects,
+                    variance: o.variance,
+                }),
+            }
         }
     }
-    s
+    match design.method {
+        Method::Sobol => rows::table(&sobol),
+        Method::Morris => rows::table(&morris),
+    }
 }
 
 /// `indices2.csv` (Sobol with [`Design::second_order`]): one row per outcome and pair of
-/// factors, `S_ij` with its interval.
+/// factors, `S_ij` with its interval ([`rows::PairRow`]).
 pub fn indices2_csv(design: &Design, all: &[OutcomeIndices]) -> String {
-    let mut s = String::from("outcome,key_i,key_j,second,second_lo,second_hi,blocks_used\n");
-    for o in all {
-        for p in &o.second {
-            let _ = writeln!(
-                s,
-                "{},{},{},{:e},{:e},{:e},{}",
-                o.outcome,
-                design.factors[p.i].key,
-                design.factors[p.j].key,
-                p.value,
-                p.lo,
-                p.hi,
-                o.used
-            );
-        }
-    }
-    s
+    let pairs: Vec<rows::PairRow> = all
+        .iter()
+        .flat_map(|o| {
+            o.second.iter().map(|p| rows::PairRow {
+                outcome: o.outcome.to_string(),
+                key_i: design.factors[p.i].key.clone(),
+                key_j: design.factors[p.j].key.clone(),
+                second: p.value,
+                second_lo: p.lo,
+                second_hi: p.hi,
+                blocks_used: o.used,
+            })
+        })
+        .collect();
+    rows::table(&pairs)
 }
 
 /// One outcome's second-order indices as an SVG bar chart: per pair of factors, `S_ij`

@@ -1,0 +1,469 @@
+//! A sweep: the Cartesian product of a few keys' values ([`Vary`], [`combinations`]), one
+//! run per combination in its own folder ([`folder`]), and `index.csv`, one row of headline
+//! results per run ([`Headline`]). The index is a journal
+//! ([`crate::artifacts::journal`]): a row is appended once its run's files are committed,
+//! so a killed sweep resumes with the runs it had not finished ([`Sweep::open`],
+//! [`Sweep::run`]). [`SweepPlan`] (`sweep.json`) is what a resume, a sweep into an old
+//! folder and `collect` check.
+
+use crate::artifacts;
+use crate::artifacts::journal::{self, Journal, JournalError};
+use crate::artifacts::names::{INDEX_CSV, safe_name};
+use crate::artifacts::rows::{self, Bound, IndexTail, TableError};
+use crate::artifacts::summary::Summary;
+use crate::model::Params;
+use crate::study::parallel_map;
+use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
+use std::path::{Path, PathBuf};
+
+/// One varied key and its values, as typed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Vary {
+    /// Dotted key.
+    pub key: String,
+    /// The values as typed, in order.
+    pub values: Vec<String>,
+}
+
+/// Every combination, as lists of (key, value) (first key slowest).
+pub fn combinations(varies: &[Vary]) -> Vec<Vec<(String, String)>> {
+    let mut out: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for v in varies {
+        out = out
+            .into_iter()
+            .flat_map(|combo| {
+                v.values.iter().map(move |value| {
+                    let mut c = combo.clone();
+                    c.push((v.key.clone(), value.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Folder name of combination `i`: its number and its `key=value`s, made safe.
+pub fn folder(i: usize, combo: &[(String, String)]) -> String {
+    let parts: Vec<String> = combo.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    safe_name(&format!("{i:03}_{}", parts.join("_")))
+}
+
+/// Version of `sweep.json`. 2: the plan's identity, the preset, the base parameters'
+/// identity, the field spacing and each run's overrides (what a resume and `collect` check).
+pub const PLAN_VERSION: u32 = 2;
+
+/// The largest `sweep.json` read.
+pub const MAX_PLAN_BYTES: u64 = 64 << 20;
+
+/// The longest `index.csv` line read.
+pub const MAX_INDEX_ROW_BYTES: usize = 64 << 10;
+
+/// What every sweep saves as `DIR/sweep.json`: what `poromix collect DIR` needs to build
+/// `index.csv` from the folders, and what a resume or a sweep into an old folder compares.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepPlan {
+    /// Format version ([`PLAN_VERSION`]).
+    pub version: u32,
+    /// The plan's identity ([`SweepPlan::identity`]), the last field of every `index.csv`
+    /// row.
+    pub study: String,
+    /// The preset's name.
+    pub preset: String,
+    /// The identity of the parameters every combination starts from (the preset with the
+    /// `--set` overrides).
+    pub base: String,
+    /// Hours between full-field rows.
+    pub field_every_hours: f64,
+    /// The header of `index.csv` ([`rows::index_columns`]).
+    pub header: String,
+    /// Every run's folder (under DIR), its varied values and all its overrides.
+    pub folders: Vec<PlannedRun>,
+}
+
+/// One run of a [`SweepPlan`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlannedRun {
+    /// Its folder under DIR.
+    pub folder: String,
+    /// The values of the varied keys, as typed.
+    pub values: Vec<String>,
+    /// Every `--set` of the run (the fixed ones, then the varied), as its `summary.json`
+    /// lists them.
+    pub overrides: Vec<String>,
+}
+
+impl SweepPlan {
+    /// The plan of a sweep of `preset` from `base` varying `keys`, its identity filled in.
+    pub fn new(
+        preset: &str,
+        base: &Params,
+        field_every_hours: f64,
+        keys: &[String],
+        folders: Vec<PlannedRun>,
+    ) -> Self {
+        let mut plan = Self {
+            version: PLAN_VERSION,
+            study: String::new(),
+            preset: preset.to_string(),
+            base: artifacts::identity(serde_json::to_string(base).unwrap_or_default().as_bytes()),
+            field_every_hours,
+            header: rows::index_columns(keys).join(","),
+            folders,
+        };
+        plan.study = plan.identity();
+        plan
+    }
+
+    /// The identity of everything but [`SweepPlan::study`].
+    pub fn identity(&self) -> String {
+        let bare = Self {
+            study: String::new(),
+            ..self.clone()
+        };
+        artifacts::identity(serde_json::to_string(&bare).unwrap_or_default().as_bytes())
+    }
+
+    /// Reads `path`, refusing another version and an edited plan (the reason in words).
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = artifacts::read_text_bounded(path, MAX_PLAN_BYTES)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let version = serde_json::from_str::<serde_json::Value>(&text)
+            .ok()
+            .and_then(|v| v["version"].as_u64());
+        if version.is_some_and(|v| v != u64::from(PLAN_VERSION)) {
+            return Err(format!(
+                "{}: sweep plan version {} (this poromix reads {PLAN_VERSION}, whose plans carry the identity that keeps other sweeps' results out): run the sweep again in a new folder",
+                path.display(),
+                version.unwrap_or_default()
+            ));
+        }
+        let plan: Self = serde_json::from_str(&text)
+            .map_err(|e| format!("{}: not a poromix sweep plan: {e}", path.display()))?;
+        if plan.identity() != plan.study {
+            return Err(format!(
+                "{}: the plan was edited (its identity {} is not that of what it holds)",
+                path.display(),
+                plan.study
+            ));
+        }
+        Ok(plan)
+    }
+
+    /// What `index.csv` holds, as a journal: the plan's header, its identity, and at most
+    /// twice as many rows as runs of at most [`MAX_INDEX_ROW_BYTES`].
+    pub fn journal(&self) -> journal::Layout {
+        journal::Layout {
+            columns: self.header.split(',').map(str::to_string).collect(),
+            identity: self.study.clone(),
+            bound: Bound {
+                row_bytes: MAX_INDEX_ROW_BYTES,
+                lines: self.folders.len().saturating_mul(2).saturating_add(1),
+            },
+        }
+    }
+
+    /// `index.csv` as `collect` builds it: the header and the row of each run in `runs`.
+    pub fn index_text(&self, runs: &[(&PlannedRun, Headline)]) -> std::io::Result<Vec<u8>> {
+        let mut text = rows::header_line(&self.journal().columns)?;
+        for (run, h) in runs {
+            text.extend(h.line(&run.folder, &run.values, &self.study)?);
+        }
+        Ok(text)
+    }
+}
+
+/// A run's headline results: one `index.csv` row, from the run itself or from the
+/// `summary.json` it wrote (a run made elsewhere).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Headline {
+    /// Reached time.end_days.
+    pub completed: bool,
+    /// Time reached, days.
+    pub t_days: f64,
+    /// Final probe fractions.
+    pub phi: [f64; 4],
+    /// First time the probe is anisotropic, days.
+    pub onset: Option<f64>,
+    /// Largest |p|, dyne/cm².
+    pub peak_pressure: f64,
+    /// The solver's stop, in words ("" when completed).
+    pub stop: String,
+}
+
+impl Headline {
+    /// From a run just made.
+    pub fn of(o: &RunOutcome) -> Self {
+        let s = &o.series;
+        Self {
+            completed: o.completed(),
+            t_days: s.last_t(),
+            phi: s.phi.last().copied().unwrap_or_default(),
+            onset: s.probe_anisotropy_onset(),
+            peak_pressure: o.peak_pressure(),
+            stop: o.error.as_ref().map_or(String::new(), |e| e.to_string()),
+        }
+    }
+
+    /// From a run's `summary.json` ([`RunOutcome::summary`]).
+    pub fn from_summary(s: &Summary) -> Self {
+        let phi = s
+            .final_probe
+            .map_or([f64::NAN; 4], |f| [f.phi_n, f.phi_v, f.phi_q, f.phi_ecm]);
+        Self {
+            completed: s.completed,
+            t_days: s.t_days,
+            phi,
+            onset: s.anisotropy_onset_probe_days,
+            peak_pressure: s.peak_pressure,
+            stop: s.stop.as_ref().map_or(String::new(), |e| e.message.clone()),
+        }
+    }
+
+    /// The `index.csv` line (with its newline) of the run in `folder` with the varied
+    /// `values`, the sweep's identity `sweep` last.
+    pub fn line(&self, folder: &str, values: &[String], sweep: &str) -> std::io::Result<Vec<u8>> {
+        let tail = IndexTail {
+            completed: self.completed,
+            t_days: self.t_days,
+            phi_n: self.phi[0],
+            phi_v: self.phi[1],
+            phi_q: self.phi[2],
+            phi_ecm: self.phi[3],
+            anisotropy_onset_probe_days: self.onset,
+            peak_pressure: self.peak_pressure,
+            stop: self.stop.clone(),
+            sweep: sweep.to_string(),
+        };
+        rows::index_line(folder, values, &tail)
+    }
+}
+
+/// Why a sweep stopped before its runs were done.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// `index.csv` is not this sweep's or cannot be read (bad input).
+    #[error("{}: {why}; choose another --out", path.display())]
+    Index {
+        /// The index.
+        path: PathBuf,
+        /// Why, in words.
+        why: String,
+    },
+    /// A run could not be carried out or its files not written.
+    #[error(transparent)]
+    Run(#[from] StudyError),
+}
+
+/// A sweep ready to run: its plan and each planned run's parameters.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// The preset's name (what each run reports).
+    pub preset: String,
+    /// The preset name or file as given (each `summary.json`'s source).
+    pub target: String,
+    /// The plan; its runs in order.
+    pub plan: SweepPlan,
+    /// The parameters of each run of the plan, in its order.
+    pub params: Vec<Params>,
+}
+
+/// A sweep's `index.csv`, open: what it holds already, and the journal appended to.
+#[derive(Debug)]
+pub struct Index {
+    journal: Journal,
+    /// The folders listed already and whether each run completed.
+    pub done: Vec<(String, bool)>,
+}
+
+impl Index {
+    /// The index's file.
+    pub fn path(&self) -> &Path {
+        self.journal.path()
+    }
+}
+
+/// One run a sweep made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRun {
+    /// Its folder under the sweep's.
+    pub folder: String,
+    /// Its headline results (the row appended).
+    pub headline: Headline,
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepReport {
+    /// The index written.
+    pub index: PathBuf,
+    /// Runs listed in the index before (a resume).
+    pub already: usize,
+    /// The runs made this time, in plan order.
+    pub ran: Vec<SweepRun>,
+    /// Every run of the index, before and now, completed.
+    pub completed: bool,
+}
+
+impl Sweep {
+    /// Opens `out/index.csv` (creating it with its header): the runs a killed sweep
+    /// finished are listed there and are not run again. Rows of another sweep are refused.
+    pub fn open(&self, out: &Path) -> Result<Index, SweepError> {
+        let path = out.join(INDEX_CSV);
+        let layout = self.plan.journal();
+        let keys = (layout.columns.len()).saturating_sub(1 + rows::columns::<IndexTail>().len());
+        let (journal, records) = Journal::open(&path, &layout).map_err(|e| match e {
+            JournalError::Read { path, source } => SweepError::Index {
+                path,
+                why: match source {
+                    TableError::Header { expected, .. } => {
+                        format!("it belongs to another sweep (its header is not `{expected}`)")
+                    }
+                    TableError::Foreign {
+                        row,
+                        found,
+                        expected,
+                    } => format!(
+                        "the row of {row} is of sweep {found}, not of this sweep {expected}"
+                    ),
+                    e => e.to_string(),
+                },
+            },
+            JournalError::Write { path, source } => StudyError::io(&path, source).into(),
+        })?;
+        let done = records
+            .iter()
+            .map(|r| {
+                let field = |k: usize| String::from_utf8_lossy(&r[k]).into_owned();
+                (field(0), field(1 + keys) == "true")
+            })
+            .collect();
+        Ok(Index { journal, done })
+    }
+
+    /// Runs every planned run not in `index` into `out`, on `threads` workers, appending
+    /// each one's row once its files are committed; `on_run` hears of each run as it ends.
+    pub fn run(
+        &self,
+        out: &Path,
+        index: &Index,
+        threads: usize,
+        on_run: impl Fn(&str, &RunOutcome) + Sync,
+    ) -> Result<SweepReport, SweepError> {
+        let todo: Vec<(&PlannedRun, &Params)> = self
+            .plan
+            .folders
+            .iter()
+            .zip(&self.params)
+            .filter(|(run, _)| !index.done.iter().any(|(f, _)| *f == run.folder))
+            .collect();
+        let results = parallel_map(&todo, threads, |(run, params)| {
+            let dir = out.join(&run.folder);
+            let opts = RunOptions {
+                field_every_hours: self.plan.field_every_hours,
+                files: Some(dir.clone()),
+                history: false,
+            };
+            let mut outcome = runner::execute(&self.preset, (*params).clone(), &opts)?;
+            outcome.write(&dir, &self.target, &run.overrides)?;
+            let headline = Headline::of(&outcome);
+            let io = |e| StudyError::io(index.path(), e);
+            let line = headline
+                .line(&run.folder, &run.values, &self.plan.study)
+                .map_err(io)?;
+            index.journal.append(&line).map_err(io)?;
+            on_run(&run.folder, &outcome);
+            Ok::<_, SweepError>(SweepRun {
+                folder: run.folder.clone(),
+                headline,
+            })
+        });
+        let ran = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        let completed =
+            index.done.iter().all(|(_, c)| *c) && ran.iter().all(|r| r.headline.completed);
+        Ok(SweepReport {
+            index: index.path().to_path_buf(),
+            already: index.done.len(),
+            ran,
+            completed,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn product_and_names() {
+        let v = vec![
+            Vary {
+                key: "cells.k_g".into(),
+                values: vec!["1e-7".into(), "1e-5".into()],
+            },
+            Vary {
+                key: "time.dt_hours".into(),
+                values: vec!["1".into(), "0.5".into(), "0.25".into()],
+            },
+        ];
+        let c = combinations(&v);
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[1][1].1, "0.5");
+        assert_eq!(folder(1, &c[1]), "001_cells.k_g=1e-7_time.dt_hours=0.5");
+    }
+
+    /// A sweep made through the library: its report lists each run with its headline, and
+    /// a second call finds every run done in the index and runs none.
+    #[test]
+    fn a_sweep_reports_its_runs_and_resumes_from_its_index() {
+        let mut base = crate::presets::builtin("static-ic1-kg1-csat")
+            .unwrap()
+            .params;
+        base.domain.elements = 10;
+        base.time.end_days = 0.25;
+        let varies = [Vary {
+            key: "cells.k_g".into(),
+            values: vec!["1e-7".into(), "1e-5".into()],
+        }];
+        let mut folders = Vec::new();
+        let mut params = Vec::new();
+        for (i, combo) in combinations(&varies).iter().enumerate() {
+            let mut p = base.clone();
+            p.cells.k_g = combo[0].1.parse().unwrap();
+            folders.push(PlannedRun {
+                folder: folder(i, combo),
+                values: vec![combo[0].1.clone()],
+                overrides: vec![format!("cells.k_g={}", combo[0].1)],
+            });
+            params.push(p);
+        }
+        let sweep = Sweep {
+            preset: "static-ic1-kg1-csat".into(),
+            target: "static-ic1-kg1-csat".into(),
+            plan: SweepPlan::new(
+                "static-ic1-kg1-csat",
+                &base,
+                6.0,
+                &["cells.k_g".into()],
+                folders,
+            ),
+            params,
+        };
+        let tmp = tempfile::tempdir().unwrap();
+        let index = sweep.open(tmp.path()).unwrap();
+        assert!(index.done.is_empty());
+        let report = sweep.run(tmp.path(), &index, 2, |_, _| {}).unwrap();
+        assert_eq!(report.already, 0);
+        assert_eq!(report.ran.len(), 2);
+        assert!(report.completed);
+        assert!(report.ran.iter().all(|r| r.headline.t_days == 0.25));
+        drop(index);
+        let index = sweep.open(tmp.path()).unwrap();
+        assert_eq!(index.done.len(), 2);
+        let again = sweep.run(tmp.path(), &index, 1, |_, _| {}).unwrap();
+        assert_eq!((again.already, again.ran.len()), (2, 0));
+        let text = std::fs::read_to_string(tmp.path().join(INDEX_CSV)).unwrap();
+        assert_eq!(text.lines().next(), Some(sweep.plan.header.as_str()));
+        assert_eq!(text.lines().count(), 3);
+    }
+}
