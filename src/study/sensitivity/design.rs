@@ -1,13 +1,12 @@
 //! The study's design: the varied [`Factor`]s, the [`Method`], the sample count and the
 //! seed, saved as `design.json`, and its deterministic points.
 
+use crate::artifacts::{journal, rows};
 use crate::model::Params;
 use crate::model::schema;
 use crate::study::outcomes::{OUTCOMES, Outcomes};
-use crate::study::output::csv_field;
 use crate::study::sensitivity::gsa;
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 
 /// The study's method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -248,21 +247,34 @@ impl Design {
         first * self.block()..last * self.block()
     }
 
+    /// The columns of `samples.csv` ([`rows::sample_columns`]).
+    pub fn columns(&self) -> Vec<String> {
+        let keys: Vec<&str> = self.factors.iter().map(|f| f.key.as_str()).collect();
+        let names: Vec<&str> = OUTCOMES.iter().map(|o| o.name).collect();
+        rows::sample_columns(&keys, &names)
+    }
+
     /// The header of `samples.csv`.
     pub fn header(&self) -> String {
-        let mut h = String::from("run");
-        for f in &self.factors {
-            let _ = write!(h, ",{}", f.key);
+        self.columns().join(",")
+    }
+
+    /// What `samples.csv` (or a slice) holds, as a [`journal`]: its columns, this study's
+    /// identity, and at most twice the design's rows of at most [`MAX_ROW_BYTES`].
+    pub fn journal(&self) -> journal::Layout {
+        journal::Layout {
+            columns: self.columns(),
+            identity: self.identity(),
+            bound: rows::Bound {
+                row_bytes: MAX_ROW_BYTES,
+                lines: self.rows().saturating_mul(2).saturating_add(1),
+            },
         }
-        for o in &OUTCOMES {
-            let _ = write!(h, ",{}", o.name);
-        }
-        h.push_str(",t_days,stop,study");
-        h
     }
 
     /// The `samples.csv` row of run `run` (with its newline): undefined outcomes are
-    /// empty fields; the last is the study's identity `study` ([`Design::identity`]).
+    /// empty fields, the stop is on one line; the last is the study's identity `study`
+    /// ([`Design::identity`]).
     pub fn row(
         &self,
         run: usize,
@@ -271,19 +283,12 @@ impl Design {
         stop: Option<&str>,
         study: &str,
     ) -> String {
-        let mut r = run.to_string();
-        for v in values {
-            let _ = write!(r, ",{v:e}");
-        }
-        for v in &o.values {
-            if v.is_finite() {
-                let _ = write!(r, ",{v:e}");
-            } else {
-                r.push(',');
-            }
-        }
-        let stop = stop.unwrap_or("").replace(['\n', '\r'], " ");
-        let _ = writeln!(r, ",{:e},{},{study}", o.t_days, csv_field(&stop));
-        r
+        let tail = rows::SampleTail {
+            t_days: o.t_days,
+            stop: stop.unwrap_or("").replace(['\n', '\r'], " "),
+            study: study.to_string(),
+        };
+        let line = rows::sample_line(run, values, &o.values, &tail).unwrap_or_default();
+        String::from_utf8(line).unwrap_or_default()
     }
 }

@@ -6,9 +6,9 @@ use super::design::{
     SOBOL_MATTERS, SOBOL_WIDE,
 };
 use super::samples::Samples;
+use crate::artifacts::rows;
 use crate::study::outcomes::OUTCOMES;
 use crate::study::sensitivity::gsa;
-use std::fmt::Write as _;
 
 /// One factor's indices for one outcome.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -201,70 +201,64 @@ pub(super) fn sample_variance(v: &[f64]) -> f64 {
     shifted.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64
 }
 
-/// `indices.csv`: one row per outcome and factor.
+/// `indices.csv`: one row per outcome and factor ([`rows::SobolRow`] or
+/// [`rows::MorrisRow`], by the design's method).
 pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
-    let mut s = String::from(match design.method {
-        Method::Sobol => {
-            "outcome,key,first,first_lo,first_hi,total,total_lo,total_hi,blocks_used,variance,first_sd,total_sd\n"
-        }
-        Method::Morris => "outcome,key,mu_star,mu_star_lo,mu_star_hi,mu,sigma,effects,variance\n",
-    });
+    let (mut sobol, mut morris) = (Vec::new(), Vec::new());
     for o in all {
         for (f, ix) in design.factors.iter().zip(&o.factors) {
-            let _ = match ix {
-                FactorIndex::Sobol(i) => writeln!(
-                    s,
-                    "{},{},{:e},{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e}",
-                    o.outcome,
-                    f.key,
-                    i.first,
-                    i.first_lo,
-                    i.first_hi,
-                    i.total,
-                    i.total_lo,
-                    i.total_hi,
-                    o.used,
-                    o.variance,
-                    i.first_sd,
-                    i.total_sd
-                ),
-                FactorIndex::Morris(m) => writeln!(
-                    s,
-                    "{},{},{:e},{:e},{:e},{:e},{:e},{},{:e}",
-                    o.outcome,
-                    f.key,
-                    m.mu_star,
-                    m.mu_star_lo,
-                    m.mu_star_hi,
-                    m.mu,
-                    m.sigma,
-                    m.effects,
-                    o.variance
-                ),
-            };
+            let (outcome, key) = (o.outcome.to_string(), f.key.clone());
+            match ix {
+                FactorIndex::Sobol(i) => sobol.push(rows::SobolRow {
+                    outcome,
+                    key,
+                    first: i.first,
+                    first_lo: i.first_lo,
+                    first_hi: i.first_hi,
+                    total: i.total,
+                    total_lo: i.total_lo,
+                    total_hi: i.total_hi,
+                    blocks_used: o.used,
+                    variance: o.variance,
+                    first_sd: i.first_sd,
+                    total_sd: i.total_sd,
+                }),
+                FactorIndex::Morris(m) => morris.push(rows::MorrisRow {
+                    outcome,
+                    key,
+                    mu_star: m.mu_star,
+                    mu_star_lo: m.mu_star_lo,
+                    mu_star_hi: m.mu_star_hi,
+                    mu: m.mu,
+                    sigma: m.sigma,
+                    effects: m.effects,
+                    variance: o.variance,
+                }),
+            }
         }
     }
-    s
+    match design.method {
+        Method::Sobol => rows::table(&sobol),
+        Method::Morris => rows::table(&morris),
+    }
 }
 
 /// `indices2.csv` (Sobol with [`Design::second_order`]): one row per outcome and pair of
-/// factors, `S_ij` with its interval.
+/// factors, `S_ij` with its interval ([`rows::PairRow`]).
 pub fn indices2_csv(design: &Design, all: &[OutcomeIndices]) -> String {
-    let mut s = String::from("outcome,key_i,key_j,second,second_lo,second_hi,blocks_used\n");
-    for o in all {
-        for p in &o.second {
-            let _ = writeln!(
-                s,
-                "{},{},{},{:e},{:e},{:e},{}",
-                o.outcome,
-                design.factors[p.i].key,
-                design.factors[p.j].key,
-                p.value,
-                p.lo,
-                p.hi,
-                o.used
-            );
-        }
-    }
-    s
+    let pairs: Vec<rows::PairRow> = all
+        .iter()
+        .flat_map(|o| {
+            o.second.iter().map(|p| rows::PairRow {
+                outcome: o.outcome.to_string(),
+                key_i: design.factors[p.i].key.clone(),
+                key_j: design.factors[p.j].key.clone(),
+                second: p.value,
+                second_lo: p.lo,
+                second_hi: p.hi,
+                blocks_used: o.used,
+            })
+        })
+        .collect();
+    rows::table(&pairs)
 }

@@ -1,10 +1,11 @@
 //! The study's rows: `samples.csv`, read back (the complete rows of a killed study kept)
 //! and merged from slices run elsewhere.
 
-use super::design::{Design, DesignError, MAX_ROW_BYTES};
+use super::design::{Design, DesignError};
+use crate::artifacts::{journal, rows};
 use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
 use std::collections::BTreeMap;
-use std::io::{BufRead, Read};
+use std::io::Read;
 
 /// The complete rows of a study, by run number.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -19,64 +20,26 @@ impl Samples {
     /// The complete rows of `src` (a `samples.csv` or a slice of one) for `design`:
     /// `Err` when its header or a row is another study's (the row's `study` is not
     /// [`Design::identity`]), or when it is not a samples file at all (a line longer than
-    /// [`MAX_ROW_BYTES`], more lines than the design has runs: it is not read further). A
+    /// [`MAX_ROW_BYTES`](super::design::MAX_ROW_BYTES), more lines than the design has runs: it is not read further). A
     /// partial last line (a killed study, even cut inside a character), a row that is not
     /// text, and rows outside the design are left out.
     pub fn read(design: &Design, src: impl Read) -> Result<Self, DesignError> {
-        let mut src = std::io::BufReader::new(src);
-        let header = design.header();
-        let study = design.identity();
+        let layout = design.journal();
+        let (records, _) = journal::read(src, &layout).map_err(|e| Self::refusal(design, e))?;
+        Ok(Self::from_records(design, &records))
+    }
+
+    /// The rows of `records` (a journal's, [`Design::journal`]) that are rows of `design`:
+    /// a run number within the design, numbers that parse, the completion defined.
+    pub fn from_records(design: &Design, records: &[csv::ByteRecord]) -> Self {
         let d = design.factors.len();
         let mut out = Self::default();
-        let mut line = Vec::new();
-        for n in 0.. {
-            line.clear();
-            (&mut src)
-                .take(MAX_ROW_BYTES as u64 + 1)
-                .read_until(b'\n', &mut line)
-                .map_err(|e| DesignError(e.to_string()))?;
-            if line.len() > MAX_ROW_BYTES {
-                return Err(DesignError(format!(
-                    "line {} is longer than {MAX_ROW_BYTES} bytes: not a samples file",
-                    n + 1
-                )));
-            }
-            // The end, or a partial last line.
-            let Some(body) = line.strip_suffix(b"\n") else {
-                break;
-            };
-            if n > design.rows().saturating_mul(2) {
-                return Err(DesignError(format!(
-                    "more than {n} lines for a study of {} runs: not this study's samples file",
-                    design.rows()
-                )));
-            }
-            let Ok(body) = std::str::from_utf8(body) else {
-                continue;
-            };
-            if n == 0 {
-                if body.trim_end() != header {
-                    return Err(DesignError(format!(
-                        "its header `{}` is another study's (expected `{header}`)",
-                        body.trim_end()
-                    )));
-                }
-                continue;
-            }
-            let fields = split_csv(body);
-            if fields.len() != 1 + d + OUTCOMES.len() + 3 {
-                continue;
-            }
+        for rec in records {
+            let fields = rows::texts(rec);
             let Ok(run) = fields[0].parse::<usize>() else {
                 continue;
             };
-            if fields[fields.len() - 1] != study {
-                return Err(DesignError(format!(
-                    "run {run}'s row is of study {}, and the design is study {study}: the design was edited since the row was written, or the row belongs to another study",
-                    fields[fields.len() - 1]
-                )));
-            }
-            if run >= design.rows() {
+            if run >= design.rows() || std::str::from_utf8(rec.as_slice()).is_err() {
                 continue;
             }
             let mut values = [f64::NAN; OUTCOMES.len()];
@@ -90,26 +53,53 @@ impl Samples {
                     Err(_) => ok = false,
                 }
             }
-            let t_days = fields[1 + d + OUTCOMES.len()].parse::<f64>();
-            if !ok || values[COMPLETED].is_nan() || t_days.is_err() {
+            let tail = rows::tail::<rows::SampleTail>(rec, 1 + d + OUTCOMES.len());
+            let (Ok(tail), Ok(line)) = (tail, rows::record_line(rec)) else {
+                continue;
+            };
+            if !ok || values[COMPLETED].is_nan() {
                 continue;
             }
             out.rows.insert(
                 run,
                 Outcomes {
                     values,
-                    t_days: t_days.unwrap_or(0.0),
+                    t_days: tail.t_days,
                 },
             );
-            out.lines.insert(run, format!("{body}\n"));
+            out.lines
+                .insert(run, String::from_utf8_lossy(&line).into_owned());
         }
-        Ok(out)
+        out
+    }
+
+    /// A samples file of `design` refused, in words.
+    pub fn refusal(design: &Design, e: rows::TableError) -> DesignError {
+        use rows::TableError;
+        DesignError(match e {
+            TableError::LongLine { .. } => format!("{e}: not a samples file"),
+            TableError::TooManyLines { max } => format!(
+                "more than {max} lines for a study of {} runs: not this study's samples file",
+                design.rows()
+            ),
+            TableError::Header { found, expected } => {
+                format!("its header `{found}` is another study's (expected `{expected}`)")
+            }
+            TableError::Foreign {
+                row,
+                found,
+                expected,
+            } => format!(
+                "run {row}'s row is of study {found}, and the design is study {expected}: the design was edited since the row was written, or the row belongs to another study"
+            ),
+            e => e.to_string(),
+        })
     }
 
     /// The rows as a whole `samples.csv`, sorted by run.
     pub fn to_csv(&self, design: &Design) -> String {
-        let mut s = design.header();
-        s.push('\n');
+        let header = rows::header_line(&design.columns()).unwrap_or_default();
+        let mut s = String::from_utf8_lossy(&header).into_owned();
         for l in self.lines.values() {
             s.push_str(l);
         }
@@ -142,25 +132,4 @@ impl Samples {
             .filter(|r| !self.rows.contains_key(r))
             .collect()
     }
-}
-
-/// Splits one CSV line (fields quoted with `"` may hold commas and doubled quotes).
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(ch) = chars.next() {
-        match (ch, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            _ => field.push(ch),
-        }
-    }
-    out.push(field);
-    out
 }
