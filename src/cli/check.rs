@@ -9,7 +9,7 @@ use crate::sim::cost;
 /// Validates `args.target` (with any `--set`) and prints the resolved TOML.
 pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     let preset = load_target(&args.target)?;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
     let estimate = cost::estimate(&params);
     estimate.check_run().map_err(|over| {

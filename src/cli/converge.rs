@@ -76,7 +76,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         )));
     }
     let preset = load_target(&args.target)?;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     let mut base = overrides::apply(&preset.params, &sets)?;
     base.time.end_days = args.days;
     base.validate()

@@ -94,6 +94,43 @@ pub enum Command {
     Collect(collect::CollectArgs),
 }
 
+/// `--set KEY=VALUE`, shared by every command that loads a preset.
+#[derive(Debug, Default, Clone, Args)]
+pub struct SetArgs {
+    /// Override a parameter, e.g. `time.dt_hours=0.5` or `mechanics.growth_law=none`
+    /// (repeatable; a sweep, a study or reproduce applies it to every run).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl SetArgs {
+    /// The `--set`s, parsed.
+    pub fn parse(&self) -> Result<Vec<crate::model::overrides::Set>, CliError> {
+        Ok(crate::model::overrides::parse_sets(&self.set)?)
+    }
+}
+
+/// `--jobs N`, shared by the commands that run many simulations.
+#[derive(Debug, Default, Clone, Copy, Args)]
+pub struct JobsArg {
+    /// Worker threads [default: available cores].
+    #[arg(long = "jobs")]
+    pub jobs: Option<usize>,
+}
+
+/// `--field-every-hours H`, shared by the commands that write fields.csv.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct FieldEveryArg {
+    /// Hours between full-field rows of fields.csv.
+    #[arg(
+        long = "field-every-hours",
+        default_value_t = 6.0,
+        value_name = "H",
+        allow_negative_numbers = true
+    )]
+    pub field_every_hours: f64,
+}
+
 #[derive(Debug, Args)]
 /// Arguments of `check`.
 pub struct CheckArgs {
@@ -102,9 +139,9 @@ pub struct CheckArgs {
     /// Print every key of the schema: units, meaning, default, allowed range.
     #[arg(long)]
     pub explain: bool,
-    /// Override a parameter, e.g. `time.dt_hours=0.5` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
 }
 
 #[derive(Debug, Args)]
@@ -115,17 +152,12 @@ pub struct RunArgs {
     /// Output directory [default: out/NAME, the preset's name made safe].
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
-    /// Override a parameter, e.g. `time.dt_hours=0.5`, `mechanics.growth_law=none` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Hours between full-field rows of fields.csv.
-    #[arg(
-        long,
-        default_value_t = 6.0,
-        value_name = "H",
-        allow_negative_numbers = true
-    )]
-    pub field_every_hours: f64,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
+    /// `--field-every-hours`.
+    #[command(flatten)]
+    pub fields: FieldEveryArg,
 }
 
 #[derive(Debug, Args)]
@@ -134,12 +166,12 @@ pub struct ReproduceArgs {
     /// Output directory for REPORT.md and figures/.
     #[arg(long, default_value = "out/reproduce")]
     pub out: std::path::PathBuf,
-    /// Override a parameter in every scenario (e.g. to shorten: `time.end_days=2`).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Worker threads [default: available cores].
-    #[arg(long)]
-    pub jobs: Option<usize>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
+    /// `--jobs`.
+    #[command(flatten)]
+    pub jobs: JobsArg,
     /// Exit 1 when any claim fails.
     #[arg(long)]
     pub strict: bool,
@@ -156,23 +188,18 @@ pub struct SweepArgs {
     /// Output directory: one folder per combination plus index.csv.
     #[arg(long)]
     pub out: std::path::PathBuf,
-    /// Fixed overrides applied to every combination (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
     /// Print one `poromix run ...` command per combination instead of running.
     #[arg(long)]
     pub emit_jobs: bool,
-    /// Worker threads [default: available cores].
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// Hours between full-field rows of each fields.csv.
-    #[arg(
-        long,
-        default_value_t = 6.0,
-        value_name = "H",
-        allow_negative_numbers = true
-    )]
-    pub field_every_hours: f64,
+    /// `--jobs`.
+    #[command(flatten)]
+    pub jobs: JobsArg,
+    /// `--field-every-hours`.
+    #[command(flatten)]
+    pub fields: FieldEveryArg,
 }
 
 #[derive(Debug, Args)]
@@ -183,9 +210,9 @@ pub struct ConvergeArgs {
     /// Simulated days of each run.
     #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     pub days: f64,
-    /// Override a parameter before refining (repeatable), e.g. `domain.elements=20`.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
 }
 
 /// Arguments of `snapshot`.
@@ -208,9 +235,9 @@ pub struct SnapshotArgs {
     /// The picture's background [default: dark].
     #[arg(long, value_enum, default_value = "dark")]
     pub theme: crate::explorer::Theme,
-    /// Override a parameter (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
     /// The picture: FILE.svg (colours) or FILE.txt (characters, no colours).
     #[arg(long)]
     pub out: std::path::PathBuf,
@@ -231,10 +258,9 @@ pub struct ExploreArgs {
     /// own selection works).
     #[arg(long)]
     pub no_mouse: bool,
-    /// Override a parameter in every preset the session loads, e.g.
-    /// `mechanics.kinematics=small` (repeatable): each runs as a what-if.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
 }
 
 /// A failed command: what to print ([`std::fmt::Display`]) and which exit code
@@ -421,7 +447,7 @@ pub fn explore_preset(
 ) -> Result<(Preset, Vec<crate::model::overrides::Set>), CliError> {
     let preset = load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?;
     use crate::model::overrides;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
     if let Some(refused) = crate::explorer::app::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));

@@ -23,7 +23,7 @@ pub const FRAME_HOURS: f64 = 6.0;
 /// Runs the scenarios, prints one line per claim, writes the report.
 pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let start = Instant::now();
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     // The folder is locked (and an unwritable one refused) before anything computes.
     let out = crate::artifacts::follow_out(&args.out);
     let _lock = super::lock_folder(&out)?;
@@ -38,7 +38,7 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         files: None,
         history: true,
     };
-    let threads = workers(args.jobs);
+    let threads = workers(args.jobs.jobs);
     let outcomes: Vec<Result<RunOutcome, StudyError>> =
         parallel_map(&jobs, threads, |(p, params)| {
             runner::execute(&p.name, params.clone(), &opts)
@@ -110,7 +110,15 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
         );
     }
     let wall = start.elapsed().as_secs_f64();
-    write_report(&out, &jobs, &mut done, &results, &args.set, wall, &visco)?;
+    write_report(
+        &out,
+        &jobs,
+        &mut done,
+        &results,
+        &args.overrides.set,
+        wall,
+        &visco,
+    )?;
     crate::cli::say!("wrote {}", args.out.join(REPORT_MD).display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);

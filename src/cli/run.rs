@@ -11,9 +11,9 @@ use std::path::PathBuf;
 /// Runs headless and writes DIR/probe.csv, DIR/fields.csv and DIR/summary.json.
 /// Exit 0 when complete, 1 when the solver stopped (files up to the stop are written).
 pub fn run(args: &RunArgs) -> Result<u8, CliError> {
-    runner::check_field_every(args.field_every_hours)?;
+    runner::check_field_every(args.fields.field_every_hours)?;
     let preset = load_target(&args.target)?;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
     let dir = args
         .out
@@ -22,14 +22,14 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
     // An --out that is a link to a folder is followed.
     let files = artifacts::follow_out(&dir);
     let opts = RunOptions {
-        field_every_hours: args.field_every_hours,
+        field_every_hours: args.fields.field_every_hours,
         files: Some(files.clone()),
         history: false,
     };
     let days = params.time.end_days;
     let mut progress = Progress::new(&preset.name, days);
     let mut outcome = runner::execute_with(&preset.name, params, &opts, &mut [&mut progress])?;
-    outcome.write(&files, &args.target, &args.set)?;
+    outcome.write(&files, &args.target, &args.overrides.set)?;
     let (mean, max) = outcome.stats.iteration_stats();
     let s = &outcome.series;
     let phi = s.phi.last().copied().unwrap_or_default();

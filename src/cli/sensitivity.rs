@@ -41,7 +41,7 @@ pub struct SensitivityArgs {
     pub vary: Vec<String>,
     /// Morris elementary effects (screening, few runs) or Sobol indices.
     #[arg(long, value_enum, default_value = "sobol")]
-    pub method: MethodArg,
+    pub method: Method,
     /// Sobol: base samples N, N(d + 2) runs (N(2d + 2) with --second-order); Morris:
     /// trajectories r, r(d + 1) runs.
     #[arg(long, default_value_t = 256)]
@@ -53,15 +53,15 @@ pub struct SensitivityArgs {
     /// Seed of the sample points and of the bootstrap.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Fixed overrides of every run (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: super::SetArgs,
     /// Output directory: design.json, samples.csv, indices.csv, charts/, SENSITIVITY.md.
     #[arg(long, required_unless_present = "design")]
     pub out: Option<PathBuf>,
-    /// Worker threads [default: available cores].
-    #[arg(long)]
-    pub jobs: Option<usize>,
+    /// `--jobs`.
+    #[command(flatten)]
+    pub jobs: super::JobsArg,
     /// Also write each run's probe.csv, fields.csv and summary.json to DIR/runs/NNNNN.
     #[arg(long)]
     pub keep_runs: bool,
@@ -75,15 +75,6 @@ pub struct SensitivityArgs {
     /// The slice to run, I of K (1 <= I <= K), with --design.
     #[arg(long, value_name = "I/K", requires = "design")]
     pub slice: Option<String>,
-}
-
-/// `--method`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// Morris elementary effects.
-    Morris,
-    /// Sobol indices (Saltelli sampling; Saltelli's first-order and Jansen's total estimators).
-    Sobol,
 }
 
 /// The largest `design.json` read (the base parameters and the factors: a few kilobytes).
@@ -150,7 +141,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         ));
     }
     let preset = load_target(target)?;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     let base = overrides::apply(&preset.params, &sets)?;
     let mut factors = Vec::new();
     for raw in &args.vary {
@@ -169,10 +160,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         }
         factors.push(f);
     }
-    let method = match args.method {
-        MethodArg::Morris => Method::Morris,
-        MethodArg::Sobol => Method::Sobol,
-    };
+    let method = args.method;
     if args.second_order && method == Method::Morris {
         return Err(CliError::input(
             "--second-order: only with --method sobol (Morris screens main effects only)",
@@ -182,7 +170,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         version: DESIGN_VERSION,
         target: target.to_string(),
         preset: preset.name,
-        sets: args.set.clone(),
+        sets: args.overrides.set.clone(),
         base,
         factors,
         method,
@@ -299,7 +287,7 @@ fn run_rows(
             todo.len()
         );
     }
-    let threads = workers(args.jobs);
+    let threads = workers(args.jobs.jobs);
     let progress = Mutex::new(Progress::runs("sensitivity", todo.len()));
     let finished = std::sync::atomic::AtomicUsize::new(0);
     let keep = args.keep_runs.then(|| study.join(RUNS_DIR));
@@ -391,17 +379,14 @@ fn command_line(args: &SensitivityArgs, target: &str) -> String {
     }
     c.push_str(&format!(
         " --method {} --samples {} --seed {}",
-        match args.method {
-            MethodArg::Morris => "morris",
-            MethodArg::Sobol => "sobol",
-        },
+        args.method.name(),
         args.samples,
         args.seed
     ));
     if args.second_order {
         c.push_str(" --second-order");
     }
-    for s in &args.set {
+    for s in &args.overrides.set {
         c.push_str(&format!(" --set {}", shell_quote(s)));
     }
     if let Some(out) = &args.out {

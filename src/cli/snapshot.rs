@@ -31,7 +31,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     )?;
     let field = args.field;
     let mut preset = load_target(&args.target)?;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     preset.params = overrides::apply(&preset.params, &sets)?;
     let end = preset.params.time.end_days;
     let day = args.day.unwrap_or(end);

@@ -20,9 +20,9 @@ use std::path::{Path, PathBuf};
 pub struct SteadyArgs {
     /// Preset name or TOML file.
     pub target: String,
-    /// Override a parameter, e.g. `cells.k_g=1e-6` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: super::SetArgs,
     /// Trace the branches over one parameter, e.g. `cells.k_g=1e-8:1e-4:log`, or `LO:HI[:log]`
     /// for k_g (`:lin`, the default, for a linear range); writes branches.csv and
     /// bifurcation.svg.
@@ -74,7 +74,7 @@ fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
 /// DIR/bifurcation.svg.
 pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
     let preset = load_target(&args.target)?;
-    let sets = overrides::parse_sets(&args.set)?;
+    let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
     let spec = args
         .continuation

@@ -95,9 +95,9 @@ fn cli_error(e: SweepError) -> CliError {
 
 /// Runs (or prints) the sweep ([`crate::study::sweep`]) and prints each run as it ends.
 pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
-    runner::check_field_every(args.field_every_hours)?;
+    runner::check_field_every(args.fields.field_every_hours)?;
     let preset = load_target(&args.target)?;
-    let base = overrides::parse_sets(&args.set)?;
+    let base = args.overrides.parse()?;
     let varies = args
         .vary
         .iter()
@@ -133,7 +133,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         plan: SweepPlan::new(
             &preset.name,
             &base_params,
-            args.field_every_hours,
+            args.fields.field_every_hours,
             &keys,
             folders,
         ),
@@ -158,7 +158,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
                 "poromix run {} --out {} --field-every-hours {}",
                 shell_quote(&args.target),
                 shell_quote(&args.out.join(&run.folder).to_string_lossy()),
-                args.field_every_hours
+                args.fields.field_every_hours
             );
             for s in all {
                 let _ = write!(line, " --set {}", shell_quote(&s.text()));
@@ -182,7 +182,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         );
     }
     let report = sweep
-        .run(out, &index, workers(args.jobs), |name, outcome| {
+        .run(out, &index, workers(args.jobs.jobs), |name, outcome| {
             crate::cli::say!(
                 "{name}: {}",
                 match &outcome.error {

@@ -1391,7 +1391,9 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
 fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::ExploreArgs {
     poromix::cli::ExploreArgs {
         target: Some(target.to_string()),
-        set: sets.iter().map(|s| s.to_string()).collect(),
+        overrides: poromix::cli::SetArgs {
+            set: sets.iter().map(|s| s.to_string()).collect(),
+        },
         ..Default::default()
     }
 }

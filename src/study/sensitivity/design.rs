@@ -11,10 +11,12 @@ use serde::{Deserialize, Serialize};
 /// The study's method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Method {
     /// Morris elementary effects: μ*, μ, σ over `samples` trajectories of d + 1 runs.
     Morris,
-    /// Sobol first-order and total indices: `samples` base samples of d + 2 runs.
+    /// Sobol indices (Saltelli sampling; Saltelli's first-order and Jansen's total
+    /// estimators): `samples` base samples of d + 2 runs.
     Sobol,
 }
 
