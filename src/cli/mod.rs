@@ -441,7 +441,7 @@ fn clean_up_on_signals() {
 
 /// The preset `explore` opens (the default one when none is given) and its `--set`
 /// changes, checked as `run` checks them (same messages, exit 2) and against the
-/// explorer's limits ([`crate::explorer::app::refusal`]), before the terminal is touched.
+/// explorer's limits ([`crate::explorer::overlays::refusal`]), before the terminal is touched.
 pub fn explore_preset(
     args: &ExploreArgs,
 ) -> Result<(Preset, Vec<crate::model::overrides::Set>), CliError> {
@@ -449,7 +449,7 @@ pub fn explore_preset(
     use crate::model::overrides;
     let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
-    if let Some(refused) = crate::explorer::app::refusal(&params) {
+    if let Some(refused) = crate::explorer::overlays::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
     Ok((preset, sets))

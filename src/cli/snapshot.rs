@@ -40,7 +40,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
             "--day {day}: out of range (allowed: 0 ..= time.end_days = {end})"
         )));
     }
-    if let Some(refused) = crate::explorer::app::refusal(&preset.params) {
+    if let Some(refused) = crate::explorer::overlays::refusal(&preset.params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
     let colors = if text {

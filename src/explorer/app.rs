@@ -4,15 +4,13 @@
 use super::event::{Command, Event, SimCommand, SimEvent, Speed};
 use super::history::{self, Curves, Field, History, Row};
 use super::keymap::{self, Action};
-use super::knobs::KNOBS;
+use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
 use crate::model::Params;
 use crate::model::overrides::{self, Set};
-use crate::model::schema::ParamError;
 use crate::presets::{self, Preset};
-use crate::sim::cost::{self, OverLimit};
 use crate::sim::{Snapshot, SolverError};
-use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, MouseEvent};
+use crossterm::event::{KeyEvent, KeyEventKind, MouseEvent};
 use std::path::PathBuf;
 
 /// Where the run is.
@@ -24,65 +22,6 @@ pub enum RunState {
     Finished,
     /// The solver gave up.
     Stopped(SolverError),
-}
-
-/// What is drawn over the main view.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Overlay {
-    /// Nothing: the main view alone.
-    None,
-    /// `?`: scrolled by this many lines.
-    Help(u16),
-    /// `e`: the parameter panel.
-    Params(Box<Editor>),
-    /// `p`: the preset picker, with the highlighted preset.
-    Picker(usize),
-}
-
-/// Why the explorer will not run some parameters.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum Refusal {
-    /// Out of range ([`Params::validate`]).
-    #[error("invalid: {0}")]
-    Invalid(ParamError),
-    /// Valid, but over the explorer's memory or per-step limits ([`cost`]).
-    #[error("too costly: {0}")]
-    TooCostly(OverLimit),
-}
-
-/// Whether the explorer runs `params`: valid, and within [`cost`]'s limits with what the
-/// explorer keeps beside the solver ([`history::explorer_bytes`]).
-pub fn refusal(params: &Params) -> Option<Refusal> {
-    if let Err(e) = params.validate() {
-        return Some(Refusal::Invalid(e));
-    }
-    let extra = history::explorer_bytes(params.domain.elements + 1);
-    cost::estimate(params)
-        .check_interactive(extra)
-        .err()
-        .map(Refusal::TooCostly)
-}
-
-/// The parameter panel: edited values not yet applied.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Editor {
-    /// The edited parameters.
-    pub params: Params,
-    /// Highlighted row of [`KNOBS`].
-    pub selected: usize,
-    /// Why the edited values cannot run, if they cannot.
-    pub error: Option<Refusal>,
-}
-
-impl Editor {
-    fn new(params: Params) -> Self {
-        let error = refusal(&params);
-        Self {
-            params,
-            selected: 0,
-            error,
-        }
-    }
 }
 
 /// A line for the user in the header.
@@ -683,18 +622,7 @@ impl App {
             // Every overlay closes on q and Esc, without quitting.
             Overlay::Help(scroll) => {
                 // It stops at its last line (as the last frame drew it).
-                let end = self.drawn.help_end;
-                self.overlay = match key.code {
-                    KeyCode::Down | KeyCode::Char('j') => {
-                        Overlay::Help(scroll.saturating_add(1).min(end))
-                    }
-                    KeyCode::Up | KeyCode::Char('k') => Overlay::Help(scroll.saturating_sub(1)),
-                    KeyCode::PageDown => Overlay::Help(scroll.saturating_add(10).min(end)),
-                    KeyCode::PageUp => Overlay::Help(scroll.saturating_sub(10)),
-                    KeyCode::End => Overlay::Help(end),
-                    KeyCode::Home => Overlay::Help(0),
-                    _ => Overlay::None,
-                };
+                self.overlay = overlays::help_key(scroll, &key, self.drawn.help_end);
                 Vec::new()
             }
             Overlay::Picker(sel) => self.key_picker(key, sel),
@@ -938,69 +866,35 @@ impl App {
     }
 
     fn key_picker(&mut self, key: KeyEvent, sel: usize) -> Vec<Command> {
-        let n = self.presets.len().max(1);
-        match key.code {
-            KeyCode::Esc | KeyCode::Char('p') | KeyCode::Char('q') => Vec::new(),
-            KeyCode::Enter => self.load(sel),
-            KeyCode::Up | KeyCode::Char('k') => {
-                self.overlay = Overlay::Picker((sel + n - 1) % n);
-                Vec::new()
-            }
-            KeyCode::Down | KeyCode::Char('j') => {
-                self.overlay = Overlay::Picker((sel + 1) % n);
-                Vec::new()
-            }
-            KeyCode::Home => {
-                self.overlay = Overlay::Picker(0);
-                Vec::new()
-            }
-            KeyCode::End => {
-                self.overlay = Overlay::Picker(n - 1);
-                Vec::new()
-            }
-            _ => {
-                self.overlay = Overlay::Picker(sel);
-                Vec::new()
-            }
+        match overlays::picker_key(sel, &key, self.presets.len()) {
+            Picked::Stay(sel) => self.overlay = Overlay::Picker(sel),
+            Picked::Close => {}
+            Picked::Load(i) => return self.load(i),
         }
+        Vec::new()
     }
 
-    fn key_params(&mut self, key: KeyEvent, mut ed: Box<Editor>) -> Vec<Command> {
-        let n = KNOBS.len();
-        match key.code {
-            KeyCode::Esc | KeyCode::Char('e') | KeyCode::Char('q') => return Vec::new(),
-            KeyCode::Up | KeyCode::Char('k') => ed.selected = (ed.selected + n - 1) % n,
-            KeyCode::Down | KeyCode::Char('j') => ed.selected = (ed.selected + 1) % n,
-            KeyCode::Left | KeyCode::Char('h') | KeyCode::Right | KeyCode::Char('l') => {
-                let up = matches!(key.code, KeyCode::Right | KeyCode::Char('l'));
-                if let Some(k) = KNOBS.get(ed.selected) {
-                    k.nudge(&mut ed.params, up);
-                }
-                ed.error = refusal(&ed.params);
+    fn key_params(&mut self, key: KeyEvent, ed: Box<Editor>) -> Vec<Command> {
+        match ed.key(&key, &self.preset.params) {
+            Edited::Stay(ed) => self.overlay = Overlay::Params(ed),
+            Edited::Close => {}
+            Edited::Refused(ed, e) => {
+                self.say(format!("cannot run these values: {e}"), true);
+                self.overlay = Overlay::Params(ed);
             }
-            KeyCode::Char('d') => {
-                ed.params = self.preset.params.clone();
-                ed.error = None;
+            Edited::Apply(params) => {
+                self.params = (*params).clone();
+                self.say(
+                    if self.is_what_if() {
+                        "what-if run started with the edited parameters"
+                    } else {
+                        "restarted with the preset's parameters"
+                    },
+                    false,
+                );
+                return self.restart(SimCommand::SetParams(params));
             }
-            KeyCode::Enter => {
-                if let Some(e) = &ed.error {
-                    self.say(format!("cannot run these values: {e}"), true);
-                } else {
-                    self.params = ed.params.clone();
-                    self.say(
-                        if self.is_what_if() {
-                            "what-if run started with the edited parameters"
-                        } else {
-                            "restarted with the preset's parameters"
-                        },
-                        false,
-                    );
-                    return self.restart(SimCommand::SetParams(Box::new(ed.params.clone())));
-                }
-            }
-            _ => {}
         }
-        self.overlay = Overlay::Params(ed);
         Vec::new()
     }
 }

@@ -14,6 +14,7 @@ pub mod history;
 pub mod keymap;
 pub mod knobs;
 pub mod numbers;
+pub mod overlays;
 pub mod picture;
 pub mod theme;
 pub mod ui;
@@ -438,7 +439,7 @@ pub fn run_with_sets(
     mouse: bool,
 ) -> Result<(), Box<dyn Error>> {
     let params = overrides::apply(&preset.params, &sets)?;
-    if let Some(refused) = app::refusal(&params) {
+    if let Some(refused) = overlays::refusal(&params) {
         return Err(format!("{}: {refused}", preset.name).into());
     }
     let options = Options {

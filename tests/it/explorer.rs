@@ -413,7 +413,7 @@ fn parameter_panel_what_if_and_invalid_values() {
     press(&mut s, KeyCode::Enter);
     assert!(matches!(
         s.app.overlay,
-        poromix::explorer::app::Overlay::Params(_)
+        poromix::explorer::overlays::Overlay::Params(_)
     ));
     assert_eq!(step(&s), 6, "invalid values do not restart");
     press(&mut s, KeyCode::Right); // 5 days
@@ -687,9 +687,9 @@ fn overlays_close_on_q_and_esc_without_quitting() {
         for close in [KeyCode::Char('q'), KeyCode::Esc] {
             let mut s = session(80, 24, ColorMode::TrueColor);
             key(&mut s, open);
-            assert_ne!(s.app.overlay, poromix::explorer::app::Overlay::None);
+            assert_ne!(s.app.overlay, poromix::explorer::overlays::Overlay::None);
             press(&mut s, close);
-            assert_eq!(s.app.overlay, poromix::explorer::app::Overlay::None);
+            assert_eq!(s.app.overlay, poromix::explorer::overlays::Overlay::None);
             assert!(!s.app.should_quit(), "{open} then {close:?} quit");
         }
     }
@@ -1011,7 +1011,7 @@ fn help_stops_at_its_last_line() {
         press(&mut s, KeyCode::Down);
     }
     let end = match s.app.overlay {
-        poromix::explorer::app::Overlay::Help(n) => n,
+        poromix::explorer::overlays::Overlay::Help(n) => n,
         ref other => panic!("{other:?}"),
     };
     assert!(end > 10 && end < 100, "{end}");
@@ -1019,7 +1019,7 @@ fn help_stops_at_its_last_line() {
     assert!(t.contains("w, s and x write into out/"), "{t}");
     // One step up moves at once (no presses were stored past the end).
     press(&mut s, KeyCode::Up);
-    assert!(matches!(s.app.overlay, poromix::explorer::app::Overlay::Help(n) if n == end - 1));
+    assert!(matches!(s.app.overlay, poromix::explorer::overlays::Overlay::Help(n) if n == end - 1));
     press(&mut s, KeyCode::Home);
     assert!(text(buffer(&s)).contains("Preset static-ic1-kg2-csat"));
     press(&mut s, KeyCode::End);

@@ -10,8 +10,9 @@ mod picker;
 mod profiles;
 pub mod units;
 
-use super::app::{App, Drawn, Overlay, View};
+use super::app::{App, Drawn, View};
 use super::numbers::num;
+use super::overlays::Overlay;
 use super::theme::Palette;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};

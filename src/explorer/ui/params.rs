@@ -1,7 +1,8 @@
 //! `e`: the parameter panel of a what-if run.
 
-use super::super::app::{App, Editor};
+use super::super::app::App;
 use super::super::knobs::KNOBS;
+use super::super::overlays::Editor;
 use super::{centered, fit};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
