@@ -314,22 +314,22 @@ pub struct ProbeRow {
     /// Time, days.
     #[serde(serialize_with = "plain")]
     pub t_days: f64,
-    /// Cell fraction.
+    /// Proliferating cells φ_n (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_n: f64,
-    /// Isotropic matrix fraction.
+    /// Synthesising cells φ_v (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_v: f64,
-    /// Anisotropic matrix fraction.
+    /// Quiescent cells φ_q (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_q: f64,
-    /// Extracellular matrix fraction.
+    /// Extracellular matrix φ_ECM (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_ecm: f64,
-    /// Fluid fraction.
+    /// Fluid φ_fl = 1 − φ_s (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_fl: f64,
-    /// Oxygen concentration.
+    /// O₂ concentration c, g/cm³.
     #[serde(serialize_with = "sci")]
     pub c: f64,
     /// Pressure, dyne/cm².
@@ -338,10 +338,10 @@ pub struct ProbeRow {
     /// Displacement, cm.
     #[serde(serialize_with = "sci")]
     pub u: f64,
-    /// Growth rate.
+    /// Nodal isotropy indicator r (MODEL.md §6.5).
     #[serde(serialize_with = "sci")]
     pub r: f64,
-    /// Anisotropy switch (1 isotropic, 0 anisotropic).
+    /// The isotropy switch ξ (1 isotropic, 0 anisotropic).
     pub xi: u8,
 }
 
@@ -364,28 +364,28 @@ pub struct FieldsRow {
     /// Pressure, dyne/cm².
     #[serde(serialize_with = "sci")]
     pub p: f64,
-    /// Oxygen concentration.
+    /// O₂ concentration c, g/cm³.
     #[serde(serialize_with = "sci")]
     pub c: f64,
-    /// Cell fraction.
+    /// Proliferating cells φ_n (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_n: f64,
-    /// Isotropic matrix fraction.
+    /// Synthesising cells φ_v (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_v: f64,
-    /// Anisotropic matrix fraction.
+    /// Quiescent cells φ_q (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_q: f64,
-    /// Extracellular matrix fraction.
+    /// Extracellular matrix φ_ECM (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_ecm: f64,
-    /// Fluid fraction.
+    /// Fluid φ_fl = 1 − φ_s (volume fraction).
     #[serde(serialize_with = "sci")]
     pub phi_fl: f64,
-    /// Growth rate.
+    /// Nodal isotropy indicator r (MODEL.md §6.5).
     #[serde(serialize_with = "sci")]
     pub r: f64,
-    /// Anisotropy switch (1 isotropic, 0 anisotropic).
+    /// The isotropy switch ξ (1 isotropic, 0 anisotropic).
     pub xi: u8,
     /// Material coordinate, cm.
     #[serde(rename = "X_cm", serialize_with = "sci")]
