@@ -404,16 +404,16 @@ pub struct IndexTail {
     /// Time reached, days.
     #[serde(serialize_with = "plain")]
     pub t_days: f64,
-    /// Final probe cell fraction.
+    /// Final probe proliferating cells φ_n.
     #[serde(serialize_with = "sci")]
     pub phi_n: f64,
-    /// Final probe isotropic matrix fraction.
+    /// Final probe synthesising cells φ_v.
     #[serde(serialize_with = "sci")]
     pub phi_v: f64,
-    /// Final probe anisotropic matrix fraction.
+    /// Final probe quiescent cells φ_q.
     #[serde(serialize_with = "sci")]
     pub phi_q: f64,
-    /// Final probe extracellular matrix fraction.
+    /// Final probe extracellular matrix φ_ECM.
     #[serde(serialize_with = "sci")]
     pub phi_ecm: f64,
     /// First time the probe is anisotropic, days (empty: never).
