@@ -1,9 +1,10 @@
 //! One commit protocol for a set of files, and the temporaries it leaves nowhere.
 //!
-//! A run folder's set (`probe.csv`, `fields.csv`, `summary.json`) is written into a fresh
-//! sibling folder, `.poromix-tmp-NAME` beside the target `NAME` ([`Staged`]); once complete,
-//! every file and the folder are fsynced, the other entries of the old folder (a user's
-//! notes) are carried over as hard links, and the two folders are swapped in one
+//! A set (a run folder's `probe.csv`, `fields.csv`, `summary.json`; `reproduce`'s and
+//! `steady`'s whole folder; a study's `report/`; folders inside a set included) is written
+//! into a fresh sibling folder, `.poromix-tmp-NAME` beside the target `NAME` ([`Staged`]);
+//! once complete, every file and folder in it is fsynced, the other entries of the old
+//! folder (a user's notes) are carried over as hard links, and the two folders are swapped in one
 //! `renameat2(RENAME_EXCHANGE)`, the parent fsynced, the old set removed. A reader sees the
 //! old complete set or the new complete set whatever instant the process dies. Where the
 //! file system cannot exchange (not Linux, or NFS), the old folder is first renamed to
@@ -224,6 +225,8 @@ pub struct Staged {
     parent: PathBuf,
     name: String,
     stage: Temp,
+    /// The names of the old folder's entries that are the set's own ([`Staged::owning`]).
+    owned: Vec<String>,
 }
 
 /// A set is committed by exchanging whole folders, so a target that is this process's
@@ -263,7 +266,17 @@ impl Staged {
             parent,
             name,
             stage,
+            owned: Vec::new(),
         })
+    }
+
+    /// Marks `names` as the set's own: entries of the old folder with these names are
+    /// replaced by the new set's or, where the new set has none, dropped with the old set
+    /// (a `branches.csv` of an earlier `steady --continue` does not survive a `steady`
+    /// without one). Every other entry of the old folder (a user's notes) is carried over.
+    pub fn owning(mut self, names: &[&str]) -> Self {
+        self.owned = names.iter().map(|n| n.to_string()).collect();
+        self
     }
 
     /// The folder the set is committed to.
@@ -271,17 +284,30 @@ impl Staged {
         &self.target
     }
 
-    /// A new file `name` of the set, created exclusively.
-    pub fn file(&self, name: &str) -> io::Result<File> {
-        File::options()
-            .write(true)
-            .create_new(true)
-            .open(self.stage.path.join(name))
+    /// A new file of the set at `path`, relative to the set's folder (`figures/a.svg`: the
+    /// folders on the way are created), created exclusively. A path that is absolute or
+    /// climbs out (`..`) is refused.
+    pub fn file(&self, path: &str) -> io::Result<File> {
+        let relative = Path::new(path);
+        if !relative
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)))
+        {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{path}: not a path inside the set"),
+            ));
+        }
+        let full = self.stage.path.join(relative);
+        if let Some(dir) = full.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        File::options().write(true).create_new(true).open(full)
     }
 
-    /// Writes the file `name` of the set.
-    pub fn write(&self, name: &str, bytes: &[u8]) -> io::Result<()> {
-        self.file(name)?.write_all(bytes)
+    /// Writes the file at `path` (relative, as in [`Staged::file`]) of the set.
+    pub fn write(&self, path: &str, bytes: &[u8]) -> io::Result<()> {
+        self.file(path)?.write_all(bytes)
     }
 
     /// Puts the set in place of the folder's, keeping the folder's other entries; on an
@@ -308,10 +334,7 @@ impl Staged {
         exchange: bool,
     ) -> io::Result<()> {
         let stage = &self.stage.path;
-        for entry in std::fs::read_dir(stage)? {
-            step("fsync a file")?;
-            File::open(entry?.path())?.sync_all()?;
-        }
+        sync_tree(stage, step)?;
         let old = std::fs::symlink_metadata(&self.target);
         if let Ok(m) = &old {
             if m.is_file() {
@@ -357,16 +380,19 @@ impl Staged {
         }
     }
 
-    /// Links the old folder's entries that the new set does not replace into the stage
-    /// (links are copied as links, not followed); a folder inside is refused, since it
-    /// could not be carried over atomically.
+    /// Links the old folder's entries that the new set does not replace and does not own
+    /// into the stage (links are copied as links, not followed); any other folder inside is
+    /// refused, since it could not be carried over atomically.
     fn carry_over(&self, step: &mut dyn FnMut(&str) -> io::Result<()>) -> io::Result<()> {
         for entry in std::fs::read_dir(&self.target)? {
             let entry = entry?;
             let name = entry.file_name();
             let text = name.to_string_lossy();
             let into = self.stage.path.join(&name);
-            if into.exists() || is_leftover(&text) {
+            if std::fs::symlink_metadata(&into).is_ok()
+                || is_leftover(&text)
+                || self.owned.iter().any(|o| *o == text)
+            {
                 continue;
             }
             let kind = entry.file_type()?;
@@ -375,7 +401,7 @@ impl Staged {
                 return Err(io::Error::new(
                     io::ErrorKind::DirectoryNotEmpty,
                     format!(
-                        "{} holds the folder {text}: a run's folder may hold files only, since its set is committed by swapping the folder; choose another output folder",
+                        "{} holds the folder {text}, which is not poromix's: this output's files are committed by swapping the whole folder, and a folder inside it cannot be carried over; move {text} out or choose another output folder",
                         self.target.display()
                     ),
                 ));
@@ -389,6 +415,23 @@ impl Staged {
         }
         Ok(())
     }
+}
+
+/// Fsyncs every file and folder inside `dir` (the folders after what they hold), calling
+/// `step` before each ([`Staged::commit_steps`]).
+fn sync_tree(dir: &Path, step: &mut dyn FnMut(&str) -> io::Result<()>) -> io::Result<()> {
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        if entry.file_type()?.is_dir() {
+            sync_tree(&entry.path(), step)?;
+            step("fsync a folder")?;
+            sync_dir(&entry.path())?;
+        } else {
+            step("fsync a file")?;
+            File::open(entry.path())?.sync_all()?;
+        }
+    }
+    Ok(())
 }
 
 /// The entries of an old run folder that are not carried over: the lock and the
@@ -481,18 +524,24 @@ mod tests {
     use crate::artifacts::names::{PROBE_CSV, SUMMARY_JSON};
     use std::collections::BTreeMap;
 
-    /// The regular files of `dir` and what they hold (nothing when it is not there).
+    /// The files of `dir`, at every depth, by their path in it (`figures/a.svg`), and what
+    /// they hold (nothing when it is not there).
     fn set(dir: &Path) -> Option<BTreeMap<String, String>> {
-        let entries = std::fs::read_dir(dir).ok()?;
-        Some(
-            entries
-                .map(|e| {
-                    let e = e.unwrap();
-                    let text = std::fs::read_to_string(e.path()).unwrap();
-                    (e.file_name().into_string().unwrap(), text)
-                })
-                .collect(),
-        )
+        fn walk(dir: &Path, prefix: &str, into: &mut BTreeMap<String, String>) {
+            for e in std::fs::read_dir(dir).unwrap() {
+                let e = e.unwrap();
+                let name = format!("{prefix}{}", e.file_name().into_string().unwrap());
+                if e.file_type().unwrap().is_dir() {
+                    walk(&e.path(), &format!("{name}/"), into);
+                } else {
+                    into.insert(name, std::fs::read_to_string(e.path()).unwrap());
+                }
+            }
+        }
+        std::fs::read_dir(dir).ok()?;
+        let mut files = BTreeMap::new();
+        walk(dir, "", &mut files);
+        Some(files)
     }
 
     fn hidden(dir: &Path) -> Vec<String> {
@@ -506,28 +555,43 @@ mod tests {
     /// A commit killed before each of its steps in turn leaves the folder with the old
     /// complete set or the new complete set, as read at once and after the next command's
     /// recovery, which leaves no temporary behind; both protocols, exchange and set-aside.
+    /// The set holds a folder (as `reproduce`'s `figures/` and `runs/`), the user's notes
+    /// are carried over, and a file the set owns but the new one lacks goes with the old set.
     #[test]
     fn a_commit_killed_at_any_step_leaves_the_old_or_the_new_set() {
+        const SET: [&str; 5] = [
+            PROBE_CSV,
+            SUMMARY_JSON,
+            "figures/a.svg",
+            "figures/b.svg",
+            "runs/x/summary.json",
+        ];
         let files = |tag: &str| -> BTreeMap<String, String> {
-            RUN_SET
-                .iter()
+            SET.iter()
                 .map(|f| (f.to_string(), format!("{tag} {f}")))
                 .chain([("notes.txt".to_string(), "mine".to_string())])
                 .collect()
         };
-        let (old, new) = (files("old"), files("new"));
+        let mut old = files("old");
+        old.insert("branches.csv".into(), "old, owned".into());
+        let new = files("new");
         for exchange in [true, false] {
             let (mut saw_old, mut saw_new) = (false, false);
             for k in 0.. {
                 let tmp = tempfile::tempdir().unwrap();
                 let target = tmp.path().join("run");
-                std::fs::create_dir(&target).unwrap();
                 for (f, text) in &old {
-                    std::fs::write(target.join(f), text).unwrap();
+                    let path = target.join(f);
+                    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+                    std::fs::write(path, text).unwrap();
                 }
                 let lock = Lock::beside(&target).unwrap();
-                let staged = Staged::create(&target, &lock).unwrap();
-                for f in RUN_SET {
+                let staged = Staged::create(&target, &lock).unwrap().owning(&[
+                    "branches.csv",
+                    "figures",
+                    "runs",
+                ]);
+                for f in SET {
                     staged.write(f, new[f].as_bytes()).unwrap();
                 }
                 let mut steps = 0;
@@ -673,6 +737,25 @@ mod tests {
             "old"
         );
         assert_eq!(hidden(tmp.path()), Vec::<String>::new());
+    }
+
+    #[test]
+    fn a_set_path_that_climbs_out_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let target = tmp.path().join("run");
+        let lock = Lock::beside(&target).unwrap();
+        let staged = Staged::create(&target, &lock).unwrap();
+        for bad in ["../x", "/etc/x", "a/../../x"] {
+            let e = staged.write(bad, b"x").unwrap_err();
+            assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "{bad}");
+        }
+        assert!(!tmp.path().join("x").exists());
+        staged.write("a/b/c.txt", b"deep").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(target.join("a/b/c.txt")).unwrap(),
+            "deep"
+        );
     }
 
     #[test]

@@ -2,10 +2,11 @@
 //!
 //! A run's folder holds [`RUN_SET`]; a sweep's folder [`SWEEP_JSON`], [`INDEX_CSV`] and one
 //! run folder per combination; a sensitivity study's folder [`DESIGN_JSON`],
-//! [`SAMPLES_CSV`] (or [`SLICES_DIR`]), [`INDICES_CSV`], [`INDICES2_CSV`], [`CHARTS_DIR`],
-//! [`SENSITIVITY_MD`] and, with `--keep-runs`, [`RUNS_DIR`]; `reproduce`'s folder
-//! [`REPORT_MD`], [`FIGURES_DIR`] and [`RUNS_DIR`]; `steady`'s [`STATES_CSV`],
-//! [`BRANCHES_CSV`] and [`BIFURCATION_SVG`]. The hidden names are poromix's own: the locks
+//! [`SAMPLES_CSV`] (or [`SLICES_DIR`]), the set [`REPORT_DIR`] ([`INDICES_CSV`],
+//! [`INDICES2_CSV`], [`CHARTS_DIR`], [`SENSITIVITY_MD`]) and, with `--keep-runs`,
+//! [`RUNS_DIR`]; `reproduce`'s folder, one set, [`REPORT_MD`], [`FIGURES_DIR`] and
+//! [`RUNS_DIR`]; `steady`'s, one set, [`STATES_CSV`], [`BRANCHES_CSV`] and
+//! [`BIFURCATION_SVG`]. The hidden names are poromix's own: the locks
 //! ([`LOCK_FILE`], [`lock_beside`]) and the temporaries ([`TEMP_PREFIX`]).
 
 /// A run's probe history: one row per step at the probe.
@@ -23,6 +24,9 @@ pub const DESIGN_JSON: &str = "design.json";
 pub const SAMPLES_CSV: &str = "samples.csv";
 /// The folder of a study's slices (`sensitivity --design … --slice I/K`).
 pub const SLICES_DIR: &str = "slices";
+/// A study's report, committed as one set: [`INDICES_CSV`], [`INDICES2_CSV`],
+/// [`CHARTS_DIR`] and [`SENSITIVITY_MD`].
+pub const REPORT_DIR: &str = "report";
 /// A study's first-order and total indices.
 pub const INDICES_CSV: &str = "indices.csv";
 /// A study's second-order indices.

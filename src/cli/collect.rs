@@ -10,6 +10,7 @@
 use super::sensitivity::{self, load_design};
 use super::{CliError, EXIT_OK, EXIT_SOLVER};
 use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
     DESIGN_JSON, INDEX_CSV, SAMPLES_CSV, SLICES_DIR, SUMMARY_JSON, SWEEP_JSON, parse_slice_name,
 };
@@ -32,14 +33,11 @@ pub fn run(args: &CollectArgs) -> Result<u8, CliError> {
     let dir = &crate::artifacts::follow_out(&args.dir);
     let found = |name: &str| dir.join(name).is_file();
     let (study, sweep) = (found(DESIGN_JSON), found(SWEEP_JSON));
-    let _lock = if study || sweep {
-        Some(super::lock_folder(dir)?)
-    } else {
-        None
-    };
     if study {
-        collect_study(dir)
+        let lock = super::lock_folder(dir)?;
+        collect_study(dir, &lock)
     } else if sweep {
+        let _lock = super::lock_folder(dir)?;
         collect_sweep(dir)
     } else {
         Err(CliError::input(format!(
@@ -49,7 +47,7 @@ pub fn run(args: &CollectArgs) -> Result<u8, CliError> {
     }
 }
 
-fn collect_study(dir: &Path) -> Result<u8, CliError> {
+fn collect_study(dir: &Path, lock: &Lock) -> Result<u8, CliError> {
     let design = load_design(&dir.join(DESIGN_JSON))?;
     let mut samples = Samples::default();
     let mut files = Vec::new();
@@ -97,7 +95,7 @@ fn collect_study(dir: &Path) -> Result<u8, CliError> {
         "poromix collect {}",
         super::sweep::shell_quote(&dir.to_string_lossy())
     );
-    sensitivity::finish(dir, &design, &samples, &command, None)
+    sensitivity::finish(dir, lock, &design, &samples, &command, None)
 }
 
 /// Which slices hold the missing runs (for each K of the slice files found), else the

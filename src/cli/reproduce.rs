@@ -1,11 +1,18 @@
 //! `poromix reproduce [--out DIR]`: the 16 scenario presets in parallel, every claim of
 //! MODEL.md §7 evaluated from the runs, the visco-elastic comparison
 //! ([`crate::study::viscosity`]), and DIR/REPORT.md with SVG figures.
+//!
+//! DIR is one set ([`Staged`]): REPORT.md, figures/ and runs/ are written into a fresh
+//! sibling folder and swapped in as a whole once every file is there, so a reader sees the
+//! previous complete report or this one, never a mix. The lock is beside DIR
+//! (`.DIR.poromix-lock` in its parent), since DIR itself is swapped.
 
 use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, parallel_map, workers};
-use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::atomic::Staged;
+use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
-    FIGURES_DIR, REPORT_MD, RUNS_DIR, VISCOSITY_PROBE_SVG, VISCOSITY_SWITCHES_SVG, safe_name,
+    FIGURES_DIR, REPORT_MD, RUNS_DIR, SUMMARY_JSON, VISCOSITY_PROBE_SVG, VISCOSITY_SWITCHES_SVG,
+    safe_name,
 };
 use crate::model::overrides;
 use crate::presets;
@@ -14,7 +21,6 @@ use crate::study::outcomes::ANISO_SHARE;
 use crate::study::report::{self, Field, RunInfo};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use crate::study::viscosity;
-use std::path::Path;
 use std::time::Instant;
 
 /// Hours between the profiles of the kymographs.
@@ -24,9 +30,15 @@ pub const FRAME_HOURS: f64 = 6.0;
 pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let start = Instant::now();
     let sets = args.overrides.parse()?;
-    // The folder is locked (and an unwritable one refused) before anything computes.
+    // The folder is locked and its set staged (an unwritable one refused) before anything
+    // computes.
     let out = crate::artifacts::follow_out(&args.out);
-    let _lock = super::lock_folder(&out)?;
+    let io = |e: std::io::Error| CliError::io(&out, e);
+    let lock = Lock::beside(&out).map_err(io)?;
+    let staged =
+        Staged::create(&out, &lock)
+            .map_err(io)?
+            .owning(&[REPORT_MD, FIGURES_DIR, RUNS_DIR]);
     let mut jobs = Vec::new();
     for name in presets::scenario_names() {
         let preset = presets::load(name)?;
@@ -111,14 +123,15 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     }
     let wall = start.elapsed().as_secs_f64();
     write_report(
-        &out,
+        &staged,
         &jobs,
-        &mut done,
+        &done,
         &results,
         &args.overrides.set,
         wall,
         &visco,
     )?;
+    staged.commit().map_err(io)?;
     crate::cli::say!("wrote {}", args.out.join(REPORT_MD).display());
     if args.strict && passed < results.len() {
         return Ok(EXIT_SOLVER);
@@ -126,38 +139,45 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     Ok(EXIT_OK)
 }
 
+/// Writes the report, its figures and every run's summary into the set.
 fn write_report(
-    dir: &Path,
+    set: &Staged,
     jobs: &[(presets::Preset, crate::Params)],
-    done: &mut [RunOutcome],
+    done: &[RunOutcome],
     results: &[claims::ClaimResult],
     sets: &[String],
     wall: f64,
     visco: &[viscosity::ViscosityRun],
 ) -> Result<(), CliError> {
-    let io = |e: std::io::Error| CliError::io(dir, e);
-    let figs = dir.join(FIGURES_DIR);
-    std::fs::create_dir_all(&figs).map_err(io)?;
+    let dir = set.target();
+    let write = |path: String, bytes: &[u8]| {
+        set.write(&path, bytes)
+            .map_err(|e| CliError::io(&dir.join(&path), e))
+    };
     let mut infos = Vec::new();
-    for ((preset, _), o) in jobs.iter().zip(done.iter_mut()) {
+    for ((preset, _), o) in jobs.iter().zip(done.iter()) {
         let s = &o.series;
         let name = safe_name(&o.preset);
-        write_atomic(
-            &figs.join(format!("{name}-probe.svg")),
+        write(
+            format!("{FIGURES_DIR}/{name}-probe.svg"),
             report::probe_svg(s).as_bytes(),
-        )
-        .map_err(io)?;
+        )?;
         for (field, tag) in [
             (Field::Xi, "xi"),
             (Field::Pressure, "p"),
             (Field::Oxygen, "c"),
         ] {
             let svg = report::kymograph_svg(&o.preset, &s.frames, field, s.end_days);
-            write_atomic(&figs.join(format!("{name}-{tag}.svg")), svg.as_bytes()).map_err(io)?;
+            write(format!("{FIGURES_DIR}/{name}-{tag}.svg"), svg.as_bytes())?;
         }
-        let run_dir = dir.join(RUNS_DIR).join(&name);
-        let name = o.preset.clone();
-        o.write(&run_dir, &name, sets)?;
+        let summary = o
+            .summary(&o.preset, sets)
+            .to_json()
+            .map_err(|e| CliError::io(&dir.join(RUNS_DIR), std::io::Error::other(e)))?;
+        write(
+            format!("{RUNS_DIR}/{name}/{SUMMARY_JSON}"),
+            summary.as_bytes(),
+        )?;
         infos.push(RunInfo {
             name: o.preset.clone(),
             description: preset.description.clone(),
@@ -179,15 +199,13 @@ fn write_report(
     let mut md = report::markdown(results, &pairs, &command, &model, wall);
     md.push('\n');
     md.push_str(&viscosity::markdown(visco, &command));
-    write_atomic(
-        &figs.join(VISCOSITY_SWITCHES_SVG),
+    write(
+        format!("{FIGURES_DIR}/{VISCOSITY_SWITCHES_SVG}"),
         viscosity::switches_svg(visco).as_bytes(),
-    )
-    .map_err(io)?;
-    write_atomic(
-        &figs.join(VISCOSITY_PROBE_SVG),
+    )?;
+    write(
+        format!("{FIGURES_DIR}/{VISCOSITY_PROBE_SVG}"),
         viscosity::probe_svg(visco).as_bytes(),
-    )
-    .map_err(io)?;
-    write_atomic(&dir.join(REPORT_MD), md.as_bytes()).map_err(io)
+    )?;
+    write(REPORT_MD.to_string(), md.as_bytes())
 }

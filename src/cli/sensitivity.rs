@@ -6,12 +6,12 @@ use super::progress::Progress;
 use super::sweep::shell_quote;
 use super::{CliError, EXIT_OK, load_target, parallel_map, workers};
 use crate::artifacts;
-use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::atomic::{Staged, write_atomic};
 use crate::artifacts::journal::{Journal, JournalError};
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
-    CHARTS_DIR, DESIGN_JSON, INDICES_CSV, INDICES2_CSV, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD,
-    SLICES_DIR, slice_name,
+    CHARTS_DIR, DESIGN_JSON, INDICES_CSV, INDICES2_CSV, REPORT_DIR, RUNS_DIR, SAMPLES_CSV,
+    SENSITIVITY_MD, SLICES_DIR, slice_name,
 };
 use crate::model::overrides;
 use crate::study::outcomes::{self, Outcomes};
@@ -56,7 +56,8 @@ pub struct SensitivityArgs {
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: super::SetArgs,
-    /// Output directory: design.json, samples.csv, indices.csv, charts/, SENSITIVITY.md.
+    /// Output directory: design.json, samples.csv and the report set report/ (indices.csv,
+    /// charts/, SENSITIVITY.md).
     #[arg(long, required_unless_present = "design")]
     pub out: Option<PathBuf>,
     /// `--jobs`.
@@ -102,7 +103,7 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
             }
         )));
     }
-    let _lock = super::lock_folder(out)?;
+    let lock = super::lock_folder(out)?;
     // A study of an older format is refused with the reason, whatever it holds; one that is
     // still read is compared as read. Rows without their design could be another study's.
     super::save_or_check(
@@ -131,7 +132,7 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
     // Every run is in: the file in run order.
     write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
     let command = command_line(args, target);
-    finish(out, &design, &samples, &command, Some(timing))
+    finish(out, &lock, &design, &samples, &command, Some(timing))
 }
 
 fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError> {
@@ -395,9 +396,12 @@ fn command_line(args: &SensitivityArgs, target: &str) -> String {
     c
 }
 
-/// With every row done: indices.csv, charts/, SENSITIVITY.md, and a summary on stdout.
+/// With every row done: the report set DIR/report/ (indices.csv, indices2.csv, charts/,
+/// SENSITIVITY.md), committed as a whole ([`Staged`], under the study folder's `lock`), and a
+/// summary on stdout.
 pub fn finish(
     dir: &Path,
+    lock: &Lock,
     design: &Design,
     samples: &Samples,
     command: &str,
@@ -414,26 +418,33 @@ pub fn finish(
         )));
     }
     let all = indices(design, samples);
-    let io = |p: &Path, e: std::io::Error| CliError::io(p, e);
-    let csv = dir.join(INDICES_CSV);
-    write_atomic(&csv, indices_csv(design, &all).as_bytes()).map_err(|e| io(&csv, e))?;
-    let charts = dir.join(CHARTS_DIR);
-    std::fs::create_dir_all(&charts).map_err(|e| io(&charts, e))?;
+    let report_dir = dir.join(REPORT_DIR);
+    let io = |e: std::io::Error| CliError::io(&report_dir, e);
+    let set = Staged::create(&report_dir, lock).map_err(io)?.owning(&[
+        INDICES_CSV,
+        INDICES2_CSV,
+        CHARTS_DIR,
+        SENSITIVITY_MD,
+    ]);
+    set.write(INDICES_CSV, indices_csv(design, &all).as_bytes())
+        .map_err(io)?;
     for o in &all {
-        let path = charts.join(format!("{}.svg", o.outcome));
-        write_atomic(&path, report::chart_svg(design, o).as_bytes()).map_err(|e| io(&path, e))?;
+        let chart = format!("{CHARTS_DIR}/{}.svg", o.outcome);
+        set.write(&chart, report::chart_svg(design, o).as_bytes())
+            .map_err(io)?;
         if let Some(svg) = report::chart2_svg(design, o) {
-            let path = charts.join(format!("{}-pairs.svg", o.outcome));
-            write_atomic(&path, svg.as_bytes()).map_err(|e| io(&path, e))?;
+            let chart = format!("{CHARTS_DIR}/{}-pairs.svg", o.outcome);
+            set.write(&chart, svg.as_bytes()).map_err(io)?;
         }
     }
     if design.second_order {
-        let csv2 = dir.join(INDICES2_CSV);
-        write_atomic(&csv2, indices2_csv(design, &all).as_bytes()).map_err(|e| io(&csv2, e))?;
+        set.write(INDICES2_CSV, indices2_csv(design, &all).as_bytes())
+            .map_err(io)?;
     }
     let md = report::markdown(design, samples, &all, command, timing);
-    let report = dir.join(SENSITIVITY_MD);
-    write_atomic(&report, md.as_bytes()).map_err(|e| io(&report, e))?;
+    set.write(SENSITIVITY_MD, md.as_bytes()).map_err(io)?;
+    set.commit().map_err(io)?;
+    remove_the_old_layout(dir)?;
     let stopped = samples.rows.values().filter(|o| !o.completed()).count();
     if let Some(t) = timing {
         super::say!(
@@ -488,6 +499,88 @@ pub fn finish(
         };
         super::say!("  {:<22} {verdict}", o.outcome);
     }
-    super::say!("wrote {}", report.display());
+    super::say!("wrote {}", report_dir.join(SENSITIVITY_MD).display());
     Ok(EXIT_OK)
+}
+
+/// The report files an earlier poromix wrote beside samples.csv (before the report became
+/// one set in report/), removed once the new set is in: they are derived from the same rows
+/// and left there they would read as this study's.
+fn remove_the_old_layout(dir: &Path) -> Result<(), CliError> {
+    for name in [INDICES_CSV, INDICES2_CSV, SENSITIVITY_MD, CHARTS_DIR] {
+        let path = dir.join(name);
+        let removed = match std::fs::symlink_metadata(&path) {
+            Ok(m) if m.is_dir() => std::fs::remove_dir_all(&path),
+            Ok(_) => std::fs::remove_file(&path),
+            Err(_) => continue,
+        };
+        removed.map_err(|e| CliError::io(&path, e))?;
+        super::say!(
+            "removed {} (an earlier poromix's; the report is now in {})",
+            path.display(),
+            dir.join(REPORT_DIR).display()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::sensitivity::design::POINTS_GENERATED;
+    use clap::Parser;
+
+    /// `--keep-runs` takes each run's point from the points generated once for the study
+    /// (it once regenerated the whole design for every run: quadratic in the runs). Two
+    /// studies, of 4 and of 16 runs, each with a seed of this test's own, generate their
+    /// points equally often, and rarely.
+    #[test]
+    fn a_kept_study_generates_its_design_a_fixed_number_of_times() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut generated = Vec::new();
+        for (seed, samples) in [(0x6b65_6570_0004_u64, "2"), (0x6b65_6570_0016, "8")] {
+            let out = dir.path().join(samples);
+            let cli = crate::cli::Cli::try_parse_from([
+                "poromix",
+                "sensitivity",
+                "static-ic1-kg1-csat",
+                "--vary",
+                "cells.k_g=1e-7:1e-6:log",
+                "--method",
+                "morris",
+                "--samples",
+                samples,
+                "--seed",
+                &seed.to_string(),
+                "--keep-runs",
+                "--jobs",
+                "1",
+                "--out",
+                &out.to_string_lossy(),
+                "--set",
+                "time.end_days=0.25",
+                "--set",
+                "domain.elements=10",
+            ])
+            .unwrap();
+            let Some(crate::cli::Command::Sensitivity(args)) = cli.command else {
+                unreachable!("parsed as sensitivity")
+            };
+            assert_eq!(run(&args).unwrap(), EXIT_OK);
+            let runs = std::fs::read_dir(out.join(RUNS_DIR))
+                .unwrap()
+                .filter(|e| {
+                    !e.as_ref()
+                        .unwrap()
+                        .file_name()
+                        .to_string_lossy()
+                        .starts_with('.')
+                })
+                .count();
+            assert_eq!(runs, 2 * samples.parse::<usize>().unwrap());
+            generated.push(POINTS_GENERATED.lock().unwrap()[&seed]);
+        }
+        assert_eq!(generated[0], generated[1], "{generated:?}");
+        assert!(generated[0] <= 3, "{generated:?}");
+    }
 }

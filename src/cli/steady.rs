@@ -2,9 +2,13 @@
 //! the homogeneous steady states of the well-mixed ODEs in each switch regime, their
 //! eigenvalues, stability and self-consistency ([`crate::study::steady`]); with
 //! `--continue`, their branches over one parameter, `branches.csv` and `bifurcation.svg`.
+//!
+//! DIR is one set ([`Staged`], its lock beside it): its files are swapped in together, and a
+//! `branches.csv` or `bifurcation.svg` of an earlier `--continue` goes with the old set.
 
 use super::{CliError, EXIT_OK, load_target};
-use crate::artifacts::atomic::write_atomic;
+use crate::artifacts::atomic::Staged;
+use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
 use crate::model::overrides;
 use crate::model::schema::{self, Range};
@@ -13,7 +17,7 @@ use crate::study::steady::continuation::{self, Continuation, Event, Scale, Traci
 use crate::study::steady::{self, report};
 use clap::Args;
 use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `steady`.
 #[derive(Debug, Args)]
@@ -63,9 +67,10 @@ pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation,
     Ok(spec)
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> Result<PathBuf, CliError> {
-    let path = dir.join(name);
-    write_atomic(&path, text.as_bytes()).map_err(|e| CliError::io(&path, e))?;
+fn write(set: &Staged, name: &str, text: &str) -> Result<PathBuf, CliError> {
+    let path = set.target().join(name);
+    set.write(name, text.as_bytes())
+        .map_err(|e| CliError::io(&path, e))?;
     Ok(path)
 }
 
@@ -87,11 +92,17 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
             .join(safe_name(&preset.name))
     });
     let dir = crate::artifacts::follow_out(&dir);
-    let _lock = super::lock_folder(&dir)?;
+    let io = |e: std::io::Error| CliError::io(&dir, e);
+    let lock = Lock::beside(&dir).map_err(io)?;
+    let set = Staged::create(&dir, &lock).map_err(io)?.owning(&[
+        STATES_CSV,
+        BRANCHES_CSV,
+        BIFURCATION_SVG,
+    ]);
     let name = super::escape(&preset.name);
     let analysis = steady::analyse(&params);
     crate::cli::say_raw!("{}", report::table(&name, &analysis));
-    let mut written = vec![write(&dir, STATES_CSV, &report::states_csv(&analysis))?];
+    let mut written = vec![write(&set, STATES_CSV, &report::states_csv(&analysis))?];
     if let Some(spec) = spec {
         let lo_sys = spec.system(&params, 0.0);
         let hi_sys = spec.system(&params, 1.0);
@@ -128,16 +139,17 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         }
         let own = schema::doc(&spec.key).and_then(|d| d.get(&params));
         written.push(write(
-            &dir,
+            &set,
             BRANCHES_CSV,
             &report::branches_csv(&spec, &branches),
         )?);
         written.push(write(
-            &dir,
+            &set,
             BIFURCATION_SVG,
             &report::bifurcation_svg(&name, &spec, &branches, own),
         )?);
     }
+    set.commit().map_err(io)?;
     for p in written {
         crate::cli::say!("wrote {}", p.display());
     }

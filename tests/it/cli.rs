@@ -510,6 +510,38 @@ fn reproduce_shortened_prints_every_claim_and_writes_the_report() {
     assert!(text.contains("viscosity    1.0e8: "), "{text}");
     let svg = std::fs::read_to_string(out.join("figures/perfused-ic1-kg1-csat-xi.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    // The folder is one set, swapped in whole: the lock is beside it, nothing temporary is
+    // left, and each run's summary is in runs/.
+    assert_eq!(names(&out), ["REPORT.md", "figures", "runs"]);
+    assert_eq!(names(dir.path()), [".rep.poromix-lock", "rep"]);
+    assert_eq!(std::fs::read_dir(out.join("runs")).unwrap().count(), 16);
+    assert!(out.join("runs/static-ic1-kg1-csat/summary.json").is_file());
+}
+
+/// `steady` writes its folder as one set: a second `steady` without `--continue` leaves no
+/// `branches.csv` or `bifurcation.svg` of the first beside its new `states.csv`, and the
+/// user's own files are kept.
+#[test]
+fn steady_replaces_its_whole_set_and_keeps_the_users_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("st");
+    let steady = |extra: &[&str]| {
+        poromix()
+            .args(["steady", "static-ic1-kg2-csat", "--out"])
+            .arg(&out)
+            .args(extra)
+            .assert()
+            .code(0);
+    };
+    steady(&["--continue", "1e-7:1e-5:log"]);
+    assert_eq!(
+        names(&out),
+        ["bifurcation.svg", "branches.csv", "states.csv"]
+    );
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    steady(&[]);
+    assert_eq!(names(&out), ["notes.txt", "states.csv"]);
+    assert_eq!(names(dir.path()), [".st.poromix-lock", "st"]);
 }
 
 #[test]
@@ -1028,6 +1060,15 @@ fn a_command_into_a_locked_folder_exits_3() {
         &sweep,
         busy,
     );
+    // `reproduce` and `steady` swap their folder as a whole, so their lock is beside it.
+    for (args, name) in [
+        (&["reproduce"][..], "rep"),
+        (&["steady", "static-ic1-kg1-csat"][..], "st"),
+    ] {
+        let out = dir.path().join(name);
+        let _held = Lock::beside(&out).unwrap();
+        refused(args, &out, busy);
+    }
     let study = [
         "sensitivity",
         "static-ic1-kg1-csat",

@@ -128,8 +128,8 @@ fn outputs_match_the_golden_copies() {
     sens.extend(["--out", &out]);
     poromix(&sens);
     let (g, n) = (golden.join("sensitivity"), dir.path().join("sensitivity"));
-    for f in ["samples.csv", "indices.csv"] {
-        compare_csv(&g.join(f), &n.join(f));
-    }
+    compare_csv(&g.join("samples.csv"), &n.join("samples.csv"));
+    // The report is one set in report/ since the golden copies were taken.
+    compare_csv(&g.join("indices.csv"), &n.join("report/indices.csv"));
     compare_json(&g.join("design.json"), &n.join("design.json"));
 }

@@ -91,25 +91,36 @@ fn a_sobol_study_writes_its_samples_indices_charts_and_report() {
         samples
             .starts_with("run,cells.k_g,cells.beta,mechanics.g_star,phi_n,phi_v,phi_q,phi_ecm,c,")
     );
-    let indices = read(&out.join("indices.csv"));
+    let indices = read(&out.join("report/indices.csv"));
     assert!(indices.starts_with("outcome,key,first,first_lo,first_hi,total,"));
     assert_eq!(indices.lines().count(), 1 + 11 * 3);
     for chart in ["phi_n", "aniso_share", "completed"] {
-        let svg = read(&out.join("charts").join(format!("{chart}.svg")));
+        let svg = read(&out.join("report/charts").join(format!("{chart}.svg")));
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     }
-    let md = read(&out.join("SENSITIVITY.md"));
+    let md = read(&out.join("report/SENSITIVITY.md"));
     assert!(md.contains("## phi_n — final φ_n at the probe"), "{md}");
     assert!(md.contains("40 runs"), "{md}");
     assert!(
         md.contains("poromix sensitivity static-ic2-kg2-csat"),
         "{md}"
     );
+    // The report is one set, swapped in whole under the study's lock: nothing else there.
+    let mut report: Vec<String> = std::fs::read_dir(out.join("report"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    report.sort();
+    assert_eq!(report, ["SENSITIVITY.md", "charts", "indices.csv"]);
+    // An earlier poromix's report beside samples.csv goes once the new set is in.
+    std::fs::write(out.join("indices.csv"), "old").unwrap();
+    std::fs::create_dir(out.join("charts")).unwrap();
     // Same command, same bits: the rerun finds every run done and changes nothing.
     let again = poromix().args(study(&out, "sobol", "8")).output().unwrap();
     assert!(again.status.success());
     assert!(String::from_utf8_lossy(&again.stdout).contains("40 runs already done"));
-    assert_eq!(read(&out.join("indices.csv")), indices);
+    assert_eq!(read(&out.join("report/indices.csv")), indices);
+    assert!(!out.join("indices.csv").exists() && !out.join("charts").exists());
 }
 
 #[test]
@@ -124,7 +135,7 @@ fn a_killed_study_resumes_where_it_stopped_with_the_same_result() {
             .status
             .success()
     );
-    let reference = read(&whole.join("indices.csv"));
+    let reference = read(&whole.join("report/indices.csv"));
     assert!(reference.starts_with("outcome,key,mu_star,"));
     // Kill it: keep the design and the first rows, cut the next one in half.
     let killed = tmp.path().join("killed");
@@ -142,7 +153,7 @@ fn a_killed_study_resumes_where_it_stopped_with_the_same_result() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}");
     assert!(stdout.contains("4 runs already done, 8 to go"), "{stdout}");
-    assert_eq!(read(&killed.join("indices.csv")), reference);
+    assert_eq!(read(&killed.join("report/indices.csv")), reference);
     assert_eq!(read(&killed.join("samples.csv")).lines().count(), 13);
     // A different study in the same folder is refused.
     let out = poromix()
@@ -211,8 +222,8 @@ fn emitted_slices_run_elsewhere_and_collect_to_the_same_study() {
         read(&local.join("samples.csv"))
     );
     assert_eq!(
-        read(&farm.join("indices.csv")),
-        read(&local.join("indices.csv"))
+        read(&farm.join("report/indices.csv")),
+        read(&local.join("report/indices.csv"))
     );
 }
 
@@ -227,19 +238,19 @@ fn a_second_order_study_runs_locally_or_in_slices_with_the_same_indices() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // N(2d + 2) = 4 · 8 runs.
     assert!(stdout.contains("32 runs"), "{stdout}");
-    let pairs = read(&local.join("indices2.csv"));
+    let pairs = read(&local.join("report/indices2.csv"));
     assert!(pairs.starts_with("outcome,key_i,key_j,second,second_lo,second_hi,"));
     assert_eq!(pairs.lines().count(), 1 + 11 * 3);
     assert!(pairs.contains("phi_n,cells.k_g,cells.beta,"), "{pairs}");
-    let svg = read(&local.join("charts").join("phi_n-pairs.svg"));
+    let svg = read(&local.join("report/charts").join("phi_n-pairs.svg"));
     assert!(svg.starts_with("<svg") && svg.contains("k_g × beta"));
-    let md = read(&local.join("SENSITIVITY.md"));
+    let md = read(&local.join("report/SENSITIVITY.md"));
     assert!(md.contains("| pair | S_ij | S_ij interval |"), "{md}");
     assert!(md.contains("--second-order"), "{md}");
     // A resume finds every run done.
     let again = poromix().args(&args).output().unwrap();
     assert!(String::from_utf8_lossy(&again.stdout).contains("32 runs already done"));
-    assert_eq!(read(&local.join("indices2.csv")), pairs);
+    assert_eq!(read(&local.join("report/indices2.csv")), pairs);
     // The same design in two slices with their runs kept, collected.
     let farm = tmp.path().join("farm");
     let mut emit = study(&farm, "sobol", "4");
@@ -252,10 +263,10 @@ fn a_second_order_study_runs_locally_or_in_slices_with_the_same_indices() {
         .collect();
     run_jobs(&printed);
     collect_ok(&farm);
-    assert_eq!(read(&farm.join("indices2.csv")), pairs);
+    assert_eq!(read(&farm.join("report/indices2.csv")), pairs);
     assert_eq!(
-        read(&farm.join("indices.csv")),
-        read(&local.join("indices.csv"))
+        read(&farm.join("report/indices.csv")),
+        read(&local.join("report/indices.csv"))
     );
     assert!(
         farm.join("runs")

@@ -8,6 +8,12 @@ use crate::study::outcomes::{OUTCOMES, Outcomes};
 use crate::study::sensitivity::gsa;
 use serde::{Deserialize, Serialize};
 
+/// How many times [`Design::points`] generated the points of a design, by its seed: the
+/// test that a study generates them a fixed number of times whatever its size.
+#[cfg(test)]
+pub(crate) static POINTS_GENERATED: std::sync::Mutex<std::collections::BTreeMap<u64, usize>> =
+    std::sync::Mutex::new(std::collections::BTreeMap::new());
+
 /// The study's method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -205,6 +211,10 @@ impl Design {
 
     /// The points in the unit cube, one per run, in row order.
     pub fn points(&self) -> Vec<Vec<f64>> {
+        #[cfg(test)]
+        if let Ok(mut counts) = POINTS_GENERATED.lock() {
+            *counts.entry(self.seed).or_default() += 1;
+        }
         let d = self.factors.len();
         match self.method {
             Method::Sobol => gsa::saltelli_design(d, self.samples, self.second_order, self.seed),
