@@ -5,11 +5,13 @@
 //!
 //! Tables of a fixed layout are one derived struct a row: `probe.csv` ([`ProbeRow`]),
 //! `fields.csv` ([`FieldsRow`]), `indices.csv` ([`SobolRow`] or [`MorrisRow`]) and
-//! `indices2.csv` ([`PairRow`]); [`read_table`] reads them back. Tables whose columns depend
+//! `indices2.csv` ([`PairRow`]), `steady`'s `states.csv` ([`StateRow`]); [`read_table`]
+//! reads them back. Tables whose columns depend
 //! on the run are leading fields of their own followed by a derived fixed part: a sweep's
 //! `index.csv` (the folder and the varied keys' values, then [`IndexTail`]) and a study's
 //! `samples.csv` (the run, the factors' values and the outcomes, then [`SampleTail`]); both
-//! are journals ([`super::journal`]).
+//! are journals ([`super::journal`]); and `steady --continue`'s `branches.csv` (the branch,
+//! its regime and the continued key's value, then [`BranchTail`]).
 //!
 //! Numbers keep the spelling poromix has always written: `{:e}` (`1.5e-3`) in the columns
 //! serialized with [`sci`], Rust's `Display` (`0.5`, `1`) in those with [`plain`]; every
@@ -585,6 +587,150 @@ pub struct PairRow {
     pub blocks_used: usize,
 }
 
+/// A number as `steady`'s tables always spelled it: `0` for zero, else Rust's shortest
+/// round-trip `{:e}` (`1e-1`).
+fn sci_or_zero_text(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Serializes a number as `steady` always spelled it: `0` for zero, else `{:e}` (`1e-1`).
+pub fn sci_or_zero<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&sci_or_zero_text(*v))
+}
+
+/// Serializes a flag as `yes` or `no`.
+pub fn yes_no<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(if *v { "yes" } else { "no" })
+}
+
+/// Reads a flag written by [`yes_no`].
+pub fn read_yes_no<'de, D: de::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+    match String::deserialize(d)?.as_str() {
+        "yes" => Ok(true),
+        "no" => Ok(false),
+        other => Err(de::Error::custom(format!(
+            "`{other}` is neither yes nor no"
+        ))),
+    }
+}
+
+/// A row of `steady`'s `states.csv`: one steady state of one switch regime.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateRow {
+    /// The switch regime, `Hr0Hc1` style (H_r and H_c held).
+    pub regime: String,
+    /// Proliferating cells φ_n.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_n: f64,
+    /// Synthesising cells φ_v.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_v: f64,
+    /// Quiescent cells φ_q.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_q: f64,
+    /// Extracellular matrix φ_ECM.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_ecm: f64,
+    /// Fluid φ_fl = 1 − Σφ.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_fl: f64,
+    /// The state's isotropy indicator r.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub r: f64,
+    /// The threshold r̄ = `mechanics.isotropy_threshold`/μ.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub r_bar: f64,
+    /// The Jacobian's first eigenvalue, real part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda1_re: f64,
+    /// Its imaginary part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda1_im: f64,
+    /// The second eigenvalue, real part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda2_re: f64,
+    /// Its imaginary part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda2_im: f64,
+    /// The third eigenvalue, real part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda3_re: f64,
+    /// Its imaginary part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda3_im: f64,
+    /// The fourth eigenvalue, real part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda4_re: f64,
+    /// Its imaginary part, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub lambda4_im: f64,
+    /// `stable`, `unstable` or `marginal`.
+    pub stable: String,
+    /// The regime the state's own r and c_ext imply is the one it was solved in.
+    #[serde(serialize_with = "yes_no", deserialize_with = "read_yes_no")]
+    pub self_consistent: bool,
+}
+
+/// The fixed part of a `branches.csv` row of `steady --continue`, after the branch, its
+/// regime and the continued key's value (a column named by the key).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchTail {
+    /// Proliferating cells φ_n.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_n: f64,
+    /// Synthesising cells φ_v.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_v: f64,
+    /// Quiescent cells φ_q.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_q: f64,
+    /// Extracellular matrix φ_ECM.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub phi_ecm: f64,
+    /// The largest real part of the Jacobian's eigenvalues, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub max_re_lambda: f64,
+    /// The imaginary part of that eigenvalue, 1/s.
+    #[serde(serialize_with = "sci_or_zero")]
+    pub max_re_lambda_im: f64,
+    /// `stable`, `unstable` or `marginal`.
+    pub stable: String,
+    /// The regime the state's own r and c_ext imply is the one it was solved in.
+    #[serde(serialize_with = "yes_no", deserialize_with = "read_yes_no")]
+    pub self_consistent: bool,
+    /// The event located at this point (`fold`, `hopf`, `branch`, `switch(H_r)`,
+    /// `switch(H_c)`, `boundary(trivial)`), empty for a plain point.
+    pub event: String,
+}
+
+/// The columns of `branches.csv`: `branch`, `regime`, the continued key, [`BranchTail`]'s.
+pub fn branch_columns(key: &str) -> Vec<String> {
+    ["branch", "regime", key]
+        .into_iter()
+        .chain(columns::<BranchTail>().iter().copied())
+        .map(str::to_string)
+        .collect()
+}
+
+/// A `branches.csv` row's line: the branch, its regime and the key's value, then `tail`.
+pub fn branch_line(
+    branch: usize,
+    regime: &str,
+    value: f64,
+    tail: &BranchTail,
+) -> io::Result<Vec<u8>> {
+    line(|w| {
+        w.write_field(branch.to_string())?;
+        w.write_field(regime)?;
+        w.write_field(sci_or_zero_text(value))?;
+        w.serialize(tail)
+    })
+}
+
 /// A whole table of a fixed layout as text: the header of `T`, then `rows`.
 pub fn table<T: Serialize + DeserializeOwned>(rows: &[T]) -> String {
     let mut text = TextRows::new::<T>();
@@ -597,6 +743,31 @@ pub fn table<T: Serialize + DeserializeOwned>(rows: &[T]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn steady_numbers_keep_their_spelling() {
+        assert_eq!(sci_or_zero_text(0.0), "0");
+        assert_eq!(sci_or_zero_text(0.1), "1e-1");
+        let tail = BranchTail {
+            phi_n: 0.0,
+            phi_v: 1.5e-3,
+            phi_q: 0.0,
+            phi_ecm: 0.0,
+            max_re_lambda: -2e-7,
+            max_re_lambda_im: 0.0,
+            stable: "stable".into(),
+            self_consistent: true,
+            event: "switch(H_r)".into(),
+        };
+        assert_eq!(
+            String::from_utf8(branch_line(3, "Hr1Hc1", 1e-6, &tail).unwrap()).unwrap(),
+            "3,Hr1Hc1,1e-6,0,1.5e-3,0,0,-2e-7,0,stable,yes,switch(H_r)\n"
+        );
+        assert_eq!(
+            branch_columns("cells.k_g").join(","),
+            "branch,regime,cells.k_g,phi_n,phi_v,phi_q,phi_ecm,max_re_lambda,max_re_lambda_im,stable,self_consistent,event"
+        );
+    }
 
     /// The headers are those poromix has always written, column for column.
     #[test]

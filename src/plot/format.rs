@@ -21,15 +21,6 @@ pub fn short(v: f64) -> String {
     }
 }
 
-/// A number for a CSV file: `0` for zero, else Rust's shortest round-trip `{:e}` form.
-pub fn csv(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{v:e}")
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -42,6 +33,5 @@ mod tests {
         assert_eq!(tick(20.0), "20");
         assert_eq!(short(0.0), "0");
         assert_eq!(short(1234.5), "1.2345e3");
-        assert_eq!(csv(0.1), "1e-1");
     }
 }

@@ -5,6 +5,7 @@ use super::continuation::{Branch, BranchPoint, Continuation, Event, Scale};
 use super::states::{
     Analysis, MAX_DEGENERATE, Regime, RegimeStates, Stability, ZERO_EIGENVALUE_TOL,
 };
+use crate::artifacts::rows;
 use crate::model::laws::N;
 use crate::model::params::Kinematics;
 use crate::plot::axes::{self, Axis, TickStyle};
@@ -13,70 +14,62 @@ use crate::plot::svg::{self, Frame, esc};
 use nalgebra::Complex;
 use std::fmt::Write as _;
 
-/// `branches.csv`: one row per branch point, header
-/// `branch,regime,KEY,phi_n,phi_v,phi_q,phi_ecm,max_re_lambda,max_re_lambda_im,stable,self_consistent,event`.
+/// `branches.csv`: one row per branch point ([`rows::branch_columns`],
+/// [`rows::BranchTail`]).
 pub fn branches_csv(spec: &Continuation, branches: &[Branch]) -> String {
-    let mut out = format!(
-        "branch,regime,{},phi_n,phi_v,phi_q,phi_ecm,max_re_lambda,max_re_lambda_im,stable,self_consistent,event\n",
-        spec.key
-    );
+    let mut out = rows::header_line(&rows::branch_columns(&spec.key)).unwrap_or_default();
     for b in branches {
         for p in &b.points {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{},{},{}",
-                b.id,
-                b.regime.tag(),
-                format::csv(p.value),
-                format::csv(p.phi[0]),
-                format::csv(p.phi[1]),
-                format::csv(p.phi[2]),
-                format::csv(p.phi[3]),
-                format::csv(p.leading.re),
-                format::csv(p.leading.im),
-                p.stability.word(),
-                if p.self_consistent { "yes" } else { "no" },
-                p.event.map(|e| e.tag()).unwrap_or_default()
+            let tail = rows::BranchTail {
+                phi_n: p.phi[0],
+                phi_v: p.phi[1],
+                phi_q: p.phi[2],
+                phi_ecm: p.phi[3],
+                max_re_lambda: p.leading.re,
+                max_re_lambda_im: p.leading.im,
+                stable: p.stability.word().to_string(),
+                self_consistent: p.self_consistent,
+                event: p.event.map(|e| e.tag()).unwrap_or_default(),
+            };
+            // Writing into memory fails only for a row that is not one record.
+            out.extend(
+                rows::branch_line(b.id, &b.regime.tag(), p.value, &tail).unwrap_or_default(),
             );
         }
     }
-    out
+    String::from_utf8_lossy(&out).into_owned()
 }
 
-/// `states.csv`: one row per steady state of [`analyse`](super::states::analyse), header
-/// `regime,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,r_bar,lambda1_re,lambda1_im,…,lambda4_im,stable,self_consistent`.
+/// `states.csv`: one row per steady state of [`analyse`](super::states::analyse)
+/// ([`rows::StateRow`]).
 pub fn states_csv(a: &Analysis) -> String {
-    let mut out = String::from("regime,phi_n,phi_v,phi_q,phi_ecm,phi_fl,r,r_bar");
-    for i in 1..=4 {
-        let _ = write!(out, ",lambda{i}_re,lambda{i}_im");
-    }
-    out.push_str(",stable,self_consistent\n");
+    let mut table = Vec::new();
     for RegimeStates { regime, states, .. } in &a.regimes {
         for s in states {
-            let _ = write!(
-                out,
-                "{},{},{},{},{},{},{},{}",
-                regime.tag(),
-                format::csv(s.phi[0]),
-                format::csv(s.phi[1]),
-                format::csv(s.phi[2]),
-                format::csv(s.phi[3]),
-                format::csv(s.phi_fl()),
-                format::csv(s.r),
-                format::csv(a.system.r_bar)
-            );
-            for l in &s.eigenvalues {
-                let _ = write!(out, ",{},{}", format::csv(l.re), format::csv(l.im));
-            }
-            let _ = writeln!(
-                out,
-                ",{},{}",
-                s.stability.word(),
-                if s.self_consistent { "yes" } else { "no" }
-            );
+            let l = &s.eigenvalues;
+            table.push(rows::StateRow {
+                regime: regime.tag(),
+                phi_n: s.phi[0],
+                phi_v: s.phi[1],
+                phi_q: s.phi[2],
+                phi_ecm: s.phi[3],
+                phi_fl: s.phi_fl(),
+                r: s.r,
+                r_bar: a.system.r_bar,
+                lambda1_re: l[0].re,
+                lambda1_im: l[0].im,
+                lambda2_re: l[1].re,
+                lambda2_im: l[1].im,
+                lambda3_re: l[2].re,
+                lambda3_im: l[2].im,
+                lambda4_re: l[3].re,
+                lambda4_im: l[3].im,
+                stable: s.stability.word().to_string(),
+                self_consistent: s.self_consistent,
+            });
         }
     }
-    out
+    rows::table(&table)
 }
 
 /// The eigenvalues as text: real ones as numbers, a complex pair once as `a±bi`.
