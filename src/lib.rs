@@ -1,6 +1,10 @@
 //! poromix: a poroelastic mixture model of engineered cartilage growth in a bioreactor
 //! (Lelli, Sacco, Causin, Raimondi, Part II), solved in 1D as specified in MODEL.md.
 //!
+//! MODEL.md is the book's model page, `docs/src/MODEL.md`: the doc comments' "MODEL.md §n"
+//! and "§n" name its sections (a test checks that each one cited exists). The rest of the
+//! book (`docs/src/SUMMARY.md`) has a page per command, the parameters and every output.
+//!
 //! - [`model`]: parameters (CGS) and constitutive laws;
 //! - [`numerics`]: mesh, Bernoulli/Scharfetter–Gummel, linear solvers;
 //! - [`sim`]: the fixed-point stepper, snapshots, and the run driver with its observers;

@@ -22,6 +22,9 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `collect`.
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix collect out/sa-farm               # after every `sensitivity --slice` job has run
+  poromix collect out/dt                    # after every `poromix run` of `sweep --emit-jobs`")]
 pub struct CollectArgs {
     /// The `--out` folder of `sensitivity --emit-jobs K` or `sweep --emit-jobs`.
     pub dir: PathBuf,

@@ -71,6 +71,9 @@ pub struct Cli {
 /// The commands.
 pub enum Command {
     /// List the embedded presets with their descriptions.
+    #[command(after_help = "Examples:
+  poromix list
+  poromix list | grep perfused")]
     List,
     /// Validate a preset or file and print its resolved parameters (TOML).
     Check(CheckArgs),
@@ -92,6 +95,47 @@ pub enum Command {
     Sensitivity(sensitivity::SensitivityArgs),
     /// Merge the jobs of `sensitivity --emit-jobs` or `sweep --emit-jobs` run elsewhere.
     Collect(collect::CollectArgs),
+    /// Print a shell completion script (bash, zsh or fish).
+    Completions(CompletionsArgs),
+}
+
+/// Arguments of `completions`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix completions bash > ~/.local/share/bash-completion/completions/poromix
+  poromix completions zsh > ~/.zfunc/_poromix      # a folder on $fpath
+  poromix completions fish > ~/.config/fish/completions/poromix.fish")]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: CompletionShell,
+}
+
+/// The shells `completions` writes a script for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CompletionShell {
+    /// Bash.
+    Bash,
+    /// Zsh.
+    Zsh,
+    /// Fish.
+    Fish,
+}
+
+/// Prints the completion script of `shell` for the whole command line.
+fn completions(args: &CompletionsArgs) -> Result<u8, CliError> {
+    use clap::CommandFactory as _;
+    let shell = match args.shell {
+        CompletionShell::Bash => clap_complete::Shell::Bash,
+        CompletionShell::Zsh => clap_complete::Shell::Zsh,
+        CompletionShell::Fish => clap_complete::Shell::Fish,
+    };
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut Cli::command(), "poromix", &mut script);
+    std::io::stdout()
+        .write_all(&script)
+        .map_err(|e| CliError::io(std::path::Path::new("stdout"), e))?;
+    Ok(EXIT_OK)
 }
 
 /// `--set KEY=VALUE`, shared by every command that loads a preset.
@@ -132,6 +176,10 @@ pub struct FieldEveryArg {
 }
 
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix check default                     # the resolved parameters of the default preset, as TOML
+  poromix check my-preset.toml --set cells.k_g=1e-6
+  poromix check default --explain           # every key: units, meaning, default, allowed range")]
 /// Arguments of `check`.
 pub struct CheckArgs {
     /// Preset name or TOML file.
@@ -145,6 +193,10 @@ pub struct CheckArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix run static-ic1-kg2-csat           # files in out/static-ic1-kg2-csat
+  poromix run perfused-ic1-kg1-csat --out out/perfused --field-every-hours 12
+  poromix run default --set time.dt_hours=0.5 --set mechanics.growth_law=none")]
 /// Arguments of `run`.
 pub struct RunArgs {
     /// Preset name or TOML file.
@@ -161,6 +213,10 @@ pub struct RunArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix reproduce                         # out/reproduce/REPORT.md, figures/, runs/
+  poromix reproduce --set mechanics.kinematics=small --out out/reproduce-small
+  poromix reproduce --strict --jobs 2       # exit 1 when a claim fails")]
 /// Arguments of `reproduce`.
 pub struct ReproduceArgs {
     /// Output directory for REPORT.md and figures/.
@@ -178,6 +234,10 @@ pub struct ReproduceArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix sweep default --vary cells.k_g=1e-7,1e-6,1e-5 --out out/kg
+  poromix sweep default --vary cells.k_g=1e-7,1e-5 --vary culture.c_ext=6.4e-6,1.6e-6 --out out/kg-c
+  poromix sweep default --vary time.dt_hours=1,0.5 --out out/dt --emit-jobs | parallel && poromix collect out/dt")]
 /// Arguments of `sweep`.
 pub struct SweepArgs {
     /// Preset name or TOML file.
@@ -203,6 +263,9 @@ pub struct SweepArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix converge static-ic1-kg1-csat      # N, 2N, 4N and Δt, Δt/2, Δt/4 over 5 days
+  poromix converge perfused-ic2-kg1-csat --days 30 --set domain.elements=200")]
 /// Arguments of `converge`.
 pub struct ConvergeArgs {
     /// Preset name or TOML file.
@@ -217,6 +280,10 @@ pub struct ConvergeArgs {
 
 /// Arguments of `snapshot`.
 #[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix snapshot default --day 12 --out day12.svg
+  poromix snapshot default --day 12 --size 80x24 --out day12.txt
+  poromix snapshot perfused-ic1-kg1-csat --field c --profiles --theme light --out c.svg")]
 pub struct SnapshotArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -245,6 +312,10 @@ pub struct SnapshotArgs {
 
 /// Arguments of `explore` (the default: no target, no flags, when no command is given).
 #[derive(Debug, Default, Args)]
+#[command(after_help = "Examples:
+  poromix                                   # the explorer on the default preset
+  poromix explore perfused-ic1-kg1-csat --theme light
+  poromix explore my-preset.toml --set cells.k_g=1e-6 --ascii --no-mouse")]
 pub struct ExploreArgs {
     /// Preset name or TOML file [default: the default preset].
     pub target: Option<String>,
@@ -412,6 +483,7 @@ pub fn dispatch(command: Command) -> ExitCode {
         Command::Steady(a) => steady::run(&a),
         Command::Sensitivity(a) => sensitivity::run(&a),
         Command::Collect(a) => collect::run(&a),
+        Command::Completions(a) => completions(&a),
         Command::Explore(a) => return explore(&a),
     };
     match result {

@@ -1,6 +1,7 @@
 //! The explorer's keys on its main screen: one table that the handler looks up and that the
-//! footer, the help screen and a test of the README's table read. (Inside an overlay, the
-//! overlay's own keys apply: ↑/↓, ←/→, Enter, Esc; see [`super::app`].)
+//! footer, the help screen and the book's generated key table (docs/src/explorer.md) read.
+//! (Inside an overlay, the overlay's own keys apply: ↑/↓, ←/→, Enter, Esc; see
+//! [`super::app`].)
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -97,7 +98,7 @@ const fn special(code: KeyCode) -> Key {
 /// Some keys, what they do, and how the footer and the help screen name them.
 #[derive(Debug)]
 pub struct Binding {
-    /// The keys as the help screen (and the README's table) shows them, separated by two
+    /// The keys as the help screen (and the book's key table) shows them, separated by two
     /// spaces.
     pub shown: &'static str,
     /// Each key with its action.

@@ -377,7 +377,7 @@ pub enum SwitchTiming {
     /// loaded at t = 0 is not isotropic for its first Δt.
     Lagged,
     /// The switches re-evaluated at every iterate and frozen after `solver.freeze_after`
-    /// iterations (MODEL.md §6 item 4, the paper's Sect. 4.1 iteration as written): where
+    /// iterations (MODEL.md §6.4, the paper's Sect. 4.1 iteration as written): where
     /// r sits at r̄ a step may have several fixed points, and which one it lands on depends
     /// on the solver's settings. Kept for comparison with earlier results.
     Implicit,

@@ -467,13 +467,13 @@ pub const KEYS: &[KeyDoc] = &[
     count!(solver.anderson_depth: usize, "–", Range::Counts(1, 50), "past iterates Anderson mixing uses"),
     choice!(
         solver.initial_iterate,
-        "where a step's iteration starts: extrapolated from the last two states, or the last state (MODEL.md §6)",
+        "where a step's iteration starts: extrapolated through the last accepted states (solver.extrapolation_order of them before the last), or the last state (MODEL.md §6, §6.6)",
         "\"extrapolated\" | \"previous\""
     ),
     count!(solver.extrapolation_order: usize, "–", Range::Counts(1, 3), "with solver.initial_iterate = \"extrapolated\": the order of the polynomial through the last accepted states a step starts from (1 = linear)"),
     choice!(
         solver.switch_timing,
-        "when the switches H_r, H_c are evaluated: once per step from its start (lagged), or at every iterate (implicit, MODEL.md §6 item 4); MODEL.md §6.5",
+        "when the switches H_r, H_c are evaluated: once per step from its start (lagged), or at every iterate (implicit, MODEL.md §6.4); MODEL.md §6.5",
         "\"lagged\" | \"implicit\""
     ),
 ];

@@ -1,5 +1,6 @@
 //! What a run will cost before it starts: memory and compute estimates, and the limits
-//! above which `poromix check` and the explorer refuse a parameter set (README, "Limits").
+//! above which `poromix check` and the explorer refuse a parameter set
+//! (docs/src/commands/check.md).
 //!
 //! The estimates are upper-end figures measured on the reference machine (2 cores), not
 //! promises: a static preset at N = 100 runs some 200 times faster than

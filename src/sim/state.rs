@@ -1,5 +1,5 @@
-//! The unknowns at one time level (MODEL.md §3, §5): u, p, c, the four fractions, the
-//! isotropy indicator r and the two switches, and the initial state of MODEL.md §5.
+//! The unknowns at one time level (MODEL.md §1): u, p, c, the four fractions, the isotropy
+//! indicator r and the two switches, and the initial state of MODEL.md §3.
 
 use crate::model::laws;
 use crate::model::params::Params;

@@ -58,7 +58,7 @@ impl Mixing {
     }
 }
 
-/// Where an iterate's switches H_r, H_c come from (MODEL.md §6 item 4 and §6.5).
+/// Where an iterate's switches H_r, H_c come from (MODEL.md §6.4 and §6.5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Switches {
     /// Evaluated from this iterate's r and c (implicit timing, before the freeze).
@@ -397,7 +397,7 @@ impl Stepper {
     /// lagged timing of MODEL.md §6.5) every iterate uses the switches of `old` (its
     /// `anisotropic` and `oxygenated`, which the caller sets to those of the step's start);
     /// otherwise they are evaluated at every iterate and frozen after
-    /// `solver.freeze_after` iterations (§6 item 4). Either way the result's switches are
+    /// `solver.freeze_after` iterations (§6.4). Either way the result's switches are
     /// the ones its last iterate used.
     /// On success [`Self::accept`] takes the new state.
     pub fn solve_step(

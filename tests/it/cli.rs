@@ -1329,3 +1329,61 @@ fn every_command_exits_3_on_an_output_it_cannot_write() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+/// Every command's `--help` has a one-line description in the root help and two or three
+/// examples, each a `poromix` command line.
+#[test]
+fn every_command_has_a_short_description_and_examples() {
+    use clap::CommandFactory as _;
+    let root = poromix::cli::Cli::command();
+    let help = poromix().arg("--help").output().unwrap();
+    let help = String::from_utf8(help.stdout).unwrap();
+    for sub in root.get_subcommands() {
+        let name = sub.get_name();
+        let about = sub.get_about().map(|a| a.to_string()).unwrap_or_default();
+        assert!(
+            !about.is_empty() && !about.contains('\n'),
+            "{name}: {about:?}"
+        );
+        assert!(
+            help.contains(&format!("  {name}")),
+            "root help lacks {name}:\n{help}"
+        );
+        let after = sub
+            .get_after_help()
+            .map(|a| a.to_string())
+            .unwrap_or_default();
+        let examples = after
+            .lines()
+            .filter(|l| l.trim_start().starts_with("poromix"))
+            .count();
+        assert!(
+            after.starts_with("Examples:") && (2..=3).contains(&examples),
+            "{name}: {after:?}"
+        );
+        let out = poromix().args([name, "--help"]).output().unwrap();
+        assert!(out.status.success(), "{name} --help");
+        assert!(String::from_utf8_lossy(&out.stdout).contains("Examples:"));
+    }
+}
+
+/// `completions` prints a script each shell accepts the start of.
+#[test]
+fn completions_print_a_script_for_each_shell() {
+    for (shell, needle) in [
+        ("bash", "complete -F _poromix"),
+        ("zsh", "#compdef poromix"),
+        ("fish", "complete -c poromix"),
+    ] {
+        let out = poromix().args(["completions", shell]).output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "{shell}");
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            text.contains(needle),
+            "{shell}: {}",
+            &text[..text.len().min(300)]
+        );
+        assert!(text.contains("sensitivity"), "{shell}");
+    }
+    poromix().args(["completions", "tcsh"]).assert().code(2);
+}

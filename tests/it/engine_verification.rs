@@ -571,7 +571,7 @@ fn series_differences(a: &[Vec<f64>; 7], b: &[Vec<f64>; 7]) -> [f64; 7] {
 /// (u, p) solver give probe series within 1e-6 of each series' maximum, on the three
 /// presets whose switch sits at its threshold, with either kinematics. With implicit
 /// switches the same change of settings moves the flickering presets by more than 1e-3
-/// (the README gives every number; this test prints them).
+/// (docs/src/verification.md gives every number; this test prints them).
 #[test]
 fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
     let cases: Vec<(&str, Kinematics)> = [
@@ -708,7 +708,7 @@ fn a_halved_step_holds_the_switches_of_its_start() {
 /// static-ic2-kg1-csat is 0.178 at 1 h against 0.166–0.168 below, the sliding motion
 /// sampled coarsely, and static-ic2-kg2-cthr's differences 1 → ½ h are smaller than
 /// ½ → ¼ h, its probe's anisotropy onset rounded to the step grid with a sign that changes
-/// with Δt; the README gives the numbers.)
+/// with Δt; docs/src/verification.md gives the numbers.)
 #[test]
 fn flickering_presets_converge_in_dt_with_lagged_switches() {
     let jobs: Vec<(&str, f64)> = ["static-ic2-kg1-csat", "static-ic2-kg2-cthr"]

@@ -758,7 +758,7 @@ fn ctrl_z_and_sigtstp_suspend_without_quitting() {
     }
 }
 
-/// Renders the README picture: `cargo test --test it -- --ignored explorer::readme_picture`.
+/// Renders the explorer picture of the README and the book (assets/explorer.svg): `cargo test --test it -- --ignored explorer::readme_picture`.
 #[test]
 #[ignore]
 fn readme_picture() {
@@ -824,32 +824,6 @@ fn a_small_strain_run_outside_its_model_says_so_while_it_runs() {
     let mut st = session(120, 30, ColorMode::NoColor);
     advance(&mut st, 3);
     assert!(!text(buffer(&st)).contains("⚠ outside"));
-}
-
-/// The README's table of keys names exactly the bindings of the keymap, in its order.
-#[test]
-fn readme_key_table_matches_the_keymap() {
-    let readme = include_str!("../../README.md");
-    let table = readme
-        .split("| key | what it does |\n|---|---|\n")
-        .nth(1)
-        .expect("the README has a key table");
-    let rows: Vec<Vec<String>> = table
-        .lines()
-        .take_while(|l| l.starts_with('|'))
-        .map(|l| {
-            let cell = l.trim_start_matches('|').split('|').next().unwrap();
-            cell.replace(['`', ','], " ")
-                .split_whitespace()
-                .map(str::to_string)
-                .collect()
-        })
-        .collect();
-    let keymap: Vec<Vec<String>> = poromix::explorer::keymap::KEYMAP
-        .iter()
-        .map(|b| b.shown.split_whitespace().map(str::to_string).collect())
-        .collect();
-    assert_eq!(rows, keymap);
 }
 
 #[test]

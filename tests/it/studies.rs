@@ -502,7 +502,7 @@ fn bad_study_input_is_one_line_and_exit_2() {
 }
 
 #[test]
-fn the_readme_viscosity_table_and_figures_are_what_reproduce_makes() {
+fn the_viscosity_page_and_figures_are_what_reproduce_makes() {
     use poromix::study::viscosity;
     let base = poromix::presets::load(viscosity::VISCOSITY_PRESET)
         .unwrap()
@@ -520,12 +520,15 @@ fn the_readme_viscosity_table_and_figures_are_what_reproduce_makes() {
             "assets/{file} is stale: `poromix reproduce --out DIR` and copy DIR/figures/{file}"
         );
     }
-    let readme = read(&root.join("README.md"));
+    let page = read(&root.join("docs/src/viscosity.md"));
     let table = viscosity::markdown(&runs, "poromix reproduce");
     let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
     assert_eq!(rows.len(), 1 + viscosity::VISCOSITIES.len());
     for row in rows {
-        assert!(readme.contains(row), "README lacks the row `{row}`");
+        assert!(
+            page.contains(row),
+            "docs/src/viscosity.md lacks the row `{row}` of `poromix reproduce`'s table"
+        );
     }
     // What the paper hoped for, measured: enough viscosity stops the switching. The
     // switching episodes (crossings of ½ by the probe's daily anisotropic share) are a
@@ -541,22 +544,6 @@ fn the_readme_viscosity_table_and_figures_are_what_reproduce_makes() {
         r.outcomes.outcomes().values[poromix::study::outcomes::ANISO_SHARE]
     };
     assert!(share(&runs[0]) > 0.05 && share(runs.last().unwrap()) == 0.0);
-}
-
-#[test]
-fn the_readme_names_every_outcome() {
-    let readme = read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"));
-    let start = readme
-        .find("| outcome | what it is |")
-        .expect("outcome table");
-    let table = &readme[start..start + readme[start..].find("\n\n").unwrap()];
-    for o in poromix::study::outcomes::OUTCOMES {
-        assert!(
-            table.contains(&format!("`{}`", o.name)),
-            "README lacks {}",
-            o.name
-        );
-    }
 }
 
 #[test]
