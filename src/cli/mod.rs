@@ -311,7 +311,7 @@ pub struct SnapshotArgs {
 }
 
 /// Arguments of `explore` (the default: no target, no flags, when no command is given).
-#[derive(Debug, Default, Args)]
+#[derive(Debug, Args)]
 #[command(after_help = "Examples:
   poromix                                   # the explorer on the default preset
   poromix explore perfused-ic1-kg1-csat --theme light
@@ -329,9 +329,32 @@ pub struct ExploreArgs {
     /// own selection works).
     #[arg(long)]
     pub no_mouse: bool,
+    /// Colours the terminal shows [default: from NO_COLOR, COLORTERM and TERM: 16 for
+    /// `linux` and `screen`].
+    #[arg(long, value_enum)]
+    pub colors: Option<crate::explorer::ColorDepth>,
+    /// The most frames a second drawn while the simulation runs (keys are drawn at once);
+    /// fewer send fewer bytes over a slow link.
+    #[arg(long, default_value_t = crate::explorer::DEFAULT_FPS, value_parser = clap::value_parser!(u32).range(1..=60))]
+    pub fps: u32,
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
+}
+
+impl Default for ExploreArgs {
+    /// `poromix` alone: the default preset with the flags' defaults.
+    fn default() -> Self {
+        Self {
+            target: None,
+            theme: None,
+            ascii: false,
+            no_mouse: false,
+            colors: None,
+            fps: crate::explorer::DEFAULT_FPS,
+            overrides: SetArgs::default(),
+        }
+    }
 }
 
 /// A failed command: what to print ([`std::fmt::Display`]) and which exit code
@@ -541,7 +564,14 @@ pub fn explore(args: &ExploreArgs) -> ExitCode {
             "the explorer needs an interactive terminal; for a headless run use `poromix run {target}`"
         )));
     }
-    match crate::explorer::run_with_sets(preset, sets, args.theme, args.ascii, !args.no_mouse) {
+    let launch = crate::explorer::Launch {
+        theme: args.theme,
+        colors: args.colors.map(Into::into),
+        ascii: args.ascii,
+        mouse: !args.no_mouse,
+        fps: args.fps,
+    };
+    match crate::explorer::run(preset, sets, &launch) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&CliError::Explorer(e.to_string())),
     }

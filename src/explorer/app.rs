@@ -294,6 +294,11 @@ impl App {
         self.worker_gone
     }
 
+    /// True when something changed since the last frame: the view must be redrawn.
+    pub fn is_dirty(&self) -> bool {
+        self.dirty
+    }
+
     /// True (once) when something changed since the last call: the view must be redrawn.
     pub fn take_dirty(&mut self) -> bool {
         std::mem::replace(&mut self.dirty, false)

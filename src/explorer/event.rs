@@ -28,6 +28,14 @@ pub enum Event {
     Suspend,
 }
 
+impl Event {
+    /// True for what the user did or asked (keys, the mouse, a resize, a command's result, a
+    /// signal): drawn at once, while the worker's news waits for the next frame (`--fps`).
+    pub fn is_input(&self) -> bool {
+        !matches!(self, Event::Sim(_))
+    }
+}
+
 /// What the worker reports. Every event carries the epoch of the run it belongs to: the
 /// epoch grows by one on every restart (reset, load, new parameters), so the app can drop
 /// news of a run it has already replaced.

@@ -22,7 +22,7 @@ pub mod worker;
 
 pub use app::{App, Options};
 pub use event::{Command, Event, SimCommand, SimEvent, Speed};
-pub use theme::{ColorMode, Palette, Theme};
+pub use theme::{ColorDepth, ColorMode, Palette, Theme};
 pub use worker::Worker;
 
 use crate::model::overrides::{self, Set};
@@ -36,6 +36,7 @@ use std::error::Error;
 use std::io;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 /// Where the loop's events come from and where simulation commands go.
 pub trait Driver {
@@ -45,6 +46,19 @@ pub trait Driver {
     fn next(&mut self) -> Option<Event>;
     /// The next event if one is ready now.
     fn try_next(&mut self) -> Option<Event>;
+    /// The next event, waiting for it at most `wait`.
+    fn next_timeout(&mut self, wait: Duration) -> Waited;
+}
+
+/// What waiting for an event at most some time gave ([`Driver::next_timeout`]).
+#[derive(Debug)]
+pub enum Waited {
+    /// An event.
+    Event(Event),
+    /// None came in time.
+    Timeout,
+    /// There will be no more.
+    Closed,
 }
 
 /// The worker in the calling thread: commands take effect at once, steps happen only in
@@ -103,6 +117,13 @@ impl Driver for SyncDriver {
 
     fn try_next(&mut self) -> Option<Event> {
         self.queue.pop_front()
+    }
+
+    /// No clocks: what is queued, else at once a timeout.
+    fn next_timeout(&mut self, _: Duration) -> Waited {
+        self.queue
+            .pop_front()
+            .map_or(Waited::Timeout, Waited::Event)
     }
 }
 
@@ -170,6 +191,14 @@ impl Driver for ThreadedDriver {
     fn try_next(&mut self) -> Option<Event> {
         self.events.try_recv().ok()
     }
+
+    fn next_timeout(&mut self, wait: Duration) -> Waited {
+        match self.events.recv_timeout(wait) {
+            Ok(ev) => Waited::Event(ev),
+            Err(mpsc::RecvTimeoutError::Timeout) => Waited::Timeout,
+            Err(mpsc::RecvTimeoutError::Disconnected) => Waited::Closed,
+        }
+    }
 }
 
 impl Drop for ThreadedDriver {
@@ -197,6 +226,10 @@ pub struct Session<B: Backend, D: Driver> {
     pub frames: u64,
     /// What Ctrl-Z / SIGTSTP does with the terminal (nothing for a test backend).
     pub on_suspend: fn(&mut Terminal<B>) -> io::Result<()>,
+    /// The shortest time between two frames drawn for the worker's news (`--fps`); what the
+    /// user does is drawn at once. `None` draws every change as it comes (a test's session).
+    pub frame_interval: Option<Duration>,
+    last_frame: Option<Instant>,
     suspend_requested: bool,
 }
 
@@ -215,20 +248,39 @@ where
             driver,
             frames: 0,
             on_suspend: |_| Ok(()),
+            frame_interval: None,
+            last_frame: None,
             suspend_requested: false,
         }
     }
 
-    /// Feeds one event, then everything already waiting, and redraws if needed.
+    /// Feeds one event, then everything already waiting, and redraws if needed: at once
+    /// after input, else when a frame is due ([`Session::frame_interval`]); a change not
+    /// drawn yet waits for [`Session::run`] to draw it when its frame is due.
     pub fn handle(&mut self, ev: Event) -> Result<(), B::Error> {
+        let mut input = ev.is_input();
         self.feed(ev);
         while !self.app.should_quit() {
             match self.driver.try_next() {
-                Some(ev) => self.feed(ev),
+                Some(ev) => {
+                    input |= ev.is_input();
+                    self.feed(ev);
+                }
                 None => break,
             }
         }
-        self.draw_if_dirty()
+        if input || self.until_frame().is_zero() {
+            self.draw_if_dirty()?;
+        }
+        Ok(())
+    }
+
+    /// How long until the next frame may be drawn for the worker's news (zero: now).
+    fn until_frame(&self) -> Duration {
+        match (self.frame_interval, self.last_frame) {
+            (Some(interval), Some(last)) => interval.saturating_sub(last.elapsed()),
+            _ => Duration::ZERO,
+        }
     }
 
     fn feed(&mut self, ev: Event) {
@@ -290,14 +342,28 @@ where
         self.terminal.draw(|f| drawn = ui::render(app, f))?;
         self.app.drawn = drawn;
         self.frames += 1;
+        self.last_frame = Some(Instant::now());
         Ok(())
     }
 
-    /// Runs until the user quits or the events end.
+    /// Runs until the user quits or the events end. Paused, it sleeps on the next event;
+    /// with news not drawn yet, it sleeps at most until that frame is due.
     pub fn run(&mut self) -> Result<(), Box<dyn Error>> {
         self.draw()?;
         while !self.app.should_quit() {
-            let Some(ev) = self.driver.next() else { break };
+            let ev = if self.app.is_dirty() {
+                match self.driver.next_timeout(self.until_frame()) {
+                    Waited::Event(ev) => ev,
+                    Waited::Timeout => {
+                        self.draw_if_dirty()?;
+                        continue;
+                    }
+                    Waited::Closed => break,
+                }
+            } else {
+                let Some(ev) = self.driver.next() else { break };
+                ev
+            };
             self.handle(ev)?;
             if std::mem::take(&mut self.suspend_requested) {
                 (self.on_suspend)(&mut self.terminal)?;
@@ -416,39 +482,56 @@ impl Drop for Restore {
     }
 }
 
-/// Opens the explorer on `preset` in this terminal and runs until the user quits: colours
-/// from the environment ([`ColorMode::detect`]), the theme given or else from `COLORFGBG`
-/// ([`Theme::detect`]), curves in ASCII when `ascii`, the mouse captured when `mouse`.
-pub fn run(
-    preset: Preset,
-    theme: Option<Theme>,
-    ascii: bool,
-    mouse: bool,
-) -> Result<(), Box<dyn Error>> {
-    run_with_sets(preset, Vec::new(), theme, ascii, mouse)
+/// How the explorer meets its terminal (`explore`'s flags).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Launch {
+    /// The background [default: from `COLORFGBG`, else dark].
+    pub theme: Option<Theme>,
+    /// The colour depth [default: from the environment, [`ColorMode::detect`]].
+    pub colors: Option<ColorMode>,
+    /// Curves in ASCII `*` instead of braille.
+    pub ascii: bool,
+    /// Capture the mouse.
+    pub mouse: bool,
+    /// The most frames a second drawn for the simulation's news (keys are drawn at once).
+    pub fps: u32,
 }
 
-/// [`run`] with `sets` applied to every preset the session loads (`explore --set`): each
-/// is a what-if run. Changes that do not apply to `preset` are an error before the
-/// terminal is touched.
-pub fn run_with_sets(
-    preset: Preset,
-    sets: Vec<Set>,
-    theme: Option<Theme>,
-    ascii: bool,
-    mouse: bool,
-) -> Result<(), Box<dyn Error>> {
+/// The default of [`Launch::fps`]: 4 frames a second send under 4 kB/s at 120×36 (measured
+/// with the default preset at the default speed: 3.9 kB/s, against 6.1 kB/s at 10 frames a
+/// second and 10.2 kB/s uncapped), so that a class of 30 on one SSH server stays within
+/// 1 Mbit/s; `--fps` up to 60 for a smoother picture on a fast link.
+pub const DEFAULT_FPS: u32 = 4;
+
+impl Default for Launch {
+    fn default() -> Self {
+        Self {
+            theme: None,
+            colors: None,
+            ascii: false,
+            mouse: true,
+            fps: DEFAULT_FPS,
+        }
+    }
+}
+
+/// Opens the explorer on `preset` in this terminal and runs until the user quits, with
+/// `sets` applied to every preset the session loads (`explore --set`: each is a what-if
+/// run). Changes that do not apply to `preset` are an error before the terminal is
+/// touched.
+pub fn run(preset: Preset, sets: Vec<Set>, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let params = overrides::apply(&preset.params, &sets)?;
     if let Some(refused) = overlays::refusal(&params) {
         return Err(format!("{}: {refused}", preset.name).into());
     }
     let options = Options {
-        colors: ColorMode::detect(),
-        theme: theme.unwrap_or_else(Theme::detect),
-        ascii,
+        colors: launch.colors.unwrap_or_else(ColorMode::detect),
+        theme: launch.theme.unwrap_or_else(Theme::detect),
+        ascii: launch.ascii,
         sets,
         ..Options::default()
     };
+    let mouse = launch.mouse;
     let worker = Worker::new(params, options.paused, Speed::LADDER[options.speed_index])?;
     let app = App::new(preset, options);
     let guard = Restore;
@@ -460,6 +543,7 @@ pub fn run_with_sets(
     let driver = ThreadedDriver::spawn(worker)?;
     let mut session = Session::new(terminal, app, driver);
     session.on_suspend = suspend_crossterm;
+    session.frame_interval = Some(Duration::from_secs_f64(1.0 / f64::from(launch.fps.max(1))));
     let result = session.run();
     let Session {
         mut terminal,

@@ -91,23 +91,8 @@ pub fn css_color(c: Color, default: &str) -> String {
     match c {
         Color::Rgb(r, g, b) => hex((r, g, b)),
         Color::Indexed(i) => hex(xterm_rgb(i)),
-        Color::Black => hex((0, 0, 0)),
-        Color::Red => hex((205, 0, 0)),
-        Color::Green => hex((0, 205, 0)),
-        Color::Yellow => hex((205, 205, 0)),
-        Color::Blue => hex((0, 0, 238)),
-        Color::Magenta => hex((205, 0, 205)),
-        Color::Cyan => hex((0, 205, 205)),
-        Color::Gray => hex((229, 229, 229)),
-        Color::DarkGray => hex((127, 127, 127)),
-        Color::LightRed => hex((255, 0, 0)),
-        Color::LightGreen => hex((0, 255, 0)),
-        Color::LightYellow => hex((255, 255, 0)),
-        Color::LightBlue => hex((92, 92, 255)),
-        Color::LightMagenta => hex((255, 0, 255)),
-        Color::LightCyan => hex((0, 255, 255)),
-        Color::White => hex((255, 255, 255)),
         Color::Reset => default.to_string(),
+        named => super::theme::basic16_rgb(named).map_or_else(|| default.to_string(), hex),
     }
 }
 

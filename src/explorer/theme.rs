@@ -9,13 +9,42 @@ pub enum ColorMode {
     TrueColor,
     /// The xterm 256-colour palette.
     Ansi256,
+    /// The 16 basic colours (the Linux console, `screen`): palette indices 0–15, which such a
+    /// terminal shows as its own colours instead of approximating the 256-colour cube.
+    Ansi16,
     /// No colours at all (`NO_COLOR`): glyphs and bold/reverse only.
     NoColor,
 }
 
+/// The colour depth asked for with `explore --colors` (instead of the environment's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum ColorDepth {
+    /// The 16 basic colours.
+    #[cfg_attr(feature = "cli", value(name = "16"))]
+    Basic16,
+    /// The xterm 256-colour palette.
+    #[cfg_attr(feature = "cli", value(name = "256"))]
+    Ansi256,
+    /// 24-bit RGB.
+    #[cfg_attr(feature = "cli", value(name = "truecolor"))]
+    TrueColor,
+}
+
+impl From<ColorDepth> for ColorMode {
+    fn from(d: ColorDepth) -> Self {
+        match d {
+            ColorDepth::Basic16 => ColorMode::Ansi16,
+            ColorDepth::Ansi256 => ColorMode::Ansi256,
+            ColorDepth::TrueColor => ColorMode::TrueColor,
+        }
+    }
+}
+
 impl ColorMode {
-    /// From the environment: `NO_COLOR` (any non-empty value) wins, then
-    /// `COLORTERM=truecolor|24bit`, else 256 colours.
+    /// From the environment: `NO_COLOR` (any non-empty value) or `TERM=dumb` wins, then
+    /// `COLORTERM=truecolor|24bit`, then 16 colours where `TERM` names a terminal of 16
+    /// (`linux`, `screen` and `tmux` without `256color`, `vt100`, `ansi`), else 256 colours.
     pub fn detect() -> Self {
         Self::from_env(
             std::env::var("TERM").ok().as_deref(),
@@ -33,6 +62,15 @@ impl ColorMode {
             v == "truecolor" || v == "24bit"
         }) {
             ColorMode::TrueColor
+        } else if term.is_some_and(|t| {
+            let base = t.split(['-', '.']).next().unwrap_or(t);
+            matches!(
+                base,
+                "linux" | "screen" | "tmux" | "vt100" | "vt220" | "ansi"
+            ) && !t.contains("256color")
+                && !t.contains("direct")
+        }) {
+            ColorMode::Ansi16
         } else {
             ColorMode::Ansi256
         }
@@ -48,6 +86,7 @@ impl ColorMode {
         match self {
             ColorMode::TrueColor => Color::Rgb(r, g, b),
             ColorMode::Ansi256 => Color::Indexed(xterm256(r, g, b)),
+            ColorMode::Ansi16 => BASIC16[ansi16(r, g, b)].1,
             ColorMode::NoColor => Color::Reset,
         }
     }
@@ -205,6 +244,41 @@ impl Palette {
     }
 }
 
+/// The 16 basic colours as xterm draws them by default, with ratatui's name for each
+/// (crossterm sends them as palette indices 0–15).
+const BASIC16: [((u8, u8, u8), Color); 16] = [
+    ((0, 0, 0), Color::Black),
+    ((205, 0, 0), Color::Red),
+    ((0, 205, 0), Color::Green),
+    ((205, 205, 0), Color::Yellow),
+    ((0, 0, 238), Color::Blue),
+    ((205, 0, 205), Color::Magenta),
+    ((0, 205, 205), Color::Cyan),
+    ((229, 229, 229), Color::Gray),
+    ((127, 127, 127), Color::DarkGray),
+    ((255, 0, 0), Color::LightRed),
+    ((0, 255, 0), Color::LightGreen),
+    ((255, 255, 0), Color::LightYellow),
+    ((92, 92, 255), Color::LightBlue),
+    ((255, 0, 255), Color::LightMagenta),
+    ((0, 255, 255), Color::LightCyan),
+    ((255, 255, 255), Color::White),
+];
+
+/// The RGB xterm draws a basic colour with (`None` for any other colour).
+pub fn basic16_rgb(c: Color) -> Option<(u8, u8, u8)> {
+    BASIC16.iter().find(|(_, b)| *b == c).map(|(rgb, _)| *rgb)
+}
+
+/// The index in [`BASIC16`] of the basic colour nearest `(r, g, b)`.
+pub fn ansi16(r: u8, g: u8, b: u8) -> usize {
+    let d = |(x, y, z): (u8, u8, u8)| {
+        let sq = |a: u8, b: u8| (i32::from(a) - i32::from(b)).pow(2);
+        sq(x, r) + sq(y, g) + sq(z, b)
+    };
+    (0..16).min_by_key(|&i| d(BASIC16[i].0)).unwrap_or(0)
+}
+
 /// The nearest xterm-256 colour (6×6×6 cube or grey ramp).
 pub fn xterm256(r: u8, g: u8, b: u8) -> u8 {
     const LEVELS: [u8; 6] = [0, 95, 135, 175, 215, 255];
@@ -350,6 +424,39 @@ mod tests {
             ColorMode::from_env(Some("dumb"), None, Some("truecolor")),
             ColorMode::NoColor
         );
+        // The Linux console and screen get the 16 basic colours; their 256-colour
+        // variants and xterm 256.
+        for (term, mode) in [
+            ("linux", ColorMode::Ansi16),
+            ("screen", ColorMode::Ansi16),
+            ("screen.xterm-new", ColorMode::Ansi16),
+            ("tmux", ColorMode::Ansi16),
+            ("vt100", ColorMode::Ansi16),
+            ("screen-256color", ColorMode::Ansi256),
+            ("tmux-256color", ColorMode::Ansi256),
+            ("xterm-256color", ColorMode::Ansi256),
+            ("xterm", ColorMode::Ansi256),
+        ] {
+            assert_eq!(ColorMode::from_env(Some(term), None, None), mode, "{term}");
+        }
+        // COLORTERM says what the terminal emulator can do, whatever TERM a multiplexer set.
+        assert_eq!(
+            ColorMode::from_env(Some("screen"), None, Some("truecolor")),
+            ColorMode::TrueColor
+        );
+    }
+
+    #[test]
+    fn sixteen_colours_are_the_basic_codes_nearest_the_colour() {
+        assert_eq!(ColorMode::Ansi16.rgb((0, 0, 0)), Color::Black);
+        assert_eq!(ColorMode::Ansi16.rgb((250, 250, 250)), Color::White);
+        assert_eq!(ColorMode::Ansi16.rgb((255, 95, 95)), Color::LightRed);
+        assert_eq!(ColorMode::Ansi16.rgb((130, 130, 130)), Color::DarkGray);
+        // Every colour maps to one of the 16 basic ones.
+        for rgb in [(68, 1, 84), (253, 231, 37), (33, 145, 140), (100, 100, 120)] {
+            let c = ColorMode::Ansi16.rgb(rgb);
+            assert!(BASIC16.iter().any(|(_, b)| *b == c), "{rgb:?} → {c:?}");
+        }
     }
 
     #[test]

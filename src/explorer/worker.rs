@@ -236,8 +236,24 @@ pub fn spawn(
         .spawn(move || run(worker, &commands, &events))
 }
 
+/// Lowers the calling thread's scheduling priority by [`MAX_SPEED_NICENESS`] (on Linux,
+/// nice values are per thread): the worker at full speed then yields the cores to the
+/// screen, the user's shell and, on a shared server, the other users' explorers. A lower
+/// priority cannot be raised again without privileges, so it stays for the session.
+fn lower_priority() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: nice(2) takes an int and touches only the calling thread's priority.
+    unsafe {
+        libc::nice(MAX_SPEED_NICENESS);
+    }
+}
+
+/// How much the worker lowers its priority once it runs as fast as the solver goes.
+pub const MAX_SPEED_NICENESS: i32 = 10;
+
 fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event>) {
     let _farewell = Farewell(events.clone());
+    let mut lowered = false;
     let mut last_send: Option<Instant> = None;
     let mut next_step = Instant::now();
     loop {
@@ -281,7 +297,12 @@ fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event
             continue;
         }
         match w.speed() {
-            Speed::Max => w.advance(),
+            Speed::Max => {
+                if !std::mem::replace(&mut lowered, true) {
+                    lower_priority();
+                }
+                w.advance();
+            }
             Speed::StepsPerSecond(sps) => {
                 let now = Instant::now();
                 if now < next_step {
@@ -316,6 +337,32 @@ mod tests {
     use super::*;
     use crate::presets;
     use std::sync::mpsc;
+
+    /// The thread's own nice value (Linux: per thread).
+    #[cfg(target_os = "linux")]
+    fn niceness() -> i32 {
+        // SAFETY: getpriority reads the calling thread's priority (who = 0).
+        unsafe { libc::getpriority(libc::PRIO_PROCESS, 0) }
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn lowering_the_priority_lowers_only_the_calling_thread() {
+        let before = niceness();
+        let inside = std::thread::spawn(|| {
+            let start = niceness();
+            lower_priority();
+            (start, niceness())
+        })
+        .join()
+        .unwrap();
+        assert_eq!(
+            inside.1,
+            (inside.0 + MAX_SPEED_NICENESS).min(19),
+            "{inside:?}"
+        );
+        assert_eq!(niceness(), before);
+    }
 
     fn params(end_days: f64) -> Params {
         let mut p = presets::builtin("static-ic1-kg1-csat").unwrap().params;

@@ -1387,3 +1387,19 @@ fn completions_print_a_script_for_each_shell() {
     }
     poromix().args(["completions", "tcsh"]).assert().code(2);
 }
+
+/// `poromix` alone opens the explorer exactly as `poromix explore` does (the same flags'
+/// defaults, `--fps` among them).
+#[test]
+fn the_bare_command_is_explore_with_its_defaults() {
+    use clap::Parser as _;
+    let parsed = poromix::cli::Cli::try_parse_from(["poromix", "explore"]).unwrap();
+    let Some(poromix::cli::Command::Explore(args)) = parsed.command else {
+        unreachable!("parsed as explore")
+    };
+    assert_eq!(
+        format!("{args:?}"),
+        format!("{:?}", poromix::cli::ExploreArgs::default())
+    );
+    assert_eq!(args.fps, poromix::explorer::DEFAULT_FPS);
+}

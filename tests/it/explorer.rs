@@ -1484,3 +1484,24 @@ fn explore_set_errors_are_those_of_run_set() {
     .unwrap_err();
     assert!(e.to_string().contains("too costly"), "{e}");
 }
+
+/// With a frame interval (`--fps`), the worker's news is drawn at most once per interval,
+/// while a key is drawn at once; the news not drawn yet is drawn when its frame is due.
+#[test]
+fn news_waits_for_its_frame_and_keys_are_drawn_at_once() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    s.frame_interval = Some(std::time::Duration::from_secs(3600));
+    s.draw().unwrap();
+    let drawn = s.frames;
+    advance(&mut s, 5);
+    assert_eq!(s.frames, drawn, "news drew a frame before its interval");
+    assert!(s.app.is_dirty(), "the news is waiting to be drawn");
+    key(&mut s, 'v');
+    assert_eq!(s.frames, drawn + 1, "a key is drawn at once");
+    assert!(!s.app.is_dirty());
+    // Without an interval (a test's session, or the frame is due) every change is drawn.
+    s.frame_interval = None;
+    advance(&mut s, 2);
+    assert!(s.frames > drawn + 1);
+    assert!(!s.app.is_dirty());
+}
