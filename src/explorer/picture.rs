@@ -16,11 +16,6 @@ use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
 use std::fmt::Write as _;
 
-/// Background and foreground of a picture where the screen has the terminal's defaults,
-/// on a dark theme.
-pub const SVG_DARK: (&str, &str) = ("#1c1c24", "#d0d0d0");
-/// The same on a light theme.
-pub const SVG_LIGHT: (&str, &str) = ("#fbfbf8", "#202020");
 /// A cell's width and height in the SVG, px (a 14 px monospace font).
 const CELL: (f64, f64) = (8.4, 17.0);
 
@@ -98,27 +93,9 @@ pub fn css_color(c: Color, default: &str) -> String {
 
 /// The RGB of xterm's 256-colour palette entry `i`.
 pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
-    const BASIC: [(u8, u8, u8); 16] = [
-        (0, 0, 0),
-        (205, 0, 0),
-        (0, 205, 0),
-        (205, 205, 0),
-        (0, 0, 238),
-        (205, 0, 205),
-        (0, 205, 205),
-        (229, 229, 229),
-        (127, 127, 127),
-        (255, 0, 0),
-        (0, 255, 0),
-        (255, 255, 0),
-        (92, 92, 255),
-        (255, 0, 255),
-        (0, 255, 255),
-        (255, 255, 255),
-    ];
     const LEVEL: [u8; 6] = [0, 95, 135, 175, 215, 255];
     match i {
-        0..=15 => BASIC[usize::from(i)],
+        0..=15 => super::theme::BASIC16[usize::from(i)].0,
         16..=231 => {
             let k = i - 16;
             (
@@ -137,12 +114,15 @@ pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
 /// `buf` as an SVG: a rectangle per coloured background, a text element per symbol, the
 /// half block `▀` (the heatmap's two pixels per cell) and the full block as rectangles.
 /// Bold text is bold, dim text is drawn at 60 % opacity, reversed cells swap colours. The
-/// terminal's own colours are those of `theme` ([`SVG_DARK`], [`SVG_LIGHT`]).
+/// terminal's own colours are those of `theme` ([`super::theme::background`],
+/// [`super::theme::foreground`]).
 pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
-    let (background, foreground) = match theme {
-        Theme::Dark => SVG_DARK,
-        Theme::Light => SVG_LIGHT,
-    };
+    let hex = |(r, g, b): (u8, u8, u8)| format!("#{r:02x}{g:02x}{b:02x}");
+    let (background, foreground) = (
+        hex(super::theme::background(theme)),
+        hex(super::theme::foreground(theme)),
+    );
+    let (background, foreground) = (background.as_str(), foreground.as_str());
     let (cw, ch) = CELL;
     let a = buf.area;
     let (w, h) = (f64::from(a.width) * cw, f64::from(a.height) * ch);

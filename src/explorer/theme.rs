@@ -154,16 +154,43 @@ impl Palette {
         self.mode.rgb(rgb)
     }
 
-    /// A text colour: `rgb` on a dark background; on a light one, darkened until its
-    /// luminance is at most 110 of 255 (yellow hints and curves stay readable on white).
+    /// A text colour: `rgb` on a dark background; on a light one, darkened (its hue kept)
+    /// until it reads at [`MIN_CONTRAST`] against [`background`] (yellow hints and curves
+    /// stay readable on white).
     pub fn text_rgb(self, (r, g, b): (u8, u8, u8)) -> (u8, u8, u8) {
         if self.theme == Theme::Dark {
             return (r, g, b);
         }
-        let lum = 0.2126 * f64::from(r) + 0.7152 * f64::from(g) + 0.0722 * f64::from(b);
-        let k = if lum > 110.0 { 110.0 / lum } else { 1.0 };
-        let d = |v: u8| (f64::from(v) * k).round() as u8;
-        (d(r), d(g), d(b))
+        let bg = background(Theme::Light);
+        let mut k = 1.0;
+        loop {
+            let d = |v: u8| (f64::from(v) * k).round() as u8;
+            let c = (d(r), d(g), d(b));
+            if contrast(c, bg) >= MIN_CONTRAST || k <= 0.0 {
+                return c;
+            }
+            k -= 0.01;
+        }
+    }
+
+    /// Every colour text is drawn in, by what it is, as [`Palette::fg`] draws it: what the
+    /// contrast test reads (`rows` of a highlighted list are drawn on
+    /// [`Palette::selected`]'s background, the rest on [`background`]).
+    pub fn text_colours(self) -> Vec<(&'static str, (u8, u8, u8))> {
+        let mut v = vec![
+            ("text", foreground(self.theme)),
+            ("dim", self.text_rgb(DIM_RGB[self.theme as usize])),
+            ("cursor", self.text_rgb(CURSOR_RGB[self.theme as usize])),
+            ("error", self.text_rgb(ERROR_RGB)),
+            ("key", self.text_rgb(KEY_RGB)),
+            ("warning", self.text_rgb(WARNING_RGB)),
+            ("border and titles", BORDER_RGB[self.theme as usize]),
+        ];
+        let names = ["φ_n", "φ_v", "φ_q", "φ_ECM", "c", "p"];
+        for (name, rgb) in names.into_iter().zip(SERIES_RGB) {
+            v.push((name, self.text_rgb(rgb)));
+        }
+        v
     }
 
     /// A foreground style, plain without colours.
@@ -178,10 +205,7 @@ impl Palette {
     /// Style of secondary text.
     pub fn dim(self) -> Style {
         if self.has_color() {
-            self.fg(match self.theme {
-                Theme::Dark => (130, 130, 130),
-                Theme::Light => (105, 105, 105),
-            })
+            self.fg(DIM_RGB[self.theme as usize])
         } else {
             Style::new().add_modifier(Modifier::DIM)
         }
@@ -190,10 +214,7 @@ impl Palette {
     /// Style of the time cursor: a line on the charts, a mark on the heatmap's axis.
     pub fn cursor(self) -> Style {
         if self.has_color() {
-            self.fg(match self.theme {
-                Theme::Dark => (230, 230, 230),
-                Theme::Light => (30, 30, 30),
-            })
+            self.fg(CURSOR_RGB[self.theme as usize])
         } else {
             Style::new().add_modifier(Modifier::BOLD)
         }
@@ -202,7 +223,7 @@ impl Palette {
     /// Style of errors.
     pub fn error(self) -> Style {
         if self.has_color() {
-            self.fg((255, 95, 95)).add_modifier(Modifier::BOLD)
+            self.fg(ERROR_RGB).add_modifier(Modifier::BOLD)
         } else {
             Style::new().add_modifier(Modifier::BOLD)
         }
@@ -211,7 +232,7 @@ impl Palette {
     /// Style of key names in hints.
     pub fn key(self) -> Style {
         if self.has_color() {
-            self.fg((255, 215, 95)).add_modifier(Modifier::BOLD)
+            self.fg(KEY_RGB).add_modifier(Modifier::BOLD)
         } else {
             Style::new().add_modifier(Modifier::BOLD)
         }
@@ -221,10 +242,7 @@ impl Palette {
     pub fn selected(self) -> Style {
         if self.has_color() {
             Style::new()
-                .bg(self.rgb(match self.theme {
-                    Theme::Dark => (60, 60, 100),
-                    Theme::Light => (200, 200, 235),
-                }))
+                .bg(self.rgb(SELECTED_RGB[self.theme as usize]))
                 .add_modifier(Modifier::BOLD)
         } else {
             Style::new().add_modifier(Modifier::REVERSED)
@@ -234,19 +252,72 @@ impl Palette {
     /// Style of panel borders.
     pub fn border(self) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb(match self.theme {
-                Theme::Dark => (100, 100, 120),
-                Theme::Light => (150, 150, 170),
-            }))
+            Style::new().fg(self.rgb(BORDER_RGB[self.theme as usize]))
         } else {
             Style::new()
         }
     }
 }
 
+/// The least contrast (WCAG 2's ratio of relative luminances) of any text against its
+/// background, in either theme: the AA level for normal text.
+pub const MIN_CONTRAST: f64 = 4.5;
+
+/// The background each theme is drawn for: what the pictures (`x`, `snapshot`) fill, and
+/// the colour of a usual dark or light terminal.
+pub fn background(theme: Theme) -> (u8, u8, u8) {
+    match theme {
+        Theme::Dark => (0x1c, 0x1c, 0x24),
+        Theme::Light => (0xfb, 0xfb, 0xf8),
+    }
+}
+
+/// The terminal's own text colour in each theme, as the pictures draw it.
+pub fn foreground(theme: Theme) -> (u8, u8, u8) {
+    match theme {
+        Theme::Dark => (0xd0, 0xd0, 0xd0),
+        Theme::Light => (0x20, 0x20, 0x20),
+    }
+}
+
+/// Secondary text, by theme (dark, light): 5.4:1 and 5.3:1.
+const DIM_RGB: [(u8, u8, u8); 2] = [(145, 145, 145), (105, 105, 105)];
+/// The time cursor, by theme.
+const CURSOR_RGB: [(u8, u8, u8); 2] = [(230, 230, 230), (30, 30, 30)];
+/// Panel borders and their titles, by theme (dark, light): 5.2:1 and 5.6:1 (they were
+/// 2.9:1 and 2.8:1).
+const BORDER_RGB: [(u8, u8, u8); 2] = [(140, 140, 160), (100, 100, 115)];
+/// A highlighted list row's background, by theme.
+const SELECTED_RGB: [(u8, u8, u8); 2] = [(60, 60, 100), (200, 200, 235)];
+/// Errors.
+const ERROR_RGB: (u8, u8, u8) = (255, 95, 95);
+/// Key names in hints.
+const KEY_RGB: (u8, u8, u8) = (255, 215, 95);
+/// Warnings (outside the small-strain model).
+pub const WARNING_RGB: (u8, u8, u8) = (240, 200, 80);
+
+/// The relative luminance of an sRGB colour (WCAG 2).
+pub fn luminance((r, g, b): (u8, u8, u8)) -> f64 {
+    let lin = |v: u8| {
+        let c = f64::from(v) / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    0.2126 * lin(r) + 0.7152 * lin(g) + 0.0722 * lin(b)
+}
+
+/// WCAG 2's contrast ratio of two colours, from 1 (the same) to 21 (black on white).
+pub fn contrast(a: (u8, u8, u8), b: (u8, u8, u8)) -> f64 {
+    let (la, lb) = (luminance(a), luminance(b));
+    (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+}
+
 /// The 16 basic colours as xterm draws them by default, with ratatui's name for each
 /// (crossterm sends them as palette indices 0–15).
-const BASIC16: [((u8, u8, u8), Color); 16] = [
+pub(crate) const BASIC16: [((u8, u8, u8), Color); 16] = [
     ((0, 0, 0), Color::Black),
     ((205, 0, 0), Color::Red),
     ((0, 205, 0), Color::Green),
@@ -270,7 +341,7 @@ pub fn basic16_rgb(c: Color) -> Option<(u8, u8, u8)> {
     BASIC16.iter().find(|(_, b)| *b == c).map(|(rgb, _)| *rgb)
 }
 
-/// The index in [`BASIC16`] of the basic colour nearest `(r, g, b)`.
+/// The index (0–15) of the basic colour nearest `(r, g, b)`, as xterm draws the 16.
 pub fn ansi16(r: u8, g: u8, b: u8) -> usize {
     let d = |(x, y, z): (u8, u8, u8)| {
         let sq = |a: u8, b: u8| (i32::from(a) - i32::from(b)).pow(2);
@@ -446,6 +517,24 @@ mod tests {
         );
     }
 
+    /// Every text colour reads at 4.5:1 or more against its background, in both themes
+    /// (the dark theme's borders, titles and dim labels were 2.9:1 and 4.4:1, the light
+    /// theme's titles 2.8:1).
+    #[test]
+    fn every_text_colour_reads_at_the_least_contrast_in_both_themes() {
+        assert!((contrast((0, 0, 0), (255, 255, 255)) - 21.0).abs() < 1e-9);
+        for theme in [Theme::Dark, Theme::Light] {
+            let p = Palette::new(ColorMode::TrueColor, theme);
+            let bg = background(theme);
+            for (what, rgb) in p.text_colours() {
+                let c = contrast(rgb, bg);
+                assert!(c >= MIN_CONTRAST, "{theme:?} {what} {rgb:?}: {c:.2}:1");
+            }
+            let row = contrast(foreground(theme), SELECTED_RGB[theme as usize]);
+            assert!(row >= MIN_CONTRAST, "{theme:?} selected row: {row:.2}:1");
+        }
+    }
+
     #[test]
     fn sixteen_colours_are_the_basic_codes_nearest_the_colour() {
         assert_eq!(ColorMode::Ansi16.rgb((0, 0, 0)), Color::Black);
@@ -478,13 +567,15 @@ mod tests {
         assert_eq!(Theme::from_colorfgbg(Some("0;default;7")), Theme::Light);
         assert_eq!(Theme::from_colorfgbg(Some("garbage")), Theme::Dark);
         let light = Palette::new(ColorMode::TrueColor, Theme::Light);
-        let lum = |(r, g, b): (u8, u8, u8)| {
-            0.2126 * f64::from(r) + 0.7152 * f64::from(g) + 0.0722 * f64::from(b)
-        };
-        // The key hints' yellow and every curve colour read on white.
-        for rgb in SERIES_RGB.iter().chain(&[(255, 215, 95)]) {
+        // The key hints' yellow and every curve colour read on white, darkened no further
+        // than they must be.
+        for rgb in SERIES_RGB.iter().chain(&[KEY_RGB]) {
             let t = light.text_rgb(*rgb);
-            assert!(lum(t) <= 110.5, "{rgb:?} → {t:?}");
+            let c = contrast(t, background(Theme::Light));
+            assert!(
+                (MIN_CONTRAST..MIN_CONTRAST + 0.3).contains(&c),
+                "{rgb:?} → {t:?}: {c:.2}"
+            );
         }
         // Dark text is left alone, and the dark theme changes nothing.
         assert_eq!(light.text_rgb((60, 60, 60)), (60, 60, 60));

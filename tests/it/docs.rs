@@ -292,6 +292,33 @@ fn keys_table() -> String {
     s
 }
 
+/// The contrast table of docs/src/explorer.md, from the themes' colours.
+fn contrast_table() -> String {
+    use poromix::explorer::theme::{Palette, background, contrast};
+    use poromix::explorer::{ColorMode, Theme};
+    let (dark, light) = (
+        Palette::new(ColorMode::TrueColor, Theme::Dark),
+        Palette::new(ColorMode::TrueColor, Theme::Light),
+    );
+    let hex = |(r, g, b): (u8, u8, u8)| format!("#{r:02x}{g:02x}{b:02x}");
+    let mut s = format!(
+        "| text | dark theme (on {}) | light theme (on {}) |\n|---|---|---|\n",
+        hex(background(Theme::Dark)),
+        hex(background(Theme::Light))
+    );
+    for ((what, d), (_, l)) in dark.text_colours().into_iter().zip(light.text_colours()) {
+        let _ = writeln!(
+            s,
+            "| {what} | `{}` {:.1}:1 | `{}` {:.1}:1 |",
+            hex(d),
+            contrast(d, background(Theme::Dark)),
+            hex(l),
+            contrast(l, background(Theme::Light))
+        );
+    }
+    s
+}
+
 /// The outcome table of docs/src/commands/sensitivity.md.
 fn outcomes_table() -> String {
     let mut s = String::from("| outcome | units | what it is |\n|---|---|---|\n");
@@ -336,6 +363,7 @@ fn the_generated_pages_are_current() {
     generated("docs/src/outputs.md", &outputs_page(), &mut stale);
     for (page, region, body) in [
         ("docs/src/explorer.md", "keys", keys_table()),
+        ("docs/src/explorer.md", "contrast", contrast_table()),
         (
             "docs/src/commands/sensitivity.md",
             "outcomes",

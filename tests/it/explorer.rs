@@ -478,7 +478,11 @@ fn baseline_is_a_dim_ghost() {
     press(&mut s, KeyCode::Enter);
     advance(&mut s, 24);
     let b = buffer(&s);
-    let ghost = Color::Rgb(130, 130, 130);
+    let ghost =
+        poromix::explorer::Palette::new(ColorMode::TrueColor, poromix::explorer::Theme::Dark)
+            .dim()
+            .fg
+            .expect("the dim colour");
     let (_, y) = find(b, "φ_n").expect("chart");
     let ghost_cells = (15..40)
         .filter(|&x| {

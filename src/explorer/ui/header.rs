@@ -213,7 +213,8 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
                     "⚠ outside small strain since day {:.1} (x = {:.4} cm)",
                     o.t_days, o.x_cm
                 ),
-                c.fg((240, 200, 80)).add_modifier(Modifier::BOLD),
+                c.fg(crate::explorer::theme::WARNING_RGB)
+                    .add_modifier(Modifier::BOLD),
             )],
         ));
     }
