@@ -283,7 +283,7 @@ pub struct ConvergeArgs {
 #[command(after_help = "Examples:
   poromix snapshot default --day 12 --out day12.svg
   poromix snapshot default --day 12 --size 80x24 --out day12.txt
-  poromix snapshot perfused-ic1-kg1-csat --field c --profiles --theme light --out c.svg")]
+  poromix snapshot perfused-ic1-kg1-csat --field c --profiles --figure --theme light --out c.svg")]
 pub struct SnapshotArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -299,6 +299,11 @@ pub struct SnapshotArgs {
     /// Show the profiles over x instead of the probe over time (below 180 columns).
     #[arg(long)]
     pub profiles: bool,
+    /// A clean figure for slides: the preset, its changes and the time as the title, the
+    /// panels with their legends and axes; no key bar, run state, speed, step or iteration
+    /// counts.
+    #[arg(long)]
+    pub figure: bool,
     /// The picture's background [default: dark].
     #[arg(long, value_enum, default_value = "dark")]
     pub theme: crate::explorer::Theme,

@@ -1,4 +1,4 @@
-//! `poromix snapshot PRESET|FILE [--day D] [--size WxH] [--field F] [--profiles]
+//! `poromix snapshot PRESET|FILE [--day D] [--size WxH] [--field F] [--profiles] [--figure]
 //! [--set k=v]... --out FILE.svg|FILE.txt`: the explorer's screen at day D, drawn by the
 //! same renderer without a terminal (so a user's CI can snapshot it too).
 
@@ -30,17 +30,17 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         crate::explorer::ui::MIN_HEIGHT,
     )?;
     let field = args.field;
-    let mut preset = load_target(&args.target)?;
+    let preset = load_target(&args.target)?;
     let sets = args.overrides.parse()?;
-    preset.params = overrides::apply(&preset.params, &sets)?;
-    let end = preset.params.time.end_days;
+    let params = overrides::apply(&preset.params, &sets)?;
+    let end = params.time.end_days;
     let day = args.day.unwrap_or(end);
     if !(day.is_finite() && (0.0..=end).contains(&day)) {
         return Err(CliError::input(format!(
             "--day {day}: out of range (allowed: 0 ..= time.end_days = {end})"
         )));
     }
-    if let Some(refused) = crate::explorer::overlays::refusal(&preset.params) {
+    if let Some(refused) = crate::explorer::overlays::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
     let colors = if text {
@@ -49,10 +49,11 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         ColorMode::TrueColor
     };
     let theme = args.theme;
-    let mut app = picture::headless(preset, day, field, colors, theme)?;
+    let mut app = picture::headless(preset, sets, day, field, colors, theme)?;
     if args.profiles {
         app.view = View::Profiles;
     }
+    app.figure = args.figure;
     let buf = picture::render(&app, width, height);
     let bytes = if text {
         picture::to_text(&buf)

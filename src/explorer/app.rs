@@ -42,6 +42,9 @@ pub struct Options {
     pub theme: Theme,
     /// Draw curves with ASCII `*` instead of braille dots (fonts without braille).
     pub ascii: bool,
+    /// A clean figure (`snapshot --figure`): no key bar, no run state or speed, no step or
+    /// iteration counts, no messages: the preset, its changes, the time, the panels.
+    pub figure: bool,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
     /// Start paused.
@@ -59,6 +62,7 @@ impl Default for Options {
             colors: ColorMode::TrueColor,
             theme: Theme::Dark,
             ascii: false,
+            figure: false,
             out_dir: PathBuf::from("poromix-explorer"),
             paused: false,
             speed_index: Speed::DEFAULT_INDEX,
@@ -168,6 +172,8 @@ pub struct App {
     pub colors: Palette,
     /// Curves with ASCII marks instead of braille.
     pub ascii: bool,
+    /// Drawn as a clean figure ([`Options::figure`]).
+    pub figure: bool,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
     dirty: bool,
@@ -234,6 +240,7 @@ impl App {
             message,
             colors: Palette::new(options.colors, options.theme),
             ascii: options.ascii,
+            figure: options.figure,
             out_dir: options.out_dir,
             dirty: true,
             quit: false,

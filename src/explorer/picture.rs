@@ -32,22 +32,30 @@ pub fn render(app: &App, width: u16, height: u16) -> Buffer {
     terminal.backend().buffer().clone()
 }
 
-/// The explorer on `preset` as it stands at day `day` (or at its end, or where its solver
-/// stopped, whichever comes first), run headless with the same worker and app as the live
-/// view, paused there, its heatmap on `field`. Draw it with [`render`].
+/// The explorer on `preset` with the changes `sets` as it stands at day `day` (or at its
+/// end, or where its solver stopped, whichever comes first), run headless with the same
+/// worker and app as the live view, paused there, its heatmap on `field`. Draw it with
+/// [`render`].
 pub fn headless(
     preset: Preset,
+    sets: Vec<crate::model::overrides::Set>,
     day: f64,
     field: Field,
     colors: ColorMode,
     theme: Theme,
 ) -> Result<App, SetupError> {
-    let mut worker = Worker::new(preset.params.clone(), false, Speed::Max)?;
+    // The changes make it a what-if run, as `explore --set` does: its header says so and
+    // names them. A change that does not apply leaves the preset's value (the caller has
+    // checked them with `overrides::apply`).
+    let params = crate::model::overrides::apply(&preset.params, &sets)
+        .unwrap_or_else(|_| preset.params.clone());
+    let mut worker = Worker::new(params, false, Speed::Max)?;
     let mut app = App::new(
         preset,
         Options {
             colors,
             theme,
+            sets,
             ..Options::default()
         },
     );
@@ -111,8 +119,45 @@ pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
     }
 }
 
-/// `buf` as an SVG: a rectangle per coloured background, a text element per symbol, the
-/// half block `▀` (the heatmap's two pixels per cell) and the full block as rectangles.
+/// The dots of a braille cell (U+2800 + bits), as (column, row) in its 2 × 4 grid.
+fn braille_dots(sym: &str) -> Option<Vec<(u8, u8)>> {
+    let mut chars = sym.chars();
+    let c = chars.next()?;
+    if chars.next().is_some() || !('\u{2800}'..='\u{28ff}').contains(&c) {
+        return None;
+    }
+    let bits = u32::from(c) - 0x2800;
+    // Unicode's order of the eight dots: 1 2 3 (left, top down), 4 5 6 (right), 7 8 (the
+    // bottom row, left and right).
+    const DOTS: [(u8, u8); 8] = [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (1, 0),
+        (1, 1),
+        (1, 2),
+        (0, 3),
+        (1, 3),
+    ];
+    Some(
+        DOTS.iter()
+            .enumerate()
+            .filter(|(k, _)| bits & (1 << k) != 0)
+            .map(|(_, d)| *d)
+            .collect(),
+    )
+}
+
+/// `buf` as an SVG, drawn so that it reads in any viewer and font:
+/// - each run of cells with one background colour is one rectangle;
+/// - the curves (braille cells) are vector strokes: every dot joined to its neighbours in
+///   the dot grid, one `<path>` per colour, so a curve is a line at any zoom and needs no
+///   braille in the viewer's fonts;
+/// - the half block `▀` (the heatmap's two pixels per cell) and the full block are
+///   rectangles;
+/// - each run of text in one style is one `<text>` stretched to its cells' width
+///   (`textLength`), so columns stay aligned whatever monospace font draws it.
+///
 /// Bold text is bold, dim text is drawn at 60 % opacity, reversed cells swap colours. The
 /// terminal's own colours are those of `theme` ([`super::theme::background`],
 /// [`super::theme::foreground`]).
@@ -127,61 +172,162 @@ pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
     let a = buf.area;
     let (w, h) = (f64::from(a.width) * cw, f64::from(a.height) * ch);
     let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\" shape-rendering=\"crispEdges\">\n<rect width=\"100%\" height=\"100%\" fill=\"{background}\"/>\n"
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"{background}\"/>\n"
     );
+    let colours = |x: u16, y: u16| {
+        let c = &buf[(a.x + x, a.y + y)];
+        let (mut fg, mut bg) = (css_color(c.fg, foreground), css_color(c.bg, background));
+        if c.modifier.contains(Modifier::REVERSED) {
+            std::mem::swap(&mut fg, &mut bg);
+        }
+        (fg, bg)
+    };
+    // Dots of every curve, by colour, on the whole picture's dot grid.
+    let mut dots: std::collections::BTreeMap<String, std::collections::BTreeSet<(u32, u32)>> =
+        std::collections::BTreeMap::new();
+    let mut shapes = String::new();
+    let mut texts = String::new();
     for y in 0..a.height {
-        for x in 0..a.width {
-            let c = &buf[(a.x + x, a.y + y)];
-            let (px, py) = (f64::from(x) * cw, f64::from(y) * ch);
-            let (mut fg, mut bg) = (css_color(c.fg, foreground), css_color(c.bg, background));
-            if c.modifier.contains(Modifier::REVERSED) {
-                std::mem::swap(&mut fg, &mut bg);
+        let py = f64::from(y) * ch;
+        // Backgrounds, one rectangle per run.
+        let mut x = 0;
+        while x < a.width {
+            let bg = colours(x, y).1;
+            let start = x;
+            while x < a.width && colours(x, y).1 == bg {
+                x += 1;
             }
             if bg != background {
                 let _ = writeln!(
-                    out,
-                    "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{ch}\" fill=\"{bg}\"/>"
+                    shapes,
+                    "<rect x=\"{:.1}\" y=\"{py:.1}\" width=\"{:.1}\" height=\"{ch}\" fill=\"{bg}\"/>",
+                    f64::from(start) * cw,
+                    f64::from(x - start) * cw
                 );
             }
-            match c.symbol() {
-                " " | "" => {}
-                "▀" => {
-                    let _ = writeln!(
-                        out,
-                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{:.1}\" fill=\"{fg}\"/>",
-                        ch / 2.0
-                    );
+        }
+        // Blocks, curves, and text in runs of one style.
+        let mut x = 0;
+        while x < a.width {
+            let c = &buf[(a.x + x, a.y + y)];
+            let px = f64::from(x) * cw;
+            let fg = colours(x, y).0;
+            let sym = c.symbol();
+            if let Some(cell_dots) = braille_dots(sym) {
+                let set = dots.entry(fg).or_default();
+                for (dx, dy) in cell_dots {
+                    set.insert((
+                        u32::from(x) * 2 + u32::from(dx),
+                        u32::from(y) * 4 + u32::from(dy),
+                    ));
                 }
-                "█" => {
-                    let _ = writeln!(
-                        out,
-                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{ch}\" fill=\"{fg}\"/>"
-                    );
-                }
-                sym => {
-                    let esc = sym
-                        .replace('&', "&amp;")
-                        .replace('<', "&lt;")
-                        .replace('>', "&gt;");
-                    let bold = if c.modifier.contains(Modifier::BOLD) {
-                        " font-weight=\"bold\""
-                    } else {
-                        ""
-                    };
-                    let dim = if c.modifier.contains(Modifier::DIM) {
-                        " opacity=\"0.6\""
-                    } else {
-                        ""
-                    };
-                    let _ = writeln!(
-                        out,
-                        "<text x=\"{px:.1}\" y=\"{:.1}\" fill=\"{fg}\"{bold}{dim}>{esc}</text>",
-                        py + ch * 0.75
-                    );
-                }
+                x += 1;
+                continue;
             }
+            match sym {
+                " " | "" => {
+                    x += 1;
+                    continue;
+                }
+                "▀" | "█" => {
+                    let height = if sym == "▀" { ch / 2.0 } else { ch };
+                    let _ = writeln!(
+                        shapes,
+                        "<rect x=\"{px:.1}\" y=\"{py:.1}\" width=\"{cw}\" height=\"{height:.1}\" fill=\"{fg}\"/>"
+                    );
+                    x += 1;
+                    continue;
+                }
+                _ => {}
+            }
+            // A run: cells of text (not blank, not a block, not braille) in this style.
+            let style = (fg.clone(), c.modifier);
+            let start = x;
+            let mut run = String::new();
+            while x < a.width {
+                let d = &buf[(a.x + x, a.y + y)];
+                let s = d.symbol();
+                // A wide character's second cell ("") belongs to its run.
+                let plain = !matches!(s, "▀" | "█") && braille_dots(s).is_none();
+                if !plain || (colours(x, y).0, d.modifier) != style {
+                    break;
+                }
+                run.push_str(s);
+                x += 1;
+            }
+            // Trailing blanks are not drawn (nor counted in the run's width).
+            let kept = run.trim_end_matches(' ');
+            let cells = usize::from(x - start) - (run.len() - kept.len());
+            let esc = kept
+                .replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;");
+            let bold = if c.modifier.contains(Modifier::BOLD) {
+                " font-weight=\"bold\""
+            } else {
+                ""
+            };
+            let dim = if c.modifier.contains(Modifier::DIM) {
+                " opacity=\"0.6\""
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                texts,
+                "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{}\"{bold}{dim} textLength=\"{:.1}\" lengthAdjust=\"spacingAndGlyphs\" xml:space=\"preserve\">{esc}</text>",
+                f64::from(start) * cw,
+                py + ch * 0.75,
+                style.0,
+                cells as f64 * cw
+            );
         }
     }
+    out.push_str("<g shape-rendering=\"crispEdges\">\n");
+    out.push_str(&shapes);
+    out.push_str("</g>\n");
+    // Each dot joined to its right, lower-left, lower and lower-right neighbours: a curve
+    // drawn in dots becomes one stroke; a lone dot a round cap.
+    let (dw, dh) = (cw / 2.0, ch / 4.0);
+    for (colour, set) in &dots {
+        let mut d = String::new();
+        let at = |(i, j): (u32, u32)| (f64::from(i) * dw + dw / 2.0, f64::from(j) * dh + dh / 2.0);
+        for &(i, j) in set {
+            let (x0, y0) = at((i, j));
+            let mut joined = false;
+            let has = |di: i64, dj: i64| {
+                let (ni, nj) = (i64::from(i) + di, i64::from(j) + dj);
+                ni >= 0 && set.contains(&(ni as u32, nj as u32))
+            };
+            for (di, dj) in [(1i64, 0i64), (-1, 1), (0, 1), (1, 1)] {
+                // A diagonal only where no corner joins the two dots already (a staircase
+                // of dots is one line, not a row of triangles).
+                if di != 0 && dj != 0 && (has(di, 0) || has(0, dj)) {
+                    continue;
+                }
+                if has(di, dj) {
+                    let n = ((i64::from(i) + di) as u32, j + dj as u32);
+                    let (x1, y1) = at(n);
+                    let _ = write!(d, "M{x0:.1} {y0:.1}L{x1:.1} {y1:.1}");
+                    joined = true;
+                }
+            }
+            let isolated = !joined
+                && ![(-1i64, 0i64), (1, -1), (0, -1), (-1, -1)]
+                    .iter()
+                    .any(|&(di, dj)| {
+                        let (ni, nj) = (i64::from(i) + di, i64::from(j) + dj);
+                        ni >= 0 && nj >= 0 && set.contains(&(ni as u32, nj as u32))
+                    });
+            if isolated {
+                let _ = write!(d, "M{x0:.1} {y0:.1}h0");
+            }
+        }
+        let _ = writeln!(
+            out,
+            "<path d=\"{d}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.6\" stroke-linecap=\"round\" stroke-linejoin=\"round\"/>"
+        );
+    }
+    out.push_str(&texts);
     out.push_str("</svg>\n");
     out
 }
@@ -222,9 +368,33 @@ mod tests {
         assert!(svg.contains("height=\"8.5\" fill=\"#010203\""), "{svg}");
         assert!(svg.contains(">&lt;</text>"), "{svg}");
         assert!(
-            svg.contains("font-weight=\"bold\" opacity=\"0.6\">a</text>"),
+            svg.contains("font-weight=\"bold\" opacity=\"0.6\" textLength=\"8.4\""),
             "{svg}"
         );
         assert_eq!(to_text(&buf), "▀<a\n");
+    }
+
+    #[test]
+    fn text_is_drawn_in_runs_and_curves_as_strokes() {
+        let mut buf = Buffer::empty(Rect::new(0, 0, 8, 1));
+        for (x, ch) in "φ_n 0.5".chars().enumerate() {
+            buf[(x as u16, 0)].set_symbol(&ch.to_string());
+        }
+        // ⣀ (dots 7 and 8: the bottom row) next to ⠉ (dots 1 and 4: the top row).
+        buf[(7, 0)]
+            .set_symbol("\u{28c0}")
+            .set_fg(Color::Rgb(255, 0, 0));
+        let svg = to_svg(&buf, Theme::Dark);
+        // One text element for the run, as wide as its 7 cells.
+        assert_eq!(svg.matches("<text").count(), 1, "{svg}");
+        assert!(svg.contains("textLength=\"58.8\""), "{svg}");
+        assert!(svg.contains(">φ_n 0.5</text>"), "{svg}");
+        // No braille character is left: the two bottom dots are one stroke.
+        assert!(!svg.contains('\u{28c0}'), "{svg}");
+        assert!(svg.contains("stroke=\"#ff0000\""), "{svg}");
+        assert_eq!(svg.matches("<path").count(), 1, "{svg}");
+        assert_eq!(braille_dots("\u{28c0}"), Some(vec![(0, 3), (1, 3)]));
+        assert_eq!(braille_dots("\u{2809}"), Some(vec![(0, 0), (1, 0)]));
+        assert_eq!(braille_dots("a"), None);
     }
 }

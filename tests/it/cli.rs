@@ -894,7 +894,7 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
         .success();
     let svg_text = std::fs::read_to_string(&svg).unwrap();
     assert!(svg_text.starts_with("<svg ") && svg_text.ends_with("</svg>\n"));
-    assert!(svg_text.contains(">φ</text>") && svg_text.contains("fill=\"#"));
+    assert!(svg_text.contains(">φ_n<") && svg_text.contains("fill=\"#"));
     let same = dir.path().join("p.txt");
     poromix()
         .args([
@@ -1402,4 +1402,52 @@ fn the_bare_command_is_explore_with_its_defaults() {
         format!("{:?}", poromix::cli::ExploreArgs::default())
     );
     assert_eq!(args.fps, poromix::explorer::DEFAULT_FPS);
+}
+
+/// `snapshot --figure` draws a clean figure: the preset and the time as its title, the
+/// panels, and none of the session's internals (key bar, run state, speed, step,
+/// iterations); the same picture without it has them.
+#[test]
+fn a_figure_has_a_title_and_panels_but_no_session_internals() {
+    let dir = tempfile::tempdir().unwrap();
+    let draw = |figure: bool| {
+        let out = dir.path().join(format!("f{figure}.txt"));
+        let mut cmd = poromix();
+        cmd.args([
+            "snapshot",
+            "static-ic1-kg2-csat",
+            "--day",
+            "2",
+            "--size",
+            "150x36",
+        ])
+        .args(["--set", "domain.elements=20", "--set", "cells.k_g=2e-6"])
+        .arg("--out")
+        .arg(&out);
+        if figure {
+            cmd.arg("--figure");
+        }
+        cmd.assert().success();
+        std::fs::read_to_string(out).unwrap()
+    };
+    let (plain, figure) = (draw(false), draw(true));
+    for internal in [
+        "step ",
+        "iterations ",
+        "steps/s",
+        "q quit",
+        "poromix │",
+        "paused",
+    ] {
+        assert!(plain.contains(internal), "{internal}:\n{plain}");
+        assert!(!figure.contains(internal), "{internal}:\n{figure}");
+    }
+    for title in [
+        "static-ic1-kg2-csat (what-if)",
+        "t = 2.00 / 30 days",
+        "cells.k_g",
+        "φ_n",
+    ] {
+        assert!(figure.contains(title), "{title}:\n{figure}");
+    }
 }

@@ -935,9 +935,14 @@ fn x_writes_the_screen_as_svg_without_overwriting() {
     let first = dir.path().join("static-ic1-kg2-csat-day2.0.svg");
     let svg = std::fs::read_to_string(&first).unwrap();
     assert!(svg.starts_with("<svg ") && svg.ends_with("</svg>\n"));
-    // The picture is the screen: its text, with the heatmap's colours.
+    // The picture is the screen: its text in runs, the curves as strokes (no braille left
+    // for a font to miss), with the heatmap's colours.
     assert!(
-        svg.contains(">φ</text>") && svg.contains("fill=\"#3c78c8\""),
+        svg.contains(">φ_n<") && svg.contains("fill=\"#3c78c8\"") && svg.contains("<path d=\"M"),
+        "{svg}"
+    );
+    assert!(
+        !svg.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)),
         "{svg}"
     );
     assert!(

@@ -25,6 +25,13 @@ fn details(app: &App) -> Vec<(String, bool)> {
         app.preset.description.clone()
     };
     out.push((description, false));
+    if app.figure {
+        // A figure says where its run stopped, but not the session's messages.
+        if let RunState::Stopped(e) = &app.run {
+            out.push((e.to_string(), true));
+        }
+        return out;
+    }
     if let RunState::Stopped(e) = &app.run {
         // Rerunning a what-if that stopped stops again: point to the values instead.
         let hint = if app.is_what_if() {
@@ -168,6 +175,19 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         part(4, vec![Span::raw(app.speed().label())]),
         part(5, vec![Span::raw(format!("heatmap {}", app.field.label()))]),
     ];
+    if app.figure {
+        // The figure's title: the preset and the time (and the length), not the session's
+        // internals (name of the program, step, iterations, run state, speed).
+        l1.retain(|p| {
+            !p.spans
+                .first()
+                .is_some_and(|s| ["poromix", "step ", "iterations "].contains(&&*s.content))
+        });
+        l2 = vec![part(
+            0,
+            vec![Span::raw(format!("heatmap {}", app.field.label()))],
+        )];
+    }
     if let Some(t) = app.cursor {
         l2.push(part(
             1,

@@ -44,7 +44,9 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
         profiles::render(app, frame, profile);
     }
     heatmap::render(app, frame, a.heatmap);
-    footer::render(app, frame, a.footer);
+    if !app.figure {
+        footer::render(app, frame, a.footer);
+    }
     if app.ascii {
         asciify_braille(frame.buffer_mut(), area);
     }
@@ -76,7 +78,11 @@ pub struct Areas {
 /// The layout of [`render`].
 pub fn areas(app: &App, area: Rect) -> Areas {
     let header_h = header::height(app, area.width);
-    let footer_h = footer::height(area.width);
+    let footer_h = if app.figure {
+        0
+    } else {
+        footer::height(area.width)
+    };
     let [top, body, bottom] = Layout::vertical([
         Constraint::Length(header_h),
         Constraint::Min(0),
