@@ -266,3 +266,23 @@ fn explore_set_runs_every_preset_as_a_what_if() {
     assert!(status.success(), "{status:?}");
     assert!(restored_after_entering(&e.output()));
 }
+
+/// `explore --paused` opens at t = 0, paused, and stays there (a class sees the screen
+/// before anything moves); `space` starts the run.
+#[test]
+fn explore_paused_waits_at_t_0_for_space() {
+    let (master, slave) = open_pty();
+    let mut e = Explorer::spawn(&slave, master, &["explore", "default", "--paused"]);
+    e.wait_for_output("‖".as_bytes());
+    thread::sleep(Duration::from_millis(300));
+    let first = e.output();
+    // Paused from the start, nothing is drawn after the first frames: not a step, not a
+    // byte.
+    thread::sleep(Duration::from_millis(800));
+    assert_eq!(e.output().len(), first.len(), "it drew while paused");
+    e.type_keys(b" ");
+    e.wait_for_output("▶".as_bytes());
+    e.type_keys(b"q");
+    let status = e.wait_exit(Duration::from_secs(10));
+    assert!(status.success(), "{status:?}");
+}

@@ -342,6 +342,10 @@ pub struct ExploreArgs {
     /// fewer send fewer bytes over a slow link.
     #[arg(long, default_value_t = crate::explorer::DEFAULT_FPS, value_parser = clap::value_parser!(u32).range(1..=60))]
     pub fps: u32,
+    /// Start paused at t = 0 (`space` starts the run): for a class, the screen is explained
+    /// before anything moves.
+    #[arg(long)]
+    pub paused: bool,
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
@@ -357,6 +361,7 @@ impl Default for ExploreArgs {
             no_mouse: false,
             colors: None,
             fps: crate::explorer::DEFAULT_FPS,
+            paused: false,
             overrides: SetArgs::default(),
         }
     }
@@ -575,6 +580,7 @@ pub fn explore(args: &ExploreArgs) -> ExitCode {
         ascii: args.ascii,
         mouse: !args.no_mouse,
         fps: args.fps,
+        paused: args.paused,
     };
     match crate::explorer::run(preset, sets, &launch) {
         Ok(()) => ExitCode::SUCCESS,

@@ -495,6 +495,8 @@ pub struct Launch {
     pub mouse: bool,
     /// The most frames a second drawn for the simulation's news (keys are drawn at once).
     pub fps: u32,
+    /// Start paused at t = 0 (`space` starts the run).
+    pub paused: bool,
 }
 
 /// The default of [`Launch::fps`]: 4 frames a second send under 4 kB/s at 120×36 (measured
@@ -511,6 +513,7 @@ impl Default for Launch {
             ascii: false,
             mouse: true,
             fps: DEFAULT_FPS,
+            paused: false,
         }
     }
 }
@@ -528,6 +531,7 @@ pub fn run(preset: Preset, sets: Vec<Set>, launch: &Launch) -> Result<(), Box<dy
         colors: launch.colors.unwrap_or_else(ColorMode::detect),
         theme: launch.theme.unwrap_or_else(Theme::detect),
         ascii: launch.ascii,
+        paused: launch.paused,
         sets,
         ..Options::default()
     };
