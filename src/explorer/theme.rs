@@ -162,15 +162,25 @@ impl Palette {
             return (r, g, b);
         }
         let bg = background(Theme::Light);
-        let mut k = 1.0;
-        loop {
+        let scaled = |k: f64| {
             let d = |v: u8| (f64::from(v) * k).round() as u8;
-            let c = (d(r), d(g), d(b));
-            if contrast(c, bg) >= MIN_CONTRAST || k <= 0.0 {
-                return c;
-            }
-            k -= 0.01;
+            (d(r), d(g), d(b))
+        };
+        if contrast(scaled(1.0), bg) >= MIN_CONTRAST {
+            return (r, g, b);
         }
+        // Darkening only raises the contrast on a light background: the largest factor
+        // that reaches it, by bisection (16 halvings: well under one step of 255).
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..16 {
+            let mid = 0.5 * (lo + hi);
+            if contrast(scaled(mid), bg) >= MIN_CONTRAST {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        scaled(lo)
     }
 
     /// Every colour text is drawn in, by what it is, as [`Palette::fg`] draws it: what the
