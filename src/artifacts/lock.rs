@@ -2,11 +2,12 @@
 //!
 //! A lock is an advisory exclusive lock (`flock(2)`) on a small hidden file, taken without
 //! waiting and released when the process ends however it ends (even SIGKILL). A folder that
-//! is written file by file and never swapped (a sweep's, a study's, `reproduce`'s,
-//! `steady`'s) is locked inside, by [`super::names::LOCK_FILE`]; a run folder, which a commit swaps as a whole
-//! ([`super::atomic`]), and a slice file are locked beside, in their parent, by
-//! `.NAME.poromix-lock` ([`super::names::lock_beside`]), since a lock inside a folder that
-//! is swapped away would lock nothing. Lock files are left in place (empty): removing one
+//! is written file by file and never swapped (a sweep's, a study's) is locked inside, by
+//! [`super::names::LOCK_FILE`] (a study's `report/` set is committed under that lock); a
+//! folder that a commit swaps as a whole ([`super::atomic`]: a run's, `reproduce`'s,
+//! `steady`'s) and a slice file are locked beside, in their parent, by `.NAME.poromix-lock`
+//! ([`super::names::lock_beside`]), since a lock inside a folder that is swapped away would
+//! lock nothing. Lock files are left in place (empty): removing one
 //! while another process opens it would let two processes hold "the" lock.
 //!
 //! A lock file that is a symbolic link is never followed: it is opened with `O_NOFOLLOW`
