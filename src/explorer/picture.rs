@@ -88,9 +88,13 @@ pub fn to_text(buf: &Buffer) -> String {
     out
 }
 
+/// An RGB colour as `#rrggbb`.
+pub fn hex((r, g, b): (u8, u8, u8)) -> String {
+    format!("#{r:02x}{g:02x}{b:02x}")
+}
+
 /// The RGB of a terminal colour as `#rrggbb` (`default` for the terminal's own).
 pub fn css_color(c: Color, default: &str) -> String {
-    let hex = |(r, g, b): (u8, u8, u8)| format!("#{r:02x}{g:02x}{b:02x}");
     match c {
         Color::Rgb(r, g, b) => hex((r, g, b)),
         Color::Indexed(i) => hex(xterm_rgb(i)),
@@ -162,7 +166,6 @@ fn braille_dots(sym: &str) -> Option<Vec<(u8, u8)>> {
 /// terminal's own colours are those of `theme` ([`super::theme::background`],
 /// [`super::theme::foreground`]).
 pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
-    let hex = |(r, g, b): (u8, u8, u8)| format!("#{r:02x}{g:02x}{b:02x}");
     let (background, foreground) = (
         hex(super::theme::background(theme)),
         hex(super::theme::foreground(theme)),

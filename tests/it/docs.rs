@@ -300,7 +300,7 @@ fn contrast_table() -> String {
         Palette::new(ColorMode::TrueColor, Theme::Dark),
         Palette::new(ColorMode::TrueColor, Theme::Light),
     );
-    let hex = |(r, g, b): (u8, u8, u8)| format!("#{r:02x}{g:02x}{b:02x}");
+    use poromix::explorer::picture::hex;
     let mut s = format!(
         "| text | dark theme (on {}) | light theme (on {}) |\n|---|---|---|\n",
         hex(background(Theme::Dark)),
