@@ -389,7 +389,7 @@ pub const MAX_PRESET_BYTES: u64 = 1 << 20;
 
 /// The text of a preset file: a regular file (not a FIFO, a device or a folder, which
 /// could block or never end) of at most [`MAX_PRESET_BYTES`], in UTF-8.
-fn read_preset_file(path: &Path) -> std::io::Result<String> {
+pub(crate) fn read_preset_file(path: &Path) -> std::io::Result<String> {
     use std::io::{Error, ErrorKind, Read};
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {

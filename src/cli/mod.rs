@@ -281,21 +281,32 @@ pub struct ConvergeArgs {
 /// Arguments of `snapshot`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
-  poromix snapshot default --day 12 --out day12.svg
-  poromix snapshot default --day 12 --size 80x24 --out day12.txt
-  poromix snapshot perfused-ic1-kg1-csat --field c --profiles --figure --theme light --out c.svg")]
+  poromix snapshot default --day 12 --field c --profiles --figure --out day12.svg
+  poromix snapshot --lesson isotropy-front --scene 4 --figure --out scene4.svg
+  poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
 pub struct SnapshotArgs {
-    /// Preset name or TOML file.
-    pub target: String,
+    /// Preset name or TOML file (not with `--lesson`).
+    #[arg(required_unless_present = "lesson")]
+    pub target: Option<String>,
+    /// Draw a scene of a lesson (a builtin lesson's name or a lesson file): its preset,
+    /// changes, view, field, day and caption.
+    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "day", "field", "profiles", "compare"], requires = "scene")]
+    pub lesson: Option<String>,
+    /// The scene of `--lesson` to draw, from 1.
+    #[arg(long, value_name = "K", requires = "lesson")]
+    pub scene: Option<usize>,
+    /// Run a second preset beside it and draw both (two heatmaps; the `--set`s apply to both).
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub compare: Option<String>,
     /// The day to draw [default: the end time].
     #[arg(long, allow_negative_numbers = true)]
     pub day: Option<f64>,
     /// Screen size in cells, WIDTHxHEIGHT.
     #[arg(long, default_value = "120x36", value_name = "WxH")]
     pub size: String,
-    /// The heatmap's field.
-    #[arg(long, value_enum, default_value = "xi", ignore_case = true)]
-    pub field: crate::explorer::history::Field,
+    /// The heatmap's field [default: xi].
+    #[arg(long, value_enum, ignore_case = true)]
+    pub field: Option<crate::explorer::history::Field>,
     /// Show the profiles over x instead of the probe over time (below 180 columns).
     #[arg(long)]
     pub profiles: bool,
@@ -346,6 +357,14 @@ pub struct ExploreArgs {
     /// before anything moves.
     #[arg(long)]
     pub paused: bool,
+    /// Step through a lesson: a builtin lesson's name (`isotropy-front`,
+    /// `perfused-vs-static`) or a lesson TOML file; PgDn / PgUp change scenes.
+    #[arg(long, value_name = "NAME|FILE", conflicts_with = "target")]
+    pub lesson: Option<String>,
+    /// Run a second preset beside it, in step, with two heatmaps and both runs in the
+    /// strips (the `--set`s apply to both).
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub compare: Option<String>,
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
@@ -362,6 +381,8 @@ impl Default for ExploreArgs {
             colors: None,
             fps: crate::explorer::DEFAULT_FPS,
             paused: false,
+            lesson: None,
+            compare: None,
             overrides: SetArgs::default(),
         }
     }
@@ -547,24 +568,55 @@ fn clean_up_on_signals() {
 /// The preset `explore` opens (the default one when none is given) and its `--set`
 /// changes, checked as `run` checks them (same messages, exit 2) and against the
 /// explorer's limits ([`crate::explorer::overlays::refusal`]), before the terminal is touched.
-pub fn explore_preset(
-    args: &ExploreArgs,
-) -> Result<(Preset, Vec<crate::model::overrides::Set>), CliError> {
-    let preset = load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?;
+pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, CliError> {
     use crate::model::overrides;
-    let sets = args.overrides.parse()?;
+    let lesson = match &args.lesson {
+        Some(l) => Some(crate::explorer::lesson::load(l)?),
+        None => None,
+    };
+    let preset = match &lesson {
+        Some(l) => l.scenes[0].preset.clone(),
+        None => load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?,
+    };
+    let sets = match &lesson {
+        Some(l) if !args.overrides.set.is_empty() => {
+            return Err(CliError::input(format!(
+                "--set with --lesson: the lesson {} sets each scene's values itself",
+                l.name
+            )));
+        }
+        Some(l) => l.scenes[0].sets.clone(),
+        None => args.overrides.parse()?,
+    };
     let params = overrides::apply(&preset.params, &sets)?;
     if let Some(refused) = crate::explorer::overlays::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
-    Ok((preset, sets))
+    let compare = match &args.compare {
+        Some(c) => {
+            let other = load_target(c)?;
+            let cp = overrides::apply(&other.params, &sets)
+                .map_err(|e| CliError::input(format!("--compare {}: {e}", other.name)))?;
+            if let Some(refused) = crate::explorer::overlays::refusal(&cp) {
+                return Err(CliError::input(format!("--compare {}: {refused}", other.name)));
+            }
+            Some(other)
+        }
+        None => None,
+    };
+    Ok(crate::explorer::Opening {
+        preset,
+        sets,
+        lesson,
+        compare,
+    })
 }
 
 /// `explore` (and no command): the interactive explorer over a running simulation of the
 /// preset of [`explore_preset`], its `--set` changes applied to every preset it loads.
 pub fn explore(args: &ExploreArgs) -> ExitCode {
     use std::io::IsTerminal as _;
-    let (preset, sets) = match explore_preset(args) {
+    let opening = match explore_preset(args) {
         Ok(found) => found,
         Err(e) => return fail(&e),
     };
@@ -582,7 +634,7 @@ pub fn explore(args: &ExploreArgs) -> ExitCode {
         fps: args.fps,
         paused: args.paused,
     };
-    match crate::explorer::run(preset, sets, &launch) {
+    match crate::explorer::run(opening, &launch) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => fail(&CliError::Explorer(e.to_string())),
     }

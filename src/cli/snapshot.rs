@@ -29,12 +29,37 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         crate::explorer::ui::MIN_WIDTH,
         crate::explorer::ui::MIN_HEIGHT,
     )?;
-    let field = args.field;
-    let preset = load_target(&args.target)?;
-    let sets = args.overrides.parse()?;
+    let (preset, sets, scene) = match (&args.lesson, args.scene) {
+        (Some(name), Some(k)) => {
+            let lesson = crate::explorer::lesson::load(name)?;
+            let n = lesson.scenes.len();
+            if !(1..=n).contains(&k) {
+                return Err(CliError::input(format!(
+                    "--scene {k}: out of range (allowed: 1 ..= {n}, the scenes of {})",
+                    lesson.name
+                )));
+            }
+            if !args.overrides.set.is_empty() {
+                return Err(CliError::input(format!(
+                    "--set with --lesson: the lesson {} sets each scene's values itself",
+                    lesson.name
+                )));
+            }
+            let scene = lesson.scenes[k - 1].clone();
+            let (p, s) = (scene.preset.clone(), scene.sets.clone());
+            (p, s, Some((lesson, k - 1)))
+        }
+        _ => {
+            let target = args.target.as_deref().unwrap_or(crate::presets::DEFAULT_PRESET);
+            (load_target(target)?, args.overrides.parse()?, None)
+        }
+    };
     let params = overrides::apply(&preset.params, &sets)?;
     let end = params.time.end_days;
-    let day = args.day.unwrap_or(end);
+    let day = match &scene {
+        Some((l, k)) => l.scenes[*k].day,
+        None => args.day.unwrap_or(end),
+    };
     if !(day.is_finite() && (0.0..=end).contains(&day)) {
         return Err(CliError::input(format!(
             "--day {day}: out of range (allowed: 0 ..= time.end_days = {end})"
@@ -43,15 +68,41 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     if let Some(refused) = crate::explorer::overlays::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
+    let compare = match (&scene, &args.compare) {
+        (Some((l, k)), _) => l.scenes[*k].compare.clone(),
+        (None, Some(c)) => Some(load_target(c)?),
+        (None, None) => None,
+    };
+    if let Some(c) = &compare {
+        let cp = overrides::apply(&c.params, &sets)
+            .map_err(|e| CliError::input(format!("--compare {}: {e}", c.name)))?;
+        if let Some(refused) = crate::explorer::overlays::refusal(&cp) {
+            return Err(CliError::input(format!("--compare {}: {refused}", c.name)));
+        }
+    }
     let colors = if text {
         ColorMode::NoColor
     } else {
         ColorMode::TrueColor
     };
     let theme = args.theme;
-    let mut app = picture::headless(preset, sets, day, field, colors, theme)?;
-    if args.profiles {
-        app.view = View::Profiles;
+    let field = args.field.unwrap_or(crate::explorer::history::Field::Xi);
+    let mut app = picture::headless(
+        picture::Headless {
+            preset,
+            sets,
+            compare,
+            lesson: scene,
+        },
+        day,
+        colors,
+        theme,
+    )?;
+    if app.lesson.is_none() {
+        app.field = field;
+        if args.profiles {
+            app.view = View::Profiles;
+        }
     }
     app.figure = args.figure;
     let buf = picture::render(&app, width, height);

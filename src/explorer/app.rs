@@ -2,10 +2,12 @@
 //! [`Event`] comes in, the state changes, [`Command`]s go out. No I/O, no clocks.
 
 use super::event::{Command, Event, SimCommand, SimEvent, Speed};
-use super::history::{self, Curves, Field, History, Row};
+use super::history::{self, Curves, Field, History, Row, Series};
 use super::keymap::{self, Action};
+use super::lesson::Lesson;
 use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
+use super::numbers::num;
 use crate::model::Params;
 use crate::model::overrides::{self, Set};
 use crate::presets::{self, Preset};
@@ -54,6 +56,13 @@ pub struct Options {
     /// Changes applied to every preset the session loads (`explore --set`), which makes
     /// each of them a what-if run.
     pub sets: Vec<Set>,
+    /// A lesson to step through (`explore --lesson`): the app opens on scene `scene`.
+    pub lesson: Option<Lesson>,
+    /// The lesson's scene the app opens on (from 0).
+    pub scene: usize,
+    /// A preset to run beside every preset the session loads (`explore --compare`), with
+    /// the session's `--set` changes too.
+    pub compare: Option<Preset>,
 }
 
 impl Default for Options {
@@ -67,8 +76,81 @@ impl Default for Options {
             paused: false,
             speed_index: Speed::DEFAULT_INDEX,
             sets: Vec::new(),
+            lesson: None,
+            scene: 0,
+            compare: None,
         }
     }
+}
+
+/// The run compared with the main one ([`App::compare`]): run beside it from t = 0, in
+/// step with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compared {
+    /// The preset as loaded.
+    pub preset: Preset,
+    /// The parameters it runs (the preset's with the session's `--set` changes).
+    pub params: Params,
+    /// What is remembered of it.
+    pub history: History,
+    /// Its newest time, days.
+    pub latest_t: f64,
+    /// Why its solver gave up, when it did.
+    pub stopped: Option<SolverError>,
+}
+
+impl Compared {
+    fn new(preset: Preset, sets: &[Set]) -> Self {
+        let params = overrides::apply(&preset.params, sets).unwrap_or(preset.params.clone());
+        Self {
+            preset,
+            params,
+            history: History::default(),
+            latest_t: 0.0,
+            stopped: None,
+        }
+    }
+
+    /// Its label: the preset's name, with the changes of a what-if.
+    pub fn label(&self) -> String {
+        let changes = changes_between(&self.preset.params, &self.params);
+        if changes.is_empty() {
+            self.preset.name.clone()
+        } else {
+            format!("{} ({})", self.preset.name, changes.join(", "))
+        }
+    }
+
+    /// The view's value of `series` at the solver's probe at `t_days` (`None`: newest).
+    pub fn value_at(&self, series: history::Series, t_days: Option<f64>) -> Option<f64> {
+        let c = &self.history.curves;
+        match t_days {
+            Some(t) => c.value_at(series, t),
+            None => c.values[Series::ALL.iter().position(|s| *s == series)?]
+                .last()
+                .copied(),
+        }
+    }
+}
+
+/// What `now` changes from `before`, `key old → new` per key (the preset file's text).
+pub fn changes_between(before: &Params, now: &Params) -> Vec<String> {
+    let was = crate::model::schema::flatten(before);
+    crate::model::schema::flatten(now)
+        .into_iter()
+        .zip(was)
+        .filter(|((_, n), (_, w))| n != w)
+        .map(|((key, n), (_, w))| format!("{key} {w} → {n}"))
+        .collect()
+}
+
+/// A lesson being stepped through, and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LessonState {
+    /// The lesson.
+    pub lesson: Lesson,
+    /// Index of the scene shown.
+    pub scene: usize,
 }
 
 /// A finished or abandoned run kept for comparison (`b`).
@@ -89,14 +171,7 @@ impl Baseline {
     }
 }
 
-/// What the left panel shows (on wide screens both show, beside the heatmap).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum View {
-    /// The probe at x = L/2 over time.
-    Probe,
-    /// Profiles over x at the cursor's time.
-    Profiles,
-}
+pub use super::view::View;
 
 /// What a frame drew that input handling needs: the renderer returns it and the session
 /// stores it in [`App::drawn`], so the app reads the last frame's layout instead of
@@ -156,7 +231,7 @@ pub struct App {
     /// The range of every field over each finished run (its parameters and the ranges),
     /// newest last: a rerun of the same parameters colours with the whole run's range
     /// from its start.
-    pub known_ranges: Vec<(Params, [(f32, f32); 7])>,
+    pub known_ranges: Vec<(Params, [(f32, f32); 8])>,
     /// The probe the strips show, as a node of the remembered rows (`None`: the solver's
     /// probe at x = L/2, recorded every step); ↑/↓ and a click on the heatmap move it.
     pub probe_row: Option<usize>,
@@ -176,6 +251,16 @@ pub struct App {
     pub figure: bool,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
+    /// The lesson stepped through, if any.
+    pub lesson: Option<LessonState>,
+    /// The run compared with this one (`--compare`, a lesson's scene), if any.
+    pub compare: Option<Compared>,
+    /// Two runs compared on independent scales (each its own range) instead of a shared one.
+    pub independent_scales: bool,
+    /// The day the run is running to and pauses at (a scene, "go to day"), if any.
+    pub run_to: Option<f64>,
+    /// Days marked with `m` on the time axis (ascending); `w` writes them as a lesson.
+    pub bookmarks: Vec<f64>,
     dirty: bool,
     quit: bool,
     /// `q` was pressed once with something unsaved: the next `q` quits.
@@ -214,7 +299,7 @@ impl App {
                 }),
             ),
         };
-        Self {
+        let mut app = Self {
             presets: list,
             preset_index,
             params,
@@ -242,12 +327,171 @@ impl App {
             ascii: options.ascii,
             figure: options.figure,
             out_dir: options.out_dir,
+            lesson: None,
+            compare: None,
+            independent_scales: false,
+            run_to: None,
+            bookmarks: Vec::new(),
             dirty: true,
             quit: false,
             quit_armed: false,
             resume_on_close: false,
             written: None,
             worker_gone: false,
+        };
+        if let Some(c) = options.compare {
+            app.compare = Some(Compared::new(c, &app.sets));
+        }
+        if let Some(lesson) = options.lesson {
+            let k = options.scene.min(lesson.scenes.len().saturating_sub(1));
+            app.lesson = Some(LessonState { lesson, scene: k });
+            app.enter_scene(k);
+        }
+        // The opening's SetCompare restarts the worker once.
+        if app.compare.is_some() {
+            app.epoch = 1;
+        }
+        app
+    }
+
+    /// What the worker must be told before the session starts: the compared run, and the
+    /// day the first scene runs to. (The worker is made with [`Self::params`].)
+    pub fn opening(&self) -> Vec<SimCommand> {
+        let mut cmds = Vec::new();
+        if let Some(c) = &self.compare {
+            cmds.push(SimCommand::SetCompare(Some(Box::new(c.params.clone()))));
+        }
+        if let Some(day) = self.run_to {
+            cmds.push(SimCommand::RunTo(day));
+        }
+        cmds
+    }
+
+    /// Sets up scene `k` of the lesson (its preset, changes, compared run, view, field and
+    /// day) without telling the worker: the caller restarts it.
+    fn enter_scene(&mut self, k: usize) {
+        let Some(state) = &mut self.lesson else {
+            return;
+        };
+        let Some(scene) = state.lesson.scenes.get(k).cloned() else {
+            return;
+        };
+        state.scene = k;
+        self.sets = scene.sets.clone();
+        self.field = scene.field;
+        self.view = scene.view;
+        self.probe_row = None;
+        self.cursor = None;
+        self.compare = scene.compare.map(|p| Compared::new(p, &self.sets));
+        self.preset_index = match self.presets.iter().position(|p| *p == scene.preset) {
+            Some(i) => i,
+            None => {
+                self.presets.push(scene.preset.clone());
+                self.presets.len() - 1
+            }
+        };
+        self.preset = scene.preset;
+        self.params = self.session_params();
+        self.paused = true;
+        self.run_to = Some(scene.day);
+    }
+
+    /// Goes to scene `k` of the lesson: restarts the worker on it and runs to its day.
+    fn go_to_scene(&mut self, k: usize) -> Vec<Command> {
+        let Some(count) = self.lesson.as_ref().map(|l| l.lesson.scenes.len()) else {
+            self.say("no lesson: explore --lesson NAME|FILE steps through one", false);
+            return Vec::new();
+        };
+        if k >= count {
+            return Vec::new();
+        }
+        self.enter_scene(k);
+        let day = self.run_to.unwrap_or(0.0);
+        let mut cmds = self.restart(SimCommand::SetCompare(
+            self.compare.as_ref().map(|c| Box::new(c.params.clone())),
+        ));
+        let running = Preset {
+            params: self.params.clone(),
+            ..self.preset.clone()
+        };
+        cmds.extend(self.restart(SimCommand::Load(Box::new(running))));
+        self.paused = true;
+        self.run_to = Some(day);
+        cmds.push(Command::Sim(SimCommand::RunTo(day)));
+        cmds
+    }
+
+    /// Runs to `day` and pauses there (or, for a day already run, moves the cursor to it).
+    fn go_to_day(&mut self, text: &str) -> Vec<Command> {
+        let end = self.params.time.end_days;
+        let day = match text.parse::<f64>() {
+            Ok(d) if d.is_finite() && (0.0..=end).contains(&d) => d,
+            _ => {
+                self.say(
+                    format!("go to day: `{text}` is not a day from 0 to {}", num(end)),
+                    true,
+                );
+                return Vec::new();
+            }
+        };
+        if day <= self.latest_t() + 1e-9 {
+            self.cursor = (day < self.latest_t() - 1e-9).then_some(day);
+            self.say(format!("cursor at day {}", num(day)), false);
+            return Vec::new();
+        }
+        if self.run != RunState::Active {
+            self.say(
+                format!("the run is {}: r restarts it", self.state_label()),
+                false,
+            );
+            return Vec::new();
+        }
+        self.cursor = None;
+        self.paused = true;
+        self.run_to = Some(day);
+        self.say(format!("running to day {} (then paused)", num(day)), false);
+        vec![Command::Sim(SimCommand::RunTo(day))]
+    }
+
+    /// Marks the views' time on the time axis, or unmarks a mark within half a cursor step.
+    fn toggle_bookmark(&mut self) {
+        let t = (self.view_t() * 100.0).round() / 100.0;
+        let near = self.cursor_step() / 2.0;
+        if let Some(i) = self.bookmarks.iter().position(|b| (b - t).abs() <= near) {
+            self.bookmarks.remove(i);
+            self.say(format!("bookmark at day {} removed", num(t)), false);
+        } else {
+            self.bookmarks.push(t);
+            self.bookmarks.sort_by(f64::total_cmp);
+            self.say(
+                format!(
+                    "bookmark at day {} (' jumps between them; w writes them as a lesson)",
+                    num(t)
+                ),
+                false,
+            );
+        }
+    }
+
+    /// Moves the cursor to the next bookmark after the views' time (the first after the last).
+    fn next_bookmark(&mut self) {
+        let t = self.view_t();
+        let Some(&b) = self
+            .bookmarks
+            .iter()
+            .find(|&&b| b > t + 1e-9)
+            .or(self.bookmarks.first())
+        else {
+            self.say("no bookmarks: m marks the cursor's day", false);
+            return;
+        };
+        if b <= self.latest_t() + 1e-9 {
+            self.cursor = (b < self.latest_t() - 1e-9).then_some(b);
+        } else {
+            self.say(
+                format!("bookmark day {} is not run yet: g goes there", num(b)),
+                false,
+            );
         }
     }
 
@@ -367,11 +611,36 @@ impl App {
                     self.history.push(s);
                 }
                 if let Some(last) = snapshots.into_iter().last() {
+                    if self.run_to.is_some_and(|d| last.t_days >= d - 1e-9) {
+                        self.run_to = None;
+                    }
                     self.latest = Some(last);
+                }
+            }
+            SimEvent::Compare {
+                epoch,
+                snapshots,
+                stopped,
+            } if epoch == self.epoch => {
+                if let Some(c) = &mut self.compare {
+                    for s in &snapshots {
+                        c.history.push(s);
+                    }
+                    if let Some(last) = snapshots.last() {
+                        c.latest_t = last.t_days;
+                    }
+                    if stopped.is_some() {
+                        c.stopped = stopped;
+                    }
                 }
             }
             SimEvent::Finished { epoch } if epoch == self.epoch => {
                 self.run = RunState::Finished;
+                self.run_to = None;
+                // What was said while it ran is old news now.
+                if self.message.as_ref().is_some_and(|m| !m.error) {
+                    self.message = None;
+                }
                 self.known_ranges.retain(|(p, _)| *p != self.params);
                 self.known_ranges
                     .push((self.params.clone(), self.history.ranges));
@@ -381,6 +650,8 @@ impl App {
             }
             SimEvent::Stopped { epoch, error } if epoch == self.epoch => {
                 self.run = RunState::Stopped(error);
+                self.run_to = None;
+                self.message = None;
             }
             SimEvent::Invalid {
                 epoch,
@@ -524,6 +795,12 @@ impl App {
         self.history = History::default();
         self.latest = None;
         self.run = RunState::Active;
+        self.run_to = None;
+        if let Some(c) = &mut self.compare {
+            c.history = History::default();
+            c.latest_t = 0.0;
+            c.stopped = None;
+        }
         vec![Command::Sim(cmd)]
     }
 
@@ -638,6 +915,14 @@ impl App {
                 Vec::new()
             }
             Overlay::Picker(sel) => self.key_picker(key, sel),
+            Overlay::GoTo(text) => match overlays::goto_key(text, &key) {
+                overlays::GoTo::Stay(t) => {
+                    self.overlay = Overlay::GoTo(t);
+                    Vec::new()
+                }
+                overlays::GoTo::Close => Vec::new(),
+                overlays::GoTo::Go(t) => self.go_to_day(&t),
+            },
             Overlay::Params(ed) => self.key_params(key, ed),
         }
     }
@@ -655,7 +940,9 @@ impl App {
                     );
                     return Vec::new();
                 }
-                self.paused = !self.paused;
+                // Pressed while running to a day: stop there, paused.
+                self.paused = !self.paused || self.run_to.is_some();
+                self.run_to = None;
                 vec![Command::Sim(if self.paused {
                     SimCommand::Pause
                 } else {
@@ -790,7 +1077,11 @@ impl App {
                 self.say("baseline cleared", false);
                 Vec::new()
             }
-            Action::WritePreset => self.write_preset(),
+            Action::WritePreset => {
+                let mut cmds = self.write_preset();
+                cmds.extend(self.write_bookmarks());
+                cmds
+            }
             Action::Picture => {
                 let name = format!("{}-day{:.1}.svg", self.file_stem(), self.view_t());
                 vec![Command::Picture {
@@ -804,6 +1095,39 @@ impl App {
             Action::Help => {
                 self.overlay = Overlay::Help(0);
                 self.pause_for_overlay()
+            }
+            Action::NextScene => {
+                let k = self.lesson.as_ref().map_or(0, |l| l.scene + 1);
+                self.go_to_scene(k)
+            }
+            Action::PreviousScene => match self.lesson.as_ref().map(|l| l.scene) {
+                Some(k) if k > 0 => self.go_to_scene(k - 1),
+                Some(k) => self.go_to_scene(k),
+                None => self.go_to_scene(0),
+            },
+            Action::GoToDay => {
+                self.overlay = Overlay::GoTo(String::new());
+                Vec::new()
+            }
+            Action::Bookmark => {
+                self.toggle_bookmark();
+                Vec::new()
+            }
+            Action::NextBookmark => {
+                self.next_bookmark();
+                Vec::new()
+            }
+            Action::ToggleScales => {
+                self.independent_scales = !self.independent_scales;
+                self.say(
+                    if self.independent_scales {
+                        "two runs on independent scales: each curve and heatmap on its own range"
+                    } else {
+                        "two runs on a shared scale"
+                    },
+                    false,
+                );
+                Vec::new()
             }
         }
     }
@@ -846,6 +1170,41 @@ impl App {
                 Vec::new()
             }
         }
+    }
+
+    /// With bookmarks, a lesson of one scene per bookmark beside the preset `w` writes:
+    /// each scene runs the builtin preset with the run's changes (as a `set` table) or,
+    /// for a preset from a file, the preset file `w` writes.
+    fn write_bookmarks(&mut self) -> Vec<Command> {
+        if self.bookmarks.is_empty() {
+            return Vec::new();
+        }
+        let builtin = presets::builtin(&self.preset.name).filter(|p| *p == self.preset);
+        let (preset, sets) = match builtin {
+            Some(p) => {
+                let was = crate::model::schema::flatten(&p.params);
+                let sets = crate::model::schema::flatten(&self.params)
+                    .into_iter()
+                    .zip(was)
+                    .filter(|((_, n), (_, w))| n != w)
+                    .map(|((key, value), _)| Set { key, value })
+                    .collect();
+                (p.name, sets)
+            }
+            None => (format!("{}.toml", self.file_stem()), Vec::new()),
+        };
+        let text = super::lesson::bookmarks_to_toml(
+            &format!("Bookmarks of {}", self.run_name()),
+            &preset,
+            &sets,
+            self.field,
+            self.view,
+            &self.bookmarks,
+        );
+        vec![Command::WriteLesson {
+            path: self.out_dir.join(format!("{}-lesson.toml", self.file_stem())),
+            text,
+        }]
     }
 
     /// What the running parameters change from the preset's, `key old → new` per key.

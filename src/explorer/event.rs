@@ -70,6 +70,16 @@ pub enum SimEvent {
         /// The parameters running instead (those of the run before).
         running: Box<Params>,
     },
+    /// New states of the compared run ([`SimCommand::SetCompare`]), oldest first, and
+    /// whether its solver gave up after them.
+    Compare {
+        /// The run's epoch (the main run's).
+        epoch: u64,
+        /// The states, oldest first.
+        snapshots: Vec<Snapshot>,
+        /// Why its solver gave up, when it did.
+        stopped: Option<SolverError>,
+    },
     /// The result of a [`SimCommand::SaveRun`]: a line to show the user. Not tied to an
     /// epoch: the files were written (or not) whatever ran since.
     Saved(Result<String, String>),
@@ -130,6 +140,13 @@ pub enum SimCommand {
     SetParams(Box<Params>),
     /// Change the speed.
     SetSpeed(Speed),
+    /// Run (as fast as the solver goes, whatever the speed) to the first step at or after
+    /// this day, then pause there: a lesson's scene, "go to day". Pause, Resume and every
+    /// restart cancel it.
+    RunTo(f64),
+    /// Run these parameters beside the main run, from t = 0 in step with it (`--compare`),
+    /// or stop running a second run (`None`). Both restart.
+    SetCompare(Option<Box<Params>>),
     /// Write the run recorded so far (probe.csv, fields.csv) into `out_dir/STEM-stepN`,
     /// N the worker's last step; the answer is [`SimEvent::Saved`].
     SaveRun {
@@ -157,6 +174,14 @@ pub enum Command {
         text: String,
         /// The parameters the preset holds (recorded as written once it is).
         params: Box<Params>,
+    },
+    /// Write `text` (a lesson file of the run's bookmarks) atomically to `path`, or beside
+    /// it under a free name.
+    WriteLesson {
+        /// Where to write.
+        path: PathBuf,
+        /// The lesson TOML text.
+        text: String,
     },
     /// Write the screen as it is now, as an SVG picture, to `path` (or beside it under a
     /// free name: nothing is overwritten).

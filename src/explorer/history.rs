@@ -59,17 +59,20 @@ pub enum Series {
     C,
     /// Pressure p, dyne/cm².
     P,
+    /// The isotropy indicator r (shown as r/r̄: the switch turns anisotropic above 1).
+    R,
 }
 
 impl Series {
     /// Every series, in display order.
-    pub const ALL: [Series; 6] = [
+    pub const ALL: [Series; 7] = [
         Series::PhiN,
         Series::PhiV,
         Series::PhiQ,
         Series::PhiEcm,
         Series::C,
         Series::P,
+        Series::R,
     ];
 
     /// Short name.
@@ -81,6 +84,7 @@ impl Series {
             Series::PhiEcm => "φ_ECM",
             Series::C => "c",
             Series::P => "p",
+            Series::R => "r/r̄",
         }
     }
 
@@ -93,6 +97,7 @@ impl Series {
             Series::PhiEcm => Field::PhiEcm,
             Series::C => Field::C,
             Series::P => Field::P,
+            Series::R => Field::R,
         }
     }
 
@@ -106,6 +111,7 @@ impl Series {
             Series::PhiEcm => p.phi[3],
             Series::C => p.c,
             Series::P => p.p,
+            Series::R => p.r,
         }
     }
 }
@@ -119,6 +125,9 @@ pub enum Field {
     /// time share of each kept interval: 0 isotropic throughout, 1 anisotropic throughout.
     #[cfg_attr(feature = "cli", value(alias = "ξ"))]
     Xi,
+    /// The isotropy indicator r, dimensionless (shown as r/r̄, [`crate::explorer::ui::units`]):
+    /// ξ turns anisotropic where r/r̄ > 1.
+    R,
     /// Pressure p, dyne/cm².
     P,
     /// O₂ concentration c, g/cm³.
@@ -139,8 +148,9 @@ pub enum Field {
 
 impl Field {
     /// Every field, in the order `h` cycles through them.
-    pub const ALL: [Field; 7] = [
+    pub const ALL: [Field; 8] = [
         Field::Xi,
+        Field::R,
         Field::P,
         Field::C,
         Field::PhiN,
@@ -169,6 +179,7 @@ impl Field {
     pub fn label(self) -> &'static str {
         match self {
             Field::Xi => "ξ",
+            Field::R => "r/r̄",
             Field::P => "p",
             Field::C => "c",
             Field::PhiN => "φ_n",
@@ -181,7 +192,7 @@ impl Field {
     /// Unit, for the legend.
     pub fn unit(self) -> &'static str {
         match self {
-            Field::Xi | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => "",
+            Field::Xi | Field::R | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => "",
             Field::P => "dyne/cm²",
             Field::C => "g/cm³",
         }
@@ -193,6 +204,7 @@ impl Field {
         let f = |v: &Vec<f64>| v.iter().map(|&x| x as f32).collect();
         match self {
             Field::Xi => s.xi.iter().map(|&x| 1.0 - f32::from(x)).collect(),
+            Field::R => f(&s.r),
             Field::P => f(&s.p),
             Field::C => f(&s.c),
             Field::PhiN => f(&s.phi[0]),
@@ -209,7 +221,7 @@ pub struct Row {
     /// Simulated time, days.
     pub t_days: f64,
     /// Each field's nodal values, in [`Field::ALL`] order.
-    pub fields: [Vec<f32>; 7],
+    pub fields: [Vec<f32>; 8],
 }
 
 /// The row of `rows` (oldest first) nearest before `t_days`, or the first.
@@ -292,7 +304,7 @@ pub struct Curves {
     /// Simulated times, days.
     pub t_days: Vec<f64>,
     /// Each series' probe values at those times, in [`Series::ALL`] order.
-    pub values: [Vec<f64>; 6],
+    pub values: [Vec<f64>; 7],
     /// The probe's anisotropic time share of the interval ending at each time (since the
     /// time before it; at t = 0 the instantaneous 1 − ξ).
     pub share: Vec<f64>,
@@ -376,7 +388,7 @@ pub struct History {
     /// The heatmap rows, oldest first.
     pub rows: Vec<Row>,
     /// (min, max) of every field over the kept rows.
-    pub ranges: [(f32, f32); 7],
+    pub ranges: [(f32, f32); 8],
     /// The last kept time's cumulative anisotropic times, where the next share starts.
     last: Option<Cumulative>,
 }
@@ -398,7 +410,7 @@ impl Default for History {
             stride: 1,
             curves: Curves::default(),
             rows: Vec::new(),
-            ranges: [(f32::INFINITY, f32::NEG_INFINITY); 7],
+            ranges: [(f32::INFINITY, f32::NEG_INFINITY); 8],
             last: None,
         }
     }
@@ -655,9 +667,9 @@ mod tests {
         let row = &h.rows[0];
         assert!(row.fields.iter().all(|f| f.len() == ROW_NODES));
         assert_eq!(h.range(Field::C).unwrap().1, 7.0);
-        // At most 4097 rows of 513 nodes: ~59 MB beside 6 snapshots, whatever N.
+        // At most 4097 rows of 8 fields at 513 nodes: ~70 MB beside 6 snapshots, whatever N.
         let full = explorer_bytes(4001);
-        assert!(full < 62e6, "{full}");
+        assert!(full < 72e6, "{full}");
         assert!(explorer_bytes(1_000_001) - explorer_bytes(1_000_000) < 6.0 * 97.0 + 1e-6);
     }
 }

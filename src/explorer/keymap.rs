@@ -62,6 +62,18 @@ pub enum Action {
     Picture,
     /// Open the help screen.
     Help,
+    /// The lesson's next scene.
+    NextScene,
+    /// The lesson's previous scene (the first: again).
+    PreviousScene,
+    /// Ask for a day, then run to it and pause (or move the cursor to it).
+    GoToDay,
+    /// Mark the views' day on the time axis (or unmark it).
+    Bookmark,
+    /// Move the cursor to the next bookmark.
+    NextBookmark,
+    /// Two runs on a shared scale / each on its own.
+    ToggleScales,
     /// Quit (with something unsaved, a first `q` or Esc only warns).
     Quit,
     /// Suspend until `fg`.
@@ -224,10 +236,41 @@ pub const KEYMAP: &[Binding] = &[
         help: "keep the run so far as a dim baseline / drop it",
     },
     Binding {
+        shown: "i",
+        keys: &[(key('i'), Action::ToggleScales)],
+        footer: None,
+        help: "two runs (--compare): a shared scale / each curve and heatmap on its own range",
+    },
+    Binding {
+        shown: "PgDn  >  PgUp  <",
+        keys: &[
+            (special(KeyCode::PageDown), Action::NextScene),
+            (key('>'), Action::NextScene),
+            (key('.'), Action::NextScene),
+            (special(KeyCode::PageUp), Action::PreviousScene),
+            (key('<'), Action::PreviousScene),
+            (key(','), Action::PreviousScene),
+        ],
+        footer: None,
+        help: "lesson (--lesson): next / previous scene (a presenter's clicker sends PgDn / PgUp)",
+    },
+    Binding {
+        shown: "g",
+        keys: &[(key('g'), Action::GoToDay)],
+        footer: Some(("g", "go to day")),
+        help: "go to day: type a day, Enter runs there and pauses (a day already run: the cursor)",
+    },
+    Binding {
+        shown: "m  '",
+        keys: &[(key('m'), Action::Bookmark), (key('\''), Action::NextBookmark)],
+        footer: None,
+        help: "bookmark the cursor's day on the time axis (again: remove) / jump to the next; w writes them as a lesson",
+    },
+    Binding {
         shown: "w",
         keys: &[(key('w'), Action::WritePreset)],
         footer: Some(("w", "preset")),
-        help: "write the parameters as a preset TOML file",
+        help: "write the parameters as a preset TOML file (and the bookmarks as a lesson beside it)",
     },
     Binding {
         shown: "s",

@@ -13,11 +13,13 @@ pub mod event;
 pub mod history;
 pub mod keymap;
 pub mod knobs;
+pub mod lesson;
 pub mod numbers;
 pub mod overlays;
 pub mod picture;
 pub mod theme;
 pub mod ui;
+pub mod view;
 pub mod worker;
 
 pub use app::{App, Options};
@@ -301,6 +303,22 @@ where
                         .map_err(|e| format!("cannot write {}: {e}", path.display()));
                     self.app.update(Event::Done(res));
                 }
+                Command::WriteLesson { path, text } => {
+                    let res = path
+                        .parent()
+                        .map_or(Ok(()), std::fs::create_dir_all)
+                        .and_then(|()| {
+                            crate::artifacts::atomic::write_atomic_new(&path, text.as_bytes())
+                        })
+                        .map(|written| {
+                            format!(
+                                "wrote the bookmarks as a lesson: {} (explore --lesson it)",
+                                written.display()
+                            )
+                        })
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                    self.app.update(Event::Done(res));
+                }
                 Command::Picture { path } => {
                     let res = self
                         .terminal
@@ -482,6 +500,20 @@ impl Drop for Restore {
     }
 }
 
+/// What the explorer opens on: a preset with the session's changes, and a lesson to step
+/// through or a run to compare with.
+#[derive(Debug, Clone)]
+pub struct Opening {
+    /// The preset (a lesson's first scene's, when there is a lesson).
+    pub preset: Preset,
+    /// Changes applied to every preset the session loads (`--set`).
+    pub sets: Vec<Set>,
+    /// A lesson (`--lesson`): the explorer opens on its first scene.
+    pub lesson: Option<lesson::Lesson>,
+    /// A preset run beside each one (`--compare`), the `--set`s applied to it too.
+    pub compare: Option<Preset>,
+}
+
 /// How the explorer meets its terminal (`explore`'s flags).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Launch {
@@ -522,22 +554,43 @@ impl Default for Launch {
 /// `sets` applied to every preset the session loads (`explore --set`: each is a what-if
 /// run). Changes that do not apply to `preset` are an error before the terminal is
 /// touched.
-pub fn run(preset: Preset, sets: Vec<Set>, launch: &Launch) -> Result<(), Box<dyn Error>> {
+pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
+    let Opening {
+        preset,
+        sets,
+        lesson,
+        compare,
+    } = opening;
     let params = overrides::apply(&preset.params, &sets)?;
     if let Some(refused) = overlays::refusal(&params) {
         return Err(format!("{}: {refused}", preset.name).into());
+    }
+    if let Some(c) = &compare {
+        let cp = overrides::apply(&c.params, &sets).map_err(|e| format!("--compare {}: {e}", c.name))?;
+        if let Some(refused) = overlays::refusal(&cp) {
+            return Err(format!("--compare {}: {refused}", c.name).into());
+        }
     }
     let options = Options {
         colors: launch.colors.unwrap_or_else(ColorMode::detect),
         theme: launch.theme.unwrap_or_else(Theme::detect),
         ascii: launch.ascii,
-        paused: launch.paused,
+        paused: launch.paused || lesson.is_some(),
         sets,
+        lesson,
+        compare,
         ..Options::default()
     };
     let mouse = launch.mouse;
-    let worker = Worker::new(params, options.paused, Speed::LADDER[options.speed_index])?;
     let app = App::new(preset, options);
+    let mut worker = Worker::new(
+        app.params.clone(),
+        app.paused,
+        Speed::LADDER[app.speed_index],
+    )?;
+    for cmd in app.opening() {
+        worker.handle(cmd);
+    }
     let guard = Restore;
     let terminal = ratatui::try_init()?;
     MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);

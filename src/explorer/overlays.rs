@@ -20,6 +20,43 @@ pub enum Overlay {
     Params(Box<Editor>),
     /// `p`: the preset picker, with the highlighted preset.
     Picker(usize),
+    /// `g`: "go to day", with the digits typed so far.
+    GoTo(String),
+}
+
+/// What a key in "go to day" asks.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GoTo {
+    /// The prompt stays open with this text.
+    Stay(String),
+    /// The prompt closes.
+    Close,
+    /// Enter on this text: go there.
+    Go(String),
+}
+
+/// The longest day a prompt takes, characters.
+const GOTO_CHARS: usize = 12;
+
+/// A key in the "go to day" prompt holding `text`: digits and one `.` are typed,
+/// Backspace deletes, Enter goes, Esc closes.
+pub fn goto_key(mut text: String, key: &KeyEvent) -> GoTo {
+    match key.code {
+        KeyCode::Esc | KeyCode::Char('q') => GoTo::Close,
+        KeyCode::Enter => GoTo::Go(text),
+        KeyCode::Backspace => {
+            text.pop();
+            GoTo::Stay(text)
+        }
+        KeyCode::Char(ch)
+            if (ch.is_ascii_digit() || (ch == '.' && !text.contains('.')))
+                && text.len() < GOTO_CHARS =>
+        {
+            text.push(ch);
+            GoTo::Stay(text)
+        }
+        _ => GoTo::Stay(text),
+    }
 }
 
 /// Why the explorer will not run some parameters.

@@ -4,7 +4,6 @@
 
 use super::app::{App, Options, RunState};
 use super::event::{Event, Speed};
-use super::history::Field;
 use super::theme::{ColorMode, Theme};
 use super::ui;
 use super::worker::Worker;
@@ -32,44 +31,70 @@ pub fn render(app: &App, width: u16, height: u16) -> Buffer {
     terminal.backend().buffer().clone()
 }
 
-/// The explorer on `preset` with the changes `sets` as it stands at day `day` (or at its
-/// end, or where its solver stopped, whichever comes first), run headless with the same
-/// worker and app as the live view, paused there, its heatmap on `field`. Draw it with
-/// [`render`].
+/// What [`headless`] draws: a preset with changes, a run compared with it, or a lesson's
+/// scene (whose preset, changes and compared run these then are).
+#[derive(Debug, Clone)]
+pub struct Headless {
+    /// The preset.
+    pub preset: Preset,
+    /// Its changes (a what-if, as `explore --set` makes one).
+    pub sets: Vec<crate::model::overrides::Set>,
+    /// The run compared with it, the same changes applied.
+    pub compare: Option<Preset>,
+    /// A lesson and the index of its scene drawn.
+    pub lesson: Option<(super::lesson::Lesson, usize)>,
+}
+
+/// The explorer on `what` as it stands at day `day` (or at its end, or where its solver
+/// stopped, whichever comes first), run headless with the same worker and app as the live
+/// view, paused there. Draw it with [`render`].
 pub fn headless(
-    preset: Preset,
-    sets: Vec<crate::model::overrides::Set>,
+    what: Headless,
     day: f64,
-    field: Field,
     colors: ColorMode,
     theme: Theme,
 ) -> Result<App, SetupError> {
-    // The changes make it a what-if run, as `explore --set` does: its header says so and
-    // names them. A change that does not apply leaves the preset's value (the caller has
-    // checked them with `overrides::apply`).
-    let params = crate::model::overrides::apply(&preset.params, &sets)
-        .unwrap_or_else(|_| preset.params.clone());
-    let mut worker = Worker::new(params, false, Speed::Max)?;
+    let Headless {
+        preset,
+        sets,
+        compare,
+        lesson,
+    } = what;
+    let (lesson, scene) = lesson.map_or((None, 0), |(l, k)| (Some(l), k));
     let mut app = App::new(
         preset,
         Options {
             colors,
             theme,
             sets,
+            compare,
+            lesson,
+            scene,
+            paused: true,
             ..Options::default()
         },
     );
+    let day = app.run_to.unwrap_or(day);
+    let mut worker = Worker::new(app.params.clone(), true, Speed::Max)?;
+    for cmd in app.opening() {
+        worker.handle(cmd);
+    }
+    worker.handle(super::event::SimCommand::RunTo(day));
+    app.run_to = Some(day);
     loop {
         for ev in worker.take_events() {
             app.update(Event::Sim(ev));
         }
-        if !worker.is_active() || app.latest_t() >= day - 1e-9 || app.run != RunState::Active {
+        if !worker.is_active() || app.run != RunState::Active {
             break;
         }
         worker.advance();
     }
+    for ev in worker.take_events() {
+        app.update(Event::Sim(ev));
+    }
     app.paused = true;
-    app.field = field;
+    app.message = None;
     Ok(app)
 }
 

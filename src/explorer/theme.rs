@@ -196,7 +196,7 @@ impl Palette {
             ("warning", self.text_rgb(WARNING_RGB)),
             ("border and titles", BORDER_RGB[self.theme as usize]),
         ];
-        let names = ["φ_n", "φ_v", "φ_q", "φ_ECM", "c", "p"];
+        let names = ["φ_n", "φ_v", "φ_q", "φ_ECM", "c", "p", "r/r̄"];
         for (name, rgb) in names.into_iter().zip(SERIES_RGB) {
             v.push((name, self.text_rgb(rgb)));
         }
@@ -393,14 +393,15 @@ pub fn xterm256(r: u8, g: u8, b: u8) -> u8 {
     }
 }
 
-/// Colours of the probe curves (φ_n, φ_v, φ_q, φ_ECM, c, p).
-pub const SERIES_RGB: [(u8, u8, u8); 6] = [
+/// Colours of the probe curves (φ_n, φ_v, φ_q, φ_ECM, c, p, r/r̄).
+pub const SERIES_RGB: [(u8, u8, u8); 7] = [
     (255, 110, 110),
     (120, 220, 120),
     (240, 200, 80),
     (200, 130, 255),
     (90, 200, 240),
     (120, 150, 255),
+    (210, 210, 210),
 ];
 
 /// ξ = 1 (isotropic): an anisotropic share of 0.

@@ -32,6 +32,59 @@ pub struct Worker {
     recorder: Recorder,
     batch: Vec<Snapshot>,
     out: Vec<SimEvent>,
+    /// Pause at the first step at or after this day ([`SimCommand::RunTo`]).
+    run_to: Option<f64>,
+    /// The compared run, stepped to the main run's time after each of its steps.
+    compare: Option<Lane>,
+}
+
+/// A second run beside the main one ([`SimCommand::SetCompare`]).
+#[derive(Debug)]
+struct Lane {
+    params: Params,
+    sim: Simulation,
+    /// Finished or stopped.
+    done: bool,
+    batch: Vec<Snapshot>,
+    stopped: Option<crate::sim::SolverError>,
+}
+
+impl Lane {
+    fn new(params: Params) -> Result<Self, SetupError> {
+        let sim = Simulation::new(params.clone())?;
+        let first = sim.snapshot();
+        Ok(Self {
+            params,
+            sim,
+            done: false,
+            batch: vec![first],
+            stopped: None,
+        })
+    }
+
+    /// Steps until its time reaches `t_days` (or its end, or its solver gives up).
+    fn catch_up(&mut self, t_days: f64) {
+        while !self.done && self.sim.time_days() < t_days - 1e-9 {
+            self.step();
+        }
+    }
+
+    fn step(&mut self) {
+        if self.sim.is_finished() {
+            self.done = true;
+            return;
+        }
+        match self.sim.step() {
+            Ok(_) => {
+                self.batch.push(self.sim.snapshot());
+                self.done = self.sim.is_finished();
+            }
+            Err(e) => {
+                self.done = true;
+                self.stopped = Some(e);
+            }
+        }
+    }
 }
 
 impl Worker {
@@ -48,6 +101,8 @@ impl Worker {
             speed,
             batch: Vec::new(),
             out: Vec::new(),
+            run_to: None,
+            compare: None,
         };
         w.keep_snapshot();
         Ok(w)
@@ -90,7 +145,21 @@ impl Worker {
 
     /// True while it should advance on its own (running, not finished, not stopped).
     pub fn is_active(&self) -> bool {
-        !self.paused && !self.done
+        (!self.paused || self.run_to.is_some()) && !self.all_done()
+    }
+
+    /// Nothing more to step: the main run and the compared one finished or stopped.
+    fn all_done(&self) -> bool {
+        self.done && self.compare.as_ref().is_none_or(|l| l.done)
+    }
+
+    /// The speed it steps at: as fast as it goes while running to a day.
+    pub fn effective_speed(&self) -> Speed {
+        if self.run_to.is_some() {
+            Speed::Max
+        } else {
+            self.speed
+        }
     }
 
     /// The current speed.
@@ -105,14 +174,37 @@ impl Worker {
 
     /// True when there are events to hand out.
     pub fn has_output(&self) -> bool {
-        !self.batch.is_empty() || !self.out.is_empty()
+        !self.batch.is_empty()
+            || !self.out.is_empty()
+            || self
+                .compare
+                .as_ref()
+                .is_some_and(|l| !l.batch.is_empty() || l.stopped.is_some())
     }
 
     /// Obeys one command; false on [`SimCommand::Quit`].
     pub fn handle(&mut self, cmd: SimCommand) -> bool {
         match cmd {
-            SimCommand::Pause => self.paused = true,
-            SimCommand::Resume => self.paused = false,
+            SimCommand::Pause => {
+                self.paused = true;
+                self.run_to = None;
+            }
+            SimCommand::Resume => {
+                self.paused = false;
+                self.run_to = None;
+            }
+            SimCommand::RunTo(day) => {
+                self.run_to = Some(day);
+                self.check_arrival();
+            }
+            SimCommand::SetCompare(params) => {
+                self.compare = None;
+                let main = self.params.clone();
+                self.restart(main);
+                if let Some(p) = params {
+                    self.set_lane(*p);
+                }
+            }
             SimCommand::Step(n) => {
                 for _ in 0..n {
                     self.advance();
@@ -136,6 +228,10 @@ impl Worker {
         self.epoch += 1;
         self.batch.clear();
         self.done = false;
+        self.run_to = None;
+        if let Some(lane) = self.compare.take() {
+            self.set_lane(lane.params);
+        }
         match Simulation::new(params.clone()) {
             Ok(sim) => {
                 self.sim = sim;
@@ -157,6 +253,31 @@ impl Worker {
         self.keep_snapshot();
     }
 
+    /// Starts a compared run of `params` from t = 0 (refused parameters: none, said as
+    /// a stopped compared run).
+    fn set_lane(&mut self, params: Params) {
+        match Lane::new(params) {
+            Ok(lane) => self.compare = Some(lane),
+            Err(e) => self.out.push(SimEvent::Saved(Err(format!(
+                "the compared run cannot start: {e}"
+            )))),
+        }
+    }
+
+    /// Pauses once the run reached the day it runs to (the compared run too).
+    fn check_arrival(&mut self) {
+        if let Some(day) = self.run_to {
+            let t = self.sim.time_days();
+            if self.done || t >= day - 1e-9 {
+                if let Some(lane) = &mut self.compare {
+                    lane.catch_up(t.min(day));
+                }
+                self.run_to = None;
+                self.paused = true;
+            }
+        }
+    }
+
     /// Pushes a status event after the snapshots that precede it.
     fn emit(&mut self, ev: SimEvent) {
         self.flush_batch();
@@ -164,6 +285,15 @@ impl Worker {
     }
 
     fn flush_batch(&mut self) {
+        if let Some(lane) = &mut self.compare
+            && (!lane.batch.is_empty() || lane.stopped.is_some())
+        {
+            self.out.push(SimEvent::Compare {
+                epoch: self.epoch,
+                snapshots: std::mem::take(&mut lane.batch),
+                stopped: lane.stopped.take(),
+            });
+        }
         if !self.batch.is_empty() {
             let snapshots = std::mem::take(&mut self.batch);
             self.out.push(SimEvent::Update {
@@ -176,8 +306,21 @@ impl Worker {
     /// Takes one step (if not finished or stopped), keeping its snapshot for the next update.
     pub fn advance(&mut self) {
         if self.done {
+            // The compared run goes on to its own end.
+            if let Some(lane) = &mut self.compare {
+                lane.step();
+            }
             return;
         }
+        self.advance_main();
+        let t = self.sim.time_days();
+        if let Some(lane) = &mut self.compare {
+            lane.catch_up(t);
+        }
+        self.check_arrival();
+    }
+
+    fn advance_main(&mut self) {
         if self.sim.is_finished() {
             self.done = true;
             self.emit(SimEvent::Finished { epoch: self.epoch });
@@ -278,7 +421,7 @@ fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event
             next_step = Instant::now();
             continue;
         }
-        let speed = w.speed();
+        let speed = w.effective_speed();
         loop {
             match commands.try_recv() {
                 Ok(cmd) => {
@@ -290,13 +433,13 @@ fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event
                 Err(TryRecvError::Disconnected) => return,
             }
         }
-        if w.speed() != speed {
+        if w.effective_speed() != speed {
             next_step = Instant::now();
         }
         if !w.is_active() {
             continue;
         }
-        match w.speed() {
+        match w.effective_speed() {
             Speed::Max => {
                 if !std::mem::replace(&mut lowered, true) {
                     lower_priority();

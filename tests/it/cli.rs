@@ -865,7 +865,9 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
         .stdout(predicate::str::contains("at day 12.00"));
     let screen = std::fs::read_to_string(&txt).unwrap();
     assert_eq!(screen.lines().count(), 30);
-    assert!(screen.lines().all(|l| l.chars().count() <= 100));
+    // Cells, not characters: r̄ is an r and a combining macron in one cell.
+    let cells = |l: &str| l.chars().filter(|c| !('\u{300}'..='\u{36f}').contains(c)).count();
+    assert!(screen.lines().all(|l| cells(l) <= 100));
     assert!(
         screen.contains("t = 12.00 / 30 days") && screen.contains("‖ paused"),
         "{screen}"

@@ -309,6 +309,7 @@ fn cycle_heatmap_fields() {
     };
     assert_ui_snapshot!("heatmap_xi", region(&s));
     let names = [
+        "r/r̄(x, t)",
         "p(x, t)",
         "c(x, t)",
         "φ_n(x, t)",
@@ -322,7 +323,7 @@ fn cycle_heatmap_fields() {
     }
     key(&mut s, 'h');
     assert!(find(buffer(&s), "ξ(x, t)").is_some());
-    for _ in 0..3 {
+    for _ in 0..4 {
         key(&mut s, 'h');
     }
     assert_ui_snapshot!(
@@ -358,6 +359,7 @@ fn resize_anytime() {
 fn no_color_uses_glyphs_only() {
     let mut s = session(80, 24, ColorMode::NoColor);
     advance(&mut s, 48);
+    key(&mut s, 'h'); // r/r̄
     key(&mut s, 'h'); // p: a continuous field drawn with the glyph ramp
     let b = buffer(&s);
     for c in b.content() {
@@ -960,6 +962,7 @@ fn heatmap_scales_say_what_they_are() {
     let mut preset = small(presets::DEFAULT_PRESET);
     preset.params.time.end_days = 2.0;
     let mut s = session_with(preset, 120, 36, ColorMode::TrueColor, PathBuf::from("out"));
+    key(&mut s, 'h'); // r/r̄
     key(&mut s, 'h'); // p
     advance(&mut s, 24);
     let t = text(buffer(&s));
@@ -1383,8 +1386,9 @@ fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::ExploreArgs {
 
 /// `explore --set`: the session as `poromix explore TARGET --set ...` opens it.
 fn explore_session(target: &str, sets: &[&str]) -> S {
-    let (mut preset, sets) =
-        poromix::cli::explore_preset(&explore_args(target, sets)).expect("valid --set");
+    let poromix::explorer::Opening {
+        mut preset, sets, ..
+    } = poromix::cli::explore_preset(&explore_args(target, sets)).expect("valid --set");
     preset.params.domain.elements = 20;
     let app = App::new(
         preset,

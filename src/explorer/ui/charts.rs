@@ -32,12 +32,21 @@ pub(super) struct Strip<'a> {
     pub live: &'a [(f64, f64)],
     /// The baseline's points (empty without a baseline).
     pub ghost: &'a [(f64, f64)],
+    /// The baseline's value at the views' time (named in the label column).
+    pub ghost_value: Option<f64>,
+    /// The compared run's points (empty without one), drawn dashed.
+    pub other: &'a [(f64, f64)],
+    /// The compared run's value at the views' time.
+    pub other_value: Option<f64>,
     /// The horizontal axis' bounds.
     pub x_bounds: [f64; 2],
     /// A vertical line at this abscissa (the time cursor).
     pub marker: Option<f64>,
-    /// A dim horizontal line at this value when the data reach it (c_thr on the c strip).
+    /// A dim horizontal line at this value when the data reach it (c_thr on the c strip,
+    /// the switch's threshold on the r/r̄ strip), named in the label column.
     pub level: Option<f64>,
+    /// The compared run on its own range instead of this one's.
+    pub independent: bool,
 }
 
 /// The y margin around [lo, hi]: 4 %. ratatui rounds a point to the nearest dot row, and
@@ -61,6 +70,134 @@ fn range_lines(c: Palette, show: impl Fn(f64) -> String, lo: f64, hi: f64) -> [L
 fn cursor_line(t: Option<f64>, lo: f64, hi: f64, pad: f64) -> Points {
     t.map(|t| vec![(t, lo - pad), (t, hi + pad)])
         .unwrap_or_default()
+}
+
+/// How a curve is drawn besides its colour (the paper's solid, dashed, dotted and
+/// dash-dot lines): the second cue for readers who do not tell the colours apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum LineStyle {
+    /// A solid line.
+    Solid,
+    /// Dashes of 6 dots, gaps of 3.
+    Dashed,
+    /// A dot every 3.
+    Dotted,
+    /// A dash of 6, a gap of 2, a dot, a gap of 2.
+    DashDot,
+}
+
+impl LineStyle {
+    /// The styles of the four fractions φ_n, φ_v, φ_q, φ_ECM, as in the paper's figures.
+    pub(super) const FRACTIONS: [LineStyle; 4] = [
+        LineStyle::Solid,
+        LineStyle::Dashed,
+        LineStyle::Dotted,
+        LineStyle::DashDot,
+    ];
+
+    /// (drawn, length in braille dots) of one period.
+    fn pattern(self) -> &'static [(bool, f64)] {
+        match self {
+            LineStyle::Solid => &[(true, 1.0)],
+            LineStyle::Dashed => &[(true, 6.0), (false, 3.0)],
+            LineStyle::Dotted => &[(true, 0.01), (false, 3.0)],
+            LineStyle::DashDot => &[(true, 6.0), (false, 2.0), (true, 0.01), (false, 2.0)],
+        }
+    }
+
+    /// A short sample of the style for a legend.
+    pub(super) fn sample(self) -> &'static str {
+        match self {
+            LineStyle::Solid => "──",
+            LineStyle::Dashed => "╌╌",
+            LineStyle::Dotted => "┈┈",
+            LineStyle::DashDot => "─·",
+        }
+    }
+}
+
+/// The drawn pieces of the polyline `points` in `style`, the dashes measured along the
+/// curve in braille dots of `plot` (2 × 4 a cell) over the bounds `x` and `y`: each piece
+/// a polyline of its own.
+pub(super) fn styled(
+    points: &[(f64, f64)],
+    style: LineStyle,
+    [x0, x1]: [f64; 2],
+    [y0, y1]: [f64; 2],
+    plot: Rect,
+) -> Vec<Points> {
+    if style == LineStyle::Solid || points.len() < 2 {
+        return vec![points.to_vec()];
+    }
+    let (sx, sy) = (
+        f64::from(plot.width) * 2.0 / (x1 - x0).max(1e-300),
+        f64::from(plot.height) * 4.0 / (y1 - y0).max(1e-300),
+    );
+    let pattern = style.pattern();
+    let (mut k, mut left) = (0, pattern[0].1);
+    let mut pieces: Vec<Points> = Vec::new();
+    let mut current: Points = vec![points[0]];
+    for w in points.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let len = (((b.0 - a.0) * sx).powi(2) + ((b.1 - a.1) * sy).powi(2)).sqrt();
+        if !len.is_finite() {
+            continue;
+        }
+        let mut done = 0.0;
+        while len - done > left {
+            done += left;
+            let f = done / len.max(1e-300);
+            let p = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
+            if pattern[k].0 {
+                current.push(p);
+                pieces.push(std::mem::take(&mut current));
+            } else {
+                current = vec![p];
+            }
+            k = (k + 1) % pattern.len();
+            left = pattern[k].1;
+        }
+        left -= len - done;
+        if pattern[k].0 {
+            current.push(b);
+        }
+    }
+    if pattern[k].0 && current.len() > 1 {
+        pieces.push(current);
+    }
+    // A dot is a piece of (almost) no length: two points one dot apart at most.
+    pieces.retain(|p| !p.is_empty());
+    for p in &mut pieces {
+        if p.len() == 1 {
+            p.push(p[0]);
+        }
+    }
+    pieces
+}
+
+/// Datasets drawing each piece of `pieces` as a line in `style_of`'s style.
+fn line_sets<'a>(pieces: &'a [Points], style: Style) -> impl Iterator<Item = Dataset<'a>> {
+    pieces.iter().map(move |p| {
+        Dataset::default()
+            .marker(Marker::Braille)
+            .graph_type(GraphType::Line)
+            .style(style)
+            .data(p)
+    })
+}
+
+/// The label column's y ticks at `height` rows: the range's top on the first row and its
+/// bottom on the last, right-aligned against the plot with a tick mark (`┤`), in the
+/// strip's unit. Fewer than 2 rows: none.
+fn y_ticks(show: impl Fn(f64) -> String, lo: f64, hi: f64, height: u16) -> (String, String) {
+    if height < 2 {
+        return (String::new(), String::new());
+    }
+    let w = usize::from(LABEL_W) - 1;
+    (
+        format!("{:>w$}┤", fit(&show(hi), w)),
+        format!("{:>w$}┤", fit(&show(lo), w)),
+    )
 }
 
 /// Draws `sets` into `plot` with the given bounds, and the cursor line when it has points.
@@ -112,7 +249,6 @@ fn render_shared(
 ) {
     let [label, plot] =
         Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
-    const MARKERS: [Marker; 4] = [Marker::Braille, Marker::Dot, Marker::Block, Marker::Bar];
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in strips {
         for &(_, v) in s.live.iter().chain(s.ghost) {
@@ -128,11 +264,8 @@ fn render_shared(
         let value = s
             .value
             .map_or("–".into(), |v| units::show(field, params, v));
-        let mark = if c.has_color() {
-            "─".to_string()
-        } else {
-            ["⠒", "•", "█", "▄"][k].to_string()
-        };
+        // The paper's line styles, so the fractions differ without their colours too.
+        let mark = LineStyle::FRACTIONS[k].sample();
         text.push(Line::from(vec![
             Span::styled(format!("{mark} "), c.fg(SERIES_RGB[k])),
             Span::styled(
@@ -148,6 +281,9 @@ fn render_shared(
     }
     if baseline {
         text.push(Line::styled("dim: baseline", c.dim()));
+    }
+    if strips.iter().any(|s| !s.other.is_empty()) {
+        text.push(Line::styled("run B: a, a strip each", c.dim()));
     }
     frame.render_widget(Paragraph::new(text), label);
     if lo > hi {
@@ -166,18 +302,14 @@ fn render_shared(
             );
         }
     }
-    for (k, s) in strips.iter().enumerate() {
-        sets.push(
-            Dataset::default()
-                .marker(if c.has_color() {
-                    Marker::Braille
-                } else {
-                    MARKERS[k]
-                })
-                .graph_type(GraphType::Line)
-                .style(c.fg(SERIES_RGB[k]))
-                .data(s.live),
-        );
+    let y_bounds = [lo - pad, hi + pad];
+    let pieces: Vec<Vec<Points>> = strips
+        .iter()
+        .enumerate()
+        .map(|(k, s)| styled(s.live, LineStyle::FRACTIONS[k], s.x_bounds, y_bounds, plot))
+        .collect();
+    for (k, p) in pieces.iter().enumerate() {
+        sets.extend(line_sets(p, c.fg(SERIES_RGB[k])));
     }
     let cursor = cursor_line(strips[0].marker, lo, hi, pad);
     draw_chart(
@@ -201,11 +333,12 @@ fn render_strips_shared(
     frame: &mut Frame,
     inner: Rect,
 ) {
-    if inner.height == 0 || inner.width <= LABEL_W || strips.len() != 6 {
+    if inner.height == 0 || inner.width <= LABEL_W || strips.len() != Series::ALL.len() {
         return;
     }
     let rows = Layout::vertical([
         Constraint::Fill(4),
+        Constraint::Fill(1),
         Constraint::Fill(1),
         Constraint::Fill(1),
     ])
@@ -237,9 +370,71 @@ fn render_strips(
     }
 }
 
+/// Width of the y-tick column between the label column and the plot, when there is room.
+const TICKS_W: u16 = 8;
+
+/// The narrowest plot beside which the y ticks are drawn.
+const TICKS_MIN_PLOT: u16 = 30;
+
+/// The label column of a strip: its name and value, the compared run's and the
+/// baseline's values, the level (a threshold) and, without a tick column, the range.
+#[allow(clippy::too_many_arguments)]
+fn label_lines(
+    c: Palette,
+    params: &Params,
+    strip: &Strip<'_>,
+    style: Style,
+    range: Option<(f64, f64)>,
+    ticks: bool,
+) -> Vec<Line<'static>> {
+    let field = strip.series.field();
+    let show = |v: f64| units::show(field, params, v);
+    let mut text = vec![Line::from(vec![
+        Span::styled(
+            format!("{:<6}", strip.series.label()),
+            style.add_modifier(Modifier::BOLD),
+        ),
+        Span::raw(fit(&strip.value.map_or("–".into(), show), 11)),
+    ])];
+    if !strip.other.is_empty() {
+        text.push(Line::from(vec![
+            Span::styled(format!("{} B ", LineStyle::Dashed.sample()), style),
+            Span::raw(fit(&strip.other_value.map_or("–".into(), show), 12)),
+        ]));
+    }
+    if !strip.ghost.is_empty() {
+        text.push(Line::styled(
+            fit(
+                &format!(
+                    "base {}",
+                    strip.ghost_value.map_or("–".into(), show)
+                ),
+                16,
+            ),
+            c.dim(),
+        ));
+    }
+    if let Some(level) = strip.level {
+        let name = if strip.series == Series::R { "switch" } else { "c_thr" };
+        text.push(Line::styled(
+            fit(&format!("{name} {}", show(level)), 16),
+            c.dim(),
+        ));
+    }
+    if let (Some((lo, hi)), false) = (range, ticks) {
+        text.extend(range_lines(c, show, lo, hi));
+    }
+    text
+}
+
 fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
-    let [label, plot] =
-        Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
+    let ticks = row.width >= LABEL_W + TICKS_W + TICKS_MIN_PLOT && row.height >= 2;
+    let [label, tick_col, plot] = Layout::horizontal([
+        Constraint::Length(LABEL_W),
+        Constraint::Length(if ticks { TICKS_W } else { 0 }),
+        Constraint::Min(0),
+    ])
+    .areas(row);
     let field = strip.series.field();
     // Noise below the floor is drawn (and said) as 0.
     let floor = |pts: &[(f64, f64)]| -> Points {
@@ -247,41 +442,60 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
             .map(|&(x, v)| (x, units::floored(field, params, v)))
             .collect()
     };
-    let (live, ghost) = (floor(strip.live), floor(strip.ghost));
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &(_, v) in live.iter().chain(&ghost) {
-        if v.is_finite() {
-            lo = lo.min(v);
-            hi = hi.max(v);
+    let (live, ghost, other) = (floor(strip.live), floor(strip.ghost), floor(strip.other));
+    let range_of = |pts: &[&Points]| {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for &(_, v) in pts.iter().flat_map(|p| p.iter()) {
+            if v.is_finite() {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
         }
-    }
+        (lo <= hi).then_some((lo, hi))
+    };
+    // Independent scales: the compared run is drawn over this run's range from its own.
+    let (range, other) = if strip.independent && !other.is_empty() {
+        let own = range_of(&[&live, &ghost]);
+        let theirs = range_of(&[&other]);
+        let mapped = match (own, theirs) {
+            (Some((lo, hi)), Some((olo, ohi))) => other
+                .iter()
+                .map(|&(x, v)| {
+                    let f = if ohi > olo { (v - olo) / (ohi - olo) } else { 0.5 };
+                    (x, lo + f * (hi - lo))
+                })
+                .collect(),
+            _ => other,
+        };
+        (own.or(theirs), mapped)
+    } else {
+        (range_of(&[&live, &ghost, &other]), other)
+    };
     let k = Series::ALL
         .iter()
         .position(|s| *s == strip.series)
         .unwrap_or(0);
     let style = c.fg(SERIES_RGB[k]);
-    let mut text = vec![Line::from(vec![
-        Span::styled(
-            format!("{:<6}", strip.series.label()),
-            style.add_modifier(Modifier::BOLD),
-        ),
-        Span::raw(fit(
-            &strip
-                .value
-                .map_or("–".into(), |v| units::show(field, params, v)),
-            11,
-        )),
-    ])];
-    if lo <= hi {
-        let show = |v| units::show(field, params, v);
-        text.extend(range_lines(c, show, lo, hi));
-    }
+    let text = label_lines(c, params, strip, style, range, ticks);
     frame.render_widget(Paragraph::new(text), label);
-    if lo > hi {
+    let Some((lo, hi)) = range else {
         return;
+    };
+    if ticks {
+        let (f, _) = units::scale(field, params);
+        let (top, bottom) = y_ticks(|v| units::sig3(v * f), lo, hi, tick_col.height);
+        let w = usize::from(TICKS_W);
+        let mut lines = vec![Line::styled(fit_left(&top, w), c.dim())];
+        for _ in 2..tick_col.height {
+            lines.push(Line::from(""));
+        }
+        lines.push(Line::styled(fit_left(&bottom, w), c.dim()));
+        frame.render_widget(Paragraph::new(lines), tick_col);
     }
     let pad = margin(lo, hi);
+    let y_bounds = [lo - pad, hi + pad];
     let mut sets = Vec::new();
+    // The level (c_thr, the switch's threshold) is drawn where the range reaches it.
     let level_line: Vec<(f64, f64)> = strip
         .level
         .filter(|&l| lo <= l && l <= hi)
@@ -314,6 +528,10 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
                 .data(&ghost),
         );
     }
+    let dashes = styled(&other, LineStyle::Dashed, strip.x_bounds, y_bounds, plot);
+    if !other.is_empty() {
+        sets.extend(line_sets(&dashes, style));
+    }
     sets.push(
         Dataset::default()
             .marker(Marker::Braille)
@@ -323,6 +541,25 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
     );
     let cursor = cursor_line(strip.marker, lo, hi, pad);
     draw_chart(c, sets, &cursor, strip.x_bounds, (lo, hi, pad), frame, plot);
+}
+
+/// `s` cut to `n` characters keeping its end (a right-aligned tick label).
+fn fit_left(s: &str, n: usize) -> String {
+    let count = s.chars().count();
+    if count <= n {
+        s.to_string()
+    } else {
+        s.chars().skip(count - n).collect()
+    }
+}
+
+/// The level a strip marks: c_thr on the c strip, the switch's threshold r̄ on the r/r̄ one.
+pub(super) fn level(app: &App, series: Series) -> Option<f64> {
+    match series {
+        Series::C => Some(app.params.oxygen.c_thr),
+        Series::R => Some(app.params.isotropy_threshold_strain()),
+        _ => None,
+    }
 }
 
 /// The probe panel.
@@ -353,7 +590,8 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             .filter_map(|r| r.fields[f].get(j).map(|&v| (r.t_days, f64::from(v))))
             .collect()
     };
-    let data: Vec<(Points, Points)> = Series::ALL
+    let at_t = app.cursor;
+    let data: Vec<(Points, Points, Points)> = Series::ALL
         .iter()
         .map(|&s| match app.probe_row {
             None => (
@@ -362,6 +600,10 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
                     .as_ref()
                     .map(|b| b.curves.points(s))
                     .unwrap_or_default(),
+                app.compare
+                    .as_ref()
+                    .map(|o| o.history.curves.points(s))
+                    .unwrap_or_default(),
             ),
             Some(j) => (
                 at_node(&app.history.rows, s, j),
@@ -369,20 +611,33 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
                     .as_ref()
                     .map(|b| at_node(&b.rows, s, j))
                     .unwrap_or_default(),
+                app.compare
+                    .as_ref()
+                    .map(|o| at_node(&o.history.rows, s, j))
+                    .unwrap_or_default(),
             ),
         })
         .collect();
+    let value_of = |pts: &Points| -> Option<f64> {
+        let t = at_t.unwrap_or(f64::INFINITY);
+        let n = pts.partition_point(|p| p.0 <= t + 1e-9);
+        pts.get(n.checked_sub(1)?).map(|p| p.1)
+    };
     let strips: Vec<Strip<'_>> = Series::ALL
         .iter()
         .zip(&data)
-        .map(|(&series, (live, ghost))| Strip {
+        .map(|(&series, (live, ghost, other))| Strip {
             series,
             value: app.probe_value(series),
             live,
             ghost,
+            ghost_value: value_of(ghost),
+            other,
+            other_value: value_of(other),
             x_bounds: [0.0, end],
             marker: app.cursor,
-            level: (series == Series::C).then_some(app.params.oxygen.c_thr),
+            level: level(app, series),
+            independent: app.independent_scales,
         })
         .collect();
     // The share band and the time axis under the strips, the same ticks as the heatmap's.

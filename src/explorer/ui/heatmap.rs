@@ -5,7 +5,8 @@
 //! time share of each column's interval, from the isotropic colour through a light middle
 //! to the anisotropic one (without colours `█▓▒░`).
 
-use super::super::app::App;
+use super::super::app::{App, Compared};
+use crate::model::params::Params;
 use super::super::history::{self, Field, History};
 use super::super::theme::{
     ColorMode, Palette, diverging, ramp, share_glyph, share_rgb, viridis, viridis_256,
@@ -45,27 +46,85 @@ pub fn map_area(area: Rect) -> Option<Rect> {
     parts(area).map(|(_, map, _, _)| map)
 }
 
+/// A run the heatmap draws: the main one, or the compared one.
+pub struct Run<'a> {
+    /// What is remembered of it.
+    pub history: &'a History,
+    /// Its parameters.
+    pub params: &'a Params,
+    /// "A: name" / "B: name" when two runs are drawn.
+    pub label: Option<String>,
+    /// The range of the field over a finished run of the same parameters, if known.
+    pub known: Option<(f32, f32)>,
+    /// The other run's range of the field, for a shared scale.
+    pub shared_with: Option<(f32, f32)>,
+}
+
+impl<'a> Run<'a> {
+    /// The app's own run (labelled "A" when there is a compared one).
+    pub fn main(app: &'a App) -> Self {
+        Self {
+            history: &app.history,
+            params: &app.params,
+            label: app.compare.as_ref().map(|_| {
+                let mut name = app.preset.name.clone();
+                if app.is_what_if() {
+                    name.push_str(" (what-if)");
+                }
+                format!("A: {name}")
+            }),
+            known: app.known_range(app.field),
+            shared_with: app
+                .compare
+                .as_ref()
+                .filter(|_| !app.independent_scales)
+                .and_then(|o| o.history.range(app.field)),
+        }
+    }
+
+    /// The compared run ("B").
+    pub fn compared(app: &'a App, other: &'a Compared) -> Self {
+        Self {
+            history: &other.history,
+            params: &other.params,
+            label: Some(format!("B: {}", other.label())),
+            known: None,
+            shared_with: Some(app.history.range(app.field))
+                .flatten()
+                .filter(|_| !app.independent_scales),
+        }
+    }
+}
+
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
+    render_run(app, &Run::main(app), frame, area);
+}
+
+/// The heatmap of `run`.
+pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     let c = app.colors;
-    let (_, unit) = units::scale(app.field, &app.params);
+    let (_, unit) = units::scale(app.field, run.params);
     // ξ's share is said in the legend.
     let title = format!(
-        " {}(x, t){} · h: next field ",
+        " {}(x, t){}{} · h: next field ",
         app.field.label(),
         if unit.is_empty() || app.field == Field::Xi {
             String::new()
         } else {
             format!(" [{unit}]")
-        }
+        },
+        run.label
+            .as_ref()
+            .map_or(String::new(), |l| format!(" · {l}"))
     );
     let block = super::panel(c, title);
     frame.render_widget(block, area);
     let Some((labels, map, axis, legend)) = parts(area) else {
         return;
     };
-    let length = app.params.domain.length_cm;
+    let length = run.params.domain.length_cm;
     // Finite strain (MODEL.md §9): the rows are material points X, not places x.
-    let coord = if app.params.mechanics.kinematics == Kinematics::Finite {
+    let coord = if run.params.mechanics.kinematics == Kinematics::Finite {
         "X"
     } else {
         "x"
@@ -95,9 +154,9 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         w = usize::from(AXIS_W)
     );
     frame.render_widget(Paragraph::new(axis_text).style(c.dim()), axis);
-    let scale = ColourScale::of(app);
+    let scale = ColourScale::of_run(app, run);
     draw_map(
-        &app.history,
+        run.history,
         app.field,
         &scale,
         end,
@@ -125,7 +184,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         }
     }
     frame.render_widget(
-        Paragraph::new(legend_line(app, &scale, legend.width)),
+        Paragraph::new(legend_line(app, run, &scale, legend.width)),
         legend,
     );
 }
@@ -164,12 +223,22 @@ impl ColourScale {
     /// The scale of the app's heatmap field: the whole run's range when a finished run of
     /// the same parameters is known, else the range so far; log when asked for and the
     /// values are positive; diverging for a pressure of both signs.
+    #[cfg(test)]
     pub fn of(app: &App) -> Self {
+        Self::of_run(app, &Run::main(app))
+    }
+
+    /// The scale of `run`'s heatmap (both runs' range on a shared scale).
+    pub fn of_run(app: &App, run: &Run<'_>) -> Self {
         let field = app.field;
-        let floor = units::noise_floor(field, &app.params);
-        let (range, whole_run) = match app.known_range(field) {
+        let floor = units::noise_floor(field, run.params);
+        let (range, whole_run) = match run.known {
             Some(r) => (Some(r), true),
-            None => (app.history.range(field), false),
+            None => (run.history.range(field), false),
+        };
+        let range = match (range, run.shared_with) {
+            (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
+            (a, _) => a,
         };
         let map = match (field, range) {
             (Field::Xi, _) => Mapping::Share,
@@ -322,7 +391,7 @@ pub fn draw_map(
 }
 
 /// The colour legend with the field's range.
-fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
+fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Line<'static> {
     let c = app.colors;
     let field = app.field;
     let mut spans = vec![Span::raw(" ".repeat(usize::from(AXIS_W)))];
@@ -333,13 +402,13 @@ fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
         ));
         return Line::from(spans);
     }
-    let params = &app.params;
+    let params = run.params;
     let show = |v: f64| units::show(field, params, v);
     let (lo_s, hi_s) = match scale.map {
         // ξ has its own legend, above.
         Mapping::Share => return Line::from(spans),
         Mapping::Flat => {
-            let text = if app.history.rows.is_empty() {
+            let text = if run.history.rows.is_empty() {
                 "no data yet".to_string()
             } else {
                 format!(
@@ -354,6 +423,7 @@ fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
         Mapping::Linear { lo, hi } | Mapping::Log { lo, hi } => (show(lo), show(hi)),
         Mapping::Diverging { m } => (show(-m), show(m)),
     };
+    let shared = if run.shared_with.is_some() { ", both runs" } else { "" };
     let how = match (scale.map, scale.whole_run) {
         (Mapping::Log { .. }, true) => " log, whole run",
         (Mapping::Log { .. }, false) => " log, so far",
@@ -377,7 +447,10 @@ fn legend_line(app: &App, scale: &ColourScale, width: u16) -> Line<'static> {
         }
     }
     spans.push(Span::raw(format!("▏ {hi_s}")));
-    spans.push(Span::styled(how, Style::new().add_modifier(Modifier::DIM)));
+    spans.push(Span::styled(
+        format!("{how}{shared}"),
+        Style::new().add_modifier(Modifier::DIM),
+    ));
     Line::from(spans)
 }
 

@@ -1,7 +1,9 @@
 //! The view: a pure function of the [`App`], one module per panel.
 
+mod caption;
 mod charts;
 mod footer;
+mod goto;
 mod header;
 mod heatmap;
 pub mod help;
@@ -21,6 +23,9 @@ use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 
 /// From this width on (columns) the probe, the profiles and the heatmap show side by side.
 pub const WIDE: u16 = 180;
+
+/// From this width on (columns) two runs' heatmaps show side by side; below, stacked.
+pub const SIDE_BY_SIDE: u16 = 160;
 
 /// Smallest usable terminal width, columns.
 pub const MIN_WIDTH: u16 = 60;
@@ -44,6 +49,12 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
         profiles::render(app, frame, profile);
     }
     heatmap::render(app, frame, a.heatmap);
+    if let (Some(other_area), Some(other)) = (a.compared, &app.compare) {
+        heatmap::render_run(app, &heatmap::Run::compared(app, other), frame, other_area);
+    }
+    if let Some(caption_area) = a.caption {
+        caption::render(app, frame, caption_area);
+    }
     if !app.figure {
         footer::render(app, frame, a.footer);
     }
@@ -55,6 +66,7 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
         Overlay::Help(scroll) => drawn.help_end = help::render(app, *scroll, frame, area),
         Overlay::Params(ed) => params::render(app, ed, frame, area),
         Overlay::Picker(sel) => picker::render(app, *sel, frame, area),
+        Overlay::GoTo(text) => goto::render(app, text, frame, area),
     }
     drawn
 }
@@ -71,6 +83,10 @@ pub struct Areas {
     pub profiles: Option<Rect>,
     /// The heatmap panel.
     pub heatmap: Rect,
+    /// The compared run's heatmap panel, when there is one.
+    pub compared: Option<Rect>,
+    /// A lesson's caption, when there is one.
+    pub caption: Option<Rect>,
     /// The footer.
     pub footer: Rect,
 }
@@ -83,9 +99,11 @@ pub fn areas(app: &App, area: Rect) -> Areas {
     } else {
         footer::height(area.width)
     };
-    let [top, body, bottom] = Layout::vertical([
+    let caption_h = caption::height(app, area.width).min(area.height / 3);
+    let [top, body, caption_area, bottom] = Layout::vertical([
         Constraint::Length(header_h),
         Constraint::Min(0),
+        Constraint::Length(caption_h),
         Constraint::Length(footer_h),
     ])
     .areas(area);
@@ -106,11 +124,24 @@ pub fn areas(app: &App, area: Rect) -> Areas {
             View::Profiles => (None, Some(left), right),
         }
     };
+    // Two runs: two heatmaps, side by side from [`SIDE_BY_SIDE`] columns, else stacked.
+    let (heatmap, compared) = if app.compare.is_some() {
+        let [a, b] = if area.width >= SIDE_BY_SIDE {
+            Layout::horizontal([Constraint::Fill(1); 2]).areas(heatmap)
+        } else {
+            Layout::vertical([Constraint::Fill(1); 2]).areas(heatmap)
+        };
+        (a, Some(b))
+    } else {
+        (heatmap, None)
+    };
     Areas {
         header: top,
         probe,
         profiles,
         heatmap,
+        compared,
+        caption: (caption_h > 0).then_some(caption_area),
         footer: bottom,
     }
 }
@@ -171,14 +202,29 @@ pub(crate) fn centered(area: Rect, w: u16, h: u16) -> Rect {
 /// 5, 10, … days, as many as fit with room between them), each centred on its column,
 /// the last one with its unit (`30 d`). The probe strips and the heatmap use the same one.
 pub fn time_axis(end_days: f64, width: u16) -> String {
+    axis(end_days, width, "d")
+}
+
+/// An axis `width` cells wide over [0, `end`] with round tick labels, the last one with
+/// `unit` ([`time_axis`] with days; the profiles' x in cm).
+pub fn axis(end: f64, width: u16, unit: &str) -> String {
+    let end_days = end;
     let w = usize::from(width);
     let mut cells = vec![' '; w];
     if w < 4 || end_days.is_nan() || end_days <= 0.0 {
         return cells.into_iter().collect();
     }
-    let steps = [
-        0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0,
-    ];
+    // Days: from a quarter day; otherwise 1, 2, 5 times a power of ten around the end's.
+    let steps: Vec<f64> = if unit == "d" {
+        vec![
+            0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0,
+        ]
+    } else {
+        let decade = 10f64.powf(end_days.log10().floor() - 2.0);
+        (0..6)
+            .flat_map(|k| [1.0, 2.0, 5.0].map(|m| m * decade * 10f64.powi(k)))
+            .collect()
+    };
     let label_w = num(end_days).chars().count() + 4;
     let fits = |step: f64| (end_days / step).floor() * label_w as f64 <= w as f64;
     let step = steps.iter().copied().find(|&s| fits(s)).unwrap_or(end_days);
@@ -187,8 +233,8 @@ pub fn time_axis(end_days: f64, width: u16) -> String {
     while k * step <= end_days * (1.0 + 1e-9) {
         let t = k * step;
         let last = t + step > end_days * (1.0 + 1e-9);
-        let label = if last && (end_days - t).abs() < 1e-9 {
-            format!("{} d", num(t))
+        let label = if last && (end_days - t).abs() < 1e-9 * end_days.max(1.0) {
+            format!("{} {unit}", num(t))
         } else {
             num(t)
         };
@@ -205,9 +251,9 @@ pub fn time_axis(end_days: f64, width: u16) -> String {
         k += 1.0;
     }
     // The end, with its unit, when the step does not land on it.
-    let end_label = format!("{} d", num(end_days));
+    let end_label = format!("{} {unit}", num(end_days));
     let n = end_label.chars().count();
-    if !cells.iter().collect::<String>().contains(" d") && w > n {
+    if !cells.iter().collect::<String>().contains(&format!(" {unit}")) && w > n {
         let start = w - n;
         for c in cells[start.saturating_sub(1)..].iter_mut() {
             *c = ' ';

@@ -3,8 +3,10 @@
 //! value at the probe; a baseline's profile at the same time is drawn as a dim ghost.
 
 use super::super::app::App;
-use super::super::history::{Row, Series};
-use super::charts::{Points, Strip, draw_strips};
+use super::super::history::{self, Row, Series};
+use super::charts::{LABEL_W, Points, Strip, draw_strips};
+use ratatui::layout::{Constraint, Layout};
+use ratatui::widgets::Paragraph;
 use crate::model::params::Kinematics;
 use ratatui::Frame;
 use ratatui::layout::Rect;
@@ -20,14 +22,14 @@ fn profile(row: &Row, series: Series, length: f64) -> Points {
         .collect()
 }
 
-/// The value at the middle of a profile (the probe's place, x = L/2).
-fn middle(points: &[(f64, f64)]) -> Option<f64> {
+/// The value of a profile at `frac` of its length (the probe's node).
+fn at(points: &[(f64, f64)], frac: f64) -> Option<f64> {
     let n = points.len();
-    match n {
-        0 => None,
-        _ if n % 2 == 1 => Some(points[n / 2].1),
-        _ => Some(0.5 * (points[n / 2 - 1].1 + points[n / 2].1)),
+    if n == 0 {
+        return None;
     }
+    let j = ((frac * (n - 1) as f64).round() as usize).min(n - 1);
+    Some(points[j].1)
 }
 
 /// The profiles panel.
@@ -52,27 +54,46 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let t = app.view_t();
     let live_row = app.view_row();
     let ghost_row = app.baseline.as_ref().and_then(|b| b.row_at(t));
-    let data: Vec<(Points, Points)> = Series::ALL
+    let other_row = app
+        .compare
+        .as_ref()
+        .and_then(|o| history::row_at(&o.history.rows, t));
+    let data: Vec<(Points, Points, Points)> = Series::ALL
         .iter()
         .map(|&s| {
-            (
-                live_row.map(|r| profile(r, s, length)).unwrap_or_default(),
-                ghost_row.map(|r| profile(r, s, length)).unwrap_or_default(),
-            )
+            let of = |r: Option<&Row>| r.map(|r| profile(r, s, length)).unwrap_or_default();
+            (of(live_row), of(ghost_row), of(other_row))
         })
         .collect();
+    // The probe's place, as a vertical line (x = L/2 unless moved with ↑/↓).
+    let probe_x = app.probe_fraction() * length;
     let strips: Vec<Strip<'_>> = Series::ALL
         .iter()
         .zip(&data)
-        .map(|(&series, (live, ghost))| Strip {
+        .map(|(&series, (live, ghost, other))| Strip {
             series,
-            value: middle(live),
+            value: at(live, app.probe_fraction()),
             live,
             ghost,
+            ghost_value: at(ghost, app.probe_fraction()),
+            other,
+            other_value: at(other, app.probe_fraction()),
             x_bounds: [0.0, length],
-            marker: None,
-            level: (series == Series::C).then_some(app.params.oxygen.c_thr),
+            marker: Some(probe_x),
+            level: super::charts::level(app, series),
+            independent: app.independent_scales,
         })
         .collect();
-    draw_strips(app, &strips, frame, inner);
+    let [strips_area, axis] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
+    draw_strips(app, &strips, frame, strips_area);
+    if axis.width > LABEL_W {
+        let text = format!(
+            "{:<w$}{}",
+            format!("{coord}, cm"),
+            super::axis(length, axis.width - LABEL_W, "cm"),
+            w = usize::from(LABEL_W)
+        );
+        frame.render_widget(Paragraph::new(text).style(c.dim()), axis);
+    }
 }

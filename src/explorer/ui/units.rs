@@ -12,6 +12,8 @@ pub fn scale(field: Field, params: &Params) -> (f64, &'static str) {
         // The anisotropic time share (history::Field::Xi).
         Field::Xi | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => (100.0, "%"),
         Field::C => (100.0 / params.oxygen.c_sat, "% sat"),
+        // r as a multiple of the switch's threshold r̄: above 1 the node is anisotropic.
+        Field::R => (1.0 / params.isotropy_threshold_strain(), ""),
         // 1 Pa = 10 dyne/cm².
         Field::P => (0.1, "Pa"),
     }

@@ -1,0 +1,470 @@
+//! Lessons: a TOML file of scenes a lecturer prepares a class with. A scene is a preset
+//! (or a what-if of one), the view and the heatmap's field, the day the run goes to and
+//! pauses at, and a caption of a few lines. `explore --lesson` steps through them
+//! (`PageDown`/`>` next, `PageUp`/`<` previous), `snapshot --lesson FILE --scene K` draws
+//! one headless. The lessons in `lessons/` are embedded in the binary and loadable by name.
+//!
+//! ```toml
+//! title = "The isotropy front"
+//!
+//! [[scene]]
+//! title = "Day 0: seeded"
+//! preset = "static-ic1-kg2-csat"
+//! field = "xi"
+//! view = "probe"
+//! day = 0
+//! caption = "Cells are seeded evenly; the construct is isotropic everywhere."
+//! ```
+//!
+//! A lesson is validated like a preset: every error names the file, the line and column,
+//! and the key.
+
+use super::view::View;
+use super::history::Field;
+use crate::model::overrides::{self, Set};
+use crate::presets::{self, Preset, PresetError, line_column};
+use serde::Deserialize;
+use std::path::Path;
+use toml::Spanned;
+
+/// The lessons shipped in `lessons/`, embedded: (name, TOML text).
+pub const BUILTIN: &[(&str, &str)] = &[
+    (
+        "isotropy-front",
+        include_str!("../../lessons/isotropy-front.toml"),
+    ),
+    (
+        "perfused-vs-static",
+        include_str!("../../lessons/perfused-vs-static.toml"),
+    ),
+];
+
+/// The most lines a caption may have (the caption panel shows them all).
+pub const CAPTION_LINES: usize = 6;
+/// The most characters a caption may have.
+pub const CAPTION_CHARS: usize = 600;
+/// The most scenes a lesson may have.
+pub const MAX_SCENES: usize = 100;
+
+/// A lesson: its title and its scenes, in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lesson {
+    /// The lesson's name (a builtin's name, or the file stem).
+    pub name: String,
+    /// Its title, shown over every caption.
+    pub title: String,
+    /// The scenes, at least one.
+    pub scenes: Vec<Scene>,
+}
+
+/// One scene of a [`Lesson`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// A short heading.
+    pub title: String,
+    /// The preset it runs.
+    pub preset: Preset,
+    /// Changes to the preset (a what-if scene), as `--set` would give them.
+    pub sets: Vec<Set>,
+    /// The run it is compared with, if any (the compare view).
+    pub compare: Option<Preset>,
+    /// What the left panel shows.
+    pub view: View,
+    /// The heatmap's field.
+    pub field: Field,
+    /// The day the run goes to and pauses at (the first step at or after it).
+    pub day: f64,
+    /// What the lecturer says about it: a few lines.
+    pub caption: String,
+}
+
+/// The file's form.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LessonFile {
+    #[serde(default)]
+    title: String,
+    #[serde(default)]
+    scene: Vec<SceneFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    #[serde(default)]
+    title: String,
+    preset: Spanned<String>,
+    #[serde(default)]
+    set: Option<Spanned<toml::Table>>,
+    #[serde(default)]
+    compare: Option<Spanned<String>>,
+    #[serde(default)]
+    view: Option<Spanned<String>>,
+    #[serde(default)]
+    field: Option<Spanned<String>>,
+    day: Spanned<f64>,
+    caption: Spanned<String>,
+}
+
+/// The names a scene's `field` takes (those of the CSV columns and `--field`).
+pub const FIELD_NAMES: [(&str, Field); 8] = [
+    ("xi", Field::Xi),
+    ("p", Field::P),
+    ("c", Field::C),
+    ("phi_n", Field::PhiN),
+    ("phi_v", Field::PhiV),
+    ("phi_q", Field::PhiQ),
+    ("phi_ecm", Field::PhiEcm),
+    ("r", Field::R),
+];
+
+/// A field's name in a lesson file.
+pub fn field_name(field: Field) -> &'static str {
+    FIELD_NAMES
+        .iter()
+        .find(|(_, f)| *f == field)
+        .map_or("xi", |(n, _)| n)
+}
+
+/// The embedded lesson `name`.
+pub fn builtin(name: &str) -> Option<Lesson> {
+    BUILTIN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| {
+            parse(text, &format!("builtin:{n}"), None).expect("embedded lessons are valid")
+        })
+}
+
+/// A builtin lesson by name, or else a lesson file by path (its presets may be files
+/// next to it).
+pub fn load(name_or_path: &str) -> Result<Lesson, PresetError> {
+    if let Some(l) = builtin(name_or_path) {
+        return Ok(l);
+    }
+    let path = Path::new(name_or_path);
+    let text = presets::read_preset_file(path).map_err(|e| PresetError {
+        source: name_or_path.to_string(),
+        line: None,
+        column: None,
+        key: None,
+        message: if name_or_path.ends_with(".toml") || name_or_path.contains('/') {
+            format!("cannot read the lesson: {e}")
+        } else {
+            let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+            format!(
+                "no such lesson or file (the lessons: {})",
+                names.join(", ")
+            )
+        },
+    })?;
+    parse(&text, name_or_path, path.parent())
+}
+
+/// Parses and validates lesson text; `source` names it in errors, `dir` is where preset
+/// files it names are looked for (`None`: builtin presets only).
+pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, PresetError> {
+    let error = |offset: Option<usize>, key: &str, message: String| {
+        let (line, column) = offset.map(|o| line_column(text, o)).unzip();
+        PresetError {
+            source: source.to_string(),
+            line,
+            column,
+            key: (!key.is_empty()).then(|| key.to_string()),
+            message: if key.is_empty() {
+                message
+            } else {
+                format!("`{key}`: {message}")
+            },
+        }
+    };
+    let file: LessonFile = toml::from_str(text).map_err(|e| {
+        error(
+            e.span().map(|s| s.start),
+            "",
+            e.message().trim().replace('\n', " "),
+        )
+    })?;
+    if file.scene.is_empty() {
+        return Err(error(
+            None,
+            "scene",
+            "a lesson needs at least one [[scene]] (preset, day, caption)".into(),
+        ));
+    }
+    if file.scene.len() > MAX_SCENES {
+        return Err(error(
+            None,
+            "scene",
+            format!("{} scenes, more than the {MAX_SCENES} a lesson may have", file.scene.len()),
+        ));
+    }
+    let resolve = |name: &Spanned<String>, key: &str| -> Result<Preset, PresetError> {
+        let at = Some(name.span().start);
+        let by_name = presets::builtin(name.get_ref());
+        match (by_name, dir) {
+            (Some(p), _) => Ok(p),
+            (None, Some(dir)) if name.get_ref().ends_with(".toml") => {
+                presets::load(&dir.join(name.get_ref()).to_string_lossy())
+                    .map_err(|e| error(at, key, e.to_string()))
+            }
+            (None, _) => Err(error(
+                at,
+                key,
+                match presets::suggest_preset(name.get_ref()) {
+                    Some(best) => format!(
+                        "no preset `{}`; did you mean `{best}`? (`poromix list` shows them)",
+                        name.get_ref()
+                    ),
+                    None => format!(
+                        "no preset `{}` (a builtin name, or a .toml file next to the lesson)",
+                        name.get_ref()
+                    ),
+                },
+            )),
+        }
+    };
+    let mut scenes = Vec::new();
+    for (i, s) in file.scene.into_iter().enumerate() {
+        let k = i + 1;
+        let preset = resolve(&s.preset, &format!("scene {k}: preset"))?;
+        let mut sets = Vec::new();
+        if let Some(table) = &s.set {
+            for (key, value) in table.get_ref() {
+                sets.push(Set {
+                    key: key.clone(),
+                    value: value.to_string(),
+                });
+            }
+            overrides::apply(&preset.params, &sets).map_err(|e| {
+                error(
+                    Some(table.span().start),
+                    &format!("scene {k}: set"),
+                    e.to_string().replace("--set ", ""),
+                )
+            })?;
+        }
+        let params = overrides::apply(&preset.params, &sets).unwrap_or(preset.params.clone());
+        let compare = match &s.compare {
+            Some(name) => Some(resolve(name, &format!("scene {k}: compare"))?),
+            None => None,
+        };
+        let view = match s.view.as_ref().map(|v| (v.get_ref().as_str(), v.span())) {
+            None | Some(("probe", _)) => View::Probe,
+            Some(("profiles", _)) => View::Profiles,
+            Some((other, span)) => {
+                return Err(error(
+                    Some(span.start),
+                    &format!("scene {k}: view"),
+                    format!("`{other}` is not a view (allowed: probe, profiles)"),
+                ));
+            }
+        };
+        let field = match &s.field {
+            None => Field::Xi,
+            Some(f) => FIELD_NAMES
+                .iter()
+                .find(|(n, _)| n == f.get_ref())
+                .map(|(_, f)| *f)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = FIELD_NAMES.iter().map(|(n, _)| *n).collect();
+                    error(
+                        Some(f.span().start),
+                        &format!("scene {k}: field"),
+                        format!(
+                            "`{}` is not a field (allowed: {})",
+                            f.get_ref(),
+                            names.join(", ")
+                        ),
+                    )
+                })?,
+        };
+        let day = *s.day.get_ref();
+        let end = params.time.end_days;
+        if !(day.is_finite() && (0.0..=end).contains(&day)) {
+            return Err(error(
+                Some(s.day.span().start),
+                &format!("scene {k}: day"),
+                format!("{day} is out of range (allowed: 0 ..= time.end_days = {end})"),
+            ));
+        }
+        let caption = s.caption.get_ref().trim().to_string();
+        let lines = caption.lines().count();
+        if lines > CAPTION_LINES || caption.chars().count() > CAPTION_CHARS {
+            return Err(error(
+                Some(s.caption.span().start),
+                &format!("scene {k}: caption"),
+                format!(
+                    "{lines} lines, {} characters: a caption has at most {CAPTION_LINES} lines and {CAPTION_CHARS} characters (it is read from a projected screen)",
+                    caption.chars().count()
+                ),
+            ));
+        }
+        scenes.push(Scene {
+            title: s.title.trim().to_string(),
+            preset,
+            sets,
+            compare,
+            view,
+            field,
+            day,
+            caption,
+        });
+    }
+    let name = if source.starts_with("builtin:") {
+        source.trim_start_matches("builtin:").to_string()
+    } else {
+        Path::new(source)
+            .file_stem()
+            .map_or("lesson".into(), |s| s.to_string_lossy().into_owned())
+    };
+    Ok(Lesson {
+        name,
+        title: file.title.trim().to_string(),
+        scenes,
+    })
+}
+
+/// A lesson file with one scene per bookmark of a run (`w` with bookmarks): each runs
+/// `preset` with `sets` to the bookmark's day, on `field` and `view`, its caption to be
+/// written.
+pub fn bookmarks_to_toml(
+    title: &str,
+    preset: &str,
+    sets: &[Set],
+    field: Field,
+    view: View,
+    days: &[f64],
+) -> String {
+    let mut out = format!(
+        "# Written by the poromix explorer from the bookmarks of a run: one scene per\n# bookmark. Write the captions, then `poromix explore --lesson THIS-FILE`.\ntitle = {}\n",
+        toml::Value::String(title.to_string())
+    );
+    let set_line = if sets.is_empty() {
+        String::new()
+    } else {
+        let parts: Vec<String> = sets
+            .iter()
+            .map(|s| {
+                let value = overrides::toml_value(&s.value)
+                    .map_or_else(|| s.value.clone(), |v| v.to_string());
+                format!("{} = {value}", toml::Value::String(s.key.clone()))
+            })
+            .collect();
+        format!("set = {{ {} }}\n", parts.join(", "))
+    };
+    for (i, day) in days.iter().enumerate() {
+        out.push_str(&format!(
+            "\n[[scene]]\ntitle = \"Day {}\"\npreset = {}\n{set_line}view = \"{}\"\nfield = \"{}\"\nday = {day:?}\ncaption = \"\"\"\nBookmark {} of the run.\n\"\"\"\n",
+            crate::explorer::numbers::num(*day),
+            toml::Value::String(preset.to_string()),
+            match view {
+                View::Probe => "probe",
+                View::Profiles => "profiles",
+            },
+            field_name(field),
+            i + 1,
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_lesson_is_valid_and_has_scenes() {
+        for (name, _) in BUILTIN {
+            let l = builtin(name).unwrap();
+            assert_eq!(l.name, *name);
+            assert!(l.scenes.len() >= 3, "{name}");
+            assert!(!l.title.is_empty(), "{name}");
+            for s in &l.scenes {
+                assert!(!s.caption.is_empty() && !s.title.is_empty(), "{name}");
+            }
+        }
+    }
+
+    fn err(text: &str) -> String {
+        parse(text, "bad.toml", None).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_lessons_name_the_file_the_line_and_the_key() {
+        let scene = |body: &str| format!("title = \"t\"\n[[scene]]\n{body}\ncaption = \"c\"\n");
+        assert_eq!(
+            err("title = \"t\"\n"),
+            "bad.toml: `scene`: a lesson needs at least one [[scene]] (preset, day, caption)"
+        );
+        let e = err(&scene("preset = \"static-ic1-kg2-csat\"\nday = 40"));
+        assert!(e.starts_with("bad.toml:4:7: `scene 1: day`: 40 is out of range (allowed: 0 ..= time.end_days = 30)"), "{e}");
+        let e = err(&scene("preset = \"static-ic1-kg2-cst\"\nday = 4"));
+        assert!(e.starts_with("bad.toml:3:10: `scene 1: preset`: no preset `static-ic1-kg2-cst`; did you mean `static-ic1-kg2-csat`?"), "{e}");
+        let e = err(&scene("preset = \"default\"\nday = 4\nfield = \"q\""));
+        assert!(e.starts_with("bad.toml:5:9: `scene 1: field`: `q` is not a field (allowed: xi, p, c"), "{e}");
+        let e = err(&scene("preset = \"default\"\nday = 4\nview = \"map\""));
+        assert!(e.contains(":5:8: `scene 1: view`: `map` is not a view"), "{e}");
+        let e = err(&scene("preset = \"default\"\nday = 4\nset = { \"cells.k_g\" = -1 }"));
+        assert!(e.contains(":5:7: `scene 1: set`: cells.k_g"), "{e}");
+        let e = err(&scene("preset = \"default\"\nday = 4\nset = { \"cells.kg\" = 1 }"));
+        assert!(e.contains("unknown key"), "{e}");
+        let e = err(&scene("preset = \"default\"\nday = 4\nzoom = 2"));
+        assert!(e.starts_with("bad.toml:5:1: unknown field `zoom`"), "{e}");
+        let long = "a line\n".repeat(CAPTION_LINES + 1);
+        let e = err(&format!(
+            "title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"\"\"\n{long}\"\"\"\n"
+        ));
+        assert!(e.contains("`scene 1: caption`: 7 lines"), "{e}");
+        let e = err("[[scene]]\nday = 4\ncaption = \"c\"\n");
+        assert!(e.contains("missing field `preset`"), "{e}");
+    }
+
+    #[test]
+    fn a_scene_with_changes_applies_them_and_a_file_preset_is_found_next_to_the_lesson() {
+        let dir = tempfile::tempdir().unwrap();
+        let preset = presets::builtin("default").unwrap();
+        let mut p = preset.clone();
+        p.name = "mine".into();
+        std::fs::write(dir.path().join("mine.toml"), p.to_toml().unwrap()).unwrap();
+        let text = "title = \"t\"\n[[scene]]\ntitle = \"a\"\npreset = \"mine.toml\"\nset = { \"cells.k_g\" = 1e-6, \"mechanics.kinematics\" = \"small\" }\nday = 3.5\nview = \"profiles\"\nfield = \"c\"\ncaption = \"x\"\n";
+        let path = dir.path().join("l.toml");
+        std::fs::write(&path, text).unwrap();
+        let l = load(&path.to_string_lossy()).unwrap();
+        assert_eq!(l.name, "l");
+        let s = &l.scenes[0];
+        assert_eq!(s.preset.name, "mine");
+        assert_eq!(
+            (s.view, s.field, s.day, s.sets.len()),
+            (View::Profiles, Field::C, 3.5, 2)
+        );
+        let params = overrides::apply(&s.preset.params, &s.sets).unwrap();
+        assert_eq!(params.cells.k_g, 1e-6);
+    }
+
+    #[test]
+    fn bookmarks_become_a_lesson_that_reads_back() {
+        let sets = vec![Set {
+            key: "cells.k_g".into(),
+            value: "1e-6".into(),
+        }];
+        let text = bookmarks_to_toml(
+            "my run",
+            "static-ic1-kg2-csat",
+            &sets,
+            Field::C,
+            View::Profiles,
+            &[2.5, 9.0],
+        );
+        let l = parse(&text, "b.toml", None).unwrap();
+        assert_eq!(l.title, "my run");
+        let days: Vec<f64> = l.scenes.iter().map(|s| s.day).collect();
+        assert_eq!(days, [2.5, 9.0]);
+        let params = overrides::apply(&l.scenes[1].preset.params, &l.scenes[1].sets).unwrap();
+        assert_eq!(params.cells.k_g, 1e-6);
+        assert_eq!(
+            (l.scenes[0].field, l.scenes[0].view),
+            (Field::C, View::Profiles)
+        );
+    }
+}

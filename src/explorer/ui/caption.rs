@@ -1,0 +1,59 @@
+//! A lesson's caption: the scene's number, title and text, under the panels.
+
+use super::super::app::App;
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::Modifier;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Wrap};
+
+/// The most rows the caption panel takes (its border included).
+pub const MAX_HEIGHT: u16 = 8;
+
+/// Rows the caption of the app's scene needs at `width` (0 without a lesson).
+pub fn height(app: &App, width: u16) -> u16 {
+    let Some((_, text)) = scene_text(app) else {
+        return 0;
+    };
+    let w = usize::from(width.saturating_sub(2).max(1));
+    let rows: usize = text
+        .lines()
+        .map(|l| l.chars().count().div_ceil(w).max(1))
+        .sum();
+    (rows as u16 + 2).min(MAX_HEIGHT)
+}
+
+/// The panel's title and the caption of the app's scene.
+fn scene_text(app: &App) -> Option<(String, String)> {
+    let state = app.lesson.as_ref()?;
+    let scene = state.lesson.scenes.get(state.scene)?;
+    let n = state.lesson.scenes.len();
+    let mut title = format!(" {} · scene {}/{n}", state.lesson.title, state.scene + 1);
+    if !scene.title.is_empty() {
+        title.push_str(&format!(" · {}", scene.title));
+    }
+    title.push(' ');
+    Some((title, scene.caption.clone()))
+}
+
+pub fn render(app: &App, frame: &mut Frame, area: Rect) {
+    let Some((title, text)) = scene_text(app) else {
+        return;
+    };
+    let c = app.colors;
+    let mut block = super::panel(
+        c,
+        Line::from(Span::styled(
+            title,
+            c.key().add_modifier(Modifier::BOLD),
+        )),
+    );
+    if !app.figure {
+        block = block.title_bottom(Line::styled(" PgDn next · PgUp previous ", c.dim()).right_aligned());
+    }
+    let lines: Vec<Line> = text.lines().map(|l| Line::from(l.to_string())).collect();
+    frame.render_widget(
+        Paragraph::new(lines).wrap(Wrap { trim: true }).block(block),
+        area,
+    );
+}
