@@ -1,6 +1,8 @@
 //! Pictures of the explorer's screen: the same renderer as the live view ([`super::ui`])
-//! drawn into an off-screen buffer, written as SVG (colours included, for slides) or as
-//! plain text. The `x` key and `poromix snapshot` use it, and so can a user's CI.
+//! drawn into an off-screen buffer, written as SVG (colours included, for slides), as PNG
+//! (that SVG rasterised with the embedded DejaVu Sans Mono, the same pixels on every
+//! machine) or as plain text. The `x` key and `poromix snapshot` use it, and so can a
+//! user's CI.
 
 use super::app::{App, Options, RunState};
 use super::event::{Event, Speed};
@@ -15,6 +17,7 @@ use ratatui::backend::TestBackend;
 use ratatui::buffer::Buffer;
 use ratatui::style::{Color, Modifier};
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// A cell's width and height in the SVG, px (a 14 px monospace font).
 const CELL: (f64, f64) = (8.4, 17.0);
@@ -71,6 +74,143 @@ pub fn headless(
     app.paused = true;
     app.field = field;
     Ok(app)
+}
+
+/// A picture's file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// [`to_svg`]: vector, colours included.
+    Svg,
+    /// [`to_png`] of the SVG at [`PNG_SCALE`]: pixels, colours included.
+    Png,
+    /// [`to_text`]: the characters, no colours.
+    Text,
+}
+
+impl Format {
+    /// The format a file's name asks for by its extension, `.svg`, `.png` or `.txt` in any
+    /// case; `None` for any other or none.
+    pub fn from_path(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?;
+        [
+            ("svg", Format::Svg),
+            ("png", Format::Png),
+            ("txt", Format::Text),
+        ]
+        .into_iter()
+        .find(|(e, _)| ext.eq_ignore_ascii_case(e))
+        .map(|(_, f)| f)
+    }
+}
+
+/// `buf` as a file of `format`: [`to_svg`], [`to_png`] of it at [`PNG_SCALE`], or
+/// [`to_text`]. An error only for a PNG too large to draw (see [`to_png`]).
+pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, String> {
+    match format {
+        Format::Svg => Ok(to_svg(buf, theme).into_bytes()),
+        Format::Png => to_png(&to_svg(buf, theme), PNG_SCALE),
+        Format::Text => Ok(to_text(buf).into_bytes()),
+    }
+}
+
+/// The pixels per SVG unit of [`encode`]'s PNG: 2, a cell of 16.8 × 34 px, text at 28 px,
+/// so that a 120×36 screen is 2016 × 1224 px, sharp on a full-HD slide and still so on
+/// a 4K one at half width.
+pub const PNG_SCALE: f32 = 2.0;
+
+/// The most pixels [`to_png`] draws: 2²⁶ (67 million, 256 MiB of RGBA), e.g. a 480×120
+/// screen at scale 2; a 1000×1000 one would take 2.3 GB.
+pub const PNG_MAX_PIXELS: u64 = 1 << 26;
+
+/// The embedded fonts: DejaVu Sans Mono, regular and bold (assets/fonts/, licence in
+/// assets/fonts/LICENSE-DejaVu.txt). They cover the explorer's Greek, maths and arrows.
+const FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
+const FONT_BOLD: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono-Bold.ttf");
+
+/// The font resolver of [`to_png`]: every `font-family` is the embedded DejaVu Sans Mono,
+/// bold from weight 600; nothing of the system's fonts is looked at.
+struct EmbeddedFonts;
+
+impl EmbeddedFonts {
+    const REGULAR: resvg::usvg::FontKey = resvg::usvg::FontKey(0);
+    const BOLD: resvg::usvg::FontKey = resvg::usvg::FontKey(1);
+}
+
+impl resvg::usvg::FontResolver for EmbeddedFonts {
+    fn select_font(&self, font: &resvg::usvg::Font) -> Option<resvg::usvg::FontKey> {
+        Some(if font.weight() >= 600 {
+            Self::BOLD
+        } else {
+            Self::REGULAR
+        })
+    }
+
+    fn select_fallback(
+        &self,
+        _: char,
+        _: &resvg::usvg::Font,
+        used: &[resvg::usvg::FontKey],
+    ) -> Option<resvg::usvg::FontKey> {
+        // A character the bold face lacks is drawn regular; none is left after that.
+        (!used.contains(&Self::REGULAR)).then_some(Self::REGULAR)
+    }
+
+    fn load(&self, key: resvg::usvg::FontKey) -> Option<resvg::usvg::FontData> {
+        let data = if key == Self::BOLD {
+            FONT_BOLD
+        } else {
+            FONT_REGULAR
+        };
+        Some(resvg::usvg::FontData::new(data, 0))
+    }
+}
+
+/// `svg` (e.g. [`to_svg`]'s) rasterised as a PNG, `scale` pixels per SVG unit (the picture
+/// is its `width` × `height` times `scale`, rounded; [`PNG_SCALE`] is [`encode`]'s). The
+/// text is drawn in the embedded DejaVu Sans Mono whatever the `font-family` says, and no
+/// system font is looked at, so a picture is the same on every machine, a bare server
+/// included. An error for SVG that does not parse, a `scale` that is not positive, or a
+/// picture over [`PNG_MAX_PIXELS`].
+pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, String> {
+    use resvg::{tiny_skia, usvg};
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(format!("PNG scale {scale}: must be positive"));
+    }
+    let options = usvg::Options {
+        font_family: "DejaVu Sans Mono".to_string(),
+        ..usvg::Options::default()
+    };
+    let resolvers = usvg::Resolvers {
+        font: &EmbeddedFonts,
+        ..usvg::Resolvers::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &options, &resolvers).map_err(|e| e.to_string())?;
+    let size = tree
+        .size()
+        .scale_by(scale)
+        .ok_or_else(|| format!("PNG scale {scale}: too large"))?
+        .to_int_size();
+    let pixels = u64::from(size.width()) * u64::from(size.height());
+    if pixels > PNG_MAX_PIXELS {
+        return Err(format!(
+            "a PNG of {} × {} px is too large (at most {PNG_MAX_PIXELS} pixels): draw a smaller screen, or an SVG",
+            size.width(),
+            size.height()
+        ));
+    }
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
+        format!(
+            "a PNG of {} × {} px cannot be drawn",
+            size.width(),
+            size.height()
+        )
+    })?;
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(scale, scale),
+        &mut pixmap.as_mut(),
+    );
+    pixmap.encode_png().map_err(|e| e.to_string())
 }
 
 /// The characters of `buf`, one line per row, trailing spaces removed.
@@ -399,5 +539,111 @@ mod tests {
         assert_eq!(braille_dots("\u{28c0}"), Some(vec![(0, 3), (1, 3)]));
         assert_eq!(braille_dots("\u{2809}"), Some(vec![(0, 0), (1, 0)]));
         assert_eq!(braille_dots("a"), None);
+    }
+
+    #[test]
+    fn formats_are_known_by_their_extension_in_any_case() {
+        let f = |p: &str| Format::from_path(Path::new(p));
+        assert_eq!(f("a/b.svg"), Some(Format::Svg));
+        assert_eq!(f("b.PNG"), Some(Format::Png));
+        assert_eq!(f("b.Txt"), Some(Format::Text));
+        assert_eq!(f("b.png.gz"), None);
+        assert_eq!(f("png"), None);
+        assert_eq!(f("b."), None);
+    }
+
+    /// The pixmap of a PNG.
+    fn decode(png: &[u8]) -> resvg::tiny_skia::Pixmap {
+        resvg::tiny_skia::Pixmap::decode_png(png).expect("a PNG")
+    }
+
+    /// The RGB of the pixels of `pixmap` in the SVG units' rectangle `x0..x1` × `y0..y1`
+    /// at `scale`.
+    fn pixels_in(
+        pixmap: &resvg::tiny_skia::Pixmap,
+        scale: f64,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+    ) -> Vec<(u8, u8, u8)> {
+        let mut out = Vec::new();
+        for y in (y0 * scale) as u32..(y1 * scale) as u32 {
+            for x in (x0 * scale) as u32..(x1 * scale) as u32 {
+                let p = pixmap.pixel(x, y).expect("inside");
+                out.push((p.red(), p.green(), p.blue()));
+            }
+        }
+        out
+    }
+
+    /// A header line of text above a braille curve.
+    fn screen() -> Buffer {
+        let mut buf = Buffer::empty(Rect::new(0, 0, 12, 3));
+        for (x, ch) in "ξ φ ≥ · → 1".chars().enumerate() {
+            buf[(x as u16, 0)]
+                .set_symbol(&ch.to_string())
+                .set_fg(Color::Rgb(250, 200, 40));
+        }
+        for x in 0..12 {
+            buf[(x, 2)]
+                .set_symbol("\u{28c0}")
+                .set_fg(Color::Rgb(0, 200, 255));
+        }
+        buf
+    }
+
+    #[test]
+    fn a_png_is_the_screen_at_its_scale_the_same_every_time() {
+        let buf = screen();
+        let png = encode(&buf, Theme::Dark, Format::Png).unwrap();
+        let pixmap = decode(&png);
+        // 12 × 3 cells of 8.4 × 17 units, at 2 px a unit.
+        assert_eq!((pixmap.width(), pixmap.height()), (202, 102));
+        assert_eq!(encode(&buf, Theme::Dark, Format::Png).unwrap(), png);
+        let svg = to_svg(&buf, Theme::Dark);
+        let big = decode(&to_png(&svg, 3.0).unwrap());
+        assert_eq!((big.width(), big.height()), (302, 153));
+        // The background is the theme's, the text and the curve are drawn in theirs.
+        let (cw, ch) = CELL;
+        let header = pixels_in(&pixmap, 2.0, (0.0, 12.0 * cw), (0.0, ch));
+        let bg = super::super::theme::background(Theme::Dark);
+        assert_eq!(header[0], bg);
+        let text = header.iter().filter(|&&p| p == (250, 200, 40)).count();
+        assert!(text > 100, "{text} text pixels");
+        let strip = pixels_in(&pixmap, 2.0, (0.0, 12.0 * cw), (2.0 * ch, 3.0 * ch));
+        let curve = strip.iter().filter(|&&p| p == (0, 200, 255)).count();
+        assert!(curve > 100, "{curve} curve pixels");
+        // Neither colour strays into the other's row, nor into the empty one between.
+        assert!(!strip.contains(&(250, 200, 40)) && !header.contains(&(0, 200, 255)));
+        let middle = pixels_in(&pixmap, 2.0, (0.0, 12.0 * cw), (ch, 2.0 * ch));
+        assert!(middle.iter().all(|&p| p == bg));
+        assert!(to_png("<svg", 2.0).is_err());
+        assert!(to_png(&svg, 0.0).is_err());
+        assert!(to_png(&svg, 1e4).unwrap_err().contains("too large"));
+    }
+
+    /// A glyph of `text` (one character), regular or bold, as the pixels of a 20 × 20
+    /// picture at scale 2.
+    fn glyph(text: &str, bold: bool) -> Vec<u8> {
+        let weight = if bold { " font-weight=\"bold\"" } else { "" };
+        let svg = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"20\" height=\"20\" font-family=\"Menlo, monospace\" font-size=\"14\"><text x=\"2\" y=\"15\"{weight}>{text}</text></svg>"
+        );
+        decode(&to_png(&svg, 2.0).unwrap()).data().to_vec()
+    }
+
+    /// The embedded fonts draw the explorer's characters (whatever the family asked for),
+    /// none as the missing glyph's box.
+    #[test]
+    fn the_embedded_font_has_the_explorers_characters() {
+        for bold in [false, true] {
+            // An unassigned code point: the font's missing glyph.
+            let missing = glyph("\u{0378}", bold);
+            let blank = glyph(" ", bold);
+            for c in ["ξ", "φ", "≥", "·", "→", "←", "‖", "▸", "₂", "a"] {
+                let g = glyph(c, bold);
+                assert!(g != blank && g != missing, "{c} (bold: {bold})");
+            }
+        }
+        assert_ne!(glyph("a", false), glyph("a", true));
     }
 }
