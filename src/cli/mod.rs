@@ -283,7 +283,7 @@ pub struct ConvergeArgs {
 #[command(after_help = "Examples:
   poromix snapshot default --day 12 --out day12.svg
   poromix snapshot default --day 12 --size 80x24 --out day12.txt
-  poromix snapshot perfused-ic1-kg1-csat --field c --profiles --figure --theme light --out c.svg")]
+  poromix snapshot perfused-ic1-kg1-csat --field c --profiles --figure --theme light --out c.png")]
 pub struct SnapshotArgs {
     /// Preset name or TOML file.
     pub target: String,
@@ -310,7 +310,8 @@ pub struct SnapshotArgs {
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
-    /// The picture: FILE.svg (colours) or FILE.txt (characters, no colours).
+    /// The picture: FILE.svg (colours), FILE.png (colours, 2 px per SVG unit, in the
+    /// embedded DejaVu Sans Mono) or FILE.txt (characters, no colours).
     #[arg(long)]
     pub out: std::path::PathBuf,
 }

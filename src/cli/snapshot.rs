@@ -1,6 +1,7 @@
 //! `poromix snapshot PRESET|FILE [--day D] [--size WxH] [--field F] [--profiles] [--figure]
-//! [--set k=v]... --out FILE.svg|FILE.txt`: the explorer's screen at day D, drawn by the
-//! same renderer without a terminal (so a user's CI can snapshot it too).
+//! [--set k=v]... --out FILE.svg|FILE.png|FILE.txt`: the explorer's screen at day D, drawn
+//! by the same renderer without a terminal (so a user's CI can snapshot it too); a PNG is
+//! the SVG rasterised with the embedded DejaVu Sans Mono (no system fonts needed).
 
 use super::{CliError, SnapshotArgs};
 
@@ -14,16 +15,12 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     use crate::explorer::{ColorMode, picture};
     use crate::model::overrides;
 
-    let text = match args.out.extension().and_then(|e| e.to_str()) {
-        Some("svg") => false,
-        Some("txt") => true,
-        _ => {
-            return Err(CliError::input(format!(
-                "--out {}: the picture's name must end in .svg or .txt",
-                args.out.display()
-            )));
-        }
-    };
+    let format = picture::Format::from_path(&args.out).ok_or_else(|| {
+        CliError::input(format!(
+            "--out {}: the picture's name must end in .svg, .png or .txt",
+            args.out.display()
+        ))
+    })?;
     let (width, height) = parse_size(
         &args.size,
         crate::explorer::ui::MIN_WIDTH,
@@ -43,7 +40,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     if let Some(refused) = crate::explorer::overlays::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
-    let colors = if text {
+    let colors = if format == picture::Format::Text {
         ColorMode::NoColor
     } else {
         ColorMode::TrueColor
@@ -55,15 +52,12 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     }
     app.figure = args.figure;
     let buf = picture::render(&app, width, height);
-    let bytes = if text {
-        picture::to_text(&buf)
-    } else {
-        picture::to_svg(&buf, theme)
-    };
+    let bytes = picture::encode(&buf, theme, format)
+        .map_err(|e| CliError::input(format!("--out {}: {e}", args.out.display())))?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))?;
     }
-    write_atomic(&args.out, bytes.as_bytes()).map_err(|e| CliError::io(&args.out, e))?;
+    write_atomic(&args.out, &bytes).map_err(|e| CliError::io(&args.out, e))?;
     match &app.run {
         RunState::Stopped(e) => {
             crate::cli::say!(

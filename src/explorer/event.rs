@@ -158,8 +158,9 @@ pub enum Command {
         /// The parameters the preset holds (recorded as written once it is).
         params: Box<Params>,
     },
-    /// Write the screen as it is now, as an SVG picture, to `path` (or beside it under a
-    /// free name: nothing is overwritten).
+    /// Write the screen as it is now to `path`, as the picture its extension names (SVG,
+    /// PNG or text; SVG for any other), or beside it under a free name: nothing is
+    /// overwritten.
     Picture {
         /// Where.
         path: PathBuf,

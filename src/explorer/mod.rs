@@ -308,13 +308,15 @@ where
                         .map_err(|e| std::io::Error::other(e.to_string()))
                         .and_then(|size| {
                             let buf = picture::render(&self.app, size.width, size.height);
+                            // By the name's format; an SVG for any other name.
+                            let format =
+                                picture::Format::from_path(&path).unwrap_or(picture::Format::Svg);
+                            let bytes = picture::encode(&buf, self.app.colors.theme, format)
+                                .map_err(std::io::Error::other)?;
                             path.parent()
                                 .map_or(Ok(()), std::fs::create_dir_all)
                                 .and_then(|()| {
-                                    crate::artifacts::atomic::write_atomic_new(
-                                        &path,
-                                        picture::to_svg(&buf, self.app.colors.theme).as_bytes(),
-                                    )
+                                    crate::artifacts::atomic::write_atomic_new(&path, &bytes)
                                 })
                         })
                         .map(|written| format!("wrote picture {}", written.display()))

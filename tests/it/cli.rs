@@ -935,8 +935,8 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
             .contains("✖ stopped")
     );
     bad_input(
-        &["snapshot", "default", "--out", "x.png"],
-        &["--out x.png", ".svg or .txt"],
+        &["snapshot", "default", "--out", "x.gif"],
+        &["--out x.gif", ".svg, .png or .txt"],
     );
     bad_input(
         &["snapshot", "default", "--size", "40x10", "--out", "x.svg"],
@@ -955,6 +955,51 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
             "invalid value 'q' for '--field <FIELD>'",
         ))
         .stderr(predicate::str::contains("phi_ecm"));
+}
+
+/// `snapshot --out F.png` (in any case) writes the SVG of the same screen rasterised at
+/// 2 px per unit: 16.8 × 34 px a cell.
+#[test]
+fn snapshot_draws_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, svg) = (dir.path().join("pics/s.PNG"), dir.path().join("s.svg"));
+    for out in [&png, &svg] {
+        poromix()
+            .args([
+                "snapshot",
+                "static-ic1-kg2-csat",
+                "--day",
+                "3",
+                "--size",
+                "100x30",
+            ])
+            .arg("--out")
+            .arg(out)
+            .assert()
+            .success()
+            .stdout(predicate::str::contains("at day 3.00"));
+    }
+    let bytes = std::fs::read(&png).unwrap();
+    let pixmap = resvg::tiny_skia::Pixmap::decode_png(&bytes).unwrap();
+    assert_eq!((pixmap.width(), pixmap.height()), (1680, 1020));
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    let scale = poromix::explorer::picture::PNG_SCALE;
+    assert_eq!(
+        poromix::explorer::picture::to_png(&svg, scale).unwrap(),
+        bytes
+    );
+    // The background is the dark theme's, and there is more than one colour on it.
+    let first = pixmap.pixel(0, pixmap.height() - 1).unwrap();
+    assert_eq!(
+        (first.red(), first.green(), first.blue()),
+        poromix::explorer::theme::background(poromix::explorer::Theme::Dark)
+    );
+    let colours: std::collections::BTreeSet<_> = pixmap
+        .pixels()
+        .iter()
+        .map(|p| (p.red(), p.green(), p.blue()))
+        .collect();
+    assert!(colours.len() > 50, "{} colours", colours.len());
 }
 
 /// A quarter-day preset on 8 elements in `dir/file`, named `name` (TOML string text).
