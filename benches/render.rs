@@ -1,7 +1,9 @@
-//! One frame of the explorer at 200×50, from a run with a month of history.
+//! One frame of the explorer at 200×50, from a run with a month of history, and its
+//! pictures: the screen as SVG and as PNG (`snapshot --out`, the `x` key).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use poromix::explorer::{App, ColorMode, Options, Session, Speed, SyncDriver, Worker};
+use poromix::explorer::picture::{self, Format};
+use poromix::explorer::{App, ColorMode, Options, Session, Speed, SyncDriver, Theme, Worker};
 use poromix::presets;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -39,5 +41,22 @@ fn render(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, render);
+/// The screen at 120×36 (snapshot's default) and 200×50 as SVG and as PNG (which
+/// rasterises that SVG: its time includes the SVG's).
+fn pictures(c: &mut Criterion) {
+    let s = session(ColorMode::TrueColor);
+    let mut group = c.benchmark_group("picture");
+    group.sample_size(10);
+    for (w, h) in [(120, 36), (200, 50)] {
+        let buf = picture::render(&s.app, w, h);
+        for (name, format) in [("svg", Format::Svg), ("png", Format::Png)] {
+            group.bench_function(format!("{name}_{w}x{h}"), |b| {
+                b.iter(|| picture::encode(&buf, Theme::Dark, format).expect("encodes"))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, render, pictures);
 criterion_main!(benches);
