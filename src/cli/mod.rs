@@ -281,7 +281,7 @@ pub struct ConvergeArgs {
 /// Arguments of `snapshot`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
-  poromix snapshot default --day 12 --field c --profiles --figure --out day12.svg
+  poromix snapshot default --day 12 --field c --profiles --figure --out day12.png
   poromix snapshot --lesson isotropy-front --scene 4 --figure --out scene4.svg
   poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
 pub struct SnapshotArgs {
@@ -321,7 +321,8 @@ pub struct SnapshotArgs {
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
-    /// The picture: FILE.svg (colours) or FILE.txt (characters, no colours).
+    /// The picture: FILE.svg (colours), FILE.png (colours, 2 px per SVG unit, in the
+    /// embedded DejaVu Sans Mono) or FILE.txt (characters, no colours).
     #[arg(long)]
     pub out: std::path::PathBuf,
 }

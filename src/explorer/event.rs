@@ -183,8 +183,9 @@ pub enum Command {
         /// The lesson TOML text.
         text: String,
     },
-    /// Write the screen as it is now, as an SVG picture, to `path` (or beside it under a
-    /// free name: nothing is overwritten).
+    /// Write the screen as it is now to `path`, as the picture its extension names (SVG,
+    /// PNG or text; SVG for any other), or beside it under a free name: nothing is
+    /// overwritten.
     Picture {
         /// Where.
         path: PathBuf,
