@@ -1082,8 +1082,9 @@ impl App {
                 cmds.extend(self.write_bookmarks());
                 cmds
             }
-            Action::Picture => {
-                let name = format!("{}-day{:.1}.svg", self.file_stem(), self.view_t());
+            Action::Picture | Action::PicturePng => {
+                let ext = if action == Action::Picture { "svg" } else { "png" };
+                let name = format!("{}-day{:.1}.{ext}", self.file_stem(), self.view_t());
                 vec![Command::Picture {
                     path: self.out_dir.join(name),
                 }]

@@ -60,6 +60,8 @@ pub enum Action {
     SaveRun,
     /// Write the screen as an SVG picture (colours included).
     Picture,
+    /// Write the screen as a PNG picture.
+    PicturePng,
     /// Open the help screen.
     Help,
     /// The lesson's next scene.
@@ -279,10 +281,10 @@ pub const KEYMAP: &[Binding] = &[
         help: "save the run so far as probe.csv and fields.csv",
     },
     Binding {
-        shown: "x",
-        keys: &[(key('x'), Action::Picture)],
+        shown: "x  X",
+        keys: &[(key('x'), Action::Picture), (key('X'), Action::PicturePng)],
         footer: Some(("x", "svg")),
-        help: "write the screen as an SVG picture (for slides)",
+        help: "write the screen as an SVG picture / X: as a PNG (for slides)",
     },
     Binding {
         shown: "?",

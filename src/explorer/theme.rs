@@ -100,6 +100,10 @@ pub enum Theme {
     Dark,
     /// Dark text on a light background: every text colour is darkened to read on white.
     Light,
+    /// For a projector: the explorer paints its own black background, every text at 7:1 or
+    /// more (WCAG AAA), borders and labels near white, curves drawn heavier (half-block
+    /// pixels instead of braille dots).
+    Projector,
 }
 
 impl Theme {
@@ -124,10 +128,22 @@ impl Theme {
     pub fn toggled(self) -> Self {
         match self {
             Theme::Dark => Theme::Light,
-            Theme::Light => Theme::Dark,
+            Theme::Light => Theme::Projector,
+            Theme::Projector => Theme::Dark,
+        }
+    }
+
+    /// The least contrast every text reaches on this theme's background.
+    pub fn min_contrast(self) -> f64 {
+        match self {
+            Theme::Projector => PROJECTOR_CONTRAST,
+            _ => MIN_CONTRAST,
         }
     }
 }
+
+/// The least contrast of any text on the projector theme: WCAG's AAA level.
+pub const PROJECTOR_CONTRAST: f64 = 7.0;
 
 /// What the explorer draws with: the terminal's colour depth and its theme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -158,7 +174,7 @@ impl Palette {
     /// until it reads at [`MIN_CONTRAST`] against [`background`] (yellow hints and curves
     /// stay readable on white).
     pub fn text_rgb(self, (r, g, b): (u8, u8, u8)) -> (u8, u8, u8) {
-        if self.theme == Theme::Dark {
+        if self.theme != Theme::Light {
             return (r, g, b);
         }
         let bg = background(Theme::Light);
@@ -259,6 +275,22 @@ impl Palette {
         }
     }
 
+    /// How curves are drawn: braille dots, or on a projector heavier half-block pixels.
+    pub fn curve_marker(self) -> ratatui::symbols::Marker {
+        if self.theme == Theme::Projector {
+            ratatui::symbols::Marker::HalfBlock
+        } else {
+            ratatui::symbols::Marker::Braille
+        }
+    }
+
+    /// The background the explorer paints itself (the projector's black), if any: other
+    /// themes draw on the terminal's own.
+    pub fn painted_background(self) -> Option<Color> {
+        (self.theme == Theme::Projector && self.has_color())
+            .then(|| self.rgb(background(Theme::Projector)))
+    }
+
     /// Style of panel borders.
     pub fn border(self) -> Style {
         if self.has_color() {
@@ -279,6 +311,7 @@ pub fn background(theme: Theme) -> (u8, u8, u8) {
     match theme {
         Theme::Dark => (0x1c, 0x1c, 0x24),
         Theme::Light => (0xfb, 0xfb, 0xf8),
+        Theme::Projector => (0, 0, 0),
     }
 }
 
@@ -287,18 +320,19 @@ pub fn foreground(theme: Theme) -> (u8, u8, u8) {
     match theme {
         Theme::Dark => (0xd0, 0xd0, 0xd0),
         Theme::Light => (0x20, 0x20, 0x20),
+        Theme::Projector => (0xff, 0xff, 0xff),
     }
 }
 
-/// Secondary text, by theme (dark, light): 5.4:1 and 5.3:1.
-const DIM_RGB: [(u8, u8, u8); 2] = [(145, 145, 145), (105, 105, 105)];
+/// Secondary text, by theme (dark, light, projector): 5.4:1, 5.3:1 and 12.6:1.
+const DIM_RGB: [(u8, u8, u8); 3] = [(145, 145, 145), (105, 105, 105), (190, 190, 190)];
 /// The time cursor, by theme.
-const CURSOR_RGB: [(u8, u8, u8); 2] = [(230, 230, 230), (30, 30, 30)];
-/// Panel borders and their titles, by theme (dark, light): 5.2:1 and 5.6:1 (they were
-/// 2.9:1 and 2.8:1).
-const BORDER_RGB: [(u8, u8, u8); 2] = [(140, 140, 160), (100, 100, 115)];
+const CURSOR_RGB: [(u8, u8, u8); 3] = [(230, 230, 230), (30, 30, 30), (255, 255, 255)];
+/// Panel borders and their titles, by theme (dark, light, projector): 5.2:1, 5.6:1 and
+/// 13.6:1 (they were 2.9:1 and 2.8:1).
+const BORDER_RGB: [(u8, u8, u8); 3] = [(140, 140, 160), (100, 100, 115), (195, 195, 215)];
 /// A highlighted list row's background, by theme.
-const SELECTED_RGB: [(u8, u8, u8); 2] = [(60, 60, 100), (200, 200, 235)];
+const SELECTED_RGB: [(u8, u8, u8); 3] = [(60, 60, 100), (200, 200, 235), (40, 40, 110)];
 /// Errors.
 const ERROR_RGB: (u8, u8, u8) = (255, 95, 95);
 /// Key names in hints.
@@ -393,13 +427,16 @@ pub fn xterm256(r: u8, g: u8, b: u8) -> u8 {
     }
 }
 
-/// Colours of the probe curves (φ_n, φ_v, φ_q, φ_ECM, c, p, r/r̄).
+/// Colours of the probe curves (φ_n, φ_v, φ_q, φ_ECM, c, p, r/r̄). The four fractions are
+/// Okabe and Ito's colour-blind-safe orange, sky blue, bluish green and reddish purple
+/// (under deuteranopia or protanopia they stay apart, where red, green and yellow all
+/// turn yellow), with the paper's line styles as a second cue where they share an axis.
 pub const SERIES_RGB: [(u8, u8, u8); 7] = [
-    (255, 110, 110),
-    (120, 220, 120),
-    (240, 200, 80),
-    (200, 130, 255),
-    (90, 200, 240),
+    (230, 159, 0),
+    (86, 180, 233),
+    (0, 158, 115),
+    (204, 121, 167),
+    (240, 228, 66),
     (120, 150, 255),
     (210, 210, 210),
 ];
@@ -534,16 +571,18 @@ mod tests {
     #[test]
     fn every_text_colour_reads_at_the_least_contrast_in_both_themes() {
         assert!((contrast((0, 0, 0), (255, 255, 255)) - 21.0).abs() < 1e-9);
-        for theme in [Theme::Dark, Theme::Light] {
+        for theme in [Theme::Dark, Theme::Light, Theme::Projector] {
             let p = Palette::new(ColorMode::TrueColor, theme);
             let bg = background(theme);
+            let least = theme.min_contrast();
             for (what, rgb) in p.text_colours() {
                 let c = contrast(rgb, bg);
-                assert!(c >= MIN_CONTRAST, "{theme:?} {what} {rgb:?}: {c:.2}:1");
+                assert!(c >= least, "{theme:?} {what} {rgb:?}: {c:.2}:1");
             }
             let row = contrast(foreground(theme), SELECTED_RGB[theme as usize]);
-            assert!(row >= MIN_CONTRAST, "{theme:?} selected row: {row:.2}:1");
+            assert!(row >= least, "{theme:?} selected row: {row:.2}:1");
         }
+        assert!(PROJECTOR_CONTRAST > MIN_CONTRAST);
     }
 
     #[test]

@@ -176,10 +176,14 @@ pub(super) fn styled(
 }
 
 /// Datasets drawing each piece of `pieces` as a line in `style_of`'s style.
-fn line_sets<'a>(pieces: &'a [Points], style: Style) -> impl Iterator<Item = Dataset<'a>> {
+fn line_sets<'a>(
+    pieces: &'a [Points],
+    style: Style,
+    marker: Marker,
+) -> impl Iterator<Item = Dataset<'a>> {
     pieces.iter().map(move |p| {
         Dataset::default()
-            .marker(Marker::Braille)
+            .marker(marker)
             .graph_type(GraphType::Line)
             .style(style)
             .data(p)
@@ -309,7 +313,7 @@ fn render_shared(
         .map(|(k, s)| styled(s.live, LineStyle::FRACTIONS[k], s.x_bounds, y_bounds, plot))
         .collect();
     for (k, p) in pieces.iter().enumerate() {
-        sets.extend(line_sets(p, c.fg(SERIES_RGB[k])));
+        sets.extend(line_sets(p, c.fg(SERIES_RGB[k]), c.curve_marker()));
     }
     let cursor = cursor_line(strips[0].marker, lo, hi, pad);
     draw_chart(
@@ -530,11 +534,11 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
     }
     let dashes = styled(&other, LineStyle::Dashed, strip.x_bounds, y_bounds, plot);
     if !other.is_empty() {
-        sets.extend(line_sets(&dashes, style));
+        sets.extend(line_sets(&dashes, style, c.curve_marker()));
     }
     sets.push(
         Dataset::default()
-            .marker(Marker::Braille)
+            .marker(c.curve_marker())
             .graph_type(GraphType::Line)
             .style(style)
             .data(&live),

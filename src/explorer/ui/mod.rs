@@ -41,6 +41,12 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
         return drawn;
     }
     let a = areas(app, area);
+    if let Some(bg) = app.colors.painted_background() {
+        frame.render_widget(
+            Block::new().style(ratatui::style::Style::new().bg(bg).fg(app.colors.rgb(super::theme::foreground(app.colors.theme)))),
+            area,
+        );
+    }
     header::render(app, frame, a.header);
     if let Some(probe) = a.probe {
         charts::render(app, frame, probe);
