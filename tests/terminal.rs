@@ -259,7 +259,7 @@ fn explore_set_runs_every_preset_as_a_what_if() {
         ],
     );
     e.wait_for_output("(what-if)".as_bytes());
-    e.wait_for_output("what-if: mechanics.kinematics \"finite\" → \"small\"".as_bytes());
+    e.wait_for_output("what-if: kinematics finite → small".as_bytes());
     // The command line's own changes are not work a first `q` warns about.
     e.type_keys(b"q");
     let status = e.wait_exit(Duration::from_secs(10));

@@ -848,14 +848,13 @@ impl App {
         }
     }
 
-    /// What the running parameters change from the preset's, `key old → new` per key.
+    /// What the running parameters change from the preset's, in the screen's units and
+    /// the panel's number format, one key each: `k_g 1.000e-5 → 1.000e-6 1/s`
+    /// ([`super::ui::units::change`]), in the order of a preset file.
     pub fn changes(&self) -> Vec<String> {
-        let before = crate::model::schema::flatten(&self.preset.params);
-        crate::model::schema::flatten(&self.params)
-            .into_iter()
-            .zip(before)
-            .filter(|((_, now), (_, was))| now != was)
-            .map(|((key, now), (_, was))| format!("{key} {was} → {now}"))
+        crate::model::schema::KEYS
+            .iter()
+            .filter_map(|d| super::ui::units::change(d.key, &self.preset.params, &self.params))
             .collect()
     }
 

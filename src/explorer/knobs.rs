@@ -1,5 +1,6 @@
 //! The parameters the `e` panel can change, and how a key press changes each one.
 
+use crate::explorer::ui::units;
 use crate::model::params::Params;
 use crate::model::schema;
 
@@ -101,17 +102,16 @@ fn round_sig(v: f64) -> f64 {
 }
 
 impl Knob {
-    /// The declaration of the knob's key (every knob names a declared key: tested).
-    fn doc(&self) -> &'static schema::KeyDoc {
+    /// The declaration of the knob's key in [`schema::KEYS`] (every knob names a declared
+    /// key: tested).
+    pub fn doc(&self) -> &'static schema::KeyDoc {
         schema::doc(self.key).expect("knobs name declared keys")
     }
 
-    /// Units, for display; a named option's names, `finite | small`.
-    pub fn unit(&self) -> String {
-        match self.nudge {
-            Nudge::Choice => self.names().join(" | "),
-            _ => self.doc().units.to_string(),
-        }
+    /// The unit the value is shown in ([`units::key_scale`]); "" for a plain number or a
+    /// named option.
+    pub fn unit(&self, p: &Params) -> &'static str {
+        units::key_scale(self.key, p).1
     }
 
     /// The names of a named option, in the schema's order (none for a number).
@@ -130,12 +130,10 @@ impl Knob {
         self.doc().get(p).unwrap_or(f64::NAN)
     }
 
-    /// The value in `p` as shown: a number, or a named option's name.
+    /// The value in `p` as shown: a number in the unit of [`Self::unit`], or a named
+    /// option's name.
     pub fn text(&self, p: &Params) -> String {
-        match self.nudge {
-            Nudge::Choice => choice_name(p, self.key).unwrap_or_default(),
-            _ => crate::explorer::numbers::num(self.get(p)),
-        }
+        units::key_value(self.key, p)
     }
 
     /// True when the value differs between `p` and `q`.
@@ -172,7 +170,7 @@ impl Knob {
             }
             Nudge::Choice => {
                 let names = self.names();
-                let now = choice_name(p, self.key);
+                let now = units::choice_name(p, self.key);
                 let i = names.iter().position(|n| Some(*n) == now.as_deref());
                 let n = names.len().max(1);
                 let next = match (i, up) {
@@ -188,14 +186,6 @@ impl Knob {
         };
         self.set(p, round_sig(new));
     }
-}
-
-/// The name a named option `key` has in `p` (through serde, as a preset file says it).
-fn choice_name(p: &Params, key: &str) -> Option<String> {
-    let (section, name) = key.split_once('.')?;
-    let table = toml::Table::try_from(p).ok()?;
-    let value = table.get(section)?.as_table()?.get(name)?;
-    value.as_str().map(str::to_string)
 }
 
 /// Sets the named option `key` of `p` to `name` (through serde); `p` is left as it is when
@@ -291,7 +281,7 @@ mod tests {
             .find(|k| k.key == "mechanics.kinematics")
             .unwrap();
         assert_eq!(kin.names(), ["finite", "small"]);
-        assert_eq!(kin.unit(), "finite | small");
+        assert_eq!(kin.unit(&p), "");
         assert_eq!(kin.text(&p), "finite");
         kin.nudge(&mut p, true);
         assert_eq!(p.mechanics.kinematics, Kinematics::Small);

@@ -1445,7 +1445,7 @@ fn a_figure_has_a_title_and_panels_but_no_session_internals() {
     for title in [
         "static-ic1-kg2-csat (what-if)",
         "t = 2.00 / 30 days",
-        "cells.k_g",
+        "k_g 1.000e-5 → 2.000e-6 1/s",
         "φ_n",
     ] {
         assert!(figure.contains(title), "{title}:\n{figure}");

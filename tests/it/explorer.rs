@@ -521,7 +521,7 @@ fn write_preset_round_trips() {
     // Its description says what changed, not the preset's values.
     assert_eq!(
         back.description,
-        "What-if run from the explorer, based on static-ic1-kg2-csat with time.end_days 30.0 → 35.0"
+        "What-if run from the explorer, based on static-ic1-kg2-csat with T_end 30 → 35 days"
     );
     // A second write never overwrites the first.
     key(&mut s, 'e');
@@ -1336,13 +1336,13 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     press(&mut s, KeyCode::Up);
     let t = text(buffer(&s));
     assert!(
-        t.contains("mechanics.kinematics                finite finite | small"),
+        t.contains("mechanics.kinematics                finite                "),
         "{t}"
     );
     press(&mut s, KeyCode::Right);
     let t = text(buffer(&s));
     assert!(
-        t.contains("* mechanics.kinematics                 small finite | small  preset finite"),
+        t.contains("* mechanics.kinematics                 small                 preset finite"),
         "{t}"
     );
     press(&mut s, KeyCode::Down);
@@ -1359,7 +1359,7 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     );
     let t = text(buffer(&s));
     assert!(
-        t.contains(r#"what-if: mechanics.kinematics "finite" → "small", solver.switch_timing "lagged" → "implicit""#),
+        t.contains("what-if: kinematics finite → small, switch_timing lagged → implicit"),
         "{t}"
     );
     // Cycling on comes back round.
@@ -1420,7 +1420,7 @@ fn explore_set_applies_to_every_preset_of_the_session() {
     let t = text(buffer(&s));
     assert!(
         t.contains("static-ic2-kg1-csat (what-if)")
-            && t.contains(r#"what-if: mechanics.kinematics "finite" → "small""#),
+            && t.contains("what-if: kinematics finite → small · base: "),
         "{t}"
     );
     // The next preset, and one from the picker, run with it too.

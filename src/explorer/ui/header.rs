@@ -11,18 +11,19 @@ use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 
-/// The lines under the first two: the preset's description (for a what-if, what it
-/// changed first), then the solver's stop or the last message; (text, is_error).
+/// The lines under the first two: the preset's description in the screen's units (for a
+/// what-if, what it changed first, and the description as the base's), then the solver's
+/// stop or the last message; (text, is_error).
 fn details(app: &App) -> Vec<(String, bool)> {
     let mut out = Vec::new();
+    let description = units::plain(&app.preset.description);
     let description = if app.is_what_if() {
         format!(
-            "what-if: {} · {}",
-            app.changes().join(", "),
-            app.preset.description
+            "what-if: {} · base: {description}",
+            app.changes().join(", ")
         )
     } else {
-        app.preset.description.clone()
+        description
     };
     out.push((description, false));
     if app.figure {

@@ -3,7 +3,8 @@
 
 use super::super::app::App;
 use super::super::keymap::KEYMAP;
-use super::centered;
+use super::{centered, units};
+use crate::explorer::numbers::num;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
@@ -21,9 +22,17 @@ fn lines(app: &App) -> Vec<Line<'static>> {
             Span::raw(app.preset.name.clone()),
             Span::raw(if app.is_what_if() { " (what-if)" } else { "" }),
         ]),
-        Line::from(app.preset.description.clone()),
+        Line::from(units::plain(&app.preset.description)),
         Line::from(vec![
-            Span::styled("Paper figures: ", bold),
+            // A what-if is not the paper's run: the figures are its base's.
+            Span::styled(
+                if app.is_what_if() {
+                    "Paper figures of the base preset: "
+                } else {
+                    "Paper figures: "
+                },
+                bold,
+            ),
             Span::raw(if app.preset.figures.is_empty() {
                 "none given".to_string()
             } else {
@@ -39,14 +48,23 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from(
             "φ_ECM: extracellular matrix; φ_fl = 1 − (φ_n + φ_v + φ_q + φ_ECM) is the fluid",
         ),
-        Line::from("c: dissolved O₂, g/cm³ (c_sat = 6.4e-6, threshold c_thr = 1.6e-6)"),
-        Line::from("p: fluid pressure, dyne/cm² (1 Pa = 10 dyne/cm²); u: solid displacement, cm"),
+        Line::from(format!(
+            "c: dissolved O₂ in % sat, % of the saturation c_sat = {} g/cm³ (hypoxia below \
+             c_thr = {} {})",
+            num(app.params.oxygen.c_sat),
+            units::key_value("oxygen.c_thr", &app.params),
+            units::key_scale("oxygen.c_thr", &app.params).1
+        )),
+        Line::from("p: fluid pressure, Pa; u: solid displacement, cm"),
         Line::from("x = 0 is the scaffold wall, x = L the interface with the culture fluid;"),
         Line::from("the curves follow the probe node nearest x = L/2."),
         Line::from(""),
         h("The isotropy switch ξ"),
         Line::from("r = |φ_s ∂u/∂x − g_n φ_n| compares the solid strain with the growth strain."),
-        Line::from("ξ = 1 (isotropic) while r ≤ r̄ = (10 mPa)/μ; ξ = 0 (anisotropic) above it."),
+        Line::from(format!(
+            "ξ = 1 (isotropic) while r ≤ r̄ = ({} Pa)/μ; ξ = 0 (anisotropic) above it.",
+            units::key_value("mechanics.isotropy_threshold", &app.params)
+        )),
         Line::from("Anisotropic: quiescent cells return to proliferation (q→n) and synthesising"),
         Line::from("cells become quiescent (v→q). Isotropic: quiescent cells synthesise (q→v)."),
         Line::from(
@@ -55,6 +73,18 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from("The ξ heatmap shows the share of each interval spent anisotropic: isotropic"),
         Line::from("colour at 0, anisotropic at 1, light between (a switch flipping back and"),
         Line::from("forth); the probe's share is the aniso band under its curves."),
+        Line::from(""),
+        h("Units"),
+        Line::from(
+            "Every screen shows volume fractions in %, O₂ in % sat, stresses and pressure in Pa",
+        ),
+        Line::from(
+            "(1 Pa = 10 dyne/cm²), speeds in µm/s, time in days and the time step in hours;",
+        ),
+        Line::from(
+            "rates stay in 1/s, as the paper gives them. Preset files keep CGS (dyne/cm², g/cm³,",
+        ),
+        Line::from("cm/s): the panel (e) shows each key as a file has it under its rows."),
         Line::from(""),
         h("Heatmap"),
         Line::from(

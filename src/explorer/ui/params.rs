@@ -38,7 +38,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
         let (v, base) = (k.text(&ed.params), k.text(&app.preset.params));
         let changed = k.differs(&ed.params, &app.preset.params);
         let mark = if changed { "*" } else { " " };
-        let mut text = format!("{mark} {:<30} {v:>11} {:<15}", k.key, k.unit());
+        let mut text = format!("{mark} {:<30} {v:>11} {:<15}", k.key, k.unit(&ed.params));
         if changed {
             text.push_str(&format!(" preset {base}"));
         }

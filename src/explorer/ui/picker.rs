@@ -1,7 +1,7 @@
 //! `p`: pick a preset.
 
 use super::super::app::App;
-use super::{centered, fit};
+use super::{centered, fit, units};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -44,7 +44,12 @@ pub fn render(app: &App, sel: usize, frame: &mut Frame, area: Rect) {
         .collect();
     frame.render_widget(Paragraph::new(lines), list);
     if let Some(p) = app.presets.get(sel) {
-        let text = format!("{} ({})", p.description, p.figures.join(", "));
+        let text = units::plain(&p.description);
+        let text = if p.figures.is_empty() {
+            text
+        } else {
+            format!("{text} ({})", p.figures.join(", "))
+        };
         frame.render_widget(
             Paragraph::new(text)
                 .style(c.dim())
