@@ -540,6 +540,93 @@ fn write_preset_round_trips() {
     assert_eq!(second.params.time.end_days, 40.0);
 }
 
+/// The panel at 80 columns: a row says what each parameter is and its value in the
+/// strips' units; the line under the rows, the key as a file has it. Every screen says
+/// a perfused culture's T_b and V_b in Pa and µm/s, the what-if line as the panel.
+#[test]
+fn the_panel_says_what_each_parameter_is_in_the_screens_units() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    key(&mut s, 'e');
+    let t = text(buffer(&s));
+    for row in [
+        "  T_end, final time ",
+        "  Δt, backward-Euler time step ",
+        "  T_b, fluid traction on the construct at x = L ",
+    ] {
+        assert!(t.contains(row), "{row}:\n{t}");
+    }
+    let line = |t: &str, needle: &str| {
+        t.lines()
+            .find(|l| l.contains(needle))
+            .unwrap_or_else(|| panic!("{needle}:\n{t}"))
+            .to_string()
+    };
+    assert!(line(&t, "T_end, final time").contains(" 30 days "), "{t}");
+    assert!(line(&t, "T_b, fluid").contains(" 0 Pa "), "{t}");
+    assert!(line(&t, "c_ext, O₂").contains(" 100 % sat "), "{t}");
+    assert!(line(&t, "A_n, prolif").contains(" 0.5 % "), "{t}");
+    assert!(
+        t.contains("time.end_days = 30 days in a preset file · allowed 0 < value <= 1e8"),
+        "{t}"
+    );
+    // Rows stay inside the popup (it is 76 wide here, at columns 2..78).
+    for l in t
+        .lines()
+        .filter(|l| l.contains(" % ") || l.contains(" 1/s "))
+    {
+        assert_eq!(l.chars().nth(2), Some('│'), "{l}");
+        assert_eq!(l.chars().nth(77), Some('│'), "{l}");
+    }
+    // T_b, from a static culture: up from 0, in Pa, and its help.
+    for _ in 0..3 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Right);
+    let t = text(buffer(&s));
+    assert!(
+        line(&t, "T_b, fluid").contains(" 0.1 Pa        preset 0 "),
+        "{t}"
+    );
+    assert!(
+        t.contains("culture.traction = 1 dyne/cm² in a preset file · allowed >= 0"),
+        "{t}"
+    );
+    assert!(t.contains("(1.0 = 0.1 Pa)"), "{t}");
+    assert_ui_snapshot!("panel_80x24", t);
+    // d: the preset's values again.
+    key(&mut s, 'd');
+    // k_g ÷ 10: the what-if line says it as the panel does, in the panel's format.
+    for _ in 0..8 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    assert!(
+        line(&text(buffer(&s)), "k_g, prolif").contains(" 1.000e-6 1/s       preset 1.000e-5"),
+        "{}",
+        text(buffer(&s))
+    );
+    press(&mut s, KeyCode::Enter);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("what-if: k_g 1.000e-5 → 1.000e-6 1/s · base: Static culture"),
+        "{t}"
+    );
+    // A perfused preset's description, as the header and the picker show it.
+    let mut s = session_with(
+        small("perfused-ic1-kg2-csat"),
+        100,
+        30,
+        ColorMode::TrueColor,
+        PathBuf::from("out"),
+    );
+    let t = text(buffer(&s));
+    assert!(t.contains("(T_b = 0.1 Pa, V_b = 50 µm/s)"), "{t}");
+    assert!(!t.contains("mPa") && !t.contains("um/s"), "{t}");
+    key(&mut s, 'p');
+    let t = text(buffer(&s));
+    assert!(t.contains("T_b = 0.1 Pa") && !t.contains("mPa"), "{t}");
+}
+
 #[test]
 fn preset_names_cannot_write_outside_the_folder() {
     let root = tempfile::tempdir().unwrap();
@@ -1335,14 +1422,24 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Up);
     let t = text(buffer(&s));
+    let row = |t: &str| {
+        t.lines()
+            .find(|l| l.contains("finite-strain material form"))
+            .map(str::to_string)
+            .unwrap_or_else(|| panic!("{t}"))
+    };
+    assert!(row(&t).contains("   finite "), "{t}");
     assert!(
-        t.contains("mechanics.kinematics                finite                "),
+        t.contains(
+            r#"mechanics.kinematics = "finite" in a preset file · allowed "finite" | "small""#
+        ),
         "{t}"
     );
     press(&mut s, KeyCode::Right);
     let t = text(buffer(&s));
+    let r = row(&t);
     assert!(
-        t.contains("* mechanics.kinematics                 small                 preset finite"),
+        r.contains("│* finite-strain") && r.contains(" small ") && r.contains(" preset finite "),
         "{t}"
     );
     press(&mut s, KeyCode::Down);
