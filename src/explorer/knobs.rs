@@ -7,15 +7,19 @@ use crate::model::schema;
 /// How `←`/`→` change a value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Nudge {
-    /// Divide / multiply by this factor (rates, coefficients). From 0, `→` goes to `seed`;
-    /// `←` below `seed`/100 goes to 0.
+    /// Divide / multiply by this factor (rates, coefficients), on the ladder
+    /// `seed` × `factor`ⁿ down to its lowest rung, the first at or below `seed`/100
+    /// ([`Knob::bottom`]): `←` from the lowest rung goes to 0 and `→` from 0 back to it, so
+    /// that `←` and `→` undo each other everywhere. A value off the ladder (from a file)
+    /// is multiplied and divided as it is.
     Factor {
         /// The factor, > 1.
         factor: f64,
-        /// Where `→` goes from 0.
+        /// A rung of the ladder (the paper's value).
         seed: f64,
     },
-    /// Subtract / add this step (fractions); never below `min`.
+    /// Subtract / add this step (fractions), on the multiples of `step` (a value off them
+    /// moves by `step` as it is); never below `min`.
     Step {
         /// The step, in the parameter's units.
         step: f64,
@@ -149,24 +153,96 @@ impl Knob {
         self.doc().set(p, v);
     }
 
-    /// One `→` (`up`) or `←` press.
+    /// `v` as `p` would hold it once set: rounded to 6 significant digits, and to a whole
+    /// number for a count.
+    fn stored(&self, p: &Params, v: f64) -> f64 {
+        let mut q = p.clone();
+        self.set(&mut q, round_sig(v));
+        self.get(&q)
+    }
+
+    /// The lowest rung of a factor's ladder, as an index n of `seed` × `factor`ⁿ: the
+    /// first at or below `seed`/100 (1e-9 for k_g, seed 1e-7 and ×10). `None` for other
+    /// knobs.
+    fn bottom_rung(&self) -> Option<i32> {
+        match self.nudge {
+            Nudge::Factor { factor, .. } => Some(-(100f64.ln() / factor.ln()).ceil() as i32),
+            _ => None,
+        }
+    }
+
+    /// Rung `n` of a factor's ladder, as `p` holds it.
+    fn rung(&self, p: &Params, n: i32) -> f64 {
+        match self.nudge {
+            Nudge::Factor { factor, seed } => self.stored(p, seed * factor.powi(n)),
+            _ => f64::NAN,
+        }
+    }
+
+    /// The index of the rung `v` is on, if it is on the ladder.
+    fn rung_of(&self, p: &Params, v: f64) -> Option<i32> {
+        let (Nudge::Factor { factor, seed }, Some(bottom)) = (self.nudge, self.bottom_rung())
+        else {
+            return None;
+        };
+        if v <= 0.0 || !v.is_finite() {
+            return None;
+        }
+        let n = ((v / seed).ln() / factor.ln()).round() as i32;
+        (n >= bottom && self.rung(p, n) == v).then_some(n)
+    }
+
+    /// The lowest value `←` leaves for the floor (0, or a step's `min`) and `→` comes
+    /// back to: a factor's lowest rung, a step's `min` + `step`. `None` for a named
+    /// option.
+    pub fn bottom(&self, p: &Params) -> Option<f64> {
+        match self.nudge {
+            Nudge::Factor { .. } => self.bottom_rung().map(|n| self.rung(p, n)),
+            Nudge::Step { step, min } => Some(self.stored(p, min + step)),
+            Nudge::Choice => None,
+        }
+    }
+
+    /// The value `←` stops at: 0 for a factor, `min` for a step, `None` for a named
+    /// option.
+    pub fn floor(&self) -> Option<f64> {
+        match self.nudge {
+            Nudge::Factor { .. } => Some(0.0),
+            Nudge::Step { min, .. } => Some(min),
+            Nudge::Choice => None,
+        }
+    }
+
+    /// One `→` (`up`) or `←` press. `←` and `→` undo each other, except where `←` stops
+    /// at the floor (0, or a step's `min`), and from a value off the ladder (or the steps)
+    /// that `←` takes to the floor: `→` goes back to the bottom ([`Self::bottom`]) then.
     pub fn nudge(&self, p: &mut Params, up: bool) {
         let v = self.get(p);
         let new = match self.nudge {
-            Nudge::Factor { factor, seed } => {
-                if v == 0.0 {
-                    if up { seed } else { 0.0 }
-                } else if up {
-                    v * factor
-                } else if v / factor < seed / 100.0 {
-                    0.0
-                } else {
-                    v / factor
+            Nudge::Factor { factor, .. } => {
+                let bottom = self.bottom(p).unwrap_or(0.0);
+                match (self.rung_of(p, v), up) {
+                    (_, true) if v <= 0.0 => bottom,
+                    (_, false) if v <= 0.0 => v,
+                    (Some(n), true) => self.rung(p, n + 1),
+                    (Some(n), false) if n > self.bottom_rung().unwrap_or(n) => self.rung(p, n - 1),
+                    (Some(_), false) => 0.0,
+                    (None, true) => v * factor,
+                    // Off the ladder: below the lowest rung is 0.
+                    (None, false) if v / factor < bottom => 0.0,
+                    (None, false) => v / factor,
                 }
             }
             Nudge::Step { step, min } => {
-                let n = ((v / step).round() + if up { 1.0 } else { -1.0 }) * step;
-                n.max(min)
+                let n = (v / step).round();
+                let on_grid = (v - n * step).abs() <= 1e-9 * step;
+                let sign = if up { 1.0 } else { -1.0 };
+                let next = if on_grid {
+                    (n + sign) * step
+                } else {
+                    v + sign * step
+                };
+                next.max(min)
             }
             Nudge::Choice => {
                 let names = self.names();
@@ -269,7 +345,83 @@ mod tests {
         let tb = KNOBS.iter().find(|k| k.key == "culture.traction").unwrap();
         p.culture.traction = 0.0;
         tb.nudge(&mut p, true);
+        // The lowest rung, 1/1.5¹² dyne/cm²; twelve more → reach the seed.
+        assert_eq!(p.culture.traction, 7.70735e-3);
+        for _ in 0..12 {
+            tb.nudge(&mut p, true);
+        }
         assert_eq!(p.culture.traction, 1.0);
+    }
+
+    /// `k_g`: 1e-7 ← 1e-8 ← 1e-9 ← 0 and back the same way (it went 1e-9 → 0 → 1e-7).
+    #[test]
+    fn the_k_g_ladder_comes_back_the_way_it_went() {
+        let kg = KNOBS.iter().find(|k| k.key == "cells.k_g").unwrap();
+        let mut p = Params::default();
+        p.cells.k_g = 1e-7;
+        let mut down = Vec::new();
+        for _ in 0..4 {
+            kg.nudge(&mut p, false);
+            down.push(p.cells.k_g);
+        }
+        assert_eq!(down, [1e-8, 1e-9, 0.0, 0.0]);
+        let mut up = Vec::new();
+        for _ in 0..3 {
+            kg.nudge(&mut p, true);
+            up.push(p.cells.k_g);
+        }
+        assert_eq!(up, [1e-9, 1e-8, 1e-7]);
+        assert_eq!(kg.bottom(&p), Some(1e-9));
+    }
+
+    /// `→` after `←` and `←` after `→` return to the start, for every knob: from its value
+    /// in every builtin preset and in the defaults, from the lowest value above the floor
+    /// ([`Knob::bottom`]), and (`→` then `←`) from the floor itself.
+    #[test]
+    fn left_and_right_undo_each_other_for_every_knob() {
+        let mut starts: Vec<(String, Params)> = crate::presets::BUILTIN
+            .iter()
+            .map(|(n, _)| (n.to_string(), crate::presets::builtin(n).unwrap().params))
+            .collect();
+        starts.push(("defaults".into(), Params::default()));
+        let after = |k: &Knob, p: &Params, presses: [bool; 2]| {
+            let mut q = p.clone();
+            for up in presses {
+                k.nudge(&mut q, up);
+            }
+            q
+        };
+        for k in KNOBS {
+            let mut cases = Vec::new();
+            for (name, p) in &starts {
+                cases.push((format!("{name}'s value"), p.clone()));
+                if let Some(b) = k.bottom(p) {
+                    let mut q = p.clone();
+                    k.set(&mut q, b);
+                    cases.push((format!("the bottom {b} in {name}"), q.clone()));
+                    // From the floor `←` stays; `→` then `←` comes back.
+                    let mut floor = q.clone();
+                    k.nudge(&mut floor, false);
+                    assert_ne!(floor, q, "{}: ← from the bottom", k.key);
+                    assert_eq!(after(k, &floor, [true, false]), floor, "{}", k.key);
+                    assert_eq!(after(k, &floor, [false, false]), floor, "{}", k.key);
+                }
+            }
+            for (from, p) in cases {
+                let mut left = p.clone();
+                k.nudge(&mut left, false);
+                for presses in [[false, true], [true, false]] {
+                    if !presses[0] && left == p {
+                        // At the floor `←` stays: only `→` then `←` comes back.
+                        assert_eq!(Some(k.get(&p)), k.floor(), "{} from {from}", k.key);
+                        continue;
+                    }
+                    let q = after(k, &p, presses);
+                    assert_eq!(k.text(&q), k.text(&p), "{} from {from}, {presses:?}", k.key);
+                    assert_eq!(q, p, "{} from {from}, {presses:?}", k.key);
+                }
+            }
+        }
     }
 
     #[test]

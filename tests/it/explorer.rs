@@ -577,24 +577,30 @@ fn the_panel_says_what_each_parameter_is_in_the_screens_units() {
         assert_eq!(l.chars().nth(2), Some('│'), "{l}");
         assert_eq!(l.chars().nth(77), Some('│'), "{l}");
     }
-    // T_b, from a static culture: up from 0, in Pa, and its help.
+    // T_b, from a static culture: up from 0 to the lowest rung, in Pa, and its help.
     for _ in 0..3 {
         press(&mut s, KeyCode::Down);
     }
     press(&mut s, KeyCode::Right);
     let t = text(buffer(&s));
     assert!(
-        line(&t, "T_b, fluid").contains(" 0.1 Pa        preset 0 "),
+        line(&t, "T_b, fluid").contains(" 7.707e-4 Pa        preset 0 "),
         "{t}"
     );
     assert!(
-        t.contains("culture.traction = 1 dyne/cm² in a preset file · allowed >= 0"),
+        t.contains("culture.traction = 7.707e-3 dyne/cm² in a preset file · allowed >= 0"),
         "{t}"
     );
     assert!(t.contains("(1.0 = 0.1 Pa)"), "{t}");
     assert_ui_snapshot!("panel_80x24", t);
-    // d: the preset's values again.
-    key(&mut s, 'd');
+    // ← undoes it: the preset's values again.
+    press(&mut s, KeyCode::Left);
+    assert_eq!(s.app.preset.params, {
+        let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.overlay else {
+            panic!("the panel");
+        };
+        ed.params.clone()
+    });
     // k_g ÷ 10: the what-if line says it as the panel does, in the panel's format.
     for _ in 0..8 {
         press(&mut s, KeyCode::Down);
