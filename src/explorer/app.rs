@@ -820,19 +820,28 @@ impl App {
 
     fn write_preset(&mut self) -> Vec<Command> {
         let name = self.run_name();
-        let description = if self.is_what_if() {
-            format!(
-                "What-if run from the explorer, based on {} with {}",
-                self.preset.name,
-                self.changes().join(", ")
+        // A what-if is not the base's run: none of the paper's figures, and a description
+        // of what changed, in the file's own keys and units (CGS, like the values under
+        // it), without the base's description (whose values it changed; the name says
+        // the base).
+        let (description, figures) = if self.is_what_if() {
+            let changes: Vec<String> = crate::model::schema::KEYS
+                .iter()
+                .filter_map(|d| {
+                    super::ui::units::file_change(d.key, &self.preset.params, &self.params)
+                })
+                .collect();
+            (
+                format!("What-if from {}: {}", self.preset.name, changes.join(", ")),
+                Vec::new(),
             )
         } else {
-            self.preset.description.clone()
+            (self.preset.description.clone(), self.preset.figures.clone())
         };
         let preset = Preset {
             name: name.clone(),
             description,
-            figures: self.preset.figures.clone(),
+            figures,
             params: self.params.clone(),
         };
         match preset.to_toml() {

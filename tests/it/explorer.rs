@@ -517,11 +517,13 @@ fn write_preset_round_trips() {
     let back = presets::load(path.to_str().unwrap()).expect("the what-if preset loads");
     assert_eq!(back.params, s.app.params);
     assert_eq!(back.params.time.end_days, 35.0);
-    assert_eq!(back.figures, s.app.preset.figures);
-    // Its description says what changed, not the preset's values.
+    // Not the paper's run: no figure of it, and a description of what changed (in the
+    // file's keys and units), not the base's claims.
+    assert!(back.figures.is_empty(), "{:?}", back.figures);
+    assert!(!s.app.preset.figures.is_empty());
     assert_eq!(
         back.description,
-        "What-if run from the explorer, based on static-ic1-kg2-csat with T_end 30 → 35 days"
+        "What-if from static-ic1-kg2-csat: time.end_days 30 → 35 days"
     );
     // A second write never overwrites the first.
     key(&mut s, 'e');
@@ -538,6 +540,29 @@ fn write_preset_round_trips() {
     let second = dir.path().join("static-ic1-kg2-csat-whatif-2.toml");
     let second = presets::load(second.to_str().unwrap()).unwrap();
     assert_eq!(second.params.time.end_days, 40.0);
+    // k_g changed: the base's "high proliferation k_g = 1e-5" is not repeated.
+    assert!(s.app.preset.description.contains("k_g = 1e-5"));
+    key(&mut s, 'e');
+    for _ in 0..11 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'w');
+    let third = dir.path().join("static-ic1-kg2-csat-whatif-3.toml");
+    let third = presets::load(third.to_str().unwrap()).unwrap();
+    assert_eq!(
+        third.description,
+        "What-if from static-ic1-kg2-csat: time.end_days 30 → 40 days, \
+         cells.k_g 1.000e-5 → 1.000e-6 1/s"
+    );
+    assert!(third.figures.is_empty());
+    // Loaded again, it is no what-if, and says its CGS changes in the screen's units.
+    let mut again = session_with(third, 80, 24, ColorMode::TrueColor, dir.path().into());
+    assert!(!again.app.is_what_if());
+    key(&mut again, '?');
+    let t = text(buffer(&again));
+    assert!(t.contains("Paper figures: none given"), "{t}");
 }
 
 /// The panel at 80 columns: a row says what each parameter is and its value in the
