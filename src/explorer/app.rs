@@ -133,14 +133,12 @@ impl Compared {
     }
 }
 
-/// What `now` changes from `before`, `key old → new` per key (the preset file's text).
+/// What `now` changes from `before`, in the screen's units, one key each
+/// ([`super::ui::units::change`]).
 pub fn changes_between(before: &Params, now: &Params) -> Vec<String> {
-    let was = crate::model::schema::flatten(before);
-    crate::model::schema::flatten(now)
-        .into_iter()
-        .zip(was)
-        .filter(|((_, n), (_, w))| n != w)
-        .map(|((key, n), (_, w))| format!("{key} {w} → {n}"))
+    crate::model::schema::KEYS
+        .iter()
+        .filter_map(|d| super::ui::units::change(d.key, before, now))
         .collect()
 }
 
@@ -1145,19 +1143,28 @@ impl App {
 
     fn write_preset(&mut self) -> Vec<Command> {
         let name = self.run_name();
-        let description = if self.is_what_if() {
-            format!(
-                "What-if run from the explorer, based on {} with {}",
-                self.preset.name,
-                self.changes().join(", ")
+        // A what-if is not the base's run: none of the paper's figures, and a description
+        // of what changed, in the file's own keys and units (CGS, like the values under
+        // it), without the base's description (whose values it changed; the name says
+        // the base).
+        let (description, figures) = if self.is_what_if() {
+            let changes: Vec<String> = crate::model::schema::KEYS
+                .iter()
+                .filter_map(|d| {
+                    super::ui::units::file_change(d.key, &self.preset.params, &self.params)
+                })
+                .collect();
+            (
+                format!("What-if from {}: {}", self.preset.name, changes.join(", ")),
+                Vec::new(),
             )
         } else {
-            self.preset.description.clone()
+            (self.preset.description.clone(), self.preset.figures.clone())
         };
         let preset = Preset {
             name: name.clone(),
             description,
-            figures: self.preset.figures.clone(),
+            figures,
             params: self.params.clone(),
         };
         match preset.to_toml() {
@@ -1208,15 +1215,11 @@ impl App {
         }]
     }
 
-    /// What the running parameters change from the preset's, `key old → new` per key.
+    /// What the running parameters change from the preset's, in the screen's units and
+    /// the panel's number format, one key each: `k_g 1.000e-5 → 1.000e-6 1/s`
+    /// ([`super::ui::units::change`]), in the order of a preset file.
     pub fn changes(&self) -> Vec<String> {
-        let before = crate::model::schema::flatten(&self.preset.params);
-        crate::model::schema::flatten(&self.params)
-            .into_iter()
-            .zip(before)
-            .filter(|((_, now), (_, was))| now != was)
-            .map(|((key, now), (_, was))| format!("{key} {was} → {now}"))
-            .collect()
+        changes_between(&self.preset.params, &self.params)
     }
 
     /// Records that `params` were written as a preset (they are no longer unsaved).

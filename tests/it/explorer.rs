@@ -519,11 +519,13 @@ fn write_preset_round_trips() {
     let back = presets::load(path.to_str().unwrap()).expect("the what-if preset loads");
     assert_eq!(back.params, s.app.params);
     assert_eq!(back.params.time.end_days, 35.0);
-    assert_eq!(back.figures, s.app.preset.figures);
-    // Its description says what changed, not the preset's values.
+    // Not the paper's run: no figure of it, and a description of what changed (in the
+    // file's keys and units), not the base's claims.
+    assert!(back.figures.is_empty(), "{:?}", back.figures);
+    assert!(!s.app.preset.figures.is_empty());
     assert_eq!(
         back.description,
-        "What-if run from the explorer, based on static-ic1-kg2-csat with time.end_days 30.0 → 35.0"
+        "What-if from static-ic1-kg2-csat: time.end_days 30 → 35 days"
     );
     // A second write never overwrites the first.
     key(&mut s, 'e');
@@ -540,6 +542,122 @@ fn write_preset_round_trips() {
     let second = dir.path().join("static-ic1-kg2-csat-whatif-2.toml");
     let second = presets::load(second.to_str().unwrap()).unwrap();
     assert_eq!(second.params.time.end_days, 40.0);
+    // k_g changed: the base's "high proliferation k_g = 1e-5" is not repeated.
+    assert!(s.app.preset.description.contains("k_g = 1e-5"));
+    key(&mut s, 'e');
+    for _ in 0..11 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'w');
+    let third = dir.path().join("static-ic1-kg2-csat-whatif-3.toml");
+    let third = presets::load(third.to_str().unwrap()).unwrap();
+    assert_eq!(
+        third.description,
+        "What-if from static-ic1-kg2-csat: time.end_days 30 → 40 days, \
+         cells.k_g 1.000e-5 → 1.000e-6 1/s"
+    );
+    assert!(third.figures.is_empty());
+    // Loaded again, it is no what-if, and says its CGS changes in the screen's units.
+    let mut again = session_with(third, 80, 24, ColorMode::TrueColor, dir.path().into());
+    assert!(!again.app.is_what_if());
+    key(&mut again, '?');
+    let t = text(buffer(&again));
+    assert!(t.contains("Paper figures: none given"), "{t}");
+}
+
+/// The panel at 80 columns: a row says what each parameter is and its value in the
+/// strips' units; the line under the rows, the key as a file has it. Every screen says
+/// a perfused culture's T_b and V_b in Pa and µm/s, the what-if line as the panel.
+#[test]
+fn the_panel_says_what_each_parameter_is_in_the_screens_units() {
+    let mut s = session(80, 24, ColorMode::TrueColor);
+    key(&mut s, 'e');
+    let t = text(buffer(&s));
+    for row in [
+        "  T_end, final time ",
+        "  Δt, backward-Euler time step ",
+        "  T_b, fluid traction on the construct at x = L ",
+    ] {
+        assert!(t.contains(row), "{row}:\n{t}");
+    }
+    let line = |t: &str, needle: &str| {
+        t.lines()
+            .find(|l| l.contains(needle))
+            .unwrap_or_else(|| panic!("{needle}:\n{t}"))
+            .to_string()
+    };
+    assert!(line(&t, "T_end, final time").contains(" 30 days "), "{t}");
+    assert!(line(&t, "T_b, fluid").contains(" 0 Pa "), "{t}");
+    assert!(line(&t, "c_ext, O₂").contains(" 100 % sat "), "{t}");
+    assert!(line(&t, "A_n, prolif").contains(" 0.5 % "), "{t}");
+    assert!(
+        t.contains("time.end_days = 30 days in a preset file · allowed 0 < value <= 1e8"),
+        "{t}"
+    );
+    // Rows stay inside the popup (it is 76 wide here, at columns 2..78).
+    for l in t
+        .lines()
+        .filter(|l| l.contains(" % ") || l.contains(" 1/s "))
+    {
+        assert_eq!(l.chars().nth(2), Some('│'), "{l}");
+        assert_eq!(l.chars().nth(77), Some('│'), "{l}");
+    }
+    // T_b, from a static culture: up from 0 to the lowest rung, in Pa, and its help.
+    for _ in 0..3 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Right);
+    let t = text(buffer(&s));
+    assert!(
+        line(&t, "T_b, fluid").contains(" 7.707e-4 Pa        preset 0 "),
+        "{t}"
+    );
+    assert!(
+        t.contains("culture.traction = 7.707e-3 dyne/cm² in a preset file · allowed >= 0"),
+        "{t}"
+    );
+    assert!(t.contains("(1.0 = 0.1 Pa)"), "{t}");
+    assert_ui_snapshot!("panel_80x24", t);
+    // ← undoes it: the preset's values again.
+    press(&mut s, KeyCode::Left);
+    assert_eq!(s.app.preset.params, {
+        let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.overlay else {
+            panic!("the panel");
+        };
+        ed.params.clone()
+    });
+    // k_g ÷ 10: the what-if line says it as the panel does, in the panel's format.
+    for _ in 0..8 {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    assert!(
+        line(&text(buffer(&s)), "k_g, prolif").contains(" 1.000e-6 1/s       preset 1.000e-5"),
+        "{}",
+        text(buffer(&s))
+    );
+    press(&mut s, KeyCode::Enter);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("what-if: k_g 1.000e-5 → 1.000e-6 1/s · base: Static culture"),
+        "{t}"
+    );
+    // A perfused preset's description, as the header and the picker show it.
+    let mut s = session_with(
+        small("perfused-ic1-kg2-csat"),
+        100,
+        30,
+        ColorMode::TrueColor,
+        PathBuf::from("out"),
+    );
+    let t = text(buffer(&s));
+    assert!(t.contains("(T_b = 0.1 Pa, V_b = 50 µm/s)"), "{t}");
+    assert!(!t.contains("mPa") && !t.contains("um/s"), "{t}");
+    key(&mut s, 'p');
+    let t = text(buffer(&s));
+    assert!(t.contains("T_b = 0.1 Pa") && !t.contains("mPa"), "{t}");
 }
 
 #[test]
@@ -1338,14 +1456,24 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Up);
     let t = text(buffer(&s));
+    let row = |t: &str| {
+        t.lines()
+            .find(|l| l.contains("finite-strain material form"))
+            .map(str::to_string)
+            .unwrap_or_else(|| panic!("{t}"))
+    };
+    assert!(row(&t).contains("   finite "), "{t}");
     assert!(
-        t.contains("mechanics.kinematics                finite finite | small"),
+        t.contains(
+            r#"mechanics.kinematics = "finite" in a preset file · allowed "finite" | "small""#
+        ),
         "{t}"
     );
     press(&mut s, KeyCode::Right);
     let t = text(buffer(&s));
+    let r = row(&t);
     assert!(
-        t.contains("* mechanics.kinematics                 small finite | small  preset finite"),
+        r.contains("│* finite-strain") && r.contains(" small ") && r.contains(" preset finite "),
         "{t}"
     );
     press(&mut s, KeyCode::Down);
@@ -1362,7 +1490,7 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     );
     let t = text(buffer(&s));
     assert!(
-        t.contains(r#"what-if: mechanics.kinematics "finite" → "small", solver.switch_timing "lagged" → "implicit""#),
+        t.contains("what-if: kinematics finite → small, switch_timing lagged → implicit"),
         "{t}"
     );
     // Cycling on comes back round.
@@ -1424,7 +1552,7 @@ fn explore_set_applies_to_every_preset_of_the_session() {
     let t = text(buffer(&s));
     assert!(
         t.contains("static-ic2-kg1-csat (what-if)")
-            && t.contains(r#"what-if: mechanics.kinematics "finite" → "small""#),
+            && t.contains("what-if: kinematics finite → small · base: "),
         "{t}"
     );
     // The next preset, and one from the picker, run with it too.
