@@ -259,7 +259,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         shown: "g",
         keys: &[(key('g'), Action::GoToDay)],
-        footer: Some(("g", "go to day")),
+        footer: Some(("g", "day")),
         help: "go to day: type a day, Enter runs there and pauses (a day already run: the cursor)",
     },
     Binding {

@@ -172,10 +172,32 @@ impl Palette {
 
     /// A text colour: `rgb` on a dark background; on a light one, darkened (its hue kept)
     /// until it reads at [`MIN_CONTRAST`] against [`background`] (yellow hints and curves
-    /// stay readable on white).
+    /// stay readable on white); on the projector's black, lightened until it reads at
+    /// [`PROJECTOR_CONTRAST`].
     pub fn text_rgb(self, (r, g, b): (u8, u8, u8)) -> (u8, u8, u8) {
-        if self.theme != Theme::Light {
+        if self.theme == Theme::Dark {
             return (r, g, b);
+        }
+        if self.theme == Theme::Projector {
+            // On black, a colour is lightened towards white (its hue kept) to 7:1.
+            let bg = background(Theme::Projector);
+            let mix = |k: f64| {
+                let m = |v: u8| (f64::from(v) + (255.0 - f64::from(v)) * k).round() as u8;
+                (m(r), m(g), m(b))
+            };
+            if contrast(mix(0.0), bg) >= PROJECTOR_CONTRAST {
+                return (r, g, b);
+            }
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..16 {
+                let mid = 0.5 * (lo + hi);
+                if contrast(mix(mid), bg) >= PROJECTOR_CONTRAST {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            return mix(hi);
         }
         let bg = background(Theme::Light);
         let scaled = |k: f64| {

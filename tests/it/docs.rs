@@ -294,27 +294,27 @@ fn keys_table() -> String {
 
 /// The contrast table of docs/src/explorer.md, from the themes' colours.
 fn contrast_table() -> String {
+    use poromix::explorer::picture::hex;
     use poromix::explorer::theme::{Palette, background, contrast};
     use poromix::explorer::{ColorMode, Theme};
-    let (dark, light) = (
-        Palette::new(ColorMode::TrueColor, Theme::Dark),
-        Palette::new(ColorMode::TrueColor, Theme::Light),
-    );
-    use poromix::explorer::picture::hex;
+    let themes = [Theme::Dark, Theme::Light, Theme::Projector];
+    let colours: Vec<_> = themes
+        .iter()
+        .map(|&t| Palette::new(ColorMode::TrueColor, t).text_colours())
+        .collect();
     let mut s = format!(
-        "| text | dark theme (on {}) | light theme (on {}) |\n|---|---|---|\n",
+        "| text | dark theme (on {}) | light theme (on {}) | projector (on {}) |\n|---|---|---|---|\n",
         hex(background(Theme::Dark)),
-        hex(background(Theme::Light))
+        hex(background(Theme::Light)),
+        hex(background(Theme::Projector))
     );
-    for ((what, d), (_, l)) in dark.text_colours().into_iter().zip(light.text_colours()) {
-        let _ = writeln!(
-            s,
-            "| {what} | `{}` {:.1}:1 | `{}` {:.1}:1 |",
-            hex(d),
-            contrast(d, background(Theme::Dark)),
-            hex(l),
-            contrast(l, background(Theme::Light))
-        );
+    for i in 0..colours[0].len() {
+        let _ = write!(s, "| {} |", colours[0][i].0);
+        for (k, &t) in themes.iter().enumerate() {
+            let rgb = colours[k][i].1;
+            let _ = write!(s, " `{}` {:.1}:1 |", hex(rgb), contrast(rgb, background(t)));
+        }
+        s.push('\n');
     }
     s
 }

@@ -1138,6 +1138,28 @@ fn light_theme_and_ascii_curves() {
     key(&mut s, 't');
     assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Light);
     assert_ui_snapshot!("light_theme_80x24", screen(&s));
+    // The projector: the explorer paints its own black, the curves in half blocks.
+    key(&mut s, 't');
+    assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Projector);
+    let b = buffer(&s);
+    assert!(
+        b.content().iter().all(|c| c.bg != Color::Reset),
+        "no cell left on the terminal's own background"
+    );
+    let black = b.content().iter().filter(|c| c.bg == Color::Rgb(0, 0, 0)).count();
+    assert!(black > b.content().len() / 2, "{black}");
+    assert!(
+        b.content().iter().any(|c| c.symbol() == "▀" && c.fg == rgb((230, 159, 0))),
+        "φ_n's curve in half blocks"
+    );
+    assert!(
+        !b.content()
+            .iter()
+            .take(usize::from(b.area.width) * 20)
+            .any(|c| c.symbol().chars().any(|ch| ('\u{2801}'..='\u{28ff}').contains(&ch))),
+        "no braille"
+    );
+    assert_ui_snapshot!("projector_theme_80x24", screen(&s));
     key(&mut s, 't');
     assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Dark);
     // --ascii: no braille anywhere, the curves in `*`.
@@ -1235,21 +1257,23 @@ fn the_four_fractions_on_one_axis_like_fig_2() {
     key(&mut s, 'a');
     assert!(s.app.shared_axis);
     let t = text(buffer(&s));
-    for legend in ["─ φ_n", "─ φ_v", "─ φ_q", "─ φ_ECM", "dim: baseline"] {
+    // The paper's line styles name the fractions (solid, dashed, dotted, dash-dot).
+    for legend in ["── φ_n", "╌╌ φ_v", "┈┈ φ_q", "─· φ_ECM", "dim: baseline"] {
         assert!(t.contains(legend), "{legend}: {t}");
     }
     assert_ui_snapshot!("shared_axis_with_baseline", screen(&s));
-    // Without colours each fraction has its own marker, named in the legend.
+    // Without colours the line styles alone tell the fractions apart, named in the legend.
     let mut n = session(120, 36, ColorMode::NoColor);
     advance(&mut n, 120);
     key(&mut n, 'a');
     let t = text(buffer(&n));
     assert!(
-        t.contains("• φ_v") && t.contains("█ φ_q") && t.contains("▄ φ_ECM"),
+        t.contains("╌╌ φ_v") && t.contains("┈┈ φ_q") && t.contains("─· φ_ECM"),
         "{t}"
     );
     key(&mut n, 'a');
-    assert!(!n.app.shared_axis && text(buffer(&n)).contains("max "));
+    // A strip each again, with its y ticks.
+    assert!(!n.app.shared_axis && text(buffer(&n)).contains("┤"));
 }
 
 fn rgb((r, g, b): (u8, u8, u8)) -> Color {

@@ -223,9 +223,13 @@ fn draw_chart<'a>(
                 .data(cursor),
         );
     }
-    let chart = Chart::new(sets)
+    let mut chart = Chart::new(sets)
         .x_axis(Axis::default().bounds([x0, x1.max(x0 + 1e-9)]))
         .y_axis(Axis::default().bounds([lo - pad, hi + pad]));
+    // The chart's canvas clears to its style's background (the terminal's without one).
+    if let Some(bg) = c.painted_background() {
+        chart = chart.style(Style::new().bg(bg));
+    }
     frame.render_widget(chart, plot);
 }
 
