@@ -6,7 +6,8 @@ use poromix::explorer::app::RunState;
 use poromix::explorer::history::{Field, History};
 use poromix::explorer::theme::{ANISOTROPIC_RGB, HALF_SHARE_RGB, ISOTROPIC_RGB, share_rgb};
 use poromix::explorer::{
-    App, ColorMode, Command, Driver, Event, Options, Session, SimEvent, Speed, SyncDriver, Worker,
+    App, ColorMode, Command, Driver, Event, Options, Session, SimCommand, SimEvent, Speed,
+    SyncDriver, Worker,
 };
 use poromix::model::params::{Kinematics, SwitchTiming};
 use poromix::presets::{self, Preset};
@@ -34,14 +35,17 @@ macro_rules! num {
 /// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
 /// probe's place and the parameters' values stay, and the curves and colours are drawn
 /// from the solver's fields as before.
-const SOLVER_NUMBERS: [(&str, &str); 8] = [
+const SOLVER_NUMBERS: [(&str, &str); 10] = [
     (r"iterations \d+", "iterations [n]"),
     (r"\(\d+ iterations", "([n] iterations"),
     (r"length \d+\.\d+ cm", "length [num] cm"),
     (
-        concat!(r"\b(φ_n|φ_v|φ_q|φ_ECM|c|p|aniso|max|min)( +)", num!()),
+        concat!(r"\b(φ_n|φ_v|φ_q|φ_ECM|c|p|r/r̄|aniso|max|min|B|base)( +)", num!()),
         "${1}${2}[num]",
     ),
+    // The y ticks: the strip's range.
+    (concat!(r"-?", num!(), r"┤"), "[num]┤"),
+    (r"-?(?:inf|NaN)┤", "[num]┤"),
     (concat!(num!(), r"( ?(?:% sat|%|Pa) ?▕)"), "[num]${1}"),
     (
         concat!(r"(▏ ?)", num!(), r"( ?(?:% sat|%|Pa))"),
@@ -1669,4 +1673,239 @@ fn news_waits_for_its_frame_and_keys_are_drawn_at_once() {
     advance(&mut s, 2);
     assert!(s.frames > drawn + 1);
     assert!(!s.app.is_dirty());
+}
+
+/// A session over `lesson` (its presets on a small mesh) as `explore --lesson` opens it:
+/// the worker made with the first scene's parameters and told the opening's commands.
+fn lesson_session(mut lesson: poromix::explorer::lesson::Lesson, w: u16, h: u16) -> S {
+    for scene in &mut lesson.scenes {
+        scene.preset.params.domain.elements = 20;
+        if let Some(c) = &mut scene.compare {
+            c.params.domain.elements = 20;
+        }
+    }
+    let first = lesson.scenes[0].preset.clone();
+    let app = App::new(
+        first,
+        Options {
+            lesson: Some(lesson),
+            paused: true,
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let mut worker = Worker::new(app.params.clone(), true, Speed::LADDER[Speed::DEFAULT_INDEX])
+        .expect("valid parameters");
+    for cmd in app.opening() {
+        worker.handle(cmd);
+    }
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(w, h)).expect("test terminal"),
+        app,
+        SyncDriver::new(worker),
+    );
+    s.run().expect("session");
+    s
+}
+
+/// Advances until the worker stops on its own (a scene's day, "go to day"), at most `n` steps.
+fn advance_until_paused(s: &mut S, n: usize) {
+    for _ in 0..n {
+        if !s.driver.worker.is_active() {
+            break;
+        }
+        advance(s, 1);
+    }
+    advance(s, 0);
+}
+
+const LESSON: &str = r#"
+title = "A test lesson"
+
+[[scene]]
+title = "First"
+preset = "static-ic1-kg2-csat"
+field = "xi"
+day = 0.5
+caption = """
+The first scene's caption.
+"""
+
+[[scene]]
+title = "Second"
+preset = "perfused-ic1-kg1-csat"
+set = { "cells.k_g" = 2e-6 }
+view = "profiles"
+field = "c"
+day = 1.25
+caption = "The second scene's caption."
+"#;
+
+#[test]
+fn a_lesson_steps_through_its_scenes_and_pauses_at_each_day() {
+    let lesson = poromix::explorer::lesson::parse(LESSON, "test.toml", None).unwrap();
+    let mut s = lesson_session(lesson, 100, 32);
+    advance_until_paused(&mut s, 1000);
+    assert_eq!(s.app.latest_t(), 0.5);
+    assert!(s.app.paused && s.app.run_to.is_none());
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("A test lesson · scene 1/2 · First") && t.contains("The first scene's caption."),
+        "{t}"
+    );
+    // PageDown: the next scene, its preset with its change, its view and field, its day.
+    press(&mut s, KeyCode::PageDown);
+    advance_until_paused(&mut s, 1000);
+    assert_eq!(s.app.preset.name, "perfused-ic1-kg1-csat");
+    assert_eq!(s.app.params.cells.k_g, 2e-6);
+    assert_eq!((s.app.field, s.app.view), (Field::C, poromix::explorer::app::View::Profiles));
+    // The first step at or after day 1.25 (steps of 1 h): 1.25 itself.
+    assert!((s.app.latest_t() - 1.25).abs() < 1e-9, "{}", s.app.latest_t());
+    assert_ui_snapshot!("lesson_scene_2", text(buffer(&s)));
+    // Past the last scene nothing happens; PageUp goes back to the first, from t = 0.
+    press(&mut s, KeyCode::PageDown);
+    assert_eq!(s.app.lesson.as_ref().unwrap().scene, 1);
+    press(&mut s, KeyCode::PageUp);
+    advance_until_paused(&mut s, 1000);
+    assert_eq!(
+        (s.app.lesson.as_ref().unwrap().scene, s.app.latest_t()),
+        (0, 0.5)
+    );
+    assert_eq!(s.app.preset.name, "static-ic1-kg2-csat");
+    assert!(s.app.sets.is_empty());
+}
+
+#[test]
+fn go_to_day_runs_there_and_pauses_or_moves_the_cursor_back() {
+    let mut s = session(100, 30, ColorMode::TrueColor);
+    key(&mut s, ' ');
+    key(&mut s, 'g');
+    for ch in "2.5".chars() {
+        key(&mut s, ch);
+    }
+    assert!(text(buffer(&s)).contains("day 2.5_"), "{}", text(buffer(&s)));
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.run_to, Some(2.5));
+    advance_until_paused(&mut s, 1000);
+    assert!((s.app.latest_t() - 2.5).abs() < 1e-9);
+    assert!(s.app.paused && s.app.run_to.is_none());
+    // A day already run: the cursor goes there.
+    key(&mut s, 'g');
+    key(&mut s, '1');
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.cursor, Some(1.0));
+    // Not a day of the run: said, nothing runs.
+    key(&mut s, 'g');
+    for ch in "99".chars() {
+        key(&mut s, ch);
+    }
+    press(&mut s, KeyCode::Enter);
+    assert!(s.app.run_to.is_none());
+    assert!(text(buffer(&s)).contains("is not a day from 0 to 30"));
+    // Esc closes the prompt without going anywhere; letters are not typed.
+    key(&mut s, 'g');
+    key(&mut s, 'x');
+    press(&mut s, KeyCode::Esc);
+    assert_eq!(s.app.overlay, poromix::explorer::overlays::Overlay::None);
+}
+
+#[test]
+fn bookmarks_mark_days_jump_between_them_and_are_written_as_a_lesson() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = session_with(
+        small(presets::DEFAULT_PRESET),
+        100,
+        30,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    key(&mut s, ' ');
+    s.driver.worker.handle(SimCommand::Resume);
+    advance(&mut s, 72);
+    key(&mut s, ' ');
+    key(&mut s, 'g');
+    key(&mut s, '1');
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'm');
+    key(&mut s, 'g');
+    key(&mut s, '2');
+    press(&mut s, KeyCode::Enter);
+    key(&mut s, 'm');
+    assert_eq!(s.app.bookmarks, [1.0, 2.0]);
+    press(&mut s, KeyCode::End);
+    key(&mut s, '\'');
+    assert_eq!(s.app.cursor, Some(1.0));
+    key(&mut s, '\'');
+    assert_eq!(s.app.cursor, Some(2.0));
+    // m again on a mark removes it.
+    key(&mut s, 'm');
+    assert_eq!(s.app.bookmarks, [1.0]);
+    key(&mut s, 'm');
+    key(&mut s, 'w');
+    let written = dir.path().join("static-ic1-kg2-csat-lesson.toml");
+    let lesson = poromix::explorer::lesson::load(&written.to_string_lossy()).unwrap();
+    let days: Vec<f64> = lesson.scenes.iter().map(|s| s.day).collect();
+    assert_eq!(days, [1.0, 2.0]);
+    // The session's mesh of 20 elements is a change from the builtin preset, written as one.
+    assert_eq!(lesson.scenes[0].preset.name, "static-ic1-kg2-csat");
+    let p = poromix::model::overrides::apply(&lesson.scenes[0].preset.params, &lesson.scenes[0].sets)
+        .unwrap();
+    assert_eq!(p, s.app.params);
+    // The marks are drawn on the heatmap's time axis (live: no cursor's mark over them).
+    press(&mut s, KeyCode::End);
+    assert_eq!(text(buffer(&s)).matches('▴').count(), 2, "{}", text(buffer(&s)));
+}
+
+#[test]
+fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
+    let mut preset = small("perfused-ic1-kg2-csat");
+    preset.params.time.end_days = 2.0;
+    let mut other = small("static-ic1-kg2-csat");
+    other.params.time.end_days = 2.0;
+    let app = App::new(
+        preset,
+        Options {
+            compare: Some(other),
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let mut worker =
+        Worker::new(app.params.clone(), false, Speed::LADDER[Speed::DEFAULT_INDEX]).unwrap();
+    for cmd in app.opening() {
+        worker.handle(cmd);
+    }
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(120, 40)).unwrap(),
+        app,
+        SyncDriver::new(worker),
+    );
+    s.run().unwrap();
+    advance(&mut s, 24);
+    let b = s.app.compare.as_ref().unwrap();
+    assert_eq!(b.latest_t, s.app.latest_t());
+    assert_eq!(b.history.curves.t_days, s.app.history.curves.t_days);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("A: perfused-ic1-kg2-csat") && t.contains("B: static-ic1-kg2-csat"),
+        "{t}"
+    );
+    assert!(t.contains("╌╌ B "), "{t}");
+    key(&mut s, ' ');
+    assert_ui_snapshot!("compare_120x40", text(buffer(&s)));
+    // c: one colour scale over both runs, or (i) each its own.
+    for _ in 0..3 {
+        key(&mut s, 'h');
+    }
+    assert_eq!(s.app.field, Field::C);
+    assert_eq!(text(buffer(&s)).matches("both runs").count(), 2);
+    key(&mut s, 'i');
+    assert!(s.app.independent_scales);
+    assert!(!text(buffer(&s)).contains("both runs"));
+    // A restart restarts both, in step again.
+    key(&mut s, 'r');
+    assert_eq!(s.app.compare.as_ref().unwrap().latest_t, 0.0);
+    s.driver.worker.handle(SimCommand::Resume);
+    advance(&mut s, 6);
+    assert_eq!(s.app.compare.as_ref().unwrap().latest_t, s.app.latest_t());
 }

@@ -171,8 +171,30 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     {
         let col = ((t / end.max(1e-12)) * f64::from(map.width)).floor();
         let col = (col.max(0.0) as u16).min(map.width - 1);
+        // On a tick label, the label stays and is marked (reversed) instead of overwritten.
         if let Some(cell) = buf.cell_mut((map.x + col, axis.y)) {
-            cell.set_symbol("▲").set_style(c.cursor());
+            if cell.symbol() == " " {
+                cell.set_symbol("▲").set_style(c.cursor());
+            } else {
+                cell.set_style(c.cursor().add_modifier(Modifier::REVERSED));
+            }
+        }
+    }
+    // Bookmarks (`m`): a mark on the time axis under their columns (a tick label there
+    // stays, marked), the cursor's mark over them.
+    if map.width > 0 {
+        for &b in &app.bookmarks {
+            let col = ((b / end.max(1e-12)) * f64::from(map.width)).floor();
+            let col = (col.max(0.0) as u16).min(map.width - 1);
+            if let Some(cell) = buf.cell_mut((map.x + col, axis.y))
+                && cell.symbol() != "▲"
+            {
+                if cell.symbol() == " " {
+                    cell.set_symbol("▴").set_style(c.key());
+                } else {
+                    cell.set_style(c.key().add_modifier(Modifier::REVERSED));
+                }
+            }
         }
     }
     // The probe's place: a mark beside the map (x = L/2 unless moved with ↑/↓).
@@ -432,7 +454,12 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
         (_, true) => " whole run",
         (_, false) => " so far",
     };
-    let fixed = usize::from(AXIS_W) + lo_s.chars().count() + hi_s.chars().count() + how.len() + 4;
+    let fixed = usize::from(AXIS_W)
+        + lo_s.chars().count()
+        + hi_s.chars().count()
+        + how.chars().count()
+        + shared.chars().count()
+        + 4;
     let n = usize::from(width).saturating_sub(fixed).clamp(5, 24);
     spans.push(Span::raw(format!("{lo_s} ▕")));
     for k in 0..n {
