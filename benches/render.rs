@@ -1,4 +1,5 @@
-//! One frame of the explorer at 200×50, from a run with a month of history, and its
+//! One frame of the explorer at 200×50, from a run with a month of history (and one with a
+//! compared run beside it), and its
 //! pictures: the screen as SVG and as PNG (`snapshot --out`, the `x` key).
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -9,16 +10,30 @@ use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 
 fn session(colors: ColorMode) -> Session<TestBackend, SyncDriver> {
+    session_of(colors, None)
+}
+
+/// With `compare`, that run beside (two heatmaps, both runs in the strips).
+fn session_of(colors: ColorMode, compare: Option<&str>) -> Session<TestBackend, SyncDriver> {
     let mut preset = presets::builtin("static-ic1-kg1-csat").expect("builtin");
     preset.params.domain.elements = 50;
-    let worker = Worker::new(preset.params.clone(), false, Speed::Max).expect("valid");
+    let compare = compare.map(|name| {
+        let mut p = presets::builtin(name).expect("builtin");
+        p.params.domain.elements = 50;
+        p
+    });
     let app = App::new(
         preset,
         Options {
             colors,
+            compare,
             ..Options::default()
         },
     );
+    let mut worker = Worker::new(app.params.clone(), false, Speed::Max).expect("valid");
+    for cmd in app.opening() {
+        worker.handle(cmd);
+    }
     let mut s = Session::new(
         Terminal::new(TestBackend::new(200, 50)).expect("terminal"),
         app,
@@ -39,6 +54,9 @@ fn render(c: &mut Criterion) {
         let mut s = session(colors);
         c.bench_function(name, |b| b.iter(|| s.draw().expect("draw")));
     }
+    let mut s = session_of(ColorMode::TrueColor, Some("perfused-ic1-kg1-csat"));
+    assert!(s.app.compare.as_ref().is_some_and(|o| o.history.rows.len() > 700));
+    c.bench_function("frame_200x50_compare", |b| b.iter(|| s.draw().expect("draw")));
 }
 
 /// The screen at 120×36 (snapshot's default) and 200×50 as SVG and as PNG (which

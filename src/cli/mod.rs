@@ -339,7 +339,8 @@ pub struct ExploreArgs {
     /// The terminal's background [default: from COLORFGBG, else dark].
     #[arg(long, value_enum)]
     pub theme: Option<crate::explorer::Theme>,
-    /// Draw curves with ASCII `*` instead of braille (for fonts without braille).
+    /// Pure ASCII (fonts or terminals without Unicode): curves in `*`, box lines in
+    /// `+ - |`, shades in ` .:#@`, Greek letters as one Latin letter (φ f, ξ x).
     #[arg(long)]
     pub ascii: bool,
     /// Leave the mouse to the terminal (no click on the heatmap, no wheel; the terminal's

@@ -42,7 +42,7 @@ pub struct Options {
     pub colors: ColorMode,
     /// Dark or light background.
     pub theme: Theme,
-    /// Draw curves with ASCII `*` instead of braille dots (fonts without braille).
+    /// Draw everything in pure ASCII (fonts or terminals without Unicode).
     pub ascii: bool,
     /// A clean figure (`snapshot --figure`): no key bar, no run state or speed, no step or
     /// iteration counts, no messages: the preset, its changes, the time, the panels.
@@ -243,7 +243,7 @@ pub struct App {
     pub message: Option<Message>,
     /// What the terminal can show, on which background.
     pub colors: Palette,
-    /// Curves with ASCII marks instead of braille.
+    /// Everything in pure ASCII.
     pub ascii: bool,
     /// Drawn as a clean figure ([`Options::figure`]).
     pub figure: bool,

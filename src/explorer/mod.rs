@@ -523,7 +523,7 @@ pub struct Launch {
     pub theme: Option<Theme>,
     /// The colour depth [default: from the environment, [`ColorMode::detect`]].
     pub colors: Option<ColorMode>,
-    /// Curves in ASCII `*` instead of braille.
+    /// Everything in pure ASCII.
     pub ascii: bool,
     /// Capture the mouse.
     pub mouse: bool,

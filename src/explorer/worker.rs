@@ -583,4 +583,61 @@ mod tests {
         );
         assert!(matches!(&evs[1], SimEvent::Update { epoch: 1, .. }));
     }
+
+    #[test]
+    fn running_to_a_day_pauses_at_the_first_step_at_or_after_it() {
+        let mut w = Worker::new(params(1.0), true, Speed::StepsPerSecond(1.0)).unwrap();
+        w.take_events();
+        w.handle(SimCommand::RunTo(0.3));
+        assert!(w.is_active() && w.effective_speed() == Speed::Max);
+        while w.is_active() {
+            w.advance();
+        }
+        // Steps of 1 h: day 0.3 is 7.2 h, the first step at or after it the 8th.
+        assert_eq!(w.sim.steps(), 8);
+        assert!(w.paused && w.run_to.is_none());
+        assert_eq!(w.effective_speed(), Speed::StepsPerSecond(1.0));
+        // A day already reached pauses at once; Resume cancels a run to a day.
+        w.handle(SimCommand::RunTo(0.1));
+        assert!(!w.is_active());
+        w.handle(SimCommand::RunTo(0.9));
+        w.handle(SimCommand::Resume);
+        assert!(w.run_to.is_none() && !w.paused);
+    }
+
+    #[test]
+    fn a_compared_run_keeps_in_step_and_restarts_with_the_main_one() {
+        let mut w = Worker::new(params(0.5), false, Speed::Max).unwrap();
+        let mut other = params(0.5);
+        other.cells.k_g = 1e-6;
+        w.handle(SimCommand::SetCompare(Some(Box::new(other.clone()))));
+        assert_eq!(w.epoch(), 1);
+        w.take_events();
+        for _ in 0..5 {
+            w.advance();
+        }
+        let lane = w.compare.as_ref().unwrap();
+        assert_eq!(lane.sim.steps(), w.sim.steps());
+        let evs = w.take_events();
+        let compared: Vec<u64> = evs
+            .iter()
+            .filter_map(|e| match e {
+                SimEvent::Compare { epoch: 1, snapshots, .. } => Some(snapshots.iter().map(|s| s.step)),
+                _ => None,
+            })
+            .flatten()
+            .collect();
+        assert_eq!(compared, [1, 2, 3, 4, 5]);
+        // The same run alone gives the same states: the lane is the simulation of its
+        // parameters, stepped as a run of them would be.
+        let mut alone = Simulation::new(other).unwrap();
+        for _ in 0..5 {
+            alone.step().unwrap();
+        }
+        assert_eq!(w.compare.as_ref().unwrap().sim.state(), alone.state());
+        w.handle(SimCommand::Reset);
+        assert_eq!(w.compare.as_ref().unwrap().sim.steps(), 0);
+        w.handle(SimCommand::SetCompare(None));
+        assert!(w.compare.is_none());
+    }
 }

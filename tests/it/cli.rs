@@ -1498,3 +1498,96 @@ fn a_figure_has_a_title_and_panels_but_no_session_internals() {
         assert!(figure.contains(title), "{title}:\n{figure}");
     }
 }
+
+/// `snapshot --lesson NAME --scene K`: the scene's preset, view, field, day and caption,
+/// headless; its bad input is an error with exit 2.
+#[test]
+fn snapshot_draws_a_lesson_scene_and_refuses_a_scene_it_does_not_have() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scene.txt");
+    poromix()
+        .args(["snapshot", "--lesson", "isotropy-front", "--scene", "2"])
+        .args(["--size", "120x36", "--set", "domain.elements=20"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--set with --lesson: the lesson isotropy-front sets each scene's values itself",
+        ));
+    poromix()
+        .args(["snapshot", "--lesson", "isotropy-front", "--scene", "2"])
+        .args(["--size", "120x36", "--figure"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("at day 6.00"));
+    let screen = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        screen.contains("The isotropy front (static culture) · scene 2/6 · Cells proliferate")
+            && screen.contains("φ_n(x, t)")
+            && screen.contains("Proliferating cells divide while oxygen lasts")
+            && !screen.contains("PgDn next"),
+        "{screen}"
+    );
+    poromix()
+        .args(["snapshot", "--lesson", "isotropy-front", "--scene", "9"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--scene 9: out of range (allowed: 1 ..= 6, the scenes of isotropy-front)",
+        ));
+    poromix()
+        .args(["snapshot", "--lesson", "isotropy-front"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "title = \"x\"\n[[scene]]\npreset = \"default\"\nday = 31\ncaption = \"c\"\n",
+    )
+    .unwrap();
+    poromix()
+        .args(["snapshot", "--scene", "1", "--lesson"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(format!(
+            "{}:4:7: `scene 1: day`: 31 is out of range (allowed: 0 ..= time.end_days = 30)",
+            bad.display()
+        )));
+}
+
+/// `snapshot A --compare B`: two heatmaps, both runs in the strips.
+#[test]
+fn snapshot_draws_two_runs_compared() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("two.txt");
+    poromix()
+        .args(["snapshot", "perfused-ic1-kg2-csat", "--compare", "static-ic1-kg2-csat"])
+        .args(["--day", "2", "--size", "120x40", "--set", "domain.elements=20"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let screen = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        screen.contains("A: perfused-ic1-kg2-csat")
+            && screen.contains("B: static-ic1-kg2-csat (N 100 → 20)")
+            && screen.contains("╌╌ B"),
+        "{screen}"
+    );
+    poromix()
+        .args(["snapshot", "default", "--compare", "no-such-preset", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("no-such-preset"));
+}

@@ -1175,6 +1175,15 @@ fn light_theme_and_ascii_curves() {
         "{t}"
     );
     assert!(t.contains('*'), "{t}");
+    // Pure ASCII: no box line, block, mark or Greek letter either, on every screen.
+    assert!(t.is_ascii(), "{t}");
+    assert!(t.contains("f_n") && t.contains("+--"), "{t}");
+    for k in ['?', 'e', 'p', 'g'] {
+        key(&mut s, k);
+        let t = text(buffer(&s));
+        assert!(t.is_ascii(), "{k}: {t}");
+        press(&mut s, KeyCode::Esc);
+    }
 }
 
 fn click(s: &mut S, kind: crossterm::event::MouseEventKind, column: u16, row: u16) {

@@ -64,15 +64,15 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
     if !app.figure {
         footer::render(app, frame, a.footer);
     }
-    if app.ascii {
-        asciify_braille(frame.buffer_mut(), area);
-    }
     match &app.overlay {
         Overlay::None => drawn.heatmap_map = heatmap::map_area(a.heatmap),
         Overlay::Help(scroll) => drawn.help_end = help::render(app, *scroll, frame, area),
         Overlay::Params(ed) => params::render(app, ed, frame, area),
         Overlay::Picker(sel) => picker::render(app, *sel, frame, area),
         Overlay::GoTo(text) => goto::render(app, text, frame, area),
+    }
+    if app.ascii {
+        asciify(frame.buffer_mut(), area);
     }
     drawn
 }
@@ -152,23 +152,70 @@ pub fn areas(app: &App, area: Rect) -> Areas {
     }
 }
 
-/// `--ascii`: every braille cell of the curves becomes `*` (or a space when blank), for
-/// fonts without braille.
-fn asciify_braille(buf: &mut ratatui::buffer::Buffer, area: Rect) {
+/// `--ascii`: every cell in plain ASCII, for fonts and terminals without Unicode: braille
+/// dots become `*`, box lines `+ - |`, shades ` .:#@`, a heatmap's half-block pixels its
+/// lower pixel's colour (a space on it), arrows and marks `< > ^ v`, and each Greek letter
+/// one Latin letter (φ f, ξ x, β b, τ t, μ u, Δ D); anything else not ASCII `?`.
+fn asciify(buf: &mut ratatui::buffer::Buffer, area: Rect) {
     for y in area.top()..area.bottom() {
         for x in area.left()..area.right() {
             let Some(cell) = buf.cell_mut((x, y)) else {
                 continue;
             };
-            let braille = cell
+            if cell.symbol().is_ascii() {
+                continue;
+            }
+            let mapped: String = cell
                 .symbol()
                 .chars()
-                .next()
-                .filter(|ch| ('\u{2800}'..='\u{28ff}').contains(ch));
-            if let Some(ch) = braille {
-                cell.set_symbol(if ch == '\u{2800}' { " " } else { "*" });
+                .filter(|c| !('\u{300}'..='\u{36f}').contains(c))
+                .map(ascii_of)
+                .take(1)
+                .collect();
+            if cell.symbol() == "▀" {
+                // The lower pixel's colour stays as the cell's background.
+                cell.set_symbol(" ");
+            } else {
+                cell.set_symbol(if mapped.is_empty() { " " } else { &mapped });
             }
         }
+    }
+}
+
+/// One ASCII character for `c` ([`asciify`]).
+pub fn ascii_of(c: char) -> char {
+    match c {
+        '\u{2800}' => ' ',
+        '\u{2801}'..='\u{28ff}' => '*',
+        '─' | '━' | '╌' | '┄' | '═' | '▔' | '▁' | '–' | '—' => '-',
+        '┈' | '·' | '•' | '…' | '░' => '.',
+        '│' | '┃' | '║' | '▕' | '▏' | '┤' | '├' | '‖' => '|',
+        '┌' | '┐' | '└' | '┘' | '┬' | '┴' | '┼' | '╭' | '╮' | '╯' | '╰' => '+',
+        '▒' => ':',
+        '▓' | '■' | '▄' => '#',
+        '█' => '@',
+        '▲' | '▴' => '^',
+        '▼' => 'v',
+        '▸' | '▶' | '→' | '≥' | '»' => '>',
+        '←' | '≤' | '«' => '<',
+        '✖' | '×' => 'x',
+        '⚠' => '!',
+        '≈' | '∼' => '~',
+        'φ' => 'f',
+        'ξ' => 'x',
+        'β' => 'b',
+        'τ' => 't',
+        'μ' | 'µ' => 'u',
+        'ψ' => 'y',
+        'Δ' => 'D',
+        'ρ' => 'r',
+        'σ' => 's',
+        '²' | '₂' => '2',
+        '³' => '3',
+        '₀' => '0',
+        '₁' => '1',
+        '√' => 'V',
+        _ => '?',
     }
 }
 
