@@ -1,4 +1,5 @@
-//! `poromix list`: the embedded presets with their descriptions, and the `default` alias.
+//! `poromix list`: the embedded presets with their descriptions, the `default` alias, and
+//! the embedded lessons.
 
 use super::{CliError, EXIT_OK};
 use crate::presets;
@@ -25,6 +26,19 @@ pub fn text() -> String {
         presets::DEFAULT_ALIAS,
         presets::DEFAULT_PRESET
     ));
+    #[cfg(feature = "tui")]
+    {
+        out.push_str("\nLessons (poromix explore --lesson NAME; PgDn / PgUp change scenes):\n");
+        for (name, _) in crate::explorer::lesson::BUILTIN {
+            if let Some(l) = crate::explorer::lesson::builtin(name) {
+                out.push_str(&format!(
+                    "{name:<width$}  {} ({} scenes)\n",
+                    l.title,
+                    l.scenes.len()
+                ));
+            }
+        }
+    }
     out
 }
 
@@ -39,7 +53,14 @@ mod tests {
     #[test]
     fn lists_every_builtin() {
         let t = super::text();
-        assert_eq!(t.lines().count(), crate::presets::BUILTIN.len() + 1);
+        #[cfg(feature = "tui")]
+        let lessons = {
+            assert!(t.contains("isotropy-front") && t.contains("(6 scenes)"), "{t}");
+            2 + crate::explorer::lesson::BUILTIN.len()
+        };
+        #[cfg(not(feature = "tui"))]
+        let lessons = 0;
+        assert_eq!(t.lines().count(), crate::presets::BUILTIN.len() + 1 + lessons);
         assert!(t.contains("perfused-ic2-kg2-cthr"));
         assert!(
             t.contains("default                = static-ic1-kg2-csat"),

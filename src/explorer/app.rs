@@ -611,6 +611,10 @@ impl App {
                 if let Some(last) = snapshots.into_iter().last() {
                     if self.run_to.is_some_and(|d| last.t_days >= d - 1e-9) {
                         self.run_to = None;
+                        // "running to day …" is done.
+                        if self.message.as_ref().is_some_and(|m| !m.error) {
+                            self.message = None;
+                        }
                     }
                     self.latest = Some(last);
                 }

@@ -1458,7 +1458,8 @@ fn the_probe_has_a_band_of_its_anisotropic_share() {
         line.contains(&format!("aniso {}", shown(&s, last))),
         "{line}"
     );
-    let band = ratatui::layout::Rect::new(x + 17, y, 20, 1);
+    // After the label column (17) and the y-tick column (8).
+    let band = ratatui::layout::Rect::new(x + 25, y, 20, 1);
     assert!(
         cells(b, band)
             .iter()
@@ -1917,4 +1918,45 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
     s.driver.worker.handle(SimCommand::Resume);
     advance(&mut s, 6);
     assert_eq!(s.app.compare.as_ref().unwrap().latest_t, s.app.latest_t());
+}
+
+/// The strips' curves, their share band and the time axis under them share their columns
+/// (the y-tick column shifts all three alike): a run at day 10 of 30 ends its curves over
+/// the axis' "10".
+#[test]
+fn the_strips_curves_end_over_their_time_axis_label() {
+    for width in [80, 120, 200] {
+        let mut s = session(width, 40, ColorMode::TrueColor);
+        advance(&mut s, 240);
+        key(&mut s, ' ');
+        let t = text(buffer(&s));
+        let lines: Vec<&str> = t.lines().collect();
+        let axis = lines
+            .iter()
+            .find(|l| l.contains("t, days"))
+            .expect("axis line");
+        let col_of = |l: &str, pat: &str| l.find(pat).map(|b| l[..b].chars().count());
+        // "10" centred on its column (its second digit).
+        let ten = col_of(axis, " 10 ").expect("a tick at 10") + 2;
+        // The probe panel's width: to its top right corner.
+        let top = lines.iter().find(|l| l.contains("probe x")).expect("probe panel");
+        let panel = col_of(top, "┐").expect("corner");
+        let first = lines.iter().position(|l| l.contains("φ_n ")).expect("φ_n");
+        let next = lines.iter().position(|l| l.contains("φ_v ")).expect("φ_v");
+        let last_dot = lines[first..next]
+            .iter()
+            .flat_map(|l| {
+                l.chars()
+                    .enumerate()
+                    .take(panel)
+                    .filter(|(_, c)| ('\u{2801}'..='\u{28ff}').contains(c))
+                    .map(|(i, _)| i)
+            })
+            .max()
+            .expect("a curve");
+        assert!(
+            last_dot.abs_diff(ten) <= 1,
+            "{width}: the curve ends at {last_dot}, the 10 is at {ten}\n{t}"
+        );
+    }
 }

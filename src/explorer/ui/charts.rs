@@ -22,6 +22,17 @@ pub(super) type Points = Vec<(f64, f64)>;
 /// Width of the label column.
 pub(super) const LABEL_W: u16 = 17;
 
+/// Where the plots start in a panel `width` columns wide: after the label column and, when
+/// the plots keep [`TICKS_MIN_PLOT`] columns beside it, the y-tick column. The strips, the
+/// share band and the axes under them all start there, so their columns line up.
+pub(super) fn plot_left(width: u16) -> u16 {
+    if width >= LABEL_W + TICKS_W + TICKS_MIN_PLOT {
+        LABEL_W + TICKS_W
+    } else {
+        LABEL_W
+    }
+}
+
 /// One strip: a curve (and its baseline ghost) with a label column.
 pub(super) struct Strip<'a> {
     /// Which quantity (its name and colour).
@@ -255,8 +266,12 @@ fn render_shared(
     frame: &mut Frame,
     row: Rect,
 ) {
-    let [label, plot] =
-        Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(row);
+    let [label, tick_col, plot] = Layout::horizontal([
+        Constraint::Length(LABEL_W),
+        Constraint::Length(plot_left(row.width) - LABEL_W),
+        Constraint::Min(0),
+    ])
+    .areas(row);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in strips {
         for &(_, v) in s.live.iter().chain(s.ghost) {
@@ -283,9 +298,12 @@ fn render_shared(
             Span::raw(fit(&value, 9)),
         ]));
     }
-    if lo <= hi {
+    if lo <= hi && tick_col.width == 0 {
         let show = |v| units::show(strips[0].series.field(), params, v);
         text.extend(range_lines(c, show, lo, hi));
+    }
+    if lo <= hi && tick_col.width > 0 {
+        draw_ticks(c, params, strips[0].series.field(), (lo, hi), frame, tick_col);
     }
     if baseline {
         text.push(Line::styled("dim: baseline", c.dim()));
@@ -435,14 +453,38 @@ fn label_lines(
     text
 }
 
+/// The y ticks of the range (`lo`, `hi`) of `field` in `col`: the top row and the bottom
+/// one (none in a strip of one row).
+fn draw_ticks(
+    c: Palette,
+    params: &Params,
+    field: Field,
+    (lo, hi): (f64, f64),
+    frame: &mut Frame,
+    col: Rect,
+) {
+    if col.height < 2 {
+        return;
+    }
+    let (f, _) = units::scale(field, params);
+    let (top, bottom) = y_ticks(|v| units::sig3(v * f), lo, hi, col.height);
+    let w = usize::from(col.width);
+    let mut lines = vec![Line::styled(fit_left(&top, w), c.dim())];
+    for _ in 2..col.height {
+        lines.push(Line::from(""));
+    }
+    lines.push(Line::styled(fit_left(&bottom, w), c.dim()));
+    frame.render_widget(Paragraph::new(lines), col);
+}
+
 fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Frame, row: Rect) {
-    let ticks = row.width >= LABEL_W + TICKS_W + TICKS_MIN_PLOT && row.height >= 2;
     let [label, tick_col, plot] = Layout::horizontal([
         Constraint::Length(LABEL_W),
-        Constraint::Length(if ticks { TICKS_W } else { 0 }),
+        Constraint::Length(plot_left(row.width) - LABEL_W),
         Constraint::Min(0),
     ])
     .areas(row);
+    let ticks = tick_col.width > 0 && row.height >= 2;
     let field = strip.series.field();
     // Noise below the floor is drawn (and said) as 0.
     let floor = |pts: &[(f64, f64)]| -> Points {
@@ -490,15 +532,7 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
         return;
     };
     if ticks {
-        let (f, _) = units::scale(field, params);
-        let (top, bottom) = y_ticks(|v| units::sig3(v * f), lo, hi, tick_col.height);
-        let w = usize::from(TICKS_W);
-        let mut lines = vec![Line::styled(fit_left(&top, w), c.dim())];
-        for _ in 2..tick_col.height {
-            lines.push(Line::from(""));
-        }
-        lines.push(Line::styled(fit_left(&bottom, w), c.dim()));
-        frame.render_widget(Paragraph::new(lines), tick_col);
+        draw_ticks(c, params, field, (lo, hi), frame, tick_col);
     }
     let pad = margin(lo, hi);
     let y_bounds = [lo - pad, hi + pad];
@@ -657,12 +691,13 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     .areas(inner);
     draw_strips(app, &strips, frame, strips_area);
     share_band(app, end, frame, band);
-    if axis.width > LABEL_W {
+    let left = plot_left(axis.width);
+    if axis.width > left {
         let text = format!(
             "{:<w$}{}",
             "t, days",
-            super::time_axis(end, axis.width - LABEL_W),
-            w = usize::from(LABEL_W)
+            super::time_axis(end, axis.width - left),
+            w = usize::from(left)
         );
         frame.render_widget(Paragraph::new(text).style(c.dim()), axis);
     }
@@ -674,11 +709,16 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
 /// glyphs without colours); the cursor's column is marked.
 fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
     let c = app.colors;
-    if area.width <= LABEL_W || area.height == 0 {
+    let left = plot_left(area.width);
+    if area.width <= left || area.height == 0 {
         return;
     }
-    let [label, band] =
-        Layout::horizontal([Constraint::Length(LABEL_W), Constraint::Min(0)]).areas(area);
+    let [label, _, band] = Layout::horizontal([
+        Constraint::Length(LABEL_W),
+        Constraint::Length(left - LABEL_W),
+        Constraint::Min(0),
+    ])
+    .areas(area);
     let value = app
         .probe_share()
         .map_or("–".into(), |v| units::show(Field::Xi, &app.params, v));

@@ -4,7 +4,7 @@
 
 use super::super::app::App;
 use super::super::history::{self, Row, Series};
-use super::charts::{LABEL_W, Points, Strip, draw_strips};
+use super::charts::{Points, Strip, draw_strips, plot_left};
 use ratatui::layout::{Constraint, Layout};
 use ratatui::widgets::Paragraph;
 use crate::model::params::Kinematics;
@@ -87,12 +87,13 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let [strips_area, axis] =
         Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
     draw_strips(app, &strips, frame, strips_area);
-    if axis.width > LABEL_W {
+    let left = plot_left(axis.width);
+    if axis.width > left {
         let text = format!(
             "{:<w$}{}",
             format!("{coord}, cm"),
-            super::axis(length, axis.width - LABEL_W, "cm"),
-            w = usize::from(LABEL_W)
+            super::axis(length, axis.width - left, "cm"),
+            w = usize::from(left)
         );
         frame.render_widget(Paragraph::new(text).style(c.dim()), axis);
     }
