@@ -55,8 +55,15 @@ fn render(c: &mut Criterion) {
         c.bench_function(name, |b| b.iter(|| s.draw().expect("draw")));
     }
     let mut s = session_of(ColorMode::TrueColor, Some("perfused-ic1-kg1-csat"));
-    assert!(s.app.compare.as_ref().is_some_and(|o| o.history.rows.len() > 700));
-    c.bench_function("frame_200x50_compare", |b| b.iter(|| s.draw().expect("draw")));
+    assert!(
+        s.app
+            .compare
+            .as_ref()
+            .is_some_and(|o| o.history.rows.len() > 700)
+    );
+    c.bench_function("frame_200x50_compare", |b| {
+        b.iter(|| s.draw().expect("draw"))
+    });
 }
 
 /// The screen at 120×36 (snapshot's default) and 200×50 as SVG and as PNG (which

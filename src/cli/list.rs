@@ -55,12 +55,18 @@ mod tests {
         let t = super::text();
         #[cfg(feature = "tui")]
         let lessons = {
-            assert!(t.contains("isotropy-front") && t.contains("(6 scenes)"), "{t}");
+            assert!(
+                t.contains("isotropy-front") && t.contains("(6 scenes)"),
+                "{t}"
+            );
             2 + crate::explorer::lesson::BUILTIN.len()
         };
         #[cfg(not(feature = "tui"))]
         let lessons = 0;
-        assert_eq!(t.lines().count(), crate::presets::BUILTIN.len() + 1 + lessons);
+        assert_eq!(
+            t.lines().count(),
+            crate::presets::BUILTIN.len() + 1 + lessons
+        );
         assert!(t.contains("perfused-ic2-kg2-cthr"));
         assert!(
             t.contains("default                = static-ic1-kg2-csat"),

@@ -600,7 +600,10 @@ pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, Cl
             let cp = overrides::apply(&other.params, &sets)
                 .map_err(|e| CliError::input(format!("--compare {}: {e}", other.name)))?;
             if let Some(refused) = crate::explorer::overlays::refusal(&cp) {
-                return Err(CliError::input(format!("--compare {}: {refused}", other.name)));
+                return Err(CliError::input(format!(
+                    "--compare {}: {refused}",
+                    other.name
+                )));
             }
             Some(other)
         }

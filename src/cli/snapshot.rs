@@ -47,7 +47,10 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
             (p, s, Some((lesson, k - 1)))
         }
         _ => {
-            let target = args.target.as_deref().unwrap_or(crate::presets::DEFAULT_PRESET);
+            let target = args
+                .target
+                .as_deref()
+                .unwrap_or(crate::presets::DEFAULT_PRESET);
             (load_target(target)?, args.overrides.parse()?, None)
         }
     };

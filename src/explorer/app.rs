@@ -5,9 +5,9 @@ use super::event::{Command, Event, SimCommand, SimEvent, Speed};
 use super::history::{self, Curves, Field, History, Row, Series};
 use super::keymap::{self, Action};
 use super::lesson::Lesson;
+use super::numbers::num;
 use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
-use super::numbers::num;
 use crate::model::Params;
 use crate::model::overrides::{self, Set};
 use crate::presets::{self, Preset};
@@ -397,7 +397,10 @@ impl App {
     /// Goes to scene `k` of the lesson: restarts the worker on it and runs to its day.
     fn go_to_scene(&mut self, k: usize) -> Vec<Command> {
         let Some(count) = self.lesson.as_ref().map(|l| l.lesson.scenes.len()) else {
-            self.say("no lesson: explore --lesson NAME|FILE steps through one", false);
+            self.say(
+                "no lesson: explore --lesson NAME|FILE steps through one",
+                false,
+            );
             return Vec::new();
         };
         if k >= count {
@@ -1085,7 +1088,11 @@ impl App {
                 cmds
             }
             Action::Picture | Action::PicturePng => {
-                let ext = if action == Action::Picture { "svg" } else { "png" };
+                let ext = if action == Action::Picture {
+                    "svg"
+                } else {
+                    "png"
+                };
                 let name = format!("{}-day{:.1}.{ext}", self.file_stem(), self.view_t());
                 vec![Command::Picture {
                     path: self.out_dir.join(name),
@@ -1186,7 +1193,8 @@ impl App {
 
     /// With bookmarks, a lesson of one scene per bookmark beside the preset `w` writes:
     /// each scene runs the builtin preset with the run's changes (as a `set` table) or,
-    /// for a preset from a file, the preset file `w` writes.
+    /// for a preset from a file, the preset file `w` writes (its name, which may be a free
+    /// one beside a taken name, is put in by the loop: [`super::event::WRITTEN_PRESET`]).
     fn write_bookmarks(&mut self) -> Vec<Command> {
         if self.bookmarks.is_empty() {
             return Vec::new();
@@ -1203,7 +1211,7 @@ impl App {
                     .collect();
                 (p.name, sets)
             }
-            None => (format!("{}.toml", self.file_stem()), Vec::new()),
+            None => (super::event::WRITTEN_PRESET.to_string(), Vec::new()),
         };
         let text = super::lesson::bookmarks_to_toml(
             &format!("Bookmarks of {}", self.run_name()),
@@ -1214,7 +1222,9 @@ impl App {
             &self.bookmarks,
         );
         vec![Command::WriteLesson {
-            path: self.out_dir.join(format!("{}-lesson.toml", self.file_stem())),
+            path: self
+                .out_dir
+                .join(format!("{}-lesson.toml", self.file_stem())),
             text,
         }]
     }

@@ -159,6 +159,10 @@ pub enum SimCommand {
     Quit,
 }
 
+/// In a [`Command::WriteLesson`] text, the place of the name of the preset file the
+/// [`Command::WriteFile`] before it wrote (a free name when the one asked for was taken).
+pub const WRITTEN_PRESET: &str = "@written-preset@";
+
 /// What the app asks for in response to an event. `update` does no I/O itself: the loop
 /// carries these out and reports I/O results back as [`Event::Done`].
 #[derive(Debug, Clone)]

@@ -125,8 +125,8 @@ pub enum Field {
     /// time share of each kept interval: 0 isotropic throughout, 1 anisotropic throughout.
     #[cfg_attr(feature = "cli", value(alias = "ξ"))]
     Xi,
-    /// The isotropy indicator r, dimensionless (shown as r/r̄, [`crate::explorer::ui::units`]):
-    /// ξ turns anisotropic where r/r̄ > 1.
+    /// The isotropy indicator r, shown as r/r̄ (r over its threshold): ξ turns anisotropic
+    /// where r/r̄ > 1.
     R,
     /// Pressure p, dyne/cm².
     P,

@@ -176,7 +176,7 @@ pub const KEYMAP: &[Binding] = &[
             (key('H'), Action::PreviousField),
         ],
         footer: Some(("h", "field")),
-        help: "next / previous heatmap field: ξ, p, c, φ_n, φ_v, φ_q, φ_ECM",
+        help: "next / previous heatmap field: ξ, r/r̄, p, c, φ_n, φ_v, φ_q, φ_ECM",
     },
     Binding {
         shown: "l",
@@ -220,7 +220,7 @@ pub const KEYMAP: &[Binding] = &[
         shown: "t",
         keys: &[(key('t'), Action::ToggleTheme)],
         footer: None,
-        help: "dark / light theme (for a light terminal; --theme light, or COLORFGBG, at start)",
+        help: "theme: dark / light / projector (black, 7:1 text, heavier curves; --theme at start, else COLORFGBG)",
     },
     Binding {
         shown: "e",
@@ -264,7 +264,10 @@ pub const KEYMAP: &[Binding] = &[
     },
     Binding {
         shown: "m  '",
-        keys: &[(key('m'), Action::Bookmark), (key('\''), Action::NextBookmark)],
+        keys: &[
+            (key('m'), Action::Bookmark),
+            (key('\''), Action::NextBookmark),
+        ],
         footer: None,
         help: "bookmark the cursor's day on the time axis (again: remove) / jump to the next; w writes them as a lesson",
     },

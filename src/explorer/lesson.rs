@@ -19,8 +19,8 @@
 //! A lesson is validated like a preset: every error names the file, the line and column,
 //! and the key.
 
-use super::view::View;
 use super::history::Field;
+use super::view::View;
 use crate::model::overrides::{self, Set};
 use crate::presets::{self, Preset, PresetError, line_column};
 use serde::Deserialize;
@@ -128,12 +128,9 @@ pub fn field_name(field: Field) -> &'static str {
 
 /// The embedded lesson `name`.
 pub fn builtin(name: &str) -> Option<Lesson> {
-    BUILTIN
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(n, text)| {
-            parse(text, &format!("builtin:{n}"), None).expect("embedded lessons are valid")
-        })
+    BUILTIN.iter().find(|(n, _)| *n == name).map(|(n, text)| {
+        parse(text, &format!("builtin:{n}"), None).expect("embedded lessons are valid")
+    })
 }
 
 /// A builtin lesson by name, or else a lesson file by path (its presets may be files
@@ -152,10 +149,7 @@ pub fn load(name_or_path: &str) -> Result<Lesson, PresetError> {
             format!("cannot read the lesson: {e}")
         } else {
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-            format!(
-                "no such lesson or file (the lessons: {})",
-                names.join(", ")
-            )
+            format!("no such lesson or file (the lessons: {})", names.join(", "))
         },
     })?;
     parse(&text, name_or_path, path.parent())
@@ -196,7 +190,10 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         return Err(error(
             None,
             "scene",
-            format!("{} scenes, more than the {MAX_SCENES} a lesson may have", file.scene.len()),
+            format!(
+                "{} scenes, more than the {MAX_SCENES} a lesson may have",
+                file.scene.len()
+            ),
         ));
     }
     let resolve = |name: &Spanned<String>, key: &str| -> Result<Preset, PresetError> {
@@ -402,12 +399,22 @@ mod tests {
         let e = err(&scene("preset = \"static-ic1-kg2-cst\"\nday = 4"));
         assert!(e.starts_with("bad.toml:3:10: `scene 1: preset`: no preset `static-ic1-kg2-cst`; did you mean `static-ic1-kg2-csat`?"), "{e}");
         let e = err(&scene("preset = \"default\"\nday = 4\nfield = \"q\""));
-        assert!(e.starts_with("bad.toml:5:9: `scene 1: field`: `q` is not a field (allowed: xi, p, c"), "{e}");
+        assert!(
+            e.starts_with("bad.toml:5:9: `scene 1: field`: `q` is not a field (allowed: xi, p, c"),
+            "{e}"
+        );
         let e = err(&scene("preset = \"default\"\nday = 4\nview = \"map\""));
-        assert!(e.contains(":5:8: `scene 1: view`: `map` is not a view"), "{e}");
-        let e = err(&scene("preset = \"default\"\nday = 4\nset = { \"cells.k_g\" = -1 }"));
+        assert!(
+            e.contains(":5:8: `scene 1: view`: `map` is not a view"),
+            "{e}"
+        );
+        let e = err(&scene(
+            "preset = \"default\"\nday = 4\nset = { \"cells.k_g\" = -1 }",
+        ));
         assert!(e.contains(":5:7: `scene 1: set`: cells.k_g"), "{e}");
-        let e = err(&scene("preset = \"default\"\nday = 4\nset = { \"cells.kg\" = 1 }"));
+        let e = err(&scene(
+            "preset = \"default\"\nday = 4\nset = { \"cells.kg\" = 1 }",
+        ));
         assert!(e.contains("unknown key"), "{e}");
         let e = err(&scene("preset = \"default\"\nday = 4\nzoom = 2"));
         assert!(e.starts_with("bad.toml:5:1: unknown field `zoom`"), "{e}");

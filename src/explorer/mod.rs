@@ -233,6 +233,8 @@ pub struct Session<B: Backend, D: Driver> {
     pub frame_interval: Option<Duration>,
     last_frame: Option<Instant>,
     suspend_requested: bool,
+    /// The file name the last `w` wrote its preset under.
+    written_preset: Option<String>,
 }
 
 impl<B: Backend, D: Driver> Session<B, D>
@@ -253,6 +255,7 @@ where
             frame_interval: None,
             last_frame: None,
             suspend_requested: false,
+            written_preset: None,
         }
     }
 
@@ -298,12 +301,18 @@ where
                         })
                         .map(|written| {
                             self.app.written(&params);
+                            self.written_preset = written
+                                .file_name()
+                                .map(|n| n.to_string_lossy().into_owned());
                             format!("wrote preset {}", written.display())
                         })
                         .map_err(|e| format!("cannot write {}: {e}", path.display()));
                     self.app.update(Event::Done(res));
                 }
                 Command::WriteLesson { path, text } => {
+                    // The lesson names the preset file as it was written, beside it.
+                    let name = self.written_preset.clone().unwrap_or_default();
+                    let text = text.replace(event::WRITTEN_PRESET, &name);
                     let res = path
                         .parent()
                         .map_or(Ok(()), std::fs::create_dir_all)
@@ -568,7 +577,8 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
         return Err(format!("{}: {refused}", preset.name).into());
     }
     if let Some(c) = &compare {
-        let cp = overrides::apply(&c.params, &sets).map_err(|e| format!("--compare {}: {e}", c.name))?;
+        let cp =
+            overrides::apply(&c.params, &sets).map_err(|e| format!("--compare {}: {e}", c.name))?;
         if let Some(refused) = overlays::refusal(&cp) {
             return Err(format!("--compare {}: {refused}", c.name).into());
         }

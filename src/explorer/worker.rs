@@ -622,7 +622,11 @@ mod tests {
         let compared: Vec<u64> = evs
             .iter()
             .filter_map(|e| match e {
-                SimEvent::Compare { epoch: 1, snapshots, .. } => Some(snapshots.iter().map(|s| s.step)),
+                SimEvent::Compare {
+                    epoch: 1,
+                    snapshots,
+                    ..
+                } => Some(snapshots.iter().map(|s| s.step)),
                 _ => None,
             })
             .flatten()

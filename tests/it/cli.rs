@@ -866,7 +866,11 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
     let screen = std::fs::read_to_string(&txt).unwrap();
     assert_eq!(screen.lines().count(), 30);
     // Cells, not characters: r̄ is an r and a combining macron in one cell.
-    let cells = |l: &str| l.chars().filter(|c| !('\u{300}'..='\u{36f}').contains(c)).count();
+    let cells = |l: &str| {
+        l.chars()
+            .filter(|c| !('\u{300}'..='\u{36f}').contains(c))
+            .count()
+    };
     assert!(screen.lines().all(|l| cells(l) <= 100));
     assert!(
         screen.contains("t = 12.00 / 30 days") && screen.contains("‖ paused"),
@@ -1571,8 +1575,20 @@ fn snapshot_draws_two_runs_compared() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("two.txt");
     poromix()
-        .args(["snapshot", "perfused-ic1-kg2-csat", "--compare", "static-ic1-kg2-csat"])
-        .args(["--day", "2", "--size", "120x40", "--set", "domain.elements=20"])
+        .args([
+            "snapshot",
+            "perfused-ic1-kg2-csat",
+            "--compare",
+            "static-ic1-kg2-csat",
+        ])
+        .args([
+            "--day",
+            "2",
+            "--size",
+            "120x40",
+            "--set",
+            "domain.elements=20",
+        ])
         .arg("--out")
         .arg(&out)
         .assert()
@@ -1585,7 +1601,13 @@ fn snapshot_draws_two_runs_compared() {
         "{screen}"
     );
     poromix()
-        .args(["snapshot", "default", "--compare", "no-such-preset", "--out"])
+        .args([
+            "snapshot",
+            "default",
+            "--compare",
+            "no-such-preset",
+            "--out",
+        ])
         .arg(&out)
         .assert()
         .code(2)

@@ -514,3 +514,21 @@ fn the_readme_is_short_and_points_to_the_book() {
         assert!(readme.contains(must), "README.md lacks `{must}`");
     }
 }
+
+/// Every lesson the book shows (a ```toml block with a `[[scene]]`; an example of an error
+/// is fenced ```toml invalid) is a valid lesson.
+#[test]
+fn the_lessons_the_book_shows_are_valid() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let page = std::fs::read_to_string(root.join("docs/src/lessons.md")).unwrap();
+    let mut shown = 0;
+    for block in page.split("```toml\n").skip(1) {
+        let text = block.split("```").next().unwrap();
+        if text.contains("[[scene]]") {
+            poromix::explorer::lesson::parse(text, "lessons.md", None)
+                .unwrap_or_else(|e| panic!("{e}\n{text}"));
+            shown += 1;
+        }
+    }
+    assert!(shown >= 1);
+}

@@ -35,17 +35,21 @@ macro_rules! num {
 /// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
 /// probe's place and the parameters' values stay, and the curves and colours are drawn
 /// from the solver's fields as before.
-const SOLVER_NUMBERS: [(&str, &str); 10] = [
+const SOLVER_NUMBERS: [(&str, &str); 11] = [
     (r"iterations \d+", "iterations [n]"),
     (r"\(\d+ iterations", "([n] iterations"),
     (r"length \d+\.\d+ cm", "length [num] cm"),
     (
-        concat!(r"\b(φ_n|φ_v|φ_q|φ_ECM|c|p|r/r̄|aniso|max|min|B|base)( +)", num!()),
+        concat!(
+            r"\b(φ_n|φ_v|φ_q|φ_ECM|c|p|r/r̄|aniso|max|min|B|base)( +)",
+            num!()
+        ),
         "${1}${2}[num]",
     ),
     // The y ticks: the strip's range.
     (concat!(r"-?", num!(), r"┤"), "[num]┤"),
     (r"-?(?:inf|NaN)┤", "[num]┤"),
+    (concat!(r"mid ", num!()), "mid [num]"),
     (concat!(num!(), r"( ?(?:% sat|%|Pa) ?▕)"), "[num]${1}"),
     (
         concat!(r"(▏ ?)", num!(), r"( ?(?:% sat|%|Pa))"),
@@ -1150,17 +1154,26 @@ fn light_theme_and_ascii_curves() {
         b.content().iter().all(|c| c.bg != Color::Reset),
         "no cell left on the terminal's own background"
     );
-    let black = b.content().iter().filter(|c| c.bg == Color::Rgb(0, 0, 0)).count();
+    let black = b
+        .content()
+        .iter()
+        .filter(|c| c.bg == Color::Rgb(0, 0, 0))
+        .count();
     assert!(black > b.content().len() / 2, "{black}");
     assert!(
-        b.content().iter().any(|c| c.symbol() == "▀" && c.fg == rgb((230, 159, 0))),
+        b.content()
+            .iter()
+            .any(|c| c.symbol() == "▀" && c.fg == rgb((230, 159, 0))),
         "φ_n's curve in half blocks"
     );
     assert!(
         !b.content()
             .iter()
             .take(usize::from(b.area.width) * 20)
-            .any(|c| c.symbol().chars().any(|ch| ('\u{2801}'..='\u{28ff}').contains(&ch))),
+            .any(|c| c
+                .symbol()
+                .chars()
+                .any(|ch| ('\u{2801}'..='\u{28ff}').contains(&ch))),
         "no braille"
     );
     assert_ui_snapshot!("projector_theme_80x24", screen(&s));
@@ -1704,8 +1717,12 @@ fn lesson_session(mut lesson: poromix::explorer::lesson::Lesson, w: u16, h: u16)
         },
     )
     .with_presets(small_presets());
-    let mut worker = Worker::new(app.params.clone(), true, Speed::LADDER[Speed::DEFAULT_INDEX])
-        .expect("valid parameters");
+    let mut worker = Worker::new(
+        app.params.clone(),
+        true,
+        Speed::LADDER[Speed::DEFAULT_INDEX],
+    )
+    .expect("valid parameters");
     for cmd in app.opening() {
         worker.handle(cmd);
     }
@@ -1768,9 +1785,16 @@ fn a_lesson_steps_through_its_scenes_and_pauses_at_each_day() {
     advance_until_paused(&mut s, 1000);
     assert_eq!(s.app.preset.name, "perfused-ic1-kg1-csat");
     assert_eq!(s.app.params.cells.k_g, 2e-6);
-    assert_eq!((s.app.field, s.app.view), (Field::C, poromix::explorer::app::View::Profiles));
+    assert_eq!(
+        (s.app.field, s.app.view),
+        (Field::C, poromix::explorer::app::View::Profiles)
+    );
     // The first step at or after day 1.25 (steps of 1 h): 1.25 itself.
-    assert!((s.app.latest_t() - 1.25).abs() < 1e-9, "{}", s.app.latest_t());
+    assert!(
+        (s.app.latest_t() - 1.25).abs() < 1e-9,
+        "{}",
+        s.app.latest_t()
+    );
     assert_ui_snapshot!("lesson_scene_2", text(buffer(&s)));
     // Past the last scene nothing happens; PageUp goes back to the first, from t = 0.
     press(&mut s, KeyCode::PageDown);
@@ -1793,7 +1817,11 @@ fn go_to_day_runs_there_and_pauses_or_moves_the_cursor_back() {
     for ch in "2.5".chars() {
         key(&mut s, ch);
     }
-    assert!(text(buffer(&s)).contains("day 2.5_"), "{}", text(buffer(&s)));
+    assert!(
+        text(buffer(&s)).contains("day 2.5_"),
+        "{}",
+        text(buffer(&s))
+    );
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.run_to, Some(2.5));
     advance_until_paused(&mut s, 1000);
@@ -1858,12 +1886,18 @@ fn bookmarks_mark_days_jump_between_them_and_are_written_as_a_lesson() {
     assert_eq!(days, [1.0, 2.0]);
     // The session's mesh of 20 elements is a change from the builtin preset, written as one.
     assert_eq!(lesson.scenes[0].preset.name, "static-ic1-kg2-csat");
-    let p = poromix::model::overrides::apply(&lesson.scenes[0].preset.params, &lesson.scenes[0].sets)
-        .unwrap();
+    let p =
+        poromix::model::overrides::apply(&lesson.scenes[0].preset.params, &lesson.scenes[0].sets)
+            .unwrap();
     assert_eq!(p, s.app.params);
     // The marks are drawn on the heatmap's time axis (live: no cursor's mark over them).
     press(&mut s, KeyCode::End);
-    assert_eq!(text(buffer(&s)).matches('▴').count(), 2, "{}", text(buffer(&s)));
+    assert_eq!(
+        text(buffer(&s)).matches('▴').count(),
+        2,
+        "{}",
+        text(buffer(&s))
+    );
 }
 
 #[test]
@@ -1880,8 +1914,12 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
         },
     )
     .with_presets(small_presets());
-    let mut worker =
-        Worker::new(app.params.clone(), false, Speed::LADDER[Speed::DEFAULT_INDEX]).unwrap();
+    let mut worker = Worker::new(
+        app.params.clone(),
+        false,
+        Speed::LADDER[Speed::DEFAULT_INDEX],
+    )
+    .unwrap();
     for cmd in app.opening() {
         worker.handle(cmd);
     }
@@ -1939,7 +1977,10 @@ fn the_strips_curves_end_over_their_time_axis_label() {
         // "10" centred on its column (its second digit).
         let ten = col_of(axis, " 10 ").expect("a tick at 10") + 2;
         // The probe panel's width: to its top right corner.
-        let top = lines.iter().find(|l| l.contains("probe x")).expect("probe panel");
+        let top = lines
+            .iter()
+            .find(|l| l.contains("probe x"))
+            .expect("probe panel");
         let panel = col_of(top, "┐").expect("corner");
         let first = lines.iter().position(|l| l.contains("φ_n ")).expect("φ_n");
         let next = lines.iter().position(|l| l.contains("φ_v ")).expect("φ_v");
@@ -1958,5 +1999,36 @@ fn the_strips_curves_end_over_their_time_axis_label() {
             last_dot.abs_diff(ten) <= 1,
             "{width}: the curve ends at {last_dot}, the 10 is at {ten}\n{t}"
         );
+    }
+}
+
+/// A preset from a file: the bookmarks' lesson names the preset file `w` wrote beside it,
+/// under the free name it took when its own was taken.
+#[test]
+fn a_bookmarks_lesson_names_the_preset_file_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut preset = small(presets::DEFAULT_PRESET);
+    preset.name = "mine".into();
+    let mut s = session_with(
+        preset,
+        100,
+        30,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    advance(&mut s, 30);
+    key(&mut s, ' ');
+    key(&mut s, 'm');
+    key(&mut s, 'w');
+    key(&mut s, 'w');
+    for (lesson, preset) in [
+        ("mine-lesson.toml", "mine.toml"),
+        ("mine-lesson-2.toml", "mine-2.toml"),
+    ] {
+        let text = std::fs::read_to_string(dir.path().join(lesson)).unwrap();
+        assert!(text.contains(&format!("preset = \"{preset}\"")), "{text}");
+        let l =
+            poromix::explorer::lesson::load(&dir.path().join(lesson).to_string_lossy()).unwrap();
+        assert_eq!(l.scenes[0].preset.params, s.app.params);
     }
 }

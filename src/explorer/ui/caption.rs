@@ -43,13 +43,11 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let mut block = super::panel(
         c,
-        Line::from(Span::styled(
-            title,
-            c.key().add_modifier(Modifier::BOLD),
-        )),
+        Line::from(Span::styled(title, c.key().add_modifier(Modifier::BOLD))),
     );
     if !app.figure {
-        block = block.title_bottom(Line::styled(" PgDn next · PgUp previous ", c.dim()).right_aligned());
+        block = block
+            .title_bottom(Line::styled(" PgDn next · PgUp previous ", c.dim()).right_aligned());
     }
     let lines: Vec<Line> = text.lines().map(|l| Line::from(l.to_string())).collect();
     frame.render_widget(

@@ -303,7 +303,14 @@ fn render_shared(
         text.extend(range_lines(c, show, lo, hi));
     }
     if lo <= hi && tick_col.width > 0 {
-        draw_ticks(c, params, strips[0].series.field(), (lo, hi), frame, tick_col);
+        draw_ticks(
+            c,
+            params,
+            strips[0].series.field(),
+            (lo, hi),
+            frame,
+            tick_col,
+        );
     }
     if baseline {
         text.push(Line::styled("dim: baseline", c.dim()));
@@ -420,28 +427,30 @@ fn label_lines(
             format!("{:<6}", strip.series.label()),
             style.add_modifier(Modifier::BOLD),
         ),
-        Span::raw(fit(&strip.value.map_or("–".into(), show), 11)),
+        // 10 of the 11 columns: a space before the plot ("c 100.0 % sat" ran into it).
+        Span::raw(fit(&strip.value.map_or("–".into(), show), 10)),
     ])];
     if !strip.other.is_empty() {
         text.push(Line::from(vec![
             Span::styled(format!("{} B ", LineStyle::Dashed.sample()), style),
-            Span::raw(fit(&strip.other_value.map_or("–".into(), show), 12)),
+            Span::raw(fit(&strip.other_value.map_or("–".into(), show), 11)),
         ]));
     }
     if !strip.ghost.is_empty() {
         text.push(Line::styled(
             fit(
-                &format!(
-                    "base {}",
-                    strip.ghost_value.map_or("–".into(), show)
-                ),
+                &format!("base {}", strip.ghost_value.map_or("–".into(), show)),
                 16,
             ),
             c.dim(),
         ));
     }
     if let Some(level) = strip.level {
-        let name = if strip.series == Series::R { "switch" } else { "c_thr" };
+        let name = if strip.series == Series::R {
+            "switch"
+        } else {
+            "c_thr"
+        };
         text.push(Line::styled(
             fit(&format!("{name} {}", show(level)), 16),
             c.dim(),
@@ -511,7 +520,11 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
             (Some((lo, hi)), Some((olo, ohi))) => other
                 .iter()
                 .map(|&(x, v)| {
-                    let f = if ohi > olo { (v - olo) / (ohi - olo) } else { 0.5 };
+                    let f = if ohi > olo {
+                        (v - olo) / (ohi - olo)
+                    } else {
+                        0.5
+                    };
                     (x, lo + f * (hi - lo))
                 })
                 .collect(),

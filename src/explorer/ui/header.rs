@@ -166,11 +166,9 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         (RunState::Stopped(_), _) => ("✖", (255, 95, 95)),
     };
     let (mark, rgb, state) = match app.run_to {
-        Some(day) if app.run == RunState::Active => (
-            "»",
-            (120, 220, 120),
-            format!("running to day {}", num(day)),
-        ),
+        Some(day) if app.run == RunState::Active => {
+            ("»", (120, 220, 120), format!("running to day {}", num(day)))
+        }
         _ => (mark, rgb, app.state_label().to_string()),
     };
     let mut l2 = vec![

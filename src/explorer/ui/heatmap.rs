@@ -6,7 +6,6 @@
 //! to the anisotropic one (without colours `█▓▒░`).
 
 use super::super::app::{App, Compared};
-use crate::model::params::Params;
 use super::super::history::{self, Field, History};
 use super::super::theme::{
     ColorMode, Palette, diverging, ramp, share_glyph, share_rgb, viridis, viridis_256,
@@ -14,6 +13,7 @@ use super::super::theme::{
 use super::units;
 use crate::explorer::numbers::num;
 use crate::model::params::Kinematics;
+use crate::model::params::Params;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -445,7 +445,21 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
         Mapping::Linear { lo, hi } | Mapping::Log { lo, hi } => (show(lo), show(hi)),
         Mapping::Diverging { m } => (show(-m), show(m)),
     };
-    let shared = if run.shared_with.is_some() { ", both runs" } else { "" };
+    let mut shared = if run.shared_with.is_some() {
+        ", both runs".to_string()
+    } else {
+        String::new()
+    };
+    // A log bar's middle is the geometric mean, not the mean: say its value, where it fits
+    // beside a bar of 5 cells.
+    if let Mapping::Log { lo, hi } = scale.map {
+        let mid = format!(", mid {}", show((lo * hi).sqrt()));
+        let base = usize::from(AXIS_W) + lo_s.chars().count() + hi_s.chars().count() + 4 + 5;
+        let words = 16 + shared.chars().count() + mid.chars().count();
+        if base + words <= usize::from(width) {
+            shared.push_str(&mid);
+        }
+    }
     let how = match (scale.map, scale.whole_run) {
         (Mapping::Log { .. }, true) => " log, whole run",
         (Mapping::Log { .. }, false) => " log, so far",

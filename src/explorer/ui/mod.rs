@@ -43,7 +43,11 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
     let a = areas(app, area);
     if let Some(bg) = app.colors.painted_background() {
         frame.render_widget(
-            Block::new().style(ratatui::style::Style::new().bg(bg).fg(app.colors.rgb(super::theme::foreground(app.colors.theme)))),
+            Block::new().style(
+                ratatui::style::Style::new()
+                    .bg(bg)
+                    .fg(app.colors.rgb(super::theme::foreground(app.colors.theme))),
+            ),
             area,
         );
     }
@@ -190,7 +194,9 @@ pub fn ascii_of(c: char) -> char {
         '─' | '━' | '╌' | '┄' | '═' | '▔' | '▁' | '–' | '—' => '-',
         '┈' | '·' | '•' | '…' | '░' => '.',
         '│' | '┃' | '║' | '▕' | '▏' | '┤' | '├' | '‖' => '|',
-        '┌' | '┐' | '└' | '┘' | '┬' | '┴' | '┼' | '╭' | '╮' | '╯' | '╰' => '+',
+        '┌' | '┐' | '└' | '┘' | '┬' | '┴' | '┼' | '╭' | '╮' | '╯' | '╰' => {
+            '+'
+        }
         '▒' => ':',
         '▓' | '■' | '▄' => '#',
         '█' => '@',
@@ -306,7 +312,12 @@ pub fn axis(end: f64, width: u16, unit: &str) -> String {
     // The end, with its unit, when the step does not land on it.
     let end_label = format!("{} {unit}", num(end_days));
     let n = end_label.chars().count();
-    if !cells.iter().collect::<String>().contains(&format!(" {unit}")) && w > n {
+    if !cells
+        .iter()
+        .collect::<String>()
+        .contains(&format!(" {unit}"))
+        && w > n
+    {
         let start = w - n;
         for c in cells[start.saturating_sub(1)..].iter_mut() {
             *c = ' ';

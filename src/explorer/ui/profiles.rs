@@ -5,11 +5,11 @@
 use super::super::app::App;
 use super::super::history::{self, Row, Series};
 use super::charts::{Points, Strip, draw_strips, plot_left};
-use ratatui::layout::{Constraint, Layout};
-use ratatui::widgets::Paragraph;
 use crate::model::params::Kinematics;
 use ratatui::Frame;
 use ratatui::layout::Rect;
+use ratatui::layout::{Constraint, Layout};
+use ratatui::widgets::Paragraph;
 
 /// (x, value) points of `series` in `row`, the nodes evenly spread over [0, `length`].
 fn profile(row: &Row, series: Series, length: f64) -> Points {
@@ -84,8 +84,13 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             independent: app.independent_scales,
         })
         .collect();
-    let [strips_area, axis] =
-        Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(inner);
+    // A row where the probe panel has its share band, so both panels' strips line up.
+    let [strips_area, _, axis] = Layout::vertical([
+        Constraint::Min(0),
+        Constraint::Length(1),
+        Constraint::Length(1),
+    ])
+    .areas(inner);
     draw_strips(app, &strips, frame, strips_area);
     let left = plot_left(axis.width);
     if axis.width > left {
