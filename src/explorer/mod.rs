@@ -293,12 +293,7 @@ where
             match cmd {
                 Command::Sim(c) => self.driver.send(c),
                 Command::WriteFile { path, text, params } => {
-                    let res = path
-                        .parent()
-                        .map_or(Ok(()), std::fs::create_dir_all)
-                        .and_then(|()| {
-                            crate::artifacts::atomic::write_atomic_new(&path, text.as_bytes())
-                        })
+                    let res = write_new(&path, text.as_bytes())
                         .map(|written| {
                             self.app.written(&params);
                             self.written_preset = written
@@ -313,12 +308,7 @@ where
                     // The lesson names the preset file as it was written, beside it.
                     let name = self.written_preset.clone().unwrap_or_default();
                     let text = text.replace(event::WRITTEN_PRESET, &name);
-                    let res = path
-                        .parent()
-                        .map_or(Ok(()), std::fs::create_dir_all)
-                        .and_then(|()| {
-                            crate::artifacts::atomic::write_atomic_new(&path, text.as_bytes())
-                        })
+                    let res = write_new(&path, text.as_bytes())
                         .map(|written| {
                             format!(
                                 "wrote the bookmarks as a lesson: {} (explore --lesson it)",
@@ -340,11 +330,7 @@ where
                                 picture::Format::from_path(&path).unwrap_or(picture::Format::Svg);
                             let bytes = picture::encode(&buf, self.app.colors.theme, format)
                                 .map_err(std::io::Error::other)?;
-                            path.parent()
-                                .map_or(Ok(()), std::fs::create_dir_all)
-                                .and_then(|()| {
-                                    crate::artifacts::atomic::write_atomic_new(&path, &bytes)
-                                })
+                            write_new(&path, &bytes)
                         })
                         .map(|written| format!("wrote picture {}", written.display()))
                         .map_err(|e| format!("cannot write {}: {e}", path.display()));
@@ -409,6 +395,14 @@ where
         }
         Ok(())
     }
+}
+
+/// Writes `bytes` to `path` (its folder made first) atomically, or beside it under a free
+/// name when it is taken; the path written.
+fn write_new(path: &std::path::Path, bytes: &[u8]) -> io::Result<std::path::PathBuf> {
+    path.parent()
+        .map_or(Ok(()), std::fs::create_dir_all)
+        .and_then(|()| crate::artifacts::atomic::write_atomic_new(path, bytes))
 }
 
 /// Gives the terminal back, stops the process (SIGSTOP, as the shell's job control

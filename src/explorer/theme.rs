@@ -142,6 +142,29 @@ impl Theme {
     }
 }
 
+/// `change(k)` for the least k in [0, 1] whose contrast against `bg` reaches `least`
+/// (`change(0)` is the colour itself; the contrast grows with k), by bisection: 16
+/// halvings, well under one step of 255.
+fn least_change(
+    bg: (u8, u8, u8),
+    least: f64,
+    change: impl Fn(f64) -> (u8, u8, u8),
+) -> (u8, u8, u8) {
+    if contrast(change(0.0), bg) >= least {
+        return change(0.0);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..16 {
+        let mid = 0.5 * (lo + hi);
+        if contrast(change(mid), bg) >= least {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    change(hi)
+}
+
 /// The least contrast of any text on the projector theme: WCAG's AAA level.
 pub const PROJECTOR_CONTRAST: f64 = 7.0;
 
@@ -175,50 +198,20 @@ impl Palette {
     /// stay readable on white); on the projector's black, lightened until it reads at
     /// [`PROJECTOR_CONTRAST`].
     pub fn text_rgb(self, (r, g, b): (u8, u8, u8)) -> (u8, u8, u8) {
-        if self.theme == Theme::Dark {
-            return (r, g, b);
-        }
-        if self.theme == Theme::Projector {
-            // On black, a colour is lightened towards white (its hue kept) to 7:1.
-            let bg = background(Theme::Projector);
-            let mix = |k: f64| {
+        let bg = background(self.theme);
+        match self.theme {
+            Theme::Dark => (r, g, b),
+            // Darkening only raises the contrast on a light background.
+            Theme::Light => least_change(bg, MIN_CONTRAST, |k| {
+                let d = |v: u8| (f64::from(v) * (1.0 - k)).round() as u8;
+                (d(r), d(g), d(b))
+            }),
+            // Lightening towards white only raises it on black.
+            Theme::Projector => least_change(bg, PROJECTOR_CONTRAST, |k| {
                 let m = |v: u8| (f64::from(v) + (255.0 - f64::from(v)) * k).round() as u8;
                 (m(r), m(g), m(b))
-            };
-            if contrast(mix(0.0), bg) >= PROJECTOR_CONTRAST {
-                return (r, g, b);
-            }
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..16 {
-                let mid = 0.5 * (lo + hi);
-                if contrast(mix(mid), bg) >= PROJECTOR_CONTRAST {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            return mix(hi);
+            }),
         }
-        let bg = background(Theme::Light);
-        let scaled = |k: f64| {
-            let d = |v: u8| (f64::from(v) * k).round() as u8;
-            (d(r), d(g), d(b))
-        };
-        if contrast(scaled(1.0), bg) >= MIN_CONTRAST {
-            return (r, g, b);
-        }
-        // Darkening only raises the contrast on a light background: the largest factor
-        // that reaches it, by bisection (16 halvings: well under one step of 255).
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..16 {
-            let mid = 0.5 * (lo + hi);
-            if contrast(scaled(mid), bg) >= MIN_CONTRAST {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        scaled(lo)
     }
 
     /// Every colour text is drawn in, by what it is, as [`Palette::fg`] draws it: what the
@@ -604,7 +597,7 @@ mod tests {
             let row = contrast(foreground(theme), SELECTED_RGB[theme as usize]);
             assert!(row >= least, "{theme:?} selected row: {row:.2}:1");
         }
-        assert!(PROJECTOR_CONTRAST > MIN_CONTRAST);
+        const { assert!(PROJECTOR_CONTRAST > MIN_CONTRAST) };
     }
 
     #[test]

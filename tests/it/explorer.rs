@@ -2032,3 +2032,20 @@ fn a_bookmarks_lesson_names_the_preset_file_as_written() {
         assert_eq!(l.scenes[0].preset.params, s.app.params);
     }
 }
+
+/// c_thr is named on the c strip and, where the legend has room, on the c heatmap's legend.
+#[test]
+fn c_thr_is_named_on_the_c_strip_and_the_c_legend() {
+    let mut s = session(160, 40, ColorMode::TrueColor);
+    advance(&mut s, 48);
+    key(&mut s, ' ');
+    for _ in 0..3 {
+        key(&mut s, 'h');
+    }
+    assert_eq!(s.app.field, Field::C);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("c_thr 25.0 % sat ") && t.contains("· c_thr 25.0 % sat"),
+        "{t}"
+    );
+}

@@ -450,6 +450,14 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
     } else {
         String::new()
     };
+    // O₂: the threshold c_thr below which cells are lost, named where it fits.
+    if field == Field::C {
+        let thr = format!(" · c_thr {}", show(params.oxygen.c_thr));
+        let base = usize::from(AXIS_W) + lo_s.chars().count() + hi_s.chars().count() + 4 + 5;
+        if base + 16 + shared.chars().count() + thr.chars().count() <= usize::from(width) {
+            shared.push_str(&thr);
+        }
+    }
     // A log bar's middle is the geometric mean, not the mean: say its value, where it fits
     // beside a bar of 5 cells.
     if let Mapping::Log { lo, hi } = scale.map {

@@ -186,7 +186,7 @@ fn asciify(buf: &mut ratatui::buffer::Buffer, area: Rect) {
     }
 }
 
-/// One ASCII character for `c` ([`asciify`]).
+/// One ASCII character for `c` (what `--ascii` draws it as).
 pub fn ascii_of(c: char) -> char {
     match c {
         '\u{2800}' => ' ',
