@@ -1597,7 +1597,8 @@ fn snapshot_draws_two_runs_compared() {
     assert!(
         screen.contains("A: perfused-ic1-kg2-csat")
             && screen.contains("B: static-ic1-kg2-csat (N 100 → 20)")
-            && screen.contains("╌╌ B"),
+            && screen.contains("╌╌ B")
+            && screen.contains("domain.elements=20 apply to A and B"),
         "{screen}"
     );
     poromix()

@@ -25,6 +25,14 @@ fn details(app: &App) -> Vec<(String, bool)> {
     } else {
         description
     };
+    // Two runs: the session's changes (`--set`, a scene's `set`) apply to both.
+    let description = match &app.compare {
+        Some(_) if !app.sets.is_empty() => {
+            let sets: Vec<String> = app.sets.iter().map(|s| s.text()).collect();
+            format!("{description} · {} apply to A and B", sets.join(", "))
+        }
+        _ => description,
+    };
     out.push((description, false));
     if app.figure {
         // A figure says where its run stopped, but not the session's messages.
