@@ -339,12 +339,12 @@ pub fn foreground(theme: Theme) -> (u8, u8, u8) {
     }
 }
 
-/// Secondary text, by theme (dark, light, projector): 5.4:1, 5.3:1 and 12.6:1.
+/// Secondary text, by theme (dark, light, projector): 5.4:1, 5.3:1 and 11.3:1.
 const DIM_RGB: [(u8, u8, u8); 3] = [(145, 145, 145), (105, 105, 105), (190, 190, 190)];
 /// The time cursor, by theme.
 const CURSOR_RGB: [(u8, u8, u8); 3] = [(230, 230, 230), (30, 30, 30), (255, 255, 255)];
-/// Panel borders and their titles, by theme (dark, light, projector): 5.2:1, 5.6:1 and
-/// 13.6:1 (they were 2.9:1 and 2.8:1).
+/// Panel borders and their titles, by theme (dark, light, projector): 5.1:1, 5.6:1 and
+/// 12.1:1 (they were 2.9:1 and 2.8:1).
 const BORDER_RGB: [(u8, u8, u8); 3] = [(140, 140, 160), (100, 100, 115), (195, 195, 215)];
 /// A highlighted list row's background, by theme.
 const SELECTED_RGB: [(u8, u8, u8); 3] = [(60, 60, 100), (200, 200, 235), (40, 40, 110)];

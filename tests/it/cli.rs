@@ -1532,7 +1532,8 @@ fn snapshot_draws_a_lesson_scene_and_refuses_a_scene_it_does_not_have() {
         screen.contains("The isotropy front (static culture) · scene 2/6 · Cells proliferate")
             && screen.contains("φ_n(x, t)")
             && screen.contains("Proliferating cells divide while oxygen lasts")
-            && !screen.contains("PgDn next"),
+            && !screen.contains("PgDn next")
+            && !screen.contains("h: next field"),
         "{screen}"
     );
     poromix()

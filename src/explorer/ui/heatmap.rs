@@ -105,8 +105,10 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let (_, unit) = units::scale(app.field, run.params);
     // ξ's share is said in the legend.
+    // A figure has no key hints.
+    let hint = if app.figure { "" } else { " · h: next field" };
     let title = format!(
-        " {}(x, t){}{} · h: next field ",
+        " {}(x, t){}{}{hint} ",
         app.field.label(),
         if unit.is_empty() || app.field == Field::Xi {
             String::new()
