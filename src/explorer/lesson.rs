@@ -109,13 +109,13 @@ struct SceneFile {
 /// The names a scene's `field` takes (those of the CSV columns and `--field`).
 pub const FIELD_NAMES: [(&str, Field); 8] = [
     ("xi", Field::Xi),
+    ("r", Field::R),
     ("p", Field::P),
     ("c", Field::C),
     ("phi_n", Field::PhiN),
     ("phi_v", Field::PhiV),
     ("phi_q", Field::PhiQ),
     ("phi_ecm", Field::PhiEcm),
-    ("r", Field::R),
 ];
 
 /// A field's name in a lesson file.
@@ -400,7 +400,9 @@ mod tests {
         assert!(e.starts_with("bad.toml:3:10: `scene 1: preset`: no preset `static-ic1-kg2-cst`; did you mean `static-ic1-kg2-csat`?"), "{e}");
         let e = err(&scene("preset = \"default\"\nday = 4\nfield = \"q\""));
         assert!(
-            e.starts_with("bad.toml:5:9: `scene 1: field`: `q` is not a field (allowed: xi, p, c"),
+            e.starts_with(
+                "bad.toml:5:9: `scene 1: field`: `q` is not a field (allowed: xi, r, p, c"
+            ),
             "{e}"
         );
         let e = err(&scene("preset = \"default\"\nday = 4\nview = \"map\""));
