@@ -242,8 +242,28 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
             })?;
         }
         let params = overrides::apply(&preset.params, &sets).unwrap_or(preset.params.clone());
+        // Every scene must be one the explorer runs (its memory and per-step limits), as
+        // `explore` checks a preset before the terminal is touched.
+        if let Some(refused) = super::overlays::refusal(&params) {
+            return Err(error(
+                Some(s.preset.span().start),
+                &format!("scene {k}: preset"),
+                format!("the explorer will not run it: {refused}"),
+            ));
+        }
         let compare = match &s.compare {
-            Some(name) => Some(resolve(name, &format!("scene {k}: compare"))?),
+            Some(name) => {
+                let c = resolve(name, &format!("scene {k}: compare"))?;
+                let cp = overrides::apply(&c.params, &sets).unwrap_or(c.params.clone());
+                if let Some(refused) = super::overlays::refusal(&cp) {
+                    return Err(error(
+                        Some(name.span().start),
+                        &format!("scene {k}: compare"),
+                        format!("the explorer will not run it: {refused}"),
+                    ));
+                }
+                Some(c)
+            }
             None => None,
         };
         let view = match s.view.as_ref().map(|v| (v.get_ref().as_str(), v.span())) {
@@ -418,6 +438,16 @@ mod tests {
             "preset = \"default\"\nday = 4\nset = { \"cells.kg\" = 1 }",
         ));
         assert!(e.contains("unknown key"), "{e}");
+        // A scene the explorer will not run (a mesh over its memory limit).
+        let e = err(&scene(
+            "preset = \"default\"\nday = 4\nset = { \"domain.elements\" = 1000000 }",
+        ));
+        assert!(
+            e.starts_with(
+                "bad.toml:3:10: `scene 1: preset`: the explorer will not run it: too costly"
+            ),
+            "{e}"
+        );
         let e = err(&scene("preset = \"default\"\nday = 4\nzoom = 2"));
         assert!(e.starts_with("bad.toml:5:1: unknown field `zoom`"), "{e}");
         let long = "a line\n".repeat(CAPTION_LINES + 1);
