@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use poromix::explorer::picture::{self, Format};
-use poromix::explorer::{App, ColorMode, Options, Session, Speed, SyncDriver, Theme, Worker};
+use poromix::explorer::{App, ColorMode, Options, Session, Speed, SyncDriver, Theme};
 use poromix::presets;
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -30,10 +30,7 @@ fn session_of(colors: ColorMode, compare: Option<&str>) -> Session<TestBackend, 
             ..Options::default()
         },
     );
-    let mut worker = Worker::new(app.params.clone(), false, Speed::Max).expect("valid");
-    for cmd in app.opening() {
-        worker.handle(cmd);
-    }
+    let worker = app.worker(false, Speed::Max).expect("valid");
     let mut s = Session::new(
         Terminal::new(TestBackend::new(200, 50)).expect("terminal"),
         app,

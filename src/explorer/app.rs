@@ -8,6 +8,7 @@ use super::lesson::Lesson;
 use super::numbers::num;
 use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
+use super::worker::Worker;
 use crate::model::Params;
 use crate::model::overrides::{self, Set};
 use crate::presets::{self, Preset};
@@ -352,9 +353,20 @@ impl App {
         app
     }
 
+    /// The worker this app starts with: [`Self::params`] at t = 0, `paused` or not, at
+    /// `speed`, told what it must know before the session starts (the compared run, the day
+    /// the first scene runs to), so that its epoch and the app's agree.
+    pub fn worker(&self, paused: bool, speed: Speed) -> Result<Worker, crate::sim::SetupError> {
+        let mut worker = Worker::new(self.params.clone(), paused, speed)?;
+        for cmd in self.opening() {
+            worker.handle(cmd);
+        }
+        Ok(worker)
+    }
+
     /// What the worker must be told before the session starts: the compared run, and the
-    /// day the first scene runs to. (The worker is made with [`Self::params`].)
-    pub fn opening(&self) -> Vec<SimCommand> {
+    /// day the first scene runs to.
+    fn opening(&self) -> Vec<SimCommand> {
         let mut cmds = Vec::new();
         if let Some(c) = &self.compare {
             cmds.push(SimCommand::SetCompare(Some(Box::new(c.params.clone()))));

@@ -589,14 +589,7 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     };
     let mouse = launch.mouse;
     let app = App::new(preset, options);
-    let mut worker = Worker::new(
-        app.params.clone(),
-        app.paused,
-        Speed::LADDER[app.speed_index],
-    )?;
-    for cmd in app.opening() {
-        worker.handle(cmd);
-    }
+    let worker = app.worker(app.paused, Speed::LADDER[app.speed_index])?;
     let guard = Restore;
     let terminal = ratatui::try_init()?;
     MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);

@@ -8,7 +8,6 @@ use super::app::{App, Options, RunState};
 use super::event::{Event, Speed};
 use super::theme::{ColorMode, Theme};
 use super::ui;
-use super::worker::Worker;
 use crate::presets::Preset;
 use crate::sim::SetupError;
 use ratatui::Terminal;
@@ -78,10 +77,7 @@ pub fn headless(
         },
     );
     let day = app.run_to.unwrap_or(day);
-    let mut worker = Worker::new(app.params.clone(), true, Speed::Max)?;
-    for cmd in app.opening() {
-        worker.handle(cmd);
-    }
+    let mut worker = app.worker(true, Speed::Max)?;
     worker.handle(super::event::SimCommand::RunTo(day));
     app.run_to = Some(day);
     loop {

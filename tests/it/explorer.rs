@@ -1717,15 +1717,9 @@ fn lesson_session(mut lesson: poromix::explorer::lesson::Lesson, w: u16, h: u16)
         },
     )
     .with_presets(small_presets());
-    let mut worker = Worker::new(
-        app.params.clone(),
-        true,
-        Speed::LADDER[Speed::DEFAULT_INDEX],
-    )
-    .expect("valid parameters");
-    for cmd in app.opening() {
-        worker.handle(cmd);
-    }
+    let worker = app
+        .worker(true, Speed::LADDER[Speed::DEFAULT_INDEX])
+        .expect("valid parameters");
     let mut s = Session::new(
         Terminal::new(TestBackend::new(w, h)).expect("test terminal"),
         app,
@@ -1914,15 +1908,9 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
         },
     )
     .with_presets(small_presets());
-    let mut worker = Worker::new(
-        app.params.clone(),
-        false,
-        Speed::LADDER[Speed::DEFAULT_INDEX],
-    )
-    .unwrap();
-    for cmd in app.opening() {
-        worker.handle(cmd);
-    }
+    let worker = app
+        .worker(false, Speed::LADDER[Speed::DEFAULT_INDEX])
+        .unwrap();
     let mut s = Session::new(
         Terminal::new(TestBackend::new(120, 40)).unwrap(),
         app,
