@@ -120,6 +120,7 @@ impl Preset {
             cells: p.cells,
             mechanics: p.mechanics,
             solver: p.solver,
+            protocol: p.protocol,
         })
         .map_err(|e| e.to_string())
     }
@@ -152,6 +153,8 @@ struct PresetFile {
     mechanics: Mechanics,
     #[serde(default)]
     solver: Solver,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    protocol: Vec<crate::model::protocol::ProtocolStep>,
 }
 
 /// A preset that could not be read, parsed or validated.
@@ -238,7 +241,23 @@ fn key_spans(text: &str, dotted: &str) -> Option<(Range<usize>, Range<usize>)> {
 fn key_at(text: &str, offset: usize) -> Option<String> {
     let doc = toml::de::DeTable::parse(text).ok()?;
     for (sk, sv) in doc.get_ref().iter() {
-        if let toml::de::DeValue::Table(table) = sv.get_ref() {
+        if let toml::de::DeValue::Array(steps) = sv.get_ref()
+            && sk.get_ref() == "protocol"
+        {
+            for (i, entry) in steps.iter().enumerate() {
+                let toml::de::DeValue::Table(table) = entry.get_ref() else {
+                    continue;
+                };
+                for (k, v) in table.iter() {
+                    if k.span().contains(&offset) || v.span().contains(&offset) {
+                        return Some(format!("protocol.{}.{}", i + 1, k.get_ref()));
+                    }
+                }
+            }
+            if sk.span().contains(&offset) || sv.span().contains(&offset) {
+                return Some("protocol".into());
+            }
+        } else if let toml::de::DeValue::Table(table) = sv.get_ref() {
             for (k, v) in table.iter() {
                 if k.span().contains(&offset) || v.span().contains(&offset) {
                     return Some(format!("{}.{}", sk.get_ref(), k.get_ref()));
@@ -256,9 +275,67 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
     None
 }
 
+/// The span of a protocol key in `text` ([`crate::model::protocol`]'s names): the value of
+/// `protocol.K.day`, the key of `protocol.K.set.KEY` (quoted or nested), or the `K`-th
+/// `[[protocol]]` entry for `protocol.K`.
+fn protocol_span(text: &str, dotted: &str) -> Option<Range<usize>> {
+    use toml::de::DeValue;
+    let rest = dotted.strip_prefix("protocol.")?;
+    let (k, tail) = rest.split_once('.').unwrap_or((rest, ""));
+    let k: usize = k.parse().ok()?;
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    let (_, steps) = doc.get_ref().get_key_value("protocol")?;
+    let DeValue::Array(steps) = steps.get_ref() else {
+        return Some(steps.span());
+    };
+    let entry = steps.get(k.checked_sub(1)?)?;
+    let DeValue::Table(table) = entry.get_ref() else {
+        return Some(entry.span());
+    };
+    // The entry's own span is its first key (an array-of-tables header has none of its own).
+    let whole = table
+        .iter()
+        .map(|(key, _)| key.span())
+        .min_by_key(|s| s.start)
+        .unwrap_or(entry.span());
+    if tail == "day" {
+        return Some(table.get_key_value("day").map_or(whole, |(_, v)| v.span()));
+    }
+    let Some(key) = tail.strip_prefix("set.") else {
+        return Some(whole);
+    };
+    let Some((set_key, set)) = table.get_key_value("set") else {
+        return Some(whole);
+    };
+    // `"culture.traction" = …`, else `culture.traction = …` (nested tables).
+    let mut node = set;
+    if let DeValue::Table(t) = set.get_ref()
+        && let Some((found, _)) = t.get_key_value(key)
+    {
+        return Some(found.span());
+    }
+    let mut last = set_key.span();
+    for part in key.split('.') {
+        let DeValue::Table(t) = node.get_ref() else {
+            break;
+        };
+        match t.get_key_value(part) {
+            Some((found, v)) => {
+                last = found.span();
+                node = v;
+            }
+            None => break,
+        }
+    }
+    Some(last)
+}
+
 /// Byte offset at which to report a problem with dotted key `dotted` (which may be a
 /// sum like `initial.a_n + a_v + a_q + a_ecm`: the first term present in the text).
 fn locate(text: &str, dotted: &str) -> Option<usize> {
+    if dotted.starts_with("protocol.") {
+        return protocol_span(text, dotted).map(|s| s.start);
+    }
     let mut terms = dotted.split(" + ");
     let first = terms.next()?;
     let section = first.split_once('.').map(|(s, _)| s)?;
@@ -295,7 +372,11 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
         };
         let key = e.span().and_then(|s| key_at(text, s.start));
         let mut message = e.message().trim().replace('\n', " ");
-        if let Some(doc) = key.as_deref().and_then(crate::model::schema::doc) {
+        if let Some(k) = key.as_deref().filter(|k| k.starts_with("protocol")) {
+            message = format!(
+                "`{k}`: {message} (a step is `[[protocol]]` with `day = D` and `set = {{ \"section.key\" = value }}`)"
+            );
+        } else if let Some(doc) = key.as_deref().and_then(crate::model::schema::doc) {
             message = format!("`{}`: {message} (allowed: {})", doc.key, doc.allowed());
         } else if let Some(section) = key.as_deref().filter(|k| SECTIONS.contains(k)) {
             message = format!(
@@ -328,6 +409,7 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
         cells: file.cells,
         mechanics: file.mechanics,
         solver: file.solver,
+        protocol: file.protocol,
     };
     params
         .validate()
@@ -530,6 +612,183 @@ mod tests {
         // A comment that mentions the key does not fool the locator.
         let e = parse("[cells]\n# k_apo = 1\n\nk_apo = -1.0\n", "f.toml").unwrap_err();
         assert_eq!(e.line, Some(4), "{e}");
+    }
+
+    #[test]
+    fn a_protocol_reads_in_both_key_forms_and_round_trips() {
+        let quoted = "[[protocol]]\nday = 7\nset = { \"culture.traction\" = 1.0, \"culture.inflow_velocity\" = 5e-3 }\n";
+        let nested = "[[protocol]]\nday = 7\n[protocol.set]\nculture.traction = 1.0\nculture.inflow_velocity = 5e-3\n";
+        let a = parse(quoted, "a.toml").unwrap();
+        let b = parse(nested, "a.toml").unwrap();
+        assert_eq!(a.params, b.params);
+        assert_eq!(a.params.protocol.len(), 1);
+        assert_eq!(a.params.protocol[0].set.len(), 2);
+        let text = a.to_toml().unwrap();
+        assert_eq!(parse(&text, "a.toml").unwrap(), a, "{text}");
+    }
+
+    #[test]
+    fn every_bad_protocol_is_refused_at_its_line_and_column_with_its_key() {
+        let step = |day: &str, set: &str| format!("[[protocol]]\nday = {day}\nset = {{ {set} }}\n");
+        let two = |a: &str, b: &str| format!("{a}{b}");
+        // (preset text, line, column, key, what the message says)
+        let cases: Vec<(String, usize, usize, &str, &str)> = vec![
+            // A day beyond time.end_days.
+            (
+                step("31", "\"cells.k_g\" = 1e-7"),
+                2,
+                7,
+                "protocol.1.day",
+                "0 <= day < time.end_days = 30",
+            ),
+            (
+                step("-1", "\"cells.k_g\" = 1e-7"),
+                2,
+                7,
+                "protocol.1.day",
+                "0 <= day",
+            ),
+            // Unsorted, then repeated days.
+            (
+                two(
+                    &step("9", "\"cells.k_g\" = 1e-7"),
+                    &step("7", "\"cells.beta\" = 1e-6"),
+                ),
+                5,
+                7,
+                "protocol.2.day",
+                "after the day of step 1 (9)",
+            ),
+            (
+                two(
+                    &step("7", "\"cells.k_g\" = 1e-7"),
+                    &step("7", "\"cells.beta\" = 1e-6"),
+                ),
+                5,
+                7,
+                "protocol.2.day",
+                "one per day",
+            ),
+            // Keys that may not change during a run.
+            (
+                step("7", "\"domain.elements\" = 200"),
+                3,
+                9,
+                "protocol.1.set.domain.elements",
+                "may not change during a run",
+            ),
+            (
+                step("7", "\"mechanics.kinematics\" = \"small\""),
+                3,
+                9,
+                "protocol.1.set.mechanics.kinematics",
+                "may not change",
+            ),
+            (
+                step("7", "\"initial.a_n\" = 0.01"),
+                3,
+                9,
+                "protocol.1.set.initial.a_n",
+                "may not change",
+            ),
+            (
+                step("7", "\"time.end_days\" = 40"),
+                3,
+                9,
+                "protocol.1.set.time.end_days",
+                "may not change",
+            ),
+            (
+                step("7", "\"solver.tol\" = 1e-6"),
+                3,
+                9,
+                "protocol.1.set.solver.tol",
+                "may not change",
+            ),
+            // Unknown keys, with a suggestion.
+            (
+                step("7", "\"culture.tracton\" = 1.0"),
+                3,
+                9,
+                "protocol.1.set.culture.tracton",
+                "culture.traction",
+            ),
+            // Values out of range or of the wrong type.
+            (
+                step("7", "\"culture.traction\" = -1.0"),
+                3,
+                9,
+                "protocol.1.set.culture.traction",
+                ">= 0",
+            ),
+            (
+                step("7", "\"cells.k_g\" = \"fast\""),
+                3,
+                9,
+                "protocol.1.set.cells.k_g",
+                "wrong type",
+            ),
+            (
+                step("7", "\"time.dt_hours\" = 0"),
+                3,
+                9,
+                "protocol.1.set.time.dt_hours",
+                "0 < value <= 1e6",
+            ),
+            // A step that leaves the set inconsistent (too many steps after a Δt change).
+            (
+                step("7", "\"time.dt_hours\" = 1e-5"),
+                2,
+                1,
+                "protocol.1",
+                "at most 1e7 steps",
+            ),
+            // A step that changes nothing.
+            (
+                "[[protocol]]\nday = 7\nset = {}\n".into(),
+                2,
+                1,
+                "protocol.1",
+                "at least one key",
+            ),
+            // The form of a step.
+            (
+                "[[protocol]]\nday = \"seven\"\nset = { \"cells.k_g\" = 1e-7 }\n".into(),
+                2,
+                7,
+                "protocol.1.day",
+                "a step is `[[protocol]]`",
+            ),
+            (
+                "[[protocol]]\ndays = 7\nset = { \"cells.k_g\" = 1e-7 }\n".into(),
+                2,
+                1,
+                "protocol.1.days",
+                "unknown field",
+            ),
+            (
+                "[[protocol]]\nset = { \"cells.k_g\" = 1e-7 }\n".into(),
+                1,
+                1,
+                "protocol",
+                "missing field `day`",
+            ),
+        ];
+        for (text, line, column, key, says) in cases {
+            let e = parse(&text, "p.toml").unwrap_err();
+            assert_eq!(e.key.as_deref(), Some(key), "{text}\n{e}");
+            assert_eq!(
+                (e.line, e.column),
+                (Some(line), Some(column)),
+                "{text}\n{e}"
+            );
+            assert!(e.message.contains(says), "{text}\n{e}");
+            assert!(
+                e.to_string()
+                    .starts_with(&format!("p.toml:{line}:{column}: ")),
+                "{e}"
+            );
+        }
     }
 
     #[test]

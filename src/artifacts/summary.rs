@@ -21,7 +21,7 @@ pub struct Summary {
     pub final_probe: Option<FinalProbe>,
     /// The fixed-point iterations per step.
     pub iterations: Iterations,
-    /// The `--set` overrides, as typed.
+    /// The `--set` and `--at` overrides, as typed (`key=value`, `DAY:key=value`).
     pub overrides: Vec<String>,
     /// The parameters run (written with their keys sorted, as before).
     #[serde(serialize_with = "sorted")]
@@ -31,6 +31,11 @@ pub struct Summary {
     pub peak_pressure: f64,
     /// The preset's (or file's) name.
     pub preset: String,
+    /// The protocol steps applied, in order: the day each was due, the step and time it
+    /// was applied at (the first step boundary at or after the day), the keys it set and
+    /// whether it changed anything. Absent for a run without a protocol.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub protocol: Vec<crate::sim::AppliedChange>,
     /// Steps retried after a failed attempt.
     pub retried_steps: u64,
     /// Of the wall time, inside the solver's steps, s.

@@ -29,6 +29,23 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
     let meta = toml::to_string(&meta)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
     crate::cli::say!("{meta}");
+    if !params.protocol.is_empty() {
+        crate::cli::say!(
+            "# protocol: {} steps, each from the first step boundary at or after its day",
+            params.protocol.len()
+        );
+        let at = crate::model::protocol::boundaries(&params);
+        for (k, (step, (t, n))) in params.protocol.iter().zip(at).enumerate() {
+            let sets: Vec<String> = step.set.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            crate::cli::say!(
+                "#   step {}: day {} (applied at day {t:.4}, after step {n}): {}",
+                k + 1,
+                step.day,
+                sets.join(", ")
+            );
+        }
+        crate::cli::say!();
+    }
     crate::cli::say_raw!("{body}");
     if args.explain {
         crate::cli::say!();

@@ -78,6 +78,16 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     let preset = load_target(&args.target)?;
     let sets = args.overrides.parse()?;
     let mut base = overrides::apply(&preset.params, &sets)?;
+    if let Some(k) = base
+        .protocol
+        .iter()
+        .position(|s| s.set.contains_key("time.dt_hours"))
+    {
+        return Err(CliError::input(format!(
+            "protocol step {} sets time.dt_hours: converge refines Δt itself (leave Δt out of the protocol)",
+            k + 1
+        )));
+    }
     base.time.end_days = args.days;
     base.validate()
         .map_err(|e| CliError::input(format!("--days: {e}")))?;

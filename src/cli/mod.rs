@@ -145,12 +145,43 @@ pub struct SetArgs {
     /// (repeatable; a sweep, a study or reproduce applies it to every run).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Change a parameter during the run: from the first step boundary at or after DAY,
+    /// e.g. `7:culture.traction=1.0` (repeatable; a step of the preset's protocol,
+    /// `[[protocol]]`; only the keys `check --explain` marks `during a run`).
+    #[arg(long = "at", value_name = "DAY:KEY=VALUE")]
+    pub at: Vec<String>,
 }
 
 impl SetArgs {
-    /// The `--set`s, parsed.
+    /// The `--set`s, then the `--at`s, parsed.
     pub fn parse(&self) -> Result<Vec<crate::model::overrides::Set>, CliError> {
-        Ok(crate::model::overrides::parse_sets(&self.set)?)
+        Ok(crate::model::overrides::parse_sets_and_ats(
+            &self.set, &self.at,
+        )?)
+    }
+
+    /// Every `--set` and `--at` as typed (`key=value`, `DAY:key=value`): what a summary or
+    /// a study records.
+    pub fn texts(&self) -> Vec<String> {
+        self.set.iter().chain(&self.at).cloned().collect()
+    }
+
+    /// The `--set`s and `--at`s as command-line words, quoted for a shell.
+    pub fn shell_words(&self) -> String {
+        let quote = sweep::shell_quote;
+        let sets = self.set.iter().map(|s| format!(" --set {}", quote(s)));
+        let ats = self.at.iter().map(|s| format!(" --at {}", quote(s)));
+        sets.chain(ats).collect()
+    }
+
+    /// Refuses `--at` for a command whose result is not a run in time (`what`).
+    pub fn refuse_at(&self, what: &str) -> Result<(), CliError> {
+        match self.at.first() {
+            Some(a) => Err(CliError::input(format!(
+                "--at {a}: {what} does not take a protocol (parameters that change during a run)"
+            ))),
+            None => Ok(()),
+        }
     }
 }
 
@@ -721,6 +752,7 @@ mod tests {
             keys: vec!["time.dt_hours".into()],
             value: "0".into(),
             allowed: "> 0".into(),
+            why: None,
         };
         let cases = [
             (CliError::input("bad flag"), EXIT_INPUT),

@@ -29,6 +29,8 @@ pub const FRAME_HOURS: f64 = 6.0;
 /// Runs the scenarios, prints one line per claim, writes the report.
 pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
     let start = Instant::now();
+    args.overrides
+        .refuse_at("reproduce (the paper's scenarios as published)")?;
     let sets = args.overrides.parse()?;
     // The folder is locked and its set staged (an unwritable one refused) before anything
     // computes.

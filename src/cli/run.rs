@@ -29,7 +29,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
     let days = params.time.end_days;
     let mut progress = Progress::new(&preset.name, days);
     let mut outcome = runner::execute_with(&preset.name, params, &opts, &mut [&mut progress])?;
-    outcome.write(&files, &args.target, &args.overrides.set)?;
+    outcome.write(&files, &args.target, &args.overrides.texts())?;
     let (mean, max) = outcome.stats.iteration_stats();
     let s = &outcome.series;
     let phi = s.phi.last().copied().unwrap_or_default();

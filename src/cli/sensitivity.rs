@@ -171,7 +171,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         version: DESIGN_VERSION,
         target: target.to_string(),
         preset: preset.name,
-        sets: args.overrides.set.clone(),
+        sets: args.overrides.texts(),
         base,
         factors,
         method,
@@ -387,9 +387,7 @@ fn command_line(args: &SensitivityArgs, target: &str) -> String {
     if args.second_order {
         c.push_str(" --second-order");
     }
-    for s in &args.overrides.set {
-        c.push_str(&format!(" --set {}", shell_quote(s)));
-    }
+    c.push_str(&args.overrides.shell_words());
     if let Some(out) = &args.out {
         c.push_str(&format!(" --out {}", shell_quote(&out.to_string_lossy())));
     }

@@ -83,8 +83,16 @@ fn write(set: &Staged, name: &str, text: &str) -> Result<PathBuf, CliError> {
 /// DIR/bifurcation.svg.
 pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
     let preset = load_target(&args.target)?;
+    args.overrides
+        .refuse_at("steady (states of fixed parameters)")?;
     let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
+    if !params.protocol.is_empty() {
+        return Err(CliError::input(format!(
+            "{}: the preset has a [[protocol]]; steady finds the states of fixed parameters (remove the protocol, or `--set` its values)",
+            preset.name
+        )));
+    }
     let spec = args
         .continuation
         .as_deref()

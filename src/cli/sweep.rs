@@ -27,6 +27,7 @@ pub fn parse_vary(raw: &str) -> Result<Vary, CliError> {
             &[Set {
                 key: key.to_string(),
                 value: "0".into(),
+                day: None,
             }],
         )?;
     }
@@ -117,6 +118,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         let varied = combo.iter().map(|(key, value)| Set {
             key: key.clone(),
             value: value.clone(),
+            day: None,
         });
         let all: Vec<Set> = base.iter().cloned().chain(varied).collect();
         params.push(overrides::apply(&preset.params, &all)?);
@@ -161,7 +163,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
                 args.fields.field_every_hours
             );
             for s in all {
-                let _ = write!(line, " --set {}", shell_quote(&s.text()));
+                let _ = write!(line, " {} {}", s.flag(), shell_quote(&s.text()));
             }
             crate::cli::say!("{line}");
         }

@@ -1219,7 +1219,11 @@ impl App {
                     .into_iter()
                     .zip(was)
                     .filter(|((_, n), (_, w))| n != w)
-                    .map(|((key, value), _)| Set { key, value })
+                    .map(|((key, value), _)| Set {
+                        key,
+                        value,
+                        day: None,
+                    })
                     .collect();
                 (p.name, sets)
             }

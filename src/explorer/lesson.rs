@@ -231,6 +231,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 sets.push(Set {
                     key: key.clone(),
                     value: value.to_string(),
+                    day: None,
                 });
             }
             overrides::apply(&preset.params, &sets).map_err(|e| {
@@ -486,6 +487,7 @@ mod tests {
         let sets = vec![Set {
             key: "cells.k_g".into(),
             value: "1e-6".into(),
+            day: None,
         }];
         let text = bookmarks_to_toml(
             "my run",

@@ -3,6 +3,7 @@
 pub mod laws;
 pub mod overrides;
 pub mod params;
+pub mod protocol;
 pub mod schema;
 
 pub use laws::GrowthLaw;

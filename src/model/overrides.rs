@@ -17,20 +17,67 @@ impl SetError {
     }
 }
 
-/// A parsed `--set`: dotted key and raw value text.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A parsed `--set` (or `--at`): dotted key and raw value text, and for `--at` the day of
+/// the protocol step it adds ([`crate::model::protocol`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Set {
     /// Dotted key, e.g. `time.dt_hours`.
     pub key: String,
     /// The value as typed.
     pub value: String,
+    /// `--at DAY:…`: the value holds from the first step boundary at or after this day;
+    /// `None` for a `--set` (from t = 0).
+    pub day: Option<f64>,
 }
 
 impl Set {
-    /// The `key=value` form, as given.
+    /// The `key=value` form, as given (`DAY:key=value` for an `--at`).
     pub fn text(&self) -> String {
-        format!("{}={}", self.key, self.value)
+        match self.day {
+            Some(day) => format!("{day}:{}={}", self.key, self.value),
+            None => format!("{}={}", self.key, self.value),
+        }
     }
+
+    /// The flag that gives it on a command line: `--set` or `--at`.
+    pub fn flag(&self) -> &'static str {
+        if self.day.is_some() { "--at" } else { "--set" }
+    }
+}
+
+/// Splits `DAY:key=value` (an `--at`) at the first `:` and the first `=` after it.
+pub fn parse_at(raw: &str) -> Result<Set, SetError> {
+    let syntax = || {
+        SetError::new(format!(
+            "--at `{raw}`: expected DAY:KEY=VALUE, e.g. 7:culture.traction=1.0"
+        ))
+    };
+    let (day, rest) = raw.split_once(':').ok_or_else(syntax)?;
+    let day: f64 = day
+        .trim()
+        .parse()
+        .ok()
+        .filter(|d: &f64| d.is_finite())
+        .ok_or_else(|| {
+            SetError::new(format!(
+                "--at `{raw}`: the day `{}` is not a finite number",
+                day.trim()
+            ))
+        })?;
+    let set = parse_set(rest).map_err(|_| syntax())?;
+    Ok(Set {
+        day: Some(day),
+        ..set
+    })
+}
+
+/// Parses every `--set` and then every `--at`.
+pub fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, SetError> {
+    let mut all = parse_sets(sets)?;
+    for a in ats {
+        all.push(parse_at(a)?);
+    }
+    Ok(all)
 }
 
 /// Splits `key=value` (at the first `=`).
@@ -49,6 +96,7 @@ pub fn parse_set(raw: &str) -> Result<Set, SetError> {
     Ok(Set {
         key: key.to_string(),
         value: value.to_string(),
+        day: None,
     })
 }
 
@@ -82,8 +130,70 @@ pub fn toml_value(text: &str) -> Option<toml::Value> {
     bare.then(|| toml::Value::String(text.to_string()))
 }
 
-/// `params` with every `set` applied, validated.
+/// `params` with every `set` applied, validated: a `--set` from t = 0, an `--at` as a
+/// protocol step on its day (joining a step of that day if the protocol has one).
 pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
+    if sets.is_empty() {
+        return Ok(params.clone());
+    }
+    let (ats, sets): (Vec<&Set>, Vec<&Set>) = sets.iter().partition(|s| s.day.is_some());
+    let sets: Vec<Set> = sets.into_iter().cloned().collect();
+    let mut current = apply_now(params, &sets)?;
+    for a in &ats {
+        let day = a.day.unwrap_or_default();
+        let value = toml_value(&a.value).ok_or_else(|| {
+            let allowed = schema::doc(&a.key).map_or(String::new(), |d| d.allowed());
+            SetError::new(format!(
+                "--at {}: `{}` is not a TOML value (allowed: {allowed})",
+                a.text(),
+                a.value
+            ))
+        })?;
+        if schema::doc(&a.key).is_none() {
+            return Err(SetError::new(format!(
+                "--at {}: unknown key; {}",
+                a.text(),
+                schema::unknown_key_hint(&a.key)
+            )));
+        }
+        let steps = &mut current.protocol;
+        match steps.iter_mut().find(|s| s.day == day) {
+            Some(step) => {
+                step.set.insert(a.key.clone(), value);
+            }
+            None => {
+                let at = steps.partition_point(|s| s.day < day);
+                steps.insert(
+                    at,
+                    crate::model::protocol::ProtocolStep {
+                        day,
+                        set: [(a.key.clone(), value)].into_iter().collect(),
+                    },
+                );
+            }
+        }
+    }
+    if !ats.is_empty() {
+        current.validate().map_err(|e| {
+            let culprit = ats
+                .iter()
+                .rev()
+                .find(|a| e.key().ends_with(&format!(".set.{}", a.key)))
+                .or_else(|| {
+                    ats.iter()
+                        .find(|a| e.key().ends_with(".day") && a.day.is_some())
+                });
+            match culprit {
+                Some(a) => SetError::new(format!("--at {}: {e}", a.text())),
+                None => SetError::new(format!("after --at: {e}")),
+            }
+        })?;
+    }
+    Ok(current)
+}
+
+/// [`apply`] for `--set`s alone (every one from t = 0).
+fn apply_now(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
     if sets.is_empty() {
         return Ok(params.clone());
     }

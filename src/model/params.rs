@@ -41,6 +41,9 @@ pub struct Params {
     pub mechanics: Mechanics,
     /// The fixed point and the linear solver (`[solver]`).
     pub solver: Solver,
+    /// Changes during the run (`[[protocol]]`, [`crate::model::protocol`]); none by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub protocol: Vec<crate::model::protocol::ProtocolStep>,
 }
 
 /// `[domain]`: the 1D construct Ω = (0, L) and its uniform mesh.

@@ -617,7 +617,8 @@ pub fn explain() -> String {
          paper leaves a gap (MODEL.md's [choice]s) and for two keys beyond the paper:\n\
          mechanics.kinematics = \"finite\" (the paper's model is \"small\", MODEL.md §9) and\n\
          solver.switch_timing = \"lagged\" (the paper's iteration is \"implicit\", MODEL.md §6.5).\n\
-         Units are CGS unless the name says otherwise.\n\n",
+         Units are CGS unless the name says otherwise. Keys marked `during a run` may also\n\
+         change in a [[protocol]] step (or with --at DAY:key=value) from a day on.\n\n",
     );
     let mut section = "";
     for d in KEYS {
@@ -630,8 +631,13 @@ pub fn explain() -> String {
             .iter()
             .find(|(k, _)| k == d.key)
             .map_or("?", |(_, v)| v.as_str());
+        let during = if crate::model::protocol::may_change_during_run(d.key) {
+            "  during a run"
+        } else {
+            ""
+        };
         s.push_str(&format!(
-            "  {}  [{}]  default {}  allowed {}\n      {}\n",
+            "  {}  [{}]  default {}  allowed {}{during}\n      {}\n",
             d.key,
             d.units,
             default,
@@ -639,6 +645,13 @@ pub fn explain() -> String {
             d.meaning
         ));
     }
+    s.push_str(
+        "[[protocol]]  (repeatable: one table per step, in order of day)\n  \
+         day  [days]  allowed 0 <= day < time.end_days, after the step before\n      \
+         the step applies at the first step boundary at or after this day (the time grid is not shifted)\n  \
+         set  [table]  allowed keys marked `during a run`, each in its range\n      \
+         the changed keys and their values, e.g. set = { \"culture.traction\" = 1.0 }\n",
+    );
     s
 }
 
@@ -646,7 +659,7 @@ pub fn explain() -> String {
 ///
 /// A constraint that joins keys (the initial fractions' sum) names all of them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("`{}` = {value} is out of range (allowed: {allowed})", self.keys_text())]
+#[error("{}", self.text())]
 pub struct ParamError {
     /// The dotted keys as written in a preset, e.g. `["time.dt_hours"]`; more than one when
     /// the constraint joins keys.
@@ -655,6 +668,9 @@ pub struct ParamError {
     pub value: String,
     /// The allowed range, e.g. `> 0`.
     pub allowed: String,
+    /// What is wrong when it is not a value out of its range (a key that may not change
+    /// during a run, an unknown key): said in place of "out of range".
+    pub why: Option<String>,
 }
 
 fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamError> {
@@ -665,6 +681,7 @@ fn check(key: &str, value: f64, ok: bool, allowed: &str) -> Result<(), ParamErro
             keys: vec![key.to_string()],
             value: short_number(value),
             allowed: allowed.to_string(),
+            why: None,
         })
     }
 }
@@ -710,11 +727,25 @@ impl Params {
                 .to_vec(),
             ..e
         })?;
-        Ok(())
+        crate::model::protocol::validate(self)
     }
 }
 
 impl ParamError {
+    /// The message: "`key` = value is out of range (allowed: …)", or with [`Self::why`]
+    /// "`key` = value: why".
+    pub fn text(&self) -> String {
+        match &self.why {
+            Some(why) => format!("`{}` = {}: {why}", self.keys_text(), self.value),
+            None => format!(
+                "`{}` = {} is out of range (allowed: {})",
+                self.keys_text(),
+                self.value,
+                self.allowed
+            ),
+        }
+    }
+
     /// The first key, where a preset's error is located.
     pub fn key(&self) -> &str {
         self.keys.first().map_or("", String::as_str)

@@ -12,7 +12,9 @@ pub mod stepper;
 
 pub use error::{Cause, PoreState, SetupError, SolverError};
 pub use observe::{Observer, RunEnd, StepStats};
-pub use snapshot::{OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share};
+pub use snapshot::{
+    AppliedChange, OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share,
+};
 pub use state::State;
 
 use crate::model::laws;
@@ -21,10 +23,23 @@ use crate::model::params::{Params, SECONDS_PER_DAY};
 use crate::numerics::Mesh;
 use stepper::{Mixing, Stepper};
 
-/// A running simulation of one parameter set.
+/// A running simulation of one parameter set, and of its protocol's changes
+/// ([`crate::model::protocol`]).
 #[derive(Debug)]
 pub struct Simulation {
+    /// The parameters in force (those of the last protocol step applied), with the whole
+    /// protocol.
     params: Params,
+    /// The parameters without a protocol: what the run starts with.
+    base: Params,
+    /// The parameters after each protocol step ([`crate::model::protocol::resolve`]).
+    resolved: Vec<Params>,
+    /// Protocol steps applied so far (the next one is `params.protocol[applied.len()]`).
+    applied: Vec<AppliedChange>,
+    /// The time and the step count at the last change of Δt (0 and 0 without one): the
+    /// step grid runs from there in steps of the current Δt.
+    segment_start_s: f64,
+    segment_start_step: u64,
     mesh: Mesh,
     state: State,
     /// The start of the current substep within [`Self::step`] (kept to reuse its storage).
@@ -53,6 +68,18 @@ pub struct Simulation {
     start_mixing: Option<Mixing>,
 }
 
+/// H_r and H_c of `state`'s own r and c under the thresholds of `params`: the switches
+/// that drive the next step of lagged timing (MODEL.md §6.5).
+fn lagged_switches(params: &Params, state: &mut State) {
+    let (r_bar, c_thr) = (params.isotropy_threshold_strain(), params.oxygen.c_thr);
+    for (a, &r) in state.anisotropic.iter_mut().zip(&state.r) {
+        *a = laws::anisotropy_switch(r, r_bar);
+    }
+    for (o, &c) in state.oxygenated.iter_mut().zip(&state.c) {
+        *o = laws::oxygen_switch(c, c_thr);
+    }
+}
+
 /// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
 /// that 30 days of 1 h is 720 steps whatever the rounding of the product).
 pub fn step_count(end_s: f64, dt_s: f64) -> u64 {
@@ -74,6 +101,11 @@ impl Simulation {
     /// Validates `params` and sets up the initial state of MODEL.md §3.
     pub fn new(params: Params) -> Result<Self, SetupError> {
         params.validate()?;
+        let resolved = crate::model::protocol::resolve(&params)?;
+        let base = Params {
+            protocol: Vec::new(),
+            ..params.clone()
+        };
         let mesh = Mesh::uniform(params.domain.length_cm, params.domain.elements);
         let state = State::initial(&params, &mesh);
         let total_steps = step_count(params.end_seconds(), params.dt_seconds());
@@ -85,6 +117,11 @@ impl Simulation {
             })?;
         Ok(Self {
             params,
+            base,
+            resolved,
+            applied: Vec::new(),
+            segment_start_s: 0.0,
+            segment_start_step: 0,
             mesh,
             substep_start: state.clone(),
             state,
@@ -107,6 +144,89 @@ impl Simulation {
         &self.params
     }
 
+    /// The protocol steps applied so far, in order.
+    pub fn applied_changes(&self) -> &[AppliedChange] {
+        &self.applied
+    }
+
+    /// Applies every protocol step due at the current step boundary: those whose day is at
+    /// or before the current time (to 1e-9 Δt). A step that changes nothing is recorded
+    /// and leaves the simulation exactly as it was. One that does takes effect at once:
+    /// the stepper's constants follow it, the state stays (u and p are not reset: a change
+    /// of T_b or V_b is a load step from the current state), the switches of lagged timing
+    /// are those of the new thresholds, and a new Δt starts a new step grid here.
+    fn apply_due_changes(&mut self) {
+        let now = self.time_s();
+        let slack = 1e-9 * self.params.dt_seconds();
+        while let Some(step) = self.params.protocol.get(self.applied.len()) {
+            if step.day * SECONDS_PER_DAY > now + slack {
+                break;
+            }
+            let (day, keys) = (step.day, step.set.keys().cloned().collect());
+            let protocol = std::mem::take(&mut self.params.protocol);
+            let mut next = self.resolved[self.applied.len()].clone();
+            // Both without their protocol here.
+            let changed = next != self.params;
+            next.protocol = protocol;
+            self.applied.push(AppliedChange {
+                day,
+                step: self.steps,
+                t_days: now / SECONDS_PER_DAY,
+                keys,
+                changed,
+            });
+            if next.time.dt_hours != self.params.time.dt_hours {
+                self.segment_start_s = now;
+                self.segment_start_step = self.steps;
+                self.total_steps =
+                    self.steps + step_count(next.end_seconds() - now, next.dt_seconds());
+                self.substep_s = self.substep_s.min(next.dt_seconds());
+            }
+            self.params = next;
+            if changed {
+                self.stepper.set_params(&self.params);
+                if self.params.solver.switch_timing == SwitchTiming::Lagged && self.steps > 0 {
+                    lagged_switches(&self.params, &mut self.state);
+                }
+            }
+        }
+    }
+
+    /// Continues with the protocol of `params` in place of this run's: what the explorer's
+    /// live apply does (a step at the current day added to the protocol). `params` must be
+    /// this run's parameters but for the protocol, and its protocol must keep the steps
+    /// already applied as they were (the past cannot change); the steps after them,
+    /// including one due now, apply from the next step on.
+    pub fn adopt_protocol(&mut self, params: Params) -> Result<(), String> {
+        params.validate().map_err(|e| e.to_string())?;
+        let base = Params {
+            protocol: Vec::new(),
+            ..params.clone()
+        };
+        if base != self.base {
+            return Err("only the protocol may differ from the running parameters".into());
+        }
+        let done = self.applied.len();
+        if params.protocol.get(..done) != self.params.protocol.get(..done) {
+            return Err(format!(
+                "the {done} protocol steps already applied must stay as they were"
+            ));
+        }
+        if let Some(step) = params.protocol.get(done)
+            && step.day * SECONDS_PER_DAY < self.time_s() - 1e-9 * self.params.dt_seconds()
+        {
+            return Err(format!(
+                "protocol step {} (day {}) is before the current time, day {}",
+                done + 1,
+                step.day,
+                self.time_days()
+            ));
+        }
+        self.resolved = crate::model::protocol::resolve(&params).map_err(|e| e.to_string())?;
+        self.params.protocol = params.protocol;
+        Ok(())
+    }
+
     /// The mesh.
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
@@ -123,12 +243,15 @@ impl Simulation {
     }
 
     /// Simulated time after `steps` steps, s: steps × Δt (so it never drifts), and exactly
-    /// T_end after the last step, which is shortened to land there.
+    /// T_end after the last step, which is shortened to land there. After a protocol step
+    /// that changed Δt: the time of that change plus the steps since times the new Δt
+    /// (for `steps` from that change on).
     pub fn time_after_s(&self, steps: u64) -> f64 {
         if steps >= self.total_steps {
             self.params.end_seconds()
         } else {
-            steps as f64 * self.params.dt_seconds()
+            let since = steps.saturating_sub(self.segment_start_step);
+            self.segment_start_s + since as f64 * self.params.dt_seconds()
         }
     }
 
@@ -138,7 +261,8 @@ impl Simulation {
     }
 
     /// Steps of the whole run: ⌈T_end/Δt⌉ (a T_end/Δt within 1e-9 of a whole number k
-    /// counts as k).
+    /// counts as k); after a change of Δt, the steps so far plus those of the new Δt to
+    /// T_end.
     pub fn total_steps(&self) -> u64 {
         self.total_steps
     }
@@ -174,6 +298,7 @@ impl Simulation {
     /// outputs stay on the preset's grid. Below [`Self::min_substep_s`] the simulation stops
     /// with a [`SolverError`] and its state stays at the last output time.
     pub fn step(&mut self) -> Result<StepReport, SolverError> {
+        self.apply_due_changes();
         // Δt (exactly), or the shorter last step that lands on T_end.
         let dt = if self.steps + 1 >= self.total_steps {
             self.params.end_seconds() - self.time_s()
@@ -271,16 +396,7 @@ impl Simulation {
         if lagged {
             // ξⁿ⁺¹ and H_c are those of the new state's own r and c: the switches that
             // drive the next step.
-            let (r_bar, c_thr) = (
-                self.params.isotropy_threshold_strain(),
-                self.params.oxygen.c_thr,
-            );
-            for (a, &r) in start.anisotropic.iter_mut().zip(&start.r) {
-                *a = laws::anisotropy_switch(r, r_bar);
-            }
-            for (o, &c) in start.oxygenated.iter_mut().zip(&start.c) {
-                *o = laws::oxygen_switch(c, c_thr);
-            }
+            lagged_switches(&self.params, &mut start);
         }
         self.substep_s = sub;
         self.substep_start = std::mem::replace(&mut self.state, start);
@@ -453,6 +569,7 @@ impl Simulation {
             max_strain_x_cm: strain_x_cm,
             outside_model,
             report,
+            changes,
         } = out;
         *t_days = self.time_days();
         *step = self.steps;
@@ -501,5 +618,13 @@ impl Simulation {
         (*strain, *strain_x_cm) = (max_strain, max_strain_x_cm);
         *outside_model = self.outside_model;
         *report = self.last_report;
+        changes.clear();
+        let last = self.steps.checked_sub(1);
+        changes.extend(
+            self.applied
+                .iter()
+                .filter(|a| Some(a.step) == last)
+                .cloned(),
+        );
     }
 }

@@ -135,4 +135,22 @@ pub struct Snapshot {
     pub outside_model: Option<OutsideModel>,
     /// Report of the step that produced this state (`None` at t = 0).
     pub report: Option<StepReport>,
+    /// The protocol steps applied at the start of the step that led here (at the previous
+    /// step's time); empty for most steps.
+    pub changes: Vec<AppliedChange>,
+}
+
+/// A protocol step as applied ([`crate::model::protocol`]): when, and what it changed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AppliedChange {
+    /// The day the step was due.
+    pub day: f64,
+    /// The steps done when it was applied: it holds from step `step + 1` on.
+    pub step: u64,
+    /// The time it was applied, days: the first step boundary at or after `day`.
+    pub t_days: f64,
+    /// The keys it set.
+    pub keys: Vec<String>,
+    /// False when every key already had its value (nothing in the run changed).
+    pub changed: bool,
 }

@@ -308,6 +308,26 @@ impl Stepper {
         })
     }
 
+    /// Runs with `params` from the next substep on, keeping every work array (a protocol
+    /// step, [`crate::model::protocol`]: `params` differs from the current ones only in
+    /// keys that may change during a run, none of which sizes anything here). The next
+    /// substep starts from the state it is given, not from an extrapolation across the
+    /// change (the history is forgotten, as after a failed attempt).
+    pub fn set_params(&mut self, params: &Params) {
+        let m = &params.mechanics;
+        self.growth = GrowthLaw::from_mechanics(m);
+        self.h_a = laws::oedometric_modulus(m);
+        self.h_b = laws::growth_modulus(m);
+        self.r_bar = params.isotropy_threshold_strain();
+        self.darcy_flux_at_l = params.darcy_flux_at_interface();
+        self.wall = match params.oxygen.wall_flux {
+            OxygenWallFlux::Advective => Boundary::Advective,
+            OxygenWallFlux::Closed => Boundary::Closed,
+        };
+        self.params = params.clone();
+        self.history_len = 0;
+    }
+
     /// Residual weights 1/‖cⁿ‖∞ on c and 1/‖φⁿ‖∞ on φ: the scales of the convergence norm.
     fn set_weights(&mut self, old: &State) {
         let nn = self.mesh.nodes();

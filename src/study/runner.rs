@@ -93,6 +93,8 @@ pub struct RunOutcome {
     pub field_every_hours: f64,
     /// The largest O₂ cell Péclet number of the run ([`crate::Simulation::max_oxygen_peclet`]).
     pub max_oxygen_peclet: f64,
+    /// The protocol steps the run applied, in order ([`crate::model::protocol`]).
+    pub protocol: Vec<crate::sim::AppliedChange>,
 }
 
 /// Checks an hours-between-fields value.
@@ -161,6 +163,7 @@ pub fn execute_with(
         error: end.stop,
         field_every_hours: opts.field_every_hours,
         max_oxygen_peclet: sim.max_oxygen_peclet(),
+        protocol: sim.applied_changes().to_vec(),
     })
 }
 
@@ -186,6 +189,14 @@ impl RunOutcome {
         }
         if let Some(o) = &self.series.outside_model {
             w.push(o.message());
+        }
+        for a in self.protocol.iter().filter(|a| a.changed) {
+            if a.keys.iter().any(|k| k == "time.dt_hours") {
+                w.push(format!(
+                    "time.dt_hours changed at day {}: fields.csv keeps its stride of {} steps, so its spacing in hours changed with Δt",
+                    a.t_days, self.series.frame_grid.stride
+                ));
+            }
         }
         let dt_hours = self.params.time.dt_hours;
         let spacing = self.series.frame_grid.spacing_hours(dt_hours);
@@ -234,6 +245,7 @@ impl RunOutcome {
             parameters: self.params.clone(),
             peak_pressure: self.peak_pressure(),
             preset: self.preset.clone(),
+            protocol: self.protocol.clone(),
             retried_steps: self.stats.retried,
             solver_seconds: self.solver_s,
             source: source.to_string(),

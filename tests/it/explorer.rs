@@ -1558,6 +1558,7 @@ fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::ExploreArgs {
         target: Some(target.to_string()),
         overrides: poromix::cli::SetArgs {
             set: sets.iter().map(|s| s.to_string()).collect(),
+            ..Default::default()
         },
         ..Default::default()
     }

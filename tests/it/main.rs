@@ -13,6 +13,7 @@ mod finite_strain;
 mod golden;
 mod memory;
 mod paper_claims;
+mod protocol;
 mod robustness;
 mod steady;
 mod studies;

@@ -1,0 +1,379 @@
+//! Culture protocols: parameters that change during a run ("static for 7 days, then
+//! perfused"). A protocol is a list of steps, each a day and the keys it changes; a preset
+//! writes them as
+//!
+//! ```toml
+//! [[protocol]]
+//! day = 7
+//! set = { "culture.traction" = 1.0, "culture.inflow_velocity" = 5e-3 }
+//! ```
+//!
+//! A step is applied at the first step boundary at or after its day: the time grid of the
+//! run is not shifted to meet it (with Δt = 1 h a step at day 7.01 applies at 7 d 1 h).
+//! Only the keys [`may_change_during_run`] allows can change: the culture conditions, the
+//! O₂ supply and uptake, the cell and matrix rates, the mechanics constants and the time
+//! step; not the mesh, the domain, the initial state, the end time, the kinematics, the
+//! growth law or the solver. [`Params::validate`] checks a protocol with the rest of the
+//! parameters ([`validate`]), so every way in (a preset, `--at`, the explorer's live apply,
+//! a sensitivity factor on a step's day) is held to the same rules.
+
+use crate::model::Params;
+use crate::model::schema::{self, ParamError};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::collections::BTreeMap;
+
+/// One step of a protocol: from the first step boundary at or after `day`, the keys of
+/// `set` take their values (the others keep theirs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolStep {
+    /// The day the change is due, days from t = 0 (0 <= day < `time.end_days`).
+    pub day: f64,
+    /// The changed keys (dotted, e.g. `culture.traction`) and their values. A preset may
+    /// write them quoted (`"culture.traction" = 1.0`) or as nested tables
+    /// (`culture.traction = 1.0`); both read as the dotted key.
+    #[serde(deserialize_with = "dotted_keys")]
+    pub set: BTreeMap<String, toml::Value>,
+}
+
+impl ProtocolStep {
+    /// The step as `DAY:key=value,key=value` (the `--at` form, one per key joined by `,`).
+    pub fn text(&self) -> String {
+        let sets: Vec<String> = self.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        format!("{}:{}", self.day, sets.join(","))
+    }
+}
+
+/// The `set` table with nested tables flattened into dotted keys.
+fn dotted_keys<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, toml::Value>, D::Error> {
+    fn walk(prefix: &str, table: toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+        for (k, v) in table {
+            let key = if prefix.is_empty() {
+                k
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(inner) => walk(&key, inner, out),
+                other => {
+                    out.insert(key, other);
+                }
+            }
+        }
+    }
+    let table = toml::Table::deserialize(d)?;
+    let mut out = BTreeMap::new();
+    walk("", table, &mut out);
+    Ok(out)
+}
+
+/// Whether `key` may change during a run (in a protocol step or by the explorer's live
+/// apply). The sections `culture`, `oxygen`, `cells` and `mechanics` may, and
+/// `time.dt_hours`; `domain` (the mesh), `initial` (the state at t = 0), `time.end_days`,
+/// `mechanics.kinematics` (small or finite strain is a different model, MODEL.md §9),
+/// `mechanics.growth_law` (a different law) and `solver` (the numerics of the whole run)
+/// may not.
+pub fn may_change_during_run(key: &str) -> bool {
+    let section = key.split_once('.').map_or(key, |(s, _)| s);
+    match key {
+        "time.dt_hours" => true,
+        "mechanics.kinematics" | "mechanics.growth_law" => false,
+        _ => matches!(section, "culture" | "oxygen" | "cells" | "mechanics"),
+    }
+}
+
+/// The key of step `k` (1-based) of the protocol, for errors and sensitivity factors:
+/// `protocol.K`.
+pub fn step_key(k: usize) -> String {
+    format!("protocol.{k}")
+}
+
+/// The key of the day of step `k` (1-based): `protocol.K.day`, which `--vary` may vary.
+pub fn day_key(k: usize) -> String {
+    format!("protocol.{k}.day")
+}
+
+/// The step number K of a `protocol.K.day` key.
+pub fn day_key_step(key: &str) -> Option<usize> {
+    let k = key.strip_prefix("protocol.")?.strip_suffix(".day")?;
+    k.parse().ok().filter(|&k| k >= 1)
+}
+
+/// The key of a value of step `k` (1-based): `protocol.K.set.KEY`.
+pub fn set_key(k: usize, key: &str) -> String {
+    format!("protocol.{k}.set.{key}")
+}
+
+/// The step boundary each step of `params.protocol` applies at, as a run of `params`
+/// without a stop meets them: (time, days; steps done), the first boundary at or after the
+/// step's day (to 1e-9 Δt), on the grid of the Δt in force then.
+pub fn boundaries(params: &Params) -> Vec<(f64, u64)> {
+    let Ok(resolved) = resolve(params) else {
+        return Vec::new();
+    };
+    let day_s = crate::model::params::SECONDS_PER_DAY;
+    let (mut t0, mut n0, mut dt) = (0.0, 0u64, params.dt_seconds());
+    let mut out = Vec::with_capacity(resolved.len());
+    for (step, after) in params.protocol.iter().zip(&resolved) {
+        let due = step.day * day_s;
+        let ratio = ((due - t0) / dt).max(0.0);
+        let nearest = ratio.round();
+        let k = if (ratio - nearest).abs() * dt <= 1e-9 * dt {
+            nearest
+        } else {
+            ratio.ceil()
+        };
+        let (t, n) = (t0 + k * dt, n0 + k as u64);
+        out.push((t / day_s, n));
+        if after.dt_seconds() != dt {
+            (t0, n0, dt) = (t, n, after.dt_seconds());
+        }
+    }
+    out
+}
+
+fn error(key: String, value: impl Into<String>, allowed: impl Into<String>) -> ParamError {
+    ParamError {
+        keys: vec![key],
+        value: value.into(),
+        allowed: allowed.into(),
+        why: None,
+    }
+}
+
+/// An error that is not a value out of its range: `why` says what it is.
+fn refused(key: String, value: impl Into<String>, why: String) -> ParamError {
+    ParamError {
+        why: Some(why),
+        ..error(key, value, String::new())
+    }
+}
+
+/// `params` with the values of `set` in place of theirs (no validation), or the first key
+/// that is not a key of the schema or whose value does not have its type.
+pub fn with_values(
+    params: &Params,
+    set: &BTreeMap<String, toml::Value>,
+) -> Result<Params, (String, String)> {
+    let mut table = toml::Table::try_from(params).map_err(|e| (String::new(), e.to_string()))?;
+    let mut current = params.clone();
+    for (key, value) in set {
+        let Some(doc) = schema::doc(key) else {
+            return Err((key.clone(), schema::unknown_key_hint(key)));
+        };
+        let (section, name) = key.split_once('.').unwrap_or((key, ""));
+        let Some(sec) = table.get_mut(section).and_then(|v| v.as_table_mut()) else {
+            return Err((key.clone(), schema::unknown_key_hint(key)));
+        };
+        sec.insert(name.to_string(), value.clone());
+        current = table.clone().try_into().map_err(|e: toml::de::Error| {
+            (
+                key.clone(),
+                format!(
+                    "wrong type: {} (allowed: {})",
+                    e.message().trim().replace('\n', " "),
+                    doc.allowed()
+                ),
+            )
+        })?;
+    }
+    Ok(current)
+}
+
+/// The parameters after each step of `params.protocol`, in order, each with its protocol
+/// emptied: what a run uses from that step's boundary on (when nothing else changes them).
+pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
+    let mut current = Params {
+        protocol: Vec::new(),
+        ..params.clone()
+    };
+    let mut out = Vec::with_capacity(params.protocol.len());
+    for (i, step) in params.protocol.iter().enumerate() {
+        let k = i + 1;
+        current = with_values(&current, &step.set).map_err(|(key, why)| {
+            let shown = step
+                .set
+                .get(&key)
+                .map_or(String::new(), ToString::to_string);
+            if schema::doc(&key).is_none() {
+                refused(set_key(k, &key), shown, format!("unknown key; {why}"))
+            } else {
+                refused(set_key(k, &key), shown, why)
+            }
+        })?;
+        current.validate().map_err(|e| {
+            // A key of this step out of its range is that key's error; a joint constraint
+            // the step breaks (e.g. too many steps after a Δt change) is the step's.
+            match e.keys.iter().find(|k| step.set.contains_key(*k)) {
+                Some(own) if e.keys.len() == 1 => error(set_key(k, own), e.value, e.allowed),
+                _ => refused(
+                    step_key(k),
+                    format!("day {}", step.day),
+                    format!("after this step {e}"),
+                ),
+            }
+        })?;
+        out.push(current.clone());
+    }
+    Ok(out)
+}
+
+/// Checks `params.protocol` against `params` (whose own keys are valid): days in
+/// 0 <= day < `time.end_days`, strictly increasing; every step changing at least one key,
+/// only keys that [`may_change_during_run`], each to a value of its type and range; and the
+/// parameters after each step valid together.
+pub fn validate(params: &Params) -> Result<(), ParamError> {
+    let end = params.time.end_days;
+    let mut previous: Option<f64> = None;
+    for (i, step) in params.protocol.iter().enumerate() {
+        let k = i + 1;
+        let day = step.day;
+        if !(day.is_finite() && day >= 0.0 && day < end) {
+            return Err(error(
+                day_key(k),
+                day.to_string(),
+                format!("0 <= day < time.end_days = {end}"),
+            ));
+        }
+        if let Some(before) = previous
+            && day <= before
+        {
+            return Err(error(
+                day_key(k),
+                day.to_string(),
+                format!(
+                    "after the day of step {} ({before}): the steps in order, one per day",
+                    k - 1
+                ),
+            ));
+        }
+        previous = Some(day);
+        if step.set.is_empty() {
+            return Err(refused(
+                step_key(k),
+                "{}",
+                "a step sets at least one key, e.g. set = { \"culture.traction\" = 1.0 }".into(),
+            ));
+        }
+        for (key, value) in &step.set {
+            if schema::doc(key).is_some() && !may_change_during_run(key) {
+                return Err(refused(
+                    set_key(k, key),
+                    value.to_string(),
+                    format!(
+                        "`{key}` may not change during a run (the keys that may: culture, oxygen, cells, mechanics constants and time.dt_hours; `poromix check --explain` marks them)"
+                    ),
+                ));
+            }
+        }
+    }
+    resolve(params).map(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(day: f64, set: &[(&str, toml::Value)]) -> ProtocolStep {
+        ProtocolStep {
+            day,
+            set: set
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.clone()))
+                .collect(),
+        }
+    }
+
+    fn with(steps: Vec<ProtocolStep>) -> Params {
+        Params {
+            protocol: steps,
+            ..Params::default()
+        }
+    }
+
+    #[test]
+    fn the_keys_that_may_change_are_the_culture_the_rates_mechanics_and_the_time_step() {
+        for key in [
+            "culture.traction",
+            "culture.c_ext",
+            "oxygen.c_thr",
+            "cells.k_g",
+            "mechanics.mu",
+            "mechanics.viscosity",
+            "time.dt_hours",
+        ] {
+            assert!(may_change_during_run(key), "{key}");
+        }
+        for key in [
+            "domain.elements",
+            "domain.length_cm",
+            "initial.a_n",
+            "time.end_days",
+            "mechanics.kinematics",
+            "mechanics.growth_law",
+            "solver.tol",
+        ] {
+            assert!(!may_change_during_run(key), "{key}");
+        }
+    }
+
+    #[test]
+    fn steps_resolve_in_order_on_top_of_each_other() {
+        let p = with(vec![
+            step(7.0, &[("culture.traction", toml::Value::Float(1.0))]),
+            step(9.0, &[("cells.k_g", toml::Value::Float(1e-7))]),
+        ]);
+        p.validate().unwrap();
+        let r = resolve(&p).unwrap();
+        assert_eq!(r[0].culture.traction, 1.0);
+        assert_eq!(r[0].cells.k_g, Params::default().cells.k_g);
+        assert_eq!((r[1].culture.traction, r[1].cells.k_g), (1.0, 1e-7));
+        assert!(r.iter().all(|q| q.protocol.is_empty()));
+    }
+
+    #[test]
+    fn bad_steps_name_the_step_and_the_key() {
+        let f = toml::Value::Float;
+        let cases: Vec<(Vec<ProtocolStep>, &str, &str)> = vec![
+            (
+                vec![step(40.0, &[("cells.k_g", f(1e-7))])],
+                "protocol.1.day",
+                "time.end_days",
+            ),
+            (
+                vec![
+                    step(7.0, &[("cells.k_g", f(1e-7))]),
+                    step(7.0, &[("cells.beta", f(1e-6))]),
+                ],
+                "protocol.2.day",
+                "in order",
+            ),
+            (
+                vec![step(3.0, &[("domain.elements", toml::Value::Integer(200))])],
+                "protocol.1.set.domain.elements",
+                "may not change",
+            ),
+            (
+                vec![step(3.0, &[("cells.k_g", f(-1.0))])],
+                "protocol.1.set.cells.k_g",
+                ">= 0",
+            ),
+            (
+                vec![step(3.0, &[("cells.kg", f(1.0))])],
+                "protocol.1.set.cells.kg",
+                "cells.k_g",
+            ),
+            (
+                vec![step(3.0, &[("time.dt_hours", f(1e-5))])],
+                "protocol.1",
+                "at most 1e7 steps",
+            ),
+            (vec![step(3.0, &[])], "protocol.1", "at least one key"),
+        ];
+        for (steps, key, says) in cases {
+            let e = with(steps).validate().unwrap_err();
+            assert_eq!(e.key(), key, "{e}");
+            assert!(e.to_string().contains(says), "{key}: {e}");
+        }
+    }
+}
