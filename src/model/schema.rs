@@ -544,6 +544,11 @@ pub fn parse_key_range(
         (None, Some(k)) if raw.contains(':') => (k, raw),
         (None, _) => return Err(SYNTAX.into()),
     };
+    if let Some(k) = crate::model::protocol::day_key_step(key) {
+        return Err(format!(
+            "`{key}` is the day of protocol step {k}, which only `sensitivity --vary` varies"
+        ));
+    }
     let Some(doc) = doc(key) else {
         return Err(format!("unknown key; {}", unknown_key_hint(key)));
     };
@@ -553,6 +558,25 @@ pub fn parse_key_range(
             doc.allowed()
         ));
     }
+    let (lo, hi, log) = parse_range(range)?;
+    for v in [lo, hi] {
+        if !doc.range.holds(v) {
+            return Err(format!(
+                "{v} is out of range for {key} (allowed: {})",
+                doc.allowed()
+            ));
+        }
+        let mut p = base.clone();
+        doc.set(&mut p, v);
+        p.validate()
+            .map_err(|e| format!("{key} = {v} with the other parameters: {e}"))?;
+    }
+    Ok(KeyRange { doc, lo, hi, log })
+}
+
+/// Parses `LO:HI[:log|:lin]`: finite LO < HI, and LO > 0 for `:log`; (LO, HI, log).
+pub fn parse_range(range: &str) -> Result<(f64, f64, bool), String> {
+    const SYNTAX: &str = "expected KEY=LO:HI[:log|:lin], e.g. cells.k_g=1e-7:1e-5:log";
     let parts: Vec<&str> = range.split(':').map(str::trim).collect();
     let log = match parts.as_slice() {
         [_, _] | [_, _, "lin"] => false,
@@ -573,19 +597,7 @@ pub fn parse_key_range(
     if log && lo <= 0.0 {
         return Err(format!("a :log range needs LO > 0 (LO = {lo})"));
     }
-    for v in [lo, hi] {
-        if !doc.range.holds(v) {
-            return Err(format!(
-                "{v} is out of range for {key} (allowed: {})",
-                doc.allowed()
-            ));
-        }
-        let mut p = base.clone();
-        doc.set(&mut p, v);
-        p.validate()
-            .map_err(|e| format!("{key} = {v} with the other parameters: {e}"))?;
-    }
-    Ok(KeyRange { doc, lo, hi, log })
+    Ok((lo, hi, log))
 }
 
 /// The default of every key as TOML value text, from `Params::default()`.

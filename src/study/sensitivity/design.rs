@@ -3,7 +3,7 @@
 
 use crate::artifacts::{journal, rows};
 use crate::model::Params;
-use crate::model::schema;
+use crate::model::{protocol, schema};
 use crate::study::outcomes::{OUTCOMES, Outcomes};
 use crate::study::sensitivity::gsa;
 use serde::{Deserialize, Serialize};
@@ -36,8 +36,8 @@ impl Method {
     }
 }
 
-/// One varied parameter: a number key of the schema and its range, uniform in the value
-/// or (`log`) in its logarithm.
+/// One varied parameter: a number key of the schema, or the day of a protocol step
+/// (`protocol.K.day`), and its range, uniform in the value or (`log`) in its logarithm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Factor {
     /// Dotted key.
@@ -85,6 +85,11 @@ pub struct DesignError(pub String);
 /// Parses `KEY=LO:HI[:log|:lin]` ([`schema::parse_key_range`]: a number key, LO < HI, both
 /// ends allowed with the rest of `base`).
 pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
+    if let Some((key, range)) = raw.split_once('=')
+        && let Some(k) = protocol::day_key_step(key.trim())
+    {
+        return parse_day_factor(raw, k, range, base);
+    }
     let r = schema::parse_key_range(raw, base, None)
         .map_err(|why| DesignError(format!("--vary {raw}: {why}")))?;
     Ok(Factor {
@@ -93,6 +98,65 @@ pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
         hi: r.hi,
         log: r.log,
     })
+}
+
+/// `protocol.K.day=LO:HI[:log]`: the day step K of the base's protocol is due, varied
+/// (e.g. the day perfusion starts); both ends must keep the steps in order and before
+/// `time.end_days`, so every day between them does too.
+fn parse_day_factor(
+    raw: &str,
+    k: usize,
+    range: &str,
+    base: &Params,
+) -> Result<Factor, DesignError> {
+    let bad = |why: String| DesignError(format!("--vary {raw}: {why}"));
+    let (lo, hi, log) = schema::parse_range(range).map_err(bad)?;
+    let steps = base.protocol.len();
+    if k > steps {
+        return Err(bad(format!(
+            "the preset's protocol has {steps} step(s), so there is no step {k} (add one with --at DAY:KEY=VALUE or [[protocol]])"
+        )));
+    }
+    for v in [lo, hi] {
+        let mut p = base.clone();
+        set_factor(&mut p, &protocol::day_key(k), v);
+        p.validate()
+            .map_err(|e| bad(format!("day {v} with the other parameters: {e}")))?;
+    }
+    Ok(Factor {
+        key: protocol::day_key(k),
+        lo,
+        hi,
+        log,
+    })
+}
+
+/// Sets the factor `key` of `p` to `v`: a number key of the schema (counts rounded) or
+/// the day of a protocol step (`protocol.K.day`).
+fn set_factor(p: &mut Params, key: &str, v: f64) {
+    if let Some(k) = protocol::day_key_step(key) {
+        if let Some(step) = p.protocol.get_mut(k - 1) {
+            step.day = v;
+        }
+    } else if let Some(doc) = schema::doc(key) {
+        doc.set(p, v);
+    }
+}
+
+/// The value of the factor `key` in `p`, as [`set_factor`] names it.
+fn get_factor(p: &Params, key: &str) -> Option<f64> {
+    match protocol::day_key_step(key) {
+        Some(k) => p.protocol.get(k - 1).map(|s| s.day),
+        None => schema::doc(key).and_then(|d| d.get(p)),
+    }
+}
+
+/// The units of the factor `key`.
+pub fn factor_units(key: &str) -> &'static str {
+    match protocol::day_key_step(key) {
+        Some(_) => "days",
+        None => schema::doc(key).map_or("", |d| d.units),
+    }
 }
 
 /// Bootstrap resamples of every interval.
@@ -226,9 +290,7 @@ impl Design {
     pub fn params(&self, point: &[f64]) -> Result<Params, crate::model::schema::ParamError> {
         let mut p = self.base.clone();
         for (f, &u) in self.factors.iter().zip(point) {
-            if let Some(doc) = schema::doc(&f.key) {
-                doc.set(&mut p, f.value(u));
-            }
+            set_factor(&mut p, &f.key, f.value(u));
         }
         p.validate()?;
         Ok(p)
@@ -240,12 +302,9 @@ impl Design {
         self.factors
             .iter()
             .zip(point)
-            .map(|(f, &u)| match schema::doc(&f.key) {
-                Some(doc) => {
-                    doc.set(&mut p, f.value(u));
-                    doc.get(&p).unwrap_or(f64::NAN)
-                }
-                None => f64::NAN,
+            .map(|(f, &u)| {
+                set_factor(&mut p, &f.key, f.value(u));
+                get_factor(&p, &f.key).unwrap_or(f64::NAN)
             })
             .collect()
     }

@@ -7,7 +7,6 @@ use super::design::{
 };
 use super::indices::{FactorIndex, OutcomeIndices};
 use super::samples::Samples;
-use crate::model::schema;
 use crate::plot::axes::{self, Axis, TickStyle};
 use crate::plot::svg::{Frame, esc};
 use crate::study::outcomes::OUTCOMES;
@@ -336,7 +335,7 @@ pub fn markdown(
     }
     s.push_str("| parameter | range | sampled |\n|---|---|---|\n");
     for f in &design.factors {
-        let unit = schema::doc(&f.key).map_or("", |d| d.units);
+        let unit = crate::study::sensitivity::design::factor_units(&f.key);
         let _ = writeln!(
             s,
             "| `{}` | {:e} … {:e} {unit} | {} |",

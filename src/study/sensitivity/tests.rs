@@ -273,3 +273,43 @@ fn a_second_order_study_names_its_interacting_pairs() {
     let old = text.replace(",\"second_order\":true", "");
     assert!(!serde_json::from_str::<Design>(&old).unwrap().second_order);
 }
+
+#[test]
+fn the_day_of_a_protocol_step_is_a_factor_kept_in_order_and_before_the_end() {
+    use crate::model::protocol::ProtocolStep;
+    let mut base = Params::default();
+    for (day, key) in [(7.0, "culture.traction"), (20.0, "cells.k_g")] {
+        base.protocol.push(ProtocolStep {
+            day,
+            set: [(key.to_string(), toml::Value::Float(1e-6))]
+                .into_iter()
+                .collect(),
+        });
+    }
+    let f = parse_factor("protocol.1.day=3:12", &base).unwrap();
+    assert_eq!((f.key.as_str(), f.lo, f.hi), ("protocol.1.day", 3.0, 12.0));
+    let d = Design {
+        base: base.clone(),
+        factors: vec![f],
+        ..design(Method::Morris, 2)
+    };
+    d.validate().unwrap();
+    let p = d.params(&[0.5]).unwrap();
+    assert_eq!(p.protocol[0].day, 7.5);
+    assert_eq!(d.values(&[1.0]), [12.0]);
+    for (raw, says) in [
+        (
+            "protocol.3.day=3:12",
+            "has 2 step(s), so there is no step 3",
+        ),
+        ("protocol.1.day=3:25", "after the day of step 1"),
+        ("protocol.2.day=10:31", "time.end_days = 30"),
+        ("protocol.1.day=12:3", "LO must be below HI"),
+    ] {
+        let e = parse_factor(raw, &base).unwrap_err();
+        assert!(e.to_string().contains(says), "{raw}: {e}");
+    }
+    // Without a protocol there is no step to vary.
+    let e = parse_factor("protocol.1.day=3:12", &Params::default()).unwrap_err();
+    assert!(e.to_string().contains("has 0 step(s)"), "{e}");
+}
