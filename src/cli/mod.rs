@@ -248,6 +248,8 @@ pub struct RunArgs {
   poromix reproduce                         # out/reproduce/REPORT.md, figures/, runs/
   poromix reproduce --set mechanics.kinematics=small --out out/reproduce-small
   poromix reproduce --strict --jobs 2       # exit 1 when a claim fails")]
+// The paper's scenarios as published: no protocol (refused with a reason when given).
+#[command(mut_arg("at", |a| a.hide(true)))]
 /// Arguments of `reproduce`.
 pub struct ReproduceArgs {
     /// Output directory for REPORT.md and figures/.

@@ -25,6 +25,8 @@ use std::path::PathBuf;
   poromix steady static-ic1-kg2-csat        # every regime's states, out/steady/static-ic1-kg2-csat/states.csv
   poromix steady default --continue cells.k_g=1e-8:1e-4:log --out out/steady-kg
   poromix steady default --continue culture.c_ext=1e-6:6.4e-6 --set cells.k_g=1e-6")]
+// States of fixed parameters: no protocol (refused with a reason when given).
+#[command(mut_arg("at", |a| a.hide(true)))]
 pub struct SteadyArgs {
     /// Preset name or TOML file.
     pub target: String,

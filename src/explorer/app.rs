@@ -9,8 +9,8 @@ use super::numbers::num;
 use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
 use super::worker::Worker;
-use crate::model::Params;
 use crate::model::overrides::{self, Set};
+use crate::model::{Params, protocol};
 use crate::presets::{self, Preset};
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::{KeyEvent, KeyEventKind, MouseEvent};
@@ -137,6 +137,32 @@ impl Compared {
 /// What `now` changes from `before`, in the screen's units, one key each
 /// ([`super::ui::units::change`]).
 pub fn changes_between(before: &Params, now: &Params) -> Vec<String> {
+    let mut out = values_changed(before, now);
+    // The protocol steps `now` has and `before` has not, each with what it changes then.
+    let Ok(resolved) = protocol::resolve(now) else {
+        return out;
+    };
+    for (k, step) in now.protocol.iter().enumerate() {
+        if before.protocol.contains(step) {
+            continue;
+        }
+        let prev = match k.checked_sub(1) {
+            Some(j) => resolved[j].clone(),
+            None => Params {
+                protocol: Vec::new(),
+                ..now.clone()
+            },
+        };
+        let what = values_changed(&prev, &resolved[k]);
+        if !what.is_empty() {
+            out.push(format!("from day {}: {}", num(step.day), what.join(", ")));
+        }
+    }
+    out
+}
+
+/// The keys' values `now` changes from `before` (the protocol aside).
+fn values_changed(before: &Params, now: &Params) -> Vec<String> {
     crate::model::schema::KEYS
         .iter()
         .filter_map(|d| super::ui::units::change(d.key, before, now))
@@ -678,6 +704,26 @@ impl App {
                 self.params = *running;
                 self.say(format!("parameters refused: {error}"), true);
             }
+            SimEvent::Continued { epoch, result } if epoch == self.epoch => match result {
+                Ok((params, day)) => {
+                    let before = self.in_force();
+                    self.params = *params;
+                    let k = self.params.protocol.partition_point(|s| s.day < day) + 1;
+                    let after = protocol::resolve(&self.params)
+                        .ok()
+                        .and_then(|r| r.get(k - 1).cloned())
+                        .unwrap_or_else(|| self.params.clone());
+                    self.say(
+                        format!(
+                            "continued from day {} with {} (protocol step {k}: w writes it, r replays it)",
+                            num(day),
+                            changes_between(&before, &after).join(", ")
+                        ),
+                        false,
+                    );
+                }
+                Err(why) => self.say(format!("cannot continue: {why}"), true),
+            },
             SimEvent::Saved(Ok(text)) => self.say(text, false),
             SimEvent::Saved(Err(text)) => self.say(text, true),
             SimEvent::Gone => {
@@ -847,6 +893,22 @@ impl App {
             ..p
         };
         self.restart(SimCommand::Load(Box::new(running)))
+    }
+
+    /// The parameters in force at the newest state: [`Self::params`] with the protocol
+    /// steps applied so far (the protocol itself kept).
+    pub fn in_force(&self) -> Params {
+        let applied = self.history.changes.len();
+        match applied
+            .checked_sub(1)
+            .and_then(|k| protocol::resolve(&self.params).ok()?.get(k).cloned())
+        {
+            Some(now) => Params {
+                protocol: self.params.protocol.clone(),
+                ..now
+            },
+            None => self.params.clone(),
+        }
     }
 
     /// The parameters the session starts a preset with: the preset's with the `--set`
@@ -1063,7 +1125,7 @@ impl App {
                 Vec::new()
             }
             Action::EditParameters => {
-                self.overlay = Overlay::Params(Box::new(Editor::new(self.params.clone())));
+                self.overlay = Overlay::Params(Box::new(Editor::new(self.in_force())));
                 self.pause_for_overlay()
             }
             Action::KeepBaseline => {
@@ -1113,6 +1175,8 @@ impl App {
             Action::SaveRun => vec![Command::Sim(SimCommand::SaveRun {
                 out_dir: self.out_dir.clone(),
                 stem: self.file_stem(),
+                preset: self.preset.name.clone(),
+                overrides: self.sets.iter().map(Set::text).collect(),
             })],
             Action::Help => {
                 self.overlay = Overlay::Help(0);
@@ -1171,12 +1235,29 @@ impl App {
         // it), without the base's description (whose values it changed; the name says
         // the base).
         let (description, figures) = if self.is_what_if() {
-            let changes: Vec<String> = crate::model::schema::KEYS
-                .iter()
-                .filter_map(|d| {
-                    super::ui::units::file_change(d.key, &self.preset.params, &self.params)
-                })
-                .collect();
+            let file_changes = |was: &Params, now: &Params| -> Vec<String> {
+                crate::model::schema::KEYS
+                    .iter()
+                    .filter_map(|d| super::ui::units::file_change(d.key, was, now))
+                    .collect()
+            };
+            let mut changes = file_changes(&self.preset.params, &self.params);
+            // The protocol steps the preset has not, with what each changes then.
+            if let Ok(resolved) = protocol::resolve(&self.params) {
+                let mut before = Params {
+                    protocol: Vec::new(),
+                    ..self.params.clone()
+                };
+                for (step, after) in self.params.protocol.iter().zip(&resolved) {
+                    if !self.preset.params.protocol.contains(step) {
+                        let what = file_changes(&before, after);
+                        if !what.is_empty() {
+                            changes.push(format!("from day {}: {}", step.day, what.join(", ")));
+                        }
+                    }
+                    before = after.clone();
+                }
+            }
             (
                 format!("What-if from {}: {}", self.preset.name, changes.join(", ")),
                 Vec::new(),
@@ -1287,8 +1368,25 @@ impl App {
                 self.say(format!("cannot run these values: {e}"), true);
                 self.overlay = Overlay::Params(ed);
             }
-            Edited::Apply(params) => {
-                self.params = (*params).clone();
+            Edited::Apply(ed) => {
+                // The edit's changes go to the values at t = 0; the protocol stays (the
+                // preset's own with `d`).
+                let changed = protocol::changed_values(&ed.from, &ed.params);
+                let mut params = match protocol::with_values(&self.params, &changed) {
+                    Ok(p) => p,
+                    Err((key, why)) => {
+                        self.say(format!("cannot run these values: {key}: {why}"), true);
+                        self.overlay = Overlay::Params(ed);
+                        return Vec::new();
+                    }
+                };
+                params.protocol = ed.params.protocol.clone();
+                if let Err(e) = params.validate() {
+                    self.say(format!("cannot run these values: {e}"), true);
+                    self.overlay = Overlay::Params(ed);
+                    return Vec::new();
+                }
+                self.params = params.clone();
                 self.say(
                     if self.is_what_if() {
                         "what-if run started with the edited parameters"
@@ -1297,7 +1395,27 @@ impl App {
                     },
                     false,
                 );
-                return self.restart(SimCommand::SetParams(params));
+                return self.restart(SimCommand::SetParams(Box::new(params)));
+            }
+            Edited::Continue(ed) => {
+                let changed = protocol::changed_values(&ed.from, &ed.params);
+                if changed.is_empty() {
+                    self.say("no value changed: nothing to continue with", true);
+                    self.overlay = Overlay::Params(ed);
+                    return Vec::new();
+                }
+                if let Some(key) = changed.keys().find(|k| !protocol::may_change_during_run(k)) {
+                    self.say(
+                        format!(
+                            "{} ({key}) may not change during a run: Enter restarts with it",
+                            super::ui::units::key_name(key)
+                        ),
+                        true,
+                    );
+                    self.overlay = Overlay::Params(ed);
+                    return Vec::new();
+                }
+                return vec![Command::Sim(SimCommand::Continue(changed))];
             }
         }
         Vec::new()

@@ -80,6 +80,14 @@ pub enum SimEvent {
         /// Why its solver gave up, when it did.
         stopped: Option<SolverError>,
     },
+    /// The answer to a [`SimCommand::Continue`]: the parameters running now (the protocol
+    /// with the new step) and the day of the step, or why the change was refused.
+    Continued {
+        /// The run's epoch.
+        epoch: u64,
+        /// The new parameters and the step's day, or the reason of a refusal.
+        result: Result<(Box<Params>, f64), String>,
+    },
     /// The result of a [`SimCommand::SaveRun`]: a line to show the user. Not tied to an
     /// epoch: the files were written (or not) whatever ran since.
     Saved(Result<String, String>),
@@ -138,6 +146,11 @@ pub enum SimCommand {
     Load(Box<Preset>),
     /// Restart from t = 0 with these parameters (a what-if run).
     SetParams(Box<Params>),
+    /// Continue the running simulation from its current state with these keys changed
+    /// (the panel's `a`): recorded as a protocol step at the current day
+    /// ([`crate::model::protocol`]), so a restart, `w` and `s` keep it; no restart. The
+    /// answer is [`SimEvent::Continued`].
+    Continue(std::collections::BTreeMap<String, toml::Value>),
     /// Change the speed.
     SetSpeed(Speed),
     /// Run (as fast as the solver goes, whatever the speed) to the first step at or after
@@ -147,13 +160,18 @@ pub enum SimCommand {
     /// Run these parameters beside the main run, from t = 0 in step with it (`--compare`),
     /// or stop running a second run (`None`). Both restart.
     SetCompare(Option<Box<Params>>),
-    /// Write the run recorded so far (probe.csv, fields.csv) into `out_dir/STEM-stepN`,
-    /// N the worker's last step; the answer is [`SimEvent::Saved`].
+    /// Write the run recorded so far (probe.csv, fields.csv and summary.json, which lists
+    /// the protocol as applied) into `out_dir/STEM-stepN`, N the worker's last step; the
+    /// answer is [`SimEvent::Saved`].
     SaveRun {
         /// The folder to write into.
         out_dir: PathBuf,
         /// The start of the new folder's name (the run's file stem).
         stem: String,
+        /// The preset's name, for the summary.
+        preset: String,
+        /// The session's `--set` and `--at` changes as typed, for the summary.
+        overrides: Vec<String>,
     },
     /// End the worker.
     Quit,

@@ -391,6 +391,9 @@ pub struct History {
     pub ranges: [(f32, f32); 8],
     /// The last kept time's cumulative anisotropic times, where the next share starts.
     last: Option<Cumulative>,
+    /// The protocol steps the run applied, in order ([`Snapshot::changes`]; every one,
+    /// whatever the stride).
+    pub changes: Vec<crate::sim::AppliedChange>,
 }
 
 /// The cumulative anisotropic times of a kept time ([`Snapshot::anisotropic_days`]).
@@ -412,6 +415,7 @@ impl Default for History {
             rows: Vec::new(),
             ranges: [(f32::INFINITY, f32::NEG_INFINITY); 8],
             last: None,
+            changes: Vec::new(),
         }
     }
 }
@@ -433,6 +437,7 @@ impl History {
     /// at the row's nodes, and for ξ the anisotropic share of the interval since the last
     /// kept time (from the cumulative times, so the steps between count exactly).
     pub fn push(&mut self, s: &Snapshot) {
+        self.changes.extend(s.changes.iter().cloned());
         if !s.step.is_multiple_of(self.stride) {
             return;
         }

@@ -226,7 +226,7 @@ pub const KEYMAP: &[Binding] = &[
         shown: "e",
         keys: &[(key('e'), Action::EditParameters)],
         footer: Some(("e", "params")),
-        help: "parameter panel: ↑/↓ choose, ←/→ change, d preset values, Enter what-if run",
+        help: "parameter panel: ↑/↓ choose, ←/→ change, d preset values, Enter restart, a continue from now",
     },
     Binding {
         shown: "b  B",

@@ -88,6 +88,9 @@ pub fn refusal(params: &Params) -> Option<Refusal> {
 pub struct Editor {
     /// The edited parameters.
     pub params: Params,
+    /// The parameters the panel opened with (those in force at the time): what an edit
+    /// changed is the difference from them ([`crate::model::protocol::changed_values`]).
+    pub from: Params,
     /// Highlighted row of [`KNOBS`].
     pub selected: usize,
     /// Why the edited values cannot run, if they cannot.
@@ -99,6 +102,7 @@ impl Editor {
     pub fn new(params: Params) -> Self {
         let error = refusal(&params);
         Self {
+            from: params.clone(),
             params,
             selected: 0,
             error,
@@ -154,8 +158,11 @@ pub enum Edited {
     Close,
     /// Enter on values the explorer will not run: the panel stays, the reason is said.
     Refused(Box<Editor>, Refusal),
-    /// Enter: run these values.
-    Apply(Box<Params>),
+    /// Enter: run these values (restart from t = 0).
+    Apply(Box<Editor>),
+    /// `a`: continue the running simulation with these values from its current state (a
+    /// protocol step at the current day).
+    Continue(Box<Editor>),
 }
 
 impl Editor {
@@ -180,7 +187,13 @@ impl Editor {
             KeyCode::Enter => {
                 return match self.error.clone() {
                     Some(e) => Edited::Refused(self, e),
-                    None => Edited::Apply(Box::new(self.params.clone())),
+                    None => Edited::Apply(self),
+                };
+            }
+            KeyCode::Char('a') => {
+                return match self.error.clone() {
+                    Some(e) => Edited::Refused(self, e),
+                    None => Edited::Continue(self),
                 };
             }
             _ => {}

@@ -5,8 +5,11 @@
 use super::event::{Event, SimCommand, SimEvent, Speed};
 use crate::model::params::Params;
 use crate::sim::SetupError;
+use crate::sim::StepStats;
 use crate::sim::{Observer, Simulation, Snapshot};
 use crate::study::output::{FieldGrid, Recorder};
+use crate::study::runner::RunOutcome;
+use crate::study::series::Series;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -36,6 +39,13 @@ pub struct Worker {
     run_to: Option<f64>,
     /// The compared run, stepped to the main run's time after each of its steps.
     compare: Option<Lane>,
+    /// The run's probe history and step statistics, for the summary `s` saves.
+    series: Series,
+    stats: StepStats,
+    /// Time spent in the solver's steps, s.
+    solver_s: f64,
+    /// The solver's stop, once it stopped.
+    stop: Option<crate::sim::SolverError>,
 }
 
 /// A second run beside the main one ([`SimCommand::SetCompare`]).
@@ -103,7 +113,12 @@ impl Worker {
             out: Vec::new(),
             run_to: None,
             compare: None,
+            series: Series::default(),
+            stats: StepStats::new(),
+            solver_s: 0.0,
+            stop: None,
         };
+        w.reset_records();
         w.keep_snapshot();
         Ok(w)
     }
@@ -113,26 +128,84 @@ impl Worker {
         &self.recorder
     }
 
+    /// Empty records for a run of [`Self::params`] from t = 0.
+    fn reset_records(&mut self) {
+        let p = &self.params;
+        self.recorder = recorder_for(p);
+        let grid = FieldGrid::new(FIELD_EVERY_HOURS, p.time.dt_hours);
+        self.series = Series::new("explorer", p.time.end_days, p.culture.c_ext, grid).bounded();
+        self.stats = StepStats::new();
+        self.solver_s = 0.0;
+        self.stop = None;
+    }
+
     /// Records the current state and keeps it for the next update.
     fn keep_snapshot(&mut self) {
         let s = self.sim.snapshot();
         // In memory, or spilled to temporary files; a spill that fails is reported when
         // the run is saved (`Recorder::write_csvs`).
         let _ = self.recorder.observe(&s);
+        self.series.record(&s);
+        let _ = self.stats.observe(&s);
         self.batch.push(s);
+    }
+
+    /// The summary of the run so far, as `poromix run` writes it: `completed` only once
+    /// the run reached its end (a run saved midway says where it was), the wall and solver
+    /// times those of the worker's steps (a session's pauses are not the run's).
+    fn summary(&self, preset: &str, overrides: &[String]) -> crate::artifacts::summary::Summary {
+        let outcome = RunOutcome {
+            preset: preset.to_string(),
+            params: self.params.clone(),
+            series: self.series.clone(),
+            files: None,
+            steps: self.sim.steps(),
+            stats: self.stats.clone(),
+            wall_s: self.solver_s,
+            solver_s: self.solver_s,
+            error: self.stop.clone(),
+            field_every_hours: FIELD_EVERY_HOURS,
+            max_oxygen_peclet: self.sim.max_oxygen_peclet(),
+            protocol: self.sim.applied_changes().to_vec(),
+        };
+        let mut summary = outcome.summary("explorer", overrides);
+        if !self.sim.is_finished() && self.stop.is_none() {
+            summary.completed = false;
+            summary.warnings.push(format!(
+                "saved from the explorer at day {} of {}: the run had not reached its end",
+                self.sim.time_days(),
+                self.params.time.end_days
+            ));
+        }
+        summary
     }
 
     /// Writes the recorded run into a new folder `out_dir/STEM-stepN` (or `-2`, `-3`, …
     /// when that is taken: an earlier save is never overwritten), locked and committed as
     /// a set, so two explorers saving at once never mix their files.
-    fn save_run(&mut self, out_dir: &std::path::Path, stem: &str) -> Result<String, String> {
+    fn save_run(
+        &mut self,
+        out_dir: &std::path::Path,
+        stem: &str,
+        (preset, overrides): (&str, &[String]),
+    ) -> Result<String, String> {
         let base = format!("{stem}-step{}", self.sim.steps());
         let rows = self.recorder.probe_rows();
         let (_lock, staged) = crate::artifacts::atomic::new_folder(out_dir, &base)
             .map_err(|e| format!("cannot save into {}: {e}", out_dir.join(&base).display()))?;
         let dir = staged.target().to_path_buf();
+        let summary = self
+            .summary(preset, overrides)
+            .to_json()
+            .map_err(std::io::Error::other);
         self.recorder
             .write_csvs(&staged)
+            .and_then(|()| {
+                use std::io::Write as _;
+                staged
+                    .file(crate::artifacts::names::SUMMARY_JSON)?
+                    .write_all(summary?.as_bytes())
+            })
             .and_then(|()| staged.commit())
             .map(|()| {
                 format!(
@@ -213,9 +286,21 @@ impl Worker {
             SimCommand::Reset => self.restart(self.params.clone()),
             SimCommand::Load(preset) => self.restart(preset.params),
             SimCommand::SetParams(params) => self.restart(*params),
+            SimCommand::Continue(set) => {
+                let result = self.continue_with(set);
+                self.emit(SimEvent::Continued {
+                    epoch: self.epoch,
+                    result,
+                });
+            }
             SimCommand::SetSpeed(s) => self.speed = s,
-            SimCommand::SaveRun { out_dir, stem } => {
-                let result = self.save_run(&out_dir, &stem);
+            SimCommand::SaveRun {
+                out_dir,
+                stem,
+                preset,
+                overrides,
+            } => {
+                let result = self.save_run(&out_dir, &stem, (&preset, &overrides));
                 self.emit(SimEvent::Saved(result));
             }
             SimCommand::Quit => return false,
@@ -249,8 +334,30 @@ impl Worker {
                 }
             }
         }
-        self.recorder = recorder_for(&self.params);
+        self.reset_records();
         self.keep_snapshot();
+    }
+
+    /// Adds `set` as a protocol step at the current day and lets the simulation continue
+    /// with it from its current state ([`Simulation::adopt_protocol`]); the run's
+    /// parameters then hold the step, so a reset replays it.
+    fn continue_with(
+        &mut self,
+        set: std::collections::BTreeMap<String, toml::Value>,
+    ) -> Result<(Box<Params>, f64), String> {
+        if self.done {
+            return Err(if self.sim.is_finished() {
+                "the run is at its end: nothing to continue (Enter restarts with the values)".into()
+            } else {
+                "the run stopped: nothing to continue (Enter restarts with the values)".into()
+            });
+        }
+        let day = self.sim.time_days();
+        let mut params = self.params.clone();
+        crate::model::protocol::add_step(&mut params.protocol, day, set);
+        self.sim.adopt_protocol(params.clone())?;
+        self.params = params.clone();
+        Ok((Box::new(params), day))
     }
 
     /// Starts a compared run of `params` from t = 0 (refused parameters: none, said as
@@ -326,7 +433,10 @@ impl Worker {
             self.emit(SimEvent::Finished { epoch: self.epoch });
             return;
         }
-        match self.sim.step() {
+        let start = Instant::now();
+        let stepped = self.sim.step();
+        self.solver_s += start.elapsed().as_secs_f64();
+        match stepped {
             Ok(_) => {
                 self.keep_snapshot();
                 if self.sim.is_finished() {
@@ -336,6 +446,7 @@ impl Worker {
             }
             Err(error) => {
                 self.done = true;
+                self.stop = Some(error.clone());
                 self.emit(SimEvent::Stopped {
                     epoch: self.epoch,
                     error,

@@ -156,22 +156,7 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
                 schema::unknown_key_hint(&a.key)
             )));
         }
-        let steps = &mut current.protocol;
-        match steps.iter_mut().find(|s| s.day == day) {
-            Some(step) => {
-                step.set.insert(a.key.clone(), value);
-            }
-            None => {
-                let at = steps.partition_point(|s| s.day < day);
-                steps.insert(
-                    at,
-                    crate::model::protocol::ProtocolStep {
-                        day,
-                        set: [(a.key.clone(), value)].into_iter().collect(),
-                    },
-                );
-            }
-        }
+        crate::model::protocol::add_step(&mut current.protocol, day, [(a.key.clone(), value)]);
     }
     if !ats.is_empty() {
         current.validate().map_err(|e| {

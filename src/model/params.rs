@@ -6,7 +6,8 @@
 //! optional and falls back to its default; unknown keys are rejected), and
 //! [`Params::validate`] rejects impossible values with the dotted key and the allowed range.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::collections::BTreeMap;
 
 /// Seconds per hour.
 pub const SECONDS_PER_HOUR: f64 = 3600.0;
@@ -43,7 +44,7 @@ pub struct Params {
     pub solver: Solver,
     /// Changes during the run (`[[protocol]]`, [`crate::model::protocol`]); none by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub protocol: Vec<crate::model::protocol::ProtocolStep>,
+    pub protocol: Vec<ProtocolStep>,
 }
 
 /// `[domain]`: the 1D construct Ω = (0, L) and its uniform mesh.
@@ -431,6 +432,51 @@ impl Default for Solver {
             switch_timing: SwitchTiming::Lagged,
         }
     }
+}
+
+/// One step of a protocol: from the first step boundary at or after `day`, the keys of
+/// `set` take their values (the others keep theirs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolStep {
+    /// The day the change is due, days from t = 0 (0 <= day < `time.end_days`).
+    pub day: f64,
+    /// The changed keys (dotted, e.g. `culture.traction`) and their values. A preset may
+    /// write them quoted (`"culture.traction" = 1.0`) or as nested tables
+    /// (`culture.traction = 1.0`); both read as the dotted key.
+    #[serde(deserialize_with = "dotted_keys")]
+    pub set: BTreeMap<String, toml::Value>,
+}
+
+impl ProtocolStep {
+    /// The step as `DAY:key=value,key=value` (the `--at` form, one per key joined by `,`).
+    pub fn text(&self) -> String {
+        let sets: Vec<String> = self.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        format!("{}:{}", self.day, sets.join(","))
+    }
+}
+
+/// The `set` table with nested tables flattened into dotted keys.
+fn dotted_keys<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, toml::Value>, D::Error> {
+    fn walk(prefix: &str, table: toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+        for (k, v) in table {
+            let key = if prefix.is_empty() {
+                k
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(inner) => walk(&key, inner, out),
+                other => {
+                    out.insert(key, other);
+                }
+            }
+        }
+    }
+    let table = toml::Table::deserialize(d)?;
+    let mut out = BTreeMap::new();
+    walk("", table, &mut out);
+    Ok(out)
 }
 
 impl Params {

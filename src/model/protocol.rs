@@ -19,67 +19,56 @@
 
 use crate::model::Params;
 use crate::model::schema::{self, ParamError};
-use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 
-/// One step of a protocol: from the first step boundary at or after `day`, the keys of
-/// `set` take their values (the others keep theirs).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ProtocolStep {
-    /// The day the change is due, days from t = 0 (0 <= day < `time.end_days`).
-    pub day: f64,
-    /// The changed keys (dotted, e.g. `culture.traction`) and their values. A preset may
-    /// write them quoted (`"culture.traction" = 1.0`) or as nested tables
-    /// (`culture.traction = 1.0`); both read as the dotted key.
-    #[serde(deserialize_with = "dotted_keys")]
-    pub set: BTreeMap<String, toml::Value>,
-}
+pub use crate::model::params::ProtocolStep;
+pub use crate::model::schema::may_change_during_run;
 
-impl ProtocolStep {
-    /// The step as `DAY:key=value,key=value` (the `--at` form, one per key joined by `,`).
-    pub fn text(&self) -> String {
-        let sets: Vec<String> = self.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        format!("{}:{}", self.day, sets.join(","))
+/// Adds `set` to `protocol` as a step on `day`: into the step of that very day if there
+/// is one (its values replaced where `set` has them), else as a new step in order of day.
+pub fn add_step(
+    protocol: &mut Vec<ProtocolStep>,
+    day: f64,
+    set: impl IntoIterator<Item = (String, toml::Value)>,
+) {
+    match protocol.iter_mut().find(|s| s.day == day) {
+        Some(step) => step.set.extend(set),
+        None => {
+            let at = protocol.partition_point(|s| s.day < day);
+            protocol.insert(
+                at,
+                ProtocolStep {
+                    day,
+                    set: set.into_iter().collect(),
+                },
+            );
+        }
     }
 }
 
-/// The `set` table with nested tables flattened into dotted keys.
-fn dotted_keys<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, toml::Value>, D::Error> {
-    fn walk(prefix: &str, table: toml::Table, out: &mut BTreeMap<String, toml::Value>) {
-        for (k, v) in table {
-            let key = if prefix.is_empty() {
-                k
-            } else {
-                format!("{prefix}.{k}")
-            };
-            match v {
-                toml::Value::Table(inner) => walk(&key, inner, out),
-                other => {
-                    out.insert(key, other);
-                }
+/// The keys whose values differ between `a` and `b` (the protocol aside), with their
+/// values in `b`: what an edit of the parameters changed, as a protocol step would set it.
+pub fn changed_values(a: &Params, b: &Params) -> BTreeMap<String, toml::Value> {
+    let table = |p: &Params| {
+        toml::Table::try_from(Params {
+            protocol: Vec::new(),
+            ..p.clone()
+        })
+        .unwrap_or_default()
+    };
+    let (ta, tb) = (table(a), table(b));
+    let mut out = BTreeMap::new();
+    for (section, vb) in &tb {
+        let (Some(toml::Value::Table(sa)), toml::Value::Table(sb)) = (ta.get(section), vb) else {
+            continue;
+        };
+        for (key, value) in sb {
+            if sa.get(key) != Some(value) {
+                out.insert(format!("{section}.{key}"), value.clone());
             }
         }
     }
-    let table = toml::Table::deserialize(d)?;
-    let mut out = BTreeMap::new();
-    walk("", table, &mut out);
-    Ok(out)
-}
-
-/// Whether `key` may change during a run (in a protocol step or by the explorer's live
-/// apply). The sections `culture`, `oxygen`, `cells` and `mechanics` may, and
-/// `time.dt_hours`; `domain` (the mesh), `initial` (the state at t = 0), `time.end_days`,
-/// `mechanics.kinematics` (small or finite strain is a different model, MODEL.md §9),
-/// `mechanics.growth_law` (a different law) and `solver` (the numerics of the whole run)
-/// may not.
-pub fn may_change_during_run(key: &str) -> bool {
-    let section = key.split_once('.').map_or(key, |(s, _)| s);
-    match key {
-        "time.dt_hours" => true,
-        "mechanics.kinematics" | "mechanics.growth_law" => false,
-        _ => matches!(section, "culture" | "oxygen" | "cells" | "mechanics"),
-    }
+    out
 }
 
 /// The key of step `k` (1-based) of the protocol, for errors and sensitivity factors:
@@ -201,7 +190,7 @@ pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
                 refused(set_key(k, &key), shown, why)
             }
         })?;
-        current.validate().map_err(|e| {
+        schema::validate_keys(&current).map_err(|e| {
             // A key of this step out of its range is that key's error; a joint constraint
             // the step breaks (e.g. too many steps after a Δt change) is the step's.
             match e.keys.iter().find(|k| step.set.contains_key(*k)) {
@@ -216,6 +205,15 @@ pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
         out.push(current.clone());
     }
     Ok(out)
+}
+
+impl Params {
+    /// Rejects impossible values: the first offending key, its value and its allowed range
+    /// ([`schema::validate_keys`]), then the protocol's first bad step ([`validate`]).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        schema::validate_keys(self)?;
+        validate(self)
+    }
 }
 
 /// Checks `params.protocol` against `params` (whose own keys are valid): days in

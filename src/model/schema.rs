@@ -478,6 +478,21 @@ pub const KEYS: &[KeyDoc] = &[
     ),
 ];
 
+/// Whether `key` may change during a run (in a protocol step or by the explorer's live
+/// apply). The sections `culture`, `oxygen`, `cells` and `mechanics` may, and
+/// `time.dt_hours`; `domain` (the mesh), `initial` (the state at t = 0), `time.end_days`,
+/// `mechanics.kinematics` (small or finite strain is a different model, MODEL.md §9),
+/// `mechanics.growth_law` (a different law) and `solver` (the numerics of the whole run)
+/// may not.
+pub fn may_change_during_run(key: &str) -> bool {
+    let section = key.split_once('.').map_or(key, |(s, _)| s);
+    match key {
+        "time.dt_hours" => true,
+        "mechanics.kinematics" | "mechanics.growth_law" => false,
+        _ => matches!(section, "culture" | "oxygen" | "cells" | "mechanics"),
+    }
+}
+
 /// The documentation of `key`, if it is in the schema.
 pub fn doc(key: &str) -> Option<&'static KeyDoc> {
     KEYS.iter().find(|d| d.key == key)
@@ -544,9 +559,9 @@ pub fn parse_key_range(
         (None, Some(k)) if raw.contains(':') => (k, raw),
         (None, _) => return Err(SYNTAX.into()),
     };
-    if let Some(k) = crate::model::protocol::day_key_step(key) {
+    if key.starts_with("protocol.") {
         return Err(format!(
-            "`{key}` is the day of protocol step {k}, which only `sensitivity --vary` varies"
+            "`{key}` is a protocol step's, which only `sensitivity --vary protocol.K.day` varies"
         ));
     }
     let Some(doc) = doc(key) else {
@@ -643,7 +658,7 @@ pub fn explain() -> String {
             .iter()
             .find(|(k, _)| k == d.key)
             .map_or("?", |(_, v)| v.as_str());
-        let during = if crate::model::protocol::may_change_during_run(d.key) {
+        let during = if may_change_during_run(d.key) {
             "  during a run"
         } else {
             ""
@@ -709,38 +724,36 @@ fn short_number(value: f64) -> String {
     }
 }
 
-impl Params {
-    /// Rejects impossible values: the first offending key, its value and its allowed range.
-    /// Each key's own range comes from its declaration in [`KEYS`]; the
-    /// constraints that join keys follow.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        for d in KEYS {
-            if let Some(v) = d.get(self) {
-                check(d.key, v, d.range.holds(v), &d.range.text())?;
-            }
+/// Rejects impossible values of the keys (the protocol aside: [`Params::validate`] checks
+/// both): the first offending key, its value and its allowed range. Each key's own range
+/// comes from its declaration in [`KEYS`]; the constraints that join keys follow.
+pub fn validate_keys(params: &Params) -> Result<(), ParamError> {
+    for d in KEYS {
+        if let Some(v) = d.get(params) {
+            check(d.key, v, d.range.holds(v), &d.range.text())?;
         }
-        check(
-            "time.end_days",
-            self.time.end_days,
-            self.time.end_days * 24.0 / self.time.dt_hours <= 1e7,
-            "at most 1e7 steps of time.dt_hours",
-        )?;
-        let i = &self.initial;
-        let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
-        check(
-            "initial.a_n",
-            sum,
-            sum > 0.0 && sum < 1.0,
-            "a_n + a_v + a_q + a_ecm in (0, 1)",
-        )
-        .map_err(|e| ParamError {
-            keys: ["a_n", "a_v", "a_q", "a_ecm"]
-                .map(|k| format!("initial.{k}"))
-                .to_vec(),
-            ..e
-        })?;
-        crate::model::protocol::validate(self)
     }
+    check(
+        "time.end_days",
+        params.time.end_days,
+        params.time.end_days * 24.0 / params.time.dt_hours <= 1e7,
+        "at most 1e7 steps of time.dt_hours",
+    )?;
+    let i = &params.initial;
+    let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
+    check(
+        "initial.a_n",
+        sum,
+        sum > 0.0 && sum < 1.0,
+        "a_n + a_v + a_q + a_ecm in (0, 1)",
+    )
+    .map_err(|e| ParamError {
+        keys: ["a_n", "a_v", "a_q", "a_ecm"]
+            .map(|k| format!("initial.{k}"))
+            .to_vec(),
+        ..e
+    })?;
+    Ok(())
 }
 
 impl ParamError {

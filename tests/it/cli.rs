@@ -1262,6 +1262,8 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
         w.handle(SimCommand::SaveRun {
             out_dir: dir.path().to_path_buf(),
             stem: "x".into(),
+            preset: "static-ic1-kg1-csat".into(),
+            overrides: Vec::new(),
         });
         w.take_events()
             .into_iter()
@@ -1283,7 +1285,7 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
     );
     assert_eq!(
         names(&dir.path().join("x-step0")),
-        ["fields.csv", "probe.csv"]
+        ["fields.csv", "probe.csv", "summary.json"]
     );
 }
 

@@ -121,7 +121,8 @@ fn parameters_page() -> String {
          [choice]s of [the model](MODEL.md)) and for two keys beyond the paper:\n\
          `mechanics.kinematics = \"finite\"` (the paper's model is `\"small\"`, [§9](MODEL.md))\n\
          and `solver.switch_timing = \"lagged\"` (the paper's iteration is `\"implicit\"`,\n\
-         [§6.5](MODEL.md)). Units are CGS unless the name says otherwise.\n",
+         [§6.5](MODEL.md)). Units are CGS unless the name says otherwise. The keys marked\n\
+         *during a run* may also change from a day on, in a [protocol](protocols.md).\n",
     );
     let mut section = "";
     for d in KEYS {
@@ -129,7 +130,7 @@ fn parameters_page() -> String {
         if sec != section {
             let _ = write!(
                 s,
-                "\n## [{sec}]\n\n| key | units | meaning | default | allowed |\n|---|---|---|---|---|\n"
+                "\n## [{sec}]\n\n| key | units | meaning | default | allowed | during a run |\n|---|---|---|---|---|---|\n"
             );
             section = sec;
         }
@@ -139,12 +140,17 @@ fn parameters_page() -> String {
             .map_or("–".to_string(), |(_, v)| format!("`{v}`"));
         let _ = writeln!(
             s,
-            "| `{}` | {} | {} | {} | {} |",
+            "| `{}` | {} | {} | {} | {} | {} |",
             d.key,
             cell(d.units),
             cell(d.meaning),
             cell(&default),
-            cell(&d.allowed())
+            cell(&d.allowed()),
+            if poromix::model::schema::may_change_during_run(d.key) {
+                "may change"
+            } else {
+                "fixed"
+            }
         );
     }
     s
@@ -531,4 +537,27 @@ fn the_lessons_the_book_shows_are_valid() {
         }
     }
     assert!(shown >= 1);
+}
+
+#[test]
+fn the_protocols_the_book_shows_are_valid_and_the_bad_ones_refused_as_it_says() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let page = std::fs::read_to_string(root.join("docs/src/protocols.md")).unwrap();
+    let mut shown = 0;
+    for block in page.split("```toml\n").skip(1) {
+        let text = block.split("```").next().unwrap();
+        let p =
+            poromix::presets::parse(text, "protocols.md").unwrap_or_else(|e| panic!("{e}\n{text}"));
+        assert!(!p.params.protocol.is_empty(), "{text}");
+        shown += 1;
+    }
+    assert!(shown >= 1);
+    // The invalid example fails with the message the page quotes.
+    let bad = page.split("```toml invalid\n").nth(1).unwrap();
+    let bad = bad.split("```").next().unwrap();
+    let e = poromix::presets::parse(bad, "p.toml").unwrap_err();
+    assert!(page.contains(&format!("poromix: error: {e}")), "{e}");
+    let fixed = bad.replace("day = 7", "day = 12");
+    let e = poromix::presets::parse(&fixed, "p.toml").unwrap_err();
+    assert!(page.contains(&format!("poromix: error: {e}")), "{e}");
 }

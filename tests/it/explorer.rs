@@ -2038,3 +2038,179 @@ fn c_thr_is_named_on_the_c_strip_and_the_c_legend() {
         "{t}"
     );
 }
+
+/// The panel's `a` at day 7 with T_b = 100 mPa and V_b = 50 µm/s: the run goes on from its
+/// state (no restart), the change is a protocol step marked on both time axes, and the
+/// saved probe.csv is that of `poromix run` of the same protocol in a preset; `w` writes
+/// a preset that runs it again.
+#[test]
+fn continuing_live_is_a_protocol_step_that_run_reproduces_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = presets::builtin("static-ic1-kg2-csat").unwrap();
+    let mut s = session_with(
+        preset.clone(),
+        120,
+        40,
+        ColorMode::TrueColor,
+        dir.path().to_path_buf(),
+    );
+    advance(&mut s, 168);
+    assert_eq!(step(&s), 168);
+    let epoch = s.app.epoch;
+    key(&mut s, 'e');
+    let rows = |key: &str| {
+        poromix::explorer::knobs::KNOBS
+            .iter()
+            .position(|k| k.key == key)
+            .unwrap()
+    };
+    for _ in 0..rows("culture.traction") {
+        press(&mut s, KeyCode::Down);
+    }
+    // From 0, → goes to the ladder's lowest rung and 12 more reach the paper's 1.0
+    // dyne/cm² (the ladder of ×1.5 through the seed), likewise 5e-3 cm/s for V_b.
+    for _ in 0..13 {
+        press(&mut s, KeyCode::Right);
+    }
+    press(&mut s, KeyCode::Down);
+    for _ in 0..13 {
+        press(&mut s, KeyCode::Right);
+    }
+    key(&mut s, 'a');
+    assert_eq!(s.app.epoch, epoch, "no restart");
+    let p = &s.app.params;
+    assert_eq!(p.culture.traction, 0.0, "the values at t = 0 stay");
+    assert_eq!(p.protocol.len(), 1);
+    assert_eq!(p.protocol[0].day, 7.0);
+    let in_force = s.app.in_force();
+    assert_eq!(
+        (in_force.culture.traction, in_force.culture.inflow_velocity),
+        (0.0, 0.0),
+        "not applied before the next step"
+    );
+    let said = s.app.message.as_ref().unwrap();
+    assert!(!said.error, "{}", said.text);
+    assert!(said.text.contains("continued from day 7"), "{}", said.text);
+    advance(&mut s, 24);
+    assert_eq!(step(&s), 192);
+    let in_force = s.app.in_force();
+    assert_eq!(
+        (in_force.culture.traction, in_force.culture.inflow_velocity),
+        (1.0, 5e-3)
+    );
+    // The change is marked on the heatmap's and the strips' time axes, its keys said.
+    let screen = text(buffer(&s));
+    assert_eq!(screen.matches('◆').count(), 3, "{screen}");
+    assert!(screen.contains("◆ day 7: T_b, V_b"), "{screen}");
+    assert!(
+        screen.contains("what-if: from day 7: T_b 0 → 0.1 Pa, V_b 0 → 50 µm/s"),
+        "{screen}"
+    );
+    advance(&mut s, 600);
+    assert_eq!(s.app.run, RunState::Finished);
+    key(&mut s, 's');
+    let saved = dir.path().join(format!("{}-step720", s.app.file_stem()));
+    // The same protocol in a preset, run headless.
+    let file = dir.path().join("static-then-perfused.toml");
+    std::fs::write(
+        &file,
+        "[[protocol]]\nday = 7\nset = { \"culture.traction\" = 1.0, \"culture.inflow_velocity\" = 5e-3 }\n",
+    )
+    .unwrap();
+    let headless = dir.path().join("headless");
+    crate::common::poromix()
+        .args(["run", file.to_str().unwrap(), "--out"])
+        .arg(&headless)
+        .assert()
+        .success();
+    for f in ["probe.csv", "fields.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(saved.join(f)).unwrap(),
+            std::fs::read_to_string(headless.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // `s` saved the protocol as applied in the run's summary.
+    let summary = poromix::artifacts::summary::Summary::read(&saved.join("summary.json")).unwrap();
+    assert_eq!(summary.protocol.len(), 1);
+    assert_eq!(
+        (summary.protocol[0].step, summary.protocol[0].t_days),
+        (168, 7.0)
+    );
+    // `w` writes a preset whose run is the same again.
+    key(&mut s, 'w');
+    let written = dir.path().join(format!("{}.toml", s.app.file_stem()));
+    let again = presets::load(written.to_str().unwrap()).unwrap();
+    assert_eq!(again.params.protocol, s.app.params.protocol);
+    assert_eq!(again.params, s.app.params);
+    assert!(
+        again.description.contains(
+            "from day 7: culture.traction 0 → 1 dyne/cm², culture.inflow_velocity 0 → 5.000e-3 cm/s"
+        ),
+        "{}",
+        again.description
+    );
+}
+
+/// `--at` goes to both compared runs (as `--set` does), each heatmap marks its own run's
+/// changes, a live `a` changes the main run only, and a baseline of a protocol run is kept
+/// and drawn after a restart like any other.
+#[test]
+fn protocols_work_with_a_compared_run_and_a_baseline() {
+    let mut preset = small("static-ic1-kg2-csat");
+    preset.params.time.end_days = 3.0;
+    let mut other = small("static-ic1-kg1-csat");
+    other.params.time.end_days = 3.0;
+    let at = poromix::model::overrides::parse_at("1.2:culture.traction=1.0").unwrap();
+    let app = App::new(
+        preset,
+        Options {
+            compare: Some(other),
+            sets: vec![at],
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let worker = app
+        .worker(false, Speed::LADDER[Speed::DEFAULT_INDEX])
+        .unwrap();
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(120, 40)).unwrap(),
+        app,
+        SyncDriver::new(worker),
+    );
+    s.run().unwrap();
+    advance(&mut s, 36);
+    let b = s.app.compare.as_ref().unwrap();
+    assert_eq!(b.params.protocol.len(), 1, "the --at applies to B too");
+    assert_eq!(b.history.changes.len(), 1);
+    assert_eq!(s.app.history.changes.len(), 1);
+    // Two heatmap axes and the strips' axis carry the mark, and the legend.
+    let t = text(buffer(&s));
+    assert_eq!(t.matches('◆').count(), 4, "{t}");
+    assert!(t.contains("◆ day 1.2083: T_b"), "{t}");
+    // A live change at day 1.5: the main run only.
+    key(&mut s, 'e');
+    let row = poromix::explorer::knobs::KNOBS
+        .iter()
+        .position(|k| k.key == "cells.k_g")
+        .unwrap();
+    for _ in 0..row {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Left);
+    key(&mut s, 'a');
+    advance(&mut s, 12);
+    assert_eq!(s.app.history.changes.len(), 2);
+    assert_eq!(s.app.compare.as_ref().unwrap().history.changes.len(), 1);
+    assert_eq!(s.app.params.protocol.len(), 2);
+    assert_eq!(s.app.in_force().cells.k_g, 1e-6);
+    // Kept as a baseline, then a restart: the ghost is there, the protocol replays.
+    key(&mut s, 'b');
+    assert!(s.app.baseline.is_some());
+    key(&mut s, 'r');
+    advance(&mut s, 48);
+    assert!(s.app.baseline.is_some());
+    assert_eq!(s.app.history.changes.len(), 2, "the live step replays");
+    assert!(text(buffer(&s)).contains("base "), "the baseline's row");
+}

@@ -695,11 +695,14 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             independent: app.independent_scales,
         })
         .collect();
-    // The share band and the time axis under the strips, the same ticks as the heatmap's.
-    let [strips_area, band, axis] = Layout::vertical([
+    // The share band and the time axis under the strips, the same ticks as the heatmap's,
+    // and under them the protocol's changes, when the run has any.
+    let legend = super::changes_legend(&app.history.changes);
+    let [strips_area, band, axis, changes] = Layout::vertical([
         Constraint::Min(0),
         Constraint::Length(1),
         Constraint::Length(1),
+        Constraint::Length(u16::from(legend.is_some())),
     ])
     .areas(inner);
     draw_strips(app, &strips, frame, strips_area);
@@ -713,6 +716,19 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             w = usize::from(left)
         );
         frame.render_widget(Paragraph::new(text).style(c.dim()), axis);
+        super::mark_changes(
+            &app.history.changes,
+            c,
+            frame.buffer_mut(),
+            (axis.x + left, axis.y, axis.width - left),
+            end,
+        );
+    }
+    if let Some(text) = legend {
+        frame.render_widget(
+            Paragraph::new(fit(&text, usize::from(changes.width))).style(c.key()),
+            changes,
+        );
     }
 }
 

@@ -199,6 +199,14 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
             }
         }
     }
+    // The protocol's changes: a mark on the time axis under their columns.
+    super::mark_changes(
+        &run.history.changes,
+        c,
+        buf,
+        (map.x, axis.y, map.width),
+        end,
+    );
     // The probe's place: a mark beside the map (x = L/2 unless moved with ↑/↓).
     if map.height > 0 && labels.width > 0 {
         let frac = app.probe_fraction();

@@ -16,8 +16,11 @@ use super::app::{App, Drawn, View};
 use super::numbers::num;
 use super::overlays::Overlay;
 use super::theme::Palette;
+use crate::sim::AppliedChange;
 use ratatui::Frame;
+use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::Modifier;
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 
@@ -201,6 +204,7 @@ pub fn ascii_of(c: char) -> char {
         '▓' | '■' | '▄' => '#',
         '█' => '@',
         '▲' | '▴' => '^',
+        '◆' => '*',
         '▼' => 'v',
         '▸' | '▶' | '→' | '≥' | '»' => '>',
         '←' | '≤' | '«' => '<',
@@ -255,6 +259,61 @@ pub(crate) fn centered(area: Rect, w: u16, h: u16) -> Rect {
         width: w,
         height: h,
     }
+}
+
+/// The mark of a protocol change on a time axis ([`mark_changes`]).
+pub const CHANGE_MARK: &str = "◆";
+
+/// Marks a run's protocol `changes` (those that changed something) on the time axis whose
+/// cells run from `x` over `width` columns of row `y`, for times 0..`end` days:
+/// [`CHANGE_MARK`] under each change's column, or a tick label there marked; the cursor's
+/// mark stays over it.
+pub fn mark_changes(
+    changes: &[AppliedChange],
+    c: Palette,
+    buf: &mut Buffer,
+    (x, y, width): (u16, u16, u16),
+    end: f64,
+) {
+    if width == 0 {
+        return;
+    }
+    for a in changes.iter().filter(|a| a.changed) {
+        let col = ((a.t_days / end.max(1e-12)) * f64::from(width)).floor();
+        let col = (col.max(0.0) as u16).min(width - 1);
+        if let Some(cell) = buf.cell_mut((x + col, y))
+            && cell.symbol() != "▲"
+        {
+            if cell.symbol() == " " {
+                cell.set_symbol(CHANGE_MARK).set_style(c.key());
+            } else {
+                cell.set_style(c.key().add_modifier(Modifier::REVERSED));
+            }
+        }
+    }
+}
+
+/// A run's protocol `changes` that changed something, as a legend: `◆ day 7: T_b, V_b ·
+/// day 12: k_g` (the keys by their symbols), `None` without one.
+pub fn changes_legend(changes: &[AppliedChange]) -> Option<String> {
+    let items: Vec<String> = changes
+        .iter()
+        .filter(|a| a.changed)
+        .map(|a| {
+            // In the order of a preset file.
+            let mut keys: Vec<&String> = a.keys.iter().collect();
+            let order = |k: &str| {
+                crate::model::schema::KEYS
+                    .iter()
+                    .position(|d| d.key == k)
+                    .unwrap_or(usize::MAX)
+            };
+            keys.sort_by_key(|k| order(k));
+            let keys: Vec<&str> = keys.into_iter().map(|k| units::key_name(k)).collect();
+            format!("day {}: {}", num(a.t_days), keys.join(", "))
+        })
+        .collect();
+    (!items.is_empty()).then(|| format!("{CHANGE_MARK} {}", items.join(" · ")))
 }
 
 /// A time axis `width` cells wide over [0, `end_days`]: tick labels at a round step (1, 2,

@@ -154,7 +154,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     );
     let block = super::panel(
         c,
-        " parameters · ↑/↓ choose · ←/→ change · d preset values · Enter run · Esc cancel ",
+        " parameters · ↑/↓ · ←/→ change · d preset · Enter restart · a continue ",
     );
     let inner = block.inner(popup);
     frame.render_widget(Clear, popup);
@@ -205,13 +205,31 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     frame.render_widget(about, help);
     let status_line = match &ed.error {
         Some(e) => Line::styled(e.to_string(), c.error()),
-        None if ed.params == app.params => {
-            Line::styled("the running values; change some, then Enter", c.dim())
+        None if ed.params == ed.from => Line::styled(
+            "the values in force now; change some, then Enter (restart) or a (continue)",
+            c.dim(),
+        ),
+        None => {
+            let changed = crate::model::protocol::changed_values(&ed.from, &ed.params);
+            let fixed = changed
+                .keys()
+                .find(|k| !crate::model::protocol::may_change_during_run(k));
+            let continuing = match fixed {
+                Some(k) => format!(
+                    " · a: {} may not change during a run",
+                    super::units::key_name(k)
+                ),
+                None => format!(
+                    " · a continues from day {}",
+                    num(app.latest.as_ref().map_or(0.0, |s| s.t_days))
+                ),
+            };
+            Line::from(vec![
+                Span::styled("valid", c.key()),
+                Span::raw(" · Enter restarts from t = 0 with them"),
+                Span::raw(continuing),
+            ])
         }
-        None => Line::from(vec![
-            Span::styled("valid", c.key()),
-            Span::raw(" · Enter restarts from t = 0 with these values"),
-        ]),
     };
     frame.render_widget(
         Paragraph::new(status_line).wrap(Wrap { trim: true }),
