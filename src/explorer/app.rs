@@ -1292,7 +1292,10 @@ impl App {
         if self.bookmarks.is_empty() {
             return Vec::new();
         }
-        let builtin = presets::builtin(&self.preset.name).filter(|p| *p == self.preset);
+        // A lesson's `set` table holds values from t = 0: a run with a protocol of its own
+        // is named by the preset file `w` writes, which holds the protocol.
+        let builtin = presets::builtin(&self.preset.name)
+            .filter(|p| *p == self.preset && p.params.protocol == self.params.protocol);
         let (preset, sets) = match builtin {
             Some(p) => {
                 let was = crate::model::schema::flatten(&p.params);

@@ -276,7 +276,7 @@ fn outputs_page() -> String {
          `runs/NAME/summary.json` for each scenario.\n\n\
          ## The explorer's files, in `poromix-explorer/`\n\n\
          `w` writes `NAME.toml` (a preset), `s` a run folder `NAME-stepN/` (`probe.csv`,\n\
-         `fields.csv`), `x` a picture `NAME-dayD.svg`; a name that is taken gets `-2`, `-3`, …\n\
+         `fields.csv`, `summary.json`), `x` a picture `NAME-dayD.svg`; a name that is taken gets `-2`, `-3`, …\n\
          (nothing is overwritten).\n\n\
          ## Locks and temporaries\n\n\
          A folder swapped as a whole (a run's, `reproduce`'s, `steady`'s) is locked beside it,\n\

@@ -2137,8 +2137,15 @@ fn continuing_live_is_a_protocol_step_that_run_reproduces_bit_for_bit() {
         (summary.protocol[0].step, summary.protocol[0].t_days),
         (168, 7.0)
     );
-    // `w` writes a preset whose run is the same again.
+    // `w` writes a preset whose run is the same again (and with a bookmark, a lesson whose
+    // scene runs that preset file, protocol included).
+    key(&mut s, 'm');
     key(&mut s, 'w');
+    let lesson = dir
+        .path()
+        .join(format!("{}-lesson.toml", s.app.file_stem()));
+    let lesson = poromix::explorer::lesson::load(&lesson.to_string_lossy()).unwrap();
+    assert_eq!(lesson.scenes[0].preset.params, s.app.params);
     let written = dir.path().join(format!("{}.toml", s.app.file_stem()));
     let again = presets::load(written.to_str().unwrap()).unwrap();
     assert_eq!(again.params.protocol, s.app.params.protocol);

@@ -290,3 +290,131 @@ fn the_same_protocol_in_a_preset_and_with_at_writes_the_same_files() {
         );
     }
 }
+
+#[test]
+fn the_command_line_takes_at_prints_the_protocol_and_refuses_bad_steps_with_exit_2() {
+    // `check` says where each step applies; `--explain` marks the keys that may change.
+    let out = poromix()
+        .args([
+            "check",
+            "static-ic1-kg2-csat",
+            "--at",
+            "7.01:cells.k_g=1e-6",
+            "--at",
+            "7.01:cells.beta=2e-5",
+        ])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(
+        text.contains("#   step 1: day 7.01 (applied at day 7.0417, after step 169): cells.beta = 0.00002, cells.k_g = 0.000001"),
+        "{text}"
+    );
+    assert!(text.contains("[[protocol]]"), "{text}");
+    let out = poromix()
+        .args(["check", "default", "--explain"])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let marked = |key: &str| {
+        text.lines()
+            .find(|l| l.contains(&format!("  {key}  ")))
+            .unwrap()
+            .ends_with("during a run")
+    };
+    assert!(marked("culture.traction") && marked("time.dt_hours"));
+    assert!(!marked("domain.elements") && !marked("mechanics.kinematics"));
+    // Bad steps: exit 2, one line naming the --at and the key.
+    for (at, says) in [
+        ("40:cells.k_g=1e-7", "`protocol.1.day` = 40"),
+        ("7:domain.elements=20", "may not change during a run"),
+        ("x:cells.k_g=1", "the day `x` is not a finite number"),
+        ("7cells.k_g=1", "expected DAY:KEY=VALUE"),
+        ("7:cells.k_g=-1", ">= 0"),
+        ("7:cells.kg=1", "did you mean `cells.k_g`"),
+    ] {
+        let out = poromix()
+            .args(["run", "default", "--at", at, "--out", "/nonexistent/never"])
+            .assert()
+            .code(2);
+        let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        assert!(err.contains(says), "{at}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    for command in ["reproduce", "steady"] {
+        let mut args = vec![command];
+        if command == "steady" {
+            args.push("default");
+        }
+        let out = poromix()
+            .args(&args)
+            .args(["--at", "7:cells.k_g=1e-6"])
+            .assert()
+            .code(2);
+        let err = String::from_utf8(out.get_output().stderr.clone()).unwrap();
+        assert!(err.contains("does not take a protocol"), "{err}");
+    }
+}
+
+#[test]
+fn a_sweep_carries_the_at_into_every_run_and_its_jobs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = poromix()
+        .args([
+            "sweep",
+            "static-ic1-kg1-csat",
+            "--set",
+            "time.end_days=2",
+            "--set",
+            "domain.elements=10",
+            "--at",
+            "1:culture.traction=1.0",
+            "--vary",
+            "cells.k_g=1e-7,1e-6",
+            "--emit-jobs",
+            "--out",
+        ])
+        .arg(dir.path().join("sw"))
+        .assert()
+        .success();
+    let jobs = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert_eq!(jobs.lines().count(), 2);
+    assert!(
+        jobs.lines()
+            .all(|l| l.contains(" --at 1:culture.traction=1.0")),
+        "{jobs}"
+    );
+    // Run as emitted: each run's summary has the step as applied.
+    for line in jobs.lines() {
+        let words: Vec<String> = shell_words(line);
+        poromix().args(&words[1..]).assert().success();
+        let at = words.iter().position(|w| w == "--out").unwrap();
+        let folder = std::path::PathBuf::from(&words[at + 1]);
+        let summary =
+            poromix::artifacts::summary::Summary::read(&folder.join("summary.json")).unwrap();
+        assert_eq!(summary.protocol.len(), 1);
+        assert_eq!(summary.protocol[0].step, 24);
+    }
+}
+
+/// The words of a shell line as `sweep --emit-jobs` quotes them (single quotes only).
+fn shell_words(line: &str) -> Vec<String> {
+    let mut words = Vec::new();
+    let mut word = String::new();
+    let mut quoted = false;
+    for ch in line.chars() {
+        match ch {
+            '\'' => quoted = !quoted,
+            ' ' if !quoted => {
+                if !word.is_empty() {
+                    words.push(std::mem::take(&mut word));
+                }
+            }
+            c => word.push(c),
+        }
+    }
+    if !word.is_empty() {
+        words.push(word);
+    }
+    words
+}
