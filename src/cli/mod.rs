@@ -614,9 +614,9 @@ pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, Cl
         None => load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?,
     };
     let sets = match &lesson {
-        Some(l) if !args.overrides.set.is_empty() => {
+        Some(l) if !args.overrides.texts().is_empty() => {
             return Err(CliError::input(format!(
-                "--set with --lesson: the lesson {} sets each scene's values itself",
+                "--set or --at with --lesson: the lesson {} sets each scene's values itself",
                 l.name
             )));
         }

@@ -36,9 +36,9 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
                     lesson.name
                 )));
             }
-            if !args.overrides.set.is_empty() {
+            if !args.overrides.texts().is_empty() {
                 return Err(CliError::input(format!(
-                    "--set with --lesson: the lesson {} sets each scene's values itself",
+                    "--set or --at with --lesson: the lesson {} sets each scene's values itself",
                     lesson.name
                 )));
             }

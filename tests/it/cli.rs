@@ -1519,8 +1519,16 @@ fn snapshot_draws_a_lesson_scene_and_refuses_a_scene_it_does_not_have() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains(
-            "--set with --lesson: the lesson isotropy-front sets each scene's values itself",
+            "--set or --at with --lesson: the lesson isotropy-front sets each scene's values itself",
         ));
+    poromix()
+        .args(["snapshot", "--lesson", "isotropy-front", "--scene", "2"])
+        .args(["--size", "120x36", "--at", "3:cells.k_g=1e-6"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--set or --at with --lesson"));
     poromix()
         .args(["snapshot", "--lesson", "isotropy-front", "--scene", "2"])
         .args(["--size", "120x36", "--figure"])

@@ -92,6 +92,15 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         ),
         Line::from("the legend gives the colours and the range of the field over the run so far."),
         Line::from(""),
+        h("Protocols"),
+        Line::from(
+            "A ◆ on a time axis marks a protocol step: parameters that changed from then on",
+        ),
+        Line::from(
+            "(a preset's [[protocol]], --at DAY:KEY=VALUE, or a in the panel, which continues",
+        ),
+        Line::from("the run from its state); the legend under the strips says its day and keys."),
+        Line::from(""),
         h("Keys"),
     ];
     for b in KEYMAP {
