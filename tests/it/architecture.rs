@@ -77,8 +77,12 @@ fn imports(me: &str, code: &str, mods: &BTreeMap<String, String>) -> BTreeSet<St
                 if let Some(code) = mods.get(&m) {
                     // An item a folder's mod.rs re-exports (`pub use params::Params;`)
                     // comes from that submodule.
+                    // A `pub use crate::a::b::item;` comes from `a::b`.
                     if let Some(sub) = base.get(k).and_then(|item| reexported_from(code, item)) {
-                        m = format!("{m}::{sub}");
+                        m = match sub.strip_prefix("crate::") {
+                            Some(absolute) => absolute.to_string(),
+                            None => format!("{m}::{sub}"),
+                        };
                     }
                     if m != me {
                         out.insert(m);
@@ -92,10 +96,14 @@ fn imports(me: &str, code: &str, mods: &BTreeMap<String, String>) -> BTreeSet<St
 }
 
 /// The submodule a `pub use sub::…::item;` (or `pub use sub::{…, item, …};`) of `code`
-/// takes `item` from.
+/// takes `item` from; for `pub use crate::a::b::item;` the module `crate::a::b`.
 fn reexported_from(code: &str, item: &str) -> Option<String> {
     code.split(';').find_map(|stmt| {
         let rest = stmt.trim().strip_prefix("pub use ")?;
+        if let Some(absolute) = rest.strip_prefix("crate::") {
+            let (module, last) = absolute.rsplit_once("::")?;
+            return (last.trim() == item).then(|| format!("crate::{module}"));
+        }
         let (sub, names) = rest.split_once("::")?;
         let named = names
             .trim_matches(|c| c == '{' || c == '}')

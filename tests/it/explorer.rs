@@ -118,6 +118,20 @@ fn session(w: u16, h: u16, colors: ColorMode) -> S {
     )
 }
 
+/// A session of `app` on a `w` × `h` screen, running, with the worker the app starts with.
+fn running(app: App, w: u16, h: u16) -> S {
+    let worker = app
+        .worker(false, Speed::LADDER[Speed::DEFAULT_INDEX])
+        .unwrap();
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(w, h)).unwrap(),
+        app,
+        SyncDriver::new(worker),
+    );
+    s.run().unwrap();
+    s
+}
+
 fn press(s: &mut S, code: KeyCode) {
     s.handle(Event::Key(KeyEvent::new(code, KeyModifiers::NONE)))
         .expect("draw");
@@ -1909,15 +1923,7 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
         },
     )
     .with_presets(small_presets());
-    let worker = app
-        .worker(false, Speed::LADDER[Speed::DEFAULT_INDEX])
-        .unwrap();
-    let mut s = Session::new(
-        Terminal::new(TestBackend::new(120, 40)).unwrap(),
-        app,
-        SyncDriver::new(worker),
-    );
-    s.run().unwrap();
+    let mut s = running(app, 120, 40);
     advance(&mut s, 24);
     let b = s.app.compare.as_ref().unwrap();
     assert_eq!(b.latest_t, s.app.latest_t());
@@ -2178,15 +2184,7 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
         },
     )
     .with_presets(small_presets());
-    let worker = app
-        .worker(false, Speed::LADDER[Speed::DEFAULT_INDEX])
-        .unwrap();
-    let mut s = Session::new(
-        Terminal::new(TestBackend::new(120, 40)).unwrap(),
-        app,
-        SyncDriver::new(worker),
-    );
-    s.run().unwrap();
+    let mut s = running(app, 120, 40);
     advance(&mut s, 36);
     let b = s.app.compare.as_ref().unwrap();
     assert_eq!(b.params.protocol.len(), 1, "the --at applies to B too");
