@@ -120,7 +120,15 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             value: value.clone(),
             day: None,
         });
-        let all: Vec<Set> = base.iter().cloned().chain(varied).collect();
+        // The --set changes (fixed, then varied), then the --at steps: the order in which
+        // `run` records them in its summary (what `collect` compares).
+        let (ats, fixed): (Vec<&Set>, Vec<&Set>) = base.iter().partition(|s| s.day.is_some());
+        let all: Vec<Set> = fixed
+            .into_iter()
+            .cloned()
+            .chain(varied)
+            .chain(ats.into_iter().cloned())
+            .collect();
         params.push(overrides::apply(&preset.params, &all)?);
         folders.push(PlannedRun {
             folder: sw::folder(i, combo),

@@ -1390,14 +1390,38 @@ impl App {
                     return Vec::new();
                 }
                 self.params = params.clone();
-                self.say(
-                    if self.is_what_if() {
-                        "what-if run started with the edited parameters"
-                    } else {
-                        "restarted with the preset's parameters"
-                    },
-                    false,
-                );
+                let started = if self.is_what_if() {
+                    "what-if run started with the edited parameters"
+                } else {
+                    "restarted with the preset's parameters"
+                };
+                // An edited key that a protocol step sets again later takes that value then.
+                let again: Vec<String> = params
+                    .protocol
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, step)| {
+                        let keys: Vec<&str> = step
+                            .set
+                            .keys()
+                            .filter(|key| changed.contains_key(*key))
+                            .map(|key| super::ui::units::key_name(key))
+                            .collect();
+                        (!keys.is_empty()).then(|| {
+                            format!(
+                                "protocol step {} (day {}) sets {} again",
+                                k + 1,
+                                num(step.day),
+                                keys.join(", ")
+                            )
+                        })
+                    })
+                    .collect();
+                if again.is_empty() {
+                    self.say(started, false);
+                } else {
+                    self.say(format!("{started}; {}", again.join("; ")), false);
+                }
                 return self.restart(SimCommand::SetParams(Box::new(params)));
             }
             Edited::Continue(ed) => {

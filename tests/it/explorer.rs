@@ -2218,4 +2218,22 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
     assert!(s.app.baseline.is_some());
     assert_eq!(s.app.history.changes.len(), 2, "the live step replays");
     assert!(text(buffer(&s)).contains("base "), "the baseline's row");
+    // Enter puts an edit at t = 0; a key the protocol sets again later is said to be.
+    key(&mut s, 'e');
+    let row = poromix::explorer::knobs::KNOBS
+        .iter()
+        .position(|k| k.key == "culture.traction")
+        .unwrap();
+    for _ in 0..row {
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    let said = &s.app.message.as_ref().unwrap().text;
+    assert!(
+        said.contains("protocol step 1 (day 1.2) sets T_b again"),
+        "{said}"
+    );
+    assert_eq!(s.app.params.culture.traction, 1.5);
+    assert_eq!(s.app.params.protocol.len(), 2, "the protocol stays");
 }

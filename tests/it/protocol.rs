@@ -395,6 +395,14 @@ fn a_sweep_carries_the_at_into_every_run_and_its_jobs() {
         assert_eq!(summary.protocol.len(), 1);
         assert_eq!(summary.protocol[0].step, 24);
     }
+    // `collect` takes the runs as the sweep's own (their overrides as planned).
+    poromix()
+        .arg("collect")
+        .arg(dir.path().join("sw"))
+        .assert()
+        .success();
+    let index = std::fs::read_to_string(dir.path().join("sw/index.csv")).unwrap();
+    assert_eq!(index.lines().count(), 3, "{index}");
 }
 
 /// The words of a shell line as `sweep --emit-jobs` quotes them (single quotes only).
