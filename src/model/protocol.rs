@@ -97,13 +97,18 @@ pub fn set_key(k: usize, key: &str) -> String {
 /// without a stop meets them: (time, days; steps done), the first boundary at or after the
 /// step's day (to 1e-9 Δt), on the grid of the Δt in force then.
 pub fn boundaries(params: &Params) -> Vec<(f64, u64)> {
-    let Ok(resolved) = resolve(params) else {
-        return Vec::new();
-    };
+    match resolve(params) {
+        Ok(resolved) => boundaries_of(params, &resolved),
+        Err(_) => Vec::new(),
+    }
+}
+
+/// [`boundaries`] with the parameters after each step already resolved.
+fn boundaries_of(params: &Params, resolved: &[Params]) -> Vec<(f64, u64)> {
     let day_s = crate::model::params::SECONDS_PER_DAY;
     let (mut t0, mut n0, mut dt) = (0.0, 0u64, params.dt_seconds());
     let mut out = Vec::with_capacity(resolved.len());
-    for (step, after) in params.protocol.iter().zip(&resolved) {
+    for (step, after) in params.protocol.iter().zip(resolved) {
         let due = step.day * day_s;
         let ratio = ((due - t0) / dt).max(0.0);
         let nearest = ratio.round();
@@ -265,7 +270,28 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
             }
         }
     }
-    resolve(params).map(|_| ())
+    let resolved = resolve(params)?;
+    // A step whose first boundary is the end time (or past it) would never apply.
+    let end_s = params.end_seconds();
+    for (i, (t_days, _)) in boundaries_of(params, &resolved).into_iter().enumerate() {
+        let dt = if i == 0 {
+            params.dt_seconds()
+        } else {
+            resolved[i - 1].dt_seconds()
+        };
+        if t_days * crate::model::params::SECONDS_PER_DAY >= end_s - 1e-9 * dt {
+            let day = params.protocol[i].day;
+            return Err(refused(
+                day_key(i + 1),
+                day.to_string(),
+                format!(
+                    "the first step boundary at or after day {day} is the end of the run (day {end}): the step would never apply",
+                    end = params.time.end_days
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -367,6 +393,12 @@ mod tests {
                 "at most 1e7 steps",
             ),
             (vec![step(3.0, &[])], "protocol.1", "at least one key"),
+            // Between the last whole step and the end: the step would never apply.
+            (
+                vec![step(29.99, &[("cells.k_g", f(1e-7))])],
+                "protocol.1.day",
+                "would never apply",
+            ),
         ];
         for (steps, key, says) in cases {
             let e = with(steps).validate().unwrap_err();
