@@ -426,3 +426,43 @@ fn shell_words(line: &str) -> Vec<String> {
     }
     words
 }
+
+#[test]
+fn snapshot_draws_a_protocol_run_with_its_mark_and_whole_ticks() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stp.txt");
+    poromix()
+        .args([
+            "snapshot",
+            "static-ic1-kg2-csat",
+            "--at",
+            "7:culture.traction=1.0",
+            "--at",
+            "7:culture.inflow_velocity=5e-3",
+            "--day",
+            "30",
+            "--figure",
+            "--size",
+            "120x36",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("◆ day 7: T_b, V_b"), "{text}");
+    assert!(
+        text.contains("what-if: from day 7: T_b 0 → 0.1 Pa, V_b 0 → 50 µm/s"),
+        "{text}"
+    );
+    // The ticks on both time axes.
+    assert_eq!(text.matches('◆').count(), 3, "{text}");
+    // φ_v's bottom tick, 6.14e-10 %, is shortened to fit its column, not cut.
+    assert!(text.contains(" 6.1e-10┤"), "{text}");
+    for line in text.lines() {
+        for tick in line.split('┤').rev().skip(1) {
+            let word = tick.rsplit(' ').next().unwrap_or("");
+            assert!(!word.starts_with('.'), "a cut tick `{word}` in\n{line}");
+        }
+    }
+}

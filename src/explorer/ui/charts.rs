@@ -476,8 +476,16 @@ fn draw_ticks(
         return;
     }
     let (f, _) = units::scale(field, params);
-    let (top, bottom) = y_ticks(|v| units::sig3(v * f), lo, hi, col.height);
     let w = usize::from(col.width);
+    // Three digits, or fewer where they do not fit beside the `┤` (6.1e-10, not .14e-10).
+    let short = |v: f64| {
+        let v = v * f;
+        [units::sig3(v), format!("{v:.1e}"), format!("{v:.0e}")]
+            .into_iter()
+            .find(|t| t.chars().count() < w)
+            .unwrap_or_else(|| units::sig3(v))
+    };
+    let (top, bottom) = y_ticks(short, lo, hi, col.height);
     let mut lines = vec![Line::styled(fit_left(&top, w), c.dim())];
     for _ in 2..col.height {
         lines.push(Line::from(""));
