@@ -165,8 +165,10 @@ pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
                 .rev()
                 .find(|a| e.key().ends_with(&format!(".set.{}", a.key)))
                 .or_else(|| {
-                    ats.iter()
-                        .find(|a| e.key().ends_with(".day") && a.day.is_some())
+                    // A day out of place: the --at of that day.
+                    ats.iter().find(|a| {
+                        e.key().ends_with(".day") && a.day.is_some_and(|d| d.to_string() == e.value)
+                    })
                 });
             match culprit {
                 Some(a) => SetError::new(format!("--at {}: {e}", a.text())),
