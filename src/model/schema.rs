@@ -561,7 +561,7 @@ pub fn parse_key_range(
     };
     if key.starts_with("protocol.") {
         return Err(format!(
-            "`{key}` is a protocol step's, which only `sensitivity --vary protocol.K.day` varies"
+            "`{key}` belongs to a protocol step: only `sensitivity --vary protocol.K.day` varies one"
         ));
     }
     let Some(doc) = doc(key) else {
