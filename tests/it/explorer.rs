@@ -132,6 +132,17 @@ fn running(app: App, w: u16, h: u16) -> S {
     s
 }
 
+/// In the parameter panel just opened (on its first row), ↓ to the row of `key`.
+fn select_knob(s: &mut S, key: &str) {
+    let row = poromix::explorer::knobs::KNOBS
+        .iter()
+        .position(|k| k.key == key)
+        .unwrap();
+    for _ in 0..row {
+        press(s, KeyCode::Down);
+    }
+}
+
 fn press(s: &mut S, code: KeyCode) {
     s.handle(Event::Key(KeyEvent::new(code, KeyModifiers::NONE)))
         .expect("draw");
@@ -2064,15 +2075,7 @@ fn continuing_live_is_a_protocol_step_that_run_reproduces_bit_for_bit() {
     assert_eq!(step(&s), 168);
     let epoch = s.app.epoch;
     key(&mut s, 'e');
-    let rows = |key: &str| {
-        poromix::explorer::knobs::KNOBS
-            .iter()
-            .position(|k| k.key == key)
-            .unwrap()
-    };
-    for _ in 0..rows("culture.traction") {
-        press(&mut s, KeyCode::Down);
-    }
+    select_knob(&mut s, "culture.traction");
     // From 0, → goes to the ladder's lowest rung and 12 more reach the paper's 1.0
     // dyne/cm² (the ladder of ×1.5 through the seed), likewise 5e-3 cm/s for V_b.
     for _ in 0..13 {
@@ -2196,13 +2199,7 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
     assert!(t.contains("◆ day 1.2083: T_b"), "{t}");
     // A live change at day 1.5: the main run only.
     key(&mut s, 'e');
-    let row = poromix::explorer::knobs::KNOBS
-        .iter()
-        .position(|k| k.key == "cells.k_g")
-        .unwrap();
-    for _ in 0..row {
-        press(&mut s, KeyCode::Down);
-    }
+    select_knob(&mut s, "cells.k_g");
     press(&mut s, KeyCode::Left);
     key(&mut s, 'a');
     advance(&mut s, 12);
@@ -2220,13 +2217,7 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
     assert!(text(buffer(&s)).contains("base "), "the baseline's row");
     // Enter puts an edit at t = 0; a key the protocol sets again later is said to be.
     key(&mut s, 'e');
-    let row = poromix::explorer::knobs::KNOBS
-        .iter()
-        .position(|k| k.key == "culture.traction")
-        .unwrap();
-    for _ in 0..row {
-        press(&mut s, KeyCode::Down);
-    }
+    select_knob(&mut s, "culture.traction");
     press(&mut s, KeyCode::Right);
     press(&mut s, KeyCode::Enter);
     let said = &s.app.message.as_ref().unwrap().text;
