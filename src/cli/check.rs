@@ -1,23 +1,31 @@
 //! `poromix check FILE|PRESET [--explain]`: validate, estimate the cost against the limits of
-//! [`crate::sim::cost`], and print the resolved parameters.
+//! [`crate::sim::cost`], and print the resolved parameters. `poromix check --lesson
+//! NAME|FILE`: run every scene of a lesson and judge its statements, one line each.
 
-use super::{CheckArgs, CliError, EXIT_OK, load_target};
+use super::{CheckArgs, CliError, EXIT_OK, EXIT_SOLVER, load_target};
 use crate::model::overrides;
 use crate::model::schema;
 use crate::sim::cost;
 
 /// Validates `args.target` (with any `--set`) and prints the resolved TOML.
 pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
-    let preset = load_target(&args.target)?;
+    if let Some(lesson) = &args.lesson {
+        return lesson_statements(lesson, args);
+    }
+    let target = args
+        .target
+        .as_deref()
+        .unwrap_or(crate::presets::DEFAULT_PRESET);
+    let preset = load_target(target)?;
     let sets = args.overrides.parse()?;
     let params = overrides::apply(&preset.params, &sets)?;
     let estimate = cost::estimate(&params);
-    estimate.check_run().map_err(|over| {
-        CliError::input(format!("{}: refused: {over} ({estimate})", args.target))
-    })?;
+    estimate
+        .check_run()
+        .map_err(|over| CliError::input(format!("{target}: refused: {over} ({estimate})")))?;
     let body = toml::to_string(&params)
         .map_err(|e| CliError::input(format!("cannot print the parameters: {e}")))?;
-    crate::cli::say!("# {}: valid", args.target);
+    crate::cli::say!("# {target}: valid");
     crate::cli::say!("# cost: {estimate}");
     let mut meta = toml::Table::new();
     meta.insert("name".into(), preset.name.clone().into());
@@ -54,4 +62,55 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
         }
     }
     Ok(EXIT_OK)
+}
+
+/// `check --lesson`: every scene run to its day, each statement judged: one line with the
+/// statement in words, its verdict and the measured numbers. Exit 1 when one is false (or
+/// a scene's run stopped), 2 for a lesson that cannot be read.
+fn lesson_statements(name: &str, args: &CheckArgs) -> Result<u8, CliError> {
+    if !args.overrides.texts().is_empty() {
+        return Err(CliError::input(format!(
+            "--set or --at with --lesson: the lesson {name} sets each scene's values itself"
+        )));
+    }
+    let lesson = crate::explorer::lesson::load(name)?;
+    let checks = crate::explorer::lesson::check(&lesson, super::workers(None))?;
+    let (mut true_, mut false_) = (0, 0);
+    crate::cli::say!(
+        "# {}: {} ({} scenes)",
+        lesson.name,
+        lesson.title,
+        lesson.scenes.len()
+    );
+    for (scene, check) in lesson.scenes.iter().zip(&checks) {
+        let compare = scene
+            .compare
+            .as_ref()
+            .map_or(String::new(), |c| format!(" against {}", c.name));
+        crate::cli::say!(
+            "scene {} · {} ({}{compare}, day {})",
+            check.number,
+            scene.title,
+            scene.preset.name,
+            scene.day
+        );
+        if check.verdicts.is_empty() {
+            crate::cli::say!("  -      no statements: nothing in this caption is checked");
+        }
+        for (statement, verdict) in &check.verdicts {
+            let word = if verdict.holds {
+                true_ += 1;
+                "true "
+            } else {
+                false_ += 1;
+                "FALSE"
+            };
+            crate::cli::say!("  {word}  {statement}: {}", verdict.detail);
+        }
+    }
+    crate::cli::say!(
+        "# {} statements: {true_} true, {false_} false",
+        true_ + false_
+    );
+    Ok(if false_ > 0 { EXIT_SOLVER } else { EXIT_OK })
 }

@@ -210,11 +210,17 @@ pub struct FieldEveryArg {
 #[command(after_help = "Examples:
   poromix check default                     # the resolved parameters of the default preset, as TOML
   poromix check my-preset.toml --set cells.k_g=1e-6
-  poromix check default --explain           # every key: units, meaning, default, allowed range")]
+  poromix check default --explain           # every key: units, meaning, default, allowed range
+  poromix check --lesson isotropy-front     # run each scene, judge its statements (exit 1: one is false)")]
 /// Arguments of `check`.
 pub struct CheckArgs {
-    /// Preset name or TOML file.
-    pub target: String,
+    /// Preset name or TOML file (not with `--lesson`).
+    #[arg(required_unless_present = "lesson")]
+    pub target: Option<String>,
+    /// Check a lesson (a builtin lesson's name or a lesson file): run every scene to its day
+    /// and judge each of its statements (`[[scene.expect]]`); exit 1 when one is false.
+    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "explain"])]
+    pub lesson: Option<String>,
     /// Print every key of the schema: units, meaning, default, allowed range.
     #[arg(long)]
     pub explain: bool,
@@ -316,6 +322,7 @@ pub struct ConvergeArgs {
 #[command(after_help = "Examples:
   poromix snapshot default --day 12 --field c --profiles --figure --out day12.png
   poromix snapshot --lesson isotropy-front --scene 4 --figure --out scene4.svg
+  poromix snapshot --lesson isotropy-front --scene 4 --reveal --out answer.txt
   poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
 pub struct SnapshotArgs {
     /// Preset name or TOML file (not with `--lesson`).
@@ -325,9 +332,13 @@ pub struct SnapshotArgs {
     /// changes, view, field, day and caption.
     #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "day", "field", "profiles", "compare"], requires = "scene")]
     pub lesson: Option<String>,
-    /// The scene of `--lesson` to draw, from 1.
+    /// The scene of `--lesson` to draw, from 1 (a question scene, `ask`: its question at
+    /// t = 0).
     #[arg(long, value_name = "K", requires = "lesson")]
     pub scene: Option<usize>,
+    /// Draw a question scene answered: at its day, with its caption (as `PageDown` shows it).
+    #[arg(long, requires = "scene")]
+    pub reveal: bool,
     /// Run a second preset beside it and draw both (two heatmaps; the `--set`s apply to both).
     #[arg(long, value_name = "PRESET|FILE")]
     pub compare: Option<String>,
@@ -394,10 +405,11 @@ pub struct ExploreArgs {
     pub paused: bool,
     /// Step through a lesson: a builtin lesson's name (`isotropy-front`,
     /// `perfused-vs-static`) or a lesson TOML file; PgDn / PgUp change scenes.
-    #[arg(long, value_name = "NAME|FILE", conflicts_with = "target")]
+    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "compare"])]
     pub lesson: Option<String>,
     /// Run a second preset beside it, in step, with two heatmaps and both runs in the
-    /// strips (the `--set`s apply to both).
+    /// strips (the `--set`s apply to both; not with `--lesson`, whose scenes bring their
+    /// own `compare`).
     #[arg(long, value_name = "PRESET|FILE")]
     pub compare: Option<String>,
     /// The `--set`s.

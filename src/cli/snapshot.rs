@@ -93,6 +93,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
             sets,
             compare,
             lesson: scene,
+            reveal: args.reveal,
         },
         day,
         colors,

@@ -176,6 +176,9 @@ pub struct LessonState {
     pub lesson: Lesson,
     /// Index of the scene shown.
     pub scene: usize,
+    /// Whether the scene's caption is shown: false while a question scene (`ask`) waits
+    /// for `PageDown`, at t = 0, paused.
+    pub revealed: bool,
 }
 
 /// A finished or abandoned run kept for comparison (`b`).
@@ -256,7 +259,7 @@ pub struct App {
     /// The range of every field over each finished run (its parameters and the ranges),
     /// newest last: a rerun of the same parameters colours with the whole run's range
     /// from its start.
-    pub known_ranges: Vec<(Params, [(f32, f32); 8])>,
+    pub known_ranges: Vec<(Params, [(f32, f32); 9])>,
     /// The probe the strips show, as a node of the remembered rows (`None`: the solver's
     /// probe at x = L/2, recorded every step); ↑/↓ and a click on the heatmap move it.
     pub probe_row: Option<usize>,
@@ -369,7 +372,11 @@ impl App {
         }
         if let Some(lesson) = options.lesson {
             let k = options.scene.min(lesson.scenes.len().saturating_sub(1));
-            app.lesson = Some(LessonState { lesson, scene: k });
+            app.lesson = Some(LessonState {
+                lesson,
+                scene: k,
+                revealed: false,
+            });
             app.enter_scene(k);
         }
         // The opening's SetCompare restarts the worker once.
@@ -413,6 +420,9 @@ impl App {
             return;
         };
         state.scene = k;
+        // A question scene waits at t = 0 for its answer.
+        state.revealed = scene.ask.is_none();
+        let day = if state.revealed { scene.day } else { 0.0 };
         self.sets = scene.sets.clone();
         self.field = scene.field;
         self.view = scene.view;
@@ -429,7 +439,25 @@ impl App {
         self.preset = scene.preset;
         self.params = self.session_params();
         self.paused = true;
-        self.run_to = Some(scene.day);
+        self.run_to = Some(day);
+    }
+
+    /// Shows the caption of a question scene waiting for it, and runs to the scene's day
+    /// (the answer); `None` when the scene shows it already.
+    fn reveal(&mut self) -> Option<Vec<Command>> {
+        let state = self.lesson.as_mut().filter(|l| !l.revealed)?;
+        state.revealed = true;
+        let day = state.lesson.scenes.get(state.scene)?.day;
+        self.paused = true;
+        self.run_to = Some(day);
+        self.dirty = true;
+        Some(vec![Command::Sim(SimCommand::RunTo(day))])
+    }
+
+    /// [`Self::reveal`] for a picture (`snapshot --reveal`): the scene as it stands with
+    /// its caption, at its day. Call before the worker starts ([`Self::worker`]).
+    pub fn reveal_scene(&mut self) {
+        let _ = self.reveal();
     }
 
     /// Goes to scene `k` of the lesson: restarts the worker on it and runs to its day.
@@ -1182,10 +1210,13 @@ impl App {
                 self.overlay = Overlay::Help(0);
                 self.pause_for_overlay()
             }
-            Action::NextScene => {
-                let k = self.lesson.as_ref().map_or(0, |l| l.scene + 1);
-                self.go_to_scene(k)
-            }
+            Action::NextScene => match self.reveal() {
+                Some(cmds) => cmds,
+                None => {
+                    let k = self.lesson.as_ref().map_or(0, |l| l.scene + 1);
+                    self.go_to_scene(k)
+                }
+            },
             Action::PreviousScene => match self.lesson.as_ref().map(|l| l.scene) {
                 Some(k) if k > 0 => self.go_to_scene(k - 1),
                 Some(k) => self.go_to_scene(k),

@@ -128,6 +128,12 @@ pub enum Field {
     /// The isotropy indicator r, shown as r/r̄ (r over its threshold): ξ turns anisotropic
     /// where r/r̄ > 1.
     R,
+    /// The growth strain of the cells that do not divide and of the matrix,
+    /// g·(φ_v + φ_q + φ_ECM), shown over r̄ like r: in static culture r/r̄ is
+    /// H_B/H_A ≈ 2.17 times it ([`crate::model::laws::non_dividing_growth_strain`]).
+    /// Remembered as φ_v + φ_q + φ_ECM; the growth laws give every species the same strain
+    /// g (g* or 0), which the display scale applies.
+    Growth,
     /// Pressure p, dyne/cm².
     P,
     /// O₂ concentration c, g/cm³.
@@ -148,9 +154,10 @@ pub enum Field {
 
 impl Field {
     /// Every field, in the order `h` cycles through them.
-    pub const ALL: [Field; 8] = [
+    pub const ALL: [Field; 9] = [
         Field::Xi,
         Field::R,
+        Field::Growth,
         Field::P,
         Field::C,
         Field::PhiN,
@@ -180,6 +187,7 @@ impl Field {
         match self {
             Field::Xi => "ξ",
             Field::R => "r/r̄",
+            Field::Growth => "g·φ_vqE/r̄",
             Field::P => "p",
             Field::C => "c",
             Field::PhiN => "φ_n",
@@ -192,7 +200,13 @@ impl Field {
     /// Unit, for the legend.
     pub fn unit(self) -> &'static str {
         match self {
-            Field::Xi | Field::R | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => "",
+            Field::Xi
+            | Field::R
+            | Field::Growth
+            | Field::PhiN
+            | Field::PhiV
+            | Field::PhiQ
+            | Field::PhiEcm => "",
             Field::P => "dyne/cm²",
             Field::C => "g/cm³",
         }
@@ -205,6 +219,9 @@ impl Field {
         match self {
             Field::Xi => s.xi.iter().map(|&x| 1.0 - f32::from(x)).collect(),
             Field::R => f(&s.r),
+            Field::Growth => (0..s.phi[1].len())
+                .map(|i| (s.phi[1][i] + s.phi[2][i] + s.phi[3][i]) as f32)
+                .collect(),
             Field::P => f(&s.p),
             Field::C => f(&s.c),
             Field::PhiN => f(&s.phi[0]),
@@ -221,7 +238,7 @@ pub struct Row {
     /// Simulated time, days.
     pub t_days: f64,
     /// Each field's nodal values, in [`Field::ALL`] order.
-    pub fields: [Vec<f32>; 8],
+    pub fields: [Vec<f32>; 9],
 }
 
 /// The row of `rows` (oldest first) nearest before `t_days`, or the first.
@@ -388,7 +405,7 @@ pub struct History {
     /// The heatmap rows, oldest first.
     pub rows: Vec<Row>,
     /// (min, max) of every field over the kept rows.
-    pub ranges: [(f32, f32); 8],
+    pub ranges: [(f32, f32); 9],
     /// The last kept time's cumulative anisotropic times, where the next share starts.
     last: Option<Cumulative>,
     /// The protocol steps the run applied, in order ([`Snapshot::changes`]; every one,
@@ -413,7 +430,7 @@ impl Default for History {
             stride: 1,
             curves: Curves::default(),
             rows: Vec::new(),
-            ranges: [(f32::INFINITY, f32::NEG_INFINITY); 8],
+            ranges: [(f32::INFINITY, f32::NEG_INFINITY); 9],
             last: None,
             changes: Vec::new(),
         }

@@ -22,7 +22,12 @@
 use super::history::Field;
 use super::view::View;
 use crate::model::overrides::{self, Set};
+use crate::model::params::ProtocolStep;
+use crate::model::statement::{
+    self, Claim, Place, Quantity, RunOf, Statement, StatementError, Verdict,
+};
 use crate::presets::{self, Preset, PresetError, line_column};
+use crate::study::statements;
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
@@ -76,6 +81,12 @@ pub struct Scene {
     pub day: f64,
     /// What the lecturer says about it: a few lines.
     pub caption: String,
+    /// A question put before the run is shown (predict, then reveal): the scene opens
+    /// paused at t = 0 with it, and `PageDown` runs to the day and shows the caption.
+    pub ask: Option<String>,
+    /// The caption's statements about the run, checked by `poromix check --lesson`
+    /// (`[[scene.expect]]`, [`crate::model::statement`]).
+    pub expect: Vec<Statement>,
 }
 
 /// The file's form.
@@ -104,12 +115,38 @@ struct SceneFile {
     field: Option<Spanned<String>>,
     day: Spanned<f64>,
     caption: Spanned<String>,
+    #[serde(default)]
+    ask: Option<Spanned<String>>,
+    #[serde(default)]
+    protocol: Option<Spanned<Vec<ProtocolStep>>>,
+    #[serde(default)]
+    compare_protocol: Option<Spanned<Vec<ProtocolStep>>>,
+    #[serde(default)]
+    expect: Vec<ExpectFile>,
+}
+
+/// A `[[scene.expect]]` table: each value is read by hand, so that a wrong one is named by
+/// its key with what is allowed.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExpectFile {
+    what: Spanned<toml::Value>,
+    #[serde(rename = "where", default)]
+    place: Option<Spanned<toml::Value>>,
+    from_day: Spanned<toml::Value>,
+    to_day: Spanned<toml::Value>,
+    is: Spanned<toml::Value>,
+    #[serde(default)]
+    value: Option<Spanned<toml::Value>>,
+    #[serde(default)]
+    run: Option<Spanned<toml::Value>>,
 }
 
 /// The names a scene's `field` takes (those of the CSV columns and `--field`).
-pub const FIELD_NAMES: [(&str, Field); 8] = [
+pub const FIELD_NAMES: [(&str, Field); 9] = [
     ("xi", Field::Xi),
     ("r", Field::R),
+    ("growth", Field::Growth),
     ("p", Field::P),
     ("c", Field::C),
     ("phi_n", Field::PhiN),
@@ -224,12 +261,13 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
     let mut scenes = Vec::new();
     for (i, s) in file.scene.into_iter().enumerate() {
         let k = i + 1;
-        let preset = resolve(&s.preset, &format!("scene {k}: preset"))?;
+        let key = |name: &str| format!("scene.{k}.{name}");
+        let mut preset = resolve(&s.preset, &key("preset"))?;
         let mut sets = Vec::new();
         if let Some(table) = &s.set {
-            for (key, value) in table.get_ref() {
+            for (name, value) in table.get_ref() {
                 sets.push(Set {
-                    key: key.clone(),
+                    key: name.clone(),
                     value: value.to_string(),
                     day: None,
                 });
@@ -237,35 +275,64 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
             overrides::apply(&preset.params, &sets).map_err(|e| {
                 error(
                     Some(table.span().start),
-                    &format!("scene {k}: set"),
+                    &key("set"),
                     e.to_string().replace("--set ", ""),
                 )
             })?;
         }
+        // A protocol of the scene's own ([[protocol]]'s form): the preset's is replaced.
+        let with_protocol = |preset: &mut Preset,
+                             steps: &Option<Spanned<Vec<ProtocolStep>>>,
+                             name: &str|
+         -> Result<(), PresetError> {
+            let Some(steps) = steps else {
+                return Ok(());
+            };
+            preset.params.protocol = steps.get_ref().clone();
+            preset.params.validate().map_err(|e| {
+                // `protocol.2.day` is this scene's `scene.K.NAME.2.day`.
+                let at = match e.key().strip_prefix("protocol") {
+                    Some(rest) => format!("{name}{rest}"),
+                    None => name.to_string(),
+                };
+                error(Some(steps.span().start), &key(&at), e.to_string())
+            })
+        };
+        with_protocol(&mut preset, &s.protocol, "protocol")?;
         let params = overrides::apply(&preset.params, &sets).unwrap_or(preset.params.clone());
         // Every scene must be one the explorer runs (its memory and per-step limits), as
         // `explore` checks a preset before the terminal is touched.
         if let Some(refused) = super::overlays::refusal(&params) {
             return Err(error(
                 Some(s.preset.span().start),
-                &format!("scene {k}: preset"),
+                &key("preset"),
                 format!("the explorer will not run it: {refused}"),
             ));
         }
         let compare = match &s.compare {
             Some(name) => {
-                let c = resolve(name, &format!("scene {k}: compare"))?;
+                let mut c = resolve(name, &key("compare"))?;
+                with_protocol(&mut c, &s.compare_protocol, "compare_protocol")?;
                 let cp = overrides::apply(&c.params, &sets).unwrap_or(c.params.clone());
                 if let Some(refused) = super::overlays::refusal(&cp) {
                     return Err(error(
                         Some(name.span().start),
-                        &format!("scene {k}: compare"),
+                        &key("compare"),
                         format!("the explorer will not run it: {refused}"),
                     ));
                 }
                 Some(c)
             }
-            None => None,
+            None => {
+                if let Some(p) = &s.compare_protocol {
+                    return Err(error(
+                        Some(p.span().start),
+                        &key("compare_protocol"),
+                        "a protocol for the compared run needs `compare = \"PRESET\"`".into(),
+                    ));
+                }
+                None
+            }
         };
         let view = match s.view.as_ref().map(|v| (v.get_ref().as_str(), v.span())) {
             None | Some(("probe", _)) => View::Probe,
@@ -273,7 +340,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
             Some((other, span)) => {
                 return Err(error(
                     Some(span.start),
-                    &format!("scene {k}: view"),
+                    &key("view"),
                     format!("`{other}` is not a view (allowed: probe, profiles)"),
                 ));
             }
@@ -288,7 +355,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                     let names: Vec<&str> = FIELD_NAMES.iter().map(|(n, _)| *n).collect();
                     error(
                         Some(f.span().start),
-                        &format!("scene {k}: field"),
+                        &key("field"),
                         format!(
                             "`{}` is not a field (allowed: {})",
                             f.get_ref(),
@@ -302,21 +369,91 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         if !(day.is_finite() && (0.0..=end).contains(&day)) {
             return Err(error(
                 Some(s.day.span().start),
-                &format!("scene {k}: day"),
+                &key("day"),
                 format!("{day} is out of range (allowed: 0 ..= time.end_days = {end})"),
             ));
         }
-        let caption = s.caption.get_ref().trim().to_string();
-        let lines = caption.lines().count();
-        if lines > CAPTION_LINES || caption.chars().count() > CAPTION_CHARS {
-            return Err(error(
-                Some(s.caption.span().start),
-                &format!("scene {k}: caption"),
-                format!(
-                    "{lines} lines, {} characters: a caption has at most {CAPTION_LINES} lines and {CAPTION_CHARS} characters (it is read from a projected screen)",
-                    caption.chars().count()
-                ),
-            ));
+        let text = |t: &Spanned<String>, name: &str| -> Result<String, PresetError> {
+            let text = t.get_ref().trim().to_string();
+            let lines = text.lines().count();
+            if lines > CAPTION_LINES || text.chars().count() > CAPTION_CHARS {
+                return Err(error(
+                    Some(t.span().start),
+                    &key(name),
+                    format!(
+                        "{lines} lines, {} characters: a {name} has at most {CAPTION_LINES} lines and {CAPTION_CHARS} characters (it is read from a projected screen)",
+                        text.chars().count()
+                    ),
+                ));
+            }
+            Ok(text)
+        };
+        let caption = text(&s.caption, "caption")?;
+        let ask = s.ask.as_ref().map(|a| text(a, "ask")).transpose()?;
+        let mut expect = Vec::new();
+        for (j, e) in s.expect.iter().enumerate() {
+            let at = |name: &str| key(&format!("expect.{}.{name}", j + 1));
+            let fail = |v: &Spanned<toml::Value>, name: &str, e: StatementError| {
+                error(Some(v.span().start), &at(name), e.to_string())
+            };
+            let word = |v: &Spanned<toml::Value>, name: &str| -> Result<String, PresetError> {
+                v.get_ref().as_str().map(str::to_string).ok_or_else(|| {
+                    error(
+                        Some(v.span().start),
+                        &at(name),
+                        format!(
+                            "{} is not a string (expected a word in quotes)",
+                            v.get_ref()
+                        ),
+                    )
+                })
+            };
+            let number = |v: &Spanned<toml::Value>, name: &str| -> Result<f64, PresetError> {
+                match v.get_ref() {
+                    toml::Value::Float(x) => Ok(*x),
+                    toml::Value::Integer(x) => Ok(*x as f64),
+                    other => Err(error(
+                        Some(v.span().start),
+                        &at(name),
+                        format!("{other} is not a number of days"),
+                    )),
+                }
+            };
+            let what =
+                Quantity::parse(&word(&e.what, "what")?).map_err(|x| fail(&e.what, "what", x))?;
+            let place = match &e.place {
+                Some(p) => Place::parse(p.get_ref(), params.domain.length_cm)
+                    .map_err(|x| fail(p, "where", x))?,
+                None => Place::Probe,
+            };
+            let claim = Claim::parse(&word(&e.is, "is")?, e.value.as_ref().map(|v| v.get_ref()))
+                .map_err(|x| fail(e.value.as_ref().unwrap_or(&e.is), "is", x))?;
+            let (from_day, to_day) = (
+                number(&e.from_day, "from_day")?,
+                number(&e.to_day, "to_day")?,
+            );
+            statement::check_window(from_day, to_day, &claim, day)
+                .map_err(|x| fail(&e.from_day, "from_day", x))?;
+            let run = match &e.run {
+                Some(r) => RunOf::parse(&word(r, "run")?).map_err(|x| fail(r, "run", x))?,
+                None => RunOf::Main,
+            };
+            if run == RunOf::Compare && compare.is_none() {
+                let r = e.run.as_ref().unwrap_or(&e.what);
+                return Err(error(
+                    Some(r.span().start),
+                    &at("run"),
+                    "`run = \"compare\"` in a scene without `compare`".into(),
+                ));
+            }
+            expect.push(Statement {
+                what,
+                place,
+                from_day,
+                to_day,
+                claim,
+                run,
+            });
         }
         scenes.push(Scene {
             title: s.title.trim().to_string(),
@@ -327,6 +464,8 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
             field,
             day,
             caption,
+            ask,
+            expect,
         });
     }
     let name = if source.starts_with("builtin:") {
@@ -341,6 +480,84 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         title: file.title.trim().to_string(),
         scenes,
     })
+}
+
+/// The verdicts of one scene's statements ([`check`]).
+#[derive(Debug, Clone)]
+pub struct SceneCheck {
+    /// The scene's number, from 1.
+    pub number: usize,
+    /// Each statement with its verdict, in the file's order.
+    pub verdicts: Vec<(Statement, Verdict)>,
+}
+
+/// Runs every scene of `lesson` (and its compared run) to its day and judges its
+/// statements, with `workers` threads: runs of the same parameters are run once, to the
+/// latest day a scene needs. A run that cannot start is bad input.
+pub fn check(lesson: &Lesson, workers: usize) -> Result<Vec<SceneCheck>, crate::sim::SetupError> {
+    let params_of = |p: &Preset, sets: &[Set]| {
+        overrides::apply(&p.params, sets).unwrap_or_else(|_| p.params.clone())
+    };
+    // Each scene's runs: (main, compare), as indices into `runs` (parameters, day).
+    let mut runs: Vec<(crate::model::Params, f64)> = Vec::new();
+    let mut index = |params: crate::model::Params, day: f64| match runs
+        .iter()
+        .position(|(p, _)| *p == params)
+    {
+        Some(i) => {
+            runs[i].1 = runs[i].1.max(day);
+            i
+        }
+        None => {
+            runs.push((params, day));
+            runs.len() - 1
+        }
+    };
+    let scenes: Vec<(usize, Option<usize>)> = lesson
+        .scenes
+        .iter()
+        .map(|s| {
+            let main = index(params_of(&s.preset, &s.sets), s.day);
+            let compare = s
+                .compare
+                .as_ref()
+                .map(|c| index(params_of(c, &s.sets), s.day));
+            (main, compare)
+        })
+        .collect();
+    let recorded =
+        crate::study::parallel_map(&runs, workers, |(p, day)| statements::record(p, *day));
+    let recorded = recorded.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok(lesson
+        .scenes
+        .iter()
+        .zip(scenes)
+        .enumerate()
+        .map(|(k, (scene, (main, compare)))| SceneCheck {
+            number: k + 1,
+            verdicts: scene
+                .expect
+                .iter()
+                .map(|st| {
+                    let run = match (st.run, compare) {
+                        (RunOf::Compare, Some(c)) => c,
+                        _ => main,
+                    };
+                    let mut verdict = recorded[run].judge(st);
+                    // The scene's screen is the run at its day: a run that stopped before
+                    // it leaves the scene false, whatever its statements' windows.
+                    if let Some(stop) = recorded[run].stop.as_ref().filter(|_| verdict.holds) {
+                        verdict.holds = false;
+                        verdict.detail = format!(
+                            "the run stopped on day {:.4} at x = {:.4} cm, before the scene's day {}: {}",
+                            stop.t_days, stop.x_cm, scene.day, stop.cause
+                        );
+                    }
+                    (st.clone(), verdict)
+                })
+                .collect(),
+        })
+        .collect())
 }
 
 /// A lesson file with one scene per bookmark of a run (`w` with bookmarks): each runs

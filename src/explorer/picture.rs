@@ -45,6 +45,9 @@ pub struct Headless {
     pub compare: Option<Preset>,
     /// A lesson and the index of its scene drawn.
     pub lesson: Option<(super::lesson::Lesson, usize)>,
+    /// A question scene (`ask`) drawn answered: at its day with its caption, as
+    /// `PageDown` shows it (else at t = 0 with the question).
+    pub reveal: bool,
 }
 
 /// The explorer on `what` as it stands at day `day` (or at its end, or where its solver
@@ -61,6 +64,7 @@ pub fn headless(
         sets,
         compare,
         lesson,
+        reveal,
     } = what;
     let (lesson, scene) = lesson.map_or((None, 0), |(l, k)| (Some(l), k));
     let mut app = App::new(
@@ -76,6 +80,9 @@ pub fn headless(
             ..Options::default()
         },
     );
+    if reveal {
+        app.reveal_scene();
+    }
     let day = app.run_to.unwrap_or(day);
     let mut worker = app.worker(true, Speed::Max)?;
     worker.handle(super::event::SimCommand::RunTo(day));

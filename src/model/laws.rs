@@ -77,6 +77,15 @@ pub fn growth_stress(h_a: f64, h_b: f64, phi: &Vector4<f64>, g: &Vector4<f64>) -
     h_a * phi[N] * g[N] + h_b * (phi[V] * g[V] + phi[Q] * g[Q] + phi[ECM] * g[ECM])
 }
 
+/// g_v φ_v + g_q φ_q + g_ECM φ_ECM: the growth strain of the cells that do not divide and of
+/// the matrix, the bracket H_B multiplies in G (MODEL.md §2). Where nothing loads the
+/// construct (T_b = 0, p ≈ 0) equilibrium gives H_A φ_s ∂u/∂x = G, so the isotropy
+/// indicator r = |φ_s ∂u/∂x − g_n φ_n| is (H_B/H_A) times this: φ_n's own growth strain
+/// cancels out of r.
+pub fn non_dividing_growth_strain(phi: &Vector4<f64>, g: &Vector4<f64>) -> f64 {
+    phi[V] * g[V] + phi[Q] * g[Q] + phi[ECM] * g[ECM]
+}
+
 /// D_c(φ_fl) = D_c,fl (3k − 2φ_fl(k − 1)) / (3 + φ_fl(k − 1)), k = K_eq D_c,s/D_c,fl:
 /// effective O₂ diffusivity, cm²/s (MODEL.md §2).
 pub fn oxygen_diffusivity(o: &Oxygen, phi_fl: f64) -> f64 {

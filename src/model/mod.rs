@@ -5,6 +5,7 @@ pub mod overrides;
 pub mod params;
 pub mod protocol;
 pub mod schema;
+pub mod statement;
 
 pub use laws::GrowthLaw;
 pub use params::Params;

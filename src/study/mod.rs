@@ -12,6 +12,7 @@ pub mod report;
 pub mod runner;
 pub mod sensitivity;
 pub mod series;
+pub mod statements;
 pub mod steady;
 pub mod sweep;
 pub mod viscosity;

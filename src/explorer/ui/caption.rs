@@ -33,9 +33,19 @@ fn scene_text(app: &App) -> Option<(String, String)> {
         title.push_str(&format!(" · {}", scene.title));
     }
     title.push(' ');
-    Some((title, scene.caption.clone()))
+    let text = match &scene.ask {
+        Some(question) if !state.revealed => format!("Question: {question}"),
+        _ => scene.caption.clone(),
+    };
+    Some((title, text))
 }
 
+/// True while the app's scene is a question waiting for its answer.
+fn asking(app: &App) -> bool {
+    app.lesson.as_ref().is_some_and(|l| !l.revealed)
+}
+
+/// The caption panel: the scene's caption, or its question until `PageDown` reveals it.
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let Some((title, text)) = scene_text(app) else {
         return;
@@ -46,8 +56,12 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         Line::from(Span::styled(title, c.key().add_modifier(Modifier::BOLD))),
     );
     if !app.figure {
-        block = block
-            .title_bottom(Line::styled(" PgDn next · PgUp previous ", c.dim()).right_aligned());
+        let keys = if asking(app) {
+            " PgDn reveal · PgUp previous "
+        } else {
+            " PgDn next · PgUp previous "
+        };
+        block = block.title_bottom(Line::styled(keys, c.dim()).right_aligned());
     }
     let lines: Vec<Line> = text.lines().map(|l| Line::from(l.to_string())).collect();
     frame.render_widget(

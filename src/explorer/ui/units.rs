@@ -42,6 +42,13 @@ fn of_saturation(params: &Params) -> (f64, &'static str) {
     }
 }
 
+/// The growth strain g every species has under the growth law of `params` (g* for the
+/// constant law, 0 for none: the laws give the four the same strain).
+fn uniform_growth_strain(params: &Params) -> f64 {
+    let law = crate::model::GrowthLaw::from_mechanics(&params.mechanics);
+    law.strains(&nalgebra::Vector4::zeros())[crate::model::laws::V]
+}
+
 /// The factor from the model's value (CGS) to the shown one, and the shown unit.
 pub fn scale(field: Field, params: &Params) -> (f64, &'static str) {
     match field {
@@ -50,6 +57,11 @@ pub fn scale(field: Field, params: &Params) -> (f64, &'static str) {
         Field::C => of_saturation(params),
         // r as a multiple of the switch's threshold r̄: above 1 the node is anisotropic.
         Field::R => (1.0 / params.isotropy_threshold_strain(), ""),
+        // φ_v + φ_q + φ_ECM times their growth strain g, over r̄: on the scale of r/r̄.
+        Field::Growth => (
+            uniform_growth_strain(params) / params.isotropy_threshold_strain(),
+            "",
+        ),
         Field::P => PASCAL,
     }
 }
