@@ -42,6 +42,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "perfused-vs-static",
         include_str!("../../lessons/perfused-vs-static.toml"),
     ),
+    (
+        "when-to-perfuse",
+        include_str!("../../lessons/when-to-perfuse.toml"),
+    ),
 ];
 
 /// The most lines a caption may have (the caption panel shows them all).
@@ -289,6 +293,9 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 return Ok(());
             };
             preset.params.protocol = steps.get_ref().clone();
+            // Named for its protocol: two runs of one preset told apart in the header.
+            let days: Vec<String> = steps.get_ref().iter().map(|s| s.day.to_string()).collect();
+            preset.name = format!("{} @ day {}", preset.name, days.join(", "));
             preset.params.validate().map_err(|e| {
                 // `protocol.2.day` is this scene's `scene.K.NAME.2.day`.
                 let at = match e.key().strip_prefix("protocol") {
@@ -609,16 +616,97 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_builtin_lesson_is_valid_and_has_scenes() {
+    fn every_builtin_lesson_is_valid_and_every_scene_states_something_checked() {
         for (name, _) in BUILTIN {
             let l = builtin(name).unwrap();
             assert_eq!(l.name, *name);
             assert!(l.scenes.len() >= 3, "{name}");
             assert!(!l.title.is_empty(), "{name}");
-            for s in &l.scenes {
+            for (k, s) in l.scenes.iter().enumerate() {
                 assert!(!s.caption.is_empty() && !s.title.is_empty(), "{name}");
+                assert!(!s.expect.is_empty(), "{name}: scene {} has no statement", k + 1);
             }
         }
+    }
+
+    /// The lessons a class is shown teach only what their runs show: every statement of
+    /// every builtin lesson holds (what `poromix check --lesson NAME` prints).
+    #[test]
+    fn every_statement_of_every_builtin_lesson_holds() {
+        for (name, _) in BUILTIN {
+            let lesson = builtin(name).unwrap();
+            let checks = check(&lesson, 2).unwrap();
+            let mut n = 0;
+            for c in &checks {
+                for (st, v) in &c.verdicts {
+                    n += 1;
+                    assert!(v.holds, "{name}, scene {}: {st}: {}", c.number, v.detail);
+                }
+            }
+            assert!(n >= 2 * lesson.scenes.len(), "{name}: {n} statements");
+        }
+    }
+
+    /// A lesson of one scene of `static-ic1-kg2-csat` to `day`, with `expect` tables.
+    fn with_expect(day: f64, expect: &str) -> String {
+        format!(
+            "title = \"t\"\n[[scene]]\npreset = \"static-ic1-kg2-csat\"\nday = {day}\ncaption = \"c\"\n{expect}"
+        )
+    }
+
+    #[test]
+    fn a_false_statement_is_false_with_its_numbers() {
+        // φ_ECM at the wall falls from day 11 (the front has passed): "rising" is false.
+        let text = with_expect(
+            14.0,
+            "[[scene.expect]]\nwhat = \"phi_ecm\"\nwhere = \"wall\"\nfrom_day = 11\nto_day = 14\nis = \"rising\"\n",
+        );
+        let lesson = parse(&text, "f.toml", None).unwrap();
+        let checks = check(&lesson, 1).unwrap();
+        let (st, v) = &checks[0].verdicts[0];
+        assert!(!v.holds);
+        assert_eq!(st.words(), "φ_ECM at the wall (X = 0) rises from day 11 to day 14");
+        assert!(v.detail.contains("it does not rise"), "{}", v.detail);
+        let (from, to) = (v.first.unwrap(), v.last.unwrap());
+        assert_eq!((from.0, to.0), (11.0, 14.0));
+        assert!(to.1 < from.1, "{v:?}");
+    }
+
+    #[test]
+    fn bad_statements_name_the_scene_the_statement_and_the_key() {
+        let e = |expect: &str| err(&with_expect(10.0, &format!("[[scene.expect]]\n{expect}")));
+        let full = |what: &str, place: &str, is: &str| {
+            format!("what = {what}\nwhere = {place}\nfrom_day = 1\nto_day = 2\nis = {is}\n")
+        };
+        let m = e(&full("\"phi\"", "\"probe\"", "\"rising\""));
+        assert!(
+            m.starts_with("bad.toml:7:8: `scene.1.expect.1.what`: `phi` is not a quantity (allowed: \"phi_n\""),
+            "{m}"
+        );
+        let m = e(&full("\"c\"", "0.5", "\"rising\""));
+        assert!(m.contains(":8:9: `scene.1.expect.1.where`: 0.5 is not a place"), "{m}");
+        assert!(m.contains("0 ..= L = 0.1)"), "{m}");
+        let m = e(&full("\"c\"", "\"wall\"", "\"up\""));
+        assert!(m.contains("`scene.1.expect.1.is`: `up` is not a claim"), "{m}");
+        let m = e(&(full("\"c\"", "\"wall\"", "\"above\"")));
+        assert!(m.contains("`scene.1.expect.1.is`: `is = \"above\"` needs a `value`"), "{m}");
+        let m = e(&(full("\"c\"", "\"wall\"", "\"between\"") + "value = [2, 1]\n"));
+        assert!(m.contains("[2, 1] is not a value for `is = \"between\"`"), "{m}");
+        let m = e(&full("5", "\"wall\"", "\"rising\""));
+        assert!(m.contains("`scene.1.expect.1.what`: 5 is not a string"), "{m}");
+        let m = e("what = \"c\"\nfrom_day = 1\nto_day = 12\nis = \"rising\"\n");
+        assert!(m.contains("`scene.1.expect.1.from_day`: days 1 to 12 are outside the scene (allowed: 0 ..= 10"), "{m}");
+        let m = e("what = \"c\"\nfrom_day = \"1\"\nto_day = 2\nis = \"rising\"\n");
+        assert!(m.contains("`scene.1.expect.1.from_day`: \"1\" is not a number of days"), "{m}");
+        let m = e("what = \"c\"\nrun = \"compare\"\nfrom_day = 1\nto_day = 2\nis = \"rising\"\n");
+        assert!(m.contains("`scene.1.expect.1.run`: `run = \"compare\"` in a scene without `compare`"), "{m}");
+        let m = e("what = \"c\"\nwhen = 3\nfrom_day = 1\nto_day = 2\nis = \"rising\"\n");
+        assert!(m.contains("unknown field `when`"), "{m}");
+        // A scene's protocol is checked as a preset's, named by the scene.
+        let m = err("title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"c\"\nprotocol = [{ day = 40, set = { \"culture.traction\" = 1.0 } }]\n");
+        assert!(m.contains(":6:12: `scene.1.protocol.1.day`"), "{m}");
+        let m = err("title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"c\"\ncompare_protocol = [{ day = 2, set = { \"culture.traction\" = 1.0 } }]\n");
+        assert!(m.contains("`scene.1.compare_protocol`: a protocol for the compared run needs `compare"), "{m}");
     }
 
     fn err(text: &str) -> String {
@@ -633,25 +721,25 @@ mod tests {
             "bad.toml: `scene`: a lesson needs at least one [[scene]] (preset, day, caption)"
         );
         let e = err(&scene("preset = \"static-ic1-kg2-csat\"\nday = 40"));
-        assert!(e.starts_with("bad.toml:4:7: `scene 1: day`: 40 is out of range (allowed: 0 ..= time.end_days = 30)"), "{e}");
+        assert!(e.starts_with("bad.toml:4:7: `scene.1.day`: 40 is out of range (allowed: 0 ..= time.end_days = 30)"), "{e}");
         let e = err(&scene("preset = \"static-ic1-kg2-cst\"\nday = 4"));
-        assert!(e.starts_with("bad.toml:3:10: `scene 1: preset`: no preset `static-ic1-kg2-cst`; did you mean `static-ic1-kg2-csat`?"), "{e}");
+        assert!(e.starts_with("bad.toml:3:10: `scene.1.preset`: no preset `static-ic1-kg2-cst`; did you mean `static-ic1-kg2-csat`?"), "{e}");
         let e = err(&scene("preset = \"default\"\nday = 4\nfield = \"q\""));
         assert!(
             e.starts_with(
-                "bad.toml:5:9: `scene 1: field`: `q` is not a field (allowed: xi, r, p, c"
+                "bad.toml:5:9: `scene.1.field`: `q` is not a field (allowed: xi, r, growth, p, c"
             ),
             "{e}"
         );
         let e = err(&scene("preset = \"default\"\nday = 4\nview = \"map\""));
         assert!(
-            e.contains(":5:8: `scene 1: view`: `map` is not a view"),
+            e.contains(":5:8: `scene.1.view`: `map` is not a view"),
             "{e}"
         );
         let e = err(&scene(
             "preset = \"default\"\nday = 4\nset = { \"cells.k_g\" = -1 }",
         ));
-        assert!(e.contains(":5:7: `scene 1: set`: cells.k_g"), "{e}");
+        assert!(e.contains(":5:7: `scene.1.set`: cells.k_g"), "{e}");
         let e = err(&scene(
             "preset = \"default\"\nday = 4\nset = { \"cells.kg\" = 1 }",
         ));
@@ -662,7 +750,7 @@ mod tests {
         ));
         assert!(
             e.starts_with(
-                "bad.toml:3:10: `scene 1: preset`: the explorer will not run it: too costly"
+                "bad.toml:3:10: `scene.1.preset`: the explorer will not run it: too costly"
             ),
             "{e}"
         );
@@ -672,7 +760,7 @@ mod tests {
         let e = err(&format!(
             "title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"\"\"\n{long}\"\"\"\n"
         ));
-        assert!(e.contains("`scene 1: caption`: 7 lines"), "{e}");
+        assert!(e.contains("`scene.1.caption`: 7 lines"), "{e}");
         let e = err("[[scene]]\nday = 4\ncaption = \"c\"\n");
         assert!(e.contains("missing field `preset`"), "{e}");
     }
