@@ -56,7 +56,7 @@ mod tests {
         #[cfg(feature = "tui")]
         let lessons = {
             assert!(
-                t.contains("isotropy-front") && t.contains("(6 scenes)"),
+                t.contains("isotropy-front") && t.contains("(7 scenes)"),
                 "{t}"
             );
             2 + crate::explorer::lesson::BUILTIN.len()

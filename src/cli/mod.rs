@@ -209,7 +209,6 @@ pub struct FieldEveryArg {
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
   poromix check default                     # the resolved parameters of the default preset, as TOML
-  poromix check my-preset.toml --set cells.k_g=1e-6
   poromix check default --explain           # every key: units, meaning, default, allowed range
   poromix check --lesson isotropy-front     # run each scene, judge its statements (exit 1: one is false)")]
 /// Arguments of `check`.
@@ -321,8 +320,7 @@ pub struct ConvergeArgs {
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
   poromix snapshot default --day 12 --field c --profiles --figure --out day12.png
-  poromix snapshot --lesson isotropy-front --scene 4 --figure --out scene4.svg
-  poromix snapshot --lesson isotropy-front --scene 4 --reveal --out answer.txt
+  poromix snapshot --lesson isotropy-front --scene 4 --reveal --figure --out scene4.svg
   poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
 pub struct SnapshotArgs {
     /// Preset name or TOML file (not with `--lesson`).

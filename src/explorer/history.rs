@@ -157,13 +157,13 @@ impl Field {
     pub const ALL: [Field; 9] = [
         Field::Xi,
         Field::R,
-        Field::Growth,
         Field::P,
         Field::C,
         Field::PhiN,
         Field::PhiV,
         Field::PhiQ,
         Field::PhiEcm,
+        Field::Growth,
     ];
 
     /// Position in [`Field::ALL`].
@@ -187,7 +187,7 @@ impl Field {
         match self {
             Field::Xi => "ξ",
             Field::R => "r/r̄",
-            Field::Growth => "g·φ_vqE/r̄",
+            Field::Growth => "g*(φ_v+φ_q+φ_ECM)/r̄",
             Field::P => "p",
             Field::C => "c",
             Field::PhiN => "φ_n",
@@ -689,9 +689,9 @@ mod tests {
         let row = &h.rows[0];
         assert!(row.fields.iter().all(|f| f.len() == ROW_NODES));
         assert_eq!(h.range(Field::C).unwrap().1, 7.0);
-        // At most 4097 rows of 8 fields at 513 nodes: ~70 MB beside 6 snapshots, whatever N.
+        // At most 4097 rows of 9 fields at 513 nodes: ~78 MB beside 6 snapshots, whatever N.
         let full = explorer_bytes(4001);
-        assert!(full < 72e6, "{full}");
+        assert!(full < 80e6, "{full}");
         assert!(explorer_bytes(1_000_001) - explorer_bytes(1_000_000) < 6.0 * 97.0 + 1e-6);
     }
 }

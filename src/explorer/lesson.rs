@@ -150,13 +150,13 @@ struct ExpectFile {
 pub const FIELD_NAMES: [(&str, Field); 9] = [
     ("xi", Field::Xi),
     ("r", Field::R),
-    ("growth", Field::Growth),
     ("p", Field::P),
     ("c", Field::C),
     ("phi_n", Field::PhiN),
     ("phi_v", Field::PhiV),
     ("phi_q", Field::PhiQ),
     ("phi_ecm", Field::PhiEcm),
+    ("growth", Field::Growth),
 ];
 
 /// A field's name in a lesson file.
@@ -624,7 +624,11 @@ mod tests {
             assert!(!l.title.is_empty(), "{name}");
             for (k, s) in l.scenes.iter().enumerate() {
                 assert!(!s.caption.is_empty() && !s.title.is_empty(), "{name}");
-                assert!(!s.expect.is_empty(), "{name}: scene {} has no statement", k + 1);
+                assert!(
+                    !s.expect.is_empty(),
+                    "{name}: scene {} has no statement",
+                    k + 1
+                );
             }
         }
     }
@@ -665,7 +669,10 @@ mod tests {
         let checks = check(&lesson, 1).unwrap();
         let (st, v) = &checks[0].verdicts[0];
         assert!(!v.holds);
-        assert_eq!(st.words(), "φ_ECM at the wall (X = 0) rises from day 11 to day 14");
+        assert_eq!(
+            st.words(),
+            "φ_ECM at the wall (X = 0) rises from day 11 to day 14"
+        );
         assert!(v.detail.contains("it does not rise"), "{}", v.detail);
         let (from, to) = (v.first.unwrap(), v.last.unwrap());
         assert_eq!((from.0, to.0), (11.0, 14.0));
@@ -680,33 +687,70 @@ mod tests {
         };
         let m = e(&full("\"phi\"", "\"probe\"", "\"rising\""));
         assert!(
-            m.starts_with("bad.toml:7:8: `scene.1.expect.1.what`: `phi` is not a quantity (allowed: \"phi_n\""),
+            m.starts_with(
+                "bad.toml:7:8: `scene.1.expect.1.what`: `phi` is not a quantity (allowed: \"phi_n\""
+            ),
             "{m}"
         );
         let m = e(&full("\"c\"", "0.5", "\"rising\""));
-        assert!(m.contains(":8:9: `scene.1.expect.1.where`: 0.5 is not a place"), "{m}");
+        assert!(
+            m.contains(":8:9: `scene.1.expect.1.where`: 0.5 is not a place"),
+            "{m}"
+        );
         assert!(m.contains("0 ..= L = 0.1)"), "{m}");
         let m = e(&full("\"c\"", "\"wall\"", "\"up\""));
-        assert!(m.contains("`scene.1.expect.1.is`: `up` is not a claim"), "{m}");
+        assert!(
+            m.contains("`scene.1.expect.1.is`: `up` is not a claim"),
+            "{m}"
+        );
         let m = e(&(full("\"c\"", "\"wall\"", "\"above\"")));
-        assert!(m.contains("`scene.1.expect.1.is`: `is = \"above\"` needs a `value`"), "{m}");
+        assert!(
+            m.contains("`scene.1.expect.1.is`: `is = \"above\"` needs a `value`"),
+            "{m}"
+        );
         let m = e(&(full("\"c\"", "\"wall\"", "\"between\"") + "value = [2, 1]\n"));
-        assert!(m.contains("[2, 1] is not a value for `is = \"between\"`"), "{m}");
+        assert!(
+            m.contains("[2, 1] is not a value for `is = \"between\"`"),
+            "{m}"
+        );
         let m = e(&full("5", "\"wall\"", "\"rising\""));
-        assert!(m.contains("`scene.1.expect.1.what`: 5 is not a string"), "{m}");
+        assert!(
+            m.contains("`scene.1.expect.1.what`: 5 is not a string"),
+            "{m}"
+        );
         let m = e("what = \"c\"\nfrom_day = 1\nto_day = 12\nis = \"rising\"\n");
-        assert!(m.contains("`scene.1.expect.1.from_day`: days 1 to 12 are outside the scene (allowed: 0 ..= 10"), "{m}");
+        assert!(
+            m.contains(
+                "`scene.1.expect.1.from_day`: days 1 to 12 are outside the scene (allowed: 0 ..= 10"
+            ),
+            "{m}"
+        );
         let m = e("what = \"c\"\nfrom_day = \"1\"\nto_day = 2\nis = \"rising\"\n");
-        assert!(m.contains("`scene.1.expect.1.from_day`: \"1\" is not a number of days"), "{m}");
+        assert!(
+            m.contains("`scene.1.expect.1.from_day`: \"1\" is not a number of days"),
+            "{m}"
+        );
         let m = e("what = \"c\"\nrun = \"compare\"\nfrom_day = 1\nto_day = 2\nis = \"rising\"\n");
-        assert!(m.contains("`scene.1.expect.1.run`: `run = \"compare\"` in a scene without `compare`"), "{m}");
+        assert!(
+            m.contains("`scene.1.expect.1.run`: `run = \"compare\"` in a scene without `compare`"),
+            "{m}"
+        );
         let m = e("what = \"c\"\nwhen = 3\nfrom_day = 1\nto_day = 2\nis = \"rising\"\n");
         assert!(m.contains("unknown field `when`"), "{m}");
         // A scene's protocol is checked as a preset's, named by the scene.
-        let m = err("title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"c\"\nprotocol = [{ day = 40, set = { \"culture.traction\" = 1.0 } }]\n");
+        let m = err(
+            "title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"c\"\nprotocol = [{ day = 40, set = { \"culture.traction\" = 1.0 } }]\n",
+        );
         assert!(m.contains(":6:12: `scene.1.protocol.1.day`"), "{m}");
-        let m = err("title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"c\"\ncompare_protocol = [{ day = 2, set = { \"culture.traction\" = 1.0 } }]\n");
-        assert!(m.contains("`scene.1.compare_protocol`: a protocol for the compared run needs `compare"), "{m}");
+        let m = err(
+            "title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"c\"\ncompare_protocol = [{ day = 2, set = { \"culture.traction\" = 1.0 } }]\n",
+        );
+        assert!(
+            m.contains(
+                "`scene.1.compare_protocol`: a protocol for the compared run needs `compare"
+            ),
+            "{m}"
+        );
     }
 
     fn err(text: &str) -> String {
@@ -727,7 +771,7 @@ mod tests {
         let e = err(&scene("preset = \"default\"\nday = 4\nfield = \"q\""));
         assert!(
             e.starts_with(
-                "bad.toml:5:9: `scene.1.field`: `q` is not a field (allowed: xi, r, growth, p, c"
+                "bad.toml:5:9: `scene.1.field`: `q` is not a field (allowed: xi, r, p, c"
             ),
             "{e}"
         );

@@ -1539,9 +1539,10 @@ fn snapshot_draws_a_lesson_scene_and_refuses_a_scene_it_does_not_have() {
         .stdout(predicate::str::contains("at day 6.00"));
     let screen = std::fs::read_to_string(&out).unwrap();
     assert!(
-        screen.contains("The isotropy front (static culture) · scene 2/6 · Cells proliferate")
+        screen
+            .contains("The isotropy front (static culture) · scene 2/7 · Cells spread and divide")
             && screen.contains("φ_n(x, t)")
-            && screen.contains("Proliferating cells divide while oxygen lasts")
+            && screen.contains("Proliferating cells divide while oxygen is plentiful")
             && !screen.contains("PgDn next")
             && !screen.contains("h: next field"),
         "{screen}"
@@ -1553,7 +1554,7 @@ fn snapshot_draws_a_lesson_scene_and_refuses_a_scene_it_does_not_have() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains(
-            "--scene 9: out of range (allowed: 1 ..= 6, the scenes of isotropy-front)",
+            "--scene 9: out of range (allowed: 1 ..= 7, the scenes of isotropy-front)",
         ));
     poromix()
         .args(["snapshot", "--lesson", "isotropy-front"])
@@ -1575,7 +1576,7 @@ fn snapshot_draws_a_lesson_scene_and_refuses_a_scene_it_does_not_have() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains(format!(
-            "{}:4:7: `scene 1: day`: 31 is out of range (allowed: 0 ..= time.end_days = 30)",
+            "{}:4:7: `scene.1.day`: 31 is out of range (allowed: 0 ..= time.end_days = 30)",
             bad.display()
         )));
 }
@@ -1624,4 +1625,97 @@ fn snapshot_draws_two_runs_compared() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("no-such-preset"));
+}
+
+/// `check --lesson` runs each scene and prints one line per statement with its verdict and
+/// numbers: exit 0 when all hold, 1 when one is false (its line shows the measured values),
+/// 2 for a lesson that cannot be read.
+#[test]
+fn check_lesson_judges_each_statement_and_exits_by_its_verdicts() {
+    let out = poromix()
+        .args(["check", "--lesson", "isotropy-front"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert!(
+        stdout.contains("scene 3 · What strains the tissue"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains(
+            "  true   r/(g*(φ_v + φ_q + φ_ECM)) at its largest over X stays in [2.17, 2.18] from day 1 to day 9: "
+        ),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("FALSE"), "{stdout}");
+    let dir = tempfile::tempdir().unwrap();
+    // The old caption's "matrix production stops" at day 12, said of the probe: false, as
+    // φ_ECM there still rises to day 13.
+    let lesson = write(
+        dir.path(),
+        "false.toml",
+        "title = \"t\"\n[[scene]]\ntitle = \"front\"\npreset = \"static-ic1-kg2-csat\"\nday = 13\ncaption = \"Matrix production stops.\"\n\n[[scene.expect]]\nwhat = \"phi_ecm\"\nwhere = \"probe\"\nfrom_day = 12\nto_day = 13\nis = \"falling\"\n",
+    );
+    let out = poromix()
+        .args(["check", "--lesson", &lesson])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("FALSE"))
+        .unwrap_or_default();
+    assert!(
+        line.starts_with("  FALSE  φ_ECM at the probe (X = L/2) falls from day 12 to day 13: 0.04823 → 0.05004: it does not fall"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.ends_with("# 1 statements: 0 true, 1 false\n"),
+        "{stdout}"
+    );
+    let bad = write(
+        dir.path(),
+        "bad.toml",
+        "title = \"t\"\n[[scene]]\npreset = \"static-ic1-kg2-csat\"\nday = 3\ncaption = \"c\"\n[[scene.expect]]\nwhat = \"phi_n\"\nwhere = \"middle\"\nfrom_day = 0\nto_day = 3\nis = \"rising\"\n",
+    );
+    bad_input(
+        &["check", "--lesson", &bad],
+        &[
+            "bad.toml:8:9: `scene.1.expect.1.where`: \"middle\" is not a place (allowed: \"probe\", \"wall\", \"fluid\", \"max\", \"min\", \"mean\", or a reference position X in cm",
+        ],
+    );
+    bad_input(
+        &[
+            "check",
+            "--lesson",
+            "isotropy-front",
+            "--set",
+            "cells.k_g=1e-6",
+        ],
+        &["--set or --at with --lesson"],
+    );
+}
+
+/// A lesson's scenes bring their own compared runs: `explore --lesson … --compare` is
+/// refused (exit 2), as `snapshot` refuses it.
+#[test]
+fn explore_refuses_compare_with_a_lesson() {
+    let out = poromix()
+        .args([
+            "explore",
+            "--lesson",
+            "isotropy-front",
+            "--compare",
+            "default",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("'--lesson <NAME|FILE>' cannot be used with '--compare <PRESET|FILE>'"),
+        "{stderr}"
+    );
 }

@@ -349,6 +349,7 @@ fn cycle_heatmap_fields() {
         "φ_v(x, t)",
         "φ_q(x, t)",
         "φ_ECM(x, t)",
+        "g*(φ_v+φ_q+φ_ECM)/r̄(x, t)",
     ];
     for name in names {
         key(&mut s, 'h');
@@ -1827,6 +1828,82 @@ fn a_lesson_steps_through_its_scenes_and_pauses_at_each_day() {
     );
     assert_eq!(s.app.preset.name, "static-ic1-kg2-csat");
     assert!(s.app.sets.is_empty());
+}
+
+const QUESTION_LESSON: &str = r#"
+title = "Predict, then reveal"
+
+[[scene]]
+title = "Which makes more matrix?"
+preset = "perfused-ic1-kg2-csat"
+compare = "static-ic1-kg2-csat"
+field = "phi_ecm"
+day = 1
+ask = "A is perfused, B is not. Which makes more matrix in a day?"
+caption = "B, the static one: the flow turns A anisotropic at once."
+
+[[scene.expect]]
+what = "phi_ecm"
+where = "probe"
+run = "compare"
+from_day = 0
+to_day = 1
+is = "rising"
+
+[[scene]]
+title = "Next"
+preset = "static-ic1-kg2-csat"
+day = 0.5
+caption = "The next scene."
+
+[[scene.expect]]
+what = "aniso_share"
+where = "max"
+from_day = 0
+to_day = 0.5
+is = "below"
+value = 0.01
+"#;
+
+/// A question scene opens paused at t = 0 with its question; PageDown reveals it (runs both
+/// runs to its day and shows the caption), and the next PageDown goes on to the next scene.
+#[test]
+fn a_question_scene_waits_at_t0_and_page_down_reveals_its_compare_scene() {
+    let lesson = poromix::explorer::lesson::parse(QUESTION_LESSON, "q.toml", None).unwrap();
+    let mut s = lesson_session(lesson, 100, 32);
+    advance_until_paused(&mut s, 1000);
+    assert_eq!(s.app.latest_t(), 0.0);
+    assert!(s.app.paused && !s.app.lesson.as_ref().unwrap().revealed);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("Question: A is perfused, B is not.")
+            && t.contains("PgDn reveal")
+            && !t.contains("the flow turns A anisotropic"),
+        "{t}"
+    );
+    assert_ui_snapshot!("lesson_question", t);
+    press(&mut s, KeyCode::PageDown);
+    advance_until_paused(&mut s, 1000);
+    assert!(
+        (s.app.latest_t() - 1.0).abs() < 1e-9,
+        "{}",
+        s.app.latest_t()
+    );
+    assert_eq!(s.app.lesson.as_ref().unwrap().scene, 0);
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("B, the static one") && t.contains("PgDn next") && !t.contains("Question:"),
+        "{t}"
+    );
+    assert!(
+        t.contains("A: perfused-ic1-kg2-csat") && t.contains("B: static-ic1-kg2-csat"),
+        "{t}"
+    );
+    assert_ui_snapshot!("lesson_compare_revealed", t);
+    press(&mut s, KeyCode::PageDown);
+    advance_until_paused(&mut s, 1000);
+    assert_eq!(s.app.lesson.as_ref().unwrap().scene, 1);
+    assert!((s.app.latest_t() - 0.5).abs() < 1e-9);
 }
 
 #[test]
