@@ -454,8 +454,9 @@ impl App {
         Some(vec![Command::Sim(SimCommand::RunTo(day))])
     }
 
-    /// [`Self::reveal`] for a picture (`snapshot --reveal`): the scene as it stands with
-    /// its caption, at its day. Call before the worker starts ([`Self::worker`]).
+    /// A question scene answered, for a picture (`snapshot --reveal`): its caption shown
+    /// and the run going to its day, as `PageDown` does. Call before the worker starts
+    /// ([`Self::worker`]).
     pub fn reveal_scene(&mut self) {
         let _ = self.reveal();
     }

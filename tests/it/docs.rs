@@ -522,17 +522,22 @@ fn the_readme_is_short_and_points_to_the_book() {
 }
 
 /// Every lesson the book shows (a ```toml block with a `[[scene]]`; an example of an error
-/// is fenced ```toml invalid) is a valid lesson.
+/// is fenced ```toml invalid) is a valid lesson, and every statement it checks holds.
 #[test]
-fn the_lessons_the_book_shows_are_valid() {
+fn the_lessons_the_book_shows_are_valid_and_true() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let page = std::fs::read_to_string(root.join("docs/src/lessons.md")).unwrap();
     let mut shown = 0;
     for block in page.split("```toml\n").skip(1) {
         let text = block.split("```").next().unwrap();
         if text.contains("[[scene]]") {
-            poromix::explorer::lesson::parse(text, "lessons.md", None)
+            let lesson = poromix::explorer::lesson::parse(text, "lessons.md", None)
                 .unwrap_or_else(|e| panic!("{e}\n{text}"));
+            for scene in poromix::explorer::lesson::check(&lesson, 2).unwrap() {
+                for (st, v) in &scene.verdicts {
+                    assert!(v.holds, "scene {}: {st}: {}", scene.number, v.detail);
+                }
+            }
             shown += 1;
         }
     }
