@@ -2,8 +2,8 @@
 //! `snapshot`, `steady`, `sensitivity`, `collect`.
 //! `main.rs` parses [`Cli`] and hands every command but `explore` to [`dispatch`].
 //!
-//! Exit codes: 0 success, 1 the solver stopped early, 2 bad input (one-line message),
-//! 3 an output could not be written.
+//! Exit codes: 0 success, 1 the solver stopped early (or, for `check --lesson`, a lesson's
+//! statement is false), 2 bad input (one-line message), 3 an output could not be written.
 
 /// `println!` that ignores a closed stdout (e.g. `poromix reproduce | head`) instead of
 /// panicking; the command goes on and still writes its files. Control characters other
