@@ -87,10 +87,14 @@ fn lesson_statements(name: &str, args: &CheckArgs) -> Result<u8, CliError> {
             .compare
             .as_ref()
             .map_or(String::new(), |c| format!(" against {}", c.name));
+        let title = if scene.title.is_empty() {
+            String::new()
+        } else {
+            format!(" · {}", scene.title)
+        };
         crate::cli::say!(
-            "scene {} · {} ({}{compare}, day {})",
+            "scene {}{title} ({}{compare}, day {})",
             check.number,
-            scene.title,
             scene.preset.name,
             scene.day
         );

@@ -679,6 +679,24 @@ mod tests {
         assert!(to.1 < from.1, "{v:?}");
     }
 
+    /// A scene whose run stops (here at its first step: one iteration allowed, no halving)
+    /// makes its statements false, with the stop's day, place and cause.
+    #[test]
+    fn a_run_that_stops_makes_its_statements_false_with_the_stop() {
+        let text = "title = \"t\"\n[[scene]]\npreset = \"static-ic1-kg2-csat\"\nset = { \"solver.max_iter\" = 1, \"solver.tol\" = 1e-14, \"solver.max_halvings\" = 0 }\nday = 2\ncaption = \"c\"\n[[scene.expect]]\nwhat = \"phi_n\"\nfrom_day = 0\nto_day = 0\nis = \"above\"\nvalue = 0\n";
+        let lesson = parse(text, "stop.toml", None).unwrap();
+        let (_, v) = &check(&lesson, 1).unwrap()[0].verdicts[0];
+        assert!(!v.holds);
+        assert!(
+            v.detail
+                .starts_with("the run stopped on day 0.0000 at x = ")
+                && v.detail
+                    .contains("before the scene's day 2: fixed point did not converge"),
+            "{}",
+            v.detail
+        );
+    }
+
     #[test]
     fn bad_statements_name_the_scene_the_statement_and_the_key() {
         let e = |expect: &str| err(&with_expect(10.0, &format!("[[scene.expect]]\n{expect}")));
