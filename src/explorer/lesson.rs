@@ -91,6 +91,9 @@ pub struct Scene {
     /// The caption's statements about the run, checked by `poromix check --lesson`
     /// (`[[scene.expect]]`, [`crate::model::statement`]).
     pub expect: Vec<Statement>,
+    /// The heatmap's colour range for the scene's field, locked (`range = [lo, hi]`), in
+    /// the model's units (fractions, g/cm³, dyne/cm², r/r̄): the same map on every screen.
+    pub range: Option<(f64, f64)>,
 }
 
 /// The file's form.
@@ -127,6 +130,8 @@ struct SceneFile {
     compare_protocol: Option<Spanned<Vec<ProtocolStep>>>,
     #[serde(default)]
     expect: Vec<ExpectFile>,
+    #[serde(default)]
+    range: Option<Spanned<toml::Value>>,
 }
 
 /// A `[[scene.expect]]` table: each value is read by hand, so that a wrong one is named by
@@ -416,15 +421,13 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 })
             };
             let number = |v: &Spanned<toml::Value>, name: &str| -> Result<f64, PresetError> {
-                match v.get_ref() {
-                    toml::Value::Float(x) => Ok(*x),
-                    toml::Value::Integer(x) => Ok(*x as f64),
-                    other => Err(error(
+                statement::number(v.get_ref()).ok_or_else(|| {
+                    error(
                         Some(v.span().start),
                         &at(name),
-                        format!("{other} is not a number of days"),
-                    )),
-                }
+                        format!("{} is not a number of days", v.get_ref()),
+                    )
+                })
             };
             let what =
                 Quantity::parse(&word(&e.what, "what")?).map_err(|x| fail(&e.what, "what", x))?;
@@ -462,6 +465,22 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 run,
             });
         }
+        let range = match &s.range {
+            None => None,
+            Some(r) => match statement::interval(r.get_ref()) {
+                Some(pair) => Some(pair),
+                None => {
+                    return Err(error(
+                        Some(r.span().start),
+                        &key("range"),
+                        format!(
+                            "{} is not a range (expected [lo, hi], two numbers with lo < hi, in the field's model units)",
+                            r.get_ref()
+                        ),
+                    ));
+                }
+            },
+        };
         scenes.push(Scene {
             title: s.title.trim().to_string(),
             preset,
@@ -473,6 +492,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
             caption,
             ask,
             expect,
+            range,
         });
     }
     let name = if source.starts_with("builtin:") {

@@ -236,6 +236,23 @@ impl Place {
     }
 }
 
+/// A finite number: a TOML float or integer.
+pub fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(x) if x.is_finite() => Some(*x),
+        toml::Value::Integer(x) => Some(*x as f64),
+        _ => None,
+    }
+}
+
+/// `[lo, hi]`: two numbers with lo < hi.
+pub fn interval(v: &toml::Value) -> Option<(f64, f64)> {
+    match v.as_array()?.as_slice() {
+        [lo, hi] => Some((number(lo)?, number(hi)?)).filter(|(lo, hi)| lo < hi),
+        _ => None,
+    }
+}
+
 /// What a statement claims of its quantity over its window.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Claim {
@@ -262,11 +279,6 @@ impl Claim {
     /// The claim `is` names, with its `value`: a number for `above` and `below`, `[lo, hi]`
     /// for `between`, none for `rising` and `falling`.
     pub fn parse(is: &str, value: Option<&toml::Value>) -> Result<Self, StatementError> {
-        let number = |v: &toml::Value| match v {
-            toml::Value::Float(x) if x.is_finite() => Some(*x),
-            toml::Value::Integer(x) => Some(*x as f64),
-            _ => None,
-        };
         match (is, value) {
             ("rising", None) => Ok(Claim::Rising),
             ("falling", None) => Ok(Claim::Falling),
@@ -280,20 +292,14 @@ impl Claim {
                     Claim::Below(x)
                 })
             }
-            ("between", Some(v)) => {
-                let pair = v.as_array().and_then(|a| match a.as_slice() {
-                    [lo, hi] => Some((number(lo)?, number(hi)?)),
-                    _ => None,
-                });
-                match pair {
-                    Some((lo, hi)) if lo < hi => Ok(Claim::Between(lo, hi)),
-                    _ => Err(StatementError::Value(
-                        is.into(),
-                        v.to_string(),
-                        "[lo, hi], two numbers with lo < hi",
-                    )),
-                }
-            }
+            ("between", Some(v)) => match interval(v) {
+                Some((lo, hi)) => Ok(Claim::Between(lo, hi)),
+                None => Err(StatementError::Value(
+                    is.into(),
+                    v.to_string(),
+                    "[lo, hi], two numbers with lo < hi",
+                )),
+            },
             ("above" | "below" | "between", None) => Err(StatementError::ValueMissing(is.into())),
             _ => Err(StatementError::Claim(is.to_string())),
         }
