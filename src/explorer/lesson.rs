@@ -560,9 +560,15 @@ pub fn check(lesson: &Lesson, workers: usize) -> Result<Vec<SceneCheck>, crate::
         .iter()
         .zip(scenes)
         .enumerate()
-        .map(|(k, (scene, (main, compare)))| SceneCheck {
-            number: k + 1,
-            verdicts: scene
+        .map(|(k, (scene, (main, compare)))| {
+            // The scene's screen is its runs at its day: one that stopped before it leaves
+            // every statement of the scene false, whatever its window.
+            let stopped = [Some(main), compare]
+                .into_iter()
+                .flatten()
+                .filter_map(|r| recorded[r].stop.as_ref())
+                .find(|stop| stop.t_days < scene.day - 1e-9);
+            let verdicts = scene
                 .expect
                 .iter()
                 .map(|st| {
@@ -571,9 +577,7 @@ pub fn check(lesson: &Lesson, workers: usize) -> Result<Vec<SceneCheck>, crate::
                         _ => main,
                     };
                     let mut verdict = recorded[run].judge(st);
-                    // The scene's screen is the run at its day: a run that stopped before
-                    // it leaves the scene false, whatever its statements' windows.
-                    if let Some(stop) = recorded[run].stop.as_ref().filter(|_| verdict.holds) {
+                    if let Some(stop) = stopped.filter(|_| verdict.holds) {
                         verdict.holds = false;
                         verdict.detail = format!(
                             "the run stopped on day {:.4} at x = {:.4} cm, before the scene's day {}: {}",
@@ -582,7 +586,11 @@ pub fn check(lesson: &Lesson, workers: usize) -> Result<Vec<SceneCheck>, crate::
                     }
                     (st.clone(), verdict)
                 })
-                .collect(),
+                .collect();
+            SceneCheck {
+                number: k + 1,
+                verdicts,
+            }
         })
         .collect())
 }
