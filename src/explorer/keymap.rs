@@ -176,7 +176,7 @@ pub const KEYMAP: &[Binding] = &[
             (key('H'), Action::PreviousField),
         ],
         footer: Some(("h", "field")),
-        help: "next / previous heatmap field: ξ, r/r̄, p, c, φ_n, φ_v, φ_q, φ_ECM",
+        help: "next / previous heatmap field: ξ, r/r̄, p, c, φ_n, φ_v, φ_q, φ_ECM, g*(φ_v+φ_q+φ_ECM)/r̄",
     },
     Binding {
         shown: "l",
@@ -254,7 +254,7 @@ pub const KEYMAP: &[Binding] = &[
             (key(','), Action::PreviousScene),
         ],
         footer: None,
-        help: "lesson (--lesson): next / previous scene (a presenter's clicker sends PgDn / PgUp)",
+        help: "lesson (--lesson): next / previous scene; on a question scene PgDn first reveals the answer (a presenter's clicker sends PgDn / PgUp)",
     },
     Binding {
         shown: "g",

@@ -142,12 +142,13 @@ pub struct ThreadedDriver {
 }
 
 impl ThreadedDriver {
-    /// Starts the worker thread and the terminal input thread.
-    pub fn spawn(worker: Worker) -> io::Result<Self> {
+    /// Starts the worker thread, the thread that forwards `signals` (caught from before the
+    /// terminal was taken: [`ending_signals`]) and the terminal input thread.
+    pub fn spawn(worker: Worker, signals: Signals) -> io::Result<Self> {
         let (cmd_tx, cmd_rx) = mpsc::channel();
         let (ev_tx, ev_rx) = mpsc::sync_channel(EVENT_QUEUE);
         let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
-        signal_loop(ev_tx.clone())?;
+        signal_loop(signals, ev_tx.clone())?;
         hangup_watch(ev_tx.clone())?;
         std::thread::Builder::new()
             .name("poromix-input".into())
@@ -414,12 +415,21 @@ fn suspend_crossterm(_: &mut Terminal<CrosstermBackend<io::Stdout>>) -> io::Resu
     take_terminal()
 }
 
-/// Forwards the signals that end a program (and SIGTSTP) as events, so that the loop
-/// quits (or suspends) through its normal path and the terminal is restored.
-fn signal_loop(tx: SyncSender<Event>) -> io::Result<()> {
+/// The explorer's catch of the signals that end a program (and SIGTSTP).
+pub type Signals = signal_hook::iterator::Signals;
+
+/// Catches the signals that end a program (and SIGTSTP) from now on: taken before the
+/// terminal is (raw mode, the alternate screen), so that no signal can end the program
+/// between the two with the terminal left raw.
+pub fn ending_signals() -> io::Result<Signals> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGTSTP, SIGUSR1};
-    let mut signals =
-        signal_hook::iterator::Signals::new([SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGUSR1, SIGTSTP])?;
+    Signals::new([SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGUSR1, SIGTSTP])
+}
+
+/// Forwards the caught `signals` as events, so that the loop quits (or suspends) through its
+/// normal path and the terminal is restored.
+fn signal_loop(mut signals: Signals, tx: SyncSender<Event>) -> io::Result<()> {
+    use signal_hook::consts::SIGTSTP;
     std::thread::Builder::new()
         .name("poromix-signals".into())
         .spawn(move || {
@@ -590,13 +600,14 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let mouse = launch.mouse;
     let app = App::new(preset, options);
     let worker = app.worker(app.paused, Speed::LADDER[app.speed_index])?;
+    let signals = ending_signals()?;
     let guard = Restore;
     let terminal = ratatui::try_init()?;
     MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);
     if mouse {
         io::stdout().execute(ct::EnableMouseCapture)?;
     }
-    let driver = ThreadedDriver::spawn(worker)?;
+    let driver = ThreadedDriver::spawn(worker, signals)?;
     let mut session = Session::new(terminal, app, driver);
     session.on_suspend = suspend_crossterm;
     session.frame_interval = Some(Duration::from_secs_f64(1.0 / f64::from(launch.fps.max(1))));
