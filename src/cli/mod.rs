@@ -351,6 +351,9 @@ pub struct SnapshotArgs {
     /// The picture's background [default: dark].
     #[arg(long, value_enum, default_value = "dark")]
     pub theme: crate::explorer::Theme,
+    /// Pure ASCII, as `explore --ascii` draws it (a `.txt` of it is plain ASCII).
+    #[arg(long)]
+    pub ascii: bool,
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
@@ -373,7 +376,8 @@ pub struct ExploreArgs {
     #[arg(long, value_enum)]
     pub theme: Option<crate::explorer::Theme>,
     /// Pure ASCII (fonts or terminals without Unicode): curves in `*`, box lines in
-    /// `+ - |`, shades in ` .:#@`, Greek letters as one Latin letter (φ f, ξ x).
+    /// `+ - |`, shades in ` .:#@`, Greek letters as Latin ones (φ f, ξ xi, r̄ rbar; the
+    /// anisotropic share is `aniso share`).
     #[arg(long)]
     pub ascii: bool,
     /// Leave the mouse to the terminal (no click on the heatmap, no wheel; the terminal's

@@ -1,4 +1,4 @@
-//! `poromix snapshot PRESET|FILE [--day D] [--size WxH] [--field F] [--profiles] [--figure]
+//! `poromix snapshot PRESET|FILE [--day D] [--size WxH] [--field F] [--profiles] [--figure] [--ascii]
 //! [--compare PRESET] [--set k=v]... | --lesson NAME --scene K ... --out FILE.svg|FILE.png|FILE.txt`: the explorer's screen at day D, drawn
 //! by the same renderer without a terminal (so a user's CI can snapshot it too); a PNG is
 //! the SVG rasterised with the embedded DejaVu Sans Mono (no system fonts needed).
@@ -105,6 +105,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         }
     }
     app.figure = args.figure;
+    app.ascii = args.ascii;
     let buf = picture::render(&app, width, height);
     let bytes = picture::encode(&buf, theme, format)
         .map_err(|e| CliError::input(format!("--out {}: {e}", args.out.display())))?;

@@ -253,6 +253,9 @@ pub struct App {
     pub shared_axis: bool,
     /// The heatmap's colours on a log scale (fields whose values are all positive).
     pub log_scale: bool,
+    /// The heatmap's colour ranges locked by field (`L`, [`App::lock_range`]), in the
+    /// screen's units; a field not here has its default range ([`super::scale`]).
+    pub locked_ranges: Vec<(Field, (f64, f64))>,
     /// The range of every field over each finished run (its parameters and the ranges),
     /// newest last: a rerun of the same parameters colours with the whole run's range
     /// from its start.
@@ -345,6 +348,7 @@ impl App {
             drawn: Drawn::default(),
             shared_axis: false,
             log_scale: false,
+            locked_ranges: Vec::new(),
             known_ranges: Vec::new(),
             overlay: Overlay::None,
             message,
@@ -746,6 +750,67 @@ impl App {
             .filter(|r| r.0 <= r.1)
     }
 
+    /// Locks the heatmap's colour range of `field` at [`lo`, `hi`], in the screen's units
+    /// (what the legend shows: % for fractions, % sat for c, Pa for p, r/r̄ for r; the
+    /// share's map is always [0, 1]), for every run until unlocked: what a lesson's scene
+    /// or `L` sets. An error, changing nothing, unless `lo` < `hi`, both finite.
+    pub fn lock_range(&mut self, field: Field, lo: f64, hi: f64) -> Result<(), String> {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(format!(
+                "range [{}, {}]: the bottom must be below the top, both finite",
+                num(lo),
+                num(hi)
+            ));
+        }
+        self.unlock_range(field);
+        self.locked_ranges.push((field, (lo, hi)));
+        Ok(())
+    }
+
+    /// Unlocks the heatmap's colour range of `field` (back to its default).
+    pub fn unlock_range(&mut self, field: Field) {
+        self.locked_ranges.retain(|(f, _)| *f != field);
+    }
+
+    /// The range of `field` locked with [`App::lock_range`], in the screen's units.
+    pub fn locked_range(&self, field: Field) -> Option<(f64, f64)> {
+        self.locked_ranges
+            .iter()
+            .find(|(f, _)| *f == field)
+            .map(|(_, r)| *r)
+    }
+
+    /// `L`: locks the shown field's colour range where it is, or unlocks a locked one.
+    fn toggle_lock(&mut self) {
+        let field = self.field;
+        let name = field.name(false);
+        if self.locked_range(field).is_some() {
+            self.unlock_range(field);
+            self.say(format!("heatmap {name}: range unlocked"), false);
+            return;
+        }
+        if field == Field::Xi {
+            self.say(format!("heatmap {name}: its range is always 0 to 1"), false);
+            return;
+        }
+        let scale = super::scale::ColourScale::of_main(self);
+        match scale.map.range() {
+            Some((lo, hi)) => {
+                let f = super::ui::units::scale(field, &self.params).0;
+                if self.lock_range(field, lo * f, hi * f).is_ok() {
+                    let show = |v: f64| super::ui::units::show(field, &self.params, v);
+                    let text = format!(
+                        "heatmap {name}: range locked at {} to {} (L unlocks)",
+                        show(lo),
+                        show(hi)
+                    );
+                    self.say(text, false);
+                }
+            }
+            None => self.say(format!("heatmap {name}: no range to lock yet"), false),
+        }
+    }
+
     /// The value of `series` that the strips show: at the solver's probe (recorded every
     /// step) at the cursor's time or live, or at a moved probe's node in the remembered
     /// row of the views' time.
@@ -1107,6 +1172,10 @@ impl App {
                     "heatmap colours on a linear scale"
                 };
                 self.say(what, false);
+                Vec::new()
+            }
+            Action::LockRange => {
+                self.toggle_lock();
                 Vec::new()
             }
             Action::ToggleSharedAxis => {

@@ -88,6 +88,15 @@ impl Series {
         }
     }
 
+    /// The name on screen: [`Series::label`], or with `ascii` its ASCII form (r/r̄ is
+    /// `r/rbar`; the Greek of the others is one Latin letter, drawn so by `--ascii`).
+    pub fn name(self, ascii: bool) -> &'static str {
+        match (self, ascii) {
+            (Series::R, true) => "r/rbar",
+            (s, _) => s.label(),
+        }
+    }
+
     /// The heatmap field of the same quantity (its nodal values in a [`Row`]).
     pub fn field(self) -> Field {
         match self {
@@ -121,9 +130,10 @@ impl Series {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Field {
-    /// The isotropy switch ξ (1 isotropic, 0 anisotropic), remembered as the anisotropic
-    /// time share of each kept interval: 0 isotropic throughout, 1 anisotropic throughout.
-    #[cfg_attr(feature = "cli", value(alias = "ξ"))]
+    /// The anisotropic share 1 − ξ of the isotropy switch ξ (1 isotropic, 0 anisotropic):
+    /// the anisotropic time share of each kept interval, 0 isotropic throughout, 1
+    /// anisotropic throughout (`--field xi`, also `aniso`).
+    #[cfg_attr(feature = "cli", value(alias = "ξ", alias = "aniso"))]
     Xi,
     /// The isotropy indicator r, shown as r/r̄ (r over its threshold): ξ turns anisotropic
     /// where r/r̄ > 1.
@@ -175,10 +185,10 @@ impl Field {
         }]
     }
 
-    /// Short name.
+    /// Short name (the share of ξ is named for what it is, 1 − ξ).
     pub fn label(self) -> &'static str {
         match self {
-            Field::Xi => "ξ",
+            Field::Xi => "1 − ξ",
             Field::R => "r/r̄",
             Field::P => "p",
             Field::C => "c",
@@ -186,6 +196,19 @@ impl Field {
             Field::PhiV => "φ_v",
             Field::PhiQ => "φ_q",
             Field::PhiEcm => "φ_ECM",
+        }
+    }
+
+    /// The name on screen, for what the heatmap draws: "anisotropic share (1 − ξ)" for
+    /// ξ's share, [`Field::label`] for the others; with `ascii` the ASCII form
+    /// ("aniso share", "r/rbar"; the Greek of the others is one Latin letter, drawn so by
+    /// `--ascii`).
+    pub fn name(self, ascii: bool) -> &'static str {
+        match (self, ascii) {
+            (Field::Xi, false) => "anisotropic share (1 − ξ)",
+            (Field::Xi, true) => "aniso share",
+            (Field::R, true) => "r/rbar",
+            (f, _) => f.label(),
         }
     }
 

@@ -30,6 +30,8 @@ pub enum Action {
     PreviousField,
     /// Switch the heatmap between a linear and a log colour scale.
     ToggleLog,
+    /// Lock the heatmap field's colour range where it is (again: unlock it).
+    LockRange,
     /// Move the time cursor back (from live: to just before the newest state).
     CursorBack,
     /// Move the time cursor forward (past the newest state: live again).
@@ -176,13 +178,19 @@ pub const KEYMAP: &[Binding] = &[
             (key('H'), Action::PreviousField),
         ],
         footer: Some(("h", "field")),
-        help: "next / previous heatmap field: ξ, r/r̄, p, c, φ_n, φ_v, φ_q, φ_ECM",
+        help: "next / previous heatmap field: anisotropic share (1 − ξ), r/r̄, p, c, φ_n, φ_v, φ_q, φ_ECM",
     },
     Binding {
         shown: "l",
         keys: &[(key('l'), Action::ToggleLog)],
         footer: None,
         help: "heatmap colours: linear / log (fields with positive values; p of both signs is blue–white–red, 0 white)",
+    },
+    Binding {
+        shown: "L",
+        keys: &[(key('L'), Action::LockRange)],
+        footer: None,
+        help: "lock the heatmap's colour range where it is (the legend and the footer say locked) / unlock it",
     },
     Binding {
         shown: "←  →  Home  End",

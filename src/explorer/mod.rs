@@ -17,6 +17,8 @@ pub mod lesson;
 pub mod numbers;
 pub mod overlays;
 pub mod picture;
+pub mod scale;
+pub mod sgr;
 pub mod theme;
 pub mod ui;
 pub mod view;
@@ -405,9 +407,13 @@ fn write_new(path: &std::path::Path, bytes: &[u8]) -> io::Result<std::path::Path
         .and_then(|()| crate::artifacts::atomic::write_atomic_new(path, bytes))
 }
 
+/// The explorer's terminal: crossterm on stdout, the 16 basic colours written as SGR
+/// 30–37 / 90–97 in 16-colour mode ([`sgr::Basic16`]).
+type Tty = Terminal<CrosstermBackend<sgr::Basic16<io::Stdout>>>;
+
 /// Gives the terminal back, stops the process (SIGSTOP, as the shell's job control
 /// expects after Ctrl-Z), and on `fg` takes the terminal again.
-fn suspend_crossterm(_: &mut Terminal<CrosstermBackend<io::Stdout>>) -> io::Result<()> {
+fn suspend_crossterm(_: &mut Tty) -> io::Result<()> {
     restore_terminal();
     signal_hook::low_level::raise(signal_hook::consts::SIGSTOP)?;
     // Resumed by SIGCONT.
@@ -591,7 +597,14 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let app = App::new(preset, options);
     let worker = app.worker(app.paused, Speed::LADDER[app.speed_index])?;
     let guard = Restore;
-    let terminal = ratatui::try_init()?;
+    // Raw mode, the alternate screen and the panic hook that restores them, as ratatui
+    // sets them up; then a terminal on stdout through the 16-colour rewriting.
+    drop(ratatui::try_init()?);
+    let basic16 = app.colors.mode == ColorMode::Ansi16;
+    let terminal: Tty = Terminal::new(CrosstermBackend::new(sgr::Basic16::new(
+        io::stdout(),
+        basic16,
+    )))?;
     MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);
     if mouse {
         io::stdout().execute(ct::EnableMouseCapture)?;

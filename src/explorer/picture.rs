@@ -264,25 +264,7 @@ pub fn css_color(c: Color, default: &str) -> String {
     }
 }
 
-/// The RGB of xterm's 256-colour palette entry `i`.
-pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
-    const LEVEL: [u8; 6] = [0, 95, 135, 175, 215, 255];
-    match i {
-        0..=15 => super::theme::BASIC16[usize::from(i)].0,
-        16..=231 => {
-            let k = i - 16;
-            (
-                LEVEL[usize::from(k / 36)],
-                LEVEL[usize::from(k / 6 % 6)],
-                LEVEL[usize::from(k % 6)],
-            )
-        }
-        _ => {
-            let v = 8 + 10 * (i - 232);
-            (v, v, v)
-        }
-    }
-}
+pub use super::theme::xterm_rgb;
 
 /// The dots of a braille cell (U+2800 + bits), as (column, row) in its 2 × 4 grid.
 fn braille_dots(sym: &str) -> Option<Vec<(u8, u8)>> {

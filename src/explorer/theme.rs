@@ -9,8 +9,10 @@ pub enum ColorMode {
     TrueColor,
     /// The xterm 256-colour palette.
     Ansi256,
-    /// The 16 basic colours (the Linux console, `screen`): palette indices 0–15, which such a
-    /// terminal shows as its own colours instead of approximating the 256-colour cube.
+    /// The 16 basic colours (the Linux console, `screen`): named colours, written as SGR
+    /// 30–37 / 90–97 ([`super::sgr::Basic16`]), which such a terminal shows as its own
+    /// colours; every text colour is one of them chosen to read on its background
+    /// ([`Palette::text`]), every heatmap ramp one of its own ([`Ramp::basic16`]).
     Ansi16,
     /// No colours at all (`NO_COLOR`): glyphs and bold/reverse only.
     NoColor,
@@ -214,30 +216,110 @@ impl Palette {
         }
     }
 
-    /// Every colour text is drawn in, by what it is, as [`Palette::fg`] draws it: what the
-    /// contrast test reads (`rows` of a highlighted list are drawn on
-    /// [`Palette::selected`]'s background, the rest on [`background`]).
+    /// Every colour text is drawn in, by what it is, as the terminal shows it in this
+    /// palette's mode (the RGB of what is written: [`shown`]): what the contrast test reads
+    /// against [`Palette::background_rgb`]. "text" is the body text: the terminal's own
+    /// foreground ([`Palette::foreground_rgb`]).
     pub fn text_colours(self) -> Vec<(&'static str, (u8, u8, u8))> {
+        let t = self.theme as usize;
         let mut v = vec![
-            ("text", foreground(self.theme)),
-            ("dim", self.text_rgb(DIM_RGB[self.theme as usize])),
-            ("cursor", self.text_rgb(CURSOR_RGB[self.theme as usize])),
-            ("error", self.text_rgb(ERROR_RGB)),
-            ("key", self.text_rgb(KEY_RGB)),
-            ("warning", self.text_rgb(WARNING_RGB)),
-            ("border and titles", BORDER_RGB[self.theme as usize]),
+            ("text", self.foreground_rgb()),
+            ("dim", self.text_shown(DIM_RGB[t])),
+            ("cursor", self.text_shown(CURSOR_RGB[t])),
+            ("error", self.text_shown(ERROR_RGB)),
+            ("key", self.text_shown(KEY_RGB)),
+            ("warning", self.text_shown(WARNING_RGB)),
+            ("border and titles", self.text_shown(BORDER_RGB[t])),
         ];
         let names = ["φ_n", "φ_v", "φ_q", "φ_ECM", "c", "p", "r/r̄"];
         for (name, rgb) in names.into_iter().zip(SERIES_RGB) {
-            v.push((name, self.text_rgb(rgb)));
+            v.push((name, self.text_shown(rgb)));
+        }
+        v.push(("aniso", self.text_shown(ANISOTROPIC_RGB)));
+        for (name, rgb) in RUN_STATE_RGB {
+            v.push((name, self.text_shown(rgb)));
         }
         v
+    }
+
+    /// The RGB the terminal shows for text of colour `rgb` ([`Palette::text`]).
+    fn text_shown(self, rgb: (u8, u8, u8)) -> (u8, u8, u8) {
+        shown(self.text(rgb), self.foreground_rgb())
+    }
+
+    /// The colour text of `rgb` is written in: on truecolour [`Palette::text_rgb`]; on 256
+    /// colours the nearest entry of the palette's cube and grey ramp that reads at the
+    /// theme's least contrast against the background as written
+    /// ([`Palette::background_rgb`]); on 16 colours the basic colour chosen for what the
+    /// colour is (the curves, keys, errors, dim text: each kept apart from the others
+    /// where the 16 allow, φ_n and c in different hues), else the nearest that reads;
+    /// without colours the terminal's own.
+    pub fn text(self, rgb: (u8, u8, u8)) -> Color {
+        let least = self.theme.min_contrast();
+        match self.mode {
+            ColorMode::TrueColor => {
+                let (r, g, b) = self.text_rgb(rgb);
+                Color::Rgb(r, g, b)
+            }
+            ColorMode::Ansi256 => Color::Indexed(readable_256(
+                self.text_rgb(rgb),
+                self.background_rgb(),
+                least,
+            )),
+            ColorMode::Ansi16 => role16(self.theme, rgb)
+                .unwrap_or_else(|| readable_16(rgb, self.background_rgb(), least)),
+            ColorMode::NoColor => Color::Reset,
+        }
+    }
+
+    /// The background text is read against, as the terminal shows it: the theme's (a dark
+    /// or light terminal's own, the projector's painted black as written); on 16 colours
+    /// the terminal's own is one of them: black for the dark theme, white for the light.
+    pub fn background_rgb(self) -> (u8, u8, u8) {
+        match (self.mode, self.theme) {
+            (ColorMode::Ansi16, Theme::Light) => (255, 255, 255),
+            (ColorMode::Ansi16, _) => (0, 0, 0),
+            (_, Theme::Projector) => shown(self.rgb(background(Theme::Projector)), (0, 0, 0)),
+            (_, theme) => background(theme),
+        }
+    }
+
+    /// The body text's colour as the terminal shows it: the terminal's own foreground (the
+    /// theme's, [`foreground`]; on 16 colours the nearest of them), or on the projector
+    /// the white the explorer paints, as written.
+    pub fn foreground_rgb(self) -> (u8, u8, u8) {
+        match (self.mode, self.theme) {
+            (ColorMode::NoColor, theme) => foreground(theme),
+            (_, Theme::Projector) => {
+                let least = self.theme.min_contrast();
+                let fg = foreground(Theme::Projector);
+                match self.mode {
+                    ColorMode::Ansi16 => shown(readable_16(fg, (0, 0, 0), least), fg),
+                    _ => shown(self.rgb(fg), fg),
+                }
+            }
+            (ColorMode::Ansi16, theme) => {
+                let (r, g, b) = foreground(theme);
+                BASIC16[ansi16(r, g, b)].0
+            }
+            (_, theme) => foreground(theme),
+        }
+    }
+
+    /// The contrast of the body text on a highlighted row ([`Palette::selected`]), as
+    /// written.
+    pub fn selected_contrast(self) -> f64 {
+        let bg = self
+            .selected()
+            .bg
+            .map_or(self.background_rgb(), |c| shown(c, self.background_rgb()));
+        contrast(self.foreground_rgb(), bg)
     }
 
     /// A foreground style, plain without colours.
     pub fn fg(self, rgb: (u8, u8, u8)) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb(self.text_rgb(rgb)))
+            Style::new().fg(self.text(rgb))
         } else {
             Style::new()
         }
@@ -281,7 +363,14 @@ impl Palette {
 
     /// Style of a highlighted list row.
     pub fn selected(self) -> Style {
-        if self.has_color() {
+        if self.mode == ColorMode::Ansi16 {
+            // A grey row under black text on white; blue under light text elsewhere.
+            let bg = match self.theme {
+                Theme::Light => Color::Gray,
+                _ => Color::Blue,
+            };
+            Style::new().bg(bg).add_modifier(Modifier::BOLD)
+        } else if self.has_color() {
             Style::new()
                 .bg(self.rgb(SELECTED_RGB[self.theme as usize]))
                 .add_modifier(Modifier::BOLD)
@@ -309,7 +398,7 @@ impl Palette {
     /// Style of panel borders.
     pub fn border(self) -> Style {
         if self.has_color() {
-            Style::new().fg(self.rgb(BORDER_RGB[self.theme as usize]))
+            Style::new().fg(self.text(BORDER_RGB[self.theme as usize]))
         } else {
             Style::new()
         }
@@ -349,11 +438,116 @@ const BORDER_RGB: [(u8, u8, u8); 3] = [(140, 140, 160), (100, 100, 115), (195, 1
 /// A highlighted list row's background, by theme.
 const SELECTED_RGB: [(u8, u8, u8); 3] = [(60, 60, 100), (200, 200, 235), (40, 40, 110)];
 /// Errors.
-const ERROR_RGB: (u8, u8, u8) = (255, 95, 95);
+pub const ERROR_RGB: (u8, u8, u8) = (255, 95, 95);
 /// Key names in hints.
 const KEY_RGB: (u8, u8, u8) = (255, 215, 95);
 /// Warnings (outside the small-strain model).
 pub const WARNING_RGB: (u8, u8, u8) = (240, 200, 80);
+
+/// The header's mark of a running run.
+pub const RUNNING_RGB: (u8, u8, u8) = (120, 220, 120);
+/// The header's mark of a finished run.
+pub const FINISHED_RGB: (u8, u8, u8) = (90, 200, 240);
+/// The header's run states that have a colour of their own (paused is drawn as a warning,
+/// stopped as an error).
+const RUN_STATE_RGB: [(&str, (u8, u8, u8)); 2] =
+    [("running", RUNNING_RGB), ("finished", FINISHED_RGB)];
+
+/// The RGB a terminal shows for the colour `c` as the explorer writes it: RGB as it is, a
+/// 256-colour index as xterm's palette ([`xterm_rgb`]), a named colour as xterm's default
+/// 16 ([`BASIC16`]), and `default` for the terminal's own (`Reset`).
+pub fn shown(c: Color, default: (u8, u8, u8)) -> (u8, u8, u8) {
+    match c {
+        Color::Rgb(r, g, b) => (r, g, b),
+        Color::Indexed(i) => xterm_rgb(i),
+        Color::Reset => default,
+        named => basic16_rgb(named).unwrap_or(default),
+    }
+}
+
+/// The relative luminance of each entry of xterm's 256-colour palette, computed once.
+fn palette_luminance() -> &'static [f64; 256] {
+    static L: std::sync::OnceLock<[f64; 256]> = std::sync::OnceLock::new();
+    L.get_or_init(|| std::array::from_fn(|i| luminance(xterm_rgb(i as u8))))
+}
+
+/// The squared RGB distance of two colours.
+fn distance((r, g, b): (u8, u8, u8), (x, y, z): (u8, u8, u8)) -> i32 {
+    let d = |a: u8, b: u8| (i32::from(a) - i32::from(b)).pow(2);
+    d(r, x) + d(g, y) + d(b, z)
+}
+
+/// The entry of xterm's cube and grey ramp (16–255; 0–15 are the terminal's own) nearest
+/// `rgb` among those that read at `least` against `bg`.
+fn readable_256(rgb: (u8, u8, u8), bg: (u8, u8, u8), least: f64) -> u8 {
+    let lb = luminance(bg);
+    let lum = palette_luminance();
+    (16..=255u8)
+        .filter(|&i| {
+            let l = lum[usize::from(i)];
+            (l.max(lb) + 0.05) / (l.min(lb) + 0.05) >= least
+        })
+        .min_by_key(|&i| distance(xterm_rgb(i), rgb))
+        .unwrap_or(if lb > 0.18 { 16 } else { 231 })
+}
+
+/// The basic colour nearest `rgb` among those that read at `least` against `bg`.
+fn readable_16(rgb: (u8, u8, u8), bg: (u8, u8, u8), least: f64) -> Color {
+    BASIC16
+        .iter()
+        .filter(|(c, _)| contrast(*c, bg) >= least)
+        .min_by_key(|(c, _)| distance(*c, rgb))
+        .map_or(Color::Reset, |(_, named)| *named)
+}
+
+/// The basic colour of each text colour by what it is, on 16 colours, for the dark, light
+/// and projector themes (each reads on black, white and black at the theme's least
+/// contrast; the test checks it). Where a hue cannot read (no grey, green or yellow reads
+/// on white, no red or purple at 7:1 on black) the nearest that does stands in.
+fn role16(theme: Theme, rgb: (u8, u8, u8)) -> Option<Color> {
+    use Color::{
+        Black, Blue, Cyan, DarkGray, Gray, LightBlue, LightCyan, LightGreen, LightMagenta,
+        LightRed, LightYellow, Magenta, Red, White, Yellow,
+    };
+    let t = theme as usize;
+    let roles: [((u8, u8, u8), [Color; 3]); 13] = [
+        (DIM_RGB[t], [DarkGray, Black, Gray]),
+        (CURSOR_RGB[t], [White, Black, White]),
+        (BORDER_RGB[t], [DarkGray, Black, Gray]),
+        (ERROR_RGB, [LightRed, Red, Yellow]),
+        (KEY_RGB, [LightYellow, Blue, LightYellow]),
+        (WARNING_RGB, [Yellow, Red, Yellow]),
+        // φ_n, φ_v, φ_q, φ_ECM, c, p, r/r̄: φ_n and c never one hue (both came out yellow).
+        (SERIES_RGB[0], [LightRed, Red, Yellow]),
+        (SERIES_RGB[1], [LightCyan, Blue, LightCyan]),
+        (SERIES_RGB[2], [LightGreen, Black, LightGreen]),
+        (SERIES_RGB[3], [LightMagenta, Magenta, Gray]),
+        (SERIES_RGB[4], [LightYellow, LightBlue, White]),
+        (SERIES_RGB[5], [Cyan, Blue, Cyan]),
+        (SERIES_RGB[6], [Gray, Black, Gray]),
+    ];
+    roles.iter().find(|(r, _)| *r == rgb).map(|(_, c)| c[t])
+}
+
+/// The RGB of xterm's 256-colour palette entry `i`.
+pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
+    const LEVEL: [u8; 6] = [0, 95, 135, 175, 215, 255];
+    match i {
+        0..=15 => BASIC16[usize::from(i)].0,
+        16..=231 => {
+            let k = i - 16;
+            (
+                LEVEL[usize::from(k / 36)],
+                LEVEL[usize::from(k / 6 % 6)],
+                LEVEL[usize::from(k % 6)],
+            )
+        }
+        _ => {
+            let v = 8 + 10 * (i - 232);
+            (v, v, v)
+        }
+    }
+}
 
 /// The relative luminance of an sRGB colour (WCAG 2).
 pub fn luminance((r, g, b): (u8, u8, u8)) -> f64 {
@@ -481,22 +675,173 @@ pub fn share_rgb(t: f32) -> (u8, u8, u8) {
     (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
 }
 
-/// The glyphs of anisotropic shares without colours: isotropic throughout, mostly
-/// isotropic (share below ½), mostly anisotropic, anisotropic throughout.
-pub const SHARE_RAMP: [&str; 4] = ["█", "▓", "▒", "░"];
+/// The glyphs of anisotropic shares without colours, in the colour ramp's direction (the
+/// sparsest glyph at a share of 0, the densest at 1, as [`RAMP`] runs from low to high):
+/// isotropic throughout, mostly isotropic (share below ½), mostly anisotropic, anisotropic
+/// throughout.
+pub const SHARE_RAMP: [&str; 4] = ["░", "▒", "▓", "█"];
 
 /// The glyph of an anisotropic share `t` in [0, 1] ([`SHARE_RAMP`]; within 10⁻³ of 0 or 1
 /// counts as throughout).
 pub fn share_glyph(t: f32) -> &'static str {
+    SHARE_RAMP[share_level(t)]
+}
+
+/// The level of [`SHARE_RAMP`] of a share `t`.
+fn share_level(t: f32) -> usize {
     let t = if t.is_finite() { t } else { 0.0 };
     if t <= 1e-3 {
-        SHARE_RAMP[0]
+        0
     } else if t >= 1.0 - 1e-3 {
-        SHARE_RAMP[3]
+        3
     } else if t < 0.5 {
-        SHARE_RAMP[1]
+        1
     } else {
-        SHARE_RAMP[2]
+        2
+    }
+}
+
+/// The deepest isotropic colour of the r/r̄ map, at r/r̄ ≤ 10⁻².
+const THRESHOLD_LOW: (u8, u8, u8) = (25, 55, 125);
+/// The r/r̄ map just below the threshold.
+const THRESHOLD_BELOW: (u8, u8, u8) = (150, 190, 235);
+/// The r/r̄ map just above the threshold.
+const THRESHOLD_ABOVE: (u8, u8, u8) = (250, 200, 140);
+/// The deepest anisotropic colour of the r/r̄ map, at r/r̄ ≥ 10².
+const THRESHOLD_HIGH: (u8, u8, u8) = (185, 80, 0);
+
+/// The colour of r/r̄ at `t` in [0, 1] of a log scale centred on the threshold (t = ½):
+/// below it one hue (the isotropic blue, lightening towards the threshold), above it
+/// another (the anisotropic orange, deepening away from it), so that which side of the
+/// switch a node is on reads at a glance.
+pub fn threshold_rgb(t: f32) -> (u8, u8, u8) {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (a, b, f) = if t < 0.5 {
+        (THRESHOLD_LOW, THRESHOLD_BELOW, t * 2.0)
+    } else {
+        (THRESHOLD_ABOVE, THRESHOLD_HIGH, t * 2.0 - 1.0)
+    };
+    let lerp = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * f).round() as u8;
+    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+/// The bands of the 256-colour forms of the ramps with a light middle.
+const BANDS: usize = 32;
+
+/// The 256-colour forms of the diverging, share and threshold ramps, [`BANDS`] bands each
+/// (computed once): from the middle outwards, each band's colour is the palette entry
+/// (16–255) nearest the ramp at the band's centre among those no lighter than the band
+/// before it, so that each side darkens away from the middle as the RGB ramp does (the
+/// plain nearest entries do not: the share's blue side lightened and darkened again).
+fn bands_256() -> &'static [[u8; BANDS]; 3] {
+    static TABLES: std::sync::OnceLock<[[u8; BANDS]; 3]> = std::sync::OnceLock::new();
+    TABLES.get_or_init(|| {
+        let lum = palette_luminance();
+        [Ramp::Diverging, Ramp::Share, Ramp::Threshold].map(|ramp| {
+            let mut table = [0u8; BANDS];
+            let half = BANDS / 2;
+            let sides: [Vec<usize>; 2] = [(0..half).rev().collect(), (half..BANDS).collect()];
+            for side in sides {
+                let mut lightest = f64::INFINITY;
+                for k in side {
+                    let rgb = ramp.rgb((k as f32 + 0.5) / BANDS as f32);
+                    let i = (16..=255u8)
+                        .filter(|&i| lum[usize::from(i)] <= lightest)
+                        .min_by_key(|&i| distance(xterm_rgb(i), rgb))
+                        .unwrap_or(16);
+                    lightest = lum[usize::from(i)];
+                    table[k] = i;
+                }
+            }
+            table
+        })
+    })
+}
+
+/// The heatmaps' colour maps, each with its 256-colour, 16-colour and glyph forms, all
+/// running in one direction (from the map's low end to its high end).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ramp {
+    /// Viridis, dark purple to yellow, its luminance growing ([`viridis`]).
+    Viridis = 0,
+    /// Blue, light grey at the middle, red ([`diverging`]).
+    Diverging,
+    /// The anisotropic share: the isotropic colour, a light middle, the anisotropic one
+    /// ([`share_rgb`]).
+    Share,
+    /// r/r̄: one hue below the threshold at the middle, another above ([`threshold_rgb`]).
+    Threshold,
+}
+
+impl Ramp {
+    /// The RGB at `t` in [0, 1].
+    pub fn rgb(self, t: f32) -> (u8, u8, u8) {
+        match self {
+            Ramp::Viridis => viridis(t),
+            Ramp::Diverging => diverging(t),
+            Ramp::Share => share_rgb(t),
+            Ramp::Threshold => threshold_rgb(t),
+        }
+    }
+
+    /// The colour at `t` written in `mode`: RGB; on 256 colours viridis from its own
+    /// monotone table ([`viridis_256`]), the others in [`BANDS`] bands of the nearest
+    /// entries that keep their lightness ([`bands_256`]); on 16 colours
+    /// [`Ramp::basic16`]; `Reset` without colours.
+    pub fn color(self, mode: ColorMode, t: f32) -> Color {
+        match mode {
+            ColorMode::TrueColor => {
+                let (r, g, b) = self.rgb(t);
+                Color::Rgb(r, g, b)
+            }
+            ColorMode::Ansi256 => match self {
+                Ramp::Viridis => Color::Indexed(viridis_256(t)),
+                Ramp::Diverging | Ramp::Share | Ramp::Threshold => {
+                    let table = &bands_256()[self as usize - 1];
+                    let t = if t.is_finite() {
+                        t.clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    Color::Indexed(table[((t * BANDS as f32) as usize).min(BANDS - 1)])
+                }
+            },
+            ColorMode::Ansi16 => self.basic16(t),
+            ColorMode::NoColor => Color::Reset,
+        }
+    }
+
+    /// The basic colour at `t` in [0, 1]: a few steps of the 16 that keep the map's
+    /// direction and lightness (viridis: blue to yellow, the luminance growing; the others
+    /// lightest at their middle, darkening towards both ends, with the truecolour map's
+    /// hue on each side).
+    pub fn basic16(self, t: f32) -> Color {
+        use Color::{Blue, Cyan, Gray, LightBlue, LightGreen, LightRed, LightYellow, Red, Yellow};
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let step =
+            |steps: &[Color]| steps[((t * steps.len() as f32) as usize).min(steps.len() - 1)];
+        match self {
+            Ramp::Viridis => step(&[Blue, LightBlue, Cyan, LightGreen, LightYellow]),
+            Ramp::Diverging => step(&[Blue, LightBlue, Gray, LightRed, Red]),
+            Ramp::Share => [Blue, LightBlue, Yellow, LightRed][share_level(t)],
+            Ramp::Threshold => step(&[Blue, LightBlue, Yellow, LightRed]),
+        }
+    }
+
+    /// The glyph at `t` without colours: [`share_glyph`] for the share, [`ramp`] else.
+    pub fn glyph(self, t: f32) -> &'static str {
+        match self {
+            Ramp::Share => share_glyph(t),
+            _ => ramp(t),
+        }
     }
 }
 
@@ -580,24 +925,129 @@ mod tests {
         );
     }
 
-    /// Every text colour reads at 4.5:1 or more against its background, in both themes
-    /// (the dark theme's borders, titles and dim labels were 2.9:1 and 4.4:1, the light
-    /// theme's titles 2.8:1).
+    /// The colour modes that write colours.
+    const MODES: [ColorMode; 3] = [ColorMode::TrueColor, ColorMode::Ansi256, ColorMode::Ansi16];
+
+    /// Every text colour, as the terminal shows what is written in each mode, reads at
+    /// 4.5:1 or more against the background as written, in every theme, and at 7:1 on the
+    /// projector (the light theme's text was 3.64:1 on 256 colours, the projector's 6.94:1,
+    /// when the RGB was checked instead of what is written).
     #[test]
-    fn every_text_colour_reads_at_the_least_contrast_in_both_themes() {
+    fn every_text_colour_as_written_reads_at_the_least_contrast() {
         assert!((contrast((0, 0, 0), (255, 255, 255)) - 21.0).abs() < 1e-9);
-        for theme in [Theme::Dark, Theme::Light, Theme::Projector] {
-            let p = Palette::new(ColorMode::TrueColor, theme);
-            let bg = background(theme);
-            let least = theme.min_contrast();
-            for (what, rgb) in p.text_colours() {
-                let c = contrast(rgb, bg);
-                assert!(c >= least, "{theme:?} {what} {rgb:?}: {c:.2}:1");
+        for mode in MODES {
+            for theme in [Theme::Dark, Theme::Light, Theme::Projector] {
+                let p = Palette::new(mode, theme);
+                let bg = p.background_rgb();
+                let least = theme.min_contrast();
+                for (what, rgb) in p.text_colours() {
+                    let c = contrast(rgb, bg);
+                    assert!(c >= least, "{mode:?} {theme:?} {what} {rgb:?}: {c:.2}:1");
+                }
+                let row = p.selected_contrast();
+                assert!(row >= least, "{mode:?} {theme:?} selected row: {row:.2}:1");
             }
-            let row = contrast(foreground(theme), SELECTED_RGB[theme as usize]);
-            assert!(row >= least, "{theme:?} selected row: {row:.2}:1");
         }
         const { assert!(PROJECTOR_CONTRAST > MIN_CONTRAST) };
+    }
+
+    /// What the text colours are written as: RGB on truecolour, the cube or grey ramp on
+    /// 256 colours (never 0–15, which the terminal redefines), named colours on 16.
+    #[test]
+    fn text_is_written_in_the_modes_own_colours() {
+        for theme in [Theme::Dark, Theme::Light, Theme::Projector] {
+            for (mode, ok) in [
+                (
+                    ColorMode::TrueColor,
+                    (|c| matches!(c, Color::Rgb(..))) as fn(Color) -> bool,
+                ),
+                (ColorMode::Ansi256, |c| {
+                    matches!(c, Color::Indexed(16..=255))
+                }),
+                (ColorMode::Ansi16, |c| basic16_rgb(c).is_some()),
+            ] {
+                let p = Palette::new(mode, theme);
+                for rgb in SERIES_RGB.iter().chain(&[KEY_RGB, ERROR_RGB, WARNING_RGB]) {
+                    let c = p.text(*rgb);
+                    assert!(ok(c), "{mode:?} {theme:?} {rgb:?}: {c:?}");
+                }
+            }
+        }
+    }
+
+    /// On 16 colours φ_n and c are two hues, in every theme (both were yellow), and so are
+    /// the four fractions on the dark theme.
+    #[test]
+    fn sixteen_colour_curves_keep_phi_n_and_c_apart() {
+        for theme in [Theme::Dark, Theme::Light, Theme::Projector] {
+            let p = Palette::new(ColorMode::Ansi16, theme);
+            let (n, c) = (p.text(SERIES_RGB[0]), p.text(SERIES_RGB[4]));
+            let yellows = [Color::Yellow, Color::LightYellow];
+            assert!(
+                n != c && !(yellows.contains(&n) && yellows.contains(&c)),
+                "{theme:?}: {n:?} {c:?}"
+            );
+        }
+        let dark = Palette::new(ColorMode::Ansi16, Theme::Dark);
+        let fractions: Vec<Color> = SERIES_RGB[..4].iter().map(|&c| dark.text(c)).collect();
+        for (i, a) in fractions.iter().enumerate() {
+            assert!(!fractions[i + 1..].contains(a), "{fractions:?}");
+        }
+    }
+
+    /// The luminance of what `ramp` writes at `t` in `mode`.
+    fn written_luminance(ramp: Ramp, mode: ColorMode, t: f32) -> f64 {
+        luminance(shown(ramp.color(mode, t), (0, 0, 0)))
+    }
+
+    /// Every ramp keeps its lightness in every mode: viridis only grows; the others grow
+    /// to their light middle and shrink after it (each side one way), to the rounding of
+    /// the truecolour channels (a share's red rounds up a step where its green rounds
+    /// down: 5e-4 of luminance).
+    #[test]
+    fn the_ramps_stay_monotone_in_lightness_in_every_mode() {
+        const ROUNDING: f64 = 2e-3;
+        let ts: Vec<f32> = (0..=200).map(|k| k as f32 / 200.0).collect();
+        for mode in MODES {
+            for ramp in [Ramp::Viridis, Ramp::Diverging, Ramp::Share, Ramp::Threshold] {
+                let l: Vec<f64> = ts
+                    .iter()
+                    .map(|&t| written_luminance(ramp, mode, t))
+                    .collect();
+                let (rise, fall) = match ramp {
+                    Ramp::Viridis => (&l[..], &l[l.len() - 1..]),
+                    _ => l.split_at(l.len() / 2),
+                };
+                assert!(
+                    rise.windows(2).all(|w| w[1] >= w[0] - ROUNDING),
+                    "{mode:?} {ramp:?} rises: {rise:?}"
+                );
+                assert!(
+                    fall.windows(2).all(|w| w[1] <= w[0] + ROUNDING),
+                    "{mode:?} {ramp:?} falls: {fall:?}"
+                );
+            }
+        }
+    }
+
+    /// The glyph ramps run the colour ramps' way: from the sparsest glyph at the low end
+    /// to the densest at the high end (the share's ran the other way), and so do their
+    /// ASCII forms.
+    #[test]
+    fn the_glyph_ramps_run_the_colour_ramps_way() {
+        let density = |g: &str| [" ", "░", "▒", "▓", "█"].iter().position(|r| *r == g);
+        let ascii = |g: &str| {
+            let c = crate::explorer::ui::ascii_of(g.chars().next().unwrap_or(' '));
+            " .:#@".find(if g == " " { ' ' } else { c })
+        };
+        for ramp in [Ramp::Viridis, Ramp::Diverging, Ramp::Share, Ramp::Threshold] {
+            let glyphs: Vec<&str> = (0..=20).map(|k| ramp.glyph(k as f32 / 20.0)).collect();
+            for w in glyphs.windows(2) {
+                assert!(density(w[1]) >= density(w[0]), "{ramp:?}: {glyphs:?}");
+                assert!(ascii(w[1]) >= ascii(w[0]), "{ramp:?}: {glyphs:?}");
+            }
+            assert!(density(glyphs[0]) < density(glyphs[20]), "{ramp:?}");
+        }
     }
 
     #[test]

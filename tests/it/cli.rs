@@ -879,7 +879,9 @@ fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
     // No colours in text: the heatmap of the anisotropic share is drawn with glyphs, the
     // graded middle included, and its legend says what it is.
     assert!(
-        screen.contains("share anisotropic") && screen.contains('░') && screen.contains('▓'),
+        screen.contains("anisotropic share (1 − ξ)")
+            && screen.contains('░')
+            && screen.contains('▓'),
         "{screen}"
     );
     // The same run in the explorer's profile view, as SVG, with another field.

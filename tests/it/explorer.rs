@@ -334,7 +334,7 @@ fn cycle_heatmap_fields() {
     let mut s = session(100, 30, ColorMode::TrueColor);
     advance(&mut s, 480); // 20 days: the anisotropic region of Fig. 3 right appears
     let b = buffer(&s);
-    let (x, y) = find(b, "ξ(x, t)").expect("heatmap title");
+    let (x, y) = find(b, "anisotropic share (1 − ξ) · h").expect("heatmap title");
     // The map region: below the title, right of the axis labels.
     let region = |s: &S| {
         let b = buffer(s);
@@ -355,7 +355,7 @@ fn cycle_heatmap_fields() {
         assert!(find(buffer(&s), name).is_some(), "{name}");
     }
     key(&mut s, 'h');
-    assert!(find(buffer(&s), "ξ(x, t)").is_some());
+    assert!(find(buffer(&s), "anisotropic share (1 − ξ) · h").is_some());
     for _ in 0..4 {
         key(&mut s, 'h');
     }
@@ -1067,7 +1067,9 @@ fn wide_screens_show_probe_profiles_and_heatmap_side_by_side() {
     advance(&mut s, 120);
     let t = text(buffer(&s));
     assert!(
-        t.contains("probe x =") && t.contains("profiles at t = 5.00 d") && t.contains("ξ(x, t)"),
+        t.contains("probe x =")
+            && t.contains("profiles at t = 5.00 d")
+            && t.contains("anisotropic share (1 − ξ)"),
         "{t}"
     );
     assert_ui_snapshot!("wide_200x50", t);
@@ -1122,14 +1124,18 @@ fn heatmap_scales_say_what_they_are() {
         t.contains("p(x, t) [Pa]") && t.contains("0 everywhere (|p| < "),
         "{t}"
     );
-    key(&mut s, 'h'); // c
+    key(&mut s, 'h'); // c: from 0 to c_ext, whatever the run so far
     let t = text(buffer(&s));
     assert!(
-        t.contains("78.1 % sat ▕") && t.contains("▏ 100 % sat so far"),
+        t.contains("0 % sat ▕") && t.contains("▏ 100 % sat fixed"),
         "{t}"
     );
     key(&mut s, 'l');
-    assert!(text(buffer(&s)).contains("log, so far"));
+    assert!(text(buffer(&s)).contains("log, fixed"));
+    // φ_n: from its least so far, rounded down to 1, 2 or 5 × 10^k, on a log scale.
+    key(&mut s, 'h');
+    let t = text(buffer(&s));
+    assert!(t.contains("log, so far"), "{t}");
     // To the end, then a rerun: coloured with the finished run's range from its start.
     advance(&mut s, 30);
     assert_eq!(s.app.run, RunState::Finished);
@@ -1137,7 +1143,7 @@ fn heatmap_scales_say_what_they_are() {
     advance(&mut s, 1);
     let t = text(buffer(&s));
     assert!(t.contains("log, whole run"), "{t}");
-    assert_ui_snapshot!("heatmap_c_log_whole_run", screen(&s));
+    assert_ui_snapshot!("heatmap_phi_n_log_whole_run", screen(&s));
 }
 
 #[test]
@@ -1292,10 +1298,11 @@ fn profiles_between_rows_draw_only_their_curves() {
     s.app.cursor = Some(2.04);
     key(&mut s, 'v');
     let t = text(buffer(&s));
-    assert!(
-        t.contains("profiles at t = 2.00 d") && !t.contains('•'),
-        "{t}"
-    );
+    // The only dots are the levels' lines (c_thr, the switch), each a row of them.
+    let stray = t
+        .lines()
+        .any(|l| l.contains('•') && !l.contains("••••••••••"));
+    assert!(t.contains("profiles at t = 2.00 d") && !stray, "{t}");
 }
 
 #[test]
@@ -1413,9 +1420,9 @@ fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
     assert_ne!(share_rgb(0.25), share_rgb(0.5));
     // The legend: the share, a gradient from the isotropic colour to the anisotropic one.
     let t = text(b);
-    assert!(t.contains("share anisotropic 0▕      ▏1"), "{t}");
-    let (x, y) = find(b, "share anisotropic 0▕").unwrap();
-    let x = x + "share anisotropic 0▕".chars().count() as u16;
+    assert!(t.contains("anisotropic share (1 − ξ) 0▕      ▏1"), "{t}");
+    let (x, y) = find(b, "anisotropic share (1 − ξ) 0▕").unwrap();
+    let x = x + "anisotropic share (1 − ξ) 0▕".chars().count() as u16;
     assert_eq!(b[(x, y)].bg, rgb(ISOTROPIC_RGB));
     assert_eq!(b[(x + 5, y)].bg, rgb(ANISOTROPIC_RGB));
     // The probe's band: its share in every column, between isotropic and ½.
@@ -1432,16 +1439,17 @@ fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
         );
     }
     insta::assert_snapshot!("xi_share_synthetic", screen(&s));
-    // Without colours: a glyph per share (isotropic █, below ½ ▓, anisotropic ░).
+    // Without colours: a glyph per share, denser the more anisotropic, as the colours
+    // (isotropic ░, below ½ ▒, anisotropic █).
     let mut n = session(100, 30, ColorMode::NoColor);
     synthetic_run(&mut n, f64::from(map.width) * 0.5);
     let b = buffer(&n);
     let mut glyphs: Vec<String> = cells(b, map).into_iter().map(|(.., g)| g).collect();
     glyphs.sort();
     glyphs.dedup();
-    assert_eq!(glyphs, ["█", "░", "▓"]);
+    assert_eq!(glyphs, ["█", "░", "▒"]);
     assert!(
-        text(b).contains("share anisotropic 0▕█▓▓▒▒░▏1"),
+        text(b).contains("anisotropic share (1 − ξ) 0▕░▒▒▓▓█▏1"),
         "{}",
         text(b)
     );
@@ -1452,28 +1460,28 @@ fn the_xi_legend_says_the_most_that_fits() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 2);
     let t = text(buffer(&s));
-    assert!(t.contains("share anisotropic 0▕"), "{t}");
-    let meaning = "ξ=0 anisotropic: cells proliferate; ξ=1 isotropic: cells make matrix";
+    assert!(t.contains("aniso share (1 − ξ) 0▕"), "{t}");
+    let meaning = "0: isotropic (ξ=1), cells make matrix; 1: anisotropic (ξ=0), cells proliferate";
+    let short = "0: cells make matrix, 1: cells proliferate";
     for (w, h, words) in [
         (
             400,
             50,
-            format!("share of the interval anisotropic 0▕        ▏1 · {meaning}"),
+            format!("anisotropic share (1 − ξ) 0▕      ▏1 · {meaning}"),
         ),
-        (179, 40, format!("share anisotropic 0▕      ▏1 · {meaning}")),
+        (
+            179,
+            40,
+            format!("anisotropic share (1 − ξ) of each interval 0▕      ▏1 · {short}"),
+        ),
         (
             160,
             40,
-            "share of the interval anisotropic 0▕      ▏1 · ξ=0: cells proliferate, ξ=1: make matrix"
-                .into(),
+            format!("anisotropic share (1 − ξ) 0▕      ▏1 · {short}"),
         ),
-        (
-            140,
-            40,
-            "share anisotropic 0▕      ▏1 · ξ=0: cells proliferate, ξ=1: make matrix".into(),
-        ),
-        (120, 36, "share of the interval anisotropic 0▕      ▏1".into()),
-        (60, 16, "aniso share 0▕     ▏1".into()),
+        (120, 36, "anisotropic share (1 − ξ) 0▕      ▏1".into()),
+        (80, 24, "aniso share (1 − ξ) 0▕     ▏1".into()),
+        (60, 16, "aniso share 0▕    ▏1".into()),
     ] {
         resize(&mut s, w, h);
         let t = text(buffer(&s));

@@ -41,6 +41,11 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         return;
     };
     let c = app.colors;
+    let title = if app.ascii {
+        super::ascii_text(&title).into_owned()
+    } else {
+        title
+    };
     let mut block = super::panel(
         c,
         Line::from(Span::styled(title, c.key().add_modifier(Modifier::BOLD))),
@@ -50,6 +55,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             .title_bottom(Line::styled(" PgDn next · PgUp previous ", c.dim()).right_aligned());
     }
     let lines: Vec<Line> = text.lines().map(|l| Line::from(l.to_string())).collect();
+    let lines = super::ascii_lines(app.ascii, lines);
     frame.render_widget(
         Paragraph::new(lines).wrap(Wrap { trim: true }).block(block),
         area,

@@ -6,7 +6,7 @@
 
 use super::super::app::App;
 use super::super::history::{self, Field, Row, Series};
-use super::super::theme::{ANISOTROPIC_RGB, Palette, SERIES_RGB, share_glyph, share_rgb};
+use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
 use super::{fit, units};
 use crate::model::params::Params;
 use ratatui::Frame;
@@ -56,8 +56,42 @@ pub(super) struct Strip<'a> {
     /// A dim horizontal line at this value when the data reach it (c_thr on the c strip,
     /// the switch's threshold on the r/r̄ strip), named in the label column.
     pub level: Option<f64>,
-    /// The compared run on its own range instead of this one's.
+    /// The compared run on its own range (and its own ticks) instead of this one's.
     pub independent: bool,
+    /// Names in ASCII ([`Series::name`]).
+    pub ascii: bool,
+}
+
+/// The label column's name cell of `name`: six columns, or the name and a space when it
+/// is longer (`r/rbar `), and the width left for the value beside it.
+fn name_cell(name: &str) -> (String, usize) {
+    let n = name.chars().count();
+    if n >= 6 {
+        (format!("{name} "), 16usize.saturating_sub(n + 1))
+    } else {
+        (format!("{name:<6}"), 10)
+    }
+}
+
+/// The range a strip is drawn over, from the data's (`lo`, `hi`): a fraction's and
+/// r/r̄'s from 0 (so that 0.035 % to 55.7 % and 4e-10 to 8e-3 do not look alike), and
+/// widened to take in the strip's level (c_thr, the switch's threshold), which is then
+/// always drawn.
+fn strip_range(series: Series, level: Option<f64>, (lo, hi): (f64, f64)) -> (f64, f64) {
+    let from_zero = match series {
+        Series::PhiN | Series::PhiV | Series::PhiQ | Series::PhiEcm | Series::R => true,
+        Series::C | Series::P => false,
+    };
+    let (mut lo, mut hi) = if from_zero {
+        (lo.min(0.0), hi.max(0.0))
+    } else {
+        (lo, hi)
+    };
+    if let Some(l) = level.filter(|l| l.is_finite()) {
+        lo = lo.min(l);
+        hi = hi.max(l);
+    }
+    (lo, hi)
 }
 
 /// The y margin around [lo, hi]: 4 %. ratatui rounds a point to the nearest dot row, and
@@ -281,6 +315,10 @@ fn render_shared(
             }
         }
     }
+    // Fractions, from 0.
+    if lo <= hi {
+        (lo, hi) = strip_range(strips[0].series, None, (lo, hi));
+    }
     let mut text = Vec::new();
     for (k, s) in strips.iter().enumerate() {
         let field = s.series.field();
@@ -292,7 +330,7 @@ fn render_shared(
         text.push(Line::from(vec![
             Span::styled(format!("{mark} "), c.fg(SERIES_RGB[k])),
             Span::styled(
-                format!("{:<6}", s.series.label()),
+                format!("{:<6}", s.series.name(s.ascii)),
                 c.fg(SERIES_RGB[k]).add_modifier(Modifier::BOLD),
             ),
             Span::raw(fit(&value, 9)),
@@ -308,6 +346,7 @@ fn render_shared(
             params,
             strips[0].series.field(),
             (lo, hi),
+            false,
             frame,
             tick_col,
         );
@@ -410,25 +449,23 @@ const TICKS_W: u16 = 8;
 const TICKS_MIN_PLOT: u16 = 30;
 
 /// The label column of a strip: its name and value, the compared run's and the
-/// baseline's values, the level (a threshold) and, without a tick column, the range.
-#[allow(clippy::too_many_arguments)]
+/// baseline's values, the level (a threshold), without a tick column the range, and the
+/// compared run's own range where it has no ticks of its own (`other_ticks`).
 fn label_lines(
     c: Palette,
     params: &Params,
     strip: &Strip<'_>,
     style: Style,
-    range: Option<(f64, f64)>,
-    ticks: bool,
+    (range, ticks): (Option<(f64, f64)>, bool),
+    other_ticks: Option<(f64, f64)>,
 ) -> Vec<Line<'static>> {
     let field = strip.series.field();
     let show = |v: f64| units::show(field, params, v);
+    let (name, room) = name_cell(strip.series.name(strip.ascii));
     let mut text = vec![Line::from(vec![
-        Span::styled(
-            format!("{:<6}", strip.series.label()),
-            style.add_modifier(Modifier::BOLD),
-        ),
+        Span::styled(name, style.add_modifier(Modifier::BOLD)),
         // 10 of the 11 columns: a space before the plot ("c 100.0 % sat" ran into it).
-        Span::raw(fit(&strip.value.map_or("–".into(), show), 10)),
+        Span::raw(fit(&strip.value.map_or("–".into(), show), room)),
     ])];
     if !strip.other.is_empty() {
         text.push(Line::from(vec![
@@ -459,16 +496,28 @@ fn label_lines(
     if let (Some((lo, hi)), false) = (range, ticks) {
         text.extend(range_lines(c, show, lo, hi));
     }
+    if let Some((lo, hi)) = other_ticks {
+        text.push(Line::styled(
+            fit(&format!("B max {}", show(hi)), 16),
+            c.dim(),
+        ));
+        text.push(Line::styled(
+            fit(&format!("B min {}", show(lo)), 16),
+            c.dim(),
+        ));
+    }
     text
 }
 
 /// The y ticks of the range (`lo`, `hi`) of `field` in `col`: the top row and the bottom
-/// one (none in a strip of one row).
+/// one (none in a strip of one row), against the plot on their right (`┤`), or with
+/// `right` on their left (`├`: the compared run's own ticks on an independent scale).
 fn draw_ticks(
     c: Palette,
     params: &Params,
     field: Field,
     (lo, hi): (f64, f64),
+    right: bool,
     frame: &mut Frame,
     col: Rect,
 ) {
@@ -485,12 +534,19 @@ fn draw_ticks(
             .find(|t| t.chars().count() < w)
             .unwrap_or_else(|| units::sig3(v))
     };
-    let (top, bottom) = y_ticks(short, lo, hi, col.height);
-    let mut lines = vec![Line::styled(fit_left(&top, w), c.dim())];
+    let (top, bottom) = if right {
+        (format!("├{}", short(hi)), format!("├{}", short(lo)))
+    } else {
+        y_ticks(short, lo, hi, col.height)
+    };
+    let cut = |t: &str| {
+        if right { fit(t, w) } else { fit_left(t, w) }
+    };
+    let mut lines = vec![Line::styled(cut(&top), c.dim())];
     for _ in 2..col.height {
         lines.push(Line::from(""));
     }
-    lines.push(Line::styled(fit_left(&bottom, w), c.dim()));
+    lines.push(Line::styled(cut(&bottom), c.dim()));
     frame.render_widget(Paragraph::new(lines), col);
 }
 
@@ -518,10 +574,11 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
                 hi = hi.max(v);
             }
         }
-        (lo <= hi).then_some((lo, hi))
+        (lo <= hi).then(|| strip_range(strip.series, strip.level, (lo, hi)))
     };
-    // Independent scales: the compared run is drawn over this run's range from its own.
-    let (range, other) = if strip.independent && !other.is_empty() {
+    // Independent scales: the compared run is drawn over this run's range from its own,
+    // with its own ticks (on the plot's right, or in the label column).
+    let (range, other, theirs) = if strip.independent && !other.is_empty() {
         let own = range_of(&[&live, &ghost]);
         let theirs = range_of(&[&other]);
         let mapped = match (own, theirs) {
@@ -538,27 +595,38 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
                 .collect(),
             _ => other,
         };
-        (own.or(theirs), mapped)
+        (own.or(theirs), mapped, own.and(theirs))
     } else {
-        (range_of(&[&live, &ghost, &other]), other)
+        (range_of(&[&live, &ghost, &other]), other, None)
+    };
+    // Room for the compared run's ticks on the right of the plot.
+    let right_ticks = theirs.is_some() && ticks && plot.width >= TICKS_W + TICKS_MIN_PLOT;
+    let [plot, right_col] = if right_ticks {
+        Layout::horizontal([Constraint::Min(0), Constraint::Length(TICKS_W)]).areas(plot)
+    } else {
+        [plot, Rect::default()]
     };
     let k = Series::ALL
         .iter()
         .position(|s| *s == strip.series)
         .unwrap_or(0);
     let style = c.fg(SERIES_RGB[k]);
-    let text = label_lines(c, params, strip, style, range, ticks);
+    let in_label = theirs.filter(|_| !right_ticks);
+    let text = label_lines(c, params, strip, style, (range, ticks), in_label);
     frame.render_widget(Paragraph::new(text), label);
     let Some((lo, hi)) = range else {
         return;
     };
     if ticks {
-        draw_ticks(c, params, field, (lo, hi), frame, tick_col);
+        draw_ticks(c, params, field, (lo, hi), false, frame, tick_col);
+    }
+    if let (Some(t), true) = (theirs, right_ticks) {
+        draw_ticks(c, params, field, t, true, frame, right_col);
     }
     let pad = margin(lo, hi);
     let y_bounds = [lo - pad, hi + pad];
     let mut sets = Vec::new();
-    // The level (c_thr, the switch's threshold) is drawn where the range reaches it.
+    // The level (c_thr, the switch's threshold), inside the range ([`strip_range`]).
     let level_line: Vec<(f64, f64)> = strip
         .level
         .filter(|&l| lo <= l && l <= hi)
@@ -701,6 +769,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             marker: app.cursor,
             level: level(app, series),
             independent: app.independent_scales,
+            ascii: app.ascii,
         })
         .collect();
     // The share band and the time axis under the strips, the same ticks as the heatmap's,
@@ -809,9 +878,9 @@ fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
         };
         let t = share as f32;
         if c.has_color() {
-            cell.set_symbol(" ").set_bg(c.rgb(share_rgb(t)));
+            cell.set_symbol(" ").set_bg(Ramp::Share.color(c.mode, t));
         } else {
-            cell.set_symbol(share_glyph(t));
+            cell.set_symbol(Ramp::Share.glyph(t));
         }
         if cursor_col == Some(col) {
             cell.set_symbol("│").set_style(c.cursor());

@@ -3,6 +3,7 @@
 
 use super::super::app::{App, RunState};
 use super::super::history::{Field, Series};
+use super::super::theme::{ERROR_RGB, FINISHED_RGB, RUNNING_RGB, WARNING_RGB};
 use super::units;
 use crate::explorer::numbers::num;
 use ratatui::Frame;
@@ -168,14 +169,14 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         ));
     }
     let (mark, rgb) = match (&app.run, app.paused) {
-        (RunState::Active, false) => ("▶", (120, 220, 120)),
-        (RunState::Active, true) => ("‖", (240, 200, 80)),
-        (RunState::Finished, _) => ("■", (90, 200, 240)),
-        (RunState::Stopped(_), _) => ("✖", (255, 95, 95)),
+        (RunState::Active, false) => ("▶", RUNNING_RGB),
+        (RunState::Active, true) => ("‖", WARNING_RGB),
+        (RunState::Finished, _) => ("■", FINISHED_RGB),
+        (RunState::Stopped(_), _) => ("✖", ERROR_RGB),
     };
     let (mark, rgb, state) = match app.run_to {
         Some(day) if app.run == RunState::Active => {
-            ("»", (120, 220, 120), format!("running to day {}", num(day)))
+            ("»", RUNNING_RGB, format!("running to day {}", num(day)))
         }
         _ => (mark, rgb, app.state_label().to_string()),
     };
@@ -188,7 +189,10 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             )],
         ),
         part(4, vec![Span::raw(app.speed().label())]),
-        part(5, vec![Span::raw(format!("heatmap {}", app.field.label()))]),
+        part(
+            5,
+            vec![Span::raw(format!("heatmap {}", app.field.name(app.ascii)))],
+        ),
     ];
     if app.figure {
         // The figure's title: the preset and the time (and the length), not the session's
@@ -200,7 +204,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         });
         l2 = vec![part(
             0,
-            vec![Span::raw(format!("heatmap {}", app.field.label()))],
+            vec![Span::raw(format!("heatmap {}", app.field.name(app.ascii)))],
         )];
     }
     if let Some(t) = app.cursor {
@@ -248,8 +252,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
                     "⚠ outside small strain since day {:.1} (x = {:.4} cm)",
                     o.t_days, o.x_cm
                 ),
-                c.fg(crate::explorer::theme::WARNING_RGB)
-                    .add_modifier(Modifier::BOLD),
+                c.fg(WARNING_RGB).add_modifier(Modifier::BOLD),
             )],
         ));
     }
@@ -270,6 +273,11 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let areas = Layout::vertical(heights).split(rest);
     for ((text, is_error), a) in d.into_iter().zip(areas.iter()) {
         let style = if is_error { c.error() } else { dim };
+        let text = if app.ascii {
+            super::ascii_text(&text).into_owned()
+        } else {
+            text
+        };
         frame.render_widget(
             Paragraph::new(Line::styled(text, style)).wrap(Wrap { trim: false }),
             *a,

@@ -1,15 +1,15 @@
 //! Heatmap of one field over (x, t): time grows to the right over [0, T_end], x = 0 (the
 //! scaffold wall) at the bottom, x = L (the fluid interface) at the top. With colours each
 //! cell holds two pixels (`▀`, upper in the foreground, lower in the background); without
-//! colours one pixel per cell drawn with the ramp ` ░▒▓█`. ξ is drawn as the anisotropic
-//! time share of each column's interval, from the isotropic colour through a light middle
-//! to the anisotropic one (without colours `█▓▒░`).
+//! colours one pixel per cell drawn with the ramp ` ░▒▓█`. ξ is drawn as what it is
+//! remembered as, the anisotropic time share 1 − ξ of each column's interval, from the
+//! isotropic colour through a light middle to the anisotropic one (without colours
+//! `░▒▓█`, the densest anisotropic). The colours' ranges are [`super::super::scale`]'s.
 
 use super::super::app::{App, Compared};
 use super::super::history::{self, Field, History};
-use super::super::theme::{
-    ColorMode, Palette, diverging, ramp, share_glyph, share_rgb, viridis, viridis_256,
-};
+use super::super::scale::{self, Basis, ColourScale, Mapping};
+use super::super::theme::{Palette, Ramp};
 use super::units;
 use crate::explorer::numbers::num;
 use crate::model::params::Kinematics;
@@ -74,11 +74,7 @@ impl<'a> Run<'a> {
                 format!("A: {name}")
             }),
             known: app.known_range(app.field),
-            shared_with: app
-                .compare
-                .as_ref()
-                .filter(|_| !app.independent_scales)
-                .and_then(|o| o.history.range(app.field)),
+            shared_with: scale::shared_range(app, None),
         }
     }
 
@@ -89,9 +85,7 @@ impl<'a> Run<'a> {
             params: &other.params,
             label: Some(format!("B: {}", other.label())),
             known: None,
-            shared_with: Some(app.history.range(app.field))
-                .flatten()
-                .filter(|_| !app.independent_scales),
+            shared_with: scale::shared_range(app, Some(&other.history)),
         }
     }
 }
@@ -104,12 +98,15 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
 pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let (_, unit) = units::scale(app.field, run.params);
-    // ξ's share is said in the legend.
-    // A figure has no key hints.
-    let hint = if app.figure { "" } else { " · h: next field" };
+    // The share is named for what it draws, 1 − ξ; its unit is said in the legend.
+    let name = app.field.name(app.ascii);
     let title = format!(
-        " {}(x, t){}{}{hint} ",
-        app.field.label(),
+        " {}{}{}",
+        if app.field == Field::Xi {
+            name.to_string()
+        } else {
+            format!("{name}(x, t)")
+        },
         if unit.is_empty() || app.field == Field::Xi {
             String::new()
         } else {
@@ -119,6 +116,14 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
             .as_ref()
             .map_or(String::new(), |l| format!(" · {l}"))
     );
+    // The key hint where it fits whole (a figure has none).
+    let hint = " · h: next field";
+    let fits = title.chars().count() + hint.chars().count() + 3 <= usize::from(area.width);
+    let title = if app.figure || !fits {
+        format!("{title} ")
+    } else {
+        format!("{title}{hint} ")
+    };
     let block = super::panel(c, title);
     frame.render_widget(block, area);
     let Some((labels, map, axis, legend)) = parts(area) else {
@@ -156,7 +161,13 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
         w = usize::from(AXIS_W)
     );
     frame.render_widget(Paragraph::new(axis_text).style(c.dim()), axis);
-    let scale = ColourScale::of_run(app, run);
+    let scale = ColourScale::new(
+        app,
+        run.params,
+        run.history.range(app.field),
+        run.known,
+        run.shared_with,
+    );
     draw_map(
         run.history,
         app.field,
@@ -219,136 +230,6 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
         Paragraph::new(legend_line(app, run, &scale, legend.width)),
         legend,
     );
-}
-
-/// How a field's values become colours: its range, and how it is mapped.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ColourScale {
-    /// The field.
-    pub field: Field,
-    /// The mapping.
-    pub map: Mapping,
-    /// The range is the whole run's (a finished run of the same parameters), fixed from
-    /// the start; otherwise it is the range so far and grows as the run goes.
-    pub whole_run: bool,
-    /// Values below this magnitude are 0 ([`units::noise_floor`]).
-    pub floor: f64,
-}
-
-/// The mapping of a [`ColourScale`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Mapping {
-    /// ξ as the anisotropic time share in [0, 1]: isotropic colour at 0, anisotropic at
-    /// 1, a light middle between ([`share_rgb`]).
-    Share,
-    /// Viridis from `lo` to `hi`.
-    Linear { lo: f64, hi: f64 },
-    /// Viridis on ln v from `lo` to `hi` (both > 0).
-    Log { lo: f64, hi: f64 },
-    /// Blue – white – red from −`m` to `m`, white at 0 (p of both signs).
-    Diverging { m: f64 },
-    /// Nothing recorded yet, or every value below the noise floor.
-    Flat,
-}
-
-impl ColourScale {
-    /// The scale of the app's heatmap field: the whole run's range when a finished run of
-    /// the same parameters is known, else the range so far; log when asked for and the
-    /// values are positive; diverging for a pressure of both signs.
-    #[cfg(test)]
-    pub fn of(app: &App) -> Self {
-        Self::of_run(app, &Run::main(app))
-    }
-
-    /// The scale of `run`'s heatmap (both runs' range on a shared scale).
-    pub fn of_run(app: &App, run: &Run<'_>) -> Self {
-        let field = app.field;
-        let floor = units::noise_floor(field, run.params);
-        let (range, whole_run) = match run.known {
-            Some(r) => (Some(r), true),
-            None => (run.history.range(field), false),
-        };
-        let range = match (range, run.shared_with) {
-            (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
-            (a, _) => a,
-        };
-        let map = match (field, range) {
-            (Field::Xi, _) => Mapping::Share,
-            (_, None) => Mapping::Flat,
-            (_, Some((lo, hi))) => {
-                let (lo, hi) = (f64::from(lo), f64::from(hi));
-                let (lo, hi) = (
-                    if lo.abs() < floor { 0.0 } else { lo },
-                    if hi.abs() < floor { 0.0 } else { hi },
-                );
-                if lo == 0.0 && hi == 0.0 {
-                    Mapping::Flat
-                } else if field == Field::P && lo < 0.0 && hi > 0.0 {
-                    Mapping::Diverging {
-                        m: lo.abs().max(hi),
-                    }
-                } else if app.log_scale && lo > 0.0 && hi > lo {
-                    Mapping::Log { lo, hi }
-                } else {
-                    Mapping::Linear { lo, hi }
-                }
-            }
-        };
-        Self {
-            field,
-            map,
-            whole_run,
-            floor,
-        }
-    }
-
-    /// `v` in [0, 1] along the colour map.
-    pub fn norm(&self, v: f32) -> f32 {
-        let v = f64::from(v);
-        let v = if v.abs() < self.floor { 0.0 } else { v };
-        let t = match self.map {
-            Mapping::Share => v,
-            Mapping::Flat => 0.5,
-            Mapping::Linear { lo, hi } => {
-                if hi > lo {
-                    (v - lo) / (hi - lo)
-                } else {
-                    0.5
-                }
-            }
-            Mapping::Log { lo, hi } => (v.max(lo).ln() - lo.ln()) / (hi.ln() - lo.ln()),
-            Mapping::Diverging { m } => 0.5 + 0.5 * v / m,
-        };
-        t.clamp(0.0, 1.0) as f32
-    }
-
-    /// The colour at `t` in [0, 1].
-    pub fn rgb(&self, t: f32) -> (u8, u8, u8) {
-        match self.map {
-            Mapping::Share => share_rgb(t),
-            Mapping::Diverging { .. } => diverging(t),
-            _ => viridis(t),
-        }
-    }
-
-    /// The terminal colour at `t` in `mode`: viridis in 256 colours from its own
-    /// monotone table ([`viridis_256`]), everything else by the nearest colour.
-    pub fn color(&self, palette: Palette, t: f32) -> Color {
-        match (palette.mode, self.map) {
-            (ColorMode::Ansi256, Mapping::Linear { .. } | Mapping::Log { .. } | Mapping::Flat) => {
-                Color::Indexed(viridis_256(t))
-            }
-            _ => palette.rgb(self.rgb(t)),
-        }
-    }
-
-    /// The colourless glyph at `t`.
-    pub fn glyph(&self, t: f32) -> &'static str {
-        match self.map {
-            Mapping::Share => share_glyph(t),
-            _ => ramp(t),
-        }
-    }
 }
 
 /// Paints the (x, t) map of `field` into `area` of `buf`, coloured by `scale`: each column
@@ -430,6 +311,7 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
     if field == Field::Xi {
         spans.extend(share_legend(
             c,
+            app.ascii,
             usize::from(width).saturating_sub(usize::from(AXIS_W)),
         ));
         return Line::from(spans);
@@ -437,7 +319,7 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
     let params = run.params;
     let show = |v: f64| units::show(field, params, v);
     let (lo_s, hi_s) = match scale.map {
-        // ξ has its own legend, above.
+        // The share has its own legend, above.
         Mapping::Share => return Line::from(spans),
         Mapping::Flat => {
             let text = if run.history.rows.is_empty() {
@@ -445,14 +327,16 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
             } else {
                 format!(
                     "0 everywhere (|{}| < {} is rounding)",
-                    field.label(),
+                    field.name(app.ascii),
                     show(scale.floor.max(f64::MIN_POSITIVE) * 1.0001)
                 )
             };
             spans.push(Span::styled(text, c.dim()));
             return Line::from(spans);
         }
-        Mapping::Linear { lo, hi } | Mapping::Log { lo, hi } => (show(lo), show(hi)),
+        Mapping::Linear { lo, hi }
+        | Mapping::Log { lo, hi }
+        | Mapping::Threshold { lo, hi, .. } => (show(lo), show(hi)),
         Mapping::Diverging { m } => (show(-m), show(m)),
     };
     let mut shared = if run.shared_with.is_some() {
@@ -478,13 +362,18 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
             shared.push_str(&mid);
         }
     }
-    let how = match (scale.map, scale.whole_run) {
-        (Mapping::Log { .. }, true) => " log, whole run",
-        (Mapping::Log { .. }, false) => " log, so far",
-        (Mapping::Diverging { .. }, true) => " 0 white, whole run",
-        (Mapping::Diverging { .. }, false) => " 0 white, so far",
-        (_, true) => " whole run",
-        (_, false) => " so far",
+    let basis = match scale.basis {
+        Basis::SoFar => "so far",
+        Basis::WholeRun => "whole run",
+        Basis::Fixed => "fixed",
+        Basis::Locked => "locked",
+    };
+    let how = match scale.map {
+        Mapping::Log { .. } => format!(" log, {basis}"),
+        Mapping::Diverging { .. } => format!(" 0 white, {basis}"),
+        // The switch's threshold is the middle, where the hue changes.
+        Mapping::Threshold { mid, .. } => format!(" log, switch at {}, {basis}", show(mid)),
+        Mapping::Linear { .. } | Mapping::Share | Mapping::Flat => format!(" {basis}"),
     };
     let fixed = usize::from(AXIS_W)
         + lo_s.chars().count()
@@ -502,7 +391,7 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
                 Style::new().bg(scale.color(c, t)).fg(Color::Reset),
             ));
         } else {
-            spans.push(Span::raw(ramp(t)));
+            spans.push(Span::raw(scale.glyph(t)));
         }
     }
     spans.push(Span::raw(format!("▏ {hi_s}")));
@@ -513,49 +402,66 @@ fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Lin
     Line::from(spans)
 }
 
-/// The wordings of the ξ legend, longest first: what the colours are, how many gradient
-/// cells, and what ξ means.
-const SHARE_WORDINGS: [(&str, usize, &str); 8] = [
-    ("share of the interval anisotropic", 8, MEANING),
-    ("share anisotropic", 6, MEANING),
+/// The wordings of the share's legend, longest first: what the colours are, how many
+/// gradient cells, and what the ends mean.
+const SHARE_WORDINGS: [(&str, usize, &str); 7] = [
+    ("anisotropic share (1 − ξ) of each interval", 8, MEANING),
+    ("anisotropic share (1 − ξ)", 6, MEANING),
     (
-        "share of the interval anisotropic",
+        "anisotropic share (1 − ξ) of each interval",
         6,
-        " · ξ=0: cells proliferate, ξ=1: make matrix",
+        SHORT_MEANING,
     ),
-    (
-        "share anisotropic",
-        6,
-        " · ξ=0: cells proliferate, ξ=1: make matrix",
-    ),
-    ("share of the interval anisotropic", 6, ""),
-    ("share anisotropic", 6, ""),
-    ("aniso share", 5, ""),
-    ("aniso", 4, ""),
+    ("anisotropic share (1 − ξ)", 6, SHORT_MEANING),
+    ("anisotropic share (1 − ξ)", 6, ""),
+    ("aniso share (1 − ξ)", 5, ""),
+    ("aniso share", 4, ""),
 ];
 
-/// What ξ means, in full (MODEL.md: H_r = 1 turns quiescent cells proliferating, H_r = 0
-/// synthesising).
-const MEANING: &str = " · ξ=0 anisotropic: cells proliferate; ξ=1 isotropic: cells make matrix";
+/// What the share's ends mean, in full (MODEL.md: ξ = 0, anisotropic, turns quiescent
+/// cells proliferating; ξ = 1, isotropic, synthesising).
+const MEANING: &str =
+    " · 0: isotropic (ξ=1), cells make matrix; 1: anisotropic (ξ=0), cells proliferate";
 
-/// The ξ legend in the longest wording of [`SHARE_WORDINGS`] that fits in `room` columns:
-/// `share of the interval anisotropic 0▕gradient▏1 · what ξ means`.
-fn share_legend(c: Palette, room: usize) -> Vec<Span<'static>> {
-    let fits = |(lead, n, words): &(&str, usize, &str)| {
+/// What the share's ends mean, short.
+const SHORT_MEANING: &str = " · 0: cells make matrix, 1: cells proliferate";
+
+/// The share's legend in the longest wording of [`SHARE_WORDINGS`] that fits in `room`
+/// columns: `anisotropic share (1 − ξ) 0▕gradient▏1 · what the ends mean`. In ASCII the
+/// share is `aniso share` and ξ `xi`.
+fn share_legend(c: Palette, ascii: bool, room: usize) -> Vec<Span<'static>> {
+    let wording = |(lead, n, words): (&str, usize, &str)| {
+        if ascii {
+            (
+                "aniso share".to_string(),
+                n,
+                super::ascii_text(words).into_owned(),
+            )
+        } else {
+            (lead.to_string(), n, words.to_string())
+        }
+    };
+    let fits = |(lead, n, words): &(String, usize, String)| {
         lead.chars().count() + n + words.chars().count() + 5 <= room
     };
     let (lead, n, words) = SHARE_WORDINGS
         .iter()
         .copied()
-        .find(|w| fits(w))
-        .unwrap_or(SHARE_WORDINGS[SHARE_WORDINGS.len() - 1]);
+        .map(wording)
+        .find(fits)
+        .unwrap_or_else(|| wording(SHARE_WORDINGS[SHARE_WORDINGS.len() - 1]));
     let mut spans = vec![Span::raw(format!("{lead} 0▕"))];
     for k in 0..n {
         let t = k as f32 / (n - 1) as f32;
         spans.push(if c.has_color() {
-            Span::styled(" ", Style::new().bg(c.rgb(share_rgb(t))).fg(Color::Reset))
+            Span::styled(
+                " ",
+                Style::new()
+                    .bg(Ramp::Share.color(c.mode, t))
+                    .fg(Color::Reset),
+            )
         } else {
-            Span::raw(share_glyph(t))
+            Span::raw(Ramp::Share.glyph(t))
         });
     }
     spans.push(Span::raw("▏1"));
@@ -563,83 +469,4 @@ fn share_legend(c: Palette, room: usize) -> Vec<Span<'static>> {
         spans.push(Span::styled(words, c.dim()));
     }
     spans
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::explorer::Options;
-    use crate::presets;
-
-    fn app(field: Field, range: (f32, f32)) -> App {
-        let mut a = App::new(
-            presets::builtin("static-ic1-kg2-csat").unwrap(),
-            Options::default(),
-        );
-        a.field = field;
-        a.history.ranges[field.index()] = range;
-        a
-    }
-
-    #[test]
-    fn pressure_of_both_signs_is_diverging_with_zero_in_the_middle() {
-        let s = ColourScale::of(&app(Field::P, (-2.0, 1.0)));
-        assert_eq!(s.map, Mapping::Diverging { m: 2.0 });
-        assert_eq!(s.norm(0.0), 0.5);
-        assert_eq!(s.norm(-2.0), 0.0);
-        assert_eq!(s.norm(1.0), 0.75);
-        assert_eq!(s.rgb(0.5), (221, 221, 221));
-        assert_eq!(s.rgb(0.0), (59, 76, 192));
-        // One sign only: viridis over the range.
-        let s = ColourScale::of(&app(Field::P, (0.5, 3.0)));
-        assert_eq!(s.map, Mapping::Linear { lo: 0.5, hi: 3.0 });
-    }
-
-    #[test]
-    fn rounding_level_pressure_is_zero_everywhere() {
-        // A static culture's p: ±1e-7 dyne/cm², under the floor tol × H_A ≈ 9e-5.
-        let s = ColourScale::of(&app(Field::P, (-1.2e-7, 4e-9)));
-        assert_eq!(s.map, Mapping::Flat);
-        assert_eq!(s.norm(1e-7), 0.5);
-        // Just above the floor it is a pressure.
-        let s = ColourScale::of(&app(Field::P, (-1e-3, 2e-3)));
-        assert!(matches!(s.map, Mapping::Diverging { .. }));
-    }
-
-    #[test]
-    fn log_scale_spreads_decades_and_needs_positive_values() {
-        let mut a = app(Field::C, (1e-8, 1e-5));
-        a.log_scale = true;
-        let s = ColourScale::of(&a);
-        assert!(matches!(s.map, Mapping::Log { .. }));
-        assert!(s.norm(1e-8).abs() < 1e-6);
-        assert!((s.norm(1e-5) - 1.0).abs() < 1e-6);
-        // A decade per third of the map.
-        assert!((s.norm(1e-7) - 1.0 / 3.0).abs() < 1e-3, "{}", s.norm(1e-7));
-        // With a zero in the range it stays linear.
-        let mut a = app(Field::PhiN, (0.0, 0.3));
-        a.log_scale = true;
-        assert!(matches!(ColourScale::of(&a).map, Mapping::Linear { .. }));
-    }
-
-    #[test]
-    fn a_finished_run_fixes_the_range_of_its_reruns() {
-        let mut a = app(Field::C, (1.0e-6, 2.0e-6));
-        assert!(!ColourScale::of(&a).whole_run);
-        let mut whole = a.history.ranges;
-        whole[Field::C.index()] = (5e-7, 6.4e-6);
-        a.known_ranges.push((a.params.clone(), whole));
-        let s = ColourScale::of(&a);
-        assert!(s.whole_run);
-        assert_eq!(
-            s.map,
-            Mapping::Linear {
-                lo: f64::from(5e-7_f32),
-                hi: f64::from(6.4e-6_f32)
-            }
-        );
-        // Other parameters: the range so far again.
-        a.params.cells.k_g *= 2.0;
-        assert!(!ColourScale::of(&a).whole_run);
-    }
 }

@@ -59,7 +59,7 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from("x = 0 is the scaffold wall, x = L the interface with the culture fluid;"),
         Line::from("the curves follow the probe node nearest x = L/2."),
         Line::from(""),
-        h("The isotropy switch ξ"),
+        h("The isotropy switch ξ and its anisotropic share 1 − ξ"),
         Line::from("r = |φ_s ∂u/∂x − g_n φ_n| compares the solid strain with the growth strain."),
         Line::from(format!(
             "ξ = 1 (isotropic) while r ≤ r̄ = ({} Pa)/μ; ξ = 0 (anisotropic) above it.",
@@ -70,9 +70,11 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from(
             "Perfusion loads the construct, so perfused runs are anisotropic from the start.",
         ),
-        Line::from("The ξ heatmap shows the share of each interval spent anisotropic: isotropic"),
-        Line::from("colour at 0, anisotropic at 1, light between (a switch flipping back and"),
-        Line::from("forth); the probe's share is the aniso band under its curves."),
+        Line::from("The anisotropic share (1 − ξ) heatmap shows the share of each interval spent"),
+        Line::from("anisotropic: isotropic colour at 0, anisotropic at 1, light between (a switch"),
+        Line::from(
+            "flipping back and forth); the probe's share is the aniso band under its curves.",
+        ),
         Line::from(""),
         h("Units"),
         Line::from(
@@ -90,7 +92,14 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from(
             "time grows to the right over [0, T_end], x = 0 at the bottom, x = L at the top;",
         ),
-        Line::from("the legend gives the colours and the range of the field over the run so far."),
+        Line::from("the legend gives the colours and the range: the share 0 to 1, r/r̄ on a log"),
+        Line::from(
+            "scale over 0.01 to 100 (blue below the switch at 1, orange above), c 0 to c_ext,",
+        ),
+        Line::from(
+            "p ±m and the fractions 0 to m, m the largest so far rounded up to 1, 2 or 5 × 10^k",
+        ),
+        Line::from("(the colours change only when m steps); L locks the range where it is."),
         Line::from(""),
         h("Protocols"),
         Line::from(
@@ -117,7 +126,7 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         ),
         c.dim(),
     ));
-    lines
+    super::ascii_lines(app.ascii, lines)
 }
 
 /// Where the help is drawn in a screen of `area`.

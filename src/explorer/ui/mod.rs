@@ -49,7 +49,7 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
             Block::new().style(
                 ratatui::style::Style::new()
                     .bg(bg)
-                    .fg(app.colors.rgb(super::theme::foreground(app.colors.theme))),
+                    .fg(app.colors.text(super::theme::foreground(app.colors.theme))),
             ),
             area,
         );
@@ -110,7 +110,7 @@ pub fn areas(app: &App, area: Rect) -> Areas {
     let footer_h = if app.figure {
         0
     } else {
-        footer::height(area.width)
+        footer::height(app, area.width)
     };
     let caption_h = caption::height(app, area.width).min(area.height / 3);
     let [top, body, caption_area, bottom] = Layout::vertical([
@@ -162,7 +162,9 @@ pub fn areas(app: &App, area: Rect) -> Areas {
 /// `--ascii`: every cell in plain ASCII, for fonts and terminals without Unicode: braille
 /// dots become `*`, box lines `+ - |`, shades ` .:#@`, a heatmap's half-block pixels its
 /// lower pixel's colour (a space on it), arrows and marks `< > ^ v`, and each Greek letter
-/// one Latin letter (φ f, ξ x, β b, τ t, μ u, Δ D); anything else not ASCII `?`.
+/// one Latin letter (φ f, β b, τ t, μ u, Δ D; the text of the panels has already said ξ as
+/// `xi` and r̄ as `rbar`, [`ascii_text`]); a character [`ascii_of`] does not know `?` (a
+/// test renders every screen to make sure none is left).
 fn asciify(buf: &mut ratatui::buffer::Buffer, area: Rect) {
     for y in area.top()..area.bottom() {
         for x in area.left()..area.right() {
@@ -194,7 +196,9 @@ pub fn ascii_of(c: char) -> char {
     match c {
         '\u{2800}' => ' ',
         '\u{2801}'..='\u{28ff}' => '*',
-        '─' | '━' | '╌' | '┄' | '═' | '▔' | '▁' | '–' | '—' => '-',
+        '─' | '━' | '╌' | '┄' | '═' | '▔' | '▁' | '–' | '—' | '−' | '⁻' => {
+            '-'
+        }
         '┈' | '·' | '•' | '…' | '░' => '.',
         '│' | '┃' | '║' | '▕' | '▏' | '┤' | '├' | '‖' => '|',
         '┌' | '┐' | '└' | '┘' | '┬' | '┴' | '┼' | '╭' | '╮' | '╯' | '╰' => {
@@ -205,28 +209,107 @@ pub fn ascii_of(c: char) -> char {
         '█' => '@',
         '▲' | '▴' => '^',
         '◆' => '*',
+        '●' => 'o',
         '▼' => 'v',
         '▸' | '▶' | '→' | '≥' | '»' => '>',
         '←' | '≤' | '«' => '<',
+        '↑' => '^',
+        '↓' => 'v',
         '✖' | '×' => 'x',
         '⚠' => '!',
         '≈' | '∼' => '~',
-        'φ' => 'f',
+        '±' | '⁺' => '+',
+        '÷' | '½' => '/',
+        '∞' => '8',
+        '§' => 'S',
+        '∂' => 'd',
+        'é' | 'è' => 'e',
+        'φ' | 'Φ' => 'f',
         'ξ' => 'x',
+        'Ξ' => 'X',
+        'α' => 'a',
         'β' => 'b',
-        'τ' => 't',
-        'μ' | 'µ' => 'u',
-        'ψ' => 'y',
+        'γ' => 'g',
+        'Γ' => 'G',
+        'δ' => 'd',
         'Δ' => 'D',
+        'ε' => 'e',
+        'ζ' => 'z',
+        'η' => 'h',
+        'θ' => 'q',
+        'ι' => 'i',
+        'κ' => 'k',
+        'λ' => 'l',
+        'Λ' => 'L',
+        'μ' | 'µ' => 'u',
+        'ν' => 'v',
+        'π' => 'p',
         'ρ' => 'r',
         'σ' => 's',
+        'Σ' => 'S',
+        'τ' => 't',
+        'υ' => 'u',
+        'χ' => 'c',
+        'ψ' => 'y',
+        'Ψ' => 'Y',
+        'ω' => 'w',
+        'Ω' => 'W',
         '²' | '₂' => '2',
-        '³' => '3',
-        '₀' => '0',
-        '₁' => '1',
+        '³' | '₃' => '3',
+        '⁰' | '₀' => '0',
+        '¹' | '₁' => '1',
+        '⁴' => '4',
+        '⁵' => '5',
+        '⁶' => '6',
+        '⁷' => '7',
+        '⁸' => '8',
+        '⁹' => '9',
+        '⁽' => '(',
+        '⁾' => ')',
+        'ⁿ' => 'n',
+        'ᵐ' => 'm',
         '√' => 'V',
         _ => '?',
     }
+}
+
+/// `s` with what one ASCII letter cannot say spelt out, for `--ascii` (the rest is left to
+/// [`ascii_of`], cell by cell): ξ is `xi` (a lone `x` reads as the coordinate), a barred
+/// letter `bar` after it (r̄ is `rbar`), ½ `1/2`, ∞ `inf`, ± `+-`.
+pub fn ascii_text(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.is_ascii() {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        match c {
+            'ξ' => out.push_str("xi"),
+            '\u{304}' => out.push_str("bar"),
+            '½' => out.push_str("1/2"),
+            '∞' => out.push_str("inf"),
+            '±' => out.push_str("+-"),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// `lines` through [`ascii_text`] when `ascii`, else as they are.
+pub(crate) fn ascii_lines(ascii: bool, lines: Vec<Line<'static>>) -> Vec<Line<'static>> {
+    if !ascii {
+        return lines;
+    }
+    lines
+        .into_iter()
+        .map(|mut l| {
+            for span in &mut l.spans {
+                if !span.content.is_ascii() {
+                    span.content = ascii_text(&span.content).into_owned().into();
+                }
+            }
+            l
+        })
+        .collect()
 }
 
 fn too_small(frame: &mut Frame, area: Rect) {

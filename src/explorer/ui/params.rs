@@ -162,7 +162,8 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     if inner.height < 3 {
         return;
     }
-    let about = Paragraph::new(about(app, ed)).wrap(Wrap { trim: true });
+    let about =
+        Paragraph::new(super::ascii_lines(app.ascii, about(app, ed))).wrap(Wrap { trim: true });
     // The help takes what it needs, up to 4 rows (2 on a short screen), the rest is rows.
     let cap = if inner.height >= 18 { 4 } else { 2 };
     let about_h = about.line_count(inner.width).min(cap) as u16;

@@ -82,6 +82,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             marker: Some(probe_x),
             level: super::charts::level(app, series),
             independent: app.independent_scales,
+            ascii: app.ascii,
         })
         .collect();
     // A row where the probe panel has its share band, so both panels' strips line up.
