@@ -845,6 +845,35 @@ fn bad_command_line_values_are_rejected() {
     );
 }
 
+/// `snapshot --ascii`: the explorer's ASCII screen, headless: plain ASCII, the share
+/// named `aniso share`, r/r̄ `r/rbar`, and no `?` but the help key's.
+#[test]
+fn snapshot_ascii_draws_the_ascii_screen() {
+    let dir = tempfile::tempdir().unwrap();
+    for field in ["xi", "r"] {
+        let txt = dir.path().join(format!("{field}.txt"));
+        poromix()
+            .args(["snapshot", "static-ic1-kg2-csat", "--day", "12", "--ascii"])
+            .args(["--field", field])
+            .arg("--out")
+            .arg(&txt)
+            .assert()
+            .success();
+        let screen = std::fs::read_to_string(&txt).unwrap();
+        assert!(screen.is_ascii(), "{screen}");
+        assert_eq!(screen.matches('?').count(), 1, "{screen}");
+        assert!(screen.contains("? help"), "{screen}");
+        assert!(screen.contains("r/rbar"), "{screen}");
+        let title = if field == "xi" {
+            "aniso share"
+        } else {
+            "r/rbar(x, t)"
+        };
+        assert!(screen.contains(title), "{screen}");
+        assert!(!screen.contains("x(x, t)"), "{screen}");
+    }
+}
+
 #[test]
 fn snapshot_draws_the_explorer_at_a_day_as_text_or_svg() {
     let dir = tempfile::tempdir().unwrap();

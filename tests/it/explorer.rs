@@ -35,7 +35,7 @@ macro_rules! num {
 /// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
 /// probe's place and the parameters' values stay, and the curves and colours are drawn
 /// from the solver's fields as before.
-const SOLVER_NUMBERS: [(&str, &str); 11] = [
+const SOLVER_NUMBERS: [(&str, &str); 12] = [
     (r"iterations \d+", "iterations [n]"),
     (r"\(\d+ iterations", "([n] iterations"),
     (r"length \d+\.\d+ cm", "length [num] cm"),
@@ -46,8 +46,9 @@ const SOLVER_NUMBERS: [(&str, &str); 11] = [
         ),
         "${1}${2}[num]",
     ),
-    // The y ticks: the strip's range.
+    // The y ticks: the strip's range (a compared run's own on the right).
     (concat!(r"-?", num!(), r"┤"), "[num]┤"),
+    (concat!(r"├-?", num!()), "├[num]"),
     (r"-?(?:inf|NaN)┤", "[num]┤"),
     (concat!(r"mid ", num!()), "mid [num]"),
     (concat!(num!(), r"( ?(?:% sat|%|Pa) ?▕)"), "[num]${1}"),
@@ -1963,7 +1964,16 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
     assert_eq!(text(buffer(&s)).matches("both runs").count(), 2);
     key(&mut s, 'i');
     assert!(s.app.independent_scales);
-    assert!(!text(buffer(&s)).contains("both runs"));
+    let t = text(buffer(&s));
+    assert!(!t.contains("both runs"), "{t}");
+    // Each run its own ticks: B's range in the label column where the plot has no room
+    // beside it, on the plot's right (`├`) where it has.
+    assert!(t.contains("B max ") && t.contains("B min "), "{t}");
+    resize(&mut s, 200, 50);
+    let t = text(buffer(&s));
+    assert!(t.matches('├').count() >= 14, "{t}");
+    assert_ui_snapshot!("compare_independent_ticks_200x50", t);
+    resize(&mut s, 120, 40);
     // A restart restarts both, in step again.
     key(&mut s, 'r');
     assert_eq!(s.app.compare.as_ref().unwrap().latest_t, 0.0);
@@ -2235,4 +2245,317 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
     );
     assert_eq!(s.app.params.culture.traction, 1.5);
     assert_eq!(s.app.params.protocol.len(), 2, "the protocol stays");
+}
+
+/// The heatmap legend's line of the screen (the one with the colour bar).
+fn legend(s: &S) -> String {
+    text(buffer(s))
+        .lines()
+        .find(|l| l.contains('▕') && !l.contains("share"))
+        .map(|l| l.rsplit('│').nth(1).unwrap_or(l).trim().to_string())
+        .unwrap_or_default()
+}
+
+/// The top of the range a legend says (`0 % ▕…▏ 2.00 % so far`: 2).
+fn legend_top(legend: &str) -> f64 {
+    let after = legend.split('▏').nth(1).unwrap_or("");
+    after
+        .split_whitespace()
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+/// 1, 2 or 5 × 10^k.
+fn is_step(v: f64) -> bool {
+    let m = v / 10f64.powf(v.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].iter().any(|s| (m - s).abs() < 1e-6)
+}
+
+/// The φ_n map's range moves only when its top crosses a 1, 2, 5 step: between
+/// crossings a column once drawn keeps its colours, frame after frame.
+#[test]
+fn the_map_recolours_only_when_its_range_crosses_a_step() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    for _ in 0..4 {
+        key(&mut s, 'h');
+    }
+    assert_eq!(s.app.field, Field::PhiN);
+    advance(&mut s, 6);
+    let map = s.app.drawn.heatmap_map.unwrap();
+    let per_column = s.app.params.time.end_days / f64::from(map.width);
+    // The columns whose days were all run by the frame before (the newest one fills up).
+    let done = |s: &S, t: f64| {
+        let n = ((t / per_column).floor() as u16).min(map.width);
+        cells(
+            buffer(s),
+            ratatui::layout::Rect::new(map.x, map.y, n, map.height),
+        )
+    };
+    let mut last = legend(&s);
+    let mut crossings = Vec::new();
+    // To day 27 (at the end the range is the finished run's, said "whole run").
+    for _ in 0..108 {
+        let (t, last_cells) = (s.app.latest_t(), done(&s, s.app.latest_t()));
+        advance(&mut s, 6);
+        let (now, now_cells) = (legend(&s), done(&s, t));
+        let top = legend_top(&now);
+        assert!(is_step(top), "{now}");
+        assert!(now.starts_with("0 % ▕") && now.ends_with("so far"), "{now}");
+        if now == last {
+            assert_eq!(now_cells, last_cells, "recoloured within a step: {now}");
+        } else {
+            assert!(top > legend_top(&last), "{last} → {now}");
+            crossings.push(format!("{last}\n{now}"));
+        }
+        last = now;
+    }
+    // 30 days: φ_n grows past several steps, each crossing seen once.
+    assert!(crossings.len() >= 2, "{crossings:?}");
+    insta::assert_snapshot!("stepped_range_crossing", crossings[0]);
+}
+
+/// `L` locks the range where it is: the map holds it as the field grows past it, the
+/// legend and the footer say locked; `L` again unlocks it.
+#[test]
+fn l_locks_the_range_and_the_footer_says_so() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    for _ in 0..4 {
+        key(&mut s, 'h');
+    }
+    advance(&mut s, 24);
+    let before = legend(&s);
+    key(&mut s, 'L');
+    let (lo, hi) = s.app.locked_range(Field::PhiN).expect("locked");
+    assert_eq!(lo, 0.0);
+    assert_eq!(hi, legend_top(&before));
+    let t = text(buffer(&s));
+    assert!(t.contains("L locked"), "{t}");
+    assert!(legend(&s).ends_with("locked"), "{}", legend(&s));
+    advance(&mut s, 480);
+    // Past the locked top: still the same range.
+    let top = s.app.history.range(Field::PhiN).unwrap().1;
+    assert!(f64::from(top) * 100.0 > hi, "{top}");
+    assert_eq!(legend_top(&legend(&s)), hi);
+    assert_ui_snapshot!("locked_range", screen(&s));
+    // Other fields keep their own ranges.
+    key(&mut s, 'h');
+    assert!(!text(buffer(&s)).contains("L locked"));
+    key(&mut s, 'H');
+    key(&mut s, 'L');
+    assert_eq!(s.app.locked_range(Field::PhiN), None);
+    assert!(legend(&s).ends_with("so far"), "{}", legend(&s));
+    assert!(!text(buffer(&s)).contains("L locked"));
+    // The share's range is 0 to 1 anyway.
+    for _ in 0..4 {
+        key(&mut s, 'H');
+    }
+    key(&mut s, 'L');
+    assert_eq!(s.app.locked_range(Field::Xi), None);
+}
+
+/// What a frame of `app` writes to a terminal of `w` × `h` through the explorer's
+/// writer (16 colours as SGR 30–37 / 90–97 in 16-colour mode).
+fn written(app: &App, w: u16, h: u16) -> String {
+    use poromix::explorer::sgr::Basic16;
+    use ratatui::backend::CrosstermBackend;
+    /// What is written, kept where the test reads it.
+    #[derive(Clone, Default)]
+    struct Tap(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);
+    impl std::io::Write for Tap {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0.borrow_mut().extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let tap = Tap::default();
+    let basic16 = app.colors.mode == ColorMode::Ansi16;
+    let backend = CrosstermBackend::new(Basic16::new(tap.clone(), basic16));
+    let mut t = Terminal::with_options(
+        backend,
+        ratatui::TerminalOptions {
+            viewport: ratatui::Viewport::Fixed(ratatui::layout::Rect::new(0, 0, w, h)),
+        },
+    )
+    .unwrap();
+    t.draw(|f| {
+        poromix::explorer::ui::render(app, f);
+    })
+    .unwrap();
+    drop(t);
+    String::from_utf8_lossy(&tap.0.borrow()).into_owned()
+}
+
+/// The SGR colour codes of `out`: each `ESC [ … m` sequence's parameters.
+fn sgr_codes(out: &str) -> Vec<String> {
+    out.split("\x1b[")
+        .skip(1)
+        .filter_map(|seq| {
+            let end = seq.find(|c: char| !(c.is_ascii_digit() || c == ';'))?;
+            (seq[end..].starts_with('m')).then(|| seq[..end].to_string())
+        })
+        .collect()
+}
+
+/// On 16 colours the terminal gets the basic SGR codes (30–37, 90–97 and their
+/// backgrounds), never the 256-colour `38;5;N`; on 256 colours it gets `38;5;N` with N from
+/// 16 (the cube and the grey ramp, not the terminal's own 16).
+#[test]
+fn each_mode_writes_its_own_colour_codes() {
+    for theme in [
+        poromix::explorer::Theme::Dark,
+        poromix::explorer::Theme::Light,
+        poromix::explorer::Theme::Projector,
+    ] {
+        let mut s = session(120, 36, ColorMode::Ansi16);
+        s.app.colors.theme = theme;
+        advance(&mut s, 240);
+        for _ in 0..2 {
+            let out = written(&s.app, 120, 36);
+            let codes = sgr_codes(&out);
+            assert!(
+                !out.contains("38;5;") && !out.contains("48;5;"),
+                "{theme:?}"
+            );
+            let basic = |c: &str| {
+                c.split(';').any(|p| {
+                    matches!(
+                        p.parse::<u32>(),
+                        Ok(30..=37 | 40..=47 | 90..=97 | 100..=107)
+                    )
+                })
+            };
+            assert!(codes.iter().filter(|c| basic(c)).count() > 20, "{codes:?}");
+            key(&mut s, 'h');
+        }
+    }
+    let mut s = session(120, 36, ColorMode::Ansi256);
+    advance(&mut s, 240);
+    let out = written(&s.app, 120, 36);
+    let indices: Vec<u32> = out
+        .split("8;5;")
+        .skip(1)
+        .filter_map(|r| r.split(|c| c == ';' || c == 'm').next()?.parse().ok())
+        .collect();
+    assert!(
+        indices.len() > 20 && indices.iter().all(|&i| i >= 16),
+        "{indices:?}"
+    );
+}
+
+/// The distinct colours of the screen outside the heatmap's map (the text, borders, the
+/// legend's bar, the share band), one line each: a mode's palette as written.
+fn palette(s: &S) -> String {
+    let b = buffer(s);
+    let map = s.app.drawn.heatmap_map.unwrap_or_default();
+    let mut seen = std::collections::BTreeSet::new();
+    for y in 0..b.area.height {
+        for x in 0..b.area.width {
+            if map.contains(ratatui::layout::Position::new(x, y)) {
+                continue;
+            }
+            let c = &b[(x, y)];
+            seen.insert(format!("fg {} bg {}", color(c.fg), color(c.bg)));
+        }
+    }
+    seen.into_iter().collect::<Vec<_>>().join("\n")
+}
+
+/// Each mode's palette on each field's screen: RGB, the 256-colour palette's cube and
+/// greys, or the 16 named colours.
+#[test]
+fn each_colour_mode_has_its_palette() {
+    for (mode, name) in [
+        (ColorMode::TrueColor, "palette_truecolor"),
+        (ColorMode::Ansi256, "palette_256"),
+        (ColorMode::Ansi16, "palette_16"),
+    ] {
+        let mut s = session(120, 36, mode);
+        advance(&mut s, 240);
+        key(&mut s, ' ');
+        let mut all = Vec::new();
+        for field in ["share", "r/r̄", "p", "c", "φ_n"] {
+            all.push(format!("{field}:\n{}", palette(&s)));
+            key(&mut s, 'h');
+        }
+        // The 16 colours' maps: only the ramps' own few colours.
+        if mode == ColorMode::Ansi16 {
+            let map = s.app.drawn.heatmap_map.unwrap();
+            for (fg, bg, _) in cells(buffer(&s), map) {
+                for c in [fg, bg] {
+                    assert!(
+                        poromix::explorer::theme::basic16_rgb(c).is_some() || c == Color::Reset,
+                        "{c:?}"
+                    );
+                }
+            }
+        }
+        insta::assert_snapshot!(name, all.join("\n\n"));
+    }
+}
+
+/// `--ascii`: every screen in ASCII, with no `?` for a character it could not draw (the
+/// only `?` are the help key's), the share named `aniso share` and r/r̄ `r/rbar`.
+#[test]
+fn ascii_screens_say_everything_in_ascii() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 240);
+    key(&mut s, ' ');
+    let questions = |s: &mut S| {
+        s.app.ascii = false;
+        s.draw().unwrap();
+        let unicode = text(buffer(s)).matches('?').count();
+        s.app.ascii = true;
+        s.draw().unwrap();
+        let t = text(buffer(s));
+        assert!(t.is_ascii(), "{t}");
+        assert_eq!(t.matches('?').count(), unicode, "{t}");
+        t
+    };
+    let t = questions(&mut s);
+    assert!(t.contains("aniso share") && t.contains("r/rbar"), "{t}");
+    assert!(!t.contains("x(x, t)"), "{t}");
+    for _ in 0..8 {
+        key(&mut s, 'h');
+        questions(&mut s);
+    }
+    key(&mut s, 'h');
+    let t = questions(&mut s);
+    assert!(t.contains("r/rbar(x, t)"), "{t}");
+    key(&mut s, 'v');
+    questions(&mut s);
+    key(&mut s, 'v');
+    // Help, every page of it; the panel on every row; the picker.
+    key(&mut s, '?');
+    for _ in 0..40 {
+        questions(&mut s);
+        press(&mut s, KeyCode::PageDown);
+        press(&mut s, KeyCode::Down);
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Esc);
+    key(&mut s, 'e');
+    for _ in 0..poromix::explorer::knobs::KNOBS.len() {
+        questions(&mut s);
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Esc);
+    key(&mut s, 'p');
+    for _ in 0..presets::BUILTIN.len() {
+        questions(&mut s);
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Esc);
+    // A lesson's caption.
+    let lesson = poromix::explorer::lesson::load("isotropy-front").unwrap();
+    let mut l = lesson_session(lesson, 120, 36);
+    for _ in 0..4 {
+        let t = questions(&mut l);
+        assert!(t.contains("scene"), "{t}");
+        press(&mut l, KeyCode::PageDown);
+        advance_until_paused(&mut l, 2000);
+    }
 }

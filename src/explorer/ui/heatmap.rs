@@ -98,28 +98,35 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
 pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     let c = app.colors;
     let (_, unit) = units::scale(app.field, run.params);
-    // The share is named for what it draws, 1 − ξ; its unit is said in the legend.
-    let name = app.field.name(app.ascii);
-    let title = format!(
-        " {}{}{}",
-        if app.field == Field::Xi {
-            name.to_string()
-        } else {
-            format!("{name}(x, t)")
-        },
-        if unit.is_empty() || app.field == Field::Xi {
-            String::new()
-        } else {
-            format!(" [{unit}]")
-        },
-        run.label
-            .as_ref()
-            .map_or(String::new(), |l| format!(" · {l}"))
-    );
-    // The key hint where it fits whole (a figure has none).
+    // The share is named for what it draws, 1 − ξ (its unit is said in the legend); where
+    // that and the run's label do not fit, by its symbol; the key hint where it fits.
+    let title_of = |name: &str| {
+        format!(
+            " {}{}{}",
+            if app.field == Field::Xi {
+                name.to_string()
+            } else {
+                format!("{name}(x, t)")
+            },
+            if unit.is_empty() || app.field == Field::Xi {
+                String::new()
+            } else {
+                format!(" [{unit}]")
+            },
+            run.label
+                .as_ref()
+                .map_or(String::new(), |l| format!(" · {l}"))
+        )
+    };
+    let room = usize::from(area.width).saturating_sub(3);
+    let full = title_of(app.field.name(app.ascii));
+    let title = if full.chars().count() <= room || app.ascii {
+        full
+    } else {
+        title_of(app.field.label())
+    };
     let hint = " · h: next field";
-    let fits = title.chars().count() + hint.chars().count() + 3 <= usize::from(area.width);
-    let title = if app.figure || !fits {
+    let title = if app.figure || title.chars().count() + hint.chars().count() > room {
         format!("{title} ")
     } else {
         format!("{title}{hint} ")

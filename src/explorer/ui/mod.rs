@@ -194,6 +194,8 @@ fn asciify(buf: &mut ratatui::buffer::Buffer, area: Rect) {
 /// One ASCII character for `c` (what `--ascii` draws it as).
 pub fn ascii_of(c: char) -> char {
     match c {
+        // A barred letter's own letter (its combining mark is dropped before).
+        c if c.is_ascii() => c,
         '\u{2800}' => ' ',
         '\u{2801}'..='\u{28ff}' => '*',
         '─' | '━' | '╌' | '┄' | '═' | '▔' | '▁' | '–' | '—' | '−' | '⁻' => {
