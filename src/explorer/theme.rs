@@ -510,13 +510,15 @@ fn role16(theme: Theme, rgb: (u8, u8, u8)) -> Option<Color> {
         LightRed, LightYellow, Magenta, Red, White, Yellow,
     };
     let t = theme as usize;
-    let roles: [((u8, u8, u8), [Color; 3]); 13] = [
+    let roles: [((u8, u8, u8), [Color; 3]); 15] = [
         (DIM_RGB[t], [DarkGray, Black, Gray]),
         (CURSOR_RGB[t], [White, Black, White]),
         (BORDER_RGB[t], [DarkGray, Black, Gray]),
         (ERROR_RGB, [LightRed, Red, Yellow]),
         (KEY_RGB, [LightYellow, Blue, LightYellow]),
         (WARNING_RGB, [Yellow, Red, Yellow]),
+        (RUNNING_RGB, [LightGreen, Blue, LightGreen]),
+        (FINISHED_RGB, [LightCyan, Blue, LightCyan]),
         // φ_n, φ_v, φ_q, φ_ECM, c, p, r/r̄: φ_n and c never one hue (both came out yellow).
         (SERIES_RGB[0], [LightRed, Red, Yellow]),
         (SERIES_RGB[1], [LightCyan, Blue, LightCyan]),

@@ -298,27 +298,58 @@ fn keys_table() -> String {
     s
 }
 
-/// The contrast table of docs/src/explorer.md, from the themes' colours.
+/// The contrast tables of docs/src/explorer.md, from the colours the explorer writes in
+/// each theme and colour mode, as the terminal shows them.
 fn contrast_table() -> String {
     use poromix::explorer::picture::hex;
-    use poromix::explorer::theme::{Palette, background, contrast};
+    use poromix::explorer::theme::{Palette, contrast};
     use poromix::explorer::{ColorMode, Theme};
-    let themes = [Theme::Dark, Theme::Light, Theme::Projector];
-    let colours: Vec<_> = themes
-        .iter()
-        .map(|&t| Palette::new(ColorMode::TrueColor, t).text_colours())
-        .collect();
-    let mut s = format!(
-        "| text | dark theme (on {}) | light theme (on {}) | projector (on {}) |\n|---|---|---|---|\n",
-        hex(background(Theme::Dark)),
-        hex(background(Theme::Light)),
-        hex(background(Theme::Projector))
+    let themes = [
+        (Theme::Dark, "dark"),
+        (Theme::Light, "light"),
+        (Theme::Projector, "projector"),
+    ];
+    let modes = [
+        (ColorMode::TrueColor, "truecolor"),
+        (ColorMode::Ansi256, "256"),
+        (ColorMode::Ansi16, "16"),
+    ];
+    let mut s = String::from(
+        "| theme | colours | background | body text | least of any text | highlighted row |\n\
+         |---|---|---|---|---|---|\n",
     );
-    for i in 0..colours[0].len() {
-        let _ = write!(s, "| {} |", colours[0][i].0);
-        for (k, &t) in themes.iter().enumerate() {
-            let rgb = colours[k][i].1;
-            let _ = write!(s, " `{}` {:.1}:1 |", hex(rgb), contrast(rgb, background(t)));
+    let mut columns = Vec::new();
+    for &(theme, t) in &themes {
+        for &(mode, m) in &modes {
+            let p = Palette::new(mode, theme);
+            let bg = p.background_rgb();
+            let colours = p.text_colours();
+            let ratio = |rgb| contrast(rgb, bg);
+            let (least, what) = colours
+                .iter()
+                .map(|(what, rgb)| (ratio(*rgb), *what))
+                .fold((f64::INFINITY, ""), |a, b| if b.0 < a.0 { b } else { a });
+            let _ = writeln!(
+                s,
+                "| {t} | {m} | `{}` | {:.1}:1 | {least:.1}:1 ({what}) | {:.1}:1 |",
+                hex(bg),
+                ratio(colours[0].1),
+                p.selected_contrast()
+            );
+            columns.push((format!("{t}, {m}"), colours, bg));
+        }
+    }
+    s.push_str("\nEach text colour, as written, against the background (same order):\n\n| text |");
+    for (name, ..) in &columns {
+        let _ = write!(s, " {name} |");
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(columns.len()));
+    s.push('\n');
+    for i in 0..columns[0].1.len() {
+        let _ = write!(s, "| {} |", columns[0].1[i].0);
+        for (_, colours, bg) in &columns {
+            let _ = write!(s, " {:.1}:1 |", contrast(colours[i].1, *bg));
         }
         s.push('\n');
     }
