@@ -780,6 +780,34 @@ impl App {
             .map(|(_, r)| *r)
     }
 
+    /// The colour scale of this run's heatmap ([`super::scale`]).
+    pub fn colour_scale(&self) -> super::scale::ColourScale {
+        super::scale::ColourScale::new(&super::scale::Source {
+            field: self.field,
+            params: &self.params,
+            so_far: self.history.range(self.field),
+            known: self.known_range(self.field),
+            shared_with: self.shared_range(false),
+            log_scale: self.log_scale,
+            locked: self.locked_range(self.field),
+        })
+    }
+
+    /// The heatmap field's range of the other run on a shared scale (`None` on
+    /// independent scales or without a compared run): the compared run's for this one,
+    /// this run's for the compared one (`of_compared`).
+    pub fn shared_range(&self, of_compared: bool) -> Option<(f32, f32)> {
+        if self.independent_scales {
+            return None;
+        }
+        let other = self.compare.as_ref()?;
+        if of_compared {
+            self.history.range(self.field)
+        } else {
+            other.history.range(self.field)
+        }
+    }
+
     /// `L`: locks the shown field's colour range where it is, or unlocks a locked one.
     fn toggle_lock(&mut self) {
         let field = self.field;
@@ -793,7 +821,7 @@ impl App {
             self.say(format!("heatmap {name}: its range is always 0 to 1"), false);
             return;
         }
-        let scale = super::scale::ColourScale::of_main(self);
+        let scale = self.colour_scale();
         match scale.map.range() {
             Some((lo, hi)) => {
                 let f = super::ui::units::scale(field, &self.params).0;

@@ -13,12 +13,10 @@
 //!   step to the top above.
 //!
 //! So a map recolours only when its range crosses a step, not on every frame. "So far" is
-//! the whole run's range on a rerun of the same parameters ([`super::app::App::known_range`]);
-//! a range locked with `L` or by a lesson ([`super::app::App::lock_range`]) wins over
-//! every rule.
+//! the whole run's range on a rerun of the same parameters ([`Source::known`]); a range
+//! locked with `L` or by a lesson's scene ([`Source::locked`]) wins over every rule.
 
-use super::app::App;
-use super::history::{Field, History};
+use super::history::Field;
 use super::theme::{Palette, Ramp};
 use super::ui::units;
 use crate::model::params::Params;
@@ -39,7 +37,7 @@ fn times_ten_to(m: f64, e: i32) -> f64 {
 const ON_STEP: f64 = 1e-6;
 
 /// The smallest 1, 2 or 5 × 10^k at or above `v` > 0 (`v`'s step when it is within
-/// [`ON_STEP`] of one); `v` as it is when not positive and finite.
+/// 10⁻⁶ of one: the history keeps `f32`s); `v` as it is when not positive and finite.
 pub fn step_up(v: f64) -> f64 {
     if !(v.is_finite() && v > 0.0) {
         return v;
@@ -53,7 +51,7 @@ pub fn step_up(v: f64) -> f64 {
 }
 
 /// The largest 1, 2 or 5 × 10^k at or below `v` > 0 (`v`'s step when it is within
-/// [`ON_STEP`] of one); `v` as it is when not positive and finite.
+/// 10⁻⁶ of one: the history keeps `f32`s); `v` as it is when not positive and finite.
 pub fn step_down(v: f64) -> f64 {
     if !(v.is_finite() && v > 0.0) {
         return v;
@@ -267,34 +265,48 @@ fn locked_mapping(field: Field, params: &Params, (lo, hi): (f64, f64), log: bool
     }
 }
 
+/// What a [`ColourScale`] is made of: the field, the run's parameters and ranges, and the
+/// view's choices.
+#[derive(Debug, Clone, Copy)]
+pub struct Source<'a> {
+    /// The field.
+    pub field: Field,
+    /// The run's parameters (c_ext, r̄, the noise floor, the screen's units).
+    pub params: &'a Params,
+    /// The field's range over the run so far (model units), if any.
+    pub so_far: Option<(f32, f32)>,
+    /// Its range over a finished run of the same parameters, if known.
+    pub known: Option<(f32, f32)>,
+    /// The other run's range, on a scale shared with it.
+    pub shared_with: Option<(f32, f32)>,
+    /// A log scale asked for (`l`).
+    pub log_scale: bool,
+    /// A range locked for the field (`L`, a lesson), in the screen's units.
+    pub locked: Option<(f64, f64)>,
+}
+
 impl ColourScale {
-    /// The scale of `field` for a run of `params` whose range so far is `so_far`: the
-    /// range locked in `app` if any, else the field's rule ([`default_mapping`]) over the
-    /// whole run's range when `known` (a finished run of the same parameters), else over
-    /// the range so far, with `shared_with` (the other run's, on a shared scale) included.
-    pub fn new(
-        app: &App,
-        params: &Params,
-        so_far: Option<(f32, f32)>,
-        known: Option<(f32, f32)>,
-        shared_with: Option<(f32, f32)>,
-    ) -> Self {
-        let field = app.field;
+    /// The scale of `src`: its locked range if any, else the field's rule
+    /// ([`default_mapping`]) over the whole run's range when known (a finished run of the
+    /// same parameters), else over the range so far, the other run's included on a
+    /// shared scale.
+    pub fn new(src: &Source<'_>) -> Self {
+        let (field, params) = (src.field, src.params);
         let floor = units::noise_floor(field, params);
-        if let Some((lo, hi)) = app.locked_range(field) {
+        if let Some((lo, hi)) = src.locked {
             let f = units::scale(field, params).0;
             return Self {
                 field,
-                map: locked_mapping(field, params, (lo / f, hi / f), app.log_scale),
+                map: locked_mapping(field, params, (lo / f, hi / f), src.log_scale),
                 basis: Basis::Locked,
                 floor,
             };
         }
-        let (range, whole_run) = match known {
+        let (range, whole_run) = match src.known {
             Some(r) => (Some(r), true),
-            None => (so_far, false),
+            None => (src.so_far, false),
         };
-        let range = match (range, shared_with) {
+        let range = match (range, src.shared_with) {
             (Some(a), Some(b)) => Some((a.0.min(b.0), a.1.max(b.1))),
             (a, _) => a,
         };
@@ -305,7 +317,7 @@ impl ColourScale {
             };
             (f(lo), f(hi))
         });
-        let (map, fixed) = default_mapping(field, params, data, app.log_scale);
+        let (map, fixed) = default_mapping(field, params, data, src.log_scale);
         let basis = match (fixed, whole_run) {
             (true, _) => Basis::Fixed,
             (false, true) => Basis::WholeRun,
@@ -317,17 +329,6 @@ impl ColourScale {
             basis,
             floor,
         }
-    }
-
-    /// The scale of the app's own run (on a shared scale with the compared run's range).
-    pub fn of_main(app: &App) -> Self {
-        Self::new(
-            app,
-            &app.params,
-            app.history.range(app.field),
-            app.known_range(app.field),
-            shared_range(app, None),
-        )
     }
 
     /// `v` in [0, 1] along the colour map.
@@ -378,33 +379,38 @@ impl ColourScale {
     }
 }
 
-/// The range of the app's field of the run the scale is shared with, if the scale is
-/// shared: the compared run's for the main run (`of` = `None`), the main run's for the
-/// compared one (`of` = its history).
-pub fn shared_range(app: &App, of: Option<&History>) -> Option<(f32, f32)> {
-    if app.independent_scales {
-        return None;
-    }
-    match of {
-        None => app.compare.as_ref()?.history.range(app.field),
-        Some(_) => app.history.range(app.field),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::explorer::Options;
     use crate::presets;
 
-    fn app(field: Field, range: (f32, f32)) -> App {
-        let mut a = App::new(
-            presets::builtin("static-ic1-kg2-csat").unwrap(),
-            Options::default(),
-        );
-        a.field = field;
-        a.history.ranges[field.index()] = range;
-        a
+    /// The scale of `field` whose range so far is `range`, in the static preset.
+    fn scale(field: Field, range: (f32, f32)) -> ColourScale {
+        scale_with(field, Some(range), |_| {})
+    }
+
+    /// The same, `change` applied to its source.
+    fn scale_with(
+        field: Field,
+        range: Option<(f32, f32)>,
+        change: impl FnOnce(&mut Source<'_>),
+    ) -> ColourScale {
+        let params = presets::builtin("static-ic1-kg2-csat").unwrap().params;
+        let mut src = Source {
+            field,
+            params: &params,
+            so_far: range,
+            known: None,
+            shared_with: None,
+            log_scale: false,
+            locked: None,
+        };
+        change(&mut src);
+        ColourScale::new(&src)
+    }
+
+    fn params() -> Params {
+        presets::builtin("static-ic1-kg2-csat").unwrap().params
     }
 
     #[test]
@@ -424,28 +430,31 @@ mod tests {
             assert!((step_up(v) - up).abs() < 1e-12 * up, "{v}: {}", step_up(v));
             assert!((step_down(v) - down).abs() < 1e-12 * down, "{v}");
         }
+        // What an f32 keeps of a step is the step.
+        assert_eq!(step_up(f64::from(1e-2_f32)), 1e-2);
+        assert_eq!(step_down(f64::from(1e-8_f32)), 1e-8);
         assert_eq!(step_up(0.0), 0.0);
         assert!(step_up(f64::NAN).is_nan());
     }
 
     #[test]
     fn a_fraction_starts_at_0_and_moves_only_at_a_step() {
-        let s = ColourScale::of_main(&app(Field::PhiN, (0.004, 0.0061)));
+        let s = scale(Field::PhiN, (0.004, 0.0061));
         assert_eq!(s.map, Mapping::Linear { lo: 0.0, hi: 0.01 });
         assert_eq!(s.basis, Basis::SoFar);
         // Growing within the step: the same map.
-        assert_eq!(
-            ColourScale::of_main(&app(Field::PhiN, (0.004, 0.0099))).map,
-            s.map
-        );
+        assert_eq!(scale(Field::PhiN, (0.004, 0.0099)).map, s.map);
         // Past it: the next step.
-        let past = ColourScale::of_main(&app(Field::PhiN, (0.004, 0.0101))).map;
+        let past = scale(Field::PhiN, (0.004, 0.0101)).map;
         assert_eq!(past, Mapping::Linear { lo: 0.0, hi: 0.02 });
+        // Nothing yet, or nothing but 0: flat.
+        assert_eq!(scale_with(Field::PhiQ, None, |_| {}).map, Mapping::Flat);
+        assert_eq!(scale(Field::PhiQ, (0.0, 0.0)).map, Mapping::Flat);
     }
 
     #[test]
     fn pressure_is_diverging_over_a_stepped_magnitude() {
-        let s = ColourScale::of_main(&app(Field::P, (-2.0, 1.0)));
+        let s = scale(Field::P, (-2.0, 1.0));
         assert_eq!(s.map, Mapping::Diverging { m: 2.0 });
         assert_eq!(s.norm(0.0), 0.5);
         assert_eq!(s.norm(-2.0), 0.0);
@@ -453,39 +462,37 @@ mod tests {
         assert_eq!(s.rgb(0.5), (221, 221, 221));
         assert_eq!(s.rgb(0.0), (59, 76, 192));
         // One sign only: still [−m, m], white at 0.
-        let s = ColourScale::of_main(&app(Field::P, (0.5, 3.0)));
-        assert_eq!(s.map, Mapping::Diverging { m: 5.0 });
+        assert_eq!(
+            scale(Field::P, (0.5, 3.0)).map,
+            Mapping::Diverging { m: 5.0 }
+        );
     }
 
     #[test]
     fn rounding_level_pressure_is_zero_everywhere() {
         // A static culture's p: ±1e-7 dyne/cm², under the floor tol × H_A ≈ 9e-5.
-        let s = ColourScale::of_main(&app(Field::P, (-1.2e-7, 4e-9)));
+        let s = scale(Field::P, (-1.2e-7, 4e-9));
         assert_eq!(s.map, Mapping::Flat);
         assert_eq!(s.norm(1e-7), 0.5);
         // Just above the floor it is a pressure.
-        let s = ColourScale::of_main(&app(Field::P, (-1e-3, 2e-3)));
+        let s = scale(Field::P, (-1e-3, 2e-3));
         assert_eq!(s.map, Mapping::Diverging { m: 2e-3 });
     }
 
     #[test]
     fn c_is_drawn_from_0_to_c_ext_whatever_the_run_so_far() {
-        let a = app(Field::C, (6.3e-6, 6.4e-6));
-        let s = ColourScale::of_main(&a);
-        let c_ext = a.params.culture.c_ext;
+        let c_ext = params().culture.c_ext;
+        let s = scale(Field::C, (6.3e-6, 6.4e-6));
         assert_eq!(s.map, Mapping::Linear { lo: 0.0, hi: c_ext });
         assert_eq!(s.basis, Basis::Fixed);
         // Nothing yet: the same.
-        let mut empty = a;
-        empty.history = History::default();
-        assert_eq!(ColourScale::of_main(&empty).map, s.map);
+        assert_eq!(scale_with(Field::C, None, |_| {}).map, s.map);
     }
 
     #[test]
     fn r_is_log_over_four_decades_centred_on_the_threshold() {
-        let a = app(Field::R, (0.0, 0.0));
-        let rbar = a.params.isotropy_threshold_strain();
-        let s = ColourScale::of_main(&a);
+        let rbar = params().isotropy_threshold_strain();
+        let s = scale(Field::R, (0.0, 0.0));
         assert_eq!(s.basis, Basis::Fixed);
         assert_eq!(s.norm(0.0), 0.0, "r = 0 at t = 0: the bottom colour");
         assert!(s.norm((1e-2 * rbar) as f32) < 1e-6);
@@ -500,49 +507,44 @@ mod tests {
 
     #[test]
     fn log_scale_spreads_decades_and_needs_positive_values() {
-        let mut a = app(Field::PhiV, (1e-8, 1e-5));
-        a.log_scale = true;
-        let s = ColourScale::of_main(&a);
+        let s = scale_with(Field::PhiV, Some((1e-8, 1e-5)), |s| s.log_scale = true);
         assert_eq!(s.map, Mapping::Log { lo: 1e-8, hi: 1e-5 });
         // A decade per third of the map.
         assert!((s.norm(1e-7) - 1.0 / 3.0).abs() < 1e-3, "{}", s.norm(1e-7));
         // With a zero in the range it stays linear.
-        let mut a = app(Field::PhiN, (0.0, 0.3));
-        a.log_scale = true;
-        assert!(matches!(
-            ColourScale::of_main(&a).map,
-            Mapping::Linear { .. }
-        ));
+        let s = scale_with(Field::PhiN, Some((0.0, 0.3)), |s| s.log_scale = true);
+        assert!(matches!(s.map, Mapping::Linear { .. }));
     }
 
     #[test]
     fn a_finished_run_fixes_the_range_of_its_reruns() {
-        let mut a = app(Field::PhiEcm, (0.0, 2.0e-2));
-        assert_eq!(ColourScale::of_main(&a).basis, Basis::SoFar);
-        let mut whole = a.history.ranges;
-        whole[Field::PhiEcm.index()] = (0.0, 0.31);
-        a.known_ranges.push((a.params.clone(), whole));
-        let s = ColourScale::of_main(&a);
+        let s = scale_with(Field::PhiEcm, Some((0.0, 2.0e-2)), |s| {
+            s.known = Some((0.0, 0.31));
+        });
         assert_eq!(s.basis, Basis::WholeRun);
         assert_eq!(s.map, Mapping::Linear { lo: 0.0, hi: 0.5 });
-        // Other parameters: the range so far again.
-        a.params.cells.k_g *= 2.0;
-        assert_eq!(ColourScale::of_main(&a).basis, Basis::SoFar);
+        // A shared scale takes in the other run's range.
+        let s = scale_with(Field::PhiEcm, Some((0.0, 2.0e-2)), |s| {
+            s.shared_with = Some((0.0, 0.07));
+        });
+        assert_eq!(s.map, Mapping::Linear { lo: 0.0, hi: 0.1 });
     }
 
     #[test]
     fn a_locked_range_wins_in_the_screens_units() {
-        let mut a = app(Field::PhiN, (0.0, 0.3));
         // 0 to 20 %: 0 to 0.2.
-        a.lock_range(Field::PhiN, 0.0, 20.0).unwrap();
-        let s = ColourScale::of_main(&a);
+        let s = scale_with(Field::PhiN, Some((0.0, 0.3)), |s| {
+            s.locked = Some((0.0, 20.0));
+        });
         assert_eq!(s.basis, Basis::Locked);
         let Mapping::Linear { lo, hi } = s.map else {
             panic!("{:?}", s.map)
         };
         assert!(lo == 0.0 && (hi - 0.2).abs() < 1e-12);
-        assert!(a.lock_range(Field::PhiN, 3.0, 1.0).is_err());
-        a.unlock_range(Field::PhiN);
-        assert_eq!(ColourScale::of_main(&a).basis, Basis::SoFar);
+        // p of both signs stays diverging; r/r̄ around its threshold stays two hues.
+        let s = scale_with(Field::P, None, |s| s.locked = Some((-5.0, 5.0)));
+        assert_eq!(s.map, Mapping::Diverging { m: 50.0 });
+        let s = scale_with(Field::R, None, |s| s.locked = Some((0.1, 10.0)));
+        assert!(matches!(s.map, Mapping::Threshold { .. }), "{:?}", s.map);
     }
 }

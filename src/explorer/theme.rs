@@ -455,7 +455,7 @@ const RUN_STATE_RGB: [(&str, (u8, u8, u8)); 2] =
 
 /// The RGB a terminal shows for the colour `c` as the explorer writes it: RGB as it is, a
 /// 256-colour index as xterm's palette ([`xterm_rgb`]), a named colour as xterm's default
-/// 16 ([`BASIC16`]), and `default` for the terminal's own (`Reset`).
+/// 16, and `default` for the terminal's own (`Reset`).
 pub fn shown(c: Color, default: (u8, u8, u8)) -> (u8, u8, u8) {
     match c {
         Color::Rgb(r, g, b) => (r, g, b),
@@ -791,8 +791,8 @@ impl Ramp {
     }
 
     /// The colour at `t` written in `mode`: RGB; on 256 colours viridis from its own
-    /// monotone table ([`viridis_256`]), the others in [`BANDS`] bands of the nearest
-    /// entries that keep their lightness ([`bands_256`]); on 16 colours
+    /// monotone table ([`viridis_256`]), the others in 32 bands of the nearest palette
+    /// entries that keep their lightness; on 16 colours
     /// [`Ramp::basic16`]; `Reset` without colours.
     pub fn color(self, mode: ColorMode, t: f32) -> Color {
         match mode {

@@ -2346,6 +2346,14 @@ fn l_locks_the_range_and_the_footer_says_so() {
     assert_eq!(s.app.locked_range(Field::PhiN), None);
     assert!(legend(&s).ends_with("so far"), "{}", legend(&s));
     assert!(!text(buffer(&s)).contains("L locked"));
+    // A lesson's range: in the screen's units, the bottom below the top.
+    assert!(s.app.lock_range(Field::PhiN, 3.0, 1.0).is_err());
+    assert!(s.app.lock_range(Field::PhiN, 0.0, f64::NAN).is_err());
+    s.app.lock_range(Field::PhiN, 0.0, 20.0).unwrap();
+    key(&mut s, 'h');
+    key(&mut s, 'H');
+    assert!(legend(&s).contains("▏ 20.0 % locked"), "{}", legend(&s));
+    s.app.unlock_range(Field::PhiN);
     // The share's range is 0 to 1 anyway.
     for _ in 0..4 {
         key(&mut s, 'H');
@@ -2438,7 +2446,7 @@ fn each_mode_writes_its_own_colour_codes() {
     let indices: Vec<u32> = out
         .split("8;5;")
         .skip(1)
-        .filter_map(|r| r.split(|c| c == ';' || c == 'm').next()?.parse().ok())
+        .filter_map(|r| r.split([';', 'm']).next()?.parse().ok())
         .collect();
     assert!(
         indices.len() > 20 && indices.iter().all(|&i| i >= 16),

@@ -457,8 +457,9 @@ fn snapshot_draws_a_protocol_run_with_its_mark_and_whole_ticks() {
     );
     // The ticks on both time axes.
     assert_eq!(text.matches('◆').count(), 3, "{text}");
-    // φ_v's bottom tick, 6.14e-10 %, is shortened to fit its column, not cut.
-    assert!(text.contains(" 6.1e-10┤"), "{text}");
+    // The fractions' strips start at 0 (a tick too wide for its column is shortened, not
+    // cut: `charts::tests`).
+    assert!(text.contains(" 0┤"), "{text}");
     for line in text.lines() {
         for tick in line.split('┤').rev().skip(1) {
             let word = tick.rsplit(' ').next().unwrap_or("");

@@ -526,14 +526,7 @@ fn draw_ticks(
     }
     let (f, _) = units::scale(field, params);
     let w = usize::from(col.width);
-    // Three digits, or fewer where they do not fit beside the `┤` (6.1e-10, not .14e-10).
-    let short = |v: f64| {
-        let v = v * f;
-        [units::sig3(v), format!("{v:.1e}"), format!("{v:.0e}")]
-            .into_iter()
-            .find(|t| t.chars().count() < w)
-            .unwrap_or_else(|| units::sig3(v))
-    };
+    let short = |v: f64| tick_label(v * f, w);
     let (top, bottom) = if right {
         (format!("├{}", short(hi)), format!("├{}", short(lo)))
     } else {
@@ -672,6 +665,15 @@ fn render_strip(c: Palette, params: &Params, strip: &Strip<'_>, frame: &mut Fram
     );
     let cursor = cursor_line(strip.marker, lo, hi, pad);
     draw_chart(c, sets, &cursor, strip.x_bounds, (lo, hi, pad), frame, plot);
+}
+
+/// A tick label of `v` for a column `w` wide: three digits, or fewer where they do not fit
+/// beside the `┤` (6.1e-10, not .14e-10).
+fn tick_label(v: f64, w: usize) -> String {
+    [units::sig3(v), format!("{v:.1e}"), format!("{v:.0e}")]
+        .into_iter()
+        .find(|t| t.chars().count() < w)
+        .unwrap_or_else(|| units::sig3(v))
 }
 
 /// `s` cut to `n` characters keeping its end (a right-aligned tick label).
@@ -885,5 +887,35 @@ fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
         if cursor_col == Some(col) {
             cell.set_symbol("│").set_style(c.cursor());
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tick_too_wide_for_its_column_has_fewer_digits() {
+        assert_eq!(tick_label(6.14e-10, TICKS_W.into()), "6.1e-10");
+        assert_eq!(tick_label(0.151, TICKS_W.into()), "0.151");
+        assert_eq!(tick_label(6.14e-10, 6), "6e-10");
+    }
+
+    #[test]
+    fn fraction_strips_start_at_0_and_every_strip_takes_in_its_threshold() {
+        // 0.035 % to 55.7 % and 4e-10 to 8e-3: both from 0.
+        assert_eq!(
+            strip_range(Series::PhiN, None, (3.5e-4, 0.557)),
+            (0.0, 0.557)
+        );
+        assert_eq!(strip_range(Series::PhiV, None, (4e-10, 8e-3)), (0.0, 8e-3));
+        // r/r̄ early in a run, below its threshold (r in the model's units): up to it.
+        assert_eq!(strip_range(Series::R, Some(1e-4), (0.0, 2e-5)), (0.0, 1e-4));
+        // c above c_thr: down to it; p as it is.
+        assert_eq!(
+            strip_range(Series::C, Some(1.6e-6), (5e-6, 6.4e-6)),
+            (1.6e-6, 6.4e-6)
+        );
+        assert_eq!(strip_range(Series::P, None, (-2.0, -1.0)), (-2.0, -1.0));
     }
 }

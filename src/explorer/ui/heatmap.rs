@@ -8,7 +8,7 @@
 
 use super::super::app::{App, Compared};
 use super::super::history::{self, Field, History};
-use super::super::scale::{self, Basis, ColourScale, Mapping};
+use super::super::scale::{Basis, ColourScale, Mapping, Source};
 use super::super::theme::{Palette, Ramp};
 use super::units;
 use crate::explorer::numbers::num;
@@ -74,7 +74,7 @@ impl<'a> Run<'a> {
                 format!("A: {name}")
             }),
             known: app.known_range(app.field),
-            shared_with: scale::shared_range(app, None),
+            shared_with: app.shared_range(false),
         }
     }
 
@@ -85,7 +85,7 @@ impl<'a> Run<'a> {
             params: &other.params,
             label: Some(format!("B: {}", other.label())),
             known: None,
-            shared_with: scale::shared_range(app, Some(&other.history)),
+            shared_with: app.shared_range(true),
         }
     }
 }
@@ -168,13 +168,15 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
         w = usize::from(AXIS_W)
     );
     frame.render_widget(Paragraph::new(axis_text).style(c.dim()), axis);
-    let scale = ColourScale::new(
-        app,
-        run.params,
-        run.history.range(app.field),
-        run.known,
-        run.shared_with,
-    );
+    let scale = ColourScale::new(&Source {
+        field: app.field,
+        params: run.params,
+        so_far: run.history.range(app.field),
+        known: run.known,
+        shared_with: run.shared_with,
+        log_scale: app.log_scale,
+        locked: app.locked_range(app.field),
+    });
     draw_map(
         run.history,
         app.field,
