@@ -94,7 +94,7 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         ),
         Line::from("the legend gives the colours and the range: the share 0 to 1, r/r̄ on a log"),
         Line::from(
-            "scale over 0.01 to 100 (blue below the switch at 1, orange above), c 0 to c_ext,",
+            "scale over 0.01 to 100 (blue below the switch at 1, orange above), c from 0 to c_ext,",
         ),
         Line::from(
             "p ±m and the fractions 0 to m, m the largest so far rounded up to 1, 2 or 5 × 10^k",
