@@ -256,6 +256,9 @@ pub struct App {
     pub shared_axis: bool,
     /// The heatmap's colours on a log scale (fields whose values are all positive).
     pub log_scale: bool,
+    /// The heatmap's colour ranges locked by field (`L`, [`App::lock_range`]), in the
+    /// screen's units; a field not here has its default range ([`super::scale`]).
+    pub locked_ranges: Vec<(Field, (f64, f64))>,
     /// The range of every field over each finished run (its parameters and the ranges),
     /// newest last: a rerun of the same parameters colours with the whole run's range
     /// from its start.
@@ -348,6 +351,7 @@ impl App {
             drawn: Drawn::default(),
             shared_axis: false,
             log_scale: false,
+            locked_ranges: Vec::new(),
             known_ranges: Vec::new(),
             overlay: Overlay::None,
             message,
@@ -438,6 +442,13 @@ impl App {
         };
         self.preset = scene.preset;
         self.params = self.session_params();
+        // The scene's colour range (model units, shown in the screen's), and no other lock:
+        // a scene is set up exactly as the file has it.
+        self.locked_ranges.clear();
+        if let Some((lo, hi)) = scene.range {
+            let f = super::ui::units::scale(scene.field, &self.params).0;
+            let _ = self.lock_range(scene.field, lo * f, hi * f);
+        }
         self.paused = true;
         self.run_to = Some(day);
     }
@@ -773,6 +784,95 @@ impl App {
             .find(|(p, _)| *p == self.params)
             .map(|(_, r)| r[field.index()])
             .filter(|r| r.0 <= r.1)
+    }
+
+    /// Locks the heatmap's colour range of `field` at [`lo`, `hi`], in the screen's units
+    /// (what the legend shows: % for fractions, % sat for c, Pa for p, r/r̄ for r; the
+    /// share's map is always [0, 1]), for every run until unlocked: what a lesson's scene
+    /// or `L` sets. An error, changing nothing, unless `lo` < `hi`, both finite.
+    pub fn lock_range(&mut self, field: Field, lo: f64, hi: f64) -> Result<(), String> {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(format!(
+                "range [{}, {}]: the bottom must be below the top, both finite",
+                num(lo),
+                num(hi)
+            ));
+        }
+        self.unlock_range(field);
+        self.locked_ranges.push((field, (lo, hi)));
+        Ok(())
+    }
+
+    /// Unlocks the heatmap's colour range of `field` (back to its default).
+    pub fn unlock_range(&mut self, field: Field) {
+        self.locked_ranges.retain(|(f, _)| *f != field);
+    }
+
+    /// The range of `field` locked with [`App::lock_range`], in the screen's units.
+    pub fn locked_range(&self, field: Field) -> Option<(f64, f64)> {
+        self.locked_ranges
+            .iter()
+            .find(|(f, _)| *f == field)
+            .map(|(_, r)| *r)
+    }
+
+    /// The colour scale of this run's heatmap ([`super::scale`]).
+    pub fn colour_scale(&self) -> super::scale::ColourScale {
+        super::scale::ColourScale::new(&super::scale::Source {
+            field: self.field,
+            params: &self.params,
+            so_far: self.history.range(self.field),
+            known: self.known_range(self.field),
+            shared_with: self.shared_range(false),
+            log_scale: self.log_scale,
+            locked: self.locked_range(self.field),
+        })
+    }
+
+    /// The heatmap field's range of the other run on a shared scale (`None` on
+    /// independent scales or without a compared run): the compared run's for this one,
+    /// this run's for the compared one (`of_compared`).
+    pub fn shared_range(&self, of_compared: bool) -> Option<(f32, f32)> {
+        if self.independent_scales {
+            return None;
+        }
+        let other = self.compare.as_ref()?;
+        if of_compared {
+            self.history.range(self.field)
+        } else {
+            other.history.range(self.field)
+        }
+    }
+
+    /// `L`: locks the shown field's colour range where it is, or unlocks a locked one.
+    fn toggle_lock(&mut self) {
+        let field = self.field;
+        let name = field.name(false);
+        if self.locked_range(field).is_some() {
+            self.unlock_range(field);
+            self.say(format!("heatmap {name}: range unlocked"), false);
+            return;
+        }
+        if field == Field::Xi {
+            self.say(format!("heatmap {name}: its range is always 0 to 1"), false);
+            return;
+        }
+        let scale = self.colour_scale();
+        match scale.map.range() {
+            Some((lo, hi)) => {
+                let f = super::ui::units::scale(field, &self.params).0;
+                if self.lock_range(field, lo * f, hi * f).is_ok() {
+                    let show = |v: f64| super::ui::units::show(field, &self.params, v);
+                    let text = format!(
+                        "heatmap {name}: range locked at {} to {} (L unlocks)",
+                        show(lo),
+                        show(hi)
+                    );
+                    self.say(text, false);
+                }
+            }
+            None => self.say(format!("heatmap {name}: no range to lock yet"), false),
+        }
     }
 
     /// The value of `series` that the strips show: at the solver's probe (recorded every
@@ -1136,6 +1236,10 @@ impl App {
                     "heatmap colours on a linear scale"
                 };
                 self.say(what, false);
+                Vec::new()
+            }
+            Action::LockRange => {
+                self.toggle_lock();
                 Vec::new()
             }
             Action::ToggleSharedAxis => {

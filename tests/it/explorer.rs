@@ -35,7 +35,7 @@ macro_rules! num {
 /// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
 /// probe's place and the parameters' values stay, and the curves and colours are drawn
 /// from the solver's fields as before.
-const SOLVER_NUMBERS: [(&str, &str); 11] = [
+const SOLVER_NUMBERS: [(&str, &str); 12] = [
     (r"iterations \d+", "iterations [n]"),
     (r"\(\d+ iterations", "([n] iterations"),
     (r"length \d+\.\d+ cm", "length [num] cm"),
@@ -46,8 +46,9 @@ const SOLVER_NUMBERS: [(&str, &str); 11] = [
         ),
         "${1}${2}[num]",
     ),
-    // The y ticks: the strip's range.
+    // The y ticks: the strip's range (a compared run's own on the right).
     (concat!(r"-?", num!(), r"┤"), "[num]┤"),
+    (concat!(r"├-?", num!()), "├[num]"),
     (r"-?(?:inf|NaN)┤", "[num]┤"),
     (concat!(r"mid ", num!()), "mid [num]"),
     (concat!(num!(), r"( ?(?:% sat|%|Pa) ?▕)"), "[num]${1}"),
@@ -334,7 +335,7 @@ fn cycle_heatmap_fields() {
     let mut s = session(100, 30, ColorMode::TrueColor);
     advance(&mut s, 480); // 20 days: the anisotropic region of Fig. 3 right appears
     let b = buffer(&s);
-    let (x, y) = find(b, "ξ(x, t)").expect("heatmap title");
+    let (x, y) = find(b, "anisotropic share (1 − ξ) · h").expect("heatmap title");
     // The map region: below the title, right of the axis labels.
     let region = |s: &S| {
         let b = buffer(s);
@@ -356,7 +357,7 @@ fn cycle_heatmap_fields() {
         assert!(find(buffer(&s), name).is_some(), "{name}");
     }
     key(&mut s, 'h');
-    assert!(find(buffer(&s), "ξ(x, t)").is_some());
+    assert!(find(buffer(&s), "anisotropic share (1 − ξ) · h").is_some());
     for _ in 0..4 {
         key(&mut s, 'h');
     }
@@ -1068,7 +1069,9 @@ fn wide_screens_show_probe_profiles_and_heatmap_side_by_side() {
     advance(&mut s, 120);
     let t = text(buffer(&s));
     assert!(
-        t.contains("probe x =") && t.contains("profiles at t = 5.00 d") && t.contains("ξ(x, t)"),
+        t.contains("probe x =")
+            && t.contains("profiles at t = 5.00 d")
+            && t.contains("anisotropic share (1 − ξ)"),
         "{t}"
     );
     assert_ui_snapshot!("wide_200x50", t);
@@ -1123,14 +1126,18 @@ fn heatmap_scales_say_what_they_are() {
         t.contains("p(x, t) [Pa]") && t.contains("0 everywhere (|p| < "),
         "{t}"
     );
-    key(&mut s, 'h'); // c
+    key(&mut s, 'h'); // c: from 0 to c_ext, whatever the run so far
     let t = text(buffer(&s));
     assert!(
-        t.contains("78.1 % sat ▕") && t.contains("▏ 100 % sat so far"),
+        t.contains("0 % sat ▕") && t.contains("▏ 100 % sat fixed"),
         "{t}"
     );
     key(&mut s, 'l');
-    assert!(text(buffer(&s)).contains("log, so far"));
+    assert!(text(buffer(&s)).contains("log, fixed"));
+    // φ_n: from its least so far, rounded down to 1, 2 or 5 × 10^k, on a log scale.
+    key(&mut s, 'h');
+    let t = text(buffer(&s));
+    assert!(t.contains("log, so far"), "{t}");
     // To the end, then a rerun: coloured with the finished run's range from its start.
     advance(&mut s, 30);
     assert_eq!(s.app.run, RunState::Finished);
@@ -1138,7 +1145,7 @@ fn heatmap_scales_say_what_they_are() {
     advance(&mut s, 1);
     let t = text(buffer(&s));
     assert!(t.contains("log, whole run"), "{t}");
-    assert_ui_snapshot!("heatmap_c_log_whole_run", screen(&s));
+    assert_ui_snapshot!("heatmap_phi_n_log_whole_run", screen(&s));
 }
 
 #[test]
@@ -1293,10 +1300,11 @@ fn profiles_between_rows_draw_only_their_curves() {
     s.app.cursor = Some(2.04);
     key(&mut s, 'v');
     let t = text(buffer(&s));
-    assert!(
-        t.contains("profiles at t = 2.00 d") && !t.contains('•'),
-        "{t}"
-    );
+    // The only dots are the levels' lines (c_thr, the switch), each a row of them.
+    let stray = t
+        .lines()
+        .any(|l| l.contains('•') && !l.contains("••••••••••"));
+    assert!(t.contains("profiles at t = 2.00 d") && !stray, "{t}");
 }
 
 #[test]
@@ -1414,9 +1422,9 @@ fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
     assert_ne!(share_rgb(0.25), share_rgb(0.5));
     // The legend: the share, a gradient from the isotropic colour to the anisotropic one.
     let t = text(b);
-    assert!(t.contains("share anisotropic 0▕      ▏1"), "{t}");
-    let (x, y) = find(b, "share anisotropic 0▕").unwrap();
-    let x = x + "share anisotropic 0▕".chars().count() as u16;
+    assert!(t.contains("anisotropic share (1 − ξ) 0▕      ▏1"), "{t}");
+    let (x, y) = find(b, "anisotropic share (1 − ξ) 0▕").unwrap();
+    let x = x + "anisotropic share (1 − ξ) 0▕".chars().count() as u16;
     assert_eq!(b[(x, y)].bg, rgb(ISOTROPIC_RGB));
     assert_eq!(b[(x + 5, y)].bg, rgb(ANISOTROPIC_RGB));
     // The probe's band: its share in every column, between isotropic and ½.
@@ -1433,16 +1441,17 @@ fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
         );
     }
     insta::assert_snapshot!("xi_share_synthetic", screen(&s));
-    // Without colours: a glyph per share (isotropic █, below ½ ▓, anisotropic ░).
+    // Without colours: a glyph per share, denser the more anisotropic, as the colours
+    // (isotropic ░, below ½ ▒, anisotropic █).
     let mut n = session(100, 30, ColorMode::NoColor);
     synthetic_run(&mut n, f64::from(map.width) * 0.5);
     let b = buffer(&n);
     let mut glyphs: Vec<String> = cells(b, map).into_iter().map(|(.., g)| g).collect();
     glyphs.sort();
     glyphs.dedup();
-    assert_eq!(glyphs, ["█", "░", "▓"]);
+    assert_eq!(glyphs, ["█", "░", "▒"]);
     assert!(
-        text(b).contains("share anisotropic 0▕█▓▓▒▒░▏1"),
+        text(b).contains("anisotropic share (1 − ξ) 0▕░▒▒▓▓█▏1"),
         "{}",
         text(b)
     );
@@ -1453,28 +1462,28 @@ fn the_xi_legend_says_the_most_that_fits() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 2);
     let t = text(buffer(&s));
-    assert!(t.contains("share anisotropic 0▕"), "{t}");
-    let meaning = "ξ=0 anisotropic: cells proliferate; ξ=1 isotropic: cells make matrix";
+    assert!(t.contains("aniso share (1 − ξ) 0▕"), "{t}");
+    let meaning = "0: isotropic (ξ=1), cells make matrix; 1: anisotropic (ξ=0), cells proliferate";
+    let short = "0: cells make matrix, 1: cells proliferate";
     for (w, h, words) in [
         (
             400,
             50,
-            format!("share of the interval anisotropic 0▕        ▏1 · {meaning}"),
+            format!("anisotropic share (1 − ξ) 0▕      ▏1 · {meaning}"),
         ),
-        (179, 40, format!("share anisotropic 0▕      ▏1 · {meaning}")),
+        (
+            179,
+            40,
+            format!("anisotropic share (1 − ξ) of each interval 0▕      ▏1 · {short}"),
+        ),
         (
             160,
             40,
-            "share of the interval anisotropic 0▕      ▏1 · ξ=0: cells proliferate, ξ=1: make matrix"
-                .into(),
+            format!("anisotropic share (1 − ξ) 0▕      ▏1 · {short}"),
         ),
-        (
-            140,
-            40,
-            "share anisotropic 0▕      ▏1 · ξ=0: cells proliferate, ξ=1: make matrix".into(),
-        ),
-        (120, 36, "share of the interval anisotropic 0▕      ▏1".into()),
-        (60, 16, "aniso share 0▕     ▏1".into()),
+        (120, 36, "anisotropic share (1 − ξ) 0▕      ▏1".into()),
+        (80, 24, "aniso share (1 − ξ) 0▕     ▏1".into()),
+        (60, 16, "aniso share 0▕    ▏1".into()),
     ] {
         resize(&mut s, w, h);
         let t = text(buffer(&s));
@@ -1853,6 +1862,8 @@ is = "rising"
 [[scene]]
 title = "Next"
 preset = "static-ic1-kg2-csat"
+field = "phi_n"
+range = [0, 0.01]
 day = 0.5
 caption = "The next scene."
 
@@ -1900,10 +1911,18 @@ fn a_question_scene_waits_at_t0_and_page_down_reveals_its_compare_scene() {
         "{t}"
     );
     assert_ui_snapshot!("lesson_compare_revealed", t);
+    assert_eq!(s.app.locked_range(Field::PhiN), None);
     press(&mut s, KeyCode::PageDown);
     advance_until_paused(&mut s, 1000);
     assert_eq!(s.app.lesson.as_ref().unwrap().scene, 1);
     assert!((s.app.latest_t() - 0.5).abs() < 1e-9);
+    // Its range, a fraction of 0.01 in the file: 0 to 1 % locked on the screen.
+    assert_eq!(s.app.locked_range(Field::PhiN), Some((0.0, 1.0)));
+    let t = text(buffer(&s));
+    assert!(t.contains("locked"), "{t}");
+    // Back to the first scene: its own state, no lock.
+    press(&mut s, KeyCode::PageUp);
+    assert_eq!(s.app.locked_range(Field::PhiN), None);
 }
 
 #[test]
@@ -2032,7 +2051,16 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
     assert_eq!(text(buffer(&s)).matches("both runs").count(), 2);
     key(&mut s, 'i');
     assert!(s.app.independent_scales);
-    assert!(!text(buffer(&s)).contains("both runs"));
+    let t = text(buffer(&s));
+    assert!(!t.contains("both runs"), "{t}");
+    // Each run its own ticks: B's range in the label column where the plot has no room
+    // beside it, on the plot's right (`├`) where it has.
+    assert!(t.contains("B max ") && t.contains("B min "), "{t}");
+    resize(&mut s, 200, 50);
+    let t = text(buffer(&s));
+    assert!(t.matches('├').count() >= 14, "{t}");
+    assert_ui_snapshot!("compare_independent_ticks_200x50", t);
+    resize(&mut s, 120, 40);
     // A restart restarts both, in step again.
     key(&mut s, 'r');
     assert_eq!(s.app.compare.as_ref().unwrap().latest_t, 0.0);
@@ -2304,4 +2332,325 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
     );
     assert_eq!(s.app.params.culture.traction, 1.5);
     assert_eq!(s.app.params.protocol.len(), 2, "the protocol stays");
+}
+
+/// The heatmap legend's line of the screen (the one with the colour bar).
+fn legend(s: &S) -> String {
+    text(buffer(s))
+        .lines()
+        .find(|l| l.contains('▕') && !l.contains("share"))
+        .map(|l| l.rsplit('│').nth(1).unwrap_or(l).trim().to_string())
+        .unwrap_or_default()
+}
+
+/// The top of the range a legend says (`0 % ▕…▏ 2.00 % so far`: 2).
+fn legend_top(legend: &str) -> f64 {
+    let after = legend.split('▏').nth(1).unwrap_or("");
+    after
+        .split_whitespace()
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+/// 1, 2 or 5 × 10^k.
+fn is_step(v: f64) -> bool {
+    let m = v / 10f64.powf(v.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].iter().any(|s| (m - s).abs() < 1e-6)
+}
+
+/// The φ_n map's range moves only when its top crosses a 1, 2, 5 step: between
+/// crossings a column once drawn keeps its colours, frame after frame.
+#[test]
+fn the_map_recolours_only_when_its_range_crosses_a_step() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    for _ in 0..4 {
+        key(&mut s, 'h');
+    }
+    assert_eq!(s.app.field, Field::PhiN);
+    advance(&mut s, 6);
+    let map = s.app.drawn.heatmap_map.unwrap();
+    let per_column = s.app.params.time.end_days / f64::from(map.width);
+    // The columns whose days were all run by the frame before (the newest one fills up).
+    let done = |s: &S, t: f64| {
+        let n = ((t / per_column).floor() as u16).min(map.width);
+        cells(
+            buffer(s),
+            ratatui::layout::Rect::new(map.x, map.y, n, map.height),
+        )
+    };
+    let mut last = legend(&s);
+    let mut crossings = Vec::new();
+    // To day 27 (at the end the range is the finished run's, said "whole run").
+    for _ in 0..108 {
+        let (t, last_cells) = (s.app.latest_t(), done(&s, s.app.latest_t()));
+        advance(&mut s, 6);
+        let (now, now_cells) = (legend(&s), done(&s, t));
+        let top = legend_top(&now);
+        assert!(is_step(top), "{now}");
+        assert!(now.starts_with("0 % ▕") && now.ends_with("so far"), "{now}");
+        if now == last {
+            assert_eq!(now_cells, last_cells, "recoloured within a step: {now}");
+        } else {
+            assert!(top > legend_top(&last), "{last} → {now}");
+            crossings.push(format!("{last}\n{now}"));
+        }
+        last = now;
+    }
+    // 30 days: φ_n grows past several steps, each crossing seen once.
+    assert!(crossings.len() >= 2, "{crossings:?}");
+    insta::assert_snapshot!("stepped_range_crossing", crossings[0]);
+}
+
+/// `L` locks the range where it is: the map holds it as the field grows past it, the
+/// legend and the footer say locked; `L` again unlocks it.
+#[test]
+fn l_locks_the_range_and_the_footer_says_so() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    for _ in 0..4 {
+        key(&mut s, 'h');
+    }
+    advance(&mut s, 24);
+    let before = legend(&s);
+    key(&mut s, 'L');
+    let (lo, hi) = s.app.locked_range(Field::PhiN).expect("locked");
+    assert_eq!(lo, 0.0);
+    assert_eq!(hi, legend_top(&before));
+    let t = text(buffer(&s));
+    assert!(t.contains("L locked"), "{t}");
+    assert!(legend(&s).ends_with("locked"), "{}", legend(&s));
+    advance(&mut s, 480);
+    // Past the locked top: still the same range.
+    let top = s.app.history.range(Field::PhiN).unwrap().1;
+    assert!(f64::from(top) * 100.0 > hi, "{top}");
+    assert_eq!(legend_top(&legend(&s)), hi);
+    assert_ui_snapshot!("locked_range", screen(&s));
+    // Other fields keep their own ranges.
+    key(&mut s, 'h');
+    assert!(!text(buffer(&s)).contains("L locked"));
+    key(&mut s, 'H');
+    key(&mut s, 'L');
+    assert_eq!(s.app.locked_range(Field::PhiN), None);
+    assert!(legend(&s).ends_with("so far"), "{}", legend(&s));
+    assert!(!text(buffer(&s)).contains("L locked"));
+    // A lesson's range: in the screen's units, the bottom below the top.
+    assert!(s.app.lock_range(Field::PhiN, 3.0, 1.0).is_err());
+    assert!(s.app.lock_range(Field::PhiN, 0.0, f64::NAN).is_err());
+    s.app.lock_range(Field::PhiN, 0.0, 20.0).unwrap();
+    key(&mut s, 'h');
+    key(&mut s, 'H');
+    assert!(legend(&s).contains("▏ 20.0 % locked"), "{}", legend(&s));
+    s.app.unlock_range(Field::PhiN);
+    // The share's range is 0 to 1 anyway.
+    for _ in 0..4 {
+        key(&mut s, 'H');
+    }
+    key(&mut s, 'L');
+    assert_eq!(s.app.locked_range(Field::Xi), None);
+}
+
+/// What a frame of `app` writes to a terminal of `w` × `h` through the explorer's
+/// writer (16 colours as SGR 30–37 / 90–97 in 16-colour mode).
+fn written(app: &App, w: u16, h: u16) -> String {
+    use poromix::explorer::sgr::Basic16;
+    use ratatui::backend::CrosstermBackend;
+    /// What is written, kept where the test reads it.
+    #[derive(Clone, Default)]
+    struct Tap(std::rc::Rc<std::cell::RefCell<Vec<u8>>>);
+    impl std::io::Write for Tap {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0.borrow_mut().extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let tap = Tap::default();
+    let basic16 = app.colors.mode == ColorMode::Ansi16;
+    let backend = CrosstermBackend::new(Basic16::new(tap.clone(), basic16));
+    let mut t = Terminal::with_options(
+        backend,
+        ratatui::TerminalOptions {
+            viewport: ratatui::Viewport::Fixed(ratatui::layout::Rect::new(0, 0, w, h)),
+        },
+    )
+    .unwrap();
+    t.draw(|f| {
+        poromix::explorer::ui::render(app, f);
+    })
+    .unwrap();
+    drop(t);
+    String::from_utf8_lossy(&tap.0.borrow()).into_owned()
+}
+
+/// The SGR colour codes of `out`: each `ESC [ … m` sequence's parameters.
+fn sgr_codes(out: &str) -> Vec<String> {
+    out.split("\x1b[")
+        .skip(1)
+        .filter_map(|seq| {
+            let end = seq.find(|c: char| !(c.is_ascii_digit() || c == ';'))?;
+            (seq[end..].starts_with('m')).then(|| seq[..end].to_string())
+        })
+        .collect()
+}
+
+/// On 16 colours the terminal gets the basic SGR codes (30–37, 90–97 and their
+/// backgrounds), never the 256-colour `38;5;N`; on 256 colours it gets `38;5;N` with N from
+/// 16 (the cube and the grey ramp, not the terminal's own 16).
+#[test]
+fn each_mode_writes_its_own_colour_codes() {
+    for theme in [
+        poromix::explorer::Theme::Dark,
+        poromix::explorer::Theme::Light,
+        poromix::explorer::Theme::Projector,
+    ] {
+        let mut s = session(120, 36, ColorMode::Ansi16);
+        s.app.colors.theme = theme;
+        advance(&mut s, 240);
+        for _ in 0..2 {
+            let out = written(&s.app, 120, 36);
+            let codes = sgr_codes(&out);
+            assert!(
+                !out.contains("38;5;") && !out.contains("48;5;"),
+                "{theme:?}"
+            );
+            let basic = |c: &str| {
+                c.split(';').any(|p| {
+                    matches!(
+                        p.parse::<u32>(),
+                        Ok(30..=37 | 40..=47 | 90..=97 | 100..=107)
+                    )
+                })
+            };
+            assert!(codes.iter().filter(|c| basic(c)).count() > 20, "{codes:?}");
+            key(&mut s, 'h');
+        }
+    }
+    let mut s = session(120, 36, ColorMode::Ansi256);
+    advance(&mut s, 240);
+    let out = written(&s.app, 120, 36);
+    let indices: Vec<u32> = out
+        .split("8;5;")
+        .skip(1)
+        .filter_map(|r| r.split([';', 'm']).next()?.parse().ok())
+        .collect();
+    assert!(
+        indices.len() > 20 && indices.iter().all(|&i| i >= 16),
+        "{indices:?}"
+    );
+}
+
+/// The distinct colours of the screen outside the heatmap's map (the text, borders, the
+/// legend's bar, the share band), one line each: a mode's palette as written.
+fn palette(s: &S) -> String {
+    let b = buffer(s);
+    let map = s.app.drawn.heatmap_map.unwrap_or_default();
+    let mut seen = std::collections::BTreeSet::new();
+    for y in 0..b.area.height {
+        for x in 0..b.area.width {
+            if map.contains(ratatui::layout::Position::new(x, y)) {
+                continue;
+            }
+            let c = &b[(x, y)];
+            seen.insert(format!("fg {} bg {}", color(c.fg), color(c.bg)));
+        }
+    }
+    seen.into_iter().collect::<Vec<_>>().join("\n")
+}
+
+/// Each mode's palette on each field's screen: RGB, the 256-colour palette's cube and
+/// greys, or the 16 named colours.
+#[test]
+fn each_colour_mode_has_its_palette() {
+    for (mode, name) in [
+        (ColorMode::TrueColor, "palette_truecolor"),
+        (ColorMode::Ansi256, "palette_256"),
+        (ColorMode::Ansi16, "palette_16"),
+    ] {
+        let mut s = session(120, 36, mode);
+        advance(&mut s, 240);
+        key(&mut s, ' ');
+        let mut all = Vec::new();
+        for field in ["share", "r/r̄", "p", "c", "φ_n"] {
+            all.push(format!("{field}:\n{}", palette(&s)));
+            key(&mut s, 'h');
+        }
+        // The 16 colours' maps: only the ramps' own few colours.
+        if mode == ColorMode::Ansi16 {
+            let map = s.app.drawn.heatmap_map.unwrap();
+            for (fg, bg, _) in cells(buffer(&s), map) {
+                for c in [fg, bg] {
+                    assert!(
+                        poromix::explorer::theme::basic16_rgb(c).is_some() || c == Color::Reset,
+                        "{c:?}"
+                    );
+                }
+            }
+        }
+        insta::assert_snapshot!(name, all.join("\n\n"));
+    }
+}
+
+/// `--ascii`: every screen in ASCII, with no `?` for a character it could not draw (the
+/// only `?` are the help key's), the share named `aniso share` and r/r̄ `r/rbar`.
+#[test]
+fn ascii_screens_say_everything_in_ascii() {
+    let mut s = session(120, 36, ColorMode::TrueColor);
+    advance(&mut s, 240);
+    key(&mut s, ' ');
+    let questions = |s: &mut S| {
+        s.app.ascii = false;
+        s.draw().unwrap();
+        let unicode = text(buffer(s)).matches('?').count();
+        s.app.ascii = true;
+        s.draw().unwrap();
+        let t = text(buffer(s));
+        assert!(t.is_ascii(), "{t}");
+        assert_eq!(t.matches('?').count(), unicode, "{t}");
+        t
+    };
+    let t = questions(&mut s);
+    assert!(t.contains("aniso share") && t.contains("r/rbar"), "{t}");
+    assert!(!t.contains("x(x, t)"), "{t}");
+    for _ in 0..Field::ALL.len() {
+        key(&mut s, 'h');
+        questions(&mut s);
+    }
+    key(&mut s, 'h');
+    let t = questions(&mut s);
+    assert!(t.contains("r/rbar(x, t)"), "{t}");
+    key(&mut s, 'v');
+    questions(&mut s);
+    key(&mut s, 'v');
+    // Help, every page of it; the panel on every row; the picker.
+    key(&mut s, '?');
+    for _ in 0..40 {
+        questions(&mut s);
+        press(&mut s, KeyCode::PageDown);
+        press(&mut s, KeyCode::Down);
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Esc);
+    key(&mut s, 'e');
+    for _ in 0..poromix::explorer::knobs::KNOBS.len() {
+        questions(&mut s);
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Esc);
+    key(&mut s, 'p');
+    for _ in 0..presets::BUILTIN.len() {
+        questions(&mut s);
+        press(&mut s, KeyCode::Down);
+    }
+    press(&mut s, KeyCode::Esc);
+    // A lesson's caption.
+    let lesson = poromix::explorer::lesson::load("isotropy-front").unwrap();
+    let mut l = lesson_session(lesson, 120, 36);
+    for _ in 0..4 {
+        let t = questions(&mut l);
+        assert!(t.contains("scene"), "{t}");
+        press(&mut l, KeyCode::PageDown);
+        advance_until_paused(&mut l, 2000);
+    }
 }
