@@ -75,6 +75,13 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from(
             "flipping back and forth); the probe's share is the aniso band under its curves.",
         ),
+        Line::from("The g*(φ_v+φ_q+φ_ECM)/r̄ heatmap: the growth strain of the cells that do not"),
+        Line::from(format!(
+            "divide and of the matrix, over r̄. Unloaded, r/r̄ is H_B/H_A = {:.2} times it:",
+            crate::model::laws::growth_modulus(&app.params.mechanics)
+                / crate::model::laws::oedometric_modulus(&app.params.mechanics)
+        )),
+        Line::from("φ_n's own growth strain cancels out of r."),
         Line::from(""),
         h("Units"),
         Line::from(
