@@ -442,8 +442,14 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 number(&e.from_day, "from_day")?,
                 number(&e.to_day, "to_day")?,
             );
-            statement::check_window(from_day, to_day, &claim, day)
-                .map_err(|x| fail(&e.from_day, "from_day", x))?;
+            statement::check_window(from_day, to_day, &claim, day).map_err(|x| {
+                // Blamed on the end past the scene's day, else on the start.
+                if to_day > day {
+                    fail(&e.to_day, "to_day", x)
+                } else {
+                    fail(&e.from_day, "from_day", x)
+                }
+            })?;
             let run = match &e.run {
                 Some(r) => RunOf::parse(&word(r, "run")?).map_err(|x| fail(r, "run", x))?,
                 None => RunOf::Main,
@@ -767,7 +773,7 @@ mod tests {
         let m = e("what = \"c\"\nfrom_day = 1\nto_day = 12\nis = \"rising\"\n");
         assert!(
             m.contains(
-                "`scene.1.expect.1.from_day`: days 1 to 12 are outside the scene (allowed: 0 ..= 10"
+                "`scene.1.expect.1.to_day`: days 1 to 12 are outside the scene (allowed: 0 ..= 10"
             ),
             "{m}"
         );
