@@ -68,12 +68,8 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
 /// statement in words, its verdict and the measured numbers. Exit 1 when one is false (or
 /// a scene's run stopped), 2 for a lesson that cannot be read.
 fn lesson_statements(name: &str, args: &CheckArgs) -> Result<u8, CliError> {
-    if !args.overrides.texts().is_empty() {
-        return Err(CliError::input(format!(
-            "--set or --at with --lesson: the lesson {name} sets each scene's values itself"
-        )));
-    }
     let lesson = crate::explorer::lesson::load(name)?;
+    args.overrides.refuse_with_lesson(&lesson.name)?;
     let checks = crate::explorer::lesson::check(&lesson, super::workers(None))?;
     let (mut true_, mut false_) = (0, 0);
     crate::cli::say!(

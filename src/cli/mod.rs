@@ -174,6 +174,17 @@ impl SetArgs {
         sets.chain(ats).collect()
     }
 
+    /// Refuses `--set` and `--at` with the lesson `lesson`, whose scenes set their values.
+    pub fn refuse_with_lesson(&self, lesson: &str) -> Result<(), CliError> {
+        if self.texts().is_empty() {
+            Ok(())
+        } else {
+            Err(CliError::input(format!(
+                "--set or --at with --lesson: the lesson {lesson} sets each scene's values itself"
+            )))
+        }
+    }
+
     /// Refuses `--at` for a command whose result is not a run in time (`what`).
     pub fn refuse_at(&self, what: &str) -> Result<(), CliError> {
         match self.at.first() {
@@ -628,13 +639,10 @@ pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, Cl
         None => load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?,
     };
     let sets = match &lesson {
-        Some(l) if !args.overrides.texts().is_empty() => {
-            return Err(CliError::input(format!(
-                "--set or --at with --lesson: the lesson {} sets each scene's values itself",
-                l.name
-            )));
+        Some(l) => {
+            args.overrides.refuse_with_lesson(&l.name)?;
+            l.scenes[0].sets.clone()
         }
-        Some(l) => l.scenes[0].sets.clone(),
         None => args.overrides.parse()?,
     };
     let params = overrides::apply(&preset.params, &sets)?;

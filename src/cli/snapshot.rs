@@ -36,12 +36,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
                     lesson.name
                 )));
             }
-            if !args.overrides.texts().is_empty() {
-                return Err(CliError::input(format!(
-                    "--set or --at with --lesson: the lesson {} sets each scene's values itself",
-                    lesson.name
-                )));
-            }
+            args.overrides.refuse_with_lesson(&lesson.name)?;
             let scene = lesson.scenes[k - 1].clone();
             let (p, s) = (scene.preset.clone(), scene.sets.clone());
             (p, s, Some((lesson, k - 1)))
