@@ -445,9 +445,9 @@ impl App {
         // The scene's colour range (model units, shown in the screen's), and no other lock:
         // a scene is set up exactly as the file has it.
         self.locked_ranges.clear();
-        if let Some((lo, hi)) = scene.range {
-            let f = super::ui::units::scale(scene.field, &self.params).0;
-            let _ = self.lock_range(scene.field, lo * f, hi * f);
+        for (field, (lo, hi)) in scene.range {
+            let f = super::ui::units::scale(field, &self.params).0;
+            let _ = self.lock_range(field, lo * f, hi * f);
         }
         self.paused = true;
         self.run_to = Some(day);

@@ -91,9 +91,10 @@ pub struct Scene {
     /// The caption's statements about the run, checked by `poromix check --lesson`
     /// (`[[scene.expect]]`, [`crate::model::statement`]).
     pub expect: Vec<Statement>,
-    /// The heatmap's colour range for the scene's field, locked (`range = [lo, hi]`), in
-    /// the model's units (fractions, g/cm³, dyne/cm², r/r̄): the same map on every screen.
-    pub range: Option<(f64, f64)>,
+    /// The heatmap's colour ranges locked by the scene, per field, in the model's units
+    /// (fractions, g/cm³, dyne/cm², r/r̄): the same map on every screen. `range = [lo, hi]`
+    /// is the scene's field's; `range = { c = [lo, hi], phi_n = [lo, hi] }` names fields.
+    pub range: Vec<(Field, (f64, f64))>,
 }
 
 /// The file's form.
@@ -471,22 +472,39 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 run,
             });
         }
-        let range = match &s.range {
-            None => None,
-            Some(r) => match statement::interval(r.get_ref()) {
-                Some(pair) => Some(pair),
-                None => {
-                    return Err(error(
-                        Some(r.span().start),
-                        &key("range"),
-                        format!(
-                            "{} is not a range (expected [lo, hi], two numbers with lo < hi, in the field's model units)",
-                            r.get_ref()
-                        ),
-                    ));
-                }
-            },
+        let interval = |v: &toml::Value, at: &str| {
+            statement::interval(v).ok_or_else(|| {
+                error(
+                    Some(s.range.as_ref().map_or(0, |r| r.span().start)),
+                    &key(at),
+                    format!(
+                        "{v} is not a range (expected [lo, hi], two numbers with lo < hi, in the field's model units)"
+                    ),
+                )
+            })
         };
+        let mut range = Vec::new();
+        match s.range.as_ref().map(|r| r.get_ref()) {
+            None => {}
+            Some(toml::Value::Table(fields)) => {
+                for (name, v) in fields {
+                    let f = FIELD_NAMES
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|(_, f)| *f)
+                        .ok_or_else(|| {
+                            let names: Vec<&str> = FIELD_NAMES.iter().map(|(n, _)| *n).collect();
+                            error(
+                                s.range.as_ref().map(|r| r.span().start),
+                                &key(&format!("range.{name}")),
+                                format!("`{name}` is not a field (allowed: {})", names.join(", ")),
+                            )
+                        })?;
+                    range.push((f, interval(v, &format!("range.{name}"))?));
+                }
+            }
+            Some(v) => range.push((field, interval(v, "range")?)),
+        }
         scenes.push(Scene {
             title: s.title.trim().to_string(),
             preset,
@@ -729,6 +747,34 @@ mod tests {
             "{}",
             v.detail
         );
+    }
+
+    #[test]
+    fn a_scene_locks_its_field_s_range_or_the_fields_it_names() {
+        let scene = |range: &str| {
+            format!(
+                "title = \"t\"\n[[scene]]\npreset = \"default\"\nfield = \"c\"\nday = 4\ncaption = \"c\"\nrange = {range}\n"
+            )
+        };
+        let l = parse(&scene("[0, 6.4e-6]"), "r.toml", None).unwrap();
+        assert_eq!(l.scenes[0].range, [(Field::C, (0.0, 6.4e-6))]);
+        let l = parse(&scene("{ phi_n = [0, 0.01], xi = [0, 1] }"), "r.toml", None).unwrap();
+        assert_eq!(
+            l.scenes[0].range,
+            [(Field::PhiN, (0.0, 0.01)), (Field::Xi, (0.0, 1.0))]
+        );
+        let e = err(&scene("[1, 0]"));
+        assert!(
+            e.contains(":7:9: `scene.1.range`: [1, 0] is not a range (expected [lo, hi]"),
+            "{e}"
+        );
+        let e = err(&scene("{ phi = [0, 1] }"));
+        assert!(
+            e.contains("`scene.1.range.phi`: `phi` is not a field (allowed: xi, r, p"),
+            "{e}"
+        );
+        let e = err(&scene("{ c = 3 }"));
+        assert!(e.contains("`scene.1.range.c`: 3 is not a range"), "{e}");
     }
 
     #[test]
