@@ -663,19 +663,32 @@ pub const HALF_SHARE_RGB: (u8, u8, u8) = (205, 200, 190);
 /// The colour of an anisotropic time share `t` in [0, 1]: [`ISOTROPIC_RGB`] at 0,
 /// [`HALF_SHARE_RGB`] at ½, [`ANISOTROPIC_RGB`] at 1, linear between.
 pub fn share_rgb(t: f32) -> (u8, u8, u8) {
+    two_halves(
+        t,
+        (ISOTROPIC_RGB, HALF_SHARE_RGB),
+        (HALF_SHARE_RGB, ANISOTROPIC_RGB),
+    )
+}
+
+/// A ramp of two halves: linear from `low.0` to `low.1` over t in [0, ½), from `high.0` to
+/// `high.1` over [½, 1] (`t` clamped, 0 when it is not finite).
+fn two_halves(t: f32, low: (Rgb, Rgb), high: (Rgb, Rgb)) -> Rgb {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
         0.0
     };
-    let (a, b, f) = if t < 0.5 {
-        (ISOTROPIC_RGB, HALF_SHARE_RGB, t * 2.0)
+    let ((a, b), f) = if t < 0.5 {
+        (low, t * 2.0)
     } else {
-        (HALF_SHARE_RGB, ANISOTROPIC_RGB, t * 2.0 - 1.0)
+        (high, t * 2.0 - 1.0)
     };
     let lerp = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * f).round() as u8;
     (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
 }
+
+/// An RGB colour.
+type Rgb = (u8, u8, u8);
 
 /// The glyphs of anisotropic shares without colours, in the colour ramp's direction (the
 /// sparsest glyph at a share of 0, the densest at 1, as [`RAMP`] runs from low to high):
@@ -717,18 +730,11 @@ const THRESHOLD_HIGH: (u8, u8, u8) = (185, 80, 0);
 /// another (the anisotropic orange, deepening away from it), so that which side of the
 /// switch a node is on reads at a glance.
 pub fn threshold_rgb(t: f32) -> (u8, u8, u8) {
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (a, b, f) = if t < 0.5 {
-        (THRESHOLD_LOW, THRESHOLD_BELOW, t * 2.0)
-    } else {
-        (THRESHOLD_ABOVE, THRESHOLD_HIGH, t * 2.0 - 1.0)
-    };
-    let lerp = |a: u8, b: u8| (f32::from(a) + (f32::from(b) - f32::from(a)) * f).round() as u8;
-    (lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+    two_halves(
+        t,
+        (THRESHOLD_LOW, THRESHOLD_BELOW),
+        (THRESHOLD_ABOVE, THRESHOLD_HIGH),
+    )
 }
 
 /// The bands of the 256-colour forms of the ramps with a light middle.
