@@ -65,11 +65,21 @@ impl Explorer {
 
     /// `poromix ARGS` on the terminal, without waiting for it to draw.
     fn spawn(slave: &OwnedFd, master: OwnedFd, args: &[&str]) -> Self {
+        Self::spawn_env(slave, master, args, &[])
+    }
+
+    /// [`Explorer::spawn`] with `env` set over the xterm's defaults (`TERM=xterm-256color`,
+    /// `LANG=C.UTF-8`, no `NO_COLOR`, `LC_ALL` or `LC_CTYPE`).
+    fn spawn_env(slave: &OwnedFd, master: OwnedFd, args: &[&str], env: &[(&str, &str)]) -> Self {
         let io = || Stdio::from(slave.try_clone().unwrap());
         let child = Command::new(env!("CARGO_BIN_EXE_poromix"))
             .args(args)
             .env("TERM", "xterm-256color")
+            .env("LANG", "C.UTF-8")
             .env_remove("NO_COLOR")
+            .env_remove("LC_ALL")
+            .env_remove("LC_CTYPE")
+            .envs(env.iter().copied())
             .stdin(io())
             .stdout(io())
             .stderr(io())
@@ -285,4 +295,79 @@ fn explore_paused_waits_at_t_0_for_space() {
     e.type_keys(b"q");
     let status = e.wait_exit(Duration::from_secs(10));
     assert!(status.success(), "{status:?}");
+}
+
+/// Mouse capture's codes: X10/normal tracking, button-event, any-event, SGR.
+const MOUSE_ON: &[u8] = b"\x1b[?1000h";
+
+/// Mouse capture is off unless asked for (`--mouse`, or `M` while it runs), so that the
+/// terminal selects and copies text; `--no-mouse` is still accepted.
+#[test]
+fn the_mouse_is_the_terminals_unless_asked_for() {
+    for args in [
+        &["explore", "default"][..],
+        &["explore", "default", "--no-mouse"],
+    ] {
+        let (master, slave) = open_pty();
+        let mut e = Explorer::spawn(&slave, master, args);
+        e.wait_for_output(b" mouse off");
+        assert!(!contains(&e.output(), MOUSE_ON), "{args:?}: captured");
+        // `M` captures it (the footer's state: the explorer's snapshot tests).
+        e.type_keys(b"M");
+        e.wait_for_output(MOUSE_ON);
+        e.type_keys(b"q");
+        let status = e.wait_exit(Duration::from_secs(10));
+        assert!(status.success(), "{status:?}");
+        // Given back on the way out.
+        let out = e.output();
+        let on = out.windows(MOUSE_ON.len()).rposition(|w| w == MOUSE_ON);
+        let off = out.windows(8).rposition(|w| w == b"\x1b[?1000l");
+        assert!(matches!((on, off), (Some(a), Some(b)) if b > a), "{args:?}");
+    }
+    let (master, slave) = open_pty();
+    let mut e = Explorer::spawn(&slave, master, &["explore", "default", "--mouse"]);
+    e.wait_for_output(MOUSE_ON);
+    e.wait_for_output(b" mouse on");
+    e.type_keys(b"q");
+    assert!(e.wait_exit(Duration::from_secs(10)).success());
+}
+
+/// TERM=dumb gets one line naming what works without a screen, exit 2, and not one control
+/// code.
+#[test]
+fn a_terminal_that_cannot_move_the_cursor_gets_one_line_and_exit_2() {
+    let (master, slave) = open_pty();
+    let mut e = Explorer::spawn_env(&slave, master, &["explore", "default"], &[("TERM", "dumb")]);
+    let status = e.wait_exit(Duration::from_secs(10));
+    assert_eq!(status.code(), Some(2), "{status:?}");
+    thread::sleep(Duration::from_millis(100));
+    let out = e.output();
+    let said = String::from_utf8_lossy(&out);
+    assert!(!out.contains(&0x1b), "a control code was sent: {said:?}");
+    assert_eq!(said.trim_end().lines().count(), 1, "{said:?}");
+    for names in [
+        "TERM=dumb",
+        "poromix snapshot default --out F.txt",
+        "--out -",
+        "poromix run default",
+    ] {
+        assert!(said.contains(names), "{names} not in {said:?}");
+    }
+    assert!(is_cooked(&slave));
+}
+
+/// A locale whose characters are not UTF-8 gets the ASCII screen, not one byte over 127.
+#[test]
+fn a_locale_without_utf8_gets_ascii() {
+    for env in [&[("LANG", "C")][..], &[("LC_ALL", "POSIX")]] {
+        let (master, slave) = open_pty();
+        let mut e = Explorer::spawn_env(&slave, master, &["explore", "default"], env);
+        e.wait_for_output(b" quit");
+        thread::sleep(Duration::from_millis(600));
+        e.type_keys(b"q");
+        assert!(e.wait_exit(Duration::from_secs(10)).success());
+        let out = e.output();
+        let wide: Vec<u8> = out.iter().copied().filter(|b| *b > 0x7f).collect();
+        assert!(wide.is_empty(), "{env:?}: {} bytes over 127", wide.len());
+    }
 }

@@ -378,7 +378,8 @@ pub struct SnapshotArgs {
     #[command(flatten)]
     pub overrides: SetArgs,
     /// The picture: FILE.svg (colours), FILE.png (colours, 2 px per SVG unit, in the
-    /// embedded DejaVu Sans Mono) or FILE.txt (characters, no colours).
+    /// embedded DejaVu Sans Mono), FILE.txt (characters, no colours), or `-`: the text to
+    /// standard output.
     #[arg(long)]
     pub out: std::path::PathBuf,
 }
@@ -388,7 +389,7 @@ pub struct SnapshotArgs {
 #[command(after_help = "Examples:
   poromix                                   # the explorer on the default preset
   poromix explore perfused-ic1-kg1-csat --theme light
-  poromix explore my-preset.toml --set cells.k_g=1e-6 --ascii --no-mouse")]
+  poromix explore my-preset.toml --set cells.k_g=1e-6 --ascii --mouse")]
 pub struct ExploreArgs {
     /// Preset name or TOML file [default: the default preset].
     pub target: Option<String>,
@@ -400,8 +401,12 @@ pub struct ExploreArgs {
     /// anisotropic share is `aniso share`).
     #[arg(long)]
     pub ascii: bool,
-    /// Leave the mouse to the terminal (no click on the heatmap, no wheel; the terminal's
-    /// own selection works).
+    /// Capture the mouse: a click on the heatmap moves the probe and the cursor, the wheel
+    /// the cursor (off by default, so that the terminal selects and copies text; `M`
+    /// switches it while it runs).
+    #[arg(long, conflicts_with = "no_mouse")]
+    pub mouse: bool,
+    /// Leave the mouse to the terminal (the default; kept for the scripts that pass it).
     #[arg(long)]
     pub no_mouse: bool,
     /// Colours the terminal shows [default: from NO_COLOR, COLORTERM and TERM: 16 for
@@ -437,6 +442,7 @@ impl Default for ExploreArgs {
             target: None,
             theme: None,
             ascii: false,
+            mouse: false,
             no_mouse: false,
             colors: None,
             fps: crate::explorer::DEFAULT_FPS,
@@ -686,11 +692,20 @@ pub fn explore(args: &ExploreArgs) -> ExitCode {
             "the explorer needs an interactive terminal; for a headless run use `poromix run {target}`"
         )));
     }
+    // A terminal that cannot address the cursor gets one line, before any control code.
+    let term = std::env::var("TERM").unwrap_or_default();
+    if let Some(why) = crate::explorer::term::refusal(&term, crate::explorer::term::terminfo_entry)
+    {
+        let target = args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET);
+        return fail(&CliError::input(format!(
+            "{why}, which the explorer needs; for its screen as text use `poromix snapshot {target} --out F.txt` (or `--out -`), for a headless run `poromix run {target}`"
+        )));
+    }
     let launch = crate::explorer::Launch {
         theme: args.theme,
         colors: args.colors.map(Into::into),
         ascii: args.ascii,
-        mouse: !args.no_mouse,
+        mouse: args.mouse,
         fps: args.fps,
         paused: args.paused,
     };

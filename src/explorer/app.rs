@@ -64,6 +64,8 @@ pub struct Options {
     /// A preset to run beside every preset the session loads (`explore --compare`), with
     /// the session's `--set` changes too.
     pub compare: Option<Preset>,
+    /// The mouse is captured from the start (`explore --mouse`; `M` switches it).
+    pub mouse: bool,
 }
 
 impl Default for Options {
@@ -80,6 +82,7 @@ impl Default for Options {
             lesson: None,
             scene: 0,
             compare: None,
+            mouse: false,
         }
     }
 }
@@ -292,6 +295,11 @@ pub struct App {
     pub run_to: Option<f64>,
     /// Days marked with `m` on the time axis (ascending); `w` writes them as a lesson.
     pub bookmarks: Vec<f64>,
+    /// The mouse is captured (`M`): a click on the heatmap and the wheel act; off, the
+    /// terminal selects and copies text.
+    pub mouse: bool,
+    /// Two runs on a screen with room for one heatmap: B's is shown instead of A's (`c`).
+    pub show_compared: bool,
     dirty: bool,
     quit: bool,
     /// `q` was pressed once with something unsaved: the next `q` quits.
@@ -364,6 +372,8 @@ impl App {
             independent_scales: false,
             run_to: None,
             bookmarks: Vec::new(),
+            mouse: options.mouse,
+            show_compared: false,
             dirty: true,
             quit: false,
             quit_armed: false,
@@ -1337,6 +1347,26 @@ impl App {
             }
             Action::NextBookmark => {
                 self.next_bookmark();
+                Vec::new()
+            }
+            Action::ToggleMouse => {
+                self.mouse = !self.mouse;
+                self.say(
+                    if self.mouse {
+                        "mouse on: a click on the heatmap moves the probe and the cursor, the wheel the cursor (M: off, for the terminal's selection)"
+                    } else {
+                        "mouse off: the terminal selects and copies text (M: on)"
+                    },
+                    false,
+                );
+                vec![Command::Mouse(self.mouse)]
+            }
+            Action::SwapHeatmaps => {
+                if self.compare.is_none() {
+                    self.say("one run: c swaps the heatmaps of two (--compare)", false);
+                } else {
+                    self.show_compared = !self.show_compared;
+                }
                 Vec::new()
             }
             Action::ToggleScales => {

@@ -215,6 +215,8 @@ pub enum Command {
     /// Suspend like any full-screen program: the loop restores the terminal, stops, and
     /// takes the terminal again on `fg`.
     Suspend,
+    /// Capture the mouse (true) or leave it to the terminal (false).
+    Mouse(bool),
     /// Leave the explorer.
     Quit,
 }

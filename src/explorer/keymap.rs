@@ -78,6 +78,10 @@ pub enum Action {
     NextBookmark,
     /// Two runs on a shared scale / each on its own.
     ToggleScales,
+    /// Two runs where only one heatmap fits: show the other one (A / B).
+    SwapHeatmaps,
+    /// Capture the mouse (a click on the heatmap, the wheel) / leave it to the terminal.
+    ToggleMouse,
     /// Quit (with something unsaved, a first `q` or Esc only warns).
     Quit,
     /// Suspend until `fg`.
@@ -183,7 +187,7 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         shown: "l",
         keys: &[(key('l'), Action::ToggleLog)],
-        footer: None,
+        footer: Some(("l", "log")),
         help: "heatmap colours: linear / log (fields with positive values; p of both signs is blue–white–red, 0 white)",
     },
     Binding {
@@ -221,13 +225,13 @@ pub const KEYMAP: &[Binding] = &[
     Binding {
         shown: "a",
         keys: &[(key('a'), Action::ToggleSharedAxis)],
-        footer: None,
+        footer: Some(("a", "axis")),
         help: "the four fractions on one axis with a legend (the paper's Fig. 2) / a strip each",
     },
     Binding {
         shown: "t",
         keys: &[(key('t'), Action::ToggleTheme)],
-        footer: None,
+        footer: Some(("t", "theme")),
         help: "theme: dark / light / projector (black, 7:1 text, heavier curves; --theme at start, else COLORFGBG)",
     },
     Binding {
@@ -250,6 +254,12 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(key('i'), Action::ToggleScales)],
         footer: None,
         help: "two runs (--compare): a shared scale / each curve and heatmap on its own range",
+    },
+    Binding {
+        shown: "c",
+        keys: &[(key('c'), Action::SwapHeatmaps)],
+        footer: None,
+        help: "two runs on a screen too low for both heatmaps: show A's / B's",
     },
     Binding {
         shown: "PgDn  >  PgUp  <",
@@ -276,7 +286,7 @@ pub const KEYMAP: &[Binding] = &[
             (key('m'), Action::Bookmark),
             (key('\''), Action::NextBookmark),
         ],
-        footer: None,
+        footer: Some(("m '", "mark")),
         help: "bookmark the cursor's day on the time axis (again: remove) / jump to the next; w writes them as a lesson",
     },
     Binding {
@@ -296,6 +306,12 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(key('x'), Action::Picture), (key('X'), Action::PicturePng)],
         footer: Some(("x", "svg")),
         help: "write the screen as an SVG picture / X: as a PNG (for slides)",
+    },
+    Binding {
+        shown: "M",
+        keys: &[(key('M'), Action::ToggleMouse)],
+        footer: Some(("M", "mouse")),
+        help: "mouse on (a click on the heatmap, the wheel) / off, the default: the terminal selects and copies text",
     },
     Binding {
         shown: "?",
@@ -381,7 +397,7 @@ mod tests {
             Some(Action::Suspend)
         );
         assert_eq!(ctrl_action(&ev(KeyCode::Char('z'), none)), None);
-        assert_eq!(action(&ev(KeyCode::Char('c'), none)), None);
+        assert_eq!(action(&ev(KeyCode::Char('j'), none)), None);
         assert_eq!(action(&ev(KeyCode::F(1), none)), Some(Action::Help));
     }
 }

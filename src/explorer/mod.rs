@@ -19,6 +19,7 @@ pub mod overlays;
 pub mod picture;
 pub mod scale;
 pub mod sgr;
+pub mod term;
 pub mod theme;
 pub mod ui;
 pub mod view;
@@ -231,6 +232,9 @@ pub struct Session<B: Backend, D: Driver> {
     pub frames: u64,
     /// What Ctrl-Z / SIGTSTP does with the terminal (nothing for a test backend).
     pub on_suspend: fn(&mut Terminal<B>) -> io::Result<()>,
+    /// What `M` does with the terminal: capture the mouse (true) or give it back (nothing
+    /// for a test backend).
+    pub on_mouse: fn(&mut Terminal<B>, bool) -> io::Result<()>,
     /// The shortest time between two frames drawn for the worker's news (`--fps`); what the
     /// user does is drawn at once. `None` draws every change as it comes (a test's session).
     pub frame_interval: Option<Duration>,
@@ -255,6 +259,7 @@ where
             driver,
             frames: 0,
             on_suspend: |_| Ok(()),
+            on_mouse: |_, _| Ok(()),
             frame_interval: None,
             last_frame: None,
             suspend_requested: false,
@@ -340,6 +345,12 @@ where
                     self.app.update(Event::Done(res));
                 }
                 Command::Suspend => self.suspend_requested = true,
+                Command::Mouse(on) => {
+                    if let Err(e) = (self.on_mouse)(&mut self.terminal, on) {
+                        self.app
+                            .update(Event::Done(Err(format!("cannot switch the mouse: {e}"))));
+                    }
+                }
                 Command::Quit => {}
             }
         }
@@ -497,8 +508,20 @@ fn take_terminal() -> io::Result<()> {
     Ok(())
 }
 
-/// Whether this process's explorer captures the mouse (set once by [`run`], read when
-/// the terminal is taken back after a suspension).
+/// Captures the mouse (`on`) or gives it back to the terminal, and remembers which for a
+/// suspension ([`MOUSE`]).
+fn mouse_crossterm(_: &mut Tty, on: bool) -> io::Result<()> {
+    MOUSE.store(on, std::sync::atomic::Ordering::Relaxed);
+    if on {
+        io::stdout().execute(ct::EnableMouseCapture)?;
+    } else {
+        io::stdout().execute(ct::DisableMouseCapture)?;
+    }
+    Ok(())
+}
+
+/// Whether this process's explorer captures the mouse (set by [`run`] and by `M`, read
+/// when the terminal is taken back after a suspension).
 static MOUSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Gives the terminal back: ratatui's restore (raw mode off, the main screen) and the
@@ -542,9 +565,10 @@ pub struct Launch {
     pub theme: Option<Theme>,
     /// The colour depth [default: from the environment, [`ColorMode::detect`]].
     pub colors: Option<ColorMode>,
-    /// Everything in pure ASCII.
+    /// Everything in pure ASCII (also without it when the locale is not UTF-8).
     pub ascii: bool,
-    /// Capture the mouse.
+    /// Capture the mouse from the start (`--mouse`; off by default, so that the terminal
+    /// selects and copies text; `M` switches it).
     pub mouse: bool,
     /// The most frames a second drawn for the simulation's news (keys are drawn at once).
     pub fps: u32,
@@ -564,7 +588,7 @@ impl Default for Launch {
             theme: None,
             colors: None,
             ascii: false,
-            mouse: true,
+            mouse: false,
             fps: DEFAULT_FPS,
             paused: false,
         }
@@ -596,11 +620,13 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let options = Options {
         colors: launch.colors.unwrap_or_else(ColorMode::detect),
         theme: launch.theme.unwrap_or_else(Theme::detect),
-        ascii: launch.ascii,
+        // A locale whose characters are not UTF-8 (LANG=C, LC_ALL=POSIX) gets ASCII.
+        ascii: launch.ascii || !term::utf8_environment(),
         paused: launch.paused || lesson.is_some(),
         sets,
         lesson,
         compare,
+        mouse: launch.mouse,
         ..Options::default()
     };
     let mouse = launch.mouse;
@@ -616,13 +642,13 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
         io::stdout(),
         basic16,
     )))?;
-    MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);
-    if mouse {
-        io::stdout().execute(ct::EnableMouseCapture)?;
-    }
     let driver = ThreadedDriver::spawn(worker, signals)?;
     let mut session = Session::new(terminal, app, driver);
+    if mouse {
+        mouse_crossterm(&mut session.terminal, true)?;
+    }
     session.on_suspend = suspend_crossterm;
+    session.on_mouse = mouse_crossterm;
     session.frame_interval = Some(Duration::from_secs_f64(1.0 / f64::from(launch.fps.max(1))));
     let result = session.run();
     let Session {

@@ -1,5 +1,7 @@
-//! Footer: the keys, laid out in whole entries (an entry never breaks across lines), and
-//! `L locked` while the heatmap's range is locked.
+//! Footer: the keys, laid out in whole entries (an entry never breaks across lines), on at
+//! most [`MAX_LINES`] lines; `L locked` while the heatmap's range is locked, and the
+//! mouse's state (`M mouse off`) always. What does not fit is left out from the end, and
+//! `?` then says `all keys`: the help lists every key.
 
 use super::super::app::App;
 use super::super::keymap::KEYMAP;
@@ -8,30 +10,42 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
+/// The most lines the footer takes.
+pub const MAX_LINES: usize = 2;
+
+/// Entries shown whatever the width: the mouse's state, help and quit.
+const PINNED: [&str; 3] = ["M", "?", "q"];
+
 /// The footer's (keys, label) pairs, from [`KEYMAP`], with `L locked` first when the
-/// heatmap field's range is `locked`.
-fn entries(locked: bool) -> impl Iterator<Item = (&'static str, &'static str)> {
+/// heatmap field's range is `locked`, and the mouse's label its state.
+fn entries(locked: bool, mouse: bool) -> Vec<(&'static str, &'static str)> {
     locked
         .then_some(("L", "locked"))
         .into_iter()
-        .chain(KEYMAP.iter().filter_map(|b| b.footer))
-}
-
-/// True when the heatmap's field has a locked range.
-fn locked(app: &App) -> bool {
-    app.locked_range(app.field).is_some()
+        .chain(
+            KEYMAP
+                .iter()
+                .filter_map(|b| b.footer)
+                .map(|(k, d)| match k {
+                    "M" if mouse => (k, "mouse on"),
+                    "M" => (k, "mouse off"),
+                    _ => (k, d),
+                }),
+        )
+        .collect()
 }
 
 /// The entries of each line at `width`: as many whole entries per line as fit.
-fn layout(width: u16, locked: bool) -> Vec<Vec<(&'static str, &'static str)>> {
-    let width = usize::from(width.max(1));
+fn wrap(
+    width: usize,
+    entries: &[(&'static str, &'static str)],
+) -> Vec<Vec<(&'static str, &'static str)>> {
     let mut lines: Vec<Vec<(&str, &str)>> = vec![Vec::new()];
     let mut used = 0;
-    for (k, d) in entries(locked) {
+    for &(k, d) in entries {
         // "k d" plus two spaces before the next entry.
         let len = k.chars().count() + 1 + d.chars().count();
-        let sep = if used == 0 { 0 } else { 2 };
-        if used > 0 && used + sep + len > width {
+        if used > 0 && used + 2 + len > width {
             lines.push(Vec::new());
             used = 0;
         }
@@ -43,14 +57,43 @@ fn layout(width: u16, locked: bool) -> Vec<Vec<(&'static str, &'static str)>> {
     lines
 }
 
-/// Rows the footer needs at `width` (at most 3; what does not fit is in the help).
+/// The lines at `width`: every entry when they fit in [`MAX_LINES`], else the first ones
+/// that fit with the [`PINNED`] ones, `?` saying `all keys`.
+fn layout(width: u16, locked: bool, mouse: bool) -> Vec<Vec<(&'static str, &'static str)>> {
+    let width = usize::from(width.max(1));
+    let mut all = entries(locked, mouse);
+    let lines = wrap(width, &all);
+    if lines.len() <= MAX_LINES {
+        return lines;
+    }
+    for e in all.iter_mut().filter(|e| e.0 == "?") {
+        e.1 = "all keys";
+    }
+    while let Some(i) = all.iter().rposition(|e| !PINNED.contains(&e.0)) {
+        all.remove(i);
+        let lines = wrap(width, &all);
+        if lines.len() <= MAX_LINES {
+            return lines;
+        }
+    }
+    wrap(width, &all)
+}
+
+/// True when the heatmap's field has a locked range.
+fn locked(app: &App) -> bool {
+    app.locked_range(app.field).is_some()
+}
+
+/// Rows the footer needs at `width` (at most [`MAX_LINES`]).
 pub fn height(app: &App, width: u16) -> u16 {
-    layout(width, locked(app)).len().clamp(1, 3) as u16
+    layout(width, locked(app), app.mouse)
+        .len()
+        .clamp(1, MAX_LINES) as u16
 }
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.colors;
-    let lines: Vec<Line> = layout(area.width, locked(app))
+    let lines: Vec<Line> = layout(area.width, locked(app), app.mouse)
         .into_iter()
         .map(|entries| {
             let mut spans = Vec::new();
@@ -65,4 +108,39 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         })
         .collect();
     frame.render_widget(Paragraph::new(lines), area);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn at_80_columns_two_lines_show_the_mouse_and_point_to_every_key() {
+        for locked in [false, true] {
+            for mouse in [false, true] {
+                let lines = layout(80, locked, mouse);
+                assert!(lines.len() <= MAX_LINES, "{lines:?}");
+                let shown: Vec<_> = lines.concat();
+                let state = if mouse { "mouse on" } else { "mouse off" };
+                assert!(shown.contains(&("M", state)), "{shown:?}");
+                assert!(shown.iter().any(|e| e.0 == "q"), "{shown:?}");
+                // Something left out: `?` says that the help has every key.
+                let all = entries(locked, mouse).len();
+                let help = shown.iter().find(|e| e.0 == "?").expect("? shown");
+                assert_eq!(help.1 == "all keys", shown.len() < all, "{shown:?}");
+                for l in &lines {
+                    let w: usize = l
+                        .iter()
+                        .map(|(k, d)| k.chars().count() + 1 + d.chars().count())
+                        .sum::<usize>()
+                        + 2 * (l.len() - 1);
+                    assert!(w <= 80, "{l:?}");
+                }
+            }
+        }
+        // Wide: everything, one line.
+        let wide = layout(300, false, false);
+        assert_eq!(wide.len(), 1);
+        assert!(wide[0].contains(&("?", "help")));
+    }
 }
