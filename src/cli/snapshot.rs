@@ -15,12 +15,18 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     use crate::explorer::{ColorMode, picture};
     use crate::model::overrides;
 
-    let format = picture::Format::from_path(&args.out).ok_or_else(|| {
-        CliError::input(format!(
-            "--out {}: the picture's name must end in .svg, .png or .txt",
-            args.out.display()
-        ))
-    })?;
+    // `-`: the text to standard output (a terminal that cannot run the explorer).
+    let to_stdout = args.out.as_os_str() == "-";
+    let format = if to_stdout {
+        picture::Format::Text
+    } else {
+        picture::Format::from_path(&args.out).ok_or_else(|| {
+            CliError::input(format!(
+                "--out {}: the picture's name must end in .svg, .png or .txt, or be - (text to standard output)",
+                args.out.display()
+            ))
+        })?
+    };
     let (width, height) = parse_size(
         &args.size,
         crate::explorer::ui::MIN_WIDTH,
@@ -105,6 +111,23 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     let buf = picture::render(&app, width, height);
     let bytes = picture::encode(&buf, theme, format)
         .map_err(|e| CliError::input(format!("--out {}: {e}", args.out.display())))?;
+    if to_stdout {
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        out.write_all(&bytes)
+            .and_then(|()| out.flush())
+            .map_err(|e| CliError::io(&args.out, e))?;
+        // The text alone on stdout; a stop is said on stderr (and by the exit code).
+        if let RunState::Stopped(e) = &app.run {
+            let _ = writeln!(
+                std::io::stderr(),
+                "the solver stopped at day {:.2}, before day {day}: {e}",
+                app.latest_t()
+            );
+            return Ok(super::EXIT_SOLVER);
+        }
+        return Ok(super::EXIT_OK);
+    }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| CliError::io(dir, e))?;
     }
