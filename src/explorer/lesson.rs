@@ -48,12 +48,44 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
 ];
 
-/// The most lines a caption may have (the caption panel shows them all).
-pub const CAPTION_LINES: usize = 6;
+/// The most rows a caption may take in the caption panel of an 80-column screen (78
+/// columns inside its border, wrapped by words): the panel shows them all at 80×24.
+pub const CAPTION_ROWS: usize = 6;
+/// The width a caption is measured at for [`CAPTION_ROWS`]: an 80-column screen's caption
+/// panel inside its border.
+pub const CAPTION_WIDTH: u16 = 78;
 /// The most characters a caption may have.
 pub const CAPTION_CHARS: usize = 600;
 /// The most scenes a lesson may have.
 pub const MAX_SCENES: usize = 100;
+
+/// A caption as the lesson file has it, as paragraphs: a blank line between two, the
+/// lines of one joined by a space (a file may wrap its text where it likes); one line
+/// each, without the spaces around them.
+pub fn paragraphs(text: &str) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut current: Vec<&str> = Vec::new();
+    for line in text.lines().map(str::trim).chain([""]) {
+        if line.is_empty() {
+            if !current.is_empty() {
+                out.push(current.join(" "));
+                current.clear();
+            }
+        } else {
+            current.push(line);
+        }
+    }
+    out.join("\n")
+}
+
+/// Rows the paragraphs of `text` (one a line) take wrapped by words at `width` columns, as
+/// the caption panel wraps them.
+pub fn caption_rows(text: &str, width: u16) -> usize {
+    let lines: Vec<ratatui::text::Line> = text.lines().map(ratatui::text::Line::from).collect();
+    ratatui::widgets::Paragraph::new(lines)
+        .wrap(ratatui::widgets::Wrap { trim: true })
+        .line_count(width)
+}
 
 /// A lesson: its title and its scenes, in order.
 #[derive(Debug, Clone, PartialEq)]
@@ -387,14 +419,14 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
             ));
         }
         let text = |t: &Spanned<String>, name: &str| -> Result<String, PresetError> {
-            let text = t.get_ref().trim().to_string();
-            let lines = text.lines().count();
-            if lines > CAPTION_LINES || text.chars().count() > CAPTION_CHARS {
+            let text = paragraphs(t.get_ref());
+            let rows = caption_rows(&text, CAPTION_WIDTH);
+            if rows > CAPTION_ROWS || text.chars().count() > CAPTION_CHARS {
                 return Err(error(
                     Some(t.span().start),
                     &key(name),
                     format!(
-                        "{lines} lines, {} characters: a {name} has at most {CAPTION_LINES} lines and {CAPTION_CHARS} characters (it is read from a projected screen)",
+                        "{rows} rows at 80 columns, {} characters: a {name} has at most {CAPTION_ROWS} rows on an 80-column screen and {CAPTION_CHARS} characters (it is read from a projected screen)",
                         text.chars().count()
                     ),
                 ));
@@ -898,11 +930,24 @@ mod tests {
         );
         let e = err(&scene("preset = \"default\"\nday = 4\nzoom = 2"));
         assert!(e.starts_with("bad.toml:5:1: unknown field `zoom`"), "{e}");
-        let long = "a line\n".repeat(CAPTION_LINES + 1);
+        // Seven paragraphs of a line each: seven rows.
+        let long = "a line\n\n".repeat(CAPTION_ROWS + 1);
         let e = err(&format!(
             "title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"\"\"\n{long}\"\"\"\n"
         ));
-        assert!(e.contains("`scene.1.caption`: 7 lines"), "{e}");
+        assert!(e.contains("`scene.1.caption`: 7 rows at 80 columns"), "{e}");
+        // The same lines without blank lines between them: one paragraph, one row.
+        let one = "a line\n".repeat(CAPTION_ROWS + 1);
+        let lesson = parse(
+            &format!("title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"\"\"\n{one}\"\"\"\n"),
+            "ok.toml",
+            None,
+        )
+        .unwrap();
+        assert_eq!(
+            lesson.scenes[0].caption,
+            ["a line"; CAPTION_ROWS + 1].join(" ")
+        );
         let e = err("[[scene]]\nday = 4\ncaption = \"c\"\n");
         assert!(e.contains("missing field `preset`"), "{e}");
     }

@@ -2654,3 +2654,143 @@ fn ascii_screens_say_everything_in_ascii() {
         advance_until_paused(&mut l, 2000);
     }
 }
+
+/// The main screen's cells of the heatmap's map, as the last frame drew them: there and
+/// with something drawn in them (not a frame drawn empty).
+fn map_is_drawn(s: &S) -> bool {
+    let Some(map) = s.app.drawn.heatmap_map else {
+        return false;
+    };
+    let b = buffer(s);
+    map.height >= 2
+        && (map.y..map.bottom()).any(|y| (map.x..map.right()).any(|x| b[(x, y)].symbol() != " "))
+}
+
+/// 80×24, the size of most terminals, is the first layout: every view of a run paused at
+/// day 10 (the probe, each heatmap field, the profiles, the fractions on one axis, help,
+/// the parameter panel), with the map drawn in each and nothing cut without a word.
+#[test]
+fn every_view_at_80x24() {
+    let mut s = session(80, 24, ColorMode::NoColor);
+    advance(&mut s, 240);
+    key(&mut s, ' ');
+    assert!(s.app.paused);
+    assert_ui_snapshot!("at_80x24_probe", text(buffer(&s)));
+    for field in Field::ALL {
+        assert_eq!(s.app.field, field);
+        assert!(map_is_drawn(&s), "{field:?}");
+        if field != Field::Xi {
+            assert_ui_snapshot!(
+                format!("at_80x24_field_{}", format!("{field:?}").to_lowercase()),
+                text(buffer(&s))
+            );
+        }
+        key(&mut s, 'h');
+    }
+    key(&mut s, 'v');
+    assert_ui_snapshot!("at_80x24_profiles", text(buffer(&s)));
+    key(&mut s, 'v');
+    key(&mut s, 'a');
+    assert_ui_snapshot!("at_80x24_one_axis", text(buffer(&s)));
+    key(&mut s, 'a');
+    key(&mut s, '?');
+    assert_ui_snapshot!("at_80x24_help", text(buffer(&s)));
+    press(&mut s, KeyCode::Esc);
+    key(&mut s, 'e');
+    assert_ui_snapshot!("at_80x24_panel", text(buffer(&s)));
+    press(&mut s, KeyCode::Esc);
+    // Mouse on: the footer says so.
+    key(&mut s, 'M');
+    assert!(text(buffer(&s)).contains("M mouse on"));
+}
+
+/// Two runs at 80×24: stacked while both heatmaps have room; lower, one at a time, `c`
+/// swapping A's and B's, the key on the frame; a strip that has no row is named with the
+/// key that shows it.
+#[test]
+fn two_runs_at_80x24_and_lower() {
+    let app = App::new(
+        small(presets::DEFAULT_PRESET),
+        Options {
+            colors: ColorMode::NoColor,
+            compare: Some(small("perfused-ic1-kg2-csat")),
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let mut s = running(app, 80, 24);
+    advance(&mut s, 240);
+    key(&mut s, ' ');
+    let t = text(buffer(&s));
+    assert!(t.contains("A: static-ic1-kg2-csat") && t.contains("B: perfused-ic1-kg2-csat"));
+    assert!(map_is_drawn(&s));
+    assert_ui_snapshot!("at_80x24_compare", t);
+    // Six rows fewer: one heatmap, A's, then B's with `c`.
+    resize(&mut s, 80, 18);
+    let t = text(buffer(&s));
+    assert!(t.contains("A: static-ic1-kg2-csat") && !t.contains("B: perfused"));
+    assert!(t.contains("c: B's heatmap") && map_is_drawn(&s), "{t}");
+    key(&mut s, 'c');
+    let t = text(buffer(&s));
+    assert!(t.contains("B: perfused-ic1-kg2-csat") && t.contains("c: A's heatmap"));
+    assert!(map_is_drawn(&s));
+    assert_ui_snapshot!("at_80x18_compare_b", t);
+    // The smallest screen, with a message in the header: the strips that have no row are
+    // named.
+    resize(&mut s, 80, 16);
+    key(&mut s, 'M');
+    let t = text(buffer(&s));
+    assert!(t.contains("p, r/r̄ hidden · a shows all"), "{t}");
+    assert_ui_snapshot!("at_80x16_hidden_strips", t);
+    key(&mut s, 'a');
+    assert!(!text(buffer(&s)).contains(" hidden · "));
+}
+
+/// Every scene of every builtin lesson at 80×24 (question scenes asked and answered): the
+/// caption's paragraphs whole in their panel, and each heatmap drawn (run B's too).
+#[test]
+fn every_builtin_lesson_scene_at_80x24() {
+    for (name, _) in poromix::explorer::lesson::BUILTIN {
+        let lesson = poromix::explorer::lesson::builtin(name).unwrap();
+        let n = lesson.scenes.len();
+        let mut s = lesson_session(lesson, 80, 24);
+        for k in 0..n {
+            if k > 0 {
+                press(&mut s, KeyCode::PageDown);
+            }
+            let scene = s.app.lesson.as_ref().unwrap().lesson.scenes[k].clone();
+            if scene.ask.is_some() {
+                advance_until_paused(&mut s, 3000);
+                assert_ui_snapshot!(format!("at_80x24_{name}_{}_ask", k + 1), text(buffer(&s)));
+                press(&mut s, KeyCode::PageDown);
+            }
+            advance_until_paused(&mut s, 3000);
+            assert!((s.app.latest_t() - scene.day).abs() < 0.05, "{name} {k}");
+            let t = text(buffer(&s));
+            // The caption's last words are on the screen: nothing was cut.
+            let last: String = scene
+                .caption
+                .split_whitespace()
+                .rev()
+                .take(3)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect::<Vec<_>>()
+                .join(" ");
+            let flat = t
+                .replace('│', " ")
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ");
+            assert!(
+                flat.contains(&last),
+                "{name} scene {}: {last:?} not in\n{t}",
+                k + 1
+            );
+            assert!(map_is_drawn(&s), "{name} scene {}:\n{t}", k + 1);
+            assert!(!t.contains(" hidden · "), "{name} scene {}:\n{t}", k + 1);
+            assert_ui_snapshot!(format!("at_80x24_{name}_{}", k + 1), t);
+        }
+    }
+}

@@ -10,17 +10,20 @@ use ratatui::widgets::{Paragraph, Wrap};
 /// The most rows the caption panel takes (its border included).
 pub const MAX_HEIGHT: u16 = 8;
 
-/// Rows the caption of the app's scene needs at `width` (0 without a lesson).
+/// Rows the caption of the app's scene needs at `width` (0 without a lesson): its
+/// paragraphs wrapped by words inside the border, as [`render`] draws them.
 pub fn height(app: &App, width: u16) -> u16 {
     let Some((_, text)) = scene_text(app) else {
         return 0;
     };
-    let w = usize::from(width.saturating_sub(2).max(1));
-    let rows: usize = text
-        .lines()
-        .map(|l| l.chars().count().div_ceil(w).max(1))
-        .sum();
+    let rows = paragraph(app, &text).line_count(width.saturating_sub(2).max(1));
     (rows as u16 + 2).min(MAX_HEIGHT)
+}
+
+/// The caption's paragraphs (a line of the lesson file each), wrapped by words.
+fn paragraph(app: &App, text: &str) -> Paragraph<'static> {
+    let lines: Vec<Line> = text.lines().map(|l| Line::from(l.to_string())).collect();
+    Paragraph::new(super::ascii_lines(app.ascii, lines)).wrap(Wrap { trim: true })
 }
 
 /// The panel's title and the caption of the app's scene.
@@ -51,6 +54,14 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         return;
     };
     let c = app.colors;
+    // Too long for the frame: the scene's part, without the lesson's title.
+    let title = if title.chars().count() + 2 > usize::from(area.width) {
+        title
+            .split_once(" · ")
+            .map_or(title.clone(), |(_, scene)| format!(" {scene}"))
+    } else {
+        title
+    };
     let title = if app.ascii {
         super::ascii_text(&title).into_owned()
     } else {
@@ -68,10 +79,5 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         };
         block = block.title_bottom(Line::styled(keys, c.dim()).right_aligned());
     }
-    let lines: Vec<Line> = text.lines().map(|l| Line::from(l.to_string())).collect();
-    let lines = super::ascii_lines(app.ascii, lines);
-    frame.render_widget(
-        Paragraph::new(lines).wrap(Wrap { trim: true }).block(block),
-        area,
-    );
+    frame.render_widget(paragraph(app, &text).block(block), area);
 }

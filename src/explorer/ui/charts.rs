@@ -280,13 +280,54 @@ fn draw_chart<'a>(
 
 /// Draws the six strips of a panel: the four fractions on one axis when the app asks for
 /// it ([`render_strips_shared`]), else a strip each ([`render_strips`]).
+/// Where the strips do not all have a row, the last row says which are hidden and what
+/// shows them ([`hidden_line`]).
 pub(super) fn draw_strips(app: &App, strips: &[Strip<'_>], frame: &mut Frame, area: Rect) {
+    // Rows each way needs: a strip each, or a row for the fractions' chart and one for
+    // each of the rest.
+    let needed = if app.shared_axis { 4 } else { 7 };
+    let rows = usize::from(area.height);
+    if rows < needed.min(strips.len()) && rows > 0 {
+        let [shown, note] =
+            Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(area);
+        // A strip a row, the last ones hidden.
+        let keep = rows - 1;
+        render_strips(
+            app.colors,
+            &app.params,
+            &strips[..keep.min(strips.len())],
+            frame,
+            shown,
+        );
+        let hidden: Vec<&str> = strips[keep.min(strips.len())..]
+            .iter()
+            .map(|s| s.series.name(app.ascii))
+            .collect();
+        let text = hidden_line(&hidden, !app.shared_axis && rows >= 4);
+        frame.render_widget(
+            Paragraph::new(fit(&text, usize::from(note.width))).style(app.colors.key()),
+            note,
+        );
+        return;
+    }
     if app.shared_axis {
         let baseline = app.baseline.is_some();
         render_strips_shared(app.colors, &app.params, strips, baseline, frame, area);
     } else {
         render_strips(app.colors, &app.params, strips, frame, area);
     }
+}
+
+/// The line that says which strips are `hidden` for want of rows, and what shows them:
+/// `a` (the four fractions on one axis, three rows fewer) when `one_axis_fits`, else a
+/// taller screen.
+fn hidden_line(hidden: &[&str], one_axis_fits: bool) -> String {
+    let how = if one_axis_fits {
+        "a shows all"
+    } else {
+        "a taller screen shows all"
+    };
+    format!("{} hidden · {how}", hidden.join(", "))
 }
 
 /// The four fractions on one axis (the paper's Fig. 2): one chart, each fraction in its

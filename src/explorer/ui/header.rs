@@ -64,13 +64,28 @@ fn rows(text: &str, width: u16, cap: usize) -> usize {
         .clamp(1, cap)
 }
 
-/// Rows the header needs at `width`: two lines, the description (at most 2 rows) and the
-/// stop or message (at most 3).
-pub fn height(app: &App, width: u16) -> u16 {
+/// From this screen height on (rows) the description takes up to two rows and a message
+/// up to three; below, one row each (cut with `…`), so that an 80×24 screen keeps its rows
+/// for the panels.
+pub const ROOMY: u16 = 30;
+
+/// The most rows of the description (`i` = 0) and of the stop or message (`i` = 1) on a
+/// screen `screen_h` rows high.
+fn cap(i: usize, screen_h: u16) -> usize {
+    match (i, screen_h >= ROOMY) {
+        (0, true) => 2,
+        (_, true) => 3,
+        (_, false) => 1,
+    }
+}
+
+/// Rows the header needs at `width` on a screen `screen_h` rows high: two lines, the
+/// description and the stop or message ([`cap`] rows each).
+pub fn height(app: &App, width: u16, screen_h: u16) -> u16 {
     let d = details(app);
     let mut n = 2;
     for (i, (text, _)) in d.iter().enumerate() {
-        n += rows(text, width, if i == 0 { 2 } else { 3 });
+        n += rows(text, width, cap(i, screen_h));
     }
     n as u16
 }
@@ -117,7 +132,8 @@ fn fit_parts(parts: Vec<Part>, sep: &Span<'static>, width: u16) -> Line<'static>
     Line::from(spans)
 }
 
-pub fn render(app: &App, frame: &mut Frame, area: Rect) {
+/// The header in `area`, on a screen `screen_h` rows high ([`height`]).
+pub fn render(app: &App, frame: &mut Frame, area: Rect, screen_h: u16) {
     let c = app.colors;
     let bold = Style::new().add_modifier(Modifier::BOLD);
     let dim = c.dim();
@@ -266,18 +282,19 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let heights: Vec<Constraint> = d
         .iter()
         .enumerate()
-        .map(|(i, (t, _))| {
-            Constraint::Length(rows(t, area.width, if i == 0 { 2 } else { 3 }) as u16)
-        })
+        .map(|(i, (t, _))| Constraint::Length(rows(t, area.width, cap(i, screen_h)) as u16))
         .collect();
     let areas = Layout::vertical(heights).split(rest);
-    for ((text, is_error), a) in d.into_iter().zip(areas.iter()) {
+    for (i, ((text, is_error), a)) in d.into_iter().zip(areas.iter()).enumerate() {
         let style = if is_error { c.error() } else { dim };
         let text = if app.ascii {
             super::ascii_text(&text).into_owned()
         } else {
             text
         };
+        // What does not fit its rows ends in `…`.
+        let room = usize::from(area.width) * cap(i, screen_h);
+        let text = super::fit(&text, room);
         frame.render_widget(
             Paragraph::new(Line::styled(text, style)).wrap(Wrap { trim: false }),
             *a,

@@ -58,6 +58,9 @@ pub struct Run<'a> {
     pub known: Option<(f32, f32)>,
     /// The other run's range of the field, for a shared scale.
     pub shared_with: Option<(f32, f32)>,
+    /// The key that shows the other run's heatmap instead, on the frame's bottom edge, when
+    /// only one of two has room.
+    pub swap: Option<&'static str>,
 }
 
 impl<'a> Run<'a> {
@@ -75,6 +78,7 @@ impl<'a> Run<'a> {
             }),
             known: app.known_range(app.field),
             shared_with: app.shared_range(false),
+            swap: None,
         }
     }
 
@@ -86,6 +90,7 @@ impl<'a> Run<'a> {
             label: Some(format!("B: {}", other.label())),
             known: None,
             shared_with: app.shared_range(true),
+            swap: None,
         }
     }
 }
@@ -131,7 +136,10 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     } else {
         format!("{title}{hint} ")
     };
-    let block = super::panel(c, title);
+    let mut block = super::panel(c, title);
+    if let Some(swap) = run.swap {
+        block = block.title_bottom(Line::styled(swap, c.key()).right_aligned());
+    }
     frame.render_widget(block, area);
     let Some((labels, map, axis, legend)) = parts(area) else {
         return;

@@ -30,6 +30,10 @@ pub const WIDE: u16 = 180;
 /// From this width on (columns) two runs' heatmaps show side by side; below, stacked.
 pub const SIDE_BY_SIDE: u16 = 160;
 
+/// The lowest heatmap panel (rows) two runs' heatmaps are stacked at: its frame, 4 rows of
+/// map, the time axis and the legend. Lower, one shows at a time (`c` swaps them).
+pub const MIN_MAP_PANEL: u16 = 8;
+
 /// Smallest usable terminal width, columns.
 pub const MIN_WIDTH: u16 = 60;
 /// Smallest usable terminal height, rows.
@@ -54,14 +58,26 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
             area,
         );
     }
-    header::render(app, frame, a.header);
+    header::render(app, frame, a.header, area.height);
     if let Some(probe) = a.probe {
         charts::render(app, frame, probe);
     }
     if let Some(profile) = a.profiles {
         profiles::render(app, frame, profile);
     }
-    heatmap::render(app, frame, a.heatmap);
+    match (&app.compare, a.alternating) {
+        // Room for one heatmap of two: A's or B's (`c`), the key on its frame.
+        (Some(other), true) => {
+            let (mut run, swap) = if app.show_compared {
+                (heatmap::Run::compared(app, other), " c: A's heatmap ")
+            } else {
+                (heatmap::Run::main(app), " c: B's heatmap ")
+            };
+            run.swap = (!app.figure).then_some(swap);
+            heatmap::render_run(app, &run, frame, a.heatmap);
+        }
+        _ => heatmap::render(app, frame, a.heatmap),
+    }
     if let (Some(other_area), Some(other)) = (a.compared, &app.compare) {
         heatmap::render_run(app, &heatmap::Run::compared(app, other), frame, other_area);
     }
@@ -96,8 +112,11 @@ pub struct Areas {
     pub profiles: Option<Rect>,
     /// The heatmap panel.
     pub heatmap: Rect,
-    /// The compared run's heatmap panel, when there is one.
+    /// The compared run's heatmap panel, when there is one and it has room.
     pub compared: Option<Rect>,
+    /// Two runs, room for one heatmap: [`Areas::heatmap`] shows A's or B's
+    /// ([`App::show_compared`]).
+    pub alternating: bool,
     /// A lesson's caption, when there is one.
     pub caption: Option<Rect>,
     /// The footer.
@@ -106,7 +125,7 @@ pub struct Areas {
 
 /// The layout of [`render`].
 pub fn areas(app: &App, area: Rect) -> Areas {
-    let header_h = header::height(app, area.width);
+    let header_h = header::height(app, area.width, area.height);
     let footer_h = if app.figure {
         0
     } else {
@@ -137,8 +156,11 @@ pub fn areas(app: &App, area: Rect) -> Areas {
             View::Profiles => (None, Some(left), right),
         }
     };
-    // Two runs: two heatmaps, side by side from [`SIDE_BY_SIDE`] columns, else stacked.
-    let (heatmap, compared) = if app.compare.is_some() {
+    // Two runs: two heatmaps, side by side from [`SIDE_BY_SIDE`] columns, else stacked
+    // where both have room, else one at a time.
+    let alternating =
+        app.compare.is_some() && area.width < SIDE_BY_SIDE && heatmap.height < 2 * MIN_MAP_PANEL;
+    let (heatmap, compared) = if app.compare.is_some() && !alternating {
         let [a, b] = if area.width >= SIDE_BY_SIDE {
             Layout::horizontal([Constraint::Fill(1); 2]).areas(heatmap)
         } else {
@@ -154,6 +176,7 @@ pub fn areas(app: &App, area: Rect) -> Areas {
         profiles,
         heatmap,
         compared,
+        alternating,
         caption: (caption_h > 0).then_some(caption_area),
         footer: bottom,
     }

@@ -41,10 +41,17 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
         "x"
     };
     let title = match app.view_row() {
-        Some(r) => format!(
-            " profiles at t = {:.2} d · {coord}: wall 0 → fluid L ",
-            r.t_days
-        ),
+        Some(r) => {
+            let long = format!(
+                " profiles at t = {:.2} d · {coord}: wall 0 → fluid L ",
+                r.t_days
+            );
+            if long.chars().count() + 2 <= usize::from(area.width) {
+                long
+            } else {
+                format!(" profiles at t = {:.2} d ", r.t_days)
+            }
+        }
         None => " profiles ".to_string(),
     };
     let block = super::panel(c, title);
