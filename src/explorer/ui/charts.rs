@@ -7,6 +7,7 @@
 use super::super::app::App;
 use super::super::history::{self, Field, Row, Series};
 use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
+use super::super::scale::step_up;
 use super::{fit, units};
 use crate::model::params::Params;
 use ratatui::Frame;
@@ -74,16 +75,18 @@ fn name_cell(name: &str) -> (String, usize) {
 }
 
 /// The range a strip is drawn over, from the data's (`lo`, `hi`): a fraction's and
-/// r/r̄'s from 0 (so that 0.035 % to 55.7 % and 4e-10 to 8e-3 do not look alike), and
-/// widened to take in the strip's level (c_thr, the switch's threshold), which is then
-/// always drawn.
+/// r/r̄'s from 0 (so that 0.035 % to 55.7 % and 4e-10 to 8e-3 do not look alike) up to
+/// the data's largest rounded up to 1, 2 or 5 × 10^k (so that a growing curve is not
+/// redrawn on a new scale, and its tick label changed, on every frame: only when it
+/// crosses a step), and widened to take in the strip's level (c_thr, the switch's
+/// threshold), which is then always drawn.
 fn strip_range(series: Series, level: Option<f64>, (lo, hi): (f64, f64)) -> (f64, f64) {
     let from_zero = match series {
         Series::PhiN | Series::PhiV | Series::PhiQ | Series::PhiEcm | Series::R => true,
         Series::C | Series::P => false,
     };
     let (mut lo, mut hi) = if from_zero {
-        (lo.min(0.0), hi.max(0.0))
+        (lo.min(0.0), step_up(hi).max(0.0))
     } else {
         (lo, hi)
     };
@@ -945,13 +948,13 @@ mod tests {
     #[test]
     fn fraction_strips_start_at_0_and_every_strip_takes_in_its_threshold() {
         // 0.035 % to 55.7 % and 4e-10 to 8e-3: both from 0.
-        assert_eq!(
-            strip_range(Series::PhiN, None, (3.5e-4, 0.557)),
-            (0.0, 0.557)
-        );
-        assert_eq!(strip_range(Series::PhiV, None, (4e-10, 8e-3)), (0.0, 8e-3));
+        // Up to the step above: 55.7 % to 1, 0.8 % (a step) to itself.
+        assert_eq!(strip_range(Series::PhiN, None, (3.5e-4, 0.557)), (0.0, 1.0));
+        assert_eq!(strip_range(Series::PhiV, None, (4e-10, 8e-3)), (0.0, 1e-2));
+        assert_eq!(strip_range(Series::PhiQ, None, (4e-10, 5e-3)), (0.0, 5e-3));
         // r/r̄ early in a run, below its threshold (r in the model's units): up to it.
         assert_eq!(strip_range(Series::R, Some(1e-4), (0.0, 2e-5)), (0.0, 1e-4));
+        assert_eq!(strip_range(Series::R, Some(1e-4), (0.0, 1.3e-4)), (0.0, 2e-4));
         // c above c_thr: down to it; p as it is.
         assert_eq!(
             strip_range(Series::C, Some(1.6e-6), (5e-6, 6.4e-6)),
