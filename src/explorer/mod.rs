@@ -237,7 +237,11 @@ pub struct Session<B: Backend, D: Driver> {
     pub on_mouse: fn(&mut Terminal<B>, bool) -> io::Result<()>,
     /// The shortest time between two frames drawn for the worker's news (`--fps`); what the
     /// user does is drawn at once. `None` draws every change as it comes (a test's session).
+    /// A slow link widens it ([`Pacer`]).
     pub frame_interval: Option<Duration>,
+    /// How long the last frame's writes to the terminal took, which widens the interval
+    /// between the frames of news on a slow link.
+    pub pacer: Pacer,
     last_frame: Option<Instant>,
     suspend_requested: bool,
     /// The file name the last `w` wrote its preset under.
@@ -261,6 +265,7 @@ where
             on_suspend: |_| Ok(()),
             on_mouse: |_, _| Ok(()),
             frame_interval: None,
+            pacer: Pacer::default(),
             last_frame: None,
             suspend_requested: false,
             written_preset: None,
@@ -288,10 +293,13 @@ where
         Ok(())
     }
 
-    /// How long until the next frame may be drawn for the worker's news (zero: now).
+    /// How long until the next frame may be drawn for the worker's news (zero: now): the
+    /// interval of `--fps`, widened by a slow link ([`Pacer::interval`]).
     fn until_frame(&self) -> Duration {
         match (self.frame_interval, self.last_frame) {
-            (Some(interval), Some(last)) => interval.saturating_sub(last.elapsed()),
+            (Some(interval), Some(last)) => {
+                self.pacer.interval(interval).saturating_sub(last.elapsed())
+            }
             _ => Duration::ZERO,
         }
     }
@@ -364,11 +372,20 @@ where
         Ok(())
     }
 
-    /// Redraws now.
+    /// Redraws now. The frame is written whole before this returns: news that comes while
+    /// the terminal takes it is drawn by the next frame, from the newest state (no frame
+    /// waits behind another).
     pub fn draw(&mut self) -> Result<(), B::Error> {
         let app = &self.app;
         let mut drawn = app.drawn;
-        self.terminal.draw(|f| drawn = ui::render(app, f))?;
+        let start = Instant::now();
+        let mut rendered = Duration::ZERO;
+        self.terminal.draw(|f| {
+            drawn = ui::render(app, f);
+            rendered = start.elapsed();
+        })?;
+        // The rest of the draw: the diff and the writes, which block on a slow link.
+        self.pacer.wrote(start.elapsed().saturating_sub(rendered));
         self.app.drawn = drawn;
         self.frames += 1;
         self.last_frame = Some(Instant::now());
@@ -408,6 +425,32 @@ where
             return Err("the simulation worker ended unexpectedly".into());
         }
         Ok(())
+    }
+}
+
+/// The longest interval between two frames of news, however slow the link.
+pub const SLOWEST_FRAME: Duration = Duration::from_secs(1);
+
+/// The pace of the frames of news on the link: the last frame's writes took `blocked`
+/// (the terminal, or the pseudo-terminal of an SSH session, takes bytes only as fast as
+/// the link carries them); the next frame of news waits [`Pacer::interval`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Pacer {
+    blocked: Duration,
+}
+
+impl Pacer {
+    /// Records how long the last frame's writes took.
+    pub fn wrote(&mut self, blocked: Duration) {
+        self.blocked = blocked;
+    }
+
+    /// The interval between two frames of news: `base` (1/`--fps`), or, when the writes
+    /// block, twice as long as the last frame's took, so that the news takes at most half of
+    /// the link and a key's frame finds it free; at most [`SLOWEST_FRAME`] (never less
+    /// than `base`).
+    pub fn interval(&self, base: Duration) -> Duration {
+        (2 * self.blocked).clamp(base, SLOWEST_FRAME.max(base))
     }
 }
 
@@ -665,4 +708,29 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     }
     drop(guard);
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_link_whose_writes_block_widens_the_interval_up_to_a_second() {
+        let base = Duration::from_millis(250);
+        let mut p = Pacer::default();
+        assert_eq!(p.interval(base), base);
+        // Fast writes: the interval of --fps.
+        p.wrote(Duration::from_millis(2));
+        assert_eq!(p.interval(base), base);
+        // A frame that took 300 ms to go out: twice that.
+        p.wrote(Duration::from_millis(300));
+        assert_eq!(p.interval(base), Duration::from_millis(600));
+        // Never over a second; back to --fps when the link is free again.
+        p.wrote(Duration::from_secs(4));
+        assert_eq!(p.interval(base), SLOWEST_FRAME);
+        p.wrote(Duration::ZERO);
+        assert_eq!(p.interval(base), base);
+        // --fps 1 is never made faster.
+        assert_eq!(p.interval(Duration::from_secs(1)), Duration::from_secs(1));
+    }
 }
