@@ -1,16 +1,19 @@
 //! Bytes a second the explorer writes to its terminal: the default preset at the default
-//! speed (24 steps a second) and `--fps` (4 frames a second), on 256 colours (what
-//! `TERM=xterm-256color` gets over SSH), for every heatmap field at 80×24, 120×36 and
-//! 200×50. The frames are drawn by the explorer's own session on ratatui's crossterm
+//! speed (24 steps a second) and `--fps` (4 frames a second), for every heatmap field at
+//! 80×24, 120×36 and 200×50, on 256 colours (what `TERM=xterm-256color` gets over SSH),
+//! truecolour (`COLORTERM=truecolor`) and 16 colours (`TERM=linux`, written through the
+//! explorer's rewriting of the basic colours). The frames are drawn by the explorer's own session on ratatui's crossterm
 //! backend into a counter instead of a terminal: the bytes are those a terminal would get,
 //! and a simulated second is four frames of six steps each, so the numbers do not depend on
 //! the machine. It prints, for each size and field, the median and the largest of the
-//! seconds of the run (after its first, which draws the whole screen) as a Markdown table.
+//! seconds of the run (after its first, which draws the whole screen) as a Markdown table,
+//! a row per size and field.
 //!
 //! `cargo bench --bench link` (a filter, e.g. `120x36`, keeps the sizes that contain it).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use poromix::explorer::history::Field;
+use poromix::explorer::sgr::Basic16;
 use poromix::explorer::{App, ColorMode, DEFAULT_FPS, Event, Options, Session, Speed, SyncDriver};
 use poromix::presets;
 use ratatui::Terminal;
@@ -33,13 +36,14 @@ impl Write for Counter {
     }
 }
 
-/// The bytes of each simulated second of a whole run at `w`×`h` showing `field`.
-fn seconds(w: u16, h: u16, field: Field) -> Vec<u64> {
+/// The bytes of each simulated second of a whole run at `w`×`h` showing `field` in
+/// `colors`.
+fn seconds(w: u16, h: u16, field: Field, colors: ColorMode) -> Vec<u64> {
     let preset = presets::builtin(presets::DEFAULT_PRESET).expect("the default preset");
     let app = App::new(
         preset,
         Options {
-            colors: ColorMode::Ansi256,
+            colors,
             ..Options::default()
         },
     );
@@ -51,7 +55,7 @@ fn seconds(w: u16, h: u16, field: Field) -> Vec<u64> {
     let worker = app.worker(false, speed).expect("valid");
     let count = Counter::default();
     let terminal = Terminal::with_options(
-        CrosstermBackend::new(count.clone()),
+        CrosstermBackend::new(Basic16::new(count.clone(), colors == ColorMode::Ansi16)),
         ratatui::TerminalOptions {
             viewport: ratatui::Viewport::Fixed(ratatui::layout::Rect::new(0, 0, w, h)),
         },
@@ -91,23 +95,26 @@ fn median(mut v: Vec<u64>) -> u64 {
 
 fn main() {
     let filter = std::env::args().skip(1).find(|a| !a.starts_with('-'));
-    println!("| size | field | median | largest |");
-    println!("|---|---|---|---|");
+    let modes = [ColorMode::Ansi256, ColorMode::TrueColor, ColorMode::Ansi16];
+    println!(
+        "| size | field | 256 colours: median | largest | truecolour: median | largest | 16 colours: median | largest |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for (w, h) in [(80, 24), (120, 36), (200, 50)] {
         let size = format!("{w}x{h}");
         if filter.as_ref().is_some_and(|f| !size.contains(f.as_str())) {
             continue;
         }
         for field in Field::ALL {
-            let secs = seconds(w, h, field);
-            let largest = secs.iter().skip(1).copied().max().unwrap_or(0);
-            let med = median(secs.into_iter().skip(1).collect());
-            println!(
-                "| {w}×{h} | {} | {:.1} kB/s | {:.1} kB/s |",
-                field.label(),
-                med as f64 / 1000.0,
-                largest as f64 / 1000.0
-            );
+            let mut row = format!("| {w}×{h} | {} |", field.label());
+            for colors in modes {
+                let secs = seconds(w, h, field, colors);
+                let largest = secs.iter().skip(1).copied().max().unwrap_or(0);
+                let med = median(secs.into_iter().skip(1).collect());
+                let kb = |b: u64| b as f64 / 1000.0;
+                row.push_str(&format!(" {:.1} kB/s | {:.1} kB/s |", kb(med), kb(largest)));
+            }
+            println!("{row}");
         }
     }
 }

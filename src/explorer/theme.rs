@@ -803,7 +803,7 @@ impl Ramp {
     pub fn color(self, mode: ColorMode, t: f32) -> Color {
         match mode {
             ColorMode::TrueColor => {
-                let (r, g, b) = self.rgb(t);
+                let (r, g, b) = self.rgb(truecolor_level(t));
                 Color::Rgb(r, g, b)
             }
             ColorMode::Ansi256 => match self {
@@ -876,6 +876,22 @@ pub fn diverging(t: f32) -> (u8, u8, u8) {
 
 /// The glyph ramp for colourless heatmaps, lowest first.
 pub const RAMP: [&str; 5] = [" ", "░", "▒", "▓", "█"];
+
+/// The levels a map's truecolour ramp is drawn in: twice the 256-colour mode's
+/// [`BANDS`], steps of 1/64 of the range, finer than the eye tells apart on a map, so that
+/// a cell whose value moves a little keeps its colour and is not sent again (a growing
+/// field's newest column is redrawn on every frame), and neighbours of one colour share
+/// its code.
+pub const TRUECOLOR_LEVELS: f32 = 2.0 * BANDS as f32;
+
+/// `t` in [0, 1] at the nearest of [`TRUECOLOR_LEVELS`] (as it is when not finite).
+fn truecolor_level(t: f32) -> f32 {
+    if t.is_finite() {
+        (t.clamp(0.0, 1.0) * TRUECOLOR_LEVELS).round() / TRUECOLOR_LEVELS
+    } else {
+        t
+    }
+}
 
 /// The ramp glyph at `t` in [0, 1].
 pub fn ramp(t: f32) -> &'static str {
