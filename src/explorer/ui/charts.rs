@@ -6,8 +6,8 @@
 
 use super::super::app::App;
 use super::super::history::{self, Field, Row, Series};
-use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
 use super::super::scale::step_up;
+use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
 use super::{fit, units};
 use crate::model::params::Params;
 use ratatui::Frame;
@@ -954,7 +954,10 @@ mod tests {
         assert_eq!(strip_range(Series::PhiQ, None, (4e-10, 5e-3)), (0.0, 5e-3));
         // r/r̄ early in a run, below its threshold (r in the model's units): up to it.
         assert_eq!(strip_range(Series::R, Some(1e-4), (0.0, 2e-5)), (0.0, 1e-4));
-        assert_eq!(strip_range(Series::R, Some(1e-4), (0.0, 1.3e-4)), (0.0, 2e-4));
+        assert_eq!(
+            strip_range(Series::R, Some(1e-4), (0.0, 1.3e-4)),
+            (0.0, 2e-4)
+        );
         // c above c_thr: down to it; p as it is.
         assert_eq!(
             strip_range(Series::C, Some(1.6e-6), (5e-6, 6.4e-6)),
