@@ -4,7 +4,9 @@
 //! truecolour (`COLORTERM=truecolor`) and 16 colours (`TERM=linux`, written through the
 //! explorer's rewriting of the basic colours). The frames are drawn by the explorer's own session on ratatui's crossterm
 //! backend into a counter instead of a terminal: the bytes are those a terminal would get,
-//! and a simulated second is four frames of six steps each, so the numbers do not depend on
+//! each frame between the synchronized-output marks the explorer writes
+//! ([`poromix::explorer::link::Frames`]), and a simulated second is four frames of six
+//! steps each, so the numbers do not depend on
 //! the machine. It prints, for each size and field, the median and the largest of the
 //! seconds of the run (after its first, which draws the whole screen) as a Markdown table,
 //! a row per size and field.
@@ -13,6 +15,7 @@
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use poromix::explorer::history::Field;
+use poromix::explorer::link::Frames;
 use poromix::explorer::sgr::Basic16;
 use poromix::explorer::{App, ColorMode, DEFAULT_FPS, Event, Options, Session, Speed, SyncDriver};
 use poromix::presets;
@@ -55,7 +58,10 @@ fn seconds(w: u16, h: u16, field: Field, colors: ColorMode) -> Vec<u64> {
     let worker = app.worker(false, speed).expect("valid");
     let count = Counter::default();
     let terminal = Terminal::with_options(
-        CrosstermBackend::new(Basic16::new(count.clone(), colors == ColorMode::Ansi16)),
+        CrosstermBackend::new(Frames::new(Basic16::new(
+            count.clone(),
+            colors == ColorMode::Ansi16,
+        ))),
         ratatui::TerminalOptions {
             viewport: ratatui::Viewport::Fixed(ratatui::layout::Rect::new(0, 0, w, h)),
         },

@@ -13,10 +13,15 @@ use std::time::{Duration, Instant};
 
 /// A pseudo-terminal pair of 80×24: (master, slave).
 fn open_pty() -> (OwnedFd, OwnedFd) {
+    open_pty_sized(80, 24)
+}
+
+/// A pseudo-terminal pair of `cols`×`rows`: (master, slave).
+fn open_pty_sized(cols: u16, rows: u16) -> (OwnedFd, OwnedFd) {
     let (mut master, mut slave) = (-1, -1);
     let size = libc::winsize {
-        ws_row: 24,
-        ws_col: 80,
+        ws_row: rows,
+        ws_col: cols,
         ws_xpixel: 0,
         ws_ypixel: 0,
     };
@@ -370,4 +375,114 @@ fn a_locale_without_utf8_gets_ascii() {
         let wide: Vec<u8> = out.iter().copied().filter(|b| *b > 0x7f).collect();
         assert!(wide.is_empty(), "{env:?}: {} bytes over 127", wide.len());
     }
+}
+
+/// The start of a frame as the explorer writes it (synchronized output, DEC mode 2026).
+const FRAME_START: &[u8] = b"\x1b[?2026h";
+
+/// The frames in `out` that draw something (more than a few bytes).
+fn frames_in(out: &[u8]) -> usize {
+    let starts: Vec<usize> = (0..out.len().saturating_sub(FRAME_START.len()))
+        .filter(|&i| out[i..].starts_with(FRAME_START))
+        .collect();
+    starts
+        .iter()
+        .enumerate()
+        .filter(|&(k, &a)| {
+            let end = starts.get(k + 1).copied().unwrap_or(out.len());
+            end - a > 32
+        })
+        .count()
+}
+
+/// On a link that takes 2 kB/s (a terminal whose reader drains it so), at 160×40, where the
+/// news at 4 frames a second needs more than that: once the explorer has seen the link
+/// (its first writes block), a key's frame comes after at most one other frame (the one on
+/// its way), not behind a queue of them. Counted in frames, not seconds. (Without the
+/// pacing, 2 frames, 2.7 kB, were queued before it when this test was written.)
+#[test]
+fn on_a_2_kb_s_link_a_key_waits_behind_at_most_one_frame() {
+    let (master, slave) = open_pty_sized(160, 40);
+    let child = Command::new(env!("CARGO_BIN_EXE_poromix"))
+        .args(["explore", "default"])
+        .env("TERM", "xterm-256color")
+        .env("LANG", "C.UTF-8")
+        .env_remove("NO_COLOR")
+        .env_remove("COLORTERM")
+        .env_remove("LC_ALL")
+        .env_remove("LC_CTYPE")
+        .stdin(Stdio::from(slave.try_clone().unwrap()))
+        .stdout(Stdio::from(slave.try_clone().unwrap()))
+        .stderr(Stdio::from(slave.try_clone().unwrap()))
+        .spawn()
+        .expect("poromix starts");
+    let mut child = child;
+    let mut reader = File::from(master);
+    let mut keyboard = reader.try_clone().unwrap();
+    let got = Arc::new(Mutex::new(Vec::new()));
+    let stop = Arc::new(AtomicBool::new(false));
+    let (sink, done) = (Arc::clone(&got), Arc::clone(&stop));
+    // 100 bytes every 50 ms: 2 kB/s.
+    let drain = thread::spawn(move || {
+        let mut buf = [0u8; 100];
+        while !done.load(Ordering::SeqCst) {
+            thread::sleep(Duration::from_millis(50));
+            let mut fd = libc::pollfd {
+                fd: reader.as_raw_fd(),
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            // SAFETY: one valid pollfd for the duration of the call.
+            if unsafe { libc::poll(&mut fd, 1, 0) } <= 0 {
+                continue;
+            }
+            match reader.read(&mut buf) {
+                Ok(n) if n > 0 => sink.lock().unwrap().extend_from_slice(&buf[..n]),
+                _ => break,
+            }
+        }
+    });
+    // The first frames fill the terminal's buffers (some 20 kB) before a write blocks and
+    // the explorer learns the link's rate; then they drain.
+    thread::sleep(Duration::from_secs(40));
+    let at_key = got.lock().unwrap().len();
+    keyboard.write_all(b"v").unwrap();
+    // The profiles' title: the key's effect.
+    let needle = b"files at t";
+    let start = Instant::now();
+    let found = loop {
+        let out = got.lock().unwrap().clone();
+        if let Some(i) = out[at_key..]
+            .windows(needle.len())
+            .position(|w| w == needle)
+        {
+            break Some((out, at_key + i));
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            break None;
+        }
+        thread::sleep(Duration::from_millis(50));
+    };
+    keyboard.write_all(b"q").unwrap();
+    stop.store(true, Ordering::SeqCst);
+    let _ = drain.join();
+    let _ = child.kill();
+    let _ = child.wait();
+    let (out, at) = found.expect("the key's frame never came");
+    // The frame the key's effect is in starts at the last frame start before it.
+    let frame = out[..at]
+        .windows(FRAME_START.len())
+        .rposition(|w| w == FRAME_START)
+        .unwrap();
+    let between = &out[at_key..frame];
+    let frames = frames_in(between);
+    assert!(
+        frames <= 1,
+        "{frames} frames ({} bytes) were queued before the key's frame",
+        between.len()
+    );
+    assert!(
+        at_key > 40_000,
+        "the link did not carry 2 kB/s: {at_key} bytes in 40 s"
+    );
 }

@@ -14,6 +14,7 @@ pub mod history;
 pub mod keymap;
 pub mod knobs;
 pub mod lesson;
+pub mod link;
 pub mod numbers;
 pub mod overlays;
 pub mod picture;
@@ -239,10 +240,14 @@ pub struct Session<B: Backend, D: Driver> {
     /// user does is drawn at once. `None` draws every change as it comes (a test's session).
     /// A slow link widens it ([`Pacer`]).
     pub frame_interval: Option<Duration>,
-    /// How long the last frame's writes to the terminal took, which widens the interval
-    /// between the frames of news on a slow link.
-    pub pacer: Pacer,
+    /// The pace of the frames of news on the link ([`link::Pacer`]).
+    pub pacer: link::Pacer,
+    /// The bytes written to the terminal so far, when the session counts them
+    /// ([`link::Frames::counter`]): each frame's tell the pacer the link's rate.
+    pub written: Option<std::sync::Arc<std::sync::atomic::AtomicU64>>,
     last_frame: Option<Instant>,
+    /// [`Session::written`] at the end of the last frame.
+    written_before: u64,
     suspend_requested: bool,
     /// The file name the last `w` wrote its preset under.
     written_preset: Option<String>,
@@ -265,8 +270,10 @@ where
             on_suspend: |_| Ok(()),
             on_mouse: |_, _| Ok(()),
             frame_interval: None,
-            pacer: Pacer::default(),
+            pacer: link::Pacer::default(),
+            written: None,
             last_frame: None,
+            written_before: 0,
             suspend_requested: false,
             written_preset: None,
         }
@@ -297,9 +304,10 @@ where
     /// interval of `--fps`, widened by a slow link ([`Pacer::interval`]).
     fn until_frame(&self) -> Duration {
         match (self.frame_interval, self.last_frame) {
-            (Some(interval), Some(last)) => {
-                self.pacer.interval(interval).saturating_sub(last.elapsed())
-            }
+            (Some(interval), Some(last)) => self
+                .pacer
+                .interval(interval, Instant::now())
+                .saturating_sub(last.elapsed()),
             _ => Duration::ZERO,
         }
     }
@@ -385,7 +393,17 @@ where
             rendered = start.elapsed();
         })?;
         // The rest of the draw: the diff and the writes, which block on a slow link.
-        self.pacer.wrote(start.elapsed().saturating_sub(rendered));
+        let now = Instant::now();
+        let bytes = self.written.as_ref().map_or(0, |w| {
+            let total = w.load(std::sync::atomic::Ordering::Relaxed);
+            total - std::mem::replace(&mut self.written_before, total)
+        });
+        self.pacer.wrote(
+            bytes,
+            now.saturating_duration_since(start)
+                .saturating_sub(rendered),
+            now,
+        );
         self.app.drawn = drawn;
         self.frames += 1;
         self.last_frame = Some(Instant::now());
@@ -428,32 +446,6 @@ where
     }
 }
 
-/// The longest interval between two frames of news, however slow the link.
-pub const SLOWEST_FRAME: Duration = Duration::from_secs(1);
-
-/// The pace of the frames of news on the link: the last frame's writes took `blocked`
-/// (the terminal, or the pseudo-terminal of an SSH session, takes bytes only as fast as
-/// the link carries them); the next frame of news waits [`Pacer::interval`].
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Pacer {
-    blocked: Duration,
-}
-
-impl Pacer {
-    /// Records how long the last frame's writes took.
-    pub fn wrote(&mut self, blocked: Duration) {
-        self.blocked = blocked;
-    }
-
-    /// The interval between two frames of news: `base` (1/`--fps`), or, when the writes
-    /// block, twice as long as the last frame's took, so that the news takes at most half of
-    /// the link and a key's frame finds it free; at most [`SLOWEST_FRAME`] (never less
-    /// than `base`).
-    pub fn interval(&self, base: Duration) -> Duration {
-        (2 * self.blocked).clamp(base, SLOWEST_FRAME.max(base))
-    }
-}
-
 /// Writes `bytes` to `path` (its folder made first) atomically, or beside it under a free
 /// name when it is taken; the path written.
 fn write_new(path: &std::path::Path, bytes: &[u8]) -> io::Result<std::path::PathBuf> {
@@ -462,9 +454,10 @@ fn write_new(path: &std::path::Path, bytes: &[u8]) -> io::Result<std::path::Path
         .and_then(|()| crate::artifacts::atomic::write_atomic_new(path, bytes))
 }
 
-/// The explorer's terminal: crossterm on stdout, the 16 basic colours written as SGR
-/// 30–37 / 90–97 in 16-colour mode ([`sgr::Basic16`]).
-type Tty = Terminal<CrosstermBackend<sgr::Basic16<io::Stdout>>>;
+/// The explorer's terminal: crossterm on stdout, each frame written whole and counted
+/// ([`link::Frames`]), the 16 basic colours written as SGR 30–37 / 90–97 in 16-colour mode
+/// ([`sgr::Basic16`]).
+type Tty = Terminal<CrosstermBackend<link::Frames<sgr::Basic16<io::Stdout>>>>;
 
 /// Gives the terminal back, stops the process (SIGSTOP, as the shell's job control
 /// expects after Ctrl-Z), and on `fg` takes the terminal again.
@@ -681,12 +674,12 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     // sets them up; then a terminal on stdout through the 16-colour rewriting.
     drop(ratatui::try_init()?);
     let basic16 = app.colors.mode == ColorMode::Ansi16;
-    let terminal: Tty = Terminal::new(CrosstermBackend::new(sgr::Basic16::new(
-        io::stdout(),
-        basic16,
-    )))?;
+    let frames = link::Frames::new(sgr::Basic16::new(io::stdout(), basic16));
+    let written = frames.counter();
+    let terminal: Tty = Terminal::new(CrosstermBackend::new(frames))?;
     let driver = ThreadedDriver::spawn(worker, signals)?;
     let mut session = Session::new(terminal, app, driver);
+    session.written = Some(written);
     if mouse {
         mouse_crossterm(&mut session.terminal, true)?;
     }
@@ -708,29 +701,4 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     }
     drop(guard);
     result
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_link_whose_writes_block_widens_the_interval_up_to_a_second() {
-        let base = Duration::from_millis(250);
-        let mut p = Pacer::default();
-        assert_eq!(p.interval(base), base);
-        // Fast writes: the interval of --fps.
-        p.wrote(Duration::from_millis(2));
-        assert_eq!(p.interval(base), base);
-        // A frame that took 300 ms to go out: twice that.
-        p.wrote(Duration::from_millis(300));
-        assert_eq!(p.interval(base), Duration::from_millis(600));
-        // Never over a second; back to --fps when the link is free again.
-        p.wrote(Duration::from_secs(4));
-        assert_eq!(p.interval(base), SLOWEST_FRAME);
-        p.wrote(Duration::ZERO);
-        assert_eq!(p.interval(base), base);
-        // --fps 1 is never made faster.
-        assert_eq!(p.interval(Duration::from_secs(1)), Duration::from_secs(1));
-    }
 }
