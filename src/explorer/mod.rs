@@ -238,7 +238,7 @@ pub struct Session<B: Backend, D: Driver> {
     pub on_mouse: fn(&mut Terminal<B>, bool) -> io::Result<()>,
     /// The shortest time between two frames drawn for the worker's news (`--fps`); what the
     /// user does is drawn at once. `None` draws every change as it comes (a test's session).
-    /// A slow link widens it ([`Pacer`]).
+    /// A slow link widens it ([`link::Pacer`]).
     pub frame_interval: Option<Duration>,
     /// The pace of the frames of news on the link ([`link::Pacer`]).
     pub pacer: link::Pacer,

@@ -877,11 +877,11 @@ pub fn diverging(t: f32) -> (u8, u8, u8) {
 /// The glyph ramp for colourless heatmaps, lowest first.
 pub const RAMP: [&str; 5] = [" ", "░", "▒", "▓", "█"];
 
-/// The levels a map's truecolour ramp is drawn in: twice the 256-colour mode's
-/// [`BANDS`], steps of 1/64 of the range, finer than the eye tells apart on a map, so that
-/// a cell whose value moves a little keeps its colour and is not sent again (a growing
-/// field's newest column is redrawn on every frame), and neighbours of one colour share
-/// its code.
+/// The levels a map's truecolour ramp is drawn in: twice the 256-colour mode's 32 bands
+/// (steps of 1/64 of the range), so that a cell whose value moves a little keeps its
+/// colour and is not sent again, and neighbours of one colour share its code (a map of a
+/// colour per cell sent 7.8 kB/s at 120×36 for φ_n, 6.5 kB/s in 64 levels:
+/// `cargo bench --bench link`).
 pub const TRUECOLOR_LEVELS: f32 = 2.0 * BANDS as f32;
 
 /// `t` in [0, 1] at the nearest of [`TRUECOLOR_LEVELS`] (as it is when not finite).
