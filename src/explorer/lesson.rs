@@ -1,8 +1,8 @@
 //! Lessons: a TOML file of scenes a lecturer prepares a class with. A scene is a preset
 //! (or a what-if of one), the view and the heatmap's field, the day the run goes to and
-//! pauses at, and a caption of a few paragraphs ([`paragraphs`]). `explore --lesson` steps through them
-//! (`PageDown`/`>` next, `PageUp`/`<` previous), `snapshot --lesson FILE --scene K` draws
-//! one headless. The lessons in `lessons/` are embedded in the binary and loadable by name.
+//! pauses at, and a caption of a few paragraphs ([`paragraphs`]). `explore --lesson` steps
+//! through them (`PageDown`/`>` next, `PageUp`/`<` previous), `snapshot --lesson FILE
+//! --scene K` draws one headless. The lessons in `lessons/` are embedded in the binary and loadable by name.
 //!
 //! ```toml
 //! title = "The isotropy front"
