@@ -2,14 +2,13 @@
 //! speed (24 steps a second) and `--fps` (4 frames a second), for every heatmap field at
 //! 80×24, 120×36 and 200×50, on 256 colours (what `TERM=xterm-256color` gets over SSH),
 //! truecolour (`COLORTERM=truecolor`) and 16 colours (`TERM=linux`, written through the
-//! explorer's rewriting of the basic colours). The frames are drawn by the explorer's own session on ratatui's crossterm
-//! backend into a counter instead of a terminal: the bytes are those a terminal would get,
-//! each frame between the synchronized-output marks the explorer writes
-//! ([`poromix::explorer::link::Frames`]), and a simulated second is four frames of six
-//! steps each, so the numbers do not depend on
-//! the machine. It prints, for each size and field, the median and the largest of the
-//! seconds of the run (after its first, which draws the whole screen) as a Markdown table,
-//! a row per size and field.
+//! explorer's rewriting of the basic colours). The explorer's own session draws the frames
+//! on ratatui's crossterm backend into a counter instead of a terminal: the bytes are those
+//! a terminal would get, each frame between the synchronized-output marks the explorer
+//! writes ([`poromix::explorer::link::Frames`]). A simulated second is four frames of six
+//! steps each, so the numbers do not depend on the machine. It prints the median and the
+//! largest of the run's seconds (after its first, which draws the whole screen) as a
+//! Markdown table, a row per size and field.
 //!
 //! `cargo bench --bench link` (a filter, e.g. `120x36`, keeps the sizes that contain it).
 
