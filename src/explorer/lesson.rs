@@ -420,7 +420,13 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         }
         let text = |t: &Spanned<String>, name: &str| -> Result<String, PresetError> {
             let text = paragraphs(t.get_ref());
-            let rows = caption_rows(&text, CAPTION_WIDTH);
+            // A question is shown after `Question: `.
+            let shown = if name == "ask" {
+                format!("Question: {text}")
+            } else {
+                text.clone()
+            };
+            let rows = caption_rows(&shown, CAPTION_WIDTH);
             if rows > CAPTION_ROWS || text.chars().count() > CAPTION_CHARS {
                 return Err(error(
                     Some(t.span().start),
