@@ -17,4 +17,5 @@ mod protocol;
 mod robustness;
 mod steady;
 mod studies;
+mod unchanged;
 mod viscoelastic;
