@@ -19,6 +19,63 @@ pub mod summary;
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
 
+/// A file of poromix's that could not be read as what it should be.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ReadError {
+    /// The system could not read it.
+    #[error("cannot read {}: {reason}", .path.display())]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        reason: String,
+    },
+    /// It is not a file of the kind (`what`): what the parser said.
+    #[error("{}: not a poromix {what}: {reason}", .path.display())]
+    NotA {
+        /// The file.
+        path: PathBuf,
+        /// What it should be ("summary", "sweep plan").
+        what: &'static str,
+        /// What the parser said.
+        reason: String,
+    },
+    /// A sweep plan of another version.
+    #[error(
+        "{}: sweep plan version {found} (this poromix reads {reads}, whose plans carry the identity that keeps other sweeps' results out): run the sweep again in a new folder",
+        .path.display()
+    )]
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// Its version.
+        found: u64,
+        /// The version this poromix reads.
+        reads: u64,
+    },
+    /// A file whose identity is not that of what it holds.
+    #[error(
+        "{}: the plan was edited (its identity {identity} is not that of what it holds)",
+        .path.display()
+    )]
+    Edited {
+        /// The file.
+        path: PathBuf,
+        /// The identity it says.
+        identity: String,
+    },
+}
+
+impl ReadError {
+    /// The system's error reading `path`.
+    pub fn unreadable(path: &Path, e: &io::Error) -> Self {
+        ReadError::Unreadable {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        }
+    }
+}
+
 /// `path`'s folder (`.` for a bare name) and file name; a path without a name of its own
 /// (`.`, `a/..`) is made absolute first.
 pub(crate) fn split(path: &Path) -> io::Result<(PathBuf, String)> {

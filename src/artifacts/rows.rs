@@ -288,9 +288,9 @@ pub fn record_line(rec: &ByteRecord) -> io::Result<Vec<u8>> {
 }
 
 /// The fixed part of a record, its fields after the first `lead`, as a `T`.
-pub fn tail<T: DeserializeOwned>(rec: &ByteRecord, lead: usize) -> Result<T, String> {
+pub fn tail<T: DeserializeOwned>(rec: &ByteRecord, lead: usize) -> Result<T, csv::Error> {
     let rest: ByteRecord = rec.iter().skip(lead).collect();
-    rest.deserialize(None).map_err(|e| e.to_string())
+    rest.deserialize(None)
 }
 
 /// The rows of a table of a fixed layout `T`, its header checked; a torn last row is left
@@ -305,7 +305,12 @@ pub fn read_table<T: DeserializeOwned>(src: impl Read, bound: Bound) -> Result<V
     recs[1..]
         .iter()
         .enumerate()
-        .map(|(k, r)| tail(r, 0).map_err(|why| TableError::Row { line: k + 2, why }))
+        .map(|(k, r)| {
+            tail(r, 0).map_err(|why| TableError::Row {
+                line: k + 2,
+                why: why.to_string(),
+            })
+        })
         .collect()
 }
 

@@ -61,11 +61,14 @@ pub struct Summary {
 
 impl Summary {
     /// Reads `path` (at most [`MAX_SUMMARY_BYTES`]).
-    pub fn read(path: &Path) -> Result<Self, String> {
+    pub fn read(path: &Path) -> Result<Self, super::ReadError> {
         let text = super::read_text_bounded(path, MAX_SUMMARY_BYTES)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not a poromix summary: {e}", path.display()))
+            .map_err(|e| super::ReadError::unreadable(path, &e))?;
+        serde_json::from_str(&text).map_err(|e| super::ReadError::NotA {
+            path: path.to_path_buf(),
+            what: "summary",
+            reason: e.to_string(),
+        })
     }
 
     /// The text of `summary.json` (pretty, as before).
@@ -195,10 +198,12 @@ mod tests {
             "{text}"
         );
         std::fs::write(&path, "{}").unwrap();
-        assert!(
-            Summary::read(&path)
-                .unwrap_err()
-                .contains("not a poromix summary")
-        );
+        assert!(matches!(
+            Summary::read(&path).unwrap_err(),
+            super::super::ReadError::NotA {
+                what: "summary",
+                ..
+            }
+        ));
     }
 }

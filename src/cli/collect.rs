@@ -144,7 +144,8 @@ fn short_slices(
 }
 
 fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
-    let plan = SweepPlan::load(&dir.join(SWEEP_JSON)).map_err(CliError::input)?;
+    let plan =
+        SweepPlan::load(&dir.join(SWEEP_JSON)).map_err(|e| CliError::input(e.to_string()))?;
     let mut rows = Vec::new();
     let mut missing = Vec::new();
     let mut all_completed = true;
@@ -154,7 +155,7 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
             missing.push(run.folder.as_str());
             continue;
         }
-        let summary = Summary::read(&path).map_err(CliError::input)?;
+        let summary = Summary::read(&path).map_err(|e| CliError::input(e.to_string()))?;
         if summary.preset != plan.preset || summary.overrides != run.overrides {
             return Err(CliError::input(format!(
                 "{} is another run's (preset {}, overrides {:?}; this sweep's run there: preset {}, overrides {:?}); remove the folder and run its job again",

@@ -16,6 +16,7 @@ use crate::artifacts::names::{
 use crate::model::overrides;
 use crate::study::outcomes::{self, Outcomes};
 use crate::study::runner::{self, RunOptions};
+use crate::study::sensitivity::indices::Ranked;
 use crate::study::sensitivity::indices::{indices, indices_csv, indices2_csv};
 use crate::study::sensitivity::report::{self, Timing};
 use crate::study::sensitivity::{DESIGN_VERSION, Design, Factor, Method, Samples, parse_factor};
@@ -463,9 +464,9 @@ pub fn finish(
         } else if strong.is_empty() && weak.is_empty() {
             "no parameter matters on its own".to_string()
         } else {
-            let names = |v: &[String]| {
+            let names = |v: &[Ranked]| {
                 v.iter()
-                    .map(|s| s.split(' ').next().unwrap_or("").to_string())
+                    .map(|r| r.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", ")
             };
@@ -482,11 +483,7 @@ pub fn finish(
             }
             let (pairs, _) = o.interactions(design);
             if !pairs.is_empty() {
-                let names: Vec<String> = pairs
-                    .iter()
-                    .map(|p| p.split(" (").next().unwrap_or("").to_string())
-                    .collect();
-                t.push_str(&format!("; interacting: {}", names.join(", ")));
+                t.push_str(&format!("; interacting: {}", names(&pairs)));
             }
             if let Some(w) = o.too_wide_second() {
                 t.push_str(&format!(

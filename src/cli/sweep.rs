@@ -159,7 +159,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         &out.join(SWEEP_JSON),
         &sweep.plan,
         "sweep",
-        |p| SweepPlan::load(p).map_err(CliError::input),
+        |p| SweepPlan::load(p).map_err(|e| CliError::input(e.to_string())),
         &[out.join(INDEX_CSV)],
     )?;
     if args.emit_jobs {

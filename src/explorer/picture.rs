@@ -133,7 +133,7 @@ impl Format {
 
 /// `buf` as a file of `format`: [`to_svg`], [`to_png`] of it at [`PNG_SCALE`], or
 /// [`to_text`]. An error only for a PNG too large to draw (see [`to_png`]).
-pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, String> {
+pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, PngError> {
     match format {
         Format::Svg => Ok(to_svg(buf, theme).into_bytes()),
         Format::Png => to_png(&to_svg(buf, theme), PNG_SCALE),
@@ -145,6 +145,38 @@ pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, Str
 /// so that a 120×36 screen is 2016 × 1224 px, sharp on a full-HD slide and still so on
 /// a 4K one at half width.
 pub const PNG_SCALE: f32 = 2.0;
+
+/// Why a PNG was not drawn.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PngError {
+    /// A scale that is not a positive finite number.
+    #[error("PNG scale {0}: must be positive")]
+    Scale(f32),
+    /// A scale too large for the picture's size.
+    #[error("PNG scale {0}: too large")]
+    ScaleTooLarge(f32),
+    /// More pixels than [`PNG_MAX_PIXELS`].
+    #[error(
+        "a PNG of {width} × {height} px is too large (at most {PNG_MAX_PIXELS} pixels): draw a smaller screen, or an SVG"
+    )]
+    TooLarge {
+        /// Width, px.
+        width: u32,
+        /// Height, px.
+        height: u32,
+    },
+    /// The rasteriser could not make a canvas of the size.
+    #[error("a PNG of {width} × {height} px cannot be drawn")]
+    NoCanvas {
+        /// Width, px.
+        width: u32,
+        /// Height, px.
+        height: u32,
+    },
+    /// The SVG did not parse or the PNG did not encode (what the library said).
+    #[error("{0}")]
+    Library(String),
+}
 
 /// The most pixels [`to_png`] draws: 2²⁶ (67 million, 256 MiB of RGBA), e.g. a 480×120
 /// screen at scale 2; a 1000×1000 one would take 2.3 GB.
@@ -199,10 +231,10 @@ impl resvg::usvg::FontResolver for EmbeddedFonts {
 /// system font is looked at, so a picture is the same on every machine, a bare server
 /// included. An error for SVG that does not parse, a `scale` that is not positive, or a
 /// picture over [`PNG_MAX_PIXELS`].
-pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, String> {
+pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, PngError> {
     use resvg::{tiny_skia, usvg};
     if !(scale.is_finite() && scale > 0.0) {
-        return Err(format!("PNG scale {scale}: must be positive"));
+        return Err(PngError::Scale(scale));
     }
     let options = usvg::Options {
         font_family: "DejaVu Sans Mono".to_string(),
@@ -212,33 +244,27 @@ pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, String> {
         font: &EmbeddedFonts,
         ..usvg::Resolvers::default()
     };
-    let tree = usvg::Tree::from_str(svg, &options, &resolvers).map_err(|e| e.to_string())?;
+    let tree = usvg::Tree::from_str(svg, &options, &resolvers)
+        .map_err(|e| PngError::Library(e.to_string()))?;
     let size = tree
         .size()
         .scale_by(scale)
-        .ok_or_else(|| format!("PNG scale {scale}: too large"))?
+        .ok_or(PngError::ScaleTooLarge(scale))?
         .to_int_size();
-    let pixels = u64::from(size.width()) * u64::from(size.height());
-    if pixels > PNG_MAX_PIXELS {
-        return Err(format!(
-            "a PNG of {} × {} px is too large (at most {PNG_MAX_PIXELS} pixels): draw a smaller screen, or an SVG",
-            size.width(),
-            size.height()
-        ));
+    let (width, height) = (size.width(), size.height());
+    if u64::from(width) * u64::from(height) > PNG_MAX_PIXELS {
+        return Err(PngError::TooLarge { width, height });
     }
-    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| {
-        format!(
-            "a PNG of {} × {} px cannot be drawn",
-            size.width(),
-            size.height()
-        )
-    })?;
+    let mut pixmap =
+        tiny_skia::Pixmap::new(width, height).ok_or(PngError::NoCanvas { width, height })?;
     resvg::render(
         &tree,
         tiny_skia::Transform::from_scale(scale, scale),
         &mut pixmap.as_mut(),
     );
-    pixmap.encode_png().map_err(|e| e.to_string())
+    pixmap
+        .encode_png()
+        .map_err(|e| PngError::Library(e.to_string()))
 }
 
 /// The characters of `buf`, one line per row, trailing spaces removed.
@@ -628,7 +654,10 @@ mod tests {
         assert!(middle.iter().all(|&p| p == bg));
         assert!(to_png("<svg", 2.0).is_err());
         assert!(to_png(&svg, 0.0).is_err());
-        assert!(to_png(&svg, 1e4).unwrap_err().contains("too large"));
+        assert!(matches!(
+            to_png(&svg, 1e4).unwrap_err(),
+            PngError::TooLarge { .. }
+        ));
     }
 
     /// A glyph of `text` (one character), regular or bold, as the pixels of a 20 × 20

@@ -92,8 +92,8 @@ pub struct Claim {
     pub figure: &'static str,
     /// What the paper says.
     pub statement: &'static str,
-    /// `Ok((pass, measured))`, or `Err(reason)` when a needed run is missing or stopped.
-    pub eval: fn(&Runs) -> Result<(bool, String), String>,
+    /// `Ok((pass, measured))`, or why a needed run cannot be used.
+    pub eval: fn(&Runs) -> Result<(bool, String), ClaimError>,
 }
 
 const PERFUSED: [&str; 8] = [
@@ -204,7 +204,7 @@ pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
         .map(|c| {
             let (pass, measured) = match (c.eval)(runs) {
                 Ok(v) => v,
-                Err(reason) => (false, reason),
+                Err(reason) => (false, reason.to_string()),
             };
             ClaimResult {
                 id: c.id,
@@ -219,9 +219,8 @@ pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
     for (name, _) in runs.iter().filter(|(_, s)| s.outside_model.is_some()) {
         let mut without = runs.clone();
         without.remove(name);
-        let missing = format!("{name} was not run");
         for (c, r) in CLAIMS.iter().zip(&mut results) {
-            if (c.eval)(&without).is_err_and(|e| e.contains(&missing)) {
+            if (c.eval)(&without).is_err_and(|e| e == ClaimError::NotRun(name.clone())) {
                 r.outside_model.push(name.clone());
             }
         }
@@ -231,26 +230,61 @@ pub fn evaluate(runs: &Runs) -> Vec<ClaimResult> {
 
 // ---------------------------------------------------------------- helpers
 
+/// Why a claim could not be evaluated: a run it needs cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ClaimError {
+    /// The run was not among those recorded.
+    #[error("{0} was not run")]
+    NotRun(String),
+    /// The run stopped.
+    #[error("{name} stopped at day {t_days:.2} (x = {x_cm:.4} cm): {cause}")]
+    Stopped {
+        /// The run.
+        name: String,
+        /// When, days.
+        t_days: f64,
+        /// Where, cm.
+        x_cm: f64,
+        /// Why.
+        cause: String,
+    },
+    /// The run ended before its end time.
+    #[error("{name} ended at day {last:.2}, before day {end:.2}")]
+    EndedEarly {
+        /// The run.
+        name: String,
+        /// Its last time, days.
+        last: f64,
+        /// Its end time, days.
+        end: f64,
+    },
+    /// The run has fewer than two recorded times.
+    #[error("{0} has no steps")]
+    NoSteps(String),
+}
+
 /// The run `name`, if it was recorded and reached its end time.
-fn need<'a>(runs: &'a Runs, name: &str) -> Result<&'a Series, String> {
+fn need<'a>(runs: &'a Runs, name: &str) -> Result<&'a Series, ClaimError> {
     let s = runs
         .get(name)
-        .ok_or_else(|| format!("{name} was not run"))?;
+        .ok_or_else(|| ClaimError::NotRun(name.to_string()))?;
     if let Some(stop) = &s.stop {
-        return Err(format!(
-            "{name} stopped at day {:.2} (x = {:.4} cm): {}",
-            stop.t_days, stop.x_cm, stop.cause
-        ));
+        return Err(ClaimError::Stopped {
+            name: name.to_string(),
+            t_days: stop.t_days,
+            x_cm: stop.x_cm,
+            cause: stop.cause.clone(),
+        });
     }
     if !s.completed() {
-        return Err(format!(
-            "{name} ended at day {:.2}, before day {:.2}",
-            s.last_t(),
-            s.end_days
-        ));
+        return Err(ClaimError::EndedEarly {
+            name: name.to_string(),
+            last: s.last_t(),
+            end: s.end_days,
+        });
     }
     if s.t.len() < 2 {
-        return Err(format!("{name} has no steps"));
+        return Err(ClaimError::NoSteps(name.to_string()));
     }
     Ok(s)
 }
@@ -360,7 +394,7 @@ impl Verdict {
     }
 
     /// `(every check holds, the measurements each marked [ok] or [NO])`.
-    fn done(self) -> Result<(bool, String), String> {
+    fn done(self) -> Result<(bool, String), ClaimError> {
         let pass = !self.checks.is_empty() && self.checks.iter().all(|(h, _)| *h);
         let text: Vec<String> = self
             .checks
@@ -373,7 +407,7 @@ impl Verdict {
 
 // ---------------------------------------------------------------- the claims
 
-fn claim1(runs: &Runs) -> Result<(bool, String), String> {
+fn claim1(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "static-ic1-kg1-csat")?;
     let aniso = s.aniso_nodes.iter().copied().max().unwrap_or(0);
     let n = s.fraction(0);
@@ -394,7 +428,7 @@ fn claim1(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim2(runs: &Runs) -> Result<(bool, String), String> {
+fn claim2(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "static-ic1-kg2-csat")?;
     let onset = s.anisotropy_onset();
     let n = s.fraction(0);
@@ -419,7 +453,7 @@ fn claim2(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim3(runs: &Runs) -> Result<(bool, String), String> {
+fn claim3(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let k1 = need(runs, "static-ic1-kg1-csat")?;
     let k2 = need(runs, "static-ic1-kg2-csat")?;
     let p1 = peak_pressure(k1, SETTLE_DAYS);
@@ -449,7 +483,7 @@ fn claim3(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim4(runs: &Runs) -> Result<(bool, String), String> {
+fn claim4(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let thr = need(runs, "static-ic1-kg1-cthr")?;
     let sat = need(runs, "static-ic1-kg1-csat")?;
     let e_thr = last(&thr.fraction(3));
@@ -465,7 +499,7 @@ fn claim4(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim5(runs: &Runs) -> Result<(bool, String), String> {
+fn claim5(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let k2 = need(runs, "static-ic1-kg2-cthr")?;
     let k1 = need(runs, "static-ic1-kg1-cthr")?;
     let d2 = decay_time(&k2.t, &k2.fraction(0), DECAYED);
@@ -494,7 +528,7 @@ fn claim5(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim6(runs: &Runs) -> Result<(bool, String), String> {
+fn claim6(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "static-ic2-kg1-csat")?;
     // Switching episodes of the probe's daily anisotropic share, not per-step switches:
     // in a sliding region those count the time step (MODEL.md §6.5).
@@ -527,7 +561,7 @@ fn claim6(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim7(runs: &Runs) -> Result<(bool, String), String> {
+fn claim7(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let ic2 = need(runs, "static-ic2-kg2-csat")?.anisotropy_onset();
     let ic1 = need(runs, "static-ic1-kg2-csat")?.anisotropy_onset();
     Verdict::default()
@@ -538,7 +572,7 @@ fn claim7(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim8(runs: &Runs) -> Result<(bool, String), String> {
+fn claim8(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "static-ic2-kg1-cthr")?;
     let aniso = s.aniso_nodes.iter().copied().max().unwrap_or(0);
     let n = s.fraction(0);
@@ -557,7 +591,7 @@ fn claim8(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim9(runs: &Runs) -> Result<(bool, String), String> {
+fn claim9(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let thr = need(runs, "static-ic2-kg2-cthr")?;
     let sat = need(runs, "static-ic2-kg2-csat")?;
     let onset = thr.anisotropy_onset();
@@ -578,7 +612,7 @@ fn claim9(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim10(runs: &Runs) -> Result<(bool, String), String> {
+fn claim10(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let mut verdict = Verdict::default();
     for name in PERFUSED {
         let s = need(runs, name)?;
@@ -594,7 +628,7 @@ fn claim10(runs: &Runs) -> Result<(bool, String), String> {
     verdict.done()
 }
 
-fn claim11(runs: &Runs) -> Result<(bool, String), String> {
+fn claim11(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "perfused-ic1-kg1-csat")?;
     let n = s.fraction(0);
     let (_, n_max) = argmax(&n);
@@ -616,7 +650,7 @@ fn claim11(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim12(runs: &Runs) -> Result<(bool, String), String> {
+fn claim12(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "perfused-ic1-kg1-cthr")?;
     let i = s.index_at(VANISH_DAY);
     let mut verdict = Verdict::default();
@@ -632,7 +666,7 @@ fn claim12(runs: &Runs) -> Result<(bool, String), String> {
     verdict.done()
 }
 
-fn claim13(runs: &Runs) -> Result<(bool, String), String> {
+fn claim13(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let s = need(runs, "perfused-ic2-kg1-cthr")?;
     let cells = s.cells();
     let r = last(&cells) / cells[0];
@@ -647,7 +681,7 @@ fn claim13(runs: &Runs) -> Result<(bool, String), String> {
         .done()
 }
 
-fn claim14(runs: &Runs) -> Result<(bool, String), String> {
+fn claim14(runs: &Runs) -> Result<(bool, String), ClaimError> {
     let mut verdict = Verdict::default();
     for (ic, c) in [
         ("ic1", "csat"),

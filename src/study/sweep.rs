@@ -125,27 +125,30 @@ impl SweepPlan {
     }
 
     /// Reads `path`, refusing another version and an edited plan (the reason in words).
-    pub fn load(path: &Path) -> Result<Self, String> {
+    pub fn load(path: &Path) -> Result<Self, artifacts::ReadError> {
+        use artifacts::ReadError;
         let text = artifacts::read_text_bounded(path, MAX_PLAN_BYTES)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            .map_err(|e| ReadError::unreadable(path, &e))?;
         let version = serde_json::from_str::<serde_json::Value>(&text)
             .ok()
             .and_then(|v| v["version"].as_u64());
-        if version.is_some_and(|v| v != u64::from(PLAN_VERSION)) {
-            return Err(format!(
-                "{}: sweep plan version {} (this poromix reads {PLAN_VERSION}, whose plans carry the identity that keeps other sweeps' results out): run the sweep again in a new folder",
-                path.display(),
-                version.unwrap_or_default()
-            ));
+        if let Some(found) = version.filter(|&v| v != u64::from(PLAN_VERSION)) {
+            return Err(ReadError::Version {
+                path: path.to_path_buf(),
+                found,
+                reads: u64::from(PLAN_VERSION),
+            });
         }
-        let plan: Self = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: not a poromix sweep plan: {e}", path.display()))?;
+        let plan: Self = serde_json::from_str(&text).map_err(|e| ReadError::NotA {
+            path: path.to_path_buf(),
+            what: "sweep plan",
+            reason: e.to_string(),
+        })?;
         if plan.identity() != plan.study {
-            return Err(format!(
-                "{}: the plan was edited (its identity {} is not that of what it holds)",
-                path.display(),
-                plan.study
-            ));
+            return Err(ReadError::Edited {
+                path: path.to_path_buf(),
+                identity: plan.study.clone(),
+            });
         }
         Ok(plan)
     }

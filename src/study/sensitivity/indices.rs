@@ -66,32 +66,28 @@ impl OutcomeIndices {
     /// The pairs that interact, most first ("cells.k_g × cells.tau_m (S_ij 0.12 [0.07,
     /// 0.18])"): the whole S_ij interval above [`SOBOL_MATTERS`]; the second list holds the
     /// pairs whose S_ij is above it but whose interval reaches below.
-    pub fn interactions(&self, design: &Design) -> (Vec<String>, Vec<String>) {
-        let mut strong: Vec<(f64, String)> = Vec::new();
-        let mut weak: Vec<(f64, String)> = Vec::new();
+    pub fn interactions(&self, design: &Design) -> (Vec<Ranked>, Vec<Ranked>) {
+        let mut strong: Vec<(f64, Ranked)> = Vec::new();
+        let mut weak: Vec<(f64, Ranked)> = Vec::new();
         for p in &self.second {
-            let text = format!(
-                "{} × {} (S_ij {:.2} [{:.2}, {:.2}])",
-                design.factors[p.i].key, design.factors[p.j].key, p.value, p.lo, p.hi
-            );
+            let text = Ranked {
+                name: format!("{} × {}", design.factors[p.i].key, design.factors[p.j].key),
+                why: format!("S_ij {:.2} [{:.2}, {:.2}]", p.value, p.lo, p.hi),
+            };
             if p.lo > SOBOL_MATTERS {
                 strong.push((p.value, text));
             } else if p.value > SOBOL_MATTERS {
                 weak.push((p.value, text));
             }
         }
-        let sort = |v: &mut Vec<(f64, String)>| {
-            v.sort_by(|a, b| b.0.total_cmp(&a.0));
-            v.drain(..).map(|(_, s)| s).collect::<Vec<_>>()
-        };
-        (sort(&mut strong), sort(&mut weak))
+        (most_first(strong), most_first(weak))
     }
 
     /// The factors that matter, most first, with the reason in words ("S_T 0.81
     /// [0.77, 0.85]"); the second list holds those that may matter (Sobol only).
-    pub fn ranking(&self, design: &Design) -> (Vec<String>, Vec<String>) {
-        let mut strong: Vec<(f64, String)> = Vec::new();
-        let mut weak: Vec<(f64, String)> = Vec::new();
+    pub fn ranking(&self, design: &Design) -> (Vec<Ranked>, Vec<Ranked>) {
+        let mut strong: Vec<(f64, Ranked)> = Vec::new();
+        let mut weak: Vec<(f64, Ranked)> = Vec::new();
         let max_mu_star = self
             .factors
             .iter()
@@ -103,10 +99,13 @@ impl OutcomeIndices {
         for (f, ix) in design.factors.iter().zip(&self.factors) {
             match ix {
                 FactorIndex::Sobol(s) => {
-                    let text = format!(
-                        "{} (S_T {:.2} [{:.2}, {:.2}], S_1 {:.2})",
-                        f.key, s.total, s.total_lo, s.total_hi, s.first
-                    );
+                    let text = Ranked {
+                        name: f.key.clone(),
+                        why: format!(
+                            "S_T {:.2} [{:.2}, {:.2}], S_1 {:.2}",
+                            s.total, s.total_lo, s.total_hi, s.first
+                        ),
+                    };
                     if s.total_lo > SOBOL_MATTERS {
                         strong.push((s.total, text));
                     } else if s.total > SOBOL_MATTERS {
@@ -122,21 +121,42 @@ impl OutcomeIndices {
                         };
                         strong.push((
                             m.mu_star,
-                            format!(
-                                "{} (μ* {:.3e}, μ {:.3e}, σ {:.3e}{shape})",
-                                f.key, m.mu_star, m.mu, m.sigma
-                            ),
+                            Ranked {
+                                name: f.key.clone(),
+                                why: format!(
+                                    "μ* {:.3e}, μ {:.3e}, σ {:.3e}{shape}",
+                                    m.mu_star, m.mu, m.sigma
+                                ),
+                            },
                         ));
                     }
                 }
             }
         }
-        let sort = |v: &mut Vec<(f64, String)>| {
-            v.sort_by(|a, b| b.0.total_cmp(&a.0));
-            v.drain(..).map(|(_, s)| s).collect::<Vec<_>>()
-        };
-        (sort(&mut strong), sort(&mut weak))
+        (most_first(strong), most_first(weak))
     }
+}
+
+/// A factor (or a pair of factors, `a × b`) that matters, and why in numbers: shown as
+/// `name (why)`, e.g. `cells.k_g (S_T 0.81 [0.77, 0.85], S_1 0.80)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ranked {
+    /// The factor's key, or the pair's keys joined by ` × `.
+    pub name: String,
+    /// The indices that rank it.
+    pub why: String,
+}
+
+impl std::fmt::Display for Ranked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} ({})", self.name, self.why)
+    }
+}
+
+/// The ranked items, largest index first.
+fn most_first(mut v: Vec<(f64, Ranked)>) -> Vec<Ranked> {
+    v.sort_by(|a, b| b.0.total_cmp(&a.0));
+    v.into_iter().map(|(_, r)| r).collect()
 }
 
 /// Every outcome's indices from the study's rows (all of them: the caller checks that

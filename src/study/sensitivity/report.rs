@@ -393,10 +393,10 @@ pub fn markdown(
         if strong.is_empty() {
             s.push_str("No parameter matters on its own.");
         } else {
-            let _ = write!(s, "Matters: {}.", strong.join("; "));
+            let _ = write!(s, "Matters: {}.", joined(&strong));
         }
         if !weak.is_empty() {
-            let _ = write!(s, " May matter: {}.", weak.join("; "));
+            let _ = write!(s, " May matter: {}.", joined(&weak));
         }
         if let Some(w) = o.too_wide() {
             let _ = write!(
@@ -411,10 +411,10 @@ pub fn markdown(
             if pairs.is_empty() {
                 s.push_str(" No pair interacts on its own.");
             } else {
-                let _ = write!(s, " Interacts: {}.", pairs.join("; "));
+                let _ = write!(s, " Interacts: {}.", joined(&pairs));
             }
             if !maybe.is_empty() {
-                let _ = write!(s, " May interact: {}.", maybe.join("; "));
+                let _ = write!(s, " May interact: {}.", joined(&maybe));
             }
             if let Some(w) = o.too_wide_second() {
                 let _ = write!(
@@ -477,4 +477,12 @@ pub fn markdown(
         s.push('\n');
     }
     s
+}
+
+/// Ranked factors or pairs as one text, `; ` between them.
+fn joined(v: &[super::indices::Ranked]) -> String {
+    v.iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
 }

@@ -206,7 +206,7 @@ fn indices_of_a_study_rank_its_parameters() {
     let all = indices(&d, &s);
     let (strong, weak) = all[0].ranking(&d);
     assert_eq!(strong.len(), 1, "{strong:?} {weak:?}");
-    assert!(strong[0].starts_with("cells.k_g"));
+    assert_eq!(strong[0].name, "cells.k_g");
     assert_eq!(all[1].variance, 0.0);
     assert_eq!(sample_variance(&[1.0 / 24.0; 5]), 0.0);
     assert!((sample_variance(&[1.0, 2.0, 3.0]) - 1.0).abs() < 1e-15);
@@ -256,7 +256,7 @@ fn a_second_order_study_names_its_interacting_pairs() {
     assert!((p.value - 1.0 / 7.0).abs() < 0.05, "{p:?}");
     let (pairs, _) = all[0].interactions(&d);
     assert_eq!(pairs.len(), 1, "{pairs:?} {:?}", all[0].second);
-    assert!(pairs[0].starts_with("cells.k_g × cells.beta"), "{pairs:?}");
+    assert_eq!(pairs[0].name, "cells.k_g × cells.beta", "{pairs:?}");
     assert!(all[1].interactions(&d).0.is_empty());
     assert_eq!(all[0].too_wide_second(), None);
     let csv = indices2_csv(&d, &all);
