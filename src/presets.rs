@@ -106,7 +106,7 @@ pub struct Preset {
 
 impl Preset {
     /// The preset as a TOML file that [`parse`] reads back to the same preset.
-    pub fn to_toml(&self) -> Result<String, String> {
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
         let p = self.params.clone();
         toml::to_string(&PresetFile {
             name: self.name.clone(),
@@ -122,7 +122,6 @@ impl Preset {
             solver: p.solver,
             protocol: p.protocol,
         })
-        .map_err(|e| e.to_string())
     }
 }
 
@@ -360,6 +359,9 @@ const SECTIONS: [&str; 8] = [
     "solver",
 ];
 
+/// The keys of a preset file beside the sections: what it is, not parameters.
+const METADATA: [&str; 3] = ["name", "description", "figures"];
+
 /// Parses and validates preset text; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
     let file: PresetFile = toml::from_str(text).map_err(|e| {
@@ -384,8 +386,9 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
             );
         } else if let Some(k) = key
             .as_deref()
-            .filter(|_| message.starts_with("unknown field"))
+            .filter(|k| !METADATA.contains(k) && crate::model::schema::doc(k).is_none())
         {
+            // Neither a key of the schema, a section nor the file's own: an unknown key.
             let near = crate::model::schema::suggest(k);
             message = match near.first() {
                 Some(best) => format!("unknown key `{k}`; did you mean `{best}`?"),

@@ -478,7 +478,7 @@ pub enum CliError {
 /// A study's errors keep their meaning: a bad option is bad input, an output is an output.
 impl From<crate::model::overrides::SetError> for CliError {
     fn from(e: crate::model::overrides::SetError) -> Self {
-        Self::Input(e.0)
+        Self::Input(e.to_string())
     }
 }
 
@@ -777,6 +777,7 @@ mod tests {
             value: "0".into(),
             allowed: "> 0".into(),
             why: None,
+            step: None,
         };
         let cases = [
             (CliError::input("bad flag"), EXIT_INPUT),

@@ -43,7 +43,7 @@ pub struct SteadyArgs {
     pub out: Option<PathBuf>,
 }
 
-fn bad(raw: &str, why: &str) -> CliError {
+fn bad(raw: &str, why: impl std::fmt::Display) -> CliError {
     CliError::input(format!("--continue `{}`: {why}", super::escape(raw.trim())))
 }
 
@@ -54,13 +54,12 @@ pub const DEFAULT_KEY: &str = "cells.k_g";
 /// ([`schema::parse_key_range`]); a whole-number key cannot be continued, nor a range
 /// the model cannot follow ([`Continuation::check`]).
 pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
-    let r =
-        schema::parse_key_range(raw, params, Some(DEFAULT_KEY)).map_err(|why| bad(raw, &why))?;
-    let key = r.doc.key;
-    if matches!(r.doc.range, Range::Counts(..) | Range::AtLeast(_)) {
+    let r = schema::parse_key_range(raw, params, Some(DEFAULT_KEY)).map_err(|why| bad(raw, why))?;
+    let key = r.key.name();
+    if matches!(r.key.doc().range, Range::Counts(..) | Range::AtLeast(_)) {
         return Err(bad(
             raw,
-            &format!("`{key}` is a whole number and cannot be continued"),
+            format!("`{key}` is a whole number and cannot be continued"),
         ));
     }
     let spec = Continuation {
@@ -69,7 +68,7 @@ pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation,
         hi: r.hi,
         scale: if r.log { Scale::Log } else { Scale::Linear },
     };
-    spec.check(params).map_err(|why| bad(raw, &why))?;
+    spec.check(params).map_err(|why| bad(raw, why))?;
     Ok(spec)
 }
 

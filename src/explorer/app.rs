@@ -5,11 +5,12 @@ use super::event::{Command, Event, SimCommand, SimEvent, Speed};
 use super::history::{self, Curves, Field, History, Row, Series};
 use super::keymap::{self, Action};
 use super::lesson::Lesson;
-use super::numbers::num;
 use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
 use super::worker::Worker;
 use crate::model::overrides::{self, Set};
+use crate::model::schema::{Access, Key};
+use crate::model::units::{self, num};
 use crate::model::{Params, protocol};
 use crate::presets::{self, Preset};
 use crate::sim::{Snapshot, SolverError};
@@ -135,7 +136,7 @@ impl Compared {
 }
 
 /// What `now` changes from `before`, in the screen's units, one key each
-/// ([`super::ui::units::change`]).
+/// ([`Key::change`]).
 pub fn changes_between(before: &Params, now: &Params) -> Vec<String> {
     let mut out = values_changed(before, now);
     // The protocol steps `now` has and `before` has not, each with what it changes then.
@@ -163,10 +164,22 @@ pub fn changes_between(before: &Params, now: &Params) -> Vec<String> {
 
 /// The keys' values `now` changes from `before` (the protocol aside).
 fn values_changed(before: &Params, now: &Params) -> Vec<String> {
-    crate::model::schema::KEYS
-        .iter()
-        .filter_map(|d| super::ui::units::change(d.key, before, now))
-        .collect()
+    Key::all().filter_map(|k| k.change(before, now)).collect()
+}
+
+/// A colour range that cannot be locked ([`App::lock_range`]): not `lo` < `hi`, both
+/// finite.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "range [{}, {}]: the bottom must be below the top, both finite",
+    num(*.lo),
+    num(*.hi)
+)]
+pub struct BadRange {
+    /// The bottom given.
+    pub lo: f64,
+    /// The top given.
+    pub hi: f64,
 }
 
 /// A lesson being stepped through, and where.
@@ -446,7 +459,7 @@ impl App {
         // a scene is set up exactly as the file has it.
         self.locked_ranges.clear();
         for (field, (lo, hi)) in scene.range {
-            let f = super::ui::units::scale(field, &self.params).0;
+            let f = units::scale(field, &self.params).0;
             let _ = self.lock_range(field, lo * f, hi * f);
         }
         self.paused = true;
@@ -674,8 +687,8 @@ impl App {
                 self.say(text, false);
                 Vec::new()
             }
-            Event::Done(Err(text)) => {
-                self.say(text, true);
+            Event::Done(Err(failure)) => {
+                self.say(failure.to_string(), true);
                 Vec::new()
             }
             Event::Terminate => self.quit_commands(),
@@ -765,7 +778,7 @@ impl App {
                 Err(why) => self.say(format!("cannot continue: {why}"), true),
             },
             SimEvent::Saved(Ok(text)) => self.say(text, false),
-            SimEvent::Saved(Err(text)) => self.say(text, true),
+            SimEvent::Saved(Err(failure)) => self.say(failure.to_string(), true),
             SimEvent::Gone => {
                 if !self.quit {
                     self.worker_gone = true;
@@ -790,13 +803,9 @@ impl App {
     /// (what the legend shows: % for fractions, % sat for c, Pa for p, r/r̄ for r; the
     /// share's map is always [0, 1]), for every run until unlocked: what a lesson's scene
     /// or `L` sets. An error, changing nothing, unless `lo` < `hi`, both finite.
-    pub fn lock_range(&mut self, field: Field, lo: f64, hi: f64) -> Result<(), String> {
+    pub fn lock_range(&mut self, field: Field, lo: f64, hi: f64) -> Result<(), BadRange> {
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            return Err(format!(
-                "range [{}, {}]: the bottom must be below the top, both finite",
-                num(lo),
-                num(hi)
-            ));
+            return Err(BadRange { lo, hi });
         }
         self.unlock_range(field);
         self.locked_ranges.push((field, (lo, hi)));
@@ -860,9 +869,9 @@ impl App {
         let scale = self.colour_scale();
         match scale.map.range() {
             Some((lo, hi)) => {
-                let f = super::ui::units::scale(field, &self.params).0;
+                let f = units::scale(field, &self.params).0;
                 if self.lock_range(field, lo * f, hi * f).is_ok() {
-                    let show = |v: f64| super::ui::units::show(field, &self.params, v);
+                    let show = |v: f64| units::show(field, &self.params, v);
                     let text = format!(
                         "heatmap {name}: range locked at {} to {} (L unlocks)",
                         show(lo),
@@ -1372,10 +1381,7 @@ impl App {
         // the base).
         let (description, figures) = if self.is_what_if() {
             let file_changes = |was: &Params, now: &Params| -> Vec<String> {
-                crate::model::schema::KEYS
-                    .iter()
-                    .filter_map(|d| super::ui::units::file_change(d.key, was, now))
-                    .collect()
+                Key::all().filter_map(|k| k.file_change(was, now)).collect()
             };
             let mut changes = file_changes(&self.preset.params, &self.params);
             // The protocol steps the preset has not, with what each changes then.
@@ -1467,7 +1473,7 @@ impl App {
 
     /// What the running parameters change from the preset's, in the screen's units and
     /// the panel's number format, one key each: `k_g 1.000e-5 → 1.000e-6 1/s`
-    /// ([`super::ui::units::change`]), in the order of a preset file.
+    /// ([`Key::change`]), in the order of a preset file.
     pub fn changes(&self) -> Vec<String> {
         changes_between(&self.preset.params, &self.params)
     }
@@ -1511,14 +1517,19 @@ impl App {
                 // The edit's changes go to the values at t = 0; the protocol stays (the
                 // preset's own with `d`).
                 let changed = protocol::changed_values(&ed.from, &ed.params);
-                let mut params = match protocol::with_values(&self.params, &changed) {
-                    Ok(p) => p,
-                    Err((key, why)) => {
-                        self.say(format!("cannot run these values: {key}: {why}"), true);
+                let mut params = self.params.clone();
+                for (&key, &value) in &changed {
+                    if let Err(kind) = params.set(key, value) {
+                        let e = overrides::SetError {
+                            key: key.name().to_string(),
+                            origin: overrides::Origin::Panel,
+                            kind,
+                        };
+                        self.say(format!("cannot run these values: {}", e.detail()), true);
                         self.overlay = Overlay::Params(ed);
                         return Vec::new();
                     }
-                };
+                }
                 params.protocol = ed.params.protocol.clone();
                 if let Err(e) = params.validate() {
                     self.say(format!("cannot run these values: {e}"), true);
@@ -1540,8 +1551,9 @@ impl App {
                         let keys: Vec<&str> = step
                             .set
                             .keys()
-                            .filter(|key| changed.contains_key(*key))
-                            .map(|key| super::ui::units::key_name(key))
+                            .filter_map(|name| Key::parse(name))
+                            .filter(|key| changed.contains_key(key))
+                            .map(Key::symbol)
                             .collect();
                         (!keys.is_empty()).then(|| {
                             format!(
@@ -1567,11 +1579,11 @@ impl App {
                     self.overlay = Overlay::Params(ed);
                     return Vec::new();
                 }
-                if let Some(key) = changed.keys().find(|k| !protocol::may_change_during_run(k)) {
+                if let Some(key) = changed.keys().find(|k| k.access() == Access::File) {
                     self.say(
                         format!(
                             "{} ({key}) may not change during a run: Enter restarts with it",
-                            super::ui::units::key_name(key)
+                            key.symbol()
                         ),
                         true,
                     );

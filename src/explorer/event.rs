@@ -20,7 +20,7 @@ pub enum Event {
     /// News from the simulation worker.
     Sim(SimEvent),
     /// The result of an I/O command the loop carried out (a line to show the user).
-    Done(Result<String, String>),
+    Done(Result<String, Failure>),
     /// A signal that ends the program (SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGUSR1), or the
     /// terminal's input ending: quit, restoring the terminal.
     Terminate,
@@ -86,13 +86,51 @@ pub enum SimEvent {
         /// The run's epoch.
         epoch: u64,
         /// The new parameters and the step's day, or the reason of a refusal.
-        result: Result<(Box<Params>, f64), String>,
+        result: Result<(Box<Params>, f64), ContinueError>,
     },
     /// The result of a [`SimCommand::SaveRun`]: a line to show the user. Not tied to an
     /// epoch: the files were written (or not) whatever ran since.
-    Saved(Result<String, String>),
+    Saved(Result<String, Failure>),
     /// The worker thread ended (normally only after [`SimCommand::Quit`]).
     Gone,
+}
+
+/// Why a file was not written or a run not started, for the status line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Failure {
+    /// A file (a preset, a lesson, a picture) could not be written.
+    #[error("cannot write {}: {reason}", .path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the system (or the encoder) said.
+        reason: String,
+    },
+    /// A run could not be saved.
+    #[error("cannot save into {}: {reason}", .path.display())]
+    Save {
+        /// The folder.
+        path: std::path::PathBuf,
+        /// What the system said.
+        reason: String,
+    },
+    /// The compared run's parameters were refused.
+    #[error("the compared run cannot start: {0}")]
+    CompareStart(crate::sim::SetupError),
+}
+
+/// Why a live change ([`SimCommand::Continue`]) was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContinueError {
+    /// The run reached its end.
+    #[error("the run is at its end: nothing to continue (Enter restarts with the values)")]
+    AtTheEnd,
+    /// The run stopped.
+    #[error("the run stopped: nothing to continue (Enter restarts with the values)")]
+    Stopped,
+    /// The simulation refused the new protocol.
+    #[error(transparent)]
+    Refused(#[from] crate::sim::ProtocolError),
 }
 
 /// How fast the worker advances while running.
@@ -150,7 +188,7 @@ pub enum SimCommand {
     /// (the panel's `a`): recorded as a protocol step at the current day
     /// ([`crate::model::protocol`]), so a restart, `w` and `s` keep it; no restart. The
     /// answer is [`SimEvent::Continued`].
-    Continue(std::collections::BTreeMap<String, toml::Value>),
+    Continue(std::collections::BTreeMap<crate::model::schema::Key, crate::model::schema::Value>),
     /// Change the speed.
     SetSpeed(Speed),
     /// Run (as fast as the solver goes, whatever the speed) to the first step at or after

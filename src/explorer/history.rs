@@ -162,6 +162,23 @@ pub enum Field {
     PhiEcm,
 }
 
+/// How each field is shown ([`crate::model::units`]): fractions and ξ's share in %, c in
+/// % sat, p in Pa, r and the growth strain over r̄.
+impl From<Field> for crate::model::units::FieldUnit {
+    fn from(field: Field) -> Self {
+        use crate::model::units::FieldUnit;
+        match field {
+            Field::Xi | Field::PhiN | Field::PhiV | Field::PhiQ | Field::PhiEcm => {
+                FieldUnit::Percent
+            }
+            Field::C => FieldUnit::Oxygen,
+            Field::R => FieldUnit::OverIsotropyThreshold,
+            Field::Growth => FieldUnit::GrowthOverIsotropyThreshold,
+            Field::P => FieldUnit::Pressure,
+        }
+    }
+}
+
 impl Field {
     /// Every field, in the order `h` cycles through them.
     pub const ALL: [Field; 9] = [

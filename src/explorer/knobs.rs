@@ -1,17 +1,17 @@
 //! The parameters the `e` panel can change, and how a key press changes each one.
 
-use crate::explorer::ui::units;
 use crate::model::params::Params;
-use crate::model::schema;
+use crate::model::schema::{self, Key, SetErrorKind, Value};
 
 /// How `←`/`→` change a value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Nudge {
     /// Divide / multiply by this factor (rates, coefficients), on the ladder
-    /// `seed` × `factor`ⁿ down to its lowest rung, the first at or below `seed`/100
-    /// ([`Knob::bottom`]): `←` from the lowest rung goes to 0 and `→` from 0 back to it, so
-    /// that `←` and `→` undo each other everywhere. A value off the ladder (from a file)
-    /// is multiplied and divided as it is.
+    /// `seed` × `factor`ⁿ down to its lowest rung, the first at or below `seed`/100 that
+    /// the key allows ([`Knob::bottom`]): `←` from the lowest rung goes to 0 (where the key
+    /// allows 0; else it stays) and `→` from 0 back to it, so that `←` and `→` undo each
+    /// other everywhere. A value off the ladder (from a file) is multiplied and divided as
+    /// it is.
     Factor {
         /// The factor, > 1.
         factor: f64,
@@ -31,33 +31,33 @@ pub enum Nudge {
     Choice,
 }
 
-/// One editable parameter: a key of [`schema::KEYS`] (where its units, range and field
-/// are) and how the panel changes it.
+/// One editable parameter: a key of the schema (where its unit, range and field are) and
+/// how the panel changes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Knob {
-    /// The dotted key, as in a preset file.
-    pub key: &'static str,
+    /// The key.
+    pub key: Key,
     /// How `←`/`→` change it.
     pub nudge: Nudge,
 }
 
 const fn factor(key: &'static str, factor: f64, seed: f64) -> Knob {
     Knob {
-        key,
+        key: Key::named(key),
         nudge: Nudge::Factor { factor, seed },
     }
 }
 
 const fn step(key: &'static str, step: f64, min: f64) -> Knob {
     Knob {
-        key,
+        key: Key::named(key),
         nudge: Nudge::Step { step, min },
     }
 }
 
 const fn choice(key: &'static str) -> Knob {
     Knob {
-        key,
+        key: Key::named(key),
         nudge: Nudge::Choice,
     }
 }
@@ -106,38 +106,34 @@ fn round_sig(v: f64) -> f64 {
 }
 
 impl Knob {
-    /// The declaration of the knob's key in [`schema::KEYS`] (every knob names a declared
-    /// key: tested).
+    /// The declaration of the knob's key.
     pub fn doc(&self) -> &'static schema::KeyDoc {
-        schema::doc(self.key).expect("knobs name declared keys")
+        self.key.doc()
     }
 
-    /// The unit the value is shown in ([`units::key_scale`]); "" for a plain number or a
-    /// named option.
+    /// The unit the value is shown in ([`Key::shown`]); "" for a plain number or a named
+    /// option.
     pub fn unit(&self, p: &Params) -> &'static str {
-        units::key_scale(self.key, p).1
+        self.key.shown(p).1
     }
 
     /// The names of a named option, in the schema's order (none for a number).
-    pub fn names(&self) -> Vec<&'static str> {
-        match self.doc().range {
-            schema::Range::Choices(names) => names
-                .split('|')
-                .map(|n| n.trim().trim_matches('"'))
-                .collect(),
-            _ => Vec::new(),
+    pub fn names(&self) -> &'static [&'static str] {
+        match self.doc().slot {
+            schema::Slot::Choice { names, .. } => names,
+            _ => &[],
         }
     }
 
     /// The current value in `p` (NaN for a named option: see [`Self::text`]).
     pub fn get(&self, p: &Params) -> f64 {
-        self.doc().get(p).unwrap_or(f64::NAN)
+        p.get(self.key).number()
     }
 
     /// The value in `p` as shown: a number in the unit of [`Self::unit`], or a named
     /// option's name.
     pub fn text(&self, p: &Params) -> String {
-        units::key_value(self.key, p)
+        self.key.shown_value(p)
     }
 
     /// True when the value differs between `p` and `q`.
@@ -148,25 +144,42 @@ impl Knob {
         }
     }
 
-    /// Sets the value in `p` (rounded for whole-number parameters).
-    pub fn set(&self, p: &mut Params, v: f64) {
-        self.doc().set(p, v);
+    /// Sets the value in `p` (rounded for whole-number parameters) through the one
+    /// setter, [`Params::set`]. A value outside the key's own range is refused, `p` left
+    /// as it is (what the keys allow together, the panel says after the edit, from
+    /// [`Params::validate`]).
+    pub fn set(&self, p: &mut Params, v: f64) -> Result<(), SetErrorKind> {
+        let value = Value::of_number(self.key, v).ok_or(SetErrorKind::OutOfRange {
+            key: self.key,
+            value: v.to_string(),
+        })?;
+        p.set(self.key, value)
     }
 
     /// `v` as `p` would hold it once set: rounded to 6 significant digits, and to a whole
     /// number for a count.
     fn stored(&self, p: &Params, v: f64) -> f64 {
         let mut q = p.clone();
-        self.set(&mut q, round_sig(v));
-        self.get(&q)
+        match self.set(&mut q, round_sig(v)) {
+            Ok(()) => self.get(&q),
+            Err(_) => v,
+        }
     }
 
     /// The lowest rung of a factor's ladder, as an index n of `seed` × `factor`ⁿ: the
-    /// first at or below `seed`/100 (1e-9 for k_g, seed 1e-7 and ×10). `None` for other
-    /// knobs.
+    /// first at or below `seed`/100 (1e-9 for k_g, seed 1e-7 and ×10), or above it the
+    /// first the key allows (2 for `domain.elements`). `None` for other knobs.
     fn bottom_rung(&self) -> Option<i32> {
         match self.nudge {
-            Nudge::Factor { factor, .. } => Some(-(100f64.ln() / factor.ln()).ceil() as i32),
+            Nudge::Factor { factor, seed } => {
+                let lowest = -(100f64.ln() / factor.ln()).ceil() as i32;
+                // The first rung from there up that the key allows (`domain.elements`: 2).
+                let allowed = |n: &i32| {
+                    Value::of_number(self.key, round_sig(seed * factor.powi(*n)))
+                        .is_some_and(|v| self.doc().range.holds(v.number()))
+                };
+                (lowest..=0).find(allowed).or(Some(lowest))
+            }
             _ => None,
         }
     }
@@ -203,20 +216,24 @@ impl Knob {
         }
     }
 
-    /// The value `←` stops at: 0 for a factor, `min` for a step, `None` for a named
-    /// option.
+    /// The value `←` stops at: 0 for a factor, `min` for a step, when the key allows it;
+    /// `None` for a named option and for a key that does not (`←` then stops at the
+    /// bottom, [`Self::bottom`]).
     pub fn floor(&self) -> Option<f64> {
-        match self.nudge {
-            Nudge::Factor { .. } => Some(0.0),
-            Nudge::Step { min, .. } => Some(min),
-            Nudge::Choice => None,
-        }
+        let floor = match self.nudge {
+            Nudge::Factor { .. } => 0.0,
+            Nudge::Step { min, .. } => min,
+            Nudge::Choice => return None,
+        };
+        self.doc().range.holds(floor).then_some(floor)
     }
 
     /// One `→` (`up`) or `←` press. `←` and `→` undo each other, except where `←` stops
     /// at the floor (0, or a step's `min`), and from a value off the ladder (or the steps)
     /// that `←` takes to the floor: `→` goes back to the bottom ([`Self::bottom`]) then.
-    pub fn nudge(&self, p: &mut Params, up: bool) {
+    /// A press that would leave the key's own range changes nothing and says why: the
+    /// value stops at its bound.
+    pub fn nudge(&self, p: &mut Params, up: bool) -> Result<(), SetErrorKind> {
         let v = self.get(p);
         let new = match self.nudge {
             Nudge::Factor { factor, .. } => {
@@ -246,39 +263,24 @@ impl Knob {
             }
             Nudge::Choice => {
                 let names = self.names();
-                let now = units::choice_name(p, self.key);
-                let i = names.iter().position(|n| Some(*n) == now.as_deref());
+                let now = p.get(self.key);
+                let i = names.iter().position(|n| Value::Choice(n) == now);
                 let n = names.len().max(1);
                 let next = match (i, up) {
                     (Some(i), true) => (i + 1) % n,
                     (Some(i), false) => (i + n - 1) % n,
                     (None, _) => 0,
                 };
-                if let Some(name) = names.get(next) {
-                    set_choice(p, self.key, name);
-                }
-                return;
+                return match names.get(next) {
+                    Some(name) => p.set(self.key, Value::Choice(name)),
+                    None => Ok(()),
+                };
             }
         };
-        self.set(p, round_sig(new));
-    }
-}
-
-/// Sets the named option `key` of `p` to `name` (through serde); `p` is left as it is when
-/// the name is not one of the option's.
-fn set_choice(p: &mut Params, key: &str, name: &str) {
-    let Some((section, field)) = key.split_once('.') else {
-        return;
-    };
-    let Ok(mut table) = toml::Table::try_from(&*p) else {
-        return;
-    };
-    let Some(sec) = table.get_mut(section).and_then(|v| v.as_table_mut()) else {
-        return;
-    };
-    sec.insert(field.to_string(), toml::Value::String(name.to_string()));
-    if let Ok(q) = table.try_into() {
-        *p = q;
+        if new == v {
+            return Ok(());
+        }
+        self.set(p, round_sig(new))
     }
 }
 
@@ -289,10 +291,10 @@ mod tests {
     #[test]
     fn every_knob_names_a_declared_key_of_its_kind_once() {
         for (i, k) in KNOBS.iter().enumerate() {
-            let d = schema::doc(k.key).unwrap_or_else(|| panic!("{} is not declared", k.key));
+            let d = k.key.doc();
             let choice = k.nudge == Nudge::Choice;
             assert_eq!(
-                matches!(d.access, schema::Access::Choice),
+                matches!(d.slot, schema::Slot::Choice { .. }),
                 choice,
                 "{}",
                 k.key
@@ -311,7 +313,7 @@ mod tests {
         for k in KNOBS {
             if k.nudge == Nudge::Choice {
                 let mut q = p.clone();
-                k.nudge(&mut q, true);
+                k.nudge(&mut q, true).unwrap();
                 assert_ne!(q, p, "{}", k.key);
                 assert_ne!(k.text(&q), k.text(&p), "{}", k.key);
                 continue;
@@ -319,8 +321,29 @@ mod tests {
             let v = k.get(&p);
             assert!(v.is_finite(), "{}", k.key);
             let mut q = p.clone();
-            k.set(&mut q, v + 1.0);
+            let w = if v == 0.0 { 1e-3 } else { v / 2.0 };
+            k.set(&mut q, w).unwrap();
             assert_ne!(q, p, "{}", k.key);
+            // Outside the key's own range nothing is set.
+            for bad in k.doc().range.outside() {
+                let mut r = p.clone();
+                assert!(k.set(&mut r, bad).is_err(), "{} = {bad}", k.key);
+                assert_eq!(r, p, "{}", k.key);
+            }
+        }
+    }
+
+    /// The keys the schema calls live are the panel's keys that may change during a run.
+    #[test]
+    fn the_live_keys_are_the_knobs_that_may_change_during_a_run() {
+        use crate::model::schema::Access;
+        for key in Key::all() {
+            let knob = KNOBS.iter().any(|k| k.key == key);
+            assert_eq!(
+                key.access() == Access::Live,
+                knob && key.access() != Access::File,
+                "{key}"
+            );
         }
     }
 
@@ -328,27 +351,33 @@ mod tests {
     fn nudges_undo_and_fractions_step() {
         let mut p = Params::default();
         p.cells.k_g = 1e-7;
-        let kg = KNOBS.iter().find(|k| k.key == "cells.k_g").unwrap();
-        kg.nudge(&mut p, true);
-        kg.nudge(&mut p, true);
+        let kg = KNOBS.iter().find(|k| k.key.name() == "cells.k_g").unwrap();
+        kg.nudge(&mut p, true).unwrap();
+        kg.nudge(&mut p, true).unwrap();
         assert_eq!(p.cells.k_g, 1e-5);
-        kg.nudge(&mut p, false);
-        kg.nudge(&mut p, false);
+        kg.nudge(&mut p, false).unwrap();
+        kg.nudge(&mut p, false).unwrap();
         assert_eq!(p.cells.k_g, 1e-7);
-        let an = KNOBS.iter().find(|k| k.key == "initial.a_n").unwrap();
-        an.nudge(&mut p, true);
+        let an = KNOBS
+            .iter()
+            .find(|k| k.key.name() == "initial.a_n")
+            .unwrap();
+        an.nudge(&mut p, true).unwrap();
         assert_eq!(p.initial.a_n, 0.01);
         for _ in 0..5 {
-            an.nudge(&mut p, false);
+            an.nudge(&mut p, false).unwrap();
         }
         assert_eq!(p.initial.a_n, 0.0);
-        let tb = KNOBS.iter().find(|k| k.key == "culture.traction").unwrap();
+        let tb = KNOBS
+            .iter()
+            .find(|k| k.key.name() == "culture.traction")
+            .unwrap();
         p.culture.traction = 0.0;
-        tb.nudge(&mut p, true);
+        tb.nudge(&mut p, true).unwrap();
         // The lowest rung, 1/1.5¹² dyne/cm²; twelve more → reach the seed.
         assert_eq!(p.culture.traction, 7.70735e-3);
         for _ in 0..12 {
-            tb.nudge(&mut p, true);
+            tb.nudge(&mut p, true).unwrap();
         }
         assert_eq!(p.culture.traction, 1.0);
     }
@@ -356,18 +385,18 @@ mod tests {
     /// `k_g`: 1e-7 ← 1e-8 ← 1e-9 ← 0 and back the same way (it went 1e-9 → 0 → 1e-7).
     #[test]
     fn the_k_g_ladder_comes_back_the_way_it_went() {
-        let kg = KNOBS.iter().find(|k| k.key == "cells.k_g").unwrap();
+        let kg = KNOBS.iter().find(|k| k.key.name() == "cells.k_g").unwrap();
         let mut p = Params::default();
         p.cells.k_g = 1e-7;
         let mut down = Vec::new();
         for _ in 0..4 {
-            kg.nudge(&mut p, false);
+            kg.nudge(&mut p, false).unwrap();
             down.push(p.cells.k_g);
         }
         assert_eq!(down, [1e-8, 1e-9, 0.0, 0.0]);
         let mut up = Vec::new();
         for _ in 0..3 {
-            kg.nudge(&mut p, true);
+            kg.nudge(&mut p, true).unwrap();
             up.push(p.cells.k_g);
         }
         assert_eq!(up, [1e-9, 1e-8, 1e-7]);
@@ -387,7 +416,7 @@ mod tests {
         let after = |k: &Knob, p: &Params, presses: [bool; 2]| {
             let mut q = p.clone();
             for up in presses {
-                k.nudge(&mut q, up);
+                let _ = k.nudge(&mut q, up);
             }
             q
         };
@@ -397,11 +426,16 @@ mod tests {
                 cases.push((format!("{name}'s value"), p.clone()));
                 if let Some(b) = k.bottom(p) {
                     let mut q = p.clone();
-                    k.set(&mut q, b);
+                    k.set(&mut q, b).unwrap();
                     cases.push((format!("the bottom {b} in {name}"), q.clone()));
-                    // From the floor `←` stays; `→` then `←` comes back.
+                    // From the floor `←` stays; `→` then `←` comes back. A key that
+                    // allows no floor stays at the bottom.
                     let mut floor = q.clone();
-                    k.nudge(&mut floor, false);
+                    let _ = k.nudge(&mut floor, false);
+                    if k.floor().is_none() {
+                        assert_eq!(floor, q, "{}: ← from the bottom", k.key);
+                        continue;
+                    }
                     assert_ne!(floor, q, "{}: ← from the bottom", k.key);
                     assert_eq!(after(k, &floor, [true, false]), floor, "{}", k.key);
                     assert_eq!(after(k, &floor, [false, false]), floor, "{}", k.key);
@@ -409,11 +443,13 @@ mod tests {
             }
             for (from, p) in cases {
                 let mut left = p.clone();
-                k.nudge(&mut left, false);
+                let _ = k.nudge(&mut left, false);
                 for presses in [[false, true], [true, false]] {
                     if !presses[0] && left == p {
-                        // At the floor `←` stays: only `→` then `←` comes back.
-                        assert_eq!(Some(k.get(&p)), k.floor(), "{} from {from}", k.key);
+                        // At the floor (or the bottom, when the key allows no floor) `←`
+                        // stays: only `→` then `←` comes back.
+                        let stop = k.floor().or_else(|| k.bottom(&p));
+                        assert_eq!(Some(k.get(&p)), stop, "{} from {from}", k.key);
                         continue;
                     }
                     let q = after(k, &p, presses);
@@ -430,24 +466,24 @@ mod tests {
         let mut p = Params::default();
         let kin = KNOBS
             .iter()
-            .find(|k| k.key == "mechanics.kinematics")
+            .find(|k| k.key.name() == "mechanics.kinematics")
             .unwrap();
         assert_eq!(kin.names(), ["finite", "small"]);
         assert_eq!(kin.unit(&p), "");
         assert_eq!(kin.text(&p), "finite");
-        kin.nudge(&mut p, true);
+        kin.nudge(&mut p, true).unwrap();
         assert_eq!(p.mechanics.kinematics, Kinematics::Small);
         assert_eq!(kin.text(&p), "small");
-        kin.nudge(&mut p, true);
+        kin.nudge(&mut p, true).unwrap();
         assert_eq!(p.mechanics.kinematics, Kinematics::Finite);
-        kin.nudge(&mut p, false);
+        kin.nudge(&mut p, false).unwrap();
         assert_eq!(p.mechanics.kinematics, Kinematics::Small);
         let timing = KNOBS
             .iter()
-            .find(|k| k.key == "solver.switch_timing")
+            .find(|k| k.key.name() == "solver.switch_timing")
             .unwrap();
         assert_eq!(timing.text(&p), "lagged");
-        timing.nudge(&mut p, false);
+        timing.nudge(&mut p, false).unwrap();
         assert_eq!(p.solver.switch_timing, SwitchTiming::Implicit);
         // Everything else is left as it was.
         let mut back = p.clone();

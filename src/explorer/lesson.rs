@@ -275,20 +275,18 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         let mut preset = resolve(&s.preset, &key("preset"))?;
         let mut sets = Vec::new();
         if let Some(table) = &s.set {
-            for (name, value) in table.get_ref() {
+            let at = Some(table.span().start);
+            let flat = crate::model::params::flatten_dotted(table.get_ref().clone())
+                .map_err(|e| error(at, &key("set"), e.to_string()))?;
+            for (name, value) in flat {
                 sets.push(Set {
-                    key: name.clone(),
+                    key: name,
                     value: value.to_string(),
                     day: None,
                 });
             }
-            overrides::apply(&preset.params, &sets).map_err(|e| {
-                error(
-                    Some(table.span().start),
-                    &key("set"),
-                    e.to_string().replace("--set ", ""),
-                )
-            })?;
+            overrides::apply_for_scene(&preset.params, &sets, k)
+                .map_err(|e| error(at, &key("set"), e.detail()))?;
         }
         // A protocol of the scene's own ([[protocol]]'s form): the preset's is replaced.
         let with_protocol = |preset: &mut Preset,
@@ -650,7 +648,7 @@ pub fn bookmarks_to_toml(
     for (i, day) in days.iter().enumerate() {
         out.push_str(&format!(
             "\n[[scene]]\ntitle = \"Day {}\"\npreset = {}\n{set_line}view = \"{}\"\nfield = \"{}\"\nday = {day:?}\ncaption = \"\"\"\nBookmark {} of the run.\n\"\"\"\n",
-            crate::explorer::numbers::num(*day),
+            crate::model::units::num(*day),
             toml::Value::String(preset.to_string()),
             match view {
                 View::Probe => "probe",
@@ -881,7 +879,10 @@ mod tests {
         let e = err(&scene(
             "preset = \"default\"\nday = 4\nset = { \"cells.k_g\" = -1 }",
         ));
-        assert!(e.contains(":5:7: `scene.1.set`: cells.k_g"), "{e}");
+        assert!(
+            e.contains(":5:7: `scene.1.set`: `cells.k_g` = -1 is out of range (allowed: >= 0)"),
+            "{e}"
+        );
         let e = err(&scene(
             "preset = \"default\"\nday = 4\nset = { \"cells.kg\" = 1 }",
         ));

@@ -14,7 +14,6 @@ pub mod history;
 pub mod keymap;
 pub mod knobs;
 pub mod lesson;
-pub mod numbers;
 pub mod overlays;
 pub mod picture;
 pub mod scale;
@@ -304,7 +303,10 @@ where
                                 .map(|n| n.to_string_lossy().into_owned());
                             format!("wrote preset {}", written.display())
                         })
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
                     self.app.update(Event::Done(res));
                 }
                 Command::WriteLesson { path, text } => {
@@ -318,7 +320,10 @@ where
                                 written.display()
                             )
                         })
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
                     self.app.update(Event::Done(res));
                 }
                 Command::Picture { path } => {
@@ -336,7 +341,10 @@ where
                             write_new(&path, &bytes)
                         })
                         .map(|written| format!("wrote picture {}", written.display()))
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
                     self.app.update(Event::Done(res));
                 }
                 Command::Suspend => self.suspend_requested = true,

@@ -5,7 +5,7 @@
 use super::history;
 use super::knobs::KNOBS;
 use crate::model::Params;
-use crate::model::schema::ParamError;
+use crate::model::schema::{ParamError, SetErrorKind};
 use crate::sim::cost::{self, OverLimit};
 use crossterm::event::{KeyCode, KeyEvent};
 
@@ -89,12 +89,14 @@ pub struct Editor {
     /// The edited parameters.
     pub params: Params,
     /// The parameters the panel opened with (those in force at the time): what an edit
-    /// changed is the difference from them ([`crate::model::protocol::changed_values`]).
+    /// changed is the difference from them (the keys whose values differ).
     pub from: Params,
     /// Highlighted row of [`KNOBS`].
     pub selected: usize,
     /// Why the edited values cannot run, if they cannot.
     pub error: Option<Refusal>,
+    /// Why the last `←`/`→` changed nothing: the value is at the bound of its key.
+    pub stopped: Option<SetErrorKind>,
 }
 
 impl Editor {
@@ -106,6 +108,7 @@ impl Editor {
             params,
             selected: 0,
             error,
+            stopped: None,
         }
     }
 }
@@ -169,6 +172,7 @@ impl Editor {
     /// A key in the panel; `d` brings back `preset` (the preset's own values).
     pub fn key(mut self: Box<Self>, key: &KeyEvent, preset: &Params) -> Edited {
         let n = KNOBS.len();
+        self.stopped = None;
         match key.code {
             KeyCode::Esc | KeyCode::Char('e') | KeyCode::Char('q') => return Edited::Close,
             KeyCode::Up | KeyCode::Char('k') => self.selected = (self.selected + n - 1) % n,
@@ -176,7 +180,7 @@ impl Editor {
             KeyCode::Left | KeyCode::Char('h') | KeyCode::Right | KeyCode::Char('l') => {
                 let up = matches!(key.code, KeyCode::Right | KeyCode::Char('l'));
                 if let Some(k) = KNOBS.get(self.selected) {
-                    k.nudge(&mut self.params, up);
+                    self.stopped = k.nudge(&mut self.params, up).err();
                 }
                 self.error = refusal(&self.params);
             }

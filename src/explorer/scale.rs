@@ -18,8 +18,8 @@
 
 use super::history::Field;
 use super::theme::{Palette, Ramp};
-use super::ui::units;
 use crate::model::params::Params;
+use crate::model::units;
 use ratatui::style::Color;
 
 /// `m` × 10^`e`, correctly rounded (a power of ten below 1 divides: 10⁻⁵ is 1e-5, not

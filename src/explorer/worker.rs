@@ -2,8 +2,9 @@
 //! [`SimCommand`]s and reports owned [`Snapshot`]s. The core ([`Worker`]) is synchronous and knows no clocks, so tests
 //! drive it step by step; [`spawn`] runs it on a background thread at a given speed.
 
-use super::event::{Event, SimCommand, SimEvent, Speed};
+use super::event::{ContinueError, Event, Failure, SimCommand, SimEvent, Speed};
 use crate::model::params::Params;
+use crate::model::schema::{Key, Value};
 use crate::sim::SetupError;
 use crate::sim::StepStats;
 use crate::sim::{Observer, Simulation, Snapshot};
@@ -188,11 +189,14 @@ impl Worker {
         out_dir: &std::path::Path,
         stem: &str,
         (preset, overrides): (&str, &[String]),
-    ) -> Result<String, String> {
+    ) -> Result<String, Failure> {
         let base = format!("{stem}-step{}", self.sim.steps());
         let rows = self.recorder.probe_rows();
-        let (_lock, staged) = crate::artifacts::atomic::new_folder(out_dir, &base)
-            .map_err(|e| format!("cannot save into {}: {e}", out_dir.join(&base).display()))?;
+        let (_lock, staged) =
+            crate::artifacts::atomic::new_folder(out_dir, &base).map_err(|e| Failure::Save {
+                path: out_dir.join(&base),
+                reason: e.to_string(),
+            })?;
         let dir = staged.target().to_path_buf();
         let summary = self
             .summary(preset, overrides)
@@ -213,7 +217,10 @@ impl Worker {
                     dir.display()
                 )
             })
-            .map_err(|e| format!("cannot save into {}: {e}", dir.display()))
+            .map_err(|e| Failure::Save {
+                path: dir.clone(),
+                reason: e.to_string(),
+            })
     }
 
     /// True while it should advance on its own (running, not finished, not stopped).
@@ -343,17 +350,20 @@ impl Worker {
     /// parameters then hold the step, so a reset replays it.
     fn continue_with(
         &mut self,
-        set: std::collections::BTreeMap<String, toml::Value>,
-    ) -> Result<(Box<Params>, f64), String> {
+        set: std::collections::BTreeMap<Key, Value>,
+    ) -> Result<(Box<Params>, f64), ContinueError> {
         if self.done {
             return Err(if self.sim.is_finished() {
-                "the run is at its end: nothing to continue (Enter restarts with the values)".into()
+                ContinueError::AtTheEnd
             } else {
-                "the run stopped: nothing to continue (Enter restarts with the values)".into()
+                ContinueError::Stopped
             });
         }
         let day = self.sim.time_days();
         let mut params = self.params.clone();
+        let set = set
+            .into_iter()
+            .map(|(k, v)| (k.name().to_string(), v.to_toml()));
         crate::model::protocol::add_step(&mut params.protocol, day, set);
         self.sim.adopt_protocol(params.clone())?;
         self.params = params.clone();
@@ -365,9 +375,9 @@ impl Worker {
     fn set_lane(&mut self, params: Params) {
         match Lane::new(params) {
             Ok(lane) => self.compare = Some(lane),
-            Err(e) => self.out.push(SimEvent::Saved(Err(format!(
-                "the compared run cannot start: {e}"
-            )))),
+            Err(e) => self
+                .out
+                .push(SimEvent::Saved(Err(Failure::CompareStart(e)))),
         }
     }
 

@@ -6,6 +6,7 @@ pub mod params;
 pub mod protocol;
 pub mod schema;
 pub mod statement;
+pub mod units;
 
 pub use laws::GrowthLaw;
 pub use params::Params;

@@ -1,21 +1,105 @@
-//! `--set section.key=value`: the value is TOML value syntax (a bare word is taken as
-//! a string, so `mechanics.growth_law=none` works unquoted), converted to the key's type
-//! by serialising the parameters to a TOML table, replacing the value at the dotted path
-//! and deserialising back; the result is then validated.
+//! `--set section.key=value` and `--at DAY:section.key=value`, and the same changes from a
+//! lesson scene's `set`: the value is TOML value syntax (a bare word is taken as a string,
+//! so `mechanics.growth_law=none` works unquoted), read as a value of the key's type
+//! ([`Value::from_toml`]) and set on the parameters directly ([`Params::set`]); the result
+//! is then validated. A key given twice is an error that names both.
 
 use crate::model::Params;
-use crate::model::schema;
+use crate::model::schema::{Key, ParamError, SetErrorKind, Value};
+use std::fmt;
 
-/// A `--set` that cannot be applied: its text says which and why, in one line.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{0}")]
-pub struct SetError(pub String);
+/// Where a change of a parameter came from, for its errors.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Origin {
+    /// One `--set` or `--at` of the command line, as typed (`key=value`, `DAY:key=value`).
+    Flag {
+        /// `--set` or `--at`.
+        flag: &'static str,
+        /// The flag's value as typed.
+        text: String,
+    },
+    /// The `--set`s (or `--at`s) together: a constraint that joins keys, none of which one
+    /// flag alone gives.
+    Flags(&'static str),
+    /// A file, at a line and column (1-based).
+    File {
+        /// The file.
+        path: String,
+        /// Line.
+        line: usize,
+        /// Column.
+        column: usize,
+    },
+    /// Step K (from 1) of a protocol.
+    ProtocolStep(usize),
+    /// Scene K (from 1) of a lesson.
+    LessonScene(usize),
+    /// The explorer's parameter panel.
+    Panel,
+}
 
-impl SetError {
-    fn new(message: impl Into<String>) -> Self {
-        Self(message.into())
+impl fmt::Display for Origin {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Origin::Flag { flag, text } => write!(f, "{flag} {text}"),
+            Origin::Flags(flag) => write!(f, "after {flag}"),
+            Origin::File { path, line, column } => write!(f, "{path}:{line}:{column}"),
+            Origin::ProtocolStep(k) => write!(f, "protocol step {k}"),
+            Origin::LessonScene(k) => write!(f, "scene {k}"),
+            Origin::Panel => f.write_str("the panel"),
+        }
     }
 }
+
+/// A change of a parameter that cannot be made: the key as given, where it came from, and
+/// what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetError {
+    /// The key as given (it may be no key of the schema); empty when the text had none.
+    pub key: String,
+    /// Where the change came from.
+    pub origin: Origin,
+    /// What is wrong.
+    pub kind: SetErrorKind,
+}
+
+impl SetError {
+    /// What is wrong, with the key where the kind's own words do not name it: the message
+    /// without its origin (a lesson's error says where in its file instead).
+    pub fn detail(&self) -> String {
+        let names_its_key = matches!(
+            self.kind,
+            SetErrorKind::OutOfRange { .. }
+                | SetErrorKind::UnknownName { .. }
+                | SetErrorKind::NotDuringRun(_)
+                | SetErrorKind::Twice(_)
+                | SetErrorKind::Invalid(_)
+                | SetErrorKind::Syntax(_)
+                | SetErrorKind::NotADay(_)
+        );
+        if names_its_key || self.key.is_empty() {
+            self.kind.to_string()
+        } else {
+            format!("`{}`: {}", self.key, self.kind)
+        }
+    }
+}
+
+impl fmt::Display for SetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.origin, &self.kind) {
+            // Text that did not parse is quoted as typed.
+            (Origin::Flag { flag, text }, SetErrorKind::Syntax(_) | SetErrorKind::NotADay(_)) => {
+                write!(f, "{flag} `{text}`: {}", self.kind)
+            }
+            // A flag's text names the key.
+            (Origin::Flag { .. }, kind) => write!(f, "{}: {kind}", self.origin),
+            (origin, _) => write!(f, "{origin}: {}", self.detail()),
+        }
+    }
+}
+
+impl std::error::Error for SetError {}
 
 /// A parsed `--set` (or `--at`): dotted key and raw value text, and for `--at` the day of
 /// the protocol step it adds ([`crate::model::protocol`]).
@@ -43,28 +127,56 @@ impl Set {
     pub fn flag(&self) -> &'static str {
         if self.day.is_some() { "--at" } else { "--set" }
     }
+
+    /// Its origin as a flag of the command line.
+    fn origin(&self) -> Origin {
+        Origin::Flag {
+            flag: self.flag(),
+            text: self.text(),
+        }
+    }
+
+    /// The key, its value as TOML read it (what a protocol step keeps) and that value of
+    /// the key's type.
+    fn typed(&self) -> Result<(Key, toml::Value, Value), SetErrorKind> {
+        let key =
+            Key::parse(&self.key).ok_or_else(|| SetErrorKind::UnknownKey(self.key.clone()))?;
+        let written = toml_value(&self.value).ok_or_else(|| SetErrorKind::NotAValue {
+            key,
+            text: self.value.clone(),
+        })?;
+        let value = Value::from_toml(key, &written)?;
+        Ok((key, written, value))
+    }
+}
+
+fn syntax(flag: &'static str, raw: &str, expected: &'static str) -> SetError {
+    SetError {
+        key: String::new(),
+        origin: Origin::Flag {
+            flag,
+            text: raw.to_string(),
+        },
+        kind: SetErrorKind::Syntax(expected),
+    }
 }
 
 /// Splits `DAY:key=value` (an `--at`) at the first `:` and the first `=` after it.
 pub fn parse_at(raw: &str) -> Result<Set, SetError> {
-    let syntax = || {
-        SetError::new(format!(
-            "--at `{raw}`: expected DAY:KEY=VALUE, e.g. 7:culture.traction=1.0"
-        ))
-    };
-    let (day, rest) = raw.split_once(':').ok_or_else(syntax)?;
+    const FORM: &str = "DAY:KEY=VALUE, e.g. 7:culture.traction=1.0";
+    let (day, rest) = raw
+        .split_once(':')
+        .ok_or_else(|| syntax("--at", raw, FORM))?;
     let day: f64 = day
         .trim()
         .parse()
         .ok()
         .filter(|d: &f64| d.is_finite())
-        .ok_or_else(|| {
-            SetError::new(format!(
-                "--at `{raw}`: the day `{}` is not a finite number",
-                day.trim()
-            ))
+        .ok_or_else(|| SetError {
+            kind: SetErrorKind::NotADay(day.trim().to_string()),
+            ..syntax("--at", raw, FORM)
         })?;
-    let set = parse_set(rest).map_err(|_| syntax())?;
+    let set = parse_set(rest).map_err(|_| syntax("--at", raw, FORM))?;
     Ok(Set {
         day: Some(day),
         ..set
@@ -72,7 +184,7 @@ pub fn parse_at(raw: &str) -> Result<Set, SetError> {
 }
 
 /// Parses every `--set` and then every `--at`.
-pub fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, SetError> {
+pub(crate) fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, SetError> {
     let mut all = parse_sets(sets)?;
     for a in ats {
         all.push(parse_at(a)?);
@@ -83,15 +195,15 @@ pub fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, S
 /// Splits `key=value` (at the first `=`).
 pub fn parse_set(raw: &str) -> Result<Set, SetError> {
     let Some((key, value)) = raw.split_once('=') else {
-        return Err(SetError::new(format!(
-            "--set `{raw}`: expected KEY=VALUE, e.g. time.dt_hours=0.5"
-        )));
+        return Err(syntax("--set", raw, "KEY=VALUE, e.g. time.dt_hours=0.5"));
     };
     let (key, value) = (key.trim(), value.trim());
     if key.is_empty() || value.is_empty() {
-        return Err(SetError::new(format!(
-            "--set `{raw}`: expected KEY=VALUE with a non-empty key and value"
-        )));
+        return Err(syntax(
+            "--set",
+            raw,
+            "KEY=VALUE with a non-empty key and value",
+        ));
     }
     Ok(Set {
         key: key.to_string(),
@@ -105,17 +217,10 @@ pub fn parse_sets(raw: &[String]) -> Result<Vec<Set>, SetError> {
     raw.iter().map(|r| parse_set(r)).collect()
 }
 
-fn unknown_key(key: &str) -> SetError {
-    SetError::new(format!(
-        "--set {key}: unknown key; {}",
-        schema::unknown_key_hint(key)
-    ))
-}
-
 /// The TOML value of `text`: exactly one TOML value (no comment, no second line, no
 /// table after it), else a bare word (letters, digits, `-`, `_`, starting with a letter)
 /// as a string. Anything with a control character is refused.
-pub fn toml_value(text: &str) -> Option<toml::Value> {
+pub(crate) fn toml_value(text: &str) -> Option<toml::Value> {
     if text.chars().any(char::is_control) {
         return None;
     }
@@ -130,110 +235,110 @@ pub fn toml_value(text: &str) -> Option<toml::Value> {
     bare.then(|| toml::Value::String(text.to_string()))
 }
 
-/// `params` with every `set` applied, validated: a `--set` from t = 0, an `--at` as a
-/// protocol step on its day (joining a step of that day if the protocol has one).
+/// `params` with every `set` of the command line applied, validated: a `--set` from
+/// t = 0, an `--at` as a protocol step on its day (joining a step of that day if the
+/// protocol has one). A key given twice (by two `--set`s, or two `--at`s of one day) is an
+/// error.
 pub fn apply(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
-    if sets.is_empty() {
-        return Ok(params.clone());
-    }
-    let (ats, sets): (Vec<&Set>, Vec<&Set>) = sets.iter().partition(|s| s.day.is_some());
-    let sets: Vec<Set> = sets.into_iter().cloned().collect();
-    let mut current = apply_now(params, &sets)?;
-    for a in &ats {
-        let day = a.day.unwrap_or_default();
-        let value = toml_value(&a.value).ok_or_else(|| {
-            let allowed = schema::doc(&a.key).map_or(String::new(), |d| d.allowed());
-            SetError::new(format!(
-                "--at {}: `{}` is not a TOML value (allowed: {allowed})",
-                a.text(),
-                a.value
-            ))
-        })?;
-        if schema::doc(&a.key).is_none() {
-            return Err(SetError::new(format!(
-                "--at {}: unknown key; {}",
-                a.text(),
-                schema::unknown_key_hint(&a.key)
-            )));
-        }
-        crate::model::protocol::add_step(&mut current.protocol, day, [(a.key.clone(), value)]);
-    }
-    if !ats.is_empty() {
-        current.validate().map_err(|e| {
-            let culprit = ats
-                .iter()
-                .rev()
-                .find(|a| e.key().ends_with(&format!(".set.{}", a.key)))
-                .or_else(|| {
-                    // A day out of place: the --at of that day.
-                    ats.iter().find(|a| {
-                        e.key().ends_with(".day") && a.day.is_some_and(|d| d.to_string() == e.value)
-                    })
-                });
-            match culprit {
-                Some(a) => SetError::new(format!("--at {}: {e}", a.text())),
-                None => SetError::new(format!("after --at: {e}")),
-            }
-        })?;
-    }
-    Ok(current)
+    apply_from(params, sets, Set::origin)
 }
 
-/// [`apply`] for `--set`s alone (every one from t = 0).
-fn apply_now(params: &Params, sets: &[Set]) -> Result<Params, SetError> {
-    if sets.is_empty() {
-        return Ok(params.clone());
-    }
-    let mut table = toml::Table::try_from(params)
-        .map_err(|e| SetError::new(format!("cannot serialise the parameters: {e}")))?;
-    let mut current = params.clone();
-    for s in sets {
-        let Some(doc) = schema::doc(&s.key) else {
-            return Err(unknown_key(&s.key));
-        };
-        let (section, name) = s.key.split_once('.').ok_or_else(|| unknown_key(&s.key))?;
-        let value = toml_value(&s.value).ok_or_else(|| {
-            SetError::new(format!(
-                "--set {}: `{}` is not a TOML value (allowed: {})",
-                s.key,
-                s.value,
-                doc.allowed()
-            ))
-        })?;
-        let sec = table
-            .get_mut(section)
-            .and_then(|v| v.as_table_mut())
-            .ok_or_else(|| unknown_key(&s.key))?;
-        if !sec.contains_key(name) {
-            return Err(unknown_key(&s.key));
+/// [`apply`] for the `set` table of lesson scene `scene` (from 1): its errors come from the
+/// scene.
+pub(crate) fn apply_for_scene(
+    params: &Params,
+    sets: &[Set],
+    scene: usize,
+) -> Result<Params, SetError> {
+    apply_from(params, sets, |_| Origin::LessonScene(scene))
+}
+
+fn apply_from(
+    params: &Params,
+    sets: &[Set],
+    origin: impl Fn(&Set) -> Origin,
+) -> Result<Params, SetError> {
+    let error = |s: &Set, kind: SetErrorKind| SetError {
+        key: s.key.clone(),
+        origin: origin(s),
+        kind,
+    };
+    for (i, s) in sets.iter().enumerate() {
+        if let Some(first) = sets[..i]
+            .iter()
+            .find(|f| f.key.trim() == s.key.trim() && f.day == s.day)
+        {
+            let spelled = |x: &Set| format!("{} {}", x.flag(), x.text());
+            return Err(error(
+                s,
+                SetErrorKind::Twice(Box::new(crate::model::params::GivenTwice {
+                    key: s.key.clone(),
+                    first: spelled(first),
+                    second: spelled(s),
+                })),
+            ));
         }
-        sec.insert(name.to_string(), value);
-        current = table.clone().try_into().map_err(|e: toml::de::Error| {
-            SetError::new(format!(
-                "--set {}: wrong type: {} (allowed: {})",
-                s.text(),
-                e.message().trim().replace('\n', " "),
-                doc.allowed()
-            ))
-        })?;
+    }
+    let mut current = params.clone();
+    let (ats, sets): (Vec<&Set>, Vec<&Set>) = sets.iter().partition(|s| s.day.is_some());
+    for s in &sets {
+        let (key, _, value) = s.typed().map_err(|kind| error(s, kind))?;
+        current.set(key, value).map_err(|kind| error(s, kind))?;
     }
     current.validate().map_err(|e| {
-        let culprit = sets
-            .iter()
-            .rev()
-            .find(|s| e.keys.contains(&s.key))
-            .or_else(|| {
-                let sec = e.key().split('.').next().unwrap_or("");
-                sets.iter()
-                    .rev()
-                    .find(|s| s.key.starts_with(&format!("{sec}.")))
-            });
-        match culprit {
-            Some(s) => SetError::new(format!("--set {}: {e}", s.text())),
-            None => SetError::new(format!("after --set: {e}")),
+        let blame = |s: &&&Set| e.keys.contains(&s.key);
+        match sets.iter().rev().find(blame) {
+            Some(s) => error(s, SetErrorKind::Invalid(Box::new(e))),
+            None => SetError {
+                key: e.key().to_string(),
+                origin: Origin::Flags("--set"),
+                kind: SetErrorKind::Invalid(Box::new(e)),
+            },
+        }
+    })?;
+    if ats.is_empty() {
+        return Ok(current);
+    }
+    for a in &ats {
+        let (key, written, value) = a.typed().map_err(|kind| error(a, kind))?;
+        // The value alone, as the step will set it.
+        current
+            .clone()
+            .set(key, value)
+            .map_err(|kind| error(a, kind))?;
+        if !crate::model::protocol::may_change_during_run(key.name()) {
+            return Err(error(a, SetErrorKind::NotDuringRun(key)));
+        }
+        let day = a.day.unwrap_or_default();
+        crate::model::protocol::add_step(
+            &mut current.protocol,
+            day,
+            [(key.name().to_string(), written)],
+        );
+    }
+    current.validate().map_err(|e| {
+        // The --at of the step the error is in: the one of that step's day, the last if
+        // several share it.
+        let day = e
+            .step
+            .and_then(|k| current.protocol.get(k - 1))
+            .map(|step| step.day);
+        match ats.iter().rev().find(|a| day.is_some() && a.day == day) {
+            Some(a) => error(a, SetErrorKind::Invalid(Box::new(e))),
+            None => SetError {
+                key: e.key().to_string(),
+                origin: Origin::Flags("--at"),
+                kind: SetErrorKind::Invalid(Box::new(e)),
+            },
         }
     })?;
     Ok(current)
+}
+
+impl From<ParamError> for SetErrorKind {
+    fn from(e: ParamError) -> Self {
+        SetErrorKind::Invalid(Box::new(e))
+    }
 }
 
 #[cfg(test)]
@@ -267,20 +372,40 @@ mod tests {
     #[test]
     fn errors_are_one_line_and_helpful() {
         let d = Params::default();
-        let e = apply(&d, &sets(&["time.dt_hour=1"])).unwrap_err();
-        assert!(e.to_string().contains("`time.dt_hours`"), "{e}");
-        let e = apply(&d, &sets(&["domain.elements=many"])).unwrap_err();
-        assert!(e.to_string().contains("wrong type"), "{e}");
-        let e = apply(&d, &sets(&["domain.elements=1"])).unwrap_err();
-        assert!(e.to_string().contains("2..=1000000"), "{e}");
-        let e = apply(&d, &sets(&["initial.a_n=0.5", "initial.a_v=0.5"])).unwrap_err();
-        assert!(e.to_string().contains("a_n + a_v + a_q + a_ecm"), "{e}");
-        let e = apply(&d, &sets(&["mechanics.growth_law=linear"])).unwrap_err();
-        assert!(e.to_string().contains("\"constant\" | \"none\""), "{e}");
-        assert!(parse_set("time.dt_hours").is_err());
+        let said = |v: &[&str]| apply(&d, &sets(v)).unwrap_err().to_string();
+        assert_eq!(
+            said(&["time.dt_hour=1"]),
+            "--set time.dt_hour=1: unknown key; did you mean `time.dt_hours` or `time.end_days`?"
+        );
+        assert_eq!(
+            said(&["domain.elements=many"]),
+            "--set domain.elements=many: wrong type: a whole number was expected, not \"many\" (allowed: 2..=1000000)"
+        );
+        assert_eq!(
+            said(&["domain.elements=1"]),
+            "--set domain.elements=1: `domain.elements` = 1 is out of range (allowed: 2..=1000000)"
+        );
+        let e = said(&["initial.a_n=0.5", "initial.a_v=0.5"]);
+        assert!(
+            e.starts_with("--set initial.a_v=0.5: `initial.a_n + a_v + a_q + a_ecm` = 1.00")
+                && e.ends_with(" is out of range (allowed: a_n + a_v + a_q + a_ecm in (0, 1))"),
+            "{e}"
+        );
+        assert_eq!(
+            said(&["mechanics.growth_law=linear"]),
+            "--set mechanics.growth_law=linear: `mechanics.growth_law` = \"linear\" is not one of its names (allowed: \"constant\" | \"none\")"
+        );
+        assert_eq!(
+            parse_set("time.dt_hours").unwrap_err().to_string(),
+            "--set `time.dt_hours`: expected KEY=VALUE, e.g. time.dt_hours=0.5"
+        );
         assert!(parse_set("=1").is_err());
+        assert_eq!(
+            parse_at("x:cells.k_g=1").unwrap_err().to_string(),
+            "--at `x:cells.k_g=1`: the day `x` is not a finite number"
+        );
         let e = apply(&d, &sets(&["time=1"])).unwrap_err();
-        assert!(e.to_string().contains("unknown key"), "{e}");
+        assert_eq!(e.kind, SetErrorKind::UnknownKey("time".into()));
         assert!(!e.to_string().contains('\n'));
     }
 
@@ -296,9 +421,10 @@ mod tests {
         ] {
             let e = apply(&d, &sets(&[bad])).unwrap_err();
             assert!(
-                e.to_string().contains("is not a TOML value"),
+                matches!(e.kind, SetErrorKind::NotAValue { .. }),
                 "{bad:?}: {e}"
             );
+            assert!(e.to_string().contains("is not a TOML value"), "{e}");
         }
         assert_eq!(toml_value("1e-7"), Some(toml::Value::Float(1e-7)));
         assert_eq!(
@@ -306,5 +432,51 @@ mod tests {
             Some(toml::Value::String("a # b".into()))
         );
         assert_eq!(toml_value("none"), Some(toml::Value::String("none".into())));
+    }
+
+    /// One value, one spelling: a key given twice is refused with both, whatever the values.
+    #[test]
+    fn a_key_given_twice_names_both() {
+        let d = Params::default();
+        let e = apply(&d, &sets(&["cells.k_g=1e-6", " cells.k_g =2e-6"])).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--set cells.k_g=2e-6: `cells.k_g` is given twice, as --set cells.k_g=1e-6 and as --set cells.k_g=2e-6: give it once"
+        );
+        let ats: Vec<Set> = ["7:cells.k_g=1e-6", "7:cells.k_g=1e-6"]
+            .iter()
+            .map(|a| parse_at(a).unwrap())
+            .collect();
+        assert!(matches!(
+            apply(&d, &ats).unwrap_err().kind,
+            SetErrorKind::Twice(_)
+        ));
+        // A --set and an --at of one key are two values at two times.
+        let mut both = sets(&["cells.k_g=1e-6"]);
+        both.push(parse_at("7:cells.k_g=1e-7").unwrap());
+        let p = apply(&d, &both).unwrap();
+        assert_eq!(p.cells.k_g, 1e-6);
+        assert_eq!(p.protocol.len(), 1);
+    }
+
+    /// An `--at` error names the `--at`, whatever is wrong with it.
+    #[test]
+    fn at_errors_name_the_flag() {
+        let d = Params::default();
+        let at = |a: &str| apply(&d, &[parse_at(a).unwrap()]).unwrap_err();
+        let e = at("7:domain.elements=20");
+        assert_eq!(
+            e.origin,
+            Origin::Flag {
+                flag: "--at",
+                text: "7:domain.elements=20".into()
+            }
+        );
+        assert!(matches!(e.kind, SetErrorKind::NotDuringRun(_)), "{e}");
+        let e = at("40:cells.k_g=1e-7");
+        assert!(e.to_string().starts_with("--at 40:cells.k_g=1e-7: "), "{e}");
+        assert!(e.to_string().contains("time.end_days"), "{e}");
+        let e = at("7:cells.k_g=-1");
+        assert!(matches!(e.kind, SetErrorKind::OutOfRange { .. }), "{e}");
     }
 }

@@ -434,6 +434,51 @@ impl Default for Solver {
     }
 }
 
+/// A named option of a preset (`"inflow"`, `"finite"`, …): its names as a preset file
+/// writes them (serde's kebab-case names, tested to agree), in declaration order. The
+/// schema reads and writes choice keys through it ([`crate::model::schema::Slot::Choice`]).
+pub trait Named: Sized + Copy + 'static {
+    /// Every name, in declaration order.
+    const NAMES: &'static [&'static str];
+    /// The option of each name, in the order of [`Self::NAMES`].
+    const VALUES: &'static [Self];
+
+    /// The name of this option.
+    fn name(self) -> &'static str;
+
+    /// The option named `name`, if it is one.
+    fn named(name: &str) -> Option<Self> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| Self::VALUES[i])
+    }
+}
+
+/// Implements [`Named`] for an enum from its variants and their names.
+macro_rules! named {
+    ($ty:ident { $($name:literal => $variant:ident),+ $(,)? }) => {
+        impl Named for $ty {
+            const NAMES: &'static [&'static str] = &[$($name),+];
+            const VALUES: &'static [Self] = &[$($ty::$variant),+];
+            fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+    };
+}
+
+named!(InflowConvention { "inflow" => Inflow, "outflow" => Outflow });
+named!(OxygenWallFlux { "advective" => Advective, "closed" => Closed });
+named!(GrowthLawKind { "constant" => Constant, "none" => None });
+named!(Kinematics { "finite" => Finite, "small" => Small });
+named!(LinearSolver { "condensed" => Condensed, "sparse-lu" => SparseLu });
+named!(Acceleration { "anderson" => Anderson, "none" => None });
+named!(InitialIterate { "extrapolated" => Extrapolated, "previous" => Previous });
+named!(SwitchTiming { "lagged" => Lagged, "implicit" => Implicit });
+
 /// One step of a protocol: from the first step boundary at or after `day`, the keys of
 /// `set` take their values (the others keep theirs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -456,27 +501,74 @@ impl ProtocolStep {
     }
 }
 
-/// The `set` table with nested tables flattened into dotted keys.
+/// The `set` table with nested tables flattened into dotted keys; one key spelled twice
+/// (`"cells.k_g" = 1e-6` beside `cells = { k_g = 2e-6 }`) is an error that names both
+/// spellings.
 fn dotted_keys<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, toml::Value>, D::Error> {
-    fn walk(prefix: &str, table: toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+    let table = toml::Table::deserialize(d)?;
+    flatten_dotted(table).map_err(serde::de::Error::custom)
+}
+
+/// One key given twice in one table, by two spellings.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{key}` is given twice, as {first} and as {second}: give it once")]
+pub struct GivenTwice {
+    /// The key.
+    pub key: String,
+    /// The first spelling.
+    pub first: String,
+    /// The second spelling.
+    pub second: String,
+}
+
+/// A table of changes (a protocol step's or a lesson scene's `set`) as dotted keys and
+/// values: nested tables (`cells = { k_g = 1e-6 }`, `cells.k_g = 1e-6`) and quoted dotted
+/// keys (`"cells.k_g" = 1e-6`) alike. A key spelled twice is refused.
+pub(crate) fn flatten_dotted(
+    table: toml::Table,
+) -> Result<BTreeMap<String, toml::Value>, GivenTwice> {
+    /// The spelling of a path of table keys: each part quoted when it holds a dot.
+    fn spelling(path: &[String]) -> String {
+        path.iter()
+            .map(|p| {
+                if p.contains('.') {
+                    format!("\"{p}\"")
+                } else {
+                    p.clone()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(".")
+    }
+    fn walk(
+        path: &mut Vec<String>,
+        table: toml::Table,
+        out: &mut BTreeMap<String, (toml::Value, String)>,
+    ) -> Result<(), GivenTwice> {
         for (k, v) in table {
-            let key = if prefix.is_empty() {
-                k
-            } else {
-                format!("{prefix}.{k}")
-            };
+            path.push(k);
             match v {
-                toml::Value::Table(inner) => walk(&key, inner, out),
+                toml::Value::Table(inner) => walk(path, inner, out)?,
                 other => {
-                    out.insert(key, other);
+                    let key = path.join(".");
+                    let spelled = spelling(path);
+                    if let Some((_, first)) = out.get(&key) {
+                        return Err(GivenTwice {
+                            key,
+                            first: first.clone(),
+                            second: spelled,
+                        });
+                    }
+                    out.insert(key, (other, spelled));
                 }
             }
+            path.pop();
         }
+        Ok(())
     }
-    let table = toml::Table::deserialize(d)?;
     let mut out = BTreeMap::new();
-    walk("", table, &mut out);
-    Ok(out)
+    walk(&mut Vec::new(), table, &mut out)?;
+    Ok(out.into_iter().map(|(k, (v, _))| (k, v)).collect())
 }
 
 impl Params {

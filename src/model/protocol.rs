@@ -18,7 +18,7 @@
 //! a sensitivity factor on a step's day) is held to the same rules.
 
 use crate::model::Params;
-use crate::model::schema::{self, ParamError};
+use crate::model::schema::{self, Key, ParamError, SetErrorKind, Value};
 use std::collections::BTreeMap;
 
 pub use crate::model::params::ProtocolStep;
@@ -26,7 +26,7 @@ pub use crate::model::schema::may_change_during_run;
 
 /// Adds `set` to `protocol` as a step on `day`: into the step of that very day if there
 /// is one (its values replaced where `set` has them), else as a new step in order of day.
-pub fn add_step(
+pub(crate) fn add_step(
     protocol: &mut Vec<ProtocolStep>,
     day: f64,
     set: impl IntoIterator<Item = (String, toml::Value)>,
@@ -48,27 +48,11 @@ pub fn add_step(
 
 /// The keys whose values differ between `a` and `b` (the protocol aside), with their
 /// values in `b`: what an edit of the parameters changed, as a protocol step would set it.
-pub fn changed_values(a: &Params, b: &Params) -> BTreeMap<String, toml::Value> {
-    let table = |p: &Params| {
-        toml::Table::try_from(Params {
-            protocol: Vec::new(),
-            ..p.clone()
-        })
-        .unwrap_or_default()
-    };
-    let (ta, tb) = (table(a), table(b));
-    let mut out = BTreeMap::new();
-    for (section, vb) in &tb {
-        let (Some(toml::Value::Table(sa)), toml::Value::Table(sb)) = (ta.get(section), vb) else {
-            continue;
-        };
-        for (key, value) in sb {
-            if sa.get(key) != Some(value) {
-                out.insert(format!("{section}.{key}"), value.clone());
-            }
-        }
-    }
-    out
+pub(crate) fn changed_values(a: &Params, b: &Params) -> BTreeMap<Key, Value> {
+    Key::all()
+        .filter(|&k| a.get(k) != b.get(k))
+        .map(|k| (k, b.get(k)))
+        .collect()
 }
 
 /// The key of step `k` (1-based) of the protocol, for errors and sensitivity factors:
@@ -126,52 +110,55 @@ fn boundaries_of(params: &Params, resolved: &[Params]) -> Vec<(f64, u64)> {
     out
 }
 
-fn error(key: String, value: impl Into<String>, allowed: impl Into<String>) -> ParamError {
+fn error(
+    step: usize,
+    key: String,
+    value: impl Into<String>,
+    allowed: impl Into<String>,
+) -> ParamError {
     ParamError {
         keys: vec![key],
         value: value.into(),
         allowed: allowed.into(),
         why: None,
+        step: Some(step),
     }
 }
 
-/// An error that is not a value out of its range: `why` says what it is.
-fn refused(key: String, value: impl Into<String>, why: String) -> ParamError {
+/// An error of step `step` that is not a value out of its range: `why` says what it is.
+fn refused(step: usize, key: String, value: impl Into<String>, why: String) -> ParamError {
     ParamError {
         why: Some(why),
-        ..error(key, value, String::new())
+        ..error(step, key, value, String::new())
     }
 }
 
-/// `params` with the values of `set` in place of theirs (no validation), or the first key
-/// that is not a key of the schema or whose value does not have its type.
-pub fn with_values(
-    params: &Params,
-    set: &BTreeMap<String, toml::Value>,
-) -> Result<Params, (String, String)> {
-    let mut table = toml::Table::try_from(params).map_err(|e| (String::new(), e.to_string()))?;
-    let mut current = params.clone();
-    for (key, value) in set {
-        let Some(doc) = schema::doc(key) else {
-            return Err((key.clone(), schema::unknown_key_hint(key)));
-        };
-        let (section, name) = key.split_once('.').unwrap_or((key, ""));
-        let Some(sec) = table.get_mut(section).and_then(|v| v.as_table_mut()) else {
-            return Err((key.clone(), schema::unknown_key_hint(key)));
-        };
-        sec.insert(name.to_string(), value.clone());
-        current = table.clone().try_into().map_err(|e: toml::de::Error| {
-            (
-                key.clone(),
-                format!(
-                    "wrong type: {} (allowed: {})",
-                    e.message().trim().replace('\n', " "),
-                    doc.allowed()
-                ),
-            )
-        })?;
+/// `params` with the values of step `k` (1-based) set ([`Params::set`]), each of the key's
+/// type and in its own range, or the error of the first key that is not.
+fn apply_step(params: &mut Params, k: usize, step: &ProtocolStep) -> Result<(), ParamError> {
+    for (name, written) in &step.set {
+        let typed = Key::parse(name)
+            .ok_or_else(|| SetErrorKind::UnknownKey(name.clone()))
+            .and_then(|key| {
+                let value = Value::from_toml(key, written)?;
+                params.set(key, value)
+            });
+        match typed {
+            Ok(()) => {}
+            Err(SetErrorKind::OutOfRange { key, value }) => {
+                return Err(error(k, set_key(k, name), value, key.doc().range.text()));
+            }
+            Err(kind) => {
+                return Err(refused(
+                    k,
+                    set_key(k, name),
+                    written.to_string(),
+                    kind.to_string(),
+                ));
+            }
+        }
     }
-    Ok(current)
+    Ok(())
 }
 
 /// The parameters after each step of `params.protocol`, in order, each with its protocol
@@ -184,23 +171,14 @@ pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
     let mut out = Vec::with_capacity(params.protocol.len());
     for (i, step) in params.protocol.iter().enumerate() {
         let k = i + 1;
-        current = with_values(&current, &step.set).map_err(|(key, why)| {
-            let shown = step
-                .set
-                .get(&key)
-                .map_or(String::new(), ToString::to_string);
-            if schema::doc(&key).is_none() {
-                refused(set_key(k, &key), shown, format!("unknown key; {why}"))
-            } else {
-                refused(set_key(k, &key), shown, why)
-            }
-        })?;
+        apply_step(&mut current, k, step)?;
         schema::validate_keys(&current).map_err(|e| {
             // A key of this step out of its range is that key's error; a joint constraint
             // the step breaks (e.g. too many steps after a Δt change) is the step's.
             match e.keys.iter().find(|k| step.set.contains_key(*k)) {
-                Some(own) if e.keys.len() == 1 => error(set_key(k, own), e.value, e.allowed),
+                Some(own) if e.keys.len() == 1 => error(k, set_key(k, own), e.value, e.allowed),
                 _ => refused(
+                    k,
                     step_key(k),
                     format!("day {}", step.day),
                     format!("after this step {e}"),
@@ -214,7 +192,8 @@ pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
 
 impl Params {
     /// Rejects impossible values: the first offending key, its value and its allowed range
-    /// ([`schema::validate_keys`]), then the protocol's first bad step ([`validate`]).
+    /// (each key in its range, then the joint constraints), then the protocol's first bad
+    /// step ([`validate`]).
     pub fn validate(&self) -> Result<(), ParamError> {
         schema::validate_keys(self)?;
         validate(self)
@@ -233,6 +212,7 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         let day = step.day;
         if !(day.is_finite() && day >= 0.0 && day < end) {
             return Err(error(
+                k,
                 day_key(k),
                 day.to_string(),
                 format!("0 <= day < time.end_days = {end}"),
@@ -242,6 +222,7 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
             && day <= before
         {
             return Err(error(
+                k,
                 day_key(k),
                 day.to_string(),
                 format!(
@@ -253,19 +234,21 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         previous = Some(day);
         if step.set.is_empty() {
             return Err(refused(
+                k,
                 step_key(k),
                 "{}",
                 "a step sets at least one key, e.g. set = { \"culture.traction\" = 1.0 }".into(),
             ));
         }
         for (key, value) in &step.set {
-            if schema::doc(key).is_some() && !may_change_during_run(key) {
+            if let Some(known) = Key::parse(key)
+                && !may_change_during_run(key)
+            {
                 return Err(refused(
+                    k,
                     set_key(k, key),
                     value.to_string(),
-                    format!(
-                        "`{key}` may not change during a run (the keys that may: culture, oxygen, cells, mechanics constants and time.dt_hours; `poromix check --explain` marks them)"
-                    ),
+                    SetErrorKind::NotDuringRun(known).to_string(),
                 ));
             }
         }
@@ -282,6 +265,7 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         if t_days * crate::model::params::SECONDS_PER_DAY >= end_s - 1e-9 * dt {
             let day = params.protocol[i].day;
             return Err(refused(
+                i + 1,
                 day_key(i + 1),
                 day.to_string(),
                 format!(

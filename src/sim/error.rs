@@ -21,6 +21,31 @@ pub enum SetupError {
     },
 }
 
+/// Why a running simulation cannot take another protocol
+/// ([`crate::Simulation::adopt_protocol`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ProtocolError {
+    /// The parameters with the new protocol are not valid.
+    #[error(transparent)]
+    Invalid(#[from] ParamError),
+    /// Something besides the protocol differs from the running parameters.
+    #[error("only the protocol may differ from the running parameters")]
+    NotOnlyTheProtocol,
+    /// A step already applied was changed or removed.
+    #[error("the {0} protocol steps already applied must stay as they were")]
+    PastChanged(usize),
+    /// The first step not yet applied is due before the current time.
+    #[error("protocol step {step} (day {day}) is before the current time, day {now}")]
+    BeforeNow {
+        /// The step, from 1.
+        step: usize,
+        /// Its day.
+        day: f64,
+        /// The current time, days.
+        now: f64,
+    },
+}
+
 /// The physical or numerical cause of a stop.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Cause {

@@ -10,7 +10,7 @@ pub mod snapshot;
 pub mod state;
 pub mod stepper;
 
-pub use error::{Cause, PoreState, SetupError, SolverError};
+pub use error::{Cause, PoreState, ProtocolError, SetupError, SolverError};
 pub use observe::{Observer, RunEnd, StepStats};
 pub use snapshot::{
     AppliedChange, OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share,
@@ -197,32 +197,29 @@ impl Simulation {
     /// this run's parameters but for the protocol, and its protocol must keep the steps
     /// already applied as they were (the past cannot change); the steps after them,
     /// including one due now, apply from the next step on.
-    pub fn adopt_protocol(&mut self, params: Params) -> Result<(), String> {
-        params.validate().map_err(|e| e.to_string())?;
+    pub fn adopt_protocol(&mut self, params: Params) -> Result<(), ProtocolError> {
+        params.validate()?;
         let base = Params {
             protocol: Vec::new(),
             ..params.clone()
         };
         if base != self.base {
-            return Err("only the protocol may differ from the running parameters".into());
+            return Err(ProtocolError::NotOnlyTheProtocol);
         }
         let done = self.applied.len();
         if params.protocol.get(..done) != self.params.protocol.get(..done) {
-            return Err(format!(
-                "the {done} protocol steps already applied must stay as they were"
-            ));
+            return Err(ProtocolError::PastChanged(done));
         }
         if let Some(step) = params.protocol.get(done)
             && step.day * SECONDS_PER_DAY < self.time_s() - 1e-9 * self.params.dt_seconds()
         {
-            return Err(format!(
-                "protocol step {} (day {}) is before the current time, day {}",
-                done + 1,
-                step.day,
-                self.time_days()
-            ));
+            return Err(ProtocolError::BeforeNow {
+                step: done + 1,
+                day: step.day,
+                now: self.time_days(),
+            });
         }
-        self.resolved = crate::model::protocol::resolve(&params).map_err(|e| e.to_string())?;
+        self.resolved = crate::model::protocol::resolve(&params)?;
         self.params.protocol = params.protocol;
         Ok(())
     }

@@ -694,6 +694,49 @@ fn unknown_key_suggests_close_matches() {
     );
 }
 
+/// One value, one spelling: a key given twice in one table (a protocol step's `set`, quoted
+/// dotted beside nested; a lesson scene's `set`) or by two `--set`s is refused, naming
+/// both, whatever the two values are (earlier one of them was kept, silently).
+#[test]
+fn a_key_spelled_twice_is_refused_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let step = write(
+        dir.path(),
+        "twice.toml",
+        "[[protocol]]\nday = 3\nset = { \"cells.k_g\" = 1e-6, cells = { k_g = 2e-6 } }\n",
+    );
+    bad_input(
+        &["check", &step],
+        &[
+            "twice.toml:3:7",
+            "`cells.k_g` is given twice, as cells.k_g and as \"cells.k_g\": give it once",
+        ],
+    );
+    let lesson = write(
+        dir.path(),
+        "twice-lesson.toml",
+        "title = \"t\"\n[[scene]]\ntitle = \"s\"\npreset = \"default\"\nday = 1\n\
+         set = { \"cells.k_g\" = 1e-6, cells.k_g = 2e-6 }\ncaption = \"c\"\n",
+    );
+    bad_input(
+        &["check", "--lesson", &lesson],
+        &["twice-lesson.toml:6:7", "`cells.k_g` is given twice"],
+    );
+    bad_input(
+        &[
+            "run",
+            "default",
+            "--set",
+            "cells.k_g=1e-6",
+            "--set",
+            "cells.k_g=2e-6",
+        ],
+        &[
+            "--set cells.k_g=2e-6: `cells.k_g` is given twice, as --set cells.k_g=1e-6 and as --set cells.k_g=2e-6",
+        ],
+    );
+}
+
 #[test]
 fn wrong_type_is_rejected() {
     bad_input(
@@ -1289,7 +1332,7 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
         .params;
     p.domain.elements = 8;
     let mut w = Worker::new(p, true, poromix::explorer::event::Speed::Max).unwrap();
-    let save = |w: &mut Worker| -> Result<String, String> {
+    let save = |w: &mut Worker| -> Result<String, poromix::explorer::event::Failure> {
         w.handle(SimCommand::SaveRun {
             out_dir: dir.path().to_path_buf(),
             stem: "x".into(),
@@ -1309,7 +1352,7 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
     let second = save(&mut w).unwrap();
     assert!(second.ends_with("x-step0-2"), "{second}");
     let _busy = poromix::artifacts::lock::Lock::beside(&dir.path().join("x-step0-3")).unwrap();
-    let refused = save(&mut w).unwrap_err();
+    let refused = save(&mut w).unwrap_err().to_string();
     assert!(
         refused.contains("another poromix command is writing into"),
         "{refused}"

@@ -142,7 +142,7 @@ fn parameters_page() -> String {
             s,
             "| `{}` | {} | {} | {} | {} | {} |",
             d.key,
-            cell(d.units),
+            cell(d.unit.cgs()),
             cell(d.meaning),
             cell(&default),
             cell(&d.allowed()),

@@ -137,7 +137,7 @@ fn running(app: App, w: u16, h: u16) -> S {
 fn select_knob(s: &mut S, key: &str) {
     let row = poromix::explorer::knobs::KNOBS
         .iter()
-        .position(|k| k.key == key)
+        .position(|k| k.key.name() == key)
         .unwrap();
     for _ in 0..row {
         press(s, KeyCode::Down);
@@ -440,12 +440,34 @@ fn parameter_panel_what_if_and_invalid_values() {
     let mut s = session(90, 30, ColorMode::TrueColor);
     advance(&mut s, 6);
     key(&mut s, 'e');
-    // end_days 30 → 25 by one ←, then to 0: invalid.
+    // end_days 30 → 25 by one ←, down to 5; the next ← would make it 0, which the key
+    // does not allow: the value stays and the panel says why.
     for _ in 0..6 {
         press(&mut s, KeyCode::Left);
     }
     let t = text(buffer(&s));
-    assert!(t.contains("invalid: `time.end_days` = 0"), "{t}");
+    assert!(
+        t.contains("stops here: `time.end_days` = 0 is out of range (allowed: 0 < value"),
+        "{t}"
+    );
+    assert_ui_snapshot!("panel_stops_at_the_bound", t);
+    // A_n (row 6) up to 99.5 % and A_v (row 7) up by 0.3 %: the four sum to more than 1,
+    // which the keys allow one by one but not together.
+    for _ in 0..6 {
+        press(&mut s, KeyCode::Down);
+    }
+    for _ in 0..198 {
+        press(&mut s, KeyCode::Right);
+    }
+    press(&mut s, KeyCode::Down);
+    for _ in 0..3 {
+        press(&mut s, KeyCode::Right);
+    }
+    let t = text(buffer(&s));
+    assert!(
+        t.contains("invalid: `initial.a_n + a_v + a_q + a_ecm` = "),
+        "{t}"
+    );
     assert_ui_snapshot!("panel_invalid", t);
     press(&mut s, KeyCode::Enter);
     assert!(matches!(
@@ -453,7 +475,17 @@ fn parameter_panel_what_if_and_invalid_values() {
         poromix::explorer::overlays::Overlay::Params(_)
     ));
     assert_eq!(step(&s), 6, "invalid values do not restart");
-    press(&mut s, KeyCode::Right); // 5 days
+    // Back to the preset's A_n and A_v, the end kept at 5 days.
+    for _ in 0..3 {
+        press(&mut s, KeyCode::Left);
+    }
+    press(&mut s, KeyCode::Up);
+    for _ in 0..198 {
+        press(&mut s, KeyCode::Left);
+    }
+    for _ in 0..6 {
+        press(&mut s, KeyCode::Up);
+    }
     // cells.k_g is row 11: ×10.
     for _ in 0..11 {
         press(&mut s, KeyCode::Down);
@@ -1259,11 +1291,7 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     assert!(
         t.contains(&format!(
             "φ_n   {}",
-            poromix::explorer::ui::units::show(
-                poromix::explorer::history::Field::PhiN,
-                &s.app.params,
-                v
-            )
+            poromix::model::units::show(poromix::explorer::history::Field::PhiN, &s.app.params, v)
         )),
         "{t}"
     );
@@ -1498,7 +1526,7 @@ fn the_probe_has_a_band_of_its_anisotropic_share() {
     key(&mut s, ' ');
     let b = buffer(&s);
     let (x, y) = find(b, "aniso ").expect("the probe's share band");
-    let shown = |s: &S, v: f64| poromix::explorer::ui::units::show(Field::Xi, &s.app.params, v);
+    let shown = |s: &S, v: f64| poromix::model::units::show(Field::Xi, &s.app.params, v);
     // Live: the share of the newest interval at the solver's probe.
     let last = *s.app.history.curves.share.last().unwrap();
     let line: String = text(b).lines().nth(usize::from(y)).unwrap().to_string();

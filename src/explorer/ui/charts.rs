@@ -7,8 +7,9 @@
 use super::super::app::App;
 use super::super::history::{self, Field, Row, Series};
 use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
-use super::{fit, units};
+use super::fit;
 use crate::model::params::Params;
+use crate::model::units;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};

@@ -2,7 +2,7 @@
 
 use super::super::app::App;
 use super::centered;
-use crate::explorer::numbers::num;
+use crate::model::units::num;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};

@@ -4,8 +4,8 @@
 use super::super::app::{App, RunState};
 use super::super::history::{Field, Series};
 use super::super::theme::{ERROR_RGB, FINISHED_RGB, RUNNING_RGB, WARNING_RGB};
-use super::units;
-use crate::explorer::numbers::num;
+use crate::model::units;
+use crate::model::units::num;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};

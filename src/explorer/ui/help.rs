@@ -3,8 +3,13 @@
 
 use super::super::app::App;
 use super::super::keymap::KEYMAP;
-use super::{centered, units};
-use crate::explorer::numbers::num;
+use super::centered;
+use crate::model::schema::Key;
+use crate::model::units;
+
+/// c_thr, which the help quotes.
+const C_THR: Key = Key::named("oxygen.c_thr");
+use crate::model::units::num;
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::{Modifier, Style};
@@ -52,8 +57,8 @@ fn lines(app: &App) -> Vec<Line<'static>> {
             "c: dissolved O₂ in % sat, % of the saturation c_sat = {} g/cm³ (hypoxia below \
              c_thr = {} {})",
             num(app.params.oxygen.c_sat),
-            units::key_value("oxygen.c_thr", &app.params),
-            units::key_scale("oxygen.c_thr", &app.params).1
+            C_THR.shown_value(&app.params),
+            C_THR.shown(&app.params).1
         )),
         Line::from("p: fluid pressure, Pa; u: solid displacement, cm"),
         Line::from("x = 0 is the scaffold wall, x = L the interface with the culture fluid;"),
@@ -63,7 +68,7 @@ fn lines(app: &App) -> Vec<Line<'static>> {
         Line::from("r = |φ_s ∂u/∂x − g_n φ_n| compares the solid strain with the growth strain."),
         Line::from(format!(
             "ξ = 1 (isotropic) while r ≤ r̄ = ({} Pa)/μ; ξ = 0 (anisotropic) above it.",
-            units::key_value("mechanics.isotropy_threshold", &app.params)
+            Key::named("mechanics.isotropy_threshold").shown_value(&app.params)
         )),
         Line::from("Anisotropic: quiescent cells return to proliferation (q→n) and synthesising"),
         Line::from("cells become quiescent (v→q). Isotropic: quiescent cells synthesise (q→v)."),

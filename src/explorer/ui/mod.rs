@@ -10,12 +10,11 @@ pub mod help;
 mod params;
 mod picker;
 mod profiles;
-pub mod units;
 
 use super::app::{App, Drawn, View};
-use super::numbers::num;
 use super::overlays::Overlay;
 use super::theme::Palette;
+use crate::model::units::num;
 use crate::sim::AppliedChange;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
@@ -386,15 +385,13 @@ pub fn changes_legend(changes: &[AppliedChange]) -> Option<String> {
         .filter(|a| a.changed)
         .map(|a| {
             // In the order of a preset file.
-            let mut keys: Vec<&String> = a.keys.iter().collect();
-            let order = |k: &str| {
-                crate::model::schema::KEYS
-                    .iter()
-                    .position(|d| d.key == k)
-                    .unwrap_or(usize::MAX)
-            };
-            keys.sort_by_key(|k| order(k));
-            let keys: Vec<&str> = keys.into_iter().map(|k| units::key_name(k)).collect();
+            let mut keys: Vec<crate::model::schema::Key> = a
+                .keys
+                .iter()
+                .filter_map(|k| crate::model::schema::Key::parse(k))
+                .collect();
+            keys.sort();
+            let keys: Vec<&str> = keys.into_iter().map(|k| k.symbol()).collect();
             format!("day {}: {}", num(a.t_days), keys.join(", "))
         })
         .collect();

@@ -1,15 +1,15 @@
 //! `e`: the parameter panel of a what-if run. A row per knob: what the parameter is (the
-//! schema's meaning, short), its value in the screen's units ([`super::units`]) and, when
+//! schema's meaning, short), its value in the screen's units ([`crate::model::units`]) and, when
 //! changed, the preset's; under the rows, the selected key as a preset file has it (key,
 //! CGS value and unit, allowed range) and its whole meaning.
 
 use super::super::app::App;
 use super::super::knobs::{KNOBS, Knob};
 use super::super::overlays::Editor;
-use super::{centered, units};
-use crate::explorer::numbers::num;
+use super::centered;
 use crate::model::Params;
-use crate::model::schema::{Access, KeyDoc};
+use crate::model::schema::{Key, Value};
+use crate::model::units::{self, num};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
@@ -101,24 +101,22 @@ fn row(k: &Knob, params: &Params, preset: &Params, width: usize, meaning_w: usiz
     );
     if changed {
         // The preset's value in the same unit (that of the edited parameters).
-        let (factor, _) = units::key_scale(k.key, params);
-        let base = match k.doc().get(preset) {
-            Some(v) => num(v * factor),
-            None => k.text(preset),
+        let (factor, _) = k.key.shown(params);
+        let base = match preset.get(k.key) {
+            Value::Choice(_) => k.text(preset),
+            v => num(v.number() * factor),
         };
         text = format!("{text} preset {base}");
     }
     pad(&fit_width(&text, width), width)
 }
 
-/// The value of `d` in `p` as a preset file says it: `1.000e-5 1/s`, `"finite"`.
-fn file_value(d: &KeyDoc, p: &Params) -> String {
-    match d.access {
-        Access::Number { get, .. } => match d.units {
-            "–" => num(get(p)),
-            units => format!("{} {units}", num(get(p))),
-        },
-        Access::Choice => format!("\"{}\"", units::choice_name(p, d.key).unwrap_or_default()),
+/// The value of `key` in `p` as a preset file says it: `1.000e-5 1/s`, `"finite"`.
+fn file_value(key: Key, p: &Params) -> String {
+    match (p.get(key), key.unit().cgs_suffix()) {
+        (Value::Choice(name), _) => format!("\"{name}\""),
+        (v, "") => num(v.number()),
+        (v, unit) => format!("{} {unit}", num(v.number())),
     }
 }
 
@@ -135,7 +133,7 @@ fn about(app: &App, ed: &Editor) -> Vec<Line<'static>> {
             Span::styled(
                 format!(
                     " = {} in a preset file · allowed {}",
-                    file_value(d, &ed.params),
+                    file_value(k.key, &ed.params),
                     d.allowed()
                 ),
                 c.dim(),
@@ -204,22 +202,34 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
     }
     frame.render_widget(Paragraph::new(lines), list);
     frame.render_widget(about, help);
-    let status_line = match &ed.error {
-        Some(e) => Line::styled(e.to_string(), c.error()),
-        None if ed.params == ed.from => Line::styled(
+    let status_line = match (&ed.error, &ed.stopped) {
+        (Some(e), _) => Line::styled(e.to_string(), c.error()),
+        (None, Some(why)) => Line::styled(format!("stops here: {why}"), c.error()),
+        (None, None) => idle_or_valid(app, ed),
+    };
+    frame.render_widget(
+        Paragraph::new(status_line).wrap(Wrap { trim: true }),
+        status,
+    );
+}
+
+/// The status line when nothing is refused: the values in force, or valid edits and what
+/// Enter and `a` do with them.
+fn idle_or_valid(app: &App, ed: &Editor) -> Line<'static> {
+    let c = app.colors;
+    if ed.params == ed.from {
+        Line::styled(
             "the values in force now; change some, then Enter (restart) or a (continue)",
             c.dim(),
-        ),
-        None => {
+        )
+    } else {
+        {
             let changed = crate::model::protocol::changed_values(&ed.from, &ed.params);
             let fixed = changed
                 .keys()
-                .find(|k| !crate::model::protocol::may_change_during_run(k));
+                .find(|k| k.access() == crate::model::schema::Access::File);
             let continuing = match fixed {
-                Some(k) => format!(
-                    " · a: {} may not change during a run",
-                    super::units::key_name(k)
-                ),
+                Some(k) => format!(" · a: {} may not change during a run", k.symbol()),
                 None => format!(
                     " · a continues from day {}",
                     num(app.latest.as_ref().map_or(0.0, |s| s.t_days))
@@ -231,11 +241,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
                 Span::raw(continuing),
             ])
         }
-    };
-    frame.render_widget(
-        Paragraph::new(status_line).wrap(Wrap { trim: true }),
-        status,
-    );
+    }
 }
 
 #[cfg(test)]
@@ -285,7 +291,10 @@ mod tests {
                     assert_ne!(cols[value_end - 1], ' ', "{}: {r:?}", k.key);
                 }
             }
-            let kg = KNOBS.iter().position(|k| k.key == "cells.k_g").unwrap();
+            let kg = KNOBS
+                .iter()
+                .position(|k| k.key.name() == "cells.k_g")
+                .unwrap();
             assert!(
                 rows[kg].starts_with("* k_g, proliferation rate "),
                 "{}",

@@ -1,7 +1,8 @@
 //! `p`: pick a preset.
 
 use super::super::app::App;
-use super::{centered, fit, units};
+use super::{centered, fit};
+use crate::model::units;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;

@@ -3,6 +3,7 @@
 
 use crate::artifacts::{journal, rows};
 use crate::model::Params;
+use crate::model::schema::{Key, ParamError, Value};
 use crate::model::{protocol, schema};
 use crate::study::outcomes::{OUTCOMES, Outcomes};
 use crate::study::sensitivity::gsa;
@@ -93,7 +94,7 @@ pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
     let r = schema::parse_key_range(raw, base, None)
         .map_err(|why| DesignError(format!("--vary {raw}: {why}")))?;
     Ok(Factor {
-        key: r.doc.key.to_string(),
+        key: r.key.name().to_string(),
         lo: r.lo,
         hi: r.hi,
         log: r.log,
@@ -110,7 +111,7 @@ fn parse_day_factor(
     base: &Params,
 ) -> Result<Factor, DesignError> {
     let bad = |why: String| DesignError(format!("--vary {raw}: {why}"));
-    let (lo, hi, log) = schema::parse_range(range).map_err(bad)?;
+    let (lo, hi, log) = schema::parse_range(range).map_err(|e| bad(e.to_string()))?;
     let steps = base.protocol.len();
     if k > steps {
         return Err(bad(format!(
@@ -119,8 +120,8 @@ fn parse_day_factor(
     }
     for v in [lo, hi] {
         let mut p = base.clone();
-        set_factor(&mut p, &protocol::day_key(k), v);
-        p.validate()
+        set_factor(&mut p, &protocol::day_key(k), v)
+            .and_then(|()| p.validate())
             .map_err(|e| bad(format!("day {v} with the other parameters: {e}")))?;
     }
     Ok(Factor {
@@ -131,16 +132,29 @@ fn parse_day_factor(
     })
 }
 
-/// Sets the factor `key` of `p` to `v`: a number key of the schema (counts rounded) or
-/// the day of a protocol step (`protocol.K.day`).
-fn set_factor(p: &mut Params, key: &str, v: f64) {
+/// Sets the factor `key` of `p` to `v`: a number key of the schema (counts rounded,
+/// through [`Params::set`]) or the day of a protocol step (`protocol.K.day`, which
+/// [`Params::validate`] checks with the others). A value outside the key's own range is
+/// the key's error (a factor's values lie within the range its ends were checked in).
+fn set_factor(p: &mut Params, key: &str, v: f64) -> Result<(), ParamError> {
     if let Some(k) = protocol::day_key_step(key) {
         if let Some(step) = p.protocol.get_mut(k - 1) {
             step.day = v;
         }
-    } else if let Some(doc) = schema::doc(key) {
-        doc.set(p, v);
+        return Ok(());
     }
+    let refused = |allowed: String| ParamError {
+        keys: vec![key.to_string()],
+        value: v.to_string(),
+        allowed,
+        why: None,
+        step: None,
+    };
+    let Some(k) = Key::parse(key) else {
+        return Err(refused(String::new()));
+    };
+    let value = Value::of_number(k, v).ok_or_else(|| refused(k.doc().allowed()))?;
+    p.set(k, value).map_err(|_| refused(k.doc().allowed()))
 }
 
 /// The value of the factor `key` in `p`, as [`set_factor`] names it.
@@ -155,7 +169,7 @@ fn get_factor(p: &Params, key: &str) -> Option<f64> {
 pub fn factor_units(key: &str) -> &'static str {
     match protocol::day_key_step(key) {
         Some(_) => "days",
-        None => schema::doc(key).map_or("", |d| d.units),
+        None => schema::doc(key).map_or("", |d| d.unit.cgs()),
     }
 }
 
@@ -290,7 +304,7 @@ impl Design {
     pub fn params(&self, point: &[f64]) -> Result<Params, crate::model::schema::ParamError> {
         let mut p = self.base.clone();
         for (f, &u) in self.factors.iter().zip(point) {
-            set_factor(&mut p, &f.key, f.value(u));
+            set_factor(&mut p, &f.key, f.value(u))?;
         }
         p.validate()?;
         Ok(p)
@@ -302,9 +316,9 @@ impl Design {
         self.factors
             .iter()
             .zip(point)
-            .map(|(f, &u)| {
-                set_factor(&mut p, &f.key, f.value(u));
-                get_factor(&p, &f.key).unwrap_or(f64::NAN)
+            .map(|(f, &u)| match set_factor(&mut p, &f.key, f.value(u)) {
+                Ok(()) => get_factor(&p, &f.key).unwrap_or(f64::NAN),
+                Err(_) => f64::NAN,
             })
             .collect()
     }

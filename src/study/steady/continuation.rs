@@ -57,7 +57,7 @@ impl Continuation {
     pub fn params(&self, base: &Params, s: f64) -> Params {
         let mut p = base.clone();
         if let Some(doc) = schema::doc(&self.key) {
-            doc.set(&mut p, self.value(s));
+            doc.write_real_unchecked(&mut p, self.value(s));
         }
         p
     }
@@ -71,24 +71,18 @@ impl Continuation {
     /// ([`finite_at`]) at both ends, and the scaled coordinate must span finite numbers
     /// (HI − LO, or HI/LO on a log scale, finite). The error names the key, the end that
     /// fails and, when the value in `base` is usable, about how far the key can go.
-    pub fn check(&self, base: &Params) -> Result<(), String> {
+    pub fn check(&self, base: &Params) -> Result<(), RangeNotTraceable> {
         let key = &self.key;
         let own = schema::doc(key)
             .and_then(|d| d.get(base))
             .filter(|&v| finite_at(base, key, v));
-        for (end, word) in [(self.lo, "down to"), (self.hi, "up to")] {
+        for (end, towards) in [(self.lo, "down to"), (self.hi, "up to")] {
             if !finite_at(base, key, end) {
-                let usable = own.map_or(String::new(), |v| {
-                    format!(
-                        "; from its value here ({}) it is usable {word} about {}",
-                        short(v),
-                        short(usable_end(base, key, v, end))
-                    )
+                return Err(RangeNotTraceable::Overflows {
+                    key: key.clone(),
+                    end,
+                    usable: own.map(|v| (v, towards, usable_end(base, key, v, end))),
                 });
-                return Err(format!(
-                    "at {key} = {end:e} the well-mixed model overflows (its rates or \
-                     eigenvalues are not finite){usable}"
-                ));
             }
         }
         let span = match self.scale {
@@ -96,20 +90,78 @@ impl Continuation {
             Scale::Log => self.hi / self.lo,
         };
         if !span.is_finite() {
-            let what = match self.scale {
-                Scale::Linear => "HI − LO",
-                Scale::Log => "HI/LO",
-            };
-            return Err(format!(
-                "{what} overflows for {key} over [{:e}, {:e}]: a range needs {what} below {:e}",
-                self.lo,
-                self.hi,
-                f64::MAX
-            ));
+            return Err(RangeNotTraceable::SpanOverflows {
+                key: key.clone(),
+                scale: self.scale,
+                lo: self.lo,
+                hi: self.hi,
+            });
         }
         Ok(())
     }
 }
+
+/// Why a range cannot be traced ([`Continuation::check`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum RangeNotTraceable {
+    /// The well-mixed model is not finite at an end.
+    Overflows {
+        /// The key.
+        key: String,
+        /// The end.
+        end: f64,
+        /// The key's value in the base, which way the end lies ("down to", "up to") and
+        /// about how far the key can go from it, when the base's value is usable.
+        usable: Option<(f64, &'static str, f64)>,
+    },
+    /// HI − LO (HI/LO on a log scale) is not a finite number.
+    SpanOverflows {
+        /// The key.
+        key: String,
+        /// The spacing.
+        scale: Scale,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+}
+
+impl std::fmt::Display for RangeNotTraceable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RangeNotTraceable::Overflows { key, end, usable } => {
+                write!(
+                    f,
+                    "at {key} = {end:e} the well-mixed model overflows (its rates or \
+                     eigenvalues are not finite)"
+                )?;
+                if let Some((v, towards, to)) = usable {
+                    write!(
+                        f,
+                        "; from its value here ({}) it is usable {towards} about {}",
+                        short(*v),
+                        short(*to)
+                    )?;
+                }
+                Ok(())
+            }
+            RangeNotTraceable::SpanOverflows { key, scale, lo, hi } => {
+                let what = match scale {
+                    Scale::Linear => "HI − LO",
+                    Scale::Log => "HI/LO",
+                };
+                write!(
+                    f,
+                    "{what} overflows for {key} over [{lo:e}, {hi:e}]: a range needs {what} below {:e}",
+                    f64::MAX
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for RangeNotTraceable {}
 
 /// Whether the well-mixed model of `base` with `key` = `v` is finite: its rate scale and,
 /// in every regime, the trivial state's eigenvalues and the right side and Jacobian at
@@ -119,7 +171,9 @@ pub fn finite_at(base: &Params, key: &str, v: f64) -> bool {
         return false;
     };
     let mut p = base.clone();
-    doc.set(&mut p, v);
+    if !doc.write_real_unchecked(&mut p, v) {
+        return false;
+    }
     let sys = WellMixed::new(&p);
     let starts = newton_starts();
     v.is_finite()
