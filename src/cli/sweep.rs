@@ -111,6 +111,14 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
                 v.key
             )));
         }
+        // One value, one spelling: a varied key is not also set.
+        if let Some(s) = base.iter().find(|s| s.day.is_none() && s.key == v.key) {
+            return Err(CliError::input(format!(
+                "--vary {}: the key is also given by --set {}: give it once",
+                v.key,
+                s.text()
+            )));
+        }
     }
     // Validate every combination before running any.
     let (mut folders, mut params, mut sets) = (Vec::new(), Vec::new(), Vec::new());

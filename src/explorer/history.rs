@@ -237,21 +237,6 @@ impl Field {
         }
     }
 
-    /// Unit, for the legend.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Field::Xi
-            | Field::R
-            | Field::Growth
-            | Field::PhiN
-            | Field::PhiV
-            | Field::PhiQ
-            | Field::PhiEcm => "",
-            Field::P => "dyne/cm²",
-            Field::C => "g/cm³",
-        }
-    }
-
     /// The nodal values of `s`; for ξ the instantaneous 1 − ξ (the share of an empty
     /// interval: [`History::push`] replaces it by the share since the last kept time).
     fn values(self, s: &Snapshot) -> Vec<f32> {

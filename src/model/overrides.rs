@@ -21,16 +21,9 @@ pub enum Origin {
     /// The `--set`s (or `--at`s) together: a constraint that joins keys, none of which one
     /// flag alone gives.
     Flags(&'static str),
-    /// A file, at a line and column (1-based).
-    File {
-        /// The file.
-        path: String,
-        /// Line.
-        line: usize,
-        /// Column.
-        column: usize,
-    },
-    /// Step K (from 1) of a protocol.
+    /// Step K (from 1) of the protocol the command line's `--at`s join: a step of the
+    /// preset's own that the `--at`s make invalid (a key of a file or a scene is located by
+    /// its [`crate::presets::PresetError`]: file, line, column and dotted key).
     ProtocolStep(usize),
     /// Scene K (from 1) of a lesson.
     LessonScene(usize),
@@ -43,7 +36,6 @@ impl fmt::Display for Origin {
         match self {
             Origin::Flag { flag, text } => write!(f, "{flag} {text}"),
             Origin::Flags(flag) => write!(f, "after {flag}"),
-            Origin::File { path, line, column } => write!(f, "{path}:{line}:{column}"),
             Origin::ProtocolStep(k) => write!(f, "protocol step {k}"),
             Origin::LessonScene(k) => write!(f, "scene {k}"),
             Origin::Panel => f.write_str("the panel"),
@@ -323,9 +315,18 @@ fn apply_from(
             .step
             .and_then(|k| current.protocol.get(k - 1))
             .map(|step| step.day);
-        match ats.iter().rev().find(|a| day.is_some() && a.day == day) {
-            Some(a) => error(a, SetErrorKind::Invalid(Box::new(e))),
-            None => SetError {
+        match (
+            ats.iter().rev().find(|a| day.is_some() && a.day == day),
+            e.step,
+        ) {
+            (Some(a), _) => error(a, SetErrorKind::Invalid(Box::new(e))),
+            // A step of the preset's own.
+            (None, Some(k)) => SetError {
+                key: e.key().to_string(),
+                origin: Origin::ProtocolStep(k),
+                kind: SetErrorKind::Invalid(Box::new(e)),
+            },
+            (None, None) => SetError {
                 key: e.key().to_string(),
                 origin: Origin::Flags("--at"),
                 kind: SetErrorKind::Invalid(Box::new(e)),
@@ -457,6 +458,31 @@ mod tests {
         let p = apply(&d, &both).unwrap();
         assert_eq!(p.cells.k_g, 1e-6);
         assert_eq!(p.protocol.len(), 1);
+    }
+
+    /// An `--at` that makes a step of the preset's own invalid is blamed on that step.
+    #[test]
+    fn a_step_the_ats_break_is_named() {
+        let mut d = Params::default();
+        crate::model::protocol::add_step(
+            &mut d.protocol,
+            20.0,
+            [("cells.k_g".to_string(), toml::Value::Float(1e-7))],
+        );
+        // From day 1, Δt = 10 days: the boundaries are days 1, 11, 21 and the end, 30.
+        let sets = [parse_at("1:time.dt_hours=240").unwrap()];
+        assert_eq!(apply(&d, &sets).unwrap().protocol.len(), 2);
+        // A step of the preset's at day 29.5 would meet its first boundary at day 31.
+        crate::model::protocol::add_step(
+            &mut d.protocol,
+            29.5,
+            [("cells.beta".to_string(), toml::Value::Float(1e-6))],
+        );
+        d.validate().unwrap();
+        let e = apply(&d, &sets).unwrap_err();
+        assert_eq!(e.origin, Origin::ProtocolStep(3), "{e}");
+        assert!(e.to_string().starts_with("protocol step 3: "), "{e}");
+        assert!(e.to_string().contains("would never apply"), "{e}");
     }
 
     /// An `--at` error names the `--at`, whatever is wrong with it.

@@ -17,6 +17,7 @@
 //! measured data share them; [`Statement::judge`] decides a claim on a series of (time,
 //! value) points, and `crate::study::statements` records those series from a run.
 
+use crate::model::units::Unit;
 use std::fmt;
 
 /// What a statement is about: a quantity at a place.
@@ -108,9 +109,9 @@ impl Quantity {
     /// Its unit (CGS; empty for a fraction or a ratio).
     pub fn unit(self) -> &'static str {
         match self {
-            Quantity::C => "g/cm³",
-            Quantity::P => "dyne/cm²",
-            Quantity::U => "cm",
+            Quantity::C => Unit::Oxygen.cgs(),
+            Quantity::P => Unit::DynePerSquareCentimetre.cgs(),
+            Quantity::U => Unit::Centimetre.cgs(),
             _ => "",
         }
     }

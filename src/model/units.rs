@@ -85,7 +85,7 @@ fn of_saturation(params: &Params) -> (f64, &'static str) {
 impl Unit {
     /// The unit as preset files and `check --explain` write it ("–" for a plain number
     /// or a fraction, "choice" for a named option).
-    pub fn cgs(self) -> &'static str {
+    pub const fn cgs(self) -> &'static str {
         match self {
             Unit::Dimensionless | Unit::VolumeFraction => "–",
             Unit::Choice => "choice",

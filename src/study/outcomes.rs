@@ -7,6 +7,7 @@
 //! One table, [`OUTCOMES`], names them: the columns of `samples.csv`, the rows of
 //! `indices.csv`, the charts and `SENSITIVITY.md` all read it.
 
+use crate::model::units::Unit;
 use crate::sim::{Observer, RunEnd, Snapshot};
 
 /// One outcome: its column name, units and meaning.
@@ -44,12 +45,12 @@ pub const OUTCOMES: [OutcomeDoc; 11] = [
     },
     OutcomeDoc {
         name: "c",
-        units: "g/cm³",
+        units: Unit::Oxygen.cgs(),
         meaning: "final O₂ at the probe",
     },
     OutcomeDoc {
         name: "anisotropy_onset_days",
-        units: "days",
+        units: Unit::Day.cgs(),
         meaning: "first time any node is anisotropic (ξ = 0); time.end_days when none ever is (censored)",
     },
     OutcomeDoc {
@@ -64,7 +65,7 @@ pub const OUTCOMES: [OutcomeDoc; 11] = [
     },
     OutcomeDoc {
         name: "peak_pressure",
-        units: "dyne/cm²",
+        units: Unit::DynePerSquareCentimetre.cgs(),
         meaning: "largest |p| anywhere at any time",
     },
     OutcomeDoc {

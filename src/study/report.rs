@@ -5,6 +5,7 @@
 //!   dash-dot φ_ECM;
 //! - kymographs (t horizontal, x vertical) of ξ, p and c.
 
+use crate::model::units::Unit;
 use crate::plot::axes::{self, Axis, TickStyle};
 use crate::plot::colour::{rgb, viridis};
 use crate::plot::format;
@@ -114,8 +115,8 @@ const LEVELS: f64 = 24.0;
 pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -> String {
     let (title, unit) = match field {
         Field::Xi => ("ξ (white: isotropic ξ = 1, black: anisotropic ξ = 0)", ""),
-        Field::Pressure => ("pressure p", "dyne/cm²"),
-        Field::Oxygen => ("O₂ concentration c", "g/cm³"),
+        Field::Pressure => ("pressure p", Unit::DynePerSquareCentimetre.cgs()),
+        Field::Oxygen => ("O₂ concentration c", Unit::Oxygen.cgs()),
     };
     // The plot area leaves 60 px on the right for the colour bar.
     let f = Frame {

@@ -735,6 +735,20 @@ fn a_key_spelled_twice_is_refused_naming_both() {
             "--set cells.k_g=2e-6: `cells.k_g` is given twice, as --set cells.k_g=1e-6 and as --set cells.k_g=2e-6",
         ],
     );
+    let out = dir.path().join("sweep").to_string_lossy().into_owned();
+    bad_input(
+        &[
+            "sweep",
+            "default",
+            "--vary",
+            "cells.k_g=1e-7,1e-6",
+            "--set",
+            "cells.k_g=1e-5",
+            "--out",
+            &out,
+        ],
+        &["--vary cells.k_g: the key is also given by --set cells.k_g=1e-5: give it once"],
+    );
 }
 
 #[test]

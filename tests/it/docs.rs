@@ -121,8 +121,11 @@ fn parameters_page() -> String {
          [choice]s of [the model](MODEL.md)) and for two keys beyond the paper:\n\
          `mechanics.kinematics = \"finite\"` (the paper's model is `\"small\"`, [§9](MODEL.md))\n\
          and `solver.switch_timing = \"lagged\"` (the paper's iteration is `\"implicit\"`,\n\
-         [§6.5](MODEL.md)). Units are CGS unless the name says otherwise. The keys marked\n\
-         *during a run* may also change from a day on, in a [protocol](protocols.md).\n",
+         [§6.5](MODEL.md)). Units are CGS unless the name says otherwise. The last column says\n\
+         who may set a key: *file* keys only a preset, `--set` or a lesson scene's `set` (the\n\
+         explorer's panel restarts the run with them); *protocol* keys also change from a day\n\
+         on, in a [protocol](protocols.md) step or with `--at`; *live* keys also change from\n\
+         the explorer's panel while the run goes on (`a` in the panel).\n",
     );
     let mut section = "";
     for d in KEYS {
@@ -130,7 +133,7 @@ fn parameters_page() -> String {
         if sec != section {
             let _ = write!(
                 s,
-                "\n## [{sec}]\n\n| key | units | meaning | default | allowed | during a run |\n|---|---|---|---|---|---|\n"
+                "\n## [{sec}]\n\n| key | units | meaning | default | allowed | who sets it |\n|---|---|---|---|---|---|\n"
             );
             section = sec;
         }
@@ -146,10 +149,10 @@ fn parameters_page() -> String {
             cell(d.meaning),
             cell(&default),
             cell(&d.allowed()),
-            if poromix::model::schema::may_change_during_run(d.key) {
-                "may change"
-            } else {
-                "fixed"
+            match d.access() {
+                poromix::model::schema::Access::File => "file",
+                poromix::model::schema::Access::Protocol => "protocol",
+                poromix::model::schema::Access::Live => "live",
             }
         );
     }

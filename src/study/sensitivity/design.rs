@@ -168,7 +168,7 @@ fn get_factor(p: &Params, key: &str) -> Option<f64> {
 /// The units of the factor `key`.
 pub fn factor_units(key: &str) -> &'static str {
     match protocol::day_key_step(key) {
-        Some(_) => "days",
+        Some(_) => crate::model::units::Unit::Day.cgs(),
         None => schema::doc(key).map_or("", |d| d.unit.cgs()),
     }
 }
