@@ -1,7 +1,8 @@
 //! Engine speed: the full 30-day default scenario (with small and with finite strain),
 //! the flickering scenario with either switch timing (MODEL.md §6.5), the cost per node and
 //! fixed-point iteration at three mesh sizes, one step at three mesh sizes, and the (u, p)
-//! linear solve, condensed against faer's sparse LU.
+//! linear solve, condensed against faer's sparse LU, and a run with a protocol of 1 250 and
+//! of 5 000 steps.
 //!
 //! Run with `cargo bench --bench engine`.
 
@@ -165,9 +166,41 @@ fn poro_solvers(c: &mut Criterion) {
     g.finish();
 }
 
+/// A protocol of many steps: 2 days at Δt = 0.005 h (9 600 steps) on 20 elements, with 1 250
+/// and 5 000 protocol steps each changing k_g. A protocol's work per time step is constant,
+/// so 4× the steps cost about 4× the protocol's time, not 16×.
+fn protocol_steps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("protocol_steps");
+    g.sample_size(10);
+    for steps in [1250usize, 5000] {
+        let mut p = Params::default();
+        p.domain.elements = 20;
+        p.time.end_days = 2.0;
+        p.time.dt_hours = 0.005;
+        for i in 0..steps {
+            let k_g = if i % 2 == 0 { 2e-6 } else { 1e-6 };
+            p.protocol.push(poromix::model::params::ProtocolStep {
+                day: 2.0 * i as f64 / steps as f64,
+                set: [("cells.k_g".to_string(), toml::Value::Float(k_g))]
+                    .into_iter()
+                    .collect(),
+            });
+        }
+        g.bench_with_input(BenchmarkId::new("2-days/N=20", steps), &p, |b, p| {
+            b.iter(|| {
+                let mut sim = Simulation::new(p.clone()).unwrap();
+                sim.run_to_end().unwrap();
+                black_box(sim.probe())
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     full_runs,
+    protocol_steps,
     switch_timing,
     per_node_iteration,
     one_step,

@@ -11,6 +11,10 @@ use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
+mod shape;
+
+pub(crate) use shape::{key_at as shape_key_at, lesson_shape, wrong_shape};
+
 /// The preset the explorer opens by default (the paper's transition to anisotropy): the
 /// one whose file is empty, [`Params::default`] itself.
 pub const DEFAULT_PRESET: &str = "static-ic1-kg2-csat";
@@ -372,9 +376,17 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
             }
             None => (None, None),
         };
-        let key = e.span().and_then(|s| key_at(text, s.start));
+        let shaped = e
+            .span()
+            .and_then(|s| shape::wrong_shape(text, s.start, shape::preset_shape));
+        let key = match &shaped {
+            Some((k, _)) => Some(k.clone()),
+            None => e.span().and_then(|s| key_at(text, s.start)),
+        };
         let mut message = e.message().trim().replace('\n', " ");
-        if let Some(k) = key.as_deref().filter(|k| k.starts_with("protocol")) {
+        if let Some((k, said)) = &shaped {
+            message = format!("`{k}`: {said}");
+        } else if let Some(k) = key.as_deref().filter(|k| k.starts_with("protocol")) {
             message = format!(
                 "`{k}`: {message} (a step is `[[protocol]]` with `day = D` and `set = {{ \"section.key\" = value }}`)"
             );

@@ -220,11 +220,18 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         }
     };
     let file: LessonFile = toml::from_str(text).map_err(|e| {
-        error(
-            e.span().map(|s| s.start),
-            "",
-            e.message().trim().replace('\n', " "),
-        )
+        let at = e.span().map(|s| s.start);
+        // A value of the wrong shape is named by its key with the shape it takes; any other
+        // error by the key it is at, with what the reader said.
+        match at.and_then(|o| presets::wrong_shape(text, o, presets::lesson_shape)) {
+            Some((key, said)) => error(at, &key, said),
+            None => error(
+                at,
+                &at.and_then(|o| presets::shape_key_at(text, o))
+                    .unwrap_or_default(),
+                e.message().trim().replace('\n', " "),
+            ),
+        }
     })?;
     if file.scene.is_empty() {
         return Err(error(

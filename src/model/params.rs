@@ -572,6 +572,22 @@ pub(crate) fn flatten_dotted(
 }
 
 impl Params {
+    /// The parameters without their protocol, each section cloned (the protocol, which may
+    /// hold many steps, is not).
+    pub fn without_protocol(&self) -> Params {
+        Params {
+            domain: self.domain.clone(),
+            time: self.time.clone(),
+            culture: self.culture.clone(),
+            initial: self.initial.clone(),
+            oxygen: self.oxygen.clone(),
+            cells: self.cells.clone(),
+            mechanics: self.mechanics.clone(),
+            solver: self.solver.clone(),
+            protocol: Vec::new(),
+        }
+    }
+
     /// Δt in seconds.
     pub fn dt_seconds(&self) -> f64 {
         self.time.dt_hours * SECONDS_PER_HOUR

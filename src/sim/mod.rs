@@ -102,10 +102,7 @@ impl Simulation {
     pub fn new(params: Params) -> Result<Self, SetupError> {
         params.validate()?;
         let resolved = crate::model::protocol::resolve(&params)?;
-        let base = Params {
-            protocol: Vec::new(),
-            ..params.clone()
-        };
+        let base = params.without_protocol();
         let mesh = Mesh::uniform(params.domain.length_cm, params.domain.elements);
         let state = State::initial(&params, &mesh);
         let total_steps = step_count(params.end_seconds(), params.dt_seconds());
@@ -199,10 +196,7 @@ impl Simulation {
     /// including one due now, apply from the next step on.
     pub fn adopt_protocol(&mut self, params: Params) -> Result<(), ProtocolError> {
         params.validate()?;
-        let base = Params {
-            protocol: Vec::new(),
-            ..params.clone()
-        };
+        let base = params.without_protocol();
         if base != self.base {
             return Err(ProtocolError::NotOnlyTheProtocol);
         }
@@ -616,12 +610,14 @@ impl Simulation {
         *outside_model = self.outside_model;
         *report = self.last_report;
         changes.clear();
+        // The changes of the last step: the tail of those applied, in order.
         let last = self.steps.checked_sub(1);
-        changes.extend(
-            self.applied
-                .iter()
-                .filter(|a| Some(a.step) == last)
-                .cloned(),
-        );
+        let of_last = self
+            .applied
+            .iter()
+            .rev()
+            .take_while(|a| Some(a.step) == last)
+            .count();
+        changes.extend_from_slice(&self.applied[self.applied.len() - of_last..]);
     }
 }

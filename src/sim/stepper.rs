@@ -259,7 +259,8 @@ impl Stepper {
         };
         Ok(Self {
             mesh: mesh.clone(),
-            params: params.clone(),
+            // The constants, not the protocol (the simulation applies its steps).
+            params: params.without_protocol(),
             growth: GrowthLaw::from_mechanics(m),
             h_a: laws::oedometric_modulus(m),
             h_b: laws::growth_modulus(m),
@@ -324,7 +325,8 @@ impl Stepper {
             OxygenWallFlux::Advective => Boundary::Advective,
             OxygenWallFlux::Closed => Boundary::Closed,
         };
-        self.params = params.clone();
+        // The constants, not the protocol: a run of many steps sets them at each.
+        self.params = params.without_protocol();
         self.history_len = 0;
     }
 

@@ -694,6 +694,71 @@ fn unknown_key_suggests_close_matches() {
     );
 }
 
+/// A value of the wrong shape in a preset or a lesson is named by its key (entries of an
+/// array counted from 1) with the shape the key takes and what was found, not serde's bare
+/// "invalid type" message.
+#[test]
+fn a_value_of_the_wrong_shape_names_its_key_and_the_shape() {
+    let dir = tempfile::tempdir().unwrap();
+    let presets = [
+        (
+            "[protocol]\nday = 7\nset = { \"cells.k_g\" = 1e-7 }\n",
+            "`protocol`: `[[protocol]]`: an array of tables, one per step (`day = D`, `set = { \"section.key\" = value }`), not a table",
+        ),
+        (
+            "protocol = { day = 7, set = { \"cells.k_g\" = 1e-7 } }\n",
+            "`protocol`: `[[protocol]]`: an array of tables",
+        ),
+        (
+            "[[protocol]]\nday = \"7\"\nset = {}\n",
+            "`protocol.1.day`: a number of days, not the string \"7\"",
+        ),
+        ("name = 5\n", "`name`: text in quotes, not the number 5"),
+    ];
+    for (i, (text, says)) in presets.iter().enumerate() {
+        let f = write(dir.path(), &format!("p{i}.toml"), text);
+        bad_input(&["check", &f], &[says]);
+    }
+    let scene = |body: &str| {
+        format!("title = \"t\"\n[[scene]]\ntitle = \"s\"\npreset = \"default\"\n{body}")
+    };
+    let lessons = [
+        (
+            "title = \"t\"\n[scene]\ntitle = \"s\"\npreset = \"default\"\nday = 1\ncaption = \"c\"\n"
+                .to_string(),
+            "`scene`: `[[scene]]`: an array of tables, one per scene, not a table",
+        ),
+        (
+            scene("day = \"1\"\ncaption = \"c\"\n"),
+            ":5:7: `scene.1.day`: a number of days, not the string \"1\"",
+        ),
+        (
+            "title = 5\n[[scene]]\npreset = \"default\"\nday = 1\ncaption = \"c\"\n".to_string(),
+            "`title`: text in quotes, not the number 5",
+        ),
+        (
+            "title = \"t\"\nscene = 5\n".to_string(),
+            "`scene`: `[[scene]]`: an array of tables, one per scene, not the number 5",
+        ),
+        (
+            scene("day = 1\ncaption = 5\n"),
+            "`scene.1.caption`: text in quotes, not the number 5",
+        ),
+        (
+            scene("day = 1\ncaption = \"c\"\nprotocol = [{ day = \"x\", set = {} }]\n"),
+            "`scene.1.protocol.1.day`: a number of days, not the string \"x\"",
+        ),
+        (
+            scene("day = 1\ncaption = \"c\"\nbogus = 1\n"),
+            "`scene.1.bogus`: unknown field `bogus`",
+        ),
+    ];
+    for (i, (text, says)) in lessons.iter().enumerate() {
+        let f = write(dir.path(), &format!("l{i}.toml"), text);
+        bad_input(&["check", "--lesson", &f], &[says]);
+    }
+}
+
 /// One value, one spelling: a key given twice in one table (a protocol step's `set`, quoted
 /// dotted beside nested; a lesson scene's `set`) or by two `--set`s is refused, naming
 /// both, whatever the two values are (earlier one of them was kept, silently).

@@ -1,7 +1,9 @@
 //! A run's memory is flat in its length: the peak of the bytes it holds, counted by an
-//! allocator that keeps a tally per thread, is the same for 100 days and for 400. The
-//! allocator is this test binary's global one; its tallies are per thread, so the other
-//! tests running meanwhile do not count.
+//! allocator that keeps a tally per thread, is the same for 100 days and for 400; and a
+//! protocol's work per time step is constant: the allocations of a run grow with its
+//! protocol's steps in proportion, not with their square. The allocator is this test
+//! binary's global one; its tallies are per thread, so the other tests running meanwhile do
+//! not count.
 
 use poromix::study::runner::{self, RunOptions};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -13,9 +15,13 @@ struct Counting;
 thread_local! {
     static LIVE: Cell<isize> = const { Cell::new(0) };
     static PEAK: Cell<isize> = const { Cell::new(0) };
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
 }
 
 fn count(delta: isize) {
+    if delta > 0 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+    }
     // try_with: a thread's last frees can come after its locals are gone.
     let _ = LIVE.try_with(|l| {
         let now = l.get() + delta;
@@ -79,5 +85,40 @@ fn a_runs_memory_does_not_grow_with_its_length() {
     assert!(
         long - short < 16 * 1024,
         "peak {short} B for 100 days, {long} B for 400 days"
+    );
+}
+
+/// The allocations of running (not setting up) 2 days at Δt = 0.005 h (9 600 steps) on 20
+/// elements with a protocol of `steps` steps, each changing k_g.
+fn allocations_of_a_run(steps: usize) -> u64 {
+    let mut p = poromix::Params::default();
+    p.domain.elements = 20;
+    p.time.end_days = 2.0;
+    p.time.dt_hours = 0.005;
+    for i in 0..steps {
+        let k_g = if i % 2 == 0 { 2e-6 } else { 1e-6 };
+        p.protocol.push(poromix::model::params::ProtocolStep {
+            day: 2.0 * i as f64 / steps as f64,
+            set: [("cells.k_g".to_string(), toml::Value::Float(k_g))]
+                .into_iter()
+                .collect(),
+        });
+    }
+    let mut sim = poromix::Simulation::new(p).unwrap();
+    let before = ALLOCATIONS.with(Cell::get);
+    sim.run_to_end().unwrap();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn a_protocols_work_per_time_step_is_constant() {
+    let plain = allocations_of_a_run(0);
+    let (a, b) = (allocations_of_a_run(1250), allocations_of_a_run(5000));
+    // 4× the steps: at most 5× the protocol's allocations (a copy of the protocol at each
+    // step applied made it 16×).
+    let (da, db) = (a.saturating_sub(plain), b.saturating_sub(plain));
+    assert!(
+        db <= 5 * da.max(1),
+        "allocations: {plain} plain, {a} with 1 250 steps, {b} with 5 000"
     );
 }
