@@ -756,7 +756,7 @@ mod tests {
                 2,
                 1,
                 "protocol.1",
-                "at most 1e7 steps",
+                "more than the 1e7 a run may",
             ),
             // A step that changes nothing.
             (
@@ -772,7 +772,7 @@ mod tests {
                 2,
                 7,
                 "protocol.1.day",
-                "a step is `[[protocol]]`",
+                "a number of days, not the string \"seven\"",
             ),
             (
                 "[[protocol]]\ndays = 7\nset = { \"cells.k_g\" = 1e-7 }\n".into(),

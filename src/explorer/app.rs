@@ -285,6 +285,9 @@ pub struct App {
     pub view: View,
     /// What is drawn over the main view.
     pub overlay: Overlay,
+    /// The parameter panel whose `a` (continue) waits for the worker's answer: reopened,
+    /// with its edits, when the worker refuses.
+    continuing: Option<Box<Editor>>,
     /// The line shown in the header, if any.
     pub message: Option<Message>,
     /// What the terminal can show, on which background.
@@ -367,6 +370,7 @@ impl App {
             locked_ranges: Vec::new(),
             known_ranges: Vec::new(),
             overlay: Overlay::None,
+            continuing: None,
             message,
             colors: Palette::new(options.colors, options.theme),
             ascii: options.ascii,
@@ -759,6 +763,7 @@ impl App {
             }
             SimEvent::Continued { epoch, result } if epoch == self.epoch => match result {
                 Ok((params, day)) => {
+                    self.continuing = None;
                     let before = self.in_force();
                     self.params = *params;
                     let k = self.params.protocol.partition_point(|s| s.day < day) + 1;
@@ -775,7 +780,16 @@ impl App {
                         false,
                     );
                 }
-                Err(why) => self.say(format!("cannot continue: {why}"), true),
+                Err(why) => {
+                    self.say(format!("cannot continue: {why}"), true);
+                    // The panel comes back with the edits, as a refused key keeps them
+                    // (unless something else was opened meanwhile).
+                    if let Some(ed) = self.continuing.take()
+                        && matches!(self.overlay, Overlay::None)
+                    {
+                        self.overlay = Overlay::Params(ed);
+                    }
+                }
             },
             SimEvent::Saved(Ok(text)) => self.say(text, false),
             SimEvent::Saved(Err(failure)) => self.say(failure.to_string(), true),
@@ -1590,6 +1604,7 @@ impl App {
                     self.overlay = Overlay::Params(ed);
                     return Vec::new();
                 }
+                self.continuing = Some(ed);
                 return vec![Command::Sim(SimCommand::Continue(changed))];
             }
         }

@@ -905,7 +905,10 @@ mod tests {
             "{e}"
         );
         let e = err(&scene("preset = \"default\"\nday = 4\nzoom = 2"));
-        assert!(e.starts_with("bad.toml:5:1: unknown field `zoom`"), "{e}");
+        assert!(
+            e.starts_with("bad.toml:5:1: `scene.1.zoom`: unknown field `zoom`"),
+            "{e}"
+        );
         let long = "a line\n".repeat(CAPTION_LINES + 1);
         let e = err(&format!(
             "title = \"t\"\n[[scene]]\npreset = \"default\"\nday = 4\ncaption = \"\"\"\n{long}\"\"\"\n"

@@ -87,6 +87,54 @@ pub fn boundaries(params: &Params) -> Vec<(f64, u64)> {
     }
 }
 
+/// The number of steps of a run of `end_s` seconds at Δt = `dt_s`: ⌈`end_s`/`dt_s`⌉ (the
+/// last one is shortened to land on the end), with a ratio within 1e-9 of a whole number k
+/// counted as k (so that 30 days of 1 h is 720 steps whatever the rounding of the
+/// product); at least 1.
+pub fn step_count(end_s: f64, dt_s: f64) -> u64 {
+    let ratio = end_s / dt_s;
+    let nearest = ratio.round();
+    let steps = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
+        nearest
+    } else {
+        ratio.ceil()
+    };
+    // Valid parameters keep this within 1..=1e7 (`Params::validate`).
+    steps.max(1.0) as u64
+}
+
+/// The steps a run of `params` takes to `time.end_days` (when nothing stops it): each Δt
+/// from the step boundary where a protocol step sets it, as the run counts them; with
+/// `resolved`, the parameters after each step. The step after which the last Δt holds is
+/// given with the count (`None`: the first Δt holds throughout).
+fn steps_in_all(params: &Params, resolved: &[Params]) -> (u64, Option<usize>) {
+    let (mut t0, mut n0, mut dt, mut from) = (0.0, 0u64, params.dt_seconds(), None);
+    for (k, ((t_days, n), after)) in boundaries_of(params, resolved)
+        .into_iter()
+        .zip(resolved)
+        .enumerate()
+    {
+        if after.dt_seconds() != dt {
+            (t0, n0, dt, from) = (
+                t_days * crate::model::params::SECONDS_PER_DAY,
+                n,
+                after.dt_seconds(),
+                Some(k + 1),
+            );
+        }
+    }
+    (n0 + step_count(params.end_seconds() - t0, dt), from)
+}
+
+/// The steps a run of valid `params` takes to `time.end_days`, its protocol's changes of Δt
+/// included (what `check` estimates from).
+pub fn steps(params: &Params) -> u64 {
+    match resolve(params) {
+        Ok(resolved) => steps_in_all(params, &resolved).0,
+        Err(_) => step_count(params.end_seconds(), params.dt_seconds()),
+    }
+}
+
 /// [`boundaries`] with the parameters after each step already resolved.
 fn boundaries_of(params: &Params, resolved: &[Params]) -> Vec<(f64, u64)> {
     let day_s = crate::model::params::SECONDS_PER_DAY;
@@ -254,6 +302,21 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         }
     }
     let resolved = resolve(params)?;
+    // At most 1e7 steps in all: each Δt counted from where it starts.
+    match steps_in_all(params, &resolved) {
+        (_, None) => schema::check_step_count(params)?,
+        (n, Some(k)) if n as f64 > schema::MAX_STEPS => {
+            return Err(refused(
+                k,
+                step_key(k),
+                format!("day {}", params.protocol[k - 1].day),
+                format!(
+                    "with the Δt of this step on, the run takes {n} steps, more than the 1e7 a run may (raise time.dt_hours)"
+                ),
+            ));
+        }
+        _ => {}
+    }
     // A step whose first boundary is the end time (or past it) would never apply.
     let end_s = params.end_seconds();
     for (i, (t_days, _)) in boundaries_of(params, &resolved).into_iter().enumerate() {
@@ -339,6 +402,31 @@ mod tests {
         assert!(r.iter().all(|q| q.protocol.is_empty()));
     }
 
+    /// The 1e7 steps a run may take count each Δt from where it starts: a tiny Δt for the
+    /// last tenth of a day is allowed, the same Δt from day 1 is not, and the step that sets
+    /// it is named.
+    #[test]
+    fn the_step_limit_counts_what_is_left() {
+        let late = with(vec![step(
+            29.9,
+            &[("time.dt_hours", toml::Value::Float(1e-5))],
+        )]);
+        late.validate().unwrap();
+        // 718 steps of 1 h to day 29.917, then 2 h / 1e-5 h.
+        assert_eq!(steps(&late), 718 + 200_000);
+        let early = with(vec![step(
+            1.0,
+            &[("time.dt_hours", toml::Value::Float(1e-5))],
+        )]);
+        let e = early.validate().unwrap_err();
+        assert_eq!(e.key(), "protocol.1", "{e}");
+        assert!(e.to_string().contains("more than the 1e7"), "{e}");
+        // Without a protocol, the whole run at one Δt, as before.
+        let mut whole = Params::default();
+        whole.time.dt_hours = 1e-5;
+        assert_eq!(whole.validate().unwrap_err().key(), "time.end_days");
+    }
+
     #[test]
     fn bad_steps_name_the_step_and_the_key() {
         let f = toml::Value::Float;
@@ -374,7 +462,7 @@ mod tests {
             (
                 vec![step(3.0, &[("time.dt_hours", f(1e-5))])],
                 "protocol.1",
-                "at most 1e7 steps",
+                "more than the 1e7 a run may",
             ),
             (vec![step(3.0, &[])], "protocol.1", "at least one key"),
             // Between the last whole step and the end: the step would never apply.

@@ -1245,19 +1245,15 @@ fn short_number(value: f64) -> String {
 
 /// Rejects impossible values of the keys (the protocol aside: [`Params::validate`] checks
 /// both): the first offending key, its value and its allowed range. Each key's own range
-/// comes from its declaration in [`KEYS`]; the constraints that join keys follow.
+/// comes from its declaration in [`KEYS`]; the constraints that join keys follow. The
+/// number of steps is checked by [`crate::model::protocol::validate`], which counts each Δt
+/// of the protocol from where it starts.
 pub(crate) fn validate_keys(params: &Params) -> Result<(), ParamError> {
     for d in KEYS {
         if let Some(v) = d.get(params) {
             check(d.key, v, d.range.holds(v), &d.range.text())?;
         }
     }
-    check(
-        "time.end_days",
-        params.time.end_days,
-        params.time.end_days * 24.0 / params.time.dt_hours <= 1e7,
-        "at most 1e7 steps of time.dt_hours",
-    )?;
     let i = &params.initial;
     let sum = i.a_n + i.a_v + i.a_q + i.a_ecm;
     check(
@@ -1273,6 +1269,21 @@ pub(crate) fn validate_keys(params: &Params) -> Result<(), ParamError> {
         ..e
     })?;
     Ok(())
+}
+
+/// The most steps a run may take.
+pub const MAX_STEPS: f64 = 1e7;
+
+/// Refuses a run of more than [`MAX_STEPS`] steps of `time.dt_hours` to `time.end_days`
+/// (without a protocol that changes Δt, which [`crate::model::protocol::validate`] counts
+/// segment by segment).
+pub(crate) fn check_step_count(params: &Params) -> Result<(), ParamError> {
+    check(
+        "time.end_days",
+        params.time.end_days,
+        params.time.end_days * 24.0 / params.time.dt_hours <= MAX_STEPS,
+        "at most 1e7 steps of time.dt_hours",
+    )
 }
 
 impl ParamError {

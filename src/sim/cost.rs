@@ -6,7 +6,6 @@
 //! promises: a static preset at N = 100 runs some 200 times faster than
 //! [`SECONDS_PER_NODE_STEP`].
 
-use super::step_count;
 use crate::Params;
 use std::fmt;
 
@@ -25,6 +24,13 @@ pub const SOLVER_BYTES_PER_NODE: f64 = 2700.0;
 /// 0.08 µs.
 pub const SECONDS_PER_NODE_STEP: f64 = 18e-6;
 
+/// Compute per node and step of a typical run, seconds: what a run takes about. Measured on
+/// 2026-12-25 (release build, the 2-core development machine, another build running):
+/// 30-day runs of `static-ic1-kg1-csat`, `static-ic2-kg2-csat`, `perfused-ic1-kg2-csat` and
+/// `perfused-ic2-kg1-cthr` at N = 1000 and 10 000 took 0.60–1.02 µs per node-step (0.43 to
+/// 7.4 s). The limits hold [`SECONDS_PER_NODE_STEP`], the slowest.
+pub const TYPICAL_SECONDS_PER_NODE_STEP: f64 = 1.0e-6;
+
 /// The memory above which `check` and the explorer refuse a parameter set, bytes (1 GiB).
 pub const MEMORY_LIMIT_BYTES: f64 = 1024.0 * 1024.0 * 1024.0;
 
@@ -40,14 +46,17 @@ pub const STEP_TIME_LIMIT_S: f64 = 1.0;
 pub struct CostEstimate {
     /// Mesh nodes, N + 1.
     pub nodes: usize,
-    /// Output steps to `time.end_days`.
+    /// Output steps to `time.end_days`, each Δt of the protocol counted from where it
+    /// starts ([`crate::model::protocol::steps`]).
     pub steps: u64,
     /// Solver memory, bytes.
     pub memory_bytes: f64,
-    /// One step, seconds.
+    /// One step at most, seconds.
     pub step_seconds: f64,
-    /// The whole run, seconds.
+    /// The whole run at most, seconds (what the limits hold).
     pub run_seconds: f64,
+    /// The whole run, about, seconds ([`TYPICAL_SECONDS_PER_NODE_STEP`]).
+    pub typical_run_seconds: f64,
 }
 
 /// What exceeds a limit, with the estimate and the limit.
@@ -75,7 +84,7 @@ pub enum OverLimit {
 /// The estimate for valid `p`.
 pub fn estimate(p: &Params) -> CostEstimate {
     let nodes = p.domain.elements + 1;
-    let steps = step_count(p.end_seconds(), p.dt_seconds());
+    let steps = crate::model::protocol::steps(p);
     let step_seconds = nodes as f64 * SECONDS_PER_NODE_STEP;
     CostEstimate {
         nodes,
@@ -83,6 +92,7 @@ pub fn estimate(p: &Params) -> CostEstimate {
         memory_bytes: nodes as f64 * SOLVER_BYTES_PER_NODE,
         step_seconds,
         run_seconds: step_seconds * steps as f64,
+        typical_run_seconds: nodes as f64 * TYPICAL_SECONDS_PER_NODE_STEP * steps as f64,
     }
 }
 
@@ -117,10 +127,11 @@ impl fmt::Display for CostEstimate {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} nodes × {} steps: about {} of memory, up to {} of compute ({} per step)",
+            "{} nodes × {} steps: about {} of memory, about {} of compute (up to {}, {} per step)",
             self.nodes,
             self.steps,
             bytes(self.memory_bytes),
+            duration(self.typical_run_seconds),
             duration(self.run_seconds),
             duration(self.step_seconds)
         )
@@ -207,12 +218,46 @@ mod tests {
         );
     }
 
+    /// The steps of a protocol that changes Δt are those the run takes, and its compute is
+    /// held to the same limit as the same Δt given for the whole run.
+    #[test]
+    fn a_protocols_steps_are_counted() {
+        use crate::model::protocol::add_step;
+        let dt = |day: f64, hours: f64, elements: usize| {
+            let mut p = with(elements, 30.0);
+            add_step(
+                &mut p.protocol,
+                day,
+                [("time.dt_hours".to_string(), toml::Value::Float(hours))],
+            );
+            p.validate().unwrap();
+            p
+        };
+        // From day 1 at 0.5 h: 24 steps, then 29 days × 48.
+        assert_eq!(estimate(&dt(1.0, 0.5, 100)).steps, 24 + 29 * 48);
+        assert_eq!(
+            estimate(&dt(1.0, 5.0, 100)).steps,
+            24 + (29.0f64 * 24.0 / 5.0).ceil() as u64
+        );
+        // The count is the run's.
+        for hours in [0.5, 5.0] {
+            let mut p = dt(1.0, hours, 10);
+            p.domain.elements = 10;
+            let mut sim = crate::Simulation::new(p.clone()).unwrap();
+            sim.run_to_end().unwrap();
+            assert_eq!(sim.steps(), estimate(&p).steps, "Δt = {hours} h from day 1");
+        }
+        // About 72 000 steps of 1.8 s at N = 1e5: over the 24 h limit, as with --set.
+        let e = estimate(&dt(0.01, 0.01, 100_000));
+        assert!(matches!(e.check_run(), Err(OverLimit::RunTime(..))), "{e}");
+    }
+
     #[test]
     fn estimates_read_in_units() {
         let e = estimate(&with(100, 30.0));
         assert_eq!(
             e.to_string(),
-            "101 nodes × 720 steps: about 0.273 MB of memory, up to 1.309 s of compute (1.818 ms per step)"
+            "101 nodes × 720 steps: about 0.273 MB of memory, about 72.720 ms of compute (up to 1.309 s, 1.818 ms per step)"
         );
     }
 }

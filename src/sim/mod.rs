@@ -80,19 +80,9 @@ fn lagged_switches(params: &Params, state: &mut State) {
     }
 }
 
-/// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
-/// that 30 days of 1 h is 720 steps whatever the rounding of the product).
-pub fn step_count(end_s: f64, dt_s: f64) -> u64 {
-    let ratio = end_s / dt_s;
-    let nearest = ratio.round();
-    let steps = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
-        nearest
-    } else {
-        ratio.ceil()
-    };
-    // Valid parameters keep this within 1..=1e7 (`Params::validate`).
-    steps.max(1.0) as u64
-}
+/// The number of steps of a run of `end_s` seconds at Δt = `dt_s` (the model's rule, which
+/// `check` counts by too).
+pub use crate::model::protocol::step_count;
 
 /// Easy substeps in a row after which the adaptive substep doubles (up to Δt).
 pub const GROW_AFTER_EASY_SUBSTEPS: u32 = 2;

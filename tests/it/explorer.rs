@@ -2189,6 +2189,42 @@ fn c_thr_is_named_on_the_c_strip_and_the_c_legend() {
     );
 }
 
+/// `a` refused by the worker (the run is at its end) brings the panel back with the edits,
+/// as a refused key keeps them: Enter then restarts with the edited value.
+#[test]
+fn a_refused_continue_keeps_the_panel_and_its_edits() {
+    let mut p = small(presets::DEFAULT_PRESET);
+    p.params.time.end_days = 0.25;
+    let mut s = session_with(
+        p,
+        120,
+        40,
+        ColorMode::TrueColor,
+        tempfile::tempdir().unwrap().keep(),
+    );
+    advance(&mut s, 12);
+    assert_eq!(s.app.run, RunState::Finished);
+    key(&mut s, 'e');
+    select_knob(&mut s, "cells.k_g");
+    press(&mut s, KeyCode::Left);
+    key(&mut s, 'a');
+    advance(&mut s, 1);
+    let said = s.app.message.as_ref().unwrap();
+    assert!(said.error, "{}", said.text);
+    assert!(
+        said.text.contains("cannot continue: the run is at its end"),
+        "{}",
+        said.text
+    );
+    let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.overlay else {
+        panic!("the panel closed: {}", text(buffer(&s)));
+    };
+    assert_eq!(ed.params.cells.k_g, 1e-6, "the edit is kept");
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(s.app.params.cells.k_g, 1e-6);
+    assert_eq!(step(&s), 0);
+}
+
 /// The panel's `a` at day 7 with T_b = 100 mPa and V_b = 50 µm/s: the run goes on from its
 /// state (no restart), the change is a protocol step marked on both time axes, and the
 /// saved probe.csv is that of `poromix run` of the same protocol in a preset; `w` writes

@@ -87,9 +87,19 @@ pub struct DesignError(pub String);
 /// ends allowed with the rest of `base`).
 pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
     if let Some((key, range)) = raw.split_once('=')
-        && let Some(k) = protocol::day_key_step(key.trim())
+        && let Some(k) = key
+            .trim()
+            .strip_prefix("protocol.")
+            .and_then(|rest| rest.strip_suffix(".day"))
     {
-        return parse_day_factor(raw, k, range, base);
+        // Any K: a step the protocol has, else said so (0, -1 and 2^64 are steps it has not).
+        return match protocol::day_key_step(key.trim()) {
+            Some(k) => parse_day_factor(raw, k, range, base),
+            None => Err(DesignError(format!(
+                "--vary {raw}: {}",
+                no_such_step(k, base.protocol.len())
+            ))),
+        };
     }
     let r = schema::parse_key_range(raw, base, None)
         .map_err(|why| DesignError(format!("--vary {raw}: {why}")))?;
@@ -99,6 +109,13 @@ pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
         hi: r.hi,
         log: r.log,
     })
+}
+
+/// Why `protocol.K.day` names no step of a protocol of `steps` steps (K as typed).
+fn no_such_step(k: &str, steps: usize) -> String {
+    format!(
+        "the preset's protocol has {steps} step(s), numbered from 1, so there is no step {k} (add one with --at DAY:KEY=VALUE or [[protocol]])"
+    )
 }
 
 /// `protocol.K.day=LO:HI[:log]`: the day step K of the base's protocol is due, varied
@@ -114,9 +131,7 @@ fn parse_day_factor(
     let (lo, hi, log) = schema::parse_range(range).map_err(|e| bad(e.to_string()))?;
     let steps = base.protocol.len();
     if k > steps {
-        return Err(bad(format!(
-            "the preset's protocol has {steps} step(s), so there is no step {k} (add one with --at DAY:KEY=VALUE or [[protocol]])"
-        )));
+        return Err(bad(no_such_step(&k.to_string(), steps)));
     }
     for v in [lo, hi] {
         let mut p = base.clone();

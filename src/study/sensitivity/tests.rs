@@ -300,8 +300,16 @@ fn the_day_of_a_protocol_step_is_a_factor_kept_in_order_and_before_the_end() {
     for (raw, says) in [
         (
             "protocol.3.day=3:12",
-            "has 2 step(s), so there is no step 3",
+            "has 2 step(s), numbered from 1, so there is no step 3",
         ),
+        // Every K that names no step is told so, whatever it is.
+        ("protocol.0.day=3:12", "so there is no step 0"),
+        ("protocol.-1.day=3:12", "so there is no step -1"),
+        (
+            "protocol.18446744073709551616.day=3:12",
+            "so there is no step 18446744073709551616",
+        ),
+        ("protocol.1e23.day=3:12", "so there is no step 1e23"),
         ("protocol.1.day=3:25", "after the day of step 1"),
         ("protocol.2.day=10:31", "time.end_days = 30"),
         ("protocol.1.day=12:3", "LO must be below HI"),
