@@ -149,10 +149,85 @@ fn temp_stem(prefix: &str, name: &str) -> String {
     )
 }
 
+/// Refuses a `path` that is there but is neither a regular file nor a link (a folder, a
+/// FIFO, a device, a socket): a file written in its place would replace it.
+fn refuse_special(path: &Path) -> io::Result<()> {
+    use std::os::unix::fs::FileTypeExt;
+    let Ok(m) = std::fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let t = m.file_type();
+    let what = if t.is_file() || t.is_symlink() {
+        return Ok(());
+    } else if t.is_dir() {
+        "a folder"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a regular file"
+    };
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!(
+            "{} is {what}, not a file: poromix writes files, and would replace it",
+            path.display()
+        ),
+    ))
+}
+
+/// How old a dead process's temporary must be before another command removes it: a
+/// process on another machine sharing the folder writes its own now and then.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(60);
+
+/// Whether the process `pid` is alive on this machine.
+fn alive(pid: i32) -> bool {
+    // SAFETY: kill with signal 0 sends nothing; it only checks that the process exists.
+    let r = unsafe { libc::kill(pid, 0) };
+    r == 0 || io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+}
+
+/// Removes the temporaries of `path` (`.poromix-tmp-NAME-PID-N` beside it) that a killed
+/// process left: its PID no longer runs here and the file is older than [`STALE_AFTER`].
+fn remove_dead_temporaries(path: &Path) -> io::Result<()> {
+    let (parent, name) = split(path)?;
+    let stem = format!("{}-", temp_stem(TEMP_PREFIX, &name));
+    let Ok(entries) = std::fs::read_dir(&parent) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = file
+            .strip_prefix(&stem)
+            .and_then(|rest| rest.split_once('-'))
+            .and_then(|(pid, n)| n.parse::<u64>().ok().and(pid.parse::<i32>().ok()))
+        else {
+            continue;
+        };
+        let old = entry
+            .metadata()
+            .ok()
+            .filter(|m| m.is_file())
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age > STALE_AFTER);
+        if old && pid != std::process::id() as i32 && !alive(pid) {
+            remove_any(&entry.path())?;
+        }
+    }
+    Ok(())
+}
+
 /// Writes `bytes` to `path` through an exclusive temporary file beside it and a rename
 /// (replacing a link there, never writing through it); the temporary is removed on every
-/// error.
+/// error. A folder, FIFO, device or socket at `path` is refused, not replaced; the
+/// temporaries a killed writer of `path` left are removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    refuse_special(path)?;
+    remove_dead_temporaries(path)?;
     let (temp, mut file) = temp_file_beside(path)?;
     file.write_all(bytes)?;
     file.sync_all()?;
@@ -165,6 +240,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
 /// free `STEM-2.EXT`, `STEM-3.EXT`, … beside it: nothing is ever overwritten. Returns the
 /// path written.
 pub fn write_atomic_new(path: &Path, bytes: &[u8]) -> io::Result<PathBuf> {
+    remove_dead_temporaries(path)?;
     let (temp, mut file) = temp_file_beside(path)?;
     file.write_all(bytes)?;
     file.sync_all()?;

@@ -148,6 +148,8 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
         SweepPlan::load(&dir.join(SWEEP_JSON)).map_err(|e| CliError::input(e.to_string()))?;
     let mut rows = Vec::new();
     let mut missing = Vec::new();
+    // Every folder that cannot be collected, each with why: all of them are said at once.
+    let mut bad = Vec::new();
     let mut all_completed = true;
     for run in &plan.folders {
         let path = dir.join(&run.folder).join(SUMMARY_JSON);
@@ -155,16 +157,23 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
             missing.push(run.folder.as_str());
             continue;
         }
-        let summary = Summary::read(&path).map_err(|e| CliError::input(e.to_string()))?;
+        let summary = match Summary::read(&path) {
+            Ok(s) => s,
+            Err(e) => {
+                bad.push(e.to_string());
+                continue;
+            }
+        };
         if summary.preset != plan.preset || summary.overrides != run.overrides {
-            return Err(CliError::input(format!(
-                "{} is another run's (preset {}, overrides {:?}; this sweep's run there: preset {}, overrides {:?}); remove the folder and run its job again",
+            bad.push(format!(
+                "{} is another run's (preset {}, overrides {:?}; this sweep's run there: preset {}, overrides {:?})",
                 path.display(),
                 summary.preset,
                 summary.overrides,
                 plan.preset,
                 run.overrides
-            )));
+            ));
+            continue;
         }
         let h = Headline::from_summary(&summary);
         all_completed &= h.completed;
@@ -176,11 +185,20 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
     super::say!(
         "wrote {}: {} of {} runs",
         out.display(),
-        plan.folders.len() - missing.len(),
+        rows.len(),
         plan.folders.len()
     );
     if !missing.is_empty() {
         super::say!("not done yet ({}): {}", missing.len(), missing.join(", "));
+    }
+    if !bad.is_empty() {
+        return Err(CliError::input(format!(
+            "{} folder(s) hold no summary of this sweep's run: {}; remove each and run its job again",
+            bad.len(),
+            bad.join("; ")
+        )));
+    }
+    if !missing.is_empty() {
         return Ok(EXIT_SOLVER);
     }
     Ok(if all_completed { EXIT_OK } else { EXIT_SOLVER })

@@ -273,8 +273,13 @@ pub fn to_text(buf: &Buffer) -> String {
     let mut out = String::new();
     for y in a.y..a.y + a.height {
         let mut line = String::new();
-        for x in a.x..a.x + a.width {
-            line.push_str(buf[(x, y)].symbol());
+        let mut x = a.x;
+        while x < a.x + a.width {
+            let symbol = buf[(x, y)].symbol();
+            line.push_str(symbol);
+            // A wide character (CJK, emoji) fills the next cell too: that cell is not text.
+            let width = crate::plot::text::display_width(symbol).max(1);
+            x = x.saturating_add(u16::try_from(width).unwrap_or(u16::MAX));
         }
         out.push_str(line.trim_end());
         out.push('\n');
@@ -426,21 +431,20 @@ pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
             while x < a.width {
                 let d = &buf[(a.x + x, a.y + y)];
                 let s = d.symbol();
-                // A wide character's second cell ("") belongs to its run.
                 let plain = !matches!(s, "▀" | "█") && braille_dots(s).is_none();
                 if !plain || (colours(x, y).0, d.modifier) != style {
                     break;
                 }
                 run.push_str(s);
-                x += 1;
+                // A wide character (CJK, emoji) fills the next cell too: that cell is not
+                // text of the run.
+                let width = crate::plot::text::display_width(s).max(1);
+                x = x.saturating_add(u16::try_from(width).unwrap_or(1));
             }
             // Trailing blanks are not drawn (nor counted in the run's width).
             let kept = run.trim_end_matches(' ');
             let cells = usize::from(x - start) - (run.len() - kept.len());
-            let esc = kept
-                .replace('&', "&amp;")
-                .replace('<', "&lt;")
-                .replace('>', "&gt;");
+            let esc = crate::plot::svg::esc(kept);
             let bold = if c.modifier.contains(Modifier::BOLD) {
                 " font-weight=\"bold\""
             } else {
@@ -551,6 +555,23 @@ mod tests {
             "{svg}"
         );
         assert_eq!(to_text(&buf), "▀<a\n");
+    }
+
+    /// A wide character fills two cells and is written once; what XML does not allow is
+    /// replaced, so the SVG (and the PNG drawn from it) is well formed.
+    #[test]
+    fn wide_characters_and_non_xml_characters_make_good_files() {
+        let mut buf = Buffer::empty(Rect::new(0, 0, 10, 1));
+        buf.set_string(0, 0, "培养🧫a\u{FFFE}", Style::new());
+        assert_eq!(to_text(&buf), "培养🧫a\u{FFFE}\n");
+        assert_eq!(
+            crate::plot::text::display_width(to_text(&buf).trim_end()),
+            8
+        );
+        let svg = to_svg(&buf, Theme::Dark);
+        assert!(svg.contains(">培养🧫a\u{FFFD}</text>"), "{svg}");
+        assert!(!svg.contains('\u{FFFE}'));
+        to_png(&svg, 1.0).expect("a well-formed SVG");
     }
 
     #[test]

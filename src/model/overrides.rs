@@ -255,11 +255,12 @@ fn apply_from(
         origin: origin(s),
         kind,
     };
-    for (i, s) in sets.iter().enumerate() {
-        if let Some(first) = sets[..i]
-            .iter()
-            .find(|f| f.key.trim() == s.key.trim() && f.day == s.day)
-        {
+    // Each key once per time (a `--set`, or an `--at` of one day); in linear time, for the
+    // 1e5 `--at`s a protocol may have.
+    let mut seen: std::collections::HashMap<(&str, Option<u64>), &Set> =
+        std::collections::HashMap::with_capacity(sets.len());
+    for s in sets {
+        if let Some(first) = seen.insert((s.key.trim(), s.day.map(f64::to_bits)), s) {
             let spelled = |x: &Set| format!("{} {}", x.flag(), x.text());
             return Err(error(
                 s,
@@ -293,9 +294,10 @@ fn apply_from(
     }
     for a in &ats {
         let (key, written, value) = a.typed().map_err(|kind| error(a, kind))?;
-        // The value alone, as the step will set it.
+        // The value alone, as the step will set it (on a copy without the protocol, which
+        // holds the steps so far: 1e5 `--at`s must not copy it 1e5 times).
         current
-            .clone()
+            .without_protocol()
             .set(key, value)
             .map_err(|kind| error(a, kind))?;
         if !crate::model::protocol::may_change_during_run(key.name()) {

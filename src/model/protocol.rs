@@ -31,18 +31,17 @@ pub(crate) fn add_step(
     day: f64,
     set: impl IntoIterator<Item = (String, toml::Value)>,
 ) {
-    match protocol.iter_mut().find(|s| s.day == day) {
+    // The steps are in order of day: the place of `day` is found by bisection.
+    let at = protocol.partition_point(|s| s.day < day);
+    match protocol.get_mut(at).filter(|s| s.day == day) {
         Some(step) => step.set.extend(set),
-        None => {
-            let at = protocol.partition_point(|s| s.day < day);
-            protocol.insert(
-                at,
-                ProtocolStep {
-                    day,
-                    set: set.into_iter().collect(),
-                },
-            );
-        }
+        None => protocol.insert(
+            at,
+            ProtocolStep {
+                day,
+                set: set.into_iter().collect(),
+            },
+        ),
     }
 }
 

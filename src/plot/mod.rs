@@ -1,6 +1,7 @@
 //! The one SVG toolkit of the figures: the figure's frame and its elements ([`svg`]), the
 //! axes with their ticks ([`axes`]), the colour map ([`colour`], which the explorer's
-//! heatmaps read too) and the numbers' formats ([`format`](mod@format)). The `reproduce` report, the
+//! heatmaps read too), the numbers' formats ([`format`](mod@format)) and the text every
+//! writer puts out ([`text`]: what XML allows, display width). The `reproduce` report, the
 //! steady states' bifurcation diagram, the sensitivity charts and the viscosity figures
 //! draw through it.
 
@@ -8,3 +9,4 @@ pub mod axes;
 pub mod colour;
 pub mod format;
 pub mod svg;
+pub mod text;

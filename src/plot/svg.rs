@@ -4,9 +4,11 @@
 
 use std::fmt::Write as _;
 
-/// `s` escaped for SVG text and attributes.
+/// `s` escaped for SVG text and attributes, with what XML does not allow replaced
+/// ([`super::text::xml_safe`]): every SVG poromix writes is well formed.
 pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
+    super::text::xml_safe(s)
+        .replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")

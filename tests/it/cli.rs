@@ -759,6 +759,168 @@ fn a_value_of_the_wrong_shape_names_its_key_and_the_shape() {
     }
 }
 
+/// A name or description holding what XML does not allow (U+FFFE, U+FFFF: legal in TOML)
+/// still gives well-formed pictures: the SVG of a snapshot and of `steady`'s bifurcation
+/// diagram hold U+FFFD in its place, and the PNG is drawn.
+#[test]
+fn pictures_are_well_formed_whatever_the_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "odd.toml",
+        "name = \"odd\u{FFFE}name\"\ndescription = \"a \u{FFFF} description\"\n[time]\nend_days = 1\n",
+    );
+    let out = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
+    for picture in ["odd.svg", "odd.png"] {
+        let o = poromix()
+            .args(["snapshot", &f, "--size", "80x24", "--out", &out(picture)])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = poromix()
+        .args([
+            "steady",
+            &f,
+            "--continue",
+            "cells.k_g=1e-8:1e-4:log",
+            "--out",
+            &out("steady"),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for svg in [out("odd.svg"), out("steady/bifurcation.svg")] {
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            !text.contains(['\u{FFFE}', '\u{FFFF}']),
+            "{svg} holds a character XML does not allow"
+        );
+    }
+    assert!(
+        std::fs::read_to_string(out("odd.svg"))
+            .unwrap()
+            .contains('\u{FFFD}')
+    );
+}
+
+/// `snapshot --out` onto a FIFO (or any file that is not a regular one) is refused and
+/// the FIFO is left as it was, as `run` refuses it; the temporaries a killed snapshot left
+/// beside its picture are removed by the next one.
+#[test]
+fn snapshots_respect_special_files_and_clean_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("screen.txt");
+    let c = std::ffi::CString::new(fifo.to_string_lossy().as_bytes()).unwrap();
+    // SAFETY: a valid C string and mode.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    let o = poromix()
+        .args(["snapshot", "default", "--day", "0.1", "--out"])
+        .arg(&fifo)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("is a FIFO, not a file"), "{stderr}");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    // A killed snapshot's temporary: its process is gone and it is some minutes old.
+    let mut gone = std::process::Command::new("true").spawn().unwrap();
+    let pid = gone.id();
+    gone.wait().unwrap();
+    let stale = dir.path().join(format!(".poromix-tmp-screen.svg-{pid}-0"));
+    std::fs::write(&stale, vec![0u8; 1000]).unwrap();
+    let minutes_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(600);
+    std::fs::File::options()
+        .write(true)
+        .open(&stale)
+        .unwrap()
+        .set_modified(minutes_ago)
+        .unwrap();
+    let o = poromix()
+        .args(["snapshot", "default", "--day", "0.1", "--out"])
+        .arg(dir.path().join("screen.svg"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!stale.exists(), "the killed snapshot's temporary stays");
+}
+
+/// Snapshots of one screen written into one file at once: each succeeds, the file is one
+/// whole snapshot, and no temporary is left.
+#[test]
+fn concurrent_snapshots_into_one_file_leave_one_whole_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("screen.txt");
+    let children: Vec<_> = (0..4)
+        .map(|_| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_poromix"))
+                .args([
+                    "snapshot", "default", "--day", "0.5", "--size", "80x24", "--out",
+                ])
+                .arg(&out)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let alone = dir.path().join("alone.txt");
+    let o = poromix()
+        .args([
+            "snapshot", "default", "--day", "0.5", "--size", "80x24", "--out",
+        ])
+        .arg(&alone)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&alone).unwrap());
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.starts_with(".poromix-tmp")),
+        "{names:?}"
+    );
+}
+
+/// Twenty thousand `--at`s make one protocol that `check` takes whole (each a step of its
+/// own day) and counts.
+#[test]
+fn many_ats_make_one_protocol() {
+    let ats: Vec<String> = (0..20_000)
+        .flat_map(|i| {
+            let k_g = if i % 2 == 0 { "1e-6" } else { "2e-6" };
+            [
+                "--at".to_string(),
+                format!("{}:cells.k_g={k_g}", f64::from(i) * 1e-3),
+            ]
+        })
+        .collect();
+    let o = poromix()
+        .args(["check", "default"])
+        .args(&ats)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("# protocol: 20000 steps"),
+        "{}",
+        stdout.lines().take(4).collect::<Vec<_>>().join("\n")
+    );
+}
+
 /// One value, one spelling: a key given twice in one table (a protocol step's `set`, quoted
 /// dotted beside nested; a lesson scene's `set`) or by two `--set`s is refused, naming
 /// both, whatever the two values are (earlier one of them was kept, silently).

@@ -361,6 +361,74 @@ fn a_swept_jobs_index_is_collected_from_their_summaries() {
     );
 }
 
+/// `collect` of a sweep with a folder not done, one whose summary.json is garbage and one
+/// whose summary.json was cut short says all three, not the first bad one alone.
+#[test]
+fn collect_lists_every_folder_it_cannot_collect() {
+    let tmp = tempfile::tempdir().unwrap();
+    let farm = tmp.path().join("farm");
+    let o = poromix()
+        .args([
+            "sweep",
+            "default",
+            "--vary",
+            "cells.k_g=1e-7,1e-6,1e-5",
+            "--set",
+            "time.end_days=0.25",
+            "--set",
+            "domain.elements=8",
+            "--emit-jobs",
+            "--out",
+            farm.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let jobs: Vec<String> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(jobs.len(), 3);
+    for job in &jobs[1..] {
+        let words: Vec<&str> = job.split_whitespace().skip(1).collect();
+        assert!(
+            poromix().args(&words).output().unwrap().status.success(),
+            "{job}"
+        );
+    }
+    let summary = |i: usize| {
+        farm.join(jobs[i].split_whitespace().nth(4).unwrap())
+            .join("summary.json")
+    };
+    std::fs::write(summary(1), "garbage").unwrap();
+    let whole = std::fs::read_to_string(summary(2)).unwrap();
+    std::fs::write(summary(2), &whole[..whole.len() / 2]).unwrap();
+    let o = poromix()
+        .args(["collect", farm.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert_eq!(o.status.code(), Some(2), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("not done yet (1): 000_cells.k_g=1e-7"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("2 folder(s) hold no summary of this sweep's run"),
+        "{stderr}"
+    );
+    for folder in ["001_cells.k_g=1e-6", "002_cells.k_g=1e-5"] {
+        assert!(stderr.contains(folder), "{folder}: {stderr}");
+    }
+    assert_eq!(
+        stderr.matches("not a poromix summary").count(),
+        2,
+        "{stderr}"
+    );
+}
+
 #[test]
 fn bad_study_input_is_one_line_and_exit_2() {
     let tmp = tempfile::tempdir().unwrap();

@@ -470,14 +470,24 @@ pub fn axis(end: f64, width: u16, unit: &str) -> String {
     cells.into_iter().collect()
 }
 
-/// `s` cut to at most `n` characters (with an ellipsis when cut).
+/// `s` cut to at most `n` columns (with an ellipsis when cut; a CJK character or an emoji
+/// takes two, [`crate::plot::text::display_width`]).
 pub(crate) fn fit(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
+    use crate::plot::text::display_width;
+    if display_width(s) <= n {
         s.to_string()
     } else if n == 0 {
         String::new()
     } else {
-        let mut t: String = s.chars().take(n - 1).collect();
+        let mut t = String::new();
+        for c in s.chars() {
+            let mut next = t.clone();
+            next.push(c);
+            if display_width(&next) > n - 1 {
+                break;
+            }
+            t = next;
+        }
         t.push('…');
         t
     }

@@ -30,16 +30,30 @@ impl Samples {
     }
 
     /// The rows of `records` (a journal's, [`Design::journal`]) that are rows of `design`:
-    /// a run number within the design, numbers that parse, the completion defined.
+    /// a run number within the design, its factors' values those the design gives that run
+    /// (to the bit: a row whose values were changed on disk is not kept, and the run is
+    /// done again), numbers that parse, the completion defined.
     pub fn from_records(design: &Design, records: &[csv::ByteRecord]) -> Self {
         let d = design.factors.len();
         let mut out = Self::default();
+        if records.is_empty() {
+            return out;
+        }
+        let points = design.points();
         for rec in records {
             let fields = rows::texts(rec);
             let Ok(run) = fields[0].parse::<usize>() else {
                 continue;
             };
             if run >= design.rows() || std::str::from_utf8(rec.as_slice()).is_err() {
+                continue;
+            }
+            let regenerated = design.values(&points[run]);
+            let as_designed = fields[1..1 + d]
+                .iter()
+                .zip(&regenerated)
+                .all(|(f, v)| f.parse::<f64>().is_ok_and(|x| x.to_bits() == v.to_bits()));
+            if !as_designed {
                 continue;
             }
             let mut values = [f64::NAN; OUTCOMES.len()];
