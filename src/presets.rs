@@ -11,6 +11,10 @@ use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
+mod shape;
+
+pub(crate) use shape::{key_at as shape_key_at, lesson_shape, wrong_shape};
+
 /// The preset the explorer opens by default (the paper's transition to anisotropy): the
 /// one whose file is empty, [`Params::default`] itself.
 pub const DEFAULT_PRESET: &str = "static-ic1-kg2-csat";
@@ -106,7 +110,7 @@ pub struct Preset {
 
 impl Preset {
     /// The preset as a TOML file that [`parse`] reads back to the same preset.
-    pub fn to_toml(&self) -> Result<String, String> {
+    pub fn to_toml(&self) -> Result<String, toml::ser::Error> {
         let p = self.params.clone();
         toml::to_string(&PresetFile {
             name: self.name.clone(),
@@ -122,7 +126,6 @@ impl Preset {
             solver: p.solver,
             protocol: p.protocol,
         })
-        .map_err(|e| e.to_string())
     }
 }
 
@@ -360,6 +363,9 @@ const SECTIONS: [&str; 8] = [
     "solver",
 ];
 
+/// The keys of a preset file beside the sections: what it is, not parameters.
+const METADATA: [&str; 3] = ["name", "description", "figures"];
+
 /// Parses and validates preset text; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
     let file: PresetFile = toml::from_str(text).map_err(|e| {
@@ -370,9 +376,17 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
             }
             None => (None, None),
         };
-        let key = e.span().and_then(|s| key_at(text, s.start));
+        let shaped = e
+            .span()
+            .and_then(|s| shape::wrong_shape(text, s.start, shape::preset_shape));
+        let key = match &shaped {
+            Some((k, _)) => Some(k.clone()),
+            None => e.span().and_then(|s| key_at(text, s.start)),
+        };
         let mut message = e.message().trim().replace('\n', " ");
-        if let Some(k) = key.as_deref().filter(|k| k.starts_with("protocol")) {
+        if let Some((k, said)) = &shaped {
+            message = format!("`{k}`: {said}");
+        } else if let Some(k) = key.as_deref().filter(|k| k.starts_with("protocol")) {
             message = format!(
                 "`{k}`: {message} (a step is `[[protocol]]` with `day = D` and `set = {{ \"section.key\" = value }}`)"
             );
@@ -384,8 +398,9 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
             );
         } else if let Some(k) = key
             .as_deref()
-            .filter(|_| message.starts_with("unknown field"))
+            .filter(|k| !METADATA.contains(k) && crate::model::schema::doc(k).is_none())
         {
+            // Neither a key of the schema, a section nor the file's own: an unknown key.
             let near = crate::model::schema::suggest(k);
             message = match near.first() {
                 Some(best) => format!("unknown key `{k}`; did you mean `{best}`?"),
@@ -741,7 +756,7 @@ mod tests {
                 2,
                 1,
                 "protocol.1",
-                "at most 1e7 steps",
+                "more than the 1e7 a run may",
             ),
             // A step that changes nothing.
             (
@@ -757,7 +772,7 @@ mod tests {
                 2,
                 7,
                 "protocol.1.day",
-                "a step is `[[protocol]]`",
+                "a number of days, not the string \"seven\"",
             ),
             (
                 "[[protocol]]\ndays = 7\nset = { \"cells.k_g\" = 1e-7 }\n".into(),

@@ -15,7 +15,6 @@ pub mod keymap;
 pub mod knobs;
 pub mod lesson;
 pub mod link;
-pub mod numbers;
 pub mod overlays;
 pub mod picture;
 pub mod scale;
@@ -325,7 +324,10 @@ where
                                 .map(|n| n.to_string_lossy().into_owned());
                             format!("wrote preset {}", written.display())
                         })
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
                     self.app.update(Event::Done(res));
                 }
                 Command::WriteLesson { path, text } => {
@@ -339,7 +341,10 @@ where
                                 written.display()
                             )
                         })
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
                     self.app.update(Event::Done(res));
                 }
                 Command::Picture { path } => {
@@ -357,14 +362,17 @@ where
                             write_new(&path, &bytes)
                         })
                         .map(|written| format!("wrote picture {}", written.display()))
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()));
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
                     self.app.update(Event::Done(res));
                 }
                 Command::Suspend => self.suspend_requested = true,
                 Command::Mouse(on) => {
                     if let Err(e) = (self.on_mouse)(&mut self.terminal, on) {
                         self.app
-                            .update(Event::Done(Err(format!("cannot switch the mouse: {e}"))));
+                            .update(Event::Done(Err(event::Failure::Mouse(e.to_string()))));
                     }
                 }
                 Command::Quit => {}

@@ -18,7 +18,7 @@
 //! a sensitivity factor on a step's day) is held to the same rules.
 
 use crate::model::Params;
-use crate::model::schema::{self, ParamError};
+use crate::model::schema::{self, Key, ParamError, SetErrorKind, Value};
 use std::collections::BTreeMap;
 
 pub use crate::model::params::ProtocolStep;
@@ -26,49 +26,32 @@ pub use crate::model::schema::may_change_during_run;
 
 /// Adds `set` to `protocol` as a step on `day`: into the step of that very day if there
 /// is one (its values replaced where `set` has them), else as a new step in order of day.
-pub fn add_step(
+pub(crate) fn add_step(
     protocol: &mut Vec<ProtocolStep>,
     day: f64,
     set: impl IntoIterator<Item = (String, toml::Value)>,
 ) {
-    match protocol.iter_mut().find(|s| s.day == day) {
+    // The steps are in order of day: the place of `day` is found by bisection.
+    let at = protocol.partition_point(|s| s.day < day);
+    match protocol.get_mut(at).filter(|s| s.day == day) {
         Some(step) => step.set.extend(set),
-        None => {
-            let at = protocol.partition_point(|s| s.day < day);
-            protocol.insert(
-                at,
-                ProtocolStep {
-                    day,
-                    set: set.into_iter().collect(),
-                },
-            );
-        }
+        None => protocol.insert(
+            at,
+            ProtocolStep {
+                day,
+                set: set.into_iter().collect(),
+            },
+        ),
     }
 }
 
 /// The keys whose values differ between `a` and `b` (the protocol aside), with their
 /// values in `b`: what an edit of the parameters changed, as a protocol step would set it.
-pub fn changed_values(a: &Params, b: &Params) -> BTreeMap<String, toml::Value> {
-    let table = |p: &Params| {
-        toml::Table::try_from(Params {
-            protocol: Vec::new(),
-            ..p.clone()
-        })
-        .unwrap_or_default()
-    };
-    let (ta, tb) = (table(a), table(b));
-    let mut out = BTreeMap::new();
-    for (section, vb) in &tb {
-        let (Some(toml::Value::Table(sa)), toml::Value::Table(sb)) = (ta.get(section), vb) else {
-            continue;
-        };
-        for (key, value) in sb {
-            if sa.get(key) != Some(value) {
-                out.insert(format!("{section}.{key}"), value.clone());
-            }
-        }
-    }
-    out
+pub(crate) fn changed_values(a: &Params, b: &Params) -> BTreeMap<Key, Value> {
+    Key::all()
+        .filter(|&k| a.get(k) != b.get(k))
+        .map(|k| (k, b.get(k)))
+        .collect()
 }
 
 /// The key of step `k` (1-based) of the protocol, for errors and sensitivity factors:
@@ -103,6 +86,54 @@ pub fn boundaries(params: &Params) -> Vec<(f64, u64)> {
     }
 }
 
+/// The number of steps of a run of `end_s` seconds at Δt = `dt_s`: ⌈`end_s`/`dt_s`⌉ (the
+/// last one is shortened to land on the end), with a ratio within 1e-9 of a whole number k
+/// counted as k (so that 30 days of 1 h is 720 steps whatever the rounding of the
+/// product); at least 1.
+pub fn step_count(end_s: f64, dt_s: f64) -> u64 {
+    let ratio = end_s / dt_s;
+    let nearest = ratio.round();
+    let steps = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
+        nearest
+    } else {
+        ratio.ceil()
+    };
+    // Valid parameters keep this within 1..=1e7 (`Params::validate`).
+    steps.max(1.0) as u64
+}
+
+/// The steps a run of `params` takes to `time.end_days` (when nothing stops it): each Δt
+/// from the step boundary where a protocol step sets it, as the run counts them; with
+/// `resolved`, the parameters after each step. The step after which the last Δt holds is
+/// given with the count (`None`: the first Δt holds throughout).
+fn steps_in_all(params: &Params, resolved: &[Params]) -> (u64, Option<usize>) {
+    let (mut t0, mut n0, mut dt, mut from) = (0.0, 0u64, params.dt_seconds(), None);
+    for (k, ((t_days, n), after)) in boundaries_of(params, resolved)
+        .into_iter()
+        .zip(resolved)
+        .enumerate()
+    {
+        if after.dt_seconds() != dt {
+            (t0, n0, dt, from) = (
+                t_days * crate::model::params::SECONDS_PER_DAY,
+                n,
+                after.dt_seconds(),
+                Some(k + 1),
+            );
+        }
+    }
+    (n0 + step_count(params.end_seconds() - t0, dt), from)
+}
+
+/// The steps a run of valid `params` takes to `time.end_days`, its protocol's changes of Δt
+/// included (what `check` estimates from).
+pub fn steps(params: &Params) -> u64 {
+    match resolve(params) {
+        Ok(resolved) => steps_in_all(params, &resolved).0,
+        Err(_) => step_count(params.end_seconds(), params.dt_seconds()),
+    }
+}
+
 /// [`boundaries`] with the parameters after each step already resolved.
 fn boundaries_of(params: &Params, resolved: &[Params]) -> Vec<(f64, u64)> {
     let day_s = crate::model::params::SECONDS_PER_DAY;
@@ -126,52 +157,55 @@ fn boundaries_of(params: &Params, resolved: &[Params]) -> Vec<(f64, u64)> {
     out
 }
 
-fn error(key: String, value: impl Into<String>, allowed: impl Into<String>) -> ParamError {
+fn error(
+    step: usize,
+    key: String,
+    value: impl Into<String>,
+    allowed: impl Into<String>,
+) -> ParamError {
     ParamError {
         keys: vec![key],
         value: value.into(),
         allowed: allowed.into(),
         why: None,
+        step: Some(step),
     }
 }
 
-/// An error that is not a value out of its range: `why` says what it is.
-fn refused(key: String, value: impl Into<String>, why: String) -> ParamError {
+/// An error of step `step` that is not a value out of its range: `why` says what it is.
+fn refused(step: usize, key: String, value: impl Into<String>, why: String) -> ParamError {
     ParamError {
         why: Some(why),
-        ..error(key, value, String::new())
+        ..error(step, key, value, String::new())
     }
 }
 
-/// `params` with the values of `set` in place of theirs (no validation), or the first key
-/// that is not a key of the schema or whose value does not have its type.
-pub fn with_values(
-    params: &Params,
-    set: &BTreeMap<String, toml::Value>,
-) -> Result<Params, (String, String)> {
-    let mut table = toml::Table::try_from(params).map_err(|e| (String::new(), e.to_string()))?;
-    let mut current = params.clone();
-    for (key, value) in set {
-        let Some(doc) = schema::doc(key) else {
-            return Err((key.clone(), schema::unknown_key_hint(key)));
-        };
-        let (section, name) = key.split_once('.').unwrap_or((key, ""));
-        let Some(sec) = table.get_mut(section).and_then(|v| v.as_table_mut()) else {
-            return Err((key.clone(), schema::unknown_key_hint(key)));
-        };
-        sec.insert(name.to_string(), value.clone());
-        current = table.clone().try_into().map_err(|e: toml::de::Error| {
-            (
-                key.clone(),
-                format!(
-                    "wrong type: {} (allowed: {})",
-                    e.message().trim().replace('\n', " "),
-                    doc.allowed()
-                ),
-            )
-        })?;
+/// `params` with the values of step `k` (1-based) set ([`Params::set`]), each of the key's
+/// type and in its own range, or the error of the first key that is not.
+fn apply_step(params: &mut Params, k: usize, step: &ProtocolStep) -> Result<(), ParamError> {
+    for (name, written) in &step.set {
+        let typed = Key::parse(name)
+            .ok_or_else(|| SetErrorKind::UnknownKey(name.clone()))
+            .and_then(|key| {
+                let value = Value::from_toml(key, written)?;
+                params.set(key, value)
+            });
+        match typed {
+            Ok(()) => {}
+            Err(SetErrorKind::OutOfRange { key, value }) => {
+                return Err(error(k, set_key(k, name), value, key.doc().range.text()));
+            }
+            Err(kind) => {
+                return Err(refused(
+                    k,
+                    set_key(k, name),
+                    written.to_string(),
+                    kind.to_string(),
+                ));
+            }
+        }
     }
-    Ok(current)
+    Ok(())
 }
 
 /// The parameters after each step of `params.protocol`, in order, each with its protocol
@@ -184,23 +218,14 @@ pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
     let mut out = Vec::with_capacity(params.protocol.len());
     for (i, step) in params.protocol.iter().enumerate() {
         let k = i + 1;
-        current = with_values(&current, &step.set).map_err(|(key, why)| {
-            let shown = step
-                .set
-                .get(&key)
-                .map_or(String::new(), ToString::to_string);
-            if schema::doc(&key).is_none() {
-                refused(set_key(k, &key), shown, format!("unknown key; {why}"))
-            } else {
-                refused(set_key(k, &key), shown, why)
-            }
-        })?;
+        apply_step(&mut current, k, step)?;
         schema::validate_keys(&current).map_err(|e| {
             // A key of this step out of its range is that key's error; a joint constraint
             // the step breaks (e.g. too many steps after a Δt change) is the step's.
             match e.keys.iter().find(|k| step.set.contains_key(*k)) {
-                Some(own) if e.keys.len() == 1 => error(set_key(k, own), e.value, e.allowed),
+                Some(own) if e.keys.len() == 1 => error(k, set_key(k, own), e.value, e.allowed),
                 _ => refused(
+                    k,
                     step_key(k),
                     format!("day {}", step.day),
                     format!("after this step {e}"),
@@ -214,7 +239,8 @@ pub fn resolve(params: &Params) -> Result<Vec<Params>, ParamError> {
 
 impl Params {
     /// Rejects impossible values: the first offending key, its value and its allowed range
-    /// ([`schema::validate_keys`]), then the protocol's first bad step ([`validate`]).
+    /// (each key in its range, then the joint constraints), then the protocol's first bad
+    /// step ([`validate`]).
     pub fn validate(&self) -> Result<(), ParamError> {
         schema::validate_keys(self)?;
         validate(self)
@@ -233,6 +259,7 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         let day = step.day;
         if !(day.is_finite() && day >= 0.0 && day < end) {
             return Err(error(
+                k,
                 day_key(k),
                 day.to_string(),
                 format!("0 <= day < time.end_days = {end}"),
@@ -242,6 +269,7 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
             && day <= before
         {
             return Err(error(
+                k,
                 day_key(k),
                 day.to_string(),
                 format!(
@@ -253,24 +281,41 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         previous = Some(day);
         if step.set.is_empty() {
             return Err(refused(
+                k,
                 step_key(k),
                 "{}",
                 "a step sets at least one key, e.g. set = { \"culture.traction\" = 1.0 }".into(),
             ));
         }
         for (key, value) in &step.set {
-            if schema::doc(key).is_some() && !may_change_during_run(key) {
+            if let Some(known) = Key::parse(key)
+                && !may_change_during_run(key)
+            {
                 return Err(refused(
+                    k,
                     set_key(k, key),
                     value.to_string(),
-                    format!(
-                        "`{key}` may not change during a run (the keys that may: culture, oxygen, cells, mechanics constants and time.dt_hours; `poromix check --explain` marks them)"
-                    ),
+                    SetErrorKind::NotDuringRun(known).to_string(),
                 ));
             }
         }
     }
     let resolved = resolve(params)?;
+    // At most 1e7 steps in all: each Δt counted from where it starts.
+    match steps_in_all(params, &resolved) {
+        (_, None) => schema::check_step_count(params)?,
+        (n, Some(k)) if n as f64 > schema::MAX_STEPS => {
+            return Err(refused(
+                k,
+                step_key(k),
+                format!("day {}", params.protocol[k - 1].day),
+                format!(
+                    "with the Δt of this step on, the run takes {n} steps, more than the 1e7 a run may (raise time.dt_hours)"
+                ),
+            ));
+        }
+        _ => {}
+    }
     // A step whose first boundary is the end time (or past it) would never apply.
     let end_s = params.end_seconds();
     for (i, (t_days, _)) in boundaries_of(params, &resolved).into_iter().enumerate() {
@@ -282,6 +327,7 @@ pub fn validate(params: &Params) -> Result<(), ParamError> {
         if t_days * crate::model::params::SECONDS_PER_DAY >= end_s - 1e-9 * dt {
             let day = params.protocol[i].day;
             return Err(refused(
+                i + 1,
                 day_key(i + 1),
                 day.to_string(),
                 format!(
@@ -355,6 +401,31 @@ mod tests {
         assert!(r.iter().all(|q| q.protocol.is_empty()));
     }
 
+    /// The 1e7 steps a run may take count each Δt from where it starts: a tiny Δt for the
+    /// last tenth of a day is allowed, the same Δt from day 1 is not, and the step that sets
+    /// it is named.
+    #[test]
+    fn the_step_limit_counts_what_is_left() {
+        let late = with(vec![step(
+            29.9,
+            &[("time.dt_hours", toml::Value::Float(1e-5))],
+        )]);
+        late.validate().unwrap();
+        // 718 steps of 1 h to day 29.917, then 2 h / 1e-5 h.
+        assert_eq!(steps(&late), 718 + 200_000);
+        let early = with(vec![step(
+            1.0,
+            &[("time.dt_hours", toml::Value::Float(1e-5))],
+        )]);
+        let e = early.validate().unwrap_err();
+        assert_eq!(e.key(), "protocol.1", "{e}");
+        assert!(e.to_string().contains("more than the 1e7"), "{e}");
+        // Without a protocol, the whole run at one Δt, as before.
+        let mut whole = Params::default();
+        whole.time.dt_hours = 1e-5;
+        assert_eq!(whole.validate().unwrap_err().key(), "time.end_days");
+    }
+
     #[test]
     fn bad_steps_name_the_step_and_the_key() {
         let f = toml::Value::Float;
@@ -390,7 +461,7 @@ mod tests {
             (
                 vec![step(3.0, &[("time.dt_hours", f(1e-5))])],
                 "protocol.1",
-                "at most 1e7 steps",
+                "more than the 1e7 a run may",
             ),
             (vec![step(3.0, &[])], "protocol.1", "at least one key"),
             // Between the last whole step and the end: the step would never apply.

@@ -10,7 +10,7 @@ pub mod snapshot;
 pub mod state;
 pub mod stepper;
 
-pub use error::{Cause, PoreState, SetupError, SolverError};
+pub use error::{Cause, PoreState, ProtocolError, SetupError, SolverError};
 pub use observe::{Observer, RunEnd, StepStats};
 pub use snapshot::{
     AppliedChange, OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share,
@@ -80,19 +80,9 @@ fn lagged_switches(params: &Params, state: &mut State) {
     }
 }
 
-/// ⌈`end_s`/`dt_s`⌉ steps, with a ratio within 1e-9 of a whole number k counted as k (so
-/// that 30 days of 1 h is 720 steps whatever the rounding of the product).
-pub fn step_count(end_s: f64, dt_s: f64) -> u64 {
-    let ratio = end_s / dt_s;
-    let nearest = ratio.round();
-    let steps = if (ratio - nearest).abs() <= 1e-9 * nearest.max(1.0) {
-        nearest
-    } else {
-        ratio.ceil()
-    };
-    // Valid parameters keep this within 1..=1e7 (`Params::validate`).
-    steps.max(1.0) as u64
-}
+/// The number of steps of a run of `end_s` seconds at Δt = `dt_s` (the model's rule, which
+/// `check` counts by too).
+pub use crate::model::protocol::step_count;
 
 /// Easy substeps in a row after which the adaptive substep doubles (up to Δt).
 pub const GROW_AFTER_EASY_SUBSTEPS: u32 = 2;
@@ -102,10 +92,7 @@ impl Simulation {
     pub fn new(params: Params) -> Result<Self, SetupError> {
         params.validate()?;
         let resolved = crate::model::protocol::resolve(&params)?;
-        let base = Params {
-            protocol: Vec::new(),
-            ..params.clone()
-        };
+        let base = params.without_protocol();
         let mesh = Mesh::uniform(params.domain.length_cm, params.domain.elements);
         let state = State::initial(&params, &mesh);
         let total_steps = step_count(params.end_seconds(), params.dt_seconds());
@@ -197,32 +184,26 @@ impl Simulation {
     /// this run's parameters but for the protocol, and its protocol must keep the steps
     /// already applied as they were (the past cannot change); the steps after them,
     /// including one due now, apply from the next step on.
-    pub fn adopt_protocol(&mut self, params: Params) -> Result<(), String> {
-        params.validate().map_err(|e| e.to_string())?;
-        let base = Params {
-            protocol: Vec::new(),
-            ..params.clone()
-        };
+    pub fn adopt_protocol(&mut self, params: Params) -> Result<(), ProtocolError> {
+        params.validate()?;
+        let base = params.without_protocol();
         if base != self.base {
-            return Err("only the protocol may differ from the running parameters".into());
+            return Err(ProtocolError::NotOnlyTheProtocol);
         }
         let done = self.applied.len();
         if params.protocol.get(..done) != self.params.protocol.get(..done) {
-            return Err(format!(
-                "the {done} protocol steps already applied must stay as they were"
-            ));
+            return Err(ProtocolError::PastChanged(done));
         }
         if let Some(step) = params.protocol.get(done)
             && step.day * SECONDS_PER_DAY < self.time_s() - 1e-9 * self.params.dt_seconds()
         {
-            return Err(format!(
-                "protocol step {} (day {}) is before the current time, day {}",
-                done + 1,
-                step.day,
-                self.time_days()
-            ));
+            return Err(ProtocolError::BeforeNow {
+                step: done + 1,
+                day: step.day,
+                now: self.time_days(),
+            });
         }
-        self.resolved = crate::model::protocol::resolve(&params).map_err(|e| e.to_string())?;
+        self.resolved = crate::model::protocol::resolve(&params)?;
         self.params.protocol = params.protocol;
         Ok(())
     }
@@ -619,12 +600,14 @@ impl Simulation {
         *outside_model = self.outside_model;
         *report = self.last_report;
         changes.clear();
+        // The changes of the last step: the tail of those applied, in order.
         let last = self.steps.checked_sub(1);
-        changes.extend(
-            self.applied
-                .iter()
-                .filter(|a| Some(a.step) == last)
-                .cloned(),
-        );
+        let of_last = self
+            .applied
+            .iter()
+            .rev()
+            .take_while(|a| Some(a.step) == last)
+            .count();
+        changes.extend_from_slice(&self.applied[self.applied.len() - of_last..]);
     }
 }

@@ -694,6 +694,290 @@ fn unknown_key_suggests_close_matches() {
     );
 }
 
+/// A value of the wrong shape in a preset or a lesson is named by its key (entries of an
+/// array counted from 1) with the shape the key takes and what was found, not serde's bare
+/// "invalid type" message.
+#[test]
+fn a_value_of_the_wrong_shape_names_its_key_and_the_shape() {
+    let dir = tempfile::tempdir().unwrap();
+    let presets = [
+        (
+            "[protocol]\nday = 7\nset = { \"cells.k_g\" = 1e-7 }\n",
+            "`protocol`: `[[protocol]]`: an array of tables, one per step (`day = D`, `set = { \"section.key\" = value }`), not a table",
+        ),
+        (
+            "protocol = { day = 7, set = { \"cells.k_g\" = 1e-7 } }\n",
+            "`protocol`: `[[protocol]]`: an array of tables",
+        ),
+        (
+            "[[protocol]]\nday = \"7\"\nset = {}\n",
+            "`protocol.1.day`: a number of days, not the string \"7\"",
+        ),
+        ("name = 5\n", "`name`: text in quotes, not the number 5"),
+    ];
+    for (i, (text, says)) in presets.iter().enumerate() {
+        let f = write(dir.path(), &format!("p{i}.toml"), text);
+        bad_input(&["check", &f], &[says]);
+    }
+    let scene = |body: &str| {
+        format!("title = \"t\"\n[[scene]]\ntitle = \"s\"\npreset = \"default\"\n{body}")
+    };
+    let lessons = [
+        (
+            "title = \"t\"\n[scene]\ntitle = \"s\"\npreset = \"default\"\nday = 1\ncaption = \"c\"\n"
+                .to_string(),
+            "`scene`: `[[scene]]`: an array of tables, one per scene, not a table",
+        ),
+        (
+            scene("day = \"1\"\ncaption = \"c\"\n"),
+            ":5:7: `scene.1.day`: a number of days, not the string \"1\"",
+        ),
+        (
+            "title = 5\n[[scene]]\npreset = \"default\"\nday = 1\ncaption = \"c\"\n".to_string(),
+            "`title`: text in quotes, not the number 5",
+        ),
+        (
+            "title = \"t\"\nscene = 5\n".to_string(),
+            "`scene`: `[[scene]]`: an array of tables, one per scene, not the number 5",
+        ),
+        (
+            scene("day = 1\ncaption = 5\n"),
+            "`scene.1.caption`: text in quotes, not the number 5",
+        ),
+        (
+            scene("day = 1\ncaption = \"c\"\nprotocol = [{ day = \"x\", set = {} }]\n"),
+            "`scene.1.protocol.1.day`: a number of days, not the string \"x\"",
+        ),
+        (
+            scene("day = 1\ncaption = \"c\"\nbogus = 1\n"),
+            "`scene.1.bogus`: unknown field `bogus`",
+        ),
+    ];
+    for (i, (text, says)) in lessons.iter().enumerate() {
+        let f = write(dir.path(), &format!("l{i}.toml"), text);
+        bad_input(&["check", "--lesson", &f], &[says]);
+    }
+}
+
+/// A name or description holding what XML does not allow (U+FFFE, U+FFFF: legal in TOML)
+/// still gives well-formed pictures: the SVG of a snapshot and of `steady`'s bifurcation
+/// diagram hold U+FFFD in its place, and the PNG is drawn.
+#[test]
+fn pictures_are_well_formed_whatever_the_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(
+        dir.path(),
+        "odd.toml",
+        "name = \"odd\u{FFFE}name\"\ndescription = \"a \u{FFFF} description\"\n[time]\nend_days = 1\n",
+    );
+    let out = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
+    for picture in ["odd.svg", "odd.png"] {
+        let o = poromix()
+            .args(["snapshot", &f, "--size", "80x24", "--out", &out(picture)])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = poromix()
+        .args([
+            "steady",
+            &f,
+            "--continue",
+            "cells.k_g=1e-8:1e-4:log",
+            "--out",
+            &out("steady"),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for svg in [out("odd.svg"), out("steady/bifurcation.svg")] {
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            !text.contains(['\u{FFFE}', '\u{FFFF}']),
+            "{svg} holds a character XML does not allow"
+        );
+    }
+    assert!(
+        std::fs::read_to_string(out("odd.svg"))
+            .unwrap()
+            .contains('\u{FFFD}')
+    );
+}
+
+/// `snapshot --out` onto a FIFO (or any file that is not a regular one) is refused and
+/// the FIFO is left as it was, as `run` refuses it; the temporaries a killed snapshot left
+/// beside its picture are removed by the next one.
+#[test]
+fn snapshots_respect_special_files_and_clean_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("screen.txt");
+    let c = std::ffi::CString::new(fifo.to_string_lossy().as_bytes()).unwrap();
+    // SAFETY: a valid C string and mode.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    let o = poromix()
+        .args(["snapshot", "default", "--day", "0.1", "--out"])
+        .arg(&fifo)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("is a FIFO, not a file"), "{stderr}");
+    use std::os::unix::fs::FileTypeExt;
+    assert!(
+        std::fs::symlink_metadata(&fifo)
+            .unwrap()
+            .file_type()
+            .is_fifo()
+    );
+    // A killed snapshot's temporary: its process is gone and it is some minutes old.
+    let mut gone = std::process::Command::new("true").spawn().unwrap();
+    let pid = gone.id();
+    gone.wait().unwrap();
+    let stale = dir.path().join(format!(".poromix-tmp-screen.svg-{pid}-0"));
+    std::fs::write(&stale, vec![0u8; 1000]).unwrap();
+    let minutes_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(600);
+    std::fs::File::options()
+        .write(true)
+        .open(&stale)
+        .unwrap()
+        .set_modified(minutes_ago)
+        .unwrap();
+    let o = poromix()
+        .args(["snapshot", "default", "--day", "0.1", "--out"])
+        .arg(dir.path().join("screen.svg"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!stale.exists(), "the killed snapshot's temporary stays");
+}
+
+/// Snapshots of one screen written into one file at once: each succeeds, the file is one
+/// whole snapshot, and no temporary is left.
+#[test]
+fn concurrent_snapshots_into_one_file_leave_one_whole_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("screen.txt");
+    let children: Vec<_> = (0..4)
+        .map(|_| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_poromix"))
+                .args([
+                    "snapshot", "default", "--day", "0.5", "--size", "80x24", "--out",
+                ])
+                .arg(&out)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let alone = dir.path().join("alone.txt");
+    let o = poromix()
+        .args([
+            "snapshot", "default", "--day", "0.5", "--size", "80x24", "--out",
+        ])
+        .arg(&alone)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&alone).unwrap());
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.starts_with(".poromix-tmp")),
+        "{names:?}"
+    );
+}
+
+/// Twenty thousand `--at`s make one protocol that `check` takes whole (each a step of its
+/// own day) and counts.
+#[test]
+fn many_ats_make_one_protocol() {
+    let ats: Vec<String> = (0..20_000)
+        .flat_map(|i| {
+            let k_g = if i % 2 == 0 { "1e-6" } else { "2e-6" };
+            [
+                "--at".to_string(),
+                format!("{}:cells.k_g={k_g}", f64::from(i) * 1e-3),
+            ]
+        })
+        .collect();
+    let o = poromix()
+        .args(["check", "default"])
+        .args(&ats)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("# protocol: 20000 steps"),
+        "{}",
+        stdout.lines().take(4).collect::<Vec<_>>().join("\n")
+    );
+}
+
+/// One value, one spelling: a key given twice in one table (a protocol step's `set`, quoted
+/// dotted beside nested; a lesson scene's `set`) or by two `--set`s is refused, naming
+/// both, whatever the two values are (earlier one of them was kept, silently).
+#[test]
+fn a_key_spelled_twice_is_refused_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let step = write(
+        dir.path(),
+        "twice.toml",
+        "[[protocol]]\nday = 3\nset = { \"cells.k_g\" = 1e-6, cells = { k_g = 2e-6 } }\n",
+    );
+    bad_input(
+        &["check", &step],
+        &[
+            "twice.toml:3:7",
+            "`cells.k_g` is given twice, as cells.k_g and as \"cells.k_g\": give it once",
+        ],
+    );
+    let lesson = write(
+        dir.path(),
+        "twice-lesson.toml",
+        "title = \"t\"\n[[scene]]\ntitle = \"s\"\npreset = \"default\"\nday = 1\n\
+         set = { \"cells.k_g\" = 1e-6, cells.k_g = 2e-6 }\ncaption = \"c\"\n",
+    );
+    bad_input(
+        &["check", "--lesson", &lesson],
+        &["twice-lesson.toml:6:7", "`cells.k_g` is given twice"],
+    );
+    bad_input(
+        &[
+            "run",
+            "default",
+            "--set",
+            "cells.k_g=1e-6",
+            "--set",
+            "cells.k_g=2e-6",
+        ],
+        &[
+            "--set cells.k_g=2e-6: `cells.k_g` is given twice, as --set cells.k_g=1e-6 and as --set cells.k_g=2e-6",
+        ],
+    );
+    let out = dir.path().join("sweep").to_string_lossy().into_owned();
+    bad_input(
+        &[
+            "sweep",
+            "default",
+            "--vary",
+            "cells.k_g=1e-7,1e-6",
+            "--set",
+            "cells.k_g=1e-5",
+            "--out",
+            &out,
+        ],
+        &["--vary cells.k_g: the key is also given by --set cells.k_g=1e-5: give it once"],
+    );
+}
+
 #[test]
 fn wrong_type_is_rejected() {
     bad_input(
@@ -1289,7 +1573,7 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
         .params;
     p.domain.elements = 8;
     let mut w = Worker::new(p, true, poromix::explorer::event::Speed::Max).unwrap();
-    let save = |w: &mut Worker| -> Result<String, String> {
+    let save = |w: &mut Worker| -> Result<String, poromix::explorer::event::Failure> {
         w.handle(SimCommand::SaveRun {
             out_dir: dir.path().to_path_buf(),
             stem: "x".into(),
@@ -1309,7 +1593,7 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
     let second = save(&mut w).unwrap();
     assert!(second.ends_with("x-step0-2"), "{second}");
     let _busy = poromix::artifacts::lock::Lock::beside(&dir.path().join("x-step0-3")).unwrap();
-    let refused = save(&mut w).unwrap_err();
+    let refused = save(&mut w).unwrap_err().to_string();
     assert!(
         refused.contains("another poromix command is writing into"),
         "{refused}"

@@ -10,12 +10,11 @@ pub mod help;
 mod params;
 mod picker;
 mod profiles;
-pub mod units;
 
 use super::app::{App, Drawn, View};
-use super::numbers::num;
 use super::overlays::Overlay;
 use super::theme::Palette;
+use crate::model::units::num;
 use crate::sim::AppliedChange;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
@@ -409,15 +408,13 @@ pub fn changes_legend(changes: &[AppliedChange]) -> Option<String> {
         .filter(|a| a.changed)
         .map(|a| {
             // In the order of a preset file.
-            let mut keys: Vec<&String> = a.keys.iter().collect();
-            let order = |k: &str| {
-                crate::model::schema::KEYS
-                    .iter()
-                    .position(|d| d.key == k)
-                    .unwrap_or(usize::MAX)
-            };
-            keys.sort_by_key(|k| order(k));
-            let keys: Vec<&str> = keys.into_iter().map(|k| units::key_name(k)).collect();
+            let mut keys: Vec<crate::model::schema::Key> = a
+                .keys
+                .iter()
+                .filter_map(|k| crate::model::schema::Key::parse(k))
+                .collect();
+            keys.sort();
+            let keys: Vec<&str> = keys.into_iter().map(|k| k.symbol()).collect();
             format!("day {}: {}", num(a.t_days), keys.join(", "))
         })
         .collect();
@@ -496,14 +493,24 @@ pub fn axis(end: f64, width: u16, unit: &str) -> String {
     cells.into_iter().collect()
 }
 
-/// `s` cut to at most `n` characters (with an ellipsis when cut).
+/// `s` cut to at most `n` columns (with an ellipsis when cut; a CJK character or an emoji
+/// takes two, [`crate::plot::text::display_width`]).
 pub(crate) fn fit(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
+    use crate::plot::text::display_width;
+    if display_width(s) <= n {
         s.to_string()
     } else if n == 0 {
         String::new()
     } else {
-        let mut t: String = s.chars().take(n - 1).collect();
+        let mut t = String::new();
+        for c in s.chars() {
+            let mut next = t.clone();
+            next.push(c);
+            if display_width(&next) > n - 1 {
+                break;
+            }
+            t = next;
+        }
         t.push('…');
         t
     }

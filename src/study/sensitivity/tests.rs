@@ -82,21 +82,23 @@ fn design_rows_slices_and_values() {
 fn samples_survive_a_killed_write_and_merge() {
     let d = design(Method::Sobol, 2);
     let id = d.identity();
+    let points = d.points();
+    let at = |run: usize| d.values(&points[run]);
     let mut o = Outcomes::not_run();
     o.values = [0.5; OUTCOMES.len()];
     o.values[COMPLETED] = 1.0;
     o.values[5] = f64::NAN;
     o.t_days = 30.0;
     let mut text = format!("{}\n", d.header());
-    text.push_str(&d.row(0, &[1e-6, 1e-5], &o, None, &id));
+    text.push_str(&d.row(0, &at(0), &o, None, &id));
     text.push_str(&d.row(
         3,
-        &[1e-6, 1e-5],
+        &at(3),
         &Outcomes::not_run(),
         Some("solver stopped, at x"),
         &id,
     ));
-    let cut = d.row(5, &[1e-6, 1e-5], &o, None, &id);
+    let cut = d.row(5, &at(5), &o, None, &id);
     text.push_str(&cut[..cut.len() / 2]);
     let s = Samples::read(&d, text.as_bytes()).unwrap();
     assert_eq!(s.rows.keys().copied().collect::<Vec<_>>(), vec![0, 3]);
@@ -109,7 +111,7 @@ fn samples_survive_a_killed_write_and_merge() {
         Samples::read(&d, s.to_csv(&d).as_bytes()).unwrap().lines,
         s.lines
     );
-    let one = format!("{}\n{}", d.header(), d.row(1, &[1e-6, 1e-5], &o, None, &id));
+    let one = format!("{}\n{}", d.header(), d.row(1, &at(1), &o, None, &id));
     let mut other = Samples::read(&d, one.as_bytes()).unwrap();
     let mut merged = s.clone();
     merged.merge(other.clone()).unwrap();
@@ -117,6 +119,15 @@ fn samples_survive_a_killed_write_and_merge() {
     other.lines.insert(0, "0,changed\n".into());
     assert!(merged.merge(other).is_err());
     assert!(Samples::read(&d, "run,other\n".as_bytes()).is_err());
+    // A row whose factor's value was changed on disk is not the design's: it is done again.
+    let row = d.row(2, &at(2), &o, None, &id);
+    let value = row.split(',').nth(1).unwrap().to_string();
+    for changed in [format!("{value}zzz"), format!("{}", at(2)[0] * 1.000_001)] {
+        let text = format!("{}\n{}", d.header(), row.replacen(&value, &changed, 1));
+        let s = Samples::read(&d, text.as_bytes()).unwrap();
+        assert!(s.rows.is_empty(), "{changed}: kept");
+        assert_eq!(s.missing(&d).len(), d.rows());
+    }
 }
 
 /// A file cut inside a multi-byte character keeps its complete rows; a row of another
@@ -127,9 +138,10 @@ fn samples_of_another_study_or_no_study_are_refused() {
     let d = design(Method::Sobol, 2);
     let id = d.identity();
     let o = Outcomes::not_run();
+    let points = d.points();
     let mut text = format!("{}\n", d.header());
-    text.push_str(&d.row(0, &[1e-6, 1e-5], &o, Some("stopped at φ"), &id));
-    let cut = d.row(1, &[1e-6, 1e-5], &o, Some("stopped at φ"), &id);
+    text.push_str(&d.row(0, &d.values(&points[0]), &o, Some("stopped at φ"), &id));
+    let cut = d.row(1, &d.values(&points[1]), &o, Some("stopped at φ"), &id);
     text.push_str(&cut);
     let bytes = text.as_bytes();
     // Cut inside the two bytes of the last φ.
@@ -206,7 +218,7 @@ fn indices_of_a_study_rank_its_parameters() {
     let all = indices(&d, &s);
     let (strong, weak) = all[0].ranking(&d);
     assert_eq!(strong.len(), 1, "{strong:?} {weak:?}");
-    assert!(strong[0].starts_with("cells.k_g"));
+    assert_eq!(strong[0].name, "cells.k_g");
     assert_eq!(all[1].variance, 0.0);
     assert_eq!(sample_variance(&[1.0 / 24.0; 5]), 0.0);
     assert!((sample_variance(&[1.0, 2.0, 3.0]) - 1.0).abs() < 1e-15);
@@ -256,7 +268,7 @@ fn a_second_order_study_names_its_interacting_pairs() {
     assert!((p.value - 1.0 / 7.0).abs() < 0.05, "{p:?}");
     let (pairs, _) = all[0].interactions(&d);
     assert_eq!(pairs.len(), 1, "{pairs:?} {:?}", all[0].second);
-    assert!(pairs[0].starts_with("cells.k_g × cells.beta"), "{pairs:?}");
+    assert_eq!(pairs[0].name, "cells.k_g × cells.beta", "{pairs:?}");
     assert!(all[1].interactions(&d).0.is_empty());
     assert_eq!(all[0].too_wide_second(), None);
     let csv = indices2_csv(&d, &all);
@@ -300,8 +312,16 @@ fn the_day_of_a_protocol_step_is_a_factor_kept_in_order_and_before_the_end() {
     for (raw, says) in [
         (
             "protocol.3.day=3:12",
-            "has 2 step(s), so there is no step 3",
+            "has 2 step(s), numbered from 1, so there is no step 3",
         ),
+        // Every K that names no step is told so, whatever it is.
+        ("protocol.0.day=3:12", "so there is no step 0"),
+        ("protocol.-1.day=3:12", "so there is no step -1"),
+        (
+            "protocol.18446744073709551616.day=3:12",
+            "so there is no step 18446744073709551616",
+        ),
+        ("protocol.1e23.day=3:12", "so there is no step 1e23"),
         ("protocol.1.day=3:25", "after the day of step 1"),
         ("protocol.2.day=10:31", "time.end_days = 30"),
         ("protocol.1.day=12:3", "LO must be below HI"),
