@@ -117,6 +117,9 @@ pub enum Failure {
     /// The compared run's parameters were refused.
     #[error("the compared run cannot start: {0}")]
     CompareStart(crate::sim::SetupError),
+    /// The terminal's mouse capture could not be switched (`M`).
+    #[error("cannot switch the mouse: {0}")]
+    Mouse(String),
 }
 
 /// Why a live change ([`SimCommand::Continue`]) was refused.
@@ -253,6 +256,8 @@ pub enum Command {
     /// Suspend like any full-screen program: the loop restores the terminal, stops, and
     /// takes the terminal again on `fg`.
     Suspend,
+    /// Capture the mouse (true) or leave it to the terminal (false).
+    Mouse(bool),
     /// Leave the explorer.
     Quit,
 }

@@ -14,10 +14,12 @@ pub mod history;
 pub mod keymap;
 pub mod knobs;
 pub mod lesson;
+pub mod link;
 pub mod overlays;
 pub mod picture;
 pub mod scale;
 pub mod sgr;
+pub mod term;
 pub mod theme;
 pub mod ui;
 pub mod view;
@@ -230,10 +232,21 @@ pub struct Session<B: Backend, D: Driver> {
     pub frames: u64,
     /// What Ctrl-Z / SIGTSTP does with the terminal (nothing for a test backend).
     pub on_suspend: fn(&mut Terminal<B>) -> io::Result<()>,
+    /// What `M` does with the terminal: capture the mouse (true) or give it back (nothing
+    /// for a test backend).
+    pub on_mouse: fn(&mut Terminal<B>, bool) -> io::Result<()>,
     /// The shortest time between two frames drawn for the worker's news (`--fps`); what the
     /// user does is drawn at once. `None` draws every change as it comes (a test's session).
+    /// A slow link widens it ([`link::Pacer`]).
     pub frame_interval: Option<Duration>,
+    /// The pace of the frames of news on the link ([`link::Pacer`]).
+    pub pacer: link::Pacer,
+    /// The bytes written to the terminal so far, when the session counts them
+    /// ([`link::Frames::counter`]): each frame's tell the pacer the link's rate.
+    pub written: Option<std::sync::Arc<std::sync::atomic::AtomicU64>>,
     last_frame: Option<Instant>,
+    /// [`Session::written`] at the end of the last frame.
+    written_before: u64,
     suspend_requested: bool,
     /// The file name the last `w` wrote its preset under.
     written_preset: Option<String>,
@@ -254,8 +267,12 @@ where
             driver,
             frames: 0,
             on_suspend: |_| Ok(()),
+            on_mouse: |_, _| Ok(()),
             frame_interval: None,
+            pacer: link::Pacer::default(),
+            written: None,
             last_frame: None,
+            written_before: 0,
             suspend_requested: false,
             written_preset: None,
         }
@@ -282,10 +299,14 @@ where
         Ok(())
     }
 
-    /// How long until the next frame may be drawn for the worker's news (zero: now).
+    /// How long until the next frame may be drawn for the worker's news (zero: now): the
+    /// interval of `--fps`, widened by a slow link ([`Pacer::interval`]).
     fn until_frame(&self) -> Duration {
         match (self.frame_interval, self.last_frame) {
-            (Some(interval), Some(last)) => interval.saturating_sub(last.elapsed()),
+            (Some(interval), Some(last)) => self
+                .pacer
+                .interval(interval, Instant::now())
+                .saturating_sub(last.elapsed()),
             _ => Duration::ZERO,
         }
     }
@@ -348,6 +369,12 @@ where
                     self.app.update(Event::Done(res));
                 }
                 Command::Suspend => self.suspend_requested = true,
+                Command::Mouse(on) => {
+                    if let Err(e) = (self.on_mouse)(&mut self.terminal, on) {
+                        self.app
+                            .update(Event::Done(Err(event::Failure::Mouse(e.to_string()))));
+                    }
+                }
                 Command::Quit => {}
             }
         }
@@ -361,11 +388,30 @@ where
         Ok(())
     }
 
-    /// Redraws now.
+    /// Redraws now. The frame is written whole before this returns: news that comes while
+    /// the terminal takes it is drawn by the next frame, from the newest state (no frame
+    /// waits behind another).
     pub fn draw(&mut self) -> Result<(), B::Error> {
         let app = &self.app;
         let mut drawn = app.drawn;
-        self.terminal.draw(|f| drawn = ui::render(app, f))?;
+        let start = Instant::now();
+        let mut rendered = Duration::ZERO;
+        self.terminal.draw(|f| {
+            drawn = ui::render(app, f);
+            rendered = start.elapsed();
+        })?;
+        // The rest of the draw: the diff and the writes, which block on a slow link.
+        let now = Instant::now();
+        let bytes = self.written.as_ref().map_or(0, |w| {
+            let total = w.load(std::sync::atomic::Ordering::Relaxed);
+            total - std::mem::replace(&mut self.written_before, total)
+        });
+        self.pacer.wrote(
+            bytes,
+            now.saturating_duration_since(start)
+                .saturating_sub(rendered),
+            now,
+        );
         self.app.drawn = drawn;
         self.frames += 1;
         self.last_frame = Some(Instant::now());
@@ -416,9 +462,10 @@ fn write_new(path: &std::path::Path, bytes: &[u8]) -> io::Result<std::path::Path
         .and_then(|()| crate::artifacts::atomic::write_atomic_new(path, bytes))
 }
 
-/// The explorer's terminal: crossterm on stdout, the 16 basic colours written as SGR
-/// 30–37 / 90–97 in 16-colour mode ([`sgr::Basic16`]).
-type Tty = Terminal<CrosstermBackend<sgr::Basic16<io::Stdout>>>;
+/// The explorer's terminal: crossterm on stdout, each frame written whole and counted
+/// ([`link::Frames`]), the 16 basic colours written as SGR 30–37 / 90–97 in 16-colour mode
+/// ([`sgr::Basic16`]).
+type Tty = Terminal<CrosstermBackend<link::Frames<sgr::Basic16<io::Stdout>>>>;
 
 /// Gives the terminal back, stops the process (SIGSTOP, as the shell's job control
 /// expects after Ctrl-Z), and on `fg` takes the terminal again.
@@ -505,8 +552,20 @@ fn take_terminal() -> io::Result<()> {
     Ok(())
 }
 
-/// Whether this process's explorer captures the mouse (set once by [`run`], read when
-/// the terminal is taken back after a suspension).
+/// Captures the mouse (`on`) or gives it back to the terminal, and remembers which for a
+/// suspension ([`MOUSE`]).
+fn mouse_crossterm(_: &mut Tty, on: bool) -> io::Result<()> {
+    MOUSE.store(on, std::sync::atomic::Ordering::Relaxed);
+    if on {
+        io::stdout().execute(ct::EnableMouseCapture)?;
+    } else {
+        io::stdout().execute(ct::DisableMouseCapture)?;
+    }
+    Ok(())
+}
+
+/// Whether this process's explorer captures the mouse (set by [`run`] and by `M`, read
+/// when the terminal is taken back after a suspension).
 static MOUSE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Gives the terminal back: ratatui's restore (raw mode off, the main screen) and the
@@ -550,9 +609,10 @@ pub struct Launch {
     pub theme: Option<Theme>,
     /// The colour depth [default: from the environment, [`ColorMode::detect`]].
     pub colors: Option<ColorMode>,
-    /// Everything in pure ASCII.
+    /// Everything in pure ASCII (also without it when the locale is not UTF-8).
     pub ascii: bool,
-    /// Capture the mouse.
+    /// Capture the mouse from the start (`--mouse`; off by default, so that the terminal
+    /// selects and copies text; `M` switches it).
     pub mouse: bool,
     /// The most frames a second drawn for the simulation's news (keys are drawn at once).
     pub fps: u32,
@@ -572,7 +632,7 @@ impl Default for Launch {
             theme: None,
             colors: None,
             ascii: false,
-            mouse: true,
+            mouse: false,
             fps: DEFAULT_FPS,
             paused: false,
         }
@@ -604,11 +664,13 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let options = Options {
         colors: launch.colors.unwrap_or_else(ColorMode::detect),
         theme: launch.theme.unwrap_or_else(Theme::detect),
-        ascii: launch.ascii,
+        // A locale whose characters are not UTF-8 (LANG=C, LC_ALL=POSIX) gets ASCII.
+        ascii: launch.ascii || !term::utf8_environment(),
         paused: launch.paused || lesson.is_some(),
         sets,
         lesson,
         compare,
+        mouse: launch.mouse,
         ..Options::default()
     };
     let mouse = launch.mouse;
@@ -620,17 +682,17 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     // sets them up; then a terminal on stdout through the 16-colour rewriting.
     drop(ratatui::try_init()?);
     let basic16 = app.colors.mode == ColorMode::Ansi16;
-    let terminal: Tty = Terminal::new(CrosstermBackend::new(sgr::Basic16::new(
-        io::stdout(),
-        basic16,
-    )))?;
-    MOUSE.store(mouse, std::sync::atomic::Ordering::Relaxed);
-    if mouse {
-        io::stdout().execute(ct::EnableMouseCapture)?;
-    }
+    let frames = link::Frames::new(sgr::Basic16::new(io::stdout(), basic16));
+    let written = frames.counter();
+    let terminal: Tty = Terminal::new(CrosstermBackend::new(frames))?;
     let driver = ThreadedDriver::spawn(worker, signals)?;
     let mut session = Session::new(terminal, app, driver);
+    session.written = Some(written);
+    if mouse {
+        mouse_crossterm(&mut session.terminal, true)?;
+    }
     session.on_suspend = suspend_crossterm;
+    session.on_mouse = mouse_crossterm;
     session.frame_interval = Some(Duration::from_secs_f64(1.0 / f64::from(launch.fps.max(1))));
     let result = session.run();
     let Session {

@@ -6,6 +6,7 @@
 
 use super::super::app::App;
 use super::super::history::{self, Field, Row, Series};
+use super::super::scale::step_up;
 use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
 use super::fit;
 use crate::model::params::Params;
@@ -75,16 +76,18 @@ fn name_cell(name: &str) -> (String, usize) {
 }
 
 /// The range a strip is drawn over, from the data's (`lo`, `hi`): a fraction's and
-/// r/r̄'s from 0 (so that 0.035 % to 55.7 % and 4e-10 to 8e-3 do not look alike), and
-/// widened to take in the strip's level (c_thr, the switch's threshold), which is then
-/// always drawn.
+/// r/r̄'s from 0 (so that 0.035 % to 55.7 % and 4e-10 to 8e-3 do not look alike) up to
+/// the data's largest rounded up to 1, 2 or 5 × 10^k (so that a growing curve is not
+/// redrawn on a new scale, and its tick label changed, on every frame: only when it
+/// crosses a step), and widened to take in the strip's level (c_thr, the switch's
+/// threshold), which is then always drawn.
 fn strip_range(series: Series, level: Option<f64>, (lo, hi): (f64, f64)) -> (f64, f64) {
     let from_zero = match series {
         Series::PhiN | Series::PhiV | Series::PhiQ | Series::PhiEcm | Series::R => true,
         Series::C | Series::P => false,
     };
     let (mut lo, mut hi) = if from_zero {
-        (lo.min(0.0), hi.max(0.0))
+        (lo.min(0.0), step_up(hi).max(0.0))
     } else {
         (lo, hi)
     };
@@ -281,13 +284,54 @@ fn draw_chart<'a>(
 
 /// Draws the six strips of a panel: the four fractions on one axis when the app asks for
 /// it ([`render_strips_shared`]), else a strip each ([`render_strips`]).
+/// Where the strips do not all have a row, the last row says which are hidden and what
+/// shows them ([`hidden_line`]).
 pub(super) fn draw_strips(app: &App, strips: &[Strip<'_>], frame: &mut Frame, area: Rect) {
+    // Rows each way needs: a strip each, or a row for the fractions' chart and one for
+    // each of the rest.
+    let needed = if app.shared_axis { 4 } else { 7 };
+    let rows = usize::from(area.height);
+    if rows < needed.min(strips.len()) && rows > 0 {
+        let [shown, note] =
+            Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(area);
+        // A strip a row, the last ones hidden.
+        let keep = rows - 1;
+        render_strips(
+            app.colors,
+            &app.params,
+            &strips[..keep.min(strips.len())],
+            frame,
+            shown,
+        );
+        let hidden: Vec<&str> = strips[keep.min(strips.len())..]
+            .iter()
+            .map(|s| s.series.name(app.ascii))
+            .collect();
+        let text = hidden_line(&hidden, !app.shared_axis && rows >= 4);
+        frame.render_widget(
+            Paragraph::new(fit(&text, usize::from(note.width))).style(app.colors.key()),
+            note,
+        );
+        return;
+    }
     if app.shared_axis {
         let baseline = app.baseline.is_some();
         render_strips_shared(app.colors, &app.params, strips, baseline, frame, area);
     } else {
         render_strips(app.colors, &app.params, strips, frame, area);
     }
+}
+
+/// The line that says which strips are `hidden` for want of rows, and what shows them:
+/// `a` (the four fractions on one axis, three rows fewer) when `one_axis_fits`, else a
+/// taller screen.
+fn hidden_line(hidden: &[&str], one_axis_fits: bool) -> String {
+    let how = if one_axis_fits {
+        "a shows all"
+    } else {
+        "a taller screen shows all"
+    };
+    format!("{} hidden · {how}", hidden.join(", "))
 }
 
 /// The four fractions on one axis (the paper's Fig. 2): one chart, each fraction in its
@@ -905,13 +949,16 @@ mod tests {
     #[test]
     fn fraction_strips_start_at_0_and_every_strip_takes_in_its_threshold() {
         // 0.035 % to 55.7 % and 4e-10 to 8e-3: both from 0.
-        assert_eq!(
-            strip_range(Series::PhiN, None, (3.5e-4, 0.557)),
-            (0.0, 0.557)
-        );
-        assert_eq!(strip_range(Series::PhiV, None, (4e-10, 8e-3)), (0.0, 8e-3));
+        // Up to the step above: 55.7 % to 1, 0.8 % (a step) to itself.
+        assert_eq!(strip_range(Series::PhiN, None, (3.5e-4, 0.557)), (0.0, 1.0));
+        assert_eq!(strip_range(Series::PhiV, None, (4e-10, 8e-3)), (0.0, 1e-2));
+        assert_eq!(strip_range(Series::PhiQ, None, (4e-10, 5e-3)), (0.0, 5e-3));
         // r/r̄ early in a run, below its threshold (r in the model's units): up to it.
         assert_eq!(strip_range(Series::R, Some(1e-4), (0.0, 2e-5)), (0.0, 1e-4));
+        assert_eq!(
+            strip_range(Series::R, Some(1e-4), (0.0, 1.3e-4)),
+            (0.0, 2e-4)
+        );
         // c above c_thr: down to it; p as it is.
         assert_eq!(
             strip_range(Series::C, Some(1.6e-6), (5e-6, 6.4e-6)),

@@ -58,6 +58,9 @@ pub struct Run<'a> {
     pub known: Option<(f32, f32)>,
     /// The other run's range of the field, for a shared scale.
     pub shared_with: Option<(f32, f32)>,
+    /// The key that shows the other run's heatmap instead, on the frame's bottom edge, when
+    /// only one of two has room.
+    pub swap: Option<&'static str>,
 }
 
 impl<'a> Run<'a> {
@@ -75,6 +78,7 @@ impl<'a> Run<'a> {
             }),
             known: app.known_range(app.field),
             shared_with: app.shared_range(false),
+            swap: None,
         }
     }
 
@@ -86,6 +90,7 @@ impl<'a> Run<'a> {
             label: Some(format!("B: {}", other.label())),
             known: None,
             shared_with: app.shared_range(true),
+            swap: None,
         }
     }
 }
@@ -131,7 +136,10 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     } else {
         format!("{title}{hint} ")
     };
-    let block = super::panel(c, title);
+    let mut block = super::panel(c, title);
+    if let Some(swap) = run.swap {
+        block = block.title_bottom(Line::styled(swap, c.key()).right_aligned());
+    }
     frame.render_widget(block, area);
     let Some((labels, map, axis, legend)) = parts(area) else {
         return;
@@ -242,8 +250,9 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
 }
 
 /// Paints the (x, t) map of `field` into `area` of `buf`, coloured by `scale`: each column
-/// shows the newest row of its span, or for ξ the time-weighted mean share of the rows
-/// whose intervals make it up ([`history::times_in`], [`history::mean_share`]).
+/// shows the newest row of its span (the newest column, whose span is not over yet, its
+/// first row), or for ξ the time-weighted mean share of the rows whose intervals make it up
+/// ([`history::times_in`], [`history::mean_share`]).
 pub fn draw_map(
     history: &History,
     field: Field,
@@ -282,6 +291,11 @@ pub fn draw_map(
                 history::mean_share(&times, span.clone(), at).unwrap_or(0.0) as f32
             }));
             &shares
+        } else if t_hi > last.t_days + 1e-9 {
+            // The newest column, its interval not over: its first state, so that it is not
+            // sent again on every frame while it fills (once more when it is over).
+            let first = times.partition_point(|&t| t < t_lo - 1e-9);
+            &history.rows[first.min(times.len() - 1)].fields[fi]
         } else {
             let n_le = times.partition_point(|&t| t <= t_hi + 1e-9);
             &history.rows[n_le.saturating_sub(1)].fields[fi]
