@@ -170,7 +170,8 @@ pub fn parse_at(raw: &str) -> Result<Set, SetError> {
         })?;
     let set = parse_set(rest).map_err(|_| syntax("--at", raw, FORM))?;
     Ok(Set {
-        day: Some(day),
+        // -0 is the day 0 (one day, one spelling: `--at -0:…` beside `--at 0:…` is twice).
+        day: Some(day + 0.0),
         ..set
     })
 }
@@ -446,14 +447,16 @@ mod tests {
             e.to_string(),
             "--set cells.k_g=2e-6: `cells.k_g` is given twice, as --set cells.k_g=1e-6 and as --set cells.k_g=2e-6: give it once"
         );
-        let ats: Vec<Set> = ["7:cells.k_g=1e-6", "7:cells.k_g=1e-6"]
-            .iter()
-            .map(|a| parse_at(a).unwrap())
-            .collect();
-        assert!(matches!(
-            apply(&d, &ats).unwrap_err().kind,
-            SetErrorKind::Twice(_)
-        ));
+        for pair in [
+            ["7:cells.k_g=1e-6", "7.0:cells.k_g=1e-6"],
+            ["0:cells.k_g=1e-6", "-0:cells.k_g=2e-6"],
+        ] {
+            let ats: Vec<Set> = pair.iter().map(|a| parse_at(a).unwrap()).collect();
+            assert!(
+                matches!(apply(&d, &ats).unwrap_err().kind, SetErrorKind::Twice(_)),
+                "{pair:?}"
+            );
+        }
         // A --set and an --at of one key are two values at two times.
         let mut both = sets(&["cells.k_g=1e-6"]);
         both.push(parse_at("7:cells.k_g=1e-7").unwrap());
