@@ -13,11 +13,11 @@
 //! `cargo bench --bench link` (a filter, e.g. `120x36`, keeps the sizes that contain it).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use poromix::explorer::history::Field;
 use poromix::explorer::link::Frames;
 use poromix::explorer::sgr::Basic16;
 use poromix::explorer::{App, ColorMode, DEFAULT_FPS, Event, Options, Session, Speed, SyncDriver};
 use poromix::presets;
+use poromix::sim::Field;
 use ratatui::Terminal;
 use ratatui::backend::CrosstermBackend;
 use std::cell::Cell;

@@ -35,6 +35,7 @@ pub mod artifacts;
 pub mod cli;
 #[cfg(feature = "tui")]
 pub mod explorer;
+pub mod lesson;
 pub mod model;
 pub mod numerics;
 pub mod plot;

@@ -2,17 +2,18 @@
 //! [`Event`] comes in, the state changes, [`Command`]s go out. No I/O, no clocks.
 
 use super::event::{Command, Event, SimCommand, SimEvent, Speed};
-use super::history::{self, Curves, Field, History, Row, Series};
+use super::history::{self, Curves, History, Row, Series};
 use super::keymap::{self, Action};
-use super::lesson::Lesson;
 use super::overlays::{self, Edited, Editor, Overlay, Picked};
 use super::theme::{ColorMode, Palette, Theme};
 use super::worker::Worker;
+use crate::lesson::Lesson;
 use crate::model::overrides::{self, Set};
 use crate::model::schema::{Access, Key};
 use crate::model::units::{self, num};
 use crate::model::{Params, protocol};
 use crate::presets::{self, Preset};
+use crate::sim::Field;
 use crate::sim::{Snapshot, SolverError};
 use crossterm::event::{KeyEvent, KeyEventKind, MouseEvent};
 use std::path::PathBuf;
@@ -215,7 +216,7 @@ impl Baseline {
     }
 }
 
-pub use super::view::View;
+pub use crate::lesson::View;
 
 /// What a frame drew that input handling needs: the renderer returns it and the session
 /// stores it in [`App::drawn`], so the app reads the last frame's layout instead of
@@ -1499,7 +1500,7 @@ impl App {
             }
             None => (super::event::WRITTEN_PRESET.to_string(), Vec::new()),
         };
-        let text = super::lesson::bookmarks_to_toml(
+        let text = crate::lesson::bookmarks_to_toml(
             &format!("Bookmarks of {}", self.run_name()),
             &preset,
             &sets,

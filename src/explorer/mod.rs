@@ -13,7 +13,6 @@ pub mod event;
 pub mod history;
 pub mod keymap;
 pub mod knobs;
-pub mod lesson;
 pub mod link;
 pub mod overlays;
 pub mod picture;
@@ -22,7 +21,6 @@ pub mod sgr;
 pub mod term;
 pub mod theme;
 pub mod ui;
-pub mod view;
 pub mod worker;
 
 pub use app::{App, Options};
@@ -597,7 +595,7 @@ pub struct Opening {
     /// Changes applied to every preset the session loads (`--set`).
     pub sets: Vec<Set>,
     /// A lesson (`--lesson`): the explorer opens on its first scene.
-    pub lesson: Option<lesson::Lesson>,
+    pub lesson: Option<crate::lesson::Lesson>,
     /// A preset run beside each one (`--compare`), the `--set`s applied to it too.
     pub compare: Option<Preset>,
 }
@@ -651,13 +649,13 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
         compare,
     } = opening;
     let params = overrides::apply(&preset.params, &sets)?;
-    if let Some(refused) = overlays::refusal(&params) {
+    if let Some(refused) = crate::sim::cost::refusal(&params) {
         return Err(format!("{}: {refused}", preset.name).into());
     }
     if let Some(c) = &compare {
         let cp =
             overrides::apply(&c.params, &sets).map_err(|e| format!("--compare {}: {e}", c.name))?;
-        if let Some(refused) = overlays::refusal(&cp) {
+        if let Some(refused) = crate::sim::cost::refusal(&cp) {
             return Err(format!("--compare {}: {refused}", c.name).into());
         }
     }

@@ -2,11 +2,10 @@
 //! picker — each with its state and its keys; [`super::ui`] draws them. A key in an overlay
 //! gives the overlay's next state or what the app has to do ([`Picked`], [`Edited`]).
 
-use super::history;
 use super::knobs::KNOBS;
 use crate::model::Params;
-use crate::model::schema::{ParamError, SetErrorKind};
-use crate::sim::cost::{self, OverLimit};
+use crate::model::schema::SetErrorKind;
+use crate::sim::cost::{Refusal, refusal};
 use crossterm::event::{KeyCode, KeyEvent};
 
 /// What is drawn over the main view.
@@ -57,30 +56,6 @@ pub fn goto_key(mut text: String, key: &KeyEvent) -> GoTo {
         }
         _ => GoTo::Stay(text),
     }
-}
-
-/// Why the explorer will not run some parameters.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum Refusal {
-    /// Out of range ([`Params::validate`]).
-    #[error("invalid: {0}")]
-    Invalid(ParamError),
-    /// Valid, but over the explorer's memory or per-step limits ([`cost`]).
-    #[error("too costly: {0}")]
-    TooCostly(OverLimit),
-}
-
-/// Whether the explorer runs `params`: valid, and within [`cost`]'s limits with what the
-/// explorer keeps beside the solver ([`history::explorer_bytes`]).
-pub fn refusal(params: &Params) -> Option<Refusal> {
-    if let Err(e) = params.validate() {
-        return Some(Refusal::Invalid(e));
-    }
-    let extra = history::explorer_bytes(params.domain.elements + 1);
-    cost::estimate(params)
-        .check_interactive(extra)
-        .err()
-        .map(Refusal::TooCostly)
 }
 
 /// The parameter panel: edited values not yet applied.

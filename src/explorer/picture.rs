@@ -44,7 +44,7 @@ pub struct Headless {
     /// The run compared with it, the same changes applied.
     pub compare: Option<Preset>,
     /// A lesson and the index of its scene drawn.
-    pub lesson: Option<(super::lesson::Lesson, usize)>,
+    pub lesson: Option<(crate::lesson::Lesson, usize)>,
     /// A question scene (`ask`) drawn answered: at its day with its caption, as
     /// `PageDown` shows it (else at t = 0 with the question).
     pub reveal: bool,
@@ -136,7 +136,10 @@ impl Format {
 pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, PngError> {
     match format {
         Format::Svg => Ok(to_svg(buf, theme).into_bytes()),
+        #[cfg(feature = "png")]
         Format::Png => to_png(&to_svg(buf, theme), PNG_SCALE),
+        #[cfg(not(feature = "png"))]
+        Format::Png => Err(PngError::NotBuilt),
         Format::Text => Ok(to_text(buf).into_bytes()),
     }
 }
@@ -174,8 +177,13 @@ pub enum PngError {
         height: u32,
     },
     /// The SVG did not parse or the PNG did not encode (what the library said).
+    #[cfg(feature = "png")]
     #[error("{0}")]
     Library(String),
+    /// This build has no rasteriser.
+    #[cfg(not(feature = "png"))]
+    #[error("this build draws no PNG (built without the feature `png`): write FILE.svg")]
+    NotBuilt,
 }
 
 /// The most pixels [`to_png`] draws: 2²⁶ (67 million, 256 MiB of RGBA), e.g. a 480×120
@@ -184,18 +192,23 @@ pub const PNG_MAX_PIXELS: u64 = 1 << 26;
 
 /// The embedded fonts: DejaVu Sans Mono, regular and bold (assets/fonts/, licence in
 /// assets/fonts/LICENSE-DejaVu.txt). They cover the explorer's Greek, maths and arrows.
+#[cfg(feature = "png")]
 const FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
+#[cfg(feature = "png")]
 const FONT_BOLD: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono-Bold.ttf");
 
 /// The font resolver of [`to_png`]: every `font-family` is the embedded DejaVu Sans Mono,
 /// bold from weight 600; nothing of the system's fonts is looked at.
+#[cfg(feature = "png")]
 struct EmbeddedFonts;
 
+#[cfg(feature = "png")]
 impl EmbeddedFonts {
     const REGULAR: resvg::usvg::FontKey = resvg::usvg::FontKey(0);
     const BOLD: resvg::usvg::FontKey = resvg::usvg::FontKey(1);
 }
 
+#[cfg(feature = "png")]
 impl resvg::usvg::FontResolver for EmbeddedFonts {
     fn select_font(&self, font: &resvg::usvg::Font) -> Option<resvg::usvg::FontKey> {
         Some(if font.weight() >= 600 {
@@ -231,6 +244,7 @@ impl resvg::usvg::FontResolver for EmbeddedFonts {
 /// system font is looked at, so a picture is the same on every machine, a bare server
 /// included. An error for SVG that does not parse, a `scale` that is not positive, or a
 /// picture over [`PNG_MAX_PIXELS`].
+#[cfg(feature = "png")]
 pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, PngError> {
     use resvg::{tiny_skia, usvg};
     if !(scale.is_finite() && scale > 0.0) {
@@ -571,6 +585,7 @@ mod tests {
         let svg = to_svg(&buf, Theme::Dark);
         assert!(svg.contains(">培养🧫a\u{FFFD}</text>"), "{svg}");
         assert!(!svg.contains('\u{FFFE}'));
+        #[cfg(feature = "png")]
         to_png(&svg, 1.0).expect("a well-formed SVG");
     }
 
@@ -610,12 +625,14 @@ mod tests {
     }
 
     /// The pixmap of a PNG.
+    #[cfg(feature = "png")]
     fn decode(png: &[u8]) -> resvg::tiny_skia::Pixmap {
         resvg::tiny_skia::Pixmap::decode_png(png).expect("a PNG")
     }
 
     /// The RGB of the pixels of `pixmap` in the SVG units' rectangle `x0..x1` × `y0..y1`
     /// at `scale`.
+    #[cfg(feature = "png")]
     fn pixels_in(
         pixmap: &resvg::tiny_skia::Pixmap,
         scale: f64,
@@ -633,6 +650,7 @@ mod tests {
     }
 
     /// A header line of text above a braille curve.
+    #[cfg(feature = "png")]
     fn screen() -> Buffer {
         let mut buf = Buffer::empty(Rect::new(0, 0, 12, 3));
         for (x, ch) in "ξ φ ≥ · → 1".chars().enumerate() {
@@ -648,6 +666,7 @@ mod tests {
         buf
     }
 
+    #[cfg(feature = "png")]
     #[test]
     fn a_png_is_the_screen_at_its_scale_the_same_every_time() {
         let buf = screen();
@@ -683,6 +702,7 @@ mod tests {
 
     /// A glyph of `text` (one character), regular or bold, as the pixels of a 20 × 20
     /// picture at scale 2.
+    #[cfg(feature = "png")]
     fn glyph(text: &str, bold: bool) -> Vec<u8> {
         let weight = if bold { " font-weight=\"bold\"" } else { "" };
         let svg = format!(
@@ -693,6 +713,7 @@ mod tests {
 
     /// The embedded fonts draw the explorer's characters (whatever the family asked for),
     /// none as the missing glyph's box.
+    #[cfg(feature = "png")]
     #[test]
     fn the_embedded_font_has_the_explorers_characters() {
         for bold in [false, true] {

@@ -16,10 +16,10 @@
 //! the whole run's range on a rerun of the same parameters ([`Source::known`]); a range
 //! locked with `L` or by a lesson's scene ([`Source::locked`]) wins over every rule.
 
-use super::history::Field;
 use super::theme::{Palette, Ramp};
 use crate::model::params::Params;
 use crate::model::units;
+use crate::sim::Field;
 use ratatui::style::Color;
 
 /// `m` × 10^`e`, correctly rounded (a power of ten below 1 divides: 10⁻⁵ is 1e-5, not

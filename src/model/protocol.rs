@@ -47,7 +47,7 @@ pub(crate) fn add_step(
 
 /// The keys whose values differ between `a` and `b` (the protocol aside), with their
 /// values in `b`: what an edit of the parameters changed, as a protocol step would set it.
-pub(crate) fn changed_values(a: &Params, b: &Params) -> BTreeMap<Key, Value> {
+pub fn changed_values(a: &Params, b: &Params) -> BTreeMap<Key, Value> {
     Key::all()
         .filter(|&k| a.get(k) != b.get(k))
         .map(|k| (k, b.get(k)))

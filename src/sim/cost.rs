@@ -162,6 +162,64 @@ fn duration(s: f64) -> String {
     }
 }
 
+/// Most rows the explorer's history keeps before thinning them by two.
+pub const HISTORY_ROWS: usize = 4096;
+
+/// Most nodes a row of the explorer's heatmap keeps: a finer mesh's row keeps nodes evenly
+/// spread over it, both ends included, so the history's memory does not grow with N (a
+/// terminal shows at most a few hundred pixel rows).
+pub const HISTORY_ROW_NODES: usize = 513;
+
+/// Fields a row of the explorer's history keeps at each of its nodes (`f32` each).
+pub const HISTORY_FIELDS: usize = 9;
+
+/// Curves over time the explorer's history keeps (`f64` each): the probe's series, its
+/// time and ξ's share at the probe.
+pub const HISTORY_CURVES: usize = 9;
+
+/// Bytes of snapshot data per node (12 `f64` fields and ξ).
+const SNAPSHOT_BYTES_PER_NODE: f64 = 12.0 * 8.0 + 1.0;
+
+/// Snapshots alive at once in the explorer: the bounded channel's 4, the one being sent,
+/// the app's latest.
+const SNAPSHOTS_IN_FLIGHT: f64 = 6.0;
+
+/// What the explorer keeps beside the solver for a mesh of `nodes` nodes, bytes at most:
+/// the snapshots in flight and a full history (rows of [`HISTORY_ROW_NODES`] at most, the
+/// curves, the last kept cumulative anisotropic times).
+pub fn explorer_bytes(nodes: usize) -> f64 {
+    let rows = (HISTORY_ROWS + 1) as f64;
+    let kept_nodes = nodes.min(HISTORY_ROW_NODES) as f64;
+    let heatmap = rows * HISTORY_FIELDS as f64 * kept_nodes * 4.0;
+    let curves = rows * HISTORY_CURVES as f64 * 8.0;
+    let cumulative = kept_nodes * 8.0;
+    SNAPSHOTS_IN_FLIGHT * SNAPSHOT_BYTES_PER_NODE * nodes as f64 + heatmap + curves + cumulative
+}
+
+/// Why the explorer will not run some parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refusal {
+    /// Out of range ([`Params::validate`]).
+    #[error("invalid: {0}")]
+    Invalid(crate::model::schema::ParamError),
+    /// Valid, but over the explorer's memory or per-step limits.
+    #[error("too costly: {0}")]
+    TooCostly(OverLimit),
+}
+
+/// Whether the explorer runs `params`: valid, and within the limits with what the explorer
+/// keeps beside the solver ([`explorer_bytes`]). A lesson's scenes are held to it too.
+pub fn refusal(params: &Params) -> Option<Refusal> {
+    if let Err(e) = params.validate() {
+        return Some(Refusal::Invalid(e));
+    }
+    let extra = explorer_bytes(params.domain.elements + 1);
+    estimate(params)
+        .check_interactive(extra)
+        .err()
+        .map(Refusal::TooCostly)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

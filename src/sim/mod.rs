@@ -5,12 +5,14 @@
 pub mod cost;
 pub mod error;
 pub mod extrapolation;
+pub mod field;
 pub mod observe;
 pub mod snapshot;
 pub mod state;
 pub mod stepper;
 
 pub use error::{Cause, PoreState, ProtocolError, SetupError, SolverError};
+pub use field::Field;
 pub use observe::{Observer, RunEnd, StepStats};
 pub use snapshot::{
     AppliedChange, OutsideModel, Probe, SMALL_STRAIN_LIMIT, Snapshot, StepReport, aniso_share,

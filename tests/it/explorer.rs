@@ -3,7 +3,7 @@
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use poromix::explorer::app::RunState;
-use poromix::explorer::history::{Field, History};
+use poromix::explorer::history::History;
 use poromix::explorer::theme::{ANISOTROPIC_RGB, HALF_SHARE_RGB, ISOTROPIC_RGB, share_rgb};
 use poromix::explorer::{
     App, ColorMode, Command, Driver, Event, Options, Session, SimCommand, SimEvent, Speed,
@@ -11,6 +11,7 @@ use poromix::explorer::{
 };
 use poromix::model::params::{Kinematics, SwitchTiming};
 use poromix::presets::{self, Preset};
+use poromix::sim::Field;
 use poromix::sim::{Probe, Snapshot};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -1084,7 +1085,7 @@ fn profiles_show_the_fields_over_x_at_the_cursor_with_the_baseline_as_a_ghost() 
     assert!(!t.contains("probe x ="), "{t}");
     // The probe values of the profiles are the middle node's (x = L/2, N = 20).
     let row = s.app.view_row().unwrap();
-    let phi_n_mid = row.fields[poromix::explorer::history::Field::PhiN.index()][10];
+    let phi_n_mid = row.fields[poromix::sim::Field::PhiN.index()][10];
     let probe = s.app.latest.as_ref().unwrap().probe.phi[0];
     assert!((f64::from(phi_n_mid) - probe).abs() <= 1e-6 * probe);
     assert_ui_snapshot!("profiles_day_10_with_baseline", screen(&s));
@@ -1287,11 +1288,11 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     assert!(t.contains("probe x = 0.0550 cm · ↑/↓ moves"), "{t}");
     // The strip's value is that node's in the newest row.
     let row = s.app.history.rows.last().unwrap();
-    let v = f64::from(row.fields[poromix::explorer::history::Field::PhiN.index()][11]);
+    let v = f64::from(row.fields[poromix::sim::Field::PhiN.index()][11]);
     assert!(
         t.contains(&format!(
             "φ_n   {}",
-            poromix::model::units::show(poromix::explorer::history::Field::PhiN, &s.app.params, v)
+            poromix::model::units::show(poromix::sim::Field::PhiN, &s.app.params, v)
         )),
         "{t}"
     );
@@ -1616,8 +1617,8 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Finite);
 }
 
-fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::ExploreArgs {
-    poromix::cli::ExploreArgs {
+fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::explore::ExploreArgs {
+    poromix::cli::explore::ExploreArgs {
         target: Some(target.to_string()),
         overrides: poromix::cli::SetArgs {
             set: sets.iter().map(|s| s.to_string()).collect(),
@@ -1631,7 +1632,7 @@ fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::ExploreArgs {
 fn explore_session(target: &str, sets: &[&str]) -> S {
     let poromix::explorer::Opening {
         mut preset, sets, ..
-    } = poromix::cli::explore_preset(&explore_args(target, sets)).expect("valid --set");
+    } = poromix::cli::explore::explore_preset(&explore_args(target, sets)).expect("valid --set");
     preset.params.domain.elements = 20;
     let app = App::new(
         preset,
@@ -1723,8 +1724,8 @@ fn explore_set_errors_are_those_of_run_set() {
         &["time.dt_hours"],
         &["domain.elements=1"],
     ] {
-        let e =
-            poromix::cli::explore_preset(&explore_args(presets::DEFAULT_PRESET, bad)).unwrap_err();
+        let e = poromix::cli::explore::explore_preset(&explore_args(presets::DEFAULT_PRESET, bad))
+            .unwrap_err();
         let raw: Vec<String> = bad.iter().map(|s| s.to_string()).collect();
         let run = overrides::parse_sets(&raw)
             .and_then(|sets| overrides::apply(&preset.params, &sets))
@@ -1733,7 +1734,7 @@ fn explore_set_errors_are_those_of_run_set() {
         assert_eq!(e.exit_code(), poromix::cli::EXIT_INPUT);
     }
     // Values that run but not in the explorer are refused there too.
-    let e = poromix::cli::explore_preset(&explore_args(
+    let e = poromix::cli::explore::explore_preset(&explore_args(
         presets::DEFAULT_PRESET,
         &["domain.elements=1000000"],
     ))
@@ -1764,7 +1765,7 @@ fn news_waits_for_its_frame_and_keys_are_drawn_at_once() {
 
 /// A session over `lesson` (its presets on a small mesh) as `explore --lesson` opens it:
 /// the worker made with the first scene's parameters and told the opening's commands.
-fn lesson_session(mut lesson: poromix::explorer::lesson::Lesson, w: u16, h: u16) -> S {
+fn lesson_session(mut lesson: poromix::lesson::Lesson, w: u16, h: u16) -> S {
     for scene in &mut lesson.scenes {
         scene.preset.params.domain.elements = 20;
         if let Some(c) = &mut scene.compare {
@@ -1828,7 +1829,7 @@ caption = "The second scene's caption."
 
 #[test]
 fn a_lesson_steps_through_its_scenes_and_pauses_at_each_day() {
-    let lesson = poromix::explorer::lesson::parse(LESSON, "test.toml", None).unwrap();
+    let lesson = poromix::lesson::parse(LESSON, "test.toml", None).unwrap();
     let mut s = lesson_session(lesson, 100, 32);
     advance_until_paused(&mut s, 1000);
     assert_eq!(s.app.latest_t(), 0.5);
@@ -1908,7 +1909,7 @@ value = 0.01
 /// runs to its day and shows the caption), and the next PageDown goes on to the next scene.
 #[test]
 fn a_question_scene_waits_at_t0_and_page_down_reveals_its_compare_scene() {
-    let lesson = poromix::explorer::lesson::parse(QUESTION_LESSON, "q.toml", None).unwrap();
+    let lesson = poromix::lesson::parse(QUESTION_LESSON, "q.toml", None).unwrap();
     let mut s = lesson_session(lesson, 100, 32);
     advance_until_paused(&mut s, 1000);
     assert_eq!(s.app.latest_t(), 0.0);
@@ -2025,7 +2026,7 @@ fn bookmarks_mark_days_jump_between_them_and_are_written_as_a_lesson() {
     key(&mut s, 'm');
     key(&mut s, 'w');
     let written = dir.path().join("static-ic1-kg2-csat-lesson.toml");
-    let lesson = poromix::explorer::lesson::load(&written.to_string_lossy()).unwrap();
+    let lesson = poromix::lesson::load(&written.to_string_lossy()).unwrap();
     let days: Vec<f64> = lesson.scenes.iter().map(|s| s.day).collect();
     assert_eq!(days, [1.0, 2.0]);
     // The session's mesh of 20 elements is a change from the builtin preset, written as one.
@@ -2166,8 +2167,7 @@ fn a_bookmarks_lesson_names_the_preset_file_as_written() {
     ] {
         let text = std::fs::read_to_string(dir.path().join(lesson)).unwrap();
         assert!(text.contains(&format!("preset = \"{preset}\"")), "{text}");
-        let l =
-            poromix::explorer::lesson::load(&dir.path().join(lesson).to_string_lossy()).unwrap();
+        let l = poromix::lesson::load(&dir.path().join(lesson).to_string_lossy()).unwrap();
         assert_eq!(l.scenes[0].preset.params, s.app.params);
     }
 }
@@ -2322,7 +2322,7 @@ fn continuing_live_is_a_protocol_step_that_run_reproduces_bit_for_bit() {
     let lesson = dir
         .path()
         .join(format!("{}-lesson.toml", s.app.file_stem()));
-    let lesson = poromix::explorer::lesson::load(&lesson.to_string_lossy()).unwrap();
+    let lesson = poromix::lesson::load(&lesson.to_string_lossy()).unwrap();
     assert_eq!(lesson.scenes[0].preset.params, s.app.params);
     let written = dir.path().join(format!("{}.toml", s.app.file_stem()));
     let again = presets::load(written.to_str().unwrap()).unwrap();
@@ -2709,7 +2709,7 @@ fn ascii_screens_say_everything_in_ascii() {
     }
     press(&mut s, KeyCode::Esc);
     // A lesson's caption.
-    let lesson = poromix::explorer::lesson::load("isotropy-front").unwrap();
+    let lesson = poromix::lesson::load("isotropy-front").unwrap();
     let mut l = lesson_session(lesson, 120, 36);
     for _ in 0..4 {
         let t = questions(&mut l);
@@ -2814,8 +2814,8 @@ fn two_runs_at_80x24_and_lower() {
 /// caption's paragraphs whole in their panel, and each heatmap drawn (run B's too).
 #[test]
 fn every_builtin_lesson_scene_at_80x24() {
-    for (name, _) in poromix::explorer::lesson::BUILTIN {
-        let lesson = poromix::explorer::lesson::builtin(name).unwrap();
+    for (name, _) in poromix::lesson::BUILTIN {
+        let lesson = poromix::lesson::builtin(name).unwrap();
         let n = lesson.scenes.len();
         let mut s = lesson_session(lesson, 80, 24);
         for k in 0..n {

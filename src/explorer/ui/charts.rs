@@ -5,12 +5,13 @@
 //! strip drawing is shared with the profiles ([`super::profiles`]).
 
 use super::super::app::App;
-use super::super::history::{self, Field, Row, Series};
+use super::super::history::{self, Row, Series};
 use super::super::scale::step_up;
 use super::super::theme::{ANISOTROPIC_RGB, Palette, Ramp, SERIES_RGB};
 use super::fit;
 use crate::model::params::Params;
 use crate::model::units;
+use crate::sim::Field;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};

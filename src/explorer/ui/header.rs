@@ -2,10 +2,11 @@
 //! reason for stopping, the last message or the preset's description.
 
 use super::super::app::{App, RunState};
-use super::super::history::{Field, Series};
+use super::super::history::Series;
 use super::super::theme::{ERROR_RGB, FINISHED_RGB, RUNNING_RGB, WARNING_RGB};
 use crate::model::units;
 use crate::model::units::num;
+use crate::sim::Field;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Modifier, Style};

@@ -7,13 +7,14 @@
 //! `░▒▓█`, the densest anisotropic). The colours' ranges are [`super::super::scale`]'s.
 
 use super::super::app::{App, Compared};
-use super::super::history::{self, Field, History};
+use super::super::history::{self, History};
 use super::super::scale::{Basis, ColourScale, Mapping, Source};
 use super::super::theme::{Palette, Ramp};
 use crate::model::params::Kinematics;
 use crate::model::params::Params;
 use crate::model::units;
 use crate::model::units::num;
+use crate::sim::Field;
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};

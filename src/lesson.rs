@@ -19,32 +19,41 @@
 //! A lesson is validated like a preset: every error names the file, the line and column,
 //! and the key.
 
-use super::history::Field;
-use super::view::View;
 use crate::model::overrides::{self, Set};
 use crate::model::params::ProtocolStep;
 use crate::model::statement::{
     self, Claim, Place, Quantity, RunOf, Statement, StatementError, Verdict,
 };
 use crate::presets::{self, Preset, PresetError, line_column};
+use crate::sim::Field;
 use crate::study::statements;
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
 
+/// What the explorer's left panel shows in a scene (on wide screens both show, beside the
+/// heatmap).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// The probe at x = L/2 over time.
+    Probe,
+    /// Profiles over x at the cursor's time.
+    Profiles,
+}
+
 /// The lessons shipped in `lessons/`, embedded: (name, TOML text).
 pub const BUILTIN: &[(&str, &str)] = &[
     (
         "isotropy-front",
-        include_str!("../../lessons/isotropy-front.toml"),
+        include_str!("../lessons/isotropy-front.toml"),
     ),
     (
         "perfused-vs-static",
-        include_str!("../../lessons/perfused-vs-static.toml"),
+        include_str!("../lessons/perfused-vs-static.toml"),
     ),
     (
         "when-to-perfuse",
-        include_str!("../../lessons/when-to-perfuse.toml"),
+        include_str!("../lessons/when-to-perfuse.toml"),
     ),
 ];
 
@@ -79,12 +88,50 @@ pub fn paragraphs(text: &str) -> String {
 }
 
 /// Rows the paragraphs of `text` (one a line) take wrapped by words at `width` columns, as
-/// the caption panel wraps them.
+/// the explorer's caption panel wraps them (ratatui's word wrap with trimming, which a test
+/// holds it to): words fill a row, one space apart, while they fit; a word wider than a row
+/// is broken across rows; the spaces at a break are dropped. Widths are display widths.
+/// Text of wide characters (CJK) can count a row more than ratatui draws (it fits a wide
+/// word without its space at the end of a row): a caption is then refused a little early.
 pub fn caption_rows(text: &str, width: u16) -> usize {
-    let lines: Vec<ratatui::text::Line> = text.lines().map(ratatui::text::Line::from).collect();
-    ratatui::widgets::Paragraph::new(lines)
-        .wrap(ratatui::widgets::Wrap { trim: true })
-        .line_count(width)
+    use unicode_width::UnicodeWidthStr as _;
+    let width = usize::from(width.max(1));
+    let mut rows = 0;
+    for line in text.lines() {
+        // The row being filled: its width, or None before its first word.
+        let mut filled: Option<usize> = None;
+        rows += 1;
+        for word in line.split_whitespace() {
+            let w = word.width();
+            match filled {
+                Some(f) if f + 1 + w <= width => filled = Some(f + 1 + w),
+                Some(_) => {
+                    rows += 1;
+                    filled = Some(0);
+                    let (extra, rest) = broken(w, width);
+                    rows += extra;
+                    filled = filled.map(|_| rest);
+                }
+                None => {
+                    let (extra, rest) = broken(w, width);
+                    rows += extra;
+                    filled = Some(rest);
+                }
+            }
+        }
+    }
+    rows
+}
+
+/// A word of width `w` on rows of `width`: the rows it fills whole before its last
+/// (a word wider than a row is broken across rows) and the width of that last one.
+fn broken(w: usize, width: usize) -> (usize, usize) {
+    if w <= width {
+        (0, w)
+    } else {
+        let extra = (w - 1) / width;
+        (extra, w - extra * width)
+    }
 }
 
 /// A lesson: its title and its scenes, in order.
@@ -352,7 +399,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         let params = overrides::apply(&preset.params, &sets).unwrap_or(preset.params.clone());
         // Every scene must be one the explorer runs (its memory and per-step limits), as
         // `explore` checks a preset before the terminal is touched.
-        if let Some(refused) = super::overlays::refusal(&params) {
+        if let Some(refused) = crate::sim::cost::refusal(&params) {
             return Err(error(
                 Some(s.preset.span().start),
                 &key("preset"),
@@ -364,7 +411,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
                 let mut c = resolve(name, &key("compare"))?;
                 with_protocol(&mut c, &s.compare_protocol, "compare_protocol")?;
                 let cp = overrides::apply(&c.params, &sets).unwrap_or(c.params.clone());
-                if let Some(refused) = super::overlays::refusal(&cp) {
+                if let Some(refused) = crate::sim::cost::refusal(&cp) {
                     return Err(error(
                         Some(name.span().start),
                         &key("compare"),
@@ -709,6 +756,57 @@ pub fn bookmarks_to_toml(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// ratatui's word wrap, which the caption panel draws with.
+    #[cfg(feature = "tui")]
+    fn ratatui_rows(text: &str, width: u16) -> usize {
+        let lines: Vec<ratatui::text::Line> = text.lines().map(ratatui::text::Line::from).collect();
+        ratatui::widgets::Paragraph::new(lines)
+            .wrap(ratatui::widgets::Wrap { trim: true })
+            .line_count(width)
+    }
+
+    #[cfg(feature = "tui")]
+    #[test]
+    fn caption_rows_are_those_the_panel_draws() {
+        for (name, _) in BUILTIN {
+            for s in builtin(name).unwrap().scenes {
+                for text in [
+                    Some(s.caption.clone()),
+                    s.ask.map(|a| format!("Question: {a}")),
+                ]
+                .into_iter()
+                .flatten()
+                {
+                    for width in [20, 40, 60, CAPTION_WIDTH, 120] {
+                        assert_eq!(
+                            caption_rows(&text, width),
+                            ratatui_rows(&text, width),
+                            "{name} at {width}: {text}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[cfg(feature = "tui")]
+    proptest::proptest! {
+        /// Words of every width (wider than a row too, Greek and symbols), one space apart,
+        /// in paragraphs, as [`paragraphs`] gives them.
+        #[test]
+        fn caption_rows_match_the_panel_on_any_words(
+            paras in proptest::collection::vec(
+                proptest::collection::vec("[a-z]{1,12}|[a-z]{20,45}|[φξµ²₂]{1,6}|[0-9.,;:%()/−-]{1,4}", 0..30),
+                1..4,
+            ),
+            width in 5u16..100,
+        ) {
+            let text: Vec<String> = paras.iter().map(|p| p.join(" ")).collect();
+            let text = text.join("\n");
+            proptest::prop_assert_eq!(caption_rows(&text, width), ratatui_rows(&text, width), "{:?} at {}", text, width);
+        }
+    }
 
     #[test]
     fn every_builtin_lesson_is_valid_and_every_scene_states_something_checked() {
