@@ -68,9 +68,9 @@ pub fn run(args: &CheckArgs) -> Result<u8, CliError> {
 /// statement in words, its verdict and the measured numbers. Exit 1 when one is false (or
 /// a scene's run stopped), 2 for a lesson that cannot be read.
 fn lesson_statements(name: &str, args: &CheckArgs) -> Result<u8, CliError> {
-    let lesson = crate::explorer::lesson::load(name)?;
+    let lesson = crate::lesson::load(name)?;
     args.overrides.refuse_with_lesson(&lesson.name)?;
-    let checks = crate::explorer::lesson::check(&lesson, super::workers(None))?;
+    let checks = crate::lesson::check(&lesson, super::workers(None))?;
     let (mut true_, mut false_) = (0, 0);
     crate::cli::say!(
         "# {}: {} ({} scenes)",

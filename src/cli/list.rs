@@ -26,17 +26,19 @@ pub fn text() -> String {
         presets::DEFAULT_ALIAS,
         presets::DEFAULT_PRESET
     ));
-    #[cfg(feature = "tui")]
-    {
-        out.push_str("\nLessons (poromix explore --lesson NAME; PgDn / PgUp change scenes):\n");
-        for (name, _) in crate::explorer::lesson::BUILTIN {
-            if let Some(l) = crate::explorer::lesson::builtin(name) {
-                out.push_str(&format!(
-                    "{name:<width$}  {} ({} scenes)\n",
-                    l.title,
-                    l.scenes.len()
-                ));
-            }
+    // A build without the explorer still checks a lesson's statements.
+    out.push_str(if cfg!(feature = "tui") {
+        "\nLessons (poromix explore --lesson NAME; PgDn / PgUp change scenes):\n"
+    } else {
+        "\nLessons (poromix check --lesson NAME judges their statements):\n"
+    });
+    for (name, _) in crate::lesson::BUILTIN {
+        if let Some(l) = crate::lesson::builtin(name) {
+            out.push_str(&format!(
+                "{name:<width$}  {} ({} scenes)\n",
+                l.title,
+                l.scenes.len()
+            ));
         }
     }
     out
@@ -53,16 +55,11 @@ mod tests {
     #[test]
     fn lists_every_builtin() {
         let t = super::text();
-        #[cfg(feature = "tui")]
-        let lessons = {
-            assert!(
-                t.contains("isotropy-front") && t.contains("(7 scenes)"),
-                "{t}"
-            );
-            2 + crate::explorer::lesson::BUILTIN.len()
-        };
-        #[cfg(not(feature = "tui"))]
-        let lessons = 0;
+        assert!(
+            t.contains("isotropy-front") && t.contains("(7 scenes)"),
+            "{t}"
+        );
+        let lessons = 2 + crate::lesson::BUILTIN.len();
         assert_eq!(
             t.lines().count(),
             crate::presets::BUILTIN.len() + 1 + lessons

@@ -33,11 +33,14 @@ pub(crate) use {say, say_raw};
 pub mod check;
 pub mod collect;
 pub mod converge;
+#[cfg(feature = "tui")]
+pub mod explore;
 pub mod list;
 pub mod progress;
 pub mod reproduce;
 pub mod run;
 pub mod sensitivity;
+#[cfg(feature = "tui")]
 pub mod snapshot;
 pub mod steady;
 pub mod sweep;
@@ -86,9 +89,11 @@ pub enum Command {
     /// Observed orders of convergence in h and Δt on the probe series.
     Converge(ConvergeArgs),
     /// Open the interactive explorer (the default when no command is given).
-    Explore(ExploreArgs),
+    #[cfg(feature = "tui")]
+    Explore(explore::ExploreArgs),
     /// Draw the explorer's screen at a given day without a terminal, as SVG or text.
-    Snapshot(SnapshotArgs),
+    #[cfg(feature = "tui")]
+    Snapshot(snapshot::SnapshotArgs),
     /// Homogeneous steady states of the well-mixed ODEs, their stability and branches.
     Steady(steady::SteadyArgs),
     /// Global sensitivity of the outcomes to parameters (Morris or Sobol indices).
@@ -327,133 +332,6 @@ pub struct ConvergeArgs {
     pub overrides: SetArgs,
 }
 
-/// Arguments of `snapshot`.
-#[derive(Debug, Args)]
-#[command(after_help = "Examples:
-  poromix snapshot default --day 12 --field c --profiles --figure --out day12.png
-  poromix snapshot --lesson isotropy-front --scene 4 --reveal --figure --out scene4.svg
-  poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
-pub struct SnapshotArgs {
-    /// Preset name or TOML file (not with `--lesson`).
-    #[arg(required_unless_present = "lesson")]
-    pub target: Option<String>,
-    /// Draw a scene of a lesson (a builtin lesson's name or a lesson file): its preset,
-    /// changes, view, field, day and caption.
-    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "day", "field", "profiles", "compare"], requires = "scene")]
-    pub lesson: Option<String>,
-    /// The scene of `--lesson` to draw, from 1 (a question scene, `ask`: its question at
-    /// t = 0).
-    #[arg(long, value_name = "K", requires = "lesson")]
-    pub scene: Option<usize>,
-    /// Draw a question scene answered: at its day, with its caption (as `PageDown` shows it).
-    #[arg(long, requires = "scene")]
-    pub reveal: bool,
-    /// Run a second preset beside it and draw both (two heatmaps; the `--set`s apply to both).
-    #[arg(long, value_name = "PRESET|FILE")]
-    pub compare: Option<String>,
-    /// The day to draw [default: the end time].
-    #[arg(long, allow_negative_numbers = true)]
-    pub day: Option<f64>,
-    /// Screen size in cells, WIDTHxHEIGHT.
-    #[arg(long, default_value = "120x36", value_name = "WxH")]
-    pub size: String,
-    /// The heatmap's field [default: xi].
-    #[arg(long, value_enum, ignore_case = true)]
-    pub field: Option<crate::explorer::history::Field>,
-    /// Show the profiles over x instead of the probe over time (below 180 columns).
-    #[arg(long)]
-    pub profiles: bool,
-    /// A clean figure for slides: the preset, its changes and the time as the title, the
-    /// panels with their legends and axes; no key bar, run state, speed, step or iteration
-    /// counts.
-    #[arg(long)]
-    pub figure: bool,
-    /// The picture's background [default: dark].
-    #[arg(long, value_enum, default_value = "dark")]
-    pub theme: crate::explorer::Theme,
-    /// Pure ASCII, as `explore --ascii` draws it (a `.txt` of it is plain ASCII).
-    #[arg(long)]
-    pub ascii: bool,
-    /// The `--set`s.
-    #[command(flatten)]
-    pub overrides: SetArgs,
-    /// The picture: FILE.svg (colours), FILE.png (colours, 2 px per SVG unit, in the
-    /// embedded DejaVu Sans Mono), FILE.txt (characters, no colours), or `-`: the text to
-    /// standard output.
-    #[arg(long)]
-    pub out: std::path::PathBuf,
-}
-
-/// Arguments of `explore` (the default: no target, no flags, when no command is given).
-#[derive(Debug, Args)]
-#[command(after_help = "Examples:
-  poromix                                   # the explorer on the default preset
-  poromix explore perfused-ic1-kg1-csat --theme light
-  poromix explore my-preset.toml --set cells.k_g=1e-6 --ascii --mouse")]
-pub struct ExploreArgs {
-    /// Preset name or TOML file [default: the default preset].
-    pub target: Option<String>,
-    /// The terminal's background [default: from COLORFGBG, else dark].
-    #[arg(long, value_enum)]
-    pub theme: Option<crate::explorer::Theme>,
-    /// Pure ASCII (fonts or terminals without Unicode): curves in `*`, box lines in
-    /// `+ - |`, shades in ` .:#@`, Greek letters as Latin ones (φ f, ξ xi, r̄ rbar; the
-    /// anisotropic share is `aniso share`).
-    #[arg(long)]
-    pub ascii: bool,
-    /// Capture the mouse: a click on the heatmap moves the probe and the cursor, the wheel
-    /// the cursor (off by default, so that the terminal selects and copies text; `M`
-    /// switches it while it runs).
-    #[arg(long, conflicts_with = "no_mouse")]
-    pub mouse: bool,
-    /// Leave the mouse to the terminal (the default; kept for the scripts that pass it).
-    #[arg(long)]
-    pub no_mouse: bool,
-    /// Colours the terminal shows [default: from NO_COLOR, COLORTERM and TERM: 16 for
-    /// `linux` and `screen`].
-    #[arg(long, value_enum)]
-    pub colors: Option<crate::explorer::ColorDepth>,
-    /// The most frames a second drawn while the simulation runs (keys are drawn at once);
-    /// fewer send fewer bytes over a slow link.
-    #[arg(long, default_value_t = crate::explorer::DEFAULT_FPS, value_parser = clap::value_parser!(u32).range(1..=60))]
-    pub fps: u32,
-    /// Start paused at t = 0 (`space` starts the run): for a class, the screen is explained
-    /// before anything moves.
-    #[arg(long)]
-    pub paused: bool,
-    /// Step through a lesson: a builtin lesson's name (`isotropy-front`,
-    /// `perfused-vs-static`) or a lesson TOML file; PgDn / PgUp change scenes.
-    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "compare"])]
-    pub lesson: Option<String>,
-    /// Run a second preset beside it, in step, with two heatmaps and both runs in the
-    /// strips (the `--set`s apply to both; not with `--lesson`, whose scenes bring their
-    /// own `compare`).
-    #[arg(long, value_name = "PRESET|FILE")]
-    pub compare: Option<String>,
-    /// The `--set`s.
-    #[command(flatten)]
-    pub overrides: SetArgs,
-}
-
-impl Default for ExploreArgs {
-    /// `poromix` alone: the default preset with the flags' defaults.
-    fn default() -> Self {
-        Self {
-            target: None,
-            theme: None,
-            ascii: false,
-            mouse: false,
-            no_mouse: false,
-            colors: None,
-            fps: crate::explorer::DEFAULT_FPS,
-            paused: false,
-            lesson: None,
-            compare: None,
-            overrides: SetArgs::default(),
-        }
-    }
-}
-
 /// A failed command: what to print ([`std::fmt::Display`]) and which exit code
 /// ([`CliError::exit_code`]).
 #[derive(Debug, thiserror::Error)]
@@ -477,6 +355,7 @@ pub enum CliError {
         source: std::io::Error,
     },
     /// The explorer failed while it ran (exit 1).
+    #[cfg(feature = "tui")]
     #[error("{0}")]
     Explorer(String),
 }
@@ -518,9 +397,9 @@ impl CliError {
         match self {
             Self::Input(_) | Self::Preset(_) => EXIT_INPUT,
             Self::Setup(crate::sim::SetupError::Invalid(_)) => EXIT_INPUT,
-            Self::Setup(crate::sim::SetupError::LinearSolver { .. }) | Self::Explorer(_) => {
-                EXIT_SOLVER
-            }
+            Self::Setup(crate::sim::SetupError::LinearSolver { .. }) => EXIT_SOLVER,
+            #[cfg(feature = "tui")]
+            Self::Explorer(_) => EXIT_SOLVER,
             Self::Io { .. } => EXIT_IO,
         }
     }
@@ -589,9 +468,11 @@ pub fn fail(e: &CliError) -> ExitCode {
 /// Runs every command except `explore` (which handles its signals itself), removing the
 /// command's temporaries on SIGINT, SIGTERM or SIGHUP.
 pub fn dispatch(command: Command) -> ExitCode {
-    if !matches!(command, Command::Explore(_)) {
-        clean_up_on_signals();
+    #[cfg(feature = "tui")]
+    if let Command::Explore(a) = &command {
+        return explore::explore(a);
     }
+    clean_up_on_signals();
     let result = match command {
         Command::List => list::run(),
         Command::Check(a) => check::run(&a),
@@ -599,12 +480,14 @@ pub fn dispatch(command: Command) -> ExitCode {
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Sweep(a) => sweep::run(&a),
         Command::Converge(a) => converge::run(&a),
+        #[cfg(feature = "tui")]
         Command::Snapshot(a) => snapshot::run(&a),
         Command::Steady(a) => steady::run(&a),
         Command::Sensitivity(a) => sensitivity::run(&a),
         Command::Collect(a) => collect::run(&a),
         Command::Completions(a) => completions(&a),
-        Command::Explore(a) => return explore(&a),
+        #[cfg(feature = "tui")]
+        Command::Explore(_) => unreachable!("explore returned above"),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -631,88 +514,17 @@ fn clean_up_on_signals() {
         });
 }
 
-/// The preset `explore` opens (the default one when none is given) and its `--set`
-/// changes, checked as `run` checks them (same messages, exit 2) and against the
-/// explorer's limits ([`crate::explorer::overlays::refusal`]), before the terminal is touched.
-pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, CliError> {
-    use crate::model::overrides;
-    let lesson = match &args.lesson {
-        Some(l) => Some(crate::explorer::lesson::load(l)?),
-        None => None,
-    };
-    let preset = match &lesson {
-        Some(l) => l.scenes[0].preset.clone(),
-        None => load_target(args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET))?,
-    };
-    let sets = match &lesson {
-        Some(l) => {
-            args.overrides.refuse_with_lesson(&l.name)?;
-            l.scenes[0].sets.clone()
-        }
-        None => args.overrides.parse()?,
-    };
-    let params = overrides::apply(&preset.params, &sets)?;
-    if let Some(refused) = crate::explorer::overlays::refusal(&params) {
-        return Err(CliError::input(format!("{}: {refused}", preset.name)));
-    }
-    let compare = match &args.compare {
-        Some(c) => {
-            let other = load_target(c)?;
-            let cp = overrides::apply(&other.params, &sets)
-                .map_err(|e| CliError::input(format!("--compare {}: {e}", other.name)))?;
-            if let Some(refused) = crate::explorer::overlays::refusal(&cp) {
-                return Err(CliError::input(format!(
-                    "--compare {}: {refused}",
-                    other.name
-                )));
-            }
-            Some(other)
-        }
-        None => None,
-    };
-    Ok(crate::explorer::Opening {
-        preset,
-        sets,
-        lesson,
-        compare,
-    })
-}
-
-/// `explore` (and no command): the interactive explorer over a running simulation of the
-/// preset of [`explore_preset`], its `--set` changes applied to every preset it loads.
-pub fn explore(args: &ExploreArgs) -> ExitCode {
-    use std::io::IsTerminal as _;
-    let opening = match explore_preset(args) {
-        Ok(found) => found,
-        Err(e) => return fail(&e),
-    };
-    if !(std::io::stdin().is_terminal() && std::io::stdout().is_terminal()) {
-        let target = args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET);
-        return fail(&CliError::input(format!(
-            "the explorer needs an interactive terminal; for a headless run use `poromix run {target}`"
-        )));
-    }
-    // A terminal that cannot address the cursor gets one line, before any control code.
-    let term = std::env::var("TERM").unwrap_or_default();
-    if let Some(why) = crate::explorer::term::refusal(&term, crate::explorer::term::terminfo_entry)
-    {
-        let target = args.target.as_deref().unwrap_or(presets::DEFAULT_PRESET);
-        return fail(&CliError::input(format!(
-            "{why}, which the explorer needs; for its screen as text use `poromix snapshot {target} --out F.txt` (or `--out -`), for a headless run `poromix run {target}`"
-        )));
-    }
-    let launch = crate::explorer::Launch {
-        theme: args.theme,
-        colors: args.colors.map(Into::into),
-        ascii: args.ascii,
-        mouse: args.mouse,
-        fps: args.fps,
-        paused: args.paused,
-    };
-    match crate::explorer::run(opening, &launch) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => fail(&CliError::Explorer(e.to_string())),
-    }
+/// No command in a build without the explorer (feature `tui` off): the commands it has, on
+/// stderr, and exit 2, as for any other missing argument.
+#[cfg(not(feature = "tui"))]
+pub fn no_command() -> ExitCode {
+    use clap::CommandFactory as _;
+    let help = Cli::command().render_help();
+    let _ = writeln!(
+        std::io::stderr(),
+        "poromix: this build has no explorer (built without the `tui` feature); give a command\n\n{help}"
+    );
+    ExitCode::from(EXIT_INPUT)
 }
 
 /// The most worker threads `--jobs` may ask for.
@@ -818,6 +630,7 @@ mod tests {
                 ),
                 EXIT_IO,
             ),
+            #[cfg(feature = "tui")]
             (CliError::Explorer("terminal gone".into()), EXIT_SOLVER),
         ];
         for (e, code) in cases {

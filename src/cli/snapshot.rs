@@ -3,11 +3,68 @@
 //! by the same renderer without a terminal (so a user's CI can snapshot it too); a PNG is
 //! the SVG rasterised with the embedded DejaVu Sans Mono (no system fonts needed).
 
-use super::{CliError, SnapshotArgs};
+use super::{CliError, SetArgs};
+use clap::Args;
+
+/// Arguments of `snapshot`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  poromix snapshot default --day 12 --field c --profiles --figure --out day12.png
+  poromix snapshot --lesson isotropy-front --scene 4 --reveal --figure --out scene4.svg
+  poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
+pub struct SnapshotArgs {
+    /// Preset name or TOML file (not with `--lesson`).
+    #[arg(required_unless_present = "lesson")]
+    pub target: Option<String>,
+    /// Draw a scene of a lesson (a builtin lesson's name or a lesson file): its preset,
+    /// changes, view, field, day and caption.
+    #[arg(long, value_name = "NAME|FILE", conflicts_with_all = ["target", "day", "field", "profiles", "compare"], requires = "scene")]
+    pub lesson: Option<String>,
+    /// The scene of `--lesson` to draw, from 1 (a question scene, `ask`: its question at
+    /// t = 0).
+    #[arg(long, value_name = "K", requires = "lesson")]
+    pub scene: Option<usize>,
+    /// Draw a question scene answered: at its day, with its caption (as `PageDown` shows it).
+    #[arg(long, requires = "scene")]
+    pub reveal: bool,
+    /// Run a second preset beside it and draw both (two heatmaps; the `--set`s apply to both).
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub compare: Option<String>,
+    /// The day to draw [default: the end time].
+    #[arg(long, allow_negative_numbers = true)]
+    pub day: Option<f64>,
+    /// Screen size in cells, WIDTHxHEIGHT.
+    #[arg(long, default_value = "120x36", value_name = "WxH")]
+    pub size: String,
+    /// The heatmap's field [default: xi].
+    #[arg(long, value_enum, ignore_case = true)]
+    pub field: Option<crate::sim::Field>,
+    /// Show the profiles over x instead of the probe over time (below 180 columns).
+    #[arg(long)]
+    pub profiles: bool,
+    /// A clean figure for slides: the preset, its changes and the time as the title, the
+    /// panels with their legends and axes; no key bar, run state, speed, step or iteration
+    /// counts.
+    #[arg(long)]
+    pub figure: bool,
+    /// The picture's background [default: dark].
+    #[arg(long, value_enum, default_value = "dark")]
+    pub theme: crate::explorer::Theme,
+    /// Pure ASCII, as `explore --ascii` draws it (a `.txt` of it is plain ASCII).
+    #[arg(long)]
+    pub ascii: bool,
+    /// The `--set`s.
+    #[command(flatten)]
+    pub overrides: SetArgs,
+    /// The picture: FILE.svg (colours), FILE.png (colours, 2 px per SVG unit, in the
+    /// embedded DejaVu Sans Mono), FILE.txt (characters, no colours), or `-`: the text to
+    /// standard output.
+    #[arg(long)]
+    pub out: std::path::PathBuf,
+}
 
 /// Exit 0 with the picture written; 1 when the run stopped before day D (the picture
 /// shows the stop); 2 for bad input; 3 when the file cannot be written.
-#[cfg(feature = "tui")]
 pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     use super::load_target;
     use crate::artifacts::atomic::write_atomic;
@@ -34,7 +91,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     )?;
     let (preset, sets, scene) = match (&args.lesson, args.scene) {
         (Some(name), Some(k)) => {
-            let lesson = crate::explorer::lesson::load(name)?;
+            let lesson = crate::lesson::load(name)?;
             let n = lesson.scenes.len();
             if !(1..=n).contains(&k) {
                 return Err(CliError::input(format!(
@@ -66,7 +123,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
             "--day {day}: out of range (allowed: 0 ..= time.end_days = {end})"
         )));
     }
-    if let Some(refused) = crate::explorer::overlays::refusal(&params) {
+    if let Some(refused) = crate::sim::cost::refusal(&params) {
         return Err(CliError::input(format!("{}: {refused}", preset.name)));
     }
     let compare = match (&scene, &args.compare) {
@@ -77,7 +134,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     if let Some(c) = &compare {
         let cp = overrides::apply(&c.params, &sets)
             .map_err(|e| CliError::input(format!("--compare {}: {e}", c.name)))?;
-        if let Some(refused) = crate::explorer::overlays::refusal(&cp) {
+        if let Some(refused) = crate::sim::cost::refusal(&cp) {
             return Err(CliError::input(format!("--compare {}: {refused}", c.name)));
         }
     }
@@ -87,7 +144,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         ColorMode::TrueColor
     };
     let theme = args.theme;
-    let field = args.field.unwrap_or(crate::explorer::history::Field::Xi);
+    let field = args.field.unwrap_or(crate::sim::Field::Xi);
     let mut app = picture::headless(
         picture::Headless {
             preset,
@@ -148,16 +205,7 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
     }
 }
 
-/// Without the explorer there is nothing to draw.
-#[cfg(not(feature = "tui"))]
-pub fn run(_: &SnapshotArgs) -> Result<u8, CliError> {
-    Err(CliError::input(
-        "snapshot needs the explorer: build poromix with the feature `tui`",
-    ))
-}
-
 /// `WIDTHxHEIGHT`, from `min_w`×`min_h` (the explorer's smallest screen) to 1000×1000.
-#[cfg(feature = "tui")]
 fn parse_size(text: &str, min_w: u16, min_h: u16) -> Result<(u16, u16), CliError> {
     let bad = || {
         CliError::input(format!(

@@ -177,7 +177,7 @@ pub fn parse_at(raw: &str) -> Result<Set, SetError> {
 }
 
 /// Parses every `--set` and then every `--at`.
-pub(crate) fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, SetError> {
+pub fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, SetError> {
     let mut all = parse_sets(sets)?;
     for a in ats {
         all.push(parse_at(a)?);

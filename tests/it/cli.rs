@@ -1767,7 +1767,7 @@ fn the_bare_command_is_explore_with_its_defaults() {
     };
     assert_eq!(
         format!("{args:?}"),
-        format!("{:?}", poromix::cli::ExploreArgs::default())
+        format!("{:?}", poromix::cli::explore::ExploreArgs::default())
     );
     assert_eq!(args.fps, poromix::explorer::DEFAULT_FPS);
 }
