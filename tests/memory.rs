@@ -1,9 +1,9 @@
 //! A run's memory is flat in its length: the peak of the bytes it holds, counted by an
 //! allocator that keeps a tally per thread, is the same for 100 days and for 400; and a
 //! protocol's work per time step is constant: the allocations of a run grow with its
-//! protocol's steps in proportion, not with their square. The allocator is this test
-//! binary's global one; its tallies are per thread, so the other tests running meanwhile do
-//! not count.
+//! protocol's steps in proportion, not with their square. The allocator is the global one of
+//! this test binary, which holds nothing else (no other test runs under it); its tallies are
+//! per thread all the same, so the harness's own threads do not count.
 
 use poromix::study::runner::{self, RunOptions};
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -565,9 +565,9 @@ fn the_lessons_the_book_shows_are_valid_and_true() {
     for block in page.split("```toml\n").skip(1) {
         let text = block.split("```").next().unwrap();
         if text.contains("[[scene]]") {
-            let lesson = poromix::explorer::lesson::parse(text, "lessons.md", None)
+            let lesson = poromix::lesson::parse(text, "lessons.md", None)
                 .unwrap_or_else(|e| panic!("{e}\n{text}"));
-            for scene in poromix::explorer::lesson::check(&lesson, 2).unwrap() {
+            for scene in poromix::lesson::check(&lesson, 2).unwrap() {
                 for (st, v) in &scene.verdicts {
                     assert!(v.holds, "scene {}: {st}: {}", scene.number, v.detail);
                 }

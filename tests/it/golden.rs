@@ -1,10 +1,12 @@
-//! The outputs compared with golden copies made before the files' writers were rewritten
-//! (tests/fixtures/golden-2ba0940): numbers equal to the bit, whatever their spelling.
+//! The outputs compared with golden copies (tests/fixtures/golden, first made at 2ba0940,
+//! before the files' writers were rewritten): numbers equal to the bit, whatever their
+//! spelling. `POROMIX_BLESS=1 cargo test --test it golden` writes the copies anew from the
+//! binary under test (its README says how to review them).
 
 use assert_cmd::Command;
 use std::path::Path;
 
-const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/golden-2ba0940");
+const GOLDEN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/golden");
 
 fn poromix(args: &[&str]) {
     let out = Command::cargo_bin("poromix")
@@ -27,7 +29,43 @@ fn same_cell(a: &str, b: &str) -> bool {
     }
 }
 
+/// With `POROMIX_BLESS` set, `new` becomes the golden copy `golden`; then they compare.
+fn bless(golden: &Path, new: &Path) {
+    if std::env::var_os("POROMIX_BLESS").is_some() {
+        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+        std::fs::copy(new, golden).unwrap();
+    }
+}
+
+/// With `POROMIX_BLESS` set, the README's "Blessed from:" line names what wrote the copies
+/// (`POROMIX_BLESS=1`: the binary under test; any other value is the name given).
+fn bless_readme() {
+    let Some(by) = std::env::var_os("POROMIX_BLESS") else {
+        return;
+    };
+    let by = by.to_string_lossy();
+    let by = if by == "1" {
+        "the binary under test".to_string()
+    } else {
+        by.into_owned()
+    };
+    let path = Path::new(GOLDEN).join("README.md");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("Blessed from:") {
+                format!("Blessed from: {by}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(&path, text.join("\n") + "\n").unwrap();
+}
+
 fn compare_csv(golden: &Path, new: &Path) {
+    bless(golden, new);
     let g = std::fs::read_to_string(golden).unwrap();
     let n = std::fs::read_to_string(new).unwrap();
     let (g, n): (Vec<&str>, Vec<&str>) = (g.lines().collect(), n.lines().collect());
@@ -77,6 +115,7 @@ fn same_json(path: &str, g: &serde_json::Value, n: &serde_json::Value) {
 }
 
 fn compare_json(golden: &Path, new: &Path) {
+    bless(golden, new);
     let read = |p: &Path| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
     };
@@ -88,6 +127,7 @@ fn outputs_match_the_golden_copies() {
     let dir = tempfile::tempdir().unwrap();
     let d = |s: &str| dir.path().join(s).to_string_lossy().into_owned();
     let golden = Path::new(GOLDEN);
+    bless_readme();
     for p in ["static-ic1-kg2-csat", "perfused-ic2-kg1-cthr"] {
         poromix(&["run", p, "--set", "time.end_days=1", "--out", &d(p)]);
         for f in ["probe.csv", "fields.csv"] {

@@ -11,7 +11,6 @@ mod engine_verification;
 mod explorer;
 mod finite_strain;
 mod golden;
-mod memory;
 mod paper_claims;
 mod protocol;
 mod robustness;
