@@ -1,5 +1,6 @@
-//! The shape of the source tree: no two modules import each other (directly or through
-//! others), and the release build is portable.
+//! The shape of the source tree: the layers ([`LAYERS`]: a module imports only from the
+//! layers below its own), the explorer's state apart from its view, no two modules that
+//! import each other (directly or through others), and a portable release build.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -115,6 +116,117 @@ fn reexported_from(code: &str, item: &str) -> Option<String> {
 
 fn related(a: &str, b: &str) -> bool {
     a.starts_with(&format!("{b}::")) || b.starts_with(&format!("{a}::"))
+}
+
+/// The layers of `src/`, lowest first: a module imports only from its own top-level module
+/// and from the layers below it (two modules of one layer not from each other). The table is
+/// docs/src/contributing.md's.
+const LAYERS: &[&[&str]] = &[
+    &["numerics"],
+    &["model"],
+    &["presets"],
+    &["sim"],
+    &["artifacts"],
+    &["plot"],
+    &["study"],
+    &["stats", "analysis"],
+    &["report"],
+    &["lesson"],
+    &["explorer"],
+    &["cli"],
+];
+
+/// The explorer's state: what `update` changes, tested without a terminal. None of it may
+/// name the view (`explorer::ui`, `explorer::picture`): the view reads the state, never the
+/// other way round.
+const EXPLORER_STATE: &[&str] = &[
+    "explorer::app",
+    "explorer::event",
+    "explorer::history",
+    "explorer::keymap",
+    "explorer::knobs",
+    "explorer::overlays",
+    "explorer::scale",
+    "explorer::worker",
+];
+
+/// The explorer's view, which its state must not name.
+const EXPLORER_VIEW: &[&str] = &["explorer::ui", "explorer::picture"];
+
+/// The layer of a module path: its top-level module's row of [`LAYERS`].
+fn layer(module: &str) -> Option<usize> {
+    let top = module.split("::").next()?;
+    LAYERS.iter().position(|row| row.contains(&top))
+}
+
+/// `module` is `of` or one of its submodules.
+fn within(module: &str, of: &str) -> bool {
+    module == of || module.starts_with(&format!("{of}::"))
+}
+
+/// Every import of `mods` that breaks the layers or names the explorer's view from its
+/// state, as "from → to (why)".
+fn violations(mods: &BTreeMap<String, String>) -> Vec<String> {
+    let mut out = Vec::new();
+    for (m, code) in mods {
+        let Some(from) = layer(m) else {
+            out.push(format!("{m}: in no layer of LAYERS"));
+            continue;
+        };
+        let top = m.split("::").next().unwrap_or_default();
+        for t in imports(m, code, mods) {
+            let t_top = t.split("::").next().unwrap_or_default();
+            if t_top == top {
+                let state = EXPLORER_STATE.iter().any(|s| within(m, s));
+                if state && EXPLORER_VIEW.iter().any(|v| within(&t, v)) {
+                    out.push(format!("{m} → {t} (the explorer's state names its view)"));
+                }
+                continue;
+            }
+            match layer(&t) {
+                Some(to) if to < from => {}
+                Some(to) if to == from => out.push(format!("{m} → {t} (one layer)")),
+                _ => out.push(format!("{m} → {t} (points up)")),
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn imports_follow_the_layers() {
+    let mods = modules();
+    let tops: BTreeSet<&str> = mods.keys().filter_map(|m| m.split("::").next()).collect();
+    let table: BTreeSet<&str> = LAYERS.iter().flat_map(|r| r.iter().copied()).collect();
+    let bad = violations(&mods);
+    assert!(bad.is_empty(), "imports against the layers:\n{}", bad.join("\n"));
+    assert_eq!(tops, table, "the top-level modules of src/ and LAYERS differ");
+}
+
+/// The check itself finds what it is for: an import that points up, one within a layer,
+/// and the explorer's state naming its view.
+#[test]
+fn the_layer_check_finds_each_kind_of_violation() {
+    let mods: BTreeMap<String, String> = [
+        ("model", "use crate::sim::Simulation;"),
+        ("sim", "use crate::model::Params;"),
+        ("stats", "use crate::analysis::x;"),
+        ("analysis", ""),
+        ("explorer", ""),
+        ("explorer::app", "use super::ui::draw;"),
+        ("explorer::ui", "use super::app::App;"),
+    ]
+    .into_iter()
+    .map(|(m, c)| (m.to_string(), c.to_string()))
+    .collect();
+    assert_eq!(
+        violations(&mods),
+        [
+            "explorer::app → explorer::ui (the explorer's state names its view)",
+            "model → sim (points up)",
+            "stats → analysis (one layer)",
+        ]
+    );
 }
 
 #[test]
