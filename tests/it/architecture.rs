@@ -199,8 +199,15 @@ fn imports_follow_the_layers() {
     let tops: BTreeSet<&str> = mods.keys().filter_map(|m| m.split("::").next()).collect();
     let table: BTreeSet<&str> = LAYERS.iter().flat_map(|r| r.iter().copied()).collect();
     let bad = violations(&mods);
-    assert!(bad.is_empty(), "imports against the layers:\n{}", bad.join("\n"));
-    assert_eq!(tops, table, "the top-level modules of src/ and LAYERS differ");
+    assert!(
+        bad.is_empty(),
+        "imports against the layers:\n{}",
+        bad.join("\n")
+    );
+    assert_eq!(
+        tops, table,
+        "the top-level modules of src/ and LAYERS differ"
+    );
 }
 
 /// The check itself finds what it is for: an import that points up, one within a layer,

@@ -1,9 +1,10 @@
-//! Every output file of every preset, a run with `--at` steps, a sweep and a sensitivity
-//! study, compared with a manifest of the same commands' files written by the binary of
+//! Every output file of every preset, a run with `--at` steps, a sweep, a sensitivity
+//! study, `reproduce` (its report, figures and summaries) and `converge` (what it prints),
+//! compared with a manifest of the same commands' files written by the binary of
 //! an earlier commit (tests/fixtures/unchanged/manifest.txt, whose first line names it):
 //! a change that should not change the numbers does not. Timing is left out: summary.json's
-//! `wall_seconds` and `solver_seconds`, and the line of SENSITIVITY.md that times the
-//! invocation; index.csv is compared as a set of rows (a parallel sweep writes them in the
+//! `wall_seconds` and `solver_seconds`, the line of SENSITIVITY.md that times the
+//! invocation, REPORT.md's times and converge's seconds of compute; index.csv is compared as a set of rows (a parallel sweep writes them in the
 //! order they finish).
 //!
 //! `POROMIX_BLESS=1 cargo test --test it unchanged` writes the manifest from the binary
@@ -39,6 +40,21 @@ fn run(bin: &Path, dir: &Path, args: &[&str]) {
         "{args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// Runs `bin` with `args` in `dir` and writes what it prints to `dir/name`.
+fn run_printing(bin: &Path, dir: &Path, args: &[&str], name: &str) {
+    let out = Command::new(bin)
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(dir.join(name), out.stdout).unwrap();
 }
 
 /// Runs the commands whose files the manifest lists, into `dir`.
@@ -112,6 +128,42 @@ fn write_outputs(bin: &Path, dir: &Path) {
             "sa",
         ],
     );
+    run(
+        bin,
+        dir,
+        &["reproduce", "--jobs", "2", "--out", "reproduce"],
+    );
+    std::fs::create_dir_all(dir.join("converge")).unwrap();
+    run_printing(
+        bin,
+        dir,
+        &["converge", "perfused-ic1-kg1-csat", "--days", "2"],
+        "converge/stdout.txt",
+    );
+}
+
+/// `line` without the times that end in ` s` (`4.2 s (wall)`, `720 steps, 0.01 s.`,
+/// `0.01 s of compute`): every number directly before ` s` becomes `T`.
+fn untimed(line: &str) -> String {
+    let mut out = String::new();
+    let mut rest = line;
+    while let Some(i) = rest.find(" s") {
+        let after = rest[i + 2..].chars().next();
+        let (head, tail) = rest.split_at(i);
+        let number = head
+            .rfind(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .map_or(0, |k| k + 1);
+        if number < head.len() && !after.is_some_and(char::is_alphanumeric) {
+            out.push_str(&head[..number]);
+            out.push('T');
+        } else {
+            out.push_str(head);
+        }
+        out.push_str(" s");
+        rest = &tail[2..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The bytes of `path` as compared: without timing, index.csv's rows in order.
@@ -139,8 +191,27 @@ fn compared(path: &Path) -> Vec<u8> {
             .collect::<Vec<_>>()
             .join("\n")
             .into_bytes(),
+        "REPORT.md" | "stdout.txt" => String::from_utf8(bytes)
+            .unwrap()
+            .lines()
+            .map(untimed)
+            .collect::<Vec<_>>()
+            .join("\n")
+            .into_bytes(),
         _ => bytes,
     }
+}
+
+#[test]
+fn times_are_left_out_and_nothing_else() {
+    assert_eq!(
+        untimed("Generated in 4.2 s (wall), 720 steps, 0.01 s. (5 runs, 0.01 s of compute)"),
+        "Generated in T s (wall), 720 steps, T s. (5 runs, T s of compute)"
+    );
+    assert_eq!(
+        untimed("φ_n 2 s1 − s2 is 3 steps"),
+        "φ_n 2 s1 − s2 is 3 steps"
+    );
 }
 
 /// Every file under `dir` but the locks (hidden files), in order, with a hash of what is
