@@ -550,6 +550,39 @@ impl History {
     }
 }
 
+/// Which steps a [`History`] keeps, followed without keeping them: the worker sends the
+/// UI only those ([`super::worker`]). It counts the kept steps and doubles its stride
+/// where the history thins (past [`CAP`] rows, to every other one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Stride {
+    /// Only steps that are multiples of this are kept ([`History::stride`]).
+    every: u64,
+    /// Steps kept since the last thinning ([`History::rows`]).
+    kept: usize,
+}
+
+impl Default for Stride {
+    fn default() -> Self {
+        Self { every: 1, kept: 0 }
+    }
+}
+
+impl Stride {
+    /// True when a history would keep `step`.
+    pub(crate) fn keeps(&self, step: u64) -> bool {
+        step.is_multiple_of(self.every)
+    }
+
+    /// Counts a kept step, thinning as the history does.
+    pub(crate) fn keep(&mut self) {
+        self.kept += 1;
+        if self.kept > CAP {
+            self.kept = self.kept.div_ceil(2);
+            self.every *= 2;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -574,6 +607,26 @@ mod tests {
             driven.stride
         );
         assert_eq!(driven, by_hand);
+    }
+
+    #[test]
+    fn the_stride_follows_the_history_through_its_thinnings() {
+        let (mut h, mut stride) = (History::default(), Stride::default());
+        for k in 0..(5 * CAP as u64) {
+            let keeps = stride.keeps(k);
+            if keeps {
+                stride.keep();
+            }
+            let rows = h.rows.len();
+            h.push(&synthetic(k, k as f64, &[0.0, 0.0]));
+            assert_eq!(keeps, h.rows.len() != rows, "step {k}");
+            assert_eq!(
+                (stride.every, stride.kept),
+                (h.stride, h.rows.len()),
+                "step {k}"
+            );
+        }
+        assert_eq!(h.stride, 8);
     }
 
     /// A snapshot at `step`, `t_days` with cumulative anisotropic times `a` (node 1 is the

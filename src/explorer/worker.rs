@@ -3,11 +3,11 @@
 //! drive it step by step; [`spawn`] runs it on a background thread at a given speed.
 
 use super::event::{ContinueError, Event, Failure, SimCommand, SimEvent, Speed};
+use super::history::Stride;
 use crate::model::params::Params;
 use crate::model::schema::{Key, Value};
-use crate::sim::SetupError;
-use crate::sim::StepStats;
-use crate::sim::{Observer, Simulation, Snapshot};
+use crate::sim::observe::Driver;
+use crate::sim::{Observer, SetupError, Simulation, Snapshot, SolverError, StepStats};
 use crate::study::output::{FieldGrid, Recorder};
 use crate::study::runner::RunOutcome;
 use crate::study::series::Series;
@@ -21,7 +21,9 @@ pub const FIELD_EVERY_HOURS: f64 = 6.0;
 /// The UI gets at most one update per this interval (~30 a second).
 pub const FRAME: Duration = Duration::from_millis(33);
 
-/// A simulation with its run state, and the events not yet handed out.
+/// A simulation with its run state, and the events not yet handed out. It drives the run
+/// with the driver `poromix run` uses ([`Driver`]), one step at a time, with the run's
+/// recorder, series and statistics as observers, and the [`Feed`] of what the UI is sent.
 #[derive(Debug)]
 pub struct Worker {
     params: Params,
@@ -31,44 +33,96 @@ pub struct Worker {
     /// Finished or stopped by the solver: nothing more to advance until a restart.
     done: bool,
     speed: Speed,
+    /// The run's driver: its solver time and stop.
+    driver: Driver,
     /// Every state of the current run, as `probe.csv` and `fields.csv` rows (bounded in
     /// memory: it spills to temporary files).
     recorder: Recorder,
-    batch: Vec<Snapshot>,
+    /// The run's probe history and step statistics, for the summary `s` saves.
+    series: Series,
+    stats: StepStats,
+    /// What the UI is sent of the run.
+    feed: Feed,
     out: Vec<SimEvent>,
     /// Pause at the first step at or after this day ([`SimCommand::RunTo`]).
     run_to: Option<f64>,
     /// The compared run, stepped to the main run's time after each of its steps.
     compare: Option<Lane>,
-    /// The run's probe history and step statistics, for the summary `s` saves.
-    series: Series,
-    stats: StepStats,
-    /// Time spent in the solver's steps, s.
-    solver_s: f64,
-    /// The solver's stop, once it stopped.
-    stop: Option<crate::sim::SolverError>,
 }
 
-/// A second run beside the main one ([`SimCommand::SetCompare`]).
+/// What the UI is sent of a run (an observer of every step): the states its
+/// [`History`](super::history::History) keeps ([`Stride`]), those that apply protocol
+/// steps (the history keeps every change), and at each update the newest state, which
+/// the header and the live probe show.
+#[derive(Debug, Default)]
+struct Feed {
+    /// The steps the UI's history keeps.
+    stride: Stride,
+    /// The states to send, oldest first.
+    batch: Vec<Snapshot>,
+    /// The newest state, when it is not the last of `batch` (its storage reused).
+    newest: Snapshot,
+    /// True when `newest` is to be sent after `batch`.
+    pending: bool,
+}
+
+impl Observer for Feed {
+    fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        let kept = self.stride.keeps(s.step);
+        if kept {
+            self.stride.keep();
+        }
+        if kept || !s.changes.is_empty() {
+            self.batch.push(s.clone());
+            self.pending = false;
+        } else {
+            self.newest.clone_from(s);
+            self.pending = true;
+        }
+        Ok(())
+    }
+}
+
+impl Feed {
+    /// True when there is something to send.
+    fn has_output(&self) -> bool {
+        self.pending || !self.batch.is_empty()
+    }
+
+    /// The states to send, oldest first, the newest last.
+    fn take(&mut self) -> Vec<Snapshot> {
+        let mut out = std::mem::take(&mut self.batch);
+        if std::mem::take(&mut self.pending) {
+            out.push(self.newest.clone());
+        }
+        out
+    }
+}
+
+/// A second run beside the main one ([`SimCommand::SetCompare`]), driven as the main one.
 #[derive(Debug)]
 struct Lane {
     params: Params,
     sim: Simulation,
+    driver: Driver,
     /// Finished or stopped.
     done: bool,
-    batch: Vec<Snapshot>,
-    stopped: Option<crate::sim::SolverError>,
+    feed: Feed,
+    stopped: Option<SolverError>,
 }
 
 impl Lane {
     fn new(params: Params) -> Result<Self, SetupError> {
         let sim = Simulation::new(params.clone())?;
-        let first = sim.snapshot();
+        let mut feed = Feed::default();
+        // The feed keeps everything in memory: it never fails.
+        let driver = Driver::start(&sim, &mut [&mut feed]).unwrap_or_default();
         Ok(Self {
             params,
             sim,
+            driver,
             done: false,
-            batch: vec![first],
+            feed,
             stopped: None,
         })
     }
@@ -81,20 +135,13 @@ impl Lane {
     }
 
     fn step(&mut self) {
-        if self.sim.is_finished() {
+        if self.driver.is_over(&self.sim) {
             self.done = true;
             return;
         }
-        match self.sim.step() {
-            Ok(_) => {
-                self.batch.push(self.sim.snapshot());
-                self.done = self.sim.is_finished();
-            }
-            Err(e) => {
-                self.done = true;
-                self.stopped = Some(e);
-            }
-        }
+        let _ = self.driver.step(&mut self.sim, &mut [&mut self.feed]);
+        self.done = self.driver.is_over(&self.sim);
+        self.stopped = self.driver.stop().cloned();
     }
 }
 
@@ -104,23 +151,21 @@ impl Worker {
         let sim = Simulation::new(params.clone())?;
         let mut w = Self {
             recorder: recorder_for(&params),
+            series: Series::default(),
+            stats: StepStats::new(),
             params,
             sim,
             epoch: 0,
             paused,
             done: false,
             speed,
-            batch: Vec::new(),
+            driver: Driver::default(),
+            feed: Feed::default(),
             out: Vec::new(),
             run_to: None,
             compare: None,
-            series: Series::default(),
-            stats: StepStats::new(),
-            solver_s: 0.0,
-            stop: None,
         };
-        w.reset_records();
-        w.keep_snapshot();
+        w.start_run();
         Ok(w)
     }
 
@@ -129,48 +174,55 @@ impl Worker {
         &self.recorder
     }
 
-    /// Empty records for a run of [`Self::params`] from t = 0.
-    fn reset_records(&mut self) {
+    /// Empty records for a run of [`Self::params`] from t = 0, and the driver's start: the
+    /// observers see the current state.
+    fn start_run(&mut self) {
         let p = &self.params;
         self.recorder = recorder_for(p);
         let grid = FieldGrid::new(FIELD_EVERY_HOURS, p.time.dt_hours);
         self.series = Series::new("explorer", p.time.end_days, p.culture.c_ext, grid).bounded();
         self.stats = StepStats::new();
-        self.solver_s = 0.0;
-        self.stop = None;
+        self.feed = Feed::default();
+        // The observers keep what they see in memory, or spill it to temporary files (a
+        // spill that fails is reported when the run is saved, `Recorder::write_csvs`):
+        // none of them fails.
+        let observers: &mut [&mut dyn Observer] = &mut [
+            &mut self.recorder,
+            &mut self.series,
+            &mut self.stats,
+            &mut self.feed,
+        ];
+        self.driver = Driver::start(&self.sim, observers).unwrap_or_default();
     }
 
-    /// Records the current state and keeps it for the next update.
-    fn keep_snapshot(&mut self) {
-        let s = self.sim.snapshot();
-        // In memory, or spilled to temporary files; a spill that fails is reported when
-        // the run is saved (`Recorder::write_csvs`).
-        let _ = self.recorder.observe(&s);
-        self.series.record(&s);
-        let _ = self.stats.observe(&s);
-        self.batch.push(s);
+    /// Takes one step of the main run through its driver.
+    fn step_main(&mut self) {
+        let observers: &mut [&mut dyn Observer] = &mut [
+            &mut self.recorder,
+            &mut self.series,
+            &mut self.stats,
+            &mut self.feed,
+        ];
+        let _ = self.driver.step(&mut self.sim, observers);
+        if self.driver.is_over(&self.sim) {
+            let _ = self.driver.finish(&self.sim, observers);
+        }
     }
 
     /// The summary of the run so far, as `poromix run` writes it: `completed` only once
     /// the run reached its end (a run saved midway says where it was), the wall and solver
     /// times those of the worker's steps (a session's pauses are not the run's).
     fn summary(&self, preset: &str, overrides: &[String]) -> crate::artifacts::summary::Summary {
-        let outcome = RunOutcome {
-            preset: preset.to_string(),
-            params: self.params.clone(),
-            series: self.series.clone(),
-            files: None,
-            steps: self.sim.steps(),
-            stats: self.stats.clone(),
-            wall_s: self.solver_s,
-            solver_s: self.solver_s,
-            error: self.stop.clone(),
-            field_every_hours: FIELD_EVERY_HOURS,
-            max_oxygen_peclet: self.sim.max_oxygen_peclet(),
-            protocol: self.sim.applied_changes().to_vec(),
-        };
+        let outcome = RunOutcome::driven(
+            preset,
+            self.params.clone(),
+            &self.sim,
+            (self.series.clone(), self.stats.clone()),
+            self.driver.end(&self.sim),
+            FIELD_EVERY_HOURS,
+        );
         let mut summary = outcome.summary("explorer", overrides);
-        if !self.sim.is_finished() && self.stop.is_none() {
+        if !self.sim.is_finished() && self.driver.stop().is_none() {
             summary.completed = false;
             summary.warnings.push(format!(
                 "saved from the explorer at day {} of {}: the run had not reached its end",
@@ -254,12 +306,12 @@ impl Worker {
 
     /// True when there are events to hand out.
     pub fn has_output(&self) -> bool {
-        !self.batch.is_empty()
+        self.feed.has_output()
             || !self.out.is_empty()
             || self
                 .compare
                 .as_ref()
-                .is_some_and(|l| !l.batch.is_empty() || l.stopped.is_some())
+                .is_some_and(|l| l.feed.has_output() || l.stopped.is_some())
     }
 
     /// Obeys one command; false on [`SimCommand::Quit`].
@@ -318,7 +370,6 @@ impl Worker {
     /// Starts `params` from t = 0 in a new epoch; refused parameters restart the old ones.
     fn restart(&mut self, params: Params) {
         self.epoch += 1;
-        self.batch.clear();
         self.done = false;
         self.run_to = None;
         if let Some(lane) = self.compare.take() {
@@ -341,8 +392,7 @@ impl Worker {
                 }
             }
         }
-        self.reset_records();
-        self.keep_snapshot();
+        self.start_run();
     }
 
     /// Adds `set` as a protocol step at the current day and lets the simulation continue
@@ -403,16 +453,16 @@ impl Worker {
 
     fn flush_batch(&mut self) {
         if let Some(lane) = &mut self.compare
-            && (!lane.batch.is_empty() || lane.stopped.is_some())
+            && (lane.feed.has_output() || lane.stopped.is_some())
         {
             self.out.push(SimEvent::Compare {
                 epoch: self.epoch,
-                snapshots: std::mem::take(&mut lane.batch),
+                snapshots: lane.feed.take(),
                 stopped: lane.stopped.take(),
             });
         }
-        if !self.batch.is_empty() {
-            let snapshots = std::mem::take(&mut self.batch);
+        if self.feed.has_output() {
+            let snapshots = self.feed.take();
             self.out.push(SimEvent::Update {
                 epoch: self.epoch,
                 snapshots,
@@ -443,25 +493,16 @@ impl Worker {
             self.emit(SimEvent::Finished { epoch: self.epoch });
             return;
         }
-        let start = Instant::now();
-        let stepped = self.sim.step();
-        self.solver_s += start.elapsed().as_secs_f64();
-        match stepped {
-            Ok(_) => {
-                self.keep_snapshot();
-                if self.sim.is_finished() {
-                    self.done = true;
-                    self.emit(SimEvent::Finished { epoch: self.epoch });
-                }
-            }
-            Err(error) => {
-                self.done = true;
-                self.stop = Some(error.clone());
-                self.emit(SimEvent::Stopped {
-                    epoch: self.epoch,
-                    error,
-                });
-            }
+        self.step_main();
+        if let Some(error) = self.driver.stop().cloned() {
+            self.done = true;
+            self.emit(SimEvent::Stopped {
+                epoch: self.epoch,
+                error,
+            });
+        } else if self.sim.is_finished() {
+            self.done = true;
+            self.emit(SimEvent::Finished { epoch: self.epoch });
         }
     }
 
@@ -599,6 +640,7 @@ fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::explorer::history::History;
     use crate::presets;
     use std::sync::mpsc;
 
@@ -689,6 +731,56 @@ mod tests {
         drop(cmd_tx);
         assert!(matches!(ev_rx.recv().unwrap(), Event::Sim(SimEvent::Gone)));
         h.join().unwrap();
+    }
+
+    /// Steps `w` to its end, handing out events every `every` steps (as frames would).
+    fn run_out(w: &mut Worker, every: usize) -> Vec<SimEvent> {
+        let mut evs = w.take_events();
+        let mut k = 0;
+        while w.is_active() {
+            w.advance();
+            k += 1;
+            if k % every == 0 {
+                evs.extend(w.take_events());
+            }
+        }
+        evs.extend(w.take_events());
+        evs
+    }
+
+    #[test]
+    fn it_sends_what_the_history_keeps_and_the_newest_state() {
+        // 4800 steps: the history thins once, so it keeps every other step.
+        let mut p = params(20.0);
+        p.time.dt_hours = 0.1;
+        let mut driven = History::default();
+        crate::sim::observe::run(&mut Simulation::new(p.clone()).unwrap(), &mut [&mut driven])
+            .unwrap();
+        assert_eq!(driven.stride, 2);
+        let mut w = Worker::new(p, false, Speed::Max).unwrap();
+        let mut fed = History::default();
+        let (mut sent, mut newest) = (0, Vec::new());
+        for ev in run_out(&mut w, 7) {
+            if let SimEvent::Update { snapshots, .. } = ev {
+                sent += snapshots.len();
+                for s in &snapshots {
+                    fed.push(s);
+                }
+                newest.push(snapshots.last().unwrap().step);
+            }
+        }
+        assert_eq!(fed, driven);
+        // Each update ends on the newest state: the steps handed out so far.
+        assert!(newest.windows(2).all(|w| w[1] > w[0]));
+        assert_eq!(newest.last(), Some(&4800));
+        // The 4097 states to the thinning and every other one after it (4449), and the
+        // odd steps that ended an update, of 4801.
+        let kept = 4097 + (4800 - 4096) / 2;
+        assert!(sent > kept && sent < kept + 4800 / 7, "{sent}");
+        // The summary is that of the run driven alone.
+        let summary = w.summary("x", &[]);
+        assert!(summary.completed);
+        assert_eq!(summary.steps, 4800);
     }
 
     #[test]

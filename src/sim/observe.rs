@@ -56,40 +56,99 @@ impl RunEnd {
 /// before the solver's stop); then [`Observer::finish`].
 /// A solver stop is an outcome ([`RunEnd::stop`]); only an observer's error is an `Err`.
 pub fn run(sim: &mut Simulation, observers: &mut [&mut dyn Observer]) -> std::io::Result<RunEnd> {
-    let mut snapshot = Snapshot::default();
-    notify(sim, observers, true, &mut snapshot)?;
-    let mut solver_seconds = 0.0;
-    let mut stop = None;
-    while !sim.is_finished() {
+    let mut driver = Driver::start(sim, observers)?;
+    while !driver.is_over(sim) {
+        driver.step(sim, observers)?;
+    }
+    driver.finish(sim, observers)
+}
+
+/// [`run`] one step at a time, for a caller that steps when it likes (the explorer's
+/// worker): [`Driver::start`], [`Driver::step`] until [`Driver::is_over`], then
+/// [`Driver::finish`]. The observers see what [`run`] would show them, step for step.
+#[derive(Debug, Default)]
+pub struct Driver {
+    /// The snapshot lent to the observers (its storage reused from step to step).
+    snapshot: Snapshot,
+    /// Wall time inside [`Simulation::step`] so far, s.
+    solver_seconds: f64,
+    /// The solver's stop, once it stopped.
+    stop: Option<SolverError>,
+}
+
+impl Driver {
+    /// Shows every observer the current state of `sim` (step 0 for a new simulation).
+    pub fn start(sim: &Simulation, observers: &mut [&mut dyn Observer]) -> std::io::Result<Self> {
+        let mut driver = Self::default();
+        notify(sim, observers, true, &mut driver.snapshot)?;
+        Ok(driver)
+    }
+
+    /// True once the run reached `time.end_days` or the solver stopped.
+    pub fn is_over(&self, sim: &Simulation) -> bool {
+        self.stop.is_some() || sim.is_finished()
+    }
+
+    /// Takes one step (none once the run is over) and shows it to the observers that
+    /// want it (the last one to all); a solver stop is kept ([`Self::stop`]) and the last
+    /// accepted state shown to those that did not want it.
+    pub fn step(
+        &mut self,
+        sim: &mut Simulation,
+        observers: &mut [&mut dyn Observer],
+    ) -> std::io::Result<()> {
+        if self.is_over(sim) {
+            return Ok(());
+        }
         let start = Instant::now();
         let stepped = sim.step();
-        solver_seconds += start.elapsed().as_secs_f64();
+        self.solver_seconds += start.elapsed().as_secs_f64();
         match stepped {
-            Ok(_) => notify(sim, observers, sim.is_finished(), &mut snapshot)?,
+            Ok(_) => notify(sim, observers, sim.is_finished(), &mut self.snapshot),
             Err(e) => {
                 // The last accepted state, for those that did not want it.
                 let step = sim.steps();
                 if observers.iter().any(|o| !o.wants(step)) {
-                    sim.snapshot_into(&mut snapshot);
+                    sim.snapshot_into(&mut self.snapshot);
                     for o in observers.iter_mut().filter(|o| !o.wants(step)) {
-                        o.observe(&snapshot)?;
+                        o.observe(&self.snapshot)?;
                     }
                 }
-                stop = Some(e);
-                break;
+                self.stop = Some(e);
+                Ok(())
             }
         }
     }
-    let end = RunEnd {
-        steps: sim.steps(),
-        t_days: sim.time_days(),
-        solver_seconds,
-        stop,
-    };
-    for o in observers.iter_mut() {
-        o.finish(&end)?;
+
+    /// Why the solver stopped, if it did.
+    pub fn stop(&self) -> Option<&SolverError> {
+        self.stop.as_ref()
     }
-    Ok(end)
+
+    /// How the run stands: where it is, its solver time, its stop (of a run not over
+    /// yet: the run so far).
+    pub fn end(&self, sim: &Simulation) -> RunEnd {
+        RunEnd {
+            steps: sim.steps(),
+            t_days: sim.time_days(),
+            solver_seconds: self.solver_seconds,
+            stop: self.stop.clone(),
+        }
+    }
+
+    /// Ends the run: [`Observer::finish`] for every observer, with how it ended (once: the
+    /// driver does not remember that it ended).
+    pub fn finish(
+        &self,
+        sim: &Simulation,
+        observers: &mut [&mut dyn Observer],
+    ) -> std::io::Result<RunEnd> {
+        let end = self.end(sim);
+        for o in observers.iter_mut() {
+            o.finish(&end)?;
+        }
+        Ok(end)
+    }
 }
 
 /// Lends one snapshot of `sim` to every observer that wants it (to all when `all`), taken

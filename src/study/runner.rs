@@ -151,23 +151,47 @@ pub fn execute_with(
         None => None,
     };
     stats.min_dt_s = stats.min_dt_s.min(params.dt_seconds());
-    Ok(RunOutcome {
-        preset: preset.to_string(),
+    let mut outcome = RunOutcome::driven(
+        preset,
         params,
-        series,
-        files,
-        steps: end.steps,
-        stats,
-        wall_s: start.elapsed().as_secs_f64(),
-        solver_s: end.solver_seconds,
-        error: end.stop,
-        field_every_hours: opts.field_every_hours,
-        max_oxygen_peclet: sim.max_oxygen_peclet(),
-        protocol: sim.applied_changes().to_vec(),
-    })
+        &sim,
+        (series, stats),
+        end,
+        opts.field_every_hours,
+    );
+    outcome.files = files;
+    outcome.wall_s = start.elapsed().as_secs_f64();
+    Ok(outcome)
 }
 
 impl RunOutcome {
+    /// The outcome of `sim` (running `params`, named `preset`) driven by
+    /// [`observe::run`] or an [`observe::Driver`] to `end` (or to where it is), with
+    /// `series` and `stats` as its observers: no files, the wall time the solver's.
+    pub fn driven(
+        preset: &str,
+        params: Params,
+        sim: &Simulation,
+        (series, stats): (Series, StepStats),
+        end: observe::RunEnd,
+        field_every_hours: f64,
+    ) -> Self {
+        Self {
+            preset: preset.to_string(),
+            params,
+            series,
+            files: None,
+            steps: end.steps,
+            stats,
+            wall_s: end.solver_seconds,
+            solver_s: end.solver_seconds,
+            error: end.stop,
+            field_every_hours,
+            max_oxygen_peclet: sim.max_oxygen_peclet(),
+            protocol: sim.applied_changes().to_vec(),
+        }
+    }
+
     /// True when the run reached `time.end_days`.
     pub fn completed(&self) -> bool {
         self.error.is_none()
