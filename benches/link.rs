@@ -67,7 +67,7 @@ fn seconds(w: u16, h: u16, field: Field, colors: ColorMode) -> Vec<u64> {
     )
     .expect("terminal");
     let mut s = Session::new(terminal, app, SyncDriver::new(worker));
-    s.app.size = (w, h);
+    s.app.screen.size = (w, h);
     s.draw().expect("draw");
     // `h` until the field shows, as a user would.
     while s.app.field != field {

@@ -259,7 +259,7 @@ where
     /// A session with no frame drawn yet and a suspension that does nothing.
     pub fn new(terminal: Terminal<B>, mut app: App, driver: D) -> Self {
         if let Ok(size) = terminal.size() {
-            app.size = (size.width, size.height);
+            app.screen.size = (size.width, size.height);
         }
         Self {
             terminal,
@@ -357,7 +357,7 @@ where
                             // By the name's format; an SVG for any other name.
                             let format =
                                 picture::Format::from_path(&path).unwrap_or(picture::Format::Svg);
-                            let bytes = picture::encode(&buf, self.app.colors.theme, format)
+                            let bytes = picture::encode(&buf, self.app.screen.colors.theme, format)
                                 .map_err(std::io::Error::other)?;
                             write_new(&path, &bytes)
                         })
@@ -393,7 +393,7 @@ where
     /// waits behind another).
     pub fn draw(&mut self) -> Result<(), B::Error> {
         let app = &self.app;
-        let mut drawn = app.drawn;
+        let mut drawn = app.screen.drawn;
         let start = Instant::now();
         let mut rendered = Duration::ZERO;
         self.terminal.draw(|f| {
@@ -412,7 +412,7 @@ where
                 .saturating_sub(rendered),
             now,
         );
-        self.app.drawn = drawn;
+        self.app.screen.drawn = drawn;
         self.frames += 1;
         self.last_frame = Some(Instant::now());
         Ok(())
@@ -675,13 +675,13 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     };
     let mouse = launch.mouse;
     let app = App::new(preset, options);
-    let worker = app.worker(app.paused, Speed::LADDER[app.speed_index])?;
+    let worker = app.worker(app.paused, Speed::LADDER[app.control.speed_index])?;
     let signals = ending_signals()?;
     let guard = Restore;
     // Raw mode, the alternate screen and the panic hook that restores them, as ratatui
     // sets them up; then a terminal on stdout through the 16-colour rewriting.
     drop(ratatui::try_init()?);
-    let basic16 = app.colors.mode == ColorMode::Ansi16;
+    let basic16 = app.screen.colors.mode == ColorMode::Ansi16;
     let frames = link::Frames::new(sgr::Basic16::new(io::stdout(), basic16));
     let written = frames.counter();
     let terminal: Tty = Terminal::new(CrosstermBackend::new(frames))?;

@@ -321,7 +321,7 @@ fn switch_preset() {
     assert_ui_snapshot!("picker", text(buffer(&s)));
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.preset.name, "static-ic2-kg1-csat");
-    assert_eq!(s.driver.worker.epoch(), s.app.epoch);
+    assert_eq!(s.driver.worker.epoch(), s.app.control.epoch);
     // Esc closes the picker without loading.
     key(&mut s, 'p');
     press(&mut s, KeyCode::Down);
@@ -471,7 +471,7 @@ fn parameter_panel_what_if_and_invalid_values() {
     assert_ui_snapshot!("panel_invalid", t);
     press(&mut s, KeyCode::Enter);
     assert!(matches!(
-        s.app.overlay,
+        s.app.display.overlay,
         poromix::explorer::overlays::Overlay::Params(_)
     ));
     assert_eq!(step(&s), 6, "invalid values do not restart");
@@ -538,7 +538,7 @@ fn baseline_is_a_dim_ghost() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 72);
     key(&mut s, 'b');
-    assert!(s.app.baseline.is_some());
+    assert!(s.app.display.baseline.is_some());
     key(&mut s, 'e');
     for _ in 0..11 {
         press(&mut s, KeyCode::Down);
@@ -690,7 +690,7 @@ fn the_panel_says_what_each_parameter_is_in_the_screens_units() {
     // ← undoes it: the preset's values again.
     press(&mut s, KeyCode::Left);
     assert_eq!(s.app.preset.params, {
-        let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.overlay else {
+        let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.display.overlay else {
             panic!("the panel");
         };
         ed.params.clone()
@@ -878,9 +878,15 @@ fn overlays_close_on_q_and_esc_without_quitting() {
         for close in [KeyCode::Char('q'), KeyCode::Esc] {
             let mut s = session(80, 24, ColorMode::TrueColor);
             key(&mut s, open);
-            assert_ne!(s.app.overlay, poromix::explorer::overlays::Overlay::None);
+            assert_ne!(
+                s.app.display.overlay,
+                poromix::explorer::overlays::Overlay::None
+            );
             press(&mut s, close);
-            assert_eq!(s.app.overlay, poromix::explorer::overlays::Overlay::None);
+            assert_eq!(
+                s.app.display.overlay,
+                poromix::explorer::overlays::Overlay::None
+            );
             assert!(!s.app.should_quit(), "{open} then {close:?} quit");
         }
     }
@@ -1022,14 +1028,14 @@ fn time_cursor_moves_marks_every_view_and_end_returns_to_live() {
     let mut s = session(120, 36, ColorMode::TrueColor);
     advance(&mut s, 240); // day 10
     key(&mut s, ' ');
-    assert_eq!(s.app.cursor, None);
+    assert_eq!(s.app.display.cursor, None);
     // From live, ← goes 1/60 of the run (half a day) back from the newest state.
     press(&mut s, KeyCode::Left);
-    assert_eq!(s.app.cursor, Some(9.5));
+    assert_eq!(s.app.display.cursor, Some(9.5));
     for _ in 0..9 {
         press(&mut s, KeyCode::Left);
     }
-    assert_eq!(s.app.cursor, Some(5.0));
+    assert_eq!(s.app.display.cursor, Some(5.0));
     let screen_text = text(buffer(&s));
     assert!(screen_text.contains("cursor t = 5.00 d"), "{screen_text}");
     // The strips' values are the probe's at day 5 (the row nearest before it).
@@ -1049,20 +1055,20 @@ fn time_cursor_moves_marks_every_view_and_end_returns_to_live() {
     assert_ui_snapshot!("cursor_at_day_5", screen(&s));
     // Home goes to t = 0, → past the newest state is live again, End is live at once.
     press(&mut s, KeyCode::Home);
-    assert_eq!(s.app.cursor, Some(0.0));
+    assert_eq!(s.app.display.cursor, Some(0.0));
     press(&mut s, KeyCode::End);
-    assert_eq!(s.app.cursor, None);
+    assert_eq!(s.app.display.cursor, None);
     assert!(!text(buffer(&s)).contains("cursor t ="));
     press(&mut s, KeyCode::Left);
     press(&mut s, KeyCode::Right);
-    assert_eq!(s.app.cursor, None);
+    assert_eq!(s.app.display.cursor, None);
     // The cursor stays put while the run goes on, and a restart forgets it.
     press(&mut s, KeyCode::Left);
     key(&mut s, ' ');
     advance(&mut s, 24);
-    assert_eq!(s.app.cursor, Some(9.5));
+    assert_eq!(s.app.display.cursor, Some(9.5));
     key(&mut s, 'r');
-    assert_eq!(s.app.cursor, None);
+    assert_eq!(s.app.display.cursor, None);
 }
 
 #[test]
@@ -1187,7 +1193,7 @@ fn help_stops_at_its_last_line() {
     for _ in 0..200 {
         press(&mut s, KeyCode::Down);
     }
-    let end = match s.app.overlay {
+    let end = match s.app.display.overlay {
         poromix::explorer::overlays::Overlay::Help(n) => n,
         ref other => panic!("{other:?}"),
     };
@@ -1196,7 +1202,9 @@ fn help_stops_at_its_last_line() {
     assert!(t.contains("w, s and x write into out/"), "{t}");
     // One step up moves at once (no presses were stored past the end).
     press(&mut s, KeyCode::Up);
-    assert!(matches!(s.app.overlay, poromix::explorer::overlays::Overlay::Help(n) if n == end - 1));
+    assert!(
+        matches!(s.app.display.overlay, poromix::explorer::overlays::Overlay::Help(n) if n == end - 1)
+    );
     press(&mut s, KeyCode::Home);
     assert!(text(buffer(&s)).contains("Preset static-ic1-kg2-csat"));
     press(&mut s, KeyCode::End);
@@ -1209,11 +1217,14 @@ fn light_theme_and_ascii_curves() {
     advance(&mut s, 48);
     key(&mut s, ' ');
     key(&mut s, 't');
-    assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Light);
+    assert_eq!(s.app.screen.colors.theme, poromix::explorer::Theme::Light);
     assert_ui_snapshot!("light_theme_80x24", screen(&s));
     // The projector: the explorer paints its own black, the curves in half blocks.
     key(&mut s, 't');
-    assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Projector);
+    assert_eq!(
+        s.app.screen.colors.theme,
+        poromix::explorer::Theme::Projector
+    );
     let b = buffer(&s);
     assert!(
         b.content().iter().all(|c| c.bg != Color::Reset),
@@ -1243,7 +1254,7 @@ fn light_theme_and_ascii_curves() {
     );
     assert_ui_snapshot!("projector_theme_80x24", screen(&s));
     key(&mut s, 't');
-    assert_eq!(s.app.colors.theme, poromix::explorer::Theme::Dark);
+    assert_eq!(s.app.screen.colors.theme, poromix::explorer::Theme::Dark);
     // --ascii: no braille anywhere, the curves in `*`.
     s.app.ascii = true;
     key(&mut s, 'h');
@@ -1282,7 +1293,7 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     key(&mut s, ' ');
     // N = 20: 21 row nodes, ↑ moves one node (L/20) towards the fluid.
     press(&mut s, KeyCode::Up);
-    assert_eq!(s.app.probe_row, Some(11));
+    assert_eq!(s.app.display.probe_row, Some(11));
     let t = text(buffer(&s));
     assert!(t.contains("probe x = 0.0550 cm · ↑/↓ moves"), "{t}");
     // The strip's value is that node's in the newest row.
@@ -1298,23 +1309,27 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     for _ in 0..30 {
         press(&mut s, KeyCode::Down);
     }
-    assert_eq!(s.app.probe_row, Some(0));
+    assert_eq!(s.app.display.probe_row, Some(0));
     // A click on the heatmap: its place and time.
-    let map = s.app.drawn.heatmap_map.unwrap();
+    let map = s.app.screen.drawn.heatmap_map.unwrap();
     click(
         &mut s,
         MouseEventKind::Down(MouseButton::Left),
         map.x + map.width / 6,
         map.y,
     );
-    assert_eq!(s.app.probe_row, Some(20)); // the top row: x = L
-    let t_click = s.app.cursor.expect("a time before the newest state");
+    assert_eq!(s.app.display.probe_row, Some(20)); // the top row: x = L
+    let t_click = s
+        .app
+        .display
+        .cursor
+        .expect("a time before the newest state");
     assert!((t_click - 5.0).abs() < 0.5, "{t_click}");
     // The wheel moves the cursor; a click outside the map does nothing.
     click(&mut s, MouseEventKind::ScrollDown, 0, 0);
-    assert!((s.app.cursor.unwrap() - (t_click - 0.5)).abs() < 1e-9);
+    assert!((s.app.display.cursor.unwrap() - (t_click - 0.5)).abs() < 1e-9);
     click(&mut s, MouseEventKind::Down(MouseButton::Left), 1, 1);
-    assert_eq!(s.app.probe_row, Some(20));
+    assert_eq!(s.app.display.probe_row, Some(20));
     assert_ui_snapshot!("probe_at_the_fluid_cursor_by_click", text(buffer(&s)));
 }
 
@@ -1325,7 +1340,7 @@ fn profiles_between_rows_draw_only_their_curves() {
     let mut s = session_with(p, 120, 36, ColorMode::Ansi256, PathBuf::from("out"));
     advance(&mut s, 99);
     key(&mut s, ' ');
-    s.app.cursor = Some(2.04);
+    s.app.display.cursor = Some(2.04);
     key(&mut s, 'v');
     let t = text(buffer(&s));
     // The only dots are the levels' lines (c_thr, the switch), each a row of them.
@@ -1343,7 +1358,7 @@ fn the_four_fractions_on_one_axis_like_fig_2() {
     advance(&mut s, 120);
     key(&mut s, ' ');
     key(&mut s, 'a');
-    assert!(s.app.shared_axis);
+    assert!(s.app.display.shared_axis);
     let t = text(buffer(&s));
     // The paper's line styles name the fractions (solid, dashed, dotted, dash-dot).
     for legend in ["── φ_n", "╌╌ φ_v", "┈┈ φ_q", "─· φ_ECM", "dim: baseline"] {
@@ -1361,7 +1376,7 @@ fn the_four_fractions_on_one_axis_like_fig_2() {
     );
     key(&mut n, 'a');
     // A strip each again, with its y ticks.
-    assert!(!n.app.shared_axis && text(buffer(&n)).contains("┤"));
+    assert!(!n.app.display.shared_axis && text(buffer(&n)).contains("┤"));
 }
 
 fn rgb((r, g, b): (u8, u8, u8)) -> Color {
@@ -1408,7 +1423,7 @@ fn synthetic_run(s: &mut S, end_days: f64) {
         }
         t += dt;
     }
-    let epoch = s.app.epoch;
+    let epoch = s.app.control.epoch;
     s.handle(Event::Sim(SimEvent::Update { epoch, snapshots }))
         .expect("draw");
 }
@@ -1428,7 +1443,7 @@ fn cells(buf: &Buffer, area: ratatui::layout::Rect) -> Vec<(Color, Color, String
 #[test]
 fn the_xi_heatmap_colours_the_time_weighted_anisotropic_share() {
     let mut s = session(100, 30, ColorMode::TrueColor);
-    let map = s.app.drawn.heatmap_map.unwrap();
+    let map = s.app.screen.drawn.heatmap_map.unwrap();
     // 12 h per column: three pairs of intervals, a share of exactly 1/4 at nodes 7–13.
     synthetic_run(&mut s, f64::from(map.width) * 0.5);
     let b = buffer(&s);
@@ -1545,7 +1560,7 @@ fn the_probe_has_a_band_of_its_anisotropic_share() {
     );
     // At the cursor the band, the strips and the header read the same time.
     press(&mut s, KeyCode::Left);
-    let t = s.app.cursor.unwrap();
+    let t = s.app.display.cursor.unwrap();
     let at = s.app.history.curves.share_at(t).unwrap();
     assert_eq!(s.app.probe_share(), Some(at));
     let screen_text = text(buffer(&s));
@@ -1692,6 +1707,7 @@ fn explore_set_applies_to_every_preset_of_the_session() {
     key(&mut s, 'p');
     let ic2 = s
         .app
+        .control
         .presets
         .iter()
         .position(|p| p.name == "static-ic2-kg1-csat")
@@ -1864,7 +1880,7 @@ fn a_lesson_steps_through_its_scenes_and_pauses_at_each_day() {
         (0, 0.5)
     );
     assert_eq!(s.app.preset.name, "static-ic1-kg2-csat");
-    assert!(s.app.sets.is_empty());
+    assert!(s.app.control.sets.is_empty());
 }
 
 const QUESTION_LESSON: &str = r#"
@@ -1975,7 +1991,7 @@ fn go_to_day_runs_there_and_pauses_or_moves_the_cursor_back() {
     key(&mut s, 'g');
     key(&mut s, '1');
     press(&mut s, KeyCode::Enter);
-    assert_eq!(s.app.cursor, Some(1.0));
+    assert_eq!(s.app.display.cursor, Some(1.0));
     // Not a day of the run: said, nothing runs.
     key(&mut s, 'g');
     for ch in "99".chars() {
@@ -1988,7 +2004,10 @@ fn go_to_day_runs_there_and_pauses_or_moves_the_cursor_back() {
     key(&mut s, 'g');
     key(&mut s, 'x');
     press(&mut s, KeyCode::Esc);
-    assert_eq!(s.app.overlay, poromix::explorer::overlays::Overlay::None);
+    assert_eq!(
+        s.app.display.overlay,
+        poromix::explorer::overlays::Overlay::None
+    );
 }
 
 #[test]
@@ -2013,15 +2032,15 @@ fn bookmarks_mark_days_jump_between_them_and_are_written_as_a_lesson() {
     key(&mut s, '2');
     press(&mut s, KeyCode::Enter);
     key(&mut s, 'm');
-    assert_eq!(s.app.bookmarks, [1.0, 2.0]);
+    assert_eq!(s.app.display.bookmarks, [1.0, 2.0]);
     press(&mut s, KeyCode::End);
     key(&mut s, '\'');
-    assert_eq!(s.app.cursor, Some(1.0));
+    assert_eq!(s.app.display.cursor, Some(1.0));
     key(&mut s, '\'');
-    assert_eq!(s.app.cursor, Some(2.0));
+    assert_eq!(s.app.display.cursor, Some(2.0));
     // m again on a mark removes it.
     key(&mut s, 'm');
-    assert_eq!(s.app.bookmarks, [1.0]);
+    assert_eq!(s.app.display.bookmarks, [1.0]);
     key(&mut s, 'm');
     key(&mut s, 'w');
     let written = dir.path().join("static-ic1-kg2-csat-lesson.toml");
@@ -2078,7 +2097,7 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
     assert_eq!(s.app.field, Field::C);
     assert_eq!(text(buffer(&s)).matches("both runs").count(), 2);
     key(&mut s, 'i');
-    assert!(s.app.independent_scales);
+    assert!(s.app.display.independent_scales);
     let t = text(buffer(&s));
     assert!(!t.contains("both runs"), "{t}");
     // Each run its own ticks: B's range in the label column where the plot has no room
@@ -2216,7 +2235,7 @@ fn a_refused_continue_keeps_the_panel_and_its_edits() {
         "{}",
         said.text
     );
-    let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.overlay else {
+    let poromix::explorer::overlays::Overlay::Params(ed) = &s.app.display.overlay else {
         panic!("the panel closed: {}", text(buffer(&s)));
     };
     assert_eq!(ed.params.cells.k_g, 1e-6, "the edit is kept");
@@ -2242,7 +2261,7 @@ fn continuing_live_is_a_protocol_step_that_run_reproduces_bit_for_bit() {
     );
     advance(&mut s, 168);
     assert_eq!(step(&s), 168);
-    let epoch = s.app.epoch;
+    let epoch = s.app.control.epoch;
     key(&mut s, 'e');
     select_knob(&mut s, "culture.traction");
     // From 0, → goes to the ladder's lowest rung and 12 more reach the paper's 1.0
@@ -2255,7 +2274,7 @@ fn continuing_live_is_a_protocol_step_that_run_reproduces_bit_for_bit() {
         press(&mut s, KeyCode::Right);
     }
     key(&mut s, 'a');
-    assert_eq!(s.app.epoch, epoch, "no restart");
+    assert_eq!(s.app.control.epoch, epoch, "no restart");
     let p = &s.app.params;
     assert_eq!(p.culture.traction, 0.0, "the values at t = 0 stay");
     assert_eq!(p.protocol.len(), 1);
@@ -2378,10 +2397,10 @@ fn protocols_work_with_a_compared_run_and_a_baseline() {
     assert_eq!(s.app.in_force().cells.k_g, 1e-6);
     // Kept as a baseline, then a restart: the ghost is there, the protocol replays.
     key(&mut s, 'b');
-    assert!(s.app.baseline.is_some());
+    assert!(s.app.display.baseline.is_some());
     key(&mut s, 'r');
     advance(&mut s, 48);
-    assert!(s.app.baseline.is_some());
+    assert!(s.app.display.baseline.is_some());
     assert_eq!(s.app.history.changes.len(), 2, "the live step replays");
     assert!(text(buffer(&s)).contains("base "), "the baseline's row");
     // Enter puts an edit at t = 0; a key the protocol sets again later is said to be.
@@ -2433,7 +2452,7 @@ fn the_map_recolours_only_when_its_range_crosses_a_step() {
     }
     assert_eq!(s.app.field, Field::PhiN);
     advance(&mut s, 6);
-    let map = s.app.drawn.heatmap_map.unwrap();
+    let map = s.app.screen.drawn.heatmap_map.unwrap();
     let per_column = s.app.params.time.end_days / f64::from(map.width);
     // The columns whose days were all run by the frame before (the newest one fills up).
     let done = |s: &S, t: f64| {
@@ -2531,7 +2550,7 @@ fn written(app: &App, w: u16, h: u16) -> String {
         }
     }
     let tap = Tap::default();
-    let basic16 = app.colors.mode == ColorMode::Ansi16;
+    let basic16 = app.screen.colors.mode == ColorMode::Ansi16;
     let backend = CrosstermBackend::new(Basic16::new(tap.clone(), basic16));
     let mut t = Terminal::with_options(
         backend,
@@ -2570,7 +2589,7 @@ fn each_mode_writes_its_own_colour_codes() {
         poromix::explorer::Theme::Projector,
     ] {
         let mut s = session(120, 36, ColorMode::Ansi16);
-        s.app.colors.theme = theme;
+        s.app.screen.colors.theme = theme;
         advance(&mut s, 240);
         for _ in 0..2 {
             let out = written(&s.app, 120, 36);
@@ -2609,7 +2628,7 @@ fn each_mode_writes_its_own_colour_codes() {
 /// legend's bar, the share band), one line each: a mode's palette as written.
 fn palette(s: &S) -> String {
     let b = buffer(s);
-    let map = s.app.drawn.heatmap_map.unwrap_or_default();
+    let map = s.app.screen.drawn.heatmap_map.unwrap_or_default();
     let mut seen = std::collections::BTreeSet::new();
     for y in 0..b.area.height {
         for x in 0..b.area.width {
@@ -2642,7 +2661,7 @@ fn each_colour_mode_has_its_palette() {
         }
         // The 16 colours' maps: only the ramps' own few colours.
         if mode == ColorMode::Ansi16 {
-            let map = s.app.drawn.heatmap_map.unwrap();
+            let map = s.app.screen.drawn.heatmap_map.unwrap();
             for (fg, bg, _) in cells(buffer(&s), map) {
                 for c in [fg, bg] {
                     assert!(
@@ -2722,7 +2741,7 @@ fn ascii_screens_say_everything_in_ascii() {
 /// The main screen's cells of the heatmap's map, as the last frame drew them: there and
 /// with something drawn in them (not a frame drawn empty).
 fn map_is_drawn(s: &S) -> bool {
-    let Some(map) = s.app.drawn.heatmap_map else {
+    let Some(map) = s.app.screen.drawn.heatmap_map else {
         return false;
     };
     let b = buffer(s);

@@ -53,7 +53,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let Some((title, text)) = scene_text(app) else {
         return;
     };
-    let c = app.colors;
+    let c = app.screen.colors;
     // Too long for the frame: the scene's part, without the lesson's title.
     let title = if title.chars().count() + 2 > usize::from(area.width) {
         title

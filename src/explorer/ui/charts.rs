@@ -289,7 +289,7 @@ fn draw_chart<'a>(
 pub(super) fn draw_strips(app: &App, strips: &[Strip<'_>], frame: &mut Frame, area: Rect) {
     // Rows each way needs: a strip each, or a row for the fractions' chart and one for
     // each of the rest.
-    let needed = if app.shared_axis { 4 } else { 7 };
+    let needed = if app.display.shared_axis { 4 } else { 7 };
     let rows = usize::from(area.height);
     if rows < needed.min(strips.len()) && rows > 0 {
         let [shown, note] =
@@ -297,7 +297,7 @@ pub(super) fn draw_strips(app: &App, strips: &[Strip<'_>], frame: &mut Frame, ar
         // A strip a row, the last ones hidden.
         let keep = rows - 1;
         render_strips(
-            app.colors,
+            app.screen.colors,
             &app.params,
             &strips[..keep.min(strips.len())],
             frame,
@@ -307,18 +307,25 @@ pub(super) fn draw_strips(app: &App, strips: &[Strip<'_>], frame: &mut Frame, ar
             .iter()
             .map(|s| s.series.name(app.ascii))
             .collect();
-        let text = hidden_line(&hidden, !app.shared_axis && rows >= 4);
+        let text = hidden_line(&hidden, !app.display.shared_axis && rows >= 4);
         frame.render_widget(
-            Paragraph::new(fit(&text, usize::from(note.width))).style(app.colors.key()),
+            Paragraph::new(fit(&text, usize::from(note.width))).style(app.screen.colors.key()),
             note,
         );
         return;
     }
-    if app.shared_axis {
-        let baseline = app.baseline.is_some();
-        render_strips_shared(app.colors, &app.params, strips, baseline, frame, area);
+    if app.display.shared_axis {
+        let baseline = app.display.baseline.is_some();
+        render_strips_shared(
+            app.screen.colors,
+            &app.params,
+            strips,
+            baseline,
+            frame,
+            area,
+        );
     } else {
-        render_strips(app.colors, &app.params, strips, frame, area);
+        render_strips(app.screen.colors, &app.params, strips, frame, area);
     }
 }
 
@@ -742,8 +749,8 @@ pub(super) fn level(app: &App, series: Series) -> Option<f64> {
 
 /// The probe panel.
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
-    let title = match (app.probe_row, &app.latest) {
+    let c = app.screen.colors;
+    let title = match (app.display.probe_row, &app.latest) {
         (Some(_), _) => format!(
             " probe x = {:.4} cm · ↑/↓ moves ",
             app.probe_fraction() * app.params.domain.length_cm
@@ -755,7 +762,8 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let end = app.params.time.end_days.max(
-        app.baseline
+        app.display
+            .baseline
             .as_ref()
             .and_then(|b| b.curves.t_days.last().copied())
             .unwrap_or(0.0),
@@ -768,13 +776,14 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             .filter_map(|r| r.fields[f].get(j).map(|&v| (r.t_days, f64::from(v))))
             .collect()
     };
-    let at_t = app.cursor;
+    let at_t = app.display.cursor;
     let data: Vec<(Points, Points, Points)> = Series::ALL
         .iter()
-        .map(|&s| match app.probe_row {
+        .map(|&s| match app.display.probe_row {
             None => (
                 app.history.curves.points(s),
-                app.baseline
+                app.display
+                    .baseline
                     .as_ref()
                     .map(|b| b.curves.points(s))
                     .unwrap_or_default(),
@@ -785,7 +794,8 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             ),
             Some(j) => (
                 at_node(&app.history.rows, s, j),
-                app.baseline
+                app.display
+                    .baseline
                     .as_ref()
                     .map(|b| at_node(&b.rows, s, j))
                     .unwrap_or_default(),
@@ -813,9 +823,9 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             other,
             other_value: value_of(other),
             x_bounds: [0.0, end],
-            marker: app.cursor,
+            marker: app.display.cursor,
             level: level(app, series),
-            independent: app.independent_scales,
+            independent: app.display.independent_scales,
             ascii: app.ascii,
         })
         .collect();
@@ -861,7 +871,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
 /// column's time-weighted share ([`history::mean_share`]) in the ξ heatmap's colours (its
 /// glyphs without colours); the cursor's column is marked.
 fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
+    let c = app.screen.colors;
     let left = plot_left(area.width);
     if area.width <= left || area.height == 0 {
         return;
@@ -884,7 +894,7 @@ fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
     ]);
     frame.render_widget(Paragraph::new(text), label);
     // The solver's probe has its own series; a moved one is read from the rows.
-    let (times, shares): (Vec<f64>, Vec<f64>) = match app.probe_row {
+    let (times, shares): (Vec<f64>, Vec<f64>) = match app.display.probe_row {
         None => (
             app.history.curves.t_days.clone(),
             app.history.curves.share.clone(),
@@ -905,6 +915,7 @@ fn share_band(app: &App, end: f64, frame: &mut Frame, area: Rect) {
     let width = f64::from(band.width);
     let end = end.max(1e-12);
     let cursor_col = app
+        .display
         .cursor
         .map(|t| ((t / end * width).floor().max(0.0) as u16).min(band.width - 1));
     let buf = frame.buffer_mut();

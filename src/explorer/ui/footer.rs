@@ -86,14 +86,14 @@ fn locked(app: &App) -> bool {
 
 /// Rows the footer needs at `width` (at most [`MAX_LINES`]).
 pub fn height(app: &App, width: u16) -> u16 {
-    layout(width, locked(app), app.mouse)
+    layout(width, locked(app), app.screen.mouse)
         .len()
         .clamp(1, MAX_LINES) as u16
 }
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
-    let lines: Vec<Line> = layout(area.width, locked(app), app.mouse)
+    let c = app.screen.colors;
+    let lines: Vec<Line> = layout(area.width, locked(app), app.screen.mouse)
         .into_iter()
         .map(|entries| {
             let mut spans = Vec::new();

@@ -9,7 +9,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph};
 
 pub fn render(app: &App, text: &str, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
+    let c = app.screen.colors;
     let popup = centered(area, 44, 5);
     let block = super::panel(c, " go to day · Enter go · Esc cancel ");
     let lines = vec![

@@ -28,8 +28,8 @@ fn details(app: &App) -> Vec<(String, bool)> {
     };
     // Two runs: the session's changes (`--set`, a scene's `set`) apply to both.
     let description = match &app.compare {
-        Some(_) if !app.sets.is_empty() => {
-            let sets: Vec<String> = app.sets.iter().map(|s| s.text()).collect();
+        Some(_) if !app.control.sets.is_empty() => {
+            let sets: Vec<String> = app.control.sets.iter().map(|s| s.text()).collect();
             format!("{description} · {} apply to A and B", sets.join(", "))
         }
         _ => description,
@@ -134,7 +134,7 @@ fn fit_parts(parts: Vec<Part>, sep: &Span<'static>, width: u16) -> Line<'static>
 
 /// The header in `area`, on a screen `screen_h` rows high ([`height`]).
 pub fn render(app: &App, frame: &mut Frame, area: Rect, screen_h: u16) {
-    let c = app.colors;
+    let c = app.screen.colors;
     let bold = Style::new().add_modifier(Modifier::BOLD);
     let dim = c.dim();
     let sep = Span::styled(" │ ", dim);
@@ -223,7 +223,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, screen_h: u16) {
             vec![Span::raw(format!("heatmap {}", app.field.name(app.ascii)))],
         )];
     }
-    if let Some(t) = app.cursor {
+    if let Some(t) = app.display.cursor {
         l2.push(part(
             1,
             vec![
@@ -253,7 +253,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, screen_h: u16) {
             )],
         ));
     }
-    if let Some(b) = &app.baseline {
+    if let Some(b) = &app.display.baseline {
         l2.push(part(
             3,
             vec![Span::styled(format!("baseline: {}", b.label), dim)],

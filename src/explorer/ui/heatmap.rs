@@ -101,7 +101,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
 
 /// The heatmap of `run`.
 pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
+    let c = app.screen.colors;
     let (_, unit) = units::scale(app.field, run.params);
     // The share is named for what it draws, 1 − ξ (its unit is said in the legend); where
     // that and the run's label do not fit, by its symbol; the key hint where it fits.
@@ -182,7 +182,7 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
         so_far: run.history.range(app.field),
         known: run.known,
         shared_with: run.shared_with,
-        log_scale: app.log_scale,
+        log_scale: app.display.log_scale,
         locked: app.locked_range(app.field),
     });
     draw_map(
@@ -196,7 +196,7 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     );
     let buf = frame.buffer_mut();
     // The time cursor: a mark on the time axis under its column.
-    if let Some(t) = app.cursor
+    if let Some(t) = app.display.cursor
         && map.width > 0
     {
         let col = ((t / end.max(1e-12)) * f64::from(map.width)).floor();
@@ -213,7 +213,7 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     // Bookmarks (`m`): a mark on the time axis under their columns (a tick label there
     // stays, marked), the cursor's mark over them.
     if map.width > 0 {
-        for &b in &app.bookmarks {
+        for &b in &app.display.bookmarks {
             let col = ((b / end.max(1e-12)) * f64::from(map.width)).floor();
             let col = (col.max(0.0) as u16).min(map.width - 1);
             if let Some(cell) = buf.cell_mut((map.x + col, axis.y))
@@ -328,7 +328,7 @@ pub fn draw_map(
 
 /// The colour legend with the field's range.
 fn legend_line(app: &App, run: &Run<'_>, scale: &ColourScale, width: u16) -> Line<'static> {
-    let c = app.colors;
+    let c = app.screen.colors;
     let field = app.field;
     let mut spans = vec![Span::raw(" ".repeat(usize::from(AXIS_W)))];
     if field == Field::Xi {

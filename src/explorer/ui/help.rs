@@ -18,7 +18,7 @@ use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 /// The help's lines.
 fn lines(app: &App) -> Vec<Line<'static>> {
-    let c = app.colors;
+    let c = app.screen.colors;
     let bold = Style::new().add_modifier(Modifier::BOLD);
     let h = |s: &'static str| Line::styled(s, c.key());
     let mut lines = vec![
@@ -163,7 +163,7 @@ fn max_scroll(app: &App, area: Rect) -> u16 {
 /// Draws the help scrolled by `scroll` lines (never past its last line); returns the
 /// largest useful scroll.
 pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) -> u16 {
-    let c = app.colors;
+    let c = app.screen.colors;
     let at = popup(area);
     let end = max_scroll(app, area);
     let scroll = scroll.min(end);

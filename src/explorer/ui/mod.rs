@@ -47,12 +47,13 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
         return drawn;
     }
     let a = areas(app, area);
-    if let Some(bg) = app.colors.painted_background() {
+    if let Some(bg) = app.screen.colors.painted_background() {
         frame.render_widget(
             Block::new().style(
-                ratatui::style::Style::new()
-                    .bg(bg)
-                    .fg(app.colors.text(super::theme::foreground(app.colors.theme))),
+                ratatui::style::Style::new().bg(bg).fg(app
+                    .screen
+                    .colors
+                    .text(super::theme::foreground(app.screen.colors.theme))),
             ),
             area,
         );
@@ -67,7 +68,7 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
     match (&app.compare, a.alternating) {
         // Room for one heatmap of two: A's or B's (`c`), the key on its frame.
         (Some(other), true) => {
-            let (mut run, swap) = if app.show_compared {
+            let (mut run, swap) = if app.display.show_compared {
                 (heatmap::Run::compared(app, other), " c: A's heatmap ")
             } else {
                 (heatmap::Run::main(app), " c: B's heatmap ")
@@ -86,7 +87,7 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
     if !app.figure {
         footer::render(app, frame, a.footer);
     }
-    match &app.overlay {
+    match &app.display.overlay {
         Overlay::None => drawn.heatmap_map = heatmap::map_area(a.heatmap),
         Overlay::Help(scroll) => drawn.help_end = help::render(app, *scroll, frame, area),
         Overlay::Params(ed) => params::render(app, ed, frame, area),
@@ -114,7 +115,7 @@ pub struct Areas {
     /// The compared run's heatmap panel, when there is one and it has room.
     pub compared: Option<Rect>,
     /// Two runs, room for one heatmap: [`Areas::heatmap`] shows A's or B's
-    /// ([`App::show_compared`]).
+    /// ([`ViewState::show_compared`](crate::explorer::app::ViewState::show_compared)).
     pub alternating: bool,
     /// A lesson's caption, when there is one.
     pub caption: Option<Rect>,

@@ -122,7 +122,7 @@ fn file_value(key: Key, p: &Params) -> String {
 
 /// The help under the rows: the selected key as a preset file has it, and its meaning.
 fn about(app: &App, ed: &Editor) -> Vec<Line<'static>> {
-    let c = app.colors;
+    let c = app.screen.colors;
     let Some(k) = KNOBS.get(ed.selected) else {
         return Vec::new();
     };
@@ -144,7 +144,7 @@ fn about(app: &App, ed: &Editor) -> Vec<Line<'static>> {
 }
 
 pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
+    let c = app.screen.colors;
     let popup = centered(
         area,
         area.width.saturating_sub(4).min(84),
@@ -216,7 +216,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
 /// The status line when nothing is refused: the values in force, or valid edits and what
 /// Enter and `a` do with them.
 fn idle_or_valid(app: &App, ed: &Editor) -> Line<'static> {
-    let c = app.colors;
+    let c = app.screen.colors;
     if ed.params == ed.from {
         Line::styled(
             "the values in force now; change some, then Enter (restart) or a (continue)",

@@ -10,8 +10,8 @@ use ratatui::text::Line;
 use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 pub fn render(app: &App, sel: usize, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
-    let n = app.presets.len();
+    let c = app.screen.colors;
+    let n = app.control.presets.len();
     let popup = centered(
         area,
         area.width.saturating_sub(4).min(80),
@@ -31,20 +31,25 @@ pub fn render(app: &App, sel: usize, frame: &mut Frame, area: Rect) {
         .min(n.saturating_sub(visible));
     let width = usize::from(list.width);
     let lines: Vec<Line> = app
+        .control
         .presets
         .iter()
         .enumerate()
         .skip(first)
         .take(visible)
         .map(|(i, p)| {
-            let current = if i == app.preset_index { "●" } else { " " };
+            let current = if i == app.control.preset_index {
+                "●"
+            } else {
+                " "
+            };
             let text = format!("{current} {}", p.name);
             let text = format!("{:<width$}", fit(&text, width));
             Line::styled(text, if i == sel { c.selected() } else { Style::new() })
         })
         .collect();
     frame.render_widget(Paragraph::new(lines), list);
-    if let Some(p) = app.presets.get(sel) {
+    if let Some(p) = app.control.presets.get(sel) {
         let text = units::plain(&p.description);
         let text = if p.figures.is_empty() {
             text

@@ -34,7 +34,7 @@ fn at(points: &[(f64, f64)], frac: f64) -> Option<f64> {
 
 /// The profiles panel.
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let c = app.colors;
+    let c = app.screen.colors;
     let coord = if app.params.mechanics.kinematics == Kinematics::Finite {
         "X"
     } else {
@@ -60,7 +60,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let length = app.params.domain.length_cm;
     let t = app.view_t();
     let live_row = app.view_row();
-    let ghost_row = app.baseline.as_ref().and_then(|b| b.row_at(t));
+    let ghost_row = app.display.baseline.as_ref().and_then(|b| b.row_at(t));
     let other_row = app
         .compare
         .as_ref()
@@ -88,7 +88,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
             x_bounds: [0.0, length],
             marker: Some(probe_x),
             level: super::charts::level(app, series),
-            independent: app.independent_scales,
+            independent: app.display.independent_scales,
             ascii: app.ascii,
         })
         .collect();
