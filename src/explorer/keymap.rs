@@ -1,7 +1,8 @@
 //! The explorer's keys on its main screen: one table that the handler looks up and that the
 //! footer, the help screen and the book's generated key table (docs/src/explorer.md) read.
-//! (Inside an overlay, the overlay's own keys apply: ↑/↓, ←/→, Enter, Esc; see
-//! [`super::app`].)
+//! Inside an overlay the overlay's own keys apply: one table each ([`HELP_KEYS`],
+//! [`PICKER_KEYS`], [`PANEL_KEYS`], [`GOTO_KEYS`]) that its handler
+//! ([`super::overlays`]) looks up and its title names.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
@@ -340,6 +341,142 @@ pub const KEYMAP: &[Binding] = &[
     },
 ];
 
+/// What a key in an overlay does (each overlay's table says which keys do what).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OverlayAction {
+    /// Up a line or a row.
+    Up,
+    /// Down a line or a row.
+    Down,
+    /// Up a page.
+    PageUp,
+    /// Down a page.
+    PageDown,
+    /// To the first line or row.
+    First,
+    /// To the last line or row.
+    Last,
+    /// The highlighted value down.
+    Less,
+    /// The highlighted value up.
+    More,
+    /// Back to the preset's values.
+    Defaults,
+    /// Enter: go, load, restart.
+    Enter,
+    /// Continue the run with the values from now.
+    Continue,
+    /// Delete the last character typed.
+    Delete,
+    /// Close the overlay.
+    Close,
+}
+
+/// An overlay's keys, and how its title names them.
+#[derive(Debug)]
+pub struct OverlayKeys {
+    /// The overlay's name, first in its title.
+    pub name: &'static str,
+    /// Each key with its action.
+    pub keys: &'static [(KeyCode, OverlayAction)],
+    /// The (keys, label) pairs its title shows, in order (a label may be empty).
+    pub shown: &'static [(&'static str, &'static str)],
+}
+
+impl OverlayKeys {
+    /// The action of the key `code` in this overlay, if it has one.
+    pub fn action(&self, code: KeyCode) -> Option<OverlayAction> {
+        self.keys.iter().find(|(k, _)| *k == code).map(|(_, a)| *a)
+    }
+
+    /// The overlay's title: its name, then each shown key with its label, ` · ` between.
+    pub fn title(&self) -> String {
+        let mut parts = vec![self.name.to_string()];
+        parts.extend(self.shown.iter().map(|(keys, label)| {
+            if label.is_empty() {
+                keys.to_string()
+            } else {
+                format!("{keys} {label}")
+            }
+        }));
+        format!(" {} ", parts.join(" · "))
+    }
+}
+
+/// The help's keys (any other key closes it).
+pub const HELP_KEYS: OverlayKeys = OverlayKeys {
+    name: "help",
+    keys: &[
+        (KeyCode::Down, OverlayAction::Down),
+        (KeyCode::Char('j'), OverlayAction::Down),
+        (KeyCode::Up, OverlayAction::Up),
+        (KeyCode::Char('k'), OverlayAction::Up),
+        (KeyCode::PageDown, OverlayAction::PageDown),
+        (KeyCode::PageUp, OverlayAction::PageUp),
+        (KeyCode::End, OverlayAction::Last),
+        (KeyCode::Home, OverlayAction::First),
+    ],
+    shown: &[("↑/↓", "scroll"), ("any other key", "closes")],
+};
+
+/// The preset picker's keys.
+pub const PICKER_KEYS: OverlayKeys = OverlayKeys {
+    name: "presets",
+    keys: &[
+        (KeyCode::Esc, OverlayAction::Close),
+        (KeyCode::Char('p'), OverlayAction::Close),
+        (KeyCode::Char('q'), OverlayAction::Close),
+        (KeyCode::Enter, OverlayAction::Enter),
+        (KeyCode::Up, OverlayAction::Up),
+        (KeyCode::Char('k'), OverlayAction::Up),
+        (KeyCode::Down, OverlayAction::Down),
+        (KeyCode::Char('j'), OverlayAction::Down),
+        (KeyCode::Home, OverlayAction::First),
+        (KeyCode::End, OverlayAction::Last),
+    ],
+    shown: &[("↑/↓", "choose"), ("Enter", "load"), ("Esc", "cancel")],
+};
+
+/// The parameter panel's keys.
+pub const PANEL_KEYS: OverlayKeys = OverlayKeys {
+    name: "parameters",
+    keys: &[
+        (KeyCode::Esc, OverlayAction::Close),
+        (KeyCode::Char('e'), OverlayAction::Close),
+        (KeyCode::Char('q'), OverlayAction::Close),
+        (KeyCode::Up, OverlayAction::Up),
+        (KeyCode::Char('k'), OverlayAction::Up),
+        (KeyCode::Down, OverlayAction::Down),
+        (KeyCode::Char('j'), OverlayAction::Down),
+        (KeyCode::Left, OverlayAction::Less),
+        (KeyCode::Char('h'), OverlayAction::Less),
+        (KeyCode::Right, OverlayAction::More),
+        (KeyCode::Char('l'), OverlayAction::More),
+        (KeyCode::Char('d'), OverlayAction::Defaults),
+        (KeyCode::Enter, OverlayAction::Enter),
+        (KeyCode::Char('a'), OverlayAction::Continue),
+    ],
+    shown: &[
+        ("↑/↓", ""),
+        ("←/→", "change"),
+        ("d", "preset"),
+        ("Enter", "restart"),
+        ("a", "continue"),
+    ],
+};
+
+/// The "go to day" prompt's keys (digits and one `.` are typed).
+pub const GOTO_KEYS: OverlayKeys = OverlayKeys {
+    name: "go to day",
+    keys: &[
+        (KeyCode::Esc, OverlayAction::Close),
+        (KeyCode::Char('q'), OverlayAction::Close),
+        (KeyCode::Enter, OverlayAction::Enter),
+        (KeyCode::Backspace, OverlayAction::Delete),
+    ],
+    shown: &[("Enter", "go"), ("Esc", "cancel")],
+};
+
 fn bound() -> impl Iterator<Item = &'static (Key, Action)> {
     KEYMAP.iter().flat_map(|b| b.keys.iter())
 }
@@ -374,6 +511,24 @@ mod tests {
         for (i, k) in keys.iter().enumerate() {
             assert!(!keys[i + 1..].contains(k), "{k:?} bound twice");
         }
+    }
+
+    #[test]
+    fn each_overlay_binds_a_key_once_and_titles_name_its_keys() {
+        for o in [&HELP_KEYS, &PICKER_KEYS, &PANEL_KEYS, &GOTO_KEYS] {
+            for (i, (k, _)) in o.keys.iter().enumerate() {
+                assert!(!o.keys[i + 1..].iter().any(|(j, _)| j == k), "{k:?}");
+            }
+        }
+        assert_eq!(
+            PANEL_KEYS.title(),
+            " parameters · ↑/↓ · ←/→ change · d preset · Enter restart · a continue "
+        );
+        assert_eq!(GOTO_KEYS.title(), " go to day · Enter go · Esc cancel ");
+        assert_eq!(
+            PICKER_KEYS.action(KeyCode::Char('j')),
+            Some(OverlayAction::Down)
+        );
     }
 
     #[test]

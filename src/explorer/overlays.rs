@@ -1,8 +1,9 @@
 //! The overlays drawn over the main view — the help, the parameter panel and the preset
-//! picker — each with its state and its keys; [`super::ui`] draws them. A key in an overlay
+//! picker — each with its state and its keys (from [`super::keymap`]); the UI draws them. A key in an overlay
 //! gives the overlay's next state or what the app has to do ([`Picked`], [`Edited`]).
 
 use super::history;
+use super::keymap::{GOTO_KEYS, HELP_KEYS, OverlayAction, PANEL_KEYS, PICKER_KEYS};
 use super::knobs::KNOBS;
 use crate::model::Params;
 use crate::model::schema::{ParamError, SetErrorKind};
@@ -41,14 +42,14 @@ const GOTO_CHARS: usize = 12;
 /// A key in the "go to day" prompt holding `text`: digits and one `.` are typed,
 /// Backspace deletes, Enter goes, Esc closes.
 pub fn goto_key(mut text: String, key: &KeyEvent) -> GoTo {
-    match key.code {
-        KeyCode::Esc | KeyCode::Char('q') => GoTo::Close,
-        KeyCode::Enter => GoTo::Go(text),
-        KeyCode::Backspace => {
+    match (GOTO_KEYS.action(key.code), key.code) {
+        (Some(OverlayAction::Close), _) => GoTo::Close,
+        (Some(OverlayAction::Enter), _) => GoTo::Go(text),
+        (Some(OverlayAction::Delete), _) => {
             text.pop();
             GoTo::Stay(text)
         }
-        KeyCode::Char(ch)
+        (_, KeyCode::Char(ch))
             if (ch.is_ascii_digit() || (ch == '.' && !text.contains('.')))
                 && text.len() < GOTO_CHARS =>
         {
@@ -116,13 +117,13 @@ impl Editor {
 /// A key in the help scrolled by `scroll`, whose last useful scroll is `end`: the help
 /// scrolled anew, or closed by any other key.
 pub fn help_key(scroll: u16, key: &KeyEvent, end: u16) -> Overlay {
-    match key.code {
-        KeyCode::Down | KeyCode::Char('j') => Overlay::Help(scroll.saturating_add(1).min(end)),
-        KeyCode::Up | KeyCode::Char('k') => Overlay::Help(scroll.saturating_sub(1)),
-        KeyCode::PageDown => Overlay::Help(scroll.saturating_add(10).min(end)),
-        KeyCode::PageUp => Overlay::Help(scroll.saturating_sub(10)),
-        KeyCode::End => Overlay::Help(end),
-        KeyCode::Home => Overlay::Help(0),
+    match HELP_KEYS.action(key.code) {
+        Some(OverlayAction::Down) => Overlay::Help(scroll.saturating_add(1).min(end)),
+        Some(OverlayAction::Up) => Overlay::Help(scroll.saturating_sub(1)),
+        Some(OverlayAction::PageDown) => Overlay::Help(scroll.saturating_add(10).min(end)),
+        Some(OverlayAction::PageUp) => Overlay::Help(scroll.saturating_sub(10)),
+        Some(OverlayAction::Last) => Overlay::Help(end),
+        Some(OverlayAction::First) => Overlay::Help(0),
         _ => Overlay::None,
     }
 }
@@ -141,13 +142,13 @@ pub enum Picked {
 /// A key in the picker highlighting `sel` of `count` presets.
 pub fn picker_key(sel: usize, key: &KeyEvent, count: usize) -> Picked {
     let n = count.max(1);
-    match key.code {
-        KeyCode::Esc | KeyCode::Char('p') | KeyCode::Char('q') => Picked::Close,
-        KeyCode::Enter => Picked::Load(sel),
-        KeyCode::Up | KeyCode::Char('k') => Picked::Stay((sel + n - 1) % n),
-        KeyCode::Down | KeyCode::Char('j') => Picked::Stay((sel + 1) % n),
-        KeyCode::Home => Picked::Stay(0),
-        KeyCode::End => Picked::Stay(n - 1),
+    match PICKER_KEYS.action(key.code) {
+        Some(OverlayAction::Close) => Picked::Close,
+        Some(OverlayAction::Enter) => Picked::Load(sel),
+        Some(OverlayAction::Up) => Picked::Stay((sel + n - 1) % n),
+        Some(OverlayAction::Down) => Picked::Stay((sel + 1) % n),
+        Some(OverlayAction::First) => Picked::Stay(0),
+        Some(OverlayAction::Last) => Picked::Stay(n - 1),
         _ => Picked::Stay(sel),
     }
 }
@@ -173,28 +174,28 @@ impl Editor {
     pub fn key(mut self: Box<Self>, key: &KeyEvent, preset: &Params) -> Edited {
         let n = KNOBS.len();
         self.stopped = None;
-        match key.code {
-            KeyCode::Esc | KeyCode::Char('e') | KeyCode::Char('q') => return Edited::Close,
-            KeyCode::Up | KeyCode::Char('k') => self.selected = (self.selected + n - 1) % n,
-            KeyCode::Down | KeyCode::Char('j') => self.selected = (self.selected + 1) % n,
-            KeyCode::Left | KeyCode::Char('h') | KeyCode::Right | KeyCode::Char('l') => {
-                let up = matches!(key.code, KeyCode::Right | KeyCode::Char('l'));
+        match PANEL_KEYS.action(key.code) {
+            Some(OverlayAction::Close) => return Edited::Close,
+            Some(OverlayAction::Up) => self.selected = (self.selected + n - 1) % n,
+            Some(OverlayAction::Down) => self.selected = (self.selected + 1) % n,
+            Some(action @ (OverlayAction::Less | OverlayAction::More)) => {
+                let up = action == OverlayAction::More;
                 if let Some(k) = KNOBS.get(self.selected) {
                     self.stopped = k.nudge(&mut self.params, up).err();
                 }
                 self.error = refusal(&self.params);
             }
-            KeyCode::Char('d') => {
+            Some(OverlayAction::Defaults) => {
                 self.params = preset.clone();
                 self.error = None;
             }
-            KeyCode::Enter => {
+            Some(OverlayAction::Enter) => {
                 return match self.error.clone() {
                     Some(e) => Edited::Refused(self, e),
                     None => Edited::Apply(self),
                 };
             }
-            KeyCode::Char('a') => {
+            Some(OverlayAction::Continue) => {
                 return match self.error.clone() {
                     Some(e) => Edited::Refused(self, e),
                     None => Edited::Continue(self),

@@ -160,3 +160,39 @@ fn the_release_build_runs_on_any_x86_64() {
         ".cargo/config.toml picks a CPU: a binary built so may not start on an older one"
     );
 }
+
+#[test]
+fn the_explorer_s_state_does_not_name_its_ui() {
+    // The state and what it is made of: the app and its parts, what it remembers, the
+    // worker and the events, the overlays' state and the keys.
+    let state = [
+        "explorer::app",
+        "explorer::event",
+        "explorer::history",
+        "explorer::keymap",
+        "explorer::knobs",
+        "explorer::overlays",
+        "explorer::view",
+        "explorer::worker",
+    ];
+    let mods = modules();
+    let mut named = Vec::new();
+    for (m, code) in &mods {
+        if !state
+            .iter()
+            .any(|s| m == s || m.starts_with(&format!("{s}::")))
+        {
+            continue;
+        }
+        for t in imports(m, code, &mods) {
+            if t == "explorer::ui" || t.starts_with("explorer::ui::") {
+                named.push(format!("{m} → {t}"));
+            }
+        }
+    }
+    assert!(
+        named.is_empty(),
+        "state modules naming the UI:\n{}",
+        named.join("\n")
+    );
+}

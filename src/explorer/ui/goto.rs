@@ -11,7 +11,7 @@ use ratatui::widgets::{Clear, Paragraph};
 pub fn render(app: &App, text: &str, frame: &mut Frame, area: Rect) {
     let c = app.screen.colors;
     let popup = centered(area, 44, 5);
-    let block = super::panel(c, " go to day · Enter go · Esc cancel ");
+    let block = super::panel(c, crate::explorer::keymap::GOTO_KEYS.title());
     let lines = vec![
         Line::from(vec![
             Span::raw("day "),

@@ -167,7 +167,7 @@ pub fn render(app: &App, scroll: u16, frame: &mut Frame, area: Rect) -> u16 {
     let at = popup(area);
     let end = max_scroll(app, area);
     let scroll = scroll.min(end);
-    let block = super::panel(c, " help · ↑/↓ scroll · any other key closes ");
+    let block = super::panel(c, crate::explorer::keymap::HELP_KEYS.title());
     frame.render_widget(Clear, at);
     frame.render_widget(
         Paragraph::new(lines(app))

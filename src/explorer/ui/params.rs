@@ -150,10 +150,7 @@ pub fn render(app: &App, ed: &Editor, frame: &mut Frame, area: Rect) {
         area.width.saturating_sub(4).min(84),
         area.height.saturating_sub(2),
     );
-    let block = super::panel(
-        c,
-        " parameters · ↑/↓ · ←/→ change · d preset · Enter restart · a continue ",
-    );
+    let block = super::panel(c, crate::explorer::keymap::PANEL_KEYS.title());
     let inner = block.inner(popup);
     frame.render_widget(Clear, popup);
     frame.render_widget(block, popup);

@@ -17,7 +17,7 @@ pub fn render(app: &App, sel: usize, frame: &mut Frame, area: Rect) {
         area.width.saturating_sub(4).min(80),
         (n as u16 + 6).min(area.height.saturating_sub(2)),
     );
-    let block = super::panel(c, " presets · ↑/↓ choose · Enter load · Esc cancel ");
+    let block = super::panel(c, crate::explorer::keymap::PICKER_KEYS.title());
     let inner = block.inner(popup);
     frame.render_widget(Clear, popup);
     frame.render_widget(block, popup);
