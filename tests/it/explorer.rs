@@ -7,7 +7,7 @@ use poromix::explorer::history::{Field, History};
 use poromix::explorer::theme::{ANISOTROPIC_RGB, HALF_SHARE_RGB, ISOTROPIC_RGB, share_rgb};
 use poromix::explorer::{
     App, ColorMode, Command, Driver, Event, Options, Session, SimCommand, SimEvent, Speed,
-    SyncDriver, Worker,
+    SyncDriver, Waited, Worker,
 };
 use poromix::model::params::{Kinematics, SwitchTiming};
 use poromix::presets::{self, Preset};
@@ -21,57 +21,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 type S = Session<TestBackend, SyncDriver>;
-
-/// A number as the explorer prints it: `12`, `0.188`, `8.21e-3`, or cut by an overlay (`99.`).
-macro_rules! num {
-    () => {
-        r"\d+(?:\.\d*)?(?:e-?\d+)?"
-    };
-}
-
-/// The numbers the solver computes, as the screen shows them, each with its mask:
-/// iteration counts, the grown length, the probe's values and ranges and the cursor's
-/// readout, the heatmap scale's ends, a stop's last increment. An engine change that moves
-/// their digits leaves the snapshots alone; labels, units, days, steps, speeds, keys, the
-/// probe's place and the parameters' values stay, and the curves and colours are drawn
-/// from the solver's fields as before.
-const SOLVER_NUMBERS: [(&str, &str); 12] = [
-    (r"iterations \d+", "iterations [n]"),
-    (r"\(\d+ iterations", "([n] iterations"),
-    (r"length \d+\.\d+ cm", "length [num] cm"),
-    (
-        concat!(
-            r"\b(φ_n|φ_v|φ_q|φ_ECM|c|p|r/r̄|aniso|max|min|B|base)( +)",
-            num!()
-        ),
-        "${1}${2}[num]",
-    ),
-    // The y ticks: the strip's range (a compared run's own on the right).
-    (concat!(r"-?", num!(), r"┤"), "[num]┤"),
-    (concat!(r"├-?", num!()), "├[num]"),
-    (r"-?(?:inf|NaN)┤", "[num]┤"),
-    (concat!(r"mid ", num!()), "mid [num]"),
-    (concat!(num!(), r"( ?(?:% sat|%|Pa) ?▕)"), "[num]${1}"),
-    (
-        concat!(r"(▏ ?)", num!(), r"( ?(?:% sat|%|Pa))"),
-        "${1}[num]${2}",
-    ),
-    (
-        concat!(r"last relative increment ", num!()),
-        "last relative increment [num]",
-    ),
-    (concat!(r"\(\|p\| < ", num!()), "(|p| < [num]"),
-];
-
-/// `insta::assert_snapshot!` of a screen drawn from a real run, with [`SOLVER_NUMBERS`]
-/// masked.
-macro_rules! assert_ui_snapshot {
-    ($($snapshot:tt)*) => {
-        insta::with_settings!({ filters => SOLVER_NUMBERS.to_vec() }, {
-            insta::assert_snapshot!($($snapshot)*);
-        })
-    };
-}
 
 /// A builtin preset on a small mesh, so that tests are quick.
 fn small(name: &str) -> Preset {
@@ -247,7 +196,6 @@ fn start_80x24() {
     let s = session(80, 24, ColorMode::TrueColor);
     assert_eq!(step(&s), 0);
     assert_eq!(s.app.state_label(), "running");
-    assert_ui_snapshot!(text(buffer(&s)));
 }
 
 #[test]
@@ -255,14 +203,14 @@ fn run_pause_step() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 36);
     assert_eq!(step(&s), 36);
-    assert_ui_snapshot!("running_36_steps", screen(&s));
+    insta::assert_snapshot!("running_36_steps", screen(&s));
     key(&mut s, ' ');
     assert_eq!(s.app.state_label(), "paused");
     advance(&mut s, 10);
     assert_eq!(step(&s), 36, "a paused worker does not advance");
     key(&mut s, 'n');
     assert_eq!(step(&s), 37);
-    assert_ui_snapshot!("paused_after_one_step", text(buffer(&s)));
+    insta::assert_snapshot!("paused_after_one_step", text(buffer(&s)));
     key(&mut s, ' ');
     advance(&mut s, 3);
     assert_eq!(step(&s), 40);
@@ -299,7 +247,6 @@ fn reset_and_speed() {
     assert_eq!(step(&s), 0);
     assert_eq!(s.app.history.rows.len(), 1);
     assert_eq!(s.driver.worker.recorder().probe_rows(), 1);
-    assert_ui_snapshot!(text(buffer(&s)));
 }
 
 #[test]
@@ -310,7 +257,6 @@ fn switch_preset() {
     assert_eq!(s.app.preset.name, "static-ic1-kg2-cthr");
     assert_eq!(step(&s), 0);
     advance(&mut s, 5);
-    assert_ui_snapshot!("next_preset", text(buffer(&s)));
     key(&mut s, '[');
     key(&mut s, '[');
     assert_eq!(s.app.preset.name, "static-ic1-kg1-cthr");
@@ -318,7 +264,6 @@ fn switch_preset() {
     for _ in 0..3 {
         press(&mut s, KeyCode::Down);
     }
-    assert_ui_snapshot!("picker", text(buffer(&s)));
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.preset.name, "static-ic2-kg1-csat");
     assert_eq!(s.driver.worker.epoch(), s.app.control.epoch);
@@ -334,14 +279,7 @@ fn switch_preset() {
 fn cycle_heatmap_fields() {
     let mut s = session(100, 30, ColorMode::TrueColor);
     advance(&mut s, 480); // 20 days: the anisotropic region of Fig. 3 right appears
-    let b = buffer(&s);
-    let (x, y) = find(b, "anisotropic share (1 − ξ) · h").expect("heatmap title");
-    // The map region: below the title, right of the axis labels.
-    let region = |s: &S| {
-        let b = buffer(s);
-        styles(b, x + 6, y + 1, b.area.width - x - 7, 22)
-    };
-    assert_ui_snapshot!("heatmap_xi", region(&s));
+    find(buffer(&s), "anisotropic share (1 − ξ) · h").expect("heatmap title");
     let names = [
         "r/r̄(x, t)",
         "p(x, t)",
@@ -361,10 +299,6 @@ fn cycle_heatmap_fields() {
     for _ in 0..4 {
         key(&mut s, 'h');
     }
-    assert_ui_snapshot!(
-        "heatmap_phi_n",
-        format!("{}\n{}", text(buffer(&s)), region(&s))
-    );
     key(&mut s, 'H');
     assert!(find(buffer(&s), "c(x, t)").is_some());
 }
@@ -374,9 +308,7 @@ fn resize_anytime() {
     let mut s = session(80, 24, ColorMode::TrueColor);
     advance(&mut s, 24);
     resize(&mut s, 140, 40);
-    assert_ui_snapshot!("large_140x40", text(buffer(&s)));
     resize(&mut s, 40, 10);
-    assert_ui_snapshot!("too_small", text(buffer(&s)));
     for (w, h) in [(1, 1), (0, 0), (60, 16), (59, 40), (300, 16), (61, 17)] {
         resize(&mut s, w, h);
         advance(&mut s, 1);
@@ -402,7 +334,6 @@ fn no_color_uses_glyphs_only() {
     }
     let t = text(b);
     assert!(t.contains('▓') || t.contains('▒') || t.contains('░'), "{t}");
-    assert_ui_snapshot!(t);
 }
 
 #[test]
@@ -429,7 +360,6 @@ fn help_names_variables_and_figures() {
     let t = text(buffer(&s));
     assert!(t.contains("Fig. 2 bottom"), "{t}");
     assert!(t.contains("isotropy switch"), "{t}");
-    assert_ui_snapshot!(t);
     press(&mut s, KeyCode::Down);
     press(&mut s, KeyCode::Esc);
     assert!(!text(buffer(&s)).contains("isotropy switch"));
@@ -450,7 +380,6 @@ fn parameter_panel_what_if_and_invalid_values() {
         t.contains("stops here: `time.end_days` = 0 is out of range (allowed: 0 < value"),
         "{t}"
     );
-    assert_ui_snapshot!("panel_stops_at_the_bound", t);
     // A_n (row 6) up to 99.5 % and A_v (row 7) up by 0.3 %: the four sum to more than 1,
     // which the keys allow one by one but not together.
     for _ in 0..6 {
@@ -468,7 +397,6 @@ fn parameter_panel_what_if_and_invalid_values() {
         t.contains("invalid: `initial.a_n + a_v + a_q + a_ecm` = "),
         "{t}"
     );
-    assert_ui_snapshot!("panel_invalid", t);
     press(&mut s, KeyCode::Enter);
     assert!(matches!(
         s.app.display.overlay,
@@ -499,7 +427,7 @@ fn parameter_panel_what_if_and_invalid_values() {
     advance(&mut s, 200);
     assert_eq!(s.app.run, RunState::Finished);
     assert_eq!(step(&s), 120);
-    assert_ui_snapshot!("what_if_finished", text(buffer(&s)));
+    insta::assert_snapshot!("what_if_finished", text(buffer(&s)));
     key(&mut s, ' ');
     assert!(text(buffer(&s)).contains("r restarts"));
 }
@@ -559,7 +487,6 @@ fn baseline_is_a_dim_ghost() {
         })
         .count();
     assert!(ghost_cells > 0, "{}", screen(&s));
-    assert_ui_snapshot!(screen(&s));
 }
 
 #[test]
@@ -686,7 +613,6 @@ fn the_panel_says_what_each_parameter_is_in_the_screens_units() {
         "{t}"
     );
     assert!(t.contains("(1.0 = 0.1 Pa)"), "{t}");
-    assert_ui_snapshot!("panel_80x24", t);
     // ← undoes it: the preset's values again.
     press(&mut s, KeyCode::Left);
     assert_eq!(s.app.preset.params, {
@@ -816,7 +742,7 @@ fn solver_stop_is_shown_and_leaves_the_ui_usable() {
     assert!(matches!(s.app.run, RunState::Stopped(_)), "{:?}", s.app.run);
     let t = text(buffer(&s));
     assert!(t.contains("stopped by solver"), "{t}");
-    assert_ui_snapshot!(t);
+    insta::assert_snapshot!(t);
     key(&mut s, ' ');
     key(&mut s, 'n');
     key(&mut s, 'r');
@@ -1052,7 +978,6 @@ fn time_cursor_moves_marks_every_view_and_end_returns_to_live() {
     );
     // A mark under the heatmap's column of day 5.
     assert!(find(buffer(&s), "▲").is_some(), "{screen_text}");
-    assert_ui_snapshot!("cursor_at_day_5", screen(&s));
     // Home goes to t = 0, → past the newest state is live again, End is live at once.
     press(&mut s, KeyCode::Home);
     assert_eq!(s.app.display.cursor, Some(0.0));
@@ -1093,7 +1018,6 @@ fn profiles_show_the_fields_over_x_at_the_cursor_with_the_baseline_as_a_ghost() 
     let phi_n_mid = row.fields[poromix::explorer::history::Field::PhiN.index()][10];
     let probe = s.app.latest.as_ref().unwrap().probe.phi[0];
     assert!((f64::from(phi_n_mid) - probe).abs() <= 1e-6 * probe);
-    assert_ui_snapshot!("profiles_day_10_with_baseline", screen(&s));
     // With the cursor, the profiles follow it.
     press(&mut s, KeyCode::Home);
     assert!(text(buffer(&s)).contains("profiles at t = 0.00 d"));
@@ -1112,7 +1036,6 @@ fn wide_screens_show_probe_profiles_and_heatmap_side_by_side() {
             && t.contains("anisotropic share (1 − ξ)"),
         "{t}"
     );
-    assert_ui_snapshot!("wide_200x50", t);
 }
 
 #[test]
@@ -1183,7 +1106,6 @@ fn heatmap_scales_say_what_they_are() {
     advance(&mut s, 1);
     let t = text(buffer(&s));
     assert!(t.contains("log, whole run"), "{t}");
-    assert_ui_snapshot!("heatmap_phi_n_log_whole_run", screen(&s));
 }
 
 #[test]
@@ -1218,7 +1140,6 @@ fn light_theme_and_ascii_curves() {
     key(&mut s, ' ');
     key(&mut s, 't');
     assert_eq!(s.app.screen.colors.theme, poromix::explorer::Theme::Light);
-    assert_ui_snapshot!("light_theme_80x24", screen(&s));
     // The projector: the explorer paints its own black, the curves in half blocks.
     key(&mut s, 't');
     assert_eq!(
@@ -1252,7 +1173,6 @@ fn light_theme_and_ascii_curves() {
                 .any(|ch| ('\u{2801}'..='\u{28ff}').contains(&ch))),
         "no braille"
     );
-    assert_ui_snapshot!("projector_theme_80x24", screen(&s));
     key(&mut s, 't');
     assert_eq!(s.app.screen.colors.theme, poromix::explorer::Theme::Dark);
     // --ascii: no braille anywhere, the curves in `*`.
@@ -1330,7 +1250,6 @@ fn the_probe_moves_with_arrows_and_a_click_on_the_heatmap_sets_probe_and_cursor(
     assert!((s.app.display.cursor.unwrap() - (t_click - 0.5)).abs() < 1e-9);
     click(&mut s, MouseEventKind::Down(MouseButton::Left), 1, 1);
     assert_eq!(s.app.display.probe_row, Some(20));
-    assert_ui_snapshot!("probe_at_the_fluid_cursor_by_click", text(buffer(&s)));
 }
 
 /// A regression: a strip without a level line drew a stray dot at (0, 0).
@@ -1364,7 +1283,6 @@ fn the_four_fractions_on_one_axis_like_fig_2() {
     for legend in ["── φ_n", "╌╌ φ_v", "┈┈ φ_q", "─· φ_ECM", "dim: baseline"] {
         assert!(t.contains(legend), "{legend}: {t}");
     }
-    assert_ui_snapshot!("shared_axis_with_baseline", screen(&s));
     // Without colours the line styles alone tell the fractions apart, named in the legend.
     let mut n = session(120, 36, ColorMode::NoColor);
     advance(&mut n, 120);
@@ -1573,7 +1491,6 @@ fn the_probe_has_a_band_of_its_anisotropic_share() {
     let row = s.app.view_row().unwrap();
     let v = f64::from(row.fields[Field::Xi.index()][11]);
     assert_eq!(s.app.probe_share(), Some(v));
-    assert_ui_snapshot!("probe_share_band", screen(&s));
 }
 
 #[test]
@@ -1607,7 +1524,6 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     );
     press(&mut s, KeyCode::Down);
     press(&mut s, KeyCode::Left);
-    assert_ui_snapshot!("panel_choices", text(buffer(&s)));
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Small);
     assert_eq!(s.app.params.solver.switch_timing, SwitchTiming::Implicit);
@@ -1697,7 +1613,6 @@ fn explore_set_applies_to_every_preset_of_the_session() {
     assert_eq!(s.app.preset.name, presets::BUILTIN[0].0);
     advance(&mut s, 1);
     assert!(!finite(&s));
-    assert_ui_snapshot!("explore_set_switched_preset", text(buffer(&s)));
     // Quitting does not warn about the command line's own changes.
     key(&mut s, 'q');
     assert!(s.app.should_quit());
@@ -1869,7 +1784,6 @@ fn a_lesson_steps_through_its_scenes_and_pauses_at_each_day() {
         "{}",
         s.app.latest_t()
     );
-    assert_ui_snapshot!("lesson_scene_2", text(buffer(&s)));
     // Past the last scene nothing happens; PageUp goes back to the first, from t = 0.
     press(&mut s, KeyCode::PageDown);
     assert_eq!(s.app.lesson.as_ref().unwrap().scene, 1);
@@ -1936,7 +1850,6 @@ fn a_question_scene_waits_at_t0_and_page_down_reveals_its_compare_scene() {
             && !t.contains("the flow turns A anisotropic"),
         "{t}"
     );
-    assert_ui_snapshot!("lesson_question", t);
     press(&mut s, KeyCode::PageDown);
     advance_until_paused(&mut s, 1000);
     assert!(
@@ -1954,7 +1867,6 @@ fn a_question_scene_waits_at_t0_and_page_down_reveals_its_compare_scene() {
         t.contains("A: perfused-ic1-kg2-csat") && t.contains("B: static-ic1-kg2-csat"),
         "{t}"
     );
-    assert_ui_snapshot!("lesson_compare_revealed", t);
     assert_eq!(s.app.locked_range(Field::PhiN), None);
     press(&mut s, KeyCode::PageDown);
     advance_until_paused(&mut s, 1000);
@@ -2089,7 +2001,6 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
     );
     assert!(t.contains("╌╌ B "), "{t}");
     key(&mut s, ' ');
-    assert_ui_snapshot!("compare_120x40", text(buffer(&s)));
     // c: one colour scale over both runs, or (i) each its own.
     for _ in 0..3 {
         key(&mut s, 'h');
@@ -2106,7 +2017,6 @@ fn a_compared_run_goes_in_step_with_two_heatmaps_and_both_in_the_strips() {
     resize(&mut s, 200, 50);
     let t = text(buffer(&s));
     assert!(t.matches('├').count() >= 14, "{t}");
-    assert_ui_snapshot!("compare_independent_ticks_200x50", t);
     resize(&mut s, 120, 40);
     // A restart restarts both, in step again.
     key(&mut s, 'r');
@@ -2507,7 +2417,6 @@ fn l_locks_the_range_and_the_footer_says_so() {
     let top = s.app.history.range(Field::PhiN).unwrap().1;
     assert!(f64::from(top) * 100.0 > hi, "{top}");
     assert_eq!(legend_top(&legend(&s)), hi);
-    assert_ui_snapshot!("locked_range", screen(&s));
     // Other fields keep their own ranges.
     key(&mut s, 'h');
     assert!(!text(buffer(&s)).contains("L locked"));
@@ -2758,29 +2667,18 @@ fn every_view_at_80x24() {
     advance(&mut s, 240);
     key(&mut s, ' ');
     assert!(s.app.paused);
-    assert_ui_snapshot!("at_80x24_probe", text(buffer(&s)));
     for field in Field::ALL {
         assert_eq!(s.app.field, field);
         assert!(map_is_drawn(&s), "{field:?}");
-        if field != Field::Xi {
-            assert_ui_snapshot!(
-                format!("at_80x24_field_{}", format!("{field:?}").to_lowercase()),
-                text(buffer(&s))
-            );
-        }
         key(&mut s, 'h');
     }
     key(&mut s, 'v');
-    assert_ui_snapshot!("at_80x24_profiles", text(buffer(&s)));
     key(&mut s, 'v');
     key(&mut s, 'a');
-    assert_ui_snapshot!("at_80x24_one_axis", text(buffer(&s)));
     key(&mut s, 'a');
     key(&mut s, '?');
-    assert_ui_snapshot!("at_80x24_help", text(buffer(&s)));
     press(&mut s, KeyCode::Esc);
     key(&mut s, 'e');
-    assert_ui_snapshot!("at_80x24_panel", text(buffer(&s)));
     press(&mut s, KeyCode::Esc);
     // Mouse on: the footer says so.
     key(&mut s, 'M');
@@ -2807,7 +2705,6 @@ fn two_runs_at_80x24_and_lower() {
     let t = text(buffer(&s));
     assert!(t.contains("A: static-ic1-kg2-csat") && t.contains("B: perfused-ic1-kg2-csat"));
     assert!(map_is_drawn(&s));
-    assert_ui_snapshot!("at_80x24_compare", t);
     // Six rows fewer: one heatmap, A's, then B's with `c`.
     resize(&mut s, 80, 18);
     let t = text(buffer(&s));
@@ -2817,14 +2714,12 @@ fn two_runs_at_80x24_and_lower() {
     let t = text(buffer(&s));
     assert!(t.contains("B: perfused-ic1-kg2-csat") && t.contains("c: A's heatmap"));
     assert!(map_is_drawn(&s));
-    assert_ui_snapshot!("at_80x18_compare_b", t);
     // The smallest screen, with a message in the header: the strips that have no row are
     // named.
     resize(&mut s, 80, 16);
     key(&mut s, 'M');
     let t = text(buffer(&s));
     assert!(t.contains("p, r/r̄ hidden · a shows all"), "{t}");
-    assert_ui_snapshot!("at_80x16_hidden_strips", t);
     key(&mut s, 'a');
     assert!(!text(buffer(&s)).contains(" hidden · "));
 }
@@ -2844,7 +2739,6 @@ fn every_builtin_lesson_scene_at_80x24() {
             let scene = s.app.lesson.as_ref().unwrap().lesson.scenes[k].clone();
             if scene.ask.is_some() {
                 advance_until_paused(&mut s, 3000);
-                assert_ui_snapshot!(format!("at_80x24_{name}_{}_ask", k + 1), text(buffer(&s)));
                 press(&mut s, KeyCode::PageDown);
             }
             advance_until_paused(&mut s, 3000);
@@ -2873,7 +2767,415 @@ fn every_builtin_lesson_scene_at_80x24() {
             );
             assert!(map_is_drawn(&s), "{name} scene {}:\n{t}", k + 1);
             assert!(!t.contains(" hidden · "), "{name} scene {}:\n{t}", k + 1);
-            assert_ui_snapshot!(format!("at_80x24_{name}_{}", k + 1), t);
+        }
+    }
+}
+
+// Layouts drawn from a fixture: a fixed run of known fields, no solver, no masks. The
+// sessions' keys act on the app as in a real session; the worker's commands go nowhere
+// and its news is the fixture's ([`feed`]).
+
+/// A driver with no worker: commands are dropped, no news comes.
+struct Fixed;
+
+impl Driver for Fixed {
+    fn send(&mut self, _: SimCommand) {}
+    fn next(&mut self) -> Option<Event> {
+        None
+    }
+    fn try_next(&mut self) -> Option<Event> {
+        None
+    }
+    fn next_timeout(&mut self, _: std::time::Duration) -> Waited {
+        Waited::Closed
+    }
+}
+
+type F = Session<TestBackend, Fixed>;
+
+/// The fixture's states of a run of `params` to `days`, every 6 h (and at `days`), on 21
+/// nodes: fields that are polynomials in x/L and t/T (T the run's end), `k` their tilt
+/// (1 for the main run), so their values are the same bits everywhere.
+fn fixture(params: &poromix::Params, days: f64, k: f64) -> Vec<Snapshot> {
+    const N: usize = 21;
+    let (l, end) = (params.domain.length_cm, params.time.end_days);
+    let (c_ext, rbar) = (params.culture.c_ext, params.isotropy_threshold_strain());
+    let dt_hours = params.time.dt_hours;
+    let mut times: Vec<f64> = (0..)
+        .map(|i| f64::from(i) * 0.25)
+        .take_while(|t| *t < days - 1e-9)
+        .collect();
+    times.push(days);
+    let mut aniso = [0.0; N];
+    let mut last_t = 0.0;
+    let mut last_xi = [1u8; N];
+    let mut out = Vec::new();
+    for &t in &times {
+        let tau = t / end;
+        let s = |i: usize| i as f64 / (N - 1) as f64;
+        let of = |f: &dyn Fn(f64) -> f64| (0..N).map(|i| f(s(i))).collect::<Vec<f64>>();
+        for (a, xi) in aniso.iter_mut().zip(last_xi) {
+            *a += f64::from(1 - xi) * (t - last_t);
+        }
+        let phi = [
+            of(&|s| 0.02 + 0.08 * tau * (0.5 + s) * k),
+            of(&|s| 0.05 + 0.1 * tau * s),
+            of(&|s| 0.03 * (1.0 + tau * (1.0 - s))),
+            of(&|s| 0.1 + 0.2 * tau * s * s * k),
+        ];
+        let phi_fl: Vec<f64> = (0..N)
+            .map(|i| 1.0 - phi[0][i] - phi[1][i] - phi[2][i] - phi[3][i])
+            .collect();
+        let r = of(&|s| rbar * (0.4 + 2.4 * s * tau * k));
+        let xi: Vec<u8> = r.iter().map(|&r| u8::from(r < rbar)).collect();
+        let c = of(&|s| c_ext * (1.0 - 0.7 * (1.0 - s) * tau * k));
+        let p = of(&|s| -200.0 * s * (1.0 - s) * tau * k);
+        let u = of(&|s| 0.001 * l * s * tau);
+        // The mesh is material for finite strain (x = X + u), fixed for small (X = x − u).
+        let mesh = of(&|s| s * l);
+        let moved: Vec<f64> = mesh.iter().zip(&u).map(|(m, u)| m + u).collect();
+        let finite = params.mechanics.kinematics == Kinematics::Finite;
+        let (x, x_material) = if finite {
+            (moved, mesh)
+        } else {
+            let back = mesh.iter().zip(&u).map(|(m, u)| m - u).collect();
+            (mesh, back)
+        };
+        let j = N / 2;
+        let step = (t * 24.0 / dt_hours).round() as u64;
+        out.push(Snapshot {
+            t_days: t,
+            step,
+            finite,
+            x,
+            x_material,
+            u: u.clone(),
+            probe: Probe {
+                node: j,
+                x_cm: l / 2.0,
+                phi: [phi[0][j], phi[1][j], phi[2][j], phi[3][j]],
+                phi_fl: phi_fl[j],
+                c: c[j],
+                p: p[j],
+                u: u[j],
+                r: r[j],
+                xi: xi[j],
+                anisotropic_days: aniso[j],
+            },
+            p,
+            c,
+            phi,
+            phi_fl,
+            r,
+            xi: xi.clone(),
+            anisotropic_days: aniso.to_vec(),
+            max_strain: 0.001 * tau,
+            max_strain_x_cm: l / 2.0,
+            report: (step > 0).then_some(poromix::sim::StepReport {
+                iterations: 4,
+                total_iterations: 4,
+                converged: true,
+                increment: 1e-9,
+                substeps: 1,
+                min_dt_s: dt_hours * 3600.0,
+                ..Default::default()
+            }),
+            ..Default::default()
+        });
+        last_t = t;
+        last_xi.copy_from_slice(&xi);
+    }
+    out
+}
+
+/// Hands the app the fixture's run to `days` (and the compared run's, tilted, if any),
+/// as news of the current run.
+fn feed(s: &mut F, days: f64) {
+    let epoch = s.app.control.epoch;
+    let after = |t: Option<f64>| move |x: &Snapshot| t.is_none_or(|t| x.t_days > t + 1e-9);
+    let mut snapshots = fixture(&s.app.params, days, 1.0);
+    snapshots.retain(after(s.app.latest.as_ref().map(|l| l.t_days)));
+    s.handle(Event::Sim(SimEvent::Update { epoch, snapshots }))
+        .expect("draw");
+    if let Some(c) = &s.app.compare {
+        let mut snapshots = fixture(&c.params, days, 0.5);
+        let newest = c.history.curves.t_days.last().copied();
+        snapshots.retain(after(newest));
+        s.handle(Event::Sim(SimEvent::Compare {
+            epoch,
+            snapshots,
+            stopped: None,
+        }))
+        .expect("draw");
+    }
+}
+
+/// A session of `app` on a `w` × `h` screen with no worker.
+fn fixed(app: App, w: u16, h: u16) -> F {
+    let mut s = Session::new(
+        Terminal::new(TestBackend::new(w, h)).expect("test terminal"),
+        app,
+        Fixed,
+    );
+    s.run().expect("session");
+    s
+}
+
+/// A session of the default preset (small) in `colors`, with no worker.
+fn fixed_default(w: u16, h: u16, colors: ColorMode) -> F {
+    let app = App::new(
+        small(presets::DEFAULT_PRESET),
+        Options {
+            colors,
+            out_dir: PathBuf::from("out"),
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    fixed(app, w, h)
+}
+
+fn fpress(s: &mut F, code: KeyCode) {
+    s.handle(Event::Key(KeyEvent::new(code, KeyModifiers::NONE)))
+        .expect("draw");
+}
+
+fn fkey(s: &mut F, c: char) {
+    fpress(s, KeyCode::Char(c));
+}
+
+fn fresize(s: &mut F, w: u16, h: u16) {
+    s.terminal.backend_mut().resize(w, h);
+    s.handle(Event::Resize(w, h)).expect("draw");
+}
+
+fn ftext(s: &F) -> String {
+    text(s.terminal.backend().buffer())
+}
+
+fn fscreen(s: &F) -> String {
+    let b = s.terminal.backend().buffer();
+    format!(
+        "{}\n{}",
+        text(b),
+        styles(b, 0, 0, b.area.width, b.area.height)
+    )
+}
+
+#[test]
+fn the_fixture_is_a_run_the_app_takes_as_news() {
+    let mut s = fixed_default(80, 24, ColorMode::NoColor);
+    feed(&mut s, 10.0);
+    assert_eq!(s.app.latest_t(), 10.0);
+    assert_eq!(s.app.history.curves.len(), 41);
+    // It goes anisotropic from the fluid side as it grows.
+    let last = s.app.history.rows.last().unwrap();
+    assert!(last.fields[Field::Xi.index()][20] > 0.0);
+    assert_eq!(last.fields[Field::Xi.index()][0], 0.0);
+}
+
+/// The heatmap's cells in colour, ξ's share and φ_n, of the fixture at day 20.
+#[test]
+fn heatmap_cells_from_the_fixture() {
+    let mut s = fixed_default(100, 30, ColorMode::TrueColor);
+    feed(&mut s, 20.0);
+    let b = s.terminal.backend().buffer();
+    let (x, y) = find(b, "anisotropic share (1 − ξ) · h").expect("heatmap title");
+    // The map region: below the title, right of the axis labels.
+    let region = |s: &F| {
+        let b = s.terminal.backend().buffer();
+        styles(b, x + 6, y + 1, b.area.width - x - 7, 22)
+    };
+    insta::assert_snapshot!("heatmap_xi", region(&s));
+    while s.app.field != Field::PhiN {
+        fkey(&mut s, 'h');
+    }
+    insta::assert_snapshot!("heatmap_phi_n", region(&s));
+}
+
+/// The parameter panel over the fixture: a value stopped at its bound, values that cannot
+/// run together, a choice of the last rows.
+#[test]
+fn the_panel_over_the_fixture() {
+    let mut s = fixed_default(90, 30, ColorMode::TrueColor);
+    feed(&mut s, 0.25);
+    fkey(&mut s, 'e');
+    for _ in 0..6 {
+        fpress(&mut s, KeyCode::Left);
+    }
+    insta::assert_snapshot!("panel_stops_at_the_bound", ftext(&s));
+    for _ in 0..6 {
+        fpress(&mut s, KeyCode::Down);
+    }
+    for _ in 0..198 {
+        fpress(&mut s, KeyCode::Right);
+    }
+    fpress(&mut s, KeyCode::Down);
+    for _ in 0..3 {
+        fpress(&mut s, KeyCode::Right);
+    }
+    insta::assert_snapshot!("panel_invalid", ftext(&s));
+    fpress(&mut s, KeyCode::Esc);
+    fresize(&mut s, 100, 40);
+    fkey(&mut s, 'e');
+    fpress(&mut s, KeyCode::Up);
+    fpress(&mut s, KeyCode::Up);
+    fpress(&mut s, KeyCode::Right);
+    insta::assert_snapshot!("panel_choices", ftext(&s));
+}
+
+/// Every view at 80×24 of the fixture paused at day 10 (the probe, each heatmap field, the
+/// profiles, the fractions on one axis, help, the parameter panel).
+#[test]
+fn every_view_at_80x24_from_the_fixture() {
+    let mut s = fixed_default(80, 24, ColorMode::NoColor);
+    feed(&mut s, 10.0);
+    fkey(&mut s, ' ');
+    insta::assert_snapshot!("at_80x24_probe", ftext(&s));
+    for field in Field::ALL {
+        assert_eq!(s.app.field, field);
+        if field != Field::Xi {
+            insta::assert_snapshot!(
+                format!("at_80x24_field_{}", format!("{field:?}").to_lowercase()),
+                ftext(&s)
+            );
+        }
+        fkey(&mut s, 'h');
+    }
+    fkey(&mut s, 'v');
+    insta::assert_snapshot!("at_80x24_profiles", ftext(&s));
+    fkey(&mut s, 'v');
+    fkey(&mut s, 'a');
+    insta::assert_snapshot!("at_80x24_one_axis", ftext(&s));
+    fkey(&mut s, 'a');
+    fkey(&mut s, '?');
+    insta::assert_snapshot!("at_80x24_help", ftext(&s));
+    fpress(&mut s, KeyCode::Esc);
+    fkey(&mut s, 'e');
+    insta::assert_snapshot!("at_80x24_panel", ftext(&s));
+    fpress(&mut s, KeyCode::Esc);
+    fkey(&mut s, 'p');
+    insta::assert_snapshot!("picker", ftext(&s));
+}
+
+/// Two runs of the fixture at 80×24 and lower: stacked, one heatmap at a time (B's with
+/// `c`), strips hidden on the smallest screen; at 120×40 side by side.
+#[test]
+fn two_runs_from_the_fixture() {
+    let app = App::new(
+        small(presets::DEFAULT_PRESET),
+        Options {
+            colors: ColorMode::NoColor,
+            compare: Some(small("perfused-ic1-kg2-csat")),
+            ..Options::default()
+        },
+    )
+    .with_presets(small_presets());
+    let mut s = fixed(app, 80, 24);
+    feed(&mut s, 10.0);
+    fkey(&mut s, ' ');
+    insta::assert_snapshot!("at_80x24_compare", ftext(&s));
+    fresize(&mut s, 80, 18);
+    fkey(&mut s, 'c');
+    insta::assert_snapshot!("at_80x18_compare_b", ftext(&s));
+    fresize(&mut s, 80, 16);
+    fkey(&mut s, 'M');
+    insta::assert_snapshot!("at_80x16_hidden_strips", ftext(&s));
+    fkey(&mut s, 'M');
+    fresize(&mut s, 120, 40);
+    fkey(&mut s, 'c');
+    insta::assert_snapshot!("compare_120x40", ftext(&s));
+    fresize(&mut s, 200, 50);
+    fkey(&mut s, 'i');
+    insta::assert_snapshot!("compare_independent_ticks_200x50", ftext(&s));
+}
+
+/// The fixture's screens at other sizes, in colour, in the themes, with the cursor, a
+/// baseline, a locked range and a log scale.
+#[test]
+fn screens_from_the_fixture() {
+    let mut s = fixed_default(80, 24, ColorMode::TrueColor);
+    insta::assert_snapshot!("start_80x24", ftext(&s));
+    feed(&mut s, 10.0);
+    insta::assert_snapshot!("running_10_days", fscreen(&s));
+    fresize(&mut s, 140, 40);
+    insta::assert_snapshot!("large_140x40", ftext(&s));
+    fresize(&mut s, 40, 10);
+    insta::assert_snapshot!("too_small", ftext(&s));
+    fresize(&mut s, 200, 50);
+    insta::assert_snapshot!("wide_200x50", ftext(&s));
+    fresize(&mut s, 80, 24);
+    for _ in 0..10 {
+        fpress(&mut s, KeyCode::Left);
+    }
+    insta::assert_snapshot!("cursor_at_day_5", fscreen(&s));
+    fpress(&mut s, KeyCode::End);
+    fkey(&mut s, 't');
+    insta::assert_snapshot!("light_theme_80x24", fscreen(&s));
+    fkey(&mut s, 't');
+    insta::assert_snapshot!("projector_theme_80x24", fscreen(&s));
+    fkey(&mut s, 't');
+    // A baseline: the run kept, then a tilted one over it.
+    fkey(&mut s, 'b');
+    fkey(&mut s, 'r');
+    let epoch = s.app.control.epoch;
+    let snapshots = fixture(&s.app.params, 10.0, 0.6);
+    s.handle(Event::Sim(SimEvent::Update { epoch, snapshots }))
+        .expect("draw");
+    fkey(&mut s, 'v');
+    insta::assert_snapshot!("profiles_day_10_with_baseline", fscreen(&s));
+    fkey(&mut s, 'v');
+    fkey(&mut s, 'a');
+    insta::assert_snapshot!("shared_axis_with_baseline", fscreen(&s));
+    fkey(&mut s, 'a');
+    // φ_n on a log scale, then its range locked.
+    while s.app.field != Field::PhiN {
+        fkey(&mut s, 'h');
+    }
+    fkey(&mut s, 'l');
+    insta::assert_snapshot!("heatmap_phi_n_log", fscreen(&s));
+    fkey(&mut s, 'l');
+    fkey(&mut s, 'L');
+    insta::assert_snapshot!("locked_range", fscreen(&s));
+}
+
+/// Every scene of every builtin lesson at 80×24 with the fixture's run to the scene's day
+/// (question scenes asked at t = 0, then answered).
+#[test]
+fn every_builtin_lesson_scene_at_80x24_from_the_fixture() {
+    for (name, _) in poromix::explorer::lesson::BUILTIN {
+        let mut lesson = poromix::explorer::lesson::builtin(name).unwrap();
+        for scene in &mut lesson.scenes {
+            scene.preset.params.domain.elements = 20;
+            if let Some(c) = &mut scene.compare {
+                c.params.domain.elements = 20;
+            }
+        }
+        let n = lesson.scenes.len();
+        let first = lesson.scenes[0].preset.clone();
+        let app = App::new(
+            first,
+            Options {
+                lesson: Some(lesson),
+                paused: true,
+                ..Options::default()
+            },
+        )
+        .with_presets(small_presets());
+        let mut s = fixed(app, 80, 24);
+        for k in 0..n {
+            if k > 0 {
+                fpress(&mut s, KeyCode::PageDown);
+            }
+            let scene = s.app.lesson.as_ref().unwrap().lesson.scenes[k].clone();
+            if scene.ask.is_some() {
+                feed(&mut s, 0.0);
+                insta::assert_snapshot!(format!("at_80x24_{name}_{}_ask", k + 1), ftext(&s));
+                fpress(&mut s, KeyCode::PageDown);
+            }
+            feed(&mut s, scene.day);
+            assert!(s.app.run_to.is_none(), "{name} {k}");
+            insta::assert_snapshot!(format!("at_80x24_{name}_{}", k + 1), ftext(&s));
         }
     }
 }
