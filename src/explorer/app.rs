@@ -2,11 +2,11 @@
 //! [`Event`] comes in, the state changes, [`Command`]s go out. No I/O, no clocks.
 //!
 //! The state is split by concern, each part in its own module with the functions that
-//! change it: the run's control ([`run`]: running, pausing, stepping, speed, the worker's
-//! commands), what the screen shows ([`view`]: the field, the cursor, the probe, the
-//! overlays, the scales, the baseline), the parameter panel ([`panel`]), the lesson
-//! ([`lesson`]) and the compared run ([`compare`]). [`App::update`] and [`App::act`]
-//! dispatch to them.
+//! change it: the run's control ([`Control`]: running, pausing, stepping, speed, the
+//! worker's commands), what the screen shows ([`ViewState`], [`Screen`]: the cursor, the
+//! probe, the overlays, the scales, the baseline), the parameter panel ([`Panel`]), the
+//! lesson ([`LessonState`]) and the compared run ([`Compared`]). [`App::update`]
+//! dispatches to them, and so does `act` for the keys' actions.
 
 mod compare;
 mod lesson;
@@ -138,18 +138,18 @@ pub struct App {
     pub figure: bool,
     /// Where `w` and `s` write.
     pub out_dir: PathBuf,
-    /// The run's control: presets, epoch, speed, quitting ([`run`]).
+    /// The run's control: presets, epoch, speed, quitting.
     pub control: Control,
     /// What the screen shows of the run: cursor, probe, overlay, scales, baseline,
-    /// bookmarks ([`view`]).
+    /// bookmarks.
     pub display: ViewState,
-    /// The screen itself: size, what was drawn, colours, mouse ([`view`]).
+    /// The screen itself: size, what was drawn, colours, mouse.
     pub screen: Screen,
-    /// The parameter panel's state beyond the overlay ([`panel`]).
+    /// The parameter panel's state beyond the overlay.
     pub panel: Panel,
-    /// The lesson stepped through, if any ([`lesson`]).
+    /// The lesson stepped through, if any.
     pub lesson: Option<LessonState>,
-    /// The run compared with this one (`--compare`, a lesson's scene), if any ([`compare`]).
+    /// The run compared with this one (`--compare`, a lesson's scene), if any.
     pub compare: Option<Compared>,
     dirty: bool,
 }
@@ -369,7 +369,7 @@ impl App {
     }
 
     /// Does what a key of [`keymap::KEYMAP`] stands for: each concern's actions go to its
-    /// part ([`run`], [`view`], [`panel`], [`lesson`], [`compare`]).
+    /// part (its module: run, view, panel, lesson, compare).
     fn act(&mut self, action: Action) -> Vec<Command> {
         use Action as A;
         match action {

@@ -23,7 +23,7 @@ pub const FRAME: Duration = Duration::from_millis(33);
 
 /// A simulation with its run state, and the events not yet handed out. It drives the run
 /// with the driver `poromix run` uses ([`Driver`]), one step at a time, with the run's
-/// recorder, series and statistics as observers, and the [`Feed`] of what the UI is sent.
+/// recorder, series and statistics as observers, and the feed of what the UI is sent.
 #[derive(Debug)]
 pub struct Worker {
     params: Params,
