@@ -41,8 +41,10 @@ impl Event {
 /// news of a run it has already replaced.
 #[derive(Debug, Clone)]
 pub enum SimEvent {
-    /// New states, oldest first: every accepted step since the last update (batched so
-    /// that at most ~30 updates a second reach the UI). A restart sends the t = 0 state.
+    /// New states, oldest first, since the last update (batched so that at most ~30
+    /// updates a second reach the UI): the steps the UI's history keeps (its stride), those
+    /// that applied protocol steps, and the newest state last. A restart sends the t = 0
+    /// state.
     Update {
         /// The run's epoch.
         epoch: u64,

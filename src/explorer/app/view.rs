@@ -372,103 +372,10 @@ impl App {
         }
     }
 
-    /// The actions of this part (the field, the cursor and the probe, the scales, the baseline, bookmarks, pictures, help, the mouse); [`App::act`] sends it only these.
+    /// The actions of this part (the field, the cursor and the probe, the scales, the
+    /// baseline, bookmarks, pictures, help, the mouse); [`App::act`] sends it only these.
     pub(super) fn act_view(&mut self, action: Action) -> Vec<Command> {
         match action {
-            Action::NextField => {
-                self.field = self.field.cycle(true);
-                Vec::new()
-            }
-            Action::PreviousField => {
-                self.field = self.field.cycle(false);
-                Vec::new()
-            }
-            Action::CursorBack => {
-                let step = self.cursor_step();
-                let t = self.display.cursor.unwrap_or_else(|| self.latest_t());
-                self.display.cursor = Some((t - step).max(0.0));
-                Vec::new()
-            }
-            Action::CursorForward => {
-                if let Some(t) = self.display.cursor {
-                    let next = t + self.cursor_step();
-                    self.display.cursor = (next < self.latest_t() - 1e-9).then_some(next);
-                }
-                Vec::new()
-            }
-            Action::ProbeUp => {
-                self.move_probe(1);
-                Vec::new()
-            }
-            Action::ProbeDown => {
-                self.move_probe(-1);
-                Vec::new()
-            }
-            Action::CursorStart => {
-                self.display.cursor = Some(0.0);
-                Vec::new()
-            }
-            Action::CursorLive => {
-                self.display.cursor = None;
-                Vec::new()
-            }
-            Action::ToggleLog => {
-                self.display.log_scale = !self.display.log_scale;
-                let what = if self.display.log_scale {
-                    "heatmap colours on a log scale (fields whose values are all positive: c, φ)"
-                } else {
-                    "heatmap colours on a linear scale"
-                };
-                self.say(what, false);
-                Vec::new()
-            }
-            Action::LockRange => {
-                self.toggle_lock();
-                Vec::new()
-            }
-            Action::ToggleSharedAxis => {
-                self.display.shared_axis = !self.display.shared_axis;
-                Vec::new()
-            }
-            Action::ToggleTheme => {
-                self.screen.colors.theme = self.screen.colors.theme.toggled();
-                Vec::new()
-            }
-            Action::ToggleView => {
-                self.view = match self.view {
-                    View::Probe => View::Profiles,
-                    View::Profiles => View::Probe,
-                };
-                Vec::new()
-            }
-            Action::KeepBaseline => {
-                if self.history.curves.is_empty() {
-                    self.say("nothing to keep yet", false);
-                } else {
-                    let t = self.latest.as_ref().map_or(0.0, |s| s.t_days);
-                    let label = format!("{} to day {t:.1}", self.run_name());
-                    self.say(format!("baseline: {label}"), false);
-                    let rows = &self.history.rows;
-                    let every = rows.len().div_ceil(BASELINE_ROWS).max(1);
-                    let mut kept: Vec<Row> = rows.iter().step_by(every).cloned().collect();
-                    if let Some(last) = rows.last()
-                        && kept.last() != Some(last)
-                    {
-                        kept.push(last.clone());
-                    }
-                    self.display.baseline = Some(Baseline {
-                        label,
-                        curves: self.history.curves.clone(),
-                        rows: kept,
-                    });
-                }
-                Vec::new()
-            }
-            Action::DropBaseline => {
-                self.display.baseline = None;
-                self.say("baseline cleared", false);
-                Vec::new()
-            }
             Action::Picture | Action::PicturePng => {
                 let ext = if action == Action::Picture {
                     "svg"
@@ -484,14 +391,6 @@ impl App {
                 self.display.overlay = Overlay::Help(0);
                 self.pause_for_overlay()
             }
-            Action::Bookmark => {
-                self.toggle_bookmark();
-                Vec::new()
-            }
-            Action::NextBookmark => {
-                self.next_bookmark();
-                Vec::new()
-            }
             Action::ToggleMouse => {
                 self.screen.mouse = !self.screen.mouse;
                 self.say(
@@ -504,7 +403,83 @@ impl App {
                 );
                 vec![Command::Mouse(self.screen.mouse)]
             }
-            _ => Vec::new(),
+            _ => {
+                self.change_view(action);
+                Vec::new()
+            }
         }
+    }
+
+    /// The actions of this part that change only what is shown (no command).
+    fn change_view(&mut self, action: Action) {
+        match action {
+            Action::NextField => self.field = self.field.cycle(true),
+            Action::PreviousField => self.field = self.field.cycle(false),
+            Action::CursorBack => {
+                let step = self.cursor_step();
+                let t = self.display.cursor.unwrap_or_else(|| self.latest_t());
+                self.display.cursor = Some((t - step).max(0.0));
+            }
+            Action::CursorForward => {
+                if let Some(t) = self.display.cursor {
+                    let next = t + self.cursor_step();
+                    self.display.cursor = (next < self.latest_t() - 1e-9).then_some(next);
+                }
+            }
+            Action::ProbeUp => self.move_probe(1),
+            Action::ProbeDown => self.move_probe(-1),
+            Action::CursorStart => self.display.cursor = Some(0.0),
+            Action::CursorLive => self.display.cursor = None,
+            Action::ToggleLog => {
+                self.display.log_scale = !self.display.log_scale;
+                let what = if self.display.log_scale {
+                    "heatmap colours on a log scale (fields whose values are all positive: c, φ)"
+                } else {
+                    "heatmap colours on a linear scale"
+                };
+                self.say(what, false);
+            }
+            Action::LockRange => self.toggle_lock(),
+            Action::ToggleSharedAxis => self.display.shared_axis = !self.display.shared_axis,
+            Action::ToggleTheme => self.screen.colors.theme = self.screen.colors.theme.toggled(),
+            Action::ToggleView => {
+                self.view = match self.view {
+                    View::Probe => View::Profiles,
+                    View::Profiles => View::Probe,
+                };
+            }
+            Action::KeepBaseline => self.keep_baseline(),
+            Action::DropBaseline => {
+                self.display.baseline = None;
+                self.say("baseline cleared", false);
+            }
+            Action::Bookmark => self.toggle_bookmark(),
+            Action::NextBookmark => self.next_bookmark(),
+            _ => {}
+        }
+    }
+
+    /// `b`: keeps the run so far as the baseline (its curves, and some of its rows).
+    fn keep_baseline(&mut self) {
+        if self.history.curves.is_empty() {
+            self.say("nothing to keep yet", false);
+            return;
+        }
+        let t = self.latest.as_ref().map_or(0.0, |s| s.t_days);
+        let label = format!("{} to day {t:.1}", self.run_name());
+        self.say(format!("baseline: {label}"), false);
+        let rows = &self.history.rows;
+        let every = rows.len().div_ceil(BASELINE_ROWS).max(1);
+        let mut kept: Vec<Row> = rows.iter().step_by(every).cloned().collect();
+        if let Some(last) = rows.last()
+            && kept.last() != Some(last)
+        {
+            kept.push(last.clone());
+        }
+        self.display.baseline = Some(Baseline {
+            label,
+            curves: self.history.curves.clone(),
+            rows: kept,
+        });
     }
 }
