@@ -1,5 +1,8 @@
 //! Scripted explorer sessions against ratatui's `TestBackend`, with the worker stepped in
-//! the test thread: deterministic, no clocks. Text and colours are both snapshotted.
+//! the test thread: deterministic, no clocks. Text and colours are both snapshotted: the
+//! layouts from a fixed fixture run with no worker (at the end of this file), unmasked;
+//! a few end-to-end screens from the engine, unmasked too (they change when the engine's
+//! numbers do).
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use poromix::explorer::app::RunState;
