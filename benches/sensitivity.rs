@@ -14,7 +14,7 @@
 
 use clap::Parser;
 use poromix::cli::{Cli, Command};
-use poromix::study::sensitivity::{Design, Method, parse_factor};
+use poromix::stats::{Design, Method, parse_factor};
 use std::time::Instant;
 
 /// The 8 factors: k_g between the paper's k_g1 and k_g2, the other rates within a factor 2
@@ -65,7 +65,7 @@ fn main() {
         .unwrap_or(3);
     let base = poromix::presets::load(&preset).expect("preset").params;
     let design = Design {
-        version: poromix::study::sensitivity::DESIGN_VERSION,
+        version: poromix::stats::DESIGN_VERSION,
         target: preset.clone(),
         preset: preset.clone(),
         sets: Vec::new(),

@@ -11,7 +11,12 @@
 //! - [`artifacts`]: every file poromix reads or writes: names, the typed summary, the
 //!   atomic commit of a set, the folder locks;
 //! - [`plot`]: the SVG figures' toolkit: frame, axes and ticks, colour map, number formats;
-//! - [`study`]: whole runs headless: the recorders, the series, the paper's claims, reports;
+//! - [`study`]: whole runs headless: the recorders, the series, the outcomes, the paper's
+//!   claims, sweeps and orders of convergence;
+//! - [`stats`]: global sensitivity of the outcomes (Morris and Sobol designs and indices);
+//! - [`analysis`]: the homogeneous steady states, their stability and continuation;
+//! - [`report`]: the reports: REPORT.md, SENSITIVITY.md, the steady states' tables and
+//!   every report figure;
 //! - [`presets`] and [`model::schema`]: the embedded scenarios and every parameter's declaration;
 //! - [`explorer`]: the live terminal UI over a running simulation (feature `tui`);
 //! - [`cli`]: the command line (feature `cli`).
@@ -30,6 +35,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod analysis;
 pub mod artifacts;
 #[cfg(feature = "cli")]
 pub mod cli;
@@ -39,7 +45,9 @@ pub mod model;
 pub mod numerics;
 pub mod plot;
 pub mod presets;
+pub mod report;
 pub mod sim;
+pub mod stats;
 pub mod study;
 
 pub use model::Params;

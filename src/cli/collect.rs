@@ -15,7 +15,7 @@ use crate::artifacts::names::{
     DESIGN_JSON, INDEX_CSV, SAMPLES_CSV, SLICES_DIR, SUMMARY_JSON, SWEEP_JSON, parse_slice_name,
 };
 use crate::artifacts::summary::Summary;
-use crate::study::sensitivity::{Design, Samples};
+use crate::stats::{Design, Samples};
 use crate::study::sweep::{Headline, SweepPlan};
 use clap::Args;
 use std::path::{Path, PathBuf};

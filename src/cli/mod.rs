@@ -43,7 +43,6 @@ pub mod steady;
 pub mod sweep;
 
 use crate::presets::{self, Preset};
-pub use crate::study::parallel_map;
 use clap::{Args, Parser, Subcommand};
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -753,16 +752,6 @@ fn escape_except(text: &str, keep: &[char]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn parallel_map_keeps_order() {
-        let v: Vec<usize> = (0..20).collect();
-        assert_eq!(
-            parallel_map(&v, 3, |x| x * 2),
-            (0..20).map(|x| x * 2).collect::<Vec<_>>()
-        );
-        assert!(parallel_map(&Vec::<usize>::new(), 2, |x| *x).is_empty());
-    }
 
     #[test]
     fn workers_are_capped_and_names_escaped() {

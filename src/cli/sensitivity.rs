@@ -1,29 +1,24 @@
 //! `poromix sensitivity`: global sensitivity of a run's outcomes to its parameters
-//! ([`crate::study::sensitivity`]), on this machine or, with `--emit-jobs K`, as K slices
+//! ([`crate::stats`]), on this machine or, with `--emit-jobs K`, as K slices
 //! for other machines that `poromix collect` merges.
 
 use super::progress::Progress;
 use super::sweep::shell_quote;
-use super::{CliError, EXIT_OK, load_target, parallel_map, workers};
+use super::{CliError, EXIT_OK, load_target, workers};
 use crate::artifacts;
-use crate::artifacts::atomic::{Staged, write_atomic};
-use crate::artifacts::journal::{Journal, JournalError};
+use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
-    CHARTS_DIR, DESIGN_JSON, INDICES_CSV, INDICES2_CSV, REPORT_DIR, RUNS_DIR, SAMPLES_CSV,
-    SENSITIVITY_MD, SLICES_DIR, slice_name,
+    DESIGN_JSON, REPORT_DIR, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD, SLICES_DIR, slice_name,
 };
 use crate::model::overrides;
-use crate::study::outcomes::{self, Outcomes};
-use crate::study::runner::{self, RunOptions};
-use crate::study::sensitivity::indices::Ranked;
-use crate::study::sensitivity::indices::{indices, indices_csv, indices2_csv};
-use crate::study::sensitivity::report::{self, Timing};
-use crate::study::sensitivity::{DESIGN_VERSION, Design, Factor, Method, Samples, parse_factor};
+use crate::report::sensitivity::{self as report, ReportError};
+use crate::stats::indices::Ranked;
+use crate::stats::runs::{Rows, RunsError, Timing};
+use crate::stats::{DESIGN_VERSION, Design, Factor, Method, Samples, parse_factor};
 use clap::Args;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::time::Instant;
 
 /// Arguments of `sensitivity`.
 #[derive(Debug, Args)]
@@ -79,9 +74,6 @@ pub struct SensitivityArgs {
     pub slice: Option<String>,
 }
 
-/// The largest `design.json` read (the base parameters and the factors: a few kilobytes).
-pub const MAX_DESIGN_BYTES: u64 = 1 << 20;
-
 /// Runs the study, a slice of it, or prints its slices.
 pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
     if let Some(path) = &args.design {
@@ -129,11 +121,21 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
         return Ok(EXIT_OK);
     }
     let path = out.join(SAMPLES_CSV);
-    let (samples, timing) = run_rows(&design, 0..design.rows(), &path, out, args)?;
+    let rows = Rows::open(
+        &design,
+        0..design.rows(),
+        &path,
+        lock,
+        workers(args.jobs.jobs),
+    )?;
+    let (samples, timing) = run_rows(&rows, &path, out, args)?;
     // Every run is in: the file in run order.
     write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
     let command = command_line(args, target);
-    finish(out, &lock, &design, &samples, &command, Some(timing))
+    let lock = rows
+        .lock()
+        .expect("the study's plan holds its folder's lock");
+    finish(out, lock, &design, &samples, &command, Some(timing))
 }
 
 fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError> {
@@ -187,37 +189,9 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
     Ok(design)
 }
 
-/// Reads a saved design (at most [`MAX_DESIGN_BYTES`]) and checks it ([`Design::validate`]).
+/// Reads a saved design ([`Design::load`]); any failure is bad input.
 pub fn load_design(path: &Path) -> Result<Design, CliError> {
-    let text = artifacts::read_text_bounded(path, MAX_DESIGN_BYTES)
-        .map_err(|e| CliError::input(format!("cannot read {}: {e}", path.display())))?;
-    let mut d: Design = serde_json::from_str(&text)
-        .map_err(|e| CliError::input(format!("{}: not a poromix design: {e}", path.display())))?;
-    // Version 2 lacks only `second_order` (read as false): the same study.
-    if d.version == 2 {
-        d.version = DESIGN_VERSION;
-    }
-    if d.version != DESIGN_VERSION {
-        let why = if d.version < 2 {
-            "; version 1 lacks the outcome `aniso_share` (it has `xi_switches`) and was run \
-             with the small-strain, unlagged defaults, so its rows cannot be resumed or merged \
-             with new ones: start the study again in a new folder (version 2 designs, which \
-             lack only --second-order, are still read)"
-        } else {
-            ""
-        };
-        return Err(CliError::input(format!(
-            "{}: design version {} (this poromix reads {DESIGN_VERSION}){why}",
-            path.display(),
-            d.version
-        )));
-    }
-    d.base
-        .validate()
-        .map_err(|e| CliError::input(format!("{}: base parameters: {e}", path.display())))?;
-    d.validate()
-        .map_err(|e| CliError::input(format!("{}: {e}", path.display())))?;
-    Ok(d)
+    Design::load(path).map_err(|e| CliError::input(e.to_string()))
 }
 
 fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
@@ -241,8 +215,15 @@ fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let slices = dir.join(SLICES_DIR);
     let file = slices.join(slice_name(i, k));
-    let _lock = Lock::beside(&file).map_err(|e| CliError::io(&file, e))?;
-    let (samples, timing) = run_rows(&design, design.slice_rows(i, k), &file, dir, args)?;
+    let lock = Lock::beside(&file).map_err(|e| CliError::io(&file, e))?;
+    let rows = Rows::open(
+        &design,
+        design.slice_rows(i, k),
+        &file,
+        lock,
+        workers(args.jobs.jobs),
+    )?;
+    let (samples, timing) = run_rows(&rows, &file, dir, args)?;
     let want = design.slice_rows(i, k).len();
     let have = design
         .slice_rows(i, k)
@@ -258,119 +239,44 @@ fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
     Ok(EXIT_OK)
 }
 
-/// Runs the rows of `range` not yet in `file` (appending each as it finishes) and returns
-/// every complete row of the file; `--keep-runs` keeps each run in `study/runs/NNNNN`.
+/// Runs the rows not yet in `file` (saying so when some are), with a progress bar, and
+/// returns every complete row of the file; `--keep-runs` keeps each run in
+/// `study/runs/NNNNN`.
 fn run_rows(
-    design: &Design,
-    range: std::ops::Range<usize>,
+    rows: &Rows,
     file: &Path,
     study: &Path,
     args: &SensitivityArgs,
 ) -> Result<(Samples, Timing), CliError> {
-    let start = Instant::now();
-    let io = |e: std::io::Error| CliError::io(file, e);
-    let study_id = design.identity();
-    let (journal, records) = Journal::open(file, &design.journal()).map_err(|e| match e {
-        JournalError::Read { path, source } => CliError::input(format!(
-            "{}: {}; choose another --out",
-            path.display(),
-            Samples::refusal(design, source)
-        )),
-        JournalError::Write { path, source } => CliError::io(&path, source),
-    })?;
-    let mut done = Samples::from_records(design, &records);
-    let points = design.points();
-    let todo: Vec<usize> = range.filter(|r| !done.rows.contains_key(r)).collect();
-    let already = done.rows.len();
+    let already = rows.already();
     if already > 0 {
         super::say!(
             "resuming {}: {already} runs already done, {} to go",
             file.display(),
-            todo.len()
+            rows.todo()
         );
     }
-    let threads = workers(args.jobs.jobs);
-    let progress = Mutex::new(Progress::runs("sensitivity", todo.len()));
-    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let progress = Mutex::new(Progress::runs("sensitivity", rows.todo()));
     let keep = args.keep_runs.then(|| study.join(RUNS_DIR));
-    let results = parallel_map(&todo, threads, |&r| {
-        let t0 = Instant::now();
-        let point = &points[r];
-        let values = design.values(point);
-        let (outcome, stop) = match design.params(point) {
-            Err(e) => (
-                Outcomes::not_run(),
-                Some(format!("invalid parameters: {e}")),
-            ),
-            Ok(params) => match &keep {
-                None => {
-                    let (obs, stop) = outcomes::run(params);
-                    (obs.outcomes(), stop)
-                }
-                Some(dir) => kept_run(design, r, point, params, dir)?,
-            },
-        };
-        let line = design.row(r, &values, &outcome, stop.as_deref(), &study_id);
-        journal.append(line.as_bytes()).map_err(io)?;
-        let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+    let ran = rows.run(keep.as_deref(), |n| {
         if let Ok(mut p) = progress.lock() {
             p.update(n as f64);
         }
-        Ok::<_, CliError>((r, outcome, line, t0.elapsed().as_secs_f64()))
     });
     if let Ok(mut p) = progress.lock() {
         p.finish();
     }
-    let mut runs_s = 0.0;
-    let ran = results.len();
-    for res in results {
-        let (r, o, line, secs) = res?;
-        runs_s += secs;
-        done.rows.insert(r, o);
-        done.lines.insert(r, line);
-    }
-    Ok((
-        done,
-        Timing {
-            wall_s: start.elapsed().as_secs_f64(),
-            runs_s,
-            runs: ran,
-            threads,
-        },
-    ))
+    Ok(ran?)
 }
 
-/// One run (row `r`, at `point`) with its files kept in `dir/NNNNN`, outcomes from the
-/// same run.
-fn kept_run(
-    design: &Design,
-    r: usize,
-    point: &[f64],
-    params: crate::Params,
-    dir: &Path,
-) -> Result<(Outcomes, Option<String>), CliError> {
-    let run_dir = dir.join(format!("{r:05}"));
-    let opts = RunOptions {
-        field_every_hours: 6.0,
-        files: Some(run_dir.clone()),
-        history: false,
-    };
-    let mut obs = outcomes::OutcomeObserver::new(params.time.end_days);
-    let mut o = runner::execute_with(&design.preset, params, &opts, &mut [&mut obs])?;
-    let sets: Vec<String> = design
-        .sets
-        .iter()
-        .cloned()
-        .chain(
-            design
-                .factors
-                .iter()
-                .zip(design.values(point))
-                .map(|(f, v)| format!("{}={v:e}", f.key)),
-        )
-        .collect();
-    o.write(&run_dir, &design.target, &sets)?;
-    Ok((obs.outcomes(), o.error.map(|e| e.to_string())))
+/// The rows' errors keep their meaning: a foreign samples file is bad input.
+impl From<RunsError> for CliError {
+    fn from(e: RunsError) -> Self {
+        match e {
+            RunsError::Samples { .. } => CliError::input(e.to_string()),
+            RunsError::Run(e) => e.into(),
+        }
+    }
 }
 
 /// The command that reproduces the study, for the report.
@@ -395,9 +301,8 @@ fn command_line(args: &SensitivityArgs, target: &str) -> String {
     c
 }
 
-/// With every row done: the report set DIR/report/ (indices.csv, indices2.csv, charts/,
-/// SENSITIVITY.md), committed as a whole ([`Staged`], under the study folder's `lock`), and a
-/// summary on stdout.
+/// With every row done: the report set DIR/report/ ([`report::write`], under the study
+/// folder's `lock`), and a summary on stdout.
 pub fn finish(
     dir: &Path,
     lock: &Lock,
@@ -406,44 +311,26 @@ pub fn finish(
     command: &str,
     timing: Option<Timing>,
 ) -> Result<u8, CliError> {
-    let missing = samples.missing(design);
-    if !missing.is_empty() {
-        return Err(CliError::input(format!(
-            "{}: {} of {} runs are missing (first: {}); run the study again to resume",
-            dir.display(),
-            missing.len(),
-            design.rows(),
-            missing[0]
-        )));
-    }
-    let all = indices(design, samples);
+    let all = report::write(
+        dir,
+        lock,
+        design,
+        samples,
+        command,
+        timing,
+        |path, report| {
+            super::say!(
+                "removed {} (an earlier poromix's; the report is now in {})",
+                path.display(),
+                report.display()
+            );
+        },
+    )
+    .map_err(|e| match e {
+        ReportError::Missing { .. } => CliError::input(e.to_string()),
+        ReportError::Io { path, source } => CliError::io(&path, source),
+    })?;
     let report_dir = dir.join(REPORT_DIR);
-    let io = |e: std::io::Error| CliError::io(&report_dir, e);
-    let set = Staged::create(&report_dir, lock).map_err(io)?.owning(&[
-        INDICES_CSV,
-        INDICES2_CSV,
-        CHARTS_DIR,
-        SENSITIVITY_MD,
-    ]);
-    set.write(INDICES_CSV, indices_csv(design, &all).as_bytes())
-        .map_err(io)?;
-    for o in &all {
-        let chart = format!("{CHARTS_DIR}/{}.svg", o.outcome);
-        set.write(&chart, report::chart_svg(design, o).as_bytes())
-            .map_err(io)?;
-        if let Some(svg) = report::chart2_svg(design, o) {
-            let chart = format!("{CHARTS_DIR}/{}-pairs.svg", o.outcome);
-            set.write(&chart, svg.as_bytes()).map_err(io)?;
-        }
-    }
-    if design.second_order {
-        set.write(INDICES2_CSV, indices2_csv(design, &all).as_bytes())
-            .map_err(io)?;
-    }
-    let md = report::markdown(design, samples, &all, command, timing);
-    set.write(SENSITIVITY_MD, md.as_bytes()).map_err(io)?;
-    set.commit().map_err(io)?;
-    remove_the_old_layout(dir)?;
     let stopped = samples.rows.values().filter(|o| !o.completed()).count();
     if let Some(t) = timing {
         super::say!(
@@ -498,31 +385,10 @@ pub fn finish(
     Ok(EXIT_OK)
 }
 
-/// The report files an earlier poromix wrote beside samples.csv (before the report became
-/// one set in report/), removed once the new set is in: they are derived from the same rows
-/// and left there they would read as this study's.
-fn remove_the_old_layout(dir: &Path) -> Result<(), CliError> {
-    for name in [INDICES_CSV, INDICES2_CSV, SENSITIVITY_MD, CHARTS_DIR] {
-        let path = dir.join(name);
-        let removed = match std::fs::symlink_metadata(&path) {
-            Ok(m) if m.is_dir() => std::fs::remove_dir_all(&path),
-            Ok(_) => std::fs::remove_file(&path),
-            Err(_) => continue,
-        };
-        removed.map_err(|e| CliError::io(&path, e))?;
-        super::say!(
-            "removed {} (an earlier poromix's; the report is now in {})",
-            path.display(),
-            dir.join(REPORT_DIR).display()
-        );
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::sensitivity::design::POINTS_GENERATED;
+    use crate::stats::design::POINTS_GENERATED;
     use clap::Parser;
 
     /// `--keep-runs` takes each run's point from the points generated once for the study

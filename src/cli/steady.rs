@@ -1,20 +1,21 @@
 //! `poromix steady PRESET|FILE [--set k=v]... [--continue KEY=LO:HI[:log]] [--out DIR]`:
 //! the homogeneous steady states of the well-mixed ODEs in each switch regime, their
-//! eigenvalues, stability and self-consistency ([`crate::study::steady`]); with
+//! eigenvalues, stability and self-consistency ([`crate::analysis`]); with
 //! `--continue`, their branches over one parameter, `branches.csv` and `bifurcation.svg`.
 //!
 //! DIR is one set ([`Staged`], its lock beside it): its files are swapped in together, and a
 //! `branches.csv` or `bifurcation.svg` of an earlier `--continue` goes with the old set.
 
 use super::{CliError, EXIT_OK, load_target};
+use crate::analysis as steady;
+use crate::analysis::continuation::{self, Continuation, Event, Scale, Tracing};
 use crate::artifacts::atomic::Staged;
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
 use crate::model::overrides;
 use crate::model::schema::{self, Range};
 use crate::plot::format::short;
-use crate::study::steady::continuation::{self, Continuation, Event, Scale, Tracing};
-use crate::study::steady::{self, report};
+use crate::report::steady as report;
 use clap::Args;
 use std::io::Write as _;
 use std::path::PathBuf;

@@ -161,7 +161,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     };
     // An --out that is a link to a folder is followed.
     let out = &artifacts::follow_out(&args.out);
-    let _lock = super::lock_folder(out)?;
+    let lock = super::lock_folder(out)?;
     // A folder of another sweep, or an index without its plan, is refused.
     super::save_or_check(
         &out.join(SWEEP_JSON),
@@ -185,22 +185,19 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         }
         return Ok(EXIT_OK);
     }
-    let index = sweep.open(out).map_err(cli_error)?;
+    let index = sweep
+        .open(out, lock, workers(args.jobs.jobs))
+        .map_err(cli_error)?;
     if !index.done.is_empty() {
         let total = sweep.plan.folders.len();
-        let listed = sweep
-            .plan
-            .folders
-            .iter()
-            .filter(|r| index.done.iter().any(|(f, _)| *f == r.folder))
-            .count();
         crate::cli::say!(
-            "resuming {}: {listed} of {total} combinations already in {INDEX_CSV}",
+            "resuming {}: {} of {total} combinations already in {INDEX_CSV}",
             args.out.display(),
+            total - index.todo()
         );
     }
     let report = sweep
-        .run(out, &index, workers(args.jobs.jobs), |name, outcome| {
+        .run(out, &index, |name, outcome| {
             crate::cli::say!(
                 "{name}: {}",
                 match &outcome.error {

@@ -181,7 +181,7 @@ impl KeyDoc {
 
     /// Writes the real number `v` to a real key as it is, within the key's range or not;
     /// false (nothing written) for another kind of key. Only for the steady states'
-    /// continuation ([`crate::study::steady`]), whose corrector looks just past the range
+    /// continuation ([`crate::analysis`]), whose corrector looks just past the range
     /// it traces: every value from a command, a file, a protocol or the panel goes through
     /// [`Params::set`].
     pub(crate) fn write_real_unchecked(&self, p: &mut Params, v: f64) -> bool {

@@ -6,7 +6,7 @@
 //! the runs that stopped.
 
 use crate::Params;
-use crate::study::parallel_map;
+use crate::study::plan::Plan;
 use crate::study::runner::{self, RunOptions, StudyError};
 use crate::study::series::Series;
 
@@ -228,24 +228,26 @@ pub fn converge(preset: &str, base: &Params, threads: usize) -> Result<ConvergeR
             .map_err(|e| StudyError::Option(format!("refinement: {e}")))?;
         Ok(p)
     };
-    let jobs = vec![
-        variant(n, dt)?,
-        variant(2 * n, dt)?,
-        variant(4 * n, dt)?,
-        variant(n, dt / 2.0)?,
-        variant(n, dt / 4.0)?,
-    ];
+    let plan = Plan::new(
+        vec![
+            variant(n, dt)?,
+            variant(2 * n, dt)?,
+            variant(4 * n, dt)?,
+            variant(n, dt / 2.0)?,
+            variant(n, dt / 4.0)?,
+        ],
+        threads,
+    );
     let frame = frame_hours(base.time.end_days);
     let opts = RunOptions {
         field_every_hours: frame,
         files: None,
         history: true,
     };
-    let runs = parallel_map(&jobs, threads, |p| {
-        runner::execute(preset, p.clone(), &opts)
-    })
-    .into_iter()
-    .collect::<Result<Vec<_>, _>>()?;
+    let runs = plan
+        .map(|p| runner::execute(preset, p.clone(), &opts))
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
     let sequences = [
         Sequence {
             label: format!("space: N = {n}, {}, {} (Δt = {dt} h)", 2 * n, 4 * n),

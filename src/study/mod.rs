@@ -1,23 +1,24 @@
 //! Studies of whole runs, headless: the run driver with its recorders ([`runner`]), the
-//! probe series and field frames of a run ([`series`]), the paper's claims checked on the
-//! sixteen scenarios ([`claims`]), the report and its figures ([`report`]), the run's
-//! files, written atomically ([`output`]), sweeps over a few keys' values ([`sweep`]) and
-//! observed orders of convergence ([`converge`]). Needs no terminal and no command line.
+//! probe series and field frames of a run ([`series`]), a run's headline [`outcomes`], the
+//! paper's claims checked on the sixteen scenarios ([`claims`]), the run's files, written
+//! atomically ([`output`]), sweeps over a few keys' values ([`sweep`]), observed orders of
+//! convergence ([`converge`]) and the visco-elastic comparison ([`viscosity`]). Needs no
+//! terminal and no command line. The statistics of many runs are in [`crate::stats`], the
+//! steady states in [`crate::analysis`], the reports in [`crate::report`].
 
 pub mod claims;
 pub mod converge;
 pub mod outcomes;
 pub mod output;
-pub mod report;
+pub mod plan;
 pub mod runner;
-pub mod sensitivity;
 pub mod series;
 pub mod statements;
-pub mod steady;
 pub mod sweep;
 pub mod viscosity;
 
-/// Runs `f` on every item with `threads` workers; results in input order.
+/// Runs `f` on every item with `threads` workers; results in input order (the pool of
+/// every [`plan::Plan`]).
 pub fn parallel_map<T: Sync, R: Send>(
     items: &[T],
     threads: usize,
@@ -58,4 +59,19 @@ pub fn parallel_map<T: Sync, R: Send>(
         .into_iter()
         .flatten()
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_map_keeps_order() {
+        let v: Vec<usize> = (0..20).collect();
+        assert_eq!(
+            parallel_map(&v, 3, |x| x * 2),
+            (0..20).map(|x| x * 2).collect::<Vec<_>>()
+        );
+        assert!(parallel_map(&Vec::<usize>::new(), 2, |x| *x).is_empty());
+    }
 }

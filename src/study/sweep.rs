@@ -7,12 +7,13 @@
 //! folder and `collect` check.
 
 use crate::artifacts;
-use crate::artifacts::journal::{self, Journal, JournalError};
+use crate::artifacts::journal::{self, JournalError};
+use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{INDEX_CSV, safe_name};
 use crate::artifacts::rows::{self, Bound, IndexTail, TableError};
 use crate::artifacts::summary::Summary;
 use crate::model::Params;
-use crate::study::parallel_map;
+use crate::study::plan::{Entry, Plan};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use std::path::{Path, PathBuf};
 
@@ -271,10 +272,12 @@ pub struct Sweep {
     pub params: Vec<Params>,
 }
 
-/// A sweep's `index.csv`, open: what it holds already, and the journal appended to.
+/// A sweep's `index.csv`, open: what it holds already, and the plan of the runs not in it
+/// (journaled to it, holding the sweep folder's lock).
 #[derive(Debug)]
 pub struct Index {
-    journal: Journal,
+    plan: Plan<usize>,
+    path: PathBuf,
     /// The folders listed already and whether each run completed.
     pub done: Vec<(String, bool)>,
 }
@@ -282,7 +285,12 @@ pub struct Index {
 impl Index {
     /// The index's file.
     pub fn path(&self) -> &Path {
-        self.journal.path()
+        &self.path
+    }
+
+    /// How many runs of the sweep are still to make.
+    pub fn todo(&self) -> usize {
+        self.plan.runs().len()
     }
 }
 
@@ -309,13 +317,15 @@ pub struct SweepReport {
 }
 
 impl Sweep {
-    /// Opens `out/index.csv` (creating it with its header): the runs a killed sweep
-    /// finished are listed there and are not run again. Rows of another sweep are refused.
-    pub fn open(&self, out: &Path) -> Result<Index, SweepError> {
+    /// Opens `out/index.csv` (creating it with its header) as the journal of the plan of
+    /// the runs not listed there (a killed sweep's finished runs are not run again), on
+    /// `threads` workers, holding `lock` (the folder's). Rows of another sweep are refused.
+    pub fn open(&self, out: &Path, lock: Lock, threads: usize) -> Result<Index, SweepError> {
         let path = out.join(INDEX_CSV);
         let layout = self.plan.journal();
         let keys = (layout.columns.len()).saturating_sub(1 + rows::columns::<IndexTail>().len());
-        let (journal, records) = Journal::open(&path, &layout).map_err(|e| match e {
+        let runs = Plan::new((0..self.plan.folders.len()).collect(), threads).with_lock(lock);
+        let (plan, records) = runs.resume(&path, &layout).map_err(|e| match e {
             JournalError::Read { path, source } => SweepError::Index {
                 path,
                 why: match source {
@@ -334,54 +344,55 @@ impl Sweep {
             },
             JournalError::Write { path, source } => StudyError::io(&path, source).into(),
         })?;
-        let done = records
+        let done: Vec<(String, bool)> = records
             .iter()
             .map(|r| {
                 let field = |k: usize| String::from_utf8_lossy(&r[k]).into_owned();
                 (field(0), field(1 + keys) == "true")
             })
             .collect();
-        Ok(Index { journal, done })
+        let folders = &self.plan.folders;
+        let plan = plan.retain(|&i| !done.iter().any(|(f, _)| *f == folders[i].folder));
+        Ok(Index { plan, path, done })
     }
 
-    /// Runs every planned run not in `index` into `out`, on `threads` workers, appending
-    /// each one's row once its files are committed; `on_run` hears of each run as it ends.
+    /// Makes every run of `index`'s plan into `out`, appending each one's row to the index
+    /// once its files are committed; `on_run` hears of each run as it ends.
     pub fn run(
         &self,
         out: &Path,
         index: &Index,
-        threads: usize,
         on_run: impl Fn(&str, &RunOutcome) + Sync,
     ) -> Result<SweepReport, SweepError> {
-        let todo: Vec<(&PlannedRun, &Params)> = self
-            .plan
-            .folders
-            .iter()
-            .zip(&self.params)
-            .filter(|(run, _)| !index.done.iter().any(|(f, _)| *f == run.folder))
-            .collect();
-        let results = parallel_map(&todo, threads, |(run, params)| {
-            let dir = out.join(&run.folder);
-            let opts = RunOptions {
-                field_every_hours: self.plan.field_every_hours,
-                files: Some(dir.clone()),
-                history: false,
-            };
-            let mut outcome = runner::execute(&self.preset, (*params).clone(), &opts)?;
-            outcome.write(&dir, &self.target, &run.overrides)?;
-            let headline = Headline::of(&outcome);
-            let io = |e| StudyError::io(index.path(), e);
-            let line = headline
-                .line(&run.folder, &run.values, &self.plan.study)
-                .map_err(io)?;
-            index.journal.append(&line).map_err(io)?;
-            on_run(&run.folder, &outcome);
-            Ok::<_, SweepError>(SweepRun {
-                folder: run.folder.clone(),
-                headline,
-            })
-        });
-        let ran = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        let ran = index.plan.execute(
+            |&i| {
+                let (run, params) = (&self.plan.folders[i], &self.params[i]);
+                let dir = out.join(&run.folder);
+                let opts = RunOptions {
+                    field_every_hours: self.plan.field_every_hours,
+                    files: Some(dir.clone()),
+                    history: false,
+                };
+                let mut outcome = runner::execute(&self.preset, params.clone(), &opts)?;
+                outcome.write(&dir, &self.target, &run.overrides)?;
+                let headline = Headline::of(&outcome);
+                let line = headline
+                    .line(&run.folder, &run.values, &self.plan.study)
+                    .map_err(|e| StudyError::io(index.path(), e))?;
+                Ok::<_, SweepError>(Entry {
+                    value: (headline, outcome),
+                    line,
+                })
+            },
+            |&i, (headline, outcome)| {
+                let folder = &self.plan.folders[i].folder;
+                on_run(folder, &outcome);
+                SweepRun {
+                    folder: folder.clone(),
+                    headline,
+                }
+            },
+        )?;
         let completed =
             index.done.iter().all(|(_, c)| *c) && ran.iter().all(|r| r.headline.completed);
         Ok(SweepReport {
@@ -453,17 +464,19 @@ mod tests {
             params,
         };
         let tmp = tempfile::tempdir().unwrap();
-        let index = sweep.open(tmp.path()).unwrap();
+        let lock = || Lock::inside(tmp.path()).unwrap();
+        let index = sweep.open(tmp.path(), lock(), 2).unwrap();
         assert!(index.done.is_empty());
-        let report = sweep.run(tmp.path(), &index, 2, |_, _| {}).unwrap();
+        let report = sweep.run(tmp.path(), &index, |_, _| {}).unwrap();
         assert_eq!(report.already, 0);
         assert_eq!(report.ran.len(), 2);
         assert!(report.completed);
         assert!(report.ran.iter().all(|r| r.headline.t_days == 0.25));
         drop(index);
-        let index = sweep.open(tmp.path()).unwrap();
+        let index = sweep.open(tmp.path(), lock(), 1).unwrap();
         assert_eq!(index.done.len(), 2);
-        let again = sweep.run(tmp.path(), &index, 1, |_, _| {}).unwrap();
+        assert_eq!(index.todo(), 0);
+        let again = sweep.run(tmp.path(), &index, |_, _| {}).unwrap();
         assert_eq!((again.already, again.ran.len()), (2, 0));
         let text = std::fs::read_to_string(tmp.path().join(INDEX_CSV)).unwrap();
         assert_eq!(text.lines().next(), Some(sweep.plan.header.as_str()));

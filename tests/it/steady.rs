@@ -5,9 +5,9 @@
 use super::common::poromix;
 use nalgebra::Vector4;
 use poromix::Params;
+use poromix::analysis::{self, Flow, Regime, Stability, SteadyState, WellMixed};
 use poromix::model::laws;
 use poromix::presets;
-use poromix::study::steady::{self, Flow, Regime, Stability, SteadyState, WellMixed};
 
 /// 2e8 s ≈ 6.3 years: dozens of the slowest relaxation times of the default scenario
 /// (1/k_deg ≈ 1.3e6 s, the slowest oscillatory mode ~4e6 s) and long enough to grow from
@@ -64,9 +64,9 @@ fn initial(p: &Params) -> [Vector4<f64>; 2] {
 /// For each regime: every stable state is where the regime's ODEs end from starts around it
 /// and, when it is the regime's only stable state, from the preset's initial fractions.
 fn every_stable_state_attracts(p: &Params) -> usize {
-    let a = steady::analyse(p);
+    let a = analysis::analyse(p);
     let mut checked = 0;
-    for steady::RegimeStates { regime, states, .. } in &a.regimes {
+    for analysis::RegimeStates { regime, states, .. } in &a.regimes {
         let stable: Vec<&SteadyState> = states
             .iter()
             .filter(|s| s.stability == Stability::Stable)
@@ -76,7 +76,8 @@ fn every_stable_state_attracts(p: &Params) -> usize {
                 .into_iter()
                 .enumerate()
             {
-                let end = steady::integrate(&a.system, Flow::Fixed(*regime), start, horizon(s), DT);
+                let end =
+                    analysis::integrate(&a.system, Flow::Fixed(*regime), start, horizon(s), DT);
                 assert!(
                     close(&end, &s.phi),
                     "{regime:?} start {k} {start:?}: ended at {end:?}, printed {:?}",
@@ -88,7 +89,7 @@ fn every_stable_state_attracts(p: &Params) -> usize {
         if let [only] = stable.as_slice() {
             for start in initial(p) {
                 let end =
-                    steady::integrate(&a.system, Flow::Fixed(*regime), start, horizon(only), DT);
+                    analysis::integrate(&a.system, Flow::Fixed(*regime), start, horizon(only), DT);
                 assert!(
                     close(&end, &only.phi),
                     "{regime:?} from {start:?}: {end:?} vs {:?}",
@@ -103,9 +104,9 @@ fn every_stable_state_attracts(p: &Params) -> usize {
 #[test]
 fn stable_states_attract_in_every_regime_of_the_default_scenario() {
     let p = preset("static-ic1-kg2-csat");
-    let a = steady::analyse(&p);
+    let a = analysis::analyse(&p);
     // Each regime has a stable state of its own here (the nontrivial one).
-    for steady::RegimeStates { regime, states, .. } in &a.regimes {
+    for analysis::RegimeStates { regime, states, .. } in &a.regimes {
         assert!(
             states.iter().any(|s| s.stability == Stability::Stable),
             "{regime:?}: {states:?}"
@@ -134,7 +135,7 @@ fn the_switched_system_ends_at_its_stable_self_consistent_states() {
     // are both stable and self-consistent.
     let mut p = preset("static-ic1-kg2-csat");
     p.cells.k_g = 3e-6;
-    let a = steady::analyse(&p);
+    let a = analysis::analyse(&p);
     let sc: Vec<&SteadyState> = a
         .self_consistent()
         .filter(|s| s.stability == Stability::Stable)
@@ -143,21 +144,21 @@ fn the_switched_system_ends_at_its_stable_self_consistent_states() {
     assert!(sc[0].is_trivial() && sc[1].regime.anisotropic);
     for (i, s) in sc.iter().enumerate() {
         for start in starts_near(s, 4, 99 + i as u64) {
-            let end = steady::integrate(&a.system, Flow::Switched, start, horizon(s), DT);
+            let end = analysis::integrate(&a.system, Flow::Switched, start, horizon(s), DT);
             assert!(close(&end, &s.phi), "{start:?}: {end:?} vs {:?}", s.phi);
         }
     }
     // At the default k_g the only stable self-consistent state is the anisotropic one, and
     // the switched system reaches it from the preset's initial fractions.
     let p = preset("static-ic1-kg2-csat");
-    let a = steady::analyse(&p);
+    let a = analysis::analyse(&p);
     let sc: Vec<&SteadyState> = a
         .self_consistent()
         .filter(|s| s.stability == Stability::Stable)
         .collect();
     assert_eq!(sc.len(), 1);
     for start in initial(&p) {
-        let end = steady::integrate(&a.system, Flow::Switched, start, T_END, DT);
+        let end = analysis::integrate(&a.system, Flow::Switched, start, T_END, DT);
         assert!(close(&end, &sc[0].phi), "{end:?} vs {:?}", sc[0].phi);
     }
 }
@@ -165,7 +166,7 @@ fn the_switched_system_ends_at_its_stable_self_consistent_states() {
 #[test]
 fn perfusion_load_makes_every_state_anisotropic() {
     // T_b/H_A = 1.1e-4 > r̄ = 5.5e-5: even the trivial state implies H_r = 1.
-    let a = steady::analyse(&preset("perfused-ic1-kg1-csat"));
+    let a = analysis::analyse(&preset("perfused-ic1-kg1-csat"));
     let sys: &WellMixed = &a.system;
     assert!(sys.isotropy(&Vector4::zeros()) > sys.r_bar);
     assert!(

@@ -571,6 +571,7 @@ fn bad_study_input_is_one_line_and_exit_2() {
 
 #[test]
 fn the_viscosity_page_and_figures_are_what_reproduce_makes() {
+    use poromix::report::viscosity as report_viscosity;
     use poromix::study::viscosity;
     let base = poromix::presets::load(viscosity::VISCOSITY_PRESET)
         .unwrap()
@@ -579,8 +580,11 @@ fn the_viscosity_page_and_figures_are_what_reproduce_makes() {
     assert!(runs.iter().all(|r| r.run.completed()));
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     for (file, svg) in [
-        ("viscosity-switches.svg", viscosity::switches_svg(&runs)),
-        ("viscosity-probe.svg", viscosity::probe_svg(&runs)),
+        (
+            "viscosity-switches.svg",
+            report_viscosity::switches_svg(&runs),
+        ),
+        ("viscosity-probe.svg", report_viscosity::probe_svg(&runs)),
     ] {
         assert_eq!(
             read(&root.join("assets").join(file)),
@@ -589,7 +593,7 @@ fn the_viscosity_page_and_figures_are_what_reproduce_makes() {
         );
     }
     let page = read(&root.join("docs/src/viscosity.md"));
-    let table = viscosity::markdown(&runs, "poromix reproduce");
+    let table = report_viscosity::markdown(&runs, "poromix reproduce");
     let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
     assert_eq!(rows.len(), 1 + viscosity::VISCOSITIES.len());
     for row in rows {

@@ -850,7 +850,7 @@ pub fn continue_branches(base: &Params, spec: &Continuation, tracing: &Tracing) 
 mod tests {
     use super::*;
     use crate::model::laws::{ECM, Q, V};
-    use crate::study::steady::report::{bifurcation_svg, branches_csv};
+    use crate::report::steady::{bifurcation_svg, branches_csv};
 
     fn default_system() -> WellMixed {
         WellMixed::new(&Params::default())

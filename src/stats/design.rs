@@ -5,12 +5,101 @@ use crate::artifacts::{journal, rows};
 use crate::model::Params;
 use crate::model::schema::{Key, ParamError, Value};
 use crate::model::{protocol, schema};
+use crate::stats::gsa;
 use crate::study::outcomes::{OUTCOMES, Outcomes};
-use crate::study::sensitivity::gsa;
 use serde::{Deserialize, Serialize};
 
 /// How many times [`Design::points`] generated the points of a design, by its seed: the
 /// test that a study generates them a fixed number of times whatever its size.
+/// The largest `design.json` read (the base parameters and the factors: a few kilobytes).
+pub const MAX_DESIGN_BYTES: u64 = 1 << 20;
+
+/// Why a saved design cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The file cannot be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Unreadable {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// It is not a design.
+    #[error("{}: not a poromix design: {reason}", path.display())]
+    NotADesign {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the parser said.
+        reason: String,
+    },
+    /// A design of a version this poromix does not read.
+    #[error(
+        "{}: design version {found} (this poromix reads {DESIGN_VERSION}){}",
+        path.display(),
+        if *found < 2 { VERSION_1 } else { "" }
+    )]
+    Version {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Its version.
+        found: u32,
+    },
+    /// Its base parameters are out of range.
+    #[error("{}: base parameters: {source}", path.display())]
+    Base {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The first bad key.
+        source: Box<ParamError>,
+    },
+    /// Its factors, method or samples are refused ([`Design::validate`]).
+    #[error("{}: {source}", path.display())]
+    Invalid {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: DesignError,
+    },
+}
+
+/// Why a version 1 design is refused.
+const VERSION_1: &str = "; version 1 lacks the outcome `aniso_share` (it has `xi_switches`) and was run \
+     with the small-strain, unlagged defaults, so its rows cannot be resumed or merged \
+     with new ones: start the study again in a new folder (version 2 designs, which \
+     lack only --second-order, are still read)";
+
+impl Design {
+    /// Reads a saved design (at most [`MAX_DESIGN_BYTES`]) and checks it
+    /// ([`Design::validate`]). Version 2 lacks only `second_order` (read as false): the
+    /// same study.
+    pub fn load(path: &std::path::Path) -> Result<Self, LoadError> {
+        let at = || path.to_path_buf();
+        let text = crate::artifacts::read_text_bounded(path, MAX_DESIGN_BYTES)
+            .map_err(|source| LoadError::Unreadable { path: at(), source })?;
+        let mut d: Design = serde_json::from_str(&text).map_err(|e| LoadError::NotADesign {
+            path: at(),
+            reason: e.to_string(),
+        })?;
+        if d.version == 2 {
+            d.version = DESIGN_VERSION;
+        }
+        if d.version != DESIGN_VERSION {
+            return Err(LoadError::Version {
+                path: at(),
+                found: d.version,
+            });
+        }
+        d.base.validate().map_err(|e| LoadError::Base {
+            path: at(),
+            source: Box::new(e),
+        })?;
+        d.validate()
+            .map_err(|source| LoadError::Invalid { path: at(), source })?;
+        Ok(d)
+    }
+}
+
 #[cfg(test)]
 pub(crate) static POINTS_GENERATED: std::sync::Mutex<std::collections::BTreeMap<u64, usize>> =
     std::sync::Mutex::new(std::collections::BTreeMap::new());

@@ -1,8 +1,8 @@
 //! What `poromix steady` prints and writes: the table of steady states, `states.csv`,
 //! `branches.csv`, the events as text and the bifurcation diagram.
 
-use super::continuation::{Branch, BranchPoint, Continuation, Event, Scale};
-use super::states::{
+use crate::analysis::continuation::{Branch, BranchPoint, Continuation, Event, Scale};
+use crate::analysis::states::{
     Analysis, MAX_DEGENERATE, Regime, RegimeStates, Stability, ZERO_EIGENVALUE_TOL,
 };
 use crate::artifacts::rows;
@@ -40,7 +40,7 @@ pub fn branches_csv(spec: &Continuation, branches: &[Branch]) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// `states.csv`: one row per steady state of [`analyse`](super::states::analyse)
+/// `states.csv`: one row per steady state of [`analyse`](crate::analysis::states::analyse)
 /// ([`rows::StateRow`]).
 pub fn states_csv(a: &Analysis) -> String {
     let mut table = Vec::new();
@@ -95,7 +95,7 @@ pub fn eigenvalues_text(l: &[Complex<f64>; 4]) -> String {
     parts.join(", ")
 }
 
-/// The printed table of [`analyse`](super::states::analyse)'s result: every regime's states with their fractions,
+/// The printed table of [`analyse`](crate::analysis::states::analyse)'s result: every regime's states with their fractions,
 /// eigenvalues, stability and self-consistency, then the self-consistent set.
 pub fn table(name: &str, a: &Analysis) -> String {
     let sys = &a.system;

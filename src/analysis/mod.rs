@@ -51,11 +51,10 @@
 //! continuation (tangent predictor, Newton corrector on the system bordered by the
 //! arclength condition), marking folds, stability changes (Hopf when a complex pair
 //! crosses), switching events and the end of a branch at the admissible boundary.
-//! [`report::branches_csv`] and [`report::bifurcation_svg`] write the result;
-//! [`report`] also holds the printed table and `states.csv`.
+//! [`crate::report::steady::branches_csv`] and [`crate::report::steady::bifurcation_svg`]
+//! write the result; [`crate::report::steady`] also holds the printed table and `states.csv`.
 
 pub mod continuation;
-pub mod report;
 pub mod states;
 
 pub use states::{

@@ -2,9 +2,9 @@
 
 use super::design::{DESIGN_VERSION, Design, Method, parse_factor};
 use super::indices::{indices, indices_csv, indices2_csv, sample_variance};
-use super::report::{chart_svg, chart2_svg, markdown};
 use super::samples::Samples;
 use crate::model::Params;
+use crate::report::sensitivity::{chart_svg, chart2_svg, markdown};
 use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
 use std::io::Read as _;
 

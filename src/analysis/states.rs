@@ -570,7 +570,7 @@ pub(super) fn newton_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::steady::report::{eigenvalues_text, states_csv, table};
+    use crate::report::steady::{eigenvalues_text, states_csv, table};
 
     #[test]
     fn jacobian_matches_central_differences() {

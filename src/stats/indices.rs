@@ -7,8 +7,8 @@ use super::design::{
 };
 use super::samples::Samples;
 use crate::artifacts::rows;
+use crate::stats::gsa;
 use crate::study::outcomes::OUTCOMES;
-use crate::study::sensitivity::gsa;
 
 /// One factor's indices for one outcome.
 #[derive(Debug, Clone, Copy, PartialEq)]

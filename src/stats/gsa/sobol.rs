@@ -698,13 +698,13 @@ mod tests {
     fn sobol_equals_salib_on_its_fixture() {
         // tests/fixtures/salib: Ishigami plus an ignored x4 on SALib's Sobol' sample
         // (N = 64, d = 4), analysed by SALib 1.6.0 (make_fixtures.py, README.md there).
-        let ys: Vec<f64> = include_str!("../../../../tests/fixtures/salib/sobol_y.csv")
+        let ys: Vec<f64> = include_str!("../../../tests/fixtures/salib/sobol_y.csv")
             .lines()
             .skip(1)
             .map(|l| l.parse().unwrap())
             .collect();
         let want: serde_json::Value = serde_json::from_str(include_str!(
-            "../../../../tests/fixtures/salib/sobol_indices.json"
+            "../../../tests/fixtures/salib/sobol_indices.json"
         ))
         .unwrap();
         let (d, n) = (4, 64);

@@ -418,7 +418,7 @@ mod tests {
         // tests/fixtures/salib: 20 trajectories of SALib's Morris sampler on the 4-level grid
         // (d = 4), y = x1 x2 + 2 x3 − x4² + sin 3x1, analysed by SALib 1.6.0's
         // morris.analyze (make_fixtures.py, README.md there).
-        let rows: Vec<Vec<f64>> = include_str!("../../../../tests/fixtures/salib/morris.csv")
+        let rows: Vec<Vec<f64>> = include_str!("../../../tests/fixtures/salib/morris.csv")
             .lines()
             .skip(1)
             .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
@@ -426,7 +426,7 @@ mod tests {
         let x: Vec<Vec<f64>> = rows.iter().map(|r| r[..4].to_vec()).collect();
         let y: Vec<f64> = rows.iter().map(|r| r[4]).collect();
         let want: serde_json::Value = serde_json::from_str(include_str!(
-            "../../../../tests/fixtures/salib/morris_indices.json"
+            "../../../tests/fixtures/salib/morris_indices.json"
         ))
         .unwrap();
         let list = |k: &str| -> Vec<f64> {

@@ -13,15 +13,16 @@
 //! [outcomes](crate::study::outcomes::OUTCOMES), the time reached and the stop), appended
 //! as runs finish; [`Samples::read`] keeps the complete rows of a killed study. From the
 //! rows, [`indices::indices`] computes every outcome's indices, [`indices::indices_csv`],
-//! [`report::chart_svg`] and [`report::markdown`] write them.
+//! [`crate::report::sensitivity::chart_svg`] and [`crate::report::sensitivity::markdown`]
+//! write them.
 //!
-//! The parts: [`design`] (factors, method, design), [`samples`] (the rows), [`indices`],
-//! [`report`] (charts, Markdown, timing) and [`gsa`] (the sampling plans and estimators).
+//! The parts: [`design`] (factors, method, design), [`runs`] (the plan of its rows),
+//! [`samples`] (the rows), [`indices`] and [`gsa`] (the sampling plans and estimators).
 
 pub mod design;
 pub mod gsa;
 pub mod indices;
-pub mod report;
+pub mod runs;
 pub mod samples;
 #[cfg(test)]
 mod tests;

@@ -1,16 +1,21 @@
 //! The study's report: one chart per outcome ([`chart_svg`], [`chart2_svg`]) and
-//! `SENSITIVITY.md` ([`markdown`]).
+//! `SENSITIVITY.md` ([`markdown`]), written as one set, `DIR/report/` ([`write`]).
 
-use super::design::{
+use crate::artifacts::atomic::Staged;
+use crate::artifacts::lock::Lock;
+use crate::artifacts::names::{CHARTS_DIR, INDICES_CSV, INDICES2_CSV, REPORT_DIR, SENSITIVITY_MD};
+use crate::plot::axes::{self, Axis, TickStyle};
+use crate::plot::svg::{Frame, esc};
+use crate::stats::design::{
     BOOTSTRAP_RESAMPLES, CONFIDENCE, Design, MORRIS_MATTERS, MORRIS_NONLINEAR, Method,
     SOBOL_MATTERS, SOBOL_WIDE,
 };
-use super::indices::{FactorIndex, OutcomeIndices};
-use super::samples::Samples;
-use crate::plot::axes::{self, Axis, TickStyle};
-use crate::plot::svg::{Frame, esc};
+use crate::stats::indices::{FactorIndex, OutcomeIndices, indices, indices_csv, indices2_csv};
+use crate::stats::runs::Timing;
+use crate::stats::samples::Samples;
 use crate::study::outcomes::OUTCOMES;
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// One outcome's second-order indices as an SVG bar chart: per pair of factors, `S_ij`
 /// with its interval as a whisker; `None` without second-order indices.
@@ -266,19 +271,6 @@ pub fn chart_svg(design: &Design, o: &OutcomeIndices) -> String {
     s
 }
 
-/// What a finished study took.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Timing {
-    /// Wall time of the study (this invocation), s.
-    pub wall_s: f64,
-    /// Sum of its runs' own wall times, s.
-    pub runs_s: f64,
-    /// Runs it carried out (the others were already in `samples.csv`).
-    pub runs: usize,
-    /// Worker threads.
-    pub threads: usize,
-}
-
 /// `SENSITIVITY.md`: the design, then for each outcome the parameters that matter, its
 /// chart and its table.
 pub fn markdown(
@@ -335,7 +327,7 @@ pub fn markdown(
     }
     s.push_str("| parameter | range | sampled |\n|---|---|---|\n");
     for f in &design.factors {
-        let unit = crate::study::sensitivity::design::factor_units(&f.key);
+        let unit = crate::stats::design::factor_units(&f.key);
         let _ = writeln!(
             s,
             "| `{}` | {:e} … {:e} {unit} | {} |",
@@ -480,7 +472,115 @@ pub fn markdown(
 }
 
 /// Ranked factors or pairs as one text, `; ` between them.
-fn joined(v: &[super::indices::Ranked]) -> String {
+/// Why a study's report set could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Rows of the design are not in the samples yet (bad input: the study is to resume).
+    #[error(
+        "{}: {missing} of {rows} runs are missing (first: {first}); run the study again to resume",
+        dir.display()
+    )]
+    Missing {
+        /// The study's folder.
+        dir: PathBuf,
+        /// How many rows are missing.
+        missing: usize,
+        /// The design's rows.
+        rows: usize,
+        /// The first missing row.
+        first: usize,
+    },
+    /// A file of the set could not be written, or an old one removed.
+    #[error("cannot write to {}: {source}", path.display())]
+    Io {
+        /// The folder or file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+}
+
+/// With every row done: the report set `dir/report/` (indices.csv, indices2.csv, charts/,
+/// SENSITIVITY.md), committed as a whole ([`Staged`], under the study folder's `lock`);
+/// then the report files an earlier poromix wrote beside samples.csv are removed, each
+/// told to `removed` (with the report folder). Returns every outcome's indices.
+pub fn write(
+    dir: &Path,
+    lock: &Lock,
+    design: &Design,
+    samples: &Samples,
+    command: &str,
+    timing: Option<Timing>,
+    removed: impl Fn(&Path, &Path),
+) -> Result<Vec<OutcomeIndices>, ReportError> {
+    let missing = samples.missing(design);
+    if !missing.is_empty() {
+        return Err(ReportError::Missing {
+            dir: dir.to_path_buf(),
+            missing: missing.len(),
+            rows: design.rows(),
+            first: missing[0],
+        });
+    }
+    let all = indices(design, samples);
+    let report_dir = dir.join(REPORT_DIR);
+    let io = |e: std::io::Error| ReportError::Io {
+        path: report_dir.clone(),
+        source: e,
+    };
+    let set = Staged::create(&report_dir, lock).map_err(io)?.owning(&[
+        INDICES_CSV,
+        INDICES2_CSV,
+        CHARTS_DIR,
+        SENSITIVITY_MD,
+    ]);
+    set.write(INDICES_CSV, indices_csv(design, &all).as_bytes())
+        .map_err(io)?;
+    for o in &all {
+        let chart = format!("{CHARTS_DIR}/{}.svg", o.outcome);
+        set.write(&chart, chart_svg(design, o).as_bytes())
+            .map_err(io)?;
+        if let Some(svg) = chart2_svg(design, o) {
+            let chart = format!("{CHARTS_DIR}/{}-pairs.svg", o.outcome);
+            set.write(&chart, svg.as_bytes()).map_err(io)?;
+        }
+    }
+    if design.second_order {
+        set.write(INDICES2_CSV, indices2_csv(design, &all).as_bytes())
+            .map_err(io)?;
+    }
+    let md = markdown(design, samples, &all, command, timing);
+    set.write(SENSITIVITY_MD, md.as_bytes()).map_err(io)?;
+    set.commit().map_err(io)?;
+    remove_the_old_layout(dir, &report_dir, removed)?;
+    Ok(all)
+}
+
+/// The report files an earlier poromix wrote beside samples.csv (before the report became
+/// one set in report/), removed once the new set is in: they are derived from the same rows
+/// and left there they would read as this study's.
+fn remove_the_old_layout(
+    dir: &Path,
+    report_dir: &Path,
+    removed: impl Fn(&Path, &Path),
+) -> Result<(), ReportError> {
+    for name in [INDICES_CSV, INDICES2_CSV, SENSITIVITY_MD, CHARTS_DIR] {
+        let path = dir.join(name);
+        let gone = match std::fs::symlink_metadata(&path) {
+            Ok(m) if m.is_dir() => std::fs::remove_dir_all(&path),
+            Ok(_) => std::fs::remove_file(&path),
+            Err(_) => continue,
+        };
+        gone.map_err(|e| ReportError::Io {
+            path: path.clone(),
+            source: e,
+        })?;
+        removed(&path, report_dir);
+    }
+    Ok(())
+}
+
+fn joined(v: &[crate::stats::indices::Ranked]) -> String {
     v.iter()
         .map(ToString::to_string)
         .collect::<Vec<_>>()
