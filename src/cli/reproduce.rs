@@ -7,7 +7,6 @@ use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, workers};
 use crate::artifacts::names::REPORT_MD;
 use crate::report::reproduce::{ReproduceError, Reproduction};
 use crate::study::claims::{self, Runs};
-use crate::study::outcomes::ANISO_SHARE;
 use std::time::Instant;
 
 /// `reproduce`'s errors as the command line's: each keeps its meaning.
@@ -84,9 +83,9 @@ pub fn run(args: &ReproduceArgs) -> Result<u8, CliError> {
                     "{} switching episodes at the probe ({} with Δt/2), anisotropic share {:.3}, {} φ_n peaks, final φ_n {:.3e}",
                     r.outcomes.probe_switching_episodes(),
                     r.half_step.probe_switching_episodes(),
-                    o.values[ANISO_SHARE],
+                    o.aniso_share,
                     r.outcomes.probe_phi_n_peaks(),
-                    o.values[0]
+                    o.phi_n
                 ),
                 Some(e) => format!("STOPPED: {e}"),
             }

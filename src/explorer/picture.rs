@@ -8,6 +8,7 @@ use super::app::{App, Options, RunState};
 use super::event::{Event, Speed};
 use super::theme::{ColorMode, Theme};
 use super::ui;
+use crate::plot::svg::{Font, SvgDocument};
 use crate::presets::Preset;
 use crate::sim::SetupError;
 use ratatui::Terminal;
@@ -19,6 +20,12 @@ use std::path::Path;
 
 /// A cell's width and height in the SVG, px (a 14 px monospace font).
 const CELL: (f64, f64) = (8.4, 17.0);
+
+/// The screen picture's font: the embedded DejaVu Sans Mono, else a monospace one.
+const SCREEN_FONT: Font = Font {
+    family: "DejaVu Sans Mono, Menlo, Consolas, monospace",
+    size: 14,
+};
 
 /// The explorer's screen for `app` at `width`×`height` cells, off-screen.
 pub fn render(app: &App, width: u16, height: u16) -> Buffer {
@@ -355,8 +362,10 @@ pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
     let (cw, ch) = CELL;
     let a = buf.area;
     let (w, h) = (f64::from(a.width) * cw, f64::from(a.height) * ch);
-    let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"DejaVu Sans Mono, Menlo, Consolas, monospace\" font-size=\"14\">\n<rect width=\"100%\" height=\"100%\" fill=\"{background}\"/>\n"
+    let mut out = SvgDocument::new(w, h, SCREEN_FONT);
+    let _ = writeln!(
+        out,
+        "<rect width=\"100%\" height=\"100%\" fill=\"{background}\"/>"
     );
     let colours = |x: u16, y: u16| {
         let c = &buf[(a.x + x, a.y + y)];
@@ -511,8 +520,7 @@ pub fn to_svg(buf: &Buffer, theme: Theme) -> String {
         );
     }
     out.push_str(&texts);
-    out.push_str("</svg>\n");
-    out
+    out.finish()
 }
 
 #[cfg(test)]

@@ -41,6 +41,65 @@ pub fn points(pts: impl IntoIterator<Item = (f64, f64)>) -> String {
     out
 }
 
+/// The font of a document's text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Font {
+    /// The CSS font family list.
+    pub family: &'static str,
+    /// The size, px.
+    pub size: u32,
+}
+
+/// The font of every report figure.
+pub const FIGURE_FONT: Font = Font {
+    family: "serif",
+    size: 12,
+};
+
+/// An SVG document, written as text: [`SvgDocument::new`] opens its `svg` element, the
+/// content is appended to it as to a `String` (it dereferences to one), and
+/// [`SvgDocument::finish`] closes it. Every SVG poromix writes (the report figures, the
+/// charts, the explorer's screen picture) is one.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SvgDocument {
+    text: String,
+}
+
+impl SvgDocument {
+    /// A document of `width` × `height` px (its view box the same) whose text is in `font`.
+    pub fn new(width: f64, height: f64, font: Font) -> Self {
+        let (w, h) = (width, height);
+        Self {
+            text: format!(
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"{}\" font-size=\"{}\">\n",
+                font.family, font.size
+            ),
+        }
+    }
+
+    /// Closes the document: its text.
+    pub fn finish(mut self) -> String {
+        self.text.push_str("</svg>\n");
+        self.text
+    }
+}
+
+/// The document's text so far, appended to as a `String`.
+impl std::ops::Deref for SvgDocument {
+    type Target = String;
+
+    fn deref(&self) -> &String {
+        &self.text
+    }
+}
+
+/// The document's text so far, appended to as a `String`.
+impl std::ops::DerefMut for SvgDocument {
+    fn deref_mut(&mut self) -> &mut String {
+        &mut self.text
+    }
+}
+
 /// A figure of `width` × `height` pixels whose plot area lies inside the margins.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frame {
@@ -79,16 +138,19 @@ impl Frame {
         self.top + self.plot_height() - f * self.plot_height()
     }
 
-    /// Opens the figure: the `svg` element, a white background and `title` centred on top.
-    pub fn begin(&self, title: &str) -> String {
+    /// Opens the figure: its document ([`FIGURE_FONT`]), a white background and `title`
+    /// centred on top; [`SvgDocument::finish`] closes it.
+    pub fn begin(&self, title: &str) -> SvgDocument {
         let (w, h) = (self.width, self.height);
-        format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"serif\" font-size=\"12\">\n\
-             <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
+        let mut doc = SvgDocument::new(w, h, FIGURE_FONT);
+        let _ = write!(
+            doc,
+            "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
              <text x=\"{}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n",
             w / 2.0,
             esc(title)
-        )
+        );
+        doc
     }
 
     /// The plot area's outline.
@@ -101,11 +163,6 @@ impl Frame {
             self.plot_width(),
             self.plot_height()
         );
-    }
-
-    /// Closes the figure.
-    pub fn end(&self, out: &mut String) {
-        out.push_str("</svg>\n");
     }
 }
 
@@ -142,7 +199,7 @@ mod tests {
         assert_eq!((f.y(0.0), f.y(1.0)), (275.0, 30.0));
         let mut s = f.begin("a & b");
         f.outline(&mut s);
-        f.end(&mut s);
+        let s = s.finish();
         assert!(s.starts_with("<svg") && s.contains("a &amp; b") && s.ends_with("</svg>\n"));
     }
 }

@@ -108,8 +108,7 @@ pub fn probe_svg(s: &Series) -> String {
             );
         }
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }
 
 /// Which field a kymograph shows.
@@ -251,8 +250,7 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
             esc(unit)
         );
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }
 
 /// The colour of level `q` of [`LEVELS`] (0 lowest): viridis at q/(LEVELS − 1).

@@ -98,14 +98,14 @@ pub fn chart2_svg(design: &Design, o: &OutcomeIndices) -> Option<String> {
     }
     let _ = writeln!(
         s,
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>\n</svg>",
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>",
         w / 2.0,
         h - 8.0,
         esc(&format!(
             "bars: S_ij (red: the whole interval above {SOBOL_MATTERS}) · whiskers: 95 % bootstrap interval"
         ))
     );
-    Some(s)
+    Some(s.finish())
 }
 
 /// One outcome's indices as an SVG bar chart: per factor, Sobol S_1 (filled) and S_T
@@ -136,12 +136,12 @@ pub fn chart_svg(design: &Design, o: &OutcomeIndices) -> String {
         };
         let _ = writeln!(
             s,
-            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n</svg>",
+            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
             w / 2.0,
             h / 2.0,
             esc(why)
         );
-        return s;
+        return s.finish();
     }
     let bars: Vec<[f64; 3]> = o
         .factors
@@ -263,12 +263,12 @@ pub fn chart_svg(design: &Design, o: &OutcomeIndices) -> String {
     };
     let _ = writeln!(
         s,
-        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>\n</svg>",
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\">{}</text>",
         w / 2.0,
         h - 8.0,
         esc(legend)
     );
-    s
+    s.finish()
 }
 
 /// `SENSITIVITY.md`: the design, then for each outcome the parameters that matter, its

@@ -464,8 +464,7 @@ pub fn bifurcation_svg(
             esc(text)
         );
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use crate::plot::axes::{self, Axis};
 use crate::plot::svg::{self, dasharray, esc};
 use crate::report::reproduce::{DASHES, FRAME};
-use crate::study::outcomes::{ANISO_SHARE, OutcomeObserver};
+use crate::study::outcomes::OutcomeObserver;
 use crate::study::viscosity::{VISCOSITY_PRESET, ViscosityRun};
 use std::fmt::Write as _;
 
@@ -62,7 +62,7 @@ pub fn markdown(runs: &[ViscosityRun], command: &str) -> String {
         let count = |o: &OutcomeObserver| {
             episodes(o).map_or_else(|| "– (stopped)".into(), |v| format!("{v:.0}"))
         };
-        let share = o.values[ANISO_SHARE];
+        let share = o.aniso_share;
         let _ = writeln!(
             md,
             "| {} | {:.3} | {} | {} | {} | {} | {} | {} | {status} |",
@@ -79,7 +79,7 @@ pub fn markdown(runs: &[ViscosityRun], command: &str) -> String {
             r.outcomes
                 .probe_phi_n_largest_peak()
                 .map_or("–".into(), num),
-            num(o.values[0]),
+            num(o.phi_n),
         );
     }
     md.push_str(
@@ -187,8 +187,7 @@ pub fn switches_svg(runs: &[ViscosityRun]) -> String {
             esc(&label)
         );
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }
 
 /// φ_n at the probe over time for the [`DRAWN`] viscosities (log axis).
@@ -245,6 +244,5 @@ pub fn probe_svg(runs: &[ViscosityRun]) -> String {
             eta_text(r.eta)
         );
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }

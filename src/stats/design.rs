@@ -477,7 +477,7 @@ impl Design {
             stop: stop.unwrap_or("").replace(['\n', '\r'], " "),
             study: study.to_string(),
         };
-        let line = rows::sample_line(run, values, &o.values, &tail).unwrap_or_default();
+        let line = rows::sample_line(run, values, &o.values(), &tail).unwrap_or_default();
         String::from_utf8(line).unwrap_or_default()
     }
 }

@@ -168,7 +168,7 @@ pub fn indices(design: &Design, samples: &Samples) -> Vec<OutcomeIndices> {
     (0..OUTCOMES.len())
         .map(|k| {
             let y: Vec<f64> = (0..design.rows())
-                .map(|r| samples.rows.get(&r).map_or(f64::NAN, |o| o.values[k]))
+                .map(|r| samples.rows.get(&r).map_or(f64::NAN, |o| o.values()[k]))
                 .collect();
             let defined: Vec<f64> = y.iter().copied().filter(|v| v.is_finite()).collect();
             let variance = sample_variance(&defined);

@@ -3,7 +3,7 @@
 
 use super::design::{Design, DesignError};
 use crate::artifacts::{journal, rows};
-use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
+use crate::study::outcomes::{OUTCOMES, Outcomes};
 use std::collections::BTreeMap;
 use std::io::Read;
 
@@ -71,16 +71,11 @@ impl Samples {
             let (Ok(tail), Ok(line)) = (tail, rows::record_line(rec)) else {
                 continue;
             };
-            if !ok || values[COMPLETED].is_nan() {
+            let outcomes = Outcomes::from_values(values, tail.t_days);
+            if !ok || outcomes.completed.is_nan() {
                 continue;
             }
-            out.rows.insert(
-                run,
-                Outcomes {
-                    values,
-                    t_days: tail.t_days,
-                },
-            );
+            out.rows.insert(run, outcomes);
             out.lines
                 .insert(run, String::from_utf8_lossy(&line).into_owned());
         }

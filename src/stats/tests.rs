@@ -5,7 +5,7 @@ use super::indices::{indices, indices_csv, indices2_csv, sample_variance};
 use super::samples::Samples;
 use crate::model::Params;
 use crate::report::sensitivity::{chart_svg, chart2_svg, markdown};
-use crate::study::outcomes::{COMPLETED, OUTCOMES, Outcomes};
+use crate::study::outcomes::{OUTCOMES, Outcomes};
 use std::io::Read as _;
 
 fn design(method: Method, samples: usize) -> Design {
@@ -84,10 +84,9 @@ fn samples_survive_a_killed_write_and_merge() {
     let id = d.identity();
     let points = d.points();
     let at = |run: usize| d.values(&points[run]);
-    let mut o = Outcomes::not_run();
-    o.values = [0.5; OUTCOMES.len()];
-    o.values[COMPLETED] = 1.0;
-    o.values[5] = f64::NAN;
+    let mut o = Outcomes::from_values([0.5; OUTCOMES.len()], 0.0);
+    o.completed = 1.0;
+    o.anisotropy_onset_days = f64::NAN;
     o.t_days = 30.0;
     let mut text = format!("{}\n", d.header());
     text.push_str(&d.row(0, &at(0), &o, None, &id));
@@ -102,8 +101,8 @@ fn samples_survive_a_killed_write_and_merge() {
     text.push_str(&cut[..cut.len() / 2]);
     let s = Samples::read(&d, text.as_bytes()).unwrap();
     assert_eq!(s.rows.keys().copied().collect::<Vec<_>>(), vec![0, 3]);
-    assert!(s.rows[&0].values[5].is_nan());
-    assert_eq!(s.rows[&0].values[0], 0.5);
+    assert!(s.rows[&0].anisotropy_onset_days.is_nan());
+    assert_eq!(s.rows[&0].phi_n, 0.5);
     assert!(!s.rows[&3].completed());
     assert_eq!(s.missing(&d).len(), 6);
     // (NaN ≠ NaN: compare the rows' text.)
@@ -209,9 +208,8 @@ fn indices_of_a_study_rank_its_parameters() {
     let d = design(Method::Sobol, 256);
     let mut s = Samples::default();
     for (r, p) in d.points().iter().enumerate() {
-        let mut o = Outcomes::not_run();
-        o.values = [1.0; OUTCOMES.len()];
-        o.values[0] = (3.0 * p[0]).sin();
+        let mut o = Outcomes::from_values([1.0; OUTCOMES.len()], 0.0);
+        o.phi_n = (3.0 * p[0]).sin();
         o.t_days = 30.0;
         s.rows.insert(r, o);
     }
@@ -234,9 +232,8 @@ fn indices_of_a_study_rank_its_parameters() {
     let d = design(Method::Sobol, 16);
     let mut s = Samples::default();
     for (r, p) in d.points().iter().enumerate() {
-        let mut o = Outcomes::not_run();
-        o.values = [1.0; OUTCOMES.len()];
-        o.values[0] = (25.0 * p[0] * p[1]).exp();
+        let mut o = Outcomes::from_values([1.0; OUTCOMES.len()], 0.0);
+        o.phi_n = (25.0 * p[0] * p[1]).exp();
         s.rows.insert(r, o);
     }
     let all = indices(&d, &s);
@@ -256,10 +253,9 @@ fn a_second_order_study_names_its_interacting_pairs() {
     assert_eq!(d.rows(), 4096 * 6);
     let mut s = Samples::default();
     for (r, p) in d.points().iter().enumerate() {
-        let mut o = Outcomes::not_run();
-        o.values = [1.0; OUTCOMES.len()];
-        o.values[0] = p[0] * p[1];
-        o.values[1] = p[0];
+        let mut o = Outcomes::from_values([1.0; OUTCOMES.len()], 0.0);
+        o.phi_n = p[0] * p[1];
+        o.phi_v = p[0];
         s.rows.insert(r, o);
     }
     let all = indices(&d, &s);

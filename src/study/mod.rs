@@ -17,48 +17,22 @@ pub mod statements;
 pub mod sweep;
 pub mod viscosity;
 
-/// Runs `f` on every item with `threads` workers; results in input order (the pool of
-/// every [`plan::Plan`]).
+/// Runs `f` on every item with `threads` workers (a rayon pool of its own, each item a task
+/// of its own); results in input order (the pool of every [`plan::Plan`]). Without a pool
+/// (no thread can be started) the items are run on this thread.
 pub fn parallel_map<T: Sync, R: Send>(
     items: &[T],
     threads: usize,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    use std::sync::Mutex;
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for k in 0..threads.min(items.len()).max(1) {
-            // A thread that cannot be started leaves its share to the others (the first
-            // one runs on this thread's scope if none can be started at all).
-            let worker = || {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= items.len() {
-                        break;
-                    }
-                    let r = f(&items[i]);
-                    if let Ok(mut guard) = results.lock() {
-                        guard[i] = Some(r);
-                    }
-                }
-            };
-            if std::thread::Builder::new()
-                .spawn_scoped(scope, worker)
-                .is_err()
-                && k == 0
-            {
-                worker();
-            }
-        }
-    });
-    results
-        .into_inner()
-        .unwrap_or_default()
-        .into_iter()
-        .flatten()
-        .collect()
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.min(items.len()).max(1))
+        .build();
+    match pool {
+        Ok(pool) => pool.install(|| items.par_iter().with_max_len(1).map(&f).collect()),
+        Err(_) => items.iter().map(f).collect(),
+    }
 }
 
 #[cfg(test)]

@@ -4,8 +4,9 @@
 //! how much of it, for what share of the time, the pressure it bears, how dense it gets)
 //! and whether the run completed at all.
 //!
-//! One table, [`OUTCOMES`], names them: the columns of `samples.csv`, the rows of
-//! `indices.csv`, the charts and `SENSITIVITY.md` all read it.
+//! One list names them: the fields of [`Outcomes`] and the table [`OUTCOMES`] (the columns
+//! of `samples.csv`, the rows of `indices.csv`, the charts and `SENSITIVITY.md` all read it)
+//! are made from it.
 
 use crate::model::units::Unit;
 use crate::sim::{Observer, RunEnd, Snapshot};
@@ -21,95 +22,84 @@ pub struct OutcomeDoc {
     pub meaning: &'static str,
 }
 
-/// Every outcome, in column order (the order of [`Outcomes::values`]).
-pub const OUTCOMES: [OutcomeDoc; 11] = [
-    OutcomeDoc {
-        name: "phi_n",
-        units: "–",
-        meaning: "final φ_n at the probe (x = L/2)",
-    },
-    OutcomeDoc {
-        name: "phi_v",
-        units: "–",
-        meaning: "final φ_v at the probe",
-    },
-    OutcomeDoc {
-        name: "phi_q",
-        units: "–",
-        meaning: "final φ_q at the probe",
-    },
-    OutcomeDoc {
-        name: "phi_ecm",
-        units: "–",
-        meaning: "final φ_ECM at the probe",
-    },
-    OutcomeDoc {
-        name: "c",
-        units: Unit::Oxygen.cgs(),
-        meaning: "final O₂ at the probe",
-    },
-    OutcomeDoc {
-        name: "anisotropy_onset_days",
-        units: Unit::Day.cgs(),
-        meaning: "first time any node is anisotropic (ξ = 0); time.end_days when none ever is (censored)",
-    },
-    OutcomeDoc {
-        name: "anisotropic_fraction",
-        units: "–",
-        meaning: "fraction of (x, t) that is anisotropic: the anisotropic time share over the run, averaged over the nodes (MODEL.md §6.5)",
-    },
-    OutcomeDoc {
-        name: "aniso_share",
-        units: "–",
-        meaning: "anisotropic time share at the probe over the run: the time-weighted mean of 1 − ξ (MODEL.md §6.5)",
-    },
-    OutcomeDoc {
-        name: "peak_pressure",
-        units: Unit::DynePerSquareCentimetre.cgs(),
-        meaning: "largest |p| anywhere at any time",
-    },
-    OutcomeDoc {
-        name: "min_phi_fl",
-        units: "–",
-        meaning: "smallest fluid fraction φ_fl anywhere at any time",
-    },
-    OutcomeDoc {
-        name: "completed",
-        units: "–",
-        meaning: "1 when the run reached time.end_days, 0 when the solver stopped (or the parameters were invalid)",
-    },
-];
+/// The one list of the outcomes: each field of [`Outcomes`] (its doc comment, its name, the
+/// column's units and meaning), in column order. It makes the struct, [`OUTCOMES`] and the
+/// conversions to and from the values in column order ([`Outcomes::values`],
+/// [`Outcomes::from_values`]): an outcome is added here, once.
+macro_rules! outcomes {
+    ($($(#[doc = $doc:literal])* $field:ident: $units:expr, $meaning:literal;)*) => {
+        /// The outcomes of one run. A stopped run has `completed = 0` and every other
+        /// outcome undefined (NaN, an empty CSV field): its "final" values are not the end
+        /// of a culture.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Outcomes {
+            $($(#[doc = $doc])* pub $field: f64,)*
+            /// Simulated time reached, days (not an outcome column).
+            pub t_days: f64,
+        }
 
-/// Index of `aniso_share` in [`OUTCOMES`].
-pub const ANISO_SHARE: usize = 7;
-/// Index of `completed` in [`OUTCOMES`].
-pub const COMPLETED: usize = OUTCOMES.len() - 1;
+        /// Every outcome, in column order (the order of [`Outcomes::values`]).
+        pub const OUTCOMES: [OutcomeDoc; [$(stringify!($field)),*].len()] = [
+            $(OutcomeDoc {
+                name: stringify!($field),
+                units: $units,
+                meaning: $meaning,
+            },)*
+        ];
 
-/// The outcomes of one run. A stopped run has `completed = 0` and every other outcome
-/// undefined (NaN, an empty CSV field): its "final" values are not the end of a culture.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcomes {
-    /// The values, in [`OUTCOMES`] order.
-    pub values: [f64; OUTCOMES.len()],
-    /// Simulated time reached, days.
-    pub t_days: f64,
+        impl Outcomes {
+            /// The values, in [`OUTCOMES`] order.
+            pub fn values(&self) -> [f64; OUTCOMES.len()] {
+                [$(self.$field),*]
+            }
+
+            /// The outcomes of `values` (in [`OUTCOMES`] order) at `t_days`.
+            pub fn from_values(values: [f64; OUTCOMES.len()], t_days: f64) -> Self {
+                let [$($field),*] = values;
+                Self { $($field,)* t_days }
+            }
+        }
+    };
+}
+
+outcomes! {
+    /// Final φ_n at the probe (x = L/2), dimensionless.
+    phi_n: "–", "final φ_n at the probe (x = L/2)";
+    /// Final φ_v at the probe, dimensionless.
+    phi_v: "–", "final φ_v at the probe";
+    /// Final φ_q at the probe, dimensionless.
+    phi_q: "–", "final φ_q at the probe";
+    /// Final φ_ECM at the probe, dimensionless.
+    phi_ecm: "–", "final φ_ECM at the probe";
+    /// Final O₂ concentration at the probe, g/cm³.
+    c: Unit::Oxygen.cgs(), "final O₂ at the probe";
+    /// First time any node is anisotropic (ξ = 0), days; `time.end_days` when none ever is.
+    anisotropy_onset_days: Unit::Day.cgs(), "first time any node is anisotropic (ξ = 0); time.end_days when none ever is (censored)";
+    /// Fraction of (x, t) that is anisotropic, dimensionless (MODEL.md §6.5).
+    anisotropic_fraction: "–", "fraction of (x, t) that is anisotropic: the anisotropic time share over the run, averaged over the nodes (MODEL.md §6.5)";
+    /// Anisotropic time share at the probe over the run, dimensionless (MODEL.md §6.5).
+    aniso_share: "–", "anisotropic time share at the probe over the run: the time-weighted mean of 1 − ξ (MODEL.md §6.5)";
+    /// Largest |p| anywhere at any time, dyne/cm².
+    peak_pressure: Unit::DynePerSquareCentimetre.cgs(), "largest |p| anywhere at any time";
+    /// Smallest fluid fraction φ_fl anywhere at any time, dimensionless.
+    min_phi_fl: "–", "smallest fluid fraction φ_fl anywhere at any time";
+    /// 1 when the run reached `time.end_days`, 0 when it stopped (or could not start).
+    completed: "–", "1 when the run reached time.end_days, 0 when the solver stopped (or the parameters were invalid)";
 }
 
 impl Outcomes {
     /// The outcomes of a run that could not be carried out (invalid parameters): not
     /// completed, nothing else defined.
     pub fn not_run() -> Self {
-        let mut values = [f64::NAN; OUTCOMES.len()];
-        values[COMPLETED] = 0.0;
         Self {
-            values,
-            t_days: 0.0,
+            completed: 0.0,
+            ..Self::from_values([f64::NAN; OUTCOMES.len()], 0.0)
         }
     }
 
     /// True when the run completed.
     pub fn completed(&self) -> bool {
-        self.values[COMPLETED] == 1.0
+        self.completed == 1.0
     }
 
     /// The value of the outcome called `name`.
@@ -117,7 +107,7 @@ impl Outcomes {
         OUTCOMES
             .iter()
             .position(|o| o.name == name)
-            .map(|i| self.values[i])
+            .map(|i| self.values()[i])
     }
 }
 
@@ -185,19 +175,19 @@ impl OutcomeObserver {
             }
         };
         Outcomes {
-            values: [
-                phi[0],
-                phi[1],
-                phi[2],
-                phi[3],
-                c,
-                self.onset.unwrap_or(self.end_days),
-                share(self.aniso_days.iter().sum::<f64>() / self.aniso_days.len().max(1) as f64),
-                share(self.probe_aniso_days),
-                self.peak_p,
-                self.min_phi_fl,
-                1.0,
-            ],
+            phi_n: phi[0],
+            phi_v: phi[1],
+            phi_q: phi[2],
+            phi_ecm: phi[3],
+            c,
+            anisotropy_onset_days: self.onset.unwrap_or(self.end_days),
+            anisotropic_fraction: share(
+                self.aniso_days.iter().sum::<f64>() / self.aniso_days.len().max(1) as f64,
+            ),
+            aniso_share: share(self.probe_aniso_days),
+            peak_pressure: self.peak_p,
+            min_phi_fl: self.min_phi_fl,
+            completed: 1.0,
             t_days: self.t_days,
         }
     }
@@ -308,9 +298,16 @@ mod tests {
     use crate::Params;
 
     #[test]
-    fn named_indices_name_their_outcomes() {
-        assert_eq!(OUTCOMES[ANISO_SHARE].name, "aniso_share");
-        assert_eq!(OUTCOMES[COMPLETED].name, "completed");
+    fn the_columns_are_the_fields_in_order() {
+        let o = Outcomes::from_values(std::array::from_fn(|k| k as f64), 3.0);
+        assert_eq!(o.values(), std::array::from_fn(|k| k as f64));
+        assert_eq!(
+            (o.phi_n, o.aniso_share, o.completed, o.t_days),
+            (0.0, 7.0, 10.0, 3.0)
+        );
+        for (k, doc) in OUTCOMES.iter().enumerate() {
+            assert_eq!(o.get(doc.name), Some(k as f64), "{}", doc.name);
+        }
     }
 
     #[test]
@@ -323,9 +320,7 @@ mod tests {
         let full = crate::study::runner::execute("x", p.clone(), &Default::default()).unwrap();
         let s = &full.series;
         let last = *s.phi.last().unwrap();
-        for k in 0..4 {
-            assert_eq!(o.values[k], last[k]);
-        }
+        assert_eq!([o.phi_n, o.phi_v, o.phi_q, o.phi_ecm], last);
         assert_eq!(o.get("c"), s.c.last().copied());
         assert_eq!(o.get("peak_pressure"), Some(full.peak_pressure()));
         let probe_share = o.get("aniso_share").unwrap();
@@ -380,8 +375,9 @@ mod tests {
         let (obs, why) = run(p);
         assert!(why.unwrap().contains("time.dt_hours"));
         let o = obs.outcomes();
-        assert_eq!(o.values[COMPLETED], 0.0);
-        assert!(o.values[..COMPLETED].iter().all(|v| v.is_nan()));
+        assert_eq!(o.completed, 0.0);
+        let values = o.values();
+        assert!(values[..values.len() - 1].iter().all(|v| v.is_nan()));
         // The perfused IC1 runs stop in small strain (MODEL.md §8).
         let mut p = crate::presets::load("perfused-ic1-kg2-csat")
             .unwrap()

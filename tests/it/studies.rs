@@ -612,9 +612,7 @@ fn the_viscosity_page_and_figures_are_what_reproduce_makes() {
     assert!(episodes(&runs[0], false) >= 2);
     assert_eq!(episodes(&runs[0], true), episodes(&runs[0], false));
     assert_eq!(episodes(runs.last().unwrap(), false), 0);
-    let share = |r: &viscosity::ViscosityRun| {
-        r.outcomes.outcomes().values[poromix::study::outcomes::ANISO_SHARE]
-    };
+    let share = |r: &viscosity::ViscosityRun| r.outcomes.outcomes().aniso_share;
     assert!(share(&runs[0]) > 0.05 && share(runs.last().unwrap()) == 0.0);
 }
 
