@@ -5,7 +5,7 @@
 
 use super::{CliError, EXIT_OK, EXIT_SOLVER, ReproduceArgs, workers};
 use crate::artifacts::names::REPORT_MD;
-use crate::report::reproduce::{ReproduceError, Reproduction};
+use crate::report::reproduction::{ReproduceError, Reproduction};
 use crate::study::claims::{self, Runs};
 use std::time::Instant;
 

@@ -1,7 +1,7 @@
 //! A plan: the list of runs a batch command makes, and how it makes them. Every command
 //! that makes many runs goes through one: a sweep ([`crate::study::sweep`]), a sensitivity
 //! study ([`crate::stats::runs`]), `reproduce`'s scenarios and viscosities
-//! ([`crate::report::reproduce::Reproduction`], [`crate::study::viscosity`]) and the
+//! ([`crate::report::reproduction::Reproduction`], [`crate::study::viscosity`]) and the
 //! refinements of `converge` ([`crate::study::converge`]).
 //!
 //! A [`Plan`] owns
