@@ -10,7 +10,8 @@
 //! - [`sim`]: the fixed-point stepper, snapshots, and the run driver with its observers;
 //! - [`artifacts`]: every file poromix reads or writes: names, the typed summary, the
 //!   atomic commit of a set, the folder locks;
-//! - [`plot`]: the SVG figures' toolkit: frame, axes and ticks, colour map, number formats;
+//! - [`plot`]: the SVG figures' toolkit: the document writer, frame, axes and ticks, colour
+//!   map, number formats;
 //! - [`study`]: whole runs headless: the recorders, the series, the outcomes, the paper's
 //!   claims, sweeps and orders of convergence;
 //! - [`stats`]: global sensitivity of the outcomes (Morris and Sobol designs and indices);

@@ -1,4 +1,5 @@
-//! An SVG figure: its frame (size, margins, background and title), text escaping, dash
+//! An SVG document ([`SvgDocument`], the one writer of every SVG poromix writes) and a
+//! figure in it: its frame (size, margins, background and title), text escaping, dash
 //! patterns and point lists. Points with a coordinate that is not finite are never
 //! written: [`points`] leaves them out and [`finite`] tells a caller drawing a marker.
 

@@ -1,5 +1,5 @@
 //! The study's report: one chart per outcome ([`chart_svg`], [`chart2_svg`]) and
-//! `SENSITIVITY.md` ([`markdown`]), written as one set, `DIR/report/` ([`write`]).
+//! `SENSITIVITY.md` ([`markdown`]), written as one set, `DIR/report/` ([`write()`]).
 
 use crate::artifacts::atomic::Staged;
 use crate::artifacts::lock::Lock;

@@ -99,11 +99,6 @@ impl<R: Sync> Plan<R> {
         self.lock.as_ref()
     }
 
-    /// Its journal's file, if it has one.
-    pub fn journal_path(&self) -> Option<&Path> {
-        self.journal.as_ref().map(Journal::path)
-    }
-
     /// Makes every run with `job` on the plan's threads; the results in plan order.
     pub fn map<T: Send>(&self, job: impl Fn(&R) -> T + Sync) -> Vec<T> {
         crate::study::parallel_map(&self.runs, self.threads, job)
