@@ -48,6 +48,15 @@ impl Lock {
         Self::at(&parent.join(lock_beside(&name)), target)
     }
 
+    /// Locks the folder `dir` that a command writes file by file (a sweep's, a study's) from
+    /// inside ([`Lock::inside`]) and removes the stale temporaries a killed command left
+    /// there ([`super::atomic::remove_stale_files`]).
+    pub fn folder(dir: &Path) -> io::Result<Self> {
+        let lock = Self::inside(dir)?;
+        super::atomic::remove_stale_files(dir, &lock)?;
+        Ok(lock)
+    }
+
     /// The lock file.
     pub fn path(&self) -> &Path {
         &self.path

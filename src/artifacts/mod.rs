@@ -180,6 +180,98 @@ pub fn differences<T: serde::Serialize>(a: &T, b: &T, max: usize) -> String {
     out.join("; ")
 }
 
+/// Why [`save_or_check`] refused a folder, or could not write its file.
+#[derive(Debug, thiserror::Error)]
+pub enum SaveError<E> {
+    /// The file there could not be read (`load`'s error).
+    #[error(transparent)]
+    Load(E),
+    /// The file there is another study's (bad input).
+    #[error(
+        "{} holds another {what} (its {file} differs from this one's: {differences}); choose another --out",
+        dir.display()
+    )]
+    Differs {
+        /// The folder.
+        dir: PathBuf,
+        /// What the file says the folder holds ("sweep", "study").
+        what: String,
+        /// The file's name.
+        file: String,
+        /// Where the two differ ([`differences`]).
+        differences: String,
+    },
+    /// A file of a study is there without the one that says which study (bad input).
+    #[error(
+        "{} is there without its {file}: it may belong to another {what}; choose another --out",
+        orphan.display()
+    )]
+    Orphan {
+        /// The file or folder there.
+        orphan: PathBuf,
+        /// What the missing file would say the folder holds.
+        what: String,
+        /// The missing file's name.
+        file: String,
+    },
+    /// The file could not be written or its folder read.
+    #[error("cannot write to {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+}
+
+/// Writes `value` as `path`, the JSON file that says which study a folder holds (a
+/// sensitivity design, a sweep plan, `what`), or, when one is there already (read by
+/// `load`), checks that it is this study's (a resume). A folder of another study, or one
+/// where any of `orphans` is there without the file, is refused with what differs.
+pub fn save_or_check<T: serde::Serialize + PartialEq, E>(
+    path: &Path,
+    value: &T,
+    what: &str,
+    load: impl Fn(&Path) -> Result<T, E>,
+    orphans: &[PathBuf],
+) -> Result<(), SaveError<E>> {
+    let file = path
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
+    let io = |source| SaveError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    match std::fs::symlink_metadata(path) {
+        Ok(_) => {
+            let old = load(path).map_err(SaveError::Load)?;
+            if old != *value {
+                return Err(SaveError::Differs {
+                    dir: path.parent().unwrap_or(path).to_path_buf(),
+                    what: what.to_string(),
+                    file,
+                    differences: differences(&old, value, 5),
+                });
+            }
+            Ok(())
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {
+            if let Some(orphan) = orphans.iter().find(|p| p.exists()) {
+                return Err(SaveError::Orphan {
+                    orphan: orphan.clone(),
+                    what: what.to_string(),
+                    file,
+                });
+            }
+            let text = serde_json::to_string_pretty(value).map_err(|e| io(io::Error::other(e)))?;
+            atomic::write_atomic(path, text.as_bytes()).map_err(io)
+        }
+        Err(e) => Err(io(e)),
+    }
+}
+
 /// A file `precious` holding "keep" and a folder `name` beside it, in `tmp`, with a link
 /// `name/link` planted to the file.
 #[cfg(all(test, unix))]

@@ -525,18 +525,12 @@ impl CliError {
     }
 }
 
-/// Takes the lock of a folder a command writes file by file (a sweep's, a study's) and
-/// removes the stale temporaries a killed command left there.
+/// Takes the lock of a folder a command writes file by file ([`Lock::folder`](crate::artifacts::lock::Lock::folder)).
 pub(crate) fn lock_folder(dir: &std::path::Path) -> Result<crate::artifacts::lock::Lock, CliError> {
-    let lock = crate::artifacts::lock::Lock::inside(dir).map_err(|e| CliError::io(dir, e))?;
-    crate::artifacts::atomic::remove_stale_files(dir, &lock).map_err(|e| CliError::io(dir, e))?;
-    Ok(lock)
+    crate::artifacts::lock::Lock::folder(dir).map_err(|e| CliError::io(dir, e))
 }
 
-/// Writes `value` as `path`, the JSON file that says which study a folder holds (a
-/// sensitivity design, a sweep plan), or, when one is there already (read by `load`), checks
-/// that it is this study's (a resume). A folder of another study, or one where any of
-/// `orphans` is there without the file, is refused with what differs (exit 2).
+/// [`crate::artifacts::save_or_check`], its refusals bad input (exit 2).
 pub(crate) fn save_or_check<T: serde::Serialize + PartialEq>(
     path: &std::path::Path,
     value: &T,
@@ -544,33 +538,12 @@ pub(crate) fn save_or_check<T: serde::Serialize + PartialEq>(
     load: impl Fn(&std::path::Path) -> Result<T, CliError>,
     orphans: &[std::path::PathBuf],
 ) -> Result<(), CliError> {
-    let file = path.file_name().unwrap_or_default().to_string_lossy();
-    match std::fs::symlink_metadata(path) {
-        Ok(_) => {
-            let old = load(path)?;
-            if old != *value {
-                return Err(CliError::input(format!(
-                    "{} holds another {what} (its {file} differs from this one's: {}); choose another --out",
-                    path.parent().unwrap_or(path).display(),
-                    crate::artifacts::differences(&old, value, 5)
-                )));
-            }
-            Ok(())
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            if let Some(orphan) = orphans.iter().find(|p| p.exists()) {
-                return Err(CliError::input(format!(
-                    "{} is there without its {file}: it may belong to another {what}; choose another --out",
-                    orphan.display()
-                )));
-            }
-            let text = serde_json::to_string_pretty(value)
-                .map_err(|e| CliError::io(path, std::io::Error::other(e)))?;
-            crate::artifacts::atomic::write_atomic(path, text.as_bytes())
-                .map_err(|e| CliError::io(path, e))
-        }
-        Err(e) => Err(CliError::io(path, e)),
-    }
+    use crate::artifacts::SaveError;
+    crate::artifacts::save_or_check(path, value, what, load, orphans).map_err(|e| match e {
+        SaveError::Load(e) => e,
+        SaveError::Differs { .. } | SaveError::Orphan { .. } => CliError::input(e.to_string()),
+        SaveError::Io { path, source } => CliError::io(&path, source),
+    })
 }
 
 /// Loads a builtin preset or a file, as a bad-input error on failure.
