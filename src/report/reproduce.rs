@@ -1,5 +1,6 @@
 //! The `reproduce` report: SVG figures in the paper's style (drawn through
-//! [`crate::plot`]), and a Markdown page with the claim verdicts.
+//! [`crate::plot`]), and a Markdown page with the claim verdicts
+//! ([`super::reproduction`] writes them).
 //!
 //! - probe curves of the four fractions over time: solid φ_n, dashed φ_v, dotted φ_q,
 //!   dash-dot φ_ECM;
@@ -93,8 +94,7 @@ pub fn probe_svg(s: &Series) -> String {
             );
         }
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }
 
 /// Which field a kymograph shows.
@@ -236,8 +236,7 @@ pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -
             esc(unit)
         );
     }
-    f.end(&mut out);
-    out
+    out.finish()
 }
 
 /// The colour of level `q` of [`LEVELS`] (0 lowest): viridis at q/(LEVELS − 1).
