@@ -29,7 +29,8 @@ fn modules() -> BTreeMap<String, String> {
             parts.pop();
         }
         let name = parts.join("::");
-        if name == "lib" || name == "main" {
+        // A test module in a file of its own (`#[cfg(test)] mod tests;`) is no layer's code.
+        if name == "lib" || name == "main" || name.ends_with("::tests") {
             continue;
         }
         let text = std::fs::read_to_string(&f).unwrap();
