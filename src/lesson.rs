@@ -59,14 +59,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
 
 /// The most rows a caption may take in the caption panel of an 80-column screen (78
 /// columns inside its border, wrapped by words): the panel shows them all at 80×24.
-pub const CAPTION_ROWS: usize = 6;
+pub(crate) const CAPTION_ROWS: usize = 6;
 /// The width a caption is measured at for [`CAPTION_ROWS`]: an 80-column screen's caption
 /// panel inside its border.
-pub const CAPTION_WIDTH: u16 = 78;
+pub(crate) const CAPTION_WIDTH: u16 = 78;
 /// The most characters a caption may have.
-pub const CAPTION_CHARS: usize = 600;
+pub(crate) const CAPTION_CHARS: usize = 600;
 /// The most scenes a lesson may have.
-pub const MAX_SCENES: usize = 100;
+pub(crate) const MAX_SCENES: usize = 100;
 
 /// A caption as the lesson file has it, as paragraphs: a blank line between two, the
 /// lines of one joined by a space (a file may wrap its text where it likes); one line
@@ -93,7 +93,7 @@ pub fn paragraphs(text: &str) -> String {
 /// is broken across rows; the spaces at a break are dropped. Widths are display widths.
 /// Text of wide characters (CJK) can count a row more than ratatui draws (it fits a wide
 /// word without its space at the end of a row): a caption is then refused a little early.
-pub fn caption_rows(text: &str, width: u16) -> usize {
+pub(crate) fn caption_rows(text: &str, width: u16) -> usize {
     use unicode_width::UnicodeWidthStr as _;
     let width = usize::from(width.max(1));
     let mut rows = 0;
@@ -232,7 +232,7 @@ struct ExpectFile {
 }
 
 /// The names a scene's `field` takes (those of the CSV columns and `--field`).
-pub const FIELD_NAMES: [(&str, Field); 9] = [
+pub(crate) const FIELD_NAMES: [(&str, Field); 9] = [
     ("xi", Field::Xi),
     ("r", Field::R),
     ("p", Field::P),

@@ -188,7 +188,7 @@ impl fmt::Display for PresetError {
 impl std::error::Error for PresetError {}
 
 /// 1-based (line, column) of byte `offset` in `text`.
-pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before
@@ -446,7 +446,7 @@ pub fn parse(text: &str, source: &str) -> Result<Preset, PresetError> {
 }
 
 /// A [`ParamError`] located in the preset text.
-pub fn validation_error(text: &str, source: &str, e: &ParamError) -> PresetError {
+pub(crate) fn validation_error(text: &str, source: &str, e: &ParamError) -> PresetError {
     let pos = locate(text, &e.keys_text()).map(|o| line_column(text, o));
     PresetError {
         source: source.to_string(),
@@ -471,7 +471,7 @@ pub fn builtin(name: &str) -> Option<Preset> {
 }
 
 /// The builtin name closest to `name`, when one is close.
-pub fn suggest_preset(name: &str) -> Option<&'static str> {
+pub(crate) fn suggest_preset(name: &str) -> Option<&'static str> {
     BUILTIN
         .iter()
         .map(|(n, _)| (strsim::jaro_winkler(name, n), *n))
@@ -482,7 +482,7 @@ pub fn suggest_preset(name: &str) -> Option<&'static str> {
 
 /// The largest preset file read, bytes (a preset is a few hundred bytes; this refuses
 /// `/dev/zero`-like inputs before they fill the memory).
-pub const MAX_PRESET_BYTES: u64 = 1 << 20;
+pub(crate) const MAX_PRESET_BYTES: u64 = 1 << 20;
 
 /// The text of a preset file: a regular file (not a FIFO, a device or a folder, which
 /// could block or never end) of at most [`MAX_PRESET_BYTES`], in UTF-8.

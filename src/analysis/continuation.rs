@@ -45,7 +45,7 @@ impl Continuation {
     }
 
     /// The scaled coordinate of the parameter value `v`.
-    pub fn coordinate(&self, v: f64) -> f64 {
+    pub(crate) fn coordinate(&self, v: f64) -> f64 {
         match self.scale {
             Scale::Linear => (v - self.lo) / (self.hi - self.lo),
             Scale::Log => (v / self.lo).ln() / (self.hi / self.lo).ln(),
@@ -238,7 +238,7 @@ pub enum Event {
 impl Event {
     /// The CSV word: `fold`, `hopf`, `branch`, `switch(H_r)`, `switch(H_c)`,
     /// `boundary(trivial)`, `boundary(phi_v=0)`, `boundary(phi_fl=0)`, `stuck`.
-    pub fn tag(&self) -> String {
+    pub(crate) fn tag(&self) -> String {
         match self {
             Event::Fold => "fold".into(),
             Event::Hopf => "hopf".into(),
@@ -299,7 +299,7 @@ impl Branch {
     }
 
     /// Whether any point is self-consistent.
-    pub fn ever_self_consistent(&self) -> bool {
+    pub(crate) fn ever_self_consistent(&self) -> bool {
         self.points.iter().any(|p| p.self_consistent)
     }
 }

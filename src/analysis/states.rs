@@ -56,7 +56,7 @@ impl Regime {
     }
 
     /// `Hr1_Hc0` and so on: the label without spaces, for CSV files.
-    pub fn tag(&self) -> String {
+    pub(crate) fn tag(&self) -> String {
         format!(
             "Hr{}_Hc{}",
             u8::from(self.anisotropic),
@@ -185,7 +185,7 @@ impl WellMixed {
     }
 
     /// The regime φ itself implies: H_r from its r, H_c from c_ext.
-    pub fn implied_regime(&self, phi: &Vector4<f64>) -> Regime {
+    pub(crate) fn implied_regime(&self, phi: &Vector4<f64>) -> Regime {
         Regime {
             anisotropic: laws::anisotropy_switch(self.isotropy(phi), self.r_bar),
             oxygenated: self.implied_oxygenation(),
@@ -193,12 +193,12 @@ impl WellMixed {
     }
 
     /// H_c = 1 when c_ext > c_thr.
-    pub fn implied_oxygenation(&self) -> bool {
+    pub(crate) fn implied_oxygenation(&self) -> bool {
         laws::oxygen_switch(self.c_ext, self.c_thr)
     }
 
     /// The switched right side: f in the regime φ implies.
-    pub fn switched_rhs(&self, phi: &Vector4<f64>) -> Vector4<f64> {
+    pub(crate) fn switched_rhs(&self, phi: &Vector4<f64>) -> Vector4<f64> {
         self.rhs(phi, self.implied_regime(phi))
     }
 
@@ -248,7 +248,7 @@ impl WellMixed {
 }
 
 /// Whether φ is an admissible state: every fraction ≥ 0 (to −1e-12) and Σφ < 1.
-pub fn admissible(phi: &Vector4<f64>) -> bool {
+pub(crate) fn admissible(phi: &Vector4<f64>) -> bool {
     phi.iter().all(|&v| v.is_finite() && v >= -1e-12) && laws::solid_fraction(phi) < 1.0
 }
 
@@ -298,7 +298,7 @@ pub fn eigenvalues(j: &Matrix4<f64>) -> Option<[Complex<f64>; 4]> {
 
 /// The stability the eigenvalues `l` imply, zero meaning |Re λ| ≤ [`ZERO_EIGENVALUE_TOL`]
 /// · `rate_scale`.
-pub fn classify(l: Option<&[Complex<f64>; 4]>, rate_scale: f64) -> Stability {
+pub(crate) fn classify(l: Option<&[Complex<f64>; 4]>, rate_scale: f64) -> Stability {
     let Some(l) = l else {
         return Stability::Undetermined;
     };
@@ -405,7 +405,7 @@ pub fn newton_starts() -> Vec<Vector4<f64>> {
 /// a backtracking line search on ‖f‖₂, converged when the step is below 1e-13 ‖φ‖∞ (or f
 /// vanishes) with ‖f‖∞ ≤ 1e-10 ‖φ‖∞ [`WellMixed::rate_scale`]. None when it fails to
 /// converge in 100 iterations, the Jacobian is singular, or the iterate runs off.
-pub fn newton(sys: &WellMixed, regime: Regime, start: Vector4<f64>) -> Option<Vector4<f64>> {
+pub(crate) fn newton(sys: &WellMixed, regime: Regime, start: Vector4<f64>) -> Option<Vector4<f64>> {
     newton_with(
         |p| sys.rhs(p, regime),
         |p| sys.jacobian(p, regime),

@@ -350,7 +350,7 @@ impl Staged {
     /// replaced by the new set's or, where the new set has none, dropped with the old set
     /// (a `branches.csv` of an earlier `steady --continue` does not survive a `steady`
     /// without one). Every other entry of the old folder (a user's notes) is carried over.
-    pub fn owning(mut self, names: &[&str]) -> Self {
+    pub(crate) fn owning(mut self, names: &[&str]) -> Self {
         self.owned = names.iter().map(|n| n.to_string()).collect();
         self
     }

@@ -68,7 +68,7 @@ pub enum ReadError {
 
 impl ReadError {
     /// The system's error reading `path`.
-    pub fn unreadable(path: &Path, e: &io::Error) -> Self {
+    pub(crate) fn unreadable(path: &Path, e: &io::Error) -> Self {
         ReadError::Unreadable {
             path: path.to_path_buf(),
             reason: e.to_string(),
@@ -137,7 +137,7 @@ pub fn read_bounded(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
 }
 
 /// [`read_bounded`] as text.
-pub fn read_text_bounded(path: &Path, limit: u64) -> io::Result<String> {
+pub(crate) fn read_text_bounded(path: &Path, limit: u64) -> io::Result<String> {
     String::from_utf8(read_bounded(path, limit)?)
         .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
 }

@@ -10,11 +10,11 @@
 //! ([`LOCK_FILE`], [`lock_beside`]) and the temporaries ([`TEMP_PREFIX`]).
 
 /// A run's probe history: one row per step at the probe.
-pub const PROBE_CSV: &str = "probe.csv";
+pub(crate) const PROBE_CSV: &str = "probe.csv";
 /// A run's full fields: every node at every field time.
-pub const FIELDS_CSV: &str = "fields.csv";
+pub(crate) const FIELDS_CSV: &str = "fields.csv";
 /// A run's summary ([`crate::artifacts::summary::Summary`]).
-pub const SUMMARY_JSON: &str = "summary.json";
+pub(crate) const SUMMARY_JSON: &str = "summary.json";
 /// The files of one run, committed together ([`crate::artifacts::atomic::Staged`]).
 pub const RUN_SET: [&str; 3] = [PROBE_CSV, FIELDS_CSV, SUMMARY_JSON];
 
@@ -48,9 +48,9 @@ pub const REPORT_MD: &str = "REPORT.md";
 /// `reproduce`'s figures.
 pub const FIGURES_DIR: &str = "figures";
 /// `reproduce`'s visco-elastic switching figure.
-pub const VISCOSITY_SWITCHES_SVG: &str = "viscosity-switches.svg";
+pub(crate) const VISCOSITY_SWITCHES_SVG: &str = "viscosity-switches.svg";
 /// `reproduce`'s visco-elastic probe figure.
-pub const VISCOSITY_PROBE_SVG: &str = "viscosity-probe.svg";
+pub(crate) const VISCOSITY_PROBE_SVG: &str = "viscosity-probe.svg";
 
 /// `steady`'s states of every regime.
 pub const STATES_CSV: &str = "states.csv";
@@ -63,13 +63,13 @@ pub const BIFURCATION_SVG: &str = "bifurcation.svg";
 /// a study's folder).
 pub const LOCK_FILE: &str = ".poromix.lock";
 /// How the lock beside a file or a swapped folder `NAME` ends: `.NAME.poromix-lock`.
-pub const LOCK_SUFFIX: &str = ".poromix-lock";
+pub(crate) const LOCK_SUFFIX: &str = ".poromix-lock";
 /// How every temporary poromix makes begins: `.poromix-tmp-NAME-…` beside its target
 /// `NAME` (the next command into that folder removes stale ones).
 pub const TEMP_PREFIX: &str = ".poromix-tmp-";
 /// How the previous set of a folder `NAME` set aside during a commit begins (where the
 /// file system cannot exchange two folders): `.poromix-old-NAME-…`.
-pub const OLD_PREFIX: &str = ".poromix-old-";
+pub(crate) const OLD_PREFIX: &str = ".poromix-old-";
 
 /// The name of the lock beside `name`.
 pub fn lock_beside(name: &str) -> String {

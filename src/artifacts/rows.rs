@@ -62,7 +62,7 @@ pub fn plain<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
 }
 
 /// [`plain`], or an empty field for `None`.
-pub fn plain_or_empty<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn plain_or_empty<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
     match v {
         Some(v) => s.collect_str(v),
         None => s.serialize_none(),
@@ -93,7 +93,7 @@ pub fn line(
 }
 
 /// The line of a header (or any record of text fields), with its `\n`.
-pub fn header_line<T: AsRef<str>>(names: &[T]) -> io::Result<Vec<u8>> {
+pub(crate) fn header_line<T: AsRef<str>>(names: &[T]) -> io::Result<Vec<u8>> {
     line(|w| w.write_record(names.iter().map(|n| n.as_ref())))
 }
 
@@ -276,14 +276,14 @@ pub fn records(src: impl Read, bound: Bound) -> Result<(Vec<ByteRecord>, bool), 
 }
 
 /// A record's fields as text (a field that is not UTF-8 lossily).
-pub fn texts(rec: &ByteRecord) -> Vec<String> {
+pub(crate) fn texts(rec: &ByteRecord) -> Vec<String> {
     rec.iter()
         .map(|f| String::from_utf8_lossy(f).into_owned())
         .collect()
 }
 
 /// A record's line (with its `\n`), through [`writer`].
-pub fn record_line(rec: &ByteRecord) -> io::Result<Vec<u8>> {
+pub(crate) fn record_line(rec: &ByteRecord) -> io::Result<Vec<u8>> {
     line(|w| w.write_byte_record(rec))
 }
 
@@ -445,7 +445,7 @@ pub fn index_columns<T: AsRef<str>>(keys: &[T]) -> Vec<String> {
 }
 
 /// An `index.csv` row's line: the folder, the varied values, then `tail`.
-pub fn index_line(folder: &str, values: &[String], tail: &IndexTail) -> io::Result<Vec<u8>> {
+pub(crate) fn index_line(folder: &str, values: &[String], tail: &IndexTail) -> io::Result<Vec<u8>> {
     line(|w| {
         w.write_field(folder)?;
         for v in values {
@@ -481,7 +481,7 @@ pub fn sample_columns<K: AsRef<str>>(keys: &[K], outcomes: &[&str]) -> Vec<Strin
 
 /// A `samples.csv` row's line: the run, the factors' values and the outcomes (`{:e}`; an
 /// outcome that is not finite is an empty field), then `tail`.
-pub fn sample_line(
+pub(crate) fn sample_line(
     run: usize,
     values: &[f64],
     outcomes: &[f64],
@@ -603,17 +603,17 @@ fn sci_or_zero_text(v: f64) -> String {
 }
 
 /// Serializes a number as `steady` always spelled it: `0` for zero, else `{:e}` (`1e-1`).
-pub fn sci_or_zero<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn sci_or_zero<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(&sci_or_zero_text(*v))
 }
 
 /// Serializes a flag as `yes` or `no`.
-pub fn yes_no<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn yes_no<S: Serializer>(v: &bool, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(if *v { "yes" } else { "no" })
 }
 
 /// Reads a flag written by [`yes_no`].
-pub fn read_yes_no<'de, D: de::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+pub(crate) fn read_yes_no<'de, D: de::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
     match String::deserialize(d)?.as_str() {
         "yes" => Ok(true),
         "no" => Ok(false),
@@ -722,7 +722,7 @@ pub fn branch_columns(key: &str) -> Vec<String> {
 }
 
 /// A `branches.csv` row's line: the branch, its regime and the key's value, then `tail`.
-pub fn branch_line(
+pub(crate) fn branch_line(
     branch: usize,
     regime: &str,
     value: f64,

@@ -72,7 +72,7 @@ impl Summary {
     }
 
     /// The text of `summary.json` (pretty, as before).
-    pub fn to_json(&self) -> serde_json::Result<String> {
+    pub(crate) fn to_json(&self) -> serde_json::Result<String> {
         serde_json::to_string_pretty(self)
     }
 }

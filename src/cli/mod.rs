@@ -51,14 +51,14 @@ use std::io::Write as _;
 use std::process::ExitCode;
 
 /// Exit code: success.
-pub const EXIT_OK: u8 = 0;
+pub(crate) const EXIT_OK: u8 = 0;
 /// Exit code: the solver stopped before the end time.
-pub const EXIT_SOLVER: u8 = 1;
+pub(crate) const EXIT_SOLVER: u8 = 1;
 /// Exit code: bad input (parameters, files, arguments).
 pub const EXIT_INPUT: u8 = 2;
 /// Exit code: an output could not be written (a folder that is a file, a full disk, a
 /// name too long, another run writing into the same folder).
-pub const EXIT_IO: u8 = 3;
+pub(crate) const EXIT_IO: u8 = 3;
 
 /// poromix: poroelastic mixture model of engineered cartilage growth.
 #[derive(Debug, Parser)]
@@ -166,7 +166,7 @@ impl SetArgs {
 
     /// Every `--set` and `--at` as typed (`key=value`, `DAY:key=value`): what a summary or
     /// a study records.
-    pub fn texts(&self) -> Vec<String> {
+    pub(crate) fn texts(&self) -> Vec<String> {
         self.set.iter().chain(&self.at).cloned().collect()
     }
 
@@ -179,7 +179,7 @@ impl SetArgs {
     }
 
     /// Refuses `--set` and `--at` with the lesson `lesson`, whose scenes set their values.
-    pub fn refuse_with_lesson(&self, lesson: &str) -> Result<(), CliError> {
+    pub(crate) fn refuse_with_lesson(&self, lesson: &str) -> Result<(), CliError> {
         if self.texts().is_empty() {
             Ok(())
         } else {
@@ -190,7 +190,7 @@ impl SetArgs {
     }
 
     /// Refuses `--at` for a command whose result is not a run in time (`what`).
-    pub fn refuse_at(&self, what: &str) -> Result<(), CliError> {
+    pub(crate) fn refuse_at(&self, what: &str) -> Result<(), CliError> {
         match self.at.first() {
             Some(a) => Err(CliError::input(format!(
                 "--at {a}: {what} does not take a protocol (parameters that change during a run)"
@@ -410,7 +410,7 @@ pub(crate) fn lock_folder(dir: &std::path::Path) -> Result<crate::artifacts::loc
 }
 
 /// [`crate::artifacts::save_or_check`], its refusals bad input (exit 2).
-pub(crate) fn save_or_check<T: serde::Serialize + PartialEq>(
+pub fn save_or_check<T: serde::Serialize + PartialEq>(
     path: &std::path::Path,
     value: &T,
     what: &str,
@@ -426,7 +426,7 @@ pub(crate) fn save_or_check<T: serde::Serialize + PartialEq>(
 }
 
 /// Loads a builtin preset or a file, as a bad-input error on failure.
-pub fn load_target(target: &str) -> Result<Preset, CliError> {
+pub(crate) fn load_target(target: &str) -> Result<Preset, CliError> {
     Ok(presets::load(target)?)
 }
 
@@ -500,22 +500,22 @@ pub fn no_command() -> ExitCode {
 }
 
 /// The most worker threads `--jobs` may ask for.
-pub const MAX_JOBS: usize = 256;
+pub(crate) const MAX_JOBS: usize = 256;
 
 /// Worker threads: `jobs` or the available cores, in 1..=[`MAX_JOBS`].
-pub fn workers(jobs: Option<usize>) -> usize {
+pub(crate) fn workers(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(2, |n| n.get()))
         .clamp(1, MAX_JOBS)
 }
 
 /// `text` with every control character escaped (`\n`, `\u{1b}`, …), safe to print to
 /// a terminal on one line: a preset name or value can neither retitle nor clear it.
-pub fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     escape_except(text, &[])
 }
 
 /// [`escape`], keeping newlines and tabs (for multi-line output such as `check`'s TOML).
-pub fn escape_lines(text: &str) -> String {
+pub(crate) fn escape_lines(text: &str) -> String {
     escape_except(text, &['\n', '\t'])
 }
 

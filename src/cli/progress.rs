@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 /// Redraws at most every 100 ms; silent when stderr is not a terminal.
 #[derive(Debug)]
-pub struct Progress {
+pub(crate) struct Progress {
     label: String,
     total: f64,
     enabled: bool,
@@ -31,17 +31,6 @@ impl Progress {
         Self {
             runs_since: Some(Instant::now()),
             ..Self::new(label, total as f64)
-        }
-    }
-
-    /// A bar that never draws.
-    pub fn hidden() -> Self {
-        Self {
-            label: String::new(),
-            total: 1.0,
-            enabled: false,
-            last: None,
-            runs_since: None,
         }
     }
 

@@ -190,7 +190,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
 }
 
 /// Reads a saved design ([`Design::load`]); any failure is bad input.
-pub fn load_design(path: &Path) -> Result<Design, CliError> {
+pub(crate) fn load_design(path: &Path) -> Result<Design, CliError> {
     Design::load(path).map_err(|e| CliError::input(e.to_string()))
 }
 

@@ -49,12 +49,12 @@ fn bad(raw: &str, why: impl std::fmt::Display) -> CliError {
 }
 
 /// The key `--continue LO:HI[:log]` traces when it names none.
-pub const DEFAULT_KEY: &str = "cells.k_g";
+pub(crate) const DEFAULT_KEY: &str = "cells.k_g";
 
 /// Parses `KEY=LO:HI[:log|:lin]`, or `LO:HI[:log|:lin]` for [`DEFAULT_KEY`]
 /// ([`schema::parse_key_range`]); a whole-number key cannot be continued, nor a range
 /// the model cannot follow ([`Continuation::check`]).
-pub fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
+pub(crate) fn parse_continue(raw: &str, params: &crate::Params) -> Result<Continuation, CliError> {
     let r = schema::parse_key_range(raw, params, Some(DEFAULT_KEY)).map_err(|why| bad(raw, why))?;
     let key = r.key.name();
     if matches!(r.key.doc().range, Range::Counts(..) | Range::AtLeast(_)) {

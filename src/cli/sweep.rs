@@ -13,7 +13,7 @@ use crate::study::sweep::{self as sw, PlannedRun, Sweep, SweepError, SweepPlan, 
 use std::fmt::Write as _;
 
 /// Parses `key=v1,v2,...`.
-pub fn parse_vary(raw: &str) -> Result<Vary, CliError> {
+pub(crate) fn parse_vary(raw: &str) -> Result<Vary, CliError> {
     let Some((key, values)) = raw.split_once('=') else {
         return Err(CliError::input(format!(
             "--vary `{raw}`: expected KEY=V1,V2,..., e.g. cells.k_g=1e-7,1e-5"
@@ -57,7 +57,7 @@ pub fn parse_vary(raw: &str) -> Result<Vary, CliError> {
 /// Quotes `s` for a shell when needed, always on one line: text with a control character
 /// (a newline in a path) is ANSI-C quoted (`$'…\x0a…'`, read by bash, zsh, ksh, busybox
 /// and dash 0.5.12, and in POSIX.1-2024), so a job of `--emit-jobs` is never split.
-pub fn shell_quote(s: &str) -> String {
+pub(crate) fn shell_quote(s: &str) -> String {
     if !s.is_empty()
         && s.chars()
             .all(|c| c.is_ascii_alphanumeric() || "-_.=/+:,@%".contains(c))

@@ -248,7 +248,7 @@ impl App {
     }
 
     /// True (once) when something changed since the last call: the view must be redrawn.
-    pub fn take_dirty(&mut self) -> bool {
+    pub(crate) fn take_dirty(&mut self) -> bool {
         std::mem::replace(&mut self.dirty, false)
     }
 

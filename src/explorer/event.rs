@@ -31,7 +31,7 @@ pub enum Event {
 impl Event {
     /// True for what the user did or asked (keys, the mouse, a resize, a command's result, a
     /// signal): drawn at once, while the worker's news waits for the next frame (`--fps`).
-    pub fn is_input(&self) -> bool {
+    pub(crate) fn is_input(&self) -> bool {
         !matches!(self, Event::Sim(_))
     }
 }
@@ -222,7 +222,7 @@ pub enum SimCommand {
 
 /// In a [`Command::WriteLesson`] text, the place of the name of the preset file the
 /// [`Command::WriteFile`] before it wrote (a free name when the one asked for was taken).
-pub const WRITTEN_PRESET: &str = "@written-preset@";
+pub(crate) const WRITTEN_PRESET: &str = "@written-preset@";
 
 /// What the app asks for in response to an event. `update` does no I/O itself: the loop
 /// carries these out and reports I/O results back as [`Event::Done`].

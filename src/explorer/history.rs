@@ -1,5 +1,5 @@
 //! What the explorer remembers of a run: the probe series for the curves and the nodal
-//! rows for the heatmap, thinned by two whenever they grow past [`CAP`] so memory stays
+//! rows for the heatmap, thinned by two whenever they grow past [`HISTORY_ROWS`](crate::sim::cost::HISTORY_ROWS) so memory stays
 //! bounded however long the run.
 //!
 //! ξ is remembered as the anisotropic time share of each kept interval (the mean of
@@ -115,14 +115,14 @@ pub struct Row {
 }
 
 /// The row of `rows` (oldest first) nearest before `t_days`, or the first.
-pub fn row_at(rows: &[Row], t_days: f64) -> Option<&Row> {
+pub(crate) fn row_at(rows: &[Row], t_days: f64) -> Option<&Row> {
     let n = rows.partition_point(|r| r.t_days <= t_days + 1e-9);
     rows.get(n.saturating_sub(1))
 }
 
 /// The mean of two consecutive intervals' shares weighted by their lengths `w0`, `w1`
 /// (days): the share of the two together. Two empty intervals: the later share.
-pub fn merge_shares(s0: f64, w0: f64, s1: f64, w1: f64) -> f64 {
+pub(crate) fn merge_shares(s0: f64, w0: f64, s1: f64, w1: f64) -> f64 {
     if w0 + w1 > 0.0 {
         (s0 * w0 + s1 * w1) / (w0 + w1)
     } else {

@@ -385,7 +385,7 @@ pub struct OverlayKeys {
 
 impl OverlayKeys {
     /// The action of the key `code` in this overlay, if it has one.
-    pub fn action(&self, code: KeyCode) -> Option<OverlayAction> {
+    pub(crate) fn action(&self, code: KeyCode) -> Option<OverlayAction> {
         self.keys.iter().find(|(k, _)| *k == code).map(|(_, a)| *a)
     }
 
@@ -482,7 +482,7 @@ fn bound() -> impl Iterator<Item = &'static (Key, Action)> {
 }
 
 /// The action of a Ctrl key (these act everywhere, overlays included).
-pub fn ctrl_action(ev: &KeyEvent) -> Option<Action> {
+pub(crate) fn ctrl_action(ev: &KeyEvent) -> Option<Action> {
     if !ev.modifiers.contains(KeyModifiers::CONTROL) {
         return None;
     }
@@ -493,7 +493,7 @@ pub fn ctrl_action(ev: &KeyEvent) -> Option<Action> {
 
 /// The action of `ev` on the main screen: a Ctrl binding, or else the key's own binding
 /// whatever the modifiers (Shift gives `H` and `B`).
-pub fn action(ev: &KeyEvent) -> Option<Action> {
+pub(crate) fn action(ev: &KeyEvent) -> Option<Action> {
     ctrl_action(ev).or_else(|| {
         bound()
             .find(|(k, _)| !k.ctrl && k.code == ev.code)

@@ -91,7 +91,7 @@ pub const BLOCKED: Duration = Duration::from_millis(20);
 
 /// How long a rate the link was seen at is trusted whole: after each such time without a
 /// blocked write, the pace is allowed twice the rate (the link may have got faster).
-pub const TRUST: Duration = Duration::from_secs(10);
+pub(crate) const TRUST: Duration = Duration::from_secs(10);
 
 /// The pace of the frames of news on the link. A frame whose writes blocked ([`BLOCKED`])
 /// says how fast the link takes bytes (the frame's bytes over the time they took: the

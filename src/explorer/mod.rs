@@ -133,10 +133,10 @@ impl Driver for SyncDriver {
 /// Events the channel to the main loop holds (worker updates and keys): bounded, so that
 /// a worker faster than the screen waits instead of piling up snapshots, and a key is
 /// never more than this many events behind.
-pub const EVENT_QUEUE: usize = 4;
+pub(crate) const EVENT_QUEUE: usize = 4;
 
 /// The worker on its own thread, keys from an input thread, one channel to sleep on.
-pub struct ThreadedDriver {
+pub(crate) struct ThreadedDriver {
     commands: Sender<SimCommand>,
     events: Receiver<Event>,
     worker: Option<JoinHandle<()>>,
@@ -475,12 +475,12 @@ fn suspend_crossterm(_: &mut Tty) -> io::Result<()> {
 }
 
 /// The explorer's catch of the signals that end a program (and SIGTSTP).
-pub type Signals = signal_hook::iterator::Signals;
+pub(crate) type Signals = signal_hook::iterator::Signals;
 
 /// Catches the signals that end a program (and SIGTSTP) from now on: taken before the
 /// terminal is (raw mode, the alternate screen), so that no signal can end the program
 /// between the two with the terminal left raw.
-pub fn ending_signals() -> io::Result<Signals> {
+pub(crate) fn ending_signals() -> io::Result<Signals> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGTSTP, SIGUSR1};
     Signals::new([SIGTERM, SIGHUP, SIGINT, SIGQUIT, SIGUSR1, SIGTSTP])
 }

@@ -26,7 +26,7 @@ pub enum Overlay {
 
 /// What a key in "go to day" asks.
 #[derive(Debug, Clone, PartialEq)]
-pub enum GoTo {
+pub(crate) enum GoTo {
     /// The prompt stays open with this text.
     Stay(String),
     /// The prompt closes.
@@ -40,7 +40,7 @@ const GOTO_CHARS: usize = 12;
 
 /// A key in the "go to day" prompt holding `text`: digits and one `.` are typed,
 /// Backspace deletes, Enter goes, Esc closes.
-pub fn goto_key(mut text: String, key: &KeyEvent) -> GoTo {
+pub(crate) fn goto_key(mut text: String, key: &KeyEvent) -> GoTo {
     match (GOTO_KEYS.action(key.code), key.code) {
         (Some(OverlayAction::Close), _) => GoTo::Close,
         (Some(OverlayAction::Enter), _) => GoTo::Go(text),
@@ -91,7 +91,7 @@ impl Editor {
 
 /// A key in the help scrolled by `scroll`, whose last useful scroll is `end`: the help
 /// scrolled anew, or closed by any other key.
-pub fn help_key(scroll: u16, key: &KeyEvent, end: u16) -> Overlay {
+pub(crate) fn help_key(scroll: u16, key: &KeyEvent, end: u16) -> Overlay {
     match HELP_KEYS.action(key.code) {
         Some(OverlayAction::Down) => Overlay::Help(scroll.saturating_add(1).min(end)),
         Some(OverlayAction::Up) => Overlay::Help(scroll.saturating_sub(1)),
@@ -115,7 +115,7 @@ pub enum Picked {
 }
 
 /// A key in the picker highlighting `sel` of `count` presets.
-pub fn picker_key(sel: usize, key: &KeyEvent, count: usize) -> Picked {
+pub(crate) fn picker_key(sel: usize, key: &KeyEvent, count: usize) -> Picked {
     let n = count.max(1);
     match PICKER_KEYS.action(key.code) {
         Some(OverlayAction::Close) => Picked::Close,

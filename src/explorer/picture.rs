@@ -125,7 +125,7 @@ pub enum Format {
 impl Format {
     /// The format a file's name asks for by its extension, `.svg`, `.png` or `.txt` in any
     /// case; `None` for any other or none.
-    pub fn from_path(path: &Path) -> Option<Format> {
+    pub(crate) fn from_path(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?;
         [
             ("svg", Format::Svg),
@@ -314,7 +314,7 @@ pub fn hex((r, g, b): (u8, u8, u8)) -> String {
 }
 
 /// The RGB of a terminal colour as `#rrggbb` (`default` for the terminal's own).
-pub fn css_color(c: Color, default: &str) -> String {
+pub(crate) fn css_color(c: Color, default: &str) -> String {
     match c {
         Color::Rgb(r, g, b) => hex((r, g, b)),
         Color::Indexed(i) => hex(xterm_rgb(i)),

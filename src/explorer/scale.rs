@@ -52,7 +52,7 @@ pub fn step_up(v: f64) -> f64 {
 
 /// The largest 1, 2 or 5 × 10^k at or below `v` > 0 (`v`'s step when it is within
 /// 10⁻⁶ of one: the history keeps `f32`s); `v` as it is when not positive and finite.
-pub fn step_down(v: f64) -> f64 {
+pub(crate) fn step_down(v: f64) -> f64 {
     if !(v.is_finite() && v > 0.0) {
         return v;
     }
@@ -151,7 +151,7 @@ impl Mapping {
     }
 
     /// The colour map it draws with.
-    pub fn ramp(self) -> Ramp {
+    pub(crate) fn ramp(self) -> Ramp {
         match self {
             Mapping::Share => Ramp::Share,
             Mapping::Diverging { .. } => Ramp::Diverging,
@@ -401,7 +401,7 @@ impl ColourScale {
     }
 
     /// The colourless glyph at `t` ([`Ramp::glyph`]).
-    pub fn glyph(&self, t: f32) -> &'static str {
+    pub(crate) fn glyph(&self, t: f32) -> &'static str {
         self.map.ramp().glyph(t)
     }
 }

@@ -111,7 +111,7 @@ pub fn utf8_locale(lc_all: Option<&str>, lc_ctype: Option<&str>, lang: Option<&s
 }
 
 /// [`utf8_locale`] of this process's environment.
-pub fn utf8_environment() -> bool {
+pub(crate) fn utf8_environment() -> bool {
     let var = |k: &str| std::env::var(k).ok();
     utf8_locale(
         var("LC_ALL").as_deref(),

@@ -56,7 +56,11 @@ impl ColorMode {
     }
 
     /// [`ColorMode::detect`] on given values.
-    pub fn from_env(term: Option<&str>, no_color: Option<&str>, colorterm: Option<&str>) -> Self {
+    pub(crate) fn from_env(
+        term: Option<&str>,
+        no_color: Option<&str>,
+        colorterm: Option<&str>,
+    ) -> Self {
         if term == Some("dumb") || no_color.is_some_and(|v| !v.is_empty()) {
             ColorMode::NoColor
         } else if colorterm.is_some_and(|v| {
@@ -79,7 +83,7 @@ impl ColorMode {
     }
 
     /// True when colours may be used.
-    pub fn has_color(self) -> bool {
+    pub(crate) fn has_color(self) -> bool {
         self != ColorMode::NoColor
     }
 
@@ -116,7 +120,7 @@ impl Theme {
     }
 
     /// [`Theme::detect`] on a given value.
-    pub fn from_colorfgbg(value: Option<&str>) -> Self {
+    pub(crate) fn from_colorfgbg(value: Option<&str>) -> Self {
         match value
             .and_then(|v| v.rsplit(';').next())
             .and_then(|bg| bg.trim().parse::<u8>().ok())
@@ -127,7 +131,7 @@ impl Theme {
     }
 
     /// The other one.
-    pub fn toggled(self) -> Self {
+    pub(crate) fn toggled(self) -> Self {
         match self {
             Theme::Dark => Theme::Light,
             Theme::Light => Theme::Projector,
@@ -136,7 +140,7 @@ impl Theme {
     }
 
     /// The least contrast every text reaches on this theme's background.
-    pub fn min_contrast(self) -> f64 {
+    pub(crate) fn min_contrast(self) -> f64 {
         match self {
             Theme::Projector => PROJECTOR_CONTRAST,
             _ => MIN_CONTRAST,
@@ -186,7 +190,7 @@ impl Palette {
     }
 
     /// True when colours may be used.
-    pub fn has_color(self) -> bool {
+    pub(crate) fn has_color(self) -> bool {
         self.mode.has_color()
     }
 
@@ -380,7 +384,7 @@ impl Palette {
     }
 
     /// How curves are drawn: braille dots, or on a projector heavier half-block pixels.
-    pub fn curve_marker(self) -> ratatui::symbols::Marker {
+    pub(crate) fn curve_marker(self) -> ratatui::symbols::Marker {
         if self.theme == Theme::Projector {
             ratatui::symbols::Marker::HalfBlock
         } else {
@@ -390,13 +394,13 @@ impl Palette {
 
     /// The background the explorer paints itself (the projector's black), if any: other
     /// themes draw on the terminal's own.
-    pub fn painted_background(self) -> Option<Color> {
+    pub(crate) fn painted_background(self) -> Option<Color> {
         (self.theme == Theme::Projector && self.has_color())
             .then(|| self.rgb(background(Theme::Projector)))
     }
 
     /// Style of panel borders.
-    pub fn border(self) -> Style {
+    pub(crate) fn border(self) -> Style {
         if self.has_color() {
             Style::new().fg(self.text(BORDER_RGB[self.theme as usize]))
         } else {
@@ -438,16 +442,16 @@ const BORDER_RGB: [(u8, u8, u8); 3] = [(140, 140, 160), (100, 100, 115), (195, 1
 /// A highlighted list row's background, by theme.
 const SELECTED_RGB: [(u8, u8, u8); 3] = [(60, 60, 100), (200, 200, 235), (40, 40, 110)];
 /// Errors.
-pub const ERROR_RGB: (u8, u8, u8) = (255, 95, 95);
+pub(crate) const ERROR_RGB: (u8, u8, u8) = (255, 95, 95);
 /// Key names in hints.
 const KEY_RGB: (u8, u8, u8) = (255, 215, 95);
 /// Warnings (outside the small-strain model).
-pub const WARNING_RGB: (u8, u8, u8) = (240, 200, 80);
+pub(crate) const WARNING_RGB: (u8, u8, u8) = (240, 200, 80);
 
 /// The header's mark of a running run.
-pub const RUNNING_RGB: (u8, u8, u8) = (120, 220, 120);
+pub(crate) const RUNNING_RGB: (u8, u8, u8) = (120, 220, 120);
 /// The header's mark of a finished run.
-pub const FINISHED_RGB: (u8, u8, u8) = (90, 200, 240);
+pub(crate) const FINISHED_RGB: (u8, u8, u8) = (90, 200, 240);
 /// The header's run states that have a colour of their own (paused is drawn as a warning,
 /// stopped as an error).
 const RUN_STATE_RGB: [(&str, (u8, u8, u8)); 2] =
@@ -552,7 +556,7 @@ pub fn xterm_rgb(i: u8) -> (u8, u8, u8) {
 }
 
 /// The relative luminance of an sRGB colour (WCAG 2).
-pub fn luminance((r, g, b): (u8, u8, u8)) -> f64 {
+pub(crate) fn luminance((r, g, b): (u8, u8, u8)) -> f64 {
     let lin = |v: u8| {
         let c = f64::from(v) / 255.0;
         if c <= 0.04045 {
@@ -597,7 +601,7 @@ pub fn basic16_rgb(c: Color) -> Option<(u8, u8, u8)> {
 }
 
 /// The index (0–15) of the basic colour nearest `(r, g, b)`, as xterm draws the 16.
-pub fn ansi16(r: u8, g: u8, b: u8) -> usize {
+pub(crate) fn ansi16(r: u8, g: u8, b: u8) -> usize {
     let d = |(x, y, z): (u8, u8, u8)| {
         let sq = |a: u8, b: u8| (i32::from(a) - i32::from(b)).pow(2);
         sq(x, r) + sq(y, g) + sq(z, b)
@@ -606,7 +610,7 @@ pub fn ansi16(r: u8, g: u8, b: u8) -> usize {
 }
 
 /// The nearest xterm-256 colour (6×6×6 cube or grey ramp).
-pub fn xterm256(r: u8, g: u8, b: u8) -> u8 {
+pub(crate) fn xterm256(r: u8, g: u8, b: u8) -> u8 {
     const LEVELS: [u8; 6] = [0, 95, 135, 175, 215, 255];
     let cube = |v: u8| -> u8 {
         let mut best = 0;
@@ -642,7 +646,7 @@ pub fn xterm256(r: u8, g: u8, b: u8) -> u8 {
 /// Okabe and Ito's colour-blind-safe orange, sky blue, bluish green and reddish purple
 /// (under deuteranopia or protanopia they stay apart, where red, green and yellow all
 /// turn yellow), with the paper's line styles as a second cue where they share an axis.
-pub const SERIES_RGB: [(u8, u8, u8); 7] = [
+pub(crate) const SERIES_RGB: [(u8, u8, u8); 7] = [
     (230, 159, 0),
     (86, 180, 233),
     (0, 158, 115),
@@ -694,11 +698,11 @@ type Rgb = (u8, u8, u8);
 /// sparsest glyph at a share of 0, the densest at 1, as [`RAMP`] runs from low to high):
 /// isotropic throughout, mostly isotropic (share below ½), mostly anisotropic, anisotropic
 /// throughout.
-pub const SHARE_RAMP: [&str; 4] = ["░", "▒", "▓", "█"];
+pub(crate) const SHARE_RAMP: [&str; 4] = ["░", "▒", "▓", "█"];
 
 /// The glyph of an anisotropic share `t` in [0, 1] ([`SHARE_RAMP`]; within 10⁻³ of 0 or 1
 /// counts as throughout).
-pub fn share_glyph(t: f32) -> &'static str {
+pub(crate) fn share_glyph(t: f32) -> &'static str {
     SHARE_RAMP[share_level(t)]
 }
 
@@ -845,7 +849,7 @@ impl Ramp {
     }
 
     /// The glyph at `t` without colours: [`share_glyph`] for the share, [`ramp`] else.
-    pub fn glyph(self, t: f32) -> &'static str {
+    pub(crate) fn glyph(self, t: f32) -> &'static str {
         match self {
             Ramp::Share => share_glyph(t),
             _ => ramp(t),
@@ -875,14 +879,14 @@ pub fn diverging(t: f32) -> (u8, u8, u8) {
 }
 
 /// The glyph ramp for colourless heatmaps, lowest first.
-pub const RAMP: [&str; 5] = [" ", "░", "▒", "▓", "█"];
+pub(crate) const RAMP: [&str; 5] = [" ", "░", "▒", "▓", "█"];
 
 /// The levels a map's truecolour ramp is drawn in: twice the 256-colour mode's 32 bands
 /// (steps of 1/64 of the range), so that a cell whose value moves a little keeps its
 /// colour and is not sent again, and neighbours of one colour share its code (a map of a
 /// colour per cell sent 7.8 kB/s at 120×36 for φ_n, 6.5 kB/s in 64 levels:
 /// `cargo bench --bench link`).
-pub const TRUECOLOR_LEVELS: f32 = 2.0 * BANDS as f32;
+pub(crate) const TRUECOLOR_LEVELS: f32 = 2.0 * BANDS as f32;
 
 /// `t` in [0, 1] at the nearest of [`TRUECOLOR_LEVELS`] (as it is when not finite).
 fn truecolor_level(t: f32) -> f32 {
@@ -894,7 +898,7 @@ fn truecolor_level(t: f32) -> f32 {
 }
 
 /// The ramp glyph at `t` in [0, 1].
-pub fn ramp(t: f32) -> &'static str {
+pub(crate) fn ramp(t: f32) -> &'static str {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 pub const FIELD_EVERY_HOURS: f64 = 6.0;
 
 /// The UI gets at most one update per this interval (~30 a second).
-pub const FRAME: Duration = Duration::from_millis(33);
+pub(crate) const FRAME: Duration = Duration::from_millis(33);
 
 /// A simulation with its run state, and the events not yet handed out. It drives the run
 /// with the driver `poromix run` uses ([`Driver`]), one step at a time, with the run's
@@ -286,7 +286,7 @@ impl Worker {
     }
 
     /// The speed it steps at: as fast as it goes while running to a day.
-    pub fn effective_speed(&self) -> Speed {
+    pub(crate) fn effective_speed(&self) -> Speed {
         if self.run_to.is_some() {
             Speed::Max
         } else {
@@ -305,7 +305,7 @@ impl Worker {
     }
 
     /// True when there are events to hand out.
-    pub fn has_output(&self) -> bool {
+    pub(crate) fn has_output(&self) -> bool {
         self.feed.has_output()
             || !self.out.is_empty()
             || self
@@ -554,7 +554,7 @@ fn lower_priority() {
 }
 
 /// How much the worker lowers its priority once it runs as fast as the solver goes.
-pub const MAX_SPEED_NICENESS: i32 = 10;
+pub(crate) const MAX_SPEED_NICENESS: i32 = 10;
 
 fn run(mut w: Worker, commands: &Receiver<SimCommand>, events: &SyncSender<Event>) {
     let _farewell = Farewell(events.clone());

@@ -9,13 +9,13 @@ use nalgebra::{Matrix4, Vector4};
 /// Index of proliferating cells φ_n.
 pub const N: usize = 0;
 /// Index of synthesising cells φ_v.
-pub const V: usize = 1;
+pub(crate) const V: usize = 1;
 /// Index of quiescent cells φ_q.
-pub const Q: usize = 2;
+pub(crate) const Q: usize = 2;
 /// Index of extracellular matrix φ_ECM.
-pub const ECM: usize = 3;
+pub(crate) const ECM: usize = 3;
 /// Short names of the four solid phases, in index order.
-pub const SPECIES: [&str; 4] = ["phi_n", "phi_v", "phi_q", "phi_ecm"];
+pub(crate) const SPECIES: [&str; 4] = ["phi_n", "phi_v", "phi_q", "phi_ecm"];
 
 /// Growth-strain law g_η(φ) (MODEL.md §2, **\[choice\]**).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,7 +31,7 @@ pub enum GrowthLaw {
 
 impl GrowthLaw {
     /// The law selected by `mechanics.growth_law` / `mechanics.g_star`.
-    pub fn from_mechanics(m: &Mechanics) -> Self {
+    pub(crate) fn from_mechanics(m: &Mechanics) -> Self {
         match m.growth_law {
             GrowthLawKind::Constant => GrowthLaw::Constant { g_star: m.g_star },
             GrowthLawKind::None => GrowthLaw::None,
@@ -53,7 +53,7 @@ pub fn oedometric_modulus(m: &Mechanics) -> f64 {
 }
 
 /// H_B = 3λ + 2μ, the growth-stress modulus, dyne/cm².
-pub fn growth_modulus(m: &Mechanics) -> f64 {
+pub(crate) fn growth_modulus(m: &Mechanics) -> f64 {
     3.0 * m.lambda + 2.0 * m.mu
 }
 
@@ -63,7 +63,7 @@ pub fn solid_fraction(phi: &Vector4<f64>) -> f64 {
 }
 
 /// Ψ(φ_fl) = φ_fl² / (1 − φ_fl), the permeability shape (MODEL.md §2).
-pub fn permeability_shape(phi_fl: f64) -> f64 {
+pub(crate) fn permeability_shape(phi_fl: f64) -> f64 {
     phi_fl * phi_fl / (1.0 - phi_fl)
 }
 
@@ -88,7 +88,7 @@ pub fn non_dividing_growth_strain(phi: &Vector4<f64>, g: &Vector4<f64>) -> f64 {
 
 /// D_c(φ_fl) = D_c,fl (3k − 2φ_fl(k − 1)) / (3 + φ_fl(k − 1)), k = K_eq D_c,s/D_c,fl:
 /// effective O₂ diffusivity, cm²/s (MODEL.md §2).
-pub fn oxygen_diffusivity(o: &Oxygen, phi_fl: f64) -> f64 {
+pub(crate) fn oxygen_diffusivity(o: &Oxygen, phi_fl: f64) -> f64 {
     let k = o.k_eq * o.d_solid / o.d_fluid;
     o.d_fluid * (3.0 * k - 2.0 * phi_fl * (k - 1.0)) / (3.0 + phi_fl * (k - 1.0))
 }
@@ -114,7 +114,7 @@ pub fn finite_stretch(load: f64, stiffness: f64) -> f64 {
 /// p system's element law of MODEL.md §9. With t = √(s² + 1) + |s|, J is t or 1/t and
 /// 1/J the other, so the pair costs two divisions and one square root.
 #[inline(always)]
-pub fn finite_stretch_and_stiffness(load: f64, stiffness: f64) -> (f64, f64) {
+pub(crate) fn finite_stretch_and_stiffness(load: f64, stiffness: f64) -> (f64, f64) {
     let s = load / stiffness;
     let root = (s * s + 1.0).sqrt();
     let t = root + s.abs();
@@ -127,7 +127,7 @@ pub fn finite_stretch_and_stiffness(load: f64, stiffness: f64) -> (f64, f64) {
 /// 2J²/(H_A ψ_s (J² + 1)), cm²/dyne; the element compliance of the Newton-linearised
 /// p system of MODEL.md §9.
 #[inline(always)]
-pub fn finite_stretch_compliance(j: f64, stiffness: f64) -> f64 {
+pub(crate) fn finite_stretch_compliance(j: f64, stiffness: f64) -> f64 {
     2.0 * j * j / (stiffness * (j * j + 1.0))
 }
 
@@ -177,7 +177,7 @@ pub fn viscous_stretch(load: f64, stiffness: f64, viscous: f64) -> f64 {
 /// dJ/d(load) of [`viscous_stretch`] at stretch `j`: 1/((a/2)(1 + 1/J²) + b J), cm²/dyne.
 /// With `viscous` = 0 it is [`finite_stretch_compliance`].
 #[inline]
-pub fn viscous_stretch_compliance(j: f64, stiffness: f64, viscous: f64) -> f64 {
+pub(crate) fn viscous_stretch_compliance(j: f64, stiffness: f64, viscous: f64) -> f64 {
     if viscous == 0.0 {
         return finite_stretch_compliance(j, stiffness);
     }
@@ -202,20 +202,20 @@ pub fn oxygen_switch(c: f64, c_thr: f64) -> bool {
 
 /// (R_n φ_n + R_v φ_v + R_q φ_q) / (c + K_1/2): Michaelis–Menten O₂ uptake per unit c, 1/s
 /// (MODEL.md §2, the σ of §6 step 2).
-pub fn oxygen_uptake_rate(o: &Oxygen, phi: &Vector4<f64>, c: f64) -> f64 {
+pub(crate) fn oxygen_uptake_rate(o: &Oxygen, phi: &Vector4<f64>, c: f64) -> f64 {
     (o.r_n * phi[N] + o.r_v * phi[V] + o.r_q * phi[Q]) / (c + o.k_half)
 }
 
 /// P_nn = φ_fl c/(K_sat + c) k_g: proliferation of φ_n, 1/s (MODEL.md §2, row n of P).
 #[inline]
-pub fn mitotic_rate(k: &Cells, phi_fl: f64, c: f64) -> f64 {
+pub(crate) fn mitotic_rate(k: &Cells, phi_fl: f64, c: f64) -> f64 {
     phi_fl * c / (k.k_sat + c) * k.k_g
 }
 
 /// P_ECM,v = (c E k_GAG / V_cell) max(0, 1 − φ_ECM/φ_ECM,max): matrix secreted per unit
 /// φ_v, 1/s (MODEL.md §2, row ECM of P).
 #[inline]
-pub fn matrix_synthesis_rate(k: &Cells, phi_ecm: f64, c: f64) -> f64 {
+pub(crate) fn matrix_synthesis_rate(k: &Cells, phi_ecm: f64, c: f64) -> f64 {
     // The per-step constants grouped so that a loop computes them once, not per node.
     c * (k.e * k.k_gag / k.v_cell) * (1.0 - phi_ecm * (1.0 / k.phi_ecm_max)).max(0.0)
 }

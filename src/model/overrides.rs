@@ -116,7 +116,7 @@ impl Set {
     }
 
     /// The flag that gives it on a command line: `--set` or `--at`.
-    pub fn flag(&self) -> &'static str {
+    pub(crate) fn flag(&self) -> &'static str {
         if self.day.is_some() { "--at" } else { "--set" }
     }
 
@@ -186,7 +186,7 @@ pub fn parse_sets_and_ats(sets: &[String], ats: &[String]) -> Result<Vec<Set>, S
 }
 
 /// Splits `key=value` (at the first `=`).
-pub fn parse_set(raw: &str) -> Result<Set, SetError> {
+pub(crate) fn parse_set(raw: &str) -> Result<Set, SetError> {
     let Some((key, value)) = raw.split_once('=') else {
         return Err(syntax("--set", raw, "KEY=VALUE, e.g. time.dt_hours=0.5"));
     };

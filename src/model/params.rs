@@ -10,9 +10,9 @@ use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 
 /// Seconds per hour.
-pub const SECONDS_PER_HOUR: f64 = 3600.0;
+pub(crate) const SECONDS_PER_HOUR: f64 = 3600.0;
 /// Seconds per day.
-pub const SECONDS_PER_DAY: f64 = 86_400.0;
+pub(crate) const SECONDS_PER_DAY: f64 = 86_400.0;
 
 /// The largest `time.dt_hours` (about 114 years): keeps Δt in seconds and every time
 /// derived from it finite.
@@ -574,7 +574,7 @@ pub(crate) fn flatten_dotted(
 impl Params {
     /// The parameters without their protocol, each section cloned (the protocol, which may
     /// hold many steps, is not).
-    pub fn without_protocol(&self) -> Params {
+    pub(crate) fn without_protocol(&self) -> Params {
         Params {
             domain: self.domain.clone(),
             time: self.time.clone(),
@@ -599,7 +599,7 @@ impl Params {
     }
 
     /// V(L), the Darcy flux at x = L in cm/s, with the sign of [`InflowConvention`].
-    pub fn darcy_flux_at_interface(&self) -> f64 {
+    pub(crate) fn darcy_flux_at_interface(&self) -> f64 {
         match self.culture.inflow_convention {
             InflowConvention::Inflow => -self.culture.inflow_velocity,
             InflowConvention::Outflow => self.culture.inflow_velocity,
@@ -609,7 +609,7 @@ impl Params {
     /// The model choices a result depends on, for reports and headers: the kinematics
     /// (MODEL.md §2/§9) and the switch timing (§6.5), e.g.
     /// `finite strain (mechanics.kinematics = "finite"), lagged switches (solver.switch_timing = "lagged")`.
-    pub fn model_summary(&self) -> String {
+    pub(crate) fn model_summary(&self) -> String {
         let kinematics = match self.mechanics.kinematics {
             Kinematics::Finite => "finite strain (mechanics.kinematics = \"finite\")",
             Kinematics::Small => "small strain (mechanics.kinematics = \"small\")",

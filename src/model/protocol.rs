@@ -56,23 +56,23 @@ pub fn changed_values(a: &Params, b: &Params) -> BTreeMap<Key, Value> {
 
 /// The key of step `k` (1-based) of the protocol, for errors and sensitivity factors:
 /// `protocol.K`.
-pub fn step_key(k: usize) -> String {
+pub(crate) fn step_key(k: usize) -> String {
     format!("protocol.{k}")
 }
 
 /// The key of the day of step `k` (1-based): `protocol.K.day`, which `--vary` may vary.
-pub fn day_key(k: usize) -> String {
+pub(crate) fn day_key(k: usize) -> String {
     format!("protocol.{k}.day")
 }
 
 /// The step number K of a `protocol.K.day` key.
-pub fn day_key_step(key: &str) -> Option<usize> {
+pub(crate) fn day_key_step(key: &str) -> Option<usize> {
     let k = key.strip_prefix("protocol.")?.strip_suffix(".day")?;
     k.parse().ok().filter(|&k| k >= 1)
 }
 
 /// The key of a value of step `k` (1-based): `protocol.K.set.KEY`.
-pub fn set_key(k: usize, key: &str) -> String {
+pub(crate) fn set_key(k: usize, key: &str) -> String {
     format!("protocol.{k}.set.{key}")
 }
 

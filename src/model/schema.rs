@@ -779,7 +779,7 @@ impl Value {
     /// The number `v` as a value of `key`: a count rounded to the nearest whole number
     /// (negative and non-finite numbers are no count: `None`), a real as it is; `None` for
     /// a named option.
-    pub fn of_number(key: Key, v: f64) -> Option<Value> {
+    pub(crate) fn of_number(key: Key, v: f64) -> Option<Value> {
         match key.doc().slot {
             Slot::Real { .. } => Some(Value::Real(v)),
             Slot::Count { .. } => {
@@ -949,12 +949,12 @@ impl Params {
 }
 
 /// The documentation of `key`, if it is in the schema.
-pub(crate) fn doc(key: &str) -> Option<&'static KeyDoc> {
+pub fn doc(key: &str) -> Option<&'static KeyDoc> {
     KEYS.iter().find(|d| d.key == key)
 }
 
 /// Keys of the schema closest to `key` (Jaro–Winkler, best first), for "did you mean".
-pub fn suggest(key: &str) -> Vec<&'static str> {
+pub(crate) fn suggest(key: &str) -> Vec<&'static str> {
     let mut scored: Vec<(f64, &'static str)> = KEYS
         .iter()
         .map(|d| {
@@ -971,7 +971,7 @@ pub fn suggest(key: &str) -> Vec<&'static str> {
 
 /// What to tell someone who typed the unknown key `key`: the closest keys, or where the
 /// list of keys is.
-pub fn unknown_key_hint(key: &str) -> String {
+pub(crate) fn unknown_key_hint(key: &str) -> String {
     let near = suggest(key);
     if near.is_empty() {
         "see `poromix check default --explain` for every key".to_string()
@@ -1272,7 +1272,7 @@ pub(crate) fn validate_keys(params: &Params) -> Result<(), ParamError> {
 }
 
 /// The most steps a run may take.
-pub const MAX_STEPS: f64 = 1e7;
+pub(crate) const MAX_STEPS: f64 = 1e7;
 
 /// Refuses a run of more than [`MAX_STEPS`] steps of `time.dt_hours` to `time.end_days`
 /// (without a protocol that changes Δt, which [`crate::model::protocol::validate`] counts
@@ -1308,7 +1308,7 @@ impl ParamError {
 
     /// The keys as one text: `time.dt_hours`, or `initial.a_n + a_v + a_q + a_ecm` for keys
     /// of one section.
-    pub fn keys_text(&self) -> String {
+    pub(crate) fn keys_text(&self) -> String {
         let section = |k: &str| k.split_once('.').map_or("", |(s, _)| s).to_string();
         let first = self.key();
         let mut text = first.to_string();

@@ -55,7 +55,7 @@ pub enum Quantity {
 
 /// Every quantity with its name in a statement (`what = "…"`), in the order the lesson
 /// format page lists them.
-pub const QUANTITIES: [(&str, Quantity); 12] = [
+pub(crate) const QUANTITIES: [(&str, Quantity); 12] = [
     ("phi_n", Quantity::PhiN),
     ("phi_v", Quantity::PhiV),
     ("phi_q", Quantity::PhiQ),
@@ -197,7 +197,7 @@ impl Place {
     /// The value of the nodal values `v` at reference positions `x` (ascending, from 0 to
     /// L) this place takes; [`Place::Probe`] is the node nearest the middle (the solver's
     /// own probe is recorded apart, every step). NaN for no nodes.
-    pub fn reduce(&self, x: &[f64], v: &[f64]) -> f64 {
+    pub(crate) fn reduce(&self, x: &[f64], v: &[f64]) -> f64 {
         let n = x.len().min(v.len());
         if n == 0 {
             return f64::NAN;
@@ -271,10 +271,10 @@ pub enum Claim {
 }
 
 /// The words `is` takes.
-pub const CLAIM_NAMES: [&str; 5] = ["rising", "falling", "above", "below", "between"];
+pub(crate) const CLAIM_NAMES: [&str; 5] = ["rising", "falling", "above", "below", "between"];
 
 /// The share of the rise (fall) a rising (falling) series may dip back at any time.
-pub const MONOTONE_TOLERANCE: f64 = 0.01;
+pub(crate) const MONOTONE_TOLERANCE: f64 = 0.01;
 
 impl Claim {
     /// The claim `is` names, with its `value`: a number for `above` and `below`, `[lo, hi]`
@@ -395,7 +395,7 @@ pub struct Statement {
 
 /// Checks a window: `from` ≤ `to`, both finite, in 0 ..= `last_day` (the scene's day:
 /// a statement says what the scene shows), and from < to for a claim about change.
-pub fn check_window(
+pub(crate) fn check_window(
     from: f64,
     to: f64,
     claim: &Claim,

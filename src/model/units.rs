@@ -70,7 +70,7 @@ const MICRONS_PER_SECOND: (f64, &str) = (1e4, "µm/s");
 const DAYS: (f64, &str) = (1.0 / 86_400.0, "days");
 
 /// The unit of O₂ on screen: % of the saturation concentration `oxygen.c_sat`.
-pub const SAT: &str = "% sat";
+pub(crate) const SAT: &str = "% sat";
 
 /// g/cm³ in % of `c_sat` (in g/cm³ when `c_sat` is not positive).
 fn of_saturation(params: &Params) -> (f64, &'static str) {
@@ -193,7 +193,7 @@ pub fn noise_floor(field: impl Into<FieldUnit>, params: &Params) -> f64 {
 }
 
 /// `v` with the noise floor applied: 0 when below it.
-pub fn floored(field: impl Into<FieldUnit>, params: &Params, v: f64) -> f64 {
+pub(crate) fn floored(field: impl Into<FieldUnit>, params: &Params, v: f64) -> f64 {
     if v.abs() < noise_floor(field, params) {
         0.0
     } else {
@@ -203,7 +203,7 @@ pub fn floored(field: impl Into<FieldUnit>, params: &Params, v: f64) -> f64 {
 
 /// "0" for zero and Rust's own text for NaN and ±∞, the cases every number format here
 /// shares; `None` for any other value.
-pub fn special(v: f64) -> Option<String> {
+pub(crate) fn special(v: f64) -> Option<String> {
     if v == 0.0 {
         Some("0".into())
     } else if !v.is_finite() {
@@ -215,7 +215,7 @@ pub fn special(v: f64) -> Option<String> {
 
 /// A number in few characters: plain when moderate, else scientific (the parameter
 /// panel's format: `1.000e-5`, `0.1`, `182.48`).
-pub fn num(v: f64) -> String {
+pub(crate) fn num(v: f64) -> String {
     if let Some(s) = special(v) {
         return s;
     }
@@ -230,7 +230,7 @@ pub fn num(v: f64) -> String {
 }
 
 /// Three significant digits: plain between 0.01 and 10⁴, else scientific.
-pub fn sig3(v: f64) -> String {
+pub(crate) fn sig3(v: f64) -> String {
     if let Some(s) = special(v) {
         return s;
     }
@@ -251,7 +251,7 @@ pub fn show(field: impl Into<FieldUnit>, params: &Params, v: f64) -> String {
 }
 
 /// `number unit`, or the number alone for a plain one.
-pub fn with_unit(value: String, unit: &str) -> String {
+pub(crate) fn with_unit(value: String, unit: &str) -> String {
     if unit.is_empty() {
         value
     } else {

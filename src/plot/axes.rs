@@ -56,7 +56,7 @@ impl Axis {
     }
 
     /// Where `v` lies along the axis: 0 at lo, 1 at hi.
-    pub fn fraction(&self, v: f64) -> f64 {
+    pub(crate) fn fraction(&self, v: f64) -> f64 {
         match self.scale {
             Scale::Linear => (v - self.lo) / (self.hi - self.lo),
             Scale::Log => (v / self.lo).ln() / (self.hi / self.lo).ln(),
@@ -82,7 +82,7 @@ impl Axis {
 
 /// How ticks are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TickStyle {
+pub(crate) enum TickStyle {
     /// A 5 px mark inside the plot area.
     Inward,
     /// A 4 px mark outside it.
@@ -92,7 +92,7 @@ pub enum TickStyle {
 }
 
 /// The x axis' ticks along the bottom of `frame`, labelled by `label`.
-pub fn x_ticks(
+pub(crate) fn x_ticks(
     out: &mut String,
     frame: &Frame,
     axis: &Axis,
@@ -119,7 +119,7 @@ pub fn x_ticks(
 }
 
 /// The y axis' ticks along the left of `frame`, labelled by `label`.
-pub fn y_ticks(
+pub(crate) fn y_ticks(
     out: &mut String,
     frame: &Frame,
     axis: &Axis,
@@ -166,7 +166,7 @@ pub fn y_ticks(
 }
 
 /// The axis labels: `xlabel` centred below the plot area, `ylabel` turned along its left.
-pub fn labels(out: &mut String, frame: &Frame, xlabel: &str, ylabel: &str) {
+pub(crate) fn labels(out: &mut String, frame: &Frame, xlabel: &str, ylabel: &str) {
     let mid = frame.top + frame.plot_height() / 2.0;
     let _ = writeln!(
         out,

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 /// `s` escaped for SVG text and attributes, with what XML does not allow replaced
 /// ([`super::text::xml_safe`]): every SVG poromix writes is well formed.
-pub fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     super::text::xml_safe(s)
         .replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -16,7 +16,7 @@ pub fn esc(s: &str) -> String {
 }
 
 /// The SVG attribute of a dash pattern such as `7,4` (nothing for "", a solid line).
-pub fn dasharray(dash: &str) -> String {
+pub(crate) fn dasharray(dash: &str) -> String {
     if dash.is_empty() {
         String::new()
     } else {
@@ -120,12 +120,12 @@ pub struct Frame {
 
 impl Frame {
     /// The plot area's width, px.
-    pub fn plot_width(&self) -> f64 {
+    pub(crate) fn plot_width(&self) -> f64 {
         self.width - self.left - self.right
     }
 
     /// The plot area's height, px.
-    pub fn plot_height(&self) -> f64 {
+    pub(crate) fn plot_height(&self) -> f64 {
         self.height - self.top - self.bottom
     }
 
@@ -155,7 +155,7 @@ impl Frame {
     }
 
     /// The plot area's outline.
-    pub fn outline(&self, out: &mut String) {
+    pub(crate) fn outline(&self, out: &mut String) {
         let _ = writeln!(
             out,
             "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>",

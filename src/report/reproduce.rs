@@ -26,9 +26,9 @@ pub(crate) const FRAME: Frame = Frame {
 };
 
 /// Dash patterns of φ_n, φ_v, φ_q, φ_ECM (solid, dashed, dotted, dash-dot).
-pub const DASHES: [&str; 4] = ["", "7,4", "1.5,3", "9,3,1.5,3"];
+pub(crate) const DASHES: [&str; 4] = ["", "7,4", "1.5,3", "9,3,1.5,3"];
 /// Legend labels of the fractions.
-pub const LABELS: [&str; 4] = ["φ_n", "φ_v", "φ_q", "φ_ECM"];
+pub(crate) const LABELS: [&str; 4] = ["φ_n", "φ_v", "φ_q", "φ_ECM"];
 
 /// Probe fractions over time, one line style per fraction.
 pub fn probe_svg(s: &Series) -> String {
@@ -112,7 +112,7 @@ pub enum Field {
 const LEVELS: f64 = 24.0;
 
 /// A kymograph of `field`: time horizontal, x vertical (x = 0, the wall, at the bottom).
-pub fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -> String {
+pub(crate) fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -> String {
     let (title, unit) = match field {
         Field::Xi => ("ξ (white: isotropic ξ = 1, black: anisotropic ξ = 0)", ""),
         Field::Pressure => ("pressure p", Unit::DynePerSquareCentimetre.cgs()),

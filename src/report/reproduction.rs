@@ -20,7 +20,7 @@ use crate::study::viscosity::{self, ViscosityRun};
 use std::path::{Path, PathBuf};
 
 /// Hours between the profiles of the kymographs.
-pub const FRAME_HOURS: f64 = 6.0;
+pub(crate) const FRAME_HOURS: f64 = 6.0;
 
 /// Why `reproduce` could not run its scenarios or write its report.
 #[derive(Debug, thiserror::Error)]

@@ -73,7 +73,7 @@ pub fn states_csv(a: &Analysis) -> String {
 }
 
 /// The eigenvalues as text: real ones as numbers, a complex pair once as `a±bi`.
-pub fn eigenvalues_text(l: &[Complex<f64>; 4]) -> String {
+pub(crate) fn eigenvalues_text(l: &[Complex<f64>; 4]) -> String {
     let scale = l.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let mut parts = Vec::new();
     let mut skip = false;

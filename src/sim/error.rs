@@ -157,9 +157,9 @@ pub struct SolverError {
 /// A small-strain run that stopped after reaching strains of order 1 (MODEL.md §8).
 pub const HINT_FINITE_STRAIN: &str = "the small-strain model has no equilibrium at strains of order 1 (MODEL.md §8); mechanics.kinematics = \"finite\" (`--set mechanics.kinematics=finite`) is valid there";
 /// A fixed point with implicit switches that did not converge (MODEL.md §6.5).
-pub const HINT_LAGGED_SWITCHES: &str = "with solver.switch_timing = \"implicit\" a step may have no or several fixed points where the isotropy switch sits at its threshold; solver.switch_timing = \"lagged\" (`--set solver.switch_timing=lagged`) gives every step one (MODEL.md §6.5)";
+pub(crate) const HINT_LAGGED_SWITCHES: &str = "with solver.switch_timing = \"implicit\" a step may have no or several fixed points where the isotropy switch sits at its threshold; solver.switch_timing = \"lagged\" (`--set solver.switch_timing=lagged`) gives every step one (MODEL.md §6.5)";
 /// The plain fixed point that did not converge.
-pub const HINT_ANDERSON: &str = "the plain fixed point converges slowly where the permeability collapses (MODEL.md §8); solver.acceleration = \"anderson\" (`--set solver.acceleration=anderson`) often carries it";
+pub(crate) const HINT_ANDERSON: &str = "the plain fixed point converges slowly where the permeability collapses (MODEL.md §8); solver.acceleration = \"anderson\" (`--set solver.acceleration=anderson`) often carries it";
 
 impl fmt::Display for SolverError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

@@ -6,7 +6,7 @@
 /// the past times given by the substep lengths `past_dt` (most recent first, k of them,
 /// k ≤ 3): ℓⱼ = Πᵢ≠ⱼ (τ − τᵢ)/(τⱼ − τᵢ) with τ₀ = 0, τⱼ = −(Δtⁿ⁻¹ + … + Δtⁿ⁻ʲ), τ = `dt`.
 /// Equal steps give (2, −1), (3, −3, 1) and (4, −6, 4, −1).
-pub fn extrapolation_weights(dt: f64, past_dt: &[f64]) -> [f64; 4] {
+pub(crate) fn extrapolation_weights(dt: f64, past_dt: &[f64]) -> [f64; 4] {
     let k = past_dt.len();
     assert!(k <= 3, "at most third-order extrapolation");
     let mut tau = [0.0f64; 4];

@@ -4,7 +4,7 @@
 
 pub mod cost;
 pub mod error;
-pub mod extrapolation;
+pub(crate) mod extrapolation;
 pub mod field;
 pub mod observe;
 pub mod snapshot;
@@ -229,7 +229,7 @@ impl Simulation {
     /// T_end after the last step, which is shortened to land there. After a protocol step
     /// that changed Δt: the time of that change plus the steps since times the new Δt
     /// (for `steps` from that change on).
-    pub fn time_after_s(&self, steps: u64) -> f64 {
+    pub(crate) fn time_after_s(&self, steps: u64) -> f64 {
         if steps >= self.total_steps {
             self.params.end_seconds()
         } else {
@@ -420,12 +420,12 @@ impl Simulation {
     }
 
     /// True for `mechanics.kinematics = "finite"` (MODEL.md §9).
-    pub fn is_finite_strain(&self) -> bool {
+    pub(crate) fn is_finite_strain(&self) -> bool {
         self.params.mechanics.kinematics == Kinematics::Finite
     }
 
     /// The largest O₂ cell Péclet number |v| h/D of the run so far (see
-    /// [`stepper::Stepper::oxygen_cell_peclet`]): where it is above ~1, c converges at first
+    /// the stepper's `oxygen_cell_peclet`): where it is above ~1, c converges at first
     /// order in h (MODEL.md §6.2's exponential fitting turns into upwinding).
     pub fn max_oxygen_peclet(&self) -> f64 {
         self.max_oxygen_peclet
@@ -458,7 +458,7 @@ impl Simulation {
     }
 
     /// The smallest fluid fraction of the current state and its permeability collapse.
-    pub fn pore_state(&self) -> PoreState {
+    pub(crate) fn pore_state(&self) -> PoreState {
         let st = &self.state;
         let (i, min_phi_fl) = (0..self.mesh.nodes())
             .map(|i| (i, st.fluid_fraction(i)))
@@ -529,7 +529,7 @@ impl Simulation {
 
     /// [`Self::snapshot`] into `out`, reusing its storage (an observer loop then allocates
     /// nothing per step).
-    pub fn snapshot_into(&self, out: &mut Snapshot) {
+    pub(crate) fn snapshot_into(&self, out: &mut Snapshot) {
         let st = &self.state;
         let nodes = self.mesh.nodes();
         let (max_strain, max_strain_x_cm) = self.max_strain();

@@ -198,7 +198,7 @@ impl StepStats {
     }
 
     /// (mean, max) fixed-point iterations per step.
-    pub fn iteration_stats(&self) -> (f64, usize) {
+    pub(crate) fn iteration_stats(&self) -> (f64, usize) {
         let n = self.steps;
         let mean = if n == 0 {
             0.0

@@ -89,7 +89,7 @@ impl State {
 
     /// φ = (φ_n, φ_v, φ_q, φ_ECM) at node i.
     #[inline]
-    pub fn phi_at(&self, i: usize) -> Vector4<f64> {
+    pub(crate) fn phi_at(&self, i: usize) -> Vector4<f64> {
         Vector4::new(
             self.phi[0][i],
             self.phi[1][i],
@@ -100,7 +100,7 @@ impl State {
 
     /// φ_fl = 1 − φ_s at node i.
     #[inline]
-    pub fn fluid_fraction(&self, i: usize) -> f64 {
+    pub(crate) fn fluid_fraction(&self, i: usize) -> f64 {
         1.0 - laws::solid_fraction(&self.phi_at(i))
     }
 }

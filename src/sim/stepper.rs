@@ -23,16 +23,16 @@ use nalgebra::Vector4;
 /// Anderson mixing starts within a step once the plain map contracts the increment by
 /// less than this factor in one iteration (fast steps stay plain: mixing costs more than
 /// it saves there).
-pub const ANDERSON_ENGAGE_RATIO: f64 = 0.3;
+pub(crate) const ANDERSON_ENGAGE_RATIO: f64 = 0.3;
 
 /// Below this element solid fraction the construct is taken to be empty: K ∝ 1/φ_s and
 /// the stiffness H_A φ_s leave the range where the (u, p) system can be solved in double
 /// precision.
-pub const SOLID_FRACTION_FLOOR: f64 = 1e-12;
+pub(crate) const SOLID_FRACTION_FLOOR: f64 = 1e-12;
 
 /// How Anderson mixing is run for one attempt at a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mixing {
+pub(crate) struct Mixing {
     /// Past differences kept.
     pub depth: usize,
     /// The history is dropped when the increment grows by more than this factor in one
@@ -44,13 +44,13 @@ impl Mixing {
     /// The persistent variant a failed step is retried with before Δt is halved: a deeper
     /// history that survives moderate growth of the increment. It rescues some steps near
     /// the collapse of the permeability (MODEL.md §8) that the cautious default gives up on.
-    pub const PERSISTENT: Mixing = Mixing {
+    pub(crate) const PERSISTENT: Mixing = Mixing {
         depth: 12,
         restart_growth: 10.0,
     };
 
     /// The default: `solver.anderson_depth`, restart as soon as the increment grows.
-    pub fn cautious(depth: usize) -> Self {
+    pub(crate) fn cautious(depth: usize) -> Self {
         Mixing {
             depth,
             restart_growth: 1.0,
@@ -71,7 +71,7 @@ enum Switches {
 
 /// The outcome of one converged fixed point.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Converged {
+pub(crate) struct Converged {
     /// Iterations it took.
     pub iterations: usize,
     /// Relative increment of the last iteration.
@@ -91,7 +91,7 @@ pub struct Failure {
 
 /// Everything the fixed point needs besides the states, allocated once.
 #[derive(Debug)]
-pub struct Stepper {
+pub(crate) struct Stepper {
     mesh: Mesh,
     params: Params,
     growth: GrowthLaw,
@@ -314,7 +314,7 @@ impl Stepper {
     /// keys that may change during a run, none of which sizes anything here). The next
     /// substep starts from the state it is given, not from an extrapolation across the
     /// change (the history is forgotten, as after a failed attempt).
-    pub fn set_params(&mut self, params: &Params) {
+    pub(crate) fn set_params(&mut self, params: &Params) {
         let m = &params.mechanics;
         self.growth = GrowthLaw::from_mechanics(m);
         self.h_a = laws::oedometric_modulus(m);
@@ -422,7 +422,7 @@ impl Stepper {
     /// `solver.freeze_after` iterations (§6.4). Either way the result's switches are
     /// the ones its last iterate used.
     /// On success [`Self::accept`] takes the new state.
-    pub fn solve_step(
+    pub(crate) fn solve_step(
         &mut self,
         old: &State,
         dt: f64,
@@ -509,7 +509,7 @@ impl Stepper {
     /// Accepts the step of `dt` s from `start` that [`Self::solve_step`] has just solved:
     /// `start` becomes its result, and the old `start` is kept as Uⁿ⁻¹ for the next
     /// start, the older ones moved down. Storage is exchanged, not copied.
-    pub fn accept(&mut self, start: &mut State, dt: f64) {
+    pub(crate) fn accept(&mut self, start: &mut State, dt: f64) {
         let kept = self.history.len();
         if kept > 0 {
             self.history.rotate_right(1);

@@ -40,7 +40,7 @@ pub struct OutcomeIndices {
 impl OutcomeIndices {
     /// The widest S_T interval when it is wider than [`SOBOL_WIDE`] (Sobol only): the
     /// estimates have not converged at this sample count.
-    pub fn too_wide(&self) -> Option<f64> {
+    pub(crate) fn too_wide(&self) -> Option<f64> {
         let widest = self
             .factors
             .iter()
@@ -54,7 +54,7 @@ impl OutcomeIndices {
 
     /// The widest S_ij interval when it is wider than [`SOBOL_WIDE`]: the second-order
     /// estimates have not converged at this sample count.
-    pub fn too_wide_second(&self) -> Option<f64> {
+    pub(crate) fn too_wide_second(&self) -> Option<f64> {
         let widest = self
             .second
             .iter()
@@ -66,7 +66,7 @@ impl OutcomeIndices {
     /// The pairs that interact, most first ("cells.k_g × cells.tau_m (S_ij 0.12 [0.07,
     /// 0.18])"): the whole S_ij interval above [`SOBOL_MATTERS`]; the second list holds the
     /// pairs whose S_ij is above it but whose interval reaches below.
-    pub fn interactions(&self, design: &Design) -> (Vec<Ranked>, Vec<Ranked>) {
+    pub(crate) fn interactions(&self, design: &Design) -> (Vec<Ranked>, Vec<Ranked>) {
         let mut strong: Vec<(f64, Ranked)> = Vec::new();
         let mut weak: Vec<(f64, Ranked)> = Vec::new();
         for p in &self.second {
@@ -85,7 +85,7 @@ impl OutcomeIndices {
 
     /// The factors that matter, most first, with the reason in words ("S_T 0.81
     /// [0.77, 0.85]"); the second list holds those that may matter (Sobol only).
-    pub fn ranking(&self, design: &Design) -> (Vec<Ranked>, Vec<Ranked>) {
+    pub(crate) fn ranking(&self, design: &Design) -> (Vec<Ranked>, Vec<Ranked>) {
         let mut strong: Vec<(f64, Ranked)> = Vec::new();
         let mut weak: Vec<(f64, Ranked)> = Vec::new();
         let max_mu_star = self
@@ -140,7 +140,7 @@ impl OutcomeIndices {
 /// A factor (or a pair of factors, `a × b`) that matters, and why in numbers: shown as
 /// `name (why)`, e.g. `cells.k_g (S_T 0.81 [0.77, 0.85], S_1 0.80)`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Ranked {
+pub(crate) struct Ranked {
     /// The factor's key, or the pair's keys joined by ` × `.
     pub name: String,
     /// The indices that rank it.
@@ -265,7 +265,7 @@ pub fn indices_csv(design: &Design, all: &[OutcomeIndices]) -> String {
 
 /// `indices2.csv` (Sobol with [`Design::second_order`]): one row per outcome and pair of
 /// factors, `S_ij` with its interval ([`rows::PairRow`]).
-pub fn indices2_csv(design: &Design, all: &[OutcomeIndices]) -> String {
+pub(crate) fn indices2_csv(design: &Design, all: &[OutcomeIndices]) -> String {
     let pairs: Vec<rows::PairRow> = all
         .iter()
         .flat_map(|o| {

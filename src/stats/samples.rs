@@ -33,7 +33,7 @@ impl Samples {
     /// a run number within the design, its factors' values those the design gives that run
     /// (to the bit: a row whose values were changed on disk is not kept, and the run is
     /// done again), numbers that parse, the completion defined.
-    pub fn from_records(design: &Design, records: &[csv::ByteRecord]) -> Self {
+    pub(crate) fn from_records(design: &Design, records: &[csv::ByteRecord]) -> Self {
         let d = design.factors.len();
         let mut out = Self::default();
         if records.is_empty() {

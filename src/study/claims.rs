@@ -13,43 +13,43 @@ use std::collections::BTreeMap;
 pub type Runs = BTreeMap<String, Series>;
 
 /// "decays to ~0" / "vanishes": the final value is below this fraction of the run's maximum.
-pub const NEAR_ZERO: f64 = 0.05;
+pub(crate) const NEAR_ZERO: f64 = 0.05;
 /// "rises by more than 10×".
-pub const RISE_FACTOR: f64 = 10.0;
+pub(crate) const RISE_FACTOR: f64 = 10.0;
 /// "levels off": relative change over the last [`LEVEL_WINDOW_DAYS`] below this.
-pub const LEVEL_TOL: f64 = 0.10;
+pub(crate) const LEVEL_TOL: f64 = 0.10;
 /// Window of the "levels off" / "plateau" / "finally" tests, days.
-pub const LEVEL_WINDOW_DAYS: f64 = 5.0;
+pub(crate) const LEVEL_WINDOW_DAYS: f64 = 5.0;
 /// "ECM stays small relative to φ_n": final φ_ECM / φ_n below this.
-pub const SMALL_RATIO: f64 = 0.25;
+pub(crate) const SMALL_RATIO: f64 = 0.25;
 /// "much larger": ratio above this.
-pub const MUCH_LARGER: f64 = 10.0;
+pub(crate) const MUCH_LARGER: f64 = 10.0;
 /// "nearly uniform" O₂: (max c − min c)/c_ext over the domain stays below this (after day 1).
-pub const UNIFORM_TOL: f64 = 0.05;
+pub(crate) const UNIFORM_TOL: f64 = 0.05;
 /// "visibly depleted" O₂: (max c − min c)/c_ext exceeds this at some time (after day 1).
-pub const DEPLETED: f64 = 0.20;
+pub(crate) const DEPLETED: f64 = 0.20;
 /// Time after which O₂ and pressure are judged, days: the initial state is not in
 /// equilibrium (c₀ ≠ c_ext at x = L, u = 0 while the growth strain G ≠ 0), and its first
 /// step carries a transient that is the same for every k_g (it relaxes within hours).
-pub const SETTLE_DAYS: f64 = 1.0;
+pub(crate) const SETTLE_DAYS: f64 = 1.0;
 /// "clearly lower": below this fraction of the reference.
-pub const CLEARLY_LOWER: f64 = 0.8;
+pub(crate) const CLEARLY_LOWER: f64 = 0.8;
 /// A population "decays" when it falls below this fraction of its peak, after the peak.
-pub const DECAYED: f64 = 0.5;
+pub(crate) const DECAYED: f64 = 0.5;
 /// "about the φ_n peak": the ratio of the peaks within [1/ABOUT, ABOUT].
-pub const ABOUT: f64 = 2.0;
+pub(crate) const ABOUT: f64 = 2.0;
 /// Relative dip/rise that separates two peaks of a series.
-pub const PEAK_PROMINENCE: f64 = 0.05;
+pub(crate) const PEAK_PROMINENCE: f64 = 0.05;
 /// "dies out quickly": below [`DIES_OUT`] × its initial value before this day.
-pub const QUICKLY_DAYS: f64 = 10.0;
+pub(crate) const QUICKLY_DAYS: f64 = 10.0;
 /// "dies out" / "nearly vanish": below this fraction of the initial (or peak) value.
-pub const DIES_OUT: f64 = 0.10;
+pub(crate) const DIES_OUT: f64 = 0.10;
 /// "survives": final cell fraction at least this fraction of the initial one.
-pub const SURVIVES: f64 = 0.10;
+pub(crate) const SURVIVES: f64 = 0.10;
 /// "after ~20 days".
-pub const VANISH_DAY: f64 = 20.0;
+pub(crate) const VANISH_DAY: f64 = 20.0;
 /// "about two orders of magnitude": log10 of the ratio within 2 ± this.
-pub const ORDERS_TOL: f64 = 1.0;
+pub(crate) const ORDERS_TOL: f64 = 1.0;
 
 /// The verdict of one claim.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,7 +71,7 @@ pub struct ClaimResult {
 
 impl ClaimResult {
     /// [`Self::measured`], with the runs outside their model named after it.
-    pub fn measured_with_validity(&self) -> String {
+    pub(crate) fn measured_with_validity(&self) -> String {
         if self.outside_model.is_empty() {
             self.measured.clone()
         } else {
@@ -108,7 +108,7 @@ const PERFUSED: [&str; 8] = [
 ];
 
 /// Every claim of MODEL.md §7, in order.
-pub const CLAIMS: &[Claim] = &[
+pub(crate) const CLAIMS: &[Claim] = &[
     Claim {
         id: 1,
         figure: "Figs. 2 top, 3 left",
@@ -290,7 +290,7 @@ fn need<'a>(runs: &'a Runs, name: &str) -> Result<&'a Series, ClaimError> {
 }
 
 /// (index, value) of the maximum of `v` (first one on ties); (0, NaN) when empty.
-pub fn argmax(v: &[f64]) -> (usize, f64) {
+pub(crate) fn argmax(v: &[f64]) -> (usize, f64) {
     v.iter()
         .copied()
         .enumerate()
@@ -308,13 +308,13 @@ fn last(v: &[f64]) -> f64 {
 }
 
 /// First time after the maximum of `v` at which it falls below `frac` × max.
-pub fn decay_time(t: &[f64], v: &[f64], frac: f64) -> Option<f64> {
+pub(crate) fn decay_time(t: &[f64], v: &[f64], frac: f64) -> Option<f64> {
     let (i, m) = argmax(v);
     (i..v.len()).find(|&j| v[j] < frac * m).map(|j| t[j])
 }
 
 /// Relative change of `v` over the last `window_days`: |v(end) − v(end − w)| / |v(end)|.
-pub fn relative_change_over(s: &Series, v: &[f64], window_days: f64) -> f64 {
+pub(crate) fn relative_change_over(s: &Series, v: &[f64], window_days: f64) -> f64 {
     let j = s.index_at(s.last_t() - window_days);
     let end = last(v);
     ((end - v[j]) / end).abs()
@@ -322,7 +322,7 @@ pub fn relative_change_over(s: &Series, v: &[f64], window_days: f64) -> f64 {
 
 /// Peaks of `v`: maxima (t = 0 included) followed by a relative fall of at least
 /// `prominence`, with a relative rise of at least `prominence` between two of them.
-pub fn peaks(v: &[f64], prominence: f64) -> usize {
+pub(crate) fn peaks(v: &[f64], prominence: f64) -> usize {
     let Some(&first) = v.first() else { return 0 };
     let (mut count, mut hi, mut lo, mut rising) = (0, first, first, true);
     for &x in &v[1..] {
@@ -354,7 +354,7 @@ pub fn peak_pressure(s: &Series, from: f64) -> f64 {
 }
 
 /// Largest relative spread of O₂ over the domain, (max c − min c)/c_ext, after day `from`.
-pub fn o2_spread(s: &Series, from: f64) -> f64 {
+pub(crate) fn o2_spread(s: &Series, from: f64) -> f64 {
     s.t.iter()
         .zip(s.c_max.iter().zip(&s.c_min))
         .filter(|(t, _)| **t >= from)

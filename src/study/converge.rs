@@ -16,7 +16,7 @@ pub fn order(e1: f64, e2: f64) -> f64 {
 }
 
 /// Max difference of `b` and `c` at the first `n` coarse times (rows k·sb of `b`, k·sc of `c`).
-pub fn diff_coarse(b: &[f64], c: &[f64], sb: usize, sc: usize, n: usize) -> f64 {
+pub(crate) fn diff_coarse(b: &[f64], c: &[f64], sb: usize, sc: usize, n: usize) -> f64 {
     (0..n)
         .filter_map(|k| Some((b.get(k * sb)? - c.get(k * sc)?).abs()))
         .fold(0.0, f64::max)

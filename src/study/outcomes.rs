@@ -54,7 +54,7 @@ macro_rules! outcomes {
             }
 
             /// The outcomes of `values` (in [`OUTCOMES`] order) at `t_days`.
-            pub fn from_values(values: [f64; OUTCOMES.len()], t_days: f64) -> Self {
+            pub(crate) fn from_values(values: [f64; OUTCOMES.len()], t_days: f64) -> Self {
                 let [$($field),*] = values;
                 Self { $($field,)* t_days }
             }
@@ -201,12 +201,12 @@ impl OutcomeObserver {
     }
 
     /// How many local maxima φ_n at the probe had over time (its peaks).
-    pub fn probe_phi_n_peaks(&self) -> u64 {
+    pub(crate) fn probe_phi_n_peaks(&self) -> u64 {
         self.probe_phi_n_peaks
     }
 
     /// The highest of those peaks (`None` without a peak).
-    pub fn probe_phi_n_largest_peak(&self) -> Option<f64> {
+    pub(crate) fn probe_phi_n_largest_peak(&self) -> Option<f64> {
         self.probe_phi_n_largest_peak
     }
 }

@@ -120,7 +120,7 @@ impl Recorder {
     }
 
     /// Appends the probe row of `s`, and every node of `s` when on the field grid.
-    pub fn record(&mut self, s: &Snapshot) {
+    pub(crate) fn record(&mut self, s: &Snapshot) {
         let p = &s.probe;
         self.probe.push(ProbeRow {
             t_days: s.t_days,
@@ -195,13 +195,13 @@ impl Recorder {
     }
 
     /// Bytes of CSV text held (the rows not yet drained).
-    pub fn buffered_bytes(&self) -> usize {
+    pub(crate) fn buffered_bytes(&self) -> usize {
         self.probe.bytes().len() + self.fields.bytes().len()
     }
 
     /// Writes the rows held so far (the headers first, on the first call) to `probe` and
     /// `fields` and forgets them, keeping the buffers' capacity.
-    pub fn drain_into(
+    pub(crate) fn drain_into(
         &mut self,
         probe: &mut impl Write,
         fields: &mut impl Write,
@@ -251,13 +251,13 @@ impl Observer for Recorder {
 }
 
 /// CSV text a [`CsvStream`] holds in memory before it drains it to its files, bytes.
-pub const CSV_BUFFER_BYTES: usize = 1 << 20;
+pub(crate) const CSV_BUFFER_BYTES: usize = 1 << 20;
 
 /// The observer that streams a run into its [`RunFiles`]: rows are recorded on the
 /// [`FieldGrid`] and drained to the temporary files every [`CSV_BUFFER_BYTES`] and at the
 /// end, so memory stays bounded however long the run.
 #[derive(Debug)]
-pub struct CsvStream {
+pub(crate) struct CsvStream {
     files: RunFiles,
     recorder: Recorder,
 }
@@ -272,7 +272,7 @@ impl CsvStream {
     }
 
     /// The files, every row drained, for [`RunFiles::commit`].
-    pub fn into_files(mut self) -> io::Result<RunFiles> {
+    pub(crate) fn into_files(mut self) -> io::Result<RunFiles> {
         self.files.drain(&mut self.recorder)?;
         Ok(self.files)
     }

@@ -98,7 +98,7 @@ pub struct RunOutcome {
 }
 
 /// Checks an hours-between-fields value.
-pub fn check_field_every(h: f64) -> Result<(), StudyError> {
+pub(crate) fn check_field_every(h: f64) -> Result<(), StudyError> {
     if h.is_finite() && h > 0.0 {
         Ok(())
     } else {
@@ -114,7 +114,7 @@ pub fn execute(preset: &str, params: Params, opts: &RunOptions) -> Result<RunOut
 }
 
 /// [`execute`] with more observers watching (a progress bar, say).
-pub fn execute_with(
+pub(crate) fn execute_with(
     preset: &str,
     params: Params,
     opts: &RunOptions,
@@ -168,7 +168,7 @@ impl RunOutcome {
     /// The outcome of `sim` (running `params`, named `preset`) driven by
     /// [`observe::run`] or an [`observe::Driver`] to `end` (or to where it is), with
     /// `series` and `stats` as its observers: no files, the wall time the solver's.
-    pub fn driven(
+    pub(crate) fn driven(
         preset: &str,
         params: Params,
         sim: &Simulation,

@@ -138,7 +138,7 @@ impl Series {
     }
 
     /// Appends one snapshot (replaces the latest row when [`Self::bounded`]).
-    pub fn record(&mut self, s: &Snapshot) {
+    pub(crate) fn record(&mut self, s: &Snapshot) {
         if self.probe_onset.is_none() && s.probe.xi == 0 {
             self.probe_onset = Some(s.t_days);
         }
@@ -215,7 +215,7 @@ impl Series {
     }
 
     /// Index of the last row with t ≤ `t_days` (0 if none).
-    pub fn index_at(&self, t_days: f64) -> usize {
+    pub(crate) fn index_at(&self, t_days: f64) -> usize {
         self.t
             .iter()
             .rposition(|&t| t <= t_days + 1e-9)
@@ -223,7 +223,7 @@ impl Series {
     }
 
     /// First time with an anisotropic node anywhere, days.
-    pub fn anisotropy_onset(&self) -> Option<f64> {
+    pub(crate) fn anisotropy_onset(&self) -> Option<f64> {
         self.aniso_nodes
             .iter()
             .position(|&n| n > 0)
@@ -231,7 +231,7 @@ impl Series {
     }
 
     /// First time the probe is anisotropic (ξ = 0), days.
-    pub fn probe_anisotropy_onset(&self) -> Option<f64> {
+    pub(crate) fn probe_anisotropy_onset(&self) -> Option<f64> {
         if self.bounded {
             self.probe_onset
         } else {
@@ -241,12 +241,12 @@ impl Series {
 
     /// The probe's anisotropic time share of each whole day of the run (day k: the mean
     /// of 1 − ξ over [k, k + 1]), from the rows that fall on whole days (MODEL.md §6.5).
-    pub fn probe_daily_shares(&self) -> Vec<f64> {
+    pub(crate) fn probe_daily_shares(&self) -> Vec<f64> {
         window_shares(&self.t, &self.probe_aniso_days, 1.0)
     }
 
     /// The probe's anisotropic time share over the whole run so far.
-    pub fn probe_aniso_share(&self) -> f64 {
+    pub(crate) fn probe_aniso_share(&self) -> f64 {
         match (self.t.last(), self.probe_aniso_days.last()) {
             (Some(&t), Some(&a)) if t > 0.0 => (a / t).clamp(0.0, 1.0),
             _ => f64::NAN,
@@ -254,7 +254,7 @@ impl Series {
     }
 
     /// Probe φ_η series (0 n, 1 v, 2 q, 3 ECM).
-    pub fn fraction(&self, eta: usize) -> Vec<f64> {
+    pub(crate) fn fraction(&self, eta: usize) -> Vec<f64> {
         self.phi.iter().map(|p| p[eta]).collect()
     }
 
@@ -269,7 +269,7 @@ impl Series {
 /// `aniso_days`: window k is [k w, (k + 1) w], read at the last rows at or before its
 /// ends (so on a step grid that lands on the window ends, exactly its share). A trailing
 /// part window is left out.
-pub fn window_shares(t: &[f64], aniso_days: &[f64], window_days: f64) -> Vec<f64> {
+pub(crate) fn window_shares(t: &[f64], aniso_days: &[f64], window_days: f64) -> Vec<f64> {
     let Some(&end) = t.last() else {
         return Vec::new();
     };
@@ -290,7 +290,7 @@ pub fn window_shares(t: &[f64], aniso_days: &[f64], window_days: f64) -> Vec<f64
 /// Switching episodes of a share series: the number of times it crosses ½ (either way),
 /// i.e. changes between mostly isotropic and mostly anisotropic windows. Unlike a count of
 /// per-step switches it does not grow as 1/Δt in a sliding region (MODEL.md §6.5).
-pub fn half_crossings(shares: &[f64]) -> usize {
+pub(crate) fn half_crossings(shares: &[f64]) -> usize {
     shares
         .windows(2)
         .filter(|w| (w[0] > 0.5) != (w[1] > 0.5))

@@ -153,7 +153,7 @@ impl Recorded {
 /// Runs `params` to the first step at or after `day` (the explorer's scene screen),
 /// recording the probe after every step and the fields every [`FIELD_EVERY_HOURS`] and at
 /// the last state.
-pub fn record(params: &Params, day: f64) -> Result<Recorded, SetupError> {
+pub(crate) fn record(params: &Params, day: f64) -> Result<Recorded, SetupError> {
     let mut sim = Simulation::new(params.clone())?;
     let mut out = Recorded::default();
     let mut snapshot = sim.snapshot();

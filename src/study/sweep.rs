@@ -55,7 +55,7 @@ pub fn folder(i: usize, combo: &[(String, String)]) -> String {
 pub const PLAN_VERSION: u32 = 2;
 
 /// The largest `sweep.json` read.
-pub const MAX_PLAN_BYTES: u64 = 64 << 20;
+pub(crate) const MAX_PLAN_BYTES: u64 = 64 << 20;
 
 /// The longest `index.csv` line read.
 pub const MAX_INDEX_ROW_BYTES: usize = 64 << 10;

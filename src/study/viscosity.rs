@@ -34,7 +34,7 @@ pub struct ViscosityRun {
 impl ViscosityRun {
     /// The Kelvin–Voigt relaxation time of the probe's solid at t = 0,
     /// η / (H_A φ_s), days: how long the strain lags the stress.
-    pub fn relaxation_days(&self) -> f64 {
+    pub(crate) fn relaxation_days(&self) -> f64 {
         let p = &self.run.params;
         let phi0 = laws::initial_fractions(p, 0.5 * p.domain.length_cm);
         let stiffness = laws::oedometric_modulus(&p.mechanics) * laws::solid_fraction(&phi0);

@@ -98,7 +98,7 @@ impl App {
     /// The heatmap field's range of the other run on a shared scale (`None` on
     /// independent scales or without a compared run): the compared run's for this one,
     /// this run's for the compared one (`of_compared`).
-    pub fn shared_range(&self, of_compared: bool) -> Option<(f32, f32)> {
+    pub(crate) fn shared_range(&self, of_compared: bool) -> Option<(f32, f32)> {
         if self.display.independent_scales {
             return None;
         }

@@ -77,7 +77,7 @@ impl App {
     /// A question scene answered, for a picture (`snapshot --reveal`): its caption shown
     /// and the run going to its day, as `PageDown` does. Call before the worker starts
     /// ([`Self::worker`]).
-    pub fn reveal_scene(&mut self) {
+    pub(crate) fn reveal_scene(&mut self) {
         let _ = self.reveal();
     }
 

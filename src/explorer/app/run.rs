@@ -323,7 +323,7 @@ impl App {
 
     /// The parameters the session starts a preset with: the preset's with the `--set`
     /// changes (the preset's alone when they do not apply).
-    pub fn session_params(&self) -> Params {
+    pub(crate) fn session_params(&self) -> Params {
         overrides::apply(&self.preset.params, &self.control.sets)
             .unwrap_or_else(|_| self.preset.params.clone())
     }

@@ -119,7 +119,7 @@ pub struct Baseline {
 
 impl Baseline {
     /// The kept row nearest before `t_days` (the first one before it begins).
-    pub fn row_at(&self, t_days: f64) -> Option<&Row> {
+    pub(crate) fn row_at(&self, t_days: f64) -> Option<&Row> {
         history::row_at(&self.rows, t_days)
     }
 }
@@ -143,7 +143,7 @@ pub const BASELINE_ROWS: usize = 256;
 
 impl App {
     /// The range of `field` over a finished run of the running parameters, if one is known.
-    pub fn known_range(&self, field: Field) -> Option<(f32, f32)> {
+    pub(crate) fn known_range(&self, field: Field) -> Option<(f32, f32)> {
         self.display
             .known_ranges
             .iter()
@@ -181,7 +181,7 @@ impl App {
     }
 
     /// The colour scale of this run's heatmap ([`crate::explorer::scale`]).
-    pub fn colour_scale(&self) -> crate::explorer::scale::ColourScale {
+    pub(crate) fn colour_scale(&self) -> crate::explorer::scale::ColourScale {
         crate::explorer::scale::ColourScale::new(&crate::explorer::scale::Source {
             field: self.field,
             params: &self.params,
@@ -227,7 +227,7 @@ impl App {
     /// The value of `series` that the strips show: at the solver's probe (recorded every
     /// step) at the cursor's time or live, or at a moved probe's node in the remembered
     /// row of the views' time.
-    pub fn probe_value(&self, series: history::Series) -> Option<f64> {
+    pub(crate) fn probe_value(&self, series: history::Series) -> Option<f64> {
         match (self.display.probe_row, self.display.cursor) {
             (Some(j), _) => self
                 .view_row()
@@ -253,12 +253,12 @@ impl App {
     }
 
     /// Nodes of the remembered rows (0 before any).
-    pub fn row_nodes(&self) -> usize {
+    pub(crate) fn row_nodes(&self) -> usize {
         self.history.rows.last().map_or(0, |r| r.fields[0].len())
     }
 
     /// Where the strips' probe is, as a fraction of L (½ for the solver's probe).
-    pub fn probe_fraction(&self) -> f64 {
+    pub(crate) fn probe_fraction(&self) -> f64 {
         match self.display.probe_row {
             Some(j) => j as f64 / self.row_nodes().saturating_sub(1).max(1) as f64,
             None => 0.5,
@@ -311,12 +311,12 @@ impl App {
 
     /// How far ←/→ move the cursor: 1/60 of the run, days (half a day for 30 days: 60
     /// presses cross an 80-column screen's heatmap once).
-    pub fn cursor_step(&self) -> f64 {
+    pub(crate) fn cursor_step(&self) -> f64 {
         self.params.time.end_days / 60.0
     }
 
     /// The time the views show: the cursor's, or the newest state's when live.
-    pub fn view_t(&self) -> f64 {
+    pub(crate) fn view_t(&self) -> f64 {
         self.display.cursor.unwrap_or_else(|| self.latest_t())
     }
 

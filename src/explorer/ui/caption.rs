@@ -8,7 +8,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Paragraph, Wrap};
 
 /// The most rows the caption panel takes (its border included).
-pub const MAX_HEIGHT: u16 = 8;
+pub(crate) const MAX_HEIGHT: u16 = 8;
 
 /// Rows the caption of the app's scene needs at `width` (0 without a lesson): its
 /// paragraphs wrapped by words inside the border, as [`render`] draws them.

@@ -11,7 +11,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
 /// The most lines the footer takes.
-pub const MAX_LINES: usize = 2;
+pub(crate) const MAX_LINES: usize = 2;
 
 /// Entries shown whatever the width: the mouse's state, help and quit.
 const PINNED: [&str; 3] = ["M", "?", "q"];

@@ -68,7 +68,7 @@ fn rows(text: &str, width: u16, cap: usize) -> usize {
 /// From this screen height on (rows) the description takes up to two rows and a message
 /// up to three; below, one row each (cut with `…`), so that an 80×24 screen keeps its rows
 /// for the panels.
-pub const ROOMY: u16 = 30;
+pub(crate) const ROOMY: u16 = 30;
 
 /// The most rows of the description (`i` = 0) and of the stop or message (`i` = 1) on a
 /// screen `screen_h` rows high.

@@ -43,12 +43,12 @@ fn parts(area: Rect) -> Option<(Rect, Rect, Rect, Rect)> {
 }
 
 /// The map's cells in the heatmap panel `area`.
-pub fn map_area(area: Rect) -> Option<Rect> {
+pub(crate) fn map_area(area: Rect) -> Option<Rect> {
     parts(area).map(|(_, map, _, _)| map)
 }
 
 /// A run the heatmap draws: the main one, or the compared one.
-pub struct Run<'a> {
+pub(crate) struct Run<'a> {
     /// What is remembered of it.
     pub history: &'a History,
     /// Its parameters.
@@ -101,7 +101,7 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect) {
 }
 
 /// The heatmap of `run`.
-pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
+pub(crate) fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
     let c = app.screen.colors;
     let (_, unit) = units::scale(app.field, run.params);
     // The share is named for what it draws, 1 − ξ (its unit is said in the legend); where
@@ -254,7 +254,7 @@ pub fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect) {
 /// shows the newest row of its span (the newest column, whose span is not over yet, its
 /// first row), or for ξ the time-weighted mean share of the rows whose intervals make it up
 /// ([`history::times_in`], [`history::mean_share`]).
-pub fn draw_map(
+pub(crate) fn draw_map(
     history: &History,
     field: Field,
     scale: &ColourScale,

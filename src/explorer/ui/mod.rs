@@ -24,19 +24,19 @@ use ratatui::text::Line;
 use ratatui::widgets::{Block, Borders, Paragraph, Wrap};
 
 /// From this width on (columns) the probe, the profiles and the heatmap show side by side.
-pub const WIDE: u16 = 180;
+pub(crate) const WIDE: u16 = 180;
 
 /// From this width on (columns) two runs' heatmaps show side by side; below, stacked.
-pub const SIDE_BY_SIDE: u16 = 160;
+pub(crate) const SIDE_BY_SIDE: u16 = 160;
 
 /// The lowest heatmap panel (rows) two runs' heatmaps are stacked at: its frame, 4 rows of
 /// map, the time axis and the legend. Lower, one shows at a time (`c` swaps them).
-pub const MIN_MAP_PANEL: u16 = 8;
+pub(crate) const MIN_MAP_PANEL: u16 = 8;
 
 /// Smallest usable terminal width, columns.
-pub const MIN_WIDTH: u16 = 60;
+pub(crate) const MIN_WIDTH: u16 = 60;
 /// Smallest usable terminal height, rows.
-pub const MIN_HEIGHT: u16 = 16;
+pub(crate) const MIN_HEIGHT: u16 = 16;
 
 /// Draws the whole explorer and says what it drew.
 pub fn render(app: &App, frame: &mut Frame) -> Drawn {
@@ -103,7 +103,7 @@ pub fn render(app: &App, frame: &mut Frame) -> Drawn {
 /// Where the panels go on a screen of `area` (the one layout that drawing and the mouse
 /// both use).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Areas {
+pub(crate) struct Areas {
     /// The header.
     pub header: Rect,
     /// The probe strips, when shown.
@@ -124,7 +124,7 @@ pub struct Areas {
 }
 
 /// The layout of [`render`].
-pub fn areas(app: &App, area: Rect) -> Areas {
+pub(crate) fn areas(app: &App, area: Rect) -> Areas {
     let header_h = header::height(app, area.width, area.height);
     let footer_h = if app.figure {
         0
@@ -215,7 +215,7 @@ fn asciify(buf: &mut ratatui::buffer::Buffer, area: Rect) {
 }
 
 /// One ASCII character for `c` (what `--ascii` draws it as).
-pub fn ascii_of(c: char) -> char {
+pub(crate) fn ascii_of(c: char) -> char {
     match c {
         // A barred letter's own letter (its combining mark is dropped before).
         c if c.is_ascii() => c,
@@ -301,7 +301,7 @@ pub fn ascii_of(c: char) -> char {
 /// `s` with what one ASCII letter cannot say spelt out, for `--ascii` (the rest is left to
 /// [`ascii_of`], cell by cell): ξ is `xi` (a lone `x` reads as the coordinate), a barred
 /// letter `bar` after it (r̄ is `rbar`), ½ `1/2`, ∞ `inf`, ± `+-`.
-pub fn ascii_text(s: &str) -> std::borrow::Cow<'_, str> {
+pub(crate) fn ascii_text(s: &str) -> std::borrow::Cow<'_, str> {
     if s.is_ascii() {
         return std::borrow::Cow::Borrowed(s);
     }
@@ -370,13 +370,13 @@ pub(crate) fn centered(area: Rect, w: u16, h: u16) -> Rect {
 }
 
 /// The mark of a protocol change on a time axis ([`mark_changes`]).
-pub const CHANGE_MARK: &str = "◆";
+pub(crate) const CHANGE_MARK: &str = "◆";
 
 /// Marks a run's protocol `changes` (those that changed something) on the time axis whose
 /// cells run from `x` over `width` columns of row `y`, for times 0..`end` days:
 /// [`CHANGE_MARK`] under each change's column, or a tick label there marked; the cursor's
 /// mark stays over it.
-pub fn mark_changes(
+pub(crate) fn mark_changes(
     changes: &[AppliedChange],
     c: Palette,
     buf: &mut Buffer,
@@ -403,7 +403,7 @@ pub fn mark_changes(
 
 /// A run's protocol `changes` that changed something, as a legend: `◆ day 7: T_b, V_b ·
 /// day 12: k_g` (the keys by their symbols), `None` without one.
-pub fn changes_legend(changes: &[AppliedChange]) -> Option<String> {
+pub(crate) fn changes_legend(changes: &[AppliedChange]) -> Option<String> {
     let items: Vec<String> = changes
         .iter()
         .filter(|a| a.changed)

@@ -40,7 +40,7 @@ fn room_after(params: &Params, any_changed: bool) -> usize {
 
 /// What a key is, in a few words: its meaning without what is in parentheses, up to the
 /// first `: ` or `; ` ("T_b, fluid traction on the construct at x = L").
-pub fn short_meaning(meaning: &str) -> String {
+pub(crate) fn short_meaning(meaning: &str) -> String {
     let mut out = String::new();
     let mut depth = 0usize;
     for ch in meaning.chars() {
