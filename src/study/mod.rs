@@ -17,22 +17,45 @@ pub mod statements;
 pub mod sweep;
 pub mod viscosity;
 
-/// Runs `f` on every item with `threads` workers (a rayon pool of its own, each item a task
-/// of its own); results in input order (the pool of every [`plan::Plan`]). Without a pool
-/// (no thread can be started) the items are run on this thread.
+/// Runs `f` on every item with `threads` workers (a rayon pool of its own); results in input
+/// order (the pool of every [`plan::Plan`]). Each worker takes the next item not yet taken,
+/// in input order, so a plan's runs start in its order and the last ones to start are its
+/// last (rayon's splitting of an indexed iterator in halves would start the second half
+/// first on one worker, leaving the longest runs of a sweep's end to one thread). Without a
+/// pool (no thread can be started) the items are run on this thread.
 pub fn parallel_map<T: Sync, R: Send>(
     items: &[T],
     threads: usize,
     f: impl Fn(&T) -> R + Sync,
 ) -> Vec<R> {
-    use rayon::prelude::*;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.min(items.len()).max(1))
-        .build();
-    match pool {
-        Ok(pool) => pool.install(|| items.par_iter().with_max_len(1).map(&f).collect()),
-        Err(_) => items.iter().map(f).collect(),
-    }
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let workers = threads.min(items.len()).max(1);
+    let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(workers).build() else {
+        return items.iter().map(f).collect();
+    };
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
+    pool.scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|_| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(item) = items.get(i) else { break };
+                    let r = f(item);
+                    if let Ok(mut guard) = results.lock() {
+                        guard[i] = Some(r);
+                    }
+                }
+            });
+        }
+    });
+    results
+        .into_inner()
+        .unwrap_or_default()
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 #[cfg(test)]
