@@ -666,8 +666,8 @@ pub fn check(lesson: &Lesson, workers: usize) -> Result<Vec<SceneCheck>, crate::
             (main, compare)
         })
         .collect();
-    let recorded = crate::study::plan::Plan::new(runs, workers)
-        .map(|(p, day)| statements::record(p, *day));
+    let recorded =
+        crate::study::plan::Plan::new(runs, workers).map(|(p, day)| statements::record(p, *day));
     let recorded = recorded.into_iter().collect::<Result<Vec<_>, _>>()?;
     Ok(lesson
         .scenes

@@ -132,10 +132,7 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
     // Every run is in: the file in run order.
     write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
     let command = command_line(args, target);
-    let lock = rows
-        .lock()
-        .expect("the study's plan holds its folder's lock");
-    finish(out, lock, &design, &samples, &command, Some(timing))
+    finish(out, rows.lock(), &design, &samples, &command, Some(timing))
 }
 
 fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError> {

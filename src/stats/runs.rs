@@ -48,6 +48,8 @@ pub enum RunsError {
 pub struct Rows<'a> {
     design: &'a Design,
     plan: Plan<usize>,
+    /// The study folder's lock, held as long as the rows (the report is written under it).
+    lock: Lock,
     done: Samples,
     start: Instant,
 }
@@ -63,7 +65,7 @@ impl<'a> Rows<'a> {
         threads: usize,
     ) -> Result<Self, RunsError> {
         let start = Instant::now();
-        let plan = Plan::new(range.collect(), threads).with_lock(lock);
+        let plan = Plan::new(range.collect(), threads);
         let (plan, records) = plan.resume(file, &design.journal()).map_err(|e| match e {
             JournalError::Read { path, source } => RunsError::Samples {
                 path,
@@ -76,6 +78,7 @@ impl<'a> Rows<'a> {
         Ok(Self {
             design,
             plan,
+            lock,
             done,
             start,
         })
@@ -92,8 +95,8 @@ impl<'a> Rows<'a> {
     }
 
     /// The lock held.
-    pub fn lock(&self) -> Option<&Lock> {
-        self.plan.lock()
+    pub fn lock(&self) -> &Lock {
+        &self.lock
     }
 
     /// Runs every row still to run, appending each to the file as it finishes, and returns
