@@ -28,8 +28,9 @@ fn binary() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_poromix")))
 }
 
-/// Runs `bin` with `args` in `dir` (the files' paths, which a report quotes, are relative).
-fn run(bin: &Path, dir: &Path, args: &[&str]) {
+/// Runs `bin` with `args` in `dir` (the files' paths, which a report quotes, are relative);
+/// returns what it printed.
+fn run(bin: &Path, dir: &Path, args: &[&str]) -> Vec<u8> {
     let out = Command::new(bin)
         .current_dir(dir)
         .args(args)
@@ -40,21 +41,7 @@ fn run(bin: &Path, dir: &Path, args: &[&str]) {
         "{args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-/// Runs `bin` with `args` in `dir` and writes what it prints to `dir/name`.
-fn run_printing(bin: &Path, dir: &Path, args: &[&str], name: &str) {
-    let out = Command::new(bin)
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    std::fs::write(dir.join(name), out.stdout).unwrap();
+    out.stdout
 }
 
 /// Runs the commands whose files the manifest lists, into `dir`.
@@ -134,12 +121,12 @@ fn write_outputs(bin: &Path, dir: &Path) {
         &["reproduce", "--jobs", "2", "--out", "reproduce"],
     );
     std::fs::create_dir_all(dir.join("converge")).unwrap();
-    run_printing(
+    let printed = run(
         bin,
         dir,
         &["converge", "perfused-ic1-kg1-csat", "--days", "2"],
-        "converge/stdout.txt",
     );
+    std::fs::write(dir.join("converge/stdout.txt"), printed).unwrap();
 }
 
 /// `line` without the times that end in ` s` (`4.2 s (wall)`, `720 steps, 0.01 s.`,
