@@ -2356,7 +2356,7 @@ fn is_step(v: f64) -> bool {
 }
 
 /// The φ_n map's range moves only when its top crosses a 1, 2, 5 step: between
-/// crossings a column once drawn keeps its colours, frame after frame.
+/// crossings a column once drawn keeps its colours, frame after frame, the newest one too.
 #[test]
 fn the_map_recolours_only_when_its_range_crosses_a_step() {
     let mut s = session(120, 36, ColorMode::TrueColor);
@@ -2367,9 +2367,10 @@ fn the_map_recolours_only_when_its_range_crosses_a_step() {
     advance(&mut s, 6);
     let map = s.app.screen.drawn.heatmap_map.unwrap();
     let per_column = s.app.params.time.end_days / f64::from(map.width);
-    // The columns whose days were all run by the frame before (the newest one fills up).
+    // The columns whose days had started by the frame before, the newest one (which fills
+    // up) too: each column shows its first state.
     let done = |s: &S, t: f64| {
-        let n = ((t / per_column).floor() as u16).min(map.width);
+        let n = ((t / per_column + 1e-9).floor() as u16 + 1).min(map.width);
         cells(
             buffer(s),
             ratatui::layout::Rect::new(map.x, map.y, n, map.height),

@@ -251,9 +251,9 @@ pub(crate) fn render_run(app: &App, run: &Run<'_>, frame: &mut Frame, area: Rect
 }
 
 /// Paints the (x, t) map of `field` into `area` of `buf`, coloured by `scale`: each column
-/// shows the newest row of its span (the newest column, whose span is not over yet, its
-/// first row), or for ξ the time-weighted mean share of the rows whose intervals make it up
-/// ([`history::times_in`], [`history::mean_share`]).
+/// shows the first row of its span (the state when its interval starts, so that a column
+/// is sent to the terminal once), or for ξ the time-weighted mean share of the rows whose
+/// intervals make it up ([`history::times_in`], [`history::mean_share`]).
 pub(crate) fn draw_map(
     history: &History,
     field: Field,
@@ -292,14 +292,11 @@ pub(crate) fn draw_map(
                 history::mean_share(&times, span.clone(), at).unwrap_or(0.0) as f32
             }));
             &shares
-        } else if t_hi > last.t_days + 1e-9 {
-            // The newest column, its interval not over: its first state, so that it is not
-            // sent again on every frame while it fills (once more when it is over).
+        } else {
+            // Every column its first state, the newest one too: a column is drawn once, when
+            // its interval starts, and not again while it fills or when it is over.
             let first = times.partition_point(|&t| t < t_lo - 1e-9);
             &history.rows[first.min(times.len() - 1)].fields[fi]
-        } else {
-            let n_le = times.partition_point(|&t| t <= t_hi + 1e-9);
-            &history.rows[n_le.saturating_sub(1)].fields[fi]
         };
         let nodes = values.len();
         if nodes == 0 {
