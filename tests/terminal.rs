@@ -92,11 +92,13 @@ impl Explorer {
             .expect("poromix starts");
         let mut reader = File::from(master);
         let keyboard = reader.try_clone().unwrap();
+        let mut answers = reader.try_clone().unwrap();
         let screen = Arc::new(Mutex::new(Vec::new()));
         let hang_up = Arc::new(AtomicBool::new(false));
         let (sink, stop) = (Arc::clone(&screen), Arc::clone(&hang_up));
         thread::spawn(move || {
             let mut buf = [0u8; 4096];
+            let mut scanned: usize = 0;
             while !stop.load(Ordering::SeqCst) {
                 let mut fd = libc::pollfd {
                     fd: reader.as_raw_fd(),
@@ -109,7 +111,16 @@ impl Explorer {
                 }
                 // Ends with EIO once every slave descriptor is closed.
                 match reader.read(&mut buf) {
-                    Ok(n) if n > 0 => sink.lock().unwrap().extend_from_slice(&buf[..n]),
+                    Ok(n) if n > 0 => {
+                        let mut out = sink.lock().unwrap();
+                        out.extend_from_slice(&buf[..n]);
+                        // Where the cursor is, as a terminal answers (DSR 6).
+                        let from = scanned.saturating_sub(QUESTION.len() - 1);
+                        for _ in 0..questions_in(&out[from..]) {
+                            let _ = answers.write_all(b"\x1b[1;1R");
+                        }
+                        scanned = out.len();
+                    }
                     _ => break,
                 }
             }
@@ -160,6 +171,17 @@ impl Explorer {
         }
     }
 }
+
+/// The explorer's questions where the cursor is (DSR 6) in `out`.
+fn questions_in(out: &[u8]) -> usize {
+    out.windows(QUESTION.len())
+        .filter(|w| *w == QUESTION)
+        .count()
+}
+
+/// Where is the cursor (DSR 6): the explorer asks it after each frame of a terminal that
+/// answers it.
+const QUESTION: &[u8] = b"\x1b[6n";
 
 fn contains(hay: &[u8], needle: &[u8]) -> bool {
     hay.windows(needle.len()).any(|w| w == needle)
@@ -294,7 +316,12 @@ fn explore_paused_waits_at_t_0_for_space() {
     // Paused from the start, nothing is drawn after the first frames: not a step, not a
     // byte.
     thread::sleep(Duration::from_millis(800));
-    assert_eq!(e.output().len(), first.len(), "it drew while paused");
+    assert_eq!(
+        e.output().len(),
+        first.len(),
+        "it drew while paused: {:?}",
+        String::from_utf8_lossy(&e.output()[first.len()..])
+    );
     e.type_keys(b" ");
     e.wait_for_output("▶".as_bytes());
     e.type_keys(b"q");
@@ -395,87 +422,244 @@ fn frames_in(out: &[u8]) -> usize {
         .count()
 }
 
-/// On a link that takes 2 kB/s (a terminal whose reader drains it so), at 160×40, where the
-/// news at 4 frames a second needs more than that: once the explorer has seen the link
-/// (its first writes block), a key's frame comes after at most one other frame (the one on
-/// its way), not behind a queue of them. Counted in frames, not seconds. (Without the
-/// pacing, 2 frames, 2.7 kB, were queued before it when this test was written.)
-#[test]
-fn on_a_2_kb_s_link_a_key_waits_behind_at_most_one_frame() {
-    let (master, slave) = open_pty_sized(160, 40);
-    let child = Command::new(env!("CARGO_BIN_EXE_poromix"))
-        .args(["explore", "default"])
-        .env("TERM", "xterm-256color")
-        .env("LANG", "C.UTF-8")
-        .env_remove("NO_COLOR")
-        .env_remove("COLORTERM")
-        .env_remove("LC_ALL")
-        .env_remove("LC_CTYPE")
-        .stdin(Stdio::from(slave.try_clone().unwrap()))
-        .stdout(Stdio::from(slave.try_clone().unwrap()))
-        .stderr(Stdio::from(slave.try_clone().unwrap()))
-        .spawn()
-        .expect("poromix starts");
-    let mut child = child;
-    let mut reader = File::from(master);
-    let mut keyboard = reader.try_clone().unwrap();
-    let got = Arc::new(Mutex::new(Vec::new()));
-    let stop = Arc::new(AtomicBool::new(false));
-    let (sink, done) = (Arc::clone(&got), Arc::clone(&stop));
-    // 100 bytes every 50 ms: 2 kB/s.
-    let drain = thread::spawn(move || {
-        let mut buf = [0u8; 100];
-        while !done.load(Ordering::SeqCst) {
-            thread::sleep(Duration::from_millis(50));
-            let mut fd = libc::pollfd {
-                fd: reader.as_raw_fd(),
+/// A terminal at the end of a link that carries 2 kB/s: its reader takes 100 bytes every
+/// 50 ms from the master, and, when it `answers`, answers the explorer's questions where
+/// the cursor is (DSR 6) as it reads them, as a terminal does.
+struct SlowTerminal {
+    child: Child,
+    keyboard: File,
+    got: Arc<Mutex<Vec<u8>>>,
+    /// Set: the reader stops reading (the link stalls).
+    hold: Arc<AtomicBool>,
+    /// Set: the reader reads everything that waits into `gulped`, then clears it.
+    gulp: Arc<AtomicBool>,
+    gulped: Arc<Mutex<Vec<u8>>>,
+    stop: Arc<AtomicBool>,
+    reader: Option<thread::JoinHandle<()>>,
+}
+
+impl SlowTerminal {
+    /// `poromix explore default` at 160×40 (where the news at 4 frames a second needs more
+    /// than 2 kB/s), on xterm-256color.
+    fn start(answers: bool) -> Self {
+        let (master, slave) = open_pty_sized(160, 40);
+        let io = || Stdio::from(slave.try_clone().unwrap());
+        let child = Command::new(env!("CARGO_BIN_EXE_poromix"))
+            .args(["explore", "default"])
+            .env("TERM", "xterm-256color")
+            .env("LANG", "C.UTF-8")
+            .env_remove("NO_COLOR")
+            .env_remove("COLORTERM")
+            .env_remove("LC_ALL")
+            .env_remove("LC_CTYPE")
+            .stdin(io())
+            .stdout(io())
+            .stderr(io())
+            .spawn()
+            .expect("poromix starts");
+        let mut reader = File::from(master);
+        let keyboard = reader.try_clone().unwrap();
+        let mut answer = reader.try_clone().unwrap();
+        let got = Arc::new(Mutex::new(Vec::new()));
+        let flag = || Arc::new(AtomicBool::new(false));
+        let (hold, gulp, stop) = (flag(), flag(), flag());
+        let gulped = Arc::new(Mutex::new(Vec::new()));
+        let (sink, held, gulping, chunk, done) = (
+            Arc::clone(&got),
+            Arc::clone(&hold),
+            Arc::clone(&gulp),
+            Arc::clone(&gulped),
+            Arc::clone(&stop),
+        );
+        let ready = |fd: &File, ms: i32| {
+            let mut p = libc::pollfd {
+                fd: fd.as_raw_fd(),
                 events: libc::POLLIN,
                 revents: 0,
             };
             // SAFETY: one valid pollfd for the duration of the call.
-            if unsafe { libc::poll(&mut fd, 1, 0) } <= 0 {
-                continue;
+            unsafe { libc::poll(&mut p, 1, ms) > 0 }
+        };
+        let handle = thread::spawn(move || {
+            let mut scanned: usize = 0;
+            let mut buf = [0u8; 100];
+            let mut big = [0u8; 4096];
+            while !done.load(Ordering::SeqCst) {
+                if held.load(Ordering::SeqCst) {
+                    thread::sleep(Duration::from_millis(10));
+                    continue;
+                }
+                let n = if gulping.load(Ordering::SeqCst) {
+                    // All that waits: until nothing comes for 300 ms.
+                    let mut all = Vec::new();
+                    while ready(&reader, 300) {
+                        match reader.read(&mut big) {
+                            Ok(n) if n > 0 => all.extend_from_slice(&big[..n]),
+                            _ => break,
+                        }
+                    }
+                    sink.lock().unwrap().extend_from_slice(&all);
+                    *chunk.lock().unwrap() = all;
+                    gulping.store(false, Ordering::SeqCst);
+                    1
+                } else {
+                    thread::sleep(Duration::from_millis(50));
+                    if !ready(&reader, 0) {
+                        continue;
+                    }
+                    match reader.read(&mut buf) {
+                        Ok(n) if n > 0 => {
+                            sink.lock().unwrap().extend_from_slice(&buf[..n]);
+                            n
+                        }
+                        _ => 0,
+                    }
+                };
+                if n == 0 {
+                    break;
+                }
+                if answers {
+                    let out = sink.lock().unwrap();
+                    let from = scanned.saturating_sub(QUESTION.len() - 1);
+                    for _ in 0..questions_in(&out[from..]) {
+                        let _ = answer.write_all(b"\x1b[1;1R");
+                    }
+                    scanned = out.len();
+                }
             }
-            match reader.read(&mut buf) {
-                Ok(n) if n > 0 => sink.lock().unwrap().extend_from_slice(&buf[..n]),
-                _ => break,
-            }
+        });
+        Self {
+            child,
+            keyboard,
+            got,
+            hold,
+            gulp,
+            gulped,
+            stop,
+            reader: Some(handle),
         }
-    });
+    }
+
+    fn received(&self) -> Vec<u8> {
+        self.got.lock().unwrap().clone()
+    }
+
+    /// The backlog after the link stalls for `stall`: everything written to the terminal
+    /// and not yet taken by it, read at once.
+    fn backlog_after(&self, stall: Duration) -> Vec<u8> {
+        self.hold.store(true, Ordering::SeqCst);
+        thread::sleep(stall);
+        self.gulp.store(true, Ordering::SeqCst);
+        self.hold.store(false, Ordering::SeqCst);
+        while self.gulp.load(Ordering::SeqCst) {
+            thread::sleep(Duration::from_millis(20));
+        }
+        self.gulped.lock().unwrap().clone()
+    }
+
+    /// Types `key` and returns the bytes the terminal took before the frame that shows
+    /// `effect` (from the key on), or `None` within 30 s.
+    fn before_effect_of(&mut self, key: &[u8], effect: &[u8]) -> Option<Vec<u8>> {
+        let at_key = self.received().len();
+        self.keyboard.write_all(key).unwrap();
+        let start = Instant::now();
+        loop {
+            let out = self.received();
+            if let Some(i) = out[at_key..]
+                .windows(effect.len())
+                .position(|w| w == effect)
+            {
+                // The frame the key's effect is in starts at the last frame start before it.
+                let frame = out[..at_key + i]
+                    .windows(FRAME_START.len())
+                    .rposition(|w| w == FRAME_START)
+                    .unwrap();
+                return Some(out[at_key..frame.max(at_key)].to_vec());
+            }
+            if start.elapsed() > Duration::from_secs(30) {
+                return None;
+            }
+            thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for SlowTerminal {
+    fn drop(&mut self) {
+        let _ = self.keyboard.write_all(b"q");
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(h) = self.reader.take() {
+            let _ = h.join();
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The frames in a backlog `chunk`: those that start in it, and the one it starts inside.
+fn frames_queued(chunk: &[u8]) -> usize {
+    let first = chunk
+        .windows(FRAME_START.len())
+        .position(|w| w == FRAME_START)
+        .unwrap_or(chunk.len());
+    frames_in(chunk) + usize::from(first > 32)
+}
+
+/// On a link that takes 2 kB/s to a terminal that answers where its cursor is (every
+/// terminal does; DSR 6): the explorer asks after each frame and sends the next only when
+/// the answer has come, so the backlog never holds more than two frames, from the first
+/// screen on (which alone takes seconds), and a key's frame comes after at most one other
+/// frame (the one on its way). Counted in frames and bytes, not seconds. (Paced only by how
+/// its writes block, the explorer filled the pseudo-terminal's buffers first, some 20 kB,
+/// and over SSH, whose buffers take megabytes, it would fill those.)
+#[test]
+fn on_a_2_kb_s_link_that_answers_the_backlog_never_exceeds_two_frames() {
+    let mut t = SlowTerminal::start(true);
+    // While the first screen is on its way, and later while the news comes.
+    for (at, stall) in [(3, 4), (6, 4)] {
+        thread::sleep(Duration::from_secs(at));
+        let chunk = t.backlog_after(Duration::from_secs(stall));
+        let frames = frames_queued(&chunk);
+        assert!(
+            frames <= 2,
+            "{frames} frames ({} bytes) waited after a {stall} s stall",
+            chunk.len()
+        );
+    }
+    let between = t
+        .before_effect_of(b"v", b"files at t")
+        .expect("the key's frame never came");
+    let frames = frames_in(&between);
+    assert!(
+        frames <= 1,
+        "{frames} frames ({} bytes) were queued before the key's frame",
+        between.len()
+    );
+    let got = t.received();
+    assert!(
+        questions_in(&got) >= 3 && frames_in(&got) >= 3,
+        "the explorer did not ask after its frames: {} questions, {} frames",
+        questions_in(&got),
+        frames_in(&got)
+    );
+}
+
+/// On a link that takes 2 kB/s to a terminal that does not answer where its cursor is: once
+/// the explorer has seen the link (its first writes block), a key's frame comes after at
+/// most one other frame (the one on its way), not behind a queue of them. Counted in
+/// frames, not seconds. (Without the pacing, 2 frames, 2.7 kB, were queued before it when
+/// this test was written.)
+#[test]
+fn on_a_2_kb_s_link_a_key_waits_behind_at_most_one_frame() {
+    let mut t = SlowTerminal::start(false);
     // The first frames fill the terminal's buffers (some 20 kB) before a write blocks and
     // the explorer learns the link's rate; then they drain.
     thread::sleep(Duration::from_secs(40));
-    let at_key = got.lock().unwrap().len();
-    keyboard.write_all(b"v").unwrap();
-    // The profiles' title: the key's effect.
-    let needle = b"files at t";
-    let start = Instant::now();
-    let found = loop {
-        let out = got.lock().unwrap().clone();
-        if let Some(i) = out[at_key..]
-            .windows(needle.len())
-            .position(|w| w == needle)
-        {
-            break Some((out, at_key + i));
-        }
-        if start.elapsed() > Duration::from_secs(30) {
-            break None;
-        }
-        thread::sleep(Duration::from_millis(50));
-    };
-    keyboard.write_all(b"q").unwrap();
-    stop.store(true, Ordering::SeqCst);
-    let _ = drain.join();
-    let _ = child.kill();
-    let _ = child.wait();
-    let (out, at) = found.expect("the key's frame never came");
-    // The frame the key's effect is in starts at the last frame start before it.
-    let frame = out[..at]
-        .windows(FRAME_START.len())
-        .rposition(|w| w == FRAME_START)
-        .unwrap();
-    let between = &out[at_key..frame];
-    let frames = frames_in(between);
+    let at_key = t.received().len();
+    let between = t
+        .before_effect_of(b"v", b"files at t")
+        .expect("the key's frame never came");
+    let frames = frames_in(&between);
     assert!(
         frames <= 1,
         "{frames} frames ({} bytes) were queued before the key's frame",

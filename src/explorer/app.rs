@@ -266,6 +266,10 @@ impl App {
         {
             return Vec::new();
         }
+        if let Event::Delivered(_) = event {
+            // The loop's business (when the next frame may go), not the screen's.
+            return Vec::new();
+        }
         self.dirty = true;
         match event {
             Event::Key(key) => self.key(key),
@@ -288,6 +292,7 @@ impl App {
             }
             Event::Terminate => self.quit_commands(),
             Event::Suspend => vec![Command::Suspend],
+            Event::Delivered(_) => Vec::new(),
         }
     }
 

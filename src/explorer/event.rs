@@ -26,13 +26,17 @@ pub enum Event {
     Terminate,
     /// Ctrl-Z or SIGTSTP: give the terminal back and stop until `fg`.
     Suspend,
+    /// The terminal has taken every frame up to this one (counted from 1): it answered a
+    /// question asked after it ([`crate::explorer::link::Acks`]). `u64::MAX`: the terminal
+    /// stopped answering, and frames no longer wait for answers.
+    Delivered(u64),
 }
 
 impl Event {
     /// True for what the user did or asked (keys, the mouse, a resize, a command's result, a
     /// signal): drawn at once, while the worker's news waits for the next frame (`--fps`).
     pub(crate) fn is_input(&self) -> bool {
-        !matches!(self, Event::Sim(_))
+        !matches!(self, Event::Sim(_) | Event::Delivered(_))
     }
 }
 

@@ -137,9 +137,125 @@ impl Pacer {
     }
 }
 
+/// How long the terminal may leave a question unanswered before frames stop waiting for
+/// answers (it stopped answering: scroll lock, a detached multiplexer). A slow link takes
+/// seconds to carry a whole screen; this is well past that.
+pub const GIVE_UP: Duration = Duration::from_secs(20);
+
+/// How often the input thread looks for a new frame to ask about while frames come (and for
+/// 2 s after the last one or the last key); otherwise once a second.
+pub const GLANCE: Duration = Duration::from_millis(10);
+
+/// The frames written so far, shared by the loop (which writes them) and the input thread
+/// (which asks the terminal about them). After each frame the input thread asks the
+/// terminal where its cursor is (DSR 6, `ESC [ 6 n`). A terminal answers a question only
+/// once it has taken everything written before it, so an answer says that the frames
+/// before the question arrived ([`crate::explorer::Event::Delivered`]), over any link,
+/// however deep the buffers of an SSH session between. The loop sends no frame while one
+/// is on its way: this is mosh's rule, the newest state at the pace of the link, with at
+/// most one frame in flight.
+#[derive(Debug, Default)]
+pub struct Acks {
+    written: AtomicU64,
+}
+
+impl Acks {
+    /// Records that `frames` frames have been written.
+    pub fn wrote(&self, frames: u64) {
+        self.written.store(frames, Ordering::SeqCst);
+    }
+
+    /// The frames written so far.
+    pub fn written(&self) -> u64 {
+        self.written.load(Ordering::SeqCst)
+    }
+}
+
+/// The questions asked of the terminal and not answered yet, oldest first, each with the
+/// newest frame written when it was asked (which its answer confirms). The terminal answers
+/// in order. A late answer is read only by asking again (crossterm reads the answers), so
+/// while one is unanswered the input thread asks again; each new question confirms no more
+/// than the frames written before it.
+#[derive(Debug, Default)]
+pub struct Questions {
+    asked: std::collections::VecDeque<(u64, Instant)>,
+    /// The newest frame a question followed (0 before any).
+    newest: u64,
+}
+
+impl Questions {
+    /// Whether to ask now, with `written` frames written: a frame came after the newest
+    /// question, or a question is unanswered (asking again reads a late answer).
+    pub fn should_ask(&self, written: u64) -> bool {
+        !self.asked.is_empty() || written > self.newest
+    }
+
+    /// Records a question asked at `now` with `written` frames written.
+    pub fn asked(&mut self, written: u64, now: Instant) {
+        self.newest = self.newest.max(written);
+        self.asked.push_back((self.newest, now));
+    }
+
+    /// An answer came: the frames it confirms (those written before the oldest question).
+    pub fn answered(&mut self) -> Option<u64> {
+        self.asked.pop_front().map(|(f, _)| f)
+    }
+
+    /// How long the oldest question has waited at `now` (zero when none waits).
+    pub fn waiting(&self, now: Instant) -> Duration {
+        self.asked
+            .front()
+            .map_or(Duration::ZERO, |&(_, at)| now.saturating_duration_since(at))
+    }
+
+    /// True when no question waits for its answer.
+    pub fn is_empty(&self) -> bool {
+        self.asked.is_empty()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_answer_confirms_the_frames_before_its_question_and_no_more() {
+        let t0 = Instant::now();
+        let mut q = Questions::default();
+        assert!(!q.should_ask(0), "nothing written: nothing to ask");
+        assert!(q.should_ask(1));
+        q.asked(1, t0);
+        assert!(
+            q.should_ask(1),
+            "unanswered: ask again to read a late answer"
+        );
+        // Not answered within a wait: asked again, two frames written by then.
+        q.asked(2, t0 + Duration::from_secs(2));
+        assert_eq!(
+            q.waiting(t0 + Duration::from_secs(3)),
+            Duration::from_secs(3)
+        );
+        // The first answer is the first question's: frame 1 only.
+        assert_eq!(q.answered(), Some(1));
+        assert_eq!(
+            q.waiting(t0 + Duration::from_secs(3)),
+            Duration::from_secs(1)
+        );
+        assert_eq!(q.answered(), Some(2));
+        assert!(
+            q.is_empty() && !q.should_ask(2),
+            "answered: no question until a frame"
+        );
+        assert!(q.should_ask(3));
+        assert_eq!(q.answered(), None);
+        // A question never confirms less than an earlier one did.
+        q.asked(3, t0);
+        q.asked(1, t0);
+        assert_eq!((q.answered(), q.answered()), (Some(3), Some(3)));
+        let acks = Acks::default();
+        acks.wrote(7);
+        assert_eq!(acks.written(), 7);
+    }
 
     #[test]
     fn a_frame_goes_out_whole_between_its_marks_and_is_counted() {

@@ -37,6 +37,7 @@ use ratatui::backend::{Backend, CrosstermBackend};
 use std::collections::VecDeque;
 use std::error::Error;
 use std::io;
+use std::sync::Arc;
 use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -145,7 +146,13 @@ pub(crate) struct ThreadedDriver {
 impl ThreadedDriver {
     /// Starts the worker thread, the thread that forwards `signals` (caught from before the
     /// terminal was taken: [`ending_signals`]) and the terminal input thread.
-    pub fn spawn(worker: Worker, signals: Signals) -> io::Result<Self> {
+    /// With `acks`, the input thread asks the terminal about each frame written
+    /// ([`link::Acks`]).
+    pub fn spawn(
+        worker: Worker,
+        signals: Signals,
+        acks: Option<Arc<link::Acks>>,
+    ) -> io::Result<Self> {
         let (cmd_tx, cmd_rx) = mpsc::channel();
         let (ev_tx, ev_rx) = mpsc::sync_channel(EVENT_QUEUE);
         let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
@@ -153,7 +160,11 @@ impl ThreadedDriver {
         hangup_watch(ev_tx.clone())?;
         std::thread::Builder::new()
             .name("poromix-input".into())
-            .spawn(move || input_loop(&ev_tx))?;
+            .spawn(move || {
+                if acks.is_none_or(|a| input_with_answers(&ev_tx, &a)) {
+                    input_loop(&ev_tx);
+                }
+            })?;
         Ok(Self {
             commands: cmd_tx,
             events: ev_rx,
@@ -167,19 +178,81 @@ impl ThreadedDriver {
 /// seen by [`hangup_watch`]).
 fn input_loop(tx: &SyncSender<Event>) {
     while let Ok(ev) = ct::read() {
-        let ev = match ev {
-            ct::Event::Key(k) if k.kind != KeyEventKind::Release => Event::Key(k),
-            ct::Event::Resize(w, h) => Event::Resize(w, h),
-            // Bare motion (the terminal reports every move) is not forwarded: it would
-            // wake the loop for nothing.
-            ct::Event::Mouse(m) if m.kind != ct::MouseEventKind::Moved => Event::Mouse(m),
-            _ => continue,
-        };
-        if tx.send(ev).is_err() {
+        if !forward(tx, ev) {
             return;
         }
     }
     let _ = tx.send(Event::Terminate);
+}
+
+/// Sends a terminal event on to the loop (keys, resizes, the mouse but its bare motion,
+/// which would wake the loop for nothing); false when the loop is gone.
+fn forward(tx: &SyncSender<Event>, ev: ct::Event) -> bool {
+    let ev = match ev {
+        ct::Event::Key(k) if k.kind != KeyEventKind::Release => Event::Key(k),
+        ct::Event::Resize(w, h) => Event::Resize(w, h),
+        ct::Event::Mouse(m) if m.kind != ct::MouseEventKind::Moved => Event::Mouse(m),
+        _ => return true,
+    };
+    tx.send(ev).is_ok()
+}
+
+/// [`input_loop`] for a terminal that answers: after each frame written ([`link::Acks`]) it
+/// asks the terminal where its cursor is, and sends [`Event::Delivered`] with each answer
+/// ([`link::Questions`]). It looks for new frames every [`link::GLANCE`] while frames or
+/// keys come, and once a second otherwise (paused, it wakes once a second and sends
+/// nothing). True when the terminal left a question unanswered for [`link::GIVE_UP`]: the
+/// frames then stop waiting ([`Event::Delivered`] with `u64::MAX`) and [`input_loop`] takes
+/// over; false when the loop is gone or the input ended.
+fn input_with_answers(tx: &SyncSender<Event>, acks: &link::Acks) -> bool {
+    let mut questions = link::Questions::default();
+    let mut busy_until = Instant::now() + 2 * link::SLOWEST_FRAME;
+    let mut seen = acks.written();
+    loop {
+        let written = acks.written();
+        if written != seen {
+            seen = written;
+            busy_until = Instant::now() + 2 * link::SLOWEST_FRAME;
+        }
+        if questions.should_ask(written) {
+            questions.asked(written, Instant::now());
+            // Writes the question and waits up to 2 s for the oldest answer; the keys that
+            // come meanwhile are kept, and forwarded below.
+            match crossterm::cursor::position() {
+                Ok(_) => {
+                    if let Some(frames) = questions.answered()
+                        && tx.send(Event::Delivered(frames)).is_err()
+                    {
+                        return false;
+                    }
+                }
+                Err(_) if questions.waiting(Instant::now()) >= link::GIVE_UP => {
+                    return tx.send(Event::Delivered(u64::MAX)).is_ok();
+                }
+                Err(_) => {}
+            }
+        }
+        let wait = if questions.is_empty() && Instant::now() >= busy_until {
+            link::SLOWEST_FRAME
+        } else {
+            link::GLANCE
+        };
+        match ct::poll(wait) {
+            Ok(false) => {}
+            Ok(true) => match ct::read() {
+                Ok(ev) => {
+                    busy_until = Instant::now() + 2 * link::SLOWEST_FRAME;
+                    if !forward(tx, ev) {
+                        return false;
+                    }
+                }
+                Err(_) => break,
+            },
+            Err(_) => break,
+        }
+    }
+    let _ = tx.send(Event::Terminate);
+    false
 }
 
 impl Driver for ThreadedDriver {
@@ -242,6 +315,14 @@ pub struct Session<B: Backend, D: Driver> {
     /// The bytes written to the terminal so far, when the session counts them
     /// ([`link::Frames::counter`]): each frame's tell the pacer the link's rate.
     pub written: Option<std::sync::Arc<std::sync::atomic::AtomicU64>>,
+    /// The frames written, for the input thread to ask the terminal about, when the terminal
+    /// answers ([`link::Acks`]): then no frame is drawn while the last one is on its way.
+    pub acks: Option<Arc<link::Acks>>,
+    /// Frames written while [`Session::acks`] counts them, and those the terminal has taken.
+    sent: u64,
+    delivered: u64,
+    /// Input came while a frame was on its way: drawn as soon as it has arrived.
+    held_input: bool,
     last_frame: Option<Instant>,
     /// [`Session::written`] at the end of the last frame.
     written_before: u64,
@@ -269,6 +350,10 @@ where
             frame_interval: None,
             pacer: link::Pacer::default(),
             written: None,
+            acks: None,
+            sent: 0,
+            delivered: 0,
+            held_input: false,
             last_frame: None,
             written_before: 0,
             suspend_requested: false,
@@ -291,10 +376,17 @@ where
                 None => break,
             }
         }
-        if input || self.until_frame().is_zero() {
+        if self.in_flight() {
+            self.held_input |= input;
+        } else if input || std::mem::take(&mut self.held_input) || self.until_frame().is_zero() {
             self.draw_if_dirty()?;
         }
         Ok(())
+    }
+
+    /// True while the terminal has not taken the last frame written ([`Session::acks`]).
+    fn in_flight(&self) -> bool {
+        self.acks.is_some() && self.delivered < self.sent
     }
 
     /// How long until the next frame may be drawn for the worker's news (zero: now): the
@@ -310,6 +402,14 @@ where
     }
 
     fn feed(&mut self, ev: Event) {
+        if let Event::Delivered(frames) = ev {
+            self.delivered = self.delivered.max(frames);
+            if frames == u64::MAX {
+                // The terminal stopped answering: frames no longer wait for it.
+                self.acks = None;
+            }
+            return;
+        }
         for cmd in self.app.update(ev) {
             match cmd {
                 Command::Sim(c) => self.driver.send(c),
@@ -412,6 +512,11 @@ where
         );
         self.app.screen.drawn = drawn;
         self.frames += 1;
+        if let Some(acks) = &self.acks {
+            self.sent += 1;
+            acks.wrote(self.sent);
+        }
+        self.held_input = false;
         self.last_frame = Some(Instant::now());
         Ok(())
     }
@@ -421,7 +526,7 @@ where
     pub fn run(&mut self) -> Result<(), Box<dyn Error>> {
         self.draw()?;
         while !self.app.should_quit() {
-            let ev = if self.app.is_dirty() {
+            let ev = if self.app.is_dirty() && !self.in_flight() {
                 match self.driver.next_timeout(self.until_frame()) {
                     Waited::Event(ev) => ev,
                     Waited::Timeout => {
@@ -445,10 +550,26 @@ where
                 self.draw()?;
             }
         }
+        self.settle();
         if self.app.worker_gone() {
             return Err("the simulation worker ended unexpectedly".into());
         }
         Ok(())
+    }
+
+    /// Waits a little (half a second at most) for the terminal to answer about the last
+    /// frame, so that its answer does not come after the terminal is given back (it would
+    /// show at the shell's prompt).
+    fn settle(&mut self) {
+        let until = Instant::now() + link::SLOWEST_FRAME / 2;
+        while self.in_flight() {
+            let left = until.saturating_duration_since(Instant::now());
+            match self.driver.next_timeout(left) {
+                Waited::Event(Event::Delivered(frames)) => self.feed(Event::Delivered(frames)),
+                Waited::Event(_) if !left.is_zero() => {}
+                _ => break,
+            }
+        }
     }
 }
 
@@ -683,9 +804,17 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let frames = link::Frames::new(sgr::Basic16::new(io::stdout(), basic16));
     let written = frames.counter();
     let terminal: Tty = Terminal::new(CrosstermBackend::new(frames))?;
-    let driver = ThreadedDriver::spawn(worker, signals)?;
+    // Does the terminal answer where its cursor is (DSR 6)? Asked once before the first
+    // frame, so that the answer takes one round trip, not a whole screen's time on a slow
+    // link; a terminal that does not answer within 2 s gets frames paced by how its writes
+    // block ([`link::Pacer`]) instead.
+    let acks = crossterm::cursor::position()
+        .is_ok()
+        .then(|| Arc::new(link::Acks::default()));
+    let driver = ThreadedDriver::spawn(worker, signals, acks.clone())?;
     let mut session = Session::new(terminal, app, driver);
     session.written = Some(written);
+    session.acks = acks;
     if mouse {
         mouse_crossterm(&mut session.terminal, true)?;
     }

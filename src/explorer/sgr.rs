@@ -43,6 +43,17 @@ impl<W: Write> Write for Basic16<W> {
         Ok(buf.len())
     }
 
+    /// Whole to the writer's own `write_all`: stdout's holds its lock for all of `buf`, so
+    /// that a frame is not split by what another thread writes (the input thread's
+    /// question to the terminal, [`crate::explorer::link::Acks`]).
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        if !self.basic16 {
+            return self.inner.write_all(buf);
+        }
+        self.pending.extend_from_slice(buf);
+        Ok(())
+    }
+
     fn flush(&mut self) -> io::Result<()> {
         if !self.pending.is_empty() {
             let out = rewrite(&self.pending);
