@@ -541,6 +541,7 @@ where
             };
             self.handle(ev)?;
             if std::mem::take(&mut self.suspend_requested) {
+                self.settle();
                 (self.on_suspend)(&mut self.terminal)?;
                 // Everything again (`clear` would ask the terminal for the cursor, whose
                 // answer the input thread reads first).
@@ -558,16 +559,19 @@ where
     }
 
     /// Waits a little (half a second at most) for the terminal to answer about the last
-    /// frame, so that its answer does not come after the terminal is given back (it would
-    /// show at the shell's prompt).
+    /// frame, so that its answer does not come after the terminal is given back (at the end
+    /// or on Ctrl-Z: it would show at the shell's prompt).
     fn settle(&mut self) {
         let until = Instant::now() + link::SLOWEST_FRAME / 2;
         while self.in_flight() {
             let left = until.saturating_duration_since(Instant::now());
             match self.driver.next_timeout(left) {
-                Waited::Event(Event::Delivered(frames)) => self.feed(Event::Delivered(frames)),
-                Waited::Event(_) if !left.is_zero() => {}
+                // What else comes meanwhile is taken in too (news, keys), not lost.
+                Waited::Event(ev) => self.feed(ev),
                 _ => break,
+            }
+            if left.is_zero() {
+                break;
             }
         }
     }
