@@ -143,6 +143,8 @@ pub struct Lesson {
     pub title: String,
     /// The scenes, at least one.
     pub scenes: Vec<Scene>,
+    /// The text it was read from (a share string carries a lesson file's whole).
+    pub text: String,
 }
 
 /// One scene of a [`Lesson`].
@@ -620,6 +622,7 @@ pub fn parse(text: &str, source: &str, dir: Option<&Path>) -> Result<Lesson, Pre
         name,
         title: file.title.trim().to_string(),
         scenes,
+        text: text.to_string(),
     })
 }
 

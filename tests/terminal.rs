@@ -670,3 +670,127 @@ fn on_a_2_kb_s_link_a_key_waits_behind_at_most_one_frame() {
         "the link did not carry 2 kB/s: {at_key} bytes in 40 s"
     );
 }
+
+/// The screen a terminal of `rows`×`cols` shows after `out`, as text (a terminal emulator:
+/// vt100).
+fn screen_of(out: &[u8], rows: u16, cols: u16) -> String {
+    let mut p = vt100::Parser::new(rows, cols, 0);
+    p.process(out);
+    p.screen().contents()
+}
+
+/// `screen` with each line's trailing blanks dropped.
+fn trimmed(screen: &str) -> String {
+    screen
+        .lines()
+        .map(str::trim_end)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A class follows its lecturer: one explorer broadcasts (`--broadcast FILE`), one follows
+/// (`--follow FILE`), each on its own 80×24 pseudo-terminal, drawn by a terminal emulator.
+/// After each of five changes on the broadcaster (a field, a day, a what-if, a lesson
+/// scene, a preset) the follower's screen equals the broadcaster's, but for the word
+/// "following" in its header; `F` stops following (the follower looks around on its own)
+/// and follows again.
+#[test]
+fn a_follower_draws_the_broadcasters_screen_after_each_change() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("class.pmx");
+    let file_arg = file.to_str().unwrap();
+    let (bm, bs) = open_pty();
+    let mut lecturer = Explorer::spawn(
+        &bs,
+        bm,
+        &[
+            "explore",
+            "--lesson",
+            "isotropy-front",
+            "--broadcast",
+            file_arg,
+        ],
+    );
+    lecturer.wait_for_output(b"\x1b[?1049h");
+    let start = Instant::now();
+    while !file.exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "nothing broadcast"
+        );
+        thread::sleep(Duration::from_millis(50));
+    }
+    let (fm, fs) = open_pty();
+    let mut student = Explorer::spawn(&fs, fm, &["explore", "--follow", file_arg]);
+    student.wait_for_output(b"\x1b[?1049h");
+    let screens = |a: &Explorer, b: &Explorer| {
+        (
+            trimmed(&screen_of(&a.output(), 24, 80)),
+            trimmed(&screen_of(&b.output(), 24, 80).replacen(" │ following", "", 1)),
+        )
+    };
+    // Waits until the broadcaster shows `mark`, then until both screens are equal.
+    let same_after = |a: &Explorer, b: &Explorer, what: &str, mark: &str| {
+        let start = Instant::now();
+        loop {
+            let (lect, stud) = screens(a, b);
+            if lect.contains(mark) && lect == stud {
+                eprintln!(
+                    "after {what}: the screens are equal ({} ms after the broadcaster's keys)",
+                    start.elapsed().as_millis()
+                );
+                return;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "after {what}, the follower's screen is not the broadcaster's:\n{lect}\n---\n{stud}"
+            );
+            thread::sleep(Duration::from_millis(200));
+        }
+    };
+    same_after(&lecturer, &student, "the start", "scene 1/7");
+    let changes: [(&str, &[&[u8]], &str); 5] = [
+        ("a field", &[b"h"], "heatmap φ_v"),
+        ("a day", &[b"g", b"4\r"], "t = 4.00"),
+        (
+            "a what-if",
+            &[b"e", b"\x1b[B\x1b[B\x1b[B\x1b[B\x1b[B", b"\x1b[D", b"\r"],
+            "what-if run started",
+        ),
+        ("a lesson scene", &[b"\x1b[6~"], "scene 2/7"),
+        ("a preset", &[b"]"], "loaded preset"),
+    ];
+    for (what, keys, mark) in changes {
+        for k in keys {
+            lecturer.type_keys(k);
+            thread::sleep(Duration::from_millis(300));
+        }
+        same_after(&lecturer, &student, what, mark);
+    }
+    // `F`: the student looks around; the lecturer's next change does not reach them until
+    // `F` again.
+    student.type_keys(b"F");
+    student.wait_for_output("paused following".as_bytes());
+    student.type_keys(b"h");
+    lecturer.type_keys(b"g");
+    thread::sleep(Duration::from_millis(300));
+    lecturer.type_keys(b"6\r");
+    let start = Instant::now();
+    while !screens(&lecturer, &student).0.contains("t = 6.00") {
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "the lecturer did not go to day 6"
+        );
+        thread::sleep(Duration::from_millis(100));
+    }
+    thread::sleep(Duration::from_secs(1));
+    let (lect, stud) = screens(&lecturer, &student);
+    assert_ne!(lect, stud.replacen(" │ paused following (F)", "", 1));
+    student.type_keys(b"F");
+    same_after(&lecturer, &student, "F again", "t = 6.00");
+    for e in [&mut lecturer, &mut student] {
+        e.type_keys(b"q");
+        let status = e.wait_exit(Duration::from_secs(10));
+        assert!(status.success(), "{status:?}");
+    }
+}

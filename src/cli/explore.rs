@@ -52,6 +52,18 @@ pub struct ExploreArgs {
     /// own `compare`).
     #[arg(long, value_name = "PRESET|FILE")]
     pub compare: Option<String>,
+    /// Open the screen a share string describes (`y` shows one): its preset and changes,
+    /// lesson and scene, compared run, day, view, field, probe and locked ranges.
+    #[arg(long, value_name = "STRING", conflicts_with_all = ["target", "lesson", "compare", "follow", "set", "at"])]
+    pub open: Option<String>,
+    /// Rewrite FILE (atomically) with this screen's share string whenever it changes, for
+    /// the explorers that follow it (`--follow FILE`; FILE may sit on a shared folder).
+    #[arg(long, value_name = "FILE", conflicts_with = "follow")]
+    pub broadcast: Option<std::path::PathBuf>,
+    /// Follow the explorer that broadcasts to FILE (`--broadcast FILE`): each of its
+    /// screens is applied here; `F` stops following (look around) and follows again.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["target", "lesson", "compare", "set", "at"])]
+    pub follow: Option<std::path::PathBuf>,
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: SetArgs,
@@ -71,6 +83,9 @@ impl Default for ExploreArgs {
             paused: false,
             lesson: None,
             compare: None,
+            open: None,
+            broadcast: None,
+            follow: None,
             overrides: SetArgs::default(),
         }
     }
@@ -81,6 +96,28 @@ impl Default for ExploreArgs {
 /// explorer's limits ([`crate::sim::cost::refusal`]), before the terminal is touched.
 pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, CliError> {
     use crate::model::overrides;
+    // A share string (`--open`), or the followed file's at the start (none yet, or one
+    // that does not open: the default preset until a good one comes).
+    let opened = match (&args.open, &args.follow) {
+        (Some(text), _) => Some(open_share(text)?),
+        (None, Some(file)) => std::fs::read_to_string(file)
+            .ok()
+            .and_then(|text| crate::explorer::share::open_text(&text).ok())
+            .filter(|o| crate::sim::cost::refusal(&o.params).is_none()),
+        (None, None) => None,
+    };
+    if let Some(o) = opened {
+        return Ok(crate::explorer::Opening {
+            preset: o.preset.clone(),
+            sets: o.sets.clone(),
+            lesson: o.lesson.as_ref().map(|(l, _, _)| l.clone()),
+            compare: o.compare.clone(),
+            scene: o.lesson.as_ref().map_or(0, |(_, k, _)| *k),
+            share: Some(o),
+            broadcast: args.broadcast.clone(),
+            follow: args.follow.clone(),
+        });
+    }
     let lesson = match &args.lesson {
         Some(l) => Some(crate::lesson::load(l)?),
         None => None,
@@ -120,7 +157,36 @@ pub fn explore_preset(args: &ExploreArgs) -> Result<crate::explorer::Opening, Cl
         sets,
         lesson,
         compare,
+        scene: 0,
+        share: None,
+        broadcast: args.broadcast.clone(),
+        follow: args.follow.clone(),
     })
+}
+
+/// The screen a share string describes (`--open`), refused with the reason (exit 2) when it
+/// is damaged, of another version, or names a builtin that has changed, and checked against
+/// the explorer's limits.
+pub fn open_share(text: &str) -> Result<crate::explorer::share::Opened, CliError> {
+    let o = crate::explorer::share::open_text(text)
+        .map_err(|e| CliError::input(format!("--open: {e}")))?;
+    if let Some(refused) = crate::sim::cost::refusal(&o.params) {
+        return Err(CliError::input(format!(
+            "--open: {}: {refused}",
+            o.preset.name
+        )));
+    }
+    if let Some(c) = &o.compare {
+        let cp = crate::model::overrides::apply(&c.params, &o.sets)
+            .map_err(|e| CliError::input(format!("--open: the compared run {}: {e}", c.name)))?;
+        if let Some(refused) = crate::sim::cost::refusal(&cp) {
+            return Err(CliError::input(format!(
+                "--open: the compared run {}: {refused}",
+                c.name
+            )));
+        }
+    }
+    Ok(o)
 }
 
 /// `explore` (and no command): the interactive explorer over a running simulation of the

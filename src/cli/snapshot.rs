@@ -14,7 +14,7 @@ use clap::Args;
   poromix snapshot perfused-ic1-kg2-csat --compare static-ic1-kg2-csat --day 10 --out two.svg")]
 pub struct SnapshotArgs {
     /// Preset name or TOML file (not with `--lesson`).
-    #[arg(required_unless_present = "lesson")]
+    #[arg(required_unless_present_any = ["lesson", "open"])]
     pub target: Option<String>,
     /// Draw a scene of a lesson (a builtin lesson's name or a lesson file): its preset,
     /// changes, view, field, day and caption.
@@ -61,16 +61,16 @@ pub struct SnapshotArgs {
     /// standard output.
     #[arg(long)]
     pub out: std::path::PathBuf,
+    /// Draw the screen a share string describes (the explorer's `y`): its preset and
+    /// changes, lesson and scene, compared run, day, view, field, probe and locked ranges.
+    #[arg(long, value_name = "STRING", conflicts_with_all = ["target", "lesson", "scene", "reveal", "compare", "day", "field", "profiles", "set", "at"])]
+    pub open: Option<String>,
 }
 
 /// Exit 0 with the picture written; 1 when the run stopped before day D (the picture
 /// shows the stop); 2 for bad input; 3 when the file cannot be written.
 pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
-    use super::load_target;
-    use crate::artifacts::atomic::write_atomic;
-    use crate::explorer::app::{RunState, View};
     use crate::explorer::{ColorMode, picture};
-    use crate::model::overrides;
 
     // `-`: the text to standard output (a terminal that cannot run the explorer).
     let to_stdout = args.out.as_os_str() == "-";
@@ -89,6 +89,47 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
         crate::explorer::ui::MIN_WIDTH,
         crate::explorer::ui::MIN_HEIGHT,
     )?;
+    let colors = if format == picture::Format::Text {
+        ColorMode::NoColor
+    } else {
+        ColorMode::TrueColor
+    };
+    let (app, day) = match &args.open {
+        Some(text) => {
+            let o = super::explore::open_share(text)?;
+            let mut app = crate::explorer::App::new(
+                o.preset.clone(),
+                crate::explorer::app::Options {
+                    colors,
+                    theme: args.theme,
+                    sets: o.sets.clone(),
+                    compare: o.compare.clone(),
+                    lesson: o.lesson.as_ref().map(|(l, _, _)| l.clone()),
+                    scene: o.lesson.as_ref().map_or(0, |(_, k, _)| *k),
+                    paused: true,
+                    ..Default::default()
+                },
+            );
+            app.set_up_share(&o);
+            // A broadcast made while its run ran names no day: its end.
+            let day = o.share.t.unwrap_or(o.params.time.end_days);
+            (picture::run_headless(app, day)?, day)
+        }
+        None => snapshot_app(args, colors)?,
+    };
+    draw(args, app, (format, to_stdout), (width, height), day)
+}
+
+/// The explorer `snapshot` draws when no share string is given: the target or the lesson's
+/// scene, run to the day.
+fn snapshot_app(
+    args: &SnapshotArgs,
+    colors: crate::explorer::ColorMode,
+) -> Result<(crate::explorer::App, f64), CliError> {
+    use super::load_target;
+    use crate::explorer::app::View;
+    use crate::explorer::picture;
+    use crate::model::overrides;
     let (preset, sets, scene) = match (&args.lesson, args.scene) {
         (Some(name), Some(k)) => {
             let lesson = crate::lesson::load(name)?;
@@ -138,11 +179,6 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
             return Err(CliError::input(format!("--compare {}: {refused}", c.name)));
         }
     }
-    let colors = if format == picture::Format::Text {
-        ColorMode::NoColor
-    } else {
-        ColorMode::TrueColor
-    };
     let theme = args.theme;
     let field = args.field.unwrap_or(crate::sim::Field::Xi);
     let mut app = picture::headless(
@@ -163,6 +199,21 @@ pub fn run(args: &SnapshotArgs) -> Result<u8, CliError> {
             app.view = View::Profiles;
         }
     }
+    Ok((app, day))
+}
+
+/// Draws `app` as `args` ask and writes it (or the text to standard output).
+fn draw(
+    args: &SnapshotArgs,
+    mut app: crate::explorer::App,
+    (format, to_stdout): (crate::explorer::picture::Format, bool),
+    (width, height): (u16, u16),
+    day: f64,
+) -> Result<u8, CliError> {
+    use crate::artifacts::atomic::write_atomic;
+    use crate::explorer::app::RunState;
+    use crate::explorer::picture;
+    let theme = args.theme;
     app.figure = args.figure;
     app.ascii = args.ascii;
     let buf = picture::render(&app, width, height);

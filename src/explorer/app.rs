@@ -9,12 +9,14 @@
 //! dispatches to them, and so does `act` for the keys' actions.
 
 mod compare;
+mod follow;
 mod lesson;
 mod panel;
 mod run;
 mod view;
 
 pub use compare::{Compared, changes_between};
+pub use follow::Following;
 pub use lesson::LessonState;
 pub use panel::Panel;
 pub use run::Control;
@@ -152,6 +154,8 @@ pub struct App {
     pub lesson: Option<LessonState>,
     /// The run compared with this one (`--compare`, a lesson's scene), if any.
     pub compare: Option<Compared>,
+    /// The broadcasting explorer this one follows (`explore --follow`), if any.
+    pub following: Option<Following>,
     dirty: bool,
 }
 
@@ -202,6 +206,7 @@ impl App {
             panel: Panel::default(),
             lesson: None,
             compare: None,
+            following: None,
             dirty: true,
         };
         if let Some(c) = options.compare {
@@ -292,6 +297,7 @@ impl App {
             }
             Event::Terminate => self.quit_commands(),
             Event::Suspend => vec![Command::Suspend],
+            Event::Shared(text) => self.shared(&text),
             Event::Delivered(_) => Vec::new(),
         }
     }
@@ -415,6 +421,7 @@ impl App {
             A::EditParameters | A::WritePreset => self.act_panel(action),
             A::NextScene | A::PreviousScene => self.act_lesson(action),
             A::SwapHeatmaps | A::ToggleScales => self.act_compare(action),
+            A::Share | A::ToggleFollow => self.act_follow(action),
         }
     }
 }

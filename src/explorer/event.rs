@@ -26,6 +26,9 @@ pub enum Event {
     Terminate,
     /// Ctrl-Z or SIGTSTP: give the terminal back and stop until `fg`.
     Suspend,
+    /// The followed file's new text (`explore --follow`): a broadcasting explorer's screen
+    /// as a share string.
+    Shared(String),
     /// The terminal has taken every frame up to this one (counted from 1): it answered a
     /// question asked after it ([`crate::explorer::link::Acks`]). `u64::MAX`: the terminal
     /// stopped answering, and frames no longer wait for answers.
@@ -243,6 +246,14 @@ pub enum Command {
         text: String,
         /// The parameters the preset holds (recorded as written once it is).
         params: Box<Params>,
+    },
+    /// Write `text` (the screen's share string) atomically to `path`, or beside it under a
+    /// free name.
+    WriteShare {
+        /// Where to write.
+        path: PathBuf,
+        /// The share string.
+        text: String,
     },
     /// Write `text` (a lesson file of the run's bookmarks) atomically to `path`, or beside
     /// it under a free name.

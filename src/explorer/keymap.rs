@@ -83,6 +83,10 @@ pub enum Action {
     SwapHeatmaps,
     /// Capture the mouse (a click on the heatmap, the wheel) / leave it to the terminal.
     ToggleMouse,
+    /// Show the screen as a share string and write it to a file.
+    Share,
+    /// Stop or resume following a broadcasting explorer (`explore --follow`).
+    ToggleFollow,
     /// Quit (with something unsaved, a first `q` or Esc only warns).
     Quit,
     /// Suspend until `fg`.
@@ -307,6 +311,18 @@ pub const KEYMAP: &[Binding] = &[
         keys: &[(key('x'), Action::Picture), (key('X'), Action::PicturePng)],
         footer: Some(("x", "svg")),
         help: "write the screen as an SVG picture / X: as a PNG (for slides)",
+    },
+    Binding {
+        shown: "y",
+        keys: &[(key('y'), Action::Share)],
+        footer: None,
+        help: "this screen as a share string (`explore --open` and `snapshot --open` rebuild it), shown and written to a file",
+    },
+    Binding {
+        shown: "F",
+        keys: &[(key('F'), Action::ToggleFollow)],
+        footer: None,
+        help: "stop / resume following the broadcasting explorer (`explore --follow FILE`)",
     },
     Binding {
         shown: "M",

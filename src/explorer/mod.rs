@@ -18,6 +18,7 @@ pub mod overlays;
 pub mod picture;
 pub mod scale;
 pub mod sgr;
+pub mod share;
 pub mod term;
 pub mod theme;
 pub mod ui;
@@ -148,16 +149,22 @@ impl ThreadedDriver {
     /// terminal was taken: [`ending_signals`]) and the terminal input thread.
     /// With `acks`, the input thread asks the terminal about each frame written
     /// ([`link::Acks`]).
+    /// With `follow`, a thread watches that file for a broadcasting explorer's screens
+    /// ([`follow_watch`]).
     pub fn spawn(
         worker: Worker,
         signals: Signals,
         acks: Option<Arc<link::Acks>>,
+        follow: Option<std::path::PathBuf>,
     ) -> io::Result<Self> {
         let (cmd_tx, cmd_rx) = mpsc::channel();
         let (ev_tx, ev_rx) = mpsc::sync_channel(EVENT_QUEUE);
         let handle = worker::spawn(worker, cmd_rx, ev_tx.clone())?;
         signal_loop(signals, ev_tx.clone())?;
         hangup_watch(ev_tx.clone())?;
+        if let Some(path) = follow {
+            follow_watch(path, ev_tx.clone())?;
+        }
         std::thread::Builder::new()
             .name("poromix-input".into())
             .spawn(move || {
@@ -323,6 +330,10 @@ pub struct Session<B: Backend, D: Driver> {
     delivered: u64,
     /// Input came while a frame was on its way: drawn as soon as it has arrived.
     held_input: bool,
+    /// The file rewritten with the screen's share string whenever it changes
+    /// (`explore --broadcast`), and the string last written.
+    pub broadcast: Option<std::path::PathBuf>,
+    broadcast_last: String,
     last_frame: Option<Instant>,
     /// [`Session::written`] at the end of the last frame.
     written_before: u64,
@@ -354,6 +365,8 @@ where
             sent: 0,
             delivered: 0,
             held_input: false,
+            broadcast: None,
+            broadcast_last: String::new(),
             last_frame: None,
             written_before: 0,
             suspend_requested: false,
@@ -421,6 +434,21 @@ where
                                 .file_name()
                                 .map(|n| n.to_string_lossy().into_owned());
                             format!("wrote preset {}", written.display())
+                        })
+                        .map_err(|e| event::Failure::Write {
+                            path: path.clone(),
+                            reason: e.to_string(),
+                        });
+                    self.app.update(Event::Done(res));
+                }
+                Command::WriteShare { path, text } => {
+                    let res = write_new(&path, format!("{text}\n").as_bytes())
+                        .map(|written| {
+                            format!(
+                                "share string ({} characters, explore --open or snapshot --open rebuild this screen) written to {}: {text}",
+                                text.chars().count(),
+                                written.display()
+                            )
                         })
                         .map_err(|e| event::Failure::Write {
                             path: path.clone(),
@@ -518,7 +546,30 @@ where
         }
         self.held_input = false;
         self.last_frame = Some(Instant::now());
+        self.broadcast();
         Ok(())
+    }
+
+    /// Rewrites the broadcast file ([`Session::broadcast`]) atomically when the screen's
+    /// share string changed (while the run runs, only what the user does changes it: its
+    /// followers run along); a failure is said once, and tried again at the next change.
+    fn broadcast(&mut self) {
+        let Some(path) = &self.broadcast else {
+            return;
+        };
+        let text = share::encode(&self.app.share(true));
+        if text == self.broadcast_last {
+            return;
+        }
+        let res = crate::artifacts::atomic::write_atomic(path, format!("{text}\n").as_bytes());
+        self.broadcast_last = text;
+        if let Err(e) = res {
+            let path = path.clone();
+            self.app.update(Event::Done(Err(event::Failure::Write {
+                path,
+                reason: e.to_string(),
+            })));
+        }
     }
 
     /// Runs until the user quits or the events end. Paused, it sleeps on the next event;
@@ -635,6 +686,41 @@ fn signal_loop(mut signals: Signals, tx: SyncSender<Event>) -> io::Result<()> {
 /// terminal window gone). The thread sleeps in poll(2) on standard input, which the explorer
 /// requires to be the terminal, asking for no event, so only a hang-up or an error wakes it.
 /// crossterm cannot say so itself: its reader retries a hung-up terminal's EIO forever.
+/// How often the followed file is looked at: 4 times a second.
+pub const FOLLOW_POLL: Duration = Duration::from_millis(250);
+
+/// Sends the followed file's text ([`Event::Shared`]) whenever it changed: its
+/// modification time, length and inode are looked at every [`FOLLOW_POLL`] (no inotify:
+/// the file may sit on a shared folder, where only polling sees another machine's writes).
+/// The broadcaster replaces it atomically, so a read sees a whole string.
+fn follow_watch(path: std::path::PathBuf, tx: SyncSender<Event>) -> io::Result<()> {
+    use std::os::unix::fs::MetadataExt as _;
+    std::thread::Builder::new()
+        .name("poromix-follow".into())
+        .spawn(move || {
+            let mut seen = None;
+            let mut last = String::new();
+            loop {
+                if let Ok(m) = std::fs::metadata(&path) {
+                    let stamp = (m.modified().ok(), m.len(), m.ino());
+                    if seen != Some(stamp) {
+                        seen = Some(stamp);
+                        if let Ok(text) = std::fs::read_to_string(&path)
+                            && text != last
+                        {
+                            last.clone_from(&text);
+                            if tx.send(Event::Shared(text)).is_err() {
+                                return;
+                            }
+                        }
+                    }
+                }
+                std::thread::sleep(FOLLOW_POLL);
+            }
+        })?;
+    Ok(())
+}
+
 fn hangup_watch(tx: SyncSender<Event>) -> io::Result<()> {
     use std::os::fd::AsRawFd;
     let fd = io::stdin().as_raw_fd();
@@ -723,6 +809,16 @@ pub struct Opening {
     pub lesson: Option<crate::lesson::Lesson>,
     /// A preset run beside each one (`--compare`), the `--set`s applied to it too.
     pub compare: Option<Preset>,
+    /// The lesson's scene it opens on (from 0).
+    pub scene: usize,
+    /// A screen to open (`--open`, or the followed file's at the start): its run, lesson,
+    /// view and day, over the four above (which it was made from).
+    pub share: Option<share::Opened>,
+    /// Rewrite this file with the screen's share string whenever it changes
+    /// (`--broadcast`).
+    pub broadcast: Option<std::path::PathBuf>,
+    /// Follow the explorer that broadcasts to this file (`--follow`).
+    pub follow: Option<std::path::PathBuf>,
 }
 
 /// How the explorer meets its terminal (`explore`'s flags).
@@ -772,6 +868,10 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
         sets,
         lesson,
         compare,
+        scene,
+        share,
+        broadcast,
+        follow,
     } = opening;
     let params = overrides::apply(&preset.params, &sets)?;
     if let Some(refused) = crate::sim::cost::refusal(&params) {
@@ -792,12 +892,22 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
         paused: launch.paused || lesson.is_some(),
         sets,
         lesson,
+        scene,
         compare,
         mouse: launch.mouse,
         ..Options::default()
     };
     let mouse = launch.mouse;
-    let app = App::new(preset, options);
+    let mut app = App::new(preset, options);
+    if let Some(o) = &share {
+        app.set_up_share(o);
+    }
+    app.following = follow.clone().map(|file| app::Following {
+        file,
+        on: true,
+        latest: None,
+        message: None,
+    });
     let worker = app.worker(app.paused, Speed::LADDER[app.control.speed_index])?;
     let signals = ending_signals()?;
     let guard = Restore;
@@ -815,10 +925,11 @@ pub fn run(opening: Opening, launch: &Launch) -> Result<(), Box<dyn Error>> {
     let acks = crossterm::cursor::position()
         .is_ok()
         .then(|| Arc::new(link::Acks::default()));
-    let driver = ThreadedDriver::spawn(worker, signals, acks.clone())?;
+    let driver = ThreadedDriver::spawn(worker, signals, acks.clone(), follow)?;
     let mut session = Session::new(terminal, app, driver);
     session.written = Some(written);
     session.acks = acks;
+    session.broadcast = broadcast;
     if mouse {
         mouse_crossterm(&mut session.terminal, true)?;
     }

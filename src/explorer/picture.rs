@@ -90,6 +90,12 @@ pub fn headless(
     if reveal {
         app.reveal_scene();
     }
+    run_headless(app, day)
+}
+
+/// `app` (made, not started: its worker is made here) run headless to its own day (a
+/// scene's, a share string's) or else to `day`, as [`headless`] runs it, paused there.
+pub fn run_headless(mut app: App, day: f64) -> Result<App, SetupError> {
     let day = app.run_to.unwrap_or(day);
     let mut worker = app.worker(true, Speed::Max)?;
     worker.handle(super::event::SimCommand::RunTo(day));

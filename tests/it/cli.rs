@@ -2034,3 +2034,89 @@ fn explore_refuses_compare_with_a_lesson() {
         "{stderr}"
     );
 }
+
+/// `snapshot --open` draws the screen a share string describes: the same text as the
+/// snapshot of the same preset, changes, day, field and view; and the same string gives
+/// the same picture twice.
+#[test]
+fn snapshot_open_draws_the_screen_of_a_share_string() {
+    use poromix::explorer::app::{App, Options, View};
+    use poromix::explorer::share;
+    use poromix::sim::Field;
+    let mut app = App::new(
+        poromix::presets::builtin("static-ic1-kg2-csat").unwrap(),
+        Options::default(),
+    );
+    app.params.cells.k_g = 2e-6;
+    app.field = Field::PhiN;
+    app.view = View::Profiles;
+    let mut s = app.share(false);
+    s.t = Some(7.5);
+    let text = share::encode(&s);
+    assert!(text.len() < 300, "{text}");
+    let draw = |args: &[&str]| {
+        let out = poromix()
+            .args(["snapshot", "--size", "80x24", "--out", "-"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let opened = draw(&["--open", &text]);
+    let by_hand = draw(&[
+        "static-ic1-kg2-csat",
+        "--set",
+        "cells.k_g=2e-6",
+        "--day",
+        "7.5",
+        "--field",
+        "phi_n",
+        "--profiles",
+    ]);
+    assert_eq!(opened, by_hand);
+    assert!(opened.contains("t = 7.50 / 30 days"), "{opened}");
+    assert_eq!(draw(&["--open", &text]), opened);
+}
+
+/// A damaged share string, one of another version and one whose builtin has changed are
+/// refused with exit 2 and the reason, by `snapshot --open` and `explore --open` alike
+/// (before the terminal is touched).
+#[test]
+fn damaged_share_strings_are_refused_with_exit_2() {
+    let good = {
+        use poromix::explorer::app::{App, Options};
+        let app = App::new(
+            poromix::presets::builtin("static-ic1-kg2-csat").unwrap(),
+            Options::default(),
+        );
+        poromix::explorer::share::encode(&app.share(false))
+    };
+    let mut truncated = good.clone();
+    truncated.truncate(good.len() - 5);
+    let mut changed = good.clone().into_bytes();
+    let k = changed.len() / 2;
+    changed[k] = if changed[k] == b'A' { b'B' } else { b'A' };
+    let changed = String::from_utf8(changed).unwrap();
+    for (bad, says) in [
+        ("hello", "not a share string"),
+        ("pmx9:AAAA", "format version 9"),
+        ("pmx1:***", "damaged"),
+        (truncated.as_str(), "share string"),
+        (changed.as_str(), "share string"),
+    ] {
+        for cmd in [
+            vec!["snapshot", "--open", bad, "--out", "-"],
+            vec!["explore", "--open", bad],
+        ] {
+            poromix().args(&cmd).assert().code(2).stderr(
+                predicate::str::contains("--open: share string")
+                    .and(predicate::str::contains(says)),
+            );
+        }
+    }
+}

@@ -166,9 +166,14 @@ impl App {
                 if let Some(last) = snapshots.into_iter().last() {
                     if self.run_to.is_some_and(|d| last.t_days >= d - 1e-9) {
                         self.run_to = None;
-                        // "running to day …" is done.
+                        // "running to day …" is done (a follower shows the broadcaster's
+                        // line again: it went to the day, the broadcaster was there).
                         if self.message.as_ref().is_some_and(|m| !m.error) {
-                            self.message = None;
+                            self.message = self
+                                .following
+                                .as_ref()
+                                .filter(|f| f.on)
+                                .and_then(|f| f.message.clone());
                         }
                     }
                     self.latest = Some(last);

@@ -211,6 +211,21 @@ pub fn render(app: &App, frame: &mut Frame, area: Rect, screen_h: u16) {
             vec![Span::raw(format!("heatmap {}", app.field.name(app.ascii)))],
         ),
     ];
+    // Following a broadcasting explorer (`explore --follow`): said beside the run's state.
+    if let Some(f) = &app.following {
+        let (text, rgb) = if f.on {
+            ("following", RUNNING_RGB)
+        } else {
+            ("paused following (F)", WARNING_RGB)
+        };
+        l2.insert(
+            1,
+            part(
+                0,
+                vec![Span::styled(text, c.fg(rgb).add_modifier(Modifier::BOLD))],
+            ),
+        );
+    }
     if app.figure {
         // The figure's title: the preset and the time (and the length), not the session's
         // internals (name of the program, step, iterations, run state, speed).
