@@ -316,6 +316,7 @@ impl App {
         // A message stays until the next key on the main screen (which may say another).
         if self.display.overlay == Overlay::None {
             self.message = None;
+            self.display.share_shown = None;
         }
         // Ctrl keys act everywhere, overlays included; Ctrl-C quits at once.
         match keymap::ctrl_action(&key) {

@@ -445,9 +445,9 @@ where
                     let res = write_new(&path, format!("{text}\n").as_bytes())
                         .map(|written| {
                             format!(
-                                "share string ({} characters, explore --open or snapshot --open rebuild this screen) written to {}: {text}",
-                                text.chars().count(),
-                                written.display()
+                                "wrote {}: the share string below ({} characters; explore --open or snapshot --open rebuild this screen)",
+                                written.display(),
+                                text.chars().count()
                             )
                         })
                         .map_err(|e| event::Failure::Write {

@@ -3183,3 +3183,51 @@ fn every_builtin_lesson_scene_at_80x24_from_the_fixture() {
         }
     }
 }
+
+/// `y`: the footer shows the screen's share string, whole, in lines of the screen's width,
+/// and the file the header names holds it; it opens to this run's parameters, field and
+/// day. The next key puts the keys back.
+#[test]
+fn y_shows_the_share_string_in_the_footer_and_writes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // A builtin, unchanged: carried by its name (a preset file's whole text may not fit the
+    // four lines, and ends in `…`; its file has it whole).
+    let mut s = session_with(
+        presets::builtin(presets::DEFAULT_PRESET).unwrap(),
+        80,
+        24,
+        ColorMode::NoColor,
+        dir.path().to_path_buf(),
+    );
+    key(&mut s, 'h');
+    advance(&mut s, 30);
+    key(&mut s, ' ');
+    key(&mut s, 'y');
+    let screen = text(buffer(&s));
+    let lines: Vec<&str> = screen.lines().collect();
+    let footer: String = lines
+        .iter()
+        .skip_while(|l| !l.starts_with("pmx1:"))
+        .map(|l| l.trim_end())
+        .collect();
+    let written: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(written.len(), 1, "{written:?}");
+    let path = written[0].as_ref().unwrap().path();
+    let file = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(file.trim(), footer, "{screen}");
+    // The header names the file (as far as the width goes).
+    let named = format!("wrote {}", path.display());
+    assert!(
+        lines.iter().any(|l| {
+            let l = l.trim_end().trim_end_matches('…');
+            l.len() > 20 && (l.starts_with(&named) || named.starts_with(l))
+        }),
+        "{screen}"
+    );
+    let o = poromix::explorer::share::open_text(&footer).unwrap();
+    assert_eq!(o.params, s.app.params);
+    assert_eq!(o.field, s.app.field);
+    assert_eq!(o.share.t, Some(s.app.latest_t()));
+    key(&mut s, 'h');
+    assert!(!text(buffer(&s)).contains("pmx1:"));
+}

@@ -256,6 +256,7 @@ impl App {
         match action {
             Action::Share => {
                 let text = share::encode(&self.share(false));
+                self.display.share_shown = Some(text.clone());
                 let name = format!("{}-day{:.1}.share.txt", self.file_stem(), self.view_t());
                 vec![Command::WriteShare {
                     path: self.out_dir.join(name),

@@ -44,6 +44,8 @@ pub struct ViewState {
     pub independent_scales: bool,
     /// Two runs on a screen with room for one heatmap: B's is shown instead of A's (`c`).
     pub show_compared: bool,
+    /// The share string `y` made, shown in the footer until the next key.
+    pub share_shown: Option<String>,
 }
 
 impl Default for ViewState {
@@ -60,6 +62,7 @@ impl Default for ViewState {
             bookmarks: Vec::new(),
             independent_scales: false,
             show_compared: false,
+            share_shown: None,
         }
     }
 }

@@ -84,8 +84,32 @@ fn locked(app: &App) -> bool {
     app.locked_range(app.field).is_some()
 }
 
-/// Rows the footer needs at `width` (at most [`MAX_LINES`]).
+/// The most lines a share string takes in the footer (`y`); a longer one (a preset file's
+/// whole text) ends in `…`, and its file has it whole.
+pub(crate) const SHARE_LINES: usize = 4;
+
+/// The share string `text` in lines of `width` characters (it is ASCII), at most
+/// [`SHARE_LINES`], the last ending in `…` when it is cut.
+fn share_lines(text: &str, width: u16) -> Vec<String> {
+    let width = usize::from(width.max(2));
+    let chars: Vec<char> = text.chars().collect();
+    let mut lines: Vec<String> = chars.chunks(width).map(|c| c.iter().collect()).collect();
+    if lines.len() > SHARE_LINES {
+        lines.truncate(SHARE_LINES);
+        if let Some(last) = lines.last_mut() {
+            last.pop();
+            last.push('…');
+        }
+    }
+    lines
+}
+
+/// Rows the footer needs at `width` (at most [`MAX_LINES`], or [`SHARE_LINES`] while it
+/// shows a share string).
 pub fn height(app: &App, width: u16) -> u16 {
+    if let Some(text) = &app.display.share_shown {
+        return share_lines(text, width).len().clamp(1, SHARE_LINES) as u16;
+    }
     layout(width, locked(app), app.screen.mouse)
         .len()
         .clamp(1, MAX_LINES) as u16
@@ -93,6 +117,14 @@ pub fn height(app: &App, width: u16) -> u16 {
 
 pub fn render(app: &App, frame: &mut Frame, area: Rect) {
     let c = app.screen.colors;
+    if let Some(text) = &app.display.share_shown {
+        let lines: Vec<Line> = share_lines(text, area.width)
+            .into_iter()
+            .map(|l| Line::from(Span::styled(l, c.key())))
+            .collect();
+        frame.render_widget(Paragraph::new(lines), area);
+        return;
+    }
     let lines: Vec<Line> = layout(area.width, locked(app), app.screen.mouse)
         .into_iter()
         .map(|entries| {
@@ -138,6 +170,17 @@ mod tests {
                 }
             }
         }
+        // A share string: whole lines of the width, at most four, the last cut with `…`.
+        let text = format!("pmx1:{}", "a".repeat(200));
+        let lines = share_lines(&text, 80);
+        assert_eq!(
+            lines.iter().map(String::len).collect::<Vec<_>>(),
+            [80, 80, 45]
+        );
+        assert_eq!(lines.concat(), text);
+        let long = share_lines(&"b".repeat(1000), 80);
+        assert_eq!(long.len(), SHARE_LINES);
+        assert!(long[3].ends_with('…') && long[3].chars().count() == 80);
         // Wide: everything, one line.
         let wide = layout(300, false, false);
         assert_eq!(wide.len(), 1);
