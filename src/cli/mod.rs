@@ -295,8 +295,14 @@ pub struct ReproduceArgs {
 pub struct SweepArgs {
     /// Preset name or TOML file.
     pub target: String,
-    /// A key and its values, e.g. `cells.k_g=1e-7,1e-6,1e-5` (repeatable: Cartesian product).
-    #[arg(long = "vary", value_name = "KEY=V1,V2,...", required = true)]
+    /// A key and its values, e.g. `cells.k_g=1e-7,1e-6,1e-5`, or N values from LO to HI,
+    /// `KEY=LO:HI:N`, evenly in their logarithm with `:log`, e.g. `cells.k_g=1e-7:1e-5:5:log`
+    /// (repeatable: Cartesian product).
+    #[arg(
+        long = "vary",
+        value_name = "KEY=V1,V2,...|KEY=LO:HI:N[:log]",
+        required = true
+    )]
     pub vary: Vec<String>,
     /// Output directory: one folder per combination plus index.csv.
     #[arg(long)]

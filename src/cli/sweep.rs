@@ -12,14 +12,22 @@ use crate::study::runner;
 use crate::study::sweep::{self as sw, PlannedRun, Sweep, SweepError, SweepPlan, Vary};
 use std::fmt::Write as _;
 
-/// Parses `key=v1,v2,...`.
-pub(crate) fn parse_vary(raw: &str) -> Result<Vary, CliError> {
+/// The forms of a sweep's `--vary`, for its messages.
+const FORMS: &str = "KEY=V1,V2,... (e.g. cells.k_g=1e-7,1e-5) or KEY=LO:HI:N[:log] (N values from LO to HI, e.g. cells.k_g=1e-7:1e-5:5:log)";
+
+/// Parses `key=v1,v2,...`, or `key=LO:HI:N[:log|:lin]` ([`range_values`]) checked against
+/// `base` (the preset with the `--set`s) as `sensitivity` checks its ranges.
+pub(crate) fn parse_vary(raw: &str, base: &crate::Params) -> Result<Vary, CliError> {
     let Some((key, values)) = raw.split_once('=') else {
-        return Err(CliError::input(format!(
-            "--vary `{raw}`: expected KEY=V1,V2,..., e.g. cells.k_g=1e-7,1e-5"
-        )));
+        return Err(CliError::input(format!("--vary `{raw}`: expected {FORMS}")));
     };
     let key = key.trim();
+    if values.contains(':') && !values.contains(',') {
+        return Ok(Vary {
+            key: key.to_string(),
+            values: range_values(raw, key, values, base)?,
+        });
+    }
     if schema::doc(key).is_none() {
         // Let the --set machinery word the unknown-key error.
         overrides::apply(
@@ -44,7 +52,7 @@ pub(crate) fn parse_vary(raw: &str) -> Result<Vary, CliError> {
     if let Some(bad) = values.iter().find(|v| overrides::toml_value(v).is_none()) {
         let allowed = schema::doc(key).map_or(String::new(), |d| d.allowed());
         return Err(CliError::input(format!(
-            "--vary {key}: {} is not a TOML value (allowed: {allowed})",
+            "--vary {key}: {} is not a TOML value (allowed: {allowed}; the forms: {FORMS})",
             super::escape(bad)
         )));
     }
@@ -52,6 +60,60 @@ pub(crate) fn parse_vary(raw: &str) -> Result<Vary, CliError> {
         key: key.to_string(),
         values,
     })
+}
+
+/// The `N` values of `LO:HI:N[:log|:lin]` (`raw` is the whole `--vary`, `key` its key):
+/// evenly spaced from LO to HI, both included, or evenly in their logarithm with `:log`
+/// (`1e-7:1e-5:3:log` is 1e-7, 1e-6, 1e-5); whole numbers for a count key (each once).
+/// LO and HI are checked as `sensitivity` checks its ranges.
+fn range_values(
+    raw: &str,
+    key: &str,
+    values: &str,
+    base: &crate::Params,
+) -> Result<Vec<String>, CliError> {
+    let bad = |why: String| CliError::input(format!("--vary {raw}: {why}"));
+    let parts: Vec<&str> = values.split(':').map(str::trim).collect();
+    let (range, n) = match parts.as_slice() {
+        [lo, hi, n] => (format!("{lo}:{hi}"), *n),
+        [lo, hi, n, spacing] => (format!("{lo}:{hi}:{spacing}"), *n),
+        [_, _] => {
+            return Err(bad(format!(
+                "a range needs the number of values, KEY=LO:HI:N[:log] (LO:HI[:log] alone is sensitivity's form; the forms: {FORMS})"
+            )));
+        }
+        _ => return Err(bad(format!("expected {FORMS}"))),
+    };
+    let n: usize = n
+        .parse()
+        .ok()
+        .filter(|n| (2..=10_000).contains(n))
+        .ok_or_else(|| bad(format!("N `{n}` is not a whole number from 2 to 10000")))?;
+    let r = schema::parse_key_range(&format!("{key}={range}"), base, None)
+        .map_err(|why| bad(why.to_string()))?;
+    let count = matches!(base.get(r.key), schema::Value::Count(_));
+    let mut out: Vec<String> = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = i as f64 / (n - 1) as f64;
+        let v = match i {
+            0 => r.lo,
+            _ if i == n - 1 => r.hi,
+            _ if r.log => 10f64.powf(r.lo.log10() + t * (r.hi.log10() - r.lo.log10())),
+            _ => r.lo + t * (r.hi - r.lo),
+        };
+        let text = if count {
+            format!("{}", v.round())
+        } else {
+            schema::Value::Real(v).text()
+        };
+        if out.contains(&text) {
+            return Err(bad(format!(
+                "{n} values give {text} twice (a count key takes whole numbers): give fewer"
+            )));
+        }
+        out.push(text);
+    }
+    Ok(out)
 }
 
 /// Quotes `s` for a shell when needed, always on one line: text with a control character
@@ -99,10 +161,11 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     runner::check_field_every(args.fields.field_every_hours)?;
     let preset = load_target(&args.target)?;
     let base = args.overrides.parse()?;
+    let base_params = overrides::apply(&preset.params, &base)?;
     let varies = args
         .vary
         .iter()
-        .map(|v| parse_vary(v))
+        .map(|v| parse_vary(v, &base_params))
         .collect::<Result<Vec<_>, _>>()?;
     for (i, v) in varies.iter().enumerate() {
         if varies[..i].iter().any(|w| w.key == v.key) {
@@ -223,7 +286,40 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_range_gives_n_values_evenly_or_evenly_in_their_logarithm() {
+        let base = crate::Params::default();
+        let v = |raw: &str| parse_vary(raw, &base).map(|v| v.values);
+        assert_eq!(
+            v("cells.k_g=1e-7:1e-5:3:log").unwrap(),
+            ["1e-7", "1e-6", "1e-5"]
+        );
+        assert_eq!(
+            v("time.dt_hours=0.25:1:4").unwrap(),
+            ["0.25", "0.5", "0.75", "1"]
+        );
+        assert_eq!(
+            v("domain.elements=50:200:4").unwrap(),
+            ["50", "100", "150", "200"]
+        );
+        // Sensitivity's form, without N: the forms are named.
+        let e = v("cells.k_g=1e-6:1e-5").unwrap_err().to_string();
+        assert!(
+            e.contains("needs the number of values") && e.contains("LO:HI:N"),
+            "{e}"
+        );
+        let e = v("cells.k_g=1e-6:1e-5:1").unwrap_err().to_string();
+        assert!(e.contains("from 2 to 10000"), "{e}");
+        let e = v("cells.k_g=0:1e-5:3:log").unwrap_err().to_string();
+        assert!(e.contains("LO > 0"), "{e}");
+        let e = v("domain.elements=10:11:5").unwrap_err().to_string();
+        assert!(e.contains("twice"), "{e}");
+        let e = v("cells.k_g=1e-6;1e-5").unwrap_err().to_string();
+        assert!(e.contains("LO:HI:N"), "{e}");
+    }
+
+    #[test]
     fn values_are_parsed_and_quoted() {
+        let parse_vary = |raw: &str| parse_vary(raw, &crate::Params::default());
         let v = parse_vary("time.dt_hours=1, 0.5 ,0.25").unwrap();
         assert_eq!(v.values, ["1", "0.5", "0.25"]);
         assert!(

@@ -190,8 +190,21 @@ pub fn parse_factor(raw: &str, base: &Params) -> Result<Factor, DesignError> {
             ))),
         };
     }
-    let r = schema::parse_key_range(raw, base, None)
-        .map_err(|why| DesignError(format!("--vary {raw}: {why}")))?;
+    let r = schema::parse_key_range(raw, base, None).map_err(|why| {
+        // A list of values, or a count of them: sweep's forms.
+        let count = |r: &str| {
+            r.split(':')
+                .nth(2)
+                .is_some_and(|n| n.trim().parse::<usize>().is_ok())
+        };
+        let sweep = raw.contains(',') || raw.split_once('=').is_some_and(|(_, r)| count(r));
+        let hint = if sweep {
+            " (KEY=V1,V2,... and KEY=LO:HI:N[:log] are sweep's forms; sensitivity samples a range, KEY=LO:HI[:log])"
+        } else {
+            ""
+        };
+        DesignError(format!("--vary {raw}: {why}{hint}"))
+    })?;
     Ok(Factor {
         key: r.key.name().to_string(),
         lo: r.lo,

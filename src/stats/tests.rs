@@ -44,6 +44,9 @@ fn factors_are_checked_against_the_schema() {
         ("initial.a_n=0.5:1.5", "out of range"),
         ("mechanics.growth_law=1:2", "named option"),
         ("initial.a_n=0.1:0.999", "with the other parameters"),
+        // Sweep's forms, a list and a count of values, are named as sweep's.
+        ("cells.k_g=1e-7,1e-5", "sweep's forms"),
+        ("cells.k_g=1e-7:1e-5:5:log", "sweep's forms"),
     ] {
         let e = parse_factor(bad, &p).unwrap_err().to_string();
         assert!(e.contains(says), "{bad}: {e}");
