@@ -66,7 +66,7 @@ impl Default for Domain {
     }
 }
 
-/// `[time]`: backward-Euler step and final time.
+/// `[time]`: time step, final time and the time discretisation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
@@ -74,6 +74,10 @@ pub struct Time {
     pub dt_hours: f64,
     /// T_end, days. **\[choice\]** 30 days.
     pub end_days: f64,
+    /// The time discretisation, see [`TimeScheme`] (MODEL.md §11). Written to a summary
+    /// only when it is not the default, so that backward-Euler outputs keep their bytes.
+    #[serde(skip_serializing_if = "TimeScheme::is_euler")]
+    pub scheme: TimeScheme,
 }
 
 impl Default for Time {
@@ -81,7 +85,29 @@ impl Default for Time {
         Self {
             dt_hours: 1.0,
             end_days: 30.0,
+            scheme: TimeScheme::Euler,
         }
+    }
+}
+
+/// How every time derivative is discretised (MODEL.md §11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeScheme {
+    /// **\[choice, default\]** Backward Euler: (yⁿ⁺¹ − yⁿ)/Δt, first order.
+    #[default]
+    Euler,
+    /// Variable-step BDF2: (a₀ yⁿ⁺¹ + a₁ yⁿ + a₂ yⁿ⁻¹)/Δtₙ with ω = Δtₙ/Δtₙ₋₁,
+    /// a₀ = (1 + 2ω)/(1 + ω), a₁ = −(1 + ω), a₂ = ω²/(1 + ω); second order where the
+    /// solution is smooth. The first step, the substep after a halving, the first step after
+    /// a protocol step that changes Δt and the shortened last step are backward Euler.
+    Bdf2,
+}
+
+impl TimeScheme {
+    /// True for [`TimeScheme::Euler`] (serde's `skip_serializing_if`).
+    pub fn is_euler(&self) -> bool {
+        *self == TimeScheme::Euler
     }
 }
 
@@ -478,6 +504,7 @@ named!(LinearSolver { "condensed" => Condensed, "sparse-lu" => SparseLu });
 named!(Acceleration { "anderson" => Anderson, "none" => None });
 named!(InitialIterate { "extrapolated" => Extrapolated, "previous" => Previous });
 named!(SwitchTiming { "lagged" => Lagged, "implicit" => Implicit });
+named!(TimeScheme { "euler" => Euler, "bdf2" => Bdf2 });
 
 /// One step of a protocol: from the first step boundary at or after `day`, the keys of
 /// `set` take their values (the others keep theirs).
@@ -618,7 +645,13 @@ impl Params {
             SwitchTiming::Lagged => "lagged switches (solver.switch_timing = \"lagged\")",
             SwitchTiming::Implicit => "implicit switches (solver.switch_timing = \"implicit\")",
         };
-        format!("{kinematics}, {timing}")
+        match self.time.scheme {
+            // Backward Euler, the default, is not named (reports keep their text).
+            TimeScheme::Euler => format!("{kinematics}, {timing}"),
+            TimeScheme::Bdf2 => {
+                format!("{kinematics}, {timing}, BDF2 in time (time.scheme = \"bdf2\")")
+            }
+        }
     }
 
     /// r̄ = (isotropy threshold)/μ, the dimensionless threshold of the isotropy switch.

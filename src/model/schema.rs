@@ -7,7 +7,7 @@
 use crate::model::Params;
 use crate::model::params::{
     Acceleration, GrowthLawKind, InflowConvention, InitialIterate, Kinematics, LinearSolver, Named,
-    OxygenWallFlux, SwitchTiming,
+    OxygenWallFlux, SwitchTiming, TimeScheme,
 };
 pub use crate::model::units::Unit;
 use std::fmt;
@@ -316,9 +316,13 @@ pub const KEYS: &[KeyDoc] = &[
         time.dt_hours,
         Unit::Hour,
         Range::UpTo(0.0, 1e6),
-        "Δt, backward-Euler time step (the last step is shortened to land on end_days)"
+        "Δt, time step (the last step is shortened to land on end_days)"
     ),
     real!(time.end_days, Unit::Day, Range::UpTo(0.0, 1e8), "T_end, final time", also "at most 1e7 steps of time.dt_hours"),
+    choice!(
+        time.scheme: TimeScheme,
+        "time discretisation of every time derivative: backward Euler (first order), or variable-step BDF2 (second order where the solution is smooth; its first step, the substep after a halving, the step after a change of dt_hours and a shortened last step are Euler); MODEL.md §11"
+    ),
     real!(
         culture.traction,
         Unit::DynePerSquareCentimetre,

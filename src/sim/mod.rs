@@ -1,5 +1,5 @@
-//! The simulation: backward Euler in time with the fixed point of MODEL.md §6, step
-//! halving on failure, and owned snapshots. Deterministic: the same parameters give
+//! The simulation: backward Euler (or BDF2, MODEL.md §11) in time with the fixed point of
+//! MODEL.md §6, step halving on failure, and owned snapshots. Deterministic: the same parameters give
 //! the same bits.
 
 pub mod cost;
@@ -68,6 +68,8 @@ pub struct Simulation {
     /// The mixing the next substep starts with when not the cautious default: the
     /// persistent one once a substep needed it to converge.
     start_mixing: Option<Mixing>,
+    /// Accepted substeps so far taken by backward Euler and by BDF2 (MODEL.md §11).
+    substeps_by_scheme: [u64; 2],
 }
 
 /// H_r and H_c of `state`'s own r and c under the thresholds of `params`: the switches
@@ -125,6 +127,7 @@ impl Simulation {
             anisotropic_s: vec![0.0; mesh_nodes],
             step_anisotropic_s: vec![0.0; mesh_nodes],
             start_mixing: None,
+            substeps_by_scheme: [0, 0],
         })
     }
 
@@ -170,6 +173,8 @@ impl Simulation {
                 self.total_steps =
                     self.steps + step_count(next.end_seconds() - now, next.dt_seconds());
                 self.substep_s = self.substep_s.min(next.dt_seconds());
+                // BDF2 restarts with a backward-Euler step on the new grid (MODEL.md §11).
+                self.stepper.restart_scheme();
             }
             self.params = next;
             if changed {
@@ -208,6 +213,13 @@ impl Simulation {
         self.resolved = crate::model::protocol::resolve(&params)?;
         self.params.protocol = params.protocol;
         Ok(())
+    }
+
+    /// Accepted substeps so far by scheme: (backward Euler, BDF2). With `time.scheme =
+    /// "euler"` every one is Euler; with `"bdf2"` the Euler ones are the restarts of
+    /// MODEL.md §11 (the first step, halved substeps, a change of Δt, a shortened last step).
+    pub fn substeps_by_scheme(&self) -> (u64, u64) {
+        (self.substeps_by_scheme[0], self.substeps_by_scheme[1])
     }
 
     /// The mesh.
@@ -288,6 +300,10 @@ impl Simulation {
         } else {
             self.params.dt_seconds()
         };
+        if dt < self.params.dt_seconds() * (1.0 - 1e-9) {
+            // The shortened last step: BDF2 restarts with backward Euler (MODEL.md §11).
+            self.stepper.restart_scheme();
+        }
         let min_dt = self.min_substep_s();
         let freeze_after = self.params.solver.freeze_after;
         let mut start = std::mem::take(&mut self.substep_start);
@@ -322,6 +338,7 @@ impl Simulation {
                     report.increment = conv.increment;
                     report.substeps += 1;
                     report.min_dt_s = report.min_dt_s.min(this);
+                    self.substeps_by_scheme[usize::from(self.stepper.last_was_bdf2())] += 1;
                     self.stepper.accept(&mut start, this);
                     for (t, &a) in self.step_anisotropic_s.iter_mut().zip(&start.anisotropic) {
                         *t += if a { this } else { 0.0 };
@@ -369,6 +386,8 @@ impl Simulation {
                     }
                     report.halvings += 1;
                     sub = 0.5 * this;
+                    // The halved substep is backward Euler; BDF2 resumes after it (§11).
+                    self.stepper.restart_scheme();
                 }
             }
         }

@@ -1,4 +1,5 @@
-//! One backward-Euler step by the fixed-point map of MODEL.md §6, for either kinematics:
+//! One backward-Euler step by the fixed-point map of MODEL.md §6 (or a BDF2 step written as
+//! one, §11), for either kinematics:
 //! the small-strain model on the fixed mesh x (§2, §6) or its finite-strain material form
 //! on the mesh X (§9). Both share the map's structure, the condensed (u, p) solver and the
 //! Scharfetter–Gummel transport; the finite form changes the element coefficients of
@@ -11,6 +12,7 @@ use super::state::State;
 use crate::model::laws::{self, GrowthLaw};
 use crate::model::params::{
     Acceleration, InitialIterate, Kinematics, LinearSolver, Oxygen, OxygenWallFlux, Params,
+    TimeScheme,
 };
 use crate::numerics::Mesh;
 use crate::numerics::anderson::Anderson;
@@ -149,7 +151,44 @@ pub(crate) struct Stepper {
     /// How many of `history` are usable: 0 on the first step and after a failed attempt
     /// (a retry starts at Uⁿ), then one more per accepted substep.
     history_len: usize,
+    /// `time.scheme = "bdf2"` (MODEL.md §11): the previous time level is kept.
+    bdf2: bool,
+    /// Uⁿ⁻¹, the start of the last accepted substep (BDF2 only), and that substep's
+    /// length Δtₙ₋₁, s; `previous_valid` is false until a substep is accepted and after
+    /// [`Self::restart_scheme`] (the next substep is then backward Euler).
+    previous: State,
+    previous_dt: f64,
+    previous_valid: bool,
+    /// The BDF2 step as a backward-Euler one: the state Y* = wₙ Yⁿ + wₙ₋₁ Yⁿ⁻¹ whose
+    /// difference quotient (Y − Y*)/(Δt/a₀) is BDF2's derivative (the mass-weighted
+    /// contents under finite strain), with Uⁿ's switches (MODEL.md §11).
+    derivative_old: State,
+    /// Per element, the old Green strain of the viscous rate η ∂E/∂t under finite strain:
+    /// Eⁿ (Euler) or wₙ Eⁿ + wₙ₋₁ Eⁿ⁻¹ (BDF2).
+    strain_old: Vec<f64>,
+    /// Whether the last solved step was BDF2.
+    last_bdf2: bool,
 }
+
+/// The variable-step BDF2 coefficients of MODEL.md §11 for ω = Δtₙ/Δtₙ₋₁: a₀ = (1 + 2ω)/(1 + ω),
+/// a₁ = −(1 + ω), a₂ = ω²/(1 + ω), so that (a₀ yⁿ⁺¹ + a₁ yⁿ + a₂ yⁿ⁻¹)/Δtₙ approximates
+/// y′(tⁿ⁺¹) to second order.
+pub fn bdf2_coefficients(omega: f64) -> [f64; 3] {
+    let w1 = 1.0 + omega;
+    [(1.0 + 2.0 * omega) / w1, -w1, omega * omega / w1]
+}
+
+/// BDF2 as backward Euler: (a₀ y + a₁ yⁿ + a₂ yⁿ⁻¹)/Δt = (y − y*)/(Δt/a₀) with
+/// y* = wₙ yⁿ + wₙ₋₁ yⁿ⁻¹, wₙ = −a₁/a₀ = (1 + ω)²/(1 + 2ω), wₙ₋₁ = −a₂/a₀ = −ω²/(1 + 2ω)
+/// (wₙ + wₙ₋₁ = 1). Returns (Δt/a₀, wₙ, wₙ₋₁).
+pub fn bdf2_as_euler(dt: f64, omega: f64) -> (f64, f64, f64) {
+    let [a0, a1, a2] = bdf2_coefficients(omega);
+    (dt / a0, -a1 / a0, -a2 / a0)
+}
+
+/// The largest step ratio ω = Δtₙ/Δtₙ₋₁ BDF2 takes (variable-step BDF2 is zero-stable for
+/// ω < 1 + √2); the adaptive substeps at most double (ω = 2), so it never binds in practice.
+pub const BDF2_MAX_RATIO: f64 = 2.4;
 
 /// max(m, v) as a compare-and-select, which maps onto one `maxpd`: for an accumulator m
 /// that is never NaN it equals `m.max(v)` (a NaN v is skipped by both), so the loops below
@@ -306,6 +345,13 @@ impl Stepper {
             history: vec![initial.clone(); history],
             history_dt: vec![0.0; history],
             history_len: 0,
+            bdf2: params.time.scheme == TimeScheme::Bdf2,
+            previous: State::default(),
+            previous_dt: 0.0,
+            previous_valid: false,
+            derivative_old: State::default(),
+            strain_old: vec![0.0; ne],
+            last_bdf2: false,
         })
     }
 
@@ -328,6 +374,87 @@ impl Stepper {
         // The constants, not the protocol: a run of many steps sets them at each.
         self.params = params.without_protocol();
         self.history_len = 0;
+    }
+
+    /// Forgets the previous time level: the next substep is backward Euler, and BDF2
+    /// resumes after it (MODEL.md §11: after a halved substep, at a protocol step that
+    /// changes Δt, at the shortened last step).
+    pub(crate) fn restart_scheme(&mut self) {
+        self.previous_valid = false;
+    }
+
+    /// True when the next substep of `dt` s would be BDF2: `time.scheme = "bdf2"`, a
+    /// previous level kept, and ω = Δt/Δtₙ₋₁ at most [`BDF2_MAX_RATIO`].
+    pub(crate) fn next_is_bdf2(&self, dt: f64) -> bool {
+        self.bdf2
+            && self.previous_valid
+            && self.previous_dt > 0.0
+            && dt <= BDF2_MAX_RATIO * self.previous_dt
+    }
+
+    /// Whether the last [`Self::solve_step`] was a BDF2 step (false: backward Euler).
+    pub(crate) fn last_was_bdf2(&self) -> bool {
+        self.last_bdf2
+    }
+
+    /// For a BDF2 substep of `dt` s from `old` = Uⁿ: writes Y* into `derivative_old`, and
+    /// under finite strain with viscosity E* into `strain_old`; returns Δt/a₀, or `None`
+    /// when the step must be backward Euler (no previous level, or under finite strain a
+    /// combined stretch J* = wₙ Jⁿ + wₙ₋₁ Jⁿ⁻¹ that is not positive). Small strain: every
+    /// derivative is of a linear function of u, c, φ, so Y* = wₙ Yⁿ + wₙ₋₁ Yⁿ⁻¹. Finite
+    /// strain: the contents M_i(J) c_i and M_i(J) φ_i are what is differentiated, and
+    /// M_i(J*) = wₙ M_i(Jⁿ) + wₙ₋₁ M_i(Jⁿ⁻¹) (M is linear in J), so c*_i and φ*_i are the
+    /// combined contents over M_i(J*).
+    fn prepare_bdf2(&mut self, old: &State, dt: f64) -> Option<f64> {
+        if !self.next_is_bdf2(dt) {
+            return None;
+        }
+        let (dt_eff, wn, wp) = bdf2_as_euler(dt, dt / self.previous_dt);
+        let prev = &self.previous;
+        let d = &mut self.derivative_old;
+        d.clone_from(old);
+        let combine = |out: &mut [f64], now: &[f64], before: &[f64]| {
+            for ((o, &a), &b) in out.iter_mut().zip(now).zip(before) {
+                *o = wn * a + wp * b;
+            }
+        };
+        combine(&mut d.u, &old.u, &prev.u);
+        let ne = self.mesh.elements;
+        let inv_h = 1.0 / self.mesh.h;
+        if !self.finite {
+            combine(&mut d.c, &old.c, &prev.c);
+            for k in 0..4 {
+                combine(&mut d.phi[k], &old.phi[k], &prev.phi[k]);
+            }
+            return Some(dt_eff);
+        }
+        // Node masses up to the factor h/2: Σ_{e ∋ i} J_e.
+        let stretch = |u: &[f64], e: usize| 1.0 + (u[e + 1] - u[e]) * inv_h;
+        let node_mass = |u: &[f64], i: usize| match i {
+            0 => stretch(u, 0),
+            i if i == ne => stretch(u, ne - 1),
+            i => stretch(u, i - 1) + stretch(u, i),
+        };
+        for e in 0..ne {
+            if stretch(&d.u, e) <= 0.0 {
+                return None;
+            }
+        }
+        for i in 0..=ne {
+            let (mn, mp) = (node_mass(&old.u, i), node_mass(&prev.u, i));
+            let m = wn * mn + wp * mp;
+            d.c[i] = (wn * mn * old.c[i] + wp * mp * prev.c[i]) / m;
+            for k in 0..4 {
+                d.phi[k][i] = (wn * mn * old.phi[k][i] + wp * mp * prev.phi[k][i]) / m;
+            }
+        }
+        if self.params.mechanics.viscosity > 0.0 {
+            for e in 0..ne {
+                self.strain_old[e] = wn * laws::green_strain(stretch(&old.u, e))
+                    + wp * laws::green_strain(stretch(&prev.u, e));
+            }
+        }
+        Some(dt_eff)
     }
 
     /// Residual weights 1/‖cⁿ‖∞ on c and 1/‖φⁿ‖∞ on φ: the scales of the convergence norm.
@@ -421,6 +548,9 @@ impl Stepper {
     /// otherwise they are evaluated at every iterate and frozen after
     /// `solver.freeze_after` iterations (§6.4). Either way the result's switches are
     /// the ones its last iterate used.
+    /// With `time.scheme = "bdf2"` and a previous level kept, the step is BDF2 (MODEL.md
+    /// §11): the map runs as backward Euler of Δt/a₀ from Y* (see `prepare_bdf2`), while
+    /// the start, the weights of the norm and the held switches are Uⁿ's as with Euler.
     /// On success [`Self::accept`] takes the new state.
     pub(crate) fn solve_step(
         &mut self,
@@ -430,8 +560,42 @@ impl Stepper {
         hold_switches: bool,
     ) -> Result<Converged, Failure> {
         self.start_iterate(old, dt);
+        let bdf2 = self.prepare_bdf2(old, dt);
+        self.last_bdf2 = bdf2.is_some();
+        match bdf2 {
+            None => {
+                if self.finite && self.params.mechanics.viscosity > 0.0 {
+                    let inv_h = 1.0 / self.mesh.h;
+                    for (e, w) in old.u.windows(2).enumerate() {
+                        self.strain_old[e] = laws::green_strain(1.0 + (w[1] - w[0]) * inv_h);
+                    }
+                }
+                self.fixed_point(old, old, dt, dt, mixing_mode, hold_switches)
+            }
+            Some(dt_eff) => {
+                let derivative_old = std::mem::take(&mut self.derivative_old);
+                let result =
+                    self.fixed_point(old, &derivative_old, dt, dt_eff, mixing_mode, hold_switches);
+                self.derivative_old = derivative_old;
+                result
+            }
+        }
+    }
+
+    /// The fixed point of [`Self::solve_step`]: started from `old` (Uⁿ), with every time
+    /// derivative (y − yᵒ)/`dt_eff` taken from `derivative_old` (Uⁿ and Δt for Euler), whose
+    /// switches are Uⁿ's.
+    fn fixed_point(
+        &mut self,
+        old: &State,
+        derivative_old: &State,
+        dt: f64,
+        dt_eff: f64,
+        mixing_mode: Mixing,
+        hold_switches: bool,
+    ) -> Result<Converged, Failure> {
         if self.finite {
-            stretches(&old.u, self.mesh.h, &mut self.stretch_old);
+            stretches(&derivative_old.u, self.mesh.h, &mut self.stretch_old);
         }
         if let Some(aa) = self.anderson.as_mut() {
             aa.reset();
@@ -449,7 +613,7 @@ impl Stepper {
             } else {
                 Switches::Evaluated
             };
-            if let Err((node, cause)) = self.iterate_once(old, dt, switches) {
+            if let Err((node, cause)) = self.iterate_once(derivative_old, dt_eff, switches) {
                 self.history_len = 0;
                 return Err(Failure {
                     iterations: m + 1,
@@ -510,6 +674,11 @@ impl Stepper {
     /// `start` becomes its result, and the old `start` is kept as Uⁿ⁻¹ for the next
     /// start, the older ones moved down. Storage is exchanged, not copied.
     pub(crate) fn accept(&mut self, start: &mut State, dt: f64) {
+        if self.bdf2 {
+            self.previous.clone_from(start);
+            self.previous_dt = dt;
+            self.previous_valid = true;
+        }
         let kept = self.history.len();
         if kept > 0 {
             self.history.rotate_right(1);
@@ -764,10 +933,11 @@ impl Stepper {
                 }
             }
         }
-        // Kelvin–Voigt (`mechanics.viscosity`): b = η/Δt, backward Euler on the strain rate.
+        // Kelvin–Voigt (`mechanics.viscosity`): b = η/Δt, backward Euler on the strain rate
+        // (with BDF2, Δt/a₀ and the combined old strain: MODEL.md §11).
         let viscous = prm.mechanics.viscosity / dt;
         if self.finite {
-            self.linearise_finite_stretch(old, viscous);
+            self.linearise_finite_stretch(viscous);
         } else if viscous > 0.0 {
             self.add_viscous_stress(old, viscous);
         }
@@ -864,9 +1034,9 @@ impl Stepper {
     /// (J* − 1)/m_e − p̄* − T_b; the permeability becomes K_e/J_e⁽ᵐ⁾. With viscosity,
     /// b = η/Δt = `viscous` > 0, the stretch is [`laws::viscous_stretch`] with the old
     /// strain's share b Eⁿ added to the load.
-    fn linearise_finite_stretch(&mut self, old: &State, viscous: f64) {
+    fn linearise_finite_stretch(&mut self, viscous: f64) {
         let ne = self.mesh.elements;
-        let u_old = &old.u[..=ne];
+        let strain_old = &self.strain_old[..ne];
         let inv_h = 1.0 / self.mesh.h;
         let traction = self.params.culture.traction;
         let (u, p) = (&self.iterate.u[..=ne], &self.iterate.p[..=ne]);
@@ -897,8 +1067,7 @@ impl Stepper {
             let j_it = 1.0 + (u[e + 1] - u[e]) * inv_h;
             let a = stiffness[e] * j_it;
             let p_bar = 0.5 * (p[e] + p[e + 1]);
-            let g =
-                growth[e] + viscous * laws::green_strain(1.0 + (u_old[e + 1] - u_old[e]) * inv_h);
+            let g = growth[e] + viscous * strain_old[e];
             let j = laws::viscous_stretch(traction + p_bar + g, a, viscous);
             let m = laws::viscous_stretch_compliance(j, a, viscous);
             (solid[e], growth_e[e]) = (a, g);

@@ -252,7 +252,7 @@ mod tests {
             short("culture.traction"),
             "T_b, fluid traction on the construct at x = L"
         );
-        assert_eq!(short("time.dt_hours"), "Δt, backward-Euler time step");
+        assert_eq!(short("time.dt_hours"), "Δt, time step");
         assert_eq!(short("cells.k_qui"), "k_qui, quiescence loss rate");
         assert_eq!(
             short("solver.switch_timing"),
