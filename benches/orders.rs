@@ -12,7 +12,8 @@
 //!
 //! Each is printed over the whole run (`all`) and from day 1 on (`day1+`, past the initial
 //! layer of a load applied at t = 0 to the unloaded state, MODEL.md §11).
-//! `POROMIX_ORDER_PRESETS=a,b` limits the presets; the output is one line per preset,
+//! `POROMIX_ORDER_PRESETS=a,b` limits the presets, `POROMIX_ORDER_SET="k=v …"` overrides
+//! keys on every run; the output is one line per preset,
 //! scheme, window and series, then the share table.
 
 use poromix::Simulation;
@@ -29,6 +30,12 @@ struct Run {
 
 fn run(preset: &str, dt_hours: f64, scheme: TimeScheme, days: f64) -> Run {
     let mut p = poromix::presets::builtin(preset).unwrap().params;
+    // `POROMIX_ORDER_SET="key=value key=value"`: overrides on every run (a what-if).
+    if let Ok(sets) = std::env::var("POROMIX_ORDER_SET") {
+        let raw: Vec<String> = sets.split_whitespace().map(str::to_string).collect();
+        let sets = poromix::model::overrides::parse_sets(&raw).unwrap();
+        p = poromix::model::overrides::apply(&p, &sets).unwrap();
+    }
     p.time.dt_hours = dt_hours;
     p.time.end_days = days;
     p.time.scheme = scheme;

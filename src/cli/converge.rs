@@ -1,6 +1,6 @@
 //! `poromix converge PRESET [--days D] [--set k=v]...`: runs at N, 2N, 4N elements and at
 //! Δt, Δt/2, Δt/4 and prints the observed orders of φ_n and c at the probe and as fields
-//! ([`crate::study::converge`]). A sequence with a run that stopped gets no order.
+//! ([`crate::study::converge`]); `--set time.scheme=bdf2` measures BDF2 (MODEL.md §11). A sequence with a run that stopped gets no order.
 
 use super::{CliError, ConvergeArgs, EXIT_OK, EXIT_SOLVER, load_target, workers};
 use crate::model::overrides;
@@ -99,6 +99,11 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     let timing = match base.solver.switch_timing {
         crate::model::params::SwitchTiming::Lagged => "lagged switches",
         crate::model::params::SwitchTiming::Implicit => "implicit switches",
+    };
+    // Backward Euler, the default, is not named (the printout keeps its text).
+    let timing = match base.time.scheme {
+        crate::model::params::TimeScheme::Euler => timing.to_string(),
+        crate::model::params::TimeScheme::Bdf2 => format!("{timing}, BDF2 in time"),
     };
     let (n, dt) = (report.elements, report.dt_hours);
     crate::cli::say!(

@@ -70,6 +70,10 @@ pub struct Simulation {
     start_mixing: Option<Mixing>,
     /// Accepted substeps so far taken by backward Euler and by BDF2 (MODEL.md §11).
     substeps_by_scheme: [u64; 2],
+    /// Every accepted substep: its length, s, whether it was BDF2, and whether a halving
+    /// came before it (since the last accepted substep) (the restart tests).
+    #[cfg(test)]
+    scheme_log: Vec<(f64, bool, bool)>,
 }
 
 /// H_r and H_c of `state`'s own r and c under the thresholds of `params`: the switches
@@ -128,6 +132,8 @@ impl Simulation {
             step_anisotropic_s: vec![0.0; mesh_nodes],
             start_mixing: None,
             substeps_by_scheme: [0, 0],
+            #[cfg(test)]
+            scheme_log: Vec::new(),
         })
     }
 
@@ -327,6 +333,8 @@ impl Simulation {
         let lagged = self.params.solver.switch_timing == SwitchTiming::Lagged;
         let hold = lagged && self.steps > 0;
         self.step_anisotropic_s.fill(0.0);
+        #[cfg(test)]
+        let mut halved_since_accept = false;
         while dt - done > 1e-9 * dt {
             let this = sub.min(dt - done);
             match self.stepper.solve_step(&start, this, mixing, hold) {
@@ -339,6 +347,12 @@ impl Simulation {
                     report.substeps += 1;
                     report.min_dt_s = report.min_dt_s.min(this);
                     self.substeps_by_scheme[usize::from(self.stepper.last_was_bdf2())] += 1;
+                    #[cfg(test)]
+                    self.scheme_log.push((
+                        this,
+                        self.stepper.last_was_bdf2(),
+                        std::mem::take(&mut halved_since_accept),
+                    ));
                     self.stepper.accept(&mut start, this);
                     for (t, &a) in self.step_anisotropic_s.iter_mut().zip(&start.anisotropic) {
                         *t += if a { this } else { 0.0 };
@@ -388,6 +402,10 @@ impl Simulation {
                     sub = 0.5 * this;
                     // The halved substep is backward Euler; BDF2 resumes after it (§11).
                     self.stepper.restart_scheme();
+                    #[cfg(test)]
+                    {
+                        halved_since_accept = true;
+                    }
                 }
             }
         }
@@ -630,5 +648,128 @@ impl Simulation {
             .take_while(|a| Some(a.step) == last)
             .count();
         changes.extend_from_slice(&self.applied[self.applied.len() - of_last..]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::TimeScheme;
+
+    /// A small BDF2 run of `preset`: N = 10, `days` days.
+    fn bdf2(preset: &str, days: f64) -> Params {
+        let mut p = crate::presets::builtin(preset).unwrap().params;
+        p.domain.elements = 10;
+        p.time.end_days = days;
+        p.time.scheme = TimeScheme::Bdf2;
+        p
+    }
+
+    fn log(p: Params) -> Vec<(f64, bool, bool)> {
+        let mut sim = Simulation::new(p).unwrap();
+        sim.run_to_end().unwrap();
+        let (euler, bdf2) = sim.substeps_by_scheme();
+        assert_eq!((euler + bdf2) as usize, sim.scheme_log.len());
+        sim.scheme_log
+    }
+
+    #[test]
+    fn the_first_step_is_euler_and_the_others_bdf2() {
+        let l = log(bdf2("static-ic1-kg1-csat", 0.25));
+        assert_eq!(l.len(), 6);
+        assert_eq!(
+            l.iter().map(|s| s.1).collect::<Vec<_>>(),
+            [false, true, true, true, true, true]
+        );
+        let mut p = bdf2("static-ic1-kg1-csat", 0.25);
+        p.time.scheme = TimeScheme::Euler;
+        assert!(log(p).iter().all(|s| !s.1));
+    }
+
+    /// 2.4 h at Δt = 1 h: 1 h (Euler), 1 h (BDF2), then the shortened 0.4 h, Euler.
+    #[test]
+    fn the_shortened_last_step_is_euler() {
+        let l = log(bdf2("static-ic1-kg1-csat", 0.1));
+        assert!(l.iter().all(|s| !s.2));
+        assert_eq!(
+            l.iter().map(|s| s.1).collect::<Vec<_>>(),
+            [false, true, false]
+        );
+        assert!((l[2].0 - 0.4 * 3600.0).abs() < 1e-6, "{l:?}");
+    }
+
+    /// A protocol step that changes Δt restarts BDF2 with one Euler step; one that changes
+    /// something else (c_ext here) does not.
+    #[test]
+    fn a_change_of_dt_restarts_bdf2_and_other_changes_do_not() {
+        let at = |key: &str, value: toml::Value| {
+            let mut p = bdf2("static-ic1-kg1-csat", 0.5);
+            crate::model::protocol::add_step(&mut p.protocol, 0.25, [(key.to_string(), value)]);
+            log(p)
+        };
+        let dt = at("time.dt_hours", toml::Value::Float(0.5));
+        // 6 steps of 1 h, then 12 of ½ h: Euler at the start and at the change.
+        let euler: Vec<usize> = (0..dt.len()).filter(|&j| !dt[j].1).collect();
+        assert_eq!(euler, [0, 6], "{dt:?}");
+        let c = at("culture.c_ext", toml::Value::Float(3e-6));
+        assert_eq!(c.iter().filter(|s| !s.1).count(), 1, "{c:?}");
+    }
+
+    /// Where a substep is halved (too few iterations allowed for some full steps), the halved
+    /// substep is Euler and BDF2 resumes after it (with ω = 2 where the substep grows back);
+    /// every Euler substep but the first is such a restart.
+    #[test]
+    fn a_halved_substep_is_euler_and_bdf2_resumes_after_it() {
+        let mut p = bdf2("static-ic2-kg1-csat", 4.0);
+        p.domain.elements = 100;
+        p.solver.max_iter = 4;
+        let l = log(p);
+        assert!(!l[0].1);
+        for j in 1..l.len() {
+            assert_eq!(l[j].1, !l[j].2, "substep {j}: {:?}", &l[j - 1..=j]);
+        }
+        assert!(
+            l.iter().filter(|s| s.2).count() > 0,
+            "no substep was halved: the test tests nothing"
+        );
+        assert!(l.windows(2).any(|w| w[1].1 && w[1].0 > 1.5 * w[0].0));
+    }
+
+    /// The explorer's `a` continues the same simulation with a protocol step at the current
+    /// day ([`Simulation::adopt_protocol`]): the previous time level is kept, so BDF2 goes on
+    /// (no restart), and the run equals, bit for bit, the one with that step from t = 0.
+    #[test]
+    fn continuing_from_now_keeps_both_time_levels() {
+        let p = bdf2("static-ic1-kg1-csat", 0.5);
+        let mut with = p.clone();
+        let set = [("culture.c_ext".to_string(), toml::Value::Float(3e-6))];
+        crate::model::protocol::add_step(&mut with.protocol, 0.25, set.clone());
+        let mut from_start = Simulation::new(with.clone()).unwrap();
+        from_start.run_to_end().unwrap();
+        let mut live = Simulation::new(p).unwrap();
+        live.run_until(0.25, |_, _| {}).unwrap();
+        live.adopt_protocol(with).unwrap();
+        live.run_to_end().unwrap();
+        assert_eq!(live.state(), from_start.state());
+        assert_eq!(live.substeps_by_scheme(), (1, 11));
+        assert_eq!(from_start.scheme_log, live.scheme_log);
+    }
+
+    /// The coefficients reproduce y′ of every quadratic exactly for uneven steps, and
+    /// ω = 1 gives (3/2, −2, ½).
+    #[test]
+    fn bdf2_coefficients_are_exact_for_quadratics() {
+        assert_eq!(stepper::bdf2_coefficients(1.0), [1.5, -2.0, 0.5]);
+        for omega in [0.5, 1.0, 2.0, 0.3] {
+            let (dt, dt_prev) = (omega * 0.7, 0.7);
+            let y = |t: f64| 2.0 - 3.0 * t + 5.0 * t * t;
+            let dy = |t: f64| -3.0 + 10.0 * t;
+            let [a0, a1, a2] = stepper::bdf2_coefficients(omega);
+            let d = (a0 * y(dt) + a1 * y(0.0) + a2 * y(-dt_prev)) / dt;
+            assert!((d - dy(dt)).abs() < 1e-12, "ω = {omega}: {d} vs {}", dy(dt));
+            let (dt_eff, wn, wp) = stepper::bdf2_as_euler(dt, omega);
+            let star = wn * y(0.0) + wp * y(-dt_prev);
+            assert!(((y(dt) - star) / dt_eff - dy(dt)).abs() < 1e-12);
+        }
     }
 }

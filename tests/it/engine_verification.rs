@@ -6,7 +6,7 @@
 use super::common::scenario;
 use poromix::model::laws;
 use poromix::model::params::{
-    Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, SwitchTiming,
+    Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, SwitchTiming, TimeScheme,
 };
 use poromix::numerics::Mesh;
 use poromix::numerics::ode::rk4;
@@ -569,9 +569,11 @@ fn series_differences(a: &[Vec<f64>; 7], b: &[Vec<f64>; 7]) -> [f64; 7] {
 /// tissue does not depend on how the solver reaches it. At tol 1e-11 the default run
 /// (Anderson mixing, extrapolated start), the plain map from U⁽⁰⁾ = Uⁿ and the sparse-LU
 /// (u, p) solver give probe series within 1e-6 of each series' maximum, on the three
-/// presets whose switch sits at its threshold, with either kinematics. With implicit
-/// switches the same change of settings moves the flickering presets by more than 1e-3
-/// (docs/src/verification.md gives every number; this test prints them).
+/// presets whose switch sits at its threshold, with either kinematics, and under either
+/// time scheme (`time.scheme = "bdf2"`, MODEL.md §11, keeps its previous level whatever the
+/// start and the mixing). With implicit switches the same change of settings moves the
+/// flickering presets by more than 1e-3 (docs/src/verification.md gives every number; this
+/// test prints them).
 #[test]
 fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
     let cases: Vec<(&str, Kinematics)> = [
@@ -602,22 +604,33 @@ fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
             p.solver.linear = LinearSolver::SparseLu;
             p
         };
+        let bdf2 = |mut p: Params| {
+            p.time.scheme = TimeScheme::Bdf2;
+            p
+        };
         let (d, _, _) = probe_series(base(SwitchTiming::Lagged));
         let (q, _, _) = probe_series(plain(SwitchTiming::Lagged));
+        let (d2, _, _) = probe_series(bdf2(base(SwitchTiming::Lagged)));
+        let (q2, _, _) = probe_series(bdf2(plain(SwitchTiming::Lagged)));
+        let (l2, _, _) = probe_series(bdf2(sparse.clone()));
         let (l, _, _) = probe_series(sparse);
         let (di, _, _) = probe_series(base(SwitchTiming::Implicit));
         let (qi, _, _) = probe_series(plain(SwitchTiming::Implicit));
         (
             name,
             kin,
-            series_differences(&d, &q),
-            series_differences(&d, &l),
+            [
+                series_differences(&d, &q),
+                series_differences(&d, &l),
+                series_differences(&d2, &q2),
+                series_differences(&d2, &l2),
+            ],
             series_differences(&di, &qi),
         )
     });
     let mut failures = Vec::new();
     let mut implicit_worst: f64 = 0.0;
-    for (name, kin, plain, sparse, implicit) in &results {
+    for (name, kin, [plain, sparse, plain2, sparse2], implicit) in &results {
         let fmt = |d: &[f64; 7]| {
             PROBE_NAMES
                 .iter()
@@ -627,12 +640,19 @@ fn lagged_switches_make_the_tissue_independent_of_the_solver_settings() {
                 .join(", ")
         };
         eprintln!(
-            "{name} {kin:?}\n  lagged, plain map from U^n: {}\n  lagged, sparse LU: {}\n  implicit, plain map from U^n: {}",
+            "{name} {kin:?}\n  lagged, plain map from U^n: {}\n  lagged, sparse LU: {}\n  lagged, BDF2, plain map from U^n: {}\n  lagged, BDF2, sparse LU: {}\n  implicit, plain map from U^n: {}",
             fmt(plain),
             fmt(sparse),
+            fmt(plain2),
+            fmt(sparse2),
             fmt(implicit)
         );
-        for (what, d) in [("plain map", plain), ("sparse LU", sparse)] {
+        for (what, d) in [
+            ("plain map", plain),
+            ("sparse LU", sparse),
+            ("BDF2 plain map", plain2),
+            ("BDF2 sparse LU", sparse2),
+        ] {
             for (n, v) in PROBE_NAMES.iter().zip(d) {
                 if *v > 1e-6 {
                     failures.push(format!("{name} {kin:?} {what}: {n} differs by {v:.1e}"));

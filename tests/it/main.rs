@@ -16,5 +16,6 @@ mod protocol;
 mod robustness;
 mod steady;
 mod studies;
+mod time_scheme;
 mod unchanged;
 mod viscoelastic;
