@@ -95,6 +95,7 @@ pub const KNOBS: &[Knob] = &[
     factor("mechanics.lambda", 1.5, 5.1937e3),
     choice("mechanics.kinematics"),
     choice("solver.switch_timing"),
+    choice("time.scheme"),
 ];
 
 /// `v` rounded to 6 significant digits, so that ×10 then ÷10 lands where it started.
@@ -462,7 +463,7 @@ mod tests {
 
     #[test]
     fn choices_cycle_through_their_names() {
-        use crate::model::params::{Kinematics, SwitchTiming};
+        use crate::model::params::{Kinematics, SwitchTiming, TimeScheme};
         let mut p = Params::default();
         let kin = KNOBS
             .iter()
@@ -485,10 +486,19 @@ mod tests {
         assert_eq!(timing.text(&p), "lagged");
         timing.nudge(&mut p, false).unwrap();
         assert_eq!(p.solver.switch_timing, SwitchTiming::Implicit);
+        let scheme = KNOBS
+            .iter()
+            .find(|k| k.key.name() == "time.scheme")
+            .unwrap();
+        assert_eq!(scheme.names(), ["euler", "bdf2"]);
+        assert_eq!(scheme.text(&p), "euler");
+        scheme.nudge(&mut p, true).unwrap();
+        assert_eq!(p.time.scheme, TimeScheme::Bdf2);
         // Everything else is left as it was.
         let mut back = p.clone();
         back.mechanics.kinematics = Kinematics::Finite;
         back.solver.switch_timing = SwitchTiming::Lagged;
+        back.time.scheme = TimeScheme::Euler;
         assert_eq!(back, Params::default());
     }
 }

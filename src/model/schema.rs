@@ -1139,9 +1139,12 @@ pub fn defaults() -> Vec<(String, String)> {
     flatten(&Params::default())
 }
 
-/// Every leaf of `params` serialised: (dotted key, TOML value text), in file order.
+/// Every leaf of `params` serialised: (dotted key, TOML value text), in file order. A key
+/// that serialisation leaves out at its default (`time.scheme`, written only when it is
+/// not backward Euler) is put in after the key before it in [`KEYS`], so that every
+/// parameter set gives the same keys in the same order.
 pub fn flatten(params: &Params) -> Vec<(String, String)> {
-    let mut out = Vec::new();
+    let mut out: Vec<(String, String)> = Vec::new();
     if let Ok(toml::Value::Table(t)) = toml::Value::try_from(params) {
         for (section, v) in &t {
             if let toml::Value::Table(inner) = v {
@@ -1150,6 +1153,17 @@ pub fn flatten(params: &Params) -> Vec<(String, String)> {
                 }
             }
         }
+    }
+    for (j, doc) in KEYS.iter().enumerate() {
+        if out.iter().any(|(k, _)| k == doc.key) {
+            continue;
+        }
+        let after = j
+            .checked_sub(1)
+            .and_then(|b| out.iter().position(|(k, _)| k == KEYS[b].key))
+            .map_or(0, |i| i + 1);
+        let value = params.get(Key::named(doc.key)).to_toml().to_string();
+        out.insert(after, (doc.key.to_string(), value));
     }
     out
 }

@@ -575,7 +575,7 @@ fn the_panel_says_what_each_parameter_is_in_the_screens_units() {
     let t = text(buffer(&s));
     for row in [
         "  T_end, final time ",
-        "  Δt, backward-Euler time step ",
+        "  Δt, time step ",
         "  T_b, fluid traction on the construct at x = L ",
     ] {
         assert!(t.contains(row), "{row}:\n{t}");
@@ -1502,7 +1502,8 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     let mut s = session(100, 40, ColorMode::TrueColor);
     advance(&mut s, 6);
     key(&mut s, 'e');
-    // The last two rows: ↑ from the first wraps to them.
+    // The rows before the last (the time scheme): ↑ from the first wraps to them.
+    press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Up);
     let t = text(buffer(&s));
@@ -1546,9 +1547,23 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     key(&mut s, 'e');
     press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Up);
+    press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Right);
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Finite);
+    // The last row cycles the time scheme (MODEL.md §11), a what-if that restarts the run.
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Up);
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(
+        s.app.params.time.scheme,
+        poromix::model::params::TimeScheme::Bdf2
+    );
+    assert_eq!(step(&s), 0, "a choice restarts the run");
+    advance(&mut s, 2);
+    let t = text(buffer(&s));
+    assert!(t.contains("scheme euler → bdf2"), "{t}");
 }
 
 fn explore_args(target: &str, sets: &[&str]) -> poromix::cli::explore::ExploreArgs {
@@ -3021,6 +3036,7 @@ fn the_panel_over_the_fixture() {
     fpress(&mut s, KeyCode::Esc);
     fresize(&mut s, 100, 40);
     fkey(&mut s, 'e');
+    fpress(&mut s, KeyCode::Up);
     fpress(&mut s, KeyCode::Up);
     fpress(&mut s, KeyCode::Up);
     fpress(&mut s, KeyCode::Right);
