@@ -147,7 +147,9 @@ fn populations_follow_the_ode_at_first_order_in_dt() {
 #[test]
 fn every_scenario_stays_positive_through_the_first_days() {
     for name in presets::scenario_names() {
-        let mut sim = Simulation::new(scenario(name)).unwrap();
+        let p = scenario(name);
+        let steps = (3.0 * 24.0 / p.time.dt_hours).round() as usize;
+        let mut sim = Simulation::new(p).unwrap();
         let mut checked = 0;
         sim.run_until(3.0, |s, _| {
             let st = s.state();
@@ -161,7 +163,7 @@ fn every_scenario_stays_positive_through_the_first_days() {
             checked += 1;
         })
         .unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(checked, 72, "{name}");
+        assert_eq!(checked, steps, "{name}");
     }
 }
 
@@ -795,6 +797,9 @@ fn the_faster_engine_solves_the_same_model() {
         assert_eq!(rows.len(), 31, "{name}");
         let mut p = scenario(name);
         p.solver.tol = 1e-11;
+        // The fixture was made at Δt = 1 h (static-ic2-kg1-csat's default is ½ h since
+        // MODEL.md §11).
+        p.time.dt_hours = 1.0;
         let mut sim = Simulation::new(p).unwrap();
         let mut ours = vec![probe_row(&sim)];
         sim.run_until(30.0, |s, _| {
