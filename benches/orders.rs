@@ -80,7 +80,6 @@ fn main() {
         .unwrap_or(30.0);
     let only = std::env::var("POROMIX_ORDER_PRESETS").ok();
     let presets: Vec<&str> = poromix::presets::scenario_names()
-        .into_iter()
         .filter(|n| only.as_ref().is_none_or(|o| o.split(',').any(|x| x == *n)))
         .collect();
     let dts = [1.0, 0.5, 0.25, 0.125];
