@@ -149,3 +149,26 @@ fn euler_is_the_default_and_only_bdf2_is_written() {
     let back: Params = serde_json::from_value(json).unwrap();
     assert_eq!(back, q);
 }
+
+/// MODEL.md §11.2: with the defaults (no override) the 30-day anisotropic share at the probe
+/// of `static-ic2-kg1-csat`, whose probe slides along r̄, is within 0.01 of the share at
+/// Δt = ⅛ h, and so is the share at ¼ h (the preset runs at Δt = ½ h; at 1 h it was 0.011
+/// off).
+#[test]
+fn the_default_share_on_the_sliding_preset_is_within_0_01_of_the_finest() {
+    let share = |dt: Option<f64>| {
+        let mut p = scenario("static-ic2-kg1-csat");
+        if let Some(dt) = dt {
+            p.time.dt_hours = dt;
+        }
+        let mut sim = Simulation::new(p).unwrap();
+        sim.run_to_end().unwrap();
+        sim.probe().anisotropic_days / sim.time_days()
+    };
+    let runs = study::parallel_map(&[None, Some(0.25), Some(0.125)], 2, |&dt| share(dt));
+    let (default, quarter, eighth) = (runs[0], runs[1], runs[2]);
+    eprintln!("shares: default {default:.4}, 1/4 h {quarter:.4}, 1/8 h {eighth:.4}");
+    assert_eq!(scenario("static-ic2-kg1-csat").time.dt_hours, 0.5);
+    assert!((default - eighth).abs() < 0.01, "{default} vs {eighth}");
+    assert!((quarter - eighth).abs() < 0.01, "{quarter} vs {eighth}");
+}
