@@ -153,7 +153,8 @@ pub(crate) struct Stepper {
     history_len: usize,
     /// `time.scheme = "bdf2"` (MODEL.md §11): the previous time level is kept.
     bdf2: bool,
-    /// Uⁿ⁻¹, the start of the last accepted substep (BDF2 only), and that substep's
+    /// Uⁿ⁻¹, the start of the last accepted substep (BDF2 only; kept here only without an
+    /// extrapolation history, whose newest entry is that state otherwise), and that substep's
     /// length Δtₙ₋₁, s; `previous_valid` is false until a substep is accepted and after
     /// [`Self::restart_scheme`] (the next substep is then backward Euler).
     previous: State,
@@ -410,10 +411,17 @@ impl Stepper {
             return None;
         }
         let (dt_eff, wn, wp) = bdf2_as_euler(dt, dt / self.previous_dt);
-        let prev = &self.previous;
+        // Uⁿ⁻¹: the newest entry of the extrapolation's history when there is one (it holds
+        // the start of the last accepted substep whether or not the extrapolation may use
+        // it: a failure or a protocol step only stops it from using it), else our own copy.
+        let prev = self.history.first().unwrap_or(&self.previous);
         let d = &mut self.derivative_old;
-        d.clone_from(old);
-        let combine = |out: &mut [f64], now: &[f64], before: &[f64]| {
+        // Only what the map reads of its old state: u, c, φ (combined below) and the
+        // switches (Uⁿ's); p and r of the old state enter no derivative.
+        d.anisotropic.clone_from(&old.anisotropic);
+        d.oxygenated.clone_from(&old.oxygenated);
+        let combine = |out: &mut Vec<f64>, now: &[f64], before: &[f64]| {
+            out.resize(now.len(), 0.0);
             for ((o, &a), &b) in out.iter_mut().zip(now).zip(before) {
                 *o = wn * a + wp * b;
             }
@@ -439,6 +447,10 @@ impl Stepper {
             if stretch(&d.u, e) <= 0.0 {
                 return None;
             }
+        }
+        d.c.resize(ne + 1, 0.0);
+        for k in 0..4 {
+            d.phi[k].resize(ne + 1, 0.0);
         }
         for i in 0..=ne {
             let (mn, mp) = (node_mass(&old.u, i), node_mass(&prev.u, i));
@@ -675,7 +687,10 @@ impl Stepper {
     /// start, the older ones moved down. Storage is exchanged, not copied.
     pub(crate) fn accept(&mut self, start: &mut State, dt: f64) {
         if self.bdf2 {
-            self.previous.clone_from(start);
+            // With an extrapolation history, `history[0]` becomes this start below.
+            if self.history.is_empty() {
+                self.previous.clone_from(start);
+            }
             self.previous_dt = dt;
             self.previous_valid = true;
         }
