@@ -453,11 +453,13 @@ impl Stepper {
             d.phi[k].resize(ne + 1, 0.0);
         }
         for i in 0..=ne {
-            let (mn, mp) = (node_mass(&old.u, i), node_mass(&prev.u, i));
-            let m = wn * mn + wp * mp;
-            d.c[i] = (wn * mn * old.c[i] + wp * mp * prev.c[i]) / m;
+            let (mn, mp) = (wn * node_mass(&old.u, i), wp * node_mass(&prev.u, i));
+            // One division per node: the weights of Yⁿ and Yⁿ⁻¹ in the combined contents.
+            let inv_m = 1.0 / (mn + mp);
+            let (an, ap) = (mn * inv_m, mp * inv_m);
+            d.c[i] = an * old.c[i] + ap * prev.c[i];
             for k in 0..4 {
-                d.phi[k][i] = (wn * mn * old.phi[k][i] + wp * mp * prev.phi[k][i]) / m;
+                d.phi[k][i] = an * old.phi[k][i] + ap * prev.phi[k][i];
             }
         }
         if self.params.mechanics.viscosity > 0.0 {
