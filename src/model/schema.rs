@@ -7,7 +7,7 @@
 use crate::model::Params;
 use crate::model::params::{
     Acceleration, GrowthLawKind, InflowConvention, InitialIterate, Kinematics, LinearSolver, Named,
-    OxygenWallFlux, SwitchTiming,
+    OxygenWallFlux, SwitchTiming, TimeScheme,
 };
 pub use crate::model::units::Unit;
 use std::fmt;
@@ -316,9 +316,13 @@ pub const KEYS: &[KeyDoc] = &[
         time.dt_hours,
         Unit::Hour,
         Range::UpTo(0.0, 1e6),
-        "Δt, backward-Euler time step (the last step is shortened to land on end_days)"
+        "Δt, time step (the last step is shortened to land on end_days)"
     ),
     real!(time.end_days, Unit::Day, Range::UpTo(0.0, 1e8), "T_end, final time", also "at most 1e7 steps of time.dt_hours"),
+    choice!(
+        time.scheme: TimeScheme,
+        "time discretisation of every time derivative: backward Euler (first order), or variable-step BDF2 (second order where the solution is smooth; its first step, the substep after a halving, the step after a change of dt_hours and a shortened last step are Euler); MODEL.md §11"
+    ),
     real!(
         culture.traction,
         Unit::DynePerSquareCentimetre,
@@ -1135,9 +1139,12 @@ pub fn defaults() -> Vec<(String, String)> {
     flatten(&Params::default())
 }
 
-/// Every leaf of `params` serialised: (dotted key, TOML value text), in file order.
+/// Every leaf of `params` serialised: (dotted key, TOML value text), in file order. A key
+/// that serialisation leaves out at its default (`time.scheme`, written only when it is
+/// not backward Euler) is put in after the key before it in [`KEYS`], so that every
+/// parameter set gives the same keys in the same order.
 pub fn flatten(params: &Params) -> Vec<(String, String)> {
-    let mut out = Vec::new();
+    let mut out: Vec<(String, String)> = Vec::new();
     if let Ok(toml::Value::Table(t)) = toml::Value::try_from(params) {
         for (section, v) in &t {
             if let toml::Value::Table(inner) = v {
@@ -1146,6 +1153,17 @@ pub fn flatten(params: &Params) -> Vec<(String, String)> {
                 }
             }
         }
+    }
+    for (j, doc) in KEYS.iter().enumerate() {
+        if out.iter().any(|(k, _)| k == doc.key) {
+            continue;
+        }
+        let after = j
+            .checked_sub(1)
+            .and_then(|b| out.iter().position(|(k, _)| k == KEYS[b].key))
+            .map_or(0, |i| i + 1);
+        let value = params.get(Key::named(doc.key)).to_toml().to_string();
+        out.insert(after, (doc.key.to_string(), value));
     }
     out
 }
