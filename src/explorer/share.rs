@@ -171,7 +171,7 @@ pub struct Opened {
     pub field: Field,
 }
 
-/// The first [`SHA_DIGITS`] hexadecimal digits of the SHA-256 of `text`.
+/// The first 16 hexadecimal digits (64 bits) of the SHA-256 of `text`.
 pub fn sha_of(text: &str) -> String {
     let digest = Sha256::digest(text.as_bytes());
     digest
