@@ -736,7 +736,7 @@ fn a_follower_draws_the_broadcasters_screen_after_each_change() {
             let (lect, stud) = screens(a, b);
             if lect.contains(mark) && lect == stud {
                 eprintln!(
-                    "after {what}: the screens are equal ({} ms after the broadcaster's keys)",
+                    "after {what}: the screens are equal (found {} ms into the check, which looks every 200 ms)",
                     start.elapsed().as_millis()
                 );
                 return;
