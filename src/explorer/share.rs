@@ -282,8 +282,19 @@ fn builtin_text<'a>(
     Ok(text)
 }
 
+/// Refuses a name or line with a control character: it would reach the terminal as one.
+fn printable<'a>(what: &str, text: &'a str) -> Result<&'a str, ShareError> {
+    if text.chars().any(char::is_control) {
+        return Err(err(format!(
+            "damaged: its {what} holds a control character"
+        )));
+    }
+    Ok(text)
+}
+
 /// The preset `src` carries.
 fn preset_of(src: &Source) -> Result<Preset, ShareError> {
+    printable("preset's name", &src.name)?;
     match (&src.sha, &src.text) {
         (Some(sha), None) => {
             let text = builtin_text("preset", &src.name, sha, presets::BUILTIN)?;
@@ -292,6 +303,7 @@ fn preset_of(src: &Source) -> Result<Preset, ShareError> {
         (None, Some(text)) => {
             let mut p = presets::parse(text, &format!("share string: preset {}", src.name))
                 .map_err(|e| err(e.to_string()))?;
+            printable("preset's description", &p.description)?;
             p.name.clone_from(&src.name);
             Ok(p)
         }
@@ -305,6 +317,7 @@ fn preset_of(src: &Source) -> Result<Preset, ShareError> {
 /// The lesson `src` carries (a file's presets must be builtins: the string carries the
 /// lesson's text, not the files beside it).
 fn lesson_of(src: &Source) -> Result<Lesson, ShareError> {
+    printable("lesson's name", &src.name)?;
     match (&src.sha, &src.text) {
         (Some(sha), None) => {
             let text = builtin_text("lesson", &src.name, sha, lesson::BUILTIN)?;
@@ -314,6 +327,15 @@ fn lesson_of(src: &Source) -> Result<Lesson, ShareError> {
         (None, Some(text)) => {
             let mut l = lesson::parse(text, &format!("share string: lesson {}", src.name), None)
                 .map_err(|e| err(e.to_string()))?;
+            // What the screen shows of it: no control character but the lines' breaks.
+            printable("lesson's title", &l.title)?;
+            for scene in &l.scenes {
+                printable("scene's title", &scene.title)?;
+                for text in std::iter::once(&scene.caption).chain(&scene.ask) {
+                    printable("scene's caption", &text.replace('\n', " "))?;
+                }
+                printable("scene preset's description", &scene.preset.description)?;
+            }
             l.name.clone_from(&src.name);
             Ok(l)
         }
@@ -343,6 +365,9 @@ fn sets_of(texts: &[String]) -> Result<Vec<Set>, ShareError> {
 /// Opens `share`: its preset, lesson and compared run found and checked, its parameters
 /// made, its screen checked.
 pub fn open(share: Share) -> Result<Opened, ShareError> {
+    if let Some(m) = &share.message {
+        printable("header line", m)?;
+    }
     let preset = preset_of(&share.preset)?;
     let sets = sets_of(&share.sets)?;
     let lesson = match &share.lesson {
@@ -384,6 +409,16 @@ pub fn open(share: Share) -> Result<Opened, ShareError> {
                 "`{what}` {d}: out of range (allowed: 0 ..= time.end_days = {end})"
             )));
         }
+    }
+    // The probe is a node of the remembered rows (at most HISTORY_ROW_NODES of them).
+    let nodes = (params.domain.elements + 1).min(crate::sim::cost::HISTORY_ROW_NODES);
+    if let Some(j) = share.probe
+        && j >= nodes
+    {
+        return Err(err(format!(
+            "`probe` {j}: out of range (allowed: 0 ..= {}, the nodes the explorer keeps)",
+            nodes - 1
+        )));
     }
     for l in &share.locked {
         field_named(&l.field)?;
@@ -563,6 +598,37 @@ mod tests {
         late.t = Some(1e9);
         let e = open_text(&encode(&late)).unwrap_err();
         assert!(e.to_string().contains("out of range"), "{e}");
+        let mut far = app.share(false);
+        far.probe = Some(101);
+        let e = open_text(&encode(&far)).unwrap_err();
+        assert!(e.to_string().contains("`probe` 101: out of range"), "{e}");
+        far.probe = Some(100);
+        assert!(open_text(&encode(&far)).is_ok());
+        // Nothing that would reach the terminal as a control sequence.
+        let mut hostile = app.share(true);
+        hostile.message = Some("hi \x1b[2J".into());
+        let e = open_text(&encode(&hostile)).unwrap_err();
+        assert!(e.to_string().contains("control character"), "{e}");
+        let mut hostile = app.share(false);
+        hostile.preset.name = "a\x07".into();
+        assert!(open_text(&encode(&hostile)).is_err());
+        // A lesson file whose title holds an escape (TOML's \u001b).
+        let text = lesson::BUILTIN[0]
+            .1
+            .replacen("title = \"", "title = \"\\u001b[2J", 1);
+        assert!(
+            lesson::parse(&text, "x.toml", None).is_ok(),
+            "the file itself reads"
+        );
+        let mut hostile = app.share(false);
+        hostile.lesson = Some(Source {
+            name: "x".into(),
+            sha: None,
+            text: Some(text),
+        });
+        hostile.scene = 1;
+        let e = open_text(&encode(&hostile)).unwrap_err();
+        assert!(e.to_string().contains("control character"), "{e}");
     }
 
     proptest! {
