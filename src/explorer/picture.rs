@@ -149,10 +149,7 @@ impl Format {
 pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, PngError> {
     match format {
         Format::Svg => Ok(to_svg(buf, theme).into_bytes()),
-        #[cfg(feature = "png")]
         Format::Png => to_png(&to_svg(buf, theme), PNG_SCALE),
-        #[cfg(not(feature = "png"))]
-        Format::Png => Err(PngError::NotBuilt),
         Format::Text => Ok(to_text(buf).into_bytes()),
     }
 }
@@ -162,137 +159,9 @@ pub fn encode(buf: &Buffer, theme: Theme, format: Format) -> Result<Vec<u8>, Png
 /// a 4K one at half width.
 pub const PNG_SCALE: f32 = 2.0;
 
-/// Why a PNG was not drawn.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum PngError {
-    /// A scale that is not a positive finite number.
-    #[error("PNG scale {0}: must be positive")]
-    Scale(f32),
-    /// A scale too large for the picture's size.
-    #[error("PNG scale {0}: too large")]
-    ScaleTooLarge(f32),
-    /// More pixels than [`PNG_MAX_PIXELS`].
-    #[error(
-        "a PNG of {width} × {height} px is too large (at most {PNG_MAX_PIXELS} pixels): draw a smaller screen, or an SVG"
-    )]
-    TooLarge {
-        /// Width, px.
-        width: u32,
-        /// Height, px.
-        height: u32,
-    },
-    /// The rasteriser could not make a canvas of the size.
-    #[error("a PNG of {width} × {height} px cannot be drawn")]
-    NoCanvas {
-        /// Width, px.
-        width: u32,
-        /// Height, px.
-        height: u32,
-    },
-    /// The SVG did not parse or the PNG did not encode (what the library said).
-    #[cfg(feature = "png")]
-    #[error("{0}")]
-    Library(String),
-    /// This build has no rasteriser.
-    #[cfg(not(feature = "png"))]
-    #[error("this build draws no PNG (built without the feature `png`): write FILE.svg")]
-    NotBuilt,
-}
-
-/// The most pixels [`to_png`] draws: 2²⁶ (67 million, 256 MiB of RGBA), e.g. a 480×120
-/// screen at scale 2; a 1000×1000 one would take 2.3 GB.
-pub const PNG_MAX_PIXELS: u64 = 1 << 26;
-
-/// The embedded fonts: DejaVu Sans Mono, regular and bold (assets/fonts/, licence in
-/// assets/fonts/LICENSE-DejaVu.txt). They cover the explorer's Greek, maths and arrows.
-#[cfg(feature = "png")]
-const FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
-#[cfg(feature = "png")]
-const FONT_BOLD: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono-Bold.ttf");
-
-/// The font resolver of [`to_png`]: every `font-family` is the embedded DejaVu Sans Mono,
-/// bold from weight 600; nothing of the system's fonts is looked at.
-#[cfg(feature = "png")]
-struct EmbeddedFonts;
-
-#[cfg(feature = "png")]
-impl EmbeddedFonts {
-    const REGULAR: resvg::usvg::FontKey = resvg::usvg::FontKey(0);
-    const BOLD: resvg::usvg::FontKey = resvg::usvg::FontKey(1);
-}
-
-#[cfg(feature = "png")]
-impl resvg::usvg::FontResolver for EmbeddedFonts {
-    fn select_font(&self, font: &resvg::usvg::Font) -> Option<resvg::usvg::FontKey> {
-        Some(if font.weight() >= 600 {
-            Self::BOLD
-        } else {
-            Self::REGULAR
-        })
-    }
-
-    fn select_fallback(
-        &self,
-        _: char,
-        _: &resvg::usvg::Font,
-        used: &[resvg::usvg::FontKey],
-    ) -> Option<resvg::usvg::FontKey> {
-        // A character the bold face lacks is drawn regular; none is left after that.
-        (!used.contains(&Self::REGULAR)).then_some(Self::REGULAR)
-    }
-
-    fn load(&self, key: resvg::usvg::FontKey) -> Option<resvg::usvg::FontData> {
-        let data = if key == Self::BOLD {
-            FONT_BOLD
-        } else {
-            FONT_REGULAR
-        };
-        Some(resvg::usvg::FontData::new(data, 0))
-    }
-}
-
-/// `svg` (e.g. [`to_svg`]'s) rasterised as a PNG, `scale` pixels per SVG unit (the picture
-/// is its `width` × `height` times `scale`, rounded; [`PNG_SCALE`] is [`encode`]'s). The
-/// text is drawn in the embedded DejaVu Sans Mono whatever the `font-family` says, and no
-/// system font is looked at, so a picture is the same on every machine, a bare server
-/// included. An error for SVG that does not parse, a `scale` that is not positive, or a
-/// picture over [`PNG_MAX_PIXELS`].
-#[cfg(feature = "png")]
-pub fn to_png(svg: &str, scale: f32) -> Result<Vec<u8>, PngError> {
-    use resvg::{tiny_skia, usvg};
-    if !(scale.is_finite() && scale > 0.0) {
-        return Err(PngError::Scale(scale));
-    }
-    let options = usvg::Options {
-        font_family: "DejaVu Sans Mono".to_string(),
-        ..usvg::Options::default()
-    };
-    let resolvers = usvg::Resolvers {
-        font: &EmbeddedFonts,
-        ..usvg::Resolvers::default()
-    };
-    let tree = usvg::Tree::from_str(svg, &options, &resolvers)
-        .map_err(|e| PngError::Library(e.to_string()))?;
-    let size = tree
-        .size()
-        .scale_by(scale)
-        .ok_or(PngError::ScaleTooLarge(scale))?
-        .to_int_size();
-    let (width, height) = (size.width(), size.height());
-    if u64::from(width) * u64::from(height) > PNG_MAX_PIXELS {
-        return Err(PngError::TooLarge { width, height });
-    }
-    let mut pixmap =
-        tiny_skia::Pixmap::new(width, height).ok_or(PngError::NoCanvas { width, height })?;
-    resvg::render(
-        &tree,
-        tiny_skia::Transform::from_scale(scale, scale),
-        &mut pixmap.as_mut(),
-    );
-    pixmap
-        .encode_png()
-        .map_err(|e| PngError::Library(e.to_string()))
-}
+/// Why a PNG was not drawn, and the PNG of an SVG: [`crate::plot::export`]'s, with the
+/// embedded fonts (the explorer's text is DejaVu Sans Mono).
+pub use crate::plot::export::{ExportError as PngError, PNG_MAX_PIXELS, to_png};
 
 /// The characters of `buf`, one line per row, trailing spaces removed.
 pub fn to_text(buf: &Buffer) -> String {

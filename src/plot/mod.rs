@@ -8,6 +8,8 @@
 
 pub mod axes;
 pub mod colour;
+pub mod export;
+pub mod figure;
 pub mod format;
 pub mod svg;
 pub mod text;

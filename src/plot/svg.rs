@@ -78,6 +78,17 @@ impl SvgDocument {
         }
     }
 
+    /// A document `mm.0` × `mm.1` mm wide and high whose user unit is the point: its view
+    /// box `pt.0` × `pt.1` (the same size in pt), its text in `font` (size in pt).
+    pub fn physical(mm: (f64, f64), pt: (f64, f64), font: Font) -> Self {
+        Self {
+            text: format!(
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}mm\" height=\"{}mm\" viewBox=\"0 0 {:.2} {:.2}\" font-family=\"{}\" font-size=\"{}\">\n",
+                mm.0, mm.1, pt.0, pt.1, font.family, font.size
+            ),
+        }
+    }
+
     /// Closes the document: its text.
     pub fn finish(mut self) -> String {
         self.text.push_str("</svg>\n");
