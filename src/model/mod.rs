@@ -1,6 +1,7 @@
 //! The physics: parameters (MODEL.md §4) and constitutive laws (MODEL.md §2).
 
 pub mod laws;
+pub mod measurements;
 pub mod overrides;
 pub mod params;
 pub mod protocol;

@@ -169,6 +169,18 @@ impl Place {
         }
     }
 
+    /// The place `text` names (a data file's `where`): one of [`PLACE_NAMES`], or a
+    /// number, a reference position X in 0 ..= L cm; `None` for anything else.
+    pub fn from_text(text: &str, length_cm: f64) -> Option<Self> {
+        if let Some((_, p)) = PLACE_NAMES.iter().find(|(n, _)| *n == text) {
+            return Some(*p);
+        }
+        text.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && (0.0..=length_cm).contains(x))
+            .map(Place::At)
+    }
+
     /// Its name in a statement: a word, or the position in cm.
     pub fn name(&self) -> String {
         match self {
@@ -197,7 +209,7 @@ impl Place {
     /// The value of the nodal values `v` at reference positions `x` (ascending, from 0 to
     /// L) this place takes; [`Place::Probe`] is the node nearest the middle (the solver's
     /// own probe is recorded apart, every step). NaN for no nodes.
-    pub(crate) fn reduce(&self, x: &[f64], v: &[f64]) -> f64 {
+    pub fn reduce(&self, x: &[f64], v: &[f64]) -> f64 {
         let n = x.len().min(v.len());
         if n == 0 {
             return f64::NAN;
