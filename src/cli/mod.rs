@@ -35,6 +35,7 @@ pub mod collect;
 pub mod converge;
 #[cfg(feature = "tui")]
 pub mod explore;
+pub mod figure;
 pub mod list;
 pub mod progress;
 pub mod reproduce;
@@ -93,6 +94,8 @@ pub enum Command {
     /// Draw the explorer's screen at a given day without a terminal, as SVG or text.
     #[cfg(feature = "tui")]
     Snapshot(snapshot::SnapshotArgs),
+    /// Draw a figure of a run, a sweep or a preset for a paper or a slide (SVG, PDF, PNG).
+    Figure(figure::FigureArgs),
     /// Homogeneous steady states of the well-mixed ODEs, their stability and branches.
     Steady(steady::SteadyArgs),
     /// Global sensitivity of the outcomes to parameters (Morris or Sobol indices).
@@ -460,6 +463,7 @@ pub fn dispatch(command: Command) -> ExitCode {
         Command::Converge(a) => converge::run(&a),
         #[cfg(feature = "tui")]
         Command::Snapshot(a) => snapshot::run(&a),
+        Command::Figure(a) => figure::run(&a),
         Command::Steady(a) => steady::run(&a),
         Command::Sensitivity(a) => sensitivity::run(&a),
         Command::Collect(a) => collect::run(&a),

@@ -281,9 +281,19 @@ mod tests {
             ("5,probe,phi_n,0.1,0.01,3\n", 2, 1, "6 fields"),
             ("x,probe,phi_n,0.1,0.01\n", 2, 1, "day `x`"),
             ("-1,probe,phi_n,0.1,0.01\n", 2, 1, "before day 0"),
-            ("5,centre,phi_n,0.1,0.01\n", 2, 3, "one of probe, wall, fluid"),
+            (
+                "5,centre,phi_n,0.1,0.01\n",
+                2,
+                3,
+                "one of probe, wall, fluid",
+            ),
             ("5,0.5,phi_n,0.1,0.01\n", 2, 3, "0 to 0.1"),
-            ("5,probe,cells,0.1,0.01\n", 2, 9, "quantity `cells`: one of phi_n"),
+            (
+                "5,probe,cells,0.1,0.01\n",
+                2,
+                9,
+                "quantity `cells`: one of phi_n",
+            ),
             ("5,probe,phi_n+c,0.1,0.01\n", 2, 9, "adds different units"),
             ("5,probe,phi_n,NaN,0.01\n", 2, 15, "value `NaN`"),
             ("5,probe,phi_n,0.1,0\n", 2, 19, "must be > 0"),
@@ -291,12 +301,23 @@ mod tests {
         for (row, line, column, says) in cases {
             let e = parse(&format!("{h}{row}"), "d.csv", L).unwrap_err();
             assert_eq!((e.line, e.column), (line, column), "{row}: {e}");
-            assert!(e.to_string().starts_with(&format!("d.csv:{line}:{column}: ")));
+            assert!(
+                e.to_string()
+                    .starts_with(&format!("d.csv:{line}:{column}: "))
+            );
             assert!(e.message.contains(says), "{row}: {e}");
         }
         let e = parse("day,where,what\n", "d.csv", L).unwrap_err();
-        assert!(e.message.contains("expected `day,where,quantity,value,sigma`"));
-        assert!(parse(h, "d.csv", L).unwrap_err().message.contains("no measurement"));
+        assert!(
+            e.message
+                .contains("expected `day,where,quantity,value,sigma`")
+        );
+        assert!(
+            parse(h, "d.csv", L)
+                .unwrap_err()
+                .message
+                .contains("no measurement")
+        );
         assert!(parse("", "d.csv", L).unwrap_err().message.contains("empty"));
     }
 }

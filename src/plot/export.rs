@@ -167,7 +167,7 @@ mod tests {
             }
         }
         assert!(to_png("<svg", 2.0).is_err());
-        assert_eq!(to_png(&"", 0.0).unwrap_err(), ExportError::Scale(0.0));
+        assert_eq!(to_png("", 0.0).unwrap_err(), ExportError::Scale(0.0));
     }
 
     /// A PDF is one page of the SVG's size (in points: 96 px = 72 pt) with its text in an

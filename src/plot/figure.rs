@@ -156,8 +156,8 @@ pub struct Measured {
 /// A colour bar: viridis from `axis.lo` (purple) to `axis.hi` (yellow), ticked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColourBar {
-    /// What the colours are, with the unit (`k_g (1/s)`).
-    pub title: String,
+    /// What the colours are, and their unit (`k_g`, `1/s`).
+    pub title: (String, String),
     /// The values the colours span.
     pub axis: Axis,
 }
@@ -317,9 +317,12 @@ fn axis_title((quantity, unit): &(String, String), k: i32) -> String {
 fn tick_label(axis: &Axis, v: f64, k: i32) -> String {
     if axis.scale == Scale::Log {
         let e = v.log10();
-        if (e - e.round()).abs() < 1e-9 {
+        let d = e.floor();
+        let mantissa = (v / 10f64.powf(d) * 1e6).round() / 1e6;
+        if mantissa == 1.0 || (e - e.round()).abs() < 1e-9 {
             return format!("10{}", superscript(e.round() as i32));
         }
+        return format!("{}×10{}", format::tick(mantissa), superscript(d as i32));
     }
     let s = format::tick(v / 10f64.powi(k));
     s.replace('-', "−")
@@ -386,7 +389,7 @@ struct Layout {
 impl Layout {
     /// A document in `style` whose plot area leaves room for the ticks of `y` (labels of
     /// up to `y_chars` characters), the axis titles, a title and `right` pt on the right.
-    fn new(style: Style, title: Option<&str>, y_chars: usize, right: f64) -> Self {
+    fn new(style: Style, title: Option<&str>, y_chars: usize, right: f64, above: f64) -> Self {
         let m = style.metrics();
         let (w, h) = (m.mm.0 * PT_PER_MM, m.mm.1 * PT_PER_MM);
         let f = m.font;
@@ -414,7 +417,7 @@ impl Layout {
             2.1 * f
         } else {
             0.9 * f
-        };
+        } + above;
         let left = 2.0 * f + 0.6 * f * y_chars as f64 + 0.5 * f;
         let bottom = 3.0 * f;
         Self {
@@ -554,12 +557,14 @@ impl Layout {
                 esc(&tick_label(&bar.axis, v, k))
             );
         }
-        let (tx, ty) = (bx + bw + 4.4 * f, t + h / 2.0);
-        let title = axis_title(&(bar.title.clone(), String::new()), k);
+        let (tx, ty) = (
+            bx + bw + 0.45 * f + 0.65 * f * tick_chars(&bar.axis) as f64 + 1.5 * f,
+            t + h / 2.0,
+        );
         let _ = writeln!(
             self.doc,
             "<text x=\"{tx:.2}\" y=\"{ty:.2}\" text-anchor=\"middle\" transform=\"rotate(-90 {tx:.2} {ty:.2})\">{}</text>",
-            rich(&title, f)
+            rich(&axis_title(&bar.title, k), f)
         );
     }
 
@@ -672,16 +677,30 @@ enum EntryMark {
     Point,
 }
 
-/// The ticks of `axis` inside it, about `target` intervals.
+/// The ticks of `axis` inside it, about `target` intervals; on a log axis of fewer than
+/// four decades, 2 and 5 times each decade too.
 fn axis_ticks(axis: &Axis, target: usize) -> Vec<f64> {
     let span = axis.hi - axis.lo;
-    axis.ticks(target)
+    let mut ticks = axis.ticks(target);
+    if axis.scale == Scale::Log && (axis.hi / axis.lo).log10() < 4.0 {
+        let first = axis.lo.log10().floor() as i32;
+        let last = axis.hi.log10().ceil() as i32;
+        ticks = (first..=last)
+            .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+            .collect();
+    }
+    ticks
         .into_iter()
         .filter(|&t| match axis.scale {
             Scale::Log => t >= axis.lo * (1.0 - 1e-9) && t <= axis.hi * (1.0 + 1e-9),
             Scale::Linear => t >= axis.lo - 1e-9 * span && t <= axis.hi + 1e-9 * span,
         })
         .collect()
+}
+
+/// The room a colour bar takes right of the plot area, with its ticks and title, pt.
+fn bar_width(bar: &ColourBar, f: f64) -> f64 {
+    1.2 * f + 0.9 * f + 0.45 * f + 0.65 * f * tick_chars(&bar.axis) as f64 + 1.9 * f
 }
 
 /// The characters of the widest tick label of `axis`.
@@ -699,13 +718,14 @@ impl Chart {
     /// The chart as an SVG document in `style`.
     pub fn svg(&self, style: Style) -> String {
         let f = style.metrics().font;
-        let right = if self.colour_bar.is_some() {
-            let k = self.colour_bar.as_ref().map_or(1, |b| tick_chars(&b.axis));
-            2.1 * f + 0.6 * f * k as f64 + 1.6 * f
-        } else {
-            0.0
-        };
-        let mut lay = Layout::new(style, self.title.as_deref(), tick_chars(&self.y), right);
+        let right = self.colour_bar.as_ref().map_or(0.0, |b| bar_width(b, f));
+        let mut lay = Layout::new(
+            style,
+            self.title.as_deref(),
+            tick_chars(&self.y),
+            right,
+            0.0,
+        );
         let line = lay.m.line;
         let (x, y) = (&self.x, &self.y);
         let mut screen = Vec::new();
@@ -720,7 +740,9 @@ impl Chart {
             for &(px, py) in &c.points {
                 let p = (lay.px(x, px), lay.py(y, py));
                 if finite(p) && finite((px, py)) {
-                    runs.last_mut().map(|r| r.push(p));
+                    if let Some(r) = runs.last_mut() {
+                        r.push(p);
+                    }
                 } else if runs.last().is_some_and(|r| !r.is_empty()) {
                     runs.push(Vec::new());
                 }
@@ -746,8 +768,9 @@ impl Chart {
                 let (sx, sy) = (lay.px(x, px), lay.py(y, py));
                 let half = (lay.py(y, py - sigma) - sy).abs();
                 if finite((sx, sy)) {
-                    lay.point(sx, sy, if half.is_finite() { half } else { 0.0 }, m.colour);
-                    screen.push((sx, sy));
+                    let half = if half.is_finite() { half } else { 0.0 };
+                    lay.point(sx, sy, half, m.colour);
+                    screen.extend([(sx, sy), (sx, sy - half), (sx, sy + half)]);
                 }
             }
         }
@@ -797,17 +820,18 @@ impl Map {
     /// The map as an SVG document in `style`.
     pub fn svg(&self, style: Style) -> String {
         let f = style.metrics().font;
-        let right = match &self.colouring {
-            Colouring::Bar(b) => 2.1 * f + 0.6 * f * tick_chars(&b.axis) as f64 + 1.6 * f,
-            Colouring::Classes(classes) => {
-                2.4 * f
-                    + classes
-                        .iter()
-                        .map(|(n, _)| text_width(n, f))
-                        .fold(0.0, f64::max)
-            }
+        // A bar right of the plot area; classes in a row above it.
+        let (right, above) = match &self.colouring {
+            Colouring::Bar(b) => (bar_width(b, f), 0.0),
+            Colouring::Classes(_) => (0.0, 1.5 * f),
         };
-        let mut lay = Layout::new(style, self.title.as_deref(), tick_chars(&self.y), right);
+        let mut lay = Layout::new(
+            style,
+            self.title.as_deref(),
+            tick_chars(&self.y),
+            right,
+            above,
+        );
         let (x, y) = (&self.x, &self.y);
         let _ = writeln!(lay.doc, "<g shape-rendering=\"crispEdges\">");
         for &[x0, x1, y0, y1, v] in &self.cells {
@@ -841,20 +865,21 @@ impl Map {
         match &self.colouring {
             Colouring::Bar(b) => lay.colour_bar(b),
             Colouring::Classes(classes) => {
-                let bx = lay.left + lay.width + 1.2 * f;
-                for (i, (name, colour)) in classes.iter().enumerate() {
-                    let yy = lay.top + 1.4 * f * i as f64;
+                let mut kx = lay.left;
+                let ky = lay.top - 1.35 * f;
+                for (name, colour) in classes {
                     let _ = writeln!(
                         lay.doc,
-                        "<rect x=\"{bx:.2}\" y=\"{yy:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\" stroke=\"black\" stroke-width=\"{:.2}\"/><text x=\"{:.2}\" y=\"{:.2}\">{}</text>",
+                        "<rect x=\"{kx:.2}\" y=\"{ky:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{}\" stroke=\"black\" stroke-width=\"{:.2}\"/><text x=\"{:.2}\" y=\"{:.2}\">{}</text>",
                         0.9 * f,
                         0.9 * f,
                         rgb(*colour),
                         0.06 * f,
-                        bx + 1.3 * f,
-                        yy + 0.8 * f,
+                        kx + 1.3 * f,
+                        ky + 0.8 * f,
                         rich(name, f)
                     );
+                    kx += 1.3 * f + text_width(name, f) + 1.2 * f;
                 }
             }
         }
@@ -940,6 +965,8 @@ mod tests {
         let log = range([1e-6, 1e-5], true).unwrap();
         assert_eq!((log.lo, log.hi, log.scale), (1e-6, 1e-5, Scale::Log));
         assert_eq!(tick_label(&log, 1e-6, 0), "10⁻⁶");
+        assert_eq!(tick_label(&log, 2e-6, 0), "2×10⁻⁶");
+        assert_eq!(axis_ticks(&log, 6).len(), 4, "1, 2, 5 × 10⁻⁶ and 10⁻⁵");
         assert_eq!(tick_label(&Axis::linear(-1.0, 1.0), -0.5, 0), "−0.5");
         assert_eq!(rich("a_b c", 10.0).matches("<tspan").count(), 1);
         assert_eq!(rich("a_ b", 10.0), "a_ b");
@@ -949,7 +976,7 @@ mod tests {
     #[test]
     fn a_map_colours_by_bar_or_by_class() {
         let bar = ColourBar {
-            title: "p (dyne/cm²)".into(),
+            title: ("p".into(), "dyne/cm²".into()),
             axis: Axis::linear(0.0, 10.0),
         };
         let mut map = Map {
@@ -964,6 +991,7 @@ mod tests {
         };
         let svg = map.svg(Style::Paper { columns: 2 });
         assert!(svg.contains(&rgb(viridis(0.0))) && svg.contains(&rgb(viridis(1.0))));
+        assert!(svg.contains(">p (dyne/cm²)<"), "{svg}");
         map.colouring = Colouring::Classes(vec![("isotropic".into(), (255, 255, 255))]);
         let svg = map.svg(Style::Slide);
         assert_eq!(svg.matches("fill=\"rgb(255,255,255)\"").count(), 2, "{svg}");

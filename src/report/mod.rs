@@ -5,6 +5,7 @@
 //! steady` prints and writes; [`sensitivity`]: a sensitivity study's charts and
 //! SENSITIVITY.md.
 
+pub mod figures;
 pub mod reproduce;
 pub mod reproduction;
 pub mod sensitivity;

@@ -8,6 +8,7 @@
 
 pub mod claims;
 pub mod converge;
+pub mod measured;
 pub mod outcomes;
 pub mod output;
 pub mod plan;
