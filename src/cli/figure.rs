@@ -69,9 +69,13 @@ pub struct FigureArgs {
     /// A paper figure's width: one column (85 mm) or two (175 mm).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=2))]
     pub columns: u8,
-    /// The file: .svg, .pdf or .png (PNG at 300 dpi).
+    /// The file: .svg, .pdf or .png.
     #[arg(long)]
     pub out: PathBuf,
+    /// A PNG's resolution, pixels per inch (a paper figure of one column at 300 dpi is
+    /// 1004 px wide).
+    #[arg(long, default_value_t = 300.0, value_name = "DPI")]
+    pub dpi: f32,
     /// The `--set`s (a preset SOURCE only).
     #[command(flatten)]
     pub overrides: SetArgs,
@@ -79,9 +83,6 @@ pub struct FigureArgs {
     #[command(flatten)]
     pub fields_every: FieldEveryArg,
 }
-
-/// The PNG's pixels per CSS pixel: 300 dpi.
-const PNG_SCALE: f32 = 300.0 / 96.0;
 
 /// The largest data file read.
 const MAX_DATA_BYTES: u64 = 16 << 20;
@@ -119,6 +120,12 @@ impl From<FigureError> for CliError {
 /// Draws the figure and writes it (atomically): exit 0.
 pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
     let format = format_of(&args.out)?;
+    if !(args.dpi.is_finite() && (24.0..=1200.0).contains(&args.dpi)) {
+        return Err(CliError::input(format!(
+            "--dpi {}: a PNG's resolution is 24 to 1200 pixels per inch",
+            args.dpi
+        )));
+    }
     let fields = args
         .fields
         .iter()
@@ -224,7 +231,8 @@ pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
         Format::Svg => svg.into_bytes(),
         Format::Pdf => export::to_pdf(&svg).map_err(|e| CliError::input(e.to_string()))?,
         Format::Png => {
-            export::to_png(&svg, PNG_SCALE).map_err(|e| CliError::input(e.to_string()))?
+            // An SVG unit is a CSS pixel, 1/96 in.
+            export::to_png(&svg, args.dpi / 96.0).map_err(|e| CliError::input(e.to_string()))?
         }
     };
     write_atomic(&args.out, &bytes).map_err(|e| CliError::io(&args.out, e))?;

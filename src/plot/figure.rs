@@ -308,7 +308,7 @@ fn axis_title((quantity, unit): &(String, String), k: i32) -> String {
     match (k, unit.is_empty()) {
         (0, true) => quantity.clone(),
         (0, false) => format!("{quantity} ({unit})"),
-        (k, true) => format!("{quantity} (10{})", superscript(k)),
+        (k, true) => format!("{quantity} (×10{})", superscript(k)),
         (k, false) => format!("{quantity} (10{} {unit})", superscript(k)),
     }
 }

@@ -9,6 +9,7 @@ mod common;
 mod docs;
 mod engine_verification;
 mod explorer;
+mod figures;
 mod finite_strain;
 mod golden;
 mod paper_claims;
