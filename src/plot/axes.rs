@@ -85,26 +85,20 @@ impl Axis {
 pub(crate) enum TickStyle {
     /// A 5 px mark inside the plot area.
     Inward,
-    /// A 4 px mark outside it.
-    Outward,
     /// A grey line across the plot area (y only; x ticks are drawn inward).
     Grid,
 }
 
-/// The x axis' ticks along the bottom of `frame`, labelled by `label`.
+/// The x axis' ticks along the bottom of `frame`, drawn inward, labelled by `label`.
 pub(crate) fn x_ticks(
     out: &mut String,
     frame: &Frame,
     axis: &Axis,
     target: usize,
-    style: TickStyle,
     label: impl Fn(f64) -> String,
 ) {
     let bottom = frame.top + frame.plot_height();
-    let (mark, text) = match style {
-        TickStyle::Outward => (bottom + 4.0, bottom + 16.0),
-        TickStyle::Inward | TickStyle::Grid => (bottom - 5.0, bottom + 15.0),
-    };
+    let (mark, text) = (bottom - 5.0, bottom + 15.0);
     for t in axis.ticks(target) {
         let px = frame.x(axis.fraction(t));
         if !px.is_finite() {
@@ -141,13 +135,6 @@ pub(crate) fn y_ticks(
                 ),
                 left - 4.0,
             ),
-            TickStyle::Outward => (
-                format!(
-                    "x1=\"{:.1}\" y1=\"{py:.1}\" x2=\"{left}\" y2=\"{py:.1}\" stroke=\"black\"",
-                    left - 4.0
-                ),
-                left - 6.0,
-            ),
             TickStyle::Grid => (
                 format!(
                     "x1=\"{left}\" y1=\"{py:.1}\" x2=\"{:.1}\" y2=\"{py:.1}\" stroke=\"#ccc\"",
@@ -183,7 +170,7 @@ pub(crate) fn labels(out: &mut String, frame: &Frame, xlabel: &str, ylabel: &str
 /// labelled by [`format::tick`]) and the axis labels.
 pub fn draw(out: &mut String, frame: &Frame, x: &Axis, y: &Axis, xlabel: &str, ylabel: &str) {
     frame.outline(out);
-    x_ticks(out, frame, x, 6, TickStyle::Inward, format::tick);
+    x_ticks(out, frame, x, 6, format::tick);
     y_ticks(out, frame, y, 5, TickStyle::Inward, format::tick);
     labels(out, frame, xlabel, ylabel);
 }

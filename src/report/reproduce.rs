@@ -7,10 +7,11 @@
 //! - kymographs (t horizontal, x vertical) of ξ, p and c.
 
 use crate::model::units::Unit;
-use crate::plot::axes::{self, Axis, TickStyle};
-use crate::plot::colour::{rgb, viridis};
-use crate::plot::format;
-use crate::plot::svg::{self, Frame, dasharray, esc};
+use crate::plot::axes::Axis;
+use crate::plot::figure::{
+    Chart, ColourBar, Colouring, Curve, Dash, Map, Mark, PALETTE, Style, range,
+};
+use crate::plot::svg::Frame;
 use crate::study::claims::ClaimResult;
 use crate::study::series::{Frames, Series};
 use std::fmt::Write as _;
@@ -27,74 +28,46 @@ pub(crate) const FRAME: Frame = Frame {
 
 /// Dash patterns of φ_n, φ_v, φ_q, φ_ECM (solid, dashed, dotted, dash-dot).
 pub(crate) const DASHES: [&str; 4] = ["", "7,4", "1.5,3", "9,3,1.5,3"];
-/// Legend labels of the fractions.
-pub(crate) const LABELS: [&str; 4] = ["φ_n", "φ_v", "φ_q", "φ_ECM"];
+/// The style of the report's figures: a two-column journal figure (175 mm, serif at 9 pt).
+const STYLE: Style = Style::Paper { columns: 2 };
 
-/// Probe fractions over time, one line style per fraction.
+/// Probe fractions over time, one line style per fraction (solid φ_n, dashed φ_v, dotted
+/// φ_q, dash-dot φ_ECM), drawn as `poromix figure` draws a run's probe.
 pub fn probe_svg(s: &Series) -> String {
-    let f = FRAME;
-    let mut out = f.begin(&format!("{}: volume fractions at x = L/2", s.name));
     let t_end = s.end_days.max(s.last_t()).max(1e-9);
-    let y_max = s
-        .phi
-        .iter()
-        .flat_map(|p| p.iter().copied())
-        .filter(|v| v.is_finite())
-        .fold(0.0_f64, f64::max);
-    let y_max = if y_max > 0.0 { y_max * 1.05 } else { 1.0 };
-    axes::draw(
-        &mut out,
-        &f,
-        &Axis::linear(0.0, t_end),
-        &Axis::linear(0.0, y_max),
-        "t (days)",
-        "volume fraction",
-    );
-    let (right, top) = (f.width - f.right, f.top);
-    let mut legend = format!(
-        "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"88\" height=\"66\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999\"/>\n",
-        right - 100.0,
-        top + 4.0
-    );
-    // At most ~600 points per curve.
-    let stride = (s.t.len() / 600).max(1);
-    for (eta, dash) in DASHES.iter().enumerate() {
-        let pts = svg::points(
-            (0..s.t.len())
-                .step_by(stride)
-                .chain(s.t.len().checked_sub(1))
-                .map(|i| (f.x(s.t[i] / t_end), f.y(s.phi[i][eta] / y_max))),
-        );
-        let dasharray = dasharray(dash);
-        let _ = writeln!(
-            out,
-            "<polyline fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"{dasharray} points=\"{pts}\"/>"
-        );
-        let ly = top + 14.0 + 16.0 * eta as f64;
-        let lx = right - 95.0;
-        let _ = writeln!(
-            legend,
-            "<line x1=\"{lx}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"black\" stroke-width=\"1.5\"{dasharray}/><text x=\"{}\" y=\"{}\">{}</text>",
-            lx + 30.0,
-            lx + 36.0,
-            ly + 4.0,
-            LABELS[eta]
-        );
+    let names = ["φ_n", "φ_v", "φ_q", "φ_ECM"];
+    let curves: Vec<Curve> = (0..4)
+        .map(|eta| Curve {
+            label: names[eta].to_string(),
+            points: s.t.iter().zip(&s.phi).map(|(t, p)| (*t, p[eta])).collect(),
+            colour: PALETTE[eta],
+            dash: Dash::nth(eta),
+        })
+        .collect();
+    let y = range(
+        curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)),
+        false,
+    )
+    .unwrap_or(Axis::linear(0.0, 1.0));
+    Chart {
+        title: Some(format!("{}: volume fractions at x = L/2", s.name)),
+        x_title: ("t".into(), "d".into()),
+        y_title: ("volume fraction".into(), "1".into()),
+        x: Axis::linear(0.0, t_end),
+        y,
+        curves,
+        measured: Vec::new(),
+        colour_bar: None,
+        marks: s
+            .stop
+            .iter()
+            .map(|stop| Mark {
+                x: stop.t_days,
+                note: format!("solver stopped, day {:.2}", stop.t_days),
+            })
+            .collect(),
     }
-    out.push_str(&legend);
-    if let Some(stop) = &s.stop {
-        let px = f.x(stop.t_days / t_end);
-        if px.is_finite() {
-            let _ = writeln!(
-                out,
-                "<line x1=\"{px:.1}\" y1=\"{top}\" x2=\"{px:.1}\" y2=\"{:.1}\" stroke=\"red\" stroke-dasharray=\"2,2\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"red\">solver stopped</text>",
-                top + f.plot_height(),
-                px + 3.0,
-                top + 12.0
-            );
-        }
-    }
-    out.finish()
+    .svg(STYLE)
 }
 
 /// Which field a kymograph shows.
@@ -108,29 +81,15 @@ pub enum Field {
     Oxygen,
 }
 
-/// Levels of the colour scale (runs of equal level are merged into one rectangle).
-const LEVELS: f64 = 24.0;
-
-/// A kymograph of `field`: time horizontal, x vertical (x = 0, the wall, at the bottom).
+/// A kymograph of `field`: time horizontal, x vertical (x = 0, the wall, at the bottom),
+/// drawn as `poromix figure --kind kymograph` draws a run's: ξ in its two classes, p and c
+/// on a colour bar.
 pub(crate) fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days: f64) -> String {
-    let (title, unit) = match field {
-        Field::Xi => ("ξ (white: isotropic ξ = 1, black: anisotropic ξ = 0)", ""),
-        Field::Pressure => ("pressure p", Unit::DynePerSquareCentimetre.cgs()),
-        Field::Oxygen => ("O₂ concentration c", Unit::Oxygen.cgs()),
+    let (title, symbol, unit) = match field {
+        Field::Xi => ("ξ", "ξ", ""),
+        Field::Pressure => ("pressure p", "p", Unit::DynePerSquareCentimetre.cgs()),
+        Field::Oxygen => ("O₂ concentration c", "c", Unit::Oxygen.cgs()),
     };
-    // The plot area leaves 60 px on the right for the colour bar.
-    let f = Frame {
-        right: FRAME.right + 60.0,
-        ..FRAME
-    };
-    let mut out = f.begin(&format!("{name}: {title}"));
-    out.push_str("<g shape-rendering=\"crispEdges\">\n");
-    let nt = frames.t.len();
-    let nx = frames.x.len();
-    let l = frames.x.last().copied().unwrap_or(1.0);
-    let t_end = end_days
-        .max(frames.t.last().copied().unwrap_or(0.0))
-        .max(1e-9);
     let values: Vec<Vec<f64>> = match field {
         Field::Xi => frames
             .xi
@@ -140,108 +99,71 @@ pub(crate) fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days:
         Field::Pressure => frames.p.clone(),
         Field::Oxygen => frames.c.clone(),
     };
-    let finite = values.iter().flatten().copied().filter(|v| v.is_finite());
-    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    let (lo, hi) = if field == Field::Xi {
-        (0.0, 1.0)
-    } else if lo < hi {
-        (lo, hi)
+    let nt = frames.t.len();
+    let l = frames.x.last().copied().unwrap_or(1.0);
+    let t_end = end_days
+        .max(frames.t.last().copied().unwrap_or(0.0))
+        .max(1e-9);
+    let mut cells = Vec::new();
+    for (k, row) in values.iter().enumerate() {
+        let t0 = frames.t[k];
+        let t1 = if k + 1 < nt {
+            frames.t[k + 1]
+        } else if k > 0 {
+            t0 + (t0 - frames.t[k - 1])
+        } else {
+            t_end
+        };
+        for (i, &v) in row.iter().enumerate() {
+            let x = frames.x[i];
+            let lo = if i == 0 {
+                0.0
+            } else {
+                0.5 * (x + frames.x[i - 1])
+            };
+            let hi = frames.x.get(i + 1).map_or(x, |n| 0.5 * (x + n));
+            cells.push([t0, t1.min(t_end), lo, hi, v]);
+        }
+    }
+    let colouring = if field == Field::Xi {
+        Colouring::Classes(vec![
+            ("anisotropic, ξ = 0".into(), (0, 0, 0)),
+            ("isotropic, ξ = 1".into(), (230, 230, 230)),
+        ])
     } else {
-        (lo.min(0.0), lo.max(0.0) + 1e-30)
-    };
-    let (time, space) = (Axis::linear(0.0, t_end), Axis::linear(0.0, l));
-    // Cell edges in time: frame k covers [t_k, t_{k+1}).
-    let tx = |t: f64| f.x(time.fraction(t));
-    let xy = |x: f64| f.y(space.fraction(x));
-    let level = |v: f64| -> i64 {
-        if field == Field::Xi {
-            i64::from(v >= 0.5)
+        let (lo, hi) = cells
+            .iter()
+            .map(|c| c[4])
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let axis = if lo < hi {
+            Axis::linear(lo, hi)
+        } else if lo.is_finite() {
+            Axis::linear(
+                lo - 0.5 * lo.abs().max(1e-30),
+                lo + 0.5 * lo.abs().max(1e-30),
+            )
         } else {
-            ((v - lo) / (hi - lo) * LEVELS).floor() as i64
-        }
+            Axis::linear(0.0, 1.0)
+        };
+        Colouring::Bar(ColourBar {
+            title: (symbol.to_string(), unit.to_string()),
+            axis,
+        })
     };
-    let color = |v: f64| -> (u8, u8, u8) {
-        if field == Field::Xi {
-            if v >= 0.5 { (255, 255, 255) } else { (0, 0, 0) }
-        } else {
-            level_colour(level(v) as f64)
-        }
-    };
-    // At most ~60 rows: every `stride`-th node.
-    let stride = nx.div_ceil(60).max(1);
-    if nt > 0 && nx > 1 {
-        for i in (0..nx).step_by(stride) {
-            let half = 0.5 * stride as f64 * (frames.x[1] - frames.x[0]);
-            let x0 = (frames.x[i] - half).max(0.0);
-            let x1 = (frames.x[i] + half).min(l);
-            let mut k = 0;
-            while k < nt {
-                let lev = level(values[k][i]);
-                let mut j = k + 1;
-                while j < nt && level(values[j][i]) == lev {
-                    j += 1;
-                }
-                let t0 = frames.t[k];
-                let t1 = if j < nt {
-                    frames.t[j]
-                } else if nt > 1 {
-                    frames.t[nt - 1] + (frames.t[nt - 1] - frames.t[nt - 2])
-                } else {
-                    t_end
-                };
-                let (x, y) = (tx(t0), xy(x1));
-                let (w, h) = ((tx(t1.min(t_end)) - x).max(0.1), (xy(x0) - y).max(0.1));
-                if [x, y, w, h].iter().all(|v| v.is_finite()) {
-                    let _ = writeln!(
-                        out,
-                        "<rect x=\"{x:.2}\" y=\"{y:.2}\" width=\"{w:.2}\" height=\"{h:.2}\" fill=\"{}\"/>",
-                        rgb(color(values[k][i]))
-                    );
-                }
-                k = j;
-            }
-        }
+    Map {
+        title: Some(format!("{name}: {title}")),
+        x_title: ("t".into(), "d".into()),
+        y_title: ("x".into(), "cm".into()),
+        x: Axis::linear(0.0, t_end),
+        y: Axis::linear(0.0, if l > 0.0 { l } else { 1.0 }),
+        cells,
+        colouring,
+        marks: Vec::new(),
     }
-    out.push_str("</g>\n");
-    f.outline(&mut out);
-    axes::x_ticks(&mut out, &f, &time, 6, TickStyle::Outward, format::tick);
-    axes::y_ticks(&mut out, &f, &space, 4, TickStyle::Outward, format::tick);
-    axes::labels(&mut out, &f, "t (days)", "x (cm)");
-    if field != Field::Xi {
-        // Colour bar.
-        let (top, ph) = (f.top, f.plot_height());
-        let bx = f.x(1.0) + 15.0;
-        for q in 0..LEVELS as usize {
-            let y = top + ph - (q + 1) as f64 * ph / LEVELS;
-            let _ = writeln!(
-                out,
-                "<rect x=\"{bx:.1}\" y=\"{y:.2}\" width=\"12\" height=\"{:.2}\" fill=\"{}\"/>",
-                ph / LEVELS + 0.3,
-                rgb(level_colour(q as f64))
-            );
-        }
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{}</text>",
-            bx - 6.0,
-            top - 4.0,
-            esc(&format!("{hi:.2e}")),
-            bx - 6.0,
-            top + ph + 12.0,
-            esc(&format!("{lo:.2e}")),
-            bx - 6.0,
-            top + ph + 24.0,
-            esc(unit)
-        );
-    }
-    out.finish()
-}
-
-/// The colour of level `q` of [`LEVELS`] (0 lowest): viridis at q/(LEVELS − 1).
-fn level_colour(q: f64) -> (u8, u8, u8) {
-    viridis((q / (LEVELS - 1.0)) as f32)
+    .svg(STYLE)
 }
 
 /// One preset's line in the report.

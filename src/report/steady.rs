@@ -302,14 +302,7 @@ pub fn bifurcation_svg(
         Scale::Log => 8,
         Scale::Linear => 6,
     };
-    axes::x_ticks(
-        &mut out,
-        &f,
-        &x_axis,
-        x_target,
-        TickStyle::Inward,
-        format::tick,
-    );
+    axes::x_ticks(&mut out, &f, &x_axis, x_target, format::tick);
     axes::y_ticks(&mut out, &f, &y_axis, 5, TickStyle::Inward, format::tick);
     let scale_word = match spec.scale {
         Scale::Log => " (log scale)",
