@@ -174,8 +174,12 @@ pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
         _temporary = Some(tmp);
         dir
     };
+    // Whether every run drawn reached its end.
+    let mut completed = true;
     let svg = if args.kind == Kind::Sweep {
-        sweep_figure(&folder, &fields, args)?.svg(style)
+        let (chart, all) = sweep_figure(&folder, &fields, args)?;
+        completed = all;
+        chart.svg(style)
     } else {
         let run = RunData::read(&folder).map_err(|e| {
             CliError::input(format!(
@@ -184,6 +188,7 @@ pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
         })?;
         let (data, data_path) = read_data(args, run.length_cm())?;
         if !run.summary.completed {
+            completed = false;
             crate::cli::say!(
                 "poromix: note: the run stopped before its end (day {:.2} of {}); the figure marks where",
                 run.last_day(),
@@ -237,7 +242,12 @@ pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
     };
     write_atomic(&args.out, &bytes).map_err(|e| CliError::io(&args.out, e))?;
     crate::cli::say!("wrote {}", args.out.display());
-    Ok(super::EXIT_OK)
+    // A figure of a run that stopped is drawn (its stop marked), and the exit code says so.
+    Ok(if completed {
+        super::EXIT_OK
+    } else {
+        super::EXIT_SOLVER
+    })
 }
 
 /// Runs the preset SOURCE (with the `--set`s) into `dir`.
@@ -272,12 +282,13 @@ fn read_data(args: &FigureArgs, length_cm: f64) -> Result<(Vec<Measurement>, Str
     Ok((data, name))
 }
 
-/// A sweep's figure: its `index.csv`'s runs, coloured by the first varied key.
+/// A sweep's figure: its `index.csv`'s runs, coloured by the first varied key; and
+/// whether every run completed.
 fn sweep_figure(
     dir: &Path,
     fields: &[Sum],
     args: &FigureArgs,
-) -> Result<crate::plot::figure::Chart, CliError> {
+) -> Result<(crate::plot::figure::Chart, bool), CliError> {
     let index = dir.join("index.csv");
     let not_a_sweep = |why: String| {
         CliError::input(format!(
@@ -341,5 +352,13 @@ fn sweep_figure(
             completed - 1
         );
     }
-    Ok(figures::sweep(&runs, &key, unit, &field, &data)?)
+    let completed = runs.iter().all(|(_, r)| r.summary.completed);
+    if !completed {
+        crate::cli::say!(
+            "poromix: note: {} of {} runs stopped before their end; the figure draws them grey and dotted",
+            runs.iter().filter(|(_, r)| !r.summary.completed).count(),
+            runs.len()
+        );
+    }
+    Ok((figures::sweep(&runs, &key, unit, &field, &data)?, completed))
 }

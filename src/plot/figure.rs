@@ -570,22 +570,19 @@ impl Layout {
 
     /// A legend box inside the plot area, in whichever corner covers the fewest of
     /// `points` (screen positions).
-    fn legend(&mut self, entries: &[LegendEntry], points: &[(f64, f64)]) {
+    /// `outside`: right of the plot area instead, at its top.
+    fn legend(&mut self, entries: &[LegendEntry], points: &[(f64, f64)], outside: bool) {
         if entries.is_empty() {
             return;
         }
         let f = self.m.font;
         let row = 1.25 * f;
         let sample = 2.4 * f;
-        let w = sample
-            + 0.9 * f
-            + entries
-                .iter()
-                .map(|e| text_width(&e.label, f))
-                .fold(0.0, f64::max);
+        let w = legend_width(entries, f);
         let h = row * entries.len() as f64 + 0.4 * f;
         let inset = 0.4 * f;
-        let corners = [
+        let beside = [(self.left + self.width + 0.6 * f, self.top)];
+        let inside = [
             (self.left + self.width - w - inset, self.top + inset),
             (self.left + inset, self.top + inset),
             (
@@ -600,6 +597,7 @@ impl Layout {
                 .filter(|(px, py)| (x..=x + w).contains(px) && (y..=y + h).contains(py))
                 .count()
         };
+        let corners: &[(f64, f64)] = if outside { &beside } else { &inside };
         let (x, y) = corners
             .iter()
             .copied()
@@ -664,6 +662,16 @@ impl Layout {
     }
 }
 
+/// The width of a legend box of `entries` at `font` pt.
+fn legend_width(entries: &[LegendEntry], font: f64) -> f64 {
+    2.4 * font
+        + 0.9 * font
+        + entries
+            .iter()
+            .map(|e| text_width(&e.label, font))
+            .fold(0.0, f64::max)
+}
+
 /// A legend line.
 struct LegendEntry {
     label: String,
@@ -718,7 +726,34 @@ impl Chart {
     /// The chart as an SVG document in `style`.
     pub fn svg(&self, style: Style) -> String {
         let f = style.metrics().font;
-        let right = self.colour_bar.as_ref().map_or(0.0, |b| bar_width(b, f));
+        let mut entries: Vec<LegendEntry> = self
+            .curves
+            .iter()
+            .filter(|c| !c.label.is_empty())
+            .map(|c| LegendEntry {
+                label: c.label.clone(),
+                colour: c.colour,
+                mark: EntryMark::Line(c.dash),
+            })
+            .collect();
+        entries.extend(
+            self.measured
+                .iter()
+                .filter(|m| !m.label.is_empty())
+                .map(|m| LegendEntry {
+                    label: m.label.clone(),
+                    colour: m.colour,
+                    mark: EntryMark::Point,
+                }),
+        );
+        // More than five entries go right of the plot area, where they hide no curve.
+        let outside = entries.len() > 5;
+        let right = self.colour_bar.as_ref().map_or(0.0, |b| bar_width(b, f))
+            + if outside {
+                legend_width(&entries, f) + 0.6 * f
+            } else {
+                0.0
+            };
         let mut lay = Layout::new(
             style,
             self.title.as_deref(),
@@ -779,27 +814,7 @@ impl Chart {
         if let Some(bar) = &self.colour_bar {
             lay.colour_bar(bar);
         }
-        let mut entries: Vec<LegendEntry> = self
-            .curves
-            .iter()
-            .filter(|c| !c.label.is_empty())
-            .map(|c| LegendEntry {
-                label: c.label.clone(),
-                colour: c.colour,
-                mark: EntryMark::Line(c.dash),
-            })
-            .collect();
-        entries.extend(
-            self.measured
-                .iter()
-                .filter(|m| !m.label.is_empty())
-                .map(|m| LegendEntry {
-                    label: m.label.clone(),
-                    colour: m.colour,
-                    mark: EntryMark::Point,
-                }),
-        );
-        lay.legend(&entries, &screen);
+        lay.legend(&entries, &screen, outside);
         lay.doc.finish()
     }
 }

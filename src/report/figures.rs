@@ -90,8 +90,10 @@ fn check_days(run: &RunData, data: &[Measurement], path: &str) -> Result<(), Fig
     let last = run.last_day();
     match data.iter().find(|m| m.day > last + 1e-9) {
         Some(m) => Err(FigureError(format!(
-            "{path}:{}: day {} is after the run's last day {last:.4}",
-            m.line, m.day
+            "{path}:{}: day {} is after the run's last day {}",
+            m.line,
+            m.day,
+            short_day(last)
         ))),
         None => Ok(()),
     }

@@ -226,7 +226,14 @@ fn a_preset_is_run_first_and_a_stop_is_marked() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
-    let said = ok(d, &["figure", "stops", "--out", "s.svg"]);
+    // Drawn, the stop marked, and the exit code 1 says the run stopped.
+    let out = poromix()
+        .current_dir(d)
+        .args(["figure", "stops", "--out", "s.svg"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let said = String::from_utf8(out.stdout).unwrap();
     assert!(said.contains("the run stopped before its end"), "{said}");
     let svg = std::fs::read_to_string(d.join("s.svg")).unwrap();
     assert!(svg.contains("solver stopped, day"), "{svg}");
