@@ -1,5 +1,6 @@
 //! Every file poromix reads or writes, once: their names ([`names`]), the typed
-//! `summary.json` ([`summary`]), the typed rows of every CSV table ([`rows`]), the
+//! `summary.json` ([`summary`]), the typed rows of every CSV table ([`rows`]) and
+//! what each column means, with the `datapackage.json` that says it beside them ([`schema`]), the
 //! resumable tables of a sweep and a study ([`journal`]), the commit of a set of files that no death can leave half
 //! done and the temporaries nothing leaves behind ([`atomic`]), and the lock of every
 //! folder a command writes ([`lock`]).
@@ -14,6 +15,7 @@ pub mod journal;
 pub mod lock;
 pub mod names;
 pub mod rows;
+pub mod schema;
 pub mod summary;
 
 use std::io::{self, Read};

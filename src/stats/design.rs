@@ -1,7 +1,7 @@
 //! The study's design: the varied [`Factor`]s, the [`Method`], the sample count and the
 //! seed, saved as `design.json`, and its deterministic points.
 
-use crate::artifacts::{journal, rows};
+use crate::artifacts::{journal, rows, schema as columns};
 use crate::model::Params;
 use crate::model::schema::{Key, ParamError, Value};
 use crate::model::{protocol, schema};
@@ -459,6 +459,32 @@ impl Design {
     /// The header of `samples.csv`.
     pub fn header(&self) -> String {
         self.columns().join(",")
+    }
+
+    /// The columns of `samples.csv` with their units and meanings: a factor's from the
+    /// parameter schema (a number, as `{:e}` writes every factor's value), an outcome's from
+    /// its declaration ([`OUTCOMES`]).
+    pub fn fields(&self) -> Vec<columns::Field> {
+        let mut out = columns::fields_of(columns::SAMPLE_LEAD);
+        out.extend(self.factors.iter().map(|f| columns::Field {
+            kind: columns::Kind::Number.table_schema(),
+            ..columns::Field::key(&f.key, "the run's value of this factor")
+        }));
+        out.extend(OUTCOMES.iter().map(|o| o.field()));
+        out.extend(columns::fields::<rows::SampleTail>());
+        out
+    }
+
+    /// The `datapackage.json` of the study's folder: `samples.csv`.
+    pub fn package(&self) -> std::io::Result<Vec<u8>> {
+        columns::package_json(
+            "poromix-sensitivity",
+            "A poromix sensitivity study",
+            &[columns::Table {
+                path: crate::artifacts::names::SAMPLES_CSV,
+                fields: self.fields(),
+            }],
+        )
     }
 
     /// What `samples.csv` (or a slice) holds, as a [`journal`]: its columns, this study's

@@ -22,6 +22,18 @@ pub struct OutcomeDoc {
     pub meaning: &'static str,
 }
 
+impl OutcomeDoc {
+    /// Its column in a table's schema (`datapackage.json`): a number, its unit in plain
+    /// text ([`crate::artifacts::schema::unit_text`]).
+    pub fn field(&self) -> crate::artifacts::schema::Field {
+        use crate::artifacts::schema::{Field, Kind, unit_text};
+        let mut chars = self.meaning.chars();
+        let first = chars.next().map(|c| c.to_uppercase().to_string());
+        let meaning = format!("{}{}.", first.unwrap_or_default(), chars.as_str());
+        Field::new(self.name, Kind::Number, unit_text(self.units), &meaning)
+    }
+}
+
 /// The one list of the outcomes: each field of [`Outcomes`] (its doc comment, its name, the
 /// column's units and meaning), in column order. It makes the struct, [`OUTCOMES`] and the
 /// conversions to and from the values in column order ([`Outcomes::values`],
