@@ -10,6 +10,10 @@ use std::path::Path;
 /// The largest `summary.json` read (the parameters, the warnings: a few kilobytes).
 pub const MAX_SUMMARY_BYTES: u64 = 1 << 20;
 
+/// The version of `summary.json`'s layout that this poromix writes: 1, the first to say
+/// it (a summary without `format_version` is of the layout before, read the same way).
+pub const FORMAT_VERSION: u64 = 1;
+
 /// A run's `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -19,6 +23,10 @@ pub struct Summary {
     pub completed: bool,
     /// The probe's values at the last time (none before any step).
     pub final_probe: Option<FinalProbe>,
+    /// The version of this file's layout: 1 (read as 0 from a summary written before it
+    /// had one).
+    #[serde(default)]
+    pub format_version: u64,
     /// The fixed-point iterations per step.
     pub iterations: Iterations,
     /// The `--set` and `--at` overrides, as typed (`key=value`, `DAY:key=value`).
@@ -196,6 +204,24 @@ mod tests {
         assert!(
             text.contains("\"validity\": {\n    \"valid\": true\n  }"),
             "{text}"
+        );
+        assert_eq!(s.format_version, FORMAT_VERSION);
+        assert!(text.contains("\"format_version\": 1,"), "{text}");
+        // A summary of before `format_version` reads, as version 0.
+        let old: String = text
+            .lines()
+            .filter(|l| !l.contains("\"format_version\""))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        std::fs::write(&path, &old).unwrap();
+        let read = Summary::read(&path).unwrap();
+        assert_eq!(read.format_version, 0);
+        assert_eq!(
+            Summary {
+                format_version: FORMAT_VERSION,
+                ..read
+            },
+            s
         );
         std::fs::write(&path, "{}").unwrap();
         assert!(matches!(

@@ -264,6 +264,7 @@ impl RunOutcome {
             anisotropy_onset_probe_days: self.series.probe_anisotropy_onset(),
             completed: self.completed(),
             final_probe: self.final_probe(),
+            format_version: crate::artifacts::summary::FORMAT_VERSION,
             iterations: Iterations { max, mean },
             overrides: overrides.to_vec(),
             parameters: self.params.clone(),
