@@ -1,6 +1,7 @@
 //! The name of every file and folder poromix writes or reads, once.
 //!
-//! A run's folder holds [`RUN_SET`]; a sweep's folder [`SWEEP_JSON`], [`INDEX_CSV`] and one
+//! A run's folder holds [`RUN_SET`]; a sweep's folder [`SWEEP_JSON`], [`INDEX_CSV`] (with
+//! its [`DATAPACKAGE_JSON`], as every folder of CSV files has) and one
 //! run folder per combination; a sensitivity study's folder [`DESIGN_JSON`],
 //! [`SAMPLES_CSV`] (or [`SLICES_DIR`]), the set [`REPORT_DIR`] ([`INDICES_CSV`],
 //! [`INDICES2_CSV`], [`CHARTS_DIR`], [`SENSITIVITY_MD`]) and, with `--keep-runs`,
@@ -15,8 +16,11 @@ pub(crate) const PROBE_CSV: &str = "probe.csv";
 pub(crate) const FIELDS_CSV: &str = "fields.csv";
 /// A run's summary ([`crate::artifacts::summary::Summary`]).
 pub(crate) const SUMMARY_JSON: &str = "summary.json";
+/// The Data Package beside the CSV files of a folder: their columns' units, meanings and
+/// types ([`crate::artifacts::schema`]).
+pub const DATAPACKAGE_JSON: &str = "datapackage.json";
 /// The files of one run, committed together ([`crate::artifacts::atomic::Staged`]).
-pub const RUN_SET: [&str; 3] = [PROBE_CSV, FIELDS_CSV, SUMMARY_JSON];
+pub const RUN_SET: [&str; 4] = [PROBE_CSV, FIELDS_CSV, SUMMARY_JSON, DATAPACKAGE_JSON];
 
 /// A sensitivity study's design.
 pub const DESIGN_JSON: &str = "design.json";

@@ -12,8 +12,11 @@ use super::{CliError, EXIT_OK, EXIT_SOLVER};
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
-    DESIGN_JSON, INDEX_CSV, SAMPLES_CSV, SLICES_DIR, SUMMARY_JSON, SWEEP_JSON, parse_slice_name,
+    DATAPACKAGE_JSON, DESIGN_JSON, INDEX_CSV, SAMPLES_CSV, SLICES_DIR, SUMMARY_JSON, SWEEP_JSON,
+    parse_slice_name,
 };
+use crate::artifacts::rows::IndexTail;
+use crate::artifacts::schema::Described as _;
 use crate::artifacts::summary::Summary;
 use crate::stats::{Design, Samples};
 use crate::study::sweep::{Headline, SweepPlan};
@@ -88,6 +91,7 @@ fn collect_study(dir: &Path, lock: &Lock) -> Result<u8, CliError> {
         )));
     }
     write_atomic(&main, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&main, e))?;
+    sensitivity::write_package(dir, &design)?;
     super::say!(
         "collected {} runs from {} file(s) into {}",
         design.rows(),
@@ -182,6 +186,15 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
     let out = dir.join(INDEX_CSV);
     let index = plan.index_text(&rows).map_err(|e| CliError::io(&out, e))?;
     write_atomic(&out, &index).map_err(|e| CliError::io(&out, e))?;
+    let columns = plan.journal().columns;
+    let keys = &columns[1..columns
+        .len()
+        .saturating_sub(IndexTail::COLUMNS.len())
+        .max(1)];
+    let package = dir.join(DATAPACKAGE_JSON);
+    crate::artifacts::schema::sweep_package(keys)
+        .and_then(|text| write_atomic(&package, &text))
+        .map_err(|e| CliError::io(&package, e))?;
     super::say!(
         "wrote {}: {} of {} runs",
         out.display(),

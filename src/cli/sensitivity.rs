@@ -9,7 +9,8 @@ use crate::artifacts;
 use crate::artifacts::atomic::write_atomic;
 use crate::artifacts::lock::Lock;
 use crate::artifacts::names::{
-    DESIGN_JSON, REPORT_DIR, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD, SLICES_DIR, slice_name,
+    DATAPACKAGE_JSON, DESIGN_JSON, REPORT_DIR, RUNS_DIR, SAMPLES_CSV, SENSITIVITY_MD, SLICES_DIR,
+    slice_name,
 };
 use crate::model::overrides;
 use crate::report::sensitivity::{self as report, ReportError};
@@ -128,11 +129,22 @@ pub fn run(args: &SensitivityArgs) -> Result<u8, CliError> {
         lock,
         workers(args.jobs.jobs),
     )?;
+    write_package(out, &design)?;
     let (samples, timing) = run_rows(&rows, &path, out, args)?;
     // Every run is in: the file in run order.
     write_atomic(&path, samples.to_csv(&design).as_bytes()).map_err(|e| CliError::io(&path, e))?;
     let command = command_line(args, target);
     finish(out, rows.lock(), &design, &samples, &command, Some(timing))
+}
+
+/// Writes the `datapackage.json` of the study's folder (the units and meanings of
+/// `samples.csv`'s columns).
+pub(super) fn write_package(out: &Path, design: &Design) -> Result<(), CliError> {
+    let path = out.join(DATAPACKAGE_JSON);
+    design
+        .package()
+        .and_then(|text| write_atomic(&path, &text))
+        .map_err(|e| CliError::io(&path, e))
 }
 
 fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError> {

@@ -11,7 +11,9 @@ use crate::analysis as steady;
 use crate::analysis::continuation::{self, Continuation, Event, Scale, Tracing};
 use crate::artifacts::atomic::Staged;
 use crate::artifacts::lock::Lock;
-use crate::artifacts::names::{BIFURCATION_SVG, BRANCHES_CSV, STATES_CSV, safe_name};
+use crate::artifacts::names::{
+    BIFURCATION_SVG, BRANCHES_CSV, DATAPACKAGE_JSON, STATES_CSV, safe_name,
+};
 use crate::model::overrides;
 use crate::model::schema::{self, Range};
 use crate::plot::format::short;
@@ -112,11 +114,16 @@ pub fn run(args: &SteadyArgs) -> Result<u8, CliError> {
         STATES_CSV,
         BRANCHES_CSV,
         BIFURCATION_SVG,
+        DATAPACKAGE_JSON,
     ]);
     let name = super::escape(&preset.name);
     let analysis = steady::analyse(&params);
     crate::cli::say_raw!("{}", report::table(&name, &analysis));
     let mut written = vec![write(&set, STATES_CSV, &report::states_csv(&analysis))?];
+    // The tables' units and meanings, in the same set.
+    let package = crate::artifacts::schema::steady_package(spec.as_ref().map(|s| s.key.as_str()))
+        .map_err(io)?;
+    set.write(DATAPACKAGE_JSON, &package).map_err(io)?;
     if let Some(spec) = spec {
         let lo_sys = spec.system(&params, 0.0);
         let hi_sys = spec.system(&params, 1.0);

@@ -5,7 +5,7 @@
 
 use super::{CliError, EXIT_OK, EXIT_SOLVER, SweepArgs, load_target, workers};
 use crate::artifacts;
-use crate::artifacts::names::{INDEX_CSV, SWEEP_JSON};
+use crate::artifacts::names::{DATAPACKAGE_JSON, INDEX_CSV, SWEEP_JSON};
 use crate::model::overrides::{self, Set};
 use crate::model::schema;
 use crate::study::runner;
@@ -251,6 +251,11 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     let index = sweep
         .open(out, lock, workers(args.jobs.jobs))
         .map_err(cli_error)?;
+    // The units and meanings of index.csv's columns, beside it.
+    let package = out.join(DATAPACKAGE_JSON);
+    crate::artifacts::schema::sweep_package(&keys)
+        .and_then(|text| crate::artifacts::atomic::write_atomic(&package, &text))
+        .map_err(|e| CliError::io(&package, e))?;
     if !index.done.is_empty() {
         let total = sweep.plan.folders.len();
         crate::cli::say!(

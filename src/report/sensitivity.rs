@@ -3,7 +3,11 @@
 
 use crate::artifacts::atomic::Staged;
 use crate::artifacts::lock::Lock;
-use crate::artifacts::names::{CHARTS_DIR, INDICES_CSV, INDICES2_CSV, REPORT_DIR, SENSITIVITY_MD};
+use crate::artifacts::names::{
+    CHARTS_DIR, DATAPACKAGE_JSON, INDICES_CSV, INDICES2_CSV, REPORT_DIR, SENSITIVITY_MD,
+};
+use crate::artifacts::rows::{MorrisRow, PairRow, SobolRow};
+use crate::artifacts::schema::{self, Table};
 use crate::plot::axes::{self, Axis, TickStyle};
 use crate::plot::svg::{Frame, esc};
 use crate::stats::design::{
@@ -533,8 +537,11 @@ pub fn write(
         INDICES2_CSV,
         CHARTS_DIR,
         SENSITIVITY_MD,
+        DATAPACKAGE_JSON,
     ]);
     set.write(INDICES_CSV, indices_csv(design, &all).as_bytes())
+        .map_err(io)?;
+    set.write(DATAPACKAGE_JSON, &report_package(design).map_err(io)?)
         .map_err(io)?;
     for o in &all {
         let chart = format!("{CHARTS_DIR}/{}.svg", o.outcome);
@@ -554,6 +561,29 @@ pub fn write(
     set.commit().map_err(io)?;
     remove_the_old_layout(dir, &report_dir, removed)?;
     Ok(all)
+}
+
+/// The `datapackage.json` of `report/`: `indices.csv` (Sobol or Morris) and, with
+/// [`Design::second_order`], `indices2.csv`.
+pub fn report_package(design: &Design) -> std::io::Result<Vec<u8>> {
+    let mut tables = vec![Table {
+        path: INDICES_CSV,
+        fields: match design.method {
+            Method::Sobol => schema::fields::<SobolRow>(),
+            Method::Morris => schema::fields::<MorrisRow>(),
+        },
+    }];
+    if design.second_order {
+        tables.push(Table {
+            path: INDICES2_CSV,
+            fields: schema::fields::<PairRow>(),
+        });
+    }
+    schema::package_json(
+        "poromix-sensitivity-report",
+        "A poromix sensitivity study's indices",
+        &tables,
+    )
 }
 
 /// The report files an earlier poromix wrote beside samples.csv (before the report became

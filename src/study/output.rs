@@ -6,8 +6,9 @@
 
 use crate::artifacts::atomic::Staged;
 use crate::artifacts::lock::Lock;
-use crate::artifacts::names::{FIELDS_CSV, PROBE_CSV, SUMMARY_JSON};
+use crate::artifacts::names::{DATAPACKAGE_JSON, FIELDS_CSV, PROBE_CSV, SUMMARY_JSON};
 use crate::artifacts::rows::{FieldsRow, ProbeRow, TextRows};
+use crate::artifacts::schema;
 use crate::sim::{Observer, Snapshot, aniso_share};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -213,7 +214,7 @@ impl Recorder {
         Ok(())
     }
 
-    /// Writes `probe.csv` and `fields.csv` into the set `staged`.
+    /// Writes `probe.csv`, `fields.csv` and their `datapackage.json` into the set `staged`.
     pub fn write_csvs(&mut self, staged: &Staged) -> io::Result<()> {
         if self.lost_rows {
             return Err(io::Error::other(
@@ -225,7 +226,8 @@ impl Recorder {
             None => (None, None),
         };
         copy_rows(staged.file(PROBE_CSV)?, probe, self.probe.bytes())?;
-        copy_rows(staged.file(FIELDS_CSV)?, fields, self.fields.bytes())
+        copy_rows(staged.file(FIELDS_CSV)?, fields, self.fields.bytes())?;
+        staged.write(DATAPACKAGE_JSON, &schema::run_package()?)
     }
 }
 
@@ -326,12 +328,15 @@ impl RunFiles {
         recorder.drain_into(&mut self.probe, &mut self.fields)
     }
 
-    /// Adds `summary` as `summary.json` and commits the set.
+    /// Adds `summary` as `summary.json`, and the `datapackage.json` of the CSV files, and
+    /// commits the set.
     pub fn commit(self, summary: &[u8]) -> io::Result<()> {
         for w in [self.probe, self.fields] {
             w.into_inner().map_err(io::IntoInnerError::into_error)?;
         }
         self.staged.write(SUMMARY_JSON, summary)?;
+        self.staged
+            .write(DATAPACKAGE_JSON, &schema::run_package()?)?;
         self.staged.commit()
     }
 }
@@ -386,7 +391,15 @@ mod tests {
         rec.record(&Snapshot::default());
         files.drain(&mut rec).unwrap();
         files.commit(b"{}").unwrap();
-        assert_eq!(listing(&out), ["fields.csv", "probe.csv", "summary.json"]);
+        assert_eq!(
+            listing(&out),
+            [
+                "datapackage.json",
+                "fields.csv",
+                "probe.csv",
+                "summary.json"
+            ]
+        );
         assert_eq!(listing(dir.path()), [".run.poromix-lock", "run"]);
         let probe = std::fs::read_to_string(out.join("probe.csv")).unwrap();
         assert_eq!(probe.lines().next(), Some(&*header::<ProbeRow>()));
@@ -542,7 +555,7 @@ mod tests {
         assert_eq!(probe.lines().count(), 14);
         let fields = std::fs::read_to_string(dir.join("fields.csv")).unwrap();
         assert_eq!(fields.lines().count(), 1 + 3 * 11);
-        // No temporary files left behind.
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+        // No temporary files left behind: the two tables and their datapackage.json.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 3);
     }
 }

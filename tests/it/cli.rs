@@ -137,7 +137,15 @@ fn run_writes_csvs_and_summary() {
     assert!(s["stop"].is_null());
     assert!(s["warnings"].is_array());
     // No temporary files left behind: the set in the folder, its lock beside it.
-    assert_eq!(names(&out), ["fields.csv", "probe.csv", "summary.json"]);
+    assert_eq!(
+        names(&out),
+        [
+            "datapackage.json",
+            "fields.csv",
+            "probe.csv",
+            "summary.json"
+        ]
+    );
     assert!(names(dir.path()).contains(&".r.poromix-lock".to_string()));
 }
 
@@ -536,11 +544,16 @@ fn steady_replaces_its_whole_set_and_keeps_the_users_files() {
     steady(&["--continue", "1e-7:1e-5:log"]);
     assert_eq!(
         names(&out),
-        ["bifurcation.svg", "branches.csv", "states.csv"]
+        [
+            "bifurcation.svg",
+            "branches.csv",
+            "datapackage.json",
+            "states.csv"
+        ]
     );
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     steady(&[]);
-    assert_eq!(names(&out), ["notes.txt", "states.csv"]);
+    assert_eq!(names(&out), ["datapackage.json", "notes.txt", "states.csv"]);
     assert_eq!(names(dir.path()), [".st.poromix-lock", "st"]);
 }
 
@@ -1394,7 +1407,15 @@ fn a_signal_removes_the_commands_temporaries_and_the_next_command_the_stale_ones
     assert_eq!(temporaries(), [".poromix-tmp-run"]);
     run_fast(&out);
     assert_eq!(temporaries(), Vec::<String>::new());
-    assert_eq!(names(&out), ["fields.csv", "probe.csv", "summary.json"]);
+    assert_eq!(
+        names(&out),
+        [
+            "datapackage.json",
+            "fields.csv",
+            "probe.csv",
+            "summary.json"
+        ]
+    );
 }
 
 /// A run, a sweep or a study into a folder another command holds exits 3 and says so; a
@@ -1468,7 +1489,13 @@ fn an_out_that_is_a_link_is_followed_and_other_files_are_kept() {
     assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
     assert_eq!(
         names(&real),
-        ["fields.csv", "notes.txt", "probe.csv", "summary.json"]
+        [
+            "datapackage.json",
+            "fields.csv",
+            "notes.txt",
+            "probe.csv",
+            "summary.json"
+        ]
     );
     assert_eq!(
         std::fs::read_to_string(real.join("notes.txt")).unwrap(),
@@ -1600,7 +1627,12 @@ fn explorer_saves_never_overwrite_and_refuse_a_folder_in_use() {
     );
     assert_eq!(
         names(&dir.path().join("x-step0")),
-        ["fields.csv", "probe.csv", "summary.json"]
+        [
+            "datapackage.json",
+            "fields.csv",
+            "probe.csv",
+            "summary.json"
+        ]
     );
 }
 

@@ -83,26 +83,50 @@ fn fields(source: &str, name: &str) -> Vec<(String, String)> {
     out
 }
 
-/// The documented columns of row struct `T` (named `name` in `source`), checked against the
-/// header the `csv` crate writes for it.
-fn row_columns<T: serde::de::DeserializeOwned>(source: &str, name: &str) -> Vec<(String, String)> {
-    let documented = fields(source, name);
-    let names: Vec<&str> = documented.iter().map(|(n, _)| n.as_str()).collect();
+/// A row of a page's column table: name, unit, type, description.
+type Row = (String, String, String, String);
+
+/// The row of a field of `datapackage.json`.
+fn field_row(f: &poromix::artifacts::schema::Field) -> Row {
+    (
+        f.name.clone(),
+        f.unit.as_ref().map_or("–".into(), |u| format!("`{u}`")),
+        f.kind.to_string(),
+        f.description.clone(),
+    )
+}
+
+/// The declared columns of row struct `T` ([`poromix::artifacts::schema::Described`]),
+/// checked against the header the `csv` crate writes for it.
+fn declared<T: poromix::artifacts::schema::Described + serde::de::DeserializeOwned>() -> Vec<Row> {
+    let fields = poromix::artifacts::schema::fields::<T>();
+    let names: Vec<&str> = fields.iter().map(|f| f.name.as_str()).collect();
     assert_eq!(
         names,
         poromix::artifacts::rows::columns::<T>(),
-        "{name}'s doc comments and its header differ"
+        "{}'s declared columns and its header differ",
+        std::any::type_name::<T>()
     );
-    documented
+    fields.iter().map(field_row).collect()
 }
 
-fn column_table(out: &mut String, lead: &[(&str, &str)], rows: &[(String, String)]) {
-    out.push_str("| column | what it is |\n|---|---|\n");
-    for (c, d) in lead {
-        let _ = writeln!(out, "| `{c}` | {} |", cell(d));
-    }
-    for (c, d) in rows {
-        let _ = writeln!(out, "| `{c}` | {} |", cell(d));
+/// Rows of the columns `lead` declares.
+fn lead(columns: &[poromix::artifacts::schema::Column]) -> Vec<Row> {
+    poromix::artifacts::schema::fields_of(columns)
+        .iter()
+        .map(field_row)
+        .collect()
+}
+
+/// A row of columns named by the run (`KEY …`): its unit and type in words.
+fn named(name: &str, unit: &str, kind: &str, what: &str) -> Vec<Row> {
+    vec![(name.into(), format!("*{unit}*"), kind.into(), what.into())]
+}
+
+fn column_table(out: &mut String, parts: &[Vec<Row>]) {
+    out.push_str("| column | unit | type | what it is |\n|---|---|---|---|\n");
+    for (c, u, k, d) in parts.iter().flatten() {
+        let _ = writeln!(out, "| `{c}` | {} | {k} | {} |", cell(u), cell(d));
     }
     out.push('\n');
 }
@@ -159,39 +183,58 @@ fn parameters_page() -> String {
     s
 }
 
-/// docs/src/outputs.md, from the typed rows and the typed summary.
+/// docs/src/outputs.md, from the declared columns and the typed summary.
 fn outputs_page() -> String {
     use poromix::artifacts::rows::{
         BranchTail, FieldsRow, IndexTail, MorrisRow, PairRow, ProbeRow, SampleTail, SobolRow,
         StateRow,
     };
-    let rows = include_str!("../../src/artifacts/rows.rs");
+    use poromix::artifacts::schema::{BRANCH_LEAD, INDEX_LEAD, SAMPLE_LEAD};
     let summary = include_str!("../../src/artifacts/summary.rs");
     let mut s = String::from(
         "# Outputs\n\n\
-         <!-- Generated from src/artifacts/rows.rs and summary.rs by `POROMIX_UPDATE_DOCS=1 cargo test --test it docs::`; do not edit. -->\n\n\
+         <!-- Generated from src/artifacts/schema.rs and summary.rs by `POROMIX_UPDATE_DOCS=1 cargo test --test it docs::`; do not edit. -->\n\n\
          Every file poromix writes, column by column. CSV files have one header line and use `,`\n\
          between fields (a field holding a comma, a quote or a line break is quoted); numbers are\n\
          written in Rust's shortest round-trip form (`1.5e-3`), units are CGS. A set of files is\n\
          committed as a whole: a reader sees the previous complete set or the new one, whatever\n\
          instant the command dies (see [`run`](commands/run.md)).\n\n\
-         ## A run's folder: `probe.csv`, `fields.csv`, `summary.json`\n\n\
+         The unit and type of every column below are those its folder's `datapackage.json`\n\
+         declares (next section): units in plain text, `d` for days, `1` for a volume fraction\n\
+         or any other dimensionless number; – for text and flags. The isotropy indicator `r`\n\
+         is a strain, dimensionless.\n\n\
+         ## `datapackage.json`: the units of every CSV file\n\n\
+         Every folder that holds CSV files (a run's, a sweep's, a sensitivity study's and its\n\
+         `report/`, `steady`'s) holds a `datapackage.json` beside them, written in the same set\n\
+         as the files it describes: a [Frictionless Data\n\
+         Package](https://specs.frictionlessdata.io/data-package/) (`\"profile\":\n\
+         \"tabular-data-package\"`) with one resource per CSV file of the folder, each with its\n\
+         [Table Schema](https://specs.frictionlessdata.io/table-schema/): every column's `name`,\n\
+         `type` (`number`, `integer`, `boolean`, `string`), `description` and, for a number,\n\
+         its `unit` (a text or a flag has none), an empty field being a missing value. Readers that know the format (`frictionless`, R's\n\
+         `frictionless` package, pandas through either) then know the units; the CSV headers\n\
+         stay as they always were. The columns named by the run (a sweep's varied keys, a\n\
+         study's factors and outcomes, the key `steady --continue` follows) take their unit and\n\
+         meaning from the [parameters](parameters.md) and the outcomes below.\n\n\
+         ## A run's folder: `probe.csv`, `fields.csv`, `summary.json`, `datapackage.json`\n\n\
          `poromix run` (and every run of a sweep, of `sensitivity --keep-runs`, and the\n\
-         explorer's `s`) writes these three files.\n\n\
+         explorer's `s`) writes these four files.\n\n\
          ### `probe.csv`\n\n\
          One row per accepted step, at the probe (the node nearest x = L/2; under finite strain\n\
          the material point X = L/2).\n\n",
     );
-    column_table(&mut s, &[], &row_columns::<ProbeRow>(rows, "ProbeRow"));
+    column_table(&mut s, &[declared::<ProbeRow>()]);
     s.push_str(
         "### `fields.csv`\n\n\
          Every node at every field time (every `--field-every-hours`, default 6 h, counted on the\n\
          step grid).\n\n",
     );
-    column_table(&mut s, &[], &row_columns::<FieldsRow>(rows, "FieldsRow"));
+    column_table(&mut s, &[declared::<FieldsRow>()]);
     s.push_str(
         "### `summary.json`\n\n\
-         One JSON object; the fields in the order written:\n\n\
+         One JSON object; the fields in the order written. `format_version` is the version of\n\
+         its layout, 1; a summary written before it had one (read as version 0) is read the\n\
+         same way.\n\n\
          | key | what it is |\n|---|---|\n",
     );
     for (k, d) in fields(summary, "Summary") {
@@ -208,68 +251,89 @@ fn outputs_page() -> String {
         }
     }
     s.push_str(
-        "\n## A sweep's folder: `sweep.json`, `index.csv`, one run folder per combination\n\n\
+        "\n## A sweep's folder: `sweep.json`, `index.csv`, `datapackage.json`, one run folder per combination\n\n\
          `sweep.json` is the sweep's plan (its identity, the runs' folders, values and overrides).\n\
          `index.csv` has one row per finished run, in finishing order:\n\n",
     );
     column_table(
         &mut s,
         &[
-            ("folder", "The run's folder inside the sweep's."),
-            ("KEY …", "One column per varied key: the run's value."),
+            lead(INDEX_LEAD),
+            named(
+                "KEY …",
+                "the key's",
+                "*the key's*",
+                "One column per varied key: the run's value.",
+            ),
+            declared::<IndexTail>(),
         ],
-        &row_columns::<IndexTail>(rows, "IndexTail"),
     );
     s.push_str(
         "## A sensitivity study's folder\n\n\
          `design.json` is the whole study (base parameters, factors and ranges, method, second\n\
          order, samples, seed); `samples.csv` has one row per run, appended as each finishes\n\
          and rewritten in run order at the end (with `--emit-jobs`, each job writes\n\
-         `slices/slice-I-of-K.csv` with the same columns); with `--keep-runs`, `runs/NNNNN/`\n\
+         `slices/slice-I-of-K.csv` with the same columns, and `collect` writes `samples.csv`);\n\
+         `datapackage.json` describes `samples.csv`. With `--keep-runs`, `runs/NNNNN/`\n\
          holds each run's folder. The derived report is the one set `report/`: `indices.csv`,\n\
          `indices2.csv` (with `--second-order`), `charts/OUTCOME.svg` (and\n\
-         `charts/OUTCOME-pairs.svg`) and `SENSITIVITY.md`.\n\n\
+         `charts/OUTCOME-pairs.svg`), `SENSITIVITY.md` and the `datapackage.json` of its CSV\n\
+         files.\n\n\
          ### `samples.csv`\n\n",
     );
     column_table(
         &mut s,
         &[
-            ("run", "The row of the design (0, 1, …)."),
-            ("KEY …", "One column per factor: the run's value."),
-            (
+            lead(SAMPLE_LEAD),
+            named(
+                "KEY …",
+                "the key's",
+                "number",
+                "One column per factor: the run's value.",
+            ),
+            named(
                 "OUTCOME …",
+                "the outcome's",
+                "number",
                 "One column per outcome (below); empty where the run does not define it.",
             ),
+            declared::<SampleTail>(),
         ],
-        &row_columns::<SampleTail>(rows, "SampleTail"),
     );
     s.push_str("The outcomes, computed while each run runs:\n\n");
-    s.push_str(&outcomes_table());
-    s.push_str("\n### `report/indices.csv`, Sobol (`--method sobol`)\n\n");
-    column_table(&mut s, &[], &row_columns::<SobolRow>(rows, "SobolRow"));
+    column_table(
+        &mut s,
+        &[poromix::study::outcomes::OUTCOMES
+            .iter()
+            .map(|o| field_row(&o.field()))
+            .collect()],
+    );
+    s.push_str("### `report/indices.csv`, Sobol (`--method sobol`)\n\n");
+    column_table(&mut s, &[declared::<SobolRow>()]);
     s.push_str("### `report/indices.csv`, Morris (`--method morris`)\n\n");
-    column_table(&mut s, &[], &row_columns::<MorrisRow>(rows, "MorrisRow"));
+    column_table(&mut s, &[declared::<MorrisRow>()]);
     s.push_str("### `report/indices2.csv` (`--second-order`)\n\n");
-    column_table(&mut s, &[], &row_columns::<PairRow>(rows, "PairRow"));
+    column_table(&mut s, &[declared::<PairRow>()]);
     s.push_str(
-        "## `steady`'s folder: `states.csv`, `branches.csv`, `bifurcation.svg`\n\n\
+        "## `steady`'s folder: `states.csv`, `branches.csv`, `bifurcation.svg`, `datapackage.json`\n\n\
          One set: a `steady` without `--continue` leaves no `branches.csv` or `bifurcation.svg`\n\
          of an earlier one.\n\n\
          ### `states.csv`\n\n",
     );
-    column_table(&mut s, &[], &row_columns::<StateRow>(rows, "StateRow"));
+    column_table(&mut s, &[declared::<StateRow>()]);
     s.push_str("### `branches.csv` (`--continue KEY=LO:HI`)\n\n");
     column_table(
         &mut s,
         &[
-            ("branch", "The branch's number."),
-            ("regime", "Its switch regime (H_r and H_c held)."),
-            (
+            lead(BRANCH_LEAD),
+            named(
                 "KEY",
+                "the key's",
+                "number",
                 "The continued key's value, in a column named by the key.",
             ),
+            declared::<BranchTail>(),
         ],
-        &row_columns::<BranchTail>(rows, "BranchTail"),
     );
     s.push_str(
         "## `reproduce`'s folder: `REPORT.md`, `figures/`, `runs/`\n\n\
@@ -279,7 +343,7 @@ fn outputs_page() -> String {
          `runs/NAME/summary.json` for each scenario.\n\n\
          ## The explorer's files, in `poromix-explorer/`\n\n\
          `w` writes `NAME.toml` (a preset), `s` a run folder `NAME-stepN/` (`probe.csv`,\n\
-         `fields.csv`, `summary.json`), `x` a picture `NAME-dayD.svg`; a name that is taken gets `-2`, `-3`, …\n\
+         `fields.csv`, `summary.json`, `datapackage.json`), `x` a picture `NAME-dayD.svg`; a name that is taken gets `-2`, `-3`, …\n\
          (nothing is overwritten).\n\n\
          ## Locks and temporaries\n\n\
          A folder swapped as a whole (a run's, `reproduce`'s, `steady`'s) is locked beside it,\n\

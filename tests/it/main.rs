@@ -6,6 +6,7 @@
 mod architecture;
 mod cli;
 mod common;
+mod datapackage;
 mod docs;
 mod engine_verification;
 mod explorer;

@@ -111,7 +111,15 @@ fn a_sobol_study_writes_its_samples_indices_charts_and_report() {
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
     report.sort();
-    assert_eq!(report, ["SENSITIVITY.md", "charts", "indices.csv"]);
+    assert_eq!(
+        report,
+        [
+            "SENSITIVITY.md",
+            "charts",
+            "datapackage.json",
+            "indices.csv"
+        ]
+    );
     // An earlier poromix's report beside samples.csv goes once the new set is in.
     std::fs::write(out.join("indices.csv"), "old").unwrap();
     std::fs::create_dir(out.join("charts")).unwrap();
