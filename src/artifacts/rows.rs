@@ -16,6 +16,10 @@
 //! Numbers keep the spelling poromix has always written: `{:e}` (`1.5e-3`) in the columns
 //! serialized with [`sci`], Rust's `Display` (`0.5`, `1`) in those with [`plain`]; every
 //! spelling reads back to the same bits.
+//!
+//! What each column is, its unit and its type, is declared in [`super::schema`] (the
+//! `datapackage.json` of each folder and the outputs page are made from it); the doc
+//! comments of the fields below are for the reader of this code.
 
 use csv::ByteRecord;
 use serde::de::{self, DeserializeOwned, Visitor};

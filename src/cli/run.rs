@@ -58,7 +58,7 @@ pub fn run(args: &RunArgs) -> Result<u8, CliError> {
         let _ = writeln!(std::io::stderr(), "poromix: warning: {}", super::escape(&w));
     }
     crate::cli::say!(
-        "wrote {}/{{probe.csv, fields.csv, summary.json}}",
+        "wrote {}/{{probe.csv, fields.csv, summary.json, datapackage.json}}",
         dir.display()
     );
     Ok(if outcome.completed() {
