@@ -205,3 +205,71 @@ fn a_study_its_report_and_steady_describe_their_columns() {
         0
     );
 }
+
+/// `collect` of a sweep's jobs writes the sweep's package beside the `index.csv` it builds,
+/// and reads summaries of before `format_version` (an older poromix's runs).
+#[test]
+fn collect_writes_the_package_and_reads_summaries_without_a_format_version() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("jobs");
+    let out = poromix()
+        .args([
+            "sweep",
+            "static-ic1-kg1-csat",
+            "--vary",
+            "cells.k_g=1e-7,1e-6",
+        ])
+        .args(["--emit-jobs", "--out"])
+        .arg(&sweep)
+        .args(FAST)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    // Nothing ran: no index.csv yet, so no package of it.
+    assert!(!sweep.join("datapackage.json").exists());
+    let jobs = String::from_utf8(out.stdout).unwrap();
+    for line in jobs.lines() {
+        let words = shell_words(line);
+        assert_eq!(words[0], "poromix");
+        poromix().args(&words[1..]).assert().success();
+    }
+    for e in std::fs::read_dir(&sweep).unwrap() {
+        let run = e.unwrap().path();
+        if run.is_dir() {
+            let path = run.join("summary.json");
+            let mut s: serde_json::Map<String, Value> =
+                serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            assert_eq!(s.remove("format_version"), Some(Value::from(1)));
+            std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+        }
+    }
+    poromix().arg("collect").arg(&sweep).assert().success();
+    let index = std::fs::read_to_string(sweep.join("index.csv")).unwrap();
+    assert_eq!(index.lines().count(), 3, "{index}");
+    let f = check(&sweep);
+    assert_eq!(unit(&f, "index.csv", "cells.k_g"), "1/s");
+}
+
+/// The words of a line `--emit-jobs` prints (plain words or `'…'`-quoted ones).
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quoted, mut any) = (Vec::new(), String::new(), false, false);
+    for c in line.chars() {
+        match c {
+            '\'' => {
+                quoted = !quoted;
+                any = true;
+            }
+            ' ' if !quoted => {
+                if any || !word.is_empty() {
+                    words.push(std::mem::take(&mut word));
+                }
+                any = false;
+            }
+            c => word.push(c),
+        }
+    }
+    if any || !word.is_empty() {
+        words.push(word);
+    }
+    words
+}
