@@ -38,11 +38,9 @@ pub enum StyleArg {
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  poromix run default --out out/run && poromix figure out/run --out probe.pdf
-  poromix figure out/run --kind profiles --fields c --show-days 5,15,30 --out c.svg
-  poromix figure out/run --kind kymograph --fields xi --style slide --out xi.png
-  poromix figure out/kg --kind sweep --fields phi_ecm --out kg.pdf
-  poromix figure default --data measured.csv --out fit-by-eye.pdf    # runs the preset first")]
+  poromix run default --out out/run && poromix figure out/run --data measured.csv --out probe.pdf
+  poromix figure out/kg --kind sweep --fields phi_ecm --style slide --out kg.png
+  poromix figure default --kind kymograph --fields c --out c.svg    # runs the preset first")]
 /// Arguments of `figure`.
 pub struct FigureArgs {
     /// A run's folder (`poromix run --out`), a sweep's folder (`poromix sweep --out`), or a
@@ -213,11 +211,6 @@ pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
                 figures::profiles(&run, &fields, &args.show_days, &data, &data_path)?.svg(style)
             }
             Kind::Kymograph => {
-                if !data.is_empty() {
-                    return Err(CliError::input(
-                        "--data draws over a probe, profiles or sweep figure, not a kymograph",
-                    ));
-                }
                 let field = match fields.as_slice() {
                     [] => Sum::parse("xi").expect("xi is measurable"),
                     [one] => one.clone(),
@@ -227,7 +220,7 @@ pub fn run(args: &FigureArgs) -> Result<u8, CliError> {
                         ));
                     }
                 };
-                figures::kymograph(&run, &field)?.svg(style)
+                figures::kymograph(&run, &field, &data, &data_path)?.svg(style)
             }
             Kind::Sweep => unreachable!("drawn above"),
         }

@@ -162,10 +162,25 @@ pub struct ColourBar {
     pub axis: Axis,
 }
 
+/// The steps of a map's colour bar: a map's cell takes the colour of its step, so that
+/// neighbours of one step merge into one rectangle and the bar shows every colour used.
+const BAR_STEPS: usize = 32;
+
 impl ColourBar {
-    /// The colour of `v`.
+    /// The colour of `v`, continuous (for curves).
     pub fn colour(&self, v: f64) -> (u8, u8, u8) {
         viridis(self.axis.fraction(v) as f32)
+    }
+
+    /// The colour of `v`'s step of [`BAR_STEPS`] (for a map's cells, as the bar draws them).
+    fn level_colour(&self, v: f64) -> (u8, u8, u8) {
+        let f = self.axis.fraction(v);
+        let q = if f.is_finite() {
+            ((f * BAR_STEPS as f64).floor()).clamp(0.0, (BAR_STEPS - 1) as f64)
+        } else {
+            0.0
+        };
+        viridis(((q + 0.5) / BAR_STEPS as f64) as f32)
     }
 }
 
@@ -224,12 +239,28 @@ pub struct Map {
     pub x: Axis,
     /// The y axis.
     pub y: Axis,
-    /// Rectangles `[x0, x1, y0, y1, value]`, data units.
+    /// Rectangles `[x0, x1, y0, y1, value]`, data units, row by row (a cell that starts
+    /// where the previous one ends, in the same row and colour, is drawn as one with it).
     pub cells: Vec<[f64; 5]>,
     /// How values are coloured.
     pub colouring: Colouring,
+    /// Measured values `(x, y, value)`, drawn as circles filled with their value's colour.
+    pub measured: Vec<(f64, f64, f64)>,
     /// Vertical marks.
     pub marks: Vec<Mark>,
+}
+
+impl Colouring {
+    /// The colour of `v` (none for a value of no class).
+    fn of(&self, v: f64) -> Option<(u8, u8, u8)> {
+        match self {
+            Colouring::Bar(b) => Some(b.level_colour(v)),
+            Colouring::Classes(c) => {
+                let k = v.round();
+                (k >= 0.0 && (k as usize) < c.len()).then(|| c[k as usize].1)
+            }
+        }
+    }
 }
 
 /// A range [lo, hi] of `values` (finite ones) padded by 5 % on a linear axis, from 0 when
@@ -526,7 +557,7 @@ impl Layout {
         let (t, h) = (self.top, self.height);
         let bx = self.left + self.width + 1.2 * f;
         let bw = 0.9 * f;
-        let n = 64;
+        let n = BAR_STEPS;
         let _ = writeln!(self.doc, "<g shape-rendering=\"crispEdges\">");
         for q in 0..n {
             let y = t + h - (q + 1) as f64 * h / n as f64;
@@ -849,17 +880,20 @@ impl Map {
         );
         let (x, y) = (&self.x, &self.y);
         let _ = writeln!(lay.doc, "<g shape-rendering=\"crispEdges\">");
+        // Neighbours along x of one colour (consecutive cells of one row) are one rectangle.
+        let mut merged: Vec<([f64; 4], (u8, u8, u8))> = Vec::new();
         for &[x0, x1, y0, y1, v] in &self.cells {
-            let colour = match &self.colouring {
-                Colouring::Bar(b) => b.colour(v),
-                Colouring::Classes(c) => {
-                    let k = v.round();
-                    if !(k >= 0.0 && (k as usize) < c.len()) {
-                        continue;
-                    }
-                    c[k as usize].1
-                }
+            let Some(colour) = self.colouring.of(v) else {
+                continue;
             };
+            match merged.last_mut() {
+                Some((r, c)) if *c == colour && r[1] == x0 && r[2] == y0 && r[3] == y1 => {
+                    r[1] = x1;
+                }
+                _ => merged.push(([x0, x1, y0, y1], colour)),
+            }
+        }
+        for ([x0, x1, y0, y1], colour) in merged {
             let (a, b) = (lay.px(x, x0), lay.px(x, x1.min(x.hi)));
             let (top, bottom) = (lay.py(y, y1.min(y.hi)), lay.py(y, y0.max(y.lo)));
             let (w, h) = (b - a, bottom - top);
@@ -875,6 +909,21 @@ impl Map {
             }
         }
         let _ = writeln!(lay.doc, "</g>");
+        // Measured values: circles filled with their value's colour, ringed in white and
+        // black so that they show on any colour of the map.
+        let r = 0.4 * f;
+        for &(mx, my, v) in &self.measured {
+            let (cx, cy) = (lay.px(x, mx), lay.py(y, my));
+            if let (true, Some(colour)) = (finite((cx, cy)), self.colouring.of(v)) {
+                let _ = writeln!(
+                    lay.doc,
+                    "<circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{:.2}\" fill=\"white\"/><circle cx=\"{cx:.2}\" cy=\"{cy:.2}\" r=\"{r:.2}\" fill=\"{}\" stroke=\"black\" stroke-width=\"{:.2}\"/>",
+                    r + 0.12 * f,
+                    rgb(colour),
+                    0.08 * f
+                );
+            }
+        }
         lay.axes(x, y, &self.x_title, &self.y_title);
         lay.marks(x, &self.marks);
         match &self.colouring {
@@ -1002,11 +1051,18 @@ mod tests {
             y: Axis::linear(0.0, 1.0),
             cells: vec![[0.0, 0.5, 0.0, 1.0, 0.0], [0.5, 1.0, 0.0, 1.0, 10.0]],
             colouring: Colouring::Bar(bar),
+            measured: vec![(0.25, 0.5, 10.0)],
             marks: vec![],
         };
         let svg = map.svg(Style::Paper { columns: 2 });
         assert!(svg.contains(&rgb(viridis(0.0))) && svg.contains(&rgb(viridis(1.0))));
         assert!(svg.contains(">p (dyne/cm²)<"), "{svg}");
+        // The measured value 10 is drawn in the bar's top colour over the cell of 0.
+        assert_eq!(
+            svg.matches(&format!("fill=\"{}\" stroke", rgb(viridis(1.0))))
+                .count(),
+            1
+        );
         map.colouring = Colouring::Classes(vec![("isotropic".into(), (255, 255, 255))]);
         let svg = map.svg(Style::Slide);
         assert_eq!(svg.matches("fill=\"rgb(255,255,255)\"").count(), 2, "{svg}");

@@ -315,8 +315,41 @@ fn day_colours(n: usize) -> Vec<(u8, u8, u8)> {
 }
 
 /// `field` over t (horizontal) and X (vertical, the wall at the bottom): ξ in its two
-/// classes, anything else on a colour bar.
-pub fn kymograph(run: &RunData, field: &Sum) -> Result<Map, FigureError> {
+/// classes, anything else on a colour bar; measurements of `field` at a position (X, the
+/// wall, the fluid or the probe) drawn at (day, X) in their value's colour.
+pub fn kymograph(
+    run: &RunData,
+    field: &Sum,
+    data: &[Measurement],
+    data_path: &str,
+) -> Result<Map, FigureError> {
+    check_days(run, data, data_path)?;
+    let mut measured = Vec::new();
+    for m in data {
+        if m.quantity != *field {
+            return Err(FigureError(format!(
+                "{data_path}:{}: a kymograph of {} draws measurements of {} only; this line is {}",
+                m.line,
+                field.name(),
+                field.name(),
+                m.quantity.name()
+            )));
+        }
+        let x = match m.place {
+            Place::At(x) => x,
+            Place::Wall => 0.0,
+            Place::Fluid => run.length_cm(),
+            Place::Probe => 0.5 * run.length_cm(),
+            other => {
+                return Err(FigureError(format!(
+                    "{data_path}:{}: a kymograph draws a measurement at a position (X, wall, fluid, probe), not at `{}`",
+                    m.line,
+                    other.name()
+                )));
+            }
+        };
+        measured.push((m.day, x, m.value));
+    }
     let frames = run.frames();
     if frames.is_empty() {
         return Err(FigureError(format!(
@@ -330,27 +363,35 @@ pub fn kymograph(run: &RunData, field: &Sum) -> Result<Map, FigureError> {
         .iter()
         .map(|r| r.x_material_cm)
         .fold(0.0, f64::max);
+    // Row by row (node by node), so that equal colours along t merge into one rectangle.
+    let nodes = frames.iter().map(|(_, rows)| rows.len()).min().unwrap_or(0);
     let mut cells = Vec::new();
-    for (k, (t, rows)) in frames.iter().enumerate() {
-        let t1 = frames.get(k + 1).map_or_else(
-            || {
-                if k > 0 {
-                    t + (t - frames[k - 1].0)
-                } else {
-                    time.hi
-                }
-            },
-            |f| f.0,
-        );
-        for (i, r) in rows.iter().enumerate() {
-            let x = r.x_material_cm;
+    for i in 0..nodes {
+        for (k, (t, rows)) in frames.iter().enumerate() {
+            let t1 = frames.get(k + 1).map_or_else(
+                || {
+                    if k > 0 {
+                        t + (t - frames[k - 1].0)
+                    } else {
+                        time.hi
+                    }
+                },
+                |f| f.0,
+            );
+            let x = rows[i].x_material_cm;
             let lo = if i == 0 {
                 0.0
             } else {
                 0.5 * (x + rows[i - 1].x_material_cm)
             };
             let hi = rows.get(i + 1).map_or(x, |n| 0.5 * (x + n.x_material_cm));
-            cells.push([*t, t1.min(time.hi), lo, hi, field.of(&field_columns(r))]);
+            cells.push([
+                *t,
+                t1.min(time.hi),
+                lo,
+                hi,
+                field.of(&field_columns(&rows[i])),
+            ]);
         }
     }
     let colouring = if field.names() == ["xi"] {
@@ -388,6 +429,7 @@ pub fn kymograph(run: &RunData, field: &Sum) -> Result<Map, FigureError> {
         y: Axis::linear(0.0, if x_end > 0.0 { x_end } else { 1.0 }),
         cells,
         colouring,
+        measured,
         marks: stop_mark(run).into_iter().collect(),
     })
 }

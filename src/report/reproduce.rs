@@ -104,25 +104,27 @@ pub(crate) fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days:
     let t_end = end_days
         .max(frames.t.last().copied().unwrap_or(0.0))
         .max(1e-9);
+    // Row by row (node by node), so that equal colours along t merge.
     let mut cells = Vec::new();
-    for (k, row) in values.iter().enumerate() {
-        let t0 = frames.t[k];
-        let t1 = if k + 1 < nt {
-            frames.t[k + 1]
-        } else if k > 0 {
-            t0 + (t0 - frames.t[k - 1])
+    for (i, &x) in frames.x.iter().enumerate() {
+        let lo = if i == 0 {
+            0.0
         } else {
-            t_end
+            0.5 * (x + frames.x[i - 1])
         };
-        for (i, &v) in row.iter().enumerate() {
-            let x = frames.x[i];
-            let lo = if i == 0 {
-                0.0
+        let hi = frames.x.get(i + 1).map_or(x, |n| 0.5 * (x + n));
+        for (k, row) in values.iter().enumerate() {
+            let t0 = frames.t[k];
+            let t1 = if k + 1 < nt {
+                frames.t[k + 1]
+            } else if k > 0 {
+                t0 + (t0 - frames.t[k - 1])
             } else {
-                0.5 * (x + frames.x[i - 1])
+                t_end
             };
-            let hi = frames.x.get(i + 1).map_or(x, |n| 0.5 * (x + n));
-            cells.push([t0, t1.min(t_end), lo, hi, v]);
+            if let Some(&v) = row.get(i) {
+                cells.push([t0, t1.min(t_end), lo, hi, v]);
+            }
         }
     }
     let colouring = if field == Field::Xi {
@@ -161,6 +163,7 @@ pub(crate) fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days:
         y: Axis::linear(0.0, if l > 0.0 { l } else { 1.0 }),
         cells,
         colouring,
+        measured: Vec::new(),
         marks: Vec::new(),
     }
     .svg(STYLE)
@@ -282,9 +285,13 @@ mod tests {
         assert!(svg.starts_with("<svg"));
         assert!(svg.trim_end().ends_with("</svg>"));
         assert_eq!(svg.matches("<polyline").count(), 4);
-        for d in &DASHES[1..] {
-            assert!(svg.contains(&format!("stroke-dasharray=\"{d}\"")));
-        }
+        // Solid, and three dash patterns.
+        let dashes: std::collections::BTreeSet<&str> = svg
+            .split("stroke-dasharray=\"")
+            .skip(1)
+            .map(|rest| rest.split('"').next().unwrap())
+            .collect();
+        assert_eq!(dashes.len(), 3, "{dashes:?}");
         assert!(!svg.contains("NaN"));
         s.stop = Some(Stop {
             t_days: 1.0,
@@ -299,8 +306,9 @@ mod tests {
     fn kymographs_merge_runs_and_survive_constant_fields() {
         let s = series();
         let xi = kymograph_svg("demo", &s.frames, Field::Xi, 2.0);
-        // Node 0: one white run; node 1: white then black; node 2: one black run.
-        assert_eq!(xi.matches("fill=\"rgb(").count(), 4);
+        // Node 0: one isotropic run; node 1: isotropic then anisotropic; node 2: one
+        // anisotropic run; and the key's two swatches.
+        assert_eq!(xi.matches("fill=\"rgb(").count(), 4 + 2, "{xi}");
         let c = kymograph_svg("demo", &s.frames, Field::Oxygen, 2.0);
         assert!(!c.contains("NaN") && !c.contains("inf"));
         let p = kymograph_svg("demo", &s.frames, Field::Pressure, 2.0);

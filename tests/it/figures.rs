@@ -1,6 +1,6 @@
 //! `poromix figure`: every kind of figure of a run, a sweep and a preset, in both styles and
 //! every format, measured data over the model, and the refusals (a day past the run, a
-//! wrong field of a data file, a kymograph with data, a sweep figure of a run).
+//! wrong field of a data file, a kymograph's data of another field, a sweep figure of a run).
 
 use super::common::poromix;
 use std::path::Path;
@@ -178,8 +178,38 @@ fn measurements_are_drawn_over_the_model_and_checked_against_the_run() {
         "--data",
         "cells.csv",
     ];
+    // cells.csv measures sums and φ_n, not ξ; and `mean` is no position.
     let e = refused(d, &[&args[..], &["--out", "x.svg"]].concat());
-    assert!(e.contains("not a kymograph"), "{e}");
+    assert!(
+        e.contains("cells.csv:2: a kymograph of xi draws measurements of xi only"),
+        "{e}"
+    );
+    std::fs::write(
+        d.join("c.csv"),
+        "day,where,quantity,value,sigma\n1,0.02,c,6e-6,1e-7\n2,wall,c,5e-6,1e-7\n",
+    )
+    .unwrap();
+    let args = ["figure", "run", "--kind", "kymograph", "--fields", "c"];
+    ok(
+        d,
+        &[&args[..], &["--data", "c.csv", "--out", "ky.svg"]].concat(),
+    );
+    let ky = std::fs::read_to_string(d.join("ky.svg")).unwrap();
+    assert_eq!(
+        ky.matches("fill=\"white\"/><circle").count(),
+        2,
+        "two measured circles"
+    );
+    std::fs::write(
+        d.join("mean.csv"),
+        "day,where,quantity,value,sigma\n1,mean,c,6e-6,1e-7\n",
+    )
+    .unwrap();
+    let e = refused(
+        d,
+        &[&args[..], &["--data", "mean.csv", "--out", "x.svg"]].concat(),
+    );
+    assert!(e.contains("not at `mean`"), "{e}");
     let e = refused(
         d,
         &["figure", "run", "--fields", "c,phi_n", "--out", "x.svg"],
