@@ -1055,14 +1055,19 @@ mod tests {
             marks: vec![],
         };
         let svg = map.svg(Style::Paper { columns: 2 });
-        assert!(svg.contains(&rgb(viridis(0.0))) && svg.contains(&rgb(viridis(1.0))));
+        // The cells take the colours of the bar's lowest and highest steps.
+        let steps = ColourBar {
+            title: (String::new(), String::new()),
+            axis: Axis::linear(0.0, 10.0),
+        };
+        let (low, high) = (rgb(steps.level_colour(0.0)), rgb(steps.level_colour(10.0)));
+        assert_eq!(low, rgb(viridis(0.5 / 32.0)));
+        assert!(
+            svg.contains(&format!("fill=\"{low}\"")) && svg.contains(&format!("fill=\"{high}\""))
+        );
         assert!(svg.contains(">p (dyne/cm²)<"), "{svg}");
         // The measured value 10 is drawn in the bar's top colour over the cell of 0.
-        assert_eq!(
-            svg.matches(&format!("fill=\"{}\" stroke", rgb(viridis(1.0))))
-                .count(),
-            1
-        );
+        assert_eq!(svg.matches(&format!("fill=\"{high}\" stroke")).count(), 1);
         map.colouring = Colouring::Classes(vec![("isotropic".into(), (255, 255, 255))]);
         let svg = map.svg(Style::Slide);
         assert_eq!(svg.matches("fill=\"rgb(255,255,255)\"").count(), 2, "{svg}");

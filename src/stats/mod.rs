@@ -20,6 +20,7 @@
 //! [`samples`] (the rows), [`indices`] and [`gsa`] (the sampling plans and estimators).
 
 pub mod design;
+pub mod fit;
 pub mod gsa;
 pub mod indices;
 pub mod runs;
