@@ -36,6 +36,7 @@ pub mod converge;
 #[cfg(feature = "tui")]
 pub mod explore;
 pub mod figure;
+pub mod fit;
 pub mod list;
 pub mod progress;
 pub mod reproduce;
@@ -96,6 +97,8 @@ pub enum Command {
     Snapshot(snapshot::SnapshotArgs),
     /// Draw a figure of a run, a sweep or a preset for a paper or a slide (SVG, PDF, PNG).
     Figure(figure::FigureArgs),
+    /// Fit free keys to measured data: estimates, intervals, correlations, residuals.
+    Fit(fit::FitArgs),
     /// Homogeneous steady states of the well-mixed ODEs, their stability and branches.
     Steady(steady::SteadyArgs),
     /// Global sensitivity of the outcomes to parameters (Morris or Sobol indices).
@@ -464,6 +467,7 @@ pub fn dispatch(command: Command) -> ExitCode {
         #[cfg(feature = "tui")]
         Command::Snapshot(a) => snapshot::run(&a),
         Command::Figure(a) => figure::run(&a),
+        Command::Fit(a) => fit::run(&a),
         Command::Steady(a) => steady::run(&a),
         Command::Sensitivity(a) => sensitivity::run(&a),
         Command::Collect(a) => collect::run(&a),

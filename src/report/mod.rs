@@ -6,6 +6,7 @@
 //! SENSITIVITY.md.
 
 pub mod figures;
+pub mod fit;
 pub mod reproduce;
 pub mod reproduction;
 pub mod sensitivity;

@@ -22,7 +22,7 @@
 use nalgebra::{DMatrix, DVector};
 
 /// One free parameter.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Free {
     /// Its name (a preset key).
     pub name: String,
@@ -192,6 +192,13 @@ fn evaluate_all(
 /// The iteration limit of the search.
 const MAX_ITERATIONS: usize = 100;
 
+/// The difference step of the Jacobians, in u (and, times the span, in the reported
+/// coordinates): 1e-3, not smaller. A simulation's output is smooth in its parameters only
+/// on scales above the solver's tolerance and the lagged switches' step-by-step timing (a
+/// switch that flips one step later moves the probe by a jump): a step of 1e-6 measured
+/// those jumps, and the search stopped at χ² = 45 where χ² = 1.4 lay 1 % away.
+const FD_STEP: f64 = 1e-3;
+
 /// Fits `free` to the model's residuals by Levenberg–Marquardt within the bounds.
 pub fn fit(model: &dyn Model, free: &[Free]) -> Result<Fit, FitError> {
     let p = free.len();
@@ -210,19 +217,20 @@ pub fn fit(model: &dyn Model, free: &[Free]) -> Result<Fit, FitError> {
     let mut converged = false;
     while iterations < MAX_ITERATIONS {
         iterations += 1;
-        // The Jacobian in u by forward differences.
-        let steps: Vec<f64> = u.iter().map(|x| 1e-6 * x.abs().max(1.0)).collect();
-        let points: Vec<Vec<f64>> = (0..p)
-            .map(|j| {
+        // The Jacobian in u by central differences of FD_STEP.
+        let points: Vec<Vec<f64>> = (0..2 * p)
+            .map(|m| {
                 let mut v = u.clone();
-                v[j] += steps[j];
+                v[m / 2] += if m % 2 == 0 { FD_STEP } else { -FD_STEP };
                 v
             })
             .collect();
         let shifted = evaluate_all(model, free, &points)?;
-        evaluations += p;
+        evaluations += 2 * p;
         let n = r.len();
-        let jac = DMatrix::from_fn(n, p, |i, j| (shifted[j][i] - r[i]) / steps[j]);
+        let jac = DMatrix::from_fn(n, p, |i, j| {
+            (shifted[2 * j][i] - shifted[2 * j + 1][i]) / (2.0 * FD_STEP)
+        });
         let jtj = jac.transpose() * &jac;
         let g = jac.transpose() * DVector::from_vec(r.clone());
         let mut accepted = false;
@@ -306,10 +314,9 @@ fn statistics(
         .collect();
     let steps: Vec<f64> = free
         .iter()
-        .zip(&s)
-        .map(|(f, &x)| {
+        .map(|f| {
             let (a, b) = f.span();
-            (1e-5 * x.abs()).max(1e-7 * (b - a))
+            FD_STEP * 0.25 * (b - a)
         })
         .collect();
     // Points in u of θ(s ± step).

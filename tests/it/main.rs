@@ -12,6 +12,7 @@ mod engine_verification;
 mod explorer;
 mod figures;
 mod finite_strain;
+mod fit;
 mod golden;
 mod paper_claims;
 mod protocol;
