@@ -386,6 +386,13 @@ impl Staged {
         self.file(path)?.write_all(bytes)
     }
 
+    /// The stage's own folder: a command's scratch work may go into a folder in it (removed
+    /// with the stage if the command dies or is interrupted); the caller removes it before
+    /// [`Staged::commit`].
+    pub(crate) fn path(&self) -> &Path {
+        &self.stage.path
+    }
+
     /// Puts the set in place of the folder's, keeping the folder's other entries; on an
     /// error the folder is left as it was.
     pub fn commit(self) -> io::Result<()> {

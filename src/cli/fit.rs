@@ -168,13 +168,16 @@ pub fn run(args: &FitArgs) -> Result<u8, CliError> {
     let set = Staged::create(&dir, &lock)
         .map_err(io)?
         .owning(&["fit.json", "FIT.md", "fit.svg", "best"]);
-    let scratch = tempfile::tempdir().map_err(io)?;
+    // The runs' folders, inside the stage: an interrupted fit leaves none of them (the
+    // stage is removed), a finished one removes them before the set is committed.
+    let scratch = set.path().join(".runs");
+    std::fs::create_dir(&scratch).map_err(io)?;
     let counter = std::sync::atomic::AtomicUsize::new(0);
     let every = args.fields.field_every_hours;
     let model = |theta: &[f64]| -> Result<Vec<f64>, String> {
         let params = with_values(&base, &keys, theta)?;
         let k = counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let folder = scratch.path().join(format!("{k}"));
+        let folder = scratch.join(format!("{k}"));
         let run = run_into(&preset.name, params, every, &folder)?;
         let r = residuals(&run, &data);
         let _ = std::fs::remove_dir_all(&folder);
@@ -218,7 +221,7 @@ pub fn run(args: &FitArgs) -> Result<u8, CliError> {
     let seconds = started.elapsed().as_secs_f64();
     // The fitted run, kept.
     let params = with_values(&base, &keys, &best.estimate).map_err(CliError::input)?;
-    let best_dir = scratch.path().join("best");
+    let best_dir = scratch.join("best");
     let run = run_into(&preset.name, params, every, &best_dir).map_err(CliError::input)?;
     let model_values: Vec<f64> = data.iter().map(|m| run.at(m).unwrap_or(f64::NAN)).collect();
     let warnings = report::warnings(&best);
@@ -231,7 +234,8 @@ pub fn run(args: &FitArgs) -> Result<u8, CliError> {
         profile: profiles.clone(),
         residuals: report::residual_rows(&data, &model_values, &best.residuals),
         warnings: warnings.clone(),
-        runs: best.evaluations + 1,
+        // Every run: the search's, the profiles', and the fitted one kept.
+        runs: counter.load(std::sync::atomic::Ordering::Relaxed) + 1,
         seconds,
     };
     // The figure: the data over the fitted run (those of the first measurement's unit, if
@@ -259,6 +263,7 @@ pub fn run(args: &FitArgs) -> Result<u8, CliError> {
             set.write(&format!("best/{name}"), &bytes).map_err(io)?;
         }
     }
+    std::fs::remove_dir_all(&scratch).map_err(io)?;
     set.commit().map_err(io)?;
     crate::cli::say_raw!("{}", report::table(&doc));
     for w in &warnings {
