@@ -28,9 +28,42 @@ pub fn bernoulli_series(z: f64) -> f64 {
     1.0 - 0.5 * z + z2 * (1.0 / 12.0 - z2 * (1.0 / 720.0 - z2 * (1.0 / 30240.0)))
 }
 
+/// ½ − W(z), W(z) = (1 − B(z))/z: the share of an element's local source that the
+/// complete flux adds to the Scharfetter–Gummel flux (MODEL.md §6.8), times 1/h. It has the
+/// sign of z, tends to ±½ for z → ±∞ (the upwind node carries half the element's source)
+/// and to z/12 for z → 0; for |z| < [`SERIES_LIMIT`] it is the series z/12 − z³/720.
+/// Odd: ½ − W(−z) = −(½ − W(z)).
+pub fn half_minus_w(z: f64) -> f64 {
+    if z.abs() < SERIES_LIMIT {
+        z * (1.0 / 12.0 - z * z * (1.0 / 720.0))
+    } else {
+        0.5 - (1.0 - bernoulli(z)) / z
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::bernoulli;
+    use super::{bernoulli, half_minus_w};
+
+    #[test]
+    fn half_minus_w_limits_symmetry_and_series_switch() {
+        assert_eq!(half_minus_w(0.0), 0.0);
+        for z in [1e-6, 1e-3, 0.5, 3.0, 40.0, 900.0] {
+            assert!((half_minus_w(-z) + half_minus_w(z)).abs() < 1e-14, "{z}");
+            let direct = 0.5 - (1.0 - z / z.exp_m1()) / z;
+            if z >= 1e-3 {
+                assert!((half_minus_w(z) - direct).abs() < 1e-10, "{z}");
+            }
+        }
+        assert!((half_minus_w(1e4) - 0.5).abs() < 1e-3);
+        assert!((half_minus_w(-1e4) + 0.5).abs() < 1e-3);
+        // Continuous at the switch: the series and the quotient agree there.
+        let (a, b) = (
+            half_minus_w(0.999_999 * 1e-2),
+            half_minus_w(1.000_001 * 1e-2),
+        );
+        assert!((a - b).abs() < 1e-9, "{a} {b}");
+    }
 
     #[test]
     fn values_across_the_range() {

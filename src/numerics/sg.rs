@@ -1,9 +1,10 @@
 //! Exponentially fitted (Scharfetter–Gummel) finite volumes for
 //! ∂w/∂t + ∂J/∂x + σ w = f, J = v w − D ∂w/∂x (MODEL.md §6, steps 2 and 3), and for the
 //! material form ∂(M w)/∂t + ∂J/∂X + σ M w = M f of MODEL.md §9, whose lumped mass M_i(J)
-//! changes in time ([`LumpedMass`]).
+//! changes in time ([`LumpedMass`]). [`CompleteFlux`] turns the Scharfetter–Gummel flux into
+//! the complete flux of MODEL.md §6.8, second order in h at every Péclet number.
 
-use super::bernoulli::{SERIES_LIMIT, bernoulli, bernoulli_series};
+use super::bernoulli::{SERIES_LIMIT, bernoulli, bernoulli_series, half_minus_w};
 use super::mesh::Mesh;
 use super::tridiag::Tridiagonal;
 
@@ -164,6 +165,68 @@ impl LumpedMass {
     }
 }
 
+/// The complete-flux scheme's share of the local source (MODEL.md §6.8; ten Thije
+/// Boonkkamp & Anthonissen, J. Sci. Comput. 46 (2011) 47–70): each element's flux
+/// F_e = (D_e/h)[B(−Pe_e) w_i − B(Pe_e) w_{i+1}] + ω_e (f_u − κ_u w_u), with
+/// ω_e = h (½ − W(Pe_e)), u the upwind node (i if Pe_e ≥ 0, else i + 1), and the local
+/// source f − κ w of the conservation law at node u: f_u the node's right-hand side and
+/// κ_u its diagonal (mass and reaction) per unit control volume, plus the compression
+/// v′_u = ∂v/∂x. The matrix stays tridiagonal.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CompleteFlux {
+    /// ω_e = h (½ − W(Pe_e)) per element, cm; the sign of Pe_e.
+    pub weight: Vec<f64>,
+    /// v′_i per node, 1/s: (v_e,i − v_e,i−1)/h inside, one-sided over h/2 at the ends
+    /// from the nodal end velocities.
+    pub divergence: Vec<f64>,
+    /// The nodal velocity at x = 0, cm/s: an advective end's flux is v w_0 with it.
+    pub left_velocity: f64,
+    /// The nodal velocity at x = L, cm/s.
+    pub right_velocity: f64,
+}
+
+impl CompleteFlux {
+    /// Storage for `elements` elements.
+    pub fn zeros(elements: usize) -> Self {
+        Self {
+            weight: vec![0.0; elements],
+            divergence: vec![0.0; elements + 1],
+            left_velocity: 0.0,
+            right_velocity: 0.0,
+        }
+    }
+
+    /// Sets the weights from the Péclet numbers of `fluxes` (set first) on a mesh of size
+    /// `h`, and v′ from the element velocities `velocity(e)` and the nodal velocities at
+    /// the ends, `left` (x = 0) and `right` (x = L), cm/s.
+    pub fn set(
+        &mut self,
+        fluxes: &ElementFluxes,
+        h: f64,
+        velocity: impl Fn(usize) -> f64,
+        left: f64,
+        right: f64,
+    ) {
+        let n = self.weight.len();
+        let (weight, dv) = (&mut self.weight[..n], &mut self.divergence[..=n]);
+        let peclet = &fluxes.peclet[..n];
+        for e in 0..n {
+            weight[e] = h * half_minus_w(peclet[e]);
+        }
+        let inv_h = 1.0 / h;
+        let mut before = velocity(0);
+        dv[0] = 2.0 * (before - left) * inv_h;
+        for i in 1..n {
+            let v = velocity(i);
+            dv[i] = (v - before) * inv_h;
+            before = v;
+        }
+        dv[n] = 2.0 * (right - before) * inv_h;
+        self.left_velocity = left;
+        self.right_velocity = right;
+    }
+}
+
 /// Where the mass of node i comes from: (mass, old/new mass ratio) given its fixed control
 /// volume. Monomorphised, so that the fixed mass of the small-strain scheme costs nothing
 /// in the elimination's inner loop.
@@ -204,6 +267,7 @@ pub struct Transport<'a> {
     left: Boundary,
     right: Boundary,
     mass: Option<&'a LumpedMass>,
+    complete: Option<&'a CompleteFlux>,
 }
 
 impl<'a> Transport<'a> {
@@ -214,6 +278,16 @@ impl<'a> Transport<'a> {
             left,
             right,
             mass: None,
+            complete: None,
+        }
+    }
+
+    /// The same operator with the complete flux of MODEL.md §6.8: `complete` set from the
+    /// same element fluxes. An advective end's flux then uses the nodal end velocity.
+    pub fn with_complete_flux(self, complete: &'a CompleteFlux) -> Self {
+        Self {
+            complete: Some(complete),
+            ..self
         }
     }
 
@@ -347,6 +421,234 @@ impl<'a> Transport<'a> {
         (d, b, l, u)
     }
 
+    /// Node i's local source f_i − κ_i w_i per unit control volume (MODEL.md §6.8):
+    /// (κ_i without v′, κ_i, f_i) = ((M_i/|M_i|)(Δt⁻¹ + σ_i), that + v′_i,
+    /// (M_i/|M_i|)(Δt⁻¹ ρ_i w_iⁿ + f_i)), M_i the node's mass and |M_i| its fixed control volume.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn local_source(
+        &self,
+        complete: &CompleteFlux,
+        i: usize,
+        control_volume: f64,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+    ) -> (f64, f64, f64) {
+        let (m, rho) = self.mass(i, control_volume);
+        let share = m / control_volume;
+        let f = source.map_or(0.0, |s| s[i]);
+        let k0 = share * (inv_dt + sigma[i]);
+        (
+            k0,
+            k0 + complete.divergence[i],
+            share * (inv_dt * (rho * old[i]) + f),
+        )
+    }
+
+    /// Element e's complete flux F_e = a w_e − b w_{e+1} + g: (a, b, g). Where the source
+    /// term would turn the upwind node's coefficient negative (ω κ_u above it: a step
+    /// much shorter than h/|v|), the whole source term is scaled by the θ < 1 that makes
+    /// it 0, so the matrix stays an M-matrix and a constant stays a solution wherever it
+    /// is one (no new extrema).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn complete_element(
+        &self,
+        complete: &CompleteFlux,
+        h: f64,
+        e: usize,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+    ) -> (f64, f64, f64) {
+        let n = self.nodes() - 1;
+        let cv = |i: usize| if i == 0 || i == n { 0.5 * h } else { h };
+        let (a, b) = (self.fluxes.left[e], self.fluxes.right[e]);
+        let (inflow_left, inflow_right) = self.inflow(complete);
+        if (e == 0 && inflow_left) || (e == n - 1 && inflow_right) {
+            return (a, b, 0.0);
+        }
+        let omega = complete.weight[e];
+        // θ ω (f_u − κ_u w_u) with θ = 1, or the θ < 1 that leaves the upwind coefficient 0.
+        let limited = |coefficient: f64, t: f64, f: f64| {
+            if t > coefficient {
+                let theta = coefficient / t;
+                (0.0, theta * f)
+            } else {
+                (coefficient - t, f)
+            }
+        };
+        if omega >= 0.0 {
+            let (_, kappa, f) = self.local_source(complete, e, cv(e), inv_dt, old, sigma, source);
+            let (a, g) = limited(a, omega * kappa, omega * f);
+            (a, b, g)
+        } else {
+            let (_, kappa, f) =
+                self.local_source(complete, e + 1, cv(e + 1), inv_dt, old, sigma, source);
+            let (b, g) = limited(b, -omega * kappa, omega * f);
+            (a, b, g)
+        }
+    }
+
+    /// Row i of the complete-flux system: (lower, diag, upper, rhs), from the fluxes of
+    /// the elements on either side, F_{i+½} − F_{i−½} + M_i (Δt⁻¹ + σ_i) w_i = M_i (…)
+    /// (the balance without v′: compression is in the flux difference).
+    #[allow(clippy::too_many_arguments)]
+    fn complete_row(
+        &self,
+        complete: &CompleteFlux,
+        h: f64,
+        i: usize,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+    ) -> (f64, f64, f64, f64) {
+        let n = self.nodes() - 1;
+        let end = match i {
+            0 => Some(self.left),
+            _ if i == n => Some(self.right),
+            _ => None,
+        };
+        if let Some(Boundary::Dirichlet(v)) = end {
+            return (0.0, 1.0, 0.0, v);
+        }
+        let cv = if end.is_some() { 0.5 * h } else { h };
+        let (m, rho) = self.mass(i, cv);
+        let f = source.map_or(0.0, |s| s[i]);
+        let (mut l, mut d, mut u, mut b) = (
+            0.0,
+            m * (inv_dt + sigma[i]),
+            0.0,
+            m * (inv_dt * (rho * old[i]) + f),
+        );
+        if i < n {
+            let (a, bb, g) = self.complete_element(complete, h, i, inv_dt, old, sigma, source);
+            d += a;
+            u = -bb;
+            b -= g;
+        }
+        if i > 0 {
+            let (a, bb, g) = self.complete_element(complete, h, i - 1, inv_dt, old, sigma, source);
+            l = -a;
+            d += bb;
+            b += g;
+        }
+        if i == 0 {
+            d = self.left_end(complete, d);
+        }
+        if i == n {
+            d = self.right_end(complete, d);
+        }
+        (l, d, u, b)
+    }
+
+    /// Whether an end takes fluid in through an advective or moving end (nodal velocity
+    /// into the domain): (x = 0, x = L). There the zero-diffusive-flux condition leaves
+    /// the end value to diffusion alone, and the complete flux's source term would take
+    /// the end node's whole half cell (at large Pe its row degenerates to 0 = 0), so that
+    /// end keeps the Scharfetter–Gummel flux and the element velocity (MODEL.md §6.8).
+    #[inline(always)]
+    fn inflow(&self, complete: &CompleteFlux) -> (bool, bool) {
+        let left = match self.left {
+            Boundary::Advective => complete.left_velocity > 0.0,
+            Boundary::Moving(v) => v > 0.0,
+            Boundary::Closed | Boundary::Dirichlet(_) => false,
+        };
+        let right = match self.right {
+            Boundary::Advective => complete.right_velocity < 0.0,
+            Boundary::Moving(v) => v < 0.0,
+            Boundary::Closed | Boundary::Dirichlet(_) => false,
+        };
+        (left, right)
+    }
+
+    /// Row 0's diagonal `rest` (fluxes and mass) with the end flux − J(0) added: − v w_0
+    /// with the nodal velocity of an advective or moving end, or at an inflow end
+    /// ([`Self::inflow`]) Scharfetter–Gummel's − v_e0 w_0 (element 0 then has no source
+    /// term, so `rest` holds its a_0 = (D/h) B(−Pe) and the row its b_0 = (D/h) B(Pe)).
+    #[inline(always)]
+    fn left_end(&self, complete: &CompleteFlux, rest: f64) -> f64 {
+        if self.inflow(complete).0 {
+            let (a, b) = (self.fluxes.left[0], self.fluxes.right[0]);
+            return rest - a + b;
+        }
+        match self.left {
+            Boundary::Advective => rest - complete.left_velocity,
+            Boundary::Moving(v) => rest - v,
+            Boundary::Closed | Boundary::Dirichlet(_) => rest,
+        }
+    }
+
+    /// Row N's diagonal with + J(L) added, as [`Self::left_end`] mirrored.
+    #[inline(always)]
+    fn right_end(&self, complete: &CompleteFlux, rest: f64) -> f64 {
+        if self.inflow(complete).1 {
+            let n = self.nodes() - 1;
+            let (a, b) = (self.fluxes.left[n - 1], self.fluxes.right[n - 1]);
+            return rest - b + a;
+        }
+        match self.right {
+            Boundary::Advective => rest + complete.right_velocity,
+            Boundary::Moving(v) => rest + v,
+            Boundary::Closed | Boundary::Dirichlet(_) => rest,
+        }
+    }
+
+    /// The flux of element e for the solution `w` of a system with these `inv_dt`, `old`,
+    /// `sigma` and `source` (the complete flux includes the local source).
+    #[allow(clippy::too_many_arguments)]
+    fn element_flux(
+        &self,
+        h: f64,
+        e: usize,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+        w: &[f64],
+    ) -> f64 {
+        match self.complete {
+            None => self.fluxes.flux(e, w),
+            Some(cf) => {
+                let (a, b, g) = self.complete_element(cf, h, e, inv_dt, old, sigma, source);
+                a * w[e] - b * w[e + 1] + g
+            }
+        }
+    }
+
+    /// The end fluxes J(0) and J(L) (positive towards +x, units of w · cm/s) of a solution
+    /// `w` of [`Self::solve`] with the same `inv_dt`, `old`, `sigma` and `source`, each from
+    /// its end node's balance: J(0) = F_{½} + M_0 [(Δt⁻¹ + σ_0) w_0 − Δt⁻¹ ρ_0 w_0ⁿ − f_0] and
+    /// J(L) = F_{N−½} − M_N [(Δt⁻¹ + σ_N) w_N − Δt⁻¹ ρ_N w_Nⁿ − f_N]. At an advective or
+    /// closed end this is the boundary flux itself; at a Dirichlet end it is the flux the
+    /// discrete balance implies (MODEL.md §6.8).
+    #[allow(clippy::too_many_arguments)]
+    pub fn end_fluxes(
+        &self,
+        mesh: &Mesh,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: Option<&[f64]>,
+        w: &[f64],
+    ) -> [f64; 2] {
+        let n = self.nodes() - 1;
+        let h = mesh.h;
+        let storage = |i: usize| {
+            let (m, rho) = self.mass(i, 0.5 * h);
+            let f = source.map_or(0.0, |s| s[i]);
+            m * ((inv_dt + sigma[i]) * w[i] - inv_dt * (rho * old[i]) - f)
+        };
+        [
+            self.element_flux(h, 0, inv_dt, old, sigma, source, w) + storage(0),
+            self.element_flux(h, n - 1, inv_dt, old, sigma, source, w) - storage(n),
+        ]
+    }
+
     /// The assembled system, for inspection and tests ([`Self::solve`] never forms it).
     pub fn system(
         &self,
@@ -359,7 +661,10 @@ impl<'a> Transport<'a> {
         let nn = self.nodes();
         let mut t = Tridiagonal::zeros(nn);
         for i in 0..nn {
-            let (l, d, u, b) = self.row(i, mesh.control_volume(i), inv_dt, old, sigma, source);
+            let (l, d, u, b) = match self.complete {
+                None => self.row(i, mesh.control_volume(i), inv_dt, old, sigma, source),
+                Some(cf) => self.complete_row(cf, mesh.h, i, inv_dt, old, sigma, source),
+            };
             t.lower[i] = l;
             t.diag[i] = d;
             t.upper[i] = u;
@@ -390,9 +695,79 @@ impl<'a> Transport<'a> {
         w: [&mut [f64]; K],
         scratch: &mut [[f64; K]],
     ) {
+        if let Some(cf) = self.complete {
+            return self.solve_complete(cf, mesh, inv_dt, old, sigma, source, w, scratch);
+        }
         match self.mass {
             None => self.solve_with(FixedMass, mesh, inv_dt, old, sigma, source, w, scratch),
             Some(m) => self.solve_with(m, mesh, inv_dt, old, sigma, source, w, scratch),
+        }
+    }
+
+    /// [`Self::solve`] with the complete flux: the rows of [`Self::complete_row`], each
+    /// element's flux evaluated once, eliminated downwards and substituted back per
+    /// species.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_complete<const K: usize>(
+        &self,
+        complete: &CompleteFlux,
+        mesh: &Mesh,
+        inv_dt: f64,
+        old: [&[f64]; K],
+        sigma: [&[f64]; K],
+        source: [&[f64]; K],
+        w: [&mut [f64]; K],
+        scratch: &mut [[f64; K]],
+    ) {
+        let nn = self.nodes();
+        let n = nn - 1;
+        let h = mesh.h;
+        for (k, w) in w.into_iter().enumerate() {
+            let (old, sigma, source) = (&old[k][..nn], &sigma[k][..nn], Some(&source[k][..nn]));
+            let w = &mut w[..nn];
+            // Row by row: the element left of row i is the one right of row i − 1.
+            let mut left_element = (0.0, 0.0, 0.0);
+            let (mut s, mut y) = (0.0, 0.0);
+            for i in 0..nn {
+                let dirichlet = match (i, self.left, self.right) {
+                    (0, Boundary::Dirichlet(v), _) => Some(v),
+                    (_, _, Boundary::Dirichlet(v)) if i == n => Some(v),
+                    _ => None,
+                };
+                let right_element = if i < n {
+                    self.complete_element(complete, h, i, inv_dt, old, sigma, source)
+                } else {
+                    (0.0, 0.0, 0.0)
+                };
+                let (l, d, u, b) = if let Some(v) = dirichlet {
+                    (0.0, 1.0, 0.0, v)
+                } else {
+                    let end = i == 0 || i == n;
+                    let (m, rho) = self.mass(i, if end { 0.5 * h } else { h });
+                    let f = source.map_or(0.0, |s| s[i]);
+                    let mut d = m * (inv_dt + sigma[i]) + right_element.0 + left_element.1;
+                    let b = m * (inv_dt * (rho * old[i]) + f) - right_element.2 + left_element.2;
+                    if i == 0 {
+                        d = self.left_end(complete, d);
+                    }
+                    if i == n {
+                        d = self.right_end(complete, d);
+                    }
+                    (-left_element.0, d, -right_element.1, b)
+                };
+                let (l, u) = if i == 0 { (0.0, u) } else { (l, u) };
+                let inv = 1.0 / (d - l * s);
+                s = u * inv;
+                y = (b - l * y) * inv;
+                scratch[i][k] = s;
+                w[i] = y;
+                left_element = right_element;
+            }
+            let mut x = w[n];
+            for i in (0..n).rev() {
+                x = w[i] - scratch[i][k] * x;
+                w[i] = x;
+            }
         }
     }
 
@@ -643,6 +1018,309 @@ mod tests {
         // Second order again once the mesh resolves the diffusion: Pe_h = 0.78 … 0.39.
         let resolved = order(-2.0, 1e-4, 25_600);
         assert!((resolved - 2.0).abs() < 0.05, "{resolved}");
+    }
+
+    /// [`uptake_error`] under either scheme (`complete`: MODEL.md §6.8's complete flux).
+    fn uptake_error_with(v: f64, d: f64, sigma: f64, n: usize, complete: bool) -> f64 {
+        // The root of D λ² − v λ − σ = 0 without a layer, for either sign of v.
+        let lambda = -2.0 * sigma / (v + v.signum() * (v * v + 4.0 * d * sigma).sqrt());
+        let mesh = Mesh::uniform(1.0, n);
+        let mut fl = ElementFluxes::zeros(n);
+        fl.set_all(1.0 / mesh.h, |_| (v, d));
+        let mut cf = CompleteFlux::zeros(n);
+        cf.set(&fl, mesh.h, |_| v, v, v);
+        let mut op = Transport::new(
+            &fl,
+            Boundary::Dirichlet(1.0),
+            Boundary::Dirichlet(lambda.exp()),
+        );
+        if complete {
+            op = op.with_complete_flux(&cf);
+        }
+        let (zeros, uptake) = (vec![0.0; n + 1], vec![sigma; n + 1]);
+        let mut w = vec![0.0; n + 1];
+        let mut scratch = vec![[0.0]; n + 1];
+        op.solve(
+            &mesh,
+            0.0,
+            [&zeros],
+            [&uptake],
+            [&zeros],
+            [&mut w],
+            &mut scratch,
+        );
+        (0..=n).fold(0.0f64, |m, i| {
+            m.max((w[i] - (lambda * mesh.x(i)).exp()).abs() / lambda.exp().max(1.0))
+        })
+    }
+
+    /// The exact solution e^{λx} of the constant-coefficient problem, flow either way.
+    /// Where one refinement stays in one regime (Pe_h ≤ 0.1: central; Pe_h ≥ 100: the
+    /// upwind limit) the observed order of the complete flux is 2 (Scharfetter–Gummel's is 1
+    /// at large Pe_h, the test above). In between the error constant grows from the
+    /// central one to the upwind one as Pe_h grows, so the observed order of a refinement
+    /// at fixed coefficients dips below 2 there, while the error stays below the limits'
+    /// C h²: the scheme is uniformly second order (MODEL.md §6.8).
+    #[test]
+    fn complete_flux_is_second_order_with_uptake_at_every_peclet() {
+        let n = 100;
+        let h2 = |m: usize| 1.0 / (m * m) as f64;
+        for v in [-2.0, 2.0] {
+            let error =
+                |pe_h: f64, m: usize| uptake_error_with(v, 2.0 / (n as f64 * pe_h), 1.0, m, true);
+            let mut bound = 0.0f64;
+            for pe_h in [0.01, 0.1, 100.0, 1000.0] {
+                let (e1, e2) = (error(pe_h, n), error(pe_h, 2 * n));
+                let order = (e1 / e2).log2();
+                assert!(
+                    order >= 1.9,
+                    "Pe_h = {pe_h}, v = {v}: order {order} ({e1:e} {e2:e})"
+                );
+                bound = bound.max(e1 / h2(n));
+                let sg = uptake_error_with(v, 2.0 / (n as f64 * pe_h), 1.0, n, false);
+                assert!(
+                    pe_h < 1.0 || e1 < sg / 20.0,
+                    "Pe_h = {pe_h}: {e1:e} vs SG {sg:e}"
+                );
+            }
+            for pe_h in [0.3, 1.0, 3.0, 10.0, 30.0] {
+                for m in [n, 2 * n, 4 * n] {
+                    let e = error(pe_h, m);
+                    assert!(e <= bound * h2(m), "Pe_h = {pe_h}, N = {m}: {e:e}");
+                }
+            }
+        }
+    }
+
+    /// A manufactured steady problem with the velocity varying 15-fold across the domain
+    /// towards an advective wall at x = 0 (as in the perfused cultures): v(x) =
+    /// −V (1 + 14 x²), σ(x) = 1 + x, c(x) = 1 + cos(πx)/2 (c′(0) = 0, so the wall flux is
+    /// v(0) c(0)); the source is (v c − D c′)′ + σ c. Returns the largest nodal error of c
+    /// and the errors of J(0) and J(L), each relative to its exact value's scale.
+    fn manufactured(d: f64, n: usize, complete: bool, inv_dt: f64) -> [f64; 3] {
+        use std::f64::consts::PI;
+        let big_v = 1.0;
+        let v = |x: f64| -big_v * (1.0 + 14.0 * x * x);
+        let dv = |x: f64| -big_v * 28.0 * x;
+        let c = |x: f64| 1.0 + 0.5 * (PI * x).cos();
+        let dc = |x: f64| -0.5 * PI * (PI * x).sin();
+        let ddc = |x: f64| -0.5 * PI * PI * (PI * x).cos();
+        let sig = |x: f64| 1.0 + x;
+        let src = |x: f64| dv(x) * c(x) + v(x) * dc(x) - d * ddc(x) + sig(x) * c(x);
+        let mesh = Mesh::uniform(1.0, n);
+        let mut fl = ElementFluxes::zeros(n);
+        let ve = |e: usize| v(mesh.x(e) + 0.5 * mesh.h);
+        fl.set_all(1.0 / mesh.h, |e| (ve(e), d));
+        let mut cf = CompleteFlux::zeros(n);
+        cf.set(&fl, mesh.h, ve, v(0.0), v(1.0));
+        let mut op = Transport::new(&fl, Boundary::Advective, Boundary::Dirichlet(c(1.0)));
+        if complete {
+            op = op.with_complete_flux(&cf);
+        }
+        // The old values are the exact ones: the steady solution is the step's too.
+        let old: Vec<f64> = (0..=n).map(|i| c(mesh.x(i))).collect();
+        let sigma: Vec<f64> = (0..=n).map(|i| sig(mesh.x(i))).collect();
+        let source: Vec<f64> = (0..=n).map(|i| src(mesh.x(i))).collect();
+        let mut w = vec![0.0; n + 1];
+        let mut scratch = vec![[0.0]; n + 1];
+        op.solve(
+            &mesh,
+            inv_dt,
+            [&old],
+            [&sigma],
+            [&source],
+            [&mut w],
+            &mut scratch,
+        );
+        let err = (0..=n).fold(0.0f64, |m, i| m.max((w[i] - old[i]).abs()));
+        let [j0, jl] = op.end_fluxes(&mesh, inv_dt, &old, &sigma, Some(&source), &w);
+        let exact = |x: f64| v(x) * c(x) - d * dc(x);
+        [
+            err,
+            (j0 - exact(0.0)).abs() / exact(0.0).abs(),
+            (jl - exact(1.0)).abs() / exact(1.0).abs(),
+        ]
+    }
+
+    /// The manufactured problem at Pe_h = |v(0)| h/D of 0.01, 100 and 1 000 (the velocity
+    /// is up to 15 times that elsewhere, so Pe_h = 0.1 … 1 is the transition of the test
+    /// above), steady and with a step of 1/50: the
+    /// complete flux is second order in c and in the wall flux J(0) (with the step, once
+    /// h κ/|v| is small: N = 200 → 400), Scharfetter–Gummel first order in c once
+    /// Pe_h ≫ 1. J(L), at the Dirichlet inflow under steep compression (v′(L) = −28 V),
+    /// is first order at large Pe_h but 1e-7 of J(L) or less: the known limit of MODEL.md §6.8.
+    #[test]
+    fn complete_flux_is_second_order_with_varying_velocity_and_source() {
+        let n = 100;
+        for pe_h in [0.01, 100.0, 1000.0] {
+            let d = 1.0 / (n as f64 * pe_h);
+            for (inv_dt, m) in [(0.0, n), (50.0, 2 * n)] {
+                let (a, b) = (
+                    manufactured(d, m, true, inv_dt),
+                    manufactured(d, 2 * m, true, inv_dt),
+                );
+                for (k, what) in ["c", "J(0)"].iter().enumerate() {
+                    let order = (a[k] / b[k]).log2();
+                    assert!(
+                        order >= 1.9,
+                        "Pe_h = {pe_h}, 1/Δt = {inv_dt}: {what} order {order} ({:e} {:e})",
+                        a[k],
+                        b[k]
+                    );
+                }
+                assert!(pe_h < 1.0 || a[2] < 1e-7, "J(L) {:e}", a[2]);
+            }
+            let sg =
+                (manufactured(d, n, false, 0.0)[0] / manufactured(d, 2 * n, false, 0.0)[0]).log2();
+            assert!(pe_h < 1.0 || sg < 1.3, "SG order {sg}");
+        }
+    }
+
+    /// The complete flux's fused solve is the elimination of its assembled system, and
+    /// every advective or closed end flux is the boundary flux itself.
+    #[test]
+    fn complete_flux_solve_matches_its_system_and_its_end_fluxes() {
+        let n = 13;
+        let mesh = Mesh::uniform(0.1, n);
+        let mut fl = ElementFluxes::zeros(n);
+        let ve = |e: usize| 1e-3 * ((e as f64) - 6.5);
+        fl.set_all(1.0 / mesh.h, |e| (ve(e), 1e-6 * (1.0 + 0.1 * e as f64)));
+        let mut cf = CompleteFlux::zeros(n);
+        cf.set(&fl, mesh.h, ve, -7e-3, 7e-3);
+        let old: Vec<f64> = (0..=n).map(|i| 1.0 + 0.3 * (i as f64).sin()).collect();
+        let sigma: Vec<f64> = (0..=n).map(|i| 1e-3 * i as f64).collect();
+        let source = vec![1e-4; n + 1];
+        let stretch: Vec<f64> = (0..n).map(|e| 1.0 + 0.05 * (e as f64).cos()).collect();
+        let mut mass = LumpedMass::zeros(n + 1);
+        mass.set_from_stretches(mesh.h, &stretch, &vec![1.0; n]);
+        for (left, right) in [
+            (Boundary::Advective, Boundary::Dirichlet(2.0)),
+            (Boundary::Closed, Boundary::Advective),
+            (Boundary::Dirichlet(0.5), Boundary::Moving(3e-3)),
+        ] {
+            for lumped in [false, true] {
+                let mut op = Transport::new(&fl, left, right).with_complete_flux(&cf);
+                if lumped {
+                    op = op.with_mass(&mass);
+                }
+                let mut w = vec![0.0; n + 1];
+                let mut scratch = vec![[0.0]; n + 1];
+                op.solve(
+                    &mesh,
+                    0.1,
+                    [&old],
+                    [&sigma],
+                    [&source],
+                    [&mut w],
+                    &mut scratch,
+                );
+                let sys = op.system(&mesh, 0.1, &old, &sigma, Some(&source));
+                let (mut plain, mut s) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+                sys.solve_into(&mut plain, &mut s);
+                for i in 0..=n {
+                    assert!(
+                        (w[i] - plain[i]).abs() <= 1e-13 * plain[i].abs(),
+                        "{left:?} {i}: {} vs {}",
+                        w[i],
+                        plain[i]
+                    );
+                    assert!(w[i] > 0.0);
+                }
+                let [j0, jl] = op.end_fluxes(&mesh, 0.1, &old, &sigma, Some(&source), &w);
+                let expect0 = match left {
+                    Boundary::Advective => Some(cf.left_velocity * w[0]),
+                    Boundary::Closed => Some(0.0),
+                    _ => None,
+                };
+                let expect_l = match right {
+                    Boundary::Advective => Some(cf.right_velocity * w[n]),
+                    Boundary::Moving(v) => Some(v * w[n]),
+                    _ => None,
+                };
+                for (j, e) in [(j0, expect0), (jl, expect_l)] {
+                    if let Some(e) = e {
+                        assert!((j - e).abs() < 1e-14, "{left:?} {right:?}: {j} vs {e}");
+                    }
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+
+        /// Over random meshes, velocities (cell Péclet numbers up to 1e4 either way, nodal
+        /// end velocities that differ from the adjacent element's), diffusivities, uptake,
+        /// steps, lumped masses and old values, the complete-flux solve is non-negative for
+        /// non-negative data; with a uniform velocity, an advective wall, no uptake and no
+        /// source it makes no new extrema: every value lies within the old values and the
+        /// boundary value.
+        #[test]
+        fn complete_flux_is_positive_and_makes_no_new_extrema(
+            n in 2usize..40,
+            log_d in -9.0f64..-2.0,
+            pe in proptest::collection::vec(-1e4f64..1e4, 40),
+            wall in -3.0f64..3.0,
+            log_inv_dt in -7.0f64..2.0,
+            steady in proptest::bool::ANY,
+            sigma in proptest::collection::vec(0.0f64..1e-2, 41),
+            old in proptest::collection::vec(0.0f64..1.0, 41),
+            stretch in proptest::collection::vec(0.5f64..2.0, 40),
+            lumped in proptest::bool::ANY,
+            closed in proptest::bool::ANY,
+            c_ext in 0.0f64..1.0,
+        ) {
+            let mesh = Mesh::uniform(0.1, n);
+            let d = 10f64.powf(log_d);
+            let inv_dt = if steady { 0.0 } else { 10f64.powf(log_inv_dt) };
+            let sigma: Vec<f64> = sigma[..=n].iter().map(|s| if steady { s + 1e-6 } else { *s }).collect();
+            let old = &old[..=n];
+            let left = if closed { Boundary::Closed } else { Boundary::Advective };
+            let mut mass = LumpedMass::zeros(n + 1);
+            mass.set_from_stretches(mesh.h, &stretch[..n], &vec![1.0; n]);
+            let zeros = vec![0.0; n + 1];
+            for uniform in [false, true] {
+                let ve = |e: usize| if uniform { pe[0] } else { pe[e] } * d / mesh.h;
+                let mut fl = ElementFluxes::zeros(n);
+                fl.set_all(1.0 / mesh.h, |e| (ve(e), d));
+                let mut cf = CompleteFlux::zeros(n);
+                let (v_left, v_right) = if uniform {
+                    (ve(0), ve(0))
+                } else {
+                    (ve(0) * wall, ve(n - 1) * (1.0 + 0.3 * wall))
+                };
+                cf.set(&fl, mesh.h, ve, v_left, v_right);
+                let mut op = Transport::new(&fl, left, Boundary::Dirichlet(c_ext))
+                    .with_complete_flux(&cf);
+                if lumped && !uniform {
+                    op = op.with_mass(&mass);
+                }
+                let sig = if uniform && !steady { &zeros } else { &sigma };
+                let mut w = vec![0.0; n + 1];
+                let mut scratch = vec![[0.0]; n + 1];
+                op.solve(&mesh, inv_dt, [old], [sig], [&zeros], [&mut w], &mut scratch);
+                for (i, &x) in w.iter().enumerate() {
+                    proptest::prop_assert!(x >= 0.0 && x.is_finite(), "node {i}: {x} ({w:?})");
+                }
+                if uniform && !steady {
+                    let lo = old.iter().copied().fold(c_ext, f64::min);
+                    let hi = old.iter().copied().fold(c_ext, f64::max);
+                    // An advective wall keeps a constant a solution (a closed one with
+                    // flow piles the solute up against it, MODEL.md §3).
+                    if !closed {
+                        for (i, &x) in w.iter().enumerate() {
+                            // Rounding, amplified by the flux-to-mass ratio |v| Δt/h.
+                            let ratio = 1.0 + ve(0).abs() / (mesh.h * inv_dt);
+                            let tol = 1e-14 * ratio * hi.max(1e-300);
+                            proptest::prop_assert!(
+                                x >= lo - tol && x <= hi + tol,
+                                "node {i}: {x} outside [{lo}, {hi}]"
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
