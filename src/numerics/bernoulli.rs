@@ -57,12 +57,13 @@ mod tests {
         }
         assert!((half_minus_w(1e4) - 0.5).abs() < 1e-3);
         assert!((half_minus_w(-1e4) + 0.5).abs() < 1e-3);
-        // Continuous at the switch: the series and the quotient agree there.
+        // Continuous at the switch: the slope across it is (½ − W)′ ≈ 1/12.
         let (a, b) = (
-            half_minus_w(0.999_999 * 1e-2),
-            half_minus_w(1.000_001 * 1e-2),
+            half_minus_w(1e-2 * (1.0 - 1e-6)),
+            half_minus_w(1e-2 * (1.0 + 1e-6)),
         );
-        assert!((a - b).abs() < 1e-9, "{a} {b}");
+        let slope = (b - a) / 2e-8;
+        assert!((slope - 1.0 / 12.0).abs() < 1e-3, "{a} {b} {slope}");
     }
 
     #[test]
