@@ -2,12 +2,13 @@
 //! the flickering scenario with either switch timing (MODEL.md §6.5), the cost per node and
 //! fixed-point iteration at three mesh sizes, one step at three mesh sizes, and the (u, p)
 //! linear solve, condensed against faer's sparse LU, and a run with a protocol of 1 250 and
-//! of 5 000 steps.
+//! of 5 000 steps; and the O₂ flux schemes A/B (`oxygen.scheme`, MODEL.md §6.8) on a
+//! perfused and a static run.
 //!
 //! Run with `cargo bench --bench engine`.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use poromix::model::params::{Kinematics, SwitchTiming};
+use poromix::model::params::{Kinematics, OxygenScheme, SwitchTiming};
 use poromix::numerics::Mesh;
 use poromix::numerics::poro::{BlockSystem, Condensed, PoroCoefficients, PoroLoads, SparseLu};
 use poromix::presets;
@@ -197,9 +198,34 @@ fn protocol_steps(c: &mut Criterion) {
     g.finish();
 }
 
+/// 30 days of a perfused preset whose pores close (cell Péclet number ≈ 85) and of the
+/// static default, N = 100, under either O₂ flux scheme: what the complete flux costs.
+fn oxygen_scheme(c: &mut Criterion) {
+    let mut g = c.benchmark_group("oxygen_scheme");
+    g.sample_size(10);
+    for preset in ["perfused-ic1-kg2-csat", "static-ic1-kg2-csat"] {
+        for (scheme, label) in [
+            (OxygenScheme::Sg, "sg"),
+            (OxygenScheme::CompleteFlux, "complete-flux"),
+        ] {
+            g.bench_function(format!("{preset}/N=100/{label}"), |b| {
+                b.iter(|| {
+                    let mut p = scenario(preset);
+                    p.oxygen.scheme = scheme;
+                    let mut sim = Simulation::new(p).unwrap();
+                    sim.run_to_end().unwrap();
+                    black_box(sim.probe())
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     full_runs,
+    oxygen_scheme,
     protocol_steps,
     switch_timing,
     per_node_iteration,

@@ -1,20 +1,25 @@
 //! `poromix converge PRESET [--days D] [--set k=v]...`: runs at N, 2N, 4N elements and at
 //! Δt, Δt/2, Δt/4 and prints the observed orders of φ_n and c at the probe and as fields
-//! ([`crate::study::converge`]); `--set time.scheme=bdf2` measures BDF2 (MODEL.md §11). A sequence with a run that stopped gets no order.
+//! ([`crate::study::converge`]), and of the O₂ end fluxes J(0) and J(L) (MODEL.md §6.8);
+//! `--set time.scheme=bdf2` measures BDF2 (MODEL.md §11), `--set oxygen.scheme=complete-flux`
+//! the complete flux (§6.8). A sequence with a run that stopped gets no order.
 
 use super::{CliError, ConvergeArgs, EXIT_OK, EXIT_SOLVER, load_target, workers};
 use crate::model::overrides;
+use crate::model::params::OxygenScheme;
 use crate::study::converge::{self, Comparison, ConvergeReport, Norm};
 
-/// The largest O₂ cell Péclet number of each run of a sequence and, where it is above 1,
-/// what that does to the order of c: MODEL.md §6.2's exponentially fitted flux tends to the
+/// The largest O₂ cell Péclet number of each run of a sequence and, where it is above 1
+/// under `oxygen.scheme = "sg"`, what that does to the order of c: MODEL.md §6.2's
+/// exponentially fitted flux tends to the
 /// upwind one there, so c (and what it drives) converges at first order in h until
 /// refinement brings Pe_h below ~1 (a property of the scheme, shown in `numerics::sg`'s
 /// tests), not a failure of the run.
-fn peclet_line(pe: [f64; 3]) -> String {
+fn peclet_line(pe: [f64; 3], scheme: OxygenScheme) -> String {
     let [a, b, c] = pe.map(|p| format!("{p:.3e}"));
     let mut line = format!("  O₂ cell Péclet number |v| h/D, largest over the run: {a}, {b}, {c}");
-    if pe.iter().any(|&p| p > 1.0) {
+    // The complete flux (MODEL.md §6.8) is second order at every Péclet number.
+    if scheme == OxygenScheme::Sg && pe.iter().any(|&p| p > 1.0) {
         line.push_str(
             "\n    (above 1 the exponentially fitted flux tends to upwinding: c is first order in h there until Pe_h < 1)",
         );
@@ -31,6 +36,7 @@ fn comparison_line(c: &Comparison) -> String {
             Norm::Field => {
                 format!("  {label:<4} field (too few common output times to compare)")
             }
+            Norm::Flux => format!("  {label:<4} flux  (series too short to compare)"),
         };
     };
     let order = match c.order() {
@@ -40,8 +46,8 @@ fn comparison_line(c: &Comparison) -> String {
     format!("  {label:<4} {kind:<5} ‖s1 − s2‖ = {e1:.3e}   ‖s2 − s4‖ = {e2:.3e}   {order}")
 }
 
-/// Prints `r` (a study of `days` days).
-fn print(r: &ConvergeReport, days: f64) {
+/// Prints `r` (a study of `days` days with the O₂ flux `scheme`).
+fn print(r: &ConvergeReport, days: f64, scheme: OxygenScheme) {
     for seq in &r.sequences {
         crate::cli::say!("{}", seq.label);
         if !seq.stopped.is_empty() {
@@ -60,7 +66,7 @@ fn print(r: &ConvergeReport, days: f64) {
             crate::cli::say!("{}", comparison_line(c));
         }
         if let Some(pe) = seq.peclet {
-            crate::cli::say!("{}", peclet_line(pe));
+            crate::cli::say!("{}", peclet_line(pe, scheme));
         }
     }
     crate::cli::say!("({} runs, {:.2} s of compute)", r.runs, r.wall_s);
@@ -105,6 +111,11 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
         crate::model::params::TimeScheme::Euler => timing.to_string(),
         crate::model::params::TimeScheme::Bdf2 => format!("{timing}, BDF2 in time"),
     };
+    // Scharfetter–Gummel, the default, is not named either.
+    let timing = match base.oxygen.scheme {
+        OxygenScheme::Sg => timing,
+        OxygenScheme::CompleteFlux => format!("{timing}, complete-flux O₂"),
+    };
     let (n, dt) = (report.elements, report.dt_hours);
     crate::cli::say!(
         "converge {} over {} days ({kinematics}, {timing}; probe: max over the Δt = {dt} h grid; field: max over the N = {n} nodes every {} h)",
@@ -115,7 +126,7 @@ pub fn run(args: &ConvergeArgs) -> Result<u8, CliError> {
     if n % 2 == 1 {
         crate::cli::say!("  note: N = {n} is odd, so the probe node moves between refinements");
     }
-    print(&report, args.days);
+    print(&report, args.days, base.oxygen.scheme);
     Ok(if report.stopped() {
         EXIT_SOLVER
     } else {

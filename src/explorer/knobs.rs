@@ -96,6 +96,7 @@ pub const KNOBS: &[Knob] = &[
     choice("mechanics.kinematics"),
     choice("solver.switch_timing"),
     choice("time.scheme"),
+    choice("oxygen.scheme"),
 ];
 
 /// `v` rounded to 6 significant digits, so that ×10 then ÷10 lands where it started.
@@ -463,7 +464,7 @@ mod tests {
 
     #[test]
     fn choices_cycle_through_their_names() {
-        use crate::model::params::{Kinematics, SwitchTiming, TimeScheme};
+        use crate::model::params::{Kinematics, OxygenScheme, SwitchTiming, TimeScheme};
         let mut p = Params::default();
         let kin = KNOBS
             .iter()
@@ -494,11 +495,20 @@ mod tests {
         assert_eq!(scheme.text(&p), "euler");
         scheme.nudge(&mut p, true).unwrap();
         assert_eq!(p.time.scheme, TimeScheme::Bdf2);
+        let flux = KNOBS
+            .iter()
+            .find(|k| k.key.name() == "oxygen.scheme")
+            .unwrap();
+        assert_eq!(flux.names(), ["sg", "complete-flux"]);
+        assert_eq!(flux.text(&p), "sg");
+        flux.nudge(&mut p, true).unwrap();
+        assert_eq!(p.oxygen.scheme, OxygenScheme::CompleteFlux);
         // Everything else is left as it was.
         let mut back = p.clone();
         back.mechanics.kinematics = Kinematics::Finite;
         back.solver.switch_timing = SwitchTiming::Lagged;
         back.time.scheme = TimeScheme::Euler;
+        back.oxygen.scheme = OxygenScheme::Sg;
         assert_eq!(back, Params::default());
     }
 }

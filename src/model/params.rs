@@ -189,6 +189,27 @@ pub enum OxygenWallFlux {
     Closed,
 }
 
+/// How the O₂ flux between two nodes is discretised (MODEL.md §6.2, §6.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum OxygenScheme {
+    /// **\[default\]** Scharfetter–Gummel (§6.2): exact without reaction, first order in h
+    /// wherever the cell Péclet number is large.
+    #[default]
+    Sg,
+    /// **\[choice: beyond the paper\]** The complete flux (§6.8): the Scharfetter–Gummel flux
+    /// plus the upwind node's share of the local source (mass, uptake, compression ∂v/∂x),
+    /// with the nodal velocity at the wall; second order in h at every Péclet number.
+    CompleteFlux,
+}
+
+impl OxygenScheme {
+    /// True for [`OxygenScheme::Sg`] (serde's `skip_serializing_if`).
+    pub fn is_sg(&self) -> bool {
+        *self == OxygenScheme::Sg
+    }
+}
+
 /// `[oxygen]`: dissolved O₂ transport and consumption.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -215,6 +236,10 @@ pub struct Oxygen {
     pub k_half: f64,
     /// Flux condition at x = 0, see [`OxygenWallFlux`].
     pub wall_flux: OxygenWallFlux,
+    /// The flux scheme, see [`OxygenScheme`] (MODEL.md §6.8). Written to a summary only
+    /// when it is not the default, so that outputs of the default keep their bytes.
+    #[serde(skip_serializing_if = "OxygenScheme::is_sg")]
+    pub scheme: OxygenScheme,
 }
 
 impl Default for Oxygen {
@@ -231,6 +256,7 @@ impl Default for Oxygen {
             r_q: 1e-8,
             k_half: 3.2e-6,
             wall_flux: OxygenWallFlux::Advective,
+            scheme: OxygenScheme::Sg,
         }
     }
 }
@@ -498,6 +524,7 @@ macro_rules! named {
 
 named!(InflowConvention { "inflow" => Inflow, "outflow" => Outflow });
 named!(OxygenWallFlux { "advective" => Advective, "closed" => Closed });
+named!(OxygenScheme { "sg" => Sg, "complete-flux" => CompleteFlux });
 named!(GrowthLawKind { "constant" => Constant, "none" => None });
 named!(Kinematics { "finite" => Finite, "small" => Small });
 named!(LinearSolver { "condensed" => Condensed, "sparse-lu" => SparseLu });

@@ -7,7 +7,7 @@
 use crate::model::Params;
 use crate::model::params::{
     Acceleration, GrowthLawKind, InflowConvention, InitialIterate, Kinematics, LinearSolver, Named,
-    OxygenWallFlux, SwitchTiming, TimeScheme,
+    OxygenScheme, OxygenWallFlux, SwitchTiming, TimeScheme,
 };
 pub use crate::model::units::Unit;
 use std::fmt;
@@ -199,7 +199,8 @@ impl KeyDoc {
         let section = self.key.split_once('.').map_or(self.key, |(s, _)| s);
         let during_a_run = match self.key {
             "time.dt_hours" => true,
-            "mechanics.kinematics" | "mechanics.growth_law" => false,
+            // The explorer's panel restarts the run for these (a what-if from t = 0).
+            "mechanics.kinematics" | "mechanics.growth_law" | "oxygen.scheme" => false,
             _ => matches!(section, "culture" | "oxygen" | "cells" | "mechanics"),
         };
         match (during_a_run, LIVE.contains(&self.key)) {
@@ -424,6 +425,10 @@ pub const KEYS: &[KeyDoc] = &[
     choice!(
         oxygen.wall_flux: OxygenWallFlux,
         "O₂ flux at x = 0: advective (zero diffusive flux) or closed (zero total flux)"
+    ),
+    choice!(
+        oxygen.scheme: OxygenScheme,
+        "[choice: beyond the paper] O₂ flux scheme: sg (Scharfetter–Gummel, first order in h where the cell Péclet number is large) or complete-flux (adds the upwind node's share of the local source, with the nodal wall velocity: second order at every Péclet number); MODEL.md §6.8"
     ),
     real!(
         cells.k_g,

@@ -57,6 +57,8 @@ pub struct Simulation {
     outside_model: Option<OutsideModel>,
     /// The largest O₂ cell Péclet number of the accepted substeps so far.
     max_oxygen_peclet: f64,
+    /// J(0) and J(L) of the last accepted substep's O₂ solve (0 before the first step).
+    oxygen_end_fluxes: [f64; 2],
     /// Steps to `time.end_days`: ⌈T_end/Δt⌉, the last one shortened to land on T_end.
     total_steps: u64,
     /// Per node, the time spent anisotropic since t = 0, s: the sum over the accepted
@@ -127,6 +129,7 @@ impl Simulation {
             easy_substeps: 0,
             outside_model: None,
             max_oxygen_peclet: 0.0,
+            oxygen_end_fluxes: [0.0; 2],
             total_steps,
             anisotropic_s: vec![0.0; mesh_nodes],
             step_anisotropic_s: vec![0.0; mesh_nodes],
@@ -360,6 +363,7 @@ impl Simulation {
                     self.max_oxygen_peclet = self
                         .max_oxygen_peclet
                         .max(self.stepper.oxygen_cell_peclet());
+                    self.oxygen_end_fluxes = self.stepper.oxygen_end_fluxes();
                     done += this;
                     if conv.iterations <= freeze_after {
                         self.easy_substeps += 1;
@@ -466,6 +470,14 @@ impl Simulation {
     /// order in h (MODEL.md §6.2's exponential fitting turns into upwinding).
     pub fn max_oxygen_peclet(&self) -> f64 {
         self.max_oxygen_peclet
+    }
+
+    /// The O₂ fluxes [J(0), J(L)] at the wall and at the supply, g/(cm² s), positive
+    /// towards +x, computed by the last accepted substep's O₂ solve from its end nodes'
+    /// balances (MODEL.md §6.8; under finite strain per unit reference area); 0 before the
+    /// first step.
+    pub fn oxygen_end_fluxes(&self) -> [f64; 2] {
+        self.oxygen_end_fluxes
     }
 
     /// The verdict that this small-strain run has left its model, once it has (then kept).
@@ -590,6 +602,7 @@ impl Simulation {
             outside_model,
             report,
             changes,
+            oxygen_end_fluxes,
         } = out;
         *t_days = self.time_days();
         *step = self.steps;
@@ -638,6 +651,7 @@ impl Simulation {
         (*strain, *strain_x_cm) = (max_strain, max_strain_x_cm);
         *outside_model = self.outside_model;
         *report = self.last_report;
+        *oxygen_end_fluxes = self.oxygen_end_fluxes;
         changes.clear();
         // The changes of the last step: the tail of those applied, in order.
         let last = self.steps.checked_sub(1);

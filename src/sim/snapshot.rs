@@ -138,6 +138,9 @@ pub struct Snapshot {
     /// The protocol steps applied at the start of the step that led here (at the previous
     /// step's time); empty for most steps.
     pub changes: Vec<AppliedChange>,
+    /// The O₂ fluxes [J(0), J(L)], g/(cm² s), positive towards +x, from the O₂ solve of
+    /// the step that led here ([`crate::Simulation::oxygen_end_fluxes`]; 0 at t = 0).
+    pub oxygen_end_fluxes: [f64; 2],
 }
 
 /// A protocol step as applied ([`crate::model::protocol`]): when, and what it changed.

@@ -11,15 +11,15 @@ use super::extrapolation::extrapolation_weights;
 use super::state::State;
 use crate::model::laws::{self, GrowthLaw};
 use crate::model::params::{
-    Acceleration, InitialIterate, Kinematics, LinearSolver, Oxygen, OxygenWallFlux, Params,
-    TimeScheme,
+    Acceleration, InitialIterate, Kinematics, LinearSolver, Oxygen, OxygenScheme, OxygenWallFlux,
+    Params, TimeScheme,
 };
 use crate::numerics::Mesh;
 use crate::numerics::anderson::Anderson;
 use crate::numerics::poro::{
     BlockSystem, Condensed, PoroCoefficients, PoroLoads, PoroSolver, SparseLu,
 };
-use crate::numerics::sg::{Boundary, ElementFluxes, LumpedMass, Transport};
+use crate::numerics::sg::{Boundary, CompleteFlux, ElementFluxes, LumpedMass, Transport};
 use nalgebra::Vector4;
 
 /// Anderson mixing starts within a step once the plain map contracts the increment by
@@ -132,6 +132,10 @@ pub(crate) struct Stepper {
     poro_solver: PoroSolver,
     flux_c: ElementFluxes,
     flux_phi: ElementFluxes,
+    /// The complete flux of O₂ (`oxygen.scheme = "complete-flux"`, MODEL.md §6.8).
+    complete_c: CompleteFlux,
+    /// J(0) and J(L) of the last O₂ solve, g/(cm² s), positive towards +x (MODEL.md §6.8).
+    oxygen_end_fluxes: [f64; 2],
     /// The iterate U⁽ᵐ⁾ and the next one U⁽ᵐ⁺¹⁾.
     iterate: State,
     next: State,
@@ -333,6 +337,8 @@ impl Stepper {
             poro_solver,
             flux_c: ElementFluxes::zeros(ne),
             flux_phi: ElementFluxes::zeros(ne),
+            complete_c: CompleteFlux::zeros(ne),
+            oxygen_end_fluxes: [0.0; 2],
             iterate: initial.clone(),
             next: initial.clone(),
             anderson: match params.solver.acceleration {
@@ -553,6 +559,13 @@ impl Stepper {
     /// the upwind one, and c converges at first order in h until refinement brings it below.
     pub fn oxygen_cell_peclet(&self) -> f64 {
         self.flux_c.largest_peclet()
+    }
+
+    /// The O₂ fluxes J(0) at the wall and J(L) at the supply of the last O₂ solve,
+    /// g/(cm² s), positive towards +x, each from its end node's balance
+    /// (`Transport::end_fluxes`, MODEL.md §6.8); under finite strain per unit reference area.
+    pub fn oxygen_end_fluxes(&self) -> [f64; 2] {
+        self.oxygen_end_fluxes
     }
 
     /// Runs the fixed point of MODEL.md §6 for one step of `dt` seconds from `old`, with
@@ -1147,7 +1160,7 @@ impl Stepper {
         // Local copies: the per-step constants inside the laws are then hoisted out of
         // the loop (they cannot alias the flux arrays written in it).
         let (oxygen, d_cells) = (prm.oxygen.clone(), prm.cells.diffusivity);
-        let transport = if self.finite {
+        if self.finite {
             // In X the solid does not move: O₂ is carried by the relative flux W/φ_fl and
             // diffuses with D/J; the solid phases only diffuse, with D_η/J (MODEL.md §9).
             let stretch = &self.stretch[..ne];
@@ -1158,24 +1171,51 @@ impl Stepper {
                 .set_all(inv_h, |e| (0.0, d_cells * (1.0 / stretch[e])));
             self.mass
                 .set_from_stretches(mesh.h, stretch, &self.stretch_old[..ne]);
-            Transport::new(
-                &self.flux_c,
-                self.wall,
-                Boundary::Dirichlet(prm.culture.c_ext),
-            )
-            .with_mass(&self.mass)
         } else {
             let v_solid = |e: usize| 0.5 * (v_s[e] + v_s[e + 1]);
             self.flux_c.set_all(inv_h, |e| {
                 oxygen_coefficients(&oxygen, false, darcy_e[e], phi_fl_e[e], 1.0, v_solid(e))
             });
             self.flux_phi.set_all(inv_h, |e| (v_solid(e), d_cells));
-            Transport::new(
-                &self.flux_c,
-                self.wall,
-                Boundary::Dirichlet(prm.culture.c_ext),
-            )
-        };
+        }
+        let complete = oxygen.scheme == OxygenScheme::CompleteFlux;
+        if complete {
+            // MODEL.md §6.8: the element velocities of the fluxes above, and nodal ones at
+            // the ends: at x = L the boundary flux V(L) (W(L) in X), at the wall the Darcy
+            // flux extrapolated linearly from the first two elements' midpoints,
+            // V_0 = (3 V_e0 − V_e1)/2; each over the node's own φ_fl, plus v_s there under
+            // small strain (in X the solid does not move).
+            let finite = self.finite;
+            let phi_fl_node = |i: usize| {
+                let phi = Vector4::new(q0[i], q1[i], q2[i], q3[i]);
+                1.0 - laws::solid_fraction(&phi)
+            };
+            let solid = |i: usize| if finite { 0.0 } else { v_s[i] };
+            let velocity = |e: usize| {
+                let carried = if finite {
+                    0.0
+                } else {
+                    0.5 * (v_s[e] + v_s[e + 1])
+                };
+                darcy_e[e] / phi_fl_e[e] + carried
+            };
+            let darcy_0 = 1.5 * darcy_e[0] - 0.5 * darcy_e[1];
+            let wall = darcy_0 / phi_fl_node(0) + solid(0);
+            let end = self.darcy_flux_at_l / phi_fl_node(ne) + solid(ne);
+            self.complete_c
+                .set(&self.flux_c, mesh.h, velocity, wall, end);
+        }
+        let mut transport = Transport::new(
+            &self.flux_c,
+            self.wall,
+            Boundary::Dirichlet(prm.culture.c_ext),
+        );
+        if self.finite {
+            transport = transport.with_mass(&self.mass);
+        }
+        if complete {
+            transport = transport.with_complete_flux(&self.complete_c);
+        }
         transport.solve(
             mesh,
             inv_dt,
@@ -1184,6 +1224,14 @@ impl Stepper {
             [&self.no_source],
             [&mut nx.c],
             &mut self.scratch_c,
+        );
+        self.oxygen_end_fluxes = transport.end_fluxes(
+            mesh,
+            inv_dt,
+            &old.c,
+            &self.sigma,
+            Some(&self.no_source),
+            &nx.c,
         );
         let oxy = &mut nx.oxygenated[..nn];
         match switches {

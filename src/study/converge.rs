@@ -1,7 +1,8 @@
 //! Observed orders of convergence: a run at N, 2N, 4N elements and at Δt, Δt/2, Δt/4
 //! ([`converge`]), and for each refinement sequence the orders log2(‖s_1 − s_2‖ /
 //! ‖s_2 − s_4‖) of φ_n and c, at the probe (max norm over the coarse time grid) and as
-//! fields (max over the coarse nodes at daily output times), in a typed
+//! fields (max over the coarse nodes at daily output times), and of the O₂ end fluxes J(0)
+//! and J(L) (max over the coarse time grid), in a typed
 //! [`ConvergeReport`]. A sequence with a run that stopped gets no order: its report lists
 //! the runs that stopped.
 
@@ -54,6 +55,10 @@ pub enum Variable {
     PhiN,
     /// The oxygen concentration c.
     Oxygen,
+    /// The O₂ flux J(0) at the wall, from the O₂ solve (MODEL.md §6.8).
+    WallFlux,
+    /// The O₂ flux J(L) at the supply, from the O₂ solve (MODEL.md §6.8).
+    SupplyFlux,
 }
 
 impl Variable {
@@ -62,6 +67,8 @@ impl Variable {
         match self {
             Self::PhiN => "φ_n",
             Self::Oxygen => "c",
+            Self::WallFlux => "J(0)",
+            Self::SupplyFlux => "J(L)",
         }
     }
 }
@@ -73,6 +80,8 @@ pub enum Norm {
     Probe,
     /// Over the coarsest mesh's nodes at the common field times.
     Field,
+    /// An end flux, max over the coarse time grid.
+    Flux,
 }
 
 impl Norm {
@@ -81,6 +90,7 @@ impl Norm {
         match self {
             Self::Probe => "probe",
             Self::Field => "field",
+            Self::Flux => "flux",
         }
     }
 }
@@ -125,7 +135,8 @@ pub struct SequenceReport {
     pub in_space: bool,
     /// The runs that stopped (then there is no comparison).
     pub stopped: Vec<StoppedRun>,
-    /// φ_n and c at the probe, then φ_n and c as fields (empty when a run stopped).
+    /// φ_n and c at the probe, φ_n and c as fields, then the O₂ end fluxes J(0) and J(L)
+    /// over time (empty when a run stopped).
     pub comparisons: Vec<Comparison>,
     /// In space, each run's largest O₂ cell Péclet number |v| h/D over the run.
     pub peclet: Option<[f64; 3]>,
@@ -172,6 +183,8 @@ fn probe(variable: Variable, s: [&Series; 3], strides: [usize; 3]) -> Comparison
         .map(|r| match variable {
             Variable::PhiN => r.fraction(0),
             Variable::Oxygen => r.c.clone(),
+            Variable::WallFlux => r.j0.clone(),
+            Variable::SupplyFlux => r.jl.clone(),
         })
         .collect();
     let n = common_rows(&v, strides);
@@ -181,9 +194,13 @@ fn probe(variable: Variable, s: [&Series; 3], strides: [usize; 3]) -> Comparison
             diff_coarse(&v[1], &v[2], strides[1], strides[2], n),
         ]
     });
+    let norm = match variable {
+        Variable::WallFlux | Variable::SupplyFlux => Norm::Flux,
+        Variable::PhiN | Variable::Oxygen => Norm::Probe,
+    };
     Comparison {
         variable,
-        norm: Norm::Probe,
+        norm,
         differences,
     }
 }
@@ -194,7 +211,7 @@ fn field(variable: Variable, s: [&Series; 3], nodes: [usize; 3]) -> Comparison {
     fn frames(variable: Variable, r: &Series) -> &[Vec<f64>] {
         match variable {
             Variable::PhiN => &r.frames.phi_n,
-            Variable::Oxygen => &r.frames.c,
+            Variable::Oxygen | Variable::WallFlux | Variable::SupplyFlux => &r.frames.c,
         }
     }
     let [a, b, c] = s.map(|r| frames(variable, r));
@@ -286,6 +303,8 @@ pub fn converge(preset: &str, base: &Params, threads: usize) -> Result<ConvergeR
                     probe(Variable::Oxygen, s, seq.time_strides),
                     field(Variable::PhiN, s, seq.node_strides),
                     field(Variable::Oxygen, s, seq.node_strides),
+                    probe(Variable::WallFlux, s, seq.time_strides),
+                    probe(Variable::SupplyFlux, s, seq.time_strides),
                 ];
                 let peclet = seq
                     .in_space
@@ -373,8 +392,8 @@ mod tests {
         assert_eq!(r.sequences.len(), 2);
         assert!(r.sequences[0].peclet.is_some() && r.sequences[1].peclet.is_none());
         for s in &r.sequences {
-            assert_eq!(s.comparisons.len(), 4, "{}", s.label);
-            for c in &s.comparisons {
+            assert_eq!(s.comparisons.len(), 6, "{}", s.label);
+            for c in &s.comparisons[..4] {
                 assert!(c.order().is_some_and(|o| o > 0.5), "{}: {c:?}", s.label);
             }
         }

@@ -86,6 +86,10 @@ pub struct Series {
     pub strain_max: Vec<f64>,
     /// See [`Self::strain_max`].
     pub strain_x: Vec<f64>,
+    /// The O₂ flux J(0) at the wall, g/(cm² s), positive towards +x (0 at t = 0).
+    pub j0: Vec<f64>,
+    /// The O₂ flux J(L) at the supply, g/(cm² s), positive towards +x (0 at t = 0).
+    pub jl: Vec<f64>,
     /// Profiles on `frame_grid`.
     pub frames: Frames,
     /// The steps at which `frames` are kept.
@@ -166,6 +170,8 @@ impl Series {
         self.outside_model = self.outside_model.or(s.outside_model);
         self.strain_max.push(s.max_strain);
         self.strain_x.push(s.max_strain_x_cm);
+        self.j0.push(s.oxygen_end_fluxes[0]);
+        self.jl.push(s.oxygen_end_fluxes[1]);
         if self.frame_grid.contains(s.step) && !(self.bounded && s.step > 0) {
             if self.frames.x.is_empty() {
                 self.frames.x.clone_from(&s.x);
@@ -193,6 +199,8 @@ impl Series {
         self.c_max.clear();
         self.strain_max.clear();
         self.strain_x.clear();
+        self.j0.clear();
+        self.jl.clear();
     }
 
     /// The largest |p| anywhere over every recorded step.

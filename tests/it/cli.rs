@@ -554,7 +554,7 @@ fn converge_prints_observed_orders() {
         .stdout(predicate::str::contains("space: N = 8, 16, 32"))
         .stdout(predicate::str::contains(" probe ‖").count(4))
         .stdout(predicate::str::contains(" field ‖").count(4))
-        .stdout(predicate::str::contains("observed order").count(8));
+        .stdout(predicate::str::contains("observed order").count(12));
 }
 
 /// `converge` gives each space refinement's largest O₂ cell Péclet number, and says what a
@@ -591,7 +591,7 @@ fn converge_prints_the_oxygen_cell_peclet_number_and_what_it_means() {
 }
 
 /// The observed orders `converge` prints, in order (space φ_n probe, c probe, φ_n field,
-/// c field, then the same in time).
+/// c field, J(0), J(L), then the same in time).
 fn observed_orders(text: &str) -> Vec<f64> {
     text.lines()
         .filter_map(|l| l.split("observed order ").nth(1))
@@ -621,9 +621,9 @@ fn finite_strain_perfused_runs_converge_under_refinement() {
             .clone();
         let text = String::from_utf8(out).unwrap();
         let orders = observed_orders(&text);
-        assert_eq!(orders.len(), 8, "{text}");
+        assert_eq!(orders.len(), 12, "{text}");
         // Fields (the probe lines of c in Δt are dominated by the first hour's transient).
-        let (h, dt) = ([orders[2], orders[3]], [orders[6], orders[7]]);
+        let (h, dt) = ([orders[2], orders[3]], [orders[8], orders[9]]);
         assert!(
             h.iter().all(|&o| o >= 1.8),
             "{preset} N = {elements}: h {h:?}\n{text}"

@@ -6,7 +6,8 @@
 use super::common::scenario;
 use poromix::model::laws;
 use poromix::model::params::{
-    Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, SwitchTiming, TimeScheme,
+    Acceleration, GrowthLawKind, InitialIterate, Kinematics, LinearSolver, OxygenScheme,
+    SwitchTiming, TimeScheme,
 };
 use poromix::numerics::Mesh;
 use poromix::numerics::ode::rk4;
@@ -838,4 +839,119 @@ fn probe_row(s: &Simulation) -> Vec<f64> {
         p.p,
         p.u,
     ]
+}
+
+/// Hourly probe c and the O₂ end fluxes J(0), J(L) of the O₂ solve of `preset` at N
+/// elements under `scheme`, over `days` days.
+fn oxygen_series(preset: &str, n: usize, scheme: OxygenScheme, days: f64) -> [Vec<f64>; 3] {
+    let mut p = scenario(preset);
+    p.domain.elements = n;
+    p.time.end_days = days;
+    p.oxygen.scheme = scheme;
+    let mut sim = Simulation::new(p).unwrap();
+    let mut out: [Vec<f64>; 3] = Default::default();
+    sim.run_to_end_with(|s| {
+        let [j0, jl] = s.oxygen_end_fluxes();
+        for (v, x) in out.iter_mut().zip([s.probe().c, j0, jl]) {
+            v.push(x);
+        }
+    })
+    .unwrap_or_else(|e| panic!("{preset} N = {n}: {e}"));
+    out
+}
+
+/// The issue this scheme answers (MODEL.md §6.8): on perfused-ic1-kg2-csat the pores close
+/// late in the culture and the O₂ cell Péclet number near the wall reaches 85 at N = 100.
+/// Over 30 days, N = 100, 200, 400, the probe's c converges at order 0.98 under
+/// Scharfetter–Gummel and ≥ 1.8 under the complete flux (measured 2.23), and so do the
+/// end fluxes J(0) and J(L) of the O₂ solve (measured 1.96; Scharfetter–Gummel 1.29).
+#[test]
+fn complete_flux_makes_the_perfused_oxygen_second_order_in_h() {
+    let preset = "perfused-ic1-kg2-csat";
+    let jobs: Vec<(OxygenScheme, usize)> = [OxygenScheme::Sg, OxygenScheme::CompleteFlux]
+        .into_iter()
+        .flat_map(|s| [100, 200, 400].map(|n| (s, n)))
+        .collect();
+    let runs = poromix::study::parallel_map(&jobs, 2, |&(s, n)| oxygen_series(preset, n, s, 30.0));
+    let orders = |r: &[[Vec<f64>; 3]]| -> [f64; 3] {
+        std::array::from_fn(|k| {
+            let d = |a: &[f64], b: &[f64]| {
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max)
+            };
+            (d(&r[0][k], &r[1][k]) / d(&r[1][k], &r[2][k])).log2()
+        })
+    };
+    let (sg, cf) = (orders(&runs[..3]), orders(&runs[3..]));
+    eprintln!("h-orders of c, J(0), J(L): sg {sg:.2?}, complete flux {cf:.2?}");
+    assert!(sg[0] < 1.2, "sg c {sg:?}");
+    for (k, what) in ["c", "J(0)", "J(L)"].iter().enumerate() {
+        assert!(cf[k] >= 1.8, "complete flux {what}: {cf:?}");
+    }
+}
+
+/// The settings independence of MODEL.md §6.6 holds for the complete flux too: lagged
+/// switches, the default run against the plain map from Uⁿ and against the sparse-LU
+/// (u, p) solver, at most 1e-6 of each probe series' maximum, on the static presets of
+/// that test (both kinematics) and over 20 days on the perfused preset whose O₂ Péclet
+/// number is large.
+#[test]
+fn complete_flux_keeps_the_tissue_independent_of_the_solver_settings() {
+    let cases: Vec<(&str, Kinematics)> = [
+        "static-ic2-kg1-csat",
+        "static-ic1-kg2-csat",
+        "static-ic2-kg2-cthr",
+    ]
+    .into_iter()
+    .flat_map(|n| [(n, Kinematics::Finite), (n, Kinematics::Small)])
+    .chain([("perfused-ic1-kg2-csat", Kinematics::Finite)])
+    .collect();
+    let results = poromix::study::parallel_map(&cases, 2, |&(name, kin)| {
+        let base = || {
+            let mut p = scenario(name);
+            p.mechanics.kinematics = kin;
+            p.oxygen.scheme = OxygenScheme::CompleteFlux;
+            p.solver.tol = 1e-11;
+            p.solver.max_iter = 2000;
+            if name.starts_with("perfused") {
+                // The plain map stops near day 25 there, as it does with Scharfetter–Gummel
+                // (the permeability collapse of MODEL.md §8).
+                p.time.end_days = 20.0;
+            }
+            p
+        };
+        let mut plain = base();
+        plain.solver.initial_iterate = InitialIterate::Previous;
+        plain.solver.acceleration = Acceleration::None;
+        let mut sparse = base();
+        sparse.solver.linear = LinearSolver::SparseLu;
+        let (d, _, _) = probe_series(base());
+        let (q, _, _) = probe_series(plain);
+        let (l, _, _) = probe_series(sparse);
+        (
+            name,
+            kin,
+            series_differences(&d, &q),
+            series_differences(&d, &l),
+        )
+    });
+    let mut failures = Vec::new();
+    for (name, kin, plain, sparse) in &results {
+        let fmt = |d: &[f64; 7]| d.map(|v| format!("{v:.1e}")).join(", ");
+        eprintln!(
+            "{name} {kin:?} complete flux: plain map {}; sparse LU {}",
+            fmt(plain),
+            fmt(sparse)
+        );
+        for (what, d) in [("plain map", plain), ("sparse LU", sparse)] {
+            for (n, v) in PROBE_NAMES.iter().zip(d) {
+                if *v > 1e-6 {
+                    failures.push(format!("{name} {kin:?} {what}: {n} differs by {v:.1e}"));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
