@@ -428,7 +428,7 @@ pub const KEYS: &[KeyDoc] = &[
     ),
     choice!(
         oxygen.scheme: OxygenScheme,
-        "[choice: beyond the paper] O₂ flux scheme: sg (Scharfetter–Gummel, first order in h where the cell Péclet number is large) or complete-flux (adds the upwind node's share of the local source, with the nodal wall velocity: second order at every Péclet number); MODEL.md §6.8"
+        "O₂ flux between nodes (a choice beyond the paper): sg (Scharfetter–Gummel, first order in h where the cell Péclet number is large) or complete-flux (adds the upwind node's share of the local source, with the nodal wall velocity: second order at every Péclet number); MODEL.md §6.8"
     ),
     real!(
         cells.k_g,

@@ -1502,10 +1502,11 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     let mut s = session(100, 40, ColorMode::TrueColor);
     advance(&mut s, 6);
     key(&mut s, 'e');
-    // The rows before the last (the time scheme): ↑ from the first wraps to them.
-    press(&mut s, KeyCode::Up);
-    press(&mut s, KeyCode::Up);
-    press(&mut s, KeyCode::Up);
+    // The rows before the last two (the time scheme, the O₂ flux scheme): ↑ from the first
+    // wraps to them.
+    for _ in 0..4 {
+        press(&mut s, KeyCode::Up);
+    }
     let t = text(buffer(&s));
     let row = |t: &str| {
         t.lines()
@@ -1545,14 +1546,26 @@ fn the_panel_cycles_kinematics_and_switch_timing_and_restarts() {
     );
     // Cycling on comes back round.
     key(&mut s, 'e');
-    press(&mut s, KeyCode::Up);
-    press(&mut s, KeyCode::Up);
-    press(&mut s, KeyCode::Up);
+    for _ in 0..4 {
+        press(&mut s, KeyCode::Up);
+    }
     press(&mut s, KeyCode::Right);
     press(&mut s, KeyCode::Enter);
     assert_eq!(s.app.params.mechanics.kinematics, Kinematics::Finite);
-    // The last row cycles the time scheme (MODEL.md §11), a what-if that restarts the run.
+    // The last row cycles the O₂ flux scheme (MODEL.md §6.8), a what-if that restarts the run.
     key(&mut s, 'e');
+    press(&mut s, KeyCode::Up);
+    press(&mut s, KeyCode::Right);
+    press(&mut s, KeyCode::Enter);
+    assert_eq!(
+        s.app.params.oxygen.scheme,
+        poromix::model::params::OxygenScheme::CompleteFlux
+    );
+    assert_eq!(step(&s), 0, "a choice restarts the run");
+    advance(&mut s, 2);
+    // The row before it cycles the time scheme (MODEL.md §11), a what-if that restarts the run.
+    key(&mut s, 'e');
+    press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Up);
     press(&mut s, KeyCode::Right);
     press(&mut s, KeyCode::Enter);
@@ -3037,9 +3050,9 @@ fn the_panel_over_the_fixture() {
     fpress(&mut s, KeyCode::Esc);
     fresize(&mut s, 100, 40);
     fkey(&mut s, 'e');
-    fpress(&mut s, KeyCode::Up);
-    fpress(&mut s, KeyCode::Up);
-    fpress(&mut s, KeyCode::Up);
+    for _ in 0..4 {
+        fpress(&mut s, KeyCode::Up);
+    }
     fpress(&mut s, KeyCode::Right);
     insta::assert_snapshot!("panel_choices", ftext(&s));
 }
