@@ -9,8 +9,9 @@
 //! successive-difference order log₂(‖y_100 − y_200‖/‖y_200 − y_400‖) needs no reference
 //! and is printed too. `POROMIX_ORDER_PRESETS=a,b` limits the presets,
 //! `POROMIX_ORDER_SET="k=v …"` overrides keys on every run, `POROMIX_ORDER_MESHES=100,200,…`
-//! sets the meshes (the last is the reference). The wall time of each run is printed: the
-//! cost of the complete flux at the same N.
+//! sets the meshes (the last is the reference), `POROMIX_ORDER_FROM_HOUR=24` compares from
+//! day 1 on (past the initial layer of the load applied at t = 0). The wall time of each
+//! run is printed: the cost of the complete flux at the same N.
 
 use poromix::Simulation;
 use poromix::model::params::OxygenScheme;
@@ -57,10 +58,19 @@ fn run(preset: &str, elements: usize, scheme: OxygenScheme, days: f64) -> Run {
     }
 }
 
-/// max_t |a − b| per series over the common hours (from hour 1: J is 0 at t = 0).
+/// The first hour compared: 1 (J is 0 at t = 0), or `POROMIX_ORDER_FROM_HOUR`.
+fn from_hour() -> usize {
+    std::env::var("POROMIX_ORDER_FROM_HOUR")
+        .ok()
+        .and_then(|h| h.parse().ok())
+        .unwrap_or(1)
+        .max(1)
+}
+
+/// max_t |a − b| per series over the common hours from [`from_hour`] on.
 fn distance(a: &Run, b: &Run) -> [f64; 4] {
     let mut d = [0.0f64; 4];
-    for (ra, rb) in a.rows.iter().zip(&b.rows).skip(1) {
+    for (ra, rb) in a.rows.iter().zip(&b.rows).skip(from_hour()) {
         for k in 0..4 {
             d[k] = d[k].max((ra[k] - rb[k]).abs());
         }
@@ -70,7 +80,7 @@ fn distance(a: &Run, b: &Run) -> [f64; 4] {
 
 fn scale(r: &Run) -> [f64; 4] {
     let mut m = [0.0f64; 4];
-    for row in r.rows.iter().skip(1) {
+    for row in r.rows.iter().skip(from_hour()) {
         for k in 0..4 {
             m[k] = m[k].max(row[k].abs());
         }

@@ -209,16 +209,23 @@ impl CompleteFlux {
     ) {
         let n = self.weight.len();
         let (weight, dv) = (&mut self.weight[..n], &mut self.divergence[..=n]);
-        let peclet = &fluxes.peclet[..n];
-        for e in 0..n {
-            weight[e] = h * half_minus_w(peclet[e]);
-        }
+        let (peclet, b_right) = (&fluxes.peclet[..n], &fluxes.right[..n]);
         let inv_h = 1.0 / h;
-        let mut before = velocity(0);
-        dv[0] = 2.0 * (before - left) * inv_h;
-        for i in 1..n {
-            let v = velocity(i);
-            dv[i] = (v - before) * inv_h;
+        let mut before = 0.0;
+        for e in 0..n {
+            let (pe, v) = (peclet[e], velocity(e));
+            // ½ − W(Pe) = ½ − (1 − B(Pe))/Pe with the B(Pe) = right·Pe/v the fluxes hold
+            // (no second exponential); its series where |Pe| is small.
+            weight[e] = h * if pe.abs() < SERIES_LIMIT {
+                half_minus_w(pe)
+            } else {
+                0.5 - (1.0 - b_right[e] * pe / v) / pe
+            };
+            if e > 0 {
+                dv[e] = (v - before) * inv_h;
+            } else {
+                dv[0] = 2.0 * (v - left) * inv_h;
+            }
             before = v;
         }
         dv[n] = 2.0 * (right - before) * inv_h;
