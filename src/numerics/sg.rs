@@ -183,6 +183,9 @@ pub struct CompleteFlux {
     pub left_velocity: f64,
     /// The nodal velocity at x = L, cm/s.
     pub right_velocity: f64,
+    /// The work of [`Transport::solve_one`]: the complete fluxes' coefficients as element
+    /// fluxes, and the nodal sources that carry their source terms.
+    work: std::cell::RefCell<(ElementFluxes, Vec<f64>)>,
 }
 
 impl CompleteFlux {
@@ -193,6 +196,10 @@ impl CompleteFlux {
             divergence: vec![0.0; elements + 1],
             left_velocity: 0.0,
             right_velocity: 0.0,
+            work: std::cell::RefCell::new((
+                ElementFluxes::zeros(elements),
+                vec![0.0; elements + 1],
+            )),
         }
     }
 
@@ -711,6 +718,61 @@ impl<'a> Transport<'a> {
         }
     }
 
+    /// [`Self::solve`] for one species, the same system (to rounding); with the complete
+    /// flux by §6.2's fused twisted elimination: each element's complete flux
+    /// a w_i − b w_{i+1} + g becomes an element flux (a, b), its g a nodal source
+    /// (g_{i−1} − g_i)/M_i, and an advective end the moving end of its nodal velocity.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_one(
+        &self,
+        mesh: &Mesh,
+        inv_dt: f64,
+        old: &[f64],
+        sigma: &[f64],
+        source: &[f64],
+        w: &mut [f64],
+        scratch: &mut [[f64; 1]],
+    ) {
+        let Some(cf) = self.complete else {
+            return self.solve(mesh, inv_dt, [old], [sigma], [source], [w], scratch);
+        };
+        let mut work = cf.work.borrow_mut();
+        let (fluxes, nodal) = &mut *work;
+        let n = self.nodes() - 1;
+        let h = mesh.h;
+        let (old, sigma, source) = (&old[..=n], &sigma[..=n], &source[..=n]);
+        let nodal = &mut nodal[..=n];
+        nodal.copy_from_slice(source);
+        for e in 0..n {
+            let (a, b, g) = self.complete_element(cf, h, e, inv_dt, old, sigma, Some(source));
+            fluxes.left[e] = a;
+            fluxes.right[e] = b;
+            let (m_left, _) = self.mass(e, if e == 0 { 0.5 * h } else { h });
+            let (m_right, _) = self.mass(e + 1, if e + 1 == n { 0.5 * h } else { h });
+            nodal[e] -= g / m_left;
+            nodal[e + 1] += g / m_right;
+        }
+        let (inflow_left, inflow_right) = self.inflow(cf);
+        let left = match self.left {
+            Boundary::Advective if !inflow_left => Boundary::Moving(cf.left_velocity),
+            Boundary::Moving(_) if inflow_left => Boundary::Advective,
+            b => b,
+        };
+        let right = match self.right {
+            Boundary::Advective if !inflow_right => Boundary::Moving(cf.right_velocity),
+            Boundary::Moving(_) if inflow_right => Boundary::Advective,
+            b => b,
+        };
+        let fused = Transport {
+            fluxes,
+            left,
+            right,
+            mass: self.mass,
+            complete: None,
+        };
+        fused.solve(mesh, inv_dt, [old], [sigma], [&*nodal], [w], scratch);
+    }
+
     /// [`Self::solve`] with the complete flux: the rows of [`Self::complete_row`], each
     /// element's flux evaluated once, eliminated downwards and substituted back per
     /// species.
@@ -1224,11 +1286,20 @@ mod tests {
                 let sys = op.system(&mesh, 0.1, &old, &sigma, Some(&source));
                 let (mut plain, mut s) = (vec![0.0; n + 1], vec![0.0; n + 1]);
                 sys.solve_into(&mut plain, &mut s);
+                // The fused path of `solve_one` solves the same system.
+                let mut fused = vec![0.0; n + 1];
+                op.solve_one(&mesh, 0.1, &old, &sigma, &source, &mut fused, &mut scratch);
                 for i in 0..=n {
                     assert!(
                         (w[i] - plain[i]).abs() <= 1e-13 * plain[i].abs(),
                         "{left:?} {i}: {} vs {}",
                         w[i],
+                        plain[i]
+                    );
+                    assert!(
+                        (fused[i] - plain[i]).abs() <= 1e-12 * plain[i].abs(),
+                        "{left:?} {right:?} lumped {lumped} {i}: fused {} vs {}",
+                        fused[i],
                         plain[i]
                     );
                     assert!(w[i] > 0.0);
@@ -1308,6 +1379,11 @@ mod tests {
                 op.solve(&mesh, inv_dt, [old], [sig], [&zeros], [&mut w], &mut scratch);
                 for (i, &x) in w.iter().enumerate() {
                     proptest::prop_assert!(x >= 0.0 && x.is_finite(), "node {i}: {x} ({w:?})");
+                }
+                let mut fused = vec![0.0; n + 1];
+                op.solve_one(&mesh, inv_dt, old, sig, &zeros, &mut fused, &mut scratch);
+                for (i, &x) in fused.iter().enumerate() {
+                    proptest::prop_assert!(x >= 0.0 && x.is_finite(), "fused node {i}: {x}");
                 }
                 if uniform && !steady {
                     let lo = old.iter().copied().fold(c_ext, f64::min);

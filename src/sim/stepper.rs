@@ -1216,13 +1216,13 @@ impl Stepper {
         if complete {
             transport = transport.with_complete_flux(&self.complete_c);
         }
-        transport.solve(
+        transport.solve_one(
             mesh,
             inv_dt,
-            [&old.c],
-            [&self.sigma],
-            [&self.no_source],
-            [&mut nx.c],
+            &old.c,
+            &self.sigma,
+            &self.no_source,
+            &mut nx.c,
             &mut self.scratch_c,
         );
         self.oxygen_end_fluxes = transport.end_fluxes(
