@@ -49,7 +49,14 @@ fn sweep() -> Sweep {
     Sweep {
         preset: PRESET.into(),
         target: PRESET.into(),
-        plan: SweepPlan::new(PRESET, &base, 6.0, &["cells.k_g".into()], folders),
+        plan: SweepPlan::new(
+            PRESET,
+            &base,
+            6.0,
+            &["cells.k_g".into()],
+            &poromix::study::outcomes::OutcomeDays::default(),
+            folders,
+        ),
         params,
     }
 }

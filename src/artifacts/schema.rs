@@ -493,11 +493,18 @@ pub fn fields_of(columns: &[Column]) -> Vec<Field> {
 
 /// The fields of a sweep's `index.csv` varying `keys`.
 pub fn index_fields<K: AsRef<str>>(keys: &[K]) -> Vec<Field> {
+    index_fields_with(keys, Vec::new())
+}
+
+/// The fields of a sweep's `index.csv` varying `keys` with the per-day columns `days`
+/// after them (`--outcome-days`).
+pub fn index_fields_with<K: AsRef<str>>(keys: &[K], days: Vec<Field>) -> Vec<Field> {
     let mut out = fields_of(INDEX_LEAD);
     out.extend(
         keys.iter()
             .map(|k| Field::key(k.as_ref(), "the run's value")),
     );
+    out.extend(days);
     out.extend(fields::<IndexTail>());
     out
 }
@@ -590,14 +597,15 @@ pub fn run_package() -> io::Result<Vec<u8>> {
     )
 }
 
-/// The `datapackage.json` of a sweep's folder varying `keys`: `index.csv`.
-pub fn sweep_package<K: AsRef<str>>(keys: &[K]) -> io::Result<Vec<u8>> {
+/// The `datapackage.json` of a sweep's folder varying `keys`, with the per-day columns
+/// `days` (`--outcome-days`): `index.csv`.
+pub fn sweep_package<K: AsRef<str>>(keys: &[K], days: Vec<Field>) -> io::Result<Vec<u8>> {
     package_json(
         "poromix-sweep",
         "A poromix sweep",
         &[Table {
             path: super::names::INDEX_CSV,
-            fields: index_fields(keys),
+            fields: index_fields_with(keys, days),
         }],
     )
 }

@@ -150,6 +150,12 @@ fn short_slices(
 fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
     let plan =
         SweepPlan::load(&dir.join(SWEEP_JSON)).map_err(|e| CliError::input(e.to_string()))?;
+    if !plan.outcome_days.is_empty() {
+        return Err(CliError::input(format!(
+            "{}: a sweep with --outcome-days: collect cannot rebuild its per-day columns from the runs' summaries; run the sweep's command again to resume it",
+            dir.display()
+        )));
+    }
     let mut rows = Vec::new();
     let mut missing = Vec::new();
     // Every folder that cannot be collected, each with why: all of them are said at once.
@@ -192,7 +198,7 @@ fn collect_sweep(dir: &Path) -> Result<u8, CliError> {
         .saturating_sub(IndexTail::COLUMNS.len())
         .max(1)];
     let package = dir.join(DATAPACKAGE_JSON);
-    crate::artifacts::schema::sweep_package(keys)
+    crate::artifacts::schema::sweep_package(keys, Vec::new())
         .and_then(|text| write_atomic(&package, &text))
         .map_err(|e| CliError::io(&package, e))?;
     super::say!(

@@ -316,6 +316,9 @@ pub struct SweepArgs {
     /// Print one `poromix run ...` command per combination instead of running.
     #[arg(long)]
     pub emit_jobs: bool,
+    /// `--outcome-days`.
+    #[command(flatten)]
+    pub outcome_days: sweep::OutcomeDaysArg,
     /// `--jobs`.
     #[command(flatten)]
     pub jobs: JobsArg,

@@ -8,9 +8,35 @@ use crate::artifacts;
 use crate::artifacts::names::{DATAPACKAGE_JSON, INDEX_CSV, SWEEP_JSON};
 use crate::model::overrides::{self, Set};
 use crate::model::schema;
+use crate::study::outcomes::{OutcomeDays, TIMED};
 use crate::study::runner;
 use crate::study::sweep::{self as sw, PlannedRun, Sweep, SweepError, SweepPlan, Vary};
 use std::fmt::Write as _;
+
+/// `--outcome-days DAY,DAY,...` of `sweep` and `sensitivity`.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct OutcomeDaysArg {
+    /// Also give the probe's values on these days (e.g. `5,10,20`): one column `NAME@DAY`
+    /// per day for each outcome with a value at a time (the fractions, c, p, u, r and the
+    /// anisotropic share), linear between the two steps around the day, empty when the run
+    /// stopped before it. Each day at most time.end_days.
+    #[arg(
+        long = "outcome-days",
+        value_name = "DAY,DAY,...",
+        allow_negative_numbers = true
+    )]
+    pub outcome_days: Option<String>,
+}
+
+impl OutcomeDaysArg {
+    /// The days, parsed (none without the flag).
+    pub fn parse(&self) -> Result<OutcomeDays, CliError> {
+        match &self.outcome_days {
+            None => Ok(OutcomeDays::default()),
+            Some(raw) => OutcomeDays::parse(raw).map_err(CliError::input),
+        }
+    }
+}
 
 /// The forms of a sweep's `--vary`, for its messages.
 const FORMS: &str = "KEY=V1,V2,... (e.g. cells.k_g=1e-7,1e-5) or KEY=LO:HI:N[:log] (N values from LO to HI, e.g. cells.k_g=1e-7:1e-5:5:log)";
@@ -160,6 +186,12 @@ fn cli_error(e: SweepError) -> CliError {
 pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
     runner::check_field_every(args.fields.field_every_hours)?;
     let preset = load_target(&args.target)?;
+    let days = args.outcome_days.parse()?;
+    if args.emit_jobs && !days.is_empty() {
+        return Err(CliError::input(
+            "--outcome-days: not with --emit-jobs (collect builds index.csv from each run's summary, which holds no per-day values): run the sweep itself",
+        ));
+    }
     let base = args.overrides.parse()?;
     let base_params = overrides::apply(&preset.params, &base)?;
     let varies = args
@@ -200,7 +232,9 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             .chain(varied)
             .chain(ats.into_iter().cloned())
             .collect();
-        params.push(overrides::apply(&preset.params, &all)?);
+        let p = overrides::apply(&preset.params, &all)?;
+        days.check_end(p.time.end_days).map_err(CliError::input)?;
+        params.push(p);
         folders.push(PlannedRun {
             folder: sw::folder(i, combo),
             values: combo.iter().map(|(_, v)| v.clone()).collect(),
@@ -216,6 +250,7 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             &base_params,
             args.fields.field_every_hours,
             &keys,
+            &days,
             folders,
         ),
         preset: preset.name,
@@ -253,7 +288,8 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
         .map_err(cli_error)?;
     // The units and meanings of index.csv's columns, beside it.
     let package = out.join(DATAPACKAGE_JSON);
-    crate::artifacts::schema::sweep_package(&keys)
+    let names: Vec<&str> = TIMED.iter().map(|o| o.name).collect();
+    crate::artifacts::schema::sweep_package(&keys, days.fields(&names))
         .and_then(|text| crate::artifacts::atomic::write_atomic(&package, &text))
         .map_err(|e| CliError::io(&package, e))?;
     if !index.done.is_empty() {

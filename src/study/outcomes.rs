@@ -285,6 +285,238 @@ impl Observer for OutcomeObserver {
     }
 }
 
+/// The quantities at the probe that have a value at a time, each given on the chosen
+/// days of `--outcome-days` as a column `NAME@DAY` ([`OutcomeDays`], [`AtDays`]): the
+/// fractions, c, p, u, r and the anisotropic share. The other outcomes (the onset,
+/// the extremes, `completed`) belong to the whole run and keep one column.
+pub const TIMED: [OutcomeDoc; 9] = [
+    OutcomeDoc {
+        name: "phi_n",
+        units: "–",
+        meaning: "φ_n at the probe",
+    },
+    OutcomeDoc {
+        name: "phi_v",
+        units: "–",
+        meaning: "φ_v at the probe",
+    },
+    OutcomeDoc {
+        name: "phi_q",
+        units: "–",
+        meaning: "φ_q at the probe",
+    },
+    OutcomeDoc {
+        name: "phi_ecm",
+        units: "–",
+        meaning: "φ_ECM at the probe",
+    },
+    OutcomeDoc {
+        name: "c",
+        units: Unit::Oxygen.cgs(),
+        meaning: "O₂ at the probe",
+    },
+    OutcomeDoc {
+        name: "p",
+        units: Unit::DynePerSquareCentimetre.cgs(),
+        meaning: "pressure p at the probe",
+    },
+    OutcomeDoc {
+        name: "u",
+        units: Unit::Centimetre.cgs(),
+        meaning: "displacement u at the probe",
+    },
+    OutcomeDoc {
+        name: "r",
+        units: "–",
+        meaning: "isotropy indicator r at the probe",
+    },
+    OutcomeDoc {
+        name: "aniso_share",
+        units: "–",
+        meaning: "anisotropic time share at the probe from day 0",
+    },
+];
+
+/// The chosen days of `--outcome-days`, ascending, each with its text as given (the
+/// `DAY` of a column `NAME@DAY`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutcomeDays {
+    days: Vec<(f64, String)>,
+}
+
+impl OutcomeDays {
+    /// Parses `5,10,20`: finite days ≥ 0, sorted, a day given twice (`10,10.0`) refused.
+    pub fn parse(raw: &str) -> Result<Self, String> {
+        let mut days: Vec<(f64, String)> = Vec::new();
+        for text in raw.split(',').map(str::trim) {
+            let day = text
+                .parse::<f64>()
+                .ok()
+                .filter(|d| d.is_finite() && *d >= 0.0)
+                .ok_or_else(|| {
+                    format!(
+                        "--outcome-days {raw}: `{text}` is not a day (a finite number of days ≥ 0, e.g. 5,10,20)"
+                    )
+                })?;
+            if let Some((_, first)) = days.iter().find(|(d, _)| *d == day) {
+                return Err(format!(
+                    "--outcome-days {raw}: day {text} is given twice (as {first} and {text})"
+                ));
+            }
+            days.push((day, text.to_string()));
+        }
+        days.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Ok(Self { days })
+    }
+
+    /// The days as saved in a plan (their texts, ascending).
+    pub fn texts(&self) -> Vec<String> {
+        self.days.iter().map(|(_, t)| t.clone()).collect()
+    }
+
+    /// The days, ascending.
+    pub fn days(&self) -> Vec<f64> {
+        self.days.iter().map(|(d, _)| *d).collect()
+    }
+
+    /// No day chosen.
+    pub fn is_empty(&self) -> bool {
+        self.days.is_empty()
+    }
+
+    /// Refuses a day past `end_days` (a run has no value there), naming the day and the end.
+    pub fn check_end(&self, end_days: f64) -> Result<(), String> {
+        match self.days.iter().find(|(d, _)| *d > end_days) {
+            Some((_, text)) => Err(format!(
+                "--outcome-days: day {text} is past time.end_days = {end_days}: a run has no value there"
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// The per-day columns of `outcomes` (names of [`TIMED`]): `NAME@DAY`, day by day,
+    /// each day's in the order of `outcomes`.
+    pub fn columns(&self, outcomes: &[&str]) -> Vec<String> {
+        self.days
+            .iter()
+            .flat_map(|(_, day)| outcomes.iter().map(move |name| format!("{name}@{day}")))
+            .collect()
+    }
+
+    /// The declared fields of [`OutcomeDays::columns`] of `outcomes`: a number, its unit,
+    /// its meaning on the day ("φ_n at the probe on day 10").
+    pub fn fields(&self, outcomes: &[&str]) -> Vec<crate::artifacts::schema::Field> {
+        use crate::artifacts::schema::{Field, Kind, unit_text};
+        self.days
+            .iter()
+            .flat_map(|(_, day)| {
+                outcomes.iter().filter_map(move |name| {
+                    let doc = TIMED.iter().find(|d| d.name == *name)?;
+                    let meaning = format!(
+                        "{} on day {day}; empty when the run did not reach the day.",
+                        doc.meaning
+                    );
+                    Some(Field::new(
+                        &format!("{name}@{day}"),
+                        Kind::Number,
+                        unit_text(doc.units),
+                        &meaning,
+                    ))
+                })
+            })
+            .collect()
+    }
+}
+
+/// The [`TIMED`] quantities at the probe on chosen days, from the steps of a run: each
+/// linear between the two steps around the day, the share from the cumulative anisotropic
+/// time so interpolated. A day the run did not reach (it ended, or stopped, before) has
+/// none (NaN): nothing is extrapolated.
+#[derive(Debug, Clone)]
+pub struct AtDays {
+    days: Vec<f64>,
+    /// Per day: the [`TIMED`] values, the share's slot holding the anisotropic days.
+    values: Vec<Option<[f64; TIMED.len()]>>,
+    last: Option<(f64, [f64; TIMED.len()])>,
+}
+
+/// A day within this of a step's time is at the step, days.
+const AT_STEP: f64 = 1e-9;
+
+impl AtDays {
+    /// Nothing seen yet, for `days` (ascending).
+    pub fn new(days: &[f64]) -> Self {
+        Self {
+            days: days.to_vec(),
+            values: vec![None; days.len()],
+            last: None,
+        }
+    }
+
+    /// One step: the time and the [`TIMED`] values (the share's slot: the probe's
+    /// anisotropic days since t = 0).
+    pub fn push(&mut self, t: f64, v: [f64; TIMED.len()]) {
+        for (day, slot) in self.days.iter().zip(&mut self.values) {
+            if slot.is_some() {
+                continue;
+            }
+            if (t - day).abs() <= AT_STEP {
+                *slot = Some(v);
+            } else if let Some((t0, v0)) = self.last
+                && t0 < *day
+                && *day < t
+            {
+                let w = (day - t0) / (t - t0);
+                *slot = Some(std::array::from_fn(|k| v0[k] + w * (v[k] - v0[k])));
+            }
+        }
+        self.last = Some((t, v));
+    }
+
+    /// The values, day by day, each day's in [`TIMED`] order (NaN: the day was not reached).
+    pub fn values(&self) -> Vec<f64> {
+        self.days
+            .iter()
+            .zip(&self.values)
+            .flat_map(|(day, v)| {
+                let mut v = v.unwrap_or([f64::NAN; TIMED.len()]);
+                let share = TIMED.len() - 1;
+                v[share] = if *day > 0.0 {
+                    (v[share] / day).clamp(0.0, 1.0)
+                } else {
+                    f64::NAN
+                };
+                v
+            })
+            .collect()
+    }
+}
+
+impl Observer for AtDays {
+    fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        let p = &s.probe;
+        self.push(
+            s.t_days,
+            [
+                p.phi[0],
+                p.phi[1],
+                p.phi[2],
+                p.phi[3],
+                p.c,
+                p.p,
+                p.u,
+                p.r,
+                p.anisotropic_days,
+            ],
+        );
+        Ok(())
+    }
+
+    fn finish(&mut self, _end: &RunEnd) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 /// Runs `params` to its end (or the solver's stop) with only an [`OutcomeObserver`]
 /// watching: the cheapest complete run. Invalid parameters give [`Outcomes::not_run`]
 /// and the reason.
@@ -378,6 +610,45 @@ mod tests {
             .map(|w| w[1][0])
             .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
         assert_eq!(obs.probe_phi_n_largest_peak(), highest);
+    }
+
+    #[test]
+    fn outcome_days_are_sorted_checked_and_named_as_given() {
+        let d = OutcomeDays::parse("10, 2.5,0").unwrap();
+        assert_eq!(d.texts(), ["0", "2.5", "10"]);
+        assert_eq!(
+            d.columns(&["phi_n", "c"])[..3],
+            ["phi_n@0", "c@0", "phi_n@2.5"]
+        );
+        for bad in ["", "x", "-1", "inf", "NaN", "5,,6"] {
+            assert!(OutcomeDays::parse(bad).is_err(), "{bad}");
+        }
+        let e = OutcomeDays::parse("10,10.0").unwrap_err();
+        assert!(e.contains("twice"), "{e}");
+        let e = d.check_end(5.0).unwrap_err();
+        assert!(
+            e.contains("day 10") && e.contains("time.end_days = 5"),
+            "{e}"
+        );
+        assert!(d.check_end(10.0).is_ok());
+    }
+
+    #[test]
+    fn a_day_is_linear_between_its_steps_and_none_past_the_last() {
+        let mut a = AtDays::new(&[0.0, 0.25, 1.0, 3.0]);
+        a.push(0.0, [0.0; TIMED.len()]);
+        a.push(0.5, [1.0; TIMED.len()]);
+        a.push(1.0, [3.0; TIMED.len()]);
+        let v = a.values();
+        let n = TIMED.len();
+        assert_eq!(v.len(), 4 * n);
+        assert_eq!(v[0], 0.0);
+        assert!(v[n - 1].is_nan(), "no share over no time");
+        assert_eq!(v[n], 0.5);
+        // The share on day 0.25: 0.5 anisotropic days interpolated over 0.25 days, at most 1.
+        assert_eq!(v[2 * n - 1], 1.0);
+        assert_eq!(v[2 * n], 3.0);
+        assert!(v[3 * n..].iter().all(|x| x.is_nan()), "never extrapolated");
     }
 
     #[test]

@@ -13,6 +13,7 @@ use crate::artifacts::names::{INDEX_CSV, safe_name};
 use crate::artifacts::rows::{self, Bound, IndexTail, TableError};
 use crate::artifacts::summary::Summary;
 use crate::model::Params;
+use crate::study::outcomes::{AtDays, OutcomeDays, TIMED};
 use crate::study::plan::{Entry, Plan};
 use crate::study::runner::{self, RunOptions, RunOutcome, StudyError};
 use std::path::{Path, PathBuf};
@@ -76,8 +77,14 @@ pub struct SweepPlan {
     pub base: String,
     /// Hours between full-field rows.
     pub field_every_hours: f64,
-    /// The header of `index.csv` ([`rows::index_columns`]).
+    /// The header of `index.csv` ([`rows::index_columns`], then the per-day columns of
+    /// [`SweepPlan::outcome_days`] after the varied keys).
     pub header: String,
+    /// The days of `--outcome-days`, as given (ascending): each [`TIMED`] quantity has a
+    /// column `NAME@DAY` a day. Absent when none, so that the plan of a sweep without
+    /// them, and its identity, are what they were.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outcome_days: Vec<String>,
     /// Every run's folder (under DIR), its varied values and all its overrides.
     pub folders: Vec<PlannedRun>,
 }
@@ -101,15 +108,20 @@ impl SweepPlan {
         base: &Params,
         field_every_hours: f64,
         keys: &[String],
+        days: &OutcomeDays,
         folders: Vec<PlannedRun>,
     ) -> Self {
+        let mut header = rows::index_columns(keys);
+        let names: Vec<&str> = TIMED.iter().map(|o| o.name).collect();
+        header.splice(1 + keys.len()..1 + keys.len(), days.columns(&names));
         let mut plan = Self {
             version: PLAN_VERSION,
             study: String::new(),
             preset: preset.to_string(),
             base: artifacts::identity(serde_json::to_string(base).unwrap_or_default().as_bytes()),
             field_every_hours,
-            header: rows::index_columns(keys).join(","),
+            header: header.join(","),
+            outcome_days: days.texts(),
             folders,
         };
         plan.study = plan.identity();
@@ -193,6 +205,9 @@ pub struct Headline {
     pub peak_pressure: f64,
     /// The solver's stop, in words ("" when completed).
     pub stop: String,
+    /// The [`TIMED`] values on each day of the plan's `outcome_days` ([`AtDays::values`];
+    /// NaN, an empty field: the run did not reach the day).
+    pub at_days: Vec<f64>,
 }
 
 impl Headline {
@@ -206,6 +221,7 @@ impl Headline {
             onset: s.probe_anisotropy_onset(),
             peak_pressure: o.peak_pressure(),
             stop: o.error.as_ref().map_or(String::new(), |e| e.to_string()),
+            at_days: Vec::new(),
         }
     }
 
@@ -221,6 +237,7 @@ impl Headline {
             onset: s.anisotropy_onset_probe_days,
             peak_pressure: s.peak_pressure,
             stop: s.stop.as_ref().map_or(String::new(), |e| e.message.clone()),
+            at_days: Vec::new(),
         }
     }
 
@@ -239,7 +256,18 @@ impl Headline {
             stop: self.stop.clone(),
             sweep: sweep.to_string(),
         };
-        rows::index_line(folder, values, &tail)
+        let leading: Vec<String> = values
+            .iter()
+            .cloned()
+            .chain(self.at_days.iter().map(|v| {
+                if v.is_finite() {
+                    format!("{v:e}")
+                } else {
+                    String::new()
+                }
+            }))
+            .collect();
+        rows::index_line(folder, &leading, &tail)
     }
 }
 
@@ -373,9 +401,20 @@ impl Sweep {
                     files: Some(dir.clone()),
                     history: false,
                 };
-                let mut outcome = runner::execute(&self.preset, params.clone(), &opts)?;
+                let days: Vec<f64> = self
+                    .plan
+                    .outcome_days
+                    .iter()
+                    .map(|d| d.parse().unwrap_or(f64::NAN))
+                    .collect();
+                let mut at = AtDays::new(&days);
+                let mut outcome =
+                    runner::execute_with(&self.preset, params.clone(), &opts, &mut [&mut at])?;
                 outcome.write(&dir, &self.target, &run.overrides)?;
-                let headline = Headline::of(&outcome);
+                let mut headline = Headline::of(&outcome);
+                if !days.is_empty() {
+                    headline.at_days = at.values();
+                }
                 let line = headline
                     .line(&run.folder, &run.values, &self.plan.study)
                     .map_err(|e| StudyError::io(index.path(), e))?;
@@ -459,6 +498,7 @@ mod tests {
                 &base,
                 6.0,
                 &["cells.k_g".into()],
+                &OutcomeDays::default(),
                 folders,
             ),
             params,

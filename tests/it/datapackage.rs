@@ -27,7 +27,7 @@ fn headers(dir: &Path) -> BTreeMap<String, Vec<String>> {
 
 /// Checks `dir/datapackage.json` against the folder's CSV files and returns its fields by
 /// file and column.
-fn check(dir: &Path) -> BTreeMap<(String, String), Value> {
+pub(super) fn check(dir: &Path) -> BTreeMap<(String, String), Value> {
     let text = std::fs::read_to_string(dir.join("datapackage.json"))
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     let package: Value = serde_json::from_str(&text).unwrap();

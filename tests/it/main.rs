@@ -13,6 +13,7 @@ mod explorer;
 mod figures;
 mod finite_strain;
 mod golden;
+mod outcome_days;
 mod paper_claims;
 mod protocol;
 mod robustness;
