@@ -78,6 +78,7 @@ fn main() {
         second_order: false,
         samples: 256,
         seed: 1,
+        outcome_days: Vec::new(),
     };
     let points = design.points();
     let (mut studies, mut bares, mut ratios) = (Vec::new(), Vec::new(), Vec::new());

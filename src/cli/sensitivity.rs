@@ -50,6 +50,9 @@ pub struct SensitivityArgs {
     /// Seed of the sample points and of the bootstrap.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// `--outcome-days` (not with --design: a saved design has its days).
+    #[command(flatten)]
+    pub outcome_days: super::sweep::OutcomeDaysArg,
     /// The `--set`s.
     #[command(flatten)]
     pub overrides: super::SetArgs,
@@ -173,6 +176,13 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         }
         factors.push(f);
     }
+    let days = args.outcome_days.parse()?;
+    // Every run ends at the base's time.end_days, or, varied, at least at its range's low end.
+    let end = factors
+        .iter()
+        .find(|f| f.key == "time.end_days")
+        .map_or(base.time.end_days, |f| f.lo);
+    days.check_end(end).map_err(CliError::input)?;
     let method = args.method;
     if args.second_order && method == Method::Morris {
         return Err(CliError::input(
@@ -190,6 +200,7 @@ fn make_design(args: &SensitivityArgs, target: &str) -> Result<Design, CliError>
         second_order: args.second_order,
         samples: args.samples,
         seed: args.seed,
+        outcome_days: days.texts(),
     };
     // The factors and the method are checked above: what is left is `samples`.
     design
@@ -204,6 +215,11 @@ pub(crate) fn load_design(path: &Path) -> Result<Design, CliError> {
 }
 
 fn run_slice(args: &SensitivityArgs, path: &Path) -> Result<u8, CliError> {
+    if args.outcome_days.outcome_days.is_some() {
+        return Err(CliError::input(
+            "--outcome-days: not with --design (the design holds the study's days)",
+        ));
+    }
     let design = load_design(path)?;
     let raw = args.slice.as_deref().unwrap_or("");
     let parsed = raw

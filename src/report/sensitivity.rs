@@ -17,7 +17,6 @@ use crate::stats::design::{
 use crate::stats::indices::{FactorIndex, OutcomeIndices, indices, indices_csv, indices2_csv};
 use crate::stats::runs::Timing;
 use crate::stats::samples::Samples;
-use crate::study::outcomes::OUTCOMES;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -367,8 +366,8 @@ pub fn markdown(
             ),
         }
     );
-    for (o, doc) in all.iter().zip(OUTCOMES.iter()) {
-        let _ = writeln!(s, "## {} — {}\n", doc.name, doc.meaning);
+    for (o, (name, meaning)) in all.iter().zip(design.outcome_docs()) {
+        let _ = writeln!(s, "## {name} — {meaning}\n");
         if o.factors.is_empty() {
             let _ = writeln!(
                 s,
@@ -433,7 +432,7 @@ pub fn markdown(
                 }
             );
         }
-        let _ = writeln!(s, "\n\n![{}](charts/{}.svg)\n", doc.name, doc.name);
+        let _ = writeln!(s, "\n\n![{name}](charts/{name}.svg)\n");
         match design.method {
             Method::Sobol => {
                 s.push_str("| parameter | S_1 | S_1 interval | S_T | S_T interval |\n|---|---|---|---|---|\n");
@@ -459,8 +458,7 @@ pub fn markdown(
         if !o.second.is_empty() {
             let _ = writeln!(
                 s,
-                "\n![{0} pairs](charts/{0}-pairs.svg)\n\n| pair | S_ij | S_ij interval |\n|---|---|---|",
-                doc.name
+                "\n![{name} pairs](charts/{name}-pairs.svg)\n\n| pair | S_ij | S_ij interval |\n|---|---|---|"
             );
             for p in &o.second {
                 let _ = writeln!(

@@ -6,7 +6,7 @@ use crate::model::Params;
 use crate::model::schema::{Key, ParamError, Value};
 use crate::model::{protocol, schema};
 use crate::stats::gsa;
-use crate::study::outcomes::{OUTCOMES, Outcomes};
+use crate::study::outcomes::{OUTCOMES, OutcomeDays, Outcomes, TIMED};
 use serde::{Deserialize, Serialize};
 
 /// How many times [`Design::points`] generated the points of a design, by its seed: the
@@ -345,6 +345,11 @@ pub struct Design {
     pub samples: usize,
     /// The seed of the points and of the bootstrap.
     pub seed: u64,
+    /// The days of `--outcome-days`, as given (ascending): each [`TIMED`] quantity is an
+    /// outcome `NAME@DAY` a day too. Absent when none, so that a design without them, and
+    /// its identity, are what they were.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outcome_days: Vec<String>,
 }
 
 impl Design {
@@ -449,10 +454,46 @@ impl Design {
         first * self.block()..last * self.block()
     }
 
+    /// The days of [`Design::outcome_days`], parsed (a saved design's were checked when
+    /// it was made; one that no longer parses has none).
+    pub fn days(&self) -> OutcomeDays {
+        OutcomeDays::parse(&self.outcome_days.join(",")).unwrap_or_default()
+    }
+
+    /// The per-day outcomes' names, `NAME@DAY` ([`OutcomeDays::columns`] of [`TIMED`]).
+    pub fn day_outcomes(&self) -> Vec<String> {
+        let names: Vec<&str> = TIMED.iter().map(|o| o.name).collect();
+        if self.outcome_days.is_empty() {
+            return Vec::new();
+        }
+        self.days().columns(&names)
+    }
+
+    /// Every outcome the study ranks, in column order, with its meaning: [`OUTCOMES`], then
+    /// the per-day ones ("φ_n at the probe on day 10").
+    pub fn outcome_docs(&self) -> Vec<(String, String)> {
+        let names: Vec<&str> = TIMED.iter().map(|o| o.name).collect();
+        OUTCOMES
+            .iter()
+            .map(|o| (o.name.to_string(), o.meaning.to_string()))
+            .chain(
+                self.days()
+                    .fields(&names)
+                    .into_iter()
+                    .map(|f| (f.name, f.description)),
+            )
+            .collect()
+    }
+
     /// The columns of `samples.csv` ([`rows::sample_columns`]).
     pub fn columns(&self) -> Vec<String> {
         let keys: Vec<&str> = self.factors.iter().map(|f| f.key.as_str()).collect();
-        let names: Vec<&str> = OUTCOMES.iter().map(|o| o.name).collect();
+        let days = self.day_outcomes();
+        let names: Vec<&str> = OUTCOMES
+            .iter()
+            .map(|o| o.name)
+            .chain(days.iter().map(String::as_str))
+            .collect();
         rows::sample_columns(&keys, &names)
     }
 
@@ -471,6 +512,8 @@ impl Design {
             ..columns::Field::key(&f.key, "the run's value of this factor")
         }));
         out.extend(OUTCOMES.iter().map(|o| o.field()));
+        let names: Vec<&str> = TIMED.iter().map(|o| o.name).collect();
+        out.extend(self.days().fields(&names));
         out.extend(columns::fields::<rows::SampleTail>());
         out
     }
@@ -502,12 +545,13 @@ impl Design {
 
     /// The `samples.csv` row of run `run` (with its newline): undefined outcomes are
     /// empty fields, the stop is on one line; the last is the study's identity `study`
-    /// ([`Design::identity`]).
+    /// ([`Design::identity`]). `at_days` are the per-day outcomes ([`Design::day_outcomes`]).
     pub fn row(
         &self,
         run: usize,
         values: &[f64],
         o: &Outcomes,
+        at_days: &[f64],
         stop: Option<&str>,
         study: &str,
     ) -> String {
@@ -516,7 +560,8 @@ impl Design {
             stop: stop.unwrap_or("").replace(['\n', '\r'], " "),
             study: study.to_string(),
         };
-        let line = rows::sample_line(run, values, &o.values(), &tail).unwrap_or_default();
+        let outcomes: Vec<f64> = o.values().iter().chain(at_days).copied().collect();
+        let line = rows::sample_line(run, values, &outcomes, &tail).unwrap_or_default();
         String::from_utf8(line).unwrap_or_default()
     }
 }

@@ -22,8 +22,8 @@ pub enum FactorIndex {
 /// One outcome's indices over every factor.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutcomeIndices {
-    /// The outcome's name ([`OUTCOMES`]).
-    pub outcome: &'static str,
+    /// The outcome's name ([`OUTCOMES`], or a per-day one, [`Design::day_outcomes`]).
+    pub outcome: String,
     /// One per factor, in factor order; empty when the outcome is undefined in too many runs.
     pub factors: Vec<FactorIndex>,
     /// The second-order indices of every pair of factors (Sobol with
@@ -165,15 +165,27 @@ fn most_first(mut v: Vec<(f64, Ranked)>) -> Vec<Ranked> {
 pub fn indices(design: &Design, samples: &Samples) -> Vec<OutcomeIndices> {
     let d = design.factors.len();
     let points = design.points();
-    (0..OUTCOMES.len())
+    let days = design.day_outcomes();
+    let names: Vec<String> = OUTCOMES
+        .iter()
+        .map(|o| o.name.to_string())
+        .chain(days)
+        .collect();
+    (0..names.len())
         .map(|k| {
-            let y: Vec<f64> = (0..design.rows())
-                .map(|r| samples.rows.get(&r).map_or(f64::NAN, |o| o.values()[k]))
-                .collect();
+            let value = |r: usize| match k.checked_sub(OUTCOMES.len()) {
+                None => samples.rows.get(&r).map_or(f64::NAN, |o| o.values()[k]),
+                Some(j) => samples
+                    .at_days
+                    .get(&r)
+                    .and_then(|v| v.get(j).copied())
+                    .unwrap_or(f64::NAN),
+            };
+            let y: Vec<f64> = (0..design.rows()).map(value).collect();
             let defined: Vec<f64> = y.iter().copied().filter(|v| v.is_finite()).collect();
             let variance = sample_variance(&defined);
             let mut out = OutcomeIndices {
-                outcome: OUTCOMES[k].name,
+                outcome: names[k].clone(),
                 factors: Vec::new(),
                 second: Vec::new(),
                 defined_runs: defined.len(),

@@ -7,7 +7,7 @@ use super::design::{Design, DesignError};
 use super::samples::Samples;
 use crate::artifacts::journal::JournalError;
 use crate::artifacts::lock::Lock;
-use crate::study::outcomes::{self, OutcomeObserver, Outcomes};
+use crate::study::outcomes::{self, AtDays, OutcomeObserver, Outcomes};
 use crate::study::plan::{Entry, Plan};
 use crate::study::runner::{self, RunOptions, StudyError};
 use std::path::{Path, PathBuf};
@@ -110,12 +110,14 @@ impl<'a> Rows<'a> {
         let design = self.design;
         let study_id = design.identity();
         let points = design.points();
+        let days = design.days().days();
         let finished = AtomicUsize::new(0);
         let results = self.plan.execute(
             |&r| {
                 let t0 = Instant::now();
                 let point = &points[r];
                 let values = design.values(point);
+                let mut at = AtDays::new(&days);
                 let (outcome, stop) = match design.params(point) {
                     Err(e) => (
                         Outcomes::not_run(),
@@ -123,30 +125,38 @@ impl<'a> Rows<'a> {
                     ),
                     Ok(params) => match keep {
                         None => {
-                            let (obs, stop) = outcomes::run(params);
+                            let (obs, stop) = outcomes::run_with(params, &mut at);
                             (obs.outcomes(), stop)
                         }
-                        Some(dir) => kept_run(design, r, point, params, dir)?,
+                        Some(dir) => kept_run(design, r, point, params, dir, &mut at)?,
                     },
                 };
-                let line = design.row(r, &values, &outcome, stop.as_deref(), &study_id);
+                let at_days = if days.is_empty() {
+                    Vec::new()
+                } else {
+                    at.values()
+                };
+                let line = design.row(r, &values, &outcome, &at_days, stop.as_deref(), &study_id);
                 Ok::<_, RunsError>(Entry {
-                    value: (r, outcome, line.clone(), t0),
+                    value: (r, outcome, at_days, line.clone(), t0),
                     line: line.into_bytes(),
                 })
             },
-            |_, (r, outcome, line, t0)| {
+            |_, (r, outcome, at_days, line, t0)| {
                 on_run(finished.fetch_add(1, Ordering::Relaxed) + 1);
-                (r, outcome, line, t0.elapsed().as_secs_f64())
+                (r, outcome, at_days, line, t0.elapsed().as_secs_f64())
             },
         );
         let mut done = self.done.clone();
         let mut runs_s = 0.0;
         let results = results?;
         let ran = results.len();
-        for (r, o, line, secs) in results {
+        for (r, o, at_days, line, secs) in results {
             runs_s += secs;
             done.rows.insert(r, o);
+            if !at_days.is_empty() {
+                done.at_days.insert(r, at_days);
+            }
             done.lines.insert(r, line);
         }
         let timing = Timing {
@@ -167,6 +177,7 @@ fn kept_run(
     point: &[f64],
     params: crate::Params,
     dir: &Path,
+    at: &mut AtDays,
 ) -> Result<(Outcomes, Option<String>), StudyError> {
     let run_dir = dir.join(format!("{r:05}"));
     let opts = RunOptions {
@@ -175,7 +186,7 @@ fn kept_run(
         history: false,
     };
     let mut obs = OutcomeObserver::new(params.time.end_days);
-    let mut o = runner::execute_with(&design.preset, params, &opts, &mut [&mut obs])?;
+    let mut o = runner::execute_with(&design.preset, params, &opts, &mut [&mut obs, at])?;
     let sets: Vec<String> = design
         .sets
         .iter()

@@ -14,6 +14,9 @@ pub struct Samples {
     pub rows: BTreeMap<usize, Outcomes>,
     /// The text of the complete rows (each with its newline), by run number.
     pub lines: BTreeMap<usize, String>,
+    /// The per-day outcomes of each run done ([`Design::day_outcomes`] order; NaN: the run
+    /// did not reach the day), by run number; empty without `--outcome-days`.
+    pub at_days: BTreeMap<usize, Vec<f64>>,
 }
 
 impl Samples {
@@ -67,7 +70,18 @@ impl Samples {
                     Err(_) => ok = false,
                 }
             }
-            let tail = rows::tail::<rows::SampleTail>(rec, 1 + d + OUTCOMES.len());
+            let n = OUTCOMES.len() + design.day_outcomes().len();
+            let mut at_days = vec![f64::NAN; n - OUTCOMES.len()];
+            for (k, f) in fields[1 + d + OUTCOMES.len()..1 + d + n].iter().enumerate() {
+                if f.is_empty() {
+                    continue;
+                }
+                match f.parse::<f64>() {
+                    Ok(v) => at_days[k] = v,
+                    Err(_) => ok = false,
+                }
+            }
+            let tail = rows::tail::<rows::SampleTail>(rec, 1 + d + n);
             let (Ok(tail), Ok(line)) = (tail, rows::record_line(rec)) else {
                 continue;
             };
@@ -76,6 +90,9 @@ impl Samples {
                 continue;
             }
             out.rows.insert(run, outcomes);
+            if !at_days.is_empty() {
+                out.at_days.insert(run, at_days);
+            }
             out.lines
                 .insert(run, String::from_utf8_lossy(&line).into_owned());
         }
@@ -129,6 +146,9 @@ impl Samples {
             }
             if let Some(o) = other.rows.get(&run) {
                 self.rows.insert(run, *o);
+            }
+            if let Some(v) = other.at_days.get(&run) {
+                self.at_days.insert(run, v.clone());
             }
             self.lines.insert(run, line);
         }

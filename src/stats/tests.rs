@@ -23,6 +23,7 @@ fn design(method: Method, samples: usize) -> Design {
         second_order: false,
         samples,
         seed: 7,
+        outcome_days: Vec::new(),
     }
 }
 
@@ -92,15 +93,16 @@ fn samples_survive_a_killed_write_and_merge() {
     o.anisotropy_onset_days = f64::NAN;
     o.t_days = 30.0;
     let mut text = format!("{}\n", d.header());
-    text.push_str(&d.row(0, &at(0), &o, None, &id));
+    text.push_str(&d.row(0, &at(0), &o, &[], None, &id));
     text.push_str(&d.row(
         3,
         &at(3),
         &Outcomes::not_run(),
+        &[],
         Some("solver stopped, at x"),
         &id,
     ));
-    let cut = d.row(5, &at(5), &o, None, &id);
+    let cut = d.row(5, &at(5), &o, &[], None, &id);
     text.push_str(&cut[..cut.len() / 2]);
     let s = Samples::read(&d, text.as_bytes()).unwrap();
     assert_eq!(s.rows.keys().copied().collect::<Vec<_>>(), vec![0, 3]);
@@ -113,7 +115,7 @@ fn samples_survive_a_killed_write_and_merge() {
         Samples::read(&d, s.to_csv(&d).as_bytes()).unwrap().lines,
         s.lines
     );
-    let one = format!("{}\n{}", d.header(), d.row(1, &at(1), &o, None, &id));
+    let one = format!("{}\n{}", d.header(), d.row(1, &at(1), &o, &[], None, &id));
     let mut other = Samples::read(&d, one.as_bytes()).unwrap();
     let mut merged = s.clone();
     merged.merge(other.clone()).unwrap();
@@ -122,7 +124,7 @@ fn samples_survive_a_killed_write_and_merge() {
     assert!(merged.merge(other).is_err());
     assert!(Samples::read(&d, "run,other\n".as_bytes()).is_err());
     // A row whose factor's value was changed on disk is not the design's: it is done again.
-    let row = d.row(2, &at(2), &o, None, &id);
+    let row = d.row(2, &at(2), &o, &[], None, &id);
     let value = row.split(',').nth(1).unwrap().to_string();
     for changed in [format!("{value}zzz"), format!("{}", at(2)[0] * 1.000_001)] {
         let text = format!("{}\n{}", d.header(), row.replacen(&value, &changed, 1));
@@ -142,8 +144,8 @@ fn samples_of_another_study_or_no_study_are_refused() {
     let o = Outcomes::not_run();
     let points = d.points();
     let mut text = format!("{}\n", d.header());
-    text.push_str(&d.row(0, &d.values(&points[0]), &o, Some("stopped at φ"), &id));
-    let cut = d.row(1, &d.values(&points[1]), &o, Some("stopped at φ"), &id);
+    text.push_str(&d.row(0, &d.values(&points[0]), &o, &[], Some("stopped at φ"), &id));
+    let cut = d.row(1, &d.values(&points[1]), &o, &[], Some("stopped at φ"), &id);
     text.push_str(&cut);
     let bytes = text.as_bytes();
     // Cut inside the two bytes of the last φ.

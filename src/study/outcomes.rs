@@ -333,7 +333,7 @@ pub const TIMED: [OutcomeDoc; 9] = [
     OutcomeDoc {
         name: "aniso_share",
         units: "–",
-        meaning: "anisotropic time share at the probe from day 0",
+        meaning: "anisotropic time share at the probe since t = 0",
     },
 ];
 
@@ -521,12 +521,17 @@ impl Observer for AtDays {
 /// watching: the cheapest complete run. Invalid parameters give [`Outcomes::not_run`]
 /// and the reason.
 pub fn run(params: crate::Params) -> (OutcomeObserver, Option<String>) {
+    run_with(params, &mut AtDays::new(&[]))
+}
+
+/// [`run`] with `at` watching too (the per-day values of `--outcome-days`).
+pub fn run_with(params: crate::Params, at: &mut AtDays) -> (OutcomeObserver, Option<String>) {
     let mut obs = OutcomeObserver::new(params.time.end_days);
     let mut sim = match crate::Simulation::new(params) {
         Ok(sim) => sim,
         Err(e) => return (obs, Some(e.to_string())),
     };
-    match crate::sim::observe::run(&mut sim, &mut [&mut obs]) {
+    match crate::sim::observe::run(&mut sim, &mut [&mut obs, at]) {
         Ok(end) => {
             let why = end.stop.map(|e| e.to_string());
             (obs, why)

@@ -265,6 +265,12 @@ fn outputs_page() -> String {
                 "*the key's*",
                 "One column per varied key: the run's value.",
             ),
+            named(
+                "NAME@DAY …",
+                "the quantity's",
+                "number",
+                "With `--outcome-days`: one column per day for each of phi_n, phi_v, phi_q, phi_ecm, c, p, u, r and aniso_share, the probe's value on that day, linear between the steps around it (aniso_share: the anisotropic time share from t = 0 to the day); empty when the run did not reach the day.",
+            ),
             declared::<IndexTail>(),
         ],
     );
@@ -296,6 +302,12 @@ fn outputs_page() -> String {
                 "the outcome's",
                 "number",
                 "One column per outcome (below); empty where the run does not define it.",
+            ),
+            named(
+                "NAME@DAY …",
+                "the quantity's",
+                "number",
+                "With `--outcome-days`: one column per day for each of phi_n, phi_v, phi_q, phi_ecm, c, p, u, r and aniso_share, as in a sweep's `index.csv`; ranked like the outcomes.",
             ),
             declared::<SampleTail>(),
         ],

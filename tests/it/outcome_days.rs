@@ -160,3 +160,70 @@ fn days_past_the_end_or_not_days_are_refused_up_front() {
     bad_input(&sweep("x"), &["`x` is not a day"]);
     assert!(!Path::new(out).join("index.csv").exists());
 }
+
+fn study(out: &Path, days: &str) -> assert_cmd::assert::Assert {
+    poromix()
+        .args(["sensitivity", "static-ic1-kg1-csat"])
+        .args([
+            "--vary",
+            "cells.k_g=1e-7:1e-5:log",
+            "--vary",
+            "cells.beta=5e-6:2e-5",
+        ])
+        .args(["--method", "morris", "--samples", "1", "--jobs", "1"])
+        .args(FAST)
+        .args(["--outcome-days", days, "--out"])
+        .arg(out)
+        .assert()
+}
+
+#[test]
+fn a_study_ranks_the_outcomes_on_each_day() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sa");
+    study(&out, "0.25,0.1").success();
+    let samples = table(&out.join("samples.csv"));
+    assert_eq!(samples.len(), 3);
+    for row in &samples {
+        for name in ["phi_n@0.1", "c@0.25", "aniso_share@0.1", "completed"] {
+            assert!(row.contains_key(name), "{name}");
+        }
+        assert!(!row.contains_key("completed@0.1"));
+        // The last day is the end.
+        assert_eq!(
+            row["phi_n@0.25"].parse::<f64>(),
+            row["phi_n"].parse::<f64>()
+        );
+        assert!(row["phi_n@0.1"].parse::<f64>().unwrap() > 0.0);
+    }
+    let report = std::fs::read_to_string(out.join("report/SENSITIVITY.md")).unwrap();
+    assert!(
+        report.contains("## phi_n@0.1 — φ_n at the probe on day 0.1"),
+        "{report}"
+    );
+    assert!(report.contains("## c@0.25 — "), "{report}");
+    assert!(out.join("report/charts/phi_n@0.1.svg").is_file());
+    let indices = std::fs::read_to_string(out.join("report/indices.csv")).unwrap();
+    for f in ["cells.k_g", "cells.beta"] {
+        assert!(
+            indices
+                .lines()
+                .any(|l| l.starts_with(&format!("phi_n@0.1,{f},"))),
+            "{indices}"
+        );
+    }
+    let fields = super::datapackage::check(&out);
+    let f = &fields[&("samples.csv".to_string(), "p@0.1".to_string())];
+    assert_eq!(f["unit"], "dyne/cm^2");
+    // The days are the study's: other days in its folder are refused; a day past the end
+    // is refused before anything runs.
+    study(&out, "0.1").code(2);
+    let fresh = dir.path().join("late");
+    let late = study(&fresh, "0.1,1").code(2);
+    let stderr = String::from_utf8_lossy(&late.get_output().stderr).into_owned();
+    assert!(
+        stderr.contains("day 1 is past time.end_days = 0.25"),
+        "{stderr}"
+    );
+    assert!(!fresh.join("samples.csv").exists());
+}
