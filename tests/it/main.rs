@@ -14,6 +14,7 @@ mod figures;
 mod finite_strain;
 mod fit;
 mod golden;
+mod outcome_days;
 mod paper_claims;
 mod protocol;
 mod robustness;
