@@ -165,11 +165,12 @@ pub fn table(doc: &FitReport) -> String {
 pub fn markdown(doc: &FitReport) -> String {
     let f = &doc.fit;
     let mut s = format!(
-        "# Fit of {} to {}\n\n{} measurements, {} free keys, weighted least squares (Levenberg–Marquardt within the bounds); {} runs in {:.2} s.\n",
+        "# Fit of {} to {}\n\n{} measurements, {} free key{}, weighted least squares (Levenberg–Marquardt within the bounds); {} runs in {:.2} s.\n",
         doc.preset,
         doc.data,
         doc.residuals.len(),
         f.names.len(),
+        if f.names.len() == 1 { "" } else { "s" },
         doc.runs,
         doc.seconds
     );

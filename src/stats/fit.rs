@@ -68,7 +68,7 @@ impl Free {
     }
 
     /// θ of a reported coordinate.
-    fn from_reported(&self, s: f64) -> f64 {
+    fn of_reported(&self, s: f64) -> f64 {
         if self.log { 10f64.powf(s) } else { s }
     }
 }
@@ -328,7 +328,7 @@ fn statistics(
             points.push(
                 free.iter()
                     .zip(&v)
-                    .map(|(f, &x)| f.unbounded(f.from_reported(x)))
+                    .map(|(f, &x)| f.unbounded(f.of_reported(x)))
                     .collect::<Vec<_>>(),
             );
         }
@@ -366,7 +366,7 @@ fn statistics(
         .zip(&s)
         .zip(&se)
         .map(|((f, &x), e)| {
-            e.map(|e| (f.from_reported(x - 1.96 * e), f.from_reported(x + 1.96 * e)))
+            e.map(|e| (f.of_reported(x - 1.96 * e), f.of_reported(x + 1.96 * e)))
         })
         .collect();
     let correlation = (0..p)
@@ -439,7 +439,7 @@ pub fn profile(model: &dyn Model, free: &[Free], best: &Fit) -> Result<Vec<Profi
                 if s <= a || s >= b {
                     break;
                 }
-                let theta = f.from_reported(s);
+                let theta = f.of_reported(s);
                 let c2 = refit_without(model, free, best, k, theta)?;
                 points.push((theta, c2));
                 if c2 - best.chi2 >= PROFILE_RISE {
@@ -447,7 +447,7 @@ pub fn profile(model: &dyn Model, free: &[Free], best: &Fit) -> Result<Vec<Profi
                     // interpolated in it, the crossing of a linear model is exact.
                     let root = |c: f64| (c - best.chi2).max(0.0).sqrt();
                     let w = (PROFILE_RISE.sqrt() - root(prev.1)) / (root(c2) - root(prev.1));
-                    ends[side] = Some(f.from_reported(prev.0 + w * (s - prev.0)));
+                    ends[side] = Some(f.of_reported(prev.0 + w * (s - prev.0)));
                     break;
                 }
                 prev = (s, c2);

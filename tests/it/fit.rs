@@ -217,20 +217,27 @@ fn a_correlated_pair_is_warned_and_a_stopping_run_gives_no_result() {
     assert!(!d.join("stops").exists());
 
     // Bad input: a day after the end, a whole-number key, a key twice.
+    let short_5 = ["--set", "time.end_days=5", "--set", "domain.elements=25"];
     for (extra, says) in [
+        (&short_5[..], "day 6 is after the run's end"),
         (
-            vec!["--set", "time.end_days=5"],
-            "day 6 is after the run's end",
+            &["--free", "domain.elements=10:50"][..],
+            "is a whole number",
         ),
-        (vec!["--free", "domain.elements=10:50"], "is a whole number"),
-        (vec!["--free", "cells.k_g=1e-6:1e-4"], "is free twice"),
+        (&["--free", "cells.k_g=1e-6:1e-4"][..], "is free twice"),
     ] {
+        // The short preset, but for the case that shortens it further.
+        let sets = if extra[0] == "--set" {
+            &[][..]
+        } else {
+            &SHORT[..]
+        };
         let out = poromix()
             .current_dir(d)
             .args(["fit", "default", "--data", "cells.csv", "--out", "bad"])
             .args(["--free", "cells.k_g=2e-6:5e-5:log"])
-            .args(SHORT)
-            .args(&extra)
+            .args(sets)
+            .args(extra)
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
