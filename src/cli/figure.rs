@@ -23,7 +23,7 @@ pub enum Kind {
     Profiles,
     /// One field over t and X (ξ by default).
     Kymograph,
-    /// A sweep's runs, one curve per run coloured by the varied key.
+    /// A sweep's (or a study's) runs, one curve per run coloured by the varied key.
     Sweep,
 }
 
@@ -43,8 +43,9 @@ pub enum StyleArg {
   poromix figure default --kind kymograph --fields c --out c.svg    # runs the preset first")]
 /// Arguments of `figure`.
 pub struct FigureArgs {
-    /// A run's folder (`poromix run --out`), a sweep's folder (`poromix sweep --out`), or a
-    /// preset name or TOML file (run first, into a temporary folder that is removed).
+    /// A run's folder (`poromix run --out`), a sweep's folder (`poromix sweep --out`) or a
+    /// study's with its runs (`poromix sensitivity --keep-runs --out`), or a preset name or
+    /// TOML file (run first, into a temporary folder that is removed).
     pub source: String,
     /// What the figure shows.
     #[arg(long, value_enum, default_value = "probe")]
@@ -282,15 +283,21 @@ fn sweep_figure(
     fields: &[Sum],
     args: &FigureArgs,
 ) -> Result<(crate::plot::figure::Chart, bool), CliError> {
-    let index = dir.join("index.csv");
+    // A sweep's index.csv (`folder`, the keys, …), or a study's samples.csv (`run`, the
+    // factors, …) with its runs kept (`--keep-runs`: runs/NNNNN/).
+    let (table, lead, study) = if dir.join("index.csv").is_file() {
+        (dir.join("index.csv"), "folder", false)
+    } else {
+        (dir.join("samples.csv"), "run", true)
+    };
     let not_a_sweep = |why: String| {
         CliError::input(format!(
-            "{}: not a sweep's folder ({why}); --kind sweep draws `poromix sweep --out DIR`",
+            "{}: not a sweep's or a study's folder ({why}); --kind sweep draws `poromix sweep --out DIR` or `poromix sensitivity --keep-runs --out DIR`",
             dir.display()
         ))
     };
-    let bytes = artifacts::read_bounded(&index, MAX_DATA_BYTES)
-        .map_err(|e| not_a_sweep(format!("index.csv: {e}")))?;
+    let bytes = artifacts::read_bounded(&table, MAX_DATA_BYTES)
+        .map_err(|e| not_a_sweep(format!("no index.csv or samples.csv: {e}")))?;
     let mut reader = csv::Reader::from_reader(bytes.as_slice());
     let header: Vec<String> = reader
         .headers()
@@ -298,14 +305,23 @@ fn sweep_figure(
         .iter()
         .map(str::to_string)
         .collect();
-    let completed = header
-        .iter()
-        .position(|h| h == "completed")
-        .ok_or_else(|| not_a_sweep("index.csv has no column `completed`".into()))?;
-    if completed < 2 || header[0] != "folder" {
-        return Err(not_a_sweep("index.csv names no varied key".into()));
+    if header.first().map(String::as_str) != Some(lead) {
+        return Err(not_a_sweep(format!("its first column is not `{lead}`")));
     }
-    let key = header[1].clone();
+    // The varied keys: the columns after the first that are keys of the schema.
+    let keys: Vec<&String> = header[1..]
+        .iter()
+        .take_while(|h| schema::doc(h).is_some())
+        .collect();
+    let Some(key) = keys.first().map(|k| k.to_string()) else {
+        return Err(not_a_sweep("it names no varied key".into()));
+    };
+    if study && !dir.join("runs").is_dir() {
+        return Err(CliError::input(format!(
+            "{}: a study keeps its runs only with `sensitivity --keep-runs`; this one has no runs/",
+            dir.display()
+        )));
+    }
     let field = match fields {
         [] => Sum::parse("phi_ecm").expect("measurable"),
         [one] => one.clone(),
@@ -318,18 +334,26 @@ fn sweep_figure(
     let mut runs = Vec::new();
     for rec in reader.records() {
         let rec = rec.map_err(|e| not_a_sweep(e.to_string()))?;
-        let (folder, value) = (&rec[0], &rec[1]);
+        let (first, value) = (&rec[0], &rec[1]);
         let v: f64 = value.parse().map_err(|_| {
             CliError::input(format!(
                 "{}: the varied key {key} is `{value}`, not a number: a sweep figure colours its runs by a number",
-                index.display()
+                table.display()
             ))
         })?;
-        // The folder is the sweep's own name for a run: one plain component.
-        if Path::new(folder).components().count() != 1 || folder.starts_with('.') {
-            return Err(not_a_sweep(format!("run folder `{folder}`")));
-        }
-        let run = RunData::read(&dir.join(folder)).map_err(|e| CliError::input(e.to_string()))?;
+        let folder = if study {
+            let r: usize = first
+                .parse()
+                .map_err(|_| not_a_sweep(format!("run `{first}`")))?;
+            dir.join("runs").join(format!("{r:05}"))
+        } else {
+            // The folder is the sweep's own name for a run: one plain component.
+            if Path::new(first).components().count() != 1 || first.starts_with('.') {
+                return Err(not_a_sweep(format!("run folder `{first}`")));
+            }
+            dir.join(first)
+        };
+        let run = RunData::read(&folder).map_err(|e| CliError::input(e.to_string()))?;
         runs.push((v, run));
     }
     runs.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -339,10 +363,10 @@ fn sweep_figure(
         .iter()
         .find(|d| d.key == key)
         .map_or("", |d| d.unit.cgs());
-    if header.len() > completed + 1 && completed > 2 {
+    if keys.len() > 1 {
         crate::cli::say!(
-            "poromix: note: the sweep varies {} keys; the figure colours its runs by the first, {key}",
-            completed - 1
+            "poromix: note: {} keys vary; the figure colours its runs by the first, {key}",
+            keys.len()
         );
     }
     let completed = runs.iter().all(|(_, r)| r.summary.completed);

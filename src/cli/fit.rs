@@ -10,11 +10,12 @@ use crate::artifacts::lock::Lock;
 use crate::artifacts::{self, read_bounded};
 use crate::model::measurements::{self, Measurement};
 use crate::model::schema::{self, Key, Value};
+use crate::model::statement::Place;
 use crate::model::{Params, overrides};
 use crate::plot::figure::Style;
 use crate::report::{figures, fit as report};
 use crate::stats::fit::{self, Free, Profile};
-use crate::study::measured::RunData;
+use crate::study::measured::{self, RunData};
 use crate::study::runner::{self, RunOptions};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -97,8 +98,8 @@ fn with_values(base: &Params, keys: &[Key], theta: &[f64]) -> Result<Params, Str
     Ok(p)
 }
 
-/// Runs `params` into a temporary folder and reads it back; an error for a run that
-/// stopped (a fit of a run that stopped is no result).
+/// Runs `params` into `dir` (the fitted run, kept) and reads it back; an error for a run
+/// that stopped.
 fn run_into(
     name: &str,
     params: Params,
@@ -168,20 +169,19 @@ pub fn run(args: &FitArgs) -> Result<u8, CliError> {
     let set = Staged::create(&dir, &lock)
         .map_err(io)?
         .owning(&["fit.json", "FIT.md", "fit.svg", "best"]);
-    // The runs' folders, inside the stage: an interrupted fit leaves none of them (the
-    // stage is removed), a finished one removes them before the set is committed.
+    // The fitted run's folder is made inside the stage: an interrupted fit leaves none of
+    // it (the stage is removed), a finished one copies it into the set as `best/`.
     let scratch = set.path().join(".runs");
     std::fs::create_dir(&scratch).map_err(io)?;
     let counter = std::sync::atomic::AtomicUsize::new(0);
     let every = args.fields.field_every_hours;
+    // Field rows only when a measurement is away from the probe.
+    let fields = data.iter().any(|m| m.place != Place::Probe);
     let model = |theta: &[f64]| -> Result<Vec<f64>, String> {
         let params = with_values(&base, &keys, theta)?;
-        let k = counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let folder = scratch.join(format!("{k}"));
-        let run = run_into(&preset.name, params, every, &folder)?;
-        let r = residuals(&run, &data);
-        let _ = std::fs::remove_dir_all(&folder);
-        r
+        counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let run = measured::run_in_memory(&preset.name, params, every, fields)?;
+        residuals(&run, &data)
     };
     crate::cli::say!(
         "fit {} to {} measurements of {data_name}: {}",

@@ -365,9 +365,7 @@ fn statistics(
         .iter()
         .zip(&s)
         .zip(&se)
-        .map(|((f, &x), e)| {
-            e.map(|e| (f.of_reported(x - 1.96 * e), f.of_reported(x + 1.96 * e)))
-        })
+        .map(|((f, &x), e)| e.map(|e| (f.of_reported(x - 1.96 * e), f.of_reported(x + 1.96 * e))))
         .collect();
     let correlation = (0..p)
         .map(|i| {

@@ -7,8 +7,12 @@
 use crate::artifacts::rows::{Bound, FieldsRow, ProbeRow, read_table};
 use crate::artifacts::summary::Summary;
 use crate::artifacts::{ReadError, read_text_bounded};
+use crate::model::Params;
 use crate::model::measurements::{Measurement, Sum};
 use crate::model::statement::Place;
+use crate::sim::{Observer, Snapshot};
+use crate::study::output::{FieldGrid, field_rows, probe_row};
+use crate::study::runner::{self, RunOptions};
 use std::path::{Path, PathBuf};
 
 /// The largest table read: 64 MiB (a 30-day run at N = 100 writes 1.8 MB of fields).
@@ -136,6 +140,60 @@ impl RunData {
     pub fn at(&self, m: &Measurement) -> Option<f64> {
         interpolate(&self.series(&m.quantity, &m.place), m.day)
     }
+}
+
+/// The rows of a run kept in memory as it runs: every probe row, and every node on the
+/// field grid (none without one), as `probe.csv` and `fields.csv` would hold them.
+struct Rows {
+    grid: Option<FieldGrid>,
+    probe: Vec<ProbeRow>,
+    fields: Vec<FieldsRow>,
+    last_field: Option<(f64, Vec<f64>)>,
+}
+
+impl Observer for Rows {
+    fn observe(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        self.probe.push(probe_row(s));
+        if self.grid.is_some_and(|g| g.contains(s.step)) {
+            self.fields.extend(field_rows(s, &mut self.last_field));
+        }
+        Ok(())
+    }
+}
+
+/// Runs `params` (named `name`) and keeps its rows in memory, as its folder would hold
+/// them: the field rows every `field_every_hours` when `fields`, none otherwise (a fit to
+/// probe data needs none, and writing and reading them back was most of a fit's time).
+/// An error for a run that cannot start or that stops: a stopped run is no model value.
+pub fn run_in_memory(
+    name: &str,
+    params: Params,
+    field_every_hours: f64,
+    fields: bool,
+) -> Result<RunData, String> {
+    let grid = fields.then(|| FieldGrid::new(field_every_hours, params.time.dt_hours));
+    let mut rows = Rows {
+        grid,
+        probe: Vec::new(),
+        fields: Vec::new(),
+        last_field: None,
+    };
+    let opts = RunOptions {
+        field_every_hours,
+        files: None,
+        history: false,
+    };
+    let outcome =
+        runner::execute_with(name, params, &opts, &mut [&mut rows]).map_err(|e| e.to_string())?;
+    if let Some(e) = &outcome.error {
+        return Err(format!("the run stopped: {e}"));
+    }
+    Ok(RunData {
+        folder: PathBuf::new(),
+        summary: outcome.summary(name, &[]),
+        probe: rows.probe,
+        fields: rows.fields,
+    })
 }
 
 /// `series` (ascending times) at `t`, linear between rows; `None` outside it.

@@ -122,54 +122,12 @@ impl Recorder {
 
     /// Appends the probe row of `s`, and every node of `s` when on the field grid.
     pub(crate) fn record(&mut self, s: &Snapshot) {
-        let p = &s.probe;
-        self.probe.push(ProbeRow {
-            t_days: s.t_days,
-            phi_n: p.phi[0],
-            phi_v: p.phi[1],
-            phi_q: p.phi[2],
-            phi_ecm: p.phi[3],
-            phi_fl: p.phi_fl,
-            c: p.c,
-            p: p.p,
-            u: p.u,
-            r: p.r,
-            xi: p.xi,
-        });
+        self.probe.push(probe_row(s));
         self.probe_rows += 1;
         if self.grid.contains(s.step) {
-            let (t0, a0) = self
-                .last_field
-                .take()
-                .unwrap_or_else(|| (s.t_days, s.anisotropic_days.clone()));
-            for i in 0..s.x.len() {
-                let share = aniso_share(
-                    t0,
-                    a0[i],
-                    s.t_days,
-                    s.anisotropic_days[i],
-                    f64::from(1 - s.xi[i]),
-                );
-                self.fields.push(FieldsRow {
-                    t_days: s.t_days,
-                    x_cm: s.x[i],
-                    u: s.u[i],
-                    p: s.p[i],
-                    c: s.c[i],
-                    phi_n: s.phi[0][i],
-                    phi_v: s.phi[1][i],
-                    phi_q: s.phi[2][i],
-                    phi_ecm: s.phi[3][i],
-                    phi_fl: s.phi_fl[i],
-                    r: s.r[i],
-                    xi: s.xi[i],
-                    x_material_cm: s.x_material[i],
-                    aniso_share: share,
-                });
+            for row in field_rows(s, &mut self.last_field) {
+                self.fields.push(row);
             }
-            let mut a = a0;
-            a.clone_from(&s.anisotropic_days);
-            self.last_field = Some((s.t_days, a));
             self.field_times += 1;
         }
         if self.buffered_bytes() > SPILL_BYTES
@@ -229,6 +187,61 @@ impl Recorder {
         copy_rows(staged.file(FIELDS_CSV)?, fields, self.fields.bytes())?;
         staged.write(DATAPACKAGE_JSON, &schema::run_package()?)
     }
+}
+
+/// The `probe.csv` row of `s`.
+pub(crate) fn probe_row(s: &Snapshot) -> ProbeRow {
+    let p = &s.probe;
+    ProbeRow {
+        t_days: s.t_days,
+        phi_n: p.phi[0],
+        phi_v: p.phi[1],
+        phi_q: p.phi[2],
+        phi_ecm: p.phi[3],
+        phi_fl: p.phi_fl,
+        c: p.c,
+        p: p.p,
+        u: p.u,
+        r: p.r,
+        xi: p.xi,
+    }
+}
+
+/// The `fields.csv` rows of `s`, every node, each with its anisotropic time share since
+/// `last` (the previous field row's time and the nodes' anisotropic days then; `None` at
+/// the first), which becomes `s`'s.
+pub(crate) fn field_rows(s: &Snapshot, last: &mut Option<(f64, Vec<f64>)>) -> Vec<FieldsRow> {
+    let (t0, a0) = last
+        .take()
+        .unwrap_or_else(|| (s.t_days, s.anisotropic_days.clone()));
+    let rows = (0..s.x.len())
+        .map(|i| FieldsRow {
+            t_days: s.t_days,
+            x_cm: s.x[i],
+            u: s.u[i],
+            p: s.p[i],
+            c: s.c[i],
+            phi_n: s.phi[0][i],
+            phi_v: s.phi[1][i],
+            phi_q: s.phi[2][i],
+            phi_ecm: s.phi[3][i],
+            phi_fl: s.phi_fl[i],
+            r: s.r[i],
+            xi: s.xi[i],
+            x_material_cm: s.x_material[i],
+            aniso_share: aniso_share(
+                t0,
+                a0[i],
+                s.t_days,
+                s.anisotropic_days[i],
+                f64::from(1 - s.xi[i]),
+            ),
+        })
+        .collect();
+    let mut a = a0;
+    a.clone_from(&s.anisotropic_days);
+    *last = Some((s.t_days, a));
+    rows
 }
 
 /// Writes the rows spilled to `spilled` (if any) and then `tail` to `to`.

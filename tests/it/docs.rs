@@ -353,6 +353,16 @@ fn outputs_page() -> String {
          `REPORT.md` (the claims, the runs, the visco-elastic comparison), `figures/NAME-probe.svg`,\n\
          `figures/NAME-{xi,p,c}.svg` (kymographs), `figures/viscosity-{switches,probe}.svg`, and\n\
          `runs/NAME/summary.json` for each scenario.\n\n\
+         ## `fit`'s folder: `fit.json`, `FIT.md`, `fit.svg`, `best/`\n\n\
+         One set, swapped in whole at the end (an interrupted fit leaves none of it):\n\
+         `fit.json` (the preset, the data file, the free keys with their bounds and starts, the\n\
+         estimates, standard errors, intervals, correlations, χ², the residuals, the profiles with\n\
+         `--profile-likelihood`, the warnings, the runs and the time), `FIT.md` (the same as tables),\n\
+         `fit.svg` (the data over the fitted model) and `best/` (the fitted run's folder). See\n\
+         [`fit`](commands/fit.md).\n\n\
+         ## `figure`'s file\n\n\
+         One file, `--out F.svg`, `.pdf` or `.png`, written atomically (see\n\
+         [`figure`](commands/figure.md)).\n\n\
          ## The explorer's files, in `poromix-explorer/`\n\n\
          `w` writes `NAME.toml` (a preset), `s` a run folder `NAME-stepN/` (`probe.csv`,\n\
          `fields.csv`, `summary.json`, `datapackage.json`), `x` a picture `NAME-dayD.svg`; a name that is taken gets `-2`, `-3`, …\n\

@@ -220,7 +220,7 @@ fn measurements_are_drawn_over_the_model_and_checked_against_the_run() {
     let e = refused(d, &["figure", "run", "--out", "x.jpg"]);
     assert!(e.contains(".svg, .pdf or .png"), "{e}");
     let e = refused(d, &["figure", "run", "--kind", "sweep", "--out", "x.svg"]);
-    assert!(e.contains("not a sweep's folder"), "{e}");
+    assert!(e.contains("not a sweep's or a study's folder"), "{e}");
     let e = refused(
         d,
         &["figure", "run", "--set", "cells.k_g=1e-6", "--out", "x.svg"],
@@ -297,4 +297,24 @@ fn a_sweep_is_one_curve_per_run_coloured_by_its_key() {
         ],
     );
     assert!(e.contains("one field"), "{e}");
+
+    // A study's runs, kept: one curve per run, coloured by its first factor.
+    let mut args = vec![
+        "sensitivity",
+        "default",
+        "--vary",
+        "cells.k_g=1e-6:1e-5:log",
+    ];
+    args.extend(["--vary", "cells.beta=5e-6:2e-5", "--method", "morris"]);
+    args.extend(["--samples", "1", "--keep-runs", "--out", "study"]);
+    args.extend(SHORT);
+    ok(d, &args);
+    let said = ok(
+        d,
+        &["figure", "study", "--kind", "sweep", "--out", "st.svg"],
+    );
+    assert!(said.contains("2 keys vary; the figure colours its runs by the first, cells.k_g"));
+    let st = std::fs::read_to_string(d.join("st.svg")).unwrap();
+    // Morris with one trajectory of two factors: three runs.
+    assert_eq!(st.matches("<polyline").count(), 3, "{st}");
 }
