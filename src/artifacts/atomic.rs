@@ -389,6 +389,7 @@ impl Staged {
     /// The stage's own folder: a command's scratch work may go into a folder in it (removed
     /// with the stage if the command dies or is interrupted); the caller removes it before
     /// [`Staged::commit`].
+    #[cfg(feature = "cli")]
     pub(crate) fn path(&self) -> &Path {
         &self.stage.path
     }

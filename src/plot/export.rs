@@ -134,7 +134,7 @@ pub fn to_pdf(_svg: &str) -> Result<Vec<u8>, ExportError> {
     Err(ExportError::NotBuilt("PDF", "pdf"))
 }
 
-#[cfg(test)]
+#[cfg(all(test, any(feature = "png", feature = "pdf")))]
 mod tests {
     use super::*;
 
