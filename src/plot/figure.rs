@@ -251,6 +251,32 @@ pub struct Map {
 }
 
 impl Colouring {
+    /// ξ's two classes: anisotropic (ξ = 0) black, isotropic (ξ = 1) light grey.
+    pub fn xi() -> Self {
+        Colouring::Classes(vec![
+            ("anisotropic, ξ = 0".into(), (0, 0, 0)),
+            ("isotropic, ξ = 1".into(), (230, 230, 230)),
+        ])
+    }
+
+    /// A bar titled `title` from the smallest to the largest finite value of `cells`
+    /// ([`spanning`]); `None` when none is finite.
+    pub fn bar_over(cells: &[[f64; 5]], title: (String, String)) -> Option<Self> {
+        let (lo, hi) = cells
+            .iter()
+            .map(|c| c[4])
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        (lo <= hi).then(|| {
+            Colouring::Bar(ColourBar {
+                title,
+                axis: spanning(lo, hi, Scale::Linear),
+            })
+        })
+    }
+
     /// The colour of `v` (none for a value of no class).
     fn of(&self, v: f64) -> Option<(u8, u8, u8)> {
         match self {
@@ -260,6 +286,19 @@ impl Colouring {
                 (k >= 0.0 && (k as usize) < c.len()).then(|| c[k as usize].1)
             }
         }
+    }
+}
+
+/// An axis from `lo` to `hi` (finite, lo ≤ hi) on `scale`; a single value is widened by
+/// half its size each way on a linear axis (by 1e-300 for 0).
+pub fn spanning(lo: f64, hi: f64, scale: Scale) -> Axis {
+    if hi > lo {
+        Axis { lo, hi, scale }
+    } else {
+        Axis::linear(
+            lo - 0.5 * lo.abs().max(1e-300),
+            hi + 0.5 * hi.abs().max(1e-300),
+        )
     }
 }
 

@@ -7,7 +7,7 @@ use crate::model::measurements::{Measurement, Sum};
 use crate::model::statement::Place;
 use crate::plot::axes::{Axis, Scale};
 use crate::plot::figure::{
-    Chart, ColourBar, Colouring, Curve, Dash, Map, Mark, Measured, PALETTE, range,
+    Chart, ColourBar, Colouring, Curve, Dash, Map, Mark, Measured, PALETTE, range, spanning,
 };
 use crate::study::measured::{RunData, field_columns};
 use std::fmt;
@@ -395,31 +395,10 @@ pub fn kymograph(
         }
     }
     let colouring = if field.names() == ["xi"] {
-        Colouring::Classes(vec![
-            ("anisotropic, ξ = 0".into(), (0, 0, 0)),
-            ("isotropic, ξ = 1".into(), (230, 230, 230)),
-        ])
+        Colouring::xi()
     } else {
-        let (lo, hi) = cells
-            .iter()
-            .map(|c| c[4])
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-        if lo > hi {
-            return Err(FigureError("nothing finite to draw".into()));
-        }
-        let axis = if hi > lo {
-            Axis::linear(lo, hi)
-        } else {
-            Axis::linear(
-                lo - 0.5 * lo.abs().max(1e-300),
-                hi + 0.5 * hi.abs().max(1e-300),
-            )
-        };
-        let title = (field.symbol(), field.unit().to_string());
-        Colouring::Bar(ColourBar { title, axis })
+        Colouring::bar_over(&cells, (field.symbol(), field.unit().to_string()))
+            .ok_or_else(|| FigureError("nothing finite to draw".into()))?
     };
     Ok(Map {
         title: None,
@@ -456,18 +435,7 @@ pub fn sweep(
         return Err(FigureError("the sweep has no finished run".into()));
     }
     let log = positive && hi / lo >= 10.0;
-    let axis = if hi > lo {
-        Axis {
-            lo,
-            hi,
-            scale: if log { Scale::Log } else { Scale::Linear },
-        }
-    } else {
-        Axis::linear(
-            lo - 0.5 * lo.abs().max(1e-300),
-            hi + 0.5 * hi.abs().max(1e-300),
-        )
-    };
+    let axis = spanning(lo, hi, if log { Scale::Log } else { Scale::Linear });
     let bar = ColourBar {
         title: (key.to_string(), key_unit.to_string()),
         axis,

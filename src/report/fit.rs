@@ -104,6 +104,15 @@ pub fn warnings(f: &Fit) -> Vec<String> {
     out
 }
 
+/// χ²/dof (NaN without degrees of freedom).
+fn chi2_per_dof(f: &Fit) -> f64 {
+    if f.dof > 0 {
+        f.chi2 / f.dof as f64
+    } else {
+        f64::NAN
+    }
+}
+
 /// A number for a table.
 fn num(v: f64) -> String {
     if v.is_finite() {
@@ -151,11 +160,7 @@ pub fn table(doc: &FitReport) -> String {
         "χ² = {:.4}, {} degrees of freedom, χ²/dof = {:.3}; {} iterations",
         f.chi2,
         f.dof,
-        if f.dof > 0 {
-            f.chi2 / f.dof as f64
-        } else {
-            f64::NAN
-        },
+        chi2_per_dof(f),
         f.iterations
     );
     s
@@ -184,11 +189,7 @@ pub fn markdown(doc: &FitReport) -> String {
         "\nThe Jacobian intervals are ± 1.96 standard errors from the unscaled covariance (JᵀJ)⁻¹ (σ are the measurements' standard deviations), in log₁₀ for a `:log` key; the profile intervals are where χ² with the other keys refit rises {PROFILE_RISE:.2} over its minimum.\n\nχ² = {:.4} with {} degrees of freedom: χ²/dof = {:.3} (about 1 when the model and the σ fit the data).",
         f.chi2,
         f.dof,
-        if f.dof > 0 {
-            f.chi2 / f.dof as f64
-        } else {
-            f64::NAN
-        }
+        chi2_per_dof(f)
     );
     if !doc.warnings.is_empty() {
         s.push_str("\n## Warnings\n\n");

@@ -128,32 +128,14 @@ pub(crate) fn kymograph_svg(name: &str, frames: &Frames, field: Field, end_days:
         }
     }
     let colouring = if field == Field::Xi {
-        Colouring::Classes(vec![
-            ("anisotropic, ξ = 0".into(), (0, 0, 0)),
-            ("isotropic, ξ = 1".into(), (230, 230, 230)),
-        ])
+        Colouring::xi()
     } else {
-        let (lo, hi) = cells
-            .iter()
-            .map(|c| c[4])
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-        let axis = if lo < hi {
-            Axis::linear(lo, hi)
-        } else if lo.is_finite() {
-            Axis::linear(
-                lo - 0.5 * lo.abs().max(1e-30),
-                lo + 0.5 * lo.abs().max(1e-30),
-            )
-        } else {
-            Axis::linear(0.0, 1.0)
-        };
-        Colouring::Bar(ColourBar {
-            title: (symbol.to_string(), unit.to_string()),
-            axis,
-        })
+        Colouring::bar_over(&cells, (symbol.to_string(), unit.to_string())).unwrap_or(
+            Colouring::Bar(ColourBar {
+                title: (symbol.to_string(), unit.to_string()),
+                axis: Axis::linear(0.0, 1.0),
+            }),
+        )
     };
     Map {
         title: Some(format!("{name}: {title}")),
